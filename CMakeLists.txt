@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.18)
+project(pneudrive VERSION 0.1.0 LANGUAGES C)
+
+set(CMAKE_C_STANDARD 17)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PNEU_WERROR "Treat warnings as errors" OFF)
+option(PNEU_BUILD_TESTS "Build the tests" ON)
+
+include(GNUInstallDirs)
+find_package(PkgConfig REQUIRED)
+find_package(SUNDIALS REQUIRED)
+pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
+pkg_check_modules(UDUNITS REQUIRED IMPORTED_TARGET udunits)
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
+
+set(PNEU_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes -Wmissing-prototypes)
+if(PNEU_WERROR)
+  list(APPEND PNEU_WARNINGS -Werror)
+endif()
+
+# The library, one folder per layer (see docs/architecture in README).
+file(GLOB PNEU_LIB_SOURCES CONFIGURE_DEPENDS
+  src/gas/*.c src/mech/*.c src/valve/*.c src/control/*.c src/circuit/*.c src/solve/*.c src/io/*.c)
+add_library(pneudrive ${PNEU_LIB_SOURCES})
+target_include_directories(pneudrive
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_options(pneudrive PRIVATE ${PNEU_WARNINGS})
+target_link_libraries(pneudrive
+  PRIVATE SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
+          SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
+          PkgConfig::JANSSON PkgConfig::UDUNITS PkgConfig::PLPLOT PkgConfig::MATIO PkgConfig::NLOPT
+  PUBLIC m)
+set_target_properties(pneudrive PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
+
+file(GLOB PNEU_CLI_SOURCES CONFIGURE_DEPENDS cli/*.c)
+add_executable(pneudrive_cli ${PNEU_CLI_SOURCES})
+set_target_properties(pneudrive_cli PROPERTIES OUTPUT_NAME pneudrive)
+target_include_directories(pneudrive_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_options(pneudrive_cli PRIVATE ${PNEU_WARNINGS})
+target_link_libraries(pneudrive_cli PRIVATE pneudrive)
+
+install(TARGETS pneudrive pneudrive_cli)
+install(DIRECTORY include/pneudrive DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+if(PNEU_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

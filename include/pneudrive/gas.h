@@ -1,0 +1,80 @@
+/**
+ * @file gas.h
+ * Gas properties, restriction flow laws and variable-volume chambers (article eqs. 9-16).
+ *
+ * All quantities SI, pressures absolute [Pa], temperatures [K], mass flows [kg/s].
+ * Functions are pure: no allocation, no I/O, no globals.
+ */
+#ifndef PNEUDRIVE_GAS_H
+#define PNEUDRIVE_GAS_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Thermal model of a chamber. */
+typedef enum pneu_thermal {
+  PNEU_THERMAL_ADIABATIC = 0, /**< article: T = T_м (p/p_м)^((k-1)/k), dp/dt with factor k */
+  PNEU_THERMAL_ISOTHERMAL = 1 /**< T = T_м, dp/dt without factor k */
+} pneu_thermal;
+
+/** The working gas and its reference (supply) state. */
+typedef struct pneu_gas {
+  double R;         /**< [J/(kg·K)] gas constant R, (0, 1e4], article 287 */
+  double k;         /**< [-] adiabatic exponent k, (1, 1.67], article 1.4 */
+  double T_supply;  /**< [K] supply temperature T_м, (200, 400], article 293 */
+  double p_supply;  /**< [Pa abs] supply pressure p_м, article 6e5 (listing misprint 6e-5) */
+  double p_atm;     /**< [Pa abs] atmosphere p_a, article 1.01325e5 */
+  pneu_thermal thermal; /**< chamber thermal model */
+} pneu_gas;
+
+/** Flow law of a restriction. */
+typedef enum pneu_flow_law {
+  PNEU_FLOW_QUADRATIC = 0, /**< article: G = f·sqrt((pu²-pd²)/(ξ·R·Tu))·(pd/pu)^((k-1)/(2k)) */
+  PNEU_FLOW_ISO6358 = 1,   /**< ISO 6358: sonic conductance C, critical ratio b */
+  PNEU_FLOW_NOZZLE = 2     /**< Saint-Venant–Wantzel isentropic nozzle with discharge coeff. */
+} pneu_flow_law;
+
+/**
+ * A fixed restriction: nominal geometry and flow-law coefficients. A variable restriction
+ * (valve port, jet nozzle) is the same restriction at an opening u in [0, 1] of its nominal size.
+ */
+typedef struct pneu_restriction {
+  pneu_flow_law law; /**< which law */
+  double d;          /**< [m] nominal diameter (area f = π d²/4), quadratic and nozzle laws */
+  double xi;         /**< [-] resistance coefficient ξ, quadratic law */
+  double C;          /**< [m³/(s·Pa)] sonic conductance at full opening, ISO 6358 */
+  double b;          /**< [-] critical pressure ratio, ISO 6358, [0, 1) */
+  double cd;         /**< [-] discharge coefficient, nozzle law, (0, 1] */
+  double r_lam;      /**< [-] pressure ratio above which the flow is linearised (laminar zone) */
+} pneu_restriction;
+
+/** Nominal flow area π d²/4 [m²]. */
+double pneu_area_of_diameter(double d);
+
+/**
+ * Mass flow from port a to port b [kg/s], positive when p_a > p_b, through restriction r opened
+ * to u (0 closed, 1 nominal). Upstream temperature is taken from the upstream port.
+ * Continuous and with finite slope at p_a = p_b (laminar zone), antisymmetric under port swap,
+ * exactly zero for u <= 0.
+ */
+double pneu_flow(const pneu_restriction *r, const pneu_gas *gas, double u,
+                 double p_a, double T_a, double p_b, double T_b);
+
+/** Chamber gas temperature at pressure p [K]: adiabatic relation (article) or T_supply. */
+double pneu_gas_temperature(const pneu_gas *gas, double p);
+
+/**
+ * Pressure derivative of a chamber of volume V [m³] changing at dVdt [m³/s] with net mass
+ * inflow G [kg/s] (article eqs. 10-13): dp/dt = n·R·T·G/V - n·p·(dV/dt)/V with n = k
+ * (adiabatic) or 1 (isothermal), T = pneu_gas_temperature(p).
+ */
+double pneu_chamber_dpdt(const pneu_gas *gas, double p, double V, double dVdt, double G);
+
+/** Gas mass in a chamber [kg]: p·V/(R·T(p)). Consistent with pneu_chamber_dpdt. */
+double pneu_chamber_mass(const pneu_gas *gas, double p, double V);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,61 @@
+/**
+ * @file io.h
+ * Parameter files (JSON, with unit strings), overrides, result writers. No physics here.
+ */
+#ifndef PNEUDRIVE_IO_H
+#define PNEUDRIVE_IO_H
+
+#include <stdio.h>
+
+#include "pneudrive/params.h"
+#include "pneudrive/sim.h"
+#include "pneudrive/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/**
+ * Load a JSON parameter file over the defaults in p (p should hold defaults or a previous load).
+ * Strict: unknown or duplicate keys, wrong types, values out of range, bad or wrong-dimension
+ * units are errors. A value is a number (SI) or a string "<number> <unit>" parsed with udunits2,
+ * e.g. "6 bar", "40 mm", "20 degC", "320 N.s/m"; pressures are absolute, "5 bar gauge" adds p_a.
+ * Enums are strings; tables are [[x, y], ...]. Messages have the form
+ *   FILE:LINE:COL: KEY: VALUE is out of range [MIN, MAX] UNIT
+ * The result is validated (pneu_params_validate) before returning.
+ */
+pneu_status pneu_params_load_file(pneu_params *p, const char *path, pneu_error *err);
+
+/** Same for a JSON text held in memory; `name` is used as the file name in messages. */
+pneu_status pneu_params_load_string(pneu_params *p, const char *text, size_t len,
+                                    const char *name, pneu_error *err);
+
+/**
+ * Apply one override "key.path=value" (value as in a file: number, "40 mm", enum name, or a
+ * JSON table). Messages name "--set key.path". Does not validate cross-parameter consistency;
+ * call pneu_params_validate after the last override.
+ */
+pneu_status pneu_params_set(pneu_params *p, const char *assignment, pneu_error *err);
+
+/**
+ * Convert "<number> <unit>" to the SI unit `si_unit` (udunits2). Returns PNEU_EUNIT with a
+ * message naming the expected unit if the dimension differs. `gauge_ok`: accept a trailing
+ * "gauge" for pressures (adds p_atm).
+ */
+pneu_status pneu_units_convert(const char *text, const char *si_unit, int gauge_ok,
+                               double p_atm, double *out, pneu_error *err);
+
+/** Write p as a complete JSON parameter file (SI numbers, enum names). */
+pneu_status pneu_params_write_json(const pneu_params *p, FILE *f, pneu_error *err);
+
+/**
+ * Write a trace as CSV (header with unit-carrying names, one row per sample) to `path`
+ * atomically: a temporary file in the same directory is written, flushed and renamed, so a
+ * failure never leaves a partial file nor clobbers an existing one.
+ */
+pneu_status pneu_trace_write_csv(const pneu_trace *tr, const char *path, pneu_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

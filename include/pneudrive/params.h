@@ -1,0 +1,222 @@
+/**
+ * @file params.h
+ * The drive's parameters: one flat struct of SI doubles and one table that describes each field.
+ *
+ * The table (pneu_param_table) is the single source of every parameter's key, default, unit,
+ * allowed range, description, the article's symbol and equation, and the origin of the default.
+ * Parsing, validation, `pneudrive params` and docs/parameters.md are all generated from it.
+ * Pressures are absolute [Pa]. Temperatures [K].
+ */
+#ifndef PNEUDRIVE_PARAMS_H
+#define PNEUDRIVE_PARAMS_H
+
+#include <stddef.h>
+
+#include "pneudrive/gas.h"
+#include "pneudrive/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Maximum number of points of a piecewise-linear table y(x). */
+#define PNEU_TABLE_MAX 16
+
+/** Piecewise-linear table, x strictly increasing, held constant beyond its ends. */
+typedef struct pneu_table {
+  int n;                    /**< number of points, 1..PNEU_TABLE_MAX */
+  double x[PNEU_TABLE_MAX]; /**< abscissae (here: carriage position [m]) */
+  double y[PNEU_TABLE_MAX]; /**< ordinates (here: flow area [m²]) */
+} pneu_table;
+
+/** Evaluate a table by linear interpolation, constant extrapolation. */
+double pneu_table_eval(const pneu_table *t, double x);
+
+/** Model level: which part of the system produces the switching. */
+typedef enum pneu_level {
+  PNEU_LEVEL_PROGRAM = 0, /**< the SimInTech listing: switching at position thresholds */
+  PNEU_LEVEL_CIRCUIT = 1  /**< the full circuit, eqs. 1-20: jet sensor, spools, pilot pressure */
+} pneu_level;
+
+/** Brake cylinder model (eqs. 2-3 or the listing). */
+typedef enum pneu_brake_type {
+  PNEU_BRAKE_PRESSURE = 0, /**< listing: pressure-applied, F_т = k_т·(P5 - p_a)·S_т */
+  PNEU_BRAKE_SPRING = 1    /**< eqs. 2-3: spring-applied, pressure-released brake piston */
+} pneu_brake_type;
+
+/** Rodless cylinder ПЦ1 geometry. */
+typedef struct pneu_cylinder_params {
+  double bore;   /**< [m] piston diameter D, S = π D²/4 */
+  double stroke; /**< [m] stroke L */
+  double x01;    /**< [m] dead length of chamber 1, W1 = S (x + x01) */
+  double x02;    /**< [m] dead length of chamber 2, W2 = S (L - x + x02) */
+} pneu_cylinder_params;
+
+/** Carriage (moving mass) and its friction and end stops, eq. (1). */
+typedef struct pneu_carriage_params {
+  double mass;           /**< [kg] moving mass m */
+  double F_ext;          /**< [N] constant external force F_вн, acting towards -x */
+  double k_visc;         /**< [N·s/m] viscous friction k_вт */
+  double F_coulomb;      /**< [N] kinetic Coulomb friction F_тр */
+  double F_static;       /**< [N] static (breakaway) friction, >= F_coulomb */
+  double x_init;         /**< [m] initial position */
+  double stop_stiffness; /**< [N/m] end-stop stiffness (listing cpr) */
+  double stop_damping;   /**< [N·s/m] end-stop damping */
+} pneu_carriage_params;
+
+/** Brake cylinders ПЦ2/ПЦ3 and their control channel (P5), eqs. (1)-(3). */
+typedef struct pneu_brake_params {
+  pneu_brake_type type; /**< pressure-applied (listing) or spring-applied (eqs. 2-3) */
+  double bore;          /**< [m] brake piston diameter D_т */
+  double k_t;           /**< [-] pressure-applied force ratio k_т (listing 0.4) */
+  double mu;            /**< [-] pad friction ratio μ, eq. (2) */
+  double spring_rate;   /**< [N/m] brake spring c_пр.т */
+  double x0;            /**< [m] spring free position x_0т (spring force c(x_0т - x_т)) */
+  double gap;           /**< [m] pad travel from contact (x_т = 0) to released stop */
+  double piston_mass;   /**< [kg] brake piston mass */
+  double k_visc;        /**< [N·s/m] brake piston viscous friction k_вт.т */
+  double F_ext;         /**< [N] brake piston external force F_вн.т */
+  double volume;        /**< [m³] control channel and brake chamber volume W5 */
+  double p_engage;      /**< [Pa] gauge pressure P5 - p_a above which α = 1 (pressure type) */
+} pneu_brake_params;
+
+/** Restrictions of the circuit (eqs. 12-16). Each is a pneu_restriction at an opening u. */
+typedef struct pneu_valve_params {
+  pneu_restriction supply;     /**< Р2 port supply -> chamber 1 (f1, ξ1) */
+  pneu_restriction drain_fast; /**< ДР drain path, open while fast (f2 = π d2²/4, ξ2) */
+  pneu_restriction drain_slow; /**< ДР throttle, always open (d2 after x_к) */
+  pneu_restriction feed1;      /**< jet sensor feed chamber 1 -> P3 (f3, ξ3) */
+  pneu_restriction nozzle1;    /**< jet nozzle 1 exhaust P3 -> atmosphere (f4, ξ4) */
+  pneu_restriction feed2;      /**< jet sensor feed chamber 1 -> P4 (f5, ξ5) */
+  pneu_restriction nozzle2;    /**< jet nozzle 2 exhaust P4 -> atmosphere (f6, ξ6) */
+  pneu_restriction brake_fill; /**< Р3 port supply -> P5 */
+  pneu_restriction brake_vent; /**< Р3 port P5 -> atmosphere (muffler) */
+  pneu_restriction pilot;      /**< pilot solenoid port supply <-> P_y (circuit level) */
+  pneu_table nozzle1_area;     /**< [m²] area of nozzle 1 exhaust as a function of x, f4(x) */
+  pneu_table nozzle2_area;     /**< [m²] area of nozzle 2 exhaust as a function of x, f6(x) */
+} pneu_valve_params;
+
+/** Jet sensor lines. */
+typedef struct pneu_sensor_params {
+  double line_length; /**< [m] sensor line length L_тр */
+  double line_d1;     /**< [m] line diameter to nozzle 1, d_тр1 (W3 = L_тр π d²/4) */
+  double line_d2;     /**< [m] line diameter to nozzle 2, d_тр2 */
+  double pilot_volume;/**< [m³] pilot channel volume W_y (circuit level) */
+} pneu_sensor_params;
+
+/** One spool distributor, eqs. (17)-(20). */
+typedef struct pneu_spool_params {
+  double mass;      /**< [kg] spool mass m_зр */
+  double spring;    /**< [N/m] return spring c_пр.р */
+  double preload;   /**< [N] spring preload at x = 0 */
+  double F_coulomb; /**< [N] Coulomb resistance F_c */
+  double stroke;    /**< [m] travel between stops */
+  double area;      /**< [m²] end-face area S_p (pilot or differential) */
+  double F_em;      /**< [N] electromagnet / stepper force F_эм when energized */
+  double k_visc;    /**< [N·s/m] viscous damping of the spool */
+} pneu_spool_params;
+
+/** The PLC and its switching points. */
+typedef struct pneu_control_params {
+  pneu_level level;     /**< program (listing thresholds) or circuit (eqs. 1-20) */
+  double x_slow;        /**< [m] slow-down point x_к (B) */
+  double x_brake;       /**< [m] brake point (D), listing 0.363 */
+  double x_close;       /**< [m] supply and drain close, listing x_к + 0.0577 */
+  double x_target;      /**< [m] target coordinate E for the positioning error ΔL */
+  double dp_slow;       /**< [Pa] ДД signal P3 - P4 taken as B (circuit) */
+  double dp_brake;      /**< [Pa] ДД signal P4 - p_a taken as D (circuit) */
+  pneu_spool_params spool1; /**< Р1 jet sensor supply, eq. (17) */
+  pneu_spool_params spool2; /**< Р2 main distributor, eq. (18) */
+  pneu_spool_params spool3; /**< Р3 pilot-operated brake distributor, eq. (19) */
+  pneu_spool_params spool4; /**< discrete-proportional drain device, eq. (20) */
+} pneu_control_params;
+
+/** Initial state. */
+typedef struct pneu_initial_params {
+  double p1; /**< [Pa abs] chamber 1 */
+  double p2; /**< [Pa abs] chamber 2 */
+  double p_sensor; /**< [Pa abs] jet sensor chambers P3, P4 */
+} pneu_initial_params;
+
+/** Solver settings that belong to a run. */
+typedef struct pneu_sim_params {
+  int solver;    /**< pneu_solver: 0 bdf (CVODE), 1 rk45 (ARKODE ERK) */
+  double t_end;  /**< [s] end of the simulated interval */
+  double dt_out; /**< [s] output interval */
+  double rtol;   /**< [-] relative tolerance */
+  double atol;   /**< [-] absolute tolerance as a fraction of each state's scale */
+  double t_hold; /**< [s] time simulated after the carriage comes to rest braked */
+  double max_step; /**< [s] maximum step (0: none) */
+} pneu_sim_params;
+
+/** All parameters of one drive. */
+typedef struct pneu_params {
+  pneu_gas gas;
+  pneu_cylinder_params cylinder;
+  pneu_carriage_params carriage;
+  pneu_brake_params brake;
+  pneu_valve_params valve;
+  pneu_sensor_params sensor;
+  pneu_control_params control;
+  pneu_initial_params initial;
+  pneu_sim_params sim;
+} pneu_params;
+
+/** Kind of a parameter table entry. */
+typedef enum pneu_param_kind {
+  PNEU_PARAM_REAL = 0,  /**< double, SI unit `unit` */
+  PNEU_PARAM_ENUM = 1,  /**< int enum, value named by one of `enum_names` */
+  PNEU_PARAM_TABLE = 2  /**< pneu_table: [[x, y], ...] with x in m and y in `unit` */
+} pneu_param_kind;
+
+/** Range flags. */
+enum {
+  PNEU_RANGE_MIN_OPEN = 1u, /**< value must be > min (else >= min) */
+  PNEU_RANGE_MAX_OPEN = 2u  /**< value must be < max (else <= max) */
+};
+
+/** One parameter: everything known about it. */
+typedef struct pneu_param_info {
+  const char *key;       /**< dotted key path, e.g. "cylinder.bore" */
+  pneu_param_kind kind;  /**< real, enum or table */
+  size_t offset;         /**< offsetof(pneu_params, field) */
+  double def;            /**< default value in SI (enum: index) */
+  double min;            /**< lower bound, SI */
+  double max;            /**< upper bound, SI */
+  unsigned range_flags;  /**< PNEU_RANGE_* */
+  const char *unit;      /**< SI unit as a udunits2 string ("m", "Pa", "N.s/m", "1") */
+  const char *symbol;    /**< the article's symbol, e.g. "D", "k_вт" ("" if none) */
+  const char *equation;  /**< article equation or listing reference, e.g. "(1)", "Fig. 5" */
+  const char *source;    /**< origin of the default: article, listing, corrected, identified, assumed */
+  const char *desc;      /**< one-line description */
+  const char *const *enum_names; /**< NULL-terminated names for PNEU_PARAM_ENUM, else NULL */
+} pneu_param_info;
+
+/** The parameter table and its length. */
+const pneu_param_info *pneu_param_table(size_t *count);
+
+/** Look up a parameter by key path; NULL if unknown. */
+const pneu_param_info *pneu_param_find(const char *key);
+
+/** Address of a parameter's field inside p. */
+void *pneu_param_ptr(pneu_params *p, const pneu_param_info *info);
+
+/** Fill p with every default of the table (the article's reference drive, program level). */
+void pneu_params_default(pneu_params *p);
+
+/** 1 if value is inside info's range, else 0 (NaN and infinities are never inside). */
+int pneu_param_in_range(const pneu_param_info *info, double value);
+
+/** Write "[min, max] unit" style range text for messages and listings. */
+void pneu_param_range_text(const pneu_param_info *info, char *buf, size_t size);
+
+/**
+ * Check every range and every consistency rule (switch points in order and inside the stroke,
+ * static >= kinetic friction, tables increasing, ...). On failure err names the key.
+ */
+pneu_status pneu_params_validate(const pneu_params *p, pneu_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

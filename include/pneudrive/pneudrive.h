@@ -1,0 +1,20 @@
+/**
+ * @file pneudrive.h
+ * pneudrive: simulation, analysis and tuning of automated pneumatic positioning drives.
+ * Umbrella header.
+ */
+#ifndef PNEUDRIVE_H
+#define PNEUDRIVE_H
+
+#define PNEUDRIVE_VERSION_MAJOR 0
+#define PNEUDRIVE_VERSION_MINOR 1
+#define PNEUDRIVE_VERSION_PATCH 0
+#define PNEUDRIVE_VERSION_STRING "0.1.0"
+
+#include "pneudrive/status.h"
+#include "pneudrive/gas.h"
+#include "pneudrive/params.h"
+#include "pneudrive/sim.h"
+#include "pneudrive/io.h"
+
+#endif

@@ -1,0 +1,172 @@
+/**
+ * @file sim.h
+ * Simulating a positioning cycle: the hybrid (continuous + discrete) drive model integrated by
+ * SUNDIALS (CVODE BDF or ARKODE ERK Dormand–Prince 5(4)), every switch located by root finding.
+ *
+ * Usage:
+ *   pneu_sim *sim; pneu_sim_create(&sim, &params, &err);
+ *   pneu_trace tr; pneu_trace_init(&tr);
+ *   pneu_result res; pneu_sim_run(sim, &tr, &res, &err);
+ *   ... pneu_trace_free(&tr); pneu_sim_destroy(sim);
+ * A pneu_sim may be run many times (and re-parametrised with pneu_sim_set_params) without
+ * reallocating solver memory.
+ */
+#ifndef PNEUDRIVE_SIM_H
+#define PNEUDRIVE_SIM_H
+
+#include <stddef.h>
+
+#include "pneudrive/params.h"
+#include "pneudrive/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Integration method. */
+typedef enum pneu_solver {
+  PNEU_SOLVER_BDF = 0, /**< CVODE variable-order BDF with Newton iteration (stiff, default) */
+  PNEU_SOLVER_RK45 = 1 /**< ARKODE ERKStep Dormand–Prince 5(4), the article's variable-step RK */
+} pneu_solver;
+
+/** Controller phase: which of the PLC's commands A, B, C, D has been issued last. */
+typedef enum pneu_phase {
+  PNEU_PHASE_ACCEL = 1,   /**< A: supply chamber 1, drain chamber 2 through the open throttle */
+  PNEU_PHASE_SLOW = 2,    /**< B: drain throttled (slow-down to positioning speed) */
+  PNEU_PHASE_CLOSED = 3,  /**< C: supply and drain closed */
+  PNEU_PHASE_BRAKE = 4,   /**< D: brake commanded */
+  PNEU_PHASE_STOPPED = 5  /**< carriage at rest with the brake engaged */
+} pneu_phase;
+
+/** Columns of a trace, in CSV order. Names carry the unit (see pneu_column_name). */
+#define PNEU_COLUMN_MAP(X)                                  \
+  X(TIME, "time_s", "s", "time")                            \
+  X(X, "x_m", "m", "carriage position x")                   \
+  X(V, "v_m_s", "m/s", "carriage speed v")                  \
+  X(A, "a_m_s2", "m/s^2", "carriage acceleration")          \
+  X(P1, "p1_Pa", "Pa", "chamber 1 pressure P1 (absolute)")  \
+  X(P2, "p2_Pa", "Pa", "chamber 2 pressure P2 (absolute)")  \
+  X(P3, "p3_Pa", "Pa", "jet nozzle 1 pressure P3 (absolute)") \
+  X(P4, "p4_Pa", "Pa", "jet nozzle 2 pressure P4 (absolute)") \
+  X(P5, "p5_Pa", "Pa", "control channel / brake pressure P5 (absolute)") \
+  X(PY, "py_Pa", "Pa", "pilot pressure P_y (absolute)")     \
+  X(T1, "T1_K", "K", "chamber 1 temperature")               \
+  X(T2, "T2_K", "K", "chamber 2 temperature")               \
+  X(FBRAKE, "F_brake_N", "N", "braking force F_т")          \
+  X(FFRIC, "F_fric_N", "N", "carriage friction force (Coulomb + brake)") \
+  X(XS1, "xs1_m", "m", "spool 1 (Р1) displacement")         \
+  X(XS2, "xs2_m", "m", "spool 2 (Р2) displacement")         \
+  X(XS3, "xs3_m", "m", "spool 3 (Р3) displacement")         \
+  X(XS4, "xs4_m", "m", "spool 4 (drain device) displacement") \
+  X(XT, "xt_m", "m", "brake piston position x_т")           \
+  X(G1, "G1_kg_s", "kg/s", "mass flow into chamber 1")      \
+  X(G2, "G2_kg_s", "kg/s", "mass flow out of chamber 2")    \
+  X(STAGE, "stage", "1", "controller phase (1 A, 2 B, 3 C, 4 D, 5 stopped)") \
+  X(MODE, "mode", "1", "carriage mode (0 stick, 1 slip+, 2 slip-)")
+
+typedef enum pneu_column {
+#define PNEU_COLUMN_ENUM_(id, name, unit, desc) PNEU_COL_##id,
+  PNEU_COLUMN_MAP(PNEU_COLUMN_ENUM_)
+#undef PNEU_COLUMN_ENUM_
+  PNEU_COL_COUNT
+} pneu_column;
+
+const char *pneu_column_name(int column); /**< e.g. "p1_Pa"; NULL if out of range */
+const char *pneu_column_unit(int column); /**< udunits string, e.g. "Pa" */
+const char *pneu_column_desc(int column); /**< human description */
+int pneu_column_find(const char *name);   /**< index of a column name, -1 if unknown */
+
+/** Kinds of discrete events recorded during a run. */
+typedef enum pneu_event_kind {
+  PNEU_EVENT_COMMAND = 0, /**< the PLC issued A, B, C or D (phase field) */
+  PNEU_EVENT_BRAKE = 1,   /**< the brake engaged or released (α changed) */
+  PNEU_EVENT_FRICTION = 2,/**< carriage stick/slip transition */
+  PNEU_EVENT_STOP = 3,    /**< carriage end-stop contact began or ended */
+  PNEU_EVENT_SPOOL = 4,   /**< a spool or brake piston reached or left a stop, stuck or slipped */
+  PNEU_EVENT_STOPPED = 5  /**< carriage at rest with the brake engaged: the cycle's end */
+} pneu_event_kind;
+
+/** One located event. */
+typedef struct pneu_event {
+  double t;             /**< [s] time located by the root finder */
+  pneu_event_kind kind; /**< what happened */
+  int phase;            /**< controller phase after the event */
+  double x;             /**< [m] carriage position at the event */
+  double v;             /**< [m/s] carriage speed at the event */
+  char what[64];        /**< short description, e.g. "B: drain throttled at x >= x_slow" */
+} pneu_event;
+
+/** A recorded run: rows of PNEU_COL_COUNT doubles plus the event list. Caller-owned. */
+typedef struct pneu_trace {
+  size_t rows;        /**< number of rows */
+  size_t cap;         /**< allocated rows */
+  double *data;       /**< rows × PNEU_COL_COUNT, row-major */
+  size_t nevents;     /**< number of events */
+  size_t evcap;       /**< allocated events */
+  pneu_event *events; /**< the events in time order */
+} pneu_trace;
+
+void pneu_trace_init(pneu_trace *tr);
+void pneu_trace_clear(pneu_trace *tr); /**< forget rows and events, keep memory */
+void pneu_trace_free(pneu_trace *tr);
+/** Append one row (PNEU_COL_COUNT values). */
+pneu_status pneu_trace_push(pneu_trace *tr, const double *row);
+/** Append one event. */
+pneu_status pneu_trace_push_event(pneu_trace *tr, const pneu_event *ev);
+/** Pointer to row i. */
+static inline const double *pneu_trace_row(const pneu_trace *tr, size_t i) {
+  return tr->data + i * (size_t)PNEU_COL_COUNT;
+}
+
+/** Solver statistics of one run. */
+typedef struct pneu_stats {
+  long steps;        /**< internal time steps */
+  long rhs_evals;    /**< right-hand side evaluations (including for finite-difference Jacobians) */
+  long jac_evals;    /**< Jacobian evaluations */
+  long lin_setups;   /**< linear solver setups */
+  long err_fails;    /**< local error test failures */
+  long nl_iters;     /**< nonlinear iterations */
+  long nl_fails;     /**< nonlinear convergence failures */
+  long root_evals;   /**< root function evaluations */
+  long events;       /**< located events (solver restarts) */
+} pneu_stats;
+
+/** Summary of one run. */
+typedef struct pneu_result {
+  int stopped;        /**< 1 if the carriage came to rest braked before t_end */
+  double t_stop;      /**< [s] time it came to rest braked (NaN if not) */
+  double x_stop;      /**< [m] position at rest (or at t_end) */
+  double x_target;    /**< [m] target coordinate */
+  double error;       /**< [m] x_stop - x_target */
+  double v_max;       /**< [m/s] maximum speed */
+  double t_end;       /**< [s] last simulated time */
+  double t_cmd[5];    /**< [s] time of command A, B, C, D and of the stop (NaN if never) */
+  pneu_stats stats;   /**< solver statistics */
+} pneu_result;
+
+typedef struct pneu_sim pneu_sim; /**< opaque simulator (owns SUNDIALS memory) */
+
+/** Create a simulator for parameters p (validated first). */
+pneu_status pneu_sim_create(pneu_sim **out, const pneu_params *p, pneu_error *err);
+
+/** Replace the parameters (same model level keeps solver memory; otherwise it is rebuilt). */
+pneu_status pneu_sim_set_params(pneu_sim *sim, const pneu_params *p, pneu_error *err);
+
+/**
+ * Run one cycle from the initial state to the stop (plus sim.t_hold) or to sim.t_end.
+ * trace may be NULL (no recording: fastest). On solver failure err names the time, the solver's
+ * reason, the controller phase and the state vector with names and units; trace keeps the rows
+ * up to the failure.
+ */
+pneu_status pneu_sim_run(pneu_sim *sim, pneu_trace *trace, pneu_result *res, pneu_error *err);
+
+/** Destroy (NULL is fine). */
+void pneu_sim_destroy(pneu_sim *sim);
+
+/** Name of a solver ("bdf", "rk45"). */
+const char *pneu_solver_name(pneu_solver s);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

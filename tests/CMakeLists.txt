@@ -1,0 +1,23 @@
+pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
+
+# One cmocka executable per tests/test_*.c; each is one ctest.
+file(GLOB PNEU_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
+foreach(src ${PNEU_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE ${PNEU_WARNINGS})
+  target_link_libraries(${name} PRIVATE pneudrive PkgConfig::CMOCKA m)
+  target_compile_definitions(${name} PRIVATE
+    PNEU_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PNEU_CLI="$<TARGET_FILE:pneudrive_cli>")
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600)
+endforeach()
+
+# Shell-level CLI tests: tests/cli/*.sh get the program path and the source dir.
+file(GLOB PNEU_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
+foreach(sh ${PNEU_CLI_TESTS})
+  get_filename_component(name ${sh} NAME_WE)
+  add_test(NAME cli_${name} COMMAND sh ${sh} $<TARGET_FILE:pneudrive_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli_${name} PROPERTIES TIMEOUT 300)
+endforeach()

@@ -1,0 +1,46 @@
+/* Shared helpers for the cmocka tests: assertions that print both values and the tolerance. */
+#ifndef PNEU_TEST_UTIL_H
+#define PNEU_TEST_UTIL_H
+
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <cmocka.h>
+
+/** |a - b| <= tol, else fail printing a, b, |a-b| and tol. */
+#define assert_close(a, b, tol)                                                           \
+  do {                                                                                    \
+    double a_ = (a), b_ = (b), t_ = (tol);                                                \
+    if (!(fabs(a_ - b_) <= t_)) {                                                         \
+      print_error("%s = %.10g, %s = %.10g, |diff| = %.3g > tol %.3g\n", #a, a_, #b, b_,   \
+                  fabs(a_ - b_), t_);                                                     \
+      fail();                                                                             \
+    }                                                                                     \
+  } while (0)
+
+/** |a - b| <= rel * max(|a|, |b|), else fail. */
+#define assert_rel(a, b, rel)                                                             \
+  do {                                                                                    \
+    double a_ = (a), b_ = (b), r_ = (rel);                                                \
+    double s_ = fmax(fabs(a_), fabs(b_));                                                 \
+    if (!(fabs(a_ - b_) <= r_ * s_)) {                                                    \
+      print_error("%s = %.10g, %s = %.10g, rel diff = %.3g > rel tol %.3g\n", #a, a_, #b, \
+                  b_, s_ > 0 ? fabs(a_ - b_) / s_ : 0.0, r_);                             \
+      fail();                                                                             \
+    }                                                                                     \
+  } while (0)
+
+/** a < b (strict), else fail printing both. */
+#define assert_lt(a, b)                                                                   \
+  do {                                                                                    \
+    double a_ = (a), b_ = (b);                                                            \
+    if (!(a_ < b_)) {                                                                     \
+      print_error("expected %s < %s: %.10g vs %.10g\n", #a, #b, a_, b_);                  \
+      fail();                                                                             \
+    }                                                                                     \
+  } while (0)
+
+#endif
