@@ -39,30 +39,30 @@ typedef enum pneu_phase {
 } pneu_phase;
 
 /** Columns of a trace, in CSV order. Names carry the unit (see pneu_column_name). */
-#define PNEU_COLUMN_MAP(X)                                  \
-  X(TIME, "time_s", "s", "time")                            \
-  X(X, "x_m", "m", "carriage position x")                   \
-  X(V, "v_m_s", "m/s", "carriage speed v")                  \
-  X(A, "a_m_s2", "m/s^2", "carriage acceleration")          \
-  X(P1, "p1_Pa", "Pa", "chamber 1 pressure P1 (absolute)")  \
-  X(P2, "p2_Pa", "Pa", "chamber 2 pressure P2 (absolute)")  \
-  X(P3, "p3_Pa", "Pa", "jet nozzle 1 pressure P3 (absolute)") \
-  X(P4, "p4_Pa", "Pa", "jet nozzle 2 pressure P4 (absolute)") \
-  X(P5, "p5_Pa", "Pa", "control channel / brake pressure P5 (absolute)") \
-  X(PY, "py_Pa", "Pa", "pilot pressure P_y (absolute)")     \
-  X(T1, "T1_K", "K", "chamber 1 temperature")               \
-  X(T2, "T2_K", "K", "chamber 2 temperature")               \
-  X(FBRAKE, "F_brake_N", "N", "braking force F_т")          \
-  X(FFRIC, "F_fric_N", "N", "carriage friction force (Coulomb + brake)") \
-  X(XS1, "xs1_m", "m", "spool 1 (Р1) displacement")         \
-  X(XS2, "xs2_m", "m", "spool 2 (Р2) displacement")         \
-  X(XS3, "xs3_m", "m", "spool 3 (Р3) displacement")         \
-  X(XS4, "xs4_m", "m", "spool 4 (drain device) displacement") \
-  X(XT, "xt_m", "m", "brake piston position x_т")           \
-  X(G1, "G1_kg_s", "kg/s", "mass flow into chamber 1")      \
-  X(G2, "G2_kg_s", "kg/s", "mass flow out of chamber 2")    \
-  X(STAGE, "stage", "1", "controller phase (1 A, 2 B, 3 C, 4 D, 5 stopped)") \
-  X(MODE, "mode", "1", "carriage mode (0 stick, 1 slip+, 2 slip-)")
+#define PNEU_COLUMN_MAP(COL)                                  \
+  COL(TIME, "time_s", "s", "time")                            \
+  COL(X, "x_m", "m", "carriage position x")                   \
+  COL(V, "v_m_s", "m/s", "carriage speed v")                  \
+  COL(A, "a_m_s2", "m/s^2", "carriage acceleration")          \
+  COL(P1, "p1_Pa", "Pa", "chamber 1 pressure P1 (absolute)")  \
+  COL(P2, "p2_Pa", "Pa", "chamber 2 pressure P2 (absolute)")  \
+  COL(P3, "p3_Pa", "Pa", "jet nozzle 1 pressure P3 (absolute)") \
+  COL(P4, "p4_Pa", "Pa", "jet nozzle 2 pressure P4 (absolute)") \
+  COL(P5, "p5_Pa", "Pa", "control channel / brake pressure P5 (absolute)") \
+  COL(PY, "py_Pa", "Pa", "pilot pressure P_y (absolute)")     \
+  COL(T1, "T1_K", "K", "chamber 1 temperature")               \
+  COL(T2, "T2_K", "K", "chamber 2 temperature")               \
+  COL(FBRAKE, "F_brake_N", "N", "braking force F_т")          \
+  COL(FFRIC, "F_fric_N", "N", "carriage friction force (Coulomb + brake)") \
+  COL(XS1, "xs1_m", "m", "spool 1 (Р1) displacement")         \
+  COL(XS2, "xs2_m", "m", "spool 2 (Р2) displacement")         \
+  COL(XS3, "xs3_m", "m", "spool 3 (Р3) displacement")         \
+  COL(XS4, "xs4_m", "m", "spool 4 (drain device) displacement") \
+  COL(XT, "xt_m", "m", "brake piston position x_т")           \
+  COL(G1, "G1_kg_s", "kg/s", "mass flow into chamber 1")      \
+  COL(G2, "G2_kg_s", "kg/s", "mass flow out of chamber 2")    \
+  COL(STAGE, "stage", "1", "controller phase (1 A, 2 B, 3 C, 4 D, 5 stopped)") \
+  COL(MODE, "mode", "1", "carriage mode (0 stick, 1 slip+, 2 slip-)")
 
 typedef enum pneu_column {
 #define PNEU_COLUMN_ENUM_(id, name, unit, desc) PNEU_COL_##id,

@@ -1,0 +1,519 @@
+/*
+ * The drive: assembly of chambers, restrictions, carriage, brake, jet sensor, spools and PLC into
+ * one hybrid system (article eqs. 1-20; see circuit.h and docs/model.md).
+ *
+ *  carriage, eq. (1):  m·dv/dt = S(P1 - P2) - F_вн - k_вт·v - F_тр·sign(v) - α·F_т (+ end stops)
+ *                       with F_тр and α·F_т as friction (stick/slip, src/mech/body.c)
+ *  chambers, eqs. (10)-(13):  dp/dt = k·R·T·G/W - k·p·(dW/dt)/W,
+ *                       W1 = S(x + x01), W2 = S(L - x + x02), T = T_м (p/p_м)^((k-1)/k)
+ *  jet sensor, eqs. (14)-(15):  P3 fed from P1 through f3, exhausted through nozzle f4(x);
+ *                       P4 fed through f5, exhausted through f6(x)
+ *  control channel, eq. (16):  P5 filled from supply / vented by Р3
+ *  brake, eqs. (2)-(3) or listing:  F_т = μ·N (spring-applied, N the pad's normal force) or
+ *                       F_т = k_т·(P5 - p_a)·S_т (pressure-applied)
+ *  spools, eqs. (17)-(20) (circuit level): m ẍ = F_drive - preload - c·x - F_c·sign(ẋ) - k ẋ,
+ *                       rigid stops at 0 and the stroke; openings u = x/stroke
+ * Gas flowing in from the atmosphere is taken at T_м (ambient = supply temperature).
+ */
+#include "circuit/circuit.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "pneudrive/gas.h"
+
+#define PI 3.14159265358979323846
+
+static pneu_body body_of_spool(const pneu_spool_params *s) {
+  return (pneu_body){.mass = s->mass, .k_visc = s->k_visc, .F_coulomb = s->F_coulomb,
+                     .F_static = s->F_coulomb, .x_lo = 0.0, .x_hi = s->stroke, .rigid = 1};
+}
+
+static const pneu_spool_params *spool_params(const pneu_params *p, int i) {
+  const pneu_spool_params *s[4] = {&p->control.spool1, &p->control.spool2, &p->control.spool3,
+                                   &p->control.spool4};
+  return s[i];
+}
+
+static int add_state(pneu_circuit *c, const char *name, const char *unit, double scale) {
+  int i = c->L.n++;
+  c->state_name[i] = name;
+  c->state_unit[i] = unit;
+  c->scale[i] = scale;
+  return i;
+}
+
+void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
+  memset(c, 0, sizeof *c);
+  c->p = *p;
+  const int circuit = p->control.level == PNEU_LEVEL_CIRCUIT;
+  const int spring = p->brake.type == PNEU_BRAKE_SPRING;
+  const double pm = p->gas.p_supply;
+  pneu_layout *L = &c->L;
+  L->py = L->xt = L->vt = -1;
+  for (int i = 0; i < 4; ++i) L->xs[i] = L->vs[i] = -1;
+  L->x = add_state(c, "x", "m", p->cylinder.stroke);
+  L->v = add_state(c, "v", "m/s", 1.0);
+  L->p1 = add_state(c, "p1", "Pa", pm);
+  L->p2 = add_state(c, "p2", "Pa", pm);
+  L->p3 = add_state(c, "p3", "Pa", pm);
+  L->p4 = add_state(c, "p4", "Pa", pm);
+  L->p5 = add_state(c, "p5", "Pa", pm);
+  if (circuit) {
+    static const char *xs_names[4] = {"xs1", "xs2", "xs3", "xs4"};
+    static const char *vs_names[4] = {"vs1", "vs2", "vs3", "vs4"};
+    L->py = add_state(c, "py", "Pa", pm);
+    for (int i = 0; i < 4; ++i) {
+      const pneu_spool_params *s = spool_params(p, i);
+      L->xs[i] = add_state(c, xs_names[i], "m", s->stroke);
+      L->vs[i] = add_state(c, vs_names[i], "m/s", 1.0);
+      c->spool[i] = body_of_spool(s);
+    }
+  }
+  if (spring) {
+    L->xt = add_state(c, "xt", "m", p->brake.gap);
+    L->vt = add_state(c, "vt", "m/s", 1.0);
+  }
+  c->S = PI * p->cylinder.bore * p->cylinder.bore / 4;
+  c->St = PI * p->brake.bore * p->brake.bore / 4;
+  c->W3 = p->sensor.line_length * PI * p->sensor.line_d1 * p->sensor.line_d1 / 4;
+  c->W4 = p->sensor.line_length * PI * p->sensor.line_d2 * p->sensor.line_d2 / 4;
+  c->A_n1 = pneu_area_of_diameter(p->valve.nozzle1.d);
+  c->A_n2 = pneu_area_of_diameter(p->valve.nozzle2.d);
+  c->carriage = (pneu_body){.mass = p->carriage.mass, .k_visc = p->carriage.k_visc,
+                            .F_coulomb = p->carriage.F_coulomb,
+                            .F_static = p->carriage.F_static, .rigid = 0};
+  c->piston = (pneu_body){.mass = p->brake.piston_mass, .k_visc = p->brake.k_visc,
+                          .F_coulomb = 0, .F_static = 0, .x_lo = 0, .x_hi = p->brake.gap,
+                          .rigid = 1};
+  /* Event indicators: carriage body (2), end-stop contacts (2), PLC, then α or the piston,
+   * then the spools. */
+  int n = 4;
+  c->root_contact = 2;
+  c->root_plc = n;
+  n += PNEU_PLC_NROOTS;
+  c->root_alpha = c->root_piston = c->root_spool = -1;
+  if (spring) {
+    c->root_piston = n;
+    n += 2;
+  } else {
+    c->root_alpha = n;
+    n += 1;
+  }
+  if (circuit) {
+    c->root_spool = n;
+    n += 8;
+  }
+  c->nroots = n;
+}
+
+/* Opening of each restriction from the PLC commands (program) or the spools (circuit). */
+typedef struct openings {
+  double sup, df, ds, f1, f2, bfill, bvent, yfill, yvent;
+} openings;
+
+static openings openings_of(const pneu_circuit *c, const pneu_eval *e) {
+  const pneu_plc *plc = &c->m.plc;
+  const int spring = c->p.brake.type == PNEU_BRAKE_SPRING;
+  openings o;
+  double brake_valve; /* 1: Р3 switched to "brake" */
+  if (c->p.control.level == PNEU_LEVEL_CIRCUIT) {
+    o.sup = e->u[1];
+    o.df = e->u[1] * (1.0 - e->u[3]);
+    o.ds = e->u[1];
+    o.f1 = o.f2 = e->u[0];
+    brake_valve = e->u[2];
+    o.yfill = plc->brake;
+    o.yvent = 1 - plc->brake;
+  } else {
+    o.sup = plc->supply;
+    o.df = plc->drain_fast * plc->drain;
+    o.ds = plc->drain;
+    o.f1 = plc->sensor;
+    o.f2 = plc->feed2;
+    brake_valve = plc->brake;
+    o.yfill = o.yvent = 0;
+  }
+  /* pressure-applied: braking fills P5; spring-applied: braking vents P5 */
+  o.bfill = spring ? 1.0 - brake_valve : brake_valve;
+  o.bvent = 1.0 - o.bfill;
+  return o;
+}
+
+void pneu_circuit_eval(const pneu_circuit *c, const double *y, pneu_eval *e) {
+  const pneu_params *p = &c->p;
+  const pneu_gas *gas = &p->gas;
+  const pneu_layout *L = &c->L;
+  const double x = y[L->x], v = y[L->v];
+  const double p1 = y[L->p1], p2 = y[L->p2], p3 = y[L->p3], p4 = y[L->p4], p5 = y[L->p5];
+  const double pa = gas->p_atm, pm = gas->p_supply, Ta = gas->T_supply;
+  const double py = L->py >= 0 ? y[L->py] : pa;
+  e->T1 = pneu_gas_temperature(gas, p1);
+  e->T2 = pneu_gas_temperature(gas, p2);
+  e->T3 = pneu_gas_temperature(gas, p3);
+  e->T4 = pneu_gas_temperature(gas, p4);
+  e->T5 = pneu_gas_temperature(gas, p5);
+  e->Ty = pneu_gas_temperature(gas, py);
+  e->S = c->S;
+  e->W1 = c->S * (x + p->cylinder.x01);
+  e->W2 = c->S * (p->cylinder.stroke - x + p->cylinder.x02);
+
+  /* spools (circuit level): drive forces and openings, eqs. (17)-(20) */
+  for (int i = 0; i < 4; ++i) e->u[i] = 0.0, e->F_spool[i] = 0.0;
+  if (p->control.level == PNEU_LEVEL_CIRCUIT) {
+    const pneu_plc *plc = &c->m.plc;
+    const double drive[4] = {p->control.spool1.F_em * plc->sensor,
+                             p->control.spool2.F_em * plc->supply,
+                             p->control.spool3.area * (py - pa),
+                             p->control.spool4.area * (p3 - p4)};
+    for (int i = 0; i < 4; ++i) {
+      const pneu_spool_params *s = spool_params(p, i);
+      const double xs = y[L->xs[i]];
+      e->F_spool[i] = drive[i] - s->preload - s->spring * xs;
+      e->u[i] = xs / s->stroke;
+    }
+  }
+  const openings o = openings_of(c, e);
+
+  /* mass flows, eqs. (12)-(16) */
+  const pneu_valve_params *vp = &p->valve;
+  e->G1 = pneu_flow(&vp->supply, gas, o.sup, pm, Ta, p1, e->T1);
+  e->Gf1 = pneu_flow(&vp->feed1, gas, o.f1, p1, e->T1, p3, e->T3);
+  e->Gf2 = pneu_flow(&vp->feed2, gas, o.f2, p1, e->T1, p4, e->T4);
+  e->Gn1 = pneu_flow(&vp->nozzle1, gas, pneu_table_eval(&vp->nozzle1_area, x) / c->A_n1, p3, e->T3,
+                     pa, Ta);
+  e->Gn2 = pneu_flow(&vp->nozzle2, gas, pneu_table_eval(&vp->nozzle2_area, x) / c->A_n2, p4, e->T4,
+                     pa, Ta);
+  e->G2 = pneu_flow(&vp->drain_fast, gas, o.df, p2, e->T2, pa, Ta) +
+          pneu_flow(&vp->drain_slow, gas, o.ds, p2, e->T2, pa, Ta);
+  e->Gb = pneu_flow(&vp->brake_fill, gas, o.bfill, pm, Ta, p5, e->T5) -
+          pneu_flow(&vp->brake_vent, gas, o.bvent, p5, e->T5, pa, Ta);
+  e->Gy = pneu_flow(&vp->pilot, gas, o.yfill, pm, Ta, py, e->Ty) -
+          pneu_flow(&vp->pilot, gas, o.yvent, py, e->Ty, pa, Ta);
+
+  /* brake, eqs. (2)-(3) */
+  e->W5 = p->brake.volume;
+  e->dW5 = 0.0;
+  e->F_piston = 0.0;
+  e->F_brake = 0.0;
+  if (p->brake.type == PNEU_BRAKE_SPRING) {
+    const double xt = y[L->xt], vt = y[L->vt];
+    e->W5 += 2.0 * c->St * xt; /* two brake cylinders, ПЦ2 and ПЦ3 */
+    e->dW5 = 2.0 * c->St * vt;
+    e->F_piston = c->St * (p5 - pa) + p->brake.F_ext - p->brake.spring_rate * (p->brake.x0 - xt);
+    if (c->m.piston == PNEU_BODY_AT_LO)
+      e->F_brake = p->brake.mu * fmax(0.0, -e->F_piston); /* pad normal force times μ */
+  } else if (c->m.alpha) {
+    e->F_brake = p->brake.k_t * fmax(0.0, p5 - pa) * c->St;
+  }
+
+  /* carriage force without friction, eq. (1), with the listing's end stops */
+  const pneu_carriage_params *cp = &p->carriage;
+  double F_stop = 0.0;
+  if (c->m.contact < 0)
+    F_stop = -cp->stop_stiffness * x - cp->stop_damping * v;
+  else if (c->m.contact > 0)
+    F_stop = -cp->stop_stiffness * (x - p->cylinder.stroke) - cp->stop_damping * v;
+  e->F = c->S * (p1 - p2) - cp->F_ext + F_stop;
+}
+
+void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *ydot) {
+  (void)t;
+  const pneu_layout *L = &c->L;
+  const pneu_gas *gas = &c->p.gas;
+  pneu_eval e;
+  pneu_circuit_eval(c, y, &e);
+  const double v = y[L->v];
+  ydot[L->x] = pneu_body_is_held(c->m.carriage) ? 0.0 : v;
+  ydot[L->v] = pneu_body_accel(&c->carriage, c->m.carriage, v, e.F, e.F_brake);
+  ydot[L->p1] = pneu_chamber_dpdt(gas, y[L->p1], e.W1, c->S * v, e.G1 - e.Gf1 - e.Gf2);
+  ydot[L->p2] = pneu_chamber_dpdt(gas, y[L->p2], e.W2, -c->S * v, -e.G2);
+  ydot[L->p3] = pneu_chamber_dpdt(gas, y[L->p3], c->W3, 0.0, e.Gf1 - e.Gn1);
+  ydot[L->p4] = pneu_chamber_dpdt(gas, y[L->p4], c->W4, 0.0, e.Gf2 - e.Gn2);
+  ydot[L->p5] = pneu_chamber_dpdt(gas, y[L->p5], e.W5, e.dW5, e.Gb);
+  if (L->py >= 0) ydot[L->py] = pneu_chamber_dpdt(gas, y[L->py], c->p.sensor.pilot_volume, 0.0, e.Gy);
+  for (int i = 0; i < 4; ++i) {
+    if (L->xs[i] < 0) continue;
+    const double vs = y[L->vs[i]];
+    ydot[L->xs[i]] = pneu_body_is_held(c->m.spool[i]) ? 0.0 : vs;
+    ydot[L->vs[i]] = pneu_body_accel(&c->spool[i], c->m.spool[i], vs, e.F_spool[i], 0.0);
+  }
+  if (L->xt >= 0) {
+    const double vt = y[L->vt];
+    ydot[L->xt] = pneu_body_is_held(c->m.piston) ? 0.0 : vt;
+    ydot[L->vt] = pneu_body_accel(&c->piston, c->m.piston, vt, e.F_piston, 0.0);
+  }
+}
+
+static pneu_plc_inputs plc_inputs(const pneu_circuit *c, const double *y) {
+  const pneu_layout *L = &c->L;
+  return (pneu_plc_inputs){.x = y[L->x], .dd_slow = y[L->p3] - y[L->p4],
+                           .dd_brake = y[L->p4] - c->p.gas.p_atm};
+}
+
+static void roots_eval(const pneu_circuit *c, const double *y, const pneu_eval *e, double *g) {
+  const pneu_layout *L = &c->L;
+  const double x = y[L->x], v = y[L->v];
+  pneu_body_roots(&c->carriage, c->m.carriage, x, v, e->F, e->F_brake, g);
+  g[c->root_contact] = x;                            /* low end stop */
+  g[c->root_contact + 1] = c->p.cylinder.stroke - x; /* high end stop */
+  pneu_plc_inputs in = plc_inputs(c, y);
+  pneu_plc_roots(&c->m.plc, &c->p.control, &in, g + c->root_plc);
+  if (c->root_alpha >= 0)
+    g[c->root_alpha] = y[L->p5] - c->p.gas.p_atm - c->p.brake.p_engage;
+  if (c->root_piston >= 0)
+    pneu_body_roots(&c->piston, c->m.piston, y[L->xt], y[L->vt], e->F_piston, 0.0,
+                    g + c->root_piston);
+  if (c->root_spool >= 0)
+    for (int i = 0; i < 4; ++i)
+      pneu_body_roots(&c->spool[i], c->m.spool[i], y[L->xs[i]], y[L->vs[i]], e->F_spool[i], 0.0,
+                      g + c->root_spool + 2 * i);
+}
+
+void pneu_circuit_roots(const pneu_circuit *c, double t, const double *y, double *g) {
+  (void)t;
+  pneu_eval e;
+  pneu_circuit_eval(c, y, &e);
+  roots_eval(c, y, &e, g);
+}
+
+static int push_event(pneu_event *ev, int n, double t, const double *y, const pneu_circuit *c,
+                      pneu_event_kind kind, const char *what) {
+  if (n >= PNEU_MAX_EVENTS_PER_STEP) return n;
+  pneu_event *e = &ev[n];
+  e->t = t;
+  e->kind = kind;
+  e->phase = c->m.plc.phase;
+  e->x = y[c->L.x];
+  e->v = y[c->L.v];
+  strncpy(e->what, what, sizeof e->what - 1);
+  e->what[sizeof e->what - 1] = '\0';
+  return n + 1;
+}
+
+static const char *body_mode_name(int mode) {
+  static const char *names[] = {"stick", "slip+", "slip-", "at low stop", "at high stop"};
+  return mode >= 0 && mode <= 4 ? names[mode] : "?";
+}
+
+static int plc_events(pneu_circuit *c, double t, const double *y, unsigned issued,
+                      pneu_event *ev, int n) {
+  if (issued & (1u << PNEU_PHASE_SLOW))
+    n = push_event(ev, n, t, y, c, PNEU_EVENT_COMMAND, "B: slow down, drain throttled");
+  if (issued & (1u << PNEU_PHASE_BRAKE))
+    n = push_event(ev, n, t, y, c, PNEU_EVENT_COMMAND, "D: brake commanded");
+  if (issued & (1u << PNEU_PHASE_CLOSED))
+    n = push_event(ev, n, t, y, c, PNEU_EVENT_COMMAND, "C: supply and drain closed");
+  return n;
+}
+
+/* Transition of a body and the event text. */
+static int body_event(pneu_circuit *c, const pneu_body *b, int *mode, int which, double *x,
+                      double *v, double F, double Fx, double t, const double *y, pneu_event *ev,
+                      int n, pneu_event_kind kind, const char *who) {
+  int old = *mode;
+  *mode = pneu_body_transition(b, old, which, x, v, F, Fx);
+  if (*mode != old) {
+    char what[64];
+    snprintf(what, sizeof what, "%s: %s -> %s", who, body_mode_name(old), body_mode_name(*mode));
+    n = push_event(ev, n, t, y, c, kind, what);
+  }
+  return n;
+}
+
+/* Whether a held body's breakaway indicator already points to slipping. */
+static int should_leave(int mode, const double g[2]) {
+  switch (mode) {
+    case PNEU_BODY_STICK:
+      return g[0] > 0 ? 0 : (g[1] < 0 ? 1 : -1);
+    case PNEU_BODY_AT_LO:
+      return g[0] > 0 ? 0 : -1;
+    case PNEU_BODY_AT_HI:
+      return g[0] < 0 ? 0 : -1;
+    default:
+      return -1;
+  }
+}
+
+static int check_stopped(pneu_circuit *c, double t, const double *y, pneu_event *ev, int n) {
+  if (!c->m.stopped && c->m.carriage == PNEU_BODY_STICK && c->m.plc.brake &&
+      (c->m.alpha || c->m.piston == PNEU_BODY_AT_LO)) {
+    c->m.stopped = 1;
+    c->m.plc.phase = PNEU_PHASE_STOPPED;
+    n = push_event(ev, n, t, y, c, PNEU_EVENT_STOPPED, "carriage at rest, braked");
+  }
+  return n;
+}
+
+int pneu_circuit_settle(pneu_circuit *c, double t, double *y, pneu_event *ev, int n) {
+  const pneu_layout *L = &c->L;
+  double g[PNEU_MAX_ROOTS];
+  for (int pass = 0; pass < 8; ++pass) {
+    int changed = 0;
+    pneu_eval e;
+    pneu_circuit_eval(c, y, &e);
+    roots_eval(c, y, &e, g);
+    /* contacts follow the position */
+    int contact = y[L->x] < 0 ? -1 : (y[L->x] > c->p.cylinder.stroke ? 1 : 0);
+    if (contact != c->m.contact) {
+      c->m.contact = contact;
+      n = push_event(ev, n, t, y, c, PNEU_EVENT_STOP,
+                     contact ? "carriage end-stop contact" : "carriage left the end stop");
+      changed = 1;
+    }
+    /* α follows P5 (pressure-applied brake) */
+    if (c->root_alpha >= 0) {
+      int alpha = g[c->root_alpha] > 0;
+      if (alpha != c->m.alpha) {
+        c->m.alpha = alpha;
+        n = push_event(ev, n, t, y, c, PNEU_EVENT_BRAKE, alpha ? "brake engaged" : "brake released");
+        changed = 1;
+      }
+    } else {
+      int alpha = c->m.piston == PNEU_BODY_AT_LO;
+      if (alpha != c->m.alpha) {
+        c->m.alpha = alpha;
+        n = push_event(ev, n, t, y, c, PNEU_EVENT_BRAKE, alpha ? "brake engaged" : "brake released");
+        changed = 1;
+      }
+    }
+    /* thresholds already crossed */
+    for (int i = 0; i < PNEU_PLC_NROOTS; ++i) {
+      if (g[c->root_plc + i] >= 0 && g[c->root_plc + i] != 1.0) {
+        unsigned issued = pneu_plc_fire(&c->m.plc, i, +1);
+        if (issued) changed = 1;
+        n = plc_events(c, t, y, issued, ev, n);
+      }
+    }
+    /* held bodies pushed beyond breakaway */
+    int w = should_leave(c->m.carriage, g);
+    if (w >= 0) {
+      n = body_event(c, &c->carriage, &c->m.carriage, w, &y[L->x], &y[L->v], e.F, e.F_brake, t, y,
+                     ev, n, PNEU_EVENT_FRICTION, "carriage");
+      changed = 1;
+    }
+    if (c->root_piston >= 0 && (w = should_leave(c->m.piston, g + c->root_piston)) >= 0) {
+      n = body_event(c, &c->piston, &c->m.piston, w, &y[L->xt], &y[L->vt], e.F_piston, 0.0, t, y,
+                     ev, n, PNEU_EVENT_SPOOL, "brake piston");
+      changed = 1;
+    }
+    if (c->root_spool >= 0)
+      for (int i = 0; i < 4; ++i) {
+        static const char *who[4] = {"spool 1", "spool 2", "spool 3", "spool 4"};
+        if ((w = should_leave(c->m.spool[i], g + c->root_spool + 2 * i)) >= 0) {
+          n = body_event(c, &c->spool[i], &c->m.spool[i], w, &y[L->xs[i]], &y[L->vs[i]],
+                         e.F_spool[i], 0.0, t, y, ev, n, PNEU_EVENT_SPOOL, who[i]);
+          changed = 1;
+        }
+      }
+    if (!changed) break;
+  }
+  return check_stopped(c, t, y, ev, n);
+}
+
+int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfound,
+                        pneu_event *ev) {
+  const pneu_layout *L = &c->L;
+  int n = 0;
+  pneu_eval e;
+  pneu_circuit_eval(c, y, &e);
+  /* PLC commands first: they change what the bodies feel */
+  for (int i = 0; i < PNEU_PLC_NROOTS; ++i)
+    if (rootsfound[c->root_plc + i])
+      n = plc_events(c, t, y, pneu_plc_fire(&c->m.plc, i, rootsfound[c->root_plc + i]), ev, n);
+  for (int w = 0; w < 2; ++w)
+    if (rootsfound[w]) {
+      n = body_event(c, &c->carriage, &c->m.carriage, w, &y[L->x], &y[L->v], e.F, e.F_brake, t, y,
+                     ev, n, PNEU_EVENT_FRICTION, "carriage");
+      break;
+    }
+  if (c->root_piston >= 0)
+    for (int w = 0; w < 2; ++w)
+      if (rootsfound[c->root_piston + w]) {
+        n = body_event(c, &c->piston, &c->m.piston, w, &y[L->xt], &y[L->vt], e.F_piston, 0.0, t,
+                       y, ev, n, PNEU_EVENT_SPOOL, "brake piston");
+        break;
+      }
+  if (c->root_spool >= 0)
+    for (int i = 0; i < 4; ++i) {
+      static const char *who[4] = {"spool 1", "spool 2", "spool 3", "spool 4"};
+      for (int w = 0; w < 2; ++w)
+        if (rootsfound[c->root_spool + 2 * i + w]) {
+          n = body_event(c, &c->spool[i], &c->m.spool[i], w, &y[L->xs[i]], &y[L->vs[i]],
+                         e.F_spool[i], 0.0, t, y, ev, n, PNEU_EVENT_SPOOL, who[i]);
+          break;
+        }
+    }
+  /* contacts and α are functions of the state: settle sets them (and anything now implied) */
+  return pneu_circuit_settle(c, t, y, ev, n);
+}
+
+void pneu_circuit_initial(pneu_circuit *c, double *y) {
+  const pneu_params *p = &c->p;
+  const pneu_layout *L = &c->L;
+  const double pa = p->gas.p_atm;
+  for (int i = 0; i < L->n; ++i) y[i] = 0.0;
+  memset(&c->m, 0, sizeof c->m);
+  pneu_plc_start(&c->m.plc, p->control.level);
+  y[L->p1] = p->initial.p1;
+  y[L->p2] = p->initial.p2;
+  y[L->p3] = y[L->p4] = p->initial.p_sensor;
+  /* the spring-applied brake starts released (P5 at supply), the pressure-applied one vented */
+  y[L->p5] = p->brake.type == PNEU_BRAKE_SPRING ? p->gas.p_supply : pa;
+  if (L->py >= 0) y[L->py] = pa;
+  /* resting against the low stop: start in static equilibrium on the stop spring */
+  double x0 = p->carriage.x_init;
+  const double F0 = c->S * (p->initial.p1 - p->initial.p2) - p->carriage.F_ext;
+  if (x0 == 0.0 && F0 < 0.0) x0 = F0 / p->carriage.stop_stiffness;
+  y[L->x] = x0;
+  c->m.contact = x0 < 0 ? -1 : 0;
+  c->m.carriage = PNEU_BODY_STICK;
+  for (int i = 0; i < 4; ++i) c->m.spool[i] = PNEU_BODY_AT_LO;
+  if (L->xt >= 0) {
+    y[L->xt] = p->brake.gap;
+    c->m.piston = PNEU_BODY_AT_HI;
+  }
+  pneu_event scratch[PNEU_MAX_EVENTS_PER_STEP];
+  (void)pneu_circuit_settle(c, 0.0, y, scratch, 0);
+}
+
+void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, double *row) {
+  const pneu_layout *L = &c->L;
+  pneu_eval e;
+  pneu_circuit_eval(c, y, &e);
+  double yd[PNEU_MAX_STATES];
+  pneu_circuit_rhs(c, t, y, yd);
+  const double v = y[L->v];
+  const int mode = c->m.carriage;
+  double fric;
+  if (mode == PNEU_BODY_SLIP_POS)
+    fric = -(c->p.carriage.F_coulomb + e.F_brake);
+  else if (mode == PNEU_BODY_SLIP_NEG)
+    fric = c->p.carriage.F_coulomb + e.F_brake;
+  else
+    fric = -e.F; /* held: friction balances the force */
+  row[PNEU_COL_TIME] = t;
+  row[PNEU_COL_X] = y[L->x];
+  row[PNEU_COL_V] = v;
+  row[PNEU_COL_A] = yd[L->v];
+  row[PNEU_COL_P1] = y[L->p1];
+  row[PNEU_COL_P2] = y[L->p2];
+  row[PNEU_COL_P3] = y[L->p3];
+  row[PNEU_COL_P4] = y[L->p4];
+  row[PNEU_COL_P5] = y[L->p5];
+  row[PNEU_COL_PY] = L->py >= 0 ? y[L->py] : c->p.gas.p_atm;
+  row[PNEU_COL_T1] = e.T1;
+  row[PNEU_COL_T2] = e.T2;
+  row[PNEU_COL_FBRAKE] = e.F_brake;
+  row[PNEU_COL_FFRIC] = fric;
+  row[PNEU_COL_XS1] = L->xs[0] >= 0 ? y[L->xs[0]] : 0.0;
+  row[PNEU_COL_XS2] = L->xs[1] >= 0 ? y[L->xs[1]] : 0.0;
+  row[PNEU_COL_XS3] = L->xs[2] >= 0 ? y[L->xs[2]] : 0.0;
+  row[PNEU_COL_XS4] = L->xs[3] >= 0 ? y[L->xs[3]] : 0.0;
+  row[PNEU_COL_XT] = L->xt >= 0 ? y[L->xt] : 0.0;
+  row[PNEU_COL_G1] = e.G1;
+  row[PNEU_COL_G2] = e.G2;
+  row[PNEU_COL_STAGE] = c->m.plc.phase;
+  row[PNEU_COL_MODE] = mode;
+}

@@ -1,0 +1,105 @@
+/*
+ * The drive assembled from its components: state vector, derivatives, event indicators, event
+ * handling and outputs. Pure functions of (circuit, t, y); the discrete modes live in the
+ * circuit and change only in pneu_circuit_handle/pneu_circuit_settle, called by the solver
+ * layer at located events. No SUNDIALS types here.
+ *
+ * Continuous states (program level; circuit level adds the spools and the pilot channel; the
+ * spring-applied brake adds its piston):
+ *   x, v            carriage, eq. (1)
+ *   p1, p2          chambers 1 and 2, eqs. (10)-(13)
+ *   p3, p4          jet sensor nozzle chambers, eqs. (14)-(15)
+ *   p5              control channel / brake chambers, eq. (16)
+ *   py              pilot channel of Р3 (circuit level), eq. (19)
+ *   xs1..4, vs1..4  spools 1-4 (circuit level), eqs. (17)-(20)
+ *   xt, vt          brake piston (spring-applied brake), eq. (3)
+ */
+#ifndef PNEU_CIRCUIT_H
+#define PNEU_CIRCUIT_H
+
+#include "control/plc.h"
+#include "mech/body.h"
+#include "pneudrive/params.h"
+#include "pneudrive/sim.h"
+
+#define PNEU_MAX_STATES 20
+#define PNEU_MAX_ROOTS 24
+#define PNEU_MAX_EVENTS_PER_STEP 16
+
+/** Indices of the states in y; -1 where the state does not exist at this level. */
+typedef struct pneu_layout {
+  int n;
+  int x, v, p1, p2, p3, p4, p5, py, xt, vt;
+  int xs[4], vs[4];
+} pneu_layout;
+
+/** Discrete state. */
+typedef struct pneu_modes {
+  int carriage;     /* pneu_body_mode */
+  int contact;      /* -1 low end stop, +1 high end stop, 0 free */
+  int alpha;        /* brake engaged, eq. (1) */
+  int piston;       /* brake piston body mode (spring-applied) */
+  int spool[4];     /* spool body modes (circuit level) */
+  int stopped;      /* carriage at rest braked */
+  pneu_plc plc;
+} pneu_modes;
+
+/** Everything computed from (t, y) once, shared by derivatives, roots and outputs. */
+typedef struct pneu_eval {
+  double T1, T2, T3, T4, T5, Ty;
+  double S, W1, W2, W5, dW5;
+  double G1, G2, Gf1, Gn1, Gf2, Gn2, Gb, Gy;
+  double F;        /* [N] carriage force without friction */
+  double F_brake;  /* [N] brake friction force magnitude α·F_т */
+  double F_piston; /* [N] brake piston force without friction (spring-applied) */
+  double F_spool[4];
+  double u[4];     /* spool openings */
+} pneu_eval;
+
+typedef struct pneu_circuit {
+  pneu_params p;
+  pneu_layout L;
+  pneu_modes m;
+  pneu_body carriage, piston, spool[4];
+  double S, St, W3, W4, A_n1, A_n2;
+  double scale[PNEU_MAX_STATES]; /* typical magnitude of each state, for absolute tolerances */
+  const char *state_name[PNEU_MAX_STATES];
+  const char *state_unit[PNEU_MAX_STATES];
+  int nroots;
+  int root_plc, root_contact, root_alpha, root_piston, root_spool; /* first index, -1 if none */
+} pneu_circuit;
+
+/** Derive constants and the layout from validated parameters. */
+void pneu_circuit_init(pneu_circuit *c, const pneu_params *p);
+
+/** Initial state y (length L.n) and modes; settles the initial modes. */
+void pneu_circuit_initial(pneu_circuit *c, double *y);
+
+/** Derivatives. */
+void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *ydot);
+
+/** Event indicators g[0..nroots-1]. */
+void pneu_circuit_roots(const pneu_circuit *c, double t, const double *y, double *g);
+
+/**
+ * Apply the located crossings (rootsfound[i] = +1 rising, -1 falling, 0 none) at (t, y): change
+ * modes, possibly project y (speeds to 0 on sticking), then settle. Writes up to
+ * PNEU_MAX_EVENTS_PER_STEP events; returns their number.
+ */
+int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfound,
+                        pneu_event *events);
+
+/**
+ * Make the modes consistent with (t, y): bodies held against a force beyond breakaway start to
+ * slip, contacts and α follow the state, thresholds already crossed fire. Writes events; returns
+ * their number.
+ */
+int pneu_circuit_settle(pneu_circuit *c, double t, double *y, pneu_event *events, int nev);
+
+/** One trace row (PNEU_COL_COUNT values). */
+void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, double *row);
+
+/** Shared evaluation. */
+void pneu_circuit_eval(const pneu_circuit *c, const double *y, pneu_eval *e);
+
+#endif

@@ -1,0 +1,378 @@
+/*
+ * The parameter table: the one place where every parameter's key, default, unit, range,
+ * description, article symbol, equation and the origin of its default are written down.
+ * Parsing (src/io/config.c), validation (below), `pneudrive params` and docs/parameters.md
+ * are all driven by this table, so they cannot disagree.
+ *
+ * Origins ("source"):
+ *   article    printed in the article's text or equations
+ *   listing    printed in the SimInTech listing (Fig. 5)
+ *   corrected  printed with a misprint, corrected as documented in docs/model.md
+ *   identified not printed; identified so that the reference cycle matches the article (§ validation)
+ *   assumed    not printed; a physically plausible value, documented in docs/model.md
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "pneudrive/params.h"
+
+#define PI 3.14159265358979323846
+
+static const char *const thermal_names[] = {"adiabatic", "isothermal", NULL};
+static const char *const law_names[] = {"quadratic", "iso6358", "nozzle", NULL};
+static const char *const level_names[] = {"program", "circuit", NULL};
+static const char *const brake_names[] = {"pressure", "spring", NULL};
+static const char *const solver_names[] = {"bdf", "rk45", NULL};
+
+#define OFF(field) offsetof(pneu_params, field)
+#define REAL(key, field, def, lo, hi, fl, unit, sym, eq, src, desc) \
+  {key, PNEU_PARAM_REAL, OFF(field), def, lo, hi, fl, unit, sym, eq, src, desc, NULL}
+#define ENUM(key, field, def, names, sym, eq, src, desc) \
+  {key, PNEU_PARAM_ENUM, OFF(field), def, 0, 0, 0, "", sym, eq, src, desc, names}
+#define TABLE(key, field, unit, sym, eq, src, desc) \
+  {key, PNEU_PARAM_TABLE, OFF(field), 0, 0, 1, 0, unit, sym, eq, src, desc, NULL}
+
+enum { MINO = PNEU_RANGE_MIN_OPEN, MAXO = PNEU_RANGE_MAX_OPEN, BOTHO = MINO | MAXO };
+
+/* A restriction: law, nominal diameter, ξ, ISO C and b, discharge coefficient, laminar ratio. */
+#define RESTRICTION(name, field, d_, dsym, dsrc, xi_, xisym, xisrc, what)                          \
+  ENUM("valve." name ".law", field.law, 0, law_names, "", "(12)-(16)", "article",              \
+       "flow law of the " what),                                                               \
+  REAL("valve." name ".d", field.d, d_, 0, 0.1, 0, "m", dsym, "(12)-(16)", dsrc,                \
+       "nominal diameter of the " what " (area π d²/4)"),                                      \
+  REAL("valve." name ".xi", field.xi, xi_, 0, 1e6, MINO, "1", xisym, "(12)-(16)", xisrc,        \
+       "resistance coefficient ξ of the " what " (quadratic law)"),                            \
+  REAL("valve." name ".C", field.C, 1.2e-8 * (d_) * (d_) / 3.6e-5, 0, 1e-5, MINO, "m^3/(s.Pa)",  \
+       "C", "ISO 6358", "assumed", "sonic conductance of the " what " at full opening"),       \
+  REAL("valve." name ".b", field.b, 0.3, 0, 1, MAXO, "1", "b", "ISO 6358", "assumed",          \
+       "critical pressure ratio of the " what),                                                \
+  REAL("valve." name ".cd", field.cd, 0.8, 0, 1, MINO, "1", "μ", "Saint-Venant", "assumed",    \
+       "discharge coefficient of the " what " (nozzle law)"),                                  \
+  REAL("valve." name ".r_lam", field.r_lam, 0.999, 0.9, 1, MAXO, "1", "", "", "assumed",       \
+       "pressure ratio above which the flow of the " what " is linearised (laminar zone)")
+
+/* A spool distributor, eqs. (17)-(20). */
+#define SPOOL(name, field, eq, m_, c_, pre_, fc_, stroke_, area_, fem_, kv_, what)                        \
+  REAL("control." name ".mass", field.mass, m_, 0, 10, MINO, "kg", "m_зр", eq, "assumed",        \
+       "mass of " what),                                                                       \
+  REAL("control." name ".spring", field.spring, c_, 0, 1e7, 0, "N/m", "c_пр.р", eq, "assumed",   \
+       "return spring rate of " what),                                                         \
+  REAL("control." name ".preload", field.preload, pre_, 0, 1e4, 0, "N", "", eq, "assumed",       \
+       "return spring preload of " what " at its rest stop"),                                  \
+  REAL("control." name ".F_coulomb", field.F_coulomb, fc_, 0, 1e4, 0, "N", "F_c", eq, "assumed", \
+       "Coulomb resistance of " what),                                                         \
+  REAL("control." name ".stroke", field.stroke, stroke_, 0, 0.1, MINO, "m", "x_зр", eq,          \
+       "assumed", "travel of " what " between its stops"),                                     \
+  REAL("control." name ".area", field.area, area_, 0, 0.1, 0, "m^2", "S_p", eq, "assumed",       \
+       "pressure-driven end-face area of " what),                                              \
+  REAL("control." name ".F_em", field.F_em, fem_, 0, 1e4, 0, "N", "F_эм", eq, "assumed",         \
+       "electromagnet (stepper) force on " what " when energised"),                           \
+  REAL("control." name ".k_visc", field.k_visc, kv_, 0, 1e6, 0, "N.s/m", "", eq, "assumed",      \
+       "viscous damping of " what)
+
+static const pneu_param_info table[] = {
+    /* gas and supply */
+    REAL("gas.R", gas.R, 287, 0, 1e4, MINO, "J/(kg.K)", "R", "(9)-(16)", "listing",
+         "specific gas constant"),
+    REAL("gas.k", gas.k, 1.4, 1, 1.67, MINO, "1", "k", "(10)-(16)", "listing",
+         "adiabatic exponent"),
+    REAL("gas.T_supply", gas.T_supply, 293, 200, 400, 0, "K", "T_м", "(12)", "listing",
+         "supply (compressor) air temperature"),
+    REAL("gas.p_supply", gas.p_supply, 6e5, 1.2e5, 2e6, 0, "Pa", "p_м", "(12)", "corrected",
+         "supply pressure, absolute (listing prints 6*10^-5)"),
+    REAL("gas.p_atm", gas.p_atm, 101325, 5e4, 1.2e5, 0, "Pa", "p_a", "(13)-(16)", "listing",
+         "atmospheric pressure, absolute"),
+    ENUM("gas.thermal", gas.thermal, 0, thermal_names, "", "(10)-(13)", "article",
+         "chamber thermal model: adiabatic (article) or isothermal"),
+
+    /* cylinder ПЦ1 */
+    REAL("cylinder.bore", cylinder.bore, 0.04, 0, 1, MINO, "m", "D", "(1)", "listing",
+         "piston diameter, S = π D²/4"),
+    REAL("cylinder.stroke", cylinder.stroke, 0.4, 0, 10, MINO, "m", "L", "(13)", "listing",
+         "stroke"),
+    REAL("cylinder.x01", cylinder.x01, 0.008, 0, 1, MINO, "m", "x_01", "(12)", "listing",
+         "dead length of chamber 1 (dead volume / S)"),
+    REAL("cylinder.x02", cylinder.x02, 0.008, 0, 1, MINO, "m", "x_02", "(13)", "listing",
+         "dead length of chamber 2 (dead volume / S)"),
+
+    /* carriage, eq. (1) */
+    REAL("carriage.mass", carriage.mass, 6, 0, 1e4, MINO, "kg", "m", "(1)", "listing",
+         "moving mass"),
+    REAL("carriage.F_ext", carriage.F_ext, 20, -1e5, 1e5, 0, "N", "F_вн", "(1)", "listing",
+         "constant external force, acting against the stroke (towards x = 0)"),
+    REAL("carriage.k_visc", carriage.k_visc, 320, 0, 1e6, 0, "N.s/m", "k_вт", "(1)", "listing",
+         "viscous friction coefficient"),
+    REAL("carriage.F_coulomb", carriage.F_coulomb, 5, 0, 1e5, 0, "N", "F_тр", "(1)", "assumed",
+         "kinetic (Coulomb) friction force"),
+    REAL("carriage.F_static", carriage.F_static, 8, 0, 1e5, 0, "N", "", "(1)", "assumed",
+         "static (breakaway) friction force, >= F_coulomb"),
+    REAL("carriage.x_init", carriage.x_init, 0, 0, 10, 0, "m", "x(0)", "Fig. 5", "listing",
+         "initial position (resting against the stop if F_ext pushes it there)"),
+    REAL("carriage.stop_stiffness", carriage.stop_stiffness, 5e5, 0, 1e10, MINO, "N/m", "c_пр",
+         "Fig. 5", "listing", "end-stop stiffness outside 0 <= x <= L"),
+    REAL("carriage.stop_damping", carriage.stop_damping, 2000, 0, 1e7, 0, "N.s/m", "", "Fig. 5",
+         "assumed", "end-stop damping while in contact"),
+
+    /* brake ПЦ2/ПЦ3, eqs. (1)-(3) */
+    ENUM("brake.type", brake.type, 0, brake_names, "α", "(1)-(3)", "listing",
+         "pressure-applied (listing F_т = k_т·P5·S_т) or spring-applied (eqs. 2-3)"),
+    REAL("brake.bore", brake.bore, 0.04, 0, 1, MINO, "m", "D_т", "(3)", "listing",
+         "brake piston diameter, S_т = π D_т²/4"),
+    REAL("brake.k_t", brake.k_t, 0.4, 0, 10, 0, "1", "k_т", "Fig. 5", "listing",
+         "pressure-applied brake: force per unit of gauge pressure force"),
+    REAL("brake.mu", brake.mu, 0.4, 0, 2, 0, "1", "μ", "(2)", "assumed",
+         "spring-applied brake: pad friction ratio"),
+    REAL("brake.spring_rate", brake.spring_rate, 2e5, 0, 1e9, MINO, "N/m", "c_пр.т", "(2)-(3)",
+         "assumed", "spring-applied brake: spring rate"),
+    REAL("brake.x0", brake.x0, 0.00314, 0, 0.1, MINO, "m", "x_0т", "(2)-(3)", "assumed",
+         "spring-applied brake: spring free position (force c(x_0т - x_т))"),
+    REAL("brake.gap", brake.gap, 0.001, 0, 0.05, MINO, "m", "", "(3)", "assumed",
+         "spring-applied brake: pad travel from contact to the released stop"),
+    REAL("brake.piston_mass", brake.piston_mass, 0.05, 0, 10, MINO, "kg", "m_т", "(3)", "assumed",
+         "spring-applied brake: piston mass"),
+    REAL("brake.k_visc", brake.k_visc, 50, 0, 1e6, 0, "N.s/m", "k_вт.т", "(3)", "assumed",
+         "spring-applied brake: piston viscous friction"),
+    REAL("brake.F_ext", brake.F_ext, 0, -1e4, 1e4, 0, "N", "F_вн.т", "(3)", "assumed",
+         "spring-applied brake: external force on the piston (towards release)"),
+    REAL("brake.volume", brake.volume, 8e-6, 0, 0.1, MINO, "m^3", "W_5", "(16)", "assumed",
+         "control channel and brake chambers volume"),
+    REAL("brake.p_engage", brake.p_engage, 5000, 0, 1e6, MINO, "Pa", "", "(1)", "assumed",
+         "pressure-applied brake: gauge P5 above which α = 1"),
+
+    /* restrictions */
+    RESTRICTION("supply", valve.supply, 0.006, "d", "identified", 65, "ξ1 (ks1)", "listing",
+                "supply port Р2 → chamber 1"),
+    RESTRICTION("drain_fast", valve.drain_fast, 0.008, "d2", "listing", 100, "ξ2 (ks2)",
+                "listing", "open drain path chamber 2 → atmosphere"),
+    RESTRICTION("drain_slow", valve.drain_slow, 0.0004, "d2", "listing", 100, "ξ2 (ks2)",
+                "listing", "drain throttle ДР chamber 2 → atmosphere"),
+    RESTRICTION("feed1", valve.feed1, 0.001, "d3", "listing", 70, "ξ3 (ks3)", "listing",
+                "jet sensor feed chamber 1 → P3"),
+    RESTRICTION("nozzle1", valve.nozzle1, 0.002, "", "assumed", 70, "ξ4 (ks4)", "listing",
+                "jet nozzle 1 exhaust P3 → atmosphere"),
+    RESTRICTION("feed2", valve.feed2, 0.001, "f3 in G13", "listing", 70, "ξ5", "assumed",
+                "jet sensor feed chamber 1 → P4"),
+    RESTRICTION("nozzle2", valve.nozzle2, 0.006, "d5", "listing", 70, "ξ6", "assumed",
+                "jet nozzle 2 exhaust P4 → atmosphere"),
+    RESTRICTION("brake_fill", valve.brake_fill, 0.003, "", "assumed", 65, "ξ7", "assumed",
+                "Р3 port supply → brake channel P5"),
+    RESTRICTION("brake_vent", valve.brake_vent, 0.003, "", "assumed", 65, "", "assumed",
+                "Р3 port brake channel P5 → atmosphere"),
+    RESTRICTION("pilot", valve.pilot, 0.002, "", "assumed", 65, "", "assumed",
+                "pilot solenoid port supply ↔ pilot channel P_y"),
+    TABLE("valve.nozzle1_area", valve.nozzle1_area, "m^2", "f4(x)", "(14)", "assumed",
+          "nozzle 1 exhaust area vs carriage position, [[x, area], ...]"),
+    TABLE("valve.nozzle2_area", valve.nozzle2_area, "m^2", "f6(x)", "(15)", "assumed",
+          "nozzle 2 exhaust area vs carriage position, [[x, area], ...]"),
+
+    /* jet sensor lines */
+    REAL("sensor.line_length", sensor.line_length, 0.01, 0, 100, MINO, "m", "L_тр", "(14)-(15)",
+         "listing", "sensor line length (W = L_тр π d²/4)"),
+    REAL("sensor.line_d1", sensor.line_d1, 0.005, 0, 0.1, MINO, "m", "d_тр1", "(14)", "listing",
+         "sensor line diameter, nozzle 1 chamber (P3)"),
+    REAL("sensor.line_d2", sensor.line_d2, 0.005, 0, 0.1, MINO, "m", "d_тр2", "(15)", "listing",
+         "sensor line diameter, nozzle 2 chamber (P4)"),
+    REAL("sensor.pilot_volume", sensor.pilot_volume, 2e-7, 0, 0.1, MINO, "m^3", "W_y", "(19)",
+         "assumed", "pilot channel volume (circuit level)"),
+
+    /* control: PLC and switching points */
+    ENUM("control.level", control.level, 0, level_names, "", "Fig. 5 / (1)-(20)", "article",
+         "program: the listing's position thresholds; circuit: jet sensor, spools, pilot"),
+    REAL("control.x_slow", control.x_slow, 0.31, 0, 10, MINO, "m", "x_к", "Fig. 5", "listing",
+         "slow-down point B: drain throttled (program level)"),
+    REAL("control.x_brake", control.x_brake, 0.363, 0, 10, MINO, "m", "", "Fig. 5", "listing",
+         "brake point D (program level)"),
+    REAL("control.x_close", control.x_close, 0.3677, 0, 10, MINO, "m", "x_к + 0.0577",
+         "Fig. 5", "listing", "supply and drain closed, C (program level)"),
+    REAL("control.x_target", control.x_target, 0.363, 0, 10, 0, "m", "E", "Fig. 1", "assumed",
+         "target coordinate E for the positioning error ΔL"),
+    REAL("control.dp_slow", control.dp_slow, 0.3e5, 0, 1e6, MINO, "Pa", "", "(20)", "assumed",
+         "ДД signal P3 - P4 read as B (circuit level)"),
+    REAL("control.dp_brake", control.dp_brake, 1.0e5, 0, 1e6, MINO, "Pa", "", "(15)", "assumed",
+         "ДД signal P4 - p_a read as D (circuit level)"),
+    SPOOL("spool1", control.spool1, "(17)", 0.02, 500, 2, 0.5, 0.002, 0, 10, 5,
+          "spool 1 (Р1, jet sensor supply)"),
+    SPOOL("spool2", control.spool2, "(18)", 0.05, 1000, 5, 1, 0.003, 0, 20, 10,
+          "spool 2 (Р2, main distributor)"),
+    SPOOL("spool3", control.spool3, "(19)", 0.03, 1000, 5, 0.5, 0.002, 7.853981634e-5, 0, 5,
+          "spool 3 (Р3, pilot-operated brake distributor)"),
+    SPOOL("spool4", control.spool4, "(20)", 0.03, 2000, 1.5, 0.3, 0.002, 7.853981634e-5, 0, 5,
+          "spool 4 (discrete-proportional drain device)"),
+
+    /* initial state */
+    REAL("initial.p1", initial.p1, 101325, 1e4, 2e6, 0, "Pa", "p1(0)", "Fig. 5", "corrected",
+         "initial chamber 1 pressure, absolute (listing prints 1000000)"),
+    REAL("initial.p2", initial.p2, 101325, 1e4, 2e6, 0, "Pa", "p2(0)", "Fig. 5", "corrected",
+         "initial chamber 2 pressure, absolute (listing prints 1000000)"),
+    REAL("initial.p_sensor", initial.p_sensor, 101325, 1e4, 2e6, 0, "Pa", "p3(0), p4(0)",
+         "Fig. 5", "corrected", "initial jet sensor pressures, absolute"),
+
+    /* simulation */
+    ENUM("sim.solver", sim.solver, 0, solver_names, "", "", "assumed",
+         "bdf: CVODE BDF (stiff, default); rk45: ARKODE Dormand–Prince 5(4)"),
+    REAL("sim.t_end", sim.t_end, 1.0, 0, 1e4, MINO, "s", "", "", "assumed",
+         "end of the simulated interval"),
+    REAL("sim.dt_out", sim.dt_out, 1e-3, 0, 10, MINO, "s", "", "", "assumed",
+         "output interval of the trace"),
+    REAL("sim.rtol", sim.rtol, 1e-6, 1e-13, 1e-2, 0, "1", "", "", "assumed",
+         "relative tolerance"),
+    REAL("sim.atol", sim.atol, 1e-6, 1e-14, 1e-2, 0, "1", "", "", "assumed",
+         "absolute tolerance, as a fraction of each state's scale (L, 1 m/s, p_м, ...)"),
+    REAL("sim.t_hold", sim.t_hold, 0.02, 0, 100, 0, "s", "", "", "assumed",
+         "time simulated after the carriage has come to rest braked"),
+    REAL("sim.max_step", sim.max_step, 0, 0, 10, 0, "s", "", "", "assumed",
+         "maximum solver step (0: unlimited)"),
+};
+
+const pneu_param_info *pneu_param_table(size_t *count) {
+  if (count) *count = sizeof table / sizeof table[0];
+  return table;
+}
+
+const pneu_param_info *pneu_param_find(const char *key) {
+  if (!key) return NULL;
+  for (size_t i = 0; i < sizeof table / sizeof table[0]; ++i)
+    if (strcmp(table[i].key, key) == 0) return &table[i];
+  return NULL;
+}
+
+void *pneu_param_ptr(pneu_params *p, const pneu_param_info *info) {
+  return (char *)p + info->offset;
+}
+
+static const void *param_cptr(const pneu_params *p, const pneu_param_info *info) {
+  return (const char *)p + info->offset;
+}
+
+static void table_set(pneu_table *t, int n, const double *xy) {
+  t->n = n;
+  for (int i = 0; i < n; ++i) {
+    t->x[i] = xy[2 * i];
+    t->y[i] = xy[2 * i + 1];
+  }
+}
+
+void pneu_params_default(pneu_params *p) {
+  memset(p, 0, sizeof *p);
+  for (size_t i = 0; i < sizeof table / sizeof table[0]; ++i) {
+    const pneu_param_info *in = &table[i];
+    void *f = pneu_param_ptr(p, in);
+    if (in->kind == PNEU_PARAM_REAL)
+      *(double *)f = in->def;
+    else if (in->kind == PNEU_PARAM_ENUM)
+      *(int *)f = (int)in->def;
+  }
+  /* Jet nozzles: the carriage's flag covers nozzle 1 around the slow-down point and nozzle 2
+   * around the brake point; a covered nozzle keeps 1 % of its area (leakage). Assumed. */
+  const double a1 = PI * 0.002 * 0.002 / 4, a2 = PI * 0.006 * 0.006 / 4;
+  const double n1[] = {0, a1, 0.306, a1, 0.310, 0.01 * a1};
+  const double n2[] = {0, a2, 0.359, a2, 0.363, 0.01 * a2};
+  table_set(&p->valve.nozzle1_area, 3, n1);
+  table_set(&p->valve.nozzle2_area, 3, n2);
+}
+
+double pneu_table_eval(const pneu_table *t, double x) {
+  if (t->n <= 0) return 0.0;
+  if (x <= t->x[0]) return t->y[0];
+  for (int i = 1; i < t->n; ++i) {
+    if (x < t->x[i]) {
+      double w = (x - t->x[i - 1]) / (t->x[i] - t->x[i - 1]);
+      return t->y[i - 1] + w * (t->y[i] - t->y[i - 1]);
+    }
+  }
+  return t->y[t->n - 1];
+}
+
+int pneu_param_in_range(const pneu_param_info *in, double v) {
+  if (!isfinite(v)) return 0;
+  if (in->range_flags & PNEU_RANGE_MIN_OPEN ? !(v > in->min) : !(v >= in->min)) return 0;
+  if (in->range_flags & PNEU_RANGE_MAX_OPEN ? !(v < in->max) : !(v <= in->max)) return 0;
+  return 1;
+}
+
+void pneu_param_range_text(const pneu_param_info *in, char *buf, size_t size) {
+  if (in->kind == PNEU_PARAM_ENUM) {
+    size_t used = 0;
+    buf[0] = '\0';
+    for (const char *const *n = in->enum_names; *n && used < size; ++n)
+      used += (size_t)snprintf(buf + used, size - used, "%s%s", n == in->enum_names ? "" : "|", *n);
+    return;
+  }
+  if (in->kind == PNEU_PARAM_TABLE) {
+    snprintf(buf, size, "[[x_m, y_%s], ...] (1 to %d points, x increasing, y >= 0)", in->unit,
+             PNEU_TABLE_MAX);
+    return;
+  }
+  snprintf(buf, size, "%c%g, %g%c %s", in->range_flags & PNEU_RANGE_MIN_OPEN ? '(' : '[',
+           in->min, in->max, in->range_flags & PNEU_RANGE_MAX_OPEN ? ')' : ']',
+           strcmp(in->unit, "1") == 0 ? "(dimensionless)" : in->unit);
+}
+
+static pneu_status order_error(pneu_error *err, const char *a, double va, const char *rel,
+                               const char *b, double vb) {
+  return pneu_error_set(err, PNEU_ECONSIST, "%s: %g must be %s %s (%g)", a, va, rel, b, vb);
+}
+
+pneu_status pneu_params_validate(const pneu_params *p, pneu_error *err) {
+  size_t n = sizeof table / sizeof table[0];
+  char range[160];
+  for (size_t i = 0; i < n; ++i) {
+    const pneu_param_info *in = &table[i];
+    const void *f = param_cptr(p, in);
+    if (in->kind == PNEU_PARAM_REAL) {
+      double v = *(const double *)f;
+      if (!pneu_param_in_range(in, v)) {
+        pneu_param_range_text(in, range, sizeof range);
+        return pneu_error_set(err, PNEU_ERANGE, "%s: %g is out of range %s", in->key, v, range);
+      }
+    } else if (in->kind == PNEU_PARAM_ENUM) {
+      int v = *(const int *)f, count = 0;
+      while (in->enum_names[count]) ++count;
+      if (v < 0 || v >= count) {
+        pneu_param_range_text(in, range, sizeof range);
+        return pneu_error_set(err, PNEU_ERANGE, "%s: %d is not one of %s", in->key, v, range);
+      }
+    } else {
+      const pneu_table *t = f;
+      if (t->n < 1 || t->n > PNEU_TABLE_MAX)
+        return pneu_error_set(err, PNEU_ERANGE, "%s: %d points, expected 1 to %d", in->key, t->n,
+                              PNEU_TABLE_MAX);
+      for (int k = 0; k < t->n; ++k) {
+        if (!isfinite(t->x[k]) || !isfinite(t->y[k]) || t->y[k] < 0)
+          return pneu_error_set(err, PNEU_ERANGE, "%s: point %d (%g, %g) must be finite, y >= 0",
+                                in->key, k + 1, t->x[k], t->y[k]);
+        if (k > 0 && !(t->x[k] > t->x[k - 1]))
+          return pneu_error_set(err, PNEU_ECONSIST, "%s: x must increase, point %d (%g) <= %g",
+                                in->key, k + 1, t->x[k], t->x[k - 1]);
+      }
+    }
+  }
+  const double L = p->cylinder.stroke;
+  if (p->carriage.F_static < p->carriage.F_coulomb)
+    return order_error(err, "carriage.F_static", p->carriage.F_static, ">=",
+                       "carriage.F_coulomb", p->carriage.F_coulomb);
+  if (p->carriage.x_init > L)
+    return order_error(err, "carriage.x_init", p->carriage.x_init, "<=", "cylinder.stroke", L);
+  if (p->control.x_slow >= p->control.x_brake)
+    return order_error(err, "control.x_slow", p->control.x_slow, "<", "control.x_brake",
+                       p->control.x_brake);
+  if (p->control.x_brake > p->control.x_close)
+    return order_error(err, "control.x_brake", p->control.x_brake, "<=", "control.x_close",
+                       p->control.x_close);
+  if (p->control.x_close > L)
+    return order_error(err, "control.x_close", p->control.x_close, "<=", "cylinder.stroke", L);
+  if (p->control.x_target > L)
+    return order_error(err, "control.x_target", p->control.x_target, "<=", "cylinder.stroke", L);
+  if (p->carriage.x_init >= p->control.x_slow)
+    return order_error(err, "carriage.x_init", p->carriage.x_init, "<", "control.x_slow",
+                       p->control.x_slow);
+  if (p->gas.p_supply <= p->gas.p_atm)
+    return order_error(err, "gas.p_supply", p->gas.p_supply, ">", "gas.p_atm", p->gas.p_atm);
+  if (p->sim.dt_out > p->sim.t_end)
+    return order_error(err, "sim.dt_out", p->sim.dt_out, "<=", "sim.t_end", p->sim.t_end);
+  if (p->brake.type == PNEU_BRAKE_SPRING && p->brake.x0 <= p->brake.gap)
+    return order_error(err, "brake.x0", p->brake.x0, ">", "brake.gap", p->brake.gap);
+  pneu_error_clear(err);
+  return PNEU_OK;
+}

@@ -1,0 +1,58 @@
+/* The PLC's switching logic, see plc.h. */
+#include "control/plc.h"
+
+#include "pneudrive/sim.h"
+
+void pneu_plc_start(pneu_plc *plc, int level) {
+  *plc = (pneu_plc){0};
+  plc->level = level;
+  plc->phase = PNEU_PHASE_ACCEL;
+  plc->supply = 1;
+  plc->drain_fast = 1;
+  plc->drain = 1;
+  plc->feed2 = 0;
+  plc->sensor = 1;
+}
+
+void pneu_plc_roots(const pneu_plc *plc, const pneu_control_params *cp, const pneu_plc_inputs *in,
+                    double g[PNEU_PLC_NROOTS]) {
+  if (plc->level == PNEU_LEVEL_PROGRAM) {
+    g[0] = plc->cmd_b ? 1.0 : in->x - cp->x_slow;
+    g[1] = plc->cmd_d ? 1.0 : in->x - cp->x_brake;
+    g[2] = plc->cmd_c ? 1.0 : in->x - cp->x_close;
+  } else {
+    g[0] = plc->cmd_b ? 1.0 : in->dd_slow - cp->dp_slow;
+    g[1] = plc->cmd_d ? 1.0 : in->dd_brake - cp->dp_brake;
+    g[2] = 1.0;
+  }
+}
+
+unsigned pneu_plc_fire(pneu_plc *plc, int which, int direction) {
+  if (direction < 0) return 0; /* crossed back below a threshold: no command */
+  unsigned issued = 0;
+  if (which == 0 && !plc->cmd_b) {
+    plc->cmd_b = 1;
+    plc->drain_fast = 0;
+    plc->feed2 = 1;
+    plc->phase = PNEU_PHASE_SLOW;
+    issued |= 1u << PNEU_PHASE_SLOW;
+  } else if (which == 1 && !plc->cmd_d) {
+    plc->cmd_d = 1;
+    plc->brake = 1;
+    plc->phase = PNEU_PHASE_BRAKE;
+    issued |= 1u << PNEU_PHASE_BRAKE;
+    if (plc->level == PNEU_LEVEL_CIRCUIT && !plc->cmd_c) { /* Р2 de-energised with D */
+      plc->cmd_c = 1;
+      plc->supply = 0;
+      issued |= 1u << PNEU_PHASE_CLOSED;
+    }
+  } else if (which == 2 && !plc->cmd_c) {
+    plc->cmd_c = 1;
+    plc->supply = 0;
+    plc->drain = 0;
+    plc->drain_fast = 0;
+    if (!plc->cmd_d) plc->phase = PNEU_PHASE_CLOSED;
+    issued |= 1u << PNEU_PHASE_CLOSED;
+  }
+  return issued;
+}

@@ -1,0 +1,58 @@
+/*
+ * The PLC: discrete switching logic of the cycle (Fig. 1, Fig. 2, listing Fig. 5).
+ *
+ * It sees only sensor outputs (pneu_plc_inputs) and writes valve commands (pneu_plc). Its
+ * thresholds are event indicators located by the solver (pneu_plc_roots); pneu_plc_fire applies
+ * a located crossing. Commands:
+ *   A  start: supply chamber 1, drain chamber 2 through the open throttle, feed the jet sensor
+ *   B  slow down: drain throttled
+ *   C  supply and drain closed
+ *   D  brake
+ * program level: A at t = 0; B at x >= x_slow; D at x >= x_brake; C at x >= x_close (the
+ *   listing's position switches; the listing's f5 also opens at B).
+ * circuit level: A at t = 0 (Р1, Р2 energised); B when ДД reads P3 - P4 >= dp_slow (spool 4 has
+ *   already throttled the drain pneumo-mechanically; the PLC records it); C and D together when
+ *   ДД reads P4 - p_a >= dp_brake: Р2 de-energised, pilot of Р3 pressurised.
+ */
+#ifndef PNEU_CONTROL_PLC_H
+#define PNEU_CONTROL_PLC_H
+
+#include "pneudrive/params.h"
+
+/** What the PLC can see. */
+typedef struct pneu_plc_inputs {
+  double x;        /* [m] position (program level: the listing's coordinate switches) */
+  double dd_slow;  /* [Pa] ДД: P3 - P4 */
+  double dd_brake; /* [Pa] ДД: P4 - p_a */
+} pneu_plc_inputs;
+
+/** Commands and latches. All 0/1. */
+typedef struct pneu_plc {
+  int level;      /* pneu_level */
+  int phase;      /* last command issued, pneu_phase */
+  int cmd_b, cmd_c, cmd_d; /* latched commands */
+  /* valve commands */
+  int supply;     /* program: supply port open; circuit: Р2 energised */
+  int drain_fast; /* program: open drain path */
+  int drain;      /* program: drain (both paths) allowed */
+  int feed2;      /* program: jet sensor feed 2 (listing f5) */
+  int sensor;     /* circuit: Р1 energised */
+  int brake;      /* D issued: Р3 switched (program) / pilot pressurised (circuit) */
+} pneu_plc;
+
+#define PNEU_PLC_NROOTS 3
+
+/** Reset to the start of a cycle and issue A. */
+void pneu_plc_start(pneu_plc *plc, int level);
+
+/** Event indicators: one per pending command (a latched command's indicator is +1). */
+void pneu_plc_roots(const pneu_plc *plc, const pneu_control_params *cp, const pneu_plc_inputs *in,
+                    double g[PNEU_PLC_NROOTS]);
+
+/**
+ * Indicator `which` crossed zero in `direction` (+1 rising, -1 falling): issue its command.
+ * Returns a bit mask of commands issued (1 << PNEU_PHASE_*), 0 if none (a falling crossing).
+ */
+unsigned pneu_plc_fire(pneu_plc *plc, int which, int direction);
+
+#endif

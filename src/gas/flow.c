@@ -1,0 +1,111 @@
+/*
+ * Mass flow through a restriction (include/pneudrive/gas.h), article eqs. (12)-(16).
+ *
+ * Notation: pu, Tu upstream pressure and temperature, pd downstream pressure, r = pd/pu in (0, 1),
+ * u the opening (0 closed, 1 nominal), f = π d²/4 the nominal area, R and k the gas constant and
+ * adiabatic exponent. All three laws have the form G = pu·φ(r)/sqrt(Tu) at a fixed opening.
+ *
+ * PNEU_FLOW_QUADRATIC, the article's law (eqs. 12-16): quadratic resistance ξ with the factor
+ * (pd/pu)^((k-1)/(2k)) the article adds for the temperature drop across the restriction,
+ *     G = u·f·sqrt((pu² - pd²)/(ξ·R·Tu))·(pd/pu)^((k-1)/(2k)).
+ * It has no choking: the flow keeps growing with pu - pd, as in the article.
+ *
+ * PNEU_FLOW_ISO6358: sonic conductance C [m³/(s·Pa)] and critical ratio b,
+ *     G = u·C·ρ0·pu·sqrt(T0/Tu)·ψ(r),  ψ = 1 (r <= b),  ψ = sqrt(1 - ((r - b)/(1 - b))²) (r > b),
+ * with the standard reference atmosphere ρ0 = 1.185 kg/m³, T0 = 293.15 K.
+ *
+ * PNEU_FLOW_NOZZLE: isentropic nozzle (Saint-Venant–Wantzel) with discharge coefficient cd,
+ *     G = u·cd·f·pu·sqrt(2k/((k-1)·R·Tu))·sqrt(r^(2/k) - r^((k+1)/k))  for r > r*,
+ * choked at its value at r* = (2/(k+1))^(k/(k-1)) for r <= r*, the maximum of the subsonic
+ * expression, so G and dG/dr are continuous at the choke point.
+ *
+ * Assumptions: ideal gas, adiabatic flow through the restriction, the upstream state is the
+ * stagnation state (the chamber velocity is negligible), the downstream jet is at pd.
+ *
+ * Laminar zone. Every law above has dG/dpd -> infinity as r -> 1 (G ~ sqrt(1 - r)), which makes the
+ * right-hand side of the chamber equations non-Lipschitz at Δp = 0: implicit solvers see an
+ * infinite Jacobian and stall when two volumes equalise. Physically, the flow at very small Δp is
+ * laminar, G ∝ Δp. So for r > r_lam the flow is linearised in (1 - r),
+ *     G(r) = G(r_lam)·(1 - r)/(1 - r_lam),
+ * which is continuous at r_lam (equal values, a finite kink in slope) and goes to 0 with finite
+ * slope at Δp = 0. r_lam is the restriction's value; outside (0, 1) the default 0.999 is used.
+ *
+ * Direction: the port with the higher pressure is upstream and gives Tu. The flow is computed for
+ * the ordered pair and its sign applied afterwards, so swapping the ports negates it exactly.
+ * Non-positive pressures are treated as a tiny positive pressure and non-positive temperatures as
+ * a tiny positive temperature, so the result stays finite (a solver's trial state may overshoot);
+ * NaN inputs propagate.
+ */
+#include <math.h>
+
+#include "pneudrive/gas.h"
+
+#define PNEU_PI_ 3.14159265358979323846
+/** [kg/m³] ISO 6358 reference density ρ0. */
+#define PNEU_ISO_RHO0_ 1.185
+/** [K] ISO 6358 reference temperature T0. */
+#define PNEU_ISO_T0_ 293.15
+/** [-] default laminar ratio when the restriction's r_lam is outside (0, 1). */
+#define PNEU_R_LAM_DEFAULT_ 0.999
+/** [Pa] floor for pressures, far below any physical state of the drive. */
+#define PNEU_P_FLOOR_ 1e-6
+/** [K] floor for temperatures. */
+#define PNEU_T_FLOOR_ 1e-6
+
+double pneu_area_of_diameter(double d) { return 0.25 * PNEU_PI_ * d * d; }
+
+static double floor_to(double x, double lo) { return x < lo ? lo : x; }
+
+/* Flow [kg/s] of the unlinearised law at pressure ratio ratio in (0, 1), pu > 0, Tu > 0, u > 0. */
+static double law_flow(const pneu_restriction *r, const pneu_gas *gas, double u, double pu,
+                       double Tu, double ratio) {
+  const double k = gas->k;
+  switch (r->law) {
+  case PNEU_FLOW_QUADRATIC: {
+    const double f = u * pneu_area_of_diameter(r->d);
+    return f * pu * sqrt((1.0 - ratio * ratio) / (r->xi * gas->R * Tu)) *
+           pow(ratio, (k - 1.0) / (2.0 * k));
+  }
+  case PNEU_FLOW_ISO6358: {
+    double psi = 1.0;
+    if (ratio > r->b) {
+      const double s = (ratio - r->b) / (1.0 - r->b);
+      psi = sqrt(fmax(0.0, 1.0 - s * s));
+    }
+    return u * r->C * PNEU_ISO_RHO0_ * pu * sqrt(PNEU_ISO_T0_ / Tu) * psi;
+  }
+  case PNEU_FLOW_NOZZLE: {
+    const double f = u * r->cd * pneu_area_of_diameter(r->d);
+    const double r_crit = pow(2.0 / (k + 1.0), k / (k - 1.0));
+    const double re = ratio > r_crit ? ratio : r_crit;
+    const double phi = sqrt(fmax(0.0, pow(re, 2.0 / k) - pow(re, (k + 1.0) / k)));
+    return f * pu * sqrt(2.0 * k / ((k - 1.0) * gas->R * Tu)) * phi;
+  }
+  }
+  return 0.0;
+}
+
+double pneu_flow(const pneu_restriction *r, const pneu_gas *gas, double u, double p_a, double T_a,
+                 double p_b, double T_b) {
+  if (!(u > 0.0)) return 0.0;
+  p_a = floor_to(p_a, PNEU_P_FLOOR_);
+  p_b = floor_to(p_b, PNEU_P_FLOOR_);
+  if (p_a == p_b) return 0.0;
+
+  const int forward = p_a > p_b;
+  const double pu = forward ? p_a : p_b;
+  const double pd = forward ? p_b : p_a;
+  const double Tu = floor_to(forward ? T_a : T_b, PNEU_T_FLOOR_);
+  const double ratio = pd / pu;
+
+  const double r_lam = (r->r_lam > 0.0 && r->r_lam < 1.0) ? r->r_lam : PNEU_R_LAM_DEFAULT_;
+  double G;
+  if (ratio > r_lam) {
+    /* (pu - pd)/pu rather than 1 - ratio: the subtraction is exact here (pd > pu/2), so the
+     * slope near Δp = 0 keeps full precision instead of losing it to the rounding of ratio. */
+    G = law_flow(r, gas, u, pu, Tu, r_lam) * (((pu - pd) / pu) / (1.0 - r_lam));
+  } else {
+    G = law_flow(r, gas, u, pu, Tu, ratio);
+  }
+  return forward ? G : -G;
+}

@@ -1,0 +1,272 @@
+/*
+ * Unit strings: "<number> <unit>" converted to an SI unit with udunits2 (include/pneudrive/io.h).
+ *
+ * Accepted text:  [space] NUMBER [space] [UNIT] [space] [gauge|abs|absolute] [space]
+ *   NUMBER   a decimal number in JSON/C syntax without hex, NaN or infinities ("6", "-1.5e-3")
+ *   UNIT     any udunits2 unit convertible to the SI unit asked for ("bar", "mm", "degC",
+ *            "l/min", "N.s/m", "m^2", "m²"); absent, "" or "1" means dimensionless (a bare
+ *            number is taken as SI, never guessed); it must not start with a number
+ *   gauge    only where allowed (absolute pressures): adds p_atm; "abs"/"absolute" is accepted
+ *            there as an explicit no-op
+ *
+ * The udunits2 unit system is read once (ut_read_xml(NULL), which honours UDUNITS2_XML_PATH)
+ * and cached; every use of udunits (whose parser is not reentrant) holds one mutex, udunits'
+ * own stderr messages are silenced while we call it (the caller's handler is restored), and
+ * the cache is freed when the library is unloaded or the program exits.
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include <ctype.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+#include <udunits2.h>
+
+#include "pneudrive/io.h"
+
+static pthread_mutex_t units_lock = PTHREAD_MUTEX_INITIALIZER;
+static ut_system *units_system; /* guarded by units_lock */
+
+static void units_free_cache(void) {
+  pthread_mutex_lock(&units_lock);
+  if (units_system) {
+    ut_error_message_handler prev = ut_set_error_message_handler(ut_ignore);
+    ut_free_system(units_system);
+    units_system = NULL;
+    ut_set_error_message_handler(prev);
+  }
+  pthread_mutex_unlock(&units_lock);
+}
+
+#if defined(__GNUC__)
+/* Runs at exit and on dlclose, unlike atexit(), whose handler would outlive an unloaded library. */
+static void units_destructor(void) __attribute__((destructor));
+static void units_destructor(void) { units_free_cache(); }
+#define PNEU_UNITS_REGISTER_CLEANUP() ((void)0)
+#else
+static int units_cleanup_registered;
+#define PNEU_UNITS_REGISTER_CLEANUP()                                        \
+  do {                                                                       \
+    if (!units_cleanup_registered) units_cleanup_registered = !atexit(units_free_cache); \
+  } while (0)
+#endif
+
+/* Caller holds units_lock with ut_ignore installed. */
+static ut_system *units_get(void) {
+  if (!units_system) {
+    units_system = ut_read_xml(NULL);
+    if (units_system) PNEU_UNITS_REGISTER_CLEANUP();
+  }
+  return units_system;
+}
+
+/* What a quantity of an SI unit is called, for "unit "kg" is not a length". */
+static const struct {
+  const char *unit, *what;
+} dimension_names[] = {
+    {"m", "a length"},
+    {"m^2", "an area"},
+    {"m^3", "a volume"},
+    {"s", "a time"},
+    {"kg", "a mass"},
+    {"K", "a temperature"},
+    {"Pa", "a pressure"},
+    {"N", "a force"},
+    {"m/s", "a speed"},
+    {"m/s^2", "an acceleration"},
+    {"N/m", "a stiffness"},
+    {"N.s/m", "a damping coefficient"},
+    {"kg/s", "a mass flow"},
+    {"m^3/s", "a volume flow"},
+    {"J/(kg.K)", "a specific gas constant"},
+    {"m^3/(s.Pa)", "a sonic conductance"},
+    {"1", "dimensionless"},
+};
+
+static const char *dimension_of(ut_system *sys, const ut_unit *si) {
+  for (size_t i = 0; i < sizeof dimension_names / sizeof dimension_names[0]; ++i) {
+    ut_unit *u = ut_parse(sys, dimension_names[i].unit, UT_ASCII);
+    int same = u && ut_are_convertible(u, si);
+    if (u) ut_free(u);
+    if (same) return dimension_names[i].what;
+  }
+  return NULL;
+}
+
+static int is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v'; }
+
+/* Length of a decimal number at s (sign, digits, fraction, exponent), 0 if none. */
+static size_t number_span(const char *s) {
+  size_t i = 0, digits = 0;
+  if (s[i] == '+' || s[i] == '-') ++i;
+  while (isdigit((unsigned char)s[i])) ++i, ++digits;
+  if (s[i] == '.') {
+    ++i;
+    while (isdigit((unsigned char)s[i])) ++i, ++digits;
+  }
+  if (!digits) return 0;
+  if (s[i] == 'e' || s[i] == 'E') {
+    size_t j = i + 1, ed = 0;
+    if (s[j] == '+' || s[j] == '-') ++j;
+    while (isdigit((unsigned char)s[j])) ++j, ++ed;
+    if (ed) i = j;
+  }
+  return i;
+}
+
+static int starts_with_word_ci(const char *s, const char *w) {
+  size_t n = strlen(w);
+  for (size_t i = 0; i < n; ++i)
+    if (tolower((unsigned char)s[i]) != w[i]) return 0;
+  return !isalpha((unsigned char)s[n]);
+}
+
+/* Strip a trailing whitespace-separated word w (case-insensitive) from [b, *e); 1 if found. */
+static int strip_suffix_word(const char *b, const char **e, const char *w) {
+  size_t n = strlen(w);
+  const char *end = *e;
+  if ((size_t)(end - b) < n) return 0;
+  const char *s = end - n;
+  for (size_t i = 0; i < n; ++i)
+    if (tolower((unsigned char)s[i]) != w[i]) return 0;
+  if (s > b && !is_space(s[-1])) return 0;
+  while (s > b && is_space(s[-1])) --s;
+  *e = s;
+  return 1;
+}
+
+pneu_status pneu_units_convert(const char *text, const char *si_unit, int gauge_ok,
+                               double p_atm, double *out, pneu_error *err) {
+  if (!text || !out) return pneu_error_set(err, PNEU_EINVAL, "no text or no output to convert");
+  if (!si_unit || !*si_unit) si_unit = "1";
+
+  const char *s = text;
+  while (is_space(*s)) ++s;
+  const char *end = s + strlen(s);
+  while (end > s && is_space(end[-1])) --end;
+  if (s == end)
+    return pneu_error_set(err, PNEU_EPARSE, "empty value; expected a number or \"<number> <unit>\"");
+
+  /* The number. */
+  {
+    const char *q = s + (*s == '+' || *s == '-');
+    if (starts_with_word_ci(q, "nan") || starts_with_word_ci(q, "inf") ||
+        starts_with_word_ci(q, "infinity"))
+      return pneu_error_set(err, PNEU_ERANGE, "\"%.*s\" is not a finite number", (int)(end - s), s);
+  }
+  size_t nlen = number_span(s);
+  if (nlen == 0)
+    return pneu_error_set(err, PNEU_EPARSE,
+                          "\"%.*s\" does not start with a number; expected \"<number> <unit>\", "
+                          "e.g. \"40 mm\"",
+                          (int)(end - s), s);
+  char numbuf[128];
+  if (nlen >= sizeof numbuf)
+    return pneu_error_set(err, PNEU_EPARSE, "number \"%.40s...\" is too long", s);
+  memcpy(numbuf, s, nlen);
+  numbuf[nlen] = '\0';
+  double value = strtod(numbuf, NULL);
+  if (!isfinite(value)) return pneu_error_set(err, PNEU_ERANGE, "%s overflows a double", numbuf);
+
+  /* "gauge" / "abs" suffix. */
+  const char *u = s + nlen;
+  while (u < end && is_space(*u)) ++u;
+  int gauge = 0;
+  const char *uend = end;
+  if (strip_suffix_word(u, &uend, "gauge")) {
+    if (!gauge_ok)
+      return pneu_error_set(err, PNEU_EUNIT,
+                            "\"gauge\" is not allowed here (only for absolute pressures)");
+    gauge = 1;
+  } else if (strip_suffix_word(u, &uend, "absolute") || strip_suffix_word(u, &uend, "abs")) {
+    if (!gauge_ok)
+      return pneu_error_set(err, PNEU_EUNIT,
+                            "\"abs\" is not allowed here (only for absolute pressures)");
+  }
+  if (gauge && uend == u)
+    return pneu_error_set(err, PNEU_EUNIT, "\"gauge\" needs a pressure unit, e.g. \"5 bar gauge\"");
+
+  char unitbuf[256];
+  size_t ulen = (size_t)(uend - u);
+  if (ulen >= sizeof unitbuf) return pneu_error_set(err, PNEU_EUNIT, "unit \"%.40s...\" is too long", u);
+  memcpy(unitbuf, u, ulen);
+  unitbuf[ulen] = '\0';
+  if (ulen == 0 && !gauge) {
+    /* A bare number: SI, whatever the unit. */
+    *out = value;
+    pneu_error_clear(err);
+    return PNEU_OK;
+  }
+  if ((isdigit((unsigned char)unitbuf[0]) || unitbuf[0] == '.' || unitbuf[0] == '+' ||
+       unitbuf[0] == '-') &&
+      strcmp(unitbuf, "1") != 0)
+    return pneu_error_set(err, PNEU_EUNIT, "unit \"%s\" must not start with a number", unitbuf);
+
+  pneu_status st = PNEU_OK;
+  pthread_mutex_lock(&units_lock);
+  ut_error_message_handler prev = ut_set_error_message_handler(ut_ignore);
+  ut_system *sys = units_get();
+  ut_unit *from = NULL, *to = NULL;
+  cv_converter *cv = NULL;
+  if (!sys) {
+    st = pneu_error_set(err, PNEU_EIO,
+                        "cannot read the udunits2 unit database (check UDUNITS2_XML_PATH)");
+    goto done;
+  }
+  to = ut_parse(sys, si_unit, UT_UTF8);
+  if (!to) {
+    st = pneu_error_set(err, PNEU_EINVAL, "internal: SI unit \"%s\" is unknown to udunits2", si_unit);
+    goto done;
+  }
+  from = ut_parse(sys, unitbuf, UT_UTF8);
+  if (!from) {
+    st = pneu_error_set(err, PNEU_EUNIT, "unit \"%s\" is not a known unit; expected a unit convertible to %s",
+                        unitbuf, si_unit);
+    goto done;
+  }
+  if (!ut_are_convertible(from, to)) {
+    const char *what = dimension_of(sys, to);
+    if (what && strcmp(what, "dimensionless") == 0)
+      st = pneu_error_set(err, PNEU_EUNIT,
+                          "unit \"%s\" is not dimensionless; give a plain number or a unit "
+                          "convertible to 1 (e.g. \"%%\")",
+                          unitbuf);
+    else if (what)
+      st = pneu_error_set(err, PNEU_EUNIT, "unit \"%s\" is not %s; expected a unit convertible to %s",
+                          unitbuf, what, si_unit);
+    else
+      st = pneu_error_set(err, PNEU_EUNIT, "unit \"%s\" is not convertible to %s", unitbuf, si_unit);
+    goto done;
+  }
+  if (gauge) {
+    ut_unit *pa = ut_parse(sys, "Pa", UT_ASCII);
+    int is_pressure = pa && ut_are_convertible(to, pa);
+    if (pa) ut_free(pa);
+    if (!is_pressure) {
+      st = pneu_error_set(err, PNEU_EUNIT, "\"gauge\" is only allowed for pressures");
+      goto done;
+    }
+  }
+  cv = ut_get_converter(from, to);
+  if (!cv) {
+    st = pneu_error_set(err, PNEU_EUNIT, "cannot convert unit \"%s\" to %s", unitbuf, si_unit);
+    goto done;
+  }
+  value = cv_convert_double(cv, value);
+  if (gauge) value += p_atm;
+  if (!isfinite(value)) {
+    st = pneu_error_set(err, PNEU_ERANGE, "\"%.*s\" overflows a double in %s", (int)(end - s), s,
+                        si_unit);
+    goto done;
+  }
+  *out = value;
+done:
+  if (cv) cv_free(cv);
+  if (from) ut_free(from);
+  if (to) ut_free(to);
+  ut_set_error_message_handler(prev);
+  pthread_mutex_unlock(&units_lock);
+  if (st == PNEU_OK) pneu_error_clear(err);
+  return st;
+}
