@@ -187,7 +187,7 @@ static const pneu_param_info table[] = {
          "Fig. 5", "listing", "supply and drain closed, C (program level)"),
     REAL("control.x_target", control.x_target, 0.363, 0, 10, 0, "m", "E", "Fig. 1", "assumed",
          "target coordinate E for the positioning error ΔL"),
-    REAL("control.dp_slow", control.dp_slow, 0.3e5, 0, 1e6, MINO, "Pa", "", "(20)", "assumed",
+    REAL("control.dp_slow", control.dp_slow, 1.0e5, 0, 1e6, MINO, "Pa", "", "(20)", "assumed",
          "ДД signal P3 - P4 read as B (circuit level)"),
     REAL("control.dp_brake", control.dp_brake, 1.0e5, 0, 1e6, MINO, "Pa", "", "(15)", "assumed",
          "ДД signal P4 - p_a read as D (circuit level)"),
@@ -197,7 +197,7 @@ static const pneu_param_info table[] = {
           "spool 2 (Р2, main distributor)"),
     SPOOL("spool3", control.spool3, "(19)", 0.03, 1000, 5, 0.5, 0.002, 7.853981634e-5, 0, 5,
           "spool 3 (Р3, pilot-operated brake distributor)"),
-    SPOOL("spool4", control.spool4, "(20)", 0.03, 2000, 1.5, 0.3, 0.002, 7.853981634e-5, 0, 5,
+    SPOOL("spool4", control.spool4, "(20)", 0.03, 2000, 4, 0.3, 0.002, 7.853981634e-5, 0, 5,
           "spool 4 (discrete-proportional drain device)"),
 
     /* initial state */

@@ -1,0 +1,173 @@
+/* pneudrive run: simulate one positioning cycle. */
+#define _POSIX_C_SOURCE 200809L
+#include <sys/stat.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+
+#define MAX_SETS 256
+
+static const char run_help[] =
+    "usage: pneudrive run CONFIG [options]\n"
+    "\n"
+    "Simulate one positioning cycle of the drive described by CONFIG (JSON) and print a summary.\n"
+    "\n"
+    "options:\n"
+    "  -o, --output FILE.csv   write the trace (one row per output instant and per event)\n"
+    "  --set KEY=VALUE         override a parameter, e.g. --set cylinder.bore=\"40 mm\" (repeatable)\n"
+    "  --t-end S               end of the simulated interval [s]\n"
+    "  --dt-out S              output interval [s]\n"
+    "  --solver bdf|rk45       CVODE BDF (default) or ARKODE Dormand-Prince 5(4)\n"
+    "  --rtol R                relative tolerance\n"
+    "  --atol A                absolute tolerance (fraction of each state's scale)\n"
+    "  -q, --quiet             no summary\n"
+    "  -h, --help              this help\n"
+    "\n"
+    "exit status: 0 success, 1 input or simulation error, 2 usage error\n"
+    "\n"
+    "example:\n"
+    "  pneudrive run examples/paper.json -o out/paper.csv --set control.x_slow=\"300 mm\"\n";
+
+typedef struct run_opts {
+  const char *config, *output;
+  const char *sets[MAX_SETS + 8];
+  int nsets, quiet;
+  char owned[8][96];
+  int nowned;
+} run_opts;
+
+static int add_set(run_opts *o, const char *key, const char *value) {
+  if (o->nowned >= 8) return 1;
+  snprintf(o->owned[o->nowned], sizeof o->owned[0], "%s=%s", key, value);
+  o->sets[o->nsets++] = o->owned[o->nowned++];
+  return 0;
+}
+
+static int parse(int argc, char **argv, run_opts *o) {
+  for (int i = 1; i < argc; ++i) {
+    const char *v = NULL;
+    int missing = 0;
+    const char *a = argv[i];
+    if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+      fputs(run_help, stdout);
+      exit(CLI_OK);
+    } else if (strcmp(a, "-q") == 0 || strcmp(a, "--quiet") == 0) {
+      o->quiet = 1;
+    } else if (cli_opt(argc, argv, &i, "--output", "-o", &v, &missing)) {
+      if (!missing) o->output = v;
+    } else if (cli_opt(argc, argv, &i, "--set", NULL, &v, &missing)) {
+      if (!missing) {
+        if (o->nsets >= MAX_SETS) {
+          cli_error("too many --set options (at most %d)", MAX_SETS);
+          return CLI_USAGE;
+        }
+        o->sets[o->nsets++] = v;
+      }
+    } else if (cli_opt(argc, argv, &i, "--t-end", NULL, &v, &missing)) {
+      if (!missing) add_set(o, "sim.t_end", v);
+    } else if (cli_opt(argc, argv, &i, "--dt-out", NULL, &v, &missing)) {
+      if (!missing) add_set(o, "sim.dt_out", v);
+    } else if (cli_opt(argc, argv, &i, "--rtol", NULL, &v, &missing)) {
+      if (!missing) add_set(o, "sim.rtol", v);
+    } else if (cli_opt(argc, argv, &i, "--atol", NULL, &v, &missing)) {
+      if (!missing) add_set(o, "sim.atol", v);
+    } else if (cli_opt(argc, argv, &i, "--solver", NULL, &v, &missing)) {
+      if (!missing) {
+        if (strcmp(v, "bdf") != 0 && strcmp(v, "rk45") != 0) {
+          cli_error("--solver: \"%s\" is not one of bdf|rk45", v);
+          return CLI_USAGE;
+        }
+        add_set(o, "sim.solver", v);
+      }
+    } else if (a[0] == '-' && a[1] != '\0') {
+      cli_error("run: unknown option \"%s\" (try pneudrive run --help)", a);
+      return CLI_USAGE;
+    } else if (!o->config) {
+      o->config = a;
+    } else {
+      cli_error("run: unexpected argument \"%s\"", a);
+      return CLI_USAGE;
+    }
+    if (missing) {
+      cli_error("run: option %s needs a value", a);
+      return CLI_USAGE;
+    }
+  }
+  if (!o->config) {
+    cli_error("run: missing CONFIG (try pneudrive run --help)");
+    return CLI_USAGE;
+  }
+  return CLI_OK;
+}
+
+/* 1 if the two paths name the same existing file. */
+static int same_file(const char *a, const char *b) {
+  struct stat sa, sb;
+  if (stat(a, &sa) != 0 || stat(b, &sb) != 0) return 0;
+  return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+static void summary(const pneu_params *p, const pneu_trace *tr, const pneu_result *r,
+                    const char *config) {
+  static const char *levels[] = {"program", "circuit"};
+  printf("pneudrive run %s: %s level, %s, rtol %g\n", config, levels[p->control.level],
+         pneu_solver_name((pneu_solver)p->sim.solver), p->sim.rtol);
+  for (size_t i = 0; i < tr->nevents; ++i) {
+    const pneu_event *e = &tr->events[i];
+    if (e->kind != PNEU_EVENT_COMMAND && e->kind != PNEU_EVENT_BRAKE &&
+        e->kind != PNEU_EVENT_STOPPED)
+      continue;
+    printf("  t = %8.4f s   x = %8.5f m   v = %7.4f m/s   %s\n", e->t, e->x, e->v, e->what);
+  }
+  if (r->stopped)
+    printf("  stopped at t = %.4f s, x = %.5f m (target %.5f m, error %+.2f mm)\n", r->t_stop,
+           r->x_stop, r->x_target, 1e3 * r->error);
+  else
+    printf("  not stopped by t = %.4f s: x = %.5f m (target %.5f m)\n", r->t_end, r->x_stop,
+           r->x_target);
+  printf("  peak speed %.3f m/s\n", r->v_max);
+  printf("  solver: %ld steps, %ld RHS evaluations, %ld Jacobians, %ld events\n", r->stats.steps,
+         r->stats.rhs_evals, r->stats.jac_evals, r->stats.events);
+}
+
+int cli_run(int argc, char **argv) {
+  run_opts o = {0};
+  int rc = parse(argc, argv, &o);
+  if (rc) return rc;
+  pneu_params p;
+  if ((rc = cli_load(&p, o.config, o.sets, o.nsets))) return rc;
+  if (o.output && same_file(o.output, o.config)) {
+    cli_error("%s: output file is the input file; refusing to overwrite it", o.output);
+    return CLI_FAIL;
+  }
+  pneu_error err;
+  pneu_sim *sim;
+  if (pneu_sim_create(&sim, &p, &err)) {
+    cli_error("%s: %s", o.config, err.message);
+    return CLI_FAIL;
+  }
+  pneu_trace tr;
+  pneu_trace_init(&tr);
+  pneu_result res;
+  rc = CLI_OK;
+  if (pneu_sim_run(sim, &tr, &res, &err)) {
+    cli_error("%s: %s", o.config, err.message);
+    rc = CLI_FAIL;
+  } else {
+    if (!o.quiet) summary(&p, &tr, &res, o.config);
+    if (o.output) {
+      if (pneu_trace_write_csv(&tr, o.output, &err)) {
+        cli_error("%s", err.message);
+        rc = CLI_FAIL;
+      } else if (!o.quiet) {
+        printf("  wrote %s (%zu rows)\n", o.output, tr.rows);
+      }
+    }
+  }
+  pneu_trace_free(&tr);
+  pneu_sim_destroy(sim);
+  return rc;
+}

@@ -1,0 +1,109 @@
+/* pneudrive: command-line entry point and subcommand dispatch. */
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+
+static const char usage[] =
+    "usage: pneudrive <command> [options]\n"
+    "\n"
+    "Simulate, analyse and tune automated pneumatic positioning drives.\n"
+    "\n"
+    "commands:\n"
+    "  run CONFIG      simulate one positioning cycle and write its trace\n"
+    "  check CONFIG    validate a parameter file (no simulation)\n"
+    "  params          list every parameter: key, default, unit, range, symbol\n"
+    "\n"
+    "  pneudrive <command> --help   shows the options of a command, with an example\n"
+    "  pneudrive --version          prints the version\n"
+    "\n"
+    "example:\n"
+    "  pneudrive run examples/paper.json -o out/paper.csv\n";
+
+typedef struct command {
+  const char *name;
+  int (*fn)(int, char **);
+} command;
+
+static const command commands[] = {
+    {"run", cli_run},
+    {"check", cli_check},
+    {"params", cli_params},
+};
+
+void cli_error(const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  fputs("pneudrive: ", stderr);
+  vfprintf(stderr, fmt, ap);
+  fputc('\n', stderr);
+  va_end(ap);
+}
+
+int cli_opt(int argc, char **argv, int *i, const char *name, const char *short_name,
+            const char **value, int *missing) {
+  const char *a = argv[*i];
+  size_t n = strlen(name);
+  *missing = 0;
+  if (strncmp(a, name, n) == 0 && a[n] == '=') {
+    *value = a + n + 1;
+    return 1;
+  }
+  if (strcmp(a, name) == 0 || (short_name && strcmp(a, short_name) == 0)) {
+    if (*i + 1 >= argc) {
+      *missing = 1;
+      return 1;
+    }
+    *value = argv[++*i];
+    return 1;
+  }
+  return 0;
+}
+
+int cli_number(const char *text, double *out) {
+  char *end;
+  double v = strtod(text, &end);
+  if (end == text || *end != '\0' || !(v > 0) || v > 1e300) return 1;
+  *out = v;
+  return 0;
+}
+
+int cli_load(pneu_params *p, const char *config, const char *const *sets, int nsets) {
+  pneu_error err;
+  pneu_params_default(p);
+  if (pneu_params_load_file(p, config, &err)) {
+    cli_error("%s", err.message);
+    return CLI_FAIL;
+  }
+  for (int i = 0; i < nsets; ++i)
+    if (pneu_params_set(p, sets[i], &err)) {
+      cli_error("%s", err.message);
+      return CLI_FAIL;
+    }
+  if (pneu_params_validate(p, &err)) {
+    cli_error("%s%s", nsets ? "after --set: " : "", err.message);
+    return CLI_FAIL;
+  }
+  return CLI_OK;
+}
+
+int main(int argc, char **argv) {
+  if (argc < 2) {
+    fputs(usage, stderr);
+    return CLI_USAGE;
+  }
+  if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 || strcmp(argv[1], "help") == 0) {
+    fputs(usage, stdout);
+    return CLI_OK;
+  }
+  if (strcmp(argv[1], "--version") == 0) {
+    printf("pneudrive %s\n", PNEUDRIVE_VERSION_STRING);
+    return CLI_OK;
+  }
+  for (size_t i = 0; i < sizeof commands / sizeof commands[0]; ++i)
+    if (strcmp(argv[1], commands[i].name) == 0) return commands[i].fn(argc - 1, argv + 1);
+  cli_error("unknown command \"%s\" (try pneudrive --help)", argv[1]);
+  return CLI_USAGE;
+}
