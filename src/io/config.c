@@ -551,8 +551,8 @@ static pneu_status apply_table(const loader *ld, const pneu_param_info *in, cons
                   i + 1, json_kind(pt));
     if (json_array_size(pt) != 2)
       return fail(ld, PNEU_ETYPE, at, in->key,
-                  "point %zu: expected an [x, y] pair, got an array of %zu values", i + 1,
-                  json_array_size(pt));
+                  "point %zu: expected an [x, y] pair, got an array of %zu value%s", i + 1,
+                  json_array_size(pt), json_array_size(pt) == 1 ? "" : "s");
     char atx[PATH_CAP + 8], aty[PATH_CAP + 8];
     snprintf(atx, sizeof atx, "%s[0]", at);
     snprintf(aty, sizeof aty, "%s[1]", at);
@@ -649,7 +649,7 @@ static void suggest(const char *key, char *buf, size_t size) {
       if (k[end] == '\0') break;
     }
   }
-  size_t limit = lk / 3 < 3 ? lk / 3 : 3;
+  size_t ll = strlen(lastk), limit = ll / 3 < 3 ? ll / 3 : 3;
   if (limit < 1) limit = 1;
   if (cand && best <= limit) {
     snprintf(buf, size, " (did you mean \"%.*s\"?)", (int)cand_len, cand);

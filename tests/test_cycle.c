@@ -1,0 +1,166 @@
+/*
+ * The whole cycle: both example files run to the stop with both solvers; BDF (CVODE) and
+ * Dormand–Prince (ARKODE) agree; results converge as the tolerance tightens; a closed chamber
+ * keeps its gas mass; the carriage stays at rest once braked.
+ */
+#include "test_util.h"
+
+#include <string.h>
+
+#include "pneudrive/pneudrive.h"
+
+typedef struct run {
+  pneu_result r;
+  pneu_trace tr;
+} run;
+
+static void load(pneu_params *p, const char *file) {
+  pneu_error err;
+  char path[512];
+  snprintf(path, sizeof path, "%s/examples/%s", PNEU_SOURCE_DIR, file);
+  pneu_params_default(p);
+  if (pneu_params_load_file(p, path, &err)) {
+    print_error("%s\n", err.message);
+    fail();
+  }
+}
+
+static void simulate(const pneu_params *p, run *out) {
+  pneu_error err;
+  pneu_sim *s;
+  pneu_trace_init(&out->tr);
+  if (pneu_sim_create(&s, p, &err) || pneu_sim_run(s, &out->tr, &out->r, &err)) {
+    print_error("%s\n", err.message);
+    fail();
+  }
+  pneu_sim_destroy(s);
+}
+
+/* BDF and rk45 agree on a cycle: final position within 1e-4 m, switch times within 1 ms. */
+static void solvers_agree(const char *file) {
+  pneu_params p;
+  load(&p, file);
+  run a, b;
+  p.sim.solver = PNEU_SOLVER_BDF;
+  simulate(&p, &a);
+  p.sim.solver = PNEU_SOLVER_RK45;
+  simulate(&p, &b);
+  assert_true(a.r.stopped);
+  assert_true(b.r.stopped);
+  assert_close(a.r.x_stop, b.r.x_stop, 1e-4);
+  assert_close(a.r.t_stop, b.r.t_stop, 1e-3);
+  for (int k = 1; k < 4; ++k) {
+    if (isnan(a.r.t_cmd[k]) && isnan(b.r.t_cmd[k])) continue;
+    assert_close(a.r.t_cmd[k], b.r.t_cmd[k], 1e-3);
+  }
+  assert_true(!isnan(a.r.t_cmd[1]) && !isnan(a.r.t_cmd[3])); /* B and D were issued */
+  pneu_trace_free(&a.tr);
+  pneu_trace_free(&b.tr);
+}
+
+static void solvers_agree_program(void **state) {
+  (void)state;
+  solvers_agree("paper.json");
+}
+
+static void solvers_agree_circuit(void **state) {
+  (void)state;
+  solvers_agree("paper_circuit.json");
+}
+
+static void spring_brake_stops(void **state) {
+  (void)state;
+  pneu_params p;
+  load(&p, "paper.json");
+  p.brake.type = PNEU_BRAKE_SPRING;
+  run a;
+  simulate(&p, &a);
+  assert_true(a.r.stopped);
+  assert_close(a.r.x_stop, p.control.x_brake, 5e-3);
+  pneu_trace_free(&a.tr);
+}
+
+/* Tightening rtol converges: the error of x_stop and t_stop against rtol 1e-10 shrinks. */
+static void converges_with_tolerance(void **state) {
+  (void)state;
+  pneu_params p;
+  load(&p, "paper.json");
+  p.sim.rtol = 1e-10;
+  p.sim.atol = 1e-10;
+  run ref;
+  simulate(&p, &ref);
+  const double rtols[] = {1e-4, 1e-6, 1e-8};
+  const double tol_x[] = {2e-3, 1e-4, 1e-6};
+  double prev = INFINITY;
+  for (int i = 0; i < 3; ++i) {
+    p.sim.rtol = p.sim.atol = rtols[i];
+    run a;
+    simulate(&p, &a);
+    double ex = fabs(a.r.x_stop - ref.r.x_stop);
+    double et = fabs(a.r.t_stop - ref.r.t_stop);
+    assert_close(a.r.x_stop, ref.r.x_stop, tol_x[i]);
+    assert_close(a.r.t_cmd[1], ref.r.t_cmd[1], 100 * tol_x[i]);
+    assert_true(ex + et <= prev + 1e-12);
+    prev = ex + et;
+    pneu_trace_free(&a.tr);
+  }
+  pneu_trace_free(&ref.tr);
+}
+
+/* After C (supply and drain closed) chamber 2 is sealed: its gas mass p2·W2/(R·T(p2)) stays
+ * constant while the piston compresses it (mass conservation through events and restarts). */
+static void sealed_chamber_keeps_mass(void **state) {
+  (void)state;
+  pneu_params p;
+  load(&p, "paper.json");
+  p.control.x_close = p.control.x_brake + 1e-4; /* close just after the brake command */
+  p.sim.rtol = 1e-8;
+  p.sim.atol = 1e-8;
+  run a;
+  simulate(&p, &a);
+  assert_false(isnan(a.r.t_cmd[2]));
+  const double S = 3.14159265358979323846 * p.cylinder.bore * p.cylinder.bore / 4;
+  double m0 = NAN;
+  int n = 0;
+  for (size_t i = 0; i < a.tr.rows; ++i) {
+    const double *row = pneu_trace_row(&a.tr, i);
+    if (row[PNEU_COL_TIME] < a.r.t_cmd[2]) continue;
+    const double W2 = S * (p.cylinder.stroke - row[PNEU_COL_X] + p.cylinder.x02);
+    const double m = pneu_chamber_mass(&p.gas, row[PNEU_COL_P2], W2);
+    if (isnan(m0)) m0 = m;
+    assert_rel(m, m0, 1e-6);
+    ++n;
+  }
+  assert_true(n > 5);
+  pneu_trace_free(&a.tr);
+}
+
+/* Once at rest braked, the carriage does not move although the chambers still push. */
+static void braked_carriage_stays(void **state) {
+  (void)state;
+  pneu_params p;
+  load(&p, "paper.json");
+  p.sim.t_hold = 0.2;
+  run a;
+  simulate(&p, &a);
+  assert_true(a.r.stopped);
+  for (size_t i = 0; i < a.tr.rows; ++i) {
+    const double *row = pneu_trace_row(&a.tr, i);
+    if (row[PNEU_COL_TIME] < a.r.t_stop) continue;
+    assert_close(row[PNEU_COL_X], a.r.x_stop, 1e-12);
+    assert_close(row[PNEU_COL_V], 0.0, 1e-12);
+    /* friction holds the net force, within the static limit plus the brake */
+    assert_true(fabs(row[PNEU_COL_FFRIC]) <= p.carriage.F_static + row[PNEU_COL_FBRAKE] + 1e-9);
+  }
+  assert_close(pneu_trace_row(&a.tr, a.tr.rows - 1)[PNEU_COL_TIME], a.r.t_stop + 0.2, 1e-9);
+  pneu_trace_free(&a.tr);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(solvers_agree_program),    cmocka_unit_test(solvers_agree_circuit),
+      cmocka_unit_test(spring_brake_stops),       cmocka_unit_test(converges_with_tolerance),
+      cmocka_unit_test(sealed_chamber_keeps_mass), cmocka_unit_test(braked_carriage_stays),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
