@@ -311,7 +311,10 @@ void pneu_param_range_text(const pneu_param_info *in, char *buf, size_t size) {
 
 static pneu_status order_error(pneu_error *err, const char *a, double va, const char *rel,
                                const char *b, double vb) {
-  return pneu_error_set(err, PNEU_ECONSIST, "%s: %g must be %s %s (%g)", a, va, rel, b, vb);
+  const pneu_param_info *in = pneu_param_find(a);
+  const char *unit = in && strcmp(in->unit, "1") != 0 ? in->unit : "";
+  return pneu_error_set(err, PNEU_ECONSIST, "%s: %g %s must be %s %s (%g %s)", a, va, unit, rel, b,
+                        vb, unit);
 }
 
 pneu_status pneu_params_validate(const pneu_params *p, pneu_error *err) {

@@ -136,8 +136,8 @@ static int strip_suffix_word(const char *b, const char **e, const char *w) {
   return 1;
 }
 
-pneu_status pneu_units_convert(const char *text, const char *si_unit, int gauge_ok,
-                               double p_atm, double *out, pneu_error *err) {
+static pneu_status convert(const char *text, const char *si_unit, int gauge_ok, double p_atm,
+                           double *out, pneu_error *err) {
   if (!text || !out) return pneu_error_set(err, PNEU_EINVAL, "no text or no output to convert");
   if (!si_unit || !*si_unit) si_unit = "1";
 
@@ -268,5 +268,14 @@ done:
   ut_set_error_message_handler(prev);
   pthread_mutex_unlock(&units_lock);
   if (st == PNEU_OK) pneu_error_clear(err);
+  return st;
+}
+
+pneu_status pneu_units_convert(const char *text, const char *si_unit, int gauge_ok,
+                               double p_atm, double *out, pneu_error *err) {
+  pneu_status st = convert(text, si_unit, gauge_ok, p_atm, out, err);
+  if (st != PNEU_OK && err) /* messages quote the text: keep them on one line */
+    for (char *c = err->message; *c; ++c)
+      if ((unsigned char)*c < 0x20 || *c == 0x7f) *c = ' ';
   return st;
 }
