@@ -10,6 +10,15 @@ endif()
 
 option(PNEU_WERROR "Treat warnings as errors" OFF)
 option(PNEU_BUILD_TESTS "Build the tests" ON)
+option(PNEU_FUZZ "Build the libFuzzer targets in fuzz/ (clang; instruments the whole build)" OFF)
+if(PNEU_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "PNEU_FUZZ needs clang: cmake -DCMAKE_C_COMPILER=clang -DPNEU_FUZZ=ON")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 include(GNUInstallDirs)
 find_package(PkgConfig REQUIRED)
@@ -27,7 +36,8 @@ endif()
 
 # The library, one folder per layer (see docs/architecture in README).
 file(GLOB PNEU_LIB_SOURCES CONFIGURE_DEPENDS
-  src/gas/*.c src/mech/*.c src/valve/*.c src/control/*.c src/circuit/*.c src/solve/*.c src/io/*.c)
+  src/gas/*.c src/mech/*.c src/valve/*.c src/control/*.c src/circuit/*.c src/solve/*.c src/fit/*.c
+  src/io/*.c)
 add_library(pneudrive ${PNEU_LIB_SOURCES})
 target_include_directories(pneudrive
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
@@ -54,3 +64,4 @@ if(PNEU_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+add_subdirectory(fuzz)

@@ -36,6 +36,7 @@
 #include <string.h>
 
 #include "pneudrive/io.h"
+#include "io/jsonpos.h"
 
 #define PATH_CAP 512          /* longest key path kept by the scanner and in messages */
 #define SCAN_DEPTH 64         /* deeper values are skipped by the scanner, not descended */
@@ -1071,4 +1072,14 @@ pneu_status pneu_params_write_json(const pneu_params *p, FILE *f, pneu_error *er
   }
   json_decref(root);
   return st;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Shared with other readers of JSON files (src/io/jsonpos.h)                                  */
+
+int pneu_json_locate(const char *text, size_t len, const char *path, int *line, int *col) {
+  size_t off;
+  if (!text_find(text, len, path, &off)) return 0;
+  text_linecol(text, len, off, line, col);
+  return 1;
 }

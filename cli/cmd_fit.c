@@ -1,0 +1,218 @@
+/* pneudrive fit: identify unknown coefficients from targets or a measured trace (NLopt). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "pneudrive/fit.h"
+#include "pneudrive/output.h"
+
+#define MAX_SETS 256
+
+static const char fit_help[] =
+    "usage: pneudrive fit CONFIG --free KEY:LO:HI [--free ...] (--targets FILE | --trace FILE.csv\n"
+    "                     [--columns time_s,x_m,p1_Pa,...]) [-o FITTED.json] [options]\n"
+    "\n"
+    "Identify unknown coefficients: bounded least squares with NLopt BOBYQA from several starts.\n"
+    "Targets are cycle features with tolerances (weights), e.g. examples/paper_targets.json:\n"
+    "  {\"targets\": [{\"feature\": \"steady.v_mean_m_s\", \"value\": 0.85, \"tol\": 0.05}, ...]}\n"
+    "features: <stage>.<field>, stage acceleration|steady|deceleration|positioning|braking, field\n"
+    "t_start_s|t_end_s|v_mean_m_s|v_max_m_s|v_min_m_s|p1_end_Pa|p2_end_Pa|p1_mean_Pa|p2_mean_Pa|x_end_m;\n"
+    "or final.t_stop_s|final.x_stop_m|final.error_m|final.v_max_m_s.\n"
+    "A trace is a CSV with a time_s column (as written by pneudrive run -o); the model is resampled\n"
+    "at its instants and fitted in least squares over --columns (default: every known column).\n"
+    "\n"
+    "options:\n"
+    "  --free KEY:LO:HI      a free parameter and its bounds; units allowed (valve.supply.d:4 mm:8 mm)\n"
+    "  --targets FILE        target features (JSON)\n"
+    "  --trace FILE.csv      measured trace\n"
+    "  --columns LIST        columns of the trace to fit\n"
+    "  -o, --output FILE     write the complete fitted parameter file\n"
+    "  --starts N            BOBYQA starts (default 6)\n"
+    "  --max-evals N         model evaluations per start (default 300)\n"
+    "  --seed S              seed of the start points (default 1)\n"
+    "  --set KEY=VALUE       override a parameter of CONFIG first (repeatable)\n"
+    "  -q, --quiet           no progress lines\n"
+    "\n"
+    "example:\n"
+    "  pneudrive fit examples/paper.json --targets examples/paper_targets.json \\\n"
+    "      --free valve.supply.d:4mm:9mm --free carriage.F_coulomb:0:40 -o out/fitted.json\n";
+
+typedef struct progress_state {
+  int quiet;
+  double best;
+  const pneu_fit_free *fr;
+} progress_state;
+
+static void progress(void *user, int eval, double cost, double best, const double *x, int n) {
+  progress_state *ps = user;
+  if (ps->quiet || !(best < ps->best)) return;
+  ps->best = best;
+  printf("  eval %4d  cost %-11.5g best %-11.5g", eval, cost, best);
+  for (int j = 0; j < n; ++j) printf("  %s=%.6g", ps->fr[j].key, x[j]);
+  putchar('\n');
+}
+
+static pneu_status write_params(FILE *f, void *ctx, pneu_error *err) {
+  return pneu_params_write_json(ctx, f, err);
+}
+
+static int positive_int(const char *v, int *out) {
+  char *end;
+  long k = strtol(v, &end, 10);
+  if (end == v || *end || k < 1 || k > 1000000) return 1;
+  *out = (int)k;
+  return 0;
+}
+
+int cli_fit(int argc, char **argv) {
+  const char *config = NULL, *targets_path = NULL, *trace_path = NULL, *columns = NULL,
+             *output = NULL;
+  const char *sets[MAX_SETS];
+  int nsets = 0, nfree = 0, quiet = 0;
+  pneu_fit_free fr[PNEU_FIT_MAX_FREE];
+  pneu_fit_options opt = pneu_fit_default_options();
+  pneu_error err;
+  for (int i = 1; i < argc; ++i) {
+    const char *v = NULL, *a = argv[i];
+    int missing = 0;
+    if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+      fputs(fit_help, stdout);
+      return CLI_OK;
+    } else if (strcmp(a, "-q") == 0 || strcmp(a, "--quiet") == 0) {
+      quiet = 1;
+    } else if (cli_opt(argc, argv, &i, "--free", NULL, &v, &missing)) {
+      if (!missing) {
+        if (nfree >= PNEU_FIT_MAX_FREE) {
+          cli_error("fit: at most %d --free parameters", PNEU_FIT_MAX_FREE);
+          return CLI_USAGE;
+        }
+        if (pneu_fit_parse_free(v, &fr[nfree], &err)) {
+          cli_error("%s", err.message);
+          return CLI_FAIL;
+        }
+        ++nfree;
+      }
+    } else if (cli_opt(argc, argv, &i, "--targets", NULL, &v, &missing)) {
+      targets_path = v;
+    } else if (cli_opt(argc, argv, &i, "--trace", NULL, &v, &missing)) {
+      trace_path = v;
+    } else if (cli_opt(argc, argv, &i, "--columns", NULL, &v, &missing)) {
+      columns = v;
+    } else if (cli_opt(argc, argv, &i, "--output", "-o", &v, &missing)) {
+      output = v;
+    } else if (cli_opt(argc, argv, &i, "--set", NULL, &v, &missing)) {
+      if (!missing && nsets < MAX_SETS) sets[nsets++] = v;
+    } else if (cli_opt(argc, argv, &i, "--starts", NULL, &v, &missing)) {
+      if (!missing && positive_int(v, &opt.starts)) {
+        cli_error("--starts: \"%s\" is not a positive integer", v);
+        return CLI_USAGE;
+      }
+    } else if (cli_opt(argc, argv, &i, "--max-evals", NULL, &v, &missing)) {
+      if (!missing && positive_int(v, &opt.max_evals)) {
+        cli_error("--max-evals: \"%s\" is not a positive integer", v);
+        return CLI_USAGE;
+      }
+    } else if (cli_opt(argc, argv, &i, "--seed", NULL, &v, &missing)) {
+      int s;
+      if (!missing && positive_int(v, &s)) {
+        cli_error("--seed: \"%s\" is not a positive integer", v);
+        return CLI_USAGE;
+      }
+      if (!missing) opt.seed = (unsigned)s;
+    } else if (a[0] == '-' && a[1]) {
+      cli_error("fit: unknown option \"%s\" (try pneudrive fit --help)", a);
+      return CLI_USAGE;
+    } else if (!config) {
+      config = a;
+    } else {
+      cli_error("fit: unexpected argument \"%s\"", a);
+      return CLI_USAGE;
+    }
+    if (missing) {
+      cli_error("fit: option %s needs a value", a);
+      return CLI_USAGE;
+    }
+  }
+  if (!config || nfree == 0 || (!targets_path) == (!trace_path)) {
+    cli_error("fit: need CONFIG, at least one --free and exactly one of --targets, --trace "
+              "(try pneudrive fit --help)");
+    return CLI_USAGE;
+  }
+  pneu_params p;
+  int rc = cli_load(&p, config, sets, nsets);
+  if (rc) return rc;
+  pneu_fit_target tg[PNEU_FIT_MAX_TARGETS];
+  int ntg = 0;
+  pneu_fit_data data = {0};
+  if (targets_path && pneu_fit_load_targets(targets_path, tg, PNEU_FIT_MAX_TARGETS, &ntg, &err)) {
+    cli_error("%s", err.message);
+    return CLI_FAIL;
+  }
+  if (trace_path && pneu_fit_load_trace(trace_path, columns, &data, &err)) {
+    cli_error("%s", err.message);
+    return CLI_FAIL;
+  }
+  progress_state ps = {.quiet = quiet, .best = INFINITY, .fr = fr};
+  pneu_fit_result *res = malloc(sizeof *res);
+  if (!res) {
+    cli_error("out of memory");
+    pneu_fit_data_free(&data);
+    return CLI_FAIL;
+  }
+  if (!quiet)
+    printf("pneudrive fit %s: %d free parameters, %s, %d starts x %d evaluations\n", config, nfree,
+           targets_path ? "targets" : "trace", opt.starts, opt.max_evals);
+  if (pneu_fit(&p, fr, nfree, tg, ntg, trace_path ? &data : NULL, &opt, progress, &ps, res, &err)) {
+    cli_error("%s", err.message);
+    free(res);
+    pneu_fit_data_free(&data);
+    return CLI_FAIL;
+  }
+  printf("cost %.6g -> %.6g after %d evaluations (%d failed simulations)\n", res->cost0, res->cost,
+         res->evals, res->failures);
+  printf("%-28s %14s %14s %14s %12s %s\n", "parameter", "initial", "fitted", "1-sigma",
+         "sensitivity", "unit");
+  for (int j = 0; j < nfree; ++j) {
+    const pneu_param_info *in = pneu_param_find(fr[j].key);
+    printf("%-28s %14.6g %14.6g %14.3g %12.4g %s%s\n", fr[j].key, res->x0[j], res->x[j],
+           res->sigma[j], res->sensitivity[j], in->unit,
+           (res->x[j] - fr[j].lo) < 1e-3 * (fr[j].hi - fr[j].lo) ||
+                   (fr[j].hi - res->x[j]) < 1e-3 * (fr[j].hi - fr[j].lo)
+               ? "  (at a bound)"
+               : "");
+  }
+  if (ntg > 0) { /* the fitted cycle against each target */
+    pneu_sim *sim;
+    pneu_trace tr;
+    pneu_result r;
+    pneu_trace_init(&tr);
+    if (pneu_sim_create(&sim, &res->fitted, &err) == PNEU_OK) {
+      if (pneu_sim_run(sim, &tr, &r, &err) == PNEU_OK) {
+        printf("%-28s %12s %12s %12s %8s\n", "target", "model", "article", "tol", "within");
+        for (int i = 0; i < ntg; ++i) {
+          double v;
+          int present;
+          pneu_fit_feature(tg[i].feature, &tr, &r, &v, &present);
+          printf("%-28s %12.5g %12.5g %12.3g %8s\n", tg[i].feature, present ? v : NAN, tg[i].value,
+                 tg[i].tol, present && fabs(v - tg[i].value) <= tg[i].tol ? "yes" : "NO");
+        }
+      }
+      pneu_sim_destroy(sim);
+    }
+    pneu_trace_free(&tr);
+  }
+  rc = CLI_OK;
+  if (output) {
+    if (pneu_file_write_atomic(output, write_params, &res->fitted, &err)) {
+      cli_error("%s", err.message);
+      rc = CLI_FAIL;
+    } else {
+      printf("wrote %s\n", output);
+    }
+  }
+  free(res);
+  pneu_fit_data_free(&data);
+  return rc;
+}

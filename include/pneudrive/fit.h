@@ -1,0 +1,130 @@
+/**
+ * @file fit.h
+ * Identification of unknown coefficients from bench measurements (NLopt).
+ *
+ * Bounded, derivative-free least squares: parameters are mapped to [0, 1] between their bounds,
+ * BOBYQA (NLopt LN_BOBYQA) runs from several starting points (the first at the base values, the
+ * others spread by a seeded quasi-random sequence), and the best result is kept. Two kinds of
+ * measurements:
+ *  - targets: cycle features (stage times, speeds, pressures; see pneu_fit_feature), each with a
+ *    tolerance used as its weight: residual (model - value) / tol;
+ *  - a trace: measured time series of some columns; the model is resampled (linear
+ *    interpolation) at the measured instants; residual (model - measured) / scale / sqrt(N),
+ *    scale = the column's measured range.
+ * At the optimum the Jacobian of the residuals (finite differences) gives each parameter's
+ * sensitivity and a 1-σ uncertainty from (JᵀJ)⁻¹ (scaled by the residual variance for traces).
+ */
+#ifndef PNEUDRIVE_FIT_H
+#define PNEUDRIVE_FIT_H
+
+#include <stddef.h>
+
+#include "pneudrive/params.h"
+#include "pneudrive/sim.h"
+#include "pneudrive/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define PNEU_FIT_MAX_FREE 16
+#define PNEU_FIT_MAX_TARGETS 64
+
+/** A free parameter and its bounds (SI). */
+typedef struct pneu_fit_free {
+  char key[96]; /**< parameter key path, a real parameter of the table */
+  double lo;    /**< lower bound */
+  double hi;    /**< upper bound, > lo */
+} pneu_fit_free;
+
+/** A target feature of the cycle. */
+typedef struct pneu_fit_target {
+  char feature[64]; /**< e.g. "steady.v_mean_m_s", "final.t_stop_s" (see pneu_fit_feature) */
+  double value;     /**< target value, SI */
+  double tol;       /**< tolerance (weight), SI, > 0 */
+} pneu_fit_target;
+
+/** A measured trace: n instants of ncols columns. */
+typedef struct pneu_fit_data {
+  size_t n;                 /**< number of instants */
+  int ncols;                /**< number of fitted columns */
+  int col[PNEU_COL_COUNT];  /**< trace column index of each fitted column */
+  double scale[PNEU_COL_COUNT]; /**< residual scale of each column */
+  double *t;                /**< [s] n instants, strictly increasing */
+  double *v;                /**< n × ncols values, row-major */
+} pneu_fit_data;
+
+/** Options. */
+typedef struct pneu_fit_options {
+  int starts;       /**< number of BOBYQA starts (>= 1) */
+  int max_evals;    /**< model evaluations per start */
+  unsigned seed;    /**< seed of the start-point sequence */
+  double xtol;      /**< stop when the normalised step is below this */
+} pneu_fit_options;
+
+/** Defaults: 6 starts, 300 evaluations each, seed 1, xtol 1e-6. */
+pneu_fit_options pneu_fit_default_options(void);
+
+/** Result. */
+typedef struct pneu_fit_result {
+  int n;                            /**< number of free parameters */
+  double x0[PNEU_FIT_MAX_FREE];     /**< initial values (SI) */
+  double x[PNEU_FIT_MAX_FREE];      /**< fitted values (SI) */
+  double sigma[PNEU_FIT_MAX_FREE];  /**< 1-σ uncertainty (SI), NaN if not identifiable */
+  double sensitivity[PNEU_FIT_MAX_FREE]; /**< |∂r/∂x|·(hi - lo): residual change over the range */
+  double cost0;                     /**< cost (sum of squared residuals) at the base values */
+  double cost;                      /**< cost at the optimum */
+  int evals;                        /**< model evaluations */
+  int failures;                     /**< evaluations where the simulation failed */
+  pneu_params fitted;               /**< the base parameters with the fitted values */
+} pneu_fit_result;
+
+/** Called after each evaluation: eval number, its cost, best cost so far, best x (SI). */
+typedef void (*pneu_fit_progress_fn)(void *user, int eval, double cost, double best,
+                                     const double *x, int n);
+
+/**
+ * Identify the free parameters. Exactly one of (targets, ntargets > 0) and data must be given.
+ * Each bound must lie inside the parameter's table range, and the base value inside the bounds
+ * (else it is clipped).
+ */
+pneu_status pneu_fit(const pneu_params *base, const pneu_fit_free *free_params, int nfree,
+                     const pneu_fit_target *targets, int ntargets, const pneu_fit_data *data,
+                     const pneu_fit_options *opt, pneu_fit_progress_fn progress, void *user,
+                     pneu_fit_result *res, pneu_error *err);
+
+/**
+ * Value of a cycle feature. Names: "<stage>.<field>" with stage acceleration | steady |
+ * deceleration | positioning | braking and field t_start_s | t_end_s | v_mean_m_s | v_max_m_s |
+ * v_min_m_s | p1_end_Pa | p2_end_Pa | p1_mean_Pa | p2_mean_Pa | x_end_m; or "final.t_stop_s",
+ * "final.x_stop_m", "final.error_m", "final.v_max_m_s". *present = 0 when the stage is absent.
+ * Returns PNEU_EKEY for an unknown name.
+ */
+pneu_status pneu_fit_feature(const char *name, const pneu_trace *tr, const pneu_result *res,
+                             double *value, int *present);
+
+/** Parse "key.path:lo:hi" (bounds may carry units: "valve.supply.d:4 mm:8 mm"). */
+pneu_status pneu_fit_parse_free(const char *text, pneu_fit_free *out, pneu_error *err);
+
+/**
+ * Load targets: {"targets": [{"feature": "...", "value": V, "tol": T}, ...]}; V and T numbers
+ * (SI) or unit strings. Errors are located (file:line:column).
+ */
+pneu_status pneu_fit_load_targets(const char *path, pneu_fit_target *targets, int max, int *n,
+                                  pneu_error *err);
+
+/**
+ * Load a measured trace (CSV with a header of column names as written by pneudrive, time_s
+ * first or anywhere). `columns`: comma-separated names to fit (NULL: every known column present
+ * except time_s and stage/mode). Non-monotonic time, NaN, missing columns and ragged rows are
+ * located errors (file:line:column).
+ */
+pneu_status pneu_fit_load_trace(const char *path, const char *columns, pneu_fit_data *data,
+                                pneu_error *err);
+
+void pneu_fit_data_free(pneu_fit_data *data);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,12 @@
+/* Positions of keys in a JSON text (jansson keeps none): shared by the parameter loader and the
+ * fit's target files. Private to the library. */
+#ifndef PNEU_IO_JSONPOS_H
+#define PNEU_IO_JSONPOS_H
+
+#include <stddef.h>
+
+/** Line and column (1-based) of the key or array element at `path` ("a.b", "targets[2].tol");
+ * returns 1 if found. */
+int pneu_json_locate(const char *text, size_t len, const char *path, int *line, int *col);
+
+#endif
