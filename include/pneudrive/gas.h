@@ -26,6 +26,7 @@ typedef struct pneu_gas {
   double p_supply;  /**< [Pa abs] supply pressure p_м, article 6e5 (listing misprint 6e-5) */
   double p_atm;     /**< [Pa abs] atmosphere p_a, article 1.01325e5 */
   pneu_thermal thermal; /**< chamber thermal model */
+  int temp_factor;      /**< quadratic law: 0 with the article's (pd/pu)^((k-1)/(2k)), 1 without */
 } pneu_gas;
 
 /** Flow law of a restriction. */

@@ -20,6 +20,7 @@
 #define PI 3.14159265358979323846
 
 static const char *const thermal_names[] = {"adiabatic", "isothermal", NULL};
+static const char *const factor_names[] = {"article", "none", NULL};
 static const char *const law_names[] = {"quadratic", "iso6358", "nozzle", NULL};
 static const char *const level_names[] = {"program", "circuit", NULL};
 static const char *const brake_names[] = {"pressure", "spring", NULL};
@@ -85,6 +86,8 @@ static const pneu_param_info table[] = {
          "atmospheric pressure, absolute"),
     ENUM("gas.thermal", gas.thermal, 0, thermal_names, "", "(10)-(13)", "article",
          "chamber thermal model: adiabatic (article) or isothermal"),
+    ENUM("gas.temp_factor", gas.temp_factor, 0, factor_names, "", "(12)-(16)", "article",
+         "quadratic law: with the article's factor (pd/pu)^((k-1)/(2k)), or none (T_u only)"),
 
     /* cylinder ПЦ1 */
     REAL("cylinder.bore", cylinder.bore, 0.04, 0, 1, MINO, "m", "D", "(1)", "listing",
@@ -223,6 +226,9 @@ static const pneu_param_info table[] = {
          "time simulated after the carriage has come to rest braked"),
     REAL("sim.max_step", sim.max_step, 0, 0, 10, 0, "s", "", "", "assumed",
          "maximum solver step (0: unlimited)"),
+    REAL("sim.max_steps", sim.max_steps, 1e6, 0, 1e9, 0, "1", "", "", "assumed",
+         "step budget of one run, all solver steps together; a run that needs more fails "
+         "(bounds the effort of any run; 0: unlimited)"),
 };
 
 const pneu_param_info *pneu_param_table(size_t *count) {
@@ -374,6 +380,9 @@ pneu_status pneu_params_validate(const pneu_params *p, pneu_error *err) {
     return order_error(err, "gas.p_supply", p->gas.p_supply, ">", "gas.p_atm", p->gas.p_atm);
   if (p->sim.dt_out > p->sim.t_end)
     return order_error(err, "sim.dt_out", p->sim.dt_out, "<=", "sim.t_end", p->sim.t_end);
+  if (p->sim.max_steps != floor(p->sim.max_steps))
+    return pneu_error_set(err, PNEU_ERANGE, "sim.max_steps: %g is not a whole number of steps",
+                          p->sim.max_steps);
   if (p->brake.type == PNEU_BRAKE_SPRING && p->brake.x0 <= p->brake.gap)
     return order_error(err, "brake.x0", p->brake.x0, ">", "brake.gap", p->brake.gap);
   pneu_error_clear(err);

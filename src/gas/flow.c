@@ -63,8 +63,8 @@ static double law_flow(const pneu_restriction *r, const pneu_gas *gas, double u,
   switch (r->law) {
   case PNEU_FLOW_QUADRATIC: {
     const double f = u * pneu_area_of_diameter(r->d);
-    return f * pu * sqrt((1.0 - ratio * ratio) / (r->xi * gas->R * Tu)) *
-           pow(ratio, (k - 1.0) / (2.0 * k));
+    const double g = f * pu * sqrt((1.0 - ratio * ratio) / (r->xi * gas->R * Tu));
+    return gas->temp_factor == 0 ? g * pow(ratio, (k - 1.0) / (2.0 * k)) : g;
   }
   case PNEU_FLOW_ISO6358: {
     double psi = 1.0;

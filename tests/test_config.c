@@ -1,0 +1,457 @@
+/* Parameter files, --set overrides, unit strings and the JSON writer (src/io/config.c, units.c). */
+#define _POSIX_C_SOURCE 200809L
+
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "pneudrive/io.h"
+#include "pneudrive/params.h"
+#include "test_util.h"
+
+/* Every field of a and b is identical (reals and table points compared exactly). */
+static void assert_params_equal(const pneu_params *a, const pneu_params *b) {
+  size_t count;
+  const pneu_param_info *tab = pneu_param_table(&count);
+  for (size_t i = 0; i < count; ++i) {
+    const void *fa = (const char *)a + tab[i].offset, *fb = (const char *)b + tab[i].offset;
+    if (tab[i].kind == PNEU_PARAM_REAL) {
+      double x = *(const double *)fa, y = *(const double *)fb;
+      if (!(x == y)) {
+        print_error("%s: %.17g != %.17g\n", tab[i].key, x, y);
+        fail();
+      }
+    } else if (tab[i].kind == PNEU_PARAM_ENUM) {
+      if (*(const int *)fa != *(const int *)fb) {
+        print_error("%s: %d != %d\n", tab[i].key, *(const int *)fa, *(const int *)fb);
+        fail();
+      }
+    } else {
+      const pneu_table *ta = fa, *tb = fb;
+      assert_int_equal(ta->n, tb->n);
+      for (int k = 0; k < ta->n; ++k) {
+        if (!(ta->x[k] == tb->x[k] && ta->y[k] == tb->y[k])) {
+          print_error("%s point %d differs\n", tab[i].key, k + 1);
+          fail();
+        }
+      }
+    }
+  }
+}
+
+static void assert_one_line(const pneu_error *err) {
+  assert_true(err->message[0] != '\0');
+  assert_null(strchr(err->message, '\n'));
+  assert_null(strchr(err->message, '\r'));
+}
+
+/* Load text over the defaults; expect status `code` and each of the NULL-terminated needles. */
+static void expect_load(const char *text, size_t len, pneu_status code, ...) {
+  pneu_params p, before;
+  pneu_error err;
+  pneu_params_default(&p);
+  before = p;
+  pneu_status st = pneu_params_load_string(&p, text, len, "t.json", &err);
+  if (st != code) {
+    print_error("status %d (%s), expected %d for\n%.*s\nmessage: %s\n", st, pneu_strerror(st), code,
+                (int)(len > 300 ? 300 : len), text, err.message);
+    fail();
+  }
+  if (code == PNEU_OK) return;
+  if (getenv("PNEU_TEST_VERBOSE")) print_message("%s\n", err.message);
+  assert_int_equal(err.code, code);
+  assert_one_line(&err);
+  va_list ap;
+  va_start(ap, code);
+  for (const char *needle; (needle = va_arg(ap, const char *));) {
+    if (!strstr(err.message, needle)) {
+      print_error("message \"%s\" lacks \"%s\"\n", err.message, needle);
+      fail();
+    }
+  }
+  va_end(ap);
+  assert_params_equal(&p, &before); /* all-or-nothing */
+}
+
+#define EXPECT(text, code, ...) expect_load(text, strlen(text), code, __VA_ARGS__, (const char *)NULL)
+
+static void expect_set(const char *assignment, pneu_status code, const char *needle) {
+  pneu_params p, before;
+  pneu_error err;
+  pneu_params_default(&p);
+  before = p;
+  pneu_status st = pneu_params_set(&p, assignment, &err);
+  if (getenv("PNEU_TEST_VERBOSE")) print_message("%s\n", err.message);
+  if (st != code || !strstr(err.message, needle)) {
+    print_error("--set %s: status %d, expected %d; message \"%s\" should contain \"%s\"\n",
+                assignment, st, code, err.message, needle);
+    fail();
+  }
+  assert_one_line(&err);
+  assert_params_equal(&p, &before);
+}
+
+/* ------------------------------------------------------------------------------------------ */
+
+static void test_units(void **state) {
+  (void)state;
+  pneu_error err;
+  double v = 0;
+  assert_int_equal(pneu_units_convert("6 bar", "Pa", 0, 101325, &v, &err), PNEU_OK);
+  assert_rel(v, 6e5, 1e-12);
+  assert_int_equal(pneu_units_convert("40 mm", "m", 0, 0, &v, &err), PNEU_OK);
+  assert_rel(v, 0.04, 1e-12);
+  assert_int_equal(pneu_units_convert("20 degC", "K", 0, 0, &v, &err), PNEU_OK);
+  assert_rel(v, 293.15, 1e-12);
+  assert_int_equal(pneu_units_convert("20 °C", "K", 0, 0, &v, &err), PNEU_OK);
+  assert_rel(v, 293.15, 1e-12);
+  assert_int_equal(pneu_units_convert("500 l/min", "m^3/s", 0, 0, &v, &err), PNEU_OK);
+  assert_rel(v, 500e-3 / 60, 1e-12);
+  assert_int_equal(pneu_units_convert("5 bar gauge", "Pa", 1, 101325, &v, &err), PNEU_OK);
+  assert_rel(v, 5e5 + 101325, 1e-12);
+  assert_int_equal(pneu_units_convert("6 bar abs", "Pa", 1, 101325, &v, &err), PNEU_OK);
+  assert_rel(v, 6e5, 1e-12);
+  assert_int_equal(pneu_units_convert("1e-3 m^2", "m^2", 0, 0, &v, &err), PNEU_OK);
+  assert_rel(v, 1e-3, 1e-12);
+  assert_int_equal(pneu_units_convert("12 cm²", "m^2", 0, 0, &v, &err), PNEU_OK);
+  assert_rel(v, 12e-4, 1e-12);
+  assert_int_equal(pneu_units_convert("320 N.s/m", "N.s/m", 0, 0, &v, &err), PNEU_OK);
+  assert_rel(v, 320, 1e-12);
+  assert_int_equal(pneu_units_convert("3.2 N.s/cm", "N.s/m", 0, 0, &v, &err), PNEU_OK);
+  assert_rel(v, 320, 1e-12);
+  assert_int_equal(pneu_units_convert(" 6 ", "Pa", 0, 0, &v, &err), PNEU_OK); /* bare: SI */
+  assert_rel(v, 6, 1e-15);
+  assert_int_equal(pneu_units_convert("50 %", "1", 0, 0, &v, &err), PNEU_OK);
+  assert_rel(v, 0.5, 1e-12);
+  assert_int_equal(pneu_units_convert("0.4 1", "", 0, 0, &v, &err), PNEU_OK);
+  assert_rel(v, 0.4, 1e-12);
+  assert_int_equal(pneu_units_convert("1.5e3 g", "kg", 0, 0, &v, &err), PNEU_OK);
+  assert_rel(v, 1.5, 1e-12);
+
+  /* failures */
+  v = -1;
+  assert_int_equal(pneu_units_convert("40 kg", "m", 0, 0, &v, &err), PNEU_EUNIT);
+  assert_non_null(strstr(err.message, "unit \"kg\" is not a length; expected a unit convertible to m"));
+  assert_rel(v, -1, 0); /* untouched */
+  assert_int_equal(pneu_units_convert("6 bar", "K", 0, 0, &v, &err), PNEU_EUNIT);
+  assert_non_null(strstr(err.message, "not a temperature"));
+  assert_int_equal(pneu_units_convert("20 C", "K", 0, 0, &v, &err), PNEU_EUNIT); /* coulomb */
+  assert_int_equal(pneu_units_convert("3 m", "1", 0, 0, &v, &err), PNEU_EUNIT);
+  assert_non_null(strstr(err.message, "not dimensionless"));
+  assert_int_equal(pneu_units_convert("5 bar gauge", "Pa", 0, 101325, &v, &err), PNEU_EUNIT);
+  assert_non_null(strstr(err.message, "gauge"));
+  assert_int_equal(pneu_units_convert("5 furlongz", "m", 0, 0, &v, &err), PNEU_EUNIT);
+  assert_non_null(strstr(err.message, "\"furlongz\""));
+  assert_int_equal(pneu_units_convert("mm", "m", 0, 0, &v, &err), PNEU_EPARSE);
+  assert_int_equal(pneu_units_convert("", "m", 0, 0, &v, &err), PNEU_EPARSE);
+  assert_int_equal(pneu_units_convert("NaN", "m", 0, 0, &v, &err), PNEU_ERANGE);
+  assert_int_equal(pneu_units_convert("-inf mm", "m", 0, 0, &v, &err), PNEU_ERANGE);
+  assert_int_equal(pneu_units_convert("1e999 mm", "m", 0, 0, &v, &err), PNEU_ERANGE);
+  assert_int_equal(pneu_units_convert("0x10 m", "m", 0, 0, &v, &err), PNEU_EUNIT);
+  assert_int_equal(pneu_units_convert("40 2 mm", "m", 0, 0, &v, &err), PNEU_EUNIT);
+  assert_int_equal(pneu_units_convert("5 mm gauge", "m", 1, 0, &v, &err), PNEU_EUNIT);
+  assert_rel(v, -1, 0);
+}
+
+static void test_defaults_roundtrip(void **state) {
+  (void)state;
+  pneu_params p, q;
+  pneu_error err;
+  pneu_params_default(&p);
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&buf, &len);
+  assert_non_null(f);
+  assert_int_equal(pneu_params_write_json(&p, f, &err), PNEU_OK);
+  fclose(f);
+  assert_non_null(strstr(buf, "\"cylinder\": {"));
+  assert_non_null(strstr(buf, "\"level\": \"program\""));
+  assert_non_null(strstr(buf, "\"nozzle1_area\": [["));
+  /* load over something different: every value must come from the file */
+  memset(&q, 0, sizeof q);
+  pneu_params_default(&q);
+  assert_int_equal(pneu_params_set(&q, "cylinder.bore=55 mm", &err), PNEU_OK);
+  assert_int_equal(pneu_params_set(&q, "control.level=circuit", &err), PNEU_OK);
+  assert_int_equal(pneu_params_set(&q, "valve.nozzle2_area=[[0, 1e-6]]", &err), PNEU_OK);
+  pneu_status st = pneu_params_load_string(&q, buf, len, "defaults.json", &err);
+  if (st != PNEU_OK) print_error("%s\n", err.message);
+  assert_int_equal(st, PNEU_OK);
+  assert_params_equal(&p, &q);
+  free(buf);
+}
+
+static void test_changed_roundtrip_file(void **state) {
+  (void)state;
+  pneu_params p, q;
+  pneu_error err;
+  pneu_params_default(&p);
+  const char *sets[] = {
+      "cylinder.bore=\"32 mm\"",
+      "carriage.mass = 7.123456789012345",
+      "carriage.F_ext=-12.5 N",
+      "control.level=circuit",
+      "brake.type='spring'",
+      "sim.solver=rk45",
+      "gas.thermal=isothermal",
+      "valve.supply.law=iso6358",
+      "valve.supply.C=1.7e-9",
+      "initial.p1=2 bar gauge",
+      "gas.T_supply=20 degC",
+      "valve.nozzle1_area=[[0, 3.1e-6], [0.1, \"3 mm^2\"], [\"200 mm\", 1e-7], [0.30000000000000004, 0]]",
+  };
+  for (size_t i = 0; i < sizeof sets / sizeof sets[0]; ++i) {
+    pneu_status st = pneu_params_set(&p, sets[i], &err);
+    if (st != PNEU_OK) print_error("--set %s: %s\n", sets[i], err.message);
+    assert_int_equal(st, PNEU_OK);
+  }
+  assert_rel(p.cylinder.bore, 0.032, 1e-12);
+  assert_int_equal(p.control.level, PNEU_LEVEL_CIRCUIT);
+  assert_int_equal(p.brake.type, PNEU_BRAKE_SPRING);
+  assert_int_equal(p.sim.solver, 1);
+  assert_rel(p.initial.p1, 2e5 + p.gas.p_atm, 1e-12);
+  assert_rel(p.gas.T_supply, 293.15, 1e-12);
+  assert_int_equal(p.valve.nozzle1_area.n, 4);
+  assert_rel(p.valve.nozzle1_area.y[1], 3e-6, 1e-12);
+  assert_rel(p.valve.nozzle1_area.x[2], 0.2, 1e-12);
+
+  char path[] = "/tmp/pneu_test_config_XXXXXX";
+  int fd = mkstemp(path);
+  assert_true(fd >= 0);
+  FILE *f = fdopen(fd, "w");
+  assert_non_null(f);
+  assert_int_equal(pneu_params_write_json(&p, f, &err), PNEU_OK);
+  assert_int_equal(fclose(f), 0);
+  pneu_params_default(&q);
+  pneu_status st = pneu_params_load_file(&q, path, &err);
+  if (st != PNEU_OK) print_error("%s\n", err.message);
+  assert_int_equal(st, PNEU_OK);
+  assert_params_equal(&p, &q);
+  unlink(path);
+
+  /* a missing file */
+  st = pneu_params_load_file(&q, "/nonexistent/dir/p.json", &err);
+  assert_int_equal(st, PNEU_EIO);
+  assert_non_null(strstr(err.message, "/nonexistent/dir/p.json: cannot open: No such file"));
+}
+
+static void test_good_file(void **state) {
+  (void)state;
+  const char *text =
+      "{\n"
+      "  \"$comment\": \"reference drive\",\n"
+      "  \"description\": \"test\",\n"
+      "  \"_note\": [1, {\"x\": true}],\n"
+      "  \"cylinder\": {\"bore\": \"40 mm\", \"stroke\": 0.4, \"_why\": null},\n"
+      "  \"gas\": {\"p_supply\": \"5 bar gauge\", \"p_atm\": \"1 bar\", \"T_supply\": \"20 degC\"},\n"
+      "  \"carriage\": {\"mass\": 6, \"k_visc\": \"320 N.s/m\"},\n"
+      "  \"control\": {\"level\": \"circuit\", \"spool2\": {\"mass\": \"50 g\"}},\n"
+      "  \"valve\": {\"supply\": {\"law\": \"nozzle\", \"d\": \"6 mm\"},\n"
+      "            \"nozzle2_area\": [[0, 5e-5], [0.36, 5e-5], [0.363, 5e-7]]}\n"
+      "}\n";
+  pneu_params p;
+  pneu_error err;
+  pneu_params_default(&p);
+  pneu_status st = pneu_params_load_string(&p, text, strlen(text), "good.json", &err);
+  if (st != PNEU_OK) print_error("%s\n", err.message);
+  assert_int_equal(st, PNEU_OK);
+  assert_rel(p.cylinder.bore, 0.04, 1e-12);
+  assert_rel(p.gas.p_atm, 1e5, 1e-12);
+  assert_rel(p.gas.p_supply, 6e5, 1e-12); /* gauge relative to the file's p_atm */
+  assert_rel(p.gas.T_supply, 293.15, 1e-12);
+  assert_rel(p.carriage.k_visc, 320, 1e-12);
+  assert_rel(p.control.spool2.mass, 0.05, 1e-12);
+  assert_int_equal(p.control.level, PNEU_LEVEL_CIRCUIT);
+  assert_int_equal(p.valve.supply.law, PNEU_FLOW_NOZZLE);
+  assert_int_equal(p.valve.nozzle2_area.n, 3);
+  assert_rel(p.valve.nozzle2_area.x[2], 0.363, 1e-12);
+  assert_string_equal(err.message, "");
+}
+
+static void test_bad_files(void **state) {
+  (void)state;
+  /* structure */
+  EXPECT("", PNEU_EPARSE, "t.json:1:1: ", "empty file");
+  EXPECT("  \n\t\n", PNEU_EPARSE, "t.json:1:1: ", "white space");
+  EXPECT("hello", PNEU_EPARSE, "t.json:1:", "invalid JSON");
+  EXPECT("{\"cylinder\": {\"bore\": 0.04,}}", PNEU_EPARSE, "t.json:1:28: ", "invalid JSON");
+  EXPECT("{\"cylinder\":\n  {\"bore\": 0.04}\n", PNEU_EPARSE, "t.json:3:", "invalid JSON");
+  EXPECT("\xEF\xBB\xBF{}", PNEU_EPARSE, "t.json:1:1: ", "byte order mark");
+  EXPECT("\n  [1, 2]", PNEU_ETYPE, "t.json:2:3: ", "top level, got array");
+  EXPECT("\"just text\"", PNEU_ETYPE, "t.json:1:1: ", "got string");
+  EXPECT("{\"cylinder\": {\"bore\": 1e999}}", PNEU_EPARSE, "t.json:1:", "overflow");
+  EXPECT("{\"cylinder\": {\"bore\": 123456789012345678901234567890}}", PNEU_EPARSE, "t.json:1:",
+         "too big integer");
+  EXPECT("{\"cylinder\": {\"bore\": NaN}}", PNEU_EPARSE, "t.json:1:", "invalid JSON");
+  EXPECT("{\"a\": \"\\u0000\"}", PNEU_EPARSE, "t.json:1:", "invalid JSON");
+  EXPECT("{\"a\": \"\xff\"}", PNEU_EPARSE, "t.json:1:", "invalid JSON");
+  {
+    size_t n = 5000;
+    char *deep = malloc(2 * n + 16);
+    assert_non_null(deep);
+    strcpy(deep, "{\"_x\": ");
+    size_t k = strlen(deep);
+    for (size_t i = 0; i < n; ++i) deep[k++] = '[';
+    for (size_t i = 0; i < n; ++i) deep[k++] = ']';
+    deep[k++] = '}';
+    deep[k] = '\0';
+    expect_load(deep, k, PNEU_EPARSE, "t.json:1:", "depth", (const char *)NULL);
+    free(deep);
+  }
+
+  /* keys */
+  EXPECT("{\n  \"cylinder\": {\n    \"bore\": 0.04,\n    \"bore\": 0.05\n  }\n}", PNEU_EKEY,
+         "t.json:4:5: duplicate key \"bore\"", "first given at 3:5");
+  EXPECT("{\"cylinder\": {}, \"carriage\": {}, \"cylinder\": {}}", PNEU_EKEY,
+         "t.json:1:34: duplicate key \"cylinder\"");
+  EXPECT("{\"cylinder\": {\"bore\": 1, \"b\\u006fre\": 2}}", PNEU_EKEY, "t.json:1:26: duplicate key \"bore\"");
+  EXPECT("{\n  \"cylinder\": {\"bor\": 0.04}\n}", PNEU_EKEY, "t.json:2:16: cylinder.bor: unknown key",
+         "did you mean \"cylinder.bore\"");
+  EXPECT("{\"cylindre\": {\"bore\": 0.04}}", PNEU_EKEY, "t.json:1:2: cylindre: unknown key",
+         "did you mean \"cylinder\"");
+  EXPECT("{\"cylinder\": {\"mass\": 6}}", PNEU_EKEY, "t.json:1:15: cylinder.mass: unknown key",
+         "carriage.mass");
+  EXPECT("{\"cylinder.bore\": 0.04}", PNEU_EKEY, "t.json:1:2: cylinder.bore: unknown key", "nested");
+  EXPECT("{\"cylinder\": {\"$comment\": 5}}", PNEU_ETYPE, "t.json:1:15: cylinder.$comment:",
+         "must be a string");
+  EXPECT("{\"cylinder\": {\"description\": \"x\"}}", PNEU_EKEY, "cylinder.description: unknown key");
+  EXPECT("{\"_c\": \"ПЦ1 цилиндр\", \"cylinder\": {\"zzz\": 1}}", PNEU_EKEY,
+         "t.json:1:36: cylinder.zzz: unknown key");
+
+  /* types */
+  EXPECT("{\"cylinder\": {\"bore\": true}}", PNEU_ETYPE,
+         "t.json:1:15: cylinder.bore: expected a number or a \"<number> <unit>\" string, got boolean");
+  EXPECT("{\"cylinder\": {\"bore\": [0.04]}}", PNEU_ETYPE,
+         "t.json:1:15: cylinder.bore: expected a number or a \"<number> <unit>\" string, got array");
+  EXPECT("{\"cylinder\": {\"bore\": null}}", PNEU_ETYPE, "cylinder.bore:", "got null");
+  EXPECT("{\"cylinder\": 0.04}", PNEU_ETYPE, "t.json:1:2: cylinder: expected an object", "got number");
+  EXPECT("{\"valve\": {\"supply\": {\"law\": 1}}}", PNEU_ETYPE, "t.json:1:23: valve.supply.law:",
+         "\"quadratic\", \"iso6358\" or \"nozzle\"");
+
+  /* values and units */
+  EXPECT("{\n  \"cylinder\": {\n    \"bore\": \"NaN\"\n  }\n}", PNEU_ERANGE,
+         "t.json:3:5: cylinder.bore: ", "not a finite number");
+  EXPECT("{\"cylinder\": {\"bore\": \"1e999 mm\"}}", PNEU_ERANGE, "t.json:1:15: cylinder.bore: ",
+         "overflows");
+  EXPECT("{\"carriage\": {\"mass\": -1}}", PNEU_ERANGE,
+         "t.json:1:15: carriage.mass: -1 is out of range (0, 10000] kg");
+  EXPECT("{\"cylinder\": {\"bore\": \"0 mm\"}}", PNEU_ERANGE,
+         "t.json:1:15: cylinder.bore: 0 (\"0 mm\") is out of range (0, 1] m");
+  EXPECT("{\"cylinder\": {\"bore\": \"40 kg\"}}", PNEU_EUNIT,
+         "t.json:1:15: cylinder.bore: unit \"kg\" is not a length; expected a unit convertible to m");
+  EXPECT("{\"gas\": {\"p_supply\": \"6 barz\"}}", PNEU_EUNIT, "t.json:1:10: gas.p_supply: unit \"barz\"");
+  EXPECT("{\"gas\": {\"p_atm\": \"0 bar gauge\"}}", PNEU_EUNIT, "gas.p_atm:", "gauge");
+  EXPECT("{\"control\": {\"dp_slow\": \"0.3 bar gauge\"}}", PNEU_EUNIT, "control.dp_slow:", "gauge");
+  EXPECT("{\"cylinder\": {\"bore\": \"forty mm\"}}", PNEU_EPARSE, "cylinder.bore:", "number");
+  EXPECT("{\"control\": {\"level\": \"fast\"}}", PNEU_ERANGE,
+         "t.json:1:14: control.level: unknown value \"fast\"; expected \"program\" or \"circuit\"");
+  EXPECT("{\"control\": {\"level\": \"Program\"}}", PNEU_ERANGE, "control.level: unknown value");
+
+  /* tables */
+  EXPECT("{\"valve\": {\"nozzle1_area\": [[0, 1e-6], [0.2, 1e-6],\n   [0.1, 1e-6]]}}", PNEU_ECONSIST,
+         "t.json:2:5: valve.nozzle1_area: point 3: x = 0.1 is not greater than the previous x = 0.2");
+  EXPECT("{\"valve\": {\"nozzle1_area\": [[0, 1e-6], [0, 1e-6]]}}", PNEU_ECONSIST,
+         "valve.nozzle1_area: point 2:");
+  {
+    char big[1024];
+    strcpy(big, "{\"valve\": {\"nozzle1_area\": [");
+    for (int i = 0; i <= PNEU_TABLE_MAX; ++i)
+      sprintf(big + strlen(big), "%s[%d, 1e-6]", i ? ", " : "", i);
+    strcat(big, "]}}");
+    expect_load(big, strlen(big), PNEU_ERANGE, "valve.nozzle1_area: 17 points; at most 16",
+                "t.json:1:", (const char *)NULL);
+  }
+  EXPECT("{\"valve\": {\"nozzle1_area\": []}}", PNEU_ERANGE, "t.json:1:12: valve.nozzle1_area: empty table");
+  EXPECT("{\"valve\": {\"nozzle1_area\": [[0, 1e-6], [0.1]]}}", PNEU_ETYPE,
+         "t.json:1:40: valve.nozzle1_area: point 2: expected an [x, y] pair, got an array of 1 value");
+  EXPECT("{\"valve\": {\"nozzle1_area\": [0, 1e-6]}}", PNEU_ETYPE, "point 1: expected an [x, y] pair, got number");
+  EXPECT("{\"valve\": {\"nozzle1_area\": [[0, -1e-6]]}}", PNEU_ERANGE,
+         "t.json:1:33: valve.nozzle1_area: point 1: y = -1e-06 is out of range [0, 1] m^2");
+  EXPECT("{\"valve\": {\"nozzle1_area\": [[\"0 kg\", 1e-6]]}}", PNEU_EUNIT,
+         "t.json:1:30: valve.nozzle1_area: point 1: unit \"kg\" is not a length");
+  EXPECT("{\"valve\": {\"nozzle1_area\": [[0, true]]}}", PNEU_ETYPE, "point 1: expected a number");
+  EXPECT("{\"valve\": {\"nozzle1_area\": {\"x\": 0}}}", PNEU_ETYPE, "expected a table [[x, y], ...], got object");
+
+  /* cross-parameter validation, located at the key it names */
+  EXPECT("{\n \"control\": {\n  \"x_slow\": 0.37\n }\n}", PNEU_ECONSIST, "t.json:3:3: control.x_slow");
+  EXPECT("{\"carriage\": {\"F_static\": 1}}", PNEU_ECONSIST, "t.json:1:15: carriage.F_static");
+  EXPECT("{\"cylinder\": {\"stroke\": 0.2}}", PNEU_ECONSIST, "t.json:", "cylinder.stroke");
+}
+
+static void test_set(void **state) {
+  (void)state;
+  pneu_params p;
+  pneu_error err;
+  pneu_params_default(&p);
+  assert_int_equal(pneu_params_set(&p, "cylinder.bore=40 mm", &err), PNEU_OK);
+  assert_rel(p.cylinder.bore, 0.04, 1e-12);
+  assert_int_equal(pneu_params_set(&p, "cylinder.bore=\"50 mm\"", &err), PNEU_OK);
+  assert_rel(p.cylinder.bore, 0.05, 1e-12);
+  assert_int_equal(pneu_params_set(&p, " cylinder.stroke = 0.5 ", &err), PNEU_OK);
+  assert_rel(p.cylinder.stroke, 0.5, 0);
+  assert_int_equal(pneu_params_set(&p, "control.level=\"circuit\"", &err), PNEU_OK);
+  assert_int_equal(p.control.level, PNEU_LEVEL_CIRCUIT);
+  assert_int_equal(pneu_params_set(&p, "gas.p_atm=1 bar", &err), PNEU_OK);
+  assert_int_equal(pneu_params_set(&p, "initial.p2=0.5 bar gauge", &err), PNEU_OK);
+  assert_rel(p.initial.p2, 1.5e5, 1e-12);
+  assert_int_equal(pneu_params_set(&p, "valve.nozzle2_area=[[0, 1e-6], [0.1, 2e-6]]", &err),
+                   PNEU_OK);
+  assert_int_equal(p.valve.nozzle2_area.n, 2);
+  assert_rel(p.valve.nozzle2_area.y[1], 2e-6, 0);
+
+  expect_set("cylinder.bor=0.04", PNEU_EKEY, "--set cylinder.bor: unknown key (did you mean \"cylinder.bore\"?)");
+  expect_set("nothing=1", PNEU_EKEY, "--set nothing: unknown key");
+  expect_set("cylinder=0.04", PNEU_EKEY, "--set cylinder: is a section");
+  expect_set("cylinder.bore", PNEU_EINVAL, "--set cylinder.bore: expected key.path=value");
+  expect_set("=3", PNEU_EINVAL, "expected key.path=value");
+  expect_set("cylinder.bore=", PNEU_EPARSE, "--set cylinder.bore: empty value");
+  expect_set("cylinder.bore=abc", PNEU_EPARSE, "--set cylinder.bore: ");
+  expect_set("cylinder.bore=40 kg", PNEU_EUNIT,
+             "--set cylinder.bore: unit \"kg\" is not a length; expected a unit convertible to m");
+  expect_set("cylinder.bore=-1 mm", PNEU_ERANGE, "--set cylinder.bore: -0.001 (\"-1 mm\") is out of range (0, 1] m");
+  expect_set("cylinder.bore=nan", PNEU_ERANGE, "--set cylinder.bore: ");
+  expect_set("cylinder.bore=1e999", PNEU_ERANGE, "--set cylinder.bore: ");
+  expect_set("cylinder.bore=true", PNEU_ETYPE, "--set cylinder.bore: expected a number");
+  expect_set("cylinder.bore=[1]", PNEU_ETYPE, "got array");
+  expect_set("control.level=fast", PNEU_ERANGE, "--set control.level: unknown value \"fast\"");
+  expect_set("control.level=1", PNEU_ETYPE, "--set control.level: expected \"program\" or \"circuit\", got number");
+  expect_set("valve.nozzle1_area=[[0, 1e-6], [0.1", PNEU_EPARSE, "--set valve.nozzle1_area: not a JSON table");
+  expect_set("valve.nozzle1_area=[[0.2, 1e-6], [0.1, 1e-6]]", PNEU_ECONSIST, "--set valve.nozzle1_area: point 2:");
+  expect_set("valve.nozzle1_area=0.1", PNEU_ETYPE, "--set valve.nozzle1_area: expected a table");
+  expect_set("gas.p_atm=1 bar gauge", PNEU_EUNIT, "--set gas.p_atm: ");
+}
+
+static void test_write_errors(void **state) {
+  (void)state;
+  pneu_params p;
+  pneu_error err;
+  pneu_params_default(&p);
+  FILE *f = fopen("/dev/full", "w");
+  if (f) {
+    assert_int_equal(pneu_params_write_json(&p, f, &err), PNEU_EIO);
+    assert_non_null(strstr(err.message, "No space left"));
+    fclose(f);
+  }
+  char *buf = NULL;
+  size_t len = 0;
+  f = open_memstream(&buf, &len);
+  assert_non_null(f);
+  p.cylinder.bore = NAN;
+  assert_int_equal(pneu_params_write_json(&p, f, &err), PNEU_ERANGE);
+  assert_non_null(strstr(err.message, "cylinder.bore"));
+  fclose(f);
+  free(buf);
+  assert_int_equal(pneu_params_write_json(NULL, stdout, &err), PNEU_EINVAL);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_units),
+      cmocka_unit_test(test_defaults_roundtrip),
+      cmocka_unit_test(test_changed_roundtrip_file),
+      cmocka_unit_test(test_good_file),
+      cmocka_unit_test(test_bad_files),
+      cmocka_unit_test(test_set),
+      cmocka_unit_test(test_write_errors),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
