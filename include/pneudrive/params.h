@@ -147,6 +147,8 @@ typedef struct pneu_sim_params {
   double atol;   /**< [-] absolute tolerance as a fraction of each state's scale */
   double t_hold; /**< [s] time simulated after the carriage comes to rest braked */
   double max_step; /**< [s] maximum step (0: none) */
+  double max_steps; /**< [-] step budget of one run: solver steps of all segments together,
+                         an integer; when used up the run fails with PNEU_ESOLVER (0: none) */
 } pneu_sim_params;
 
 /** All parameters of one drive. */
