@@ -59,6 +59,20 @@ target_link_libraries(pneudrive_cli PRIVATE pneudrive)
 
 install(TARGETS pneudrive pneudrive_cli)
 install(DIRECTORY include/pneudrive DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES docs/pneudrive.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+# pkg-config file, relocatable: its prefix is found from its own place (${pcfiledir}), so a
+# `cmake --install --prefix DIR` elsewhere than CMAKE_INSTALL_PREFIX still gives a working file.
+file(RELATIVE_PATH PNEU_PC_TO_PREFIX "${CMAKE_INSTALL_FULL_LIBDIR}/pkgconfig" "${CMAKE_INSTALL_PREFIX}")
+string(REGEX REPLACE "/$" "" PNEU_PC_TO_PREFIX "${PNEU_PC_TO_PREFIX}")
+foreach(dir LIBDIR INCLUDEDIR)
+  if(IS_ABSOLUTE "${CMAKE_INSTALL_${dir}}")
+    set(PNEU_PC_${dir} "${CMAKE_INSTALL_${dir}}")
+  else()
+    set(PNEU_PC_${dir} "\${prefix}/${CMAKE_INSTALL_${dir}}")
+  endif()
+endforeach()
+configure_file(pneudrive.pc.in ${CMAKE_CURRENT_BINARY_DIR}/pneudrive.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/pneudrive.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
 if(PNEU_BUILD_TESTS)
   enable_testing()

@@ -1,11 +1,15 @@
 # pneudrive: the two commands an engineer needs, plus a few for developers.
 #   make run    set up, build, run the reference cycle (examples/paper.json), write out/
 #   make test   set up, build, run every test
+#   make fuzz   build the libFuzzer targets (clang) into build-fuzz and run each FUZZ_SECONDS
 BUILD ?= build
 JOBS  ?= 2
 CMAKE_FLAGS ?=
+FUZZ_SECONDS ?= 60
+FUZZ_BUILD ?= build-fuzz
+FUZZERS = params trace
 
-.PHONY: all setup build run test bench clean
+.PHONY: all setup build run test bench clean fuzz
 
 all: build
 
@@ -22,6 +26,21 @@ run: build
 
 test: build
 	@cd $(BUILD) && ctest --output-on-failure --no-tests=error -j $(JOBS)
+
+# Each fuzzer starts from the committed seeds (fuzz/corpus/NAME) and keeps what it finds in
+# $(FUZZ_BUILD)/corpus/NAME; a failing input lands in $(FUZZ_BUILD)/artifacts/NAME/ (copy it to
+# fuzz/corpus/NAME/regression_* once fixed). Stops at the first failure with its exit status.
+fuzz: setup
+	@cmake -S . -B $(FUZZ_BUILD) -DCMAKE_C_COMPILER=clang -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DPNEU_FUZZ=ON -DPNEU_BUILD_TESTS=OFF $(CMAKE_FLAGS) >/dev/null
+	@cmake --build $(FUZZ_BUILD) -j $(JOBS) --target $(addprefix fuzz_,$(FUZZERS))
+	@set -e; for f in $(FUZZERS); do \
+	  mkdir -p $(FUZZ_BUILD)/corpus/$$f $(FUZZ_BUILD)/artifacts/$$f; \
+	  dict=""; if [ -f fuzz/$$f.dict ]; then dict="-dict=fuzz/$$f.dict"; fi; \
+	  echo "fuzz_$$f: $(FUZZ_SECONDS) s"; \
+	  $(FUZZ_BUILD)/fuzz/fuzz_$$f -max_total_time=$(FUZZ_SECONDS) -timeout=10 -print_final_stats=1 \
+	    $$dict -artifact_prefix=$(FUZZ_BUILD)/artifacts/$$f/ $(FUZZ_BUILD)/corpus/$$f fuzz/corpus/$$f; \
+	done
 
 clean:
 	rm -rf $(BUILD) out

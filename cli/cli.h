@@ -13,6 +13,19 @@ enum { CLI_OK = 0, CLI_FAIL = 1, CLI_USAGE = 2 };
 int cli_run(int argc, char **argv);
 int cli_check(int argc, char **argv);
 int cli_params(int argc, char **argv);
+int cli_plot(int argc, char **argv);
+int cli_bench(int argc, char **argv);
+int cli_fit(int argc, char **argv);
+
+/* Shared by run and plot (cli/cmd_plot.c). */
+/** Check a --plot file name (extension) and a --plot-size "WxH" (may be NULL); prints the usage
+ * error and returns nonzero if bad; fills opt if not NULL. */
+int cli_plot_check(const char *path, const char *size, pneu_plot_options *opt);
+/** Draw the figure; prints the error or "wrote ..." (unless quiet); returns 0 or CLI_FAIL. */
+int cli_plot_write(const pneu_trace *tr, const pneu_report *rep, const char *path,
+                   const char *size, const char *title, int quiet);
+/** Print the five-stage report as an aligned table (res may be NULL). */
+void cli_print_report(const pneu_report *rep, const pneu_result *res);
 
 /** Print "pneudrive: <msg>" on stderr. */
 void cli_error(const char *fmt, ...)

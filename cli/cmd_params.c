@@ -5,14 +5,45 @@
 #include "cli.h"
 
 static const char params_help[] =
-    "usage: pneudrive params [--json]\n"
+    "usage: pneudrive params [--json | --example [FILE]]\n"
     "\n"
     "List every parameter: key path, default, SI unit, allowed range, the article's symbol and\n"
     "equation, where the default comes from, and a description. Values in files may be given\n"
-    "with units (\"40 mm\", \"6 bar\"); pressures are absolute unless written \"... gauge\".\n"
+    "with units (\"40 mm\", \"6 bar\", \"20 degC\"); pressures are absolute unless written\n"
+    "\"... gauge\" (adds gas.p_atm).\n"
     "\n"
-    "example:\n"
-    "  pneudrive params | grep cylinder\n";
+    "options:\n"
+    "  --json            the listing as JSON\n"
+    "  --example [FILE]  write a complete parameter file holding every default, each value with\n"
+    "                    a \"_name\" comment key (description, unit, range, symbol, source) that\n"
+    "                    the loader ignores; to FILE (atomically) or to standard output\n"
+    "  -h, --help        this help\n"
+    "\n"
+    "examples:\n"
+    "  pneudrive params | grep cylinder\n"
+    "  pneudrive params --example my_drive.json && pneudrive check my_drive.json\n";
+
+static pneu_status write_example(FILE *f, void *ctx, pneu_error *err) {
+  return pneu_params_write_example((const pneu_params *)ctx, f, err);
+}
+
+static int example(const char *file) {
+  pneu_params d;
+  pneu_params_default(&d);
+  pneu_error err;
+  pneu_status st = file ? pneu_file_write_atomic(file, write_example, &d, &err)
+                        : pneu_params_write_example(&d, stdout, &err);
+  if (st) {
+    cli_error("%s", err.message);
+    return CLI_FAIL;
+  }
+  if (file) {
+    size_t n;
+    pneu_param_table(&n);
+    printf("wrote %s (%zu parameters with their defaults)\n", file, n);
+  }
+  return CLI_OK;
+}
 
 static void json_string(FILE *f, const char *s) {
   fputc('"', f);
@@ -38,11 +69,18 @@ static void default_text(const pneu_params *d, const pneu_param_info *in, char *
 }
 
 int cli_params(int argc, char **argv) {
-  int json = 0;
+  int json = 0, ex = 0;
+  const char *ex_file = NULL;
   for (int i = 1; i < argc; ++i) {
     if (strcmp(argv[i], "--json") == 0)
       json = 1;
-    else if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
+    else if (strcmp(argv[i], "--example") == 0) {
+      ex = 1;
+      if (i + 1 < argc && argv[i + 1][0] != '-') ex_file = argv[++i];
+    } else if (strncmp(argv[i], "--example=", 10) == 0) {
+      ex = 1;
+      ex_file = argv[i] + 10;
+    } else if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
       fputs(params_help, stdout);
       return CLI_OK;
     } else {
@@ -50,6 +88,11 @@ int cli_params(int argc, char **argv) {
       return CLI_USAGE;
     }
   }
+  if (ex && json) {
+    cli_error("params: --json and --example exclude each other");
+    return CLI_USAGE;
+  }
+  if (ex) return example(ex_file);
   size_t n;
   const pneu_param_info *t = pneu_param_table(&n);
   pneu_params d;

@@ -1,6 +1,7 @@
 /* pneudrive run: simulate one positioning cycle. */
 #define _POSIX_C_SOURCE 200809L
 #include <sys/stat.h>
+#include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,10 +15,22 @@ static const char run_help[] =
     "usage: pneudrive run CONFIG [options]\n"
     "\n"
     "Simulate one positioning cycle of the drive described by CONFIG (JSON) and print a summary.\n"
+    "Values in CONFIG may carry units (\"40 mm\", \"6 bar\", \"5 bar gauge\"); pressures are\n"
+    "absolute. Every output file is written atomically (temporary file + rename).\n"
     "\n"
     "options:\n"
-    "  -o, --output FILE.csv   write the trace (one row per output instant and per event)\n"
-    "  --set KEY=VALUE         override a parameter, e.g. --set cylinder.bore=\"40 mm\" (repeatable)\n"
+    "  -o, --output FILE       write the trace: FILE.csv (one row per output instant and per\n"
+    "                          event) or FILE.mat (MATLAB v5: columns, units, events, params)\n"
+    "  --format csv|mat        format of -o (default: from the extension, .mat else csv)\n"
+    "  --plot FILE             draw the cycle like the article's Fig. 6: FILE.png (1600x1200),\n"
+    "                          FILE.svg or FILE.pdf (A4 landscape)\n"
+    "  --plot-size WxH         plot size in pixels (PNG, SVG) or points (PDF)\n"
+    "  --report                print the five-stage report (acceleration, steady, deceleration,\n"
+    "                          positioning, braking: times, speeds, pressures, positions)\n"
+    "  --report-json FILE      write the five-stage report, final position and solver\n"
+    "                          statistics as JSON\n"
+    "  --set KEY=VALUE         override a parameter, e.g. --set cylinder.bore=\"40 mm\"\n"
+    "                          (repeatable)\n"
     "  --t-end S               end of the simulated interval [s]\n"
     "  --dt-out S              output interval [s]\n"
     "  --solver bdf|rk45       CVODE BDF (default) or ARKODE Dormand-Prince 5(4)\n"
@@ -26,13 +39,16 @@ static const char run_help[] =
     "  -q, --quiet             no summary\n"
     "  -h, --help              this help\n"
     "\n"
-    "exit status: 0 success, 1 input or simulation error, 2 usage error\n"
+    "exit status: 0 success, 1 input, simulation or output error, 2 usage error\n"
     "\n"
-    "example:\n"
-    "  pneudrive run examples/paper.json -o out/paper.csv --set control.x_slow=\"300 mm\"\n";
+    "examples:\n"
+    "  pneudrive run examples/paper.json -o out/paper.csv --set control.x_slow=\"300 mm\"\n"
+    "  pneudrive run examples/paper.json --plot out/paper.png --report\n"
+    "  pneudrive run examples/paper.json -o out/paper.mat --report-json out/report.json\n";
 
 typedef struct run_opts {
-  const char *config, *output;
+  const char *config, *output, *format, *plot, *plot_size, *report_json;
+  int report;
   const char *sets[MAX_SETS + 8];
   int nsets, quiet;
   char owned[8][96];
@@ -58,6 +74,22 @@ static int parse(int argc, char **argv, run_opts *o) {
       o->quiet = 1;
     } else if (cli_opt(argc, argv, &i, "--output", "-o", &v, &missing)) {
       if (!missing) o->output = v;
+    } else if (cli_opt(argc, argv, &i, "--format", NULL, &v, &missing)) {
+      if (!missing) {
+        if (strcmp(v, "csv") != 0 && strcmp(v, "mat") != 0) {
+          cli_error("--format: \"%s\" is not one of csv|mat", v);
+          return CLI_USAGE;
+        }
+        o->format = v;
+      }
+    } else if (cli_opt(argc, argv, &i, "--plot", NULL, &v, &missing)) {
+      if (!missing) o->plot = v;
+    } else if (cli_opt(argc, argv, &i, "--plot-size", NULL, &v, &missing)) {
+      if (!missing) o->plot_size = v;
+    } else if (strcmp(a, "--report") == 0) {
+      o->report = 1;
+    } else if (cli_opt(argc, argv, &i, "--report-json", NULL, &v, &missing)) {
+      if (!missing) o->report_json = v;
     } else if (cli_opt(argc, argv, &i, "--set", NULL, &v, &missing)) {
       if (!missing) {
         if (o->nsets >= MAX_SETS) {
@@ -100,7 +132,32 @@ static int parse(int argc, char **argv, run_opts *o) {
     cli_error("run: missing CONFIG (try pneudrive run --help)");
     return CLI_USAGE;
   }
+  if (o->format && !o->output) {
+    cli_error("run: --format needs -o FILE");
+    return CLI_USAGE;
+  }
+  if (o->plot && cli_plot_check(o->plot, o->plot_size, NULL)) return CLI_USAGE;
+  if (o->plot_size && !o->plot) {
+    cli_error("run: --plot-size needs --plot FILE");
+    return CLI_USAGE;
+  }
+  const char *outs[3] = {o->output, o->plot, o->report_json};
+  for (int x = 0; x < 3; ++x)
+    for (int y = x + 1; y < 3; ++y)
+      if (outs[x] && outs[y] && strcmp(outs[x], outs[y]) == 0) {
+        cli_error("run: %s is given for two outputs", outs[x]);
+        return CLI_USAGE;
+      }
   return CLI_OK;
+}
+
+/* -o FILE: MAT if --format mat, or no --format and FILE ends in .mat (any case). */
+static int output_is_mat(const run_opts *o) {
+  if (o->format) return strcmp(o->format, "mat") == 0;
+  size_t n = strlen(o->output);
+  return n >= 4 && o->output[n - 4] == '.' && tolower((unsigned char)o->output[n - 3]) == 'm' &&
+         tolower((unsigned char)o->output[n - 2]) == 'a' &&
+         tolower((unsigned char)o->output[n - 1]) == 't';
 }
 
 /* 1 if the two paths name the same existing file. */
@@ -139,10 +196,12 @@ int cli_run(int argc, char **argv) {
   if (rc) return rc;
   pneu_params p;
   if ((rc = cli_load(&p, o.config, o.sets, o.nsets))) return rc;
-  if (o.output && same_file(o.output, o.config)) {
-    cli_error("%s: output file is the input file; refusing to overwrite it", o.output);
-    return CLI_FAIL;
-  }
+  const char *outs[3] = {o.output, o.plot, o.report_json};
+  for (int k = 0; k < 3; ++k)
+    if (outs[k] && same_file(outs[k], o.config)) {
+      cli_error("%s: output file is the input file; refusing to overwrite it", outs[k]);
+      return CLI_FAIL;
+    }
   pneu_error err;
   pneu_sim *sim;
   if (pneu_sim_create(&sim, &p, &err)) {
@@ -159,11 +218,38 @@ int cli_run(int argc, char **argv) {
   } else {
     if (!o.quiet) summary(&p, &tr, &res, o.config);
     if (o.output) {
-      if (pneu_trace_write_csv(&tr, o.output, &err)) {
+      int mat = output_is_mat(&o);
+      pneu_status st = mat ? pneu_trace_write_mat(&tr, &p, o.output, &err)
+                           : pneu_trace_write_csv(&tr, o.output, &err);
+      if (st) {
         cli_error("%s", err.message);
         rc = CLI_FAIL;
       } else if (!o.quiet) {
-        printf("  wrote %s (%zu rows)\n", o.output, tr.rows);
+        printf("  wrote %s (%zu rows%s)\n", o.output, tr.rows, mat ? ", MAT v5" : "");
+      }
+    }
+    pneu_report rep;
+    int have_rep = 0;
+    if (o.plot || o.report || o.report_json) {
+      if (pneu_report_analyse(&tr, NULL, &rep, &err)) {
+        cli_error("%s: %s", o.config, err.message);
+        rc = CLI_FAIL;
+      } else {
+        have_rep = 1;
+      }
+    }
+    if (have_rep && o.plot) {
+      char title[512];
+      snprintf(title, sizeof title, "pneudrive run %s", o.config);
+      if (cli_plot_write(&tr, &rep, o.plot, o.plot_size, title, o.quiet)) rc = CLI_FAIL;
+    }
+    if (have_rep && o.report) cli_print_report(&rep, &res);
+    if (have_rep && o.report_json) {
+      if (pneu_report_write_json(&rep, &res, o.report_json, &err)) {
+        cli_error("%s", err.message);
+        rc = CLI_FAIL;
+      } else if (!o.quiet) {
+        printf("  wrote %s (five-stage report)\n", o.report_json);
       }
     }
   }

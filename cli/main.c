@@ -15,6 +15,9 @@ static const char usage[] =
     "  run CONFIG      simulate one positioning cycle and write its trace\n"
     "  check CONFIG    validate a parameter file (no simulation)\n"
     "  params          list every parameter: key, default, unit, range, symbol\n"
+    "  plot RESULT.csv draw a trace written by run -o as a Fig. 6-style figure\n"
+  "  fit CONFIG      identify unknown coefficients from targets or a measured trace\n"
+    "  bench CONFIG... time cycles and measure accuracy against a tight reference\n"
     "\n"
     "  pneudrive <command> --help   shows the options of a command, with an example\n"
     "  pneudrive --version          prints the version\n"
@@ -31,6 +34,9 @@ static const command commands[] = {
     {"run", cli_run},
     {"check", cli_check},
     {"params", cli_params},
+    {"plot", cli_plot},
+    {"bench", cli_bench},
+    {"fit", cli_fit},
 };
 
 void cli_error(const char *fmt, ...) {

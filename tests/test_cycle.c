@@ -90,20 +90,22 @@ static void converges_with_tolerance(void **state) {
   run ref;
   simulate(&p, &ref);
   const double rtols[] = {1e-4, 1e-6, 1e-8};
-  const double tol_x[] = {2e-3, 1e-4, 1e-6};
-  double prev = INFINITY;
+  const double tol_x[] = {2e-3, 1e-4, 1e-6}; /* [m] stop position */
+  const double tol_t[] = {1e-3, 2e-4, 1e-6}; /* [s] stop time and command B */
+  double err_first = NAN, err_last = NAN;
   for (int i = 0; i < 3; ++i) {
     p.sim.rtol = p.sim.atol = rtols[i];
     run a;
     simulate(&p, &a);
-    double ex = fabs(a.r.x_stop - ref.r.x_stop);
-    double et = fabs(a.r.t_stop - ref.r.t_stop);
     assert_close(a.r.x_stop, ref.r.x_stop, tol_x[i]);
-    assert_close(a.r.t_cmd[1], ref.r.t_cmd[1], 100 * tol_x[i]);
-    assert_true(ex + et <= prev + 1e-12);
-    prev = ex + et;
+    assert_close(a.r.t_stop, ref.r.t_stop, tol_t[i]);
+    assert_close(a.r.t_cmd[1], ref.r.t_cmd[1], tol_t[i]);
+    const double e = fabs(a.r.x_stop - ref.r.x_stop) / tol_x[0] + fabs(a.r.t_stop - ref.r.t_stop) / tol_t[0];
+    if (i == 0) err_first = e;
+    err_last = e;
     pneu_trace_free(&a.tr);
   }
+  assert_lt(err_last, 1e-2 * err_first); /* four orders of tolerance buy at least two of error */
   pneu_trace_free(&ref.tr);
 }
 

@@ -62,6 +62,15 @@ double pneu_area_of_diameter(double d);
 double pneu_flow(const pneu_restriction *r, const pneu_gas *gas, double u,
                  double p_a, double T_a, double p_b, double T_b);
 
+/**
+ * pneu_flow with the temperature-drop factors σ_a = (p_a/p_м)^((k-1)/(2k)), σ_b likewise, already
+ * known (σ = sqrt(T/T_м) for an adiabatic chamber): the quadratic law's (pd/pu)^((k-1)/(2k)) is
+ * then σ_d/σ_u instead of a pow() per flow. A σ <= 0 means unknown (pow() is used). Other laws
+ * and the laminar zone ignore them. Equal to pneu_flow up to rounding.
+ */
+double pneu_flow_sigma(const pneu_restriction *r, const pneu_gas *gas, double u, double p_a,
+                       double T_a, double s_a, double p_b, double T_b, double s_b);
+
 /** Chamber gas temperature at pressure p [K]: adiabatic relation (article) or T_supply. */
 double pneu_gas_temperature(const pneu_gas *gas, double p);
 
@@ -71,6 +80,10 @@ double pneu_gas_temperature(const pneu_gas *gas, double p);
  * (adiabatic) or 1 (isothermal), T = pneu_gas_temperature(p).
  */
 double pneu_chamber_dpdt(const pneu_gas *gas, double p, double V, double dVdt, double G);
+
+/** pneu_chamber_dpdt with T = pneu_gas_temperature(gas, p) already known (saves its pow()). */
+double pneu_chamber_dpdt_T(const pneu_gas *gas, double p, double T, double V, double dVdt,
+                           double G);
 
 /** Gas mass in a chamber [kg]: p·V/(R·T(p)). Consistent with pneu_chamber_dpdt. */
 double pneu_chamber_mass(const pneu_gas *gas, double p, double V);

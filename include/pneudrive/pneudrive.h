@@ -16,5 +16,7 @@
 #include "pneudrive/params.h"
 #include "pneudrive/sim.h"
 #include "pneudrive/io.h"
+#include "pneudrive/report.h"
+#include "pneudrive/output.h"
 
 #endif

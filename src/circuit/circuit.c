@@ -81,6 +81,8 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   c->W4 = p->sensor.line_length * PI * p->sensor.line_d2 * p->sensor.line_d2 / 4;
   c->A_n1 = pneu_area_of_diameter(p->valve.nozzle1.d);
   c->A_n2 = pneu_area_of_diameter(p->valve.nozzle2.d);
+  c->T_atm_ad = pneu_gas_temperature(&p->gas, p->gas.p_atm);
+  c->sig_atm = pow(p->gas.p_atm / p->gas.p_supply, (p->gas.k - 1.0) / (2.0 * p->gas.k));
   c->carriage = (pneu_body){.mass = p->carriage.mass, .k_visc = p->carriage.k_visc,
                             .F_coulomb = p->carriage.F_coulomb,
                             .F_static = p->carriage.F_static, .rigid = 0};
@@ -141,20 +143,16 @@ static openings openings_of(const pneu_circuit *c, const pneu_eval *e) {
   return o;
 }
 
-void pneu_circuit_eval(const pneu_circuit *c, const double *y, pneu_eval *e) {
+/* The mechanical part of pneu_circuit_eval: volumes, spool forces and openings, brake and
+ * carriage forces; all the event indicators need (no temperatures, no flows). */
+static void eval_mech(const pneu_circuit *c, const double *y, pneu_eval *e) {
   const pneu_params *p = &c->p;
   const pneu_gas *gas = &p->gas;
   const pneu_layout *L = &c->L;
   const double x = y[L->x], v = y[L->v];
   const double p1 = y[L->p1], p2 = y[L->p2], p3 = y[L->p3], p4 = y[L->p4], p5 = y[L->p5];
-  const double pa = gas->p_atm, pm = gas->p_supply, Ta = gas->T_supply;
+  const double pa = gas->p_atm;
   const double py = L->py >= 0 ? y[L->py] : pa;
-  e->T1 = pneu_gas_temperature(gas, p1);
-  e->T2 = pneu_gas_temperature(gas, p2);
-  e->T3 = pneu_gas_temperature(gas, p3);
-  e->T4 = pneu_gas_temperature(gas, p4);
-  e->T5 = pneu_gas_temperature(gas, p5);
-  e->Ty = pneu_gas_temperature(gas, py);
   e->S = c->S;
   e->W1 = c->S * (x + p->cylinder.x01);
   e->W2 = c->S * (p->cylinder.stroke - x + p->cylinder.x02);
@@ -174,24 +172,6 @@ void pneu_circuit_eval(const pneu_circuit *c, const double *y, pneu_eval *e) {
       e->u[i] = xs / s->stroke;
     }
   }
-  const openings o = openings_of(c, e);
-
-  /* mass flows, eqs. (12)-(16) */
-  const pneu_valve_params *vp = &p->valve;
-  e->G1 = pneu_flow(&vp->supply, gas, o.sup, pm, Ta, p1, e->T1);
-  e->Gf1 = pneu_flow(&vp->feed1, gas, o.f1, p1, e->T1, p3, e->T3);
-  e->Gf2 = pneu_flow(&vp->feed2, gas, o.f2, p1, e->T1, p4, e->T4);
-  e->Gn1 = pneu_flow(&vp->nozzle1, gas, pneu_table_eval(&vp->nozzle1_area, x) / c->A_n1, p3, e->T3,
-                     pa, Ta);
-  e->Gn2 = pneu_flow(&vp->nozzle2, gas, pneu_table_eval(&vp->nozzle2_area, x) / c->A_n2, p4, e->T4,
-                     pa, Ta);
-  e->G2 = pneu_flow(&vp->drain_fast, gas, o.df, p2, e->T2, pa, Ta) +
-          pneu_flow(&vp->drain_slow, gas, o.ds, p2, e->T2, pa, Ta);
-  e->Gb = pneu_flow(&vp->brake_fill, gas, o.bfill, pm, Ta, p5, e->T5) -
-          pneu_flow(&vp->brake_vent, gas, o.bvent, p5, e->T5, pa, Ta);
-  e->Gy = pneu_flow(&vp->pilot, gas, o.yfill, pm, Ta, py, e->Ty) -
-          pneu_flow(&vp->pilot, gas, o.yvent, py, e->Ty, pa, Ta);
-
   /* brake, eqs. (2)-(3) */
   e->W5 = p->brake.volume;
   e->dW5 = 0.0;
@@ -218,6 +198,52 @@ void pneu_circuit_eval(const pneu_circuit *c, const double *y, pneu_eval *e) {
   e->F = c->S * (p1 - p2) - cp->F_ext + F_stop;
 }
 
+/* Temperatures and mass flows (eqs. 12-16), given the openings eval_mech found. */
+static void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e) {
+  const pneu_params *p = &c->p;
+  const pneu_gas *gas = &p->gas;
+  const pneu_layout *L = &c->L;
+  const double x = y[L->x];
+  const double p1 = y[L->p1], p2 = y[L->p2], p3 = y[L->p3], p4 = y[L->p4], p5 = y[L->p5];
+  const double pa = gas->p_atm, pm = gas->p_supply, Ta = gas->T_supply;
+  const double py = L->py >= 0 ? y[L->py] : pa;
+  e->T1 = pneu_gas_temperature(gas, p1);
+  e->T2 = pneu_gas_temperature(gas, p2);
+  e->T3 = pneu_gas_temperature(gas, p3);
+  e->T4 = pneu_gas_temperature(gas, p4);
+  e->T5 = pneu_gas_temperature(gas, p5);
+  e->Ty = L->py >= 0 ? pneu_gas_temperature(gas, py) : c->T_atm_ad;
+  const openings o = openings_of(c, e);
+  /* temperature-drop factors σ = (p/p_м)^((k-1)/(2k)) = sqrt(T/T_м) of the adiabatic chambers,
+   * so the flows need no pow() of their own (pneu_flow_sigma); unknown (-1) if isothermal */
+  const int ad = gas->thermal == PNEU_THERMAL_ADIABATIC;
+  const double s1 = ad ? sqrt(e->T1 / Ta) : -1.0, s2 = ad ? sqrt(e->T2 / Ta) : -1.0;
+  const double s3 = ad ? sqrt(e->T3 / Ta) : -1.0, s4 = ad ? sqrt(e->T4 / Ta) : -1.0;
+  const double s5 = ad ? sqrt(e->T5 / Ta) : -1.0, sy = ad ? sqrt(e->Ty / Ta) : -1.0;
+  const double sa = c->sig_atm, sm = 1.0;
+
+  /* mass flows, eqs. (12)-(16) */
+  const pneu_valve_params *vp = &p->valve;
+  e->G1 = pneu_flow_sigma(&vp->supply, gas, o.sup, pm, Ta, sm, p1, e->T1, s1);
+  e->Gf1 = pneu_flow_sigma(&vp->feed1, gas, o.f1, p1, e->T1, s1, p3, e->T3, s3);
+  e->Gf2 = pneu_flow_sigma(&vp->feed2, gas, o.f2, p1, e->T1, s1, p4, e->T4, s4);
+  e->Gn1 = pneu_flow_sigma(&vp->nozzle1, gas, pneu_table_eval(&vp->nozzle1_area, x) / c->A_n1, p3,
+                           e->T3, s3, pa, Ta, sa);
+  e->Gn2 = pneu_flow_sigma(&vp->nozzle2, gas, pneu_table_eval(&vp->nozzle2_area, x) / c->A_n2, p4,
+                           e->T4, s4, pa, Ta, sa);
+  e->G2 = pneu_flow_sigma(&vp->drain_fast, gas, o.df, p2, e->T2, s2, pa, Ta, sa) +
+          pneu_flow_sigma(&vp->drain_slow, gas, o.ds, p2, e->T2, s2, pa, Ta, sa);
+  e->Gb = pneu_flow_sigma(&vp->brake_fill, gas, o.bfill, pm, Ta, sm, p5, e->T5, s5) -
+          pneu_flow_sigma(&vp->brake_vent, gas, o.bvent, p5, e->T5, s5, pa, Ta, sa);
+  e->Gy = pneu_flow_sigma(&vp->pilot, gas, o.yfill, pm, Ta, sm, py, e->Ty, sy) -
+          pneu_flow_sigma(&vp->pilot, gas, o.yvent, py, e->Ty, sy, pa, Ta, sa);
+}
+
+void pneu_circuit_eval(const pneu_circuit *c, const double *y, pneu_eval *e) {
+  eval_mech(c, y, e);
+  eval_gas(c, y, e);
+}
+
 void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *ydot) {
   (void)t;
   const pneu_layout *L = &c->L;
@@ -227,12 +253,13 @@ void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *
   const double v = y[L->v];
   ydot[L->x] = pneu_body_is_held(c->m.carriage) ? 0.0 : v;
   ydot[L->v] = pneu_body_accel(&c->carriage, c->m.carriage, v, e.F, e.F_brake);
-  ydot[L->p1] = pneu_chamber_dpdt(gas, y[L->p1], e.W1, c->S * v, e.G1 - e.Gf1 - e.Gf2);
-  ydot[L->p2] = pneu_chamber_dpdt(gas, y[L->p2], e.W2, -c->S * v, -e.G2);
-  ydot[L->p3] = pneu_chamber_dpdt(gas, y[L->p3], c->W3, 0.0, e.Gf1 - e.Gn1);
-  ydot[L->p4] = pneu_chamber_dpdt(gas, y[L->p4], c->W4, 0.0, e.Gf2 - e.Gn2);
-  ydot[L->p5] = pneu_chamber_dpdt(gas, y[L->p5], e.W5, e.dW5, e.Gb);
-  if (L->py >= 0) ydot[L->py] = pneu_chamber_dpdt(gas, y[L->py], c->p.sensor.pilot_volume, 0.0, e.Gy);
+  ydot[L->p1] = pneu_chamber_dpdt_T(gas, y[L->p1], e.T1, e.W1, c->S * v, e.G1 - e.Gf1 - e.Gf2);
+  ydot[L->p2] = pneu_chamber_dpdt_T(gas, y[L->p2], e.T2, e.W2, -c->S * v, -e.G2);
+  ydot[L->p3] = pneu_chamber_dpdt_T(gas, y[L->p3], e.T3, c->W3, 0.0, e.Gf1 - e.Gn1);
+  ydot[L->p4] = pneu_chamber_dpdt_T(gas, y[L->p4], e.T4, c->W4, 0.0, e.Gf2 - e.Gn2);
+  ydot[L->p5] = pneu_chamber_dpdt_T(gas, y[L->p5], e.T5, e.W5, e.dW5, e.Gb);
+  if (L->py >= 0)
+    ydot[L->py] = pneu_chamber_dpdt_T(gas, y[L->py], e.Ty, c->p.sensor.pilot_volume, 0.0, e.Gy);
   for (int i = 0; i < 4; ++i) {
     if (L->xs[i] < 0) continue;
     const double vs = y[L->vs[i]];
@@ -274,7 +301,7 @@ static void roots_eval(const pneu_circuit *c, const double *y, const pneu_eval *
 void pneu_circuit_roots(const pneu_circuit *c, double t, const double *y, double *g) {
   (void)t;
   pneu_eval e;
-  pneu_circuit_eval(c, y, &e);
+  eval_mech(c, y, &e); /* the indicators need forces and positions only */
   roots_eval(c, y, &e, g);
 }
 
@@ -364,7 +391,9 @@ int pneu_circuit_settle(pneu_circuit *c, double t, double *y, pneu_event *ev, in
     }
     /* α follows P5 (pressure-applied brake) */
     if (c->root_alpha >= 0) {
-      int alpha = g[c->root_alpha] > 0;
+      /* at g = 0 (a located crossing) α keeps what pneu_circuit_handle set from the direction */
+      const double ga = g[c->root_alpha];
+      int alpha = ga > 0 ? 1 : (ga < 0 ? 0 : c->m.alpha);
       if (alpha != c->m.alpha) {
         c->m.alpha = alpha;
         n = push_event(ev, n, t, y, c, PNEU_EVENT_BRAKE, alpha ? "brake engaged" : "brake released");
@@ -445,6 +474,12 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
           break;
         }
     }
+  /* A located α crossing: its direction decides, since at the root P5 - p_a - p_engage may be
+   * exactly 0 and the solver, restarted on g = 0, would not see the crossing again. */
+  if (c->root_alpha >= 0 && rootsfound[c->root_alpha] && (rootsfound[c->root_alpha] > 0) != c->m.alpha) {
+    c->m.alpha = rootsfound[c->root_alpha] > 0;
+    n = push_event(ev, n, t, y, c, PNEU_EVENT_BRAKE, c->m.alpha ? "brake engaged" : "brake released");
+  }
   /* contacts and α are functions of the state: settle sets them (and anything now implied) */
   return pneu_circuit_settle(c, t, y, ev, n);
 }

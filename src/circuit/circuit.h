@@ -62,6 +62,8 @@ typedef struct pneu_circuit {
   pneu_modes m;
   pneu_body carriage, piston, spool[4];
   double S, St, W3, W4, A_n1, A_n2;
+  double T_atm_ad;  /* [K] pneu_gas_temperature(p_a), cached (program level: P_y = p_a) */
+  double sig_atm;   /* (p_a/p_м)^((k-1)/(2k)), flow temperature-drop factor of the atmosphere */
   double scale[PNEU_MAX_STATES]; /* typical magnitude of each state, for absolute tolerances */
   const char *state_name[PNEU_MAX_STATES];
   const char *state_unit[PNEU_MAX_STATES];

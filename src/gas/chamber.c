@@ -34,10 +34,14 @@ double pneu_gas_temperature(const pneu_gas *gas, double p) {
   return gas->T_supply * pow(p / gas->p_supply, (gas->k - 1.0) / gas->k);
 }
 
-double pneu_chamber_dpdt(const pneu_gas *gas, double p, double V, double dVdt, double G) {
+double pneu_chamber_dpdt_T(const pneu_gas *gas, double p, double T, double V, double dVdt,
+                           double G) {
   const double n = gas->thermal == PNEU_THERMAL_ISOTHERMAL ? 1.0 : gas->k;
-  const double T = pneu_gas_temperature(gas, p);
   return n * (gas->R * T * G - p * dVdt) / V;
+}
+
+double pneu_chamber_dpdt(const pneu_gas *gas, double p, double V, double dVdt, double G) {
+  return pneu_chamber_dpdt_T(gas, p, pneu_gas_temperature(gas, p), V, dVdt, G);
 }
 
 double pneu_chamber_mass(const pneu_gas *gas, double p, double V) {

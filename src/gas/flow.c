@@ -56,15 +56,17 @@ double pneu_area_of_diameter(double d) { return 0.25 * PNEU_PI_ * d * d; }
 
 static double floor_to(double x, double lo) { return x < lo ? lo : x; }
 
-/* Flow [kg/s] of the unlinearised law at pressure ratio ratio in (0, 1), pu > 0, Tu > 0, u > 0. */
+/* Flow [kg/s] of the unlinearised law at pressure ratio ratio in (0, 1), pu > 0, Tu > 0, u > 0.
+ * tf: the quadratic law's ratio^((k-1)/(2k)) if the caller knows it, else < 0. */
 static double law_flow(const pneu_restriction *r, const pneu_gas *gas, double u, double pu,
-                       double Tu, double ratio) {
+                       double Tu, double ratio, double tf) {
   const double k = gas->k;
   switch (r->law) {
   case PNEU_FLOW_QUADRATIC: {
     const double f = u * pneu_area_of_diameter(r->d);
     const double g = f * pu * sqrt((1.0 - ratio * ratio) / (r->xi * gas->R * Tu));
-    return gas->temp_factor == 0 ? g * pow(ratio, (k - 1.0) / (2.0 * k)) : g;
+    if (gas->temp_factor != 0) return g;
+    return g * (tf >= 0.0 ? tf : pow(ratio, (k - 1.0) / (2.0 * k)));
   }
   case PNEU_FLOW_ISO6358: {
     double psi = 1.0;
@@ -87,6 +89,11 @@ static double law_flow(const pneu_restriction *r, const pneu_gas *gas, double u,
 
 double pneu_flow(const pneu_restriction *r, const pneu_gas *gas, double u, double p_a, double T_a,
                  double p_b, double T_b) {
+  return pneu_flow_sigma(r, gas, u, p_a, T_a, -1.0, p_b, T_b, -1.0);
+}
+
+double pneu_flow_sigma(const pneu_restriction *r, const pneu_gas *gas, double u, double p_a,
+                       double T_a, double s_a, double p_b, double T_b, double s_b) {
   if (!(u > 0.0)) return 0.0;
   p_a = floor_to(p_a, PNEU_P_FLOOR_);
   p_b = floor_to(p_b, PNEU_P_FLOOR_);
@@ -103,9 +110,10 @@ double pneu_flow(const pneu_restriction *r, const pneu_gas *gas, double u, doubl
   if (ratio > r_lam) {
     /* (pu - pd)/pu rather than 1 - ratio: the subtraction is exact here (pd > pu/2), so the
      * slope near Δp = 0 keeps full precision instead of losing it to the rounding of ratio. */
-    G = law_flow(r, gas, u, pu, Tu, r_lam) * (((pu - pd) / pu) / (1.0 - r_lam));
+    G = law_flow(r, gas, u, pu, Tu, r_lam, -1.0) * (((pu - pd) / pu) / (1.0 - r_lam));
   } else {
-    G = law_flow(r, gas, u, pu, Tu, ratio);
+    const double tf = s_a > 0.0 && s_b > 0.0 ? (forward ? s_b / s_a : s_a / s_b) : -1.0;
+    G = law_flow(r, gas, u, pu, Tu, ratio, tf);
   }
   return forward ? G : -G;
 }

@@ -633,13 +633,16 @@ static void suggest(const char *key, char *buf, size_t size) {
   lastk = lastk ? lastk + 1 : key;
   const char *cand = NULL;
   size_t cand_len = 0;
+  size_t ll = strlen(lastk), limit = ll / 3 < 3 ? ll / 3 : 3;
+  if (limit < 1) limit = 1;
   buf[0] = '\0';
   for (size_t i = 0; i < count; ++i) {
     const char *k = tab[i].key;
-    /* the key itself and each of its sections, at the same depth as the unknown key */
+    /* the key itself and each of its sections, at the same depth as the unknown key; the
+     * distance is at least the length difference, so far longer or shorter keys are skipped */
     for (size_t end = 0;; ++end) {
       if (k[end] != '.' && k[end] != '\0') continue;
-      if (count_dots(k, end) == dk) {
+      if (count_dots(k, end) == dk && (lk > end ? lk - end : end - lk) <= limit) {
         size_t d = edit_distance(key, lk, k, end);
         if (d < best) {
           best = d;
@@ -650,8 +653,6 @@ static void suggest(const char *key, char *buf, size_t size) {
       if (k[end] == '\0') break;
     }
   }
-  size_t ll = strlen(lastk), limit = ll / 3 < 3 ? ll / 3 : 3;
-  if (limit < 1) limit = 1;
   if (cand && best <= limit) {
     snprintf(buf, size, " (did you mean \"%.*s\"?)", (int)cand_len, cand);
     return;

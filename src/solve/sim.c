@@ -21,10 +21,14 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include "circuit/circuit.h"
+#include "circuit/jacobian.h"
 #include "pneudrive/sim.h"
+#include "solve/fast_kernels.h"
 
 #define MAX_EVENTS_PER_RUN 20000
 #define MAX_EVENTS_AT_ONE_TIME 200
+#define CVODE_STEPS_PER_CALL 200000L  /* per-call step limits without a budget (sim.max_steps 0) */
+#define ERK_STEPS_PER_CALL 2000000L
 
 struct pneu_sim {
   pneu_circuit c;
@@ -39,6 +43,7 @@ struct pneu_sim {
   int rhs_bad;           /* RHS produced a non-finite value */
   char sundials_msg[256];
   pneu_stats acc;
+  double jac[PNEU_MAX_STATES * PNEU_MAX_STATES]; /* row-major analytic Jacobian (jac_cb) */
 };
 
 const char *pneu_solver_name(pneu_solver s) { return s == PNEU_SOLVER_RK45 ? "rk45" : "bdf"; }
@@ -53,6 +58,26 @@ static int rhs_cb(sunrealtype t, N_Vector y, N_Vector ydot, void *ud) {
       s->rhs_bad = 1;
       return 1; /* recoverable: the solver retries with a smaller step */
     }
+  return 0;
+}
+
+/* Analytic Jacobian (src/circuit/jacobian.c) into CVODE's dense (column-major) matrix. */
+static int jac_cb(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud, N_Vector tmp1,
+                  N_Vector tmp2, N_Vector tmp3) {
+  pneu_sim *s = ud;
+  (void)fy;
+  (void)tmp1;
+  (void)tmp2;
+  (void)tmp3;
+  const int n = s->c.L.n;
+  pneu_circuit_jacobian(&s->c, t, N_VGetArrayPointer(y), s->jac);
+  for (int j = 0; j < n; ++j) {
+    sunrealtype *col = SM_COLUMN_D(J, j);
+    for (int i = 0; i < n; ++i) {
+      col[i] = s->jac[i * n + j];
+      if (!isfinite(col[i])) return 1; /* recoverable: the solver retries with a smaller step */
+    }
+  }
   return 0;
 }
 
@@ -104,6 +129,8 @@ static pneu_status build_solver(pneu_sim *s, pneu_error *err) {
   s->y = N_VNew_Serial(n, s->ctx);
   s->abstol = N_VNew_Serial(n, s->ctx);
   if (!s->y || !s->abstol) return pneu_error_set(err, PNEU_ENOMEM, "out of memory (N_Vector)");
+  pneu_fast_nvector(s->y); /* before any clone: the solver's vectors inherit the kernels */
+  pneu_fast_nvector(s->abstol);
   N_VConst(0.0, s->y);
   set_tolerances(s);
   if (s->solver == PNEU_SOLVER_BDF) {
@@ -114,10 +141,13 @@ static pneu_status build_solver(pneu_sim *s, pneu_error *err) {
       return fail_setup(s, err, "CVodeInit");
     s->A = SUNDenseMatrix(n, n, s->ctx);
     s->LS = SUNLinSol_Dense(s->y, s->A, s->ctx);
-    if (!s->A || !s->LS || CVodeSetLinearSolver(s->mem, s->LS, s->A) < 0)
+    if (!s->A || !s->LS) return fail_setup(s, err, "dense linear solver");
+    pneu_fast_dense_matrix(s->A);
+    pneu_fast_dense_solver(s->LS);
+    if (CVodeSetLinearSolver(s->mem, s->LS, s->A) < 0 || CVodeSetJacFn(s->mem, jac_cb) < 0)
       return fail_setup(s, err, "dense linear solver");
     if (CVodeRootInit(s->mem, s->c.nroots, roots_cb) < 0 ||
-        CVodeSetMaxNumSteps(s->mem, 200000) < 0 || CVodeSetNoInactiveRootWarn(s->mem) < 0)
+        CVodeSetMaxNumSteps(s->mem, CVODE_STEPS_PER_CALL) < 0 || CVodeSetNoInactiveRootWarn(s->mem) < 0)
       return fail_setup(s, err, "CVodeRootInit");
     if (sp->max_step > 0 && CVodeSetMaxStep(s->mem, sp->max_step) < 0)
       return fail_setup(s, err, "CVodeSetMaxStep");
@@ -128,7 +158,7 @@ static pneu_status build_solver(pneu_sim *s, pneu_error *err) {
         ERKStepSetTableNum(s->mem, ARKODE_DORMAND_PRINCE_7_4_5) < 0 ||
         ERKStepSVtolerances(s->mem, sp->rtol, s->abstol) < 0 ||
         ERKStepRootInit(s->mem, s->c.nroots, roots_cb) < 0 ||
-        ERKStepSetMaxNumSteps(s->mem, 2000000) < 0 || ERKStepSetNoInactiveRootWarn(s->mem) < 0)
+        ERKStepSetMaxNumSteps(s->mem, ERK_STEPS_PER_CALL) < 0 || ERKStepSetNoInactiveRootWarn(s->mem) < 0)
       return fail_setup(s, err, "ERKStep setup");
     if (sp->max_step > 0 && ERKStepSetMaxStep(s->mem, sp->max_step) < 0)
       return fail_setup(s, err, "ERKStepSetMaxStep");
@@ -216,24 +246,82 @@ static const char *phase_name(int phase) {
   return phase >= 1 && phase <= 5 ? names[phase] : names[0];
 }
 
-static pneu_status solver_failure(pneu_sim *s, double t, int flag, pneu_error *err) {
-  char *name = s->solver == PNEU_SOLVER_BDF ? CVodeGetReturnFlagName(flag)
-                                            : ERKStepGetReturnFlagName(flag);
-  char state[640];
+static const char *body_mode_name(int mode) {
+  static const char *names[] = {"stuck", "sliding +x", "sliding -x", "held at its low stop",
+                                "held at its high stop"};
+  return mode >= 0 && mode <= 4 ? names[mode] : "?";
+}
+
+/* Steps taken in this run: finished segments (s->acc, summed at each restart) and the current. */
+static long steps_used(pneu_sim *s) {
+  long v = 0;
+  if (s->solver == PNEU_SOLVER_BDF)
+    CVodeGetNumSteps(s->mem, &v);
+  else
+    ERKStepGetNumSteps(s->mem, &v);
+  return s->acc.steps + v;
+}
+
+/*
+ * "CVODE failed at t = ... s: REASON; drive in phase ..., carriage ..., brake ...; state: x = ...
+ * m, v = ... m/s, ..." -- the time, the solver's reason, the modes and the named state with units.
+ */
+static pneu_status solver_failure(pneu_sim *s, double t, const char *reason, pneu_error *err) {
+  const pneu_modes *m = &s->c.m;
+  char state[768];
   size_t used = 0;
   const double *y = N_VGetArrayPointer(s->y);
   for (int i = 0; i < s->c.L.n && used < sizeof state; ++i)
     used += (size_t)snprintf(state + used, sizeof state - used, "%s%s = %.6g %s", i ? ", " : "",
                              s->c.state_name[i], y[i], s->c.state_unit[i]);
   pneu_error_set(err, PNEU_ESOLVER,
-                 "%s failed at t = %.9g s: %s%s%s%s; phase %s, carriage mode %d; state: %s",
-                 s->solver == PNEU_SOLVER_BDF ? "CVODE" : "ARKODE", t, name ? name : "?",
+                 "%s failed at t = %.9g s: %s%s%s%s; drive in phase %s, carriage %s%s, brake %s; "
+                 "state: %s",
+                 s->solver == PNEU_SOLVER_BDF ? "CVODE" : "ARKODE", t, reason,
                  s->sundials_msg[0] ? " (" : "", s->sundials_msg, s->sundials_msg[0] ? ")" : "",
-                 phase_name(s->c.m.plc.phase), s->c.m.carriage, state);
-  free(name);
+                 phase_name(m->plc.phase), body_mode_name(m->carriage),
+                 m->contact < 0 ? " on the low end stop" : m->contact > 0 ? " on the high end stop" : "",
+                 m->alpha ? "engaged" : "released", state);
   if (s->rhs_bad && strlen(err->message) + 40 < sizeof err->message)
     strcat(err->message, "; the derivatives were not finite");
+  for (char *c = err->message; *c; ++c) /* SUNDIALS' text: keep the message on one line */
+    if ((unsigned char)*c < 0x20) *c = ' ';
   return PNEU_ESOLVER;
+}
+
+/* Failure of an integrator call with return flag `flag`. */
+static pneu_status flag_failure(pneu_sim *s, double t, int flag, pneu_error *err) {
+  char *name = s->solver == PNEU_SOLVER_BDF ? CVodeGetReturnFlagName(flag)
+                                            : ERKStepGetReturnFlagName(flag);
+  char reason[160];
+  long budget = (long)s->c.p.sim.max_steps;
+  /* CV_TOO_MUCH_WORK == ARK_TOO_MUCH_WORK == -1: the per-call limit, set to what is left */
+  if (flag == CV_TOO_MUCH_WORK && budget > 0 && steps_used(s) >= budget)
+    snprintf(reason, sizeof reason, "%s, the step budget sim.max_steps = %ld is used up",
+             name ? name : "?", budget);
+  else
+    snprintf(reason, sizeof reason, "%s", name ? name : "?");
+  free(name);
+  return solver_failure(s, t, reason, err);
+}
+
+/* Before each integrator call: the per-call step limit is what is left of the budget. */
+static pneu_status limit_steps(pneu_sim *s, double t, pneu_error *err) {
+  long budget = (long)s->c.p.sim.max_steps, left;
+  if (budget > 0) {
+    left = budget - steps_used(s);
+    if (left <= 0) {
+      char reason[120];
+      snprintf(reason, sizeof reason, "the step budget sim.max_steps = %ld is used up", budget);
+      s->sundials_msg[0] = '\0';
+      return solver_failure(s, t, reason, err);
+    }
+  } else {
+    left = s->solver == PNEU_SOLVER_BDF ? CVODE_STEPS_PER_CALL : ERK_STEPS_PER_CALL;
+  }
+  int rc = s->solver == PNEU_SOLVER_BDF ? CVodeSetMaxNumSteps(s->mem, left)
+                                        : ERKStepSetMaxNumSteps(s->mem, left);
+  return rc < 0 ? solver_failure(s, t, "cannot set the step limit", err) : PNEU_OK;
 }
 
 static pneu_status record(pneu_sim *s, pneu_trace *tr, double t, pneu_error *err) {
@@ -283,7 +371,7 @@ pneu_status pneu_sim_run(pneu_sim *s, pneu_trace *tr, pneu_result *res, pneu_err
                   .v = 0.0};
   strcpy(a.what, "A: start, supply and drain open");
   if ((st = record_events(s, tr, res, &a, 1, err))) return st;
-  if (reinit(s, 0.0) < 0) return solver_failure(s, 0.0, -1, err);
+  if (reinit(s, 0.0) < 0) return solver_failure(s, 0.0, "restart (ReInit) failed", err);
   memset(&s->acc, 0, sizeof s->acc);
   if ((st = record(s, tr, 0.0, err))) return st;
 
@@ -294,15 +382,22 @@ pneu_status pneu_sim_run(pneu_sim *s, pneu_trace *tr, pneu_result *res, pneu_err
     double tout = tr ? fmin((double)k_out * sp->dt_out, t_final) : t_final;
     if (tout <= t) { ++k_out; continue; }
     int flag;
+    if ((st = limit_steps(s, t, err))) {
+      collect_stats(s);
+      res->stats = s->acc;
+      res->t_end = t;
+      return st;
+    }
     if (s->solver == PNEU_SOLVER_BDF)
       flag = CVode(s->mem, tout, s->y, &t, CV_NORMAL);
     else
       flag = ERKStepEvolve(s->mem, tout, s->y, &t, ARK_NORMAL);
     if (flag < 0) {
+      st = flag_failure(s, t, flag, err);
       collect_stats(s);
       res->stats = s->acc;
       res->t_end = t;
-      return solver_failure(s, t, flag, err);
+      return st;
     }
     res->v_max = fmax(res->v_max, fabs(y[c->L.v]));
     if (flag == CV_ROOT_RETURN) { /* CV_ROOT_RETURN == ARK_ROOT_RETURN == 2 */
@@ -315,17 +410,21 @@ pneu_status pneu_sim_run(pneu_sim *s, pneu_trace *tr, pneu_result *res, pneu_err
       events_here = (t - t_last_event <= 1e-12 * fmax(1.0, t)) ? events_here + 1 : 0;
       t_last_event = t;
       if (++events > MAX_EVENTS_PER_RUN || events_here > MAX_EVENTS_AT_ONE_TIME) {
+        char reason[120];
+        snprintf(reason, sizeof reason, "event chattering, %ld events (%ld at this time)", events,
+                 events_here + 1);
+        s->sundials_msg[0] = '\0';
+        st = solver_failure(s, t, reason, err);
         collect_stats(s);
         res->stats = s->acc;
-        return pneu_error_set(err, PNEU_ESOLVER,
-                              "event chattering at t = %.9g s: %ld events (phase %s)", t, events,
-                              phase_name(c->m.plc.phase));
+        res->t_end = t;
+        return st;
       }
       if (c->m.stopped && isnan(res->t_stop)) {
         res->t_stop = t;
         t_final = fmin(sp->t_end, t + sp->t_hold);
       }
-      if (reinit(s, t) < 0) return solver_failure(s, t, -1, err);
+      if (reinit(s, t) < 0) return solver_failure(s, t, "restart (ReInit) failed", err);
       if ((st = record(s, tr, t, err))) return st;
     } else {
       if ((st = record(s, tr, t, err))) return st;

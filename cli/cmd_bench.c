@@ -1,0 +1,436 @@
+/* pneudrive bench: how fast and how accurate one positioning cycle is (issue 5).
+ *
+ * For each CONFIG and each solver: one untimed warm-up cycle, then N timed cycles of
+ * pneu_sim_run(sim, NULL, ...) on one reused pneu_sim (the no-trace fast path), each timed with
+ * clock_gettime(CLOCK_MONOTONIC). Accuracy is measured separately: the same configuration is run
+ * once with a fine output grid (dt_out, default 1e-4 s) and compared with a reference run (BDF,
+ * rtol = atol = 1e-10) on the common grid k·dt_out, both traces linearly interpolated. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "cli.h"
+
+#define BENCH_MAX_SETS 256
+#define BENCH_MAX_CONFIGS 64
+
+static const char bench_help[] =
+    "usage: pneudrive bench [options] CONFIG...\n"
+    "\n"
+    "Time N positioning cycles of each CONFIG in one process (one reused simulator, no trace),\n"
+    "and measure the accuracy of the same run against a reference (BDF at rtol 1e-10).\n"
+    "Per configuration and solver it reports the median and minimum wall time of a cycle [µs],\n"
+    "the real-time factor (simulated time / wall time), the solver's steps, RHS evaluations,\n"
+    "Jacobian evaluations and events, and max |Δx| [m] and max |ΔP1| [Pa] against the\n"
+    "reference on a common time grid.\n"
+    "\n"
+    "options:\n"
+    "  --repeat N              timed cycles per configuration and solver (default 200)\n"
+    "  --solver bdf|rk45|all   which integrator(s) (default all)\n"
+    "  --rtol R                relative tolerance (default: the configuration's)\n"
+    "  --atol A                absolute tolerance, fraction of each state's scale\n"
+    "                          (default: equal to --rtol when given, else the configuration's)\n"
+    "  --ref-rtol R            tolerance of the reference run (default 1e-10)\n"
+    "  --dt-cmp S              output grid of the accuracy runs [s] (default 1e-4)\n"
+    "  --set KEY=VALUE         override a parameter (repeatable, applies to every CONFIG)\n"
+    "  --json                  print JSON {\"runs\":[...]} on stdout instead of the table\n"
+    "  -o, --output FILE       also write the JSON to FILE\n"
+    "  -h, --help              this help\n"
+    "\n"
+    "exit status: 0 success, 1 input or simulation error, 2 usage error\n"
+    "\n"
+    "example:\n"
+    "  pneudrive bench --repeat 200 --rtol 1e-6 examples/paper.json\n";
+
+typedef struct bench_opts {
+  long repeat;
+  int json;
+  int solvers; /* bit 0 bdf, bit 1 rk45 */
+  double rtol, atol, ref_rtol, dt_cmp;
+  int has_rtol, has_atol;
+  const char *output;
+  const char *configs[BENCH_MAX_CONFIGS];
+  int nconfigs;
+  const char *sets[BENCH_MAX_SETS];
+  int nsets;
+} bench_opts;
+
+/** One row of the report. */
+typedef struct bench_row {
+  const char *config;
+  const char *model;
+  const char *solver;
+  double rtol, atol;
+  double us_median, us_min, rtf, t_sim;
+  long steps, rhs, jac, events;
+  double max_dx, max_dp1;
+  double t_stop, x_stop, dt_stop, dx_stop;
+} bench_row;
+
+static int parse(int argc, char **argv, bench_opts *o) {
+  for (int i = 1; i < argc; ++i) {
+    const char *v = NULL;
+    int missing = 0;
+    const char *a = argv[i];
+    if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+      fputs(bench_help, stdout);
+      exit(CLI_OK);
+    } else if (strcmp(a, "--json") == 0) {
+      o->json = 1;
+    } else if (cli_opt(argc, argv, &i, "--output", "-o", &v, &missing)) {
+      if (!missing) o->output = v;
+    } else if (cli_opt(argc, argv, &i, "--repeat", NULL, &v, &missing)) {
+      double n;
+      if (!missing) {
+        if (cli_number(v, &n) || n != floor(n) || n > 1e7) {
+          cli_error("bench: --repeat: \"%s\" is not a positive integer", v);
+          return CLI_USAGE;
+        }
+        o->repeat = (long)n;
+      }
+    } else if (cli_opt(argc, argv, &i, "--rtol", NULL, &v, &missing)) {
+      if (!missing) {
+        if (cli_number(v, &o->rtol)) {
+          cli_error("bench: --rtol: \"%s\" is not a positive number", v);
+          return CLI_USAGE;
+        }
+        o->has_rtol = 1;
+      }
+    } else if (cli_opt(argc, argv, &i, "--atol", NULL, &v, &missing)) {
+      if (!missing) {
+        if (cli_number(v, &o->atol)) {
+          cli_error("bench: --atol: \"%s\" is not a positive number", v);
+          return CLI_USAGE;
+        }
+        o->has_atol = 1;
+      }
+    } else if (cli_opt(argc, argv, &i, "--ref-rtol", NULL, &v, &missing)) {
+      if (!missing && cli_number(v, &o->ref_rtol)) {
+        cli_error("bench: --ref-rtol: \"%s\" is not a positive number", v);
+        return CLI_USAGE;
+      }
+    } else if (cli_opt(argc, argv, &i, "--dt-cmp", NULL, &v, &missing)) {
+      if (!missing && cli_number(v, &o->dt_cmp)) {
+        cli_error("bench: --dt-cmp: \"%s\" is not a positive number", v);
+        return CLI_USAGE;
+      }
+    } else if (cli_opt(argc, argv, &i, "--solver", NULL, &v, &missing)) {
+      if (!missing) {
+        if (strcmp(v, "bdf") == 0)
+          o->solvers = 1;
+        else if (strcmp(v, "rk45") == 0)
+          o->solvers = 2;
+        else if (strcmp(v, "all") == 0)
+          o->solvers = 3;
+        else {
+          cli_error("bench: --solver: \"%s\" is not one of bdf|rk45|all", v);
+          return CLI_USAGE;
+        }
+      }
+    } else if (cli_opt(argc, argv, &i, "--set", NULL, &v, &missing)) {
+      if (!missing) {
+        if (o->nsets >= BENCH_MAX_SETS) {
+          cli_error("bench: too many --set options (at most %d)", BENCH_MAX_SETS);
+          return CLI_USAGE;
+        }
+        o->sets[o->nsets++] = v;
+      }
+    } else if (a[0] == '-' && a[1] != '\0') {
+      cli_error("bench: unknown option \"%s\" (try pneudrive bench --help)", a);
+      return CLI_USAGE;
+    } else {
+      if (o->nconfigs >= BENCH_MAX_CONFIGS) {
+        cli_error("bench: too many configurations (at most %d)", BENCH_MAX_CONFIGS);
+        return CLI_USAGE;
+      }
+      o->configs[o->nconfigs++] = a;
+    }
+    if (missing) {
+      cli_error("bench: option %s needs a value", a);
+      return CLI_USAGE;
+    }
+  }
+  if (o->nconfigs == 0) {
+    cli_error("bench: missing CONFIG (try pneudrive bench --help)");
+    return CLI_USAGE;
+  }
+  return CLI_OK;
+}
+
+static double now_us(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return 1e6 * (double)ts.tv_sec + 1e-3 * (double)ts.tv_nsec;
+}
+
+static int cmp_double(const void *a, const void *b) {
+  const double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+/* Value of column col of a trace at time t: linear interpolation, rows in non-decreasing time
+ * (an event adds a row at the event time, so a time may repeat; the later row is used). */
+static double trace_at(const pneu_trace *tr, int col, double t) {
+  size_t lo = 0, hi = tr->rows - 1;
+  const double *r0 = pneu_trace_row(tr, 0), *rn = pneu_trace_row(tr, hi);
+  if (t <= r0[PNEU_COL_TIME]) return r0[col];
+  if (t >= rn[PNEU_COL_TIME]) return rn[col];
+  while (hi - lo > 1) { /* invariant: time[lo] <= t < time[hi] */
+    size_t mid = lo + (hi - lo) / 2;
+    if (pneu_trace_row(tr, mid)[PNEU_COL_TIME] <= t)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  const double *a = pneu_trace_row(tr, lo), *b = pneu_trace_row(tr, hi);
+  const double ta = a[PNEU_COL_TIME], tb = b[PNEU_COL_TIME];
+  if (!(tb > ta)) return b[col];
+  const double w = (t - ta) / (tb - ta);
+  return a[col] + w * (b[col] - a[col]);
+}
+
+/* max |a - b| of column col over the common grid k·dt, 0 <= k·dt <= min end time. */
+static double trace_maxdiff(const pneu_trace *a, const pneu_trace *b, int col, double dt) {
+  const double ta = pneu_trace_row(a, a->rows - 1)[PNEU_COL_TIME];
+  const double tb = pneu_trace_row(b, b->rows - 1)[PNEU_COL_TIME];
+  const double t_end = fmin(ta, tb);
+  double m = 0.0;
+  for (long k = 0;; ++k) {
+    double t = (double)k * dt;
+    if (t > t_end) t = t_end;
+    m = fmax(m, fabs(trace_at(a, col, t) - trace_at(b, col, t)));
+    if (t >= t_end) break;
+  }
+  return m;
+}
+
+/* Run p once with a trace on the grid dt. */
+static int traced_run(const pneu_params *p, double dt, pneu_trace *tr, pneu_result *res,
+                      const char *config) {
+  pneu_params q = *p;
+  q.sim.dt_out = dt;
+  pneu_error err;
+  pneu_sim *sim;
+  if (pneu_sim_create(&sim, &q, &err)) {
+    cli_error("%s: %s", config, err.message);
+    return CLI_FAIL;
+  }
+  int rc = CLI_OK;
+  if (pneu_sim_run(sim, tr, res, &err)) {
+    cli_error("%s: %s", config, err.message);
+    rc = CLI_FAIL;
+  } else if (tr->rows < 2) {
+    cli_error("%s: accuracy run recorded fewer than two rows", config);
+    rc = CLI_FAIL;
+  }
+  pneu_sim_destroy(sim);
+  return rc;
+}
+
+/* Time o->repeat cycles of p on one simulator; fills the speed part of row. */
+static int timed_runs(const pneu_params *p, const bench_opts *o, double *times, bench_row *row,
+                      const char *config) {
+  pneu_error err;
+  pneu_sim *sim;
+  pneu_result res;
+  if (pneu_sim_create(&sim, p, &err)) {
+    cli_error("%s: %s", config, err.message);
+    return CLI_FAIL;
+  }
+  int rc = CLI_OK;
+  if (pneu_sim_run(sim, NULL, &res, &err)) { /* warm-up, untimed */
+    cli_error("%s: %s", config, err.message);
+    rc = CLI_FAIL;
+  }
+  for (long i = 0; rc == CLI_OK && i < o->repeat; ++i) {
+    const double t0 = now_us();
+    const pneu_status st = pneu_sim_run(sim, NULL, &res, &err);
+    times[i] = now_us() - t0;
+    if (st) {
+      cli_error("%s: %s", config, err.message);
+      rc = CLI_FAIL;
+    }
+  }
+  pneu_sim_destroy(sim);
+  if (rc) return rc;
+  qsort(times, (size_t)o->repeat, sizeof *times, cmp_double);
+  const size_t n = (size_t)o->repeat;
+  row->us_min = times[0];
+  row->us_median = n % 2 ? times[n / 2] : 0.5 * (times[n / 2 - 1] + times[n / 2]);
+  row->t_sim = res.t_end;
+  row->rtf = res.t_end / (1e-6 * row->us_median);
+  row->steps = res.stats.steps;
+  row->rhs = res.stats.rhs_evals;
+  row->jac = res.stats.jac_evals;
+  row->events = res.stats.events;
+  row->t_stop = res.t_stop;
+  row->x_stop = res.x_stop;
+  return CLI_OK;
+}
+
+static void json_string(FILE *f, const char *s) {
+  fputc('"', f);
+  for (; *s; ++s) {
+    const unsigned char ch = (unsigned char)*s;
+    if (ch == '"' || ch == '\\')
+      fprintf(f, "\\%c", ch);
+    else if (ch < 0x20)
+      fprintf(f, "\\u%04x", ch);
+    else
+      fputc(ch, f);
+  }
+  fputc('"', f);
+}
+
+static void json_number(FILE *f, double v) {
+  if (isfinite(v))
+    fprintf(f, "%.9g", v);
+  else
+    fputs("null", f);
+}
+
+static void write_json(FILE *f, const bench_row *rows, int n, const bench_opts *o) {
+  fprintf(f, "{\"repeat\":%ld,\"ref_rtol\":", o->repeat);
+  json_number(f, o->ref_rtol);
+  fputs(",\"dt_cmp\":", f);
+  json_number(f, o->dt_cmp);
+  fputs(",\"runs\":[", f);
+  for (int i = 0; i < n; ++i) {
+    const bench_row *r = &rows[i];
+    fputs(i ? ",\n  {" : "\n  {", f);
+    fputs("\"config\":", f);
+    json_string(f, r->config);
+    fputs(",\"model\":", f);
+    json_string(f, r->model);
+    fputs(",\"solver\":", f);
+    json_string(f, r->solver);
+#define JNUM_(key, val)          \
+  do {                           \
+    fputs(",\"" key "\":", f);   \
+    json_number(f, (val));       \
+  } while (0)
+    JNUM_("rtol", r->rtol);
+    JNUM_("atol", r->atol);
+    JNUM_("us_per_cycle_median", r->us_median);
+    JNUM_("us_per_cycle_min", r->us_min);
+    JNUM_("realtime_factor", r->rtf);
+    JNUM_("t_sim_s", r->t_sim);
+    fprintf(f, ",\"steps\":%ld,\"rhs_evals\":%ld,\"jac_evals\":%ld,\"events\":%ld", r->steps,
+            r->rhs, r->jac, r->events);
+    JNUM_("max_dx_m", r->max_dx);
+    JNUM_("max_dp1_Pa", r->max_dp1);
+    JNUM_("t_stop_s", r->t_stop);
+    JNUM_("x_stop_m", r->x_stop);
+    JNUM_("dt_stop_s", r->dt_stop);
+    JNUM_("dx_stop_m", r->dx_stop);
+#undef JNUM_
+    fputc('}', f);
+  }
+  fputs("\n]}\n", f);
+}
+
+static void write_table(FILE *f, const bench_row *rows, int n, const bench_opts *o) {
+  fprintf(f, "pneudrive bench: %ld timed cycles each (after one warm-up); accuracy vs BDF at "
+             "rtol %g on a %g s grid\n",
+          o->repeat, o->ref_rtol, o->dt_cmp);
+  fprintf(f, "%-28s %-8s %-5s %7s %10s %10s %8s %6s %6s %5s %4s %10s %10s %10s\n", "config",
+          "model", "solv", "rtol", "median_us", "min_us", "RTF", "steps", "rhs", "jac", "ev",
+          "max|dx|_m", "max|dp1|Pa", "dx_stop_m");
+  for (int i = 0; i < n; ++i) {
+    const bench_row *r = &rows[i];
+    const size_t len = strlen(r->config);
+    const char *name = len > 28 ? r->config + len - 28 : r->config;
+    fprintf(f, "%-28s %-8s %-5s %7.0e %10.1f %10.1f %8.1f %6ld %6ld %5ld %4ld %10.2e %10.2e %10.2e\n",
+            name, r->model, r->solver, r->rtol, r->us_median, r->us_min, r->rtf, r->steps, r->rhs,
+            r->jac, r->events, r->max_dx, r->max_dp1, r->dx_stop);
+  }
+}
+
+int cli_bench(int argc, char **argv) {
+  bench_opts o = {.repeat = 200, .solvers = 3, .ref_rtol = 1e-10, .dt_cmp = 1e-4};
+  int rc = parse(argc, argv, &o);
+  if (rc) return rc;
+  const int nrows_max = 2 * o.nconfigs;
+  bench_row *rows = calloc((size_t)nrows_max, sizeof *rows);
+  double *times = malloc((size_t)o.repeat * sizeof *times);
+  if (!rows || !times) {
+    free(rows);
+    free(times);
+    cli_error("bench: out of memory");
+    return CLI_FAIL;
+  }
+  int nrows = 0;
+  pneu_trace ref, cmp;
+  pneu_trace_init(&ref);
+  pneu_trace_init(&cmp);
+  for (int c = 0; rc == CLI_OK && c < o.nconfigs; ++c) {
+    const char *config = o.configs[c];
+    pneu_params p;
+    if ((rc = cli_load(&p, config, o.sets, o.nsets))) break;
+    if (o.has_rtol) p.sim.rtol = o.rtol;
+    if (o.has_atol)
+      p.sim.atol = o.atol;
+    else if (o.has_rtol)
+      p.sim.atol = o.rtol;
+    pneu_error err;
+    if (pneu_params_validate(&p, &err)) {
+      cli_error("%s: %s", config, err.message);
+      rc = CLI_FAIL;
+      break;
+    }
+    pneu_params pr = p;
+    pr.sim.solver = PNEU_SOLVER_BDF;
+    pr.sim.rtol = pr.sim.atol = o.ref_rtol;
+    pneu_result rres;
+    if ((rc = traced_run(&pr, o.dt_cmp, &ref, &rres, config))) break;
+    for (int s = 0; rc == CLI_OK && s < 2; ++s) {
+      if (!(o.solvers & (1 << s))) continue;
+      pneu_params q = p;
+      q.sim.solver = s;
+      bench_row *r = &rows[nrows];
+      r->config = config;
+      r->model = q.control.level == PNEU_LEVEL_CIRCUIT ? "circuit" : "program";
+      r->solver = pneu_solver_name((pneu_solver)s);
+      r->rtol = q.sim.rtol;
+      r->atol = q.sim.atol;
+      if ((rc = timed_runs(&q, &o, times, r, config))) break;
+      pneu_result cres;
+      if ((rc = traced_run(&q, o.dt_cmp, &cmp, &cres, config))) break;
+      r->max_dx = trace_maxdiff(&cmp, &ref, PNEU_COL_X, o.dt_cmp);
+      r->max_dp1 = trace_maxdiff(&cmp, &ref, PNEU_COL_P1, o.dt_cmp);
+      r->dt_stop = cres.t_stop - rres.t_stop;
+      r->dx_stop = cres.x_stop - rres.x_stop;
+      ++nrows;
+      if (!o.json) { /* progress: one row at a time, the table is printed at the end */
+        fprintf(stderr, "  %s %s: %.1f us/cycle\n", config, r->solver, r->us_median);
+      }
+    }
+  }
+  pneu_trace_free(&ref);
+  pneu_trace_free(&cmp);
+  free(times);
+  if (rc == CLI_OK) {
+    if (o.json)
+      write_json(stdout, rows, nrows, &o);
+    else
+      write_table(stdout, rows, nrows, &o);
+    if (o.output) {
+      FILE *f = fopen(o.output, "w");
+      if (!f) {
+        cli_error("bench: cannot write %s", o.output);
+        rc = CLI_FAIL;
+      } else {
+        write_json(f, rows, nrows, &o);
+        if (fclose(f) != 0) {
+          cli_error("bench: error writing %s", o.output);
+          rc = CLI_FAIL;
+        }
+      }
+    }
+  }
+  free(rows);
+  return rc;
+}

@@ -1,0 +1,183 @@
+/* pneudrive plot: draw a trace CSV as a Fig. 6-style figure; helpers shared with run (--plot,
+ * --report). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+
+static const char plot_help[] =
+    "usage: pneudrive plot RESULT.csv --plot FILE [options]\n"
+    "\n"
+    "Draw a trace written by `pneudrive run -o RESULT.csv` like the article's Fig. 6: four\n"
+    "panels on one time axis, (a) carriage position [mm] and speed [m/s], (b) pressures P1-P5\n"
+    "[bar, absolute], (c) temperatures T1, T2 [K], (d) spool displacements [mm] and braking\n"
+    "force [N]. The five stages (acceleration, steady, deceleration, positioning, braking) are\n"
+    "recovered from the trace's stage column and drawn as dashed lines named on every panel.\n"
+    "The file is written atomically (temporary file + rename).\n"
+    "\n"
+    "options:\n"
+    "  --plot FILE        FILE.png (default 1600x1200 px), FILE.svg or FILE.pdf (A4 landscape)\n"
+    "  --plot-size WxH    size in pixels (PNG, SVG) or points (PDF)\n"
+    "  --title TEXT       figure title (default: the CSV's name)\n"
+    "  --report           also print the five-stage report of the trace\n"
+    "  -q, --quiet        no \"wrote ...\" line\n"
+    "  -h, --help         this help\n"
+    "\n"
+    "exit status: 0 success, 1 input or output error, 2 usage error\n"
+    "\n"
+    "example:\n"
+    "  pneudrive run examples/paper.json -o out/paper.csv\n"
+    "  pneudrive plot out/paper.csv --plot out/paper.pdf\n";
+
+int cli_plot_check(const char *path, const char *size, pneu_plot_options *opt) {
+  if (opt) pneu_plot_default_options(opt);
+  if (pneu_plot_format_of(path) == PNEU_PLOT_NONE) {
+    cli_error("--plot %s: unknown plot format; the name must end in .png, .svg or .pdf", path);
+    return CLI_USAGE;
+  }
+  if (size) {
+    char *end;
+    long w = strtol(size, &end, 10), h = 0;
+    int ok = end != size && (*end == 'x' || *end == 'X');
+    if (ok) {
+      const char *hs = end + 1;
+      h = strtol(hs, &end, 10);
+      ok = end != hs && *end == '\0';
+    }
+    if (!ok || w < 200 || h < 150 || w > 20000 || h > 20000) {
+      cli_error("--plot-size %s: expected WxH with 200 <= W <= 20000 and 150 <= H <= 20000, "
+                "e.g. 1600x1200",
+                size);
+      return CLI_USAGE;
+    }
+    if (opt) {
+      opt->width = (int)w;
+      opt->height = (int)h;
+    }
+  }
+  return CLI_OK;
+}
+
+int cli_plot_write(const pneu_trace *tr, const pneu_report *rep, const char *path,
+                   const char *size, const char *title, int quiet) {
+  pneu_plot_options opt;
+  if (cli_plot_check(path, size, &opt)) return CLI_FAIL;
+  opt.title = title;
+  pneu_error err;
+  if (pneu_plot_write(tr, rep, path, &opt, &err)) {
+    cli_error("%s", err.message);
+    return CLI_FAIL;
+  }
+  if (!quiet) printf("  wrote %s (plot)\n", path);
+  return CLI_OK;
+}
+
+/* "%*.*f" or a dash for NaN. */
+static void cell(double v, int width, int prec) {
+  if (isfinite(v))
+    printf(" %*.*f", width, prec, v);
+  else
+    printf(" %*s", width, "-");
+}
+
+void cli_print_report(const pneu_report *rep, const pneu_result *res) {
+  printf("five-stage report (settled: |a| <= %g m/s^2 for %g s)\n", rep->options.a_settle,
+         rep->options.t_settle);
+  printf("  %-13s %8s %8s %8s %8s %8s %8s %8s %8s\n", "stage", "start", "end", "v_mean", "v_max",
+         "v_min", "p1_end", "p2_end", "x_end");
+  printf("  %-13s %8s %8s %8s %8s %8s %8s %8s %8s\n", "", "[s]", "[s]", "[m/s]", "[m/s]", "[m/s]",
+         "[bar]", "[bar]", "[mm]");
+  for (int s = 0; s < PNEU_STAGE_COUNT; ++s) {
+    const pneu_stage_report *st = &rep->stage[s];
+    printf("  %-13s", pneu_stage_name(s));
+    if (!st->present) {
+      printf(" %8s  (not reached)\n", "-");
+      continue;
+    }
+    cell(st->t_start, 8, 4);
+    cell(st->t_end, 8, 4);
+    cell(st->v_mean, 8, 4);
+    cell(st->v_max, 8, 4);
+    cell(st->v_min, 8, 4);
+    cell(st->p1_end * 1e-5, 8, 3);
+    cell(st->p2_end * 1e-5, 8, 3);
+    cell(st->x_end * 1e3, 8, 2);
+    printf("\n");
+  }
+  printf("  pressures absolute;");
+  if (rep->stopped)
+    printf(" at rest braked at t = %.4f s, x = %.2f mm", rep->t_stop, rep->x_stop * 1e3);
+  else
+    printf(" not at rest by t = %.4f s, x = %.2f mm", rep->t_last, rep->x_stop * 1e3);
+  if (res && isfinite(res->x_target))
+    printf(" (target %.2f mm, error %+.2f mm)", res->x_target * 1e3, res->error * 1e3);
+  printf("\n");
+}
+
+int cli_plot(int argc, char **argv) {
+  const char *csv = NULL, *plot = NULL, *size = NULL, *title = NULL;
+  int report = 0, quiet = 0;
+  for (int i = 1; i < argc; ++i) {
+    const char *v = NULL, *a = argv[i];
+    int missing = 0;
+    if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+      fputs(plot_help, stdout);
+      return CLI_OK;
+    } else if (strcmp(a, "--report") == 0) {
+      report = 1;
+    } else if (strcmp(a, "-q") == 0 || strcmp(a, "--quiet") == 0) {
+      quiet = 1;
+    } else if (cli_opt(argc, argv, &i, "--plot", NULL, &v, &missing)) {
+      plot = v;
+    } else if (cli_opt(argc, argv, &i, "--plot-size", NULL, &v, &missing)) {
+      size = v;
+    } else if (cli_opt(argc, argv, &i, "--title", NULL, &v, &missing)) {
+      title = v;
+    } else if (a[0] == '-' && a[1] != '\0') {
+      cli_error("plot: unknown option \"%s\" (try pneudrive plot --help)", a);
+      return CLI_USAGE;
+    } else if (!csv) {
+      csv = a;
+    } else {
+      cli_error("plot: unexpected argument \"%s\"", a);
+      return CLI_USAGE;
+    }
+    if (missing) {
+      cli_error("plot: option %s needs a value", a);
+      return CLI_USAGE;
+    }
+  }
+  if (!csv) {
+    cli_error("plot: missing RESULT.csv (try pneudrive plot --help)");
+    return CLI_USAGE;
+  }
+  if (!plot && !report) {
+    cli_error("plot: nothing to do; give --plot FILE (and/or --report)");
+    return CLI_USAGE;
+  }
+  if (plot && cli_plot_check(plot, size, NULL)) return CLI_USAGE;
+  if (plot && strcmp(plot, csv) == 0) {
+    cli_error("%s: output file is the input file; refusing to overwrite it", plot);
+    return CLI_FAIL;
+  }
+
+  pneu_trace tr;
+  pneu_trace_init(&tr);
+  pneu_error err;
+  int rc = CLI_OK;
+  pneu_report rep;
+  if (pneu_trace_read_csv(&tr, csv, &err)) {
+    cli_error("%s", err.message);
+    rc = CLI_FAIL;
+  } else if (pneu_report_analyse(&tr, NULL, &rep, &err)) {
+    cli_error("%s: %s", csv, err.message);
+    rc = CLI_FAIL;
+  } else {
+    if (plot) rc = cli_plot_write(&tr, &rep, plot, size, title ? title : csv, quiet);
+    if (report) cli_print_report(&rep, NULL);
+  }
+  pneu_trace_free(&tr);
+  return rc;
+}

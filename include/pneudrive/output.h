@@ -1,0 +1,116 @@
+/**
+ * @file output.h
+ * Results people can look at: a Fig. 6-style figure (PLplot, cairo devices), a MATLAB v5 file
+ * (matio), reading back a CSV trace, a documented example parameter file, and the atomic-write
+ * helper they all use. No physics here; nothing is printed.
+ *
+ * Every writer is atomic: the file is written to a temporary file in the target's directory and
+ * renamed over the target only when complete, so a failure leaves no partial file and never
+ * clobbers an existing one. Messages are one line and name the file.
+ */
+#ifndef PNEUDRIVE_OUTPUT_H
+#define PNEUDRIVE_OUTPUT_H
+
+#include <stdio.h>
+
+#include "pneudrive/params.h"
+#include "pneudrive/report.h"
+#include "pneudrive/sim.h"
+#include "pneudrive/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- atomic files ------------------------------------------------------------------------ */
+
+/** A writer of file contents; returns PNEU_OK or a status with err filled. */
+typedef pneu_status (*pneu_file_writer)(FILE *f, void *ctx, pneu_error *err);
+
+/**
+ * Write `path` atomically: `write` fills a temporary file in the same directory, which is then
+ * flushed, synced and renamed over `path`. On failure the temporary file is removed and an
+ * existing `path` is left untouched.
+ */
+pneu_status pneu_file_write_atomic(const char *path, pneu_file_writer write, void *ctx,
+                                   pneu_error *err);
+
+/* ---- plots ------------------------------------------------------------------------------- */
+
+/** Plot file formats, chosen from the file name's extension. */
+typedef enum pneu_plot_format {
+  PNEU_PLOT_NONE = -1, /**< unknown extension */
+  PNEU_PLOT_PNG = 0,   /**< .png, PLplot device pngcairo */
+  PNEU_PLOT_SVG = 1,   /**< .svg, PLplot device svgcairo */
+  PNEU_PLOT_PDF = 2    /**< .pdf, PLplot device pdfcairo */
+} pneu_plot_format;
+
+/** Format of a plot file name by its extension (case-insensitive); PNEU_PLOT_NONE if unknown. */
+pneu_plot_format pneu_plot_format_of(const char *path);
+
+/** Figure options. Zero sizes take the defaults. */
+typedef struct pneu_plot_options {
+  int width;         /**< PNG/SVG: pixels (default 1600); PDF: points (default 842, A4 landscape) */
+  int height;        /**< PNG/SVG: pixels (default 1200); PDF: points (default 595) */
+  const char *title; /**< figure title (NULL: none) */
+  int background_only; /**< 1: draw nothing but the page (a blank reference image, for tests) */
+} pneu_plot_options;
+
+/** Default options: sizes 0 (format defaults), no title. */
+void pneu_plot_default_options(pneu_plot_options *opt);
+
+/**
+ * Draw the cycle like the article's Fig. 6: four panels on a shared time axis,
+ * (a) carriage position [mm] (left axis) and speed [m/s] (right axis),
+ * (b) pressures P1-P5 [bar, absolute], (c) temperatures T1, T2 [K],
+ * (d) spool displacements [mm] (left) and braking force [N] (right);
+ * the five stages of `rep` as vertical dashed lines named on every panel, and a legend per
+ * panel. `rep` may be NULL: the stages are then analysed with the default options. Columns that
+ * are entirely NaN (e.g. missing from a CSV) are left out. The format follows the extension of
+ * `path` (.png, .svg, .pdf). Not thread-safe (PLplot keeps global state).
+ */
+pneu_status pneu_plot_write(const pneu_trace *tr, const pneu_report *rep, const char *path,
+                            const pneu_plot_options *opt, pneu_error *err);
+
+/* ---- MAT files --------------------------------------------------------------------------- */
+
+/**
+ * Write a MATLAB v5 file (matio, zlib-compressed) holding
+ *   - one double column vector per trace column, named like the CSV header (p1_Pa, v_m_s, ...),
+ *   - `units`: a struct with one char field per column (units.p1_Pa = 'Pa'),
+ *   - `events`: a 1×n struct array with fields t [s], kind, phase, x [m], v [m/s], what,
+ *   - `params` (if p is not NULL): the parameters as a struct nested along the key paths
+ *     (params.cylinder.bore), SI doubles, enums as their names, tables as n×2 [x, y] matrices.
+ */
+pneu_status pneu_trace_write_mat(const pneu_trace *tr, const pneu_params *p, const char *path,
+                                 pneu_error *err);
+
+/** Name of an event kind as stored in MAT files ("command", "brake", ...); "?" if unknown. */
+const char *pneu_event_kind_name(int kind);
+
+/* ---- reading a CSV trace ----------------------------------------------------------------- */
+
+/**
+ * Read a CSV written by pneu_trace_write_csv into tr (cleared first). The header's names are
+ * mapped to columns with pneu_column_find; unknown names are skipped, missing columns are NaN,
+ * `time_s` is required and must not decrease. The events are recovered from the `stage`
+ * column: an A command at the first row, a command (B, C, D) or the stop wherever the stage
+ * changes. Messages have the form FILE:LINE: what is wrong.
+ */
+pneu_status pneu_trace_read_csv(pneu_trace *tr, const char *path, pneu_error *err);
+
+/* ---- documented example parameter file ---------------------------------------------------- */
+
+/**
+ * Write p as a complete parameter file in which every value is accompanied by a sibling
+ * comment key "_<name>" (the loader ignores keys starting with "_") holding its description,
+ * unit, allowed range, the article's symbol and equation, and the source of the default.
+ * Dimensional values are written as "<number> <unit>" strings in the SI unit of the table
+ * (exact: they load back to the same doubles), enums by name, tables as [[x, y], ...] in SI.
+ */
+pneu_status pneu_params_write_example(const pneu_params *p, FILE *f, pneu_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

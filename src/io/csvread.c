@@ -1,0 +1,203 @@
+/*
+ * Reading a CSV trace back (pneu_trace_read_csv, include/pneudrive/output.h), for
+ * `pneudrive plot RESULT.csv`.
+ *
+ * The header's names are mapped to columns with pneu_column_find, so files from a version with
+ * more or fewer columns still read: unknown names are skipped, missing columns are NaN. The
+ * rows are numbers as written by pneu_trace_write_csv (%.9g; "nan" and "inf" are accepted).
+ * The events are not in the CSV; they are recovered from the `stage` column (the controller
+ * phase, recorded on the row at each event's time): an A command at the first row, then a
+ * command wherever the stage rises to 2, 3 or 4 (B, C, D) and the stop where it reaches 5.
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "pneudrive/output.h"
+
+#define MAX_FIELDS 256
+
+/* Split line (modified in place) at commas; returns the number of fields. */
+static int split(char *line, char **field, int cap) {
+  int n = 0;
+  char *s = line;
+  for (;;) {
+    if (n < cap) field[n] = s;
+    n++;
+    char *c = strchr(s, ',');
+    if (!c) break;
+    *c = '\0';
+    s = c + 1;
+  }
+  return n;
+}
+
+static void chomp(char *s) {
+  size_t n = strlen(s);
+  while (n > 0 && (s[n - 1] == '\n' || s[n - 1] == '\r')) s[--n] = '\0';
+}
+
+static char *trim(char *s) {
+  while (*s == ' ' || *s == '\t') ++s;
+  size_t n = strlen(s);
+  while (n > 0 && (s[n - 1] == ' ' || s[n - 1] == '\t')) s[--n] = '\0';
+  return s;
+}
+
+static pneu_status push_event(pneu_trace *tr, double t, int phase, const double *row,
+                              const char *path, pneu_error *err) {
+  static const char *const what[] = {"", "A: start (from the stage column)",
+                                     "B: slow down (from the stage column)",
+                                     "C: supply and drain closed (from the stage column)",
+                                     "D: brake commanded (from the stage column)",
+                                     "carriage at rest, braked (from the stage column)"};
+  pneu_event e;
+  memset(&e, 0, sizeof e);
+  e.t = t;
+  e.kind = phase == PNEU_PHASE_STOPPED ? PNEU_EVENT_STOPPED : PNEU_EVENT_COMMAND;
+  e.phase = phase;
+  e.x = row[PNEU_COL_X];
+  e.v = row[PNEU_COL_V];
+  snprintf(e.what, sizeof e.what, "%s", what[phase]);
+  if (pneu_trace_push_event(tr, &e) != PNEU_OK)
+    return pneu_error_set(err, PNEU_ENOMEM, "%s: out of memory", path);
+  return PNEU_OK;
+}
+
+pneu_status pneu_trace_read_csv(pneu_trace *tr, const char *path, pneu_error *err) {
+  if (!tr || !path) return pneu_error_set(err, PNEU_EINVAL, "read CSV: no trace or no path");
+  pneu_trace_clear(tr);
+  FILE *f = fopen(path, "r");
+  if (!f) {
+    int e = errno;
+    return pneu_error_set(err, PNEU_EIO, "%s: cannot open: %s", path, strerror(e));
+  }
+  char *line = NULL, *field[MAX_FIELDS];
+  size_t cap = 0;
+  long lineno = 0;
+  int map[MAX_FIELDS], nfields = 0, have_stage = 0, last_stage = 0;
+  pneu_status st = PNEU_OK;
+
+  errno = 0;
+  ssize_t got0 = getline(&line, &cap, f);
+  if (got0 >= 0 && memchr(line, '\0', (size_t)got0)) {
+    st = pneu_error_set(err, PNEU_EPARSE, "%s:1: NUL byte in the header; not a text CSV", path);
+    goto done;
+  }
+  if (got0 < 0) {
+    st = ferror(f) ? pneu_error_set(err, PNEU_EIO, "%s: read error: %s", path, strerror(errno))
+                   : pneu_error_set(err, PNEU_EPARSE, "%s:1: empty file; expected a CSV header "
+                                                      "line (time_s,x_m,...)", path);
+    goto done;
+  }
+  lineno = 1;
+  chomp(line);
+  nfields = split(line, field, MAX_FIELDS);
+  if (nfields > MAX_FIELDS) {
+    st = pneu_error_set(err, PNEU_EPARSE, "%s:1: %d columns; at most %d are read", path, nfields,
+                        MAX_FIELDS);
+    goto done;
+  }
+  int seen[PNEU_COL_COUNT] = {0};
+  for (int i = 0; i < nfields; ++i) {
+    const char *name = trim(field[i]);
+    map[i] = pneu_column_find(name);
+    if (map[i] < 0) continue;
+    if (seen[map[i]]) {
+      st = pneu_error_set(err, PNEU_EPARSE, "%s:1: column \"%s\" appears twice", path, name);
+      goto done;
+    }
+    seen[map[i]] = 1;
+  }
+  if (!seen[PNEU_COL_TIME]) {
+    st = pneu_error_set(err, PNEU_EPARSE,
+                        "%s:1: no \"time_s\" column; is this a trace written by pneudrive run -o?",
+                        path);
+    goto done;
+  }
+  have_stage = seen[PNEU_COL_STAGE];
+
+  for (;;) {
+    errno = 0;
+    ssize_t got = getline(&line, &cap, f);
+    if (got < 0) {
+      if (ferror(f))
+        st = pneu_error_set(err, PNEU_EIO, "%s: read error: %s", path, strerror(errno));
+      break;
+    }
+    ++lineno;
+    if (memchr(line, '\0', (size_t)got)) {
+      st = pneu_error_set(err, PNEU_EPARSE, "%s:%ld: NUL byte in the line; not a text CSV", path,
+                          lineno);
+      break;
+    }
+    chomp(line);
+    if (*trim(line) == '\0') continue; /* blank line (e.g. at the end) */
+    int n = split(line, field, MAX_FIELDS);
+    if (n != nfields) {
+      st = pneu_error_set(err, PNEU_EPARSE, "%s:%ld: %d fields, expected %d as in the header",
+                          path, lineno, n, nfields);
+      break;
+    }
+    double row[PNEU_COL_COUNT];
+    for (int c = 0; c < PNEU_COL_COUNT; ++c) row[c] = NAN;
+    for (int i = 0; i < n; ++i) {
+      if (map[i] < 0) continue;
+      char *s = trim(field[i]), *end;
+      double v = strtod(s, &end);
+      if (end == s || *end != '\0') {
+        st = pneu_error_set(err, PNEU_EPARSE, "%s:%ld: column %s: \"%.40s\" is not a number",
+                            path, lineno, pneu_column_name(map[i]), s);
+        goto done;
+      }
+      row[map[i]] = v;
+    }
+    double t = row[PNEU_COL_TIME];
+    if (!isfinite(t) ||
+        (tr->rows > 0 && t < pneu_trace_row(tr, tr->rows - 1)[PNEU_COL_TIME])) {
+      st = pneu_error_set(err, PNEU_EPARSE, "%s:%ld: time_s = %g %s", path, lineno, t,
+                          isfinite(t) ? "is before the previous row's" : "is not finite");
+      break;
+    }
+    if (have_stage && isfinite(row[PNEU_COL_STAGE])) {
+      double sv = row[PNEU_COL_STAGE];
+      int s = sv >= PNEU_PHASE_ACCEL && sv <= PNEU_PHASE_STOPPED ? (int)sv : 0;
+      if (s == 0 || s != sv) {
+        st = pneu_error_set(err, PNEU_EPARSE, "%s:%ld: stage = %g is not one of 1 to 5", path,
+                            lineno, row[PNEU_COL_STAGE]);
+        break;
+      }
+      if (tr->rows == 0) {
+        if ((st = push_event(tr, t, PNEU_PHASE_ACCEL, row, path, err))) break;
+        last_stage = PNEU_PHASE_ACCEL;
+      }
+      /* Only the phase reached is recorded: B -> D without C means C was never issued. */
+      if (s > last_stage) {
+        if ((st = push_event(tr, t, s, row, path, err))) break;
+        last_stage = s;
+      }
+    }
+    if (pneu_trace_push(tr, row) != PNEU_OK) {
+      st = pneu_error_set(err, PNEU_ENOMEM, "%s: out of memory at line %ld", path, lineno);
+      break;
+    }
+  }
+  if (st == PNEU_OK && tr->rows == 0)
+    st = pneu_error_set(err, PNEU_EPARSE, "%s: no data rows after the header", path);
+done:
+  free(line);
+  fclose(f);
+  if (st != PNEU_OK) {
+    pneu_trace_clear(tr);
+    if (err) /* fields are quoted in messages: keep them one printable line */
+      for (char *c = err->message; *c; ++c)
+        if ((unsigned char)*c < 0x20 || *c == 0x7f) *c = '?';
+  } else {
+    pneu_error_clear(err);
+  }
+  return st;
+}

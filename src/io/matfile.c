@@ -1,0 +1,236 @@
+/*
+ * Trace -> MATLAB v5 MAT file with matio (pneu_trace_write_mat, include/pneudrive/output.h).
+ *
+ * Contents (all doubles SI, as in the CSV):
+ *   <column>  rows×1 double per trace column, named like the CSV header (time_s, p1_Pa, ...)
+ *   units     1×1 struct, one char field per column: units.p1_Pa = 'Pa'
+ *   events    1×n struct array: t [s], kind ('command', 'brake', ...), phase, x [m], v [m/s], what
+ *   params    1×1 struct nested along the parameter key paths: params.cylinder.bore = 0.04,
+ *             params.valve.supply.law = 'quadratic', params.valve.nozzle1_area = n×2 [x, y]
+ * The column vectors are zlib-compressed, the structs are not (see put()). Text is
+ * stored as 8-bit characters; non-ASCII bytes are written as '?'.
+ *
+ * matio writes the file itself, by name: it is given a temporary name next to the target and
+ * the finished file is renamed over the target (src/io/outfile.h). matio's log messages go to
+ * a handler that keeps the last one for the error message instead of printing it.
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include <matio.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "io/outfile.h"
+#include "pneudrive/output.h"
+#include "pneudrive/pneudrive.h"
+
+#define FIELD_MAX 64 /* MATLAB's limit on names is 63 characters */
+
+static char mat_last_message[256]; /* matio logs through a process-wide hook; not thread-safe */
+
+static void mat_log(int level, char *message) {
+  (void)level;
+  snprintf(mat_last_message, sizeof mat_last_message, "%s", message ? message : "");
+  for (char *c = mat_last_message; *c; ++c)
+    if ((unsigned char)*c < 0x20) *c = ' ';
+}
+
+const char *pneu_event_kind_name(int kind) {
+  static const char *const names[] = {"command", "brake", "friction", "stop", "spool", "stopped"};
+  return kind >= 0 && kind < (int)(sizeof names / sizeof names[0]) ? names[kind] : "?";
+}
+
+static matvar_t *mat_string(const char *name, const char *s) {
+  size_t n = strlen(s);
+  char *buf = malloc(n + 1);
+  if (!buf) return NULL;
+  for (size_t i = 0; i < n; ++i) buf[i] = (unsigned char)s[i] < 0x80 ? s[i] : '?';
+  buf[n] = '\0';
+  size_t dims[2] = {1, n};
+  matvar_t *v = Mat_VarCreate(name, MAT_C_CHAR, MAT_T_UINT8, 2, dims, buf, 0);
+  free(buf);
+  return v;
+}
+
+static matvar_t *mat_scalar(const char *name, double x) {
+  size_t dims[2] = {1, 1};
+  return Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, &x, 0);
+}
+
+/* Set field of struct s (element i) to v; takes ownership of v. 0 on failure. */
+static int set_field(matvar_t *s, const char *field, size_t i, matvar_t *v) {
+  if (!v) return 0;
+  matvar_t *old = Mat_VarSetStructFieldByName(s, field, i, v);
+  Mat_VarFree(old);
+  /* matio returns NULL both for "no previous field" and for failure; check it took v. */
+  return Mat_VarGetStructFieldByName(s, field, i) == v;
+}
+
+static matvar_t *mat_param(const pneu_params *p, const pneu_param_info *in, const char *name) {
+  const void *f = (const char *)p + in->offset;
+  if (in->kind == PNEU_PARAM_REAL) return mat_scalar(name, *(const double *)f);
+  if (in->kind == PNEU_PARAM_ENUM) {
+    int e = *(const int *)f, n = 0;
+    while (in->enum_names[n]) ++n;
+    return mat_string(name, e >= 0 && e < n ? in->enum_names[e] : "?");
+  }
+  const pneu_table *t = f;
+  int n = t->n < 0 ? 0 : t->n > PNEU_TABLE_MAX ? PNEU_TABLE_MAX : t->n;
+  double buf[2 * PNEU_TABLE_MAX];
+  for (int k = 0; k < n; ++k) {
+    buf[k] = t->x[k]; /* column-major: x column, then y column */
+    buf[n + k] = t->y[k];
+  }
+  size_t dims[2] = {(size_t)n, 2};
+  return Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, buf, 0);
+}
+
+/* The struct of every parameter under prefix ("" or "valve.supply."), fields in table order. */
+static matvar_t *params_struct(const pneu_params *p, const char *name, const char *prefix) {
+  size_t count, plen = strlen(prefix), nf = 0;
+  const pneu_param_info *tab = pneu_param_table(&count);
+  char(*comp)[FIELD_MAX] = malloc(count * sizeof *comp);
+  const char **fields = malloc((count + 1) * sizeof *fields); /* NULL-terminated */
+  matvar_t *s = NULL;
+  if (!comp || !fields) goto done;
+  for (size_t i = 0; i < count; ++i) {
+    if (strncmp(tab[i].key, prefix, plen) != 0) continue;
+    const char *rest = tab[i].key + plen, *dot = strchr(rest, '.');
+    size_t len = dot ? (size_t)(dot - rest) : strlen(rest);
+    if (len == 0 || len >= FIELD_MAX) continue;
+    size_t k = 0;
+    while (k < nf && !(strncmp(comp[k], rest, len) == 0 && comp[k][len] == '\0')) ++k;
+    if (k < nf) continue;
+    memcpy(comp[nf], rest, len);
+    comp[nf][len] = '\0';
+    fields[nf] = comp[nf];
+    ++nf;
+  }
+  fields[nf] = NULL;
+  size_t dims[2] = {1, 1};
+  s = Mat_VarCreateStruct2(name, 2, dims, fields);
+  for (size_t k = 0; s && k < nf; ++k) {
+    char full[512];
+    snprintf(full, sizeof full, "%s%s", prefix, comp[k]);
+    const pneu_param_info *in = pneu_param_find(full);
+    matvar_t *v;
+    if (in) {
+      v = mat_param(p, in, comp[k]);
+    } else {
+      char sub[514];
+      snprintf(sub, sizeof sub, "%s.", full);
+      v = params_struct(p, comp[k], sub);
+    }
+    if (!set_field(s, comp[k], 0, v)) {
+      Mat_VarFree(s);
+      s = NULL;
+    }
+  }
+done:
+  free(comp);
+  free(fields);
+  return s;
+}
+
+static matvar_t *units_struct(void) {
+  const char *fields[PNEU_COL_COUNT + 1];
+  for (int c = 0; c < PNEU_COL_COUNT; ++c) fields[c] = pneu_column_name(c);
+  fields[PNEU_COL_COUNT] = NULL;
+  size_t dims[2] = {1, 1};
+  matvar_t *s = Mat_VarCreateStruct2("units", 2, dims, fields);
+  for (int c = 0; s && c < PNEU_COL_COUNT; ++c)
+    if (!set_field(s, fields[c], 0, mat_string(fields[c], pneu_column_unit(c)))) {
+      Mat_VarFree(s);
+      s = NULL;
+    }
+  return s;
+}
+
+static matvar_t *events_struct(const pneu_trace *tr) {
+  static const char *const fields[] = {"t", "kind", "phase", "x", "v", "what", NULL};
+  size_t dims[2] = {1, tr->nevents};
+  matvar_t *s = Mat_VarCreateStruct2("events", 2, dims, fields);
+  for (size_t i = 0; s && i < tr->nevents; ++i) {
+    const pneu_event *e = &tr->events[i];
+    char what[sizeof e->what + 1];
+    memcpy(what, e->what, sizeof e->what);
+    what[sizeof e->what] = '\0';
+    if (!set_field(s, "t", i, mat_scalar("t", e->t)) ||
+        !set_field(s, "kind", i, mat_string("kind", pneu_event_kind_name(e->kind))) ||
+        !set_field(s, "phase", i, mat_scalar("phase", e->phase)) ||
+        !set_field(s, "x", i, mat_scalar("x", e->x)) ||
+        !set_field(s, "v", i, mat_scalar("v", e->v)) ||
+        !set_field(s, "what", i, mat_string("what", what))) {
+      Mat_VarFree(s);
+      s = NULL;
+    }
+  }
+  return s;
+}
+
+/* Write and free v; 0 on success. Numeric arrays are zlib-compressed; structs are not: matio
+ * 1.5.12 to 1.5.27 write compressed structs that other readers (and matio itself) misread
+ * (tbeu/matio issue 251), and they are small. */
+static int put(mat_t *mat, matvar_t *v) {
+  if (!v) return -1;
+  enum matio_compression z =
+      v->class_type == MAT_C_STRUCT ? MAT_COMPRESSION_NONE : MAT_COMPRESSION_ZLIB;
+  int rc = Mat_VarWrite(mat, v, z);
+  Mat_VarFree(v);
+  return rc;
+}
+
+pneu_status pneu_trace_write_mat(const pneu_trace *tr, const pneu_params *p, const char *path,
+                                 pneu_error *err) {
+  if (!tr || !path || !*path)
+    return pneu_error_set(err, PNEU_EINVAL, "write MAT file: no trace or no output path");
+  if (tr->rows > 0 && !tr->data)
+    return pneu_error_set(err, PNEU_EINVAL, "write MAT file %s: trace has rows but no data", path);
+  pneu_tmpfile t;
+  pneu_status st = pneu_tmp_create(&t, path, "MAT file", NULL, err);
+  if (st != PNEU_OK) return st;
+
+  mat_last_message[0] = '\0';
+  Mat_LogInitFunc("pneudrive", mat_log);
+  const char *what = "create";
+  mat_t *mat = Mat_CreateVer(
+      t.tmp, "MATLAB 5.0 MAT-file, written by pneudrive " PNEUDRIVE_VERSION_STRING, MAT_FT_MAT5);
+  double *col = NULL;
+  if (!mat) goto fail;
+  what = "write";
+  col = malloc((tr->rows ? tr->rows : 1) * sizeof *col);
+  if (!col) {
+    st = pneu_error_set(err, PNEU_ENOMEM, "write MAT file %s: out of memory", path);
+    goto cleanup;
+  }
+  for (int c = 0; c < PNEU_COL_COUNT; ++c) {
+    for (size_t r = 0; r < tr->rows; ++r) col[r] = pneu_trace_row(tr, r)[c];
+    size_t dims[2] = {tr->rows, 1};
+    if (put(mat, Mat_VarCreate(pneu_column_name(c), MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, col,
+                               MAT_F_DONT_COPY_DATA)) != 0)
+      goto fail;
+  }
+  if (put(mat, units_struct()) != 0 || put(mat, events_struct(tr)) != 0) goto fail;
+  if (p && put(mat, params_struct(p, "params", "")) != 0) goto fail;
+  free(col);
+  col = NULL;
+  what = "close";
+  {
+    int rc = Mat_Close(mat);
+    mat = NULL;
+    if (rc != 0) goto fail;
+  }
+  st = pneu_tmp_commit(&t, "MAT file", err);
+  if (st == PNEU_OK) pneu_error_clear(err);
+  return st;
+
+fail:
+  st = pneu_error_set(err, PNEU_EIO, "cannot %s MAT file %s%s%s", what, path,
+                      mat_last_message[0] ? ": " : "", mat_last_message);
+cleanup:
+  free(col);
+  if (mat) Mat_Close(mat);
+  pneu_tmp_abort(&t);
+  return st;
+}

@@ -1,0 +1,208 @@
+/*
+ * Tests of the MAT writer (src/io/matfile.c): the paper cycle is written as a MATLAB v5 file and
+ * read back with matio (Mat_Open, Mat_VarRead). Doubles must come back bit for bit (tolerance
+ * 0): every column under its CSV name, the units struct (one char field per column), the events
+ * struct array, and the params struct nested by key path (SI doubles, enum names, n×2 tables).
+ * Writing into a missing directory fails with a one-line message and leaves nothing behind.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "test_util.h"
+
+#include <matio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "pneudrive/pneudrive.h"
+
+static pneu_params params;
+static pneu_trace trace;
+static char dir[] = "/tmp/pneu_mat_XXXXXX";
+static char path[600];
+
+static int setup(void **state) {
+  (void)state;
+  pneu_error err;
+  char cfg[512];
+  snprintf(cfg, sizeof cfg, "%s/examples/paper.json", PNEU_SOURCE_DIR);
+  pneu_params_default(&params);
+  pneu_sim *s;
+  pneu_result res;
+  pneu_trace_init(&trace);
+  if (pneu_params_load_file(&params, cfg, &err) || pneu_sim_create(&s, &params, &err) ||
+      pneu_sim_run(s, &trace, &res, &err)) {
+    fprintf(stderr, "%s\n", err.message);
+    return -1;
+  }
+  pneu_sim_destroy(s);
+  if (!mkdtemp(dir)) return -1;
+  snprintf(path, sizeof path, "%s/paper.mat", dir);
+  if (pneu_trace_write_mat(&trace, &params, path, &err)) {
+    fprintf(stderr, "%s\n", err.message);
+    return -1;
+  }
+  return 0;
+}
+
+static int teardown(void **state) {
+  (void)state;
+  unlink(path);
+  rmdir(dir);
+  pneu_trace_free(&trace);
+  return 0;
+}
+
+/* Text of a char variable (8- or 16-bit storage). */
+static void char_text(const matvar_t *v, char *buf, size_t size) {
+  assert_non_null(v);
+  assert_int_equal(v->class_type, MAT_C_CHAR);
+  size_t n = v->rank == 2 ? v->dims[0] * v->dims[1] : 0;
+  if (n >= size) n = size - 1;
+  for (size_t i = 0; i < n; ++i) {
+    if (v->data_type == MAT_T_UINT16 || v->data_type == MAT_T_UTF16)
+      buf[i] = (char)((const unsigned short *)v->data)[i];
+    else
+      buf[i] = ((const char *)v->data)[i];
+  }
+  buf[n] = '\0';
+}
+
+static void test_columns(void **state) {
+  (void)state;
+  mat_t *mat = Mat_Open(path, MAT_ACC_RDONLY);
+  assert_non_null(mat);
+  assert_int_equal(Mat_GetVersion(mat), MAT_FT_MAT5);
+  for (int c = 0; c < PNEU_COL_COUNT; ++c) {
+    matvar_t *v = Mat_VarRead(mat, pneu_column_name(c));
+    if (!v) {
+      print_error("variable %s missing\n", pneu_column_name(c));
+      fail();
+    }
+    assert_int_equal(v->class_type, MAT_C_DOUBLE);
+    assert_int_equal(v->rank, 2);
+    assert_int_equal(v->dims[0], trace.rows); /* a column vector */
+    assert_int_equal(v->dims[1], 1);
+    const double *d = v->data;
+    for (size_t r = 0; r < trace.rows; ++r) {
+      double want = pneu_trace_row(&trace, r)[c];
+      if (!(d[r] == want || (isnan(d[r]) && isnan(want)))) {
+        print_error("%s[%zu] = %.17g, trace %.17g\n", pneu_column_name(c), r, d[r], want);
+        fail();
+      }
+    }
+    Mat_VarFree(v);
+  }
+  Mat_Close(mat);
+}
+
+static void test_units_and_events(void **state) {
+  (void)state;
+  mat_t *mat = Mat_Open(path, MAT_ACC_RDONLY);
+  assert_non_null(mat);
+  matvar_t *u = Mat_VarRead(mat, "units");
+  assert_non_null(u);
+  assert_int_equal(u->class_type, MAT_C_STRUCT);
+  assert_int_equal(Mat_VarGetNumberOfFields(u), PNEU_COL_COUNT);
+  char text[128];
+  for (int c = 0; c < PNEU_COL_COUNT; ++c) {
+    char_text(Mat_VarGetStructFieldByName(u, pneu_column_name(c), 0), text, sizeof text);
+    assert_string_equal(text, pneu_column_unit(c));
+  }
+  char_text(Mat_VarGetStructFieldByName(u, "p1_Pa", 0), text, sizeof text);
+  assert_string_equal(text, "Pa");
+  Mat_VarFree(u);
+
+  matvar_t *e = Mat_VarRead(mat, "events");
+  assert_non_null(e);
+  assert_int_equal(e->class_type, MAT_C_STRUCT);
+  assert_int_equal(e->dims[0] * e->dims[1], trace.nevents);
+  for (size_t i = 0; i < trace.nevents; ++i) {
+    matvar_t *t = Mat_VarGetStructFieldByName(e, "t", i);
+    assert_non_null(t);
+    assert_close(*(const double *)t->data, trace.events[i].t, 0.0);
+    char_text(Mat_VarGetStructFieldByName(e, "kind", i), text, sizeof text);
+    assert_string_equal(text, pneu_event_kind_name(trace.events[i].kind));
+    char_text(Mat_VarGetStructFieldByName(e, "what", i), text, sizeof text);
+    assert_string_equal(text, trace.events[i].what);
+  }
+  Mat_VarFree(e);
+  Mat_Close(mat);
+}
+
+static void test_params(void **state) {
+  (void)state;
+  mat_t *mat = Mat_Open(path, MAT_ACC_RDONLY);
+  assert_non_null(mat);
+  matvar_t *p = Mat_VarRead(mat, "params");
+  assert_non_null(p);
+  size_t count;
+  const pneu_param_info *tab = pneu_param_table(&count);
+  char text[128];
+  for (size_t i = 0; i < count; ++i) {
+    /* walk the key path: params.a.b.c */
+    char key[256];
+    snprintf(key, sizeof key, "%s", tab[i].key);
+    matvar_t *v = p;
+    for (char *part = strtok(key, "."); part && v; part = strtok(NULL, "."))
+      v = Mat_VarGetStructFieldByName(v, part, 0);
+    if (!v) {
+      print_error("params.%s missing\n", tab[i].key);
+      fail();
+    }
+    const void *field = (const char *)&params + tab[i].offset;
+    if (tab[i].kind == PNEU_PARAM_REAL) {
+      assert_int_equal(v->class_type, MAT_C_DOUBLE);
+      assert_close(*(const double *)v->data, *(const double *)field, 0.0);
+    } else if (tab[i].kind == PNEU_PARAM_ENUM) {
+      char_text(v, text, sizeof text);
+      assert_string_equal(text, tab[i].enum_names[*(const int *)field]);
+    } else {
+      const pneu_table *t = field;
+      assert_int_equal(v->dims[0], t->n);
+      assert_int_equal(v->dims[1], 2);
+      const double *d = v->data;
+      for (int k = 0; k < t->n; ++k) {
+        assert_close(d[k], t->x[k], 0.0);
+        assert_close(d[t->n + k], t->y[k], 0.0);
+      }
+    }
+  }
+  /* spot checks in the article's terms */
+  matvar_t *bore = Mat_VarGetStructFieldByName(Mat_VarGetStructFieldByName(p, "cylinder", 0),
+                                               "bore", 0);
+  assert_close(*(const double *)bore->data, 0.04, 0.0); /* D = 40 mm, in m */
+  char_text(Mat_VarGetStructFieldByName(Mat_VarGetStructFieldByName(p, "control", 0), "level", 0),
+            text, sizeof text);
+  assert_string_equal(text, "program");
+  Mat_VarFree(p);
+  Mat_Close(mat);
+}
+
+static void test_failure_leaves_nothing(void **state) {
+  (void)state;
+  char bad[700];
+  snprintf(bad, sizeof bad, "%s/missing/x.mat", dir);
+  pneu_error err;
+  assert_int_equal(pneu_trace_write_mat(&trace, &params, bad, &err), PNEU_EIO);
+  assert_non_null(strstr(err.message, bad));
+  assert_null(strchr(err.message, '\n'));
+  assert_int_equal(access(bad, F_OK), -1);
+  /* rewriting the same file atomically keeps it readable */
+  assert_int_equal(pneu_trace_write_mat(&trace, NULL, path, &err), PNEU_OK);
+  mat_t *mat = Mat_Open(path, MAT_ACC_RDONLY);
+  assert_non_null(mat);
+  matvar_t *v = Mat_VarRead(mat, "params"); /* written without parameters this time */
+  assert_null(v);
+  Mat_Close(mat);
+  assert_int_equal(pneu_trace_write_mat(&trace, &params, path, &err), PNEU_OK);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_columns),
+      cmocka_unit_test(test_units_and_events),
+      cmocka_unit_test(test_params),
+      cmocka_unit_test(test_failure_leaves_nothing),
+  };
+  return cmocka_run_group_tests(tests, setup, teardown);
+}

@@ -1,0 +1,314 @@
+/*
+ * Tests of the figure writer (src/io/plot.c).
+ *
+ * A PNG of the paper cycle is checked without an image library: the file is a well-formed PNG
+ * (signature; every chunk's CRC-32 verifies; IHDR first, IEND last), IHDR says 1600×1200 (the
+ * default) and the compressed image data (the IDAT chunks) is much larger than that of a blank
+ * page of the same size drawn by the same device (background_only): deflate squeezes uniform
+ * rows to almost nothing, so the size ratio measures how much is drawn. The blank page of
+ * 1600×1200 compresses to a few kB; the figure must be at least 8 times larger (it is ~30×).
+ * SVG and PDF are checked by their signatures and the PDF page size (A4 landscape,
+ * 842×595 pt). Failures leave no file and no temporary file, and never clobber an existing file.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "test_util.h"
+
+#include <dirent.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "pneudrive/pneudrive.h"
+
+static pneu_trace paper_trace;
+static char dir[] = "/tmp/pneu_plot_XXXXXX";
+
+static int setup(void **state) {
+  (void)state;
+  pneu_params p;
+  pneu_error err;
+  char path[512];
+  snprintf(path, sizeof path, "%s/examples/paper.json", PNEU_SOURCE_DIR);
+  pneu_params_default(&p);
+  pneu_sim *s;
+  pneu_result res;
+  pneu_trace_init(&paper_trace);
+  if (pneu_params_load_file(&p, path, &err) || pneu_sim_create(&s, &p, &err) ||
+      pneu_sim_run(s, &paper_trace, &res, &err)) {
+    fprintf(stderr, "%s\n", err.message);
+    return -1;
+  }
+  pneu_sim_destroy(s);
+  return mkdtemp(dir) ? 0 : -1;
+}
+
+static int teardown(void **state) {
+  (void)state;
+  pneu_trace_free(&paper_trace);
+  DIR *d = opendir(dir);
+  if (d) {
+    struct dirent *e;
+    char path[600];
+    while ((e = readdir(d)))
+      if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) {
+        snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
+        unlink(path);
+      }
+    closedir(d);
+  }
+  rmdir(dir);
+  return 0;
+}
+
+static unsigned char *slurp(const char *path, size_t *n) {
+  *n = 0;
+  FILE *f = fopen(path, "rb");
+  if (!f) return NULL;
+  size_t cap = 1 << 16, len = 0;
+  unsigned char *buf = malloc(cap);
+  for (;;) {
+    if (len == cap) buf = realloc(buf, cap *= 2);
+    size_t got = fread(buf + len, 1, cap - len, f);
+    if (got == 0) break;
+    len += got;
+  }
+  fclose(f);
+  *n = len;
+  return buf;
+}
+
+static unsigned long crc32_of(const unsigned char *p, size_t n) {
+  unsigned long c = 0xffffffffUL;
+  for (size_t i = 0; i < n; ++i) {
+    c ^= p[i];
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xedb88320UL & (0UL - (c & 1)));
+  }
+  return c ^ 0xffffffffUL;
+}
+
+static unsigned long be32(const unsigned char *p) {
+  return ((unsigned long)p[0] << 24) | ((unsigned long)p[1] << 16) | ((unsigned long)p[2] << 8) |
+         p[3];
+}
+
+typedef struct png_info {
+  unsigned long width, height, idat;
+} png_info;
+
+/* Walk the chunks of a PNG; fails the test if it is malformed. */
+static png_info png_check(const char *path) {
+  size_t n = 0;
+  unsigned char *b = slurp(path, &n);
+  assert_non_null(b);
+  static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  assert_true(n > 8 + 25 + 12);
+  assert_memory_equal(b, sig, 8);
+  png_info info = {0, 0, 0};
+  size_t off = 8;
+  int chunks = 0, iend = 0;
+  while (off + 12 <= n) {
+    unsigned long len = be32(b + off);
+    assert_true(off + 12 + len <= n);
+    const unsigned char *type = b + off + 4;
+    assert_int_equal(crc32_of(type, len + 4), be32(b + off + 8 + len));
+    if (chunks == 0) {
+      assert_memory_equal(type, "IHDR", 4);
+      info.width = be32(b + off + 8);
+      info.height = be32(b + off + 12);
+    }
+    if (memcmp(type, "IDAT", 4) == 0) info.idat += len;
+    if (memcmp(type, "IEND", 4) == 0) {
+      iend = 1;
+      off += 12 + len;
+      break;
+    }
+    off += 12 + len;
+    ++chunks;
+  }
+  assert_true(iend);
+  assert_int_equal(off, n); /* nothing after IEND */
+  free(b);
+  return info;
+}
+
+static void path_in_dir(char *buf, size_t size, const char *name) {
+  snprintf(buf, size, "%s/%s", dir, name);
+}
+
+/* Number of entries of dir whose name starts with prefix. */
+static int count_prefix(const char *prefix) {
+  DIR *d = opendir(dir);
+  assert_non_null(d);
+  int n = 0;
+  struct dirent *e;
+  while ((e = readdir(d)))
+    if (strncmp(e->d_name, prefix, strlen(prefix)) == 0) ++n;
+  closedir(d);
+  return n;
+}
+
+static void write_ok(const pneu_trace *tr, const char *path, const pneu_plot_options *o) {
+  pneu_error err;
+  if (pneu_plot_write(tr, NULL, path, o, &err)) {
+    print_error("%s\n", err.message);
+    fail();
+  }
+}
+
+static void test_png_not_blank(void **state) {
+  (void)state;
+  char fig[600], blank[600];
+  path_in_dir(fig, sizeof fig, "paper.png");
+  path_in_dir(blank, sizeof blank, "blank.png");
+  pneu_plot_options o;
+  pneu_plot_default_options(&o);
+  o.title = "paper cycle";
+  write_ok(&paper_trace, fig, &o);
+  o.background_only = 1;
+  write_ok(&paper_trace, blank, &o);
+  png_info a = png_check(fig), b = png_check(blank);
+  assert_int_equal(a.width, 1600);
+  assert_int_equal(a.height, 1200);
+  assert_int_equal(b.width, 1600);
+  assert_int_equal(b.height, 1200);
+  print_message("IDAT: figure %lu bytes, blank page %lu bytes (ratio %.1f)\n", a.idat, b.idat,
+                (double)a.idat / (double)b.idat);
+  assert_true(b.idat > 0);
+  assert_true(a.idat > 8 * b.idat);
+  assert_int_equal(count_prefix(".paper.png."), 0); /* no temporary file left */
+}
+
+static void test_png_size_option(void **state) {
+  (void)state;
+  char fig[600];
+  path_in_dir(fig, sizeof fig, "small.PNG"); /* extension case-insensitive */
+  pneu_plot_options o;
+  pneu_plot_default_options(&o);
+  o.width = 800;
+  o.height = 500;
+  write_ok(&paper_trace, fig, &o);
+  png_info a = png_check(fig);
+  assert_int_equal(a.width, 800);
+  assert_int_equal(a.height, 500);
+}
+
+static void test_svg_pdf(void **state) {
+  (void)state;
+  char svg[600], pdf[600];
+  path_in_dir(svg, sizeof svg, "paper.svg");
+  path_in_dir(pdf, sizeof pdf, "paper.pdf");
+  write_ok(&paper_trace, svg, NULL);
+  write_ok(&paper_trace, pdf, NULL);
+  size_t n = 0;
+  unsigned char *b = slurp(svg, &n);
+  assert_non_null(b);
+  assert_true(n > 10000);
+  b = realloc(b, n + 1);
+  b[n] = '\0';
+  assert_non_null(strstr((char *)b, "<svg"));
+  assert_non_null(strstr((char *)b, "width=\"1600pt\" height=\"1200pt\""));
+  free(b);
+  b = slurp(pdf, &n);
+  assert_non_null(b);
+  assert_true(n > 10000);
+  assert_memory_equal(b, "%PDF-", 5);
+  int eof = 0, mediabox = 0;
+  for (size_t i = 0; i + 5 <= n; ++i) {
+    if (memcmp(b + i, "%%EOF", 5) == 0) eof = 1;
+    if (i + 24 <= n && memcmp(b + i, "/MediaBox [ 0 0 842 595 ]", 24) == 0) mediabox = 1;
+  }
+  assert_true(eof);
+  assert_true(mediabox); /* A4 landscape, printable */
+  free(b);
+}
+
+/* A trace holding only time, x and v (as from a sparse CSV): drawn, the rest left out. */
+static void test_sparse_trace(void **state) {
+  (void)state;
+  pneu_trace tr;
+  pneu_trace_init(&tr);
+  for (size_t i = 0; i < paper_trace.rows; ++i) {
+    double row[PNEU_COL_COUNT];
+    for (int c = 0; c < PNEU_COL_COUNT; ++c) row[c] = NAN;
+    const double *r = pneu_trace_row(&paper_trace, i);
+    row[PNEU_COL_TIME] = r[PNEU_COL_TIME];
+    row[PNEU_COL_X] = r[PNEU_COL_X];
+    row[PNEU_COL_V] = r[PNEU_COL_V];
+    assert_int_equal(pneu_trace_push(&tr, row), PNEU_OK);
+  }
+  char fig[600];
+  path_in_dir(fig, sizeof fig, "sparse.png");
+  write_ok(&tr, fig, NULL);
+  png_info a = png_check(fig);
+  assert_int_equal(a.width, 1600);
+  pneu_trace_free(&tr);
+}
+
+static void test_failures(void **state) {
+  (void)state;
+  pneu_error err;
+  char path[600];
+  /* unknown extension */
+  path_in_dir(path, sizeof path, "paper.jpg");
+  assert_int_equal(pneu_plot_write(&paper_trace, NULL, path, NULL, &err), PNEU_EINVAL);
+  assert_non_null(strstr(err.message, path));
+  assert_non_null(strstr(err.message, ".png"));
+  assert_int_equal(access(path, F_OK), -1);
+  /* directory that does not exist: nothing written, the message names the file */
+  snprintf(path, sizeof path, "%s/no/such/dir/paper.png", dir);
+  assert_int_equal(pneu_plot_write(&paper_trace, NULL, path, NULL, &err), PNEU_EIO);
+  assert_non_null(strstr(err.message, path));
+  assert_null(strchr(err.message, '\n'));
+  /* the target is a directory */
+  path_in_dir(path, sizeof path, "adir.png");
+  assert_int_equal(mkdir(path, 0700), 0);
+  assert_int_not_equal(pneu_plot_write(&paper_trace, NULL, path, NULL, &err), PNEU_OK);
+  assert_non_null(strstr(err.message, "directory"));
+  rmdir(path);
+  /* a failing write leaves an existing file alone */
+  path_in_dir(path, sizeof path, "keep.png");
+  FILE *f = fopen(path, "w");
+  fputs("old", f);
+  fclose(f);
+  pneu_trace one;
+  pneu_trace_init(&one);
+  assert_int_equal(pneu_trace_push(&one, pneu_trace_row(&paper_trace, 0)), PNEU_OK);
+  assert_int_equal(pneu_plot_write(&one, NULL, path, NULL, &err), PNEU_EINVAL);
+  size_t n = 0;
+  unsigned char *b = slurp(path, &n);
+  assert_int_equal(n, 3);
+  assert_memory_equal(b, "old", 3);
+  free(b);
+  pneu_trace_free(&one);
+  /* bad size */
+  pneu_plot_options o;
+  pneu_plot_default_options(&o);
+  o.width = 10;
+  o.height = 10;
+  assert_int_equal(pneu_plot_write(&paper_trace, NULL, path, &o, &err), PNEU_EINVAL);
+  assert_int_equal(count_prefix(".keep.png."), 0);
+  /* replacing it works */
+  write_ok(&paper_trace, path, NULL);
+  assert_int_equal(png_check(path).width, 1600);
+}
+
+static void test_format_of(void **state) {
+  (void)state;
+  assert_int_equal(pneu_plot_format_of("a.png"), PNEU_PLOT_PNG);
+  assert_int_equal(pneu_plot_format_of("dir.d/a.Svg"), PNEU_PLOT_SVG);
+  assert_int_equal(pneu_plot_format_of("a.PDF"), PNEU_PLOT_PDF);
+  assert_int_equal(pneu_plot_format_of("a.pngx"), PNEU_PLOT_NONE);
+  assert_int_equal(pneu_plot_format_of("png"), PNEU_PLOT_NONE);
+  assert_int_equal(pneu_plot_format_of(".png"), PNEU_PLOT_NONE);
+  assert_int_equal(pneu_plot_format_of("dir.png/file"), PNEU_PLOT_NONE);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_png_not_blank), cmocka_unit_test(test_png_size_option),
+      cmocka_unit_test(test_svg_pdf),       cmocka_unit_test(test_sparse_trace),
+      cmocka_unit_test(test_failures),      cmocka_unit_test(test_format_of),
+  };
+  return cmocka_run_group_tests(tests, setup, teardown);
+}
