@@ -1,5 +1,6 @@
 # pneudrive: the two commands an engineer needs, plus a few for developers.
 #   make run    set up, build, run the reference cycle (examples/paper.json), write out/
+#               paper.csv (trace), report.json (five-stage report), paper.png (Fig. 6 plot)
 #   make test   set up, build, run every test
 #   make fuzz   build the libFuzzer targets (clang) into build-fuzz and run each FUZZ_SECONDS
 BUILD ?= build
@@ -22,7 +23,7 @@ build: setup
 
 run: build
 	@mkdir -p out
-	$(BUILD)/pneudrive run examples/paper.json -o out/paper.csv --report
+	$(BUILD)/pneudrive run examples/paper.json -o out/paper.csv --report --report-json out/report.json --plot out/paper.png
 
 test: build
 	@cd $(BUILD) && ctest --output-on-failure --no-tests=error -j $(JOBS)
