@@ -3,6 +3,7 @@
  * Dormand–Prince (ARKODE) agree; results converge as the tolerance tightens; a closed chamber
  * keeps its gas mass; the carriage stays at rest once braked.
  */
+#include "pneudrive/pneudrive.h"
 #include "test_util.h"
 
 #include <string.h>
@@ -13,17 +14,6 @@ typedef struct run {
   pneu_result r;
   pneu_trace tr;
 } run;
-
-static void load(pneu_params *p, const char *file) {
-  pneu_error err;
-  char path[512];
-  snprintf(path, sizeof path, "%s/examples/%s", PNEU_SOURCE_DIR, file);
-  pneu_params_default(p);
-  if (pneu_params_load_file(p, path, &err)) {
-    print_error("%s\n", err.message);
-    fail();
-  }
-}
 
 static void simulate(const pneu_params *p, run *out) {
   pneu_error err;
@@ -39,7 +29,7 @@ static void simulate(const pneu_params *p, run *out) {
 /* BDF and rk45 agree on a cycle: final position within 1e-4 m, switch times within 1 ms. */
 static void solvers_agree(const char *file) {
   pneu_params p;
-  load(&p, file);
+  load_example(&p, file);
   run a, b;
   p.sim.solver = PNEU_SOLVER_BDF;
   simulate(&p, &a);
@@ -71,7 +61,7 @@ static void solvers_agree_circuit(void **state) {
 static void spring_brake_stops(void **state) {
   (void)state;
   pneu_params p;
-  load(&p, "paper.json");
+  load_example(&p, "paper.json");
   p.brake.type = PNEU_BRAKE_SPRING;
   run a;
   simulate(&p, &a);
@@ -84,7 +74,7 @@ static void spring_brake_stops(void **state) {
 static void converges_with_tolerance(void **state) {
   (void)state;
   pneu_params p;
-  load(&p, "paper.json");
+  load_example(&p, "paper.json");
   p.sim.rtol = 1e-10;
   p.sim.atol = 1e-10;
   run ref;
@@ -114,7 +104,7 @@ static void converges_with_tolerance(void **state) {
 static void sealed_chamber_keeps_mass(void **state) {
   (void)state;
   pneu_params p;
-  load(&p, "paper.json");
+  load_example(&p, "paper.json");
   p.control.x_close = p.control.x_brake + 1e-4; /* close just after the brake command */
   p.sim.rtol = 1e-8;
   p.sim.atol = 1e-8;
@@ -141,7 +131,7 @@ static void sealed_chamber_keeps_mass(void **state) {
 static void braked_carriage_stays(void **state) {
   (void)state;
   pneu_params p;
-  load(&p, "paper.json");
+  load_example(&p, "paper.json");
   p.sim.t_hold = 0.2;
   run a;
   simulate(&p, &a);

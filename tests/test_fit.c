@@ -3,6 +3,7 @@
  * generated with the known set; target files and traces with errors are located errors.
  */
 #define _POSIX_C_SOURCE 200809L
+#include "pneudrive/pneudrive.h"
 #include "test_util.h"
 
 #include <unistd.h>
@@ -12,15 +13,6 @@
 
 #include "pneudrive/pneudrive.h"
 #include "pneudrive/fit.h"
-
-static void load_paper(pneu_params *p) {
-  pneu_error err;
-  pneu_params_default(p);
-  if (pneu_params_load_file(p, PNEU_SOURCE_DIR "/examples/paper.json", &err)) {
-    print_error("%s\n", err.message);
-    fail();
-  }
-}
 
 static const char *tmp_path(const char *name) {
   static char buf[4][256];
@@ -35,7 +27,7 @@ static const char *tmp_path(const char *name) {
 static void recovers_two_parameters(void **state) {
   (void)state;
   pneu_params truth;
-  load_paper(&truth);
+  load_example(&truth, "paper.json");
   pneu_error err;
   pneu_sim *s;
   pneu_trace tr;

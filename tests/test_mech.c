@@ -3,6 +3,7 @@
  * carriage (eqs. 1-3), spool travel between its stops (eqs. 17-20), and a carriage that stays
  * stuck below its breakaway force.
  */
+#include "pneudrive/pneudrive.h"
 #include "test_util.h"
 
 #include <string.h>
@@ -74,20 +75,11 @@ static void spool_stops(void **state) {
   assert_close(g[1], 0.001, 1e-15); /* distance to the low stop */
 }
 
-static void load_paper(pneu_params *p) {
-  pneu_error err;
-  pneu_params_default(p);
-  if (pneu_params_load_file(p, PNEU_SOURCE_DIR "/examples/paper.json", &err)) {
-    print_error("%s\n", err.message);
-    fail();
-  }
-}
-
 /* End stop: in contact the stop pushes back with c·penetration (+ damping); eq. (1) listing. */
 static void end_stop_force(void **state) {
   (void)state;
   pneu_params p;
-  load_paper(&p);
+  load_example(&p, "paper.json");
   pneu_circuit c;
   pneu_circuit_init(&c, &p);
   double y[PNEU_MAX_STATES];
@@ -113,7 +105,7 @@ static void end_stop_force(void **state) {
 static void brake_force(void **state) {
   (void)state;
   pneu_params p;
-  load_paper(&p);
+  load_example(&p, "paper.json");
   pneu_circuit c;
   pneu_circuit_init(&c, &p);
   double y[PNEU_MAX_STATES];
@@ -140,7 +132,7 @@ static void brake_force(void **state) {
 static void stuck_below_breakaway(void **state) {
   (void)state;
   pneu_params p;
-  load_paper(&p);
+  load_example(&p, "paper.json");
   p.gas.p_supply = 1.3e5;
   p.carriage.F_ext = 0;
   p.carriage.F_static = 1.2 * (p.gas.p_supply - p.gas.p_atm) * 3.14159265 * 0.02 * 0.02;
@@ -174,7 +166,7 @@ static void stuck_below_breakaway(void **state) {
 static void spool_travel(void **state) {
   (void)state;
   pneu_params p;
-  load_paper(&p);
+  load_example(&p, "paper.json");
   p.control.level = PNEU_LEVEL_CIRCUIT;
   pneu_error err;
   pneu_sim *s;

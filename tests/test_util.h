@@ -43,4 +43,18 @@
     }                                                                                     \
   } while (0)
 
+#ifdef PNEUDRIVE_H
+/** Defaults overlaid with examples/NAME; fails the test with the loader's message. */
+static inline void load_example(pneu_params *p, const char *name) {
+  pneu_error err;
+  char path[512];
+  snprintf(path, sizeof path, "%s/examples/%s", PNEU_SOURCE_DIR, name);
+  pneu_params_default(p);
+  if (pneu_params_load_file(p, path, &err)) {
+    print_error("%s\n", err.message);
+    fail();
+  }
+}
+#endif
+
 #endif
