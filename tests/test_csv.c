@@ -247,7 +247,7 @@ static void test_failure_keeps_existing_file(void **state) {
   free(text);
   assert_int_equal(count_entries(tmpdir), 1); /* the temporary file was removed */
 
-  /* The target is a directory: the rename fails, the directory and its content stay. */
+  /* The target is a directory: refused before writing, the directory and its content stay. */
   char dpath[128], inner[256];
   snprintf(dpath, sizeof dpath, "%s/adir", tmpdir);
   assert_int_equal(mkdir(dpath, 0755), 0);
@@ -257,7 +257,7 @@ static void test_failure_keeps_existing_file(void **state) {
   fclose(f);
   pneu_trace_clear(&tr);
   fill_trace(&tr, 2);
-  assert_int_equal(pneu_trace_write_csv(&tr, dpath, &err), PNEU_EIO);
+  assert_int_equal(pneu_trace_write_csv(&tr, dpath, &err), PNEU_EINVAL);
   assert_non_null(strstr(err.message, dpath));
   assert_int_equal(count_entries(dpath), 1);
   assert_int_equal(count_entries(tmpdir), 2);
