@@ -16,6 +16,7 @@ int cli_params(int argc, char **argv);
 int cli_plot(int argc, char **argv);
 int cli_bench(int argc, char **argv);
 int cli_fit(int argc, char **argv);
+int cli_tune(int argc, char **argv);
 
 /* Shared by run and plot (cli/cmd_plot.c). */
 /** Check a --plot file name (extension) and a --plot-size "WxH" (may be NULL); prints the usage

@@ -17,6 +17,7 @@ static const char usage[] =
     "  params          list every parameter: key, default, unit, range, symbol\n"
     "  plot RESULT.csv draw a trace written by run -o as a Fig. 6-style figure\n"
   "  fit CONFIG      identify unknown coefficients from targets or a measured trace\n"
+  "  tune CONFIG     switching points for the shortest cycle at the required accuracy\n"
     "  bench CONFIG... time cycles and measure accuracy against a tight reference\n"
     "\n"
     "  pneudrive <command> --help   shows the options of a command, with an example\n"
@@ -37,6 +38,7 @@ static const command commands[] = {
     {"plot", cli_plot},
     {"bench", cli_bench},
     {"fit", cli_fit},
+    {"tune", cli_tune},
 };
 
 void cli_error(const char *fmt, ...) {

@@ -124,6 +124,42 @@ pneu_status pneu_fit_load_trace(const char *path, const char *columns, pneu_fit_
 
 void pneu_fit_data_free(pneu_fit_data *data);
 
+/* ---- tuning of switching points ------------------------------------------------------- */
+
+/** Tuning options. */
+typedef struct pneu_tune_options {
+  double accuracy; /**< [m] required positioning accuracy |x_stop - x_target| (ΔL_max) */
+  int starts;      /**< COBYLA starts (>= 1) */
+  int max_evals;   /**< model evaluations per start */
+} pneu_tune_options;
+
+/** Defaults: accuracy 0.5 mm, 4 starts, 200 evaluations each. */
+pneu_tune_options pneu_tune_default_options(void);
+
+/** Result of a tuning. */
+typedef struct pneu_tune_result {
+  int n;                          /**< number of tuned parameters */
+  double x0[PNEU_FIT_MAX_FREE];   /**< initial values (SI) */
+  double x[PNEU_FIT_MAX_FREE];    /**< tuned values (SI) */
+  double t_stop0, error0;         /**< [s], [m] cycle time and positioning error before */
+  double t_stop, error;           /**< [s], [m] after */
+  int feasible;                   /**< 1 if the tuned cycle stops within the accuracy */
+  int evals;                      /**< model evaluations */
+  pneu_params tuned;              /**< the base parameters with the tuned values */
+} pneu_tune_result;
+
+/**
+ * Shortest cycle at the required accuracy (the article's "further research": reduce the
+ * duration and keep the positioning accurate): minimise the time at rest braked, t_stop, over
+ * the free parameters (typically the switching points control.x_slow, control.x_brake, or a
+ * throttle) subject to |x_stop - x_target| <= accuracy, with NLopt COBYLA from several starts.
+ * Parameter sets that do not simulate, violate the consistency rules or never stop are
+ * infeasible. progress may be NULL.
+ */
+pneu_status pneu_tune(const pneu_params *base, const pneu_fit_free *free_params, int nfree,
+                      const pneu_tune_options *opt, pneu_fit_progress_fn progress, void *user,
+                      pneu_tune_result *res, pneu_error *err);
+
 #ifdef __cplusplus
 }
 #endif
