@@ -15,7 +15,8 @@ extern "C" {
 /** Thermal model of a chamber. */
 typedef enum pneu_thermal {
   PNEU_THERMAL_ADIABATIC = 0, /**< article: T = T_м (p/p_м)^((k-1)/k), dp/dt with factor k */
-  PNEU_THERMAL_ISOTHERMAL = 1 /**< T = T_м, dp/dt without factor k */
+  PNEU_THERMAL_ISOTHERMAL = 1, /**< T = T_м, dp/dt without factor k */
+  PNEU_THERMAL_ENERGY = 2      /**< T a state per chamber: mass and energy balance */
 } pneu_thermal;
 
 /** The working gas and its reference (supply) state. */
@@ -87,6 +88,24 @@ double pneu_chamber_dpdt_T(const pneu_gas *gas, double p, double T, double V, do
 
 /** Gas mass in a chamber [kg]: p·V/(R·T(p)). Consistent with pneu_chamber_dpdt. */
 double pneu_chamber_mass(const pneu_gas *gas, double p, double V);
+
+/**
+ * Energy balance of a chamber with adiabatic walls, the gas temperature T a state of its own
+ * (gas.thermal = energy; beyond the article, which ties T to p): with G the net mass inflow and
+ * H = Σ G_j·T_j the net inflow of enthalpy divided by c_p (each flow at its upstream
+ * temperature; outflows at T),
+ *   dp/dt = (k·R·H - k·p·dV/dt) / V
+ *   dT/dt = T·(dp/dt / p + (dV/dt) / V - R·T·G / (p·V))        (from m = pV/(RT))
+ * so that dm/dt = G and dU/dt = c_p·H - p·dV/dt with U = p·V/(k - 1).
+ */
+void pneu_chamber_energy(const pneu_gas *gas, double p, double T, double V, double dVdt,
+                         double G, double H, double *dpdt, double *dTdt);
+
+/** Enthalpy flow / c_p [kg·K/s] carried by a mass flow G from a (T_a) to b (T_b): G times the
+ * upstream temperature. */
+static inline double pneu_enthalpy_flow(double G, double T_a, double T_b) {
+  return G * (G >= 0.0 ? T_a : T_b);
+}
 
 #ifdef __cplusplus
 }

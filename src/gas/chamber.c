@@ -47,3 +47,11 @@ double pneu_chamber_dpdt(const pneu_gas *gas, double p, double V, double dVdt, d
 double pneu_chamber_mass(const pneu_gas *gas, double p, double V) {
   return p * V / (gas->R * pneu_gas_temperature(gas, p));
 }
+
+void pneu_chamber_energy(const pneu_gas *gas, double p, double T, double V, double dVdt,
+                         double G, double H, double *dpdt, double *dTdt) {
+  const double k = gas->k, R = gas->R;
+  const double dp = (k * R * H - k * p * dVdt) / V;
+  *dpdt = dp;
+  *dTdt = T * (dp / p + dVdt / V - R * T * G / (p * V));
+}
