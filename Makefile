@@ -28,9 +28,21 @@ run: build
 test: build
 	@cd $(BUILD) && ctest --output-on-failure --no-tests=error -j $(JOBS)
 
+# Speed and accuracy of a cycle, pneudrive (BDF, RK45) beside the SciPy peer (LSODA, Radau), at
+# BENCH_RTOL; one side-by-side table, results in out/bench/ (docs/performance.md). Debian's
+# python3 carries numpy and scipy (a python3 earlier on PATH may not).
+BENCH_RTOL ?= 1e-6
+BENCH_REPEAT ?= 200
+PEER_REPEAT ?= 10
+PYTHON ?= $(shell test -x /usr/bin/python3 && echo /usr/bin/python3 || echo python3)
+bench: build
+	@$(PYTHON) bench/compare.py --pneudrive $(BUILD)/pneudrive --rtol $(BENCH_RTOL) \
+	  --repeat $(BENCH_REPEAT) --peer-repeat $(PEER_REPEAT)
+
 # Each fuzzer starts from the committed seeds (fuzz/corpus/NAME) and keeps what it finds in
 # $(FUZZ_BUILD)/corpus/NAME; a failing input lands in $(FUZZ_BUILD)/artifacts/NAME/ (copy it to
 # fuzz/corpus/NAME/regression_* once fixed). Stops at the first failure with its exit status.
+# Leaks inside third-party libraries are suppressed as listed (with evidence) in fuzz/lsan.supp.
 fuzz: setup
 	@cmake -S . -B $(FUZZ_BUILD) -DCMAKE_C_COMPILER=clang -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DPNEU_FUZZ=ON -DPNEU_BUILD_TESTS=OFF $(CMAKE_FLAGS) >/dev/null
@@ -39,6 +51,7 @@ fuzz: setup
 	  mkdir -p $(FUZZ_BUILD)/corpus/$$f $(FUZZ_BUILD)/artifacts/$$f; \
 	  dict=""; if [ -f fuzz/$$f.dict ]; then dict="-dict=fuzz/$$f.dict"; fi; \
 	  echo "fuzz_$$f: $(FUZZ_SECONDS) s"; \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/fuzz/lsan.supp:print_suppressions=0 \
 	  $(FUZZ_BUILD)/fuzz/fuzz_$$f -max_total_time=$(FUZZ_SECONDS) -timeout=10 -print_final_stats=1 \
 	    $$dict -artifact_prefix=$(FUZZ_BUILD)/artifacts/$$f/ $(FUZZ_BUILD)/corpus/$$f fuzz/corpus/$$f; \
 	done

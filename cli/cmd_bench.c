@@ -66,6 +66,7 @@ typedef struct bench_row {
   double rtol, atol;
   double us_median, us_min, rtf, t_sim;
   long steps, rhs, jac, events;
+  pneu_stats stats; /* all solver counters of the last timed cycle */
   double max_dx, max_dp1;
   double t_stop, x_stop, dt_stop, dx_stop;
 } bench_row;
@@ -266,6 +267,7 @@ static int timed_runs(const pneu_params *p, const bench_opts *o, double *times, 
   row->rhs = res.stats.rhs_evals;
   row->jac = res.stats.jac_evals;
   row->events = res.stats.events;
+  row->stats = res.stats;
   row->t_stop = res.t_stop;
   row->x_stop = res.x_stop;
   return CLI_OK;
@@ -320,6 +322,10 @@ static void write_json(FILE *f, const bench_row *rows, int n, const bench_opts *
     JNUM_("t_sim_s", r->t_sim);
     fprintf(f, ",\"steps\":%ld,\"rhs_evals\":%ld,\"jac_evals\":%ld,\"events\":%ld", r->steps,
             r->rhs, r->jac, r->events);
+    fprintf(f, ",\"lin_setups\":%ld,\"err_fails\":%ld,\"nl_iters\":%ld,\"nl_fails\":%ld,"
+               "\"root_evals\":%ld",
+            r->stats.lin_setups, r->stats.err_fails, r->stats.nl_iters, r->stats.nl_fails,
+            r->stats.root_evals);
     JNUM_("max_dx_m", r->max_dx);
     JNUM_("max_dp1_Pa", r->max_dp1);
     JNUM_("t_stop_s", r->t_stop);
@@ -401,12 +407,9 @@ int cli_bench(int argc, char **argv) {
       if ((rc = traced_run(&q, o.dt_cmp, &cmp, &cres, config))) break;
       r->max_dx = trace_maxdiff(&cmp, &ref, PNEU_COL_X, o.dt_cmp);
       r->max_dp1 = trace_maxdiff(&cmp, &ref, PNEU_COL_P1, o.dt_cmp);
-      r->dt_stop = cres.t_stop - rres.t_stop;
-      r->dx_stop = cres.x_stop - rres.x_stop;
+      r->dt_stop = r->t_stop - rres.t_stop; /* the timed run's stop against the reference */
+      r->dx_stop = r->x_stop - rres.x_stop;
       ++nrows;
-      if (!o.json) { /* progress: one row at a time, the table is printed at the end */
-        fprintf(stderr, "  %s %s: %.1f us/cycle\n", config, r->solver, r->us_median);
-      }
     }
   }
   pneu_trace_free(&ref);

@@ -211,7 +211,7 @@ static void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e) {
   e->T2 = pneu_gas_temperature(gas, p2);
   e->T3 = pneu_gas_temperature(gas, p3);
   e->T4 = pneu_gas_temperature(gas, p4);
-  e->T5 = pneu_gas_temperature(gas, p5);
+  e->T5 = p5 == pa ? c->T_atm_ad : pneu_gas_temperature(gas, p5); /* P5 vented: exactly p_a */
   e->Ty = L->py >= 0 ? pneu_gas_temperature(gas, py) : c->T_atm_ad;
   const openings o = openings_of(c, e);
   /* temperature-drop factors σ = (p/p_м)^((k-1)/(2k)) = sqrt(T/T_м) of the adiabatic chambers,
@@ -476,9 +476,11 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
     }
   /* A located α crossing: its direction decides, since at the root P5 - p_a - p_engage may be
    * exactly 0 and the solver, restarted on g = 0, would not see the crossing again. */
-  if (c->root_alpha >= 0 && rootsfound[c->root_alpha] && (rootsfound[c->root_alpha] > 0) != c->m.alpha) {
+  if (c->root_alpha >= 0 && rootsfound[c->root_alpha] &&
+      (rootsfound[c->root_alpha] > 0) != c->m.alpha) {
     c->m.alpha = rootsfound[c->root_alpha] > 0;
-    n = push_event(ev, n, t, y, c, PNEU_EVENT_BRAKE, c->m.alpha ? "brake engaged" : "brake released");
+    n = push_event(ev, n, t, y, c, PNEU_EVENT_BRAKE,
+                   c->m.alpha ? "brake engaged" : "brake released");
   }
   /* contacts and α are functions of the state: settle sets them (and anything now implied) */
   return pneu_circuit_settle(c, t, y, ev, n);

@@ -9,6 +9,12 @@
  * solver's root finder; at a root the circuit applies the switch (pneu_circuit_handle), and the
  * integrator is restarted from the located time and (projected) state — the pattern of
  * SUNDIALS' cvRocket_dns example. Absolute tolerances are atol times each state's scale.
+ *
+ * Effort is bounded: sim.max_steps is a budget of solver steps for the whole run (all segments
+ * between events together). Before each integrator call its per-call step limit is set to what
+ * is left, so CVODE/ARKODE stop with TOO_MUCH_WORK when the budget is used up; together with the
+ * event limits below no run can go on forever. Every failure's message names the time, the
+ * solver's reason, the drive's modes and the state vector with names and units.
  */
 #include <math.h>
 #include <stdlib.h>
