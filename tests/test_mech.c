@@ -189,12 +189,49 @@ static void spool_travel(void **state) {
   pneu_sim_destroy(s);
 }
 
+/* Driven into the high end stop at speed: the contact is located (an event), the stop spring
+ * limits the penetration to about v·sqrt(m/c), and the carriage comes to rest against it. */
+static void end_stop_contact_located(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "paper.json");
+  p.control.x_slow = 0.395;
+  p.control.x_brake = 0.399;
+  p.control.x_close = p.control.x_target = p.cylinder.stroke;
+  pneu_error err;
+  pneu_sim *s;
+  pneu_trace tr;
+  pneu_result r;
+  pneu_trace_init(&tr);
+  assert_int_equal(pneu_sim_create(&s, &p, &err), PNEU_OK);
+  assert_int_equal(pneu_sim_run(s, &tr, &r, &err), PNEU_OK);
+  int contacts = 0;
+  double v_hit = 0;
+  for (size_t i = 0; i < tr.nevents; ++i)
+    if (tr.events[i].kind == PNEU_EVENT_STOP && strstr(tr.events[i].what, "contact") &&
+        tr.events[i].x > 0.2) {
+      ++contacts;
+      assert_close(tr.events[i].x, p.cylinder.stroke, 1e-9); /* located on the stop */
+      if (v_hit == 0) v_hit = tr.events[i].v;
+    }
+  assert_true(contacts >= 1);
+  double x_max = 0;
+  for (size_t i = 0; i < tr.rows; ++i) x_max = fmax(x_max, pneu_trace_row(&tr, i)[PNEU_COL_X]);
+  const double pen = x_max - p.cylinder.stroke;
+  assert_lt(0, pen);
+  assert_lt(pen, 1.5 * v_hit * sqrt(p.carriage.mass / p.carriage.stop_stiffness) + 1e-4);
+  assert_true(r.stopped);
+  pneu_trace_free(&tr);
+  pneu_sim_destroy(s);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(body_accel_closed_form), cmocka_unit_test(body_breakaway_threshold),
       cmocka_unit_test(body_reversal),          cmocka_unit_test(spool_stops),
       cmocka_unit_test(end_stop_force),         cmocka_unit_test(brake_force),
       cmocka_unit_test(stuck_below_breakaway),  cmocka_unit_test(spool_travel),
+      cmocka_unit_test(end_stop_contact_located),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

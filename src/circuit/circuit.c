@@ -382,7 +382,8 @@ int pneu_circuit_settle(pneu_circuit *c, double t, double *y, pneu_event *ev, in
     pneu_circuit_eval(c, y, &e);
     roots_eval(c, y, &e, g);
     /* contacts follow the position */
-    int contact = y[L->x] < 0 ? -1 : (y[L->x] > c->p.cylinder.stroke ? 1 : 0);
+    const double xc = y[L->x], Lc = c->p.cylinder.stroke;
+    int contact = xc < 0 ? -1 : (xc > Lc ? 1 : (xc == 0 || xc == Lc ? c->m.contact : 0));
     if (contact != c->m.contact) {
       c->m.contact = contact;
       n = push_event(ev, n, t, y, c, PNEU_EVENT_STOP,
@@ -481,6 +482,18 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
     c->m.alpha = rootsfound[c->root_alpha] > 0;
     n = push_event(ev, n, t, y, c, PNEU_EVENT_BRAKE,
                    c->m.alpha ? "brake engaged" : "brake released");
+  }
+  /* Located end-stop crossings, likewise by direction: g = x falling enters the low stop,
+   * g = L - x falling enters the high one; rising leaves it. */
+  for (int side = 0; side < 2; ++side) {
+    const int dir = rootsfound[c->root_contact + side];
+    if (!dir) continue;
+    const int contact = dir < 0 ? (side == 0 ? -1 : 1) : 0;
+    if (contact != c->m.contact) {
+      c->m.contact = contact;
+      n = push_event(ev, n, t, y, c, PNEU_EVENT_STOP,
+                     contact ? "carriage end-stop contact" : "carriage left the end stop");
+    }
   }
   /* contacts and α are functions of the state: settle sets them (and anything now implied) */
   return pneu_circuit_settle(c, t, y, ev, n);
