@@ -148,11 +148,57 @@ static void braked_carriage_stays(void **state) {
   pneu_trace_free(&a.tr);
 }
 
+/* gas.thermal = energy: after C chamber 2 is sealed with adiabatic walls, so its mass
+ * p2·W2/(R·T2) and its entropy T2/p2^((k-1)/k) stay constant while the piston compresses it;
+ * and the two solvers agree on the cycle. */
+static void energy_balance_cycle(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "paper.json");
+  p.gas.thermal = PNEU_THERMAL_ENERGY;
+  p.control.x_close = p.control.x_brake + 1e-4;
+  p.sim.rtol = p.sim.atol = 1e-8;
+  run a, b;
+  simulate(&p, &a);
+  assert_false(isnan(a.r.t_cmd[2]));
+  const double S = 3.14159265358979323846 * p.cylinder.bore * p.cylinder.bore / 4;
+  const double k = p.gas.k;
+  double m0 = NAN, s0 = NAN, T_max = 0;
+  int n = 0;
+  for (size_t i = 0; i < a.tr.rows; ++i) {
+    const double *row = pneu_trace_row(&a.tr, i);
+    T_max = fmax(T_max, row[PNEU_COL_T2]);
+    if (row[PNEU_COL_TIME] < a.r.t_cmd[2]) continue;
+    const double W2 = S * (p.cylinder.stroke - row[PNEU_COL_X] + p.cylinder.x02);
+    const double m = row[PNEU_COL_P2] * W2 / (p.gas.R * row[PNEU_COL_T2]);
+    const double ent = row[PNEU_COL_T2] / pow(row[PNEU_COL_P2], (k - 1) / k);
+    if (isnan(m0)) m0 = m, s0 = ent;
+    assert_rel(m, m0, 1e-6);
+    assert_rel(ent, s0, 1e-6);
+    ++n;
+  }
+  assert_true(n > 5);
+  /* the drain chamber starts at the ambient temperature and heats as it is compressed */
+  assert_close(pneu_trace_row(&a.tr, 0)[PNEU_COL_T2], p.gas.T_supply, 1e-9);
+  assert_lt(p.gas.T_supply + 50, T_max);
+  pneu_trace_free(&a.tr);
+  p.sim.rtol = p.sim.atol = 1e-6;
+  simulate(&p, &a);
+  p.sim.solver = PNEU_SOLVER_RK45;
+  simulate(&p, &b);
+  assert_true(a.r.stopped && b.r.stopped);
+  assert_close(a.r.x_stop, b.r.x_stop, 1e-4);
+  assert_close(a.r.t_stop, b.r.t_stop, 1e-3);
+  pneu_trace_free(&a.tr);
+  pneu_trace_free(&b.tr);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(solvers_agree_program),    cmocka_unit_test(solvers_agree_circuit),
       cmocka_unit_test(spring_brake_stops),       cmocka_unit_test(converges_with_tolerance),
       cmocka_unit_test(sealed_chamber_keeps_mass), cmocka_unit_test(braked_carriage_stays),
+      cmocka_unit_test(energy_balance_cycle),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -53,6 +53,7 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   pneu_layout *L = &c->L;
   L->py = L->xt = L->vt = -1;
   for (int i = 0; i < 4; ++i) L->xs[i] = L->vs[i] = -1;
+  for (int i = 0; i < 6; ++i) L->T[i] = -1;
   L->x = add_state(c, "x", "m", p->cylinder.stroke);
   L->v = add_state(c, "v", "m/s", 1.0);
   L->p1 = add_state(c, "p1", "Pa", pm);
@@ -74,6 +75,11 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   if (spring) {
     L->xt = add_state(c, "xt", "m", p->brake.gap);
     L->vt = add_state(c, "vt", "m/s", 1.0);
+  }
+  if (p->gas.thermal == PNEU_THERMAL_ENERGY) {
+    static const char *T_names[6] = {"T1", "T2", "T3", "T4", "T5", "Ty"};
+    for (int i = 0; i < 6; ++i)
+      if (i < 5 || L->py >= 0) L->T[i] = add_state(c, T_names[i], "K", p->gas.T_supply);
   }
   c->S = PI * p->cylinder.bore * p->cylinder.bore / 4;
   c->St = PI * p->brake.bore * p->brake.bore / 4;
@@ -207,12 +213,21 @@ static void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e) {
   const double p1 = y[L->p1], p2 = y[L->p2], p3 = y[L->p3], p4 = y[L->p4], p5 = y[L->p5];
   const double pa = gas->p_atm, pm = gas->p_supply, Ta = gas->T_supply;
   const double py = L->py >= 0 ? y[L->py] : pa;
-  e->T1 = pneu_gas_temperature(gas, p1);
-  e->T2 = pneu_gas_temperature(gas, p2);
-  e->T3 = pneu_gas_temperature(gas, p3);
-  e->T4 = pneu_gas_temperature(gas, p4);
-  e->T5 = p5 == pa ? c->T_atm_ad : pneu_gas_temperature(gas, p5); /* P5 vented: exactly p_a */
-  e->Ty = L->py >= 0 ? pneu_gas_temperature(gas, py) : c->T_atm_ad;
+  if (L->T[0] >= 0) { /* energy balance: temperatures are states */
+    e->T1 = y[L->T[0]];
+    e->T2 = y[L->T[1]];
+    e->T3 = y[L->T[2]];
+    e->T4 = y[L->T[3]];
+    e->T5 = y[L->T[4]];
+    e->Ty = L->T[5] >= 0 ? y[L->T[5]] : Ta;
+  } else {
+    e->T1 = pneu_gas_temperature(gas, p1);
+    e->T2 = pneu_gas_temperature(gas, p2);
+    e->T3 = pneu_gas_temperature(gas, p3);
+    e->T4 = pneu_gas_temperature(gas, p4);
+    e->T5 = p5 == pa ? c->T_atm_ad : pneu_gas_temperature(gas, p5); /* P5 vented: exactly p_a */
+    e->Ty = L->py >= 0 ? pneu_gas_temperature(gas, py) : c->T_atm_ad;
+  }
   const openings o = openings_of(c, e);
   /* temperature-drop factors σ = (p/p_м)^((k-1)/(2k)) = sqrt(T/T_м) of the adiabatic chambers,
    * so the flows need no pow() of their own (pneu_flow_sigma); unknown (-1) if isothermal */
@@ -233,15 +248,46 @@ static void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e) {
                            e->T4, s4, pa, Ta, sa);
   e->G2 = pneu_flow_sigma(&vp->drain_fast, gas, o.df, p2, e->T2, s2, pa, Ta, sa) +
           pneu_flow_sigma(&vp->drain_slow, gas, o.ds, p2, e->T2, s2, pa, Ta, sa);
-  e->Gb = pneu_flow_sigma(&vp->brake_fill, gas, o.bfill, pm, Ta, sm, p5, e->T5, s5) -
-          pneu_flow_sigma(&vp->brake_vent, gas, o.bvent, p5, e->T5, s5, pa, Ta, sa);
-  e->Gy = pneu_flow_sigma(&vp->pilot, gas, o.yfill, pm, Ta, sm, py, e->Ty, sy) -
-          pneu_flow_sigma(&vp->pilot, gas, o.yvent, py, e->Ty, sy, pa, Ta, sa);
+  e->Gbf = pneu_flow_sigma(&vp->brake_fill, gas, o.bfill, pm, Ta, sm, p5, e->T5, s5);
+  e->Gbv = pneu_flow_sigma(&vp->brake_vent, gas, o.bvent, p5, e->T5, s5, pa, Ta, sa);
+  e->Gyf = pneu_flow_sigma(&vp->pilot, gas, o.yfill, pm, Ta, sm, py, e->Ty, sy);
+  e->Gyv = pneu_flow_sigma(&vp->pilot, gas, o.yvent, py, e->Ty, sy, pa, Ta, sa);
+  e->Gb = e->Gbf - e->Gbv;
+  e->Gy = e->Gyf - e->Gyv;
 }
 
 void pneu_circuit_eval(const pneu_circuit *c, const double *y, pneu_eval *e) {
   eval_mech(c, y, e);
   eval_gas(c, y, e);
+}
+
+/* gas.thermal = energy: mass and energy balance of every chamber (pneu_chamber_energy), each
+ * flow carrying the enthalpy of its upstream gas; the atmosphere and the supply at T_м. */
+static void energy_rhs(const pneu_circuit *c, const double *y, const pneu_eval *e, double *ydot) {
+  const pneu_layout *L = &c->L;
+  const pneu_gas *gas = &c->p.gas;
+  const double Ta = gas->T_supply, v = y[L->v];
+  const double H1 = pneu_enthalpy_flow(e->G1, Ta, e->T1) - pneu_enthalpy_flow(e->Gf1, e->T1, e->T3) -
+                    pneu_enthalpy_flow(e->Gf2, e->T1, e->T4);
+  const double H2 = -pneu_enthalpy_flow(e->G2, e->T2, Ta);
+  const double H3 = pneu_enthalpy_flow(e->Gf1, e->T1, e->T3) - pneu_enthalpy_flow(e->Gn1, e->T3, Ta);
+  const double H4 = pneu_enthalpy_flow(e->Gf2, e->T1, e->T4) - pneu_enthalpy_flow(e->Gn2, e->T4, Ta);
+  const double H5 = pneu_enthalpy_flow(e->Gbf, Ta, e->T5) - pneu_enthalpy_flow(e->Gbv, e->T5, Ta);
+  pneu_chamber_energy(gas, y[L->p1], e->T1, e->W1, c->S * v, e->G1 - e->Gf1 - e->Gf2, H1,
+                      &ydot[L->p1], &ydot[L->T[0]]);
+  pneu_chamber_energy(gas, y[L->p2], e->T2, e->W2, -c->S * v, -e->G2, H2, &ydot[L->p2],
+                      &ydot[L->T[1]]);
+  pneu_chamber_energy(gas, y[L->p3], e->T3, c->W3, 0.0, e->Gf1 - e->Gn1, H3, &ydot[L->p3],
+                      &ydot[L->T[2]]);
+  pneu_chamber_energy(gas, y[L->p4], e->T4, c->W4, 0.0, e->Gf2 - e->Gn2, H4, &ydot[L->p4],
+                      &ydot[L->T[3]]);
+  pneu_chamber_energy(gas, y[L->p5], e->T5, e->W5, e->dW5, e->Gb, H5, &ydot[L->p5],
+                      &ydot[L->T[4]]);
+  if (L->py >= 0) {
+    const double Hy = pneu_enthalpy_flow(e->Gyf, Ta, e->Ty) - pneu_enthalpy_flow(e->Gyv, e->Ty, Ta);
+    pneu_chamber_energy(gas, y[L->py], e->Ty, c->p.sensor.pilot_volume, 0.0, e->Gy, Hy,
+                        &ydot[L->py], &ydot[L->T[5]]);
+  }
 }
 
 void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *ydot) {
@@ -253,13 +299,17 @@ void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *
   const double v = y[L->v];
   ydot[L->x] = pneu_body_is_held(c->m.carriage) ? 0.0 : v;
   ydot[L->v] = pneu_body_accel(&c->carriage, c->m.carriage, v, e.F, e.F_brake);
-  ydot[L->p1] = pneu_chamber_dpdt_T(gas, y[L->p1], e.T1, e.W1, c->S * v, e.G1 - e.Gf1 - e.Gf2);
-  ydot[L->p2] = pneu_chamber_dpdt_T(gas, y[L->p2], e.T2, e.W2, -c->S * v, -e.G2);
-  ydot[L->p3] = pneu_chamber_dpdt_T(gas, y[L->p3], e.T3, c->W3, 0.0, e.Gf1 - e.Gn1);
-  ydot[L->p4] = pneu_chamber_dpdt_T(gas, y[L->p4], e.T4, c->W4, 0.0, e.Gf2 - e.Gn2);
-  ydot[L->p5] = pneu_chamber_dpdt_T(gas, y[L->p5], e.T5, e.W5, e.dW5, e.Gb);
-  if (L->py >= 0)
-    ydot[L->py] = pneu_chamber_dpdt_T(gas, y[L->py], e.Ty, c->p.sensor.pilot_volume, 0.0, e.Gy);
+  if (L->T[0] >= 0) {
+    energy_rhs(c, y, &e, ydot);
+  } else {
+    ydot[L->p1] = pneu_chamber_dpdt_T(gas, y[L->p1], e.T1, e.W1, c->S * v, e.G1 - e.Gf1 - e.Gf2);
+    ydot[L->p2] = pneu_chamber_dpdt_T(gas, y[L->p2], e.T2, e.W2, -c->S * v, -e.G2);
+    ydot[L->p3] = pneu_chamber_dpdt_T(gas, y[L->p3], e.T3, c->W3, 0.0, e.Gf1 - e.Gn1);
+    ydot[L->p4] = pneu_chamber_dpdt_T(gas, y[L->p4], e.T4, c->W4, 0.0, e.Gf2 - e.Gn2);
+    ydot[L->p5] = pneu_chamber_dpdt_T(gas, y[L->p5], e.T5, e.W5, e.dW5, e.Gb);
+    if (L->py >= 0)
+      ydot[L->py] = pneu_chamber_dpdt_T(gas, y[L->py], e.Ty, c->p.sensor.pilot_volume, 0.0, e.Gy);
+  }
   for (int i = 0; i < 4; ++i) {
     if (L->xs[i] < 0) continue;
     const double vs = y[L->vs[i]];
@@ -512,6 +562,8 @@ void pneu_circuit_initial(pneu_circuit *c, double *y) {
   /* the spring-applied brake starts released (P5 at supply), the pressure-applied one vented */
   y[L->p5] = p->brake.type == PNEU_BRAKE_SPRING ? p->gas.p_supply : pa;
   if (L->py >= 0) y[L->py] = pa;
+  for (int i = 0; i < 6; ++i)
+    if (L->T[i] >= 0) y[L->T[i]] = p->gas.T_supply; /* energy balance: gas starts at T_м */
   /* resting against the low stop: start in static equilibrium on the stop spring */
   double x0 = p->carriage.x_init;
   const double F0 = c->S * (p->initial.p1 - p->initial.p2) - p->carriage.F_ext;

@@ -31,6 +31,7 @@ typedef struct pneu_layout {
   int n;
   int x, v, p1, p2, p3, p4, p5, py, xt, vt;
   int xs[4], vs[4];
+  int T[6]; /* gas.thermal = energy: temperatures of chambers 1, 2, 3, 4, 5, y (else -1) */
 } pneu_layout;
 
 /** Discrete state. */
@@ -49,6 +50,7 @@ typedef struct pneu_eval {
   double T1, T2, T3, T4, T5, Ty;
   double S, W1, W2, W5, dW5;
   double G1, G2, Gf1, Gn1, Gf2, Gn2, Gb, Gy;
+  double Gbf, Gbv, Gyf, Gyv; /* the fill and vent parts of Gb and Gy */
   double F;        /* [N] carriage force without friction */
   double F_brake;  /* [N] brake friction force magnitude α·F_т */
   double F_piston; /* [N] brake piston force without friction (spring-applied) */

@@ -19,7 +19,7 @@
 
 #define PI 3.14159265358979323846
 
-static const char *const thermal_names[] = {"adiabatic", "isothermal", NULL};
+static const char *const thermal_names[] = {"adiabatic", "isothermal", "energy", NULL};
 static const char *const factor_names[] = {"article", "none", NULL};
 static const char *const law_names[] = {"quadratic", "iso6358", "nozzle", NULL};
 static const char *const level_names[] = {"program", "circuit", NULL};
@@ -85,7 +85,7 @@ static const pneu_param_info table[] = {
     REAL("gas.p_atm", gas.p_atm, 101325, 5e4, 1.2e5, 0, "Pa", "p_a", "(13)-(16)", "listing",
          "atmospheric pressure, absolute"),
     ENUM("gas.thermal", gas.thermal, 0, thermal_names, "", "(10)-(13)", "article",
-         "chamber thermal model: adiabatic (article) or isothermal"),
+         "chamber thermal model: adiabatic (article, T from p), isothermal, or energy (T a state)"),
     ENUM("gas.temp_factor", gas.temp_factor, 0, factor_names, "", "(12)-(16)", "article",
          "quadratic law: with the article's factor (pd/pu)^((k-1)/(2k)), or none (T_u only)"),
 

@@ -45,7 +45,7 @@ struct pneu_sim {
   SUNMatrix A;
   SUNLinearSolver LS;
   int solver;
-  int level, brake_type; /* layout key */
+  int level, brake_type, n_states; /* layout key */
   int rhs_bad;           /* RHS produced a non-finite value */
   char sundials_msg[256];
   pneu_stats acc;
@@ -132,6 +132,7 @@ static pneu_status build_solver(pneu_sim *s, pneu_error *err) {
   s->solver = sp->solver;
   s->level = s->c.p.control.level;
   s->brake_type = s->c.p.brake.type;
+  s->n_states = s->c.L.n;
   s->y = N_VNew_Serial(n, s->ctx);
   s->abstol = N_VNew_Serial(n, s->ctx);
   if (!s->y || !s->abstol) return pneu_error_set(err, PNEU_ENOMEM, "out of memory (N_Vector)");
@@ -150,7 +151,11 @@ static pneu_status build_solver(pneu_sim *s, pneu_error *err) {
     if (!s->A || !s->LS) return fail_setup(s, err, "dense linear solver");
     pneu_fast_dense_matrix(s->A);
     pneu_fast_dense_solver(s->LS);
-    if (CVodeSetLinearSolver(s->mem, s->LS, s->A) < 0 || CVodeSetJacFn(s->mem, jac_cb) < 0)
+    /* the analytic Jacobian covers the article's thermal models; the energy balance (T states)
+     * uses CVODE's difference quotients */
+    const int analytic = s->c.p.gas.thermal != PNEU_THERMAL_ENERGY;
+    if (CVodeSetLinearSolver(s->mem, s->LS, s->A) < 0 ||
+        (analytic && CVodeSetJacFn(s->mem, jac_cb) < 0))
       return fail_setup(s, err, "dense linear solver");
     if (CVodeRootInit(s->mem, s->c.nroots, roots_cb) < 0 ||
         CVodeSetMaxNumSteps(s->mem, CVODE_STEPS_PER_CALL) < 0 || CVodeSetNoInactiveRootWarn(s->mem) < 0)
@@ -197,7 +202,8 @@ pneu_status pneu_sim_set_params(pneu_sim *s, const pneu_params *p, pneu_error *e
   if (st) return st;
   pneu_circuit_init(&s->c, p);
   if ((int)p->control.level == s->level && (int)p->brake.type == s->brake_type &&
-      p->sim.solver == s->solver) {
+      s->c.L.n == s->n_states && p->sim.solver == s->solver &&
+      (p->gas.thermal == PNEU_THERMAL_ENERGY) == (s->c.p.gas.thermal == PNEU_THERMAL_ENERGY)) {
     set_tolerances(s);
     if (s->solver == PNEU_SOLVER_BDF) {
       CVodeSetMaxStep(s->mem, p->sim.max_step > 0 ? p->sim.max_step : 0.0);
