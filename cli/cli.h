@@ -46,6 +46,14 @@ int cli_opt(int argc, char **argv, int *i, const char *name, const char *short_n
 /** Parse a positive finite number; returns 0 on success. */
 int cli_number(const char *text, double *out);
 
+struct pneu_fit_free;
+/** --free KEY:LO:HI of fit and tune: parse into fr[*nfree] and count it; returns a CLI code. */
+int cli_free_option(const char *cmd, const char *value, struct pneu_fit_free *fr, int *nfree);
+/** An integer option in [lo, hi]; returns a CLI code (usage error with a message). */
+int cli_count_option(const char *name, const char *value, int lo, int hi, int *out);
+/** Write a complete parameter file atomically and say so; returns a CLI code. */
+int cli_write_params_file(const char *path, const pneu_params *p);
+
 /** Load defaults, then CONFIG, then each --set, then validate. Prints the error; returns 0/1. */
 int cli_load(pneu_params *p, const char *config, const char *const *sets, int nsets);
 

@@ -54,23 +54,11 @@ static void progress(void *user, int eval, double cost, double best, const doubl
   putchar('\n');
 }
 
-static pneu_status write_params(FILE *f, void *ctx, pneu_error *err) {
-  return pneu_params_write_json(ctx, f, err);
-}
-
-static int positive_int(const char *v, int *out) {
-  char *end;
-  long k = strtol(v, &end, 10);
-  if (end == v || *end || k < 1 || k > 1000000) return 1;
-  *out = (int)k;
-  return 0;
-}
-
 int cli_fit(int argc, char **argv) {
   const char *config = NULL, *targets_path = NULL, *trace_path = NULL, *columns = NULL,
              *output = NULL;
   const char *sets[MAX_SETS];
-  int nsets = 0, nfree = 0, quiet = 0;
+  int nsets = 0, nfree = 0, quiet = 0, rc;
   pneu_fit_free fr[PNEU_FIT_MAX_FREE];
   pneu_fit_options opt = pneu_fit_default_options();
   pneu_error err;
@@ -83,17 +71,7 @@ int cli_fit(int argc, char **argv) {
     } else if (strcmp(a, "-q") == 0 || strcmp(a, "--quiet") == 0) {
       quiet = 1;
     } else if (cli_opt(argc, argv, &i, "--free", NULL, &v, &missing)) {
-      if (!missing) {
-        if (nfree >= PNEU_FIT_MAX_FREE) {
-          cli_error("fit: at most %d --free parameters", PNEU_FIT_MAX_FREE);
-          return CLI_USAGE;
-        }
-        if (pneu_fit_parse_free(v, &fr[nfree], &err)) {
-          cli_error("%s", err.message);
-          return CLI_FAIL;
-        }
-        ++nfree;
-      }
+      if (!missing && (rc = cli_free_option("fit", v, fr, &nfree))) return rc;
     } else if (cli_opt(argc, argv, &i, "--targets", NULL, &v, &missing)) {
       targets_path = v;
     } else if (cli_opt(argc, argv, &i, "--trace", NULL, &v, &missing)) {
@@ -105,22 +83,14 @@ int cli_fit(int argc, char **argv) {
     } else if (cli_opt(argc, argv, &i, "--set", NULL, &v, &missing)) {
       if (!missing && nsets < MAX_SETS) sets[nsets++] = v;
     } else if (cli_opt(argc, argv, &i, "--starts", NULL, &v, &missing)) {
-      if (!missing && positive_int(v, &opt.starts)) {
-        cli_error("--starts: \"%s\" is not a positive integer", v);
-        return CLI_USAGE;
-      }
+      if (!missing && (rc = cli_count_option("--starts", v, 1, 1000, &opt.starts))) return rc;
     } else if (cli_opt(argc, argv, &i, "--max-evals", NULL, &v, &missing)) {
-      if (!missing && positive_int(v, &opt.max_evals)) {
-        cli_error("--max-evals: \"%s\" is not a positive integer", v);
-        return CLI_USAGE;
-      }
+      if (!missing && (rc = cli_count_option("--max-evals", v, 10, 1000000, &opt.max_evals)))
+        return rc;
     } else if (cli_opt(argc, argv, &i, "--seed", NULL, &v, &missing)) {
-      int s;
-      if (!missing && positive_int(v, &s)) {
-        cli_error("--seed: \"%s\" is not a positive integer", v);
-        return CLI_USAGE;
-      }
-      if (!missing) opt.seed = (unsigned)s;
+      int seed;
+      if (!missing && (rc = cli_count_option("--seed", v, 1, 1 << 30, &seed))) return rc;
+      if (!missing) opt.seed = (unsigned)seed;
     } else if (a[0] == '-' && a[1]) {
       cli_error("fit: unknown option \"%s\" (try pneudrive fit --help)", a);
       return CLI_USAGE;
@@ -141,7 +111,7 @@ int cli_fit(int argc, char **argv) {
     return CLI_USAGE;
   }
   pneu_params p;
-  int rc = cli_load(&p, config, sets, nsets);
+  rc = cli_load(&p, config, sets, nsets);
   if (rc) return rc;
   pneu_fit_target tg[PNEU_FIT_MAX_TARGETS];
   int ntg = 0;
@@ -203,15 +173,7 @@ int cli_fit(int argc, char **argv) {
     }
     pneu_trace_free(&tr);
   }
-  rc = CLI_OK;
-  if (output) {
-    if (pneu_file_write_atomic(output, write_params, &res->fitted, &err)) {
-      cli_error("%s", err.message);
-      rc = CLI_FAIL;
-    } else {
-      printf("wrote %s\n", output);
-    }
-  }
+  rc = output ? cli_write_params_file(output, &res->fitted) : CLI_OK;
   free(res);
   pneu_fit_data_free(&data);
   return rc;

@@ -46,14 +46,10 @@ static void progress(void *user, int eval, double t, double best, const double *
   putchar('\n');
 }
 
-static pneu_status write_params(FILE *f, void *ctx, pneu_error *err) {
-  return pneu_params_write_json(ctx, f, err);
-}
-
 int cli_tune(int argc, char **argv) {
   const char *config = NULL, *output = NULL;
   const char *sets[MAX_SETS];
-  int nsets = 0, nfree = 0, quiet = 0;
+  int nsets = 0, nfree = 0, quiet = 0, rc;
   pneu_fit_free fr[PNEU_FIT_MAX_FREE];
   pneu_tune_options opt = pneu_tune_default_options();
   pneu_error err;
@@ -66,17 +62,7 @@ int cli_tune(int argc, char **argv) {
     } else if (strcmp(a, "-q") == 0 || strcmp(a, "--quiet") == 0) {
       quiet = 1;
     } else if (cli_opt(argc, argv, &i, "--free", NULL, &v, &missing)) {
-      if (!missing) {
-        if (nfree >= PNEU_FIT_MAX_FREE) {
-          cli_error("tune: at most %d --free parameters", PNEU_FIT_MAX_FREE);
-          return CLI_USAGE;
-        }
-        if (pneu_fit_parse_free(v, &fr[nfree], &err)) {
-          cli_error("%s", err.message);
-          return CLI_FAIL;
-        }
-        ++nfree;
-      }
+      if (!missing && (rc = cli_free_option("tune", v, fr, &nfree))) return rc;
     } else if (cli_opt(argc, argv, &i, "--accuracy", NULL, &v, &missing)) {
       if (!missing && (pneu_units_convert(v, "m", 0, 101325.0, &opt.accuracy, &err) ||
                        !(opt.accuracy > 0))) {
@@ -88,15 +74,10 @@ int cli_tune(int argc, char **argv) {
     } else if (cli_opt(argc, argv, &i, "--set", NULL, &v, &missing)) {
       if (!missing && nsets < MAX_SETS) sets[nsets++] = v;
     } else if (cli_opt(argc, argv, &i, "--starts", NULL, &v, &missing)) {
-      if (!missing && ((opt.starts = atoi(v)) < 1 || opt.starts > 1000)) {
-        cli_error("--starts: \"%s\" is not an integer in [1, 1000]", v);
-        return CLI_USAGE;
-      }
+      if (!missing && (rc = cli_count_option("--starts", v, 1, 1000, &opt.starts))) return rc;
     } else if (cli_opt(argc, argv, &i, "--max-evals", NULL, &v, &missing)) {
-      if (!missing && ((opt.max_evals = atoi(v)) < 10 || opt.max_evals > 1000000)) {
-        cli_error("--max-evals: \"%s\" is not an integer in [10, 1000000]", v);
-        return CLI_USAGE;
-      }
+      if (!missing && (rc = cli_count_option("--max-evals", v, 10, 1000000, &opt.max_evals)))
+        return rc;
     } else if (a[0] == '-' && a[1]) {
       cli_error("tune: unknown option \"%s\" (try pneudrive tune --help)", a);
       return CLI_USAGE;
@@ -116,7 +97,7 @@ int cli_tune(int argc, char **argv) {
     return CLI_USAGE;
   }
   pneu_params p;
-  int rc = cli_load(&p, config, sets, nsets);
+  rc = cli_load(&p, config, sets, nsets);
   if (rc) return rc;
   pneu_tune_result *res = malloc(sizeof *res);
   if (!res) {
@@ -139,14 +120,7 @@ int cli_tune(int argc, char **argv) {
     printf("  %-28s %12.6g -> %12.6g %s\n", fr[j].key, res->x0[j], res->x[j],
            pneu_param_find(fr[j].key)->unit);
   rc = res->feasible ? CLI_OK : CLI_FAIL;
-  if (output && res->feasible) {
-    if (pneu_file_write_atomic(output, write_params, &res->tuned, &err)) {
-      cli_error("%s", err.message);
-      rc = CLI_FAIL;
-    } else {
-      printf("wrote %s\n", output);
-    }
-  }
+  if (output && res->feasible) rc = cli_write_params_file(output, &res->tuned);
   free(res);
   return rc;
 }

@@ -1,0 +1,46 @@
+/* Options shared by the commands that search parameter space (fit, tune). */
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "cli.h"
+#include "pneudrive/fit.h"
+#include "pneudrive/output.h"
+
+int cli_free_option(const char *cmd, const char *value, pneu_fit_free *fr, int *nfree) {
+  pneu_error err;
+  if (*nfree >= PNEU_FIT_MAX_FREE) {
+    cli_error("%s: at most %d --free parameters", cmd, PNEU_FIT_MAX_FREE);
+    return CLI_USAGE;
+  }
+  if (pneu_fit_parse_free(value, &fr[*nfree], &err)) {
+    cli_error("%s", err.message);
+    return CLI_FAIL;
+  }
+  ++*nfree;
+  return CLI_OK;
+}
+
+int cli_count_option(const char *name, const char *value, int lo, int hi, int *out) {
+  char *end;
+  long k = strtol(value, &end, 10);
+  if (end == value || *end || k < lo || k > hi) {
+    cli_error("%s: \"%s\" is not an integer in [%d, %d]", name, value, lo, hi);
+    return CLI_USAGE;
+  }
+  *out = (int)k;
+  return CLI_OK;
+}
+
+static pneu_status write_params(FILE *f, void *ctx, pneu_error *err) {
+  return pneu_params_write_json(ctx, f, err);
+}
+
+int cli_write_params_file(const char *path, const pneu_params *p) {
+  pneu_error err;
+  if (pneu_file_write_atomic(path, write_params, (void *)p, &err)) {
+    cli_error("%s", err.message);
+    return CLI_FAIL;
+  }
+  printf("wrote %s\n", path);
+  return CLI_OK;
+}
