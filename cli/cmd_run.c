@@ -2,10 +2,12 @@
 #define _POSIX_C_SOURCE 200809L
 #include <sys/stat.h>
 #include <ctype.h>
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cli.h"
 
@@ -22,6 +24,9 @@ static const char run_help[] =
     "  -o, --output FILE       write the trace: FILE.csv (one row per output instant and per\n"
     "                          event) or FILE.mat (MATLAB v5: columns, units, events, params)\n"
     "  --format csv|mat        format of -o (default: from the extension, .mat else csv)\n"
+    "  --keep-partial          if the solver fails, keep the trace up to the failure in\n"
+    "                          FILE.partial.csv (.mat), FILE being -o's without extension;\n"
+    "                          -o's file itself is never written by a failed run\n"
     "  --plot FILE             draw the cycle like the article's Fig. 6: FILE.png (1600x1200),\n"
     "                          FILE.svg or FILE.pdf (A4 landscape)\n"
     "  --plot-size WxH         plot size in pixels (PNG, SVG) or points (PDF)\n"
@@ -39,7 +44,8 @@ static const char run_help[] =
     "  -q, --quiet             no summary\n"
     "  -h, --help              this help\n"
     "\n"
-    "exit status: 0 success, 1 input, simulation or output error, 2 usage error\n"
+    "exit status: 0 success, 1 input, simulation or output error, 2 usage error; a failed\n"
+    "run writes no file (but the --keep-partial one) and leaves existing files as they were\n"
     "\n"
     "examples:\n"
     "  pneudrive run examples/paper.json -o out/paper.csv --set control.x_slow=\"300 mm\"\n"
@@ -48,7 +54,7 @@ static const char run_help[] =
 
 typedef struct run_opts {
   const char *config, *output, *format, *plot, *plot_size, *report_json;
-  int report;
+  int report, keep_partial;
   const char *sets[MAX_SETS + 8];
   int nsets, quiet;
   char owned[8][96];
@@ -88,6 +94,8 @@ static int parse(int argc, char **argv, run_opts *o) {
       if (!missing) o->plot_size = v;
     } else if (strcmp(a, "--report") == 0) {
       o->report = 1;
+    } else if (strcmp(a, "--keep-partial") == 0) {
+      o->keep_partial = 1;
     } else if (cli_opt(argc, argv, &i, "--report-json", NULL, &v, &missing)) {
       if (!missing) o->report_json = v;
     } else if (cli_opt(argc, argv, &i, "--set", NULL, &v, &missing)) {
@@ -136,6 +144,10 @@ static int parse(int argc, char **argv, run_opts *o) {
     cli_error("run: --format needs -o FILE");
     return CLI_USAGE;
   }
+  if (o->keep_partial && !o->output) {
+    cli_error("run: --keep-partial needs -o FILE");
+    return CLI_USAGE;
+  }
   if (o->plot && cli_plot_check(o->plot, o->plot_size, NULL)) return CLI_USAGE;
   if (o->plot_size && !o->plot) {
     cli_error("run: --plot-size needs --plot FILE");
@@ -158,6 +170,46 @@ static int output_is_mat(const run_opts *o) {
   return n >= 4 && o->output[n - 4] == '.' && tolower((unsigned char)o->output[n - 3]) == 'm' &&
          tolower((unsigned char)o->output[n - 2]) == 'a' &&
          tolower((unsigned char)o->output[n - 1]) == 't';
+}
+
+/* 1 if the 4-character extension ext equals lower-case want, ignoring ASCII case. */
+static int ext_is(const char *ext, const char *want) {
+  for (int i = 0; i < 4; ++i)
+    if (tolower((unsigned char)ext[i]) != want[i]) return 0;
+  return 1;
+}
+
+/* FILE.partial.EXT for -o FILE.EXT (EXT: csv or mat, any case), else FILE.partial. */
+static int partial_path(const char *out, char *buf, size_t size) {
+  const char *dot = strrchr(out, '.'), *slash = strrchr(out, '/');
+  size_t stem = strlen(out);
+  if (dot && (!slash || dot > slash + 1) && strlen(dot) == 4 &&
+      (ext_is(dot, ".csv") || ext_is(dot, ".mat")))
+    stem = (size_t)(dot - out);
+  int n = snprintf(buf, size, "%.*s.partial%s", (int)stem, out, out + stem);
+  return n > 0 && (size_t)n < size;
+}
+
+/* An output that cannot be written fails before the simulation: nothing written, no run lost. */
+static int output_writable(const char *path) {
+  struct stat sb;
+  size_t n = strlen(path);
+  if (n == 0 || path[n - 1] == '/' || (stat(path, &sb) == 0 && S_ISDIR(sb.st_mode))) {
+    cli_error("%s: cannot write: the path names a directory", path);
+    return 0;
+  }
+  char dir[4096];
+  const char *slash = strrchr(path, '/');
+  if (!slash)
+    snprintf(dir, sizeof dir, ".");
+  else
+    snprintf(dir, sizeof dir, "%.*s", slash == path ? 1 : (int)(slash - path), path);
+  int e = stat(dir, &sb) != 0               ? errno
+          : !S_ISDIR(sb.st_mode)            ? ENOTDIR
+          : access(dir, W_OK | X_OK) != 0   ? errno
+                                            : 0;
+  if (e) cli_error("%s: cannot write: %s: %s", path, dir, strerror(e));
+  return e == 0;
 }
 
 /* 1 if the two paths name the same existing file. */
@@ -196,12 +248,19 @@ int cli_run(int argc, char **argv) {
   if (rc) return rc;
   pneu_params p;
   if ((rc = cli_load(&p, o.config, o.sets, o.nsets))) return rc;
-  const char *outs[3] = {o.output, o.plot, o.report_json};
-  for (int k = 0; k < 3; ++k)
+  char partial[4096];
+  if (o.keep_partial && !partial_path(o.output, partial, sizeof partial)) {
+    cli_error("%s: path too long", o.output);
+    return CLI_FAIL;
+  }
+  const char *outs[4] = {o.output, o.plot, o.report_json, o.keep_partial ? partial : NULL};
+  for (int k = 0; k < 4; ++k)
     if (outs[k] && same_file(outs[k], o.config)) {
       cli_error("%s: output file is the input file; refusing to overwrite it", outs[k]);
       return CLI_FAIL;
     }
+  for (int k = 0; k < 4; ++k)
+    if (outs[k] && !output_writable(outs[k])) return CLI_FAIL;
   pneu_error err;
   pneu_sim *sim;
   if (pneu_sim_create(&sim, &p, &err)) {
@@ -215,6 +274,16 @@ int cli_run(int argc, char **argv) {
   if (pneu_sim_run(sim, &tr, &res, &err)) {
     cli_error("%s: %s", o.config, err.message);
     rc = CLI_FAIL;
+    if (o.keep_partial && err.code == PNEU_ESOLVER && tr.rows > 0) {
+      pneu_error werr;
+      int mat = output_is_mat(&o);
+      if (mat ? pneu_trace_write_mat(&tr, &p, partial, &werr)
+              : pneu_trace_write_csv(&tr, partial, &werr))
+        cli_error("%s", werr.message);
+      else if (!o.quiet)
+        printf("kept the trace up to the failure (t = %.9g s, %zu rows) in %s\n",
+               pneu_trace_row(&tr, tr.rows - 1)[PNEU_COL_TIME], tr.rows, partial);
+    }
   } else {
     if (!o.quiet) summary(&p, &tr, &res, o.config);
     if (o.output) {

@@ -14,6 +14,11 @@
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
+/* 1 in the libFuzzer binaries (set by fuzz/CMakeLists.txt), 0 in the corpus replays. */
+#ifndef PNEU_FUZZING
+#define PNEU_FUZZING 0
+#endif
+
 /* Report a violated property and abort (a crash to libFuzzer, a failure to the replay). */
 #define FUZZ_CHECK(cond, ...)                                                  \
   do {                                                                         \

@@ -17,8 +17,9 @@
  *   - a failed load or override leaves the parameters exactly as they were (all-or-nothing);
  *   - a successful load returns parameters that pass pneu_params_validate;
  *   - a successful conversion gives a finite number;
- *   - valid parameters survive a round trip pneu_params_write_json -> pneu_params_load_string
- *     unchanged (every real exactly, every enum and table point).
+ *   - valid parameters survive the round trips pneu_params_write_json -> load and
+ *     pneu_params_write_example (unit strings, comment keys) -> load unchanged (every real
+ *     exactly, every enum and table point).
  */
 #define _POSIX_C_SOURCE 200809L
 
@@ -27,6 +28,7 @@
 
 #include "fuzz.h"
 #include "pneudrive/io.h"
+#include "pneudrive/output.h"
 #include "pneudrive/params.h"
 
 #define NAME "fuzz.json"
@@ -70,21 +72,25 @@ static void check_equal(const pneu_params *a, const pneu_params *b, const char *
   }
 }
 
-/* Write valid parameters as JSON and load them back over the defaults: nothing may change. */
-static void round_trip(const pneu_params *p) {
+/* Write valid parameters (as plain JSON, or as the documented example file with "<number>
+ * <unit>" strings) and load them back over the defaults: nothing may change. */
+static void round_trip(const pneu_params *p, int example) {
   char *text = NULL;
   size_t len = 0;
   FILE *f = open_memstream(&text, &len);
   if (!f) return;
   pneu_error err;
-  pneu_status st = pneu_params_write_json(p, f, &err);
+  pneu_status st = example ? pneu_params_write_example(p, f, &err)
+                           : pneu_params_write_json(p, f, &err);
   fclose(f);
-  FUZZ_CHECK(st == PNEU_OK, "write_json of valid parameters failed: %s", err.message);
+  const char *what = example ? "write_example" : "write_json";
+  FUZZ_CHECK(st == PNEU_OK, "%s of valid parameters failed: %s", what, err.message);
   pneu_params q;
   pneu_params_default(&q);
   st = pneu_params_load_string(&q, text, len, "roundtrip.json", &err);
-  FUZZ_CHECK(st == PNEU_OK, "written parameters do not load back: %s\n%s", err.message, text);
-  check_equal(p, &q, "round trip");
+  FUZZ_CHECK(st == PNEU_OK, "%s: written parameters do not load back: %s\n%s", what, err.message,
+             text);
+  check_equal(p, &q, what);
   free(text);
 }
 
@@ -158,6 +164,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
 
   st = pneu_params_validate(&p, &err);
   check_message(st, &err, NULL);
-  if (st == PNEU_OK) round_trip(&p);
+  if (st == PNEU_OK) {
+    round_trip(&p, 0);
+    /* The example file costs ~150 unit conversions: one input in 8 (by content, so that a
+     * failure reproduces), and always in the replay of the committed corpus. */
+    uint32_t h = 2166136261u;
+    for (size_t i = 0; i < size; ++i) h = (h ^ data[i]) * 16777619u;
+    if (h % 8 == 0 || !PNEU_FUZZING) round_trip(&p, 1);
+  }
   return 0;
 }

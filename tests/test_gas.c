@@ -16,7 +16,7 @@
 #define T_SUP_ 293.0
 
 static pneu_gas air(pneu_thermal thermal) {
-  pneu_gas g;
+  pneu_gas g = {0}; /* every field: pneu_gas grows (temp_factor) */
   g.R = 287.0;
   g.k = 1.4;
   g.T_supply = T_SUP_;
@@ -28,7 +28,7 @@ static pneu_gas air(pneu_thermal thermal) {
 
 /* One restriction per law, realistic for a 1 mm port. */
 static pneu_restriction restriction(pneu_flow_law law) {
-  pneu_restriction r;
+  pneu_restriction r = {0};
   r.law = law;
   r.d = 1e-3;
   r.xi = 2.0;
@@ -217,12 +217,33 @@ static void test_antisymmetry(void **state) {
       /* positive from the higher pressure */
       if (c[0] > c[2]) assert_lt(0.0, ab);
       else assert_lt(ab, 0.0);
-      /* the downstream temperature plays no part */
+      /* outside the laminar zone the downstream temperature plays no part */
+      if (fmin(c[0], c[2]) / fmax(c[0], c[2]) > r.r_lam) continue;
       const double T_other = 500.0;
       const double ab2 = c[0] > c[2] ? pneu_flow(&r, &g, 0.8, c[0], c[1], c[2], T_other)
                                      : pneu_flow(&r, &g, 0.8, c[0], T_other, c[2], c[3]);
       assert_close(ab2, ab, 0.0);
     }
+  }
+}
+
+/* Between gases of different temperature the flow is C1 through Δp = 0: the slopes from both
+ * sides agree (the laminar zone blends the upstream temperature into the mean), and at the
+ * edge of the zone it is still continuous. */
+static void test_smooth_at_zero_between_temperatures(void **state) {
+  (void)state;
+  const pneu_gas g = air(PNEU_THERMAL_ADIABATIC);
+  for (size_t i = 0; i < N_LAWS_; ++i) {
+    const pneu_restriction r = restriction(all_laws[i]);
+    const double p0 = P_ATM_, Ta = 176.0, Tb = 293.0;
+    const double d = 1e-3; /* [Pa] */
+    const double up = pneu_flow(&r, &g, 1.0, p0 + d, Ta, p0, Tb) / d;
+    const double down = pneu_flow(&r, &g, 1.0, p0 - d, Ta, p0, Tb) / -d;
+    assert_rel(up, down, 1e-4);
+    const double pe = p0 / r.r_lam; /* edge of the zone, upstream pressure pe */
+    const double inside = pneu_flow(&r, &g, 1.0, pe * (1 - 1e-12), Ta, p0, Tb);
+    const double outside = pneu_flow(&r, &g, 1.0, pe * (1 + 1e-12), Ta, p0, Tb);
+    assert_rel(inside, outside, 1e-8); /* a step of 2e-12 in p moves G by ~2e-9 */
   }
 }
 
@@ -419,6 +440,7 @@ int main(void) {
       cmocka_unit_test(test_default_r_lam),
       cmocka_unit_test(test_continuity_at_choke),
       cmocka_unit_test(test_antisymmetry),
+      cmocka_unit_test(test_smooth_at_zero_between_temperatures),
       cmocka_unit_test(test_zero_flow),
       cmocka_unit_test(test_monotone_in_pu),
       cmocka_unit_test(test_nonpositive_pressure_finite),

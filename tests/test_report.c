@@ -300,7 +300,7 @@ static void paper(pneu_params *p, pneu_trace *tr, pneu_result *res) {
   char path[512];
   snprintf(path, sizeof path, "%s/examples/paper.json", PNEU_SOURCE_DIR);
   pneu_params_default(p);
-  pneu_sim *s;
+  pneu_sim *s = NULL; /* fail() longjmps, but clang -Wsometimes-uninitialized cannot know */
   pneu_trace_init(tr);
   if (pneu_params_load_file(p, path, &err) || pneu_sim_create(&s, p, &err) ||
       pneu_sim_run(s, tr, res, &err)) {

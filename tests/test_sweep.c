@@ -25,12 +25,15 @@
  * One pneu_sim is reused through pneu_sim_set_params, as an optimiser would.
  *
  * Printed: the distribution of outcomes per level and solver (stopped / not stopped by t_end /
- * solver error: step budget used up / any other solver error, each of those with its message)
- * and the CPU time. Asserted beyond the above: at least half of the cycles stop (the sampler
+ * solver error: step budget used up / any other solver error), the message of every solver
+ * error but rk45's budget ones (expected: the system is stiff), and the CPU time.
+ * PNEU_SWEEP_DUMP=N in the environment also prints run N's parameters as JSON (for triage:
+ * save them and `pneudrive run` them). Asserted beyond the above: at least half of the cycles stop (the sampler
  * gives meaningful cycles) -- a statement about the sampler, not a tolerance.
  */
 #include "test_util.h"
 
+#include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
@@ -213,6 +216,8 @@ static void sweep(void **state) {
   pneu_trace tr;
   pneu_trace_init(&tr);
   pneu_error err;
+  const char *dump_env = getenv("PNEU_SWEEP_DUMP");
+  const int dump = dump_env ? atoi(dump_env) : -1;
   clock_t c0 = clock();
   for (int run = 0; run < RUNS; ++run) {
     pneu_params p;
@@ -227,6 +232,10 @@ static void sweep(void **state) {
       print_error("run %d: create/set_params: %s\n", run, err.message);
       fail();
     }
+    if (dump >= 0 && run == dump) { /* PNEU_SWEEP_DUMP=N: print run N's parameters */
+      printf("parameters of run %d:\n", run);
+      pneu_params_write_json(&p, stdout, &err);
+    }
     int record = run % RECORD_EVERY == 0;
     pneu_result res;
     st = pneu_sim_run(sim, record ? &tr : NULL, &res, &err);
@@ -237,7 +246,8 @@ static void sweep(void **state) {
     } else if (st == PNEU_ESOLVER) {
       check_solver_message(&err, run);
       outcome = strstr(err.message, "sim.max_steps") ? OUT_BUDGET : OUT_SOLVER;
-      if (outcome == OUT_SOLVER)
+      /* rk45 running out of steps is the expected price of stiffness; anything else is shown */
+      if (outcome == OUT_SOLVER || p.sim.solver != PNEU_SOLVER_RK45)
         printf("  run %4d (%s, %s, %s brake): %.300s\n", run,
              p.control.level ? "circuit" : "program", pneu_solver_name((pneu_solver)p.sim.solver),
              p.brake.type ? "spring" : "pressure", err.message);

@@ -13,7 +13,8 @@
  *   ISO 6358   φ = ψ(r) = sqrt(1 - s²), s = (r - b)/(1 - b) for r > b, else 1;
  *              φ' = -s/((1 - b)·sqrt(1 - s²))
  *   nozzle     φ = sqrt(g), g = r^(2/k) - r^((k+1)/k) for r > r*, else g(r*); φ' = g'/(2φ)
- * and in the laminar zone r > r_lam, G = u·B·φ(r_lam)·(pu - pd)/(1 - r_lam): linear in Δp.
+ * and in the laminar zone r > r_lam, G = u·B(Te)·φ(r_lam)·(pu - pd)/(1 - r_lam) with the
+ * temperature Te = w·Tu + (1 - w)·(Tu + Td)/2, w = (1 - r)/(1 - r_lam) (see flow.c).
  * Chambers (chamber.c): ṗ = n·(R·T(p)·G - p·V̇)/V with T(p) = T_м (p/p_м)^((k-1)/k), so
  *   ∂ṗ/∂p = n·(R·T'(p)·G - V̇)/V + n·R·T/V·∂G/∂p,  ∂ṗ/∂V = -ṗ/V,  ∂ṗ/∂V̇ = -n·p/V.
  */
@@ -96,30 +97,41 @@ pneu_flow_d pneu_flow_partials(const pneu_restriction *r, const pneu_gas *gas, d
   const double Tu = Tu_raw < T_FLOOR_ ? T_FLOOR_ : Tu_raw;
   const double ratio = pd / pu;
   const double r_lam = (r->r_lam > 0.0 && r->r_lam < 1.0) ? r->r_lam : R_LAM_DEFAULT_;
-  double uB, phi, dphi, G, dpu, dpd;
+  double uB, phi, dphi, G, dpu, dpd, dTu, dTd;
   if (ratio > r_lam) {
+    /* G = q·(pu - pd)·sqrt(Tu/Te), Te = w·Tu + (1 - w)·Tm, w = (pu - pd)/(pu (1 - r_lam)) */
     law_parts(r, gas, u, Tu, r_lam, &uB, &phi, &dphi);
-    const double q = uB * phi / (1.0 - r_lam);
-    G = q * (pu - pd);
-    dpu = q;
-    dpd = -q;
+    const double Td = (forward ? T_b : T_a) < T_FLOOR_ ? T_FLOOR_ : (forward ? T_b : T_a);
+    const double w = ((pu - pd) / pu) / (1.0 - r_lam);
+    const double Tm = 0.5 * (Tu + Td), Te = w * Tu + (1.0 - w) * Tm;
+    const double qe = uB * phi / (1.0 - r_lam) * sqrt(Tu / Te);
+    G = qe * (pu - pd);
+    const double dw_dpu = pd / (pu * pu * (1.0 - r_lam)), dw_dpd = -1.0 / (pu * (1.0 - r_lam));
+    const double h = -0.5 * G / Te;
+    dpu = qe + h * (Tu - Tm) * dw_dpu;
+    dpd = -qe + h * (Tu - Tm) * dw_dpd;
+    dTu = h * (w + 0.5 * (1.0 - w)) * kT;
+    dTd = h * 0.5 * (1.0 - w);
   } else {
     law_parts(r, gas, u, Tu, ratio, &uB, &phi, &dphi);
     G = uB * pu * phi;
     dpu = uB * (phi - ratio * dphi);
     dpd = uB * dphi;
+    dTu = -0.5 * G / Tu * kT;
+    dTd = 0.0;
   }
-  const double dTu = -0.5 * G / Tu * kT;
   if (forward) {
     d.G = G;
     d.dpa = ka * dpu;
     d.dpb = kb * dpd;
     d.dTa = dTu;
+    d.dTb = dTd;
   } else {
     d.G = -G;
     d.dpa = -ka * dpd;
     d.dpb = -kb * dpu;
     d.dTb = -dTu;
+    d.dTa = -dTd;
   }
   d.du = d.G / u;
   return d;

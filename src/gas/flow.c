@@ -110,7 +110,13 @@ double pneu_flow_sigma(const pneu_restriction *r, const pneu_gas *gas, double u,
   if (ratio > r_lam) {
     /* (pu - pd)/pu rather than 1 - ratio: the subtraction is exact here (pd > pu/2), so the
      * slope near Δp = 0 keeps full precision instead of losing it to the rounding of ratio. */
-    G = law_flow(r, gas, u, pu, Tu, r_lam, -1.0) * (((pu - pd) / pu) / (1.0 - r_lam));
+    /* Inside the zone the upstream temperature blends into the mean of both ports as Δp → 0
+     * (weight w = (1 - r)/(1 - r_lam)): the flow stays continuous at r_lam and gets the same
+     * slope from both sides at Δp = 0, even between gases of different temperature (a kink
+     * there makes a Newton iteration on a tiny chamber near p_a bounce). */
+    const double w = ((pu - pd) / pu) / (1.0 - r_lam);
+    const double Tm = 0.5 * (floor_to(T_a, PNEU_T_FLOOR_) + floor_to(T_b, PNEU_T_FLOOR_));
+    G = law_flow(r, gas, u, pu, w * Tu + (1.0 - w) * Tm, r_lam, -1.0) * w;
   } else {
     const double tf = s_a > 0.0 && s_b > 0.0 ? (forward ? s_b / s_a : s_a / s_b) : -1.0;
     G = law_flow(r, gas, u, pu, Tu, ratio, tf);

@@ -1,0 +1,87 @@
+#!/bin/sh
+# CLI: the table of bad inputs in bad_inputs.tsv (its header explains the columns). For every
+# case, run twice in a fresh directory -- once with no out.csv, once with an existing out.csv:
+#   - the exit status is the expected one (1 input error, 2 usage error);
+#   - stderr is exactly one line and matches the case's regex; stdout is empty;
+#   - no out.csv appears (first run), an existing out.csv is left byte for byte (second run);
+#   - in.json is unchanged, and nothing else is left in the directory (no temporary files).
+# usage: sh bad_inputs.sh PNEUDRIVE SOURCE_DIR
+set -u
+BIN=$1
+SRC=$2
+case $BIN in /*) ;; *) BIN=$(pwd)/$BIN ;; esac
+case $SRC in /*) ;; *) SRC=$(pwd)/$SRC ;; esac
+TABLE="$SRC/tests/cli/bad_inputs.tsv"
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+TAB=$(printf '\t')
+fails=0
+cases=0
+
+fail_() {
+  echo "FAIL $name ($mode): $1"
+  sed 's/^/    stderr: /' "$D/.stderr"
+  fails=$((fails + 1))
+}
+
+# Prepare $D for a case: in.json from the config column, an output directory, a reference copy.
+prepare() {
+  rm -rf "$D"
+  mkdir -p "$D/outdir"
+  case $config in
+    @none) ;;
+    @dir) mkdir "$D/in.json" ;;
+    @empty) : > "$D/in.json" ;;
+    @deep) python3 -c "print('{\"_x\": ' + '['*3000 + ']'*3000 + '}')" > "$D/in.json" 2>/dev/null ||
+             awk 'BEGIN { s = "{\"_x\": "; for (i = 0; i < 3000; i++) s = s "["; for (i = 0; i < 3000; i++) s = s "]"; print s "}" }' > "$D/in.json" ;;
+    @*) cp "$SRC/${config#@}" "$D/in.json" ;;
+    *) printf '%b' "$config" > "$D/in.json" ;;
+  esac
+  if [ -f "$D/in.json" ]; then cp "$D/in.json" "$T/reference.json"; fi
+}
+
+# One run; $1: "fresh" (no out.csv) or "existing" (out.csv holds a known text).
+run_once() {
+  mode=$1
+  prepare
+  if [ "$mode" = existing ]; then printf 'precious\n' > "$D/out.csv"; fi
+  if [ "$args" = - ]; then set --; else eval "set -- $args"; fi
+  (cd "$D" && "$BIN" run in.json -o out.csv "$@" > .stdout 2> .stderr)
+  got=$?
+  if [ "$got" -ne "$want" ]; then fail_ "exit $got, expected $want"; return; fi
+  lines=$(wc -l < "$D/.stderr")
+  if [ "$lines" -ne 1 ]; then fail_ "$lines lines on stderr, expected 1"; return; fi
+  if ! grep -Eq -- "$regex" "$D/.stderr"; then fail_ "stderr does not match $regex"; return; fi
+  if [ -s "$D/.stdout" ]; then fail_ "stdout is not empty: $(head -c 200 "$D/.stdout")"; return; fi
+  if [ "$mode" = fresh ] && [ -e "$D/out.csv" ]; then fail_ "out.csv was created"; return; fi
+  if [ "$mode" = existing ] && [ "$(cat "$D/out.csv")" != precious ]; then
+    fail_ "the existing out.csv was changed"; return
+  fi
+  if [ -f "$D/in.json" ] && ! cmp -s "$D/in.json" "$T/reference.json"; then
+    fail_ "in.json was changed"; return
+  fi
+  left=$(cd "$D" && ls -A | grep -v -x -e .stdout -e .stderr -e outdir -e in.json -e out.csv)
+  if [ -n "$left" ] || [ -n "$(ls -A "$D/outdir")" ]; then
+    fail_ "left behind: $left $(ls -A "$D/outdir")"; return
+  fi
+  [ "$mode" = fresh ] && echo "ok   $name: $(cat "$D/.stderr")"
+}
+
+D="$T/case"
+while IFS="$TAB" read -r name want regex config args; do
+  case $name in '' | '#'*) continue ;; esac
+  if [ -z "${args:-}" ]; then
+    echo "FAIL $name: malformed table line (5 tab-separated columns expected)"
+    fails=$((fails + 1)); continue
+  fi
+  cases=$((cases + 1))
+  run_once fresh
+  run_once existing
+done < "$TABLE"
+
+if [ "$cases" -lt 30 ]; then
+  echo "FAIL only $cases cases in $TABLE, expected at least 30"
+  fails=$((fails + 1))
+fi
+[ $fails -eq 0 ] && echo "all $cases bad-input cases passed (each run twice)"
+[ $fails -eq 0 ]
