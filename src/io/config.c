@@ -932,7 +932,7 @@ pneu_status pneu_params_set(pneu_params *p, const char *assignment, pneu_error *
 /* ------------------------------------------------------------------------------------------ */
 /* Writing                                                                                     */
 
-static int put_string(FILE *f, const char *s) {
+int pneu_json_put_string(FILE *f, const char *s) {
   if (fputc('"', f) == EOF) return -1;
   for (const unsigned char *c = (const unsigned char *)s; *c; ++c) {
     int rc;
@@ -955,7 +955,7 @@ static int put_value(FILE *f, const json_t *v, int indent) {
       size_t i = 0, n = json_object_size(v);
       if (fputs("{\n", f) == EOF) return -1;
       json_object_foreach((json_t *)v, k, m) {
-        if (fprintf(f, "%*s", indent + 2, "") < 0 || put_string(f, k) < 0 ||
+        if (fprintf(f, "%*s", indent + 2, "") < 0 || pneu_json_put_string(f, k) < 0 ||
             fputs(": ", f) == EOF || put_value(f, m, indent + 2) < 0 ||
             fputs(++i < n ? ",\n" : "\n", f) == EOF)
           return -1;
@@ -969,7 +969,7 @@ static int put_value(FILE *f, const json_t *v, int indent) {
           return -1;
       return fputc(']', f) == EOF ? -1 : 0;
     }
-    case JSON_STRING: return put_string(f, json_string_value(v));
+    case JSON_STRING: return pneu_json_put_string(f, json_string_value(v));
     case JSON_INTEGER:
     case JSON_REAL: return fprintf(f, "%.17g", json_number_value(v)) < 0 ? -1 : 0;
     case JSON_TRUE: return fputs("true", f) == EOF ? -1 : 0;

@@ -18,6 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "io/jsonpos.h"
 #include "pneudrive/output.h"
 
 /* Shortest of %.15g / %.17g that reads back as v. */
@@ -26,20 +27,6 @@ static void fmt_num(double v, char *buf, size_t size) {
   if (strtod(buf, NULL) != v) snprintf(buf, size, "%.17g", v);
 }
 
-static int put_string(FILE *f, const char *s) {
-  if (fputc('"', f) == EOF) return -1;
-  for (const unsigned char *c = (const unsigned char *)s; *c; ++c) {
-    int rc;
-    if (*c == '"' || *c == '\\')
-      rc = fprintf(f, "\\%c", *c);
-    else if (*c < 0x20 || *c == 0x7f)
-      rc = fprintf(f, "\\u%04x", *c);
-    else
-      rc = fputc(*c, f) == EOF ? -1 : 0;
-    if (rc < 0) return -1;
-  }
-  return fputc('"', f) == EOF ? -1 : 0;
-}
 
 static int dimensionless(const pneu_param_info *in) {
   return in->unit[0] == '\0' || strcmp(in->unit, "1") == 0;
@@ -71,8 +58,8 @@ static int put_comment(FILE *f, const pneu_param_info *in, const char *leaf, int
   if (used < sizeof text) snprintf(text + used, sizeof text - used, " | from: %s", in->source);
   char key[80];
   snprintf(key, sizeof key, "_%s", leaf);
-  if (fprintf(f, "%*s", indent, "") < 0 || put_string(f, key) < 0 || fputs(": ", f) == EOF ||
-      put_string(f, text) < 0 || fputs(",\n", f) == EOF)
+  if (fprintf(f, "%*s", indent, "") < 0 || pneu_json_put_string(f, key) < 0 || fputs(": ", f) == EOF ||
+      pneu_json_put_string(f, text) < 0 || fputs(",\n", f) == EOF)
     return -1;
   return 0;
 }
@@ -84,12 +71,12 @@ static int put_value(FILE *f, const pneu_params *p, const pneu_param_info *in) {
     fmt_num(*(const double *)field, num, sizeof num);
     if (dimensionless(in)) return fputs(num, f) == EOF ? -1 : 0;
     snprintf(text, sizeof text, "%s %s", num, in->unit);
-    return put_string(f, text);
+    return pneu_json_put_string(f, text);
   }
   if (in->kind == PNEU_PARAM_ENUM) {
     int e = *(const int *)field, n = 0;
     while (in->enum_names[n]) ++n;
-    return e >= 0 && e < n ? put_string(f, in->enum_names[e]) : -1;
+    return e >= 0 && e < n ? pneu_json_put_string(f, in->enum_names[e]) : -1;
   }
   const pneu_table *t = field;
   if (t->n < 1 || t->n > PNEU_TABLE_MAX || fputc('[', f) == EOF) return -1;
@@ -127,13 +114,13 @@ static int put_section(FILE *f, const pneu_params *p, const char *prefix, int in
     const char *sep = k + 1 < nc ? ",\n" : "\n";
     if (in) {
       rc = put_comment(f, in, comp[k], indent);
-      if (rc == 0 && (fprintf(f, "%*s", indent, "") < 0 || put_string(f, comp[k]) < 0 ||
+      if (rc == 0 && (fprintf(f, "%*s", indent, "") < 0 || pneu_json_put_string(f, comp[k]) < 0 ||
                       fputs(": ", f) == EOF || put_value(f, p, in) < 0 || fputs(sep, f) == EOF))
         rc = -1;
     } else {
       char sub[514];
       snprintf(sub, sizeof sub, "%s.", full);
-      if (fprintf(f, "%*s", indent, "") < 0 || put_string(f, comp[k]) < 0 ||
+      if (fprintf(f, "%*s", indent, "") < 0 || pneu_json_put_string(f, comp[k]) < 0 ||
           fputs(": {\n", f) == EOF || put_section(f, p, sub, indent + 2) < 0 ||
           fprintf(f, "%*s}%s", indent, "", sep) < 0)
         rc = -1;
