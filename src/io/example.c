@@ -58,8 +58,8 @@ static int put_comment(FILE *f, const pneu_param_info *in, const char *leaf, int
   if (used < sizeof text) snprintf(text + used, sizeof text - used, " | from: %s", in->source);
   char key[80];
   snprintf(key, sizeof key, "_%s", leaf);
-  if (fprintf(f, "%*s", indent, "") < 0 || pneu_json_put_string(f, key) < 0 || fputs(": ", f) == EOF ||
-      pneu_json_put_string(f, text) < 0 || fputs(",\n", f) == EOF)
+  if (fprintf(f, "%*s", indent, "") < 0 || pneu_json_put_string(f, key) < 0 ||
+      fputs(": ", f) == EOF || pneu_json_put_string(f, text) < 0 || fputs(",\n", f) == EOF)
     return -1;
   return 0;
 }
