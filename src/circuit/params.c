@@ -106,7 +106,7 @@ static const pneu_param_info table[] = {
          "constant external force, acting against the stroke (towards x = 0)"),
     REAL("carriage.k_visc", carriage.k_visc, 320, 0, 1e6, 0, "N.s/m", "k_вт", "(1)", "listing",
          "viscous friction coefficient"),
-    REAL("carriage.F_coulomb", carriage.F_coulomb, 30, 0, 1e5, 0, "N", "F_тр", "(1)", "identified",
+    REAL("carriage.F_coulomb", carriage.F_coulomb, 29.4, 0, 1e5, 0, "N", "F_тр", "(1)", "identified",
          "kinetic (Coulomb) friction force"),
     REAL("carriage.F_static", carriage.F_static, 38, 0, 1e5, 0, "N", "", "(1)", "identified",
          "static (breakaway) friction force, >= F_coulomb"),
@@ -144,7 +144,7 @@ static const pneu_param_info table[] = {
          "pressure-applied brake: gauge P5 above which α = 1"),
 
     /* restrictions */
-    RESTRICTION("supply", valve.supply, 0.0061, "d", "identified", 65, "ξ1 (ks1)", "listing",
+    RESTRICTION("supply", valve.supply, 0.0064, "d", "identified", 65, "ξ1 (ks1)", "listing",
                 "supply port Р2 → chamber 1"),
     RESTRICTION("drain_fast", valve.drain_fast, 0.008, "d2", "listing", 100, "ξ2 (ks2)",
                 "listing", "open drain path chamber 2 → atmosphere"),
