@@ -10,7 +10,7 @@ static const char check_help[] =
     "\n"
     "Validate a parameter file: syntax, keys, types, units, ranges and consistency (switch\n"
     "points in order and inside the stroke, ...). Prints \"CONFIG: ok\" or one located error.\n"
-    "Values may carry units (\"40 mm\", \"6 bar\", \"20 degC\", \"500 l/min\"); pressures are\n"
+    "Values may carry units (\"40 mm\", \"6 bar\", \"20 degC\", \"1.2 l/(s.bar)\"); pressures are\n"
     "absolute unless written \"... gauge\". pneudrive params lists every key, unit and range.\n"
     "\n"
     "example:\n"
