@@ -247,6 +247,22 @@ static void test_smooth_at_zero_between_temperatures(void **state) {
   }
 }
 
+/* A datasheet nominal flow of 500 l/min (ANR) gives a conductance whose ISO 6358 flow at
+ * 6 -> 5 bar gauge and T0 is 500 l/min of reference air again. */
+static void test_nominal_flow(void **state) {
+  (void)state;
+  const pneu_gas g = air(PNEU_THERMAL_ADIABATIC);
+  pneu_restriction r = restriction(PNEU_FLOW_ISO6358);
+  r.b = 0.3;
+  const double qn = 500e-3 / 60.0; /* [m³/s] */
+  r.C = pneu_iso_conductance(qn, r.b);
+  const double G = pneu_flow(&r, &g, 1.0, 7.01325e5, 293.15, 6.01325e5, 293.15);
+  assert_rel(G / 1.185, qn, 1e-12);
+  assert_rel(r.C * 1e5 * 1e3, 1.964, 1e-3); /* ≈ 1.96 l/(s·bar), the usual datasheet size */
+  /* b above the 6 -> 5 bar ratio: the nominal point is choked, q_nN = C·p1 */
+  assert_rel(pneu_iso_conductance(qn, 0.9), qn / 7.01325e5, 1e-12);
+}
+
 static void test_zero_flow(void **state) {
   (void)state;
   const pneu_gas g = air(PNEU_THERMAL_ADIABATIC);
@@ -441,6 +457,7 @@ int main(void) {
       cmocka_unit_test(test_continuity_at_choke),
       cmocka_unit_test(test_antisymmetry),
       cmocka_unit_test(test_smooth_at_zero_between_temperatures),
+      cmocka_unit_test(test_nominal_flow),
       cmocka_unit_test(test_zero_flow),
       cmocka_unit_test(test_monotone_in_pu),
       cmocka_unit_test(test_nonpositive_pressure_finite),

@@ -49,7 +49,17 @@ typedef struct pneu_restriction {
   double b;          /**< [-] critical pressure ratio, ISO 6358, [0, 1) */
   double cd;         /**< [-] discharge coefficient, nozzle law, (0, 1] */
   double r_lam;      /**< [-] pressure ratio above which the flow is linearised (laminar zone) */
+  double qn;         /**< [m³/s ANR] datasheet standard nominal flow q_nN (6 -> 5 bar gauge);
+                          if > 0 it sets C of the ISO 6358 law (pneu_iso_conductance) */
 } pneu_restriction;
+
+/**
+ * ISO 6358 sonic conductance C [m³/(s·Pa)] of a valve from its datasheet standard nominal flow
+ * q_nN [m³/s, ANR] (VDI 3290 / ISO 6358: upstream 6 bar gauge, downstream 5 bar gauge, taken as
+ * 7.01325 and 6.01325 bar absolute, at T0) and critical ratio b:
+ *   q_nN = C·p1·sqrt(1 - ((p2/p1 - b)/(1 - b))²)   (subsonic at 6 -> 5 bar for b < 0.857).
+ */
+double pneu_iso_conductance(double qn, double b);
 
 /** Nominal flow area π d²/4 [m²]. */
 double pneu_area_of_diameter(double d);

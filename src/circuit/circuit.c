@@ -81,6 +81,13 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     for (int i = 0; i < 6; ++i)
       if (i < 5 || L->py >= 0) L->T[i] = add_state(c, T_names[i], "K", p->gas.T_supply);
   }
+  /* datasheet nominal flows set the ISO 6358 conductances */
+  pneu_restriction *rs[] = {&c->p.valve.supply,  &c->p.valve.drain_fast, &c->p.valve.drain_slow,
+                            &c->p.valve.feed1,   &c->p.valve.nozzle1,    &c->p.valve.feed2,
+                            &c->p.valve.nozzle2, &c->p.valve.brake_fill, &c->p.valve.brake_vent,
+                            &c->p.valve.pilot};
+  for (size_t i = 0; i < sizeof rs / sizeof rs[0]; ++i)
+    if (rs[i]->qn > 0) rs[i]->C = pneu_iso_conductance(rs[i]->qn, rs[i]->b);
   c->S = PI * p->cylinder.bore * p->cylinder.bore / 4;
   c->St = PI * p->brake.bore * p->brake.bore / 4;
   c->W3 = p->sensor.line_length * PI * p->sensor.line_d1 * p->sensor.line_d1 / 4;

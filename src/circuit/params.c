@@ -51,7 +51,10 @@ enum { MINO = PNEU_RANGE_MIN_OPEN, MAXO = PNEU_RANGE_MAX_OPEN, BOTHO = MINO | MA
   REAL("valve." name ".cd", field.cd, 0.8, 0, 1, MINO, "1", "μ", "Saint-Venant", "assumed",    \
        "discharge coefficient of the " what " (nozzle law)"),                                  \
   REAL("valve." name ".r_lam", field.r_lam, 0.999, 0.9, 1, MAXO, "1", "", "", "assumed",       \
-       "pressure ratio above which the flow of the " what " is linearised (laminar zone)")
+       "pressure ratio above which the flow of the " what " is linearised (laminar zone)"),     \
+  REAL("valve." name ".qn", field.qn, 0, 0, 1, 0, "m^3/s", "q_nN", "ISO 6358", "assumed",      \
+       "datasheet nominal flow of the " what " (6 -> 5 bar gauge, ANR, e.g. 500 l/min); "   \
+       "if > 0 it sets C (law iso6358)")
 
 /* A spool distributor, eqs. (17)-(20). */
 #define SPOOL(name, field, eq, m_, c_, pre_, fc_, stroke_, area_, fem_, kv_, what)                        \

@@ -123,3 +123,9 @@ double pneu_flow_sigma(const pneu_restriction *r, const pneu_gas *gas, double u,
   }
   return forward ? G : -G;
 }
+
+double pneu_iso_conductance(double qn, double b) {
+  const double p1 = 7.01325e5, p2 = 6.01325e5, r = p2 / p1;
+  const double s = r > b ? (r - b) / (1.0 - b) : 0.0;
+  return qn / (p1 * sqrt(1.0 - s * s));
+}
