@@ -51,6 +51,16 @@ struct pneu_fit_free;
 int cli_free_option(const char *cmd, const char *value, struct pneu_fit_free *fr, int *nfree);
 /** An integer option in [lo, hi]; returns a CLI code (usage error with a message). */
 int cli_count_option(const char *name, const char *value, int lo, int hi, int *out);
+/** Progress lines of a search: one per improvement of the best value. */
+typedef struct cli_progress_state {
+  int quiet;
+  double best;
+  const struct pneu_fit_free *fr;
+  const char *what; /* "cost", "t_stop [s]" */
+} cli_progress_state;
+/** A pneu_fit_progress_fn printing cli_progress_state's lines. */
+void cli_progress(void *user, int eval, double value, double best, const double *x, int n);
+
 /** Write a complete parameter file atomically and say so; returns a CLI code. */
 int cli_write_params_file(const char *path, const pneu_params *p);
 

@@ -39,21 +39,6 @@ static const char fit_help[] =
     "  pneudrive fit examples/paper.json --targets examples/paper_targets.json \\\n"
     "      --free valve.supply.d:4mm:9mm --free carriage.F_coulomb:0:40 -o out/fitted.json\n";
 
-typedef struct progress_state {
-  int quiet;
-  double best;
-  const pneu_fit_free *fr;
-} progress_state;
-
-static void progress(void *user, int eval, double cost, double best, const double *x, int n) {
-  progress_state *ps = user;
-  if (ps->quiet || !(best < ps->best)) return;
-  ps->best = best;
-  printf("  eval %4d  cost %-11.5g best %-11.5g", eval, cost, best);
-  for (int j = 0; j < n; ++j) printf("  %s=%.6g", ps->fr[j].key, x[j]);
-  putchar('\n');
-}
-
 int cli_fit(int argc, char **argv) {
   const char *config = NULL, *targets_path = NULL, *trace_path = NULL, *columns = NULL,
              *output = NULL;
@@ -124,7 +109,7 @@ int cli_fit(int argc, char **argv) {
     cli_error("%s", err.message);
     return CLI_FAIL;
   }
-  progress_state ps = {.quiet = quiet, .best = INFINITY, .fr = fr};
+  cli_progress_state ps = {.quiet = quiet, .best = INFINITY, .fr = fr, .what = "cost"};
   pneu_fit_result *res = malloc(sizeof *res);
   if (!res) {
     cli_error("out of memory");
@@ -134,7 +119,8 @@ int cli_fit(int argc, char **argv) {
   if (!quiet)
     printf("pneudrive fit %s: %d free parameters, %s, %d starts x %d evaluations\n", config, nfree,
            targets_path ? "targets" : "trace", opt.starts, opt.max_evals);
-  if (pneu_fit(&p, fr, nfree, tg, ntg, trace_path ? &data : NULL, &opt, progress, &ps, res, &err)) {
+  if (pneu_fit(&p, fr, nfree, tg, ntg, trace_path ? &data : NULL, &opt, cli_progress, &ps, res,
+               &err)) {
     cli_error("%s", err.message);
     free(res);
     pneu_fit_data_free(&data);

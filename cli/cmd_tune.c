@@ -31,21 +31,6 @@ static const char tune_help[] =
     "  pneudrive tune examples/paper.json --free control.x_slow:250mm:355mm \\\n"
     "      --free control.x_brake:355mm:366mm --accuracy 0.5mm -o out/tuned.json\n";
 
-typedef struct tune_progress {
-  int quiet;
-  double best;
-  const pneu_fit_free *fr;
-} tune_progress;
-
-static void progress(void *user, int eval, double t, double best, const double *x, int n) {
-  tune_progress *tp = user;
-  if (tp->quiet || !(best < tp->best)) return;
-  tp->best = best;
-  printf("  eval %4d  t_stop %.5f s  best %.5f s", eval, t, best);
-  for (int j = 0; j < n; ++j) printf("  %s=%.6g", tp->fr[j].key, x[j]);
-  putchar('\n');
-}
-
 int cli_tune(int argc, char **argv) {
   const char *config = NULL, *output = NULL;
   const char *sets[MAX_SETS];
@@ -104,11 +89,11 @@ int cli_tune(int argc, char **argv) {
     cli_error("out of memory");
     return CLI_FAIL;
   }
-  tune_progress tp = {.quiet = quiet, .best = INFINITY, .fr = fr};
+  cli_progress_state ps = {.quiet = quiet, .best = INFINITY, .fr = fr, .what = "t_stop [s]"};
   if (!quiet)
     printf("pneudrive tune %s: %d parameters, accuracy %.3g mm, %d starts x %d evaluations\n",
            config, nfree, 1e3 * opt.accuracy, opt.starts, opt.max_evals);
-  if (pneu_tune(&p, fr, nfree, &opt, progress, &tp, res, &err)) {
+  if (pneu_tune(&p, fr, nfree, &opt, cli_progress, &ps, res, &err)) {
     cli_error("%s", err.message);
     free(res);
     return CLI_FAIL;
