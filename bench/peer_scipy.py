@@ -50,7 +50,7 @@ UNITS = {
     "": 1.0, "1": 1.0, "m": 1.0, "mm": 1e-3, "cm": 1e-2, "m^2": 1.0, "mm^2": 1e-6, "m^3": 1.0,
     "l": 1e-3, "cm^3": 1e-6, "Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "bar": 1e5, "K": 1.0, "N": 1.0,
     "kg": 1.0, "g": 1e-3, "s": 1.0, "ms": 1e-3, "N.s/m": 1.0, "N/m": 1.0, "J/(kg.K)": 1.0,
-    "m^3/(s.Pa)": 1.0, "m/s": 1.0,
+    "m^3/(s.Pa)": 1.0, "m/s": 1.0, "m^3/s": 1.0, "l/min": 1e-3 / 60.0,
 }
 
 
@@ -152,7 +152,8 @@ class Drive:
         self.An1, self.An2 = area(val["nozzle1"]["d"]), area(val["nozzle2"]["d"])
         self.xs, self.xb, self.xc = ctl["x_slow"], ctl["x_brake"], ctl["x_close"]
         self.x_target = ctl["x_target"]
-        self.scale = np.array([self.L, 1.0, self.pm, self.pm, self.pm, self.pm, self.pm])
+        # the same absolute-tolerance scales as pneudrive (circuit.c): L/10, 0.1 m/s, p_m
+        self.scale = np.array([0.1 * self.L, 0.1, self.pm, self.pm, self.pm, self.pm, self.pm])
         sim = P["sim"]
         self.t_end, self.t_hold = sim["t_end"], sim["t_hold"]
         self.y0 = np.array([car["x_init"], 0.0, P["initial"]["p1"], P["initial"]["p2"],

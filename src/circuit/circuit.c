@@ -54,8 +54,10 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   L->py = L->xt = L->vt = -1;
   for (int i = 0; i < 4; ++i) L->xs[i] = L->vs[i] = -1;
   for (int i = 0; i < 6; ++i) L->T[i] = -1;
-  L->x = add_state(c, "x", "m", p->cylinder.stroke);
-  L->v = add_state(c, "v", "m/s", 1.0);
+  /* position and speed scales a tenth of the stroke and of 1 m/s: the positioning stage moves
+   * at a few cm/s and its accuracy is sub-millimetre (bench: accuracy vs SciPy LSODA) */
+  L->x = add_state(c, "x", "m", 0.1 * p->cylinder.stroke);
+  L->v = add_state(c, "v", "m/s", 0.1);
   L->p1 = add_state(c, "p1", "Pa", pm);
   L->p2 = add_state(c, "p2", "Pa", pm);
   L->p3 = add_state(c, "p3", "Pa", pm);

@@ -224,7 +224,7 @@ static const pneu_param_info table[] = {
     REAL("sim.rtol", sim.rtol, 1e-6, 1e-13, 1e-2, 0, "1", "", "", "assumed",
          "relative tolerance"),
     REAL("sim.atol", sim.atol, 1e-6, 1e-14, 1e-2, 0, "1", "", "", "assumed",
-         "absolute tolerance, as a fraction of each state's scale (L, 1 m/s, p_м, ...)"),
+         "absolute tolerance, as a fraction of each state's scale (0.1 L, 0.1 m/s, p_м, ...)"),
     REAL("sim.t_hold", sim.t_hold, 0.02, 0, 100, 0, "s", "", "", "assumed",
          "time simulated after the carriage has come to rest braked"),
     REAL("sim.max_step", sim.max_step, 0, 0, 10, 0, "s", "", "", "assumed",
