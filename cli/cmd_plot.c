@@ -74,10 +74,10 @@ int cli_plot_write(const pneu_trace *tr, const pneu_report *rep, const char *pat
   return CLI_OK;
 }
 
-/* "%*.*f" or a dash for NaN. */
+/* "%*.*f" or a dash for NaN; values that round to zero print as 0, not -0. */
 static void cell(double v, int width, int prec) {
   if (isfinite(v))
-    printf(" %*.*f", width, prec, v);
+    printf(" %*.*f", width, prec, fabs(v) < 0.5 * pow(10.0, -prec) ? 0.0 : v);
   else
     printf(" %*s", width, "-");
 }
