@@ -90,7 +90,8 @@ typedef enum pneu_event_kind {
 typedef struct pneu_event {
   double t;             /**< [s] time located by the root finder */
   pneu_event_kind kind; /**< what happened */
-  int phase;            /**< controller phase after the event */
+  int phase;            /**< command events: the command issued (pneu_phase); others: the
+                             controller phase after the event */
   double x;             /**< [m] carriage position at the event */
   double v;             /**< [m/s] carriage speed at the event */
   char what[64];        /**< short description, e.g. "B: drain throttled at x >= x_slow" */

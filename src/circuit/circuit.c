@@ -385,12 +385,16 @@ static const char *body_mode_name(int mode) {
 
 static int plc_events(pneu_circuit *c, double t, const double *y, unsigned issued,
                       pneu_event *ev, int n) {
-  if (issued & (1u << PNEU_PHASE_SLOW))
-    n = push_event(ev, n, t, y, c, PNEU_EVENT_COMMAND, "B: slow down, drain throttled");
-  if (issued & (1u << PNEU_PHASE_BRAKE))
-    n = push_event(ev, n, t, y, c, PNEU_EVENT_COMMAND, "D: brake commanded");
-  if (issued & (1u << PNEU_PHASE_CLOSED))
-    n = push_event(ev, n, t, y, c, PNEU_EVENT_COMMAND, "C: supply and drain closed");
+  static const struct { int phase; const char *what; } cmd[] = {
+      {PNEU_PHASE_SLOW, "B: slow down, drain throttled"},
+      {PNEU_PHASE_BRAKE, "D: brake commanded"},
+      {PNEU_PHASE_CLOSED, "C: supply and drain closed"}};
+  for (size_t i = 0; i < sizeof cmd / sizeof cmd[0]; ++i)
+    if (issued & (1u << cmd[i].phase)) {
+      const int k = n;
+      n = push_event(ev, n, t, y, c, PNEU_EVENT_COMMAND, cmd[i].what);
+      if (n > k) ev[k].phase = cmd[i].phase; /* a command event carries the command's phase */
+    }
   return n;
 }
 

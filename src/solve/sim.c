@@ -348,7 +348,11 @@ static pneu_status record_events(pneu_sim *s, pneu_trace *tr, pneu_result *res,
                                  const pneu_event *ev, int n, pneu_error *err) {
   for (int i = 0; i < n; ++i) {
     if (ev[i].kind == PNEU_EVENT_COMMAND) {
-      int k = ev[i].what[0] == 'B' ? 1 : ev[i].what[0] == 'C' ? 2 : ev[i].what[0] == 'D' ? 3 : 0;
+      /* t_cmd: A, B, C, D by the command's phase */
+      const int k = ev[i].phase == PNEU_PHASE_SLOW     ? 1
+                    : ev[i].phase == PNEU_PHASE_CLOSED ? 2
+                    : ev[i].phase == PNEU_PHASE_BRAKE  ? 3
+                                                       : 0;
       if (isnan(res->t_cmd[k])) res->t_cmd[k] = ev[i].t;
     } else if (ev[i].kind == PNEU_EVENT_STOPPED && isnan(res->t_cmd[4])) {
       res->t_cmd[4] = ev[i].t;
