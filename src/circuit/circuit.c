@@ -597,8 +597,6 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
   const pneu_layout *L = &c->L;
   pneu_eval e;
   pneu_circuit_eval(c, y, &e);
-  double yd[PNEU_MAX_STATES];
-  pneu_circuit_rhs(c, t, y, yd);
   const double v = y[L->v];
   const int mode = c->m.carriage;
   double fric;
@@ -611,7 +609,7 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
   row[PNEU_COL_TIME] = t;
   row[PNEU_COL_X] = y[L->x];
   row[PNEU_COL_V] = v;
-  row[PNEU_COL_A] = yd[L->v];
+  row[PNEU_COL_A] = pneu_body_accel(&c->carriage, mode, v, e.F, e.F_brake);
   row[PNEU_COL_P1] = y[L->p1];
   row[PNEU_COL_P2] = y[L->p2];
   row[PNEU_COL_P3] = y[L->p3];
