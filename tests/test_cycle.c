@@ -15,16 +15,7 @@ typedef struct run {
   pneu_trace tr;
 } run;
 
-static void simulate(const pneu_params *p, run *out) {
-  pneu_error err;
-  pneu_sim *s;
-  pneu_trace_init(&out->tr);
-  if (pneu_sim_create(&s, p, &err) || pneu_sim_run(s, &out->tr, &out->r, &err)) {
-    print_error("%s\n", err.message);
-    fail();
-  }
-  pneu_sim_destroy(s);
-}
+static void simulate(const pneu_params *p, run *out) { run_cycle(p, &out->tr, &out->r); }
 
 /* BDF and rk45 agree on a cycle: final position within 1e-4 m, switch times within 1 ms. */
 static void solvers_agree(const char *file) {

@@ -168,13 +168,9 @@ static void spool_travel(void **state) {
   pneu_params p;
   load_example(&p, "paper.json");
   p.control.level = PNEU_LEVEL_CIRCUIT;
-  pneu_error err;
-  pneu_sim *s;
-  assert_int_equal(pneu_sim_create(&s, &p, &err), PNEU_OK);
   pneu_trace tr;
-  pneu_trace_init(&tr);
   pneu_result r;
-  assert_int_equal(pneu_sim_run(s, &tr, &r, &err), PNEU_OK);
+  run_cycle(&p, &tr, &r);
   const double stroke = p.control.spool2.stroke;
   int reached_open = 0;
   for (size_t i = 0; i < tr.rows; ++i) {
@@ -186,7 +182,6 @@ static void spool_travel(void **state) {
   assert_true(reached_open);
   assert_close(pneu_trace_row(&tr, tr.rows - 1)[PNEU_COL_XS2], 0.0, 1e-12);
   pneu_trace_free(&tr);
-  pneu_sim_destroy(s);
 }
 
 /* Driven into the high end stop at speed: the contact is located (an event), the stop spring
@@ -198,13 +193,9 @@ static void end_stop_contact_located(void **state) {
   p.control.x_slow = 0.395;
   p.control.x_brake = 0.399;
   p.control.x_close = p.control.x_target = p.cylinder.stroke;
-  pneu_error err;
-  pneu_sim *s;
   pneu_trace tr;
   pneu_result r;
-  pneu_trace_init(&tr);
-  assert_int_equal(pneu_sim_create(&s, &p, &err), PNEU_OK);
-  assert_int_equal(pneu_sim_run(s, &tr, &r, &err), PNEU_OK);
+  run_cycle(&p, &tr, &r);
   int contacts = 0;
   double v_hit = 0;
   for (size_t i = 0; i < tr.nevents; ++i)
@@ -222,7 +213,6 @@ static void end_stop_contact_located(void **state) {
   assert_lt(pen, 1.5 * v_hit * sqrt(p.carriage.mass / p.carriage.stop_stiffness) + 1e-4);
   assert_true(r.stopped);
   pneu_trace_free(&tr);
-  pneu_sim_destroy(s);
 }
 
 int main(void) {

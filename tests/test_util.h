@@ -55,6 +55,19 @@ static inline void load_example(pneu_params *p, const char *name) {
     fail();
   }
 }
+
+/** One cycle of p into a fresh trace tr (caller frees it); fails the test with the message. */
+static inline void run_cycle(const pneu_params *p, pneu_trace *tr, pneu_result *r) {
+  pneu_error err;
+  pneu_sim *s = NULL;
+  pneu_trace_init(tr);
+  if (pneu_sim_create(&s, p, &err) || pneu_sim_run(s, tr, r, &err)) {
+    pneu_sim_destroy(s);
+    print_error("%s\n", err.message);
+    fail();
+  }
+  pneu_sim_destroy(s);
+}
 #endif
 
 #endif

@@ -5,6 +5,7 @@
  * regression that worsens them still fails). Also: P1 and P2 rise during deceleration and
  * positioning, and the carriage is braked and at rest at the end.
  */
+#include "pneudrive/pneudrive.h"
 #include "test_util.h"
 
 #include <string.h>
@@ -37,12 +38,9 @@ static void check(const char *file, int solver) {
   int n;
   assert_int_equal(pneu_fit_load_targets(PNEU_SOURCE_DIR "/examples/paper_targets.json", tg,
                                          PNEU_FIT_MAX_TARGETS, &n, &err), PNEU_OK);
-  pneu_sim *s;
   pneu_trace tr;
   pneu_result r;
-  pneu_trace_init(&tr);
-  assert_int_equal(pneu_sim_create(&s, &p, &err), PNEU_OK);
-  assert_int_equal(pneu_sim_run(s, &tr, &r, &err), PNEU_OK);
+  run_cycle(&p, &tr, &r);
   int bad = 0;
   for (int i = 0; i < n; ++i) {
     double v;
@@ -73,7 +71,6 @@ static void check(const char *file, int solver) {
   assert_close(last[PNEU_COL_V], 0.0, 1e-12);
   assert_lt(0.0, last[PNEU_COL_FBRAKE]);
   pneu_trace_free(&tr);
-  pneu_sim_destroy(s);
 }
 
 static void program_bdf(void **state) { (void)state; check("paper.json", PNEU_SOLVER_BDF); }
