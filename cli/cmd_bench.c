@@ -13,6 +13,8 @@
 #include <time.h>
 
 #include "cli.h"
+#include "pneudrive/output.h"
+#include "io/jsonpos.h"
 
 #define BENCH_MAX_SETS 256
 #define BENCH_MAX_CONFIGS 64
@@ -273,25 +275,26 @@ static int timed_runs(const pneu_params *p, const bench_opts *o, double *times, 
   return CLI_OK;
 }
 
-static void json_string(FILE *f, const char *s) {
-  fputc('"', f);
-  for (; *s; ++s) {
-    const unsigned char ch = (unsigned char)*s;
-    if (ch == '"' || ch == '\\')
-      fprintf(f, "\\%c", ch);
-    else if (ch < 0x20)
-      fprintf(f, "\\u%04x", ch);
-    else
-      fputc(ch, f);
-  }
-  fputc('"', f);
-}
-
 static void json_number(FILE *f, double v) {
   if (isfinite(v))
     fprintf(f, "%.9g", v);
   else
     fputs("null", f);
+}
+
+static void write_json(FILE *f, const bench_row *rows, int n, const bench_opts *o);
+
+typedef struct bench_json {
+  const bench_row *rows;
+  int n;
+  const bench_opts *o;
+} bench_json;
+
+/* pneu_file_writer for -o: the JSON report, written atomically */
+static pneu_status write_json_file(FILE *f, void *ctx, pneu_error *err) {
+  const bench_json *j = ctx;
+  write_json(f, j->rows, j->n, j->o);
+  return ferror(f) ? pneu_error_set(err, PNEU_EIO, "cannot write the bench report") : PNEU_OK;
 }
 
 static void write_json(FILE *f, const bench_row *rows, int n, const bench_opts *o) {
@@ -304,11 +307,11 @@ static void write_json(FILE *f, const bench_row *rows, int n, const bench_opts *
     const bench_row *r = &rows[i];
     fputs(i ? ",\n  {" : "\n  {", f);
     fputs("\"config\":", f);
-    json_string(f, r->config);
+    pneu_json_put_string(f, r->config);
     fputs(",\"model\":", f);
-    json_string(f, r->model);
+    pneu_json_put_string(f, r->model);
     fputs(",\"solver\":", f);
-    json_string(f, r->solver);
+    pneu_json_put_string(f, r->solver);
 #define JNUM_(key, val)          \
   do {                           \
     fputs(",\"" key "\":", f);   \
@@ -421,16 +424,11 @@ int cli_bench(int argc, char **argv) {
     else
       write_table(stdout, rows, nrows, &o);
     if (o.output) {
-      FILE *f = fopen(o.output, "w");
-      if (!f) {
-        cli_error("bench: cannot write %s", o.output);
+      bench_json job = {rows, nrows, &o};
+      pneu_error err;
+      if (pneu_file_write_atomic(o.output, write_json_file, &job, &err)) {
+        cli_error("%s", err.message);
         rc = CLI_FAIL;
-      } else {
-        write_json(f, rows, nrows, &o);
-        if (fclose(f) != 0) {
-          cli_error("bench: error writing %s", o.output);
-          rc = CLI_FAIL;
-        }
       }
     }
   }

@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "io/jsonpos.h"
 
 static const char params_help[] =
     "usage: pneudrive params [--json | --markdown | --example [FILE]]\n"
@@ -44,19 +45,6 @@ static int example(const char *file) {
     printf("wrote %s (%zu parameters with their defaults)\n", file, n);
   }
   return CLI_OK;
-}
-
-static void json_string(FILE *f, const char *s) {
-  fputc('"', f);
-  for (; *s; ++s) {
-    if (*s == '"' || *s == '\\')
-      fprintf(f, "\\%c", *s);
-    else if ((unsigned char)*s < 0x20)
-      fprintf(f, "\\u%04x", *s);
-    else
-      fputc(*s, f);
-  }
-  fputc('"', f);
 }
 
 static void default_text(const pneu_params *d, const pneu_param_info *in, char *buf, size_t n) {
@@ -145,25 +133,25 @@ int cli_params(int argc, char **argv) {
     pneu_param_range_text(&t[i], range, sizeof range);
     if (json) {
       printf("  {\"key\":");
-      json_string(stdout, t[i].key);
+      pneu_json_put_string(stdout, t[i].key);
       printf(",\"default\":");
       if (t[i].kind == PNEU_PARAM_REAL)
         printf("%.17g", *(const double *)((const char *)&d + t[i].offset));
       else
-        json_string(stdout, def);
+        pneu_json_put_string(stdout, def);
       printf(",\"unit\":");
-      json_string(stdout, t[i].unit);
+      pneu_json_put_string(stdout, t[i].unit);
       printf(",\"range\":");
-      json_string(stdout, range);
+      pneu_json_put_string(stdout, range);
       if (t[i].kind == PNEU_PARAM_REAL) printf(",\"min\":%.17g,\"max\":%.17g", t[i].min, t[i].max);
       printf(",\"symbol\":");
-      json_string(stdout, t[i].symbol);
+      pneu_json_put_string(stdout, t[i].symbol);
       printf(",\"equation\":");
-      json_string(stdout, t[i].equation);
+      pneu_json_put_string(stdout, t[i].equation);
       printf(",\"source\":");
-      json_string(stdout, t[i].source);
+      pneu_json_put_string(stdout, t[i].source);
       printf(",\"description\":");
-      json_string(stdout, t[i].desc);
+      pneu_json_put_string(stdout, t[i].desc);
       printf("}%s\n", i + 1 < n ? "," : "");
     } else {
       printf("%-28s %-12s %-10s %-28s %-12s %-10s %-10s %s\n", t[i].key, def,

@@ -186,9 +186,10 @@ static void uncertainty(fit_ctx *c, pneu_fit_result *res) {
       for (size_t i = 0; i < m; ++i) s += J[i * (size_t)n + (size_t)a] * J[i * (size_t)n + (size_t)b];
       A[a * n + b] = s;
     }
-  /* targets: residuals are in tolerances, σ² = 1; trace: residual variance */
+  /* targets: residuals are in tolerances, σ² = 1; trace: the variance of the (already
+   * 1/sqrt(N)-weighted) residuals the Jacobian was taken on */
   double s2 = 1.0;
-  if (c->data && m > (size_t)n) s2 = res->cost * (double)c->data->n / (double)(m - (size_t)n);
+  if (c->data && m > (size_t)n) s2 = res->cost / (double)(m - (size_t)n);
   if (inverse_diagonal(n, A, diag) == 0)
     for (int j = 0; j < n; ++j)
       res->sigma[j] = diag[j] >= 0 ? sqrt(s2 * diag[j]) * (c->fr[j].hi - c->fr[j].lo) : NAN;

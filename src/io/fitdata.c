@@ -162,8 +162,9 @@ pneu_status pneu_fit_parse_free(const char *text, pneu_fit_free *out, pneu_error
     return pneu_error_set(err, PNEU_EKEY, "--free %s: unknown or not a real parameter", buf);
   snprintf(out->key, sizeof out->key, "%s", buf);
   pneu_error e2;
-  if (pneu_units_convert(a + 1, in->unit, 1, 101325.0, &out->lo, &e2) ||
-      pneu_units_convert(b + 1, in->unit, 1, 101325.0, &out->hi, &e2))
+  /* absolute values only: the configuration's p_atm is not known here */
+  if (pneu_units_convert(a + 1, in->unit, 0, 101325.0, &out->lo, &e2) ||
+      pneu_units_convert(b + 1, in->unit, 0, 101325.0, &out->hi, &e2))
     return pneu_error_set(err, PNEU_EUNIT, "--free %s: %s", buf, e2.message);
   char range[160];
   pneu_param_range_text(in, range, sizeof range);

@@ -104,8 +104,8 @@ static void sync_dir(const char *path) {
 
 pneu_status pneu_tmp_commit(pneu_tmpfile *t, const char *what, pneu_error *err) {
   const char *step = "sync";
-  int fd = open(t->tmp, O_RDONLY);
   errno = 0;
+  int fd = open(t->tmp, O_RDONLY);
   if (fd < 0) goto fail;
   if (fsync(fd) != 0) {
     int e = errno;
