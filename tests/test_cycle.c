@@ -182,6 +182,13 @@ static void energy_balance_cycle(void **state) {
   assert_close(a.r.t_stop, b.r.t_stop, 1e-3);
   pneu_trace_free(&a.tr);
   pneu_trace_free(&b.tr);
+  /* the largest layout: circuit level, spring brake, energy balance (24 states) */
+  load_example(&p, "paper_circuit.json");
+  p.gas.thermal = PNEU_THERMAL_ENERGY;
+  p.brake.type = PNEU_BRAKE_SPRING;
+  simulate(&p, &a);
+  assert_true(a.r.stopped);
+  pneu_trace_free(&a.tr);
 }
 
 int main(void) {

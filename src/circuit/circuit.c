@@ -36,6 +36,8 @@ static const pneu_spool_params *spool_params(const pneu_params *p, int i) {
   return s[i];
 }
 
+_Static_assert(7 + 1 + 8 + 2 + 6 <= PNEU_MAX_STATES, "the largest layout must fit");
+
 static int add_state(pneu_circuit *c, const char *name, const char *unit, double scale) {
   int i = c->L.n++;
   c->state_name[i] = name;

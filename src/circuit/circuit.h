@@ -22,7 +22,8 @@
 #include "pneudrive/params.h"
 #include "pneudrive/sim.h"
 
-#define PNEU_MAX_STATES 20
+/* x, v, p1..p5 (7) + py (1) + four spools (8) + brake piston (2) + six temperatures (6) */
+#define PNEU_MAX_STATES 24
 #define PNEU_MAX_ROOTS 24
 #define PNEU_MAX_EVENTS_PER_STEP 16
 
