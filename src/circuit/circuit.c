@@ -444,7 +444,7 @@ int pneu_circuit_settle(pneu_circuit *c, double t, double *y, pneu_event *ev, in
   for (int pass = 0; pass < 8; ++pass) {
     int changed = 0;
     pneu_eval e;
-    pneu_circuit_eval(c, y, &e);
+    eval_mech(c, y, &e); /* the indicators need forces only */
     roots_eval(c, y, &e, g);
     /* contacts follow the position */
     const double xc = y[L->x], Lc = c->p.cylinder.stroke;
@@ -511,12 +511,33 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
                         pneu_event *ev) {
   const pneu_layout *L = &c->L;
   int n = 0;
-  pneu_eval e;
-  pneu_circuit_eval(c, y, &e);
-  /* PLC commands first: they change what the bodies feel */
+  /* Switches first (PLC commands, α, end-stop contacts): they change what the bodies feel, so
+   * the bodies' transitions below see the forces valid after this instant. */
   for (int i = 0; i < PNEU_PLC_NROOTS; ++i)
     if (rootsfound[c->root_plc + i])
       n = plc_events(c, t, y, pneu_plc_fire(&c->m.plc, i, rootsfound[c->root_plc + i]), ev, n);
+  /* A located α crossing: its direction decides, since at the root P5 - p_a - p_engage may be
+   * exactly 0 and the solver, restarted on g = 0, would not see the crossing again. */
+  if (c->root_alpha >= 0 && rootsfound[c->root_alpha] &&
+      (rootsfound[c->root_alpha] > 0) != c->m.alpha) {
+    c->m.alpha = rootsfound[c->root_alpha] > 0;
+    n = push_event(ev, n, t, y, c, PNEU_EVENT_BRAKE,
+                   c->m.alpha ? "brake engaged" : "brake released");
+  }
+  /* Located end-stop crossings, likewise by direction: g = x falling enters the low stop,
+   * g = L - x falling enters the high one; rising leaves it. */
+  for (int side = 0; side < 2; ++side) {
+    const int dir = rootsfound[c->root_contact + side];
+    if (!dir) continue;
+    const int contact = dir < 0 ? (side == 0 ? -1 : 1) : 0;
+    if (contact != c->m.contact) {
+      c->m.contact = contact;
+      n = push_event(ev, n, t, y, c, PNEU_EVENT_STOP,
+                     contact ? "carriage end-stop contact" : "carriage left the end stop");
+    }
+  }
+  pneu_eval e;
+  eval_mech(c, y, &e); /* forces only: no temperatures or flows are needed here */
   for (int w = 0; w < 2; ++w)
     if (rootsfound[w]) {
       n = body_event(c, &c->carriage, &c->m.carriage, w, &y[L->x], &y[L->v], e.F, e.F_brake, t, y,
@@ -540,26 +561,6 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
           break;
         }
     }
-  /* A located α crossing: its direction decides, since at the root P5 - p_a - p_engage may be
-   * exactly 0 and the solver, restarted on g = 0, would not see the crossing again. */
-  if (c->root_alpha >= 0 && rootsfound[c->root_alpha] &&
-      (rootsfound[c->root_alpha] > 0) != c->m.alpha) {
-    c->m.alpha = rootsfound[c->root_alpha] > 0;
-    n = push_event(ev, n, t, y, c, PNEU_EVENT_BRAKE,
-                   c->m.alpha ? "brake engaged" : "brake released");
-  }
-  /* Located end-stop crossings, likewise by direction: g = x falling enters the low stop,
-   * g = L - x falling enters the high one; rising leaves it. */
-  for (int side = 0; side < 2; ++side) {
-    const int dir = rootsfound[c->root_contact + side];
-    if (!dir) continue;
-    const int contact = dir < 0 ? (side == 0 ? -1 : 1) : 0;
-    if (contact != c->m.contact) {
-      c->m.contact = contact;
-      n = push_event(ev, n, t, y, c, PNEU_EVENT_STOP,
-                     contact ? "carriage end-stop contact" : "carriage left the end stop");
-    }
-  }
   /* contacts and α are functions of the state: settle sets them (and anything now implied) */
   return pneu_circuit_settle(c, t, y, ev, n);
 }
