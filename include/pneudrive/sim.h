@@ -139,7 +139,8 @@ typedef struct pneu_result {
   double x_stop;      /**< [m] position at rest (or at t_end) */
   double x_target;    /**< [m] target coordinate */
   double error;       /**< [m] x_stop - x_target */
-  double v_max;       /**< [m/s] maximum speed */
+  double v_max;       /**< [m/s] maximum speed at the output instants and events (without a
+                           trace: at the events and the end only) */
   double t_end;       /**< [s] last simulated time */
   double t_cmd[5];    /**< [s] time of command A, B, C, D and of the stop (NaN if never) */
   pneu_stats stats;   /**< solver statistics */

@@ -170,7 +170,6 @@ static void eval_mech(const pneu_circuit *c, const double *y, pneu_eval *e) {
   const double p1 = y[L->p1], p2 = y[L->p2], p3 = y[L->p3], p4 = y[L->p4], p5 = y[L->p5];
   const double pa = gas->p_atm;
   const double py = L->py >= 0 ? y[L->py] : pa;
-  e->S = c->S;
   e->W1 = c->S * (x + p->cylinder.x01);
   e->W2 = c->S * (p->cylinder.stroke - x + p->cylinder.x02);
 
@@ -475,7 +474,7 @@ int pneu_circuit_settle(pneu_circuit *c, double t, double *y, pneu_event *ev, in
     }
     /* thresholds already crossed */
     for (int i = 0; i < PNEU_PLC_NROOTS; ++i) {
-      if (g[c->root_plc + i] >= 0 && g[c->root_plc + i] != 1.0) {
+      if (pneu_plc_armed(&c->m.plc, i) && g[c->root_plc + i] >= 0) {
         unsigned issued = pneu_plc_fire(&c->m.plc, i, +1);
         if (issued) changed = 1;
         n = plc_events(c, t, y, issued, ev, n);
@@ -602,13 +601,7 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
   pneu_circuit_eval(c, y, &e);
   const double v = y[L->v];
   const int mode = c->m.carriage;
-  double fric;
-  if (mode == PNEU_BODY_SLIP_POS)
-    fric = -(c->p.carriage.F_coulomb + e.F_brake);
-  else if (mode == PNEU_BODY_SLIP_NEG)
-    fric = c->p.carriage.F_coulomb + e.F_brake;
-  else
-    fric = -e.F; /* held: friction balances the force */
+  const double fric = pneu_body_friction(&c->carriage, mode, e.F, e.F_brake);
   row[PNEU_COL_TIME] = t;
   row[PNEU_COL_X] = y[L->x];
   row[PNEU_COL_V] = v;

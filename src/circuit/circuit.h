@@ -49,7 +49,7 @@ typedef struct pneu_modes {
 /** Everything computed from (t, y) once, shared by derivatives, roots and outputs. */
 typedef struct pneu_eval {
   double T1, T2, T3, T4, T5, Ty;
-  double S, W1, W2, W5, dW5;
+  double W1, W2, W5, dW5;
   double G1, G2, Gf1, Gn1, Gf2, Gn2, Gb, Gy;
   double Gbf, Gbv, Gyf, Gyv; /* the fill and vent parts of Gb and Gy */
   double F;        /* [N] carriage force without friction */

@@ -27,6 +27,14 @@ void pneu_plc_roots(const pneu_plc *plc, const pneu_control_params *cp, const pn
   }
 }
 
+int pneu_plc_armed(const pneu_plc *plc, int which) {
+  switch (which) {
+    case 0: return !plc->cmd_b;
+    case 1: return !plc->cmd_d;
+    default: return plc->level == PNEU_LEVEL_PROGRAM && !plc->cmd_c; /* circuit: C comes with D */
+  }
+}
+
 unsigned pneu_plc_fire(pneu_plc *plc, int which, int direction) {
   if (direction < 0) return 0; /* crossed back below a threshold: no command */
   unsigned issued = 0;

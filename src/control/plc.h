@@ -49,6 +49,9 @@ void pneu_plc_start(pneu_plc *plc, int level);
 void pneu_plc_roots(const pneu_plc *plc, const pneu_control_params *cp, const pneu_plc_inputs *in,
                     double g[PNEU_PLC_NROOTS]);
 
+/** 1 if indicator `which` still stands for a pending command at this level. */
+int pneu_plc_armed(const pneu_plc *plc, int which);
+
 /**
  * Indicator `which` crossed zero in `direction` (+1 rising, -1 falling): issue its command.
  * Returns a bit mask of commands issued (1 << PNEU_PHASE_*), 0 if none (a falling crossing).

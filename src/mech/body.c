@@ -13,6 +13,17 @@ double pneu_body_accel(const pneu_body *b, int mode, double v, double F, double 
   }
 }
 
+double pneu_body_friction(const pneu_body *b, int mode, double F, double F_x) {
+  switch (mode) {
+    case PNEU_BODY_SLIP_POS:
+      return -(b->F_coulomb + F_x);
+    case PNEU_BODY_SLIP_NEG:
+      return b->F_coulomb + F_x;
+    default:
+      return -F;
+  }
+}
+
 void pneu_body_roots(const pneu_body *b, int mode, double x, double v, double F, double F_x,
                      double g[2]) {
   const double lim = b->F_static + F_x;

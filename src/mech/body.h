@@ -38,6 +38,10 @@ typedef struct pneu_body {
 /** Acceleration [m/s²] in mode `mode`. */
 double pneu_body_accel(const pneu_body *b, int mode, double v, double F, double F_x);
 
+/** Friction force on the body [N] (signed, along +x): ∓(F_c + F_x) while slipping; while held,
+ * the force that balances F. */
+double pneu_body_friction(const pneu_body *b, int mode, double F, double F_x);
+
 /** The two event indicators of mode `mode` (see file comment). */
 void pneu_body_roots(const pneu_body *b, int mode, double x, double v, double F, double F_x,
                      double g[2]);

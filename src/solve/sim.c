@@ -202,8 +202,8 @@ pneu_status pneu_sim_set_params(pneu_sim *s, const pneu_params *p, pneu_error *e
   if (st) return st;
   pneu_circuit_init(&s->c, p);
   if ((int)p->control.level == s->level && (int)p->brake.type == s->brake_type &&
-      s->c.L.n == s->n_states && p->sim.solver == s->solver &&
-      (p->gas.thermal == PNEU_THERMAL_ENERGY) == (s->c.p.gas.thermal == PNEU_THERMAL_ENERGY)) {
+      s->c.L.n == s->n_states && p->sim.solver == s->solver) {
+    /* same layout (the energy balance always adds states), so the same Jacobian choice */
     set_tolerances(s);
     if (s->solver == PNEU_SOLVER_BDF) {
       CVodeSetMaxStep(s->mem, p->sim.max_step > 0 ? p->sim.max_step : 0.0);
