@@ -5,6 +5,7 @@
 
 #include "pneudrive/fit.h"
 #include "pneudrive/report.h"
+#include "fit/features.h"
 
 /* Time-weighted mean of column col over [t0, t1] (trapezoid over the rows inside). */
 static double window_mean(const pneu_trace *tr, int col, double t0, double t1) {
@@ -23,8 +24,8 @@ static const char *const fields[] = {"t_start_s", "t_end_s",    "v_mean_m_s", "v
                                      "v_min_m_s", "p1_end_Pa",  "p2_end_Pa",  "p1_mean_Pa",
                                      "p2_mean_Pa", "x_end_m", NULL};
 
-pneu_status pneu_fit_feature(const char *name, const pneu_trace *tr, const pneu_result *res,
-                             double *value, int *present) {
+pneu_status pneu_fit_feature_of(const char *name, const pneu_trace *tr, const pneu_report *rep,
+                                const pneu_result *res, double *value, int *present) {
   char stage[32];
   const char *dot = strchr(name, '.');
   *value = NAN;
@@ -51,11 +52,8 @@ pneu_status pneu_fit_feature(const char *name, const pneu_trace *tr, const pneu_
   for (int i = 0; fields[i]; ++i)
     if (strcmp(field, fields[i]) == 0) f = i;
   if (s < 0 || f < 0) return PNEU_EKEY;
-  if (!tr) return PNEU_OK; /* name check only */
-  pneu_report rep;
-  pneu_error err;
-  if (pneu_report_analyse(tr, NULL, &rep, &err)) return PNEU_OK; /* absent */
-  const pneu_stage_report *st = &rep.stage[s];
+  if (!tr || !rep) return PNEU_OK; /* name check only, or no report: absent */
+  const pneu_stage_report *st = &rep->stage[s];
   if (!st->present) return PNEU_OK;
   double v;
   switch (f) {
@@ -73,4 +71,12 @@ pneu_status pneu_fit_feature(const char *name, const pneu_trace *tr, const pneu_
   *value = v;
   *present = isfinite(v);
   return PNEU_OK;
+}
+
+pneu_status pneu_fit_feature(const char *name, const pneu_trace *tr, const pneu_result *res,
+                             double *value, int *present) {
+  pneu_report rep;
+  pneu_error err;
+  const int have = tr && pneu_report_analyse(tr, NULL, &rep, &err) == PNEU_OK;
+  return pneu_fit_feature_of(name, tr, have ? &rep : NULL, res, value, present);
 }

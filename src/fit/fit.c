@@ -11,6 +11,7 @@
 
 #include "pneudrive/fit.h"
 #include "pneudrive/io.h"
+#include "fit/features.h"
 
 #define ABSENT_RESIDUAL 10.0 /* a target whose stage never happens counts as 10 tolerances off */
 #define FAILED_COST 1e6      /* cost of a parameter set whose simulation fails */
@@ -72,10 +73,14 @@ static int residuals(fit_ctx *c, const double *u) {
     return 1;
   }
   size_t k = 0;
+  pneu_report rep; /* one stage analysis per evaluation, shared by all targets */
+  const int have_rep = c->ntg > 0 && pneu_report_analyse(&c->tr, NULL, &rep, &err) == PNEU_OK;
   for (int i = 0; i < c->ntg; ++i) {
     double v;
     int present;
-    if (pneu_fit_feature(c->tg[i].feature, &c->tr, &res, &v, &present) || !present || !isfinite(v))
+    if (pneu_fit_feature_of(c->tg[i].feature, &c->tr, have_rep ? &rep : NULL, &res, &v,
+                            &present) ||
+        !present || !isfinite(v))
       c->r[k++] = ABSENT_RESIDUAL;
     else
       c->r[k++] = (v - c->tg[i].value) / c->tg[i].tol;
