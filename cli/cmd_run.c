@@ -57,15 +57,27 @@ typedef struct run_opts {
   int report, keep_partial;
   const char *sets[MAX_SETS + 8];
   int nsets, quiet;
-  char owned[8][96];
-  int nowned;
+  char owned[5][96]; /* one per option turned into a --set (add_set) */
+  int nowned; /* bit mask of the owned slots in use */
 } run_opts;
 
+/* --t-end, --dt-out, --rtol, --atol, --solver become --set KEY=VALUE; each has one slot, so a
+ * repeated option overrides the earlier one (as a repeated --set does). */
 static int add_set(run_opts *o, const char *key, const char *value) {
-  if (o->nowned >= 8) return 1;
-  snprintf(o->owned[o->nowned], sizeof o->owned[0], "%s=%s", key, value);
-  o->sets[o->nsets++] = o->owned[o->nowned++];
-  return 0;
+  static const char *const keys[] = {"sim.t_end", "sim.dt_out", "sim.rtol", "sim.atol",
+                                     "sim.solver"};
+  int slot = 0;
+  while (strcmp(keys[slot], key) != 0) ++slot;
+  if (snprintf(o->owned[slot], sizeof o->owned[0], "%s=%s", key, value) >=
+      (int)sizeof o->owned[0]) {
+    cli_error("run: value of %s is too long", key);
+    return CLI_USAGE;
+  }
+  if (!(o->nowned & (1 << slot))) {
+    o->nowned |= 1 << slot;
+    o->sets[o->nsets++] = o->owned[slot];
+  }
+  return CLI_OK;
 }
 
 static int parse(int argc, char **argv, run_opts *o) {
@@ -107,20 +119,20 @@ static int parse(int argc, char **argv, run_opts *o) {
         o->sets[o->nsets++] = v;
       }
     } else if (cli_opt(argc, argv, &i, "--t-end", NULL, &v, &missing)) {
-      if (!missing) add_set(o, "sim.t_end", v);
+      if (!missing && add_set(o, "sim.t_end", v)) return CLI_USAGE;
     } else if (cli_opt(argc, argv, &i, "--dt-out", NULL, &v, &missing)) {
-      if (!missing) add_set(o, "sim.dt_out", v);
+      if (!missing && add_set(o, "sim.dt_out", v)) return CLI_USAGE;
     } else if (cli_opt(argc, argv, &i, "--rtol", NULL, &v, &missing)) {
-      if (!missing) add_set(o, "sim.rtol", v);
+      if (!missing && add_set(o, "sim.rtol", v)) return CLI_USAGE;
     } else if (cli_opt(argc, argv, &i, "--atol", NULL, &v, &missing)) {
-      if (!missing) add_set(o, "sim.atol", v);
+      if (!missing && add_set(o, "sim.atol", v)) return CLI_USAGE;
     } else if (cli_opt(argc, argv, &i, "--solver", NULL, &v, &missing)) {
       if (!missing) {
         if (strcmp(v, "bdf") != 0 && strcmp(v, "rk45") != 0) {
           cli_error("--solver: \"%s\" is not one of bdf|rk45", v);
           return CLI_USAGE;
         }
-        add_set(o, "sim.solver", v);
+        if (add_set(o, "sim.solver", v)) return CLI_USAGE;
       }
     } else if (a[0] == '-' && a[1] != '\0') {
       cli_error("run: unknown option \"%s\" (try pneudrive run --help)", a);
