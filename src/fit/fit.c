@@ -12,6 +12,7 @@
 #include "pneudrive/fit.h"
 #include "pneudrive/io.h"
 #include "fit/features.h"
+#include "fit/space.h"
 
 #define ABSENT_RESIDUAL 10.0 /* a target whose stage never happens counts as 10 tolerances off */
 #define FAILED_COST 1e6      /* cost of a parameter set whose simulation fails */
@@ -41,9 +42,7 @@ pneu_fit_options pneu_fit_default_options(void) {
 }
 
 static void to_params(fit_ctx *c, const double *u, pneu_params *p) {
-  *p = *c->base;
-  for (int j = 0; j < c->n; ++j)
-    *(double *)pneu_param_ptr(p, c->info[j]) = c->fr[j].lo + u[j] * (c->fr[j].hi - c->fr[j].lo);
+  pneu_space_apply(c->base, c->fr, c->info, c->n, u, p);
 }
 
 /* Linear interpolation of trace column `col` at time t (held beyond the ends). */
@@ -219,23 +218,8 @@ pneu_status pneu_fit(const pneu_params *base, const pneu_fit_free *fr, int nfree
   fit_ctx c = {.base = base, .fr = fr, .n = nfree, .tg = tg, .ntg = ntg, .data = data,
                .best = INFINITY, .progress = progress, .user = user};
   double u0[PNEU_FIT_MAX_FREE];
-  for (int j = 0; j < nfree; ++j) {
-    const pneu_param_info *in = pneu_param_find(fr[j].key);
-    if (!in || in->kind != PNEU_PARAM_REAL)
-      return pneu_error_set(err, PNEU_EKEY, "--free %s: not a real parameter", fr[j].key);
-    for (int k = 0; k < j; ++k)
-      if (c.info[k] == in) return pneu_error_set(err, PNEU_EKEY, "--free %s: given twice", fr[j].key);
-    char range[160];
-    pneu_param_range_text(in, range, sizeof range);
-    if (!(fr[j].lo < fr[j].hi) || !pneu_param_in_range(in, fr[j].lo) ||
-        !pneu_param_in_range(in, fr[j].hi))
-      return pneu_error_set(err, PNEU_ERANGE, "--free %s: bounds [%g, %g] must be increasing and inside %s",
-                            fr[j].key, fr[j].lo, fr[j].hi, range);
-    c.info[j] = in;
-    const double v = *(const double *)((const char *)base + in->offset);
-    res->x0[j] = v;
-    u0[j] = fmin(1.0, fmax(0.0, (v - fr[j].lo) / (fr[j].hi - fr[j].lo)));
-  }
+  pneu_status st0 = pneu_space_resolve(base, fr, nfree, c.info, res->x0, u0, err);
+  if (st0) return st0;
   c.m = (size_t)ntg + (data ? data->n * (size_t)data->ncols : 0);
   c.r = malloc(c.m * sizeof *c.r);
   if (!c.r) return pneu_error_set(err, PNEU_ENOMEM, "fit: out of memory");

@@ -11,6 +11,7 @@
 #include <nlopt.h>
 
 #include "pneudrive/fit.h"
+#include "fit/space.h"
 
 typedef struct tune_ctx {
   const pneu_params *base;
@@ -36,9 +37,7 @@ pneu_tune_options pneu_tune_default_options(void) {
 }
 
 static void apply(const tune_ctx *c, const double *u, pneu_params *p) {
-  *p = *c->base;
-  for (int j = 0; j < c->n; ++j)
-    *(double *)pneu_param_ptr(p, c->info[j]) = c->fr[j].lo + u[j] * (c->fr[j].hi - c->fr[j].lo);
+  pneu_space_apply(c->base, c->fr, c->info, c->n, u, p);
 }
 
 static void evaluate(tune_ctx *c, const double *u) {
@@ -110,17 +109,9 @@ pneu_status pneu_tune(const pneu_params *base, const pneu_fit_free *fr, int nfre
   tune_ctx c = {.base = base, .fr = fr, .n = nfree, .accuracy = o.accuracy, .best_t = INFINITY,
                 .progress = progress, .user = user};
   double u0[PNEU_FIT_MAX_FREE];
-  for (int j = 0; j < nfree; ++j) {
-    const pneu_param_info *in = pneu_param_find(fr[j].key);
-    if (!in || in->kind != PNEU_PARAM_REAL)
-      return pneu_error_set(err, PNEU_EKEY, "--free %s: not a real parameter", fr[j].key);
-    if (!(fr[j].lo < fr[j].hi))
-      return pneu_error_set(err, PNEU_ERANGE, "--free %s: bounds must increase", fr[j].key);
-    c.info[j] = in;
-    res->x0[j] = *(const double *)((const char *)base + in->offset);
-    u0[j] = fmin(1.0, fmax(0.0, (res->x0[j] - fr[j].lo) / (fr[j].hi - fr[j].lo)));
-  }
-  pneu_status st = pneu_sim_create(&c.sim, base, err);
+  pneu_status st = pneu_space_resolve(base, fr, nfree, c.info, res->x0, u0, err);
+  if (st) return st;
+  st = pneu_sim_create(&c.sim, base, err);
   if (st) return st;
   cycle_of(c.sim, base, &res->t_stop0, &res->error0);
   nlopt_opt nl = nlopt_create(NLOPT_LN_COBYLA, (unsigned)nfree);

@@ -1,0 +1,39 @@
+/* The search space shared by fit and tune, see space.h. */
+#include "fit/space.h"
+
+#include <math.h>
+
+pneu_status pneu_space_resolve(const pneu_params *base, const pneu_fit_free *fr, int n,
+                               const pneu_param_info **info, double *x0, double *u0,
+                               pneu_error *err) {
+  if (n < 1 || n > PNEU_FIT_MAX_FREE)
+    return pneu_error_set(err, PNEU_EINVAL, "%d free parameters, expected 1 to %d", n,
+                          PNEU_FIT_MAX_FREE);
+  for (int j = 0; j < n; ++j) {
+    const pneu_param_info *in = pneu_param_find(fr[j].key);
+    if (!in || in->kind != PNEU_PARAM_REAL)
+      return pneu_error_set(err, PNEU_EKEY, "--free %s: not a real parameter", fr[j].key);
+    for (int k = 0; k < j; ++k)
+      if (info[k] == in)
+        return pneu_error_set(err, PNEU_EKEY, "--free %s: given twice", fr[j].key);
+    char range[160];
+    pneu_param_range_text(in, range, sizeof range);
+    if (!(fr[j].lo < fr[j].hi) || !pneu_param_in_range(in, fr[j].lo) ||
+        !pneu_param_in_range(in, fr[j].hi))
+      return pneu_error_set(err, PNEU_ERANGE,
+                            "--free %s: bounds [%g, %g] must be increasing and inside %s",
+                            fr[j].key, fr[j].lo, fr[j].hi, range);
+    info[j] = in;
+    x0[j] = *(const double *)((const char *)base + in->offset);
+    u0[j] = fmin(1.0, fmax(0.0, (x0[j] - fr[j].lo) / (fr[j].hi - fr[j].lo)));
+  }
+  return PNEU_OK;
+}
+
+void pneu_space_apply(const pneu_params *base, const pneu_fit_free *fr,
+                      const pneu_param_info *const *info, int n, const double *u,
+                      pneu_params *out) {
+  *out = *base;
+  for (int j = 0; j < n; ++j)
+    *(double *)pneu_param_ptr(out, info[j]) = fr[j].lo + u[j] * (fr[j].hi - fr[j].lo);
+}

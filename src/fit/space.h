@@ -1,0 +1,20 @@
+/* Private: the search space of fit and tune — free parameters mapped to [0, 1]^n. */
+#ifndef PNEU_FIT_SPACE_H
+#define PNEU_FIT_SPACE_H
+
+#include "pneudrive/fit.h"
+
+/**
+ * Check the free parameters (real, not given twice, bounds increasing and inside the table
+ * range) and resolve them: info[j], the base values x0[j] and their normalised u0[j] (clipped).
+ */
+pneu_status pneu_space_resolve(const pneu_params *base, const pneu_fit_free *fr, int n,
+                               const pneu_param_info **info, double *x0, double *u0,
+                               pneu_error *err);
+
+/** base with each free parameter j set to lo_j + u_j (hi_j - lo_j). */
+void pneu_space_apply(const pneu_params *base, const pneu_fit_free *fr,
+                      const pneu_param_info *const *info, int n, const double *u,
+                      pneu_params *out);
+
+#endif
