@@ -82,8 +82,33 @@ double pneu_flow(const pneu_restriction *r, const pneu_gas *gas, double u,
 double pneu_flow_sigma(const pneu_restriction *r, const pneu_gas *gas, double u, double p_a,
                        double T_a, double s_a, double p_b, double T_b, double s_b);
 
+/** A mass flow and its partial derivatives (see pneu_flow_partials). */
+typedef struct pneu_flow_d {
+  double G;   /**< [kg/s] pneu_flow(r, gas, u, p_a, T_a, p_b, T_b) */
+  double dpa; /**< ∂G/∂p_a at constant T_a */
+  double dpb; /**< ∂G/∂p_b at constant T_b */
+  double dTa; /**< ∂G/∂T_a */
+  double dTb; /**< ∂G/∂T_b */
+  double du;  /**< ∂G/∂u (0 for u <= 0: the restriction is shut) */
+} pneu_flow_d;
+
+/**
+ * pneu_flow and its partial derivatives, for every flow law, laminar zone and direction (the
+ * same code as pneu_flow, so value and gradient cannot drift apart). Where the law has a kink
+ * (laminar ratio, choke ratio, ISO critical ratio, Δp = 0) the derivative of the branch the flow
+ * takes is returned.
+ */
+pneu_flow_d pneu_flow_partials(const pneu_restriction *r, const pneu_gas *gas, double u,
+                               double p_a, double T_a, double p_b, double T_b);
+
 /** Chamber gas temperature at pressure p [K]: adiabatic relation (article) or T_supply. */
 double pneu_gas_temperature(const pneu_gas *gas, double p);
+
+/** dT/dp of pneu_gas_temperature [K/Pa] (0 when isothermal). */
+double pneu_gas_temperature_dp(const pneu_gas *gas, double p);
+
+/** pneu_gas_temperature_dp with T = pneu_gas_temperature(gas, p) already known. */
+double pneu_gas_temperature_dp_T(const pneu_gas *gas, double p, double T);
 
 /**
  * Pressure derivative of a chamber of volume V [m³] changing at dVdt [m³/s] with net mass

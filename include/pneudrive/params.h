@@ -32,6 +32,10 @@ typedef struct pneu_table {
 /** Evaluate a table by linear interpolation, constant extrapolation. */
 double pneu_table_eval(const pneu_table *t, double x);
 
+/** pneu_table_eval, and its slope dy/dx (of the segment it interpolates; 0 beyond the ends)
+ * stored in *slope if slope is not NULL. */
+double pneu_table_eval_d(const pneu_table *t, double x, double *slope);
+
 /** Model level: which part of the system produces the switching. */
 typedef enum pneu_level {
   PNEU_LEVEL_PROGRAM = 0, /**< the SimInTech listing: switching at position thresholds */

@@ -127,36 +127,59 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   c->nroots = n;
 }
 
-/* Opening of each restriction from the PLC commands (program) or the spools (circuit). */
-typedef struct openings {
-  double sup, df, ds, f1, f2, bfill, bvent, yfill, yvent;
-} openings;
+static pneu_opening opening_const(double u) {
+  return (pneu_opening){.u = u, .j = {-1, -1}, .d = {0.0, 0.0}};
+}
 
-static openings openings_of(const pneu_circuit *c, const pneu_eval *e) {
+/* Opening u = x_s/stroke of spool i. */
+static pneu_opening opening_spool(const pneu_circuit *c, const double *y, int i) {
+  const double stroke = spool_params(&c->p, i)->stroke;
+  const int j = c->L.xs[i];
+  return (pneu_opening){.u = y[j] / stroke, .j = {j, -1}, .d = {1.0 / stroke, 0.0}};
+}
+
+/* Area table t(x) as an opening of a restriction of nominal area A. */
+static pneu_opening opening_table(const pneu_circuit *c, const double *y, const pneu_table *t,
+                                  double A) {
+  double slope;
+  const double area = pneu_table_eval_d(t, y[c->L.x], &slope);
+  return (pneu_opening){.u = area / A, .j = {c->L.x, -1}, .d = {slope / A, 0.0}};
+}
+
+/* 1 - u */
+static pneu_opening opening_complement(pneu_opening o) {
+  return (pneu_opening){.u = 1.0 - o.u, .j = {o.j[0], o.j[1]}, .d = {-o.d[0], -o.d[1]}};
+}
+
+pneu_openings pneu_circuit_openings(const pneu_circuit *c, const double *y) {
   const pneu_plc *plc = &c->m.plc;
-  const int spring = c->p.brake.type == PNEU_BRAKE_SPRING;
-  openings o;
-  double brake_valve; /* 1: Р3 switched to "brake" */
+  pneu_openings o;
+  pneu_opening brake_valve; /* 1: Р3 switched to "brake" */
   if (c->p.control.level == PNEU_LEVEL_CIRCUIT) {
-    o.sup = e->u[1];
-    o.df = e->u[1] * (1.0 - e->u[3]);
-    o.ds = e->u[1];
-    o.f1 = o.f2 = e->u[0];
-    brake_valve = e->u[2];
-    o.yfill = plc->brake;
-    o.yvent = 1 - plc->brake;
+    const pneu_opening u0 = opening_spool(c, y, 0), u1 = opening_spool(c, y, 1);
+    const pneu_opening u3 = opening_spool(c, y, 3);
+    o.sup = o.ds = u1;
+    /* drain bypass: through Р2 (spool 2) and not closed by spool 4, u1·(1 - u3) */
+    o.df = (pneu_opening){.u = u1.u * (1.0 - u3.u), .j = {u1.j[0], u3.j[0]},
+                          .d = {(1.0 - u3.u) * u1.d[0], -u1.u * u3.d[0]}};
+    o.f1 = o.f2 = u0;
+    brake_valve = opening_spool(c, y, 2);
+    o.yfill = opening_const(plc->brake);
+    o.yvent = opening_const(1 - plc->brake);
   } else {
-    o.sup = plc->supply;
-    o.df = plc->drain_fast * plc->drain;
-    o.ds = plc->drain;
-    o.f1 = plc->sensor;
-    o.f2 = plc->feed2;
-    brake_valve = plc->brake;
-    o.yfill = o.yvent = 0;
+    o.sup = opening_const(plc->supply);
+    o.df = opening_const(plc->drain_fast * plc->drain);
+    o.ds = opening_const(plc->drain);
+    o.f1 = opening_const(plc->sensor);
+    o.f2 = opening_const(plc->feed2);
+    brake_valve = opening_const(plc->brake);
+    o.yfill = o.yvent = opening_const(0);
   }
   /* pressure-applied: braking fills P5; spring-applied: braking vents P5 */
-  o.bfill = spring ? 1.0 - brake_valve : brake_valve;
-  o.bvent = 1.0 - o.bfill;
+  o.bfill = c->p.brake.type == PNEU_BRAKE_SPRING ? opening_complement(brake_valve) : brake_valve;
+  o.bvent = opening_complement(o.bfill);
+  o.n1 = opening_table(c, y, &c->p.valve.nozzle1_area, c->A_n1);
+  o.n2 = opening_table(c, y, &c->p.valve.nozzle2_area, c->A_n2);
   return o;
 }
 
@@ -174,7 +197,7 @@ static void eval_mech(const pneu_circuit *c, const double *y, pneu_eval *e) {
   e->W2 = c->S * (p->cylinder.stroke - x + p->cylinder.x02);
 
   /* spools (circuit level): drive forces and openings, eqs. (17)-(20) */
-  for (int i = 0; i < 4; ++i) e->u[i] = 0.0, e->F_spool[i] = 0.0;
+  for (int i = 0; i < 4; ++i) e->F_spool[i] = 0.0;
   if (p->control.level == PNEU_LEVEL_CIRCUIT) {
     const pneu_plc *plc = &c->m.plc;
     const double drive[4] = {p->control.spool1.F_em * plc->sensor,
@@ -185,7 +208,6 @@ static void eval_mech(const pneu_circuit *c, const double *y, pneu_eval *e) {
       const pneu_spool_params *s = spool_params(p, i);
       const double xs = y[L->xs[i]];
       e->F_spool[i] = drive[i] - s->preload - s->spring * xs;
-      e->u[i] = xs / s->stroke;
     }
   }
   /* brake, eqs. (2)-(3) */
@@ -219,7 +241,6 @@ static void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e) {
   const pneu_params *p = &c->p;
   const pneu_gas *gas = &p->gas;
   const pneu_layout *L = &c->L;
-  const double x = y[L->x];
   const double p1 = y[L->p1], p2 = y[L->p2], p3 = y[L->p3], p4 = y[L->p4], p5 = y[L->p5];
   const double pa = gas->p_atm, pm = gas->p_supply, Ta = gas->T_supply;
   const double py = L->py >= 0 ? y[L->py] : pa;
@@ -238,7 +259,7 @@ static void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e) {
     e->T5 = p5 == pa ? c->T_atm_ad : pneu_gas_temperature(gas, p5); /* P5 vented: exactly p_a */
     e->Ty = L->py >= 0 ? pneu_gas_temperature(gas, py) : c->T_atm_ad;
   }
-  const openings o = openings_of(c, e);
+  const pneu_openings o = pneu_circuit_openings(c, y);
   /* temperature-drop factors σ = (p/p_м)^((k-1)/(2k)) = sqrt(T/T_м) of the adiabatic chambers,
    * so the flows need no pow() of their own (pneu_flow_sigma); unknown (-1) if isothermal */
   const int ad = gas->thermal == PNEU_THERMAL_ADIABATIC;
@@ -249,19 +270,19 @@ static void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e) {
 
   /* mass flows, eqs. (12)-(16) */
   const pneu_valve_params *vp = &p->valve;
-  e->G1 = pneu_flow_sigma(&vp->supply, gas, o.sup, pm, Ta, sm, p1, e->T1, s1);
-  e->Gf1 = pneu_flow_sigma(&vp->feed1, gas, o.f1, p1, e->T1, s1, p3, e->T3, s3);
-  e->Gf2 = pneu_flow_sigma(&vp->feed2, gas, o.f2, p1, e->T1, s1, p4, e->T4, s4);
-  e->Gn1 = pneu_flow_sigma(&vp->nozzle1, gas, pneu_table_eval(&vp->nozzle1_area, x) / c->A_n1, p3,
+  e->G1 = pneu_flow_sigma(&vp->supply, gas, o.sup.u, pm, Ta, sm, p1, e->T1, s1);
+  e->Gf1 = pneu_flow_sigma(&vp->feed1, gas, o.f1.u, p1, e->T1, s1, p3, e->T3, s3);
+  e->Gf2 = pneu_flow_sigma(&vp->feed2, gas, o.f2.u, p1, e->T1, s1, p4, e->T4, s4);
+  e->Gn1 = pneu_flow_sigma(&vp->nozzle1, gas, o.n1.u, p3,
                            e->T3, s3, pa, Ta, sa);
-  e->Gn2 = pneu_flow_sigma(&vp->nozzle2, gas, pneu_table_eval(&vp->nozzle2_area, x) / c->A_n2, p4,
+  e->Gn2 = pneu_flow_sigma(&vp->nozzle2, gas, o.n2.u, p4,
                            e->T4, s4, pa, Ta, sa);
-  e->G2 = pneu_flow_sigma(&vp->drain_fast, gas, o.df, p2, e->T2, s2, pa, Ta, sa) +
-          pneu_flow_sigma(&vp->drain_slow, gas, o.ds, p2, e->T2, s2, pa, Ta, sa);
-  e->Gbf = pneu_flow_sigma(&vp->brake_fill, gas, o.bfill, pm, Ta, sm, p5, e->T5, s5);
-  e->Gbv = pneu_flow_sigma(&vp->brake_vent, gas, o.bvent, p5, e->T5, s5, pa, Ta, sa);
-  e->Gyf = pneu_flow_sigma(&vp->pilot, gas, o.yfill, pm, Ta, sm, py, e->Ty, sy);
-  e->Gyv = pneu_flow_sigma(&vp->pilot, gas, o.yvent, py, e->Ty, sy, pa, Ta, sa);
+  e->G2 = pneu_flow_sigma(&vp->drain_fast, gas, o.df.u, p2, e->T2, s2, pa, Ta, sa) +
+          pneu_flow_sigma(&vp->drain_slow, gas, o.ds.u, p2, e->T2, s2, pa, Ta, sa);
+  e->Gbf = pneu_flow_sigma(&vp->brake_fill, gas, o.bfill.u, pm, Ta, sm, p5, e->T5, s5);
+  e->Gbv = pneu_flow_sigma(&vp->brake_vent, gas, o.bvent.u, p5, e->T5, s5, pa, Ta, sa);
+  e->Gyf = pneu_flow_sigma(&vp->pilot, gas, o.yfill.u, pm, Ta, sm, py, e->Ty, sy);
+  e->Gyv = pneu_flow_sigma(&vp->pilot, gas, o.yvent.u, py, e->Ty, sy, pa, Ta, sa);
   e->Gb = e->Gbf - e->Gbv;
   e->Gy = e->Gyf - e->Gyv;
 }

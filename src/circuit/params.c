@@ -281,17 +281,21 @@ void pneu_params_default(pneu_params *p) {
   table_set(&p->valve.nozzle2_area, 3, n2);
 }
 
-double pneu_table_eval(const pneu_table *t, double x) {
+double pneu_table_eval_d(const pneu_table *t, double x, double *slope) {
+  if (slope) *slope = 0.0;
   if (t->n <= 0) return 0.0;
   if (x <= t->x[0]) return t->y[0];
   for (int i = 1; i < t->n; ++i) {
     if (x < t->x[i]) {
-      double w = (x - t->x[i - 1]) / (t->x[i] - t->x[i - 1]);
-      return t->y[i - 1] + w * (t->y[i] - t->y[i - 1]);
+      const double dydx = (t->y[i] - t->y[i - 1]) / (t->x[i] - t->x[i - 1]);
+      if (slope) *slope = dydx;
+      return t->y[i - 1] + (x - t->x[i - 1]) * dydx;
     }
   }
   return t->y[t->n - 1];
 }
+
+double pneu_table_eval(const pneu_table *t, double x) { return pneu_table_eval_d(t, x, NULL); }
 
 int pneu_param_in_range(const pneu_param_info *in, double v) {
   if (!isfinite(v)) return 0;

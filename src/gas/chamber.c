@@ -34,6 +34,15 @@ double pneu_gas_temperature(const pneu_gas *gas, double p) {
   return gas->T_supply * pow(p / gas->p_supply, (gas->k - 1.0) / gas->k);
 }
 
+double pneu_gas_temperature_dp_T(const pneu_gas *gas, double p, double T) {
+  if (gas->thermal == PNEU_THERMAL_ISOTHERMAL || p < PNEU_P_FLOOR_) return 0.0;
+  return (gas->k - 1.0) / gas->k * T / p;
+}
+
+double pneu_gas_temperature_dp(const pneu_gas *gas, double p) {
+  return pneu_gas_temperature_dp_T(gas, p, pneu_gas_temperature(gas, p));
+}
+
 double pneu_chamber_dpdt_T(const pneu_gas *gas, double p, double T, double V, double dVdt,
                            double G) {
   const double n = gas->thermal == PNEU_THERMAL_ISOTHERMAL ? 1.0 : gas->k;

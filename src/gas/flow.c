@@ -37,6 +37,7 @@
  * NaN inputs propagate.
  */
 #include <math.h>
+#include <stddef.h>
 
 #include "pneudrive/gas.h"
 
@@ -56,72 +57,135 @@ double pneu_area_of_diameter(double d) { return 0.25 * PNEU_PI_ * d * d; }
 
 static double floor_to(double x, double lo) { return x < lo ? lo : x; }
 
-/* Flow [kg/s] of the unlinearised law at pressure ratio ratio in (0, 1), pu > 0, Tu > 0, u > 0.
- * tf: the quadratic law's ratio^((k-1)/(2k)) if the caller knows it, else < 0. */
-static double law_flow(const pneu_restriction *r, const pneu_gas *gas, double u, double pu,
-                       double Tu, double ratio, double tf) {
+/* A law at pressure ratio ratio in (0, 1), pu > 0, Tu > 0, u > 0, written G = uB·pu·φ(ratio):
+ * uB (∝ Tu^(-1/2)), φ and, if dphi is not NULL, φ'. tf: the quadratic law's ratio^((k-1)/(2k)) if
+ * the caller knows it, else < 0.
+ *   quadratic  φ = sqrt(1 - r²)·r^β (β = (k-1)/(2k), or 0 without the temperature factor),
+ *              φ' = φ·(β/r - r/(1 - r²))
+ *   ISO 6358   φ = ψ(r) = sqrt(1 - s²), s = (r - b)/(1 - b) for r > b, else 1;
+ *              φ' = -s/((1 - b)·sqrt(1 - s²))
+ *   nozzle     φ = sqrt(g), g = r^(2/k) - r^((k+1)/k) for r > r*, else g(r*); φ' = g'/(2φ) */
+static void law_parts(const pneu_restriction *r, const pneu_gas *gas, double u, double Tu,
+                      double ratio, double tf, double *uB, double *phi, double *dphi) {
   const double k = gas->k;
+  double dp = 0.0;
   switch (r->law) {
   case PNEU_FLOW_QUADRATIC: {
-    const double f = u * pneu_area_of_diameter(r->d);
-    const double g = f * pu * sqrt((1.0 - ratio * ratio) / (r->xi * gas->R * Tu));
-    if (gas->temp_factor != 0) return g;
-    return g * (tf >= 0.0 ? tf : pow(ratio, (k - 1.0) / (2.0 * k)));
+    const double beta = gas->temp_factor == 0 ? (k - 1.0) / (2.0 * k) : 0.0;
+    const double one_m_r2 = 1.0 - ratio * ratio;
+    *uB = u * pneu_area_of_diameter(r->d) / sqrt(r->xi * gas->R * Tu);
+    *phi = sqrt(one_m_r2) * (beta == 0.0 ? 1.0 : tf >= 0.0 ? tf : pow(ratio, beta));
+    if (dphi) dp = *phi * (beta / ratio - ratio / one_m_r2);
+    break;
   }
   case PNEU_FLOW_ISO6358: {
-    double psi = 1.0;
+    *uB = u * r->C * PNEU_ISO_RHO0_ * sqrt(PNEU_ISO_T0_ / Tu);
+    *phi = 1.0;
     if (ratio > r->b) {
       const double s = (ratio - r->b) / (1.0 - r->b);
-      psi = sqrt(fmax(0.0, 1.0 - s * s));
+      const double q = 1.0 - s * s;
+      *phi = q > 0.0 ? sqrt(q) : 0.0;
+      if (q > 0.0) dp = -s / ((1.0 - r->b) * *phi);
     }
-    return u * r->C * PNEU_ISO_RHO0_ * pu * sqrt(PNEU_ISO_T0_ / Tu) * psi;
+    break;
   }
   case PNEU_FLOW_NOZZLE: {
-    const double f = u * r->cd * pneu_area_of_diameter(r->d);
     const double r_crit = pow(2.0 / (k + 1.0), k / (k - 1.0));
     const double re = ratio > r_crit ? ratio : r_crit;
-    const double phi = sqrt(fmax(0.0, pow(re, 2.0 / k) - pow(re, (k + 1.0) / k)));
-    return f * pu * sqrt(2.0 * k / ((k - 1.0) * gas->R * Tu)) * phi;
+    const double g = pow(re, 2.0 / k) - pow(re, (k + 1.0) / k);
+    *uB = u * r->cd * pneu_area_of_diameter(r->d) * sqrt(2.0 * k / ((k - 1.0) * gas->R * Tu));
+    *phi = sqrt(fmax(0.0, g));
+    if (dphi && ratio > r_crit && g > 0.0)
+      dp = (2.0 / k * pow(re, 2.0 / k - 1.0) - (k + 1.0) / k * pow(re, 1.0 / k)) / (2.0 * *phi);
+    break;
   }
+  default:
+    *uB = *phi = 0.0;
   }
-  return 0.0;
+  if (dphi) *dphi = dp;
 }
 
-double pneu_flow(const pneu_restriction *r, const pneu_gas *gas, double u, double p_a, double T_a,
-                 double p_b, double T_b) {
-  return pneu_flow_sigma(r, gas, u, p_a, T_a, -1.0, p_b, T_b, -1.0);
-}
-
-double pneu_flow_sigma(const pneu_restriction *r, const pneu_gas *gas, double u, double p_a,
-                       double T_a, double s_a, double p_b, double T_b, double s_b) {
+/* The flow from a to b and, if d is not NULL, its partial derivatives: the one implementation
+ * behind pneu_flow, pneu_flow_sigma and pneu_flow_partials. With G = uB·pu·φ(r):
+ *   ∂G/∂pu = uB·(φ - r·φ'),  ∂G/∂pd = uB·φ',  ∂G/∂Tu = -G/(2 Tu),  ∂G/∂u = G/u;
+ * in the laminar zone G = qe·(pu - pd), qe = uB(Te)·φ(r_lam)/(1 - r_lam), with the blended
+ * temperature Te = w·Tu + (1 - w)·(Tu + Td)/2, w = (1 - r)/(1 - r_lam). A floored pressure or
+ * temperature has zero derivative; at Δp = 0 the laminar slope applies. */
+static double flow_eval(const pneu_restriction *r, const pneu_gas *gas, double u, double p_a,
+                        double T_a, double s_a, double p_b, double T_b, double s_b,
+                        pneu_flow_d *d) {
+  if (d) *d = (pneu_flow_d){0};
   if (!(u > 0.0)) return 0.0;
+  const double ka = p_a < PNEU_P_FLOOR_ ? 0.0 : 1.0, kb = p_b < PNEU_P_FLOOR_ ? 0.0 : 1.0;
   p_a = floor_to(p_a, PNEU_P_FLOOR_);
   p_b = floor_to(p_b, PNEU_P_FLOOR_);
-  if (p_a == p_b) return 0.0;
+  if (!d && p_a == p_b) return 0.0;
 
-  const int forward = p_a > p_b;
+  const int forward = p_a >= p_b;
   const double pu = forward ? p_a : p_b;
   const double pd = forward ? p_b : p_a;
-  const double Tu = floor_to(forward ? T_a : T_b, PNEU_T_FLOOR_);
+  const double Tu_raw = forward ? T_a : T_b;
+  const double kT = Tu_raw < PNEU_T_FLOOR_ ? 0.0 : 1.0;
+  const double Tu = floor_to(Tu_raw, PNEU_T_FLOOR_);
   const double ratio = pd / pu;
 
   const double r_lam = (r->r_lam > 0.0 && r->r_lam < 1.0) ? r->r_lam : PNEU_R_LAM_DEFAULT_;
-  double G;
+  double uB, phi, dphi = 0.0, G, dpu = 0.0, dpd = 0.0, dTu = 0.0, dTd = 0.0;
   if (ratio > r_lam) {
     /* (pu - pd)/pu rather than 1 - ratio: the subtraction is exact here (pd > pu/2), so the
      * slope near Δp = 0 keeps full precision instead of losing it to the rounding of ratio. */
     /* Inside the zone the upstream temperature blends into the mean of both ports as Δp → 0
-     * (weight w = (1 - r)/(1 - r_lam)): the flow stays continuous at r_lam and gets the same
-     * slope from both sides at Δp = 0, even between gases of different temperature (a kink
-     * there makes a Newton iteration on a tiny chamber near p_a bounce). */
+     * (weight w): the flow stays continuous at r_lam and gets the same slope from both sides
+     * at Δp = 0, even between gases of different temperature (a kink there makes a Newton
+     * iteration on a tiny chamber near p_a bounce). */
+    law_parts(r, gas, u, Tu, r_lam, -1.0, &uB, &phi, NULL);
+    const double Td = floor_to(forward ? T_b : T_a, PNEU_T_FLOOR_);
     const double w = ((pu - pd) / pu) / (1.0 - r_lam);
-    const double Tm = 0.5 * (floor_to(T_a, PNEU_T_FLOOR_) + floor_to(T_b, PNEU_T_FLOOR_));
-    G = law_flow(r, gas, u, pu, w * Tu + (1.0 - w) * Tm, r_lam, -1.0) * w;
+    const double Tm = 0.5 * (Tu + Td), Te = w * Tu + (1.0 - w) * Tm;
+    const double qe = uB * phi / (1.0 - r_lam) * sqrt(Tu / Te);
+    G = qe * (pu - pd);
+    if (d) {
+      const double dw_dpu = pd / (pu * pu * (1.0 - r_lam)), dw_dpd = -1.0 / (pu * (1.0 - r_lam));
+      const double h = -0.5 * G / Te;
+      dpu = qe + h * (Tu - Tm) * dw_dpu;
+      dpd = -qe + h * (Tu - Tm) * dw_dpd;
+      dTu = h * (w + 0.5 * (1.0 - w)) * kT;
+      dTd = h * 0.5 * (1.0 - w);
+    }
   } else {
     const double tf = s_a > 0.0 && s_b > 0.0 ? (forward ? s_b / s_a : s_a / s_b) : -1.0;
-    G = law_flow(r, gas, u, pu, Tu, ratio, tf);
+    law_parts(r, gas, u, Tu, ratio, tf, &uB, &phi, d ? &dphi : NULL);
+    G = uB * pu * phi;
+    dpu = uB * (phi - ratio * dphi);
+    dpd = uB * dphi;
+    dTu = -0.5 * G / Tu * kT;
+  }
+  if (d) {
+    if (forward) {
+      *d = (pneu_flow_d){.G = G, .dpa = ka * dpu, .dpb = kb * dpd, .dTa = dTu, .dTb = dTd};
+    } else {
+      *d = (pneu_flow_d){.G = -G, .dpa = -ka * dpd, .dpb = -kb * dpu, .dTa = -dTd, .dTb = -dTu};
+    }
+    d->du = d->G / u;
   }
   return forward ? G : -G;
+}
+
+double pneu_flow(const pneu_restriction *r, const pneu_gas *gas, double u, double p_a, double T_a,
+                 double p_b, double T_b) {
+  return flow_eval(r, gas, u, p_a, T_a, -1.0, p_b, T_b, -1.0, NULL);
+}
+
+double pneu_flow_sigma(const pneu_restriction *r, const pneu_gas *gas, double u, double p_a,
+                       double T_a, double s_a, double p_b, double T_b, double s_b) {
+  return flow_eval(r, gas, u, p_a, T_a, s_a, p_b, T_b, s_b, NULL);
+}
+
+pneu_flow_d pneu_flow_partials(const pneu_restriction *r, const pneu_gas *gas, double u,
+                               double p_a, double T_a, double p_b, double T_b) {
+  pneu_flow_d d;
+  flow_eval(r, gas, u, p_a, T_a, -1.0, p_b, T_b, -1.0, &d);
+  return d;
 }
 
 double pneu_iso_conductance(double qn, double b) {
