@@ -458,7 +458,43 @@ static int check_stopped(pneu_circuit *c, double t, const double *y, pneu_event 
   return n;
 }
 
-int pneu_circuit_settle(pneu_circuit *c, double t, double *y, pneu_event *ev, int n) {
+/* A switch that follows the sign of its indicator g: on for g > 0, off for g < 0. At g = 0 (a
+ * located crossing: the solver restarts on the root and would not see it again) the crossing's
+ * direction dir decides, and without one the switch keeps its value. */
+static int follow_sign(double g, int dir, int on) {
+  return g > 0 ? 1 : g < 0 ? 0 : dir ? dir > 0 : on;
+}
+
+/* The switches that are functions of the state: end-stop contacts and α. g: the indicators at
+ * (t, y); rootsfound: the located crossings at t, or NULL. Sets *changed if one switched. */
+static int update_switches(pneu_circuit *c, double t, const double *y, const double *g,
+                           const int *rootsfound, pneu_event *ev, int n, int *changed) {
+  const int rc = c->root_contact;
+  /* in contact with the low stop while g = x < 0, with the high one while g = L - x < 0 */
+  const int lo = !follow_sign(g[rc], rootsfound ? rootsfound[rc] : 0, c->m.contact >= 0);
+  const int hi = !follow_sign(g[rc + 1], rootsfound ? rootsfound[rc + 1] : 0, c->m.contact <= 0);
+  const int contact = lo ? -1 : hi ? 1 : 0;
+  if (contact != c->m.contact) {
+    c->m.contact = contact;
+    n = push_event(ev, n, t, y, c, PNEU_EVENT_STOP,
+                   contact ? "carriage end-stop contact" : "carriage left the end stop");
+    *changed = 1;
+  }
+  /* α: P5 above the engage pressure (pressure-applied), the pad on the rail (spring-applied) */
+  const int ra = c->root_alpha;
+  const int alpha = ra >= 0 ? follow_sign(g[ra], rootsfound ? rootsfound[ra] : 0, c->m.alpha)
+                            : c->m.piston == PNEU_BODY_AT_LO;
+  if (alpha != c->m.alpha) {
+    c->m.alpha = alpha;
+    n = push_event(ev, n, t, y, c, PNEU_EVENT_BRAKE, alpha ? "brake engaged" : "brake released");
+    *changed = 1;
+  }
+  return n;
+}
+
+/* pneu_circuit_settle, with the crossings located at t (or NULL). */
+static int settle(pneu_circuit *c, double t, double *y, const int *rootsfound, pneu_event *ev,
+                  int n) {
   const pneu_layout *L = &c->L;
   double g[PNEU_MAX_ROOTS];
   for (int pass = 0; pass < 8; ++pass) {
@@ -466,33 +502,7 @@ int pneu_circuit_settle(pneu_circuit *c, double t, double *y, pneu_event *ev, in
     pneu_eval e;
     eval_mech(c, y, &e); /* the indicators need forces only */
     roots_eval(c, y, &e, g);
-    /* contacts follow the position */
-    const double xc = y[L->x], Lc = c->p.cylinder.stroke;
-    int contact = xc < 0 ? -1 : (xc > Lc ? 1 : (xc == 0 || xc == Lc ? c->m.contact : 0));
-    if (contact != c->m.contact) {
-      c->m.contact = contact;
-      n = push_event(ev, n, t, y, c, PNEU_EVENT_STOP,
-                     contact ? "carriage end-stop contact" : "carriage left the end stop");
-      changed = 1;
-    }
-    /* α follows P5 (pressure-applied brake) */
-    if (c->root_alpha >= 0) {
-      /* at g = 0 (a located crossing) α keeps what pneu_circuit_handle set from the direction */
-      const double ga = g[c->root_alpha];
-      int alpha = ga > 0 ? 1 : (ga < 0 ? 0 : c->m.alpha);
-      if (alpha != c->m.alpha) {
-        c->m.alpha = alpha;
-        n = push_event(ev, n, t, y, c, PNEU_EVENT_BRAKE, alpha ? "brake engaged" : "brake released");
-        changed = 1;
-      }
-    } else {
-      int alpha = c->m.piston == PNEU_BODY_AT_LO;
-      if (alpha != c->m.alpha) {
-        c->m.alpha = alpha;
-        n = push_event(ev, n, t, y, c, PNEU_EVENT_BRAKE, alpha ? "brake engaged" : "brake released");
-        changed = 1;
-      }
-    }
+    n = update_switches(c, t, y, g, rootsfound, ev, n, &changed);
     /* thresholds already crossed */
     for (int i = 0; i < PNEU_PLC_NROOTS; ++i) {
       if (pneu_plc_armed(&c->m.plc, i) && g[c->root_plc + i] >= 0) {
@@ -527,6 +537,10 @@ int pneu_circuit_settle(pneu_circuit *c, double t, double *y, pneu_event *ev, in
   return check_stopped(c, t, y, ev, n);
 }
 
+int pneu_circuit_settle(pneu_circuit *c, double t, double *y, pneu_event *ev, int n) {
+  return settle(c, t, y, NULL, ev, n);
+}
+
 int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfound,
                         pneu_event *ev) {
   const pneu_layout *L = &c->L;
@@ -536,28 +550,14 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
   for (int i = 0; i < PNEU_PLC_NROOTS; ++i)
     if (rootsfound[c->root_plc + i])
       n = plc_events(c, t, y, pneu_plc_fire(&c->m.plc, i, rootsfound[c->root_plc + i]), ev, n);
-  /* A located α crossing: its direction decides, since at the root P5 - p_a - p_engage may be
-   * exactly 0 and the solver, restarted on g = 0, would not see the crossing again. */
-  if (c->root_alpha >= 0 && rootsfound[c->root_alpha] &&
-      (rootsfound[c->root_alpha] > 0) != c->m.alpha) {
-    c->m.alpha = rootsfound[c->root_alpha] > 0;
-    n = push_event(ev, n, t, y, c, PNEU_EVENT_BRAKE,
-                   c->m.alpha ? "brake engaged" : "brake released");
-  }
-  /* Located end-stop crossings, likewise by direction: g = x falling enters the low stop,
-   * g = L - x falling enters the high one; rising leaves it. */
-  for (int side = 0; side < 2; ++side) {
-    const int dir = rootsfound[c->root_contact + side];
-    if (!dir) continue;
-    const int contact = dir < 0 ? (side == 0 ? -1 : 1) : 0;
-    if (contact != c->m.contact) {
-      c->m.contact = contact;
-      n = push_event(ev, n, t, y, c, PNEU_EVENT_STOP,
-                     contact ? "carriage end-stop contact" : "carriage left the end stop");
-    }
-  }
+  /* α and the end-stop contacts, by the sign of their indicators (the direction at a root) */
   pneu_eval e;
-  eval_mech(c, y, &e); /* forces only: no temperatures or flows are needed here */
+  double g[PNEU_MAX_ROOTS];
+  int changed = 0;
+  eval_mech(c, y, &e);
+  roots_eval(c, y, &e, g);
+  n = update_switches(c, t, y, g, rootsfound, ev, n, &changed);
+  eval_mech(c, y, &e); /* forces after the switches; no temperatures or flows are needed here */
   for (int w = 0; w < 2; ++w)
     if (rootsfound[w]) {
       n = body_event(c, &c->carriage, &c->m.carriage, w, &y[L->x], &y[L->v], e.F, e.F_brake, t, y,
@@ -581,8 +581,8 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
           break;
         }
     }
-  /* contacts and α are functions of the state: settle sets them (and anything now implied) */
-  return pneu_circuit_settle(c, t, y, ev, n);
+  /* and whatever the new modes now imply */
+  return settle(c, t, y, rootsfound, ev, n);
 }
 
 void pneu_circuit_initial(pneu_circuit *c, double *y) {
