@@ -78,7 +78,12 @@ for f in p.mat p.dat; do
   if [ "$(head -c 19 "$T/$f")" = "MATLAB 5.0 MAT-file" ]; then ok "$f is MAT v5"
   else fail "$f: not a MAT v5 file"; fi
 done
-[ "$(head -c 7 "$T/p.csv")" = "time_s," ] || fail "p.csv: no CSV header"
+# the CSV header documents every column with its unit (docs/results.md)
+head -1 "$T/p.csv" | grep -q '^time_s,x_m,v_m_s,a_m_s2,p1_Pa,p2_Pa,p3_Pa,p4_Pa,p5_Pa,' ||
+  fail "p.csv header: $(head -1 "$T/p.csv")"
+for col in T1_K T2_K F_brake_N stage mode; do
+  head -1 "$T/p.csv" | grep -q "$col" || fail "p.csv header lacks $col"
+done
 
 # the plot subcommand reads the CSV back: SVG, PDF and the same report
 if "$BIN" plot "$T/p.csv" --plot "$T/q.svg" -q 2>"$T/err" && grep -q '<svg' "$T/q.svg"; then
