@@ -47,10 +47,67 @@ int cli_opt(int argc, char **argv, int *i, const char *name, const char *short_n
 int cli_number(const char *text, double *out);
 
 struct pneu_fit_free;
+
+/* Argument parsing shared by the subcommands (cli/options.c). */
+enum { CLI_NEXT = -1 }; /* "not an option of mine": a parser rule's answer besides a CLI code */
+/** The options a command takes from the common set (cli_args.accept). */
+enum {
+  CLI_ARG_QUIET = 1,  /* -q, --quiet */
+  CLI_ARG_OUTPUT = 2, /* -o, --output FILE */
+  CLI_ARG_SET = 4,    /* --set KEY=VALUE, repeatable */
+  CLI_ARG_FREE = 8,   /* --free KEY:LO:HI, repeatable; cli_args.fr must be set */
+  CLI_ARG_PLOT = 16,  /* --plot FILE, --plot-size WxH */
+  CLI_ARG_REPORT = 32 /* --report */
+};
+enum { CLI_MAX_SETS = 256, CLI_MAX_SLOTS = 8 };
+
+typedef struct cli_args cli_args;
+/** A command's own options: CLI_NEXT if argv[*i] is none of them, else a CLI code (errors
+ * printed); may advance *i and set *missing like cli_opt. Positional arguments reach it too. */
+typedef int (*cli_own_fn)(cli_args *c, int argc, char **argv, int *i, int *missing);
+
+struct cli_args {
+  /* set by the command */
+  const char *cmd;  /* "fit": names the command in every message */
+  const char *help; /* printed by -h, --help */
+  unsigned accept;  /* CLI_ARG_* */
+  cli_own_fn own;   /* may be NULL */
+  void *user;       /* the command's own option state, for own */
+  struct pneu_fit_free *fr; /* PNEU_FIT_MAX_FREE slots, for CLI_ARG_FREE */
+  /* filled by cli_parse_args */
+  int help_shown; /* the help was printed: the command is done, exit status 0 */
+  int quiet, report, nfree, nsets;
+  const char *config; /* the one positional argument unless own takes them */
+  const char *output, *plot, *plot_size;
+  const char *sets[CLI_MAX_SETS + CLI_MAX_SLOTS];
+  char slot_text[CLI_MAX_SLOTS][96]; /* the --set texts of cli_set_slot */
+  unsigned slots_used;
+};
+
+/**
+ * Parse argv[1..] into c: -h/--help, the common options c->accept names, then c->own's, then
+ * one positional CONFIG. An unknown option, a second positional or an option without its value
+ * is a usage error. Prints the errors; returns a CLI code. On success check c->help_shown.
+ */
+int cli_parse_args(cli_args *c, int argc, char **argv);
+/** "--name value" into *dst (left alone if the value is missing); 1 if argv[*i] is --name. */
+int cli_str_opt(int argc, char **argv, int *i, const char *name, const char **dst, int *missing);
+/** Add --set KEY=VALUE text; returns a CLI code (usage error past CLI_MAX_SETS). */
+int cli_add_set(cli_args *c, const char *text);
+/**
+ * An option that stands for --set key=value (run --t-end S is --set sim.t_end=S). Each slot
+ * (< CLI_MAX_SLOTS) holds one key, so a repeated option overrides the earlier one, as a
+ * repeated --set does. Returns a CLI code.
+ */
+int cli_set_slot(cli_args *c, int slot, const char *key, const char *value);
+
 /** --free KEY:LO:HI of fit and tune: parse into fr[*nfree] and count it; returns a CLI code. */
 int cli_free_option(const char *cmd, const char *value, struct pneu_fit_free *fr, int *nfree);
 /** An integer option in [lo, hi]; returns a CLI code (usage error with a message). */
 int cli_count_option(const char *name, const char *value, int lo, int hi, int *out);
+/** --starts N and --max-evals N of fit and tune: CLI_NEXT if argv[*i] is neither, else a CLI
+ * code (a cli_own_fn rule). */
+int cli_search_opt(int argc, char **argv, int *i, int *missing, int *starts, int *max_evals);
 /** Progress lines of a search: one per improvement of the best value. */
 typedef struct cli_progress_state {
   int quiet;

@@ -16,7 +16,6 @@
 #include "pneudrive/output.h"
 #include "io/jsonpos.h"
 
-#define BENCH_MAX_SETS 256
 #define BENCH_MAX_CONFIGS 64
 
 static const char bench_help[] =
@@ -53,11 +52,9 @@ typedef struct bench_opts {
   int solvers; /* bit 0 bdf, bit 1 rk45 */
   double rtol, atol, ref_rtol, dt_cmp;
   int has_rtol, has_atol;
-  const char *output;
   const char *configs[BENCH_MAX_CONFIGS];
   int nconfigs;
-  const char *sets[BENCH_MAX_SETS];
-  int nsets;
+  cli_args a; /* -o, --set */
 } bench_opts;
 
 /** One row of the report. */
@@ -73,89 +70,80 @@ typedef struct bench_row {
   double t_stop, x_stop, dt_stop, dx_stop;
 } bench_row;
 
-static int parse(int argc, char **argv, bench_opts *o) {
-  for (int i = 1; i < argc; ++i) {
-    const char *v = NULL;
-    int missing = 0;
-    const char *a = argv[i];
-    if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-      fputs(bench_help, stdout);
-      exit(CLI_OK);
-    } else if (strcmp(a, "--json") == 0) {
-      o->json = 1;
-    } else if (cli_opt(argc, argv, &i, "--output", "-o", &v, &missing)) {
-      if (!missing) o->output = v;
-    } else if (cli_opt(argc, argv, &i, "--repeat", NULL, &v, &missing)) {
-      double n;
-      if (!missing) {
-        if (cli_number(v, &n) || n != floor(n) || n > 1e7) {
-          cli_error("bench: --repeat: \"%s\" is not a positive integer", v);
-          return CLI_USAGE;
-        }
-        o->repeat = (long)n;
-      }
-    } else if (cli_opt(argc, argv, &i, "--rtol", NULL, &v, &missing)) {
-      if (!missing) {
-        if (cli_number(v, &o->rtol)) {
-          cli_error("bench: --rtol: \"%s\" is not a positive number", v);
-          return CLI_USAGE;
-        }
-        o->has_rtol = 1;
-      }
-    } else if (cli_opt(argc, argv, &i, "--atol", NULL, &v, &missing)) {
-      if (!missing) {
-        if (cli_number(v, &o->atol)) {
-          cli_error("bench: --atol: \"%s\" is not a positive number", v);
-          return CLI_USAGE;
-        }
-        o->has_atol = 1;
-      }
-    } else if (cli_opt(argc, argv, &i, "--ref-rtol", NULL, &v, &missing)) {
-      if (!missing && cli_number(v, &o->ref_rtol)) {
-        cli_error("bench: --ref-rtol: \"%s\" is not a positive number", v);
-        return CLI_USAGE;
-      }
-    } else if (cli_opt(argc, argv, &i, "--dt-cmp", NULL, &v, &missing)) {
-      if (!missing && cli_number(v, &o->dt_cmp)) {
-        cli_error("bench: --dt-cmp: \"%s\" is not a positive number", v);
-        return CLI_USAGE;
-      }
-    } else if (cli_opt(argc, argv, &i, "--solver", NULL, &v, &missing)) {
-      if (!missing) {
-        if (strcmp(v, "bdf") == 0)
-          o->solvers = 1;
-        else if (strcmp(v, "rk45") == 0)
-          o->solvers = 2;
-        else if (strcmp(v, "all") == 0)
-          o->solvers = 3;
-        else {
-          cli_error("bench: --solver: \"%s\" is not one of bdf|rk45|all", v);
-          return CLI_USAGE;
-        }
-      }
-    } else if (cli_opt(argc, argv, &i, "--set", NULL, &v, &missing)) {
-      if (!missing) {
-        if (o->nsets >= BENCH_MAX_SETS) {
-          cli_error("bench: too many --set options (at most %d)", BENCH_MAX_SETS);
-          return CLI_USAGE;
-        }
-        o->sets[o->nsets++] = v;
-      }
-    } else if (a[0] == '-' && a[1] != '\0') {
-      cli_error("bench: unknown option \"%s\" (try pneudrive bench --help)", a);
-      return CLI_USAGE;
-    } else {
-      if (o->nconfigs >= BENCH_MAX_CONFIGS) {
-        cli_error("bench: too many configurations (at most %d)", BENCH_MAX_CONFIGS);
-        return CLI_USAGE;
-      }
-      o->configs[o->nconfigs++] = a;
-    }
-    if (missing) {
-      cli_error("bench: option %s needs a value", a);
-      return CLI_USAGE;
-    }
+/* A positive number option; *has (may be NULL) records that it was given. */
+static int positive_opt(const char *name, const char *v, double *out, int *has) {
+  if (cli_number(v, out)) {
+    cli_error("bench: %s: \"%s\" is not a positive number", name, v);
+    return CLI_USAGE;
   }
+  if (has) *has = 1;
+  return CLI_OK;
+}
+
+static int solver_opt(const char *v, int *solvers) {
+  static const char *const names[] = {"bdf", "rk45", "all"};
+  for (int k = 0; k < 3; ++k)
+    if (strcmp(v, names[k]) == 0) {
+      *solvers = k + 1; /* the bits of bench_opts.solvers */
+      return CLI_OK;
+    }
+  cli_error("bench: --solver: \"%s\" is not one of bdf|rk45|all", v);
+  return CLI_USAGE;
+}
+
+/* Every positional argument is a CONFIG. */
+static int add_config(bench_opts *o, const char *config) {
+  if (o->nconfigs >= BENCH_MAX_CONFIGS) {
+    cli_error("bench: too many configurations (at most %d)", BENCH_MAX_CONFIGS);
+    return CLI_USAGE;
+  }
+  o->configs[o->nconfigs++] = config;
+  return CLI_OK;
+}
+
+/* bench's own options and its CONFIGs (a cli_own_fn). */
+static int bench_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
+  bench_opts *o = c->user;
+  const struct {
+    const char *name;
+    double *out;
+    int *has;
+  } nums[] = {{"--rtol", &o->rtol, &o->has_rtol},
+              {"--atol", &o->atol, &o->has_atol},
+              {"--ref-rtol", &o->ref_rtol, NULL},
+              {"--dt-cmp", &o->dt_cmp, NULL}};
+  const char *a = argv[*i], *v;
+  if (a[0] != '-' || a[1] == '\0') return add_config(o, a);
+  if (strcmp(a, "--json") == 0) {
+    o->json = 1;
+    return CLI_OK;
+  }
+  if (cli_opt(argc, argv, i, "--repeat", NULL, &v, missing)) {
+    double n;
+    if (*missing) return CLI_OK;
+    if (cli_number(v, &n) || n != floor(n) || n > 1e7) {
+      cli_error("bench: --repeat: \"%s\" is not a positive integer", v);
+      return CLI_USAGE;
+    }
+    o->repeat = (long)n;
+    return CLI_OK;
+  }
+  for (int k = 0; k < (int)(sizeof nums / sizeof nums[0]); ++k)
+    if (cli_opt(argc, argv, i, nums[k].name, NULL, &v, missing))
+      return *missing ? CLI_OK : positive_opt(nums[k].name, v, nums[k].out, nums[k].has);
+  if (cli_opt(argc, argv, i, "--solver", NULL, &v, missing))
+    return *missing ? CLI_OK : solver_opt(v, &o->solvers);
+  return CLI_NEXT;
+}
+
+static int parse(int argc, char **argv, bench_opts *o) {
+  o->a = (cli_args){.cmd = "bench",
+                    .help = bench_help,
+                    .accept = CLI_ARG_OUTPUT | CLI_ARG_SET,
+                    .own = bench_opt,
+                    .user = o};
+  int rc = cli_parse_args(&o->a, argc, argv);
+  if (rc || o->a.help_shown) return rc;
   if (o->nconfigs == 0) {
     cli_error("bench: missing CONFIG (try pneudrive bench --help)");
     return CLI_USAGE;
@@ -361,7 +349,7 @@ static void write_table(FILE *f, const bench_row *rows, int n, const bench_opts 
 int cli_bench(int argc, char **argv) {
   bench_opts o = {.repeat = 200, .solvers = 3, .ref_rtol = 1e-10, .dt_cmp = 1e-4};
   int rc = parse(argc, argv, &o);
-  if (rc) return rc;
+  if (rc || o.a.help_shown) return rc;
   const int nrows_max = 2 * o.nconfigs;
   bench_row *rows = calloc((size_t)nrows_max, sizeof *rows);
   double *times = malloc((size_t)o.repeat * sizeof *times);
@@ -378,7 +366,7 @@ int cli_bench(int argc, char **argv) {
   for (int c = 0; rc == CLI_OK && c < o.nconfigs; ++c) {
     const char *config = o.configs[c];
     pneu_params p;
-    if ((rc = cli_load(&p, config, o.sets, o.nsets))) break;
+    if ((rc = cli_load(&p, config, o.a.sets, o.a.nsets))) break;
     if (o.has_rtol) p.sim.rtol = o.rtol;
     if (o.has_atol)
       p.sim.atol = o.atol;
@@ -423,10 +411,10 @@ int cli_bench(int argc, char **argv) {
       write_json(stdout, rows, nrows, &o);
     else
       write_table(stdout, rows, nrows, &o);
-    if (o.output) {
+    if (o.a.output) {
       bench_json job = {rows, nrows, &o};
       pneu_error err;
-      if (pneu_file_write_atomic(o.output, write_json_file, &job, &err)) {
+      if (pneu_file_write_atomic(o.a.output, write_json_file, &job, &err)) {
         cli_error("%s", err.message);
         rc = CLI_FAIL;
       }

@@ -2,13 +2,10 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include <string.h>
 
 #include "cli.h"
 #include "pneudrive/fit.h"
 #include "pneudrive/output.h"
-
-#define MAX_SETS 256
 
 static const char fit_help[] =
     "usage: pneudrive fit CONFIG --free KEY:LO:HI [--free ...] (--targets FILE | --trace FILE.csv\n"
@@ -39,87 +36,69 @@ static const char fit_help[] =
     "  pneudrive fit examples/paper.json --targets examples/paper_targets.json \\\n"
     "      --free valve.supply.d:4mm:9mm --free carriage.F_coulomb:0:40 -o out/fitted.json\n";
 
-int cli_fit(int argc, char **argv) {
-  const char *config = NULL, *targets_path = NULL, *trace_path = NULL, *columns = NULL,
-             *output = NULL;
-  const char *sets[MAX_SETS];
-  int nsets = 0, nfree = 0, quiet = 0, rc;
-  pneu_fit_free fr[PNEU_FIT_MAX_FREE];
-  pneu_fit_options opt = pneu_fit_default_options();
-  pneu_error err;
-  for (int i = 1; i < argc; ++i) {
-    const char *v = NULL, *a = argv[i];
-    int missing = 0;
-    if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-      fputs(fit_help, stdout);
-      return CLI_OK;
-    } else if (strcmp(a, "-q") == 0 || strcmp(a, "--quiet") == 0) {
-      quiet = 1;
-    } else if (cli_opt(argc, argv, &i, "--free", NULL, &v, &missing)) {
-      if (!missing && (rc = cli_free_option("fit", v, fr, &nfree))) return rc;
-    } else if (cli_opt(argc, argv, &i, "--targets", NULL, &v, &missing)) {
-      targets_path = v;
-    } else if (cli_opt(argc, argv, &i, "--trace", NULL, &v, &missing)) {
-      trace_path = v;
-    } else if (cli_opt(argc, argv, &i, "--columns", NULL, &v, &missing)) {
-      columns = v;
-    } else if (cli_opt(argc, argv, &i, "--output", "-o", &v, &missing)) {
-      output = v;
-    } else if (cli_opt(argc, argv, &i, "--set", NULL, &v, &missing)) {
-      if (!missing && nsets < MAX_SETS) sets[nsets++] = v;
-    } else if (cli_opt(argc, argv, &i, "--starts", NULL, &v, &missing)) {
-      if (!missing && (rc = cli_count_option("--starts", v, 1, 1000, &opt.starts))) return rc;
-    } else if (cli_opt(argc, argv, &i, "--max-evals", NULL, &v, &missing)) {
-      if (!missing && (rc = cli_count_option("--max-evals", v, 10, 1000000, &opt.max_evals)))
-        return rc;
-    } else if (cli_opt(argc, argv, &i, "--seed", NULL, &v, &missing)) {
-      int seed;
-      if (!missing && (rc = cli_count_option("--seed", v, 1, 1 << 30, &seed))) return rc;
-      if (!missing) opt.seed = (unsigned)seed;
-    } else if (a[0] == '-' && a[1]) {
-      cli_error("fit: unknown option \"%s\" (try pneudrive fit --help)", a);
-      return CLI_USAGE;
-    } else if (!config) {
-      config = a;
-    } else {
-      cli_error("fit: unexpected argument \"%s\"", a);
-      return CLI_USAGE;
-    }
-    if (missing) {
-      cli_error("fit: option %s needs a value", a);
-      return CLI_USAGE;
-    }
+typedef struct fit_opts {
+  const char *targets, *trace, *columns;
+  pneu_fit_options fit;
+} fit_opts;
+
+/* fit's own options (a cli_own_fn). */
+static int fit_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
+  fit_opts *o = c->user;
+  const char *v;
+  if (cli_str_opt(argc, argv, i, "--targets", &o->targets, missing) ||
+      cli_str_opt(argc, argv, i, "--trace", &o->trace, missing) ||
+      cli_str_opt(argc, argv, i, "--columns", &o->columns, missing))
+    return CLI_OK;
+  if (cli_opt(argc, argv, i, "--seed", NULL, &v, missing)) {
+    int seed, rc = *missing ? CLI_OK : cli_count_option("--seed", v, 1, 1 << 30, &seed);
+    if (!*missing && !rc) o->fit.seed = (unsigned)seed;
+    return rc;
   }
-  if (!config || nfree == 0 || (!targets_path) == (!trace_path)) {
+  return cli_search_opt(argc, argv, i, missing, &o->fit.starts, &o->fit.max_evals);
+}
+
+int cli_fit(int argc, char **argv) {
+  pneu_fit_free fr[PNEU_FIT_MAX_FREE];
+  fit_opts o = {.fit = pneu_fit_default_options()};
+  cli_args a = {.cmd = "fit",
+                .help = fit_help,
+                .accept = CLI_ARG_QUIET | CLI_ARG_OUTPUT | CLI_ARG_SET | CLI_ARG_FREE,
+                .own = fit_opt,
+                .user = &o,
+                .fr = fr};
+  int rc = cli_parse_args(&a, argc, argv);
+  if (rc || a.help_shown) return rc;
+  pneu_error err;
+  if (!a.config || a.nfree == 0 || (!o.targets) == (!o.trace)) {
     cli_error("fit: need CONFIG, at least one --free and exactly one of --targets, --trace "
               "(try pneudrive fit --help)");
     return CLI_USAGE;
   }
   pneu_params p;
-  rc = cli_load(&p, config, sets, nsets);
+  rc = cli_load(&p, a.config, a.sets, a.nsets);
   if (rc) return rc;
   pneu_fit_target tg[PNEU_FIT_MAX_TARGETS];
   int ntg = 0;
   pneu_fit_data data = {0};
-  if (targets_path && pneu_fit_load_targets(targets_path, tg, PNEU_FIT_MAX_TARGETS, &ntg, &err)) {
+  if (o.targets && pneu_fit_load_targets(o.targets, tg, PNEU_FIT_MAX_TARGETS, &ntg, &err)) {
     cli_error("%s", err.message);
     return CLI_FAIL;
   }
-  if (trace_path && pneu_fit_load_trace(trace_path, columns, &data, &err)) {
+  if (o.trace && pneu_fit_load_trace(o.trace, o.columns, &data, &err)) {
     cli_error("%s", err.message);
     return CLI_FAIL;
   }
-  cli_progress_state ps = {.quiet = quiet, .best = INFINITY, .fr = fr, .what = "cost"};
+  cli_progress_state ps = {.quiet = a.quiet, .best = INFINITY, .fr = fr, .what = "cost"};
   pneu_fit_result *res = malloc(sizeof *res);
   if (!res) {
     cli_error("out of memory");
     pneu_fit_data_free(&data);
     return CLI_FAIL;
   }
-  if (!quiet)
-    printf("pneudrive fit %s: %d free parameters, %s, %d starts x %d evaluations\n", config, nfree,
-           targets_path ? "targets" : "trace", opt.starts, opt.max_evals);
-  if (pneu_fit(&p, fr, nfree, tg, ntg, trace_path ? &data : NULL, &opt, cli_progress, &ps, res,
+  if (!a.quiet)
+    printf("pneudrive fit %s: %d free parameters, %s, %d starts x %d evaluations\n", a.config,
+           a.nfree, o.targets ? "targets" : "trace", o.fit.starts, o.fit.max_evals);
+  if (pneu_fit(&p, fr, a.nfree, tg, ntg, o.trace ? &data : NULL, &o.fit, cli_progress, &ps, res,
                &err)) {
     cli_error("%s", err.message);
     free(res);
@@ -130,7 +109,7 @@ int cli_fit(int argc, char **argv) {
          res->evals, res->failures);
   printf("%-28s %14s %14s %14s %12s %s\n", "parameter", "initial", "fitted", "1-sigma",
          "sensitivity", "unit");
-  for (int j = 0; j < nfree; ++j) {
+  for (int j = 0; j < a.nfree; ++j) {
     const pneu_param_info *in = pneu_param_find(fr[j].key);
     printf("%-28s %14.6g %14.6g %14.3g %12.4g %s%s\n", fr[j].key, res->x0[j], res->x[j],
            res->sigma[j], res->sensitivity[j], in->unit,
@@ -159,7 +138,7 @@ int cli_fit(int argc, char **argv) {
     }
     pneu_trace_free(&tr);
   }
-  rc = output ? cli_write_params_file(output, &res->fitted) : CLI_OK;
+  rc = a.output ? cli_write_params_file(a.output, &res->fitted) : CLI_OK;
   free(res);
   pneu_fit_data_free(&data);
   return rc;

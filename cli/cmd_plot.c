@@ -116,48 +116,30 @@ void cli_print_report(const pneu_report *rep, const pneu_result *res) {
   printf("\n");
 }
 
+/* plot's own option (a cli_own_fn): --title TEXT into c->user. */
+static int plot_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
+  return cli_str_opt(argc, argv, i, "--title", c->user, missing) ? CLI_OK : CLI_NEXT;
+}
+
 int cli_plot(int argc, char **argv) {
-  const char *csv = NULL, *plot = NULL, *size = NULL, *title = NULL;
-  int report = 0, quiet = 0;
-  for (int i = 1; i < argc; ++i) {
-    const char *v = NULL, *a = argv[i];
-    int missing = 0;
-    if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-      fputs(plot_help, stdout);
-      return CLI_OK;
-    } else if (strcmp(a, "--report") == 0) {
-      report = 1;
-    } else if (strcmp(a, "-q") == 0 || strcmp(a, "--quiet") == 0) {
-      quiet = 1;
-    } else if (cli_opt(argc, argv, &i, "--plot", NULL, &v, &missing)) {
-      plot = v;
-    } else if (cli_opt(argc, argv, &i, "--plot-size", NULL, &v, &missing)) {
-      size = v;
-    } else if (cli_opt(argc, argv, &i, "--title", NULL, &v, &missing)) {
-      title = v;
-    } else if (a[0] == '-' && a[1] != '\0') {
-      cli_error("plot: unknown option \"%s\" (try pneudrive plot --help)", a);
-      return CLI_USAGE;
-    } else if (!csv) {
-      csv = a;
-    } else {
-      cli_error("plot: unexpected argument \"%s\"", a);
-      return CLI_USAGE;
-    }
-    if (missing) {
-      cli_error("plot: option %s needs a value", a);
-      return CLI_USAGE;
-    }
-  }
+  const char *title = NULL;
+  cli_args a = {.cmd = "plot",
+                .help = plot_help,
+                .accept = CLI_ARG_QUIET | CLI_ARG_PLOT | CLI_ARG_REPORT,
+                .own = plot_opt,
+                .user = &title};
+  int rc = cli_parse_args(&a, argc, argv);
+  if (rc || a.help_shown) return rc;
+  const char *csv = a.config, *plot = a.plot;
   if (!csv) {
     cli_error("plot: missing RESULT.csv (try pneudrive plot --help)");
     return CLI_USAGE;
   }
-  if (!plot && !report) {
+  if (!plot && !a.report) {
     cli_error("plot: nothing to do; give --plot FILE (and/or --report)");
     return CLI_USAGE;
   }
-  if (plot && cli_plot_check(plot, size, NULL)) return CLI_USAGE;
+  if (plot && cli_plot_check(plot, a.plot_size, NULL)) return CLI_USAGE;
   if (plot && strcmp(plot, csv) == 0) {
     cli_error("%s: output file is the input file; refusing to overwrite it", plot);
     return CLI_FAIL;
@@ -166,7 +148,6 @@ int cli_plot(int argc, char **argv) {
   pneu_trace tr;
   pneu_trace_init(&tr);
   pneu_error err;
-  int rc = CLI_OK;
   pneu_report rep;
   if (pneu_trace_read_csv(&tr, csv, &err)) {
     cli_error("%s", err.message);
@@ -175,8 +156,8 @@ int cli_plot(int argc, char **argv) {
     cli_error("%s: %s", csv, err.message);
     rc = CLI_FAIL;
   } else {
-    if (plot) rc = cli_plot_write(&tr, &rep, plot, size, title ? title : csv, quiet);
-    if (report) cli_print_report(&rep, NULL);
+    if (plot) rc = cli_plot_write(&tr, &rep, plot, a.plot_size, title ? title : csv, a.quiet);
+    if (a.report) cli_print_report(&rep, NULL);
   }
   pneu_trace_free(&tr);
   return rc;

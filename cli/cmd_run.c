@@ -11,8 +11,6 @@
 
 #include "cli.h"
 
-#define MAX_SETS 256
-
 static const char run_help[] =
     "usage: pneudrive run CONFIG [options]\n"
     "\n"
@@ -53,119 +51,70 @@ static const char run_help[] =
     "  pneudrive run examples/paper.json -o out/paper.mat --report-json out/report.json\n";
 
 typedef struct run_opts {
-  const char *config, *output, *format, *plot, *plot_size, *report_json;
-  int report, keep_partial;
-  const char *sets[MAX_SETS + 8];
-  int nsets, quiet;
-  char owned[5][96]; /* one per option turned into a --set (add_set) */
-  int nowned; /* bit mask of the owned slots in use */
+  cli_args a; /* CONFIG, -o, --plot, --plot-size, --report, --set, -q */
+  const char *format, *report_json;
+  int keep_partial;
 } run_opts;
 
-/* --t-end, --dt-out, --rtol, --atol, --solver become --set KEY=VALUE; each has one slot, so a
- * repeated option overrides the earlier one (as a repeated --set does). */
-static int add_set(run_opts *o, const char *key, const char *value) {
-  static const char *const keys[] = {"sim.t_end", "sim.dt_out", "sim.rtol", "sim.atol",
-                                     "sim.solver"};
-  int slot = 0;
-  while (strcmp(keys[slot], key) != 0) ++slot;
-  if (snprintf(o->owned[slot], sizeof o->owned[0], "%s=%s", key, value) >=
-      (int)sizeof o->owned[0]) {
-    cli_error("run: value of %s is too long", key);
-    return CLI_USAGE;
+/* Options that are short for --set KEY=VALUE; a repeated one overrides the earlier one. */
+static const struct {
+  const char *option, *key;
+} as_set[] = {{"--t-end", "sim.t_end"}, {"--dt-out", "sim.dt_out"}, {"--rtol", "sim.rtol"},
+              {"--atol", "sim.atol"},   {"--solver", "sim.solver"}};
+
+/* run's own options (a cli_own_fn). */
+static int run_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
+  run_opts *o = c->user;
+  const char *v;
+  if (strcmp(argv[*i], "--keep-partial") == 0) {
+    o->keep_partial = 1;
+    return CLI_OK;
   }
-  if (!(o->nowned & (1 << slot))) {
-    o->nowned |= 1 << slot;
-    o->sets[o->nsets++] = o->owned[slot];
+  if (cli_str_opt(argc, argv, i, "--report-json", &o->report_json, missing)) return CLI_OK;
+  if (cli_opt(argc, argv, i, "--format", NULL, &v, missing)) {
+    if (*missing) return CLI_OK;
+    if (strcmp(v, "csv") != 0 && strcmp(v, "mat") != 0) {
+      cli_error("--format: \"%s\" is not one of csv|mat", v);
+      return CLI_USAGE;
+    }
+    o->format = v;
+    return CLI_OK;
   }
-  return CLI_OK;
+  for (int s = 0; s < (int)(sizeof as_set / sizeof as_set[0]); ++s)
+    if (cli_opt(argc, argv, i, as_set[s].option, NULL, &v, missing)) {
+      if (*missing) return CLI_OK;
+      if (strcmp(as_set[s].key, "sim.solver") == 0 &&
+          strcmp(v, "bdf") != 0 && strcmp(v, "rk45") != 0) {
+        cli_error("--solver: \"%s\" is not one of bdf|rk45", v);
+        return CLI_USAGE;
+      }
+      return cli_set_slot(c, s, as_set[s].key, v);
+    }
+  return CLI_NEXT;
 }
 
 static int parse(int argc, char **argv, run_opts *o) {
-  for (int i = 1; i < argc; ++i) {
-    const char *v = NULL;
-    int missing = 0;
-    const char *a = argv[i];
-    if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-      fputs(run_help, stdout);
-      exit(CLI_OK);
-    } else if (strcmp(a, "-q") == 0 || strcmp(a, "--quiet") == 0) {
-      o->quiet = 1;
-    } else if (cli_opt(argc, argv, &i, "--output", "-o", &v, &missing)) {
-      if (!missing) o->output = v;
-    } else if (cli_opt(argc, argv, &i, "--format", NULL, &v, &missing)) {
-      if (!missing) {
-        if (strcmp(v, "csv") != 0 && strcmp(v, "mat") != 0) {
-          cli_error("--format: \"%s\" is not one of csv|mat", v);
-          return CLI_USAGE;
-        }
-        o->format = v;
-      }
-    } else if (cli_opt(argc, argv, &i, "--plot", NULL, &v, &missing)) {
-      if (!missing) o->plot = v;
-    } else if (cli_opt(argc, argv, &i, "--plot-size", NULL, &v, &missing)) {
-      if (!missing) o->plot_size = v;
-    } else if (strcmp(a, "--report") == 0) {
-      o->report = 1;
-    } else if (strcmp(a, "--keep-partial") == 0) {
-      o->keep_partial = 1;
-    } else if (cli_opt(argc, argv, &i, "--report-json", NULL, &v, &missing)) {
-      if (!missing) o->report_json = v;
-    } else if (cli_opt(argc, argv, &i, "--set", NULL, &v, &missing)) {
-      if (!missing) {
-        if (o->nsets >= MAX_SETS) {
-          cli_error("too many --set options (at most %d)", MAX_SETS);
-          return CLI_USAGE;
-        }
-        o->sets[o->nsets++] = v;
-      }
-    } else if (cli_opt(argc, argv, &i, "--t-end", NULL, &v, &missing)) {
-      if (!missing && add_set(o, "sim.t_end", v)) return CLI_USAGE;
-    } else if (cli_opt(argc, argv, &i, "--dt-out", NULL, &v, &missing)) {
-      if (!missing && add_set(o, "sim.dt_out", v)) return CLI_USAGE;
-    } else if (cli_opt(argc, argv, &i, "--rtol", NULL, &v, &missing)) {
-      if (!missing && add_set(o, "sim.rtol", v)) return CLI_USAGE;
-    } else if (cli_opt(argc, argv, &i, "--atol", NULL, &v, &missing)) {
-      if (!missing && add_set(o, "sim.atol", v)) return CLI_USAGE;
-    } else if (cli_opt(argc, argv, &i, "--solver", NULL, &v, &missing)) {
-      if (!missing) {
-        if (strcmp(v, "bdf") != 0 && strcmp(v, "rk45") != 0) {
-          cli_error("--solver: \"%s\" is not one of bdf|rk45", v);
-          return CLI_USAGE;
-        }
-        if (add_set(o, "sim.solver", v)) return CLI_USAGE;
-      }
-    } else if (a[0] == '-' && a[1] != '\0') {
-      cli_error("run: unknown option \"%s\" (try pneudrive run --help)", a);
-      return CLI_USAGE;
-    } else if (!o->config) {
-      o->config = a;
-    } else {
-      cli_error("run: unexpected argument \"%s\"", a);
-      return CLI_USAGE;
-    }
-    if (missing) {
-      cli_error("run: option %s needs a value", a);
-      return CLI_USAGE;
-    }
-  }
-  if (!o->config) {
+  int rc = cli_parse_args(&o->a, argc, argv);
+  if (rc || o->a.help_shown) return rc;
+  const cli_args *a = &o->a;
+  if (!a->config) {
     cli_error("run: missing CONFIG (try pneudrive run --help)");
     return CLI_USAGE;
   }
-  if (o->format && !o->output) {
+  if (o->format && !a->output) {
     cli_error("run: --format needs -o FILE");
     return CLI_USAGE;
   }
-  if (o->keep_partial && !o->output) {
+  if (o->keep_partial && !a->output) {
     cli_error("run: --keep-partial needs -o FILE");
     return CLI_USAGE;
   }
-  if (o->plot && cli_plot_check(o->plot, o->plot_size, NULL)) return CLI_USAGE;
-  if (o->plot_size && !o->plot) {
+  if (a->plot && cli_plot_check(a->plot, a->plot_size, NULL)) return CLI_USAGE;
+  if (a->plot_size && !a->plot) {
     cli_error("run: --plot-size needs --plot FILE");
     return CLI_USAGE;
   }
-  const char *outs[3] = {o->output, o->plot, o->report_json};
+  const char *outs[3] = {a->output, a->plot, o->report_json};
   for (int x = 0; x < 3; ++x)
     for (int y = x + 1; y < 3; ++y)
       if (outs[x] && outs[y] && strcmp(outs[x], outs[y]) == 0) {
@@ -178,10 +127,10 @@ static int parse(int argc, char **argv, run_opts *o) {
 /* -o FILE: MAT if --format mat, or no --format and FILE ends in .mat (any case). */
 static int output_is_mat(const run_opts *o) {
   if (o->format) return strcmp(o->format, "mat") == 0;
-  size_t n = strlen(o->output);
-  return n >= 4 && o->output[n - 4] == '.' && tolower((unsigned char)o->output[n - 3]) == 'm' &&
-         tolower((unsigned char)o->output[n - 2]) == 'a' &&
-         tolower((unsigned char)o->output[n - 1]) == 't';
+  const char *out = o->a.output;
+  size_t n = strlen(out);
+  return n >= 4 && out[n - 4] == '.' && tolower((unsigned char)out[n - 3]) == 'm' &&
+         tolower((unsigned char)out[n - 2]) == 'a' && tolower((unsigned char)out[n - 1]) == 't';
 }
 
 /* 1 if the 4-character extension ext equals lower-case want, ignoring ASCII case. */
@@ -255,19 +204,24 @@ static void summary(const pneu_params *p, const pneu_trace *tr, const pneu_resul
 }
 
 int cli_run(int argc, char **argv) {
-  run_opts o = {0};
+  run_opts o = {.a = {.cmd = "run",
+                      .help = run_help,
+                      .accept = CLI_ARG_QUIET | CLI_ARG_OUTPUT | CLI_ARG_SET | CLI_ARG_PLOT |
+                                CLI_ARG_REPORT,
+                      .own = run_opt}};
+  o.a.user = &o;
   int rc = parse(argc, argv, &o);
-  if (rc) return rc;
+  if (rc || o.a.help_shown) return rc;
   pneu_params p;
-  if ((rc = cli_load(&p, o.config, o.sets, o.nsets))) return rc;
+  if ((rc = cli_load(&p, o.a.config, o.a.sets, o.a.nsets))) return rc;
   char partial[4096];
-  if (o.keep_partial && !partial_path(o.output, partial, sizeof partial)) {
-    cli_error("%s: path too long", o.output);
+  if (o.keep_partial && !partial_path(o.a.output, partial, sizeof partial)) {
+    cli_error("%s: path too long", o.a.output);
     return CLI_FAIL;
   }
-  const char *outs[4] = {o.output, o.plot, o.report_json, o.keep_partial ? partial : NULL};
+  const char *outs[4] = {o.a.output, o.a.plot, o.report_json, o.keep_partial ? partial : NULL};
   for (int k = 0; k < 4; ++k)
-    if (outs[k] && same_file(outs[k], o.config)) {
+    if (outs[k] && same_file(outs[k], o.a.config)) {
       cli_error("%s: output file is the input file; refusing to overwrite it", outs[k]);
       return CLI_FAIL;
     }
@@ -276,7 +230,7 @@ int cli_run(int argc, char **argv) {
   pneu_error err;
   pneu_sim *sim;
   if (pneu_sim_create(&sim, &p, &err)) {
-    cli_error("%s: %s", o.config, err.message);
+    cli_error("%s: %s", o.a.config, err.message);
     return CLI_FAIL;
   }
   pneu_trace tr;
@@ -284,7 +238,7 @@ int cli_run(int argc, char **argv) {
   pneu_result res;
   rc = CLI_OK;
   if (pneu_sim_run(sim, &tr, &res, &err)) {
-    cli_error("%s: %s", o.config, err.message);
+    cli_error("%s: %s", o.a.config, err.message);
     rc = CLI_FAIL;
     if (o.keep_partial && err.code == PNEU_ESOLVER && tr.rows > 0) {
       pneu_error werr;
@@ -292,44 +246,44 @@ int cli_run(int argc, char **argv) {
       if (mat ? pneu_trace_write_mat(&tr, &p, partial, &werr)
               : pneu_trace_write_csv(&tr, partial, &werr))
         cli_error("%s", werr.message);
-      else if (!o.quiet)
+      else if (!o.a.quiet)
         printf("kept the trace up to the failure (t = %.9g s, %zu rows) in %s\n",
                pneu_trace_row(&tr, tr.rows - 1)[PNEU_COL_TIME], tr.rows, partial);
     }
   } else {
-    if (!o.quiet) summary(&p, &tr, &res, o.config);
-    if (o.output) {
+    if (!o.a.quiet) summary(&p, &tr, &res, o.a.config);
+    if (o.a.output) {
       int mat = output_is_mat(&o);
-      pneu_status st = mat ? pneu_trace_write_mat(&tr, &p, o.output, &err)
-                           : pneu_trace_write_csv(&tr, o.output, &err);
+      pneu_status st = mat ? pneu_trace_write_mat(&tr, &p, o.a.output, &err)
+                           : pneu_trace_write_csv(&tr, o.a.output, &err);
       if (st) {
         cli_error("%s", err.message);
         rc = CLI_FAIL;
-      } else if (!o.quiet) {
-        printf("  wrote %s (%zu rows%s)\n", o.output, tr.rows, mat ? ", MAT v5" : "");
+      } else if (!o.a.quiet) {
+        printf("  wrote %s (%zu rows%s)\n", o.a.output, tr.rows, mat ? ", MAT v5" : "");
       }
     }
     pneu_report rep;
     int have_rep = 0;
-    if (o.plot || o.report || o.report_json) {
+    if (o.a.plot || o.a.report || o.report_json) {
       if (pneu_report_analyse(&tr, NULL, &rep, &err)) {
-        cli_error("%s: %s", o.config, err.message);
+        cli_error("%s: %s", o.a.config, err.message);
         rc = CLI_FAIL;
       } else {
         have_rep = 1;
       }
     }
-    if (have_rep && o.plot) {
+    if (have_rep && o.a.plot) {
       char title[512];
-      snprintf(title, sizeof title, "pneudrive run %s", o.config);
-      if (cli_plot_write(&tr, &rep, o.plot, o.plot_size, title, o.quiet)) rc = CLI_FAIL;
+      snprintf(title, sizeof title, "pneudrive run %s", o.a.config);
+      if (cli_plot_write(&tr, &rep, o.a.plot, o.a.plot_size, title, o.a.quiet)) rc = CLI_FAIL;
     }
-    if (have_rep && o.report) cli_print_report(&rep, &res);
+    if (have_rep && o.a.report) cli_print_report(&rep, &res);
     if (have_rep && o.report_json) {
       if (pneu_report_write_json(&rep, &res, o.report_json, &err)) {
         cli_error("%s", err.message);
         rc = CLI_FAIL;
-      } else if (!o.quiet) {
+      } else if (!o.a.quiet) {
         printf("  wrote %s (five-stage report)\n", o.report_json);
       }
     }

@@ -31,6 +31,15 @@ int cli_count_option(const char *name, const char *value, int lo, int hi, int *o
   return CLI_OK;
 }
 
+int cli_search_opt(int argc, char **argv, int *i, int *missing, int *starts, int *max_evals) {
+  const char *v;
+  if (cli_opt(argc, argv, i, "--starts", NULL, &v, missing))
+    return *missing ? CLI_OK : cli_count_option("--starts", v, 1, 1000, starts);
+  if (cli_opt(argc, argv, i, "--max-evals", NULL, &v, missing))
+    return *missing ? CLI_OK : cli_count_option("--max-evals", v, 10, 1000000, max_evals);
+  return CLI_NEXT;
+}
+
 static pneu_status write_params(FILE *f, void *ctx, pneu_error *err) {
   return pneu_params_write_json(ctx, f, err);
 }
