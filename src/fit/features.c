@@ -6,18 +6,15 @@
 #include "pneudrive/fit.h"
 #include "pneudrive/report.h"
 #include "fit/features.h"
+#include "io/traceval.h"
 
-/* Time-weighted mean of column col over [t0, t1] (trapezoid over the rows inside). */
+/* Time-weighted mean of column col over [t0, t1]: the exact trapezoidal mean of the piecewise
+ * linear column, the ends interpolated (NaN for an empty window). */
 static double window_mean(const pneu_trace *tr, int col, double t0, double t1) {
-  double s = 0, w = 0;
-  for (size_t i = 1; i < tr->rows; ++i) {
-    const double *a = pneu_trace_row(tr, i - 1), *b = pneu_trace_row(tr, i);
-    const double ta = fmax(a[PNEU_COL_TIME], t0), tb = fmin(b[PNEU_COL_TIME], t1);
-    if (tb <= ta) continue;
-    s += 0.5 * (a[col] + b[col]) * (tb - ta);
-    w += tb - ta;
-  }
-  return w > 0 ? s / w : NAN;
+  double mean;
+  if (!(t1 > t0) || tr->rows == 0) return NAN;
+  pneu_trace_window(tr, col, t0, t1, &mean, NULL, NULL);
+  return mean;
 }
 
 static const char *const fields[] = {"t_start_s", "t_end_s",    "v_mean_m_s", "v_max_m_s",

@@ -13,6 +13,7 @@
 #include "pneudrive/io.h"
 #include "fit/features.h"
 #include "fit/space.h"
+#include "io/traceval.h"
 
 #define ABSENT_RESIDUAL 10.0 /* a target whose stage never happens counts as 10 tolerances off */
 #define FAILED_COST 1e6      /* cost of a parameter set whose simulation fails */
@@ -45,23 +46,6 @@ static void to_params(fit_ctx *c, const double *u, pneu_params *p) {
   pneu_space_apply(c->base, c->fr, c->info, c->n, u, p);
 }
 
-/* Linear interpolation of trace column `col` at time t (held beyond the ends). */
-static double trace_at(const pneu_trace *tr, int col, double t, size_t *hint) {
-  if (tr->rows == 0) return NAN;
-  size_t i = *hint;
-  if (i >= tr->rows) i = 0;
-  if (pneu_trace_row(tr, i)[PNEU_COL_TIME] > t) i = 0;
-  while (i + 1 < tr->rows && pneu_trace_row(tr, i + 1)[PNEU_COL_TIME] <= t) ++i;
-  *hint = i;
-  const double *a = pneu_trace_row(tr, i);
-  if (i + 1 >= tr->rows || a[PNEU_COL_TIME] >= t) return a[col];
-  const double *b = pneu_trace_row(tr, i + 1);
-  const double dt = b[PNEU_COL_TIME] - a[PNEU_COL_TIME];
-  if (dt <= 0) return b[col];
-  const double w = (t - a[PNEU_COL_TIME]) / dt;
-  return a[col] + w * (b[col] - a[col]);
-}
-
 /* Fill c->r at normalised u; returns 0, or 1 if the simulation failed. */
 static int residuals(fit_ctx *c, const double *u) {
   pneu_error err;
@@ -88,9 +72,8 @@ static int residuals(fit_ctx *c, const double *u) {
     const pneu_fit_data *d = c->data;
     const double w = 1.0 / sqrt((double)d->n);
     for (int j = 0; j < d->ncols; ++j) {
-      size_t hint = 0;
       for (size_t i = 0; i < d->n; ++i) {
-        double mv = trace_at(&c->tr, d->col[j], d->t[i], &hint);
+        double mv = pneu_trace_value_at(&c->tr, d->col[j], d->t[i]);
         c->r[k++] = w * (mv - d->v[i * (size_t)d->ncols + (size_t)j]) / d->scale[j];
       }
     }

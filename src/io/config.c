@@ -37,6 +37,7 @@
 
 #include "pneudrive/io.h"
 #include "io/jsonpos.h"
+#include "io/textfile.h"
 
 #define PATH_CAP 512          /* longest key path kept by the scanner and in messages */
 #define SCAN_DEPTH 64         /* deeper values are skipped by the scanner, not descended */
@@ -218,6 +219,35 @@ static size_t sc_extend(scanner *s, size_t plen, const char *key, size_t klen, l
   return plen + dot + alen;
 }
 
+/* At an object's or array's opening bracket: step over it; 1 if the container is empty (its
+ * closing bracket `close` is stepped over too). */
+static int sc_open(scanner *s, char close) {
+  s->i++;
+  sc_ws(s);
+  if (s->i < s->n && s->t[s->i] == close) {
+    s->i++;
+    return 1;
+  }
+  return 0;
+}
+
+/* After a member's value (path restored to plen): 1 at a comma, stepped over, another member
+ * follows; 0 at the closing bracket `close` (stepped over), or when the scan is done. */
+static int sc_next(scanner *s, size_t plen, char close) {
+  s->path[plen] = '\0';
+  if (s->done) return 0;
+  sc_ws(s);
+  if (s->i < s->n && s->t[s->i] == ',') {
+    s->i++;
+    return 1;
+  }
+  if (s->i < s->n && s->t[s->i] == close)
+    s->i++;
+  else
+    s->done = 1;
+  return 0;
+}
+
 static void sc_value(scanner *s, size_t plen, int depth) {
   sc_ws(s);
   if (s->done || s->i >= s->n) {
@@ -230,13 +260,8 @@ static void sc_value(scanner *s, size_t plen, int depth) {
     return;
   }
   if (c == '{') {
-    s->i++;
-    sc_ws(s);
-    if (s->i < s->n && s->t[s->i] == '}') {
-      s->i++;
-      return;
-    }
-    for (;;) {
+    if (sc_open(s, '}')) return;
+    do {
       sc_ws(s);
       if (s->i >= s->n || s->t[s->i] != '"') {
         s->done = 1;
@@ -259,48 +284,20 @@ static void sc_value(scanner *s, size_t plen, int depth) {
       }
       s->i++;
       sc_value(s, nl, depth + 1);
-      s->path[plen] = '\0';
-      if (s->done) return;
-      sc_ws(s);
-      if (s->i < s->n && s->t[s->i] == ',') {
-        s->i++;
-        continue;
-      }
-      if (s->i < s->n && s->t[s->i] == '}') {
-        s->i++;
-        return;
-      }
-      s->done = 1;
-      return;
-    }
+    } while (sc_next(s, plen, '}'));
+    return;
   }
   if (c == '[') {
-    s->i++;
-    sc_ws(s);
-    if (s->i < s->n && s->t[s->i] == ']') {
-      s->i++;
-      return;
-    }
-    for (long idx = 0;; ++idx) {
+    if (sc_open(s, ']')) return;
+    long idx = 0;
+    do {
       sc_ws(s);
-      size_t nl = sc_extend(s, plen, NULL, 0, idx);
+      size_t nl = sc_extend(s, plen, NULL, 0, idx++);
       sc_visit(s, s->i);
       if (s->done) return;
       sc_value(s, nl, depth + 1);
-      s->path[plen] = '\0';
-      if (s->done) return;
-      sc_ws(s);
-      if (s->i < s->n && s->t[s->i] == ',') {
-        s->i++;
-        continue;
-      }
-      if (s->i < s->n && s->t[s->i] == ']') {
-        s->i++;
-        return;
-      }
-      s->done = 1;
-      return;
-    }
+    } while (sc_next(s, plen, ']'));
+    return;
   }
   if (c == '"') {
     if (!sc_string(s, NULL, 0, NULL)) s->done = 1;
@@ -434,12 +431,6 @@ static const char *json_kind(const json_t *v) {
   return "value";
 }
 
-/* Shortest of %.15g / %.17g that reads back as v. */
-static void fmt_num(double v, char *buf, size_t size) {
-  snprintf(buf, size, "%.15g", v);
-  if (strtod(buf, NULL) != v) snprintf(buf, size, "%.17g", v);
-}
-
 /* "[min, max] unit" of a table's y. */
 static void y_range_text(const pneu_param_info *in, char *buf, size_t size) {
   snprintf(buf, size, "%c%g, %g%c %s", in->range_flags & PNEU_RANGE_MIN_OPEN ? '(' : '[', in->min,
@@ -470,7 +461,7 @@ static pneu_status get_real(const loader *ld, const json_t *v, const char *unit,
     *out = json_number_value(v);
     if (!isfinite(*out))
       return fail(ld, PNEU_ERANGE, at, key, "%s%s is not a finite number", what, "value");
-    fmt_num(*out, shown, shown_size);
+    pneu_json_fmt_num(*out, shown, shown_size);
     return PNEU_OK;
   }
   if (json_is_string(v)) {
@@ -479,7 +470,7 @@ static pneu_status get_real(const loader *ld, const json_t *v, const char *unit,
     const char *s = json_string_value(v);
     pneu_status st = pneu_units_convert(s, unit, gauge, ld->p->gas.p_atm, out, &ue);
     if (st != PNEU_OK) return fail(ld, st, at, key, "%s%s", what, ue.message);
-    fmt_num(*out, num, sizeof num);
+    pneu_json_fmt_num(*out, num, sizeof num);
     snprintf(shown, shown_size, "%s (\"%.60s\")", num, s);
     return PNEU_OK;
   }
@@ -828,46 +819,22 @@ pneu_status pneu_params_load_string(pneu_params *p, const char *text, size_t len
 pneu_status pneu_params_load_file(pneu_params *p, const char *path, pneu_error *err) {
   pneu_error_clear(err);
   if (!p || !path) return pneu_error_set(err, PNEU_EINVAL, "no parameters or no file to load");
-  FILE *f = fopen(path, "rb");
-  if (!f) {
-    int e = errno;
-    return pneu_error_set(err, PNEU_EIO, "%s: cannot open: %s", path, strerror(e));
-  }
-  size_t cap = 4096, len = 0;
-  char *buf = malloc(cap);
-  pneu_status st = PNEU_OK;
-  if (!buf) {
-    st = pneu_error_set(err, PNEU_ENOMEM, "%s: out of memory", path);
-    goto done;
-  }
-  for (;;) {
-    if (len == cap) {
-      if (cap >= FILE_MAX) {
-        st = pneu_error_set(err, PNEU_EIO, "%s: file larger than %u MiB; not a parameter file",
+  char *buf;
+  size_t len;
+  int e;
+  switch (pneu_text_read(path, FILE_MAX, &buf, &len, &e)) {
+    case PNEU_TEXT_OK: break;
+    case PNEU_TEXT_OPEN:
+      return pneu_error_set(err, PNEU_EIO, "%s: cannot open: %s", path, strerror(e));
+    case PNEU_TEXT_READ:
+      return pneu_error_set(err, PNEU_EIO, "%s: read error: %s", path, strerror(e));
+    case PNEU_TEXT_TOOBIG:
+      return pneu_error_set(err, PNEU_EIO, "%s: file larger than %u MiB; not a parameter file",
                             path, FILE_MAX >> 20);
-        goto done;
-      }
-      char *nb = realloc(buf, cap * 2);
-      if (!nb) {
-        st = pneu_error_set(err, PNEU_ENOMEM, "%s: out of memory", path);
-        goto done;
-      }
-      buf = nb;
-      cap *= 2;
-    }
-    size_t got = fread(buf + len, 1, cap - len, f);
-    len += got;
-    if (got == 0) break;
+    default: return pneu_error_set(err, PNEU_ENOMEM, "%s: out of memory", path);
   }
-  if (ferror(f)) {
-    int e = errno;
-    st = pneu_error_set(err, PNEU_EIO, "%s: read error: %s", path, strerror(e));
-    goto done;
-  }
-  st = pneu_params_load_string(p, buf, len, path, err);
-done:
+  pneu_status st = pneu_params_load_string(p, buf, len, path, err);
   free(buf);
-  fclose(f);
   return st;
 }
 
@@ -945,6 +912,11 @@ int pneu_json_put_string(FILE *f, const char *s) {
     if (rc < 0) return -1;
   }
   return fputc('"', f) == EOF ? -1 : 0;
+}
+
+void pneu_json_fmt_num(double v, char *buf, size_t size) {
+  snprintf(buf, size, "%.15g", v);
+  if (strtod(buf, NULL) != v) snprintf(buf, size, "%.17g", v);
 }
 
 static int put_value(FILE *f, const json_t *v, int indent) {

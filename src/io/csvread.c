@@ -17,35 +17,14 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "io/csvtok.h"
 #include "pneudrive/output.h"
 
 #define MAX_FIELDS 256
 
-/* Split line (modified in place) at commas; returns the number of fields. */
-static int split(char *line, char **field, int cap) {
-  int n = 0;
-  char *s = line;
-  for (;;) {
-    if (n < cap) field[n] = s;
-    n++;
-    char *c = strchr(s, ',');
-    if (!c) break;
-    *c = '\0';
-    s = c + 1;
-  }
-  return n;
-}
-
 static void chomp(char *s) {
   size_t n = strlen(s);
   while (n > 0 && (s[n - 1] == '\n' || s[n - 1] == '\r')) s[--n] = '\0';
-}
-
-static char *trim(char *s) {
-  while (*s == ' ' || *s == '\t') ++s;
-  size_t n = strlen(s);
-  while (n > 0 && (s[n - 1] == ' ' || s[n - 1] == '\t')) s[--n] = '\0';
-  return s;
 }
 
 static pneu_status push_event(pneu_trace *tr, double t, int phase, const double *row,
@@ -96,7 +75,7 @@ pneu_status pneu_trace_read_csv(pneu_trace *tr, const char *path, pneu_error *er
   }
   lineno = 1;
   chomp(line);
-  nfields = split(line, field, MAX_FIELDS);
+  nfields = pneu_csv_split(line, field, MAX_FIELDS, PNEU_CSV_BLANKS);
   if (nfields > MAX_FIELDS) {
     st = pneu_error_set(err, PNEU_EPARSE, "%s:1: %d columns; at most %d are read", path, nfields,
                         MAX_FIELDS);
@@ -104,7 +83,7 @@ pneu_status pneu_trace_read_csv(pneu_trace *tr, const char *path, pneu_error *er
   }
   int seen[PNEU_COL_COUNT] = {0};
   for (int i = 0; i < nfields; ++i) {
-    const char *name = trim(field[i]);
+    const char *name = field[i];
     map[i] = pneu_column_find(name);
     if (map[i] < 0) continue;
     if (seen[map[i]]) {
@@ -136,8 +115,8 @@ pneu_status pneu_trace_read_csv(pneu_trace *tr, const char *path, pneu_error *er
       break;
     }
     chomp(line);
-    if (*trim(line) == '\0') continue; /* blank line (e.g. at the end) */
-    int n = split(line, field, MAX_FIELDS);
+    if (pneu_csv_blank(line, PNEU_CSV_BLANKS)) continue; /* blank line (e.g. at the end) */
+    int n = pneu_csv_split(line, field, MAX_FIELDS, PNEU_CSV_BLANKS);
     if (n != nfields) {
       st = pneu_error_set(err, PNEU_EPARSE, "%s:%ld: %d fields, expected %d as in the header",
                           path, lineno, n, nfields);
@@ -147,9 +126,9 @@ pneu_status pneu_trace_read_csv(pneu_trace *tr, const char *path, pneu_error *er
     for (int c = 0; c < PNEU_COL_COUNT; ++c) row[c] = NAN;
     for (int i = 0; i < n; ++i) {
       if (map[i] < 0) continue;
-      char *s = trim(field[i]), *end;
-      double v = strtod(s, &end);
-      if (end == s || *end != '\0') {
+      const char *s = field[i];
+      double v;
+      if (!pneu_csv_number(s, &v)) {
         st = pneu_error_set(err, PNEU_EPARSE, "%s:%ld: column %s: \"%.40s\" is not a number",
                             path, lineno, pneu_column_name(map[i]), s);
         goto done;

@@ -19,14 +19,8 @@
 #include <string.h>
 
 #include "io/jsonpos.h"
+#include "io/paramtree.h"
 #include "pneudrive/output.h"
-
-/* Shortest of %.15g / %.17g that reads back as v. */
-static void fmt_num(double v, char *buf, size_t size) {
-  snprintf(buf, size, "%.15g", v);
-  if (strtod(buf, NULL) != v) snprintf(buf, size, "%.17g", v);
-}
-
 
 static int dimensionless(const pneu_param_info *in) {
   return in->unit[0] == '\0' || strcmp(in->unit, "1") == 0;
@@ -68,7 +62,7 @@ static int put_value(FILE *f, const pneu_params *p, const pneu_param_info *in) {
   const void *field = (const char *)p + in->offset;
   char num[40], num2[40], text[128];
   if (in->kind == PNEU_PARAM_REAL) {
-    fmt_num(*(const double *)field, num, sizeof num);
+    pneu_json_fmt_num(*(const double *)field, num, sizeof num);
     if (dimensionless(in)) return fputs(num, f) == EOF ? -1 : 0;
     snprintf(text, sizeof text, "%s %s", num, in->unit);
     return pneu_json_put_string(f, text);
@@ -81,8 +75,8 @@ static int put_value(FILE *f, const pneu_params *p, const pneu_param_info *in) {
   const pneu_table *t = field;
   if (t->n < 1 || t->n > PNEU_TABLE_MAX || fputc('[', f) == EOF) return -1;
   for (int k = 0; k < t->n; ++k) {
-    fmt_num(t->x[k], num, sizeof num);
-    fmt_num(t->y[k], num2, sizeof num2);
+    pneu_json_fmt_num(t->x[k], num, sizeof num);
+    pneu_json_fmt_num(t->y[k], num2, sizeof num2);
     if (fprintf(f, "%s[%s, %s]", k ? ", " : "", num, num2) < 0) return -1;
   }
   return fputc(']', f) == EOF ? -1 : 0;
@@ -90,27 +84,13 @@ static int put_value(FILE *f, const pneu_params *p, const pneu_param_info *in) {
 
 /* Every parameter under prefix ("" or "valve.supply."), grouped into objects, table order. */
 static int put_section(FILE *f, const pneu_params *p, const char *prefix, int indent) {
-  size_t count, plen = strlen(prefix), nc = 0;
-  const pneu_param_info *tab = pneu_param_table(&count);
-  char(*comp)[64] = malloc(count * sizeof *comp);
+  size_t nc;
+  pneu_param_child *comp = pneu_param_children(prefix, &nc);
   if (!comp) return -1;
-  for (size_t i = 0; i < count; ++i) {
-    if (strncmp(tab[i].key, prefix, plen) != 0) continue;
-    const char *rest = tab[i].key + plen, *dot = strchr(rest, '.');
-    size_t len = dot ? (size_t)(dot - rest) : strlen(rest);
-    if (len == 0 || len >= sizeof comp[0]) continue;
-    size_t k = 0;
-    while (k < nc && !(strncmp(comp[k], rest, len) == 0 && comp[k][len] == '\0')) ++k;
-    if (k < nc) continue;
-    memcpy(comp[nc], rest, len);
-    comp[nc][len] = '\0';
-    ++nc;
-  }
   int rc = 0;
   for (size_t k = 0; k < nc && rc == 0; ++k) {
-    char full[512];
-    snprintf(full, sizeof full, "%s%s", prefix, comp[k]);
-    const pneu_param_info *in = pneu_param_find(full);
+    char sub[514];
+    const pneu_param_info *in = pneu_param_child_info(prefix, comp[k], sub, sizeof sub);
     const char *sep = k + 1 < nc ? ",\n" : "\n";
     if (in) {
       rc = put_comment(f, in, comp[k], indent);
@@ -118,8 +98,6 @@ static int put_section(FILE *f, const pneu_params *p, const char *prefix, int in
                       fputs(": ", f) == EOF || put_value(f, p, in) < 0 || fputs(sep, f) == EOF))
         rc = -1;
     } else {
-      char sub[514];
-      snprintf(sub, sizeof sub, "%s.", full);
       if (fprintf(f, "%*s", indent, "") < 0 || pneu_json_put_string(f, comp[k]) < 0 ||
           fputs(": {\n", f) == EOF || put_section(f, p, sub, indent + 2) < 0 ||
           fprintf(f, "%*s}%s", indent, "", sep) < 0)

@@ -1,5 +1,4 @@
 /* Reading identification inputs: free-parameter specs, target files, measured traces. */
-#include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -7,41 +6,22 @@
 
 #include <jansson.h>
 
+#include "io/csvtok.h"
 #include "io/jsonpos.h"
+#include "io/textfile.h"
 #include "pneudrive/fit.h"
 #include "pneudrive/io.h"
 
+/* The whole file; NULL (and the message set) if it cannot be opened or read. */
 static char *slurp(const char *path, size_t *len, pneu_error *err) {
-  FILE *f = fopen(path, "rb");
-  if (!f) {
-    pneu_error_set(err, PNEU_EIO, "%s: cannot open", path);
-    return NULL;
+  char *text;
+  int e;
+  switch (pneu_text_read(path, (size_t)1 << 30, &text, len, &e)) {
+    case PNEU_TEXT_OK: return text;
+    case PNEU_TEXT_OPEN: pneu_error_set(err, PNEU_EIO, "%s: cannot open", path); break;
+    default: pneu_error_set(err, PNEU_EIO, "%s: cannot read", path); break;
   }
-  size_t cap = 4096, n = 0;
-  char *buf = malloc(cap + 1);
-  while (buf) {
-    size_t got = fread(buf + n, 1, cap - n, f);
-    n += got;
-    if (n < cap) break;
-    char *nb = cap < ((size_t)1 << 30) ? realloc(buf, 2 * cap + 1) : NULL;
-    if (!nb) {
-      free(buf);
-      buf = NULL;
-      break;
-    }
-    buf = nb;
-    cap *= 2;
-  }
-  int bad = ferror(f);
-  fclose(f);
-  if (!buf || bad) {
-    free(buf);
-    pneu_error_set(err, PNEU_EIO, "%s: cannot read", path);
-    return NULL;
-  }
-  buf[n] = '\0';
-  *len = n;
-  return buf;
+  return NULL;
 }
 
 /* Number or "<number> <unit>" into SI `unit`. */
@@ -180,26 +160,15 @@ void pneu_fit_data_free(pneu_fit_data *d) {
   memset(d, 0, sizeof *d);
 }
 
-/* Split a CSV line in place; returns the number of fields (at most max). */
-static int split(char *line, char **fields, int max) {
-  int n = 0;
-  char *p = line;
-  for (;;) {
-    if (n < max) fields[n] = p;
-    ++n;
-    char *c = strchr(p, ',');
-    if (!c) break;
-    *c = '\0';
-    p = c + 1;
-  }
-  for (int i = 0; i < n && i < max; ++i) {
-    char *f = fields[i];
-    while (isspace((unsigned char)*f)) ++f;
-    char *e = f + strlen(f);
-    while (e > f && isspace((unsigned char)e[-1])) *--e = '\0';
-    fields[i] = f;
-  }
-  return n;
+/* The next line of the text at *save, cut at its '\n', and counted; NULL at the end. */
+static char *next_line(char **save, int *lineno) {
+  char *line = *save;
+  if (!line || !*line) return NULL;
+  char *nl = strchr(line, '\n');
+  *save = nl ? nl + 1 : NULL;
+  if (nl) *nl = '\0';
+  ++*lineno;
+  return line;
 }
 
 pneu_status pneu_fit_load_trace(const char *path, const char *columns, pneu_fit_data *d,
@@ -215,14 +184,10 @@ pneu_status pneu_fit_load_trace(const char *path, const char *columns, pneu_fit_
   char *save = text, *line;
   size_t cap = 0;
   /* header */
-  while ((line = save) != NULL && *line) {
-    char *nl = strchr(line, '\n');
-    save = nl ? nl + 1 : NULL;
-    if (nl) *nl = '\0';
-    ++lineno;
-    if (line[0] == '#' || line[strspn(line, " \t\r")] == '\0') continue;
+  while ((line = next_line(&save, &lineno)) != NULL) {
+    if (line[0] == '#' || pneu_csv_blank(line, " \t\r")) continue;
     line[strcspn(line, "\r")] = '\0';
-    header_n = split(line, fields, MAXF);
+    header_n = pneu_csv_split(line, fields, MAXF, NULL);
     break;
   }
   if (header_n == 0) {
@@ -246,7 +211,7 @@ pneu_status pneu_fit_load_trace(const char *path, const char *columns, pneu_fit_
     char cbuf[1024];
     snprintf(cbuf, sizeof cbuf, "%s", columns);
     char *names[PNEU_COL_COUNT + 1];
-    int nn = split(cbuf, names, PNEU_COL_COUNT + 1);
+    int nn = pneu_csv_split(cbuf, names, PNEU_COL_COUNT + 1, NULL);
     if (nn > PNEU_COL_COUNT) {
       st = pneu_error_set(err, PNEU_ELIMIT, "--columns: too many columns");
       goto fail;
@@ -282,14 +247,10 @@ pneu_status pneu_fit_load_trace(const char *path, const char *columns, pneu_fit_
     goto fail;
   }
   /* rows */
-  while ((line = save) != NULL && *line) {
-    char *nl = strchr(line, '\n');
-    save = nl ? nl + 1 : NULL;
-    if (nl) *nl = '\0';
-    ++lineno;
+  while ((line = next_line(&save, &lineno)) != NULL) {
     line[strcspn(line, "\r")] = '\0';
-    if (line[0] == '#' || line[strspn(line, " \t")] == '\0') continue;
-    int nf = split(line, fields, MAXF);
+    if (line[0] == '#' || pneu_csv_blank(line, PNEU_CSV_BLANKS)) continue;
+    int nf = pneu_csv_split(line, fields, MAXF, NULL);
     if (nf != header_n) {
       st = pneu_error_set(err, PNEU_EPARSE, "%s:%d: %d fields, the header has %d", path, lineno, nf,
                           header_n);
@@ -308,9 +269,8 @@ pneu_status pneu_fit_load_trace(const char *path, const char *columns, pneu_fit_
     }
     for (int k = -1; k < d->ncols; ++k) {
       int i = k < 0 ? tcol : src[k];
-      char *end;
-      double v = strtod(fields[i], &end);
-      if (end == fields[i] || *end != '\0' || !isfinite(v)) {
+      double v;
+      if (!pneu_csv_number(fields[i], &v) || !isfinite(v)) {
         st = pneu_error_set(err, PNEU_EPARSE, "%s:%d:%d: %s: \"%s\" is not a finite number", path,
                             lineno, (int)(fields[i] - line) + 1,
                             pneu_column_name(k < 0 ? PNEU_COL_TIME : d->col[k]), fields[i]);

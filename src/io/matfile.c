@@ -22,10 +22,12 @@
 #include <string.h>
 
 #include "io/outfile.h"
+#include "io/paramtree.h"
 #include "pneudrive/output.h"
 #include "pneudrive/pneudrive.h"
 
 #define FIELD_MAX 64 /* MATLAB's limit on names is 63 characters */
+_Static_assert(PNEU_PARAM_CHILD_MAX <= FIELD_MAX, "parameter struct field names fit MATLAB's limit");
 
 static char mat_last_message[256]; /* matio logs through a process-wide hook; not thread-safe */
 
@@ -88,40 +90,19 @@ static matvar_t *mat_param(const pneu_params *p, const pneu_param_info *in, cons
 
 /* The struct of every parameter under prefix ("" or "valve.supply."), fields in table order. */
 static matvar_t *params_struct(const pneu_params *p, const char *name, const char *prefix) {
-  size_t count, plen = strlen(prefix), nf = 0;
-  const pneu_param_info *tab = pneu_param_table(&count);
-  char(*comp)[FIELD_MAX] = malloc(count * sizeof *comp);
-  const char **fields = malloc((count + 1) * sizeof *fields); /* NULL-terminated */
+  size_t nf = 0;
+  pneu_param_child *comp = pneu_param_children(prefix, &nf);
+  const char **fields = comp ? malloc((nf + 1) * sizeof *fields) : NULL; /* NULL-terminated */
   matvar_t *s = NULL;
   if (!comp || !fields) goto done;
-  for (size_t i = 0; i < count; ++i) {
-    if (strncmp(tab[i].key, prefix, plen) != 0) continue;
-    const char *rest = tab[i].key + plen, *dot = strchr(rest, '.');
-    size_t len = dot ? (size_t)(dot - rest) : strlen(rest);
-    if (len == 0 || len >= FIELD_MAX) continue;
-    size_t k = 0;
-    while (k < nf && !(strncmp(comp[k], rest, len) == 0 && comp[k][len] == '\0')) ++k;
-    if (k < nf) continue;
-    memcpy(comp[nf], rest, len);
-    comp[nf][len] = '\0';
-    fields[nf] = comp[nf];
-    ++nf;
-  }
+  for (size_t k = 0; k < nf; ++k) fields[k] = comp[k];
   fields[nf] = NULL;
   size_t dims[2] = {1, 1};
   s = Mat_VarCreateStruct2(name, 2, dims, fields);
   for (size_t k = 0; s && k < nf; ++k) {
-    char full[512];
-    snprintf(full, sizeof full, "%s%s", prefix, comp[k]);
-    const pneu_param_info *in = pneu_param_find(full);
-    matvar_t *v;
-    if (in) {
-      v = mat_param(p, in, comp[k]);
-    } else {
-      char sub[514];
-      snprintf(sub, sizeof sub, "%s.", full);
-      v = params_struct(p, comp[k], sub);
-    }
+    char sub[514];
+    const pneu_param_info *in = pneu_param_child_info(prefix, comp[k], sub, sizeof sub);
+    matvar_t *v = in ? mat_param(p, in, comp[k]) : params_struct(p, comp[k], sub);
     if (!set_field(s, comp[k], 0, v)) {
       Mat_VarFree(s);
       s = NULL;

@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "io/traceval.h"
 #include "pneudrive/report.h"
 
 static const char *const stage_names[PNEU_STAGE_COUNT] = {"acceleration", "steady",
@@ -42,29 +43,6 @@ static double accel(const pneu_trace *tr, size_t i) {
   return (col(tr, hi, PNEU_COL_V) - col(tr, lo, PNEU_COL_V)) / dt;
 }
 
-/* Index of the last row with time <= t (0 if t precedes every row). */
-static size_t row_at(const pneu_trace *tr, double t) {
-  size_t lo = 0, hi = tr->rows; /* invariant: rows [0, lo) have time <= t, [hi, n) > t */
-  while (lo < hi) {
-    size_t mid = lo + (hi - lo) / 2;
-    if (col(tr, mid, PNEU_COL_TIME) <= t)
-      lo = mid + 1;
-    else
-      hi = mid;
-  }
-  return lo > 0 ? lo - 1 : 0;
-}
-
-/* Column c at time t, linear between rows, constant beyond the ends. */
-static double value_at(const pneu_trace *tr, int c, double t) {
-  size_t i = row_at(tr, t);
-  double t0 = col(tr, i, PNEU_COL_TIME), y0 = col(tr, i, c);
-  if (i + 1 >= tr->rows || t <= t0) return y0;
-  double t1 = col(tr, i + 1, PNEU_COL_TIME), y1 = col(tr, i + 1, c);
-  if (!(t1 > t0)) return y1;
-  return y0 + (y1 - y0) * (t - t0) / (t1 - t0);
-}
-
 static void absent(pneu_stage_report *s) {
   s->present = 0;
   s->t_start = s->t_end = s->v_mean = s->v_max = s->v_min = NAN;
@@ -76,26 +54,10 @@ static void stage_stats(const pneu_trace *tr, double ts, double te, pneu_stage_r
   s->present = 1;
   s->t_start = ts;
   s->t_end = te;
-  double v0 = value_at(tr, PNEU_COL_V, ts), v1 = value_at(tr, PNEU_COL_V, te);
-  double vmax = fmax(v0, v1), vmin = fmin(v0, v1), integral = 0.0, tp = ts, vp = v0;
-  for (size_t i = row_at(tr, ts); i < tr->rows; ++i) {
-    double t = col(tr, i, PNEU_COL_TIME);
-    if (t <= ts) continue;
-    if (t >= te) break;
-    double v = col(tr, i, PNEU_COL_V);
-    if (v > vmax) vmax = v;
-    if (v < vmin) vmin = v;
-    integral += 0.5 * (v + vp) * (t - tp);
-    tp = t;
-    vp = v;
-  }
-  integral += 0.5 * (v1 + vp) * (te - tp);
-  s->v_mean = te > ts ? integral / (te - ts) : v0;
-  s->v_max = vmax;
-  s->v_min = vmin;
-  s->p1_end = value_at(tr, PNEU_COL_P1, te);
-  s->p2_end = value_at(tr, PNEU_COL_P2, te);
-  s->x_end = value_at(tr, PNEU_COL_X, te);
+  pneu_trace_window(tr, PNEU_COL_V, ts, te, &s->v_mean, &s->v_min, &s->v_max);
+  s->p1_end = pneu_trace_value_at(tr, PNEU_COL_P1, te);
+  s->p2_end = pneu_trace_value_at(tr, PNEU_COL_P2, te);
+  s->x_end = pneu_trace_value_at(tr, PNEU_COL_X, te);
 }
 
 /*
@@ -104,7 +66,7 @@ static void stage_stats(const pneu_trace *tr, double ts, double te, pneu_stage_r
  */
 static int settle(const pneu_trace *tr, const pneu_report_options *o, double w0, double w1,
                   int sign, double *t_settled) {
-  size_t first = row_at(tr, w0);
+  size_t first = pneu_trace_row_at(tr, w0);
   if (col(tr, first, PNEU_COL_TIME) < w0) ++first;
   /* Rows [first, end) lie in [w0, w1): the row at w1 is recorded after the next command (B or D)
    * and already shows its acceleration. */
@@ -224,7 +186,7 @@ pneu_status pneu_report_analyse(const pneu_trace *tr, const pneu_report_options 
   rep->stopped = isfinite(tS);
   rep->t_stop = tS;
   double t_end = rep->stopped ? tS : tL;
-  rep->x_stop = value_at(tr, PNEU_COL_X, t_end);
+  rep->x_stop = pneu_trace_value_at(tr, PNEU_COL_X, t_end);
 
   /* acceleration and steady: [t0, w1] */
   double w1 = first_of(tB, tD, t_end), ts;
