@@ -15,6 +15,7 @@
 #include "cli.h"
 #include "pneudrive/output.h"
 #include "io/jsonpos.h"
+#include "io/traceval.h"
 
 #define BENCH_MAX_CONFIGS 64
 
@@ -162,27 +163,6 @@ static int cmp_double(const void *a, const void *b) {
   return (x > y) - (x < y);
 }
 
-/* Value of column col of a trace at time t: linear interpolation, rows in non-decreasing time
- * (an event adds a row at the event time, so a time may repeat; the later row is used). */
-static double trace_at(const pneu_trace *tr, int col, double t) {
-  size_t lo = 0, hi = tr->rows - 1;
-  const double *r0 = pneu_trace_row(tr, 0), *rn = pneu_trace_row(tr, hi);
-  if (t <= r0[PNEU_COL_TIME]) return r0[col];
-  if (t >= rn[PNEU_COL_TIME]) return rn[col];
-  while (hi - lo > 1) { /* invariant: time[lo] <= t < time[hi] */
-    size_t mid = lo + (hi - lo) / 2;
-    if (pneu_trace_row(tr, mid)[PNEU_COL_TIME] <= t)
-      lo = mid;
-    else
-      hi = mid;
-  }
-  const double *a = pneu_trace_row(tr, lo), *b = pneu_trace_row(tr, hi);
-  const double ta = a[PNEU_COL_TIME], tb = b[PNEU_COL_TIME];
-  if (!(tb > ta)) return b[col];
-  const double w = (t - ta) / (tb - ta);
-  return a[col] + w * (b[col] - a[col]);
-}
-
 /* max |a - b| of column col over the common grid k·dt, 0 <= k·dt <= min end time. */
 static double trace_maxdiff(const pneu_trace *a, const pneu_trace *b, int col, double dt) {
   const double ta = pneu_trace_row(a, a->rows - 1)[PNEU_COL_TIME];
@@ -192,7 +172,7 @@ static double trace_maxdiff(const pneu_trace *a, const pneu_trace *b, int col, d
   for (long k = 0;; ++k) {
     double t = (double)k * dt;
     if (t > t_end) t = t_end;
-    m = fmax(m, fabs(trace_at(a, col, t) - trace_at(b, col, t)));
+    m = fmax(m, fabs(pneu_trace_value_at(a, col, t) - pneu_trace_value_at(b, col, t)));
     if (t >= t_end) break;
   }
   return m;
