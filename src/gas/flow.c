@@ -57,35 +57,35 @@ double pneu_area_of_diameter(double d) { return 0.25 * PNEU_PI_ * d * d; }
 
 static double floor_to(double x, double lo) { return x < lo ? lo : x; }
 
-/* A law at pressure ratio ratio in (0, 1), pu > 0, Tu > 0, u > 0, written G = uB·pu·φ(ratio):
- * uB (∝ Tu^(-1/2)), φ and, if dphi is not NULL, φ'. tf: the quadratic law's ratio^((k-1)/(2k)) if
- * the caller knows it, else < 0.
+/* A law at pressure ratio ratio in (0, 1), pu > 0, Tu > 0, u > 0, written G = uB·pu·φ(ratio)
+ * with uB ∝ Tu^(-1/2): returns q = uB·φ and, if uB_dphi is not NULL, stores uB·φ' there. tf: the
+ * quadratic law's ratio^((k-1)/(2k)) if the caller knows it, else < 0.
  *   quadratic  φ = sqrt(1 - r²)·r^β (β = (k-1)/(2k), or 0 without the temperature factor),
  *              φ' = φ·(β/r - r/(1 - r²))
  *   ISO 6358   φ = ψ(r) = sqrt(1 - s²), s = (r - b)/(1 - b) for r > b, else 1;
  *              φ' = -s/((1 - b)·sqrt(1 - s²))
  *   nozzle     φ = sqrt(g), g = r^(2/k) - r^((k+1)/k) for r > r*, else g(r*); φ' = g'/(2φ) */
-static void law_parts(const pneu_restriction *r, const pneu_gas *gas, double u, double Tu,
-                      double ratio, double tf, double *uB, double *phi, double *dphi) {
+static inline double law_q(const pneu_restriction *r, const pneu_gas *gas, double u, double Tu,
+                    double ratio, double tf, double *uB_dphi) {
   const double k = gas->k;
-  double dp = 0.0;
+  double q = 0.0, qd = 0.0;
   switch (r->law) {
   case PNEU_FLOW_QUADRATIC: {
     const double beta = gas->temp_factor == 0 ? (k - 1.0) / (2.0 * k) : 0.0;
     const double one_m_r2 = 1.0 - ratio * ratio;
-    *uB = u * pneu_area_of_diameter(r->d) / sqrt(r->xi * gas->R * Tu);
-    *phi = sqrt(one_m_r2) * (beta == 0.0 ? 1.0 : tf >= 0.0 ? tf : pow(ratio, beta));
-    if (dphi) dp = *phi * (beta / ratio - ratio / one_m_r2);
+    q = u * pneu_area_of_diameter(r->d) * sqrt(one_m_r2 / (r->xi * gas->R * Tu));
+    if (beta != 0.0) q *= tf >= 0.0 ? tf : pow(ratio, beta);
+    if (uB_dphi) qd = q * (beta / ratio - ratio / one_m_r2);
     break;
   }
   case PNEU_FLOW_ISO6358: {
-    *uB = u * r->C * PNEU_ISO_RHO0_ * sqrt(PNEU_ISO_T0_ / Tu);
-    *phi = 1.0;
+    const double uB = u * r->C * PNEU_ISO_RHO0_ * sqrt(PNEU_ISO_T0_ / Tu);
+    q = uB;
     if (ratio > r->b) {
       const double s = (ratio - r->b) / (1.0 - r->b);
-      const double q = 1.0 - s * s;
-      *phi = q > 0.0 ? sqrt(q) : 0.0;
-      if (q > 0.0) dp = -s / ((1.0 - r->b) * *phi);
+      const double psi = sqrt(fmax(0.0, 1.0 - s * s));
+      q = uB * psi;
+      if (uB_dphi && psi > 0.0) qd = -uB * s / ((1.0 - r->b) * psi);
     }
     break;
   }
@@ -93,25 +93,27 @@ static void law_parts(const pneu_restriction *r, const pneu_gas *gas, double u, 
     const double r_crit = pow(2.0 / (k + 1.0), k / (k - 1.0));
     const double re = ratio > r_crit ? ratio : r_crit;
     const double g = pow(re, 2.0 / k) - pow(re, (k + 1.0) / k);
-    *uB = u * r->cd * pneu_area_of_diameter(r->d) * sqrt(2.0 * k / ((k - 1.0) * gas->R * Tu));
-    *phi = sqrt(fmax(0.0, g));
-    if (dphi && ratio > r_crit && g > 0.0)
-      dp = (2.0 / k * pow(re, 2.0 / k - 1.0) - (k + 1.0) / k * pow(re, 1.0 / k)) / (2.0 * *phi);
+    const double uB =
+        u * r->cd * pneu_area_of_diameter(r->d) * sqrt(2.0 * k / ((k - 1.0) * gas->R * Tu));
+    const double phi = sqrt(fmax(0.0, g));
+    q = uB * phi;
+    if (uB_dphi && ratio > r_crit && g > 0.0)
+      qd = uB * (2.0 / k * pow(re, 2.0 / k - 1.0) - (k + 1.0) / k * pow(re, 1.0 / k)) /
+           (2.0 * phi);
     break;
   }
-  default:
-    *uB = *phi = 0.0;
   }
-  if (dphi) *dphi = dp;
+  if (uB_dphi) *uB_dphi = qd;
+  return q;
 }
 
 /* The flow from a to b and, if d is not NULL, its partial derivatives: the one implementation
- * behind pneu_flow, pneu_flow_sigma and pneu_flow_partials. With G = uB·pu·φ(r):
+ * behind pneu_flow, pneu_flow_sigma and pneu_flow_partials. With G = uB·pu·φ(r) (law_q):
  *   ∂G/∂pu = uB·(φ - r·φ'),  ∂G/∂pd = uB·φ',  ∂G/∂Tu = -G/(2 Tu),  ∂G/∂u = G/u;
  * in the laminar zone G = qe·(pu - pd), qe = uB(Te)·φ(r_lam)/(1 - r_lam), with the blended
  * temperature Te = w·Tu + (1 - w)·(Tu + Td)/2, w = (1 - r)/(1 - r_lam). A floored pressure or
  * temperature has zero derivative; at Δp = 0 the laminar slope applies. */
-static double flow_eval(const pneu_restriction *r, const pneu_gas *gas, double u, double p_a,
+static inline double flow_eval(const pneu_restriction *r, const pneu_gas *gas, double u, double p_a,
                         double T_a, double s_a, double p_b, double T_b, double s_b,
                         pneu_flow_d *d) {
   if (d) *d = (pneu_flow_d){0};
@@ -130,7 +132,7 @@ static double flow_eval(const pneu_restriction *r, const pneu_gas *gas, double u
   const double ratio = pd / pu;
 
   const double r_lam = (r->r_lam > 0.0 && r->r_lam < 1.0) ? r->r_lam : PNEU_R_LAM_DEFAULT_;
-  double uB, phi, dphi = 0.0, G, dpu = 0.0, dpd = 0.0, dTu = 0.0, dTd = 0.0;
+  double G, dpu = 0.0, dpd = 0.0, dTu = 0.0, dTd = 0.0;
   if (ratio > r_lam) {
     /* (pu - pd)/pu rather than 1 - ratio: the subtraction is exact here (pd > pu/2), so the
      * slope near Δp = 0 keeps full precision instead of losing it to the rounding of ratio. */
@@ -138,11 +140,11 @@ static double flow_eval(const pneu_restriction *r, const pneu_gas *gas, double u
      * (weight w): the flow stays continuous at r_lam and gets the same slope from both sides
      * at Δp = 0, even between gases of different temperature (a kink there makes a Newton
      * iteration on a tiny chamber near p_a bounce). */
-    law_parts(r, gas, u, Tu, r_lam, -1.0, &uB, &phi, NULL);
+    const double q = law_q(r, gas, u, Tu, r_lam, -1.0, NULL);
     const double Td = floor_to(forward ? T_b : T_a, PNEU_T_FLOOR_);
     const double w = ((pu - pd) / pu) / (1.0 - r_lam);
     const double Tm = 0.5 * (Tu + Td), Te = w * Tu + (1.0 - w) * Tm;
-    const double qe = uB * phi / (1.0 - r_lam) * sqrt(Tu / Te);
+    const double qe = q / (1.0 - r_lam) * sqrt(Tu / Te);
     G = qe * (pu - pd);
     if (d) {
       const double dw_dpu = pd / (pu * pu * (1.0 - r_lam)), dw_dpd = -1.0 / (pu * (1.0 - r_lam));
@@ -154,11 +156,14 @@ static double flow_eval(const pneu_restriction *r, const pneu_gas *gas, double u
     }
   } else {
     const double tf = s_a > 0.0 && s_b > 0.0 ? (forward ? s_b / s_a : s_a / s_b) : -1.0;
-    law_parts(r, gas, u, Tu, ratio, tf, &uB, &phi, d ? &dphi : NULL);
-    G = uB * pu * phi;
-    dpu = uB * (phi - ratio * dphi);
-    dpd = uB * dphi;
-    dTu = -0.5 * G / Tu * kT;
+    double qd = 0.0;
+    const double q = law_q(r, gas, u, Tu, ratio, tf, d ? &qd : NULL);
+    G = q * pu;
+    if (d) {
+      dpu = q - ratio * qd;
+      dpd = qd;
+      dTu = -0.5 * G / Tu * kT;
+    }
   }
   if (d) {
     if (forward) {
