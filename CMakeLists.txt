@@ -28,6 +28,7 @@ pkg_check_modules(UDUNITS REQUIRED IMPORTED_TARGET udunits)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
+find_package(Threads REQUIRED)
 
 set(PNEU_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes -Wmissing-prototypes)
 if(PNEU_WERROR)
@@ -47,7 +48,7 @@ target_link_libraries(pneudrive
   PRIVATE SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
           PkgConfig::JANSSON PkgConfig::UDUNITS PkgConfig::PLPLOT PkgConfig::MATIO PkgConfig::NLOPT
-  PUBLIC m)
+  PUBLIC m Threads::Threads)
 set_target_properties(pneudrive PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
 file(GLOB PNEU_CLI_SOURCES CONFIGURE_DEPENDS cli/*.c)

@@ -17,6 +17,7 @@ int cli_plot(int argc, char **argv);
 int cli_bench(int argc, char **argv);
 int cli_fit(int argc, char **argv);
 int cli_tune(int argc, char **argv);
+int cli_sweep(int argc, char **argv);
 
 /* Shared by run and plot (cli/cmd_plot.c). */
 /** Check a --plot file name (extension) and a --plot-size "WxH" (may be NULL); prints the usage
@@ -101,8 +102,10 @@ int cli_add_set(cli_args *c, const char *text);
  */
 int cli_set_slot(cli_args *c, int slot, const char *key, const char *value);
 
-/** --free KEY:LO:HI of fit and tune: parse into fr[*nfree] and count it; returns a CLI code. */
-int cli_free_option(const char *cmd, const char *value, struct pneu_fit_free *fr, int *nfree);
+/** A parameter range KEY:LO:HI (fit's and tune's --free, sweep's --vary without :N): parse
+ * into fr[*nfree] and count it; errors name the option. Returns a CLI code. */
+int cli_free_option(const char *cmd, const char *option, const char *value,
+                    struct pneu_fit_free *fr, int *nfree);
 /** An integer option in [lo, hi]; returns a CLI code (usage error with a message). */
 int cli_count_option(const char *name, const char *value, int lo, int hi, int *out);
 /** --starts N and --max-evals N of fit and tune: CLI_NEXT if argv[*i] is neither, else a CLI
@@ -117,6 +120,9 @@ typedef struct cli_progress_state {
 } cli_progress_state;
 /** A pneu_fit_progress_fn printing cli_progress_state's lines. */
 void cli_progress(void *user, int eval, double value, double best, const double *x, int n);
+
+/** 1 if the two paths are the same text or name the same existing file. */
+int cli_same_file(const char *a, const char *b);
 
 /** Write a complete parameter file atomically and say so; returns a CLI code. */
 int cli_write_params_file(const char *path, const pneu_params *p);

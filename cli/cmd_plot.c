@@ -140,7 +140,7 @@ int cli_plot(int argc, char **argv) {
     return CLI_USAGE;
   }
   if (plot && cli_plot_check(plot, a.plot_size, NULL)) return CLI_USAGE;
-  if (plot && strcmp(plot, csv) == 0) {
+  if (plot && cli_same_file(plot, csv)) {
     cli_error("%s: output file is the input file; refusing to overwrite it", plot);
     return CLI_FAIL;
   }

@@ -173,13 +173,6 @@ static int output_writable(const char *path) {
   return e == 0;
 }
 
-/* 1 if the two paths name the same existing file. */
-static int same_file(const char *a, const char *b) {
-  struct stat sa, sb;
-  if (stat(a, &sa) != 0 || stat(b, &sb) != 0) return 0;
-  return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
-}
-
 static void summary(const pneu_params *p, const pneu_trace *tr, const pneu_result *r,
                     const char *config) {
   static const char *levels[] = {"program", "circuit"};
@@ -221,7 +214,7 @@ int cli_run(int argc, char **argv) {
   }
   const char *outs[4] = {o.a.output, o.a.plot, o.report_json, o.keep_partial ? partial : NULL};
   for (int k = 0; k < 4; ++k)
-    if (outs[k] && same_file(outs[k], o.a.config)) {
+    if (outs[k] && cli_same_file(outs[k], o.a.config)) {
       cli_error("%s: output file is the input file; refusing to overwrite it", outs[k]);
       return CLI_FAIL;
     }

@@ -18,6 +18,7 @@ static const char usage[] =
     "  plot RESULT.csv draw a trace written by run -o as a Fig. 6-style figure\n"
   "  fit CONFIG      identify unknown coefficients from targets or a measured trace\n"
   "  tune CONFIG     switching points for the shortest cycle at the required accuracy\n"
+    "  sweep CONFIG    one cycle at every point of a parameter grid, in parallel, as CSV\n"
     "  bench CONFIG... time cycles and measure accuracy against a tight reference\n"
     "\n"
     "  pneudrive <command> --help   shows the options of a command, with an example\n"
@@ -39,6 +40,7 @@ static const command commands[] = {
     {"bench", cli_bench},
     {"fit", cli_fit},
     {"tune", cli_tune},
+    {"sweep", cli_sweep},
 };
 
 void cli_error(const char *fmt, ...) {

@@ -1,7 +1,9 @@
 /* Argument parsing shared by the subcommands: one loop, one set of messages, so that the
  * options every command has (-o, --set, --free, ...) behave and fail alike everywhere. */
+#define _POSIX_C_SOURCE 200809L /* stat */
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "cli.h"
 
@@ -60,7 +62,7 @@ static int common_opt(cli_args *c, int argc, char **argv, int *i, int *missing) 
   if ((c->accept & CLI_ARG_SET) && cli_opt(argc, argv, i, "--set", NULL, &v, missing))
     return *missing ? CLI_OK : cli_add_set(c, v);
   if ((c->accept & CLI_ARG_FREE) && cli_opt(argc, argv, i, "--free", NULL, &v, missing))
-    return *missing ? CLI_OK : cli_free_option(c->cmd, v, c->fr, &c->nfree);
+    return *missing ? CLI_OK : cli_free_option(c->cmd, "--free", v, c->fr, &c->nfree);
   return CLI_NEXT;
 }
 
@@ -100,4 +102,11 @@ int cli_parse_args(cli_args *c, int argc, char **argv) {
     }
   }
   return CLI_OK;
+}
+
+int cli_same_file(const char *a, const char *b) {
+  if (strcmp(a, b) == 0) return 1;
+  struct stat sa, sb;
+  if (stat(a, &sa) != 0 || stat(b, &sb) != 0) return 0;
+  return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
 }

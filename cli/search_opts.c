@@ -6,14 +6,15 @@
 #include "pneudrive/fit.h"
 #include "pneudrive/output.h"
 
-int cli_free_option(const char *cmd, const char *value, pneu_fit_free *fr, int *nfree) {
+int cli_free_option(const char *cmd, const char *option, const char *value, pneu_fit_free *fr,
+                    int *nfree) {
   pneu_error err;
   if (*nfree >= PNEU_FIT_MAX_FREE) {
-    cli_error("%s: at most %d --free parameters", cmd, PNEU_FIT_MAX_FREE);
+    cli_error("%s: at most %d %s parameters", cmd, PNEU_FIT_MAX_FREE, option);
     return CLI_USAGE;
   }
   if (pneu_fit_parse_free(value, &fr[*nfree], &err)) {
-    cli_error("%s", err.message);
+    cli_error("%s %s", option, err.message);
     return CLI_FAIL;
   }
   ++*nfree;

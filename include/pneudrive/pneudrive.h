@@ -18,5 +18,7 @@
 #include "pneudrive/io.h"
 #include "pneudrive/report.h"
 #include "pneudrive/output.h"
+#include "pneudrive/fit.h"
+#include "pneudrive/sweep.h"
 
 #endif

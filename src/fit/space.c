@@ -12,16 +12,16 @@ pneu_status pneu_space_resolve(const pneu_params *base, const pneu_fit_free *fr,
   for (int j = 0; j < n; ++j) {
     const pneu_param_info *in = pneu_param_find(fr[j].key);
     if (!in || in->kind != PNEU_PARAM_REAL)
-      return pneu_error_set(err, PNEU_EKEY, "--free %s: not a real parameter", fr[j].key);
+      return pneu_error_set(err, PNEU_EKEY, "%s: not a real parameter", fr[j].key);
     for (int k = 0; k < j; ++k)
       if (info[k] == in)
-        return pneu_error_set(err, PNEU_EKEY, "--free %s: given twice", fr[j].key);
+        return pneu_error_set(err, PNEU_EKEY, "%s: given twice", fr[j].key);
     char range[160];
     pneu_param_range_text(in, range, sizeof range);
     if (!(fr[j].lo < fr[j].hi) || !pneu_param_in_range(in, fr[j].lo) ||
         !pneu_param_in_range(in, fr[j].hi))
       return pneu_error_set(err, PNEU_ERANGE,
-                            "--free %s: bounds [%g, %g] must be increasing and inside %s",
+                            "%s: bounds [%g, %g] must be increasing and inside %s",
                             fr[j].key, fr[j].lo, fr[j].hi, range);
     info[j] = in;
     x0[j] = *(const double *)((const char *)base + in->offset);

@@ -131,25 +131,25 @@ out:
 pneu_status pneu_fit_parse_free(const char *text, pneu_fit_free *out, pneu_error *err) {
   char buf[256];
   if (strlen(text) >= sizeof buf)
-    return pneu_error_set(err, PNEU_EINVAL, "--free %s: too long", text);
+    return pneu_error_set(err, PNEU_EINVAL, "%s: too long", text);
   strcpy(buf, text);
   char *a = strchr(buf, ':'), *b = a ? strchr(a + 1, ':') : NULL;
   if (!a || !b || strchr(b + 1, ':'))
-    return pneu_error_set(err, PNEU_EINVAL, "--free %s: expected KEY:LO:HI", text);
+    return pneu_error_set(err, PNEU_EINVAL, "%s: expected KEY:LO:HI", text);
   *a = *b = '\0';
   const pneu_param_info *in = pneu_param_find(buf);
   if (!in || in->kind != PNEU_PARAM_REAL)
-    return pneu_error_set(err, PNEU_EKEY, "--free %s: unknown or not a real parameter", buf);
+    return pneu_error_set(err, PNEU_EKEY, "%s: unknown or not a real parameter", buf);
   snprintf(out->key, sizeof out->key, "%s", buf);
   pneu_error e2;
   /* absolute values only: the configuration's p_atm is not known here */
   if (pneu_units_convert(a + 1, in->unit, 0, 101325.0, &out->lo, &e2) ||
       pneu_units_convert(b + 1, in->unit, 0, 101325.0, &out->hi, &e2))
-    return pneu_error_set(err, PNEU_EUNIT, "--free %s: %s", buf, e2.message);
+    return pneu_error_set(err, PNEU_EUNIT, "%s: %s", buf, e2.message);
   char range[160];
   pneu_param_range_text(in, range, sizeof range);
   if (!(out->lo < out->hi) || !pneu_param_in_range(in, out->lo) || !pneu_param_in_range(in, out->hi))
-    return pneu_error_set(err, PNEU_ERANGE, "--free %s: bounds [%g, %g] must be increasing and inside %s",
+    return pneu_error_set(err, PNEU_ERANGE, "%s: bounds [%g, %g] must be increasing and inside %s",
                           buf, out->lo, out->hi, range);
   return PNEU_OK;
 }

@@ -1,0 +1,238 @@
+/* pneudrive sweep: one cycle at every point of a parameter grid, in parallel, as CSV. */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "cli.h"
+#include "pneudrive/output.h"
+#include "pneudrive/sweep.h"
+
+static const char sweep_help[] =
+    "usage: pneudrive sweep CONFIG --vary KEY:LO:HI:N [--vary ...] [-o RESULT.csv] [--jobs N]\n"
+    "                       [--accuracy DL] [--set KEY=VALUE]... [-q]\n"
+    "\n"
+    "Run one positioning cycle at every point of the grid the --vary axes span (all\n"
+    "combinations, N evenly spaced values from LO to HI per axis, the last axis fastest), on\n"
+    "several threads, and write one CSV row per point: the axis values, whether the cycle\n"
+    "came to rest, the times of commands B and D and of the stop, the final position and\n"
+    "its error, the solver's steps, and the reason of a failed point. A point whose\n"
+    "combination is invalid (e.g. x_slow past x_brake) or whose cycle fails is reported in\n"
+    "its row; the others run.\n"
+    "\n"
+    "options:\n"
+    "  --vary KEY:LO:HI:N  a swept parameter, its bounds (units allowed) and number of values\n"
+    "  -o, --output FILE   write the CSV (atomically); without it only the summary is printed\n"
+    "  --jobs N            threads (default: one per processor)\n"
+    "  --accuracy DL       the summary's shortest cycle only among |error| <= DL, e.g. 0.5mm\n"
+    "  --set KEY=VALUE     override a parameter of CONFIG first (repeatable)\n"
+    "  -q, --quiet         no summary\n"
+    "\n"
+    "exit status: 0 success (also when some points failed: see their rows), 1 input or output\n"
+    "error, 2 usage error\n"
+    "\n"
+    "example:\n"
+    "  pneudrive sweep examples/paper.json --vary control.x_slow:280mm:340mm:13 \\\n"
+    "      --vary valve.supply.d:5mm:8mm:7 -o out/sweep.csv\n";
+
+typedef struct sweep_opts {
+  pneu_sweep_axis axes[PNEU_FIT_MAX_FREE];
+  int naxes;
+  int jobs;
+  double accuracy; /* [m] for the summary's shortest cycle; infinite: any */
+} sweep_opts;
+
+/* --vary KEY:LO:HI:N: N after the last colon, the rest as fit's --free. */
+static int vary_option(sweep_opts *o, const char *value) {
+  if (o->naxes >= PNEU_FIT_MAX_FREE) {
+    cli_error("sweep: at most %d --vary axes", PNEU_FIT_MAX_FREE);
+    return CLI_USAGE;
+  }
+  const char *colon = strrchr(value, ':');
+  char range[256];
+  int colons = 0;
+  for (const char *c = value; *c; ++c) colons += *c == ':';
+  if (colons != 3 || (size_t)(colon - value) >= sizeof range) {
+    cli_error("--vary: \"%s\" is not KEY:LO:HI:N (e.g. control.x_slow:280mm:340mm:13)", value);
+    return CLI_USAGE;
+  }
+  memcpy(range, value, (size_t)(colon - value));
+  range[colon - value] = '\0';
+  pneu_sweep_axis *ax = &o->axes[o->naxes];
+  int rc = cli_count_option("--vary N", colon + 1, 1, PNEU_SWEEP_MAX_POINTS, &ax->n);
+  if (rc) return rc;
+  int nfree = 0;
+  rc = cli_free_option("sweep", "--vary", range, &ax->range, &nfree);
+  if (rc) return rc;
+  ++o->naxes;
+  return CLI_OK;
+}
+
+/* sweep's own options (a cli_own_fn); c->user is the sweep_opts. */
+static int sweep_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
+  sweep_opts *o = c->user;
+  const char *v;
+  if (cli_opt(argc, argv, i, "--vary", NULL, &v, missing))
+    return *missing ? CLI_OK : vary_option(o, v);
+  if (cli_opt(argc, argv, i, "--accuracy", NULL, &v, missing)) {
+    pneu_error err;
+    if (!*missing && (pneu_units_convert(v, "m", 0, 101325.0, &o->accuracy, &err) ||
+                      !(o->accuracy > 0))) {
+      cli_error("--accuracy: \"%s\" is not a positive length (e.g. \"0.5 mm\")", v);
+      return CLI_USAGE;
+    }
+    return CLI_OK;
+  }
+  if (cli_opt(argc, argv, i, "--jobs", NULL, &v, missing))
+    return *missing ? CLI_OK : cli_count_option("--jobs", v, 1, 256, &o->jobs);
+  return CLI_NEXT;
+}
+
+typedef struct sweep_csv {
+  const sweep_opts *o;
+  const pneu_sweep_point *pt;
+  size_t n;
+} sweep_csv;
+
+/* A CSV number: %.10g, empty for NaN (a command never issued, a failed point). */
+static void csv_num(FILE *f, double v) {
+  if (isfinite(v)) fprintf(f, "%.10g", v);
+}
+
+/* A CSV text field, quoted (messages hold commas and quotes). */
+static void csv_text(FILE *f, const char *s) {
+  fputc('"', f);
+  for (; *s; ++s) {
+    if (*s == '"') fputc('"', f);
+    fputc(*s, f);
+  }
+  fputc('"', f);
+}
+
+static pneu_status write_csv(FILE *f, void *ctx, pneu_error *err) {
+  const sweep_csv *w = ctx;
+  for (int j = 0; j < w->o->naxes; ++j)
+    fprintf(f, "%s[%s],", w->o->axes[j].range.key, pneu_param_find(w->o->axes[j].range.key)->unit);
+  fputs("status,stopped,t_B_s,t_D_s,t_stop_s,x_stop_m,error_m,steps,message\n", f);
+  for (size_t i = 0; i < w->n; ++i) {
+    const pneu_sweep_point *p = &w->pt[i];
+    for (int j = 0; j < w->o->naxes; ++j) {
+      csv_num(f, p->value[j]);
+      fputc(',', f);
+    }
+    if (p->status) {
+      fprintf(f, "%s,,,,,,,,", pneu_strerror(p->status));
+      csv_text(f, p->message);
+    } else {
+      const pneu_result *r = &p->res;
+      fprintf(f, "ok,%d,", r->stopped);
+      const double v[] = {r->t_cmd[PNEU_PHASE_SLOW - 1], r->t_cmd[PNEU_PHASE_BRAKE - 1],
+                          r->t_stop, r->x_stop, r->error};
+      for (size_t k = 0; k < sizeof v / sizeof v[0]; ++k) {
+        csv_num(f, v[k]);
+        fputc(',', f);
+      }
+      fprintf(f, "%ld,", r->stats.steps);
+    }
+    fputc('\n', f);
+  }
+  if (ferror(f)) return pneu_error_set(err, PNEU_EIO, "write error");
+  return PNEU_OK;
+}
+
+/* The summary: counts, speed, and the shortest cycle that came to rest within the accuracy. */
+static void summary(const sweep_opts *o, const pneu_sweep_point *pt, size_t n, double seconds,
+                    int jobs) {
+  size_t failed = 0, moving = 0, best = n;
+  double err_lo = INFINITY, err_hi = -INFINITY;
+  for (size_t i = 0; i < n; ++i) {
+    if (pt[i].status) {
+      ++failed;
+      continue;
+    }
+    if (!pt[i].res.stopped) {
+      ++moving;
+      continue;
+    }
+    err_lo = fmin(err_lo, pt[i].res.error);
+    err_hi = fmax(err_hi, pt[i].res.error);
+    if (fabs(pt[i].res.error) <= o->accuracy &&
+        (best == n || pt[i].res.t_stop < pt[best].res.t_stop))
+      best = i;
+  }
+  printf("  %zu cycles in %.3f s on %d thread%s (%.0f cycles/s); %zu failed, %zu not at rest\n",
+         n, seconds, jobs, jobs == 1 ? "" : "s", (double)n / fmax(seconds, 1e-9), failed, moving);
+  if (isfinite(err_lo))
+    printf("  error at rest from %+.3f mm to %+.3f mm\n", 1e3 * err_lo, 1e3 * err_hi);
+  if (best == n) {
+    if (isfinite(err_lo) && isfinite(o->accuracy))
+      printf("  no cycle at rest within +-%.3g mm\n", 1e3 * o->accuracy);
+    return;
+  }
+  printf("  shortest cycle%s %.4f s (error %+.3f mm) at",
+         isfinite(o->accuracy) ? " within the accuracy" : "", pt[best].res.t_stop,
+         1e3 * pt[best].res.error);
+  for (int j = 0; j < o->naxes; ++j)
+    printf("%s %s = %.6g %s", j ? "," : "", o->axes[j].range.key, pt[best].value[j],
+           pneu_param_find(o->axes[j].range.key)->unit);
+  printf("\n");
+}
+
+int cli_sweep(int argc, char **argv) {
+  sweep_opts o = {.jobs = 0, .accuracy = INFINITY};
+  cli_args a = {.cmd = "sweep",
+                .help = sweep_help,
+                .accept = CLI_ARG_QUIET | CLI_ARG_OUTPUT | CLI_ARG_SET,
+                .own = sweep_opt,
+                .user = &o};
+  int rc = cli_parse_args(&a, argc, argv);
+  if (rc || a.help_shown) return rc;
+  if (!a.config || o.naxes == 0) {
+    cli_error("sweep: need CONFIG and at least one --vary (try pneudrive sweep --help)");
+    return CLI_USAGE;
+  }
+  if (a.output && cli_same_file(a.output, a.config)) {
+    cli_error("%s: output file is the input file; refusing to overwrite it", a.output);
+    return CLI_FAIL;
+  }
+  const size_t n = pneu_sweep_size(o.axes, o.naxes);
+  if (n == 0) {
+    cli_error("sweep: the grid has more than %d points", PNEU_SWEEP_MAX_POINTS);
+    return CLI_USAGE;
+  }
+  pneu_params p;
+  rc = cli_load(&p, a.config, a.sets, a.nsets);
+  if (rc) return rc;
+  pneu_sweep_point *pt = malloc(n * sizeof *pt);
+  if (!pt) {
+    cli_error("out of memory for %zu points", n);
+    return CLI_FAIL;
+  }
+  struct timespec t0, t1;
+  clock_gettime(CLOCK_MONOTONIC, &t0);
+  pneu_error err;
+  if (pneu_sweep_run(&p, o.axes, o.naxes, o.jobs, pt, &err)) {
+    cli_error("%s", err.message);
+    free(pt);
+    return CLI_FAIL;
+  }
+  clock_gettime(CLOCK_MONOTONIC, &t1);
+  const double seconds = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+  if (!a.quiet) {
+    printf("pneudrive sweep %s: %d axes, %zu points\n", a.config, o.naxes, n);
+    summary(&o, pt, n, seconds, pneu_sweep_jobs(o.jobs, n));
+  }
+  if (a.output) {
+    sweep_csv w = {&o, pt, n};
+    if (pneu_file_write_atomic(a.output, write_csv, &w, &err)) {
+      cli_error("%s", err.message);
+      rc = CLI_FAIL;
+    } else if (!a.quiet) {
+      printf("  wrote %s (%zu rows)\n", a.output, n);
+    }
+  }
+  free(pt);
+  return rc;
+}

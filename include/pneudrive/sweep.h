@@ -1,0 +1,61 @@
+/**
+ * @file sweep.h
+ * Parameter sweeps: one cycle at every point of a grid over a few parameters, run in parallel
+ * (one simulator per thread), for design charts and sensitivity studies. The grid is the full
+ * factorial product of the axes, the last axis varying fastest. Each point is independent: a
+ * combination that fails validation or simulation is reported in its point, the others run.
+ * Results are the same for any number of threads.
+ */
+#ifndef PNEUDRIVE_SWEEP_H
+#define PNEUDRIVE_SWEEP_H
+
+#include <stddef.h>
+
+#include "pneudrive/fit.h"
+#include "pneudrive/sim.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Most points of one sweep (about a minute of cycles on two cores). */
+#define PNEU_SWEEP_MAX_POINTS 100000
+/** Room for the message of a failed point. */
+#define PNEU_SWEEP_MESSAGE_MAX 192
+
+/** An axis: a real parameter (key and bounds as for fit, SI) and its n >= 1 values, evenly
+ * spaced from lo to hi (n = 1: lo alone). */
+typedef struct pneu_sweep_axis {
+  pneu_fit_free range;
+  int n;
+} pneu_sweep_axis;
+
+/** One point of the grid and its cycle. */
+typedef struct pneu_sweep_point {
+  double value[PNEU_FIT_MAX_FREE];       /**< the axes' values at this point, SI */
+  pneu_status status;                    /**< PNEU_OK, or why the point has no result */
+  pneu_result res;                       /**< the cycle's summary (status PNEU_OK) */
+  char message[PNEU_SWEEP_MESSAGE_MAX];  /**< what failed (status != PNEU_OK), truncated */
+} pneu_sweep_point;
+
+/** Number of points of the grid (product of the n), or 0 if an n < 1 or the product exceeds
+ * PNEU_SWEEP_MAX_POINTS. */
+size_t pneu_sweep_size(const pneu_sweep_axis *axes, int naxes);
+
+/** Threads a sweep of npoints points runs on for `jobs` (< 1: one per online processor),
+ * never more than the points. */
+int pneu_sweep_jobs(int jobs, size_t npoints);
+
+/**
+ * Run the sweep of base over the axes with `jobs` threads (< 1: one per online processor) into
+ * points[0 .. pneu_sweep_size()), each cycle without a trace. Fails as a whole only for bad
+ * axes (unknown, repeated or non-real keys, bounds outside the parameter's range, n < 1, too
+ * many points), an invalid base, or when threads or memory cannot be had.
+ */
+pneu_status pneu_sweep_run(const pneu_params *base, const pneu_sweep_axis *axes, int naxes,
+                           int jobs, pneu_sweep_point *points, pneu_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,130 @@
+/*
+ * Parameter sweeps (include/pneudrive/sweep.h). Workers take the next point from a shared
+ * atomic counter, so the load balances by itself (cycles with a late stop or a failure take
+ * longer). Each worker owns one simulator and re-parametrises it per point; points are written
+ * only by the worker that took them, so the result does not depend on the schedule.
+ */
+#define _POSIX_C_SOURCE 200809L /* sysconf, pthreads */
+#include "pneudrive/sweep.h"
+
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "fit/space.h"
+
+typedef struct sweep_job {
+  const pneu_params *base;
+  const pneu_fit_free *fr;
+  const pneu_param_info *info[PNEU_FIT_MAX_FREE];
+  const int *n;
+  int naxes;
+  size_t npoints;
+  pneu_sweep_point *points;
+  atomic_size_t next;
+} sweep_job;
+
+size_t pneu_sweep_size(const pneu_sweep_axis *axes, int naxes) {
+  size_t total = 1;
+  for (int j = 0; j < naxes; ++j) {
+    if (axes[j].n < 1 || (size_t)axes[j].n > PNEU_SWEEP_MAX_POINTS / total) return 0;
+    total *= (size_t)axes[j].n;
+  }
+  return total;
+}
+
+/* Normalised coordinates u of point i (last axis fastest): u_j = k_j / (n_j - 1). */
+static void point_coords(const sweep_job *job, size_t i, double *u) {
+  for (int j = job->naxes - 1; j >= 0; --j) {
+    const size_t n = (size_t)job->n[j], k = i % n;
+    i /= n;
+    u[j] = n > 1 ? (double)k / (double)(n - 1) : 0.0;
+  }
+}
+
+/* The point failed: its status and the start of the message (the place and the reason come
+ * first; a solver failure's state vector is what gets cut). */
+static void fail_point(pneu_sweep_point *pt, const pneu_error *err) {
+  pt->status = err->code;
+  size_t len = strlen(err->message);
+  if (len >= sizeof pt->message) len = sizeof pt->message - 1;
+  memcpy(pt->message, err->message, len);
+  pt->message[len] = '\0';
+}
+
+static void run_point(sweep_job *job, pneu_sim **sim, size_t i) {
+  pneu_sweep_point *pt = &job->points[i];
+  double u[PNEU_FIT_MAX_FREE];
+  pneu_params p;
+  pneu_error err;
+  memset(pt, 0, sizeof *pt);
+  point_coords(job, i, u);
+  pneu_space_apply(job->base, job->fr, job->info, job->naxes, u, &p);
+  for (int j = 0; j < job->naxes; ++j) pt->value[j] = *(const double *)pneu_param_ptr(&p, job->info[j]);
+  pneu_status st = *sim ? pneu_sim_set_params(*sim, &p, &err) : pneu_sim_create(sim, &p, &err);
+  if (!st) st = pneu_sim_run(*sim, NULL, &pt->res, &err);
+  if (st) fail_point(pt, &err);
+}
+
+static void *worker(void *arg) {
+  sweep_job *job = arg;
+  pneu_sim *sim = NULL;
+  for (;;) {
+    const size_t i = atomic_fetch_add(&job->next, 1);
+    if (i >= job->npoints) break;
+    run_point(job, &sim, i);
+  }
+  pneu_sim_destroy(sim);
+  return NULL;
+}
+
+int pneu_sweep_jobs(int jobs, size_t npoints) {
+  if (jobs < 1) {
+    const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+    jobs = cpus > 0 ? (int)(cpus < 256 ? cpus : 256) : 1;
+  }
+  if ((size_t)jobs > npoints) jobs = npoints > 0 ? (int)npoints : 1;
+  return jobs;
+}
+
+pneu_status pneu_sweep_run(const pneu_params *base, const pneu_sweep_axis *axes, int naxes,
+                           int jobs, pneu_sweep_point *points, pneu_error *err) {
+  if (naxes < 1 || naxes > PNEU_FIT_MAX_FREE)
+    return pneu_error_set(err, PNEU_EINVAL, "a sweep needs 1 to %d axes, not %d",
+                          PNEU_FIT_MAX_FREE, naxes);
+  pneu_status st = pneu_params_validate(base, err);
+  if (st) return st;
+  sweep_job job = {.base = base, .naxes = naxes, .points = points};
+  pneu_fit_free fr[PNEU_FIT_MAX_FREE];
+  int n[PNEU_FIT_MAX_FREE];
+  for (int j = 0; j < naxes; ++j) {
+    fr[j] = axes[j].range;
+    n[j] = axes[j].n;
+    if (n[j] < 1)
+      return pneu_error_set(err, PNEU_ERANGE, "sweep axis %s: %d values; at least 1",
+                            fr[j].key, n[j]);
+  }
+  job.fr = fr;
+  job.n = n;
+  double x0[PNEU_FIT_MAX_FREE], u0[PNEU_FIT_MAX_FREE];
+  st = pneu_space_resolve(base, fr, naxes, job.info, x0, u0, err);
+  if (st) return st;
+  job.npoints = pneu_sweep_size(axes, naxes);
+  if (job.npoints == 0)
+    return pneu_error_set(err, PNEU_ELIMIT, "the sweep has more than %d points",
+                          PNEU_SWEEP_MAX_POINTS);
+  atomic_init(&job.next, 0);
+
+  jobs = pneu_sweep_jobs(jobs, job.npoints);
+  pthread_t *tid = jobs > 1 ? malloc((size_t)(jobs - 1) * sizeof *tid) : NULL;
+  if (jobs > 1 && !tid) return pneu_error_set(err, PNEU_ENOMEM, "out of memory for %d threads", jobs);
+  int started = 0;
+  for (; started < jobs - 1; ++started)
+    if (pthread_create(&tid[started], NULL, worker, &job) != 0) break;
+  worker(&job); /* this thread works too; with no helper thread it does all the points */
+  for (int t = 0; t < started; ++t) pthread_join(tid[t], NULL);
+  free(tid);
+  return PNEU_OK;
+}

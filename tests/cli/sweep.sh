@@ -1,0 +1,72 @@
+#!/bin/sh
+# CLI: pneudrive sweep writes one CSV row per grid point (header with the axes and their units,
+# the last axis fastest), reports an invalid combination in its row, and for bad options gives
+# one located line on stderr, the documented exit status and no output file (an existing one
+# stays as it was).
+# usage: sh sweep.sh PNEUDRIVE SOURCE_DIR
+set -u
+BIN=$1
+SRC=$2
+CFG=$SRC/examples/paper.json
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fails=0
+ok() { echo "ok   $1"; }
+fail() { echo "FAIL $1"; fails=$((fails + 1)); }
+
+"$BIN" sweep "$CFG" --vary "control.x_slow:300mm:370mm:3" --vary "valve.supply.d:5mm:8mm:2" \
+  --jobs 2 -o "$T/s.csv" >"$T/out" 2>"$T/err" || fail "sweep: exit $?: $(cat "$T/err")"
+[ "$(head -1 "$T/s.csv")" = "control.x_slow[m],valve.supply.d[m],status,stopped,t_B_s,t_D_s,t_stop_s,x_stop_m,error_m,steps,message" ] &&
+  ok "header" || fail "header: $(head -1 "$T/s.csv")"
+[ "$(wc -l < "$T/s.csv")" -eq 7 ] && ok "one row per point" || fail "rows: $(wc -l < "$T/s.csv")"
+# order: x_slow outer, d inner
+[ "$(sed -n 2p "$T/s.csv" | cut -d, -f1,2)" = "0.3,0.005" ] &&
+  [ "$(sed -n 3p "$T/s.csv" | cut -d, -f1,2)" = "0.3,0.008" ] &&
+  [ "$(sed -n 4p "$T/s.csv" | cut -d, -f1,2)" = "0.335,0.005" ] && ok "last axis fastest" ||
+  fail "order: $(cut -d, -f1,2 "$T/s.csv" | tr '\n' ' ')"
+# x_slow = 0.37 m lies past x_brake: those rows carry the reason, the others ran
+[ "$(grep -c ',ok,' "$T/s.csv")" -eq 4 ] && ok "four points ran" || fail "ok rows"
+grep '^0.37,' "$T/s.csv" | grep -q 'inconsistent parameters,.*"control.x_slow: ' &&
+  ok "invalid point has its reason" || fail "invalid rows: $(grep '^0.37,' "$T/s.csv")"
+grep -q 'points' "$T/out" && grep -q 'cycles/s' "$T/out" && ok "summary" || fail "summary"
+[ ! -s "$T/err" ] && ok "nothing on stderr" || fail "stderr: $(cat "$T/err")"
+
+# --accuracy: the shortest cycle is picked among the points within it
+"$BIN" sweep "$CFG" --vary "control.x_brake:361mm:365mm:5" --accuracy 0.5mm >"$T/out" 2>&1
+err=$(sed -n 's/.*shortest cycle within the accuracy [0-9.]* s (error \([-+0-9.]*\) mm).*/\1/p' "$T/out")
+awk -v e="$err" 'BEGIN { exit !(e != "" && e <= 0.5 && e >= -0.5) }' &&
+  ok "--accuracy: shortest cycle within it (error $err mm)" || fail "--accuracy: $(cat "$T/out")"
+
+# bad CASE STATUS REGEX ARGS...: exit status, one stderr line matching, out.csv untouched
+echo precious > "$T/keep.csv"
+bad() {
+  name=$1; want=$2; re=$3; shift 3
+  "$BIN" sweep "$@" -o "$T/keep.csv" >/dev/null 2>"$T/err"
+  got=$?
+  if [ "$got" -ne "$want" ]; then fail "$name: exit $got, expected $want"; return; fi
+  if [ "$(wc -l < "$T/err")" -ne 1 ] || ! grep -Eq "$re" "$T/err"; then
+    fail "$name: stderr: $(cat "$T/err")"; return
+  fi
+  [ "$(cat "$T/keep.csv")" = precious ] || { fail "$name: output clobbered"; return; }
+  ok "$name: $(cat "$T/err")"
+}
+bad no_vary 2 'need CONFIG and at least one --vary' "$CFG"
+bad no_count 2 '^pneudrive: --vary: ".*" is not KEY:LO:HI:N' "$CFG" --vary control.x_slow:0.3:0.31
+bad zero_count 2 '^pneudrive: --vary N: "0" is not an integer' "$CFG" --vary control.x_slow:0.3:0.31:0
+bad unknown_key 1 '^pneudrive: --vary control\.nothing: unknown' "$CFG" --vary control.nothing:0:1:2
+bad bad_unit 1 '^pneudrive: --vary control\.x_slow: ' "$CFG" --vary "control.x_slow:3 bar:4 bar:2"
+bad twice 1 'control\.x_slow: given twice' "$CFG" --vary control.x_slow:0.3:0.31:2 \
+  --vary control.x_slow:0.3:0.31:2
+bad out_of_range 1 'control\.x_slow: bounds' "$CFG" --vary control.x_slow:0.3:20:2
+bad too_many 2 'more than 100000 points' "$CFG" --vary control.x_slow:0.3:0.31:1000 \
+  --vary valve.supply.d:5mm:6mm:1000
+bad bad_jobs 2 '^pneudrive: --jobs: "0" is not an integer' "$CFG" --vary control.x_slow:0.3:0.31:2 --jobs 0
+bad bad_accuracy 2 '^pneudrive: --accuracy: "-1mm" is not a positive length' "$CFG" \
+  --vary control.x_slow:0.3:0.31:2 --accuracy -1mm
+bad bad_config 1 'in\.json' "$T/in.json" --vary control.x_slow:0.3:0.31:2
+cp "$CFG" "$T/same.json"
+"$BIN" sweep "$T/same.json" --vary control.x_slow:0.3:0.31:2 -o "$T/same.json" >/dev/null 2>"$T/err"
+[ $? -eq 1 ] && cmp -s "$CFG" "$T/same.json" && ok "output = input refused" || fail "output = input"
+
+[ $fails -eq 0 ] && echo "all sweep cases passed"
+exit $fails
