@@ -12,7 +12,7 @@
 
 static const char sweep_help[] =
     "usage: pneudrive sweep CONFIG --vary KEY:LO:HI:N [--vary ...] [-o RESULT.csv] [--jobs N]\n"
-    "                       [--accuracy DL] [--set KEY=VALUE]... [-q]\n"
+    "                       [--feature NAME]... [--accuracy DL] [--set KEY=VALUE]... [-q]\n"
     "\n"
     "Run one positioning cycle at every point of the grid the --vary axes span (all\n"
     "combinations, N evenly spaced values from LO to HI per axis, the last axis fastest), on\n"
@@ -26,6 +26,11 @@ static const char sweep_help[] =
     "  --vary KEY:LO:HI:N  a swept parameter, its bounds (units allowed) and number of values\n"
     "  -o, --output FILE   write the CSV (atomically); without it only the summary is printed\n"
     "  --jobs N            threads (default: one per processor)\n"
+    "  --feature NAME      add a column with a cycle feature, as in fit's targets:\n"
+    "                      STAGE.FIELD with STAGE acceleration|steady|deceleration|positioning|\n"
+    "                      braking and FIELD t_start_s|t_end_s|v_mean_m_s|v_max_m_s|v_min_m_s|\n"
+    "                      p1_end_Pa|p2_end_Pa|p1_mean_Pa|p2_mean_Pa|x_end_m (repeatable; each\n"
+    "                      cycle is then recorded and analysed: slower)\n"
     "  --accuracy DL       the summary's shortest cycle only among |error| <= DL, e.g. 0.5mm\n"
     "  --set KEY=VALUE     override a parameter of CONFIG first (repeatable)\n"
     "  -q, --quiet         no summary\n"
@@ -42,6 +47,8 @@ typedef struct sweep_opts {
   int naxes;
   int jobs;
   double accuracy; /* [m] for the summary's shortest cycle; infinite: any */
+  const char *features[PNEU_SWEEP_MAX_FEATURES];
+  int nfeatures;
 } sweep_opts;
 
 /* --vary KEY:LO:HI:N: N after the last colon, the rest as fit's --free. */
@@ -85,6 +92,15 @@ static int sweep_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
     }
     return CLI_OK;
   }
+  if (cli_opt(argc, argv, i, "--feature", NULL, &v, missing)) {
+    if (*missing) return CLI_OK;
+    if (o->nfeatures >= PNEU_SWEEP_MAX_FEATURES) {
+      cli_error("sweep: at most %d --feature columns", PNEU_SWEEP_MAX_FEATURES);
+      return CLI_USAGE;
+    }
+    o->features[o->nfeatures++] = v;
+    return CLI_OK;
+  }
   if (cli_opt(argc, argv, i, "--jobs", NULL, &v, missing))
     return *missing ? CLI_OK : cli_count_option("--jobs", v, 1, 256, &o->jobs);
   return CLI_NEXT;
@@ -115,7 +131,9 @@ static pneu_status write_csv(FILE *f, void *ctx, pneu_error *err) {
   const sweep_csv *w = ctx;
   for (int j = 0; j < w->o->naxes; ++j)
     fprintf(f, "%s[%s],", w->o->axes[j].range.key, pneu_param_find(w->o->axes[j].range.key)->unit);
-  fputs("status,stopped,t_B_s,t_D_s,t_stop_s,x_stop_m,error_m,steps,message\n", f);
+  fputs("status,stopped,t_B_s,t_D_s,t_stop_s,x_stop_m,error_m,steps,", f);
+  for (int k = 0; k < w->o->nfeatures; ++k) fprintf(f, "%s,", w->o->features[k]);
+  fputs("message\n", f);
   for (size_t i = 0; i < w->n; ++i) {
     const pneu_sweep_point *p = &w->pt[i];
     for (int j = 0; j < w->o->naxes; ++j) {
@@ -124,6 +142,7 @@ static pneu_status write_csv(FILE *f, void *ctx, pneu_error *err) {
     }
     if (p->status) {
       fprintf(f, "%s,,,,,,,,", pneu_strerror(p->status));
+      for (int k = 0; k < w->o->nfeatures; ++k) fputc(',', f);
       csv_text(f, p->message);
     } else {
       const pneu_result *r = &p->res;
@@ -135,6 +154,10 @@ static pneu_status write_csv(FILE *f, void *ctx, pneu_error *err) {
         fputc(',', f);
       }
       fprintf(f, "%ld,", r->stats.steps);
+      for (int k = 0; k < w->o->nfeatures; ++k) {
+        csv_num(f, p->feature[k]);
+        fputc(',', f);
+      }
     }
     fputc('\n', f);
   }
@@ -213,7 +236,9 @@ int cli_sweep(int argc, char **argv) {
   struct timespec t0, t1;
   clock_gettime(CLOCK_MONOTONIC, &t0);
   pneu_error err;
-  if (pneu_sweep_run(&p, o.axes, o.naxes, o.jobs, pt, &err)) {
+  const pneu_sweep_options so = {.jobs = o.jobs, .features = o.features,
+                                 .nfeatures = o.nfeatures};
+  if (pneu_sweep_run(&p, o.axes, o.naxes, &so, pt, &err)) {
     cli_error("%s", err.message);
     free(pt);
     return CLI_FAIL;

@@ -3,7 +3,8 @@
  * order in closed form); the results do not depend on the number of threads and equal a cycle
  * run on its own (a re-parametrised simulator keeps nothing of the previous point); an invalid
  * combination fails its point only; a larger supply port brings the slow-down point B earlier
- * (strictly); bad axes fail the sweep as a whole.
+ * (strictly); stage features are those of the recorded cycle; bad axes or features fail the
+ * sweep as a whole.
  */
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
@@ -11,13 +12,15 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "pneudrive/fit.h"
 #include "pneudrive/sweep.h"
 
 /* x_slow over 0.30..0.37 m (0.37 m is past x_brake: invalid), supply diameter over 5..8 mm */
 static const pneu_sweep_axis grid[2] = {{{"control.x_slow", 0.30, 0.37}, 3},
                                         {{"valve.supply.d", 0.005, 0.008}, 4}};
 
-static pneu_sweep_point *sweep(const pneu_sweep_axis *ax, int nax, int jobs) {
+static pneu_sweep_point *sweep_features(const pneu_sweep_axis *ax, int nax, int jobs,
+                                        const char *const *features, int nfeatures) {
   pneu_params p;
   load_example(&p, "paper.json");
   const size_t n = pneu_sweep_size(ax, nax);
@@ -25,11 +28,16 @@ static pneu_sweep_point *sweep(const pneu_sweep_axis *ax, int nax, int jobs) {
   pneu_sweep_point *pt = calloc(n, sizeof *pt);
   assert_non_null(pt);
   pneu_error err;
-  if (pneu_sweep_run(&p, ax, nax, jobs, pt, &err)) {
+  const pneu_sweep_options opt = {.jobs = jobs, .features = features, .nfeatures = nfeatures};
+  if (pneu_sweep_run(&p, ax, nax, &opt, pt, &err)) {
     print_error("%s\n", err.message);
     fail();
   }
   return pt;
+}
+
+static pneu_sweep_point *sweep(const pneu_sweep_axis *ax, int nax, int jobs) {
+  return sweep_features(ax, nax, jobs, NULL, 0);
 }
 
 static void grid_values_and_order(void **state) {
@@ -98,6 +106,39 @@ static void larger_supply_earlier_slow_down(void **state) {
   free(pt);
 }
 
+/* Stage features: those of a recorded cycle, run on its own (bit for bit); an absent stage NaN. */
+static void features_of_recorded_cycles(void **state) {
+  (void)state;
+  static const char *const names[] = {"steady.v_mean_m_s", "positioning.t_end_s",
+                                      "deceleration.p2_end_Pa", "final.t_stop_s"};
+  const pneu_sweep_axis d[1] = {{{"control.x_brake", 0.359, 0.363}, 3}};
+  pneu_sweep_point *pt = sweep_features(d, 1, 2, names, 4);
+  pneu_params base;
+  load_example(&base, "paper.json");
+  for (int k = 0; k < 3; ++k) {
+    assert_int_equal(pt[k].status, PNEU_OK);
+    pneu_params p = base;
+    p.control.x_brake = pt[k].value[0];
+    pneu_trace tr;
+    pneu_result r;
+    run_cycle(&p, &tr, &r);
+    for (int f = 0; f < 4; ++f) {
+      double v;
+      int present;
+      assert_int_equal(pneu_fit_feature(names[f], &tr, &r, &v, &present), PNEU_OK);
+      if (present)
+        assert_true(pt[k].feature[f] == v);
+      else
+        assert_true(isnan(pt[k].feature[f]));
+    }
+    pneu_trace_free(&tr);
+  }
+  /* the positioning stage ends at D, which comes later the further the brake point */
+  assert_lt(pt[0].feature[1], pt[1].feature[1]);
+  assert_lt(pt[1].feature[1], pt[2].feature[1]);
+  free(pt);
+}
+
 static void bad_axes(void **state) {
   (void)state;
   pneu_params p;
@@ -105,18 +146,24 @@ static void bad_axes(void **state) {
   pneu_sweep_point pt[4];
   pneu_error err;
   const pneu_sweep_axis unknown[1] = {{{"control.nothing", 0, 1}, 2}};
-  assert_int_equal(pneu_sweep_run(&p, unknown, 1, 1, pt, &err), PNEU_EKEY);
+  const pneu_sweep_options one = {.jobs = 1};
+  assert_int_equal(pneu_sweep_run(&p, unknown, 1, &one, pt, &err), PNEU_EKEY);
   const pneu_sweep_axis twice[2] = {{{"control.x_slow", 0.3, 0.31}, 2},
                                     {{"control.x_slow", 0.3, 0.31}, 2}};
-  assert_int_equal(pneu_sweep_run(&p, twice, 2, 1, pt, &err), PNEU_EKEY);
+  assert_int_equal(pneu_sweep_run(&p, twice, 2, &one, pt, &err), PNEU_EKEY);
   assert_non_null(strstr(err.message, "control.x_slow"));
   const pneu_sweep_axis none[1] = {{{"control.x_slow", 0.3, 0.31}, 0}};
   assert_int_equal(pneu_sweep_size(none, 1), 0);
-  assert_int_equal(pneu_sweep_run(&p, none, 1, 1, pt, &err), PNEU_ERANGE);
+  assert_int_equal(pneu_sweep_run(&p, none, 1, &one, pt, &err), PNEU_ERANGE);
   const pneu_sweep_axis huge[2] = {{{"control.x_slow", 0.3, 0.31}, 1000},
                                    {{"valve.supply.d", 0.005, 0.006}, 1000}};
   assert_int_equal(pneu_sweep_size(huge, 2), 0);
-  assert_int_equal(pneu_sweep_run(&p, huge, 2, 1, pt, &err), PNEU_ELIMIT);
+  assert_int_equal(pneu_sweep_run(&p, huge, 2, &one, pt, &err), PNEU_ELIMIT);
+  static const char *const bad_feature[] = {"steady.speed"};
+  const pneu_sweep_options feat = {.jobs = 1, .features = bad_feature, .nfeatures = 1};
+  const pneu_sweep_axis ok_axis[1] = {{{"control.x_slow", 0.3, 0.31}, 2}};
+  assert_int_equal(pneu_sweep_run(&p, ok_axis, 1, &feat, pt, &err), PNEU_EKEY);
+  assert_non_null(strstr(err.message, "steady.speed"));
 }
 
 int main(void) {
@@ -125,6 +172,7 @@ int main(void) {
       cmocka_unit_test(invalid_point_fails_alone),
       cmocka_unit_test(independent_of_threads_and_order),
       cmocka_unit_test(larger_supply_earlier_slow_down),
+      cmocka_unit_test(features_of_recorded_cycles),
       cmocka_unit_test(bad_axes),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

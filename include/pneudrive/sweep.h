@@ -22,6 +22,8 @@ extern "C" {
 #define PNEU_SWEEP_MAX_POINTS 100000
 /** Room for the message of a failed point. */
 #define PNEU_SWEEP_MESSAGE_MAX 192
+/** Most cycle features evaluated per point. */
+#define PNEU_SWEEP_MAX_FEATURES 16
 
 /** An axis: a real parameter (key and bounds as for fit, SI) and its n >= 1 values, evenly
  * spaced from lo to hi (n = 1: lo alone). */
@@ -30,12 +32,25 @@ typedef struct pneu_sweep_axis {
   int n;
 } pneu_sweep_axis;
 
+/** How to run a sweep. */
+typedef struct pneu_sweep_options {
+  int jobs;                    /**< threads; < 1: one per online processor */
+  const char *const *features; /**< cycle features per point (names as for pneu_fit_feature:
+                                    "steady.v_mean_m_s", "final.t_stop_s", ...), or NULL */
+  int nfeatures;               /**< 0 to PNEU_SWEEP_MAX_FEATURES; stage features need a trace
+                                    per point (recorded and analysed by each thread: slower;
+                                    the output instants then also shape the solver's steps, so
+                                    results agree with an untraced run to the tolerance) */
+} pneu_sweep_options;
+
 /** One point of the grid and its cycle. */
 typedef struct pneu_sweep_point {
-  double value[PNEU_FIT_MAX_FREE];       /**< the axes' values at this point, SI */
-  pneu_status status;                    /**< PNEU_OK, or why the point has no result */
-  pneu_result res;                       /**< the cycle's summary (status PNEU_OK) */
-  char message[PNEU_SWEEP_MESSAGE_MAX];  /**< what failed (status != PNEU_OK), truncated */
+  double value[PNEU_FIT_MAX_FREE];        /**< the axes' values at this point, SI */
+  pneu_status status;                     /**< PNEU_OK, or why the point has no result */
+  pneu_result res;                        /**< the cycle's summary (status PNEU_OK) */
+  double feature[PNEU_SWEEP_MAX_FEATURES]; /**< the features asked for, SI; NaN where the stage
+                                               is absent (or the point failed) */
+  char message[PNEU_SWEEP_MESSAGE_MAX];   /**< what failed (status != PNEU_OK), truncated */
 } pneu_sweep_point;
 
 /** Number of points of the grid (product of the n), or 0 if an n < 1 or the product exceeds
@@ -46,14 +61,19 @@ size_t pneu_sweep_size(const pneu_sweep_axis *axes, int naxes);
  * never more than the points. */
 int pneu_sweep_jobs(int jobs, size_t npoints);
 
+/** The default options: one thread per processor, no features. */
+pneu_sweep_options pneu_sweep_default_options(void);
+
 /**
- * Run the sweep of base over the axes with `jobs` threads (< 1: one per online processor) into
- * points[0 .. pneu_sweep_size()), each cycle without a trace. Fails as a whole only for bad
- * axes (unknown, repeated or non-real keys, bounds outside the parameter's range, n < 1, too
- * many points), an invalid base, or when threads or memory cannot be had.
+ * Run the sweep of base over the axes into points[0 .. pneu_sweep_size()) (opt NULL: the
+ * defaults). Without stage features each cycle runs without a trace. Fails as a whole only for
+ * bad axes (unknown, repeated or non-real keys, bounds outside the parameter's range, n < 1,
+ * too many points), an unknown feature, an invalid base, or when threads or memory cannot be
+ * had.
  */
 pneu_status pneu_sweep_run(const pneu_params *base, const pneu_sweep_axis *axes, int naxes,
-                           int jobs, pneu_sweep_point *points, pneu_error *err);
+                           const pneu_sweep_options *opt, pneu_sweep_point *points,
+                           pneu_error *err);
 
 #ifdef __cplusplus
 }

@@ -13,6 +13,10 @@
 #include <string.h>
 #include <unistd.h>
 
+#include <math.h>
+
+#include "pneudrive/report.h"
+#include "fit/features.h"
 #include "fit/space.h"
 
 typedef struct sweep_job {
@@ -23,6 +27,9 @@ typedef struct sweep_job {
   int naxes;
   size_t npoints;
   pneu_sweep_point *points;
+  const char *const *features;
+  int nfeatures;
+  int need_trace; /* a stage feature is asked for */
   atomic_size_t next;
 } sweep_job;
 
@@ -54,28 +61,49 @@ static void fail_point(pneu_sweep_point *pt, const pneu_error *err) {
   pt->message[len] = '\0';
 }
 
-static void run_point(sweep_job *job, pneu_sim **sim, size_t i) {
+/* The features of a cycle that ran; tr NULL when none of them needs a trace. */
+static void point_features(const sweep_job *job, pneu_sweep_point *pt, const pneu_trace *tr) {
+  pneu_report rep;
+  pneu_error err;
+  const int have = tr && pneu_report_analyse(tr, NULL, &rep, &err) == PNEU_OK;
+  for (int k = 0; k < job->nfeatures; ++k) {
+    int present;
+    double v;
+    pneu_fit_feature_of(job->features[k], tr, have ? &rep : NULL, &pt->res, &v, &present);
+    pt->feature[k] = present ? v : NAN;
+  }
+}
+
+static void run_point(sweep_job *job, pneu_sim **sim, pneu_trace *tr, size_t i) {
   pneu_sweep_point *pt = &job->points[i];
   double u[PNEU_FIT_MAX_FREE];
   pneu_params p;
   pneu_error err;
   memset(pt, 0, sizeof *pt);
+  for (int k = 0; k < PNEU_SWEEP_MAX_FEATURES; ++k) pt->feature[k] = NAN;
   point_coords(job, i, u);
   pneu_space_apply(job->base, job->fr, job->info, job->naxes, u, &p);
   for (int j = 0; j < job->naxes; ++j) pt->value[j] = *(const double *)pneu_param_ptr(&p, job->info[j]);
   pneu_status st = *sim ? pneu_sim_set_params(*sim, &p, &err) : pneu_sim_create(sim, &p, &err);
-  if (!st) st = pneu_sim_run(*sim, NULL, &pt->res, &err);
-  if (st) fail_point(pt, &err);
+  if (tr) pneu_trace_clear(tr);
+  if (!st) st = pneu_sim_run(*sim, tr, &pt->res, &err);
+  if (st)
+    fail_point(pt, &err);
+  else
+    point_features(job, pt, tr);
 }
 
 static void *worker(void *arg) {
   sweep_job *job = arg;
   pneu_sim *sim = NULL;
+  pneu_trace tr;
+  pneu_trace_init(&tr);
   for (;;) {
     const size_t i = atomic_fetch_add(&job->next, 1);
     if (i >= job->npoints) break;
-    run_point(job, &sim, i);
+    run_point(job, &sim, job->need_trace ? &tr : NULL, i);
   }
+  pneu_trace_free(&tr);
   pneu_sim_destroy(sim);
   return NULL;
 }
@@ -89,14 +117,33 @@ int pneu_sweep_jobs(int jobs, size_t npoints) {
   return jobs;
 }
 
+pneu_sweep_options pneu_sweep_default_options(void) {
+  return (pneu_sweep_options){.jobs = 0, .features = NULL, .nfeatures = 0};
+}
+
 pneu_status pneu_sweep_run(const pneu_params *base, const pneu_sweep_axis *axes, int naxes,
-                           int jobs, pneu_sweep_point *points, pneu_error *err) {
+                           const pneu_sweep_options *opt, pneu_sweep_point *points,
+                           pneu_error *err) {
+  const pneu_sweep_options o = opt ? *opt : pneu_sweep_default_options();
   if (naxes < 1 || naxes > PNEU_FIT_MAX_FREE)
     return pneu_error_set(err, PNEU_EINVAL, "a sweep needs 1 to %d axes, not %d",
                           PNEU_FIT_MAX_FREE, naxes);
   pneu_status st = pneu_params_validate(base, err);
   if (st) return st;
-  sweep_job job = {.base = base, .naxes = naxes, .points = points};
+  sweep_job job = {.base = base, .naxes = naxes, .points = points, .features = o.features,
+                   .nfeatures = o.nfeatures};
+  if (o.nfeatures < 0 || o.nfeatures > PNEU_SWEEP_MAX_FEATURES || (o.nfeatures && !o.features))
+    return pneu_error_set(err, PNEU_EINVAL, "a sweep evaluates 0 to %d features, not %d",
+                          PNEU_SWEEP_MAX_FEATURES, o.nfeatures);
+  for (int k = 0; k < o.nfeatures; ++k) {
+    double v;
+    int present;
+    if (pneu_fit_feature_of(o.features[k], NULL, NULL, NULL, &v, &present) == PNEU_EKEY)
+      return pneu_error_set(err, PNEU_EKEY, "unknown cycle feature \"%s\" (e.g. "
+                            "steady.v_mean_m_s, positioning.t_end_s, final.t_stop_s)",
+                            o.features[k]);
+    if (strncmp(o.features[k], "final.", 6) != 0) job.need_trace = 1;
+  }
   pneu_fit_free fr[PNEU_FIT_MAX_FREE];
   int n[PNEU_FIT_MAX_FREE];
   for (int j = 0; j < naxes; ++j) {
@@ -117,7 +164,7 @@ pneu_status pneu_sweep_run(const pneu_params *base, const pneu_sweep_axis *axes,
                           PNEU_SWEEP_MAX_POINTS);
   atomic_init(&job.next, 0);
 
-  jobs = pneu_sweep_jobs(jobs, job.npoints);
+  const int jobs = pneu_sweep_jobs(o.jobs, job.npoints);
   pthread_t *tid = jobs > 1 ? malloc((size_t)(jobs - 1) * sizeof *tid) : NULL;
   if (jobs > 1 && !tid) return pneu_error_set(err, PNEU_ENOMEM, "out of memory for %d threads", jobs);
   int started = 0;
