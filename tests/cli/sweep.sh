@@ -31,6 +31,15 @@ grep '^0.37,' "$T/s.csv" | grep -q 'inconsistent parameters,.*"control.x_slow: '
 grep -q 'points' "$T/out" && grep -q 'cycles/s' "$T/out" && ok "summary" || fail "summary"
 [ ! -s "$T/err" ] && ok "nothing on stderr" || fail "stderr: $(cat "$T/err")"
 
+# --feature: stage features as columns, before the message
+"$BIN" sweep "$CFG" --vary "control.x_brake:359mm:363mm:2" --feature steady.v_mean_m_s \
+  --feature positioning.t_end_s -q -o "$T/f.csv" 2>"$T/err" || fail "--feature: $(cat "$T/err")"
+head -1 "$T/f.csv" | grep -q ',steps,steady.v_mean_m_s,positioning.t_end_s,message$' &&
+  ok "--feature columns" || fail "--feature header: $(head -1 "$T/f.csv")"
+# the positioning stage ends at D: the feature equals the t_D_s column
+awk -F, 'NR > 1 { if ($5 != $11) bad = 1 } END { exit bad }' "$T/f.csv" &&
+  ok "positioning.t_end_s = t_D_s" || fail "features: $(cat "$T/f.csv")"
+
 # --accuracy: the shortest cycle is picked among the points within it
 "$BIN" sweep "$CFG" --vary "control.x_brake:361mm:365mm:5" --accuracy 0.5mm >"$T/out" 2>&1
 err=$(sed -n 's/.*shortest cycle within the accuracy [0-9.]* s (error \([-+0-9.]*\) mm).*/\1/p' "$T/out")
@@ -63,6 +72,8 @@ bad too_many 2 'more than 100000 points' "$CFG" --vary control.x_slow:0.3:0.31:1
 bad bad_jobs 2 '^pneudrive: --jobs: "0" is not an integer' "$CFG" --vary control.x_slow:0.3:0.31:2 --jobs 0
 bad bad_accuracy 2 '^pneudrive: --accuracy: "-1mm" is not a positive length' "$CFG" \
   --vary control.x_slow:0.3:0.31:2 --accuracy -1mm
+bad bad_feature 1 'unknown cycle feature "steady.speed"' "$CFG" \
+  --vary control.x_slow:0.3:0.31:2 --feature steady.speed
 bad bad_config 1 'in\.json' "$T/in.json" --vary control.x_slow:0.3:0.31:2
 cp "$CFG" "$T/same.json"
 "$BIN" sweep "$T/same.json" --vary control.x_slow:0.3:0.31:2 -o "$T/same.json" >/dev/null 2>"$T/err"
