@@ -121,6 +121,10 @@ typedef struct cli_progress_state {
 /** A pneu_fit_progress_fn printing cli_progress_state's lines. */
 void cli_progress(void *user, int eval, double value, double best, const double *x, int n);
 
+/** 1 if path can be written (not a directory, its directory exists and is writable); else
+ * prints why and returns 0. Checked before a simulation, so that no run is lost. */
+int cli_output_writable(const char *path);
+
 /** 1 if the two paths are the same text or name the same existing file. */
 int cli_same_file(const char *a, const char *b);
 

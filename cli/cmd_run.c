@@ -2,12 +2,10 @@
 #define _POSIX_C_SOURCE 200809L
 #include <sys/stat.h>
 #include <ctype.h>
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 #include "cli.h"
 
@@ -151,28 +149,6 @@ static int partial_path(const char *out, char *buf, size_t size) {
   return n > 0 && (size_t)n < size;
 }
 
-/* An output that cannot be written fails before the simulation: nothing written, no run lost. */
-static int output_writable(const char *path) {
-  struct stat sb;
-  size_t n = strlen(path);
-  if (n == 0 || path[n - 1] == '/' || (stat(path, &sb) == 0 && S_ISDIR(sb.st_mode))) {
-    cli_error("%s: cannot write: the path names a directory", path);
-    return 0;
-  }
-  char dir[4096];
-  const char *slash = strrchr(path, '/');
-  if (!slash)
-    snprintf(dir, sizeof dir, ".");
-  else
-    snprintf(dir, sizeof dir, "%.*s", slash == path ? 1 : (int)(slash - path), path);
-  int e = stat(dir, &sb) != 0               ? errno
-          : !S_ISDIR(sb.st_mode)            ? ENOTDIR
-          : access(dir, W_OK | X_OK) != 0   ? errno
-                                            : 0;
-  if (e) cli_error("%s: cannot write: %s: %s", path, dir, strerror(e));
-  return e == 0;
-}
-
 static void summary(const pneu_params *p, const pneu_trace *tr, const pneu_result *r,
                     const char *config) {
   static const char *levels[] = {"program", "circuit"};
@@ -219,7 +195,7 @@ int cli_run(int argc, char **argv) {
       return CLI_FAIL;
     }
   for (int k = 0; k < 4; ++k)
-    if (outs[k] && !output_writable(outs[k])) return CLI_FAIL;
+    if (outs[k] && !cli_output_writable(outs[k])) return CLI_FAIL;
   pneu_error err;
   pneu_sim *sim;
   if (pneu_sim_create(&sim, &p, &err)) {

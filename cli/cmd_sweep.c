@@ -220,6 +220,7 @@ int cli_sweep(int argc, char **argv) {
     cli_error("%s: output file is the input file; refusing to overwrite it", a.output);
     return CLI_FAIL;
   }
+  if (a.output && !cli_output_writable(a.output)) return CLI_FAIL;
   const size_t n = pneu_sweep_size(o.axes, o.naxes);
   if (n == 0) {
     cli_error("sweep: the grid has more than %d points", PNEU_SWEEP_MAX_POINTS);

@@ -1,9 +1,11 @@
 /* Argument parsing shared by the subcommands: one loop, one set of messages, so that the
  * options every command has (-o, --set, --free, ...) behave and fail alike everywhere. */
 #define _POSIX_C_SOURCE 200809L /* stat */
+#include <errno.h>
 #include <stdio.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "cli.h"
 
@@ -109,4 +111,25 @@ int cli_same_file(const char *a, const char *b) {
   struct stat sa, sb;
   if (stat(a, &sa) != 0 || stat(b, &sb) != 0) return 0;
   return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+int cli_output_writable(const char *path) {
+  struct stat sb;
+  size_t n = strlen(path);
+  if (n == 0 || path[n - 1] == '/' || (stat(path, &sb) == 0 && S_ISDIR(sb.st_mode))) {
+    cli_error("%s: cannot write: the path names a directory", path);
+    return 0;
+  }
+  char dir[4096];
+  const char *slash = strrchr(path, '/');
+  if (!slash)
+    snprintf(dir, sizeof dir, ".");
+  else
+    snprintf(dir, sizeof dir, "%.*s", slash == path ? 1 : (int)(slash - path), path);
+  int e = stat(dir, &sb) != 0               ? errno
+          : !S_ISDIR(sb.st_mode)            ? ENOTDIR
+          : access(dir, W_OK | X_OK) != 0   ? errno
+                                            : 0;
+  if (e) cli_error("%s: cannot write: %s: %s", path, dir, strerror(e));
+  return e == 0;
 }

@@ -7,13 +7,12 @@
 #define _POSIX_C_SOURCE 200809L /* sysconf, pthreads */
 #include "pneudrive/sweep.h"
 
+#include <math.h>
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
-
-#include <math.h>
 
 #include "pneudrive/report.h"
 #include "fit/features.h"
@@ -53,8 +52,8 @@ static void point_coords(const sweep_job *job, size_t i, double *u) {
 
 /* The point failed: its status and the start of the message (the place and the reason come
  * first; a solver failure's state vector is what gets cut). */
-static void fail_point(pneu_sweep_point *pt, const pneu_error *err) {
-  pt->status = err->code;
+static void fail_point(pneu_sweep_point *pt, pneu_status st, const pneu_error *err) {
+  pt->status = st;
   size_t len = strlen(err->message);
   if (len >= sizeof pt->message) len = sizeof pt->message - 1;
   memcpy(pt->message, err->message, len);
@@ -83,12 +82,13 @@ static void run_point(sweep_job *job, pneu_sim **sim, pneu_trace *tr, size_t i) 
   for (int k = 0; k < PNEU_SWEEP_MAX_FEATURES; ++k) pt->feature[k] = NAN;
   point_coords(job, i, u);
   pneu_space_apply(job->base, job->fr, job->info, job->naxes, u, &p);
-  for (int j = 0; j < job->naxes; ++j) pt->value[j] = *(const double *)pneu_param_ptr(&p, job->info[j]);
+  for (int j = 0; j < job->naxes; ++j)
+    pt->value[j] = *(const double *)pneu_param_ptr(&p, job->info[j]);
   pneu_status st = *sim ? pneu_sim_set_params(*sim, &p, &err) : pneu_sim_create(sim, &p, &err);
   if (tr) pneu_trace_clear(tr);
   if (!st) st = pneu_sim_run(*sim, tr, &pt->res, &err);
   if (st)
-    fail_point(pt, &err);
+    fail_point(pt, st, &err);
   else
     point_features(job, pt, tr);
 }
@@ -166,7 +166,8 @@ pneu_status pneu_sweep_run(const pneu_params *base, const pneu_sweep_axis *axes,
 
   const int jobs = pneu_sweep_jobs(o.jobs, job.npoints);
   pthread_t *tid = jobs > 1 ? malloc((size_t)(jobs - 1) * sizeof *tid) : NULL;
-  if (jobs > 1 && !tid) return pneu_error_set(err, PNEU_ENOMEM, "out of memory for %d threads", jobs);
+  if (jobs > 1 && !tid)
+    return pneu_error_set(err, PNEU_ENOMEM, "out of memory for %d threads", jobs);
   int started = 0;
   for (; started < jobs - 1; ++started)
     if (pthread_create(&tid[started], NULL, worker, &job) != 0) break;

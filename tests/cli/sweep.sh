@@ -75,6 +75,9 @@ bad bad_accuracy 2 '^pneudrive: --accuracy: "-1mm" is not a positive length' "$C
 bad bad_feature 1 'unknown cycle feature "steady.speed"' "$CFG" \
   --vary control.x_slow:0.3:0.31:2 --feature steady.speed
 bad bad_config 1 'in\.json' "$T/in.json" --vary control.x_slow:0.3:0.31:2
+"$BIN" sweep "$CFG" --vary control.x_slow:0.3:0.31:2 -o "$T/no/such/dir/s.csv" >"$T/out" 2>"$T/err"
+[ $? -eq 1 ] && [ "$(wc -l < "$T/err")" -eq 1 ] && grep -q 'cannot write' "$T/err" && [ ! -s "$T/out" ] &&
+  ok "unwritable output refused before the sweep: $(cat "$T/err")" || fail "unwritable: $(cat "$T/err")"
 cp "$CFG" "$T/same.json"
 "$BIN" sweep "$T/same.json" --vary control.x_slow:0.3:0.31:2 -o "$T/same.json" >/dev/null 2>"$T/err"
 [ $? -eq 1 ] && cmp -s "$CFG" "$T/same.json" && ok "output = input refused" || fail "output = input"
