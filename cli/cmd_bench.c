@@ -339,6 +339,11 @@ int cli_bench(int argc, char **argv) {
     cli_error("bench: out of memory");
     return CLI_FAIL;
   }
+  if (o.a.output && !cli_output_writable(o.a.output)) {
+    free(rows);
+    free(times);
+    return CLI_FAIL;
+  }
   int nrows = 0;
   pneu_trace ref, cmp;
   pneu_trace_init(&ref);

@@ -154,12 +154,22 @@ a=$("$BIN" run "$T/empty.json" | grep 'stopped at')
 b=$("$BIN" run "$T/ex.json" | grep 'stopped at')
 [ -n "$a" ] && [ "$a" = "$b" ] && ok "example = defaults when run" || fail "example run: '$b' vs '$a'"
 
-for c in run check params plot; do
+for c in run check params plot fit tune bench sweep; do
   if "$BIN" $c --help | grep -q '^  pneudrive '; then ok "$c --help has an example"
   else fail "$c --help: no example"; fi
 done
-"$BIN" --help | grep -q 'plot' || fail "--help does not list plot"
+for c in plot fit tune bench sweep; do
+  "$BIN" --help | grep -q "^  $c " || fail "--help does not list $c"
+done
 "$BIN" run --help | grep -q 'units\|"40 mm"' || fail "run --help does not mention units"
 
+# fit, tune and bench refuse an unwritable -o before their (long) work
+for args in "fit $CFG --free valve.supply.d:5mm:7mm --targets $SRC/examples/paper_targets.json" \
+            "tune $CFG --free control.x_slow:0.3:0.34" "bench $CFG --repeat 2"; do
+  # shellcheck disable=SC2086
+  "$BIN" $args -o "$T/no/such/dir/x.json" >"$T/out" 2>"$T/err"
+  [ $? -eq 1 ] && grep -q 'cannot write' "$T/err" && [ ! -s "$T/out" ] &&
+    ok "${args%% *}: unwritable -o refused first" || fail "${args%% *} unwritable: $(cat "$T/err")"
+done
 [ "$fails" -eq 0 ] || { echo "$fails failure(s)"; exit 1; }
 echo "all passed"
