@@ -16,6 +16,7 @@ import csv
 import json
 import os
 import subprocess
+import time
 import sys
 import tempfile
 
@@ -178,6 +179,15 @@ def main():
                    f"{bdf['max_dx_m']:.2e} m"))
     for what, ok, val in checks:
         print(f"  [{'met ' if ok else 'MISS'}] {what}: {val}")
+
+    # throughput of a parameter sweep on all cores (900 untraced cycles, wall clock)
+    sweep_csv = os.path.join(a.out, "sweep.csv")
+    t0 = time.perf_counter()
+    run([a.pneudrive, "sweep", paper, "--vary", "control.x_slow:280mm:345mm:30",
+         "--vary", "control.x_brake:346mm:366mm:30", "-q", "-o", sweep_csv])
+    wall = time.perf_counter() - t0
+    print(f"\nsweep, 30 x 30 grid of x_slow x x_brake on {os.cpu_count()} cores: 900 cycles in "
+          f"{wall:.2f} s, {900 / wall:.0f} cycles/s (process start and CSV included)")
     print(f"\nresults: {os.path.relpath(a.out, ROOT)}/")
 
 
