@@ -12,7 +12,8 @@
 
 static const char sweep_help[] =
     "usage: pneudrive sweep CONFIG --vary KEY:LO:HI:N [--vary ...] [-o RESULT.csv] [--jobs N]\n"
-    "                       [--feature NAME]... [--accuracy DL] [--set KEY=VALUE]... [-q]\n"
+    "                       [--feature NAME]... [--accuracy DL] [--plot FILE [--plot-size WxH]]\n"
+    "                       [--set KEY=VALUE]... [-q]\n"
     "\n"
     "Run one positioning cycle at every point of the grid the --vary axes span (all\n"
     "combinations, N evenly spaced values from LO to HI per axis, the last axis fastest), on\n"
@@ -32,6 +33,13 @@ static const char sweep_help[] =
     "                      p1_end_Pa|p2_end_Pa|p1_mean_Pa|p2_mean_Pa|x_end_m (repeatable; each\n"
     "                      cycle is then recorded and analysed: slower)\n"
     "  --accuracy DL       the summary's shortest cycle only among |error| <= DL, e.g. 0.5mm\n"
+    "  --plot FILE         draw a design chart, FILE.png (1600x1200), FILE.svg or FILE.pdf:\n"
+    "                      1 axis: cycle time at rest t_stop [s] (left) and positioning error\n"
+    "                      [mm] (right) against the axis, the +-DL band of --accuracy shaded;\n"
+    "                      2 axes: map of t_stop (first axis on x, second on y) with a colour\n"
+    "                      bar and, with --accuracy, the contour |error| = DL; points not at\n"
+    "                      rest or failed in grey, the shortest cycle marked (1 or 2 --vary)\n"
+    "  --plot-size WxH     plot size in pixels (PNG, SVG) or points (PDF)\n"
     "  --set KEY=VALUE     override a parameter of CONFIG first (repeatable)\n"
     "  -q, --quiet         no summary\n"
     "\n"
@@ -40,7 +48,9 @@ static const char sweep_help[] =
     "\n"
     "example:\n"
     "  pneudrive sweep examples/paper.json --vary control.x_slow:280mm:340mm:13 \\\n"
-    "      --vary valve.supply.d:5mm:8mm:7 -o out/sweep.csv\n";
+    "      --vary valve.supply.d:5mm:8mm:7 -o out/sweep.csv\n"
+    "  pneudrive sweep examples/paper.json --vary control.x_slow:280mm:345mm:14 \\\n"
+    "      --vary control.x_brake:346mm:366mm:11 --accuracy 0.5mm --plot out/sweep.png\n";
 
 typedef struct sweep_opts {
   pneu_sweep_axis axes[PNEU_FIT_MAX_FREE];
@@ -207,7 +217,7 @@ int cli_sweep(int argc, char **argv) {
   sweep_opts o = {.jobs = 0, .accuracy = INFINITY};
   cli_args a = {.cmd = "sweep",
                 .help = sweep_help,
-                .accept = CLI_ARG_QUIET | CLI_ARG_OUTPUT | CLI_ARG_SET,
+                .accept = CLI_ARG_QUIET | CLI_ARG_OUTPUT | CLI_ARG_SET | CLI_ARG_PLOT,
                 .own = sweep_opt,
                 .user = &o};
   int rc = cli_parse_args(&a, argc, argv);
@@ -216,11 +226,27 @@ int cli_sweep(int argc, char **argv) {
     cli_error("sweep: need CONFIG and at least one --vary (try pneudrive sweep --help)");
     return CLI_USAGE;
   }
-  if (a.output && cli_same_file(a.output, a.config)) {
-    cli_error("%s: output file is the input file; refusing to overwrite it", a.output);
-    return CLI_FAIL;
+  if (a.plot_size && !a.plot) {
+    cli_error("sweep: --plot-size needs --plot FILE");
+    return CLI_USAGE;
   }
-  if (a.output && !cli_output_writable(a.output)) return CLI_FAIL;
+  if (a.plot && o.naxes > 2) {
+    cli_error("sweep: --plot draws 1 or 2 --vary axes, not %d", o.naxes);
+    return CLI_USAGE;
+  }
+  if (a.plot && cli_plot_check(a.plot, a.plot_size, NULL)) return CLI_USAGE;
+  if (a.plot && a.output && strcmp(a.plot, a.output) == 0) {
+    cli_error("sweep: %s is given for two outputs", a.plot);
+    return CLI_USAGE;
+  }
+  const char *outs[2] = {a.output, a.plot};
+  for (int k = 0; k < 2; ++k)
+    if (outs[k] && cli_same_file(outs[k], a.config)) {
+      cli_error("%s: output file is the input file; refusing to overwrite it", outs[k]);
+      return CLI_FAIL;
+    }
+  for (int k = 0; k < 2; ++k)
+    if (outs[k] && !cli_output_writable(outs[k])) return CLI_FAIL;
   const size_t n = pneu_sweep_size(o.axes, o.naxes);
   if (n == 0) {
     cli_error("sweep: the grid has more than %d points", PNEU_SWEEP_MAX_POINTS);
@@ -257,6 +283,19 @@ int cli_sweep(int argc, char **argv) {
       rc = CLI_FAIL;
     } else if (!a.quiet) {
       printf("  wrote %s (%zu rows)\n", a.output, n);
+    }
+  }
+  if (a.plot) {
+    pneu_plot_options po;
+    char title[512];
+    cli_plot_check(a.plot, a.plot_size, &po); /* checked above */
+    snprintf(title, sizeof title, "pneudrive sweep %s", a.config);
+    po.title = title;
+    if (pneu_plot_sweep(pt, o.axes, o.naxes, o.accuracy, a.plot, &po, &err)) {
+      cli_error("%s", err.message);
+      rc = CLI_FAIL;
+    } else if (!a.quiet) {
+      printf("  wrote %s (plot)\n", a.plot);
     }
   }
   free(pt);

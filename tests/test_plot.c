@@ -9,6 +9,13 @@
  * 1600×1200 compresses to a few kB; the figure must be at least 8 times larger (it is ~30×).
  * SVG and PDF are checked by their signatures and the PDF page size (A4 landscape,
  * 842×595 pt). Failures leave no file and no temporary file, and never clobber an existing file.
+ *
+ * Sweep charts (pneu_plot_sweep) are checked the same way on small real sweeps of the paper
+ * drive: a 1-axis chart (4 points, one of them an invalid combination) and a 2-axis map (4×3
+ * points, some not at rest) are well-formed PNGs of the asked size whose image data are at
+ * least 5 times those of a blank page of the same size (measured: 9-13×; a chart has less ink
+ * than the four-panel Fig. 6); a bad directory, 3 axes or a bad accuracy give an error and no
+ * file.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "test_util.h"
@@ -22,6 +29,7 @@
 #include "pneudrive/pneudrive.h"
 
 static pneu_trace paper_trace;
+static pneu_params paper;
 static char dir[] = "/tmp/pneu_plot_XXXXXX";
 
 static int setup(void **state) {
@@ -40,6 +48,7 @@ static int setup(void **state) {
     return -1;
   }
   pneu_sim_destroy(s);
+  paper = p;
   return mkdtemp(dir) ? 0 : -1;
 }
 
@@ -293,6 +302,178 @@ static void test_failures(void **state) {
   assert_int_equal(png_check(path).width, 1600);
 }
 
+/* ---- sweep charts ------------------------------------------------------------------------ */
+
+static pneu_sweep_axis axis(const char *key, double lo, double hi, int n) {
+  pneu_sweep_axis a;
+  memset(&a, 0, sizeof a);
+  snprintf(a.range.key, sizeof a.range.key, "%s", key);
+  a.range.lo = lo;
+  a.range.hi = hi;
+  a.n = n;
+  return a;
+}
+
+/* Run the sweep of the paper drive over the axes; returns the points (caller frees). */
+static pneu_sweep_point *sweep(const pneu_sweep_axis *axes, int naxes, size_t *n) {
+  *n = pneu_sweep_size(axes, naxes);
+  assert_true(*n > 0);
+  pneu_sweep_point *pt = calloc(*n, sizeof *pt);
+  assert_non_null(pt);
+  pneu_sweep_options o = pneu_sweep_default_options();
+  o.jobs = 2;
+  pneu_error err;
+  if (pneu_sweep_run(&paper, axes, naxes, &o, pt, &err)) {
+    print_error("%s\n", err.message);
+    fail();
+  }
+  return pt;
+}
+
+static void sweep_plot_ok(const pneu_sweep_point *pt, const pneu_sweep_axis *axes, int naxes,
+                          double accuracy, const char *path, const pneu_plot_options *o) {
+  pneu_error err;
+  if (pneu_plot_sweep(pt, axes, naxes, accuracy, path, o, &err)) {
+    print_error("%s\n", err.message);
+    fail();
+  }
+}
+
+/* The chart at `name` is a PNG of w×h whose image data are > 5 times a blank page's. */
+static void assert_chart_png(const pneu_sweep_point *pt, const pneu_sweep_axis *axes, int naxes,
+                             double accuracy, const char *name, int w, int h) {
+  char fig[600], blank[600];
+  path_in_dir(fig, sizeof fig, name);
+  snprintf(blank, sizeof blank, "%s/blank-%s", dir, name);
+  pneu_plot_options o;
+  pneu_plot_default_options(&o);
+  o.width = w;
+  o.height = h;
+  o.title = "pneudrive sweep examples/paper.json";
+  sweep_plot_ok(pt, axes, naxes, accuracy, fig, &o);
+  o.background_only = 1;
+  sweep_plot_ok(pt, axes, naxes, accuracy, blank, &o);
+  png_info a = png_check(fig), b = png_check(blank);
+  assert_int_equal(a.width, w);
+  assert_int_equal(a.height, h);
+  assert_int_equal(b.width, w);
+  assert_int_equal(b.height, h);
+  print_message("%s: IDAT chart %lu bytes, blank page %lu bytes (ratio %.1f)\n", name, a.idat,
+                b.idat, (double)a.idat / (double)b.idat);
+  assert_true(b.idat > 0);
+  assert_true(a.idat > 5 * b.idat);
+  char prefix[600];
+  snprintf(prefix, sizeof prefix, ".%s.", name);
+  assert_int_equal(count_prefix(prefix), 0); /* no temporary file left */
+}
+
+/* One axis: x_slow from 300 to 370 mm; at 370 mm it lies past x_brake (363 mm): failed. */
+static void test_sweep_1d(void **state) {
+  (void)state;
+  pneu_sweep_axis ax[1] = {axis("control.x_slow", 0.300, 0.370, 4)};
+  size_t n;
+  pneu_sweep_point *pt = sweep(ax, 1, &n);
+  assert_int_equal(n, 4);
+  for (size_t i = 0; i < 3; ++i) {
+    assert_int_equal(pt[i].status, PNEU_OK);
+    assert_true(pt[i].res.stopped);
+  }
+  assert_int_not_equal(pt[3].status, PNEU_OK);
+  assert_chart_png(pt, ax, 1, 0.5e-3, "sweep1.png", 1600, 1200);
+  /* a point not at rest and no accuracy: drawn too */
+  pt[1].res.stopped = 0;
+  pt[1].res.t_stop = NAN;
+  assert_chart_png(pt, ax, 1, INFINITY, "sweep1-moving.png", 1600, 1200);
+  free(pt);
+}
+
+/* Two axes, 4×3: the slow-down point on x, the brake point on y; early slow-down with a late
+ * brake point does not come to rest by t_end. Also as SVG and PDF. */
+static void test_sweep_2d(void **state) {
+  (void)state;
+  pneu_sweep_axis ax[2] = {axis("control.x_slow", 0.280, 0.345, 4),
+                           axis("control.x_brake", 0.346, 0.366, 3)};
+  size_t n, rest = 0;
+  pneu_sweep_point *pt = sweep(ax, 2, &n);
+  assert_int_equal(n, 12);
+  for (size_t i = 0; i < n; ++i) rest += pt[i].status == PNEU_OK && pt[i].res.stopped;
+  print_message("2-axis sweep: %zu of %zu points at rest\n", rest, n);
+  assert_true(rest >= 6 && rest < n); /* both kinds of cells are drawn */
+  assert_chart_png(pt, ax, 2, 0.5e-3, "sweep2.png", 1000, 750);
+  char svg[600], pdf[600];
+  path_in_dir(svg, sizeof svg, "sweep2.svg");
+  path_in_dir(pdf, sizeof pdf, "sweep2.pdf");
+  sweep_plot_ok(pt, ax, 2, INFINITY, svg, NULL);
+  sweep_plot_ok(pt, ax, 2, 0.5e-3, pdf, NULL);
+  size_t len = 0;
+  unsigned char *b = slurp(svg, &len);
+  assert_non_null(b);
+  assert_true(len > 10000);
+  b = realloc(b, len + 1);
+  b[len] = '\0';
+  assert_non_null(strstr((char *)b, "width=\"1600pt\" height=\"1200pt\""));
+  free(b);
+  b = slurp(pdf, &len);
+  assert_non_null(b);
+  assert_true(len > 5000);
+  assert_memory_equal(b, "%PDF-", 5);
+  free(b);
+  free(pt);
+}
+
+static void test_sweep_failures(void **state) {
+  (void)state;
+  pneu_sweep_axis ax[3] = {axis("control.x_slow", 0.300, 0.340, 2),
+                           axis("control.x_brake", 0.350, 0.363, 2),
+                           axis("valve.supply.d", 0.005, 0.008, 2)};
+  pneu_sweep_point pt[8];
+  memset(pt, 0, sizeof pt);
+  for (int i = 0; i < 8; ++i) pt[i].status = PNEU_EINVAL; /* contents do not matter here */
+  pneu_error err;
+  char path[600];
+  /* a directory that does not exist: an error naming the file, nothing written */
+  snprintf(path, sizeof path, "%s/no/such/dir/sweep.png", dir);
+  assert_int_equal(pneu_plot_sweep(pt, ax, 2, 0.5e-3, path, NULL, &err), PNEU_EIO);
+  assert_non_null(strstr(err.message, path));
+  assert_null(strchr(err.message, '\n'));
+  assert_int_equal(access(path, F_OK), -1);
+  /* the target is a directory: an error, no temporary file left */
+  path_in_dir(path, sizeof path, "sdir.png");
+  assert_int_equal(mkdir(path, 0700), 0);
+  assert_int_not_equal(pneu_plot_sweep(pt, ax, 1, INFINITY, path, NULL, &err), PNEU_OK);
+  rmdir(path);
+  assert_int_equal(count_prefix(".sdir.png."), 0);
+  /* 3 axes: refused, an existing file is left alone */
+  path_in_dir(path, sizeof path, "keep3.png");
+  FILE *f = fopen(path, "w");
+  fputs("old", f);
+  fclose(f);
+  assert_int_equal(pneu_plot_sweep(pt, ax, 3, 0.5e-3, path, NULL, &err), PNEU_EINVAL);
+  assert_non_null(strstr(err.message, "3 axes"));
+  assert_non_null(strstr(err.message, path));
+  size_t n = 0;
+  unsigned char *b = slurp(path, &n);
+  assert_int_equal(n, 3);
+  assert_memory_equal(b, "old", 3);
+  free(b);
+  assert_int_equal(count_prefix(".keep3.png."), 0);
+  /* nor 0 axes, a bad accuracy, an unknown format or an unknown key */
+  path_in_dir(path, sizeof path, "bad.png");
+  assert_int_equal(pneu_plot_sweep(pt, ax, 0, 0.5e-3, path, NULL, &err), PNEU_EINVAL);
+  assert_int_equal(pneu_plot_sweep(pt, ax, 1, 0.0, path, NULL, &err), PNEU_EINVAL);
+  assert_int_equal(pneu_plot_sweep(pt, ax, 1, NAN, path, NULL, &err), PNEU_EINVAL);
+  pneu_sweep_axis unknown = axis("control.nothing", 0.0, 1.0, 2);
+  assert_int_equal(pneu_plot_sweep(pt, &unknown, 1, INFINITY, path, NULL, &err), PNEU_EINVAL);
+  assert_int_equal(access(path, F_OK), -1);
+  path_in_dir(path, sizeof path, "bad.jpg");
+  assert_int_equal(pneu_plot_sweep(pt, ax, 1, 0.5e-3, path, NULL, &err), PNEU_EINVAL);
+  assert_int_equal(access(path, F_OK), -1);
+  /* all points failed: still a chart (all grey) */
+  path_in_dir(path, sizeof path, "allfailed.png");
+  sweep_plot_ok(pt, ax, 2, 0.5e-3, path, NULL);
+  assert_int_equal(png_check(path).width, 1600);
+}
+
 static void test_format_of(void **state) {
   (void)state;
   assert_int_equal(pneu_plot_format_of("a.png"), PNEU_PLOT_PNG);
@@ -309,6 +490,8 @@ int main(void) {
       cmocka_unit_test(test_png_not_blank), cmocka_unit_test(test_png_size_option),
       cmocka_unit_test(test_svg_pdf),       cmocka_unit_test(test_sparse_trace),
       cmocka_unit_test(test_failures),      cmocka_unit_test(test_format_of),
+      cmocka_unit_test(test_sweep_1d),      cmocka_unit_test(test_sweep_2d),
+      cmocka_unit_test(test_sweep_failures),
   };
   return cmocka_run_group_tests(tests, setup, teardown);
 }

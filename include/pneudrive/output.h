@@ -1,6 +1,7 @@
 /**
  * @file output.h
- * Results people can look at: a Fig. 6-style figure (PLplot, cairo devices), a MATLAB v5 file
+ * Results people can look at: a Fig. 6-style figure and the design chart of a parameter sweep
+ * (PLplot, cairo devices), a MATLAB v5 file
  * (matio), reading back a CSV trace, a documented example parameter file, and the atomic-write
  * helper they all use. No physics here; nothing is printed.
  *
@@ -17,6 +18,7 @@
 #include "pneudrive/report.h"
 #include "pneudrive/sim.h"
 #include "pneudrive/status.h"
+#include "pneudrive/sweep.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -71,6 +73,30 @@ void pneu_plot_default_options(pneu_plot_options *opt);
  */
 pneu_status pneu_plot_write(const pneu_trace *tr, const pneu_report *rep, const char *path,
                             const pneu_plot_options *opt, pneu_error *err);
+
+/**
+ * Draw the design chart of a sweep run by pneu_sweep_run: pts[0 .. pneu_sweep_size(axes,
+ * naxes)) in its order (the last axis fastest), over naxes = 1 or 2 axes (3 or more:
+ * PNEU_EINVAL, nothing written). Axis values are shown in mm for lengths, bar for pressures,
+ * else SI; the axis titles are "KEY [unit]", opt->title (e.g. naming the config file) heads
+ * the chart above a line of counts (at rest, within the accuracy, not at rest, failed) and the
+ * shortest cycle at rest within the accuracy.
+ *   - 1 axis: the cycle time at rest t_stop [s] against the axis value (left y axis) and the
+ *     positioning error [mm] (right y axis); points not at rest or failed break both curves
+ *     and are grey columns marked ○ (not at rest) or × (failed); with an accuracy, the band
+ *     |error| <= accuracy is shaded on the error axis; the shortest cycle is a ★.
+ *   - 2 axes: a map of t_stop, the first axis on x and the second on y, one cell per point,
+ *     with a colour bar; points not at rest (light grey) or failed (grey) are neutral grey;
+ *     with an accuracy, points at rest outside it are hatched and the contour |error| =
+ *     accuracy is drawn (points not at rest count as outside), so the feasible region shows;
+ *     the shortest cycle within it is a ★.
+ * accuracy [m] > 0, or INFINITY for none (the ★ is then the shortest cycle at rest). The format
+ * follows the extension of `path` (.png, .svg, .pdf); sizes as for pneu_plot_write. Written
+ * atomically; a failure leaves no file. Not thread-safe (PLplot keeps global state).
+ */
+pneu_status pneu_plot_sweep(const pneu_sweep_point *pts, const pneu_sweep_axis *axes, int naxes,
+                            double accuracy, const char *path, const pneu_plot_options *opt,
+                            pneu_error *err);
 
 /* ---- MAT files --------------------------------------------------------------------------- */
 

@@ -1,11 +1,20 @@
 /*
- * The cycle as a figure like the article's Fig. 6 (pneu_plot_write, include/pneudrive/output.h),
- * drawn with PLplot's cairo devices (pngcairo, svgcairo, pdfcairo).
+ * Figures drawn with PLplot's cairo devices (pngcairo, svgcairo, pdfcairo), see
+ * include/pneudrive/output.h: the cycle like the article's Fig. 6 (pneu_plot_write) and the
+ * design chart of a parameter sweep (pneu_plot_sweep).
  *
- * Layout: four panels stacked on one time axis, (a) position and speed, (b) pressures P1-P5,
- * (c) temperatures T1, T2, (d) spool displacements and braking force; panels with two
+ * Fig. 6 layout: four panels stacked on one time axis, (a) position and speed, (b) pressures
+ * P1-P5, (c) temperatures T1, T2, (d) spool displacements and braking force; panels with two
  * quantities use a left and a right axis. The stages of the five-stage report are dashed
  * vertical lines named on every panel; each panel has a legend to its right.
+ *
+ * Sweep chart: over one axis, the cycle time at rest (left axis) and the positioning error
+ * (right axis, with the accuracy band) against the axis value; over two axes, a map of the
+ * cycle time with a colour bar, the accuracy contour and the shortest cycle marked. Points
+ * that did not come to rest or failed are grey.
+ *
+ * Both go through plot_render(), which owns everything about files and PLplot's state; the
+ * figures only draw.
  *
  * Files: PLplot writes the file itself, by name. It is given a temporary file next to the
  * target (plsfnam) and the finished file is renamed over the target (src/io/outfile.h).
@@ -49,7 +58,7 @@ static int plot_on_exit(PLCHAR_VECTOR message) {
     plot_armed = 0;
     longjmp(plot_escape, 1);
   }
-  return 1; /* not inside pneu_plot_write: let PLplot exit as it would anyway */
+  return 1; /* not inside plot_render: let PLplot exit as it would anyway */
 }
 
 static void plot_on_abort(PLCHAR_VECTOR message) { keep_message(message); }
@@ -91,12 +100,19 @@ static int device_available(const char *name) {
 
 /* ---- drawing ------------------------------------------------------------------------------ */
 
-enum { C_BG = 0, C_FG = 1, C_GRID = 2, C_STAGE = 3, C_CURVE = 4 };
+enum {
+  C_BG = 0, C_FG = 1, C_GRID = 2, C_STAGE = 3, C_CURVE = 4,
+  /* sweep charts */
+  C_FAILED = 12, C_MOVING = 13, C_BAND = 14, C_NOREST_COL = 15, C_BEST = 16
+};
 
 static const int palette[][3] = {
     {255, 255, 255}, {0, 0, 0},      {222, 222, 222}, {90, 90, 90}, /* bg fg grid stage */
     {31, 119, 180},  {214, 39, 40},  {44, 160, 44},   {255, 127, 14},  /* curves */
     {148, 103, 189}, {140, 86, 75},  {23, 190, 207},  {188, 189, 34},
+    {128, 128, 128}, {190, 190, 190}, /* failed, not at rest: neutral greys */
+    {250, 222, 222}, {236, 236, 236}, /* accuracy band, column of a point not at rest */
+    {255, 20, 147},                   /* shortest cycle */
 };
 #define NCOLORS ((int)(sizeof palette / sizeof palette[0]))
 
@@ -156,6 +172,25 @@ static int column_has_data(const pneu_trace *tr, int c) {
   return 0;
 }
 
+/* An axis range [lo, hi] around the data range [a, b], widened by `margin` of the span each
+ * side, or by 10 % of the value if the data are flat; 0 (lo, hi untouched) if there are no data
+ * (a > b, e.g. INFINITY, -INFINITY). */
+static int pad_range(double a, double b, double margin, double *lo, double *hi) {
+  if (!(a <= b)) return 0;
+  double span = b - a, mag = fmax(fabs(a), fabs(b));
+  if (span <= 1e-9 * fmax(mag, 1e-300)) { /* flat: a band around the value */
+    double h = mag > 0 ? 0.1 * mag : 1.0;
+    a -= h;
+    b += h;
+  } else {
+    a -= margin * span;
+    b += margin * span;
+  }
+  *lo = a;
+  *hi = b;
+  return 1;
+}
+
 /* Range of the panel's curves on one side; 0 if none has data. */
 static int side_range(const figure *fg, const panel *p, int right, double *lo, double *hi) {
   double a = INFINITY, b = -INFINITY;
@@ -168,19 +203,7 @@ static int side_range(const figure *fg, const panel *p, int right, double *lo, d
       if (v > b) b = v;
     }
   }
-  if (!(a <= b)) return 0;
-  double span = b - a, mag = fmax(fabs(a), fabs(b));
-  if (span <= 1e-9 * fmax(mag, 1e-300)) { /* flat: a band around the value */
-    double h = mag > 0 ? 0.1 * mag : 1.0;
-    a -= h;
-    b += h;
-  } else {
-    a -= 0.05 * span;
-    b += 0.05 * span;
-  }
-  *lo = a;
-  *hi = b;
-  return 1;
+  return pad_range(a, b, 0.05, lo, hi);
 }
 
 /* Draw one curve, skipping non-finite points (each finite run is one polyline). */
@@ -305,7 +328,8 @@ static void draw_panel(const figure *fg, const panel *p, int index, double ybot,
   draw_legend(fg, p, shown);
 }
 
-static void draw(const figure *fg) {
+static void draw(const void *ctx) {
+  const figure *fg = ctx;
   pladv(0);
   plschr(0.0, fg->chr);
   const double top = fg->title ? 0.945 : 0.975, bottom = 0.065, gap = 0.018;
@@ -316,7 +340,8 @@ static void draw(const figure *fg) {
   }
 }
 
-/* ---- the writer --------------------------------------------------------------------------- */
+
+/* ---- the renderer ------------------------------------------------------------------------- */
 
 /* cairo does not report write errors (a full disk gives a truncated file), so the finished file
  * is checked for its format's trailer: PNG IEND chunk, PDF %%EOF, SVG </svg>. 1 if complete. */
@@ -338,69 +363,64 @@ static int file_complete(const char *path, pneu_plot_format fmt) {
   return 0;
 }
 
-pneu_status pneu_plot_write(const pneu_trace *tr, const pneu_report *rep, const char *path,
-                            const pneu_plot_options *opt, pneu_error *err) {
-  if (!tr || !path || !*path)
-    return pneu_error_set(err, PNEU_EINVAL, "write plot: no trace or no output path");
+/* A plot's page: the format from the file name, the size from the options. */
+typedef struct plot_page {
+  pneu_plot_format fmt;
+  int w, h;            /* pixels (PNG, SVG) or points (PDF) */
+  const char *title;   /* may be NULL */
+  int background_only; /* draw nothing but the page */
+} plot_page;
+
+/* Check the path's extension and the size; fill pg. */
+static pneu_status plot_page_of(const char *path, const pneu_plot_options *opt, plot_page *pg,
+                                pneu_error *err) {
   pneu_plot_format fmt = pneu_plot_format_of(path);
   if (fmt == PNEU_PLOT_NONE)
     return pneu_error_set(err, PNEU_EINVAL,
                           "cannot write plot %s: unknown format; the name must end in .png, "
                           ".svg or .pdf",
                           path);
-  if (tr->rows < 2 || !tr->data)
-    return pneu_error_set(err, PNEU_EINVAL, "cannot write plot %s: the trace has %zu rows, need 2",
-                          path, tr->rows);
   pneu_plot_options o;
   pneu_plot_default_options(&o);
   if (opt) o = *opt;
-  int w = o.width > 0 ? o.width : fmt == PNEU_PLOT_PDF ? 842 : 1600;
-  int h = o.height > 0 ? o.height : fmt == PNEU_PLOT_PDF ? 595 : 1200;
-  if (w < 200 || h < 150 || w > 20000 || h > 20000)
+  pg->fmt = fmt;
+  pg->w = o.width > 0 ? o.width : fmt == PNEU_PLOT_PDF ? 842 : 1600;
+  pg->h = o.height > 0 ? o.height : fmt == PNEU_PLOT_PDF ? 595 : 1200;
+  pg->title = o.title;
+  pg->background_only = o.background_only;
+  if (pg->w < 200 || pg->h < 150 || pg->w > 20000 || pg->h > 20000)
     return pneu_error_set(err, PNEU_EINVAL,
                           "cannot write plot %s: size %dx%d is outside 200x150 to 20000x20000",
-                          path, w, h);
+                          path, pg->w, pg->h);
+  return PNEU_OK;
+}
 
-  pneu_report own;
-  if (!rep) {
-    pneu_status st = pneu_report_analyse(tr, NULL, &own, err);
-    if (st != PNEU_OK) return st;
-    rep = &own;
-  }
-  double t0 = pneu_trace_row(tr, 0)[PNEU_COL_TIME];
-  double t1 = pneu_trace_row(tr, tr->rows - 1)[PNEU_COL_TIME];
-  if (!isfinite(t0) || !isfinite(t1) || !(t1 > t0))
-    return pneu_error_set(err, PNEU_EINVAL,
-                          "cannot write plot %s: time runs from %g to %g s; need an interval", path,
-                          t0, t1);
+/* Data line width for a page. PLplot's default character height already follows the page size,
+ * so one character scale suits every size; lines are absolute (cairo: 72 units per inch) and
+ * are scaled to a 1600x1200 page. */
+static double page_line_width(const plot_page *pg) {
+  double diag = sqrt((double)pg->w * pg->w + (double)pg->h * pg->h) / 2000.0;
+  return fmax(0.8, 2.0 * diag);
+}
 
-  if (!device_available(devices[fmt]))
+/* A figure's drawing: called between plinit() and plend1() on a private stream of the page's
+ * size, with the palette as cmap0. It must hold no resources of its own while it calls PLplot:
+ * a PLplot fatal error longjmp()s out of it. */
+typedef void (*plot_draw_fn)(const void *ctx);
+
+/* Open a private PLplot stream on a temporary file next to path, draw, close it, check that the
+ * file is complete and rename it over path. The one place that touches files and PLplot's
+ * global state; a failure leaves no file and path as it was. */
+static pneu_status plot_render(const char *path, const plot_page *pg, plot_draw_fn draw_fn,
+                               const void *ctx, pneu_error *err) {
+  if (!device_available(devices[pg->fmt]))
     return pneu_error_set(err, PNEU_EIO,
                           "cannot write plot %s: PLplot device %s is not available (install "
                           "plplot-driver-cairo)",
-                          path, devices[fmt]);
-
-  figure fg = {tr, rep, o.title, t0, t1, NULL, NULL, 0, 0};
-  fg.xs = malloc(tr->rows * sizeof *fg.xs);
-  fg.ys = malloc(tr->rows * sizeof *fg.ys);
-  if (!fg.xs || !fg.ys) {
-    free(fg.xs);
-    free(fg.ys);
-    return pneu_error_set(err, PNEU_ENOMEM, "write plot %s: out of memory", path);
-  }
-  /* PLplot's default character height already follows the page size, so one scale suits every
-   * size; lines are absolute (cairo: 72 units per inch) and are scaled to a 1600x1200 page. */
-  double diag = sqrt((double)w * w + (double)h * h) / 2000.0;
-  fg.chr = 0.7;
-  fg.line_width = fmax(0.8, 2.0 * diag);
-
+                          path, devices[pg->fmt]);
   pneu_tmpfile t;
   pneu_status st = pneu_tmp_create(&t, path, "plot", NULL, err);
-  if (st != PNEU_OK) {
-    free(fg.xs);
-    free(fg.ys);
-    return st;
-  }
+  if (st != PNEU_OK) return st;
   /* PLplot's handlers are global: ours are installed for this call only (NULL restores
    * PLplot's defaults for the caller's own use of PLplot). */
   plot_message[0] = '\0';
@@ -413,23 +433,21 @@ pneu_status pneu_plot_write(const pneu_trace *tr, const pneu_report *rep, const 
     plsexit(NULL);
     plsabort(NULL);
     pneu_tmp_abort(&t);
-    free(fg.xs);
-    free(fg.ys);
     return pneu_error_set(err, PNEU_EIO, "cannot write plot %s: no free PLplot stream", path);
   }
-  plsdev(devices[fmt]);
+  plsdev(devices[pg->fmt]);
   plsfnam(t.tmp);
-  plspage(0.0, 0.0, w, h, 0, 0);
+  plspage(0.0, 0.0, pg->w, pg->h, 0, 0);
   plscmap0n(NCOLORS);
   for (int i = 0; i < NCOLORS; ++i) plscol0(i, palette[i][0], palette[i][1], palette[i][2]);
 
   if (setjmp(plot_escape) == 0) {
     plot_armed = 1;
     plinit();
-    if (o.background_only)
+    if (pg->background_only)
       pladv(0);
     else
-      draw(&fg);
+      draw_fn(ctx);
     plend1();
     plot_armed = 0;
   } else {
@@ -439,10 +457,8 @@ pneu_status pneu_plot_write(const pneu_trace *tr, const pneu_report *rep, const 
   plsstrm(old_stream);
   plsexit(NULL);
   plsabort(NULL);
-  free(fg.xs);
-  free(fg.ys);
 
-  if (plot_message[0] || !file_complete(t.tmp, fmt)) {
+  if (plot_message[0] || !file_complete(t.tmp, pg->fmt)) {
     st = pneu_error_set(err, PNEU_EIO, "cannot write plot %s: %s", path,
                         plot_message[0] ? plot_message
                                         : "the file PLplot wrote is incomplete (disk full?)");
@@ -451,5 +467,627 @@ pneu_status pneu_plot_write(const pneu_trace *tr, const pneu_report *rep, const 
   }
   st = pneu_tmp_commit(&t, "plot", err);
   if (st == PNEU_OK) pneu_error_clear(err);
+  return st;
+}
+
+/* ---- the Fig. 6 writer -------------------------------------------------------------------- */
+
+pneu_status pneu_plot_write(const pneu_trace *tr, const pneu_report *rep, const char *path,
+                            const pneu_plot_options *opt, pneu_error *err) {
+  if (!tr || !path || !*path)
+    return pneu_error_set(err, PNEU_EINVAL, "write plot: no trace or no output path");
+  plot_page pg;
+  pneu_status st = plot_page_of(path, opt, &pg, err);
+  if (st != PNEU_OK) return st;
+  if (tr->rows < 2 || !tr->data)
+    return pneu_error_set(err, PNEU_EINVAL, "cannot write plot %s: the trace has %zu rows, need 2",
+                          path, tr->rows);
+  pneu_report own;
+  if (!rep) {
+    st = pneu_report_analyse(tr, NULL, &own, err);
+    if (st != PNEU_OK) return st;
+    rep = &own;
+  }
+  double t0 = pneu_trace_row(tr, 0)[PNEU_COL_TIME];
+  double t1 = pneu_trace_row(tr, tr->rows - 1)[PNEU_COL_TIME];
+  if (!isfinite(t0) || !isfinite(t1) || !(t1 > t0))
+    return pneu_error_set(err, PNEU_EINVAL,
+                          "cannot write plot %s: time runs from %g to %g s; need an interval", path,
+                          t0, t1);
+
+  figure fg = {tr, rep, pg.title, t0, t1, NULL, NULL, 0.7, page_line_width(&pg)};
+  fg.xs = malloc(tr->rows * sizeof *fg.xs);
+  fg.ys = malloc(tr->rows * sizeof *fg.ys);
+  if (!fg.xs || !fg.ys) {
+    free(fg.xs);
+    free(fg.ys);
+    return pneu_error_set(err, PNEU_ENOMEM, "write plot %s: out of memory", path);
+  }
+  st = plot_render(path, &pg, draw, &fg, err);
+  free(fg.xs);
+  free(fg.ys);
+  return st;
+}
+
+/* ---- sweep charts ------------------------------------------------------------------------- */
+
+/* A swept axis as drawn: in a display unit (mm for m, bar for Pa, else SI) on its grid. */
+typedef struct chart_axis {
+  char title[160]; /* "control.x_slow [mm]" */
+  char unit[24];   /* "mm" */
+  double lo, step; /* display value of grid index k: lo + k step (step 0 for one value) */
+  int n;
+  double w0, w1; /* window: the grid and half a step each side (one value: +-10 %) */
+} chart_axis;
+
+typedef struct sweep_chart {
+  const pneu_sweep_point *pt;
+  size_t n;
+  int naxes;
+  chart_axis ax[2];
+  double accuracy; /* [m]; INFINITY: none */
+  const char *title;
+  char counts[160];  /* the points at rest, within the accuracy, not at rest, failed */
+  char shortest[256]; /* the shortest cycle within the accuracy and where it is */
+  size_t best;       /* shortest cycle at rest within the accuracy; n if none */
+  size_t count[3];   /* points at rest, not at rest, failed */
+  size_t within;     /* points at rest within the accuracy */
+  double chr, line_width;
+  /* scratch, allocated by pneu_plot_sweep */
+  PLFLT *xs, *ys;  /* n each */
+  PLFLT *z, *f;    /* 2 axes: t_stop [s] (-inf where not at rest), error / accuracy (filled
+                      in from the neighbours where not at rest) */
+  PLFLT_VECTOR *zrow, *frow; /* ax[0].n rows of z and f (the second axis runs along a row) */
+} sweep_chart;
+
+enum { P_REST = 0, P_MOVING = 1, P_FAILED = 2 };
+
+/* At rest (a t_stop and an error to show), not at rest by t_end, or failed. */
+static int point_kind(const pneu_sweep_point *p) {
+  if (p->status != PNEU_OK) return P_FAILED;
+  if (!p->res.stopped || !isfinite(p->res.t_stop) || !isfinite(p->res.error)) return P_MOVING;
+  return P_REST;
+}
+
+static double grid_value(const chart_axis *a, int k) { return a->lo + k * a->step; }
+
+static void chart_axis_init(chart_axis *a, const pneu_sweep_axis *ax, const char *si_unit) {
+  double scale = 1.0;
+  const char *unit = strcmp(si_unit, "1") == 0 ? "-" : si_unit;
+  if (strcmp(si_unit, "m") == 0) {
+    scale = 1e3;
+    unit = "mm";
+  } else if (strcmp(si_unit, "Pa") == 0) {
+    scale = 1e-5;
+    unit = "bar";
+  }
+  snprintf(a->unit, sizeof a->unit, "%s", unit);
+  snprintf(a->title, sizeof a->title, "%s [%s]", ax->range.key, unit);
+  a->n = ax->n;
+  a->lo = scale * ax->range.lo;
+  a->step = ax->n > 1 ? scale * (ax->range.hi - ax->range.lo) / (ax->n - 1) : 0.0;
+  if (ax->n > 1) {
+    a->w0 = a->lo - 0.5 * a->step;
+    a->w1 = grid_value(a, ax->n - 1) + 0.5 * a->step;
+  } else {
+    double h = a->lo != 0 ? 0.1 * fabs(a->lo) : 1.0;
+    a->w0 = a->lo - h;
+    a->w1 = a->lo + h;
+  }
+}
+
+/* Cell of grid index k on an axis: [lo + (k - 1/2) step, lo + (k + 1/2) step], or the window. */
+static void cell_of(const chart_axis *a, int k, double *c0, double *c1) {
+  if (a->n > 1) {
+    *c0 = grid_value(a, k) - 0.5 * a->step;
+    *c1 = grid_value(a, k) + 0.5 * a->step;
+  } else {
+    *c0 = a->w0;
+    *c1 = a->w1;
+  }
+}
+
+static void fill_rect(double x0, double y0, double x1, double y1) {
+  PLFLT x[4] = {x0, x1, x1, x0}, y[4] = {y0, y0, y1, y1};
+  plfill(4, x, y);
+}
+
+/* A legend built entry by entry. */
+enum { LEGEND_MAX = 8 };
+typedef struct legend {
+  int n;
+  PLINT opt[LEGEND_MAX], text_colors[LEGEND_MAX], box_colors[LEGEND_MAX],
+      box_patterns[LEGEND_MAX], line_colors[LEGEND_MAX], line_styles[LEGEND_MAX],
+      symbol_colors[LEGEND_MAX], symbol_numbers[LEGEND_MAX];
+  PLFLT box_scales[LEGEND_MAX], box_line_widths[LEGEND_MAX], line_widths[LEGEND_MAX],
+      symbol_scales[LEGEND_MAX];
+  const char *text[LEGEND_MAX], *symbols[LEGEND_MAX];
+} legend;
+
+/* An entry: a line (style > 0), a symbol (not NULL) and/or a filled box (box_color >= 0). */
+static void legend_add(legend *l, const char *text, int color, int style, double width,
+                       const char *symbol, int box_color) {
+  if (l->n >= LEGEND_MAX) return;
+  int k = l->n++;
+  l->opt[k] = (style > 0 ? PL_LEGEND_LINE : 0) | (symbol ? PL_LEGEND_SYMBOL : 0) |
+              (box_color >= 0 ? PL_LEGEND_COLOR_BOX : 0);
+  if (!l->opt[k]) l->opt[k] = PL_LEGEND_NONE;
+  l->text_colors[k] = C_FG;
+  l->text[k] = text;
+  l->line_colors[k] = color;
+  l->line_styles[k] = style > 0 ? style : 1;
+  l->line_widths[k] = width;
+  l->symbol_colors[k] = color;
+  l->symbol_numbers[k] = style > 0 ? 2 : 1;
+  l->symbol_scales[k] = style > 0 ? 0.6 : 1.0; /* markers on a line are small */
+  l->symbols[k] = symbol ? symbol : "";
+  l->box_colors[k] = box_color >= 0 ? box_color : C_BG;
+  l->box_patterns[k] = 0;
+  l->box_scales[k] = 0.8;
+  l->box_line_widths[k] = 1.0;
+}
+
+/* The legend to the right of the viewport, `gap` beyond it (normalised viewport units),
+ * centred vertically. */
+static void legend_draw(const legend *l, double chr, double gap) {
+  if (l->n == 0) return;
+  PLFLT w, h;
+  /* pllegend's text_scale is relative to the default character height, not the current one;
+   * no box: PLplot sizes it with Hershey metrics, narrower than the cairo fonts drawn */
+  pllegend(&w, &h, 0, PL_POSITION_RIGHT | PL_POSITION_OUTSIDE | PL_POSITION_VIEWPORT,
+           gap, 0.0, 0.06, C_BG, C_FG, 1, 0, 0, l->n, l->opt, 0.8, 0.85 * chr, 2.0, 0.0,
+           l->text_colors, l->text, l->box_colors, l->box_patterns, l->box_scales,
+           l->box_line_widths, l->line_colors, l->line_styles, l->line_widths, l->symbol_colors,
+           l->symbol_scales, l->symbol_numbers, l->symbols);
+}
+
+/* Title and the two summary lines above the viewport. */
+static void chart_heading(const sweep_chart *c) {
+  plcol0(C_FG);
+  if (c->title) {
+    plschr(0.0, 1.15 * c->chr);
+    plmtex("t", 3.3, 0.5, 0.5, c->title);
+  }
+  plschr(0.0, 0.8 * c->chr);
+  plmtex("t", 2.1, 0.5, 0.5, c->counts);
+  plmtex("t", 0.8, 0.5, 0.5, c->shortest);
+  plschr(0.0, c->chr);
+}
+
+/* Glyphs at n points, in color, at scale × the character height. */
+static void glyphs(PLINT n, const PLFLT *x, const PLFLT *y, const char *glyph, int color,
+                   double scale, double chr) {
+  if (n <= 0) return;
+  plcol0(color);
+  plschr(0.0, scale * chr);
+  plstring(n, x, y, glyph);
+  plschr(0.0, chr);
+}
+
+/* One axis: the cycle time at rest [s] on the left, the positioning error [mm] on the right,
+ * against the axis value; points not at rest or failed are grey columns with a marker at the
+ * bottom, and break the curves. */
+static void draw_sweep_1d(const void *ctx) {
+  const sweep_chart *c = ctx;
+  const chart_axis *a = &c->ax[0];
+  const int acc = isfinite(c->accuracy), markers = a->n <= 200;
+  const double dl = 1e3 * c->accuracy;
+  double tlo = INFINITY, thi = -INFINITY, elo = INFINITY, ehi = -INFINITY;
+  for (size_t i = 0; i < c->n; ++i) {
+    if (point_kind(&c->pt[i]) != P_REST) continue;
+    tlo = fmin(tlo, c->pt[i].res.t_stop);
+    thi = fmax(thi, c->pt[i].res.t_stop);
+    elo = fmin(elo, 1e3 * c->pt[i].res.error);
+    ehi = fmax(ehi, 1e3 * c->pt[i].res.error);
+  }
+  if (acc) {
+    elo = fmin(elo, -dl);
+    ehi = fmax(ehi, dl);
+  }
+  double ylo = 0.0, yhi = 1.0, rlo = -1.0, rhi = 1.0;
+  pad_range(tlo, thi, 0.08, &ylo, &yhi);
+  pad_range(elo, ehi, 0.08, &rlo, &rhi);
+  ylo -= 0.06 * (yhi - ylo); /* room for the markers of points not at rest */
+
+  pladv(0);
+  plschr(0.0, c->chr);
+  plvpor(0.085, 0.71, 0.10, 0.85);
+  plwind(a->w0, a->w1, ylo, yhi);
+  for (size_t i = 0; i < c->n; ++i) /* columns of the points not at rest */
+    if (point_kind(&c->pt[i]) != P_REST) {
+      double c0, c1;
+      cell_of(a, (int)i, &c0, &c1);
+      plcol0(C_NOREST_COL);
+      fill_rect(c0, ylo, c1, yhi);
+    }
+  if (acc) { /* the accuracy band on the error axis */
+    plwind(a->w0, a->w1, rlo, rhi);
+    plcol0(C_BAND);
+    fill_rect(a->w0, -dl, a->w1, dl);
+    plwind(a->w0, a->w1, ylo, yhi);
+  }
+  plcol0(C_GRID);
+  plbox("g", 0.0, 0, "g", 0.0, 0);
+  plcol0(C_FG);
+  plbox("bcnst", 0.0, 0, "bnstv", 0.0, 0);
+  plschr(0.0, 0.9 * c->chr);
+  plmtex("b", 3.2, 0.5, 0.5, a->title);
+  plcol0(C_CURVE + 0);
+  plmtex("l", 4.8, 0.5, 0.5, "cycle time at rest t_stop [s]");
+  plschr(0.0, c->chr);
+  chart_heading(c);
+
+  /* t_stop: one polyline per run of points at rest */
+  PLINT m = 0;
+  plwidth(c->line_width);
+  for (size_t i = 0; i <= c->n; ++i) {
+    if (i < c->n && point_kind(&c->pt[i]) == P_REST) {
+      c->xs[m] = grid_value(a, (int)i);
+      c->ys[m++] = c->pt[i].res.t_stop;
+      continue;
+    }
+    plcol0(C_CURVE + 0);
+    if (m > 1) plline(m, c->xs, c->ys);
+    if (markers) glyphs(m, c->xs, c->ys, "●", C_CURVE + 0, 0.55, c->chr);
+    m = 0;
+  }
+  plwidth(1.0);
+  /* markers of the points not at rest (○) and failed (×) along the bottom */
+  for (int kind = P_MOVING; kind <= P_FAILED; ++kind) {
+    m = 0;
+    for (size_t i = 0; i < c->n; ++i)
+      if (point_kind(&c->pt[i]) == kind) {
+        c->xs[m] = grid_value(a, (int)i);
+        c->ys[m++] = ylo + 0.035 * (yhi - ylo);
+      }
+    glyphs(m, c->xs, c->ys, kind == P_MOVING ? "○" : "×", kind == P_MOVING ? C_STAGE : C_FG,
+           0.8, c->chr);
+  }
+  if (c->best < c->n) {
+    PLFLT bx = grid_value(a, (int)c->best), by = c->pt[c->best].res.t_stop;
+    glyphs(1, &bx, &by, "★", C_FG, 1.45, c->chr);
+    glyphs(1, &bx, &by, "★", C_BEST, 1.2, c->chr);
+  }
+
+  /* the error on the right axis */
+  plwind(a->w0, a->w1, rlo, rhi);
+  if (acc) {
+    plcol0(C_CURVE + 1);
+    pllsty(2);
+    pljoin(a->w0, -dl, a->w1, -dl);
+    pljoin(a->w0, dl, a->w1, dl);
+    pllsty(1);
+  } else if (rlo < 0 && rhi > 0) {
+    plcol0(C_STAGE);
+    pllsty(2);
+    pljoin(a->w0, 0.0, a->w1, 0.0);
+    pllsty(1);
+  }
+  plcol0(C_FG);
+  plbox("", 0.0, 0, "cmstv", 0.0, 0);
+  plschr(0.0, 0.9 * c->chr);
+  plcol0(C_CURVE + 1);
+  plmtex("r", 4.8, 0.5, 0.5, "positioning error [mm]");
+  plschr(0.0, c->chr);
+  plwidth(c->line_width);
+  m = 0;
+  for (size_t i = 0; i <= c->n; ++i) {
+    if (i < c->n && point_kind(&c->pt[i]) == P_REST) {
+      c->xs[m] = grid_value(a, (int)i);
+      c->ys[m++] = 1e3 * c->pt[i].res.error;
+      continue;
+    }
+    plcol0(C_CURVE + 1);
+    pllsty(3);
+    if (m > 1) plline(m, c->xs, c->ys);
+    pllsty(1);
+    if (markers) glyphs(m, c->xs, c->ys, "■", C_CURVE + 1, 0.5, c->chr);
+    m = 0;
+  }
+  plwidth(1.0);
+
+  legend l = {0};
+  char band[64];
+  legend_add(&l, "t_stop (left)", C_CURVE + 0, 1, c->line_width, markers ? "●" : NULL, -1);
+  legend_add(&l, "error (right)", C_CURVE + 1, 3, c->line_width, markers ? "■" : NULL, -1);
+  if (acc) {
+    snprintf(band, sizeof band, "|error| ≤ %.3g mm", dl);
+    legend_add(&l, band, C_CURVE + 1, 0, 1.0, NULL, C_BAND);
+  }
+  if (c->count[P_MOVING]) legend_add(&l, "not at rest", C_STAGE, 0, 1.0, "○", -1);
+  if (c->count[P_FAILED]) legend_add(&l, "failed (see the CSV)", C_FG, 0, 1.0, "×", -1);
+  if (c->best < c->n) legend_add(&l, "shortest cycle", C_BEST, 0, 1.0, "★", -1);
+  legend_draw(&l, c->chr, 0.10);
+}
+
+/* Cell corner index k (0 .. n) to its edge: the image's transform (plimagefr without one puts
+ * the cells elsewhere: corner k at xmin + k (xmax - xmin) / (n - 1)). */
+static double corner_value(const chart_axis *a, PLFLT k) {
+  return a->n > 1 ? a->lo + (k - 0.5) * a->step : a->w0 + k * (a->w1 - a->w0);
+}
+
+static void corner_to_world(PLFLT i, PLFLT j, PLFLT *x, PLFLT *y, PLPointer data) {
+  const sweep_chart *c = data;
+  *x = corner_value(&c->ax[0], i);
+  *y = corner_value(&c->ax[1], j);
+}
+
+/* Grid index (i, j) to the axes' values: plcont's transform. */
+static void grid_to_world(PLFLT i, PLFLT j, PLFLT *x, PLFLT *y, PLPointer data) {
+  const sweep_chart *c = data;
+  *x = c->ax[0].lo + i * c->ax[0].step;
+  *y = c->ax[1].lo + j * c->ax[1].step;
+}
+
+/* The cells of the points not at rest (light grey) or failed (grey), a little larger than a
+ * cell so that no seam shows between neighbours. */
+static void grey_cells(const sweep_chart *c) {
+  const chart_axis *ax = &c->ax[0], *ay = &c->ax[1];
+  const double gx = 0.004 * (ax->w1 - ax->w0), gy = 0.004 * (ay->w1 - ay->w0);
+  for (int i = 0; i < ax->n; ++i)
+    for (int j = 0; j < ay->n; ++j) {
+      int kind = point_kind(&c->pt[(size_t)i * (size_t)ay->n + (size_t)j]);
+      if (kind == P_REST) continue;
+      double x0, x1, y0, y1;
+      cell_of(ax, i, &x0, &x1);
+      cell_of(ay, j, &y0, &y1);
+      plcol0(kind == P_FAILED ? C_FAILED : C_MOVING);
+      fill_rect(x0 - gx, y0 - gy, x1 + gx, y1 + gy);
+    }
+}
+
+/* Two axes: a map of t_stop (first axis on x, second on y, one cell per point) with its colour
+ * bar; points not at rest or failed grey; with an accuracy, the contours error = +-accuracy
+ * (together |error| = accuracy) and a dot on every point within it; the shortest cycle (within
+ * the accuracy) marked. */
+static void draw_sweep_2d(const void *ctx) {
+  const sweep_chart *c = ctx;
+  const chart_axis *ax = &c->ax[0], *ay = &c->ax[1];
+  const int acc = isfinite(c->accuracy) && c->count[P_REST] > 0;
+  double zlo = INFINITY, zhi = -INFINITY;
+  for (size_t i = 0; i < c->n; ++i)
+    if (point_kind(&c->pt[i]) == P_REST) {
+      zlo = fmin(zlo, c->pt[i].res.t_stop);
+      zhi = fmax(zhi, c->pt[i].res.t_stop);
+    }
+  const int any = pad_range(zlo, zhi, 0.0, &zlo, &zhi);
+  if (!any) {
+    zlo = 0.0;
+    zhi = 1.0;
+  }
+  /* cmap1: viridis, dark = short cycle */
+  static const PLFLT pos[] = {0.0, 0.25, 0.5, 0.75, 1.0};
+  static const PLFLT r[] = {68 / 255.0, 59 / 255.0, 33 / 255.0, 94 / 255.0, 253 / 255.0};
+  static const PLFLT g[] = {1 / 255.0, 82 / 255.0, 145 / 255.0, 201 / 255.0, 231 / 255.0};
+  static const PLFLT b[] = {84 / 255.0, 139 / 255.0, 140 / 255.0, 98 / 255.0, 37 / 255.0};
+  plscmap1n(256);
+  plscmap1l(1, 5, pos, r, g, b, NULL);
+
+  pladv(0);
+  plschr(0.0, c->chr);
+  plvpor(0.085, 0.64, 0.10, 0.85);
+  plwind(ax->w0, ax->w1, ay->w0, ay->w1);
+  if (any)
+    plimagefr(c->zrow, ax->n, ay->n, ax->w0, ax->w1, ay->w0, ay->w1, zlo, zhi, zlo, zhi,
+              corner_to_world, (PLPointer)c);
+  const int contours = acc && ax->n >= 2 && ay->n >= 2;
+  if (contours) { /* error = -DL and +DL, white under black; drawn into the grey cells too */
+    static const PLFLT level[2] = {-1.0, 1.0};
+    plcol0(C_BG);
+    plwidth(3.2 * c->line_width);
+    plcont(c->frow, ax->n, ay->n, 1, ax->n, 1, ay->n, level, 2, grid_to_world, (PLPointer)c);
+    plcol0(C_FG);
+    plwidth(1.4 * c->line_width);
+    plcont(c->frow, ax->n, ay->n, 1, ax->n, 1, ay->n, level, 2, grid_to_world, (PLPointer)c);
+    plwidth(1.0);
+  }
+  grey_cells(c); /* over the contours: they end where the points at rest end */
+  if (acc && c->n <= 2500) { /* the points within the accuracy: white dots ringed in black */
+    PLINT m = 0;
+    for (int i = 0; i < ax->n; ++i)
+      for (int j = 0; j < ay->n; ++j) {
+        const pneu_sweep_point *p = &c->pt[(size_t)i * (size_t)ay->n + (size_t)j];
+        if (point_kind(p) != P_REST || !(fabs(p->res.error) <= c->accuracy)) continue;
+        c->xs[m] = grid_value(ax, i);
+        c->ys[m++] = grid_value(ay, j);
+      }
+    glyphs(m, c->xs, c->ys, "●", C_FG, 0.6, c->chr);
+    glyphs(m, c->xs, c->ys, "●", C_BG, 0.42, c->chr);
+  }
+  if (c->best < c->n) {
+    size_t i = c->best / (size_t)ay->n, j = c->best % (size_t)ay->n;
+    PLFLT bx = grid_value(ax, (int)i), by = grid_value(ay, (int)j);
+    glyphs(1, &bx, &by, "★", C_FG, 1.9, c->chr);
+    glyphs(1, &bx, &by, "★", C_BEST, 1.55, c->chr);
+  }
+  plcol0(C_FG);
+  plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
+  plschr(0.0, 0.9 * c->chr);
+  plmtex("b", 3.2, 0.5, 0.5, ax->title);
+  plmtex("l", 4.8, 0.5, 0.5, ay->title);
+  plschr(0.0, c->chr);
+  chart_heading(c);
+
+  /* the colour bar of t_stop */
+  PLFLT cw, ch;
+  PLINT label_opts[1] = {PL_COLORBAR_LABEL_RIGHT}, sub_ticks[1] = {0}, n_values[1] = {2};
+  const char *labels[1] = {"cycle time at rest t_stop [s]"}, *axis_opts[1] = {"bcvtm"};
+  PLFLT ticks[1] = {0.0}, range[2] = {zlo, zhi};
+  PLFLT_VECTOR values[1] = {range};
+  plschr(0.0, 0.9 * c->chr);
+  plcolorbar(&cw, &ch, PL_COLORBAR_IMAGE,
+             PL_POSITION_RIGHT | PL_POSITION_OUTSIDE | PL_POSITION_VIEWPORT, 0.02, 0.0, 0.035,
+             1.0, C_BG, C_FG, 1, 0.0, 0.0, C_FG, 1.0, 1, label_opts, labels, 1, axis_opts,
+             ticks, sub_ticks, n_values, values);
+  plschr(0.0, c->chr);
+
+  legend l = {0};
+  char cont[64], within[64];
+  if (c->count[P_MOVING]) legend_add(&l, "not at rest", C_FG, 0, 1.0, NULL, C_MOVING);
+  if (c->count[P_FAILED]) legend_add(&l, "failed (see the CSV)", C_FG, 0, 1.0, NULL, C_FAILED);
+  double flo = INFINITY, fhi = -INFINITY; /* error / accuracy at rest: which levels cross */
+  for (size_t i = 0; contours && i < c->n; ++i)
+    if (point_kind(&c->pt[i]) == P_REST) {
+      flo = fmin(flo, c->pt[i].res.error / c->accuracy);
+      fhi = fmax(fhi, c->pt[i].res.error / c->accuracy);
+    }
+  if ((flo < -1.0 && fhi > -1.0) || (flo < 1.0 && fhi > 1.0)) {
+    snprintf(cont, sizeof cont, "|error| = %.3g mm", 1e3 * c->accuracy);
+    legend_add(&l, cont, C_FG, 1, 1.4 * c->line_width, NULL, -1);
+  }
+  if (acc && c->n <= 2500 && c->within > 0) {
+    snprintf(within, sizeof within, "|error| ≤ %.3g mm", 1e3 * c->accuracy);
+    legend_add(&l, within, C_FG, 0, 1.0, "○", -1);
+  }
+  if (c->best < c->n) legend_add(&l, "shortest cycle", C_BEST, 0, 1.0, "★", -1);
+  legend_draw(&l, c->chr, 0.23);
+}
+
+/* f at the points not at rest (mask 0) from their neighbours at rest, front by front (the mean
+ * of the 4-neighbours already known), so that the contours of f are those of the points at
+ * rest and cross no border of the grey cells on their own. known: scratch of n0 * n1. */
+static void fill_unknown(PLFLT *f, unsigned char *known, int n0, int n1) {
+  for (int changed = 1; changed;) {
+    changed = 0;
+    for (int pass = 0; pass < 2; ++pass) /* pass 0 finds the front, pass 1 makes it known */
+      for (int i = 0; i < n0; ++i)
+        for (int j = 0; j < n1; ++j) {
+          size_t k = (size_t)i * (size_t)n1 + (size_t)j;
+          if (pass == 1) {
+            if (known[k] == 2) known[k] = 1;
+            continue;
+          }
+          if (known[k]) continue;
+          double sum = 0;
+          int m = 0;
+          const int di[4] = {-1, 1, 0, 0}, dj[4] = {0, 0, -1, 1};
+          for (int d = 0; d < 4; ++d) {
+            int a = i + di[d], b2 = j + dj[d];
+            if (a < 0 || a >= n0 || b2 < 0 || b2 >= n1) continue;
+            size_t q = (size_t)a * (size_t)n1 + (size_t)b2;
+            if (known[q] != 1) continue;
+            sum += f[q];
+            ++m;
+          }
+          if (m) {
+            f[k] = sum / m;
+            known[k] = 2;
+            changed = 1;
+          }
+        }
+  }
+}
+
+pneu_status pneu_plot_sweep(const pneu_sweep_point *pts, const pneu_sweep_axis *axes, int naxes,
+                            double accuracy, const char *path, const pneu_plot_options *opt,
+                            pneu_error *err) {
+  if (!pts || !axes || !path || !*path)
+    return pneu_error_set(err, PNEU_EINVAL, "write sweep plot: no points, no axes or no path");
+  if (naxes < 1 || naxes > 2)
+    return pneu_error_set(err, PNEU_EINVAL,
+                          "cannot write plot %s: a sweep over %d axes cannot be drawn; the chart "
+                          "takes 1 or 2",
+                          path, naxes);
+  plot_page pg;
+  pneu_status st = plot_page_of(path, opt, &pg, err);
+  if (st != PNEU_OK) return st;
+  if (!(accuracy > 0))
+    return pneu_error_set(err, PNEU_EINVAL,
+                          "cannot write plot %s: accuracy %g m is not positive (INFINITY: none)",
+                          path, accuracy);
+  const size_t n = pneu_sweep_size(axes, naxes);
+  if (n == 0)
+    return pneu_error_set(err, PNEU_EINVAL, "cannot write plot %s: the grid has no points or "
+                          "more than %d", path, PNEU_SWEEP_MAX_POINTS);
+  sweep_chart c;
+  memset(&c, 0, sizeof c);
+  c.pt = pts;
+  c.n = n;
+  c.naxes = naxes;
+  c.accuracy = accuracy;
+  c.title = pg.title;
+  c.chr = 0.7;
+  c.line_width = page_line_width(&pg);
+  for (int j = 0; j < naxes; ++j) {
+    const pneu_param_info *in = pneu_param_find(axes[j].range.key);
+    if (!in || in->kind != PNEU_PARAM_REAL)
+      return pneu_error_set(err, PNEU_EINVAL, "cannot write plot %s: %s is not a real parameter",
+                            path, axes[j].range.key);
+    if (axes[j].n > 1 && !(axes[j].range.lo < axes[j].range.hi))
+      return pneu_error_set(err, PNEU_EINVAL, "cannot write plot %s: %s: bounds %g to %g do "
+                            "not increase", path, axes[j].range.key, axes[j].range.lo,
+                            axes[j].range.hi);
+    chart_axis_init(&c.ax[j], &axes[j], in->unit);
+  }
+
+  /* counts and the shortest cycle at rest within the accuracy (as sweep's summary) */
+  c.best = n;
+  for (size_t i = 0; i < n; ++i) {
+    int kind = point_kind(&pts[i]);
+    ++c.count[kind];
+    if (kind != P_REST || !(fabs(pts[i].res.error) <= accuracy)) continue;
+    ++c.within;
+    if (c.best == n || pts[i].res.t_stop < pts[c.best].res.t_stop) c.best = i;
+  }
+  const int acc = isfinite(accuracy);
+  char within_text[64] = "";
+  if (acc) snprintf(within_text, sizeof within_text, " within ±%.3g mm", 1e3 * accuracy);
+  if (acc)
+    snprintf(c.counts, sizeof c.counts, "%zu point%s: %zu at rest (%zu%s), %zu not at rest, %zu "
+             "failed", n, n == 1 ? "" : "s", c.count[P_REST], c.within, within_text,
+             c.count[P_MOVING], c.count[P_FAILED]);
+  else
+    snprintf(c.counts, sizeof c.counts, "%zu point%s: %zu at rest, %zu not at rest, %zu failed",
+             n, n == 1 ? "" : "s", c.count[P_REST], c.count[P_MOVING], c.count[P_FAILED]);
+  if (c.best < n) {
+    const pneu_sweep_point *b = &pts[c.best];
+    const size_t nlast = (size_t)axes[naxes - 1].n;
+    const int k0 = (int)(naxes == 2 ? c.best / nlast : c.best), k1 = (int)(c.best % nlast);
+    int len = snprintf(c.shortest, sizeof c.shortest,
+                       "shortest cycle%s: %.4f s (error %+.2f mm) at %.4g %s", within_text,
+                       b->res.t_stop, 1e3 * b->res.error, grid_value(&c.ax[0], k0),
+                       c.ax[0].unit);
+    if (naxes == 2 && len > 0 && (size_t)len < sizeof c.shortest)
+      snprintf(c.shortest + len, sizeof c.shortest - (size_t)len, ", %.4g %s",
+               grid_value(&c.ax[1], k1), c.ax[1].unit);
+  } else {
+    snprintf(c.shortest, sizeof c.shortest, "no cycle at rest%s", within_text);
+  }
+
+  unsigned char *known = NULL;
+  c.xs = malloc(n * sizeof *c.xs);
+  c.ys = malloc(n * sizeof *c.ys);
+  if (naxes == 2) {
+    c.z = malloc(n * sizeof *c.z);
+    c.f = malloc(n * sizeof *c.f);
+    c.zrow = malloc((size_t)axes[0].n * sizeof *c.zrow);
+    c.frow = malloc((size_t)axes[0].n * sizeof *c.frow);
+    known = malloc(n);
+  }
+  if (!c.xs || !c.ys || (naxes == 2 && (!c.z || !c.f || !c.zrow || !c.frow || !known))) {
+    st = pneu_error_set(err, PNEU_ENOMEM, "write plot %s: out of memory", path);
+  } else {
+    if (naxes == 2) {
+      for (size_t i = 0; i < n; ++i) {
+        const int rest = point_kind(&pts[i]) == P_REST;
+        c.z[i] = rest ? pts[i].res.t_stop : -HUGE_VAL; /* outside [zlo, zhi]: not drawn */
+        c.f[i] = rest && acc ? pts[i].res.error / accuracy : 0.0;
+        known[i] = rest;
+      }
+      if (acc) fill_unknown(c.f, known, axes[0].n, axes[1].n);
+      for (int k = 0; k < axes[0].n; ++k) {
+        c.zrow[k] = c.z + (size_t)k * (size_t)axes[1].n;
+        c.frow[k] = c.f + (size_t)k * (size_t)axes[1].n;
+      }
+    }
+    st = plot_render(path, &pg, naxes == 1 ? draw_sweep_1d : draw_sweep_2d, &c, err);
+  }
+  free(c.xs);
+  free(c.ys);
+  free(c.z);
+  free(c.f);
+  free((void *)c.zrow);
+  free((void *)c.frow);
+  free(known);
   return st;
 }
