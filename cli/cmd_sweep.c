@@ -175,6 +175,23 @@ static pneu_status write_csv(FILE *f, void *ctx, pneu_error *err) {
   return PNEU_OK;
 }
 
+/* 1 if at least two points ran and all gave the very same cycle (same steps, same stop). */
+static int all_same(const pneu_sweep_point *pt, size_t n) {
+  const pneu_sweep_point *first = NULL;
+  size_t ran = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (pt[i].status) continue;
+    ++ran;
+    if (!first) {
+      first = &pt[i];
+    } else if (pt[i].res.stats.steps != first->res.stats.steps ||
+               pt[i].res.x_stop != first->res.x_stop) {
+      return 0;
+    }
+  }
+  return ran >= 2;
+}
+
 /* The summary: counts, speed, and the shortest cycle that came to rest within the accuracy. */
 static void summary(const sweep_opts *o, const pneu_sweep_point *pt, size_t n, double seconds,
                     int jobs) {
@@ -197,6 +214,9 @@ static void summary(const sweep_opts *o, const pneu_sweep_point *pt, size_t n, d
   }
   printf("  %zu cycles in %.3f s on %d thread%s (%.0f cycles/s); %zu failed, %zu not at rest\n",
          n, seconds, jobs, jobs == 1 ? "" : "s", (double)n / fmax(seconds, 1e-9), failed, moving);
+  if (all_same(pt, n))
+    printf("  note: every point gave the same cycle; do the swept parameters act at this model\n"
+           "  level? (control.x_slow, x_brake and x_close act at the program level only)\n");
   if (isfinite(err_lo))
     printf("  error at rest from %+.3f mm to %+.3f mm\n", 1e3 * err_lo, 1e3 * err_hi);
   if (best == n) {

@@ -40,6 +40,13 @@ head -1 "$T/f.csv" | grep -q ',steps,steady.v_mean_m_s,positioning.t_end_s,messa
 awk -F, 'NR > 1 { if ($5 != $11) bad = 1 } END { exit bad }' "$T/f.csv" &&
   ok "positioning.t_end_s = t_D_s" || fail "features: $(cat "$T/f.csv")"
 
+# a parameter without effect at the level (x_slow at the circuit level, where the jet sensor
+# issues B) gives identical rows, and the summary says so
+"$BIN" sweep "$SRC/examples/paper_circuit.json" --vary control.x_slow:300mm:320mm:3 >"$T/out" 2>&1
+grep -q 'every point gave the same cycle' "$T/out" && ok "no-effect note" || fail "no note: $(cat "$T/out")"
+"$BIN" sweep "$CFG" --vary control.x_slow:300mm:320mm:3 >"$T/out" 2>&1
+! grep -q 'same cycle' "$T/out" && ok "no note when the axis acts" || fail "spurious note"
+
 # --accuracy: the shortest cycle is picked among the points within it
 "$BIN" sweep "$CFG" --vary "control.x_brake:361mm:365mm:5" --accuracy 0.5mm >"$T/out" 2>&1
 err=$(sed -n 's/.*shortest cycle within the accuracy [0-9.]* s (error \([-+0-9.]*\) mm).*/\1/p' "$T/out")
