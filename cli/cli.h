@@ -111,6 +111,9 @@ int cli_count_option(const char *name, const char *value, int lo, int hi, int *o
 /** --starts N and --max-evals N of fit and tune: CLI_NEXT if argv[*i] is neither, else a CLI
  * code (a cli_own_fn rule). */
 int cli_search_opt(int argc, char **argv, int *i, int *missing, int *starts, int *max_evals);
+/** --accuracy DL of tune and sweep (a positive length, units allowed) into *accuracy: CLI_NEXT
+ * if argv[*i] is not it, else a CLI code (a cli_own_fn rule). */
+int cli_accuracy_opt(int argc, char **argv, int *i, int *missing, double *accuracy);
 /** Progress lines of a search: one per improvement of the best value. */
 typedef struct cli_progress_state {
   int quiet;

@@ -93,15 +93,8 @@ static int sweep_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
   const char *v;
   if (cli_opt(argc, argv, i, "--vary", NULL, &v, missing))
     return *missing ? CLI_OK : vary_option(o, v);
-  if (cli_opt(argc, argv, i, "--accuracy", NULL, &v, missing)) {
-    pneu_error err;
-    if (!*missing && (pneu_units_convert(v, "m", 0, 101325.0, &o->accuracy, &err) ||
-                      !(o->accuracy > 0))) {
-      cli_error("--accuracy: \"%s\" is not a positive length (e.g. \"0.5 mm\")", v);
-      return CLI_USAGE;
-    }
-    return CLI_OK;
-  }
+  int rc = cli_accuracy_opt(argc, argv, i, missing, &o->accuracy);
+  if (rc != CLI_NEXT) return rc;
   if (cli_opt(argc, argv, i, "--feature", NULL, &v, missing)) {
     if (*missing) return CLI_OK;
     if (o->nfeatures >= PNEU_SWEEP_MAX_FEATURES) {

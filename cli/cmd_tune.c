@@ -31,16 +31,8 @@ static const char tune_help[] =
 /* tune's own options (a cli_own_fn); c->user is the pneu_tune_options. */
 static int tune_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
   pneu_tune_options *opt = c->user;
-  const char *v;
-  if (cli_opt(argc, argv, i, "--accuracy", NULL, &v, missing)) {
-    pneu_error err;
-    if (!*missing && (pneu_units_convert(v, "m", 0, 101325.0, &opt->accuracy, &err) ||
-                      !(opt->accuracy > 0))) {
-      cli_error("--accuracy: \"%s\" is not a positive length (e.g. \"0.5 mm\")", v);
-      return CLI_USAGE;
-    }
-    return CLI_OK;
-  }
+  const int rc = cli_accuracy_opt(argc, argv, i, missing, &opt->accuracy);
+  if (rc != CLI_NEXT) return rc;
   return cli_search_opt(argc, argv, i, missing, &opt->starts, &opt->max_evals);
 }
 

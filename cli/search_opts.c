@@ -63,3 +63,15 @@ void cli_progress(void *user, int eval, double value, double best, const double 
   for (int j = 0; j < n; ++j) printf("  %s=%.6g", ps->fr[j].key, x[j]);
   putchar('\n');
 }
+
+int cli_accuracy_opt(int argc, char **argv, int *i, int *missing, double *accuracy) {
+  const char *v;
+  if (!cli_opt(argc, argv, i, "--accuracy", NULL, &v, missing)) return CLI_NEXT;
+  if (*missing) return CLI_OK;
+  pneu_error err;
+  if (pneu_units_convert(v, "m", 0, 101325.0, accuracy, &err) || !(*accuracy > 0)) {
+    cli_error("--accuracy: \"%s\" is not a positive length (e.g. \"0.5 mm\")", v);
+    return CLI_USAGE;
+  }
+  return CLI_OK;
+}
