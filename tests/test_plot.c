@@ -202,6 +202,28 @@ static void test_png_size_option(void **state) {
   assert_int_equal(a.height, 500);
 }
 
+/* An SVG file of more than min bytes whose <svg> element has the attributes dims. */
+static void assert_svg(const char *path, size_t min, const char *dims) {
+  size_t n = 0;
+  unsigned char *b = slurp(path, &n);
+  assert_non_null(b);
+  assert_true(n > min);
+  b = realloc(b, n + 1);
+  b[n] = '\0';
+  assert_non_null(strstr((char *)b, "<svg"));
+  assert_non_null(strstr((char *)b, dims));
+  free(b);
+}
+
+/* A PDF file of more than min bytes: its contents (caller frees), *n bytes. */
+static unsigned char *pdf_head(const char *path, size_t min, size_t *n) {
+  unsigned char *b = slurp(path, n);
+  assert_non_null(b);
+  assert_true(*n > min);
+  assert_memory_equal(b, "%PDF-", 5);
+  return b;
+}
+
 static void test_svg_pdf(void **state) {
   (void)state;
   char svg[600], pdf[600];
@@ -209,19 +231,9 @@ static void test_svg_pdf(void **state) {
   path_in_dir(pdf, sizeof pdf, "paper.pdf");
   write_ok(&paper_trace, svg, NULL);
   write_ok(&paper_trace, pdf, NULL);
+  assert_svg(svg, 10000, "width=\"1600pt\" height=\"1200pt\"");
   size_t n = 0;
-  unsigned char *b = slurp(svg, &n);
-  assert_non_null(b);
-  assert_true(n > 10000);
-  b = realloc(b, n + 1);
-  b[n] = '\0';
-  assert_non_null(strstr((char *)b, "<svg"));
-  assert_non_null(strstr((char *)b, "width=\"1600pt\" height=\"1200pt\""));
-  free(b);
-  b = slurp(pdf, &n);
-  assert_non_null(b);
-  assert_true(n > 10000);
-  assert_memory_equal(b, "%PDF-", 5);
+  unsigned char *b = pdf_head(pdf, 10000, &n);
   int eof = 0, mediabox = 0;
   for (size_t i = 0; i + 5 <= n; ++i) {
     if (memcmp(b + i, "%%EOF", 5) == 0) eof = 1;
@@ -405,19 +417,9 @@ static void test_sweep_2d(void **state) {
   path_in_dir(pdf, sizeof pdf, "sweep2.pdf");
   sweep_plot_ok(pt, ax, 2, INFINITY, svg, NULL);
   sweep_plot_ok(pt, ax, 2, 0.5e-3, pdf, NULL);
+  assert_svg(svg, 10000, "width=\"1600pt\" height=\"1200pt\"");
   size_t len = 0;
-  unsigned char *b = slurp(svg, &len);
-  assert_non_null(b);
-  assert_true(len > 10000);
-  b = realloc(b, len + 1);
-  b[len] = '\0';
-  assert_non_null(strstr((char *)b, "width=\"1600pt\" height=\"1200pt\""));
-  free(b);
-  b = slurp(pdf, &len);
-  assert_non_null(b);
-  assert_true(len > 5000);
-  assert_memory_equal(b, "%PDF-", 5);
-  free(b);
+  free(pdf_head(pdf, 5000, &len));
   free(pt);
 }
 
