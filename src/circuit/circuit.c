@@ -259,7 +259,8 @@ static void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e) {
     e->T5 = p5 == pa ? c->T_atm_ad : pneu_gas_temperature(gas, p5); /* P5 vented: exactly p_a */
     e->Ty = L->py >= 0 ? pneu_gas_temperature(gas, py) : c->T_atm_ad;
   }
-  const pneu_openings o = pneu_circuit_openings(c, y);
+  e->o = pneu_circuit_openings(c, y);
+  const pneu_openings *o = &e->o;
   /* temperature-drop factors σ = (p/p_м)^((k-1)/(2k)) = sqrt(T/T_м) of the adiabatic chambers,
    * so the flows need no pow() of their own (pneu_flow_sigma); unknown (-1) if isothermal */
   const int ad = gas->thermal == PNEU_THERMAL_ADIABATIC;
@@ -270,19 +271,19 @@ static void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e) {
 
   /* mass flows, eqs. (12)-(16) */
   const pneu_valve_params *vp = &p->valve;
-  e->G1 = pneu_flow_sigma(&vp->supply, gas, o.sup.u, pm, Ta, sm, p1, e->T1, s1);
-  e->Gf1 = pneu_flow_sigma(&vp->feed1, gas, o.f1.u, p1, e->T1, s1, p3, e->T3, s3);
-  e->Gf2 = pneu_flow_sigma(&vp->feed2, gas, o.f2.u, p1, e->T1, s1, p4, e->T4, s4);
-  e->Gn1 = pneu_flow_sigma(&vp->nozzle1, gas, o.n1.u, p3,
+  e->G1 = pneu_flow_sigma(&vp->supply, gas, o->sup.u, pm, Ta, sm, p1, e->T1, s1);
+  e->Gf1 = pneu_flow_sigma(&vp->feed1, gas, o->f1.u, p1, e->T1, s1, p3, e->T3, s3);
+  e->Gf2 = pneu_flow_sigma(&vp->feed2, gas, o->f2.u, p1, e->T1, s1, p4, e->T4, s4);
+  e->Gn1 = pneu_flow_sigma(&vp->nozzle1, gas, o->n1.u, p3,
                            e->T3, s3, pa, Ta, sa);
-  e->Gn2 = pneu_flow_sigma(&vp->nozzle2, gas, o.n2.u, p4,
+  e->Gn2 = pneu_flow_sigma(&vp->nozzle2, gas, o->n2.u, p4,
                            e->T4, s4, pa, Ta, sa);
-  e->G2 = pneu_flow_sigma(&vp->drain_fast, gas, o.df.u, p2, e->T2, s2, pa, Ta, sa) +
-          pneu_flow_sigma(&vp->drain_slow, gas, o.ds.u, p2, e->T2, s2, pa, Ta, sa);
-  e->Gbf = pneu_flow_sigma(&vp->brake_fill, gas, o.bfill.u, pm, Ta, sm, p5, e->T5, s5);
-  e->Gbv = pneu_flow_sigma(&vp->brake_vent, gas, o.bvent.u, p5, e->T5, s5, pa, Ta, sa);
-  e->Gyf = pneu_flow_sigma(&vp->pilot, gas, o.yfill.u, pm, Ta, sm, py, e->Ty, sy);
-  e->Gyv = pneu_flow_sigma(&vp->pilot, gas, o.yvent.u, py, e->Ty, sy, pa, Ta, sa);
+  e->G2 = pneu_flow_sigma(&vp->drain_fast, gas, o->df.u, p2, e->T2, s2, pa, Ta, sa) +
+          pneu_flow_sigma(&vp->drain_slow, gas, o->ds.u, p2, e->T2, s2, pa, Ta, sa);
+  e->Gbf = pneu_flow_sigma(&vp->brake_fill, gas, o->bfill.u, pm, Ta, sm, p5, e->T5, s5);
+  e->Gbv = pneu_flow_sigma(&vp->brake_vent, gas, o->bvent.u, p5, e->T5, s5, pa, Ta, sa);
+  e->Gyf = pneu_flow_sigma(&vp->pilot, gas, o->yfill.u, pm, Ta, sm, py, e->Ty, sy);
+  e->Gyv = pneu_flow_sigma(&vp->pilot, gas, o->yvent.u, py, e->Ty, sy, pa, Ta, sa);
   e->Gb = e->Gbf - e->Gbv;
   e->Gy = e->Gyf - e->Gyv;
 }

@@ -46,6 +46,19 @@ typedef struct pneu_modes {
   pneu_plc plc;
 } pneu_modes;
 
+/** An opening u of a restriction (0 shut, 1 nominal) and its gradient: u depends on at most two
+ * states, y[j[0]] and y[j[1]] (j = -1: none), with ∂u/∂y_j[k] = d[k]. */
+typedef struct pneu_opening {
+  double u;
+  int j[2];
+  double d[2];
+} pneu_opening;
+
+/** The openings of all restrictions. */
+typedef struct pneu_openings {
+  pneu_opening sup, df, ds, f1, f2, n1, n2, bfill, bvent, yfill, yvent;
+} pneu_openings;
+
 /** Everything computed from (t, y) once, shared by derivatives, roots and outputs. */
 typedef struct pneu_eval {
   double T1, T2, T3, T4, T5, Ty;
@@ -56,6 +69,7 @@ typedef struct pneu_eval {
   double F_brake;  /* [N] brake friction force magnitude α·F_т */
   double F_piston; /* [N] brake piston force without friction (spring-applied) */
   double F_spool[4];
+  pneu_openings o; /* the openings the flows used, with their gradients (for the Jacobian) */
 } pneu_eval;
 
 typedef struct pneu_circuit {
@@ -106,21 +120,8 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
 /** Shared evaluation. */
 void pneu_circuit_eval(const pneu_circuit *c, const double *y, pneu_eval *e);
 
-/** An opening u of a restriction (0 shut, 1 nominal) and its gradient: u depends on at most two
- * states, y[j[0]] and y[j[1]] (j = -1: none), with ∂u/∂y_j[k] = d[k]. */
-typedef struct pneu_opening {
-  double u;
-  int j[2];
-  double d[2];
-} pneu_opening;
-
-/** The openings of all restrictions. */
-typedef struct pneu_openings {
-  pneu_opening sup, df, ds, f1, f2, n1, n2, bfill, bvent, yfill, yvent;
-} pneu_openings;
-
 /** Openings at y: from the PLC commands (program level) or the spools (circuit level), the jet
- * nozzles from their area tables. One routing for the derivatives and their Jacobian. */
+ * nozzles from their area tables (pneu_circuit_eval stores them in pneu_eval.o). */
 pneu_openings pneu_circuit_openings(const pneu_circuit *c, const double *y);
 
 #endif

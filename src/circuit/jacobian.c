@@ -25,14 +25,21 @@ typedef struct port {
   double p, T, dT;
 } port;
 
-/* grad += sign·∇G for the flow through r at opening o between ports a and b. */
-static void add_flow(double *grad, double sign, const pneu_restriction *r, const pneu_gas *gas,
+/* ∂G/∂y_i = d of a flow G out of chamber a into chamber b: into their net-inflow gradients ga
+ * (-d) and gb (+d), either NULL for a reservoir; i < 0: no state. */
+static void add_grad(double *ga, double *gb, int i, double d) {
+  if (i < 0) return;
+  if (ga) ga[i] -= d;
+  if (gb) gb[i] += d;
+}
+
+/* The flow G from port a to port b through r at opening o, evaluated once for both chambers. */
+static void add_flow(double *ga, double *gb, const pneu_restriction *r, const pneu_gas *gas,
                      const pneu_opening *o, port a, port b) {
   const pneu_flow_d f = pneu_flow_partials(r, gas, o->u, a.p, a.T, b.p, b.T);
-  if (a.i >= 0) grad[a.i] += sign * (f.dpa + f.dTa * a.dT);
-  if (b.i >= 0) grad[b.i] += sign * (f.dpb + f.dTb * b.dT);
-  for (int k = 0; k < 2; ++k)
-    if (o->j[k] >= 0) grad[o->j[k]] += sign * f.du * o->d[k];
+  add_grad(ga, gb, a.i, f.dpa + f.dTa * a.dT);
+  add_grad(ga, gb, b.i, f.dpb + f.dTb * b.dT);
+  for (int k = 0; k < 2; ++k) add_grad(ga, gb, o->j[k], f.du * o->d[k]);
 }
 
 /* Row of a chamber: ṗ = n·(R·T·G - p·V̇)/V, G = net inflow (value Gnet, gradient gG). */
@@ -74,22 +81,19 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
   const port P3 = {L->p3, y[L->p3], e.T3, pneu_gas_temperature_dp_T(gas, y[L->p3], e.T3)};
   const port P4 = {L->p4, y[L->p4], e.T4, pneu_gas_temperature_dp_T(gas, y[L->p4], e.T4)};
   const port P5 = {L->p5, y[L->p5], e.T5, pneu_gas_temperature_dp_T(gas, y[L->p5], e.T5)};
-  const pneu_openings o = pneu_circuit_openings(c, y);
 
   /* net inflows of the chambers and their gradients */
   double g1[PNEU_MAX_STATES] = {0}, g2[PNEU_MAX_STATES] = {0}, g3[PNEU_MAX_STATES] = {0};
   double g4[PNEU_MAX_STATES] = {0}, g5[PNEU_MAX_STATES] = {0}, gy[PNEU_MAX_STATES] = {0};
-  add_flow(g1, 1.0, &vp->supply, gas, &o.sup, sup, P1);      /* G1 */
-  add_flow(g1, -1.0, &vp->feed1, gas, &o.f1, P1, P3);        /* -Gf1 */
-  add_flow(g1, -1.0, &vp->feed2, gas, &o.f2, P1, P4);        /* -Gf2 */
-  add_flow(g3, 1.0, &vp->feed1, gas, &o.f1, P1, P3);         /* Gf1 */
-  add_flow(g4, 1.0, &vp->feed2, gas, &o.f2, P1, P4);         /* Gf2 */
-  add_flow(g3, -1.0, &vp->nozzle1, gas, &o.n1, P3, atm);       /* -Gn1 */
-  add_flow(g4, -1.0, &vp->nozzle2, gas, &o.n2, P4, atm);       /* -Gn2 */
-  add_flow(g2, -1.0, &vp->drain_fast, gas, &o.df, P2, atm);  /* -G2 */
-  add_flow(g2, -1.0, &vp->drain_slow, gas, &o.ds, P2, atm);
-  add_flow(g5, 1.0, &vp->brake_fill, gas, &o.bfill, sup, P5); /* Gb */
-  add_flow(g5, -1.0, &vp->brake_vent, gas, &o.bvent, P5, atm);
+  add_flow(NULL, g1, &vp->supply, gas, &e.o.sup, sup, P1);       /* G1 */
+  add_flow(g1, g3, &vp->feed1, gas, &e.o.f1, P1, P3);             /* Gf1 */
+  add_flow(g1, g4, &vp->feed2, gas, &e.o.f2, P1, P4);             /* Gf2 */
+  add_flow(g3, NULL, &vp->nozzle1, gas, &e.o.n1, P3, atm);        /* Gn1 */
+  add_flow(g4, NULL, &vp->nozzle2, gas, &e.o.n2, P4, atm);        /* Gn2 */
+  add_flow(g2, NULL, &vp->drain_fast, gas, &e.o.df, P2, atm);     /* G2 */
+  add_flow(g2, NULL, &vp->drain_slow, gas, &e.o.ds, P2, atm);
+  add_flow(NULL, g5, &vp->brake_fill, gas, &e.o.bfill, sup, P5);  /* Gb */
+  add_flow(g5, NULL, &vp->brake_vent, gas, &e.o.bvent, P5, atm);
 
   const double S = c->S;
   /* chamber 1: W1 = S (x + x01), V̇ = S v */
@@ -97,7 +101,7 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
     double *row = J + (size_t)L->p1 * (size_t)n;
     const double Gn = e.G1 - e.Gf1 - e.Gf2, p1 = P1.p;
     chamber_row(row, gas, n, L->p1, e.T1, P1.dT, e.W1, S * v, Gn, g1);
-    const double dp = pneu_chamber_dpdt(gas, p1, e.W1, S * v, Gn);
+    const double dp = pneu_chamber_dpdt_T(gas, p1, e.T1, e.W1, S * v, Gn);
     const double nk = gas->thermal == PNEU_THERMAL_ISOTHERMAL ? 1.0 : gas->k;
     row[L->x] += -dp / e.W1 * S;
     row[L->v] += -nk * p1 * S / e.W1;
@@ -107,7 +111,7 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
     double *row = J + (size_t)L->p2 * (size_t)n;
     const double p2 = P2.p;
     chamber_row(row, gas, n, L->p2, e.T2, P2.dT, e.W2, -S * v, -e.G2, g2);
-    const double dp = pneu_chamber_dpdt(gas, p2, e.W2, -S * v, -e.G2);
+    const double dp = pneu_chamber_dpdt_T(gas, p2, e.T2, e.W2, -S * v, -e.G2);
     const double nk = gas->thermal == PNEU_THERMAL_ISOTHERMAL ? 1.0 : gas->k;
     row[L->x] += dp / e.W2 * S;
     row[L->v] += nk * p2 * S / e.W2;
@@ -121,7 +125,7 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
     double *row = J + (size_t)L->p5 * (size_t)n;
     chamber_row(row, gas, n, L->p5, e.T5, P5.dT, e.W5, e.dW5, e.Gb, g5);
     if (L->xt >= 0) {
-      const double dp = pneu_chamber_dpdt(gas, P5.p, e.W5, e.dW5, e.Gb);
+      const double dp = pneu_chamber_dpdt_T(gas, P5.p, e.T5, e.W5, e.dW5, e.Gb);
       const double nk = gas->thermal == PNEU_THERMAL_ISOTHERMAL ? 1.0 : gas->k;
       row[L->xt] += -dp / e.W5 * 2.0 * c->St;
       row[L->vt] += -nk * P5.p * 2.0 * c->St / e.W5;
@@ -130,8 +134,8 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
   /* pilot channel (circuit level) */
   if (L->py >= 0) {
     const port PY = {L->py, y[L->py], e.Ty, pneu_gas_temperature_dp_T(gas, y[L->py], e.Ty)};
-    add_flow(gy, 1.0, &vp->pilot, gas, &o.yfill, sup, PY);
-    add_flow(gy, -1.0, &vp->pilot, gas, &o.yvent, PY, atm);
+    add_flow(NULL, gy, &vp->pilot, gas, &e.o.yfill, sup, PY);
+    add_flow(gy, NULL, &vp->pilot, gas, &e.o.yvent, PY, atm);
     chamber_row(J + (size_t)L->py * (size_t)n, gas, n, L->py, e.Ty, PY.dT,
                 p->sensor.pilot_volume, 0.0, e.Gy, gy);
   }
