@@ -168,60 +168,28 @@ static pneu_status write_csv(FILE *f, void *ctx, pneu_error *err) {
   return PNEU_OK;
 }
 
-/* 1 if at least two points ran and all gave the very same cycle (same steps, same stop). */
-static int all_same(const pneu_sweep_point *pt, size_t n) {
-  const pneu_sweep_point *first = NULL;
-  size_t ran = 0;
-  for (size_t i = 0; i < n; ++i) {
-    if (pt[i].status) continue;
-    ++ran;
-    if (!first) {
-      first = &pt[i];
-    } else if (pt[i].res.stats.steps != first->res.stats.steps ||
-               pt[i].res.x_stop != first->res.x_stop) {
-      return 0;
-    }
-  }
-  return ran >= 2;
-}
-
 /* The summary: counts, speed, and the shortest cycle that came to rest within the accuracy. */
 static void summary(const sweep_opts *o, const pneu_sweep_point *pt, size_t n, double seconds,
                     int jobs) {
-  size_t failed = 0, moving = 0, best = n;
-  double err_lo = INFINITY, err_hi = -INFINITY;
-  for (size_t i = 0; i < n; ++i) {
-    if (pt[i].status) {
-      ++failed;
-      continue;
-    }
-    if (!pt[i].res.stopped) {
-      ++moving;
-      continue;
-    }
-    err_lo = fmin(err_lo, pt[i].res.error);
-    err_hi = fmax(err_hi, pt[i].res.error);
-    if (fabs(pt[i].res.error) <= o->accuracy &&
-        (best == n || pt[i].res.t_stop < pt[best].res.t_stop))
-      best = i;
-  }
+  const pneu_sweep_summary sm = pneu_sweep_summarise(pt, n, o->accuracy);
   printf("  %zu cycles in %.3f s on %d thread%s (%.0f cycles/s); %zu failed, %zu not at rest\n",
-         n, seconds, jobs, jobs == 1 ? "" : "s", (double)n / fmax(seconds, 1e-9), failed, moving);
-  if (all_same(pt, n))
+         n, seconds, jobs, jobs == 1 ? "" : "s", (double)n / fmax(seconds, 1e-9), sm.failed,
+         sm.moving);
+  if (sm.all_same)
     printf("  note: every point gave the same cycle; do the swept parameters act at this model\n"
            "  level? (control.x_slow, x_brake and x_close act at the program level only)\n");
-  if (isfinite(err_lo))
-    printf("  error at rest from %+.3f mm to %+.3f mm\n", 1e3 * err_lo, 1e3 * err_hi);
-  if (best == n) {
-    if (isfinite(err_lo) && isfinite(o->accuracy))
+  if (sm.at_rest)
+    printf("  error at rest from %+.3f mm to %+.3f mm\n", 1e3 * sm.error_lo, 1e3 * sm.error_hi);
+  if (sm.best == n) {
+    if (sm.at_rest && isfinite(o->accuracy))
       printf("  no cycle at rest within +-%.3g mm\n", 1e3 * o->accuracy);
     return;
   }
+  const pneu_sweep_point *b = &pt[sm.best];
   printf("  shortest cycle%s %.4f s (error %+.3f mm) at",
-         isfinite(o->accuracy) ? " within the accuracy" : "", pt[best].res.t_stop,
-         1e3 * pt[best].res.error);
+         isfinite(o->accuracy) ? " within the accuracy" : "", b->res.t_stop, 1e3 * b->res.error);
   for (int j = 0; j < o->naxes; ++j)
-    printf("%s %s = %.6g %s", j ? "," : "", o->axes[j].range.key, pt[best].value[j],
+    printf("%s %s = %.6g %s", j ? "," : "", o->axes[j].range.key, b->value[j],
            pneu_param_find(o->axes[j].range.key)->unit);
   printf("\n");
 }

@@ -139,6 +139,33 @@ static void features_of_recorded_cycles(void **state) {
   free(pt);
 }
 
+/* The summary: the classes add up, the shortest cycle is the shortest at rest within the
+ * accuracy, and a parameter without effect at the level is noticed. */
+static void summary_of_a_sweep(void **state) {
+  (void)state;
+  pneu_sweep_point *pt = sweep(grid, 2, 2);
+  const pneu_sweep_summary any = pneu_sweep_summarise(pt, 12, INFINITY);
+  assert_int_equal(any.failed, 4); /* x_slow = 0.37 m */
+  assert_int_equal(any.at_rest + any.moving + any.failed, 12);
+  assert_int_equal(any.within, any.at_rest);
+  assert_false(any.all_same);
+  for (int k = 0; k < 12; ++k)
+    if (pt[k].status == PNEU_OK && pt[k].res.stopped)
+      assert_true(pt[any.best].res.t_stop <= pt[k].res.t_stop);
+  const pneu_sweep_summary tight = pneu_sweep_summarise(pt, 12, 0.5e-3);
+  assert_true(tight.within <= any.within);
+  if (tight.best < 12) assert_true(fabs(pt[tight.best].res.error) <= 0.5e-3);
+  free(pt);
+  /* at the circuit level the jet sensor issues B: x_slow changes nothing */
+  pneu_params p;
+  load_example(&p, "paper_circuit.json");
+  const pneu_sweep_axis slow[1] = {{{"control.x_slow", 0.30, 0.32}, 3}};
+  pneu_sweep_point q[3];
+  pneu_error err;
+  assert_int_equal(pneu_sweep_run(&p, slow, 1, NULL, q, &err), PNEU_OK);
+  assert_true(pneu_sweep_summarise(q, 3, INFINITY).all_same);
+}
+
 static void bad_axes(void **state) {
   (void)state;
   pneu_params p;
@@ -173,6 +200,7 @@ int main(void) {
       cmocka_unit_test(independent_of_threads_and_order),
       cmocka_unit_test(larger_supply_earlier_slow_down),
       cmocka_unit_test(features_of_recorded_cycles),
+      cmocka_unit_test(summary_of_a_sweep),
       cmocka_unit_test(bad_axes),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

@@ -75,6 +75,21 @@ pneu_status pneu_sweep_run(const pneu_params *base, const pneu_sweep_axis *axes,
                            const pneu_sweep_options *opt, pneu_sweep_point *points,
                            pneu_error *err);
 
+/** What a sweep's points add up to. A point is at rest when it ran and the carriage came to
+ * rest braked before t_end. */
+typedef struct pneu_sweep_summary {
+  size_t at_rest, moving, failed; /**< points at rest, not at rest by t_end, failed */
+  size_t within;                  /**< points at rest with |error| <= the accuracy */
+  size_t best;                    /**< the shortest cycle among those; npoints if none */
+  double error_lo, error_hi;      /**< [m] range of the error at rest (+inf, -inf: none) */
+  int all_same;                   /**< at least two points ran and all gave the same cycle
+                                       (a swept parameter without effect at this level?) */
+} pneu_sweep_summary;
+
+/** Summarise npoints points of a sweep; accuracy [m] for `within` and `best` (INFINITY: any). */
+pneu_sweep_summary pneu_sweep_summarise(const pneu_sweep_point *points, size_t npoints,
+                                        double accuracy);
+
 #ifdef __cplusplus
 }
 #endif

@@ -176,3 +176,34 @@ pneu_status pneu_sweep_run(const pneu_params *base, const pneu_sweep_axis *axes,
   free(tid);
   return PNEU_OK;
 }
+
+pneu_sweep_summary pneu_sweep_summarise(const pneu_sweep_point *pt, size_t n, double accuracy) {
+  pneu_sweep_summary sm = {.best = n, .error_lo = INFINITY, .error_hi = -INFINITY};
+  const pneu_sweep_point *first = NULL;
+  size_t ran = 0;
+  int same = 1;
+  for (size_t i = 0; i < n; ++i) {
+    const pneu_sweep_point *p = &pt[i];
+    if (p->status) {
+      ++sm.failed;
+      continue;
+    }
+    ++ran;
+    if (!first)
+      first = p;
+    else if (p->res.stats.steps != first->res.stats.steps || p->res.x_stop != first->res.x_stop)
+      same = 0;
+    if (!p->res.stopped) {
+      ++sm.moving;
+      continue;
+    }
+    ++sm.at_rest;
+    sm.error_lo = fmin(sm.error_lo, p->res.error);
+    sm.error_hi = fmax(sm.error_hi, p->res.error);
+    if (!(fabs(p->res.error) <= accuracy)) continue;
+    ++sm.within;
+    if (sm.best == n || p->res.t_stop < pt[sm.best].res.t_stop) sm.best = i;
+  }
+  sm.all_same = same && ran >= 2;
+  return sm;
+}

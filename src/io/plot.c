@@ -542,11 +542,10 @@ typedef struct sweep_chart {
 
 enum { P_REST = 0, P_MOVING = 1, P_FAILED = 2 };
 
-/* At rest (a t_stop and an error to show), not at rest by t_end, or failed. */
+/* At rest, not at rest by t_end, or failed: the classes of pneu_sweep_summarise. */
 static int point_kind(const pneu_sweep_point *p) {
   if (p->status != PNEU_OK) return P_FAILED;
-  if (!p->res.stopped || !isfinite(p->res.t_stop) || !isfinite(p->res.error)) return P_MOVING;
-  return P_REST;
+  return p->res.stopped ? P_REST : P_MOVING;
 }
 
 static double grid_value(const chart_axis *a, int k) { return a->lo + k * a->step; }
@@ -1020,15 +1019,13 @@ pneu_status pneu_plot_sweep(const pneu_sweep_point *pts, const pneu_sweep_axis *
     chart_axis_init(&c.ax[j], &axes[j], in->unit);
   }
 
-  /* counts and the shortest cycle at rest within the accuracy (as sweep's summary) */
-  c.best = n;
-  for (size_t i = 0; i < n; ++i) {
-    int kind = point_kind(&pts[i]);
-    ++c.count[kind];
-    if (kind != P_REST || !(fabs(pts[i].res.error) <= accuracy)) continue;
-    ++c.within;
-    if (c.best == n || pts[i].res.t_stop < pts[c.best].res.t_stop) c.best = i;
-  }
+  /* counts and the shortest cycle at rest within the accuracy, as sweep's summary */
+  const pneu_sweep_summary sm = pneu_sweep_summarise(pts, n, accuracy);
+  c.best = sm.best;
+  c.within = sm.within;
+  c.count[P_REST] = sm.at_rest;
+  c.count[P_MOVING] = sm.moving;
+  c.count[P_FAILED] = sm.failed;
   const int acc = isfinite(accuracy);
   char within_text[64] = "";
   if (acc) snprintf(within_text, sizeof within_text, " within ±%.3g mm", 1e3 * accuracy);
