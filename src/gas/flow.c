@@ -113,9 +113,9 @@ static inline double law_q(const pneu_restriction *r, const pneu_gas *gas, doubl
  * in the laminar zone G = qe·(pu - pd), qe = uB(Te)·φ(r_lam)/(1 - r_lam), with the blended
  * temperature Te = w·Tu + (1 - w)·(Tu + Td)/2, w = (1 - r)/(1 - r_lam). A floored pressure or
  * temperature has zero derivative; at Δp = 0 the laminar slope applies. */
-static inline double flow_eval(const pneu_restriction *r, const pneu_gas *gas, double u, double p_a,
-                        double T_a, double s_a, double p_b, double T_b, double s_b,
-                        pneu_flow_d *d) {
+static inline double flow_eval(const pneu_restriction *r, const pneu_gas *gas, double u,
+                               double p_a, double T_a, double s_a, double p_b, double T_b,
+                               double s_b, pneu_flow_d *d) {
   if (d) *d = (pneu_flow_d){0};
   if (!(u > 0.0)) return 0.0;
   const double ka = p_a < PNEU_P_FLOOR_ ? 0.0 : 1.0, kb = p_b < PNEU_P_FLOOR_ ? 0.0 : 1.0;
