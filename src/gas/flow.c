@@ -66,7 +66,7 @@ static double floor_to(double x, double lo) { return x < lo ? lo : x; }
  *              φ' = -s/((1 - b)·sqrt(1 - s²))
  *   nozzle     φ = sqrt(g), g = r^(2/k) - r^((k+1)/k) for r > r*, else g(r*); φ' = g'/(2φ) */
 static inline double law_q(const pneu_restriction *r, const pneu_gas *gas, double u, double Tu,
-                    double ratio, double tf, double *uB_dphi) {
+                           double ratio, double tf, double *uB_dphi) {
   const double k = gas->k;
   double q = 0.0, qd = 0.0;
   switch (r->law) {
