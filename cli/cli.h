@@ -124,6 +124,16 @@ typedef struct cli_progress_state {
 /** A pneu_fit_progress_fn printing cli_progress_state's lines. */
 void cli_progress(void *user, int eval, double value, double best, const double *x, int n);
 
+/** --plot FILE and --plot-size WxH of c: the size needs a plot, the plot a known format and
+ * a valid size. Returns a CLI code (usage errors). */
+int cli_check_plot(const cli_args *c);
+/**
+ * The n output paths of a command (NULL entries skipped), checked before any work: one path for
+ * two outputs is a usage error; the input file, or a path that cannot be written, fails.
+ * Returns a CLI code.
+ */
+int cli_check_outputs(const cli_args *c, const char *const *outs, int n);
+
 /** 1 if path can be written (not a directory, its directory exists and is writable); else
  * prints why and returns 0. Checked before a simulation, so that no run is lost. */
 int cli_output_writable(const char *path);

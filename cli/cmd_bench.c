@@ -339,10 +339,10 @@ int cli_bench(int argc, char **argv) {
     cli_error("bench: out of memory");
     return CLI_FAIL;
   }
-  if (o.a.output && !cli_output_writable(o.a.output)) {
+  if ((rc = cli_check_outputs(&o.a, &o.a.output, 1))) {
     free(rows);
     free(times);
-    return CLI_FAIL;
+    return rc;
   }
   int nrows = 0;
   pneu_trace ref, cmp;

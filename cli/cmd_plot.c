@@ -139,11 +139,7 @@ int cli_plot(int argc, char **argv) {
     cli_error("plot: nothing to do; give --plot FILE (and/or --report)");
     return CLI_USAGE;
   }
-  if (plot && cli_plot_check(plot, a.plot_size, NULL)) return CLI_USAGE;
-  if (plot && cli_same_file(plot, csv)) {
-    cli_error("%s: output file is the input file; refusing to overwrite it", plot);
-    return CLI_FAIL;
-  }
+  if ((rc = cli_check_plot(&a)) || (rc = cli_check_outputs(&a, &a.plot, 1))) return rc;
 
   pneu_trace tr;
   pneu_trace_init(&tr);

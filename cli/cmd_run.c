@@ -107,19 +107,7 @@ static int parse(int argc, char **argv, run_opts *o) {
     cli_error("run: --keep-partial needs -o FILE");
     return CLI_USAGE;
   }
-  if (a->plot && cli_plot_check(a->plot, a->plot_size, NULL)) return CLI_USAGE;
-  if (a->plot_size && !a->plot) {
-    cli_error("run: --plot-size needs --plot FILE");
-    return CLI_USAGE;
-  }
-  const char *outs[3] = {a->output, a->plot, o->report_json};
-  for (int x = 0; x < 3; ++x)
-    for (int y = x + 1; y < 3; ++y)
-      if (outs[x] && outs[y] && strcmp(outs[x], outs[y]) == 0) {
-        cli_error("run: %s is given for two outputs", outs[x]);
-        return CLI_USAGE;
-      }
-  return CLI_OK;
+  return cli_check_plot(a);
 }
 
 /* -o FILE: MAT if --format mat, or no --format and FILE ends in .mat (any case). */
@@ -189,13 +177,7 @@ int cli_run(int argc, char **argv) {
     return CLI_FAIL;
   }
   const char *outs[4] = {o.a.output, o.a.plot, o.report_json, o.keep_partial ? partial : NULL};
-  for (int k = 0; k < 4; ++k)
-    if (outs[k] && cli_same_file(outs[k], o.a.config)) {
-      cli_error("%s: output file is the input file; refusing to overwrite it", outs[k]);
-      return CLI_FAIL;
-    }
-  for (int k = 0; k < 4; ++k)
-    if (outs[k] && !cli_output_writable(outs[k])) return CLI_FAIL;
+  if ((rc = cli_check_outputs(&o.a, outs, 4))) return rc;
   pneu_error err;
   pneu_sim *sim;
   if (pneu_sim_create(&sim, &p, &err)) {

@@ -207,27 +207,13 @@ int cli_sweep(int argc, char **argv) {
     cli_error("sweep: need CONFIG and at least one --vary (try pneudrive sweep --help)");
     return CLI_USAGE;
   }
-  if (a.plot_size && !a.plot) {
-    cli_error("sweep: --plot-size needs --plot FILE");
-    return CLI_USAGE;
-  }
   if (a.plot && o.naxes > 2) {
     cli_error("sweep: --plot draws 1 or 2 --vary axes, not %d", o.naxes);
     return CLI_USAGE;
   }
-  if (a.plot && cli_plot_check(a.plot, a.plot_size, NULL)) return CLI_USAGE;
-  if (a.plot && a.output && strcmp(a.plot, a.output) == 0) {
-    cli_error("sweep: %s is given for two outputs", a.plot);
-    return CLI_USAGE;
-  }
+  if ((rc = cli_check_plot(&a))) return rc;
   const char *outs[2] = {a.output, a.plot};
-  for (int k = 0; k < 2; ++k)
-    if (outs[k] && cli_same_file(outs[k], a.config)) {
-      cli_error("%s: output file is the input file; refusing to overwrite it", outs[k]);
-      return CLI_FAIL;
-    }
-  for (int k = 0; k < 2; ++k)
-    if (outs[k] && !cli_output_writable(outs[k])) return CLI_FAIL;
+  if ((rc = cli_check_outputs(&a, outs, 2))) return rc;
   const size_t n = pneu_sweep_size(o.axes, o.naxes);
   if (n == 0) {
     cli_error("sweep: the grid has more than %d points", PNEU_SWEEP_MAX_POINTS);

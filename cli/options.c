@@ -133,3 +133,28 @@ int cli_output_writable(const char *path) {
   if (e) cli_error("%s: cannot write: %s: %s", path, dir, strerror(e));
   return e == 0;
 }
+
+int cli_check_plot(const cli_args *a) {
+  if (a->plot_size && !a->plot) {
+    cli_error("%s: --plot-size needs --plot FILE", a->cmd);
+    return CLI_USAGE;
+  }
+  return a->plot && cli_plot_check(a->plot, a->plot_size, NULL) ? CLI_USAGE : CLI_OK;
+}
+
+int cli_check_outputs(const cli_args *a, const char *const *outs, int n) {
+  for (int x = 0; x < n; ++x)
+    for (int y = x + 1; y < n; ++y)
+      if (outs[x] && outs[y] && strcmp(outs[x], outs[y]) == 0) {
+        cli_error("%s: %s is given for two outputs", a->cmd, outs[x]);
+        return CLI_USAGE;
+      }
+  for (int k = 0; k < n; ++k)
+    if (outs[k] && a->config && cli_same_file(outs[k], a->config)) {
+      cli_error("%s: output file is the input file; refusing to overwrite it", outs[k]);
+      return CLI_FAIL;
+    }
+  for (int k = 0; k < n; ++k)
+    if (outs[k] && !cli_output_writable(outs[k])) return CLI_FAIL;
+  return CLI_OK;
+}
