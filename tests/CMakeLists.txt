@@ -1,4 +1,6 @@
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
+# zlib (Debian zlib1g-dev) reads the compressed golden traces in tests/data/.
+pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
 
 # One cmocka executable per tests/test_*.c; each is one ctest.
 file(GLOB PNEU_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
@@ -13,6 +15,7 @@ foreach(src ${PNEU_TEST_SOURCES})
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600)
 endforeach()
+target_link_libraries(test_golden PRIVATE PkgConfig::ZLIB)
 
 # Shell-level CLI tests: tests/cli/*.sh get the program path and the source dir.
 file(GLOB PNEU_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
