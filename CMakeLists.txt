@@ -37,7 +37,7 @@ endif()
 
 # The library, one folder per layer (see docs/architecture in README).
 file(GLOB PNEU_LIB_SOURCES CONFIGURE_DEPENDS
-  src/gas/*.c src/mech/*.c src/valve/*.c src/control/*.c src/circuit/*.c src/solve/*.c src/fit/*.c
+  src/trace/*.c src/gas/*.c src/mech/*.c src/valve/*.c src/control/*.c src/circuit/*.c src/solve/*.c src/fit/*.c
   src/io/*.c)
 add_library(pneudrive ${PNEU_LIB_SOURCES})
 target_include_directories(pneudrive

@@ -24,3 +24,12 @@ foreach(sh ${PNEU_CLI_TESTS})
   add_test(NAME cli_${name} COMMAND sh ${sh} $<TARGET_FILE:pneudrive_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli_${name} PROPERTIES TIMEOUT 300)
 endforeach()
+
+# The layers' include rules (tests/layering.cmake), and the same check on a fixture that breaks
+# them (an io header in src/circuit/, the output API in src/solve/): it must fail.
+add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/layering.cmake)
+add_test(NAME layering_detects COMMAND ${CMAKE_COMMAND}
+         -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/layering_bad -P ${CMAKE_CURRENT_SOURCE_DIR}/layering.cmake)
+set_tests_properties(layering_detects PROPERTIES
+  PASS_REGULAR_EXPRESSION "src/circuit/bad.h:3: .*src/solve/bad.c:3: .*2 include\\(s\\) break")

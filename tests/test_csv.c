@@ -1,4 +1,4 @@
-/* Trace storage, trace columns and the atomic CSV writer (src/io/trace.c, src/io/csv.c). */
+/* Trace storage, trace columns and the atomic CSV writer (src/trace/trace.c, src/io/csv.c). */
 #define _POSIX_C_SOURCE 200809L
 
 #include <dirent.h>

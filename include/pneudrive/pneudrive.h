@@ -14,6 +14,7 @@
 #include "pneudrive/status.h"
 #include "pneudrive/gas.h"
 #include "pneudrive/params.h"
+#include "pneudrive/trace.h"
 #include "pneudrive/sim.h"
 #include "pneudrive/io.h"
 #include "pneudrive/report.h"

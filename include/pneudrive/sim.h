@@ -18,6 +18,7 @@
 
 #include "pneudrive/params.h"
 #include "pneudrive/status.h"
+#include "pneudrive/trace.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -28,96 +29,6 @@ typedef enum pneu_solver {
   PNEU_SOLVER_BDF = 0, /**< CVODE variable-order BDF with Newton iteration (stiff, default) */
   PNEU_SOLVER_RK45 = 1 /**< ARKODE ERKStep Dormand–Prince 5(4), the article's variable-step RK */
 } pneu_solver;
-
-/** Controller phase: which of the PLC's commands A, B, C, D has been issued last. */
-typedef enum pneu_phase {
-  PNEU_PHASE_ACCEL = 1,   /**< A: supply chamber 1, drain chamber 2 through the open throttle */
-  PNEU_PHASE_SLOW = 2,    /**< B: drain throttled (slow-down to positioning speed) */
-  PNEU_PHASE_CLOSED = 3,  /**< C: supply and drain closed */
-  PNEU_PHASE_BRAKE = 4,   /**< D: brake commanded */
-  PNEU_PHASE_STOPPED = 5  /**< carriage at rest with the brake engaged */
-} pneu_phase;
-
-/** Columns of a trace, in CSV order. Names carry the unit (see pneu_column_name). */
-#define PNEU_COLUMN_MAP(COL)                                  \
-  COL(TIME, "time_s", "s", "time")                            \
-  COL(X, "x_m", "m", "carriage position x")                   \
-  COL(V, "v_m_s", "m/s", "carriage speed v")                  \
-  COL(A, "a_m_s2", "m/s^2", "carriage acceleration")          \
-  COL(P1, "p1_Pa", "Pa", "chamber 1 pressure P1 (absolute)")  \
-  COL(P2, "p2_Pa", "Pa", "chamber 2 pressure P2 (absolute)")  \
-  COL(P3, "p3_Pa", "Pa", "jet nozzle 1 pressure P3 (absolute)") \
-  COL(P4, "p4_Pa", "Pa", "jet nozzle 2 pressure P4 (absolute)") \
-  COL(P5, "p5_Pa", "Pa", "control channel / brake pressure P5 (absolute)") \
-  COL(PY, "py_Pa", "Pa", "pilot pressure P_y (absolute)")     \
-  COL(T1, "T1_K", "K", "chamber 1 temperature")               \
-  COL(T2, "T2_K", "K", "chamber 2 temperature")               \
-  COL(FBRAKE, "F_brake_N", "N", "braking force F_т")          \
-  COL(FFRIC, "F_fric_N", "N", "carriage friction force (Coulomb + brake)") \
-  COL(XS1, "xs1_m", "m", "spool 1 (Р1) displacement")         \
-  COL(XS2, "xs2_m", "m", "spool 2 (Р2) displacement")         \
-  COL(XS3, "xs3_m", "m", "spool 3 (Р3) displacement")         \
-  COL(XS4, "xs4_m", "m", "spool 4 (drain device) displacement") \
-  COL(XT, "xt_m", "m", "brake piston position x_т")           \
-  COL(G1, "G1_kg_s", "kg/s", "mass flow into chamber 1")      \
-  COL(G2, "G2_kg_s", "kg/s", "mass flow out of chamber 2")    \
-  COL(STAGE, "stage", "1", "controller phase (1 A, 2 B, 3 C, 4 D, 5 stopped)") \
-  COL(MODE, "mode", "1", "carriage mode (0 stick, 1 slip+, 2 slip-)")
-
-typedef enum pneu_column {
-#define PNEU_COLUMN_ENUM_(id, name, unit, desc) PNEU_COL_##id,
-  PNEU_COLUMN_MAP(PNEU_COLUMN_ENUM_)
-#undef PNEU_COLUMN_ENUM_
-  PNEU_COL_COUNT
-} pneu_column;
-
-const char *pneu_column_name(int column); /**< e.g. "p1_Pa"; NULL if out of range */
-const char *pneu_column_unit(int column); /**< udunits string, e.g. "Pa" */
-const char *pneu_column_desc(int column); /**< human description */
-int pneu_column_find(const char *name);   /**< index of a column name, -1 if unknown */
-
-/** Kinds of discrete events recorded during a run. */
-typedef enum pneu_event_kind {
-  PNEU_EVENT_COMMAND = 0, /**< the PLC issued A, B, C or D (phase field) */
-  PNEU_EVENT_BRAKE = 1,   /**< the brake engaged or released (α changed) */
-  PNEU_EVENT_FRICTION = 2,/**< carriage stick/slip transition */
-  PNEU_EVENT_STOP = 3,    /**< carriage end-stop contact began or ended */
-  PNEU_EVENT_SPOOL = 4,   /**< a spool or brake piston reached or left a stop, stuck or slipped */
-  PNEU_EVENT_STOPPED = 5  /**< carriage at rest with the brake engaged: the cycle's end */
-} pneu_event_kind;
-
-/** One located event. */
-typedef struct pneu_event {
-  double t;             /**< [s] time located by the root finder */
-  pneu_event_kind kind; /**< what happened */
-  int phase;            /**< command events: the command issued (pneu_phase); others: the
-                             controller phase after the event */
-  double x;             /**< [m] carriage position at the event */
-  double v;             /**< [m/s] carriage speed at the event */
-  char what[64];        /**< short description, e.g. "B: drain throttled at x >= x_slow" */
-} pneu_event;
-
-/** A recorded run: rows of PNEU_COL_COUNT doubles plus the event list. Caller-owned. */
-typedef struct pneu_trace {
-  size_t rows;        /**< number of rows */
-  size_t cap;         /**< allocated rows */
-  double *data;       /**< rows × PNEU_COL_COUNT, row-major */
-  size_t nevents;     /**< number of events */
-  size_t evcap;       /**< allocated events */
-  pneu_event *events; /**< the events in time order */
-} pneu_trace;
-
-void pneu_trace_init(pneu_trace *tr);
-void pneu_trace_clear(pneu_trace *tr); /**< forget rows and events, keep memory */
-void pneu_trace_free(pneu_trace *tr);
-/** Append one row (PNEU_COL_COUNT values). */
-pneu_status pneu_trace_push(pneu_trace *tr, const double *row);
-/** Append one event. */
-pneu_status pneu_trace_push_event(pneu_trace *tr, const pneu_event *ev);
-/** Pointer to row i. */
-static inline const double *pneu_trace_row(const pneu_trace *tr, size_t i) {
-  return tr->data + i * (size_t)PNEU_COL_COUNT;
-}
 
 /** Solver statistics of one run. */
 typedef struct pneu_stats {

@@ -20,7 +20,7 @@
 #include "control/plc.h"
 #include "mech/body.h"
 #include "pneudrive/params.h"
-#include "pneudrive/sim.h"
+#include "pneudrive/trace.h"
 
 /* x, v, p1..p5 (7) + py (1) + four spools (8) + brake piston (2) + six temperatures (6) */
 #define PNEU_MAX_STATES 24

@@ -1,7 +1,7 @@
 /* The PLC's switching logic, see plc.h. */
 #include "control/plc.h"
 
-#include "pneudrive/sim.h"
+#include "pneudrive/trace.h"
 
 void pneu_plc_start(pneu_plc *plc, int level) {
   *plc = (pneu_plc){0};

@@ -19,6 +19,7 @@ else fail "cmake --install"; cat "$P/log"; exit 1; fi
 
 for f in bin/pneudrive include/pneudrive/pneudrive.h include/pneudrive/report.h \
          include/pneudrive/output.h include/pneudrive/sim.h include/pneudrive/io.h \
+         include/pneudrive/trace.h \
          share/man/man1/pneudrive.1; do
   [ -f "$P/usr/$f" ] && ok "installed $f" || fail "missing $f"
 done

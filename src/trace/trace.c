@@ -1,9 +1,9 @@
-/* Trace columns (PNEU_COLUMN_MAP in include/pneudrive/sim.h) and growable trace arrays. */
+/* Trace columns (PNEU_COLUMN_MAP in include/pneudrive/trace.h) and growable trace arrays. */
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "pneudrive/sim.h"
+#include "pneudrive/trace.h"
 
 static const struct {
   const char *name, *unit, *desc;

@@ -1,0 +1,74 @@
+# The layers' include rules, checked on the sources (cmake -DSRC=<source dir> -P layering.cmake).
+#
+#   src/trace/                       the bottom: only pneudrive/status.h and pneudrive/trace.h
+#   src/circuit/ src/solve/ src/control/
+#                                    no io or cli header: neither src/io/*, cli/*, nor the public
+#                                    headers that the io layer implements (io.h, output.h,
+#                                    report.h) or that sit above the solver (fit.h, sweep.h,
+#                                    the umbrella pneudrive.h)
+#   src/circuit/ src/control/ src/gas/ src/mech/
+#                                    no solver header (solve/*, pneudrive/sim.h): the vocabulary
+#                                    they share with the solver is pneudrive/trace.h
+#   cli/                             only the public API (pneudrive/*.h), its own cli.h and
+#                                    system headers ("<...>")
+#
+# Each violation is printed as file:line: the include line; any violation fails the test.
+if(SRC)
+  get_filename_component(SRC "${SRC}" ABSOLUTE)
+endif()
+if(NOT SRC)
+  message(FATAL_ERROR "usage: cmake -DSRC=<source dir> -P layering.cmake")
+endif()
+
+set(violations 0)
+
+# check(<glob dirs> <rule name> <regex of a forbidden quoted include> <regex of an allowed one>)
+# A quoted include ("...") is forbidden if it matches FORBID, or, when ALLOW is not empty, if it
+# does not match ALLOW. Angle-bracket includes are system headers and always allowed.
+function(check dirs rule forbid allow)
+  foreach(dir ${dirs})
+    file(GLOB files "${SRC}/${dir}/*.c" "${SRC}/${dir}/*.h")
+    foreach(f ${files})
+      # One list element per line, empty lines kept (the line numbers stay true); ';', '[' and
+      # ']' would split or join list elements, so they are replaced first.
+      file(READ "${f}" text)
+      string(REGEX REPLACE "[][;]" "_" text "${text}")
+      string(REPLACE "\n" ";" lines "${text}")
+      set(n 0)
+      foreach(line IN LISTS lines)
+        math(EXPR n "${n} + 1")
+        if(line MATCHES "^[ \t]*#[ \t]*include[ \t]*\"([^\"]+)\"")
+          set(inc "${CMAKE_MATCH_1}")
+          set(bad FALSE)
+          if(NOT forbid STREQUAL "" AND inc MATCHES "${forbid}")
+            set(bad TRUE)
+          endif()
+          if(NOT allow STREQUAL "" AND NOT inc MATCHES "${allow}")
+            set(bad TRUE)
+          endif()
+          if(bad)
+            file(RELATIVE_PATH rel "${SRC}" "${f}")
+            message("${rel}:${n}: ${rule}: ${line}")
+            math(EXPR violations "${violations} + 1")
+          endif()
+        endif()
+      endforeach()
+    endforeach()
+  endforeach()
+  set(violations ${violations} PARENT_SCOPE)
+endfunction()
+
+check("src/trace" "the trace module is the bottom layer" ""
+      "^pneudrive/(status|trace)\\.h$")
+check("src/circuit;src/solve;src/control" "no io or cli header below io"
+      "^(io/|cli/|cli\\.h$|pneudrive/(io|output|report|fit|sweep|pneudrive)\\.h$)" "")
+check("src/circuit;src/control;src/gas;src/mech" "no solver header below the solver"
+      "^(solve/|pneudrive/sim\\.h$)" "")
+if(LAYERING_CLI)
+  check("cli" "the CLI uses the public API only" "" "^(pneudrive/[a-z_]+\\.h|cli\\.h)$")
+endif()
+
+if(violations GREATER 0)
+  message(FATAL_ERROR "${violations} include(s) break the layering (see above)")
+endif()
+message(STATUS "layering: all includes follow the rules")
