@@ -258,7 +258,8 @@ int cli_sweep(int argc, char **argv) {
     cli_plot_check(a.plot, a.plot_size, &po); /* checked above */
     snprintf(title, sizeof title, "pneudrive sweep %s", a.config);
     po.title = title;
-    if (pneu_plot_sweep(pt, o.axes, o.naxes, o.accuracy, a.plot, &po, &err)) {
+    const pneu_sweep_summary sm = pneu_sweep_summarise(pt, n, o.accuracy);
+    if (pneu_plot_sweep(pt, o.axes, o.naxes, &sm, a.plot, &po, &err)) {
       cli_error("%s", err.message);
       rc = CLI_FAIL;
     } else if (!a.quiet) {

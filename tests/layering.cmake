@@ -9,6 +9,8 @@
 #   src/circuit/ src/control/ src/gas/ src/mech/
 #                                    no solver header (solve/*, pneudrive/sim.h): the vocabulary
 #                                    they share with the solver is pneudrive/trace.h
+#   src/io/                          no private header of the fitting layer (src/fit/*): fit
+#                                    reads its inputs with io's scanners, not the other way round
 #   cli/                             only the public API (pneudrive/*.h), its own cli.h and
 #                                    system headers ("<...>")
 #
@@ -64,6 +66,7 @@ check("src/circuit;src/solve;src/control" "no io or cli header below io"
       "^(io/|cli/|cli\\.h$|pneudrive/(io|output|report|fit|sweep|pneudrive)\\.h$)" "")
 check("src/circuit;src/control;src/gas;src/mech" "no solver header below the solver"
       "^(solve/|pneudrive/sim\\.h$)" "")
+check("src/io" "io is below the fitting layer" "^fit/" "")
 if(LAYERING_CLI)
   check("cli" "the CLI uses the public API only" "" "^(pneudrive/[a-z_]+\\.h|cli\\.h)$")
 endif()

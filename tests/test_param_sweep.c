@@ -154,6 +154,8 @@ static void summary_of_a_sweep(void **state) {
       assert_true(pt[any.best].res.t_stop <= pt[k].res.t_stop);
   const pneu_sweep_summary tight = pneu_sweep_summarise(pt, 12, 0.5e-3);
   assert_true(tight.within <= any.within);
+  assert_int_equal(tight.npoints, 12); /* what the sweep chart is drawn from */
+  assert_true(tight.accuracy == 0.5e-3 && isinf(any.accuracy));
   if (tight.best < 12) assert_true(fabs(pt[tight.best].res.error) <= 0.5e-3);
   free(pt);
   /* at the circuit level the jet sensor issues B: x_slow changes nothing */

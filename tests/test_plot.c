@@ -342,10 +342,19 @@ static pneu_sweep_point *sweep(const pneu_sweep_axis *axes, int naxes, size_t *n
   return pt;
 }
 
+/* The chart of pt over the axes with the summary at `accuracy` (n from the axes; 1 if invalid). */
+static pneu_status plot_sweep(const pneu_sweep_point *pt, const pneu_sweep_axis *axes, int naxes,
+                              double accuracy, const char *path, const pneu_plot_options *o,
+                              pneu_error *err) {
+  size_t n = naxes >= 1 && naxes <= 2 ? pneu_sweep_size(axes, naxes) : 1;
+  const pneu_sweep_summary sm = pneu_sweep_summarise(pt, n ? n : 1, accuracy);
+  return pneu_plot_sweep(pt, axes, naxes, &sm, path, o, err);
+}
+
 static void sweep_plot_ok(const pneu_sweep_point *pt, const pneu_sweep_axis *axes, int naxes,
                           double accuracy, const char *path, const pneu_plot_options *o) {
   pneu_error err;
-  if (pneu_plot_sweep(pt, axes, naxes, accuracy, path, o, &err)) {
+  if (plot_sweep(pt, axes, naxes, accuracy, path, o, &err)) {
     print_error("%s\n", err.message);
     fail();
   }
@@ -435,14 +444,14 @@ static void test_sweep_failures(void **state) {
   char path[600];
   /* a directory that does not exist: an error naming the file, nothing written */
   snprintf(path, sizeof path, "%s/no/such/dir/sweep.png", dir);
-  assert_int_equal(pneu_plot_sweep(pt, ax, 2, 0.5e-3, path, NULL, &err), PNEU_EIO);
+  assert_int_equal(plot_sweep(pt, ax, 2, 0.5e-3, path, NULL, &err), PNEU_EIO);
   assert_non_null(strstr(err.message, path));
   assert_null(strchr(err.message, '\n'));
   assert_int_equal(access(path, F_OK), -1);
   /* the target is a directory: an error, no temporary file left */
   path_in_dir(path, sizeof path, "sdir.png");
   assert_int_equal(mkdir(path, 0700), 0);
-  assert_int_not_equal(pneu_plot_sweep(pt, ax, 1, INFINITY, path, NULL, &err), PNEU_OK);
+  assert_int_not_equal(plot_sweep(pt, ax, 1, INFINITY, path, NULL, &err), PNEU_OK);
   rmdir(path);
   assert_int_equal(count_prefix(".sdir.png."), 0);
   /* 3 axes: refused, an existing file is left alone */
@@ -450,7 +459,7 @@ static void test_sweep_failures(void **state) {
   FILE *f = fopen(path, "w");
   fputs("old", f);
   fclose(f);
-  assert_int_equal(pneu_plot_sweep(pt, ax, 3, 0.5e-3, path, NULL, &err), PNEU_EINVAL);
+  assert_int_equal(plot_sweep(pt, ax, 3, 0.5e-3, path, NULL, &err), PNEU_EINVAL);
   assert_non_null(strstr(err.message, "3 axes"));
   assert_non_null(strstr(err.message, path));
   size_t n = 0;
@@ -461,14 +470,19 @@ static void test_sweep_failures(void **state) {
   assert_int_equal(count_prefix(".keep3.png."), 0);
   /* nor 0 axes, a bad accuracy, an unknown format or an unknown key */
   path_in_dir(path, sizeof path, "bad.png");
-  assert_int_equal(pneu_plot_sweep(pt, ax, 0, 0.5e-3, path, NULL, &err), PNEU_EINVAL);
-  assert_int_equal(pneu_plot_sweep(pt, ax, 1, 0.0, path, NULL, &err), PNEU_EINVAL);
-  assert_int_equal(pneu_plot_sweep(pt, ax, 1, NAN, path, NULL, &err), PNEU_EINVAL);
+  assert_int_equal(plot_sweep(pt, ax, 0, 0.5e-3, path, NULL, &err), PNEU_EINVAL);
+  assert_int_equal(plot_sweep(pt, ax, 1, 0.0, path, NULL, &err), PNEU_EINVAL);
+  assert_int_equal(plot_sweep(pt, ax, 1, NAN, path, NULL, &err), PNEU_EINVAL);
+  /* a summary of other points than the grid's: refused */
+  pneu_sweep_summary other = pneu_sweep_summarise(pt, 3, 0.5e-3);
+  assert_int_equal(pneu_plot_sweep(pt, ax, 2, &other, path, NULL, &err), PNEU_EINVAL);
+  assert_non_null(strstr(err.message, "the summary counts 3 points, the grid has 4"));
+  assert_int_equal(pneu_plot_sweep(pt, ax, 2, NULL, path, NULL, &err), PNEU_EINVAL);
   pneu_sweep_axis unknown = axis("control.nothing", 0.0, 1.0, 2);
-  assert_int_equal(pneu_plot_sweep(pt, &unknown, 1, INFINITY, path, NULL, &err), PNEU_EINVAL);
+  assert_int_equal(plot_sweep(pt, &unknown, 1, INFINITY, path, NULL, &err), PNEU_EINVAL);
   assert_int_equal(access(path, F_OK), -1);
   path_in_dir(path, sizeof path, "bad.jpg");
-  assert_int_equal(pneu_plot_sweep(pt, ax, 1, 0.5e-3, path, NULL, &err), PNEU_EINVAL);
+  assert_int_equal(plot_sweep(pt, ax, 1, 0.5e-3, path, NULL, &err), PNEU_EINVAL);
   assert_int_equal(access(path, F_OK), -1);
   /* all points failed: still a chart (all grey) */
   path_in_dir(path, sizeof path, "allfailed.png");

@@ -77,7 +77,9 @@ pneu_status pneu_plot_write(const pneu_trace *tr, const pneu_report *rep, const 
 /**
  * Draw the design chart of a sweep run by pneu_sweep_run: pts[0 .. pneu_sweep_size(axes,
  * naxes)) in its order (the last axis fastest), over naxes = 1 or 2 axes (3 or more:
- * PNEU_EINVAL, nothing written). Axis values are shown in mm for lengths, bar for pressures,
+ * PNEU_EINVAL, nothing written), with their summary sm = pneu_sweep_summarise(pts, n,
+ * accuracy) (the counts, the shortest cycle and the accuracy are taken from it; a summary of
+ * another number of points: PNEU_EINVAL). Axis values are shown in mm for lengths, bar for pressures,
  * else SI; the axis titles are "KEY [unit]", opt->title (e.g. naming the config file) heads
  * the chart above a line of counts (at rest, within the accuracy, not at rest, failed) and the
  * shortest cycle at rest within the accuracy.
@@ -90,13 +92,13 @@ pneu_status pneu_plot_write(const pneu_trace *tr, const pneu_report *rep, const 
  *     with an accuracy, points at rest outside it are hatched and the contour |error| =
  *     accuracy is drawn (points not at rest count as outside), so the feasible region shows;
  *     the shortest cycle within it is a ★.
- * accuracy [m] > 0, or INFINITY for none (the ★ is then the shortest cycle at rest). The format
+ * sm->accuracy [m] > 0, or INFINITY for none (the ★ is then the shortest cycle at rest). The format
  * follows the extension of `path` (.png, .svg, .pdf); sizes as for pneu_plot_write. Written
  * atomically; a failure leaves no file. Not thread-safe (PLplot keeps global state).
  */
 pneu_status pneu_plot_sweep(const pneu_sweep_point *pts, const pneu_sweep_axis *axes, int naxes,
-                            double accuracy, const char *path, const pneu_plot_options *opt,
-                            pneu_error *err);
+                            const pneu_sweep_summary *sm, const char *path,
+                            const pneu_plot_options *opt, pneu_error *err);
 
 /* ---- MAT files --------------------------------------------------------------------------- */
 

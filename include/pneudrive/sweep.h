@@ -78,6 +78,8 @@ pneu_status pneu_sweep_run(const pneu_params *base, const pneu_sweep_axis *axes,
 /** What a sweep's points add up to. A point is at rest when it ran and the carriage came to
  * rest braked before t_end. */
 typedef struct pneu_sweep_summary {
+  size_t npoints;                 /**< points summarised */
+  double accuracy;                /**< [m] the accuracy `within` and `best` used (INFINITY: any) */
   size_t at_rest, moving, failed; /**< points at rest, not at rest by t_end, failed */
   size_t within;                  /**< points at rest with |error| <= the accuracy */
   size_t best;                    /**< the shortest cycle among those; npoints if none */

@@ -178,7 +178,7 @@ pneu_status pneu_sweep_run(const pneu_params *base, const pneu_sweep_axis *axes,
 }
 
 pneu_sweep_summary pneu_sweep_summarise(const pneu_sweep_point *pt, size_t n, double accuracy) {
-  pneu_sweep_summary sm = {.best = n, .error_lo = INFINITY, .error_hi = -INFINITY};
+  pneu_sweep_summary sm = {.npoints = n, .accuracy = accuracy, .best = n, .error_lo = INFINITY, .error_hi = -INFINITY};
   const pneu_sweep_point *first = NULL;
   size_t ran = 0;
   int same = 1;

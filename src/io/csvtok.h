@@ -1,6 +1,6 @@
 /*
  * Private: the one CSV tokenizer of the trace readers (pneu_trace_read_csv in src/io/csvread.c,
- * pneu_fit_load_trace in src/io/fitdata.c). Plain CSV as pneudrive writes it: fields separated
+ * pneu_fit_load_trace in src/fit/fitdata.c). Plain CSV as pneudrive writes it: fields separated
  * by commas, no quoting. Each reader keeps its own rules (comments, line ends, which values are
  * accepted, time order) and its own messages on top of these.
  */

@@ -978,10 +978,11 @@ static void fill_unknown(PLFLT *f, unsigned char *known, int n0, int n1) {
 }
 
 pneu_status pneu_plot_sweep(const pneu_sweep_point *pts, const pneu_sweep_axis *axes, int naxes,
-                            double accuracy, const char *path, const pneu_plot_options *opt,
-                            pneu_error *err) {
-  if (!pts || !axes || !path || !*path)
-    return pneu_error_set(err, PNEU_EINVAL, "write sweep plot: no points, no axes or no path");
+                            const pneu_sweep_summary *sm, const char *path,
+                            const pneu_plot_options *opt, pneu_error *err) {
+  if (!pts || !axes || !sm || !path || !*path)
+    return pneu_error_set(err, PNEU_EINVAL,
+                          "write sweep plot: no points, no axes, no summary or no path");
   if (naxes < 1 || naxes > 2)
     return pneu_error_set(err, PNEU_EINVAL,
                           "cannot write plot %s: a sweep over %d axes cannot be drawn; the chart "
@@ -990,14 +991,26 @@ pneu_status pneu_plot_sweep(const pneu_sweep_point *pts, const pneu_sweep_axis *
   plot_page pg;
   pneu_status st = plot_page_of(path, opt, &pg, err);
   if (st != PNEU_OK) return st;
+  const double accuracy = sm->accuracy;
   if (!(accuracy > 0))
     return pneu_error_set(err, PNEU_EINVAL,
                           "cannot write plot %s: accuracy %g m is not positive (INFINITY: none)",
                           path, accuracy);
-  const size_t n = pneu_sweep_size(axes, naxes);
+  /* the grid's points (the last axis fastest), as many as the summary counted */
+  size_t n = 1;
+  for (int j = 0; j < naxes; ++j) {
+    if (axes[j].n < 1 || (size_t)axes[j].n > PNEU_SWEEP_MAX_POINTS / n) {
+      n = 0;
+      break;
+    }
+    n *= (size_t)axes[j].n;
+  }
   if (n == 0)
     return pneu_error_set(err, PNEU_EINVAL, "cannot write plot %s: the grid has no points or "
                           "more than %d", path, PNEU_SWEEP_MAX_POINTS);
+  if (sm->npoints != n || sm->at_rest + sm->moving + sm->failed != n || sm->best > n)
+    return pneu_error_set(err, PNEU_EINVAL, "cannot write plot %s: the summary counts %zu "
+                          "points, the grid has %zu", path, sm->npoints, n);
   sweep_chart c;
   memset(&c, 0, sizeof c);
   c.pt = pts;
@@ -1019,13 +1032,12 @@ pneu_status pneu_plot_sweep(const pneu_sweep_point *pts, const pneu_sweep_axis *
     chart_axis_init(&c.ax[j], &axes[j], in->unit);
   }
 
-  /* counts and the shortest cycle at rest within the accuracy, as sweep's summary */
-  const pneu_sweep_summary sm = pneu_sweep_summarise(pts, n, accuracy);
-  c.best = sm.best;
-  c.within = sm.within;
-  c.count[P_REST] = sm.at_rest;
-  c.count[P_MOVING] = sm.moving;
-  c.count[P_FAILED] = sm.failed;
+  /* counts and the shortest cycle at rest within the accuracy, from the summary */
+  c.best = sm->best;
+  c.within = sm->within;
+  c.count[P_REST] = sm->at_rest;
+  c.count[P_MOVING] = sm->moving;
+  c.count[P_FAILED] = sm->failed;
   const int acc = isfinite(accuracy);
   char within_text[64] = "";
   if (acc) snprintf(within_text, sizeof within_text, " within ±%.3g mm", 1e3 * accuracy);

@@ -1,4 +1,5 @@
-/* Reading identification inputs: free-parameter specs, target files, measured traces. */
+/* Reading identification inputs (fit.h): free-parameter specs, target files, measured traces.
+ * The fitting layer, above io: the JSON, CSV and text readers of src/io/ do the scanning. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
