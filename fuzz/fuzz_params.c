@@ -1,5 +1,5 @@
 /*
- * Fuzz target: the parameter loader (src/io/config.c), unit strings (src/io/units.c) and
+ * Fuzz target: the parameter loader (src/io/config_*.c), unit strings (src/io/units.c) and
  * --set overrides.
  *
  * Input: a JSON parameter file, optionally followed by a line "--set" and then one override

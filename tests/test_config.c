@@ -1,4 +1,4 @@
-/* Parameter files, --set overrides, unit strings and the JSON writer (src/io/config.c, units.c). */
+/* Parameter files, --set overrides, unit strings and the JSON writer (src/io/config_*.c, jsonpos.c, units.c). */
 #define _POSIX_C_SOURCE 200809L
 
 #include <stdlib.h>
@@ -294,7 +294,7 @@ static void test_bad_files(void **state) {
     for (size_t i = 0; i < n; ++i) deep[k++] = ']';
     deep[k++] = '}';
     deep[k] = '\0';
-    expect_load(deep, k, PNEU_EPARSE, "t.json:1:", "depth", (const char *)NULL);
+    expect_load(deep, k, PNEU_ELIMIT, "t.json:1:39: nested deeper than 32 levels", (const char *)NULL);
     free(deep);
   }
 

@@ -45,6 +45,17 @@ pneu_status pneu_params_set(pneu_params *p, const char *assignment, pneu_error *
 pneu_status pneu_units_convert(const char *text, const char *si_unit, int gauge_ok,
                                double p_atm, double *out, pneu_error *err);
 
+/**
+ * Copy len bytes of `in` for a one-line message: newline, carriage return and tab as \n, \r,
+ * \t, other control characters and bytes that are not valid UTF-8 as \xNN, the rest as is.
+ * out receives at most size - 1 bytes and a NUL (cut between characters, never inside an
+ * escape); returns out.
+ */
+char *pneu_text_escape(const char *in, size_t len, char *out, size_t size);
+
+/** 1 if the len bytes at `in` are valid UTF-8 without control characters (need no escape). */
+int pneu_text_is_clean(const char *in, size_t len);
+
 /** Write p as a complete JSON parameter file (SI numbers, enum names). */
 pneu_status pneu_params_write_json(const pneu_params *p, FILE *f, pneu_error *err);
 

@@ -1,7 +1,7 @@
 /*
  * The parameter table: the one place where every parameter's key, default, unit, range,
  * description, article symbol, equation and the origin of its default are written down.
- * Parsing (src/io/config.c), validation (below), `pneudrive params` and docs/parameters.md
+ * Parsing (src/io/config_*.c), validation (below), `pneudrive params` and docs/parameters.md
  * are all driven by this table, so they cannot disagree.
  *
  * Origins ("source"):

@@ -2,7 +2,7 @@
  * A documented, complete parameter file (pneu_params_write_example, include/pneudrive/output.h):
  * the one parameter table rendered as JSON with a comment next to every value.
  *
- * JSON has no comments; the loader (src/io/config.c) ignores every key that starts with "_",
+ * JSON has no comments; the loader (src/io/config_load.c) ignores every key that starts with "_",
  * at any level. So each value "bore" gets a sibling "_bore" string just before it:
  *   "cylinder": {
  *     "_bore": "piston diameter, S = π D²/4 | unit m | range (0, 1] m | symbol D | ref. (1)

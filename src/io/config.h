@@ -1,0 +1,64 @@
+/*
+ * Private to the parameter-file code (include/pneudrive/io.h), split by concern:
+ *   config_load.c   the file format, the walk over a parsed file, loading and validation
+ *   config_value.c  reals, enums and tables from JSON values (units, ranges)
+ *   config_keys.c   sections and "did you mean" suggestions for unknown keys
+ *   config_set.c    --set key.path=value
+ *   config_msg.c    located one-line messages (positions from src/io/jsonpos.c)
+ *   config_write.c  the writer of a complete parameter file
+ */
+#ifndef PNEU_IO_CONFIG_H
+#define PNEU_IO_CONFIG_H
+
+#include <jansson.h>
+#include <stddef.h>
+
+#include "pneudrive/io.h"
+
+/* The cost bound of a parameter file: a file of this many bytes or more, nesting deeper than
+ * this (the table's keys nest 3 deep, a table 2 more), or more values than this (a complete
+ * file has about 300) is refused before it is parsed, with its position. */
+#define PNEU_PARAMS_FILE_MAX (4u << 20)
+#define PNEU_PARAMS_FILE_MAX_TEXT "4 MiB"
+#define PNEU_PARAMS_DEPTH_MAX 32
+#define PNEU_PARAMS_VALUES_MAX 100000
+
+/* What is being loaded, and where its messages go. */
+typedef struct pneu_loader {
+  const char *name; /* file name, or NULL for --set */
+  const char *text; /* raw text for locating, or NULL */
+  size_t len;
+  pneu_params *p;   /* the parameters being changed (a copy while loading a file) */
+  pneu_error *err;
+} pneu_loader;
+
+/* "NAME:LINE:COL: KEY: body" (line <= 0: "NAME: KEY: body"), or "--set KEY: body"; the key
+ * (may be NULL) is escaped and, when long, shortened. */
+pneu_status pneu_cfg_emit(const pneu_loader *ld, pneu_status code, int line, int col,
+                          const char *key, const char *body);
+
+/* An error about key path `key`, located at path `at` (NULL: at key) or at its nearest
+ * located parent. */
+pneu_status pneu_cfg_fail(const pneu_loader *ld, pneu_status code, const char *at,
+                          const char *key, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 5, 6)))
+#endif
+    ;
+
+/* "object", "array", "string", "number", "boolean", "null". */
+const char *pneu_cfg_json_kind(const json_t *v);
+
+/* Set parameter `in` of ld->p from JSON value v (number, unit string, enum name, table). */
+pneu_status pneu_cfg_apply(const pneu_loader *ld, const pneu_param_info *in, const json_t *v);
+
+/* 1 if some parameter key starts with "prefix.". */
+int pneu_cfg_is_section(const char *prefix);
+
+/* " (did you mean \"carriage.mass\"?)" or "" for an unknown key path. */
+void pneu_cfg_suggest(const char *key, char *buf, size_t size);
+
+/* The error for the unknown key `key` (a member name) at key path `path`. */
+pneu_status pneu_cfg_unknown_key(const pneu_loader *ld, const char *path, const char *key);
+
+#endif
