@@ -18,6 +18,7 @@
 #include "circuit/circuit.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -44,6 +45,96 @@ static int add_state(pneu_circuit *c, const char *name, const char *unit, double
   c->state_unit[i] = unit;
   c->scale[i] = scale;
   return i;
+}
+
+#define OFF(field) offsetof(pneu_params, field)
+
+/* The reference drive's gas network (Fig. 2-3): the two reservoirs, chambers P1-P5 (and P_y at
+ * the circuit level), and the restrictions between them, eqs. (10)-(16). The edge order is the
+ * order of the flow sums (net inflows), kept as it was written before the netlist. */
+static void build_net(pneu_circuit *c) {
+  const pneu_params *p = &c->p;
+  const pneu_layout *L = &c->L;
+  pneu_net *n = &c->net;
+  const int circuit = p->control.level == PNEU_LEVEL_CIRCUIT;
+  const int spring = p->brake.type == PNEU_BRAKE_SPRING;
+  memset(n, 0, sizeof *n);
+  const int Pm = pneu_net_add_reservoir(n, "Pm", p->gas.p_supply, p->gas.T_supply, 1.0);
+  const int Pa = pneu_net_add_reservoir(n, "Pa", p->gas.p_atm, p->gas.T_supply, c->sig_atm);
+  /* eqs. (10)-(11): W1 = S (x + x01), W2 = S (L - x + x02) */
+  const int P1 = pneu_net_add_chamber(n, &(pneu_chamber_def){
+      .name = "P1", .law = PNEU_VOL_SIDE_LO, .area = c->S, .x0 = p->cylinder.x01, .ix = L->x,
+      .iv = L->v, .ip = L->p1});
+  const int P2 = pneu_net_add_chamber(n, &(pneu_chamber_def){
+      .name = "P2", .law = PNEU_VOL_SIDE_HI, .area = c->S, .x0 = p->cylinder.x02,
+      .length = p->cylinder.stroke, .ix = L->x, .iv = L->v, .ip = L->p2});
+  /* eqs. (14)-(15): the jet sensor lines W3, W4 = L_тр π d²/4 */
+  const int P3 = pneu_net_add_chamber(n, &(pneu_chamber_def){
+      .name = "P3", .law = PNEU_VOL_FIXED,
+      .W0 = p->sensor.line_length * PI * p->sensor.line_d1 * p->sensor.line_d1 / 4, .ix = -1,
+      .iv = -1, .ip = L->p3});
+  const int P4 = pneu_net_add_chamber(n, &(pneu_chamber_def){
+      .name = "P4", .law = PNEU_VOL_FIXED,
+      .W0 = p->sensor.line_length * PI * p->sensor.line_d2 * p->sensor.line_d2 / 4, .ix = -1,
+      .iv = -1, .ip = L->p4});
+  /* eq. (16) with eqs. (2)-(3): W5 = volume (+ 2 S_т x_т with the two spring-applied pistons) */
+  const int P5 = pneu_net_add_chamber(n, &(pneu_chamber_def){
+      .name = "P5", .law = spring ? PNEU_VOL_PLUNGER : PNEU_VOL_FIXED, .W0 = p->brake.volume,
+      .area = spring ? 2.0 * c->St : 0.0, .ix = spring ? L->xt : -1, .iv = spring ? L->vt : -1,
+      .ip = L->p5});
+  const int Py = circuit ? pneu_net_add_chamber(n, &(pneu_chamber_def){
+      .name = "Py", .law = PNEU_VOL_FIXED, .W0 = p->sensor.pilot_volume, .ix = -1, .iv = -1,
+      .ip = L->py}) : -1;
+  c->node_p1 = P1;
+  c->node_p2 = P2;
+
+  /* opening sources: the spools of Р1, Р2, Р3 and spool 4 (circuit), or the PLC (program) */
+  pneu_opening_src sup, df, ds, f1, f2, bv;
+  if (circuit) {
+    const pneu_factor u0 = pneu_factor_spool(L->xs[0], p->control.spool1.stroke, 0);
+    const pneu_factor u1 = pneu_factor_spool(L->xs[1], p->control.spool2.stroke, 0);
+    sup = ds = pneu_open1(u1);
+    /* drain bypass: through Р2 (spool 2) and not closed by spool 4, u1·(1 - u3) */
+    df = pneu_open2(u1, pneu_factor_spool(L->xs[3], p->control.spool4.stroke, 1));
+    f1 = f2 = pneu_open1(u0);
+    bv = pneu_open1(pneu_factor_spool(L->xs[2], p->control.spool3.stroke, 0));
+  } else {
+    sup = pneu_open1(pneu_factor_plc(PNEU_PLC_OUT_SUPPLY, 0));
+    df = pneu_open2(pneu_factor_plc(PNEU_PLC_OUT_DRAIN_FAST, 0),
+                    pneu_factor_plc(PNEU_PLC_OUT_DRAIN, 0));
+    ds = pneu_open1(pneu_factor_plc(PNEU_PLC_OUT_DRAIN, 0));
+    f1 = pneu_open1(pneu_factor_plc(PNEU_PLC_OUT_SENSOR, 0));
+    f2 = pneu_open1(pneu_factor_plc(PNEU_PLC_OUT_FEED2, 0));
+    bv = pneu_open1(pneu_factor_plc(PNEU_PLC_OUT_BRAKE, 0));
+  }
+  /* pressure-applied: braking fills P5; spring-applied: braking vents P5 */
+  pneu_opening_src bfill = bv, bvent = bv;
+  if (spring) bfill.f[0].invert = 1;
+  else bvent.f[0].invert = 1;
+  const pneu_opening_src n1 = pneu_open1(
+      pneu_factor_table(OFF(valve.nozzle1_area), L->x, pneu_area_of_diameter(p->valve.nozzle1.d)));
+  const pneu_opening_src n2 = pneu_open1(
+      pneu_factor_table(OFF(valve.nozzle2_area), L->x, pneu_area_of_diameter(p->valve.nozzle2.d)));
+  const pneu_edge_def edges[] = {
+      {"supply", OFF(valve.supply), Pm, P1, sup},         /* Р2: supply -> chamber 1 */
+      {"feed1", OFF(valve.feed1), P1, P3, f1},            /* jet sensor feed f3 */
+      {"feed2", OFF(valve.feed2), P1, P4, f2},            /* jet sensor feed f5 */
+      {"nozzle1", OFF(valve.nozzle1), P3, Pa, n1},        /* nozzle f4(x) */
+      {"nozzle2", OFF(valve.nozzle2), P4, Pa, n2},        /* nozzle f6(x) */
+      {"drain_fast", OFF(valve.drain_fast), P2, Pa, df},  /* ДР drain path */
+      {"drain_slow", OFF(valve.drain_slow), P2, Pa, ds},  /* ДР throttle */
+      {"brake_fill", OFF(valve.brake_fill), Pm, P5, bfill}, /* Р3 */
+      {"brake_vent", OFF(valve.brake_vent), P5, Pa, bvent},
+  };
+  for (size_t i = 0; i < sizeof edges / sizeof edges[0]; ++i) (void)pneu_net_add_edge(n, &edges[i]);
+  if (Py >= 0) { /* the pilot solenoid of Р3, eq. (19) */
+    const pneu_factor brake = pneu_factor_plc(PNEU_PLC_OUT_BRAKE, 0);
+    const pneu_factor release = pneu_factor_plc(PNEU_PLC_OUT_BRAKE, 1);
+    (void)pneu_net_add_edge(n, &(pneu_edge_def){"pilot_fill", OFF(valve.pilot), Pm, Py,
+                                                pneu_open1(brake)});
+    (void)pneu_net_add_edge(n, &(pneu_edge_def){"pilot_vent", OFF(valve.pilot), Py, Pa,
+                                                pneu_open1(release)});
+  }
 }
 
 void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
@@ -80,11 +171,6 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     L->xt = add_state(c, "xt", "m", p->brake.gap);
     L->vt = add_state(c, "vt", "m/s", 1.0);
   }
-  if (p->gas.thermal == PNEU_THERMAL_ENERGY) {
-    static const char *T_names[6] = {"T1", "T2", "T3", "T4", "T5", "Ty"};
-    for (int i = 0; i < 6; ++i)
-      if (i < 5 || L->py >= 0) L->T[i] = add_state(c, T_names[i], "K", p->gas.T_supply);
-  }
   /* datasheet nominal flows set the ISO 6358 conductances */
   pneu_restriction *rs[] = {&c->p.valve.supply,  &c->p.valve.drain_fast, &c->p.valve.drain_slow,
                             &c->p.valve.feed1,   &c->p.valve.nozzle1,    &c->p.valve.feed2,
@@ -94,12 +180,20 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     if (rs[i]->qn > 0) rs[i]->C = pneu_iso_conductance(rs[i]->qn, rs[i]->b);
   c->S = PI * p->cylinder.bore * p->cylinder.bore / 4;
   c->St = PI * p->brake.bore * p->brake.bore / 4;
-  c->W3 = p->sensor.line_length * PI * p->sensor.line_d1 * p->sensor.line_d1 / 4;
-  c->W4 = p->sensor.line_length * PI * p->sensor.line_d2 * p->sensor.line_d2 / 4;
-  c->A_n1 = pneu_area_of_diameter(p->valve.nozzle1.d);
-  c->A_n2 = pneu_area_of_diameter(p->valve.nozzle2.d);
   c->T_atm_ad = pneu_gas_temperature(&p->gas, p->gas.p_atm);
   c->sig_atm = pow(p->gas.p_atm / p->gas.p_supply, (p->gas.k - 1.0) / (2.0 * p->gas.k));
+  build_net(c);
+  if (p->gas.thermal == PNEU_THERMAL_ENERGY) { /* temperatures are states, after all others */
+    static const char *T_names[6] = {"T1", "T2", "T3", "T4", "T5", "Ty"};
+    int k = 0;
+    for (int i = 0; i < c->net.nnodes; ++i) {
+      pneu_node *nd = &c->net.node[i];
+      if (nd->kind != PNEU_NODE_CHAMBER) continue;
+      nd->iT = add_state(c, k < 6 ? T_names[k] : "T", "K", p->gas.T_supply);
+      if (k < 6) L->T[k] = nd->iT;
+      ++k;
+    }
+  }
   c->carriage = (pneu_body){.mass = p->carriage.mass, .k_visc = p->carriage.k_visc,
                             .F_coulomb = p->carriage.F_coulomb,
                             .F_static = p->carriage.F_static, .rigid = 0};
@@ -131,56 +225,52 @@ static pneu_opening opening_const(double u) {
   return (pneu_opening){.u = u, .j = {-1, -1}, .d = {0.0, 0.0}};
 }
 
-/* Opening u = x_s/stroke of spool i. */
-static pneu_opening opening_spool(const pneu_circuit *c, const double *y, int i) {
-  const double stroke = spool_params(&c->p, i)->stroke;
-  const int j = c->L.xs[i];
-  return (pneu_opening){.u = y[j] / stroke, .j = {j, -1}, .d = {1.0 / stroke, 0.0}};
-}
-
-/* Area table t(x) as an opening of a restriction of nominal area A. */
-static pneu_opening opening_table(const pneu_circuit *c, const double *y, const pneu_table *t,
-                                  double A) {
-  double slope;
-  const double area = pneu_table_eval_d(t, y[c->L.x], &slope);
-  return (pneu_opening){.u = area / A, .j = {c->L.x, -1}, .d = {slope / A, 0.0}};
-}
-
-/* 1 - u */
-static pneu_opening opening_complement(pneu_opening o) {
-  return (pneu_opening){.u = 1.0 - o.u, .j = {o.j[0], o.j[1]}, .d = {-o.d[0], -o.d[1]}};
-}
-
-pneu_openings pneu_circuit_openings(const pneu_circuit *c, const double *y) {
-  const pneu_plc *plc = &c->m.plc;
-  pneu_openings o;
-  pneu_opening brake_valve; /* 1: Р3 switched to "brake" */
-  if (c->p.control.level == PNEU_LEVEL_CIRCUIT) {
-    const pneu_opening u0 = opening_spool(c, y, 0), u1 = opening_spool(c, y, 1);
-    const pneu_opening u3 = opening_spool(c, y, 3);
-    o.sup = o.ds = u1;
-    /* drain bypass: through Р2 (spool 2) and not closed by spool 4, u1·(1 - u3) */
-    o.df = (pneu_opening){.u = u1.u * (1.0 - u3.u), .j = {u1.j[0], u3.j[0]},
-                          .d = {(1.0 - u3.u) * u1.d[0], -u1.u * u3.d[0]}};
-    o.f1 = o.f2 = u0;
-    brake_valve = opening_spool(c, y, 2);
-    o.yfill = opening_const(plc->brake);
-    o.yvent = opening_const(1 - plc->brake);
-  } else {
-    o.sup = opening_const(plc->supply);
-    o.df = opening_const(plc->drain_fast * plc->drain);
-    o.ds = opening_const(plc->drain);
-    o.f1 = opening_const(plc->sensor);
-    o.f2 = opening_const(plc->feed2);
-    brake_valve = opening_const(plc->brake);
-    o.yfill = o.yvent = opening_const(0);
+static double plc_output(const pneu_plc *plc, int out) {
+  switch (out) {
+    case PNEU_PLC_OUT_SUPPLY: return plc->supply;
+    case PNEU_PLC_OUT_DRAIN_FAST: return plc->drain_fast;
+    case PNEU_PLC_OUT_DRAIN: return plc->drain;
+    case PNEU_PLC_OUT_FEED2: return plc->feed2;
+    case PNEU_PLC_OUT_SENSOR: return plc->sensor;
+    case PNEU_PLC_OUT_BRAKE: return plc->brake;
+    default: return 0.0;
   }
-  /* pressure-applied: braking fills P5; spring-applied: braking vents P5 */
-  o.bfill = c->p.brake.type == PNEU_BRAKE_SPRING ? opening_complement(brake_valve) : brake_valve;
-  o.bvent = opening_complement(o.bfill);
-  o.n1 = opening_table(c, y, &c->p.valve.nozzle1_area, c->A_n1);
-  o.n2 = opening_table(c, y, &c->p.valve.nozzle2_area, c->A_n2);
+}
+
+/* One factor s (or 1 - s) of an opening and its gradient. */
+static pneu_opening factor_eval(const pneu_circuit *c, const double *y, const pneu_factor *f) {
+  pneu_opening o;
+  switch (f->kind) {
+    case PNEU_SIG_PLC:
+      o = opening_const(plc_output(&c->m.plc, f->arg));
+      break;
+    case PNEU_SIG_SPOOL: /* u = x_s/stroke */
+      o = (pneu_opening){.u = y[f->arg] / f->scale, .j = {f->arg, -1}, .d = {1.0 / f->scale, 0.0}};
+      break;
+    case PNEU_SIG_TABLE: { /* area table t(x) over the nominal area A */
+      const pneu_table *t = (const pneu_table *)(const void *)((const char *)&c->p + f->table_off);
+      double slope;
+      const double area = pneu_table_eval_d(t, y[f->ix], &slope);
+      o = (pneu_opening){.u = area / f->scale, .j = {f->ix, -1}, .d = {slope / f->scale, 0.0}};
+      break;
+    }
+    case PNEU_SIG_ONE:
+    default:
+      o = opening_const(1.0);
+      break;
+  }
+  if (f->invert) /* 1 - u */
+    o = (pneu_opening){.u = 1.0 - o.u, .j = {o.j[0], o.j[1]}, .d = {-o.d[0], -o.d[1]}};
   return o;
+}
+
+pneu_opening pneu_circuit_opening(const pneu_circuit *c, const double *y, int k) {
+  const pneu_opening_src *src = &c->net.edge[k].open;
+  if (src->nf == 0) return opening_const(0.0);
+  const pneu_opening a = factor_eval(c, y, &src->f[0]);
+  if (src->nf == 1) return a;
+  const pneu_opening b = factor_eval(c, y, &src->f[1]); /* product rule, one state each */
+  return (pneu_opening){.u = a.u * b.u, .j = {a.j[0], b.j[0]}, .d = {b.u * a.d[0], a.u * b.d[0]}};
 }
 
 /* The mechanical part of pneu_circuit_eval: volumes, spool forces and openings, brake and
@@ -193,8 +283,6 @@ static void eval_mech(const pneu_circuit *c, const double *y, pneu_eval *e) {
   const double p1 = y[L->p1], p2 = y[L->p2], p3 = y[L->p3], p4 = y[L->p4], p5 = y[L->p5];
   const double pa = gas->p_atm;
   const double py = L->py >= 0 ? y[L->py] : pa;
-  e->W1 = c->S * (x + p->cylinder.x01);
-  e->W2 = c->S * (p->cylinder.stroke - x + p->cylinder.x02);
 
   /* spools (circuit level): drive forces and openings, eqs. (17)-(20) */
   for (int i = 0; i < 4; ++i) e->F_spool[i] = 0.0;
@@ -211,14 +299,10 @@ static void eval_mech(const pneu_circuit *c, const double *y, pneu_eval *e) {
     }
   }
   /* brake, eqs. (2)-(3) */
-  e->W5 = p->brake.volume;
-  e->dW5 = 0.0;
   e->F_piston = 0.0;
   e->F_brake = 0.0;
   if (p->brake.type == PNEU_BRAKE_SPRING) {
-    const double xt = y[L->xt], vt = y[L->vt];
-    e->W5 += 2.0 * c->St * xt; /* two brake cylinders, ПЦ2 and ПЦ3 */
-    e->dW5 = 2.0 * c->St * vt;
+    const double xt = y[L->xt]; /* the brake cylinders' volume is chamber P5's law */
     e->F_piston = c->St * (p5 - pa) + p->brake.F_ext - p->brake.spring_rate * (p->brake.x0 - xt);
     if (c->m.piston == PNEU_BODY_AT_LO)
       e->F_brake = p->brake.mu * fmax(0.0, -e->F_piston); /* pad normal force times μ */
@@ -236,56 +320,47 @@ static void eval_mech(const pneu_circuit *c, const double *y, pneu_eval *e) {
   e->F = c->S * (p1 - p2) - cp->F_ext + F_stop;
 }
 
-/* Temperatures and mass flows (eqs. 12-16), given the openings eval_mech found. */
+/* Temperatures, volumes and mass flows (eqs. 10-16) over the network's one edge table. */
 static void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e) {
-  const pneu_params *p = &c->p;
-  const pneu_gas *gas = &p->gas;
-  const pneu_layout *L = &c->L;
-  const double p1 = y[L->p1], p2 = y[L->p2], p3 = y[L->p3], p4 = y[L->p4], p5 = y[L->p5];
-  const double pa = gas->p_atm, pm = gas->p_supply, Ta = gas->T_supply;
-  const double py = L->py >= 0 ? y[L->py] : pa;
-  if (L->T[0] >= 0) { /* energy balance: temperatures are states */
-    e->T1 = y[L->T[0]];
-    e->T2 = y[L->T[1]];
-    e->T3 = y[L->T[2]];
-    e->T4 = y[L->T[3]];
-    e->T5 = y[L->T[4]];
-    e->Ty = L->T[5] >= 0 ? y[L->T[5]] : Ta;
-  } else {
-    e->T1 = pneu_gas_temperature(gas, p1);
-    e->T2 = pneu_gas_temperature(gas, p2);
-    e->T3 = pneu_gas_temperature(gas, p3);
-    e->T4 = pneu_gas_temperature(gas, p4);
-    e->T5 = p5 == pa ? c->T_atm_ad : pneu_gas_temperature(gas, p5); /* P5 vented: exactly p_a */
-    e->Ty = L->py >= 0 ? pneu_gas_temperature(gas, py) : c->T_atm_ad;
-  }
-  e->o = pneu_circuit_openings(c, y);
-  const pneu_openings *o = &e->o;
+  const pneu_gas *gas = &c->p.gas;
+  const pneu_net *n = &c->net;
+  const double pa = gas->p_atm, Ta = gas->T_supply;
   /* temperature-drop factors σ = (p/p_м)^((k-1)/(2k)) = sqrt(T/T_м) of the adiabatic chambers,
    * so the flows need no pow() of their own (pneu_flow_sigma); unknown (-1) if isothermal */
   const int ad = gas->thermal == PNEU_THERMAL_ADIABATIC;
-  const double s1 = ad ? sqrt(e->T1 / Ta) : -1.0, s2 = ad ? sqrt(e->T2 / Ta) : -1.0;
-  const double s3 = ad ? sqrt(e->T3 / Ta) : -1.0, s4 = ad ? sqrt(e->T4 / Ta) : -1.0;
-  const double s5 = ad ? sqrt(e->T5 / Ta) : -1.0, sy = ad ? sqrt(e->Ty / Ta) : -1.0;
-  const double sa = c->sig_atm, sm = 1.0;
-
-  /* mass flows, eqs. (12)-(16) */
-  const pneu_valve_params *vp = &p->valve;
-  e->G1 = pneu_flow_sigma(&vp->supply, gas, o->sup.u, pm, Ta, sm, p1, e->T1, s1);
-  e->Gf1 = pneu_flow_sigma(&vp->feed1, gas, o->f1.u, p1, e->T1, s1, p3, e->T3, s3);
-  e->Gf2 = pneu_flow_sigma(&vp->feed2, gas, o->f2.u, p1, e->T1, s1, p4, e->T4, s4);
-  e->Gn1 = pneu_flow_sigma(&vp->nozzle1, gas, o->n1.u, p3,
-                           e->T3, s3, pa, Ta, sa);
-  e->Gn2 = pneu_flow_sigma(&vp->nozzle2, gas, o->n2.u, p4,
-                           e->T4, s4, pa, Ta, sa);
-  e->G2 = pneu_flow_sigma(&vp->drain_fast, gas, o->df.u, p2, e->T2, s2, pa, Ta, sa) +
-          pneu_flow_sigma(&vp->drain_slow, gas, o->ds.u, p2, e->T2, s2, pa, Ta, sa);
-  e->Gbf = pneu_flow_sigma(&vp->brake_fill, gas, o->bfill.u, pm, Ta, sm, p5, e->T5, s5);
-  e->Gbv = pneu_flow_sigma(&vp->brake_vent, gas, o->bvent.u, p5, e->T5, s5, pa, Ta, sa);
-  e->Gyf = pneu_flow_sigma(&vp->pilot, gas, o->yfill.u, pm, Ta, sm, py, e->Ty, sy);
-  e->Gyv = pneu_flow_sigma(&vp->pilot, gas, o->yvent.u, py, e->Ty, sy, pa, Ta, sa);
-  e->Gb = e->Gbf - e->Gbv;
-  e->Gy = e->Gyf - e->Gyv;
+  for (int i = 0; i < n->nnodes; ++i) {
+    const pneu_node *nd = &n->node[i];
+    e->net[i] = e->H[i] = 0.0;
+    if (nd->kind == PNEU_NODE_RESERVOIR) {
+      e->p[i] = nd->p;
+      e->T[i] = nd->T;
+      e->sig[i] = nd->sig;
+      e->W[i] = e->dW[i] = 0.0;
+      continue;
+    }
+    const double pi = y[nd->ch.ip];
+    e->p[i] = pi;
+    if (nd->iT >= 0) /* energy balance: temperatures are states */
+      e->T[i] = y[nd->iT];
+    else /* a vented chamber sits at exactly p_a: its temperature is cached */
+      e->T[i] = pi == pa ? c->T_atm_ad : pneu_gas_temperature(gas, pi);
+    e->sig[i] = ad ? sqrt(e->T[i] / Ta) : -1.0;
+    pneu_net_volume(&nd->ch, y, &e->W[i], &e->dW[i]);
+  }
+  /* mass flows, eqs. (12)-(16), summed into the net inflows in edge order */
+  e->G1 = e->G2 = 0.0;
+  for (int k = 0; k < n->nedges; ++k) {
+    const pneu_edge *ed = &n->edge[k];
+    const int a = ed->a, b = ed->b;
+    e->o[k] = pneu_circuit_opening(c, y, k);
+    const double G = pneu_flow_sigma(pneu_net_restriction(&c->p, ed), gas, e->o[k].u, e->p[a],
+                                     e->T[a], e->sig[a], e->p[b], e->T[b], e->sig[b]);
+    e->G[k] = G;
+    e->net[a] -= G;
+    e->net[b] += G;
+    if (b == c->node_p1 && n->node[a].kind == PNEU_NODE_RESERVOIR) e->G1 += G;
+    if (a == c->node_p2 && n->node[b].kind == PNEU_NODE_RESERVOIR) e->G2 += G;
+  }
 }
 
 void pneu_circuit_eval(const pneu_circuit *c, const double *y, pneu_eval *e) {
@@ -293,54 +368,37 @@ void pneu_circuit_eval(const pneu_circuit *c, const double *y, pneu_eval *e) {
   eval_gas(c, y, e);
 }
 
-/* gas.thermal = energy: mass and energy balance of every chamber (pneu_chamber_energy), each
- * flow carrying the enthalpy of its upstream gas; the atmosphere and the supply at T_м. */
-static void energy_rhs(const pneu_circuit *c, const double *y, const pneu_eval *e, double *ydot) {
-  const pneu_layout *L = &c->L;
-  const pneu_gas *gas = &c->p.gas;
-  const double Ta = gas->T_supply, v = y[L->v];
-  const double H1 = pneu_enthalpy_flow(e->G1, Ta, e->T1) - pneu_enthalpy_flow(e->Gf1, e->T1, e->T3) -
-                    pneu_enthalpy_flow(e->Gf2, e->T1, e->T4);
-  const double H2 = -pneu_enthalpy_flow(e->G2, e->T2, Ta);
-  const double H3 = pneu_enthalpy_flow(e->Gf1, e->T1, e->T3) - pneu_enthalpy_flow(e->Gn1, e->T3, Ta);
-  const double H4 = pneu_enthalpy_flow(e->Gf2, e->T1, e->T4) - pneu_enthalpy_flow(e->Gn2, e->T4, Ta);
-  const double H5 = pneu_enthalpy_flow(e->Gbf, Ta, e->T5) - pneu_enthalpy_flow(e->Gbv, e->T5, Ta);
-  pneu_chamber_energy(gas, y[L->p1], e->T1, e->W1, c->S * v, e->G1 - e->Gf1 - e->Gf2, H1,
-                      &ydot[L->p1], &ydot[L->T[0]]);
-  pneu_chamber_energy(gas, y[L->p2], e->T2, e->W2, -c->S * v, -e->G2, H2, &ydot[L->p2],
-                      &ydot[L->T[1]]);
-  pneu_chamber_energy(gas, y[L->p3], e->T3, c->W3, 0.0, e->Gf1 - e->Gn1, H3, &ydot[L->p3],
-                      &ydot[L->T[2]]);
-  pneu_chamber_energy(gas, y[L->p4], e->T4, c->W4, 0.0, e->Gf2 - e->Gn2, H4, &ydot[L->p4],
-                      &ydot[L->T[3]]);
-  pneu_chamber_energy(gas, y[L->p5], e->T5, e->W5, e->dW5, e->Gb, H5, &ydot[L->p5],
-                      &ydot[L->T[4]]);
-  if (L->py >= 0) {
-    const double Hy = pneu_enthalpy_flow(e->Gyf, Ta, e->Ty) - pneu_enthalpy_flow(e->Gyv, e->Ty, Ta);
-    pneu_chamber_energy(gas, y[L->py], e->Ty, c->p.sensor.pilot_volume, 0.0, e->Gy, Hy,
-                        &ydot[L->py], &ydot[L->T[5]]);
-  }
-}
-
 void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *ydot) {
   (void)t;
   const pneu_layout *L = &c->L;
   const pneu_gas *gas = &c->p.gas;
+  const pneu_net *n = &c->net;
   pneu_eval e;
   pneu_circuit_eval(c, y, &e);
   const double v = y[L->v];
   ydot[L->x] = pneu_body_is_held(c->m.carriage) ? 0.0 : v;
   ydot[L->v] = pneu_body_accel(&c->carriage, c->m.carriage, v, e.F, e.F_brake);
   if (L->T[0] >= 0) {
-    energy_rhs(c, y, &e, ydot);
+    /* gas.thermal = energy: mass and energy balance of every chamber (pneu_chamber_energy),
+     * each flow carrying the enthalpy of its upstream gas; the reservoirs at T_м */
+    for (int k = 0; k < n->nedges; ++k) {
+      const int a = n->edge[k].a, b = n->edge[k].b;
+      const double h = pneu_enthalpy_flow(e.G[k], e.T[a], e.T[b]);
+      e.H[a] -= h;
+      e.H[b] += h;
+    }
+    for (int i = 0; i < n->nnodes; ++i) {
+      const pneu_node *nd = &n->node[i];
+      if (nd->kind != PNEU_NODE_CHAMBER) continue;
+      pneu_chamber_energy(gas, e.p[i], e.T[i], e.W[i], e.dW[i], e.net[i], e.H[i],
+                          &ydot[nd->ch.ip], &ydot[nd->iT]);
+    }
   } else {
-    ydot[L->p1] = pneu_chamber_dpdt_T(gas, y[L->p1], e.T1, e.W1, c->S * v, e.G1 - e.Gf1 - e.Gf2);
-    ydot[L->p2] = pneu_chamber_dpdt_T(gas, y[L->p2], e.T2, e.W2, -c->S * v, -e.G2);
-    ydot[L->p3] = pneu_chamber_dpdt_T(gas, y[L->p3], e.T3, c->W3, 0.0, e.Gf1 - e.Gn1);
-    ydot[L->p4] = pneu_chamber_dpdt_T(gas, y[L->p4], e.T4, c->W4, 0.0, e.Gf2 - e.Gn2);
-    ydot[L->p5] = pneu_chamber_dpdt_T(gas, y[L->p5], e.T5, e.W5, e.dW5, e.Gb);
-    if (L->py >= 0)
-      ydot[L->py] = pneu_chamber_dpdt_T(gas, y[L->py], e.Ty, c->p.sensor.pilot_volume, 0.0, e.Gy);
+    for (int i = 0; i < n->nnodes; ++i) { /* eqs. (10)-(16) */
+      const pneu_node *nd = &n->node[i];
+      if (nd->kind != PNEU_NODE_CHAMBER) continue;
+      ydot[nd->ch.ip] = pneu_chamber_dpdt_T(gas, e.p[i], e.T[i], e.W[i], e.dW[i], e.net[i]);
+    }
   }
   for (int i = 0; i < 4; ++i) {
     if (L->xs[i] < 0) continue;
@@ -634,8 +692,8 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
   row[PNEU_COL_P4] = y[L->p4];
   row[PNEU_COL_P5] = y[L->p5];
   row[PNEU_COL_PY] = L->py >= 0 ? y[L->py] : c->p.gas.p_atm;
-  row[PNEU_COL_T1] = e.T1;
-  row[PNEU_COL_T2] = e.T2;
+  row[PNEU_COL_T1] = e.T[c->node_p1];
+  row[PNEU_COL_T2] = e.T[c->node_p2];
   row[PNEU_COL_FBRAKE] = e.F_brake;
   row[PNEU_COL_FFRIC] = fric;
   row[PNEU_COL_XS1] = L->xs[0] >= 0 ? y[L->xs[0]] : 0.0;

@@ -18,6 +18,7 @@
 #define PNEU_CIRCUIT_H
 
 #include "control/plc.h"
+#include "circuit/netlist.h"
 #include "mech/body.h"
 #include "pneudrive/params.h"
 #include "pneudrive/trace.h"
@@ -54,22 +55,23 @@ typedef struct pneu_opening {
   double d[2];
 } pneu_opening;
 
-/** The openings of all restrictions. */
-typedef struct pneu_openings {
-  pneu_opening sup, df, ds, f1, f2, n1, n2, bfill, bvent, yfill, yvent;
-} pneu_openings;
-
-/** Everything computed from (t, y) once, shared by derivatives, roots and outputs. */
+/** Everything computed from (t, y) once, shared by derivatives, roots and outputs. Gas values
+ * are indexed by the node and edge ids of the circuit's network (netlist.h). */
 typedef struct pneu_eval {
-  double T1, T2, T3, T4, T5, Ty;
-  double W1, W2, W5, dW5;
-  double G1, G2, Gf1, Gn1, Gf2, Gn2, Gb, Gy;
-  double Gbf, Gbv, Gyf, Gyv; /* the fill and vent parts of Gb and Gy */
+  double p[PNEU_NET_MAX_NODES];   /* [Pa] node pressures */
+  double T[PNEU_NET_MAX_NODES];   /* [K] node temperatures */
+  double sig[PNEU_NET_MAX_NODES]; /* temperature-drop factors σ (-1: unknown, isothermal) */
+  double W[PNEU_NET_MAX_NODES];   /* [m³] chamber volumes */
+  double dW[PNEU_NET_MAX_NODES];  /* [m³/s] their rates */
+  double net[PNEU_NET_MAX_NODES]; /* [kg/s] net mass inflow of each chamber */
+  double H[PNEU_NET_MAX_NODES];   /* [kg·K/s] net enthalpy inflow / c_p (energy balance only) */
+  double G[PNEU_NET_MAX_EDGES];   /* [kg/s] edge flows, a -> b */
+  pneu_opening o[PNEU_NET_MAX_EDGES]; /* the openings the flows used, with their gradients */
+  double G1, G2;   /* [kg/s] into chamber 1 from the reservoirs, out of chamber 2 to them */
   double F;        /* [N] carriage force without friction */
   double F_brake;  /* [N] brake friction force magnitude α·F_т */
   double F_piston; /* [N] brake piston force without friction (spring-applied) */
   double F_spool[4];
-  pneu_openings o; /* the openings the flows used, with their gradients (for the Jacobian) */
 } pneu_eval;
 
 typedef struct pneu_circuit {
@@ -77,7 +79,9 @@ typedef struct pneu_circuit {
   pneu_layout L;
   pneu_modes m;
   pneu_body carriage, piston, spool[4];
-  double S, St, W3, W4, A_n1, A_n2;
+  pneu_net net;     /* the gas network: chambers, reservoirs, restrictions (one edge table) */
+  int node_p1, node_p2; /* nodes of the cylinder chambers (outputs G1, G2, T1, T2) */
+  double S, St;
   double T_atm_ad;  /* [K] pneu_gas_temperature(p_a), cached (program level: P_y = p_a) */
   double sig_atm;   /* (p_a/p_м)^((k-1)/(2k)), flow temperature-drop factor of the atmosphere */
   double scale[PNEU_MAX_STATES]; /* typical magnitude of each state, for absolute tolerances */
@@ -120,8 +124,8 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
 /** Shared evaluation. */
 void pneu_circuit_eval(const pneu_circuit *c, const double *y, pneu_eval *e);
 
-/** Openings at y: from the PLC commands (program level) or the spools (circuit level), the jet
- * nozzles from their area tables (pneu_circuit_eval stores them in pneu_eval.o). */
-pneu_openings pneu_circuit_openings(const pneu_circuit *c, const double *y);
+/** Opening of edge k at y: from the PLC commands (program level) or the spools (circuit level),
+ * the jet nozzles from their area tables (pneu_circuit_eval stores them in pneu_eval.o). */
+pneu_opening pneu_circuit_opening(const pneu_circuit *c, const double *y, int k);
 
 #endif

@@ -67,78 +67,47 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
   const pneu_params *p = &c->p;
   const pneu_gas *gas = &p->gas;
   const pneu_layout *L = &c->L;
-  const pneu_valve_params *vp = &p->valve;
+  const pneu_net *net = &c->net;
   const int n = L->n;
   memset(J, 0, (size_t)n * (size_t)n * sizeof *J);
   pneu_eval e;
   pneu_circuit_eval(c, y, &e);
+  const double pa = gas->p_atm;
+  const double nk = gas->thermal == PNEU_THERMAL_ISOTHERMAL ? 1.0 : gas->k;
 
-  const double v = y[L->v];
-  const double pa = gas->p_atm, pm = gas->p_supply, Ta = gas->T_supply;
-  const port atm = {-1, pa, Ta, 0.0}, sup = {-1, pm, Ta, 0.0};
-  const port P1 = {L->p1, y[L->p1], e.T1, pneu_gas_temperature_dp_T(gas, y[L->p1], e.T1)};
-  const port P2 = {L->p2, y[L->p2], e.T2, pneu_gas_temperature_dp_T(gas, y[L->p2], e.T2)};
-  const port P3 = {L->p3, y[L->p3], e.T3, pneu_gas_temperature_dp_T(gas, y[L->p3], e.T3)};
-  const port P4 = {L->p4, y[L->p4], e.T4, pneu_gas_temperature_dp_T(gas, y[L->p4], e.T4)};
-  const port P5 = {L->p5, y[L->p5], e.T5, pneu_gas_temperature_dp_T(gas, y[L->p5], e.T5)};
-
-  /* net inflows of the chambers and their gradients */
-  double g1[PNEU_MAX_STATES] = {0}, g2[PNEU_MAX_STATES] = {0}, g3[PNEU_MAX_STATES] = {0};
-  double g4[PNEU_MAX_STATES] = {0}, g5[PNEU_MAX_STATES] = {0}, gy[PNEU_MAX_STATES] = {0};
-  add_flow(NULL, g1, &vp->supply, gas, &e.o.sup, sup, P1);       /* G1 */
-  add_flow(g1, g3, &vp->feed1, gas, &e.o.f1, P1, P3);             /* Gf1 */
-  add_flow(g1, g4, &vp->feed2, gas, &e.o.f2, P1, P4);             /* Gf2 */
-  add_flow(g3, NULL, &vp->nozzle1, gas, &e.o.n1, P3, atm);        /* Gn1 */
-  add_flow(g4, NULL, &vp->nozzle2, gas, &e.o.n2, P4, atm);        /* Gn2 */
-  add_flow(g2, NULL, &vp->drain_fast, gas, &e.o.df, P2, atm);     /* G2 */
-  add_flow(g2, NULL, &vp->drain_slow, gas, &e.o.ds, P2, atm);
-  add_flow(NULL, g5, &vp->brake_fill, gas, &e.o.bfill, sup, P5);  /* Gb */
-  add_flow(g5, NULL, &vp->brake_vent, gas, &e.o.bvent, P5, atm);
-
-  const double S = c->S;
-  /* chamber 1: W1 = S (x + x01), V̇ = S v */
-  {
-    double *row = J + (size_t)L->p1 * (size_t)n;
-    const double Gn = e.G1 - e.Gf1 - e.Gf2, p1 = P1.p;
-    chamber_row(row, gas, n, L->p1, e.T1, P1.dT, e.W1, S * v, Gn, g1);
-    const double dp = pneu_chamber_dpdt_T(gas, p1, e.T1, e.W1, S * v, Gn);
-    const double nk = gas->thermal == PNEU_THERMAL_ISOTHERMAL ? 1.0 : gas->k;
-    row[L->x] += -dp / e.W1 * S;
-    row[L->v] += -nk * p1 * S / e.W1;
+  /* ports of the nodes: a chamber's pressure state, or a reservoir (index -1) */
+  port P[PNEU_NET_MAX_NODES];
+  for (int i = 0; i < net->nnodes; ++i) {
+    const pneu_node *nd = &net->node[i];
+    if (nd->kind == PNEU_NODE_CHAMBER)
+      P[i] = (port){nd->ch.ip, e.p[i], e.T[i], pneu_gas_temperature_dp_T(gas, e.p[i], e.T[i])};
+    else
+      P[i] = (port){-1, e.p[i], e.T[i], 0.0};
   }
-  /* chamber 2: W2 = S (L - x + x02), V̇ = -S v */
-  {
-    double *row = J + (size_t)L->p2 * (size_t)n;
-    const double p2 = P2.p;
-    chamber_row(row, gas, n, L->p2, e.T2, P2.dT, e.W2, -S * v, -e.G2, g2);
-    const double dp = pneu_chamber_dpdt_T(gas, p2, e.T2, e.W2, -S * v, -e.G2);
-    const double nk = gas->thermal == PNEU_THERMAL_ISOTHERMAL ? 1.0 : gas->k;
-    row[L->x] += dp / e.W2 * S;
-    row[L->v] += nk * p2 * S / e.W2;
+  /* net inflows of the chambers and their gradients, from the one edge table */
+  double g[PNEU_NET_MAX_NODES][PNEU_MAX_STATES];
+  memset(g, 0, sizeof g);
+  for (int k = 0; k < net->nedges; ++k) {
+    const pneu_edge *ed = &net->edge[k];
+    double *ga = net->node[ed->a].kind == PNEU_NODE_CHAMBER ? g[ed->a] : NULL;
+    double *gb = net->node[ed->b].kind == PNEU_NODE_CHAMBER ? g[ed->b] : NULL;
+    add_flow(ga, gb, pneu_net_restriction(p, ed), gas, &e.o[k], P[ed->a], P[ed->b]);
   }
-  chamber_row(J + (size_t)L->p3 * (size_t)n, gas, n, L->p3, e.T3, P3.dT, c->W3, 0.0,
-              e.Gf1 - e.Gn1, g3);
-  chamber_row(J + (size_t)L->p4 * (size_t)n, gas, n, L->p4, e.T4, P4.dT, c->W4, 0.0,
-              e.Gf2 - e.Gn2, g4);
-  /* control channel: W5 = volume (+ 2 S_т x_т), V̇5 = 2 S_т v_т (spring-applied brake) */
-  {
-    double *row = J + (size_t)L->p5 * (size_t)n;
-    chamber_row(row, gas, n, L->p5, e.T5, P5.dT, e.W5, e.dW5, e.Gb, g5);
-    if (L->xt >= 0) {
-      const double dp = pneu_chamber_dpdt_T(gas, P5.p, e.T5, e.W5, e.dW5, e.Gb);
-      const double nk = gas->thermal == PNEU_THERMAL_ISOTHERMAL ? 1.0 : gas->k;
-      row[L->xt] += -dp / e.W5 * 2.0 * c->St;
-      row[L->vt] += -nk * P5.p * 2.0 * c->St / e.W5;
+  /* chamber rows; a moving wall adds ∂ṗ/∂W·∂W/∂x and ∂ṗ/∂V̇·∂V̇/∂v (eqs. 10-11, 16) */
+  for (int i = 0; i < net->nnodes; ++i) {
+    const pneu_node *nd = &net->node[i];
+    if (nd->kind != PNEU_NODE_CHAMBER) continue;
+    double *row = J + (size_t)nd->ch.ip * (size_t)n;
+    chamber_row(row, gas, n, nd->ch.ip, e.T[i], P[i].dT, e.W[i], e.dW[i], e.net[i], g[i]);
+    if (nd->ch.law != PNEU_VOL_FIXED) {
+      const double dWdx = pneu_net_dW_dx(&nd->ch);
+      const double dp = pneu_chamber_dpdt_T(gas, e.p[i], e.T[i], e.W[i], e.dW[i], e.net[i]);
+      row[nd->ch.ix] += -dp / e.W[i] * dWdx;
+      row[nd->ch.iv] += -nk * e.p[i] * dWdx / e.W[i];
     }
   }
-  /* pilot channel (circuit level) */
-  if (L->py >= 0) {
-    const port PY = {L->py, y[L->py], e.Ty, pneu_gas_temperature_dp_T(gas, y[L->py], e.Ty)};
-    add_flow(NULL, gy, &vp->pilot, gas, &e.o.yfill, sup, PY);
-    add_flow(gy, NULL, &vp->pilot, gas, &e.o.yvent, PY, atm);
-    chamber_row(J + (size_t)L->py * (size_t)n, gas, n, L->py, e.Ty, PY.dT,
-                p->sensor.pilot_volume, 0.0, e.Gy, gy);
-  }
+  const double S = c->S;
+  const double p5 = y[L->p5];
 
   /* carriage, eq. (1): F = S (P1 - P2) - F_вн + F_stop; extra friction α·F_т */
   {
@@ -155,7 +124,7 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
         dFb[L->p5] = -p->brake.mu * c->St;
         dFb[L->xt] = -p->brake.mu * p->brake.spring_rate;
       }
-    } else if (c->m.alpha && P5.p - pa > 0.0) { /* F_т = k_т (P5 - p_a) S_т */
+    } else if (c->m.alpha && p5 - pa > 0.0) { /* F_т = k_т (P5 - p_a) S_т */
       dFb[L->p5] = p->brake.k_t * c->St;
     }
     body_rows(J, n, L->x, L->v, &c->carriage, c->m.carriage, dF, dFb);

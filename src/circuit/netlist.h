@@ -1,0 +1,144 @@
+/*
+ * The drive's gas network as data (issue 10): nodes (reservoirs and chambers with a volume law)
+ * and edges (restrictions with a flow law and an opening source), created at run time from
+ * plain definition structs, referenced by small integer ids. ONE edge table serves the
+ * right-hand side (circuit.c, pneu_net_flows and pneu_net_chamber_rates) and the Jacobian
+ * (jacobian.c): the topology is written once, by the builder (netbuild.c).
+ *
+ * A node is either a reservoir (fixed pressure and temperature: the supply P_м, T_м and the
+ * atmosphere p_a) or a chamber whose pressure (and, with the energy balance, temperature) is a
+ * state. A chamber's volume law is one of
+ *   FIXED    W = W0                                        (jet sensor lines, pilot channel)
+ *   SIDE_LO  W = A·(x + x0),        dW/dt =  A·v           (chamber 1, eqs. 10-11)
+ *   SIDE_HI  W = A·(L - x + x0),    dW/dt = -A·v           (chamber 2, eqs. 10-11)
+ *   PLUNGER  W = W0 + A·x,          dW/dt =  A·v           (control channel with the brake
+ *                                                           pistons, eqs. 2-3, 16)
+ * with x, v the states of the body that moves the wall.
+ * An edge carries the mass flow G (eqs. 12-16, src/gas/flow.c) from node a to node b through a
+ * restriction of the parameter table at an opening u made of at most two factors, each a
+ * signal s or its complement 1 - s: a PLC output (0/1), a spool position x_s/stroke, or an
+ * area table of the carriage position f(x)/f_nominal.
+ */
+#ifndef PNEU_CIRCUIT_NETLIST_H
+#define PNEU_CIRCUIT_NETLIST_H
+
+#include <stddef.h>
+
+#include "pneudrive/params.h"
+
+#define PNEU_NET_MAX_NODES 16
+#define PNEU_NET_MAX_EDGES 24
+
+typedef enum pneu_node_kind { PNEU_NODE_RESERVOIR = 0, PNEU_NODE_CHAMBER = 1 } pneu_node_kind;
+
+typedef enum pneu_volume_law {
+  PNEU_VOL_FIXED = 0,
+  PNEU_VOL_SIDE_LO = 1,
+  PNEU_VOL_SIDE_HI = 2,
+  PNEU_VOL_PLUNGER = 3
+} pneu_volume_law;
+
+/** Signals an opening factor can follow. */
+typedef enum pneu_signal_kind {
+  PNEU_SIG_ONE = 0,   /* constant 1 */
+  PNEU_SIG_PLC = 1,   /* a PLC valve command (pneu_plc_output), 0 or 1 */
+  PNEU_SIG_SPOOL = 2, /* a spool body's position over its stroke */
+  PNEU_SIG_TABLE = 3  /* an area table of the carriage position over a nominal area */
+} pneu_signal_kind;
+
+/** PLC valve commands, in the order of pneu_plc's fields. */
+typedef enum pneu_plc_output {
+  PNEU_PLC_OUT_SUPPLY = 0,
+  PNEU_PLC_OUT_DRAIN_FAST,
+  PNEU_PLC_OUT_DRAIN,
+  PNEU_PLC_OUT_FEED2,
+  PNEU_PLC_OUT_SENSOR,
+  PNEU_PLC_OUT_BRAKE,
+  PNEU_PLC_OUT_COUNT
+} pneu_plc_output;
+
+/** One factor of an opening: s or 1 - s. */
+typedef struct pneu_factor {
+  pneu_signal_kind kind;
+  int invert;       /* 1: the factor is 1 - s */
+  int arg;          /* PLC output, or the state index of the spool position */
+  double scale;     /* SPOOL: the stroke [m]; TABLE: the nominal area [m²] */
+  size_t table_off; /* TABLE: offsetof(pneu_params, the table) */
+  int ix;           /* TABLE: state index of the carriage position */
+} pneu_factor;
+
+/** An opening source: the product of nf (0..2) factors; nf = 0 is a constant 0 (shut). */
+typedef struct pneu_opening_src {
+  int nf;
+  pneu_factor f[2];
+} pneu_opening_src;
+
+/** Definition of a chamber (Box2D-style: fill, then pneu_net_add_chamber copies it). */
+typedef struct pneu_chamber_def {
+  const char *name;    /* component name, e.g. "P1" */
+  pneu_volume_law law; /* volume law */
+  double W0;           /* [m³] FIXED volume; PLUNGER volume at x = 0 */
+  double area;         /* [m²] SIDE_*: piston area; PLUNGER: total plunger area */
+  double x0;           /* [m] SIDE_*: dead length */
+  double length;       /* [m] SIDE_HI: stroke */
+  int ix, iv;          /* state indices of the wall's body position and speed (-1: none) */
+  int ip;              /* state index of the pressure */
+} pneu_chamber_def;
+
+/** Definition of a restriction between nodes a and b. */
+typedef struct pneu_edge_def {
+  const char *name;      /* component name, e.g. "supply" */
+  size_t restriction_off; /* offsetof(pneu_params, the pneu_restriction of the parameter table) */
+  int a, b;              /* node ids: the flow G > 0 goes from a to b */
+  pneu_opening_src open; /* opening source */
+} pneu_edge_def;
+
+typedef struct pneu_node {
+  const char *name;
+  pneu_node_kind kind;
+  double p, T, sig;    /* reservoir: fixed pressure, temperature, σ = (p/p_м)^((k-1)/(2k)) */
+  pneu_chamber_def ch; /* chamber: its definition */
+  int iT;              /* chamber: state index of the temperature (energy balance), else -1 */
+} pneu_node;
+
+typedef pneu_edge_def pneu_edge;
+
+/** The gas network. Plain data: may be copied. */
+typedef struct pneu_net {
+  int nnodes, nedges;
+  pneu_node node[PNEU_NET_MAX_NODES];
+  pneu_edge edge[PNEU_NET_MAX_EDGES];
+} pneu_net;
+
+/** Add a reservoir; returns its node id (-1 if full). */
+int pneu_net_add_reservoir(pneu_net *n, const char *name, double p, double T, double sig);
+/** Add a chamber (def copied); returns its node id (-1 if full). */
+int pneu_net_add_chamber(pneu_net *n, const pneu_chamber_def *def);
+/** Add a restriction (def copied); returns its edge id (-1 if full). */
+int pneu_net_add_edge(pneu_net *n, const pneu_edge_def *def);
+/** Node id of a name, -1 if none. */
+int pneu_net_find_node(const pneu_net *n, const char *name);
+/** Edge id of a name, -1 if none. */
+int pneu_net_find_edge(const pneu_net *n, const char *name);
+
+/** The restriction of edge e inside parameters p. */
+static inline const pneu_restriction *pneu_net_restriction(const pneu_params *p,
+                                                           const pneu_edge *e) {
+  return (const pneu_restriction *)(const void *)((const char *)p + e->restriction_off);
+}
+
+/** Volume and its rate of a chamber at y. */
+void pneu_net_volume(const pneu_chamber_def *ch, const double *y, double *W, double *dW);
+
+/** ∂W/∂x of a chamber's volume law (with respect to y[ch->ix]). */
+double pneu_net_dW_dx(const pneu_chamber_def *ch);
+
+/** Factor constructors. */
+pneu_factor pneu_factor_plc(pneu_plc_output out, int invert);
+pneu_factor pneu_factor_spool(int ix, double stroke, int invert);
+pneu_factor pneu_factor_table(size_t table_off, int ix, double nominal_area);
+pneu_opening_src pneu_open_shut(void);
+pneu_opening_src pneu_open1(pneu_factor a);
+pneu_opening_src pneu_open2(pneu_factor a, pneu_factor b);
+
+#endif
