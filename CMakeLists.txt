@@ -35,30 +35,44 @@ if(PNEU_WERROR)
   list(APPEND PNEU_WARNINGS -Werror)
 endif()
 
-# The library, one folder per layer (see docs/architecture in README).
+# The library, one folder per layer (see Layout in README.md), compiled once (position-independent,
+# hidden visibility: only the PNEU_API functions of include/pneudrive/ are exported) into two
+# libraries: the static libpneudrive.a, which the tests link (they reach internal functions), and
+# the shared libpneudrive.so, which exports the public API only; the CLI links the shared one, so
+# it cannot use anything else (tests/exports.sh checks the exported set).
 file(GLOB PNEU_LIB_SOURCES CONFIGURE_DEPENDS
-  src/trace/*.c src/gas/*.c src/mech/*.c src/valve/*.c src/control/*.c src/circuit/*.c src/solve/*.c src/fit/*.c
+  src/trace/*.c src/gas/*.c src/mech/*.c src/control/*.c src/circuit/*.c src/solve/*.c src/fit/*.c
   src/io/*.c)
-add_library(pneudrive ${PNEU_LIB_SOURCES})
-target_include_directories(pneudrive
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+set(PNEU_LIB_DEPS SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
+    SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
+    PkgConfig::JANSSON PkgConfig::UDUNITS PkgConfig::PLPLOT PkgConfig::MATIO PkgConfig::NLOPT)
+add_library(pneudrive_objects OBJECT ${PNEU_LIB_SOURCES})
+set_target_properties(pneudrive_objects PROPERTIES
+  POSITION_INDEPENDENT_CODE ON C_VISIBILITY_PRESET hidden)
+target_include_directories(pneudrive_objects
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_compile_options(pneudrive PRIVATE ${PNEU_WARNINGS})
-target_link_libraries(pneudrive
-  PRIVATE SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
-          SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
-          PkgConfig::JANSSON PkgConfig::UDUNITS PkgConfig::PLPLOT PkgConfig::MATIO PkgConfig::NLOPT
-  PUBLIC m Threads::Threads)
-set_target_properties(pneudrive PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
+target_compile_options(pneudrive_objects PRIVATE ${PNEU_WARNINGS})
+target_link_libraries(pneudrive_objects PRIVATE ${PNEU_LIB_DEPS})
+
+add_library(pneudrive STATIC $<TARGET_OBJECTS:pneudrive_objects>)
+add_library(pneudrive_shared SHARED $<TARGET_OBJECTS:pneudrive_objects>)
+foreach(lib pneudrive pneudrive_shared)
+  target_include_directories(${lib}
+    PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+  target_link_libraries(${lib} PRIVATE ${PNEU_LIB_DEPS} PUBLIC m Threads::Threads)
+endforeach()
+set_target_properties(pneudrive_shared PROPERTIES
+  OUTPUT_NAME pneudrive VERSION ${PROJECT_VERSION} SOVERSION 0)
 
 file(GLOB PNEU_CLI_SOURCES CONFIGURE_DEPENDS cli/*.c)
 add_executable(pneudrive_cli ${PNEU_CLI_SOURCES})
-set_target_properties(pneudrive_cli PROPERTIES OUTPUT_NAME pneudrive)
-target_include_directories(pneudrive_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+set_target_properties(pneudrive_cli PROPERTIES OUTPUT_NAME pneudrive
+  INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 target_compile_options(pneudrive_cli PRIVATE ${PNEU_WARNINGS})
-target_link_libraries(pneudrive_cli PRIVATE pneudrive)
+target_link_libraries(pneudrive_cli PRIVATE pneudrive_shared)
 
-install(TARGETS pneudrive pneudrive_cli)
+install(TARGETS pneudrive pneudrive_shared pneudrive_cli)
 install(DIRECTORY include/pneudrive DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES docs/pneudrive.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 # pkg-config file, relocatable: its prefix is found from its own place (${pcfiledir}), so a

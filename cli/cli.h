@@ -20,9 +20,6 @@ int cli_tune(int argc, char **argv);
 int cli_sweep(int argc, char **argv);
 
 /* Shared by run and plot (cli/cmd_plot.c). */
-/** Check a --plot file name (extension) and a --plot-size "WxH" (may be NULL); prints the usage
- * error and returns nonzero if bad; fills opt if not NULL. */
-int cli_plot_check(const char *path, const char *size, pneu_plot_options *opt);
 /** Draw the figure; prints the error or "wrote ..." (unless quiet); returns 0 or CLI_FAIL. */
 int cli_plot_write(const pneu_trace *tr, const pneu_report *rep, const char *path,
                    const char *size, const char *title, int quiet);
@@ -124,6 +121,9 @@ typedef struct cli_progress_state {
 /** A pneu_fit_progress_fn printing cli_progress_state's lines. */
 void cli_progress(void *user, int eval, double value, double best, const double *x, int n);
 
+/** Check a --plot file name (extension) and a --plot-size "WxH" (may be NULL); prints the usage
+ * error and returns nonzero if bad; fills opt if not NULL. */
+int cli_plot_check(const char *path, const char *size, pneu_plot_options *opt);
 /** --plot FILE and --plot-size WxH of c: the size needs a plot, the plot a known format and
  * a valid size. Returns a CLI code (usage errors). */
 int cli_check_plot(const cli_args *c);

@@ -14,8 +14,7 @@
 
 #include "cli.h"
 #include "pneudrive/output.h"
-#include "io/jsonpos.h"
-#include "io/traceval.h"
+#include "pneudrive/trace.h"
 
 #define BENCH_MAX_CONFIGS 64
 

@@ -3,7 +3,6 @@
 #include <string.h>
 
 #include "cli.h"
-#include "io/jsonpos.h"
 
 static const char params_help[] =
     "usage: pneudrive params [--json | --markdown | --example [FILE]]\n"

@@ -33,3 +33,7 @@ add_test(NAME layering_detects COMMAND ${CMAKE_COMMAND}
          -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/layering_bad -P ${CMAKE_CURRENT_SOURCE_DIR}/layering.cmake)
 set_tests_properties(layering_detects PROPERTIES
   PASS_REGULAR_EXPRESSION "src/circuit/bad.h:3: .*src/solve/bad.c:3: .*2 include\\(s\\) break")
+
+# The shared library exports the public API only (PNEU_API, hidden visibility otherwise).
+add_test(NAME exports COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/exports.sh
+         $<TARGET_FILE:pneudrive_shared> ${PROJECT_SOURCE_DIR} $<TARGET_FILE:pneudrive>)

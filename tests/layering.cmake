@@ -1,6 +1,6 @@
 # The layers' include rules, checked on the sources (cmake -DSRC=<source dir> -P layering.cmake).
 #
-#   src/trace/                       the bottom: only pneudrive/status.h and pneudrive/trace.h
+#   src/trace/                       the bottom: only pneudrive/{export,status,trace}.h
 #   src/circuit/ src/solve/ src/control/
 #                                    no io or cli header: neither src/io/*, cli/*, nor the public
 #                                    headers that the io layer implements (io.h, output.h,
@@ -61,15 +61,13 @@ function(check dirs rule forbid allow)
 endfunction()
 
 check("src/trace" "the trace module is the bottom layer" ""
-      "^pneudrive/(status|trace)\\.h$")
+      "^pneudrive/(export|status|trace)\\.h$")
 check("src/circuit;src/solve;src/control" "no io or cli header below io"
       "^(io/|cli/|cli\\.h$|pneudrive/(io|output|report|fit|sweep|pneudrive)\\.h$)" "")
 check("src/circuit;src/control;src/gas;src/mech" "no solver header below the solver"
       "^(solve/|pneudrive/sim\\.h$)" "")
 check("src/io" "io is below the fitting layer" "^fit/" "")
-if(LAYERING_CLI)
-  check("cli" "the CLI uses the public API only" "" "^(pneudrive/[a-z_]+\\.h|cli\\.h)$")
-endif()
+check("cli" "the CLI uses the public API only" "" "^(pneudrive/[a-z_]+\\.h|cli\\.h)$")
 
 if(violations GREATER 0)
   message(FATAL_ERROR "${violations} include(s) break the layering (see above)")

@@ -19,6 +19,7 @@
 
 #include <stddef.h>
 
+#include "pneudrive/export.h"
 #include "pneudrive/params.h"
 #include "pneudrive/sim.h"
 #include "pneudrive/status.h"
@@ -63,7 +64,7 @@ typedef struct pneu_fit_options {
 } pneu_fit_options;
 
 /** Defaults: 6 starts, 300 evaluations each, seed 1, xtol 1e-6. */
-pneu_fit_options pneu_fit_default_options(void);
+PNEU_API pneu_fit_options pneu_fit_default_options(void);
 
 /** Result. */
 typedef struct pneu_fit_result {
@@ -88,10 +89,11 @@ typedef void (*pneu_fit_progress_fn)(void *user, int eval, double cost, double b
  * Each bound must lie inside the parameter's table range, and the base value inside the bounds
  * (else it is clipped).
  */
-pneu_status pneu_fit(const pneu_params *base, const pneu_fit_free *free_params, int nfree,
-                     const pneu_fit_target *targets, int ntargets, const pneu_fit_data *data,
-                     const pneu_fit_options *opt, pneu_fit_progress_fn progress, void *user,
-                     pneu_fit_result *res, pneu_error *err);
+PNEU_API pneu_status pneu_fit(const pneu_params *base, const pneu_fit_free *free_params, int nfree,
+                              const pneu_fit_target *targets, int ntargets,
+                              const pneu_fit_data *data, const pneu_fit_options *opt,
+                              pneu_fit_progress_fn progress, void *user, pneu_fit_result *res,
+                              pneu_error *err);
 
 /**
  * Value of a cycle feature. Names: "<stage>.<field>" with stage acceleration | steady |
@@ -100,18 +102,18 @@ pneu_status pneu_fit(const pneu_params *base, const pneu_fit_free *free_params, 
  * "final.x_stop_m", "final.error_m", "final.v_max_m_s". *present = 0 when the stage is absent.
  * Returns PNEU_EKEY for an unknown name.
  */
-pneu_status pneu_fit_feature(const char *name, const pneu_trace *tr, const pneu_result *res,
-                             double *value, int *present);
+PNEU_API pneu_status pneu_fit_feature(const char *name, const pneu_trace *tr,
+                                      const pneu_result *res, double *value, int *present);
 
 /** Parse "key.path:lo:hi" (bounds may carry units: "valve.supply.d:4 mm:8 mm"). */
-pneu_status pneu_fit_parse_free(const char *text, pneu_fit_free *out, pneu_error *err);
+PNEU_API pneu_status pneu_fit_parse_free(const char *text, pneu_fit_free *out, pneu_error *err);
 
 /**
  * Load targets: {"targets": [{"feature": "...", "value": V, "tol": T}, ...]}; V and T numbers
  * (SI) or unit strings. Errors are located (file:line:column).
  */
-pneu_status pneu_fit_load_targets(const char *path, pneu_fit_target *targets, int max, int *n,
-                                  pneu_error *err);
+PNEU_API pneu_status pneu_fit_load_targets(const char *path, pneu_fit_target *targets, int max,
+                                           int *n, pneu_error *err);
 
 /**
  * Load a measured trace (CSV with a header of column names as written by pneudrive, time_s
@@ -119,10 +121,10 @@ pneu_status pneu_fit_load_targets(const char *path, pneu_fit_target *targets, in
  * except time_s and stage/mode). Non-monotonic time, NaN, missing columns and ragged rows are
  * located errors (file:line:column).
  */
-pneu_status pneu_fit_load_trace(const char *path, const char *columns, pneu_fit_data *data,
-                                pneu_error *err);
+PNEU_API pneu_status pneu_fit_load_trace(const char *path, const char *columns, pneu_fit_data *data,
+                                         pneu_error *err);
 
-void pneu_fit_data_free(pneu_fit_data *data);
+PNEU_API void pneu_fit_data_free(pneu_fit_data *data);
 
 /* ---- tuning of switching points ------------------------------------------------------- */
 
@@ -134,7 +136,7 @@ typedef struct pneu_tune_options {
 } pneu_tune_options;
 
 /** Defaults: accuracy 0.5 mm, 4 starts, 200 evaluations each. */
-pneu_tune_options pneu_tune_default_options(void);
+PNEU_API pneu_tune_options pneu_tune_default_options(void);
 
 /** Result of a tuning. */
 typedef struct pneu_tune_result {
@@ -156,9 +158,9 @@ typedef struct pneu_tune_result {
  * Parameter sets that do not simulate, violate the consistency rules or never stop are
  * infeasible. progress may be NULL.
  */
-pneu_status pneu_tune(const pneu_params *base, const pneu_fit_free *free_params, int nfree,
-                      const pneu_tune_options *opt, pneu_fit_progress_fn progress, void *user,
-                      pneu_tune_result *res, pneu_error *err);
+PNEU_API pneu_status pneu_tune(const pneu_params *base, const pneu_fit_free *free_params, int nfree,
+                               const pneu_tune_options *opt, pneu_fit_progress_fn progress,
+                               void *user, pneu_tune_result *res, pneu_error *err);
 
 #ifdef __cplusplus
 }

@@ -8,6 +8,8 @@
 #ifndef PNEUDRIVE_GAS_H
 #define PNEUDRIVE_GAS_H
 
+#include "pneudrive/export.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -59,10 +61,10 @@ typedef struct pneu_restriction {
  * 7.01325 and 6.01325 bar absolute, at T0) and critical ratio b:
  *   q_nN = C·p1·sqrt(1 - ((p2/p1 - b)/(1 - b))²)   (subsonic at 6 -> 5 bar for b < 0.857).
  */
-double pneu_iso_conductance(double qn, double b);
+PNEU_API double pneu_iso_conductance(double qn, double b);
 
 /** Nominal flow area π d²/4 [m²]. */
-double pneu_area_of_diameter(double d);
+PNEU_API double pneu_area_of_diameter(double d);
 
 /**
  * Mass flow from port a to port b [kg/s], positive when p_a > p_b, through restriction r opened
@@ -70,8 +72,8 @@ double pneu_area_of_diameter(double d);
  * Continuous and with finite slope at p_a = p_b (laminar zone), antisymmetric under port swap,
  * exactly zero for u <= 0.
  */
-double pneu_flow(const pneu_restriction *r, const pneu_gas *gas, double u,
-                 double p_a, double T_a, double p_b, double T_b);
+PNEU_API double pneu_flow(const pneu_restriction *r, const pneu_gas *gas, double u,
+                          double p_a, double T_a, double p_b, double T_b);
 
 /**
  * pneu_flow with the temperature-drop factors σ_a = (p_a/p_м)^((k-1)/(2k)), σ_b likewise, already
@@ -79,8 +81,9 @@ double pneu_flow(const pneu_restriction *r, const pneu_gas *gas, double u,
  * then σ_d/σ_u instead of a pow() per flow. A σ <= 0 means unknown (pow() is used). Other laws
  * and the laminar zone ignore them. Equal to pneu_flow up to rounding.
  */
-double pneu_flow_sigma(const pneu_restriction *r, const pneu_gas *gas, double u, double p_a,
-                       double T_a, double s_a, double p_b, double T_b, double s_b);
+PNEU_API double pneu_flow_sigma(const pneu_restriction *r, const pneu_gas *gas, double u,
+                                double p_a, double T_a, double s_a, double p_b, double T_b,
+                                double s_b);
 
 /** A mass flow and its partial derivatives (see pneu_flow_partials). */
 typedef struct pneu_flow_d {
@@ -98,14 +101,14 @@ typedef struct pneu_flow_d {
  * (laminar ratio, choke ratio, ISO critical ratio, Δp = 0) the derivative of the branch the flow
  * takes is returned.
  */
-pneu_flow_d pneu_flow_partials(const pneu_restriction *r, const pneu_gas *gas, double u,
-                               double p_a, double T_a, double p_b, double T_b);
+PNEU_API pneu_flow_d pneu_flow_partials(const pneu_restriction *r, const pneu_gas *gas, double u,
+                                        double p_a, double T_a, double p_b, double T_b);
 
 /** Chamber gas temperature at pressure p [K]: adiabatic relation (article) or T_supply. */
-double pneu_gas_temperature(const pneu_gas *gas, double p);
+PNEU_API double pneu_gas_temperature(const pneu_gas *gas, double p);
 
 /** dT/dp of pneu_gas_temperature [K/Pa] (0 when isothermal). */
-double pneu_gas_temperature_dp(const pneu_gas *gas, double p);
+PNEU_API double pneu_gas_temperature_dp(const pneu_gas *gas, double p);
 
 /** pneu_gas_temperature_dp with T = pneu_gas_temperature(gas, p) already known. */
 double pneu_gas_temperature_dp_T(const pneu_gas *gas, double p, double T);
@@ -115,14 +118,14 @@ double pneu_gas_temperature_dp_T(const pneu_gas *gas, double p, double T);
  * inflow G [kg/s] (article eqs. 10-13): dp/dt = n·R·T·G/V - n·p·(dV/dt)/V with n = k
  * (adiabatic) or 1 (isothermal), T = pneu_gas_temperature(p).
  */
-double pneu_chamber_dpdt(const pneu_gas *gas, double p, double V, double dVdt, double G);
+PNEU_API double pneu_chamber_dpdt(const pneu_gas *gas, double p, double V, double dVdt, double G);
 
 /** pneu_chamber_dpdt with T = pneu_gas_temperature(gas, p) already known (saves its pow()). */
 double pneu_chamber_dpdt_T(const pneu_gas *gas, double p, double T, double V, double dVdt,
                            double G);
 
 /** Gas mass in a chamber [kg]: p·V/(R·T(p)). Consistent with pneu_chamber_dpdt. */
-double pneu_chamber_mass(const pneu_gas *gas, double p, double V);
+PNEU_API double pneu_chamber_mass(const pneu_gas *gas, double p, double V);
 
 /**
  * Energy balance of a chamber with adiabatic walls, the gas temperature T a state of its own
@@ -133,8 +136,8 @@ double pneu_chamber_mass(const pneu_gas *gas, double p, double V);
  *   dT/dt = T·(dp/dt / p + (dV/dt) / V - R·T·G / (p·V))        (from m = pV/(RT))
  * so that dm/dt = G and dU/dt = c_p·H - p·dV/dt with U = p·V/(k - 1).
  */
-void pneu_chamber_energy(const pneu_gas *gas, double p, double T, double V, double dVdt,
-                         double G, double H, double *dpdt, double *dTdt);
+PNEU_API void pneu_chamber_energy(const pneu_gas *gas, double p, double T, double V, double dVdt,
+                                  double G, double H, double *dpdt, double *dTdt);
 
 /** Enthalpy flow / c_p [kg·K/s] carried by a mass flow G from a (T_a) to b (T_b): G times the
  * upstream temperature. */

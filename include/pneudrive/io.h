@@ -7,6 +7,7 @@
 
 #include <stdio.h>
 
+#include "pneudrive/export.h"
 #include "pneudrive/params.h"
 #include "pneudrive/sim.h"
 #include "pneudrive/status.h"
@@ -24,26 +25,30 @@ extern "C" {
  *   FILE:LINE:COL: KEY: VALUE is out of range [MIN, MAX] UNIT
  * The result is validated (pneu_params_validate) before returning.
  */
-pneu_status pneu_params_load_file(pneu_params *p, const char *path, pneu_error *err);
+PNEU_API pneu_status pneu_params_load_file(pneu_params *p, const char *path, pneu_error *err);
 
 /** Same for a JSON text held in memory; `name` is used as the file name in messages. */
-pneu_status pneu_params_load_string(pneu_params *p, const char *text, size_t len,
-                                    const char *name, pneu_error *err);
+PNEU_API pneu_status pneu_params_load_string(pneu_params *p, const char *text, size_t len,
+                                             const char *name, pneu_error *err);
 
 /**
  * Apply one override "key.path=value" (value as in a file: number, "40 mm", enum name, or a
  * JSON table). Messages name "--set key.path". Does not validate cross-parameter consistency;
  * call pneu_params_validate after the last override.
  */
-pneu_status pneu_params_set(pneu_params *p, const char *assignment, pneu_error *err);
+PNEU_API pneu_status pneu_params_set(pneu_params *p, const char *assignment, pneu_error *err);
 
 /**
  * Convert "<number> <unit>" to the SI unit `si_unit` (udunits2). Returns PNEU_EUNIT with a
  * message naming the expected unit if the dimension differs. `gauge_ok`: accept a trailing
  * "gauge" for pressures (adds p_atm).
  */
-pneu_status pneu_units_convert(const char *text, const char *si_unit, int gauge_ok,
-                               double p_atm, double *out, pneu_error *err);
+PNEU_API pneu_status pneu_units_convert(const char *text, const char *si_unit, int gauge_ok,
+                                        double p_atm, double *out, pneu_error *err);
+
+/** Write s as a JSON string literal (quotes, escapes; UTF-8 passed through) to f: 0 on success,
+ * -1 on a write error. For programs that write JSON next to the library's (e.g. a listing). */
+PNEU_API int pneu_json_put_string(FILE *f, const char *s);
 
 /**
  * Copy len bytes of `in` for a one-line message: newline, carriage return and tab as \n, \r,
@@ -51,20 +56,20 @@ pneu_status pneu_units_convert(const char *text, const char *si_unit, int gauge_
  * out receives at most size - 1 bytes and a NUL (cut between characters, never inside an
  * escape); returns out.
  */
-char *pneu_text_escape(const char *in, size_t len, char *out, size_t size);
+PNEU_API char *pneu_text_escape(const char *in, size_t len, char *out, size_t size);
 
 /** 1 if the len bytes at `in` are valid UTF-8 without control characters (need no escape). */
-int pneu_text_is_clean(const char *in, size_t len);
+PNEU_API int pneu_text_is_clean(const char *in, size_t len);
 
 /** Write p as a complete JSON parameter file (SI numbers, enum names). */
-pneu_status pneu_params_write_json(const pneu_params *p, FILE *f, pneu_error *err);
+PNEU_API pneu_status pneu_params_write_json(const pneu_params *p, FILE *f, pneu_error *err);
 
 /**
  * Write a trace as CSV (header with unit-carrying names, one row per sample) to `path`
  * atomically: a temporary file in the same directory is written, flushed and renamed, so a
  * failure never leaves a partial file nor clobbers an existing one.
  */
-pneu_status pneu_trace_write_csv(const pneu_trace *tr, const char *path, pneu_error *err);
+PNEU_API pneu_status pneu_trace_write_csv(const pneu_trace *tr, const char *path, pneu_error *err);
 
 #ifdef __cplusplus
 }

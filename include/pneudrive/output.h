@@ -14,6 +14,7 @@
 
 #include <stdio.h>
 
+#include "pneudrive/export.h"
 #include "pneudrive/params.h"
 #include "pneudrive/report.h"
 #include "pneudrive/sim.h"
@@ -34,8 +35,8 @@ typedef pneu_status (*pneu_file_writer)(FILE *f, void *ctx, pneu_error *err);
  * flushed, synced and renamed over `path`. On failure the temporary file is removed and an
  * existing `path` is left untouched.
  */
-pneu_status pneu_file_write_atomic(const char *path, pneu_file_writer write, void *ctx,
-                                   pneu_error *err);
+PNEU_API pneu_status pneu_file_write_atomic(const char *path, pneu_file_writer write, void *ctx,
+                                            pneu_error *err);
 
 /* ---- plots ------------------------------------------------------------------------------- */
 
@@ -48,7 +49,7 @@ typedef enum pneu_plot_format {
 } pneu_plot_format;
 
 /** Format of a plot file name by its extension (case-insensitive); PNEU_PLOT_NONE if unknown. */
-pneu_plot_format pneu_plot_format_of(const char *path);
+PNEU_API pneu_plot_format pneu_plot_format_of(const char *path);
 
 /** Figure options. Zero sizes take the defaults. */
 typedef struct pneu_plot_options {
@@ -59,7 +60,7 @@ typedef struct pneu_plot_options {
 } pneu_plot_options;
 
 /** Default options: sizes 0 (format defaults), no title. */
-void pneu_plot_default_options(pneu_plot_options *opt);
+PNEU_API void pneu_plot_default_options(pneu_plot_options *opt);
 
 /**
  * Draw the cycle like the article's Fig. 6: four panels on a shared time axis,
@@ -71,8 +72,8 @@ void pneu_plot_default_options(pneu_plot_options *opt);
  * are entirely NaN (e.g. missing from a CSV) are left out. The format follows the extension of
  * `path` (.png, .svg, .pdf). Not thread-safe (PLplot keeps global state).
  */
-pneu_status pneu_plot_write(const pneu_trace *tr, const pneu_report *rep, const char *path,
-                            const pneu_plot_options *opt, pneu_error *err);
+PNEU_API pneu_status pneu_plot_write(const pneu_trace *tr, const pneu_report *rep, const char *path,
+                                     const pneu_plot_options *opt, pneu_error *err);
 
 /**
  * Draw the design chart of a sweep run by pneu_sweep_run: pts[0 .. pneu_sweep_size(axes,
@@ -96,9 +97,9 @@ pneu_status pneu_plot_write(const pneu_trace *tr, const pneu_report *rep, const 
  * follows the extension of `path` (.png, .svg, .pdf); sizes as for pneu_plot_write. Written
  * atomically; a failure leaves no file. Not thread-safe (PLplot keeps global state).
  */
-pneu_status pneu_plot_sweep(const pneu_sweep_point *pts, const pneu_sweep_axis *axes, int naxes,
-                            const pneu_sweep_summary *sm, const char *path,
-                            const pneu_plot_options *opt, pneu_error *err);
+PNEU_API pneu_status pneu_plot_sweep(const pneu_sweep_point *pts, const pneu_sweep_axis *axes,
+                                     int naxes, const pneu_sweep_summary *sm, const char *path,
+                                     const pneu_plot_options *opt, pneu_error *err);
 
 /* ---- MAT files --------------------------------------------------------------------------- */
 
@@ -110,11 +111,11 @@ pneu_status pneu_plot_sweep(const pneu_sweep_point *pts, const pneu_sweep_axis *
  *   - `params` (if p is not NULL): the parameters as a struct nested along the key paths
  *     (params.cylinder.bore), SI doubles, enums as their names, tables as n×2 [x, y] matrices.
  */
-pneu_status pneu_trace_write_mat(const pneu_trace *tr, const pneu_params *p, const char *path,
-                                 pneu_error *err);
+PNEU_API pneu_status pneu_trace_write_mat(const pneu_trace *tr, const pneu_params *p,
+                                          const char *path, pneu_error *err);
 
 /** Name of an event kind as stored in MAT files ("command", "brake", ...); "?" if unknown. */
-const char *pneu_event_kind_name(int kind);
+PNEU_API const char *pneu_event_kind_name(int kind);
 
 /* ---- reading a CSV trace ----------------------------------------------------------------- */
 
@@ -125,7 +126,7 @@ const char *pneu_event_kind_name(int kind);
  * column: an A command at the first row, a command (B, C, D) or the stop wherever the stage
  * changes. Messages have the form FILE:LINE: what is wrong.
  */
-pneu_status pneu_trace_read_csv(pneu_trace *tr, const char *path, pneu_error *err);
+PNEU_API pneu_status pneu_trace_read_csv(pneu_trace *tr, const char *path, pneu_error *err);
 
 /* ---- documented example parameter file ---------------------------------------------------- */
 
@@ -136,7 +137,7 @@ pneu_status pneu_trace_read_csv(pneu_trace *tr, const char *path, pneu_error *er
  * Dimensional values are written as "<number> <unit>" strings in the SI unit of the table
  * (exact: they load back to the same doubles), enums by name, tables as [[x, y], ...] in SI.
  */
-pneu_status pneu_params_write_example(const pneu_params *p, FILE *f, pneu_error *err);
+PNEU_API pneu_status pneu_params_write_example(const pneu_params *p, FILE *f, pneu_error *err);
 
 #ifdef __cplusplus
 }

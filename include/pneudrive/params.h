@@ -12,6 +12,7 @@
 
 #include <stddef.h>
 
+#include "pneudrive/export.h"
 #include "pneudrive/gas.h"
 #include "pneudrive/status.h"
 
@@ -30,11 +31,11 @@ typedef struct pneu_table {
 } pneu_table;
 
 /** Evaluate a table by linear interpolation, constant extrapolation. */
-double pneu_table_eval(const pneu_table *t, double x);
+PNEU_API double pneu_table_eval(const pneu_table *t, double x);
 
 /** pneu_table_eval, and its slope dy/dx (of the segment it interpolates; 0 beyond the ends)
  * stored in *slope if slope is not NULL. */
-double pneu_table_eval_d(const pneu_table *t, double x, double *slope);
+PNEU_API double pneu_table_eval_d(const pneu_table *t, double x, double *slope);
 
 /** Model level: which part of the system produces the switching. */
 typedef enum pneu_level {
@@ -199,28 +200,28 @@ typedef struct pneu_param_info {
 } pneu_param_info;
 
 /** The parameter table and its length. */
-const pneu_param_info *pneu_param_table(size_t *count);
+PNEU_API const pneu_param_info *pneu_param_table(size_t *count);
 
 /** Look up a parameter by key path; NULL if unknown. */
-const pneu_param_info *pneu_param_find(const char *key);
+PNEU_API const pneu_param_info *pneu_param_find(const char *key);
 
 /** Address of a parameter's field inside p. */
-void *pneu_param_ptr(pneu_params *p, const pneu_param_info *info);
+PNEU_API void *pneu_param_ptr(pneu_params *p, const pneu_param_info *info);
 
 /** Fill p with every default of the table (the article's reference drive, program level). */
-void pneu_params_default(pneu_params *p);
+PNEU_API void pneu_params_default(pneu_params *p);
 
 /** 1 if value is inside info's range, else 0 (NaN and infinities are never inside). */
-int pneu_param_in_range(const pneu_param_info *info, double value);
+PNEU_API int pneu_param_in_range(const pneu_param_info *info, double value);
 
 /** Write "[min, max] unit" style range text for messages and listings. */
-void pneu_param_range_text(const pneu_param_info *info, char *buf, size_t size);
+PNEU_API void pneu_param_range_text(const pneu_param_info *info, char *buf, size_t size);
 
 /**
  * Check every range and every consistency rule (switch points in order and inside the stroke,
  * static >= kinetic friction, tables increasing, ...). On failure err names the key.
  */
-pneu_status pneu_params_validate(const pneu_params *p, pneu_error *err);
+PNEU_API pneu_status pneu_params_validate(const pneu_params *p, pneu_error *err);
 
 #ifdef __cplusplus
 }

@@ -11,6 +11,7 @@
 #define PNEUDRIVE_VERSION_PATCH 0
 #define PNEUDRIVE_VERSION_STRING "0.1.0"
 
+#include "pneudrive/export.h"
 #include "pneudrive/status.h"
 #include "pneudrive/gas.h"
 #include "pneudrive/params.h"

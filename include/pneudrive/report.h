@@ -31,6 +31,7 @@
 #ifndef PNEUDRIVE_REPORT_H
 #define PNEUDRIVE_REPORT_H
 
+#include "pneudrive/export.h"
 #include "pneudrive/sim.h"
 #include "pneudrive/status.h"
 
@@ -49,7 +50,7 @@ typedef enum pneu_stage {
 } pneu_stage;
 
 /** Name of a stage ("acceleration", ...); NULL if out of range. */
-const char *pneu_stage_name(int stage);
+PNEU_API const char *pneu_stage_name(int stage);
 
 /** Parameters of the settling criterion. */
 typedef struct pneu_report_options {
@@ -58,7 +59,7 @@ typedef struct pneu_report_options {
 } pneu_report_options;
 
 /** Defaults: a_settle = 1 m/s², t_settle = 20 ms (speed drifts by <= 0.02 m/s over the hold). */
-void pneu_report_default_options(pneu_report_options *opt);
+PNEU_API void pneu_report_default_options(pneu_report_options *opt);
 
 /** Statistics of one stage (SI; NaN when absent). */
 typedef struct pneu_stage_report {
@@ -91,8 +92,8 @@ typedef struct pneu_report {
  * column). opt NULL: defaults. Fails (PNEU_EINVAL) on an empty trace, decreasing time or
  * invalid options.
  */
-pneu_status pneu_report_analyse(const pneu_trace *tr, const pneu_report_options *opt,
-                                pneu_report *rep, pneu_error *err);
+PNEU_API pneu_status pneu_report_analyse(const pneu_trace *tr, const pneu_report_options *opt,
+                                         pneu_report *rep, pneu_error *err);
 
 /**
  * Write the report as JSON to `path` atomically:
@@ -102,8 +103,8 @@ pneu_status pneu_report_analyse(const pneu_trace *tr, const pneu_report_options 
  *    "solver":{"steps","rhs_evals","events"}}
  * "final" and "solver" come from res (NULL: from the report where known, else null).
  */
-pneu_status pneu_report_write_json(const pneu_report *rep, const pneu_result *res,
-                                   const char *path, pneu_error *err);
+PNEU_API pneu_status pneu_report_write_json(const pneu_report *rep, const pneu_result *res,
+                                            const char *path, pneu_error *err);
 
 #ifdef __cplusplus
 }

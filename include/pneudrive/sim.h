@@ -16,6 +16,7 @@
 
 #include <stddef.h>
 
+#include "pneudrive/export.h"
 #include "pneudrive/params.h"
 #include "pneudrive/status.h"
 #include "pneudrive/trace.h"
@@ -60,10 +61,10 @@ typedef struct pneu_result {
 typedef struct pneu_sim pneu_sim; /**< opaque simulator (owns SUNDIALS memory) */
 
 /** Create a simulator for parameters p (validated first). */
-pneu_status pneu_sim_create(pneu_sim **out, const pneu_params *p, pneu_error *err);
+PNEU_API pneu_status pneu_sim_create(pneu_sim **out, const pneu_params *p, pneu_error *err);
 
 /** Replace the parameters (same model level keeps solver memory; otherwise it is rebuilt). */
-pneu_status pneu_sim_set_params(pneu_sim *sim, const pneu_params *p, pneu_error *err);
+PNEU_API pneu_status pneu_sim_set_params(pneu_sim *sim, const pneu_params *p, pneu_error *err);
 
 /**
  * Run one cycle from the initial state to the stop (plus sim.t_hold) or to sim.t_end.
@@ -71,13 +72,14 @@ pneu_status pneu_sim_set_params(pneu_sim *sim, const pneu_params *p, pneu_error 
  * reason, the controller phase and the state vector with names and units; trace keeps the rows
  * up to the failure.
  */
-pneu_status pneu_sim_run(pneu_sim *sim, pneu_trace *trace, pneu_result *res, pneu_error *err);
+PNEU_API pneu_status pneu_sim_run(pneu_sim *sim, pneu_trace *trace, pneu_result *res,
+                                  pneu_error *err);
 
 /** Destroy (NULL is fine). */
-void pneu_sim_destroy(pneu_sim *sim);
+PNEU_API void pneu_sim_destroy(pneu_sim *sim);
 
 /** Name of a solver ("bdf", "rk45"). */
-const char *pneu_solver_name(pneu_solver s);
+PNEU_API const char *pneu_solver_name(pneu_solver s);
 
 #ifdef __cplusplus
 }

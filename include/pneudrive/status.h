@@ -9,6 +9,8 @@
 #ifndef PNEUDRIVE_STATUS_H
 #define PNEUDRIVE_STATUS_H
 
+#include "pneudrive/export.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -44,17 +46,17 @@ typedef struct pneu_error {
 } pneu_error;
 
 /** Static description of a status code; never NULL. */
-const char *pneu_strerror(pneu_status code);
+PNEU_API const char *pneu_strerror(pneu_status code);
 
 /** Fill err (if non-NULL) with code and a printf-style message; returns code. */
-pneu_status pneu_error_set(pneu_error *err, pneu_status code, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 3, 4)))
-#endif
-    ;
+PNEU_API pneu_status pneu_error_set(pneu_error *err, pneu_status code, const char *fmt, ...)
+         #if defined(__GNUC__)
+             __attribute__((format(printf, 3, 4)))
+         #endif
+             ;
 
 /** Clear err to PNEU_OK with an empty message. */
-void pneu_error_clear(pneu_error *err);
+PNEU_API void pneu_error_clear(pneu_error *err);
 
 #ifdef __cplusplus
 }

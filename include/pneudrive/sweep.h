@@ -11,6 +11,7 @@
 
 #include <stddef.h>
 
+#include "pneudrive/export.h"
 #include "pneudrive/fit.h"
 #include "pneudrive/sim.h"
 
@@ -55,14 +56,14 @@ typedef struct pneu_sweep_point {
 
 /** Number of points of the grid (product of the n), or 0 if an n < 1 or the product exceeds
  * PNEU_SWEEP_MAX_POINTS. */
-size_t pneu_sweep_size(const pneu_sweep_axis *axes, int naxes);
+PNEU_API size_t pneu_sweep_size(const pneu_sweep_axis *axes, int naxes);
 
 /** Threads a sweep of npoints points runs on for `jobs` (< 1: one per online processor),
  * never more than the points. */
-int pneu_sweep_jobs(int jobs, size_t npoints);
+PNEU_API int pneu_sweep_jobs(int jobs, size_t npoints);
 
 /** The default options: one thread per processor, no features. */
-pneu_sweep_options pneu_sweep_default_options(void);
+PNEU_API pneu_sweep_options pneu_sweep_default_options(void);
 
 /**
  * Run the sweep of base over the axes into points[0 .. pneu_sweep_size()) (opt NULL: the
@@ -71,9 +72,9 @@ pneu_sweep_options pneu_sweep_default_options(void);
  * too many points), an unknown feature, an invalid base, or when threads or memory cannot be
  * had.
  */
-pneu_status pneu_sweep_run(const pneu_params *base, const pneu_sweep_axis *axes, int naxes,
-                           const pneu_sweep_options *opt, pneu_sweep_point *points,
-                           pneu_error *err);
+PNEU_API pneu_status pneu_sweep_run(const pneu_params *base, const pneu_sweep_axis *axes, int naxes,
+                                    const pneu_sweep_options *opt, pneu_sweep_point *points,
+                                    pneu_error *err);
 
 /** What a sweep's points add up to. A point is at rest when it ran and the carriage came to
  * rest braked before t_end. */
@@ -89,8 +90,8 @@ typedef struct pneu_sweep_summary {
 } pneu_sweep_summary;
 
 /** Summarise npoints points of a sweep; accuracy [m] for `within` and `best` (INFINITY: any). */
-pneu_sweep_summary pneu_sweep_summarise(const pneu_sweep_point *points, size_t npoints,
-                                        double accuracy);
+PNEU_API pneu_sweep_summary pneu_sweep_summarise(const pneu_sweep_point *points, size_t npoints,
+                                                 double accuracy);
 
 #ifdef __cplusplus
 }

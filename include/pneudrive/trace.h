@@ -10,6 +10,7 @@
 
 #include <stddef.h>
 
+#include "pneudrive/export.h"
 #include "pneudrive/status.h"
 
 #ifdef __cplusplus
@@ -58,10 +59,10 @@ typedef enum pneu_column {
   PNEU_COL_COUNT
 } pneu_column;
 
-const char *pneu_column_name(int column); /**< e.g. "p1_Pa"; NULL if out of range */
-const char *pneu_column_unit(int column); /**< udunits string, e.g. "Pa" */
-const char *pneu_column_desc(int column); /**< human description */
-int pneu_column_find(const char *name);   /**< index of a column name, -1 if unknown */
+PNEU_API const char *pneu_column_name(int column); /**< e.g. "p1_Pa"; NULL if out of range */
+PNEU_API const char *pneu_column_unit(int column); /**< udunits string, e.g. "Pa" */
+PNEU_API const char *pneu_column_desc(int column); /**< human description */
+PNEU_API int pneu_column_find(const char *name);   /**< index of a column name, -1 if unknown */
 
 /** Kinds of discrete events recorded during a run. */
 typedef enum pneu_event_kind {
@@ -94,17 +95,37 @@ typedef struct pneu_trace {
   pneu_event *events; /**< the events in time order */
 } pneu_trace;
 
-void pneu_trace_init(pneu_trace *tr);
-void pneu_trace_clear(pneu_trace *tr); /**< forget rows and events, keep memory */
-void pneu_trace_free(pneu_trace *tr);
+PNEU_API void pneu_trace_init(pneu_trace *tr);
+PNEU_API void pneu_trace_clear(pneu_trace *tr); /**< forget rows and events, keep memory */
+PNEU_API void pneu_trace_free(pneu_trace *tr);
 /** Append one row (PNEU_COL_COUNT values). */
-pneu_status pneu_trace_push(pneu_trace *tr, const double *row);
+PNEU_API pneu_status pneu_trace_push(pneu_trace *tr, const double *row);
 /** Append one event. */
-pneu_status pneu_trace_push_event(pneu_trace *tr, const pneu_event *ev);
+PNEU_API pneu_status pneu_trace_push_event(pneu_trace *tr, const pneu_event *ev);
 /** Pointer to row i. */
 static inline const double *pneu_trace_row(const pneu_trace *tr, size_t i) {
   return tr->data + i * (size_t)PNEU_COL_COUNT;
 }
+
+/* A trace column as a function of time, piecewise linear between rows (the five-stage report,
+ * the fit's resampling of the model at measured instants, the bench's comparison of two traces
+ * on a common grid). Rows must be in non-decreasing time; an event adds a row at the event
+ * time, so a time may repeat: the later of such rows is used. */
+
+/** Index of the last row with time <= t (0 if t precedes every row, or there are no rows). */
+PNEU_API size_t pneu_trace_row_at(const pneu_trace *tr, double t);
+
+/** Column col at time t: linear between rows, constant beyond the ends; NaN without rows. */
+PNEU_API double pneu_trace_value_at(const pneu_trace *tr, int col, double t);
+
+/**
+ * Statistics of column col over [t0, t1], the ends interpolated (pneu_trace_value_at): *mean
+ * the exact trapezoidal mean of the piecewise linear column (the value at t0 if t1 <= t0),
+ * *min and *max over the two end values and the rows inside. min and max may be NULL. The trace
+ * must have rows.
+ */
+PNEU_API void pneu_trace_window(const pneu_trace *tr, int col, double t0, double t1, double *mean,
+                                double *min, double *max);
 
 #ifdef __cplusplus
 }

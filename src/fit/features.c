@@ -6,7 +6,7 @@
 #include "pneudrive/fit.h"
 #include "pneudrive/report.h"
 #include "fit/features.h"
-#include "io/traceval.h"
+#include "pneudrive/trace.h"
 
 /* Time-weighted mean of column col over [t0, t1]: the exact trapezoidal mean of the piecewise
  * linear column, the ends interpolated (NaN for an empty window). */

@@ -13,7 +13,7 @@
 #include "pneudrive/io.h"
 #include "fit/features.h"
 #include "fit/space.h"
-#include "io/traceval.h"
+#include "pneudrive/trace.h"
 
 #define ABSENT_RESIDUAL 10.0 /* a target whose stage never happens counts as 10 tolerances off */
 #define FAILED_COST 1e6      /* cost of a parameter set whose simulation fails */

@@ -7,6 +7,8 @@
 #include <stddef.h>
 #include <stdio.h>
 
+#include "pneudrive/io.h" /* pneu_json_put_string, public */
+
 /** Line and column (1-based) of the key or array element at `path` ("a.b", "targets[2].tol");
  * returns 1 if found. */
 int pneu_json_locate(const char *text, size_t len, const char *path, int *line, int *col);
@@ -34,9 +36,6 @@ typedef enum pneu_json_excess {
  * over; malformed text is left to the parser). One pass, no allocation. */
 pneu_json_excess pneu_json_bound(const char *text, size_t len, size_t max_depth,
                                  size_t max_values, size_t *off);
-
-/** Write s as a JSON string literal (quotes, escapes); 0 on success, -1 on a write error. */
-int pneu_json_put_string(FILE *f, const char *s);
 
 /** v as the shortest of %.15g / %.17g that reads back as v (for values written to be read). */
 void pneu_json_fmt_num(double v, char *buf, size_t size);

@@ -14,7 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "io/traceval.h"
+#include "pneudrive/trace.h"
 #include "pneudrive/report.h"
 
 static const char *const stage_names[PNEU_STAGE_COUNT] = {"acceleration", "steady",

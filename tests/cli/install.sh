@@ -55,12 +55,25 @@ int main(void) {
   return 0;
 }
 EOF
+    libdir=$(pkg-config --variable=libdir pneudrive)
+    # shared (the default -lpneudrive): the public API is all it exports
     # shellcheck disable=SC2046
-    if cc -std=c17 "$P/use.c" -o "$P/use" $(pkg-config --cflags --libs --static pneudrive) \
-        2>"$P/cc.log" && out=$("$P/use") && [ "$out" = "${v#pneudrive } braking" ]; then
-      ok "a program builds against the installed library: $out"
+    if cc -std=c17 "$P/use.c" -o "$P/use" $(pkg-config --cflags --libs pneudrive) \
+        2>"$P/cc.log" && out=$(LD_LIBRARY_PATH="$libdir" "$P/use") &&
+        [ "$out" = "${v#pneudrive } braking" ]; then
+      ok "a program builds against the installed shared library: $out"
     else
-      fail "building against the installed library"; cat "$P/cc.log"
+      fail "building against the installed shared library"; cat "$P/cc.log"
+    fi
+    # static: libpneudrive.a and its dependencies (pkg-config --static)
+    # shellcheck disable=SC2046
+    if cc -std=c17 "$P/use.c" -o "$P/use_static" $(pkg-config --cflags pneudrive) \
+        "$libdir/libpneudrive.a" $(pkg-config --static --libs pneudrive | sed 's/-lpneudrive//') \
+        2>"$P/cc.log" && out=$(env -u LD_LIBRARY_PATH "$P/use_static") &&
+        [ "$out" = "${v#pneudrive } braking" ]; then
+      ok "a program builds against the installed static library: $out"
+    else
+      fail "building against the installed static library"; cat "$P/cc.log"
     fi
   fi
 fi

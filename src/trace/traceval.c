@@ -1,5 +1,5 @@
-/* A trace column as a piecewise linear function of time (src/io/traceval.h). */
-#include "io/traceval.h"
+/* A trace column as a piecewise linear function of time (declared in pneudrive/trace.h). */
+#include "pneudrive/trace.h"
 
 #include <math.h>
 
