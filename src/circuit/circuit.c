@@ -116,24 +116,24 @@ static void build_net(pneu_circuit *c) {
   const pneu_opening_src n2 = pneu_open1(
       pneu_factor_table(OFF(valve.nozzle2_area), L->x, pneu_area_of_diameter(p->valve.nozzle2.d)));
   const pneu_edge_def edges[] = {
-      {"supply", OFF(valve.supply), Pm, P1, sup},         /* Р2: supply -> chamber 1 */
-      {"feed1", OFF(valve.feed1), P1, P3, f1},            /* jet sensor feed f3 */
-      {"feed2", OFF(valve.feed2), P1, P4, f2},            /* jet sensor feed f5 */
-      {"nozzle1", OFF(valve.nozzle1), P3, Pa, n1},        /* nozzle f4(x) */
-      {"nozzle2", OFF(valve.nozzle2), P4, Pa, n2},        /* nozzle f6(x) */
-      {"drain_fast", OFF(valve.drain_fast), P2, Pa, df},  /* ДР drain path */
-      {"drain_slow", OFF(valve.drain_slow), P2, Pa, ds},  /* ДР throttle */
-      {"brake_fill", OFF(valve.brake_fill), Pm, P5, bfill}, /* Р3 */
-      {"brake_vent", OFF(valve.brake_vent), P5, Pa, bvent},
+      {"supply", OFF(valve.supply), Pm, P1, sup, {"R2", NULL}},         /* Р2: supply -> chamber 1 */
+      {"feed1", OFF(valve.feed1), P1, P3, f1, {"R1", NULL}},            /* jet sensor feed f3 */
+      {"feed2", OFF(valve.feed2), P1, P4, f2, {circuit ? "R1" : "PLC", NULL}},            /* jet sensor feed f5 */
+      {"nozzle1", OFF(valve.nozzle1), P3, Pa, n1, {"SA", NULL}},        /* nozzle f4(x) */
+      {"nozzle2", OFF(valve.nozzle2), P4, Pa, n2, {"SA", NULL}},        /* nozzle f6(x) */
+      {"drain_fast", OFF(valve.drain_fast), P2, Pa, df, {"R2", circuit ? "spool4" : NULL}},  /* ДР drain path */
+      {"drain_slow", OFF(valve.drain_slow), P2, Pa, ds, {"R2", NULL}},  /* ДР throttle */
+      {"brake_fill", OFF(valve.brake_fill), Pm, P5, bfill, {"R3", NULL}}, /* Р3 */
+      {"brake_vent", OFF(valve.brake_vent), P5, Pa, bvent, {"R3", NULL}},
   };
   for (size_t i = 0; i < sizeof edges / sizeof edges[0]; ++i) (void)pneu_net_add_edge(n, &edges[i]);
   if (Py >= 0) { /* the pilot solenoid of Р3, eq. (19) */
     const pneu_factor brake = pneu_factor_plc(PNEU_PLC_OUT_BRAKE, 0);
     const pneu_factor release = pneu_factor_plc(PNEU_PLC_OUT_BRAKE, 1);
     (void)pneu_net_add_edge(n, &(pneu_edge_def){"pilot_fill", OFF(valve.pilot), Pm, Py,
-                                                pneu_open1(brake)});
+                                                pneu_open1(brake), {"PLC", NULL}});
     (void)pneu_net_add_edge(n, &(pneu_edge_def){"pilot_vent", OFF(valve.pilot), Py, Pa,
-                                                pneu_open1(release)});
+                                                pneu_open1(release), {"PLC", NULL}});
   }
 }
 

@@ -91,6 +91,8 @@ typedef struct pneu_edge_def {
   size_t restriction_off; /* offsetof(pneu_params, the pneu_restriction of the parameter table) */
   int a, b;              /* node ids: the flow G > 0 goes from a to b */
   pneu_opening_src open; /* opening source */
+  const char *via[2];    /* names of the components that set the opening (distributor, spool,
+                            sensor, plc), for the description; NULL: none */
 } pneu_edge_def;
 
 typedef struct pneu_node {

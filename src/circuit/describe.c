@@ -1,0 +1,349 @@
+/*
+ * The public read-only netlist description (include/pneudrive/netlist.h), built from the
+ * engine's own tables: the chambers, reservoirs and restrictions are read from the gas network
+ * of the circuit (pneu_circuit.net, the one edge table the RHS and the Jacobian use), the
+ * opening sources from each edge's `via`, the bodies, brake, sensors, distributors and PLC from
+ * the circuit's level and brake type. Nothing here is used by the simulation.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "circuit/circuit.h"
+#include "pneudrive/netlist.h"
+
+#define NL_MAX_COMP 48
+#define NL_MAX_VALUES 8
+#define NL_MAX_PORTS 8
+#define NL_MAX_LINKS 128
+
+typedef struct nl_comp {
+  const char *type;
+  char name[32], label[96]; /* copies: the description outlives the circuit it was built from */
+  int nvalues, nports;
+  pneu_netlist_value values[NL_MAX_VALUES];
+  pneu_netlist_port ports[NL_MAX_PORTS];
+} nl_comp;
+
+struct pneu_netlist {
+  int n, nlinks;
+  nl_comp comp[NL_MAX_COMP];
+  pneu_netlist_link link[NL_MAX_LINKS];
+};
+
+static int add_comp(pneu_netlist *nl, const char *type, const char *name, const char *label) {
+  if (nl->n >= NL_MAX_COMP) return -1;
+  nl_comp *c = &nl->comp[nl->n];
+  memset(c, 0, sizeof *c);
+  c->type = type;
+  snprintf(c->name, sizeof c->name, "%s", name);
+  snprintf(c->label, sizeof c->label, "%s", label);
+  return nl->n++;
+}
+
+static void add_value(pneu_netlist *nl, int i, const char *key, double value, const char *unit) {
+  if (i < 0) return;
+  nl_comp *c = &nl->comp[i];
+  if (c->nvalues < NL_MAX_VALUES)
+    c->values[c->nvalues++] = (pneu_netlist_value){key, value, unit};
+}
+
+/* Index of port `name` of component i, added if new. */
+static int port(pneu_netlist *nl, int i, const char *name, pneu_netlist_port_kind kind) {
+  if (i < 0) return -1;
+  nl_comp *c = &nl->comp[i];
+  for (int k = 0; k < c->nports; ++k)
+    if (strcmp(c->ports[k].name, name) == 0) return k;
+  if (c->nports >= NL_MAX_PORTS) return -1;
+  c->ports[c->nports] = (pneu_netlist_port){name, kind};
+  return c->nports++;
+}
+
+/* Join port pa of a to port pb of b (ports created as needed). */
+static void join(pneu_netlist *nl, int a, const char *pa, int b, const char *pb,
+                 pneu_netlist_port_kind kind) {
+  if (a < 0 || b < 0 || nl->nlinks >= NL_MAX_LINKS) return;
+  const int ka = port(nl, a, pa, kind), kb = port(nl, b, pb, kind);
+  if (ka < 0 || kb < 0) return;
+  nl->link[nl->nlinks++] = (pneu_netlist_link){a, ka, b, kb};
+}
+
+static void restriction_values(pneu_netlist *nl, int i, const pneu_restriction *r) {
+  switch (r->law) {
+    case PNEU_FLOW_ISO6358:
+      add_value(nl, i, "C", r->C, "m^3/(s.Pa)");
+      add_value(nl, i, "b", r->b, "1");
+      break;
+    case PNEU_FLOW_NOZZLE:
+      add_value(nl, i, "d", r->d, "m");
+      add_value(nl, i, "cd", r->cd, "1");
+      break;
+    case PNEU_FLOW_QUADRATIC:
+    default:
+      add_value(nl, i, "d", r->d, "m");
+      add_value(nl, i, "xi", r->xi, "1");
+      break;
+  }
+}
+
+static const char *label_of(const char *name) {
+  static const struct { const char *name, *label; } labels[] = {
+      {"Pm", "БПВ supply P_м"},
+      {"Pa", "atmosphere p_a"},
+      {"P1", "ПЦ1 chamber 1, P1 (eqs. 10-11)"},
+      {"P2", "ПЦ1 chamber 2, P2 (eqs. 10-11)"},
+      {"P3", "СА nozzle line 1, P3 (eq. 14)"},
+      {"P4", "СА nozzle line 2, P4 (eq. 15)"},
+      {"P5", "control channel and brake chambers, P5 (eq. 16)"},
+      {"Py", "Р3 pilot channel, P_y (eq. 19)"},
+      {"supply", "Р2 port: supply -> chamber 1, f1 (eq. 12)"},
+      {"feed1", "jet sensor feed f3: chamber 1 -> P3 (eq. 14)"},
+      {"feed2", "jet sensor feed f5: chamber 1 -> P4 (eq. 15)"},
+      {"nozzle1", "СА nozzle 1, f4(x) (eq. 14)"},
+      {"nozzle2", "СА nozzle 2, f6(x) (eq. 15)"},
+      {"drain_fast", "Р2 drain path, open while fast (eq. 13)"},
+      {"drain_slow", "ДР drain throttle (eq. 13)"},
+      {"brake_fill", "Р3 port: supply -> P5 (eq. 16)"},
+      {"brake_vent", "Р3 port: P5 -> atmosphere (eq. 16)"},
+      {"pilot_fill", "pilot solenoid: supply -> P_y (eq. 19)"},
+      {"pilot_vent", "pilot solenoid: P_y -> atmosphere (eq. 19)"}};
+  for (size_t i = 0; i < sizeof labels / sizeof labels[0]; ++i)
+    if (strcmp(labels[i].name, name) == 0) return labels[i].label;
+  return name;
+}
+
+static void spool_values(pneu_netlist *nl, int i, const pneu_spool_params *s, int em) {
+  add_value(nl, i, "mass", s->mass, "kg");
+  add_value(nl, i, "spring", s->spring, "N/m");
+  add_value(nl, i, "preload", s->preload, "N");
+  add_value(nl, i, "stroke", s->stroke, "m");
+  if (em)
+    add_value(nl, i, "F_em", s->F_em, "N");
+  else
+    add_value(nl, i, "area", s->area, "m^2");
+}
+
+static void build(pneu_netlist *nl, const pneu_circuit *c) {
+  const pneu_params *p = &c->p;
+  const pneu_net *net = &c->net;
+  const int circuit = p->control.level == PNEU_LEVEL_CIRCUIT;
+  const int spring = p->brake.type == PNEU_BRAKE_SPRING;
+  const pneu_netlist_port_kind GAS = PNEU_NETLIST_PORT_GAS, MECH = PNEU_NETLIST_PORT_MECH;
+  const pneu_netlist_port_kind SIG = PNEU_NETLIST_PORT_SIGNAL;
+  int node_comp[PNEU_NET_MAX_NODES];
+  /* the gas network, from the engine's tables */
+  for (int i = 0; i < net->nnodes; ++i) {
+    const pneu_node *nd = &net->node[i];
+    const int k = add_comp(nl, nd->kind == PNEU_NODE_RESERVOIR ? "reservoir" : "chamber",
+                           nd->name, label_of(nd->name));
+    node_comp[i] = k;
+    (void)port(nl, k, "gas", GAS);
+    if (nd->kind == PNEU_NODE_RESERVOIR) {
+      add_value(nl, k, "p", nd->p, "Pa");
+      add_value(nl, k, "T", nd->T, "K");
+      continue;
+    }
+    switch (nd->ch.law) {
+      case PNEU_VOL_SIDE_LO:
+      case PNEU_VOL_SIDE_HI:
+        add_value(nl, k, "area", nd->ch.area, "m^2");
+        add_value(nl, k, "dead_length", nd->ch.x0, "m");
+        break;
+      case PNEU_VOL_PLUNGER:
+        add_value(nl, k, "volume", nd->ch.W0, "m^3");
+        add_value(nl, k, "plunger_area", nd->ch.area, "m^2");
+        break;
+      case PNEU_VOL_FIXED:
+      default:
+        add_value(nl, k, "volume", nd->ch.W0, "m^3");
+        break;
+    }
+  }
+  int edge_comp[PNEU_NET_MAX_EDGES];
+  for (int e = 0; e < net->nedges; ++e) {
+    const pneu_edge *ed = &net->edge[e];
+    const int k = add_comp(nl, "restriction", ed->name, label_of(ed->name));
+    edge_comp[e] = k;
+    restriction_values(nl, k, pneu_net_restriction(p, ed));
+    join(nl, k, "a", node_comp[ed->a], "gas", GAS);
+    join(nl, k, "b", node_comp[ed->b], "gas", GAS);
+    (void)port(nl, k, "open", SIG);
+  }
+  /* bodies */
+  const int carriage = add_comp(nl, "body", "carriage", "ПЦ1 carriage (eq. 1)");
+  add_value(nl, carriage, "mass", p->carriage.mass, "kg");
+  add_value(nl, carriage, "area", c->S, "m^2");
+  add_value(nl, carriage, "k_visc", p->carriage.k_visc, "N.s/m");
+  add_value(nl, carriage, "F_coulomb", p->carriage.F_coulomb, "N");
+  add_value(nl, carriage, "F_ext", p->carriage.F_ext, "N");
+  add_value(nl, carriage, "stroke", p->cylinder.stroke, "m");
+  for (int i = 0; i < net->nnodes; ++i) { /* the chambers whose wall the carriage moves */
+    const pneu_node *nd = &net->node[i];
+    if (nd->kind != PNEU_NODE_CHAMBER || nd->ch.ix != c->L.x) continue;
+    join(nl, node_comp[i], "wall", carriage,
+         nd->ch.law == PNEU_VOL_SIDE_LO ? "piston1" : "piston2", MECH);
+  }
+  const int P5 = node_comp[pneu_net_find_node(net, "P5")];
+  const int brake = add_comp(nl, "brake", "brake",
+                             spring ? "ПЦ2/ПЦ3 spring-applied brake (eqs. 2-3)"
+                                    : "ПЦ2/ПЦ3 pressure-applied brake (listing)");
+  add_value(nl, brake, "bore", p->brake.bore, "m");
+  if (spring) {
+    add_value(nl, brake, "mu", p->brake.mu, "1");
+    add_value(nl, brake, "spring_rate", p->brake.spring_rate, "N/m");
+    add_value(nl, brake, "piston_mass", p->brake.piston_mass, "kg");
+    join(nl, P5, "wall", brake, "piston", MECH);
+  } else {
+    add_value(nl, brake, "k_t", p->brake.k_t, "1");
+    add_value(nl, brake, "p_engage", p->brake.p_engage, "Pa");
+    join(nl, brake, "chamber", P5, "gas", GAS);
+  }
+  join(nl, brake, "pad", carriage, "brake", MECH);
+  /* the controller and its sensors */
+  const int plc = add_comp(nl, "plc", "PLC", "ПЛК logic controller");
+  if (circuit) {
+    add_value(nl, plc, "dp_slow", p->control.dp_slow, "Pa");
+    add_value(nl, plc, "dp_brake", p->control.dp_brake, "Pa");
+  } else {
+    add_value(nl, plc, "x_slow", p->control.x_slow, "m");
+    add_value(nl, plc, "x_brake", p->control.x_brake, "m");
+    add_value(nl, plc, "x_close", p->control.x_close, "m");
+  }
+  const int sa = add_comp(nl, "sensor", "SA", "СА jet sensor: nozzle areas f4(x), f6(x)");
+  add_value(nl, sa, "line_length", p->sensor.line_length, "m");
+  join(nl, sa, "x", carriage, "x", MECH);
+  if (circuit) {
+    const int dd = add_comp(nl, "sensor", "DD", "ДД pressure sensor: P3 - P4, P4 - p_a");
+    join(nl, dd, "in+", node_comp[pneu_net_find_node(net, "P3")], "gas", GAS);
+    join(nl, dd, "in-", node_comp[pneu_net_find_node(net, "P4")], "gas", GAS);
+    join(nl, dd, "out", plc, "in", SIG);
+  } else {
+    join(nl, plc, "in", carriage, "x", MECH); /* the listing switches on the coordinate */
+  }
+  /* distributors and spools */
+  static const char *rname[3] = {"R1", "R2", "R3"};
+  static const char *rlabel[3] = {"Р1 jet sensor supply distributor (eq. 17)",
+                                  "Р2 main distributor (eq. 18)",
+                                  "Р3 pilot-operated brake distributor (eq. 19)"};
+  static const char *sname[4] = {"spool1", "spool2", "spool3", "spool4"};
+  static const char *slabel[4] = {"Р1 spool (eq. 17)", "Р2 spool (eq. 18)",
+                                  "Р3 spool (eq. 19)", "spool 4, drain device (eq. 20)"};
+  const pneu_spool_params *sp[4] = {&p->control.spool1, &p->control.spool2, &p->control.spool3,
+                                    &p->control.spool4};
+  int dist[3], spool[4] = {-1, -1, -1, -1};
+  for (int i = 0; i < 3; ++i) {
+    dist[i] = add_comp(nl, "distributor", rname[i], rlabel[i]);
+    (void)port(nl, dist[i], "ports", SIG);
+  }
+  if (circuit) {
+    for (int i = 0; i < 4; ++i) {
+      spool[i] = add_comp(nl, "body", sname[i], slabel[i]);
+      spool_values(nl, spool[i], sp[i], i < 2);
+      (void)port(nl, spool[i], "x", MECH);
+      if (i < 3) join(nl, spool[i], "x", dist[i], "spool", MECH);
+    }
+    join(nl, plc, "out", spool[0], "drive", SIG);
+    join(nl, plc, "out", spool[1], "drive", SIG);
+    join(nl, spool[2], "face+", node_comp[pneu_net_find_node(net, "Py")], "gas", GAS);
+    join(nl, spool[2], "face-", node_comp[pneu_net_find_node(net, "Pa")], "gas", GAS);
+    join(nl, spool[3], "face+", node_comp[pneu_net_find_node(net, "P3")], "gas", GAS);
+    join(nl, spool[3], "face-", node_comp[pneu_net_find_node(net, "P4")], "gas", GAS);
+  } else {
+    for (int i = 0; i < 3; ++i) join(nl, plc, "out", dist[i], "command", SIG);
+  }
+  /* opening sources of the restrictions */
+  for (int e = 0; e < net->nedges; ++e)
+    for (int v = 0; v < 2; ++v) {
+      const char *via = net->edge[e].via[v];
+      if (!via) continue;
+      int src = -1;
+      for (int i = 0; i < nl->n; ++i)
+        if (strcmp(nl->comp[i].name, via) == 0) src = i;
+      if (src < 0) continue;
+      const char *sport = strcmp(nl->comp[src].type, "distributor") == 0 ? "ports"
+                          : strcmp(nl->comp[src].type, "plc") == 0       ? "out"
+                          : strcmp(nl->comp[src].type, "sensor") == 0    ? "nozzles"
+                                                                          : "x";
+      join(nl, edge_comp[e], "open", src, sport, SIG);
+    }
+}
+
+pneu_status pneu_netlist_create(pneu_netlist **out, const pneu_params *p, pneu_error *err) {
+  if (!out || !p) return pneu_error_set(err, PNEU_EINVAL, "pneu_netlist_create: NULL argument");
+  *out = NULL;
+  pneu_status st = pneu_params_validate(p, err);
+  if (st != PNEU_OK) return st;
+  pneu_circuit *c = malloc(sizeof *c);
+  pneu_netlist *nl = calloc(1, sizeof *nl);
+  if (!c || !nl) {
+    free(c);
+    free(nl);
+    return pneu_error_set(err, PNEU_ENOMEM, "pneu_netlist_create: out of memory");
+  }
+  pneu_circuit_init(c, p);
+  build(nl, c);
+  free(c);
+  *out = nl;
+  return PNEU_OK;
+}
+
+void pneu_netlist_destroy(pneu_netlist *nl) { free(nl); }
+
+int pneu_netlist_count(const pneu_netlist *nl) { return nl ? nl->n : 0; }
+
+static const nl_comp *comp(const pneu_netlist *nl, int i) {
+  return nl && i >= 0 && i < nl->n ? &nl->comp[i] : NULL;
+}
+
+int pneu_netlist_find(const pneu_netlist *nl, const char *name) {
+  for (int i = 0; nl && name && i < nl->n; ++i)
+    if (strcmp(nl->comp[i].name, name) == 0) return i;
+  return -1;
+}
+
+const char *pneu_netlist_type(const pneu_netlist *nl, int i) {
+  const nl_comp *c = comp(nl, i);
+  return c ? c->type : NULL;
+}
+
+const char *pneu_netlist_name(const pneu_netlist *nl, int i) {
+  const nl_comp *c = comp(nl, i);
+  return c ? c->name : NULL;
+}
+
+const char *pneu_netlist_label(const pneu_netlist *nl, int i) {
+  const nl_comp *c = comp(nl, i);
+  return c ? c->label : NULL;
+}
+
+int pneu_netlist_value_count(const pneu_netlist *nl, int i) {
+  const nl_comp *c = comp(nl, i);
+  return c ? c->nvalues : 0;
+}
+
+pneu_status pneu_netlist_get_value(const pneu_netlist *nl, int i, int k, pneu_netlist_value *out) {
+  const nl_comp *c = comp(nl, i);
+  if (!c || !out || k < 0 || k >= c->nvalues) return PNEU_EINVAL;
+  *out = c->values[k];
+  return PNEU_OK;
+}
+
+int pneu_netlist_port_count(const pneu_netlist *nl, int i) {
+  const nl_comp *c = comp(nl, i);
+  return c ? c->nports : 0;
+}
+
+pneu_status pneu_netlist_get_port(const pneu_netlist *nl, int i, int k, pneu_netlist_port *out) {
+  const nl_comp *c = comp(nl, i);
+  if (!c || !out || k < 0 || k >= c->nports) return PNEU_EINVAL;
+  *out = c->ports[k];
+  return PNEU_OK;
+}
+
+int pneu_netlist_link_count(const pneu_netlist *nl) { return nl ? nl->nlinks : 0; }
+
+pneu_status pneu_netlist_get_link(const pneu_netlist *nl, int k, pneu_netlist_link *out) {
+  if (!nl || !out || k < 0 || k >= nl->nlinks) return PNEU_EINVAL;
+  *out = nl->link[k];
+  return PNEU_OK;
+}

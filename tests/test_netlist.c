@@ -1,0 +1,95 @@
+/*
+ * The public netlist description (pneudrive/netlist.h) of both reference examples: it lists
+ * the components the engine integrates and how they are joined. Facts checked (exact unless
+ * stated): every restriction joins exactly two gas ports, both on a chamber or a reservoir,
+ * and its opening is set by some component; the chamber count is the number of pressure
+ * states of the level; the jet sensor line volume is L_тр·π·d²/4 (relative 1e-12); names are
+ * unique; out-of-range queries are refused.
+ */
+#include "pneudrive/pneudrive.h"
+#include "test_util.h"
+
+#include <string.h>
+
+static int links_of(const pneu_netlist *nl, int i, const char *port_name, int *peer) {
+  int n = 0;
+  for (int k = 0; k < pneu_netlist_link_count(nl); ++k) {
+    pneu_netlist_link l;
+    assert_int_equal(pneu_netlist_get_link(nl, k, &l), PNEU_OK);
+    pneu_netlist_port pt;
+    if (l.a == i) {
+      assert_int_equal(pneu_netlist_get_port(nl, i, l.a_port, &pt), PNEU_OK);
+      if (strcmp(pt.name, port_name) == 0) {
+        if (peer) *peer = l.b;
+        ++n;
+      }
+    }
+    if (l.b == i) {
+      assert_int_equal(pneu_netlist_get_port(nl, i, l.b_port, &pt), PNEU_OK);
+      if (strcmp(pt.name, port_name) == 0) {
+        if (peer) *peer = l.a;
+        ++n;
+      }
+    }
+  }
+  return n;
+}
+
+static void check(const char *example, int chambers) {
+  pneu_params p;
+  load_example(&p, example);
+  pneu_netlist *nl = NULL;
+  pneu_error err;
+  assert_int_equal(pneu_netlist_create(&nl, &p, &err), PNEU_OK);
+  const int n = pneu_netlist_count(nl);
+  int nch = 0, nres = 0, nrestr = 0;
+  for (int i = 0; i < n; ++i) {
+    const char *type = pneu_netlist_type(nl, i);
+    assert_non_null(type);
+    assert_int_equal(pneu_netlist_find(nl, pneu_netlist_name(nl, i)), i); /* unique names */
+    if (strcmp(type, "chamber") == 0) ++nch;
+    if (strcmp(type, "reservoir") == 0) ++nres;
+    if (strcmp(type, "restriction") == 0) {
+      ++nrestr;
+      int pa = -1, pb = -1;
+      assert_int_equal(links_of(nl, i, "a", &pa), 1);
+      assert_int_equal(links_of(nl, i, "b", &pb), 1);
+      assert_true(pa != pb);
+      for (int k = 0; k < 2; ++k) {
+        const char *t = pneu_netlist_type(nl, k ? pb : pa);
+        assert_true(strcmp(t, "chamber") == 0 || strcmp(t, "reservoir") == 0);
+      }
+      assert_true(links_of(nl, i, "open", NULL) >= 1);
+    }
+  }
+  assert_int_equal(nch, chambers);
+  assert_int_equal(nres, 2);
+  assert_true(nrestr >= 9);
+  const int p3 = pneu_netlist_find(nl, "P3");
+  assert_true(p3 >= 0);
+  pneu_netlist_value v;
+  assert_int_equal(pneu_netlist_get_value(nl, p3, 0, &v), PNEU_OK);
+  assert_string_equal(v.key, "volume");
+  assert_string_equal(v.unit, "m^3");
+  const double W3 = p.sensor.line_length * 3.14159265358979323846 * p.sensor.line_d1 * p.sensor.line_d1 / 4;
+  assert_rel(v.value, W3, 1e-12);
+  assert_int_equal(pneu_netlist_get_value(nl, p3, 99, &v), PNEU_EINVAL);
+  assert_null(pneu_netlist_type(nl, n));
+  assert_int_equal(pneu_netlist_find(nl, "no such component"), -1);
+  pneu_netlist_destroy(nl);
+}
+
+static void program(void **state) {
+  (void)state;
+  check("paper.json", 5);
+}
+
+static void circuit(void **state) {
+  (void)state;
+  check("paper_circuit.json", 6);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {cmocka_unit_test(program), cmocka_unit_test(circuit)};
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
