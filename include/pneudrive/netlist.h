@@ -49,6 +49,7 @@
 #ifndef PNEUDRIVE_NETLIST_H
 #define PNEUDRIVE_NETLIST_H
 
+#include "pneudrive/export.h"
 #include "pneudrive/params.h"
 #include "pneudrive/status.h"
 
@@ -85,43 +86,43 @@ typedef struct pneu_netlist_link {
 typedef struct pneu_netlist pneu_netlist; /**< opaque description */
 
 /** Describe the netlist the engine builds for parameters p (validated first). */
-pneu_status pneu_netlist_create(pneu_netlist **out, const pneu_params *p, pneu_error *err);
+PNEU_API pneu_status pneu_netlist_create(pneu_netlist **out, const pneu_params *p, pneu_error *err);
 
 /** Destroy (NULL is fine). */
-void pneu_netlist_destroy(pneu_netlist *nl);
+PNEU_API void pneu_netlist_destroy(pneu_netlist *nl);
 
 /** Number of components. */
-int pneu_netlist_count(const pneu_netlist *nl);
+PNEU_API int pneu_netlist_count(const pneu_netlist *nl);
 
 /** Index of the component called name, -1 if none. */
-int pneu_netlist_find(const pneu_netlist *nl, const char *name);
+PNEU_API int pneu_netlist_find(const pneu_netlist *nl, const char *name);
 
 /** Type of component i (see the list above); NULL if i is out of range. */
-const char *pneu_netlist_type(const pneu_netlist *nl, int i);
+PNEU_API const char *pneu_netlist_type(const pneu_netlist *nl, int i);
 
 /** Name of component i, unique in the netlist, e.g. "P1", "supply", "carriage". */
-const char *pneu_netlist_name(const pneu_netlist *nl, int i);
+PNEU_API const char *pneu_netlist_name(const pneu_netlist *nl, int i);
 
 /** Human label of component i with the article's mark, e.g. "ПЦ1 chamber 1 (eqs. 10-11)". */
-const char *pneu_netlist_label(const pneu_netlist *nl, int i);
+PNEU_API const char *pneu_netlist_label(const pneu_netlist *nl, int i);
 
 /** Number of key values of component i (0 if out of range). */
-int pneu_netlist_value_count(const pneu_netlist *nl, int i);
+PNEU_API int pneu_netlist_value_count(const pneu_netlist *nl, int i);
 
 /** Key value k of component i; PNEU_EINVAL (pneu_status) if out of range. */
-pneu_status pneu_netlist_get_value(const pneu_netlist *nl, int i, int k, pneu_netlist_value *out);
+PNEU_API pneu_status pneu_netlist_get_value(const pneu_netlist *nl, int i, int k, pneu_netlist_value *out);
 
 /** Number of ports of component i (0 if out of range). */
-int pneu_netlist_port_count(const pneu_netlist *nl, int i);
+PNEU_API int pneu_netlist_port_count(const pneu_netlist *nl, int i);
 
 /** Port k of component i; PNEU_EINVAL if out of range. */
-pneu_status pneu_netlist_get_port(const pneu_netlist *nl, int i, int k, pneu_netlist_port *out);
+PNEU_API pneu_status pneu_netlist_get_port(const pneu_netlist *nl, int i, int k, pneu_netlist_port *out);
 
 /** Number of links. */
-int pneu_netlist_link_count(const pneu_netlist *nl);
+PNEU_API int pneu_netlist_link_count(const pneu_netlist *nl);
 
 /** Link k; PNEU_EINVAL if out of range. */
-pneu_status pneu_netlist_get_link(const pneu_netlist *nl, int k, pneu_netlist_link *out);
+PNEU_API pneu_status pneu_netlist_get_link(const pneu_netlist *nl, int k, pneu_netlist_link *out);
 
 #ifdef __cplusplus
 }
