@@ -20,7 +20,8 @@ int cli_tune(int argc, char **argv);
 int cli_sweep(int argc, char **argv);
 
 /* Shared by run and plot (cli/cmd_plot.c). */
-/** Draw the figure; prints the error or "wrote ..." (unless quiet); returns 0 or CLI_FAIL. */
+/** Draw the figure; prints the error, or notes "wrote ..." (unless quiet) for cli_out_end;
+ * returns 0 or CLI_FAIL. */
 int cli_plot_write(const pneu_trace *tr, const pneu_report *rep, const char *path,
                    const char *size, const char *title, int quiet);
 /** Print the five-stage report as an aligned table (res may be NULL). */
@@ -127,21 +128,40 @@ int cli_plot_check(const char *path, const char *size, pneu_plot_options *opt);
 /** --plot FILE and --plot-size WxH of c: the size needs a plot, the plot a known format and
  * a valid size. Returns a CLI code (usage errors). */
 int cli_check_plot(const cli_args *c);
+/* The outputs of a command (cli/outputs.c). */
 /**
- * The n output paths of a command (NULL entries skipped), checked before any work: one path for
- * two outputs is a usage error; the input file, or a path that cannot be written, fails.
- * Returns a CLI code.
+ * The nout output paths of a command (NULL entries skipped) against each other and against its
+ * nin input paths, by identity (pneu_file_same: device and inode, symbolic links and ..
+ * resolved), checked before any work: one file for two outputs is a usage error; an output that
+ * is an input, or a path that cannot be written, fails. Prints the error; returns a CLI code.
  */
-int cli_check_outputs(const cli_args *c, const char *const *outs, int n);
+int cli_check_outputs(const char *cmd, const char *const *ins, int nin, const char *const *outs,
+                      int nout);
 
-/** 1 if path can be written (not a directory, its directory exists and is writable); else
- * prints why and returns 0. Checked before a simulation, so that no run is lost. */
+/** 1 if path can be written (pneu_output_check); else prints why and returns 0. */
 int cli_output_writable(const char *path);
 
-/** 1 if the two paths are the same text or name the same existing file. */
+/** 1 if the two paths name one file (pneu_file_same). */
 int cli_same_file(const char *a, const char *b);
 
-/** Write a complete parameter file atomically and say so; returns a CLI code. */
+/** Begin the transaction of a command's outputs (pneu_output_begin). */
+void cli_out_begin(void);
+/** A line for stdout ("  wrote out.csv (615 rows)"), printed only once the outputs are
+ * committed. */
+void cli_out_note(const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 1, 2)))
+#endif
+    ;
+/** End the transaction: rc CLI_OK commits every output and prints the notes (a failed rename
+ * is printed and gives CLI_FAIL); any other rc removes them all. Returns the final CLI code. */
+int cli_out_end(int rc);
+
+/** SIGINT, SIGTERM, SIGHUP (unless ignored): remove the temporary files, say so, re-raise. */
+void cli_signals_install(void);
+
+/** Write a complete parameter file atomically, inside its own output transaction, and say
+ * so; returns a CLI code. */
 int cli_write_params_file(const char *path, const pneu_params *p);
 
 /** Load defaults, then CONFIG, then each --set, then validate. Prints the error; returns 0/1. */

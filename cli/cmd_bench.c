@@ -6,6 +6,7 @@
  * once with a fine output grid (dt_out, default 1e-4 s) and compared with a reference run (BDF,
  * rtol = atol = 1e-10) on the common grid k·dt_out, both traces linearly interpolated. */
 #define _POSIX_C_SOURCE 200809L
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -261,7 +262,9 @@ typedef struct bench_json {
 static pneu_status write_json_file(FILE *f, void *ctx, pneu_error *err) {
   const bench_json *j = ctx;
   write_json(f, j->rows, j->n, j->o);
-  return ferror(f) ? pneu_error_set(err, PNEU_EIO, "cannot write the bench report") : PNEU_OK;
+  return ferror(f) ? pneu_error_set(err, PNEU_EIO, "cannot write %s: %s", j->o->a.output,
+                                    strerror(errno ? errno : EIO))
+                   : PNEU_OK;
 }
 
 static void write_json(FILE *f, const bench_row *rows, int n, const bench_opts *o) {
@@ -338,7 +341,7 @@ int cli_bench(int argc, char **argv) {
     cli_error("bench: out of memory");
     return CLI_FAIL;
   }
-  if ((rc = cli_check_outputs(&o.a, &o.a.output, 1))) {
+  if ((rc = cli_check_outputs("bench", o.configs, o.nconfigs, &o.a.output, 1))) {
     free(rows);
     free(times);
     return rc;
@@ -398,10 +401,12 @@ int cli_bench(int argc, char **argv) {
     if (o.a.output) {
       bench_json job = {rows, nrows, &o};
       pneu_error err;
+      cli_out_begin();
       if (pneu_file_write_atomic(o.a.output, write_json_file, &job, &err)) {
         cli_error("%s", err.message);
         rc = CLI_FAIL;
       }
+      rc = cli_out_end(rc);
     }
   }
   free(rows);

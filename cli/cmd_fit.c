@@ -74,7 +74,8 @@ int cli_fit(int argc, char **argv) {
               "(try pneudrive fit --help)");
     return CLI_USAGE;
   }
-  if ((rc = cli_check_outputs(&a, &a.output, 1))) return rc; /* before the search */
+  const char *ins[3] = {a.config, o.targets, o.trace};
+  if ((rc = cli_check_outputs("fit", ins, 3, &a.output, 1))) return rc; /* before the search */
   pneu_params p;
   rc = cli_load(&p, a.config, a.sets, a.nsets);
   if (rc) return rc;

@@ -1,4 +1,5 @@
 /* pneudrive params: list every parameter from the one parameter table. */
+#include <errno.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -32,18 +33,28 @@ static int example(const char *file) {
   pneu_params d;
   pneu_params_default(&d);
   pneu_error err;
-  pneu_status st = file ? pneu_file_write_atomic(file, write_example, &d, &err)
-                        : pneu_params_write_example(&d, stdout, &err);
-  if (st) {
+  if (!file) {
+    pneu_status st = pneu_params_write_example(&d, stdout, &err);
+    if (st == PNEU_OK && (fflush(stdout) != 0 || ferror(stdout)))
+      st = pneu_error_set(&err, PNEU_EIO, "cannot write the example to standard output: %s",
+                          strerror(errno ? errno : EIO));
+    if (st) {
+      cli_error("%s", err.message);
+      return CLI_FAIL;
+    }
+    return CLI_OK;
+  }
+  if (!cli_output_writable(file)) return CLI_FAIL;
+  size_t n;
+  pneu_param_table(&n);
+  cli_out_begin();
+  int rc = CLI_OK;
+  if (pneu_file_write_atomic(file, write_example, &d, &err)) {
     cli_error("%s", err.message);
-    return CLI_FAIL;
+    rc = CLI_FAIL;
   }
-  if (file) {
-    size_t n;
-    pneu_param_table(&n);
-    printf("wrote %s (%zu parameters with their defaults)\n", file, n);
-  }
-  return CLI_OK;
+  cli_out_note("wrote %s (%zu parameters with their defaults)", file, n);
+  return cli_out_end(rc);
 }
 
 static void default_text(const pneu_params *d, const pneu_param_info *in, char *buf, size_t n) {

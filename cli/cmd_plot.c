@@ -41,7 +41,7 @@ int cli_plot_write(const pneu_trace *tr, const pneu_report *rep, const char *pat
     cli_error("%s", err.message);
     return CLI_FAIL;
   }
-  if (!quiet) printf("  wrote %s (plot)\n", path);
+  if (!quiet) cli_out_note("  wrote %s (plot)", path);
   return CLI_OK;
 }
 
@@ -110,7 +110,8 @@ int cli_plot(int argc, char **argv) {
     cli_error("plot: nothing to do; give --plot FILE (and/or --report)");
     return CLI_USAGE;
   }
-  if ((rc = cli_check_plot(&a)) || (rc = cli_check_outputs(&a, &a.plot, 1))) return rc;
+  if ((rc = cli_check_plot(&a)) || (rc = cli_check_outputs("plot", &csv, 1, &a.plot, 1)))
+    return rc;
 
   pneu_trace tr;
   pneu_trace_init(&tr);
@@ -123,8 +124,10 @@ int cli_plot(int argc, char **argv) {
     cli_error("%s: %s", csv, err.message);
     rc = CLI_FAIL;
   } else {
+    cli_out_begin();
     if (plot) rc = cli_plot_write(&tr, &rep, plot, a.plot_size, title ? title : csv, a.quiet);
     if (a.report) cli_print_report(&rep, NULL);
+    rc = cli_out_end(rc);
   }
   pneu_trace_free(&tr);
   return rc;

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "pneudrive/output.h"
 
 static const char run_help[] =
     "usage: pneudrive run CONFIG [options]\n"
@@ -177,7 +178,7 @@ int cli_run(int argc, char **argv) {
     return CLI_FAIL;
   }
   const char *outs[4] = {o.a.output, o.a.plot, o.report_json, o.keep_partial ? partial : NULL};
-  if ((rc = cli_check_outputs(&o.a, outs, 4))) return rc;
+  if ((rc = cli_check_outputs("run", &o.a.config, 1, outs, 4))) return rc;
   pneu_error err;
   pneu_sim *sim;
   if (pneu_sim_create(&sim, &p, &err)) {
@@ -188,18 +189,26 @@ int cli_run(int argc, char **argv) {
   pneu_trace_init(&tr);
   pneu_result res;
   rc = CLI_OK;
+  cli_out_begin(); /* every output below is committed at the end, all or none */
   if (pneu_sim_run(sim, &tr, &res, &err)) {
-    cli_error("%s: %s", o.a.config, err.message);
     rc = CLI_FAIL;
     if (o.keep_partial && err.code == PNEU_ESOLVER && tr.rows > 0) {
+      /* the partial file is complete or absent, and the failure is one line either way */
       pneu_error werr;
       int mat = output_is_mat(&o);
-      if (mat ? pneu_trace_write_mat(&tr, &p, partial, &werr)
-              : pneu_trace_write_csv(&tr, partial, &werr))
-        cli_error("%s", werr.message);
-      else if (!o.a.quiet)
-        printf("kept the trace up to the failure (t = %.9g s, %zu rows) in %s\n",
-               pneu_trace_row(&tr, tr.rows - 1)[PNEU_COL_TIME], tr.rows, partial);
+      if ((mat ? pneu_trace_write_mat(&tr, &p, partial, &werr)
+               : pneu_trace_write_csv(&tr, partial, &werr)) ||
+          pneu_output_commit(&werr)) {
+        cli_error("%s: %s; the partial trace was not kept: %s", o.a.config, err.message,
+                  werr.message);
+      } else {
+        cli_error("%s: %s", o.a.config, err.message);
+        if (!o.a.quiet)
+          printf("kept the trace up to the failure (t = %.9g s, %zu rows) in %s\n",
+                 pneu_trace_row(&tr, tr.rows - 1)[PNEU_COL_TIME], tr.rows, partial);
+      }
+    } else {
+      cli_error("%s: %s", o.a.config, err.message);
     }
   } else {
     if (!o.a.quiet) summary(&p, &tr, &res, o.a.config);
@@ -211,12 +220,12 @@ int cli_run(int argc, char **argv) {
         cli_error("%s", err.message);
         rc = CLI_FAIL;
       } else if (!o.a.quiet) {
-        printf("  wrote %s (%zu rows%s)\n", o.a.output, tr.rows, mat ? ", MAT v5" : "");
+        cli_out_note("  wrote %s (%zu rows%s)", o.a.output, tr.rows, mat ? ", MAT v5" : "");
       }
     }
     pneu_report rep;
     int have_rep = 0;
-    if (o.a.plot || o.a.report || o.report_json) {
+    if (rc == CLI_OK && (o.a.plot || o.a.report || o.report_json)) {
       if (pneu_report_analyse(&tr, NULL, &rep, &err)) {
         cli_error("%s: %s", o.a.config, err.message);
         rc = CLI_FAIL;
@@ -229,16 +238,17 @@ int cli_run(int argc, char **argv) {
       snprintf(title, sizeof title, "pneudrive run %s", o.a.config);
       if (cli_plot_write(&tr, &rep, o.a.plot, o.a.plot_size, title, o.a.quiet)) rc = CLI_FAIL;
     }
-    if (have_rep && o.a.report) cli_print_report(&rep, &res);
-    if (have_rep && o.report_json) {
+    if (rc == CLI_OK && have_rep && o.report_json) {
       if (pneu_report_write_json(&rep, &res, o.report_json, &err)) {
         cli_error("%s", err.message);
         rc = CLI_FAIL;
       } else if (!o.a.quiet) {
-        printf("  wrote %s (five-stage report)\n", o.report_json);
+        cli_out_note("  wrote %s (five-stage report)", o.report_json);
       }
     }
+    if (rc == CLI_OK && have_rep && o.a.report) cli_print_report(&rep, &res);
   }
+  rc = cli_out_end(rc);
   pneu_trace_free(&tr);
   pneu_sim_destroy(sim);
   return rc;

@@ -1,5 +1,6 @@
 /* pneudrive sweep: one cycle at every point of a parameter grid, in parallel, as CSV. */
 #define _POSIX_C_SOURCE 200809L /* clock_gettime */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -113,6 +114,7 @@ typedef struct sweep_csv {
   const sweep_opts *o;
   const pneu_sweep_point *pt;
   size_t n;
+  const char *path; /* for messages */
 } sweep_csv;
 
 /* A CSV number: %.10g, empty for NaN (a command never issued, a failed point). */
@@ -164,7 +166,9 @@ static pneu_status write_csv(FILE *f, void *ctx, pneu_error *err) {
     }
     fputc('\n', f);
   }
-  if (ferror(f)) return pneu_error_set(err, PNEU_EIO, "write error");
+  if (ferror(f))
+    return pneu_error_set(err, PNEU_EIO, "cannot write %s: %s", w->path,
+                          strerror(errno ? errno : EIO));
   return PNEU_OK;
 }
 
@@ -213,7 +217,7 @@ int cli_sweep(int argc, char **argv) {
   }
   if ((rc = cli_check_plot(&a))) return rc;
   const char *outs[2] = {a.output, a.plot};
-  if ((rc = cli_check_outputs(&a, outs, 2))) return rc;
+  if ((rc = cli_check_outputs("sweep", &a.config, 1, outs, 2))) return rc;
   const size_t n = pneu_sweep_size(o.axes, o.naxes);
   if (n == 0) {
     cli_error("sweep: the grid has more than %d points", PNEU_SWEEP_MAX_POINTS);
@@ -243,16 +247,17 @@ int cli_sweep(int argc, char **argv) {
     printf("pneudrive sweep %s: %d axes, %zu points\n", a.config, o.naxes, n);
     summary(&o, pt, n, seconds, pneu_sweep_jobs(o.jobs, n));
   }
+  cli_out_begin(); /* the CSV and the plot are committed together, after both are written */
   if (a.output) {
-    sweep_csv w = {&o, pt, n};
+    sweep_csv w = {&o, pt, n, a.output};
     if (pneu_file_write_atomic(a.output, write_csv, &w, &err)) {
       cli_error("%s", err.message);
       rc = CLI_FAIL;
     } else if (!a.quiet) {
-      printf("  wrote %s (%zu rows)\n", a.output, n);
+      cli_out_note("  wrote %s (%zu rows)", a.output, n);
     }
   }
-  if (a.plot) {
+  if (a.plot && rc == CLI_OK) {
     pneu_plot_options po;
     char title[512];
     cli_plot_check(a.plot, a.plot_size, &po); /* checked above */
@@ -263,9 +268,10 @@ int cli_sweep(int argc, char **argv) {
       cli_error("%s", err.message);
       rc = CLI_FAIL;
     } else if (!a.quiet) {
-      printf("  wrote %s (plot)\n", a.plot);
+      cli_out_note("  wrote %s (plot)", a.plot);
     }
   }
+  rc = cli_out_end(rc);
   free(pt);
   return rc;
 }

@@ -51,7 +51,7 @@ int cli_tune(int argc, char **argv) {
     cli_error("tune: need CONFIG and at least one --free (try pneudrive tune --help)");
     return CLI_USAGE;
   }
-  if ((rc = cli_check_outputs(&a, &a.output, 1))) return rc; /* before the search */
+  if ((rc = cli_check_outputs("tune", &a.config, 1, &a.output, 1))) return rc; /* before the search */
   pneu_params p;
   rc = cli_load(&p, a.config, a.sets, a.nsets);
   if (rc) return rc;

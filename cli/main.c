@@ -112,6 +112,7 @@ int main(int argc, char **argv) {
     printf("pneudrive %s\n", PNEUDRIVE_VERSION_STRING);
     return CLI_OK;
   }
+  cli_signals_install();
   for (size_t i = 0; i < sizeof commands / sizeof commands[0]; ++i)
     if (strcmp(argv[1], commands[i].name) == 0) return commands[i].fn(argc - 1, argv + 1);
   cli_error("unknown command \"%s\" (try pneudrive --help)", argv[1]);

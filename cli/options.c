@@ -1,12 +1,8 @@
 /* Argument parsing shared by the subcommands: one loop, one set of messages, so that the
  * options every command has (-o, --set, --free, ...) behave and fail alike everywhere. */
-#define _POSIX_C_SOURCE 200809L /* stat */
-#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include "cli.h"
 
@@ -107,34 +103,6 @@ int cli_parse_args(cli_args *c, int argc, char **argv) {
   return CLI_OK;
 }
 
-int cli_same_file(const char *a, const char *b) {
-  if (strcmp(a, b) == 0) return 1;
-  struct stat sa, sb;
-  if (stat(a, &sa) != 0 || stat(b, &sb) != 0) return 0;
-  return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
-}
-
-int cli_output_writable(const char *path) {
-  struct stat sb;
-  size_t n = strlen(path);
-  if (n == 0 || path[n - 1] == '/' || (stat(path, &sb) == 0 && S_ISDIR(sb.st_mode))) {
-    cli_error("%s: cannot write: the path names a directory", path);
-    return 0;
-  }
-  char dir[4096];
-  const char *slash = strrchr(path, '/');
-  if (!slash)
-    snprintf(dir, sizeof dir, ".");
-  else
-    snprintf(dir, sizeof dir, "%.*s", slash == path ? 1 : (int)(slash - path), path);
-  int e = stat(dir, &sb) != 0               ? errno
-          : !S_ISDIR(sb.st_mode)            ? ENOTDIR
-          : access(dir, W_OK | X_OK) != 0   ? errno
-                                            : 0;
-  if (e) cli_error("%s: cannot write: %s: %s", path, dir, strerror(e));
-  return e == 0;
-}
-
 int cli_plot_check(const char *path, const char *size, pneu_plot_options *opt) {
   if (opt) pneu_plot_default_options(opt);
   if (pneu_plot_format_of(path) == PNEU_PLOT_NONE) {
@@ -170,21 +138,4 @@ int cli_check_plot(const cli_args *a) {
     return CLI_USAGE;
   }
   return a->plot && cli_plot_check(a->plot, a->plot_size, NULL) ? CLI_USAGE : CLI_OK;
-}
-
-int cli_check_outputs(const cli_args *a, const char *const *outs, int n) {
-  for (int x = 0; x < n; ++x)
-    for (int y = x + 1; y < n; ++y)
-      if (outs[x] && outs[y] && strcmp(outs[x], outs[y]) == 0) {
-        cli_error("%s: %s is given for two outputs", a->cmd, outs[x]);
-        return CLI_USAGE;
-      }
-  for (int k = 0; k < n; ++k)
-    if (outs[k] && a->config && cli_same_file(outs[k], a->config)) {
-      cli_error("%s: output file is the input file; refusing to overwrite it", outs[k]);
-      return CLI_FAIL;
-    }
-  for (int k = 0; k < n; ++k)
-    if (outs[k] && !cli_output_writable(outs[k])) return CLI_FAIL;
-  return CLI_OK;
 }

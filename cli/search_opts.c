@@ -47,12 +47,14 @@ static pneu_status write_params(FILE *f, void *ctx, pneu_error *err) {
 
 int cli_write_params_file(const char *path, const pneu_params *p) {
   pneu_error err;
+  int rc = CLI_OK;
+  cli_out_begin();
   if (pneu_file_write_atomic(path, write_params, (void *)p, &err)) {
     cli_error("%s", err.message);
-    return CLI_FAIL;
+    rc = CLI_FAIL;
   }
-  printf("wrote %s\n", path);
-  return CLI_OK;
+  cli_out_note("wrote %s", path);
+  return cli_out_end(rc);
 }
 
 void cli_progress(void *user, int eval, double value, double best, const double *x, int n) {

@@ -6,8 +6,9 @@
  * helper they all use. No physics here; nothing is printed.
  *
  * Every writer is atomic: the file is written to a temporary file in the target's directory and
- * renamed over the target only when complete, so a failure leaves no partial file and never
- * clobbers an existing one. Messages are one line and name the file.
+ * renamed over the target only when complete and synced, so a failure leaves no partial file
+ * and never clobbers an existing one; an output transaction (pneu_output_begin) commits several
+ * files together. Messages are one line and name the file.
  */
 #ifndef PNEUDRIVE_OUTPUT_H
 #define PNEUDRIVE_OUTPUT_H
@@ -31,12 +32,59 @@ extern "C" {
 typedef pneu_status (*pneu_file_writer)(FILE *f, void *ctx, pneu_error *err);
 
 /**
- * Write `path` atomically: `write` fills a temporary file in the same directory, which is then
- * flushed, synced and renamed over `path`. On failure the temporary file is removed and an
- * existing `path` is left untouched.
+ * Write `path` atomically: `write` fills a temporary file ".NAME.pneudrive-PID.XXXXXX" in the
+ * directory of the file to be replaced, which is then flushed, synced, closed (each checked)
+ * and renamed over it (or, in a transaction, kept for pneu_output_commit). On failure the
+ * temporary file is removed and an existing `path` is left untouched. If `path` is a symbolic
+ * link, the file it names is replaced (atomically, in that file's directory) and the link is
+ * kept. An existing target that is not a regular file (directory, FIFO, device) is refused.
  */
 PNEU_API pneu_status pneu_file_write_atomic(const char *path, pneu_file_writer write, void *ctx,
                                             pneu_error *err);
+
+/**
+ * The checks of a write, made without writing: `path` is not empty, does not name a directory
+ * or an existing non-regular file, and the directory of the file it would replace (symbolic
+ * links followed) exists and is writable. Message: "PATH: cannot write: why".
+ */
+PNEU_API pneu_status pneu_output_check(const char *path, pneu_error *err);
+
+/**
+ * 1 if a and b name the same file: the same device and inode once symbolic links (also those of
+ * the last component, as a write follows them) and ".." are resolved. A path that does not exist
+ * yet is identified by its directory's device and inode and its name, so "out.csv",
+ * "./out.csv" and "/abs/dir/out.csv" are one file before it exists too.
+ */
+PNEU_API int pneu_file_same(const char *a, const char *b);
+
+/* ---- output transactions ------------------------------------------------------------------ */
+
+/**
+ * Begin an output transaction: until pneu_output_commit or pneu_output_abort, every atomic
+ * writer of this library (CSV, MAT, JSON report, plots, pneu_file_write_atomic) writes and syncs
+ * its temporary file but does not rename it, so that the outputs of one command replace the old
+ * ones only once all of them have been written. Process-wide, not nested; call the writers of a
+ * transaction from one thread. At most 16 files per transaction.
+ */
+PNEU_API void pneu_output_begin(void);
+
+/**
+ * Rename every file written since pneu_output_begin onto its target, in the order written, and
+ * end the transaction. If a rename fails, the later files are removed unrenamed and the message
+ * says which outputs were already replaced and which were left as they were.
+ */
+PNEU_API pneu_status pneu_output_commit(pneu_error *err);
+
+/** End the transaction removing every file written since pneu_output_begin (targets untouched). */
+PNEU_API void pneu_output_abort(void);
+
+/**
+ * Remove every temporary file currently being written or waiting for a commit; returns how many
+ * were removed. Async-signal-safe (only unlink(2)): meant for a SIGINT/SIGTERM/SIGHUP handler
+ * that then re-raises the signal. The leftovers of a process killed outright (SIGKILL) are
+ * removed by the next write into their directory, once their process is gone.
+ */
+PNEU_API int pneu_output_remove_temporaries(void);
 
 /* ---- plots ------------------------------------------------------------------------------- */
 

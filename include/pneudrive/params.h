@@ -154,6 +154,8 @@ typedef struct pneu_sim_params {
   double max_step; /**< [s] maximum step (0: none) */
   double max_steps; /**< [-] step budget of one run: solver steps of all segments together,
                          an integer; when used up the run fails with PNEU_ESOLVER (0: none) */
+  double max_rows; /**< [-] most rows a trace may hold, an integer: t_end/dt_out + 1 is checked
+                        against it before a run, and a trace that reaches it ends the run */
 } pneu_sim_params;
 
 /** All parameters of one drive. */

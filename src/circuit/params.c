@@ -232,6 +232,9 @@ static const pneu_param_info table[] = {
     REAL("sim.max_steps", sim.max_steps, 1e6, 0, 1e9, 0, "1", "", "", "assumed",
          "step budget of one run, all solver steps together; a run that needs more fails "
          "(bounds the effort of any run; 0: unlimited)"),
+    REAL("sim.max_rows", sim.max_rows, 1e6, 1, 1e9, 0, "1", "", "", "assumed",
+         "most rows of a trace (output instants t_end/dt_out + 1 are checked before the run, "
+         "event rows count too; bounds memory and output size, about 185 bytes a row)"),
 };
 
 const pneu_param_info *pneu_param_table(size_t *count) {
@@ -390,6 +393,16 @@ pneu_status pneu_params_validate(const pneu_params *p, pneu_error *err) {
   if (p->sim.max_steps != floor(p->sim.max_steps))
     return pneu_error_set(err, PNEU_ERANGE, "sim.max_steps: %g is not a whole number of steps",
                           p->sim.max_steps);
+  if (p->sim.max_rows != floor(p->sim.max_rows))
+    return pneu_error_set(err, PNEU_ERANGE, "sim.max_rows: %g is not a whole number of rows",
+                          p->sim.max_rows);
+  const double rows = floor(p->sim.t_end / p->sim.dt_out) + 1; /* before anything is allocated */
+  if (rows > p->sim.max_rows)
+    return pneu_error_set(err, PNEU_ELIMIT,
+                          "sim.dt_out: %g s gives %.*g trace rows over sim.t_end = %g s, more "
+                          "than sim.max_rows = %.0f",
+                          p->sim.dt_out, rows < 1e15 ? 15 : 3, rows, p->sim.t_end,
+                          p->sim.max_rows);
   if (p->brake.type == PNEU_BRAKE_SPRING && p->brake.x0 <= p->brake.gap)
     return order_error(err, "brake.x0", p->brake.x0, ">", "brake.gap", p->brake.gap);
   pneu_error_clear(err);

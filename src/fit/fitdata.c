@@ -19,7 +19,13 @@ static char *slurp(const char *path, size_t *len, pneu_error *err) {
   int e;
   switch (pneu_text_read(path, (size_t)1 << 30, &text, len, &e)) {
     case PNEU_TEXT_OK: return text;
-    case PNEU_TEXT_OPEN: pneu_error_set(err, PNEU_EIO, "%s: cannot open", path); break;
+    case PNEU_TEXT_OPEN:
+      pneu_error_set(err, PNEU_EIO, "%s: cannot open: %s", path, strerror(e));
+      break;
+    case PNEU_TEXT_NOTREG:
+      pneu_error_set(err, PNEU_EIO, "%s: cannot read: it is %s, not a regular file", path,
+                     pneu_text_kind(e));
+      break;
     default: pneu_error_set(err, PNEU_EIO, "%s: cannot read", path); break;
   }
   return NULL;

@@ -238,6 +238,9 @@ pneu_status pneu_params_load_file(pneu_params *p, const char *path, pneu_error *
       return pneu_error_set(err, PNEU_EIO, "%s: cannot open: %s", name, strerror(e));
     case PNEU_TEXT_READ:
       return pneu_error_set(err, PNEU_EIO, "%s: read error: %s", name, strerror(e));
+    case PNEU_TEXT_NOTREG:
+      return pneu_error_set(err, PNEU_EIO, "%s: cannot read: it is %s, not a regular file", name,
+                            pneu_text_kind(e));
     case PNEU_TEXT_TOOBIG:
       return pneu_error_set(err, PNEU_ELIMIT, "%s: larger than " PNEU_PARAMS_FILE_MAX_TEXT
                             "; not a parameter file", name);

@@ -18,6 +18,7 @@
 #include <string.h>
 
 #include "io/csvtok.h"
+#include "io/textfile.h"
 #include "pneudrive/output.h"
 
 #define MAX_FIELDS 256
@@ -50,11 +51,13 @@ static pneu_status push_event(pneu_trace *tr, double t, int phase, const double 
 pneu_status pneu_trace_read_csv(pneu_trace *tr, const char *path, pneu_error *err) {
   if (!tr || !path) return pneu_error_set(err, PNEU_EINVAL, "read CSV: no trace or no path");
   pneu_trace_clear(tr);
-  FILE *f = fopen(path, "r");
-  if (!f) {
-    int e = errno;
-    return pneu_error_set(err, PNEU_EIO, "%s: cannot open: %s", path, strerror(e));
-  }
+  pneu_text_status ost;
+  int e;
+  FILE *f = pneu_text_fopen(path, &ost, &e);
+  if (!f && ost == PNEU_TEXT_NOTREG)
+    return pneu_error_set(err, PNEU_EIO, "%s: cannot read: it is %s, not a regular file", path,
+                          pneu_text_kind(e));
+  if (!f) return pneu_error_set(err, PNEU_EIO, "%s: cannot open: %s", path, strerror(e));
   char *line = NULL, *field[MAX_FIELDS];
   size_t cap = 0;
   long lineno = 0;

@@ -10,13 +10,15 @@
  * The column vectors are zlib-compressed, the structs are not (see put()). Text is
  * stored as 8-bit characters; non-ASCII bytes are written as '?'.
  *
- * matio writes the file itself, by name: it is given a temporary name next to the target and
- * the finished file is renamed over the target (src/io/outfile.h). matio's log messages go to
+ * matio writes the file itself, by name: it is given a temporary name next to the target, every
+ * matio return is checked, the finished file is walked element by element (mat_complete: matio
+ * misses some write errors) and synced, then renamed over the target (src/io/outfile.h). matio's log messages go to
  * a handler that keeps the last one for the error message instead of printing it.
  */
 #define _POSIX_C_SOURCE 200809L
 
 #include <matio.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -150,6 +152,46 @@ static matvar_t *events_struct(const pneu_trace *tr) {
   return s;
 }
 
+/*
+ * matio does not report every failed write (stdio buffers; a full disk gave a truncated file and
+ * a successful Mat_Close), so the finished file is walked: a 128-byte header, then exactly
+ * `nvars` top-level elements (8-byte tag: type, byte count, then the data) that end exactly at
+ * the end of the file. 1 if complete.
+ */
+static uint32_t bswap32(uint32_t x) {
+  return (x >> 24) | ((x >> 8) & 0xff00u) | ((x << 8) & 0xff0000u) | (x << 24);
+}
+
+static int mat_complete(const char *path, int nvars) {
+  FILE *f = fopen(path, "rb");
+  if (!f) return 0;
+  unsigned char head[128];
+  int ok = fread(head, 1, sizeof head, f) == sizeof head && fseek(f, 0, SEEK_END) == 0;
+  const long size = ok ? ftell(f) : -1;
+  const int swap = head[126] == 'M' && head[127] == 'I'; /* written on the other endianness */
+  long at = 128;
+  int count = 0;
+  while (ok && at < size) {
+    unsigned char b[8];
+    ok = fseek(f, at, SEEK_SET) == 0 && fread(b, 1, 8, f) == 8;
+    if (!ok) break;
+    uint32_t type, nbytes;
+    memcpy(&type, b, 4);
+    memcpy(&nbytes, b + 4, 4);
+    if (swap) {
+      type = bswap32(type);
+      nbytes = bswap32(nbytes);
+    }
+    /* miCOMPRESSED data are not padded, miMATRIX data to 8 bytes (offsets need not be aligned) */
+    const long next = at + 8 + (type == 15 ? (long)nbytes : ((long)nbytes + 7) / 8 * 8);
+    ok = (type == 14 || type == 15) && next <= size;
+    at = next;
+    ++count;
+  }
+  fclose(f);
+  return ok && at == size && count == nvars;
+}
+
 /* Write and free v; 0 on success. Numeric arrays are zlib-compressed; structs are not: matio
  * 1.5.12 to 1.5.27 write compressed structs that other readers (and matio itself) misread
  * (tbeu/matio issue 251), and they are small. */
@@ -201,6 +243,12 @@ pneu_status pneu_trace_write_mat(const pneu_trace *tr, const pneu_params *p, con
     int rc = Mat_Close(mat);
     mat = NULL;
     if (rc != 0) goto fail;
+  }
+  if (!mat_complete(t.tmp, PNEU_COL_COUNT + 2 + (p != NULL))) {
+    st = pneu_error_set(err, PNEU_EIO,
+                        "cannot write MAT file %s: the file matio wrote is incomplete (disk full?)",
+                        path);
+    goto cleanup;
   }
   st = pneu_tmp_commit(&t, "MAT file", err);
   if (st == PNEU_OK) pneu_error_clear(err);

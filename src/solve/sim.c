@@ -338,6 +338,11 @@ static pneu_status limit_steps(pneu_sim *s, double t, pneu_error *err) {
 
 static pneu_status record(pneu_sim *s, pneu_trace *tr, double t, pneu_error *err) {
   if (!tr) return PNEU_OK;
+  if ((double)tr->rows >= s->c.p.sim.max_rows) /* t_end/dt_out was checked; events add rows */
+    return pneu_error_set(err, PNEU_ELIMIT,
+                          "the trace reached sim.max_rows = %.0f rows at t = %.9g s; raise "
+                          "sim.max_rows or sim.dt_out",
+                          s->c.p.sim.max_rows, t);
   double row[PNEU_COL_COUNT];
   pneu_circuit_output(&s->c, t, N_VGetArrayPointer(s->y), row);
   if (pneu_trace_push(tr, row)) return pneu_error_set(err, PNEU_ENOMEM, "out of memory (trace)");
@@ -396,7 +401,11 @@ pneu_status pneu_sim_run(pneu_sim *s, pneu_trace *tr, pneu_result *res, pneu_err
   res->v_max = 0.0;
   while (t < t_final) {
     double tout = tr ? fmin((double)k_out * sp->dt_out, t_final) : t_final;
-    if (tout <= t) { ++k_out; continue; }
+    if (tout <= t) { /* past this output instant (an event): on to the next after t */
+      const long k = (long)floor(t / sp->dt_out) + 1;
+      k_out = k > k_out ? k : k_out + 1;
+      continue;
+    }
     int flag;
     if ((st = limit_steps(s, t, err))) {
       collect_stats(s);
