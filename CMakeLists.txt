@@ -43,6 +43,27 @@ endif()
 file(GLOB PNEU_LIB_SOURCES CONFIGURE_DEPENDS
   src/trace/*.c src/gas/*.c src/mech/*.c src/control/*.c src/circuit/*.c src/solve/*.c src/fit/*.c
   src/io/*.c)
+# src/solve/fast_kernels.c replaces SUNDIALS' serial vector, dense matrix and dense LU operations
+# (Debian's SUNDIALS is built at -O0) and relies on SUNDIALS 6.4's object layouts (the ops tables,
+# the dense solver's content): it is built only for SUNDIALS 6.4.x, by default where supported.
+# tests/test_kernels.c compares the reference cycles with and without it (a runtime switch).
+if(SUNDIALS_VERSION VERSION_GREATER_EQUAL 6.4 AND SUNDIALS_VERSION VERSION_LESS 6.5)
+  set(PNEU_FAST_KERNELS_SUPPORTED ON)
+else()
+  set(PNEU_FAST_KERNELS_SUPPORTED OFF)
+endif()
+option(PNEU_FAST_KERNELS "Replace SUNDIALS' vector, dense matrix and LU kernels (SUNDIALS 6.4 only)"
+       ${PNEU_FAST_KERNELS_SUPPORTED})
+if(PNEU_FAST_KERNELS AND NOT PNEU_FAST_KERNELS_SUPPORTED)
+  message(FATAL_ERROR "PNEU_FAST_KERNELS needs SUNDIALS 6.4.x (src/solve/fast_kernels.c uses its "
+                      "internals); found SUNDIALS ${SUNDIALS_VERSION}: configure with "
+                      "-DPNEU_FAST_KERNELS=OFF")
+endif()
+if(NOT PNEU_FAST_KERNELS)
+  list(FILTER PNEU_LIB_SOURCES EXCLUDE REGEX "/src/solve/fast_kernels\\.c$")
+endif()
+message(STATUS "SUNDIALS ${SUNDIALS_VERSION}; fast kernels (PNEU_FAST_KERNELS): ${PNEU_FAST_KERNELS}")
+
 set(PNEU_LIB_DEPS SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
     SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
     PkgConfig::JANSSON PkgConfig::UDUNITS PkgConfig::PLPLOT PkgConfig::MATIO PkgConfig::NLOPT)
@@ -53,6 +74,9 @@ target_include_directories(pneudrive_objects
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(pneudrive_objects PRIVATE ${PNEU_WARNINGS})
+if(PNEU_FAST_KERNELS)
+  target_compile_definitions(pneudrive_objects PRIVATE PNEU_FAST_KERNELS=1)
+endif()
 target_link_libraries(pneudrive_objects PRIVATE ${PNEU_LIB_DEPS})
 
 add_library(pneudrive STATIC $<TARGET_OBJECTS:pneudrive_objects>)

@@ -4,7 +4,14 @@
 #include <math.h>
 #include <string.h>
 
+#include <sundials/sundials_config.h>
 #include <sunlinsol/sunlinsol_dense.h>
+
+/* The layouts used below (N_Vector and SUNMatrix ops tables, SUNLinearSolverContent_Dense) are
+ * those of SUNDIALS 6.4; CMake builds this file only for 6.4.x (PNEU_FAST_KERNELS). */
+#if SUNDIALS_VERSION_MAJOR != 6 || SUNDIALS_VERSION_MINOR != 4
+#error "src/solve/fast_kernels.c is written for SUNDIALS 6.4; configure with -DPNEU_FAST_KERNELS=OFF"
+#endif
 
 /* ---- serial vector ------------------------------------------------------------------------ */
 

@@ -29,7 +29,10 @@
 #include "circuit/circuit.h"
 #include "circuit/jacobian.h"
 #include "pneudrive/sim.h"
+#include "solve/sim_internal.h"
+#ifdef PNEU_FAST_KERNELS
 #include "solve/fast_kernels.h"
+#endif
 
 #define MAX_EVENTS_PER_RUN 20000
 #define MAX_EVENTS_AT_ONE_TIME 200
@@ -45,6 +48,7 @@ struct pneu_sim {
   SUNMatrix A;
   SUNLinearSolver LS;
   int solver;
+  int fast;                        /* fast kernels in place of SUNDIALS' own (PNEU_FAST_KERNELS) */
   int level, brake_type, n_states; /* layout key */
   int rhs_bad;           /* RHS produced a non-finite value */
   char sundials_msg[256];
@@ -136,8 +140,12 @@ static pneu_status build_solver(pneu_sim *s, pneu_error *err) {
   s->y = N_VNew_Serial(n, s->ctx);
   s->abstol = N_VNew_Serial(n, s->ctx);
   if (!s->y || !s->abstol) return pneu_error_set(err, PNEU_ENOMEM, "out of memory (N_Vector)");
-  pneu_fast_nvector(s->y); /* before any clone: the solver's vectors inherit the kernels */
-  pneu_fast_nvector(s->abstol);
+#ifdef PNEU_FAST_KERNELS
+  if (s->fast) {
+    pneu_fast_nvector(s->y); /* before any clone: the solver's vectors inherit the kernels */
+    pneu_fast_nvector(s->abstol);
+  }
+#endif
   N_VConst(0.0, s->y);
   set_tolerances(s);
   if (s->solver == PNEU_SOLVER_BDF) {
@@ -149,8 +157,12 @@ static pneu_status build_solver(pneu_sim *s, pneu_error *err) {
     s->A = SUNDenseMatrix(n, n, s->ctx);
     s->LS = SUNLinSol_Dense(s->y, s->A, s->ctx);
     if (!s->A || !s->LS) return fail_setup(s, err, "dense linear solver");
-    pneu_fast_dense_matrix(s->A);
-    pneu_fast_dense_solver(s->LS);
+#ifdef PNEU_FAST_KERNELS
+    if (s->fast) {
+      pneu_fast_dense_matrix(s->A);
+      pneu_fast_dense_solver(s->LS);
+    }
+#endif
     /* the analytic Jacobian covers the article's thermal models; the energy balance (T states)
      * uses CVODE's difference quotients */
     const int analytic = s->c.p.gas.thermal != PNEU_THERMAL_ENERGY;
@@ -188,6 +200,7 @@ pneu_status pneu_sim_create(pneu_sim **out, const pneu_params *p, pneu_error *er
     return pneu_error_set(err, PNEU_ESOLVER, "SUNContext_Create failed");
   }
   pneu_circuit_init(&s->c, p);
+  s->fast = pneu_sim_fast_kernels_built();
   st = build_solver(s, err);
   if (st) {
     pneu_sim_destroy(s);
@@ -195,6 +208,23 @@ pneu_status pneu_sim_create(pneu_sim **out, const pneu_params *p, pneu_error *er
   }
   *out = s;
   return PNEU_OK;
+}
+
+int pneu_sim_fast_kernels_built(void) {
+#ifdef PNEU_FAST_KERNELS
+  return 1;
+#else
+  return 0;
+#endif
+}
+
+pneu_status pneu_sim_use_fast_kernels(pneu_sim *s, int on, pneu_error *err) {
+  if (on && !pneu_sim_fast_kernels_built())
+    return pneu_error_set(err, PNEU_EINVAL, "the library is built without the fast kernels "
+                          "(PNEU_FAST_KERNELS=OFF)");
+  s->fast = on != 0;
+  free_solver(s);
+  return build_solver(s, err);
 }
 
 pneu_status pneu_sim_set_params(pneu_sim *s, const pneu_params *p, pneu_error *err) {
