@@ -18,6 +18,7 @@
 #include "pneudrive/params.h"
 
 #define PI 3.14159265358979323846
+#define PNEU_DEAD_LENGTH_MIN_BORE 0.01 /* cylinder.x01, x02 >= 1 % of the bore */
 
 static const char *const thermal_names[] = {"adiabatic", "isothermal", "energy", NULL};
 static const char *const factor_names[] = {"article", "none", NULL};
@@ -98,9 +99,9 @@ static const pneu_param_info table[] = {
     REAL("cylinder.stroke", cylinder.stroke, 0.4, 0, 10, MINO, "m", "L", "(13)", "listing",
          "stroke"),
     REAL("cylinder.x01", cylinder.x01, 0.008, 0, 1, MINO, "m", "x_01", "(12)", "listing",
-         "dead length of chamber 1 (dead volume / S)"),
+         "dead length of chamber 1 (dead volume / S), at least 1 % of the bore"),
     REAL("cylinder.x02", cylinder.x02, 0.008, 0, 1, MINO, "m", "x_02", "(13)", "listing",
-         "dead length of chamber 2 (dead volume / S)"),
+         "dead length of chamber 2 (dead volume / S), at least 1 % of the bore"),
 
     /* carriage, eq. (1) */
     REAL("carriage.mass", carriage.mass, 6, 0, 1e4, MINO, "kg", "m", "(1)", "listing",
@@ -333,7 +334,59 @@ static pneu_status order_error(pneu_error *err, const char *a, double va, const 
                         vb, unit);
 }
 
+/*
+ * Parameter combinations that cannot be physical (issue 11); each message starts with the key
+ * it is located at. docs/model.md, "Physical domain", gives the reasons.
+ */
+static pneu_status physical_consistency(const pneu_params *p, pneu_error *err) {
+  /* dead lengths: the ports and end cushions of a real cylinder leave a dead volume of several
+   * millimetres per chamber (the listing: 8 mm on a 40 mm bore); below 1 % of the bore the
+   * chamber has next to no gas at the end of the stroke */
+  const double D = p->cylinder.bore, x0_min = PNEU_DEAD_LENGTH_MIN_BORE * D;
+  const char *const dead_key[2] = {"cylinder.x01", "cylinder.x02"};
+  const double dead[2] = {p->cylinder.x01, p->cylinder.x02};
+  for (int i = 0; i < 2; ++i)
+    if (dead[i] < x0_min)
+      return pneu_error_set(err, PNEU_ECONSIST,
+                            "%s: %g m is below the smallest dead length, %g %% of cylinder.bore "
+                            "(%g m); a real cylinder's ports and cushions leave more",
+                            dead_key[i], dead[i], 100 * PNEU_DEAD_LENGTH_MIN_BORE, x0_min);
+  /* the carriage resting on the low stop at the start (as pneu_circuit_initial places it) must
+   * not press the stop spring beyond the dead length: chamber 1 would start with no volume */
+  const double S = PI * D * D / 4;
+  const double F0 = S * (p->initial.p1 - p->initial.p2) - p->carriage.F_ext;
+  if (p->carriage.x_init == 0.0 && F0 < 0.0 && -F0 / p->carriage.stop_stiffness >= p->cylinder.x01)
+    return pneu_error_set(err, PNEU_ECONSIST,
+                          "carriage.F_ext: %g N presses the carriage at rest %g m into the low end "
+                          "stop (net force %g N on carriage.stop_stiffness %g N/m), beyond the dead "
+                          "length cylinder.x01 (%g m): chamber 1 would start with no volume",
+                          p->carriage.F_ext, -F0 / p->carriage.stop_stiffness, -F0,
+                          p->carriage.stop_stiffness, p->cylinder.x01);
+  /* thresholds on pressures that stay between p_a and p_м (every source is the supply, every
+   * sink the atmosphere) must lie inside that span, or they never fire */
+  const double span = p->gas.p_supply - p->gas.p_atm;
+  if (p->brake.type == PNEU_BRAKE_PRESSURE && p->brake.p_engage >= span)
+    return pneu_error_set(err, PNEU_ECONSIST,
+                          "brake.p_engage: %g Pa must be < gas.p_supply - gas.p_atm (%g Pa): the "
+                          "gauge brake pressure P5 - p_a never reaches it, the brake never engages",
+                          p->brake.p_engage, span);
+  if (p->control.level == PNEU_LEVEL_CIRCUIT) {
+    if (p->control.dp_slow >= span)
+      return pneu_error_set(err, PNEU_ECONSIST,
+                            "control.dp_slow: %g Pa must be < gas.p_supply - gas.p_atm (%g Pa): "
+                            "the jet sensor signal P3 - P4 never reaches it",
+                            p->control.dp_slow, span);
+    if (p->control.dp_brake >= span)
+      return pneu_error_set(err, PNEU_ECONSIST,
+                            "control.dp_brake: %g Pa must be < gas.p_supply - gas.p_atm (%g Pa): "
+                            "the jet sensor signal P4 - p_a never reaches it",
+                            p->control.dp_brake, span);
+  }
+  return PNEU_OK;
+}
+
 pneu_status pneu_params_validate(const pneu_params *p, pneu_error *err) {
+  pneu_status st;
   size_t n = sizeof table / sizeof table[0];
   char range[160];
   for (size_t i = 0; i < n; ++i) {
@@ -405,6 +458,7 @@ pneu_status pneu_params_validate(const pneu_params *p, pneu_error *err) {
                           p->sim.max_rows);
   if (p->brake.type == PNEU_BRAKE_SPRING && p->brake.x0 <= p->brake.gap)
     return order_error(err, "brake.x0", p->brake.x0, ">", "brake.gap", p->brake.gap);
+  if ((st = physical_consistency(p, err))) return st;
   pneu_error_clear(err);
   return PNEU_OK;
 }

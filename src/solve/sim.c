@@ -15,6 +15,11 @@
  * is left, so CVODE/ARKODE stop with TOO_MUCH_WORK when the budget is used up; together with the
  * event limits below no run can go on forever. Every failure's message names the time, the
  * solver's reason, the drive's modes and the state vector with names and units.
+ *
+ * A state leaving its physical domain (solve/domain.h: pressures in (0, 100 p_м), temperatures
+ * > 0, the carriage within the stops plus the dead lengths) ends the run the same way, naming
+ * the bound: each bound is an event indicator after the circuit's, and the state set at the
+ * start or by an event's projection is checked directly (check_domain).
  */
 #include <math.h>
 #include <stdlib.h>
@@ -29,6 +34,7 @@
 #include "circuit/circuit.h"
 #include "circuit/jacobian.h"
 #include "pneudrive/sim.h"
+#include "solve/domain.h"
 #include "solve/sim_internal.h"
 #ifdef PNEU_FAST_KERNELS
 #include "solve/fast_kernels.h"
@@ -53,6 +59,7 @@ struct pneu_sim {
   int rhs_bad;           /* RHS produced a non-finite value */
   char sundials_msg[256];
   pneu_stats acc;
+  pneu_domain dom;       /* physical bounds of the state; indicators after the circuit's */
   double jac[PNEU_MAX_STATES * PNEU_MAX_STATES]; /* row-major analytic Jacobian (jac_cb) */
 };
 
@@ -94,6 +101,7 @@ static int jac_cb(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud,
 static int roots_cb(sunrealtype t, N_Vector y, sunrealtype *g, void *ud) {
   pneu_sim *s = ud;
   pneu_circuit_roots(&s->c, t, N_VGetArrayPointer(y), g);
+  pneu_domain_indicators(&s->dom, N_VGetArrayPointer(y), g + s->c.nroots);
   return 0;
 }
 
@@ -169,7 +177,7 @@ static pneu_status build_solver(pneu_sim *s, pneu_error *err) {
     if (CVodeSetLinearSolver(s->mem, s->LS, s->A) < 0 ||
         (analytic && CVodeSetJacFn(s->mem, jac_cb) < 0))
       return fail_setup(s, err, "dense linear solver");
-    if (CVodeRootInit(s->mem, s->c.nroots, roots_cb) < 0 ||
+    if (CVodeRootInit(s->mem, s->c.nroots + s->dom.n, roots_cb) < 0 ||
         CVodeSetMaxNumSteps(s->mem, CVODE_STEPS_PER_CALL) < 0 || CVodeSetNoInactiveRootWarn(s->mem) < 0)
       return fail_setup(s, err, "CVodeRootInit");
     if (sp->max_step > 0 && CVodeSetMaxStep(s->mem, sp->max_step) < 0)
@@ -180,7 +188,7 @@ static pneu_status build_solver(pneu_sim *s, pneu_error *err) {
     if (ERKStepSetErrHandlerFn(s->mem, err_cb, s) < 0 || ERKStepSetUserData(s->mem, s) < 0 ||
         ERKStepSetTableNum(s->mem, ARKODE_DORMAND_PRINCE_7_4_5) < 0 ||
         ERKStepSVtolerances(s->mem, sp->rtol, s->abstol) < 0 ||
-        ERKStepRootInit(s->mem, s->c.nroots, roots_cb) < 0 ||
+        ERKStepRootInit(s->mem, s->c.nroots + s->dom.n, roots_cb) < 0 ||
         ERKStepSetMaxNumSteps(s->mem, ERK_STEPS_PER_CALL) < 0 || ERKStepSetNoInactiveRootWarn(s->mem) < 0)
       return fail_setup(s, err, "ERKStep setup");
     if (sp->max_step > 0 && ERKStepSetMaxStep(s->mem, sp->max_step) < 0)
@@ -201,6 +209,7 @@ pneu_status pneu_sim_create(pneu_sim **out, const pneu_params *p, pneu_error *er
   }
   pneu_circuit_init(&s->c, p);
   s->fast = pneu_sim_fast_kernels_built();
+  pneu_domain_init(&s->dom, &s->c);
   st = build_solver(s, err);
   if (st) {
     pneu_sim_destroy(s);
@@ -231,8 +240,9 @@ pneu_status pneu_sim_set_params(pneu_sim *s, const pneu_params *p, pneu_error *e
   pneu_status st = pneu_params_validate(p, err);
   if (st) return st;
   pneu_circuit_init(&s->c, p);
-  if ((int)p->control.level == s->level && (int)p->brake.type == s->brake_type &&
-      s->c.L.n == s->n_states && p->sim.solver == s->solver) {
+  const int n_bounds = s->dom.n;
+  if (pneu_domain_init(&s->dom, &s->c) == n_bounds && (int)p->control.level == s->level &&
+      (int)p->brake.type == s->brake_type && s->c.L.n == s->n_states && p->sim.solver == s->solver) {
     /* same layout (the energy balance always adds states), so the same Jacobian choice */
     set_tolerances(s);
     if (s->solver == PNEU_SOLVER_BDF) {
@@ -366,6 +376,33 @@ static pneu_status limit_steps(pneu_sim *s, double t, pneu_error *err) {
   return rc < 0 ? solver_failure(s, t, "cannot set the step limit", err) : PNEU_OK;
 }
 
+/*
+ * The state's physical domain (solve/domain.h): with `found` (the root information of the
+ * domain indicators at a located root) a bound whose indicator crossed; without, the state y
+ * itself (at the start and after an event's projection). A broken bound ends the run with the
+ * solver-failure diagnostics naming it.
+ */
+static pneu_status check_domain(pneu_sim *s, double t, const int *found, pneu_result *res,
+                                pneu_error *err) {
+  int k = -1;
+  if (found) {
+    for (int i = 0; i < s->dom.n && k < 0; ++i)
+      if (found[i]) k = i;
+  } else {
+    k = pneu_domain_broken(&s->dom, N_VGetArrayPointer(s->y));
+  }
+  if (k < 0) return PNEU_OK;
+  char bound[192], reason[256];
+  pneu_domain_describe(&s->dom, &s->c, k, bound, sizeof bound);
+  snprintf(reason, sizeof reason, "the state left its physical domain, bound %s broken", bound);
+  s->sundials_msg[0] = '\0';
+  pneu_status st = solver_failure(s, t, reason, err);
+  collect_stats(s);
+  res->stats = s->acc;
+  res->t_end = t;
+  return st;
+}
+
 static pneu_status record(pneu_sim *s, pneu_trace *tr, double t, pneu_error *err) {
   if (!tr) return PNEU_OK;
   if ((double)tr->rows >= s->c.p.sim.max_rows) /* t_end/dt_out was checked; events add rows */
@@ -404,7 +441,7 @@ pneu_status pneu_sim_run(pneu_sim *s, pneu_trace *tr, pneu_result *res, pneu_err
   const pneu_sim_params *sp = &c->p.sim;
   double *y = N_VGetArrayPointer(s->y);
   pneu_event ev[PNEU_MAX_EVENTS_PER_STEP];
-  int rootsfound[PNEU_MAX_ROOTS];
+  int rootsfound[PNEU_MAX_ROOTS + PNEU_DOMAIN_MAX];
   pneu_status st = PNEU_OK;
 
   memset(&s->acc, 0, sizeof s->acc);
@@ -424,6 +461,7 @@ pneu_status pneu_sim_run(pneu_sim *s, pneu_trace *tr, pneu_result *res, pneu_err
   if ((st = record_events(s, tr, res, &a, 1, err))) return st;
   if (reinit(s, 0.0) < 0) return solver_failure(s, 0.0, "restart (ReInit) failed", err);
   memset(&s->acc, 0, sizeof s->acc);
+  if ((st = check_domain(s, 0.0, NULL, res, err))) return st;
   if ((st = record(s, tr, 0.0, err))) return st;
 
   double t = 0.0, t_final = sp->t_end, t_last_event = -1.0;
@@ -460,8 +498,10 @@ pneu_status pneu_sim_run(pneu_sim *s, pneu_trace *tr, pneu_result *res, pneu_err
         CVodeGetRootInfo(s->mem, rootsfound);
       else
         ERKStepGetRootInfo(s->mem, rootsfound);
+      if ((st = check_domain(s, t, rootsfound + c->nroots, res, err))) return st;
       int n = pneu_circuit_handle(c, t, y, rootsfound, ev);
       if ((st = record_events(s, tr, res, ev, n, err))) return st;
+      if ((st = check_domain(s, t, NULL, res, err))) return st; /* after the projection */
       events_here = (t - t_last_event <= 1e-12 * fmax(1.0, t)) ? events_here + 1 : 0;
       t_last_event = t;
       if (++events > MAX_EVENTS_PER_RUN || events_here > MAX_EVENTS_AT_ONE_TIME) {

@@ -1,0 +1,55 @@
+/* The physical domain of the state vector; see domain.h. */
+#include "solve/domain.h"
+
+#include <stdio.h>
+#include <string.h>
+
+static void add(pneu_domain *d, int state, int upper, int closed, double limit, const char *why) {
+  if (d->n >= PNEU_DOMAIN_MAX) return;
+  d->b[d->n++] = (pneu_domain_bound){state, upper, closed, limit, why};
+}
+
+int pneu_domain_init(pneu_domain *d, const pneu_circuit *c) {
+  const pneu_params *p = &c->p;
+  d->n = 0;
+  for (int i = 0; i < c->L.n; ++i) {
+    const char *unit = c->state_unit[i];
+    if (strcmp(unit, "Pa") == 0) {
+      add(d, i, 0, 0, 0.0, "absolute pressure");
+      add(d, i, 1, 0, PNEU_DOMAIN_P_FACTOR * p->gas.p_supply, "100 x the supply gas.p_supply");
+    } else if (strcmp(unit, "K") == 0) {
+      add(d, i, 0, 0, 0.0, "absolute temperature");
+    }
+  }
+  if (c->L.x >= 0) {
+    add(d, c->L.x, 0, 1, -p->cylinder.x01,
+        "low end stop at 0 m, penetration at most the dead length cylinder.x01");
+    add(d, c->L.x, 1, 1, p->cylinder.stroke + p->cylinder.x02,
+        "high end stop at cylinder.stroke, penetration at most the dead length cylinder.x02");
+  }
+  return d->n;
+}
+
+void pneu_domain_indicators(const pneu_domain *d, const double *y, double *g) {
+  for (int k = 0; k < d->n; ++k) {
+    const pneu_domain_bound *b = &d->b[k];
+    g[k] = b->upper ? b->limit - y[b->state] : y[b->state] - b->limit;
+  }
+}
+
+int pneu_domain_broken(const pneu_domain *d, const double *y) {
+  for (int k = 0; k < d->n; ++k) {
+    const pneu_domain_bound *b = &d->b[k];
+    const double g = b->upper ? b->limit - y[b->state] : y[b->state] - b->limit;
+    if (b->closed ? !(g >= 0) : !(g > 0)) return k; /* NaN breaks every bound */
+  }
+  return -1;
+}
+
+void pneu_domain_describe(const pneu_domain *d, const pneu_circuit *c, int k, char *buf,
+                          size_t size) {
+  const pneu_domain_bound *b = &d->b[k];
+  const char *rel = b->upper ? (b->closed ? "<=" : "<") : (b->closed ? ">=" : ">");
+  snprintf(buf, size, "%s %s %.6g %s (%s)", c->state_name[b->state], rel, b->limit,
+           c->state_unit[b->state], b->why);
+}
