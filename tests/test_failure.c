@@ -236,6 +236,37 @@ static void reuse_after_failure(void **state) {
   assert_close(res.t_stop, fresh.t_stop, 1e-9);
 }
 
+/* pneu_sim_run has one exit: a run that fails outside the integrator (here the trace reaching
+ * sim.max_rows, which the events' extra rows exceed) still reports the statistics and the time
+ * reached, as a solver failure does; both solvers. */
+static void failure_reports_progress(void **state) {
+  (void)state;
+  for (int solver = 0; solver < 2; ++solver) {
+    pneu_params p;
+    defaults(&p, PNEU_LEVEL_PROGRAM, solver, PNEU_BRAKE_PRESSURE);
+    p.sim.t_hold = p.sim.t_end;                             /* on to t_end after the stop */
+    p.sim.max_rows = floor(p.sim.t_end / p.sim.dt_out) + 1; /* the output grid, no event row */
+    pneu_sim *s;
+    pneu_error err;
+    pneu_trace tr;
+    pneu_result res;
+    pneu_trace_init(&tr);
+    assert_int_equal(pneu_sim_create(&s, &p, &err), PNEU_OK);
+    assert_int_equal(pneu_sim_run(s, &tr, &res, &err), PNEU_ELIMIT);
+    expect_in(err.message, "sim.max_rows");
+    print_message("%s: %s; t_end %.6f s, %ld steps, %ld events\n", pneu_solver_name(solver),
+                  err.message, res.t_end, res.stats.steps, res.stats.events);
+    assert_true(res.t_end > 0.0 && res.t_end < p.sim.t_end);
+    assert_true(res.stats.steps > 0 && res.stats.rhs_evals > res.stats.steps);
+    assert_true(res.stats.events >= 1);
+    /* the last row recorded is at or before the time reached */
+    assert_true(tr.rows == (size_t)p.sim.max_rows);
+    assert_true(pneu_trace_row(&tr, tr.rows - 1)[PNEU_COL_TIME] <= res.t_end);
+    pneu_trace_free(&tr);
+    pneu_sim_destroy(s);
+  }
+}
+
 /* sim.max_steps is a parameter like the others: whole numbers in [0, 1e9]. */
 static void budget_parameter(void **state) {
   (void)state;
@@ -379,6 +410,7 @@ int main(void) {
       cmocka_unit_test(phase_matches_trace),
       cmocka_unit_test(budget_does_not_change_results),
       cmocka_unit_test(reuse_after_failure),
+      cmocka_unit_test(failure_reports_progress),
       cmocka_unit_test(budget_parameter),
       cmocka_unit_test(cli_failure_writes_nothing),
       cmocka_unit_test(cli_keep_partial),

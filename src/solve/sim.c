@@ -10,6 +10,11 @@
  * integrator is restarted from the located time and (projected) state — the pattern of
  * SUNDIALS' cvRocket_dns example. Absolute tolerances are atol times each state's scale.
  *
+ * The two integrators sit behind one table (backend, backends[]): the event loop, the failure
+ * messages and the statistics never ask which one runs. Every SUNDIALS call's return value is
+ * checked (the destructors' only where there is nothing to do about it), and pneu_sim_run has
+ * one exit that fills the statistics and the time reached, success or failure.
+ *
  * Effort is bounded: sim.max_steps is a budget of solver steps for the whole run (all segments
  * between events together). Before each integrator call its per-call step limit is set to what
  * is left, so CVODE/ARKODE stop with TOO_MUCH_WORK when the budget is used up; together with the
@@ -53,7 +58,9 @@ struct pneu_sim {
   void *mem;
   SUNMatrix A;
   SUNLinearSolver LS;
-  int solver;
+  int solver;                      /* pneu_solver */
+  const struct backend *B;         /* backends[solver] */
+  int counted;                     /* this segment's counters are in acc (collect_stats) */
   int fast;                        /* fast kernels in place of SUNDIALS' own (PNEU_FAST_KERNELS) */
   int level, brake_type, n_states; /* layout key */
   int rhs_bad;           /* RHS produced a non-finite value */
@@ -63,7 +70,6 @@ struct pneu_sim {
   double jac[PNEU_MAX_STATES * PNEU_MAX_STATES]; /* row-major analytic Jacobian (jac_cb) */
 };
 
-const char *pneu_solver_name(pneu_solver s) { return s == PNEU_SOLVER_RK45 ? "rk45" : "bdf"; }
 
 static int rhs_cb(sunrealtype t, N_Vector y, N_Vector ydot, void *ud) {
   pneu_sim *s = ud;
@@ -111,14 +117,162 @@ static void err_cb(int code, const char *module, const char *function, char *msg
   snprintf(s->sundials_msg, sizeof s->sundials_msg, "%s/%s: %s", module, function, msg);
 }
 
-static void free_solver(pneu_sim *s) {
-  if (s->mem) {
-    if (s->solver == PNEU_SOLVER_BDF)
-      CVodeFree(&s->mem);
-    else
-      ERKStepFree(&s->mem);
+/* ---- the two integrators behind one table ------------------------------------------------- */
+
+/*
+ * What the event loop needs of an integrator. Every function returns the SUNDIALS flag of the
+ * call (negative: failure) and is checked by its caller; the CVODE and ARKODE ERKStep entries
+ * below are thin adapters, so the rest of this file never asks which solver runs.
+ */
+typedef struct backend {
+  const char *key;       /* "bdf", "rk45": pneu_solver_name, sim.solver */
+  const char *name;      /* "CVODE", "ARKODE": names the integrator in messages */
+  long steps_per_call;   /* per-call step limit without a budget (sim.max_steps 0) */
+  int (*create)(pneu_sim *s); /* integrator, linear solver, Jacobian, roots; flags as below */
+  void (*destroy)(void **mem);
+  int (*tolerances)(pneu_sim *s);  /* rtol and the abstol vector */
+  int (*max_step)(void *mem, double h); /* h <= 0: unlimited */
+  int (*max_num_steps)(void *mem, long n);
+  int (*reinit)(pneu_sim *s, double t);
+  int (*evolve)(void *mem, double tout, N_Vector y, double *t);
+  int (*root_info)(void *mem, int *rootsfound);
+  int (*num_steps)(void *mem, long *n);
+  int (*add_stats)(void *mem, pneu_stats *acc); /* add the counters since the last restart */
+  char *(*flag_name)(long flag);                /* malloc'd, may be NULL */
+} backend;
+
+/* Setup calls that fail return this (the SUNDIALS message, if any, is in s->sundials_msg). */
+#define SETUP_FAILED (-1000)
+
+/* CVODE: variable-order BDF, Newton, dense LU; the analytic Jacobian for the article's thermal
+ * models (the energy balance's T states use CVODE's difference quotients). */
+static int cv_create(pneu_sim *s) {
+  const int n = s->c.L.n;
+  const pneu_sim_params *sp = &s->c.p.sim;
+  int rc;
+  if (!(s->mem = CVodeCreate(CV_BDF, s->ctx))) return SETUP_FAILED;
+  if ((rc = CVodeSetErrHandlerFn(s->mem, err_cb, s)) < 0 ||
+      (rc = CVodeInit(s->mem, rhs_cb, 0.0, s->y)) < 0 || (rc = CVodeSetUserData(s->mem, s)) < 0 ||
+      (rc = CVodeSVtolerances(s->mem, sp->rtol, s->abstol)) < 0)
+    return rc;
+  s->A = SUNDenseMatrix(n, n, s->ctx);
+  s->LS = SUNLinSol_Dense(s->y, s->A, s->ctx);
+  if (!s->A || !s->LS) return SETUP_FAILED;
+#ifdef PNEU_FAST_KERNELS
+  if (s->fast) {
+    pneu_fast_dense_matrix(s->A);
+    pneu_fast_dense_solver(s->LS);
   }
-  if (s->LS) SUNLinSolFree(s->LS);
+#endif
+  const int analytic = s->c.p.gas.thermal != PNEU_THERMAL_ENERGY;
+  if ((rc = CVodeSetLinearSolver(s->mem, s->LS, s->A)) < 0 ||
+      (analytic && (rc = CVodeSetJacFn(s->mem, jac_cb)) < 0) ||
+      (rc = CVodeRootInit(s->mem, s->c.nroots + s->dom.n, roots_cb)) < 0 ||
+      (rc = CVodeSetMaxNumSteps(s->mem, CVODE_STEPS_PER_CALL)) < 0 ||
+      (rc = CVodeSetNoInactiveRootWarn(s->mem)) < 0 ||
+      (sp->max_step > 0 && (rc = CVodeSetMaxStep(s->mem, sp->max_step)) < 0))
+    return rc;
+  return 0;
+}
+static void cv_destroy(void **mem) { CVodeFree(mem); }
+static int cv_tolerances(pneu_sim *s) {
+  return CVodeSVtolerances(s->mem, s->c.p.sim.rtol, s->abstol);
+}
+static int cv_max_step(void *mem, double h) { return CVodeSetMaxStep(mem, h > 0 ? h : 0.0); }
+static int cv_max_num_steps(void *mem, long n) { return CVodeSetMaxNumSteps(mem, n); }
+static int cv_reinit(pneu_sim *s, double t) { return CVodeReInit(s->mem, t, s->y); }
+static int cv_evolve(void *mem, double tout, N_Vector y, double *t) {
+  return CVode(mem, tout, y, t, CV_NORMAL);
+}
+static int cv_root_info(void *mem, int *rootsfound) { return CVodeGetRootInfo(mem, rootsfound); }
+static int cv_num_steps(void *mem, long *n) { return CVodeGetNumSteps(mem, n); }
+static int cv_add_stats(void *mem, pneu_stats *a) {
+  long st = 0, fe = 0, fels = 0, je = 0, ls = 0, ef = 0, ni = 0, nf = 0, ge = 0;
+  int rc;
+  if ((rc = CVodeGetNumSteps(mem, &st)) < 0 || (rc = CVodeGetNumRhsEvals(mem, &fe)) < 0 ||
+      (rc = CVodeGetNumLinRhsEvals(mem, &fels)) < 0 || (rc = CVodeGetNumJacEvals(mem, &je)) < 0 ||
+      (rc = CVodeGetNumLinSolvSetups(mem, &ls)) < 0 ||
+      (rc = CVodeGetNumErrTestFails(mem, &ef)) < 0 ||
+      (rc = CVodeGetNumNonlinSolvIters(mem, &ni)) < 0 ||
+      (rc = CVodeGetNumNonlinSolvConvFails(mem, &nf)) < 0 || (rc = CVodeGetNumGEvals(mem, &ge)) < 0)
+    return rc;
+  a->steps += st;
+  a->rhs_evals += fe + fels;
+  a->jac_evals += je;
+  a->lin_setups += ls;
+  a->err_fails += ef;
+  a->nl_iters += ni;
+  a->nl_fails += nf;
+  a->root_evals += ge;
+  return 0;
+}
+
+/* ARKODE ERKStep with the Dormand–Prince 5(4) table. */
+static int erk_create(pneu_sim *s) {
+  const pneu_sim_params *sp = &s->c.p.sim;
+  int rc;
+  if (!(s->mem = ERKStepCreate(rhs_cb, 0.0, s->y, s->ctx))) return SETUP_FAILED;
+  if ((rc = ERKStepSetErrHandlerFn(s->mem, err_cb, s)) < 0 ||
+      (rc = ERKStepSetUserData(s->mem, s)) < 0 ||
+      (rc = ERKStepSetTableNum(s->mem, ARKODE_DORMAND_PRINCE_7_4_5)) < 0 ||
+      (rc = ERKStepSVtolerances(s->mem, sp->rtol, s->abstol)) < 0 ||
+      (rc = ERKStepRootInit(s->mem, s->c.nroots + s->dom.n, roots_cb)) < 0 ||
+      (rc = ERKStepSetMaxNumSteps(s->mem, ERK_STEPS_PER_CALL)) < 0 ||
+      (rc = ERKStepSetNoInactiveRootWarn(s->mem)) < 0 ||
+      (sp->max_step > 0 && (rc = ERKStepSetMaxStep(s->mem, sp->max_step)) < 0))
+    return rc;
+  return 0;
+}
+static void erk_destroy(void **mem) { ERKStepFree(mem); }
+static int erk_tolerances(pneu_sim *s) {
+  return ERKStepSVtolerances(s->mem, s->c.p.sim.rtol, s->abstol);
+}
+static int erk_max_step(void *mem, double h) { return ERKStepSetMaxStep(mem, h > 0 ? h : 0.0); }
+static int erk_max_num_steps(void *mem, long n) { return ERKStepSetMaxNumSteps(mem, n); }
+static int erk_reinit(pneu_sim *s, double t) { return ERKStepReInit(s->mem, rhs_cb, t, s->y); }
+static int erk_evolve(void *mem, double tout, N_Vector y, double *t) {
+  return ERKStepEvolve(mem, tout, y, t, ARK_NORMAL);
+}
+static int erk_root_info(void *mem, int *rootsfound) { return ERKStepGetRootInfo(mem, rootsfound); }
+static int erk_num_steps(void *mem, long *n) { return ERKStepGetNumSteps(mem, n); }
+static int erk_add_stats(void *mem, pneu_stats *a) {
+  long st = 0, fe = 0, ef = 0, ge = 0;
+  int rc;
+  if ((rc = ERKStepGetNumSteps(mem, &st)) < 0 || (rc = ERKStepGetNumRhsEvals(mem, &fe)) < 0 ||
+      (rc = ERKStepGetNumErrTestFails(mem, &ef)) < 0 || (rc = ERKStepGetNumGEvals(mem, &ge)) < 0)
+    return rc;
+  a->steps += st;
+  a->rhs_evals += fe;
+  a->err_fails += ef;
+  a->root_evals += ge;
+  return 0;
+}
+
+/* CV_ROOT_RETURN == ARK_ROOT_RETURN == 2 and CV_TOO_MUCH_WORK == ARK_TOO_MUCH_WORK == -1: the
+ * loop tests the return flags of both with one name. */
+_Static_assert(CV_ROOT_RETURN == ARK_ROOT_RETURN && CV_TOO_MUCH_WORK == ARK_TOO_MUCH_WORK &&
+                   CV_SUCCESS == ARK_SUCCESS,
+               "CVODE and ARKODE return flags differ");
+
+static const backend backends[] = {
+    [PNEU_SOLVER_BDF] = {"bdf", "CVODE", CVODE_STEPS_PER_CALL, cv_create, cv_destroy,
+                         cv_tolerances, cv_max_step, cv_max_num_steps, cv_reinit, cv_evolve,
+                         cv_root_info, cv_num_steps, cv_add_stats, CVodeGetReturnFlagName},
+    [PNEU_SOLVER_RK45] = {"rk45", "ARKODE", ERK_STEPS_PER_CALL, erk_create, erk_destroy,
+                          erk_tolerances, erk_max_step, erk_max_num_steps, erk_reinit, erk_evolve,
+                          erk_root_info, erk_num_steps, erk_add_stats, ERKStepGetReturnFlagName},
+};
+
+/* ---- building and running ---------------------------------------------------------------- */
+
+const char *pneu_solver_name(pneu_solver s) {
+  return backends[s == PNEU_SOLVER_RK45 ? PNEU_SOLVER_RK45 : PNEU_SOLVER_BDF].key;
+}
+
+static void free_solver(pneu_sim *s) {
+  if (s->mem) s->B->destroy(&s->mem);
+  /* the destructors' flags: nothing to do about a failure while freeing */
+  if (s->LS) (void)SUNLinSolFree(s->LS);
   if (s->A) SUNMatDestroy(s->A);
   if (s->y) N_VDestroy(s->y);
   if (s->abstol) N_VDestroy(s->abstol);
@@ -128,9 +282,14 @@ static void free_solver(pneu_sim *s) {
   s->y = s->abstol = NULL;
 }
 
-static pneu_status fail_setup(pneu_sim *s, pneu_error *err, const char *what) {
-  return pneu_error_set(err, PNEU_ESOLVER, "solver setup failed: %s%s%s", what,
-                        s->sundials_msg[0] ? ": " : "", s->sundials_msg);
+/* "solver setup failed: WHAT: FLAG_NAME (SUNDIALS' message)". */
+static pneu_status fail_setup(pneu_sim *s, pneu_error *err, const char *what, int flag) {
+  char *name = flag == SETUP_FAILED ? NULL : s->B->flag_name(flag);
+  pneu_error_set(err, PNEU_ESOLVER, "solver setup failed: %s%s%s%s%s", what, name ? ": " : "",
+                 name ? name : (flag == SETUP_FAILED ? ": out of memory or bad input" : ""),
+                 s->sundials_msg[0] ? ": " : "", s->sundials_msg);
+  free(name);
+  return PNEU_ESOLVER;
 }
 
 static void set_tolerances(pneu_sim *s) {
@@ -140,8 +299,8 @@ static void set_tolerances(pneu_sim *s) {
 
 static pneu_status build_solver(pneu_sim *s, pneu_error *err) {
   const int n = s->c.L.n;
-  const pneu_sim_params *sp = &s->c.p.sim;
-  s->solver = sp->solver;
+  s->solver = s->c.p.sim.solver == PNEU_SOLVER_RK45 ? PNEU_SOLVER_RK45 : PNEU_SOLVER_BDF;
+  s->B = &backends[s->solver];
   s->level = s->c.p.control.level;
   s->brake_type = s->c.p.brake.type;
   s->n_states = s->c.L.n;
@@ -156,45 +315,8 @@ static pneu_status build_solver(pneu_sim *s, pneu_error *err) {
 #endif
   N_VConst(0.0, s->y);
   set_tolerances(s);
-  if (s->solver == PNEU_SOLVER_BDF) {
-    s->mem = CVodeCreate(CV_BDF, s->ctx);
-    if (!s->mem) return fail_setup(s, err, "CVodeCreate");
-    if (CVodeSetErrHandlerFn(s->mem, err_cb, s) < 0 || CVodeInit(s->mem, rhs_cb, 0.0, s->y) < 0 ||
-        CVodeSetUserData(s->mem, s) < 0 || CVodeSVtolerances(s->mem, sp->rtol, s->abstol) < 0)
-      return fail_setup(s, err, "CVodeInit");
-    s->A = SUNDenseMatrix(n, n, s->ctx);
-    s->LS = SUNLinSol_Dense(s->y, s->A, s->ctx);
-    if (!s->A || !s->LS) return fail_setup(s, err, "dense linear solver");
-#ifdef PNEU_FAST_KERNELS
-    if (s->fast) {
-      pneu_fast_dense_matrix(s->A);
-      pneu_fast_dense_solver(s->LS);
-    }
-#endif
-    /* the analytic Jacobian covers the article's thermal models; the energy balance (T states)
-     * uses CVODE's difference quotients */
-    const int analytic = s->c.p.gas.thermal != PNEU_THERMAL_ENERGY;
-    if (CVodeSetLinearSolver(s->mem, s->LS, s->A) < 0 ||
-        (analytic && CVodeSetJacFn(s->mem, jac_cb) < 0))
-      return fail_setup(s, err, "dense linear solver");
-    if (CVodeRootInit(s->mem, s->c.nroots + s->dom.n, roots_cb) < 0 ||
-        CVodeSetMaxNumSteps(s->mem, CVODE_STEPS_PER_CALL) < 0 || CVodeSetNoInactiveRootWarn(s->mem) < 0)
-      return fail_setup(s, err, "CVodeRootInit");
-    if (sp->max_step > 0 && CVodeSetMaxStep(s->mem, sp->max_step) < 0)
-      return fail_setup(s, err, "CVodeSetMaxStep");
-  } else {
-    s->mem = ERKStepCreate(rhs_cb, 0.0, s->y, s->ctx);
-    if (!s->mem) return fail_setup(s, err, "ERKStepCreate");
-    if (ERKStepSetErrHandlerFn(s->mem, err_cb, s) < 0 || ERKStepSetUserData(s->mem, s) < 0 ||
-        ERKStepSetTableNum(s->mem, ARKODE_DORMAND_PRINCE_7_4_5) < 0 ||
-        ERKStepSVtolerances(s->mem, sp->rtol, s->abstol) < 0 ||
-        ERKStepRootInit(s->mem, s->c.nroots + s->dom.n, roots_cb) < 0 ||
-        ERKStepSetMaxNumSteps(s->mem, ERK_STEPS_PER_CALL) < 0 || ERKStepSetNoInactiveRootWarn(s->mem) < 0)
-      return fail_setup(s, err, "ERKStep setup");
-    if (sp->max_step > 0 && ERKStepSetMaxStep(s->mem, sp->max_step) < 0)
-      return fail_setup(s, err, "ERKStepSetMaxStep");
-  }
-  return PNEU_OK;
+  const int rc = s->B->create(s);
+  return rc < 0 ? fail_setup(s, err, s->B->name, rc) : PNEU_OK;
 }
 
 pneu_status pneu_sim_create(pneu_sim **out, const pneu_params *p, pneu_error *err) {
@@ -242,17 +364,15 @@ pneu_status pneu_sim_set_params(pneu_sim *s, const pneu_params *p, pneu_error *e
   pneu_circuit_init(&s->c, p);
   const int n_bounds = s->dom.n;
   if (pneu_domain_init(&s->dom, &s->c) == n_bounds && (int)p->control.level == s->level &&
-      (int)p->brake.type == s->brake_type && s->c.L.n == s->n_states && p->sim.solver == s->solver) {
+      (int)p->brake.type == s->brake_type && s->c.L.n == s->n_states &&
+      p->sim.solver == s->solver) {
     /* same layout (the energy balance always adds states), so the same Jacobian choice */
     set_tolerances(s);
-    if (s->solver == PNEU_SOLVER_BDF) {
-      CVodeSetMaxStep(s->mem, p->sim.max_step > 0 ? p->sim.max_step : 0.0);
-      return CVodeSVtolerances(s->mem, p->sim.rtol, s->abstol) < 0 ? fail_setup(s, err, "tolerances")
-                                                                   : PNEU_OK;
-    }
-    ERKStepSetMaxStep(s->mem, p->sim.max_step > 0 ? p->sim.max_step : 0.0);
-    return ERKStepSVtolerances(s->mem, p->sim.rtol, s->abstol) < 0 ? fail_setup(s, err, "tolerances")
-                                                                   : PNEU_OK;
+    int rc;
+    if ((rc = s->B->max_step(s->mem, p->sim.max_step)) < 0)
+      return fail_setup(s, err, "maximum step", rc);
+    if ((rc = s->B->tolerances(s)) < 0) return fail_setup(s, err, "tolerances", rc);
+    return PNEU_OK;
   }
   free_solver(s);
   return build_solver(s, err);
@@ -261,35 +381,24 @@ pneu_status pneu_sim_set_params(pneu_sim *s, const pneu_params *p, pneu_error *e
 void pneu_sim_destroy(pneu_sim *s) {
   if (!s) return;
   free_solver(s);
-  if (s->ctx) SUNContext_Free(&s->ctx);
+  if (s->ctx) (void)SUNContext_Free(&s->ctx); /* nothing to do about a failure while freeing */
   free(s);
 }
 
-/* Add the integrator's counters (reset by every ReInit) to the accumulated statistics. */
-static void collect_stats(pneu_sim *s) {
-  long v = 0;
-  if (s->solver == PNEU_SOLVER_BDF) {
-    if (CVodeGetNumSteps(s->mem, &v) == 0) s->acc.steps += v;
-    if (CVodeGetNumRhsEvals(s->mem, &v) == 0) s->acc.rhs_evals += v;
-    if (CVodeGetNumLinRhsEvals(s->mem, &v) == 0) s->acc.rhs_evals += v;
-    if (CVodeGetNumJacEvals(s->mem, &v) == 0) s->acc.jac_evals += v;
-    if (CVodeGetNumLinSolvSetups(s->mem, &v) == 0) s->acc.lin_setups += v;
-    if (CVodeGetNumErrTestFails(s->mem, &v) == 0) s->acc.err_fails += v;
-    if (CVodeGetNumNonlinSolvIters(s->mem, &v) == 0) s->acc.nl_iters += v;
-    if (CVodeGetNumNonlinSolvConvFails(s->mem, &v) == 0) s->acc.nl_fails += v;
-    if (CVodeGetNumGEvals(s->mem, &v) == 0) s->acc.root_evals += v;
-  } else {
-    if (ERKStepGetNumSteps(s->mem, &v) == 0) s->acc.steps += v;
-    if (ERKStepGetNumRhsEvals(s->mem, &v) == 0) s->acc.rhs_evals += v;
-    if (ERKStepGetNumErrTestFails(s->mem, &v) == 0) s->acc.err_fails += v;
-    if (ERKStepGetNumGEvals(s->mem, &v) == 0) s->acc.root_evals += v;
-  }
+/* Add the integrator's counters (reset by every ReInit) to the accumulated statistics, once per
+ * segment between restarts. */
+static int collect_stats(pneu_sim *s) {
+  if (s->counted) return 0;
+  const int rc = s->B->add_stats(s->mem, &s->acc);
+  if (rc >= 0) s->counted = 1;
+  return rc;
 }
 
+/* Restart the integrator at (t, s->y): the segment's counters first. */
 static int reinit(pneu_sim *s, double t) {
-  collect_stats(s);
-  if (s->solver == PNEU_SOLVER_BDF) return CVodeReInit(s->mem, t, s->y);
-  return ERKStepReInit(s->mem, rhs_cb, t, s->y);
+  int rc = collect_stats(s);
+  if (rc >= 0 && (rc = s->B->reinit(s, t)) >= 0) s->counted = 0;
+  return rc;
 }
 
 static const char *phase_name(int phase) {
@@ -305,13 +414,11 @@ static const char *body_mode_name(int mode) {
 }
 
 /* Steps taken in this run: finished segments (s->acc, summed at each restart) and the current. */
-static long steps_used(pneu_sim *s) {
+static int steps_used(pneu_sim *s, long *used) {
   long v = 0;
-  if (s->solver == PNEU_SOLVER_BDF)
-    CVodeGetNumSteps(s->mem, &v);
-  else
-    ERKStepGetNumSteps(s->mem, &v);
-  return s->acc.steps + v;
+  const int rc = s->counted ? 0 : s->B->num_steps(s->mem, &v);
+  *used = s->acc.steps + v;
+  return rc;
 }
 
 /*
@@ -329,7 +436,7 @@ static pneu_status solver_failure(pneu_sim *s, double t, const char *reason, pne
   pneu_error_set(err, PNEU_ESOLVER,
                  "%s failed at t = %.9g s: %s%s%s%s; drive in phase %s, carriage %s%s, brake %s; "
                  "state: %s",
-                 s->solver == PNEU_SOLVER_BDF ? "CVODE" : "ARKODE", t, reason,
+                 s->B->name, t, reason,
                  s->sundials_msg[0] ? " (" : "", s->sundials_msg, s->sundials_msg[0] ? ")" : "",
                  phase_name(m->plc.phase), body_mode_name(m->carriage),
                  m->contact < 0 ? " on the low end stop" : m->contact > 0 ? " on the high end stop" : "",
@@ -341,39 +448,41 @@ static pneu_status solver_failure(pneu_sim *s, double t, const char *reason, pne
   return PNEU_ESOLVER;
 }
 
-/* Failure of an integrator call with return flag `flag`. */
-static pneu_status flag_failure(pneu_sim *s, double t, int flag, pneu_error *err) {
-  char *name = s->solver == PNEU_SOLVER_BDF ? CVodeGetReturnFlagName(flag)
-                                            : ERKStepGetReturnFlagName(flag);
-  char reason[160];
-  long budget = (long)s->c.p.sim.max_steps;
-  /* CV_TOO_MUCH_WORK == ARK_TOO_MUCH_WORK == -1: the per-call limit, set to what is left */
-  if (flag == CV_TOO_MUCH_WORK && budget > 0 && steps_used(s) >= budget)
+/* Failure of a SUNDIALS call `what` (NULL: the integrator's step) with return flag `flag`. */
+static pneu_status flag_failure(pneu_sim *s, double t, const char *what, int flag,
+                                pneu_error *err) {
+  char *name = s->B->flag_name(flag);
+  char reason[200];
+  long budget = (long)s->c.p.sim.max_steps, used = 0;
+  /* the per-call limit is set to what is left: TOO_MUCH_WORK then means the budget is used up */
+  if (!what && flag == CV_TOO_MUCH_WORK && budget > 0 && steps_used(s, &used) >= 0 &&
+      used >= budget)
     snprintf(reason, sizeof reason, "%s, the step budget sim.max_steps = %ld is used up",
              name ? name : "?", budget);
   else
-    snprintf(reason, sizeof reason, "%s", name ? name : "?");
+    snprintf(reason, sizeof reason, "%s%s%s", what ? what : "", what ? " failed: " : "",
+             name ? name : "?");
   free(name);
   return solver_failure(s, t, reason, err);
 }
 
 /* Before each integrator call: the per-call step limit is what is left of the budget. */
 static pneu_status limit_steps(pneu_sim *s, double t, pneu_error *err) {
-  long budget = (long)s->c.p.sim.max_steps, left;
+  long budget = (long)s->c.p.sim.max_steps, left = s->B->steps_per_call, used = 0;
+  int rc;
   if (budget > 0) {
-    left = budget - steps_used(s);
+    if ((rc = steps_used(s, &used)) < 0) return flag_failure(s, t, "step count", rc, err);
+    left = budget - used;
     if (left <= 0) {
       char reason[120];
       snprintf(reason, sizeof reason, "the step budget sim.max_steps = %ld is used up", budget);
       s->sundials_msg[0] = '\0';
       return solver_failure(s, t, reason, err);
     }
-  } else {
-    left = s->solver == PNEU_SOLVER_BDF ? CVODE_STEPS_PER_CALL : ERK_STEPS_PER_CALL;
   }
-  int rc = s->solver == PNEU_SOLVER_BDF ? CVodeSetMaxNumSteps(s->mem, left)
-                                        : ERKStepSetMaxNumSteps(s->mem, left);
-  return rc < 0 ? solver_failure(s, t, "cannot set the step limit", err) : PNEU_OK;
+  if ((rc = s->B->max_num_steps(s->mem, left)) < 0)
+    return flag_failure(s, t, "setting the step limit", rc, err);
+  return PNEU_OK;
 }
 
 /*
@@ -382,8 +491,7 @@ static pneu_status limit_steps(pneu_sim *s, double t, pneu_error *err) {
  * itself (at the start and after an event's projection). A broken bound ends the run with the
  * solver-failure diagnostics naming it.
  */
-static pneu_status check_domain(pneu_sim *s, double t, const int *found, pneu_result *res,
-                                pneu_error *err) {
+static pneu_status check_domain(pneu_sim *s, double t, const int *found, pneu_error *err) {
   int k = -1;
   if (found) {
     for (int i = 0; i < s->dom.n && k < 0; ++i)
@@ -396,11 +504,7 @@ static pneu_status check_domain(pneu_sim *s, double t, const int *found, pneu_re
   pneu_domain_describe(&s->dom, &s->c, k, bound, sizeof bound);
   snprintf(reason, sizeof reason, "the state left its physical domain, bound %s broken", bound);
   s->sundials_msg[0] = '\0';
-  pneu_status st = solver_failure(s, t, reason, err);
-  collect_stats(s);
-  res->stats = s->acc;
-  res->t_end = t;
-  return st;
+  return solver_failure(s, t, reason, err);
 }
 
 static pneu_status record(pneu_sim *s, pneu_trace *tr, double t, pneu_error *err) {
@@ -438,11 +542,15 @@ static pneu_status record_events(pneu_sim *s, pneu_trace *tr, pneu_result *res,
 
 pneu_status pneu_sim_run(pneu_sim *s, pneu_trace *tr, pneu_result *res, pneu_error *err) {
   pneu_circuit *c = &s->c;
+  const backend *B = s->B;
   const pneu_sim_params *sp = &c->p.sim;
   double *y = N_VGetArrayPointer(s->y);
   pneu_event ev[PNEU_MAX_EVENTS_PER_STEP];
   int rootsfound[PNEU_MAX_ROOTS + PNEU_DOMAIN_MAX];
   pneu_status st = PNEU_OK;
+  int rc;
+  double t = 0.0, t_final = sp->t_end, t_last_event = -1.0;
+  long k_out = 1, events = 0, events_here = 0;
 
   memset(&s->acc, 0, sizeof s->acc);
   memset(res, 0, sizeof *res);
@@ -458,15 +566,14 @@ pneu_status pneu_sim_run(pneu_sim *s, pneu_trace *tr, pneu_result *res, pneu_err
   pneu_event a = {.t = 0.0, .kind = PNEU_EVENT_COMMAND, .phase = PNEU_PHASE_ACCEL, .x = y[c->L.x],
                   .v = 0.0};
   strcpy(a.what, "A: start, supply and drain open");
-  if ((st = record_events(s, tr, res, &a, 1, err))) return st;
-  if (reinit(s, 0.0) < 0) return solver_failure(s, 0.0, "restart (ReInit) failed", err);
-  memset(&s->acc, 0, sizeof s->acc);
-  if ((st = check_domain(s, 0.0, NULL, res, err))) return st;
-  if ((st = record(s, tr, 0.0, err))) return st;
+  if ((st = record_events(s, tr, res, &a, 1, err))) goto done;
+  if ((rc = reinit(s, 0.0)) < 0) {
+    st = flag_failure(s, 0.0, "restart (ReInit)", rc, err);
+    goto done;
+  }
+  memset(&s->acc, 0, sizeof s->acc); /* the restart counted the previous run's last segment */
+  if ((st = check_domain(s, 0.0, NULL, err)) || (st = record(s, tr, 0.0, err))) goto done;
 
-  double t = 0.0, t_final = sp->t_end, t_last_event = -1.0;
-  long k_out = 1, events = 0, events_here = 0;
-  res->v_max = 0.0;
   while (t < t_final) {
     double tout = tr ? fmin((double)k_out * sp->dt_out, t_final) : t_final;
     if (tout <= t) { /* past this output instant (an event): on to the next after t */
@@ -474,62 +581,54 @@ pneu_status pneu_sim_run(pneu_sim *s, pneu_trace *tr, pneu_result *res, pneu_err
       k_out = k > k_out ? k : k_out + 1;
       continue;
     }
-    int flag;
-    if ((st = limit_steps(s, t, err))) {
-      collect_stats(s);
-      res->stats = s->acc;
-      res->t_end = t;
-      return st;
-    }
-    if (s->solver == PNEU_SOLVER_BDF)
-      flag = CVode(s->mem, tout, s->y, &t, CV_NORMAL);
-    else
-      flag = ERKStepEvolve(s->mem, tout, s->y, &t, ARK_NORMAL);
+    if ((st = limit_steps(s, t, err))) goto done;
+    const int flag = B->evolve(s->mem, tout, s->y, &t);
     if (flag < 0) {
-      st = flag_failure(s, t, flag, err);
-      collect_stats(s);
-      res->stats = s->acc;
-      res->t_end = t;
-      return st;
+      st = flag_failure(s, t, NULL, flag, err);
+      goto done;
     }
     res->v_max = fmax(res->v_max, fabs(y[c->L.v]));
-    if (flag == CV_ROOT_RETURN) { /* CV_ROOT_RETURN == ARK_ROOT_RETURN == 2 */
-      if (s->solver == PNEU_SOLVER_BDF)
-        CVodeGetRootInfo(s->mem, rootsfound);
-      else
-        ERKStepGetRootInfo(s->mem, rootsfound);
-      if ((st = check_domain(s, t, rootsfound + c->nroots, res, err))) return st;
-      int n = pneu_circuit_handle(c, t, y, rootsfound, ev);
-      if ((st = record_events(s, tr, res, ev, n, err))) return st;
-      if ((st = check_domain(s, t, NULL, res, err))) return st; /* after the projection */
-      events_here = (t - t_last_event <= 1e-12 * fmax(1.0, t)) ? events_here + 1 : 0;
-      t_last_event = t;
-      if (++events > MAX_EVENTS_PER_RUN || events_here > MAX_EVENTS_AT_ONE_TIME) {
-        char reason[120];
-        snprintf(reason, sizeof reason, "event chattering, %ld events (%ld at this time)", events,
-                 events_here + 1);
-        s->sundials_msg[0] = '\0';
-        st = solver_failure(s, t, reason, err);
-        collect_stats(s);
-        res->stats = s->acc;
-        res->t_end = t;
-        return st;
-      }
-      if (c->m.stopped && isnan(res->t_stop)) {
-        res->t_stop = t;
-        t_final = fmin(sp->t_end, t + sp->t_hold);
-      }
-      if (reinit(s, t) < 0) return solver_failure(s, t, "restart (ReInit) failed", err);
-      if ((st = record(s, tr, t, err))) return st;
-    } else {
-      if ((st = record(s, tr, t, err))) return st;
+    if (flag != CV_ROOT_RETURN) {
+      if ((st = record(s, tr, t, err))) goto done;
       if (t >= (double)k_out * sp->dt_out) ++k_out;
+      continue;
     }
+    if ((rc = B->root_info(s->mem, rootsfound)) < 0) {
+      st = flag_failure(s, t, "reading the roots found", rc, err);
+      goto done;
+    }
+    if ((st = check_domain(s, t, rootsfound + c->nroots, err))) goto done;
+    int n = pneu_circuit_handle(c, t, y, rootsfound, ev);
+    if ((st = record_events(s, tr, res, ev, n, err))) goto done;
+    if ((st = check_domain(s, t, NULL, err))) goto done; /* after the projection */
+    events_here = (t - t_last_event <= 1e-12 * fmax(1.0, t)) ? events_here + 1 : 0;
+    t_last_event = t;
+    if (++events > MAX_EVENTS_PER_RUN || events_here > MAX_EVENTS_AT_ONE_TIME) {
+      char reason[120];
+      snprintf(reason, sizeof reason, "event chattering, %ld events (%ld at this time)", events,
+               events_here + 1);
+      s->sundials_msg[0] = '\0';
+      st = solver_failure(s, t, reason, err);
+      goto done;
+    }
+    if (c->m.stopped && isnan(res->t_stop)) {
+      res->t_stop = t;
+      t_final = fmin(sp->t_end, t + sp->t_hold);
+    }
+    if ((rc = reinit(s, t)) < 0) {
+      st = flag_failure(s, t, "restart (ReInit)", rc, err);
+      goto done;
+    }
+    if ((st = record(s, tr, t, err))) goto done;
   }
-  collect_stats(s);
+
+done: /* the one exit, success or failure: the statistics and the time reached */
+  if ((rc = collect_stats(s)) < 0 && st == PNEU_OK)
+    st = flag_failure(s, t, "reading the solver statistics", rc, err);
   res->stats = s->acc;
-  res->stopped = c->m.stopped;
   res->t_end = t;
+  if (st != PNEU_OK) return st;
+  res->stopped = c->m.stopped;
   res->x_stop = y[c->L.x];
   res->error = res->x_stop - res->x_target;
   return PNEU_OK;
