@@ -3,9 +3,11 @@
  *
  * Accepted text:  [space] NUMBER [space] [UNIT] [space] [gauge|abs|absolute] [space]
  *   NUMBER   a decimal number in JSON/C syntax without hex, NaN or infinities ("6", "-1.5e-3")
- *   UNIT     any udunits2 unit convertible to the SI unit asked for ("bar", "mm", "degC",
- *            "l/min", "N.s/m", "m^2", "m²"); absent, "" or "1" means dimensionless (a bare
- *            number is taken as SI, never guessed); it must not start with a number
+ *   UNIT     any udunits2 unit convertible to the SI unit asked for by a positive scale and
+ *            an offset ("bar", "mm", "degC", "l/min", "N.s/m", "m^2", "m²"; not a reciprocal
+ *            such as "Hz" for s, which udunits2 would invert); absent, "" or "1" means
+ *            dimensionless (a bare number is taken as SI, never guessed); it must not start
+ *            with a number
  *   gauge    only where allowed (absolute pressures): adds p_atm; "abs"/"absolute" is accepted
  *            there as an explicit no-op
  *
@@ -92,6 +94,25 @@ static const char *dimension_of(ut_system *sys, const ut_unit *si) {
     if (same) return dimension_names[i].what;
   }
   return NULL;
+}
+
+/*
+ * 1 if `from` converts to `to` by a positive scale and an offset, x -> a x + b with a > 0, and
+ * their quotient is dimensionless. udunits2 calls reciprocal units convertible too (kg^-1 to kg,
+ * Hz to s, s/m to m/s, by x -> 1/x); those are refused, never inverted silently. Caller holds
+ * units_lock.
+ */
+static int same_direction(const ut_unit *from, const ut_unit *to) {
+  ut_unit *q = ut_divide(from, to);
+  int dimensionless = q && ut_is_dimensionless(q);
+  if (q) ut_free(q);
+  if (!dimensionless) return 0;
+  cv_converter *cv = ut_get_converter((ut_unit *)from, (ut_unit *)to);
+  if (!cv) return 0;
+  double y1 = cv_convert_double(cv, 1), y2 = cv_convert_double(cv, 2), y3 = cv_convert_double(cv, 3);
+  cv_free(cv);
+  double a = y2 - y1;
+  return isfinite(y1) && isfinite(y3) && a > 0 && fabs((y3 - y2) - a) <= 1e-9 * a;
 }
 
 static int is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v'; }
@@ -239,6 +260,14 @@ static pneu_status convert(const char *text, const char *si_unit, int gauge_ok, 
       st = pneu_error_set(err, PNEU_EUNIT, "unit \"%s\" is not convertible to %s", unitbuf, si_unit);
     goto done;
   }
+  if (!same_direction(from, to)) {
+    const char *what = dimension_of(sys, to);
+    st = pneu_error_set(err, PNEU_EUNIT,
+                        "unit \"%s\" is the reciprocal of %s%s%s%s; expected a unit convertible to %s",
+                        unitbuf, si_unit, what ? " (" : "", what ? what : "", what ? ")" : "",
+                        si_unit);
+    goto done;
+  }
   if (gauge) {
     ut_unit *pa = ut_parse(sys, "Pa", UT_ASCII);
     int is_pressure = pa && ut_are_convertible(to, pa);
@@ -274,8 +303,10 @@ done:
 pneu_status pneu_units_convert(const char *text, const char *si_unit, int gauge_ok,
                                double p_atm, double *out, pneu_error *err) {
   pneu_status st = convert(text, si_unit, gauge_ok, p_atm, out, err);
-  if (st != PNEU_OK && err) /* messages quote the text: keep them on one line */
-    for (char *c = err->message; *c; ++c)
-      if ((unsigned char)*c < 0x20 || *c == 0x7f) *c = ' ';
+  if (st != PNEU_OK && err) { /* messages quote the text: keep them one printable line */
+    char quoted[PNEU_ERROR_MAX];
+    pneu_text_escape(err->message, strlen(err->message), quoted, sizeof quoted);
+    memcpy(err->message, quoted, sizeof quoted);
+  }
   return st;
 }
