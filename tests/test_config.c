@@ -443,6 +443,229 @@ static void test_write_errors(void **state) {
   assert_int_equal(pneu_params_write_json(NULL, stdout, &err), PNEU_EINVAL);
 }
 
+/* Issue 11 item 7: udunits2 calls reciprocal units convertible (kg^-1 to kg by x -> 1/x); a unit
+ * must convert by a positive scale and offset. */
+static void test_reciprocal_units(void **state) {
+  (void)state;
+  pneu_error err;
+  static const struct {
+    const char *text, *unit, *given;
+  } bad[] = {{"20000 kg^-1", "kg", "kg^-1"}, {"2 Hz", "s", "Hz"},   {"1e-6 Pa^-1", "Pa", "Pa^-1"},
+             {"2 s/m", "m/s", "s/m"},       {"3 m-1", "m", "m-1"}, {"1 bar^-1", "Pa", "bar^-1"},
+             {"5 s-1", "s", "s-1"},            {"2 s.m^-1", "m/s", "s.m^-1"}};
+  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; ++i) {
+    double v = -7;
+    char want[160];
+    snprintf(want, sizeof want, "unit \"%s\" is the reciprocal of %s", bad[i].given, bad[i].unit);
+    assert_int_equal(pneu_units_convert(bad[i].text, bad[i].unit, 0, 0, &v, &err), PNEU_EUNIT);
+    if (!strstr(err.message, want) || !strstr(err.message, "expected a unit convertible to")) {
+      print_error("\"%s\" to %s: message \"%s\" lacks \"%s\"\n", bad[i].text, bad[i].unit,
+                  err.message, want);
+      fail();
+    }
+    assert_rel(v, -7, 0); /* untouched */
+  }
+  /* affine and scaled units still convert, increasing */
+  double v = 0;
+  assert_int_equal(pneu_units_convert("-40 degF", "K", 0, 0, &v, &err), PNEU_OK);
+  assert_rel(v, 233.15, 1e-12);
+  assert_int_equal(pneu_units_convert("3.6 km/h", "m/s", 0, 0, &v, &err), PNEU_OK);
+  assert_rel(v, 1.0, 1e-12);
+  assert_int_equal(pneu_units_convert("2 ms", "s", 0, 0, &v, &err), PNEU_OK);
+  assert_rel(v, 2e-3, 1e-12);
+  assert_int_equal(pneu_units_convert("2 s^-1.s^2", "s", 0, 0, &v, &err), PNEU_OK);
+  assert_rel(v, 2, 1e-12);
+  /* in a file and with --set: located, naming the key */
+  EXPECT("{\"carriage\": {\"mass\": \"20000 kg^-1\"}}", PNEU_EUNIT,
+         "t.json:1:15: carriage.mass: unit \"kg^-1\" is the reciprocal of kg (a mass); expected a "
+         "unit convertible to kg");
+  EXPECT("{\"gas\": {\"p_supply\": \"1e-6 Pa^-1\"}}", PNEU_EUNIT,
+         "t.json:1:10: gas.p_supply: unit \"Pa^-1\" is the reciprocal of Pa (a pressure)");
+  EXPECT("{\"valve\": {\"nozzle1_area\": [[\"2 m^-1\", 1e-6]]}}", PNEU_EUNIT,
+         "t.json:1:30: valve.nozzle1_area: point 1: unit \"m^-1\" is the reciprocal of m");
+  expect_set("sim.t_end=2 Hz", PNEU_EUNIT, "--set sim.t_end: unit \"Hz\" is the reciprocal of s");
+}
+
+/* "gauge" is a flag of the parameter table: accepted exactly for the absolute pressures. */
+static void test_gauge_flag(void **state) {
+  (void)state;
+  size_t count, flagged = 0;
+  const pneu_param_info *tab = pneu_param_table(&count);
+  for (size_t i = 0; i < count; ++i) {
+    if (tab[i].kind != PNEU_PARAM_REAL || strcmp(tab[i].unit, "Pa") != 0) {
+      assert_int_equal(tab[i].flags & PNEU_PARAM_GAUGE_OK, 0);
+      continue;
+    }
+    int ok = (tab[i].flags & PNEU_PARAM_GAUGE_OK) != 0;
+    flagged += (size_t)ok;
+    /* flagged ones are described as absolute */
+    if (ok) assert_non_null(strstr(tab[i].desc, "absolute"));
+    pneu_params p;
+    pneu_error err;
+    char set[160];
+    pneu_params_default(&p);
+    snprintf(set, sizeof set, "%s=0.2 bar gauge", tab[i].key);
+    pneu_status st = pneu_params_set(&p, set, &err);
+    if (ok) {
+      assert_int_equal(st, PNEU_OK);
+      assert_rel(*(double *)pneu_param_ptr(&p, &tab[i]), 0.2e5 + 101325, 1e-12);
+    } else {
+      assert_int_equal(st, PNEU_EUNIT);
+      assert_non_null(strstr(err.message, "\"gauge\" is not allowed here"));
+    }
+  }
+  assert_int_equal(flagged, 4); /* gas.p_supply, initial.p1, initial.p2, initial.p_sensor */
+  EXPECT("{\"brake\": {\"p_engage\": \"0.1 bar gauge\"}}", PNEU_EUNIT, "t.json:1:12: brake.p_engage:",
+         "gauge");
+}
+
+/* The validator returns the keys of a failed rule in err.key; the loader locates the first one
+ * the file gives, without reading the message. */
+static void test_error_key(void **state) {
+  (void)state;
+  pneu_params p;
+  pneu_error err;
+  pneu_params_default(&p);
+  p.carriage.mass = -1;
+  assert_int_equal(pneu_params_validate(&p, &err), PNEU_ERANGE);
+  assert_string_equal(err.key, "carriage.mass");
+  pneu_params_default(&p);
+  p.control.x_close = 0.5;
+  assert_int_equal(pneu_params_validate(&p, &err), PNEU_ECONSIST);
+  assert_string_equal(err.key, "control.x_close,cylinder.stroke");
+  pneu_params_default(&p);
+  p.sim.max_steps = 2.5;
+  assert_int_equal(pneu_params_validate(&p, &err), PNEU_ERANGE);
+  assert_string_equal(err.key, "sim.max_steps");
+  assert_int_equal(pneu_params_validate(&p, NULL), PNEU_ERANGE);
+  pneu_params_default(&p);
+  assert_int_equal(pneu_params_validate(&p, &err), PNEU_OK);
+  assert_string_equal(err.key, "");
+  /* the second key of a rule locates it when the first is not in the file */
+  EXPECT("{\"cylinder\":\n {\"stroke\": 0.3}}", PNEU_ECONSIST, "t.json:2:3: control.x_close: ",
+         "must be <= cylinder.stroke");
+  /* a key in the message that is not the rule's does not move the location */
+  EXPECT("{\"_c\": \"cylinder.stroke\", \"control\": {\"x_target\": 0.45}}", PNEU_ECONSIST,
+         "t.json:1:39: control.x_target:");
+  /* loader errors carry their key too */
+  pneu_params_default(&p);
+  assert_int_equal(pneu_params_load_string(&p, "{\"cylinder\": {\"bore\": -1}}", 26, "t", &err),
+                   PNEU_ERANGE);
+  assert_string_equal(err.key, "cylinder.bore");
+  pneu_error_set(&err, PNEU_EIO, "x");
+  assert_string_equal(err.key, "");
+}
+
+/* Issue 11 item 9: long keys are located at their own position. */
+static void test_long_keys(void **state) {
+  (void)state;
+  for (size_t n = 400; n <= 5000; n += 1150) {
+    size_t cap = 2 * n + 200, k;
+    char *t = malloc(cap), *key = malloc(n + 1);
+    assert_non_null(t);
+    assert_non_null(key);
+    memset(key, 'k', n);
+    key[n] = '\0';
+    /* top level, on line 2 */
+    k = (size_t)snprintf(t, cap, "{\"cylinder\": {\"bore\": 0.04},\n  \"%s\": 1}", key);
+    expect_load(t, k, PNEU_EKEY, "t.json:2:3: kkkkkkkk", "... (a key of", "unknown key",
+                (const char *)NULL);
+    /* nested, after a short key, on line 3 */
+    k = (size_t)snprintf(t, cap, "{\"carriage\": {\"mass\": 6,\n\n   \"%s\": 2}}", key);
+    expect_load(t, k, PNEU_EKEY, "t.json:3:4: carriage.kkkk", "unknown key", (const char *)NULL);
+    /* a long key of valid form deeper than a section */
+    k = (size_t)snprintf(t, cap, "{\"valve\": {\"supply\": {\"%s\": 2}}}", key);
+    expect_load(t, k, PNEU_EKEY, "t.json:1:23: valve.supply.kkk", (const char *)NULL);
+    /* a long key as a duplicate */
+    k = (size_t)snprintf(t, cap, "{\"_%s\": 1,\n \"_%s\": 2}", key, key);
+    expect_load(t, k, PNEU_EKEY, "t.json:2:2: duplicate key \"_kkk", "is first given at 1:2",
+                (const char *)NULL);
+    /* --set */
+    k = (size_t)snprintf(t, cap, "%s=1", key);
+    expect_set(t, PNEU_EKEY, "--set kkkk");
+    free(t);
+    free(key);
+  }
+  /* keys with control characters or non-UTF-8 are echoed escaped */
+  EXPECT("{\"cylinder\": {\"bo\\nre\": 1}}", PNEU_EKEY, "t.json:1:15: cylinder.bo\\nre: unknown key");
+  EXPECT("{\"cylinder\": {\"b\\u0001\": 1}}", PNEU_EKEY, "t.json:1:15: cylinder.b\\x01: unknown key");
+}
+
+/* Issue 11 item 12: the parse cost is bounded before jansson sees the text. */
+static void test_parse_bound(void **state) {
+  (void)state;
+  size_t n = 3u << 20; /* 3 MiB of "[]," in a comment: about a million values */
+  char *t = malloc(n + 64);
+  assert_non_null(t);
+  size_t k = (size_t)sprintf(t, "{\"_c\": [\n");
+  while (k + 3 < n) {
+    memcpy(t + k, "[],", 3);
+    k += 3;
+  }
+  k += (size_t)sprintf(t + k, "[]]}");
+  expect_load(t, k, PNEU_ELIMIT, "t.json:2:", "more than 100000 values", (const char *)NULL);
+  /* the same inside a string is text, not values */
+  k = (size_t)sprintf(t, "{\"_c\": \"");
+  while (k + 3 < n) {
+    memcpy(t + k, "[],", 3);
+    k += 3;
+  }
+  k += (size_t)sprintf(t + k, "\"}");
+  expect_load(t, k, PNEU_OK, (const char *)NULL);
+  /* size */
+  memset(t, ' ', n);
+  t[0] = '{';
+  t[n - 1] = '}';
+  char *big = realloc(t, (4u << 20) + 1);
+  assert_non_null(big);
+  memset(big + n, ' ', (4u << 20) - n);
+  big[(4u << 20) - 1] = '}';
+  big[n - 1] = ' ';
+  expect_load(big, 4u << 20, PNEU_ELIMIT, "t.json: larger than 4 MiB", (const char *)NULL);
+  /* depth: 32 levels load (and are reported for what they are), 33 do not */
+  char deep[200];
+  k = (size_t)sprintf(deep, "{\"_c\": ");
+  for (int i = 0; i < 31; ++i) deep[k++] = '[';
+  for (int i = 0; i < 31; ++i) deep[k++] = ']';
+  k += (size_t)sprintf(deep + k, "}");
+  expect_load(deep, k, PNEU_OK, (const char *)NULL);
+  k = (size_t)sprintf(deep, "{\"_c\": ");
+  for (int i = 0; i < 32; ++i) deep[k++] = '{';
+  k += (size_t)sprintf(deep + k, "}");
+  expect_load(deep, k, PNEU_ELIMIT, "t.json:1:39: nested deeper than 32 levels",
+              (const char *)NULL);
+  free(big);
+}
+
+/* Echoed text is one printable line: control characters and invalid UTF-8 escaped. */
+static void test_escape(void **state) {
+  (void)state;
+  char out[64];
+  assert_string_equal(pneu_text_escape("a\nb\tc\rd", 7, out, sizeof out), "a\\nb\\tc\\rd");
+  assert_string_equal(pneu_text_escape("x\001\177y", 4, out, sizeof out), "x\\x01\\x7Fy");
+  assert_string_equal(pneu_text_escape("\xff\xfe ok", 5, out, sizeof out), "\\xFF\\xFE ok");
+  assert_string_equal(pneu_text_escape("m\xc2\xb2 \xd0\xb2", 6, out, sizeof out), "m\xc2\xb2 \xd0\xb2");
+  assert_string_equal(pneu_text_escape("\xc0\xaf", 2, out, sizeof out), "\\xC0\\xAF"); /* overlong */
+  assert_string_equal(pneu_text_escape("\xed\xa0\x80", 3, out, sizeof out), "\\xED\\xA0\\x80");
+  assert_string_equal(pneu_text_escape("\xe2\x82", 2, out, sizeof out), "\\xE2\\x82"); /* cut */
+  assert_string_equal(pneu_text_escape("a\0b", 3, out, sizeof out), "a\\x00b");
+  /* never cut inside an escape or a character */
+  assert_string_equal(pneu_text_escape("ab\n", 3, out, 4), "ab");
+  assert_string_equal(pneu_text_escape("a\xd0\xb2", 3, out, 3), "a");
+  assert_int_equal(pneu_text_is_clean("6 bar", 5), 1);
+  assert_int_equal(pneu_text_is_clean("a\nb", 3), 0);
+  assert_int_equal(pneu_text_is_clean("\xff", 1), 0);
+  /* file names in messages */
+  pneu_params p;
+  pneu_error err;
+  pneu_params_default(&p);
+  assert_int_equal(pneu_params_load_string(&p, "{\"x\": 1}", 8, "a\nb\xff.json", &err), PNEU_EKEY);
+  assert_string_equal(err.message, "a\\nb\\xFF.json:1:2: x: unknown key");
+  assert_int_equal(pneu_params_load_file(&p, "/nonexistent/a\nb.json", &err), PNEU_EIO);
+  assert_string_equal(err.message, "/nonexistent/a\\nb.json: cannot open: No such file or directory");
+  expect_set("cylinder.bore=6 \001m", PNEU_EUNIT, "\\x01m");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_units),
@@ -452,6 +675,12 @@ int main(void) {
       cmocka_unit_test(test_bad_files),
       cmocka_unit_test(test_set),
       cmocka_unit_test(test_write_errors),
+      cmocka_unit_test(test_reciprocal_units),
+      cmocka_unit_test(test_gauge_flag),
+      cmocka_unit_test(test_error_key),
+      cmocka_unit_test(test_long_keys),
+      cmocka_unit_test(test_parse_bound),
+      cmocka_unit_test(test_escape),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -184,6 +184,11 @@ enum {
   PNEU_RANGE_MAX_OPEN = 2u  /**< value must be < max (else <= max) */
 };
 
+/** Parameter flags. */
+enum {
+  PNEU_PARAM_GAUGE_OK = 1u /**< an absolute pressure: "<number> <unit> gauge" adds gas.p_atm */
+};
+
 /** One parameter: everything known about it. */
 typedef struct pneu_param_info {
   const char *key;       /**< dotted key path, e.g. "cylinder.bore" */
@@ -199,6 +204,7 @@ typedef struct pneu_param_info {
   const char *source;    /**< origin of the default: article, listing, corrected, identified, assumed */
   const char *desc;      /**< one-line description */
   const char *const *enum_names; /**< NULL-terminated names for PNEU_PARAM_ENUM, else NULL */
+  unsigned flags;        /**< PNEU_PARAM_* */
 } pneu_param_info;
 
 /** The parameter table and its length. */
@@ -221,7 +227,8 @@ PNEU_API void pneu_param_range_text(const pneu_param_info *info, char *buf, size
 
 /**
  * Check every range and every consistency rule (switch points in order and inside the stroke,
- * static >= kinetic friction, tables increasing, ...). On failure err names the key.
+ * static >= kinetic friction, tables increasing, ...). On failure err's message names the key
+ * and err->key holds it (the first key named, for a rule between two).
  */
 PNEU_API pneu_status pneu_params_validate(const pneu_params *p, pneu_error *err);
 

@@ -29,11 +29,15 @@ static const char *const solver_names[] = {"bdf", "rk45", NULL};
 
 #define OFF(field) offsetof(pneu_params, field)
 #define REAL(key, field, def, lo, hi, fl, unit, sym, eq, src, desc) \
-  {key, PNEU_PARAM_REAL, OFF(field), def, lo, hi, fl, unit, sym, eq, src, desc, NULL}
+  {key, PNEU_PARAM_REAL, OFF(field), def, lo, hi, fl, unit, sym, eq, src, desc, NULL, 0}
+/* An absolute pressure [Pa]: may be given as "<number> <unit> gauge" (p_atm added). */
+#define PABS(key, field, def, lo, hi, fl, sym, eq, src, desc)                                    \
+  {key, PNEU_PARAM_REAL, OFF(field), def, lo, hi, fl, "Pa", sym, eq, src, desc, NULL,           \
+   PNEU_PARAM_GAUGE_OK}
 #define ENUM(key, field, def, names, sym, eq, src, desc) \
-  {key, PNEU_PARAM_ENUM, OFF(field), def, 0, 0, 0, "", sym, eq, src, desc, names}
+  {key, PNEU_PARAM_ENUM, OFF(field), def, 0, 0, 0, "", sym, eq, src, desc, names, 0}
 #define TABLE(key, field, unit, sym, eq, src, desc) \
-  {key, PNEU_PARAM_TABLE, OFF(field), 0, 0, 1, 0, unit, sym, eq, src, desc, NULL}
+  {key, PNEU_PARAM_TABLE, OFF(field), 0, 0, 1, 0, unit, sym, eq, src, desc, NULL, 0}
 
 enum { MINO = PNEU_RANGE_MIN_OPEN, MAXO = PNEU_RANGE_MAX_OPEN, BOTHO = MINO | MAXO };
 
@@ -84,7 +88,7 @@ static const pneu_param_info table[] = {
          "adiabatic exponent"),
     REAL("gas.T_supply", gas.T_supply, 293, 200, 400, 0, "K", "T_м", "(12)", "listing",
          "supply (compressor) air temperature"),
-    REAL("gas.p_supply", gas.p_supply, 6e5, 1.2e5, 2e6, 0, "Pa", "p_м", "(12)", "corrected",
+    PABS("gas.p_supply", gas.p_supply, 6e5, 1.2e5, 2e6, 0, "p_м", "(12)", "corrected",
          "supply pressure, absolute (listing prints 6*10^-5)"),
     REAL("gas.p_atm", gas.p_atm, 101325, 5e4, 1.2e5, 0, "Pa", "p_a", "(13)-(16)", "listing",
          "atmospheric pressure, absolute"),
@@ -208,11 +212,11 @@ static const pneu_param_info table[] = {
           "spool 4 (discrete-proportional drain device)"),
 
     /* initial state */
-    REAL("initial.p1", initial.p1, 101325, 1e4, 2e6, 0, "Pa", "p1(0)", "Fig. 5", "corrected",
+    PABS("initial.p1", initial.p1, 101325, 1e4, 2e6, 0, "p1(0)", "Fig. 5", "corrected",
          "initial chamber 1 pressure, absolute (listing prints 1000000)"),
-    REAL("initial.p2", initial.p2, 101325, 1e4, 2e6, 0, "Pa", "p2(0)", "Fig. 5", "corrected",
+    PABS("initial.p2", initial.p2, 101325, 1e4, 2e6, 0, "p2(0)", "Fig. 5", "corrected",
          "initial chamber 2 pressure, absolute (listing prints 1000000)"),
-    REAL("initial.p_sensor", initial.p_sensor, 101325, 1e4, 2e6, 0, "Pa", "p3(0), p4(0)",
+    PABS("initial.p_sensor", initial.p_sensor, 101325, 1e4, 2e6, 0, "p3(0), p4(0)",
          "Fig. 5", "corrected", "initial jet sensor pressures, absolute"),
 
     /* simulation */
@@ -326,12 +330,22 @@ void pneu_param_range_text(const pneu_param_info *in, char *buf, size_t size) {
            strcmp(in->unit, "1") == 0 ? "(dimensionless)" : in->unit);
 }
 
+/* The error st (already set in err) is about parameter key ("a,b" for a rule between two):
+ * recorded in err->key, so that a loader locates it without reading the message. */
+static pneu_status keyed(pneu_error *err, const char *key, pneu_status st) {
+  pneu_error_set_key(err, key);
+  return st;
+}
+
 static pneu_status order_error(pneu_error *err, const char *a, double va, const char *rel,
                                const char *b, double vb) {
   const pneu_param_info *in = pneu_param_find(a);
   const char *unit = in && strcmp(in->unit, "1") != 0 ? in->unit : "";
-  return pneu_error_set(err, PNEU_ECONSIST, "%s: %g %s must be %s %s (%g %s)", a, va, unit, rel, b,
-                        vb, unit);
+  char keys[PNEU_ERROR_KEY_MAX];
+  snprintf(keys, sizeof keys, "%s,%s", a, b);
+  return keyed(err, keys,
+               pneu_error_set(err, PNEU_ECONSIST, "%s: %g %s must be %s %s (%g %s)", a, va, unit,
+                              rel, b, vb, unit));
 }
 
 /*
@@ -396,27 +410,32 @@ pneu_status pneu_params_validate(const pneu_params *p, pneu_error *err) {
       double v = *(const double *)f;
       if (!pneu_param_in_range(in, v)) {
         pneu_param_range_text(in, range, sizeof range);
-        return pneu_error_set(err, PNEU_ERANGE, "%s: %g is out of range %s", in->key, v, range);
+        return keyed(err, in->key, pneu_error_set(err, PNEU_ERANGE, "%s: %g is out of range %s",
+                                                  in->key, v, range));
       }
     } else if (in->kind == PNEU_PARAM_ENUM) {
       int v = *(const int *)f, count = 0;
       while (in->enum_names[count]) ++count;
       if (v < 0 || v >= count) {
         pneu_param_range_text(in, range, sizeof range);
-        return pneu_error_set(err, PNEU_ERANGE, "%s: %d is not one of %s", in->key, v, range);
+        return keyed(err, in->key, pneu_error_set(err, PNEU_ERANGE, "%s: %d is not one of %s",
+                                                  in->key, v, range));
       }
     } else {
       const pneu_table *t = f;
       if (t->n < 1 || t->n > PNEU_TABLE_MAX)
-        return pneu_error_set(err, PNEU_ERANGE, "%s: %d points, expected 1 to %d", in->key, t->n,
-                              PNEU_TABLE_MAX);
+        return keyed(err, in->key,
+                     pneu_error_set(err, PNEU_ERANGE, "%s: %d points, expected 1 to %d", in->key,
+                                    t->n, PNEU_TABLE_MAX));
       for (int k = 0; k < t->n; ++k) {
         if (!isfinite(t->x[k]) || !isfinite(t->y[k]) || t->y[k] < 0)
-          return pneu_error_set(err, PNEU_ERANGE, "%s: point %d (%g, %g) must be finite, y >= 0",
-                                in->key, k + 1, t->x[k], t->y[k]);
+          return keyed(err, in->key,
+                       pneu_error_set(err, PNEU_ERANGE, "%s: point %d (%g, %g) must be finite, y >= 0",
+                                      in->key, k + 1, t->x[k], t->y[k]));
         if (k > 0 && !(t->x[k] > t->x[k - 1]))
-          return pneu_error_set(err, PNEU_ECONSIST, "%s: x must increase, point %d (%g) <= %g",
-                                in->key, k + 1, t->x[k], t->x[k - 1]);
+          return keyed(err, in->key,
+                       pneu_error_set(err, PNEU_ECONSIST, "%s: x must increase, point %d (%g) <= %g",
+                                      in->key, k + 1, t->x[k], t->x[k - 1]));
       }
     }
   }
@@ -444,18 +463,21 @@ pneu_status pneu_params_validate(const pneu_params *p, pneu_error *err) {
   if (p->sim.dt_out > p->sim.t_end)
     return order_error(err, "sim.dt_out", p->sim.dt_out, "<=", "sim.t_end", p->sim.t_end);
   if (p->sim.max_steps != floor(p->sim.max_steps))
-    return pneu_error_set(err, PNEU_ERANGE, "sim.max_steps: %g is not a whole number of steps",
-                          p->sim.max_steps);
+    return keyed(err, "sim.max_steps",
+                 pneu_error_set(err, PNEU_ERANGE, "sim.max_steps: %g is not a whole number of steps",
+                                p->sim.max_steps));
   if (p->sim.max_rows != floor(p->sim.max_rows))
-    return pneu_error_set(err, PNEU_ERANGE, "sim.max_rows: %g is not a whole number of rows",
-                          p->sim.max_rows);
+    return keyed(err, "sim.max_rows",
+                 pneu_error_set(err, PNEU_ERANGE, "sim.max_rows: %g is not a whole number of rows",
+                                p->sim.max_rows));
   const double rows = floor(p->sim.t_end / p->sim.dt_out) + 1; /* before anything is allocated */
   if (rows > p->sim.max_rows)
-    return pneu_error_set(err, PNEU_ELIMIT,
-                          "sim.dt_out: %g s gives %.*g trace rows over sim.t_end = %g s, more "
-                          "than sim.max_rows = %.0f",
-                          p->sim.dt_out, rows < 1e15 ? 15 : 3, rows, p->sim.t_end,
-                          p->sim.max_rows);
+    return keyed(err, "sim.dt_out,sim.t_end,sim.max_rows",
+                 pneu_error_set(err, PNEU_ELIMIT,
+                                "sim.dt_out: %g s gives %.*g trace rows over sim.t_end = %g s, "
+                                "more than sim.max_rows = %.0f",
+                                p->sim.dt_out, rows < 1e15 ? 15 : 3, rows, p->sim.t_end,
+                                p->sim.max_rows));
   if (p->brake.type == PNEU_BRAKE_SPRING && p->brake.x0 <= p->brake.gap)
     return order_error(err, "brake.x0", p->brake.x0, ">", "brake.gap", p->brake.gap);
   if ((st = physical_consistency(p, err))) return st;

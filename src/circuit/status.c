@@ -1,6 +1,7 @@
 /* Status codes and located error messages (include/pneudrive/status.h). */
 #include <stdarg.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "pneudrive/status.h"
 
@@ -22,13 +23,23 @@ pneu_status pneu_error_set(pneu_error *err, pneu_status code, const char *fmt, .
     vsnprintf(err->message, sizeof err->message, fmt, ap);
     va_end(ap);
     err->code = code;
+    err->key[0] = '\0';
   }
   return code;
+}
+
+void pneu_error_set_key(pneu_error *err, const char *key) {
+  if (!err) return;
+  size_t n = key ? strlen(key) : 0;
+  if (n >= sizeof err->key) n = 0;
+  memcpy(err->key, key ? key : "", n);
+  err->key[n] = '\0';
 }
 
 void pneu_error_clear(pneu_error *err) {
   if (err) {
     err->code = PNEU_OK;
     err->message[0] = '\0';
+    err->key[0] = '\0';
   }
 }

@@ -75,33 +75,6 @@ static pneu_status walk(const pneu_loader *ld, const json_t *obj, const char *pr
 /* ------------------------------------------------------------------------------------------ */
 /* Loading                                                                                     */
 
-/* Earliest parameter key named in msg that is present in the text; 1 if found. */
-static int locate_key_in_message(const pneu_loader *ld, const char *msg, int *line, int *col) {
-  size_t count;
-  const pneu_param_info *tab = pneu_param_table(&count);
-  const char *best = NULL;
-  size_t best_len = 0;
-  for (size_t i = 0; i < count; ++i) {
-    size_t kl = strlen(tab[i].key);
-    for (const char *hit = strstr(msg, tab[i].key); hit; hit = strstr(hit + 1, tab[i].key)) {
-      char before = hit > msg ? hit[-1] : ' ', after = hit[kl];
-      int word = !(before == '.' || before == '_' || (before >= 'a' && before <= 'z') ||
-                   (before >= 'A' && before <= 'Z') || (before >= '0' && before <= '9')) &&
-                 !(after == '.' || after == '_' || (after >= 'a' && after <= 'z') ||
-                   (after >= 'A' && after <= 'Z') || (after >= '0' && after <= '9'));
-      size_t off;
-      if (word && (!best || hit < best || (hit == best && kl > best_len)) &&
-          pneu_json_find(ld->text, ld->len, tab[i].key, &off)) {
-        best = hit;
-        best_len = kl;
-        pneu_json_linecol(ld->text, ld->len, off, line, col);
-        break;
-      }
-    }
-  }
-  return best != NULL;
-}
-
 /* The duplicate key jansson stopped after (at byte `at`), with where it was first given. */
 static pneu_status duplicate_key(const pneu_loader *ld, const json_error_t *je) {
   char body[PNEU_ERROR_MAX], last_e[256], path_e[256];
@@ -216,9 +189,17 @@ pneu_status pneu_params_load_string(pneu_params *p, const char *text, size_t len
   pneu_error_clear(&verr);
   st = pneu_params_validate(&work, &verr);
   if (st != PNEU_OK) {
-    int line = 0, col = 0;
-    if (!locate_key_in_message(&ld, verr.message, &line, &col)) line = 0;
-    return pneu_cfg_emit(&ld, st, line, col, NULL, verr.message);
+    int line = 0, col = 0; /* at the first key the validator names that the file gives */
+    for (char *k = verr.key, *e; *k && line == 0; k = *e ? e + 1 : e) {
+      e = k + strcspn(k, ",");
+      char c = *e;
+      *e = '\0';
+      if (!pneu_json_locate(text, len, k, &line, &col)) line = 0;
+      *e = c;
+    }
+    pneu_cfg_emit(&ld, st, line, col, NULL, verr.message);
+    pneu_error_set_key(err, verr.key);
+    return st;
   }
   *p = work;
   pneu_error_clear(err);

@@ -36,6 +36,7 @@ pneu_status pneu_cfg_emit(const pneu_loader *ld, pneu_status code, int line, int
   pneu_text_escape(body, strlen(body), b, sizeof b);
   if (!ld->name) {
     pneu_error_set(ld->err, code, "--set %s: %s", key ? k : "", b);
+    pneu_error_set_key(ld->err, key);
     return code;
   }
   pneu_text_escape(ld->name, strlen(ld->name), name, sizeof name);
@@ -44,6 +45,7 @@ pneu_status pneu_cfg_emit(const pneu_loader *ld, pneu_status code, int line, int
                    key ? ": " : "", b);
   else
     pneu_error_set(ld->err, code, "%s: %s%s%s", name, key ? k : "", key ? ": " : "", b);
+  pneu_error_set_key(ld->err, key);
   return code;
 }
 

@@ -20,20 +20,6 @@ static void y_range_text(const pneu_param_info *in, char *buf, size_t size) {
            strcmp(in->unit, "1") == 0 ? "(dimensionless)" : in->unit);
 }
 
-static int key_is_relative_pressure(const pneu_param_info *in) {
-  const char *last = strrchr(in->key, '.');
-  last = last ? last + 1 : in->key;
-  if (strcmp(in->key, "gas.p_atm") == 0 || strcmp(in->key, "brake.p_engage") == 0) return 1;
-  if (strncmp(last, "dp", 2) == 0) return 1;
-  if (in->desc && (strstr(in->desc, "gauge") || strstr(in->desc, "difference"))) return 1;
-  return 0;
-}
-
-/* "gauge" is accepted for absolute pressures only (not for p_atm itself nor for differences). */
-static int gauge_allowed(const pneu_param_info *in) {
-  return strcmp(in->unit, "Pa") == 0 && !key_is_relative_pressure(in);
-}
-
 /* A real from a JSON number (SI) or "<number> <unit>" string; `shown` echoes it for messages. */
 static pneu_status get_real(const pneu_loader *ld, const json_t *v, const char *unit, int gauge,
                             const char *at, const char *key, const char *what, double *out,
@@ -63,7 +49,7 @@ static pneu_status get_real(const pneu_loader *ld, const json_t *v, const char *
 static pneu_status apply_real(const pneu_loader *ld, const pneu_param_info *in, const json_t *v) {
   double x;
   char shown[160], range[160];
-  pneu_status st = get_real(ld, v, in->unit, gauge_allowed(in), NULL, in->key, "", &x, shown,
+  pneu_status st = get_real(ld, v, in->unit, (in->flags & PNEU_PARAM_GAUGE_OK) != 0, NULL, in->key, "", &x, shown,
                             sizeof shown);
   if (st != PNEU_OK) return st;
   if (!pneu_param_in_range(in, x)) {
