@@ -43,13 +43,19 @@ static const command commands[] = {
     {"sweep", cli_sweep},
 };
 
+/* One line whatever the message quotes: a file name or option value with a newline, a control
+ * character or bytes that are not UTF-8 is shown escaped (\n, \xNN; pneu_text_escape). The
+ * library's messages are escaped already; escaping again changes nothing. */
 void cli_error(const char *fmt, ...) {
+  char msg[8192], shown[4 * sizeof msg];
   va_list ap;
   va_start(ap, fmt);
-  fputs("pneudrive: ", stderr);
-  vfprintf(stderr, fmt, ap);
-  fputc('\n', stderr);
+  int n = vsnprintf(msg, sizeof msg, fmt, ap);
   va_end(ap);
+  if (n < 0) snprintf(msg, sizeof msg, "(unprintable message)");
+  size_t len = strlen(msg);
+  pneu_text_escape(msg, len, shown, sizeof shown);
+  fprintf(stderr, "pneudrive: %s%s\n", shown, n >= 0 && (size_t)n > len ? "..." : "");
 }
 
 int cli_opt(int argc, char **argv, int *i, const char *name, const char *short_name,

@@ -9,9 +9,10 @@
  *   - a failure has a non-empty one-line message (no control characters) that starts with the
  *     file's path, err.code == status, and leaves the trace empty (no rows, no events);
  *   - a success gives at least one row, every time finite and non-decreasing, events in time
- *     order with phases 1..5 and times that are row times;
- *   - what was read is written back and read again: same rows and events; a second
- *     write -> read cycle is exact (the writer's %.9g is a fixed point of read -> write).
+ *     order with phases 1..5 and times that are row times, no infinite value (NaN only in
+ *     the columns the file lacks; "nan" and "inf" in the file are refused);
+ *   - what was read with every column is written back and read again: same rows and events; a
+ *     second write -> read cycle is exact (the writer's %.9g is a fixed point of read -> write).
  */
 #define _POSIX_C_SOURCE 200809L
 
@@ -125,10 +126,21 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
                tr.rows, tr.nevents);
   } else {
     check_trace(&tr);
-    write_read(&tr, &tr2);
-    check_same(&tr, &tr2, 0, "read -> write -> read");
-    write_read(&tr2, &tr3);
-    check_same(&tr2, &tr3, 1, "second write -> read");
+    /* every value the file gave is finite; the columns it lacks are NaN, and a trace with
+     * those is not written back (the reader refuses a written "nan") */
+    int complete = 1;
+    for (size_t r = 0; r < tr.rows; ++r)
+      for (int c = 0; c < PNEU_COL_COUNT; ++c) {
+        double v = pneu_trace_row(&tr, r)[c];
+        FUZZ_CHECK(!isinf(v), "row %zu column %s: %g accepted", r, pneu_column_name(c), v);
+        if (isnan(v)) complete = 0;
+      }
+    if (complete) {
+      write_read(&tr, &tr2);
+      check_same(&tr, &tr2, 0, "read -> write -> read");
+      write_read(&tr2, &tr3);
+      check_same(&tr2, &tr3, 1, "second write -> read");
+    }
   }
   pneu_trace_free(&tr);
   pneu_trace_free(&tr2);

@@ -62,6 +62,18 @@ pneu_status pneu_fit_load_targets(const char *path, pneu_fit_target *tg, int max
   *count = 0;
   char *text = slurp(path, &len, err);
   if (!text) return PNEU_EIO;
+  size_t big_at = 0; /* jansson's memory grows with the values: bound them first */
+  pneu_json_excess big = pneu_json_bound(text, len, 32, 100000, &big_at);
+  if (big != PNEU_JSON_FITS) {
+    int bl, bc;
+    pneu_json_linecol(text, len, big_at, &bl, &bc);
+    pneu_status bst = pneu_error_set(err, PNEU_ELIMIT, "%s:%d:%d: %s; not a targets file", path,
+                                     bl, bc,
+                                     big == PNEU_JSON_TOO_DEEP ? "nested deeper than 32 levels"
+                                                               : "more than 100000 values");
+    free(text);
+    return bst;
+  }
   json_error_t je;
   json_t *root = json_loadb(text, len, JSON_REJECT_DUPLICATES, &je);
   pneu_status st = PNEU_OK;
@@ -209,6 +221,13 @@ pneu_status pneu_fit_load_trace(const char *path, const char *columns, pneu_fit_
   for (int i = 0; i < header_n; ++i) {
     hidx[i] = pneu_column_find(fields[i]);
     if (hidx[i] == PNEU_COL_TIME) tcol = i;
+    for (int j = 0; j < i && hidx[i] >= 0; ++j) {
+      if (hidx[j] != hidx[i]) continue;
+      st = pneu_error_set(err, PNEU_EPARSE, "%s:%d:%d: column \"%s\" appears twice (first at %d)",
+                          path, lineno, (int)(fields[i] - line) + 1, fields[i],
+                          (int)(fields[j] - line) + 1);
+      goto fail;
+    }
   }
   if (tcol < 0) {
     st = pneu_error_set(err, PNEU_EPARSE, "%s:%d: no time_s column in the header", path, lineno);

@@ -4,7 +4,8 @@
  *
  * The header's names are mapped to columns with pneu_column_find, so files from a version with
  * more or fewer columns still read: unknown names are skipped, missing columns are NaN. The
- * rows are numbers as written by pneu_trace_write_csv (%.9g; "nan" and "inf" are accepted).
+ * rows are finite numbers as written by pneu_trace_write_csv (%.9g); "nan" and "inf" are refused
+ * with their line, column and column name (a plot of them would be meaningless).
  * The events are not in the CSV; they are recovered from the `stage` column (the controller
  * phase, recorded on the row at each event's time): an A command at the first row, then a
  * command wherever the stage rises to 2, 3 or 4 (B, C, D) and the stop where it reaches 5.
@@ -19,9 +20,17 @@
 
 #include "io/csvtok.h"
 #include "io/textfile.h"
+#include "pneudrive/io.h"
 #include "pneudrive/output.h"
 
 #define MAX_FIELDS 256
+
+/* Column (1-based, in UTF-8 characters) of the field at f in line. */
+static int text_column(const char *line, const char *f) {
+  int col = 1;
+  for (const char *c = line; c < f; ++c) col += ((unsigned char)*c & 0xC0) != 0x80;
+  return col;
+}
 
 static void chomp(char *s) {
   size_t n = strlen(s);
@@ -90,7 +99,8 @@ pneu_status pneu_trace_read_csv(pneu_trace *tr, const char *path, pneu_error *er
     map[i] = pneu_column_find(name);
     if (map[i] < 0) continue;
     if (seen[map[i]]) {
-      st = pneu_error_set(err, PNEU_EPARSE, "%s:1: column \"%s\" appears twice", path, name);
+      st = pneu_error_set(err, PNEU_EPARSE, "%s:1:%d: column \"%s\" appears twice", path,
+                          text_column(line, name), name);
       goto done;
     }
     seen[map[i]] = 1;
@@ -131,9 +141,10 @@ pneu_status pneu_trace_read_csv(pneu_trace *tr, const char *path, pneu_error *er
       if (map[i] < 0) continue;
       const char *s = field[i];
       double v;
-      if (!pneu_csv_number(s, &v)) {
-        st = pneu_error_set(err, PNEU_EPARSE, "%s:%ld: column %s: \"%.40s\" is not a number",
-                            path, lineno, pneu_column_name(map[i]), s);
+      if (!pneu_csv_number(s, &v) || !isfinite(v)) {
+        st = pneu_error_set(err, PNEU_EPARSE, "%s:%ld:%d: column %s: \"%.40s\" is not %s", path,
+                            lineno, text_column(line, s), pneu_column_name(map[i]), s,
+                            pneu_csv_number(s, &v) ? "a finite number" : "a number");
         goto done;
       }
       row[map[i]] = v;
@@ -175,9 +186,11 @@ done:
   fclose(f);
   if (st != PNEU_OK) {
     pneu_trace_clear(tr);
-    if (err) /* fields are quoted in messages: keep them one printable line */
-      for (char *c = err->message; *c; ++c)
-        if ((unsigned char)*c < 0x20 || *c == 0x7f) *c = '?';
+    if (err) { /* fields and the path are quoted in messages: keep them one printable line */
+      char shown[PNEU_ERROR_MAX];
+      pneu_text_escape(err->message, strlen(err->message), shown, sizeof shown);
+      memcpy(err->message, shown, sizeof shown);
+    }
   } else {
     pneu_error_clear(err);
   }

@@ -27,7 +27,17 @@
  * make plinit ask on stdin), the file is created before PLplot opens it, data are checked
  * finite. PLplot keeps global state: this is not thread-safe. A private stream (plmkstrm) is
  * used so that a caller's own PLplot stream is left alone.
+ *
+ * PLplot's own output stays to itself: its abort messages go to a buffer (plsError), and its
+ * warnings (plwarn prints them unconditionally) and anything a driver prints go to a scratch
+ * file while plot_render runs (the process's stdout and stderr are redirected around the
+ * PLplot calls and restored); the first line of that text names a failure PLplot did not
+ * report otherwise. Text handed to PLplot (the title) is made valid UTF-8 first: control
+ * characters and bytes that are not UTF-8 shown as \xNN (pneu_text_escape), "#" (PLplot's
+ * escape character) doubled.
  */
+#define _POSIX_C_SOURCE 200809L
+
 #include <ctype.h>
 #include <math.h>
 #include <plplot.h>
@@ -35,8 +45,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "io/outfile.h"
+#include "pneudrive/io.h"
 #include "pneudrive/output.h"
 
 /* ---- PLplot error hooks ------------------------------------------------------------------ */
@@ -62,6 +74,65 @@ static int plot_on_exit(PLCHAR_VECTOR message) {
 }
 
 static void plot_on_abort(PLCHAR_VECTOR message) { keep_message(message); }
+
+/* While PLplot runs: its stdout and stderr into a scratch file (PLplot's text is never shown). */
+typedef struct plot_quiet {
+  FILE *scratch;
+  int saved[2]; /* dup()s of fds 1 and 2, -1 if not redirected */
+} plot_quiet;
+
+static void quiet_begin(plot_quiet *q) {
+  q->saved[0] = q->saved[1] = -1;
+  q->scratch = tmpfile();
+  if (!q->scratch) q->scratch = fopen("/dev/null", "w+");
+  if (!q->scratch) return;
+  fflush(stdout);
+  fflush(stderr);
+  for (int k = 0; k < 2; ++k) {
+    q->saved[k] = dup(k + 1);
+    if (q->saved[k] >= 0 && dup2(fileno(q->scratch), k + 1) < 0) {
+      close(q->saved[k]);
+      q->saved[k] = -1;
+    }
+  }
+}
+
+/* Restore stdout and stderr; the first line of what PLplot printed that says something (not
+ * PLplot's "*** ... ***" banners) into line ("" if none). */
+static void quiet_end(plot_quiet *q, char *line, size_t size) {
+  line[0] = '\0';
+  if (!q->scratch) return;
+  fflush(stdout);
+  fflush(stderr);
+  for (int k = 0; k < 2; ++k) {
+    if (q->saved[k] < 0) continue;
+    dup2(q->saved[k], k + 1);
+    close(q->saved[k]);
+  }
+  char buf[512];
+  rewind(q->scratch);
+  while (fgets(buf, sizeof buf, q->scratch)) {
+    size_t n = strcspn(buf, "\r\n");
+    buf[n] = '\0';
+    if (n == 0 || strncmp(buf, "***", 3) == 0) continue;
+    pneu_text_escape(buf, n, line, size);
+    break;
+  }
+  fclose(q->scratch);
+  q->scratch = NULL;
+}
+
+/* Text for PLplot: valid UTF-8 without control characters, PLplot's escape "#" doubled. */
+static void plot_text(const char *in, char *out, size_t size) {
+  char clean[512];
+  pneu_text_escape(in, strlen(in), clean, sizeof clean);
+  size_t o = 0;
+  for (const char *c = clean; *c && o + 2 < size; ++c) {
+    if (*c == '#') out[o++] = '#';
+    out[o++] = *c;
+  }
+  out[o] = '\0';
+}
 
 /* ---- formats ------------------------------------------------------------------------------ */
 
@@ -367,7 +438,8 @@ static int file_complete(const char *path, pneu_plot_format fmt) {
 typedef struct plot_page {
   pneu_plot_format fmt;
   int w, h;            /* pixels (PNG, SVG) or points (PDF) */
-  const char *title;   /* may be NULL */
+  const char *title;   /* may be NULL; points to title_text */
+  char title_text[1100];
   int background_only; /* draw nothing but the page */
 } plot_page;
 
@@ -386,7 +458,11 @@ static pneu_status plot_page_of(const char *path, const pneu_plot_options *opt, 
   pg->fmt = fmt;
   pg->w = o.width > 0 ? o.width : fmt == PNEU_PLOT_PDF ? 842 : 1600;
   pg->h = o.height > 0 ? o.height : fmt == PNEU_PLOT_PDF ? 595 : 1200;
-  pg->title = o.title;
+  pg->title = NULL;
+  if (o.title) {
+    plot_text(o.title, pg->title_text, sizeof pg->title_text);
+    pg->title = pg->title_text;
+  }
   pg->background_only = o.background_only;
   if (pg->w < 200 || pg->h < 150 || pg->w > 20000 || pg->h > 20000)
     return pneu_error_set(err, PNEU_EINVAL,
@@ -424,6 +500,10 @@ static pneu_status plot_render(const char *path, const plot_page *pg, plot_draw_
   /* PLplot's handlers are global: ours are installed for this call only (NULL restores
    * PLplot's defaults for the caller's own use of PLplot). */
   plot_message[0] = '\0';
+  static char pl_errmsg[512]; /* PLplot's abort message buffer: silences its printing */
+  static PLINT pl_errcode;
+  plot_quiet quiet;
+  quiet_begin(&quiet);
   plsexit(plot_on_exit);
   plsabort(plot_on_abort);
   PLINT old_stream = 0, stream = -1;
@@ -432,9 +512,14 @@ static pneu_status plot_render(const char *path, const plot_page *pg, plot_draw_
   if (stream < 0) {
     plsexit(NULL);
     plsabort(NULL);
+    char said[2];
+    quiet_end(&quiet, said, sizeof said);
     pneu_tmp_abort(&t);
     return pneu_error_set(err, PNEU_EIO, "cannot write plot %s: no free PLplot stream", path);
   }
+  pl_errcode = 0;
+  pl_errmsg[0] = '\0';
+  plsError(&pl_errcode, pl_errmsg);
   plsdev(devices[pg->fmt]);
   plsfnam(t.tmp);
   plspage(0.0, 0.0, pg->w, pg->h, 0, 0);
@@ -457,6 +542,9 @@ static pneu_status plot_render(const char *path, const plot_page *pg, plot_draw_
   plsstrm(old_stream);
   plsexit(NULL);
   plsabort(NULL);
+  char said[256];
+  quiet_end(&quiet, said, sizeof said);
+  if (!plot_message[0] && pl_errcode) keep_message(pl_errmsg[0] ? pl_errmsg : said);
 
   if (plot_message[0] || !file_complete(t.tmp, pg->fmt)) {
     st = pneu_error_set(err, PNEU_EIO, "cannot write plot %s: %s", path,
