@@ -541,6 +541,36 @@ static void test_error_key(void **state) {
   pneu_params_default(&p);
   assert_int_equal(pneu_params_validate(&p, &err), PNEU_OK);
   assert_string_equal(err.key, "");
+  /* every rule names its keys: the message starts with the first of them */
+  static const char *const breaking[][2] = {
+      {"cylinder.x01=1e-12", NULL},
+      {"cylinder.x02=0.0001", NULL},
+      {"carriage.F_static=1", NULL},
+      {"control.x_slow=0.39", NULL},
+      {"control.x_target=0.399", "cylinder.stroke=0.3"},
+      {"gas.p_atm=1.2 bar", "gas.p_supply=1.2 bar"},
+      {"sim.dt_out=1", "sim.t_end=0.5"},
+      {"brake.p_engage=9 bar", NULL},
+      {"control.level=circuit", "control.dp_slow=9 bar"},
+      {"brake.type=spring", "brake.x0=0.0001"},
+      {"carriage.F_ext=1e5", "initial.p1=1 bar"},
+  };
+  for (size_t i = 0; i < sizeof breaking / sizeof breaking[0]; ++i) {
+    pneu_params_default(&p);
+    for (int k = 0; k < 2 && breaking[i][k]; ++k)
+      if (pneu_params_set(&p, breaking[i][k], &err) != PNEU_OK) {
+        print_error("%s\n", err.message);
+        fail();
+      }
+    pneu_status st = pneu_params_validate(&p, &err);
+    size_t first = strcspn(err.key, ",");
+    if (st == PNEU_OK || first == 0 || strncmp(err.message, err.key, first) != 0 ||
+        err.message[first] != ':') {
+      print_error("%s: status %d, key \"%s\", message \"%s\"\n", breaking[i][0], st, err.key,
+                  err.message);
+      fail();
+    }
+  }
   /* the second key of a rule locates it when the first is not in the file */
   EXPECT("{\"cylinder\":\n {\"stroke\": 0.3}}", PNEU_ECONSIST, "t.json:2:3: control.x_close: ",
          "must be <= cylinder.stroke");

@@ -350,7 +350,8 @@ static pneu_status order_error(pneu_error *err, const char *a, double va, const 
 
 /*
  * Parameter combinations that cannot be physical (issue 11); each message starts with the key
- * it is located at. docs/model.md, "Physical domain", gives the reasons.
+ * it is about, and err->key lists the keys involved (the loader locates the first the file
+ * gives). docs/model.md, "Physical domain", gives the reasons.
  */
 static pneu_status physical_consistency(const pneu_params *p, pneu_error *err) {
   /* dead lengths: the ports and end cushions of a real cylinder leave a dead volume of several
@@ -361,40 +362,46 @@ static pneu_status physical_consistency(const pneu_params *p, pneu_error *err) {
   const double dead[2] = {p->cylinder.x01, p->cylinder.x02};
   for (int i = 0; i < 2; ++i)
     if (dead[i] < x0_min)
-      return pneu_error_set(err, PNEU_ECONSIST,
-                            "%s: %g m is below the smallest dead length, %g %% of cylinder.bore "
-                            "(%g m); a real cylinder's ports and cushions leave more",
-                            dead_key[i], dead[i], 100 * PNEU_DEAD_LENGTH_MIN_BORE, x0_min);
+      return keyed(err, i == 0 ? "cylinder.x01,cylinder.bore" : "cylinder.x02,cylinder.bore",
+                   pneu_error_set(err, PNEU_ECONSIST,
+                                  "%s: %g m is below the smallest dead length, %g %% of "
+                                  "cylinder.bore (%g m); a real cylinder's ports and cushions "
+                                  "leave more",
+                                  dead_key[i], dead[i], 100 * PNEU_DEAD_LENGTH_MIN_BORE, x0_min));
   /* the carriage resting on the low stop at the start (as pneu_circuit_initial places it) must
    * not press the stop spring beyond the dead length: chamber 1 would start with no volume */
   const double S = PI * D * D / 4;
   const double F0 = S * (p->initial.p1 - p->initial.p2) - p->carriage.F_ext;
   if (p->carriage.x_init == 0.0 && F0 < 0.0 && -F0 / p->carriage.stop_stiffness >= p->cylinder.x01)
-    return pneu_error_set(err, PNEU_ECONSIST,
+    return keyed(err, "carriage.F_ext,carriage.stop_stiffness,cylinder.x01,initial.p1,initial.p2",
+                 pneu_error_set(err, PNEU_ECONSIST,
                           "carriage.F_ext: %g N presses the carriage at rest %g m into the low end "
                           "stop (net force %g N on carriage.stop_stiffness %g N/m), beyond the dead "
                           "length cylinder.x01 (%g m): chamber 1 would start with no volume",
                           p->carriage.F_ext, -F0 / p->carriage.stop_stiffness, -F0,
-                          p->carriage.stop_stiffness, p->cylinder.x01);
+                          p->carriage.stop_stiffness, p->cylinder.x01));
   /* thresholds on pressures that stay between p_a and p_м (every source is the supply, every
    * sink the atmosphere) must lie inside that span, or they never fire */
   const double span = p->gas.p_supply - p->gas.p_atm;
   if (p->brake.type == PNEU_BRAKE_PRESSURE && p->brake.p_engage >= span)
-    return pneu_error_set(err, PNEU_ECONSIST,
+    return keyed(err, "brake.p_engage,gas.p_supply,gas.p_atm",
+                 pneu_error_set(err, PNEU_ECONSIST,
                           "brake.p_engage: %g Pa must be < gas.p_supply - gas.p_atm (%g Pa): the "
                           "gauge brake pressure P5 - p_a never reaches it, the brake never engages",
-                          p->brake.p_engage, span);
+                          p->brake.p_engage, span));
   if (p->control.level == PNEU_LEVEL_CIRCUIT) {
     if (p->control.dp_slow >= span)
-      return pneu_error_set(err, PNEU_ECONSIST,
+      return keyed(err, "control.dp_slow,gas.p_supply,gas.p_atm",
+                   pneu_error_set(err, PNEU_ECONSIST,
                             "control.dp_slow: %g Pa must be < gas.p_supply - gas.p_atm (%g Pa): "
                             "the jet sensor signal P3 - P4 never reaches it",
-                            p->control.dp_slow, span);
+                            p->control.dp_slow, span));
     if (p->control.dp_brake >= span)
-      return pneu_error_set(err, PNEU_ECONSIST,
+      return keyed(err, "control.dp_brake,gas.p_supply,gas.p_atm",
+                   pneu_error_set(err, PNEU_ECONSIST,
                             "control.dp_brake: %g Pa must be < gas.p_supply - gas.p_atm (%g Pa): "
                             "the jet sensor signal P4 - p_a never reaches it",
-                            p->control.dp_brake, span);
+                            p->control.dp_brake, span));
   }
   return PNEU_OK;
 }
