@@ -20,6 +20,7 @@ static const char usage[] =
     "  tune CONFIG     switching points for the shortest cycle at the required accuracy\n"
     "  sweep CONFIG    one cycle at every point of a parameter grid, in parallel, as CSV\n"
     "  bench CONFIG... time cycles and measure accuracy against a tight reference\n"
+    "  convert OLD -o NEW  rewrite a parameter file with its netlist written out\n"
     "\n"
     "  pneudrive <command> --help   shows the options of a command, with an example\n"
     "  pneudrive --version          prints the version\n"
@@ -41,6 +42,7 @@ static const command commands[] = {
     {"fit", cli_fit},
     {"tune", cli_tune},
     {"sweep", cli_sweep},
+    {"convert", cli_convert},
 };
 
 /* One line whatever the message quotes: a file name or option value with a newline, a control

@@ -61,6 +61,16 @@ PNEU_API char *pneu_text_escape(const char *in, size_t len, char *out, size_t si
 /** 1 if the len bytes at `in` are valid UTF-8 without control characters (need no escape). */
 PNEU_API int pneu_text_is_clean(const char *in, size_t len);
 
+/**
+ * Rewrite the parameter file `path` in the current form to `out`: a file without a "netlist"
+ * section gets the reference netlist of its control.level written out (what the engine builds
+ * for it, docs/extending.md), everything else is kept as written (values, units, comments,
+ * order). The file is loaded and validated first (located errors). *converted (may be NULL) is
+ * set to 1 if a netlist section was added, 0 if the file already had one.
+ */
+PNEU_API pneu_status pneu_params_convert(const char *path, FILE *out, int *converted,
+                                         pneu_error *err);
+
 /** Write p as a complete JSON parameter file (SI numbers, enum names). */
 PNEU_API pneu_status pneu_params_write_json(const pneu_params *p, FILE *f, pneu_error *err);
 

@@ -85,6 +85,15 @@ typedef struct pneu_brake_params {
   double p_engage;      /**< [Pa] gauge pressure P5 - p_a above which α = 1 (pressure type) */
 } pneu_brake_params;
 
+/** A throttle with a check valve (ДР1/ДР2, Fig. 2): metered flow through the throttle both
+ * ways, plus nearly free flow through the check valve from port b to port a once
+ * p_b - p_a exceeds the cracking pressure (an event-located switch, src/circuit/checkvalve.c). */
+typedef struct pneu_check_throttle {
+  pneu_restriction throttle; /**< the metering throttle, a <-> b */
+  pneu_restriction check;    /**< the check valve when open, b -> a only */
+  double p_crack;            /**< [Pa] cracking pressure difference p_b - p_a */
+} pneu_check_throttle;
+
 /** Restrictions of the circuit (eqs. 12-16). Each is a pneu_restriction at an opening u. */
 typedef struct pneu_valve_params {
   pneu_restriction supply;     /**< Р2 port supply -> chamber 1 (f1, ξ1) */
@@ -97,6 +106,14 @@ typedef struct pneu_valve_params {
   pneu_restriction brake_fill; /**< Р3 port supply -> P5 */
   pneu_restriction brake_vent; /**< Р3 port P5 -> atmosphere (muffler) */
   pneu_restriction pilot;      /**< pilot solenoid port supply <-> P_y (circuit level) */
+  pneu_restriction muffler1;   /**< muffler Г1, an exhaust to atmosphere (netlist only) */
+  pneu_restriction muffler2;   /**< muffler Г2 */
+  pneu_restriction muffler3;   /**< muffler Г3 */
+  pneu_restriction muffler4;   /**< muffler Г4 */
+  pneu_check_throttle dr1;     /**< throttle with check valve ДР1 (netlist only) */
+  pneu_check_throttle dr2;     /**< throttle with check valve ДР2 (netlist only) */
+  double exhaust_volume;       /**< [m³] volume of a distributor's exhaust port ahead of its
+                                    muffler (netlist chambers) */
   pneu_table nozzle1_area;     /**< [m²] area of nozzle 1 exhaust as a function of x, f4(x) */
   pneu_table nozzle2_area;     /**< [m²] area of nozzle 2 exhaust as a function of x, f6(x) */
 } pneu_valve_params;
@@ -158,6 +175,31 @@ typedef struct pneu_sim_params {
                         against it before a run, and a trace that reaches it ends the run */
 } pneu_sim_params;
 
+/** Maximum number of components of a netlist given in a parameter file. */
+#define PNEU_NETLIST_MAX 40
+/** Size of a netlist name field, including the NUL. */
+#define PNEU_NETLIST_NAME 24
+
+/** One component of a netlist section (see docs/extending.md). Strings, "" when not given. */
+typedef struct pneu_component_def {
+  char name[PNEU_NETLIST_NAME]; /**< unique name, e.g. "P1", "supply", "dr2" */
+  char type[16];                /**< "chamber", "restriction", "muffler", "check_throttle" */
+  char a[PNEU_NETLIST_NAME];    /**< restriction: chamber or reservoir its port a is joined to */
+  char b[PNEU_NETLIST_NAME];    /**< restriction: chamber or reservoir its port b is joined to */
+  char open[32];                /**< restriction: opening source, e.g. "R2.supply" ("": open) */
+  char volume[40];              /**< chamber: volume law ("cylinder.side1", ...) or the key of
+                                     a volume parameter ("brake.volume") */
+  char params[40];              /**< restriction: its parameter group ("": "valve.NAME") */
+  int line, col;                /**< where the component is given in its file (0: nowhere) */
+  int port_line[3], port_col[3];/**< where a, b, open (restriction) or volume (chamber) are */
+} pneu_component_def;
+
+/** The components of the gas network and how they are joined (file section "netlist"). */
+typedef struct pneu_netlist_def {
+  int n; /**< number of components; 0: the reference netlist of control.level */
+  pneu_component_def c[PNEU_NETLIST_MAX];
+} pneu_netlist_def;
+
 /** All parameters of one drive. */
 typedef struct pneu_params {
   pneu_gas gas;
@@ -169,6 +211,7 @@ typedef struct pneu_params {
   pneu_control_params control;
   pneu_initial_params initial;
   pneu_sim_params sim;
+  pneu_netlist_def netlist; /**< the gas network (n = 0: the reference one of control.level) */
 } pneu_params;
 
 /** Kind of a parameter table entry. */

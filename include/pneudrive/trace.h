@@ -71,7 +71,8 @@ typedef enum pneu_event_kind {
   PNEU_EVENT_FRICTION = 2,/**< carriage stick/slip transition */
   PNEU_EVENT_STOP = 3,    /**< carriage end-stop contact began or ended */
   PNEU_EVENT_SPOOL = 4,   /**< a spool or brake piston reached or left a stop, stuck or slipped */
-  PNEU_EVENT_STOPPED = 5  /**< carriage at rest with the brake engaged: the cycle's end */
+  PNEU_EVENT_STOPPED = 5, /**< carriage at rest with the brake engaged: the cycle's end */
+  PNEU_EVENT_VALVE = 6    /**< a check valve (netlist component) opened or closed */
 } pneu_event_kind;
 
 /** One located event. */

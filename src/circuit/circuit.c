@@ -47,94 +47,10 @@ static int add_state(pneu_circuit *c, const char *name, const char *unit, double
   return i;
 }
 
-#define OFF(field) offsetof(pneu_params, field)
-
-/* The reference drive's gas network (Fig. 2-3): the two reservoirs, chambers P1-P5 (and P_y at
- * the circuit level), and the restrictions between them, eqs. (10)-(16). The edge order is the
- * order of the flow sums (net inflows), kept as it was written before the netlist. */
-static void build_net(pneu_circuit *c) {
-  const pneu_params *p = &c->p;
-  const pneu_layout *L = &c->L;
-  pneu_net *n = &c->net;
-  const int circuit = p->control.level == PNEU_LEVEL_CIRCUIT;
-  const int spring = p->brake.type == PNEU_BRAKE_SPRING;
-  memset(n, 0, sizeof *n);
-  const int Pm = pneu_net_add_reservoir(n, "Pm", p->gas.p_supply, p->gas.T_supply, 1.0);
-  const int Pa = pneu_net_add_reservoir(n, "Pa", p->gas.p_atm, p->gas.T_supply, c->sig_atm);
-  /* eqs. (10)-(11): W1 = S (x + x01), W2 = S (L - x + x02) */
-  const int P1 = pneu_net_add_chamber(n, &(pneu_chamber_def){
-      .name = "P1", .law = PNEU_VOL_SIDE_LO, .area = c->S, .x0 = p->cylinder.x01, .ix = L->x,
-      .iv = L->v, .ip = L->p1});
-  const int P2 = pneu_net_add_chamber(n, &(pneu_chamber_def){
-      .name = "P2", .law = PNEU_VOL_SIDE_HI, .area = c->S, .x0 = p->cylinder.x02,
-      .length = p->cylinder.stroke, .ix = L->x, .iv = L->v, .ip = L->p2});
-  /* eqs. (14)-(15): the jet sensor lines W3, W4 = L_тр π d²/4 */
-  const int P3 = pneu_net_add_chamber(n, &(pneu_chamber_def){
-      .name = "P3", .law = PNEU_VOL_FIXED,
-      .W0 = p->sensor.line_length * PI * p->sensor.line_d1 * p->sensor.line_d1 / 4, .ix = -1,
-      .iv = -1, .ip = L->p3});
-  const int P4 = pneu_net_add_chamber(n, &(pneu_chamber_def){
-      .name = "P4", .law = PNEU_VOL_FIXED,
-      .W0 = p->sensor.line_length * PI * p->sensor.line_d2 * p->sensor.line_d2 / 4, .ix = -1,
-      .iv = -1, .ip = L->p4});
-  /* eq. (16) with eqs. (2)-(3): W5 = volume (+ 2 S_т x_т with the two spring-applied pistons) */
-  const int P5 = pneu_net_add_chamber(n, &(pneu_chamber_def){
-      .name = "P5", .law = spring ? PNEU_VOL_PLUNGER : PNEU_VOL_FIXED, .W0 = p->brake.volume,
-      .area = spring ? 2.0 * c->St : 0.0, .ix = spring ? L->xt : -1, .iv = spring ? L->vt : -1,
-      .ip = L->p5});
-  const int Py = circuit ? pneu_net_add_chamber(n, &(pneu_chamber_def){
-      .name = "Py", .law = PNEU_VOL_FIXED, .W0 = p->sensor.pilot_volume, .ix = -1, .iv = -1,
-      .ip = L->py}) : -1;
-  c->node_p1 = P1;
-  c->node_p2 = P2;
-
-  /* opening sources: the spools of Р1, Р2, Р3 and spool 4 (circuit), or the PLC (program) */
-  pneu_opening_src sup, df, ds, f1, f2, bv;
-  if (circuit) {
-    const pneu_factor u0 = pneu_factor_spool(L->xs[0], p->control.spool1.stroke, 0);
-    const pneu_factor u1 = pneu_factor_spool(L->xs[1], p->control.spool2.stroke, 0);
-    sup = ds = pneu_open1(u1);
-    /* drain bypass: through Р2 (spool 2) and not closed by spool 4, u1·(1 - u3) */
-    df = pneu_open2(u1, pneu_factor_spool(L->xs[3], p->control.spool4.stroke, 1));
-    f1 = f2 = pneu_open1(u0);
-    bv = pneu_open1(pneu_factor_spool(L->xs[2], p->control.spool3.stroke, 0));
-  } else {
-    sup = pneu_open1(pneu_factor_plc(PNEU_PLC_OUT_SUPPLY, 0));
-    df = pneu_open2(pneu_factor_plc(PNEU_PLC_OUT_DRAIN_FAST, 0),
-                    pneu_factor_plc(PNEU_PLC_OUT_DRAIN, 0));
-    ds = pneu_open1(pneu_factor_plc(PNEU_PLC_OUT_DRAIN, 0));
-    f1 = pneu_open1(pneu_factor_plc(PNEU_PLC_OUT_SENSOR, 0));
-    f2 = pneu_open1(pneu_factor_plc(PNEU_PLC_OUT_FEED2, 0));
-    bv = pneu_open1(pneu_factor_plc(PNEU_PLC_OUT_BRAKE, 0));
-  }
-  /* pressure-applied: braking fills P5; spring-applied: braking vents P5 */
-  pneu_opening_src bfill = bv, bvent = bv;
-  if (spring) bfill.f[0].invert = 1;
-  else bvent.f[0].invert = 1;
-  const pneu_opening_src n1 = pneu_open1(
-      pneu_factor_table(OFF(valve.nozzle1_area), L->x, pneu_area_of_diameter(p->valve.nozzle1.d)));
-  const pneu_opening_src n2 = pneu_open1(
-      pneu_factor_table(OFF(valve.nozzle2_area), L->x, pneu_area_of_diameter(p->valve.nozzle2.d)));
-  const pneu_edge_def edges[] = {
-      {"supply", OFF(valve.supply), Pm, P1, sup, {"R2", NULL}},         /* Р2: supply -> chamber 1 */
-      {"feed1", OFF(valve.feed1), P1, P3, f1, {"R1", NULL}},            /* jet sensor feed f3 */
-      {"feed2", OFF(valve.feed2), P1, P4, f2, {circuit ? "R1" : "PLC", NULL}},            /* jet sensor feed f5 */
-      {"nozzle1", OFF(valve.nozzle1), P3, Pa, n1, {"SA", NULL}},        /* nozzle f4(x) */
-      {"nozzle2", OFF(valve.nozzle2), P4, Pa, n2, {"SA", NULL}},        /* nozzle f6(x) */
-      {"drain_fast", OFF(valve.drain_fast), P2, Pa, df, {"R2", circuit ? "spool4" : NULL}},  /* ДР drain path */
-      {"drain_slow", OFF(valve.drain_slow), P2, Pa, ds, {"R2", NULL}},  /* ДР throttle */
-      {"brake_fill", OFF(valve.brake_fill), Pm, P5, bfill, {"R3", NULL}}, /* Р3 */
-      {"brake_vent", OFF(valve.brake_vent), P5, Pa, bvent, {"R3", NULL}},
-  };
-  for (size_t i = 0; i < sizeof edges / sizeof edges[0]; ++i) (void)pneu_net_add_edge(n, &edges[i]);
-  if (Py >= 0) { /* the pilot solenoid of Р3, eq. (19) */
-    const pneu_factor brake = pneu_factor_plc(PNEU_PLC_OUT_BRAKE, 0);
-    const pneu_factor release = pneu_factor_plc(PNEU_PLC_OUT_BRAKE, 1);
-    (void)pneu_net_add_edge(n, &(pneu_edge_def){"pilot_fill", OFF(valve.pilot), Pm, Py,
-                                                pneu_open1(brake), {"PLC", NULL}});
-    (void)pneu_net_add_edge(n, &(pneu_edge_def){"pilot_vent", OFF(valve.pilot), Py, Pa,
-                                                pneu_open1(release), {"PLC", NULL}});
-  }
+int pneu_circuit_pressure_state(const pneu_circuit *c, const char *name) {
+  for (int i = 0; i < PNEU_NET_MAX_CHAMBERS; ++i)
+    if (c->state_buf[i][0][0] && strcmp(c->state_buf[i][1], name) == 0) return c->state_ip[i];
+  return -1;
 }
 
 void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
@@ -151,15 +67,29 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
    * at a few cm/s and its accuracy is sub-millimetre (bench: accuracy vs SciPy LSODA) */
   L->x = add_state(c, "x", "m", 0.1 * p->cylinder.stroke);
   L->v = add_state(c, "v", "m/s", 0.1);
-  L->p1 = add_state(c, "p1", "Pa", pm);
-  L->p2 = add_state(c, "p2", "Pa", pm);
-  L->p3 = add_state(c, "p3", "Pa", pm);
-  L->p4 = add_state(c, "p4", "Pa", pm);
-  L->p5 = add_state(c, "p5", "Pa", pm);
+  /* the chambers' pressures, in the order of the netlist; the reference netlist is kept in the
+   * circuit's parameters so that every name lives as long as the circuit */
+  if (c->p.netlist.n == 0) pneu_netlist_reference(p->control.level, &c->p.netlist);
+  int nch = 0;
+  for (int i = 0; i < c->p.netlist.n && nch < PNEU_NET_MAX_CHAMBERS; ++i) {
+    const pneu_component_def *cd = &c->p.netlist.c[i];
+    if (strcmp(cd->type, "chamber") != 0) continue;
+    char *sn = c->state_buf[nch][0];
+    snprintf(sn, sizeof c->state_buf[0][0], "p%s", cd->name[0] == 'P' ? cd->name + 1 : cd->name);
+    for (char *q = sn; *q; ++q)
+      if (*q >= 'A' && *q <= 'Z') *q = (char)(*q - 'A' + 'a');
+    snprintf(c->state_buf[nch][1], sizeof c->state_buf[0][1], "%s", cd->name);
+    c->state_ip[nch++] = add_state(c, sn, "Pa", pm);
+  }
+  L->p1 = pneu_circuit_pressure_state(c, "P1");
+  L->p2 = pneu_circuit_pressure_state(c, "P2");
+  L->p3 = pneu_circuit_pressure_state(c, "P3");
+  L->p4 = pneu_circuit_pressure_state(c, "P4");
+  L->p5 = pneu_circuit_pressure_state(c, "P5");
   if (circuit) {
     static const char *xs_names[4] = {"xs1", "xs2", "xs3", "xs4"};
     static const char *vs_names[4] = {"vs1", "vs2", "vs3", "vs4"};
-    L->py = add_state(c, "py", "Pa", pm);
+    L->py = pneu_circuit_pressure_state(c, "Py");
     for (int i = 0; i < 4; ++i) {
       const pneu_spool_params *s = spool_params(p, i);
       L->xs[i] = add_state(c, xs_names[i], "m", s->stroke);
@@ -182,7 +112,9 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   c->St = PI * p->brake.bore * p->brake.bore / 4;
   c->T_atm_ad = pneu_gas_temperature(&p->gas, p->gas.p_atm);
   c->sig_atm = pow(p->gas.p_atm / p->gas.p_supply, (p->gas.k - 1.0) / (2.0 * p->gas.k));
-  build_net(c);
+  pneu_net_build(c);
+  c->node_p1 = pneu_net_find_node(&c->net, "P1");
+  c->node_p2 = pneu_net_find_node(&c->net, "P2");
   if (p->gas.thermal == PNEU_THERMAL_ENERGY) { /* temperatures are states, after all others */
     static const char *T_names[6] = {"T1", "T2", "T3", "T4", "T5", "Ty"};
     int k = 0;
@@ -218,6 +150,8 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     c->root_spool = n;
     n += 8;
   }
+  for (int k = 0; k < c->net.nedges; ++k) /* switched edges: check valves */
+    c->root_edge[k] = c->net.edge[k].ops->indicator ? n++ : -1;
   c->nroots = n;
 }
 
@@ -353,8 +287,7 @@ static void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e) {
     const pneu_edge *ed = &n->edge[k];
     const int a = ed->a, b = ed->b;
     e->o[k] = pneu_circuit_opening(c, y, k);
-    const double G = pneu_flow_sigma(pneu_net_restriction(&c->p, ed), gas, e->o[k].u, e->p[a],
-                                     e->T[a], e->sig[a], e->p[b], e->T[b], e->sig[b]);
+    const double G = ed->ops->flow(c, ed, k, e);
     e->G[k] = G;
     e->net[a] -= G;
     e->net[b] += G;
@@ -419,6 +352,11 @@ static pneu_plc_inputs plc_inputs(const pneu_circuit *c, const double *y) {
                            .dd_brake = y[L->p4] - c->p.gas.p_atm};
 }
 
+static double node_pressure(const pneu_circuit *c, const double *y, int i) {
+  const pneu_node *nd = &c->net.node[i];
+  return nd->kind == PNEU_NODE_CHAMBER ? y[nd->ch.ip] : nd->p;
+}
+
 static void roots_eval(const pneu_circuit *c, const double *y, const pneu_eval *e, double *g) {
   const pneu_layout *L = &c->L;
   const double x = y[L->x], v = y[L->v];
@@ -436,6 +374,12 @@ static void roots_eval(const pneu_circuit *c, const double *y, const pneu_eval *
     for (int i = 0; i < 4; ++i)
       pneu_body_roots(&c->spool[i], c->m.spool[i], y[L->xs[i]], y[L->vs[i]], e->F_spool[i], 0.0,
                       g + c->root_spool + 2 * i);
+  for (int k = 0; k < c->net.nedges; ++k)
+    if (c->root_edge[k] >= 0) {
+      const pneu_edge *ed = &c->net.edge[k];
+      g[c->root_edge[k]] = ed->ops->indicator(c, ed, node_pressure(c, y, ed->a),
+                                              node_pressure(c, y, ed->b));
+    }
 }
 
 void pneu_circuit_roots(const pneu_circuit *c, double t, const double *y, double *g) {
@@ -547,6 +491,20 @@ static int update_switches(pneu_circuit *c, double t, const double *y, const dou
     c->m.alpha = alpha;
     n = push_event(ev, n, t, y, c, PNEU_EVENT_BRAKE, alpha ? "brake engaged" : "brake released");
     *changed = 1;
+  }
+  /* switched edges (check valves): open while their indicator is positive */
+  for (int k = 0; k < c->net.nedges; ++k) {
+    const int r = c->root_edge[k];
+    if (r < 0) continue;
+    const int open = follow_sign(g[r], rootsfound ? rootsfound[r] : 0, c->m.edge[k]);
+    if (open != c->m.edge[k]) {
+      char what[64];
+      c->m.edge[k] = open;
+      snprintf(what, sizeof what, "%s: check valve %s", c->net.edge[k].name,
+               open ? "opened" : "closed");
+      n = push_event(ev, n, t, y, c, PNEU_EVENT_VALVE, what);
+      *changed = 1;
+    }
   }
   return n;
 }

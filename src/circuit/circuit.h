@@ -20,12 +20,15 @@
 #include "control/plc.h"
 #include "circuit/netlist.h"
 #include "mech/body.h"
+#include "pneudrive/gas.h"
 #include "pneudrive/params.h"
 #include "pneudrive/trace.h"
 
-/* x, v, p1..p5 (7) + py (1) + four spools (8) + brake piston (2) + six temperatures (6) */
-#define PNEU_MAX_STATES 24
-#define PNEU_MAX_ROOTS 24
+/* x, v (2) + PNEU_NET_MAX_CHAMBERS pressures and temperatures (32) + four spools (8) + brake
+ * piston (2); the indicators: carriage (4), PLC (3), brake (2), spools (8), one per switched
+ * edge (at most PNEU_NET_MAX_EDGES) */
+#define PNEU_MAX_STATES 48
+#define PNEU_MAX_ROOTS 56
 #define PNEU_MAX_EVENTS_PER_STEP 16
 
 /** Indices of the states in y; -1 where the state does not exist at this level. */
@@ -43,6 +46,7 @@ typedef struct pneu_modes {
   int alpha;        /* brake engaged, eq. (1) */
   int piston;       /* brake piston body mode (spring-applied) */
   int spool[4];     /* spool body modes (circuit level) */
+  int edge[PNEU_NET_MAX_EDGES]; /* switched edges (check valves): 1 open, 0 closed */
   int stopped;      /* carriage at rest braked */
   pneu_plc plc;
 } pneu_modes;
@@ -89,6 +93,9 @@ typedef struct pneu_circuit {
   const char *state_unit[PNEU_MAX_STATES];
   int nroots;
   int root_plc, root_contact, root_alpha, root_piston, root_spool; /* first index, -1 if none */
+  int root_edge[PNEU_NET_MAX_EDGES]; /* indicator of a switched edge, -1 if none */
+  char state_buf[PNEU_NET_MAX_CHAMBERS][2][PNEU_NETLIST_NAME + 1]; /* state, chamber names */
+  int state_ip[PNEU_NET_MAX_CHAMBERS]; /* their pressure states */
 } pneu_circuit;
 
 /** Derive constants and the layout from validated parameters. */
@@ -123,6 +130,17 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
 
 /** Shared evaluation. */
 void pneu_circuit_eval(const pneu_circuit *c, const double *y, pneu_eval *e);
+
+/** ∂G/∂y of a flow G from port a to port b with partials f at opening o, into the net-inflow
+ * gradients ga (-G) and gb (+G); either NULL for a reservoir (jacobian.c). */
+void pneu_edge_add_flow_grad(double *ga, double *gb, const pneu_flow_d *f, const pneu_opening *o,
+                             pneu_jport a, pneu_jport b);
+
+/** The state index of the pressure of chamber `name` (allocated by pneu_circuit_init). */
+int pneu_circuit_pressure_state(const pneu_circuit *c, const char *name);
+
+/** Build the circuit's gas network from its netlist (netbuild.c). */
+void pneu_net_build(pneu_circuit *c);
 
 /** Opening of edge k at y: from the PLC commands (program level) or the spools (circuit level),
  * the jet nozzles from their area tables (pneu_circuit_eval stores them in pneu_eval.o). */

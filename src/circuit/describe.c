@@ -162,7 +162,7 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
   int edge_comp[PNEU_NET_MAX_EDGES];
   for (int e = 0; e < net->nedges; ++e) {
     const pneu_edge *ed = &net->edge[e];
-    const int k = add_comp(nl, "restriction", ed->name, label_of(ed->name));
+    const int k = add_comp(nl, ed->type ? ed->type : "restriction", ed->name, label_of(ed->name));
     edge_comp[e] = k;
     restriction_values(nl, k, pneu_net_restriction(p, ed));
     join(nl, k, "a", node_comp[ed->a], "gas", GAS);

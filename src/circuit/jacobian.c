@@ -19,11 +19,7 @@
 
 #include "mech/body.h"
 
-/* A port of a restriction: a state pressure (index, T, dT/dp) or a fixed reservoir (index -1). */
-typedef struct port {
-  int i;
-  double p, T, dT;
-} port;
+typedef pneu_jport port;
 
 /* ∂G/∂y_i = d of a flow G out of chamber a into chamber b: into their net-inflow gradients ga
  * (-d) and gb (+d), either NULL for a reservoir; i < 0: no state. */
@@ -33,13 +29,11 @@ static void add_grad(double *ga, double *gb, int i, double d) {
   if (gb) gb[i] += d;
 }
 
-/* The flow G from port a to port b through r at opening o, evaluated once for both chambers. */
-static void add_flow(double *ga, double *gb, const pneu_restriction *r, const pneu_gas *gas,
-                     const pneu_opening *o, port a, port b) {
-  const pneu_flow_d f = pneu_flow_partials(r, gas, o->u, a.p, a.T, b.p, b.T);
-  add_grad(ga, gb, a.i, f.dpa + f.dTa * a.dT);
-  add_grad(ga, gb, b.i, f.dpb + f.dTb * b.dT);
-  for (int k = 0; k < 2; ++k) add_grad(ga, gb, o->j[k], f.du * o->d[k]);
+void pneu_edge_add_flow_grad(double *ga, double *gb, const pneu_flow_d *f, const pneu_opening *o,
+                             pneu_jport a, pneu_jport b) {
+  add_grad(ga, gb, a.i, f->dpa + f->dTa * a.dT);
+  add_grad(ga, gb, b.i, f->dpb + f->dTb * b.dT);
+  for (int k = 0; k < 2; ++k) add_grad(ga, gb, o->j[k], f->du * o->d[k]);
 }
 
 /* Row of a chamber: ṗ = n·(R·T·G - p·V̇)/V, G = net inflow (value Gnet, gradient gG). */
@@ -91,7 +85,7 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
     const pneu_edge *ed = &net->edge[k];
     double *ga = net->node[ed->a].kind == PNEU_NODE_CHAMBER ? g[ed->a] : NULL;
     double *gb = net->node[ed->b].kind == PNEU_NODE_CHAMBER ? g[ed->b] : NULL;
-    add_flow(ga, gb, pneu_net_restriction(p, ed), gas, &e.o[k], P[ed->a], P[ed->b]);
+    ed->ops->grad(c, ed, k, &e, P[ed->a], P[ed->b], ga, gb);
   }
   /* chamber rows; a moving wall adds ∂ṗ/∂W·∂W/∂x and ∂ṗ/∂V̇·∂V̇/∂v (eqs. 10-11, 16) */
   for (int i = 0; i < net->nnodes; ++i) {

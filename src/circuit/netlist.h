@@ -25,9 +25,42 @@
 #include <stddef.h>
 
 #include "pneudrive/params.h"
+#include "pneudrive/status.h"
 
-#define PNEU_NET_MAX_NODES 16
-#define PNEU_NET_MAX_EDGES 24
+#define PNEU_NET_MAX_CHAMBERS 16
+#define PNEU_NET_MAX_NODES (PNEU_NET_MAX_CHAMBERS + 2)
+#define PNEU_NET_MAX_EDGES 32
+
+struct pneu_circuit;
+struct pneu_eval;
+struct pneu_edge_def;
+
+/** A port of an edge for the Jacobian: a chamber's pressure state (index i, p, T, dT/dp) or a
+ * reservoir (i = -1). */
+typedef struct pneu_jport {
+  int i;
+  double p, T, dT;
+} pneu_jport;
+
+/** What a restriction-like component type computes (one source file per type: restriction.c,
+ * checkvalve.c). k is the edge's id, e the evaluation at y (node states, openings). */
+typedef struct pneu_edge_ops {
+  /** [kg/s] mass flow from port a to port b. */
+  double (*flow)(const struct pneu_circuit *c, const struct pneu_edge_def *ed, int k,
+                 const struct pneu_eval *e);
+  /** Add ∂G/∂y to the net-inflow gradients of the chambers at a (-) and b (+); ga or gb is
+   * NULL for a reservoir. */
+  void (*grad)(const struct pneu_circuit *c, const struct pneu_edge_def *ed, int k,
+               const struct pneu_eval *e, pneu_jport pa, pneu_jport pb, double *ga, double *gb);
+  /** Event indicator of the component's switch (NULL: none), from the pressures of its ports;
+   * its mode is pneu_modes.edge[k] (0 closed, 1 open: follows the indicator's sign). */
+  double (*indicator)(const struct pneu_circuit *c, const struct pneu_edge_def *ed, double pa,
+                      double pb);
+} pneu_edge_ops;
+
+extern const pneu_edge_ops pneu_restriction_ops;   /* restriction.c */
+extern const pneu_edge_ops pneu_check_throttle_ops; /* checkvalve.c */
+
 
 typedef enum pneu_node_kind { PNEU_NODE_RESERVOIR = 0, PNEU_NODE_CHAMBER = 1 } pneu_node_kind;
 
@@ -88,7 +121,10 @@ typedef struct pneu_chamber_def {
 /** Definition of a restriction between nodes a and b. */
 typedef struct pneu_edge_def {
   const char *name;      /* component name, e.g. "supply" */
-  size_t restriction_off; /* offsetof(pneu_params, the pneu_restriction of the parameter table) */
+  const char *type;      /* component type, e.g. "restriction", "check_throttle" */
+  const pneu_edge_ops *ops; /* its flow, partials and indicator */
+  size_t restriction_off; /* offsetof(pneu_params, the component's parameter group): a
+                            pneu_restriction, or a type's struct starting with one */
   int a, b;              /* node ids: the flow G > 0 goes from a to b */
   pneu_opening_src open; /* opening source */
   const char *via[2];    /* names of the components that set the opening (distributor, spool,
@@ -111,6 +147,15 @@ typedef struct pneu_net {
   pneu_node node[PNEU_NET_MAX_NODES];
   pneu_edge edge[PNEU_NET_MAX_EDGES];
 } pneu_net;
+
+/** Fill out with the reference netlist of a model level (netbuild.c). */
+void pneu_netlist_reference(int level, pneu_netlist_def *out);
+
+/** Check a netlist against the parameter table and the level: names, types, ports, volumes,
+ * parameter groups, opening sources. On failure *bad is the component's index (-1: none) and
+ * *bad_port the port (0 a, 1 b, 2 open or volume, -1 the component). */
+pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, pneu_error *err,
+                               int *bad, int *bad_port);
 
 /** Add a reservoir; returns its node id (-1 if full). */
 int pneu_net_add_reservoir(pneu_net *n, const char *name, double p, double T, double sig);

@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "pneudrive/params.h"
+#include "circuit/netlist.h"
 
 #define PI 3.14159265358979323846
 #define PNEU_DEAD_LENGTH_MIN_BORE 0.01 /* cylinder.x01, x02 >= 1 % of the bore */
@@ -172,6 +173,28 @@ static const pneu_param_info table[] = {
                 "Р3 port brake channel P5 → atmosphere"),
     RESTRICTION("pilot", valve.pilot, 0.002, "", "assumed", 65, "", "assumed",
                 "pilot solenoid port supply ↔ pilot channel P_y"),
+    RESTRICTION("muffler1", valve.muffler1, 0.008, "", "assumed", 20, "", "assumed",
+                "muffler Г1 (exhaust → atmosphere, netlist only)"),
+    RESTRICTION("muffler2", valve.muffler2, 0.008, "", "assumed", 20, "", "assumed",
+                "muffler Г2 (exhaust → atmosphere, netlist only)"),
+    RESTRICTION("muffler3", valve.muffler3, 0.008, "", "assumed", 20, "", "assumed",
+                "muffler Г3 (exhaust → atmosphere, netlist only)"),
+    RESTRICTION("muffler4", valve.muffler4, 0.008, "", "assumed", 20, "", "assumed",
+                "muffler Г4 (exhaust → atmosphere, netlist only)"),
+    RESTRICTION("dr1.throttle", valve.dr1.throttle, 0.0004, "", "assumed", 100, "", "assumed",
+                "metering throttle of ДР1 (both ways)"),
+    RESTRICTION("dr1.check", valve.dr1.check, 0.004, "", "assumed", 10, "", "assumed",
+                "check valve of ДР1 when open (port b → port a)"),
+    REAL("valve.dr1.p_crack", valve.dr1.p_crack, 2e4, 0, 1e6, MINO, "Pa", "", "Fig. 2",
+         "assumed", "cracking pressure difference p_b - p_a of the check valve of ДР1"),
+    RESTRICTION("dr2.throttle", valve.dr2.throttle, 0.0004, "", "assumed", 100, "", "assumed",
+                "metering throttle of ДР2 (both ways)"),
+    RESTRICTION("dr2.check", valve.dr2.check, 0.004, "", "assumed", 10, "", "assumed",
+                "check valve of ДР2 when open (port b → port a)"),
+    REAL("valve.dr2.p_crack", valve.dr2.p_crack, 2e4, 0, 1e6, MINO, "Pa", "", "Fig. 2",
+         "assumed", "cracking pressure difference p_b - p_a of the check valve of ДР2"),
+    REAL("valve.exhaust_volume", valve.exhaust_volume, 2e-6, 0, 0.1, MINO, "m^3", "", "",
+         "assumed", "volume of a distributor's exhaust port ahead of its muffler (netlist)"),
     TABLE("valve.nozzle1_area", valve.nozzle1_area, "m^2", "f4(x)", "(14)", "assumed",
           "nozzle 1 exhaust area vs carriage position, [[x, area], ...]"),
     TABLE("valve.nozzle2_area", valve.nozzle2_area, "m^2", "f6(x)", "(15)", "assumed",
@@ -489,5 +512,6 @@ pneu_status pneu_params_validate(const pneu_params *p, pneu_error *err) {
     return order_error(err, "brake.x0", p->brake.x0, ">", "brake.gap", p->brake.gap);
   if ((st = physical_consistency(p, err))) return st;
   pneu_error_clear(err);
+  if (p->netlist.n > 0) return pneu_netlist_check(p, &p->netlist, err, NULL, NULL);
   return PNEU_OK;
 }

@@ -61,4 +61,19 @@ void pneu_cfg_suggest(const char *key, char *buf, size_t size);
 /* The error for the unknown key `key` (a member name) at key path `path`. */
 pneu_status pneu_cfg_unknown_key(const pneu_loader *ld, const char *path, const char *key);
 
+/* Read the "netlist" section (config_netlist.c) into ld->p->netlist. */
+pneu_status pneu_cfg_netlist(const pneu_loader *ld, const json_t *v);
+
+/* Check ld->p's netlist (pneu_netlist_check), the error located at the component and port. */
+pneu_status pneu_cfg_netlist_check(const pneu_loader *ld);
+
+/* Read the "netlist" section (config_netlist.c) into ld->p->netlist. */
+pneu_status pneu_cfg_netlist(const pneu_loader *ld, const json_t *v);
+
+/* Check ld->p's netlist (pneu_netlist_check), the error located at the component and port. */
+pneu_status pneu_cfg_netlist_check(const pneu_loader *ld);
+
+/* The netlist as a JSON array of component objects (config_netlist.c); NULL if out of memory. */
+json_t *pneu_cfg_netlist_json(const pneu_netlist_def *d);
+
 #endif

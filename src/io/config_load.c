@@ -50,6 +50,8 @@ static pneu_status walk(const pneu_loader *ld, const json_t *obj, const char *pr
     pneu_status st = PNEU_OK;
     if (in) {
       st = pneu_cfg_apply(ld, in, v);
+    } else if (!*prefix && strcmp(k, "netlist") == 0) {
+      st = pneu_cfg_netlist(ld, v);
     } else if (*k && !strchr(k, '.') && pneu_cfg_is_section(path)) {
       if (!json_is_object(v))
         st = pneu_cfg_fail(ld, PNEU_ETYPE, NULL, path,
@@ -185,6 +187,8 @@ pneu_status pneu_params_load_string(pneu_params *p, const char *text, size_t len
   json_decref(root);
   if (st != PNEU_OK) return st;
 
+  st = pneu_cfg_netlist_check(&ld);
+  if (st != PNEU_OK) return st;
   pneu_error verr;
   pneu_error_clear(&verr);
   st = pneu_params_validate(&work, &verr);

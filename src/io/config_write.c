@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "pneudrive/io.h"
+#include "io/config.h"
 #include "io/jsonpos.h"
 
 #define KEY_CAP 512
@@ -154,6 +155,11 @@ pneu_status pneu_params_write_json(const pneu_params *p, FILE *f, pneu_error *er
     return pneu_error_set(err, PNEU_ENOMEM, "write parameters: out of memory");
   }
   pneu_status st = build_tree(p, root, err);
+  if (st == PNEU_OK && p->netlist.n > 0) { /* the file's own netlist, kept */
+    json_t *net = pneu_cfg_netlist_json(&p->netlist);
+    if (!net || json_object_set_new(root, "netlist", net) != 0)
+      st = pneu_error_set(err, PNEU_ENOMEM, "write parameters: out of memory");
+  }
   if (st == PNEU_OK) {
     errno = 0;
     if (put_value(f, root, 0) < 0 || fputc('\n', f) == EOF || fflush(f) != 0 || ferror(f)) {

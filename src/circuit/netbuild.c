@@ -1,0 +1,349 @@
+/*
+ * From a netlist (a list of component definitions: the parameter file's "netlist" section, or
+ * the reference netlist of control.level) to the engine's gas network (netlist.h): the
+ * component type table, the opening sources (the distributors' port maps), the checks of a
+ * netlist (located by the loader), and the build.
+ *
+ * A component type is one table entry here plus, for a restriction-like type, one source file
+ * with its edge operations (restriction.c, checkvalve.c); see docs/extending.md.
+ *
+ * The reference netlists reproduce the drive of Fig. 2-3 as it was hard-wired before the
+ * netlist engine, in the same state and flow-sum order (tests/test_golden.c holds them to it):
+ *   chambers P1, P2 (cylinder sides, eqs. 10-11), P3, P4 (jet sensor lines, eqs. 14-15),
+ *   P5 (control channel and brake chambers, eq. 16), Py (pilot channel, circuit level, eq. 19);
+ *   restrictions supply, feed1, feed2, nozzle1, nozzle2, drain_fast, drain_slow, brake_fill,
+ *   brake_vent (and pilot_fill, pilot_vent at the circuit level), eqs. (12)-(16).
+ */
+#include <stddef.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "circuit/circuit.h"
+
+#define PI 3.14159265358979323846
+
+/* ---- component types ---------------------------------------------------------------------- */
+
+typedef enum { KIND_CHAMBER, KIND_EDGE } comp_kind;
+
+typedef struct comp_type {
+  const char *name;
+  comp_kind kind;
+  const pneu_edge_ops *ops; /* edges: how the flow, its partials and indicators are computed */
+  size_t params_size;       /* edges: sizeof the parameter group (a check against the table) */
+} comp_type;
+
+static const comp_type *find_type(const char *name) {
+  static comp_type types[] = {
+      {"chamber", KIND_CHAMBER, NULL, 0},
+      {"restriction", KIND_EDGE, &pneu_restriction_ops, sizeof(pneu_restriction)},
+      {"muffler", KIND_EDGE, &pneu_restriction_ops, sizeof(pneu_restriction)},
+      {"check_throttle", KIND_EDGE, &pneu_check_throttle_ops, sizeof(pneu_check_throttle)},
+  };
+  for (size_t i = 0; i < sizeof types / sizeof types[0]; ++i)
+    if (strcmp(types[i].name, name) == 0) return &types[i];
+  return NULL;
+}
+
+/* Offset of a parameter group ("valve.supply") inside pneu_params: the first key of the group
+ * in the table ("valve.supply.law", the law comes first in a restriction and a throttle's
+ * throttle). Returns 1 if found. */
+static int group_offset(const char *group, const comp_type *t, size_t *off) {
+  char key[96];
+  snprintf(key, sizeof key, "%s.%s", group,
+           t->ops == &pneu_check_throttle_ops ? "throttle.law" : "law");
+  const pneu_param_info *in = pneu_param_find(key);
+  if (!in) return 0;
+  *off = in->offset; /* law is the first field of pneu_restriction and of pneu_check_throttle */
+  return 1;
+}
+
+/* ---- volume laws -------------------------------------------------------------------------- */
+
+/* Fill a chamber's volume law from its netlist name; 1 if known. ix, iv, iT: the states. */
+static int volume_law(const pneu_params *p, const pneu_layout *L, const char *vol,
+                      pneu_chamber_def *ch) {
+  const double S = PI * p->cylinder.bore * p->cylinder.bore / 4;
+  const double St = PI * p->brake.bore * p->brake.bore / 4;
+  ch->ix = ch->iv = -1;
+  if (strcmp(vol, "cylinder.side1") == 0) { /* eq. (10): W1 = S (x + x01) */
+    *ch = (pneu_chamber_def){.law = PNEU_VOL_SIDE_LO, .area = S, .x0 = p->cylinder.x01,
+                             .ix = L->x, .iv = L->v};
+  } else if (strcmp(vol, "cylinder.side2") == 0) { /* eq. (11): W2 = S (L - x + x02) */
+    *ch = (pneu_chamber_def){.law = PNEU_VOL_SIDE_HI, .area = S, .x0 = p->cylinder.x02,
+                             .length = p->cylinder.stroke, .ix = L->x, .iv = L->v};
+  } else if (strcmp(vol, "sensor.line1") == 0 || strcmp(vol, "sensor.line2") == 0) {
+    const double d = vol[11] == '1' ? p->sensor.line_d1 : p->sensor.line_d2; /* eqs. (14)-(15) */
+    *ch = (pneu_chamber_def){.law = PNEU_VOL_FIXED, .W0 = p->sensor.line_length * PI * d * d / 4,
+                             .ix = -1, .iv = -1};
+  } else if (strcmp(vol, "brake.channel") == 0) { /* eq. (16), with eqs. (2)-(3) */
+    const int spring = p->brake.type == PNEU_BRAKE_SPRING;
+    *ch = (pneu_chamber_def){.law = spring ? PNEU_VOL_PLUNGER : PNEU_VOL_FIXED,
+                             .W0 = p->brake.volume, .area = spring ? 2.0 * St : 0.0,
+                             .ix = spring ? L->xt : -1, .iv = spring ? L->vt : -1};
+  } else { /* the key of a volume parameter of the table */
+    const pneu_param_info *in = pneu_param_find(vol);
+    if (!in || in->kind != PNEU_PARAM_REAL || strcmp(in->unit, "m^3") != 0) return 0;
+    const double W = *(const double *)(const void *)((const char *)p + in->offset);
+    *ch = (pneu_chamber_def){.law = PNEU_VOL_FIXED, .W0 = W, .ix = -1, .iv = -1};
+  }
+  return 1;
+}
+
+/* ---- opening sources: the distributors' port maps ------------------------------------------ */
+
+/* The opening source called name for a restriction r at offset r_off (the jet nozzles' tables
+ * are over their restriction's nominal area); via: the components that set it. 1 if known. */
+static int open_source(const pneu_params *p, const pneu_layout *L, const char *name,
+                       size_t r_off, pneu_opening_src *o, const char *via[2]) {
+  const int circuit = p->control.level == PNEU_LEVEL_CIRCUIT;
+  const int spring = p->brake.type == PNEU_BRAKE_SPRING;
+  const pneu_restriction *r = (const pneu_restriction *)(const void *)((const char *)p + r_off);
+  via[0] = via[1] = NULL;
+  const pneu_factor s1 = pneu_factor_spool(L->xs[0], p->control.spool1.stroke, 0);
+  const pneu_factor s2 = pneu_factor_spool(L->xs[1], p->control.spool2.stroke, 0);
+  const pneu_factor s3 = pneu_factor_spool(L->xs[2], p->control.spool3.stroke, 0);
+  const pneu_factor s4 = pneu_factor_spool(L->xs[3], p->control.spool4.stroke, 1);
+  if (!*name || strcmp(name, "open") == 0) {
+    *o = pneu_open1((pneu_factor){.kind = PNEU_SIG_ONE, .ix = -1});
+  } else if (strcmp(name, "shut") == 0) {
+    *o = pneu_open_shut();
+  } else if (strcmp(name, "R1.feed") == 0) { /* Р1: jet sensor supply, eq. (17) */
+    *o = pneu_open1(circuit ? s1 : pneu_factor_plc(PNEU_PLC_OUT_SENSOR, 0));
+    via[0] = "R1";
+  } else if (strcmp(name, "R1.feed2") == 0) { /* the listing's f5 opens at B */
+    *o = pneu_open1(circuit ? s1 : pneu_factor_plc(PNEU_PLC_OUT_FEED2, 0));
+    via[0] = circuit ? "R1" : "PLC";
+  } else if (strcmp(name, "R2.supply") == 0 || strcmp(name, "R2.drain") == 0) { /* eq. (18) */
+    const int sup = name[3] == 's';
+    *o = pneu_open1(circuit ? s2
+                            : pneu_factor_plc(sup ? PNEU_PLC_OUT_SUPPLY : PNEU_PLC_OUT_DRAIN, 0));
+    via[0] = "R2";
+  } else if (strcmp(name, "R2.drain_fast") == 0) {
+    /* drain bypass: through Р2 (spool 2) and not closed by spool 4, u2·(1 - u4), eq. (20) */
+    *o = circuit ? pneu_open2(s2, s4)
+                 : pneu_open2(pneu_factor_plc(PNEU_PLC_OUT_DRAIN_FAST, 0),
+                              pneu_factor_plc(PNEU_PLC_OUT_DRAIN, 0));
+    via[0] = "R2";
+    via[1] = circuit ? "spool4" : NULL;
+  } else if (strcmp(name, "R3.fill") == 0 || strcmp(name, "R3.vent") == 0) { /* eq. (19) */
+    /* pressure-applied: braking fills P5; spring-applied: braking vents P5 */
+    const int vent = name[3] == 'v';
+    *o = pneu_open1(circuit ? s3 : pneu_factor_plc(PNEU_PLC_OUT_BRAKE, 0));
+    o->f[0].invert = spring ? !vent : vent;
+    via[0] = "R3";
+  } else if (strcmp(name, "SA.nozzle1") == 0 || strcmp(name, "SA.nozzle2") == 0) {
+    const size_t t = name[9] == '1' ? offsetof(pneu_params, valve.nozzle1_area)
+                                    : offsetof(pneu_params, valve.nozzle2_area);
+    *o = pneu_open1(pneu_factor_table(t, L->x, pneu_area_of_diameter(r->d))); /* eqs. (14)-(15) */
+    via[0] = "SA";
+  } else if (strcmp(name, "PLC.pilot") == 0 || strcmp(name, "PLC.pilot_release") == 0) {
+    *o = pneu_open1(pneu_factor_plc(PNEU_PLC_OUT_BRAKE, name[9] == '_'));
+    via[0] = "PLC";
+  } else {
+    return 0;
+  }
+  return 1;
+}
+
+static const char *const open_source_names =
+    "open, shut, R1.feed, R1.feed2, R2.supply, R2.drain, R2.drain_fast, R3.fill, R3.vent, "
+    "SA.nozzle1, SA.nozzle2, PLC.pilot, PLC.pilot_release";
+
+/* ---- the reference netlists ---------------------------------------------------------------- */
+
+static pneu_component_def chamber(const char *name, const char *vol) {
+  pneu_component_def d;
+  memset(&d, 0, sizeof d);
+  snprintf(d.name, sizeof d.name, "%s", name);
+  snprintf(d.type, sizeof d.type, "chamber");
+  snprintf(d.volume, sizeof d.volume, "%s", vol);
+  return d;
+}
+
+static pneu_component_def restriction(const char *name, const char *a, const char *b,
+                                      const char *open, const char *params) {
+  pneu_component_def d;
+  memset(&d, 0, sizeof d);
+  snprintf(d.name, sizeof d.name, "%s", name);
+  snprintf(d.type, sizeof d.type, "restriction");
+  snprintf(d.a, sizeof d.a, "%s", a);
+  snprintf(d.b, sizeof d.b, "%s", b);
+  snprintf(d.open, sizeof d.open, "%s", open);
+  snprintf(d.params, sizeof d.params, "%s", params);
+  return d;
+}
+
+void pneu_netlist_reference(int level, pneu_netlist_def *out) {
+  memset(out, 0, sizeof *out);
+  const int circuit = level == PNEU_LEVEL_CIRCUIT;
+  pneu_component_def *c = out->c;
+  int n = 0;
+  c[n++] = chamber("P1", "cylinder.side1");
+  c[n++] = chamber("P2", "cylinder.side2");
+  c[n++] = chamber("P3", "sensor.line1");
+  c[n++] = chamber("P4", "sensor.line2");
+  c[n++] = chamber("P5", "brake.channel");
+  if (circuit) c[n++] = chamber("Py", "sensor.pilot_volume");
+  c[n++] = restriction("supply", "Pm", "P1", "R2.supply", "");
+  c[n++] = restriction("feed1", "P1", "P3", "R1.feed", "");
+  c[n++] = restriction("feed2", "P1", "P4", "R1.feed2", "");
+  c[n++] = restriction("nozzle1", "P3", "Pa", "SA.nozzle1", "");
+  c[n++] = restriction("nozzle2", "P4", "Pa", "SA.nozzle2", "");
+  c[n++] = restriction("drain_fast", "P2", "Pa", "R2.drain_fast", "");
+  c[n++] = restriction("drain_slow", "P2", "Pa", "R2.drain", "");
+  c[n++] = restriction("brake_fill", "Pm", "P5", "R3.fill", "");
+  c[n++] = restriction("brake_vent", "P5", "Pa", "R3.vent", "");
+  if (circuit) {
+    c[n++] = restriction("pilot_fill", "Pm", "Py", "PLC.pilot", "valve.pilot");
+    c[n++] = restriction("pilot_vent", "Py", "Pa", "PLC.pilot_release", "valve.pilot");
+  }
+  out->n = n;
+}
+
+/* ---- checks -------------------------------------------------------------------------------- */
+
+static int find_name(const pneu_netlist_def *d, const char *name) {
+  for (int i = 0; i < d->n; ++i)
+    if (strcmp(d->c[i].name, name) == 0) return i;
+  return -1;
+}
+
+static int is_reservoir(const char *name) {
+  return strcmp(name, "Pm") == 0 || strcmp(name, "Pa") == 0;
+}
+
+/* The chambers the bodies and the PLC read by name (the carriage's two sides, the brake
+ * channel, the jet sensor's lines and the pilot channel). */
+static const char *required_chamber(const pneu_params *p, int k) {
+  static const char *always[] = {"P1", "P2", "P5"};
+  static const char *circuit[] = {"P1", "P2", "P5", "P3", "P4", "Py"};
+  const int n = p->control.level == PNEU_LEVEL_CIRCUIT ? 6 : 3;
+  if (k >= n) return NULL;
+  return p->control.level == PNEU_LEVEL_CIRCUIT ? circuit[k] : always[k];
+}
+
+#define FAIL(port_, ...)                                                                     \
+  do {                                                                                      \
+    if (bad) *bad = i;                                                                      \
+    if (bad_port) *bad_port = (port_);                                                      \
+    return pneu_error_set(err, PNEU_ECONSIST, __VA_ARGS__);                                 \
+  } while (0)
+
+pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, pneu_error *err,
+                               int *bad, int *bad_port) {
+  if (bad) *bad = -1;
+  if (bad_port) *bad_port = -1;
+  pneu_layout L;
+  memset(&L, 0, sizeof L);
+  int i = -1;
+  if (d->n > PNEU_NETLIST_MAX) FAIL(-1, "netlist: %d components, at most %d", d->n, PNEU_NETLIST_MAX);
+  for (i = 0; i < d->n; ++i) {
+    const pneu_component_def *c = &d->c[i];
+    if (!c->name[0]) FAIL(-1, "netlist: component %d: no name", i + 1);
+    if (is_reservoir(c->name))
+      FAIL(-1, "netlist.%s: the name of a reservoir (Pm supply, Pa atmosphere)", c->name);
+    const int first = find_name(d, c->name);
+    if (first != i)
+      FAIL(-1, "netlist.%s: duplicate name (component %d has it too)", c->name, first + 1);
+    const comp_type *t = find_type(c->type);
+    if (!t)
+      FAIL(-1, "netlist.%s: unknown component type \"%s\" (known: chamber, restriction, muffler, "
+           "check_throttle)", c->name, c->type);
+    if (t->kind == KIND_CHAMBER) {
+      if (!c->volume[0]) FAIL(2, "netlist.%s: chamber without a volume", c->name);
+      pneu_chamber_def ch;
+      if (!volume_law(p, &L, c->volume, &ch))
+        FAIL(2, "netlist.%s.volume: unknown volume \"%s\" (cylinder.side1, cylinder.side2, "
+             "sensor.line1, sensor.line2, brake.channel, or a volume parameter in m^3)",
+             c->name, c->volume);
+      continue;
+    }
+    const char *ports[2] = {c->a, c->b};
+    for (int k = 0; k < 2; ++k) {
+      const char *pn = k ? "b" : "a";
+      if (!ports[k][0]) FAIL(k, "netlist.%s.%s: port joined to nothing", c->name, pn);
+      if (is_reservoir(ports[k])) continue;
+      const int j = find_name(d, ports[k]);
+      if (j < 0)
+        FAIL(k, "netlist.%s.%s: joined to \"%s\", which is not a component (nor Pm, Pa)",
+             c->name, pn, ports[k]);
+      const comp_type *tj = find_type(d->c[j].type);
+      if (!tj || tj->kind != KIND_CHAMBER)
+        FAIL(k, "netlist.%s.%s: joined to \"%s\", a %s: a gas port takes a chamber or a "
+             "reservoir", c->name, pn, ports[k], d->c[j].type);
+    }
+    if (strcmp(c->a, c->b) == 0)
+      FAIL(1, "netlist.%s: joins \"%s\" to itself", c->name, c->a);
+    char group[64];
+    snprintf(group, sizeof group, "%s", c->params[0] ? c->params : "");
+    if (!group[0]) snprintf(group, sizeof group, "valve.%s", c->name);
+    size_t off;
+    if (!group_offset(group, t, &off))
+      FAIL(-1, "netlist.%s: no parameters %s.* for a %s in the parameter table", c->name, group,
+           c->type);
+    pneu_opening_src o;
+    const char *via[2];
+    if (!open_source(p, &L, c->open, off, &o, via))
+      FAIL(2, "netlist.%s.open: no opening source \"%s\" (known: %s)", c->name, c->open,
+           open_source_names);
+  }
+  int nch = 0, ned = 0;
+  for (i = 0; i < d->n; ++i) {
+    if (find_type(d->c[i].type)->kind == KIND_CHAMBER) ++nch;
+    else ++ned;
+    if (nch > PNEU_NET_MAX_CHAMBERS)
+      FAIL(-1, "netlist.%s: more than %d chambers", d->c[i].name, PNEU_NET_MAX_CHAMBERS);
+    if (ned > PNEU_NET_MAX_EDGES)
+      FAIL(-1, "netlist.%s: more than %d restrictions", d->c[i].name, PNEU_NET_MAX_EDGES);
+  }
+  for (int k = 0; required_chamber(p, k); ++k) {
+    const char *name = required_chamber(p, k);
+    const int j = find_name(d, name);
+    i = -1;
+    if (j < 0 || strcmp(d->c[j].type, "chamber") != 0)
+      FAIL(-1, "netlist: no chamber %s (the carriage, brake, spools and PLC of the %s level "
+           "read it)", name, p->control.level == PNEU_LEVEL_CIRCUIT ? "circuit" : "program");
+  }
+  return PNEU_OK;
+}
+
+/* ---- build --------------------------------------------------------------------------------- */
+
+void pneu_net_build(pneu_circuit *c) {
+  const pneu_params *p = &c->p;
+  pneu_net *n = &c->net;
+  const pneu_netlist_def *d = &p->netlist; /* the reference one if the file gave none */
+  memset(n, 0, sizeof *n);
+  (void)pneu_net_add_reservoir(n, "Pm", p->gas.p_supply, p->gas.T_supply, 1.0);
+  (void)pneu_net_add_reservoir(n, "Pa", p->gas.p_atm, p->gas.T_supply, c->sig_atm);
+  for (int i = 0; i < d->n; ++i) {
+    const pneu_component_def *cd = &d->c[i];
+    if (strcmp(cd->type, "chamber") != 0) continue;
+    pneu_chamber_def ch;
+    if (!volume_law(p, &c->L, cd->volume, &ch)) continue; /* checked by validation */
+    ch.name = cd->name;
+    ch.ip = pneu_circuit_pressure_state(c, cd->name);
+    (void)pneu_net_add_chamber(n, &ch);
+  }
+  for (int i = 0; i < d->n; ++i) {
+    const pneu_component_def *cd = &d->c[i];
+    const comp_type *t = find_type(cd->type);
+    if (!t || t->kind != KIND_EDGE) continue;
+    char group[64];
+    snprintf(group, sizeof group, "%s", cd->params[0] ? cd->params : "");
+    if (!group[0]) snprintf(group, sizeof group, "valve.%s", cd->name);
+    pneu_edge_def e;
+    memset(&e, 0, sizeof e);
+    e.name = cd->name;
+    e.ops = t->ops;
+    e.type = t->name;
+    if (!group_offset(group, t, &e.restriction_off)) continue;
+    e.a = pneu_net_find_node(n, cd->a);
+    e.b = pneu_net_find_node(n, cd->b);
+    if (e.a < 0 || e.b < 0) continue;
+    const size_t r_off = e.restriction_off; /* a throttle's metering part comes first */
+    if (!open_source(p, &c->L, cd->open, r_off, &e.open, e.via)) continue;
+    (void)pneu_net_add_edge(n, &e);
+  }
+}

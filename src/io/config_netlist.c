@@ -1,0 +1,251 @@
+/*
+ * The "netlist" section of a parameter file (docs/extending.md): the components of the gas
+ * network and how their ports are joined, by name. An array of objects, one per component:
+ *   {"name": "P1", "type": "chamber", "volume": "cylinder.side1"}
+ *   {"name": "supply", "type": "restriction", "a": "Pm", "b": "P1", "open": "R2.supply"}
+ *   {"name": "dr2", "type": "check_throttle", "a": "P2", "b": "E2"}
+ * Members: name, type (chamber, restriction, muffler, check_throttle); a chamber's volume (a
+ * volume law or the key of a volume parameter); a restriction's a, b (a chamber or the
+ * reservoirs Pm, Pa), open (an opening source, default: open) and params (its parameter group,
+ * default valve.NAME). Component parameters stay in the parameter table (valve.NAME.*).
+ * This file reads the section into pneu_params.netlist with the position of every component;
+ * the rules (names, types, ports, volumes, sources) are checked by pneu_netlist_check
+ * (src/circuit/netbuild.c), located here by pneu_cfg_netlist_check.
+ */
+#include <stdio.h>
+#include <string.h>
+
+#include "circuit/netlist.h"
+#include "io/config.h"
+#include "io/jsonpos.h"
+
+static const char *const members = "name, type, volume, a, b, open, params";
+
+/* Copy string member `key` of component i into buf (size n); "" if absent. */
+static pneu_status member(const pneu_loader *ld, const json_t *obj, int i, const char *key,
+                          char *buf, size_t n, int *line, int *col) {
+  const json_t *v = json_object_get(obj, key);
+  char at[64];
+  snprintf(at, sizeof at, "netlist[%d].%s", i, key);
+  buf[0] = '\0';
+  if (line) *line = *col = 0;
+  if (!v) return PNEU_OK;
+  const char *comp = json_string_value(json_object_get(obj, "name"));
+  if (json_is_array(v) && (strcmp(key, "a") == 0 || strcmp(key, "b") == 0)) {
+    char k[64];
+    snprintf(k, sizeof k, "netlist.%.24s.%s", comp ? comp : "?", key);
+    return pneu_cfg_fail(ld, PNEU_ECONSIST, at, k,
+                         "port joined to %zu things; a gas port of a restriction takes one "
+                         "chamber or reservoir (join more restrictions to a chamber instead)",
+                         json_array_size(v));
+  }
+  if (!json_is_string(v))
+    return pneu_cfg_fail(ld, PNEU_ETYPE, at, at, "expected a string, got %s", pneu_cfg_json_kind(v));
+  const char *s = json_string_value(v);
+  if (strlen(s) >= n)
+    return pneu_cfg_fail(ld, PNEU_ERANGE, at, at, "longer than %zu characters", n - 1);
+  if (!*s) return pneu_cfg_fail(ld, PNEU_EPARSE, at, at, "empty string");
+  memcpy(buf, s, strlen(s) + 1);
+  if (line && ld->text) (void)pneu_json_locate(ld->text, ld->len, at, line, col);
+  return PNEU_OK;
+}
+
+pneu_status pneu_cfg_netlist(const pneu_loader *ld, const json_t *v) {
+  if (!json_is_array(v))
+    return pneu_cfg_fail(ld, PNEU_ETYPE, NULL, "netlist",
+                         "expected an array of components [{\"name\": ..., \"type\": ...}, ...], "
+                         "got %s", pneu_cfg_json_kind(v));
+  const size_t n = json_array_size(v);
+  if (n == 0)
+    return pneu_cfg_fail(ld, PNEU_EPARSE, NULL, "netlist",
+                         "empty; leave the section out for the reference netlist of control.level");
+  if (n > PNEU_NETLIST_MAX)
+    return pneu_cfg_fail(ld, PNEU_ELIMIT, NULL, "netlist", "%zu components, at most %d", n,
+                         PNEU_NETLIST_MAX);
+  pneu_netlist_def *d = &ld->p->netlist;
+  memset(d, 0, sizeof *d);
+  for (size_t i = 0; i < n; ++i) {
+    const json_t *o = json_array_get(v, i);
+    char at[48];
+    snprintf(at, sizeof at, "netlist[%zu]", i);
+    if (!json_is_object(o))
+      return pneu_cfg_fail(ld, PNEU_ETYPE, at, at, "expected a component {\"name\": ..., "
+                           "\"type\": ...}, got %s", pneu_cfg_json_kind(o));
+    const char *k;
+    const json_t *mv;
+    json_object_foreach((json_t *)o, k, mv) {
+      (void)mv;
+      if (k[0] == '_' || strstr(members, k) == NULL || strchr(k, ',') || strchr(k, ' ')) {
+        if (k[0] == '_') continue;
+        char key[96];
+        snprintf(key, sizeof key, "%s.%s", at, k);
+        return pneu_cfg_fail(ld, PNEU_EKEY, key, key, "unknown member (known: %s)", members);
+      }
+    }
+    pneu_component_def *c = &d->c[i];
+    const int ii = (int)i;
+    pneu_status st;
+    if ((st = member(ld, o, ii, "name", c->name, sizeof c->name, NULL, NULL)) ||
+        (st = member(ld, o, ii, "type", c->type, sizeof c->type, NULL, NULL)) ||
+        (st = member(ld, o, ii, "a", c->a, sizeof c->a, &c->port_line[0], &c->port_col[0])) ||
+        (st = member(ld, o, ii, "b", c->b, sizeof c->b, &c->port_line[1], &c->port_col[1])) ||
+        (st = member(ld, o, ii, "open", c->open, sizeof c->open, &c->port_line[2],
+                     &c->port_col[2])) ||
+        (st = member(ld, o, ii, "params", c->params, sizeof c->params, NULL, NULL)))
+      return st;
+    int vl = 0, vc = 0;
+    if ((st = member(ld, o, ii, "volume", c->volume, sizeof c->volume, &vl, &vc))) return st;
+    if (c->volume[0]) {
+      c->port_line[2] = vl;
+      c->port_col[2] = vc;
+    }
+    if (!c->name[0]) return pneu_cfg_fail(ld, PNEU_EPARSE, at, at, "component without a name");
+    if (!c->type[0])
+      return pneu_cfg_fail(ld, PNEU_EPARSE, at, at, "component \"%s\" without a type", c->name);
+    if (ld->text) (void)pneu_json_locate(ld->text, ld->len, at, &c->line, &c->col);
+    d->n = ii + 1;
+  }
+  return PNEU_OK;
+}
+
+/* 1 if two netlists list the same components the same way (positions aside). */
+static int same_netlist(const pneu_netlist_def *x, const pneu_netlist_def *y) {
+  if (x->n != y->n) return 0;
+  for (int i = 0; i < x->n; ++i) {
+    const pneu_component_def *a = &x->c[i], *b = &y->c[i];
+    if (strcmp(a->name, b->name) || strcmp(a->type, b->type) || strcmp(a->a, b->a) ||
+        strcmp(a->b, b->b) || strcmp(a->open, b->open) || strcmp(a->volume, b->volume) ||
+        strcmp(a->params, b->params))
+      return 0;
+  }
+  return 1;
+}
+
+pneu_status pneu_cfg_netlist_check(const pneu_loader *ld) {
+  pneu_params *p = ld->p;
+  if (p->netlist.n == 0) return PNEU_OK;
+  /* the reference netlist of the file's level, written out (pneudrive convert), stays the
+   * reference: it follows control.level like a file without the section */
+  pneu_netlist_def ref;
+  pneu_netlist_reference(p->control.level, &ref);
+  if (same_netlist(&p->netlist, &ref)) {
+    p->netlist.n = 0;
+    return PNEU_OK;
+  }
+  pneu_error e;
+  int bad = -1, port = -1;
+  pneu_status st = pneu_netlist_check(p, &p->netlist, &e, &bad, &port);
+  if (st == PNEU_OK) return PNEU_OK;
+  int line = 0, col = 0;
+  if (bad >= 0) {
+    const pneu_component_def *c = &p->netlist.c[bad];
+    line = c->line;
+    col = c->col;
+    if (port >= 0 && port < 3 && c->port_line[port] > 0) {
+      line = c->port_line[port];
+      col = c->port_col[port];
+    }
+  } else if (ld->text) {
+    (void)pneu_json_locate(ld->text, ld->len, "netlist", &line, &col);
+  }
+  return pneu_cfg_emit(ld, st, line, col, NULL, e.message);
+}
+
+/* ---- writing: the section as JSON, and the conversion of an old file --------------------- */
+
+json_t *pneu_cfg_netlist_json(const pneu_netlist_def *d) {
+  json_t *arr = json_array();
+  for (int i = 0; arr && i < d->n; ++i) {
+    const pneu_component_def *c = &d->c[i];
+    json_t *o = json_object();
+    const char *keys[] = {"name", "type", "volume", "a", "b", "open", "params"};
+    const char *vals[] = {c->name, c->type, c->volume, c->a, c->b, c->open, c->params};
+    int ok = o != NULL;
+    for (size_t k = 0; ok && k < sizeof keys / sizeof keys[0]; ++k)
+      if (vals[k][0]) ok = json_object_set_new(o, keys[k], json_string(vals[k])) == 0;
+    if (!ok || json_array_append_new(arr, o) != 0) {
+      json_decref(arr);
+      return NULL;
+    }
+  }
+  return arr;
+}
+
+static int scalar_array(const json_t *v) {
+  for (size_t i = 0; i < json_array_size(v); ++i) {
+    const json_t *e = json_array_get(v, i);
+    if (json_is_object(e)) return 0;
+    if (json_is_array(e) && !scalar_array(e)) return 0;
+  }
+  return 1;
+}
+
+/* Objects one member a line; arrays of scalars (tables) on one line; arrays of objects (the
+ * netlist) one object a line; numbers in their shortest exact form. */
+static int put(FILE *f, const json_t *v, int indent, int inline_obj) {
+  switch (json_typeof(v)) {
+    case JSON_OBJECT: {
+      const char *k;
+      json_t *m;
+      size_t i = 0, n = json_object_size(v);
+      if (fputs(inline_obj ? "{" : "{\n", f) == EOF) return -1;
+      json_object_foreach((json_t *)v, k, m) {
+        if ((!inline_obj && fprintf(f, "%*s", indent + 2, "") < 0) ||
+            pneu_json_put_string(f, k) < 0 || fputs(": ", f) == EOF ||
+            put(f, m, indent + 2, inline_obj) < 0 ||
+            fputs(++i < n ? (inline_obj ? ", " : ",\n") : (inline_obj ? "" : "\n"), f) == EOF)
+          return -1;
+      }
+      return (inline_obj ? fputc('}', f) == EOF : fprintf(f, "%*s}", indent, "") < 0) ? -1 : 0;
+    }
+    case JSON_ARRAY: {
+      const int flat = inline_obj || scalar_array(v);
+      if (fputs(flat ? "[" : "[\n", f) == EOF) return -1;
+      for (size_t i = 0; i < json_array_size(v); ++i) {
+        if (i && fputs(flat ? ", " : ",\n", f) == EOF) return -1;
+        if (!flat && fprintf(f, "%*s", indent + 2, "") < 0) return -1;
+        if (put(f, json_array_get(v, i), indent + 2, 1) < 0) return -1;
+      }
+      return (flat ? fputc(']', f) == EOF : fprintf(f, "\n%*s]", indent, "") < 0) ? -1 : 0;
+    }
+    case JSON_STRING: return pneu_json_put_string(f, json_string_value(v));
+    case JSON_INTEGER: return fprintf(f, "%lld", (long long)json_integer_value(v)) < 0 ? -1 : 0;
+    case JSON_REAL: {
+      char buf[40];
+      pneu_json_fmt_num(json_real_value(v), buf, sizeof buf);
+      if (!strpbrk(buf, ".eEn")) strcat(buf, ".0");
+      return fputs(buf, f) == EOF ? -1 : 0;
+    }
+    case JSON_TRUE: return fputs("true", f) == EOF ? -1 : 0;
+    case JSON_FALSE: return fputs("false", f) == EOF ? -1 : 0;
+    case JSON_NULL: return fputs("null", f) == EOF ? -1 : 0;
+  }
+  return -1;
+}
+
+pneu_status pneu_params_convert(const char *path, FILE *out, int *converted, pneu_error *err) {
+  pneu_error_clear(err);
+  if (converted) *converted = 0;
+  if (!path || !out) return pneu_error_set(err, PNEU_EINVAL, "convert: no file");
+  pneu_params p;
+  pneu_params_default(&p);
+  pneu_status st = pneu_params_load_file(&p, path, err); /* located errors, validated */
+  if (st != PNEU_OK) return st;
+  json_error_t je;
+  json_t *root = json_load_file(path, JSON_REJECT_DUPLICATES, &je);
+  if (!root) return pneu_error_set(err, PNEU_EPARSE, "%s: %s", path, je.text);
+  if (!json_object_get(root, "netlist")) {
+    pneu_netlist_def d;
+    pneu_netlist_reference(p.control.level, &d);
+    json_t *arr = pneu_cfg_netlist_json(&d);
+    if (!arr || json_object_set_new(root, "netlist", arr) != 0) {
+      json_decref(root);
+      return pneu_error_set(err, PNEU_ENOMEM, "convert: out of memory");
+    }
+    if (converted) *converted = 1;
+  }
+  if (put(out, root, 0, 0) < 0 || fputc('\n', out) == EOF || fflush(out) != 0 || ferror(out))
+    st = pneu_error_set(err, PNEU_EIO, "convert: write error");
+  json_decref(root);
+  return st;
+}
