@@ -41,7 +41,7 @@ int cli_convert(int argc, char **argv) {
     return CLI_USAGE;
   }
   const char *outs[] = {a.output};
-  if ((rc = cli_check_outputs(&a, outs, 1))) return rc;
+  if ((rc = cli_check_outputs("convert", &a.config, 1, outs, 1))) return rc;
   convert_ctx ctx = {a.config, 0};
   pneu_error err;
   if (pneu_file_write_atomic(a.output, write_converted, &ctx, &err)) {
