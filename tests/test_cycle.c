@@ -191,12 +191,55 @@ static void energy_balance_cycle(void **state) {
   pneu_trace_free(&a.tr);
 }
 
+/* The STOPPED event (the cycle's end: at rest, brake engaged) says what holds the carriage: in
+ * the reference cycle the brake, with a force (F_brake > 0 at that row); with brake.k_t = 0 and
+ * the switch points moved to the end of the stroke, the carriage comes to rest on the high end
+ * stop with no brake force (friction holds it), and the log says so. */
+static const pneu_event *stopped_event(const pneu_trace *tr) {
+  for (size_t i = 0; i < tr->nevents; ++i)
+    if (tr->events[i].kind == PNEU_EVENT_STOPPED) return &tr->events[i];
+  fail_msg("no STOPPED event");
+  return NULL;
+}
+
+static double column_at(const pneu_trace *tr, int col, double t) {
+  return pneu_trace_value_at(tr, col, t);
+}
+
+static void stop_log_tells_the_truth(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "paper.json");
+  run a;
+  simulate(&p, &a);
+  const pneu_event *e = stopped_event(&a.tr);
+  assert_string_equal(e->what, "carriage at rest, braked");
+  assert_true(column_at(&a.tr, PNEU_COL_FBRAKE, e->t) > 10.0); /* [N]; 75 N at the time of writing */
+  pneu_trace_free(&a.tr);
+
+  p.brake.k_t = 0.0;
+  p.control.x_slow = 0.385;
+  p.control.x_brake = 0.395;
+  p.control.x_close = 0.400;
+  p.control.x_target = 0.395;
+  p.sim.t_end = 3.0;
+  simulate(&p, &a);
+  assert_true(a.r.stopped);
+  e = stopped_event(&a.tr);
+  print_message("k_t = 0: %s at t = %.4f s, x = %.6f m (stroke %.3f m), F_brake %g N\n", e->what,
+                e->t, e->x, p.cylinder.stroke, column_at(&a.tr, PNEU_COL_FBRAKE, e->t));
+  assert_string_equal(e->what, "carriage at rest on the high end stop, no brake force");
+  assert_true(e->x > p.cylinder.stroke);
+  assert_true(column_at(&a.tr, PNEU_COL_FBRAKE, e->t) == 0.0);
+  pneu_trace_free(&a.tr);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(solvers_agree_program),    cmocka_unit_test(solvers_agree_circuit),
       cmocka_unit_test(spring_brake_stops),       cmocka_unit_test(converges_with_tolerance),
       cmocka_unit_test(sealed_chamber_keeps_mass), cmocka_unit_test(braked_carriage_stays),
-      cmocka_unit_test(energy_balance_cycle),
+      cmocka_unit_test(energy_balance_cycle),      cmocka_unit_test(stop_log_tells_the_truth),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -456,7 +456,17 @@ static int check_stopped(pneu_circuit *c, double t, const double *y, pneu_event 
       (c->m.alpha || c->m.piston == PNEU_BODY_AT_LO)) {
     c->m.stopped = 1;
     c->m.plc.phase = PNEU_PHASE_STOPPED;
-    n = push_event(ev, n, t, y, c, PNEU_EVENT_STOPPED, "carriage at rest, braked");
+    /* the brake is engaged; say whether it holds with a force (brake.k_t or brake.mu 0, or no
+     * pressure behind it: friction alone holds the carriage) and where the carriage rests */
+    pneu_eval e;
+    pneu_circuit_eval(c, y, &e);
+    char what[64];
+    const char *where = c->m.contact > 0   ? " on the high end stop"
+                        : c->m.contact < 0 ? " on the low end stop"
+                                           : "";
+    snprintf(what, sizeof what, "carriage at rest%s, %s", where,
+             e.F_brake > 0 ? "braked" : "no brake force");
+    n = push_event(ev, n, t, y, c, PNEU_EVENT_STOPPED, what);
   }
   return n;
 }
