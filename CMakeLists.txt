@@ -28,6 +28,7 @@ pkg_check_modules(UDUNITS REQUIRED IMPORTED_TARGET udunits)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
+pkg_check_modules(GVC REQUIRED IMPORTED_TARGET libgvc)
 find_package(Threads REQUIRED)
 
 set(PNEU_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes -Wmissing-prototypes)
@@ -66,7 +67,7 @@ message(STATUS "SUNDIALS ${SUNDIALS_VERSION}; fast kernels (PNEU_FAST_KERNELS): 
 
 set(PNEU_LIB_DEPS SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
     SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
-    PkgConfig::JANSSON PkgConfig::UDUNITS PkgConfig::PLPLOT PkgConfig::MATIO PkgConfig::NLOPT)
+    PkgConfig::JANSSON PkgConfig::UDUNITS PkgConfig::PLPLOT PkgConfig::MATIO PkgConfig::NLOPT PkgConfig::GVC)
 add_library(pneudrive_objects OBJECT ${PNEU_LIB_SOURCES})
 set_target_properties(pneudrive_objects PROPERTIES
   POSITION_INDEPENDENT_CODE ON C_VISIBILITY_PRESET hidden)

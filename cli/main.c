@@ -21,6 +21,7 @@ static const char usage[] =
     "  sweep CONFIG    one cycle at every point of a parameter grid, in parallel, as CSV\n"
     "  bench CONFIG... time cycles and measure accuracy against a tight reference\n"
     "  convert OLD -o NEW  rewrite a parameter file with its netlist written out\n"
+    "  graph CONFIG    draw the circuit CONFIG builds (-o FILE.svg, .png or .dot)\n"
     "\n"
     "  pneudrive <command> --help   shows the options of a command, with an example\n"
     "  pneudrive --version          prints the version\n"
@@ -43,6 +44,7 @@ static const command commands[] = {
     {"tune", cli_tune},
     {"sweep", cli_sweep},
     {"convert", cli_convert},
+    {"graph", cli_graph},
 };
 
 /* One line whatever the message quotes: a file name or option value with a newline, a control

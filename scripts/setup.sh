@@ -10,6 +10,7 @@ libudunits2-dev libudunits2-data
 libplplot-dev plplot-driver-cairo
 libmatio-dev
 libnlopt-dev
+libgraphviz-dev fonts-dejavu-core
 libcmocka-dev zlib1g-dev
 python3 python3-numpy python3-scipy
 clang libclang-rt-14-dev valgrind"

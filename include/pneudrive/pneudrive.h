@@ -21,6 +21,7 @@
 #include "pneudrive/io.h"
 #include "pneudrive/report.h"
 #include "pneudrive/output.h"
+#include "pneudrive/graph.h"
 #include "pneudrive/fit.h"
 #include "pneudrive/sweep.h"
 
