@@ -16,6 +16,7 @@
  *    M_i = max_j |FD_ij|·scale_j the magnitude of row i (in units of ẏ_i): a relative error of
  *    1e-6 on every significant entry and 1e-7 of the row on the negligible ones.
  */
+#include "pneudrive/pneudrive.h"
 #include "test_util.h"
 
 #include <string.h>
@@ -314,6 +315,31 @@ static void test_circuit_level(void **state) {
     }
 }
 
+/* A netlist from a file (examples/paper_mufflers.json): extra chambers, mufflers and the
+ * throttles with check valves, their check valves closed and open. */
+static void test_netlist_check_valves(void **state) {
+  (void)state;
+  double y[PNEU_MAX_STATES];
+  pneu_params p;
+  load_example(&p, "paper_mufflers.json");
+  pneu_circuit c;
+  pneu_circuit_init(&c, &p);
+  pneu_plc_start(&c.m.plc, p.control.level);
+  c.m.carriage = PNEU_BODY_SLIP_POS;
+  mid_state(&c, y, 0.2, 0.9);
+  const double pr[] = {3.1e5, 1.9e5, 2.6e5, 1.4e5};
+  int j = 0;
+  for (int i = 0; i < c.net.nnodes; ++i) {
+    const pneu_node *nd = &c.net.node[i];
+    if (nd->kind == PNEU_NODE_CHAMBER && y[nd->ch.ip] == 0.0) y[nd->ch.ip] = pr[j++ % 4];
+  }
+  check_jacobian(&c, y, "netlist, check valves closed");
+  for (int k = 0; k < c.net.nedges; ++k) c.m.edge[k] = 1;
+  /* S1 above P1 by more than the cracking pressure: ДР1's check valve passing */
+  y[c.net.node[pneu_net_find_node(&c.net, "S1")].ch.ip] = 4.5e5;
+  check_jacobian(&c, y, "netlist, check valves open");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_flow_partials),
@@ -323,6 +349,7 @@ int main(void) {
       cmocka_unit_test(test_program_end_stop_and_laminar),
       cmocka_unit_test(test_spring_brake),
       cmocka_unit_test(test_circuit_level),
+      cmocka_unit_test(test_netlist_check_valves),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -619,6 +619,8 @@ void pneu_circuit_initial(pneu_circuit *c, double *y) {
   for (int i = 0; i < L->n; ++i) y[i] = 0.0;
   memset(&c->m, 0, sizeof c->m);
   pneu_plc_start(&c->m.plc, p->control.level);
+  for (int i = 0; i < c->net.nnodes; ++i) /* netlist chambers start at the atmosphere */
+    if (c->net.node[i].kind == PNEU_NODE_CHAMBER) y[c->net.node[i].ch.ip] = pa;
   y[L->p1] = p->initial.p1;
   y[L->p2] = p->initial.p2;
   y[L->p3] = y[L->p4] = p->initial.p_sensor;

@@ -1,0 +1,163 @@
+/*
+ * The throttle with check valve (ДР1/ДР2, src/circuit/checkvalve.c) and the mufflers Г1-Г4 as
+ * netlist components, in examples/paper_mufflers.json. Closed-form facts:
+ *   - direction asymmetry: at mirrored port pressures (same temperatures) the reverse flow over
+ *     the forward flow is 1 + u_c·(d_c/d_t)²·sqrt(ξ_t/ξ_c), u_c = g/(g + p_cr), for the
+ *     quadratic law of both parts (relative 1e-12);
+ *   - cracking threshold: the check valve's mode follows p_b - p_a - p_cr: closed 100 Pa below
+ *     the cracking pressure, open 100 Pa above, with an event; the flow is continuous across
+ *     the switch (u_c = 0 at cracking; relative 1e-3 for a 0.02 Pa step; the slope there is finite, p_cr·dG_c/du_c / (p_cr)²);
+ *   - mass conservation across the network: the chambers' net inflows sum to what the
+ *     reservoirs exchange (each edge adds -G at a and +G at b; relative 1e-12);
+ *   - the cycle with the mufflers and check valves runs to the stop, ДР1's check valve opens
+ *     (filling chamber 1 goes through it) and ДР2's never does (chamber 2 only exhausts).
+ */
+#include "pneudrive/pneudrive.h"
+#include "test_util.h"
+
+#include <string.h>
+
+#include "circuit/circuit.h"
+
+static void load(pneu_circuit *c, pneu_params *p) {
+  load_example(p, "paper_mufflers.json");
+  pneu_circuit_init(c, p);
+}
+
+static int node(const pneu_circuit *c, const char *name) {
+  const int i = pneu_net_find_node(&c->net, name);
+  assert_true(i >= 0);
+  return i;
+}
+
+/* A state with every chamber at 2 bar, the carriage mid-stroke. */
+static void base_state(pneu_circuit *c, double *y) {
+  pneu_circuit_initial(c, y);
+  for (int i = 0; i < c->net.nnodes; ++i)
+    if (c->net.node[i].kind == PNEU_NODE_CHAMBER) y[c->net.node[i].ch.ip] = 2e5;
+  y[c->L.x] = 0.2;
+}
+
+static double edge_flow(const pneu_circuit *c, const double *y, int k) {
+  pneu_eval e;
+  pneu_circuit_eval(c, y, &e);
+  return e.G[k];
+}
+
+static void asymmetry(void **state) {
+  (void)state;
+  pneu_circuit c;
+  pneu_params p;
+  load(&c, &p);
+  double y[PNEU_MAX_STATES];
+  base_state(&c, y);
+  const int k = pneu_net_find_edge(&c.net, "dr1");
+  assert_true(k >= 0);
+  const int ia = c.net.node[node(&c, "P1")].ch.ip, ib = c.net.node[node(&c, "S1")].ch.ip;
+  /* forward a -> b: metered, the check valve closed */
+  y[ia] = 3e5;
+  y[ib] = 2e5;
+  c.m.edge[k] = 0;
+  const double Gf = edge_flow(&c, y, k);
+  /* reverse, mirrored pressures, the check valve open */
+  y[ia] = 2e5;
+  y[ib] = 3e5;
+  c.m.edge[k] = 1;
+  const double Gr = edge_flow(&c, y, k);
+  const pneu_check_throttle *ct = &p.valve.dr1;
+  const double g = 1e5 - ct->p_crack, uc = g / (g + ct->p_crack);
+  const double dr = ct->check.d / ct->throttle.d;
+  const double expect = 1.0 + uc * dr * dr * sqrt(ct->throttle.xi / ct->check.xi);
+  assert_true(Gf > 0 && Gr < 0);
+  assert_rel(-Gr / Gf, expect, 1e-12);
+  assert_true(expect > 100); /* nearly free the other way */
+}
+
+static void cracking(void **state) {
+  (void)state;
+  pneu_circuit c;
+  pneu_params p;
+  load(&c, &p);
+  double y[PNEU_MAX_STATES];
+  const int k = pneu_net_find_edge(&c.net, "dr2");
+  const int ia = c.net.node[node(&c, "P2")].ch.ip, ib = c.net.node[node(&c, "E2")].ch.ip;
+  const double pcr = p.valve.dr2.p_crack;
+  pneu_event ev[PNEU_MAX_EVENTS_PER_STEP];
+  base_state(&c, y);
+  y[ia] = 1.5e5;
+  y[ib] = 1.5e5 + pcr - 100.0;
+  c.m.edge[k] = 0;
+  (void)pneu_circuit_settle(&c, 0.0, y, ev, 0);
+  assert_int_equal(c.m.edge[k], 0);
+  const double G_below = edge_flow(&c, y, k);
+  y[ib] = 1.5e5 + pcr + 100.0;
+  const int n = pneu_circuit_settle(&c, 0.0, y, ev, 0);
+  assert_int_equal(c.m.edge[k], 1);
+  int found = 0;
+  for (int i = 0; i < n; ++i)
+    if (ev[i].kind == PNEU_EVENT_VALVE && strstr(ev[i].what, "dr2: check valve opened")) found = 1;
+  assert_true(found);
+  /* continuity at the switch: 0.01 Pa either side of cracking */
+  y[ib] = 1.5e5 + pcr + 0.01;
+  const double G_above = edge_flow(&c, y, k);
+  y[ib] = 1.5e5 + pcr - 0.01;
+  c.m.edge[k] = 0;
+  const double G_closed = edge_flow(&c, y, k);
+  assert_rel(G_above, G_closed, 1e-3);
+  assert_true(G_below < 0 && G_above < 0); /* b -> a: towards chamber 2 */
+}
+
+static void conservation(void **state) {
+  (void)state;
+  pneu_circuit c;
+  pneu_params p;
+  load(&c, &p);
+  double y[PNEU_MAX_STATES];
+  base_state(&c, y);
+  const double pr[] = {4.1e5, 1.7e5, 2.3e5, 1.2e5, 3.3e5, 5.1e5, 1.3e5, 1.1e5};
+  int j = 0;
+  for (int i = 0; i < c.net.nnodes; ++i)
+    if (c.net.node[i].kind == PNEU_NODE_CHAMBER) y[c.net.node[i].ch.ip] = pr[j++ % 8];
+  for (int k = 0; k < c.net.nedges; ++k) c.m.edge[k] = 1;
+  pneu_eval e;
+  pneu_circuit_eval(&c, y, &e);
+  double chambers = 0, reservoirs = 0, scale = 0;
+  for (int i = 0; i < c.net.nnodes; ++i)
+    if (c.net.node[i].kind == PNEU_NODE_CHAMBER) chambers += e.net[i];
+  for (int k = 0; k < c.net.nedges; ++k) {
+    const pneu_edge *ed = &c.net.edge[k];
+    scale = fmax(scale, fabs(e.G[k]));
+    if (c.net.node[ed->a].kind == PNEU_NODE_RESERVOIR) reservoirs += e.G[k];
+    if (c.net.node[ed->b].kind == PNEU_NODE_RESERVOIR) reservoirs -= e.G[k];
+  }
+  assert_true(scale > 0);
+  assert_close(chambers, reservoirs, 1e-12 * scale);
+}
+
+static void cycle(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "paper_mufflers.json");
+  pneu_trace tr;
+  pneu_result r;
+  run_cycle(&p, &tr, &r);
+  assert_true(r.stopped);
+  int dr1 = 0, dr2 = 0;
+  for (size_t i = 0; i < tr.nevents; ++i) {
+    if (strstr(tr.events[i].what, "dr1: check valve opened")) dr1 = 1;
+    if (strstr(tr.events[i].what, "dr2: check valve")) dr2 = 1;
+  }
+  assert_true(dr1);
+  assert_false(dr2);
+  pneu_trace_free(&tr);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(asymmetry),
+      cmocka_unit_test(cracking),
+      cmocka_unit_test(conservation),
+      cmocka_unit_test(cycle),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
