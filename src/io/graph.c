@@ -182,6 +182,7 @@ static void put_node(FILE *f, const pneu_netlist *nl, int i) {
   if (*lk->style) fprintf(f, ", style=\"%s\"", lk->style);
   if (*lk->fill) fprintf(f, ", fillcolor=\"%s\"", lk->fill);
   if (lk == &exhaust_look) fputs(", orientation=180", f); /* pointing down: to atmosphere */
+  if (strcmp(lk->shape, "box3d") == 0) fputs(", margin=\"0.1,0.1\"", f); /* clear of the 3-d rim */
   fputs(", label=<<TABLE BORDER=\"0\" CELLBORDER=\"0\" CELLSPACING=\"0\" CELLPADDING=\"1\">", f);
   if (strcmp(lk->shape, "plain") == 0) put_valve_symbol(f);
   if (*lk->symbol)
@@ -253,8 +254,9 @@ static void put_edge(FILE *f, const pneu_netlist *nl, const pneu_netlist_link *l
       break;
   }
   fprintf(f, ", dir=%s", arrow ? "forward" : "none");
-  /* the port names that say more than "gas" */
-  if (strcmp(tport, "gas") != 0) {
+  /* the port names that say more than "gas"; of a signal only its input (the sources'
+   * "out" and "ports" would pile up where many signals leave one component) */
+  if (strcmp(tport, "gas") != 0 && kind != PNEU_NETLIST_PORT_SIGNAL) {
     fputs(", taillabel=", f);
     put_quoted(f, tport);
   }
