@@ -37,7 +37,8 @@ static const char run_help[] =
     "  --dt-out S              output interval [s]\n"
     "  --solver bdf|rk45       CVODE BDF (default) or ARKODE Dormand-Prince 5(4)\n"
     "  --rtol R                relative tolerance\n"
-    "  --atol A                absolute tolerance (fraction of each state's scale)\n"
+    "  --atol A                absolute tolerance, fraction of each state's scale (default:\n"
+    "                          equal to --rtol when that is given, else the configuration's)\n"
     "  -q, --quiet             no summary\n"
     "  -h, --help              this help\n"
     "\n"
@@ -52,10 +53,12 @@ static const char run_help[] =
 typedef struct run_opts {
   cli_args a; /* CONFIG, -o, --plot, --plot-size, --report, --set, -q */
   const char *format, *report_json;
+  const char *rtol; /* --rtol's value, for atol (see parse) */
   int keep_partial;
 } run_opts;
 
 /* Options that are short for --set KEY=VALUE; a repeated one overrides the earlier one. */
+enum { SLOT_RTOL = 2, SLOT_ATOL = 3 }; /* their places in as_set */
 static const struct {
   const char *option, *key;
 } as_set[] = {{"--t-end", "sim.t_end"}, {"--dt-out", "sim.dt_out"}, {"--rtol", "sim.rtol"},
@@ -87,6 +90,7 @@ static int run_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
         cli_error("--solver: \"%s\" is not one of bdf|rk45", v);
         return CLI_USAGE;
       }
+      if (s == SLOT_RTOL) o->rtol = v;
       return cli_set_slot(c, s, as_set[s].key, v);
     }
   return CLI_NEXT;
@@ -108,6 +112,15 @@ static int parse(int argc, char **argv, run_opts *o) {
     cli_error("run: --keep-partial needs -o FILE");
     return CLI_USAGE;
   }
+  /* A tolerance option gives a result converged to it: --rtol alone sets atol (a fraction of
+   * each state's scale) to the same value, as bench does, unless atol is given (--atol, or
+   * --set sim.atol=...); the configuration's sim.atol is then overridden. Left at 1e-6, atol
+   * limited the accuracy: D moved by 2.4 µs between --rtol 1e-8 and 1e-10. */
+  int atol_set = (a->slots_used >> SLOT_ATOL) & 1u;
+  for (int k = 0; k < a->nsets && !atol_set; ++k)
+    atol_set = strncmp(a->sets[k], "sim.atol=", 9) == 0;
+  if (o->rtol && !atol_set && (rc = cli_set_slot(&o->a, SLOT_ATOL, "sim.atol", o->rtol)))
+    return rc;
   return cli_check_plot(a);
 }
 
