@@ -1,8 +1,10 @@
 /*
- * The circuit drawing (pneudrive/graph.h) of both reference examples against the netlist
- * description it draws (pneudrive/netlist.h). Facts checked (exact):
+ * The circuit drawing (pneudrive/graph.h) of both reference examples and of paper_mufflers.json
+ * (check valves, mufflers) against the netlist description it draws (pneudrive/netlist.h).
+ * Facts checked (exact):
  *   - the DOT text has one node "c<i>" per component i, each once, showing the component's
- *     name, plus one legend node (none with legend = 0);
+ *     name and the symbol of its type ()( restriction, )(◇ check valve, ≋ muffler), plus one
+ *     legend node (none with legend = 0);
  *   - it has one edge per link, joining the link's two components (as a multiset of
  *     unordered pairs), drawn in the style of the link's port kind (gas, mech, signal);
  *   - positive flow runs along the edges: the component on a restriction's port "a" is the
@@ -80,6 +82,16 @@ static void check(const char *example) {
     const char *end = strchr(line, '\n');
     const char *at = strstr(line, bold);
     assert_true(at && at < end);
+    /* the symbol of its type */
+    const char *type = pneu_netlist_type(nl, i);
+    const char *glyph = strcmp(type, "check_throttle") == 0 ? ")(◇"
+                        : strcmp(type, "muffler") == 0      ? "≋"
+                        : strcmp(type, "restriction") == 0  ? ")("
+                                                            : NULL;
+    if (glyph) {
+      at = strstr(line, glyph);
+      assert_true(at && at < end);
+    }
   }
   int legends = 0;
   for (const char *s = dot; (s = strstr(s, "legend [shape=plain")) != NULL; ++s) ++legends;
@@ -152,6 +164,11 @@ static void circuit(void **state) {
   check("paper_circuit.json");
 }
 
+static void mufflers(void **state) {
+  (void)state;
+  check("paper_mufflers.json");
+}
+
 static void formats(void **state) {
   (void)state;
   assert_int_equal(pneu_graph_format_of("a.dot"), PNEU_GRAPH_DOT);
@@ -211,6 +228,7 @@ static void write_files(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {cmocka_unit_test(program), cmocka_unit_test(circuit),
+                                     cmocka_unit_test(mufflers),
                                      cmocka_unit_test(formats), cmocka_unit_test(write_files)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -5,7 +5,8 @@
  * parameter file builds. One node per component the netlist reports, one edge per link; the
  * shapes follow the component type in the spirit of ISO 1219-1 (a circle for a pressure
  * source, a triangle for an exhaust, rectangles for cylinder chambers and rounded ones for
- * lines and channels, )( for restrictions, side-by-side squares for distributors), gas links
+ * lines and channels, )( for restrictions, )(◇ for throttles with a check valve, ≋ for
+ * mufflers, side-by-side squares for distributors), gas links
  * solid, mechanical links double, signal links dashed, and a legend of the types present.
  * Nodes show the component's name, its label and its key values in datasheet units (mm, cm²,
  * cm³, bar, g, N/mm, l/(s·bar)); a type the drawing does not know is drawn as a dashed box

@@ -70,6 +70,7 @@ static const look looks[] = {
     {"chamber", "box", "rounded,filled", "#e8f1fc", "", "chamber, line or channel (fixed volume)"},
     {"restriction", "none", "", "", ")(", "restriction (flow law)"},
     {"check_throttle", "none", "", "", ")(◇", "throttle with check valve"},
+    {"muffler", "box", "filled", "#f2f2f2", "≋", "muffler (silencer)"},
     {"distributor", "plain", "", "", "", "distributor (port map)"},
     {"body", "box3d", "filled", "#e4e4e4", "", "rigid body (carriage, spool)"},
     {"brake", "box", "filled,diagonals", "#f4d9d9", "", "brake"},

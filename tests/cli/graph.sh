@@ -1,5 +1,6 @@
 #!/bin/sh
-# CLI: pneudrive graph draws the netlist of both examples.
+# CLI: pneudrive graph draws the netlist of both reference examples and of paper_mufflers.json
+# (check valves and mufflers).
 #   - .dot: one node line "c<i> [" per component and one edge line "c<i> -> c<j> [" per link, as
 #     many as the "wrote FILE (N components, M links)" line counts from the netlist API, plus
 #     one legend node;
@@ -23,7 +24,7 @@ fails=0
 ok() { echo "ok   $1"; }
 fail() { echo "FAIL $1"; fails=$((fails + 1)); }
 
-for ex in paper paper_circuit; do
+for ex in paper paper_circuit paper_mufflers; do
   CFG=$SRC/examples/$ex.json
   # DOT: counted against the netlist API's counts in the "wrote" line
   if "$BIN" graph "$CFG" -o "$T/$ex.dot" >"$T/out" 2>"$T/err" && [ ! -s "$T/err" ]; then
