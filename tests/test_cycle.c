@@ -102,7 +102,7 @@ static void sealed_chamber_keeps_mass(void **state) {
   run a;
   simulate(&p, &a);
   assert_false(isnan(a.r.t_cmd[2]));
-  const double S = 3.14159265358979323846 * p.cylinder.bore * p.cylinder.bore / 4;
+  const double S = PNEU_PI * p.cylinder.bore * p.cylinder.bore / 4;
   double m0 = NAN;
   int n = 0;
   for (size_t i = 0; i < a.tr.rows; ++i) {
@@ -152,7 +152,7 @@ static void energy_balance_cycle(void **state) {
   run a, b;
   simulate(&p, &a);
   assert_false(isnan(a.r.t_cmd[2]));
-  const double S = 3.14159265358979323846 * p.cylinder.bore * p.cylinder.bore / 4;
+  const double S = PNEU_PI * p.cylinder.bore * p.cylinder.bore / 4;
   const double k = p.gas.k;
   double m0 = NAN, s0 = NAN, T_max = 0;
   int n = 0;

@@ -55,7 +55,7 @@ static void rk4(const rig *g, double t, double h, chamber_state *s) {
 }
 
 static rig make_rig(double a, double u) {
-  rig g = {.V0 = 1e-4, .a = a, .w = 2 * 3.14159265358979 * 4, .u = u};
+  rig g = {.V0 = 1e-4, .a = a, .w = 2 * PNEU_PI * 4, .u = u};
   g.r = (pneu_restriction){.law = PNEU_FLOW_QUADRATIC, .d = 1e-3, .xi = 65, .r_lam = 0.999};
   return g;
 }

@@ -10,7 +10,6 @@
 
 #include "pneudrive/gas.h"
 
-#define PI_ 3.14159265358979323846
 #define P_ATM_ 101325.0
 #define P_SUP_ 6e5
 #define T_SUP_ 293.0
@@ -47,7 +46,7 @@ static const pneu_flow_law all_laws[] = {PNEU_FLOW_QUADRATIC, PNEU_FLOW_ISO6358,
 
 static void test_area(void **state) {
   (void)state;
-  assert_rel(pneu_area_of_diameter(2e-3), PI_ * 1e-6, 1e-15);
+  assert_rel(pneu_area_of_diameter(2e-3), PNEU_PI * 1e-6, 1e-15);
   assert_close(pneu_area_of_diameter(0.0), 0.0, 0.0);
 }
 
@@ -60,7 +59,7 @@ static void test_quadratic_closed_form(void **state) {
   const double u = 0.7;
   for (size_t i = 0; i < sizeof pts / sizeof pts[0]; ++i) {
     const double pu = pts[i][0], pd = pts[i][1], Tu = pts[i][2];
-    const double f = u * PI_ * r.d * r.d / 4.0;
+    const double f = u * PNEU_PI * r.d * r.d / 4.0;
     const double expect = f * sqrt((pu * pu - pd * pd) / (r.xi * g.R * Tu)) *
                           pow(pd / pu, (g.k - 1.0) / (2.0 * g.k));
     /* same formula, rearranged: agreement to rounding */
@@ -439,7 +438,7 @@ static void test_mass_balance_moving(void **state) {
     const pneu_restriction r = restriction(all_laws[i]);
     for (int m = 0; m < 2; ++m) {
       /* volume oscillating ±40 % at 4 Hz: flow in and back out towards the supply */
-      const chamber_case c = {air(models[m]), &r, 1e-4, 0.0, 0.4, 2.0 * PI_ * 4.0};
+      const chamber_case c = {air(models[m]), &r, 1e-4, 0.0, 0.4, 2.0 * PNEU_PI * 4.0};
       check_mass_balance(&c, 1.5, 30000);
     }
   }

@@ -63,6 +63,9 @@ typedef struct pneu_restriction {
  */
 PNEU_API double pneu_iso_conductance(double qn, double b);
 
+/** π, the one definition (areas of bores and diameters). */
+#define PNEU_PI 3.14159265358979323846
+
 /** Nominal flow area π d²/4 [m²]. */
 PNEU_API double pneu_area_of_diameter(double d);
 

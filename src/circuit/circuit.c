@@ -24,7 +24,7 @@
 
 #include "pneudrive/gas.h"
 
-#define PI 3.14159265358979323846
+#define PI PNEU_PI /* pneudrive/gas.h */
 
 static pneu_body body_of_spool(const pneu_spool_params *s) {
   return (pneu_body){.mass = s->mass, .k_visc = s->k_visc, .F_coulomb = s->F_coulomb,

@@ -20,7 +20,7 @@
 
 #include "circuit/circuit.h"
 
-#define PI 3.14159265358979323846
+#define PI PNEU_PI /* pneudrive/gas.h */
 
 /* ---- component types ---------------------------------------------------------------------- */
 

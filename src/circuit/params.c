@@ -18,7 +18,6 @@
 #include "pneudrive/params.h"
 #include "circuit/netlist.h"
 
-#define PI 3.14159265358979323846
 #define PNEU_DEAD_LENGTH_MIN_BORE 0.01 /* cylinder.x01, x02 >= 1 % of the bore */
 
 static const char *const thermal_names[] = {"adiabatic", "isothermal", "energy", NULL};
@@ -305,7 +304,7 @@ void pneu_params_default(pneu_params *p) {
   }
   /* Jet nozzles: the carriage's flag covers nozzle 1 around the slow-down point and nozzle 2
    * around the brake point; a covered nozzle keeps 1 % of its area (leakage). Assumed. */
-  const double a1 = PI * 0.002 * 0.002 / 4, a2 = PI * 0.006 * 0.006 / 4;
+  const double a1 = PNEU_PI * 0.002 * 0.002 / 4, a2 = PNEU_PI * 0.006 * 0.006 / 4;
   const double n1[] = {0, a1, 0.306, a1, 0.310, 0.01 * a1};
   const double n2[] = {0, a2, 0.359, a2, 0.363, 0.01 * a2};
   table_set(&p->valve.nozzle1_area, 3, n1);
@@ -393,7 +392,7 @@ static pneu_status physical_consistency(const pneu_params *p, pneu_error *err) {
                                   dead_key[i], dead[i], 100 * PNEU_DEAD_LENGTH_MIN_BORE, x0_min));
   /* the carriage resting on the low stop at the start (as pneu_circuit_initial places it) must
    * not press the stop spring beyond the dead length: chamber 1 would start with no volume */
-  const double S = PI * D * D / 4;
+  const double S = PNEU_PI * D * D / 4;
   const double F0 = S * (p->initial.p1 - p->initial.p2) - p->carriage.F_ext;
   if (p->carriage.x_init == 0.0 && F0 < 0.0 && -F0 / p->carriage.stop_stiffness >= p->cylinder.x01)
     return keyed(err, "carriage.F_ext,carriage.stop_stiffness,cylinder.x01,initial.p1,initial.p2",

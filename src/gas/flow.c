@@ -41,7 +41,6 @@
 
 #include "pneudrive/gas.h"
 
-#define PNEU_PI_ 3.14159265358979323846
 /** [kg/m³] ISO 6358 reference density ρ0. */
 #define PNEU_ISO_RHO0_ 1.185
 /** [K] ISO 6358 reference temperature T0. */
@@ -53,7 +52,7 @@
 /** [K] floor for temperatures. */
 #define PNEU_T_FLOOR_ 1e-6
 
-double pneu_area_of_diameter(double d) { return 0.25 * PNEU_PI_ * d * d; }
+double pneu_area_of_diameter(double d) { return 0.25 * PNEU_PI * d * d; }
 
 static double floor_to(double x, double lo) { return x < lo ? lo : x; }
 
