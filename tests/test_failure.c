@@ -130,7 +130,7 @@ static void budget_failure(int level, int solver, int brake) {
   expect_in(msg, "the step budget sim.max_steps = 50 is used up");
   /* the modes, as the trace's last row has them */
   static const char *const carriage[] = {"stuck", "sliding +x", "sliding -x",
-                                         "held at its low stop", "held at its high stop"};
+                                         "at its low stop", "at its high stop"};
   const double *last = pneu_trace_row(&tr, tr.rows - 1);
   int mode = (int)last[PNEU_COL_MODE];
   assert_true(mode >= 0 && mode <= 4);

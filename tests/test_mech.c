@@ -215,13 +215,52 @@ static void end_stop_contact_located(void **state) {
   pneu_trace_free(&tr);
 }
 
+/* One set of mode names (pneu_body_mode_name) for the event log and the failure messages: five
+ * distinct names, "?" beyond; every body event of a circuit-level cycle (carriage, spools) reads
+ * "WHO: OLD -> NEW" in exactly those words. */
+static void mode_names_are_the_log_words(void **state) {
+  (void)state;
+  const char *names[5];
+  for (int m = 0; m < 5; ++m) {
+    names[m] = pneu_body_mode_name(m);
+    assert_string_not_equal(names[m], "?");
+    for (int k = 0; k < m; ++k) assert_string_not_equal(names[m], names[k]);
+  }
+  assert_string_equal(pneu_body_mode_name(PNEU_BODY_STICK), "stuck");
+  assert_string_equal(pneu_body_mode_name(-1), "?");
+  assert_string_equal(pneu_body_mode_name(5), "?");
+  pneu_params p;
+  load_example(&p, "paper_circuit.json");
+  pneu_trace tr;
+  pneu_result r;
+  run_cycle(&p, &tr, &r);
+  int seen = 0;
+  for (size_t i = 0; i < tr.nevents; ++i) {
+    const pneu_event *e = &tr.events[i];
+    if (e->kind != PNEU_EVENT_FRICTION && e->kind != PNEU_EVENT_SPOOL) continue;
+    const char *colon = strstr(e->what, ": "), *arrow = strstr(e->what, " -> ");
+    if (!colon || !arrow) continue; /* e.g. a check valve's "opened"/"closed" */
+    int from = -1, to = -1;
+    for (int m = 0; m < 5; ++m) {
+      const size_t n = strlen(names[m]);
+      if ((size_t)(arrow - colon - 2) == n && strncmp(colon + 2, names[m], n) == 0) from = m;
+      if (strcmp(arrow + 4, names[m]) == 0) to = m;
+    }
+    if (from < 0 || to < 0) fail_msg("event \"%s\" uses other words", e->what);
+    ++seen;
+  }
+  print_message("%d body events, all in pneu_body_mode_name's words\n", seen);
+  assert_true(seen >= 4);
+  pneu_trace_free(&tr);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(body_accel_closed_form), cmocka_unit_test(body_breakaway_threshold),
       cmocka_unit_test(body_reversal),          cmocka_unit_test(spool_stops),
       cmocka_unit_test(end_stop_force),         cmocka_unit_test(brake_force),
       cmocka_unit_test(stuck_below_breakaway),  cmocka_unit_test(spool_travel),
-      cmocka_unit_test(end_stop_contact_located),
+      cmocka_unit_test(end_stop_contact_located), cmocka_unit_test(mode_names_are_the_log_words),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

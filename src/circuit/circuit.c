@@ -403,11 +403,6 @@ static int push_event(pneu_event *ev, int n, double t, const double *y, const pn
   return n + 1;
 }
 
-static const char *body_mode_name(int mode) {
-  static const char *names[] = {"stick", "slip+", "slip-", "at low stop", "at high stop"};
-  return mode >= 0 && mode <= 4 ? names[mode] : "?";
-}
-
 static int plc_events(pneu_circuit *c, double t, const double *y, unsigned issued,
                       pneu_event *ev, int n) {
   static const struct { int phase; const char *what; } cmd[] = {
@@ -431,7 +426,8 @@ static int body_event(pneu_circuit *c, const pneu_body *b, int *mode, int which,
   *mode = pneu_body_transition(b, old, which, x, v, F, Fx);
   if (*mode != old) {
     char what[64];
-    snprintf(what, sizeof what, "%s: %s -> %s", who, body_mode_name(old), body_mode_name(*mode));
+    snprintf(what, sizeof what, "%s: %s -> %s", who, pneu_body_mode_name(old),
+             pneu_body_mode_name(*mode));
     n = push_event(ev, n, t, y, c, kind, what);
   }
   return n;

@@ -91,3 +91,12 @@ int pneu_body_transition(const pneu_body *b, int mode, int which, double *x, dou
       return PNEU_BODY_SLIP_NEG;
   }
 }
+
+const char *pneu_body_mode_name(int mode) {
+  static const char *const names[] = {[PNEU_BODY_STICK] = "stuck",
+                                      [PNEU_BODY_SLIP_POS] = "sliding +x",
+                                      [PNEU_BODY_SLIP_NEG] = "sliding -x",
+                                      [PNEU_BODY_AT_LO] = "at its low stop",
+                                      [PNEU_BODY_AT_HI] = "at its high stop"};
+  return mode >= 0 && mode < (int)(sizeof names / sizeof names[0]) ? names[mode] : "?";
+}

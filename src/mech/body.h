@@ -56,6 +56,10 @@ int pneu_body_transition(const pneu_body *b, int mode, int which, double *x, dou
 /** Mode of a body at rest at x with force F: stuck, at a stop, or slipping. */
 int pneu_body_rest_mode(const pneu_body *b, double x, double F, double F_x);
 
+/** Name of a mode, the one set of words of the event log and the failure messages ("stuck",
+ * "sliding +x", "sliding -x", "at its low stop", "at its high stop"); "?" if out of range. */
+const char *pneu_body_mode_name(int mode);
+
 /** 1 if the mode has v = 0 held (stick or at a stop). */
 static inline int pneu_body_is_held(int mode) {
   return mode == PNEU_BODY_STICK || mode == PNEU_BODY_AT_LO || mode == PNEU_BODY_AT_HI;

@@ -407,12 +407,6 @@ static const char *phase_name(int phase) {
   return phase >= 1 && phase <= 5 ? names[phase] : names[0];
 }
 
-static const char *body_mode_name(int mode) {
-  static const char *names[] = {"stuck", "sliding +x", "sliding -x", "held at its low stop",
-                                "held at its high stop"};
-  return mode >= 0 && mode <= 4 ? names[mode] : "?";
-}
-
 /* Steps taken in this run: finished segments (s->acc, summed at each restart) and the current. */
 static int steps_used(pneu_sim *s, long *used) {
   long v = 0;
@@ -438,7 +432,7 @@ static pneu_status solver_failure(pneu_sim *s, double t, const char *reason, pne
                  "state: %s",
                  s->B->name, t, reason,
                  s->sundials_msg[0] ? " (" : "", s->sundials_msg, s->sundials_msg[0] ? ")" : "",
-                 phase_name(m->plc.phase), body_mode_name(m->carriage),
+                 phase_name(m->plc.phase), pneu_body_mode_name(m->carriage),
                  m->contact < 0 ? " on the low end stop" : m->contact > 0 ? " on the high end stop" : "",
                  m->alpha ? "engaged" : "released", state);
   if (s->rhs_bad && strlen(err->message) + 40 < sizeof err->message)
