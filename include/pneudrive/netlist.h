@@ -25,7 +25,7 @@
  * Component types (pneu_netlist_type):
  *   "reservoir"      fixed pressure and temperature: the supply P_м (БПВ) and the atmosphere
  *                    ports: gas
- *   "chamber"        a gas volume with a volume law (eqs. 10-11, 14-16, 19)
+ *   "chamber"        a gas volume with a volume law (eqs. 12-16, 19)
  *                    ports: gas; wall (mech) if a body moves its wall
  *   "restriction"    a flow law between two gas ports at an opening (eqs. 12-16)
  *                    ports: a, b (gas; positive flow a -> b), open (signal; the opening source)
@@ -103,7 +103,7 @@ PNEU_API const char *pneu_netlist_type(const pneu_netlist *nl, int i);
 /** Name of component i, unique in the netlist, e.g. "P1", "supply", "carriage". */
 PNEU_API const char *pneu_netlist_name(const pneu_netlist *nl, int i);
 
-/** Human label of component i with the article's mark, e.g. "ПЦ1 chamber 1 (eqs. 10-11)". */
+/** Human label of component i with the article's mark, e.g. "ПЦ1 chamber 1, P1 (eq. 12)". */
 PNEU_API const char *pneu_netlist_label(const pneu_netlist *nl, int i);
 
 /** Number of key values of component i (0 if out of range). */

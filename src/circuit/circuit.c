@@ -115,6 +115,13 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   pneu_net_build(c);
   c->node_p1 = pneu_net_find_node(&c->net, "P1");
   c->node_p2 = pneu_net_find_node(&c->net, "P2");
+  for (int k = 0; k < c->net.nedges; ++k) { /* the flows of the columns G1 and G2 */
+    pneu_edge *ed = &c->net.edge[k];
+    const pneu_node *na = &c->net.node[ed->a], *nb = &c->net.node[ed->b];
+    ed->column = ed->b == c->node_p1 && na->kind == PNEU_NODE_RESERVOIR   ? 1
+                 : ed->a == c->node_p2 && nb->kind == PNEU_NODE_RESERVOIR ? 2
+                                                                         : 0;
+  }
   if (p->gas.thermal == PNEU_THERMAL_ENERGY) { /* temperatures are states, after all others */
     static const char *T_names[6] = {"T1", "T2", "T3", "T4", "T5", "Ty"};
     int k = 0;
@@ -159,52 +166,66 @@ static pneu_opening opening_const(double u) {
   return (pneu_opening){.u = u, .j = {-1, -1}, .d = {0.0, 0.0}};
 }
 
-static double plc_output(const pneu_plc *plc, int out) {
-  switch (out) {
-    case PNEU_PLC_OUT_SUPPLY: return plc->supply;
-    case PNEU_PLC_OUT_DRAIN_FAST: return plc->drain_fast;
-    case PNEU_PLC_OUT_DRAIN: return plc->drain;
-    case PNEU_PLC_OUT_FEED2: return plc->feed2;
-    case PNEU_PLC_OUT_SENSOR: return plc->sensor;
-    case PNEU_PLC_OUT_BRAKE: return plc->brake;
-    default: return 0.0;
-  }
-}
-
-/* One factor s (or 1 - s) of an opening and its gradient. */
-static pneu_opening factor_eval(const pneu_circuit *c, const double *y, const pneu_factor *f) {
-  pneu_opening o;
+/* One factor s (or 1 - s) of an opening and its gradient, into *o. */
+static inline void factor_eval(const pneu_circuit *c, const double *y, const pneu_factor *f,
+                               pneu_opening *o) {
+  o->j[1] = -1;
+  o->d[1] = 0.0;
   switch (f->kind) {
     case PNEU_SIG_PLC:
-      o = opening_const(plc_output(&c->m.plc, f->arg));
+      o->u = *(const int *)(const void *)((const char *)&c->m.plc + f->plc_off);
+      o->j[0] = -1;
+      o->d[0] = 0.0;
       break;
     case PNEU_SIG_SPOOL: /* u = x_s/stroke */
-      o = (pneu_opening){.u = y[f->arg] / f->scale, .j = {f->arg, -1}, .d = {1.0 / f->scale, 0.0}};
+      o->u = y[f->arg] / f->scale;
+      o->j[0] = f->arg;
+      o->d[0] = 1.0 / f->scale;
       break;
     case PNEU_SIG_TABLE: { /* area table t(x) over the nominal area A */
       const pneu_table *t = (const pneu_table *)(const void *)((const char *)&c->p + f->table_off);
       double slope;
       const double area = pneu_table_eval_d(t, y[f->ix], &slope);
-      o = (pneu_opening){.u = area / f->scale, .j = {f->ix, -1}, .d = {slope / f->scale, 0.0}};
+      o->u = area / f->scale;
+      o->j[0] = f->ix;
+      o->d[0] = slope / f->scale;
       break;
     }
     case PNEU_SIG_ONE:
     default:
-      o = opening_const(1.0);
+      o->u = 1.0;
+      o->j[0] = -1;
+      o->d[0] = 0.0;
       break;
   }
-  if (f->invert) /* 1 - u */
-    o = (pneu_opening){.u = 1.0 - o.u, .j = {o.j[0], o.j[1]}, .d = {-o.d[0], -o.d[1]}};
-  return o;
+  if (f->invert) { /* 1 - u */
+    o->u = 1.0 - o->u;
+    o->d[0] = -o->d[0];
+  }
+}
+
+/* The opening of a source into *o: 0, one factor, or the product of two (one state each). */
+static inline void opening_eval(const pneu_circuit *c, const double *y,
+                                const pneu_opening_src *src, pneu_opening *o) {
+  if (src->nf == 0) {
+    *o = opening_const(0.0);
+    return;
+  }
+  factor_eval(c, y, &src->f[0], o);
+  if (src->nf == 1) return;
+  pneu_opening b;
+  factor_eval(c, y, &src->f[1], &b); /* product rule */
+  const double ua = o->u;
+  o->u = ua * b.u;
+  o->j[1] = b.j[0];
+  o->d[1] = ua * b.d[0];
+  o->d[0] = b.u * o->d[0];
 }
 
 pneu_opening pneu_circuit_opening(const pneu_circuit *c, const double *y, int k) {
-  const pneu_opening_src *src = &c->net.edge[k].open;
-  if (src->nf == 0) return opening_const(0.0);
-  const pneu_opening a = factor_eval(c, y, &src->f[0]);
-  if (src->nf == 1) return a;
-  const pneu_opening b = factor_eval(c, y, &src->f[1]); /* product rule, one state each */
-  return (pneu_opening){.u = a.u * b.u, .j = {a.j[0], b.j[0]}, .d = {b.u * a.d[0], a.u * b.d[0]}};
+  pneu_opening o;
+  opening_eval(c, y, &c->net.edge[k].open, &o);
+  return o;
 }
 
 /* The mechanical part of pneu_circuit_eval: volumes, spool forces and openings, brake and
@@ -254,7 +275,7 @@ static void eval_mech(const pneu_circuit *c, const double *y, pneu_eval *e) {
   e->F = c->S * (p1 - p2) - cp->F_ext + F_stop;
 }
 
-/* Temperatures, volumes and mass flows (eqs. 10-16) over the network's one edge table. */
+/* Temperatures, volumes and mass flows (eqs. 9-16) over the network's one edge table. */
 static void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e) {
   const pneu_gas *gas = &c->p.gas;
   const pneu_net *n = &c->net;
@@ -264,7 +285,7 @@ static void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e) {
   const int ad = gas->thermal == PNEU_THERMAL_ADIABATIC;
   for (int i = 0; i < n->nnodes; ++i) {
     const pneu_node *nd = &n->node[i];
-    e->net[i] = e->H[i] = 0.0;
+    e->net[i] = 0.0;
     if (nd->kind == PNEU_NODE_RESERVOIR) {
       e->p[i] = nd->p;
       e->T[i] = nd->T;
@@ -286,13 +307,19 @@ static void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e) {
   for (int k = 0; k < n->nedges; ++k) {
     const pneu_edge *ed = &n->edge[k];
     const int a = ed->a, b = ed->b;
-    e->o[k] = pneu_circuit_opening(c, y, k);
-    const double G = ed->ops->flow(c, ed, k, e);
+    opening_eval(c, y, &ed->open, &e->o[k]);
+    /* the plain restriction called directly (the common case), other types through their
+     * operations */
+    const double G = ed->ops == &pneu_restriction_ops
+                         ? pneu_flow_sigma(pneu_net_restriction(&c->p, ed), gas, e->o[k].u,
+                                           e->p[a], e->T[a], e->sig[a], e->p[b], e->T[b],
+                                           e->sig[b])
+                         : ed->ops->flow(c, ed, k, e);
     e->G[k] = G;
     e->net[a] -= G;
     e->net[b] += G;
-    if (b == c->node_p1 && n->node[a].kind == PNEU_NODE_RESERVOIR) e->G1 += G;
-    if (a == c->node_p2 && n->node[b].kind == PNEU_NODE_RESERVOIR) e->G2 += G;
+    if (ed->column == 1) e->G1 += G;
+    else if (ed->column == 2) e->G2 += G;
   }
 }
 
@@ -314,6 +341,7 @@ void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *
   if (L->T[0] >= 0) {
     /* gas.thermal = energy: mass and energy balance of every chamber (pneu_chamber_energy),
      * each flow carrying the enthalpy of its upstream gas; the reservoirs at T_м */
+    for (int i = 0; i < n->nnodes; ++i) e.H[i] = 0.0;
     for (int k = 0; k < n->nedges; ++k) {
       const int a = n->edge[k].a, b = n->edge[k].b;
       const double h = pneu_enthalpy_flow(e.G[k], e.T[a], e.T[b]);
@@ -327,7 +355,7 @@ void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *
                           &ydot[nd->ch.ip], &ydot[nd->iT]);
     }
   } else {
-    for (int i = 0; i < n->nnodes; ++i) { /* eqs. (10)-(16) */
+    for (int i = 0; i < n->nnodes; ++i) { /* eqs. (9)-(16) */
       const pneu_node *nd = &n->node[i];
       if (nd->kind != PNEU_NODE_CHAMBER) continue;
       ydot[nd->ch.ip] = pneu_chamber_dpdt_T(gas, e.p[i], e.T[i], e.W[i], e.dW[i], e.net[i]);

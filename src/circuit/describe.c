@@ -90,8 +90,8 @@ static const char *label_of(const char *name) {
   static const struct { const char *name, *label; } labels[] = {
       {"Pm", "БПВ supply P_м"},
       {"Pa", "atmosphere p_a"},
-      {"P1", "ПЦ1 chamber 1, P1 (eqs. 10-11)"},
-      {"P2", "ПЦ1 chamber 2, P2 (eqs. 10-11)"},
+      {"P1", "ПЦ1 chamber 1, P1 (eq. 12)"},
+      {"P2", "ПЦ1 chamber 2, P2 (eq. 13)"},
       {"P3", "СА nozzle line 1, P3 (eq. 14)"},
       {"P4", "СА nozzle line 2, P4 (eq. 15)"},
       {"P5", "control channel and brake chambers, P5 (eq. 16)"},

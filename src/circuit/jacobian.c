@@ -87,7 +87,7 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
     double *gb = net->node[ed->b].kind == PNEU_NODE_CHAMBER ? g[ed->b] : NULL;
     ed->ops->grad(c, ed, k, &e, P[ed->a], P[ed->b], ga, gb);
   }
-  /* chamber rows; a moving wall adds ∂ṗ/∂W·∂W/∂x and ∂ṗ/∂V̇·∂V̇/∂v (eqs. 10-11, 16) */
+  /* chamber rows; a moving wall adds ∂ṗ/∂W·∂W/∂x and ∂ṗ/∂V̇·∂V̇/∂v (eqs. 12-13, 16) */
   for (int i = 0; i < net->nnodes; ++i) {
     const pneu_node *nd = &net->node[i];
     if (nd->kind != PNEU_NODE_CHAMBER) continue;

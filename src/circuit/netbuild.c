@@ -9,7 +9,7 @@
  *
  * The reference netlists reproduce the drive of Fig. 2-3 as it was hard-wired before the
  * netlist engine, in the same state and flow-sum order (tests/test_golden.c holds them to it):
- *   chambers P1, P2 (cylinder sides, eqs. 10-11), P3, P4 (jet sensor lines, eqs. 14-15),
+ *   chambers P1, P2 (cylinder sides, eqs. 12-13), P3, P4 (jet sensor lines, eqs. 14-15),
  *   P5 (control channel and brake chambers, eq. 16), Py (pilot channel, circuit level, eq. 19);
  *   restrictions supply, feed1, feed2, nozzle1, nozzle2, drain_fast, drain_slow, brake_fill,
  *   brake_vent (and pilot_fill, pilot_vent at the circuit level), eqs. (12)-(16).
@@ -66,10 +66,10 @@ static int volume_law(const pneu_params *p, const pneu_layout *L, const char *vo
   const double S = PI * p->cylinder.bore * p->cylinder.bore / 4;
   const double St = PI * p->brake.bore * p->brake.bore / 4;
   ch->ix = ch->iv = -1;
-  if (strcmp(vol, "cylinder.side1") == 0) { /* eq. (10): W1 = S (x + x01) */
+  if (strcmp(vol, "cylinder.side1") == 0) { /* eq. (12): W1 = S (x + x01) */
     *ch = (pneu_chamber_def){.law = PNEU_VOL_SIDE_LO, .area = S, .x0 = p->cylinder.x01,
                              .ix = L->x, .iv = L->v};
-  } else if (strcmp(vol, "cylinder.side2") == 0) { /* eq. (11): W2 = S (L - x + x02) */
+  } else if (strcmp(vol, "cylinder.side2") == 0) { /* eq. (13): W2 = S (L - x + x02) */
     *ch = (pneu_chamber_def){.law = PNEU_VOL_SIDE_HI, .area = S, .x0 = p->cylinder.x02,
                              .length = p->cylinder.stroke, .ix = L->x, .iv = L->v};
   } else if (strcmp(vol, "sensor.line1") == 0 || strcmp(vol, "sensor.line2") == 0) {

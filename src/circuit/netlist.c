@@ -1,9 +1,11 @@
 /*
  * The gas network's tables (netlist.h): creation from definitions, lookup, volume laws and
- * opening factors. The volume laws are those of eqs. (10)-(11) (cylinder sides) and (16) with
+ * opening factors. The volume laws are those of eqs. (12)-(13) (cylinder sides) and (16) with
  * eqs. (2)-(3) (control channel with the brake pistons).
  */
 #include "circuit/netlist.h"
+
+#include "control/plc.h"
 
 #include <string.h>
 
@@ -50,28 +52,6 @@ int pneu_net_find_edge(const pneu_net *n, const char *name) {
   return -1;
 }
 
-void pneu_net_volume(const pneu_chamber_def *ch, const double *y, double *W, double *dW) {
-  switch (ch->law) {
-    case PNEU_VOL_SIDE_LO:
-      *W = ch->area * (y[ch->ix] + ch->x0);
-      *dW = ch->area * y[ch->iv];
-      return;
-    case PNEU_VOL_SIDE_HI:
-      *W = ch->area * (ch->length - y[ch->ix] + ch->x0);
-      *dW = -ch->area * y[ch->iv];
-      return;
-    case PNEU_VOL_PLUNGER:
-      *W = ch->W0 + ch->area * y[ch->ix];
-      *dW = ch->area * y[ch->iv];
-      return;
-    case PNEU_VOL_FIXED:
-    default:
-      *W = ch->W0;
-      *dW = 0.0;
-      return;
-  }
-}
-
 double pneu_net_dW_dx(const pneu_chamber_def *ch) {
   switch (ch->law) {
     case PNEU_VOL_SIDE_LO:
@@ -85,8 +65,21 @@ double pneu_net_dW_dx(const pneu_chamber_def *ch) {
   }
 }
 
+size_t pneu_plc_output_offset(pneu_plc_output out) {
+  switch (out) {
+    case PNEU_PLC_OUT_SUPPLY: return offsetof(pneu_plc, supply);
+    case PNEU_PLC_OUT_DRAIN_FAST: return offsetof(pneu_plc, drain_fast);
+    case PNEU_PLC_OUT_DRAIN: return offsetof(pneu_plc, drain);
+    case PNEU_PLC_OUT_FEED2: return offsetof(pneu_plc, feed2);
+    case PNEU_PLC_OUT_SENSOR: return offsetof(pneu_plc, sensor);
+    case PNEU_PLC_OUT_BRAKE:
+    default: return offsetof(pneu_plc, brake);
+  }
+}
+
 pneu_factor pneu_factor_plc(pneu_plc_output out, int invert) {
-  return (pneu_factor){.kind = PNEU_SIG_PLC, .invert = invert, .arg = (int)out, .ix = -1};
+  return (pneu_factor){.kind = PNEU_SIG_PLC, .invert = invert, .arg = (int)out, .ix = -1,
+                       .plc_off = pneu_plc_output_offset(out)};
 }
 
 pneu_factor pneu_factor_spool(int ix, double stroke, int invert) {

@@ -9,8 +9,8 @@
  * atmosphere p_a) or a chamber whose pressure (and, with the energy balance, temperature) is a
  * state. A chamber's volume law is one of
  *   FIXED    W = W0                                        (jet sensor lines, pilot channel)
- *   SIDE_LO  W = A·(x + x0),        dW/dt =  A·v           (chamber 1, eqs. 10-11)
- *   SIDE_HI  W = A·(L - x + x0),    dW/dt = -A·v           (chamber 2, eqs. 10-11)
+ *   SIDE_LO  W = A·(x + x0),        dW/dt =  A·v           (chamber 1, eq. 12)
+ *   SIDE_HI  W = A·(L - x + x0),    dW/dt = -A·v           (chamber 2, eq. 13)
  *   PLUNGER  W = W0 + A·x,          dW/dt =  A·v           (control channel with the brake
  *                                                           pistons, eqs. 2-3, 16)
  * with x, v the states of the body that moves the wall.
@@ -90,11 +90,15 @@ typedef enum pneu_plc_output {
   PNEU_PLC_OUT_COUNT
 } pneu_plc_output;
 
+/** Offset of a PLC valve command's int field inside pneu_plc (control/plc.h). */
+size_t pneu_plc_output_offset(pneu_plc_output out);
+
 /** One factor of an opening: s or 1 - s. */
 typedef struct pneu_factor {
   pneu_signal_kind kind;
   int invert;       /* 1: the factor is 1 - s */
   int arg;          /* PLC output, or the state index of the spool position */
+  size_t plc_off;   /* PLC: offsetof(pneu_plc, the command) */
   double scale;     /* SPOOL: the stroke [m]; TABLE: the nominal area [m²] */
   size_t table_off; /* TABLE: offsetof(pneu_params, the table) */
   int ix;           /* TABLE: state index of the carriage position */
@@ -129,6 +133,7 @@ typedef struct pneu_edge_def {
   pneu_opening_src open; /* opening source */
   const char *via[2];    /* names of the components that set the opening (distributor, spool,
                             sensor, plc), for the description; NULL: none */
+  int column;            /* its flow adds to the trace column G1 (1) or G2 (2), 0: none */
 } pneu_edge_def;
 
 typedef struct pneu_node {
@@ -175,7 +180,28 @@ static inline const pneu_restriction *pneu_net_restriction(const pneu_params *p,
 }
 
 /** Volume and its rate of a chamber at y. */
-void pneu_net_volume(const pneu_chamber_def *ch, const double *y, double *W, double *dW);
+static inline void pneu_net_volume(const pneu_chamber_def *ch, const double *y, double *W,
+                                   double *dW) {
+  switch (ch->law) {
+    case PNEU_VOL_SIDE_LO:
+      *W = ch->area * (y[ch->ix] + ch->x0);
+      *dW = ch->area * y[ch->iv];
+      return;
+    case PNEU_VOL_SIDE_HI:
+      *W = ch->area * (ch->length - y[ch->ix] + ch->x0);
+      *dW = -ch->area * y[ch->iv];
+      return;
+    case PNEU_VOL_PLUNGER:
+      *W = ch->W0 + ch->area * y[ch->ix];
+      *dW = ch->area * y[ch->iv];
+      return;
+    case PNEU_VOL_FIXED:
+    default:
+      *W = ch->W0;
+      *dW = 0.0;
+      return;
+  }
+}
 
 /** ∂W/∂x of a chamber's volume law (with respect to y[ch->ix]). */
 double pneu_net_dW_dx(const pneu_chamber_def *ch);
