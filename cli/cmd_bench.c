@@ -7,6 +7,7 @@
  * rtol = atol = 1e-10) on the common grid k·dt_out, both traces linearly interpolated. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -342,6 +343,24 @@ int cli_bench(int argc, char **argv) {
     return CLI_FAIL;
   }
   if ((rc = cli_check_outputs("bench", o.configs, o.nconfigs, &o.a.output, 1))) {
+    free(rows);
+    free(times);
+    return rc;
+  }
+  /* every CONFIG loads, and its accuracy runs' traces on the --dt-cmp grid stay within
+   * sim.max_rows, before any cycle runs or any trace is allocated */
+  for (int c = 0; rc == CLI_OK && c < o.nconfigs; ++c) {
+    pneu_params p;
+    if ((rc = cli_load(&p, o.configs[c], o.a.sets, o.a.nsets))) break;
+    const double n = floor(p.sim.t_end / o.dt_cmp * (1 + 4 * DBL_EPSILON)) + 1;
+    if (n > p.sim.max_rows) {
+      cli_error("%s: bench --dt-cmp %g s gives %.*g trace rows over sim.t_end = %g s, more than "
+                "sim.max_rows = %.0f",
+                o.configs[c], o.dt_cmp, n < 1e15 ? 15 : 3, n, p.sim.t_end, p.sim.max_rows);
+      rc = CLI_FAIL;
+    }
+  }
+  if (rc) {
     free(rows);
     free(times);
     return rc;

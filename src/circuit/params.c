@@ -11,6 +11,7 @@
  *   identified not printed; identified so that the reference cycle matches the article (§ validation)
  *   assumed    not printed; a physically plausible value, documented in docs/model.md
  */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -499,7 +500,8 @@ pneu_status pneu_params_validate(const pneu_params *p, pneu_error *err) {
     return keyed(err, "sim.max_rows",
                  pneu_error_set(err, PNEU_ERANGE, "sim.max_rows: %g is not a whole number of rows",
                                 p->sim.max_rows));
-  const double rows = floor(p->sim.t_end / p->sim.dt_out) + 1; /* before anything is allocated */
+  /* before anything is allocated; the factor: 1 s / 1e-5 s is 99999.99999999999 in doubles */
+  const double rows = floor(p->sim.t_end / p->sim.dt_out * (1 + 4 * DBL_EPSILON)) + 1;
   if (rows > p->sim.max_rows)
     return keyed(err, "sim.dt_out,sim.t_end,sim.max_rows",
                  pneu_error_set(err, PNEU_ELIMIT,

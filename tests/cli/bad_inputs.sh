@@ -32,6 +32,7 @@ prepare() {
     @none) ;;
     @dir) mkdir "$D/in.json" ;;
     @empty) : > "$D/in.json" ;;
+    @fifo) mkfifo "$D/in.json" ;;
     @deep) python3 -c "print('{\"_x\": ' + '['*3000 + ']'*3000 + '}')" > "$D/in.json" 2>/dev/null ||
              awk 'BEGIN { s = "{\"_x\": "; for (i = 0; i < 3000; i++) s = s "["; for (i = 0; i < 3000; i++) s = s "]"; print s "}" }' > "$D/in.json" ;;
     @*) cp "$SRC/${config#@}" "$D/in.json" ;;

@@ -1,0 +1,103 @@
+#!/bin/sh
+# CLI: every writer on a full (and a nearly full) file system. A 64 KiB tmpfs is mounted in the
+# test (needs root: otherwise the test is skipped, exit 77, with a message). For each writer of
+# each command (run -o CSV/MAT, --report-json, --plot PNG/SVG/PDF, --keep-partial; plot
+# PNG/SVG/PDF; sweep -o and --plot; fit -o; tune -o; bench -o; params --example):
+#   - exit 1 with one line on stderr naming the file and the cause;
+#   - the old output in the full file system is left byte for byte, no temporary file stays;
+# and the outputs of one command are one transaction: with the plot failing on the full file
+# system, the CSV written elsewhere is not replaced (run, sweep).
+# usage: sh full_disk.sh PNEUDRIVE SOURCE_DIR
+set -u
+BIN=$1
+SRC=$2
+case $BIN in /*) ;; *) BIN=$(pwd)/$BIN ;; esac
+case $SRC in /*) ;; *) SRC=$(pwd)/$SRC ;; esac
+if [ "$(id -u)" -ne 0 ]; then
+  echo "SKIP full-disk test: mounting a small tmpfs needs root (run ctest as root to include it)"
+  exit 77
+fi
+T=$(mktemp -d)
+M="$T/full"
+mkdir "$M" "$T/w"
+if ! mount -t tmpfs -o size=64k,mode=0755 tmpfs "$M" 2>"$T/mount.err"; then
+  echo "SKIP full-disk test: cannot mount a tmpfs: $(cat "$T/mount.err")"
+  rm -rf "$T"
+  exit 77
+fi
+trap 'umount "$M"; rm -rf "$T"' EXIT
+W="$T/w"
+fails=0
+fail() { echo "FAIL $*"; fails=$((fails + 1)); }
+ok() { echo "ok   $*"; }
+CFG="$SRC/examples/paper.json"
+"$BIN" run "$CFG" -q -o "$W/tr.csv" || fail "reference run"
+
+# fill FREE_KB OLD...: empty the tmpfs, put each OLD output there ("precious"), then fill it
+# up to FREE_KB kilobytes of free space
+fill() {
+  free_kb=$1
+  shift
+  find "$M" -mindepth 1 -delete
+  for f in "$@"; do printf 'precious\n' > "$M/$f"; done
+  dd if=/dev/zero of="$M/filler" bs=1k 2>/dev/null
+  if [ "$free_kb" -gt 0 ]; then truncate -s "-${free_kb}k" "$M/filler"; fi
+}
+
+# case NAME FREE_KB OLD COMMAND...: on the full tmpfs, COMMAND must fail in one line and keep OLD
+case_() {
+  name=$1 free_kb=$2 old=$3
+  shift 3
+  fill "$free_kb" "$old"
+  (cd "$W" && timeout 120 "$@" > "$T/stdout" 2> "$T/stderr")
+  got=$?
+  n=$(wc -l < "$T/stderr")
+  left=$(find "$M" "$W" -name '*.pneudrive-*')
+  if [ "$got" -ne 1 ]; then
+    fail "$name (free ${free_kb}k): exit $got, expected 1"
+  elif [ "$n" -ne 1 ]; then
+    fail "$name (free ${free_kb}k): $n lines on stderr"
+  elif ! grep -Eq "(No space left on device|incomplete \(disk full\?\))" "$T/stderr"; then
+    fail "$name (free ${free_kb}k): the line does not name the cause"
+  elif [ "$(cat "$M/$old")" != precious ]; then
+    fail "$name (free ${free_kb}k): the old $old was changed"
+  elif [ -n "$left" ]; then
+    fail "$name (free ${free_kb}k): temporary files left: $left"
+  else
+    ok "$name (free ${free_kb}k): $(cat "$T/stderr")"
+    return
+  fi
+  sed 's/^/    /' "$T/stderr"
+}
+
+for free in 0 16; do
+  case_ "run -o CSV" $free out.csv "$BIN" run "$CFG" -q -o "$M/out.csv"
+  case_ "run -o MAT" $free out.mat "$BIN" run "$CFG" -q -o "$M/out.mat"
+  for ext in png svg pdf; do
+    case_ "run --plot $ext" $free "p.$ext" "$BIN" run "$CFG" -q --plot "$M/p.$ext"
+    case_ "plot --plot $ext" $free "p.$ext" "$BIN" plot tr.csv -q --plot "$M/p.$ext"
+  done
+done
+case_ "run --report-json" 0 r.json "$BIN" run "$CFG" -q --report-json "$M/r.json"
+case_ "run --keep-partial" 0 out.partial.csv "$BIN" run "$CFG" -q -o "$M/out.csv" --keep-partial --set sim.max_steps=100
+case_ "sweep -o" 0 s.csv "$BIN" sweep "$CFG" --vary control.x_slow:300mm:310mm:3 -q -o "$M/s.csv"
+case_ "sweep --plot" 0 s.png "$BIN" sweep "$CFG" --vary control.x_slow:300mm:310mm:3 -q --plot "$M/s.png"
+case_ "fit -o" 0 f.json "$BIN" fit "$CFG" --targets "$SRC/examples/paper_targets.json" --free carriage.F_coulomb:0:40 --starts 1 --max-evals 10 -q -o "$M/f.json"
+case_ "tune -o" 0 t.json "$BIN" tune "$CFG" --free control.x_slow:250mm:355mm --starts 1 --max-evals 10 -q -o "$M/t.json"
+case_ "bench -o" 0 b.json "$BIN" bench --repeat 2 --solver bdf "$CFG" -o "$M/b.json"
+case_ "params --example" 0 e.json "$BIN" params --example "$M/e.json"
+
+# the outputs of a command are one transaction: the plot fails, so the CSV is not replaced
+for cmd in run sweep; do
+  printf 'precious\n' > "$W/keep.csv"
+  if [ $cmd = run ]; then
+    case_ "run -o (elsewhere) --plot (full)" 0 p.png "$BIN" run "$CFG" -q -o "$W/keep.csv" --plot "$M/p.png"
+  else
+    case_ "sweep -o (elsewhere) --plot (full)" 0 s.png "$BIN" sweep "$CFG" --vary control.x_slow:300mm:310mm:3 -q -o "$W/keep.csv" --plot "$M/s.png"
+  fi
+  [ "$(cat "$W/keep.csv")" = precious ] && ok "$cmd: the CSV elsewhere was not replaced" ||
+    fail "$cmd: the CSV was replaced although the plot failed"
+done
+
+[ $fails -eq 0 ] && echo "every writer failed cleanly on a full file system"
+[ $fails -eq 0 ]
