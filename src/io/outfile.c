@@ -419,11 +419,10 @@ pneu_status pneu_file_write_atomic(const char *path, pneu_file_writer write, voi
   }
   errno = 0;
   st = write(f, ctx, err);
-  if (st != PNEU_OK && err && !strstr(err->message, path)) { /* the message names the file */
-    char why[sizeof err->message];
-    snprintf(why, sizeof why, "%s", err->message);
-    pneu_error_set(err, st, "cannot write %s: %s", path, why);
-  }
+  const int write_errno = errno;
+  if (st != PNEU_OK && ferror(f)) /* the output failed (not, say, an input the writer read) */
+    st = pneu_error_set(err, PNEU_EIO, "cannot write %s: %s", path,
+                        strerror(write_errno ? write_errno : EIO));
   if (st == PNEU_OK && (fflush(f) != 0 || ferror(f))) {
     int e = errno ? errno : EIO;
     st = pneu_error_set(err, PNEU_EIO, "cannot write %s: %s", path, strerror(e));

@@ -2,7 +2,8 @@
 # CLI: every writer on a full (and a nearly full) file system. A 64 KiB tmpfs is mounted in the
 # test (needs root: otherwise the test is skipped, exit 77, with a message). For each writer of
 # each command (run -o CSV/MAT, --report-json, --plot PNG/SVG/PDF, --keep-partial; plot
-# PNG/SVG/PDF; sweep -o and --plot; fit -o; tune -o; bench -o; params --example):
+# PNG/SVG/PDF; sweep -o and --plot; fit -o; tune -o; bench -o; params --example; graph -o
+# SVG/PNG/DOT; convert -o):
 #   - exit 1 with one line on stderr naming the file and the cause;
 #   - the old output in the full file system is left byte for byte, no temporary file stays;
 # and the outputs of one command are one transaction: with the plot failing on the full file
@@ -86,6 +87,10 @@ case_ "fit -o" 0 f.json "$BIN" fit "$CFG" --targets "$SRC/examples/paper_targets
 case_ "tune -o" 0 t.json "$BIN" tune "$CFG" --free control.x_slow:250mm:355mm --starts 1 --max-evals 10 -q -o "$M/t.json"
 case_ "bench -o" 0 b.json "$BIN" bench --repeat 2 --solver bdf "$CFG" -o "$M/b.json"
 case_ "params --example" 0 e.json "$BIN" params --example "$M/e.json"
+for ext in svg png dot; do
+  case_ "graph -o $ext" 0 "g.$ext" "$BIN" graph "$SRC/examples/paper_circuit.json" -o "$M/g.$ext"
+done
+case_ "convert -o" 0 new.json "$BIN" convert "$CFG" -o "$M/new.json"
 
 # the outputs of a command are one transaction: the plot fails, so the CSV is not replaced
 for cmd in run sweep; do

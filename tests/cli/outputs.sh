@@ -71,6 +71,10 @@ ln -s c.json "$W/link.json"
 ln "$W/c2.json" "$W/hard.json"
 expect "run -o a link to CONFIG" 1 "^pneudrive: link\.json: $SAME c\.json" "$BIN" run c.json -q -o link.json
 expect "run -o a hard link of CONFIG" 1 "^pneudrive: hard\.json: $SAME c2\.json" "$BIN" run c2.json -q -o hard.json
+expect "convert -o ./CONFIG" 1 "^pneudrive: \./c\.json: $SAME c\.json" "$BIN" convert c.json -o ./c.json
+ln -s c.json "$W/c.svg"
+expect "graph -o a link to CONFIG" 1 "^pneudrive: c\.svg: $SAME c\.json" "$BIN" graph c.json -o c.svg
+rm -f "$W/c.svg"
 ln -s tr.csv "$W/tr.png"
 expect "plot --plot a link to the CSV" 1 "^pneudrive: tr\.png: $SAME tr\.csv" "$BIN" plot tr.csv --plot tr.png
 rm -f "$W/link.json" "$W/hard.json" "$W/tr.png"
@@ -118,6 +122,8 @@ expect "fit --trace FIFO" 1 "^pneudrive: fifo\.csv: $NOTREG" "$BIN" fit c.json -
 expect "check /dev/null" 1 "^pneudrive: /dev/null: cannot read: it is a character device, not a regular file$" "$BIN" check /dev/null
 expect "check a directory" 1 "^pneudrive: sub: cannot read: it is a directory, not a regular file$" "$BIN" check sub
 expect "run -o FIFO" 1 "^pneudrive: fifo\.csv: cannot write: it exists and is not a regular file$" "$BIN" run c.json -q -o fifo.csv
+expect "graph FIFO" 1 "^pneudrive: fifo\.json: $NOTREG" "$BIN" graph fifo.json -o g.svg
+expect "convert FIFO" 1 "^pneudrive: fifo\.json: $NOTREG" "$BIN" convert fifo.json -o new.json
 expect "params --example FIFO" 1 "^pneudrive: fifo\.json: cannot write: it exists and is not a regular file$" "$BIN" params --example fifo.json
 ln -s fifo.csv "$W/fifolink.csv"
 expect "run -o a link to a FIFO" 1 "^pneudrive: fifolink\.csv: cannot write: it exists and is not a regular file$" "$BIN" run c.json -q -o fifolink.csv
