@@ -31,13 +31,29 @@ static pneu_body body_of_spool(const pneu_spool_params *s) {
                      .F_static = s->F_coulomb, .x_lo = 0.0, .x_hi = s->stroke, .rigid = 1};
 }
 
-static const pneu_spool_params *spool_params(const pneu_params *p, int i) {
-  const pneu_spool_params *s[4] = {&p->control.spool1, &p->control.spool2, &p->control.spool3,
-                                   &p->control.spool4};
-  return s[i];
+static const pneu_spool_params *spool_params(const pneu_circuit *c, int i) {
+  return (const pneu_spool_params *)(const void *)((const char *)&c->p +
+                                                   c->spool_def[i].params_off);
 }
 
-_Static_assert(7 + 1 + 8 + 2 + 6 <= PNEU_MAX_STATES, "the largest layout must fit");
+/* The spools of the circuit level, eqs. (17)-(20): Р1 and Р2 electromagnet-driven (the jet
+ * sensor supply and the main distributor), Р3 pilot-operated (P_y against the atmosphere),
+ * spool 4 driven by the jet sensor's P3 - P4. */
+static const pneu_spool_def circuit_spools[] = {
+    {"spool 1", "xs1", "vs1", offsetof(pneu_params, control.spool1), PNEU_SPOOL_ELECTRIC,
+     PNEU_PLC_OUT_SENSOR, NULL, NULL},
+    {"spool 2", "xs2", "vs2", offsetof(pneu_params, control.spool2), PNEU_SPOOL_ELECTRIC,
+     PNEU_PLC_OUT_SUPPLY, NULL, NULL},
+    {"spool 3", "xs3", "vs3", offsetof(pneu_params, control.spool3), PNEU_SPOOL_PRESSURE,
+     PNEU_PLC_OUT_COUNT, "Py", "Pa"},
+    {"spool 4", "xs4", "vs4", offsetof(pneu_params, control.spool4), PNEU_SPOOL_PRESSURE,
+     PNEU_PLC_OUT_COUNT, "P3", "P4"},
+};
+_Static_assert(sizeof circuit_spools / sizeof circuit_spools[0] <= PNEU_MAX_SPOOLS,
+               "the circuit level's spools must fit");
+
+_Static_assert(2 + 2 * PNEU_NET_MAX_CHAMBERS + 2 * PNEU_MAX_SPOOLS + 2 <= PNEU_MAX_STATES,
+               "the largest layout must fit");
 
 static int add_state(pneu_circuit *c, const char *name, const char *unit, double scale) {
   int i = c->L.n++;
@@ -61,8 +77,7 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   const double pm = p->gas.p_supply;
   pneu_layout *L = &c->L;
   L->py = L->xt = L->vt = -1;
-  for (int i = 0; i < 4; ++i) L->xs[i] = L->vs[i] = -1;
-  for (int i = 0; i < 6; ++i) L->T[i] = -1;
+  for (int i = 0; i < PNEU_MAX_SPOOLS; ++i) L->xs[i] = L->vs[i] = -1;
   /* position and speed scales a tenth of the stroke and of 1 m/s: the positioning stage moves
    * at a few cm/s and its accuracy is sub-millimetre (bench: accuracy vs SciPy LSODA) */
   L->x = add_state(c, "x", "m", 0.1 * p->cylinder.stroke);
@@ -87,13 +102,13 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   L->p4 = pneu_circuit_pressure_state(c, "P4");
   L->p5 = pneu_circuit_pressure_state(c, "P5");
   if (circuit) {
-    static const char *xs_names[4] = {"xs1", "xs2", "xs3", "xs4"};
-    static const char *vs_names[4] = {"vs1", "vs2", "vs3", "vs4"};
     L->py = pneu_circuit_pressure_state(c, "Py");
-    for (int i = 0; i < 4; ++i) {
-      const pneu_spool_params *s = spool_params(p, i);
-      L->xs[i] = add_state(c, xs_names[i], "m", s->stroke);
-      L->vs[i] = add_state(c, vs_names[i], "m/s", 1.0);
+    c->nspools = (int)(sizeof circuit_spools / sizeof circuit_spools[0]);
+    for (int i = 0; i < c->nspools; ++i) {
+      c->spool_def[i] = circuit_spools[i];
+      const pneu_spool_params *s = spool_params(c, i);
+      L->xs[i] = add_state(c, circuit_spools[i].xs, "m", s->stroke);
+      L->vs[i] = add_state(c, circuit_spools[i].vs, "m/s", 1.0);
       c->spool[i] = body_of_spool(s);
     }
   }
@@ -123,13 +138,14 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
                                                                          : 0;
   }
   if (p->gas.thermal == PNEU_THERMAL_ENERGY) { /* temperatures are states, after all others */
-    static const char *T_names[6] = {"T1", "T2", "T3", "T4", "T5", "Ty"};
-    int k = 0;
-    for (int i = 0; i < c->net.nnodes; ++i) {
+    for (int i = 0, k = 0; i < c->net.nnodes; ++i) {
       pneu_node *nd = &c->net.node[i];
       if (nd->kind != PNEU_NODE_CHAMBER) continue;
-      nd->iT = add_state(c, k < 6 ? T_names[k] : "T", "K", p->gas.T_supply);
-      if (k < 6) L->T[k] = nd->iT;
+      char tmp[PNEU_NETLIST_NAME + 2], *tn = c->state_buf[k][2]; /* "T1" for P1, "Ty" for Py */
+      snprintf(tmp, sizeof tmp, "T%s", c->state_buf[k][0] + 1);
+      memcpy(tn, tmp, sizeof c->state_buf[0][2] - 1);
+      tn[sizeof c->state_buf[0][2] - 1] = '\0';
+      nd->iT = add_state(c, tn, "K", p->gas.T_supply);
       ++k;
     }
   }
@@ -153,10 +169,15 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     c->root_alpha = n;
     n += 1;
   }
-  if (circuit) {
+  if (c->nspools > 0) { /* two per spool body */
     c->root_spool = n;
-    n += 8;
+    n += 2 * c->nspools;
   }
+  for (int i = 0; i < c->nspools; ++i) /* the nodes on the pressure-driven spools' faces */
+    for (int f = 0; f < 2; ++f) {
+      const char *face = f ? c->spool_def[i].face_neg : c->spool_def[i].face_pos;
+      c->spool_face[i][f] = face ? pneu_net_find_node(&c->net, face) : -1;
+    }
   for (int k = 0; k < c->net.nedges; ++k) /* switched edges: check valves */
     c->root_edge[k] = c->net.edge[k].ops->indicator ? n++ : -1;
   c->nroots = n;
@@ -228,6 +249,12 @@ pneu_opening pneu_circuit_opening(const pneu_circuit *c, const double *y, int k)
   return o;
 }
 
+/* The pressure of node i at y: a chamber's state or a reservoir's value. */
+static inline double node_p(const pneu_circuit *c, const double *y, int i) {
+  const pneu_node *nd = &c->net.node[i];
+  return nd->kind == PNEU_NODE_CHAMBER ? y[nd->ch.ip] : nd->p;
+}
+
 /* The mechanical part of pneu_circuit_eval: volumes, spool forces and openings, brake and
  * carriage forces; all the event indicators need (no temperatures, no flows). */
 static void eval_mech(const pneu_circuit *c, const double *y, pneu_eval *e) {
@@ -235,23 +262,22 @@ static void eval_mech(const pneu_circuit *c, const double *y, pneu_eval *e) {
   const pneu_gas *gas = &p->gas;
   const pneu_layout *L = &c->L;
   const double x = y[L->x], v = y[L->v];
-  const double p1 = y[L->p1], p2 = y[L->p2], p3 = y[L->p3], p4 = y[L->p4], p5 = y[L->p5];
+  const double p1 = y[L->p1], p2 = y[L->p2], p5 = y[L->p5];
   const double pa = gas->p_atm;
-  const double py = L->py >= 0 ? y[L->py] : pa;
 
-  /* spools (circuit level): drive forces and openings, eqs. (17)-(20) */
-  for (int i = 0; i < 4; ++i) e->F_spool[i] = 0.0;
-  if (p->control.level == PNEU_LEVEL_CIRCUIT) {
-    const pneu_plc *plc = &c->m.plc;
-    const double drive[4] = {p->control.spool1.F_em * plc->sensor,
-                             p->control.spool2.F_em * plc->supply,
-                             p->control.spool3.area * (py - pa),
-                             p->control.spool4.area * (p3 - p4)};
-    for (int i = 0; i < 4; ++i) {
-      const pneu_spool_params *s = spool_params(p, i);
-      const double xs = y[L->xs[i]];
-      e->F_spool[i] = drive[i] - s->preload - s->spring * xs;
+  /* spools (circuit level): drive forces, eqs. (17)-(20) */
+  for (int i = 0; i < c->nspools; ++i) {
+    const pneu_spool_def *sd = &c->spool_def[i];
+    const pneu_spool_params *s = spool_params(c, i);
+    double drive;
+    if (sd->drive == PNEU_SPOOL_ELECTRIC) {
+      const int on = *(const int *)(const void *)((const char *)&c->m.plc +
+                                                  pneu_plc_output_offset(sd->command));
+      drive = s->F_em * on;
+    } else {
+      drive = s->area * (node_p(c, y, c->spool_face[i][0]) - node_p(c, y, c->spool_face[i][1]));
     }
+    e->F_spool[i] = drive - s->preload - s->spring * y[L->xs[i]];
   }
   /* brake, eqs. (2)-(3) */
   e->F_piston = 0.0;
@@ -338,7 +364,7 @@ void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *
   const double v = y[L->v];
   ydot[L->x] = pneu_body_is_held(c->m.carriage) ? 0.0 : v;
   ydot[L->v] = pneu_body_accel(&c->carriage, c->m.carriage, v, e.F, e.F_brake);
-  if (L->T[0] >= 0) {
+  if (gas->thermal == PNEU_THERMAL_ENERGY) {
     /* gas.thermal = energy: mass and energy balance of every chamber (pneu_chamber_energy),
      * each flow carrying the enthalpy of its upstream gas; the reservoirs at T_м */
     for (int i = 0; i < n->nnodes; ++i) e.H[i] = 0.0;
@@ -361,8 +387,7 @@ void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *
       ydot[nd->ch.ip] = pneu_chamber_dpdt_T(gas, e.p[i], e.T[i], e.W[i], e.dW[i], e.net[i]);
     }
   }
-  for (int i = 0; i < 4; ++i) {
-    if (L->xs[i] < 0) continue;
+  for (int i = 0; i < c->nspools; ++i) {
     const double vs = y[L->vs[i]];
     ydot[L->xs[i]] = pneu_body_is_held(c->m.spool[i]) ? 0.0 : vs;
     ydot[L->vs[i]] = pneu_body_accel(&c->spool[i], c->m.spool[i], vs, e.F_spool[i], 0.0);
@@ -399,7 +424,7 @@ static void roots_eval(const pneu_circuit *c, const double *y, const pneu_eval *
     pneu_body_roots(&c->piston, c->m.piston, y[L->xt], y[L->vt], e->F_piston, 0.0,
                     g + c->root_piston);
   if (c->root_spool >= 0)
-    for (int i = 0; i < 4; ++i)
+    for (int i = 0; i < c->nspools; ++i)
       pneu_body_roots(&c->spool[i], c->m.spool[i], y[L->xs[i]], y[L->vs[i]], e->F_spool[i], 0.0,
                       g + c->root_spool + 2 * i);
   for (int k = 0; k < c->net.nedges; ++k)
@@ -575,11 +600,10 @@ static int settle(pneu_circuit *c, double t, double *y, const int *rootsfound, p
       changed = 1;
     }
     if (c->root_spool >= 0)
-      for (int i = 0; i < 4; ++i) {
-        static const char *who[4] = {"spool 1", "spool 2", "spool 3", "spool 4"};
+      for (int i = 0; i < c->nspools; ++i) {
         if ((w = should_leave(c->m.spool[i], g + c->root_spool + 2 * i)) >= 0) {
           n = body_event(c, &c->spool[i], &c->m.spool[i], w, &y[L->xs[i]], &y[L->vs[i]],
-                         e.F_spool[i], 0.0, t, y, ev, n, PNEU_EVENT_SPOOL, who[i]);
+                         e.F_spool[i], 0.0, t, y, ev, n, PNEU_EVENT_SPOOL, c->spool_def[i].who);
           changed = 1;
         }
       }
@@ -623,12 +647,11 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
         break;
       }
   if (c->root_spool >= 0)
-    for (int i = 0; i < 4; ++i) {
-      static const char *who[4] = {"spool 1", "spool 2", "spool 3", "spool 4"};
+    for (int i = 0; i < c->nspools; ++i) {
       for (int w = 0; w < 2; ++w)
         if (rootsfound[c->root_spool + 2 * i + w]) {
           n = body_event(c, &c->spool[i], &c->m.spool[i], w, &y[L->xs[i]], &y[L->vs[i]],
-                         e.F_spool[i], 0.0, t, y, ev, n, PNEU_EVENT_SPOOL, who[i]);
+                         e.F_spool[i], 0.0, t, y, ev, n, PNEU_EVENT_SPOOL, c->spool_def[i].who);
           break;
         }
     }
@@ -651,8 +674,8 @@ void pneu_circuit_initial(pneu_circuit *c, double *y) {
   /* the spring-applied brake starts released (P5 at supply), the pressure-applied one vented */
   y[L->p5] = p->brake.type == PNEU_BRAKE_SPRING ? p->gas.p_supply : pa;
   if (L->py >= 0) y[L->py] = pa;
-  for (int i = 0; i < 6; ++i)
-    if (L->T[i] >= 0) y[L->T[i]] = p->gas.T_supply; /* energy balance: gas starts at T_м */
+  for (int i = 0; i < c->net.nnodes; ++i) /* energy balance: gas starts at T_м */
+    if (c->net.node[i].iT >= 0) y[c->net.node[i].iT] = p->gas.T_supply;
   /* resting against the low stop: start in static equilibrium on the stop spring */
   double x0 = p->carriage.x_init;
   const double F0 = c->S * (p->initial.p1 - p->initial.p2) - p->carriage.F_ext;
@@ -660,7 +683,7 @@ void pneu_circuit_initial(pneu_circuit *c, double *y) {
   y[L->x] = x0;
   c->m.contact = x0 < 0 ? -1 : 0;
   c->m.carriage = PNEU_BODY_STICK;
-  for (int i = 0; i < 4; ++i) c->m.spool[i] = PNEU_BODY_AT_LO;
+  for (int i = 0; i < c->nspools; ++i) c->m.spool[i] = PNEU_BODY_AT_LO;
   if (L->xt >= 0) {
     y[L->xt] = p->brake.gap;
     c->m.piston = PNEU_BODY_AT_HI;

@@ -31,12 +31,30 @@
 #define PNEU_MAX_ROOTS 56
 #define PNEU_MAX_EVENTS_PER_STEP 16
 
+/** Most spool bodies a circuit has (the circuit level has four: Р1, Р2, Р3, spool 4). */
+#define PNEU_MAX_SPOOLS 4
+
+/** What drives a spool, eqs. (17)-(20). */
+typedef enum pneu_spool_drive {
+  PNEU_SPOOL_ELECTRIC = 0, /* electromagnet / stepper force F_эм while a PLC command is on */
+  PNEU_SPOOL_PRESSURE = 1  /* a pressure difference on its end-face area S_p */
+} pneu_spool_drive;
+
+/** A spool of the circuit: its parameters and what drives it (a table, not named fields). */
+typedef struct pneu_spool_def {
+  const char *who;        /* name in events, e.g. "spool 3" */
+  const char *xs, *vs;    /* state names */
+  size_t params_off;      /* offsetof(pneu_params, its pneu_spool_params) */
+  pneu_spool_drive drive; /* ELECTRIC: F_em·command; PRESSURE: area·(p_pos - p_neg) */
+  pneu_plc_output command; /* ELECTRIC: the PLC command energising it */
+  const char *face_pos, *face_neg; /* PRESSURE: the nodes acting on its faces */
+} pneu_spool_def;
+
 /** Indices of the states in y; -1 where the state does not exist at this level. */
 typedef struct pneu_layout {
   int n;
   int x, v, p1, p2, p3, p4, p5, py, xt, vt;
-  int xs[4], vs[4];
-  int T[6]; /* gas.thermal = energy: temperatures of chambers 1, 2, 3, 4, 5, y (else -1) */
+  int xs[PNEU_MAX_SPOOLS], vs[PNEU_MAX_SPOOLS]; /* spool positions and speeds (else -1) */
 } pneu_layout;
 
 /** Discrete state. */
@@ -45,7 +63,7 @@ typedef struct pneu_modes {
   int contact;      /* -1 low end stop, +1 high end stop, 0 free */
   int alpha;        /* brake engaged, eq. (1) */
   int piston;       /* brake piston body mode (spring-applied) */
-  int spool[4];     /* spool body modes (circuit level) */
+  int spool[PNEU_MAX_SPOOLS]; /* spool body modes (circuit level) */
   int edge[PNEU_NET_MAX_EDGES]; /* switched edges (check valves): 1 open, 0 closed */
   int stopped;      /* carriage at rest braked */
   pneu_plc plc;
@@ -75,14 +93,17 @@ typedef struct pneu_eval {
   double F;        /* [N] carriage force without friction */
   double F_brake;  /* [N] brake friction force magnitude α·F_т */
   double F_piston; /* [N] brake piston force without friction (spring-applied) */
-  double F_spool[4];
+  double F_spool[PNEU_MAX_SPOOLS]; /* [N] spool forces without friction */
 } pneu_eval;
 
 typedef struct pneu_circuit {
   pneu_params p;
   pneu_layout L;
   pneu_modes m;
-  pneu_body carriage, piston, spool[4];
+  pneu_body carriage, piston, spool[PNEU_MAX_SPOOLS];
+  int nspools;                          /* spools of this level */
+  pneu_spool_def spool_def[PNEU_MAX_SPOOLS];
+  int spool_face[PNEU_MAX_SPOOLS][2];   /* PRESSURE drive: node ids of its faces (+, -) */
   pneu_net net;     /* the gas network: chambers, reservoirs, restrictions (one edge table) */
   int node_p1, node_p2; /* nodes of the cylinder chambers (outputs G1, G2, T1, T2) */
   double S, St;
@@ -94,7 +115,8 @@ typedef struct pneu_circuit {
   int nroots;
   int root_plc, root_contact, root_alpha, root_piston, root_spool; /* first index, -1 if none */
   int root_edge[PNEU_NET_MAX_EDGES]; /* indicator of a switched edge, -1 if none */
-  char state_buf[PNEU_NET_MAX_CHAMBERS][2][PNEU_NETLIST_NAME + 1]; /* state, chamber names */
+  char state_buf[PNEU_NET_MAX_CHAMBERS][3][PNEU_NETLIST_NAME + 1]; /* p and T state names,
+                                                                       chamber name */
   int state_ip[PNEU_NET_MAX_CHAMBERS]; /* their pressure states */
 } pneu_circuit;
 

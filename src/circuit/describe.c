@@ -225,29 +225,34 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
   static const char *rlabel[3] = {"Р1 jet sensor supply distributor (eq. 17)",
                                   "Р2 main distributor (eq. 18)",
                                   "Р3 pilot-operated brake distributor (eq. 19)"};
-  static const char *sname[4] = {"spool1", "spool2", "spool3", "spool4"};
-  static const char *slabel[4] = {"Р1 spool (eq. 17)", "Р2 spool (eq. 18)",
-                                  "Р3 spool (eq. 19)", "spool 4, drain device (eq. 20)"};
-  const pneu_spool_params *sp[4] = {&p->control.spool1, &p->control.spool2, &p->control.spool3,
-                                    &p->control.spool4};
-  int dist[3], spool[4] = {-1, -1, -1, -1};
+  /* the spools from the circuit's spool table: the first three move Р1-Р3, spool 4 (eq. 20)
+   * throttles the drain (it is an opening source of its own, `via`) */
+  static const char *slabel[] = {"Р1 spool (eq. 17)", "Р2 spool (eq. 18)", "Р3 spool (eq. 19)",
+                                 "spool 4, drain device (eq. 20)"};
+  int dist[3];
   for (int i = 0; i < 3; ++i) {
     dist[i] = add_comp(nl, "distributor", rname[i], rlabel[i]);
     (void)port(nl, dist[i], "ports", SIG);
   }
   if (circuit) {
-    for (int i = 0; i < 4; ++i) {
-      spool[i] = add_comp(nl, "body", sname[i], slabel[i]);
-      spool_values(nl, spool[i], sp[i], i < 2);
-      (void)port(nl, spool[i], "x", MECH);
-      if (i < 3) join(nl, spool[i], "x", dist[i], "spool", MECH);
+    for (int i = 0; i < c->nspools; ++i) {
+      const pneu_spool_def *sd = &c->spool_def[i];
+      const pneu_spool_params *sp =
+          (const pneu_spool_params *)(const void *)((const char *)p + sd->params_off);
+      char name[16];
+      snprintf(name, sizeof name, "spool%d", i + 1);
+      const int k = add_comp(nl, "body", name,
+                             i < (int)(sizeof slabel / sizeof slabel[0]) ? slabel[i] : name);
+      spool_values(nl, k, sp, sd->drive == PNEU_SPOOL_ELECTRIC);
+      (void)port(nl, k, "x", MECH);
+      if (i < 3) join(nl, k, "x", dist[i], "spool", MECH);
+      if (sd->drive == PNEU_SPOOL_ELECTRIC) {
+        join(nl, plc, "out", k, "drive", SIG);
+      } else {
+        join(nl, k, "face+", node_comp[c->spool_face[i][0]], "gas", GAS);
+        join(nl, k, "face-", node_comp[c->spool_face[i][1]], "gas", GAS);
+      }
     }
-    join(nl, plc, "out", spool[0], "drive", SIG);
-    join(nl, plc, "out", spool[1], "drive", SIG);
-    join(nl, spool[2], "face+", node_comp[pneu_net_find_node(net, "Py")], "gas", GAS);
-    join(nl, spool[2], "face-", node_comp[pneu_net_find_node(net, "Pa")], "gas", GAS);
-    join(nl, spool[3], "face+", node_comp[pneu_net_find_node(net, "P3")], "gas", GAS);
-    join(nl, spool[3], "face-", node_comp[pneu_net_find_node(net, "P4")], "gas", GAS);
   } else {
     for (int i = 0; i < 3; ++i) join(nl, plc, "out", dist[i], "command", SIG);
   }

@@ -130,19 +130,17 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
     dF[L->xt] = p->brake.spring_rate;
     body_rows(J, n, L->xt, L->vt, &c->piston, c->m.piston, dF, NULL);
   }
-  /* spools, eqs. (17)-(20): F = drive - preload - c·x_s */
-  if (p->control.level == PNEU_LEVEL_CIRCUIT) {
-    const pneu_spool_params *sp[4] = {&p->control.spool1, &p->control.spool2,
-                                      &p->control.spool3, &p->control.spool4};
-    for (int i = 0; i < 4; ++i) {
-      double dF[PNEU_MAX_STATES] = {0};
-      dF[L->xs[i]] = -sp[i]->spring;
-      if (i == 2) dF[L->py] = sp[i]->area;
-      if (i == 3) {
-        dF[L->p3] = sp[i]->area;
-        dF[L->p4] = -sp[i]->area;
+  /* spools, eqs. (17)-(20): F = drive - preload - c·x_s, a pressure drive area·(p+ - p-) */
+  for (int i = 0; i < c->nspools; ++i) {
+    const pneu_spool_params *sp = (const pneu_spool_params *)(const void *)(
+        (const char *)p + c->spool_def[i].params_off);
+    double dF[PNEU_MAX_STATES] = {0};
+    dF[L->xs[i]] = -sp->spring;
+    if (c->spool_def[i].drive == PNEU_SPOOL_PRESSURE)
+      for (int f = 0; f < 2; ++f) {
+        const pneu_node *nd = &net->node[c->spool_face[i][f]];
+        if (nd->kind == PNEU_NODE_CHAMBER) dF[nd->ch.ip] += f ? -sp->area : sp->area;
       }
-      body_rows(J, n, L->xs[i], L->vs[i], &c->spool[i], c->m.spool[i], dF, NULL);
-    }
+    body_rows(J, n, L->xs[i], L->vs[i], &c->spool[i], c->m.spool[i], dF, NULL);
   }
 }
