@@ -1,0 +1,61 @@
+#!/bin/sh
+# CLI: `pneudrive convert OLD -o NEW` (issue 10). An old-form file (no netlist section) gets the
+# reference netlist of its level written out: NEW loads, names every chamber and restriction of
+# that level, and simulates exactly as OLD does (byte-identical traces); a file that has a
+# netlist is rewritten with it unchanged; -o OLD itself is refused (exit 1, one line, OLD
+# unchanged); a bad OLD gives its located error and writes nothing; nothing else is left behind.
+# usage: sh convert.sh PNEUDRIVE SOURCE_DIR
+set -u
+BIN=$1
+SRC=$2
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fails=0
+fail() { echo "FAIL $*"; fails=$((fails + 1)); }
+ok() { echo "ok   $*"; }
+
+for level in program circuit; do
+  old=$T/old_$level.json
+  new=$T/new_$level.json
+  printf '{\n  "_comment": "an old-form file",\n  "control": {"level": "%s"},\n  "cylinder": {"bore": "40 mm"}\n}\n' "$level" > "$old"
+  if ! "$BIN" convert "$old" -o "$new" > "$T/out" 2> "$T/err"; then
+    fail "$level: convert failed: $(cat "$T/err")"
+    continue
+  fi
+  grep -q "reference netlist" "$T/out" || fail "$level: no message: $(cat "$T/out")"
+  n=$(grep -c '"name":' "$new")
+  want=14; [ $level = circuit ] && want=17
+  [ "$n" -eq "$want" ] && ok "$level: $n components written out" || fail "$level: $n components, expected $want"
+  grep -q '"_comment": "an old-form file"' "$new" && grep -q '"bore": "40 mm"' "$new" \
+    && ok "$level: comments and unit strings kept" || fail "$level: content not kept"
+  "$BIN" check "$new" > /dev/null 2>&1 || fail "$level: converted file does not check"
+  "$BIN" run "$old" -q -o "$T/a.csv" && "$BIN" run "$new" -q -o "$T/b.csv" \
+    && cmp -s "$T/a.csv" "$T/b.csv" && ok "$level: identical traces" || fail "$level: traces differ"
+done
+
+# a file with a netlist: rewritten with its netlist as it was
+"$BIN" convert "$SRC/examples/paper_mufflers.json" -o "$T/m.json" > "$T/out" 2>&1 || fail "mufflers: convert failed"
+grep -q "had a netlist section already" "$T/out" && grep -q '"dr2"' "$T/m.json" \
+  && ok "a netlist is kept" || fail "netlist not kept: $(cat "$T/out")"
+"$BIN" run "$SRC/examples/paper_mufflers.json" -q -o "$T/a.csv" && "$BIN" run "$T/m.json" -q -o "$T/b.csv" \
+  && cmp -s "$T/a.csv" "$T/b.csv" && ok "mufflers: identical traces" || fail "mufflers: traces differ"
+
+# -o the input itself: refused, input unchanged
+cp "$T/old_program.json" "$T/same.json"
+cp "$T/same.json" "$T/same.ref"
+"$BIN" convert "$T/same.json" -o "$T/same.json" > "$T/out" 2> "$T/err"
+rc=$?
+[ $rc -eq 1 ] && [ "$(wc -l < "$T/err")" -eq 1 ] && [ ! -s "$T/out" ] && cmp -s "$T/same.json" "$T/same.ref" \
+  && ok "convert onto its input refused: $(cat "$T/err")" || fail "onto its input: rc $rc, $(cat "$T/err")"
+
+# a bad input: its located error, nothing written
+printf '{"netlist": [{"name": "P1", "type": "chamber"}]}\n' > "$T/bad.json"
+"$BIN" convert "$T/bad.json" -o "$T/bad_new.json" > "$T/out" 2> "$T/err"
+rc=$?
+[ $rc -eq 1 ] && [ ! -e "$T/bad_new.json" ] && grep -q "bad.json:1:14: netlist.P1: chamber without a volume" "$T/err" \
+  && ok "bad input: $(cat "$T/err")" || fail "bad input: rc $rc, $(cat "$T/err")"
+
+# no temporary files left
+left=$(ls -A "$T" | grep -v -E '^(old_|new_|a\.csv|b\.csv|m\.json|same\.|bad\.json|out|err)' || true)
+[ -z "$left" ] && ok "nothing else left" || fail "left behind: $left"
+[ $fails -eq 0 ] || exit 1
