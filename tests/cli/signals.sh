@@ -1,5 +1,5 @@
 #!/bin/sh
-# CLI: signals during the write of a large output. run (a trace of ~150,000 rows, dt_out 4 us)
+# CLI: signals during the write of a large output. run (a trace of 100,000 rows, dt_out 3 us)
 # and sweep (a 100,000-point grid, CSV and plot) are sent SIGTERM, SIGINT or SIGHUP once their
 # temporary file exists: the process ends by that signal (exit 128 + n), says so in one line on
 # stderr, removes its temporary files and leaves the old output byte for byte. After SIGKILL
@@ -25,7 +25,7 @@ if env --default-signal=INT true 2>/dev/null; then DEFAULT_INT=--default-signal=
 # start WHAT: the command in the background, in $W, stderr to $T/stderr; sets pid
 start() {
   case $1 in
-    run) (cd "$W" && exec env $DEFAULT_INT "$BIN" run "$CFG" -q -o out.csv --dt-out 4e-6 \
+    run) (cd "$W" && exec env $DEFAULT_INT "$BIN" run "$CFG" -q -o out.csv --t-end 0.3 --dt-out 3e-6 \
            > /dev/null 2> "$T/stderr") & ;;
     sweep) (cd "$W" && exec env $DEFAULT_INT "$BIN" sweep "$CFG" -q -o out.csv --plot out.png \
              --vary control.x_slow:370mm:380mm:1000 --vary control.x_brake:364mm:365mm:100 \
