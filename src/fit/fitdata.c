@@ -38,7 +38,10 @@ static pneu_status value_of(const char *what, const json_t *v, const char *unit,
     *out = json_number_value(v);
     if (isfinite(*out)) return PNEU_OK;
   } else if (json_is_string(v)) {
-    return pneu_units_convert(json_string_value(v), unit, 0, 101325.0, out, err);
+    pneu_error ue;
+    pneu_status st = pneu_units_convert(json_string_value(v), unit, 0, 101325.0, out, &ue);
+    if (st != PNEU_OK) return pneu_error_set(err, st, "%s: %s", what, ue.message);
+    return PNEU_OK;
   }
   return pneu_error_set(err, PNEU_ETYPE, "%s: expected a number or a \"<number> <unit>\" string",
                         what);

@@ -35,6 +35,7 @@ prepare() {
     @fifo) mkfifo "$D/in.json" ;;
     @deep) python3 -c "print('{\"_x\": ' + '['*3000 + ']'*3000 + '}')" > "$D/in.json" 2>/dev/null ||
              awk 'BEGIN { s = "{\"_x\": "; for (i = 0; i < 3000; i++) s = s "["; for (i = 0; i < 3000; i++) s = s "]"; print s "}" }' > "$D/in.json" ;;
+    @py:*) python3 -c "import sys; sys.stdout.write(${config#@py:})" > "$D/in.json" ;;
     @*) cp "$SRC/${config#@}" "$D/in.json" ;;
     *) printf '%b' "$config" > "$D/in.json" ;;
   esac
@@ -65,7 +66,7 @@ run_once() {
   if [ -n "$left" ] || [ -n "$(ls -A "$D/outdir")" ]; then
     fail_ "left behind: $left $(ls -A "$D/outdir")"; return
   fi
-  [ "$mode" = fresh ] && echo "ok   $name: $(cat "$D/.stderr")"
+  [ "$mode" = fresh ] && printf 'ok   %s: %s\n' "$name" "$(cat "$D/.stderr")"
 }
 
 D="$T/case"
