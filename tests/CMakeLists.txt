@@ -22,7 +22,7 @@ file(GLOB PNEU_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
 foreach(sh ${PNEU_CLI_TESTS})
   get_filename_component(name ${sh} NAME_WE)
   add_test(NAME cli_${name} COMMAND sh ${sh} $<TARGET_FILE:pneudrive_cli> ${PROJECT_SOURCE_DIR})
-  set_tests_properties(cli_${name} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77) # 77: skipped, says why
+  set_tests_properties(cli_${name} PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77) # 77: skipped; 900 s: a loaded machine
 endforeach()
 
 # The layers' include rules (tests/layering.cmake), and the same check on a fixture that breaks

@@ -39,7 +39,7 @@ prepare() {
     @*) cp "$SRC/${config#@}" "$D/in.json" ;;
     *) printf '%b' "$config" > "$D/in.json" ;;
   esac
-  if [ -f "$D/in.json" ]; then cp "$D/in.json" "$T/reference.json"; fi
+  if [ -f "$D/in.json" ]; then cp "$D/in.json" "$D.reference.json"; fi
 }
 
 # One run; $1: "fresh" (no out.csv) or "existing" (out.csv holds a known text).
@@ -59,7 +59,7 @@ run_once() {
   if [ "$mode" = existing ] && [ "$(cat "$D/out.csv")" != precious ]; then
     fail_ "the existing out.csv was changed"; return
   fi
-  if [ -f "$D/in.json" ] && ! cmp -s "$D/in.json" "$T/reference.json"; then
+  if [ -f "$D/in.json" ] && ! cmp -s "$D/in.json" "$D.reference.json"; then
     fail_ "in.json was changed"; return
   fi
   left=$(cd "$D" && ls -A | grep -v -x -e .stdout -e .stderr -e outdir -e in.json -e out.csv)
@@ -69,7 +69,10 @@ run_once() {
   [ "$mode" = fresh ] && printf 'ok   %s: %s\n' "$name" "$(cat "$D/.stderr")"
 }
 
-D="$T/case"
+# The cases run JOBS at a time (PNEU_TEST_JOBS, default 3), each in its own directory, its
+# report in a file; the reports are printed in table order.
+JOBS=${PNEU_TEST_JOBS:-3}
+running=0
 while IFS="$TAB" read -r name want regex config args; do
   case $name in '' | '#'*) continue ;; esac
   if [ -z "${args:-}" ]; then
@@ -77,9 +80,19 @@ while IFS="$TAB" read -r name want regex config args; do
     fails=$((fails + 1)); continue
   fi
   cases=$((cases + 1))
-  run_once fresh
-  run_once existing
+  D="$T/case$cases"
+  (run_once fresh; run_once existing; rm -rf "$D" "$D.reference.json") \
+    > "$T/report.$cases" 2>&1 < /dev/null &
+  running=$((running + 1))
+  if [ "$running" -ge "$JOBS" ]; then wait; running=0; fi
 done < "$TABLE"
+wait
+i=1
+while [ "$i" -le "$cases" ]; do
+  cat "$T/report.$i"
+  fails=$((fails + $(grep -c '^FAIL' "$T/report.$i")))
+  i=$((i + 1))
+done
 
 if [ "$cases" -lt 30 ]; then
   echo "FAIL only $cases cases in $TABLE, expected at least 30"
