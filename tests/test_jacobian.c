@@ -221,16 +221,16 @@ static void test_program_level(void **state) {
       mid_state(&c, y, 0.2, 0.9);
       check_jacobian(&c, y, "program A slip+");
       /* B: drain throttled, feed 2 open; nozzle 1 being covered (on a table slope) */
-      pneu_plc_fire(&c.m.plc, 0, +1);
+      pneu_plc_fire(&c.m.plc, PNEU_PLC_IND_SLOW, +1);
       mid_state(&c, y, 0.308, 0.7);
       check_jacobian(&c, y, "program B slip+ on nozzle-1 slope");
       /* D: brake commanded and engaged; nozzle 2 being covered */
-      pneu_plc_fire(&c.m.plc, 1, +1);
+      pneu_plc_fire(&c.m.plc, PNEU_PLC_IND_BRAKE, +1);
       c.m.alpha = 1;
       mid_state(&c, y, 0.361, 0.07);
       check_jacobian(&c, y, "program D braked slip+");
       /* C: closed; moving backwards, brake released */
-      pneu_plc_fire(&c.m.plc, 2, +1);
+      pneu_plc_fire(&c.m.plc, PNEU_PLC_IND_CLOSE, +1);
       c.m.alpha = 0;
       c.m.carriage = PNEU_BODY_SLIP_NEG;
       mid_state(&c, y, 0.362, -0.05);
@@ -279,7 +279,7 @@ static void test_spring_brake(void **state) {
     mid_state(&c, y, 0.2, 0.9);
     y[c.L.p5] = 5.5e5;
     check_jacobian(&c, y, "spring brake released");
-    pneu_plc_fire(&c.m.plc, 1, +1); /* D: P5 vented */
+    pneu_plc_fire(&c.m.plc, PNEU_PLC_IND_BRAKE, +1); /* D: P5 vented */
     c.m.piston = PNEU_BODY_SLIP_NEG;
     mid_state(&c, y, 0.362, 0.05);
     check_jacobian(&c, y, "spring brake piston moving");
@@ -305,8 +305,8 @@ static void test_circuit_level(void **state) {
       check_jacobian(&c, y, "circuit, spools moving");
       for (int i = 0; i < 4; ++i) c.m.spool[i] = i < 2 ? PNEU_BODY_AT_HI : PNEU_BODY_AT_LO;
       check_jacobian(&c, y, "circuit, spools at stops");
-      pneu_plc_fire(&c.m.plc, 0, +1);
-      pneu_plc_fire(&c.m.plc, 1, +1);
+      pneu_plc_fire(&c.m.plc, PNEU_PLC_IND_SLOW, +1);
+      pneu_plc_fire(&c.m.plc, PNEU_PLC_IND_BRAKE, +1);
       c.m.spool[2] = PNEU_BODY_STICK;
       c.m.spool[3] = PNEU_BODY_SLIP_POS;
       c.m.alpha = 1;

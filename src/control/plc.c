@@ -17,34 +17,36 @@ void pneu_plc_start(pneu_plc *plc, int level) {
 void pneu_plc_roots(const pneu_plc *plc, const pneu_control_params *cp, const pneu_plc_inputs *in,
                     double g[PNEU_PLC_NROOTS]) {
   if (plc->level == PNEU_LEVEL_PROGRAM) {
-    g[0] = plc->cmd_b ? 1.0 : in->x - cp->x_slow;
-    g[1] = plc->cmd_d ? 1.0 : in->x - cp->x_brake;
-    g[2] = plc->cmd_c ? 1.0 : in->x - cp->x_close;
+    g[PNEU_PLC_IND_SLOW] = plc->cmd_b ? 1.0 : in->x - cp->x_slow;
+    g[PNEU_PLC_IND_BRAKE] = plc->cmd_d ? 1.0 : in->x - cp->x_brake;
+    g[PNEU_PLC_IND_CLOSE] = plc->cmd_c ? 1.0 : in->x - cp->x_close;
   } else {
-    g[0] = plc->cmd_b ? 1.0 : in->dd_slow - cp->dp_slow;
-    g[1] = plc->cmd_d ? 1.0 : in->dd_brake - cp->dp_brake;
-    g[2] = 1.0;
+    g[PNEU_PLC_IND_SLOW] = plc->cmd_b ? 1.0 : in->dd_slow - cp->dp_slow;
+    g[PNEU_PLC_IND_BRAKE] = plc->cmd_d ? 1.0 : in->dd_brake - cp->dp_brake;
+    g[PNEU_PLC_IND_CLOSE] = 1.0;
   }
 }
 
-int pneu_plc_armed(const pneu_plc *plc, int which) {
+int pneu_plc_armed(const pneu_plc *plc, pneu_plc_indicator which) {
   switch (which) {
-    case 0: return !plc->cmd_b;
-    case 1: return !plc->cmd_d;
-    default: return plc->level == PNEU_LEVEL_PROGRAM && !plc->cmd_c; /* circuit: C comes with D */
+    case PNEU_PLC_IND_SLOW: return !plc->cmd_b;
+    case PNEU_PLC_IND_BRAKE: return !plc->cmd_d;
+    case PNEU_PLC_IND_CLOSE:
+      return plc->level == PNEU_LEVEL_PROGRAM && !plc->cmd_c; /* circuit: C comes with D */
+    default: return 0;
   }
 }
 
-unsigned pneu_plc_fire(pneu_plc *plc, int which, int direction) {
+unsigned pneu_plc_fire(pneu_plc *plc, pneu_plc_indicator which, int direction) {
   if (direction < 0) return 0; /* crossed back below a threshold: no command */
   unsigned issued = 0;
-  if (which == 0 && !plc->cmd_b) {
+  if (which == PNEU_PLC_IND_SLOW && !plc->cmd_b) {
     plc->cmd_b = 1;
     plc->drain_fast = 0;
     plc->feed2 = 1;
     plc->phase = PNEU_PHASE_SLOW;
     issued |= 1u << PNEU_PHASE_SLOW;
-  } else if (which == 1 && !plc->cmd_d) {
+  } else if (which == PNEU_PLC_IND_BRAKE && !plc->cmd_d) {
     plc->cmd_d = 1;
     plc->brake = 1;
     plc->phase = PNEU_PHASE_BRAKE;
@@ -54,7 +56,7 @@ unsigned pneu_plc_fire(pneu_plc *plc, int which, int direction) {
       plc->supply = 0;
       issued |= 1u << PNEU_PHASE_CLOSED;
     }
-  } else if (which == 2 && !plc->cmd_c) {
+  } else if (which == PNEU_PLC_IND_CLOSE && !plc->cmd_c) {
     plc->cmd_c = 1;
     plc->supply = 0;
     plc->drain = 0;

@@ -40,7 +40,13 @@ typedef struct pneu_plc {
   int brake;      /* D issued: Р3 switched (program) / pilot pressurised (circuit) */
 } pneu_plc;
 
-#define PNEU_PLC_NROOTS 3
+/** The PLC's event indicators, one per pending command (their order in pneu_plc_roots' g). */
+typedef enum pneu_plc_indicator {
+  PNEU_PLC_IND_SLOW = 0,  /* B: x >= x_slow (program) / ДД P3 - P4 >= dp_slow (circuit) */
+  PNEU_PLC_IND_BRAKE = 1, /* D: x >= x_brake (program) / ДД P4 - p_a >= dp_brake (circuit) */
+  PNEU_PLC_IND_CLOSE = 2, /* C: x >= x_close (program); circuit: none, C comes with D */
+  PNEU_PLC_NROOTS = 3
+} pneu_plc_indicator;
 
 /** Reset to the start of a cycle and issue A. */
 void pneu_plc_start(pneu_plc *plc, int level);
@@ -50,12 +56,12 @@ void pneu_plc_roots(const pneu_plc *plc, const pneu_control_params *cp, const pn
                     double g[PNEU_PLC_NROOTS]);
 
 /** 1 if indicator `which` still stands for a pending command at this level. */
-int pneu_plc_armed(const pneu_plc *plc, int which);
+int pneu_plc_armed(const pneu_plc *plc, pneu_plc_indicator which);
 
 /**
  * Indicator `which` crossed zero in `direction` (+1 rising, -1 falling): issue its command.
  * Returns a bit mask of commands issued (1 << PNEU_PHASE_*), 0 if none (a falling crossing).
  */
-unsigned pneu_plc_fire(pneu_plc *plc, int which, int direction);
+unsigned pneu_plc_fire(pneu_plc *plc, pneu_plc_indicator which, int direction);
 
 #endif
