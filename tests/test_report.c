@@ -330,7 +330,7 @@ static void test_paper_cycle(void **state) {
   /* event boundaries are the simulator's command times */
   assert_close(s[PNEU_STAGE_STEADY].t_end, res.t_cmd[1], 0.0);
   assert_close(s[PNEU_STAGE_BRAKING].t_start, res.t_cmd[3], 0.0);
-  /* near the article (MODEL_NOTES §2): accelerates for ~0.1 s (here within 0.05-0.15 s), steady
+  /* near the article (docs/validation.md §1): accelerates for ~0.1 s (here within 0.05-0.15 s), steady
    * ~0.85 m/s (0.6-1.0), positioning ~0.075 m/s (0.03-0.15, and < 1/4 of steady) */
   assert_true(s[0].t_end > 0.05 && s[0].t_end < 0.15);
   assert_true(s[1].v_mean > 0.6 && s[1].v_mean < 1.0);

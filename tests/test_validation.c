@@ -1,5 +1,5 @@
 /*
- * The article's reported cycle (examples/paper_targets.json, MODEL_NOTES §2) against both
+ * The article's reported cycle (examples/paper_targets.json, docs/validation.md §1) against both
  * example files and both solvers. Every target is checked: within the article's tolerance, or,
  * for the deviations documented in docs/validation.md, within the stated wider bound (so a
  * regression that worsens them still fails). Also: P1 and P2 rise during deceleration and

@@ -1,6 +1,6 @@
 /**
  * @file report.h
- * The five-stage report: the article's stages of a positioning cycle (MODEL_NOTES §2, the
+ * The five-stage report: the article's stages of a positioning cycle (docs/model.md §1, the
  * article's Discussion) detected from a trace and its events, with per-stage statistics.
  *
  * Stages and how their boundaries are found (t_B, t_D: commands B and D; t_stop: the carriage
