@@ -34,7 +34,7 @@ int cli_check_outputs(const char *cmd, const char *const *ins, int nin, const ch
         cli_error("%s: %s is given for two outputs", cmd, outs[x]);
       else
         cli_error("%s: %s and %s are one file, given for two outputs", cmd, outs[x], outs[y]);
-      return CLI_USAGE;
+      return CLI_FAIL; /* issue 11: bad input (one file for two outputs) exits 1 */
     }
   for (int k = 0; k < nout; ++k)
     for (int i = 0; outs[k] && i < nin; ++i) {

@@ -79,15 +79,15 @@ ln -s tr.csv "$W/tr.png"
 expect "plot --plot a link to the CSV" 1 "^pneudrive: tr\.png: $SAME tr\.csv" "$BIN" plot tr.csv --plot tr.png
 rm -f "$W/link.json" "$W/hard.json" "$W/tr.png"
 
-# ---- two outputs, one file (item 3): a usage error before any work -------------------------
+# ---- two outputs, one file (item 3): exit 1 before any work -------------------------
 TWO='are one file, given for two outputs$'
-expect "run -o X --report-json ./X" 2 "^pneudrive: run: out\.csv and \./out\.csv $TWO" "$BIN" run c.json -q -o out.csv --report-json ./out.csv
-expect "run -o X --plot /abs/X" 2 "^pneudrive: run: p\.png and /.*/p\.png $TWO" "$BIN" run c.json -q -o p.png --plot "$W/p.png"
-expect "run -o sub/../X --report-json X" 2 "^pneudrive: run: sub/\.\./r\.json and r\.json $TWO" "$BIN" run c.json -q -o sub/../r.json --report-json r.json
+expect "run -o X --report-json ./X" 1 "^pneudrive: run: out\.csv and \./out\.csv $TWO" "$BIN" run c.json -q -o out.csv --report-json ./out.csv
+expect "run -o X --plot /abs/X" 1 "^pneudrive: run: p\.png and /.*/p\.png $TWO" "$BIN" run c.json -q -o p.png --plot "$W/p.png"
+expect "run -o sub/../X --report-json X" 1 "^pneudrive: run: sub/\.\./r\.json and r\.json $TWO" "$BIN" run c.json -q -o sub/../r.json --report-json r.json
 ln -s out.csv "$W/olink.csv"
-expect "run -o LINK --report-json its target" 2 "^pneudrive: run: olink\.csv and out\.csv $TWO" "$BIN" run c.json -q -o olink.csv --report-json out.csv
+expect "run -o LINK --report-json its target" 1 "^pneudrive: run: olink\.csv and out\.csv $TWO" "$BIN" run c.json -q -o olink.csv --report-json out.csv
 rm -f "$W/olink.csv"
-expect "sweep -o ./X --plot X" 2 "^pneudrive: sweep: \./s\.png and s\.png $TWO" "$BIN" sweep c.json --vary control.x_slow:300mm:310mm:2 -q -o ./s.png --plot s.png
+expect "sweep -o ./X --plot X" 1 "^pneudrive: sweep: \./s\.png and s\.png $TWO" "$BIN" sweep c.json --vary control.x_slow:300mm:310mm:2 -q -o ./s.png --plot s.png
 for f in out.csv p.png r.json s.png; do
   [ -e "$W/$f" ] && fail "two outputs: $f was written"
 done

@@ -122,7 +122,7 @@ bad mat_no_dir 1 "$T/nodir/x.mat" "$T/nodir/x.mat" "$BIN" run "$CFG" -q -o "$T/n
 bad json_no_dir 1 "$T/nodir/r.json" "$T/nodir/r.json" "$BIN" run "$CFG" -q --report-json "$T/nodir/r.json"
 bad format_bad 2 "csv|mat" "" "$BIN" run "$CFG" -q -o "$T/f.x" --format xls
 bad format_no_o 2 "needs -o" "" "$BIN" run "$CFG" -q --format mat
-bad two_outputs 2 "two outputs" "$T/same.png" "$BIN" run "$CFG" -q -o "$T/same.png" --plot "$T/same.png"
+bad two_outputs 1 "two outputs" "$T/same.png" "$BIN" run "$CFG" -q -o "$T/same.png" --plot "$T/same.png"
 bad plot_missing_csv 1 "$T/none.csv" "$T/m.png" "$BIN" plot "$T/none.csv" --plot "$T/m.png"
 bad plot_nothing 2 "nothing to do" "" "$BIN" plot "$T/p.csv"
 printf 'time_s,x_m\n0,0\n0.1,zz\n' > "$T/bad.csv"
