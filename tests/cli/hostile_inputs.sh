@@ -115,18 +115,25 @@ expect "free_range_reciprocal" 1 'unit "mm\^-1" is the reciprocal of m' \
 # far below what parsing it took (2.7 GB) and above the program's own needs (~30 MB mapped).
 { printf '{"_c": ['; yes '[],' | head -c 80000000 | tr -d '\n'; printf '[]]}\n'; } > big.json
 limit=300000
+# A sanitizer build (ASan reserves terabytes of shadow address space) cannot start at all under
+# ulimit -v: there the memory bound is not checked, only the exit status, message and time.
+LIM="ulimit -v $limit"
+if ! ( $LIM 2>/dev/null; exec "$BIN" --version ) >/dev/null 2>&1; then
+  echo "note: this build cannot run under ulimit -v $limit (sanitizer?); memory bound not checked"
+  LIM=":"
+fi
 start=$(date +%s)
-( ulimit -v $limit 2>/dev/null; exec "$BIN" check big.json ) > out 2> err
+( $LIM 2>/dev/null; exec "$BIN" check big.json ) > out 2> err
 got=$? secs=$(( $(date +%s) - start ))
 if [ "$got" -ne 1 ] || [ "$(wc -l < err)" -ne 1 ] ||
    ! grep -Eq '^pneudrive: big\.json: larger than 4 MiB; not a parameter file$' err; then
   fail "parse_cost_60MB: exit $got"
 elif [ "$secs" -gt 5 ]; then fail "parse_cost_60MB: took $secs s"
-else ok "parse_cost_60MB ($(wc -c < big.json) bytes, ${secs} s, ulimit -v $limit): $(cat err)"; fi
+else ok "parse_cost_60MB ($(wc -c < big.json) bytes, ${secs} s, limit: $LIM): $(cat err)"; fi
 # 4 MiB less a little, all values: refused by the value count before jansson allocates them
 { printf '{"_c": ['; yes '[],' | head -c 5600000 | tr -d '\n' | head -c 4190000; printf '[]]}\n'; } > many.json
 start=$(date +%s)
-( ulimit -v $limit 2>/dev/null; exec "$BIN" check many.json ) > out 2> err
+( $LIM 2>/dev/null; exec "$BIN" check many.json ) > out 2> err
 got=$? secs=$(( $(date +%s) - start ))
 if [ "$got" -ne 1 ] || [ "$(wc -l < err)" -ne 1 ] ||
    ! grep -Eq '^pneudrive: many\.json:1:150003: more than 100000 values' err; then
@@ -135,7 +142,7 @@ elif [ "$secs" -gt 5 ]; then fail "parse_cost_4MiB_values: took $secs s"
 else ok "parse_cost_4MiB_values (${secs} s): $(cat err)"; fi
 # a targets file of many values: the same bound
 { printf '{"targets": ['; yes '[],' | head -c 3000000 | tr -d '\n'; printf '[]]}\n'; } > tmany.json
-( ulimit -v $limit 2>/dev/null; exec "$BIN" fit paper.json --free valve.supply.d:5mm:7mm --targets tmany.json -o f.json ) > out 2> err
+( $LIM 2>/dev/null; exec "$BIN" fit paper.json --free valve.supply.d:5mm:7mm --targets tmany.json -o f.json ) > out 2> err
 if [ "$(wc -l < err)" -eq 1 ] && grep -Eq '^pneudrive: tmany\.json:1:[0-9]+: more than 100000 values; not a targets file$' err; then
   ok "parse_cost_targets: $(cat err)"
 else fail "parse_cost_targets"; fi
