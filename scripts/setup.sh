@@ -11,6 +11,9 @@ libplplot-dev plplot-driver-cairo
 libmatio-dev
 libnlopt-dev
 libgraphviz-dev fonts-dejavu-core
+libmodbus-dev mbpoll
+libxml2-dev libzip-dev
+libopenmpi-dev openmpi-bin
 libcmocka-dev zlib1g-dev
 python3 python3-numpy python3-scipy
 clang libclang-rt-14-dev valgrind"
