@@ -340,6 +340,28 @@ static void test_netlist_check_valves(void **state) {
   check_jacobian(&c, y, "netlist, check valves open");
 }
 
+/* The proportional Р2 (examples/afe.json): the ports' openings depend on the spool state u;
+ * checked on both sides of the centre and on the ramp (du/dt = ±r does not depend on y). */
+static void test_proportional_valve(void **state) {
+  (void)state;
+  double y[PNEU_MAX_STATES];
+  pneu_params p;
+  load_example(&p, "afe.json");
+  pneu_circuit c;
+  pneu_circuit_init(&c, &p);
+  pneu_circuit_initial(&c, y);
+  c.m.carriage = PNEU_BODY_SLIP_POS;
+  mid_state(&c, y, 0.2, 0.9);
+  const double us[] = {0.6, -0.45, 0.98, -0.98}; /* off the kinks at ±δ, ±1 */
+  char label[64];
+  for (size_t i = 0; i < sizeof us / sizeof us[0]; ++i) {
+    y[c.L.u] = us[i];
+    c.m.prop.dir = i % 2 ? -1 : 1;
+    snprintf(label, sizeof label, "proportional R2 at u = %g", us[i]);
+    check_jacobian(&c, y, label);
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_flow_partials),
@@ -350,6 +372,7 @@ int main(void) {
       cmocka_unit_test(test_spring_brake),
       cmocka_unit_test(test_circuit_level),
       cmocka_unit_test(test_netlist_check_valves),
+      cmocka_unit_test(test_proportional_valve),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

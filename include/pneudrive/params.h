@@ -112,6 +112,8 @@ typedef struct pneu_valve_params {
   pneu_restriction muffler4;   /**< muffler Г4 */
   pneu_check_throttle dr1;     /**< throttle with check valve ДР1 (netlist only) */
   pneu_check_throttle dr2;     /**< throttle with check valve ДР2 (netlist only) */
+  pneu_restriction prop_supply;  /**< proportional Р2: P -> A and P -> B at full opening */
+  pneu_restriction prop_exhaust; /**< proportional Р2: A -> T and B -> T at full opening */
   double exhaust_volume;       /**< [m³] volume of a distributor's exhaust port ahead of its
                                     muffler (netlist chambers) */
   pneu_table nozzle1_area;     /**< [m²] area of nozzle 1 exhaust as a function of x, f4(x) */
@@ -138,6 +140,28 @@ typedef struct pneu_spool_params {
   double k_visc;    /**< [N·s/m] viscous damping of the spool */
 } pneu_spool_params;
 
+/** Control strategy: which command drives the main distributor. */
+typedef enum pneu_strategy {
+  PNEU_STRATEGY_ABCDE = 0,  /**< the trapezoid of Fig. 1 (the PLC's thresholds B, C, D) */
+  PNEU_STRATEGY_AFE = 1,    /**< bang-bang: u = +1 until F, u = -1 until v = 0, then u = 0 and
+                                 the brake (Fig. 1, trajectory 2) */
+  PNEU_STRATEGY_PROFILE = 2 /**< u(t) from a table (piecewise-constant commands) */
+} pneu_strategy;
+
+/** Where the AFE switch F is given. */
+typedef enum pneu_switch_kind {
+  PNEU_SWITCH_POSITION = 0, /**< at x = x_switch */
+  PNEU_SWITCH_TIME = 1      /**< at t = t_switch */
+} pneu_switch_kind;
+
+/** The proportional 5/3 distributor Р2 driven by a stepper (strategies afe and profile). */
+typedef struct pneu_prop_params {
+  double deadband;  /**< [-] overlap of the spool as a fraction of the full opening */
+  double stroke;    /**< [m] spool travel from centre to full opening */
+  double step;      /**< [m] spool travel per motor step */
+  double step_rate; /**< [Hz] maximum steps per second */
+} pneu_prop_params;
+
 /** The PLC and its switching points. */
 typedef struct pneu_control_params {
   pneu_level level;     /**< program (listing thresholds) or circuit (eqs. 1-20) */
@@ -151,6 +175,12 @@ typedef struct pneu_control_params {
   pneu_spool_params spool2; /**< Р2 main distributor, eq. (18) */
   pneu_spool_params spool3; /**< Р3 pilot-operated brake distributor, eq. (19) */
   pneu_spool_params spool4; /**< discrete-proportional drain device, eq. (20) */
+  pneu_strategy strategy;   /**< which command drives Р2 */
+  pneu_switch_kind switch_kind; /**< afe: F at a position or at a time */
+  double x_switch;          /**< [m] afe: switch F position */
+  double t_switch;          /**< [s] afe: switch F time */
+  pneu_table profile;       /**< [-] profile: command u from time t [s] on (steps) */
+  pneu_prop_params prop;    /**< the proportional distributor */
 } pneu_control_params;
 
 /** Initial state. */
@@ -248,6 +278,7 @@ typedef struct pneu_param_info {
   const char *desc;      /**< one-line description */
   const char *const *enum_names; /**< NULL-terminated names for PNEU_PARAM_ENUM, else NULL */
   unsigned flags;        /**< PNEU_PARAM_* */
+  const char *x_unit;    /**< PNEU_PARAM_TABLE: unit of the abscissa ("m" or "s") */
 } pneu_param_info;
 
 /** The parameter table and its length. */

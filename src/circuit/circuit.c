@@ -76,7 +76,7 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   const int spring = p->brake.type == PNEU_BRAKE_SPRING;
   const double pm = p->gas.p_supply;
   pneu_layout *L = &c->L;
-  L->py = L->xt = L->vt = -1;
+  L->py = L->xt = L->vt = L->u = -1;
   for (int i = 0; i < PNEU_MAX_SPOOLS; ++i) L->xs[i] = L->vs[i] = -1;
   /* position and speed scales a tenth of the stroke and of 1 m/s: the positioning stage moves
    * at a few cm/s and its accuracy is sub-millimetre (bench: accuracy vs SciPy LSODA) */
@@ -84,7 +84,10 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   L->v = add_state(c, "v", "m/s", 0.1);
   /* the chambers' pressures, in the order of the netlist; the reference netlist is kept in the
    * circuit's parameters so that every name lives as long as the circuit */
-  if (c->p.netlist.n == 0) pneu_netlist_reference(p->control.level, &c->p.netlist);
+  if (c->p.netlist.n == 0 && p->control.strategy != PNEU_STRATEGY_ABCDE)
+    pneu_netlist_reference_prop(&c->p.netlist);
+  else if (c->p.netlist.n == 0)
+    pneu_netlist_reference(p->control.level, &c->p.netlist);
   int nch = 0;
   for (int i = 0; i < c->p.netlist.n && nch < PNEU_NET_MAX_CHAMBERS; ++i) {
     const pneu_component_def *cd = &c->p.netlist.c[i];
@@ -116,11 +119,13 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     L->xt = add_state(c, "xt", "m", p->brake.gap);
     L->vt = add_state(c, "vt", "m/s", 1.0);
   }
+  if (p->control.strategy != PNEU_STRATEGY_ABCDE) L->u = add_state(c, "u", "1", 1.0);
   /* datasheet nominal flows set the ISO 6358 conductances */
   pneu_restriction *rs[] = {&c->p.valve.supply,  &c->p.valve.drain_fast, &c->p.valve.drain_slow,
                             &c->p.valve.feed1,   &c->p.valve.nozzle1,    &c->p.valve.feed2,
                             &c->p.valve.nozzle2, &c->p.valve.brake_fill, &c->p.valve.brake_vent,
-                            &c->p.valve.pilot};
+                            &c->p.valve.pilot,   &c->p.valve.prop_supply,
+                            &c->p.valve.prop_exhaust};
   for (size_t i = 0; i < sizeof rs / sizeof rs[0]; ++i)
     if (rs[i]->qn > 0) rs[i]->C = pneu_iso_conductance(rs[i]->qn, rs[i]->b);
   c->S = PI * p->cylinder.bore * p->cylinder.bore / 4;
@@ -161,7 +166,7 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   c->root_contact = 2;
   c->root_plc = n;
   n += PNEU_PLC_NROOTS;
-  c->root_alpha = c->root_piston = c->root_spool = -1;
+  c->root_alpha = c->root_piston = c->root_spool = c->root_prop = -1;
   if (spring) {
     c->root_piston = n;
     n += 2;
@@ -178,6 +183,10 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
       const char *face = f ? c->spool_def[i].face_neg : c->spool_def[i].face_pos;
       c->spool_face[i][f] = face ? pneu_net_find_node(&c->net, face) : -1;
     }
+  if (L->u >= 0) {
+    c->root_prop = n;
+    n += PNEU_PROP_NROOTS;
+  }
   for (int k = 0; k < c->net.nedges; ++k) /* switched edges: check valves */
     c->root_edge[k] = c->net.edge[k].ops->indicator ? n++ : -1;
   c->nroots = n;
@@ -198,6 +207,14 @@ static inline void factor_eval(const pneu_circuit *c, const double *y, const pne
       o->j[0] = -1;
       o->d[0] = 0.0;
       break;
+    case PNEU_SIG_PROP: { /* a port of the proportional Р2: a(±u), propvalve.c */
+      double da;
+      const double s = f->invert ? -y[f->arg] : y[f->arg];
+      o->u = pneu_prop_opening(s, f->scale, &da);
+      o->j[0] = f->arg;
+      o->d[0] = f->invert ? -da : da;
+      return; /* invert chose the side, not 1 - u */
+    }
     case PNEU_SIG_SPOOL: /* u = x_s/stroke */
       o->u = y[f->arg] / f->scale;
       o->j[0] = f->arg;
@@ -397,6 +414,7 @@ void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *
     ydot[L->xt] = pneu_body_is_held(c->m.piston) ? 0.0 : vt;
     ydot[L->vt] = pneu_body_accel(&c->piston, c->m.piston, vt, e.F_piston, 0.0);
   }
+  pneu_prop_rhs(c, ydot);
 }
 
 static pneu_plc_inputs plc_inputs(const pneu_circuit *c, const double *y) {
@@ -410,7 +428,8 @@ static double node_pressure(const pneu_circuit *c, const double *y, int i) {
   return nd->kind == PNEU_NODE_CHAMBER ? y[nd->ch.ip] : nd->p;
 }
 
-static void roots_eval(const pneu_circuit *c, const double *y, const pneu_eval *e, double *g) {
+static void roots_eval(const pneu_circuit *c, double t, const double *y, const pneu_eval *e,
+                       double *g) {
   const pneu_layout *L = &c->L;
   const double x = y[L->x], v = y[L->v];
   pneu_body_roots(&c->carriage, c->m.carriage, x, v, e->F, e->F_brake, g);
@@ -427,6 +446,7 @@ static void roots_eval(const pneu_circuit *c, const double *y, const pneu_eval *
     for (int i = 0; i < c->nspools; ++i)
       pneu_body_roots(&c->spool[i], c->m.spool[i], y[L->xs[i]], y[L->vs[i]], e->F_spool[i], 0.0,
                       g + c->root_spool + 2 * i);
+  if (c->root_prop >= 0) pneu_prop_roots(c, t, y, g + c->root_prop);
   for (int k = 0; k < c->net.nedges; ++k)
     if (c->root_edge[k] >= 0) {
       const pneu_edge *ed = &c->net.edge[k];
@@ -436,10 +456,9 @@ static void roots_eval(const pneu_circuit *c, const double *y, const pneu_eval *
 }
 
 void pneu_circuit_roots(const pneu_circuit *c, double t, const double *y, double *g) {
-  (void)t;
   pneu_eval e;
   eval_mech(c, y, &e); /* the indicators need forces and positions only */
-  roots_eval(c, y, &e, g);
+  roots_eval(c, t, y, &e, g);
 }
 
 static int push_event(pneu_event *ev, int n, double t, const double *y, const pneu_circuit *c,
@@ -577,8 +596,9 @@ static int settle(pneu_circuit *c, double t, double *y, const int *rootsfound, p
     int changed = 0;
     pneu_eval e;
     eval_mech(c, y, &e); /* the indicators need forces only */
-    roots_eval(c, y, &e, g);
+    roots_eval(c, t, y, &e, g);
     n = update_switches(c, t, y, g, rootsfound, ev, n, &changed);
+    if (c->root_prop >= 0) n = pneu_prop_settle(c, t, y, ev, n, &changed);
     /* thresholds already crossed */
     for (int i = 0; i < PNEU_PLC_NROOTS; ++i) {
       if (pneu_plc_armed(&c->m.plc, i) && g[c->root_plc + i] >= 0) {
@@ -629,8 +649,9 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
   pneu_eval e;
   double g[PNEU_MAX_ROOTS];
   int changed = 0;
+  if (c->root_prop >= 0) n = pneu_prop_handle(c, t, y, rootsfound + c->root_prop, ev, n);
   eval_mech(c, y, &e);
-  roots_eval(c, y, &e, g);
+  roots_eval(c, t, y, &e, g);
   n = update_switches(c, t, y, g, rootsfound, ev, n, &changed);
   eval_mech(c, y, &e); /* forces after the switches; no temperatures or flows are needed here */
   for (int w = 0; w < 2; ++w)
@@ -666,6 +687,8 @@ void pneu_circuit_initial(pneu_circuit *c, double *y) {
   for (int i = 0; i < L->n; ++i) y[i] = 0.0;
   memset(&c->m, 0, sizeof c->m);
   pneu_plc_start(&c->m.plc, p->control.level);
+  c->m.plc.strategy = p->control.strategy;
+  if (L->u >= 0) pneu_prop_start(c, y);
   for (int i = 0; i < c->net.nnodes; ++i) /* netlist chambers start at the atmosphere */
     if (c->net.node[i].kind == PNEU_NODE_CHAMBER) y[c->net.node[i].ch.ip] = pa;
   y[L->p1] = p->initial.p1;

@@ -54,8 +54,18 @@ typedef struct pneu_spool_def {
 typedef struct pneu_layout {
   int n;
   int x, v, p1, p2, p3, p4, p5, py, xt, vt;
+  int u; /* spool position of the proportional Р2 (strategies afe, profile), else -1 */
   int xs[PNEU_MAX_SPOOLS], vs[PNEU_MAX_SPOOLS]; /* spool positions and speeds (else -1) */
 } pneu_layout;
+
+/** Discrete state of the proportional Р2 and its command strategy (propvalve.c). */
+typedef struct pneu_prop_mode {
+  int dir;       /* ramp direction of the spool: -1, 0, +1 */
+  double target; /* [-] position the spool moves to (whole steps) */
+  int phase;     /* afe: 0 before F, 1 after; profile: the next table point */
+  int moved;     /* the carriage has slipped since the start */
+  int braked;    /* the brake was commanded: the strategy is done */
+} pneu_prop_mode;
 
 /** Discrete state. */
 typedef struct pneu_modes {
@@ -67,6 +77,7 @@ typedef struct pneu_modes {
   int edge[PNEU_NET_MAX_EDGES]; /* switched edges (check valves): 1 open, 0 closed */
   int stopped;      /* carriage at rest braked */
   pneu_plc plc;
+  pneu_prop_mode prop; /* proportional Р2 (strategies afe, profile) */
 } pneu_modes;
 
 /** An opening u of a restriction (0 shut, 1 nominal) and its gradient: u depends on at most two
@@ -115,6 +126,7 @@ typedef struct pneu_circuit {
   int nroots;
   int root_plc, root_contact, root_alpha, root_piston, root_spool; /* first index, -1 if none */
   int root_edge[PNEU_NET_MAX_EDGES]; /* indicator of a switched edge, -1 if none */
+  int root_prop; /* the proportional Р2's four indicators (ramp end, ±dead band, strategy) */
   char state_buf[PNEU_NET_MAX_CHAMBERS][3][PNEU_NETLIST_NAME + 1]; /* p and T state names,
                                                                        chamber name */
   int state_ip[PNEU_NET_MAX_CHAMBERS]; /* their pressure states */
@@ -167,5 +179,18 @@ void pneu_net_build(pneu_circuit *c);
 /** Opening of edge k at y: from the PLC commands (program level) or the spools (circuit level),
  * the jet nozzles from their area tables (pneu_circuit_eval stores them in pneu_eval.o). */
 pneu_opening pneu_circuit_opening(const pneu_circuit *c, const double *y, int k);
+
+/* The proportional Р2 and its strategies (propvalve.c). */
+#define PNEU_PROP_NROOTS 4
+/** [1/s] the spool's rate limit r = step_rate·step/stroke. */
+double pneu_prop_rate(const pneu_prop_params *pp);
+/** u rounded to whole steps, within [-1, 1]. */
+double pneu_prop_quantize(const pneu_prop_params *pp, double u);
+void pneu_prop_start(pneu_circuit *c, double *y);
+void pneu_prop_rhs(const pneu_circuit *c, double *ydot);
+void pneu_prop_roots(const pneu_circuit *c, double t, const double *y, double *g);
+int pneu_prop_handle(pneu_circuit *c, double t, double *y, const int *found, pneu_event *ev,
+                     int n);
+int pneu_prop_settle(pneu_circuit *c, double t, double *y, pneu_event *ev, int n, int *changed);
 
 #endif

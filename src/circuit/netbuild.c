@@ -119,6 +119,14 @@ static int open_source(const pneu_params *p, const pneu_layout *L, const char *n
     *o = pneu_open1(circuit ? s2
                             : pneu_factor_plc(sup ? PNEU_PLC_OUT_SUPPLY : PNEU_PLC_OUT_DRAIN, 0));
     via[0] = "R2";
+  } else if (strlen(name) == 5 && strncmp(name, "R2.", 3) == 0 &&
+             (strcmp(name + 3, "PA") == 0 || strcmp(name + 3, "BT") == 0 ||
+              strcmp(name + 3, "PB") == 0 || strcmp(name + 3, "AT") == 0)) {
+    /* the proportional 5/3 Р2 (propvalve.c): P -> A, B -> T open for u > 0; P -> B, A -> T for
+     * u < 0; L->u is the spool state (the check of a netlist runs without one) */
+    const int neg = strcmp(name + 3, "PB") == 0 || strcmp(name + 3, "AT") == 0;
+    *o = pneu_open1(pneu_factor_prop(L->u, neg, p->control.prop.deadband));
+    via[0] = "R2";
   } else if (strcmp(name, "R2.drain_fast") == 0) {
     /* drain bypass: through Р2 (spool 2) and not closed by spool 4, u2·(1 - u4), eq. (20) */
     *o = circuit ? pneu_open2(s2, s4)
@@ -147,8 +155,8 @@ static int open_source(const pneu_params *p, const pneu_layout *L, const char *n
 }
 
 static const char *const open_source_names =
-    "open, shut, R1.feed, R1.feed2, R2.supply, R2.drain, R2.drain_fast, R3.fill, R3.vent, "
-    "SA.nozzle1, SA.nozzle2, PLC.pilot, PLC.pilot_release";
+    "open, shut, R1.feed, R1.feed2, R2.supply, R2.drain, R2.drain_fast, R2.PA, R2.BT, R2.PB, "
+    "R2.AT, R3.fill, R3.vent, SA.nozzle1, SA.nozzle2, PLC.pilot, PLC.pilot_release";
 
 /* ---- the reference netlists ---------------------------------------------------------------- */
 
@@ -172,6 +180,23 @@ static pneu_component_def restriction(const char *name, const char *a, const cha
   snprintf(d.open, sizeof d.open, "%s", open);
   snprintf(d.params, sizeof d.params, "%s", params);
   return d;
+}
+
+void pneu_netlist_reference_prop(pneu_netlist_def *out) {
+  pneu_netlist_reference(PNEU_LEVEL_PROGRAM, out);
+  pneu_netlist_def d = *out;
+  out->n = 0;
+  for (int i = 0; i < d.n; ++i) /* Р2's supply and drains give way to the proportional ports */
+    if (strcmp(d.c[i].name, "supply") != 0 && strcmp(d.c[i].name, "drain_fast") != 0 &&
+        strcmp(d.c[i].name, "drain_slow") != 0)
+      out->c[out->n++] = d.c[i];
+  pneu_component_def *c = out->c;
+  int n = out->n;
+  c[n++] = restriction("prop_PA", "Pm", "P1", "R2.PA", "valve.prop_supply");
+  c[n++] = restriction("prop_BT", "P2", "Pa", "R2.BT", "valve.prop_exhaust");
+  c[n++] = restriction("prop_PB", "Pm", "P2", "R2.PB", "valve.prop_supply");
+  c[n++] = restriction("prop_AT", "P1", "Pa", "R2.AT", "valve.prop_exhaust");
+  out->n = n;
 }
 
 void pneu_netlist_reference(int level, pneu_netlist_def *out) {
@@ -287,6 +312,9 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
     if (!open_source(p, &L, c->open, off, &o, via))
       FAIL(2, "netlist.%s.open: no opening source \"%s\" (known: %s)", c->name, c->open,
            open_source_names);
+    if (o.nf == 1 && o.f[0].kind == PNEU_SIG_PROP && p->control.strategy == PNEU_STRATEGY_ABCDE)
+      FAIL(2, "netlist.%s.open: \"%s\" is a port of the proportional R2, which needs "
+           "control.strategy afe or profile (abcde drives the on/off R2)", c->name, c->open);
   }
   int nch = 0, ned = 0;
   for (i = 0; i < d->n; ++i) {

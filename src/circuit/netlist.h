@@ -76,7 +76,8 @@ typedef enum pneu_signal_kind {
   PNEU_SIG_ONE = 0,   /* constant 1 */
   PNEU_SIG_PLC = 1,   /* a PLC valve command (pneu_plc_output), 0 or 1 */
   PNEU_SIG_SPOOL = 2, /* a spool body's position over its stroke */
-  PNEU_SIG_TABLE = 3  /* an area table of the carriage position over a nominal area */
+  PNEU_SIG_TABLE = 3, /* an area table of the carriage position over a nominal area */
+  PNEU_SIG_PROP = 4   /* a port of the proportional Р2: the opening of spool position u */
 } pneu_signal_kind;
 
 /** PLC valve commands, in the order of pneu_plc's fields. */
@@ -96,10 +97,10 @@ size_t pneu_plc_output_offset(pneu_plc_output out);
 /** One factor of an opening: s or 1 - s. */
 typedef struct pneu_factor {
   pneu_signal_kind kind;
-  int invert;       /* 1: the factor is 1 - s */
+  int invert;       /* 1: the factor is 1 - s; PROP: the port opens for u < 0 (else u > 0) */
   int arg;          /* PLC output, or the state index of the spool position */
   size_t plc_off;   /* PLC: offsetof(pneu_plc, the command) */
-  double scale;     /* SPOOL: the stroke [m]; TABLE: the nominal area [m²] */
+  double scale;     /* SPOOL: the stroke [m]; TABLE: the nominal area [m²]; PROP: dead band */
   size_t table_off; /* TABLE: offsetof(pneu_params, the table) */
   int ix;           /* TABLE: state index of the carriage position */
 } pneu_factor;
@@ -155,6 +156,10 @@ typedef struct pneu_net {
 
 /** Fill out with the reference netlist of a model level (netbuild.c). */
 void pneu_netlist_reference(int level, pneu_netlist_def *out);
+/** Fill out with the reference netlist of the proportional Р2 (strategies afe, profile): the
+ * program level's, with supply, drain_fast, drain_slow replaced by the ports prop_PA (Pm -> P1),
+ * prop_BT (P2 -> Pa), prop_PB (Pm -> P2), prop_AT (P1 -> Pa). */
+void pneu_netlist_reference_prop(pneu_netlist_def *out);
 
 /** Check a netlist against the parameter table and the level: names, types, ports, volumes,
  * parameter groups, opening sources. On failure *bad is the component's index (-1: none) and
@@ -210,6 +215,12 @@ double pneu_net_dW_dx(const pneu_chamber_def *ch);
 pneu_factor pneu_factor_plc(pneu_plc_output out, int invert);
 pneu_factor pneu_factor_spool(int ix, double stroke, int invert);
 pneu_factor pneu_factor_table(size_t table_off, int ix, double nominal_area);
+/** A port of the proportional 5/3 distributor at spool state iu: opens for u > 0 (neg = 0) or
+ * u < 0 (neg = 1) past the dead band (src/circuit/propvalve.c). */
+pneu_factor pneu_factor_prop(int iu, int neg, double deadband);
+/** Opening of a proportional port at signed spool position s (= u or -u) with dead band δ:
+ * a = clamp((s - δ)/(1 - δ), 0, 1); *da = da/ds. */
+double pneu_prop_opening(double s, double deadband, double *da);
 pneu_opening_src pneu_open_shut(void);
 pneu_opening_src pneu_open1(pneu_factor a);
 pneu_opening_src pneu_open2(pneu_factor a, pneu_factor b);

@@ -27,18 +27,23 @@ static const char *const law_names[] = {"quadratic", "iso6358", "nozzle", NULL};
 static const char *const level_names[] = {"program", "circuit", NULL};
 static const char *const brake_names[] = {"pressure", "spring", NULL};
 static const char *const solver_names[] = {"bdf", "rk45", NULL};
+static const char *const strategy_names[] = {"abcde", "afe", "profile", NULL};
+static const char *const switch_names[] = {"position", "time", NULL};
 
 #define OFF(field) offsetof(pneu_params, field)
 #define REAL(key, field, def, lo, hi, fl, unit, sym, eq, src, desc) \
-  {key, PNEU_PARAM_REAL, OFF(field), def, lo, hi, fl, unit, sym, eq, src, desc, NULL, 0}
+  {key, PNEU_PARAM_REAL, OFF(field), def, lo, hi, fl, unit, sym, eq, src, desc, NULL, 0, NULL}
 /* An absolute pressure [Pa]: may be given as "<number> <unit> gauge" (p_atm added). */
 #define PABS(key, field, def, lo, hi, fl, sym, eq, src, desc)                                    \
   {key, PNEU_PARAM_REAL, OFF(field), def, lo, hi, fl, "Pa", sym, eq, src, desc, NULL,           \
-   PNEU_PARAM_GAUGE_OK}
+   PNEU_PARAM_GAUGE_OK, NULL}
 #define ENUM(key, field, def, names, sym, eq, src, desc) \
-  {key, PNEU_PARAM_ENUM, OFF(field), def, 0, 0, 0, "", sym, eq, src, desc, names, 0}
+  {key, PNEU_PARAM_ENUM, OFF(field), def, 0, 0, 0, "", sym, eq, src, desc, names, 0, NULL}
 #define TABLE(key, field, unit, sym, eq, src, desc) \
-  {key, PNEU_PARAM_TABLE, OFF(field), 0, 0, 1, 0, unit, sym, eq, src, desc, NULL, 0}
+  {key, PNEU_PARAM_TABLE, OFF(field), 0, 0, 1, 0, unit, sym, eq, src, desc, NULL, 0, "m"}
+/* A table over time t [s] with ordinates in [lo, hi]. */
+#define TABLE_T(key, field, lo, hi, unit, sym, eq, src, desc) \
+  {key, PNEU_PARAM_TABLE, OFF(field), 0, lo, hi, 0, unit, sym, eq, src, desc, NULL, 0, "s"}
 
 enum { MINO = PNEU_RANGE_MIN_OPEN, MAXO = PNEU_RANGE_MAX_OPEN, BOTHO = MINO | MAXO };
 
@@ -155,6 +160,10 @@ static const pneu_param_info table[] = {
     /* restrictions */
     RESTRICTION("supply", valve.supply, 0.0064, "d", "identified", 65, "ξ1 (ks1)", "listing",
                 "supply port Р2 → chamber 1"),
+    RESTRICTION("prop_supply", valve.prop_supply, 0.0064, "d", "assumed", 65, "ξ1", "assumed",
+                "proportional Р2 supply ports P → A, P → B at full opening"),
+    RESTRICTION("prop_exhaust", valve.prop_exhaust, 0.008, "d2", "assumed", 100, "ξ2", "assumed",
+                "proportional Р2 exhaust ports A → T, B → T at full opening"),
     RESTRICTION("drain_fast", valve.drain_fast, 0.008, "d2", "listing", 100, "ξ2 (ks2)",
                 "listing", "open drain path chamber 2 → atmosphere"),
     RESTRICTION("drain_slow", valve.drain_slow, 0.0004, "d2", "listing", 100, "ξ2 (ks2)",
@@ -233,6 +242,28 @@ static const pneu_param_info table[] = {
           "spool 3 (Р3, pilot-operated brake distributor)"),
     SPOOL("spool4", control.spool4, "(20)", 0.03, 2000, 4, 0.3, 0.002, 7.853981634e-5, 0, 5,
           "spool 4 (discrete-proportional drain device)"),
+    ENUM("control.strategy", control.strategy, 0, strategy_names, "", "Fig. 1", "article",
+         "command of Р2: abcde (trapezoid, PLC thresholds), afe (bang-bang u = +1, switch F, "
+         "u = -1 until v = 0, then u = 0 and brake; program level, proportional Р2), profile "
+         "(u(t) table)"),
+    ENUM("control.switch_kind", control.switch_kind, 0, switch_names, "F", "Fig. 1", "article",
+         "afe: the switch F is at the position control.x_switch or at the time control.t_switch"),
+    REAL("control.x_switch", control.x_switch, 0.2, 0, 10, MINO, "m", "x_F", "Fig. 1",
+         "assumed", "afe: switch F from u = +1 to u = -1 at this position"),
+    REAL("control.t_switch", control.t_switch, 0.25, 0, 100, MINO, "s", "t_F", "Fig. 1",
+         "assumed", "afe: switch F from u = +1 to u = -1 at this time"),
+    TABLE_T("control.profile", control.profile, -1, 1, "1", "u(t)", "Fig. 1", "assumed",
+            "profile: Р2 command u from each time t on (piecewise constant, rate-limited by the "
+            "stepper); the brake is commanded after the last point once v = 0"),
+    REAL("control.prop.deadband", control.prop.deadband, 0.05, 0, 0.9, 0, "1", "", "ds",
+         "assumed", "proportional Р2: spool overlap (dead band) as a fraction of the full "
+         "opening; ports shut for |u| <= deadband"),
+    REAL("control.prop.stroke", control.prop.stroke, 0.002, 0, 0.1, MINO, "m", "", "ds",
+         "assumed", "proportional Р2: spool travel from centre to full opening (u = 1)"),
+    REAL("control.prop.step", control.prop.step, 2e-5, 0, 0.01, MINO, "m", "", "ds", "assumed",
+         "proportional Р2: spool travel per stepper step (50 steps/mm)"),
+    REAL("control.prop.step_rate", control.prop.step_rate, 5000, 0, 1e6, MINO, "Hz", "", "ds",
+         "assumed", "proportional Р2: the stepper's maximum steps per second (spool rate limit)"),
 
     /* initial state */
     PABS("initial.p1", initial.p1, 101325, 1e4, 2e6, 0, "p1(0)", "Fig. 5", "corrected",
@@ -310,6 +341,9 @@ void pneu_params_default(pneu_params *p) {
   const double n2[] = {0, a2, 0.359, a2, 0.363, 0.01 * a2};
   table_set(&p->valve.nozzle1_area, 3, n1);
   table_set(&p->valve.nozzle2_area, 3, n2);
+  /* profile: a bang-bang command with its switch at 0.25 s (the afe default, as a table) */
+  const double u[] = {0, 1, 0.25, -1};
+  table_set(&p->control.profile, 2, u);
 }
 
 double pneu_table_eval_d(const pneu_table *t, double x, double *slope) {
@@ -344,8 +378,12 @@ void pneu_param_range_text(const pneu_param_info *in, char *buf, size_t size) {
     return;
   }
   if (in->kind == PNEU_PARAM_TABLE) {
-    snprintf(buf, size, "[[x_m, y_%s], ...] (1 to %d points, x increasing, y >= 0)", in->unit,
-             PNEU_TABLE_MAX);
+    if (in->x_unit && strcmp(in->x_unit, "m") != 0)
+      snprintf(buf, size, "[[x_%s, y_%s], ...] (1 to %d points, x increasing, %g <= y <= %g)",
+               in->x_unit, in->unit, PNEU_TABLE_MAX, in->min, in->max);
+    else
+      snprintf(buf, size, "[[x_m, y_%s], ...] (1 to %d points, x increasing, y >= 0)", in->unit,
+               PNEU_TABLE_MAX);
     return;
   }
   snprintf(buf, size, "%c%g, %g%c %s", in->range_flags & PNEU_RANGE_MIN_OPEN ? '(' : '[',
@@ -412,6 +450,26 @@ static pneu_status physical_consistency(const pneu_params *p, pneu_error *err) {
                           "brake.p_engage: %g Pa must be < gas.p_supply - gas.p_atm (%g Pa): the "
                           "gauge brake pressure P5 - p_a never reaches it, the brake never engages",
                           p->brake.p_engage, span));
+  if (p->control.strategy != PNEU_STRATEGY_ABCDE) {
+    if (p->control.level != PNEU_LEVEL_PROGRAM)
+      return keyed(err, "control.strategy,control.level",
+                   pneu_error_set(err, PNEU_ECONSIST,
+                                  "control.strategy: %s needs control.level program (the "
+                                  "proportional Р2 is commanded directly, not by the spools)",
+                                  strategy_names[p->control.strategy]));
+    if (p->control.prop.step > p->control.prop.stroke)
+      return order_error(err, "control.prop.step", p->control.prop.step, "<=",
+                         "control.prop.stroke", p->control.prop.stroke);
+    if (p->control.strategy == PNEU_STRATEGY_AFE &&
+        p->control.switch_kind == PNEU_SWITCH_POSITION) {
+      if (p->control.x_switch <= p->carriage.x_init)
+        return order_error(err, "control.x_switch", p->control.x_switch, ">", "carriage.x_init",
+                           p->carriage.x_init);
+      if (p->control.x_switch >= p->cylinder.stroke)
+        return order_error(err, "control.x_switch", p->control.x_switch, "<", "cylinder.stroke",
+                           p->cylinder.stroke);
+    }
+  }
   if (p->control.level == PNEU_LEVEL_CIRCUIT) {
     if (p->control.dp_slow >= span)
       return keyed(err, "control.dp_slow,gas.p_supply,gas.p_atm",
@@ -458,10 +516,15 @@ pneu_status pneu_params_validate(const pneu_params *p, pneu_error *err) {
                      pneu_error_set(err, PNEU_ERANGE, "%s: %d points, expected 1 to %d", in->key,
                                     t->n, PNEU_TABLE_MAX));
       for (int k = 0; k < t->n; ++k) {
-        if (!isfinite(t->x[k]) || !isfinite(t->y[k]) || t->y[k] < 0)
+        if (!isfinite(t->x[k]) || !isfinite(t->y[k]) || t->y[k] < (in->min < 0 ? in->min : 0))
           return keyed(err, in->key,
-                       pneu_error_set(err, PNEU_ERANGE, "%s: point %d (%g, %g) must be finite, y >= 0",
-                                      in->key, k + 1, t->x[k], t->y[k]));
+                       pneu_error_set(err, PNEU_ERANGE, "%s: point %d (%g, %g) must be finite, y >= %g",
+                                      in->key, k + 1, t->x[k], t->y[k], in->min < 0 ? in->min : 0));
+        if (in->min < 0 && (t->y[k] > in->max || t->x[k] < 0))
+          return keyed(err, in->key,
+                       pneu_error_set(err, PNEU_ERANGE,
+                                      "%s: point %d (%g, %g) must have t >= 0 s and y <= %g",
+                                      in->key, k + 1, t->x[k], t->y[k], in->max));
         if (k > 0 && !(t->x[k] > t->x[k - 1]))
           return keyed(err, in->key,
                        pneu_error_set(err, PNEU_ECONSIST, "%s: x must increase, point %d (%g) <= %g",

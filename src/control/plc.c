@@ -16,6 +16,10 @@ void pneu_plc_start(pneu_plc *plc, int level) {
 
 void pneu_plc_roots(const pneu_plc *plc, const pneu_control_params *cp, const pneu_plc_inputs *in,
                     double g[PNEU_PLC_NROOTS]) {
+  if (plc->strategy != PNEU_STRATEGY_ABCDE) { /* afe, profile: Р2 commanded by propvalve.c */
+    g[0] = g[1] = g[2] = 1.0;
+    return;
+  }
   if (plc->level == PNEU_LEVEL_PROGRAM) {
     g[PNEU_PLC_IND_SLOW] = plc->cmd_b ? 1.0 : in->x - cp->x_slow;
     g[PNEU_PLC_IND_BRAKE] = plc->cmd_d ? 1.0 : in->x - cp->x_brake;
@@ -28,6 +32,7 @@ void pneu_plc_roots(const pneu_plc *plc, const pneu_control_params *cp, const pn
 }
 
 int pneu_plc_armed(const pneu_plc *plc, pneu_plc_indicator which) {
+  if (plc->strategy != PNEU_STRATEGY_ABCDE) return 0;
   switch (which) {
     case PNEU_PLC_IND_SLOW: return !plc->cmd_b;
     case PNEU_PLC_IND_BRAKE: return !plc->cmd_d;

@@ -29,6 +29,7 @@ typedef struct pneu_plc_inputs {
 /** Commands and latches. All 0/1. */
 typedef struct pneu_plc {
   int level;      /* pneu_level */
+  int strategy;   /* pneu_strategy: the thresholds below act only for abcde */
   int phase;      /* last command issued, pneu_phase */
   int cmd_b, cmd_c, cmd_d; /* latched commands */
   /* valve commands */

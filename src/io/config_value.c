@@ -116,7 +116,7 @@ static pneu_status apply_table(const pneu_loader *ld, const pneu_param_info *in,
     char atx[AT_CAP + 8], aty[AT_CAP + 8];
     snprintf(atx, sizeof atx, "%s[0]", at);
     snprintf(aty, sizeof aty, "%s[1]", at);
-    pneu_status st = get_real(ld, json_array_get(pt, 0), "m", 0, atx, in->key, what, &t.x[i],
+    pneu_status st = get_real(ld, json_array_get(pt, 0), in->x_unit ? in->x_unit : "m", 0, atx, in->key, what, &t.x[i],
                               sx, sizeof sx);
     if (st != PNEU_OK) return st;
     st = get_real(ld, json_array_get(pt, 1), in->unit, 0, aty, in->key, what, &t.y[i], sy,

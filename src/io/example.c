@@ -37,9 +37,10 @@ static int put_comment(FILE *f, const pneu_param_info *in, const char *leaf, int
   } else if (in->kind == PNEU_PARAM_TABLE) {
     snprintf(range, sizeof range, "%g to %g", in->min, in->max);
     used = (size_t)snprintf(text, sizeof text,
-                            "%s | table [[x, y], ...], 1 to %d points, x [m] increasing, y [%s] "
+                            "%s | table [[x, y], ...], 1 to %d points, x [%s] increasing, y [%s] "
                             "in [%s]",
-                            in->desc, PNEU_TABLE_MAX, in->unit, range);
+                            in->desc, PNEU_TABLE_MAX, in->x_unit ? in->x_unit : "m", in->unit,
+                            range);
   } else {
     pneu_param_range_text(in, range, sizeof range);
     used = (size_t)snprintf(text, sizeof text, "%s | unit %s | range %s", in->desc,

@@ -1,0 +1,172 @@
+/*
+ * Component "proportional Р2": the main distributor of Fig. 2 as a 5/3 proportional spool moved
+ * by a stepper motor (the listing's `ds` input), and the command strategies that drive it
+ * (control.strategy afe, profile; see docs/model.md, section "Proportional Р2").
+ *
+ * Spool position u in [-1, 1] (a state, y[L.u]). Port openings, with the overlap δ
+ * (control.prop.deadband):
+ *     a(s) = clamp((s - δ)/(1 - δ), 0, 1)
+ *     P -> A (supply to chamber 1) and B -> T (chamber 2 to exhaust): a(u)
+ *     P -> B (supply to chamber 2) and A -> T (chamber 1 to exhaust): a(-u)   (counter-pressure)
+ * each port a restriction of the table (valve.prop_supply, valve.prop_exhaust: diameter + ξ, or
+ * ISO 6358 C, b or the datasheet nominal flow q_n) at opening a.
+ *
+ * The stepper: a commanded position is rounded to whole steps (N = stroke/step steps from
+ * centre to full opening), and the spool moves towards it at the rate limit
+ *     du/dt = dir · r,   r = step_rate · step / stroke,   dir in {-1, 0, +1} a discrete mode,
+ * so a command cannot jump: a ramp of |Δu| takes |Δu|/r. The end of a ramp is an event located
+ * by the solver (indicator dir·(u_target - u)), where u is set to the target and dir to 0; the
+ * kinks of a(u) at u = ±δ are located too. No if in the derivatives: dir changes only at events.
+ * The steps are not resolved in time (the ramp is the stepper's mean motion).
+ *
+ * Strategies (one indicator, the next switch of the command):
+ *   afe      u = +1 from A; at F (x = x_switch, or t = t_switch) u = -1; when v falls to 0
+ *            (located) u = 0 and the brake is commanded (D).
+ *   profile  u = u_k from t_k on (the table control.profile); after the last point, when v falls
+ *            to 0 (or the carriage sticks after having moved), u = 0 and the brake.
+ */
+#include <math.h>
+#include <stdio.h>
+
+#include "circuit/circuit.h"
+
+pneu_factor pneu_factor_prop(int iu, int neg, double deadband) {
+  return (pneu_factor){.kind = PNEU_SIG_PROP, .arg = iu, .invert = neg, .scale = deadband,
+                       .ix = -1};
+}
+
+double pneu_prop_opening(double s, double deadband, double *da) {
+  *da = 0.0;
+  if (s <= deadband) return 0.0;
+  if (s >= 1.0) return 1.0;
+  *da = 1.0 / (1.0 - deadband);
+  return (s - deadband) * *da;
+}
+
+double pneu_prop_rate(const pneu_prop_params *pp) {
+  return pp->step_rate * pp->step / pp->stroke;
+}
+
+double pneu_prop_quantize(const pneu_prop_params *pp, double u) {
+  const double n = floor(pp->stroke / pp->step + 0.5); /* steps from centre to full opening */
+  const double q = floor(u * n + 0.5) / n;
+  return q > 1.0 ? 1.0 : q < -1.0 ? -1.0 : q;
+}
+
+/* Command the spool to u (rounded to steps): start a ramp, or none if it is there. */
+static void command(pneu_circuit *c, const double *y, double u) {
+  const double q = pneu_prop_quantize(&c->p.control.prop, u);
+  const double now = y[c->L.u];
+  c->m.prop.target = q;
+  c->m.prop.dir = q > now ? 1 : q < now ? -1 : 0;
+}
+
+void pneu_prop_rhs(const pneu_circuit *c, double *ydot) {
+  if (c->L.u < 0) return;
+  ydot[c->L.u] = c->m.prop.dir * pneu_prop_rate(&c->p.control.prop);
+}
+
+/* The strategy's next switch: afe phase 0 the switch F, phase 1 and a finished profile v = 0,
+ * a profile its next point; +1 when none is pending. */
+void pneu_prop_roots(const pneu_circuit *c, double t, const double *y, double *g) {
+  const pneu_control_params *cp = &c->p.control;
+  const double u = y[c->L.u], dband = cp->prop.deadband;
+  const pneu_prop_mode *m = &c->m.prop;
+  g[0] = m->dir ? m->dir * (m->target - u) : 1.0;
+  g[1] = dband > 0 ? u - dband : 1.0;
+  g[2] = dband > 0 ? u + dband : 1.0;
+  g[3] = 1.0;
+  if (m->braked) return;
+  if (cp->strategy == PNEU_STRATEGY_AFE) {
+    if (m->phase == 0)
+      g[3] = cp->switch_kind == PNEU_SWITCH_TIME ? t - cp->t_switch : y[c->L.x] - cp->x_switch;
+    else
+      g[3] = y[c->L.v];
+  } else if (m->phase < cp->profile.n) {
+    g[3] = t - cp->profile.x[m->phase];
+  } else {
+    g[3] = y[c->L.v];
+  }
+}
+
+static int event(pneu_circuit *c, double t, const double *y, pneu_event *ev, int n, int phase,
+                 const char *what) {
+  if (n >= PNEU_MAX_EVENTS_PER_STEP) return n;
+  ev[n] = (pneu_event){.t = t, .kind = PNEU_EVENT_COMMAND, .phase = phase, .x = y[c->L.x],
+                       .v = y[c->L.v]};
+  snprintf(ev[n].what, sizeof ev[n].what, "%s", what);
+  return n + 1;
+}
+
+/* Advance the strategy once its indicator crossed (or stands beyond) zero. */
+static int advance(pneu_circuit *c, double t, const double *y, pneu_event *ev, int n) {
+  const pneu_control_params *cp = &c->p.control;
+  pneu_prop_mode *m = &c->m.prop;
+  char what[64];
+  if (cp->strategy == PNEU_STRATEGY_AFE && m->phase == 0) {
+    m->phase = 1;
+    command(c, y, -1.0);
+    c->m.plc.phase = PNEU_PHASE_SLOW;
+    return event(c, t, y, ev, n, PNEU_PHASE_SLOW, "F: switch, R2 to u = -1");
+  }
+  if (cp->strategy == PNEU_STRATEGY_PROFILE && m->phase < cp->profile.n) {
+    const double u = cp->profile.y[m->phase++];
+    command(c, y, u);
+    snprintf(what, sizeof what, "profile: R2 to u = %g", c->m.prop.target);
+    return event(c, t, y, ev, n, c->m.plc.phase, what);
+  }
+  m->braked = 1;
+  command(c, y, 0.0);
+  c->m.plc.brake = 1;
+  c->m.plc.cmd_d = 1;
+  c->m.plc.phase = PNEU_PHASE_BRAKE;
+  return event(c, t, y, ev, n, PNEU_PHASE_BRAKE, "D: v = 0, R2 to u = 0, brake commanded");
+}
+
+/* A located crossing of the prop indicators at t. */
+int pneu_prop_handle(pneu_circuit *c, double t, double *y, const int *found, pneu_event *ev,
+                     int n) {
+  pneu_prop_mode *m = &c->m.prop;
+  if (found[0] && m->dir) { /* end of a ramp: exactly at the target */
+    y[c->L.u] = m->target;
+    m->dir = 0;
+    if (n < PNEU_MAX_EVENTS_PER_STEP) {
+      ev[n] = (pneu_event){.t = t, .kind = PNEU_EVENT_SPOOL, .phase = c->m.plc.phase,
+                           .x = y[c->L.x], .v = y[c->L.v]};
+      snprintf(ev[n].what, sizeof ev[n].what, "R2: spool at u = %g", m->target);
+      ++n;
+    }
+  }
+  if (found[3] && !m->braked) n = advance(c, t, y, ev, n);
+  return n;
+}
+
+/* Commands already due at (t, y) (start, a switch at t = 0, a carriage that stuck). */
+int pneu_prop_settle(pneu_circuit *c, double t, double *y, pneu_event *ev, int n, int *changed) {
+  pneu_prop_mode *m = &c->m.prop;
+  const int held = pneu_body_is_held(c->m.carriage);
+  if (!held) m->moved = 1;
+  if (m->dir && m->dir * (m->target - y[c->L.u]) <= 0) {
+    y[c->L.u] = m->target;
+    m->dir = 0;
+    *changed = 1;
+  }
+  for (int guard = 0; guard < PNEU_TABLE_MAX + 2 && !m->braked; ++guard) {
+    double g[4];
+    pneu_prop_roots(c, t, y, g);
+    const int speed_root = !(c->p.control.strategy == PNEU_STRATEGY_AFE && m->phase == 0) &&
+                           !(c->p.control.strategy == PNEU_STRATEGY_PROFILE &&
+                             m->phase < c->p.control.profile.n);
+    const int due = speed_root ? (m->moved && (held || g[3] < 0)) : g[3] >= 0;
+    if (!due) break;
+    n = advance(c, t, y, ev, n);
+    *changed = 1;
+  }
+  return n;
+}
+
+void pneu_prop_start(pneu_circuit *c, double *y) {
+  c->m.prop = (pneu_prop_mode){0};
+  y[c->L.u] = 0.0;
+  if (c->p.control.strategy == PNEU_STRATEGY_AFE) command(c, y, 1.0);
+}
