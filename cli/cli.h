@@ -17,6 +17,7 @@ int cli_plot(int argc, char **argv);
 int cli_bench(int argc, char **argv);
 int cli_fit(int argc, char **argv);
 int cli_tune(int argc, char **argv);
+int cli_optimal(int argc, char **argv);
 int cli_sweep(int argc, char **argv);
 int cli_convert(int argc, char **argv);
 int cli_graph(int argc, char **argv);

@@ -18,6 +18,7 @@ static const char usage[] =
     "  plot RESULT.csv draw a trace written by run -o as a Fig. 6-style figure\n"
     "  fit CONFIG      identify unknown coefficients from targets or a measured trace\n"
     "  tune CONFIG     switching points for the shortest cycle at the required accuracy\n"
+    "  optimal CONFIG  the time-optimal bang-bang command AFE beside the tuned trapezoid ABCDE\n"
     "  sweep CONFIG    one cycle at every point of a parameter grid, in parallel, as CSV\n"
     "  bench CONFIG... time cycles and measure accuracy against a tight reference\n"
     "  convert OLD -o NEW  rewrite a parameter file with its netlist written out\n"
@@ -42,6 +43,7 @@ static const command commands[] = {
     {"bench", cli_bench},
     {"fit", cli_fit},
     {"tune", cli_tune},
+    {"optimal", cli_optimal},
     {"sweep", cli_sweep},
     {"convert", cli_convert},
     {"graph", cli_graph},

@@ -162,6 +162,51 @@ PNEU_API pneu_status pneu_tune(const pneu_params *base, const pneu_fit_free *fre
                                const pneu_tune_options *opt, pneu_fit_progress_fn progress,
                                void *user, pneu_tune_result *res, pneu_error *err);
 
+/** Options of pneu_optimal. */
+typedef struct pneu_optimal_options {
+  double target;   /**< [m] target X (NaN: control.x_target of the parameters) */
+  double accuracy; /**< [m] required accuracy ΔL_max, > 0 */
+  int switches;    /**< bang-bang switches (1; more are not implemented) */
+  int tune_abcde;  /**< 1: also tune the trapezoid ABCDE at the same accuracy (pneu_tune) */
+} pneu_optimal_options;
+
+/** One trajectory's cycle, as found by pneu_optimal. */
+typedef struct pneu_optimal_cycle {
+  int feasible;      /**< 1 if it comes to rest braked within ±accuracy of the target */
+  double t_stop;     /**< [s] time at rest braked */
+  double error;      /**< [m] x_stop - target */
+  double v_max;      /**< [m/s] peak speed */
+  double t_switch;   /**< [s] afe: time of F; abcde: of B */
+  double p1_max;     /**< [Pa] peak chamber 1 pressure (trace at sim.dt_out and the events) */
+  double p2_max;     /**< [Pa] peak chamber 2 pressure */
+  pneu_params params;/**< the parameters of the cycle (afe: x_switch set; abcde: tuned) */
+} pneu_optimal_cycle;
+
+/** Result of pneu_optimal. */
+typedef struct pneu_optimal_result {
+  double target, accuracy;
+  double x_switch;         /**< [m] the switch F of the one-switch optimum */
+  double aim;              /**< [m] rest position aimed at: target - 0.9·accuracy (the
+                                shortest cycle rests at the near edge of the band) */
+  int evals;               /**< AFE model runs of the search */
+  pneu_optimal_cycle afe, abcde;
+} pneu_optimal_result;
+
+/** Defaults: target from the parameters, accuracy 0.5 mm, one switch, ABCDE tuned. */
+PNEU_API pneu_optimal_options pneu_optimal_default_options(void);
+
+/**
+ * The minimum-time bang-bang command AFE of Fig. 1 for the drive p (strategy afe, switch at a
+ * position): the switch F is found by a bracketed root search (Illinois regula falsi) of
+ * x_stop(x_F) = target - 0.9·accuracy on the full model, the earliest rest within the band
+ * (x_stop grows with x_F, and so does the time). With tune_abcde the trapezoid (strategy abcde,
+ * the reference netlist, free control.x_slow and control.x_brake) is tuned by pneu_tune at the
+ * same accuracy. Errors: target outside the stroke, accuracy <= 0, switches != 1, a drive that
+ * cannot reach the target (PNEU_ERANGE / PNEU_ECONSIST).
+ */
+PNEU_API pneu_status pneu_optimal(const pneu_params *p, const pneu_optimal_options *opt,
+                                  pneu_optimal_result *res, pneu_error *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -1,0 +1,162 @@
+/* pneudrive optimal: the time-optimal command AFE of Fig. 1 beside the tuned trapezoid ABCDE. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "pneudrive/fit.h"
+#include "pneudrive/io.h"
+#include "pneudrive/output.h"
+
+static const char optimal_help[] =
+    "usage: pneudrive optimal CONFIG [--target X] [--accuracy DL] [--switches N] [--json]\n"
+    "                         [-o OPT.json] [--set KEY=VALUE]... [-q]\n"
+    "\n"
+    "The minimum-time bang-bang command AFE of Fig. 1 for the drive of CONFIG with the\n"
+    "proportional R2 (control.strategy afe, examples/afe.json): u = +1 from A, the switch F to\n"
+    "u = -1, u = 0 and the brake at v = 0. F is found by a bracketed root search on the full\n"
+    "model so that the carriage rests inside +-DL of the target (at its near edge, the shortest\n"
+    "such cycle); beside it the trapezoid ABCDE of the same drive (on/off R2) tuned for minimum\n"
+    "time at the same accuracy (pneudrive tune, free control.x_slow and control.x_brake).\n"
+    "\n"
+    "options:\n"
+    "  --target X      target position, e.g. \"363 mm\" (default control.x_target)\n"
+    "  --accuracy DL   required accuracy, e.g. \"0.5 mm\" (default 0.5 mm)\n"
+    "  --switches N    bang-bang switches (only 1 is implemented)\n"
+    "  --json          print the comparison as JSON\n"
+    "  -o FILE         write the comparison as JSON (atomically)\n"
+    "  --set KEY=VALUE override a parameter of CONFIG first (repeatable)\n"
+    "  -q, --quiet     no table\n";
+
+typedef struct opt_opts {
+  pneu_optimal_options o;
+  int json;
+} opt_opts;
+
+static int length_opt(const char *name, const char *v, double *out) {
+  pneu_error err;
+  if (pneu_units_convert(v, "m", 0, 101325.0, out, &err)) {
+    cli_error("%s: \"%s\" is not a length (e.g. \"0.5 mm\")", name, v);
+    return CLI_USAGE;
+  }
+  return CLI_OK;
+}
+
+static int optimal_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
+  opt_opts *o = c->user;
+  const char *v;
+  if (strcmp(argv[*i], "--json") == 0) {
+    o->json = 1;
+    return CLI_OK;
+  }
+  if (cli_opt(argc, argv, i, "--target", NULL, &v, missing))
+    return *missing ? CLI_OK : length_opt("--target", v, &o->o.target);
+  if (cli_opt(argc, argv, i, "--accuracy", NULL, &v, missing))
+    return *missing ? CLI_OK : length_opt("--accuracy", v, &o->o.accuracy);
+  if (cli_opt(argc, argv, i, "--switches", NULL, &v, missing))
+    return *missing ? CLI_OK : cli_count_option("--switches", v, 1, 4, &o->o.switches);
+  return CLI_NEXT;
+}
+
+typedef struct json_ctx {
+  const pneu_optimal_result *r;
+} json_ctx;
+
+static void put_num(FILE *f, const char *key, double v, int last) {
+  if (isfinite(v))
+    fprintf(f, "  \"%s\": %.9g%s\n", key, v, last ? "" : ",");
+  else
+    fprintf(f, "  \"%s\": null%s\n", key, last ? "" : ",");
+}
+
+static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
+  const pneu_optimal_result *r = ((json_ctx *)ctx)->r;
+  fprintf(f, "{\n");
+  put_num(f, "target_m", r->target, 0);
+  put_num(f, "accuracy_m", r->accuracy, 0);
+  fprintf(f, "  \"switches\": 1,\n");
+  put_num(f, "x_switch_m", r->x_switch, 0);
+  put_num(f, "t_switch_s", r->afe.t_switch, 0);
+  put_num(f, "t_afe_s", r->afe.t_stop, 0);
+  put_num(f, "t_abcde_s", r->abcde.t_stop, 0);
+  put_num(f, "error_afe_m", r->afe.error, 0);
+  put_num(f, "error_abcde_m", r->abcde.error, 0);
+  fprintf(f, "  \"feasible_afe\": %s,\n  \"feasible_abcde\": %s,\n",
+          r->afe.feasible ? "true" : "false", r->abcde.feasible ? "true" : "false");
+  put_num(f, "v_max_afe_m_s", r->afe.v_max, 0);
+  put_num(f, "v_max_abcde_m_s", r->abcde.v_max, 0);
+  put_num(f, "p1_max_afe_Pa", r->afe.p1_max, 0);
+  put_num(f, "p2_max_afe_Pa", r->afe.p2_max, 0);
+  put_num(f, "p1_max_abcde_Pa", r->abcde.p1_max, 0);
+  put_num(f, "p2_max_abcde_Pa", r->abcde.p2_max, 0);
+  put_num(f, "x_slow_abcde_m", r->abcde.params.control.x_slow, 0);
+  put_num(f, "x_brake_abcde_m", r->abcde.params.control.x_brake, 0);
+  put_num(f, "air_afe_kg", NAN, 0); /* not computed yet: null */
+  put_num(f, "air_abcde_kg", NAN, 0);
+  fprintf(f, "  \"evals_afe\": %d\n}\n", r->evals);
+  if (ferror(f)) return pneu_error_set(err, PNEU_EIO, "writing the JSON failed");
+  return PNEU_OK;
+}
+
+int cli_optimal(int argc, char **argv) {
+  opt_opts o = {.o = pneu_optimal_default_options()};
+  cli_args a = {.cmd = "optimal",
+                .help = optimal_help,
+                .accept = CLI_ARG_QUIET | CLI_ARG_OUTPUT | CLI_ARG_SET,
+                .own = optimal_opt,
+                .user = &o};
+  int rc = cli_parse_args(&a, argc, argv);
+  if (rc || a.help_shown) return rc;
+  if (!a.config) {
+    cli_error("optimal: need CONFIG (try pneudrive optimal --help)");
+    return CLI_USAGE;
+  }
+  if ((rc = cli_check_outputs("optimal", &a.config, 1, &a.output, 1))) return rc;
+  pneu_params p;
+  rc = cli_load(&p, a.config, a.sets, a.nsets);
+  if (rc) return rc;
+  pneu_optimal_result *r = malloc(sizeof *r);
+  if (!r) {
+    cli_error("out of memory");
+    return CLI_FAIL;
+  }
+  pneu_error err;
+  if (pneu_optimal(&p, &o.o, r, &err)) {
+    cli_error("%s", err.message);
+    free(r);
+    return CLI_FAIL;
+  }
+  json_ctx jc = {r};
+  if (o.json) {
+    (void)write_json(stdout, &jc, &err);
+  } else if (!a.quiet) {
+    printf("pneudrive optimal %s: target %.4f m, accuracy +-%.3f mm, 1 switch\n", a.config,
+           r->target, 1e3 * r->accuracy);
+    printf("                     AFE (bang-bang)   ABCDE (tuned trapezoid)\n");
+    printf("  cycle time [s]     %12.4f      %12.4f\n", r->afe.t_stop, r->abcde.t_stop);
+    printf("  final error [mm]   %+12.3f      %+12.3f\n", 1e3 * r->afe.error,
+           1e3 * r->abcde.error);
+    printf("  within accuracy    %12s      %12s\n", r->afe.feasible ? "yes" : "NO",
+           r->abcde.feasible ? "yes" : "NO");
+    printf("  peak speed [m/s]   %12.3f      %12.3f\n", r->afe.v_max, r->abcde.v_max);
+    printf("  peak p1 [bar]      %12.3f      %12.3f\n", 1e-5 * r->afe.p1_max,
+           1e-5 * r->abcde.p1_max);
+    printf("  peak p2 [bar]      %12.3f      %12.3f\n", 1e-5 * r->afe.p2_max,
+           1e-5 * r->abcde.p2_max);
+    printf("  switch             F at %.4f m (t %.4f s); B at %.4f m, D at %.4f m\n",
+           r->x_switch, r->afe.t_switch, r->abcde.params.control.x_slow,
+           r->abcde.params.control.x_brake);
+  }
+  rc = CLI_OK;
+  if (a.output) {
+    cli_out_begin();
+    if (pneu_file_write_atomic(a.output, write_json, &jc, &err)) {
+      cli_error("%s", err.message);
+      rc = CLI_FAIL;
+    }
+    rc = cli_out_end(rc);
+  }
+  free(r);
+  return rc;
+}

@@ -1,0 +1,216 @@
+/*
+ * The time-optimal command AFE of Fig. 1 beside the tuned trapezoid ABCDE (issue 12). See
+ * include/pneudrive/fit.h, pneu_optimal, and docs/optimal.md.
+ *
+ * One switch F, at a position x_F: the rest position x_stop(x_F) grows with x_F (a later switch
+ * accelerates longer), and so does the time at rest, so the shortest cycle within the band
+ * |x_stop - X| <= ΔL rests at its near edge. The search solves x_stop(x_F) = X - 0.9·ΔL (a
+ * margin of a tenth of the band keeps the result inside it) by the Illinois variant of regula
+ * falsi on a bracket [x_init + 1e-3·L, X], every evaluation a full nonlinear run.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "pneudrive/fit.h"
+
+pneu_optimal_options pneu_optimal_default_options(void) {
+  return (pneu_optimal_options){.target = NAN, .accuracy = 5e-4, .switches = 1, .tune_abcde = 1};
+}
+
+typedef struct afe_run {
+  int ok, stopped;
+  double x_stop, t_stop, v_max, t_switch;
+} afe_run;
+
+static afe_run run_at(pneu_sim *sim, pneu_params *q, double xF, int *evals) {
+  afe_run r = {0};
+  pneu_error e;
+  pneu_result res;
+  q->control.x_switch = xF;
+  ++*evals;
+  if (pneu_sim_set_params(sim, q, &e) || pneu_sim_run(sim, NULL, &res, &e)) return r;
+  r.ok = 1;
+  r.stopped = res.stopped;
+  r.x_stop = res.x_stop;
+  r.t_stop = res.t_stop;
+  r.v_max = res.v_max;
+  r.t_switch = res.t_cmd[1];
+  return r;
+}
+
+static void fill(pneu_optimal_cycle *c, const afe_run *r, double target, double dl) {
+  c->t_stop = r->t_stop;
+  c->error = r->x_stop - target;
+  c->v_max = r->v_max;
+  c->t_switch = r->t_switch;
+  c->feasible = r->stopped && fabs(c->error) <= dl;
+}
+
+static pneu_status search_afe(const pneu_params *p, double X, double dl, pneu_optimal_result *res,
+                              pneu_error *err) {
+  pneu_params *q = &res->afe.params;
+  *q = *p;
+  q->control.strategy = PNEU_STRATEGY_AFE;
+  q->control.switch_kind = PNEU_SWITCH_POSITION;
+  q->control.x_target = X;
+  const double L = q->cylinder.stroke;
+  double lo = q->carriage.x_init + 1e-3 * L, hi = X;
+  if (hi >= L) hi = L - 1e-6;
+  q->control.x_switch = lo;
+  pneu_sim *sim = NULL;
+  pneu_status st = pneu_sim_create(&sim, q, err);
+  if (st) return st;
+  const double aim = X - 0.9 * dl;
+  res->aim = aim;
+  afe_run rl = run_at(sim, q, lo, &res->evals), rh = run_at(sim, q, hi, &res->evals);
+  /* a run that never reaches F is a drive too weak for the target; one that fails or never
+   * rests after F has overshot (e.g. through the high end stop): beyond the aim */
+  if (rh.ok && !rh.stopped && isnan(rh.t_switch)) {
+    pneu_sim_destroy(sim);
+    return pneu_error_set(err, PNEU_ECONSIST,
+                          "optimal: the drive cannot reach the target %g m: under full "
+                          "acceleration it stalls before %g m (supply too weak against the "
+                          "external force or the friction?)",
+                          X, hi);
+  }
+  const int hi_over = !rh.ok || !rh.stopped;
+  if (!hi_over && rh.x_stop < aim) {
+    pneu_sim_destroy(sim);
+    return pneu_error_set(err, PNEU_ECONSIST,
+                          "optimal: the drive cannot reach the target %g m: with full "
+                          "acceleration up to it it rests at %g m",
+                          X, rh.x_stop);
+  }
+  if (!rl.ok || !rl.stopped || rl.x_stop > aim) {
+    pneu_sim_destroy(sim);
+    return pneu_error_set(err, PNEU_ERANGE,
+                          "optimal: target %g m is too close to the start %g m: a switch at once "
+                          "already carries the carriage beyond it",
+                          X, p->carriage.x_init);
+  }
+  double fl = rl.x_stop - aim, fh = hi_over ? NAN : rh.x_stop - aim;
+  afe_run best = rl;
+  double xbest = lo;
+  int side = 0;
+  for (int it = 0; it < 100 && hi - lo > 1e-7; ++it) {
+    /* Illinois regula falsi; bisection while the upper end has no value (an overshoot) */
+    const double x = isnan(fh) ? 0.5 * (lo + hi) : (lo * fh - hi * fl) / (fh - fl);
+    const afe_run r = run_at(sim, q, x, &res->evals);
+    if (r.ok && !r.stopped && isnan(r.t_switch)) {
+      pneu_sim_destroy(sim);
+      return pneu_error_set(err, PNEU_ECONSIST,
+                            "optimal: the drive cannot reach the target %g m: it stalls "
+                            "before %g m", X, x);
+    }
+    const int over = !r.ok || !r.stopped;
+    const double f = over ? NAN : r.x_stop - aim;
+    if (!over && fabs(f) < fabs(best.x_stop - aim)) best = r, xbest = x;
+    if (!over && fabs(f) <= 0.02 * dl) break;
+    if (over || f > 0) {
+      hi = x, fh = f;
+      if (side == 1 && !isnan(fh)) fl *= 0.5; /* Illinois: halve the stale end */
+      side = 1;
+    } else {
+      lo = x, fl = f;
+      if (side == -1 && !isnan(fh)) fh *= 0.5;
+      side = -1;
+    }
+  }
+  pneu_sim_destroy(sim);
+  q->control.x_switch = xbest;
+  res->x_switch = xbest;
+  fill(&res->afe, &best, X, dl);
+  return PNEU_OK;
+}
+
+static double clampd(double v, double lo, double hi) { return v < lo ? lo : v > hi ? hi : v; }
+
+static pneu_status tune_abcde(const pneu_params *p, double X, double dl, pneu_optimal_result *res,
+                              pneu_error *err) {
+  pneu_params b = *p;
+  b.control.strategy = PNEU_STRATEGY_ABCDE;
+  b.netlist.n = 0; /* the on/off Р2 of the reference netlist */
+  b.control.x_target = X;
+  const double L = b.cylinder.stroke;
+  b.control.x_close = fmin(L, X + 0.01);
+  pneu_fit_free fr[2] = {{"control.x_slow", fmax(0.2 * X, b.carriage.x_init + 0.01), X - 0.031},
+                         {"control.x_brake", X - 0.03, fmin(X + 0.002, b.control.x_close)}};
+  b.control.x_slow = clampd(b.control.x_slow, fr[0].lo, fr[0].hi);
+  b.control.x_brake = clampd(b.control.x_brake, fr[1].lo, fr[1].hi);
+  if (!(fr[0].lo < fr[0].hi))
+    return pneu_error_set(err, PNEU_ERANGE, "optimal: target %g m too close to the start for "
+                          "the trapezoid's slow-down", X);
+  pneu_tune_options o = pneu_tune_default_options();
+  o.accuracy = dl;
+  pneu_tune_result *t = malloc(sizeof *t);
+  if (!t) return pneu_error_set(err, PNEU_ENOMEM, "optimal: out of memory");
+  pneu_status st = pneu_tune(&b, fr, 2, &o, NULL, NULL, t, err);
+  if (st == PNEU_OK) {
+    res->abcde.params = t->tuned;
+    pneu_sim *sim = NULL;
+    pneu_result r;
+    st = pneu_sim_create(&sim, &t->tuned, err);
+    if (!st) st = pneu_sim_run(sim, NULL, &r, err);
+    pneu_sim_destroy(sim);
+    if (!st) {
+      res->abcde.t_stop = r.t_stop;
+      res->abcde.error = r.x_stop - X;
+      res->abcde.v_max = r.v_max;
+      res->abcde.t_switch = r.t_cmd[1];
+      res->abcde.feasible = t->feasible && r.stopped && fabs(r.x_stop - X) <= dl;
+    }
+  }
+  free(t);
+  return st;
+}
+
+/* Peak chamber pressures and speed of a cycle, from its trace. */
+static pneu_status peaks(pneu_optimal_cycle *cy, pneu_error *err) {
+  pneu_trace tr;
+  pneu_trace_init(&tr);
+  pneu_sim *sim = NULL;
+  pneu_result r;
+  pneu_status st = pneu_sim_create(&sim, &cy->params, err);
+  if (!st) st = pneu_sim_run(sim, &tr, &r, err);
+  pneu_sim_destroy(sim);
+  cy->p1_max = cy->p2_max = 0.0;
+  if (!st) cy->v_max = r.v_max; /* with a trace: at every output instant, not only events */
+  for (size_t i = 0; !st && i < tr.rows; ++i) {
+    const double *row = tr.data + i * PNEU_COL_COUNT;
+    cy->p1_max = fmax(cy->p1_max, row[PNEU_COL_P1]);
+    cy->p2_max = fmax(cy->p2_max, row[PNEU_COL_P2]);
+  }
+  pneu_trace_free(&tr);
+  return st;
+}
+
+pneu_status pneu_optimal(const pneu_params *p, const pneu_optimal_options *opt,
+                         pneu_optimal_result *res, pneu_error *err) {
+  memset(res, 0, sizeof *res);
+  const pneu_optimal_options o = opt ? *opt : pneu_optimal_default_options();
+  const double X = isnan(o.target) ? p->control.x_target : o.target;
+  const double L = p->cylinder.stroke;
+  res->target = X;
+  res->accuracy = o.accuracy;
+  if (!(o.accuracy > 0))
+    return pneu_error_set(err, PNEU_ERANGE, "optimal: accuracy %g m must be > 0", o.accuracy);
+  if (!(X > p->carriage.x_init && X <= L))
+    return pneu_error_set(err, PNEU_ERANGE,
+                          "optimal: target %g m is outside the stroke: expected (%g, %g] m "
+                          "(carriage.x_init, cylinder.stroke)",
+                          X, p->carriage.x_init, L);
+  if (o.switches != 1)
+    return pneu_error_set(err, PNEU_EINVAL,
+                          "optimal: %d switches: only the one-switch command is implemented",
+                          o.switches);
+  if (p->control.level != PNEU_LEVEL_PROGRAM)
+    return pneu_error_set(err, PNEU_ECONSIST,
+                          "optimal: control.level must be program (the proportional Р2)");
+  pneu_status st = search_afe(p, X, o.accuracy, res, err);
+  if (!st) st = peaks(&res->afe, err);
+  if (st || !o.tune_abcde) return st;
+  st = tune_abcde(p, X, o.accuracy, res, err);
+  if (!st) st = peaks(&res->abcde, err);
+  return st;
+}

@@ -1,0 +1,147 @@
+/*
+ * pneu_optimal (src/fit/optimal.c): the one-switch time-optimal command AFE.
+ *   - the double-integrator limit: with very large supply and exhaust ports (pressure dynamics
+ *     far faster than the motion), a heavy carriage, no friction and an external force F, the
+ *     accelerations are a+ = (S·Δp - F)/m and a- = (S·Δp + F)/m (Δp = p_м - p_a) and the optimal
+ *     switch tends to x_F = X·a-/(a+ + a-) (X the rest position aimed at); the error shrinks
+ *     with every doubling of the port diameter (measured 5.8, 1.8, 0.71, 0.43 mm for 10 to
+ *     80 mm: the floor is the dead volumes' and the brake's share) and ends within 0.2 % of X;
+ *     the time within 1 % of the textbook sqrt(2X(1/a+ + 1/a-));
+ *   - the optimum is a minimum: F 1 mm earlier misses the accuracy, F 1 mm later takes longer;
+ *   - BDF and RK45 agree on T_AFE within 1 ms;
+ *   - bad input: target outside the stroke, accuracy <= 0, a drive too weak for the target.
+ */
+#include "pneudrive/pneudrive.h"
+#include "test_util.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+static pneu_optimal_result *optimal(const pneu_params *p, double X, double dl) {
+  pneu_optimal_options o = pneu_optimal_default_options();
+  o.target = X;
+  o.accuracy = dl;
+  o.tune_abcde = 0;
+  pneu_optimal_result *r = malloc(sizeof *r);
+  assert_non_null(r);
+  pneu_error err;
+  if (pneu_optimal(p, &o, r, &err)) {
+    print_error("%s\n", err.message);
+    fail();
+  }
+  return r;
+}
+
+static void double_integrator(pneu_params *p, double d) {
+  load_example(p, "afe.json");
+  p->carriage.mass = 200;
+  p->carriage.F_ext = 200;
+  p->carriage.F_coulomb = p->carriage.F_static = p->carriage.k_visc = 0;
+  p->valve.prop_supply.d = p->valve.prop_exhaust.d = d;
+  p->valve.prop_supply.xi = p->valve.prop_exhaust.xi = 1;
+  p->valve.brake_fill.d = 0.01;
+  p->brake.k_t = 10;
+  p->control.prop.deadband = 0;
+  p->control.prop.step_rate = 1e6; /* full swing in 0.2 ms */
+  p->sim.t_end = 4;
+}
+
+static void limit(void **state) {
+  (void)state;
+  const double X = 0.3, dl = 1e-4;
+  pneu_params p;
+  double_integrator(&p, 0.01);
+  const double S = PNEU_PI * p.cylinder.bore * p.cylinder.bore / 4;
+  const double dp = p.gas.p_supply - p.gas.p_atm, m = p.carriage.mass, F = p.carriage.F_ext;
+  const double ap = (S * dp - F) / m, am = (S * dp + F) / m;
+  const double Xa = X - 0.9 * dl; /* the rest position the search aims at */
+  const double xF = Xa * am / (ap + am), T = sqrt(2 * Xa * (1 / ap + 1 / am));
+  const double ds[] = {0.01, 0.02, 0.04, 0.08};
+  double last = INFINITY;
+  for (size_t i = 0; i < sizeof ds / sizeof ds[0]; ++i) {
+    double_integrator(&p, ds[i]);
+    pneu_optimal_result *r = optimal(&p, X, dl);
+    const double e = fabs(r->x_switch - xF);
+    print_message("port d = %g m: x_F = %.6f m (limit %.6f m, |diff| %.3g m), T = %.4f s "
+                  "(limit %.4f s)\n", ds[i], r->x_switch, xF, e, r->afe.t_stop, T);
+    assert_true(r->afe.feasible);
+    assert_lt(e, last); /* converges as the ports grow */
+    last = e;
+    if (i + 1 == sizeof ds / sizeof ds[0]) {
+      assert_close(r->x_switch, xF, 2e-3 * X);
+      assert_close(r->afe.t_stop, T, 0.01 * T);
+    }
+    free(r);
+  }
+}
+
+static void is_minimum(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "afe.json");
+  const double X = p.control.x_target, dl = 5e-4;
+  pneu_optimal_result *r = optimal(&p, X, dl);
+  assert_true(r->afe.feasible);
+  pneu_params q = r->afe.params;
+  pneu_sim *sim = NULL;
+  pneu_error err;
+  pneu_result a, b;
+  assert_int_equal(pneu_sim_create(&sim, &q, &err), PNEU_OK);
+  q.control.x_switch = r->x_switch - 1e-3;
+  assert_int_equal(pneu_sim_set_params(sim, &q, &err), PNEU_OK);
+  assert_int_equal(pneu_sim_run(sim, NULL, &a, &err), PNEU_OK);
+  q.control.x_switch = r->x_switch + 1e-3;
+  assert_int_equal(pneu_sim_set_params(sim, &q, &err), PNEU_OK);
+  assert_int_equal(pneu_sim_run(sim, NULL, &b, &err), PNEU_OK);
+  pneu_sim_destroy(sim);
+  print_message("F %.5f m: T %.4f s, error %+.3f mm; F - 1 mm: error %+.3f mm; F + 1 mm: T %.4f "
+                "s\n", r->x_switch, r->afe.t_stop, 1e3 * r->afe.error, 1e3 * (a.x_stop - X),
+                b.t_stop);
+  assert_true(!a.stopped || fabs(a.x_stop - X) > dl); /* earlier: misses the accuracy */
+  assert_true(b.stopped);
+  assert_lt(r->afe.t_stop, b.t_stop); /* later: takes longer */
+  free(r);
+}
+
+static void solvers_agree(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "afe.json");
+  pneu_optimal_result *r1 = optimal(&p, p.control.x_target, 5e-4);
+  p.sim.solver = PNEU_SOLVER_RK45;
+  pneu_optimal_result *r2 = optimal(&p, p.control.x_target, 5e-4);
+  print_message("T_AFE: bdf %.9f s, rk45 %.9f s\n", r1->afe.t_stop, r2->afe.t_stop);
+  assert_close(r1->afe.t_stop, r2->afe.t_stop, 1e-3);
+  free(r1);
+  free(r2);
+}
+
+static void bad_input(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "afe.json");
+  pneu_optimal_options o = pneu_optimal_default_options();
+  pneu_optimal_result *r = malloc(sizeof *r);
+  assert_non_null(r);
+  pneu_error err;
+  o.target = 0.5; /* beyond the 0.4 m stroke */
+  assert_int_equal(pneu_optimal(&p, &o, r, &err), PNEU_ERANGE);
+  assert_non_null(strstr(err.message, "outside the stroke"));
+  o.target = 0.3;
+  o.accuracy = 0;
+  assert_int_equal(pneu_optimal(&p, &o, r, &err), PNEU_ERANGE);
+  o.accuracy = 5e-4;
+  p.carriage.F_ext = 700; /* S·Δp = 627 N: the supply cannot move it */
+  o.tune_abcde = 0;
+  assert_int_equal(pneu_optimal(&p, &o, r, &err), PNEU_ECONSIST);
+  assert_non_null(strstr(err.message, "cannot reach"));
+  free(r);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(limit), cmocka_unit_test(is_minimum), cmocka_unit_test(solvers_agree),
+      cmocka_unit_test(bad_input),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
