@@ -92,8 +92,23 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
   put_num(f, "p2_max_abcde_Pa", r->abcde.p2_max, 0);
   put_num(f, "x_slow_abcde_m", r->abcde.params.control.x_slow, 0);
   put_num(f, "x_brake_abcde_m", r->abcde.params.control.x_brake, 0);
-  put_num(f, "air_afe_kg", NAN, 0); /* not computed yet: null */
-  put_num(f, "air_abcde_kg", NAN, 0);
+  put_num(f, "air_afe_kg", r->afe.air_kg, 0);
+  put_num(f, "air_abcde_kg", r->abcde.air_kg, 0);
+  put_num(f, "air_afe_nl", r->afe.air_nl, 0);
+  put_num(f, "air_abcde_nl", r->abcde.air_nl, 0);
+  fprintf(f, "  \"sensitivity_m_per_percent\": {");
+  for (int k = 0; k < 2; ++k) {
+    const pneu_optimal_cycle *cy = k ? &r->abcde : &r->afe;
+    fprintf(f, "%s\"%s\": {", k ? ", " : "", k ? "abcde" : "afe");
+    for (int i = 0; i < PNEU_SENS_COUNT; ++i) {
+      if (isfinite(cy->sens[i]))
+        fprintf(f, "%s\"%s\": %.6g", i ? ", " : "", pneu_sens_name(i), cy->sens[i]);
+      else
+        fprintf(f, "%s\"%s\": null", i ? ", " : "", pneu_sens_name(i));
+    }
+    fprintf(f, "}");
+  }
+  fprintf(f, "},\n");
   fprintf(f, "  \"evals_afe\": %d\n}\n", r->evals);
   if (ferror(f)) return pneu_error_set(err, PNEU_EIO, "writing the JSON failed");
   return PNEU_OK;
@@ -144,6 +159,12 @@ int cli_optimal(int argc, char **argv) {
            1e-5 * r->abcde.p1_max);
     printf("  peak p2 [bar]      %12.3f      %12.3f\n", 1e-5 * r->afe.p2_max,
            1e-5 * r->abcde.p2_max);
+    printf("  air used [g]       %12.3f      %12.3f\n", 1e3 * r->afe.air_kg,
+           1e3 * r->abcde.air_kg);
+    printf("  air used [l ANR]   %12.3f      %12.3f\n", r->afe.air_nl, r->abcde.air_nl);
+    for (int i = 0; i < PNEU_SENS_COUNT; ++i)
+      printf("  error +1%% %-8s %+12.3f      %+12.3f  [mm]\n", pneu_sens_name(i),
+             1e3 * r->afe.sens[i], 1e3 * r->abcde.sens[i]);
     printf("  switch             F at %.4f m (t %.4f s); B at %.4f m, D at %.4f m\n",
            r->x_switch, r->afe.t_switch, r->abcde.params.control.x_slow,
            r->abcde.params.control.x_brake);

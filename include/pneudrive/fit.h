@@ -179,8 +179,27 @@ typedef struct pneu_optimal_cycle {
   double t_switch;   /**< [s] afe: time of F; abcde: of B */
   double p1_max;     /**< [Pa] peak chamber 1 pressure (trace at sim.dt_out and the events) */
   double p2_max;     /**< [Pa] peak chamber 2 pressure */
+  double air_kg;     /**< [kg] air drawn from the supply over the cycle (pneu_result.air_kg:
+                          trapezoidal rule at the output instants and both sides of each event) */
+  double air_nl;     /**< [l ANR] the same in normal litres (ISO 8778: 20 °C, 100 kPa,
+                          ρ = PNEU_RHO_ANR) */
+  /** [m] change of the final error x_stop - target for +1 % of each unknown with the command
+   * kept (afe: the same F; abcde: the same B, D): carriage.mass, gas.p_supply, the friction
+   * (k_visc, F_coulomb, F_static together), carriage.F_ext (PNEU_SENS_*); NaN if the perturbed
+   * drive does not come to rest */
+  double sens[4];
   pneu_params params;/**< the parameters of the cycle (afe: x_switch set; abcde: tuned) */
 } pneu_optimal_cycle;
+
+/** [kg/m³] density of air at ANR (ISO 8778 / ISO 6358 reference: 20 °C, 100 kPa), for litres
+ * ANR ("normal litres"). */
+#define PNEU_RHO_ANR 1.185
+
+/** The unknowns of pneu_optimal_cycle.sens. */
+enum { PNEU_SENS_MASS = 0, PNEU_SENS_P_SUPPLY, PNEU_SENS_FRICTION, PNEU_SENS_F_EXT,
+       PNEU_SENS_COUNT };
+/** Name of unknown i ("mass", "p_supply", "friction", "F_ext"); NULL out of range. */
+PNEU_API const char *pneu_sens_name(int i);
 
 /** Result of pneu_optimal. */
 typedef struct pneu_optimal_result {

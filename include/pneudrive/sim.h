@@ -56,6 +56,15 @@ typedef struct pneu_result {
   double t_end;       /**< [s] last simulated time */
   double t_cmd[5];    /**< [s] time of command A, B, C, D and of the stop (NaN if never) */
   pneu_stats stats;   /**< solver statistics */
+  /* The air balance of the run (to the stop plus sim.t_hold, or t_end), with a trace only (NaN
+   * without): the supply's and the atmosphere's mass flows integrated by the trapezoidal rule
+   * over the points the event loop stops at, i.e. every output instant (sim.dt_out) and both
+   * sides of every event (the flow before and after the switch), so a valve that switches
+   * leaves no error of its own; the error is O(dt_out²). */
+  double air_kg;      /**< [kg] air drawn from the supply P_м */
+  double exhaust_kg;  /**< [kg] air let out to the atmosphere */
+  double gas_kg[2];   /**< [kg] gas in all the chambers at the start and at the end: mass is
+                           conserved, gas_kg[1] - gas_kg[0] = air_kg - exhaust_kg */
 } pneu_result;
 
 typedef struct pneu_sim pneu_sim; /**< opaque simulator (owns SUNDIALS memory) */

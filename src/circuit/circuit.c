@@ -746,3 +746,16 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
   row[PNEU_COL_STAGE] = c->m.plc.phase;
   row[PNEU_COL_MODE] = mode;
 }
+
+void pneu_circuit_air(const pneu_circuit *c, const double *y, double *g_supply, double *g_atm,
+                      double *m_gas) {
+  pneu_eval e;
+  pneu_circuit_eval(c, y, &e);
+  const pneu_net *n = &c->net;
+  double m = 0.0;
+  for (int i = 0; i < n->nnodes; ++i)
+    if (n->node[i].kind == PNEU_NODE_CHAMBER) m += e.p[i] * e.W[i] / (c->p.gas.R * e.T[i]);
+  *g_supply = -e.net[0]; /* the builder adds Pm first, Pa second (netbuild.c) */
+  *g_atm = e.net[1];
+  *m_gas = m;
+}

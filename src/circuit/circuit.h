@@ -162,6 +162,11 @@ int pneu_circuit_settle(pneu_circuit *c, double t, double *y, pneu_event *events
 /** One trace row (PNEU_COL_COUNT values). */
 void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, double *row);
 
+/** The air balance at y: [kg/s] the mass flow drawn from the supply P_м (node 0) and the flow
+ * into the atmosphere (node 1), and [kg] the gas held in all the chambers, Σ p·W/(R·T). */
+void pneu_circuit_air(const pneu_circuit *c, const double *y, double *g_supply, double *g_atm,
+                      double *m_gas);
+
 /** Shared evaluation. */
 void pneu_circuit_eval(const pneu_circuit *c, const double *y, pneu_eval *e);
 

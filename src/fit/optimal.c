@@ -165,6 +165,41 @@ static pneu_status tune_abcde(const pneu_params *p, double X, double dl, pneu_op
   return st;
 }
 
+const char *pneu_sens_name(int i) {
+  static const char *n[PNEU_SENS_COUNT] = {"mass", "p_supply", "friction", "F_ext"};
+  return i >= 0 && i < PNEU_SENS_COUNT ? n[i] : NULL;
+}
+
+/* The final error's change for +1 % of each unknown, the command kept. */
+static void sensitivities(pneu_optimal_cycle *cy) {
+  pneu_sim *sim = NULL;
+  pneu_error e;
+  for (int i = 0; i < PNEU_SENS_COUNT; ++i) cy->sens[i] = NAN;
+  if (pneu_sim_create(&sim, &cy->params, &e)) return;
+  pneu_result r0;
+  if (pneu_sim_run(sim, NULL, &r0, &e) || !r0.stopped) {
+    pneu_sim_destroy(sim);
+    return;
+  }
+  for (int i = 0; i < PNEU_SENS_COUNT; ++i) {
+    pneu_params q = cy->params;
+    switch (i) {
+      case PNEU_SENS_MASS: q.carriage.mass *= 1.01; break;
+      case PNEU_SENS_P_SUPPLY: q.gas.p_supply *= 1.01; break;
+      case PNEU_SENS_FRICTION:
+        q.carriage.k_visc *= 1.01;
+        q.carriage.F_coulomb *= 1.01;
+        q.carriage.F_static *= 1.01;
+        break;
+      default: q.carriage.F_ext *= 1.01; break;
+    }
+    pneu_result r;
+    if (!pneu_sim_set_params(sim, &q, &e) && !pneu_sim_run(sim, NULL, &r, &e) && r.stopped)
+      cy->sens[i] = r.x_stop - r0.x_stop;
+  }
+  pneu_sim_destroy(sim);
+}
+
 /* Peak chamber pressures and speed of a cycle, from its trace. */
 static pneu_status peaks(pneu_optimal_cycle *cy, pneu_error *err) {
   pneu_trace tr;
@@ -175,7 +210,11 @@ static pneu_status peaks(pneu_optimal_cycle *cy, pneu_error *err) {
   if (!st) st = pneu_sim_run(sim, &tr, &r, err);
   pneu_sim_destroy(sim);
   cy->p1_max = cy->p2_max = 0.0;
-  if (!st) cy->v_max = r.v_max; /* with a trace: at every output instant, not only events */
+  if (!st) {
+    cy->v_max = r.v_max; /* with a trace: at every output instant, not only events */
+    cy->air_kg = r.air_kg;
+    cy->air_nl = 1e3 * r.air_kg / PNEU_RHO_ANR;
+  }
   for (size_t i = 0; !st && i < tr.rows; ++i) {
     const double *row = tr.data + i * PNEU_COL_COUNT;
     cy->p1_max = fmax(cy->p1_max, row[PNEU_COL_P1]);
@@ -209,8 +248,10 @@ pneu_status pneu_optimal(const pneu_params *p, const pneu_optimal_options *opt,
                           "optimal: control.level must be program (the proportional Р2)");
   pneu_status st = search_afe(p, X, o.accuracy, res, err);
   if (!st) st = peaks(&res->afe, err);
+  if (!st) sensitivities(&res->afe);
   if (st || !o.tune_abcde) return st;
   st = tune_abcde(p, X, o.accuracy, res, err);
   if (!st) st = peaks(&res->abcde, err);
+  if (!st) sensitivities(&res->abcde);
   return st;
 }

@@ -67,6 +67,7 @@ struct pneu_sim {
   char sundials_msg[256];
   pneu_stats acc;
   pneu_domain dom;       /* physical bounds of the state; indicators after the circuit's */
+  double air_t, air_in, air_out; /* the air balance's last point and its flows (right limits) */
   double jac[PNEU_MAX_STATES * PNEU_MAX_STATES]; /* row-major analytic Jacobian (jac_cb) */
 };
 
@@ -514,6 +515,27 @@ static pneu_status record(pneu_sim *s, pneu_trace *tr, double t, pneu_error *err
   return PNEU_OK;
 }
 
+/*
+ * The air balance (pneu_result.air_kg, exhaust_kg), by the trapezoidal rule between the points
+ * the loop stops at: air_step with the state at a new point before any switch there (the left
+ * limit) adds the interval, air_restart after the switch takes the flows on from there.
+ */
+static void air_restart(pneu_sim *s, double t) {
+  double m;
+  pneu_circuit_air(&s->c, N_VGetArrayPointer(s->y), &s->air_in, &s->air_out, &m);
+  s->air_t = t;
+}
+static void air_step(pneu_sim *s, pneu_result *res, double t) {
+  double gi, go, m;
+  pneu_circuit_air(&s->c, N_VGetArrayPointer(s->y), &gi, &go, &m);
+  const double h = 0.5 * (t - s->air_t);
+  res->air_kg += h * (s->air_in + gi);
+  res->exhaust_kg += h * (s->air_out + go);
+  s->air_t = t;
+  s->air_in = gi;
+  s->air_out = go;
+}
+
 static pneu_status record_events(pneu_sim *s, pneu_trace *tr, pneu_result *res,
                                  const pneu_event *ev, int n, pneu_error *err) {
   for (int i = 0; i < n; ++i) {
@@ -567,6 +589,10 @@ pneu_status pneu_sim_run(pneu_sim *s, pneu_trace *tr, pneu_result *res, pneu_err
   }
   memset(&s->acc, 0, sizeof s->acc); /* the restart counted the previous run's last segment */
   if ((st = check_domain(s, 0.0, NULL, err)) || (st = record(s, tr, 0.0, err))) goto done;
+  if (tr) {
+    pneu_circuit_air(c, y, &s->air_in, &s->air_out, &res->gas_kg[0]);
+    s->air_t = 0.0;
+  }
 
   while (t < t_final) {
     double tout = tr ? fmin((double)k_out * sp->dt_out, t_final) : t_final;
@@ -582,6 +608,7 @@ pneu_status pneu_sim_run(pneu_sim *s, pneu_trace *tr, pneu_result *res, pneu_err
       goto done;
     }
     res->v_max = fmax(res->v_max, fabs(y[c->L.v]));
+    if (tr) air_step(s, res, t); /* before a switch at t: the left limit */
     if (flag != CV_ROOT_RETURN) {
       if ((st = record(s, tr, t, err))) goto done;
       if (t >= (double)k_out * sp->dt_out) ++k_out;
@@ -613,6 +640,7 @@ pneu_status pneu_sim_run(pneu_sim *s, pneu_trace *tr, pneu_result *res, pneu_err
       st = flag_failure(s, t, "restart (ReInit)", rc, err);
       goto done;
     }
+    if (tr) air_restart(s, t); /* after it */
     if ((st = record(s, tr, t, err))) goto done;
   }
 
@@ -625,5 +653,11 @@ done: /* the one exit, success or failure: the statistics and the time reached *
   res->stopped = c->m.stopped;
   res->x_stop = y[c->L.x];
   res->error = res->x_stop - res->x_target;
+  if (tr) {
+    double gi, go;
+    pneu_circuit_air(c, y, &gi, &go, &res->gas_kg[1]);
+  } else {
+    res->air_kg = res->exhaust_kg = res->gas_kg[0] = res->gas_kg[1] = NAN;
+  }
   return PNEU_OK;
 }

@@ -1,0 +1,59 @@
+#!/bin/sh
+# CLI: pneudrive optimal on examples/afe.json: the JSON names both trajectories with the keys of
+# issue 12, AFE with one switch rests inside the accuracy, the air used is positive and its
+# litres ANR are kg / 1.185 kg/m³; -o writes the same JSON. Bad input (a target outside the
+# stroke, an accuracy <= 0, a drive too weak for its target) is one line on stderr, exit 1, no
+# output file, and an existing one stays as it was.
+# usage: sh optimal.sh PNEUDRIVE SOURCE_DIR
+set -u
+BIN=$1
+SRC=$2
+CFG=$SRC/examples/afe.json
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fails=0
+ok() { echo "ok   $1"; }
+fail() { echo "FAIL $1"; fails=$((fails + 1)); }
+
+"$BIN" optimal "$CFG" --json -o "$T/opt.json" >"$T/out" 2>"$T/err" ||
+  fail "optimal: exit $?: $(cat "$T/err")"
+cmp -s "$T/out" "$T/opt.json" && ok "-o writes what --json prints" || fail "-o differs from --json"
+python3 - "$T/out" <<'PY' && ok "keys and values" || fail "keys and values"
+import json, sys
+j = json.load(open(sys.argv[1]))
+for k in ("t_afe_s", "t_abcde_s", "x_switch_m", "t_switch_s", "error_afe_m", "error_abcde_m",
+          "air_afe_kg", "air_abcde_kg", "switches"):
+    assert k in j and j[k] is not None, k
+assert j["switches"] == 1
+assert j["feasible_afe"] and abs(j["error_afe_m"]) <= j["accuracy_m"], j["error_afe_m"]
+assert j["feasible_abcde"] and abs(j["error_abcde_m"]) <= j["accuracy_m"]
+assert 0 < j["t_switch_s"] < j["t_afe_s"] and 0 < j["x_switch_m"] < j["target_m"]
+for t in ("afe", "abcde"):
+    kg, nl = j["air_%s_kg" % t], j["air_%s_nl" % t]
+    # a 40 mm bore, 0.4 m stroke cylinder holds 0.5 l; at 6 bar ~3 g: between 0.5 and 10 g
+    assert 5e-4 < kg < 1e-2, kg
+    assert abs(nl - 1e3 * kg / 1.185) <= 1e-6 * nl, (nl, kg)
+    assert set(j["sensitivity_m_per_percent"][t]) == {"mass", "p_supply", "friction", "F_ext"}
+PY
+
+# bad input: one line, exit 1, no output file; an existing one is kept
+bad() {
+  name=$1
+  shift
+  rm -f "$T/o.json"
+  "$BIN" optimal "$CFG" -o "$T/o.json" "$@" >"$T/out" 2>"$T/err"
+  rc=$?
+  if [ "$rc" -ne 1 ]; then fail "$name: exit $rc, expected 1"; return; fi
+  [ "$(wc -l < "$T/err")" -eq 1 ] || { fail "$name: stderr is not one line: $(cat "$T/err")"; return; }
+  [ -e "$T/o.json" ] && { fail "$name: o.json was written"; return; }
+  printf 'precious\n' > "$T/o.json"
+  "$BIN" optimal "$CFG" -o "$T/o.json" "$@" >/dev/null 2>&1
+  [ "$(cat "$T/o.json")" = precious ] || { fail "$name: an existing o.json was changed"; return; }
+  ok "$name: $(cat "$T/err")"
+}
+bad "target outside the stroke" --target 500mm
+bad "accuracy zero" --accuracy 0mm
+bad "drive too weak" --set carriage.F_ext=700N
+
+[ $fails -eq 0 ] && echo "all optimal cases passed"
+[ $fails -eq 0 ]
