@@ -17,6 +17,7 @@
 #include "pneudrive/params.h"
 #include "pneudrive/trace.h"
 #include "pneudrive/sim.h"
+#include "pneudrive/step.h"
 #include "pneudrive/netlist.h"
 #include "pneudrive/io.h"
 #include "pneudrive/report.h"

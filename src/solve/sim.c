@@ -26,7 +26,9 @@
  * the bound: each bound is an event indicator after the circuit's, and the state set at the
  * start or by an event's projection is checked directly (check_domain).
  */
+#include <float.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -69,6 +71,8 @@ struct pneu_sim {
   pneu_domain dom;       /* physical bounds of the state; indicators after the circuit's */
   double air_t, air_in, air_out; /* the air balance's last point and its flows (right limits) */
   double jac[PNEU_MAX_STATES * PNEU_MAX_STATES]; /* row-major analytic Jacobian (jac_cb) */
+  double step_t_event;   /* stepping (pneu_sim_step_to): time of the last located event */
+  long step_events_here; /* and the events located at that time */
 };
 
 
@@ -658,6 +662,80 @@ done: /* the one exit, success or failure: the statistics and the time reached *
     pneu_circuit_air(c, y, &gi, &go, &res->gas_kg[1]);
   } else {
     res->air_kg = res->exhaust_kg = res->gas_kg[0] = res->gas_kg[1] = NAN;
+  }
+  return PNEU_OK;
+}
+
+/* ---- stepping: the solver driven from outside (src/solve/step.c) ---------------------------- */
+
+pneu_circuit *pneu_sim_circuit(pneu_sim *s) { return &s->c; }
+
+double *pneu_sim_state(pneu_sim *s) { return N_VGetArrayPointer(s->y); }
+
+void pneu_sim_stats(pneu_sim *s, pneu_stats *out) {
+  *out = s->acc;
+  long v = 0;
+  if (!s->counted && s->B->num_steps(s->mem, &v) >= 0) out->steps += v;
+}
+
+pneu_status pneu_sim_step_restart(pneu_sim *s, double t, int first, pneu_error *err) {
+  int rc;
+  if (first) {
+    s->rhs_bad = 0;
+    s->sundials_msg[0] = '\0';
+    s->step_t_event = -1.0;
+    s->step_events_here = 0;
+  }
+  pneu_status st = check_domain(s, t, NULL, err);
+  if (st) return st;
+  if ((rc = reinit(s, t)) < 0) return flag_failure(s, t, "restart (ReInit)", rc, err);
+  if (first) memset(&s->acc, 0, sizeof s->acc); /* the restart counted the previous segment */
+  return PNEU_OK;
+}
+
+pneu_status pneu_sim_step_to(pneu_sim *s, double *t, double tout, pneu_sim_event_fn on_event,
+                             void *ud, pneu_error *err) {
+  pneu_circuit *c = &s->c;
+  const backend *B = s->B;
+  double *y = N_VGetArrayPointer(s->y);
+  pneu_event ev[PNEU_MAX_EVENTS_PER_STEP];
+  int rootsfound[PNEU_MAX_ROOTS + PNEU_DOMAIN_MAX];
+  pneu_status st;
+  int rc;
+  while (*t < tout) {
+    /* an interval below the integrator's resolution of time (it would refuse it: TOO_CLOSE) is
+     * reached as it is; the state cannot change measurably in it */
+    if (tout - *t <= 8.0 * DBL_EPSILON * fmax(fabs(*t), fabs(tout))) {
+      *t = tout;
+      break;
+    }
+    if ((rc = B->max_num_steps(s->mem, B->steps_per_call)) < 0)
+      return flag_failure(s, *t, "setting the step limit", rc, err);
+    const int flag = B->evolve(s->mem, tout, s->y, t);
+    if (flag < 0) return flag_failure(s, *t, NULL, flag, err);
+    if (flag != CV_ROOT_RETURN) {
+      *t = tout; /* NORMAL mode: y interpolated at tout */
+      break;
+    }
+    if ((rc = B->root_info(s->mem, rootsfound)) < 0)
+      return flag_failure(s, *t, "reading the roots found", rc, err);
+    if ((st = check_domain(s, *t, rootsfound + c->nroots, err))) return st;
+    const int n = pneu_circuit_handle(c, *t, y, rootsfound, ev);
+    s->acc.events += n > 0;
+    if (on_event)
+      for (int i = 0; i < n; ++i) on_event(ud, &ev[i]);
+    if ((st = check_domain(s, *t, NULL, err))) return st;
+    s->step_events_here =
+        (*t - s->step_t_event <= 1e-12 * fmax(1.0, *t)) ? s->step_events_here + 1 : 0;
+    s->step_t_event = *t;
+    if (s->step_events_here > MAX_EVENTS_AT_ONE_TIME) {
+      char reason[120];
+      snprintf(reason, sizeof reason, "event chattering, %ld events at this time",
+               s->step_events_here + 1);
+      s->sundials_msg[0] = '\0';
+      return solver_failure(s, *t, reason, err);
+    }
+    if ((rc = reinit(s, *t)) < 0) return flag_failure(s, *t, "restart (ReInit)", rc, err);
   }
   return PNEU_OK;
 }

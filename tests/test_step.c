@@ -1,0 +1,269 @@
+/*
+ * The stepper (pneudrive/step.h): its commands come from the netlist; driven with the commands
+ * the article's PLC gives at the switch times pneu_sim_run located, it reproduces that run; a
+ * command set between steps acts from the step boundary on, not before and not later; bad
+ * calls are refused without changing the stepper.
+ */
+#include "pneudrive/pneudrive.h"
+#include "test_util.h"
+
+#include <string.h>
+
+#include "circuit/netlist.h"
+
+static pneu_stepper *make(const pneu_params *p) {
+  pneu_error err;
+  pneu_stepper *sp = NULL;
+  if (pneu_stepper_create(&sp, p, &err)) {
+    print_error("%s\n", err.message);
+    fail();
+  }
+  return sp;
+}
+
+static void set(pneu_stepper *sp, const char *name, int on) {
+  pneu_error err;
+  const int i = pneu_stepper_find_command(sp, name);
+  if (i < 0) {
+    print_error("no command %s\n", name);
+    fail();
+  }
+  assert_int_equal(pneu_stepper_set_command(sp, i, on, &err), PNEU_OK);
+}
+
+static void advance(pneu_stepper *sp, double t) {
+  pneu_error err;
+  if (pneu_stepper_advance(sp, t, &err)) {
+    print_error("%s\n", err.message);
+    fail();
+  }
+}
+
+static int has(const pneu_stepper *sp, const char *name) {
+  return pneu_stepper_find_command(sp, name) >= 0;
+}
+
+/* The commands are those the netlist's openings follow, named after their components. */
+static void commands_from_netlist(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "paper.json");
+  pneu_stepper *sp = make(&p);
+  const char *want[] = {"R2.supply", "R1.sensor", "PLC.feed2", "R2.drain_fast", "R2.drain",
+                        "R3.brake"};
+  assert_int_equal(pneu_stepper_command_count(sp), 6);
+  for (size_t i = 0; i < sizeof want / sizeof want[0]; ++i) assert_true(has(sp, want[i]));
+  for (int i = 0; i < 6; ++i) assert_true(pneu_stepper_command(sp, i) == 0.0); /* start off */
+  assert_int_equal(pneu_stepper_pressure_count(sp), 5);
+  assert_string_equal(pneu_stepper_pressure_name(sp, 4), "P5");
+  pneu_stepper_destroy(sp);
+
+  /* without the component feed2 in the netlist, its command is not there */
+  load_example(&p, "paper.json");
+  if (p.netlist.n == 0) pneu_netlist_reference(p.control.level, &p.netlist); /* the file's */
+  int k = 0;
+  for (int i = 0; i < p.netlist.n; ++i)
+    if (strcmp(p.netlist.c[i].name, "feed2") != 0) p.netlist.c[k++] = p.netlist.c[i];
+  assert_int_equal(k, p.netlist.n - 1);
+  p.netlist.n = k;
+  sp = make(&p);
+  assert_int_equal(pneu_stepper_command_count(sp), 5);
+  assert_false(has(sp, "PLC.feed2"));
+  pneu_stepper_destroy(sp);
+
+  /* the circuit level: Р1 and Р2 are electromagnet spools, the pilot of Р3 a PLC output */
+  load_example(&p, "paper_circuit.json");
+  sp = make(&p);
+  assert_int_equal(pneu_stepper_command_count(sp), 3);
+  assert_true(has(sp, "R2.supply") && has(sp, "R1.sensor") && has(sp, "PLC.brake"));
+  assert_int_equal(pneu_stepper_pressure_count(sp), 6);
+  pneu_stepper_destroy(sp);
+}
+
+/* The article's PLC, program level (plc.c): A at 0; B drain_fast off, feed2 on; C supply and
+ * drain off; D brake. */
+static void plc_command(pneu_stepper *sp, int k) {
+  switch (k) {
+    case 0:
+      set(sp, "R2.supply", 1);
+      set(sp, "R2.drain_fast", 1);
+      set(sp, "R2.drain", 1);
+      set(sp, "R1.sensor", 1);
+      break;
+    case 1:
+      set(sp, "R2.drain_fast", 0);
+      set(sp, "PLC.feed2", 1);
+      break;
+    case 2:
+      set(sp, "R2.supply", 0);
+      set(sp, "R2.drain", 0);
+      set(sp, "R2.drain_fast", 0);
+      break;
+    case 3: set(sp, "R3.brake", 1); break;
+    default: break;
+  }
+}
+
+/* With the PLC's commands at the times pneu_sim_run located them, the stepper's trajectory at
+ * every output instant of the run is the run's: position within 5 µm, the cylinder and brake
+ * pressures within 0.01 % of p_м, the jet sensor's lines P3, P4 within 0.5 % (near the nozzle
+ * their pressure moves ~1 kPa per µm of x), the same stop (at rest braked) within 5 µm. The
+ * difference is the integrator's own error (rtol 1e-6): its step sequences differ after the
+ * restarts (the first step size follows the next output time), and at rtol 1e-6 vs 1e-9 the run
+ * itself moves D by 2 µs. Measured: 1.9 µm, 12 Pa, 1.1 kPa (P4 near D), 1.2 µm. */
+static void reproduces_run(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "paper.json");
+  pneu_trace tr;
+  pneu_result r;
+  run_cycle(&p, &tr, &r);
+  assert_true(r.stopped);
+  /* the commands in time order: A at 0, B, D (t_cmd holds A, B, C, D; C comes after D at
+   * x_close, which the braked carriage of paper.json never reaches) */
+  const double tc[4] = {0.0, r.t_cmd[1], r.t_cmd[3], isnan(r.t_cmd[2]) ? INFINITY : r.t_cmd[2]};
+  const int cmd[4] = {0, 1, 3, 2};
+  assert_true(tc[1] > 0 && tc[2] > tc[1] && tc[3] > tc[2]);
+
+  pneu_stepper *sp = make(&p);
+  int next = 0;
+  double worst_x = 0, worst_p = 0, worst_s = 0;
+  for (size_t i = 0; i < tr.rows; ++i) {
+    const double *row = pneu_trace_row(&tr, i);
+    const double t = row[PNEU_COL_TIME];
+    while (next < 4 && tc[next] <= t) { /* a command at its time, as a step boundary */
+      advance(sp, tc[next]);
+      plc_command(sp, cmd[next]);
+      ++next;
+    }
+    advance(sp, t);
+    double srow[PNEU_COL_COUNT];
+    pneu_stepper_trace_row(sp, srow);
+    worst_x = fmax(worst_x, fabs(srow[PNEU_COL_X] - row[PNEU_COL_X]));
+    for (int c = PNEU_COL_P1; c <= PNEU_COL_P5; ++c) {
+      if (c == PNEU_COL_P3 || c == PNEU_COL_P4)
+        worst_s = fmax(worst_s, fabs(srow[c] - row[c]));
+      else
+        worst_p = fmax(worst_p, fabs(srow[c] - row[c]));
+    }
+  }
+  print_message("stepper vs run: max |dx| = %.3g m, max |dp| = %.3g Pa (P1, P2, P5), %.3g Pa "
+                "(P3, P4) over %zu rows\n", worst_x, worst_p, worst_s, tr.rows);
+  assert_close(worst_x, 0.0, 5e-6);
+  assert_close(worst_p, 0.0, 1e-4 * p.gas.p_supply);
+  assert_close(worst_s, 0.0, 5e-3 * p.gas.p_supply);
+  pneu_step_outputs o;
+  pneu_stepper_outputs(sp, &o);
+  assert_close(o.x, r.x_stop, 5e-6);
+  assert_true(o.at_rest && o.brake_engaged);
+  assert_int_equal(o.state, PNEU_STEP_RUNNING);
+  assert_close(o.t, r.t_end, 1e-12);
+  pneu_stepper_destroy(sp);
+  pneu_trace_free(&tr);
+}
+
+/* Supply open from 0, closed at t1 by a command set after the step to t1: the supply flow G1
+ * is on up to t1 and 0 from t1 on, the same whether t1 is reached in 1 ms steps or in one;
+ * closing it a step later (t1 + 1 ms) gives a measurably different state. */
+static void command_at_boundary(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "paper.json");
+  const double t1 = 0.050, dt = 1e-3;
+  pneu_stepper *a = make(&p), *b = make(&p), *late = make(&p);
+  pneu_stepper *all[] = {a, b, late};
+  for (int i = 0; i < 3; ++i) plc_command(all[i], 0);
+  for (int k = 1; k * dt <= t1 + 1e-12; ++k) advance(a, k * dt); /* 1 ms steps */
+  advance(b, t1);                                                /* one step */
+  advance(late, t1);
+  double row[PNEU_COL_COUNT];
+  pneu_stepper_trace_row(a, row);
+  assert_lt(1e-4, row[PNEU_COL_G1]); /* supply flowing at t1 (kg/s) */
+  const double p1_t1 = row[PNEU_COL_P1];
+  set(a, "R2.supply", 0);
+  set(b, "R2.supply", 0);
+  advance(a, t1); /* to the same time: applies the command only */
+  pneu_stepper_trace_row(a, row);
+  assert_true(row[PNEU_COL_G1] == 0.0);
+  assert_close(row[PNEU_COL_P1], p1_t1, 0.0); /* the state is continuous at the switch */
+  advance(a, t1 + 1e-5);
+  pneu_stepper_trace_row(a, row);
+  assert_true(row[PNEU_COL_G1] == 0.0); /* and stays shut inside the step */
+  advance(late, t1 + dt);
+  set(late, "R2.supply", 0);
+  const double t2 = t1 + 20e-3;
+  advance(a, t2);
+  advance(b, t2);
+  advance(late, t2);
+  double ra[PNEU_COL_COUNT], rb[PNEU_COL_COUNT], rl[PNEU_COL_COUNT];
+  pneu_stepper_trace_row(a, ra);
+  pneu_stepper_trace_row(b, rb);
+  pneu_stepper_trace_row(late, rl);
+  /* same boundary, different step sequences: integrator tolerance */
+  assert_close(ra[PNEU_COL_X], rb[PNEU_COL_X], 1e-6);
+  assert_close(ra[PNEU_COL_P1], rb[PNEU_COL_P1], 1e-4 * p.gas.p_supply);
+  /* one step later: chamber 1 got 1 ms more supply; 20 times the tolerance above at least */
+  assert_lt(20 * 1e-4 * p.gas.p_supply, fabs(rl[PNEU_COL_P1] - ra[PNEU_COL_P1]));
+  for (int i = 0; i < 3; ++i) pneu_stepper_destroy(all[i]);
+}
+
+/* Events inside a step are located: the brake commanded in the slow stage engages (α) and the
+ * carriage comes to rest inside one long step, at the same place as in small steps. */
+static void events_inside_a_step(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "paper.json");
+  pneu_stepper *a = make(&p), *b = make(&p);
+  plc_command(a, 0);
+  plc_command(b, 0);
+  advance(a, 0.3);
+  advance(b, 0.3);
+  plc_command(a, 3);
+  plc_command(b, 3);
+  advance(a, 0.8);
+  for (int k = 1; k <= 500; ++k) advance(b, 0.3 + k * 1e-3);
+  pneu_step_outputs oa, ob;
+  pneu_stepper_outputs(a, &oa);
+  pneu_stepper_outputs(b, &ob);
+  assert_true(oa.brake_engaged && oa.at_rest && ob.brake_engaged && ob.at_rest);
+  assert_close(oa.x, ob.x, 1e-6);
+  assert_lt(2, oa.events); /* at least the command, α, the stick */
+  pneu_stepper_destroy(a);
+  pneu_stepper_destroy(b);
+}
+
+static void bad_calls(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "paper.json");
+  pneu_stepper *sp = make(&p);
+  pneu_step_outputs o0;
+  pneu_stepper_outputs(sp, &o0);
+  pneu_error err;
+  assert_int_equal(pneu_stepper_set_command(sp, 99, 1, &err), PNEU_EINVAL);
+  assert_int_equal(pneu_stepper_set_command(sp, 0, NAN, &err), PNEU_EINVAL);
+  assert_true(pneu_stepper_command(sp, 0) == 0.0);
+  advance(sp, 0.01);
+  assert_int_equal(pneu_stepper_advance(sp, 0.005, &err), PNEU_EINVAL);
+  assert_int_equal(pneu_stepper_advance(sp, INFINITY, &err), PNEU_EINVAL);
+  assert_close(pneu_stepper_time(sp), 0.01, 0.0);
+  assert_true(isnan(pneu_stepper_pressure(sp, 99)));
+  assert_null(pneu_stepper_pressure_name(sp, -1));
+  /* nothing commanded: the drive stays at rest at its start */
+  pneu_step_outputs o;
+  pneu_stepper_outputs(sp, &o);
+  assert_true(o.at_rest);
+  assert_close(o.x, o0.x, 1e-9);
+  assert_lt(o0.x, 0.0); /* resting on the low end stop's spring (pneu_circuit_initial) */
+  assert_int_equal(pneu_stepper_reset(sp, &err), PNEU_OK);
+  assert_close(pneu_stepper_time(sp), 0.0, 0.0);
+  pneu_stepper_destroy(sp);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(commands_from_netlist), cmocka_unit_test(reproduces_run),
+      cmocka_unit_test(command_at_boundary), cmocka_unit_test(events_inside_a_step),
+      cmocka_unit_test(bad_calls)};
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
