@@ -96,6 +96,18 @@ set_target_properties(pneudrive_cli PROPERTIES OUTPUT_NAME pneudrive
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 target_compile_options(pneudrive_cli PRIVATE ${PNEU_WARNINGS})
 target_link_libraries(pneudrive_cli PRIVATE pneudrive_shared)
+# Runs across machines (cli/mpi.c, docs/cluster.md): `mpirun -n N pneudrive robust|sweep` splits
+# the samples across the ranks; an optional feature, on where MPI is found (Debian: libopenmpi-dev).
+find_package(MPI COMPONENTS C QUIET)
+option(PNEU_MPI "robust and sweep split their samples across MPI ranks under mpirun" ${MPI_C_FOUND})
+if(PNEU_MPI)
+  if(NOT MPI_C_FOUND)
+    message(FATAL_ERROR "PNEU_MPI needs MPI for C (Debian: libopenmpi-dev); configure with -DPNEU_MPI=OFF")
+  endif()
+  target_link_libraries(pneudrive_cli PRIVATE MPI::MPI_C)
+  target_compile_definitions(pneudrive_cli PRIVATE PNEU_HAVE_MPI=1)
+endif()
+message(STATUS "MPI (PNEU_MPI): ${PNEU_MPI}")
 
 install(TARGETS pneudrive pneudrive_shared pneudrive_cli)
 install(DIRECTORY include/pneudrive DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -21,6 +21,7 @@ int cli_optimal(int argc, char **argv);
 int cli_sweep(int argc, char **argv);
 int cli_convert(int argc, char **argv);
 int cli_graph(int argc, char **argv);
+int cli_robust(int argc, char **argv);
 
 /* Shared by run and plot (cli/cmd_plot.c). */
 /** Draw the figure; prints the error, or notes "wrote ..." (unless quiet) for cli_out_end;
@@ -121,7 +122,41 @@ typedef struct cli_progress_state {
   double best;
   const struct pneu_fit_free *fr;
   const char *what; /* "cost", "t_stop [s]" */
+  struct cli_meter *meter; /* the progress line (may be NULL) */
+  size_t total;     /* evaluations at most (starts x max_evals) */
 } cli_progress_state;
+/* The progress line of long runs (cli/progress.c): on stderr, on a terminal only, never with
+ * -q or on an MPI rank but the first; redrawn at most five times a second. */
+typedef struct cli_meter {
+  int on, shown;
+  const char *what;  /* "robust: samples" */
+  double t0, last;   /* [s] monotonic */
+} cli_meter;
+void cli_meter_start(cli_meter *m, const char *what, int quiet);
+/** done of total, the rate and the time left. */
+void cli_meter_update(cli_meter *m, size_t done, size_t total);
+/** Clear the line (before other output and at the end). */
+void cli_meter_clear(cli_meter *m);
+/** A pneu_sweep_progress_fn; user is the cli_meter (called under the sweep's lock). */
+void cli_meter_sweep(void *user, size_t done, size_t total);
+
+/* Runs across MPI ranks (cli/mpi.c; without the build feature: one rank). */
+/** Start MPI when launched by mpirun (its environment), else nothing. */
+void cli_mpi_init(int *argc, char ***argv);
+/** End MPI (at exit). */
+void cli_mpi_finalize(void);
+int cli_mpi_rank(void);
+int cli_mpi_size(void);
+/** This rank's share [*first, *first + *count) of n items (contiguous, in rank order). */
+void cli_mpi_share(size_t n, size_t *first, size_t *count);
+/**
+ * Gather every rank's share of items[0 .. n) (each `size` bytes, as cli_mpi_share gave them)
+ * onto rank 0, after every rank reports its local CLI code rc: if any rank failed, every rank
+ * returns CLI_FAIL (rank 0 says which rank failed unless it failed itself). One rank: returns
+ * rc. Ranks but the first write nothing: the command returns after it on them.
+ */
+int cli_mpi_gather(void *items, size_t n, size_t size, int rc);
+
 /** A pneu_fit_progress_fn printing cli_progress_state's lines. */
 void cli_progress(void *user, int eval, double value, double best, const double *x, int n);
 

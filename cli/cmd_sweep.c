@@ -226,7 +226,7 @@ int cli_sweep(int argc, char **argv) {
   pneu_params p;
   rc = cli_load(&p, a.config, a.sets, a.nsets);
   if (rc) return rc;
-  pneu_sweep_point *pt = malloc(n * sizeof *pt);
+  pneu_sweep_point *pt = calloc(n, sizeof *pt);
   if (!pt) {
     cli_error("out of memory for %zu points", n);
     return CLI_FAIL;
@@ -234,12 +234,25 @@ int cli_sweep(int argc, char **argv) {
   struct timespec t0, t1;
   clock_gettime(CLOCK_MONOTONIC, &t0);
   pneu_error err;
+  size_t first, count; /* this MPI rank's share (one process: all) */
+  cli_mpi_share(n, &first, &count);
+  cli_meter meter;
+  cli_meter_start(&meter, "sweep: points", a.quiet);
   const pneu_sweep_options so = {.jobs = o.jobs, .features = o.features,
-                                 .nfeatures = o.nfeatures};
+                                 .nfeatures = o.nfeatures, .first = count ? first : n,
+                                 .count = count, .progress = cli_meter_sweep,
+                                 .progress_user = &meter};
+  rc = CLI_OK;
   if (pneu_sweep_run(&p, o.axes, o.naxes, &so, pt, &err)) {
+    cli_meter_clear(&meter);
     cli_error("%s", err.message);
+    rc = CLI_FAIL;
+  }
+  cli_meter_clear(&meter);
+  rc = cli_mpi_gather(pt, n, sizeof *pt, rc);
+  if (rc || cli_mpi_rank() > 0) {
     free(pt);
-    return CLI_FAIL;
+    return rc;
   }
   clock_gettime(CLOCK_MONOTONIC, &t1);
   const double seconds = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);

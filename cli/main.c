@@ -23,6 +23,7 @@ static const char usage[] =
     "  bench CONFIG... time cycles and measure accuracy against a tight reference\n"
     "  convert OLD -o NEW  rewrite a parameter file with its netlist written out\n"
     "  graph CONFIG    draw the circuit CONFIG builds (-o FILE.svg, .png or .dot)\n"
+    "  robust CONFIG   the cycle over disturbed drives: statistics, worst cases, sensitivity\n"
     "\n"
     "  pneudrive <command> --help   shows the options of a command, with an example\n"
     "  pneudrive --version          prints the version\n"
@@ -47,6 +48,7 @@ static const command commands[] = {
     {"sweep", cli_sweep},
     {"convert", cli_convert},
     {"graph", cli_graph},
+    {"robust", cli_robust},
 };
 
 /* One line whatever the message quotes: a file name or option value with a newline, a control
@@ -61,7 +63,9 @@ void cli_error(const char *fmt, ...) {
   if (n < 0) snprintf(msg, sizeof msg, "(unprintable message)");
   size_t len = strlen(msg);
   pneu_text_escape(msg, len, shown, sizeof shown);
-  fprintf(stderr, "pneudrive: %s%s\n", shown, n >= 0 && (size_t)n > len ? "..." : "");
+  char rank[32] = ""; /* under mpirun, the ranks but the first say who they are */
+  if (cli_mpi_rank() > 0) snprintf(rank, sizeof rank, "rank %d: ", cli_mpi_rank());
+  fprintf(stderr, "pneudrive: %s%s%s\n", rank, shown, n >= 0 && (size_t)n > len ? "..." : "");
 }
 
 int cli_opt(int argc, char **argv, int *i, const char *name, const char *short_name,
@@ -125,8 +129,21 @@ int main(int argc, char **argv) {
     return CLI_OK;
   }
   cli_signals_install();
+  cli_mpi_init(&argc, &argv);
+  if (cli_mpi_size() > 1 && strcmp(argv[1], "robust") != 0 && strcmp(argv[1], "sweep") != 0) {
+    if (cli_mpi_rank() == 0)
+      cli_error("%s does not split across MPI ranks (robust and sweep do); run it without mpirun",
+                argv[1]);
+    cli_mpi_finalize();
+    return CLI_USAGE;
+  }
   for (size_t i = 0; i < sizeof commands / sizeof commands[0]; ++i)
-    if (strcmp(argv[1], commands[i].name) == 0) return commands[i].fn(argc - 1, argv + 1);
+    if (strcmp(argv[1], commands[i].name) == 0) {
+      const int rc = commands[i].fn(argc - 1, argv + 1);
+      cli_mpi_finalize();
+      return rc;
+    }
+  cli_mpi_finalize();
   cli_error("unknown command \"%s\" (try pneudrive --help)", argv[1]);
   return CLI_USAGE;
 }

@@ -59,8 +59,10 @@ int cli_write_params_file(const char *path, const pneu_params *p) {
 
 void cli_progress(void *user, int eval, double value, double best, const double *x, int n) {
   cli_progress_state *ps = user;
+  if (ps->meter) cli_meter_update(ps->meter, (size_t)eval, ps->total > (size_t)eval ? ps->total : (size_t)eval);
   if (ps->quiet || !(best < ps->best)) return;
   ps->best = best;
+  if (ps->meter) cli_meter_clear(ps->meter);
   printf("  eval %4d  %s %-11.6g best %-11.6g", eval, ps->what, value, best);
   for (int j = 0; j < n; ++j) printf("  %s=%.6g", ps->fr[j].key, x[j]);
   putchar('\n');

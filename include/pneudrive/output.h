@@ -21,6 +21,7 @@
 #include "pneudrive/sim.h"
 #include "pneudrive/status.h"
 #include "pneudrive/sweep.h"
+#include "pneudrive/robust.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -148,6 +149,16 @@ PNEU_API pneu_status pneu_plot_write(const pneu_trace *tr, const pneu_report *re
 PNEU_API pneu_status pneu_plot_sweep(const pneu_sweep_point *pts, const pneu_sweep_axis *axes,
                                      int naxes, const pneu_sweep_summary *sm, const char *path,
                                      const pneu_plot_options *opt, pneu_error *err);
+
+/**
+ * Draw a robustness study (pneu_robust_run's n points over d disturbances, sm its summary):
+ * (a) histogram of the cycle time at rest [s], (b) histogram of the positioning error [mm]
+ * with the ±accuracy lines, (c) the error against the most influential disturbance
+ * (sm->rank[0]; mm for lengths, bar for pressures), the ±accuracy band shaded, samples not at
+ * rest or failed as grey marks along the bottom. Format, sizes and atomicity as for
+ * pneu_plot_write; a summary of another number of samples: PNEU_EINVAL.
+ */
+PNEU_API pneu_status pneu_plot_robust(const pneu_sweep_point *pts, size_t n, const pneu_disturbance *dist, int d, const pneu_robust_summary *sm, const char *path, const pneu_plot_options *opt, pneu_error *err);
 
 /* ---- MAT files --------------------------------------------------------------------------- */
 

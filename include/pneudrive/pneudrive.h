@@ -25,5 +25,6 @@
 #include "pneudrive/graph.h"
 #include "pneudrive/fit.h"
 #include "pneudrive/sweep.h"
+#include "pneudrive/robust.h"
 
 #endif

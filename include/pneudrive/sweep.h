@@ -33,6 +33,10 @@ typedef struct pneu_sweep_axis {
   int n;
 } pneu_sweep_axis;
 
+/** Called by the worker that finished a point, one call at a time (a mutex): done points of
+ * total (those of the range run). It must be quick; it runs on the sweep's threads. */
+typedef void (*pneu_sweep_progress_fn)(void *user, size_t done, size_t total);
+
 /** How to run a sweep. */
 typedef struct pneu_sweep_options {
   int jobs;                    /**< threads; < 1: one per online processor */
@@ -42,6 +46,12 @@ typedef struct pneu_sweep_options {
                                     per point (recorded and analysed by each thread: slower;
                                     the output instants then also shape the solver's steps, so
                                     results agree with an untraced run to the tolerance) */
+  size_t first;                /**< run only the points first .. first + count - 1 (a share of
+                                    the points, e.g. one MPI rank's); the others are left as
+                                    they are in the caller's array */
+  size_t count;                /**< 0: every point from first to the end */
+  pneu_sweep_progress_fn progress; /**< NULL: none */
+  void *progress_user;
 } pneu_sweep_options;
 
 /** One point of the grid and its cycle. */
@@ -75,6 +85,15 @@ PNEU_API pneu_sweep_options pneu_sweep_default_options(void);
 PNEU_API pneu_status pneu_sweep_run(const pneu_params *base, const pneu_sweep_axis *axes, int naxes,
                                     const pneu_sweep_options *opt, pneu_sweep_point *points,
                                     pneu_error *err);
+
+/**
+ * Run one cycle at each of npoints given points instead of a grid: point i sets free parameter
+ * j to fr[j].lo + u[i * nfree + j] (fr[j].hi - fr[j].lo), u in [0, 1] (the normalised search
+ * space of fit and tune). The same threads, options and failure rules as pneu_sweep_run
+ * (npoints at most PNEU_SWEEP_MAX_POINTS unless allow_more; the caller holds the memory).
+ * Robustness studies (pneudrive/robust.h) run their samples through it.
+ */
+PNEU_API pneu_status pneu_sweep_run_samples(const pneu_params *base, const pneu_fit_free *fr, int nfree, const double *u, size_t npoints, int allow_more, const pneu_sweep_options *opt, pneu_sweep_point *points, pneu_error *err);
 
 /** What a sweep's points add up to. A point is at rest when it ran and the carriage came to
  * rest braked before t_end. */

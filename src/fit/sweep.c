@@ -22,14 +22,20 @@ typedef struct sweep_job {
   const pneu_params *base;
   const pneu_fit_free *fr;
   const pneu_param_info *info[PNEU_FIT_MAX_FREE];
-  const int *n;
+  const int *n;     /* grid: values per axis; NULL when the points are given */
+  const double *u;  /* given points: npoints x naxes normalised coordinates */
   int naxes;
-  size_t npoints;
+  size_t npoints;   /* all points (the index space) */
+  size_t end;       /* one past the last point this run computes */
   pneu_sweep_point *points;
   const char *const *features;
   int nfeatures;
   int need_trace; /* a stage feature is asked for */
   atomic_size_t next;
+  pneu_sweep_progress_fn progress;
+  void *progress_user;
+  size_t done, total; /* points finished (under lock) of total */
+  pthread_mutex_t lock;
 } sweep_job;
 
 size_t pneu_sweep_size(const pneu_sweep_axis *axes, int naxes) {
@@ -43,6 +49,10 @@ size_t pneu_sweep_size(const pneu_sweep_axis *axes, int naxes) {
 
 /* Normalised coordinates u of point i (last axis fastest): u_j = k_j / (n_j - 1). */
 static void point_coords(const sweep_job *job, size_t i, double *u) {
+  if (job->u) {
+    memcpy(u, job->u + i * (size_t)job->naxes, (size_t)job->naxes * sizeof *u);
+    return;
+  }
   for (int j = job->naxes - 1; j >= 0; --j) {
     const size_t n = (size_t)job->n[j], k = i % n;
     i /= n;
@@ -100,8 +110,13 @@ static void *worker(void *arg) {
   pneu_trace_init(&tr);
   for (;;) {
     const size_t i = atomic_fetch_add(&job->next, 1);
-    if (i >= job->npoints) break;
+    if (i >= job->end) break;
     run_point(job, &sim, job->need_trace ? &tr : NULL, i);
+    if (job->progress) {
+      pthread_mutex_lock(&job->lock);
+      job->progress(job->progress_user, ++job->done, job->total);
+      pthread_mutex_unlock(&job->lock);
+    }
   }
   pneu_trace_free(&tr);
   pneu_sim_destroy(sim);
@@ -118,63 +133,114 @@ int pneu_sweep_jobs(int jobs, size_t npoints) {
 }
 
 pneu_sweep_options pneu_sweep_default_options(void) {
-  return (pneu_sweep_options){.jobs = 0, .features = NULL, .nfeatures = 0};
+  return (pneu_sweep_options){.jobs = 0, .features = NULL, .nfeatures = 0, .first = 0, .count = 0,
+                              .progress = NULL, .progress_user = NULL};
+}
+
+/* Check the options and the base, resolve the free parameters: what grid and given points
+ * share. */
+static pneu_status job_setup(sweep_job *job, const pneu_params *base, const pneu_fit_free *fr,
+                             int naxes, const pneu_sweep_options *o, pneu_error *err) {
+  if (naxes < 1 || naxes > PNEU_FIT_MAX_FREE)
+    return pneu_error_set(err, PNEU_EINVAL, "a sweep needs 1 to %d axes, not %d",
+                          PNEU_FIT_MAX_FREE, naxes);
+  pneu_status st = pneu_params_validate(base, err);
+  if (st) return st;
+  job->base = base;
+  job->naxes = naxes;
+  job->features = o->features;
+  job->nfeatures = o->nfeatures;
+  job->progress = o->progress;
+  job->progress_user = o->progress_user;
+  if (o->nfeatures < 0 || o->nfeatures > PNEU_SWEEP_MAX_FEATURES || (o->nfeatures && !o->features))
+    return pneu_error_set(err, PNEU_EINVAL, "a sweep evaluates 0 to %d features, not %d",
+                          PNEU_SWEEP_MAX_FEATURES, o->nfeatures);
+  for (int k = 0; k < o->nfeatures; ++k) {
+    double v;
+    int present;
+    if (pneu_fit_feature_of(o->features[k], NULL, NULL, NULL, &v, &present) == PNEU_EKEY)
+      return pneu_error_set(err, PNEU_EKEY, "unknown cycle feature \"%s\" (e.g. "
+                            "steady.v_mean_m_s, positioning.t_end_s, final.t_stop_s)",
+                            o->features[k]);
+    if (strncmp(o->features[k], "final.", 6) != 0) job->need_trace = 1;
+  }
+  double x0[PNEU_FIT_MAX_FREE], u0[PNEU_FIT_MAX_FREE];
+  job->fr = fr;
+  return pneu_space_resolve(base, fr, naxes, job->info, x0, u0, err);
+}
+
+/* Run the points [o->first, o->first + o->count) of job on o->jobs threads. */
+static pneu_status job_run(sweep_job *job, const pneu_sweep_options *o, pneu_error *err) {
+  const size_t first = o->first < job->npoints ? o->first : job->npoints;
+  size_t count = job->npoints - first;
+  if (o->count && o->count < count) count = o->count;
+  job->end = first + count;
+  job->total = count;
+  job->done = 0;
+  atomic_init(&job->next, first);
+  if (count == 0) return PNEU_OK;
+  const int jobs = pneu_sweep_jobs(o->jobs, count);
+  pthread_t *tid = jobs > 1 ? malloc((size_t)(jobs - 1) * sizeof *tid) : NULL;
+  if (jobs > 1 && !tid)
+    return pneu_error_set(err, PNEU_ENOMEM, "out of memory for %d threads", jobs);
+  if (pthread_mutex_init(&job->lock, NULL) != 0) {
+    free(tid);
+    return pneu_error_set(err, PNEU_ENOMEM, "cannot create the sweep's lock");
+  }
+  int started = 0;
+  for (; started < jobs - 1; ++started)
+    if (pthread_create(&tid[started], NULL, worker, job) != 0) break;
+  worker(job); /* this thread works too; with no helper thread it does all the points */
+  for (int t = 0; t < started; ++t) pthread_join(tid[t], NULL);
+  pthread_mutex_destroy(&job->lock);
+  free(tid);
+  return PNEU_OK;
 }
 
 pneu_status pneu_sweep_run(const pneu_params *base, const pneu_sweep_axis *axes, int naxes,
                            const pneu_sweep_options *opt, pneu_sweep_point *points,
                            pneu_error *err) {
   const pneu_sweep_options o = opt ? *opt : pneu_sweep_default_options();
+  sweep_job job = {.points = points};
   if (naxes < 1 || naxes > PNEU_FIT_MAX_FREE)
     return pneu_error_set(err, PNEU_EINVAL, "a sweep needs 1 to %d axes, not %d",
                           PNEU_FIT_MAX_FREE, naxes);
-  pneu_status st = pneu_params_validate(base, err);
-  if (st) return st;
-  sweep_job job = {.base = base, .naxes = naxes, .points = points, .features = o.features,
-                   .nfeatures = o.nfeatures};
-  if (o.nfeatures < 0 || o.nfeatures > PNEU_SWEEP_MAX_FEATURES || (o.nfeatures && !o.features))
-    return pneu_error_set(err, PNEU_EINVAL, "a sweep evaluates 0 to %d features, not %d",
-                          PNEU_SWEEP_MAX_FEATURES, o.nfeatures);
-  for (int k = 0; k < o.nfeatures; ++k) {
-    double v;
-    int present;
-    if (pneu_fit_feature_of(o.features[k], NULL, NULL, NULL, &v, &present) == PNEU_EKEY)
-      return pneu_error_set(err, PNEU_EKEY, "unknown cycle feature \"%s\" (e.g. "
-                            "steady.v_mean_m_s, positioning.t_end_s, final.t_stop_s)",
-                            o.features[k]);
-    if (strncmp(o.features[k], "final.", 6) != 0) job.need_trace = 1;
-  }
   pneu_fit_free fr[PNEU_FIT_MAX_FREE];
   int n[PNEU_FIT_MAX_FREE];
   for (int j = 0; j < naxes; ++j) {
     fr[j] = axes[j].range;
     n[j] = axes[j].n;
+  }
+  pneu_status st = job_setup(&job, base, fr, naxes, &o, err);
+  if (st) return st;
+  for (int j = 0; j < naxes; ++j)
     if (n[j] < 1)
       return pneu_error_set(err, PNEU_ERANGE, "sweep axis %s: %d values; at least 1",
                             fr[j].key, n[j]);
-  }
-  job.fr = fr;
   job.n = n;
-  double x0[PNEU_FIT_MAX_FREE], u0[PNEU_FIT_MAX_FREE];
-  st = pneu_space_resolve(base, fr, naxes, job.info, x0, u0, err);
-  if (st) return st;
   job.npoints = pneu_sweep_size(axes, naxes);
   if (job.npoints == 0)
     return pneu_error_set(err, PNEU_ELIMIT, "the sweep has more than %d points",
                           PNEU_SWEEP_MAX_POINTS);
-  atomic_init(&job.next, 0);
+  return job_run(&job, &o, err);
+}
 
-  const int jobs = pneu_sweep_jobs(o.jobs, job.npoints);
-  pthread_t *tid = jobs > 1 ? malloc((size_t)(jobs - 1) * sizeof *tid) : NULL;
-  if (jobs > 1 && !tid)
-    return pneu_error_set(err, PNEU_ENOMEM, "out of memory for %d threads", jobs);
-  int started = 0;
-  for (; started < jobs - 1; ++started)
-    if (pthread_create(&tid[started], NULL, worker, &job) != 0) break;
-  worker(&job); /* this thread works too; with no helper thread it does all the points */
-  for (int t = 0; t < started; ++t) pthread_join(tid[t], NULL);
-  free(tid);
-  return PNEU_OK;
+pneu_status pneu_sweep_run_samples(const pneu_params *base, const pneu_fit_free *fr, int nfree,
+                                   const double *u, size_t npoints, int allow_more,
+                                   const pneu_sweep_options *opt, pneu_sweep_point *points,
+                                   pneu_error *err) {
+  const pneu_sweep_options o = opt ? *opt : pneu_sweep_default_options();
+  sweep_job job = {.points = points, .u = u, .npoints = npoints};
+  pneu_status st = job_setup(&job, base, fr, nfree, &o, err);
+  if (st) return st;
+  if (npoints > PNEU_SWEEP_MAX_POINTS && !allow_more)
+    return pneu_error_set(err, PNEU_ELIMIT, "%zu points; more than %d", npoints,
+                          PNEU_SWEEP_MAX_POINTS);
+  for (size_t k = 0; k < npoints * (size_t)nfree; ++k)
+    if (!(u[k] >= 0.0 && u[k] <= 1.0))
+      return pneu_error_set(err, PNEU_ERANGE, "point %zu: normalised coordinate %g outside [0, 1]",
+                            k / (size_t)nfree, u[k]);
+  return job_run(&job, &o, err);
 }
 
 pneu_sweep_summary pneu_sweep_summarise(const pneu_sweep_point *pt, size_t n, double accuracy) {

@@ -1188,3 +1188,189 @@ pneu_status pneu_plot_sweep(const pneu_sweep_point *pts, const pneu_sweep_axis *
   free(known);
   return st;
 }
+
+/* ---- robustness studies -------------------------------------------------------------------- */
+
+enum { ROBUST_BINS = 30 };
+
+typedef struct robust_chart {
+  const pneu_sweep_point *pt;
+  size_t n;
+  const pneu_robust_summary *sm;
+  const char *title;
+  char counts[200], xtitle[160];
+  double xscale; /* display value of the most influential disturbance = xscale * SI */
+  int key;       /* its index */
+  double chr, line_width;
+  PLFLT *xs, *ys; /* n each */
+} robust_chart;
+
+/* A histogram of m values v (display units) in ROBUST_BINS bins over their padded range, in
+ * the viewport given; `lines` (may be NULL) are dashed verticals at ±lines[0]. */
+static void robust_hist(const robust_chart *c, const PLFLT *v, PLINT m, double vx0, double vx1,
+                        double vy0, double vy1, const char *xtitle, const char *tag,
+                        const double *lines, int color) {
+  double lo = 0, hi = 1;
+  double vmin = INFINITY, vmax = -INFINITY;
+  for (PLINT i = 0; i < m; ++i) vmin = fmin(vmin, v[i]), vmax = fmax(vmax, v[i]);
+  if (lines) vmin = fmin(vmin, -lines[0]), vmax = fmax(vmax, lines[0]);
+  if (m == 0) vmin = 0, vmax = 1;
+  pad_range(vmin, vmax, 0.05, &lo, &hi);
+  PLFLT x[ROBUST_BINS], y[ROBUST_BINS];
+  const double w = (hi - lo) / ROBUST_BINS;
+  double top = 1;
+  for (int b = 0; b < ROBUST_BINS; ++b) x[b] = lo + b * w, y[b] = 0;
+  for (PLINT i = 0; i < m; ++i) {
+    int b = (int)floor((v[i] - lo) / w);
+    if (b < 0) b = 0;
+    if (b >= ROBUST_BINS) b = ROBUST_BINS - 1;
+    y[b] += 1;
+  }
+  for (int b = 0; b < ROBUST_BINS; ++b) top = fmax(top, y[b]);
+  plvpor(vx0, vx1, vy0, vy1);
+  plwind(lo, hi, 0, 1.1 * top);
+  plcol0(C_GRID);
+  plbox("g", 0.0, 0, "g", 0.0, 0);
+  plcol0(color);
+  for (int b = 0; b < ROBUST_BINS; ++b)
+    if (y[b] > 0) fill_rect(x[b], 0, x[b] + w, y[b]);
+  plcol0(C_FG);
+  plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
+  if (lines) {
+    plcol0(C_CURVE + 1);
+    pllsty(2);
+    pljoin(-lines[0], 0, -lines[0], 1.1 * top);
+    pljoin(lines[0], 0, lines[0], 1.1 * top);
+    pllsty(1);
+  }
+  plcol0(C_FG);
+  plschr(0.0, 0.9 * c->chr);
+  plmtex("b", 3.2, 0.5, 0.5, xtitle);
+  plmtex("l", 3.6, 0.5, 0.5, "samples");
+  plmtex("t", 0.8, 0.0, 0.0, tag);
+  plschr(0.0, c->chr);
+}
+
+static void draw_robust(const void *ctx) {
+  const robust_chart *c = ctx;
+  const pneu_robust_summary *sm = c->sm;
+  const double dl = 1e3 * sm->accuracy;
+  pladv(0);
+  plschr(0.0, c->chr);
+  /* heading */
+  plvpor(0.08, 0.95, 0.55, 0.86);
+  plcol0(C_FG);
+  if (c->title) {
+    plschr(0.0, 1.15 * c->chr);
+    plmtex("t", 3.3, 0.5, 0.5, c->title);
+  }
+  plschr(0.0, 0.8 * c->chr);
+  plmtex("t", 2.0, 0.5, 0.5, c->counts);
+  plschr(0.0, c->chr);
+  PLINT m = 0;
+  for (size_t i = 0; i < c->n; ++i)
+    if (!c->pt[i].status && c->pt[i].res.stopped) c->xs[m++] = c->pt[i].res.t_stop;
+  robust_hist(c, c->xs, m, 0.08, 0.47, 0.58, 0.86, "cycle time at rest t_stop [s]", "(a)", NULL,
+              C_CURVE + 0);
+  m = 0;
+  for (size_t i = 0; i < c->n; ++i)
+    if (!c->pt[i].status && c->pt[i].res.stopped) c->xs[m++] = 1e3 * c->pt[i].res.error;
+  robust_hist(c, c->xs, m, 0.56, 0.95, 0.58, 0.86, "positioning error [mm]", "(b)", &dl,
+              C_CURVE + 2);
+
+  /* (c) error against the most influential disturbance */
+  double xlo = INFINITY, xhi = -INFINITY, elo = -dl, ehi = dl;
+  for (size_t i = 0; i < c->n; ++i) {
+    const double xv = c->xscale * c->pt[i].value[c->key];
+    xlo = fmin(xlo, xv), xhi = fmax(xhi, xv);
+    if (!c->pt[i].status && c->pt[i].res.stopped)
+      elo = fmin(elo, 1e3 * c->pt[i].res.error), ehi = fmax(ehi, 1e3 * c->pt[i].res.error);
+  }
+  double x0 = 0, x1 = 1, y0 = -1, y1 = 1;
+  pad_range(xlo, xhi, 0.04, &x0, &x1);
+  pad_range(elo, ehi, 0.08, &y0, &y1);
+  y0 -= 0.06 * (y1 - y0);
+  plvpor(0.08, 0.80, 0.08, 0.44);
+  plwind(x0, x1, y0, y1);
+  plcol0(C_BAND);
+  fill_rect(x0, -dl, x1, dl);
+  plcol0(C_GRID);
+  plbox("g", 0.0, 0, "g", 0.0, 0);
+  plcol0(C_FG);
+  plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
+  plschr(0.0, 0.9 * c->chr);
+  plmtex("b", 3.2, 0.5, 0.5, c->xtitle);
+  plmtex("l", 3.6, 0.5, 0.5, "positioning error [mm]");
+  plmtex("t", 0.8, 0.0, 0.0, "(c) the error against the most influential disturbance");
+  plschr(0.0, c->chr);
+  size_t bad = 0;
+  m = 0;
+  for (size_t i = 0; i < c->n; ++i) {
+    const pneu_sweep_point *p = &c->pt[i];
+    if (p->status || !p->res.stopped) {
+      ++bad;
+      continue;
+    }
+    c->xs[m] = c->xscale * p->value[c->key];
+    c->ys[m++] = 1e3 * p->res.error;
+  }
+  const double scale = c->n > 2000 ? 0.3 : 0.5;
+  glyphs(m, c->xs, c->ys, "●", C_CURVE + 0, scale, c->chr);
+  m = 0;
+  for (size_t i = 0; i < c->n; ++i) {
+    const pneu_sweep_point *p = &c->pt[i];
+    if (!p->status && p->res.stopped) continue;
+    c->xs[m] = c->xscale * p->value[c->key];
+    c->ys[m++] = y0 + 0.03 * (y1 - y0);
+  }
+  glyphs(m, c->xs, c->ys, "×", C_FAILED, 0.8, c->chr);
+  legend l = {0};
+  char band[64];
+  legend_add(&l, "sample at rest", C_CURVE + 0, 0, 1.0, "●", -1);
+  snprintf(band, sizeof band, "|error| ≤ %.3g mm", dl);
+  legend_add(&l, band, C_CURVE + 1, 0, 1.0, NULL, C_BAND);
+  if (bad) legend_add(&l, "failed or not at rest", C_FAILED, 0, 1.0, "×", -1);
+  legend_draw(&l, c->chr, 0.02);
+}
+
+pneu_status pneu_plot_robust(const pneu_sweep_point *pts, size_t n, const pneu_disturbance *dist,
+                             int d, const pneu_robust_summary *sm, const char *path,
+                             const pneu_plot_options *opt, pneu_error *err) {
+  if (!pts || !dist || !sm || !path || !*path || n == 0)
+    return pneu_error_set(err, PNEU_EINVAL,
+                          "write robust plot: no samples, no disturbances, no summary or no path");
+  if (d < 1 || d > PNEU_FIT_MAX_FREE || sm->n != n || !(sm->accuracy > 0))
+    return pneu_error_set(err, PNEU_EINVAL, "cannot write plot %s: the summary counts %zu "
+                          "samples of %d disturbances, given %zu", path, sm->n, d, n);
+  plot_page pg;
+  pneu_status st = plot_page_of(path, opt, &pg, err);
+  if (st != PNEU_OK) return st;
+  robust_chart c;
+  memset(&c, 0, sizeof c);
+  c.pt = pts;
+  c.n = n;
+  c.sm = sm;
+  c.title = pg.title;
+  c.chr = 0.7;
+  c.line_width = page_line_width(&pg);
+  c.key = sm->rank[0] >= 0 && sm->rank[0] < d ? sm->rank[0] : 0;
+  const pneu_param_info *in = pneu_param_find(dist[c.key].range.key);
+  const char *unit = in ? in->unit : "?";
+  c.xscale = 1.0;
+  if (strcmp(unit, "m") == 0) c.xscale = 1e3, unit = "mm";
+  else if (strcmp(unit, "Pa") == 0) c.xscale = 1e-5, unit = "bar";
+  snprintf(c.xtitle, sizeof c.xtitle, "%s [%s] (SRC %+.2f)", dist[c.key].range.key, unit,
+           sm->src_error[c.key]);
+  snprintf(c.counts, sizeof c.counts, "%zu samples: %zu at rest, %zu within ±%.3g mm (%.1f %%), "
+           "%zu not at rest, %zu failed", n, sm->at_rest, sm->within, 1e3 * sm->accuracy,
+           100.0 * sm->fraction_within, sm->moving, sm->failed);
+  c.xs = malloc(n * sizeof *c.xs);
+  c.ys = malloc(n * sizeof *c.ys);
+  if (!c.xs || !c.ys)
+    st = pneu_error_set(err, PNEU_ENOMEM, "write plot %s: out of memory", path);
+  else
+    st = plot_render(path, &pg, draw_robust, &c, err);
+  free(c.xs);
+  free(c.ys);
+  return st;
+}

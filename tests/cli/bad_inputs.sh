@@ -47,8 +47,10 @@ run_once() {
   mode=$1
   prepare
   if [ "$mode" = existing ]; then printf 'precious\n' > "$D/out.csv"; fi
-  if [ "$args" = - ]; then set --; else eval "set -- $args"; fi
-  (cd "$D" && "$BIN" run in.json -o out.csv "$@" > .stdout 2> .stderr)
+  cmd=run rest=$args # "@cmd=NAME ARGS...": the case runs `pneudrive NAME in.json -o out.csv ARGS`
+  case $rest in @cmd=*) cmd=${rest%% *}; cmd=${cmd#@cmd=}; rest=${rest#* } ;; esac
+  if [ "$rest" = - ]; then set --; else eval "set -- $rest"; fi
+  (cd "$D" && "$BIN" "$cmd" in.json -o out.csv "$@" > .stdout 2> .stderr)
   got=$?
   if [ "$got" -ne "$want" ]; then fail_ "exit $got, expected $want"; return; fi
   lines=$(wc -l < "$D/.stderr")

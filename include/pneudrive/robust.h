@@ -1,0 +1,158 @@
+/**
+ * @file robust.h
+ * Robustness studies: the positioning cycle over a set of disturbed drives (load mass, supply
+ * pressure, friction, external force varying over their ranges), its statistics, and which
+ * disturbance moves the result most.
+ *
+ * A study draws n samples of d disturbances (each a real parameter with a range [lo, hi] and a
+ * distribution: uniform on the range, or normal with mean and σ truncated to the range) by one
+ * of four designs, runs one cycle per sample on the sweep's threads (pneu_sweep_run_samples:
+ * the same pool and the same [0, 1]^d parameter space as fit, tune and sweep), and summarises:
+ * the cycle time at rest and the final error (mean, σ, p5, p50, p95, worst), the fraction of
+ * samples at rest within ±DL, the worst samples, and a sensitivity ranking by standardised
+ * regression coefficients (SRC) of a linear least-squares fit over the samples.
+ *
+ * Designs (u in [0, 1]^d, then mapped through each disturbance's distribution):
+ *  - sobol: the Sobol' sequence (Gray-code order) with the direction numbers of Joe and Kuo,
+ *    "Constructing Sobol sequences with better two-dimensional projections", SIAM J. Sci.
+ *    Comput. 30 (2008) 2635-2654, table new-joe-kuo-6.21201 (its first 16 dimensions are
+ *    data in src/fit/sobol.c), digitally shifted by a seeded random word per dimension (a
+ *    shift keeps every stratification property of the net);
+ *  - lhs: Latin hypercube, one sample in each of the n strata of every dimension, strata
+ *    permuted and jittered by the seed;
+ *  - grid: k = floor(n^(1/d)) evenly spaced values from lo to hi per dimension (k >= 2), k^d
+ *    samples, the last disturbance fastest;
+ *  - corners: the 2^d corners of the box (n is ignored).
+ * Every random number comes from a splitmix64 stream of the seed: the same seed gives the
+ * same samples, and each sample's cycle does not depend on which thread or process ran it,
+ * so the results are the same for any number of threads (and MPI ranks, see cli/mpi.c).
+ */
+#ifndef PNEUDRIVE_ROBUST_H
+#define PNEUDRIVE_ROBUST_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "pneudrive/export.h"
+#include "pneudrive/fit.h"
+#include "pneudrive/sweep.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Most samples of a study unless forced (--force). */
+#define PNEU_ROBUST_MAX_SAMPLES 100000
+/** Most samples of a study even when forced (memory: about 1 kB per sample). */
+#define PNEU_ROBUST_HARD_MAX 4000000
+/** Worst samples listed by a summary. */
+#define PNEU_ROBUST_WORST 5
+
+/** Distribution of a disturbance over its range. */
+typedef enum pneu_dist { PNEU_DIST_UNIFORM = 0, PNEU_DIST_NORMAL = 1 } pneu_dist;
+
+/** A disturbance: a real parameter, its range (SI), its distribution. */
+typedef struct pneu_disturbance {
+  pneu_fit_free range; /**< key, lo < hi */
+  pneu_dist dist;
+  double mean, sigma; /**< normal: SI, sigma > 0; the normal is truncated to [lo, hi] */
+} pneu_disturbance;
+
+/** Sampling designs. */
+typedef enum pneu_design {
+  PNEU_DESIGN_SOBOL = 0,
+  PNEU_DESIGN_LHS = 1,
+  PNEU_DESIGN_GRID = 2,
+  PNEU_DESIGN_CORNERS = 3
+} pneu_design;
+
+/** Parse "KEY:LO:HI", "KEY:LO:HI:uniform" or "KEY:LO:HI:normal:MEAN:SIGMA" (values may carry
+ * units: "carriage.mass:4kg:9kg:normal:6.5kg:1kg"). */
+PNEU_API pneu_status pneu_robust_parse_disturbance(const char *text, pneu_disturbance *out, pneu_error *err);
+
+/** Design by name ("sobol", "lhs", "grid", "corners"); PNEU_EKEY if unknown. */
+PNEU_API pneu_status pneu_robust_design_of(const char *name, pneu_design *out);
+/** Name of a design. */
+PNEU_API const char *pneu_robust_design_name(pneu_design d);
+
+/** Number of samples a design gives for n requested over d disturbances (grid: k^d, corners:
+ * 2^d, else n); 0 if d is out of 1 .. PNEU_FIT_MAX_FREE or n < 1. */
+PNEU_API size_t pneu_robust_count(pneu_design design, int d, size_t n);
+
+/**
+ * The normalised samples u[i * d + j] in [0, 1] of count = pneu_robust_count(design, d, n)
+ * samples: the design's point mapped through disturbance j's distribution (uniform: itself;
+ * truncated normal: the inverse of its distribution function) and expressed between lo and
+ * hi. u holds count * d values.
+ */
+PNEU_API pneu_status pneu_robust_design_points(const pneu_disturbance *dist, int d, pneu_design design, size_t n, uint64_t seed, double *u, pneu_error *err);
+
+/** How to run a study. */
+typedef struct pneu_robust_options {
+  pneu_design design;
+  size_t samples;    /**< requested samples (see pneu_robust_count) */
+  uint64_t seed;
+  int force;         /**< allow more than PNEU_ROBUST_MAX_SAMPLES (up to the hard maximum) */
+  pneu_sweep_options run; /**< threads, the share of the samples to run, progress */
+} pneu_robust_options;
+
+/** Defaults: Sobol, 256 samples, seed 1, one thread per processor. */
+PNEU_API pneu_robust_options pneu_robust_default_options(void);
+
+/**
+ * Run a study: the design's samples (u as from pneu_robust_design_points) as cycles of base
+ * with each disturbance set, into pts[0 .. count) (count = pneu_robust_count(...), the caller
+ * allocates it; opt->run.first/count: only that share runs). A sample that fails is reported
+ * in its point. Fails as a whole for bad disturbances (unknown or repeated keys, bounds, σ),
+ * too many samples, or an invalid base.
+ */
+PNEU_API pneu_status pneu_robust_run(const pneu_params *base, const pneu_disturbance *dist, int d, const pneu_robust_options *opt, pneu_sweep_point *pts, size_t count, pneu_error *err);
+
+/** Statistics of n values: mean, σ (sample, n - 1), quantiles (linear interpolation between
+ * order statistics, p = (k - 1)/(n - 1) at the k-th smallest: Hyndman-Fan type 7), min, max.
+ * n = 0: all NaN. */
+typedef struct pneu_robust_stats {
+  size_t n;
+  double mean, sigma, p5, p50, p95, min, max;
+} pneu_robust_stats;
+
+/** Statistics of y[0 .. n) (scratch: n doubles of work space, or NULL to allocate). */
+PNEU_API pneu_status pneu_robust_stats_of(const double *y, size_t n, double *scratch, pneu_robust_stats *s);
+
+/** Quantile p in [0, 1] of sorted[0 .. n) (type 7, as above). */
+PNEU_API double pneu_robust_quantile(const double *sorted, size_t n, double p);
+
+/**
+ * Standardised regression coefficients: the least-squares fit y = b0 + Σ b_j x_j over n
+ * samples (x row-major, n × d), src_j = b_j σ(x_j) / σ(y), and its coefficient of
+ * determination r2 (for a linear response src_j² sum to r2 = 1; a small r2 says the linear
+ * ranking is a poor summary). σ(y) = 0: every src_j = 0 and r2 = 1. Needs n > d + 1.
+ */
+PNEU_API pneu_status pneu_robust_src(const double *x, const double *y, size_t n, int d, double *src, double *r2, pneu_error *err);
+
+/** What a study's samples add up to. */
+typedef struct pneu_robust_summary {
+  size_t n;                       /**< samples */
+  size_t at_rest, moving, failed; /**< as for a sweep */
+  size_t within;                  /**< at rest with |error| <= accuracy */
+  double accuracy;                /**< [m] */
+  double fraction_within;         /**< within / n */
+  pneu_robust_stats t_stop;       /**< [s] over the samples at rest */
+  pneu_robust_stats error;        /**< [m] over the samples at rest */
+  double error_worst;             /**< [m] the error of largest magnitude (signed) */
+  double src_error[PNEU_FIT_MAX_FREE], src_t[PNEU_FIT_MAX_FREE]; /**< SRC over the samples at
+                                       rest (NaN if fewer than d + 2) */
+  double r2_error, r2_t;
+  int rank[PNEU_FIT_MAX_FREE];    /**< disturbances by |src_error|, largest first */
+  size_t worst[PNEU_ROBUST_WORST]; /**< the worst samples: failed and not at rest first, then
+                                       by |error| */
+  int nworst;
+} pneu_robust_summary;
+
+/** Summarise the n points of a study over d disturbances; accuracy [m] > 0. */
+PNEU_API pneu_status pneu_robust_summarise(const pneu_sweep_point *pts, size_t n, int d, double accuracy, pneu_robust_summary *s, pneu_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
