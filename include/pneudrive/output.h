@@ -180,7 +180,8 @@ PNEU_API const char *pneu_event_kind_name(int kind);
 
 /**
  * Read a CSV written by pneu_trace_write_csv into tr (cleared first). The header's names are
- * mapped to columns with pneu_column_find; unknown names are skipped, missing columns are NaN,
+ * mapped to columns with pneu_column_find, a netlist's extra chamber columns ("p<id>_Pa",
+ * "T<id>_K", pneu_column_derive) kept after them; other names are skipped, missing columns NaN,
  * `time_s` is required and must not decrease. The events are recovered from the `stage`
  * column: an A command at the first row, a command (B, C, D) or the stop wherever the stage
  * changes. Messages have the form FILE:LINE: what is wrong.

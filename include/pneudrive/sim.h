@@ -87,6 +87,14 @@ PNEU_API pneu_status pneu_sim_run(pneu_sim *sim, pneu_trace *trace, pneu_result 
 /** Destroy (NULL is fine). */
 PNEU_API void pneu_sim_destroy(pneu_sim *sim);
 
+/**
+ * The trace columns of the simulator's netlist (what pneu_sim_run gives its trace): the
+ * standard columns PNEU_COL_*, then, for each chamber without a standard column, its pressure
+ * "p<name>_Pa" and, with the energy balance, its temperature "T<name>_K". Writes at most max
+ * into out and returns the number written; with out NULL (or max 0) returns how many there are.
+ */
+PNEU_API int pneu_sim_columns(const pneu_sim *sim, pneu_column_info *out, int max);
+
 /** Name of a solver ("bdf", "rk45"). */
 PNEU_API const char *pneu_solver_name(pneu_solver s);
 

@@ -59,10 +59,52 @@ typedef enum pneu_column {
   PNEU_COL_COUNT
 } pneu_column;
 
+/* The columns above are the drive's standard columns: every trace has them first, at these
+ * indices, so the report, the fit and readers of saved traces find them by index. A netlist
+ * with components beyond the reference ones (a chamber of a line, ...) adds columns after them,
+ * derived from its components (pneu_sim_columns): the trace carries its column table
+ * (pneu_trace.cols), and the CSV and MAT writers and the plot follow that table. The functions
+ * below describe the standard columns only; pneu_trace_column describes any trace's. */
 PNEU_API const char *pneu_column_name(int column); /**< e.g. "p1_Pa"; NULL if out of range */
 PNEU_API const char *pneu_column_unit(int column); /**< udunits string, e.g. "Pa" */
 PNEU_API const char *pneu_column_desc(int column); /**< human description */
 PNEU_API int pneu_column_find(const char *name);   /**< index of a column name, -1 if unknown */
+
+/** The plot panel a column is drawn on (pneu_column_info.panel): Fig. 6's four panels. */
+typedef enum pneu_panel {
+  PNEU_PANEL_NONE = 0,        /**< not plotted */
+  PNEU_PANEL_MOTION = 1,      /**< position (left axis, mm) and speed (right axis, m/s) */
+  PNEU_PANEL_PRESSURE = 2,    /**< pressures (bar, absolute) */
+  PNEU_PANEL_TEMPERATURE = 3, /**< temperatures (K) */
+  PNEU_PANEL_SPOOL = 4,       /**< spool displacements (left, mm) and forces (right, N) */
+  PNEU_PANEL_COUNT
+} pneu_panel;
+
+#define PNEU_COL_MAX 160  /**< most columns a trace has */
+#define PNEU_COLUMN_NAME 48 /**< longest column name + 1 */
+
+/** One column of a trace: what it is and how it is plotted. Plain data. */
+typedef struct pneu_column_info {
+  char name[PNEU_COLUMN_NAME]; /**< CSV/MAT name with the unit, e.g. "p1_Pa", "pL1_3_Pa" */
+  char unit[16];               /**< udunits string, e.g. "Pa" */
+  char desc[96];               /**< human description */
+  char label[48];              /**< plot legend (UTF-8), e.g. "P₁ chamber 1"; "" if not plotted */
+  int panel;                   /**< pneu_panel */
+  int right;                   /**< 1: on the panel's right axis */
+  double scale;                /**< plotted value = scale × column (1e-5: Pa to bar) */
+  int color;                   /**< curve colour (0..7) of the standard columns; -1: the next */
+} pneu_column_info;
+
+/** The standard column c (0 <= c < PNEU_COL_COUNT) with its plot description; NULL if not. */
+PNEU_API const pneu_column_info *pneu_column_std(int c);
+
+/**
+ * The column an extra column name stands for, by the rule the engine names them: "p<id>_Pa" a
+ * chamber's pressure, "T<id>_K" its temperature (id: letters, digits, '_' and '.'). Fills *out
+ * (description, panel) and returns 1; 0 if name is a standard column or follows no rule. Used
+ * by readers of saved traces so that a netlist's extra chambers are plotted again.
+ */
+PNEU_API int pneu_column_derive(const char *name, pneu_column_info *out);
 
 /** Kinds of discrete events recorded during a run. */
 typedef enum pneu_event_kind {
@@ -86,26 +128,47 @@ typedef struct pneu_event {
   char what[64];        /**< short description, e.g. "B: drain throttled at x >= x_slow" */
 } pneu_event;
 
-/** A recorded run: rows of PNEU_COL_COUNT doubles plus the event list. Caller-owned. */
+/** A recorded run: rows of pneu_trace_ncols doubles plus the event list. Caller-owned. The
+ * standard columns come first (PNEU_COL_*); cols, if set, describes every column. */
 typedef struct pneu_trace {
   size_t rows;        /**< number of rows */
   size_t cap;         /**< allocated rows */
-  double *data;       /**< rows × PNEU_COL_COUNT, row-major */
+  double *data;       /**< rows × pneu_trace_ncols, row-major */
   size_t nevents;     /**< number of events */
   size_t evcap;       /**< allocated events */
   pneu_event *events; /**< the events in time order */
+  int ncols;          /**< columns of a row; 0: the standard PNEU_COL_COUNT */
+  pneu_column_info *cols; /**< the ncols columns (owned; NULL: the standard ones) */
 } pneu_trace;
+
+/** Number of columns of each row. */
+static inline int pneu_trace_ncols(const pneu_trace *tr) {
+  return tr->ncols > 0 ? tr->ncols : (int)PNEU_COL_COUNT;
+}
+
+/**
+ * Give the trace its columns (copied): the first PNEU_COL_COUNT must be the standard ones (by
+ * name), at most PNEU_COL_MAX. Rows already held are dropped if the width changes. PNEU_EINVAL
+ * if the table is not valid, PNEU_ENOMEM.
+ */
+PNEU_API pneu_status pneu_trace_set_columns(pneu_trace *tr, const pneu_column_info *cols, int n);
+
+/** Column c of the trace (the standard table if it has none); NULL if out of range. */
+PNEU_API const pneu_column_info *pneu_trace_column(const pneu_trace *tr, int c);
+
+/** Index of a column name in the trace, -1 if it has none. */
+PNEU_API int pneu_trace_column_find(const pneu_trace *tr, const char *name);
 
 PNEU_API void pneu_trace_init(pneu_trace *tr);
 PNEU_API void pneu_trace_clear(pneu_trace *tr); /**< forget rows and events, keep memory */
 PNEU_API void pneu_trace_free(pneu_trace *tr);
-/** Append one row (PNEU_COL_COUNT values). */
+/** Append one row (pneu_trace_ncols values). */
 PNEU_API pneu_status pneu_trace_push(pneu_trace *tr, const double *row);
 /** Append one event. */
 PNEU_API pneu_status pneu_trace_push_event(pneu_trace *tr, const pneu_event *ev);
 /** Pointer to row i. */
 static inline const double *pneu_trace_row(const pneu_trace *tr, size_t i) {
-  return tr->data + i * (size_t)PNEU_COL_COUNT;
+  return tr->data + i * (size_t)pneu_trace_ncols(tr);
 }
 
 /* A trace column as a function of time, piecewise linear between rows (the five-stage report,

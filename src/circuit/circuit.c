@@ -24,7 +24,6 @@
 
 #include "pneudrive/gas.h"
 
-#define PI PNEU_PI /* pneudrive/gas.h */
 
 static pneu_body body_of_spool(const pneu_spool_params *s) {
   return (pneu_body){.mass = s->mass, .k_visc = s->k_visc, .F_coulomb = s->F_coulomb,
@@ -51,6 +50,9 @@ static const pneu_spool_def circuit_spools[] = {
 };
 _Static_assert(sizeof circuit_spools / sizeof circuit_spools[0] <= PNEU_MAX_SPOOLS,
                "the circuit level's spools must fit");
+
+_Static_assert(PNEU_COL_XS1 + PNEU_MAX_SPOOLS - 1 == PNEU_COL_XS4,
+               "a column per spool, consecutive");
 
 _Static_assert(2 + 2 * PNEU_NET_MAX_CHAMBERS + 2 * PNEU_MAX_SPOOLS + 2 <= PNEU_MAX_STATES,
                "the largest layout must fit");
@@ -128,8 +130,8 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
                             &c->p.valve.prop_exhaust};
   for (size_t i = 0; i < sizeof rs / sizeof rs[0]; ++i)
     if (rs[i]->qn > 0) rs[i]->C = pneu_iso_conductance(rs[i]->qn, rs[i]->b);
-  c->S = PI * p->cylinder.bore * p->cylinder.bore / 4;
-  c->St = PI * p->brake.bore * p->brake.bore / 4;
+  c->S = PNEU_PI * p->cylinder.bore * p->cylinder.bore / 4;
+  c->St = PNEU_PI * p->brake.bore * p->brake.bore / 4;
   c->T_atm_ad = pneu_gas_temperature(&p->gas, p->gas.p_atm);
   c->sig_atm = pow(p->gas.p_atm / p->gas.p_supply, (p->gas.k - 1.0) / (2.0 * p->gas.k));
   pneu_net_build(c);
@@ -138,8 +140,8 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   for (int k = 0; k < c->net.nedges; ++k) { /* the flows of the columns G1 and G2 */
     pneu_edge *ed = &c->net.edge[k];
     const pneu_node *na = &c->net.node[ed->a], *nb = &c->net.node[ed->b];
-    ed->column = ed->b == c->node_p1 && na->kind == PNEU_NODE_RESERVOIR   ? 1
-                 : ed->a == c->node_p2 && nb->kind == PNEU_NODE_RESERVOIR ? 2
+    ed->column = ed->b == c->node_p1 && na->kind == PNEU_NODE_RESERVOIR   ? PNEU_COL_G1
+                 : ed->a == c->node_p2 && nb->kind == PNEU_NODE_RESERVOIR ? PNEU_COL_G2
                                                                          : 0;
   }
   if (p->gas.thermal == PNEU_THERMAL_ENERGY) { /* temperatures are states, after all others */
@@ -154,6 +156,20 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
       ++k;
     }
   }
+  /* trace columns: a chamber whose pressure has no standard column (P1-P5, Py) gets its own */
+  c->ncols = PNEU_COL_COUNT;
+  for (int i = 0, k = 0; i < c->net.nnodes; ++i) {
+    const pneu_node *nd = &c->net.node[i];
+    if (nd->kind != PNEU_NODE_CHAMBER) continue;
+    char std[PNEU_NETLIST_NAME + 8];
+    snprintf(std, sizeof std, "%s_Pa", c->state_buf[k++][0]);
+    if (pneu_column_find(std) >= 0) continue;
+    for (int temp = 0; temp < 1 + (nd->iT >= 0) && c->nextra < PNEU_CIRCUIT_MAX_EXTRA; ++temp) {
+      c->extra_node[c->nextra] = i;
+      c->extra_temp[c->nextra++] = temp;
+    }
+  }
+  c->ncols = PNEU_COL_COUNT + c->nextra;
   c->carriage = (pneu_body){.mass = p->carriage.mass, .k_visc = p->carriage.k_visc,
                             .F_coulomb = p->carriage.F_coulomb,
                             .F_static = p->carriage.F_static, .rigid = 0};
@@ -162,21 +178,22 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
                           .rigid = 1};
   /* Event indicators: carriage body (2), end-stop contacts (2), PLC, then α or the piston,
    * then the spools. */
-  int n = 4;
-  c->root_contact = 2;
+  int n = PNEU_BODY_NROOTS; /* the carriage's */
+  c->root_contact = n;
+  n += PNEU_CONTACT_NROOTS;
   c->root_plc = n;
   n += PNEU_PLC_NROOTS;
   c->root_alpha = c->root_piston = c->root_spool = c->root_prop = -1;
   if (spring) {
     c->root_piston = n;
-    n += 2;
+    n += PNEU_BODY_NROOTS;
   } else {
     c->root_alpha = n;
-    n += 1;
+    n += PNEU_ALPHA_NROOTS;
   }
-  if (c->nspools > 0) { /* two per spool body */
+  if (c->nspools > 0) { /* one body each */
     c->root_spool = n;
-    n += 2 * c->nspools;
+    n += PNEU_BODY_NROOTS * c->nspools;
   }
   for (int i = 0; i < c->nspools; ++i) /* the nodes on the pressure-driven spools' faces */
     for (int f = 0; f < 2; ++f) {
@@ -361,8 +378,8 @@ static void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e) {
     e->G[k] = G;
     e->net[a] -= G;
     e->net[b] += G;
-    if (ed->column == 1) e->G1 += G;
-    else if (ed->column == 2) e->G2 += G;
+    if (ed->column == PNEU_COL_G1) e->G1 += G;
+    else if (ed->column == PNEU_COL_G2) e->G2 += G;
   }
 }
 
@@ -445,7 +462,7 @@ static void roots_eval(const pneu_circuit *c, double t, const double *y, const p
   if (c->root_spool >= 0)
     for (int i = 0; i < c->nspools; ++i)
       pneu_body_roots(&c->spool[i], c->m.spool[i], y[L->xs[i]], y[L->vs[i]], e->F_spool[i], 0.0,
-                      g + c->root_spool + 2 * i);
+                      g + c->root_spool + PNEU_BODY_NROOTS * i);
   if (c->root_prop >= 0) pneu_prop_roots(c, t, y, g + c->root_prop);
   for (int k = 0; k < c->net.nedges; ++k)
     if (c->root_edge[k] >= 0) {
@@ -621,7 +638,7 @@ static int settle(pneu_circuit *c, double t, double *y, const int *rootsfound, p
     }
     if (c->root_spool >= 0)
       for (int i = 0; i < c->nspools; ++i) {
-        if ((w = should_leave(c->m.spool[i], g + c->root_spool + 2 * i)) >= 0) {
+        if ((w = should_leave(c->m.spool[i], g + c->root_spool + PNEU_BODY_NROOTS * i)) >= 0) {
           n = body_event(c, &c->spool[i], &c->m.spool[i], w, &y[L->xs[i]], &y[L->vs[i]],
                          e.F_spool[i], 0.0, t, y, ev, n, PNEU_EVENT_SPOOL, c->spool_def[i].who);
           changed = 1;
@@ -654,14 +671,14 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
   roots_eval(c, t, y, &e, g);
   n = update_switches(c, t, y, g, rootsfound, ev, n, &changed);
   eval_mech(c, y, &e); /* forces after the switches; no temperatures or flows are needed here */
-  for (int w = 0; w < 2; ++w)
+  for (int w = 0; w < PNEU_BODY_NROOTS; ++w)
     if (rootsfound[w]) {
       n = body_event(c, &c->carriage, &c->m.carriage, w, &y[L->x], &y[L->v], e.F, e.F_brake, t, y,
                      ev, n, PNEU_EVENT_FRICTION, "carriage");
       break;
     }
   if (c->root_piston >= 0)
-    for (int w = 0; w < 2; ++w)
+    for (int w = 0; w < PNEU_BODY_NROOTS; ++w)
       if (rootsfound[c->root_piston + w]) {
         n = body_event(c, &c->piston, &c->m.piston, w, &y[L->xt], &y[L->vt], e.F_piston, 0.0, t,
                        y, ev, n, PNEU_EVENT_SPOOL, "brake piston");
@@ -669,8 +686,8 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
       }
   if (c->root_spool >= 0)
     for (int i = 0; i < c->nspools; ++i) {
-      for (int w = 0; w < 2; ++w)
-        if (rootsfound[c->root_spool + 2 * i + w]) {
+      for (int w = 0; w < PNEU_BODY_NROOTS; ++w)
+        if (rootsfound[c->root_spool + PNEU_BODY_NROOTS * i + w]) {
           n = body_event(c, &c->spool[i], &c->m.spool[i], w, &y[L->xs[i]], &y[L->vs[i]],
                          e.F_spool[i], 0.0, t, y, ev, n, PNEU_EVENT_SPOOL, c->spool_def[i].who);
           break;
@@ -736,15 +753,42 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
   row[PNEU_COL_T2] = e.T[c->node_p2];
   row[PNEU_COL_FBRAKE] = e.F_brake;
   row[PNEU_COL_FFRIC] = fric;
-  row[PNEU_COL_XS1] = L->xs[0] >= 0 ? y[L->xs[0]] : 0.0;
-  row[PNEU_COL_XS2] = L->xs[1] >= 0 ? y[L->xs[1]] : 0.0;
-  row[PNEU_COL_XS3] = L->xs[2] >= 0 ? y[L->xs[2]] : 0.0;
-  row[PNEU_COL_XS4] = L->xs[3] >= 0 ? y[L->xs[3]] : 0.0;
+  for (int i = 0; i < PNEU_MAX_SPOOLS; ++i) /* the spools' columns are consecutive */
+    row[PNEU_COL_XS1 + i] = L->xs[i] >= 0 ? y[L->xs[i]] : 0.0;
   row[PNEU_COL_XT] = L->xt >= 0 ? y[L->xt] : 0.0;
   row[PNEU_COL_G1] = e.G1;
   row[PNEU_COL_G2] = e.G2;
   row[PNEU_COL_STAGE] = c->m.plc.phase;
   row[PNEU_COL_MODE] = mode;
+  for (int k = 0; k < c->nextra; ++k) {
+    const int i = c->extra_node[k];
+    row[PNEU_COL_COUNT + k] = c->extra_temp[k] ? e.T[i] : e.p[i];
+  }
+}
+
+int pneu_circuit_columns(const pneu_circuit *c, pneu_column_info *out, int max) {
+  int n = 0;
+  for (int k = 0; k < PNEU_COL_COUNT && n < max; ++k) out[n++] = *pneu_column_std(k);
+  for (int k = 0; k < c->nextra && n < max; ++k) {
+    const pneu_node *nd = &c->net.node[c->extra_node[k]];
+    char name[PNEU_COLUMN_NAME];
+    snprintf(name, sizeof name, "%s%.24s%s", c->extra_temp[k] ? "T" : "p", nd->name,
+             c->extra_temp[k] ? "_K" : "_Pa");
+    for (char *q = name + 1; *q; ++q) /* a CSV and MAT (MATLAB) name: letters, digits, '_' */
+      if (!((*q >= 'a' && *q <= 'z') || (*q >= 'A' && *q <= 'Z') || (*q >= '0' && *q <= '9')))
+        *q = '_';
+    pneu_column_info *in = &out[n++];
+    if (!pneu_column_derive(name, in)) { /* cannot happen: the name follows the rule */
+      memset(in, 0, sizeof *in);
+      snprintf(in->name, sizeof in->name, "%s", name);
+      in->scale = 1.0;
+      in->color = -1;
+    }
+    snprintf(in->desc, sizeof in->desc, "chamber %.24s %s", nd->name,
+             c->extra_temp[k] ? "temperature" : "pressure (absolute)");
+    snprintf(in->label, sizeof in->label, "%s %.24s", c->extra_temp[k] ? "T" : "P", nd->name);
+  }
+  return n;
 }
 
 void pneu_circuit_air(const pneu_circuit *c, const double *y, double *g_supply, double *g_atm,

@@ -31,6 +31,15 @@
 #define PNEU_MAX_ROOTS 56
 #define PNEU_MAX_EVENTS_PER_STEP 16
 
+/** Most trace columns beyond the standard ones (two per chamber). */
+#define PNEU_CIRCUIT_MAX_EXTRA (2 * PNEU_NET_MAX_CHAMBERS)
+_Static_assert(PNEU_COL_COUNT + PNEU_CIRCUIT_MAX_EXTRA <= PNEU_COL_MAX,
+               "a trace must hold every column of the largest netlist");
+
+/** Event indicators of the carriage's end stops (low, high) and of α (pressure-applied brake). */
+#define PNEU_CONTACT_NROOTS 2
+#define PNEU_ALPHA_NROOTS 1
+
 /** Most spool bodies a circuit has (the circuit level has four: Р1, Р2, Р3, spool 4). */
 #define PNEU_MAX_SPOOLS 4
 
@@ -130,6 +139,12 @@ typedef struct pneu_circuit {
   char state_buf[PNEU_NET_MAX_CHAMBERS][3][PNEU_NETLIST_NAME + 1]; /* p and T state names,
                                                                        chamber name */
   int state_ip[PNEU_NET_MAX_CHAMBERS]; /* their pressure states */
+  /* trace columns beyond the standard ones, derived from the netlist's chambers: the pressure
+   * (and, with the energy balance, the temperature) of each chamber without a standard column */
+  int ncols;                             /* PNEU_COL_COUNT + nextra */
+  int nextra;
+  int extra_node[PNEU_CIRCUIT_MAX_EXTRA]; /* its node */
+  int extra_temp[PNEU_CIRCUIT_MAX_EXTRA]; /* 1: the temperature, 0: the pressure */
 } pneu_circuit;
 
 /** Derive constants and the layout from validated parameters. */
@@ -159,13 +174,19 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
  */
 int pneu_circuit_settle(pneu_circuit *c, double t, double *y, pneu_event *events, int nev);
 
-/** One trace row (PNEU_COL_COUNT values). */
+/** One trace row (c->ncols values: the standard columns, then the netlist's extra ones). */
 void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, double *row);
 
 /** The air balance at y: [kg/s] the mass flow drawn from the supply P_м (node 0) and the flow
  * into the atmosphere (node 1), and [kg] the gas held in all the chambers, Σ p·W/(R·T). */
 void pneu_circuit_air(const pneu_circuit *c, const double *y, double *g_supply, double *g_atm,
                       double *m_gas);
+
+/** The trace columns of the circuit (c->ncols entries into out), derived from its netlist: the
+ * standard columns (PNEU_COL_*), then for each chamber without a standard column its pressure
+ * "p<name>_Pa" and, with the energy balance, its temperature "T<name>_K" (pneu_column_derive).
+ * Returns the number written. */
+int pneu_circuit_columns(const pneu_circuit *c, pneu_column_info *out, int max);
 
 /** Shared evaluation. */
 void pneu_circuit_eval(const pneu_circuit *c, const double *y, pneu_eval *e);

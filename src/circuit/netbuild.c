@@ -20,7 +20,6 @@
 
 #include "circuit/circuit.h"
 
-#define PI PNEU_PI /* pneudrive/gas.h */
 
 /* ---- component types ---------------------------------------------------------------------- */
 
@@ -63,8 +62,8 @@ static int group_offset(const char *group, const comp_type *t, size_t *off) {
 /* Fill a chamber's volume law from its netlist name; 1 if known. ix, iv, iT: the states. */
 static int volume_law(const pneu_params *p, const pneu_layout *L, const char *vol,
                       pneu_chamber_def *ch) {
-  const double S = PI * p->cylinder.bore * p->cylinder.bore / 4;
-  const double St = PI * p->brake.bore * p->brake.bore / 4;
+  const double S = PNEU_PI * p->cylinder.bore * p->cylinder.bore / 4;
+  const double St = PNEU_PI * p->brake.bore * p->brake.bore / 4;
   ch->ix = ch->iv = -1;
   if (strcmp(vol, "cylinder.side1") == 0) { /* eq. (12): W1 = S (x + x01) */
     *ch = (pneu_chamber_def){.law = PNEU_VOL_SIDE_LO, .area = S, .x0 = p->cylinder.x01,
@@ -74,8 +73,9 @@ static int volume_law(const pneu_params *p, const pneu_layout *L, const char *vo
                              .length = p->cylinder.stroke, .ix = L->x, .iv = L->v};
   } else if (strcmp(vol, "sensor.line1") == 0 || strcmp(vol, "sensor.line2") == 0) {
     const double d = vol[11] == '1' ? p->sensor.line_d1 : p->sensor.line_d2; /* eqs. (14)-(15) */
-    *ch = (pneu_chamber_def){.law = PNEU_VOL_FIXED, .W0 = p->sensor.line_length * PI * d * d / 4,
-                             .ix = -1, .iv = -1};
+    *ch = (pneu_chamber_def){.law = PNEU_VOL_FIXED,
+                             .W0 = p->sensor.line_length * PNEU_PI * d * d / 4, .ix = -1,
+                             .iv = -1};
   } else if (strcmp(vol, "brake.channel") == 0) { /* eq. (16), with eqs. (2)-(3) */
     const int spring = p->brake.type == PNEU_BRAKE_SPRING;
     *ch = (pneu_chamber_def){.law = spring ? PNEU_VOL_PLUNGER : PNEU_VOL_FIXED,

@@ -18,12 +18,13 @@ typedef struct csv_job {
 static pneu_status write_rows(FILE *f, void *ctx, pneu_error *err) {
   const csv_job *job = ctx;
   const pneu_trace *tr = job->tr;
-  for (int c = 0; c < PNEU_COL_COUNT; ++c)
-    if (fprintf(f, "%s%s", c ? "," : "", pneu_column_name(c)) < 0) goto fail;
+  const int nc = pneu_trace_ncols(tr); /* the trace's columns: the netlist's */
+  for (int c = 0; c < nc; ++c)
+    if (fprintf(f, "%s%s", c ? "," : "", pneu_trace_column(tr, c)->name) < 0) goto fail;
   if (fputc('\n', f) == EOF) goto fail;
   for (size_t r = 0; r < tr->rows; ++r) {
     const double *row = pneu_trace_row(tr, r);
-    for (int c = 0; c < PNEU_COL_COUNT; ++c)
+    for (int c = 0; c < nc; ++c)
       if (fprintf(f, "%s%.9g", c ? "," : "", row[c]) < 0) goto fail;
     if (fputc('\n', f) == EOF) goto fail;
   }

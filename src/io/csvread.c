@@ -3,7 +3,9 @@
  * `pneudrive plot RESULT.csv`.
  *
  * The header's names are mapped to columns with pneu_column_find, so files from a version with
- * more or fewer columns still read: unknown names are skipped, missing columns are NaN. The
+ * more or fewer columns still read: unknown names are skipped, missing columns are NaN. A
+ * netlist's extra columns (a chamber's "p<name>_Pa", "T<name>_K", pneu_column_derive) are kept
+ * after the standard ones, so that a saved trace plots them again. The
  * rows are finite numbers as written by pneu_trace_write_csv (%.9g); "nan" and "inf" are refused
  * with their line, column and column name (a plot of them would be meaningless).
  * The events are not in the CSV; they are recovered from the `stage` column (the controller
@@ -70,7 +72,8 @@ pneu_status pneu_trace_read_csv(pneu_trace *tr, const char *path, pneu_error *er
   char *line = NULL, *field[MAX_FIELDS];
   size_t cap = 0;
   long lineno = 0;
-  int map[MAX_FIELDS], nfields = 0, have_stage = 0, last_stage = 0;
+  int map[MAX_FIELDS], nfields = 0, have_stage = 0, last_stage = 0, ncols = PNEU_COL_COUNT;
+  pneu_column_info *cl = NULL; /* the trace's columns: the standard ones, then extra ones */
   pneu_status st = PNEU_OK;
 
   errno = 0;
@@ -93,10 +96,23 @@ pneu_status pneu_trace_read_csv(pneu_trace *tr, const char *path, pneu_error *er
                         MAX_FIELDS);
     goto done;
   }
-  int seen[PNEU_COL_COUNT] = {0};
+  int seen[PNEU_COL_MAX] = {0};
+  cl = malloc(PNEU_COL_MAX * sizeof *cl);
+  if (!cl) {
+    st = pneu_error_set(err, PNEU_ENOMEM, "%s: out of memory", path);
+    goto done;
+  }
+  ncols = PNEU_COL_COUNT;
+  for (int c = 0; c < PNEU_COL_COUNT; ++c) cl[c] = *pneu_column_std(c);
   for (int i = 0; i < nfields; ++i) {
     const char *name = field[i];
     map[i] = pneu_column_find(name);
+    if (map[i] < 0 && ncols < PNEU_COL_MAX && pneu_column_derive(name, &cl[ncols])) {
+      map[i] = ncols; /* a netlist's extra column, unless it came before */
+      for (int c = PNEU_COL_COUNT; c < ncols; ++c)
+        if (strcmp(cl[c].name, name) == 0) map[i] = c;
+      if (map[i] == ncols) ++ncols;
+    }
     if (map[i] < 0) continue;
     if (seen[map[i]]) {
       st = pneu_error_set(err, PNEU_EPARSE, "%s:1:%d: column \"%s\" appears twice", path,
@@ -112,6 +128,11 @@ pneu_status pneu_trace_read_csv(pneu_trace *tr, const char *path, pneu_error *er
     goto done;
   }
   have_stage = seen[PNEU_COL_STAGE];
+  st = pneu_trace_set_columns(tr, cl, ncols);
+  if (st != PNEU_OK) {
+    st = pneu_error_set(err, st, "%s: out of memory", path);
+    goto done;
+  }
 
   for (;;) {
     errno = 0;
@@ -135,15 +156,15 @@ pneu_status pneu_trace_read_csv(pneu_trace *tr, const char *path, pneu_error *er
                           path, lineno, n, nfields);
       break;
     }
-    double row[PNEU_COL_COUNT];
-    for (int c = 0; c < PNEU_COL_COUNT; ++c) row[c] = NAN;
+    double row[PNEU_COL_MAX];
+    for (int c = 0; c < ncols; ++c) row[c] = NAN;
     for (int i = 0; i < n; ++i) {
       if (map[i] < 0) continue;
       const char *s = field[i];
       double v;
       if (!pneu_csv_number(s, &v) || !isfinite(v)) {
         st = pneu_error_set(err, PNEU_EPARSE, "%s:%ld:%d: column %s: \"%.40s\" is not %s", path,
-                            lineno, text_column(line, s), pneu_column_name(map[i]), s,
+                            lineno, text_column(line, s), pneu_trace_column(tr, map[i])->name, s,
                             pneu_csv_number(s, &v) ? "a finite number" : "a number");
         goto done;
       }
@@ -182,6 +203,7 @@ pneu_status pneu_trace_read_csv(pneu_trace *tr, const char *path, pneu_error *er
   if (st == PNEU_OK && tr->rows == 0)
     st = pneu_error_set(err, PNEU_EPARSE, "%s: no data rows after the header", path);
 done:
+  free(cl);
   free(line);
   fclose(f);
   if (st != PNEU_OK) {

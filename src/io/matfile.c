@@ -116,14 +116,15 @@ done:
   return s;
 }
 
-static matvar_t *units_struct(void) {
-  const char *fields[PNEU_COL_COUNT + 1];
-  for (int c = 0; c < PNEU_COL_COUNT; ++c) fields[c] = pneu_column_name(c);
-  fields[PNEU_COL_COUNT] = NULL;
+static matvar_t *units_struct(const pneu_trace *tr) {
+  const char *fields[PNEU_COL_MAX + 1];
+  const int nc = pneu_trace_ncols(tr);
+  for (int c = 0; c < nc; ++c) fields[c] = pneu_trace_column(tr, c)->name;
+  fields[nc] = NULL;
   size_t dims[2] = {1, 1};
   matvar_t *s = Mat_VarCreateStruct2("units", 2, dims, fields);
-  for (int c = 0; s && c < PNEU_COL_COUNT; ++c)
-    if (!set_field(s, fields[c], 0, mat_string(fields[c], pneu_column_unit(c)))) {
+  for (int c = 0; s && c < nc; ++c)
+    if (!set_field(s, fields[c], 0, mat_string(fields[c], pneu_trace_column(tr, c)->unit))) {
       Mat_VarFree(s);
       s = NULL;
     }
@@ -227,14 +228,14 @@ pneu_status pneu_trace_write_mat(const pneu_trace *tr, const pneu_params *p, con
     st = pneu_error_set(err, PNEU_ENOMEM, "write MAT file %s: out of memory", path);
     goto cleanup;
   }
-  for (int c = 0; c < PNEU_COL_COUNT; ++c) {
+  for (int c = 0; c < pneu_trace_ncols(tr); ++c) { /* the trace's columns: the netlist's */
     for (size_t r = 0; r < tr->rows; ++r) col[r] = pneu_trace_row(tr, r)[c];
     size_t dims[2] = {tr->rows, 1};
-    if (put(mat, Mat_VarCreate(pneu_column_name(c), MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, col,
+    if (put(mat, Mat_VarCreate(pneu_trace_column(tr, c)->name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, col,
                                MAT_F_DONT_COPY_DATA)) != 0)
       goto fail;
   }
-  if (put(mat, units_struct()) != 0 || put(mat, events_struct(tr)) != 0) goto fail;
+  if (put(mat, units_struct(tr)) != 0 || put(mat, events_struct(tr)) != 0) goto fail;
   if (p && put(mat, params_struct(p, "params", "")) != 0) goto fail;
   free(col);
   col = NULL;
@@ -244,7 +245,7 @@ pneu_status pneu_trace_write_mat(const pneu_trace *tr, const pneu_params *p, con
     mat = NULL;
     if (rc != 0) goto fail;
   }
-  if (!mat_complete(t.tmp, PNEU_COL_COUNT + 2 + (p != NULL))) {
+  if (!mat_complete(t.tmp, pneu_trace_ncols(tr) + 2 + (p != NULL))) {
     st = pneu_error_set(err, PNEU_EIO,
                         "cannot write MAT file %s: the file matio wrote is incomplete (disk full?)",
                         path);

@@ -3,8 +3,10 @@
  * include/pneudrive/output.h: the cycle like the article's Fig. 6 (pneu_plot_write) and the
  * design chart of a parameter sweep (pneu_plot_sweep).
  *
- * Fig. 6 layout: four panels stacked on one time axis, (a) position and speed, (b) pressures
- * P1-P5, (c) temperatures T1, T2, (d) spool displacements and braking force; panels with two
+ * Fig. 6 layout: panels stacked on one time axis, (a) position and speed, (b) pressures
+ * P1-P5, (c) temperatures T1, T2, (d) spool displacements and braking force, each drawing the
+ * trace's columns of its kind (pneu_column_info.panel, which follows the netlist: a chamber
+ * beyond the reference ones adds its pressure to (b)); panels with two
  * quantities use a left and a right axis. The stages of the five-stage report are dashed
  * vertical lines named on every panel; each panel has a legend to its right.
  *
@@ -196,36 +198,29 @@ typedef struct curve {
   int right;         /* 1: right axis */
 } curve;
 
+/* Most curves a panel draws (its legend's entries). */
+#define MAX_CURVES 12
+
 typedef struct panel {
-  const char *tag, *left, *right; /* "(a)", left and right axis labels (right may be NULL) */
-  curve c[6];
+  char tag[8];                    /* "(a)" */
+  const char *left, *right;       /* left and right axis labels (right may be NULL) */
+  curve c[MAX_CURVES];
   int n;
 } panel;
 
-static const panel panels[4] = {
-    {"(a)", "position x [mm]", "speed v [m/s]",
-     {{PNEU_COL_X, 1e3, "x position (left)", C_CURVE + 0, 1, 0},
-      {PNEU_COL_V, 1.0, "v speed (right)", C_CURVE + 1, 1, 1}},
-     2},
-    {"(b)", "pressure [bar, absolute]", NULL,
-     {{PNEU_COL_P1, 1e-5, "P₁ chamber 1", C_CURVE + 0, 1, 0},
-      {PNEU_COL_P2, 1e-5, "P₂ chamber 2", C_CURVE + 1, 1, 0},
-      {PNEU_COL_P3, 1e-5, "P₃ nozzle 1", C_CURVE + 2, 1, 0},
-      {PNEU_COL_P4, 1e-5, "P₄ nozzle 2", C_CURVE + 3, 1, 0},
-      {PNEU_COL_P5, 1e-5, "P₅ brake", C_CURVE + 4, 1, 0}},
-     5},
-    {"(c)", "temperature [K]", NULL,
-     {{PNEU_COL_T1, 1.0, "T₁ chamber 1", C_CURVE + 0, 1, 0},
-      {PNEU_COL_T2, 1.0, "T₂ chamber 2", C_CURVE + 1, 1, 0}},
-     2},
-    {"(d)", "spool displacement [mm]", "braking force [N]",
-     {{PNEU_COL_XS1, 1e3, "spool 1 (left)", C_CURVE + 0, 1, 0},
-      {PNEU_COL_XS2, 1e3, "spool 2 (left)", C_CURVE + 2, 1, 0},
-      {PNEU_COL_XS3, 1e3, "spool 3 (left)", C_CURVE + 3, 1, 0},
-      {PNEU_COL_XS4, 1e3, "spool 4 (left)", C_CURVE + 4, 1, 0},
-      {PNEU_COL_FBRAKE, 1.0, "F brake (right)", C_CURVE + 1, 1, 1}},
-     5},
+/* Fig. 6's panels in their order, with their axes; which curves each draws follows from the
+ * trace's columns (pneu_column_info.panel: the netlist's), so a new chamber is drawn too. */
+static const struct {
+  int panel;
+  const char *left, *right;
+} panel_kinds[] = {
+    {PNEU_PANEL_MOTION, "position x [mm]", "speed v [m/s]"},
+    {PNEU_PANEL_PRESSURE, "pressure [bar, absolute]", NULL},
+    {PNEU_PANEL_TEMPERATURE, "temperature [K]", NULL},
+    {PNEU_PANEL_SPOOL, "spool displacement [mm]", "braking force [N]"},
 };
+#define NKINDS ((int)(sizeof panel_kinds / sizeof panel_kinds[0]))
+#define NCURVE_COLORS (C_FAILED - C_CURVE) /* the curve colours of the palette */
 
 typedef struct figure {
   const pneu_trace *tr;
@@ -235,7 +230,42 @@ typedef struct figure {
   double *xs, *ys;   /* scratch of tr->rows points */
   double chr;        /* character scale */
   double line_width; /* data line width */
+  panel panels[NKINDS]; /* the panels that have curves, in order */
+  int npanels;
 } figure;
+
+/* The panels of a trace: each kind with at least one column, its curves in column order (left
+ * axis, then right axis); a
+ * column's colour is its own (the standard columns') or the next the panel has not used. */
+static void figure_panels(figure *fg) {
+  fg->npanels = 0;
+  for (int k = 0; k < NKINDS; ++k) {
+    panel *p = &fg->panels[fg->npanels];
+    memset(p, 0, sizeof *p);
+    p->left = panel_kinds[k].left;
+    p->right = panel_kinds[k].right;
+    int used = 0; /* bit i: curve colour i taken */
+    const int nc = pneu_trace_ncols(fg->tr);
+    for (int j = 0; j < 2 * nc && p->n < MAX_CURVES; ++j) { /* the left axis's curves first */
+      const int c = j % nc;
+      const pneu_column_info *in = pneu_trace_column(fg->tr, c);
+      if (in->panel != panel_kinds[k].panel || in->right != (j >= nc)) continue;
+      if (in->right && !p->right) continue; /* no right axis on this panel */
+      int color = in->color;
+      if (color < 0 || color >= NCURVE_COLORS) {
+        color = 0;
+        while (color < NCURVE_COLORS && (used >> color & 1)) ++color;
+        if (color == NCURVE_COLORS) color = p->n % NCURVE_COLORS;
+      }
+      used |= 1 << color;
+      p->c[p->n++] = (curve){c, in->scale, in->label[0] ? in->label : in->name, C_CURVE + color,
+                             1, in->right};
+    }
+    if (p->n == 0) continue;
+    snprintf(p->tag, sizeof p->tag, "(%c)", 'a' + fg->npanels);
+    ++fg->npanels;
+  }
+}
 
 static int column_has_data(const pneu_trace *tr, int c) {
   for (size_t i = 0; i < tr->rows; ++i)
@@ -330,9 +360,10 @@ static void draw_stages(const figure *fg, double lo, double hi) {
 }
 
 static void draw_legend(const figure *fg, const panel *p, const int *shown) {
-  PLINT opt[6], text_colors[6], line_colors[6], line_styles[6];
-  PLFLT line_widths[6];
-  const char *text[6];
+  PLINT opt[MAX_CURVES], text_colors[MAX_CURVES], line_colors[MAX_CURVES],
+      line_styles[MAX_CURVES];
+  PLFLT line_widths[MAX_CURVES];
+  const char *text[MAX_CURVES];
   int n = 0;
   for (int k = 0; k < p->n; ++k) {
     if (!shown[k]) continue;
@@ -356,12 +387,12 @@ static void draw_legend(const figure *fg, const panel *p, const int *shown) {
 }
 
 static void draw_panel(const figure *fg, const panel *p, int index, double ybot, double ytop) {
-  int shown[6] = {0}, any_left = 0, any_right = 0;
+  int shown[MAX_CURVES] = {0}, any_left = 0, any_right = 0;
   for (int k = 0; k < p->n; ++k) {
     shown[k] = column_has_data(fg->tr, p->c[k].col);
     if (shown[k]) *(p->c[k].right ? &any_right : &any_left) = 1;
   }
-  const int bottom = index == 3;
+  const int bottom = index == fg->npanels - 1;
   double lo = -1, hi = 1, rlo = -1, rhi = 1;
   if (any_left) side_range(fg, p, 0, &lo, &hi);
   if (any_right) side_range(fg, p, 1, &rlo, &rhi);
@@ -404,10 +435,11 @@ static void draw(const void *ctx) {
   pladv(0);
   plschr(0.0, fg->chr);
   const double top = fg->title ? 0.945 : 0.975, bottom = 0.065, gap = 0.018;
-  const double h = (top - bottom - 3 * gap) / 4;
-  for (int i = 0; i < 4; ++i) {
+  const int np = fg->npanels;
+  const double h = (top - bottom - (np - 1) * gap) / (np > 0 ? np : 1);
+  for (int i = 0; i < np; ++i) {
     double ytop = top - i * (h + gap);
-    draw_panel(fg, &panels[i], i, ytop - h, ytop);
+    draw_panel(fg, &fg->panels[i], i, ytop - h, ytop);
   }
 }
 
@@ -583,7 +615,9 @@ pneu_status pneu_plot_write(const pneu_trace *tr, const pneu_report *rep, const 
                           "cannot write plot %s: time runs from %g to %g s; need an interval", path,
                           t0, t1);
 
-  figure fg = {tr, rep, pg.title, t0, t1, NULL, NULL, 0.7, page_line_width(&pg)};
+  figure fg = {.tr = tr, .rep = rep, .title = pg.title, .t0 = t0, .t1 = t1, .chr = 0.7,
+               .line_width = page_line_width(&pg)};
+  figure_panels(&fg);
   fg.xs = malloc(tr->rows * sizeof *fg.xs);
   fg.ys = malloc(tr->rows * sizeof *fg.ys);
   if (!fg.xs || !fg.ys) {

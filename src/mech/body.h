@@ -43,6 +43,9 @@ double pneu_body_accel(const pneu_body *b, int mode, double v, double F, double 
 double pneu_body_friction(const pneu_body *b, int mode, double F, double F_x);
 
 /** The two event indicators of mode `mode` (see file comment). */
+/** Event indicators per body (pneu_body_roots): breakaway/stick and the stop or reversal. */
+#define PNEU_BODY_NROOTS 2
+
 void pneu_body_roots(const pneu_body *b, int mode, double x, double v, double F, double F_x,
                      double g[2]);
 

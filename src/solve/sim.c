@@ -506,6 +506,24 @@ static pneu_status check_domain(pneu_sim *s, double t, const int *found, pneu_er
   return solver_failure(s, t, reason, err);
 }
 
+/* The trace's columns follow the circuit's netlist (pneu_circuit_columns). */
+static pneu_status set_columns(const pneu_sim *s, pneu_trace *tr, pneu_error *err) {
+  pneu_column_info *cols = malloc((size_t)s->c.ncols * sizeof *cols);
+  if (!cols) return pneu_error_set(err, PNEU_ENOMEM, "out of memory (trace columns)");
+  const int n = pneu_circuit_columns(&s->c, cols, s->c.ncols);
+  const pneu_status st = pneu_trace_set_columns(tr, cols, n);
+  free(cols);
+  if (st != PNEU_OK)
+    return pneu_error_set(err, st, "trace columns: %s", st == PNEU_ENOMEM ? "out of memory"
+                                                                           : "invalid table");
+  return PNEU_OK;
+}
+
+int pneu_sim_columns(const pneu_sim *s, pneu_column_info *out, int max) {
+  if (!s || !out || max <= 0) return s ? s->c.ncols : 0;
+  return pneu_circuit_columns(&s->c, out, max);
+}
+
 static pneu_status record(pneu_sim *s, pneu_trace *tr, double t, pneu_error *err) {
   if (!tr) return PNEU_OK;
   if ((double)tr->rows >= s->c.p.sim.max_rows) /* t_end/dt_out was checked; events add rows */
@@ -513,7 +531,7 @@ static pneu_status record(pneu_sim *s, pneu_trace *tr, double t, pneu_error *err
                           "the trace reached sim.max_rows = %.0f rows at t = %.9g s; raise "
                           "sim.max_rows or sim.dt_out",
                           s->c.p.sim.max_rows, t);
-  double row[PNEU_COL_COUNT];
+  double row[PNEU_COL_MAX];
   pneu_circuit_output(&s->c, t, N_VGetArrayPointer(s->y), row);
   if (pneu_trace_push(tr, row)) return pneu_error_set(err, PNEU_ENOMEM, "out of memory (trace)");
   return PNEU_OK;
@@ -580,7 +598,10 @@ pneu_status pneu_sim_run(pneu_sim *s, pneu_trace *tr, pneu_result *res, pneu_err
   res->x_target = c->p.control.x_target;
   s->rhs_bad = 0;
   s->sundials_msg[0] = '\0';
-  if (tr) pneu_trace_clear(tr);
+  if (tr) {
+    pneu_trace_clear(tr);
+    if ((st = set_columns(s, tr, err))) goto done;
+  }
 
   pneu_circuit_initial(c, y);
   pneu_event a = {.t = 0.0, .kind = PNEU_EVENT_COMMAND, .phase = PNEU_PHASE_ACCEL, .x = y[c->L.x],
