@@ -216,7 +216,7 @@ static pneu_status peaks(pneu_optimal_cycle *cy, pneu_error *err) {
     cy->air_nl = 1e3 * r.air_kg / PNEU_RHO_ANR;
   }
   for (size_t i = 0; !st && i < tr.rows; ++i) {
-    const double *row = tr.data + i * PNEU_COL_COUNT;
+    const double *row = pneu_trace_row(&tr, i);
     cy->p1_max = fmax(cy->p1_max, row[PNEU_COL_P1]);
     cy->p2_max = fmax(cy->p2_max, row[PNEU_COL_P2]);
   }

@@ -262,7 +262,10 @@ double pneu_stepper_pressure(const pneu_stepper *sp, int i) {
 }
 
 void pneu_stepper_trace_row(const pneu_stepper *sp, double *row) {
-  pneu_circuit_output(sp->c, sp->t, pneu_sim_state(sp->sim), row);
+  /* the standard columns only (a netlist's extra ones follow them in a trace: PNEU_COL_MAX) */
+  double full[PNEU_COL_MAX];
+  pneu_circuit_output(sp->c, sp->t, pneu_sim_state(sp->sim), full);
+  memcpy(row, full, sizeof(double) * PNEU_COL_COUNT);
 }
 
 void pneu_stepper_stats(pneu_stepper *sp, pneu_stats *out) { pneu_sim_stats(sp->sim, out); }
