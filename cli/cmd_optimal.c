@@ -23,7 +23,9 @@ static const char optimal_help[] =
     "options:\n"
     "  --target X      target position, e.g. \"363 mm\" (default control.x_target)\n"
     "  --accuracy DL   required accuracy, e.g. \"0.5 mm\" (default 0.5 mm)\n"
-    "  --switches N    bang-bang switches (only 1 is implemented)\n"
+    "  --switches N    1 (default): the one-switch AFE; 2..4: also the bang-bang command\n"
+    "                  u = +1, -1, +1, ... with N switches and a free brake time, searched\n"
+    "                  with NLopt COBYLA on the full model (is one switch optimal?)\n"
     "  --json          print the comparison as JSON\n"
     "  -o FILE         write the comparison as JSON (atomically)\n"
     "  --set KEY=VALUE override a parameter of CONFIG first (repeatable)\n"
@@ -75,7 +77,7 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
   fprintf(f, "{\n");
   put_num(f, "target_m", r->target, 0);
   put_num(f, "accuracy_m", r->accuracy, 0);
-  fprintf(f, "  \"switches\": 1,\n");
+  fprintf(f, "  \"switches\": %d,\n", r->switches);
   put_num(f, "x_switch_m", r->x_switch, 0);
   put_num(f, "t_switch_s", r->afe.t_switch, 0);
   put_num(f, "t_afe_s", r->afe.t_stop, 0);
@@ -109,6 +111,22 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
     fprintf(f, "}");
   }
   fprintf(f, "},\n");
+  if (r->switches > 1) {
+    const pneu_optimal_cycle *m = &r->multi;
+    fprintf(f, "  \"t_switches_s\": [");
+    for (int k = 0; k < r->switches; ++k) fprintf(f, "%s%.9g", k ? ", " : "", r->t_switches[k]);
+    fprintf(f, "],\n");
+    put_num(f, "t_brake_s", r->t_brake, 0);
+    put_num(f, "t_multi_s", m->t_stop, 0);
+    put_num(f, "error_multi_m", m->error, 0);
+    fprintf(f, "  \"feasible_multi\": %s,\n", m->feasible ? "true" : "false");
+    put_num(f, "v_max_multi_m_s", m->v_max, 0);
+    put_num(f, "p1_max_multi_Pa", m->p1_max, 0);
+    put_num(f, "p2_max_multi_Pa", m->p2_max, 0);
+    put_num(f, "air_multi_kg", m->air_kg, 0);
+    fprintf(f, "  \"one_switch_optimal\": %s,\n", r->one_switch_optimal ? "true" : "false");
+    fprintf(f, "  \"evals_multi\": %d,\n", r->multi_evals);
+  }
   fprintf(f, "  \"evals_afe\": %d\n}\n", r->evals);
   if (ferror(f)) return pneu_error_set(err, PNEU_EIO, "writing the JSON failed");
   return PNEU_OK;
@@ -146,8 +164,8 @@ int cli_optimal(int argc, char **argv) {
   if (o.json) {
     (void)write_json(stdout, &jc, &err);
   } else if (!a.quiet) {
-    printf("pneudrive optimal %s: target %.4f m, accuracy +-%.3f mm, 1 switch\n", a.config,
-           r->target, 1e3 * r->accuracy);
+    printf("pneudrive optimal %s: target %.4f m, accuracy +-%.3f mm, %d switch%s\n", a.config,
+           r->target, 1e3 * r->accuracy, r->switches, r->switches > 1 ? "es" : "");
     printf("                     AFE (bang-bang)   ABCDE (tuned trapezoid)\n");
     printf("  cycle time [s]     %12.4f      %12.4f\n", r->afe.t_stop, r->abcde.t_stop);
     printf("  final error [mm]   %+12.3f      %+12.3f\n", 1e3 * r->afe.error,
@@ -168,6 +186,19 @@ int cli_optimal(int argc, char **argv) {
     printf("  switch             F at %.4f m (t %.4f s); B at %.4f m, D at %.4f m\n",
            r->x_switch, r->afe.t_switch, r->abcde.params.control.x_slow,
            r->abcde.params.control.x_brake);
+    if (r->switches > 1) {
+      const pneu_optimal_cycle *m = &r->multi;
+      printf("  %d switches (NLopt, %d runs): cycle %.4f s, error %+.3f mm%s, air %.3f g;\n"
+             "    u = +1", r->switches, r->multi_evals, m->t_stop, 1e3 * m->error,
+             m->feasible ? "" : " (NOT within accuracy)", 1e3 * m->air_kg);
+      for (int k = 0; k < r->switches; ++k)
+        printf(", %+d at %.4f s", k % 2 ? 1 : -1, r->t_switches[k]);
+      printf(", brake at %.4f s or v = 0\n", r->t_brake);
+      printf("    %s\n", r->one_switch_optimal
+                              ? "one switch is optimal: no command with more switches is faster "
+                                "by more than 1 ms"
+                              : "more switches are faster than the one-switch AFE");
+    }
   }
   rc = CLI_OK;
   if (a.output) {

@@ -9,7 +9,11 @@
  *     the time within 1 % of the textbook sqrt(2X(1/a+ + 1/a-));
  *   - the optimum is a minimum: F 1 mm earlier misses the accuracy, F 1 mm later takes longer;
  *   - BDF and RK45 agree on T_AFE within 1 ms;
- *   - bad input: target outside the stroke, accuracy <= 0, a drive too weak for the target.
+ *   - bad input: target outside the stroke, accuracy <= 0, a drive too weak for the target;
+ *   - more switches (--switches 2, the brake time free): the command found is within the
+ *     accuracy, no slower than the one-switch AFE it starts from (+1 ms: the start's extra arcs),
+ *     reproduced by its own parameters (1e-9 s, runs without a trace), and a local minimum: moving any switch or the
+ *     brake by 1 ms either way misses the accuracy or is not faster by more than 0.5 ms.
  */
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
@@ -138,10 +142,57 @@ static void bad_input(void **state) {
   free(r);
 }
 
+static void more_switches(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "afe.json");
+  pneu_optimal_options o = pneu_optimal_default_options();
+  o.switches = 2;
+  o.tune_abcde = 0;
+  pneu_optimal_result *r = malloc(sizeof *r);
+  assert_non_null(r);
+  pneu_error err;
+  if (pneu_optimal(&p, &o, r, &err)) {
+    print_error("%s\n", err.message);
+    fail();
+  }
+  const pneu_optimal_cycle *m = &r->multi;
+  print_message("2 switches: %.4f s, %.4f s, brake %.4f s: T %.4f s (one switch %.4f s), error "
+                "%+.3f mm, %d runs\n", r->t_switches[0], r->t_switches[1], r->t_brake, m->t_stop,
+                r->afe.t_stop, 1e3 * m->error, r->multi_evals);
+  assert_true(m->feasible);
+  assert_lt(m->t_stop, r->afe.t_stop + 1e-3);
+  assert_lt(r->t_switches[0], r->t_switches[1]);
+  pneu_result a;
+  pneu_sim *sim = NULL;
+  assert_int_equal(pneu_sim_create(&sim, &m->params, &err), PNEU_OK);
+  assert_int_equal(pneu_sim_run(sim, NULL, &a, &err), PNEU_OK);
+  assert_close(a.t_stop, m->t_stop, 1e-9);
+  /* the local minimum */
+  for (int k = 0; k < 3; ++k)
+    for (int s = -1; s <= 1; s += 2) {
+      pneu_params q = m->params;
+      if (k < 2) {
+        q.control.profile.x[k + 1] += s * 1e-3;
+        if (k == 1 && q.control.t_brake < q.control.profile.x[2]) continue;
+      } else {
+        q.control.t_brake += s * 1e-3;
+      }
+      pneu_result b;
+      if (pneu_sim_set_params(sim, &q, &err) || pneu_sim_run(sim, NULL, &b, &err)) continue;
+      const int within = b.stopped && fabs(b.x_stop - r->target) <= o.accuracy;
+      print_message("  %s %+d ms: T %.4f s, error %+.3f mm\n", k < 2 ? "switch" : "brake", s,
+                    b.t_stop, 1e3 * (b.x_stop - r->target));
+      assert_true(!within || b.t_stop > m->t_stop - 5e-4);
+    }
+  pneu_sim_destroy(sim);
+  free(r);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(limit), cmocka_unit_test(is_minimum), cmocka_unit_test(solvers_agree),
-      cmocka_unit_test(bad_input),
+      cmocka_unit_test(bad_input), cmocka_unit_test(more_switches),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -9,7 +9,10 @@
  *   - the stepper: a command is rounded to whole steps (stroke/step per unit of u) and the
  *     spool's ramp of |Δu| takes |Δu|/r, r = step_rate·step/stroke: the first ramp 0 -> +1 ends
  *     at 1/r, the switch F (at a time) to -1 ends 2/r later (located events, 1e-9 s);
- *   - the afe cycle runs to the stop: F at the switch, the brake once v = 0.
+ *   - the afe cycle runs to the stop: F at the switch, the brake once v = 0;
+ *   - control.t_brake: the brake D is commanded at t_brake when the carriage still moves (the
+ *     located event at t_brake within 1e-9 s, v > 0 there), and the carriage, braked while it
+ *     runs, rests short of where it rests with the brake at v = 0.
  */
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
@@ -164,10 +167,35 @@ static void profile_is_afe(void **state) {
   pneu_trace_free(&tb);
 }
 
+static void brake_time(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "afe.json");
+  pneu_trace tr;
+  pneu_result r0, r1;
+  run_cycle(&p, &tr, &r0);
+  pneu_trace_free(&tr);
+  const double tF = r0.t_cmd[1], tD = r0.t_cmd[3]; /* F, and D at v = 0 */
+  assert_lt(tF, tD);
+  p.control.t_brake = 0.5 * (tF + tD);
+  run_cycle(&p, &tr, &r1);
+  assert_true(r1.stopped);
+  assert_close(r1.t_cmd[3], p.control.t_brake, 1e-9);
+  double vD = NAN;
+  for (size_t i = 0; i < tr.nevents; ++i)
+    if (strstr(tr.events[i].what, "D: t = t_brake")) vD = tr.events[i].v;
+  print_message("D at v = 0: %.4f s, x_stop %.2f mm; D at t_brake %.4f s (v %.3f m/s): x_stop "
+                "%.2f mm\n", tD, 1e3 * r0.x_stop, r1.t_cmd[3], vD, 1e3 * r1.x_stop);
+  assert_true(vD > 0);
+  assert_lt(r1.x_stop, r0.x_stop);
+  pneu_trace_free(&tr);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(symmetry), cmocka_unit_test(dead_band), cmocka_unit_test(ramp_time),
       cmocka_unit_test(quantize), cmocka_unit_test(afe_cycle), cmocka_unit_test(profile_is_afe),
+      cmocka_unit_test(brake_time),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

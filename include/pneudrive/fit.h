@@ -166,7 +166,8 @@ PNEU_API pneu_status pneu_tune(const pneu_params *base, const pneu_fit_free *fre
 typedef struct pneu_optimal_options {
   double target;   /**< [m] target X (NaN: control.x_target of the parameters) */
   double accuracy; /**< [m] required accuracy ΔL_max, > 0 */
-  int switches;    /**< bang-bang switches (1; more are not implemented) */
+  int switches;    /**< bang-bang switches: 1 (AFE); 2..4 also searches the command with that
+                        many switches and a free brake time (result .multi) */
   int tune_abcde;  /**< 1: also tune the trapezoid ABCDE at the same accuracy (pneu_tune) */
 } pneu_optimal_options;
 
@@ -177,6 +178,7 @@ typedef struct pneu_optimal_cycle {
   double error;      /**< [m] x_stop - target */
   double v_max;      /**< [m/s] peak speed */
   double t_switch;   /**< [s] afe: time of F; abcde: of B */
+  double t_cmd_d;    /**< [s] time of the brake command D */
   double p1_max;     /**< [Pa] peak chamber 1 pressure (trace at sim.dt_out and the events) */
   double p2_max;     /**< [Pa] peak chamber 2 pressure */
   double air_kg;     /**< [kg] air drawn from the supply over the cycle (pneu_result.air_kg:
@@ -209,6 +211,18 @@ typedef struct pneu_optimal_result {
                                 shortest cycle rests at the near edge of the band) */
   int evals;               /**< AFE model runs of the search */
   pneu_optimal_cycle afe, abcde;
+  /* switches >= 2: the bang-bang command u = +1, -1, +1, ... with `switches` switches at
+   * t_switches and the brake D (u = 0) at t_brake or when v falls to 0 after the last switch,
+   * whichever comes first (strategy profile, control.t_brake), searched by NLopt COBYLA on the
+   * full model: minimum t_stop with |x_stop - target| <= 0.9·accuracy, started from the
+   * one-switch optimum and two other starts */
+  int switches;            /**< as asked */
+  double t_switches[4];    /**< [s] the switch times of .multi */
+  double t_brake;          /**< [s] its brake command time (control.t_brake) */
+  int multi_evals;         /**< model runs of that search */
+  int one_switch_optimal;  /**< 1 if no command with more switches was found faster than
+                                the one-switch AFE by more than 1 ms */
+  pneu_optimal_cycle multi;
 } pneu_optimal_result;
 
 /** Defaults: target from the parameters, accuracy 0.5 mm, one switch, ABCDE tuned. */
@@ -220,8 +234,9 @@ PNEU_API pneu_optimal_options pneu_optimal_default_options(void);
  * x_stop(x_F) = target - 0.9·accuracy on the full model, the earliest rest within the band
  * (x_stop grows with x_F, and so does the time). With tune_abcde the trapezoid (strategy abcde,
  * the reference netlist, free control.x_slow and control.x_brake) is tuned by pneu_tune at the
- * same accuracy. Errors: target outside the stroke, accuracy <= 0, switches != 1, a drive that
- * cannot reach the target (PNEU_ERANGE / PNEU_ECONSIST).
+ * same accuracy. With switches 2..4 also the multi-switch command (.multi). Errors: target
+ * outside the stroke, accuracy <= 0, switches outside 1..4, a drive that cannot reach the
+ * target (PNEU_ERANGE / PNEU_ECONSIST).
  */
 PNEU_API pneu_status pneu_optimal(const pneu_params *p, const pneu_optimal_options *opt,
                                   pneu_optimal_result *res, pneu_error *err);

@@ -181,6 +181,8 @@ typedef struct pneu_control_params {
   double t_switch;          /**< [s] afe: switch F time */
   pneu_table profile;       /**< [-] profile: command u from time t [s] on (steps) */
   pneu_prop_params prop;    /**< the proportional distributor */
+  double t_brake;           /**< [s] afe, profile: brake D at this time if v > 0 still (0: at
+                                 v = 0) */
 } pneu_control_params;
 
 /** Initial state. */

@@ -255,6 +255,9 @@ static const pneu_param_info table[] = {
     TABLE_T("control.profile", control.profile, -1, 1, "1", "u(t)", "Fig. 1", "assumed",
             "profile: Р2 command u from each time t on (piecewise constant, rate-limited by the "
             "stepper); the brake is commanded after the last point once v = 0"),
+    REAL("control.t_brake", control.t_brake, 0, 0, 100, 0, "s", "t_D", "Fig. 1", "assumed",
+         "afe (after F), profile (after the last point): command the brake D (and u = 0) at this "
+         "time if v has not fallen to 0 before; 0: when v falls to 0"),
     REAL("control.prop.deadband", control.prop.deadband, 0.05, 0, 0.9, 0, "1", "", "ds",
          "assumed", "proportional Р2: spool overlap (dead band) as a fraction of the full "
          "opening; ports shut for |u| <= deadband"),

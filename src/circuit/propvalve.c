@@ -21,7 +21,7 @@
  *
  * Strategies (one indicator, the next switch of the command):
  *   afe      u = +1 from A; at F (x = x_switch, or t = t_switch) u = -1; when v falls to 0
- *            (located) u = 0 and the brake is commanded (D).
+ *            (located) u = 0 and the brake is commanded (D), or at t = t_brake if earlier.
  *   profile  u = u_k from t_k on (the table control.profile); after the last point, when v falls
  *            to 0 (or the carriage sticks after having moved), u = 0 and the brake.
  */
@@ -77,15 +77,18 @@ void pneu_prop_roots(const pneu_circuit *c, double t, const double *y, double *g
   g[2] = dband > 0 ? u + dband : 1.0;
   g[3] = 1.0;
   if (m->braked) return;
+  /* the brake D: when v falls to 0, or at t_brake if that comes first (the indicator's first
+   * zero; continuous, with a kink where the two meet) */
+  const double brake = cp->t_brake > 0 ? fmin(y[c->L.v], cp->t_brake - t) : y[c->L.v];
   if (cp->strategy == PNEU_STRATEGY_AFE) {
     if (m->phase == 0)
       g[3] = cp->switch_kind == PNEU_SWITCH_TIME ? t - cp->t_switch : y[c->L.x] - cp->x_switch;
     else
-      g[3] = y[c->L.v];
+      g[3] = brake;
   } else if (m->phase < cp->profile.n) {
     g[3] = t - cp->profile.x[m->phase];
   } else {
-    g[3] = y[c->L.v];
+    g[3] = brake;
   }
 }
 
@@ -120,7 +123,10 @@ static int advance(pneu_circuit *c, double t, const double *y, pneu_event *ev, i
   c->m.plc.brake = 1;
   c->m.plc.cmd_d = 1;
   c->m.plc.phase = PNEU_PHASE_BRAKE;
-  return event(c, t, y, ev, n, PNEU_PHASE_BRAKE, "D: v = 0, R2 to u = 0, brake commanded");
+  return event(c, t, y, ev, n, PNEU_PHASE_BRAKE,
+               cp->t_brake > 0 && t >= cp->t_brake && y[c->L.v] > 0
+                   ? "D: t = t_brake, R2 to u = 0, brake commanded"
+                   : "D: v = 0, R2 to u = 0, brake commanded");
 }
 
 /* A located crossing of the prop indicators at t. */

@@ -12,6 +12,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <nlopt.h>
+
 #include "pneudrive/fit.h"
 
 pneu_optimal_options pneu_optimal_default_options(void) {
@@ -20,7 +22,7 @@ pneu_optimal_options pneu_optimal_default_options(void) {
 
 typedef struct afe_run {
   int ok, stopped;
-  double x_stop, t_stop, v_max, t_switch;
+  double x_stop, t_stop, v_max, t_switch, t_cmd_d;
 } afe_run;
 
 static afe_run run_at(pneu_sim *sim, pneu_params *q, double xF, int *evals) {
@@ -36,6 +38,7 @@ static afe_run run_at(pneu_sim *sim, pneu_params *q, double xF, int *evals) {
   r.t_stop = res.t_stop;
   r.v_max = res.v_max;
   r.t_switch = res.t_cmd[1];
+  r.t_cmd_d = res.t_cmd[3];
   return r;
 }
 
@@ -44,6 +47,7 @@ static void fill(pneu_optimal_cycle *c, const afe_run *r, double target, double 
   c->error = r->x_stop - target;
   c->v_max = r->v_max;
   c->t_switch = r->t_switch;
+  c->t_cmd_d = r->t_cmd_d;
   c->feasible = r->stopped && fabs(c->error) <= dl;
 }
 
@@ -158,11 +162,156 @@ static pneu_status tune_abcde(const pneu_params *p, double X, double dl, pneu_op
       res->abcde.error = r.x_stop - X;
       res->abcde.v_max = r.v_max;
       res->abcde.t_switch = r.t_cmd[1];
+      res->abcde.t_cmd_d = r.t_cmd[3];
       res->abcde.feasible = t->feasible && r.stopped && fabs(r.x_stop - X) <= dl;
     }
   }
   free(t);
   return st;
+}
+
+/* ---- more switches: NLopt COBYLA over the switch times and the brake time ----------------- */
+
+/* Variables z: z[0] = t_1, z[k] = t_(k+1) - t_k (k < N), z[N] = t_brake - t_N: all durations,
+ * so the switch times stay in order under any step of the optimiser. */
+typedef struct multi_ctx {
+  pneu_sim *sim;
+  pneu_params q;
+  int N;
+  double X, band, t_pen;
+  double last[5];
+  int have;
+  double t, hi, lo; /* last evaluation: t_stop, the constraints (x - X - band), (X - band - x) */
+  int evals;
+  double best_t, best_z[5];
+} multi_ctx;
+
+static void multi_apply(const double *z, int N, pneu_params *q) {
+  pneu_table *pr = &q->control.profile;
+  double t = 0.0;
+  pr->n = N + 1;
+  pr->x[0] = 0.0;
+  pr->y[0] = 1.0;
+  for (int k = 0; k < N; ++k) {
+    t += z[k];
+    pr->x[k + 1] = t;
+    pr->y[k + 1] = k % 2 ? 1.0 : -1.0;
+  }
+  q->control.t_brake = t + z[N];
+}
+
+static void multi_eval(multi_ctx *c, const double *z) {
+  const unsigned n = (unsigned)c->N + 1;
+  if (c->have && memcmp(z, c->last, n * sizeof *z) == 0) return;
+  memcpy(c->last, z, n * sizeof *z);
+  c->have = 1;
+  ++c->evals;
+  multi_apply(z, c->N, &c->q);
+  pneu_error e;
+  pneu_result r;
+  c->t = c->t_pen;
+  c->hi = c->lo = 1.0;
+  if (pneu_sim_set_params(c->sim, &c->q, &e) || pneu_sim_run(c->sim, NULL, &r, &e) ||
+      !r.stopped)
+    return;
+  c->t = r.t_stop;
+  c->hi = (r.x_stop - c->X - c->band) / c->band;
+  c->lo = (c->X - c->band - r.x_stop) / c->band;
+  if (c->hi <= 0 && c->lo <= 0 && c->t < c->best_t) {
+    c->best_t = c->t;
+    memcpy(c->best_z, z, n * sizeof *z);
+  }
+}
+
+static double multi_obj(unsigned n, const double *z, double *grad, void *ud) {
+  (void)n;
+  (void)grad;
+  multi_eval(ud, z);
+  return ((multi_ctx *)ud)->t;
+}
+static double multi_hi(unsigned n, const double *z, double *grad, void *ud) {
+  (void)n;
+  (void)grad;
+  multi_eval(ud, z);
+  return ((multi_ctx *)ud)->hi;
+}
+static double multi_lo(unsigned n, const double *z, double *grad, void *ud) {
+  (void)n;
+  (void)grad;
+  multi_eval(ud, z);
+  return ((multi_ctx *)ud)->lo;
+}
+
+static pneu_status search_multi(pneu_optimal_result *res, double X, double dl, int N,
+                                pneu_error *err) {
+  multi_ctx c = {.N = N, .X = X, .band = 0.9 * dl, .best_t = INFINITY};
+  c.q = res->afe.params;
+  c.q.control.strategy = PNEU_STRATEGY_PROFILE;
+  const double tF = res->afe.t_switch, tD = res->afe.t_cmd_d, T1 = res->afe.t_stop;
+  c.t_pen = c.q.sim.t_end + 1.0;
+  const unsigned n = (unsigned)N + 1;
+  double lo[5], hi[5], step[5], z[5], f;
+  for (unsigned j = 0; j < n; ++j) lo[j] = 1e-4, hi[j] = T1, step[j] = 0.01;
+  nlopt_opt nl = nlopt_create(NLOPT_LN_COBYLA, n);
+  pneu_status st = pneu_sim_create(&c.sim, &c.q, err);
+  if (st) {
+    if (nl) nlopt_destroy(nl);
+    return st;
+  }
+  if (!nl || nlopt_set_lower_bounds(nl, lo) < 0 || nlopt_set_upper_bounds(nl, hi) < 0 ||
+      nlopt_set_min_objective(nl, multi_obj, &c) < 0 ||
+      nlopt_add_inequality_constraint(nl, multi_hi, &c, 1e-3) < 0 ||
+      nlopt_add_inequality_constraint(nl, multi_lo, &c, 1e-3) < 0 ||
+      nlopt_set_maxeval(nl, 150) < 0 || nlopt_set_xtol_abs1(nl, 1e-5) < 0 ||
+      nlopt_set_initial_step(nl, step) < 0) {
+    if (nl) nlopt_destroy(nl);
+    pneu_sim_destroy(c.sim);
+    return pneu_error_set(err, PNEU_EINVAL, "optimal: NLopt setup failed");
+  }
+  /* starts: the one-switch optimum with the extra arcs 3 ms long and the brake at its v = 0;
+   * the same braked halfway through the last arc; switches spread evenly over [0, t_D] */
+  for (int s = 0; s < 3; ++s) {
+    if (s < 2) {
+      z[0] = tF;
+      double t = tF;
+      for (int k = 1; k < N; ++k) z[k] = 0.003, t += 0.003;
+      z[N] = fmax(2e-4, (s ? 0.5 : 1.0) * (tD - t));
+    } else {
+      for (int k = 0; k < N; ++k) z[k] = (k ? 0.5 : 1.0) * tD / N;
+      z[N] = 0.5 * tD / N;
+    }
+    for (unsigned j = 0; j < n; ++j) z[j] = fmin(fmax(z[j], lo[j]), hi[j]);
+    (void)nlopt_optimize(nl, z, &f); /* maxeval or a tolerance: both leave the best seen */
+  }
+  nlopt_destroy(nl);
+  pneu_sim_destroy(c.sim);
+  res->multi_evals = c.evals;
+  pneu_optimal_cycle *m = &res->multi;
+  m->params = c.q;
+  if (!isfinite(c.best_t)) { /* nothing feasible found: report the one-switch command */
+    m->feasible = 0;
+    res->one_switch_optimal = 1;
+    for (unsigned j = 0; j < n; ++j) c.best_z[j] = c.last[j];
+  }
+  multi_apply(c.best_z, N, &m->params);
+  double t = 0.0;
+  for (int k = 0; k < N; ++k) res->t_switches[k] = (t += c.best_z[k]);
+  res->t_brake = m->params.control.t_brake;
+  /* the chosen command once more, for its cycle */
+  pneu_sim *sim = NULL;
+  pneu_result r;
+  st = pneu_sim_create(&sim, &m->params, err);
+  if (!st) st = pneu_sim_run(sim, NULL, &r, err);
+  pneu_sim_destroy(sim);
+  if (st) return st;
+  m->t_stop = r.t_stop;
+  m->error = r.x_stop - X;
+  m->v_max = r.v_max;
+  m->t_switch = res->t_switches[0];
+  m->t_cmd_d = r.t_cmd[3];
+  m->feasible = r.stopped && fabs(m->error) <= dl;
+  res->one_switch_optimal = !(m->feasible && m->t_stop < res->afe.t_stop - 1e-3);
+  return PNEU_OK;
 }
 
 const char *pneu_sens_name(int i) {
@@ -239,16 +388,21 @@ pneu_status pneu_optimal(const pneu_params *p, const pneu_optimal_options *opt,
                           "optimal: target %g m is outside the stroke: expected (%g, %g] m "
                           "(carriage.x_init, cylinder.stroke)",
                           X, p->carriage.x_init, L);
-  if (o.switches != 1)
-    return pneu_error_set(err, PNEU_EINVAL,
-                          "optimal: %d switches: only the one-switch command is implemented",
+  if (o.switches < 1 || o.switches > 4)
+    return pneu_error_set(err, PNEU_EINVAL, "optimal: %d switches: expected 1 to 4",
                           o.switches);
+  res->switches = o.switches;
   if (p->control.level != PNEU_LEVEL_PROGRAM)
     return pneu_error_set(err, PNEU_ECONSIST,
                           "optimal: control.level must be program (the proportional Р2)");
   pneu_status st = search_afe(p, X, o.accuracy, res, err);
   if (!st) st = peaks(&res->afe, err);
   if (!st) sensitivities(&res->afe);
+  if (!st && o.switches > 1) {
+    st = search_multi(res, X, o.accuracy, o.switches, err);
+    if (!st) st = peaks(&res->multi, err);
+    if (!st) sensitivities(&res->multi);
+  }
   if (st || !o.tune_abcde) return st;
   st = tune_abcde(p, X, o.accuracy, res, err);
   if (!st) st = peaks(&res->abcde, err);
