@@ -90,7 +90,11 @@ int cli_fit(int argc, char **argv) {
     cli_error("%s", err.message);
     return CLI_FAIL;
   }
-  cli_progress_state ps = {.quiet = a.quiet, .best = INFINITY, .fr = fr, .what = "cost"};
+  cli_meter meter;
+  cli_meter_start(&meter, "fit: evaluations", a.quiet);
+  cli_progress_state ps = {.quiet = a.quiet, .best = INFINITY, .fr = fr, .what = "cost",
+                           .meter = &meter,
+                           .total = (size_t)o.fit.starts * (size_t)o.fit.max_evals};
   pneu_fit_result *res = malloc(sizeof *res);
   if (!res) {
     cli_error("out of memory");
@@ -100,8 +104,10 @@ int cli_fit(int argc, char **argv) {
   if (!a.quiet)
     printf("pneudrive fit %s: %d free parameters, %s, %d starts x %d evaluations\n", a.config,
            a.nfree, o.targets ? "targets" : "trace", o.fit.starts, o.fit.max_evals);
-  if (pneu_fit(&p, fr, a.nfree, tg, ntg, o.trace ? &data : NULL, &o.fit, cli_progress, &ps, res,
-               &err)) {
+  const pneu_status fst = pneu_fit(&p, fr, a.nfree, tg, ntg, o.trace ? &data : NULL, &o.fit,
+                                   cli_progress, &ps, res, &err);
+  cli_meter_clear(&meter);
+  if (fst) {
     cli_error("%s", err.message);
     free(res);
     pneu_fit_data_free(&data);

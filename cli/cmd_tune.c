@@ -1,19 +1,27 @@
-/* pneudrive tune: switching points for the shortest cycle at the required accuracy. */
+/* pneudrive tune: switching points for the shortest cycle at the required accuracy, for the
+ * nominal drive or (with --disturb) for every disturbed drive of a robustness study. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "cli.h"
 #include "pneudrive/fit.h"
 #include "pneudrive/output.h"
+#include "pneudrive/robust.h"
 
 static const char tune_help[] =
     "usage: pneudrive tune CONFIG --free KEY:LO:HI [--free ...] [--accuracy DL] [-o TUNED.json]\n"
     "                      [--starts N] [--max-evals N] [--set KEY=VALUE]... [-q]\n"
+    "                      [--disturb KEY:LO:HI[:normal:MEAN:SIGMA] ... [--quantile Q]\n"
+    "                       [--samples N] [--method sobol|lhs|grid|corners] [--seed S] [--jobs J]]\n"
     "\n"
     "Find the shortest cycle that still stops within the required accuracy of the target:\n"
     "minimise the time at rest braked over the free parameters (switching points, throttles)\n"
     "subject to |x_stop - control.x_target| <= DL (NLopt COBYLA, several starts).\n"
+    "With --disturb (robust tuning), every evaluation runs the cycle over the same samples of\n"
+    "the disturbed drives (as pneudrive robust) and minimises the worst cycle time (or its\n"
+    "quantile Q) subject to |error| <= DL on every sample.\n"
     "\n"
     "options:\n"
     "  --free KEY:LO:HI   a tuned parameter and its bounds; units allowed (control.x_slow:250mm:350mm)\n"
@@ -22,28 +30,175 @@ static const char tune_help[] =
     "  --starts N         COBYLA starts (default 4)\n"
     "  --max-evals N      evaluations per start (default 200)\n"
     "  --set KEY=VALUE    override a parameter of CONFIG first (repeatable)\n"
+    "  --disturb SPEC     a disturbed parameter, as for pneudrive robust (repeatable)\n"
+    "  --quantile Q       minimise that quantile of the cycle time over the samples (0.95: p95;\n"
+    "                     default 1, the worst case); the accuracy holds on every sample\n"
+    "  --samples N        samples per evaluation (default 64; check the result with a larger\n"
+    "                     pneudrive robust study of another seed)\n"
+    "  --method M         sobol (default), lhs, grid or corners (the corners alone miss the\n"
+    "                     worst errors inside the box on the reference drive)\n"
+    "  --seed S           seed of the design (default 1)\n"
+    "  --jobs J           threads per evaluation (default: one per processor)\n"
     "  -q, --quiet        no progress lines\n"
     "\n"
     "example:\n"
     "  pneudrive tune examples/paper.json --free control.x_slow:250mm:355mm \\\n"
-    "      --free control.x_brake:355mm:366mm --accuracy 0.5mm -o out/tuned.json\n";
+    "      --free control.x_brake:355mm:366mm --accuracy 0.5mm -o out/tuned.json\n"
+    "  pneudrive tune examples/paper.json --free control.x_slow:250mm:355mm \\\n"
+    "      --free control.x_brake:340mm:366mm --disturb carriage.mass:4kg:9kg \\\n"
+    "      --disturb gas.p_supply:5.4bar:6.6bar --disturb carriage.F_ext:0N:60N\n";
 
-/* tune's own options (a cli_own_fn); c->user is the pneu_tune_options. */
+typedef struct tune_opts {
+  pneu_robust_tune_options rt;
+  pneu_disturbance dist[PNEU_FIT_MAX_FREE];
+  int samples_given;
+} tune_opts;
+
+/* tune's own options (a cli_own_fn); c->user is the tune_opts. */
 static int tune_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
-  pneu_tune_options *opt = c->user;
-  const int rc = cli_accuracy_opt(argc, argv, i, missing, &opt->accuracy);
+  tune_opts *o = c->user;
+  const char *v;
+  int rc = cli_accuracy_opt(argc, argv, i, missing, &o->rt.tune.accuracy);
   if (rc != CLI_NEXT) return rc;
-  return cli_search_opt(argc, argv, i, missing, &opt->starts, &opt->max_evals);
+  if (cli_opt(argc, argv, i, "--disturb", NULL, &v, missing)) {
+    if (*missing) return CLI_OK;
+    if (o->rt.nd >= PNEU_FIT_MAX_FREE) {
+      cli_error("tune: at most %d --disturb parameters", PNEU_FIT_MAX_FREE);
+      return CLI_FAIL;
+    }
+    pneu_error err;
+    if (pneu_robust_parse_disturbance(v, &o->dist[o->rt.nd], &err)) {
+      cli_error("--disturb %s", err.message);
+      return CLI_FAIL;
+    }
+    for (int j = 0; j < o->rt.nd; ++j)
+      if (strcmp(o->dist[j].range.key, o->dist[o->rt.nd].range.key) == 0) {
+        cli_error("--disturb %s: given twice", o->dist[j].range.key);
+        return CLI_FAIL;
+      }
+    ++o->rt.nd;
+    return CLI_OK;
+  }
+  if (cli_opt(argc, argv, i, "--quantile", NULL, &v, missing)) {
+    if (*missing) return CLI_OK;
+    char *end;
+    const double q = strtod(v, &end);
+    if (end == v || *end || !(q > 0 && q <= 1)) {
+      cli_error("--quantile: \"%s\" is not a number in (0, 1]", v);
+      return CLI_FAIL;
+    }
+    o->rt.quantile = q;
+    return CLI_OK;
+  }
+  if (cli_opt(argc, argv, i, "--samples", NULL, &v, missing)) {
+    if (*missing) return CLI_OK;
+    int n = 0;
+    if (cli_count_option("--samples", v, 1, PNEU_ROBUST_MAX_SAMPLES, &n)) return CLI_FAIL;
+    o->rt.samples = (size_t)n;
+    o->samples_given = 1;
+    return CLI_OK;
+  }
+  if (cli_opt(argc, argv, i, "--method", NULL, &v, missing)) {
+    if (*missing) return CLI_OK;
+    if (pneu_robust_design_of(v, &o->rt.design)) {
+      cli_error("--method: \"%s\" is not sobol, lhs, grid or corners", v);
+      return CLI_USAGE;
+    }
+    return CLI_OK;
+  }
+  if (cli_opt(argc, argv, i, "--seed", NULL, &v, missing)) {
+    if (*missing) return CLI_OK;
+    char *end;
+    const unsigned long long s = strtoull(v, &end, 10);
+    if (end == v || *end || v[0] == '-') {
+      cli_error("--seed: \"%s\" is not a non-negative integer", v);
+      return CLI_FAIL;
+    }
+    o->rt.seed = (uint64_t)s;
+    return CLI_OK;
+  }
+  if (cli_opt(argc, argv, i, "--jobs", NULL, &v, missing))
+    return *missing ? CLI_OK : cli_count_option("--jobs", v, 1, 256, &o->rt.jobs);
+  return cli_search_opt(argc, argv, i, missing, &o->rt.tune.starts, &o->rt.tune.max_evals);
+}
+
+/* A line of the study's summary: the worst and p95 cycle time, the error range, within. */
+static void study_line(const char *what, const pneu_sweep_point *pt, size_t n, int nd,
+                       double accuracy) {
+  pneu_robust_summary s;
+  pneu_error err;
+  if (pneu_robust_summarise(pt, n, nd, accuracy, &s, &err)) return;
+  printf("  %-8s t_stop worst %.4f s, p95 %.4f s, mean %.4f s; error %+.3f to %+.3f mm; "
+         "within +-%.3g mm: %zu of %zu%s\n", what, s.t_stop.max, s.t_stop.p95, s.t_stop.mean,
+         1e3 * s.error.min, 1e3 * s.error.max, 1e3 * accuracy, s.within, n,
+         s.failed + s.moving ? " (some failed or not at rest)" : "");
+}
+
+static int tune_robust(const cli_args *a, const pneu_fit_free *fr, tune_opts *o,
+                       const pneu_params *p) {
+  o->rt.dist = o->dist;
+  for (int j = 0; j < o->rt.nd; ++j)
+    for (int k = 0; k < a->nfree; ++k)
+      if (strcmp(o->dist[j].range.key, fr[k].key) == 0) {
+        cli_error("tune: %s is both tuned and disturbed", fr[k].key);
+        return CLI_FAIL;
+      }
+  const size_t n = pneu_robust_count(o->rt.design, o->rt.nd, o->rt.samples);
+  if (n == 0 || n > PNEU_ROBUST_MAX_SAMPLES) {
+    cli_error("tune: the %s design gives %zu samples; at most %d per evaluation",
+              pneu_robust_design_name(o->rt.design), n, PNEU_ROBUST_MAX_SAMPLES);
+    return CLI_FAIL;
+  }
+  pneu_tune_result *res = malloc(sizeof *res);
+  pneu_sweep_point *before = calloc(n, sizeof *before), *after = calloc(n, sizeof *after);
+  if (!res || !before || !after) {
+    cli_error("out of memory");
+    free(res), free(before), free(after);
+    return CLI_FAIL;
+  }
+  cli_meter meter;
+  cli_meter_start(&meter, "tune: evaluations", a->quiet);
+  cli_progress_state ps = {.quiet = a->quiet, .best = INFINITY, .fr = fr,
+                           .what = o->rt.quantile >= 1 ? "worst t_stop [s]" : "t_stop quantile [s]",
+                           .meter = &meter,
+                           .total = (size_t)o->rt.tune.starts * (size_t)o->rt.tune.max_evals};
+  if (!a->quiet)
+    printf("pneudrive tune %s: %d parameters over %zu disturbed drives (%s, %d disturbances), "
+           "accuracy %.3g mm on every one, objective: %s of t_stop\n", a->config, a->nfree, n,
+           pneu_robust_design_name(o->rt.design), o->rt.nd, 1e3 * o->rt.tune.accuracy,
+           o->rt.quantile >= 1 ? "the worst" : "a quantile");
+  pneu_error err;
+  const pneu_status st = pneu_tune_robust(p, fr, a->nfree, &o->rt, cli_progress, &ps, res, before,
+                                          after, &err);
+  cli_meter_clear(&meter);
+  if (st) {
+    cli_error("%s", err.message);
+    free(res), free(before), free(after);
+    return CLI_FAIL;
+  }
+  printf("objective %.4f s, worst |error| %.3f mm  ->  %.4f s, worst |error| %.3f mm  (%d "
+         "evaluations of %zu cycles)%s\n", res->t_stop0, 1e3 * res->error0, res->t_stop,
+         1e3 * res->error, res->evals, n,
+         res->feasible ? "" : "  NO POINT HOLDS THE ACCURACY ON EVERY SAMPLE: parameters left as given");
+  for (int j = 0; j < a->nfree; ++j)
+    printf("  %-28s %12.6g -> %12.6g %s\n", fr[j].key, res->x0[j], res->x[j],
+           pneu_param_find(fr[j].key)->unit);
+  study_line("given:", before, n, o->rt.nd, o->rt.tune.accuracy);
+  study_line("tuned:", after, n, o->rt.nd, o->rt.tune.accuracy);
+  int rc = res->feasible ? CLI_OK : CLI_FAIL;
+  if (a->output && res->feasible) rc = cli_write_params_file(a->output, &res->tuned);
+  free(res), free(before), free(after);
+  return rc;
 }
 
 int cli_tune(int argc, char **argv) {
   pneu_fit_free fr[PNEU_FIT_MAX_FREE];
-  pneu_tune_options opt = pneu_tune_default_options();
+  tune_opts o = {.rt = pneu_robust_tune_default_options()};
   cli_args a = {.cmd = "tune",
                 .help = tune_help,
                 .accept = CLI_ARG_QUIET | CLI_ARG_OUTPUT | CLI_ARG_SET | CLI_ARG_FREE,
                 .own = tune_opt,
-                .user = &opt,
+                .user = &o,
                 .fr = fr};
   int rc = cli_parse_args(&a, argc, argv);
   if (rc || a.help_shown) return rc;
@@ -55,17 +210,25 @@ int cli_tune(int argc, char **argv) {
   pneu_params p;
   rc = cli_load(&p, a.config, a.sets, a.nsets);
   if (rc) return rc;
+  if (o.rt.nd > 0) return tune_robust(&a, fr, &o, &p);
+  const pneu_tune_options opt = o.rt.tune;
   pneu_error err;
   pneu_tune_result *res = malloc(sizeof *res);
   if (!res) {
     cli_error("out of memory");
     return CLI_FAIL;
   }
-  cli_progress_state ps = {.quiet = a.quiet, .best = INFINITY, .fr = fr, .what = "t_stop [s]"};
+  cli_meter meter;
+  cli_meter_start(&meter, "tune: evaluations", a.quiet);
+  cli_progress_state ps = {.quiet = a.quiet, .best = INFINITY, .fr = fr, .what = "t_stop [s]",
+                           .meter = &meter,
+                           .total = (size_t)opt.starts * (size_t)opt.max_evals};
   if (!a.quiet)
     printf("pneudrive tune %s: %d parameters, accuracy %.3g mm, %d starts x %d evaluations\n",
            a.config, a.nfree, 1e3 * opt.accuracy, opt.starts, opt.max_evals);
-  if (pneu_tune(&p, fr, a.nfree, &opt, cli_progress, &ps, res, &err)) {
+  const pneu_status st = pneu_tune(&p, fr, a.nfree, &opt, cli_progress, &ps, res, &err);
+  cli_meter_clear(&meter);
+  if (st) {
     cli_error("%s", err.message);
     free(res);
     return CLI_FAIL;

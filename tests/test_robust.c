@@ -256,11 +256,55 @@ static void drive_without_effect(void **state) {
   free(c);
 }
 
+/* Robust tuning over mass and external force: the given points miss the accuracy on a heavy
+ * sample, the tuned ones hold it on every sample (checked by running each sample again). */
+static void robust_tune(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "paper.json");
+  pneu_disturbance d[2];
+  pneu_error err;
+  assert_int_equal(pneu_robust_parse_disturbance("carriage.mass:4kg:9kg", &d[0], &err), PNEU_OK);
+  assert_int_equal(pneu_robust_parse_disturbance("carriage.F_ext:0N:60N", &d[1], &err), PNEU_OK);
+  pneu_fit_free fr[2] = {{"control.x_slow", 0.25, 0.355}, {"control.x_brake", 0.34, 0.366}};
+  pneu_robust_tune_options o = pneu_robust_tune_default_options();
+  o.dist = d;
+  o.nd = 2;
+  o.samples = 16;
+  o.tune.starts = 2;
+  o.tune.max_evals = 80;
+  o.jobs = 2;
+  pneu_tune_result *res = malloc(sizeof *res);
+  pneu_sweep_point *before = calloc(16, sizeof *before), *after = calloc(16, sizeof *after);
+  assert_int_equal(pneu_tune_robust(&p, fr, 2, &o, NULL, NULL, res, before, after, &err), PNEU_OK);
+  assert_true(res->feasible);
+  assert_true(res->error0 > 5e-4); /* the given points: a heavy sample stops too late */
+  assert_true(res->error <= 5e-4 * (1 + 1e-3));
+  double worst_t = 0;
+  for (int i = 0; i < 16; ++i) {
+    assert_int_equal(after[i].status, PNEU_OK);
+    assert_true(after[i].res.stopped);
+    assert_true(fabs(after[i].res.error) <= 5e-4 * (1 + 1e-3));
+    worst_t = fmax(worst_t, after[i].res.t_stop);
+    /* the sample's cycle, run on its own with the tuned points */
+    pneu_params q = res->tuned;
+    q.carriage.mass = after[i].value[0];
+    q.carriage.F_ext = after[i].value[1];
+    const pneu_result r = nominal(&q);
+    assert_close(r.error, after[i].res.error, 1e-12);
+  }
+  assert_close(worst_t, res->t_stop, 0.0); /* the objective is the worst cycle */
+  free(res);
+  free(before);
+  free(after);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(sobol_stratifies),     cmocka_unit_test(stats_closed_form),
       cmocka_unit_test(linear_toy),           cmocka_unit_test(wide_normal),
       cmocka_unit_test(bad_disturbances),     cmocka_unit_test(drive_without_effect),
+      cmocka_unit_test(robust_tune),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -152,6 +152,38 @@ typedef struct pneu_robust_summary {
 /** Summarise the n points of a study over d disturbances; accuracy [m] > 0. */
 PNEU_API pneu_status pneu_robust_summarise(const pneu_sweep_point *pts, size_t n, int d, double accuracy, pneu_robust_summary *s, pneu_error *err);
 
+/* ---- robust tuning ------------------------------------------------------------------------ */
+
+/** Robust tuning: the switching points that keep every disturbed drive accurate. */
+typedef struct pneu_robust_tune_options {
+  pneu_tune_options tune;        /**< accuracy, starts, evaluations */
+  const pneu_disturbance *dist;  /**< the disturbances */
+  int nd;
+  pneu_design design;            /**< the samples every evaluation runs (default Sobol', 64:
+                                      the corners alone miss the interior's worst errors) */
+  size_t samples;
+  uint64_t seed;
+  double quantile;               /**< the objective: 1 the worst cycle time over the samples,
+                                      else that quantile of it (0.95: p95) */
+  int jobs;                      /**< threads per evaluation (< 1: one per processor) */
+} pneu_robust_tune_options;
+
+/** Defaults: the tune defaults, 64 Sobol' samples, seed 1, the worst case, one thread per
+ * processor. */
+PNEU_API pneu_robust_tune_options pneu_robust_tune_default_options(void);
+
+/**
+ * Minimise the worst (or the quantile's) cycle time over the samples of the disturbances,
+ * subject to |error| <= accuracy on every sample and every sample at rest (NLopt COBYLA, as
+ * pneu_tune; the same samples at every evaluation). res->t_stop0, t_stop: that objective before
+ * and after, res->error0, error: the largest |error| over the samples before and after (NaN
+ * where a sample failed or did not stop); feasible: the tuned points hold the accuracy on every
+ * sample. before, after (may be NULL; pneu_robust_count(design, nd, samples) points each): the
+ * samples' cycles with the given and the tuned points. A disturbed key that is also tuned is
+ * an error.
+ */
+PNEU_API pneu_status pneu_tune_robust(const pneu_params *base, const pneu_fit_free *fr, int nfree, const pneu_robust_tune_options *opt, pneu_fit_progress_fn progress, void *user, pneu_tune_result *res, pneu_sweep_point *before, pneu_sweep_point *after, pneu_error *err);
+
 #ifdef __cplusplus
 }
 #endif
