@@ -109,6 +109,26 @@ if(PNEU_MPI)
 endif()
 message(STATUS "MPI (PNEU_MPI): ${PNEU_MPI}")
 
+# The drive as a Functional Mock-up Unit (docs/fmu.md): a module of the library's objects (from
+# the static library, so only what the FMU needs is linked) that exports the fmi3* and fmi2*
+# functions only (src/fmu/fmu.map); `pneudrive fmu` finds it beside itself or in
+# LIBDIR/pneudrive and zips it with libzip.
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+file(GLOB PNEU_FMU_SOURCES CONFIGURE_DEPENDS src/fmu/*.c)
+add_library(pneudrive_fmu MODULE ${PNEU_FMU_SOURCES})
+set_target_properties(pneudrive_fmu PROPERTIES PREFIX "" C_VISIBILITY_PRESET hidden
+  LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/fmu/fmu.map)
+target_include_directories(pneudrive_fmu PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_options(pneudrive_fmu PRIVATE ${PNEU_WARNINGS})
+target_link_libraries(pneudrive_fmu PRIVATE pneudrive ${PNEU_LIB_DEPS})
+target_link_options(pneudrive_fmu PRIVATE
+  -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/src/fmu/fmu.map -Wl,--as-needed)
+target_link_libraries(pneudrive_cli PRIVATE PkgConfig::LIBZIP)
+target_compile_definitions(pneudrive_cli PRIVATE
+  PNEU_FMU_INSTALL_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/pneudrive")
+add_dependencies(pneudrive_cli pneudrive_fmu)
+install(TARGETS pneudrive_fmu LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/pneudrive)
+
 install(TARGETS pneudrive pneudrive_shared pneudrive_cli)
 install(DIRECTORY include/pneudrive DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES docs/pneudrive.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)

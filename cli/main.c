@@ -24,6 +24,7 @@ static const char usage[] =
     "  convert OLD -o NEW  rewrite a parameter file with its netlist written out\n"
     "  graph CONFIG    draw the circuit CONFIG builds (-o FILE.svg, .png or .dot)\n"
     "  robust CONFIG   the cycle over disturbed drives: statistics, worst cases, sensitivity\n"
+    "  fmu CONFIG      export the drive as an FMU (FMI 3.0 or 2.0, -o DRIVE.fmu)\n"
     "\n"
     "  pneudrive <command> --help   shows the options of a command, with an example\n"
     "  pneudrive --version          prints the version\n"
@@ -49,6 +50,7 @@ static const command commands[] = {
     {"convert", cli_convert},
     {"graph", cli_graph},
     {"robust", cli_robust},
+    {"fmu", cli_fmu},
 };
 
 /* One line whatever the message quotes: a file name or option value with a newline, a control

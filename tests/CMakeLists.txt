@@ -37,3 +37,22 @@ set_tests_properties(layering_detects PROPERTIES
 # The shared library exports the public API only (PNEU_API, hidden visibility otherwise).
 add_test(NAME exports COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/exports.sh
          $<TARGET_FILE:pneudrive_shared> ${PROJECT_SOURCE_DIR} $<TARGET_FILE:pneudrive>)
+
+# The FMU (docs/fmu.md) through the importer of tests/fmu/ (dlopen, libxml2, libzip, CVODE):
+# one cmocka executable per tests/fmu/test_*.c.
+pkg_check_modules(LIBXML2 REQUIRED IMPORTED_TARGET libxml-2.0)
+file(GLOB PNEU_FMU_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fmu/test_*.c)
+foreach(src ${PNEU_FMU_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE ${PNEU_WARNINGS})
+  target_link_libraries(${name} PRIVATE pneudrive PkgConfig::CMOCKA PkgConfig::LIBXML2
+    PkgConfig::LIBZIP SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+    SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared ${CMAKE_DL_LIBS} m)
+  target_compile_definitions(${name} PRIVATE
+    PNEU_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PNEU_CLI="$<TARGET_FILE:pneudrive_cli>")
+  add_dependencies(${name} pneudrive_fmu pneudrive_cli)
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600)
+endforeach()

@@ -26,5 +26,6 @@
 #include "pneudrive/fit.h"
 #include "pneudrive/sweep.h"
 #include "pneudrive/robust.h"
+#include "pneudrive/model.h"
 
 #endif

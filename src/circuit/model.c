@@ -1,0 +1,413 @@
+/*
+ * The drive at the model-exchange level (include/pneudrive/model.h): the circuit's states,
+ * derivatives, event indicators and event handling (circuit.c, eqs. 1-20) behind a public API
+ * with no solver, plus the table of variables an FMU exposes. Nothing here integrates: the
+ * importer (or src/solve/model_cvode.c for co-simulation) does.
+ *
+ * The event update finds the crossed indicators itself, by comparing their signs with those
+ * the caller took after the previous update (FMI 3.0's fmi3EnterEventMode carries no root
+ * information), and hands them to pneu_circuit_handle, the same function the solver layer
+ * calls at a root CVODE located; a fixed-step importer is past the crossing by up to one step,
+ * where the switches follow the sign of their indicators (circuit.c, follow_sign).
+ *
+ * External commands: the PLC's latches are set (its indicators then stay at +1 and it issues
+ * nothing) and the valve command fields it would write are the inputs'.
+ */
+#include "pneudrive/model.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "circuit/circuit.h"
+
+#define MAX_VARS 512
+
+struct pneu_model {
+  pneu_circuit c;
+  pneu_params p; /* the accepted parameters (carriage.F_ext: the input's start value) */
+  double in[PNEU_INPUT_COUNT];
+  int external;
+  unsigned used; /* bit per command input: a valve of the netlist reads it */
+  char ind_name[PNEU_MAX_ROOTS][64];
+  char der_name[PNEU_MAX_STATES][PNEU_NETLIST_NAME + 8];
+  char ind_var[PNEU_MAX_ROOTS][32];
+  int nvars;
+  pneu_model_var var[MAX_VARS];
+};
+
+static const struct {
+  const char *name, *unit, *desc;
+  int plc; /* pneu_plc_output, -1 for the force */
+} inputs[PNEU_INPUT_COUNT] = {
+    {"F_ext", "N", "external force on the carriage F_вн, towards -x (eq. 1)", -1},
+    {"cmd_supply", "", "valve command: supply (program: supply port Р2; circuit: Р2 energised)",
+     PNEU_PLC_OUT_SUPPLY},
+    {"cmd_drain_fast", "", "valve command: open drain path (program level)",
+     PNEU_PLC_OUT_DRAIN_FAST},
+    {"cmd_drain", "", "valve command: drain allowed (program level)", PNEU_PLC_OUT_DRAIN},
+    {"cmd_feed2", "", "valve command: jet sensor feed 2, the listing's f5 (program level)",
+     PNEU_PLC_OUT_FEED2},
+    {"cmd_sensor", "", "valve command: jet sensor supply Р1", PNEU_PLC_OUT_SENSOR},
+    {"cmd_brake", "", "valve command: brake (Р3 switched / pilot pressurised)",
+     PNEU_PLC_OUT_BRAKE},
+};
+
+const char *pneu_model_input_name(pneu_model_input in) {
+  return (unsigned)in < PNEU_INPUT_COUNT ? inputs[in].name : NULL;
+}
+const char *pneu_model_input_unit(pneu_model_input in) {
+  return (unsigned)in < PNEU_INPUT_COUNT ? inputs[in].unit : NULL;
+}
+const char *pneu_model_input_desc(pneu_model_input in) {
+  return (unsigned)in < PNEU_INPUT_COUNT ? inputs[in].desc : NULL;
+}
+
+static int *plc_field(pneu_plc *plc, int out) {
+  return (int *)(void *)((char *)plc + pneu_plc_output_offset((pneu_plc_output)out));
+}
+
+/* Which PLC outputs the circuit reads: opening factors of the edges and the electric spools. */
+static unsigned used_commands(const pneu_circuit *c) {
+  unsigned plc = 0, used = 0;
+  for (int k = 0; k < c->net.nedges; ++k)
+    for (int f = 0; f < c->net.edge[k].open.nf; ++f)
+      if (c->net.edge[k].open.f[f].kind == PNEU_SIG_PLC) plc |= 1u << c->net.edge[k].open.f[f].arg;
+  for (int i = 0; i < c->nspools; ++i)
+    if (c->spool_def[i].drive == PNEU_SPOOL_ELECTRIC) plc |= 1u << c->spool_def[i].command;
+  plc |= 1u << PNEU_PLC_OUT_BRAKE; /* the end of the cycle (check_stopped) reads it too */
+  for (int i = 1; i < PNEU_INPUT_COUNT; ++i)
+    if (plc & (1u << inputs[i].plc)) used |= 1u << i;
+  return used;
+}
+
+/* External commands into the PLC's fields, the PLC disarmed; the phase follows the commands. */
+static void apply_commands(pneu_model *m) {
+  pneu_plc *plc = &m->c.m.plc;
+  if (!m->external) return;
+  plc->cmd_b = plc->cmd_c = plc->cmd_d = 1;
+  for (int i = 1; i < PNEU_INPUT_COUNT; ++i) *plc_field(plc, inputs[i].plc) = m->in[i] != 0.0;
+  if (m->c.m.stopped) return;
+  plc->phase = plc->brake                                             ? PNEU_PHASE_BRAKE
+               : !plc->supply                                         ? PNEU_PHASE_CLOSED
+               : m->p.control.level == PNEU_LEVEL_PROGRAM && !plc->drain_fast ? PNEU_PHASE_SLOW
+                                                                      : PNEU_PHASE_ACCEL;
+}
+
+static void name_indicators(pneu_model *m) {
+  const pneu_circuit *c = &m->c;
+  static const char *plc_names[PNEU_PLC_NROOTS] = {"PLC B (slow down)", "PLC D (brake)",
+                                                   "PLC C (supply and drain closed)"};
+  for (int i = 0; i < c->nroots; ++i) snprintf(m->ind_name[i], sizeof m->ind_name[i], "?");
+  snprintf(m->ind_name[0], sizeof m->ind_name[0], "carriage stick/slip: speed or breakaway +x");
+  snprintf(m->ind_name[1], sizeof m->ind_name[1], "carriage stick/slip: breakaway -x");
+  snprintf(m->ind_name[c->root_contact], sizeof m->ind_name[0], "carriage low end stop (x)");
+  snprintf(m->ind_name[c->root_contact + 1], sizeof m->ind_name[0],
+           "carriage high end stop (L - x)");
+  for (int i = 0; i < PNEU_PLC_NROOTS; ++i)
+    snprintf(m->ind_name[c->root_plc + i], sizeof m->ind_name[0], "%s", plc_names[i]);
+  if (c->root_alpha >= 0)
+    snprintf(m->ind_name[c->root_alpha], sizeof m->ind_name[0],
+             "brake engagement: P5 - p_a - p_engage");
+  if (c->root_piston >= 0)
+    for (int w = 0; w < 2; ++w)
+      snprintf(m->ind_name[c->root_piston + w], sizeof m->ind_name[0],
+               "brake piston: stick/slip or stop %d", w);
+  if (c->root_spool >= 0)
+    for (int i = 0; i < c->nspools; ++i)
+      for (int w = 0; w < 2; ++w)
+        snprintf(m->ind_name[c->root_spool + 2 * i + w], sizeof m->ind_name[0],
+                 "%s: stick/slip or stop %d", c->spool_def[i].who, w);
+  for (int k = 0; k < c->net.nedges; ++k)
+    if (c->root_edge[k] >= 0)
+      snprintf(m->ind_name[c->root_edge[k]], sizeof m->ind_name[0], "%s: check valve",
+               c->net.edge[k].name);
+}
+
+/* Parameters that may change during a run: they enter no derived constant that a state
+ * depends on (thresholds, friction, brake force ratios). */
+static int tunable(const char *key) {
+  static const char *keys[] = {"control.x_slow", "control.x_brake", "control.x_close",
+                               "control.x_target", "control.dp_slow", "control.dp_brake",
+                               "carriage.k_visc", "carriage.F_coulomb", "carriage.F_static",
+                               "brake.k_t", "brake.mu", "brake.p_engage"};
+  for (size_t i = 0; i < sizeof keys / sizeof keys[0]; ++i)
+    if (strcmp(key, keys[i]) == 0) return 1;
+  return 0;
+}
+
+/* Parameters the FMU does not expose: the run's own settings (an importer sets the interval and
+ * the output), the force (an input), the tables (in resources/). */
+static int exposed(const pneu_param_info *in) {
+  if (in->kind == PNEU_PARAM_TABLE) return 0;
+  if (strcmp(in->key, "carriage.F_ext") == 0) return 0;
+  if (strncmp(in->key, "sim.", 4) == 0)
+    return strcmp(in->key, "sim.rtol") == 0 || strcmp(in->key, "sim.atol") == 0 ||
+           strcmp(in->key, "sim.max_step") == 0;
+  return 1;
+}
+
+static const char *si_unit(const char *u) { return !u || strcmp(u, "1") == 0 ? "" : u; }
+
+static pneu_model_var *add_var(pneu_model *m, unsigned vr, const char *name, const char *unit,
+                               const char *desc, pneu_var_type type, pneu_var_causality caus,
+                               pneu_var_variability vary, pneu_var_kind kind, int index) {
+  if (m->nvars >= MAX_VARS) return NULL;
+  pneu_model_var *v = &m->var[m->nvars++];
+  *v = (pneu_model_var){.vr = vr, .name = name, .unit = si_unit(unit), .desc = desc ? desc : "",
+                        .type = type, .causality = caus, .variability = vary, .kind = kind,
+                        .index = index, .derivative_of = -1};
+  return v;
+}
+
+static void build_vars(pneu_model *m) {
+  const pneu_circuit *c = &m->c;
+  m->nvars = 0;
+  add_var(m, 0, "time", "s", "simulation time", PNEU_VAR_FLOAT64, PNEU_CAUS_INDEPENDENT,
+          PNEU_VARY_CONTINUOUS, PNEU_VARK_TIME, 0);
+  pneu_model_var *v;
+  if ((v = add_var(m, 1, inputs[0].name, inputs[0].unit, inputs[0].desc, PNEU_VAR_FLOAT64,
+                   PNEU_CAUS_INPUT, PNEU_VARY_CONTINUOUS, PNEU_VARK_INPUT, 0))) {
+    v->start = m->p.carriage.F_ext;
+    v->has_start = 1;
+  }
+  pneu_plc start;
+  pneu_plc_start(&start, m->p.control.level);
+  for (int i = 1; i < PNEU_INPUT_COUNT; ++i)
+    if ((m->used & (1u << i)) &&
+        (v = add_var(m, 1u + (unsigned)i, inputs[i].name, "", inputs[i].desc, PNEU_VAR_BOOLEAN,
+                     PNEU_CAUS_INPUT, PNEU_VARY_DISCRETE, PNEU_VARK_INPUT, i))) {
+      v->start = *plc_field(&start, inputs[i].plc);
+      v->has_start = 1;
+    }
+  if ((v = add_var(m, 9, "external_commands", "",
+                   "valve commands from the cmd_* inputs (true) or from the PLC (false)",
+                   PNEU_VAR_BOOLEAN, PNEU_CAUS_PARAMETER, PNEU_VARY_FIXED, PNEU_VARK_EXTERNAL,
+                   0))) {
+    v->start = 0;
+    v->has_start = 1;
+  }
+  for (int col = 1; col < PNEU_COL_COUNT; ++col) {
+    const int discrete = col == PNEU_COL_STAGE || col == PNEU_COL_MODE;
+    add_var(m, 100u + (unsigned)col, pneu_column_name(col), pneu_column_unit(col),
+            pneu_column_desc(col), discrete ? PNEU_VAR_INT32 : PNEU_VAR_FLOAT64,
+            PNEU_CAUS_OUTPUT, discrete ? PNEU_VARY_DISCRETE : PNEU_VARY_CONTINUOUS,
+            PNEU_VARK_OUTPUT, col);
+  }
+  add_var(m, 150, "brake_engaged", "", "the brake is engaged (α = 1, eq. 1)", PNEU_VAR_BOOLEAN,
+          PNEU_CAUS_OUTPUT, PNEU_VARY_DISCRETE, PNEU_VARK_BRAKE_ENGAGED, 0);
+  add_var(m, 151, "stopped", "", "the carriage is at rest with the brake engaged (end of cycle)",
+          PNEU_VAR_BOOLEAN, PNEU_CAUS_OUTPUT, PNEU_VARY_DISCRETE, PNEU_VARK_STOPPED, 0);
+  const int first_state = m->nvars;
+  for (int i = 0; i < c->L.n; ++i)
+    add_var(m, 200u + (unsigned)i, c->state_name[i], c->state_unit[i], "continuous state",
+            PNEU_VAR_FLOAT64, PNEU_CAUS_LOCAL, PNEU_VARY_CONTINUOUS, PNEU_VARK_STATE, i);
+  for (int i = 0; i < c->L.n; ++i) {
+    snprintf(m->der_name[i], sizeof m->der_name[i], "der(%s)", c->state_name[i]);
+    const char *u = c->state_unit[i];
+    const char *du = strcmp(u, "m") == 0     ? "m/s"
+                     : strcmp(u, "m/s") == 0 ? "m/s^2"
+                     : strcmp(u, "Pa") == 0  ? "Pa/s"
+                     : strcmp(u, "K") == 0   ? "K/s"
+                                             : "";
+    if ((v = add_var(m, 300u + (unsigned)i, m->der_name[i], du, "derivative of the state",
+                     PNEU_VAR_FLOAT64, PNEU_CAUS_LOCAL, PNEU_VARY_CONTINUOUS,
+                     PNEU_VARK_DERIVATIVE, i)))
+      v->derivative_of = first_state + i;
+  }
+  for (int i = 0; i < c->nroots; ++i) {
+    snprintf(m->ind_var[i], sizeof m->ind_var[i], "event_indicator[%d]", i);
+    add_var(m, 400u + (unsigned)i, m->ind_var[i], "", m->ind_name[i], PNEU_VAR_FLOAT64,
+            PNEU_CAUS_LOCAL, PNEU_VARY_CONTINUOUS, PNEU_VARK_INDICATOR, i);
+  }
+  size_t count;
+  const pneu_param_info *tab = pneu_param_table(&count);
+  for (size_t i = 0; i < count; ++i) {
+    const pneu_param_info *in = &tab[i];
+    if (!exposed(in)) continue;
+    const int is_enum = in->kind == PNEU_PARAM_ENUM;
+    /* an enum chooses the structure (states, indicators): fixed for this FMU */
+    v = add_var(m, 1000u + (unsigned)i, in->key, is_enum ? "" : in->unit, in->desc,
+                is_enum ? PNEU_VAR_INT32 : PNEU_VAR_FLOAT64,
+                is_enum ? PNEU_CAUS_LOCAL : PNEU_CAUS_PARAMETER,
+                is_enum ? PNEU_VARY_CONSTANT : tunable(in->key) ? PNEU_VARY_TUNABLE : PNEU_VARY_FIXED,
+                PNEU_VARK_PARAM, (int)i);
+    if (!v) break;
+    const void *f = (const char *)&m->p + in->offset;
+    v->start = is_enum ? (double)*(const int *)f : *(const double *)f;
+    v->has_start = 1;
+  }
+}
+
+pneu_status pneu_model_create(pneu_model **out, const pneu_params *p, pneu_error *err) {
+  if (!out || !p) return pneu_error_set(err, PNEU_EINVAL, "model: no output or no parameters");
+  *out = NULL;
+  pneu_status st = pneu_params_validate(p, err);
+  if (st) return st;
+  pneu_model *m = calloc(1, sizeof *m);
+  if (!m) return pneu_error_set(err, PNEU_ENOMEM, "out of memory");
+  m->p = *p;
+  pneu_circuit_init(&m->c, p);
+  m->in[PNEU_INPUT_F_EXT] = p->carriage.F_ext;
+  pneu_plc start;
+  pneu_plc_start(&start, p->control.level);
+  for (int i = 1; i < PNEU_INPUT_COUNT; ++i) m->in[i] = *plc_field(&start, inputs[i].plc);
+  m->used = used_commands(&m->c);
+  name_indicators(m);
+  build_vars(m);
+  *out = m;
+  return PNEU_OK;
+}
+
+void pneu_model_destroy(pneu_model *m) { free(m); }
+
+const pneu_params *pneu_model_params(const pneu_model *m) { return &m->p; }
+
+pneu_status pneu_model_set_params(pneu_model *m, const pneu_params *p, pneu_error *err) {
+  pneu_status st = pneu_params_validate(p, err);
+  if (st) return st;
+  if (p->control.level != m->p.control.level || p->brake.type != m->p.brake.type ||
+      p->gas.thermal != m->p.gas.thermal ||
+      memcmp(&p->netlist, &m->p.netlist, sizeof p->netlist) != 0)
+    return pneu_error_set(err, PNEU_ECONSIST,
+                          "model: the level, brake type, thermal model and netlist are fixed "
+                          "once the model is built");
+  const pneu_modes modes = m->c.m;
+  pneu_circuit_init(&m->c, p);
+  m->c.m = modes;
+  m->p = *p;
+  m->c.p.carriage.F_ext = m->in[PNEU_INPUT_F_EXT];
+  return PNEU_OK;
+}
+
+int pneu_model_state_count(const pneu_model *m) { return m->c.L.n; }
+const char *pneu_model_state_name(const pneu_model *m, int i) {
+  return i >= 0 && i < m->c.L.n ? m->c.state_name[i] : NULL;
+}
+const char *pneu_model_state_unit(const pneu_model *m, int i) {
+  return i >= 0 && i < m->c.L.n ? m->c.state_unit[i] : NULL;
+}
+double pneu_model_state_nominal(const pneu_model *m, int i) {
+  return i >= 0 && i < m->c.L.n ? m->c.scale[i] : 0.0;
+}
+int pneu_model_indicator_count(const pneu_model *m) { return m->c.nroots; }
+const char *pneu_model_indicator_name(const pneu_model *m, int i) {
+  return i >= 0 && i < m->c.nroots ? m->ind_name[i] : NULL;
+}
+
+void pneu_model_initial(pneu_model *m, double *y) {
+  m->c.p.carriage.F_ext = m->in[PNEU_INPUT_F_EXT];
+  pneu_circuit_initial(&m->c, y);
+  if (m->external) {
+    apply_commands(m);
+    pneu_event scratch[PNEU_MAX_EVENTS_PER_STEP];
+    (void)pneu_circuit_settle(&m->c, 0.0, y, scratch, 0);
+  }
+}
+
+pneu_status pneu_model_derivatives(const pneu_model *m, double t, const double *y, double *ydot) {
+  pneu_circuit_rhs(&m->c, t, y, ydot);
+  for (int i = 0; i < m->c.L.n; ++i)
+    if (!isfinite(ydot[i])) return PNEU_ESOLVER;
+  return PNEU_OK;
+}
+
+void pneu_model_indicators(const pneu_model *m, double t, const double *y, double *g) {
+  pneu_circuit_roots(&m->c, t, y, g);
+}
+
+int pneu_model_event_update(pneu_model *m, double t, double *y, const double *g_before,
+                            int *y_changed, pneu_event *events, int max) {
+  pneu_circuit *c = &m->c;
+  int found[PNEU_MAX_ROOTS] = {0};
+  if (g_before) {
+    double g[PNEU_MAX_ROOTS];
+    pneu_circuit_roots(c, t, y, g);
+    for (int i = 0; i < c->nroots; ++i) {
+      if (g_before[i] < 0 && g[i] >= 0)
+        found[i] = 1;
+      else if (g_before[i] > 0 && g[i] <= 0)
+        found[i] = -1;
+    }
+  }
+  apply_commands(m);
+  double y0[PNEU_MAX_STATES];
+  memcpy(y0, y, sizeof(double) * (size_t)c->L.n);
+  pneu_event ev[PNEU_MAX_EVENTS_PER_STEP];
+  const int n = pneu_circuit_handle(c, t, y, found, ev);
+  if (y_changed) *y_changed = memcmp(y0, y, sizeof(double) * (size_t)c->L.n) != 0;
+  if (events)
+    for (int i = 0; i < n && i < max; ++i) events[i] = ev[i];
+  return n;
+}
+
+void pneu_model_outputs(const pneu_model *m, double t, const double *y, double *row) {
+  pneu_circuit_output(&m->c, t, y, row);
+}
+
+pneu_status pneu_model_set_input(pneu_model *m, pneu_model_input in, double value) {
+  if ((unsigned)in >= PNEU_INPUT_COUNT || !isfinite(value)) return PNEU_EINVAL;
+  if (in != PNEU_INPUT_F_EXT) value = value != 0.0;
+  m->in[in] = value;
+  if (in == PNEU_INPUT_F_EXT) m->c.p.carriage.F_ext = value;
+  return PNEU_OK;
+}
+
+double pneu_model_get_input(const pneu_model *m, pneu_model_input in) {
+  return (unsigned)in < PNEU_INPUT_COUNT ? m->in[in] : NAN;
+}
+
+int pneu_model_input_used(const pneu_model *m, pneu_model_input in) {
+  return in == PNEU_INPUT_F_EXT || ((unsigned)in < PNEU_INPUT_COUNT && (m->used & (1u << in)));
+}
+
+void pneu_model_set_external(pneu_model *m, int on) { m->external = on != 0; }
+int pneu_model_external(const pneu_model *m) { return m->external; }
+
+pneu_model_modes pneu_model_get_modes(const pneu_model *m) {
+  return (pneu_model_modes){.phase = m->c.m.plc.phase, .carriage = m->c.m.carriage,
+                            .brake_engaged = m->c.m.alpha, .stopped = m->c.m.stopped};
+}
+
+int pneu_model_var_count(const pneu_model *m) { return m->nvars; }
+const pneu_model_var *pneu_model_var_at(const pneu_model *m, int i) {
+  return i >= 0 && i < m->nvars ? &m->var[i] : NULL;
+}
+const pneu_model_var *pneu_model_var_find(const pneu_model *m, unsigned vr) {
+  for (int i = 0; i < m->nvars; ++i)
+    if (m->var[i].vr == vr) return &m->var[i];
+  return NULL;
+}
+int pneu_model_var_index(const pneu_model *m, const pneu_model_var *v) {
+  return v >= m->var && v < m->var + m->nvars ? (int)(v - m->var) : -1;
+}
+
+double pneu_model_var_value(const pneu_model *m, const pneu_model_var *v, double t,
+                            const double *y) {
+  double buf[PNEU_COL_COUNT + PNEU_MAX_ROOTS + PNEU_MAX_STATES];
+  switch (v->kind) {
+    case PNEU_VARK_TIME: return t;
+    case PNEU_VARK_PARAM: {
+      size_t count;
+      const pneu_param_info *in = &pneu_param_table(&count)[v->index];
+      const void *f = (const char *)&m->p + in->offset;
+      return in->kind == PNEU_PARAM_ENUM ? (double)*(const int *)f : *(const double *)f;
+    }
+    case PNEU_VARK_EXTERNAL: return m->external;
+    case PNEU_VARK_INPUT: return m->in[v->index];
+    case PNEU_VARK_OUTPUT:
+      pneu_circuit_output(&m->c, t, y, buf);
+      return buf[v->index];
+    case PNEU_VARK_STATE: return y[v->index];
+    case PNEU_VARK_DERIVATIVE:
+      pneu_circuit_rhs(&m->c, t, y, buf);
+      return buf[v->index];
+    case PNEU_VARK_INDICATOR:
+      pneu_circuit_roots(&m->c, t, y, buf);
+      return buf[v->index];
+    case PNEU_VARK_BRAKE_ENGAGED: return m->c.m.alpha;
+    case PNEU_VARK_STOPPED: return m->c.m.stopped;
+  }
+  return NAN;
+}

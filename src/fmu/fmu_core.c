@@ -1,0 +1,476 @@
+/*
+ * One FMU instance over the model-exchange API, shared by the FMI 3.0 and 2.0 wrappers (see
+ * fmu_core.h). The rules of the standards on what may be called when are checked here with
+ * one mask of allowed states per function; a misuse (an unknown value reference, a set of a
+ * constant or an output, a call in the wrong state, a NULL argument, a wrong array size) is
+ * answered with FMU_ERR and a message through the importer's logger, never with a crash, and
+ * leaves the instance as it was.
+ *
+ * Parameters set before or during initialization are applied when they are needed (a get in
+ * Initialization Mode, its end); tunable ones set in Event Mode (ME) or between steps (CS) at
+ * the next event update or doStep. The parameter file is resources/params.json, SI numbers
+ * only (written by `pneudrive fmu`), so no unit database is read at run time.
+ */
+#include "fmu/fmu_core.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "pneudrive/io.h"
+
+static void vlog(fmu_inst *f, int status, const char *category, const char *fmt, va_list ap) {
+  if (!f || !f->log) return;
+  char msg[1024];
+  vsnprintf(msg, sizeof msg, fmt, ap);
+  f->log(f, status, category, msg);
+}
+
+int fmu_error(fmu_inst *f, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  vlog(f, FMU_ERR, "logStatusError", fmt, ap);
+  va_end(ap);
+  return FMU_ERR;
+}
+
+void fmu_logf(fmu_inst *f, const char *category, const char *fmt, ...) {
+  if (!f || !f->logging) return;
+  if (strcmp(category, "logEvents") == 0 && !f->log_events) return;
+  va_list ap;
+  va_start(ap, fmt);
+  vlog(f, FMU_OK, category, fmt, ap);
+  va_end(ap);
+}
+
+static const char *state_name(fmu_state s) {
+  switch (s) {
+    case FMU_INSTANTIATED: return "Instantiated";
+    case FMU_INIT: return "Initialization Mode";
+    case FMU_EVENT: return "Event Mode";
+    case FMU_CONT: return "Continuous-Time Mode";
+    case FMU_STEP: return "Step Mode";
+    case FMU_TERMINATED: return "Terminated";
+    case FMU_ERROR: return "an error state";
+  }
+  return "?";
+}
+
+int fmu_check(fmu_inst *f, unsigned allowed, const char *fn) {
+  if (!f) return FMU_ERR; /* no instance: nothing to log through */
+  if (f->state & allowed) return FMU_OK;
+  return fmu_error(f, "%s: not allowed in %s", fn, state_name(f->state));
+}
+
+/* The instantiation token: FNV-1a (64 bits) of resources/params.json, as `pneudrive fmu`
+ * writes it into modelDescription.xml. */
+static int file_token(const char *path, char *token, size_t size) {
+  FILE *fp = fopen(path, "rb");
+  if (!fp) return -1;
+  unsigned long long h = 1469598103934665603ull;
+  unsigned char buf[4096];
+  size_t k;
+  while ((k = fread(buf, 1, sizeof buf, fp)) > 0)
+    for (size_t i = 0; i < k; ++i) h = (h ^ buf[i]) * 1099511628211ull;
+  const int bad = ferror(fp);
+  fclose(fp);
+  if (bad) return -1;
+  snprintf(token, size, "{pneudrive-%016llx}", h);
+  return 0;
+}
+
+static int alloc_arrays(fmu_inst *f) {
+  f->n = pneu_model_state_count(f->m);
+  f->ng = pneu_model_indicator_count(f->m);
+  const size_t big = (size_t)(f->n + f->ng + PNEU_COL_COUNT) + 1;
+  free(f->y);
+  free(f->g_prev);
+  free(f->scratch);
+  f->y = calloc((size_t)f->n + 1, sizeof *f->y);
+  f->g_prev = calloc((size_t)f->ng + 1, sizeof *f->g_prev);
+  f->scratch = calloc(big, sizeof *f->scratch);
+  return f->y && f->g_prev && f->scratch ? 0 : -1;
+}
+
+fmu_inst *fmu_instantiate(fmu_kind kind, const char *name, const char *token,
+                          const char *resource_dir, int logging, int fmi_version,
+                          fmu_log_fn log, void *env, void *cb) {
+  fmu_inst *f = calloc(1, sizeof *f);
+  if (!f) return NULL;
+  f->kind = kind;
+  f->fmi_version = fmi_version;
+  f->logging = logging;
+  f->log_events = logging;
+  f->log = log;
+  f->env = env;
+  f->cb = cb;
+  snprintf(f->name, sizeof f->name, "%s", name && *name ? name : "pneudrive");
+  f->state = FMU_INSTANTIATED;
+  if (!name || !*name) {
+    fmu_error(f, "instantiate: the instance name is empty");
+    free(f);
+    return NULL;
+  }
+  if (!resource_dir || !*resource_dir) {
+    fmu_error(f, "instantiate: no resource location: the parameters are in the FMU's "
+                 "resources/params.json");
+    free(f);
+    return NULL;
+  }
+  char path[4096], tok[64];
+  const size_t len = strlen(resource_dir);
+  snprintf(path, sizeof path, "%s%sparams.json", resource_dir,
+           resource_dir[len - 1] == '/' ? "" : "/");
+  if (file_token(path, tok, sizeof tok) != 0) {
+    fmu_error(f, "instantiate: cannot read %s", path);
+    free(f);
+    return NULL;
+  }
+  if (!token || strcmp(token, tok) != 0) {
+    fmu_error(f, "instantiate: the instantiation token %s does not match the resources (%s): "
+                 "modelDescription.xml and resources/params.json come from different exports",
+              token ? token : "(none)", tok);
+    free(f);
+    return NULL;
+  }
+  pneu_error err;
+  pneu_params_default(&f->loaded);
+  if (pneu_params_load_file(&f->loaded, path, &err) != PNEU_OK ||
+      pneu_model_create(&f->m, &f->loaded, &err) != PNEU_OK) {
+    fmu_error(f, "instantiate: %s", err.message);
+    free(f);
+    return NULL;
+  }
+  f->pending = f->loaded;
+  if (alloc_arrays(f) != 0) {
+    fmu_error(f, "instantiate: out of memory");
+    fmu_free(f);
+    return NULL;
+  }
+  fmu_logf(f, "logCalls", "instantiated (%s, %d states, %d event indicators)",
+           kind == FMU_ME ? "Model Exchange" : "Co-Simulation", f->n, f->ng);
+  return f;
+}
+
+void fmu_free(fmu_inst *f) {
+  if (!f) return;
+  pneu_model_cvode_destroy(f->cs);
+  pneu_model_destroy(f->m);
+  free(f->y);
+  free(f->g_prev);
+  free(f->scratch);
+  free(f);
+}
+
+/* Apply pending parameters to the model (keeping its modes). */
+static int apply_params(fmu_inst *f) {
+  if (!f->params_dirty) return FMU_OK;
+  pneu_error err;
+  if (pneu_model_set_params(f->m, &f->pending, &err) != PNEU_OK) {
+    f->pending = *pneu_model_params(f->m);
+    f->params_dirty = 0;
+    return fmu_error(f, "parameters refused, the previous ones kept: %s", err.message);
+  }
+  f->params_dirty = 0;
+  return FMU_OK;
+}
+
+/* In Initialization Mode: the initial state from the parameters and inputs set so far. */
+static int init_state(fmu_inst *f) {
+  int st = apply_params(f);
+  if (st) return st;
+  pneu_model_set_external(f->m, f->external);
+  pneu_model_initial(f->m, f->y);
+  pneu_model_indicators(f->m, f->t, f->y, f->g_prev);
+  f->inputs_dirty = 0;
+  return FMU_OK;
+}
+
+int fmu_enter_init(fmu_inst *f, double start_time, int tol_defined, double tol) {
+  int st = fmu_check(f, FMU_INSTANTIATED, "EnterInitializationMode");
+  if (st) return st;
+  if (!isfinite(start_time)) return fmu_error(f, "EnterInitializationMode: start time is not finite");
+  if (tol_defined && !(tol > 0 && tol < 1))
+    return fmu_error(f, "EnterInitializationMode: tolerance %g is not in (0, 1)", tol);
+  f->t = start_time;
+  f->tol = tol_defined ? tol : 0.0;
+  f->state = FMU_INIT;
+  return init_state(f);
+}
+
+int fmu_exit_init(fmu_inst *f) {
+  int st = fmu_check(f, FMU_INIT, "ExitInitializationMode");
+  if (st) return st;
+  if ((st = init_state(f))) return st;
+  if (f->kind == FMU_CS) {
+    const pneu_params *p = pneu_model_params(f->m);
+    pneu_error err;
+    pneu_model_cvode_destroy(f->cs);
+    f->cs = NULL;
+    if (pneu_model_cvode_create(&f->cs, f->m, f->tol > 0 ? f->tol : p->sim.rtol, p->sim.atol,
+                                p->sim.max_step, &err) != PNEU_OK ||
+        pneu_model_cvode_restart(f->cs, f->t, f->y, &err) != PNEU_OK)
+      return fmu_error(f, "ExitInitializationMode: %s", err.message);
+    f->state = FMU_STEP;
+  } else {
+    f->state = FMU_EVENT;
+  }
+  return FMU_OK;
+}
+
+int fmu_terminate(fmu_inst *f) {
+  int st = fmu_check(f, FMU_INIT | FMU_EVENT | FMU_CONT | FMU_STEP, "Terminate");
+  if (st) return st;
+  fmu_logf(f, "logCalls", "terminated at t = %.9g s after %ld event updates", f->t, f->events);
+  f->state = FMU_TERMINATED;
+  return FMU_OK;
+}
+
+int fmu_reset(fmu_inst *f) {
+  if (!f) return FMU_ERR;
+  pneu_error err;
+  pneu_model_cvode_destroy(f->cs);
+  f->cs = NULL;
+  pneu_model_destroy(f->m);
+  f->m = NULL;
+  if (pneu_model_create(&f->m, &f->loaded, &err) != PNEU_OK || alloc_arrays(f) != 0) {
+    f->state = FMU_ERROR;
+    return fmu_error(f, "Reset: %s", f->m ? "out of memory" : err.message);
+  }
+  f->pending = f->loaded;
+  f->params_dirty = f->inputs_dirty = f->external = 0;
+  f->t = 0.0;
+  f->events = 0;
+  f->state = FMU_INSTANTIATED;
+  return FMU_OK;
+}
+
+static const char *type_name(pneu_var_type t) {
+  return t == PNEU_VAR_FLOAT64 ? "Float64" : t == PNEU_VAR_INT32 ? "Int32" : "Boolean";
+}
+
+/* The variable of vr if it exists and has the type asked for; else logs and returns NULL. */
+static const pneu_model_var *lookup(fmu_inst *f, unsigned vr, pneu_var_type type, const char *fn) {
+  const pneu_model_var *v = pneu_model_var_find(f->m, vr);
+  if (!v) {
+    fmu_error(f, "%s: unknown value reference %u", fn, vr);
+    return NULL;
+  }
+  if (v->type != type) {
+    fmu_error(f, "%s: %s (value reference %u) is a %s variable", fn, v->name, vr,
+              type_name(v->type));
+    return NULL;
+  }
+  return v;
+}
+
+static double param_value(const pneu_params *p, int index) {
+  size_t count;
+  const pneu_param_info *in = &pneu_param_table(&count)[index];
+  const void *fld = (const char *)p + in->offset;
+  return in->kind == PNEU_PARAM_ENUM ? (double)*(const int *)fld : *(const double *)fld;
+}
+
+int fmu_get(fmu_inst *f, const unsigned *vr, size_t nvr, double *values, pneu_var_type type,
+            const char *fn) {
+  int st = fmu_check(f, FMU_INIT | FMU_EVENT | FMU_CONT | FMU_STEP | FMU_TERMINATED, fn);
+  if (st) return st;
+  if (nvr > 0 && (!vr || !values)) return fmu_error(f, "%s: NULL value references or values", fn);
+  if (f->state == FMU_INIT && (f->params_dirty || f->inputs_dirty) && (st = init_state(f)))
+    return st;
+  const double *row = NULL;
+  for (size_t i = 0; i < nvr; ++i) {
+    const pneu_model_var *v = lookup(f, vr[i], type, fn);
+    if (!v) return FMU_ERR;
+    switch (v->kind) {
+      case PNEU_VARK_PARAM: values[i] = param_value(&f->pending, v->index); break;
+      case PNEU_VARK_EXTERNAL: values[i] = f->external; break;
+      case PNEU_VARK_OUTPUT:
+        if (!row) { /* one evaluation for all the outputs of this call */
+          pneu_model_outputs(f->m, f->t, f->y, f->scratch);
+          row = f->scratch;
+        }
+        values[i] = row[v->index];
+        break;
+      default: values[i] = pneu_model_var_value(f->m, v, f->t, f->y); break;
+    }
+  }
+  return FMU_OK;
+}
+
+/* May v be set now? NULL if yes, else why not. */
+static const char *why_not_settable(const fmu_inst *f, const pneu_model_var *v) {
+  if (v->variability == PNEU_VARY_CONSTANT) return "it is a constant";
+  if (v->causality != PNEU_CAUS_PARAMETER && v->causality != PNEU_CAUS_INPUT)
+    return v->causality == PNEU_CAUS_OUTPUT ? "it is an output"
+           : v->kind == PNEU_VARK_STATE    ? "it is a continuous state (set it with SetContinuousStates)"
+                                            : "it is computed by the model";
+  switch (f->state) {
+    case FMU_INSTANTIATED:
+    case FMU_INIT: return NULL;
+    case FMU_EVENT:
+    case FMU_STEP:
+      if (v->causality == PNEU_CAUS_INPUT || v->variability == PNEU_VARY_TUNABLE) return NULL;
+      return "a fixed parameter can be set only before initialization ends";
+    case FMU_CONT:
+      if (v->causality == PNEU_CAUS_INPUT && v->variability == PNEU_VARY_CONTINUOUS) return NULL;
+      return "only continuous inputs can be set in Continuous-Time Mode";
+    default: return "not in this state";
+  }
+}
+
+int fmu_set(fmu_inst *f, const unsigned *vr, size_t nvr, const double *values,
+            pneu_var_type type, const char *fn) {
+  int st = fmu_check(f, FMU_INSTANTIATED | FMU_INIT | FMU_EVENT | FMU_CONT | FMU_STEP, fn);
+  if (st) return st;
+  if (nvr > 0 && (!vr || !values)) return fmu_error(f, "%s: NULL value references or values", fn);
+  size_t count;
+  const pneu_param_info *tab = pneu_param_table(&count);
+  for (size_t i = 0; i < nvr; ++i) { /* all checked before any is set */
+    const pneu_model_var *v = lookup(f, vr[i], type, fn);
+    if (!v) return FMU_ERR;
+    const char *why = why_not_settable(f, v);
+    if (why) return fmu_error(f, "%s: cannot set %s (value reference %u) in %s: %s", fn, v->name,
+                              vr[i], state_name(f->state), why);
+    if (!isfinite(values[i]))
+      return fmu_error(f, "%s: %s: %g is not a finite number", fn, v->name, values[i]);
+    if (v->kind == PNEU_VARK_PARAM && !pneu_param_in_range(&tab[v->index], values[i])) {
+      char range[128];
+      pneu_param_range_text(&tab[v->index], range, sizeof range);
+      return fmu_error(f, "%s: %s: %g is out of range %s", fn, v->name, values[i], range);
+    }
+  }
+  for (size_t i = 0; i < nvr; ++i) {
+    const pneu_model_var *v = pneu_model_var_find(f->m, vr[i]);
+    switch (v->kind) {
+      case PNEU_VARK_PARAM:
+        *(double *)pneu_param_ptr(&f->pending, &tab[v->index]) = values[i];
+        f->params_dirty = 1;
+        break;
+      case PNEU_VARK_EXTERNAL:
+        f->external = values[i] != 0.0;
+        f->inputs_dirty = 1;
+        break;
+      case PNEU_VARK_INPUT:
+        (void)pneu_model_set_input(f->m, (pneu_model_input)v->index, values[i]);
+        /* a force in Continuous-Time Mode acts in the derivatives at once; everything else at
+         * the next event update, doStep (a restart) or initial state */
+        if (!(v->index == PNEU_INPUT_F_EXT && f->state == FMU_CONT)) f->inputs_dirty = 1;
+        break;
+      default: break;
+    }
+  }
+  return FMU_OK;
+}
+
+int fmu_update_discrete(fmu_inst *f, int *values_changed) {
+  int st = fmu_check(f, FMU_EVENT, "UpdateDiscreteStates");
+  if (st) return st;
+  *values_changed = 0;
+  if ((st = apply_params(f))) return st;
+  pneu_event ev[16];
+  int changed = 0;
+  const int n = pneu_model_event_update(f->m, f->t, f->y, f->g_prev, &changed, ev, 16);
+  for (int i = 0; i < n && i < 16; ++i)
+    fmu_logf(f, "logEvents", "t = %.9g s: %s (x = %.6g m, v = %.6g m/s)", ev[i].t, ev[i].what,
+             ev[i].x, ev[i].v);
+  pneu_model_indicators(f->m, f->t, f->y, f->g_prev);
+  f->inputs_dirty = 0;
+  f->events++;
+  *values_changed = changed;
+  return FMU_OK;
+}
+
+int fmu_set_time(fmu_inst *f, double t) {
+  int st = fmu_check(f, FMU_EVENT | FMU_CONT, "SetTime");
+  if (st) return st;
+  if (!isfinite(t)) return fmu_error(f, "SetTime: %g is not a finite time", t);
+  f->t = t;
+  return FMU_OK;
+}
+
+static int check_array(fmu_inst *f, const void *a, size_t n, size_t want, const char *fn) {
+  if (!a && want > 0) return fmu_error(f, "%s: NULL array", fn);
+  if (n != want) return fmu_error(f, "%s: %zu values given, the model has %zu", fn, n, want);
+  return FMU_OK;
+}
+
+int fmu_set_states(fmu_inst *f, const double *x, size_t n) {
+  int st = fmu_check(f, FMU_EVENT | FMU_CONT, "SetContinuousStates");
+  if (st || (st = check_array(f, x, n, (size_t)f->n, "SetContinuousStates"))) return st;
+  for (size_t i = 0; i < n; ++i)
+    if (!isfinite(x[i]))
+      return fmu_error(f, "SetContinuousStates: %s = %g is not finite",
+                       pneu_model_state_name(f->m, (int)i), x[i]);
+  memcpy(f->y, x, n * sizeof *x);
+  return FMU_OK;
+}
+
+static int prepare_get(fmu_inst *f, const void *a, size_t n, size_t want, const char *fn) {
+  int st = fmu_check(f, FMU_INIT | FMU_EVENT | FMU_CONT | FMU_TERMINATED, fn);
+  if (st || (st = check_array(f, a, n, want, fn))) return st;
+  if (f->state == FMU_INIT && (f->params_dirty || f->inputs_dirty)) return init_state(f);
+  return FMU_OK;
+}
+
+int fmu_get_states(fmu_inst *f, double *x, size_t n) {
+  int st = prepare_get(f, x, n, (size_t)f->n, "GetContinuousStates");
+  if (st) return st;
+  memcpy(x, f->y, n * sizeof *x);
+  return FMU_OK;
+}
+
+int fmu_get_derivatives(fmu_inst *f, double *dx, size_t n) {
+  int st = prepare_get(f, dx, n, (size_t)f->n, "GetContinuousStateDerivatives");
+  if (st) return st;
+  if (pneu_model_derivatives(f->m, f->t, f->y, dx) != PNEU_OK)
+    return fmu_error(f, "GetContinuousStateDerivatives: not finite at t = %.9g s", f->t);
+  return FMU_OK;
+}
+
+int fmu_get_indicators(fmu_inst *f, double *g, size_t n) {
+  int st = prepare_get(f, g, n, (size_t)f->ng, "GetEventIndicators");
+  if (st) return st;
+  pneu_model_indicators(f->m, f->t, f->y, g);
+  return FMU_OK;
+}
+
+int fmu_get_nominals(fmu_inst *f, double *x, size_t n) {
+  int st = fmu_check(f, FMU_INSTANTIATED | FMU_INIT | FMU_EVENT | FMU_CONT | FMU_TERMINATED,
+                     "GetNominalsOfContinuousStates");
+  if (st || (st = check_array(f, x, n, (size_t)f->n, "GetNominalsOfContinuousStates"))) return st;
+  for (size_t i = 0; i < n; ++i) x[i] = pneu_model_state_nominal(f->m, (int)i);
+  return FMU_OK;
+}
+
+int fmu_do_step(fmu_inst *f, double t, double h) {
+  int st = fmu_check(f, FMU_STEP, "DoStep");
+  if (st) return st;
+  if (!isfinite(t) || !isfinite(h) || h <= 0)
+    return fmu_error(f, "DoStep: communication point %g and step %g: the step must be > 0", t, h);
+  if (fabs(t - f->t) > 1e-9 * fmax(1.0, fabs(t)))
+    return fmu_error(f, "DoStep: communication point %.12g s is not the FMU's time %.12g s", t,
+                     f->t);
+  pneu_error err;
+  if (f->params_dirty || f->inputs_dirty) { /* inputs or tunable parameters changed */
+    if ((st = apply_params(f))) return st;
+    int changed = 0;
+    (void)pneu_model_event_update(f->m, f->t, f->y, NULL, &changed, NULL, 0);
+    f->inputs_dirty = 0;
+    if (pneu_model_cvode_restart(f->cs, f->t, f->y, &err) != PNEU_OK) {
+      f->state = FMU_ERROR;
+      return fmu_error(f, "DoStep: %s", err.message);
+    }
+  }
+  int nev = 0;
+  if (pneu_model_cvode_advance(f->cs, f->t + h, f->y, &nev, &err) != PNEU_OK) {
+    f->state = FMU_ERROR;
+    return fmu_error(f, "DoStep: %s", err.message);
+  }
+  f->events += nev;
+  if (nev) fmu_logf(f, "logEvents", "DoStep to t = %.9g s: %d event(s)", t + h, nev);
+  f->t = t + h;
+  return FMU_OK;
+}
