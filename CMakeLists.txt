@@ -125,7 +125,8 @@ target_link_options(pneudrive_fmu PRIVATE
   -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/src/fmu/fmu.map -Wl,--as-needed)
 target_link_libraries(pneudrive_cli PRIVATE PkgConfig::LIBZIP)
 target_compile_definitions(pneudrive_cli PRIVATE
-  PNEU_FMU_INSTALL_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/pneudrive")
+  PNEU_FMU_INSTALL_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/pneudrive"
+  PNEU_FMU_FROM_BIN="../${CMAKE_INSTALL_LIBDIR}/pneudrive")
 add_dependencies(pneudrive_cli pneudrive_fmu)
 install(TARGETS pneudrive_fmu LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/pneudrive)
 

@@ -29,6 +29,9 @@
 #ifndef PNEU_FMU_INSTALL_DIR
 #define PNEU_FMU_INSTALL_DIR "/usr/local/lib/pneudrive"
 #endif
+#ifndef PNEU_FMU_FROM_BIN
+#define PNEU_FMU_FROM_BIN "../lib/pneudrive"
+#endif
 #define FMU_MODULE "pneudrive_fmu.so"
 
 static const char fmu_help[] =
@@ -464,7 +467,8 @@ static int read_file(const char *path, buf *b) {
   return bad ? -1 : 0;
 }
 
-/* The FMU module: beside this program (the build tree), then the install directory. */
+/* The FMU module: beside this program (the build tree), then where it is installed relative to
+ * the program (a relocated install), then the configured install directory. */
 static int find_module(char *path, size_t size) {
   char exe[4096];
   const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
@@ -474,7 +478,7 @@ static int find_module(char *path, size_t size) {
     if (slash) *slash = '\0';
     int k = snprintf(path, size, "%s/%s", exe, FMU_MODULE);
     if (k > 0 && (size_t)k < size && access(path, R_OK) == 0) return 0;
-    k = snprintf(path, size, "%s/../lib/pneudrive/%s", exe, FMU_MODULE);
+    k = snprintf(path, size, "%s/%s/%s", exe, PNEU_FMU_FROM_BIN, FMU_MODULE); /* installed */
     if (k > 0 && (size_t)k < size && access(path, R_OK) == 0) return 0;
   }
   snprintf(path, size, "%s/%s", PNEU_FMU_INSTALL_DIR, FMU_MODULE);

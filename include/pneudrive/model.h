@@ -103,7 +103,11 @@ PNEU_API void pneu_model_indicators(const pneu_model *m, double t, const double 
 PNEU_API int pneu_model_event_update(pneu_model *m, double t, double *y, const double *g_before,
                                      int *y_changed, pneu_event *events, int max);
 
-/** One trace row (PNEU_COL_COUNT values, pneu_column_name) at (t, y) in the current modes. */
+/** The trace columns of the model (the standard ones, then the netlist's extra chambers): up to
+ * max into out; returns their number, the length of a row of pneu_model_outputs. */
+PNEU_API int pneu_model_columns(const pneu_model *m, pneu_column_info *out, int max);
+
+/** One trace row (pneu_model_columns values) at (t, y) in the current modes. */
 PNEU_API void pneu_model_outputs(const pneu_model *m, double t, const double *y, double *row);
 
 /** Set an input (commands: 0 or 1). Takes effect in the derivatives at once (the force) or at

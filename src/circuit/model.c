@@ -22,7 +22,23 @@
 
 #include "circuit/circuit.h"
 
-#define MAX_VARS 512
+#define MAX_VARS 1024
+
+/* Value references: fixed bases per kind, so that a variable keeps its reference across the
+ * parameter sets of one layout (time 0). */
+enum {
+  VR_INPUT = 1,           /* + pneu_model_input */
+  VR_EXTERNAL = 9,
+  VR_BRAKE_ENGAGED = 10,
+  VR_STOPPED = 11,
+  VR_OUTPUT = 100,        /* + trace column (< PNEU_COL_MAX) */
+  VR_STATE = 1000,        /* + state index */
+  VR_DERIVATIVE = 2000,   /* + state index */
+  VR_INDICATOR = 3000,    /* + indicator index */
+  VR_PARAM = 10000        /* + index in the parameter table */
+};
+_Static_assert(VR_OUTPUT + PNEU_COL_MAX <= VR_STATE && PNEU_MAX_STATES <= 1000 &&
+                   PNEU_MAX_ROOTS <= 1000, "value reference ranges overlap");
 
 struct pneu_model {
   pneu_circuit c;
@@ -33,6 +49,9 @@ struct pneu_model {
   char ind_name[PNEU_MAX_ROOTS][64];
   char der_name[PNEU_MAX_STATES][PNEU_NETLIST_NAME + 8];
   char ind_var[PNEU_MAX_ROOTS][32];
+  char state_desc[PNEU_MAX_STATES][80];
+  int ncols;
+  pneu_column_info cols[PNEU_COL_MAX]; /* the trace columns: the outputs */
   int nvars;
   pneu_model_var var[MAX_VARS];
 };
@@ -123,6 +142,42 @@ static void name_indicators(pneu_model *m) {
     if (c->root_edge[k] >= 0)
       snprintf(m->ind_name[c->root_edge[k]], sizeof m->ind_name[0], "%s: check valve",
                c->net.edge[k].name);
+  static const char *prop_names[4] = {"proportional Р2: end of the ramp",
+                                      "proportional Р2: dead band +", "proportional Р2: dead band -",
+                                      "proportional Р2: control strategy"};
+  if (c->root_prop >= 0)
+    for (int i = 0; i < 4 && c->root_prop + i < c->nroots; ++i)
+      snprintf(m->ind_name[c->root_prop + i], sizeof m->ind_name[0], "%s", prop_names[i]);
+}
+
+/* What each state is, for its description. */
+static void describe_states(pneu_model *m) {
+  const pneu_circuit *c = &m->c;
+  const pneu_layout *L = &c->L;
+  for (int i = 0; i < c->L.n; ++i)
+    snprintf(m->state_desc[i], sizeof m->state_desc[i], "continuous state %s [%s]",
+             c->state_name[i], c->state_unit[i]);
+  snprintf(m->state_desc[L->x], sizeof m->state_desc[0], "carriage position x (eq. 1)");
+  snprintf(m->state_desc[L->v], sizeof m->state_desc[0], "carriage speed v (eq. 1)");
+  for (int i = 0; i < c->net.nnodes; ++i) {
+    const pneu_node *nd = &c->net.node[i];
+    if (nd->kind != PNEU_NODE_CHAMBER) continue;
+    snprintf(m->state_desc[nd->ch.ip], sizeof m->state_desc[0],
+             "pressure of chamber %s, absolute (eqs. 10-16)", nd->name);
+    if (nd->iT >= 0)
+      snprintf(m->state_desc[nd->iT], sizeof m->state_desc[0],
+               "temperature of chamber %s (energy balance)", nd->name);
+  }
+  for (int i = 0; i < c->nspools; ++i) {
+    snprintf(m->state_desc[L->xs[i]], sizeof m->state_desc[0], "%s position (eqs. 17-20)",
+             c->spool_def[i].who);
+    snprintf(m->state_desc[L->vs[i]], sizeof m->state_desc[0], "%s speed (eqs. 17-20)",
+             c->spool_def[i].who);
+  }
+  if (L->xt >= 0) {
+    snprintf(m->state_desc[L->xt], sizeof m->state_desc[0], "brake piston position x_т (eq. 3)");
+    snprintf(m->state_desc[L->vt], sizeof m->state_desc[0], "brake piston speed (eq. 3)");
+  }
 }
 
 /* Parameters that may change during a run: they enter no derived constant that a state
@@ -167,7 +222,7 @@ static void build_vars(pneu_model *m) {
   add_var(m, 0, "time", "s", "simulation time", PNEU_VAR_FLOAT64, PNEU_CAUS_INDEPENDENT,
           PNEU_VARY_CONTINUOUS, PNEU_VARK_TIME, 0);
   pneu_model_var *v;
-  if ((v = add_var(m, 1, inputs[0].name, inputs[0].unit, inputs[0].desc, PNEU_VAR_FLOAT64,
+  if ((v = add_var(m, VR_INPUT, inputs[0].name, inputs[0].unit, inputs[0].desc, PNEU_VAR_FLOAT64,
                    PNEU_CAUS_INPUT, PNEU_VARY_CONTINUOUS, PNEU_VARK_INPUT, 0))) {
     v->start = m->p.carriage.F_ext;
     v->has_start = 1;
@@ -176,32 +231,32 @@ static void build_vars(pneu_model *m) {
   pneu_plc_start(&start, m->p.control.level);
   for (int i = 1; i < PNEU_INPUT_COUNT; ++i)
     if ((m->used & (1u << i)) &&
-        (v = add_var(m, 1u + (unsigned)i, inputs[i].name, "", inputs[i].desc, PNEU_VAR_BOOLEAN,
+        (v = add_var(m, VR_INPUT + (unsigned)i, inputs[i].name, "", inputs[i].desc, PNEU_VAR_BOOLEAN,
                      PNEU_CAUS_INPUT, PNEU_VARY_DISCRETE, PNEU_VARK_INPUT, i))) {
       v->start = *plc_field(&start, inputs[i].plc);
       v->has_start = 1;
     }
-  if ((v = add_var(m, 9, "external_commands", "",
+  if ((v = add_var(m, VR_EXTERNAL, "external_commands", "",
                    "valve commands from the cmd_* inputs (true) or from the PLC (false)",
                    PNEU_VAR_BOOLEAN, PNEU_CAUS_PARAMETER, PNEU_VARY_FIXED, PNEU_VARK_EXTERNAL,
                    0))) {
     v->start = 0;
     v->has_start = 1;
   }
-  for (int col = 1; col < PNEU_COL_COUNT; ++col) {
+  for (int col = 1; col < m->ncols; ++col) {
     const int discrete = col == PNEU_COL_STAGE || col == PNEU_COL_MODE;
-    add_var(m, 100u + (unsigned)col, pneu_column_name(col), pneu_column_unit(col),
-            pneu_column_desc(col), discrete ? PNEU_VAR_INT32 : PNEU_VAR_FLOAT64,
-            PNEU_CAUS_OUTPUT, discrete ? PNEU_VARY_DISCRETE : PNEU_VARY_CONTINUOUS,
-            PNEU_VARK_OUTPUT, col);
+    add_var(m, VR_OUTPUT + (unsigned)col, m->cols[col].name, m->cols[col].unit,
+            m->cols[col].desc, discrete ? PNEU_VAR_INT32 : PNEU_VAR_FLOAT64, PNEU_CAUS_OUTPUT,
+            discrete ? PNEU_VARY_DISCRETE : PNEU_VARY_CONTINUOUS, PNEU_VARK_OUTPUT, col);
   }
-  add_var(m, 150, "brake_engaged", "", "the brake is engaged (α = 1, eq. 1)", PNEU_VAR_BOOLEAN,
-          PNEU_CAUS_OUTPUT, PNEU_VARY_DISCRETE, PNEU_VARK_BRAKE_ENGAGED, 0);
-  add_var(m, 151, "stopped", "", "the carriage is at rest with the brake engaged (end of cycle)",
-          PNEU_VAR_BOOLEAN, PNEU_CAUS_OUTPUT, PNEU_VARY_DISCRETE, PNEU_VARK_STOPPED, 0);
+  add_var(m, VR_BRAKE_ENGAGED, "brake_engaged", "", "the brake is engaged (α = 1, eq. 1)",
+          PNEU_VAR_BOOLEAN, PNEU_CAUS_OUTPUT, PNEU_VARY_DISCRETE, PNEU_VARK_BRAKE_ENGAGED, 0);
+  add_var(m, VR_STOPPED, "stopped", "",
+          "the carriage is at rest with the brake engaged (end of cycle)", PNEU_VAR_BOOLEAN,
+          PNEU_CAUS_OUTPUT, PNEU_VARY_DISCRETE, PNEU_VARK_STOPPED, 0);
   const int first_state = m->nvars;
   for (int i = 0; i < c->L.n; ++i)
-    add_var(m, 200u + (unsigned)i, c->state_name[i], c->state_unit[i], "continuous state",
+    add_var(m, VR_STATE + (unsigned)i, c->state_name[i], c->state_unit[i], m->state_desc[i],
             PNEU_VAR_FLOAT64, PNEU_CAUS_LOCAL, PNEU_VARY_CONTINUOUS, PNEU_VARK_STATE, i);
   for (int i = 0; i < c->L.n; ++i) {
     snprintf(m->der_name[i], sizeof m->der_name[i], "der(%s)", c->state_name[i]);
@@ -211,14 +266,14 @@ static void build_vars(pneu_model *m) {
                      : strcmp(u, "Pa") == 0  ? "Pa/s"
                      : strcmp(u, "K") == 0   ? "K/s"
                                              : "";
-    if ((v = add_var(m, 300u + (unsigned)i, m->der_name[i], du, "derivative of the state",
+    if ((v = add_var(m, VR_DERIVATIVE + (unsigned)i, m->der_name[i], du, "derivative of the state",
                      PNEU_VAR_FLOAT64, PNEU_CAUS_LOCAL, PNEU_VARY_CONTINUOUS,
                      PNEU_VARK_DERIVATIVE, i)))
       v->derivative_of = first_state + i;
   }
   for (int i = 0; i < c->nroots; ++i) {
     snprintf(m->ind_var[i], sizeof m->ind_var[i], "event_indicator[%d]", i);
-    add_var(m, 400u + (unsigned)i, m->ind_var[i], "", m->ind_name[i], PNEU_VAR_FLOAT64,
+    add_var(m, VR_INDICATOR + (unsigned)i, m->ind_var[i], "", m->ind_name[i], PNEU_VAR_FLOAT64,
             PNEU_CAUS_LOCAL, PNEU_VARY_CONTINUOUS, PNEU_VARK_INDICATOR, i);
   }
   size_t count;
@@ -228,7 +283,7 @@ static void build_vars(pneu_model *m) {
     if (!exposed(in)) continue;
     const int is_enum = in->kind == PNEU_PARAM_ENUM;
     /* an enum chooses the structure (states, indicators): fixed for this FMU */
-    v = add_var(m, 1000u + (unsigned)i, in->key, is_enum ? "" : in->unit, in->desc,
+    v = add_var(m, VR_PARAM + (unsigned)i, in->key, is_enum ? "" : in->unit, in->desc,
                 is_enum ? PNEU_VAR_INT32 : PNEU_VAR_FLOAT64,
                 is_enum ? PNEU_CAUS_LOCAL : PNEU_CAUS_PARAMETER,
                 is_enum ? PNEU_VARY_CONSTANT : tunable(in->key) ? PNEU_VARY_TUNABLE : PNEU_VARY_FIXED,
@@ -254,7 +309,9 @@ pneu_status pneu_model_create(pneu_model **out, const pneu_params *p, pneu_error
   pneu_plc_start(&start, p->control.level);
   for (int i = 1; i < PNEU_INPUT_COUNT; ++i) m->in[i] = *plc_field(&start, inputs[i].plc);
   m->used = used_commands(&m->c);
+  m->ncols = pneu_circuit_columns(&m->c, m->cols, PNEU_COL_MAX);
   name_indicators(m);
+  describe_states(m);
   build_vars(m);
   *out = m;
   return PNEU_OK;
@@ -342,6 +399,12 @@ int pneu_model_event_update(pneu_model *m, double t, double *y, const double *g_
   return n;
 }
 
+int pneu_model_columns(const pneu_model *m, pneu_column_info *out, int max) {
+  int n = 0;
+  for (; n < m->ncols && n < max; ++n) out[n] = m->cols[n];
+  return n;
+}
+
 void pneu_model_outputs(const pneu_model *m, double t, const double *y, double *row) {
   pneu_circuit_output(&m->c, t, y, row);
 }
@@ -385,7 +448,7 @@ int pneu_model_var_index(const pneu_model *m, const pneu_model_var *v) {
 
 double pneu_model_var_value(const pneu_model *m, const pneu_model_var *v, double t,
                             const double *y) {
-  double buf[PNEU_COL_COUNT + PNEU_MAX_ROOTS + PNEU_MAX_STATES];
+  double buf[PNEU_COL_MAX + PNEU_MAX_ROOTS + PNEU_MAX_STATES];
   switch (v->kind) {
     case PNEU_VARK_TIME: return t;
     case PNEU_VARK_PARAM: {

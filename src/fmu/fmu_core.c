@@ -84,7 +84,7 @@ static int file_token(const char *path, char *token, size_t size) {
 static int alloc_arrays(fmu_inst *f) {
   f->n = pneu_model_state_count(f->m);
   f->ng = pneu_model_indicator_count(f->m);
-  const size_t big = (size_t)(f->n + f->ng + PNEU_COL_COUNT) + 1;
+  const size_t big = (size_t)(f->n + f->ng + PNEU_COL_MAX) + 1;
   free(f->y);
   free(f->g_prev);
   free(f->scratch);

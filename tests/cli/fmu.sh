@@ -35,7 +35,7 @@ if command -v nm >/dev/null 2>&1; then
   nm -D --defined-only "$T/x/binaries/x86_64-linux/paper.so" | awk 'NF >= 3 { print $3 }' > "$T/syms"
   n=$(wc -l < "$T/syms")
   if grep -qv '^fmi[23]' "$T/syms"; then fail "exports beyond fmi3*/fmi2*: $(grep -v '^fmi[23]' "$T/syms" | head -5)"
-  elif grep -q '^fmi3DoStep$' "$T/syms" && grep -q '^fmi3InstantiateModelExchange$' "$T/syms"; then ok "the binary exports the $n FMI functions only"
+  elif grep -q '^fmi3DoStep$' "$T/syms" && grep -q '^fmi3InstantiateModelExchange$' "$T/syms" && grep -q '^fmi2Instantiate$' "$T/syms"; then ok "the binary exports the $n FMI functions only"
   else fail "fmi3 functions missing"; fi
 fi
 

@@ -29,6 +29,8 @@ pc=$(find "$P/usr" -name pneudrive.pc | head -1)
 [ -n "$pc" ] && ok "installed ${pc#$P/usr/}" || { fail "no pneudrive.pc"; exit 1; }
 
 v=$("$P/usr/bin/pneudrive" --version) && ok "installed program: $v" || fail "installed program does not run"
+"$P/usr/bin/pneudrive" fmu "$SRC/examples/paper.json" -o "$P/paper.fmu" -q 2>"$P/err" && [ -s "$P/paper.fmu" ] &&
+  ok "installed program finds the installed FMU binary" || fail "installed fmu: $(cat "$P/err")"
 if command -v man >/dev/null 2>&1; then
   MANWIDTH=80 man -l "$P/usr/share/man/man1/pneudrive.1" 2>/dev/null | grep -q 'EXIT STATUS' &&
     ok "man page renders" || fail "man page does not render"

@@ -532,11 +532,112 @@ static void test_misuse(void **state) {
   assert_string_equal(A.GetVersion(), "3.0");
 }
 
+/* External commands: with external_commands the PLC issues nothing; braking commanded by the
+ * inputs at 0.2 s (supply and drain closed, brake on) stops the carriage short of where the
+ * PLC stops it, and the stage follows the commands. */
+static void test_external_commands(void **state) {
+  (void)state;
+  logbook lb = {0};
+  fmi3Instance c = cs_new(&lb, "external");
+  const unsigned ext = imp_vr(&fmu, "external_commands"), sup = imp_vr(&fmu, "cmd_supply"),
+                 drn = imp_vr(&fmu, "cmd_drain"), dfs = imp_vr(&fmu, "cmd_drain_fast"),
+                 brk = imp_vr(&fmu, "cmd_brake"), stopped = imp_vr(&fmu, "stopped");
+  const fmi3Boolean on = fmi3True;
+  OK(A.SetBoolean(c, &ext, 1, &on, 1));
+  cs_init(c);
+  const double h = 1e-3;
+  cs_run r;
+  cs_reset(&r);
+  int k = 0;
+  for (; k < 200; ++k) cs_step(c, k * h, h, &r, 0);
+  assert_true(isnan(r.t_stage[2])); /* no B: the PLC is out */
+  const double x_cmd = r.x_end;
+  const unsigned vrs[] = {sup, drn, dfs, brk};
+  const fmi3Boolean vals[] = {fmi3False, fmi3False, fmi3False, fmi3True};
+  OK(A.SetBoolean(c, vrs, 4, vals, 4));
+  fmi3Boolean at_rest = fmi3False;
+  for (; k < 600 && !at_rest; ++k) {
+    cs_step(c, k * h, h, &r, 0);
+    OK(A.GetBoolean(c, &stopped, 1, &at_rest, 1));
+  }
+  print_message("external commands: brake at 0.2 s (x = %.4f m), at rest at %.3f s, x = %.4f m "
+                "(the PLC's cycle: %.4f m)\n", x_cmd, k * h, r.x_end, ref.x_stop);
+  assert_true(at_rest);
+  assert_close(r.t_stage[4], 0.201, 1e-9); /* the step after the commands sees D */
+  assert_lt(x_cmd, r.x_end);
+  assert_lt(r.x_end, ref.x_stop - 0.05);
+  A.FreeInstance(c);
+  assert_int_equal(lb.errors, 0);
+}
+
+/* The circuit level (jet sensor, four spools, pilot): Co-Simulation at 1 ms against its
+ * pneu_sim_run, same tolerances. */
+static void test_cs_circuit(void **state) {
+  (void)state;
+  imp_fmu *cf = calloc(1, sizeof *cf);
+  assert_non_null(cf);
+  imp_open(cf, "paper_circuit.json", "--interface cs");
+  assert_false(cf->has_me);
+  void *so = dlopen(cf->so, RTLD_NOW | RTLD_LOCAL);
+  assert_non_null(so);
+  fmi3InstantiateCoSimulationTYPE *inst;
+  fmi3DoStepTYPE *step;
+  fmi3GetFloat64TYPE *get;
+  fmi3EnterInitializationModeTYPE *enter;
+  fmi3ExitInitializationModeTYPE *leave;
+  fmi3FreeInstanceTYPE *release;
+  *(void **)(&inst) = dlsym(so, "fmi3InstantiateCoSimulation");
+  *(void **)(&step) = dlsym(so, "fmi3DoStep");
+  *(void **)(&get) = dlsym(so, "fmi3GetFloat64");
+  *(void **)(&enter) = dlsym(so, "fmi3EnterInitializationMode");
+  *(void **)(&leave) = dlsym(so, "fmi3ExitInitializationMode");
+  *(void **)(&release) = dlsym(so, "fmi3FreeInstance");
+  assert_true(inst && step && get && enter && leave && release);
+  pneu_params p;
+  pneu_trace tr;
+  pneu_result rr;
+  load_example(&p, "paper_circuit.json");
+  run_cycle(&p, &tr, &rr);
+  logbook lb = {0};
+  fmi3Instance c = inst("circuit", cf->token, cf->resources, fmi3False, fmi3False, fmi3False,
+                        fmi3False, NULL, 0, &lb, logger, NULL);
+  assert_non_null(c);
+  OK(enter(c, fmi3False, 0, 0, fmi3False, 0));
+  OK(leave(c));
+  const unsigned vr[] = {imp_vr(cf, "x_m"), imp_vr(cf, "p1_Pa"), imp_vr(cf, "p2_Pa")};
+  const double h = 1e-3;
+  double dx = 0, dp = 0, v[3];
+  const int n = (int)floor(rr.t_end / h + 1e-9);
+  for (int k = 0; k < n; ++k) {
+    fmi3Boolean ev, term, early;
+    fmi3Float64 last;
+    OK(step(c, k * h, h, fmi3True, &ev, &term, &early, &last));
+    OK(get(c, vr, 3, v, 3));
+    const double t = (k + 1) * h;
+    dx = fmax(dx, fabs(v[0] - pneu_trace_value_at(&tr, PNEU_COL_X, t)));
+    const double p1 = pneu_trace_value_at(&tr, PNEU_COL_P1, t),
+                 p2 = pneu_trace_value_at(&tr, PNEU_COL_P2, t);
+    dp = fmax(dp, fmax(fabs(v[1] - p1) / p1, fabs(v[2] - p2) / p2));
+  }
+  print_message("circuit level, CS 1 ms: %d steps, max |x - x_ref| = %.3g m, max |p - "
+                "p_ref|/p_ref = %.3g, x_end = %.6f m, pneu_sim_run %.6f m\n",
+                n, dx, dp, v[0], rr.x_stop);
+  assert_true(dx <= 1e-4);
+  assert_true(dp <= 0.01);
+  release(c);
+  assert_int_equal(lb.errors, 0);
+  dlclose(so);
+  pneu_trace_free(&tr);
+  imp_cleanup(cf);
+  free(cf);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_me_fixed_step), cmocka_unit_test(test_me_cvode),
       cmocka_unit_test(test_cs), cmocka_unit_test(test_two_instances),
-      cmocka_unit_test(test_misuse),
+      cmocka_unit_test(test_misuse), cmocka_unit_test(test_external_commands),
+      cmocka_unit_test(test_cs_circuit),
   };
   return cmocka_run_group_tests(tests, setup, teardown);
 }
