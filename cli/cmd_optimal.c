@@ -11,7 +11,7 @@
 
 static const char optimal_help[] =
     "usage: pneudrive optimal CONFIG [--target X] [--accuracy DL] [--switches N] [--json]\n"
-    "                         [-o OPT.json] [--set KEY=VALUE]... [-q]\n"
+    "                         [-o OPT.json] [--plot FILE] [--set KEY=VALUE]... [-q]\n"
     "\n"
     "The minimum-time bang-bang command AFE of Fig. 1 for the drive of CONFIG with the\n"
     "proportional R2 (control.strategy afe, examples/afe.json): u = +1 from A, the switch F to\n"
@@ -28,6 +28,10 @@ static const char optimal_help[] =
     "                  with NLopt COBYLA on the full model (is one switch optimal?)\n"
     "  --json          print the comparison as JSON\n"
     "  -o FILE         write the comparison as JSON (atomically)\n"
+    "  --plot FILE     Fig. 1 from the simulation: the phase plane (speed against position)\n"
+    "                  of both trajectories with A, B, C, D, E and F marked, and their\n"
+    "                  position, speed and chamber pressures over time (.png, .svg, .pdf)\n"
+    "  --plot-size WxH plot size in pixels (PNG, SVG) or points (PDF)\n"
     "  --set KEY=VALUE override a parameter of CONFIG first (repeatable)\n"
     "  -q, --quiet     no table\n";
 
@@ -132,11 +136,58 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
   return PNEU_OK;
 }
 
+/* Fig. 1: the traces of the trapezoid (trajectory 1), the one-switch AFE (2) and, with more
+ * switches, that command, in one phase-plane figure. */
+static int plot_fig1(const pneu_optimal_result *r, const char *config, const char *path,
+                     const char *size, int quiet) {
+  pneu_plot_options opt;
+  if (cli_plot_check(path, size, &opt)) return CLI_FAIL;
+  const pneu_optimal_cycle *cy[3] = {&r->abcde, &r->afe, &r->multi};
+  const int n = r->switches > 1 ? 3 : 2;
+  pneu_trace tr[3];
+  pneu_plot_trajectory tj[3];
+  char label[3][160], title[512];
+  int rc = CLI_OK;
+  for (int k = 0; k < n; ++k) pneu_trace_init(&tr[k]);
+  for (int k = 0; k < n && rc == CLI_OK; ++k) {
+    pneu_sim *sim = NULL;
+    pneu_result res;
+    pneu_error err;
+    if (pneu_sim_create(&sim, &cy[k]->params, &err) || pneu_sim_run(sim, &tr[k], &res, &err)) {
+      cli_error("optimal: --plot: %s", err.message);
+      rc = CLI_FAIL;
+    }
+    pneu_sim_destroy(sim);
+    if (k == 0)
+      snprintf(label[k], sizeof label[k], "1 ABCDE, tuned trapezoid: %.3f s", cy[k]->t_stop);
+    else if (k == 1)
+      snprintf(label[k], sizeof label[k], "2 AFE, one switch F: %.3f s", cy[k]->t_stop);
+    else
+      snprintf(label[k], sizeof label[k], "3 %d switches + brake time: %.3f s", r->switches,
+               cy[k]->t_stop);
+    tj[k] = (pneu_plot_trajectory){&tr[k], label[k]};
+  }
+  if (rc == CLI_OK) {
+    snprintf(title, sizeof title, "%s: Fig. 1, trajectories to X = %.1f mm (±%.2f mm)", config,
+             1e3 * r->target, 1e3 * r->accuracy);
+    opt.title = title;
+    pneu_error err;
+    if (pneu_plot_phase(tj, n, r->target, r->accuracy, path, &opt, &err)) {
+      cli_error("%s", err.message);
+      rc = CLI_FAIL;
+    } else if (!quiet) {
+      cli_out_note("  wrote %s (plot)", path);
+    }
+  }
+  for (int k = 0; k < n; ++k) pneu_trace_free(&tr[k]);
+  return rc;
+}
+
 int cli_optimal(int argc, char **argv) {
   opt_opts o = {.o = pneu_optimal_default_options()};
   cli_args a = {.cmd = "optimal",
                 .help = optimal_help,
-                .accept = CLI_ARG_QUIET | CLI_ARG_OUTPUT | CLI_ARG_SET,
+                .accept = CLI_ARG_QUIET | CLI_ARG_OUTPUT | CLI_ARG_SET | CLI_ARG_PLOT,
                 .own = optimal_opt,
                 .user = &o};
   int rc = cli_parse_args(&a, argc, argv);
@@ -145,7 +196,9 @@ int cli_optimal(int argc, char **argv) {
     cli_error("optimal: need CONFIG (try pneudrive optimal --help)");
     return CLI_USAGE;
   }
-  if ((rc = cli_check_outputs("optimal", &a.config, 1, &a.output, 1))) return rc;
+  const char *outs[2] = {a.output, a.plot};
+  if ((rc = cli_check_plot(&a)) || (rc = cli_check_outputs("optimal", &a.config, 1, outs, 2)))
+    return rc;
   pneu_params p;
   rc = cli_load(&p, a.config, a.sets, a.nsets);
   if (rc) return rc;
@@ -201,12 +254,13 @@ int cli_optimal(int argc, char **argv) {
     }
   }
   rc = CLI_OK;
-  if (a.output) {
-    cli_out_begin();
-    if (pneu_file_write_atomic(a.output, write_json, &jc, &err)) {
+  if (a.output || a.plot) {
+    cli_out_begin(); /* both outputs or none */
+    if (a.output && pneu_file_write_atomic(a.output, write_json, &jc, &err)) {
       cli_error("%s", err.message);
       rc = CLI_FAIL;
     }
+    if (rc == CLI_OK && a.plot) rc = plot_fig1(r, a.config, a.plot, a.plot_size, a.quiet);
     rc = cli_out_end(rc);
   }
   free(r);

@@ -22,6 +22,13 @@ static const char plot_help[] =
     "  --plot-size WxH    size in pixels (PNG, SVG) or points (PDF)\n"
     "  --title TEXT       figure title (default: the CSV's name)\n"
     "  --report           also print the five-stage report of the trace\n"
+    "  --phase            draw the article's Fig. 1 instead: the phase plane (speed against\n"
+    "                     position) with the commands marked (A, B, C, D, E; F for a\n"
+    "                     bang-bang switch: chamber 2 fed from the supply after it) and the\n"
+    "                     position, speed and chamber pressures over time\n"
+    "  --with OTHER.csv   --phase: one more trace in the same figure (up to 3)\n"
+    "  --target X         --phase: the target position, drawn as a line (e.g. \"363 mm\")\n"
+    "  --accuracy DL      --phase: and its band +-DL (e.g. \"0.5 mm\")\n"
     "  -q, --quiet        no \"wrote ...\" line\n"
     "  -h, --help         this help\n"
     "\n"
@@ -29,7 +36,9 @@ static const char plot_help[] =
     "\n"
     "example:\n"
     "  pneudrive run examples/paper.json -o out/paper.csv\n"
-    "  pneudrive plot out/paper.csv --plot out/paper.pdf\n";
+    "  pneudrive plot out/paper.csv --plot out/paper.pdf\n"
+    "  pneudrive run examples/afe.json -o out/afe.csv\n"
+    "  pneudrive plot out/paper.csv --with out/afe.csv --phase --target 363mm --plot fig1.png\n";
 
 int cli_plot_write(const pneu_trace *tr, const pneu_report *rep, const char *path,
                    const char *size, const char *title, int quiet) {
@@ -87,23 +96,117 @@ void cli_print_report(const pneu_report *rep, const pneu_result *res) {
   printf("\n");
 }
 
-/* plot's own option (a cli_own_fn): --title TEXT into c->user. */
+typedef struct plot_opts {
+  const char *title, *target, *accuracy;
+  const char *with[PNEU_PLOT_MAX_TRAJECTORIES - 1];
+  int nwith, phase;
+} plot_opts;
+
+/* plot's own options (a cli_own_fn): --title TEXT, --phase, --with CSV, --target, --accuracy. */
 static int plot_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
-  return cli_str_opt(argc, argv, i, "--title", c->user, missing) ? CLI_OK : CLI_NEXT;
+  plot_opts *o = c->user;
+  const char *v;
+  if (strcmp(argv[*i], "--phase") == 0) {
+    o->phase = 1;
+    return CLI_OK;
+  }
+  if (cli_str_opt(argc, argv, i, "--with", &v, missing)) {
+    if (*missing) return CLI_OK;
+    if (o->nwith >= PNEU_PLOT_MAX_TRAJECTORIES - 1) {
+      cli_error("plot: --with %s: at most %d more traces", v, PNEU_PLOT_MAX_TRAJECTORIES - 1);
+      return CLI_USAGE;
+    }
+    o->with[o->nwith++] = v;
+    return CLI_OK;
+  }
+  if (cli_str_opt(argc, argv, i, "--title", &o->title, missing) ||
+      cli_str_opt(argc, argv, i, "--target", &o->target, missing) ||
+      cli_str_opt(argc, argv, i, "--accuracy", &o->accuracy, missing))
+    return CLI_OK;
+  return CLI_NEXT;
+}
+
+static int length_arg(const char *name, const char *v, double *out) {
+  pneu_error err;
+  if (!v) return CLI_OK;
+  if (pneu_units_convert(v, "m", 0, 101325.0, out, &err) || !(*out >= 0) || !isfinite(*out)) {
+    cli_error("plot: %s \"%s\" is not a length >= 0 (e.g. \"363 mm\")", name, v);
+    return CLI_USAGE;
+  }
+  return CLI_OK;
+}
+
+/* --phase: Fig. 1 of the CSV and the --with traces. */
+static int plot_phase(const char *csv, const plot_opts *o, const cli_args *a) {
+  double target = NAN, accuracy = NAN;
+  int rc;
+  if ((rc = length_arg("--target", o->target, &target)) ||
+      (rc = length_arg("--accuracy", o->accuracy, &accuracy)))
+    return rc;
+  if (!a->plot) {
+    cli_error("plot: --phase needs --plot FILE");
+    return CLI_USAGE;
+  }
+  const char *ins[PNEU_PLOT_MAX_TRAJECTORIES] = {csv};
+  const int n = 1 + o->nwith;
+  for (int k = 1; k < n; ++k) ins[k] = o->with[k - 1];
+  if ((rc = cli_check_plot(a)) || (rc = cli_check_outputs("plot", ins, n, &a->plot, 1)))
+    return rc;
+  pneu_plot_options opt;
+  if (cli_plot_check(a->plot, a->plot_size, &opt)) return CLI_USAGE;
+  opt.title = o->title;
+  pneu_trace tr[PNEU_PLOT_MAX_TRAJECTORIES];
+  pneu_plot_trajectory tj[PNEU_PLOT_MAX_TRAJECTORIES];
+  pneu_error err;
+  rc = CLI_OK;
+  int nread = 0;
+  for (int k = 0; k < n && rc == CLI_OK; ++k, ++nread) {
+    pneu_trace_init(&tr[k]);
+    if (pneu_trace_read_csv(&tr[k], ins[k], &err)) {
+      cli_error("%s", err.message);
+      rc = CLI_FAIL;
+    }
+    tj[k] = (pneu_plot_trajectory){&tr[k], ins[k]};
+  }
+  if (rc == CLI_OK) {
+    cli_out_begin();
+    if (pneu_plot_phase(tj, n, target, accuracy, a->plot, &opt, &err)) {
+      cli_error("%s", err.message);
+      rc = CLI_FAIL;
+    } else if (!a->quiet) {
+      cli_out_note("  wrote %s (plot)", a->plot);
+    }
+    rc = cli_out_end(rc);
+  }
+  for (int k = 0; k < nread; ++k) pneu_trace_free(&tr[k]);
+  return rc;
 }
 
 int cli_plot(int argc, char **argv) {
-  const char *title = NULL;
+  plot_opts po = {0};
   cli_args a = {.cmd = "plot",
                 .help = plot_help,
                 .accept = CLI_ARG_QUIET | CLI_ARG_PLOT | CLI_ARG_REPORT,
                 .own = plot_opt,
-                .user = &title};
+                .user = &po};
+  const char *title = NULL;
   int rc = cli_parse_args(&a, argc, argv);
   if (rc || a.help_shown) return rc;
   const char *csv = a.config, *plot = a.plot;
   if (!csv) {
     cli_error("plot: missing RESULT.csv (try pneudrive plot --help)");
+    return CLI_USAGE;
+  }
+  title = po.title;
+  if (po.phase) {
+    if (a.report) {
+      cli_error("plot: --phase draws Fig. 1; --report is for one trace without it");
+      return CLI_USAGE;
+    }
+    return plot_phase(csv, &po, &a);
+  }
+  if (po.nwith || po.target || po.accuracy) {
+    cli_error("plot: --with, --target and --accuracy need --phase");
     return CLI_USAGE;
   }
   if (!plot && !a.report) {

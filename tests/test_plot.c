@@ -16,8 +16,15 @@
  * least 5 times those of a blank page of the same size (measured: 9-13×; a chart has less ink
  * than the four-panel Fig. 6); a bad directory, 3 axes or a bad accuracy give an error and no
  * file.
+ *
+ * Fig. 1 (pneu_plot_phase) of the paper cycle and the bang-bang cycle of examples/afe.json (the
+ * AFE trace read back from its CSV, so the marks come from the stage column) is a well-formed
+ * PNG of the asked size with at least 5 times a blank page's image data, an SVG; no
+ * trajectories, more than PNEU_PLOT_MAX_TRAJECTORIES or a one-row trace give an error and no
+ * file.
  */
 #define _POSIX_C_SOURCE 200809L
+#include "pneudrive/pneudrive.h"
 #include "test_util.h"
 
 #include <dirent.h>
@@ -501,13 +508,65 @@ static void test_format_of(void **state) {
   assert_int_equal(pneu_plot_format_of("dir.png/file"), PNEU_PLOT_NONE);
 }
 
+static void test_phase(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "afe.json");
+  pneu_trace afe, back;
+  pneu_result r;
+  run_cycle(&p, &afe, &r);
+  char csv[600], fig[600], blank[600], svg[600];
+  path_in_dir(csv, sizeof csv, "afe.csv");
+  path_in_dir(fig, sizeof fig, "fig1.png");
+  path_in_dir(blank, sizeof blank, "fig1-blank.png");
+  path_in_dir(svg, sizeof svg, "fig1.svg");
+  pneu_error err;
+  assert_int_equal(pneu_trace_write_csv(&afe, csv, &err), PNEU_OK);
+  pneu_trace_init(&back);
+  assert_int_equal(pneu_trace_read_csv(&back, csv, &err), PNEU_OK);
+  pneu_plot_trajectory tj[2] = {{&paper_trace, "1 ABCDE"}, {&back, "2 AFE #1"}};
+  pneu_plot_options o;
+  pneu_plot_default_options(&o);
+  o.title = "Fig. 1";
+  if (pneu_plot_phase(tj, 2, 0.363, 5e-4, fig, &o, &err)) {
+    print_error("%s\n", err.message);
+    fail();
+  }
+  o.background_only = 1;
+  assert_int_equal(pneu_plot_phase(tj, 2, 0.363, 5e-4, blank, &o, &err), PNEU_OK);
+  png_info a = png_check(fig), b = png_check(blank);
+  assert_int_equal(a.width, 1600);
+  assert_int_equal(a.height, 1200);
+  print_message("Fig. 1: IDAT %lu bytes, blank page %lu bytes (ratio %.1f)\n", a.idat, b.idat,
+                (double)a.idat / (double)b.idat);
+  assert_true(a.idat > 5 * b.idat);
+  o.background_only = 0;
+  assert_int_equal(pneu_plot_phase(tj, 1, NAN, NAN, svg, &o, &err), PNEU_OK);
+  assert_svg(svg, 20000, "width=\"1600pt\" height=\"1200pt\"");
+  /* failures: no file */
+  char bad[600];
+  path_in_dir(bad, sizeof bad, "bad.png");
+  pneu_plot_trajectory five[5] = {tj[0], tj[0], tj[0], tj[0], tj[0]};
+  assert_int_equal(pneu_plot_phase(tj, 0, NAN, NAN, bad, &o, &err), PNEU_EINVAL);
+  assert_int_equal(pneu_plot_phase(five, 5, NAN, NAN, bad, &o, &err), PNEU_EINVAL);
+  pneu_trace one;
+  pneu_trace_init(&one);
+  one.rows = 1;
+  pneu_plot_trajectory short_tj = {&one, "short"};
+  assert_int_equal(pneu_plot_phase(&short_tj, 1, NAN, NAN, bad, &o, &err), PNEU_EINVAL);
+  assert_int_equal(access(bad, F_OK), -1);
+  assert_int_equal(count_prefix(".fig1"), 0);
+  pneu_trace_free(&afe);
+  pneu_trace_free(&back);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_png_not_blank), cmocka_unit_test(test_png_size_option),
       cmocka_unit_test(test_svg_pdf),       cmocka_unit_test(test_sparse_trace),
       cmocka_unit_test(test_failures),      cmocka_unit_test(test_format_of),
       cmocka_unit_test(test_sweep_1d),      cmocka_unit_test(test_sweep_2d),
-      cmocka_unit_test(test_sweep_failures),
+      cmocka_unit_test(test_sweep_failures), cmocka_unit_test(test_phase),
   };
   return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -124,6 +124,30 @@ PNEU_API void pneu_plot_default_options(pneu_plot_options *opt);
 PNEU_API pneu_status pneu_plot_write(const pneu_trace *tr, const pneu_report *rep, const char *path,
                                      const pneu_plot_options *opt, pneu_error *err);
 
+/** Most trajectories pneu_plot_phase draws. */
+#define PNEU_PLOT_MAX_TRAJECTORIES 4
+
+/** One trajectory of the phase-plane figure. */
+typedef struct pneu_plot_trajectory {
+  const pneu_trace *tr; /**< its trace (rows and events) */
+  const char *label;    /**< legend text, e.g. "AFE (bang-bang)"; NULL: "trajectory N" */
+} pneu_plot_trajectory;
+
+/**
+ * The article's Fig. 1 drawn from simulations: (a) the phase plane, speed v [m/s] against
+ * position x [mm], of n = 1..PNEU_PLOT_MAX_TRAJECTORIES trajectories, each marked at its
+ * commands as its events name them (A the start, B slow down, C closed, D brake, F the
+ * bang-bang switch, F1, F2, ... a profile's switches, E at rest); the target x = target and
+ * its ±accuracy band as dashed lines (NaN, <= 0: none); below, their time histories (b)
+ * position, (c) speed, (d) chamber pressures P1 (solid) and P2 (dashed). Events read back from
+ * a CSV (the stage column) name the stage-2 command B; it is drawn as F when chamber 2 is then
+ * fed from the supply (G2 < 0: counter-pressure braking). Format from the extension of path;
+ * written atomically; not thread-safe (PLplot).
+ */
+PNEU_API pneu_status pneu_plot_phase(const pneu_plot_trajectory *tj, int n, double target,
+                                     double accuracy, const char *path,
+                                     const pneu_plot_options *opt, pneu_error *err);
+
 /**
  * Draw the design chart of a sweep run by pneu_sweep_run: pts[0 .. pneu_sweep_size(axes,
  * naxes)) in its order (the last axis fastest), over naxes = 1 or 2 axes (3 or more:

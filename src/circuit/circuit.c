@@ -140,9 +140,15 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   for (int k = 0; k < c->net.nedges; ++k) { /* the flows of the columns G1 and G2 */
     pneu_edge *ed = &c->net.edge[k];
     const pneu_node *na = &c->net.node[ed->a], *nb = &c->net.node[ed->b];
-    ed->column = ed->b == c->node_p1 && na->kind == PNEU_NODE_RESERVOIR   ? PNEU_COL_G1
-                 : ed->a == c->node_p2 && nb->kind == PNEU_NODE_RESERVOIR ? PNEU_COL_G2
-                                                                         : 0;
+    /* G1 is the net flow into chamber 1 from the reservoirs, G2 the net flow out of chamber 2
+     * to them: an edge counts with its sign, -column where it subtracts (the proportional Р2's
+     * A -> T out of chamber 1 and P -> B into chamber 2, counter-pressure braking) */
+    const int res_a = na->kind == PNEU_NODE_RESERVOIR, res_b = nb->kind == PNEU_NODE_RESERVOIR;
+    ed->column = ed->b == c->node_p1 && res_a   ? PNEU_COL_G1
+                 : ed->a == c->node_p1 && res_b ? -PNEU_COL_G1
+                 : ed->a == c->node_p2 && res_b ? PNEU_COL_G2
+                 : ed->b == c->node_p2 && res_a ? -PNEU_COL_G2
+                                                : 0;
   }
   if (p->gas.thermal == PNEU_THERMAL_ENERGY) { /* temperatures are states, after all others */
     for (int i = 0, k = 0; i < c->net.nnodes; ++i) {
@@ -379,7 +385,9 @@ static void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e) {
     e->net[a] -= G;
     e->net[b] += G;
     if (ed->column == PNEU_COL_G1) e->G1 += G;
+    else if (ed->column == -PNEU_COL_G1) e->G1 -= G;
     else if (ed->column == PNEU_COL_G2) e->G2 += G;
+    else if (ed->column == -PNEU_COL_G2) e->G2 -= G;
   }
 }
 

@@ -134,8 +134,8 @@ typedef struct pneu_edge_def {
   pneu_opening_src open; /* opening source */
   const char *via[2];    /* names of the components that set the opening (distributor, spool,
                             sensor, plc), for the description; NULL: none */
-  int column;            /* the trace column its flow adds to, PNEU_COL_G1 or PNEU_COL_G2; 0:
-                            none */
+  int column;            /* the trace column its flow adds to, PNEU_COL_G1 or PNEU_COL_G2, or
+                            is subtracted from (-PNEU_COL_G1, -PNEU_COL_G2); 0: none */
 } pneu_edge_def;
 
 typedef struct pneu_node {

@@ -1408,3 +1408,291 @@ pneu_status pneu_plot_robust(const pneu_sweep_point *pts, size_t n, const pneu_d
   free(c.ys);
   return st;
 }
+
+/* ---- Fig. 1: the phase plane of the trajectories, with their time histories --------------- */
+
+typedef struct phase_mark {
+  double x, v, t; /* [m], [m/s], [s] */
+  char letter[12]; /* "A", "B", "F", "F2", ... */
+} phase_mark;
+
+#define PHASE_MAX_MARKS 12
+
+typedef struct phase_fig {
+  const pneu_plot_trajectory *tj;
+  int n;
+  double target, accuracy;
+  const char *title;
+  double t1, x_hi, v_lo, v_hi, p_hi; /* ranges */
+  double z0, z1, zv;                 /* the zoom on the end of the motion: x [mm], v max */
+  phase_mark mark[PNEU_PLOT_MAX_TRAJECTORIES][PHASE_MAX_MARKS];
+  int nmark[PNEU_PLOT_MAX_TRAJECTORIES];
+  double chr, line_width;
+  char label[PNEU_PLOT_MAX_TRAJECTORIES][256]; /* the labels made safe for PLplot */
+  PLFLT *xs, *ys; /* scratch */
+} phase_fig;
+
+/* The first row at or after t (rows are in time order). */
+static size_t row_at_or_after(const pneu_trace *tr, double t) {
+  for (size_t i = 0; i < tr->rows; ++i)
+    if (pneu_trace_row(tr, i)[PNEU_COL_TIME] >= t) return i;
+  return tr->rows ? tr->rows - 1 : 0;
+}
+
+/* A trajectory's marks from its events: A (start), each command by the letter its event names
+ * ("B: slow down", "F: switch", "D: brake commanded", a profile's switches as F1, F2, ...),
+ * E where it comes to rest. Events read back from a CSV name the stage-2 command B; it is the
+ * switch F of a bang-bang command when chamber 2 is then fed from the supply (G2, the flow out
+ * of chamber 2 to the reservoirs, below zero: counter-pressure braking), which a trapezoid's
+ * throttled drain never does. */
+static int phase_marks(const pneu_trace *tr, phase_mark *mk) {
+  int n = 0, nprof = 0;
+  for (size_t i = 0; i < tr->nevents && n < PHASE_MAX_MARKS; ++i) {
+    const pneu_event *e = &tr->events[i];
+    char letter[12] = "";
+    if (e->kind == PNEU_EVENT_STOPPED) {
+      strcpy(letter, "E");
+    } else if (e->kind == PNEU_EVENT_COMMAND) {
+      if (strncmp(e->what, "profile:", 8) == 0) {
+        if (e->t <= 0) continue; /* the profile's first point is the start A */
+        snprintf(letter, sizeof letter, "F%d", ++nprof % 100);
+      } else if (e->what[0] >= 'A' && e->what[0] <= 'Z' && e->what[1] == ':') {
+        letter[0] = e->what[0];
+        letter[1] = '\0';
+      }
+      if (letter[0] == 'B' && strstr(e->what, "(from the stage column)")) {
+        double g2 = INFINITY;
+        for (size_t r = row_at_or_after(tr, e->t); r < tr->rows; ++r) {
+          const double *row = pneu_trace_row(tr, r);
+          if (row[PNEU_COL_STAGE] != PNEU_PHASE_SLOW) break;
+          if (isfinite(row[PNEU_COL_G2])) g2 = fmin(g2, row[PNEU_COL_G2]);
+        }
+        if (g2 < 0) letter[0] = 'F';
+      }
+    }
+    if (!letter[0]) continue;
+    if (n > 0 && strcmp(mk[n - 1].letter, letter) == 0) continue; /* a command repeated */
+    if (n > 0 && e->t - mk[n - 1].t < 1e-3 && strlen(mk[n - 1].letter) + strlen(letter) + 2 <
+                                                  sizeof mk[n - 1].letter) {
+      /* two commands within 1 ms share one mark: "F2/D" */
+      strcat(mk[n - 1].letter, "/");
+      strcat(mk[n - 1].letter, letter);
+      continue;
+    }
+    mk[n] = (phase_mark){.x = e->x, .v = e->v, .t = e->t};
+    snprintf(mk[n].letter, sizeof mk[n].letter, "%s", letter);
+    ++n;
+  }
+  return n;
+}
+
+static int phase_color(int k) { return C_CURVE + (k == 0 ? 1 : k == 1 ? 0 : k); }
+
+/* One polyline of column cy (scaled) against column cx (scaled) of trajectory k. */
+static void phase_line(const phase_fig *f, int k, int cx, double sx, int cy, double sy,
+                       int style) {
+  const pneu_trace *tr = f->tj[k].tr;
+  size_t m = 0;
+  plcol0(phase_color(k));
+  pllsty(style);
+  plwidth(f->line_width);
+  for (size_t i = 0; i <= tr->rows; ++i) {
+    const double *row = i < tr->rows ? pneu_trace_row(tr, i) : NULL;
+    const double a = row ? sx * row[cx] : NAN, b = row ? sy * row[cy] : NAN;
+    if (isfinite(a) && isfinite(b)) {
+      f->xs[m] = a;
+      f->ys[m] = b;
+      ++m;
+      continue;
+    }
+    if (m > 1) plline((PLINT)m, f->xs, f->ys);
+    m = 0;
+  }
+  pllsty(1);
+  plwidth(1.0);
+}
+
+/* The marks of trajectory k at (x or t, v or x): with_t selects the time axis. */
+static void phase_draw_marks(const phase_fig *f, int k, int xaxis_t, int yaxis_x, double dx,
+                             double dy) {
+  for (int j = 0; j < f->nmark[k]; ++j) {
+    const phase_mark *m = &f->mark[k][j];
+    PLFLT px = xaxis_t ? m->t : 1e3 * m->x, py = yaxis_x ? 1e3 * m->x : m->v;
+    glyphs(1, &px, &py, "●", phase_color(k), 0.7, f->chr);
+    plcol0(C_FG);
+    plschr(0.0, 0.9 * f->chr);
+    /* letters above the curve for the first trajectory, below for the others */
+    plptex(px + dx, py + (k == 0 ? dy : -1.6 * dy), 0.0, 0.0, 0.5, m->letter);
+    plschr(0.0, f->chr);
+  }
+}
+
+static void phase_small_panel(const phase_fig *f, double x0, double x1, double y0, double y1,
+                              double lo, double hi, const char *tag, const char *ylabel) {
+  plvpor(x0, x1, y0, y1);
+  plwind(0.0, f->t1, lo, hi);
+  plcol0(C_GRID);
+  plbox("g", 0.0, 0, "g", 0.0, 0);
+  plcol0(C_FG);
+  plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
+  plschr(0.0, 0.85 * f->chr);
+  plmtex("l", 4.2, 0.5, 0.5, ylabel);
+  plmtex("b", 3.2, 0.5, 0.5, "time t [s]");
+  plschr(0.0, f->chr);
+  plmtex("t", 0.5, 0.0, 0.0, tag);
+}
+
+/* A phase-plane panel over [x0, x1] mm × [v0, v1] m/s in viewport (a, b) × (c, d). */
+static void phase_plane(const phase_fig *f, double a, double b, double c, double d, double x0,
+                        double x1, double v0, double v1, const char *tag) {
+  plvpor(a, b, c, d);
+  plwind(x0, x1, v0, v1);
+  plcol0(C_GRID);
+  plbox("g", 0.0, 0, "g", 0.0, 0);
+  plcol0(C_FG);
+  plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
+  plschr(0.0, 0.85 * f->chr);
+  plmtex("l", 4.2, 0.5, 0.5, "speed v [m/s]");
+  plmtex("b", 3.0, 0.5, 0.5, "position x [mm]");
+  plschr(0.0, f->chr);
+  plmtex("t", 0.5, 0.0, 0.0, tag);
+  if (isfinite(f->target)) {
+    plcol0(C_STAGE);
+    pllsty(2);
+    pljoin(1e3 * f->target, v0, 1e3 * f->target, v1);
+    if (isfinite(f->accuracy) && 2e3 * f->accuracy > 0.004 * (x1 - x0)) { /* visible apart */
+      pllsty(3);
+      pljoin(1e3 * (f->target - f->accuracy), v0, 1e3 * (f->target - f->accuracy), v1);
+      pljoin(1e3 * (f->target + f->accuracy), v0, 1e3 * (f->target + f->accuracy), v1);
+    }
+    pllsty(1);
+    plschr(0.0, 0.8 * f->chr);
+    plptex(1e3 * f->target, v1 - 0.04 * (v1 - v0), 0.0, 0.0, 1.05, "target X");
+    plschr(0.0, f->chr);
+  }
+  for (int k = 0; k < f->n; ++k) phase_line(f, k, PNEU_COL_X, 1e3, PNEU_COL_V, 1.0, 1);
+  for (int k = 0; k < f->n; ++k)
+    phase_draw_marks(f, k, 0, 0, 0.006 * (x1 - x0), 0.025 * (v1 - v0));
+}
+
+static void draw_phase(const void *ctx) {
+  const phase_fig *f = ctx;
+  pladv(0);
+  plschr(0.0, f->chr);
+  const double top = f->title ? 0.925 : 0.96, bot = 0.555;
+  /* (a) the whole motion, (a') its end, where the trajectories differ */
+  phase_plane(f, 0.07, 0.47, bot, top, 0.0, f->x_hi, f->v_lo, f->v_hi, "(a) phase plane");
+  if (f->title) {
+    plschr(0.0, 1.15 * f->chr);
+    plmtex("t", 1.9, 1.1, 0.5, f->title);
+    plschr(0.0, f->chr);
+  }
+  /* legend: the trajectories, inside (a) below the plateau of the speed */
+  PLINT opt[PNEU_PLOT_MAX_TRAJECTORIES], tc[PNEU_PLOT_MAX_TRAJECTORIES],
+      lc[PNEU_PLOT_MAX_TRAJECTORIES], ls[PNEU_PLOT_MAX_TRAJECTORIES];
+  PLFLT lw[PNEU_PLOT_MAX_TRAJECTORIES];
+  const char *text[PNEU_PLOT_MAX_TRAJECTORIES];
+  for (int k = 0; k < f->n; ++k) {
+    opt[k] = PL_LEGEND_LINE;
+    tc[k] = C_FG;
+    lc[k] = phase_color(k);
+    ls[k] = 1;
+    lw[k] = f->line_width;
+    text[k] = f->label[k];
+  }
+  PLFLT w, h;
+  pllegend(&w, &h, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
+           PL_POSITION_BOTTOM | PL_POSITION_INSIDE | PL_POSITION_VIEWPORT, 0.0, 0.08, 0.05,
+           C_BG, C_GRID, 1, 0, 0, f->n, opt, 0.8, 0.85 * f->chr, 1.8, 0.0, tc, text, NULL,
+           NULL, NULL, NULL, lc, ls, lw, NULL, NULL, NULL, NULL);
+  phase_plane(f, 0.56, 0.97, bot, top, f->z0, f->z1, f->v_lo, f->zv,
+              "(a') near the target");
+
+  /* (b) position, (c) speed, (d) chamber pressures over time */
+  const double y0 = 0.085, y1 = 0.415;
+  phase_small_panel(f, 0.07, 0.32, y0, y1, 0.0, f->x_hi, "(b) position", "x [mm]");
+  for (int k = 0; k < f->n; ++k) phase_line(f, k, PNEU_COL_TIME, 1.0, PNEU_COL_X, 1e3, 1);
+  phase_small_panel(f, 0.40, 0.65, y0, y1, f->v_lo, f->v_hi, "(c) speed", "v [m/s]");
+  for (int k = 0; k < f->n; ++k) phase_line(f, k, PNEU_COL_TIME, 1.0, PNEU_COL_V, 1.0, 1);
+  phase_small_panel(f, 0.73, 0.98, y0, y1, 0.0, f->p_hi, "(d) P₁ solid, P₂ dashed",
+                    "pressure [bar]");
+  for (int k = 0; k < f->n; ++k) {
+    phase_line(f, k, PNEU_COL_TIME, 1.0, PNEU_COL_P1, 1e-5, 1);
+    phase_line(f, k, PNEU_COL_TIME, 1.0, PNEU_COL_P2, 1e-5, 2);
+  }
+}
+
+pneu_status pneu_plot_phase(const pneu_plot_trajectory *tj, int n, double target, double accuracy,
+                            const char *path, const pneu_plot_options *opt, pneu_error *err) {
+  if (!tj || !path || !*path)
+    return pneu_error_set(err, PNEU_EINVAL, "write phase plot: no trajectories or no path");
+  if (n < 1 || n > PNEU_PLOT_MAX_TRAJECTORIES)
+    return pneu_error_set(err, PNEU_EINVAL, "cannot write plot %s: %d trajectories, expected 1 "
+                          "to %d", path, n, PNEU_PLOT_MAX_TRAJECTORIES);
+  plot_page pg;
+  pneu_status st = plot_page_of(path, opt, &pg, err);
+  if (st != PNEU_OK) return st;
+  phase_fig f;
+  memset(&f, 0, sizeof f);
+  f.tj = tj;
+  f.n = n;
+  f.target = target;
+  f.accuracy = accuracy > 0 ? accuracy : NAN;
+  f.title = pg.title;
+  f.chr = 0.7;
+  f.line_width = page_line_width(&pg);
+  size_t rows = 0;
+  double xmax = isfinite(target) ? target : 0.0, vmin = 0.0, vmax = 0.0, pmax = 0.0, t1 = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const pneu_trace *tr = tj[k].tr;
+    if (!tr || tr->rows < 2 || !tr->data)
+      return pneu_error_set(err, PNEU_EINVAL, "cannot write plot %s: trajectory %d has %zu rows, "
+                            "need 2", path, k + 1, tr ? tr->rows : (size_t)0);
+    if (tr->rows > rows) rows = tr->rows;
+    for (size_t i = 0; i < tr->rows; ++i) {
+      const double *row = pneu_trace_row(tr, i);
+      if (isfinite(row[PNEU_COL_TIME])) t1 = fmax(t1, row[PNEU_COL_TIME]);
+      if (isfinite(row[PNEU_COL_X])) xmax = fmax(xmax, row[PNEU_COL_X]);
+      if (isfinite(row[PNEU_COL_V])) vmin = fmin(vmin, row[PNEU_COL_V]), vmax = fmax(vmax, row[PNEU_COL_V]);
+      if (isfinite(row[PNEU_COL_P1])) pmax = fmax(pmax, row[PNEU_COL_P1]);
+      if (isfinite(row[PNEU_COL_P2])) pmax = fmax(pmax, row[PNEU_COL_P2]);
+    }
+    f.nmark[k] = phase_marks(tr, f.mark[k]);
+    char dflt[32];
+    snprintf(dflt, sizeof dflt, "trajectory %d", k + 1);
+    plot_text(tj[k].label ? tj[k].label : dflt, f.label[k], sizeof f.label[k]);
+  }
+  if (!(t1 > 0))
+    return pneu_error_set(err, PNEU_EINVAL, "cannot write plot %s: the traces span no time", path);
+  f.t1 = t1;
+  f.x_hi = 1.05e3 * fmax(xmax, 1e-3);
+  /* the zoom: from a little before the first command after A to past the furthest point */
+  double zx = xmax;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < f.nmark[k]; ++j)
+      if (strcmp(f.mark[k][j].letter, "A") != 0) zx = fmin(zx, f.mark[k][j].x);
+  const double zs = fmax(xmax - zx, 1e-3);
+  f.z0 = 1e3 * (zx - 0.25 * zs);
+  f.z1 = 1e3 * (xmax + 0.08 * zs);
+  const double vs = fmax(vmax - vmin, 1e-3);
+  f.v_lo = vmin - 0.08 * vs;
+  f.v_hi = vmax + 0.12 * vs;
+  f.p_hi = 1.08e-5 * fmax(pmax, 1.0);
+  double zv = 0.0; /* the speed range of the zoom */
+  for (int k = 0; k < n; ++k)
+    for (size_t i = 0; i < tj[k].tr->rows; ++i) {
+      const double *row = pneu_trace_row(tj[k].tr, i);
+      if (row[PNEU_COL_X] >= 1e-3 * f.z0 && isfinite(row[PNEU_COL_V])) zv = fmax(zv, row[PNEU_COL_V]);
+    }
+  f.zv = zv + 0.12 * (zv - f.v_lo) + 1e-3;
+  f.xs = malloc(rows * sizeof *f.xs);
+  f.ys = malloc(rows * sizeof *f.ys);
+  if (!f.xs || !f.ys) {
+    st = pneu_error_set(err, PNEU_ENOMEM, "write plot %s: out of memory", path);
+  } else {
+    st = plot_render(path, &pg, draw_phase, &f, err);
+  }
+  free(f.xs);
+  free(f.ys);
+  return st;
+}

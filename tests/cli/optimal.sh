@@ -36,6 +36,23 @@ for t in ("afe", "abcde"):
     assert set(j["sensitivity_m_per_percent"][t]) == {"mass", "p_supply", "friction", "F_ext"}
 PY
 
+# Fig. 1: --plot writes a PNG beside the JSON (both outputs of one transaction); plot --phase
+# draws saved traces; --phase without --plot is a usage error
+"$BIN" optimal "$CFG" -q -o "$T/o1.json" --plot "$T/fig1.png" 2>"$T/err" &&
+  [ "$(head -c 8 "$T/fig1.png" | od -An -c | tr -d ' ')" = "211PNG\r\n032\n" ] &&
+  [ -s "$T/o1.json" ] && ok "optimal --plot writes Fig. 1" || fail "optimal --plot: $(cat "$T/err")"
+"$BIN" run "$CFG" -q -o "$T/afe.csv" && "$BIN" run "$SRC/examples/paper.json" -q -o "$T/paper.csv" &&
+  "$BIN" plot "$T/paper.csv" --with "$T/afe.csv" --phase --target 363mm --accuracy 0.5mm \
+    --plot "$T/phase.svg" -q 2>"$T/err" && grep -q '</svg>' "$T/phase.svg" &&
+  ok "plot --phase of saved traces" || fail "plot --phase: $(cat "$T/err")"
+"$BIN" plot "$T/afe.csv" --phase >/dev/null 2>"$T/err"
+[ $? -eq 2 ] && [ "$(wc -l < "$T/err")" -eq 1 ] && ok "plot --phase without --plot: usage error" ||
+  fail "plot --phase without --plot: $(cat "$T/err")"
+rm -f "$T/o2.json"
+"$BIN" optimal "$CFG" -o "$T/o2.json" --plot "$T/fig.gif" >/dev/null 2>"$T/err"
+[ $? -eq 2 ] && [ ! -e "$T/o2.json" ] && ok "optimal --plot FILE.gif: usage error, no JSON" ||
+  fail "optimal --plot gif: $(cat "$T/err")"
+
 # bad input: one line, exit 1, no output file; an existing one is kept
 bad() {
   name=$1
