@@ -145,8 +145,30 @@ typedef enum pneu_strategy {
   PNEU_STRATEGY_ABCDE = 0,  /**< the trapezoid of Fig. 1 (the PLC's thresholds B, C, D) */
   PNEU_STRATEGY_AFE = 1,    /**< bang-bang: u = +1 until F, u = -1 until v = 0, then u = 0 and
                                  the brake (Fig. 1, trajectory 2) */
-  PNEU_STRATEGY_PROFILE = 2 /**< u(t) from a table (piecewise-constant commands) */
+  PNEU_STRATEGY_PROFILE = 2, /**< u(t) from a table (piecewise-constant commands) */
+  PNEU_STRATEGY_FEEDBACK = 3 /**< the trapezoid's valves, B and D computed in the PLC from the
+                                  measured position and speed (control.fb.*) */
 } pneu_strategy;
+
+/** 1 if the strategy commands the proportional Р2 (afe, profile), 0 for the PLC's discrete
+ * valves (abcde, feedback). */
+static inline int pneu_strategy_proportional(int s) {
+  return s == PNEU_STRATEGY_AFE || s == PNEU_STRATEGY_PROFILE;
+}
+
+/** Feedback switching (strategy feedback, program level): the PLC reads the position and the
+ * speed with noise and delay and commands B and D from them (src/control/plc.c). */
+typedef struct pneu_feedback_params {
+  double decel;      /**< [m/s²] deceleration the slow-down B is planned with */
+  double creep;      /**< [m] distance left at the positioning speed after the slow-down */
+  double brake_time; /**< [s] D when the remaining distance < measured speed × brake_time */
+  double delay;      /**< [s] sensor and PLC delay: a command issues this long after its
+                          condition was met */
+  double noise_x;    /**< [m] RMS noise of the measured position */
+  double noise_v;    /**< [m/s] RMS noise of the measured speed */
+  double noise_bw;   /**< [Hz] noise bandwidth (its highest frequency) */
+  double seed;       /**< the noise's seed (an integer) */
+} pneu_feedback_params;
 
 /** Where the AFE switch F is given. */
 typedef enum pneu_switch_kind {
@@ -181,6 +203,7 @@ typedef struct pneu_control_params {
   double t_switch;          /**< [s] afe: switch F time */
   pneu_table profile;       /**< [-] profile: command u from time t [s] on (steps) */
   pneu_prop_params prop;    /**< the proportional distributor */
+  pneu_feedback_params fb;  /**< feedback switching */
   double t_brake;           /**< [s] afe, profile: brake D at this time if v > 0 still (0: at
                                  v = 0) */
 } pneu_control_params;

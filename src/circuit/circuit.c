@@ -86,7 +86,7 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   L->v = add_state(c, "v", "m/s", 0.1);
   /* the chambers' pressures, in the order of the netlist; the reference netlist is kept in the
    * circuit's parameters so that every name lives as long as the circuit */
-  if (c->p.netlist.n == 0 && p->control.strategy != PNEU_STRATEGY_ABCDE)
+  if (c->p.netlist.n == 0 && pneu_strategy_proportional(p->control.strategy))
     pneu_netlist_reference_prop(&c->p.netlist);
   else if (c->p.netlist.n == 0)
     pneu_netlist_reference(p->control.level, &c->p.netlist);
@@ -121,7 +121,7 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     L->xt = add_state(c, "xt", "m", p->brake.gap);
     L->vt = add_state(c, "vt", "m/s", 1.0);
   }
-  if (p->control.strategy != PNEU_STRATEGY_ABCDE) L->u = add_state(c, "u", "1", 1.0);
+  if (pneu_strategy_proportional(p->control.strategy)) L->u = add_state(c, "u", "1", 1.0);
   /* datasheet nominal flows set the ISO 6358 conductances */
   pneu_restriction *rs[] = {&c->p.valve.supply,  &c->p.valve.drain_fast, &c->p.valve.drain_slow,
                             &c->p.valve.feed1,   &c->p.valve.nozzle1,    &c->p.valve.feed2,
@@ -442,10 +442,10 @@ void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *
   pneu_prop_rhs(c, ydot);
 }
 
-static pneu_plc_inputs plc_inputs(const pneu_circuit *c, const double *y) {
+static pneu_plc_inputs plc_inputs(const pneu_circuit *c, double t, const double *y) {
   const pneu_layout *L = &c->L;
   return (pneu_plc_inputs){.x = y[L->x], .dd_slow = y[L->p3] - y[L->p4],
-                           .dd_brake = y[L->p4] - c->p.gas.p_atm};
+                           .dd_brake = y[L->p4] - c->p.gas.p_atm, .v = y[L->v], .t = t};
 }
 
 static double node_pressure(const pneu_circuit *c, const double *y, int i) {
@@ -460,7 +460,7 @@ static void roots_eval(const pneu_circuit *c, double t, const double *y, const p
   pneu_body_roots(&c->carriage, c->m.carriage, x, v, e->F, e->F_brake, g);
   g[c->root_contact] = x;                            /* low end stop */
   g[c->root_contact + 1] = c->p.cylinder.stroke - x; /* high end stop */
-  pneu_plc_inputs in = plc_inputs(c, y);
+  pneu_plc_inputs in = plc_inputs(c, t, y);
   pneu_plc_roots(&c->m.plc, &c->p.control, &in, g + c->root_plc);
   if (c->root_alpha >= 0)
     g[c->root_alpha] = y[L->p5] - c->p.gas.p_atm - c->p.brake.p_engage;
@@ -505,12 +505,15 @@ static int plc_events(pneu_circuit *c, double t, const double *y, unsigned issue
   static const struct { int phase; const char *what; } cmd[] = {
       {PNEU_PHASE_SLOW, "B: slow down, drain throttled"},
       {PNEU_PHASE_BRAKE, "D: brake commanded"},
-      {PNEU_PHASE_CLOSED, "C: supply and drain closed"}};
+      {PNEU_PHASE_CLOSED, "C: supply and drain closed"},
+      {PNEU_PLC_SENSED_SLOW, "B sensed (feedback): issued after control.fb.delay"},
+      {PNEU_PLC_SENSED_BRAKE, "D sensed (feedback): issued after control.fb.delay"}};
   for (size_t i = 0; i < sizeof cmd / sizeof cmd[0]; ++i)
     if (issued & (1u << cmd[i].phase)) {
       const int k = n;
       n = push_event(ev, n, t, y, c, PNEU_EVENT_COMMAND, cmd[i].what);
-      if (n > k) ev[k].phase = cmd[i].phase; /* a command event carries the command's phase */
+      /* a command event carries the command's phase */
+      if (n > k && cmd[i].phase < PNEU_PLC_SENSED_SLOW) ev[k].phase = cmd[i].phase;
     }
   return n;
 }
@@ -625,6 +628,7 @@ static int settle(pneu_circuit *c, double t, double *y, const int *rootsfound, p
     n = update_switches(c, t, y, g, rootsfound, ev, n, &changed);
     if (c->root_prop >= 0) n = pneu_prop_settle(c, t, y, ev, n, &changed);
     /* thresholds already crossed */
+    c->m.plc.t_now = t;
     for (int i = 0; i < PNEU_PLC_NROOTS; ++i) {
       if (pneu_plc_armed(&c->m.plc, i) && g[c->root_plc + i] >= 0) {
         unsigned issued = pneu_plc_fire(&c->m.plc, i, +1);
@@ -667,6 +671,7 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
   int n = 0;
   /* Switches first (PLC commands, α, end-stop contacts): they change what the bodies feel, so
    * the bodies' transitions below see the forces valid after this instant. */
+  c->m.plc.t_now = t;
   for (int i = 0; i < PNEU_PLC_NROOTS; ++i)
     if (rootsfound[c->root_plc + i])
       n = plc_events(c, t, y, pneu_plc_fire(&c->m.plc, i, rootsfound[c->root_plc + i]), ev, n);
@@ -713,6 +718,7 @@ void pneu_circuit_initial(pneu_circuit *c, double *y) {
   memset(&c->m, 0, sizeof c->m);
   pneu_plc_start(&c->m.plc, p->control.level);
   c->m.plc.strategy = p->control.strategy;
+  c->m.plc.delay = p->control.fb.delay;
   if (L->u >= 0) pneu_prop_start(c, y);
   for (int i = 0; i < c->net.nnodes; ++i) /* netlist chambers start at the atmosphere */
     if (c->net.node[i].kind == PNEU_NODE_CHAMBER) y[c->net.node[i].ch.ip] = pa;

@@ -312,7 +312,7 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
     if (!open_source(p, &L, c->open, off, &o, via))
       FAIL(2, "netlist.%s.open: no opening source \"%s\" (known: %s)", c->name, c->open,
            open_source_names);
-    if (o.nf == 1 && o.f[0].kind == PNEU_SIG_PROP && p->control.strategy == PNEU_STRATEGY_ABCDE)
+    if (o.nf == 1 && o.f[0].kind == PNEU_SIG_PROP && !pneu_strategy_proportional(p->control.strategy))
       FAIL(2, "netlist.%s.open: \"%s\" is a port of the proportional R2, which needs "
            "control.strategy afe or profile (abcde drives the on/off R2)", c->name, c->open);
   }

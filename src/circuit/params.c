@@ -27,7 +27,7 @@ static const char *const law_names[] = {"quadratic", "iso6358", "nozzle", NULL};
 static const char *const level_names[] = {"program", "circuit", NULL};
 static const char *const brake_names[] = {"pressure", "spring", NULL};
 static const char *const solver_names[] = {"bdf", "rk45", NULL};
-static const char *const strategy_names[] = {"abcde", "afe", "profile", NULL};
+static const char *const strategy_names[] = {"abcde", "afe", "profile", "feedback", NULL};
 static const char *const switch_names[] = {"position", "time", NULL};
 
 #define OFF(field) offsetof(pneu_params, field)
@@ -245,7 +245,8 @@ static const pneu_param_info table[] = {
     ENUM("control.strategy", control.strategy, 0, strategy_names, "", "Fig. 1", "article",
          "command of Р2: abcde (trapezoid, PLC thresholds), afe (bang-bang u = +1, switch F, "
          "u = -1 until v = 0, then u = 0 and brake; program level, proportional Р2), profile "
-         "(u(t) table)"),
+         "(u(t) table), feedback (the trapezoid's valves, B and D from the measured position "
+         "and speed: control.fb.*)"),
     ENUM("control.switch_kind", control.switch_kind, 0, switch_names, "F", "Fig. 1", "article",
          "afe: the switch F is at the position control.x_switch or at the time control.t_switch"),
     REAL("control.x_switch", control.x_switch, 0.2, 0, 10, MINO, "m", "x_F", "Fig. 1",
@@ -267,6 +268,22 @@ static const pneu_param_info table[] = {
          "proportional Р2: spool travel per stepper step (50 steps/mm)"),
     REAL("control.prop.step_rate", control.prop.step_rate, 5000, 0, 1e6, MINO, "Hz", "", "ds",
          "assumed", "proportional Р2: the stepper's maximum steps per second (spool rate limit)"),
+    REAL("control.fb.decel", control.fb.decel, 8.0, 0, 1e4, MINO, "m/s^2", "a_B", "Fig. 1",
+         "assumed", "feedback: B (slow down) when the distance left < v_m^2/(2 decel) + creep"),
+    REAL("control.fb.creep", control.fb.creep, 0.01, 0, 10, 0, "m", "", "Fig. 1", "assumed",
+         "feedback: distance planned at the positioning speed after B"),
+    REAL("control.fb.brake_time", control.fb.brake_time, 0.005, 0, 10, 0, "s", "T_D", "Fig. 1",
+         "assumed", "feedback: D (brake) when the distance left < v_m brake_time"),
+    REAL("control.fb.delay", control.fb.delay, 0, 0, 1, 0, "s", "", "", "assumed",
+         "feedback: sensor and PLC delay; a command issues this long after its condition"),
+    REAL("control.fb.noise_x", control.fb.noise_x, 0, 0, 0.1, 0, "m", "", "", "assumed",
+         "feedback: RMS noise of the measured position (seeded, band-limited)"),
+    REAL("control.fb.noise_v", control.fb.noise_v, 0, 0, 10, 0, "m/s", "", "", "assumed",
+         "feedback: RMS noise of the measured speed (seeded, band-limited)"),
+    REAL("control.fb.noise_bw", control.fb.noise_bw, 200, 0, 1e5, MINO, "Hz", "", "", "assumed",
+         "feedback: the noise's highest frequency"),
+    REAL("control.fb.seed", control.fb.seed, 1, 0, 4294967295.0, 0, "1", "", "", "assumed",
+         "feedback: seed of the noise (its integer part)"),
 
     /* initial state */
     PABS("initial.p1", initial.p1, 101325, 1e4, 2e6, 0, "p1(0)", "Fig. 5", "corrected",
@@ -453,7 +470,13 @@ static pneu_status physical_consistency(const pneu_params *p, pneu_error *err) {
                           "brake.p_engage: %g Pa must be < gas.p_supply - gas.p_atm (%g Pa): the "
                           "gauge brake pressure P5 - p_a never reaches it, the brake never engages",
                           p->brake.p_engage, span));
-  if (p->control.strategy != PNEU_STRATEGY_ABCDE) {
+  if (p->control.strategy == PNEU_STRATEGY_FEEDBACK && p->control.level != PNEU_LEVEL_PROGRAM)
+    return keyed(err, "control.strategy,control.level",
+                 pneu_error_set(err, PNEU_ECONSIST,
+                                "control.strategy: feedback needs control.level program (the PLC "
+                                "reads the position and speed; the circuit level's ДД switches "
+                                "by itself)"));
+  if (pneu_strategy_proportional(p->control.strategy)) {
     if (p->control.level != PNEU_LEVEL_PROGRAM)
       return keyed(err, "control.strategy,control.level",
                    pneu_error_set(err, PNEU_ECONSIST,

@@ -1,7 +1,69 @@
 /* The PLC's switching logic, see plc.h. */
 #include "control/plc.h"
 
+#include <math.h>
+#include <stdint.h>
+
+#include "pneudrive/gas.h"
 #include "pneudrive/trace.h"
+
+/* ---- feedback: measurement ------------------------------------------------------------ */
+
+static uint64_t splitmix64(uint64_t *s) {
+  uint64_t z = (*s += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+enum { NOISE_TERMS = 8 };
+
+/* Unit-RMS noise ν(t) of stream `which` (0 position, 1 speed). */
+static double noise(const pneu_feedback_params *fb, int which, double t) {
+  uint64_t s = (uint64_t)fb->seed * 2u + (uint64_t)which;
+  double sum = 0.0;
+  for (int k = 0; k < NOISE_TERMS; ++k) {
+    const double r1 = (double)(splitmix64(&s) >> 11) * 0x1.0p-53;
+    const double r2 = (double)(splitmix64(&s) >> 11) * 0x1.0p-53;
+    const double f = fb->noise_bw * pow(10.0, -r1); /* log-uniform in [bw/10, bw] */
+    sum += sin(2.0 * PNEU_PI * f * t + 2.0 * PNEU_PI * r2);
+  }
+  return sum * sqrt(2.0 / NOISE_TERMS);
+}
+
+void pneu_plc_measure(const pneu_feedback_params *fb, double t, double x, double v, double *xm,
+                      double *vm) {
+  *xm = fb->noise_x > 0 ? x + fb->noise_x * noise(fb, 0, t) : x;
+  *vm = fb->noise_v > 0 ? v + fb->noise_v * noise(fb, 1, t) : v;
+}
+
+/* Feedback's indicators (program level): B when the distance left to the target, measured,
+ * falls below the braking distance planned from the measured speed, D when it falls below
+ * the distance the brake's lag takes at that speed; each waits the delay once met (its
+ * indicator then the timer t - due). Rising through zero fires; D is armed after B; C stays the
+ * position threshold x_close. */
+static void feedback_roots(const pneu_plc *plc, const pneu_control_params *cp,
+                           const pneu_plc_inputs *in, double g[PNEU_PLC_NROOTS]) {
+  const pneu_feedback_params *fb = &cp->fb;
+  double xm, vm;
+  pneu_plc_measure(fb, in->t, in->x, in->v, &xm, &vm);
+  const double left = cp->x_target - xm;
+  if (plc->cmd_b)
+    g[PNEU_PLC_IND_SLOW] = 1.0;
+  else if (plc->sensed_b)
+    g[PNEU_PLC_IND_SLOW] = in->t - plc->due_b;
+  else
+    g[PNEU_PLC_IND_SLOW] = vm * fabs(vm) / (2.0 * fb->decel) + fb->creep - left;
+  if (plc->cmd_d)
+    g[PNEU_PLC_IND_BRAKE] = 1.0;
+  else if (!plc->cmd_b)
+    g[PNEU_PLC_IND_BRAKE] = -1.0; /* waits for B */
+  else if (plc->sensed_d)
+    g[PNEU_PLC_IND_BRAKE] = in->t - plc->due_d;
+  else
+    g[PNEU_PLC_IND_BRAKE] = vm * fb->brake_time - left;
+  g[PNEU_PLC_IND_CLOSE] = plc->cmd_c ? 1.0 : in->x - cp->x_close;
+}
 
 void pneu_plc_start(pneu_plc *plc, int level) {
   *plc = (pneu_plc){0};
@@ -16,6 +78,10 @@ void pneu_plc_start(pneu_plc *plc, int level) {
 
 void pneu_plc_roots(const pneu_plc *plc, const pneu_control_params *cp, const pneu_plc_inputs *in,
                     double g[PNEU_PLC_NROOTS]) {
+  if (plc->strategy == PNEU_STRATEGY_FEEDBACK && plc->level == PNEU_LEVEL_PROGRAM) {
+    feedback_roots(plc, cp, in, g);
+    return;
+  }
   if (plc->strategy != PNEU_STRATEGY_ABCDE) { /* afe, profile: Р2 commanded by propvalve.c */
     g[0] = g[1] = g[2] = 1.0;
     return;
@@ -32,10 +98,11 @@ void pneu_plc_roots(const pneu_plc *plc, const pneu_control_params *cp, const pn
 }
 
 int pneu_plc_armed(const pneu_plc *plc, pneu_plc_indicator which) {
-  if (plc->strategy != PNEU_STRATEGY_ABCDE) return 0;
+  if (pneu_strategy_proportional(plc->strategy)) return 0;
   switch (which) {
     case PNEU_PLC_IND_SLOW: return !plc->cmd_b;
-    case PNEU_PLC_IND_BRAKE: return !plc->cmd_d;
+    case PNEU_PLC_IND_BRAKE:
+      return !plc->cmd_d && (plc->strategy != PNEU_STRATEGY_FEEDBACK || plc->cmd_b);
     case PNEU_PLC_IND_CLOSE:
       return plc->level == PNEU_LEVEL_PROGRAM && !plc->cmd_c; /* circuit: C comes with D */
     default: return 0;
@@ -44,6 +111,18 @@ int pneu_plc_armed(const pneu_plc *plc, pneu_plc_indicator which) {
 
 unsigned pneu_plc_fire(pneu_plc *plc, pneu_plc_indicator which, int direction) {
   if (direction < 0) return 0; /* crossed back below a threshold: no command */
+  if (plc->strategy == PNEU_STRATEGY_FEEDBACK && plc->delay > 0) { /* met: wait the delay */
+    if (which == PNEU_PLC_IND_SLOW && !plc->cmd_b && !plc->sensed_b) {
+      plc->sensed_b = 1;
+      plc->due_b = plc->t_now + plc->delay;
+      return 1u << PNEU_PLC_SENSED_SLOW;
+    }
+    if (which == PNEU_PLC_IND_BRAKE && plc->cmd_b && !plc->cmd_d && !plc->sensed_d) {
+      plc->sensed_d = 1;
+      plc->due_d = plc->t_now + plc->delay;
+      return 1u << PNEU_PLC_SENSED_BRAKE;
+    }
+  }
   unsigned issued = 0;
   if (which == PNEU_PLC_IND_SLOW && !plc->cmd_b) {
     plc->cmd_b = 1;

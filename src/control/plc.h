@@ -24,6 +24,8 @@ typedef struct pneu_plc_inputs {
   double x;        /* [m] position (program level: the listing's coordinate switches) */
   double dd_slow;  /* [Pa] ДД: P3 - P4 */
   double dd_brake; /* [Pa] ДД: P4 - p_a */
+  double v;        /* [m/s] speed (feedback: the jet sensor's reading, with noise) */
+  double t;        /* [s] time (feedback: the noise and the delay's timer) */
 } pneu_plc_inputs;
 
 /** Commands and latches. All 0/1. */
@@ -39,7 +41,26 @@ typedef struct pneu_plc {
   int feed2;      /* program: jet sensor feed 2 (listing f5) */
   int sensor;     /* circuit: Р1 energised */
   int brake;      /* D issued: Р3 switched (program) / pilot pressurised (circuit) */
+  /* feedback: a command whose condition was met waits control.fb.delay */
+  int sensed_b, sensed_d; /* the condition of B, D was met ... */
+  double due_b, due_d;    /* [s] ... and the command issues at this time */
+  double t_now;           /* [s] time of the crossing being fired (set before pneu_plc_fire) */
+  double delay;           /* [s] control.fb.delay (set at the start by the caller) */
 } pneu_plc;
+
+/** Bits of pneu_plc_fire's mask besides 1 << PNEU_PHASE_*: feedback's B, D condition met, the
+ * command pending for the delay (its own event). As phase numbers: 1 << PNEU_PLC_SENSED_*. */
+enum { PNEU_PLC_SENSED_SLOW = 8, PNEU_PLC_SENSED_BRAKE = 9 };
+
+/**
+ * Feedback's measured position and speed at time t: x + noise_x ν_x(t), v + noise_v ν_v(t),
+ * with ν a unit-RMS band-limited noise, the sum of 8 sines of frequencies in
+ * [noise_bw/10, noise_bw] and phases drawn from control.fb.seed (splitmix64): smooth in t, so
+ * the indicators built on it are root functions the solver can locate; the same seed gives
+ * the same noise.
+ */
+void pneu_plc_measure(const pneu_feedback_params *fb, double t, double x, double v, double *xm,
+                      double *vm);
 
 /** The PLC's event indicators, one per pending command (their order in pneu_plc_roots' g). */
 typedef enum pneu_plc_indicator {
