@@ -29,6 +29,8 @@ pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
 pkg_check_modules(GVC REQUIRED IMPORTED_TARGET libgvc)
+# libmodbus (Debian libmodbus-dev): the Modbus TCP plant, src/plant/
+pkg_check_modules(MODBUS REQUIRED IMPORTED_TARGET libmodbus)
 find_package(Threads REQUIRED)
 
 set(PNEU_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes -Wmissing-prototypes)
@@ -43,7 +45,7 @@ endif()
 # it cannot use anything else (tests/exports.sh checks the exported set).
 file(GLOB PNEU_LIB_SOURCES CONFIGURE_DEPENDS
   src/trace/*.c src/gas/*.c src/mech/*.c src/control/*.c src/circuit/*.c src/solve/*.c src/fit/*.c
-  src/io/*.c)
+  src/io/*.c src/plant/*.c)
 # src/solve/fast_kernels.c replaces SUNDIALS' serial vector, dense matrix and dense LU operations
 # (Debian's SUNDIALS is built at -O0) and relies on SUNDIALS 6.4's object layouts (the ops tables,
 # the dense solver's content): it is built only for SUNDIALS 6.4.x, by default where supported.
@@ -67,7 +69,7 @@ message(STATUS "SUNDIALS ${SUNDIALS_VERSION}; fast kernels (PNEU_FAST_KERNELS): 
 
 set(PNEU_LIB_DEPS SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
     SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
-    PkgConfig::JANSSON PkgConfig::UDUNITS PkgConfig::PLPLOT PkgConfig::MATIO PkgConfig::NLOPT PkgConfig::GVC)
+    PkgConfig::JANSSON PkgConfig::UDUNITS PkgConfig::PLPLOT PkgConfig::MATIO PkgConfig::NLOPT PkgConfig::GVC PkgConfig::MODBUS)
 add_library(pneudrive_objects OBJECT ${PNEU_LIB_SOURCES})
 set_target_properties(pneudrive_objects PROPERTIES
   POSITION_INDEPENDENT_CODE ON C_VISIBILITY_PRESET hidden)
@@ -146,6 +148,8 @@ foreach(dir LIBDIR INCLUDEDIR)
 endforeach()
 configure_file(pneudrive.pc.in ${CMAKE_CURRENT_BINARY_DIR}/pneudrive.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/pneudrive.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+add_subdirectory(examples/plc)
 
 if(PNEU_BUILD_TESTS)
   enable_testing()

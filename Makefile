@@ -10,7 +10,7 @@ FUZZ_SECONDS ?= 60
 FUZZ_BUILD ?= build-fuzz
 FUZZERS = params trace
 
-.PHONY: all setup build run test bench clean fuzz
+.PHONY: all setup build run test bench bench-plant clean fuzz
 
 all: build
 
@@ -38,6 +38,12 @@ PYTHON ?= $(shell test -x /usr/bin/python3 && echo /usr/bin/python3 || echo pyth
 bench: build
 	@$(PYTHON) bench/compare.py --pneudrive $(BUILD)/pneudrive --rtol $(BENCH_RTOL) \
 	  --repeat $(BENCH_REPEAT) --peer-repeat $(PEER_REPEAT)
+
+# Real-time figures of the Modbus plant (docs/plant.md): step cost, lateness, overruns, beside
+# the machine's own clock_nanosleep lateness. PLANT_SECONDS per case.
+PLANT_SECONDS ?= 10
+bench-plant: build
+	@sh bench/plant_rt.sh $(BUILD) $(PLANT_SECONDS)
 
 # Each fuzzer starts from the committed seeds (fuzz/corpus/NAME) and keeps what it finds in
 # $(FUZZ_BUILD)/corpus/NAME; a failing input lands in $(FUZZ_BUILD)/artifacts/NAME/ (copy it to

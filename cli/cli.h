@@ -23,6 +23,7 @@ int cli_convert(int argc, char **argv);
 int cli_graph(int argc, char **argv);
 int cli_robust(int argc, char **argv);
 int cli_fmu(int argc, char **argv);
+int cli_plant(int argc, char **argv);
 
 /* Shared by run and plot (cli/cmd_plot.c). */
 /** Draw the figure; prints the error, or notes "wrote ..." (unless quiet) for cli_out_end;

@@ -25,6 +25,7 @@ static const char usage[] =
     "  graph CONFIG    draw the circuit CONFIG builds (-o FILE.svg, .png or .dot)\n"
     "  robust CONFIG   the cycle over disturbed drives: statistics, worst cases, sensitivity\n"
     "  fmu CONFIG      export the drive as an FMU (FMI 3.0 or 2.0, -o DRIVE.fmu)\n"
+    "  plant CONFIG    serve the drive as a Modbus TCP plant for a PLC (docs/plant.md)\n"
     "\n"
     "  pneudrive <command> --help   shows the options of a command, with an example\n"
     "  pneudrive --version          prints the version\n"
@@ -51,6 +52,7 @@ static const command commands[] = {
     {"graph", cli_graph},
     {"robust", cli_robust},
     {"fmu", cli_fmu},
+    {"plant", cli_plant},
 };
 
 /* One line whatever the message quotes: a file name or option value with a newline, a control

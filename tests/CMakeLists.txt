@@ -16,6 +16,8 @@ foreach(src ${PNEU_TEST_SOURCES})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600)
 endforeach()
 target_link_libraries(test_golden PRIVATE PkgConfig::ZLIB)
+# the Modbus plant's tests are libmodbus clients, in threads
+target_link_libraries(test_plant PRIVATE PkgConfig::MODBUS Threads::Threads)
 
 # Shell-level CLI tests: tests/cli/*.sh get the program path and the source dir.
 file(GLOB PNEU_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)

@@ -232,6 +232,54 @@ static void events_inside_a_step(void **state) {
   pneu_stepper_destroy(b);
 }
 
+/* The proportional Р2 (examples/afe.json): its spool position is a command "R2.spool" instead of
+ * supply and drain; with the AFE strategy's commands at the times pneu_sim_run located them
+ * (u = +1 at 0, u = -1 at F, u = 0 and the brake at v = 0) the stepper rests where the run does,
+ * within 5 µm, and the spool ramps at its rate limit: from 0 to +1 in 1/r. */
+static void proportional_spool(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "afe.json");
+  pneu_stepper *sp = make(&p);
+  assert_true(has(sp, "R2.spool") && has(sp, "R1.sensor") && has(sp, "R3.brake"));
+  assert_false(has(sp, "R2.supply"));
+  pneu_step_command_info ci;
+  assert_int_equal(pneu_stepper_command_info(sp, pneu_stepper_find_command(sp, "R2.spool"), &ci),
+                   PNEU_OK);
+  assert_int_equal(ci.kind, PNEU_STEP_PROPORTIONAL);
+  pneu_error err;
+  assert_int_equal(pneu_stepper_set_command(sp, pneu_stepper_find_command(sp, "R2.spool"), 1.5,
+                                            &err), PNEU_ERANGE);
+  pneu_trace tr;
+  pneu_result r;
+  run_cycle(&p, &tr, &r);
+  assert_true(r.stopped);
+  const double t_f = r.t_cmd[1], t_d = r.t_cmd[3];
+  assert_true(t_f > 0 && t_d > t_f);
+  const int u = pneu_stepper_find_command(sp, "R2.spool");
+  set(sp, "R1.sensor", 1);
+  assert_int_equal(pneu_stepper_set_command(sp, u, 1.0, &err), PNEU_OK);
+  const double rate = p.control.prop.step_rate * p.control.prop.step / p.control.prop.stroke;
+  pneu_step_outputs o;
+  if (1.0 / rate < t_f) { /* the ramp ends before F: at 1/r the spool is at +1 */
+    advance(sp, 0.5 / rate);
+    pneu_stepper_outputs(sp, &o);
+    assert_close(o.spool, 0.5, 1e-9);
+  }
+  advance(sp, t_f);
+  assert_int_equal(pneu_stepper_set_command(sp, u, -1.0, &err), PNEU_OK);
+  advance(sp, t_d);
+  assert_int_equal(pneu_stepper_set_command(sp, u, 0.0, &err), PNEU_OK);
+  set(sp, "R3.brake", 1);
+  advance(sp, r.t_end);
+  pneu_stepper_outputs(sp, &o);
+  print_message("afe: stepper x %.7f m, run x %.7f m\n", o.x, r.x_stop);
+  assert_close(o.x, r.x_stop, 5e-6);
+  assert_true(o.at_rest && o.brake_engaged);
+  pneu_trace_free(&tr);
+  pneu_stepper_destroy(sp);
+}
+
 static void bad_calls(void **state) {
   (void)state;
   pneu_params p;
@@ -264,6 +312,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(commands_from_netlist), cmocka_unit_test(reproduces_run),
       cmocka_unit_test(command_at_boundary), cmocka_unit_test(events_inside_a_step),
+      cmocka_unit_test(proportional_spool),
       cmocka_unit_test(bad_calls)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

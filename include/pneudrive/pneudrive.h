@@ -18,6 +18,7 @@
 #include "pneudrive/trace.h"
 #include "pneudrive/sim.h"
 #include "pneudrive/step.h"
+#include "pneudrive/plant.h"
 #include "pneudrive/netlist.h"
 #include "pneudrive/io.h"
 #include "pneudrive/report.h"

@@ -19,8 +19,12 @@
  * energises a spool (circuit level). Each is named "<component>.<command>" after the netlist
  * component the command drives (the distributor Р1, Р2, Р3, or the PLC itself where the netlist
  * routes the command directly), e.g. "R2.supply", "R2.drain", "R2.drain_fast", "R1.sensor",
- * "R3.brake" for examples/paper.json. A command is a switch (0 off, 1 on). All commands start
- * off: the plant at t = 0 is the drive at rest before the PLC's command A.
+ * "R3.brake" for examples/paper.json. A command is a switch (0 off, 1 on), or, for the
+ * proportional Р2 (control.strategy afe or profile, examples/afe.json), the spool position
+ * "R2.spool" in [-1, 1] (+1: supply to chamber 1 and chamber 2 to exhaust fully open, -1 the
+ * reverse), which the spool's stepper motor reaches at its rate limit, rounded to whole steps
+ * (src/circuit/propvalve.c); the strategy itself is off. All commands start off (the spool
+ * centred): the plant at t = 0 is the drive at rest before the PLC's command A.
  *
  * Time. pneu_stepper_advance integrates (CVODE or ARKODE, as sim.solver says) to the given
  * time; every switch of the drive inside the step (stick/slip, end stops, the brake, check
@@ -52,7 +56,8 @@ extern "C" {
 
 /** What kind of value a command takes. */
 typedef enum pneu_step_command_kind {
-  PNEU_STEP_SWITCH = 0 /**< 0 off, 1 on (a value is on if > 0.5) */
+  PNEU_STEP_SWITCH = 0,      /**< 0 off, 1 on (a value is on if > 0.5) */
+  PNEU_STEP_PROPORTIONAL = 1 /**< a spool position in [-1, 1] (the proportional Р2) */
 } pneu_step_command_kind;
 
 /** Description of one command. */
@@ -78,6 +83,7 @@ typedef struct pneu_step_outputs {
   int brake_engaged; /**< 1 if the brake acts on the carriage (α = 1, eq. 1) */
   int at_rest;       /**< 1 if the carriage sticks (static friction or brake holds it) */
   int at_end_stop;   /**< -1 on the low end stop, +1 on the high one, 0 free */
+  double spool;      /**< [-] proportional Р2: spool position u in [-1, 1]; 0 without one */
   int state;         /**< pneu_step_state */
   long events;       /**< events located so far (switches of the drive and command changes) */
 } pneu_step_outputs;
@@ -105,14 +111,14 @@ PNEU_API pneu_status pneu_stepper_command_info(const pneu_stepper *sp, int i,
 PNEU_API int pneu_stepper_find_command(const pneu_stepper *sp, const char *name);
 
 /**
- * Set command i to value (a switch: on if value > 0.5). Takes effect at the stepper's current
- * time, at the start of the next pneu_stepper_advance. PNEU_EINVAL if i is out of range or the
- * value is not finite.
+ * Set command i to value (a switch: on if value > 0.5; a spool position: in [-1, 1], else
+ * PNEU_ERANGE). Takes effect at the stepper's current time, at the start of the next
+ * pneu_stepper_advance. PNEU_EINVAL if i is out of range or the value is not finite.
  */
 PNEU_API pneu_status pneu_stepper_set_command(pneu_stepper *sp, int i, double value,
                                               pneu_error *err);
 
-/** Value of command i as set (0 or 1; NaN if out of range). */
+/** Value of command i as set (0 or 1, a spool position; NaN if out of range). */
 PNEU_API double pneu_stepper_command(const pneu_stepper *sp, int i);
 
 /**

@@ -28,8 +28,10 @@
 typedef struct command {
   char name[PNEU_NETLIST_NAME + 16];
   const char *label;
-  pneu_plc_output out; /* the PLC field it sets */
-  int value;           /* as set by the caller */
+  pneu_step_command_kind kind;
+  pneu_plc_output out; /* SWITCH: the PLC field it sets */
+  double value;        /* as set by the caller: 0/1, or the spool position in [-1, 1] */
+  double applied;      /* as in the modes since the last boundary */
 } command;
 
 struct pneu_stepper {
@@ -78,7 +80,21 @@ static void add_command(pneu_stepper *sp, pneu_plc_output o, const char *via) {
   command *cm = &sp->cmd[sp->ncmd++];
   snprintf(cm->name, sizeof cm->name, "%s.%s", via && *via ? via : "PLC", out_field[o]);
   cm->label = out_label(o, sp->c->p.control.level == PNEU_LEVEL_CIRCUIT);
+  cm->kind = PNEU_STEP_SWITCH;
   cm->out = o;
+}
+
+/* The proportional Р2's spool position command (its ports follow the spool state u). */
+static void add_spool(pneu_stepper *sp, const char *via) {
+  for (int i = 0; i < sp->ncmd; ++i)
+    if (sp->cmd[i].kind == PNEU_STEP_PROPORTIONAL) return;
+  if (sp->ncmd >= PNEU_STEP_MAX_COMMANDS) return;
+  command *cm = &sp->cmd[sp->ncmd++];
+  snprintf(cm->name, sizeof cm->name, "%s.spool", via && *via ? via : "R2");
+  cm->label = "proportional spool position command, -1 to 1 (+: supply to chamber 1, chamber 2 "
+              "to exhaust); the stepper ramps to it at its rate limit";
+  cm->kind = PNEU_STEP_PROPORTIONAL;
+  cm->out = PNEU_PLC_OUT_COUNT;
 }
 
 /* The commands, in the order the network's edges first use them. */
@@ -92,6 +108,8 @@ static void discover(pneu_stepper *sp) {
       const char *via = ed->via[j] ? ed->via[j] : ed->via[0];
       if (f->kind == PNEU_SIG_PLC) {
         add_command(sp, (pneu_plc_output)f->arg, via);
+      } else if (f->kind == PNEU_SIG_PROP && c->L.u >= 0) {
+        add_spool(sp, via);
       } else if (f->kind == PNEU_SIG_SPOOL) {
         for (int i = 0; i < c->nspools; ++i)
           if (c->L.xs[i] == f->arg && c->spool_def[i].drive == PNEU_SPOOL_ELECTRIC)
@@ -107,11 +125,15 @@ static int *plc_field(pneu_circuit *c, pneu_plc_output o) {
 
 /* The PLC as a passive holder of commands: B, C, D latched (no indicator, no firing), every
  * valve command off. */
-static void plc_external(pneu_circuit *c) {
+static void plc_external(pneu_circuit *c, double *y) {
   pneu_plc *plc = &c->m.plc;
   plc->cmd_b = plc->cmd_c = plc->cmd_d = 1;
   plc->phase = 0;
   for (int o = 0; o < PNEU_PLC_OUT_COUNT; ++o) *plc_field(c, (pneu_plc_output)o) = 0;
+  if (c->L.u >= 0) { /* the proportional Р2: centred, its strategy done (no indicator fires) */
+    y[c->L.u] = 0.0;
+    c->m.prop = (pneu_prop_mode){.dir = 0, .target = 0.0, .braked = 1};
+  }
 }
 
 static void count_event(void *ud, const pneu_event *ev) {
@@ -124,12 +146,12 @@ static pneu_status start(pneu_stepper *sp, pneu_error *err) {
   double *y = pneu_sim_state(sp->sim);
   pneu_event ev[PNEU_MAX_EVENTS_PER_STEP];
   pneu_circuit_initial(c, y);
-  plc_external(c);
+  plc_external(c, y);
   (void)pneu_circuit_settle(c, 0.0, y, ev, 0);
   sp->t = 0.0;
   sp->dirty = 0;
   sp->events = 0;
-  for (int i = 0; i < sp->ncmd; ++i) sp->cmd[i].value = 0;
+  for (int i = 0; i < sp->ncmd; ++i) sp->cmd[i].value = sp->cmd[i].applied = 0.0;
   const pneu_status st = pneu_sim_step_restart(sp->sim, 0.0, 1, err);
   sp->failed = st != PNEU_OK;
   return st;
@@ -167,7 +189,7 @@ int pneu_stepper_command_count(const pneu_stepper *sp) { return sp->ncmd; }
 pneu_status pneu_stepper_command_info(const pneu_stepper *sp, int i, pneu_step_command_info *out) {
   if (i < 0 || i >= sp->ncmd) return PNEU_EINVAL;
   *out = (pneu_step_command_info){.name = sp->cmd[i].name, .label = sp->cmd[i].label,
-                                  .kind = PNEU_STEP_SWITCH};
+                                  .kind = sp->cmd[i].kind};
   return PNEU_OK;
 }
 
@@ -183,33 +205,44 @@ pneu_status pneu_stepper_set_command(pneu_stepper *sp, int i, double value, pneu
                           sp->ncmd);
   if (!isfinite(value))
     return pneu_error_set(err, PNEU_EINVAL, "command %s: value not finite", sp->cmd[i].name);
-  const int on = value > 0.5;
-  if (on != sp->cmd[i].value) {
-    sp->cmd[i].value = on;
+  command *cm = &sp->cmd[i];
+  if (cm->kind == PNEU_STEP_PROPORTIONAL && (value < -1.0 || value > 1.0))
+    return pneu_error_set(err, PNEU_ERANGE, "command %s: %g is out of range [-1, 1]", cm->name,
+                          value);
+  const double v = cm->kind == PNEU_STEP_SWITCH ? (value > 0.5 ? 1.0 : 0.0) : value;
+  if (v != cm->value) {
+    cm->value = v;
     sp->dirty = 1;
   }
   return PNEU_OK;
 }
 
 double pneu_stepper_command(const pneu_stepper *sp, int i) {
-  return i >= 0 && i < sp->ncmd ? (double)sp->cmd[i].value : NAN;
+  return i >= 0 && i < sp->ncmd ? sp->cmd[i].value : NAN;
 }
 
 /* The commands into the modes at the current time: an event at the step boundary. */
 static pneu_status apply_commands(pneu_stepper *sp, pneu_error *err) {
   pneu_circuit *c = sp->c;
+  double *y = pneu_sim_state(sp->sim);
   int changed = 0;
   for (int i = 0; i < sp->ncmd; ++i) {
-    int *f = plc_field(c, sp->cmd[i].out);
-    if (*f != sp->cmd[i].value) {
-      *f = sp->cmd[i].value;
-      changed = 1;
+    command *cm = &sp->cmd[i];
+    if (cm->value == cm->applied) continue;
+    cm->applied = cm->value;
+    changed = 1;
+    if (cm->kind == PNEU_STEP_SWITCH) {
+      *plc_field(c, cm->out) = cm->value > 0.5;
+    } else { /* the stepper motor: a ramp to the position rounded to whole steps (propvalve.c) */
+      const double q = pneu_prop_quantize(&c->p.control.prop, cm->value);
+      const double now = y[c->L.u];
+      c->m.prop.target = q;
+      c->m.prop.dir = q > now ? 1 : q < now ? -1 : 0;
     }
   }
   sp->dirty = 0;
   if (!changed) return PNEU_OK;
   pneu_event ev[PNEU_MAX_EVENTS_PER_STEP];
-  double *y = pneu_sim_state(sp->sim);
   sp->events += 1 + pneu_circuit_settle(c, sp->t, y, ev, 0);
   return pneu_sim_step_restart(sp->sim, sp->t, 0, err);
 }
@@ -241,6 +274,7 @@ void pneu_stepper_outputs(const pneu_stepper *sp, pneu_step_outputs *o) {
                            .brake_engaged = c->m.alpha,
                            .at_rest = c->m.carriage == PNEU_BODY_STICK,
                            .at_end_stop = c->m.contact,
+                           .spool = L->u >= 0 ? y[L->u] : 0.0,
                            .state = sp->failed,
                            .events = sp->events};
 }

@@ -1,0 +1,48 @@
+#!/bin/sh
+# Real-time figures of `pneudrive plant` (docs/plant.md): for each example, the plant in real
+# time (1 ms steps) driven by the reference PLC examples/plc/abcde (--realtime, repeated
+# cycles), alone and with 19 more clients polling with mbpoll every 10 ms; then the machine's
+# own wake-up lateness (bench/sleep_baseline.c) measured right after, under the same scheduler.
+# A benchmark, not a test: the numbers depend on the machine and its load (printed).
+# usage: sh bench/plant_rt.sh BUILD_DIR [SECONDS] [PRIORITY]
+set -u
+B=${1:-build}
+SECS=${2:-10}
+PRIO=${3:-50}
+SRC=$(cd "$(dirname "$0")/.." && pwd)
+T=$(mktemp -d)
+pids=
+trap 'for p in $pids; do kill "$p" 2>/dev/null; done; rm -rf "$T"' EXIT
+cc -O2 -o "$T/sleep_baseline" "$SRC/bench/sleep_baseline.c" || exit 1
+echo "machine: $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg), $(uname -r)"
+for cfg in paper.json paper_circuit.json; do
+  level=program
+  [ "$cfg" = paper_circuit.json ] && level=circuit
+  for readers in 0 19; do
+    "$B/pneudrive" plant "$SRC/examples/$cfg" --listen 127.0.0.1:0 --priority "$PRIO" 2> "$T/err" &
+    pid=$!
+    pids="$pids $pid"
+    port=
+    while [ -z "$port" ]; do
+      sleep 0.1
+      port=$(sed -n 's/.*listening on 127\.0\.0\.1:\([0-9]*\) .*/\1/p' "$T/err")
+    done
+    rp=
+    i=0
+    while [ $i -lt "$readers" ]; do
+      mbpoll -0 -l 10 -p "$port" -t 3 -r 0 -c 20 127.0.0.1 > /dev/null 2>&1 &
+      rp="$rp $!"
+      i=$((i + 1))
+    done
+    pids="$pids $rp"
+    cycles=$(awk -v s="$SECS" 'BEGIN { printf "%d", s / 0.65 + 1 }')
+    "$B/examples/plc/abcde" --realtime --cycles "$cycles" --level $level --port "$port" \
+      > "$T/plc.out" 2>&1 || echo "  abcde failed: $(tail -1 "$T/plc.out")"
+    for p in $rp; do kill "$p" 2>/dev/null; done
+    kill -INT "$pid"
+    wait "$pid" 2>/dev/null
+    echo "$cfg ($level level), abcde + $readers mbpoll readers, $cycles cycles:"
+    sed -n 's/^pneudrive plant: /  /p' "$T/err" | sed -n '2,$p'
+    "$T/sleep_baseline" 3000 "$PRIO" | sed 's/^/  /'
+  done
+done
