@@ -157,7 +157,9 @@ typedef enum pneu_var_kind {
   PNEU_VARK_DERIVATIVE, /**< its derivative (index: the state) */
   PNEU_VARK_INDICATOR,  /**< an event indicator (index) */
   PNEU_VARK_BRAKE_ENGAGED, /**< output: the brake engaged, α */
-  PNEU_VARK_STOPPED     /**< output: the carriage at rest braked */
+  PNEU_VARK_STOPPED,    /**< output: the carriage at rest braked */
+  PNEU_VARK_SENSOR      /**< output: the pressure sensor ДД's signal (index 0: P3 - P4, the
+                             slow-down signal; 1: P4 - p_a, the brake signal) */
 } pneu_var_kind;
 
 /** One variable. Names of parameters are their keys ("cylinder.bore"), of states the state

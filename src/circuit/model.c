@@ -31,6 +31,7 @@ enum {
   VR_EXTERNAL = 9,
   VR_BRAKE_ENGAGED = 10,
   VR_STOPPED = 11,
+  VR_SENSOR = 12,         /* + 0 (P3 - P4), 1 (P4 - p_a) */
   VR_OUTPUT = 100,        /* + trace column (< PNEU_COL_MAX) */
   VR_STATE = 1000,        /* + state index */
   VR_DERIVATIVE = 2000,   /* + state index */
@@ -254,6 +255,14 @@ static void build_vars(pneu_model *m) {
   add_var(m, VR_STOPPED, "stopped", "",
           "the carriage is at rest with the brake engaged (end of cycle)", PNEU_VAR_BOOLEAN,
           PNEU_CAUS_OUTPUT, PNEU_VARY_DISCRETE, PNEU_VARK_STOPPED, 0);
+  add_var(m, VR_SENSOR, "dd_slow_Pa", "Pa",
+          "jet sensor output read by the pressure sensor ДД: P3 - P4 (the PLC's slow-down "
+          "signal at the circuit level)", PNEU_VAR_FLOAT64, PNEU_CAUS_OUTPUT,
+          PNEU_VARY_CONTINUOUS, PNEU_VARK_SENSOR, 0);
+  add_var(m, VR_SENSOR + 1, "dd_brake_Pa", "Pa",
+          "jet sensor output read by the pressure sensor ДД: P4 - p_a (the PLC's brake signal "
+          "at the circuit level)", PNEU_VAR_FLOAT64, PNEU_CAUS_OUTPUT, PNEU_VARY_CONTINUOUS,
+          PNEU_VARK_SENSOR, 1);
   const int first_state = m->nvars;
   for (int i = 0; i < c->L.n; ++i)
     add_var(m, VR_STATE + (unsigned)i, c->state_name[i], c->state_unit[i], m->state_desc[i],
@@ -471,6 +480,8 @@ double pneu_model_var_value(const pneu_model *m, const pneu_model_var *v, double
       return buf[v->index];
     case PNEU_VARK_BRAKE_ENGAGED: return m->c.m.alpha;
     case PNEU_VARK_STOPPED: return m->c.m.stopped;
+    case PNEU_VARK_SENSOR: /* the PLC's inputs (circuit.c, plc_inputs) */
+      return v->index == 0 ? y[m->c.L.p3] - y[m->c.L.p4] : y[m->c.L.p4] - m->c.p.gas.p_atm;
   }
   return NAN;
 }

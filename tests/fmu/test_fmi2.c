@@ -1,8 +1,8 @@
 /*
  * The drive's FMI 2.0 FMU (`pneudrive fmu --fmi 2`) through the importer of tests/fmu/: the
  * description read and checked as for FMI 3.0, then the reference cycle with Model Exchange
- * (Heun's method at a fixed 10 µs step, crossings located by bisection inside the step) and
- * with Co-Simulation (1 ms steps), against pneu_sim_run: the command times B, D and the stop
+ * (Heun's method at a fixed 10 µs step, crossings located by bisection inside the step; and
+ * CVODE with its root finder) and with Co-Simulation (1 ms steps), against pneu_sim_run: the command times B, D and the stop
  * within the importer's step, x within 1e-4 m and the chamber pressures within 1 % (CS); and
  * misuse (unknown value reference, a constant, a wrong state, NULL) -> fmi2Error, logged.
  */
@@ -10,6 +10,11 @@
 
 #include <dlfcn.h>
 #include <stdarg.h>
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
 
 #include "fmu/fmi2FunctionTypes.h"
 
@@ -21,7 +26,7 @@ typedef struct api {
   F_(SetReal) F_(GetInteger) F_(SetInteger) F_(GetBoolean) F_(EnterEventMode)
   F_(NewDiscreteStates) F_(EnterContinuousTimeMode) F_(CompletedIntegratorStep) F_(SetTime)
   F_(SetContinuousStates) F_(GetDerivatives) F_(GetEventIndicators) F_(GetContinuousStates)
-  F_(DoStep) F_(GetRealStatus)
+  F_(DoStep) F_(GetRealStatus) F_(GetNominalsOfContinuousStates)
 #undef F_
 } api;
 
@@ -71,7 +76,7 @@ static int setup(void **state) {
   F_(SetReal) F_(GetInteger) F_(SetInteger) F_(GetBoolean) F_(EnterEventMode)
   F_(NewDiscreteStates) F_(EnterContinuousTimeMode) F_(CompletedIntegratorStep) F_(SetTime)
   F_(SetContinuousStates) F_(GetDerivatives) F_(GetEventIndicators) F_(GetContinuousStates)
-  F_(DoStep) F_(GetRealStatus)
+  F_(DoStep) F_(GetRealStatus) F_(GetNominalsOfContinuousStates)
 #undef F_
   load_example(&ref_params, "paper.json");
   run_cycle(&ref_params, &ref_tr, &ref);
@@ -209,6 +214,82 @@ static void test_me(void **state) {
   assert_int_equal(lb.errors, 0);
 }
 
+/* Model Exchange with CVODE and its root finder on the FMU's indicators. */
+static int cv_rhs(sunrealtype t, N_Vector y, N_Vector yd, void *ud) {
+  me *s = ud;
+  return A.SetTime(s->c, t) || A.SetContinuousStates(s->c, N_VGetArrayPointer(y), s->n) ||
+                 A.GetDerivatives(s->c, N_VGetArrayPointer(yd), s->n)
+             ? -1
+             : 0;
+}
+static int cv_roots(sunrealtype t, N_Vector y, sunrealtype *g, void *ud) {
+  me *s = ud;
+  return A.SetTime(s->c, t) || A.SetContinuousStates(s->c, N_VGetArrayPointer(y), s->n) ||
+                 A.GetEventIndicators(s->c, g, s->ng)
+             ? -1
+             : 0;
+}
+
+static void test_me_cvode(void **state) {
+  (void)state;
+  logbook lb = {0};
+  const fmi2CallbackFunctions cb = {logger, calloc, free, NULL, &lb};
+  me s;
+  memset(&s, 0, sizeof s);
+  for (int i = 0; i < 6; ++i) s.t_stage[i] = NAN;
+  s.vr_stage = imp_vr(&fmu, "stage");
+  s.n = (size_t)fmu.nstates;
+  s.ng = (size_t)fmu.nindicators;
+  s.c = instantiate(fmi2ModelExchange, &lb, &cb);
+  OK(A.GetContinuousStates(s.c, s.x, s.n));
+  events(&s);
+  OK(A.EnterContinuousTimeMode(s.c));
+  SUNContext ctx;
+  assert_true(SUNContext_Create(NULL, &ctx) >= 0);
+  N_Vector y = N_VNew_Serial((sunindextype)s.n, ctx), atol = N_VClone(y);
+  memcpy(N_VGetArrayPointer(y), s.x, s.n * sizeof(double));
+  OK(A.GetNominalsOfContinuousStates(s.c, N_VGetArrayPointer(atol), s.n));
+  N_VScale(1e-8, atol, atol);
+  void *cv = CVodeCreate(CV_BDF, ctx);
+  SUNMatrix J = SUNDenseMatrix((sunindextype)s.n, (sunindextype)s.n, ctx);
+  SUNLinearSolver LS = SUNLinSol_Dense(y, J, ctx);
+  assert_true(CVodeInit(cv, cv_rhs, 0.0, y) >= 0 && CVodeSetUserData(cv, &s) >= 0 &&
+              CVodeSVtolerances(cv, 1e-8, atol) >= 0 && CVodeSetLinearSolver(cv, LS, J) >= 0 &&
+              CVodeRootInit(cv, (int)s.ng, cv_roots) >= 0 &&
+              CVodeSetMaxNumSteps(cv, 100000) >= 0 && CVodeSetNoInactiveRootWarn(cv) >= 0);
+  double tout = 1e-3;
+  while (s.t < ref.t_end - 1e-12) {
+    double t;
+    const int flag = CVode(cv, fmin(tout, ref.t_end), y, &t, CV_NORMAL);
+    assert_true(flag >= 0);
+    s.t = t;
+    memcpy(s.x, N_VGetArrayPointer(y), s.n * sizeof(double));
+    OK(A.SetTime(s.c, t));
+    OK(A.SetContinuousStates(s.c, s.x, s.n));
+    if (flag == CV_ROOT_RETURN) {
+      OK(A.EnterEventMode(s.c));
+      events(&s);
+      OK(A.EnterContinuousTimeMode(s.c));
+      memcpy(N_VGetArrayPointer(y), s.x, s.n * sizeof(double));
+      assert_true(CVodeReInit(cv, t, y) >= 0);
+    } else {
+      stage_at(&s);
+      tout += 1e-3;
+    }
+  }
+  check_times(s.t_stage, 1e-5, "FMI 2 ME CVODE");
+  assert_close(s.x[0], ref.x_stop, 1e-5);
+  CVodeFree(&cv);
+  SUNLinSolFree(LS);
+  SUNMatDestroy(J);
+  N_VDestroy(y);
+  N_VDestroy(atol);
+  SUNContext_Free(&ctx);
+  OK(A.Terminate(s.c));
+  A.FreeInstance(s.c);
+  assert_int_equal(lb.errors, 0);
+}
+
 static void test_cs(void **state) {
   (void)state;
   logbook lb = {0};
@@ -293,7 +374,8 @@ static void test_misuse(void **state) {
 }
 
 int main(void) {
-  const struct CMUnitTest tests[] = {cmocka_unit_test(test_me), cmocka_unit_test(test_cs),
+  const struct CMUnitTest tests[] = {cmocka_unit_test(test_me), cmocka_unit_test(test_me_cvode),
+                                     cmocka_unit_test(test_cs),
                                      cmocka_unit_test(test_misuse)};
   return cmocka_run_group_tests(tests, setup, teardown);
 }

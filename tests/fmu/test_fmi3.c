@@ -570,13 +570,11 @@ static void test_external_commands(void **state) {
   assert_int_equal(lb.errors, 0);
 }
 
-/* The circuit level (jet sensor, four spools, pilot): Co-Simulation at 1 ms against its
- * pneu_sim_run, same tolerances. */
-static void test_cs_circuit(void **state) {
-  (void)state;
+/* Another drive in Co-Simulation at 1 ms against its pneu_sim_run, same tolerances. */
+static void cs_config(const char *config) {
   imp_fmu *cf = calloc(1, sizeof *cf);
   assert_non_null(cf);
-  imp_open(cf, "paper_circuit.json", "--interface cs");
+  imp_open(cf, config, "--interface cs");
   assert_false(cf->has_me);
   void *so = dlopen(cf->so, RTLD_NOW | RTLD_LOCAL);
   assert_non_null(so);
@@ -596,7 +594,7 @@ static void test_cs_circuit(void **state) {
   pneu_params p;
   pneu_trace tr;
   pneu_result rr;
-  load_example(&p, "paper_circuit.json");
+  load_example(&p, config);
   run_cycle(&p, &tr, &rr);
   logbook lb = {0};
   fmi3Instance c = inst("circuit", cf->token, cf->resources, fmi3False, fmi3False, fmi3False,
@@ -604,26 +602,32 @@ static void test_cs_circuit(void **state) {
   assert_non_null(c);
   OK(enter(c, fmi3False, 0, 0, fmi3False, 0));
   OK(leave(c));
-  const unsigned vr[] = {imp_vr(cf, "x_m"), imp_vr(cf, "p1_Pa"), imp_vr(cf, "p2_Pa")};
+  const unsigned vr[] = {imp_vr(cf, "x_m"), imp_vr(cf, "p1_Pa"), imp_vr(cf, "p2_Pa"),
+                         imp_vr(cf, "dd_slow_Pa")};
   const double h = 1e-3;
-  double dx = 0, dp = 0, v[3];
+  double dx = 0, dp = 0, ddd = 0, v[4];
   const int n = (int)floor(rr.t_end / h + 1e-9);
   for (int k = 0; k < n; ++k) {
     fmi3Boolean ev, term, early;
     fmi3Float64 last;
     OK(step(c, k * h, h, fmi3True, &ev, &term, &early, &last));
-    OK(get(c, vr, 3, v, 3));
+    OK(get(c, vr, 4, v, 4));
     const double t = (k + 1) * h;
+    /* the sensor output ДД = P3 - P4 of the reference, within 1 % of the supply pressure */
+    ddd = fmax(ddd, fabs(v[3] - (pneu_trace_value_at(&tr, PNEU_COL_P3, t) -
+                                 pneu_trace_value_at(&tr, PNEU_COL_P4, t))));
     dx = fmax(dx, fabs(v[0] - pneu_trace_value_at(&tr, PNEU_COL_X, t)));
     const double p1 = pneu_trace_value_at(&tr, PNEU_COL_P1, t),
                  p2 = pneu_trace_value_at(&tr, PNEU_COL_P2, t);
     dp = fmax(dp, fmax(fabs(v[1] - p1) / p1, fabs(v[2] - p2) / p2));
   }
-  print_message("circuit level, CS 1 ms: %d steps, max |x - x_ref| = %.3g m, max |p - "
-                "p_ref|/p_ref = %.3g, x_end = %.6f m, pneu_sim_run %.6f m\n",
-                n, dx, dp, v[0], rr.x_stop);
+  print_message("%s, CS 1 ms: %d steps, max |x - x_ref| = %.3g m, max |p - p_ref|/p_ref = "
+                "%.3g, x_end = %.6f m, pneu_sim_run %.6f m\n",
+                config, n, dx, dp, v[0], rr.x_stop);
   assert_true(dx <= 1e-4);
   assert_true(dp <= 0.01);
+  print_message("%s: max |ДД - (P3 - P4)_ref| = %.3g Pa\n", config, ddd);
+  assert_true(ddd <= 0.01 * p.gas.p_supply);
   release(c);
   assert_int_equal(lb.errors, 0);
   dlclose(so);
@@ -632,12 +636,25 @@ static void test_cs_circuit(void **state) {
   free(cf);
 }
 
+/* The circuit level (jet sensor, four spools, pilot). */
+static void test_cs_circuit(void **state) {
+  (void)state;
+  cs_config("paper_circuit.json");
+}
+
+/* The proportional Р2 with the afe strategy (its spool a state, its ramps and dead band
+ * events). */
+static void test_cs_proportional(void **state) {
+  (void)state;
+  cs_config("afe.json");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_me_fixed_step), cmocka_unit_test(test_me_cvode),
       cmocka_unit_test(test_cs), cmocka_unit_test(test_two_instances),
       cmocka_unit_test(test_misuse), cmocka_unit_test(test_external_commands),
-      cmocka_unit_test(test_cs_circuit),
+      cmocka_unit_test(test_cs_circuit), cmocka_unit_test(test_cs_proportional),
   };
   return cmocka_run_group_tests(tests, setup, teardown);
 }
