@@ -131,6 +131,21 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
     fprintf(f, "  \"one_switch_optimal\": %s,\n", r->one_switch_optimal ? "true" : "false");
     fprintf(f, "  \"evals_multi\": %d,\n", r->multi_evals);
   }
+  const pneu_optimal_pmp *pm = &r->pmp;
+  if (pm->n > 0) {
+    fprintf(f, "  \"maximum_principle\": {\"holds\": %s, \"sign_changes\": %d, "
+               "\"violations\": %d, \"needles\": %d, ",
+            pm->holds ? "true" : "false", pm->sign_changes, pm->violations, pm->n);
+    fprintf(f, "\"t_change_s\": ");
+    if (isfinite(pm->t_change)) fprintf(f, "%.6g", pm->t_change); else fprintf(f, "null");
+    fprintf(f, ", \"eps_s\": %.6g, \"mu_s_per_m\": %.6g,\n    \"s_s\": [", pm->eps, pm->mu);
+    for (int k = 0; k < pm->n; ++k) fprintf(f, "%s%.6g", k ? ", " : "", pm->s[k]);
+    fprintf(f, "],\n    \"sigma\": [");
+    for (int k = 0; k < pm->n; ++k) fprintf(f, "%s%.6g", k ? ", " : "", pm->sigma[k]);
+    fprintf(f, "]},\n");
+  } else {
+    fprintf(f, "  \"maximum_principle\": null,\n");
+  }
   fprintf(f, "  \"evals_afe\": %d\n}\n", r->evals);
   if (ferror(f)) return pneu_error_set(err, PNEU_EIO, "writing the JSON failed");
   return PNEU_OK;
@@ -239,6 +254,15 @@ int cli_optimal(int argc, char **argv) {
     printf("  switch             F at %.4f m (t %.4f s); B at %.4f m, D at %.4f m\n",
            r->x_switch, r->afe.t_switch, r->abcde.params.control.x_slow,
            r->abcde.params.control.x_brake);
+    const pneu_optimal_pmp *pm = &r->pmp;
+    if (pm->n > 0)
+      printf("  maximum principle (%d needles of %.0f ms): switching function changes sign %d "
+             "time%s, first at %.4f s (F at %.4f s), %d needle%s lower J: %s\n",
+             pm->n, 1e3 * pm->eps, pm->sign_changes, pm->sign_changes == 1 ? "" : "s",
+             pm->t_change, r->afe.t_switch, pm->violations, pm->violations == 1 ? "" : "s",
+             pm->holds ? "holds" : "FAILS");
+    else
+      printf("  maximum principle: not checked (the one-switch solution could not be varied)\n");
     if (r->switches > 1) {
       const pneu_optimal_cycle *m = &r->multi;
       printf("  %d switches (NLopt, %d runs): cycle %.4f s, error %+.3f mm%s, air %.3f g;\n"

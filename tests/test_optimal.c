@@ -10,6 +10,11 @@
  *   - the optimum is a minimum: F 1 mm earlier misses the accuracy, F 1 mm later takes longer;
  *   - BDF and RK45 agree on T_AFE within 1 ms;
  *   - bad input: target outside the stroke, accuracy <= 0, a drive too weak for the target;
+ *   - the maximum principle, numerically: in the double-integrator limit the switching function
+ *     from needle variations is negative before F and positive after, one sign change within
+ *     2 needle widths of F and no needle lowers J; on the reference drive the check runs and
+ *     finds the sign change at F (within a needle spacing) -- whether it holds elsewhere is reported, not
+ *     asserted (docs/optimal.md §4: it fails near the end of the braking arc);
  *   - more switches (--switches 2, the brake time free): the command found is within the
  *     accuracy, no slower than the one-switch AFE it starts from (+1 ms: the start's extra arcs),
  *     reproduced by its own parameters (1e-9 s, runs without a trace), and a local minimum: moving any switch or the
@@ -142,6 +147,34 @@ static void bad_input(void **state) {
   free(r);
 }
 
+static void maximum_principle(void **state) {
+  (void)state;
+  pneu_params p;
+  double_integrator(&p, 0.08);
+  pneu_optimal_result *r = optimal(&p, 0.3, 1e-4);
+  const pneu_optimal_pmp *pm = &r->pmp;
+  print_message("double integrator: %d needles, %d sign changes, first at %.4f s (F %.4f s), %d "
+                "violations\n", pm->n, pm->sign_changes, pm->t_change, r->afe.t_switch,
+                pm->violations);
+  assert_true(pm->n >= PNEU_PMP_POINTS - 4);
+  assert_int_equal(pm->violations, 0);
+  assert_int_equal(pm->sign_changes, 1);
+  assert_close(pm->t_change, r->afe.t_switch, 2 * pm->eps + (r->afe.t_cmd_d / PNEU_PMP_POINTS));
+  assert_true(pm->holds);
+  free(r);
+  load_example(&p, "afe.json");
+  r = optimal(&p, p.control.x_target, 5e-4);
+  print_message("afe.json: %d needles, %d sign changes, first at %.4f s (F %.4f s), %d "
+                "violations\n", r->pmp.n, r->pmp.sign_changes, r->pmp.t_change, r->afe.t_switch,
+                r->pmp.violations);
+  assert_true(r->pmp.n >= PNEU_PMP_POINTS - 4);
+  assert_true(r->pmp.sign_changes >= 1);
+  /* within one needle spacing plus the zone of 2 eps around F left out */
+  assert_close(r->pmp.t_change, r->afe.t_switch,
+               2 * r->pmp.eps + (r->afe.t_cmd_d / PNEU_PMP_POINTS));
+  free(r);
+}
+
 static void more_switches(void **state) {
   (void)state;
   pneu_params p;
@@ -193,6 +226,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(limit), cmocka_unit_test(is_minimum), cmocka_unit_test(solvers_agree),
       cmocka_unit_test(bad_input), cmocka_unit_test(more_switches),
+      cmocka_unit_test(maximum_principle),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -169,6 +169,7 @@ typedef struct pneu_optimal_options {
   int switches;    /**< bang-bang switches: 1 (AFE); 2..4 also searches the command with that
                         many switches and a free brake time (result .multi) */
   int tune_abcde;  /**< 1: also tune the trapezoid ABCDE at the same accuracy (pneu_tune) */
+  int pmp;         /**< 1: the numerical maximum-principle check of the one-switch solution */
 } pneu_optimal_options;
 
 /** One trajectory's cycle, as found by pneu_optimal. */
@@ -203,6 +204,29 @@ enum { PNEU_SENS_MASS = 0, PNEU_SENS_P_SUPPLY, PNEU_SENS_FRICTION, PNEU_SENS_F_E
 /** Name of unknown i ("mass", "p_supply", "friction", "F_ext"); NULL out of range. */
 PNEU_API const char *pneu_sens_name(int i);
 
+/** Needles of the maximum-principle check. */
+#define PNEU_PMP_POINTS 48
+
+/**
+ * The numerical check of Pontryagin's maximum principle for the one-switch AFE (pneu_optimal,
+ * src/fit/optimal.c): the switching function σ(s) = H(+1) - H(-1) along the solution, measured
+ * by needle variations of the command (u replaced by the other value on [s, s + eps], one run
+ * each) of the adjoined cost J = t_stop + mu·(x_stop - target), mu from dJ/dt_F = 0. PMP holds
+ * if σ < 0 before F and σ > 0 after: one sign change, at F.
+ */
+typedef struct pneu_optimal_pmp {
+  int n;                         /**< needles evaluated */
+  double s[PNEU_PMP_POINTS];     /**< [s] their start times */
+  double sigma[PNEU_PMP_POINTS]; /**< [1] σ(s): s of J per s of needle */
+  double eps;                    /**< [s] needle width */
+  double mu;                     /**< [s/m] multiplier of the accuracy constraint */
+  int violations;                /**< needles that lower J (σ of the wrong sign) */
+  int sign_changes;              /**< sign changes of σ (not counted: needles with |δJ| <= 1e-7 s,
+                                      and within 2 eps of F, where σ passes through 0) */
+  double t_change;               /**< [s] where σ first changes sign (NaN: never) */
+  int holds;                     /**< 1: no violation and one sign change */
+} pneu_optimal_pmp;
+
 /** Result of pneu_optimal. */
 typedef struct pneu_optimal_result {
   double target, accuracy;
@@ -223,6 +247,7 @@ typedef struct pneu_optimal_result {
   int one_switch_optimal;  /**< 1 if no command with more switches was found faster than
                                 the one-switch AFE by more than 1 ms */
   pneu_optimal_cycle multi;
+  pneu_optimal_pmp pmp;    /**< the maximum-principle check (options.pmp) */
 } pneu_optimal_result;
 
 /** Defaults: target from the parameters, accuracy 0.5 mm, one switch, ABCDE tuned. */

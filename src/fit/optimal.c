@@ -17,7 +17,8 @@
 #include "pneudrive/fit.h"
 
 pneu_optimal_options pneu_optimal_default_options(void) {
-  return (pneu_optimal_options){.target = NAN, .accuracy = 5e-4, .switches = 1, .tune_abcde = 1};
+  return (pneu_optimal_options){
+      .target = NAN, .accuracy = 5e-4, .switches = 1, .tune_abcde = 1, .pmp = 1};
 }
 
 typedef struct afe_run {
@@ -314,6 +315,94 @@ static pneu_status search_multi(pneu_optimal_result *res, double X, double dl, i
   return PNEU_OK;
 }
 
+/* ---- the maximum principle, numerically ---------------------------------------------------- */
+
+/*
+ * The one-switch solution u*(t) = +1 before F, -1 after, minimises J = t_stop + μ·(x_stop - X)
+ * (the time, with the accuracy constraint x_stop = X adjoined; μ from the switch itself, where
+ * dJ/dt_F = 0: μ = -(dt_stop/dt_F)/(dx_stop/dt_F)). Pontryagin's principle says no needle
+ * variation lowers J to first order: replacing u* by the other value on [s, s + ε] changes J by
+ * δJ(s) ≈ [H(other) - H(u*)]·ε >= 0, with H = λ·f the Hamiltonian along the solution. So the
+ * switching function σ(s) = H(+1) - H(-1) = -u*(s)·δJ(s)/ε is measured without a costate: one
+ * run per needle (strategy profile). PMP holds if σ < 0 before F (u = +1 minimises H), σ > 0
+ * after, i.e. σ changes sign once, at F. With the stepper's rate limit the spool follows a
+ * needle of the command as a triangle (the variation is of the command, the plant's control
+ * input; u itself is a state), which keeps δJ of one sign but O(ε²·r) in size.
+ */
+static int pmp_run(pneu_sim *sim, pneu_params *q, const double *tx, const double *uy, int n,
+                   double *T, double *x) {
+  pneu_error e;
+  pneu_result r;
+  q->control.profile.n = n;
+  for (int i = 0; i < n; ++i) q->control.profile.x[i] = tx[i], q->control.profile.y[i] = uy[i];
+  if (pneu_sim_set_params(sim, q, &e) || pneu_sim_run(sim, NULL, &r, &e) || !r.stopped) return 0;
+  *T = r.t_stop;
+  *x = r.x_stop;
+  return 1;
+}
+
+static void pmp_check(pneu_optimal_result *res) {
+  pneu_optimal_pmp *pm = &res->pmp;
+  memset(pm, 0, sizeof *pm);
+  pm->t_change = pm->mu = NAN;
+  pneu_params q = res->afe.params;
+  q.control.strategy = PNEU_STRATEGY_PROFILE;
+  q.control.t_brake = 0.0;
+  const double tF = res->afe.t_switch, tD = res->afe.t_cmd_d;
+  const double h = 1e-3, eps = pm->eps = 2e-3;
+  pneu_sim *sim = NULL;
+  pneu_error e;
+  if (!(tF > 2 * h) || !(tD > tF + 2 * eps) || pneu_sim_create(&sim, &q, &e)) return;
+  double T0, x0, Tp, xp, Tm, xm;
+  const double one[2] = {1, -1};
+  double tx[4] = {0, tF};
+  int ok = pmp_run(sim, &q, tx, one, 2, &T0, &x0);
+  tx[1] = tF + h;
+  ok = ok && pmp_run(sim, &q, tx, one, 2, &Tp, &xp);
+  tx[1] = tF - h;
+  ok = ok && pmp_run(sim, &q, tx, one, 2, &Tm, &xm);
+  if (!ok || !(fabs(xp - xm) > 0)) {
+    pneu_sim_destroy(sim);
+    return;
+  }
+  pm->mu = -((Tp - Tm) / (2 * h)) / ((xp - xm) / (2 * h));
+  const int M = PNEU_PMP_POINTS;
+  const double ds = (tD - eps) / M;
+  double last_s = NAN, last_sig = NAN;
+  for (int j = 0; j < M; ++j) {
+    const double s = (j + 0.5) * ds;
+    if (s < tF && s + eps > tF) continue; /* a window across F is no needle */
+    const int before = s < tF;
+    double ux[4], uy[4], T, x;
+    ux[0] = 0, uy[0] = 1;
+    if (before) {
+      ux[1] = s, uy[1] = -1, ux[2] = s + eps, uy[2] = 1, ux[3] = tF, uy[3] = -1;
+    } else {
+      ux[1] = tF, uy[1] = -1, ux[2] = s, uy[2] = 1, ux[3] = s + eps, uy[3] = -1;
+      if (s <= tF + 1e-9) continue;
+    }
+    if (!pmp_run(sim, &q, ux, uy, 4, &T, &x)) continue;
+    const double dJ = (T - T0) + pm->mu * (x - x0);
+    const double sig = -(before ? 1.0 : -1.0) * dJ / eps;
+    const int k = pm->n++;
+    pm->s[k] = s;
+    pm->sigma[k] = sig;
+    /* below the solvers' noise (1e-7 s of J per needle) the sign is not counted, nor within
+     * 2 eps of F, where σ passes through 0 and a needle is a shift of F (second order) */
+    if (fabs(dJ) <= 1e-7 || fabs(s - tF) < 2 * eps) continue;
+    if ((before && sig > 0) || (!before && sig < 0)) ++pm->violations;
+    if (isfinite(last_sig) && (last_sig > 0) != (sig > 0)) {
+      ++pm->sign_changes;
+      if (isnan(pm->t_change))
+        pm->t_change = last_s + (s - last_s) * last_sig / (last_sig - sig);
+    }
+    last_s = s;
+    last_sig = sig;
+  }
+  pneu_sim_destroy(sim);
+  pm->holds = pm->n > 0 && pm->violations == 0 && pm->sign_changes == 1;
+}
+
 const char *pneu_sens_name(int i) {
   static const char *n[PNEU_SENS_COUNT] = {"mass", "p_supply", "friction", "F_ext"};
   return i >= 0 && i < PNEU_SENS_COUNT ? n[i] : NULL;
@@ -398,6 +487,7 @@ pneu_status pneu_optimal(const pneu_params *p, const pneu_optimal_options *opt,
   pneu_status st = search_afe(p, X, o.accuracy, res, err);
   if (!st) st = peaks(&res->afe, err);
   if (!st) sensitivities(&res->afe);
+  if (!st && o.pmp) pmp_check(res);
   if (!st && o.switches > 1) {
     st = search_multi(res, X, o.accuracy, o.switches, err);
     if (!st) st = peaks(&res->multi, err);
