@@ -84,7 +84,9 @@ static int generic(const char *key) {
                                         "carriage.F_static", "brake.x0"};
   for (size_t i = 0; i < sizeof special / sizeof special[0]; ++i)
     if (strcmp(key, special[i]) == 0) return 0;
-  return !starts(key, "sim.") && !ends(key, ".r_lam");
+  /* the lines and the wall heat transfer (issue 16) are not part of the reference netlist */
+  return !starts(key, "sim.") && !ends(key, ".r_lam") && !starts(key, "line.") &&
+         strcmp(key, "gas.h_wall") != 0;
 }
 
 static void scale_into_range(pneu_params *p, const pneu_param_info *in, double factor) {

@@ -30,6 +30,8 @@ typedef struct pneu_gas {
   double p_atm;     /**< [Pa abs] atmosphere p_a, article 1.01325e5 */
   pneu_thermal thermal; /**< chamber thermal model */
   int temp_factor;      /**< quadratic law: 0 with the article's (pd/pu)^((k-1)/(2k)), 1 without */
+  double h_wall;        /**< [W/(m²·K)] wall heat transfer coefficient h (energy model; 0:
+                             adiabatic walls), the walls at T_м */
 } pneu_gas;
 
 /** Flow law of a restriction. */
@@ -141,6 +143,31 @@ PNEU_API double pneu_chamber_mass(const pneu_gas *gas, double p, double V);
  */
 PNEU_API void pneu_chamber_energy(const pneu_gas *gas, double p, double T, double V, double dVdt,
                                   double G, double H, double *dpdt, double *dTdt);
+
+/**
+ * pneu_chamber_energy with heat exchange through the walls (gas.h_wall > 0): Q = h·A·(T_w - T)
+ * [W] into the gas, so dU/dt = c_p·H - p·dV/dt + Q and
+ *   dp/dt = (k·R·H - k·p·dV/dt + (k - 1)·Q) / V,   dT/dt as in pneu_chamber_energy.
+ * Q = 0 gives exactly pneu_chamber_energy (src/gas/wall.c).
+ */
+PNEU_API void pneu_chamber_energy_wall(const pneu_gas *gas, double p, double T, double V,
+                                       double dVdt, double G, double H, double Q, double *dpdt,
+                                       double *dTdt);
+
+/**
+ * Darcy friction factor f of a round pipe at Reynolds number Re >= 0 and relative roughness
+ * rr = ε/d >= 0, by Churchill's (1977) correlation, one smooth expression over the laminar,
+ * transitional and turbulent regimes:
+ *   f = 8·[(8/Re)^12 + (A + B)^(-3/2)]^(1/12),
+ *   A = [2.457·ln(1/((7/Re)^0.9 + 0.27·rr))]^16,   B = (37530/Re)^16;
+ * f = 64/Re (Hagen-Poiseuille) in laminar flow, Colebrook-White's f in turbulent flow
+ * (src/gas/pipe.c). Returns +inf at Re = 0.
+ */
+PNEU_API double pneu_pipe_friction(double Re, double rr);
+
+/** f·Re/64 of pneu_pipe_friction: 1 in laminar flow (finite at Re = 0, where it is 1), the
+ * factor by which friction exceeds Hagen-Poiseuille's. */
+PNEU_API double pneu_pipe_friction_ratio(double Re, double rr);
 
 /** Enthalpy flow / c_p [kg·K/s] carried by a mass flow G from a (T_a) to b (T_b): G times the
  * upstream temperature. */

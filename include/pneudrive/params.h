@@ -55,7 +55,15 @@ typedef struct pneu_cylinder_params {
   double stroke; /**< [m] stroke L */
   double x01;    /**< [m] dead length of chamber 1, W1 = S (x + x01) */
   double x02;    /**< [m] dead length of chamber 2, W2 = S (L - x + x02) */
+  int ports;     /**< pneu_cylinder_ports: where the distributor's lines enter (lines.md) */
 } pneu_cylinder_params;
+
+/** Where a rodless cylinder's chambers are fed (docs/lines.md). */
+typedef enum pneu_cylinder_ports {
+  PNEU_PORTS_BOTH_ENDS = 0, /**< each chamber through its own end cap: lines as given */
+  PNEU_PORTS_ONE_END = 1    /**< both ports at the distributor end (x = 0): chamber 2 is fed
+                                 through the body, a line joined to it is longer by the stroke */
+} pneu_cylinder_ports;
 
 /** Carriage (moving mass) and its friction and end stops, eq. (1). */
 typedef struct pneu_carriage_params {
@@ -255,6 +263,28 @@ typedef struct pneu_netlist_def {
   pneu_component_def c[PNEU_NETLIST_MAX];
 } pneu_netlist_def;
 
+/** Most segments of one pneumatic line. */
+#define PNEU_LINE_MAX_SEGMENTS 48
+
+/** A pneumatic line (hose or tube) between two nodes, in lumped segments (src/circuit/line.c,
+ * docs/lines.md): N cells of volume A·L/N (mass) and the faces between them (momentum). */
+typedef struct pneu_line_params {
+  double length;    /**< [m] length L_л; 0: the line vanishes (its ends are one node) */
+  double d;         /**< [m] inner diameter d_л, A = π d²/4 */
+  double roughness; /**< [m] absolute wall roughness ε (friction factor, Churchill 1977) */
+  double segments;  /**< [-] number of cells N, a whole number 1..PNEU_LINE_MAX_SEGMENTS */
+} pneu_line_params;
+
+/** The lines of a netlist: four parameter groups (line.NAME, like valve.NAME) and the air's
+ * viscosity. */
+typedef struct pneu_lines_params {
+  double mu;              /**< [Pa·s] dynamic viscosity of the air μ */
+  pneu_line_params feed;  /**< line.feed: distributor -> chamber 1 */
+  pneu_line_params drain; /**< line.drain: chamber 2 -> distributor */
+  pneu_line_params line3; /**< line.line3: any other line */
+  pneu_line_params line4; /**< line.line4: any other line */
+} pneu_lines_params;
+
 /** All parameters of one drive. */
 typedef struct pneu_params {
   pneu_gas gas;
@@ -267,6 +297,7 @@ typedef struct pneu_params {
   pneu_initial_params initial;
   pneu_sim_params sim;
   pneu_netlist_def netlist; /**< the gas network (n = 0: the reference one of control.level) */
+  pneu_lines_params line;   /**< pneumatic lines (netlist type "line", src/circuit/line.c) */
 } pneu_params;
 
 /** Kind of a parameter table entry. */

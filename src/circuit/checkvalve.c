@@ -64,4 +64,4 @@ static double indicator(const pneu_circuit *c, const pneu_edge *ed, double pa, d
   return pb - pa - params_of(c, ed)->p_crack;
 }
 
-const pneu_edge_ops pneu_check_throttle_ops = {flow, grad, indicator};
+const pneu_edge_ops pneu_check_throttle_ops = {flow, grad, indicator, 0};

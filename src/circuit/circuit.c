@@ -65,6 +65,10 @@ static int add_state(pneu_circuit *c, const char *name, const char *unit, double
   return i;
 }
 
+int pneu_circuit_add_state(pneu_circuit *c, const char *name, const char *unit, double scale) {
+  return add_state(c, name, unit, scale);
+}
+
 int pneu_circuit_pressure_state(const pneu_circuit *c, const char *name) {
   for (int i = 0; i < PNEU_NET_MAX_CHAMBERS; ++i)
     if (c->state_buf[i][0][0] && strcmp(c->state_buf[i][1], name) == 0) return c->state_ip[i];
@@ -101,6 +105,7 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     snprintf(c->state_buf[nch][1], sizeof c->state_buf[0][1], "%s", cd->name);
     c->state_ip[nch++] = add_state(c, sn, "Pa", pm);
   }
+  pneu_line_states(c); /* the lines' cells and faces (line.c) */
   L->p1 = pneu_circuit_pressure_state(c, "P1");
   L->p2 = pneu_circuit_pressure_state(c, "P2");
   L->p3 = pneu_circuit_pressure_state(c, "P3");
@@ -149,12 +154,18 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
                  : ed->a == c->node_p2 && res_b ? PNEU_COL_G2
                  : ed->b == c->node_p2 && res_a ? -PNEU_COL_G2
                                                 : 0;
+    if (ed->ops->flow_is_state) /* a line's face at chamber 1 or 2 carries G1, G2 (line.c) */
+      ed->column = ed->b == c->node_p1   ? PNEU_COL_G1
+                   : ed->a == c->node_p1 ? -PNEU_COL_G1
+                   : ed->a == c->node_p2 ? PNEU_COL_G2
+                   : ed->b == c->node_p2 ? -PNEU_COL_G2
+                                         : 0;
   }
   if (p->gas.thermal == PNEU_THERMAL_ENERGY) { /* temperatures are states, after all others */
     for (int i = 0, k = 0; i < c->net.nnodes; ++i) {
       pneu_node *nd = &c->net.node[i];
       if (nd->kind != PNEU_NODE_CHAMBER) continue;
-      char tmp[PNEU_NETLIST_NAME + 2], *tn = c->state_buf[k][2]; /* "T1" for P1, "Ty" for Py */
+      char tmp[sizeof c->state_buf[0][2] + 2], *tn = c->state_buf[k][2]; /* "T1" for P1, "Ty" for Py */
       snprintf(tmp, sizeof tmp, "T%s", c->state_buf[k][0] + 1);
       memcpy(tn, tmp, sizeof c->state_buf[0][2] - 1);
       tn[sizeof c->state_buf[0][2] - 1] = '\0';
@@ -380,7 +391,8 @@ static void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e) {
                          ? pneu_flow_sigma(pneu_net_restriction(&c->p, ed), gas, e->o[k].u,
                                            e->p[a], e->T[a], e->sig[a], e->p[b], e->T[b],
                                            e->sig[b])
-                         : ed->ops->flow(c, ed, k, e);
+                     : ed->ops->flow_is_state ? y[ed->face.iq] /* a line's face (line.c) */
+                                              : ed->ops->flow(c, ed, k, e);
     e->G[k] = G;
     e->net[a] -= G;
     e->net[b] += G;
@@ -419,8 +431,14 @@ void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *
     for (int i = 0; i < n->nnodes; ++i) {
       const pneu_node *nd = &n->node[i];
       if (nd->kind != PNEU_NODE_CHAMBER) continue;
-      pneu_chamber_energy(gas, e.p[i], e.T[i], e.W[i], e.dW[i], e.net[i], e.H[i],
-                          &ydot[nd->ch.ip], &ydot[nd->iT]);
+      if (gas->h_wall > 0.0) /* heat exchange with the walls at T_м (src/gas/wall.c) */
+        pneu_chamber_energy_wall(gas, e.p[i], e.T[i], e.W[i], e.dW[i], e.net[i], e.H[i],
+                                 gas->h_wall * pneu_net_wall_area(&nd->ch, y) *
+                                     (gas->T_supply - e.T[i]),
+                                 &ydot[nd->ch.ip], &ydot[nd->iT]);
+      else
+        pneu_chamber_energy(gas, e.p[i], e.T[i], e.W[i], e.dW[i], e.net[i], e.H[i],
+                            &ydot[nd->ch.ip], &ydot[nd->iT]);
     }
   } else {
     for (int i = 0; i < n->nnodes; ++i) { /* eqs. (9)-(16) */
@@ -440,6 +458,7 @@ void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *
     ydot[L->vt] = pneu_body_accel(&c->piston, c->m.piston, vt, e.F_piston, 0.0);
   }
   pneu_prop_rhs(c, ydot);
+  pneu_line_rhs(c, y, &e, ydot); /* the lines' faces (line.c) */
 }
 
 static pneu_plc_inputs plc_inputs(const pneu_circuit *c, double t, const double *y) {

@@ -27,8 +27,8 @@
 /* x, v (2) + PNEU_NET_MAX_CHAMBERS pressures and temperatures (32) + four spools (8) + brake
  * piston (2); the indicators: carriage (4), PLC (3), brake (2), spools (8), one per switched
  * edge (at most PNEU_NET_MAX_EDGES) */
-#define PNEU_MAX_STATES 48
-#define PNEU_MAX_ROOTS 56
+#define PNEU_MAX_STATES 192 /* with the lines' cells and faces (line.c; the netlist check bounds it) */
+#define PNEU_MAX_ROOTS 64
 #define PNEU_MAX_EVENTS_PER_STEP 16
 
 /** Most trace columns beyond the standard ones (two per chamber). */
@@ -136,8 +136,12 @@ typedef struct pneu_circuit {
   int root_plc, root_contact, root_alpha, root_piston, root_spool; /* first index, -1 if none */
   int root_edge[PNEU_NET_MAX_EDGES]; /* indicator of a switched edge, -1 if none */
   int root_prop; /* the proportional Р2's four indicators (ramp end, ±dead band, strategy) */
-  char state_buf[PNEU_NET_MAX_CHAMBERS][3][PNEU_NETLIST_NAME + 1]; /* p and T state names,
-                                                                       chamber name */
+  char state_buf[PNEU_NET_MAX_CHAMBERS][3][PNEU_NETLIST_NAME + 16]; /* p and T state names,
+                                                                       chamber name (a line's
+                                                                       cell: "NAME.i") */
+  char face_buf[PNEU_NET_MAX_EDGES][2][PNEU_NETLIST_NAME + 16]; /* a line's faces: flow state
+                                                                  name "qNAME.j", edge name */
+  int nfaces;       /* faces of the lines: their flow states follow the chambers' pressures */
   int state_ip[PNEU_NET_MAX_CHAMBERS]; /* their pressure states */
   /* trace columns beyond the standard ones, derived from the netlist's chambers: the pressure
    * (and, with the energy balance, the temperature) of each chamber without a standard column */
@@ -218,5 +222,39 @@ void pneu_prop_roots(const pneu_circuit *c, double t, const double *y, double *g
 int pneu_prop_handle(pneu_circuit *c, double t, double *y, const int *found, pneu_event *ev,
                      int n);
 int pneu_prop_settle(pneu_circuit *c, double t, double *y, pneu_event *ev, int n, int *changed);
+
+/* Pneumatic lines (line.c): cells are chambers of the network, faces are edges whose flow is a
+ * state with its momentum balance. */
+/** Add a state (name and unit live as long as the circuit); returns its index. */
+int pneu_circuit_add_state(pneu_circuit *c, const char *name, const char *unit, double scale);
+/** The parameter group of line component cd (line.NAME or its params), NULL if none. */
+const pneu_line_params *pneu_line_params_of(const pneu_params *p, const pneu_component_def *cd);
+/** 1 if component `name` of d is a line. */
+int pneu_line_is(const pneu_netlist_def *d, const char *name);
+/** 1 if line i of d runs through the cylinder's body (cylinder.ports = one_end, chamber 2). */
+int pneu_line_body_channel(const pneu_params *p, const pneu_netlist_def *d, int i);
+/** [m] length of line i of d, with the body's channel; its cells (0: it vanishes) and faces. */
+double pneu_line_length(const pneu_params *p, const pneu_netlist_def *d, int i);
+int pneu_line_segments(const pneu_params *p, const pneu_netlist_def *d, int i);
+int pneu_line_faces(const pneu_params *p, const pneu_netlist_def *d, int i);
+/** The node a port name stands for: itself, a line's first cell ("NAME.1", written into buf),
+ * or, through a line of length 0, what that line's b is joined to; NULL for a loop of lines. */
+const char *pneu_line_resolve(const pneu_params *p, const pneu_netlist_def *d, const char *name,
+                              char *buf, size_t size);
+/** Node id of a port name (pneu_line_resolve), -1 if none. */
+int pneu_line_port_node(const pneu_circuit *c, const char *name);
+/** Allocate the states of the lines of c->p.netlist (after the chambers' pressures). */
+void pneu_line_states(pneu_circuit *c);
+/** Add the lines' cells (chambers) to the network, in the order of pneu_line_states. */
+void pneu_line_add_cells(pneu_circuit *c);
+/** Add the lines' faces (edges), after every other edge; needs the nodes. */
+void pneu_line_add_faces(pneu_circuit *c);
+/** The derivatives of the faces' flows: momentum balances, eqs. in line.c. */
+void pneu_line_rhs(const pneu_circuit *c, const double *y, const pneu_eval *e, double *ydot);
+/** Rows of the faces' flows in the Jacobian J (row-major, n states). */
+void pneu_line_jacobian(const pneu_circuit *c, const double *y, const pneu_eval *e, double *J,
+                        int n);
+/** [m²] wetted wall area of chamber ch at y, for the heat exchange of the energy model. */
+double pneu_net_wall_area(const pneu_chamber_def *ch, const double *y);
 
 #endif

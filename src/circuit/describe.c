@@ -164,7 +164,12 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
     const pneu_edge *ed = &net->edge[e];
     const int k = add_comp(nl, ed->type ? ed->type : "restriction", ed->name, label_of(ed->name));
     edge_comp[e] = k;
-    restriction_values(nl, k, pneu_net_restriction(p, ed));
+    if (ed->ops->flow_is_state) { /* a line's face (line.c) */
+      add_value(nl, k, "length", ed->face.length, "m");
+      add_value(nl, k, "d", ed->face.d, "m");
+    } else {
+      restriction_values(nl, k, pneu_net_restriction(p, ed));
+    }
     join(nl, k, "a", node_comp[ed->a], "gas", GAS);
     join(nl, k, "b", node_comp[ed->b], "gas", GAS);
     (void)port(nl, k, "open", SIG);

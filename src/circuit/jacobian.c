@@ -80,7 +80,7 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
   }
   /* net inflows of the chambers and their gradients, from the one edge table */
   double g[PNEU_NET_MAX_NODES][PNEU_MAX_STATES];
-  memset(g, 0, sizeof g);
+  memset(g, 0, (size_t)net->nnodes * sizeof g[0]); /* the rows in use */
   for (int k = 0; k < net->nedges; ++k) {
     const pneu_edge *ed = &net->edge[k];
     double *ga = net->node[ed->a].kind == PNEU_NODE_CHAMBER ? g[ed->a] : NULL;
@@ -100,6 +100,7 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
       row[nd->ch.iv] += -nk * e.p[i] * dWdx / e.W[i];
     }
   }
+  pneu_line_jacobian(c, y, &e, J, n); /* the lines' faces (line.c) */
   const double S = c->S;
   const double p5 = y[L->p5];
 

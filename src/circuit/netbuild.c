@@ -23,7 +23,7 @@
 
 /* ---- component types ---------------------------------------------------------------------- */
 
-typedef enum { KIND_CHAMBER, KIND_EDGE } comp_kind;
+typedef enum { KIND_CHAMBER, KIND_EDGE, KIND_LINE } comp_kind;
 
 typedef struct comp_type {
   const char *name;
@@ -38,6 +38,7 @@ static const comp_type *find_type(const char *name) {
       {"restriction", KIND_EDGE, &pneu_restriction_ops, sizeof(pneu_restriction)},
       {"muffler", KIND_EDGE, &pneu_restriction_ops, sizeof(pneu_restriction)},
       {"check_throttle", KIND_EDGE, &pneu_check_throttle_ops, sizeof(pneu_check_throttle)},
+      {"line", KIND_LINE, &pneu_line_face_ops, sizeof(pneu_line_params)},
   };
   for (size_t i = 0; i < sizeof types / sizeof types[0]; ++i)
     if (strcmp(types[i].name, name) == 0) return &types[i];
@@ -274,7 +275,7 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
     const comp_type *t = find_type(c->type);
     if (!t)
       FAIL(-1, "netlist.%s: unknown component type \"%s\" (known: chamber, restriction, muffler, "
-           "check_throttle)", c->name, c->type);
+           "check_throttle, line)", c->name, c->type);
     if (t->kind == KIND_CHAMBER) {
       if (!c->volume[0]) FAIL(2, "netlist.%s: chamber without a volume", c->name);
       pneu_chamber_def ch;
@@ -282,6 +283,42 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
         FAIL(2, "netlist.%s.volume: unknown volume \"%s\" (cylinder.side1, cylinder.side2, "
              "sensor.line1, sensor.line2, brake.channel, or a volume parameter in m^3)",
              c->name, c->volume);
+      continue;
+    }
+    if (t->kind == KIND_LINE) { /* line.c */
+      if (c->open[0]) FAIL(2, "netlist.%s.open: a line has no opening source", c->name);
+      if (c->volume[0]) FAIL(2, "netlist.%s.volume: a line's volume is its length times its "
+                             "area (line.NAME.length, .d)", c->name);
+      if (!pneu_line_params_of(p, c))
+        FAIL(-1, "netlist.%s: no parameters %s%s.* for a line in the parameter table (line.feed, "
+             "line.drain, line.line3, line.line4)", c->name, c->params[0] ? c->params : "line.",
+             c->params[0] ? "" : c->name);
+      if (!c->b[0]) FAIL(1, "netlist.%s.b: port joined to nothing", c->name);
+      const char *ports[2] = {c->a, c->b};
+      for (int k = 0; k < 2; ++k) {
+        const char *pn = k ? "b" : "a";
+        if (!ports[k][0] || is_reservoir(ports[k])) continue;
+        if (strcmp(ports[k], c->name) == 0) FAIL(k, "netlist.%s.%s: joined to itself", c->name, pn);
+        const int j = find_name(d, ports[k]);
+        if (j < 0)
+          FAIL(k, "netlist.%s.%s: joined to \"%s\", which is not a component (nor Pm, Pa)",
+               c->name, pn, ports[k]);
+        const comp_type *tj = find_type(d->c[j].type);
+        const int ok = tj && (tj->kind == KIND_CHAMBER ||
+                              (k == 1 && tj->kind == KIND_LINE && !d->c[j].a[0]));
+        if (!ok)
+          FAIL(k, "netlist.%s.%s: joined to \"%s\", a %s: a line's port takes a chamber or a "
+               "reservoir (port b also a line without a node at its port a)", c->name, pn,
+               ports[k], d->c[j].type);
+      }
+      if (c->a[0] && strcmp(c->a, c->b) == 0)
+        FAIL(1, "netlist.%s: joins \"%s\" to itself", c->name, c->a);
+      if (c->a[0] && !(pneu_line_length(p, d, i) > 0.0))
+        FAIL(-1, "netlist.%s: a line between two nodes (%s, %s) needs a length > 0; leave out "
+             "its port a and join the restrictions to the line instead", c->name, c->a, c->b);
+      char buf[PNEU_NETLIST_NAME + 8];
+      if (!pneu_line_resolve(p, d, c->name, buf, sizeof buf))
+        FAIL(1, "netlist.%s.b: a loop of lines of zero length", c->name);
       continue;
     }
     const char *ports[2] = {c->a, c->b};
@@ -294,9 +331,12 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
         FAIL(k, "netlist.%s.%s: joined to \"%s\", which is not a component (nor Pm, Pa)",
              c->name, pn, ports[k]);
       const comp_type *tj = find_type(d->c[j].type);
-      if (!tj || tj->kind != KIND_CHAMBER)
-        FAIL(k, "netlist.%s.%s: joined to \"%s\", a %s: a gas port takes a chamber or a "
-             "reservoir", c->name, pn, ports[k], d->c[j].type);
+      if (tj && tj->kind == KIND_LINE && d->c[j].a[0])
+        FAIL(k, "netlist.%s.%s: joined to the line \"%s\", whose port a is joined to \"%s\": "
+             "join it to that node instead", c->name, pn, ports[k], d->c[j].a);
+      if (!tj || (tj->kind != KIND_CHAMBER && tj->kind != KIND_LINE))
+        FAIL(k, "netlist.%s.%s: joined to \"%s\", a %s: a gas port takes a chamber, a line or "
+             "a reservoir", c->name, pn, ports[k], d->c[j].type);
     }
     if (strcmp(c->a, c->b) == 0)
       FAIL(1, "netlist.%s: joins \"%s\" to itself", c->name, c->a);
@@ -316,14 +356,35 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
       FAIL(2, "netlist.%s.open: \"%s\" is a port of the proportional R2, which needs "
            "control.strategy afe or profile (abcde drives the on/off R2)", c->name, c->open);
   }
-  int nch = 0, ned = 0;
+  int nch = 0, ned = 0, nfaces = 0;
   for (i = 0; i < d->n; ++i) {
-    if (find_type(d->c[i].type)->kind == KIND_CHAMBER) ++nch;
-    else ++ned;
+    const comp_kind kind = find_type(d->c[i].type)->kind;
+    if (kind == KIND_CHAMBER) ++nch;
+    else if (kind == KIND_EDGE) ++ned;
+    else { /* a line: its cells are chambers, its faces edges with a state each */
+      nch += pneu_line_segments(p, d, i);
+      ned += pneu_line_faces(p, d, i);
+      nfaces += pneu_line_faces(p, d, i);
+    }
+    /* x, v; a pressure (and a temperature) per chamber; a flow per face; four spools, the
+     * brake piston, the proportional valve */
+    const int energy = p->gas.thermal == PNEU_THERMAL_ENERGY;
+    if (2 + nch * (1 + energy) + nfaces + 2 * PNEU_MAX_SPOOLS + 3 > PNEU_MAX_STATES)
+      FAIL(-1, "netlist.%s: more than %d states (fewer segments of the lines)", d->c[i].name,
+           PNEU_MAX_STATES);
     if (nch > PNEU_NET_MAX_CHAMBERS)
       FAIL(-1, "netlist.%s: more than %d chambers", d->c[i].name, PNEU_NET_MAX_CHAMBERS);
     if (ned > PNEU_NET_MAX_EDGES)
       FAIL(-1, "netlist.%s: more than %d restrictions", d->c[i].name, PNEU_NET_MAX_EDGES);
+  }
+  if (p->cylinder.ports == PNEU_PORTS_ONE_END) { /* line.c: chamber 2 fed through the body */
+    int any = 0;
+    for (int j = 0; j < d->n; ++j)
+      if (strcmp(d->c[j].type, "line") == 0 && pneu_line_body_channel(p, d, j)) any = 1;
+    i = -1;
+    if (!any)
+      FAIL(-1, "cylinder.ports: one_end feeds chamber 2 through the body: it needs a line joined "
+           "to chamber 2 (the chamber of volume cylinder.side2) in the netlist");
   }
   for (int k = 0; required_chamber(p, k); ++k) {
     const char *name = required_chamber(p, k);
@@ -354,6 +415,7 @@ void pneu_net_build(pneu_circuit *c) {
     ch.ip = pneu_circuit_pressure_state(c, cd->name);
     (void)pneu_net_add_chamber(n, &ch);
   }
+  pneu_line_add_cells(c); /* line.c */
   for (int i = 0; i < d->n; ++i) {
     const pneu_component_def *cd = &d->c[i];
     const comp_type *t = find_type(cd->type);
@@ -367,11 +429,12 @@ void pneu_net_build(pneu_circuit *c) {
     e.ops = t->ops;
     e.type = t->name;
     if (!group_offset(group, t, &e.restriction_off)) continue;
-    e.a = pneu_net_find_node(n, cd->a);
-    e.b = pneu_net_find_node(n, cd->b);
+    e.a = pneu_line_port_node(c, cd->a); /* a chamber, a reservoir or a line's cell */
+    e.b = pneu_line_port_node(c, cd->b);
     if (e.a < 0 || e.b < 0) continue;
     const size_t r_off = e.restriction_off; /* a throttle's metering part comes first */
     if (!open_source(p, &c->L, cd->open, r_off, &e.open, e.via)) continue;
     (void)pneu_net_add_edge(n, &e);
   }
+  pneu_line_add_faces(c); /* line.c: after every other edge */
 }

@@ -27,9 +27,10 @@
 #include "pneudrive/params.h"
 #include "pneudrive/status.h"
 
-#define PNEU_NET_MAX_CHAMBERS 16
+/* chambers and restrictions, with the cells and faces of the lines (line.c) */
+#define PNEU_NET_MAX_CHAMBERS 64
 #define PNEU_NET_MAX_NODES (PNEU_NET_MAX_CHAMBERS + 2)
-#define PNEU_NET_MAX_EDGES 32
+#define PNEU_NET_MAX_EDGES 128
 
 struct pneu_circuit;
 struct pneu_eval;
@@ -56,10 +57,14 @@ typedef struct pneu_edge_ops {
    * its mode is pneu_modes.edge[k] (0 closed, 1 open: follows the indicator's sign). */
   double (*indicator)(const struct pneu_circuit *c, const struct pneu_edge_def *ed, double pa,
                       double pb);
+  /** 1: the edge's flow is a state of its own, y[ed->face.iq] (a line's face, line.c): flow is
+   * not called, the circuit reads the state, and pneu_line_rhs gives its derivative. */
+  int flow_is_state;
 } pneu_edge_ops;
 
 extern const pneu_edge_ops pneu_restriction_ops;   /* restriction.c */
 extern const pneu_edge_ops pneu_check_throttle_ops; /* checkvalve.c */
+extern const pneu_edge_ops pneu_line_face_ops;      /* line.c */
 
 
 typedef enum pneu_node_kind { PNEU_NODE_RESERVOIR = 0, PNEU_NODE_CHAMBER = 1 } pneu_node_kind;
@@ -121,7 +126,18 @@ typedef struct pneu_chamber_def {
   double length;       /* [m] SIDE_HI: stroke */
   int ix, iv;          /* state indices of the wall's body position and speed (-1: none) */
   int ip;              /* state index of the pressure */
+  double A_wall;       /* [m²] wetted wall area for heat exchange (a line's cell: π d Δ), 0:
+                          from the volume law (pneu_net_wall_area, line.c) */
 } pneu_chamber_def;
+
+/** A face of a line (line.c): the momentum balance of the gas between two nodes. */
+typedef struct pneu_line_face {
+  int iq;        /* state index of its mass flow [kg/s] */
+  double area;   /* [m²] flow area A = π d²/4 */
+  double length; /* [m] length of the gas column it accelerates */
+  double d;      /* [m] inner diameter */
+  double rr;     /* [-] relative roughness ε/d */
+} pneu_line_face;
 
 /** Definition of a restriction between nodes a and b. */
 typedef struct pneu_edge_def {
@@ -134,8 +150,10 @@ typedef struct pneu_edge_def {
   pneu_opening_src open; /* opening source */
   const char *via[2];    /* names of the components that set the opening (distributor, spool,
                             sensor, plc), for the description; NULL: none */
-  int column;            /* the trace column its flow adds to, PNEU_COL_G1 or PNEU_COL_G2, or
-                            is subtracted from (-PNEU_COL_G1, -PNEU_COL_G2); 0: none */
+  int column;            /* the trace column its flow adds to, PNEU_COL_G1 or PNEU_COL_G2, or is
+                            subtracted from (-PNEU_COL_G1, -PNEU_COL_G2: a line's face whose
+                            positive flow goes the other way, line.c); 0: none */
+  pneu_line_face face;   /* a line's face (ops->flow_is_state) */
 } pneu_edge_def;
 
 typedef struct pneu_node {

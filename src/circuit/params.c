@@ -28,6 +28,7 @@ static const char *const level_names[] = {"program", "circuit", NULL};
 static const char *const brake_names[] = {"pressure", "spring", NULL};
 static const char *const solver_names[] = {"bdf", "rk45", NULL};
 static const char *const strategy_names[] = {"abcde", "afe", "profile", "feedback", NULL};
+static const char *const ports_names[] = {"both_ends", "one_end", NULL};
 static const char *const switch_names[] = {"position", "time", NULL};
 
 #define OFF(field) offsetof(pneu_params, field)
@@ -86,6 +87,17 @@ enum { MINO = PNEU_RANGE_MIN_OPEN, MAXO = PNEU_RANGE_MAX_OPEN, BOTHO = MINO | MA
   REAL("control." name ".k_visc", field.k_visc, kv_, 0, 1e6, 0, "N.s/m", "", eq, "assumed",      \
        "viscous damping of " what)
 
+/* A pneumatic line (src/circuit/line.c): length, inner diameter, roughness, segments. */
+#define LINE(name, field, what)                                                                \
+  REAL("line." name ".length", field.length, 0, 0, 100, 0, "m", "L_л", "", "assumed",          \
+       "length of the line " what " (0: no line, its ends are one node)"),                     \
+  REAL("line." name ".d", field.d, 0.006, 0, 0.1, MINO, "m", "d_л", "", "assumed",              \
+       "inner diameter of the line " what),                                                    \
+  REAL("line." name ".roughness", field.roughness, 1.5e-6, 0, 0.01, 0, "m", "ε", "", "assumed", \
+       "absolute wall roughness of the line " what " (drawn tube, plastic hose: 1.5 µm)"),      \
+  REAL("line." name ".segments", field.segments, 8, 1, PNEU_LINE_MAX_SEGMENTS, 0, "1", "N", "",  \
+       "assumed", "number of lumped segments (cells) of the line " what ", a whole number")
+
 static const pneu_param_info table[] = {
     /* gas and supply */
     REAL("gas.R", gas.R, 287, 0, 1e4, MINO, "J/(kg.K)", "R", "(9)-(16)", "listing",
@@ -103,6 +115,10 @@ static const pneu_param_info table[] = {
     ENUM("gas.temp_factor", gas.temp_factor, 0, factor_names, "", "(12)-(16)", "article",
          "quadratic law: with the article's factor (pd/pu)^((k-1)/(2k)), or none (T_u only)"),
 
+    REAL("gas.h_wall", gas.h_wall, 0, 0, 1e6, 0, "W/(m^2.K)", "h", "", "assumed",
+         "energy model: heat transfer coefficient gas-wall, walls at T_м (0: adiabatic walls, "
+         "large: isothermal)"),
+
     /* cylinder ПЦ1 */
     REAL("cylinder.bore", cylinder.bore, 0.04, 0, 1, MINO, "m", "D", "(1)", "listing",
          "piston diameter, S = π D²/4"),
@@ -112,6 +128,10 @@ static const pneu_param_info table[] = {
          "dead length of chamber 1 (dead volume / S), at least 1 % of the bore"),
     REAL("cylinder.x02", cylinder.x02, 0.008, 0, 1, MINO, "m", "x_02", "(13)", "listing",
          "dead length of chamber 2 (dead volume / S), at least 1 % of the bore"),
+    ENUM("cylinder.ports", cylinder.ports, 0, ports_names, "", "", "assumed",
+         "rodless cylinder's ports: both_ends (each chamber at its own end cap) or one_end (both "
+         "at the distributor end, x = 0: a line joined to chamber 2 runs the stroke through the "
+         "body, its length + L)"),
 
     /* carriage, eq. (1) */
     REAL("carriage.mass", carriage.mass, 6, 0, 1e4, MINO, "kg", "m", "(1)", "listing",
@@ -218,6 +238,14 @@ static const pneu_param_info table[] = {
          "sensor line diameter, nozzle 2 chamber (P4)"),
     REAL("sensor.pilot_volume", sensor.pilot_volume, 2e-7, 0, 0.1, MINO, "m^3", "W_y", "(19)",
          "assumed", "pilot channel volume (circuit level)"),
+
+    /* pneumatic lines (netlist type "line", src/circuit/line.c, docs/lines.md) */
+    REAL("line.mu", line.mu, 1.81e-5, 0, 1e-3, MINO, "Pa.s", "μ", "", "assumed",
+         "dynamic viscosity of the air (20 °C), line friction"),
+    LINE("feed", line.feed, "distributor → chamber 1"),
+    LINE("drain", line.drain, "chamber 2 → distributor"),
+    LINE("line3", line.line3, "a third line"),
+    LINE("line4", line.line4, "a fourth line"),
 
     /* control: PLC and switching points */
     ENUM("control.level", control.level, 0, level_names, "", "Fig. 5 / (1)-(20)", "article",
@@ -585,6 +613,17 @@ pneu_status pneu_params_validate(const pneu_params *p, pneu_error *err) {
     return keyed(err, "sim.max_steps",
                  pneu_error_set(err, PNEU_ERANGE, "sim.max_steps: %g is not a whole number of steps",
                                 p->sim.max_steps));
+  {
+    const pneu_line_params *ln[] = {&p->line.feed, &p->line.drain, &p->line.line3,
+                                    &p->line.line4};
+    static const char *const lkey[] = {"line.feed.segments", "line.drain.segments",
+                                       "line.line3.segments", "line.line4.segments"};
+    for (int i = 0; i < 4; ++i)
+      if (ln[i]->segments != floor(ln[i]->segments))
+        return keyed(err, lkey[i],
+                     pneu_error_set(err, PNEU_ERANGE, "%s: %g is not a whole number of segments",
+                                    lkey[i], ln[i]->segments));
+  }
   if (p->sim.max_rows != floor(p->sim.max_rows))
     return keyed(err, "sim.max_rows",
                  pneu_error_set(err, PNEU_ERANGE, "sim.max_rows: %g is not a whole number of rows",
@@ -602,6 +641,12 @@ pneu_status pneu_params_validate(const pneu_params *p, pneu_error *err) {
     return order_error(err, "brake.x0", p->brake.x0, ">", "brake.gap", p->brake.gap);
   if ((st = physical_consistency(p, err))) return st;
   pneu_error_clear(err);
+  if (p->netlist.n == 0 && p->cylinder.ports == PNEU_PORTS_ONE_END) /* line.c */
+    return keyed(err, "cylinder.ports",
+                 pneu_error_set(err, PNEU_ECONSIST,
+                                "cylinder.ports: one_end feeds chamber 2 through the body: it "
+                                "needs a line joined to chamber 2 in the netlist (the reference "
+                                "netlist has none)"));
   if (p->netlist.n > 0) return pneu_netlist_check(p, &p->netlist, err, NULL, NULL);
   return PNEU_OK;
 }
