@@ -7,6 +7,7 @@
    rtol-1e-10 reference.
 3. bench/peer_scipy.py on paper.json at the same tolerance (LSODA and Radau): µs per cycle and
    its trace.
+5. robust (issue 13): its cost per sample against bench's cycle, and 2 threads against 1.
 4. One table: time per cycle, how many times slower than pneudrive BDF, accuracy against the
    reference (max |Δx|, max |ΔP1|), agreement with pneudrive BDF (max |Δx|, max |ΔP1|, stop time
    and stop position differences), then the issue's targets.
@@ -188,7 +189,79 @@ def main():
     wall = time.perf_counter() - t0
     print(f"\nsweep, 30 x 30 grid of x_slow x x_brake on {os.cpu_count()} cores: 900 cycles in "
           f"{wall:.2f} s, {900 / wall:.0f} cycles/s (process start and CSV included)")
+    robust_ratios(a, paper)
     print(f"\nresults: {os.path.relpath(a.out, ROOT)}/")
+
+
+def child_cpu(cmd):
+    """CPU seconds (user + system) of one child process."""
+    import resource
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def robust_ratios(a, paper, rounds=3, n1=100, n2=500):
+    """Issue 13's targets, as ratios measured side by side in `rounds` interleaved rounds
+    (the median of the rounds' ratios is kept):
+    1. robust's cost per sample against bench's cycle, both as the marginal CPU time per cycle,
+       (CPU(n2) - CPU(n1)) / (n2 - n1), which leaves out the process start, the parsing and
+       bench's reference runs, and does not move with the machine's load as wall time does;
+       robust on one thread over a disturbance without effect at the program level
+       (control.dp_slow), so that every sample is the bench's cycle;
+    2. robust's throughput on 2 threads against 1 over the issue's disturbances (mass 4-9 kg,
+       supply 5.4-6.6 bar, F_ext 0-60 N), as samples per second of wall time (the run only,
+       robust's own "seconds"): this one needs two idle cores to mean anything; beside it the
+       CPU per sample on 2 threads against 1 (marginal, as above): the work the second thread
+       adds (contention, the lock of the progress count), which bounds the speed-up on idle
+       cores by 2 / that ratio.
+    """
+    same = ["--disturb", "control.dp_slow:0.5bar:1.5bar"]
+    issue = ["--disturb", "carriage.mass:4kg:9kg", "--disturb", "gas.p_supply:5.4bar:6.6bar",
+             "--disturb", "carriage.F_ext:0N:60N"]
+
+    def robust_cmd(dist, n, jobs):
+        return [a.pneudrive, "robust", paper, *dist, "--samples", str(n), "--jobs", str(jobs),
+                "-q"]
+
+    def bench_cmd(n):
+        return [a.pneudrive, "bench", "--repeat", str(n), "--solver", "bdf", paper]
+
+    def wall_per_sample(dist, n, jobs):
+        out = subprocess.run(robust_cmd(dist, n, jobs)[:-1] + ["--json"], check=True,
+                             capture_output=True, text=True).stdout
+        return json.loads(out)["seconds"] / n
+
+    rows = []
+    for _ in range(rounds):
+        b = (child_cpu(bench_cmd(n2)) - child_cpu(bench_cmd(n1))) / (n2 - n1)
+        r = (child_cpu(robust_cmd(same, n2, 1)) - child_cpu(robust_cmd(same, n1, 1))) / (n2 - n1)
+        w1 = wall_per_sample(issue, n2, 1)
+        w2 = wall_per_sample(issue, n2, 2)
+        c1 = (child_cpu(robust_cmd(issue, n2, 1)) - child_cpu(robust_cmd(issue, n1, 1))) / (n2 - n1)
+        c2 = (child_cpu(robust_cmd(issue, n2, 2)) - child_cpu(robust_cmd(issue, n1, 2))) / (n2 - n1)
+        rows.append((b, r, w1, w2, c1, c2))
+    med = lambda v: float(np.median(np.array(v)))
+    b, r, w1, w2, c1, c2 = (med([x[k] for x in rows]) for k in range(6))
+    work = med([x[5] / x[4] for x in rows])
+    cost = med([x[1] / x[0] for x in rows])
+    speed = med([x[2] / x[3] for x in rows])
+    print(f"\nrobust ({rounds} interleaved rounds, medians; load average {os.getloadavg()[0]:.1f} "
+          f"on {os.cpu_count()} cores)")
+    print(f"  bench, CPU per cycle ({n2} - {n1} cycles):            {1e6 * b:9.1f} us")
+    print(f"  robust, CPU per sample, 1 thread, the same cycle:     {1e6 * r:9.1f} us   "
+          f"ratio {cost:.3f}")
+    print(f"  robust, wall per sample, issue's box, 1 thread:       {1e6 * w1:9.1f} us")
+    print(f"  robust, wall per sample, issue's box, 2 threads:      {1e6 * w2:9.1f} us   "
+          f"throughput x{speed:.2f}")
+    print(f"  robust, CPU per sample, issue's box, 1 / 2 threads:   {1e6 * c1:9.1f} / {1e6 * c2:.1f} us"
+          f"   ratio {work:.3f} (the work 2 threads add per sample; throughput on two idle cores"
+          f" <= 2 / this)")
+    print(f"  [{'met ' if cost <= 1.10 else 'MISS'}] robust cost per sample within 10 % of "
+          f"bench's cycle: {cost:.3f}")
+    print(f"  [{'met ' if speed >= 1.8 else 'MISS'}] 2 jobs >= 1.8x the throughput of 1: "
+          f"{speed:.2f}x")
 
 
 if __name__ == "__main__":

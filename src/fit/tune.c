@@ -122,7 +122,8 @@ static void evaluate(tune_ctx *c, const double *u) {
     c->t_stop = r.t_stop;
     c->violation = (fabs(r.error) - c->accuracy) / c->accuracy;
   }
-  if (c->violation <= 0 && c->t_stop < c->best_t) {
+  /* robust: feasible to the constraints' tolerance, as COBYLA accepts them (1e-3 DL) */
+  if (c->violation <= (c->rob ? 1e-3 : 0.0) && c->t_stop < c->best_t) {
     c->best_t = c->t_stop;
     memcpy(c->best_u, u, (size_t)c->n * sizeof *u);
   }

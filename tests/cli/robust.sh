@@ -67,5 +67,16 @@ s = json.load(open('$T/n.json'))['statistics']['t_stop_s']
 sys.exit(not (s['sigma'] == 0 and s['p5'] == s['p50'] == s['p95'] == s['worst']))" &&
   ok "no effect: sigma 0" || fail "no effect: $(cat "$T/n.json")"
 
+# the progress line: on a terminal only (script(1) gives one), never with -q or into a file
+"$BIN" robust "$CFG" --disturb carriage.mass:4kg:9kg --samples 20 >"$T/o" 2>"$T/e" &&
+  [ ! -s "$T/e" ] && ok "no progress line into a file" || fail "stderr not empty: $(cat "$T/e")"
+if command -v script >/dev/null 2>&1; then
+  script -qc "'$BIN' robust '$CFG' --disturb carriage.mass:4kg:9kg --samples 20 >/dev/null" /dev/null >"$T/tty" 2>&1
+  grep -q 'robust: samples 20/20, [0-9]*/s' "$T/tty" && ok "progress line on a terminal" ||
+    fail "no progress line on a terminal: $(od -c "$T/tty" | head -3)"
+  script -qc "'$BIN' robust '$CFG' --disturb carriage.mass:4kg:9kg --samples 20 -q" /dev/null >"$T/tty" 2>&1
+  [ ! -s "$T/tty" ] && ok "-q: quiet on a terminal" || fail "-q printed: $(head -c 200 "$T/tty")"
+fi
+
 echo "$fails failure(s)"
 [ "$fails" -eq 0 ]
