@@ -7,6 +7,7 @@
 #    (examples/paper_circuit.json, B and D on the pressure sensor ДД) at 1 ms;
 #  - mbpoll (Debian's, a third-party Modbus client) reads the map's registers and writes a
 #    coil; its readings of x and P1 are the plant's log row (the model's own trace) at that time;
+#  - 200 requests on 200 more connections leave its resident size within 1 MiB;
 #  - SIGTERM and SIGINT end the plant with exit 0 and its log complete (one row per step, the
 #    header first); bad options are usage errors, a port in use one line and exit 1.
 # usage: sh plant.sh PNEUDRIVE SOURCE_DIR
@@ -113,6 +114,20 @@ $MB -B -t 3:int -r 0 -c 2 > "$T/ir32.txt" || fail "mbpoll: read 32-bit"
 $MB -t 3 -r 17 -c 2 > "$T/p.txt" || fail "mbpoll: read pressures"
 $MB -t 3 -r 40 -c 1 > /dev/null 2>&1 && fail "mbpoll: an address beyond the map was answered" ||
   ok "mbpoll: an address beyond the map is refused"
+# bounded memory: 100 more connections with reads and refused requests leave the plant's
+# resident size as it was (within 1 MiB; it allocates nothing per connection or request)
+rss() { awk '/^VmRSS:/ { print $2 }' "/proc/$pid/status"; }
+rss1=$(rss)
+i=0
+while [ $i -lt 100 ]; do
+  $MB -t 3 -r 0 -c 20 > /dev/null 2>&1
+  $MB -t 4 -r 60 -c 1 > /dev/null 2>&1
+  i=$((i + 1))
+done
+rss2=$(rss)
+[ -n "$rss1" ] && [ -n "$rss2" ] && [ $((rss2 - rss1)) -lt 1024 ] &&
+  ok "memory bounded: resident $rss1 kB before 200 more requests on 200 connections, $rss2 kB after" ||
+  fail "memory: resident $rss1 kB, then $rss2 kB"
 stop INT
 [ $rc -eq 0 ] && ok "SIGINT: exit 0" || fail "SIGINT: exit $rc"
 MB_T=$(awk '/^\[0\]:/ { print $2 }' "$T/ir32.txt")
@@ -131,6 +146,17 @@ awk -F, -v t="$MB_T" -v x="$MB_X" -v p1="$MB_P1" -v p2="$MB_P2" 'NR == 1 {
     if (t != 150000) exit 1 }' "$T/mb.csv" &&
   ok "mbpoll's readings (time, x, P1, P2) are the log's last row at t = 150 ms" ||
   fail "mbpoll's readings against the log"
+
+# real time: SIGTERM while stepping ends it with exit 0, the log complete, the summary printed
+start rt --realtime --priority 0 --log "$T/rt.csv"
+sleep 0.5
+stop TERM
+rows=$(($(wc -l < "$T/rt.csv") - 1))
+steps=$(sed -n 's/.*stopped after \([0-9]*\) steps.*/\1/p' "$T/rt.err")
+[ $rc -eq 0 ] && [ -n "$steps" ] && [ "$rows" -eq "$steps" ] && [ "$steps" -gt 100 ] &&
+  grep -q "step cost mean .* lateness p99 .* overruns" "$T/rt.err" &&
+  ok "real time, SIGTERM: exit 0, $rows log rows for $steps steps, the timing summary" ||
+  { fail "real time, SIGTERM: exit $rc, $rows rows, steps '$steps'"; cat "$T/rt.err"; }
 
 # bad options: usage errors; a port in use: one line, exit 1
 "$BIN" plant "$CFG" --step 0 > /dev/null 2> "$T/e1"; r1=$?
