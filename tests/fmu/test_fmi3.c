@@ -649,12 +649,140 @@ static void test_cs_proportional(void **state) {
   cs_config("afe.json");
 }
 
+/* A tunable parameter between steps: the slow-down point moved 20 mm further at 0.1 s (before
+ * the carriage reaches it) delays B; a fixed one is refused in Step Mode. */
+static void test_tunable_between_steps(void **state) {
+  (void)state;
+  logbook lb = {0};
+  fmi3Instance c = cs_new(&lb, "tunable");
+  cs_init(c);
+  const double h = 1e-3;
+  cs_run r;
+  cs_reset(&r);
+  const unsigned slow = imp_vr(&fmu, "control.x_slow"), bore = imp_vr(&fmu, "cylinder.bore");
+  int k = 0;
+  for (; k < 100; ++k) cs_step(c, k * h, h, &r, 0);
+  const double later = ref_params.control.x_slow + 0.02, d = 0.05;
+  OK(A.SetFloat64(c, &slow, 1, &later, 1));
+  MISUSE(lb, A.SetFloat64(c, &bore, 1, &d, 1), "SetFloat64 of a fixed parameter in Step Mode");
+  for (; k < 600; ++k) cs_step(c, k * h, h, &r, 0);
+  print_message("x_slow + 20 mm at 0.1 s: B at %.3f s (the file's x_slow: %.4f s)\n",
+                r.t_stage[2], ref.t_cmd[1]);
+  assert_lt(ref.t_cmd[1] + 0.01, r.t_stage[2]); /* 20 mm at about 1 m/s: 20 ms later */
+  A.FreeInstance(c);
+  assert_int_equal(lb.errors, 1);
+}
+
+/* Model Exchange with external commands: cmd_brake (and the supply and drain closed) set in
+ * Event Mode at 0.2 s: the update applies them (stage D) and the carriage stops short. */
+static void test_me_external_in_event_mode(void **state) {
+  (void)state;
+  me s;
+  memset(&s, 0, sizeof s);
+  for (int i = 0; i < 6; ++i) s.t_stage[i] = NAN;
+  s.vr_stage = imp_vr(&fmu, "stage");
+  s.inst = A.InstantiateModelExchange("me-ext", fmu.token, fmu.resources, fmi3False, fmi3False,
+                                      &s.lb, logger);
+  assert_non_null(s.inst);
+  OK(A.GetNumberOfContinuousStates(s.inst, &s.n));
+  OK(A.GetNumberOfEventIndicators(s.inst, &s.ng));
+  const unsigned ext = imp_vr(&fmu, "external_commands");
+  const fmi3Boolean on = fmi3True;
+  OK(A.SetBoolean(s.inst, &ext, 1, &on, 1));
+  OK(A.EnterInitializationMode(s.inst, fmi3False, 0.0, 0.0, fmi3False, 0.0));
+  OK(A.ExitInitializationMode(s.inst));
+  OK(A.GetContinuousStates(s.inst, s.x, s.n));
+  event_iteration(&s);
+  OK(A.EnterContinuousTimeMode(s.inst));
+  OK(A.GetEventIndicators(s.inst, s.g, s.ng));
+  const double h = 1e-5;
+  double x1[64], g1[64];
+  int commanded = 0;
+  const unsigned vrs[] = {imp_vr(&fmu, "cmd_supply"), imp_vr(&fmu, "cmd_drain"),
+                          imp_vr(&fmu, "cmd_drain_fast"), imp_vr(&fmu, "cmd_brake")};
+  const fmi3Boolean vals[] = {fmi3False, fmi3False, fmi3False, fmi3True};
+  while (s.t < 0.4 - 1e-12) {
+    if (!commanded && s.t >= 0.2 - 1e-12) { /* an external event */
+      OK(A.EnterEventMode(s.inst));
+      OK(A.SetBoolean(s.inst, vrs, 4, vals, 4));
+      event_iteration(&s);
+      OK(A.EnterContinuousTimeMode(s.inst));
+      OK(A.GetEventIndicators(s.inst, s.g, s.ng));
+      commanded = 1;
+    }
+    heun(&s, h, x1, g1);
+    s.t += h;
+    memcpy(s.x, x1, s.n * sizeof *x1);
+    if (crossed(s.g, g1, s.ng)) { /* taken at the step here: only the rest matters */
+      OK(A.EnterEventMode(s.inst));
+      event_iteration(&s);
+      OK(A.EnterContinuousTimeMode(s.inst));
+      OK(A.SetContinuousStates(s.inst, s.x, s.n));
+      OK(A.GetEventIndicators(s.inst, s.g, s.ng));
+    } else {
+      memcpy(s.g, g1, s.ng * sizeof *g1);
+    }
+  }
+  print_message("ME external: D at %.5f s, at rest at %.5f s, x = %.4f m\n", s.t_stage[4],
+                s.t_stage[5], s.x[0]);
+  assert_true(isnan(s.t_stage[2]));          /* no B from the PLC */
+  assert_close(s.t_stage[4], 0.2, 1e-9);     /* D when the inputs were set */
+  assert_false(isnan(s.t_stage[5]));         /* and at rest after */
+  assert_lt(s.x[0], ref.x_stop - 0.05);
+  A.FreeInstance(s.inst);
+  assert_int_equal(s.lb.errors, 0);
+}
+
+/* Terminate and FreeInstance in every state. */
+static void test_free_everywhere(void **state) {
+  (void)state;
+  logbook lb = {0};
+  for (int where = 0; where < 6; ++where) {
+    fmi3Instance m = A.InstantiateModelExchange("free", fmu.token, fmu.resources, fmi3False,
+                                                fmi3False, &lb, logger);
+    assert_non_null(m);
+    if (where >= 1) OK(A.EnterInitializationMode(m, fmi3False, 0, 0, fmi3False, 0));
+    if (where == 2) OK(A.Terminate(m)); /* from Initialization Mode */
+    if (where >= 3) OK(A.ExitInitializationMode(m));
+    if (where >= 4) OK(A.EnterContinuousTimeMode(m));
+    if (where == 5) OK(A.Terminate(m));
+    if (where == 0) MISUSE(lb, A.Terminate(m), "Terminate in Instantiated");
+    A.FreeInstance(m);
+  }
+  assert_int_equal(lb.errors, 1);
+}
+
+/* The FMU needs no file outside itself: with the unit database pointed nowhere (the FMU's own
+ * copy of the unit code has not read it yet) it instantiates and runs, since its parameters are
+ * SI numbers. */
+static void test_no_unit_database(void **state) {
+  (void)state;
+  const char *old = getenv("UDUNITS2_XML_PATH");
+  char *saved = old ? strdup(old) : NULL;
+  assert_int_equal(setenv("UDUNITS2_XML_PATH", "/nonexistent/udunits2.xml", 1), 0);
+  logbook lb = {0};
+  fmi3Instance c = cs_new(&lb, "no-units");
+  cs_init(c);
+  cs_run r;
+  cs_reset(&r);
+  for (int k = 0; k < 100; ++k) cs_step(c, k * 1e-3, 1e-3, &r, 1);
+  A.FreeInstance(c);
+  if (saved) setenv("UDUNITS2_XML_PATH", saved, 1);
+  else unsetenv("UDUNITS2_XML_PATH");
+  free(saved);
+  assert_int_equal(lb.errors, 0);
+  assert_true(r.dx_max <= 1e-4);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_no_unit_database), /* first: before an instance reads anything */
       cmocka_unit_test(test_me_fixed_step), cmocka_unit_test(test_me_cvode),
       cmocka_unit_test(test_cs), cmocka_unit_test(test_two_instances),
       cmocka_unit_test(test_misuse), cmocka_unit_test(test_external_commands),
       cmocka_unit_test(test_cs_circuit), cmocka_unit_test(test_cs_proportional),
+      cmocka_unit_test(test_tunable_between_steps),
+      cmocka_unit_test(test_me_external_in_event_mode), cmocka_unit_test(test_free_everywhere),
   };
   return cmocka_run_group_tests(tests, setup, teardown);
 }
