@@ -18,6 +18,9 @@
  *   - a line of zero length vanishes: the reference cycle with two such lines in its netlist
  *     is the reference cycle, every column of every row equal;
  *   - with cylinder.ports = one_end a line to chamber 2 holds the volume A·(L_line + stroke).
+ * The 3 m drive (examples/long_stroke.json): both solvers stop it within ±0.5 mm after five
+ * stages and agree within 1 ms and 0.1 mm; its cycle time converges with the drain line's
+ * segments (within 1 ms of 32 segments from 12 on); a longer drain line raises the error.
  * Heat transfer:
  *   - a sealed rigid chamber at T0 relaxes to the wall as T_w + (T0 - T_w)·exp(-t/τ),
  *     τ = m·c_v/(h·A) (RK4 on pneu_chamber_energy_wall, 1e-4 relative at t = τ);
@@ -32,6 +35,7 @@
 
 #include "circuit/circuit.h"
 #include "circuit/jacobian.h"
+#include "pneudrive/report.h"
 
 /* ---- netlists ------------------------------------------------------------------------------- */
 
@@ -474,6 +478,76 @@ static void heat_transfer_limits(void **state) {
   assert_lt(fabs(hi.t_stop - iso.t_stop), fabs(lo.t_stop - iso.t_stop));
 }
 
+/* ---- the 3 m drive (examples/long_stroke.json, docs/lines.md) ------------------------------- */
+
+static void long_stroke_both_solvers(void **state) {
+  (void)state;
+  pneu_result r[2];
+  for (int solver = 0; solver < 2; ++solver) {
+    pneu_params p;
+    load_example(&p, "long_stroke.json");
+    p.sim.solver = solver;
+    pneu_trace tr;
+    run_cycle(&p, &tr, &r[solver]);
+    assert_true(r[solver].stopped);
+    pneu_report rep;
+    pneu_error err;
+    assert_int_equal(pneu_report_analyse(&tr, NULL, &rep, &err), PNEU_OK);
+    for (int s = 0; s < PNEU_STAGE_COUNT; ++s) assert_true(rep.stage[s].present); /* five */
+    assert_close(r[solver].x_stop, p.control.x_target, 0.5e-3); /* within ±0.5 mm */
+    pneu_trace_free(&tr);
+  }
+  print_message("long stroke: bdf %.4f s %.3f mm, rk45 %.4f s %.3f mm\n", r[0].t_stop,
+                1e3 * r[0].x_stop, r[1].t_stop, 1e3 * r[1].x_stop);
+  assert_close(r[0].t_stop, r[1].t_stop, 1e-3);
+  assert_close(r[0].x_stop, r[1].x_stop, 1e-4);
+}
+
+/* The cycle time converges as the drain line's segments grow (the feed line's a quarter of
+ * them): within 1 ms of 32 segments from 12 on, and closer with each refinement. */
+static void segment_convergence(void **state) {
+  (void)state;
+  const int N[] = {4, 8, 12, 32};
+  double t[4];
+  for (int i = 0; i < 4; ++i) {
+    pneu_params p;
+    load_example(&p, "long_stroke.json");
+    p.line.drain.segments = N[i];
+    p.line.feed.segments = N[i] / 4;
+    pneu_trace tr;
+    pneu_result r;
+    run_cycle(&p, &tr, &r);
+    pneu_trace_free(&tr);
+    t[i] = r.t_stop;
+    print_message("drain line in %2d segments: cycle %.5f s\n", N[i], t[i]);
+  }
+  assert_close(t[2], t[3], 1e-3);
+  assert_lt(fabs(t[2] - t[3]), fabs(t[1] - t[3]));
+  assert_lt(fabs(t[1] - t[3]), fabs(t[0] - t[3]));
+}
+
+/* With the switch points fixed, a longer drain line softens chamber 2's cushion: the carriage
+ * reaches the brake point faster and the positioning error grows. */
+static void drain_line_length(void **state) {
+  (void)state;
+  double prev_err = -1, prev_t = 1e9;
+  for (double L = 0.0; L <= 4.0; L += 2.0) {
+    pneu_params p;
+    load_example(&p, "long_stroke.json");
+    p.line.drain.length = L;
+    pneu_trace tr;
+    pneu_result r;
+    run_cycle(&p, &tr, &r);
+    pneu_trace_free(&tr);
+    print_message("drain line %.0f m: cycle %.4f s, error %+.2f mm\n", L, r.t_stop,
+                  1e3 * r.error);
+    assert_lt(prev_err, r.error);
+    assert_lt(r.t_stop, prev_t);
+    prev_err = r.error;
+    prev_t = r.t_stop;
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(friction_factor),
@@ -486,6 +560,9 @@ int main(void) {
       cmocka_unit_test(body_channel),
       cmocka_unit_test(wall_relaxation),
       cmocka_unit_test(heat_transfer_limits),
+      cmocka_unit_test(long_stroke_both_solvers),
+      cmocka_unit_test(segment_convergence),
+      cmocka_unit_test(drain_line_length),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
