@@ -77,6 +77,14 @@ target_include_directories(pneudrive_objects
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(pneudrive_objects PRIVATE ${PNEU_WARNINGS})
+# The library is position-independent (one set of objects for the static and the shared
+# library): let the compiler inline and call its own exported functions directly, as in a
+# static build (docs/performance.md, "The netlist engine"); a caller cannot interpose them.
+include(CheckCCompilerFlag)
+check_c_compiler_flag(-fno-semantic-interposition PNEU_HAVE_NO_SEMANTIC_INTERPOSITION)
+if(PNEU_HAVE_NO_SEMANTIC_INTERPOSITION)
+  target_compile_options(pneudrive_objects PRIVATE -fno-semantic-interposition)
+endif()
 if(PNEU_FAST_KERNELS)
   target_compile_definitions(pneudrive_objects PRIVATE PNEU_FAST_KERNELS=1)
 endif()
@@ -91,6 +99,12 @@ foreach(lib pneudrive pneudrive_shared)
 endforeach()
 set_target_properties(pneudrive_shared PROPERTIES
   OUTPUT_NAME pneudrive VERSION ${PROJECT_VERSION} SOVERSION 0)
+# calls between the library's own functions bind inside it (no PLT), as in the static library
+include(CheckLinkerFlag)
+check_linker_flag(C "-Wl,-Bsymbolic-functions" PNEU_HAVE_BSYMBOLIC_FUNCTIONS)
+if(PNEU_HAVE_BSYMBOLIC_FUNCTIONS)
+  target_link_options(pneudrive_shared PRIVATE "-Wl,-Bsymbolic-functions")
+endif()
 
 file(GLOB PNEU_CLI_SOURCES CONFIGURE_DEPENDS cli/*.c)
 add_executable(pneudrive_cli ${PNEU_CLI_SOURCES})

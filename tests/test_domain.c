@@ -6,7 +6,9 @@
  * Facts asserted:
  *   - the bounds follow the published layout of every level, brake and thermal model: each
  *     state in Pa gets 0 < p < 100 p_м, each state in K gets T > 0, the carriage -x01 <= x <=
- *     L + x02, and nothing else; a state just beyond a bound breaks exactly that bound;
+ *     L + x02, and nothing else; a state just beyond a bound breaks exactly that bound; the
+ *     solver's one event indicator is the smallest margin over the state's scale (1e-15),
+ *     positive inside, negative just beyond any bound, and names that bound;
  *   - runs that leave the domain stop with PNEU_ESOLVER, one line naming the bound, and the
  *     state printed at the located crossing (the value on the bound to the 6 digits printed);
  *   - the reference examples (both levels, both solvers) stay inside the domain in every row;
@@ -99,6 +101,16 @@ static void check_layout(int level, int brake, int thermal) {
   assert_int_equal(pneu_domain_broken(&d, y), -1);
   pneu_domain_indicators(&d, y, g);
   for (int k = 0; k < n; ++k) assert_true(g[k] > 0);
+  { /* one event indicator for all bounds: the smallest scaled margin, positive inside */
+    assert_int_equal(d.nroots, 1);
+    double gr[1], low = INFINITY;
+    pneu_domain_roots(&d, y, gr);
+    for (int k = 0; k < n; ++k) low = fmin(low, g[k] / c.scale[d.b[k].state]);
+    assert_true(gr[0] > 0);
+    assert_rel(gr[0], low, 1e-15);
+    const int none[1] = {0};
+    assert_int_equal(pneu_domain_crossed(&d, y, none), -1);
+  }
   /* one state at a time just beyond each bound: exactly that bound is reported */
   for (int k = 0; k < n; ++k) {
     const pneu_domain_bound *b = &d.b[k];
@@ -107,6 +119,13 @@ static void check_layout(int level, int brake, int thermal) {
     const double step = fmax(1e-9, 1e-12 * fabs(b->limit));
     z[b->state] = b->upper ? b->limit + step : b->limit - step;
     assert_int_equal(pneu_domain_broken(&d, z), k);
+    { /* the solver's one indicator is negative there, and names this bound */
+      double gr[1];
+      const int found[1] = {-1};
+      pneu_domain_roots(&d, z, gr);
+      assert_true(gr[0] < 0);
+      assert_int_equal(pneu_domain_crossed(&d, z, found), k);
+    }
     if (!b->closed) { /* open bounds: the limit itself is outside */
       z[b->state] = b->limit;
       assert_int_equal(pneu_domain_broken(&d, z), k);

@@ -109,6 +109,9 @@ typedef struct pneu_flow_d {
 PNEU_API pneu_flow_d pneu_flow_partials(const pneu_restriction *r, const pneu_gas *gas, double u,
                                         double p_a, double T_a, double p_b, double T_b);
 
+/** [Pa] floor of the pressures the gas laws take (a lower pressure is taken as this). */
+#define PNEU_GAS_P_FLOOR 1e-6
+
 /** Chamber gas temperature at pressure p [K]: adiabatic relation (article) or T_supply. */
 PNEU_API double pneu_gas_temperature(const pneu_gas *gas, double p);
 

@@ -111,6 +111,24 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   L->p3 = pneu_circuit_pressure_state(c, "P3");
   L->p4 = pneu_circuit_pressure_state(c, "P4");
   L->p5 = pneu_circuit_pressure_state(c, "P5");
+  /* the carriage body and the brake: netlist components, or joined as in the reference
+   * netlists (the carriage between P1 and P2, the brake on P5) when the netlist has none */
+  c->face_ip[0] = L->p1;
+  c->face_ip[1] = L->p2;
+  c->brake_ip = L->p5;
+  c->body_name = "carriage";
+  c->brake_name = "brake";
+  for (int i = 0; i < c->p.netlist.n; ++i) {
+    const pneu_component_def *cd = &c->p.netlist.c[i];
+    if (strcmp(cd->type, "body") == 0) {
+      c->face_ip[0] = pneu_circuit_pressure_state(c, cd->a);
+      c->face_ip[1] = pneu_circuit_pressure_state(c, cd->b);
+      c->body_name = cd->name;
+    } else if (strcmp(cd->type, "brake") == 0) {
+      c->brake_ip = pneu_circuit_pressure_state(c, cd->a);
+      c->brake_name = cd->name;
+    }
+  }
   if (circuit) {
     L->py = pneu_circuit_pressure_state(c, "Py");
     c->nspools = (int)(sizeof circuit_spools / sizeof circuit_spools[0]);
@@ -160,6 +178,7 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
                    : ed->a == c->node_p2 ? PNEU_COL_G2
                    : ed->b == c->node_p2 ? -PNEU_COL_G2
                                          : 0;
+    if (ed->column) c->col_edge[c->ncol_edges++] = k;
   }
   if (p->gas.thermal == PNEU_THERMAL_ENERGY) { /* temperatures are states, after all others */
     for (int i = 0, k = 0; i < c->net.nnodes; ++i) {
@@ -221,8 +240,10 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     c->root_prop = n;
     n += PNEU_PROP_NROOTS;
   }
-  for (int k = 0; k < c->net.nedges; ++k) /* switched edges: check valves */
+  for (int k = 0; k < c->net.nedges; ++k) { /* switched edges: check valves */
     c->root_edge[k] = c->net.edge[k].ops->indicator ? n++ : -1;
+    if (c->root_edge[k] >= 0) c->switched[c->nswitched++] = k;
+  }
   c->nroots = n;
 }
 
@@ -294,6 +315,42 @@ static inline void opening_eval(const pneu_circuit *c, const double *y,
   o->d[0] = b.u * o->d[0];
 }
 
+/* The value alone of one factor (s or 1 - s) and of an opening, as factor_eval and
+ * opening_eval compute it: the right-hand side needs no gradients. */
+static inline double factor_u(const pneu_circuit *c, const double *y, const pneu_factor *f) {
+  double u;
+  switch (f->kind) {
+    case PNEU_SIG_PLC:
+      u = *(const int *)(const void *)((const char *)&c->m.plc + f->plc_off);
+      break;
+    case PNEU_SIG_PROP: {
+      double da;
+      return pneu_prop_opening(f->invert ? -y[f->arg] : y[f->arg], f->scale, &da);
+    }
+    case PNEU_SIG_SPOOL:
+      u = y[f->arg] / f->scale;
+      break;
+    case PNEU_SIG_TABLE: {
+      const pneu_table *t = (const pneu_table *)(const void *)((const char *)&c->p + f->table_off);
+      double slope;
+      u = pneu_table_eval_d(t, y[f->ix], &slope) / f->scale;
+      break;
+    }
+    case PNEU_SIG_ONE:
+    default:
+      u = 1.0;
+      break;
+  }
+  return f->invert ? 1.0 - u : u;
+}
+
+static inline double opening_u(const pneu_circuit *c, const double *y,
+                               const pneu_opening_src *src) {
+  if (src->nf == 0) return 0.0;
+  const double u = factor_u(c, y, &src->f[0]);
+  return src->nf == 1 ? u : u * factor_u(c, y, &src->f[1]);
+}
+
 pneu_opening pneu_circuit_opening(const pneu_circuit *c, const double *y, int k) {
   pneu_opening o;
   opening_eval(c, y, &c->net.edge[k].open, &o);
@@ -313,7 +370,8 @@ static void eval_mech(const pneu_circuit *c, const double *y, pneu_eval *e) {
   const pneu_gas *gas = &p->gas;
   const pneu_layout *L = &c->L;
   const double x = y[L->x], v = y[L->v];
-  const double p1 = y[L->p1], p2 = y[L->p2], p5 = y[L->p5];
+  /* the body's faces and the brake's chamber, from the netlist (P1, P2, P5 by default) */
+  const double p1 = y[c->face_ip[0]], p2 = y[c->face_ip[1]], p5 = y[c->brake_ip];
   const double pa = gas->p_atm;
 
   /* spools (circuit level): drive forces, eqs. (17)-(20) */
@@ -352,13 +410,14 @@ static void eval_mech(const pneu_circuit *c, const double *y, pneu_eval *e) {
   e->F = c->S * (p1 - p2) - cp->F_ext + F_stop;
 }
 
-/* Temperatures, volumes and mass flows (eqs. 9-16) over the network's one edge table. */
-static void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e) {
+/* Temperatures, volumes and mass flows (eqs. 9-16) over the network's one edge table; the
+ * openings' gradients (for the Jacobian) only if grad. */
+static inline void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e, int grad) {
   const pneu_gas *gas = &c->p.gas;
   const pneu_net *n = &c->net;
   const double pa = gas->p_atm, Ta = gas->T_supply;
   /* temperature-drop factors σ = (p/p_м)^((k-1)/(2k)) = sqrt(T/T_м) of the adiabatic chambers,
-   * so the flows need no pow() of their own (pneu_flow_sigma); unknown (-1) if isothermal */
+   * so the flows need no pow() of their own (pneu_flow_sigma); unknown (-1) otherwise */
   const int ad = gas->thermal == PNEU_THERMAL_ADIABATIC;
   for (int i = 0; i < n->nnodes; ++i) {
     const pneu_node *nd = &n->node[i];
@@ -372,40 +431,54 @@ static void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e) {
     }
     const double pi = y[nd->ch.ip];
     e->p[i] = pi;
-    if (nd->iT >= 0) /* energy balance: temperatures are states */
+    if (nd->iT >= 0) { /* energy balance: temperatures are states */
       e->T[i] = y[nd->iT];
-    else /* a vented chamber sits at exactly p_a: its temperature is cached */
+      e->sig[i] = -1.0;
+    } else if (!ad) { /* isothermal */
+      e->T[i] = Ta;
+      e->sig[i] = -1.0;
+    } else { /* a vented chamber sits at exactly p_a: its temperature is cached */
       e->T[i] = pi == pa ? c->T_atm_ad : pneu_gas_temperature(gas, pi);
-    e->sig[i] = ad ? sqrt(e->T[i] / Ta) : -1.0;
+      e->sig[i] = sqrt(e->T[i] / Ta);
+    }
     pneu_net_volume(&nd->ch, y, &e->W[i], &e->dW[i]);
   }
   /* mass flows, eqs. (12)-(16), summed into the net inflows in edge order */
-  e->G1 = e->G2 = 0.0;
   for (int k = 0; k < n->nedges; ++k) {
     const pneu_edge *ed = &n->edge[k];
     const int a = ed->a, b = ed->b;
-    opening_eval(c, y, &ed->open, &e->o[k]);
-    /* the plain restriction called directly (the common case), other types through their
-     * operations */
-    const double G = ed->ops == &pneu_restriction_ops
-                         ? pneu_flow_sigma(pneu_net_restriction(&c->p, ed), gas, e->o[k].u,
-                                           e->p[a], e->T[a], e->sig[a], e->p[b], e->T[b],
-                                           e->sig[b])
-                     : ed->ops->flow_is_state ? y[ed->face.iq] /* a line's face (line.c) */
-                                              : ed->ops->flow(c, ed, k, e);
+    if (grad)
+      opening_eval(c, y, &ed->open, &e->o[k]);
+    else
+      e->o[k].u = opening_u(c, y, &ed->open);
+    /* the plain restriction called directly (the common case; shut: no flow), other types
+     * through their operations */
+    double G;
+    if (ed->ops == &pneu_restriction_ops)
+      G = e->o[k].u > 0.0 ? pneu_flow_sigma(pneu_net_restriction(&c->p, ed), gas, e->o[k].u,
+                                            e->p[a], e->T[a], e->sig[a], e->p[b], e->T[b],
+                                            e->sig[b])
+                          : 0.0;
+    else
+      G = ed->ops->flow_is_state ? y[ed->face.iq] /* a line's face (line.c) */
+                                 : ed->ops->flow(c, ed, k, e);
     e->G[k] = G;
     e->net[a] -= G;
     e->net[b] += G;
-    if (ed->column == PNEU_COL_G1) e->G1 += G;
-    else if (ed->column == -PNEU_COL_G1) e->G1 -= G;
-    else if (ed->column == PNEU_COL_G2) e->G2 += G;
-    else if (ed->column == -PNEU_COL_G2) e->G2 -= G;
+  }
+  e->G1 = e->G2 = 0.0; /* the columns' flows with their signs, in edge order */
+  for (int j = 0; j < c->ncol_edges; ++j) {
+    const int k = c->col_edge[j], col = n->edge[k].column;
+    if (col == PNEU_COL_G1) e->G1 += e->G[k];
+    else if (col == -PNEU_COL_G1) e->G1 -= e->G[k];
+    else if (col == PNEU_COL_G2) e->G2 += e->G[k];
+    else e->G2 -= e->G[k];
   }
 }
 
 void pneu_circuit_eval(const pneu_circuit *c, const double *y, pneu_eval *e) {
   eval_mech(c, y, e);
-  eval_gas(c, y, e);
+  eval_gas(c, y, e, 1);
 }
 
 void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *ydot) {
@@ -414,7 +487,8 @@ void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *
   const pneu_gas *gas = &c->p.gas;
   const pneu_net *n = &c->net;
   pneu_eval e;
-  pneu_circuit_eval(c, y, &e);
+  eval_mech(c, y, &e);
+  eval_gas(c, y, &e, 0); /* no opening gradients */
   const double v = y[L->v];
   ydot[L->x] = pneu_body_is_held(c->m.carriage) ? 0.0 : v;
   ydot[L->v] = pneu_body_accel(&c->carriage, c->m.carriage, v, e.F, e.F_brake);
@@ -482,7 +556,7 @@ static void roots_eval(const pneu_circuit *c, double t, const double *y, const p
   pneu_plc_inputs in = plc_inputs(c, t, y);
   pneu_plc_roots(&c->m.plc, &c->p.control, &in, g + c->root_plc);
   if (c->root_alpha >= 0)
-    g[c->root_alpha] = y[L->p5] - c->p.gas.p_atm - c->p.brake.p_engage;
+    g[c->root_alpha] = y[c->brake_ip] - c->p.gas.p_atm - c->p.brake.p_engage;
   if (c->root_piston >= 0)
     pneu_body_roots(&c->piston, c->m.piston, y[L->xt], y[L->vt], e->F_piston, 0.0,
                     g + c->root_piston);
@@ -491,12 +565,12 @@ static void roots_eval(const pneu_circuit *c, double t, const double *y, const p
       pneu_body_roots(&c->spool[i], c->m.spool[i], y[L->xs[i]], y[L->vs[i]], e->F_spool[i], 0.0,
                       g + c->root_spool + PNEU_BODY_NROOTS * i);
   if (c->root_prop >= 0) pneu_prop_roots(c, t, y, g + c->root_prop);
-  for (int k = 0; k < c->net.nedges; ++k)
-    if (c->root_edge[k] >= 0) {
-      const pneu_edge *ed = &c->net.edge[k];
-      g[c->root_edge[k]] = ed->ops->indicator(c, ed, node_pressure(c, y, ed->a),
-                                              node_pressure(c, y, ed->b));
-    }
+  for (int j = 0; j < c->nswitched; ++j) { /* the switched edges (check valves) */
+    const int k = c->switched[j];
+    const pneu_edge *ed = &c->net.edge[k];
+    g[c->root_edge[k]] = ed->ops->indicator(c, ed, node_pressure(c, y, ed->a),
+                                            node_pressure(c, y, ed->b));
+  }
 }
 
 void pneu_circuit_roots(const pneu_circuit *c, double t, const double *y, double *g) {

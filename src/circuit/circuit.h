@@ -126,15 +126,23 @@ typedef struct pneu_circuit {
   int spool_face[PNEU_MAX_SPOOLS][2];   /* PRESSURE drive: node ids of its faces (+, -) */
   pneu_net net;     /* the gas network: chambers, reservoirs, restrictions (one edge table) */
   int node_p1, node_p2; /* nodes of the cylinder chambers (outputs G1, G2, T1, T2) */
+  int face_ip[2];   /* pressure states acting on the carriage body's areas (+x, -x): its
+                       netlist ports a, b (P1, P2 without a body component) */
+  int brake_ip;     /* pressure state of the brake's chamber: its port a (P5 without one) */
+  const char *body_name, *brake_name; /* their component names ("carriage", "brake") */
   double S, St;
   double T_atm_ad;  /* [K] pneu_gas_temperature(p_a), cached (program level: P_y = p_a) */
   double sig_atm;   /* (p_a/p_м)^((k-1)/(2k)), flow temperature-drop factor of the atmosphere */
+  int ncol_edges;   /* the edges whose flows make the columns G1 and G2, in edge order */
+  int col_edge[PNEU_NET_MAX_EDGES];
   double scale[PNEU_MAX_STATES]; /* typical magnitude of each state, for absolute tolerances */
   const char *state_name[PNEU_MAX_STATES];
   const char *state_unit[PNEU_MAX_STATES];
   int nroots;
   int root_plc, root_contact, root_alpha, root_piston, root_spool; /* first index, -1 if none */
   int root_edge[PNEU_NET_MAX_EDGES]; /* indicator of a switched edge, -1 if none */
+  int nswitched;                     /* the switched edges, in edge order */
+  int switched[PNEU_NET_MAX_EDGES];
   int root_prop; /* the proportional Р2's four indicators (ramp end, ±dead band, strategy) */
   char state_buf[PNEU_NET_MAX_CHAMBERS][3][PNEU_NETLIST_NAME + 16]; /* p and T state names,
                                                                        chamber name (a line's

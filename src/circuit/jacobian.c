@@ -102,32 +102,33 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
   }
   pneu_line_jacobian(c, y, &e, J, n); /* the lines' faces (line.c) */
   const double S = c->S;
-  const double p5 = y[L->p5];
+  const int ib = c->brake_ip; /* the brake's chamber (P5 in the reference netlists) */
+  const double p5 = y[ib];
 
   /* carriage, eq. (1): F = S (P1 - P2) - F_вн + F_stop; extra friction α·F_т */
   {
     double dF[PNEU_MAX_STATES] = {0}, dFb[PNEU_MAX_STATES] = {0};
     const pneu_carriage_params *cp = &p->carriage;
-    dF[L->p1] = S;
-    dF[L->p2] = -S;
+    dF[c->face_ip[0]] += S; /* the body's faces: P1 and P2 in the reference netlists */
+    dF[c->face_ip[1]] -= S;
     if (c->m.contact != 0) {
       dF[L->x] = -cp->stop_stiffness;
       dF[L->v] = -cp->stop_damping;
     }
     if (p->brake.type == PNEU_BRAKE_SPRING) {
       if (c->m.piston == PNEU_BODY_AT_LO && e.F_piston < 0.0) { /* F_т = μ·(-F_piston) */
-        dFb[L->p5] = -p->brake.mu * c->St;
+        dFb[ib] = -p->brake.mu * c->St;
         dFb[L->xt] = -p->brake.mu * p->brake.spring_rate;
       }
     } else if (c->m.alpha && p5 - pa > 0.0) { /* F_т = k_т (P5 - p_a) S_т */
-      dFb[L->p5] = p->brake.k_t * c->St;
+      dFb[ib] = p->brake.k_t * c->St;
     }
     body_rows(J, n, L->x, L->v, &c->carriage, c->m.carriage, dF, dFb);
   }
   /* brake piston, eq. (3): F_piston = S_т (P5 - p_a) + F_вн.т - c (x_0т - x_т) */
   if (L->xt >= 0) {
     double dF[PNEU_MAX_STATES] = {0};
-    dF[L->p5] = c->St;
+    dF[ib] = c->St;
     dF[L->xt] = p->brake.spring_rate;
     body_rows(J, n, L->xt, L->vt, &c->piston, c->m.piston, dF, NULL);
   }

@@ -26,7 +26,7 @@
 #include "pneudrive/gas.h"
 
 /** [Pa] floor for pressures, far below any physical state of the drive. */
-#define PNEU_P_FLOOR_ 1e-6
+#define PNEU_P_FLOOR_ PNEU_GAS_P_FLOOR /* pneudrive/gas.h */
 
 double pneu_gas_temperature(const pneu_gas *gas, double p) {
   if (gas->thermal == PNEU_THERMAL_ISOTHERMAL) return gas->T_supply;

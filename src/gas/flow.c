@@ -48,7 +48,7 @@
 /** [-] default laminar ratio when the restriction's r_lam is outside (0, 1). */
 #define PNEU_R_LAM_DEFAULT_ 0.999
 /** [Pa] floor for pressures, far below any physical state of the drive. */
-#define PNEU_P_FLOOR_ 1e-6
+#define PNEU_P_FLOOR_ PNEU_GAS_P_FLOOR /* pneudrive/gas.h */
 /** [K] floor for temperatures. */
 #define PNEU_T_FLOOR_ 1e-6
 

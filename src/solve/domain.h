@@ -11,9 +11,16 @@
  *                                              dead length on that side (there the piston meets
  *                                              the end cap and the chamber volume is zero)
  *
- * The solver layer adds one event indicator per bound after the circuit's own (they never
- * cross in a valid run, so they do not change its steps) and checks the state explicitly
- * where it is set rather than integrated (the start, after each event's projection).
+ * The solver layer adds the bounds' event indicators after the circuit's own (they never cross
+ * in a valid run, so they do not change its steps) and checks the state explicitly where it is
+ * set rather than integrated (the start, after each event's projection). The bounds are not
+ * one indicator each (that was ~16 root functions at every root evaluation of the program
+ * level, each also a root the solver's own unoptimised root check walks, docs/performance.md):
+ * ONE indicator stands for all of them, the smallest margin of any bound over its state's
+ * scale, min_k (g_k / scale_k). That minimum is zero exactly when the first bound reaches its
+ * limit, so the solver locates the first crossing as exactly as it located each bound's own
+ * indicator; which bound it was is the one with the smallest scaled margin at the located
+ * root (pneu_domain_crossed). A NaN margin makes the indicator NaN.
  */
 #ifndef PNEU_SOLVE_DOMAIN_H
 #define PNEU_SOLVE_DOMAIN_H
@@ -31,18 +38,28 @@ typedef struct pneu_domain_bound {
   int closed;   /* the limit itself is inside the domain */
   double limit; /* in the state's unit */
   const char *why;
+  double w;     /* the scaled margin is w·(y - limit): ±1/scale of the state (- for upper) */
 } pneu_domain_bound;
 
 typedef struct pneu_domain {
   int n;
   pneu_domain_bound b[PNEU_DOMAIN_MAX];
+  int nroots; /* event indicators for the solver: 1 if there are bounds, else 0 */
 } pneu_domain;
 
 /** The bounds of circuit c's state vector (c initialised); returns their number. */
 int pneu_domain_init(pneu_domain *d, const pneu_circuit *c);
 
-/** Indicators g[0..n-1], positive inside the domain, zero on a bound. */
+/** The margin of each bound, g[0..n-1]: positive inside the domain, zero on a bound. */
 void pneu_domain_indicators(const pneu_domain *d, const double *y, double *g);
+
+/** The solver's event indicator g[0] (nroots of them): the smallest scaled margin. */
+void pneu_domain_roots(const pneu_domain *d, const double *y, double *g);
+
+/** The bound whose crossing the solver located: found[0] != 0 if the indicator crossed (the
+ * root information), y the state at the root; the bound with the smallest scaled margin there,
+ * -1 if the indicator did not cross. */
+int pneu_domain_crossed(const pneu_domain *d, const double *y, const int *found);
 
 /** Index of the first bound y breaks, or -1 if y is inside the domain. */
 int pneu_domain_broken(const pneu_domain *d, const double *y);

@@ -112,7 +112,7 @@ static int jac_cb(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud,
 static int roots_cb(sunrealtype t, N_Vector y, sunrealtype *g, void *ud) {
   pneu_sim *s = ud;
   pneu_circuit_roots(&s->c, t, N_VGetArrayPointer(y), g);
-  pneu_domain_indicators(&s->dom, N_VGetArrayPointer(y), g + s->c.nroots);
+  pneu_domain_roots(&s->dom, N_VGetArrayPointer(y), g + s->c.nroots);
   return 0;
 }
 
@@ -172,7 +172,7 @@ static int cv_create(pneu_sim *s) {
   const int analytic = s->c.p.gas.thermal != PNEU_THERMAL_ENERGY;
   if ((rc = CVodeSetLinearSolver(s->mem, s->LS, s->A)) < 0 ||
       (analytic && (rc = CVodeSetJacFn(s->mem, jac_cb)) < 0) ||
-      (rc = CVodeRootInit(s->mem, s->c.nroots + s->dom.n, roots_cb)) < 0 ||
+      (rc = CVodeRootInit(s->mem, s->c.nroots + s->dom.nroots, roots_cb)) < 0 ||
       (rc = CVodeSetMaxNumSteps(s->mem, CVODE_STEPS_PER_CALL)) < 0 ||
       (rc = CVodeSetNoInactiveRootWarn(s->mem)) < 0 ||
       (sp->max_step > 0 && (rc = CVodeSetMaxStep(s->mem, sp->max_step)) < 0))
@@ -221,7 +221,7 @@ static int erk_create(pneu_sim *s) {
       (rc = ERKStepSetUserData(s->mem, s)) < 0 ||
       (rc = ERKStepSetTableNum(s->mem, ARKODE_DORMAND_PRINCE_7_4_5)) < 0 ||
       (rc = ERKStepSVtolerances(s->mem, sp->rtol, s->abstol)) < 0 ||
-      (rc = ERKStepRootInit(s->mem, s->c.nroots + s->dom.n, roots_cb)) < 0 ||
+      (rc = ERKStepRootInit(s->mem, s->c.nroots + s->dom.nroots, roots_cb)) < 0 ||
       (rc = ERKStepSetMaxNumSteps(s->mem, ERK_STEPS_PER_CALL)) < 0 ||
       (rc = ERKStepSetNoInactiveRootWarn(s->mem)) < 0 ||
       (sp->max_step > 0 && (rc = ERKStepSetMaxStep(s->mem, sp->max_step)) < 0))
@@ -493,8 +493,7 @@ static pneu_status limit_steps(pneu_sim *s, double t, pneu_error *err) {
 static pneu_status check_domain(pneu_sim *s, double t, const int *found, pneu_error *err) {
   int k = -1;
   if (found) {
-    for (int i = 0; i < s->dom.n && k < 0; ++i)
-      if (found[i]) k = i;
+    k = pneu_domain_crossed(&s->dom, N_VGetArrayPointer(s->y), found);
   } else {
     k = pneu_domain_broken(&s->dom, N_VGetArrayPointer(s->y));
   }
