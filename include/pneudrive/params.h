@@ -246,13 +246,17 @@ typedef struct pneu_sim_params {
 /** One component of a netlist section (see docs/extending.md). Strings, "" when not given. */
 typedef struct pneu_component_def {
   char name[PNEU_NETLIST_NAME]; /**< unique name, e.g. "P1", "supply", "dr2" */
-  char type[16];                /**< "chamber", "restriction", "muffler", "check_throttle" */
-  char a[PNEU_NETLIST_NAME];    /**< restriction: chamber or reservoir its port a is joined to */
-  char b[PNEU_NETLIST_NAME];    /**< restriction: chamber or reservoir its port b is joined to */
+  char type[16];                /**< "chamber", "restriction", "muffler", "check_throttle",
+                                     "body", "brake" */
+  char a[PNEU_NETLIST_NAME];    /**< restriction: chamber or reservoir its port a is joined to;
+                                     body: the chamber pushing it towards +x; brake: its chamber */
+  char b[PNEU_NETLIST_NAME];    /**< restriction: chamber or reservoir its port b is joined to;
+                                     body: the chamber pushing it towards -x; brake: the body */
   char open[32];                /**< restriction: opening source, e.g. "R2.supply" ("": open) */
   char volume[40];              /**< chamber: volume law ("cylinder.side1", ...) or the key of
                                      a volume parameter ("brake.volume") */
-  char params[40];              /**< restriction: its parameter group ("": "valve.NAME") */
+  char params[40];              /**< restriction: its parameter group ("": "valve.NAME");
+                                     body: "carriage", brake: "brake" ("": the name) */
   int line, col;                /**< where the component is given in its file (0: nowhere) */
   int port_line[3], port_col[3];/**< where a, b, open (restriction) or volume (chamber) are */
 } pneu_component_def;

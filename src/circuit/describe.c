@@ -175,7 +175,7 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
     (void)port(nl, k, "open", SIG);
   }
   /* bodies */
-  const int carriage = add_comp(nl, "body", "carriage", "ПЦ1 carriage (eq. 1)");
+  const int carriage = add_comp(nl, "body", c->body_name, "ПЦ1 carriage (eq. 1)");
   add_value(nl, carriage, "mass", p->carriage.mass, "kg");
   add_value(nl, carriage, "area", c->S, "m^2");
   add_value(nl, carriage, "k_visc", p->carriage.k_visc, "N.s/m");
@@ -188,8 +188,11 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
     join(nl, node_comp[i], "wall", carriage,
          nd->ch.law == PNEU_VOL_SIDE_LO ? "piston1" : "piston2", MECH);
   }
-  const int P5 = node_comp[pneu_net_find_node(net, "P5")];
-  const int brake = add_comp(nl, "brake", "brake",
+  int P5 = node_comp[pneu_net_find_node(net, "P5")];
+  for (int i = 0; i < net->nnodes; ++i) /* the brake's chamber (P5 unless the netlist says) */
+    if (net->node[i].kind == PNEU_NODE_CHAMBER && net->node[i].ch.ip == c->brake_ip)
+      P5 = node_comp[i];
+  const int brake = add_comp(nl, "brake", c->brake_name,
                              spring ? "ПЦ2/ПЦ3 spring-applied brake (eqs. 2-3)"
                                     : "ПЦ2/ПЦ3 pressure-applied brake (listing)");
   add_value(nl, brake, "bore", p->brake.bore, "m");

@@ -23,7 +23,7 @@
 
 /* ---- component types ---------------------------------------------------------------------- */
 
-typedef enum { KIND_CHAMBER, KIND_EDGE, KIND_LINE } comp_kind;
+typedef enum { KIND_CHAMBER, KIND_EDGE, KIND_LINE, KIND_BODY, KIND_BRAKE } comp_kind;
 
 typedef struct comp_type {
   const char *name;
@@ -39,6 +39,8 @@ static const comp_type *find_type(const char *name) {
       {"muffler", KIND_EDGE, &pneu_restriction_ops, sizeof(pneu_restriction)},
       {"check_throttle", KIND_EDGE, &pneu_check_throttle_ops, sizeof(pneu_check_throttle)},
       {"line", KIND_LINE, &pneu_line_face_ops, sizeof(pneu_line_params)},
+      {"body", KIND_BODY, NULL, sizeof(pneu_carriage_params)},
+      {"brake", KIND_BRAKE, NULL, sizeof(pneu_brake_params)},
   };
   for (size_t i = 0; i < sizeof types / sizeof types[0]; ++i)
     if (strcmp(types[i].name, name) == 0) return &types[i];
@@ -242,9 +244,11 @@ static int is_reservoir(const char *name) {
 /* The chambers the bodies and the PLC read by name (the carriage's two sides, the brake
  * channel, the jet sensor's lines and the pilot channel). */
 static const char *required_chamber(const pneu_params *p, int k) {
-  static const char *always[] = {"P1", "P2", "P5"};
+  /* the jet sensor's lines P3, P4 at both levels: the program level's PLC and the initial
+   * state read them too (a program-level netlist without them wrote y[-1]) */
+  static const char *always[] = {"P1", "P2", "P5", "P3", "P4"};
   static const char *circuit[] = {"P1", "P2", "P5", "P3", "P4", "Py"};
-  const int n = p->control.level == PNEU_LEVEL_CIRCUIT ? 6 : 3;
+  const int n = p->control.level == PNEU_LEVEL_CIRCUIT ? 6 : 5;
   if (k >= n) return NULL;
   return p->control.level == PNEU_LEVEL_CIRCUIT ? circuit[k] : always[k];
 }
@@ -255,6 +259,70 @@ static const char *required_chamber(const pneu_params *p, int k) {
     if (bad_port) *bad_port = (port_);                                                      \
     return pneu_error_set(err, PNEU_ECONSIST, __VA_ARGS__);                                 \
   } while (0)
+
+/* The parameter group of a body or brake component: its "params" or its name; 1 if the
+ * group is the one of the table the engine takes the body's (carriage.*) or the brake's
+ * (brake.*) parameters from: it has the key that comes first (mass, bore) at that place. */
+static int mech_group(const pneu_component_def *c, const comp_type *t, char *group, size_t n) {
+  snprintf(group, n, "%s", c->params[0] ? c->params : c->name);
+  char key[96];
+  snprintf(key, sizeof key, "%s.%s", group, t->kind == KIND_BODY ? "mass" : "bore");
+  const pneu_param_info *in = pneu_param_find(key);
+  const size_t want = t->kind == KIND_BODY ? offsetof(pneu_params, carriage.mass)
+                                           : offsetof(pneu_params, brake.bore);
+  return in && in->offset == want;
+}
+
+/* A body (the carriage, eq. 1: ports a and b are the chambers pushing it towards +x and -x on
+ * the piston area) or a brake (ПЦ2/ПЦ3, eqs. 2-3: port a its chamber, port b the body its pad
+ * holds). Sets err on a failure (located at bad, bad_port). */
+static pneu_status check_mech(const pneu_netlist_def *d, const pneu_component_def *c,
+                              const comp_type *t, int i, pneu_error *err, int *bad,
+                              int *bad_port) {
+#define MFAIL(port_, ...)                                                                    \
+  do {                                                                                      \
+    if (bad) *bad = i;                                                                      \
+    if (bad_port) *bad_port = (port_);                                                      \
+    return pneu_error_set(err, PNEU_ECONSIST, __VA_ARGS__);                                 \
+  } while (0)
+  const int body = t->kind == KIND_BODY;
+  for (int j = 0; j < i; ++j) /* one carriage, one brake */
+    if (strcmp(d->c[j].type, c->type) == 0)
+      MFAIL(-1, "netlist.%s: a second %s (\"%s\" is one); the engine has one %s", c->name,
+            c->type, d->c[j].name, body ? "carriage" : "brake");
+  const char *ports[2] = {c->a, c->b};
+  for (int k = 0; k < 2; ++k) {
+    const char *pn = k ? "b" : "a";
+    if (!ports[k][0]) MFAIL(k, "netlist.%s.%s: port joined to nothing", c->name, pn);
+    const int j = is_reservoir(ports[k]) ? -1 : find_name(d, ports[k]);
+    const int want_body = !body && k == 1; /* a brake's pad takes the body */
+    const comp_type *tj = j >= 0 ? find_type(d->c[j].type) : NULL;
+    if (want_body ? !(tj && tj->kind == KIND_BODY) : !(tj && tj->kind == KIND_CHAMBER)) {
+      const char *why = want_body ? "a brake's pad takes a body"
+                        : body    ? "a body's face takes a chamber (its pressure acts on the "
+                                    "piston area)"
+                                  : "a brake takes the chamber that drives it";
+      if (j >= 0)
+        MFAIL(k, "netlist.%s.%s: joined to \"%s\", a %s: %s", c->name, pn, ports[k],
+              d->c[j].type, why);
+      MFAIL(k, "netlist.%s.%s: joined to \"%s\", %s: %s", c->name, pn, ports[k],
+            is_reservoir(ports[k]) ? "a reservoir" : "which is not a component", why);
+    }
+  }
+  if (body && strcmp(c->a, c->b) == 0)
+    MFAIL(1, "netlist.%s: both faces on \"%s\"", c->name, c->a);
+  char group[64];
+  if (!mech_group(c, t, group, sizeof group)) {
+    if (body)
+      MFAIL(2, "netlist.%s: body without mass: no parameter %s.mass of a body in the parameter "
+            "table (the carriage's mass, friction and end stops: \"params\": \"carriage\")",
+            c->name, group);
+    MFAIL(2, "netlist.%s: no parameters %s.* for a brake in the parameter table (\"params\": "
+          "\"brake\")", c->name, group);
+  }
+  return PNEU_OK;
+#undef MFAIL
+}
 
 pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, pneu_error *err,
                                int *bad, int *bad_port) {
@@ -275,7 +343,7 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
     const comp_type *t = find_type(c->type);
     if (!t)
       FAIL(-1, "netlist.%s: unknown component type \"%s\" (known: chamber, restriction, muffler, "
-           "check_throttle, line)", c->name, c->type);
+           "check_throttle, line, body, brake)", c->name, c->type);
     if (t->kind == KIND_CHAMBER) {
       if (!c->volume[0]) FAIL(2, "netlist.%s: chamber without a volume", c->name);
       pneu_chamber_def ch;
@@ -321,6 +389,11 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
         FAIL(1, "netlist.%s.b: a loop of lines of zero length", c->name);
       continue;
     }
+    if (t->kind == KIND_BODY || t->kind == KIND_BRAKE) {
+      const pneu_status st = check_mech(d, c, t, i, err, bad, bad_port);
+      if (st != PNEU_OK) return st;
+      continue;
+    }
     const char *ports[2] = {c->a, c->b};
     for (int k = 0; k < 2; ++k) {
       const char *pn = k ? "b" : "a";
@@ -361,7 +434,7 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
     const comp_kind kind = find_type(d->c[i].type)->kind;
     if (kind == KIND_CHAMBER) ++nch;
     else if (kind == KIND_EDGE) ++ned;
-    else { /* a line: its cells are chambers, its faces edges with a state each */
+    else if (kind == KIND_LINE) { /* a line: its cells are chambers, its faces edges with a state each */
       nch += pneu_line_segments(p, d, i);
       ned += pneu_line_faces(p, d, i);
       nfaces += pneu_line_faces(p, d, i);

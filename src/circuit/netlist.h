@@ -182,7 +182,8 @@ void pneu_netlist_reference_prop(pneu_netlist_def *out);
 
 /** Check a netlist against the parameter table and the level: names, types, ports, volumes,
  * parameter groups, opening sources. On failure *bad is the component's index (-1: none) and
- * *bad_port the port (0 a, 1 b, 2 open or volume, -1 the component). */
+ * *bad_port the port (0 a, 1 b, 2 open, volume, or a body's or brake's params, -1 the
+ * component). */
 pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, pneu_error *err,
                                int *bad, int *bad_port);
 

@@ -84,6 +84,7 @@ pneu_status pneu_cfg_netlist(const pneu_loader *ld, const json_t *v) {
     }
     pneu_component_def *c = &d->c[i];
     const int ii = (int)i;
+    int pl = 0, pc = 0;
     pneu_status st;
     if ((st = member(ld, o, ii, "name", c->name, sizeof c->name, NULL, NULL)) ||
         (st = member(ld, o, ii, "type", c->type, sizeof c->type, NULL, NULL)) ||
@@ -91,8 +92,12 @@ pneu_status pneu_cfg_netlist(const pneu_loader *ld, const json_t *v) {
         (st = member(ld, o, ii, "b", c->b, sizeof c->b, &c->port_line[1], &c->port_col[1])) ||
         (st = member(ld, o, ii, "open", c->open, sizeof c->open, &c->port_line[2],
                      &c->port_col[2])) ||
-        (st = member(ld, o, ii, "params", c->params, sizeof c->params, NULL, NULL)))
+        (st = member(ld, o, ii, "params", c->params, sizeof c->params, &pl, &pc)))
       return st;
+    if ((strcmp(c->type, "body") == 0 || strcmp(c->type, "brake") == 0) && pl > 0) {
+      c->port_line[2] = pl; /* a body's or brake's third place is its parameter group */
+      c->port_col[2] = pc;
+    }
     int vl = 0, vc = 0;
     if ((st = member(ld, o, ii, "volume", c->volume, sizeof c->volume, &vl, &vc))) return st;
     if (c->volume[0]) {

@@ -1,0 +1,175 @@
+/*
+ * The carriage and the brake as netlist components (issue 10): a "body" whose ports a and b are
+ * the chambers pushing it towards +x and -x on the piston area, with its mass, friction and end
+ * stops from the parameter group "carriage"; a "brake" whose port a is the chamber that drives
+ * it and port b the body its pad holds, parameters "brake". Facts checked:
+ *   - the reference netlist with the body and the brake written out as components (joined as
+ *     the engine joins them without: P1, P2; P5, carriage) gives the reference trace exactly
+ *     (every value of every row equal, both levels);
+ *   - the ports decide the force: the body joined the other way round (a = P2, b = P1) is
+ *     pushed onto its low stop by the supply in chamber 1 and stays there (x <= 0 over 0.3 s,
+ *     the stop's spring deflection at most S·p_м/k_stop), while joined the right way it travels
+ *     more than 0.2 m in the same time;
+ *   - the Jacobian follows the ports: dv'/dp of the face chambers is ±S/m (relative 1e-12) for
+ *     the swapped body, against central differences of the right-hand side (1e-6);
+ *   - bad components are refused with the component named: a body whose group has no mass, a
+ *     second body, a body's face on a reservoir, a brake's pad on a chamber, a brake without a
+ *     brake group.
+ */
+#include <math.h>
+#include <string.h>
+
+#include "circuit/circuit.h"
+#include "circuit/jacobian.h"
+#include "pneudrive/pneudrive.h"
+#include "test_util.h"
+
+static pneu_component_def comp(const char *name, const char *type, const char *a, const char *b,
+                               const char *params) {
+  pneu_component_def d;
+  memset(&d, 0, sizeof d);
+  snprintf(d.name, sizeof d.name, "%s", name);
+  snprintf(d.type, sizeof d.type, "%s", type);
+  snprintf(d.a, sizeof d.a, "%s", a);
+  snprintf(d.b, sizeof d.b, "%s", b);
+  snprintf(d.params, sizeof d.params, "%s", params);
+  return d;
+}
+
+/* p's reference netlist written out, plus a body (faces a, b) and the brake on P5. */
+static void with_body(pneu_params *p, const char *a, const char *b) {
+  pneu_netlist_reference(p->control.level, &p->netlist);
+  p->netlist.c[p->netlist.n++] = comp("carriage", "body", a, b, "carriage");
+  p->netlist.c[p->netlist.n++] = comp("brake", "brake", "P5", "carriage", "");
+}
+
+static void same_trace(const char *example) {
+  pneu_params p, q;
+  load_example(&p, example);
+  q = p;
+  with_body(&q, "P1", "P2");
+  pneu_error err;
+  assert_int_equal(pneu_params_validate(&q, &err), PNEU_OK);
+  pneu_trace a, b;
+  pneu_result ra, rb;
+  run_cycle(&p, &a, &ra);
+  run_cycle(&q, &b, &rb);
+  assert_int_equal(a.rows, b.rows);
+  assert_int_equal(pneu_trace_ncols(&a), pneu_trace_ncols(&b));
+  assert_memory_equal(a.data, b.data, a.rows * (size_t)pneu_trace_ncols(&a) * sizeof(double));
+  assert_int_equal(a.nevents, b.nevents);
+  pneu_trace_free(&a);
+  pneu_trace_free(&b);
+}
+
+static void reference_as_components(void **state) {
+  (void)state;
+  same_trace("paper.json");
+  same_trace("paper_circuit.json");
+}
+
+static double x_max(const pneu_params *p) {
+  pneu_trace tr;
+  pneu_result r;
+  run_cycle(p, &tr, &r);
+  double m = -INFINITY;
+  for (size_t i = 0; i < tr.rows; ++i) m = fmax(m, pneu_trace_row(&tr, i)[PNEU_COL_X]);
+  pneu_trace_free(&tr);
+  return m;
+}
+
+static void ports_decide_the_force(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "paper.json");
+  p.sim.t_end = 0.3;
+  pneu_params right = p, swapped = p;
+  with_body(&right, "P1", "P2");
+  with_body(&swapped, "P2", "P1");
+  pneu_error err;
+  assert_int_equal(pneu_params_validate(&swapped, &err), PNEU_OK);
+  assert_lt(0.2, x_max(&right));
+  const double xs = x_max(&swapped);
+  assert_true(xs <= 0.0);
+  const double S = PNEU_PI * p.cylinder.bore * p.cylinder.bore / 4;
+  assert_true(xs >= -S * p.gas.p_supply / p.carriage.stop_stiffness);
+}
+
+static void jacobian_follows_ports(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "paper.json");
+  with_body(&p, "P2", "P1");
+  pneu_circuit c;
+  pneu_circuit_init(&c, &p);
+  double y[PNEU_MAX_STATES], J[PNEU_MAX_STATES * PNEU_MAX_STATES];
+  pneu_circuit_initial(&c, y);
+  y[c.L.x] = 0.2;
+  y[c.L.v] = 0.5;
+  y[c.L.p1] = 4e5;
+  y[c.L.p2] = 2e5;
+  c.m.carriage = PNEU_BODY_SLIP_POS;
+  c.m.contact = 0;
+  const int n = c.L.n;
+  pneu_circuit_jacobian(&c, 0.0, y, J);
+  const double S = c.S, m = p.carriage.mass;
+  assert_rel(J[c.L.v * n + c.L.p2], S / m, 1e-12); /* port a = P2 pushes towards +x */
+  assert_rel(J[c.L.v * n + c.L.p1], -S / m, 1e-12);
+  for (int j = 0; j < 2; ++j) {
+    const int col = j ? c.L.p1 : c.L.p2;
+    double yp[PNEU_MAX_STATES], ym[PNEU_MAX_STATES], fp[PNEU_MAX_STATES], fm[PNEU_MAX_STATES];
+    memcpy(yp, y, sizeof yp);
+    memcpy(ym, y, sizeof ym);
+    const double h = 1e-6 * y[col];
+    yp[col] += h;
+    ym[col] -= h;
+    pneu_circuit_rhs(&c, 0.0, yp, fp);
+    pneu_circuit_rhs(&c, 0.0, ym, fm);
+    assert_rel(J[c.L.v * n + col], (fp[c.L.v] - fm[c.L.v]) / (2 * h), 1e-6);
+  }
+}
+
+static void refused(pneu_params *p, const char *needle) {
+  pneu_error err;
+  assert_int_not_equal(pneu_params_validate(p, &err), PNEU_OK);
+  if (!strstr(err.message, needle)) {
+    print_error("message lacks \"%s\":\n%s\n", needle, err.message);
+    fail();
+  }
+}
+
+static void bad_components(void **state) {
+  (void)state;
+  pneu_params base;
+  load_example(&base, "paper.json");
+  pneu_params p = base;
+  pneu_netlist_reference(p.control.level, &p.netlist);
+  p.netlist.c[p.netlist.n++] = comp("sled", "body", "P1", "P2", "cylinder");
+  refused(&p, "netlist.sled: body without mass: no parameter cylinder.mass");
+  p = base;
+  pneu_netlist_reference(p.control.level, &p.netlist);
+  p.netlist.c[p.netlist.n++] = comp("sled", "body", "P1", "P2", ""); /* group = its name */
+  refused(&p, "netlist.sled: body without mass: no parameter sled.mass");
+  p = base;
+  with_body(&p, "P1", "P2");
+  p.netlist.c[p.netlist.n++] = comp("second", "body", "P3", "P4", "carriage");
+  refused(&p, "netlist.second: a second body");
+  p = base;
+  with_body(&p, "P1", "Pa");
+  refused(&p, "netlist.carriage.b: joined to \"Pa\", a reservoir: a body's face takes a chamber");
+  p = base;
+  with_body(&p, "P1", "P2");
+  snprintf(p.netlist.c[p.netlist.n - 1].b, sizeof p.netlist.c[0].b, "P2");
+  refused(&p, "netlist.brake.b: joined to \"P2\", a chamber: a brake's pad takes a body");
+  p = base;
+  with_body(&p, "P1", "P2");
+  snprintf(p.netlist.c[p.netlist.n - 1].params, sizeof p.netlist.c[0].params, "carriage");
+  refused(&p, "netlist.brake: no parameters carriage.* for a brake");
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(reference_as_components), cmocka_unit_test(ports_decide_the_force),
+      cmocka_unit_test(jacobian_follows_ports), cmocka_unit_test(bad_components)};
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
