@@ -47,6 +47,9 @@ static void chamber_row(double *row, const pneu_gas *gas, int n_states, int ip, 
 
 /* Rows of a 1-DOF body (body.c): ẋ = v unless held; m·v̇ = F - k·v ∓ (F_c + F_x) when slipping.
  * dF[j], dFx[j]: gradients of the drive force and of the extra friction. */
+/* The first n entries of a force gradient zeroed (the states in use, not PNEU_MAX_STATES). */
+static inline void zero(double *a, int n) { memset(a, 0, (size_t)n * sizeof *a); }
+
 static void body_rows(double *J, int n, int ix, int iv, const pneu_body *b, int mode,
                       const double *dF, const double *dFx) {
   if (!pneu_body_is_held(mode)) J[ix * n + iv] = 1.0;
@@ -80,7 +83,8 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
   }
   /* net inflows of the chambers and their gradients, from the one edge table */
   double g[PNEU_NET_MAX_NODES][PNEU_MAX_STATES];
-  memset(g, 0, (size_t)net->nnodes * sizeof g[0]); /* the rows in use */
+  for (int i = 0; i < net->nnodes; ++i) /* the rows in use, the n states of each */
+    memset(g[i], 0, (size_t)n * sizeof g[i][0]);
   for (int k = 0; k < net->nedges; ++k) {
     const pneu_edge *ed = &net->edge[k];
     double *ga = net->node[ed->a].kind == PNEU_NODE_CHAMBER ? g[ed->a] : NULL;
@@ -107,7 +111,9 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
 
   /* carriage, eq. (1): F = S (P1 - P2) - F_вн + F_stop; extra friction α·F_т */
   {
-    double dF[PNEU_MAX_STATES] = {0}, dFb[PNEU_MAX_STATES] = {0};
+    double dF[PNEU_MAX_STATES], dFb[PNEU_MAX_STATES];
+    zero(dF, n);
+    zero(dFb, n);
     const pneu_carriage_params *cp = &p->carriage;
     dF[c->face_ip[0]] += S; /* the body's faces: P1 and P2 in the reference netlists */
     dF[c->face_ip[1]] -= S;
@@ -127,7 +133,8 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
   }
   /* brake piston, eq. (3): F_piston = S_т (P5 - p_a) + F_вн.т - c (x_0т - x_т) */
   if (L->xt >= 0) {
-    double dF[PNEU_MAX_STATES] = {0};
+    double dF[PNEU_MAX_STATES];
+    zero(dF, n);
     dF[ib] = c->St;
     dF[L->xt] = p->brake.spring_rate;
     body_rows(J, n, L->xt, L->vt, &c->piston, c->m.piston, dF, NULL);
@@ -136,7 +143,8 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
   for (int i = 0; i < c->nspools; ++i) {
     const pneu_spool_params *sp = (const pneu_spool_params *)(const void *)(
         (const char *)p + c->spool_def[i].params_off);
-    double dF[PNEU_MAX_STATES] = {0};
+    double dF[PNEU_MAX_STATES];
+    zero(dF, n);
     dF[L->xs[i]] = -sp->spring;
     if (c->spool_def[i].drive == PNEU_SPOOL_PRESSURE)
       for (int f = 0; f < 2; ++f) {
