@@ -164,6 +164,12 @@ steps=$(sed -n 's/.*stopped after \([0-9]*\) steps.*/\1/p' "$T/rt.err")
 "$BIN" plant "$CFG" --lockstep --realtime > /dev/null 2> "$T/e3"; r3=$?
 [ $r1 -eq 2 ] && [ $r2 -eq 2 ] && [ $r3 -eq 2 ] && ok "bad --step, --listen, both modes: usage (2)" ||
   fail "bad options: $r1 $r2 $r3"
+# a bad parameter file: the loader's one located line, exit 1, no log written
+printf '{"carriage": {"mass": "6 m"}}' > "$T/bad.json"
+"$BIN" plant "$T/bad.json" --lockstep --log "$T/bad.csv" > /dev/null 2> "$T/e5"; r5=$?
+[ $r5 -eq 1 ] && [ "$(wc -l < "$T/e5")" -eq 1 ] && grep -q 'bad\.json:1:15: carriage\.mass: ' "$T/e5" &&
+  [ ! -e "$T/bad.csv" ] && ok "a bad CONFIG: exit 1, one line: $(cat "$T/e5"), no log" ||
+  fail "bad CONFIG: exit $r5: $(cat "$T/e5")"
 start busy --lockstep
 "$BIN" plant "$CFG" --listen "127.0.0.1:$port" > /dev/null 2> "$T/e4"; r4=$?
 [ $r4 -eq 1 ] && [ "$(wc -l < "$T/e4")" -eq 1 ] && grep -q "in use" "$T/e4" &&
