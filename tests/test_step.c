@@ -207,8 +207,9 @@ static void command_at_boundary(void **state) {
   for (int i = 0; i < 3; ++i) pneu_stepper_destroy(all[i]);
 }
 
-/* Events inside a step are located: the brake commanded in the slow stage engages (α) and the
- * carriage comes to rest inside one long step, at the same place as in small steps. */
+/* Events inside a step are located: the brake commanded at 0.3 s engages (α) and the carriage
+ * comes to rest inside one long step, at the same place as in 1 ms steps (1 µm), with either
+ * integrator. */
 static void events_inside_a_step(void **state) {
   (void)state;
   pneu_params p;
@@ -228,6 +229,19 @@ static void events_inside_a_step(void **state) {
   assert_true(oa.brake_engaged && oa.at_rest && ob.brake_engaged && ob.at_rest);
   assert_close(oa.x, ob.x, 1e-6);
   assert_lt(2, oa.events); /* at least the command, α, the stick */
+  /* ARKODE's Dormand–Prince behind the same stepper: the same rest within 0.1 mm (the two
+   * solvers' agreement on a cycle, tests/test_cycle.c) */
+  p.sim.solver = PNEU_SOLVER_RK45;
+  pneu_stepper *c = make(&p);
+  plc_command(c, 0);
+  advance(c, 0.3);
+  plc_command(c, 3);
+  advance(c, 0.8);
+  pneu_step_outputs oc;
+  pneu_stepper_outputs(c, &oc);
+  assert_true(oc.brake_engaged && oc.at_rest);
+  assert_close(oc.x, oa.x, 1e-4);
+  pneu_stepper_destroy(c);
   pneu_stepper_destroy(a);
   pneu_stepper_destroy(b);
 }
