@@ -4,12 +4,12 @@
  *
  * The model is the finite-volume staggered grid of the lumped-segment line models of the
  * pneumatic literature (one mass balance per cell, one momentum balance per face between cells;
- * e.g. the lumped "π-segment" transmission line in Beater, Pneumatic Drives, Springer 2007,
- * ch. 4, and the segmented line of Krichel & Sawodny, "Dynamic modeling of pneumatic
- * transmission lines in Matlab/Simulink", ICFP 2011), with the friction of a round pipe from
- * the Darcy factor (src/gas/pipe.c). Richer & Hurmuzlu (2000) model a line by a delay L/c and
- * an attenuation; the same two facts, the delay L/c and the quarter-wave resonance c/(4L), are
- * what tests/test_line.c checks this discretisation against.
+ * e.g. the lumped line segments in P. Beater, Pneumatic Drives, Springer 2007, and the
+ * segmented line of S. Krichel and O. Sawodny, "Dynamic modeling of pneumatic transmission
+ * lines in Matlab/Simulink", 2011; written here from the balance equations), with the
+ * friction of a round pipe from the Darcy factor (src/gas/pipe.c). Richer & Hurmuzlu (2000)
+ * model a line by a delay L/c and an attenuation; the delay L/c and the quarter-wave resonance
+ * c/(4L) are what tests/test_line.c checks this discretisation against.
  *
  * A line of length L and inner diameter d (A = π d²/4) in N segments of length Δ = L/N:
  *   cells i = 1..N   chambers of the network of fixed volume A·Δ; their pressure (and, in the
