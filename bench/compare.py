@@ -181,6 +181,31 @@ def main():
     for what, ok, val in checks:
         print(f"  [{'met ' if ok else 'MISS'}] {what}: {val}")
 
+    # issue 12: one `pneudrive optimal` run with one switch against one cycle of the same drive
+    # (examples/afe.json, BDF), both timed in one `pneudrive bench --optimal` process
+    afe = os.path.join(ROOT, "examples", "afe.json")
+    opt_json = os.path.join(a.out, "pneudrive_optimal.json")
+    run([a.pneudrive, "bench", "--json", "--optimal", "--solver", "bdf", "--repeat", str(a.repeat),
+         "--rtol", repr(a.rtol), "--dt-cmp", repr(a.dt), "-o", opt_json, afe],
+        stdout=subprocess.DEVNULL)
+    with open(opt_json, encoding="utf-8") as f:
+        o = json.load(f)["runs"][0]
+    print(f"\noptimal, one switch, {os.path.relpath(afe, ROOT)} (BDF, medians, one process): one "
+          f"cycle {o['us_per_cycle_median']:.1f} us; the search of F (with peaks, air, "
+          f"sensitivities) {o['optimal_search_us'] / 1e3:.1f} ms = "
+          f"{o['optimal_search_ratio']:.0f} cycles; with the maximum-principle check "
+          f"{o['optimal_afe_us'] / 1e3:.1f} ms = {o['optimal_afe_ratio']:.0f} cycles; the whole "
+          f"comparison (the trapezoid tuned too) {o['optimal_us'] / 1e3:.1f} ms = "
+          f"{o['optimal_ratio']:.0f} cycles")
+    for what, ok, val in (
+            ("optimal, one switch (the search of F) <= 100 cycles",
+             o["optimal_search_ratio"] <= 100.0, f"{o['optimal_search_ratio']:.0f}x"),
+            ("... with the maximum-principle check <= 100 cycles",
+             o["optimal_afe_ratio"] <= 100.0, f"{o['optimal_afe_ratio']:.0f}x"),
+            ("... the whole comparison (trapezoid tuned) <= 100 cycles",
+             o["optimal_ratio"] <= 100.0, f"{o['optimal_ratio']:.0f}x")):
+        print(f"  [{'met ' if ok else 'MISS'}] {what}: {val}")
+
     # throughput of a parameter sweep on all cores (900 untraced cycles, wall clock)
     sweep_csv = os.path.join(a.out, "sweep.csv")
     t0 = time.perf_counter()

@@ -15,6 +15,7 @@
 #include <time.h>
 
 #include "cli.h"
+#include "pneudrive/fit.h"
 #include "pneudrive/output.h"
 #include "pneudrive/trace.h"
 
@@ -39,6 +40,10 @@ static const char bench_help[] =
     "  --ref-rtol R            tolerance of the reference run (default 1e-10)\n"
     "  --dt-cmp S              output grid of the accuracy runs [s] (default 1e-4)\n"
     "  --set KEY=VALUE         override a parameter (repeatable, applies to every CONFIG)\n"
+    "  --optimal               also time `pneudrive optimal` (one switch) on each CONFIG with\n"
+    "                          the proportional R2 (control.strategy afe), BDF rows: the search\n"
+    "                          of F, with the maximum-principle check, and the whole comparison\n"
+    "                          (the trapezoid tuned too), as ratios to one cycle of the same run\n"
     "  --json                  print JSON {\"runs\":[...]} on stdout instead of the table\n"
     "  -o, --output FILE       also write the JSON to FILE\n"
     "  -h, --help              this help\n"
@@ -56,7 +61,8 @@ typedef struct bench_opts {
   int has_rtol, has_atol;
   const char *configs[BENCH_MAX_CONFIGS];
   int nconfigs;
-  cli_args a; /* -o, --set */
+  int optimal; /* --optimal */
+  cli_args a;  /* -o, --set */
 } bench_opts;
 
 /** One row of the report. */
@@ -70,7 +76,12 @@ typedef struct bench_row {
   pneu_stats stats; /* all solver counters of the last timed cycle */
   double max_dx, max_dp1;
   double t_stop, x_stop, dt_stop, dx_stop;
+  /* --optimal: medians of OPTIMAL_REPEAT runs of pneu_optimal (one switch) [µs], NaN if not run */
+  double opt_us, opt_afe_us, opt_search_us;
+  int opt_runs_afe; /* model runs of the AFE search */
 } bench_row;
+
+#define OPTIMAL_REPEAT 5
 
 /* A positive number option; *has (may be NULL) records that it was given. */
 static int positive_opt(const char *name, const char *v, double *out, int *has) {
@@ -118,6 +129,10 @@ static int bench_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
   if (a[0] != '-' || a[1] == '\0') return add_config(o, a);
   if (strcmp(a, "--json") == 0) {
     o->json = 1;
+    return CLI_OK;
+  }
+  if (strcmp(a, "--optimal") == 0) {
+    o->optimal = 1;
     return CLI_OK;
   }
   if (cli_opt(argc, argv, i, "--repeat", NULL, &v, missing)) {
@@ -244,6 +259,42 @@ static int timed_runs(const pneu_params *p, const bench_opts *o, double *times, 
   return CLI_OK;
 }
 
+/* --optimal: OPTIMAL_REPEAT timed runs of pneu_optimal with one switch, three ways: the search
+ * of F alone (with the peaks, the air and the sensitivities: no maximum-principle check, no
+ * trapezoid), with the maximum-principle check, and the whole comparison (the trapezoid tuned
+ * too, the command's default); medians into row. */
+static int timed_optimal(const pneu_params *p, bench_row *row, const char *config) {
+  double t[3][OPTIMAL_REPEAT];
+  pneu_optimal_result *r = malloc(sizeof *r);
+  if (!r) {
+    cli_error("bench: out of memory");
+    return CLI_FAIL;
+  }
+  pneu_error err;
+  for (int k = 0; k < 3; ++k) {
+    pneu_optimal_options oo = pneu_optimal_default_options();
+    oo.pmp = k >= 1;
+    oo.tune_abcde = k == 2;
+    for (int i = 0; i < OPTIMAL_REPEAT; ++i) {
+      const double t0 = now_us();
+      const pneu_status st = pneu_optimal(p, &oo, r, &err);
+      t[k][i] = now_us() - t0;
+      if (st) {
+        cli_error("%s: optimal: %s", config, err.message);
+        free(r);
+        return CLI_FAIL;
+      }
+    }
+    qsort(t[k], OPTIMAL_REPEAT, sizeof t[k][0], cmp_double);
+  }
+  row->opt_runs_afe = r->evals;
+  free(r);
+  row->opt_search_us = t[0][OPTIMAL_REPEAT / 2];
+  row->opt_afe_us = t[1][OPTIMAL_REPEAT / 2];
+  row->opt_us = t[2][OPTIMAL_REPEAT / 2];
+  return CLI_OK;
+}
+
 static void json_number(FILE *f, double v) {
   if (isfinite(v))
     fprintf(f, "%.9g", v);
@@ -306,6 +357,14 @@ static void write_json(FILE *f, const bench_row *rows, int n, const bench_opts *
     JNUM_("x_stop_m", r->x_stop);
     JNUM_("dt_stop_s", r->dt_stop);
     JNUM_("dx_stop_m", r->dx_stop);
+    if (o->optimal) {
+      JNUM_("optimal_search_us", r->opt_search_us);
+      JNUM_("optimal_search_ratio", r->opt_search_us / r->us_median);
+      JNUM_("optimal_us", r->opt_us);
+      JNUM_("optimal_afe_us", r->opt_afe_us);
+      JNUM_("optimal_ratio", r->opt_us / r->us_median);
+      JNUM_("optimal_afe_ratio", r->opt_afe_us / r->us_median);
+    }
 #undef JNUM_
     fputc('}', f);
   }
@@ -326,6 +385,16 @@ static void write_table(FILE *f, const bench_row *rows, int n, const bench_opts 
     fprintf(f, "%-28s %-8s %-5s %7.0e %10.1f %10.1f %8.1f %6ld %6ld %5ld %4ld %10.2e %10.2e %10.2e\n",
             name, r->model, r->solver, r->rtol, r->us_median, r->us_min, r->rtf, r->steps, r->rhs,
             r->jac, r->events, r->max_dx, r->max_dp1, r->dx_stop);
+  }
+  for (int i = 0; o->optimal && i < n; ++i) {
+    const bench_row *r = &rows[i];
+    if (!isfinite(r->opt_us)) continue;
+    fprintf(f, "optimal, one switch (medians of %d), %s, one cycle %.1f us: the search of F %.0f "
+               "us = %.1f cycles; with the maximum-principle check %.0f us = %.1f cycles; the "
+               "whole comparison (trapezoid tuned) %.0f us = %.1f cycles\n",
+            OPTIMAL_REPEAT, r->config, r->us_median, r->opt_search_us,
+            r->opt_search_us / r->us_median, r->opt_afe_us, r->opt_afe_us / r->us_median,
+            r->opt_us, r->opt_us / r->us_median);
   }
 }
 
@@ -406,6 +475,10 @@ int cli_bench(int argc, char **argv) {
       r->max_dp1 = trace_maxdiff(&cmp, &ref, PNEU_COL_P1, o.dt_cmp);
       r->dt_stop = r->t_stop - rres.t_stop; /* the timed run's stop against the reference */
       r->dx_stop = r->x_stop - rres.x_stop;
+      r->opt_us = r->opt_afe_us = r->opt_search_us = NAN;
+      if (o.optimal && s == PNEU_SOLVER_BDF && q.control.strategy == PNEU_STRATEGY_AFE &&
+          (rc = timed_optimal(&q, r, config)))
+        break;
       ++nrows;
     }
   }

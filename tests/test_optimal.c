@@ -12,8 +12,8 @@
  *   - bad input: target outside the stroke, accuracy <= 0, a drive too weak for the target;
  *   - the maximum principle, numerically: in the double-integrator limit the switching function
  *     from needle variations is negative before F and positive after, one sign change within
- *     2 needle widths of F and no needle lowers J; on the reference drive the check runs and
- *     finds the sign change at F (within a needle spacing) -- whether it holds elsewhere is reported, not
+ *     3 needle widths of F (the needles nearest F lie 3 and 2 widths off) and no needle lowers J; on the reference drive the check runs and
+ *     finds the sign change at F (within 3 needle widths) -- whether it holds elsewhere is reported, not
  *     asserted (docs/optimal.md §4: it fails near the end of the braking arc);
  *   - more switches (--switches 2, the brake time free): the command found is within the
  *     accuracy, no slower than the one-switch AFE it starts from (+1 ms: the start's extra arcs),
@@ -156,10 +156,11 @@ static void maximum_principle(void **state) {
   print_message("double integrator: %d needles, %d sign changes, first at %.4f s (F %.4f s), %d "
                 "violations\n", pm->n, pm->sign_changes, pm->t_change, r->afe.t_switch,
                 pm->violations);
-  assert_true(pm->n >= PNEU_PMP_POINTS - 4);
+  assert_int_equal(pm->n, PNEU_PMP_POINTS);
   assert_int_equal(pm->violations, 0);
   assert_int_equal(pm->sign_changes, 1);
-  assert_close(pm->t_change, r->afe.t_switch, 2 * pm->eps + (r->afe.t_cmd_d / PNEU_PMP_POINTS));
+  /* between the last needle before F (3 eps before) and the first after (2 eps after) */
+  assert_close(pm->t_change, r->afe.t_switch, 3 * pm->eps);
   assert_true(pm->holds);
   free(r);
   load_example(&p, "afe.json");
@@ -167,11 +168,9 @@ static void maximum_principle(void **state) {
   print_message("afe.json: %d needles, %d sign changes, first at %.4f s (F %.4f s), %d "
                 "violations\n", r->pmp.n, r->pmp.sign_changes, r->pmp.t_change, r->afe.t_switch,
                 r->pmp.violations);
-  assert_true(r->pmp.n >= PNEU_PMP_POINTS - 4);
+  assert_int_equal(r->pmp.n, PNEU_PMP_POINTS);
   assert_true(r->pmp.sign_changes >= 1);
-  /* within one needle spacing plus the zone of 2 eps around F left out */
-  assert_close(r->pmp.t_change, r->afe.t_switch,
-               2 * r->pmp.eps + (r->afe.t_cmd_d / PNEU_PMP_POINTS));
+  assert_close(r->pmp.t_change, r->afe.t_switch, 3 * r->pmp.eps);
   free(r);
 }
 

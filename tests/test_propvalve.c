@@ -11,8 +11,10 @@
  *     at 1/r, the switch F (at a time) to -1 ends 2/r later (located events, 1e-9 s);
  *   - the afe cycle runs to the stop: F at the switch, the brake once v = 0;
  *   - control.t_brake: the brake D is commanded at t_brake when the carriage still moves (the
- *     located event at t_brake within 1e-9 s, v > 0 there), and the carriage, braked while it
- *     runs, rests short of where it rests with the brake at v = 0.
+ *     located event at t_brake within 1e-9 s, v > 0 there); with F at 200 mm the carriage,
+ *     braked while it runs, rests short of where it rests with the brake at v = 0; with F at the
+ *     optimum (341.6 mm) the brake at v = 0 lets the trapped counter-pressure push the carriage
+ *     back (v below -0.1 m/s after D) and the brake while running does not (v >= -0.01 m/s).
  */
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
@@ -167,10 +169,43 @@ static void profile_is_afe(void **state) {
   pneu_trace_free(&tb);
 }
 
+/* The lowest speed after the brake command D. */
+static double v_min_after_d(const pneu_trace *tr, double tD) {
+  double v = INFINITY;
+  for (size_t i = 0; i < tr->rows; ++i) {
+    const double *row = pneu_trace_row(tr, i);
+    if (row[PNEU_COL_TIME] >= tD) v = fmin(v, row[PNEU_COL_V]);
+  }
+  return v;
+}
+
+static void rebound(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "afe.json");
+  p.control.x_switch = 0.3416;
+  pneu_trace tr;
+  pneu_result r0, r1;
+  run_cycle(&p, &tr, &r0);
+  const double v0 = v_min_after_d(&tr, r0.t_cmd[3]);
+  pneu_trace_free(&tr);
+  p.control.t_brake = 0.5 * (r0.t_cmd[1] + r0.t_cmd[3]);
+  run_cycle(&p, &tr, &r1);
+  const double v1 = v_min_after_d(&tr, r1.t_cmd[3]);
+  pneu_trace_free(&tr);
+  print_message("F at 341.6 mm: D at v = 0: lowest v after D %.3f m/s, rest %.2f mm; D at %.4f "
+                "s: lowest v %.4f m/s, rest %.2f mm\n", v0, 1e3 * r0.x_stop, r1.t_cmd[3], v1,
+                1e3 * r1.x_stop);
+  assert_true(r0.stopped && r1.stopped);
+  assert_lt(v0, -0.1);
+  assert_true(v1 >= -0.01);
+}
+
 static void brake_time(void **state) {
   (void)state;
   pneu_params p;
   load_example(&p, "afe.json");
+  p.control.x_switch = 0.2;
   pneu_trace tr;
   pneu_result r0, r1;
   run_cycle(&p, &tr, &r0);
@@ -195,7 +230,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(symmetry), cmocka_unit_test(dead_band), cmocka_unit_test(ramp_time),
       cmocka_unit_test(quantize), cmocka_unit_test(afe_cycle), cmocka_unit_test(profile_is_afe),
-      cmocka_unit_test(brake_time),
+      cmocka_unit_test(brake_time), cmocka_unit_test(rebound),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

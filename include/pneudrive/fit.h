@@ -204,8 +204,10 @@ enum { PNEU_SENS_MASS = 0, PNEU_SENS_P_SUPPLY, PNEU_SENS_FRICTION, PNEU_SENS_F_E
 /** Name of unknown i ("mass", "p_supply", "friction", "F_ext"); NULL out of range. */
 PNEU_API const char *pneu_sens_name(int i);
 
-/** Needles of the maximum-principle check. */
-#define PNEU_PMP_POINTS 48
+/** Needles of the maximum-principle check: before F, after F (on the braking arc), in all. */
+#define PNEU_PMP_BEFORE 10
+#define PNEU_PMP_AFTER 18
+#define PNEU_PMP_POINTS (PNEU_PMP_BEFORE + PNEU_PMP_AFTER)
 
 /**
  * The numerical check of Pontryagin's maximum principle for the one-switch AFE (pneu_optimal,
@@ -221,8 +223,8 @@ typedef struct pneu_optimal_pmp {
   double eps;                    /**< [s] needle width */
   double mu;                     /**< [s/m] multiplier of the accuracy constraint */
   int violations;                /**< needles that lower J (σ of the wrong sign) */
-  int sign_changes;              /**< sign changes of σ (not counted: needles with |δJ| <= 1e-7 s,
-                                      and within 2 eps of F, where σ passes through 0) */
+  int sign_changes;              /**< sign changes of σ (needles with |δJ| <= 1e-7 s not counted;
+                                      no needle within 2 eps of F, where σ passes through 0) */
   double t_change;               /**< [s] where σ first changes sign (NaN: never) */
   int holds;                     /**< 1: no violation and one sign change */
 } pneu_optimal_pmp;

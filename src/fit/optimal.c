@@ -324,7 +324,8 @@ static pneu_status search_multi(pneu_optimal_result *res, double X, double dl, i
  * variation lowers J to first order: replacing u* by the other value on [s, s + ε] changes J by
  * δJ(s) ≈ [H(other) - H(u*)]·ε >= 0, with H = λ·f the Hamiltonian along the solution. So the
  * switching function σ(s) = H(+1) - H(-1) = -u*(s)·δJ(s)/ε is measured without a costate: one
- * run per needle (strategy profile). PMP holds if σ < 0 before F (u = +1 minimises H), σ > 0
+ * run per needle (strategy profile; none within 2 eps of F, where σ passes through 0 and a
+ * needle is a shift of F, second order). PMP holds if σ < 0 before F (u = +1 minimises H), σ > 0
  * after, i.e. σ changes sign once, at F. With the stepper's rate limit the spool follows a
  * needle of the command as a triangle (the variation is of the command, the plant's control
  * input; u itself is a state), which keeps δJ of one sign but O(ε²·r) in size.
@@ -352,7 +353,7 @@ static void pmp_check(pneu_optimal_result *res) {
   const double h = 1e-3, eps = pm->eps = 2e-3;
   pneu_sim *sim = NULL;
   pneu_error e;
-  if (!(tF > 2 * h) || !(tD > tF + 2 * eps) || pneu_sim_create(&sim, &q, &e)) return;
+  if (!(tF > 4 * eps) || !(tD > tF + 4 * eps) || pneu_sim_create(&sim, &q, &e)) return;
   double T0, x0, Tp, xp, Tm, xm;
   const double one[2] = {1, -1};
   double tx[4] = {0, tF};
@@ -366,12 +367,14 @@ static void pmp_check(pneu_optimal_result *res) {
     return;
   }
   pm->mu = -((Tp - Tm) / (2 * h)) / ((xp - xm) / (2 * h));
-  const int M = PNEU_PMP_POINTS;
-  const double ds = (tD - eps) / M;
+  /* PNEU_PMP_BEFORE needles evenly up to 3 eps before F, PNEU_PMP_AFTER from 2 eps after F to
+   * 1.5 eps before v = 0 (the braking arc is short and where the principle is in question) */
+  const int n1 = PNEU_PMP_BEFORE, n2 = PNEU_PMP_AFTER;
+  const double a2 = tF + 2 * eps, b2 = tD - 1.5 * eps;
   double last_s = NAN, last_sig = NAN;
-  for (int j = 0; j < M; ++j) {
-    const double s = (j + 0.5) * ds;
-    if (s < tF && s + eps > tF) continue; /* a window across F is no needle */
+  for (int j = 0; j < n1 + n2; ++j) {
+    const double s = j < n1 ? (tF - 3 * eps) * (j + 1) / n1 : a2 + (b2 - a2) * (j - n1) / (n2 - 1);
+    if (!(s > 0) || (j >= n1 && !(b2 > a2))) continue;
     const int before = s < tF;
     double ux[4], uy[4], T, x;
     ux[0] = 0, uy[0] = 1;
@@ -387,9 +390,8 @@ static void pmp_check(pneu_optimal_result *res) {
     const int k = pm->n++;
     pm->s[k] = s;
     pm->sigma[k] = sig;
-    /* below the solvers' noise (1e-7 s of J per needle) the sign is not counted, nor within
-     * 2 eps of F, where σ passes through 0 and a needle is a shift of F (second order) */
-    if (fabs(dJ) <= 1e-7 || fabs(s - tF) < 2 * eps) continue;
+    /* below the solvers' noise (1e-7 s of J per needle) the sign is not counted */
+    if (fabs(dJ) <= 1e-7) continue;
     if ((before && sig > 0) || (!before && sig < 0)) ++pm->violations;
     if (isfinite(last_sig) && (last_sig > 0) != (sig > 0)) {
       ++pm->sign_changes;

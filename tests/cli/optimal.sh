@@ -53,6 +53,18 @@ rm -f "$T/o2.json"
 [ $? -eq 2 ] && [ ! -e "$T/o2.json" ] && ok "optimal --plot FILE.gif: usage error, no JSON" ||
   fail "optimal --plot gif: $(cat "$T/err")"
 
+# bench --optimal: the ratios of one optimal run to one cycle, measured in one process (the
+# values are not checked here: speed is make bench's, docs/performance.md)
+"$BIN" bench --optimal --repeat 2 --solver bdf --json "$CFG" >"$T/bench.json" 2>"$T/err" &&
+  python3 - "$T/bench.json" <<'PY' && ok "bench --optimal reports the ratios" || fail "bench --optimal: $(cat "$T/err")"
+import json, sys
+r = json.load(open(sys.argv[1]))["runs"][0]
+for k in ("optimal_search_us", "optimal_afe_us", "optimal_us"):
+    assert r[k] > 0, k
+    ratio = r[k.replace("_us", "_ratio")]
+    assert abs(ratio - r[k] / r["us_per_cycle_median"]) <= 1e-6 * ratio, k
+PY
+
 # bad input: one line, exit 1, no output file; an existing one is kept
 bad() {
   name=$1
