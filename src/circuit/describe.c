@@ -229,17 +229,19 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
     join(nl, plc, "in", carriage, "x", MECH); /* the listing switches on the coordinate */
   }
   /* distributors and spools */
-  static const char *rname[3] = {"R1", "R2", "R3"};
-  static const char *rlabel[3] = {"Р1 jet sensor supply distributor (eq. 17)",
-                                  "Р2 main distributor (eq. 18)",
-                                  "Р3 pilot-operated brake distributor (eq. 19)"};
-  /* the spools from the circuit's spool table: the first three move Р1-Р3, spool 4 (eq. 20)
+  static const struct {
+    const char *name, *label;
+  } dists[] = {{"R1", "Р1 jet sensor supply distributor (eq. 17)"},
+               {"R2", "Р2 main distributor (eq. 18)"},
+               {"R3", "Р3 pilot-operated brake distributor (eq. 19)"}};
+  enum { NDIST = (int)(sizeof dists / sizeof dists[0]) };
+  /* the spools from the circuit's spool table: the first NDIST move Р1-Р3, spool 4 (eq. 20)
    * throttles the drain (it is an opening source of its own, `via`) */
   static const char *slabel[] = {"Р1 spool (eq. 17)", "Р2 spool (eq. 18)", "Р3 spool (eq. 19)",
                                  "spool 4, drain device (eq. 20)"};
-  int dist[3];
-  for (int i = 0; i < 3; ++i) {
-    dist[i] = add_comp(nl, "distributor", rname[i], rlabel[i]);
+  int dist[NDIST];
+  for (int i = 0; i < NDIST; ++i) {
+    dist[i] = add_comp(nl, "distributor", dists[i].name, dists[i].label);
     (void)port(nl, dist[i], "ports", SIG);
   }
   if (circuit) {
@@ -253,7 +255,7 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
                              i < (int)(sizeof slabel / sizeof slabel[0]) ? slabel[i] : name);
       spool_values(nl, k, sp, sd->drive == PNEU_SPOOL_ELECTRIC);
       (void)port(nl, k, "x", MECH);
-      if (i < 3) join(nl, k, "x", dist[i], "spool", MECH);
+      if (i < NDIST) join(nl, k, "x", dist[i], "spool", MECH); /* spool i moves Р(i+1) */
       if (sd->drive == PNEU_SPOOL_ELECTRIC) {
         join(nl, plc, "out", k, "drive", SIG);
       } else {
@@ -262,7 +264,7 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
       }
     }
   } else {
-    for (int i = 0; i < 3; ++i) join(nl, plc, "out", dist[i], "command", SIG);
+    for (int i = 0; i < NDIST; ++i) join(nl, plc, "out", dist[i], "command", SIG);
   }
   /* opening sources of the restrictions */
   for (int e = 0; e < net->nedges; ++e)
