@@ -103,9 +103,9 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
   put_num(f, "air_afe_nl", r->afe.air_nl, 0);
   put_num(f, "air_abcde_nl", r->abcde.air_nl, 0);
   fprintf(f, "  \"sensitivity_m_per_percent\": {");
-  for (int k = 0; k < 2; ++k) {
-    const pneu_optimal_cycle *cy = k ? &r->abcde : &r->afe;
-    fprintf(f, "%s\"%s\": {", k ? ", " : "", k ? "abcde" : "afe");
+  for (int k = 0; k < (r->switches > 1 ? 3 : 2); ++k) {
+    const pneu_optimal_cycle *cy = k == 2 ? &r->multi : k ? &r->abcde : &r->afe;
+    fprintf(f, "%s\"%s\": {", k ? ", " : "", k == 2 ? "multi" : k ? "abcde" : "afe");
     for (int i = 0; i < PNEU_SENS_COUNT; ++i) {
       if (isfinite(cy->sens[i]))
         fprintf(f, "%s\"%s\": %.6g", i ? ", " : "", pneu_sens_name(i), cy->sens[i]);
