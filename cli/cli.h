@@ -118,6 +118,11 @@ int cli_search_opt(int argc, char **argv, int *i, int *missing, int *starts, int
 /** --accuracy DL of tune and sweep (a positive length, units allowed) into *accuracy: CLI_NEXT
  * if argv[*i] is not it, else a CLI code (a cli_own_fn rule). */
 int cli_accuracy_opt(int argc, char **argv, int *i, int *missing, double *accuracy);
+/** The sample design of robust and tune --disturb: --disturb KEY:LO:HI[:...] appended to
+ * dist[*nd] (at most PNEU_FIT_MAX_FREE, no key twice), --method DESIGN and --seed S (a
+ * non-negative 64-bit integer). CLI_NEXT if argv[*i] is none of them, else a CLI code. */
+int cli_design_opt(int argc, char **argv, int *i, int *missing, const char *cmd,
+                   pneu_disturbance *dist, int *nd, pneu_design *design, uint64_t *seed);
 /** Progress lines of a search: one per improvement of the best value. */
 typedef struct cli_progress_state {
   int quiet;

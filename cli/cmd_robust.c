@@ -65,25 +65,6 @@ typedef struct robust_opts {
 static int robust_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
   robust_opts *o = c->user;
   const char *v;
-  if (cli_opt(argc, argv, i, "--disturb", NULL, &v, missing)) {
-    if (*missing) return CLI_OK;
-    if (o->nd >= PNEU_FIT_MAX_FREE) {
-      cli_error("robust: at most %d --disturb parameters", PNEU_FIT_MAX_FREE);
-      return CLI_FAIL;
-    }
-    pneu_error err;
-    if (pneu_robust_parse_disturbance(v, &o->dist[o->nd], &err)) {
-      cli_error("--disturb %s", err.message);
-      return CLI_FAIL;
-    }
-    for (int j = 0; j < o->nd; ++j)
-      if (strcmp(o->dist[j].range.key, o->dist[o->nd].range.key) == 0) {
-        cli_error("--disturb %s: given twice", o->dist[j].range.key);
-        return CLI_FAIL;
-      }
-    ++o->nd;
-    return CLI_OK;
-  }
   int rc = cli_accuracy_opt(argc, argv, i, missing, &o->accuracy);
   if (rc != CLI_NEXT) return rc;
   if (cli_opt(argc, argv, i, "--samples", NULL, &v, missing)) {
@@ -93,26 +74,8 @@ static int robust_opt(cli_args *c, int argc, char **argv, int *i, int *missing) 
     o->ro.samples = (size_t)n;
     return CLI_OK;
   }
-  if (cli_opt(argc, argv, i, "--method", NULL, &v, missing)) {
-    if (*missing) return CLI_OK;
-    if (pneu_robust_design_of(v, &o->ro.design)) {
-      cli_error("--method: \"%s\" is not sobol, lhs, grid or corners", v);
-      return CLI_USAGE;
-    }
-    return CLI_OK;
-  }
-  if (cli_opt(argc, argv, i, "--seed", NULL, &v, missing)) {
-    if (*missing) return CLI_OK;
-    char *end;
-    errno = 0;
-    const unsigned long long s = strtoull(v, &end, 10);
-    if (end == v || *end || errno || v[0] == '-') {
-      cli_error("--seed: \"%s\" is not a non-negative integer", v);
-      return CLI_FAIL;
-    }
-    o->ro.seed = (uint64_t)s;
-    return CLI_OK;
-  }
+  rc = cli_design_opt(argc, argv, i, missing, "robust", o->dist, &o->nd, &o->ro.design, &o->ro.seed);
+  if (rc != CLI_NEXT) return rc;
   if (cli_opt(argc, argv, i, "--jobs", NULL, &v, missing))
     return *missing ? CLI_OK : cli_count_option("--jobs", v, 1, 256, &o->ro.run.jobs);
   if (strcmp(argv[*i], "--force") == 0) {

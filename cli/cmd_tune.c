@@ -60,25 +60,6 @@ static int tune_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
   const char *v;
   int rc = cli_accuracy_opt(argc, argv, i, missing, &o->rt.tune.accuracy);
   if (rc != CLI_NEXT) return rc;
-  if (cli_opt(argc, argv, i, "--disturb", NULL, &v, missing)) {
-    if (*missing) return CLI_OK;
-    if (o->rt.nd >= PNEU_FIT_MAX_FREE) {
-      cli_error("tune: at most %d --disturb parameters", PNEU_FIT_MAX_FREE);
-      return CLI_FAIL;
-    }
-    pneu_error err;
-    if (pneu_robust_parse_disturbance(v, &o->dist[o->rt.nd], &err)) {
-      cli_error("--disturb %s", err.message);
-      return CLI_FAIL;
-    }
-    for (int j = 0; j < o->rt.nd; ++j)
-      if (strcmp(o->dist[j].range.key, o->dist[o->rt.nd].range.key) == 0) {
-        cli_error("--disturb %s: given twice", o->dist[j].range.key);
-        return CLI_FAIL;
-      }
-    ++o->rt.nd;
-    return CLI_OK;
-  }
   if (cli_opt(argc, argv, i, "--quantile", NULL, &v, missing)) {
     if (*missing) return CLI_OK;
     char *end;
@@ -98,25 +79,8 @@ static int tune_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
     o->samples_given = 1;
     return CLI_OK;
   }
-  if (cli_opt(argc, argv, i, "--method", NULL, &v, missing)) {
-    if (*missing) return CLI_OK;
-    if (pneu_robust_design_of(v, &o->rt.design)) {
-      cli_error("--method: \"%s\" is not sobol, lhs, grid or corners", v);
-      return CLI_USAGE;
-    }
-    return CLI_OK;
-  }
-  if (cli_opt(argc, argv, i, "--seed", NULL, &v, missing)) {
-    if (*missing) return CLI_OK;
-    char *end;
-    const unsigned long long s = strtoull(v, &end, 10);
-    if (end == v || *end || v[0] == '-') {
-      cli_error("--seed: \"%s\" is not a non-negative integer", v);
-      return CLI_FAIL;
-    }
-    o->rt.seed = (uint64_t)s;
-    return CLI_OK;
-  }
+  rc = cli_design_opt(argc, argv, i, missing, "tune", o->dist, &o->rt.nd, &o->rt.design, &o->rt.seed);
+  if (rc != CLI_NEXT) return rc;
   if (cli_opt(argc, argv, i, "--jobs", NULL, &v, missing))
     return *missing ? CLI_OK : cli_count_option("--jobs", v, 1, 256, &o->rt.jobs);
   return cli_search_opt(argc, argv, i, missing, &o->rt.tune.starts, &o->rt.tune.max_evals);

@@ -1,6 +1,8 @@
 /* Options shared by the commands that search parameter space (fit, tune). */
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "cli.h"
 #include "pneudrive/fit.h"
@@ -77,5 +79,48 @@ int cli_accuracy_opt(int argc, char **argv, int *i, int *missing, double *accura
     cli_error("--accuracy: \"%s\" is not a positive length (e.g. \"0.5 mm\")", v);
     return CLI_USAGE;
   }
+  return CLI_OK;
+}
+
+int cli_design_opt(int argc, char **argv, int *i, int *missing, const char *cmd,
+                   pneu_disturbance *dist, int *nd, pneu_design *design, uint64_t *seed) {
+  const char *v;
+  if (cli_opt(argc, argv, i, "--disturb", NULL, &v, missing)) {
+    if (*missing) return CLI_OK;
+    if (*nd >= PNEU_FIT_MAX_FREE) {
+      cli_error("%s: at most %d --disturb parameters", cmd, PNEU_FIT_MAX_FREE);
+      return CLI_FAIL;
+    }
+    pneu_error err;
+    if (pneu_robust_parse_disturbance(v, &dist[*nd], &err)) {
+      cli_error("--disturb %s", err.message);
+      return CLI_FAIL;
+    }
+    for (int j = 0; j < *nd; ++j)
+      if (strcmp(dist[j].range.key, dist[*nd].range.key) == 0) {
+        cli_error("--disturb %s: given twice", dist[j].range.key);
+        return CLI_FAIL;
+      }
+    ++*nd;
+    return CLI_OK;
+  }
+  if (cli_opt(argc, argv, i, "--method", NULL, &v, missing)) {
+    if (*missing) return CLI_OK;
+    if (pneu_robust_design_of(v, design)) {
+      cli_error("--method: \"%s\" is not sobol, lhs, grid or corners", v);
+      return CLI_USAGE;
+    }
+    return CLI_OK;
+  }
+  if (!cli_opt(argc, argv, i, "--seed", NULL, &v, missing)) return CLI_NEXT;
+  if (*missing) return CLI_OK;
+  char *end;
+  errno = 0;
+  const unsigned long long s = strtoull(v, &end, 10);
+  if (end == v || *end || errno || v[0] == '-') {
+    cli_error("--seed: \"%s\" is not a non-negative integer", v);
+    return CLI_FAIL;
+  }
+  *seed = (uint64_t)s;
   return CLI_OK;
 }

@@ -64,7 +64,7 @@ struct pneu_sim {
   const struct backend *B;         /* backends[solver] */
   int counted;                     /* this segment's counters are in acc (collect_stats) */
   int fast;                        /* fast kernels in place of SUNDIALS' own (PNEU_FAST_KERNELS) */
-  int level, brake_type, n_states; /* layout key */
+  int level, brake_type, n_states, n_roots; /* layout key (n_roots: as given to RootInit) */
   int rhs_bad;           /* RHS produced a non-finite value */
   char sundials_msg[256];
   pneu_stats acc;
@@ -309,6 +309,7 @@ static pneu_status build_solver(pneu_sim *s, pneu_error *err) {
   s->level = s->c.p.control.level;
   s->brake_type = s->c.p.brake.type;
   s->n_states = s->c.L.n;
+  s->n_roots = s->c.nroots + s->dom.nroots;
   s->y = N_VNew_Serial(n, s->ctx);
   s->abstol = N_VNew_Serial(n, s->ctx);
   if (!s->y || !s->abstol) return pneu_error_set(err, PNEU_ENOMEM, "out of memory (N_Vector)");
@@ -370,8 +371,9 @@ pneu_status pneu_sim_set_params(pneu_sim *s, const pneu_params *p, pneu_error *e
   const int n_bounds = s->dom.n;
   if (pneu_domain_init(&s->dom, &s->c) == n_bounds && (int)p->control.level == s->level &&
       (int)p->brake.type == s->brake_type && s->c.L.n == s->n_states &&
-      p->sim.solver == s->solver) {
-    /* same layout (the energy balance always adds states), so the same Jacobian choice */
+      s->c.nroots + s->dom.nroots == s->n_roots && p->sim.solver == s->solver) {
+    /* same layout (the energy balance always adds states), so the same Jacobian choice; the
+       root count too (a control strategy or a check valve changes it without a state) */
     set_tolerances(s);
     int rc;
     if ((rc = s->B->max_step(s->mem, p->sim.max_step)) < 0)
