@@ -84,10 +84,6 @@ const char *pneu_model_input_desc(pneu_model_input in) {
   return (unsigned)in < PNEU_INPUT_COUNT ? inputs[in].desc : NULL;
 }
 
-static int *plc_field(pneu_plc *plc, int out) {
-  return (int *)(void *)((char *)plc + pneu_plc_output_offset((pneu_plc_output)out));
-}
-
 /* Which PLC outputs the circuit reads: opening factors of the edges and the electric spools. */
 static unsigned used_commands(const pneu_circuit *c) {
   unsigned plc = 0, used = 0;
@@ -106,8 +102,8 @@ static unsigned used_commands(const pneu_circuit *c) {
 static void apply_commands(pneu_model *m) {
   pneu_plc *plc = &m->c.m.plc;
   if (!m->external) return;
-  plc->cmd_b = plc->cmd_c = plc->cmd_d = 1;
-  for (int i = 1; i < PNEU_INPUT_COUNT; ++i) *plc_field(plc, inputs[i].plc) = m->in[i] != 0.0;
+  pneu_plc_hold_external(plc);
+  for (int i = 1; i < PNEU_INPUT_COUNT; ++i) *pneu_plc_output_field(plc, (pneu_plc_output)inputs[i].plc) = m->in[i] != 0.0;
   if (m->c.m.stopped) return;
   plc->phase = plc->brake                                             ? PNEU_PHASE_BRAKE
                : !plc->supply                                         ? PNEU_PHASE_CLOSED
@@ -234,7 +230,7 @@ static void build_vars(pneu_model *m) {
     if ((m->used & (1u << i)) &&
         (v = add_var(m, VR_INPUT + (unsigned)i, inputs[i].name, "", inputs[i].desc, PNEU_VAR_BOOLEAN,
                      PNEU_CAUS_INPUT, PNEU_VARY_DISCRETE, PNEU_VARK_INPUT, i))) {
-      v->start = *plc_field(&start, inputs[i].plc);
+      v->start = *pneu_plc_output_field(&start, (pneu_plc_output)inputs[i].plc);
       v->has_start = 1;
     }
   if ((v = add_var(m, VR_EXTERNAL, "external_commands", "",
@@ -316,7 +312,7 @@ pneu_status pneu_model_create(pneu_model **out, const pneu_params *p, pneu_error
   m->in[PNEU_INPUT_F_EXT] = p->carriage.F_ext;
   pneu_plc start;
   pneu_plc_start(&start, p->control.level);
-  for (int i = 1; i < PNEU_INPUT_COUNT; ++i) m->in[i] = *plc_field(&start, inputs[i].plc);
+  for (int i = 1; i < PNEU_INPUT_COUNT; ++i) m->in[i] = *pneu_plc_output_field(&start, (pneu_plc_output)inputs[i].plc);
   m->used = used_commands(&m->c);
   m->ncols = pneu_circuit_columns(&m->c, m->cols, PNEU_COL_MAX);
   name_indicators(m);

@@ -77,6 +77,12 @@ size_t pneu_plc_output_offset(pneu_plc_output out) {
   }
 }
 
+int *pneu_plc_output_field(pneu_plc *plc, pneu_plc_output out) {
+  return (int *)(void *)((char *)plc + pneu_plc_output_offset(out));
+}
+
+void pneu_plc_hold_external(pneu_plc *plc) { plc->cmd_b = plc->cmd_c = plc->cmd_d = 1; }
+
 pneu_factor pneu_factor_plc(pneu_plc_output out, int invert) {
   return (pneu_factor){.kind = PNEU_SIG_PLC, .invert = invert, .arg = (int)out, .ix = -1,
                        .plc_off = pneu_plc_output_offset(out)};

@@ -98,6 +98,13 @@ typedef enum pneu_plc_output {
 
 /** Offset of a PLC valve command's int field inside pneu_plc (control/plc.h). */
 size_t pneu_plc_output_offset(pneu_plc_output out);
+/** The int field (0 or 1) of a PLC valve command inside plc. */
+struct pneu_plc;
+int *pneu_plc_output_field(struct pneu_plc *plc, pneu_plc_output out);
+/** The PLC made a passive holder of commands given from outside (the stepper of a plant, an
+ * FMU's inputs): B, C and D latched as issued, so its indicators are constant (pneu_plc_roots
+ * gives +1 for a latched command) and never fire; the valve commands are left to the caller. */
+void pneu_plc_hold_external(struct pneu_plc *plc);
 
 /** One factor of an opening: s or 1 - s. */
 typedef struct pneu_factor {

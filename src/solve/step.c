@@ -119,17 +119,13 @@ static void discover(pneu_stepper *sp) {
   }
 }
 
-static int *plc_field(pneu_circuit *c, pneu_plc_output o) {
-  return (int *)(void *)((char *)&c->m.plc + pneu_plc_output_offset(o));
-}
-
 /* The PLC as a passive holder of commands: B, C, D latched (no indicator, no firing), every
  * valve command off. */
 static void plc_external(pneu_circuit *c, double *y) {
   pneu_plc *plc = &c->m.plc;
-  plc->cmd_b = plc->cmd_c = plc->cmd_d = 1;
+  pneu_plc_hold_external(plc);
   plc->phase = 0;
-  for (int o = 0; o < PNEU_PLC_OUT_COUNT; ++o) *plc_field(c, (pneu_plc_output)o) = 0;
+  for (int o = 0; o < PNEU_PLC_OUT_COUNT; ++o) *pneu_plc_output_field(plc, (pneu_plc_output)o) = 0;
   if (c->L.u >= 0) { /* the proportional Р2: centred, its strategy done (no indicator fires) */
     y[c->L.u] = 0.0;
     c->m.prop = (pneu_prop_mode){.dir = 0, .target = 0.0, .braked = 1};
@@ -232,7 +228,7 @@ static pneu_status apply_commands(pneu_stepper *sp, pneu_error *err) {
     cm->applied = cm->value;
     changed = 1;
     if (cm->kind == PNEU_STEP_SWITCH) {
-      *plc_field(c, cm->out) = cm->value > 0.5;
+      *pneu_plc_output_field(&c->m.plc, cm->out) = cm->value > 0.5;
     } else { /* the stepper motor: a ramp to the position rounded to whole steps (propvalve.c) */
       const double q = pneu_prop_quantize(&c->p.control.prop, cm->value);
       const double now = y[c->L.u];
