@@ -466,14 +466,6 @@ static inline void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e
     e->net[a] -= G;
     e->net[b] += G;
   }
-  e->G1 = e->G2 = 0.0; /* the columns' flows with their signs, in edge order */
-  for (int j = 0; j < c->ncol_edges; ++j) {
-    const int k = c->col_edge[j], col = n->edge[k].column;
-    if (col == PNEU_COL_G1) e->G1 += e->G[k];
-    else if (col == -PNEU_COL_G1) e->G1 -= e->G[k];
-    else if (col == PNEU_COL_G2) e->G2 += e->G[k];
-    else e->G2 -= e->G[k];
-  }
 }
 
 void pneu_circuit_eval(const pneu_circuit *c, const double *y, pneu_eval *e) {
@@ -863,8 +855,12 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
   for (int i = 0; i < PNEU_MAX_SPOOLS; ++i) /* the spools' columns are consecutive */
     row[PNEU_COL_XS1 + i] = L->xs[i] >= 0 ? y[L->xs[i]] : 0.0;
   row[PNEU_COL_XT] = L->xt >= 0 ? y[L->xt] : 0.0;
-  row[PNEU_COL_G1] = e.G1;
-  row[PNEU_COL_G2] = e.G2;
+  row[PNEU_COL_G1] = row[PNEU_COL_G2] = 0.0; /* the columns' flows with their signs, in edge
+                                               order (for the trace only: not in the RHS) */
+  for (int j = 0; j < c->ncol_edges; ++j) {
+    const int k = c->col_edge[j], col = c->net.edge[k].column;
+    row[col < 0 ? -col : col] += col < 0 ? -e.G[k] : e.G[k];
+  }
   row[PNEU_COL_STAGE] = c->m.plc.phase;
   row[PNEU_COL_MODE] = mode;
   for (int k = 0; k < c->nextra; ++k) {

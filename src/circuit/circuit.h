@@ -109,7 +109,6 @@ typedef struct pneu_eval {
   double H[PNEU_NET_MAX_NODES];   /* [kg·K/s] net enthalpy inflow / c_p (energy balance only) */
   double G[PNEU_NET_MAX_EDGES];   /* [kg/s] edge flows, a -> b */
   pneu_opening o[PNEU_NET_MAX_EDGES]; /* the openings the flows used, with their gradients */
-  double G1, G2;   /* [kg/s] into chamber 1 from the reservoirs, out of chamber 2 to them */
   double F;        /* [N] carriage force without friction */
   double F_brake;  /* [N] brake friction force magnitude α·F_т */
   double F_piston; /* [N] brake piston force without friction (spring-applied) */
