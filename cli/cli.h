@@ -163,6 +163,16 @@ void cli_mpi_share(size_t n, size_t *first, size_t *count);
  * rc. Ranks but the first write nothing: the command returns after it on them.
  */
 int cli_mpi_gather(void *items, size_t n, size_t size, int rc);
+/** One study's run on this rank's share [first, first + count) of its n items (robust's
+ * samples, sweep's points), with the progress callback to pass on. */
+typedef pneu_status (*cli_share_fn)(void *user, size_t first, size_t count,
+                                    pneu_sweep_progress_fn progress, void *progress_user,
+                                    pneu_sweep_point *pt, pneu_error *err);
+/** Run a study across the MPI ranks with a progress meter ("what": its label) and gather the
+ * items pt[0 .. n) on rank 0 (cli_mpi_gather's rule); *seconds the wall time of it all. A
+ * failure is said once. Returns a CLI code; ranks but the first return after it. */
+int cli_run_shared(const char *what, int quiet, size_t n, pneu_sweep_point *pt,
+                   cli_share_fn run, void *user, double *seconds);
 
 /** A pneu_fit_progress_fn printing cli_progress_state's lines. */
 void cli_progress(void *user, int eval, double value, double best, const double *x, int n);

@@ -1,11 +1,10 @@
 /* pneudrive robust: the cycle over a set of disturbed drives, its statistics and sensitivity. */
-#define _POSIX_C_SOURCE 200809L /* clock_gettime */
+#define _POSIX_C_SOURCE 200809L /* POSIX interfaces */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "cli.h"
 #include "pneudrive/output.h"
@@ -293,6 +292,25 @@ static void print_text(const robust_opts *o, const pneu_sweep_point *pt,
   }
 }
 
+/* The samples of this MPI rank (cli_run_shared). */
+typedef struct robust_share {
+  const pneu_params *p;
+  robust_opts *o;
+  size_t n; /* samples in all */
+} robust_share;
+
+static pneu_status robust_run_share(void *user, size_t first, size_t count,
+                                    pneu_sweep_progress_fn progress, void *progress_user,
+                                    pneu_sweep_point *pt, pneu_error *err) {
+  robust_share *sh = user;
+  robust_opts *o = sh->o;
+  o->ro.run.first = first;
+  o->ro.run.count = count;
+  o->ro.run.progress = progress;
+  o->ro.run.progress_user = progress_user;
+  return pneu_robust_run(sh->p, o->dist, o->nd, &o->ro, pt, sh->n, err);
+}
+
 int cli_robust(int argc, char **argv) {
   robust_opts o = {.ro = pneu_robust_default_options(), .accuracy = 5e-4};
   cli_args a = {.cmd = "robust",
@@ -343,30 +361,13 @@ int cli_robust(int argc, char **argv) {
     cli_error("out of memory for %zu samples", n);
     return CLI_FAIL;
   }
-  size_t first, count;
-  cli_mpi_share(n, &first, &count);
-  o.ro.run.first = count ? first : n;
-  o.ro.run.count = count;
-  cli_meter meter;
-  cli_meter_start(&meter, "robust: samples", a.quiet);
-  o.ro.run.progress = cli_meter_sweep;
-  o.ro.run.progress_user = &meter;
-  struct timespec t0, t1;
-  clock_gettime(CLOCK_MONOTONIC, &t0);
-  rc = CLI_OK;
-  if (pneu_robust_run(&p, o.dist, o.nd, &o.ro, pt, n, &err)) {
-    cli_meter_clear(&meter);
-    cli_error("%s", err.message);
-    rc = CLI_FAIL;
-  }
-  cli_meter_clear(&meter);
-  rc = cli_mpi_gather(pt, n, sizeof *pt, rc);
+  robust_share sh = {&p, &o, n};
+  double secs = 0.0;
+  rc = cli_run_shared("robust: samples", a.quiet, n, pt, robust_run_share, &sh, &secs);
   if (rc || cli_mpi_rank() > 0) {
     free(pt);
     return rc;
   }
-  clock_gettime(CLOCK_MONOTONIC, &t1);
-  const double secs = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
   pneu_robust_summary *s = malloc(sizeof *s);
   if (!s || pneu_robust_summarise(pt, n, o.nd, o.accuracy, s, &err)) {
     cli_error("%s", s ? err.message : "out of memory");
@@ -374,7 +375,7 @@ int cli_robust(int argc, char **argv) {
     free(pt);
     return CLI_FAIL;
   }
-  const int jobs = pneu_sweep_jobs(o.ro.run.jobs, count ? count : 1);
+  const int jobs = pneu_sweep_jobs(o.ro.run.jobs, o.ro.run.count ? o.ro.run.count : 1);
   cli_out_begin(); /* the CSV and the plot are committed together, after both are written */
   if (a.output) {
     robust_csv w = {&o, pt, n, a.output};

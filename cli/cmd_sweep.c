@@ -1,11 +1,10 @@
 /* pneudrive sweep: one cycle at every point of a parameter grid, in parallel, as CSV. */
-#define _POSIX_C_SOURCE 200809L /* clock_gettime */
+#define _POSIX_C_SOURCE 200809L /* POSIX interfaces */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "cli.h"
 #include "pneudrive/output.h"
@@ -198,6 +197,23 @@ static void summary(const sweep_opts *o, const pneu_sweep_point *pt, size_t n, d
   printf("\n");
 }
 
+/* The points of this MPI rank (cli_run_shared). */
+typedef struct sweep_share {
+  const pneu_params *p;
+  const sweep_opts *o;
+} sweep_share;
+
+static pneu_status sweep_run_share(void *user, size_t first, size_t count,
+                                   pneu_sweep_progress_fn progress, void *progress_user,
+                                   pneu_sweep_point *pt, pneu_error *err) {
+  const sweep_share *sh = user;
+  const sweep_opts *o = sh->o;
+  const pneu_sweep_options so = {.jobs = o->jobs, .features = o->features,
+                                 .nfeatures = o->nfeatures, .first = first, .count = count,
+                                 .progress = progress, .progress_user = progress_user};
+  return pneu_sweep_run(sh->p, o->axes, o->naxes, &so, pt, err);
+}
+
 int cli_sweep(int argc, char **argv) {
   sweep_opts o = {.jobs = 0, .accuracy = INFINITY};
   cli_args a = {.cmd = "sweep",
@@ -231,31 +247,14 @@ int cli_sweep(int argc, char **argv) {
     cli_error("out of memory for %zu points", n);
     return CLI_FAIL;
   }
-  struct timespec t0, t1;
-  clock_gettime(CLOCK_MONOTONIC, &t0);
   pneu_error err;
-  size_t first, count; /* this MPI rank's share (one process: all) */
-  cli_mpi_share(n, &first, &count);
-  cli_meter meter;
-  cli_meter_start(&meter, "sweep: points", a.quiet);
-  const pneu_sweep_options so = {.jobs = o.jobs, .features = o.features,
-                                 .nfeatures = o.nfeatures, .first = count ? first : n,
-                                 .count = count, .progress = cli_meter_sweep,
-                                 .progress_user = &meter};
-  rc = CLI_OK;
-  if (pneu_sweep_run(&p, o.axes, o.naxes, &so, pt, &err)) {
-    cli_meter_clear(&meter);
-    cli_error("%s", err.message);
-    rc = CLI_FAIL;
-  }
-  cli_meter_clear(&meter);
-  rc = cli_mpi_gather(pt, n, sizeof *pt, rc);
+  sweep_share sh = {&p, &o};
+  double seconds = 0.0;
+  rc = cli_run_shared("sweep: points", a.quiet, n, pt, sweep_run_share, &sh, &seconds);
   if (rc || cli_mpi_rank() > 0) {
     free(pt);
     return rc;
   }
-  clock_gettime(CLOCK_MONOTONIC, &t1);
-  const double seconds = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
   if (!a.quiet) {
     printf("pneudrive sweep %s: %d axes, %zu points\n", a.config, o.naxes, n);
     summary(&o, pt, n, seconds, pneu_sweep_jobs(o.jobs, n));

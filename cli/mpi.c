@@ -16,8 +16,9 @@
  * Built only with the PNEU_MPI option (CMake, found by FindMPI); MPI starts only when the
  * environment says mpirun launched the process, so a plain run pays nothing.
  */
-#define _POSIX_C_SOURCE 200809L /* kill, getpid */
+#define _POSIX_C_SOURCE 200809L /* kill, getpid, clock_gettime */
 #include <limits.h>
+#include <time.h>
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
@@ -122,4 +123,26 @@ void cli_mpi_share(size_t n, size_t *first, size_t *count) {
   const size_t base = n / ranks, extra = n % ranks;
   *first = r * base + (r < extra ? r : extra);
   *count = base + (r < extra ? 1 : 0);
+}
+
+int cli_run_shared(const char *what, int quiet, size_t n, pneu_sweep_point *pt,
+                   cli_share_fn run, void *user, double *seconds) {
+  size_t first, count; /* this rank's share (one process: all) */
+  cli_mpi_share(n, &first, &count);
+  cli_meter meter;
+  cli_meter_start(&meter, what, quiet);
+  struct timespec t0, t1;
+  clock_gettime(CLOCK_MONOTONIC, &t0);
+  pneu_error err;
+  int rc = CLI_OK;
+  if (run(user, count ? first : n, count, cli_meter_sweep, &meter, pt, &err)) {
+    cli_meter_clear(&meter);
+    cli_error("%s", err.message);
+    rc = CLI_FAIL;
+  }
+  cli_meter_clear(&meter);
+  rc = cli_mpi_gather(pt, n, sizeof *pt, rc);
+  clock_gettime(CLOCK_MONOTONIC, &t1);
+  *seconds = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+  return rc;
 }
