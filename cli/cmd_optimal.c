@@ -18,7 +18,7 @@ static const char optimal_help[] =
     "u = -1, u = 0 and the brake at v = 0. F is found by a bracketed root search on the full\n"
     "model so that the carriage rests inside +-DL of the target (at its near edge, the shortest\n"
     "such cycle); beside it the trapezoid ABCDE of the same drive (on/off R2) tuned for minimum\n"
-    "time at the same accuracy (pneudrive tune, free control.x_slow and control.x_brake).\n"
+    "time at the same accuracy (free control.x_slow and control.x_brake).\n"
     "\n"
     "options:\n"
     "  --target X      target position, e.g. \"363 mm\" (default control.x_target)\n"
@@ -146,7 +146,8 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
   } else {
     fprintf(f, "  \"maximum_principle\": null,\n");
   }
-  fprintf(f, "  \"evals_afe\": %d\n}\n", r->evals);
+  fprintf(f, "  \"evals_afe\": %d,\n", r->evals);
+  fprintf(f, "  \"evals_abcde\": %d\n}\n", r->abcde_evals);
   if (ferror(f)) return pneu_error_set(err, PNEU_EIO, "writing the JSON failed");
   return PNEU_OK;
 }

@@ -18,7 +18,13 @@
  *   - more switches (--switches 2, the brake time free): the command found is within the
  *     accuracy, no slower than the one-switch AFE it starts from (+1 ms: the start's extra arcs),
  *     reproduced by its own parameters (1e-9 s, runs without a trace), and a local minimum: moving any switch or the
- *     brake by 1 ms either way misses the accuracy or is not faster by more than 0.5 ms.
+ *     brake by 1 ms either way misses the accuracy or is not faster by more than 0.5 ms;
+ *   - the trapezoid beside it: the structured tuning (the brake point D that rests at the aim for
+ *     each slow-down point B, B at its bound unless a step inside is faster; 6 kg puts it at the
+ *     bound, 20 kg inside) agrees within 1 ms
+ *     with the general tuner pneu_tune (NLopt COBYLA from 4 starts, B and D free together) asked
+ *     for the same band edge (±0.9·ΔL), rests inside ±ΔL, and D 1 mm earlier misses the accuracy
+ *     while D 1 mm later takes longer (or misses it).
  */
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
@@ -221,11 +227,72 @@ static void more_switches(void **state) {
   free(r);
 }
 
+/* mass: the carriage's (0: the example's 6 kg, B at its bound; 20 kg: the brake from full speed
+ * needs more than the 30 mm of D's range, so B moves inside and golden section finds it) */
+static void abcde_tuned(double mass) {
+  pneu_params p;
+  load_example(&p, "afe.json");
+  if (mass > 0) p.carriage.mass = mass;
+  const double X = p.control.x_target, dl = 5e-4;
+  pneu_optimal_options o = pneu_optimal_default_options();
+  o.pmp = 0;
+  pneu_optimal_result *r = malloc(sizeof *r);
+  pneu_tune_result *t = malloc(sizeof *t);
+  assert_non_null(r);
+  assert_non_null(t);
+  pneu_error err;
+  if (pneu_optimal(&p, &o, r, &err)) {
+    print_error("%s\n", err.message);
+    fail();
+  }
+  const pneu_optimal_cycle *a = &r->abcde;
+  /* the general tuner on the same problem: free B and D over the same ranges */
+  pneu_params b = a->params;
+  pneu_fit_free fr[2] = {{"control.x_slow", fmax(0.2 * X, b.carriage.x_init + 0.01), X - 0.031},
+                         {"control.x_brake", X - 0.03, X + 0.002}};
+  b.control.x_slow = 0.5 * (fr[0].lo + fr[0].hi);
+  b.control.x_brake = X - 0.01;
+  pneu_tune_options to = pneu_tune_default_options();
+  to.accuracy = 0.9 * dl;
+  assert_int_equal(pneu_tune(&b, fr, 2, &to, NULL, NULL, t, &err), PNEU_OK);
+  print_message("ABCDE, %g kg: structured B %.2f mm, D %.3f mm, T %.5f s, error %+.3f mm, %d runs; "
+                "pneu_tune B %.2f mm, D %.3f mm, T %.5f s, %d runs\n", p.carriage.mass,
+                1e3 * a->params.control.x_slow, 1e3 * a->params.control.x_brake, a->t_stop,
+                1e3 * a->error, r->abcde_evals, 1e3 * t->tuned.control.x_slow,
+                1e3 * t->tuned.control.x_brake, t->t_stop, t->evals);
+  assert_true(a->feasible);
+  assert_true(fabs(a->error) <= dl);
+  assert_true(t->feasible);
+  assert_close(a->t_stop, t->t_stop, 1e-3);
+  /* D is the earliest brake point within the band */
+  pneu_sim *sim = NULL;
+  pneu_result e, l;
+  pneu_params q = a->params;
+  assert_int_equal(pneu_sim_create(&sim, &q, &err), PNEU_OK);
+  q.control.x_brake = a->params.control.x_brake - 1e-3;
+  assert_int_equal(pneu_sim_set_params(sim, &q, &err), PNEU_OK);
+  assert_int_equal(pneu_sim_run(sim, NULL, &e, &err), PNEU_OK);
+  q.control.x_brake = a->params.control.x_brake + 1e-3;
+  assert_int_equal(pneu_sim_set_params(sim, &q, &err), PNEU_OK);
+  assert_int_equal(pneu_sim_run(sim, NULL, &l, &err), PNEU_OK);
+  pneu_sim_destroy(sim);
+  assert_true(!e.stopped || fabs(e.x_stop - X) > dl);
+  assert_true(!l.stopped || fabs(l.x_stop - X) > dl || l.t_stop > a->t_stop);
+  free(t);
+  free(r);
+}
+
+static void abcde_tuning(void **state) {
+  (void)state;
+  abcde_tuned(0);
+  abcde_tuned(20);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(limit), cmocka_unit_test(is_minimum), cmocka_unit_test(solvers_agree),
       cmocka_unit_test(bad_input), cmocka_unit_test(more_switches),
-      cmocka_unit_test(maximum_principle),
+      cmocka_unit_test(maximum_principle), cmocka_unit_test(abcde_tuning),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

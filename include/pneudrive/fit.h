@@ -168,7 +168,7 @@ typedef struct pneu_optimal_options {
   double accuracy; /**< [m] required accuracy ΔL_max, > 0 */
   int switches;    /**< bang-bang switches: 1 (AFE); 2..4 also searches the command with that
                         many switches and a free brake time (result .multi) */
-  int tune_abcde;  /**< 1: also tune the trapezoid ABCDE at the same accuracy (pneu_tune) */
+  int tune_abcde;  /**< 1: also tune the trapezoid ABCDE at the same accuracy */
   int pmp;         /**< 1: the numerical maximum-principle check of the one-switch solution */
 } pneu_optimal_options;
 
@@ -236,6 +236,7 @@ typedef struct pneu_optimal_result {
   double aim;              /**< [m] rest position aimed at: target - 0.9·accuracy (the
                                 shortest cycle rests at the near edge of the band) */
   int evals;               /**< AFE model runs of the search */
+  int abcde_evals;         /**< ABCDE model runs of its tuning */
   pneu_optimal_cycle afe, abcde;
   /* switches >= 2: the bang-bang command u = +1, -1, +1, ... with `switches` switches at
    * t_switches and the brake D (u = 0) at t_brake or when v falls to 0 after the last switch,
@@ -260,8 +261,9 @@ PNEU_API pneu_optimal_options pneu_optimal_default_options(void);
  * position): the switch F is found by a bracketed root search (Illinois regula falsi) of
  * x_stop(x_F) = target - 0.9·accuracy on the full model, the earliest rest within the band
  * (x_stop grows with x_F, and so does the time). With tune_abcde the trapezoid (strategy abcde,
- * the reference netlist, free control.x_slow and control.x_brake) is tuned by pneu_tune at the
- * same accuracy. With switches 2..4 also the multi-switch command (.multi). Errors: target
+ * the reference netlist, free control.x_slow B and control.x_brake D) is tuned for the same
+ * aim: for each B, D by the same root search; B at its bound target - 31 mm unless a step of
+ * 2 mm inside is faster, else by golden section over B's range (src/fit/optimal.c). With switches 2..4 also the multi-switch command (.multi). Errors: target
  * outside the stroke, accuracy <= 0, switches outside 1..4, a drive that cannot reach the
  * target (PNEU_ERANGE / PNEU_ECONSIST).
  */

@@ -2,11 +2,15 @@
  * The time-optimal command AFE of Fig. 1 beside the tuned trapezoid ABCDE (issue 12). See
  * include/pneudrive/fit.h, pneu_optimal, and docs/optimal.md.
  *
- * One switch F, at a position x_F: the rest position x_stop(x_F) grows with x_F (a later switch
- * accelerates longer), and so does the time at rest, so the shortest cycle within the band
- * |x_stop - X| <= ΔL rests at its near edge. The search solves x_stop(x_F) = X - 0.9·ΔL (a
- * margin of a tenth of the band keeps the result inside it) by the Illinois variant of regula
- * falsi on a bracket [x_init + 1e-3·L, X], every evaluation a full nonlinear run.
+ * Both searches rest on one fact: the rest position x_stop grows with the point of the last
+ * command (AFE's switch F; the trapezoid's brake point D), and so does the time at rest, so the
+ * shortest cycle within the band |x_stop - X| <= ΔL rests at its near edge. Each solves
+ * x_stop = X - 0.9·ΔL (a margin of a tenth of the band keeps the result inside it) for that
+ * point by the Illinois variant of regula falsi (rest_at_aim), every evaluation a full nonlinear
+ * run. AFE: F on [x_init + 1e-3·L, X]. ABCDE: D on [X - 30 mm, X + 2 mm] for each slow-down
+ * point B; the cycle T(B) of that D falls as B moves towards the target (full speed is kept
+ * longer), so B is tried at its upper bound X - 31 mm and one step inside it, and only if the
+ * step inside is faster is T(B) minimised over the whole range by golden section.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -21,20 +25,31 @@ pneu_optimal_options pneu_optimal_default_options(void) {
       .target = NAN, .accuracy = 5e-4, .switches = 1, .tune_abcde = 1, .pmp = 1};
 }
 
-typedef struct afe_run {
-  int ok, stopped;
+typedef struct cycle_run {
+  int ok, stopped, reached; /* reached: the varied command happened */
   double x_stop, t_stop, v_max, t_switch, t_cmd_d;
-} afe_run;
+} cycle_run;
 
-static afe_run run_at(pneu_sim *sim, pneu_params *q, double xF, int *evals) {
-  afe_run r = {0};
+/* The search of one switch point: *field (inside *q) is varied; t_cmd[cmd] is its command. */
+typedef struct rest_search {
+  pneu_sim *sim;
+  pneu_params *q;
+  double *field;
+  int cmd;
+  double aim, tol; /* x_stop aimed at, and how close is close enough */
+  int *evals;
+} rest_search;
+
+static cycle_run run_at(const rest_search *rs, double x) {
+  cycle_run r = {0};
   pneu_error e;
   pneu_result res;
-  q->control.x_switch = xF;
-  ++*evals;
-  if (pneu_sim_set_params(sim, q, &e) || pneu_sim_run(sim, NULL, &res, &e)) return r;
+  *rs->field = x;
+  ++*rs->evals;
+  if (pneu_sim_set_params(rs->sim, rs->q, &e) || pneu_sim_run(rs->sim, NULL, &res, &e)) return r;
   r.ok = 1;
   r.stopped = res.stopped;
+  r.reached = !isnan(res.t_cmd[rs->cmd]);
   r.x_stop = res.x_stop;
   r.t_stop = res.t_stop;
   r.v_max = res.v_max;
@@ -43,7 +58,47 @@ static afe_run run_at(pneu_sim *sim, pneu_params *q, double xF, int *evals) {
   return r;
 }
 
-static void fill(pneu_optimal_cycle *c, const afe_run *r, double target, double dl) {
+/* A run that fails or never rests has overshot (e.g. through the high end stop): beyond the
+ * aim, with no value (NaN). */
+static int overshot(const cycle_run *r) { return !r->ok || !r->stopped; }
+static int stalled(const cycle_run *r) { return r->ok && !r->stopped && !r->reached; }
+
+/*
+ * Solve x_stop(x) = aim on [lo, hi] (x_stop(lo) <= aim, run rl; x_stop(hi) >= aim or an
+ * overshoot, run rh) by Illinois regula falsi, bisecting while the upper end has no value.
+ * *best, *xbest: the run nearest the aim. Returns 0, or 1 if a run stalled before its command
+ * (at *xbest): a drive too weak for the target.
+ */
+static int rest_at_aim(const rest_search *rs, double lo, double hi, cycle_run rl, cycle_run rh,
+                       cycle_run *best, double *xbest) {
+  double fl = rl.x_stop - rs->aim, fh = overshot(&rh) ? NAN : rh.x_stop - rs->aim;
+  *best = rl, *xbest = lo;
+  if (!isnan(fh) && fabs(fh) < fabs(fl)) *best = rh, *xbest = hi;
+  int side = 0;
+  for (int it = 0; it < 100 && hi - lo > 1e-7 && fabs(best->x_stop - rs->aim) > rs->tol; ++it) {
+    const double x = isnan(fh) ? 0.5 * (lo + hi) : (lo * fh - hi * fl) / (fh - fl);
+    const cycle_run r = run_at(rs, x);
+    if (stalled(&r)) {
+      *xbest = x;
+      return 1;
+    }
+    const int over = overshot(&r);
+    const double f = over ? NAN : r.x_stop - rs->aim;
+    if (!over && fabs(f) < fabs(best->x_stop - rs->aim)) *best = r, *xbest = x;
+    if (over || f > 0) {
+      hi = x, fh = f;
+      if (side == 1 && !isnan(fh)) fl *= 0.5; /* Illinois: halve the stale end */
+      side = 1;
+    } else {
+      lo = x, fl = f;
+      if (side == -1 && !isnan(fh)) fh *= 0.5;
+      side = -1;
+    }
+  }
+  return 0;
+}
+
+static void fill(pneu_optimal_cycle *c, const cycle_run *r, double target, double dl) {
   c->t_stop = r->t_stop;
   c->error = r->x_stop - target;
   c->v_max = r->v_max;
@@ -63,112 +118,126 @@ static pneu_status search_afe(const pneu_params *p, double X, double dl, pneu_op
   double lo = q->carriage.x_init + 1e-3 * L, hi = X;
   if (hi >= L) hi = L - 1e-6;
   q->control.x_switch = lo;
-  pneu_sim *sim = NULL;
-  pneu_status st = pneu_sim_create(&sim, q, err);
+  rest_search rs = {.q = q, .field = &q->control.x_switch, .cmd = 1, .aim = X - 0.9 * dl,
+                    .tol = 0.02 * dl, .evals = &res->evals};
+  pneu_status st = pneu_sim_create(&rs.sim, q, err);
   if (st) return st;
-  const double aim = X - 0.9 * dl;
-  res->aim = aim;
-  afe_run rl = run_at(sim, q, lo, &res->evals), rh = run_at(sim, q, hi, &res->evals);
-  /* a run that never reaches F is a drive too weak for the target; one that fails or never
-   * rests after F has overshot (e.g. through the high end stop): beyond the aim */
-  if (rh.ok && !rh.stopped && isnan(rh.t_switch)) {
-    pneu_sim_destroy(sim);
+  res->aim = rs.aim;
+  const cycle_run rl = run_at(&rs, lo), rh = run_at(&rs, hi);
+  cycle_run best;
+  double xbest;
+  /* a run that never reaches F is a drive too weak for the target */
+  if (stalled(&rh)) {
+    pneu_sim_destroy(rs.sim);
     return pneu_error_set(err, PNEU_ECONSIST,
                           "optimal: the drive cannot reach the target %g m: under full "
                           "acceleration it stalls before %g m (supply too weak against the "
                           "external force or the friction?)",
                           X, hi);
   }
-  const int hi_over = !rh.ok || !rh.stopped;
-  if (!hi_over && rh.x_stop < aim) {
-    pneu_sim_destroy(sim);
+  if (!overshot(&rh) && rh.x_stop < rs.aim) {
+    pneu_sim_destroy(rs.sim);
     return pneu_error_set(err, PNEU_ECONSIST,
                           "optimal: the drive cannot reach the target %g m: with full "
                           "acceleration up to it it rests at %g m",
                           X, rh.x_stop);
   }
-  if (!rl.ok || !rl.stopped || rl.x_stop > aim) {
-    pneu_sim_destroy(sim);
+  if (overshot(&rl) || rl.x_stop > rs.aim) {
+    pneu_sim_destroy(rs.sim);
     return pneu_error_set(err, PNEU_ERANGE,
                           "optimal: target %g m is too close to the start %g m: a switch at once "
                           "already carries the carriage beyond it",
                           X, p->carriage.x_init);
   }
-  double fl = rl.x_stop - aim, fh = hi_over ? NAN : rh.x_stop - aim;
-  afe_run best = rl;
-  double xbest = lo;
-  int side = 0;
-  for (int it = 0; it < 100 && hi - lo > 1e-7; ++it) {
-    /* Illinois regula falsi; bisection while the upper end has no value (an overshoot) */
-    const double x = isnan(fh) ? 0.5 * (lo + hi) : (lo * fh - hi * fl) / (fh - fl);
-    const afe_run r = run_at(sim, q, x, &res->evals);
-    if (r.ok && !r.stopped && isnan(r.t_switch)) {
-      pneu_sim_destroy(sim);
-      return pneu_error_set(err, PNEU_ECONSIST,
-                            "optimal: the drive cannot reach the target %g m: it stalls "
-                            "before %g m", X, x);
-    }
-    const int over = !r.ok || !r.stopped;
-    const double f = over ? NAN : r.x_stop - aim;
-    if (!over && fabs(f) < fabs(best.x_stop - aim)) best = r, xbest = x;
-    if (!over && fabs(f) <= 0.02 * dl) break;
-    if (over || f > 0) {
-      hi = x, fh = f;
-      if (side == 1 && !isnan(fh)) fl *= 0.5; /* Illinois: halve the stale end */
-      side = 1;
-    } else {
-      lo = x, fl = f;
-      if (side == -1 && !isnan(fh)) fh *= 0.5;
-      side = -1;
-    }
-  }
-  pneu_sim_destroy(sim);
+  const int weak = rest_at_aim(&rs, lo, hi, rl, rh, &best, &xbest);
+  pneu_sim_destroy(rs.sim);
+  if (weak)
+    return pneu_error_set(err, PNEU_ECONSIST,
+                          "optimal: the drive cannot reach the target %g m: it stalls "
+                          "before %g m", X, xbest);
   q->control.x_switch = xbest;
   res->x_switch = xbest;
   fill(&res->afe, &best, X, dl);
   return PNEU_OK;
 }
 
-static double clampd(double v, double lo, double hi) { return v < lo ? lo : v > hi ? hi : v; }
+/* ---- the trapezoid ABCDE at the same accuracy ----------------------------------------------- */
+
+typedef struct abcde_ctx {
+  rest_search rs;
+  double X, dl;
+  double d_lo, d_hi; /* the range of the brake point D */
+  double best_T, best_b, best_d;
+  cycle_run best;
+  int have;
+} abcde_ctx;
+
+/* T(B): the cycle with the slow-down at b and the brake point D that rests at the aim
+ * (INFINITY if none rests within the band in D's range). */
+static double abcde_T(abcde_ctx *c, double b) {
+  c->rs.q->control.x_slow = b;
+  const cycle_run rl = run_at(&c->rs, c->d_lo), rh = run_at(&c->rs, c->d_hi);
+  cycle_run r = rl;
+  double d = c->d_lo;
+  const int bracket = !overshot(&rl) && rl.x_stop <= c->rs.aim &&
+                      (overshot(&rh) || rh.x_stop >= c->rs.aim);
+  if (bracket && rest_at_aim(&c->rs, c->d_lo, c->d_hi, rl, rh, &r, &d)) r.ok = 0;
+  const int feasible = bracket && r.ok && r.stopped && fabs(r.x_stop - c->X) <= c->dl;
+  const double T = feasible ? r.t_stop : INFINITY;
+  if (!c->have || T < c->best_T) { /* the first, else the fastest feasible */
+    c->best_T = T, c->best = r, c->best_b = b, c->best_d = d;
+    c->have = 1;
+  }
+  return T;
+}
+
+/* The minimum of T(B) on [lo, hi] by golden section (T is unimodal there: see the top). */
+static void abcde_golden(abcde_ctx *c, double lo, double hi) {
+  const double g = 0.5 * (sqrt(5.0) - 1.0);
+  double a = hi - g * (hi - lo), b = lo + g * (hi - lo);
+  double Ta = abcde_T(c, a), Tb = abcde_T(c, b);
+  while (hi - lo > 2e-4) {
+    if (Ta <= Tb && isfinite(Ta)) { /* neither feasible: on towards the target */
+      hi = b, b = a, Tb = Ta;
+      a = hi - g * (hi - lo);
+      Ta = abcde_T(c, a);
+    } else {
+      lo = a, a = b, Ta = Tb;
+      b = lo + g * (hi - lo);
+      Tb = abcde_T(c, b);
+    }
+  }
+}
 
 static pneu_status tune_abcde(const pneu_params *p, double X, double dl, pneu_optimal_result *res,
                               pneu_error *err) {
-  pneu_params b = *p;
-  b.control.strategy = PNEU_STRATEGY_ABCDE;
-  b.netlist.n = 0; /* the on/off Р2 of the reference netlist */
-  b.control.x_target = X;
-  const double L = b.cylinder.stroke;
-  b.control.x_close = fmin(L, X + 0.01);
-  pneu_fit_free fr[2] = {{"control.x_slow", fmax(0.2 * X, b.carriage.x_init + 0.01), X - 0.031},
-                         {"control.x_brake", X - 0.03, fmin(X + 0.002, b.control.x_close)}};
-  b.control.x_slow = clampd(b.control.x_slow, fr[0].lo, fr[0].hi);
-  b.control.x_brake = clampd(b.control.x_brake, fr[1].lo, fr[1].hi);
-  if (!(fr[0].lo < fr[0].hi))
+  pneu_params *q = &res->abcde.params;
+  *q = *p;
+  q->control.strategy = PNEU_STRATEGY_ABCDE;
+  q->netlist.n = 0; /* the on/off Р2 of the reference netlist */
+  q->control.x_target = X;
+  const double L = q->cylinder.stroke;
+  q->control.x_close = fmin(L, X + 0.01);
+  const double b_lo = fmax(0.2 * X, q->carriage.x_init + 0.01), b_hi = X - 0.031;
+  if (!(b_lo < b_hi))
     return pneu_error_set(err, PNEU_ERANGE, "optimal: target %g m too close to the start for "
                           "the trapezoid's slow-down", X);
-  pneu_tune_options o = pneu_tune_default_options();
-  o.accuracy = dl;
-  pneu_tune_result *t = malloc(sizeof *t);
-  if (!t) return pneu_error_set(err, PNEU_ENOMEM, "optimal: out of memory");
-  pneu_status st = pneu_tune(&b, fr, 2, &o, NULL, NULL, t, err);
-  if (st == PNEU_OK) {
-    res->abcde.params = t->tuned;
-    pneu_sim *sim = NULL;
-    pneu_result r;
-    st = pneu_sim_create(&sim, &t->tuned, err);
-    if (!st) st = pneu_sim_run(sim, NULL, &r, err);
-    pneu_sim_destroy(sim);
-    if (!st) {
-      res->abcde.t_stop = r.t_stop;
-      res->abcde.error = r.x_stop - X;
-      res->abcde.v_max = r.v_max;
-      res->abcde.t_switch = r.t_cmd[1];
-      res->abcde.t_cmd_d = r.t_cmd[3];
-      res->abcde.feasible = t->feasible && r.stopped && fabs(r.x_stop - X) <= dl;
-    }
-  }
-  free(t);
-  return st;
+  abcde_ctx c = {.rs = {.q = q, .field = &q->control.x_brake, .cmd = 3, .aim = X - 0.9 * dl,
+                        .tol = 0.02 * dl, .evals = &res->abcde_evals},
+                 .X = X, .dl = dl, .d_lo = X - 0.03, .d_hi = fmin(X + 0.002, q->control.x_close)};
+  q->control.x_slow = b_hi;
+  q->control.x_brake = c.d_lo;
+  pneu_status st = pneu_sim_create(&c.rs.sim, q, err);
+  if (st) return st;
+  /* B at its bound, and one step inside: the step's T lower means an inner minimum */
+  const double step = fmin(2e-3, 0.5 * (b_hi - b_lo));
+  const double T_hi = abcde_T(&c, b_hi);
+  if (!(isfinite(T_hi) && T_hi <= abcde_T(&c, b_hi - step))) abcde_golden(&c, b_lo, b_hi);
+  pneu_sim_destroy(c.rs.sim);
+  q->control.x_slow = c.best_b;
+  q->control.x_brake = c.best_d;
+  fill(&res->abcde, &c.best, X, dl);
+  return PNEU_OK;
 }
 
 /* ---- more switches: NLopt COBYLA over the switch times and the brake time ----------------- */
