@@ -57,7 +57,7 @@ enum { MINO = PNEU_RANGE_MIN_OPEN, MAXO = PNEU_RANGE_MAX_OPEN, BOTHO = MINO | MA
   REAL("valve." name ".xi", field.xi, xi_, 0, 1e6, MINO, "1", xisym, "(12)-(16)", xisrc,        \
        "resistance coefficient ξ of the " what " (quadratic law)"),                            \
   REAL("valve." name ".C", field.C, 1.2e-8 * (d_) * (d_) / 3.6e-5, 0, 1e-5, MINO, "m^3/(s.Pa)",  \
-       "C", "ISO 6358", "assumed", "sonic conductance of the " what " at full opening"),       \
+       "C", "ISO 6358", "assumed", "sonic conductance of the " what),                          \
   REAL("valve." name ".b", field.b, 0.3, 0, 1, MAXO, "1", "b", "ISO 6358", "assumed",          \
        "critical pressure ratio of the " what),                                                \
   REAL("valve." name ".cd", field.cd, 0.8, 0, 1, MINO, "1", "μ", "Saint-Venant", "assumed",    \
