@@ -227,8 +227,8 @@ static void more_switches(void **state) {
   free(r);
 }
 
-/* mass: the carriage's (0: the example's 6 kg, B at its bound; 20 kg: the brake from full speed
- * needs more than the 30 mm of D's range, so B moves inside and golden section finds it) */
+/* mass: the carriage's (0: the example's 6 kg, B at its bound; 20 kg: with B at its bound even
+ * the earliest D overshoots the band, so golden section finds B inside) */
 static void abcde_tuned(double mass) {
   pneu_params p;
   load_example(&p, "afe.json");

@@ -263,7 +263,8 @@ PNEU_API pneu_optimal_options pneu_optimal_default_options(void);
  * (x_stop grows with x_F, and so does the time). With tune_abcde the trapezoid (strategy abcde,
  * the reference netlist, free control.x_slow B and control.x_brake D) is tuned for the same
  * aim: for each B, D by the same root search; B at its bound target - 31 mm unless a step of
- * 2 mm inside is faster, else by golden section over B's range (src/fit/optimal.c). With switches 2..4 also the multi-switch command (.multi). Errors: target
+ * 2 mm inside is faster or no D rests within the band there, else by golden section over B's
+ * range (src/fit/optimal.c). With switches 2..4 also the multi-switch command (.multi). Errors: target
  * outside the stroke, accuracy <= 0, switches outside 1..4, a drive that cannot reach the
  * target (PNEU_ERANGE / PNEU_ECONSIST).
  */

@@ -8,9 +8,11 @@
  * x_stop = X - 0.9·ΔL (a margin of a tenth of the band keeps the result inside it) for that
  * point by the Illinois variant of regula falsi (rest_at_aim), every evaluation a full nonlinear
  * run. AFE: F on [x_init + 1e-3·L, X]. ABCDE: D on [X - 30 mm, X + 2 mm] for each slow-down
- * point B; the cycle T(B) of that D falls as B moves towards the target (full speed is kept
- * longer), so B is tried at its upper bound X - 31 mm and one step inside it, and only if the
- * step inside is faster is T(B) minimised over the whole range by golden section.
+ * point B; a later B keeps full speed longer, so the cycle T(B) of that D usually falls as B
+ * nears the target: B is tried at its upper bound X - 31 mm and one step inside it, and only if
+ * the step inside is faster, or no D rests within the band with B at the bound, is T(B)
+ * minimised over B's whole range by golden section (T(B) taken as unimodal, an infeasible B as
+ * worse than any feasible one).
  */
 #include <math.h>
 #include <stdlib.h>
