@@ -8,75 +8,115 @@
 
 #include "plant/plant_internal.h"
 
-static void add(plant_map *m, pneu_plant_table t, pneu_plant_type ty, const char *name,
-                const char *unit, double scale, const char *desc, plant_quantity q, int index) {
+/* How often a row of the map stands in it. */
+typedef enum map_repeat {
+  ONCE,          /* one entry */
+  EACH_SWITCH,   /* one per switching command of the netlist, named and described by it */
+  EACH_SPOOL,    /* one per proportional spool command, named by it */
+  IF_SPOOL,      /* one entry if the netlist has a proportional spool */
+  EACH_PRESSURE  /* one per chamber, named by it */
+} map_repeat;
+
+typedef struct map_row {
+  map_repeat rep;
+  pneu_plant_table table;
+  pneu_plant_type type;
+  const char *name; /* NULL: the command's or the chamber's */
+  const char *unit;
+  double scale;
+  const char *desc; /* NULL: the command's label */
+  plant_quantity q;
+} map_row;
+
+/* The map in its order; addresses follow from it, table by table. */
+static const map_row rows[] = {
+    {EACH_SWITCH, PNEU_PLANT_COIL, PNEU_PLANT_BIT, NULL, "1", 1, NULL, Q_COMMAND},
+    {ONCE, PNEU_PLANT_DISCRETE_INPUT, PNEU_PLANT_BIT, "brake_engaged", "1", 1,
+     "the brake acts on the carriage (alpha = 1, eq. 1)", Q_BRAKE},
+    {ONCE, PNEU_PLANT_DISCRETE_INPUT, PNEU_PLANT_BIT, "at_rest", "1", 1,
+     "the carriage sticks (static friction or the brake holds it)", Q_REST},
+    {ONCE, PNEU_PLANT_DISCRETE_INPUT, PNEU_PLANT_BIT, "at_low_stop", "1", 1,
+     "the carriage is on its low end stop", Q_STOP_LO},
+    {ONCE, PNEU_PLANT_DISCRETE_INPUT, PNEU_PLANT_BIT, "at_high_stop", "1", 1,
+     "the carriage is on its high end stop", Q_STOP_HI},
+    {ONCE, PNEU_PLANT_DISCRETE_INPUT, PNEU_PLANT_BIT, "fault", "1", 1,
+     "the solver failed: the drive is held; write 1 to reset", Q_FAULT},
+    {ONCE, PNEU_PLANT_HOLDING, PNEU_PLANT_U16, "step_count", "steps", 1,
+     "lockstep: write N (1..65535) to advance N steps; answered when done, reads 0 after",
+     Q_STEP_COUNT},
+    {ONCE, PNEU_PLANT_HOLDING, PNEU_PLANT_U16, "reset", "1", 1,
+     "write 1: the drive back to t = 0, at rest, every command off until the commands are "
+     "sampled at the next step; reads 0",
+     Q_RESET},
+    {EACH_SPOOL, PNEU_PLANT_HOLDING, PNEU_PLANT_S16, NULL, "1/10000", 1e4,
+     "proportional spool position command, -10000 to 10000 of full opening (+: supply to "
+     "chamber 1, chamber 2 to exhaust); the stepper motor ramps to it at its rate limit",
+     Q_COMMAND},
+    {ONCE, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_U32, "time", "us", 1e6,
+     "simulated time since start or reset (wraps after 71 min)", Q_TIME},
+    {ONCE, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_S32, "x", "um", 1e6, "carriage position", Q_X},
+    {ONCE, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_S32, "v", "um/s", 1e6, "carriage speed", Q_V},
+    {ONCE, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_S32, "dd_slow", "Pa", 1,
+     "pressure sensor ДД: P3 - P4 (jet sensor lines)", Q_DD_SLOW},
+    {ONCE, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_S32, "dd_brake", "Pa", 1,
+     "pressure sensor ДД: P4 - p_a", Q_DD_BRAKE},
+    {ONCE, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_U32, "steps", "steps", 1,
+     "steps taken since start or reset", Q_STEPS},
+    {ONCE, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_U32, "overruns", "steps", 1,
+     "real time: steps that finished after the next step's deadline", Q_OVERRUNS},
+    {ONCE, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_U32, "events", "1", 1,
+     "events located (switches of the drive, command changes)", Q_EVENTS},
+    {ONCE, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_U16, "status", "1", 1,
+     "0 running, 1 solver failed (drive held; reset to go on)", Q_STATUS},
+    {IF_SPOOL, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_S16, "spool", "1/10000", 1e4,
+     "proportional spool position u, of full opening", Q_SPOOL},
+    {EACH_PRESSURE, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_U16, NULL, "mbar", 1e-2,
+     "chamber pressure, absolute", Q_PRESSURE},
+};
+
+/* Append the entry of row r (name and description where it has none) for index. */
+static void add(plant_map *m, const map_row *r, const char *name, const char *desc, int index) {
   if (m->n >= PLANT_MAX_ENTRIES) return;
+  const pneu_plant_table t = r->table;
   plant_entry *pe = &m->entry[m->n++];
-  pe->e = (pneu_plant_entry){.table = t, .address = m->size[t], .type = ty, .name = name,
-                             .unit = unit, .scale = scale, .desc = desc};
-  pe->q = q;
+  pe->e = (pneu_plant_entry){.table = t, .address = m->size[t], .type = r->type,
+                             .name = r->name ? r->name : name, .unit = r->unit,
+                             .scale = r->scale, .desc = r->desc ? r->desc : desc};
+  pe->q = r->q;
   pe->index = index;
-  m->size[t] += ty == PNEU_PLANT_U32 || ty == PNEU_PLANT_S32 ? 2 : 1;
+  m->size[t] += r->type == PNEU_PLANT_U32 || r->type == PNEU_PLANT_S32 ? 2 : 1;
+}
+
+/* Append row r once per command of kind `kind`; 1 if there was one. */
+static int add_commands(plant_map *m, const map_row *r, const pneu_stepper *sp,
+                        pneu_step_command_kind kind) {
+  int any = 0;
+  for (int i = 0; i < pneu_stepper_command_count(sp); ++i) {
+    pneu_step_command_info ci;
+    if (pneu_stepper_command_info(sp, i, &ci) == PNEU_OK && ci.kind == kind) {
+      add(m, r, ci.name, ci.label, i);
+      any = 1;
+    }
+  }
+  return any;
 }
 
 void pneu_plant_map_build(const pneu_stepper *sp, plant_map *m) {
   *m = (plant_map){0};
-  const int nc = pneu_stepper_command_count(sp);
-  for (int i = 0; i < nc; ++i) {
-    pneu_step_command_info ci;
-    if (pneu_stepper_command_info(sp, i, &ci) == PNEU_OK && ci.kind == PNEU_STEP_SWITCH)
-      add(m, PNEU_PLANT_COIL, PNEU_PLANT_BIT, ci.name, "1", 1, ci.label, Q_COMMAND, i);
-  }
-  add(m, PNEU_PLANT_DISCRETE_INPUT, PNEU_PLANT_BIT, "brake_engaged", "1", 1,
-      "the brake acts on the carriage (alpha = 1, eq. 1)", Q_BRAKE, 0);
-  add(m, PNEU_PLANT_DISCRETE_INPUT, PNEU_PLANT_BIT, "at_rest", "1", 1,
-      "the carriage sticks (static friction or the brake holds it)", Q_REST, 0);
-  add(m, PNEU_PLANT_DISCRETE_INPUT, PNEU_PLANT_BIT, "at_low_stop", "1", 1,
-      "the carriage is on its low end stop", Q_STOP_LO, 0);
-  add(m, PNEU_PLANT_DISCRETE_INPUT, PNEU_PLANT_BIT, "at_high_stop", "1", 1,
-      "the carriage is on its high end stop", Q_STOP_HI, 0);
-  add(m, PNEU_PLANT_DISCRETE_INPUT, PNEU_PLANT_BIT, "fault", "1", 1,
-      "the solver failed: the drive is held; write 1 to reset", Q_FAULT, 0);
-  add(m, PNEU_PLANT_HOLDING, PNEU_PLANT_U16, "step_count", "steps", 1,
-      "lockstep: write N (1..65535) to advance N steps; answered when done, reads 0 after",
-      Q_STEP_COUNT, 0);
-  add(m, PNEU_PLANT_HOLDING, PNEU_PLANT_U16, "reset", "1", 1,
-      "write 1: the drive back to t = 0, at rest, every command off until the commands are "
-      "sampled at the next step; reads 0", Q_RESET, 0);
   int spool = 0;
-  for (int i = 0; i < nc; ++i) { /* the proportional spool commands, signed */
-    pneu_step_command_info ci;
-    if (pneu_stepper_command_info(sp, i, &ci) == PNEU_OK && ci.kind == PNEU_STEP_PROPORTIONAL) {
-      add(m, PNEU_PLANT_HOLDING, PNEU_PLANT_S16, ci.name, "1/10000", 1e4,
-          "proportional spool position command, -10000 to 10000 of full opening (+: supply to "
-          "chamber 1, chamber 2 to exhaust); the stepper motor ramps to it at its rate limit",
-          Q_COMMAND, i);
-      spool = 1;
+  for (size_t k = 0; k < sizeof rows / sizeof rows[0]; ++k) {
+    const map_row *r = &rows[k];
+    switch (r->rep) {
+      case ONCE: add(m, r, NULL, NULL, 0); break;
+      case EACH_SWITCH: add_commands(m, r, sp, PNEU_STEP_SWITCH); break;
+      case EACH_SPOOL: spool = add_commands(m, r, sp, PNEU_STEP_PROPORTIONAL); break;
+      case IF_SPOOL:
+        if (spool) add(m, r, NULL, NULL, 0);
+        break;
+      case EACH_PRESSURE:
+        for (int i = 0; i < pneu_stepper_pressure_count(sp); ++i)
+          add(m, r, pneu_stepper_pressure_name(sp, i), NULL, i);
+        break;
     }
   }
-  add(m, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_U32, "time", "us", 1e6,
-      "simulated time since start or reset (wraps after 71 min)", Q_TIME, 0);
-  add(m, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_S32, "x", "um", 1e6, "carriage position",
-      Q_X, 0);
-  add(m, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_S32, "v", "um/s", 1e6, "carriage speed", Q_V,
-      0);
-  add(m, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_S32, "dd_slow", "Pa", 1,
-      "pressure sensor ДД: P3 - P4 (jet sensor lines)", Q_DD_SLOW, 0);
-  add(m, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_S32, "dd_brake", "Pa", 1,
-      "pressure sensor ДД: P4 - p_a", Q_DD_BRAKE, 0);
-  add(m, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_U32, "steps", "steps", 1,
-      "steps taken since start or reset", Q_STEPS, 0);
-  add(m, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_U32, "overruns", "steps", 1,
-      "real time: steps that finished after the next step's deadline", Q_OVERRUNS, 0);
-  add(m, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_U32, "events", "1", 1,
-      "events located (switches of the drive, command changes)", Q_EVENTS, 0);
-  add(m, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_U16, "status", "1", 1,
-      "0 running, 1 solver failed (drive held; reset to go on)", Q_STATUS, 0);
-  if (spool)
-    add(m, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_S16, "spool", "1/10000", 1e4,
-        "proportional spool position u, of full opening", Q_SPOOL, 0);
-  const int np = pneu_stepper_pressure_count(sp);
-  for (int i = 0; i < np; ++i)
-    add(m, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_U16, pneu_stepper_pressure_name(sp, i), "mbar",
-        1e-2, "chamber pressure, absolute", Q_PRESSURE, i);
 }
