@@ -21,6 +21,7 @@ target_link_libraries(test_plant PRIVATE PkgConfig::MODBUS Threads::Threads)
 
 # Shell-level CLI tests: tests/cli/*.sh get the program path and the source dir.
 file(GLOB PNEU_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
+list(REMOVE_ITEM PNEU_CLI_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/lib.sh) # what they source
 foreach(sh ${PNEU_CLI_TESTS})
   get_filename_component(name ${sh} NAME_WE)
   add_test(NAME cli_${name} COMMAND sh ${sh} $<TARGET_FILE:pneudrive_cli> ${PROJECT_SOURCE_DIR})

@@ -6,23 +6,13 @@
 #   - no out.csv appears (first run), an existing out.csv is left byte for byte (second run);
 #   - in.json is unchanged, and nothing else is left in the directory (no temporary files).
 # usage: sh bad_inputs.sh PNEUDRIVE SOURCE_DIR
-set -u
-BIN=$1
-SRC=$2
-case $BIN in /*) ;; *) BIN=$(pwd)/$BIN ;; esac
-case $SRC in /*) ;; *) SRC=$(pwd)/$SRC ;; esac
+. "$2/tests/cli/lib.sh"
 TABLE="$SRC/tests/cli/bad_inputs.tsv"
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
 TAB=$(printf '\t')
-fails=0
 cases=0
 
-fail_() {
-  echo "FAIL $name ($mode): $1"
-  sed 's/^/    stderr: /' "$D/.stderr"
-  fails=$((fails + 1))
-}
+# (the cases run in subshells: their failures are counted from their reports, below)
+fail_() { fail "$name ($mode): $1" "$ERR"; }
 
 # Prepare $D for a case: in.json from the config column, an output directory, a reference copy.
 prepare() {
@@ -50,13 +40,8 @@ run_once() {
   cmd=run rest=$args # "@cmd=NAME ARGS...": the case runs `pneudrive NAME in.json -o out.csv ARGS`
   case $rest in @cmd=*) cmd=${rest%% *}; cmd=${cmd#@cmd=}; rest=${rest#* } ;; esac
   if [ "$rest" = - ]; then set --; else eval "set -- $rest"; fi
-  (cd "$D" && "$BIN" "$cmd" in.json -o out.csv "$@" > .stdout 2> .stderr)
-  got=$?
-  if [ "$got" -ne "$want" ]; then fail_ "exit $got, expected $want"; return; fi
-  lines=$(wc -l < "$D/.stderr")
-  if [ "$lines" -ne 1 ]; then fail_ "$lines lines on stderr, expected 1"; return; fi
-  if ! grep -Eq -- "$regex" "$D/.stderr"; then fail_ "stderr does not match $regex"; return; fi
-  if [ -s "$D/.stdout" ]; then fail_ "stdout is not empty: $(head -c 200 "$D/.stdout")"; return; fi
+  refused "$name ($mode)" "$want" "$regex" in_dir "$D" "$BIN" "$cmd" in.json -o out.csv "$@" || return
+  if [ -s "$OUT" ]; then fail_ "stdout is not empty: $(head -c 200 "$OUT")"; return; fi
   if [ "$mode" = fresh ] && [ -e "$D/out.csv" ]; then fail_ "out.csv was created"; return; fi
   if [ "$mode" = existing ] && [ "$(cat "$D/out.csv")" != precious ]; then
     fail_ "the existing out.csv was changed"; return
@@ -68,7 +53,7 @@ run_once() {
   if [ -n "$left" ] || [ -n "$(ls -A "$D/outdir")" ]; then
     fail_ "left behind: $left $(ls -A "$D/outdir")"; return
   fi
-  [ "$mode" = fresh ] && printf 'ok   %s: %s\n' "$name" "$(cat "$D/.stderr")"
+  [ "$mode" = fresh ] && ok "$name: $(cat "$ERR")"
 }
 
 # The cases run JOBS at a time (PNEU_TEST_JOBS, default 3), each in its own directory, its
@@ -78,12 +63,11 @@ running=0
 while IFS="$TAB" read -r name want regex config args; do
   case $name in '' | '#'*) continue ;; esac
   if [ -z "${args:-}" ]; then
-    echo "FAIL $name: malformed table line (5 tab-separated columns expected)"
-    fails=$((fails + 1)); continue
+    fail "$name: malformed table line (5 tab-separated columns expected)"; continue
   fi
   cases=$((cases + 1))
   D="$T/case$cases"
-  (run_once fresh; run_once existing; rm -rf "$D" "$D.reference.json") \
+  (OUT=$D/.stdout ERR=$D/.stderr; run_once fresh; run_once existing; rm -rf "$D" "$D.reference.json") \
     > "$T/report.$cases" 2>&1 < /dev/null &
   running=$((running + 1))
   if [ "$running" -ge "$JOBS" ]; then wait; running=0; fi
@@ -97,8 +81,6 @@ while [ "$i" -le "$cases" ]; do
 done
 
 if [ "$cases" -lt 30 ]; then
-  echo "FAIL only $cases cases in $TABLE, expected at least 30"
-  fails=$((fails + 1))
+  fail "only $cases cases in $TABLE, expected at least 30"
 fi
-[ $fails -eq 0 ] && echo "all $cases bad-input cases passed (each run twice)"
-[ $fails -eq 0 ]
+finish "all $cases bad-input cases passed (each run twice)"

@@ -3,17 +3,10 @@
 # checked here (speed is measured by `make bench`, docs/performance.md), only that the report is
 # complete and its accuracy figures are sane.
 # usage: sh bench.sh PNEUDRIVE SOURCE_DIR
-set -u
-BIN=$1
-SRC=$2
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
-fail() { echo "FAIL $1"; fails=$((fails + 1)); }
-ok() { echo "ok   $1"; }
+. "$2/tests/cli/lib.sh"
 
 if "$BIN" bench --repeat 3 --solver all --json -o "$T/b.json" "$SRC/examples/paper.json" \
-    >"$T/stdout" 2>"$T/stderr"; then ok "bench runs"; else fail "bench exit $?"; cat "$T/stderr"; fi
+    >"$T/stdout" 2>"$T/stderr"; then ok "bench runs"; else fail "bench exit $?" "$T/stderr"; fi
 cmp -s "$T/stdout" "$T/b.json" && ok "--json on stdout equals -o file" || fail "--json vs -o differ"
 for key in config model solver rtol us_per_cycle_median us_per_cycle_min realtime_factor steps \
     rhs_evals jac_evals events max_dx_m max_dp1_Pa; do
@@ -38,5 +31,4 @@ awk -v d="$dx" 'BEGIN { exit !(d >= 0 && d < 1e-4) }' && ok "bdf max|dx| $dx m" 
 "$BIN" bench --help | grep -q '^  pneudrive bench' && ok "--help has an example" \
   || fail "--help: no example"
 
-[ "$fails" -eq 0 ] || { echo "$fails failure(s)"; exit 1; }
-echo "all passed"
+finish

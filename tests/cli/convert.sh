@@ -5,14 +5,7 @@
 # netlist is rewritten with it unchanged; -o OLD itself is refused (exit 1, one line, OLD
 # unchanged); a bad OLD gives its located error and writes nothing; nothing else is left behind.
 # usage: sh convert.sh PNEUDRIVE SOURCE_DIR
-set -u
-BIN=$1
-SRC=$2
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
-fail() { echo "FAIL $*"; fails=$((fails + 1)); }
-ok() { echo "ok   $*"; }
+. "$2/tests/cli/lib.sh"
 
 for level in program circuit; do
   old=$T/old_$level.json
@@ -43,19 +36,20 @@ grep -q "had a netlist section already" "$T/out" && grep -q '"dr2"' "$T/m.json" 
 # -o the input itself: refused, input unchanged
 cp "$T/old_program.json" "$T/same.json"
 cp "$T/same.json" "$T/same.ref"
-"$BIN" convert "$T/same.json" -o "$T/same.json" > "$T/out" 2> "$T/err"
-rc=$?
-[ $rc -eq 1 ] && [ "$(wc -l < "$T/err")" -eq 1 ] && [ ! -s "$T/out" ] && cmp -s "$T/same.json" "$T/same.ref" \
-  && ok "convert onto its input refused: $(cat "$T/err")" || fail "onto its input: rc $rc, $(cat "$T/err")"
+if refused "onto its input" 1 '' "$BIN" convert "$T/same.json" -o "$T/same.json"; then
+  if [ -s "$T/out" ]; then fail "onto its input: stdout: $(cat "$T/out")"
+  elif ! cmp -s "$T/same.json" "$T/same.ref"; then fail "onto its input: the input was changed"
+  else ok "convert onto its input refused: $(cat "$T/err")"; fi
+fi
 
 # a bad input: its located error, nothing written
 printf '{"netlist": [{"name": "P1", "type": "chamber"}]}\n' > "$T/bad.json"
-"$BIN" convert "$T/bad.json" -o "$T/bad_new.json" > "$T/out" 2> "$T/err"
-rc=$?
-[ $rc -eq 1 ] && [ ! -e "$T/bad_new.json" ] && grep -q "bad.json:1:14: netlist.P1: chamber without a volume" "$T/err" \
-  && ok "bad input: $(cat "$T/err")" || fail "bad input: rc $rc, $(cat "$T/err")"
+if refused "bad input" 1 'bad\.json:1:14: netlist\.P1: chamber without a volume' \
+    "$BIN" convert "$T/bad.json" -o "$T/bad_new.json"; then
+  [ ! -e "$T/bad_new.json" ] && ok "bad input: $(cat "$T/err")" || fail "bad input: bad_new.json was written"
+fi
 
 # no temporary files left
 left=$(ls -A "$T" | grep -v -E '^(old_|new_|a\.csv|b\.csv|m\.json|same\.|bad\.json|out|err)' || true)
 [ -z "$left" ] && ok "nothing else left" || fail "left behind: $left"
-[ $fails -eq 0 ] || exit 1
+finish

@@ -6,14 +6,7 @@
 # database: UDUNITS2_XML_PATH pointing nowhere does not matter to it, see the importer tests);
 # bad input and usage give one line and the exit status, and write nothing.
 # usage: sh fmu.sh PNEUDRIVE SOURCE_DIR
-set -u
-BIN=$1
-SRC=$2
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
-fail() { echo "FAIL $*"; fails=$((fails + 1)); }
-ok() { echo "ok   $*"; }
+. "$2/tests/cli/lib.sh"
 command -v unzip >/dev/null 2>&1 || { echo "unzip not found: skipped"; exit 77; }
 
 "$BIN" fmu "$SRC/examples/paper.json" -o "$T/paper.fmu" > "$T/out" 2> "$T/err" \
@@ -51,12 +44,8 @@ bad() { # NAME STATUS REGEX ARGS...
   name=$1 want=$2 re=$3
   shift 3
   rm -f "$T/bad.fmu"
-  "$BIN" fmu "$@" > /dev/null 2> "$T/err"
-  st=$?
-  lines=$(wc -l < "$T/err")
-  if [ $st -ne "$want" ] || [ "$lines" -ne 1 ] || ! grep -Eq "$re" "$T/err" || [ -e "$T/bad.fmu" ]; then
-    fail "$name: exit $st (want $want), $lines line(s): $(cat "$T/err")"
-  else ok "$name: exit $st, $(cat "$T/err")"; fi
+  refused "$name" "$want" "$re" "$BIN" fmu "$@" || return
+  [ ! -e "$T/bad.fmu" ] && ok "$name: exit $want, $(cat "$ERR")" || fail "$name: bad.fmu was written"
 }
 printf '{"cylinder": {"bore": "0 mm"}}\n' > "$T/zero.json"
 bad "out of range" 1 'zero.json:1:15: cylinder.bore: .*out of range' "$T/zero.json" -o "$T/bad.fmu"
@@ -69,5 +58,4 @@ cp "$SRC/examples/paper.json" "$T/same.json"
 bad "output is the input" 1 'same.json' "$T/same.json" -o "$T/same.json"
 cmp -s "$T/same.json" "$SRC/examples/paper.json" || fail "the input was clobbered"
 
-[ "$fails" -eq 0 ] || { echo "$fails failure(s)"; exit 1; }
-echo "all passed"
+finish

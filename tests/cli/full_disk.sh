@@ -9,28 +9,19 @@
 # and the outputs of one command are one transaction: with the plot failing on the full file
 # system, the CSV written elsewhere is not replaced (run, sweep).
 # usage: sh full_disk.sh PNEUDRIVE SOURCE_DIR
-set -u
-BIN=$1
-SRC=$2
-case $BIN in /*) ;; *) BIN=$(pwd)/$BIN ;; esac
-case $SRC in /*) ;; *) SRC=$(pwd)/$SRC ;; esac
+. "$2/tests/cli/lib.sh"
 if [ "$(id -u)" -ne 0 ]; then
   echo "SKIP full-disk test: mounting a small tmpfs needs root (run ctest as root to include it)"
   exit 77
 fi
-T=$(mktemp -d)
 M="$T/full"
 mkdir "$M" "$T/w"
 if ! mount -t tmpfs -o size=64k,mode=0755 tmpfs "$M" 2>"$T/mount.err"; then
   echo "SKIP full-disk test: cannot mount a tmpfs: $(cat "$T/mount.err")"
-  rm -rf "$T"
   exit 77
 fi
-trap 'umount "$M"; rm -rf "$T"' EXIT
+at_exit 'umount "$M"'
 W="$T/w"
-fails=0
-fail() { echo "FAIL $*"; fails=$((fails + 1)); }
-ok() { echo "ok   $*"; }
 CFG="$SRC/examples/paper.json"
 "$BIN" run "$CFG" -q -o "$W/tr.csv" || fail "reference run"
 
@@ -50,25 +41,16 @@ case_() {
   name=$1 free_kb=$2 old=$3
   shift 3
   fill "$free_kb" "$old"
-  (cd "$W" && timeout 120 "$@" > "$T/stdout" 2> "$T/stderr")
-  got=$?
-  n=$(wc -l < "$T/stderr")
+  refused "$name (free ${free_kb}k)" 1 '(No space left on device|incomplete \(disk full\?\))' \
+    in_dir "$W" timeout 120 "$@" || return
   left=$(find "$M" "$W" -name '*.pneudrive-*')
-  if [ "$got" -ne 1 ]; then
-    fail "$name (free ${free_kb}k): exit $got, expected 1"
-  elif [ "$n" -ne 1 ]; then
-    fail "$name (free ${free_kb}k): $n lines on stderr"
-  elif ! grep -Eq "(No space left on device|incomplete \(disk full\?\))" "$T/stderr"; then
-    fail "$name (free ${free_kb}k): the line does not name the cause"
-  elif [ "$(cat "$M/$old")" != precious ]; then
-    fail "$name (free ${free_kb}k): the old $old was changed"
+  if [ "$(cat "$M/$old")" != precious ]; then
+    fail "$name (free ${free_kb}k): the old $old was changed" "$ERR"
   elif [ -n "$left" ]; then
-    fail "$name (free ${free_kb}k): temporary files left: $left"
+    fail "$name (free ${free_kb}k): temporary files left: $left" "$ERR"
   else
-    ok "$name (free ${free_kb}k): $(cat "$T/stderr")"
-    return
+    ok "$name (free ${free_kb}k): $(cat "$ERR")"
   fi
-  sed 's/^/    /' "$T/stderr"
 }
 
 for free in 0 16; do
@@ -104,5 +86,4 @@ for cmd in run sweep; do
     fail "$cmd: the CSV was replaced although the plot failed"
 done
 
-[ $fails -eq 0 ] && echo "every writer failed cleanly on a full file system"
-[ $fails -eq 0 ]
+finish "every writer failed cleanly on a full file system"

@@ -13,16 +13,7 @@
 #     the documented exit status, one line on stderr, nothing on stdout, no file created, an
 #     existing one left byte for byte, no temporary file left.
 # usage: sh graph.sh PNEUDRIVE SOURCE_DIR
-set -u
-BIN=$1
-SRC=$2
-case $BIN in /*) ;; *) BIN=$(pwd)/$BIN ;; esac
-case $SRC in /*) ;; *) SRC=$(pwd)/$SRC ;; esac
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
-ok() { echo "ok   $1"; }
-fail() { echo "FAIL $1"; fails=$((fails + 1)); }
+. "$2/tests/cli/lib.sh"
 
 for ex in paper paper_circuit paper_mufflers; do
   CFG=$SRC/examples/$ex.json
@@ -77,12 +68,11 @@ EOF
   fi
   # PNG: signature and a sane size (IHDR width and height, big-endian at bytes 16..23)
   if "$BIN" graph "$CFG" -o "$T/$ex.png" -q 2>"$T/err" && [ ! -s "$T/err" ]; then
-    sig=$(head -c 8 "$T/$ex.png" | od -An -tx1 | tr -d ' \n')
-    w=$(od -An -tu1 -j16 -N4 "$T/$ex.png" | awk '{ print ((($1 * 256 + $2) * 256 + $3) * 256 + $4) }')
-    h=$(od -An -tu1 -j20 -N4 "$T/$ex.png" | awk '{ print ((($1 * 256 + $2) * 256 + $3) * 256 + $4) }')
-    [ "$sig" = 89504e470d0a1a0a ] && [ "$w" -ge 400 ] && [ "$w" -le 10000 ] &&
-      [ "$h" -ge 400 ] && [ "$h" -le 10000 ] && ok "$ex.png: PNG, ${w}x${h} px" ||
-      fail "$ex.png: signature $sig, ${w}x${h}"
+    size=$(png_size "$T/$ex.png") || size="0 0"
+    w=${size% *} h=${size#* }
+    [ "$w" -ge 400 ] && [ "$w" -le 10000 ] && [ "$h" -ge 400 ] && [ "$h" -le 10000 ] &&
+      ok "$ex.png: PNG, ${w}x${h} px" ||
+      fail "$ex.png: signature $(head -c 8 "$T/$ex.png" | od -An -tx1 | tr -d ' \n'), ${w}x${h}"
   else
     fail "$ex.png: $(cat "$T/err")"
   fi
@@ -108,21 +98,16 @@ bad() {
     mkdir -p "$D"
     cp "$SRC/examples/paper.json" "$D/in.json"
     [ "$mode" = existing ] && printf 'precious\n' > "$D/$target"
-    (cd "$D" && if [ -n "${GVB:-}" ]; then GVBINDIR=$GVB "$BIN" graph "$@"; else "$BIN" graph "$@"; fi \
-      >.stdout 2>.stderr)
-    got=$?
-    lines=$(wc -l < "$D/.stderr")
-    if [ "$got" -ne "$want" ]; then fail "$name ($mode): exit $got, expected $want: $(cat "$D/.stderr")"
-    elif [ "$lines" -ne 1 ]; then fail "$name ($mode): $lines lines on stderr: $(cat "$D/.stderr")"
-    elif ! grep -Eq -- "$regex" "$D/.stderr"; then fail "$name ($mode): $(cat "$D/.stderr")"
-    elif [ -s "$D/.stdout" ]; then fail "$name ($mode): stdout: $(cat "$D/.stdout")"
+    refused "$name ($mode)" "$want" "$regex" in_dir "$D" env ${GVB:+GVBINDIR="$GVB"} "$BIN" graph "$@" ||
+      continue
+    if [ -s "$OUT" ]; then fail "$name ($mode): stdout: $(cat "$OUT")"
     elif [ "$mode" = fresh ] && [ -e "$D/$target" ]; then fail "$name: $target was created"
     elif [ "$mode" = existing ] && [ "$(cat "$D/$target")" != precious ]; then
       fail "$name: the existing $target was changed"
     elif ! cmp -s "$D/in.json" "$SRC/examples/paper.json"; then fail "$name: in.json changed"
-    elif [ -n "$(cd "$D" && ls -A | grep -v -x -e .stdout -e .stderr -e in.json -e "$target")" ]; then
+    elif [ -n "$(cd "$D" && ls -A | grep -v -x -e in.json -e "$target")" ]; then
       fail "$name ($mode): left behind: $(cd "$D" && ls -A | tr '\n' ' ')"
-    else [ "$mode" = fresh ] && ok "$name: exit $got: $(cat "$D/.stderr")"
+    else [ "$mode" = fresh ] && ok "$name: exit $want: $(cat "$ERR")"
     fi
   done
 }
@@ -147,12 +132,10 @@ D=$T/same
 mkdir -p "$D"
 cp "$SRC/examples/paper.json" "$D/in.json"
 ln -s in.json "$D/link.dot"
-(cd "$D" && "$BIN" graph in.json -o link.dot >.stdout 2>.stderr)
-got=$?
-[ "$got" -eq 1 ] && [ "$(wc -l < "$D/.stderr")" -eq 1 ] &&
-  grep -q 'output file is the input file in.json; refusing to overwrite it' "$D/.stderr" &&
-  cmp -s "$D/in.json" "$SRC/examples/paper.json" && ok "output is the input: $(cat "$D/.stderr")" ||
-  fail "output is the input: exit $got: $(cat "$D/.stderr")"
+if refused "output is the input" 1 'output file is the input file in\.json; refusing to overwrite it' \
+    in_dir "$D" "$BIN" graph in.json -o link.dot; then
+  cmp -s "$D/in.json" "$SRC/examples/paper.json" && ok "output is the input: $(cat "$ERR")" ||
+    fail "output is the input: in.json was changed"
+fi
 
-[ "$fails" -eq 0 ] || { echo "$fails failure(s)"; exit 1; }
-echo "all passed"
+finish

@@ -10,36 +10,15 @@
 #     limit, all values) is refused fast and within bounded memory (ulimit -v);
 #   - --keep-partial on a full file system prints one line (tmpfs, when run as root).
 # usage: sh hostile_inputs.sh PNEUDRIVE SOURCE_DIR
-set -u
-BIN=$1
-SRC=$2
-case $BIN in /*) ;; *) BIN=$(pwd)/$BIN ;; esac
-case $SRC in /*) ;; *) SRC=$(pwd)/$SRC ;; esac
-T=$(mktemp -d)
+. "$2/tests/cli/lib.sh"
 MNT=
-cleanup() {
-  if [ -n "$MNT" ]; then umount "$MNT" 2>/dev/null; fi
-  rm -rf "$T"
-}
-trap cleanup EXIT
-fails=0
-fail() { echo "FAIL $*"; sed 's/^/    stderr: /' "$T/err"; fails=$((fails + 1)); }
-ok() { printf 'ok   %s\n' "$*"; }
+at_exit 'if [ -n "$MNT" ]; then umount "$MNT" 2>/dev/null; fi'
 cd "$T" || exit 1
 NL='
 '
 
 # expect NAME STATUS REGEX COMMAND...: exit STATUS, stderr exactly one line matching REGEX.
-expect() {
-  name=$1 want=$2 re=$3
-  shift 3
-  "$@" > out 2> err
-  got=$?
-  if [ "$got" -ne "$want" ]; then fail "$name: exit $got, expected $want"; return; fi
-  if [ "$(wc -l < err)" -ne 1 ]; then fail "$name: $(wc -l < err) lines on stderr, expected 1"; return; fi
-  if ! grep -Eq -- "$re" err; then fail "$name: stderr does not match $re"; return; fi
-  ok "$name: $(cat err)"
-}
+expect() { refused "$@" && ok "$1: $(cat "$ERR")"; }
 
 # expect_quiet NAME COMMAND...: exit 0, nothing on stderr (PLplot's output kept to itself).
 expect_quiet() {
@@ -47,9 +26,9 @@ expect_quiet() {
   shift
   "$@" > out 2> err
   got=$?
-  if [ "$got" -ne 0 ]; then fail "$name: exit $got, expected 0"; return; fi
-  if [ -s err ]; then fail "$name: stderr is not empty"; return; fi
-  if grep -q PLPLOT out; then fail "$name: PLplot printed on stdout: $(head -c 200 out)"; return; fi
+  if [ "$got" -ne 0 ]; then fail "$name: exit $got, expected 0" err; return; fi
+  if [ -s err ]; then fail "$name: stderr is not empty" err; return; fi
+  if grep -q PLPLOT out; then fail "$name: PLplot printed on stdout: $(head -c 200 out)" err; return; fi
   ok "$name"
 }
 
@@ -79,9 +58,9 @@ expect "unknown_option_with_newline" 2 '^pneudrive: run: unknown option "--x\\ny
 bad=$(printf 'p\377\376#x%s.json' "$NL")
 cp paper.json "$bad"
 expect_quiet "plot_config_name_not_utf8" "$BIN" run "$bad" -o t.csv --plot t.png -q
-[ -s t.png ] && ok "plot_config_name_not_utf8 wrote the PNG" || fail "plot_config_name_not_utf8: no PNG"
+[ -s t.png ] && ok "plot_config_name_not_utf8 wrote the PNG" || fail "plot_config_name_not_utf8: no PNG" err
 expect_quiet "plot_title_not_utf8" "$BIN" plot t.csv --plot t2.svg -q --title "$(printf 'bad\377 #u #[0x41] %s' "$NL")"
-[ -s t2.svg ] && ok "plot_title_not_utf8 wrote the SVG" || fail "plot_title_not_utf8: no SVG"
+[ -s t2.svg ] && ok "plot_title_not_utf8 wrote the SVG" || fail "plot_title_not_utf8: no SVG" err
 expect_quiet "plot_csv_name_not_utf8" "$BIN" plot t.csv --plot t3.pdf -q
 
 # ---- item 10: accepted bad input -----------------------------------------------------------
@@ -118,46 +97,43 @@ limit=300000
 # A sanitizer build (ASan reserves terabytes of shadow address space) cannot start at all under
 # ulimit -v: there the memory bound is not checked, only the exit status, message and time.
 LIM="ulimit -v $limit"
-if ! ( $LIM 2>/dev/null; exec "$BIN" --version ) >/dev/null 2>&1; then
+# limited COMMAND...: COMMAND under the memory limit $LIM
+limited() { ( $LIM 2>/dev/null; exec "$@" ); }
+if ! limited "$BIN" --version >/dev/null 2>&1; then
   echo "note: this build cannot run under ulimit -v $limit (sanitizer?); memory bound not checked"
   LIM=":"
 fi
-start=$(date +%s)
-( $LIM 2>/dev/null; exec "$BIN" check big.json ) > out 2> err
-got=$? secs=$(( $(date +%s) - start ))
-if [ "$got" -ne 1 ] || [ "$(wc -l < err)" -ne 1 ] ||
-   ! grep -Eq '^pneudrive: big\.json: larger than 4 MiB; not a parameter file$' err; then
-  fail "parse_cost_60MB: exit $got"
-elif [ "$secs" -gt 5 ]; then fail "parse_cost_60MB: took $secs s"
-else ok "parse_cost_60MB ($(wc -c < big.json) bytes, ${secs} s, limit: $LIM): $(cat err)"; fi
+# parse_cost NAME ERE FILE: `check FILE` under the limit is refused (exit 1, one line matching
+# ERE) within 5 s
+parse_cost() {
+  start=$(date +%s)
+  refused "$1" 1 "$2" limited "$BIN" check "$3" || return
+  secs=$(( $(date +%s) - start ))
+  if [ "$secs" -gt 5 ]; then fail "$1: took $secs s" err
+  else ok "$1 ($(wc -c < "$3") bytes, ${secs} s, limit: $LIM): $(cat err)"; fi
+}
+parse_cost parse_cost_60MB '^pneudrive: big\.json: larger than 4 MiB; not a parameter file$' big.json
 # 4 MiB less a little, all values: refused by the value count before jansson allocates them
 { printf '{"_c": ['; yes '[],' | head -c 5600000 | tr -d '\n' | head -c 4190000; printf '[]]}\n'; } > many.json
-start=$(date +%s)
-( $LIM 2>/dev/null; exec "$BIN" check many.json ) > out 2> err
-got=$? secs=$(( $(date +%s) - start ))
-if [ "$got" -ne 1 ] || [ "$(wc -l < err)" -ne 1 ] ||
-   ! grep -Eq '^pneudrive: many\.json:1:150003: more than 100000 values' err; then
-  fail "parse_cost_4MiB_values: exit $got"
-elif [ "$secs" -gt 5 ]; then fail "parse_cost_4MiB_values: took $secs s"
-else ok "parse_cost_4MiB_values (${secs} s): $(cat err)"; fi
+parse_cost parse_cost_4MiB_values '^pneudrive: many\.json:1:150003: more than 100000 values' many.json
 # a targets file of many values: the same bound
 { printf '{"targets": ['; yes '[],' | head -c 3000000 | tr -d '\n'; printf '[]]}\n'; } > tmany.json
-( $LIM 2>/dev/null; exec "$BIN" fit paper.json --free valve.supply.d:5mm:7mm --targets tmany.json -o f.json ) > out 2> err
+limited "$BIN" fit paper.json --free valve.supply.d:5mm:7mm --targets tmany.json -o f.json > out 2> err
 if [ "$(wc -l < err)" -eq 1 ] && grep -Eq '^pneudrive: tmany\.json:1:[0-9]+: more than 100000 values; not a targets file$' err; then
   ok "parse_cost_targets: $(cat err)"
-else fail "parse_cost_targets"; fi
+else fail "parse_cost_targets" err; fi
 rm -f big.json many.json tmany.json
 
 # ---- item 8: --keep-partial on a full file system: one line -------------------------------
 if [ "$(id -u)" -eq 0 ] && mkdir full && mount -t tmpfs -o size=16k tmpfs full 2>/dev/null; then
+  # shellcheck disable=SC2034 # read by the at_exit command
   MNT=$T/full
   expect "keep_partial_full_disk" 1 'the step budget sim\.max_steps = 300 is used up.*; the partial trace was not kept: .*No space left on device$' \
     "$BIN" run paper.json -o full/o.csv --keep-partial --set sim.max_steps=300
   left=$(ls -A full)
-  [ -z "$left" ] && ok "keep_partial_full_disk left nothing" || fail "keep_partial_full_disk left: $left"
+  [ -z "$left" ] && ok "keep_partial_full_disk left nothing" || fail "keep_partial_full_disk left: $left" err
 else
   echo "skip keep_partial_full_disk: needs root to mount a small tmpfs"
 fi
 
-[ $fails -eq 0 ] && echo "all hostile-input checks passed"
-[ $fails -eq 0 ]
+finish "all hostile-input checks passed"

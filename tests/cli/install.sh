@@ -3,36 +3,29 @@
 # the man page and pneudrive.pc in place; the installed program runs; pkg-config finds the
 # library through the (relocatable) .pc file and a small program builds and runs against it.
 # usage: sh install.sh PNEUDRIVE SOURCE_DIR   (PNEUDRIVE lies at the top of the build tree)
-set -u
-BIN=$1
-SRC=$2
+. "$2/tests/cli/lib.sh"
 BUILD=$(dirname "$BIN")
-P=$(mktemp -d)
-trap 'rm -rf "$P"' EXIT
-fails=0
-fail() { echo "FAIL $*"; fails=$((fails + 1)); }
-ok() { echo "ok   $*"; }
 
 if ! command -v cmake >/dev/null 2>&1; then echo "cmake not found; skipped"; exit 0; fi
-if cmake --install "$BUILD" --prefix "$P/usr" >"$P/log" 2>&1; then ok "cmake --install"
-else fail "cmake --install"; cat "$P/log"; exit 1; fi
+if cmake --install "$BUILD" --prefix "$T/usr" >"$T/log" 2>&1; then ok "cmake --install"
+else fail "cmake --install" "$T/log"; finish; fi
 
 for f in bin/pneudrive include/pneudrive/pneudrive.h include/pneudrive/report.h \
          include/pneudrive/output.h include/pneudrive/sim.h include/pneudrive/io.h \
          include/pneudrive/trace.h \
          share/man/man1/pneudrive.1; do
-  [ -f "$P/usr/$f" ] && ok "installed $f" || fail "missing $f"
+  [ -f "$T/usr/$f" ] && ok "installed $f" || fail "missing $f"
 done
-lib=$(find "$P/usr" -name 'libpneudrive.*' | head -1)
-pc=$(find "$P/usr" -name pneudrive.pc | head -1)
-[ -n "$lib" ] && ok "installed ${lib#$P/usr/}" || fail "no libpneudrive"
-[ -n "$pc" ] && ok "installed ${pc#$P/usr/}" || { fail "no pneudrive.pc"; exit 1; }
+lib=$(find "$T/usr" -name 'libpneudrive.*' | head -1)
+pc=$(find "$T/usr" -name pneudrive.pc | head -1)
+[ -n "$lib" ] && ok "installed ${lib#$T/usr/}" || fail "no libpneudrive"
+[ -n "$pc" ] && ok "installed ${pc#$T/usr/}" || { fail "no pneudrive.pc"; finish; }
 
-v=$("$P/usr/bin/pneudrive" --version) && ok "installed program: $v" || fail "installed program does not run"
-"$P/usr/bin/pneudrive" fmu "$SRC/examples/paper.json" -o "$P/paper.fmu" -q 2>"$P/err" && [ -s "$P/paper.fmu" ] &&
-  ok "installed program finds the installed FMU binary" || fail "installed fmu: $(cat "$P/err")"
+v=$("$T/usr/bin/pneudrive" --version) && ok "installed program: $v" || fail "installed program does not run"
+"$T/usr/bin/pneudrive" fmu "$SRC/examples/paper.json" -o "$T/paper.fmu" -q 2>"$T/err" && [ -s "$T/paper.fmu" ] &&
+  ok "installed program finds the installed FMU binary" || fail "installed fmu: $(cat "$T/err")"
 if command -v man >/dev/null 2>&1; then
-  MANWIDTH=80 man -l "$P/usr/share/man/man1/pneudrive.1" 2>/dev/null | grep -q 'EXIT STATUS' &&
+  MANWIDTH=80 man -l "$T/usr/share/man/man1/pneudrive.1" 2>/dev/null | grep -q 'EXIT STATUS' &&
     ok "man page renders" || fail "man page does not render"
 fi
 
@@ -45,7 +38,7 @@ if command -v pkg-config >/dev/null 2>&1; then
   [ -f "$inc/pneudrive/pneudrive.h" ] && ok "pkg-config includedir is the install prefix's" ||
     fail "pkg-config includedir $inc"
   if command -v cc >/dev/null 2>&1; then
-    cat > "$P/use.c" <<'EOF'
+    cat > "$T/use.c" <<'EOF'
 #include <pneudrive/pneudrive.h>
 #include <stdio.h>
 int main(void) {
@@ -60,25 +53,24 @@ EOF
     libdir=$(pkg-config --variable=libdir pneudrive)
     # shared (the default -lpneudrive): the public API is all it exports
     # shellcheck disable=SC2046
-    if cc -std=c17 "$P/use.c" -o "$P/use" $(pkg-config --cflags --libs pneudrive) \
-        2>"$P/cc.log" && out=$(LD_LIBRARY_PATH="$libdir" "$P/use") &&
+    if cc -std=c17 "$T/use.c" -o "$T/use" $(pkg-config --cflags --libs pneudrive) \
+        2>"$T/cc.log" && out=$(LD_LIBRARY_PATH="$libdir" "$T/use") &&
         [ "$out" = "${v#pneudrive } braking" ]; then
       ok "a program builds against the installed shared library: $out"
     else
-      fail "building against the installed shared library"; cat "$P/cc.log"
+      fail "building against the installed shared library" "$T/cc.log"
     fi
     # static: libpneudrive.a and its dependencies (pkg-config --static)
     # shellcheck disable=SC2046
-    if cc -std=c17 "$P/use.c" -o "$P/use_static" $(pkg-config --cflags pneudrive) \
+    if cc -std=c17 "$T/use.c" -o "$T/use_static" $(pkg-config --cflags pneudrive) \
         "$libdir/libpneudrive.a" $(pkg-config --static --libs pneudrive | sed 's/-lpneudrive//') \
-        2>"$P/cc.log" && out=$(env -u LD_LIBRARY_PATH "$P/use_static") &&
+        2>"$T/cc.log" && out=$(env -u LD_LIBRARY_PATH "$T/use_static") &&
         [ "$out" = "${v#pneudrive } braking" ]; then
       ok "a program builds against the installed static library: $out"
     else
-      fail "building against the installed static library"; cat "$P/cc.log"
+      fail "building against the installed static library" "$T/cc.log"
     fi
   fi
 fi
 
-[ "$fails" -eq 0 ] || { echo "$fails failure(s)"; exit 1; }
-echo "all passed"
+finish

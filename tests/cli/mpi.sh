@@ -4,17 +4,10 @@
 # the run with a non-zero exit and no file. Skipped (77) when the build has no MPI or mpirun
 # is missing. --oversubscribe: two ranks on any machine; --allow-run-as-root when root.
 # usage: sh mpi.sh PNEUDRIVE SOURCE_DIR
-set -u
-BIN=$1
-SRC=$2
+. "$2/tests/cli/lib.sh"
 CFG=$SRC/examples/paper.json
 command -v mpirun >/dev/null 2>&1 || { echo "skip: no mpirun"; exit 77; }
 if ! ldd "$BIN" 2>/dev/null | grep -q 'libmpi'; then echo "skip: built without MPI (PNEU_MPI)"; exit 77; fi
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
-ok() { echo "ok   $1"; }
-fail() { echo "FAIL $1"; fails=$((fails + 1)); }
 ROOT=
 [ "$(id -u)" -eq 0 ] && ROOT=--allow-run-as-root
 # OpenMPI's own allocations are not ours to check (a sanitizer build's leak report at exit)
@@ -53,5 +46,4 @@ rc=$?
 [ "$rc" -ne 0 ] && [ ! -e "$T/run.csv" ] && grep -q 'does not split across MPI ranks' "$T/err" &&
   ok "run under mpirun refused" || fail "run under mpirun: exit $rc, $(cat "$T/err")"
 
-echo "$fails failure(s)"
-[ "$fails" -eq 0 ]
+finish

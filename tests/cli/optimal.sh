@@ -5,15 +5,8 @@
 # stroke, an accuracy <= 0, a drive too weak for its target) is one line on stderr, exit 1, no
 # output file, and an existing one stays as it was.
 # usage: sh optimal.sh PNEUDRIVE SOURCE_DIR
-set -u
-BIN=$1
-SRC=$2
+. "$2/tests/cli/lib.sh"
 CFG=$SRC/examples/afe.json
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
-ok() { echo "ok   $1"; }
-fail() { echo "FAIL $1"; fails=$((fails + 1)); }
 
 "$BIN" optimal "$CFG" --json -o "$T/opt.json" >"$T/out" 2>"$T/err" ||
   fail "optimal: exit $?: $(cat "$T/err")"
@@ -39,19 +32,18 @@ PY
 # Fig. 1: --plot writes a PNG beside the JSON (both outputs of one transaction); plot --phase
 # draws saved traces; --phase without --plot is a usage error
 "$BIN" optimal "$CFG" -q -o "$T/o1.json" --plot "$T/fig1.png" 2>"$T/err" &&
-  [ "$(head -c 8 "$T/fig1.png" | od -An -c | tr -d ' ')" = "211PNG\r\n032\n" ] &&
+  png_size "$T/fig1.png" > /dev/null &&
   [ -s "$T/o1.json" ] && ok "optimal --plot writes Fig. 1" || fail "optimal --plot: $(cat "$T/err")"
 "$BIN" run "$CFG" -q -o "$T/afe.csv" && "$BIN" run "$SRC/examples/paper.json" -q -o "$T/paper.csv" &&
   "$BIN" plot "$T/paper.csv" --with "$T/afe.csv" --phase --target 363mm --accuracy 0.5mm \
     --plot "$T/phase.svg" -q 2>"$T/err" && grep -q '</svg>' "$T/phase.svg" &&
   ok "plot --phase of saved traces" || fail "plot --phase: $(cat "$T/err")"
-"$BIN" plot "$T/afe.csv" --phase >/dev/null 2>"$T/err"
-[ $? -eq 2 ] && [ "$(wc -l < "$T/err")" -eq 1 ] && ok "plot --phase without --plot: usage error" ||
-  fail "plot --phase without --plot: $(cat "$T/err")"
+refused "plot --phase without --plot" 2 '' "$BIN" plot "$T/afe.csv" --phase &&
+  ok "plot --phase without --plot: usage error"
 rm -f "$T/o2.json"
-"$BIN" optimal "$CFG" -o "$T/o2.json" --plot "$T/fig.gif" >/dev/null 2>"$T/err"
-[ $? -eq 2 ] && [ ! -e "$T/o2.json" ] && ok "optimal --plot FILE.gif: usage error, no JSON" ||
-  fail "optimal --plot gif: $(cat "$T/err")"
+if refused "optimal --plot FILE.gif" 2 '' "$BIN" optimal "$CFG" -o "$T/o2.json" --plot "$T/fig.gif"; then
+  [ ! -e "$T/o2.json" ] && ok "optimal --plot FILE.gif: usage error, no JSON" || fail "optimal --plot gif: o2.json written"
+fi
 
 # bench --optimal: the ratios of one optimal run to one cycle, measured in one process (the
 # values are not checked here: speed is make bench's, docs/performance.md)
@@ -70,10 +62,7 @@ bad() {
   name=$1
   shift
   rm -f "$T/o.json"
-  "$BIN" optimal "$CFG" -o "$T/o.json" "$@" >"$T/out" 2>"$T/err"
-  rc=$?
-  if [ "$rc" -ne 1 ]; then fail "$name: exit $rc, expected 1"; return; fi
-  [ "$(wc -l < "$T/err")" -eq 1 ] || { fail "$name: stderr is not one line: $(cat "$T/err")"; return; }
+  refused "$name" 1 '' "$BIN" optimal "$CFG" -o "$T/o.json" "$@" || return
   [ -e "$T/o.json" ] && { fail "$name: o.json was written"; return; }
   printf 'precious\n' > "$T/o.json"
   "$BIN" optimal "$CFG" -o "$T/o.json" "$@" >/dev/null 2>&1
@@ -84,5 +73,4 @@ bad "target outside the stroke" --target 500mm
 bad "accuracy zero" --accuracy 0mm
 bad "drive too weak" --set carriage.F_ext=700N
 
-[ $fails -eq 0 ] && echo "all optimal cases passed"
-[ $fails -eq 0 ]
+finish "all optimal cases passed"

@@ -5,18 +5,9 @@
 # expected status and ONE line on stderr, and leaves the inputs and the old outputs byte for
 # byte, with no temporary file.
 # usage: sh outputs.sh PNEUDRIVE SOURCE_DIR
-set -u
-BIN=$1
-SRC=$2
-case $BIN in /*) ;; *) BIN=$(pwd)/$BIN ;; esac
-case $SRC in /*) ;; *) SRC=$(pwd)/$SRC ;; esac
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
+. "$2/tests/cli/lib.sh"
 W="$T/w"
 mkdir "$W" "$W/sub"
-fails=0
-fail() { echo "FAIL $*"; fails=$((fails + 1)); }
-ok() { echo "ok   $*"; }
 
 cp "$SRC/examples/paper.json" "$W/c.json"
 cp "$SRC/examples/paper.json" "$W/c2.json"
@@ -38,13 +29,8 @@ unchanged() {
 expect() {
   name=$1 want=$2 regex=$3
   shift 3
-  (cd "$W" && timeout 60 "$@" > "$T/stdout" 2> "$T/stderr")
-  got=$?
-  if [ "$got" -ne "$want" ]; then fail "$name: exit $got, expected $want"; sed 's/^/    /' "$T/stderr"; return 1; fi
-  n=$(wc -l < "$T/stderr")
-  if [ "$n" -ne 1 ]; then fail "$name: $n lines on stderr"; sed 's/^/    /' "$T/stderr"; return 1; fi
-  if ! grep -Eq -- "$regex" "$T/stderr"; then fail "$name: '$(cat "$T/stderr")' !~ $regex"; return 1; fi
-  unchanged "$name" && ok "$name: $(cat "$T/stderr")"
+  refused "$name" "$want" "$regex" in_dir "$W" timeout 60 "$@" || return 1
+  unchanged "$name" && ok "$name: $(cat "$ERR")"
 }
 
 FREE="--free carriage.F_coulomb:0:40 --starts 1 --max-evals 10 -q"
@@ -169,5 +155,4 @@ else
 fi
 rm -f "$W/.out.csv.pneudrive-$$.AbCdEf" "$W/.out.csv.XyZ123" "$W/out.csv"
 
-[ $fails -eq 0 ] && echo "all output and input identity cases passed"
-[ $fails -eq 0 ]
+finish "all output and input identity cases passed"

@@ -11,21 +11,14 @@
 #  - SIGTERM and SIGINT end the plant with exit 0 and its log complete (one row per step, the
 #    header first); bad options are usage errors, a port in use one line and exit 1.
 # usage: sh plant.sh PNEUDRIVE SOURCE_DIR
-set -u
-BIN=$1
-SRC=$2
-case $BIN in /*) ;; *) BIN=$(pwd)/$BIN ;; esac
+. "$2/tests/cli/lib.sh"
 ABCDE=${PNEU_ABCDE:-$(dirname "$BIN")/examples/plc/abcde}
-T=$(mktemp -d)
 pids=
-trap 'for p in $pids; do kill "$p" 2>/dev/null; done; rm -rf "$T"' EXIT
-fails=0
-fail() { echo "FAIL $*"; fails=$((fails + 1)); }
-ok() { echo "ok   $*"; }
+at_exit 'for p in $pids; do kill "$p" 2>/dev/null; done'
 CFG="$SRC/examples/paper.json"
 PCFG=$CFG
 LEVEL=program
-[ -x "$ABCDE" ] || { echo "FAIL the reference PLC $ABCDE is not built"; exit 1; }
+[ -x "$ABCDE" ] || { fail "the reference PLC $ABCDE is not built"; finish; }
 command -v mbpoll > /dev/null 2>&1 || { echo "SKIP mbpoll not installed (scripts/setup.sh)"; exit 77; }
 DEFAULT_INT=
 if env --default-signal=INT true 2>/dev/null; then DEFAULT_INT=--default-signal=INT; fi
@@ -44,7 +37,7 @@ start() {
     [ -n "$port" ] || sleep 0.05
     i=$((i + 1))
   done
-  [ -n "$port" ] || { fail "$name: no listening line"; cat "$T/$name.err"; }
+  [ -n "$port" ] || fail "$name: no listening line" "$T/$name.err"
 }
 
 # stop SIG: send it, wait; sets rc
@@ -108,7 +101,7 @@ $MB -t 0 -r 0 1 1 > /dev/null && $MB -t 0 -r 3 1 1 > /dev/null &&
 $MB -t 0 -r 0 -c 6 > "$T/coils.txt" || fail "mbpoll: read coils"
 [ "$(awk '/^\[[0-9]\]:/ { printf "%s", $2 }' "$T/coils.txt")" = 110110 ] &&
   ok "mbpoll wrote and read back the coils R2.supply, R1.sensor, R2.drain_fast, R2.drain" ||
-  { fail "mbpoll coils"; cat "$T/coils.txt"; }
+  fail "mbpoll coils" "$T/coils.txt"
 $MB -t 4 -r 0 150 > /dev/null || fail "mbpoll: step count"
 $MB -B -t 3:int -r 0 -c 2 > "$T/ir32.txt" || fail "mbpoll: read 32-bit"
 $MB -t 3 -r 17 -c 2 > "$T/p.txt" || fail "mbpoll: read pressures"
@@ -156,7 +149,7 @@ steps=$(sed -n 's/.*stopped after \([0-9]*\) steps.*/\1/p' "$T/rt.err")
 [ $rc -eq 0 ] && [ -n "$steps" ] && [ "$rows" -eq "$steps" ] && [ "$steps" -gt 100 ] &&
   grep -q "step cost mean .* lateness p99 .* overruns" "$T/rt.err" &&
   ok "real time, SIGTERM: exit 0, $rows log rows for $steps steps, the timing summary" ||
-  { fail "real time, SIGTERM: exit $rc, $rows rows, steps '$steps'"; cat "$T/rt.err"; }
+  fail "real time, SIGTERM: exit $rc, $rows rows, steps '$steps'" "$T/rt.err"
 
 # bad options: usage errors; a port in use: one line, exit 1
 "$BIN" plant "$CFG" --step 0 > /dev/null 2> "$T/e1"; r1=$?
@@ -166,15 +159,12 @@ steps=$(sed -n 's/.*stopped after \([0-9]*\) steps.*/\1/p' "$T/rt.err")
   fail "bad options: $r1 $r2 $r3"
 # a bad parameter file: the loader's one located line, exit 1, no log written
 printf '{"carriage": {"mass": "6 m"}}' > "$T/bad.json"
-"$BIN" plant "$T/bad.json" --lockstep --log "$T/bad.csv" > /dev/null 2> "$T/e5"; r5=$?
-[ $r5 -eq 1 ] && [ "$(wc -l < "$T/e5")" -eq 1 ] && grep -q 'bad\.json:1:15: carriage\.mass: ' "$T/e5" &&
-  [ ! -e "$T/bad.csv" ] && ok "a bad CONFIG: exit 1, one line: $(cat "$T/e5"), no log" ||
-  fail "bad CONFIG: exit $r5: $(cat "$T/e5")"
+if refused "bad CONFIG" 1 'bad\.json:1:15: carriage\.mass: ' "$BIN" plant "$T/bad.json" --lockstep --log "$T/bad.csv"; then
+  [ ! -e "$T/bad.csv" ] && ok "a bad CONFIG: exit 1, one line: $(cat "$ERR"), no log" || fail "bad CONFIG: a log was written"
+fi
 start busy --lockstep
-"$BIN" plant "$CFG" --listen "127.0.0.1:$port" > /dev/null 2> "$T/e4"; r4=$?
-[ $r4 -eq 1 ] && [ "$(wc -l < "$T/e4")" -eq 1 ] && grep -q "in use" "$T/e4" &&
-  ok "a port in use: exit 1, one line: $(cat "$T/e4")" || fail "port in use: exit $r4: $(cat "$T/e4")"
+refused "port in use" 1 'in use' "$BIN" plant "$CFG" --listen "127.0.0.1:$port" &&
+  ok "a port in use: exit 1, one line: $(cat "$ERR")"
 stop TERM
 
-[ $fails -eq 0 ] || { echo "$fails failure(s)"; exit 1; }
-echo "all plant checks passed"
+finish "all plant checks passed"

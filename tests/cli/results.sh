@@ -4,26 +4,14 @@
 # line on stderr naming the file, no file created, an existing file untouched, no temporary
 # file left behind.
 # usage: sh results.sh PNEUDRIVE SOURCE_DIR
-set -u
-BIN=$1
-SRC=$2
+. "$2/tests/cli/lib.sh"
 CFG=$SRC/examples/paper.json
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
-
-fail() { echo "FAIL $*"; fails=$((fails + 1)); }
-ok() { echo "ok   $*"; }
-
-# bytes [offset, offset+n) of a file as unsigned decimals
-bytes() { od -An -tu1 -j "$2" -N "$3" "$1" | tr -s ' \n' '  ' | sed 's/^ //; s/ $//'; }
-be32() { set -- $(bytes "$1" "$2" 4); echo $(( ($1 << 24) + ($2 << 16) + ($3 << 8) + $4 )); }
 
 # ---- run with every output ------------------------------------------------------------------
 if "$BIN" run "$CFG" -o "$T/p.csv" --plot "$T/p.png" --report --report-json "$T/r.json" \
     >"$T/out" 2>"$T/err"; then ok "run with -o, --plot, --report, --report-json"
-else fail "run: exit $?"; cat "$T/err"; fi
-[ -s "$T/err" ] && { fail "run: stderr not empty"; cat "$T/err"; }
+else fail "run: exit $?" "$T/err"; fi
+[ -s "$T/err" ] && fail "run: stderr not empty" "$T/err"
 
 # the table: five stages in the article's order, numbers in the units of the header
 prev=0
@@ -37,10 +25,8 @@ grep -q '^  braking .*(not reached)' "$T/out" && fail "report: braking not reach
 ok "report table"
 
 # PNG: signature, IHDR 1600x1200
-if [ "$(bytes "$T/p.png" 0 8)" = "137 80 78 71 13 10 26 10" ] &&
-   [ "$(be32 "$T/p.png" 16)" -eq 1600 ] && [ "$(be32 "$T/p.png" 20)" -eq 1200 ] &&
-   [ "$(wc -c < "$T/p.png")" -gt 50000 ]; then ok "PNG 1600x1200"
-else fail "PNG signature/size: $(bytes "$T/p.png" 0 24)"; fi
+if [ "$(png_size "$T/p.png")" = "1600 1200" ] && [ "$(wc -c < "$T/p.png")" -gt 50000 ]; then ok "PNG 1600x1200"
+else fail "PNG signature/size: $(od -An -tu1 -N24 "$T/p.png" | tr -s ' \n' '  ')"; fi
 
 # report JSON: exactly the documented keys
 if command -v python3 >/dev/null 2>&1; then
@@ -65,7 +51,7 @@ assert abs(d["final"]["x_stop_m"] - d["final"]["x_target_m"] - d["final"]["error
 assert sorted(d["solver"]) == sorted(["steps", "rhs_evals", "events"])
 assert all(isinstance(v, int) and v > 0 for v in d["solver"].values())
 EOF
-  then ok "report JSON keys and stage order"; else fail "report JSON"; cat "$T/r.json"; fi
+  then ok "report JSON keys and stage order"; else fail "report JSON" "$T/r.json"; fi
 else
   grep -q '"stages"' "$T/r.json" && grep -q '"final"' "$T/r.json" && grep -q '"solver"' "$T/r.json" \
     && ok "report JSON (grep only)" || fail "report JSON"
@@ -87,10 +73,10 @@ done
 
 # the plot subcommand reads the CSV back: SVG, PDF and the same report
 if "$BIN" plot "$T/p.csv" --plot "$T/q.svg" -q 2>"$T/err" && grep -q '<svg' "$T/q.svg"; then
-  ok "plot CSV -> SVG"; else fail "plot -> SVG"; cat "$T/err"; fi
+  ok "plot CSV -> SVG"; else fail "plot -> SVG" "$T/err"; fi
 if "$BIN" plot "$T/p.csv" --plot "$T/q.pdf" --report >"$T/out2" 2>"$T/err" &&
    [ "$(head -c 5 "$T/q.pdf")" = "%PDF-" ]; then ok "plot CSV -> PDF"
-else fail "plot -> PDF"; cat "$T/err"; fi
+else fail "plot -> PDF" "$T/err"; fi
 for s in acceleration steady deceleration positioning braking; do
   a=$(grep "^  $s " "$T/out" | awk '{print $2, $3}')
   b=$(grep "^  $s " "$T/out2" | awk '{print $2, $3}')
@@ -99,17 +85,12 @@ done
 ok "plot --report matches run --report"
 
 # ---- bad paths --------------------------------------------------------------------------------
-# bad NAME STATUS PATTERN FILE_THAT_MUST_NOT_EXIST command...
+# bad NAME STATUS ERE FILE_THAT_MUST_NOT_EXIST command...
 bad() {
   name=$1; want=$2; pattern=$3; nofile=$4; shift 4
-  "$@" >"$T/stdout" 2>"$T/stderr"
-  got=$?
-  lines=$(wc -l < "$T/stderr")
-  if [ "$got" -ne "$want" ]; then fail "$name: exit $got, expected $want"; cat "$T/stderr"; return; fi
-  if [ "$lines" -ne 1 ]; then fail "$name: $lines lines on stderr"; cat "$T/stderr"; return; fi
-  if ! grep -q -- "$pattern" "$T/stderr"; then fail "$name: stderr lacks \"$pattern\""; cat "$T/stderr"; return; fi
+  refused "$name" "$want" "$pattern" "$@" || return
   if [ -n "$nofile" ] && [ -e "$nofile" ]; then fail "$name: $nofile was created"; return; fi
-  ok "$name: $(cat "$T/stderr")"
+  ok "$name: $(cat "$ERR")"
 }
 
 bad plot_no_dir 1 "$T/nodir/x.png" "$T/nodir/x.png" "$BIN" run "$CFG" -q --plot "$T/nodir/x.png"
@@ -120,7 +101,7 @@ bad plot_format 2 "x.jpg" "$T/x.jpg" "$BIN" run "$CFG" -q --plot "$T/x.jpg"
 bad plot_size 2 "plot-size" "$T/s.png" "$BIN" run "$CFG" -q --plot "$T/s.png" --plot-size 10x10
 bad mat_no_dir 1 "$T/nodir/x.mat" "$T/nodir/x.mat" "$BIN" run "$CFG" -q -o "$T/nodir/x.mat"
 bad json_no_dir 1 "$T/nodir/r.json" "$T/nodir/r.json" "$BIN" run "$CFG" -q --report-json "$T/nodir/r.json"
-bad format_bad 2 "csv|mat" "" "$BIN" run "$CFG" -q -o "$T/f.x" --format xls
+bad format_bad 2 "csv[|]mat" "" "$BIN" run "$CFG" -q -o "$T/f.x" --format xls
 bad format_no_o 2 "needs -o" "" "$BIN" run "$CFG" -q --format mat
 bad two_outputs 1 "two outputs" "$T/same.png" "$BIN" run "$CFG" -q -o "$T/same.png" --plot "$T/same.png"
 bad plot_missing_csv 1 "$T/none.csv" "$T/m.png" "$BIN" plot "$T/none.csv" --plot "$T/m.png"
@@ -167,9 +148,9 @@ done
 for args in "fit $CFG --free valve.supply.d:5mm:7mm --targets $SRC/examples/paper_targets.json" \
             "tune $CFG --free control.x_slow:0.3:0.34" "bench $CFG --repeat 2"; do
   # shellcheck disable=SC2086
-  "$BIN" $args -o "$T/no/such/dir/x.json" >"$T/out" 2>"$T/err"
-  [ $? -eq 1 ] && grep -q 'cannot write' "$T/err" && [ ! -s "$T/out" ] &&
-    ok "${args%% *}: unwritable -o refused first" || fail "${args%% *} unwritable: $(cat "$T/err")"
+  if refused "${args%% *} unwritable" 1 'cannot write' "$BIN" $args -o "$T/no/such/dir/x.json"; then
+    [ ! -s "$T/out" ] && ok "${args%% *}: unwritable -o refused first" ||
+      fail "${args%% *} unwritable: stdout: $(cat "$T/out")"
+  fi
 done
-[ "$fails" -eq 0 ] || { echo "$fails failure(s)"; exit 1; }
-echo "all passed"
+finish

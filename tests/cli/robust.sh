@@ -6,15 +6,8 @@
 # ±DL equal to the CSV's count), the mass ranked first for the error, a plot; the designs' sizes
 # (grid k^d, corners 2^d); a disturbance without effect gives σ = 0.
 # usage: sh robust.sh PNEUDRIVE SOURCE_DIR
-set -u
-BIN=$1
-SRC=$2
+. "$2/tests/cli/lib.sh"
 CFG=$SRC/examples/paper.json
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
-ok() { echo "ok   $1"; }
-fail() { echo "FAIL $1"; fails=$((fails + 1)); }
 PY=$(command -v /usr/bin/python3 || command -v python3)
 D="--disturb carriage.mass:4kg:9kg --disturb gas.p_supply:5.4bar:6.6bar --disturb carriage.F_ext:0N:60N"
 
@@ -78,5 +71,4 @@ if command -v script >/dev/null 2>&1; then
   [ ! -s "$T/tty" ] && ok "-q: quiet on a terminal" || fail "-q printed: $(head -c 200 "$T/tty")"
 fi
 
-echo "$fails failure(s)"
-[ "$fails" -eq 0 ]
+finish

@@ -5,18 +5,9 @@
 # stderr, removes its temporary files and leaves the old output byte for byte. After SIGKILL
 # the temporary file stays, and the next run in that directory removes it.
 # usage: sh signals.sh PNEUDRIVE SOURCE_DIR
-set -u
-BIN=$1
-SRC=$2
-case $BIN in /*) ;; *) BIN=$(pwd)/$BIN ;; esac
-case $SRC in /*) ;; *) SRC=$(pwd)/$SRC ;; esac
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
+. "$2/tests/cli/lib.sh"
 W="$T/w"
 mkdir "$W"
-fails=0
-fail() { echo "FAIL $*"; fails=$((fails + 1)); }
-ok() { echo "ok   $*"; }
 CFG="$SRC/examples/paper.json"
 # a background job of a non-interactive shell ignores SIGINT; env restores its default action
 DEFAULT_INT=
@@ -101,5 +92,4 @@ else
   fail "SIGKILL: no temporary file seen"
 fi
 
-[ $fails -eq 0 ] && echo "every signal left the old outputs and no temporary file"
-[ $fails -eq 0 ]
+finish "every signal left the old outputs and no temporary file"

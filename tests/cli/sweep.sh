@@ -4,15 +4,8 @@
 # one located line on stderr, the documented exit status and no output file (an existing one
 # stays as it was).
 # usage: sh sweep.sh PNEUDRIVE SOURCE_DIR
-set -u
-BIN=$1
-SRC=$2
+. "$2/tests/cli/lib.sh"
 CFG=$SRC/examples/paper.json
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
-ok() { echo "ok   $1"; }
-fail() { echo "FAIL $1"; fails=$((fails + 1)); }
 
 "$BIN" sweep "$CFG" --vary "control.x_slow:300mm:370mm:3" --vary "valve.supply.d:5mm:8mm:2" \
   --jobs 2 -o "$T/s.csv" >"$T/out" 2>"$T/err" || fail "sweep: exit $?: $(cat "$T/err")"
@@ -56,7 +49,7 @@ awk -v e="$err" 'BEGIN { exit !(e != "" && e <= 0.5 && e >= -0.5) }' &&
 # --plot: the design chart, written after the CSV; 2 axes (4 x 3) as PNG, 1 axis as SVG
 "$BIN" sweep "$CFG" --vary "control.x_slow:280mm:345mm:4" --vary "control.x_brake:346mm:366mm:3" \
   --accuracy 0.5mm -o "$T/p.csv" --plot "$T/p.png" >"$T/out" 2>"$T/err" || fail "--plot: exit $?: $(cat "$T/err")"
-[ -s "$T/p.png" ] && [ "$(head -c 8 "$T/p.png" | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ] &&
+png_size "$T/p.png" > /dev/null &&
   ok "--plot, 2 axes: a PNG ($(wc -c < "$T/p.png") bytes)" || fail "--plot: no PNG"
 grep -q "wrote $T/p.png (plot)" "$T/out" && [ "$(wc -l < "$T/p.csv")" -eq 13 ] && [ ! -s "$T/err" ] &&
   ok "--plot with -o: CSV and plot, nothing on stderr" || fail "--plot: $(cat "$T/out" "$T/err")"
@@ -64,23 +57,17 @@ grep -q "wrote $T/p.png (plot)" "$T/out" && [ "$(wc -l < "$T/p.csv")" -eq 13 ] &
   2>"$T/err" && grep -q '<svg' "$T/p1.svg" && grep -q 'width="900pt" height="600pt"' "$T/p1.svg" &&
   ok "--plot, 1 axis: an SVG of --plot-size" || fail "--plot 1 axis: $(cat "$T/err")"
 # 3 axes cannot be drawn: refused before the sweep runs (exit 2, one line, no CSV, no plot)
-"$BIN" sweep "$CFG" --vary control.x_slow:0.3:0.31:2 --vary control.x_brake:0.35:0.363:2 \
-  --vary valve.supply.d:5mm:8mm:2 -o "$T/three.csv" --plot "$T/three.png" >"$T/out" 2>"$T/err"
-got=$?
-[ $got -eq 2 ] && [ "$(wc -l < "$T/err")" -eq 1 ] && grep -q 'plot draws 1 or 2 --vary axes, not 3' "$T/err" &&
+if refused "3 axes" 2 'plot draws 1 or 2 --vary axes, not 3' "$BIN" sweep "$CFG" --vary control.x_slow:0.3:0.31:2 \
+    --vary control.x_brake:0.35:0.363:2 --vary valve.supply.d:5mm:8mm:2 -o "$T/three.csv" --plot "$T/three.png"; then
   [ ! -e "$T/three.csv" ] && [ ! -e "$T/three.png" ] && [ ! -s "$T/out" ] &&
-  ok "--plot with 3 axes refused: $(cat "$T/err")" || fail "3 axes: exit $got: $(cat "$T/out" "$T/err")"
+    ok "--plot with 3 axes refused: $(cat "$T/err")" || fail "3 axes: an output or stdout: $(cat "$T/out")"
+fi
 
 # bad CASE STATUS REGEX ARGS...: exit status, one stderr line matching, out.csv untouched
 echo precious > "$T/keep.csv"
 bad() {
   name=$1; want=$2; re=$3; shift 3
-  "$BIN" sweep "$@" -o "$T/keep.csv" >/dev/null 2>"$T/err"
-  got=$?
-  if [ "$got" -ne "$want" ]; then fail "$name: exit $got, expected $want"; return; fi
-  if [ "$(wc -l < "$T/err")" -ne 1 ] || ! grep -Eq "$re" "$T/err"; then
-    fail "$name: stderr: $(cat "$T/err")"; return
-  fi
+  refused "$name" "$want" "$re" "$BIN" sweep "$@" -o "$T/keep.csv" || return
   [ "$(cat "$T/keep.csv")" = precious ] || { fail "$name: output clobbered"; return; }
   ok "$name: $(cat "$T/err")"
 }
@@ -104,16 +91,18 @@ bad plot_format 2 'x\.jpg: unknown plot format' "$CFG" --vary control.x_slow:0.3
 bad plot_size 2 'plot-size 10x10: expected WxH' "$CFG" --vary control.x_slow:0.3:0.31:2 \
   --plot "$T/s.png" --plot-size 10x10
 bad plot_size_alone 2 'plot-size needs --plot' "$CFG" --vary control.x_slow:0.3:0.31:2 --plot-size 800x600
-"$BIN" sweep "$CFG" --vary control.x_slow:0.3:0.31:2 -o "$T/no/such/dir/s.csv" >"$T/out" 2>"$T/err"
-[ $? -eq 1 ] && [ "$(wc -l < "$T/err")" -eq 1 ] && grep -q 'cannot write' "$T/err" && [ ! -s "$T/out" ] &&
-  ok "unwritable output refused before the sweep: $(cat "$T/err")" || fail "unwritable: $(cat "$T/err")"
-"$BIN" sweep "$CFG" --vary control.x_slow:0.3:0.31:2 -o "$T/np.csv" --plot "$T/no/dir/p.png" >"$T/out" 2>"$T/err"
-[ $? -eq 1 ] && [ "$(wc -l < "$T/err")" -eq 1 ] && grep -q 'p\.png: cannot write' "$T/err" && [ ! -s "$T/out" ] &&
-  [ ! -e "$T/np.csv" ] && ok "unwritable plot refused before the sweep: $(cat "$T/err")" ||
-  fail "unwritable plot: $(cat "$T/out" "$T/err")"
+if refused unwritable 1 'cannot write' "$BIN" sweep "$CFG" --vary control.x_slow:0.3:0.31:2 -o "$T/no/such/dir/s.csv"; then
+  [ ! -s "$T/out" ] && ok "unwritable output refused before the sweep: $(cat "$T/err")" ||
+    fail "unwritable: stdout: $(cat "$T/out")"
+fi
+if refused "unwritable plot" 1 'p\.png: cannot write' \
+    "$BIN" sweep "$CFG" --vary control.x_slow:0.3:0.31:2 -o "$T/np.csv" --plot "$T/no/dir/p.png"; then
+  [ ! -s "$T/out" ] && [ ! -e "$T/np.csv" ] && ok "unwritable plot refused before the sweep: $(cat "$T/err")" ||
+    fail "unwritable plot: np.csv or stdout: $(cat "$T/out")"
+fi
 cp "$CFG" "$T/same.json"
-"$BIN" sweep "$T/same.json" --vary control.x_slow:0.3:0.31:2 -o "$T/same.json" >/dev/null 2>"$T/err"
-[ $? -eq 1 ] && cmp -s "$CFG" "$T/same.json" && ok "output = input refused" || fail "output = input"
+if refused "output = input" 1 '' "$BIN" sweep "$T/same.json" --vary control.x_slow:0.3:0.31:2 -o "$T/same.json"; then
+  cmp -s "$CFG" "$T/same.json" && ok "output = input refused: $(cat "$T/err")" || fail "output = input: the input was changed"
+fi
 
-[ $fails -eq 0 ] && echo "all sweep cases passed"
-exit $fails
+finish "all sweep cases passed"

@@ -5,20 +5,14 @@
 # (measured 0.07 / 0.57 µs and 2 / 6 ns; with atol left at 1e-6 the differences were 0.35 /
 # 3.4 µs and 1.0 / 1.3 µs). An explicit --atol or --set sim.atol is kept.
 # D is read from the CSV (%.9g: 1 ns at 0.5 s): the first row in stage 4.
-set -u
-PNEU=$1
-SRC=$2
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
-fail() { echo "FAIL $*"; fails=$((fails + 1)); }
-ok() { echo "ok   $*"; }
+# usage: sh tolerance.sh PNEUDRIVE SOURCE_DIR
+. "$2/tests/cli/lib.sh"
 
 # d_time CONFIG ARGS...: prints the time of D
 d_time() {
   cfg=$1
   shift
-  "$PNEU" run "$SRC/examples/$cfg" -q -o "$T/o.csv" "$@" || { echo "run $cfg $* failed" >&2; return 1; }
+  "$BIN" run "$SRC/examples/$cfg" -q -o "$T/o.csv" "$@" || { echo "run $cfg $* failed" >&2; return 1; }
   awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "stage") c = i; next }
            $c == 4 { printf "%.12f\n", $1; exit }' "$T/o.csv"
 }
@@ -42,5 +36,4 @@ for cfg in paper.json paper_circuit.json; do
     fail "$cfg: explicit atol: D = $da s (--atol), $ds s (--set), converged $d10 s"
 done
 
-[ "$fails" -eq 0 ] || { echo "$fails failure(s)"; exit 1; }
-echo "all passed"
+finish
