@@ -174,6 +174,24 @@ typedef pneu_status (*cli_share_fn)(void *user, size_t first, size_t count,
 int cli_run_shared(const char *what, int quiet, size_t n, pneu_sweep_point *pt,
                    cli_share_fn run, void *user, double *seconds);
 
+/* The CSV rows of the studies (cli/csv.c): robust's samples, sweep's points. */
+/** A number, %.10g; empty when not finite (a command never issued, a failed point). */
+void cli_csv_num(FILE *f, double v);
+/** n numbers, each followed by a comma. */
+void cli_csv_nums(FILE *f, const double *v, int n);
+/** A text field, quoted (messages hold commas and quotes). */
+void cli_csv_text(FILE *f, const char *s);
+/** The header of a parameter's column, "KEY[unit],". */
+void cli_csv_param_head(FILE *f, const char *key);
+/** A cycle's columns t_B_s,t_D_s,t_stop_s,x_stop_m,error_m,steps, each followed by a comma. */
+void cli_csv_cycle(FILE *f, const pneu_result *r);
+/** A pneu_file_writer's answer for its stream: PNEU_EIO "cannot write PATH: why" if writing f
+ * failed, else PNEU_OK. */
+pneu_status cli_stream_status(FILE *f, const char *path, pneu_error *err);
+/** Write path atomically (pneu_file_write_atomic) inside the open output transaction; the note
+ * "  wrote PATH (ROWS rows)" unless quiet. Prints the error; returns a CLI code. */
+int cli_write_rows(const char *path, pneu_file_writer writer, void *ctx, size_t rows, int quiet);
+
 /** A pneu_fit_progress_fn printing cli_progress_state's lines. */
 void cli_progress(void *user, int eval, double value, double best, const double *x, int n);
 

@@ -6,7 +6,6 @@
  * once with a fine output grid (dt_out, default 1e-4 s) and compared with a reference run (BDF,
  * rtol = atol = 1e-10) on the common grid k·dt_out, both traces linearly interpolated. */
 #define _POSIX_C_SOURCE 200809L
-#include <errno.h>
 #include <float.h>
 #include <math.h>
 #include <stdio.h>
@@ -314,9 +313,7 @@ typedef struct bench_json {
 static pneu_status write_json_file(FILE *f, void *ctx, pneu_error *err) {
   const bench_json *j = ctx;
   write_json(f, j->rows, j->n, j->o);
-  return ferror(f) ? pneu_error_set(err, PNEU_EIO, "cannot write %s: %s", j->o->a.output,
-                                    strerror(errno ? errno : EIO))
-                   : PNEU_OK;
+  return cli_stream_status(f, j->o->a.output, err);
 }
 
 static void write_json(FILE *f, const bench_row *rows, int n, const bench_opts *o) {

@@ -286,16 +286,41 @@ static void common_head(buf *b, const export_ctx *x) {
   bput(b, "\" stepSize=\"0.001\"/>\n");
 }
 
-static void description3(buf *b, const export_ctx *x) {
+/* The root element's attributes both versions have: fmiVersion, the name, the token (token_attr:
+ * FMI 3.0 instantiationToken, FMI 2.0 guid), the description, the tool, the naming. The caller
+ * closes the tag. */
+static void model_head(buf *b, const export_ctx *x, const char *token_attr) {
   bput(b, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-          "<fmiModelDescription fmiVersion=\"3.0\" modelName=\"");
+          "<fmiModelDescription fmiVersion=\"%s\" modelName=\"", x->fmi == 3 ? "3.0" : "2.0");
   bxml(b, x->id);
-  bput(b, "\" instantiationToken=\"%s\" description=\"pneudrive: pneumatic positioning drive "
-          "(%s level) from ", x->token,
-       x->p->control.level == PNEU_LEVEL_CIRCUIT ? "circuit" : "program");
+  bput(b, "\" %s=\"%s\" description=\"pneudrive: pneumatic positioning drive (%s level) from ",
+       token_attr, x->token, x->p->control.level == PNEU_LEVEL_CIRCUIT ? "circuit" : "program");
   bxml(b, x->config_name);
-  bput(b, "\" generationTool=\"pneudrive %s\" variableNamingConvention=\"flat\">\n",
+  bput(b, "\" generationTool=\"pneudrive %s\" variableNamingConvention=\"flat\"",
        PNEUDRIVE_VERSION_STRING);
+}
+
+/* A variable's first attributes, the same in both versions: name, value reference, causality,
+ * variability and initial (where it has one). */
+static void var_head(buf *b, const pneu_model_var *v) {
+  bput(b, " name=\"");
+  bxml(b, v->name);
+  bput(b, "\" valueReference=\"%u\" causality=\"%s\" variability=\"%s\"", v->vr,
+       causality_name(v->causality), variability_name(v->variability));
+  if (initial_of(v)) bput(b, " initial=\"%s\"", initial_of(v));
+}
+
+/* The unit attribute of a Float64 (FMI 2.0: Real) variable that has a unit. */
+static void unit_attr(buf *b, const pneu_model_var *v) {
+  if (v->type != PNEU_VAR_FLOAT64 || !*v->unit) return;
+  bput(b, " unit=\"");
+  bxml(b, v->unit);
+  bput(b, "\"");
+}
+
+static void description3(buf *b, const export_ctx *x) {
+  model_head(b, x, "instantiationToken");
+  bput(b, ">\n");
   if (x->me)
     bput(b, "  <ModelExchange modelIdentifier=\"%s\" canGetAndSetFMUState=\"false\" "
             "canSerializeFMUState=\"false\" needsCompletedIntegratorStep=\"false\" "
@@ -311,16 +336,9 @@ static void description3(buf *b, const export_ctx *x) {
   static const char *types[] = {"Float64", "Int32", "Boolean"};
   for (int i = 0; i < pneu_model_var_count(x->m); ++i) {
     const pneu_model_var *v = pneu_model_var_at(x->m, i);
-    bput(b, "    <%s name=\"", types[v->type]);
-    bxml(b, v->name);
-    bput(b, "\" valueReference=\"%u\" causality=\"%s\" variability=\"%s\"", v->vr,
-         causality_name(v->causality), variability_name(v->variability));
-    if (initial_of(v)) bput(b, " initial=\"%s\"", initial_of(v));
-    if (v->type == PNEU_VAR_FLOAT64 && *v->unit) {
-      bput(b, " unit=\"");
-      bxml(b, v->unit);
-      bput(b, "\"");
-    }
+    bput(b, "    <%s", types[v->type]);
+    var_head(b, v);
+    unit_attr(b, v);
     if (v->derivative_of >= 0) bput(b, " derivative=\"%u\"", pneu_model_var_at(x->m, v->derivative_of)->vr);
     start_attr(b, v);
     bput(b, " description=\"");
@@ -349,15 +367,8 @@ static void description2(buf *b, const export_ctx *x) {
   const int nv = pneu_model_var_count(x->m);
   for (int i = 0; i < nv && i < 1024; ++i)
     index[i] = in_fmi(x, pneu_model_var_at(x->m, i)) ? ++k : 0;
-  bput(b, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-          "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"");
-  bxml(b, x->id);
-  bput(b, "\" guid=\"%s\" description=\"pneudrive: pneumatic positioning drive (%s level) from ",
-       x->token, x->p->control.level == PNEU_LEVEL_CIRCUIT ? "circuit" : "program");
-  bxml(b, x->config_name);
-  bput(b, "\" generationTool=\"pneudrive %s\" variableNamingConvention=\"flat\" "
-          "numberOfEventIndicators=\"%d\">\n",
-       PNEUDRIVE_VERSION_STRING, x->me ? pneu_model_indicator_count(x->m) : 0);
+  model_head(b, x, "guid");
+  bput(b, " numberOfEventIndicators=\"%d\">\n", x->me ? pneu_model_indicator_count(x->m) : 0);
   if (x->me)
     bput(b, "  <ModelExchange modelIdentifier=\"%s\" canGetAndSetFMUstate=\"false\" "
             "canSerializeFMUstate=\"false\" providesDirectionalDerivative=\"false\" "
@@ -373,19 +384,12 @@ static void description2(buf *b, const export_ctx *x) {
   for (int i = 0; i < nv; ++i) {
     const pneu_model_var *v = pneu_model_var_at(x->m, i);
     if (!index[i]) continue;
-    bput(b, "    <!-- index %d -->\n    <ScalarVariable name=\"", index[i]);
-    bxml(b, v->name);
-    bput(b, "\" valueReference=\"%u\" causality=\"%s\" variability=\"%s\"", v->vr,
-         causality_name(v->causality), variability_name(v->variability));
-    if (initial_of(v)) bput(b, " initial=\"%s\"", initial_of(v));
+    bput(b, "    <!-- index %d -->\n    <ScalarVariable", index[i]);
+    var_head(b, v);
     bput(b, " description=\"");
     bxml(b, v->desc);
     bput(b, "\">\n      <%s", types[v->type]);
-    if (v->type == PNEU_VAR_FLOAT64 && *v->unit) {
-      bput(b, " unit=\"");
-      bxml(b, v->unit);
-      bput(b, "\"");
-    }
+    unit_attr(b, v);
     if (v->derivative_of >= 0) bput(b, " derivative=\"%d\"", index[v->derivative_of]);
     start_attr(b, v);
     bput(b, "/>\n    </ScalarVariable>\n");

@@ -1,6 +1,5 @@
 /* pneudrive robust: the cycle over a set of disturbed drives, its statistics and sensitivity. */
 #define _POSIX_C_SOURCE 200809L /* POSIX interfaces */
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -90,19 +89,6 @@ static int robust_opt(cli_args *c, int argc, char **argv, int *i, int *missing) 
 
 /* ---- output ------------------------------------------------------------------------------ */
 
-static void csv_num(FILE *f, double v) {
-  if (isfinite(v)) fprintf(f, "%.10g", v);
-}
-
-static void csv_text(FILE *f, const char *s) {
-  fputc('"', f);
-  for (; *s; ++s) {
-    if (*s == '"') fputc('"', f);
-    fputc(*s, f);
-  }
-  fputc('"', f);
-}
-
 typedef struct robust_csv {
   const robust_opts *o;
   const pneu_sweep_point *pt;
@@ -113,36 +99,23 @@ typedef struct robust_csv {
 static pneu_status write_csv(FILE *f, void *ctx, pneu_error *err) {
   const robust_csv *w = ctx;
   fputs("sample,", f);
-  for (int j = 0; j < w->o->nd; ++j)
-    fprintf(f, "%s[%s],", w->o->dist[j].range.key, pneu_param_find(w->o->dist[j].range.key)->unit);
+  for (int j = 0; j < w->o->nd; ++j) cli_csv_param_head(f, w->o->dist[j].range.key);
   fputs("status,stopped,within,t_B_s,t_D_s,t_stop_s,x_stop_m,error_m,steps,message\n", f);
   for (size_t i = 0; i < w->n; ++i) {
     const pneu_sweep_point *p = &w->pt[i];
     fprintf(f, "%zu,", i);
-    for (int j = 0; j < w->o->nd; ++j) {
-      csv_num(f, p->value[j]);
-      fputc(',', f);
-    }
+    cli_csv_nums(f, p->value, w->o->nd);
     if (p->status) {
       fprintf(f, "%s,,0,,,,,,,", pneu_strerror(p->status));
-      csv_text(f, p->message);
+      cli_csv_text(f, p->message);
     } else {
       const pneu_result *r = &p->res;
       fprintf(f, "ok,%d,%d,", r->stopped, r->stopped && fabs(r->error) <= w->o->accuracy);
-      const double v[] = {r->t_cmd[PNEU_PHASE_SLOW - 1], r->t_cmd[PNEU_PHASE_BRAKE - 1],
-                          r->t_stop, r->x_stop, r->error};
-      for (size_t k = 0; k < sizeof v / sizeof v[0]; ++k) {
-        csv_num(f, v[k]);
-        fputc(',', f);
-      }
-      fprintf(f, "%ld,", r->stats.steps);
+      cli_csv_cycle(f, r);
     }
     fputc('\n', f);
   }
-  if (ferror(f))
-    return pneu_error_set(err, PNEU_EIO, "cannot write %s: %s", w->path,
-                          strerror(errno ? errno : EIO));
-  return PNEU_OK;
+  return cli_stream_status(f, w->path, err);
 }
 
 /* A JSON number (null when not finite). */
@@ -379,12 +352,7 @@ int cli_robust(int argc, char **argv) {
   cli_out_begin(); /* the CSV and the plot are committed together, after both are written */
   if (a.output) {
     robust_csv w = {&o, pt, n, a.output};
-    if (pneu_file_write_atomic(a.output, write_csv, &w, &err)) {
-      cli_error("%s", err.message);
-      rc = CLI_FAIL;
-    } else if (!a.quiet && !o.json) {
-      cli_out_note("  wrote %s (%zu rows)", a.output, n);
-    }
+    rc = cli_write_rows(a.output, write_csv, &w, n, a.quiet || o.json);
   }
   if (a.plot && rc == CLI_OK) {
     pneu_plot_options po;

@@ -1,6 +1,5 @@
 /* pneudrive sweep: one cycle at every point of a parameter grid, in parallel, as CSV. */
 #define _POSIX_C_SOURCE 200809L /* POSIX interfaces */
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -116,59 +115,27 @@ typedef struct sweep_csv {
   const char *path; /* for messages */
 } sweep_csv;
 
-/* A CSV number: %.10g, empty for NaN (a command never issued, a failed point). */
-static void csv_num(FILE *f, double v) {
-  if (isfinite(v)) fprintf(f, "%.10g", v);
-}
-
-/* A CSV text field, quoted (messages hold commas and quotes). */
-static void csv_text(FILE *f, const char *s) {
-  fputc('"', f);
-  for (; *s; ++s) {
-    if (*s == '"') fputc('"', f);
-    fputc(*s, f);
-  }
-  fputc('"', f);
-}
-
 static pneu_status write_csv(FILE *f, void *ctx, pneu_error *err) {
   const sweep_csv *w = ctx;
-  for (int j = 0; j < w->o->naxes; ++j)
-    fprintf(f, "%s[%s],", w->o->axes[j].range.key, pneu_param_find(w->o->axes[j].range.key)->unit);
+  for (int j = 0; j < w->o->naxes; ++j) cli_csv_param_head(f, w->o->axes[j].range.key);
   fputs("status,stopped,t_B_s,t_D_s,t_stop_s,x_stop_m,error_m,steps,", f);
   for (int k = 0; k < w->o->nfeatures; ++k) fprintf(f, "%s,", w->o->features[k]);
   fputs("message\n", f);
   for (size_t i = 0; i < w->n; ++i) {
     const pneu_sweep_point *p = &w->pt[i];
-    for (int j = 0; j < w->o->naxes; ++j) {
-      csv_num(f, p->value[j]);
-      fputc(',', f);
-    }
+    cli_csv_nums(f, p->value, w->o->naxes);
     if (p->status) {
       fprintf(f, "%s,,,,,,,,", pneu_strerror(p->status));
       for (int k = 0; k < w->o->nfeatures; ++k) fputc(',', f);
-      csv_text(f, p->message);
+      cli_csv_text(f, p->message);
     } else {
-      const pneu_result *r = &p->res;
-      fprintf(f, "ok,%d,", r->stopped);
-      const double v[] = {r->t_cmd[PNEU_PHASE_SLOW - 1], r->t_cmd[PNEU_PHASE_BRAKE - 1],
-                          r->t_stop, r->x_stop, r->error};
-      for (size_t k = 0; k < sizeof v / sizeof v[0]; ++k) {
-        csv_num(f, v[k]);
-        fputc(',', f);
-      }
-      fprintf(f, "%ld,", r->stats.steps);
-      for (int k = 0; k < w->o->nfeatures; ++k) {
-        csv_num(f, p->feature[k]);
-        fputc(',', f);
-      }
+      fprintf(f, "ok,%d,", p->res.stopped);
+      cli_csv_cycle(f, &p->res);
+      cli_csv_nums(f, p->feature, w->o->nfeatures);
     }
     fputc('\n', f);
   }
-  if (ferror(f))
-    return pneu_error_set(err, PNEU_EIO, "cannot write %s: %s", w->path,
-                          strerror(errno ? errno : EIO));
-  return PNEU_OK;
+  return cli_stream_status(f, w->path, err);
 }
 
 /* The summary: counts, speed, and the shortest cycle that came to rest within the accuracy. */
@@ -262,12 +229,7 @@ int cli_sweep(int argc, char **argv) {
   cli_out_begin(); /* the CSV and the plot are committed together, after both are written */
   if (a.output) {
     sweep_csv w = {&o, pt, n, a.output};
-    if (pneu_file_write_atomic(a.output, write_csv, &w, &err)) {
-      cli_error("%s", err.message);
-      rc = CLI_FAIL;
-    } else if (!a.quiet) {
-      cli_out_note("  wrote %s (%zu rows)", a.output, n);
-    }
+    rc = cli_write_rows(a.output, write_csv, &w, n, a.quiet);
   }
   if (a.plot && rc == CLI_OK) {
     pneu_plot_options po;
