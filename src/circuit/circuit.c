@@ -251,109 +251,97 @@ static pneu_opening opening_const(double u) {
   return (pneu_opening){.u = u, .j = {-1, -1}, .d = {0.0, 0.0}};
 }
 
-/* One factor s (or 1 - s) of an opening and its gradient, into *o. */
-static inline void factor_eval(const pneu_circuit *c, const double *y, const pneu_factor *f,
-                               pneu_opening *o) {
-  o->j[1] = -1;
-  o->d[1] = 0.0;
+/* One factor s (or 1 - s) of an opening: its value, and its gradient into o->j, o->d only if
+ * grad (a constant at every call, so each caller gets its own copy without the gradient's
+ * work when it needs none: the right-hand side). */
+static inline double factor_eval(const pneu_circuit *c, const double *y, const pneu_factor *f,
+                                 const int grad, pneu_opening *o) {
+  double u;
+  if (grad) {
+    o->j[1] = -1;
+    o->d[1] = 0.0;
+  }
   switch (f->kind) {
     case PNEU_SIG_PLC:
-      o->u = *(const int *)(const void *)((const char *)&c->m.plc + f->plc_off);
-      o->j[0] = -1;
-      o->d[0] = 0.0;
+      u = *(const int *)(const void *)((const char *)&c->m.plc + f->plc_off);
+      if (grad) {
+        o->j[0] = -1;
+        o->d[0] = 0.0;
+      }
       break;
     case PNEU_SIG_PROP: { /* a port of the proportional Р2: a(±u), propvalve.c */
       double da;
       const double s = f->invert ? -y[f->arg] : y[f->arg];
-      o->u = pneu_prop_opening(s, f->scale, &da);
-      o->j[0] = f->arg;
-      o->d[0] = f->invert ? -da : da;
-      return; /* invert chose the side, not 1 - u */
+      u = pneu_prop_opening(s, f->scale, &da);
+      if (grad) {
+        o->j[0] = f->arg;
+        o->d[0] = f->invert ? -da : da;
+      }
+      return u; /* invert chose the side, not 1 - u */
     }
     case PNEU_SIG_SPOOL: /* u = x_s/stroke */
-      o->u = y[f->arg] / f->scale;
-      o->j[0] = f->arg;
-      o->d[0] = 1.0 / f->scale;
+      u = y[f->arg] / f->scale;
+      if (grad) {
+        o->j[0] = f->arg;
+        o->d[0] = 1.0 / f->scale;
+      }
       break;
     case PNEU_SIG_TABLE: { /* area table t(x) over the nominal area A */
       const pneu_table *t = (const pneu_table *)(const void *)((const char *)&c->p + f->table_off);
       double slope;
       const double area = pneu_table_eval_d(t, y[f->ix], &slope);
-      o->u = area / f->scale;
-      o->j[0] = f->ix;
-      o->d[0] = slope / f->scale;
-      break;
-    }
-    case PNEU_SIG_ONE:
-    default:
-      o->u = 1.0;
-      o->j[0] = -1;
-      o->d[0] = 0.0;
-      break;
-  }
-  if (f->invert) { /* 1 - u */
-    o->u = 1.0 - o->u;
-    o->d[0] = -o->d[0];
-  }
-}
-
-/* The opening of a source into *o: 0, one factor, or the product of two (one state each). */
-static inline void opening_eval(const pneu_circuit *c, const double *y,
-                                const pneu_opening_src *src, pneu_opening *o) {
-  if (src->nf == 0) {
-    *o = opening_const(0.0);
-    return;
-  }
-  factor_eval(c, y, &src->f[0], o);
-  if (src->nf == 1) return;
-  pneu_opening b;
-  factor_eval(c, y, &src->f[1], &b); /* product rule */
-  const double ua = o->u;
-  o->u = ua * b.u;
-  o->j[1] = b.j[0];
-  o->d[1] = ua * b.d[0];
-  o->d[0] = b.u * o->d[0];
-}
-
-/* The value alone of one factor (s or 1 - s) and of an opening, as factor_eval and
- * opening_eval compute it: the right-hand side needs no gradients. */
-static inline double factor_u(const pneu_circuit *c, const double *y, const pneu_factor *f) {
-  double u;
-  switch (f->kind) {
-    case PNEU_SIG_PLC:
-      u = *(const int *)(const void *)((const char *)&c->m.plc + f->plc_off);
-      break;
-    case PNEU_SIG_PROP: {
-      double da;
-      return pneu_prop_opening(f->invert ? -y[f->arg] : y[f->arg], f->scale, &da);
-    }
-    case PNEU_SIG_SPOOL:
-      u = y[f->arg] / f->scale;
-      break;
-    case PNEU_SIG_TABLE: {
-      const pneu_table *t = (const pneu_table *)(const void *)((const char *)&c->p + f->table_off);
-      double slope;
-      u = pneu_table_eval_d(t, y[f->ix], &slope) / f->scale;
+      u = area / f->scale;
+      if (grad) {
+        o->j[0] = f->ix;
+        o->d[0] = slope / f->scale;
+      }
       break;
     }
     case PNEU_SIG_ONE:
     default:
       u = 1.0;
+      if (grad) {
+        o->j[0] = -1;
+        o->d[0] = 0.0;
+      }
       break;
   }
-  return f->invert ? 1.0 - u : u;
+  if (f->invert) { /* 1 - u */
+    u = 1.0 - u;
+    if (grad) o->d[0] = -o->d[0];
+  }
+  return u;
 }
 
-static inline double opening_u(const pneu_circuit *c, const double *y,
-                               const pneu_opening_src *src) {
-  if (src->nf == 0) return 0.0;
-  const double u = factor_u(c, y, &src->f[0]);
-  return src->nf == 1 ? u : u * factor_u(c, y, &src->f[1]);
+/* The opening of a source into *o: 0, one factor, or the product of two (one state each); its
+ * gradient (o->j, o->d) only if grad, else o->u alone. */
+static inline void opening_eval(const pneu_circuit *c, const double *y,
+                                const pneu_opening_src *src, const int grad, pneu_opening *o) {
+  if (src->nf == 0) {
+    if (grad)
+      *o = opening_const(0.0);
+    else
+      o->u = 0.0;
+    return;
+  }
+  const double ua = factor_eval(c, y, &src->f[0], grad, o);
+  if (src->nf == 1) {
+    o->u = ua;
+    return;
+  }
+  pneu_opening b;
+  const double ub = factor_eval(c, y, &src->f[1], grad, &b); /* product rule */
+  o->u = ua * ub;
+  if (grad) {
+    o->j[1] = b.j[0];
+    o->d[1] = ua * b.d[0];
+    o->d[0] = ub * o->d[0];
+  }
 }
 
 pneu_opening pneu_circuit_opening(const pneu_circuit *c, const double *y, int k) {
   pneu_opening o;
-  opening_eval(c, y, &c->net.edge[k].open, &o);
+  opening_eval(c, y, &c->net.edge[k].open, 1, &o);
   return o;
 }
 
@@ -412,7 +400,7 @@ static void eval_mech(const pneu_circuit *c, const double *y, pneu_eval *e) {
 
 /* Temperatures, volumes and mass flows (eqs. 9-16) over the network's one edge table; the
  * openings' gradients (for the Jacobian) only if grad. */
-static inline void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e, int grad) {
+static inline void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e, const int grad) {
   const pneu_gas *gas = &c->p.gas;
   const pneu_net *n = &c->net;
   const double pa = gas->p_atm, Ta = gas->T_supply;
@@ -447,10 +435,10 @@ static inline void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e
   for (int k = 0; k < n->nedges; ++k) {
     const pneu_edge *ed = &n->edge[k];
     const int a = ed->a, b = ed->b;
-    if (grad)
-      opening_eval(c, y, &ed->open, &e->o[k]);
+    if (grad) /* a constant at each call: a copy of each, the gradient's work only in one */
+      opening_eval(c, y, &ed->open, 1, &e->o[k]);
     else
-      e->o[k].u = opening_u(c, y, &ed->open);
+      opening_eval(c, y, &ed->open, 0, &e->o[k]);
     /* the plain restriction called directly (the common case; shut: no flow), other types
      * through their operations */
     double G;
