@@ -22,6 +22,20 @@
  * PNG of the asked size with at least 5 times a blank page's image data, an SVG; no
  * trajectories, more than PNEU_PLOT_MAX_TRAJECTORIES or a one-row trace give an error and no
  * file.
+ *
+ * Fig. 6 of a netlist with long pneumatic lines: every column of a panel's kind is drawn, a
+ * line's cells too, however many (the plot used to draw the first 12 curves of a panel and drop
+ * the rest without a word). The drive is examples/long_stroke.json with its drain line in 24
+ * segments (the feed line has 4): the pressure panel holds P1-P5 and 4 + 24 cells, 33 curves.
+ * The layout the writer reports (pneu_plot_write_layout, src/io/plot.h) counts the curves as
+ * they are drawn. Asserted, exactly (they are counts and names): every pressure column of the
+ * trace is a curve of the pressure panel and is drawn; each line's cells are one family (two
+ * families, the feed's and the drain's); the legend has one row per chamber and two per line,
+ * its near end (cell 1) and its far end (cell N); the same from the CSV read back (there '.' is
+ * '_' in the cells' names). A trace with 20 extra chambers (no line) draws all 25 pressure
+ * curves and its legend says in its last (ninth) row that 17 of them are not listed. The paper
+ * cycle's figure has no family and a legend row per curve, as before (its PNG's bytes are
+ * unchanged: `make run`'s out/paper.png).
  */
 #define _POSIX_C_SOURCE 200809L
 #include "pneudrive/pneudrive.h"
@@ -33,6 +47,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "io/plot.h"
 #include "pneudrive/pneudrive.h"
 
 static pneu_trace paper_trace;
@@ -560,6 +575,165 @@ static void test_phase(void **state) {
   pneu_trace_free(&back);
 }
 
+/* ---- Fig. 6 with long lines: every curve drawn (src/io/plot.h's layout) ------------------ */
+
+/* Plot tr to dir/name (a PNG) and return the layout drawn. */
+static pneu_plot_layout plot_layout(const pneu_trace *tr, const char *name) {
+  char path[600];
+  path_in_dir(path, sizeof path, name);
+  pneu_plot_layout lay;
+  pneu_error err;
+  if (pneu_plot_write_layout(tr, NULL, path, NULL, &lay, &err)) {
+    print_error("%s\n", err.message);
+    fail();
+  }
+  assert_int_equal(png_check(path).width, 1600); /* a well-formed PNG of the default size */
+  return lay;
+}
+
+static const pneu_plot_panel_layout *panel_of(const pneu_plot_layout *lay, int kind) {
+  for (int i = 0; i < lay->npanels; ++i)
+    if (lay->panel[i].kind == kind) return &lay->panel[i];
+  fail_msg("no panel of kind %d", kind);
+  return NULL;
+}
+
+static int has_row(const pneu_plot_panel_layout *p, const char *text) {
+  for (int r = 0; r < p->nlegend; ++r)
+    if (strcmp(p->legend[r], text) == 0) return 1;
+  return 0;
+}
+
+/* Every pressure column of tr is a curve of the pressure panel, drawn; the line `stem`'s n
+ * cells (columns p<stem><sep>k) share one family. */
+static void assert_all_drawn(const pneu_trace *tr, const pneu_plot_panel_layout *p) {
+  int want = 0;
+  for (int c = 0; c < pneu_trace_ncols(tr); ++c) {
+    if (pneu_trace_column(tr, c)->panel != PNEU_PANEL_PRESSURE) continue;
+    ++want;
+    int found = 0;
+    for (int k = 0; k < p->ncurves; ++k) found |= p->col[k] == c;
+    if (!found) fail_msg("column %s is not drawn", pneu_trace_column(tr, c)->name);
+  }
+  assert_int_equal(p->ncurves, want);
+  assert_int_equal(p->drawn, want);
+}
+
+static int family_of(const pneu_trace *tr, const pneu_plot_panel_layout *p, const char *name) {
+  const int c = pneu_trace_column_find(tr, name);
+  assert_true(c >= 0);
+  for (int k = 0; k < p->ncurves; ++k)
+    if (p->col[k] == c) return p->family[k];
+  fail_msg("%s is not a curve", name);
+  return -2;
+}
+
+static void assert_lines(const pneu_trace *tr, const pneu_plot_panel_layout *p, char sep) {
+  assert_all_drawn(tr, p);
+  assert_int_equal(p->ncurves, 5 + 4 + 24); /* P1-P5, the feed's 4 cells, the drain's 24 */
+  assert_int_equal(p->nfamilies, 2);
+  char name[64];
+  const int feed = family_of(tr, p, "pfeed_1_Pa"), drain = family_of(tr, p, "pdrain_1_Pa");
+  assert_true(feed >= 0 && drain >= 0 && feed != drain);
+  for (int k = 1; k <= 24; ++k) {
+    snprintf(name, sizeof name, "pdrain_%d_Pa", k);
+    assert_int_equal(family_of(tr, p, name), drain);
+  }
+  for (int k = 1; k <= 4; ++k) {
+    snprintf(name, sizeof name, "pfeed_%d_Pa", k);
+    assert_int_equal(family_of(tr, p, name), feed);
+  }
+  assert_int_equal(family_of(tr, p, "p1_Pa"), -1);
+  assert_int_equal(p->nlegend, 5 + 2 + 2);
+  char row[64];
+  snprintf(row, sizeof row, "feed%c1 near end", sep);
+  assert_true(has_row(p, row));
+  snprintf(row, sizeof row, "feed%c4 far end", sep);
+  assert_true(has_row(p, row));
+  snprintf(row, sizeof row, "drain%c1 near end", sep);
+  assert_true(has_row(p, row));
+  snprintf(row, sizeof row, "drain%c24 far end", sep);
+  assert_true(has_row(p, row));
+}
+
+/* A line of 24 cells and one of 4 (examples/long_stroke.json, 1 s of its cycle: the run to rest
+ * is not needed to draw them), live and from the CSV read back. */
+static void test_line_cells(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "long_stroke.json");
+  pneu_error err;
+  assert_int_equal(pneu_params_set(&p, "line.drain.segments=24", &err), PNEU_OK);
+  assert_int_equal(pneu_params_set(&p, "sim.t_end=1 s", &err), PNEU_OK);
+  assert_int_equal(pneu_params_validate(&p, &err), PNEU_OK);
+  pneu_trace tr, back;
+  pneu_result r;
+  run_cycle(&p, &tr, &r);
+  pneu_plot_layout lay = plot_layout(&tr, "lines.png");
+  assert_int_equal(lay.npanels, 4);
+  assert_lines(&tr, panel_of(&lay, PNEU_PANEL_PRESSURE), '.');
+
+  char csv[600];
+  path_in_dir(csv, sizeof csv, "lines.csv");
+  pneu_trace_init(&back);
+  assert_int_equal(pneu_trace_write_csv(&tr, csv, &err), PNEU_OK);
+  assert_int_equal(pneu_trace_read_csv(&back, csv, &err), PNEU_OK);
+  lay = plot_layout(&back, "lines_csv.png");
+  assert_lines(&back, panel_of(&lay, PNEU_PANEL_PRESSURE), '_');
+  pneu_trace_free(&back);
+  pneu_trace_free(&tr);
+}
+
+/* The paper trace with 20 more chambers (pX1..pX20, each P1 scaled): not a line, 25 curves. */
+static void test_many_chambers_noted(void **state) {
+  (void)state;
+  const int extra = 20, n = pneu_trace_ncols(&paper_trace) + extra;
+  pneu_column_info *cols = calloc((size_t)n, sizeof *cols);
+  assert_non_null(cols);
+  const int n0 = pneu_trace_ncols(&paper_trace);
+  for (int c = 0; c < n0; ++c) cols[c] = *pneu_trace_column(&paper_trace, c);
+  for (int k = 0; k < extra; ++k) {
+    char name[32];
+    snprintf(name, sizeof name, "pX%d_Pa", k + 1);
+    assert_true(pneu_column_derive(name, &cols[n0 + k]));
+  }
+  pneu_trace tr;
+  pneu_trace_init(&tr);
+  assert_int_equal(pneu_trace_set_columns(&tr, cols, n), PNEU_OK);
+  double *row = calloc((size_t)n, sizeof *row);
+  assert_non_null(row);
+  for (size_t i = 0; i < paper_trace.rows; ++i) {
+    memcpy(row, pneu_trace_row(&paper_trace, i), (size_t)n0 * sizeof *row);
+    for (int k = 0; k < extra; ++k) row[n0 + k] = (1.0 + 0.01 * k) * row[PNEU_COL_P1];
+    assert_int_equal(pneu_trace_push(&tr, row), PNEU_OK);
+  }
+  const pneu_plot_layout lay = plot_layout(&tr, "chambers.png");
+  const pneu_plot_panel_layout *p = panel_of(&lay, PNEU_PANEL_PRESSURE);
+  assert_all_drawn(&tr, p);
+  assert_int_equal(p->ncurves, 5 + extra);
+  assert_int_equal(p->nfamilies, 0);
+  assert_int_equal(p->nlegend, PNEU_PLOT_LEGEND_ROWS);
+  /* 8 rows list 8 curves; the last one says the other 17 are drawn but not listed */
+  assert_string_equal(p->legend[PNEU_PLOT_LEGEND_ROWS - 1], "+ 17 not listed");
+  free(row);
+  free(cols);
+  pneu_trace_free(&tr);
+}
+
+/* The reference figure: its four panels, a legend row per curve, no family. */
+static void test_paper_layout(void **state) {
+  (void)state;
+  const pneu_plot_layout lay = plot_layout(&paper_trace, "paper.png");
+  assert_int_equal(lay.npanels, 4);
+  for (int i = 0; i < lay.npanels; ++i) {
+    assert_int_equal(lay.panel[i].nfamilies, 0);
+    assert_int_equal(lay.panel[i].nlegend, lay.panel[i].drawn);
+  }
+  const pneu_plot_panel_layout *p = panel_of(&lay, PNEU_PANEL_PRESSURE);
+  assert_all_drawn(&paper_trace, p);
+  assert_int_equal(p->ncurves, 5);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_png_not_blank), cmocka_unit_test(test_png_size_option),
@@ -567,6 +741,8 @@ int main(void) {
       cmocka_unit_test(test_failures),      cmocka_unit_test(test_format_of),
       cmocka_unit_test(test_sweep_1d),      cmocka_unit_test(test_sweep_2d),
       cmocka_unit_test(test_sweep_failures), cmocka_unit_test(test_phase),
+      cmocka_unit_test(test_line_cells),    cmocka_unit_test(test_many_chambers_noted),
+      cmocka_unit_test(test_paper_layout),
   };
   return cmocka_run_group_tests(tests, setup, teardown);
 }

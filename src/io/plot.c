@@ -9,6 +9,12 @@
  * beyond the reference ones adds its pressure to (b)); panels with two
  * quantities use a left and a right axis. The stages of the five-stage report are dashed
  * vertical lines named on every panel; each panel has a legend to its right.
+ * Every column of a panel's kind is drawn. A pneumatic line's cells (columns "pL_1_Pa" ..
+ * "pL_N_Pa", docs/lines.md) are one family of thin curves under the chambers' curves, in a
+ * sequential colour map of the family's own (cell 1, the near end, dark; cell N, the far end,
+ * light), with two legend rows, "L.1 near end" and "L.N far end", in the end cells' colours. A
+ * legend lists at most PNEU_PLOT_LEGEND_ROWS rows (src/io/plot.h); past that its last row says
+ * how many curves it does not list ("+ 17 not listed"): all are drawn.
  *
  * Sweep chart: over one axis, the cycle time at rest (left axis) and the positioning error
  * (right axis, with the accuracy band) against the axis value; over two axes, a map of the
@@ -50,6 +56,7 @@
 #include <unistd.h>
 
 #include "io/outfile.h"
+#include "io/plot.h"
 #include "pneudrive/io.h"
 #include "pneudrive/output.h"
 
@@ -196,16 +203,31 @@ typedef struct curve {
   int color;         /* cmap0 index */
   int style;         /* line style 1 solid, 2.. dashed */
   int right;         /* 1: right axis */
+  int family;        /* the line (family of cells) the curve is a cell of; -1: none */
 } curve;
 
-/* Most curves a panel draws (its legend's entries). */
-#define MAX_CURVES 12
+/* Most curves a panel draws: every column of the trace, so none is ever left out. */
+#define MAX_CURVES PNEU_COL_MAX
+
+/* One row of a panel's legend: a curve, a line's near or far end, or a note (no line). */
+typedef struct legend_row {
+  char text[PNEU_PLOT_LEGEND_TEXT];
+  int opt;      /* PL_LEGEND_LINE, or PL_LEGEND_NONE for a note */
+  int color;    /* cmap0 index */
+  int style;
+  double width; /* times the data line width */
+  int curves;   /* the curves the row stands for (a family's first row: all its cells) */
+} legend_row;
 
 typedef struct panel {
   char tag[8];                    /* "(a)" */
   const char *left, *right;       /* left and right axis labels (right may be NULL) */
+  int kind;                       /* pneu_panel */
   curve c[MAX_CURVES];
-  int n;
+  int shown[MAX_CURVES];          /* 1: the curve has data */
+  int n, nfamilies;
+  legend_row row[PNEU_PLOT_LEGEND_ROWS];
+  int nrows;
 } panel;
 
 /* Fig. 6's panels in their order, with their axes; which curves each draws follows from the
@@ -222,6 +244,9 @@ static const struct {
 #define NKINDS ((int)(sizeof panel_kinds / sizeof panel_kinds[0]))
 #define NCURVE_COLORS (C_FAILED - C_CURVE) /* the curve colours of the palette */
 
+/* A line's cells are drawn thinner than the chambers, under them. */
+#define CELL_WIDTH 0.5
+
 typedef struct figure {
   const pneu_trace *tr;
   const pneu_report *rep;
@@ -232,18 +257,137 @@ typedef struct figure {
   double line_width; /* data line width */
   panel panels[NKINDS]; /* the panels that have curves, in order */
   int npanels;
+  unsigned char cell_rgb[PNEU_COL_MAX][3]; /* colours of the lines' cells: cmap0 NCOLORS + i */
+  int ncells;
+  int *drawn; /* if not NULL: the curves each panel drew, counted as they are drawn */
 } figure;
 
+/* A line's cell: the engine names cell k (1..N) of line L "L.k", so its pressure column is
+ * "pL_k_Pa" (temperature "TL_k_K"; '.' is '_' in a column name, and so in a CSV read back).
+ * Returns k and the length of the name's part before "_k" (the letter and L) in *stem; 0 if
+ * the name is not of that form. */
+static int cell_index(const char *name, size_t *stem) {
+  const size_t n = strlen(name);
+  size_t unit = 0;
+  if (name[0] == 'p' && n > 3 && strcmp(name + n - 3, "_Pa") == 0) unit = 3;
+  if (name[0] == 'T' && n > 2 && strcmp(name + n - 2, "_K") == 0) unit = 2;
+  if (!unit) return 0;
+  const size_t e = n - unit;
+  size_t b = e;
+  while (b > 0 && isdigit((unsigned char)name[b - 1])) --b;
+  if (b == e || e - b > 3 || b < 3 || name[b - 1] != '_' || name[b] == '0') return 0;
+  *stem = b - 1;
+  int k = 0;
+  for (size_t i = b; i < e; ++i) k = 10 * k + (name[i] - '0');
+  return k;
+}
+
+/* The number of cells of the line whose cell 1 is column c: columns c, c+1, ... named cells
+ * 1, 2, ... of one line, on panel kind `kind`'s left axis; 0 if c is not a cell 1 or the line
+ * has one cell (drawn as a chamber). */
+static int family_at(const pneu_trace *tr, int c, int kind) {
+  const int nc = pneu_trace_ncols(tr);
+  const char *first = pneu_trace_column(tr, c)->name;
+  size_t stem = 0, s = 0;
+  if (c < PNEU_COL_COUNT || cell_index(first, &stem) != 1) return 0;
+  int n = 0;
+  while (c + n < nc) {
+    const pneu_column_info *in = pneu_trace_column(tr, c + n);
+    if (in->panel != kind || in->right || cell_index(in->name, &s) != n + 1 || s != stem ||
+        memcmp(in->name, first, stem) != 0)
+      break;
+    ++n;
+  }
+  return n > 1 ? n : 0;
+}
+
+/* The sequential colour maps of a panel's lines (the first line's, the second's, ...): cell 1
+ * (the near end) dark, the far end light; three anchors each, RGB between them linear. */
+static const unsigned char cell_maps[][3][3] = {
+    {{68, 1, 84}, {38, 130, 142}, {110, 206, 88}}, /* viridis, 0 to 0.8 */
+    {{127, 39, 4}, {217, 72, 1}, {253, 141, 60}},   /* oranges */
+    {{8, 48, 107}, {33, 113, 181}, {107, 174, 214}}, /* blues */
+    {{20, 20, 20}, {100, 100, 100}, {160, 160, 160}}, /* greys */
+};
+#define NCELL_MAPS ((int)(sizeof cell_maps / sizeof cell_maps[0]))
+
+static void cell_color(int map, double t, unsigned char *rgb) {
+  const unsigned char(*a)[3] = cell_maps[map % NCELL_MAPS];
+  const int seg = t < 0.5 ? 0 : 1;
+  const double u = t < 0.5 ? 2.0 * t : 2.0 * t - 1.0;
+  for (int i = 0; i < 3; ++i)
+    rgb[i] = (unsigned char)lround(a[seg][i] + u * (a[seg + 1][i] - a[seg][i]));
+}
+
+/* A legend row with a line (or a note: opt PL_LEGEND_NONE); the caller writes its text. */
+static legend_row *legend_row_add(legend_row *rows, int *n, int opt, int color, int style,
+                                  double width, int curves) {
+  legend_row *r = &rows[(*n)++];
+  r->text[0] = '\0';
+  r->opt = opt;
+  r->color = color;
+  r->style = style;
+  r->width = width;
+  r->curves = curves;
+  return r;
+}
+
+/* The legend of a panel: one row per curve with data, two per line (its near end, cell 1, and
+ * its far end, cell N, in their colours: the cells between are drawn in the colours between).
+ * If the rows do not fit, the last row says how many curves are drawn but not listed. */
+static void panel_legend(panel *p) {
+  legend_row all[MAX_CURVES]; /* a row per curve at most: a line has two rows, 2 cells or more */
+  int n = 0;
+  for (int k = 0; k < p->n; ++k) {
+    const curve *c = &p->c[k];
+    if (c->family < 0) {
+      if (p->shown[k])
+        snprintf(legend_row_add(all, &n, PL_LEGEND_LINE, c->color, c->style, 1.0, 1)->text,
+                 PNEU_PLOT_LEGEND_TEXT, "%s", c->label);
+      continue;
+    }
+    int last = k, any = 0;
+    while (last + 1 < p->n && p->c[last + 1].family == c->family) ++last;
+    for (int i = k; i <= last; ++i) any |= p->shown[i];
+    if (any) {
+      const char *far = strchr(p->c[last].label, ' '); /* "P drain.16": "drain.16" */
+      far = far ? far + 1 : p->c[last].label;
+      const char *near = strchr(c->label, ' ');
+      near = near ? near + 1 : c->label;
+      snprintf(legend_row_add(all, &n, PL_LEGEND_LINE, c->color, 1, 1.0, last - k + 1)->text,
+               PNEU_PLOT_LEGEND_TEXT, "%.40s near end", near);
+      snprintf(legend_row_add(all, &n, PL_LEGEND_LINE, p->c[last].color, 1, 1.0, 0)->text,
+               PNEU_PLOT_LEGEND_TEXT, "%.40s far end", far);
+    }
+    k = last;
+  }
+  int keep = n <= PNEU_PLOT_LEGEND_ROWS ? n : PNEU_PLOT_LEGEND_ROWS - 1;
+  if (keep < n && all[keep].curves == 0) --keep; /* a line's two rows stay together */
+  int more = 0;
+  for (int i = keep; i < n; ++i) more += all[i].curves;
+  p->nrows = keep;
+  memcpy(p->row, all, (size_t)keep * sizeof *all);
+  if (keep < n)
+    snprintf(legend_row_add(p->row, &p->nrows, PL_LEGEND_NONE, C_FG, 1, 1.0, 0)->text,
+             PNEU_PLOT_LEGEND_TEXT, "+ %d not listed", more);
+}
+
+static int column_has_data(const pneu_trace *tr, int c);
+
 /* The panels of a trace: each kind with at least one column, its curves in column order (left
- * axis, then right axis); a
- * column's colour is its own (the standard columns') or the next the panel has not used. */
+ * axis, then right axis); every column of the kind is a curve. A column's colour is its own
+ * (the standard columns') or the next the panel has not used (after the eighth: the colours
+ * again, dashed); a line's cells (family_at) are a family of curves in a sequential colour map
+ * of their own, cell 1 to cell N. */
 static void figure_panels(figure *fg) {
   fg->npanels = 0;
+  fg->ncells = 0;
   for (int k = 0; k < NKINDS; ++k) {
     panel *p = &fg->panels[fg->npanels];
     memset(p, 0, sizeof *p);
     p->left = panel_kinds[k].left;
     p->right = panel_kinds[k].right;
+    p->kind = panel_kinds[k].panel;
     int used = 0; /* bit i: curve colour i taken */
     const int nc = pneu_trace_ncols(fg->tr);
     for (int j = 0; j < 2 * nc && p->n < MAX_CURVES; ++j) { /* the left axis's curves first */
@@ -251,19 +395,56 @@ static void figure_panels(figure *fg) {
       const pneu_column_info *in = pneu_trace_column(fg->tr, c);
       if (in->panel != panel_kinds[k].panel || in->right != (j >= nc)) continue;
       if (in->right && !p->right) continue; /* no right axis on this panel */
-      int color = in->color;
+      const int cells = in->right ? 0 : family_at(fg->tr, c, p->kind);
+      if (cells > 0) { /* a line: its cells, cell 1 dark to cell N light */
+        for (int i = 0; i < cells && p->n < MAX_CURVES && fg->ncells < PNEU_COL_MAX; ++i) {
+          const pneu_column_info *ci = pneu_trace_column(fg->tr, c + i);
+          cell_color(p->nfamilies, (double)i / (cells - 1), fg->cell_rgb[fg->ncells]);
+          p->c[p->n++] = (curve){c + i, ci->scale, ci->label[0] ? ci->label : ci->name,
+                                 NCOLORS + fg->ncells++, 1, 0, p->nfamilies};
+        }
+        ++p->nfamilies;
+        j += cells - 1;
+        continue;
+      }
+      int color = in->color, style = 1;
       if (color < 0 || color >= NCURVE_COLORS) {
         color = 0;
         while (color < NCURVE_COLORS && (used >> color & 1)) ++color;
-        if (color == NCURVE_COLORS) color = p->n % NCURVE_COLORS;
+        if (color == NCURVE_COLORS) {
+          color = p->n % NCURVE_COLORS;
+          style = 2 + (p->n / NCURVE_COLORS) % 7;
+        }
       }
       used |= 1 << color;
       p->c[p->n++] = (curve){c, in->scale, in->label[0] ? in->label : in->name, C_CURVE + color,
-                             1, in->right};
+                             style, in->right, -1};
     }
     if (p->n == 0) continue;
+    for (int i = 0; i < p->n; ++i) p->shown[i] = column_has_data(fg->tr, p->c[i].col);
+    panel_legend(p);
     snprintf(p->tag, sizeof p->tag, "(%c)", 'a' + fg->npanels);
     ++fg->npanels;
+  }
+}
+
+/* The layout of fg's panels into out (drawn: the curves each drew, or NULL). */
+static void layout_of(const figure *fg, const int *drawn, pneu_plot_layout *out) {
+  memset(out, 0, sizeof *out);
+  out->npanels = fg->npanels;
+  for (int i = 0; i < fg->npanels && i < PNEU_PLOT_PANELS; ++i) {
+    const panel *p = &fg->panels[i];
+    pneu_plot_panel_layout *o = &out->panel[i];
+    o->kind = p->kind;
+    o->ncurves = p->n;
+    o->drawn = drawn ? drawn[i] : 0;
+    o->nfamilies = p->nfamilies;
+    for (int k = 0; k < p->n; ++k) {
+      o->col[k] = p->c[k].col;
+      o->family[k] = p->c[k].family;
+    }
+    o->nlegend = p->nrows;
+    for (int r = 0; r < p->nrows; ++r) memcpy(o->legend[r], p->row[r].text, sizeof o->legend[r]);
   }
 }
 
@@ -359,21 +540,19 @@ static void draw_stages(const figure *fg, double lo, double hi) {
   plschr(0.0, fg->chr);
 }
 
-static void draw_legend(const figure *fg, const panel *p, const int *shown) {
-  PLINT opt[MAX_CURVES], text_colors[MAX_CURVES], line_colors[MAX_CURVES],
-      line_styles[MAX_CURVES];
-  PLFLT line_widths[MAX_CURVES];
-  const char *text[MAX_CURVES];
-  int n = 0;
-  for (int k = 0; k < p->n; ++k) {
-    if (!shown[k]) continue;
-    opt[n] = PL_LEGEND_LINE;
-    text_colors[n] = C_FG;
-    line_colors[n] = p->c[k].color;
-    line_styles[n] = p->c[k].style;
-    line_widths[n] = fg->line_width;
-    text[n] = p->c[k].label;
-    ++n;
+static void draw_legend(const figure *fg, const panel *p) {
+  PLINT opt[PNEU_PLOT_LEGEND_ROWS], text_colors[PNEU_PLOT_LEGEND_ROWS],
+      line_colors[PNEU_PLOT_LEGEND_ROWS], line_styles[PNEU_PLOT_LEGEND_ROWS];
+  PLFLT line_widths[PNEU_PLOT_LEGEND_ROWS];
+  const char *text[PNEU_PLOT_LEGEND_ROWS];
+  const int n = p->nrows;
+  for (int k = 0; k < n; ++k) {
+    opt[k] = p->row[k].opt;
+    text_colors[k] = C_FG;
+    line_colors[k] = p->row[k].color;
+    line_styles[k] = p->row[k].style;
+    line_widths[k] = p->row[k].width * fg->line_width;
+    text[k] = p->row[k].text;
   }
   if (n == 0) return;
   PLFLT w, h;
@@ -387,11 +566,10 @@ static void draw_legend(const figure *fg, const panel *p, const int *shown) {
 }
 
 static void draw_panel(const figure *fg, const panel *p, int index, double ybot, double ytop) {
-  int shown[MAX_CURVES] = {0}, any_left = 0, any_right = 0;
-  for (int k = 0; k < p->n; ++k) {
-    shown[k] = column_has_data(fg->tr, p->c[k].col);
+  const int *shown = p->shown;
+  int any_left = 0, any_right = 0;
+  for (int k = 0; k < p->n; ++k)
     if (shown[k]) *(p->c[k].right ? &any_right : &any_left) = 1;
-  }
   const int bottom = index == fg->npanels - 1;
   double lo = -1, hi = 1, rlo = -1, rhi = 1;
   if (any_left) side_range(fg, p, 0, &lo, &hi);
@@ -415,8 +593,24 @@ static void draw_panel(const figure *fg, const panel *p, int index, double ybot,
     plschr(0.0, fg->chr);
   }
   draw_stages(fg, lo, hi);
+  if (p->nfamilies > 0) { /* the lines' cells first, thin, under the chambers */
+    figure *thin = malloc(sizeof *thin); /* the figure with the cells' line width */
+    if (thin) {
+      *thin = *fg;
+      thin->line_width = CELL_WIDTH * fg->line_width;
+    }
+    for (int k = 0; k < p->n; ++k)
+      if (shown[k] && p->c[k].family >= 0) {
+        draw_curve(thin ? thin : fg, &p->c[k]);
+        if (fg->drawn) ++fg->drawn[index];
+      }
+    free(thin);
+  }
   for (int k = 0; k < p->n; ++k)
-    if (shown[k] && !p->c[k].right) draw_curve(fg, &p->c[k]);
+    if (shown[k] && !p->c[k].right && p->c[k].family < 0) {
+      draw_curve(fg, &p->c[k]);
+      if (fg->drawn) ++fg->drawn[index];
+    }
   if (two_axes) {
     plwind(fg->t0, fg->t1, rlo, rhi);
     plcol0(C_FG);
@@ -425,13 +619,21 @@ static void draw_panel(const figure *fg, const panel *p, int index, double ybot,
     plmtex("r", 5.2, 0.5, 0.5, p->right);
     plschr(0.0, fg->chr);
     for (int k = 0; k < p->n; ++k)
-      if (shown[k] && p->c[k].right) draw_curve(fg, &p->c[k]);
+      if (shown[k] && p->c[k].right) {
+        draw_curve(fg, &p->c[k]);
+        if (fg->drawn) ++fg->drawn[index];
+      }
   }
-  draw_legend(fg, p, shown);
+  draw_legend(fg, p);
 }
 
 static void draw(const void *ctx) {
   const figure *fg = ctx;
+  if (fg->ncells > 0) { /* the lines' cells' colours, after the palette */
+    plscmap0n(NCOLORS + fg->ncells);
+    for (int i = 0; i < fg->ncells; ++i)
+      plscol0(NCOLORS + i, fg->cell_rgb[i][0], fg->cell_rgb[i][1], fg->cell_rgb[i][2]);
+  }
   pladv(0);
   plschr(0.0, fg->chr);
   const double top = fg->title ? 0.945 : 0.975, bottom = 0.065, gap = 0.018;
@@ -594,6 +796,13 @@ static pneu_status plot_render(const char *path, const plot_page *pg, plot_draw_
 
 pneu_status pneu_plot_write(const pneu_trace *tr, const pneu_report *rep, const char *path,
                             const pneu_plot_options *opt, pneu_error *err) {
+  return pneu_plot_write_layout(tr, rep, path, opt, NULL, err);
+}
+
+pneu_status pneu_plot_write_layout(const pneu_trace *tr, const pneu_report *rep, const char *path,
+                                   const pneu_plot_options *opt, pneu_plot_layout *layout,
+                                   pneu_error *err) {
+  if (layout) memset(layout, 0, sizeof *layout);
   if (!tr || !path || !*path)
     return pneu_error_set(err, PNEU_EINVAL, "write plot: no trace or no output path");
   plot_page pg;
@@ -615,8 +824,9 @@ pneu_status pneu_plot_write(const pneu_trace *tr, const pneu_report *rep, const 
                           "cannot write plot %s: time runs from %g to %g s; need an interval", path,
                           t0, t1);
 
+  int drawn[NKINDS] = {0};
   figure fg = {.tr = tr, .rep = rep, .title = pg.title, .t0 = t0, .t1 = t1, .chr = 0.7,
-               .line_width = page_line_width(&pg)};
+               .line_width = page_line_width(&pg), .drawn = layout ? drawn : NULL};
   figure_panels(&fg);
   fg.xs = malloc(tr->rows * sizeof *fg.xs);
   fg.ys = malloc(tr->rows * sizeof *fg.ys);
@@ -628,6 +838,7 @@ pneu_status pneu_plot_write(const pneu_trace *tr, const pneu_report *rep, const 
   st = plot_render(path, &pg, draw, &fg, err);
   free(fg.xs);
   free(fg.ys);
+  if (layout && st == PNEU_OK) layout_of(&fg, drawn, layout);
   return st;
 }
 
