@@ -42,12 +42,12 @@ add_test(NAME exports COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/exports.sh
          $<TARGET_FILE:pneudrive_shared> ${PROJECT_SOURCE_DIR} $<TARGET_FILE:pneudrive>)
 
 # The FMU (docs/fmu.md) through the importer of tests/fmu/ (dlopen, libxml2, libzip, CVODE):
-# one cmocka executable per tests/fmu/test_*.c.
+# one cmocka executable per tests/fmu/test_*.c, each with the importer (fmu/importer.c).
 pkg_check_modules(LIBXML2 REQUIRED IMPORTED_TARGET libxml-2.0)
 file(GLOB PNEU_FMU_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fmu/test_*.c)
 foreach(src ${PNEU_FMU_TESTS})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
+  add_executable(${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/fmu/importer.c)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${PNEU_WARNINGS})
   target_link_libraries(${name} PRIVATE pneudrive PkgConfig::CMOCKA PkgConfig::LIBXML2

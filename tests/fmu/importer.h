@@ -1,9 +1,15 @@
 /*
- * A small FMU importer for the tests (FMI 3.0 and 2.0): unzip an FMU with libzip into a
- * temporary directory, read modelDescription.xml with libxml2 and check it (well-formed,
- * unique value references, units defined and as in the parameter table, legal causality and
- * variability), and find the binary. The FMI-version-specific calls are in test_fmi3.c and
- * test_fmi2.c. Written for pneudrive's tests from the FMI specifications.
+ * A small FMU importer for the tests (FMI 3.0 and 2.0), shared by test_fmi3.c and test_fmi2.c:
+ *   - unzip an FMU with libzip into a temporary directory, read modelDescription.xml with
+ *     libxml2 and check it (well-formed, unique value references, units defined and as in the
+ *     parameter table, legal causality and variability), find and dlopen the binary;
+ *   - the reference run of the same file by pneu_sim_run, and the comparisons with it (the
+ *     command times B, D and the stop; x and the chamber pressures along the trace);
+ *   - a Model Exchange host (Heun's method at a fixed step with the crossings located by
+ *     bisection, or CVODE with its root finder) over the FMI calls a test gives as imp_me_ops;
+ *   - the misuse check (a call must fail with the error status and log one error).
+ * Only the FMI-version-specific calls are in the tests. Written for pneudrive's tests from the
+ * FMI specifications.
  */
 #ifndef PNEU_TEST_FMU_IMPORTER_H
 #define PNEU_TEST_FMU_IMPORTER_H
@@ -11,15 +17,8 @@
 #define _POSIX_C_SOURCE 200809L
 #define _XOPEN_SOURCE 700
 
-#include <ftw.h>
-#include <libxml/parser.h>
-#include <libxml/tree.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <unistd.h>
-#include <zip.h>
 
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
@@ -49,255 +48,140 @@ typedef struct imp_fmu {
   int has_me, has_cs;
 } imp_fmu;
 
-static int imp_rm(const char *path, const struct stat *sb, int flag, struct FTW *ftw) {
-  (void)sb;
-  (void)flag;
-  (void)ftw;
-  return remove(path);
-}
-
-static void imp_cleanup(imp_fmu *f) {
-  if (f->dir[0]) nftw(f->dir, imp_rm, 16, FTW_DEPTH | FTW_PHYS);
-}
-
-/* Export CONFIG with `pneudrive fmu ARGS` into dir/NAME.fmu; returns 0 on exit 0. */
-static int imp_export(const char *dir, const char *name, const char *config, const char *args) {
-  char cmd[2048];
-  snprintf(cmd, sizeof cmd, "'%s' fmu '%s/examples/%s' -o '%s/%s.fmu' -q %s", PNEU_CLI,
-           PNEU_SOURCE_DIR, config, dir, name, args);
-  return system(cmd);
-}
-
-static int imp_unzip(const char *fmu, const char *dir) {
-  int ze = 0;
-  zip_t *za = zip_open(fmu, ZIP_RDONLY, &ze);
-  if (!za) return -1;
-  const zip_int64_t n = zip_get_num_entries(za, 0);
-  for (zip_int64_t i = 0; i < n; ++i) {
-    const char *name = zip_get_name(za, (zip_uint64_t)i, 0);
-    if (!name || strstr(name, "..")) {
-      zip_close(za);
-      return -1;
-    }
-    char path[1024];
-    snprintf(path, sizeof path, "%s/%s", dir, name);
-    for (char *s = path + strlen(dir) + 1; (s = strchr(s, '/')); ++s) { /* the folders */
-      *s = '\0';
-      mkdir(path, 0700);
-      *s = '/';
-    }
-    if (name[strlen(name) - 1] == '/') continue;
-    zip_file_t *zf = zip_fopen_index(za, (zip_uint64_t)i, 0);
-    FILE *out = fopen(path, "wb");
-    if (!zf || !out) {
-      if (zf) zip_fclose(zf);
-      if (out) fclose(out);
-      zip_close(za);
-      return -1;
-    }
-    char chunk[65536];
-    zip_int64_t k;
-    while ((k = zip_fread(zf, chunk, sizeof chunk)) > 0) fwrite(chunk, 1, (size_t)k, out);
-    zip_fclose(zf);
-    fclose(out);
-  }
-  zip_close(za);
-  return 0;
-}
-
-static void attr(xmlNode *n, const char *name, char *out, size_t size) {
-  xmlChar *v = xmlGetProp(n, (const xmlChar *)name);
-  snprintf(out, size, "%s", v ? (const char *)v : "");
-  if (v) xmlFree(v);
-}
-
-static int has_attr(xmlNode *n, const char *name) {
-  return xmlHasProp(n, (const xmlChar *)name) != NULL;
-}
-
-static int is(xmlNode *n, const char *name) {
-  return n->type == XML_ELEMENT_NODE && strcmp((const char *)n->name, name) == 0;
-}
-
-static const imp_var *imp_find(const imp_fmu *f, const char *name) {
-  for (int i = 0; i < f->nvars; ++i)
-    if (strcmp(f->var[i].name, name) == 0) return &f->var[i];
-  return NULL;
-}
-
-static void read_var(imp_fmu *f, xmlNode *n, xmlNode *typed, const char *type) {
-  assert_true(f->nvars < IMP_MAX_VARS);
-  imp_var *v = &f->var[f->nvars++];
-  memset(v, 0, sizeof *v);
-  v->index = f->nvars;
-  snprintf(v->type, sizeof v->type, "%s", type);
-  char s[64];
-  attr(n, "name", v->name, sizeof v->name);
-  attr(n, "valueReference", s, sizeof s);
-  assert_true(s[0] != '\0');
-  v->vr = (unsigned)strtoul(s, NULL, 10);
-  attr(n, "causality", v->causality, sizeof v->causality);
-  if (!v->causality[0]) snprintf(v->causality, sizeof v->causality, "local");
-  attr(n, "variability", v->variability, sizeof v->variability);
-  if (!v->variability[0])
-    snprintf(v->variability, sizeof v->variability,
-             strcmp(type, "Float64") == 0 || strcmp(type, "Real") == 0 ? "continuous"
-                                                                        : "discrete");
-  attr(n, "initial", v->initial, sizeof v->initial);
-  attr(typed, "unit", v->unit, sizeof v->unit);
-  if ((v->has_start = has_attr(typed, "start"))) {
-    attr(typed, "start", s, sizeof s);
-    v->start = strcmp(s, "true") == 0 ? 1.0 : strcmp(s, "false") == 0 ? 0.0 : strtod(s, NULL);
-  }
-  if ((v->has_derivative = has_attr(typed, "derivative"))) {
-    attr(typed, "derivative", s, sizeof s);
-    v->derivative = (unsigned)strtoul(s, NULL, 10);
-  }
-}
-
-/* Legal causality x variability combinations (FMI 3.0 section 2.4.7.4, FMI 2.0 section 2.2.7). */
-static int legal(const imp_var *v) {
-  const char *c = v->causality, *w = v->variability;
-  const int real = strcmp(v->type, "Float64") == 0 || strcmp(v->type, "Real") == 0;
-  if (strcmp(w, "continuous") == 0 && !real) return 0; /* only reals are continuous */
-  if (strcmp(c, "parameter") == 0 || strcmp(c, "calculatedParameter") == 0 ||
-      strcmp(c, "structuralParameter") == 0)
-    return strcmp(w, "fixed") == 0 || strcmp(w, "tunable") == 0;
-  if (strcmp(c, "input") == 0) return strcmp(w, "discrete") == 0 || strcmp(w, "continuous") == 0;
-  if (strcmp(c, "output") == 0)
-    return strcmp(w, "constant") == 0 || strcmp(w, "discrete") == 0 || strcmp(w, "continuous") == 0;
-  if (strcmp(c, "independent") == 0) return strcmp(w, "continuous") == 0 && real && !v->has_start;
-  if (strcmp(c, "local") == 0)
-    return strcmp(w, "constant") == 0 || strcmp(w, "fixed") == 0 || strcmp(w, "tunable") == 0 ||
-           strcmp(w, "discrete") == 0 || strcmp(w, "continuous") == 0;
-  return 0;
-}
-
-/* Read and check modelDescription.xml; fails the test on any violation. */
-static void imp_read_description(imp_fmu *f) {
-  char path[512];
-  snprintf(path, sizeof path, "%s/modelDescription.xml", f->dir);
-  xmlDoc *doc = xmlReadFile(path, NULL, XML_PARSE_NONET);
-  if (!doc) {
-    print_error("modelDescription.xml is not well-formed XML\n");
-    fail();
-  }
-  xmlNode *root = xmlDocGetRootElement(doc);
-  assert_true(root && is(root, "fmiModelDescription"));
-  char ver[16];
-  attr(root, "fmiVersion", ver, sizeof ver);
-  f->fmi = ver[0] == '3' ? 3 : 2;
-  assert_string_equal(ver, f->fmi == 3 ? "3.0" : "2.0");
-  attr(root, f->fmi == 3 ? "instantiationToken" : "guid", f->token, sizeof f->token);
-  assert_true(f->token[0] != '\0');
-  if (f->fmi == 2) {
-    char s[32];
-    attr(root, "numberOfEventIndicators", s, sizeof s);
-    f->nindicators = atoi(s);
-  }
-  for (xmlNode *n = root->children; n; n = n->next) {
-    if (is(n, "ModelExchange") || is(n, "CoSimulation")) {
-      attr(n, "modelIdentifier", f->id, sizeof f->id);
-      if (is(n, "ModelExchange")) f->has_me = 1;
-      else f->has_cs = 1;
-    } else if (is(n, "UnitDefinitions")) {
-      for (xmlNode *u = n->children; u; u = u->next)
-        if (is(u, "Unit") && f->nunits < 64) attr(u, "name", f->units[f->nunits++], 32);
-    } else if (is(n, "ModelVariables")) {
-      for (xmlNode *v = n->children; v; v = v->next) {
-        if (v->type != XML_ELEMENT_NODE) continue;
-        if (f->fmi == 3) {
-          read_var(f, v, v, (const char *)v->name);
-        } else {
-          assert_true(is(v, "ScalarVariable"));
-          xmlNode *t = v->children;
-          while (t && t->type != XML_ELEMENT_NODE) t = t->next;
-          assert_non_null(t);
-          read_var(f, v, t, (const char *)t->name);
-        }
-      }
-    } else if (is(n, "ModelStructure")) {
-      for (xmlNode *s = n->children; s; s = s->next) {
-        if (is(s, "ContinuousStateDerivative")) f->nstates++;
-        if (is(s, "EventIndicator")) f->nindicators++;
-        if (is(s, "Derivatives"))
-          for (xmlNode *u = s->children; u; u = u->next) f->nstates += is(u, "Unknown");
-      }
-    }
-  }
-  xmlFreeDoc(doc);
-  assert_true(f->id[0] != '\0');
-  assert_true(f->nvars > 50);
-  /* unique value references (FMI 2.0 asks this per type only; these are unique over all) */
-  for (int i = 0; i < f->nvars; ++i)
-    for (int k = i + 1; k < f->nvars; ++k)
-      if (f->var[i].vr == f->var[k].vr) {
-        print_error("value reference %u of %s is also %s's\n", f->var[i].vr, f->var[i].name,
-                    f->var[k].name);
-        fail();
-      }
-  size_t count;
-  (void)pneu_param_table(&count);
-  int nparams = 0;
-  for (int i = 0; i < f->nvars; ++i) {
-    const imp_var *v = &f->var[i];
-    if (!legal(v)) {
-      print_error("%s: causality %s with variability %s (%s) is not legal\n", v->name,
-                  v->causality, v->variability, v->type);
-      fail();
-    }
-    if (strcmp(v->causality, "parameter") == 0 || strcmp(v->causality, "input") == 0 ||
-        strcmp(v->variability, "constant") == 0)
-      assert_true(v->has_start); /* they need a start value */
-    if (v->unit[0]) { /* a unit used is defined */
-      int found = 0;
-      for (int k = 0; k < f->nunits && !found; ++k) found = strcmp(f->units[k], v->unit) == 0;
-      if (!found) {
-        print_error("%s: unit %s is not in UnitDefinitions\n", v->name, v->unit);
-        fail();
-      }
-    }
-    const pneu_param_info *in = pneu_param_find(v->name);
-    if (in && in->kind == PNEU_PARAM_REAL) { /* a parameter has the table's unit */
-      ++nparams;
-      const char *want = strcmp(in->unit, "1") == 0 ? "" : in->unit;
-      if (strcmp(v->unit, want) != 0) {
-        print_error("%s: unit \"%s\", the parameter table has \"%s\"\n", v->name, v->unit, want);
-        fail();
-      }
-    }
-    if (v->has_derivative) { /* the state it is the derivative of exists */
-      int found = 0;
-      for (int k = 0; k < f->nvars && !found; ++k)
-        found = f->fmi == 3 ? f->var[k].vr == v->derivative : f->var[k].index == (int)v->derivative;
-      assert_true(found);
-    }
-  }
-  assert_true(nparams > 100 && (size_t)nparams < count);
-  snprintf(f->so, sizeof f->so, "%s/binaries/x86_64-linux/%s.so", f->dir, f->id);
-  snprintf(f->resources, sizeof f->resources, "%s/resources/", f->dir);
-  assert_int_equal(access(f->so, R_OK), 0);
-}
-
 /* Export, unzip and read an FMU of examples/CONFIG into f (f->dir: a new temporary folder). */
-static void imp_open(imp_fmu *f, const char *config, const char *args) {
-  memset(f, 0, sizeof *f);
-  snprintf(f->dir, sizeof f->dir, "/tmp/pneu-fmu-test.XXXXXX");
-  assert_non_null(mkdtemp(f->dir));
-  assert_int_equal(imp_export(f->dir, "drive", config, args), 0);
-  char fmu[512];
-  snprintf(fmu, sizeof fmu, "%s/drive.fmu", f->dir);
-  assert_int_equal(imp_unzip(fmu, f->dir), 0);
-  imp_read_description(f);
-}
+void imp_open(imp_fmu *f, const char *config, const char *args);
+/* Remove f's temporary folder. */
+void imp_cleanup(imp_fmu *f);
+/* The variable NAME of the description, or NULL. */
+const imp_var *imp_find(const imp_fmu *f, const char *name);
+/* NAME's value reference; fails the test if there is no such variable. */
+unsigned imp_vr(const imp_fmu *f, const char *name);
 
-static unsigned imp_vr(const imp_fmu *f, const char *name) {
-  const imp_var *v = imp_find(f, name);
-  if (!v) {
-    print_error("no variable %s in modelDescription.xml\n", name);
-    fail();
-  }
-  return v->vr;
-}
+/* A function of the binary to look up: its name and where its address goes. */
+typedef struct imp_sym {
+  const char *name;
+  void **slot;
+} imp_sym;
+
+/* dlopen f's binary into *so and look up syms[0..n); 0, or -1 with the reason printed. */
+int imp_load(const imp_fmu *f, void **so, const imp_sym *syms, size_t n);
+
+/* pneu_sim_run of an example file: what the FMU's runs are compared with. */
+typedef struct imp_ref {
+  pneu_params params;
+  pneu_trace tr;
+  pneu_result run;
+} imp_ref;
+
+void imp_ref_run(imp_ref *ref, const char *config);
+void imp_ref_free(imp_ref *ref);
+
+/* A test group's setup: the FMU of CONFIG exported with ARGS (FMI version FMI) opened into f and
+ * its binary loaded into *so with syms, and ref run on CONFIG; 0, or -1 if the binary does not
+ * load. imp_teardown undoes it. */
+int imp_setup(imp_fmu *f, void **so, imp_ref *ref, const char *config, const char *args, int fmi,
+              const imp_sym *syms, size_t n);
+void imp_teardown(imp_fmu *f, void *so, imp_ref *ref);
+
+/* The log of an instance: the loggers of the tests count into it. */
+typedef struct imp_logbook {
+  int errors, messages;
+  char last[1024];
+} imp_logbook;
+
+/* CALL must return the error status ERROR and log exactly one error into LB. */
+#define IMP_MISUSE(lb, call, error, what)                                                     \
+  do {                                                                                        \
+    const int before_ = (lb).errors;                                                          \
+    const int st_ = (int)(call);                                                              \
+    if (st_ != (int)(error) || (lb).errors != before_ + 1) {                                  \
+      print_error("%s: status %d, %d error message(s) logged, expected status %d and one\n", \
+                  what, st_, (lb).errors - before_, (int)(error));                            \
+      fail();                                                                                 \
+    }                                                                                         \
+  } while (0)
+
+/* ---- the stage variable and the command times ------------------------------------------- */
+
+/* t_stage[k]: the first time the FMU's `stage` was k (1..5), NaN while never. */
+void imp_stages_clear(double t_stage[6]);
+void imp_stage_seen(double t_stage[6], int stage, double t);
+/* The stage times against the reference's command times within tol: stage 2 = B (t_cmd[1]),
+ * 4 = D (t_cmd[3]), 5 = at rest braked (t_cmd[4]). */
+void imp_check_times(const pneu_result *ref, const double t_stage[6], double tol,
+                     const char *how);
+
+/* ---- Co-Simulation ------------------------------------------------------------------------ */
+
+typedef struct imp_cs_run {
+  double t_stage[6];
+  double x_end, dx_max, dp_max; /* largest |x - x_ref| [m] and |p - p_ref|/p_ref */
+  int steps;
+} imp_cs_run;
+
+void imp_cs_reset(imp_cs_run *r);
+/* The values v = {x_m, p1_Pa, p2_Pa} and the stage at the end t of a communication step; with
+ * a reference trace tr (else NULL) the differences from it. */
+void imp_cs_seen(imp_cs_run *r, const pneu_trace *tr, double t, const double v[3], int stage);
+/* The run's x within 1e-4 m and the chamber pressures within 1 % of the reference at every
+ * communication point (printed with x_end against x_stop). */
+void imp_cs_check(const imp_cs_run *r, double x_stop, const char *how);
+
+/* ---- Model Exchange ----------------------------------------------------------------------- */
+
+typedef struct imp_me imp_me;
+
+/* The FMI calls of a Model Exchange run. Those returning int give the FMI status (0 = OK; the
+ * first that is not, where several calls are made); the others fail the test themselves. */
+typedef struct imp_me_ops {
+  int (*set)(imp_me *s, double t, const double *x); /* the time and the continuous states */
+  int (*derivatives)(imp_me *s, double *dx);
+  int (*indicators)(imp_me *s, double *g);
+  int (*states)(imp_me *s, double *x);
+  int (*nominals)(imp_me *s, double *nominal);
+  int (*mode)(imp_me *s, int event); /* enter Event Mode (1) or Continuous-Time Mode (0) */
+  int (*iterate)(imp_me *s); /* the discrete states updated until settled: 1 if x changed */
+  int (*stage)(imp_me *s);          /* the value of `stage` */
+  void (*completed)(imp_me *s);     /* CompletedIntegratorStep */
+} imp_me_ops;
+
+struct imp_me {
+  const imp_me_ops *ops;
+  void *inst;
+  size_t n, ng;
+  double t, x[64], g[64];
+  double t_stage[6]; /* see imp_stages_clear */
+  unsigned vr_stage;
+  imp_logbook lb;
+};
+
+/* s cleared for a run of f's FMU with ops (then instantiate s->inst with s->lb). */
+void imp_me_init(imp_me *s, const imp_me_ops *ops, const imp_fmu *f);
+/* The stage now (s->t) recorded. */
+void imp_me_stage(imp_me *s);
+/* In Event Mode: the event iteration, the states again into s->x if they changed (returns 1
+ * then), the stage recorded. */
+int imp_me_iterate(imp_me *s);
+/* After ExitInitializationMode: the states, the event iteration, Continuous-Time Mode, the
+ * indicators into s->g. */
+void imp_me_begin(imp_me *s);
+/* An event at s->t: Event Mode, the iteration, back to Continuous-Time Mode with s->x and the
+ * indicators there into s->g; returns 1 if the states changed. */
+int imp_me_event(imp_me *s);
+/* One Heun step of size h from (s->t, s->x) into x1 and the indicators there into g1. */
+void imp_me_heun(imp_me *s, double h, double *x1, double *g1);
+/* Whether an indicator changed sign (or reached zero) from g0 to g1. */
+int imp_crossed(const double *g0, const double *g1, size_t n);
+/* Heun's method at the step h to t_end, each crossing located by bisection (to 1e-12 s) inside
+ * the step and taken as an event; the number of events into *events and of those that changed
+ * a state into *resets. */
+void imp_me_fixed_step(imp_me *s, double h, double t_end, long *events, long *resets);
+/* CVODE (BDF, rtol 1e-8, atol 1e-8 x nominal) to t_end with a return every dt_out, the roots of
+ * the indicators taken as events (the solver restarted after each); their number into *events. */
+void imp_me_cvode(imp_me *s, double t_end, double dt_out, long *events);
+/* The run's stage times within tol_t of the reference's and x at the end within tol_x of its
+ * x_stop (printed with the number of events). */
+void imp_me_check(const imp_me *s, const pneu_result *ref, long events, double tol_t,
+                  double tol_x, const char *how);
 
 #endif
