@@ -488,26 +488,35 @@ static int side_range(const figure *fg, const panel *p, int right, double *lo, d
   return pad_range(a, b, 0.05, lo, hi);
 }
 
-/* Draw one curve, skipping non-finite points (each finite run is one polyline). */
-static void draw_curve(const figure *fg, const curve *c) {
+/* Column cy (scaled by sy) of tr against column cx (scaled by sx) in the current color, in line
+ * style and width, skipping non-finite points: each finite run is one polyline; xs, ys hold
+ * tr->rows points. The figures of a trace and of the phase plane draw their curves with it. */
+static void trace_line(const pneu_trace *tr, int cx, double sx, int cy, double sy, int style,
+                       double width, PLFLT *xs, PLFLT *ys) {
   size_t n = 0;
-  plcol0(c->color);
-  pllsty(c->style);
-  plwidth(fg->line_width);
-  for (size_t i = 0; i <= fg->tr->rows; ++i) {
-    double t = i < fg->tr->rows ? pneu_trace_row(fg->tr, i)[PNEU_COL_TIME] : NAN;
-    double v = i < fg->tr->rows ? c->scale * pneu_trace_row(fg->tr, i)[c->col] : NAN;
-    if (isfinite(t) && isfinite(v)) {
-      fg->xs[n] = t;
-      fg->ys[n] = v;
+  pllsty(style);
+  plwidth(width);
+  for (size_t i = 0; i <= tr->rows; ++i) {
+    const double *row = i < tr->rows ? pneu_trace_row(tr, i) : NULL;
+    const double a = row ? sx * row[cx] : NAN, b = row ? sy * row[cy] : NAN;
+    if (isfinite(a) && isfinite(b)) {
+      xs[n] = a;
+      ys[n] = b;
       ++n;
       continue;
     }
-    if (n > 1) plline((PLINT)n, fg->xs, fg->ys);
+    if (n > 1) plline((PLINT)n, xs, ys);
     n = 0;
   }
   pllsty(1);
   plwidth(1.0);
+}
+
+/* Draw one curve against time. */
+static void draw_curve(const figure *fg, const curve *c) {
+  plcol0(c->color);
+  trace_line(fg->tr, PNEU_COL_TIME, 1.0, c->col, c->scale, c->style, fg->line_width, fg->xs,
+             fg->ys);
 }
 
 /* Stage boundaries as dashed lines and names, in the current window [t0, t1] × [lo, hi]. */
@@ -1702,25 +1711,8 @@ static int phase_color(int k) { return C_CURVE + (k == 0 ? 1 : k == 1 ? 0 : k); 
 /* One polyline of column cy (scaled) against column cx (scaled) of trajectory k. */
 static void phase_line(const phase_fig *f, int k, int cx, double sx, int cy, double sy,
                        int style) {
-  const pneu_trace *tr = f->tj[k].tr;
-  size_t m = 0;
   plcol0(phase_color(k));
-  pllsty(style);
-  plwidth(f->line_width);
-  for (size_t i = 0; i <= tr->rows; ++i) {
-    const double *row = i < tr->rows ? pneu_trace_row(tr, i) : NULL;
-    const double a = row ? sx * row[cx] : NAN, b = row ? sy * row[cy] : NAN;
-    if (isfinite(a) && isfinite(b)) {
-      f->xs[m] = a;
-      f->ys[m] = b;
-      ++m;
-      continue;
-    }
-    if (m > 1) plline((PLINT)m, f->xs, f->ys);
-    m = 0;
-  }
-  pllsty(1);
-  plwidth(1.0);
+  trace_line(f->tj[k].tr, cx, sx, cy, sy, style, f->line_width, f->xs, f->ys);
 }
 
 /* The marks of trajectory k at (x or t, v or x): with_t selects the time axis. */
