@@ -24,6 +24,7 @@
 
 #include <stddef.h>
 
+#include "control/plc.h" /* pneu_plc_output: the PLC valve commands an opening can follow */
 #include "pneudrive/params.h"
 #include "pneudrive/status.h"
 
@@ -84,27 +85,6 @@ typedef enum pneu_signal_kind {
   PNEU_SIG_TABLE = 3, /* an area table of the carriage position over a nominal area */
   PNEU_SIG_PROP = 4   /* a port of the proportional Р2: the opening of spool position u */
 } pneu_signal_kind;
-
-/** PLC valve commands, in the order of pneu_plc's fields. */
-typedef enum pneu_plc_output {
-  PNEU_PLC_OUT_SUPPLY = 0,
-  PNEU_PLC_OUT_DRAIN_FAST,
-  PNEU_PLC_OUT_DRAIN,
-  PNEU_PLC_OUT_FEED2,
-  PNEU_PLC_OUT_SENSOR,
-  PNEU_PLC_OUT_BRAKE,
-  PNEU_PLC_OUT_COUNT
-} pneu_plc_output;
-
-/** Offset of a PLC valve command's int field inside pneu_plc (control/plc.h). */
-size_t pneu_plc_output_offset(pneu_plc_output out);
-/** The int field (0 or 1) of a PLC valve command inside plc. */
-struct pneu_plc;
-int *pneu_plc_output_field(struct pneu_plc *plc, pneu_plc_output out);
-/** The PLC made a passive holder of commands given from outside (the stepper of a plant, an
- * FMU's inputs): B, C and D latched as issued, so its indicators are constant (pneu_plc_roots
- * gives +1 for a latched command) and never fire; the valve commands are left to the caller. */
-void pneu_plc_hold_external(struct pneu_plc *plc);
 
 /** One factor of an opening: s or 1 - s. */
 typedef struct pneu_factor {

@@ -150,3 +150,23 @@ unsigned pneu_plc_fire(pneu_plc *plc, pneu_plc_indicator which, int direction) {
   }
   return issued;
 }
+
+/* ---- the valve commands as fields; commands from outside ------------------------------ */
+
+size_t pneu_plc_output_offset(pneu_plc_output out) {
+  switch (out) {
+    case PNEU_PLC_OUT_SUPPLY: return offsetof(pneu_plc, supply);
+    case PNEU_PLC_OUT_DRAIN_FAST: return offsetof(pneu_plc, drain_fast);
+    case PNEU_PLC_OUT_DRAIN: return offsetof(pneu_plc, drain);
+    case PNEU_PLC_OUT_FEED2: return offsetof(pneu_plc, feed2);
+    case PNEU_PLC_OUT_SENSOR: return offsetof(pneu_plc, sensor);
+    case PNEU_PLC_OUT_BRAKE:
+    default: return offsetof(pneu_plc, brake);
+  }
+}
+
+int *pneu_plc_output_field(pneu_plc *plc, pneu_plc_output out) {
+  return (int *)(void *)((char *)plc + pneu_plc_output_offset(out));
+}
+
+void pneu_plc_hold_external(pneu_plc *plc) { plc->cmd_b = plc->cmd_c = plc->cmd_d = 1; }

@@ -17,6 +17,8 @@
 #ifndef PNEU_CONTROL_PLC_H
 #define PNEU_CONTROL_PLC_H
 
+#include <stddef.h>
+
 #include "pneudrive/params.h"
 
 /** What the PLC can see. */
@@ -47,6 +49,26 @@ typedef struct pneu_plc {
   double t_now;           /* [s] time of the crossing being fired (set before pneu_plc_fire) */
   double delay;           /* [s] control.fb.delay (set at the start by the caller) */
 } pneu_plc;
+
+/** PLC valve commands, in the order of pneu_plc's fields. */
+typedef enum pneu_plc_output {
+  PNEU_PLC_OUT_SUPPLY = 0,
+  PNEU_PLC_OUT_DRAIN_FAST,
+  PNEU_PLC_OUT_DRAIN,
+  PNEU_PLC_OUT_FEED2,
+  PNEU_PLC_OUT_SENSOR,
+  PNEU_PLC_OUT_BRAKE,
+  PNEU_PLC_OUT_COUNT
+} pneu_plc_output;
+
+/** Offset of a PLC valve command's int field inside pneu_plc. */
+size_t pneu_plc_output_offset(pneu_plc_output out);
+/** The int field (0 or 1) of a PLC valve command inside plc. */
+int *pneu_plc_output_field(pneu_plc *plc, pneu_plc_output out);
+/** The PLC made a passive holder of commands given from outside (the stepper of a plant, an
+ * FMU's inputs): B, C and D latched as issued, so its indicators are constant (pneu_plc_roots
+ * gives +1 for a latched command) and never fire; the valve commands are left to the caller. */
+void pneu_plc_hold_external(pneu_plc *plc);
 
 /** Bits of pneu_plc_fire's mask besides 1 << PNEU_PHASE_*: feedback's B, D condition met, the
  * command pending for the delay (its own event). As phase numbers: 1 << PNEU_PLC_SENSED_*. */
