@@ -97,6 +97,8 @@ struct cli_args {
 int cli_parse_args(cli_args *c, int argc, char **argv);
 /** "--name value" into *dst (left alone if the value is missing); 1 if argv[*i] is --name. */
 int cli_str_opt(int argc, char **argv, int *i, const char *name, const char **dst, int *missing);
+/** A flag without a value: sets *flag to 1 and returns 1 if argv[i] is name, else 0. */
+int cli_flag_opt(char **argv, int i, const char *name, int *flag);
 /** Add --set KEY=VALUE text; returns a CLI code (usage error past CLI_MAX_SETS). */
 int cli_add_set(cli_args *c, const char *text);
 /**

@@ -44,10 +44,7 @@ static int graph_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
   if (cli_str_opt(argc, argv, i, "--title", &o->title, missing) ||
       cli_str_opt(argc, argv, i, "--dpi", &o->dpi, missing))
     return CLI_OK;
-  if (strcmp(argv[*i], "--no-legend") == 0) {
-    o->no_legend = 1;
-    return CLI_OK;
-  }
+  if (cli_flag_opt(argv, *i, "--no-legend", &o->no_legend)) return CLI_OK;
   return CLI_NEXT;
 }
 

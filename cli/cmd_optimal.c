@@ -52,10 +52,7 @@ static int length_opt(const char *name, const char *v, double *out) {
 static int optimal_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
   opt_opts *o = c->user;
   const char *v;
-  if (strcmp(argv[*i], "--json") == 0) {
-    o->json = 1;
-    return CLI_OK;
-  }
+  if (cli_flag_opt(argv, *i, "--json", &o->json)) return CLI_OK;
   if (cli_opt(argc, argv, i, "--target", NULL, &v, missing))
     return *missing ? CLI_OK : length_opt("--target", v, &o->o.target);
   if (cli_opt(argc, argv, i, "--accuracy", NULL, &v, missing))

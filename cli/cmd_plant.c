@@ -55,18 +55,9 @@ static int plant_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
       cli_str_opt(argc, argv, i, "--log", &o->log, missing) ||
       cli_str_opt(argc, argv, i, "--priority", &o->priority, missing))
     return CLI_OK;
-  if (strcmp(argv[*i], "--realtime") == 0) {
-    o->realtime = 1;
-    return CLI_OK;
-  }
-  if (strcmp(argv[*i], "--lockstep") == 0) {
-    o->lockstep = 1;
-    return CLI_OK;
-  }
-  if (strcmp(argv[*i], "--map") == 0) {
-    o->map = 1;
-    return CLI_OK;
-  }
+  if (cli_flag_opt(argv, *i, "--realtime", &o->realtime)) return CLI_OK;
+  if (cli_flag_opt(argv, *i, "--lockstep", &o->lockstep)) return CLI_OK;
+  if (cli_flag_opt(argv, *i, "--map", &o->map)) return CLI_OK;
   return CLI_NEXT;
 }
 

@@ -107,10 +107,7 @@ typedef struct plot_opts {
 static int plot_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
   plot_opts *o = c->user;
   const char *v;
-  if (strcmp(argv[*i], "--phase") == 0) {
-    o->phase = 1;
-    return CLI_OK;
-  }
+  if (cli_flag_opt(argv, *i, "--phase", &o->phase)) return CLI_OK;
   if (cli_str_opt(argc, argv, i, "--with", &v, missing)) {
     if (*missing) return CLI_OK;
     if (o->nwith >= PNEU_PLOT_MAX_TRAJECTORIES - 1) {

@@ -76,14 +76,8 @@ static int robust_opt(cli_args *c, int argc, char **argv, int *i, int *missing) 
   if (rc != CLI_NEXT) return rc;
   if (cli_opt(argc, argv, i, "--jobs", NULL, &v, missing))
     return *missing ? CLI_OK : cli_count_option("--jobs", v, 1, 256, &o->ro.run.jobs);
-  if (strcmp(argv[*i], "--force") == 0) {
-    o->ro.force = 1;
-    return CLI_OK;
-  }
-  if (strcmp(argv[*i], "--json") == 0) {
-    o->json = 1;
-    return CLI_OK;
-  }
+  if (cli_flag_opt(argv, *i, "--force", &o->ro.force)) return CLI_OK;
+  if (cli_flag_opt(argv, *i, "--json", &o->json)) return CLI_OK;
   return CLI_NEXT;
 }
 

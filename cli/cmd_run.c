@@ -68,10 +68,7 @@ static const struct {
 static int run_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
   run_opts *o = c->user;
   const char *v;
-  if (strcmp(argv[*i], "--keep-partial") == 0) {
-    o->keep_partial = 1;
-    return CLI_OK;
-  }
+  if (cli_flag_opt(argv, *i, "--keep-partial", &o->keep_partial)) return CLI_OK;
   if (cli_str_opt(argc, argv, i, "--report-json", &o->report_json, missing)) return CLI_OK;
   if (cli_opt(argc, argv, i, "--format", NULL, &v, missing)) {
     if (*missing) return CLI_OK;

@@ -13,6 +13,12 @@ int cli_str_opt(int argc, char **argv, int *i, const char *name, const char **ds
   return 1;
 }
 
+int cli_flag_opt(char **argv, int i, const char *name, int *flag) {
+  if (strcmp(argv[i], name) != 0) return 0;
+  *flag = 1;
+  return 1;
+}
+
 int cli_add_set(cli_args *c, const char *text) {
   if (c->nsets >= CLI_MAX_SETS) {
     cli_error("%s: too many --set options (at most %d)", c->cmd, CLI_MAX_SETS);
