@@ -2,11 +2,13 @@
  * The stepper (pneudrive/step.h): its commands come from the netlist; driven with the commands
  * the article's PLC gives at the switch times pneu_sim_run located, it reproduces that run; a
  * command set between steps acts from the step boundary on, not before and not later; bad
- * calls are refused without changing the stepper.
+ * calls are refused without changing the stepper; its phase follows the commands as the model
+ * API's does.
  */
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
 
+#include <stdlib.h>
 #include <string.h>
 
 #include "circuit/netlist.h"
@@ -294,6 +296,127 @@ static void proportional_spool(void **state) {
   pneu_stepper_destroy(sp);
 }
 
+/* The stage column of the stepper: the phase the commands fed from outside stand for, as the
+ * model API (pneu_model with external commands, the FMU's) reports it for the same commands.
+ * One command of the article's PLC after the other, each applied at a step boundary: every off
+ * (the start) C 3; A 1; B 2; C 3; D 4; the carriage at rest braked E 5. The circuit level has no
+ * B of its own (spool 4 throttles the drain): A 1, Р2 de-energised C 3, the pilot D 4. The
+ * phase is discrete: exact equality. */
+typedef struct phase_pair {
+  pneu_stepper *sp;
+  pneu_model *m;
+  double *y; /* the model's state, at its start: the phase follows the commands alone */
+} phase_pair;
+
+static const struct {
+  const char *name;
+  pneu_model_input in;
+} cmd_inputs[] = {{"R2.supply", PNEU_INPUT_CMD_SUPPLY},
+                  {"R2.drain_fast", PNEU_INPUT_CMD_DRAIN_FAST},
+                  {"R2.drain", PNEU_INPUT_CMD_DRAIN},
+                  {"PLC.feed2", PNEU_INPUT_CMD_FEED2},
+                  {"R1.sensor", PNEU_INPUT_CMD_SENSOR},
+                  {"R3.brake", PNEU_INPUT_CMD_BRAKE},
+                  {"PLC.brake", PNEU_INPUT_CMD_BRAKE}};
+
+/* Command `name` on or off in both. */
+static void both_set(phase_pair *pp, const char *name, int on) {
+  set(pp->sp, name, on);
+  for (size_t i = 0; i < sizeof cmd_inputs / sizeof cmd_inputs[0]; ++i)
+    if (strcmp(cmd_inputs[i].name, name) == 0) {
+      assert_int_equal(pneu_model_set_input(pp->m, cmd_inputs[i].in, on), PNEU_OK);
+      return;
+    }
+  fail_msg("no model input for %s", name);
+}
+
+static int stepper_phase(const pneu_stepper *sp) {
+  double row[PNEU_COL_COUNT];
+  pneu_stepper_trace_row(sp, row);
+  return (int)row[PNEU_COL_STAGE];
+}
+
+/* The commands set since applied at the stepper's current time (a step boundary: advancing to
+ * the same time applies them only) and by the model's event update: both report `want`. */
+static void both_phase(phase_pair *pp, int want) {
+  const double t = pneu_stepper_time(pp->sp);
+  advance(pp->sp, t);
+  (void)pneu_model_event_update(pp->m, t, pp->y, NULL, NULL, NULL, 0);
+  assert_int_equal(stepper_phase(pp->sp), want);
+  assert_int_equal(pneu_model_get_modes(pp->m).phase, want);
+}
+
+static phase_pair phase_pair_make(const pneu_params *p) {
+  pneu_error err;
+  phase_pair pp = {.sp = make(p)};
+  if (pneu_model_create(&pp.m, p, &err)) {
+    print_error("%s\n", err.message);
+    fail();
+  }
+  pp.y = calloc((size_t)pneu_model_state_count(pp.m), sizeof *pp.y);
+  assert_non_null(pp.y);
+  pneu_model_set_external(pp.m, 1);
+  for (int in = PNEU_INPUT_CMD_SUPPLY; in < PNEU_INPUT_COUNT; ++in) /* off, as the stepper's */
+    assert_int_equal(pneu_model_set_input(pp.m, (pneu_model_input)in, 0.0), PNEU_OK);
+  pneu_model_initial(pp.m, pp.y);
+  return pp;
+}
+
+static void phase_pair_free(phase_pair *pp) {
+  pneu_stepper_destroy(pp->sp);
+  pneu_model_destroy(pp->m);
+  free(pp->y);
+}
+
+static void phase_follows_commands(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "paper.json");
+  phase_pair pp = phase_pair_make(&p);
+  assert_int_equal(stepper_phase(pp.sp), PNEU_PHASE_CLOSED); /* every command off */
+  assert_int_equal(pneu_model_get_modes(pp.m).phase, PNEU_PHASE_CLOSED);
+  both_set(&pp, "R2.supply", 1); /* A at 0 */
+  both_set(&pp, "R2.drain_fast", 1);
+  both_set(&pp, "R2.drain", 1);
+  both_set(&pp, "R1.sensor", 1);
+  both_phase(&pp, PNEU_PHASE_ACCEL);
+  advance(pp.sp, 0.12);
+  both_set(&pp, "R2.drain_fast", 0); /* B */
+  both_set(&pp, "PLC.feed2", 1);
+  both_phase(&pp, PNEU_PHASE_SLOW);
+  advance(pp.sp, 0.16);
+  both_set(&pp, "R2.supply", 0); /* C */
+  both_set(&pp, "R2.drain", 0);
+  both_phase(&pp, PNEU_PHASE_CLOSED);
+  advance(pp.sp, 0.17);
+  pneu_step_outputs o;
+  pneu_stepper_outputs(pp.sp, &o);
+  assert_lt(0.01, o.v); /* [m/s] the carriage still moves at D */
+  both_set(&pp, "R3.brake", 1); /* D */
+  both_phase(&pp, PNEU_PHASE_BRAKE);
+  advance(pp.sp, 1.0); /* E: the brake engages and holds the carriage */
+  pneu_stepper_outputs(pp.sp, &o);
+  assert_true(o.at_rest && o.brake_engaged);
+  assert_int_equal(stepper_phase(pp.sp), PNEU_PHASE_STOPPED);
+  phase_pair_free(&pp);
+
+  load_example(&p, "paper_circuit.json");
+  pp = phase_pair_make(&p);
+  assert_int_equal(stepper_phase(pp.sp), PNEU_PHASE_CLOSED);
+  assert_int_equal(pneu_model_get_modes(pp.m).phase, PNEU_PHASE_CLOSED);
+  both_set(&pp, "R2.supply", 1); /* A at 0: Р2 and Р1 energised */
+  both_set(&pp, "R1.sensor", 1);
+  both_phase(&pp, PNEU_PHASE_ACCEL);
+  advance(pp.sp, 0.2);
+  pneu_stepper_outputs(pp.sp, &o);
+  assert_lt(0.01, o.v); /* [m/s] moving */
+  both_set(&pp, "R2.supply", 0); /* C: Р2 de-energised */
+  both_phase(&pp, PNEU_PHASE_CLOSED);
+  both_set(&pp, "PLC.brake", 1); /* D: the pilot of Р3 */
+  both_phase(&pp, PNEU_PHASE_BRAKE);
+  phase_pair_free(&pp);
+}
+
 static void bad_calls(void **state) {
   (void)state;
   pneu_params p;
@@ -327,6 +450,6 @@ int main(void) {
       cmocka_unit_test(commands_from_netlist), cmocka_unit_test(reproduces_run),
       cmocka_unit_test(command_at_boundary), cmocka_unit_test(events_inside_a_step),
       cmocka_unit_test(proportional_spool),
-      cmocka_unit_test(bad_calls)};
+      cmocka_unit_test(bad_calls), cmocka_unit_test(phase_follows_commands)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -143,8 +143,11 @@ PNEU_API const char *pneu_stepper_pressure_name(const pneu_stepper *sp, int i);
 /** [Pa] absolute pressure of chamber i at the current time; NaN if out of range. */
 PNEU_API double pneu_stepper_pressure(const pneu_stepper *sp, int i);
 
-/** One trace row (PNEU_COL_COUNT values, trace.h) at the current time; the stage column is 0
- * (no PLC phase: the caller is the PLC), 5 once the carriage came to rest braked. */
+/** One trace row (PNEU_COL_COUNT values, trace.h) at the current time; the stage column is the
+ * phase the valve commands stand for, as the model API (model.h) reports it for the same
+ * commands: 4 D with the brake commanded, else 3 C with the supply shut (every command off, as
+ * at the start), else 2 B at the program level with the fast drain shut, else 1 A; 5 once the
+ * carriage came to rest braked. */
 PNEU_API void pneu_stepper_trace_row(const pneu_stepper *sp, double *row);
 
 /** The solver statistics since creation or the last reset. */

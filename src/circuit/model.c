@@ -104,11 +104,7 @@ static void apply_commands(pneu_model *m) {
   if (!m->external) return;
   pneu_plc_hold_external(plc);
   for (int i = 1; i < PNEU_INPUT_COUNT; ++i) *pneu_plc_output_field(plc, (pneu_plc_output)inputs[i].plc) = m->in[i] != 0.0;
-  if (m->c.m.stopped) return;
-  plc->phase = plc->brake                                             ? PNEU_PHASE_BRAKE
-               : !plc->supply                                         ? PNEU_PHASE_CLOSED
-               : m->p.control.level == PNEU_LEVEL_PROGRAM && !plc->drain_fast ? PNEU_PHASE_SLOW
-                                                                      : PNEU_PHASE_ACCEL;
+  if (!m->c.m.stopped) plc->phase = pneu_plc_external_phase(plc);
 }
 
 static void name_indicators(pneu_model *m) {

@@ -170,3 +170,10 @@ int *pneu_plc_output_field(pneu_plc *plc, pneu_plc_output out) {
 }
 
 void pneu_plc_hold_external(pneu_plc *plc) { plc->cmd_b = plc->cmd_c = plc->cmd_d = 1; }
+
+int pneu_plc_external_phase(const pneu_plc *plc) {
+  return plc->brake                                               ? PNEU_PHASE_BRAKE
+         : !plc->supply                                           ? PNEU_PHASE_CLOSED
+         : plc->level == PNEU_LEVEL_PROGRAM && !plc->drain_fast   ? PNEU_PHASE_SLOW
+                                                                  : PNEU_PHASE_ACCEL;
+}

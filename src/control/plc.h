@@ -69,6 +69,11 @@ int *pneu_plc_output_field(pneu_plc *plc, pneu_plc_output out);
  * FMU's inputs): B, C and D latched as issued, so its indicators are constant (pneu_plc_roots
  * gives +1 for a latched command) and never fire; the valve commands are left to the caller. */
 void pneu_plc_hold_external(pneu_plc *plc);
+/** The phase (pneu_phase) that the valve commands in plc's fields stand for when they are given
+ * from outside (pneu_plc_hold_external): D with the brake commanded; else C with the supply
+ * shut; else, at the program level, B with the fast drain shut (the throttled drain); else A.
+ * The stepper (solve/step.c) and the model API (circuit/model.c) both report it. */
+int pneu_plc_external_phase(const pneu_plc *plc);
 
 /** Bits of pneu_plc_fire's mask besides 1 << PNEU_PHASE_*: feedback's B, D condition met, the
  * command pending for the delay (its own event). As phase numbers: 1 << PNEU_PLC_SENSED_*. */

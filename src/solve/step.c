@@ -120,12 +120,12 @@ static void discover(pneu_stepper *sp) {
 }
 
 /* The PLC as a passive holder of commands: B, C, D latched (no indicator, no firing), every
- * valve command off. */
+ * valve command off, the phase the one they stand for (C: supply and drain closed). */
 static void plc_external(pneu_circuit *c, double *y) {
   pneu_plc *plc = &c->m.plc;
   pneu_plc_hold_external(plc);
-  plc->phase = 0;
   for (int o = 0; o < PNEU_PLC_OUT_COUNT; ++o) *pneu_plc_output_field(plc, (pneu_plc_output)o) = 0;
+  plc->phase = pneu_plc_external_phase(plc);
   if (c->L.u >= 0) { /* the proportional Р2: centred, its strategy done (no indicator fires) */
     y[c->L.u] = 0.0;
     c->m.prop = (pneu_prop_mode){.dir = 0, .target = 0.0, .braked = 1};
@@ -238,6 +238,8 @@ static pneu_status apply_commands(pneu_stepper *sp, pneu_error *err) {
   }
   sp->dirty = 0;
   if (!changed) return PNEU_OK;
+  /* the phase follows the commands, as in the model API, until the carriage rests braked */
+  if (!c->m.stopped) c->m.plc.phase = pneu_plc_external_phase(&c->m.plc);
   pneu_event ev[PNEU_MAX_EVENTS_PER_STEP];
   sp->events += 1 + pneu_circuit_settle(c, sp->t, y, ev, 0);
   return pneu_sim_step_restart(sp->sim, sp->t, 0, err);
