@@ -512,11 +512,11 @@ static void trace_line(const pneu_trace *tr, int cx, double sx, int cy, double s
   plwidth(1.0);
 }
 
-/* Draw one curve against time. */
-static void draw_curve(const figure *fg, const curve *c) {
+/* Draw one curve against time, width times the figure's line width. */
+static void draw_curve(const figure *fg, const curve *c, double width) {
   plcol0(c->color);
-  trace_line(fg->tr, PNEU_COL_TIME, 1.0, c->col, c->scale, c->style, fg->line_width, fg->xs,
-             fg->ys);
+  trace_line(fg->tr, PNEU_COL_TIME, 1.0, c->col, c->scale, c->style, width * fg->line_width,
+             fg->xs, fg->ys);
 }
 
 /* Stage boundaries as dashed lines and names, in the current window [t0, t1] × [lo, hi]. */
@@ -602,22 +602,14 @@ static void draw_panel(const figure *fg, const panel *p, int index, double ybot,
     plschr(0.0, fg->chr);
   }
   draw_stages(fg, lo, hi);
-  if (p->nfamilies > 0) { /* the lines' cells first, thin, under the chambers */
-    figure *thin = malloc(sizeof *thin); /* the figure with the cells' line width */
-    if (thin) {
-      *thin = *fg;
-      thin->line_width = CELL_WIDTH * fg->line_width;
+  for (int k = 0; k < p->n; ++k) /* the lines' cells first, thin, under the chambers */
+    if (shown[k] && p->c[k].family >= 0) {
+      draw_curve(fg, &p->c[k], CELL_WIDTH);
+      if (fg->drawn) ++fg->drawn[index];
     }
-    for (int k = 0; k < p->n; ++k)
-      if (shown[k] && p->c[k].family >= 0) {
-        draw_curve(thin ? thin : fg, &p->c[k]);
-        if (fg->drawn) ++fg->drawn[index];
-      }
-    free(thin);
-  }
   for (int k = 0; k < p->n; ++k)
     if (shown[k] && !p->c[k].right && p->c[k].family < 0) {
-      draw_curve(fg, &p->c[k]);
+      draw_curve(fg, &p->c[k], 1.0);
       if (fg->drawn) ++fg->drawn[index];
     }
   if (two_axes) {
@@ -629,7 +621,7 @@ static void draw_panel(const figure *fg, const panel *p, int index, double ybot,
     plschr(0.0, fg->chr);
     for (int k = 0; k < p->n; ++k)
       if (shown[k] && p->c[k].right) {
-        draw_curve(fg, &p->c[k]);
+        draw_curve(fg, &p->c[k], 1.0);
         if (fg->drawn) ++fg->drawn[index];
       }
   }
