@@ -3,7 +3,7 @@
  * the article's PLC gives at the switch times pneu_sim_run located, it reproduces that run; a
  * command set between steps acts from the step boundary on, not before and not later; bad
  * calls are refused without changing the stepper; its phase follows the commands as the model
- * API's does.
+ * API's does, and with the proportional Р2 as the afe run's for the same spool commands.
  */
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
@@ -252,6 +252,19 @@ static void events_inside_a_step(void **state) {
  * supply and drain; with the AFE strategy's commands at the times pneu_sim_run located them
  * (u = +1 at 0, u = -1 at F, u = 0 and the brake at v = 0) the stepper rests where the run does,
  * within 5 µm, and the spool ramps at its rate limit: from 0 to +1 in 1/r. */
+static int row_stage(const pneu_stepper *sp) {
+  double row[PNEU_COL_COUNT];
+  pneu_stepper_trace_row(sp, row);
+  return (int)row[PNEU_COL_STAGE];
+}
+
+/* The stage column of a run's trace at its first row at or after t. */
+static int trace_stage(const pneu_trace *tr, double t) {
+  for (size_t i = 0; i < tr->rows; ++i)
+    if (pneu_trace_row(tr, i)[PNEU_COL_TIME] >= t) return (int)pneu_trace_row(tr, i)[PNEU_COL_STAGE];
+  return -1;
+}
+
 static void proportional_spool(void **state) {
   (void)state;
   pneu_params p;
@@ -282,12 +295,22 @@ static void proportional_spool(void **state) {
     pneu_stepper_outputs(sp, &o);
     assert_close(o.spool, 0.5, 1e-9);
   }
+  /* the stage column: as the afe run's for the same commands, A, then F (the phase B), D */
+  assert_int_equal(row_stage(sp), PNEU_PHASE_ACCEL);
+  assert_int_equal(trace_stage(&tr, 0.5 * t_f), PNEU_PHASE_ACCEL);
   advance(sp, t_f);
   assert_int_equal(pneu_stepper_set_command(sp, u, -1.0, &err), PNEU_OK);
+  advance(sp, t_f); /* applies it */
+  assert_int_equal(row_stage(sp), PNEU_PHASE_SLOW);
+  assert_int_equal(trace_stage(&tr, 0.5 * (t_f + t_d)), PNEU_PHASE_SLOW);
   advance(sp, t_d);
   assert_int_equal(pneu_stepper_set_command(sp, u, 0.0, &err), PNEU_OK);
   set(sp, "R3.brake", 1);
+  advance(sp, t_d);
+  assert_int_equal(row_stage(sp), PNEU_PHASE_BRAKE);
+  assert_int_equal(trace_stage(&tr, t_d + 1e-3), PNEU_PHASE_BRAKE);
   advance(sp, r.t_end);
+  assert_int_equal(row_stage(sp), PNEU_PHASE_STOPPED);
   pneu_stepper_outputs(sp, &o);
   print_message("afe: stepper x %.7f m, run x %.7f m\n", o.x, r.x_stop);
   assert_close(o.x, r.x_stop, 5e-6);
@@ -330,19 +353,13 @@ static void both_set(phase_pair *pp, const char *name, int on) {
   fail_msg("no model input for %s", name);
 }
 
-static int stepper_phase(const pneu_stepper *sp) {
-  double row[PNEU_COL_COUNT];
-  pneu_stepper_trace_row(sp, row);
-  return (int)row[PNEU_COL_STAGE];
-}
-
 /* The commands set since applied at the stepper's current time (a step boundary: advancing to
  * the same time applies them only) and by the model's event update: both report `want`. */
 static void both_phase(phase_pair *pp, int want) {
   const double t = pneu_stepper_time(pp->sp);
   advance(pp->sp, t);
   (void)pneu_model_event_update(pp->m, t, pp->y, NULL, NULL, NULL, 0);
-  assert_int_equal(stepper_phase(pp->sp), want);
+  assert_int_equal(row_stage(pp->sp), want);
   assert_int_equal(pneu_model_get_modes(pp->m).phase, want);
 }
 
@@ -373,7 +390,7 @@ static void phase_follows_commands(void **state) {
   pneu_params p;
   load_example(&p, "paper.json");
   phase_pair pp = phase_pair_make(&p);
-  assert_int_equal(stepper_phase(pp.sp), PNEU_PHASE_CLOSED); /* every command off */
+  assert_int_equal(row_stage(pp.sp), PNEU_PHASE_CLOSED); /* every command off */
   assert_int_equal(pneu_model_get_modes(pp.m).phase, PNEU_PHASE_CLOSED);
   both_set(&pp, "R2.supply", 1); /* A at 0 */
   both_set(&pp, "R2.drain_fast", 1);
@@ -397,12 +414,12 @@ static void phase_follows_commands(void **state) {
   advance(pp.sp, 1.0); /* E: the brake engages and holds the carriage */
   pneu_stepper_outputs(pp.sp, &o);
   assert_true(o.at_rest && o.brake_engaged);
-  assert_int_equal(stepper_phase(pp.sp), PNEU_PHASE_STOPPED);
+  assert_int_equal(row_stage(pp.sp), PNEU_PHASE_STOPPED);
   phase_pair_free(&pp);
 
   load_example(&p, "paper_circuit.json");
   pp = phase_pair_make(&p);
-  assert_int_equal(stepper_phase(pp.sp), PNEU_PHASE_CLOSED);
+  assert_int_equal(row_stage(pp.sp), PNEU_PHASE_CLOSED);
   assert_int_equal(pneu_model_get_modes(pp.m).phase, PNEU_PHASE_CLOSED);
   both_set(&pp, "R2.supply", 1); /* A at 0: Р2 and Р1 energised */
   both_set(&pp, "R1.sensor", 1);

@@ -146,8 +146,10 @@ PNEU_API double pneu_stepper_pressure(const pneu_stepper *sp, int i);
 /** One trace row (PNEU_COL_COUNT values, trace.h) at the current time; the stage column is the
  * phase the valve commands stand for, as the model API (model.h) reports it for the same
  * commands: 4 D with the brake commanded, else 3 C with the supply shut (every command off, as
- * at the start), else 2 B at the program level with the fast drain shut, else 1 A; 5 once the
- * carriage came to rest braked. */
+ * at the start), else 2 B at the program level with the fast drain shut, else 1 A; with the
+ * proportional Р2 (which the model API has no input for), unless the brake is commanded, as an
+ * afe run shows it: 1 A with the spool commanded towards +1, 2 (F) towards -1, 3 centred; 5
+ * once the carriage came to rest braked. */
 PNEU_API void pneu_stepper_trace_row(const pneu_stepper *sp, double *row);
 
 /** The solver statistics since creation or the last reset. */

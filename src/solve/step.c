@@ -217,6 +217,16 @@ double pneu_stepper_command(const pneu_stepper *sp, int i) {
   return i >= 0 && i < sp->ncmd ? sp->cmd[i].value : NAN;
 }
 
+/* The phase the commands stand for: the PLC's valve commands' (pneu_plc_external_phase, as the
+ * model API reports it); with the proportional Р2, unless the brake is commanded, its spool
+ * command's as in an afe run: A towards +1, F (the phase B) towards -1, C centred. */
+static int external_phase(const pneu_circuit *c) {
+  if (c->L.u < 0 || c->m.plc.brake) return pneu_plc_external_phase(&c->m.plc);
+  return c->m.prop.target > 0 ? PNEU_PHASE_ACCEL
+         : c->m.prop.target < 0 ? PNEU_PHASE_SLOW
+                                : PNEU_PHASE_CLOSED;
+}
+
 /* The commands into the modes at the current time: an event at the step boundary. */
 static pneu_status apply_commands(pneu_stepper *sp, pneu_error *err) {
   pneu_circuit *c = sp->c;
@@ -239,7 +249,7 @@ static pneu_status apply_commands(pneu_stepper *sp, pneu_error *err) {
   sp->dirty = 0;
   if (!changed) return PNEU_OK;
   /* the phase follows the commands, as in the model API, until the carriage rests braked */
-  if (!c->m.stopped) c->m.plc.phase = pneu_plc_external_phase(&c->m.plc);
+  if (!c->m.stopped) c->m.plc.phase = external_phase(c);
   pneu_event ev[PNEU_MAX_EVENTS_PER_STEP];
   sp->events += 1 + pneu_circuit_settle(c, sp->t, y, ev, 0);
   return pneu_sim_step_restart(sp->sim, sp->t, 0, err);
