@@ -322,12 +322,12 @@ static void description3(buf *b, const export_ctx *x) {
   model_head(b, x, "instantiationToken");
   bput(b, ">\n");
   if (x->me)
-    bput(b, "  <ModelExchange modelIdentifier=\"%s\" canGetAndSetFMUState=\"false\" "
+    bput(b, "  <ModelExchange modelIdentifier=\"%s\" canGetAndSetFMUState=\"true\" "
             "canSerializeFMUState=\"false\" needsCompletedIntegratorStep=\"false\" "
             "providesDirectionalDerivatives=\"false\"/>\n", x->id);
   if (x->cs)
     bput(b, "  <CoSimulation modelIdentifier=\"%s\" canHandleVariableCommunicationStepSize="
-            "\"true\" canGetAndSetFMUState=\"false\" canSerializeFMUState=\"false\" "
+            "\"true\" canGetAndSetFMUState=\"true\" canSerializeFMUState=\"false\" "
             "providesDirectionalDerivatives=\"false\" hasEventMode=\"false\" "
             "canReturnEarlyAfterIntermediateUpdate=\"false\"/>\n", x->id);
   units_section(b, x);
@@ -370,12 +370,12 @@ static void description2(buf *b, const export_ctx *x) {
   model_head(b, x, "guid");
   bput(b, " numberOfEventIndicators=\"%d\">\n", x->me ? pneu_model_indicator_count(x->m) : 0);
   if (x->me)
-    bput(b, "  <ModelExchange modelIdentifier=\"%s\" canGetAndSetFMUstate=\"false\" "
+    bput(b, "  <ModelExchange modelIdentifier=\"%s\" canGetAndSetFMUstate=\"true\" "
             "canSerializeFMUstate=\"false\" providesDirectionalDerivative=\"false\" "
             "completedIntegratorStepNotNeeded=\"true\"/>\n", x->id);
   if (x->cs)
     bput(b, "  <CoSimulation modelIdentifier=\"%s\" canHandleVariableCommunicationStepSize="
-            "\"true\" canGetAndSetFMUstate=\"false\" canSerializeFMUstate=\"false\" "
+            "\"true\" canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"false\" "
             "providesDirectionalDerivative=\"false\"/>\n", x->id);
   units_section(b, x);
   common_head(b, x);

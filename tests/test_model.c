@@ -115,8 +115,62 @@ static void test_params_and_inputs(void **state) {
   pneu_model_destroy(m);
 }
 
+/* A snapshot of the model's own state: taken at the start, then the inputs, a threshold and
+ * external commands with the brake changed and applied by an event update (phase D, α asked
+ * for); restored: the phase, the inputs, the parameter and the switch are the snapshot's and
+ * the derivatives at the same (t, y) are the same bit for bit, any number of times. A snapshot
+ * of another layout is refused with the model unchanged. */
+static void test_snapshot(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "paper.json");
+  pneu_model *m, *other;
+  pneu_error err;
+  assert_int_equal(pneu_model_create(&m, &p, &err), PNEU_OK);
+  double y[64], y0[64], d0[64], d[64];
+  pneu_model_initial(m, y);
+  const int n = pneu_model_state_count(m);
+  memcpy(y0, y, sizeof(double) * (size_t)n);
+  assert_int_equal(pneu_model_derivatives(m, 0.0, y, d0), PNEU_OK);
+  pneu_model_snapshot *s = pneu_model_snapshot_take(m);
+  assert_non_null(s);
+  for (int round = 0; round < 2; ++round) {
+    pneu_params q = p;
+    q.control.x_slow = 0.30;
+    assert_int_equal(pneu_model_set_params(m, &q, &err), PNEU_OK);
+    assert_int_equal(pneu_model_set_input(m, PNEU_INPUT_F_EXT, p.carriage.F_ext + 500.0), PNEU_OK);
+    assert_int_equal(pneu_model_set_input(m, PNEU_INPUT_CMD_BRAKE, 1.0), PNEU_OK);
+    pneu_model_set_external(m, 1);
+    int changed = 0;
+    (void)pneu_model_event_update(m, 0.0, y, NULL, &changed, NULL, 0);
+    assert_int_equal(pneu_model_get_modes(m).phase, PNEU_PHASE_BRAKE);
+    assert_int_equal(pneu_model_derivatives(m, 0.0, y0, d), PNEU_OK);
+    assert_true(memcmp(d, d0, sizeof(double) * (size_t)n) != 0); /* 500 N more: another v' */
+    assert_int_equal(pneu_model_snapshot_restore(m, s, &err), PNEU_OK);
+    assert_int_equal(pneu_model_get_modes(m).phase, PNEU_PHASE_ACCEL);
+    assert_false(pneu_model_external(m));
+    assert_true(pneu_model_get_input(m, PNEU_INPUT_F_EXT) == p.carriage.F_ext);
+    assert_true(pneu_model_get_input(m, PNEU_INPUT_CMD_BRAKE) == 0.0);
+    assert_true(pneu_model_params(m)->control.x_slow == p.control.x_slow);
+    assert_int_equal(pneu_model_derivatives(m, 0.0, y0, d), PNEU_OK);
+    assert_memory_equal(d, d0, sizeof(double) * (size_t)n);
+  }
+  pneu_params c = p;
+  c.control.level = PNEU_LEVEL_CIRCUIT;
+  assert_int_equal(pneu_model_create(&other, &c, &err), PNEU_OK);
+  pneu_model_snapshot_update(s, other);
+  assert_int_equal(pneu_model_snapshot_restore(m, s, &err), PNEU_ECONSIST);
+  assert_int_equal(pneu_model_params(m)->control.level, PNEU_LEVEL_PROGRAM);
+  assert_int_equal(pneu_model_snapshot_restore(m, NULL, &err), PNEU_EINVAL);
+  pneu_model_snapshot_free(s);
+  pneu_model_snapshot_free(NULL);
+  pneu_model_destroy(other);
+  pneu_model_destroy(m);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {cmocka_unit_test(test_cycle_by_hand),
-                                     cmocka_unit_test(test_params_and_inputs)};
+                                     cmocka_unit_test(test_params_and_inputs),
+                                     cmocka_unit_test(test_snapshot)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

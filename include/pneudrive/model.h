@@ -136,6 +136,26 @@ typedef struct pneu_model_modes {
 } pneu_model_modes;
 PNEU_API pneu_model_modes pneu_model_get_modes(const pneu_model *m);
 
+/* ---- snapshots of the model's own state ---------------------------------------------------- */
+
+/** Everything the model itself holds that determines its future besides (t, y): the accepted
+ * parameters, the discrete modes (the carriage's, the contacts, α, the brake piston's, the
+ * spools', the check valves', the PLC with its latches, the proportional Р2's mode, the
+ * stopped flag), the inputs and the external-commands switch. Opaque, flat (no pointers). */
+typedef struct pneu_model_snapshot pneu_model_snapshot;
+
+/** A new snapshot of m (NULL: out of memory); pneu_model_snapshot_free releases it. */
+PNEU_API pneu_model_snapshot *pneu_model_snapshot_take(const pneu_model *m);
+/** Overwrite snapshot s with m's state now (reuses its memory). */
+PNEU_API void pneu_model_snapshot_update(pneu_model_snapshot *s, const pneu_model *m);
+/** Put m back into the state of s, which may come from m or from a model of the same layout
+ * (same level, brake type, thermal model and netlist): else PNEU_ECONSIST and m unchanged.
+ * Any number of times. PNEU_EINVAL for a NULL model or snapshot. */
+PNEU_API pneu_status pneu_model_snapshot_restore(pneu_model *m, const pneu_model_snapshot *s,
+                                                 pneu_error *err);
+/** Release (NULL is fine). */
+PNEU_API void pneu_model_snapshot_free(pneu_model_snapshot *s);
+
 /* ---- the variables of the model, as an FMU exposes them ------------------------------------ */
 
 /** Type, causality and variability of a variable (FMI's vocabulary, valid in 2.0 and 3.0). */

@@ -322,12 +322,17 @@ void pneu_model_destroy(pneu_model *m) { free(m); }
 
 const pneu_params *pneu_model_params(const pneu_model *m) { return &m->p; }
 
+/* The parameters that choose the states and indicators. */
+static int same_layout(const pneu_params *a, const pneu_params *b) {
+  return a->control.level == b->control.level && a->brake.type == b->brake.type &&
+         a->gas.thermal == b->gas.thermal &&
+         memcmp(&a->netlist, &b->netlist, sizeof a->netlist) == 0;
+}
+
 pneu_status pneu_model_set_params(pneu_model *m, const pneu_params *p, pneu_error *err) {
   pneu_status st = pneu_params_validate(p, err);
   if (st) return st;
-  if (p->control.level != m->p.control.level || p->brake.type != m->p.brake.type ||
-      p->gas.thermal != m->p.gas.thermal ||
-      memcmp(&p->netlist, &m->p.netlist, sizeof p->netlist) != 0)
+  if (!same_layout(p, &m->p))
     return pneu_error_set(err, PNEU_ECONSIST,
                           "model: the level, brake type, thermal model and netlist are fixed "
                           "once the model is built");
@@ -433,6 +438,48 @@ pneu_model_modes pneu_model_get_modes(const pneu_model *m) {
   return (pneu_model_modes){.phase = m->c.m.plc.phase, .carriage = m->c.m.carriage,
                             .brake_engaged = m->c.m.alpha, .stopped = m->c.m.stopped};
 }
+
+/* A snapshot: what pneu_model_set_params keeps or replaces, plus the inputs. The circuit's
+ * other fields are derived from the parameters by pneu_circuit_init (the same for the same
+ * parameters), the names and the variables from the layout, which a restore keeps. */
+struct pneu_model_snapshot {
+  pneu_params p;
+  pneu_modes modes;
+  double in[PNEU_INPUT_COUNT];
+  int external;
+};
+
+pneu_model_snapshot *pneu_model_snapshot_take(const pneu_model *m) {
+  pneu_model_snapshot *s = malloc(sizeof *s);
+  if (s && m) pneu_model_snapshot_update(s, m);
+  return s;
+}
+
+void pneu_model_snapshot_update(pneu_model_snapshot *s, const pneu_model *m) {
+  if (!s || !m) return;
+  s->p = m->p;
+  s->modes = m->c.m;
+  memcpy(s->in, m->in, sizeof s->in);
+  s->external = m->external;
+}
+
+pneu_status pneu_model_snapshot_restore(pneu_model *m, const pneu_model_snapshot *s,
+                                        pneu_error *err) {
+  if (!m || !s) return pneu_error_set(err, PNEU_EINVAL, "model: no model or no snapshot");
+  if (!same_layout(&m->p, &s->p))
+    return pneu_error_set(err, PNEU_ECONSIST,
+                          "model: the snapshot is of a model with another level, brake type, "
+                          "thermal model or netlist");
+  pneu_circuit_init(&m->c, &s->p); /* the derived constants of s's parameters, as they were */
+  m->p = s->p;
+  m->c.m = s->modes;
+  memcpy(m->in, s->in, sizeof m->in);
+  m->external = s->external;
+  m->c.p.carriage.F_ext = m->in[PNEU_INPUT_F_EXT];
+  return PNEU_OK;
+}
+
+void pneu_model_snapshot_free(pneu_model_snapshot *s) { free(s); }
 
 int pneu_model_var_count(const pneu_model *m) { return m->nvars; }
 const pneu_model_var *pneu_model_var_at(const pneu_model *m, int i) {

@@ -1,9 +1,10 @@
 /*
  * The FMI 2.0 API of the drive (src/fmu/fmi2Functions.h), Model Exchange and Co-Simulation,
  * over the same instance as FMI 3.0 (fmu_core.c). FMI 2.0 passes the resources as a URI
- * (file:///path/resources), which is decoded to a path here. FMU states, directional
- * derivatives, input derivatives and asynchronous steps answer fmi2Error with a message
- * (modelDescription.xml declares none of them).
+ * (file:///path/resources), which is decoded to a path here. The FMU state can be got and
+ * set (canGetAndSetFMUstate); serializing it, directional derivatives, input derivatives and
+ * asynchronous steps answer fmi2Error with a message (modelDescription.xml declares none of
+ * them).
  */
 #include <ctype.h>
 #include <math.h>
@@ -194,16 +195,13 @@ static fmi2Status unsupported(fmi2Component c, const char *fn) {
   return (fmi2Status)fmu_error(f, "%s: not provided by this FMU", fn);
 }
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) {
-  (void)s;
-  return unsupported(c, "fmi2GetFMUstate");
+  return (fmi2Status)fmu_get_fmu_state(c, s, "fmi2GetFMUstate");
 }
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) {
-  (void)s;
-  return unsupported(c, "fmi2SetFMUstate");
+  return (fmi2Status)fmu_set_fmu_state(c, s, "fmi2SetFMUstate");
 }
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) {
-  (void)s;
-  return unsupported(c, "fmi2FreeFMUstate");
+  return (fmi2Status)fmu_free_fmu_state(c, s, "fmi2FreeFMUstate");
 }
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *size) {
   (void)s;

@@ -1,6 +1,7 @@
 /*
  * The FMI 3.0 API of the drive (src/fmu/fmi3Functions.h), Model Exchange and Co-Simulation,
- * over the shared instance of fmu_core.c. Scheduled Execution, clocks, FMU states, directional
+ * over the shared instance of fmu_core.c, with getting and setting the FMU state
+ * (canGetAndSetFMUState). Scheduled Execution, clocks, serializing FMU states, directional
  * derivatives and the types the model has no variables of answer fmi3Error with a message
  * (modelDescription.xml declares none of these capabilities).
  */
@@ -280,16 +281,13 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference
   return unsupported(instance, "GetVariableDependencies");
 }
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
-  (void)FMUState;
-  return unsupported(instance, "GetFMUState");
+  return (fmi3Status)fmu_get_fmu_state(instance, FMUState, "GetFMUState");
 }
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState) {
-  (void)FMUState;
-  return unsupported(instance, "SetFMUState");
+  return (fmi3Status)fmu_set_fmu_state(instance, FMUState, "SetFMUState");
 }
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
-  (void)FMUState;
-  return unsupported(instance, "FreeFMUState");
+  return (fmi3Status)fmu_free_fmu_state(instance, FMUState, "FreeFMUState");
 }
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState,
                                       size_t *size) {

@@ -156,6 +156,10 @@ fmu_inst *fmu_instantiate(fmu_kind kind, const char *name, const char *token,
 
 void fmu_free(fmu_inst *f) {
   if (!f) return;
+  while (f->snapshots) {
+    void *s = f->snapshots;
+    (void)fmu_free_fmu_state(f, &s, "FreeInstance");
+  }
   pneu_model_cvode_destroy(f->cs);
   pneu_model_destroy(f->m);
   free(f->y);
@@ -200,19 +204,25 @@ int fmu_enter_init(fmu_inst *f, double start_time, int tol_defined, double tol) 
   return init_state(f);
 }
 
+/* Co-simulation: the integrator (created if there is none) started at (t, y). */
+static int start_integrator(fmu_inst *f, const char *fn) {
+  const pneu_params *p = pneu_model_params(f->m);
+  pneu_error err;
+  if ((!f->cs && pneu_model_cvode_create(&f->cs, f->m, f->tol > 0 ? f->tol : p->sim.rtol,
+                                         p->sim.atol, p->sim.max_step, &err) != PNEU_OK) ||
+      pneu_model_cvode_restart(f->cs, f->t, f->y, &err) != PNEU_OK)
+    return fmu_error(f, "%s: %s", fn, err.message);
+  return FMU_OK;
+}
+
 int fmu_exit_init(fmu_inst *f) {
   int st = fmu_check(f, FMU_INIT, "ExitInitializationMode");
   if (st) return st;
   if ((st = init_state(f))) return st;
   if (f->kind == FMU_CS) {
-    const pneu_params *p = pneu_model_params(f->m);
-    pneu_error err;
     pneu_model_cvode_destroy(f->cs);
     f->cs = NULL;
-    if (pneu_model_cvode_create(&f->cs, f->m, f->tol > 0 ? f->tol : p->sim.rtol, p->sim.atol,
-                                p->sim.max_step, &err) != PNEU_OK ||
-        pneu_model_cvode_restart(f->cs, f->t, f->y, &err) != PNEU_OK)
-      return fmu_error(f, "ExitInitializationMode: %s", err.message);
+    if ((st = start_integrator(f, "ExitInitializationMode"))) return st;
     f->state = FMU_STEP;
   } else {
     f->state = FMU_EVENT;
@@ -472,5 +482,112 @@ int fmu_do_step(fmu_inst *f, double t, double h) {
   f->events += nev;
   if (nev) fmu_logf(f, "logEvents", "DoStep to t = %.9g s: %d event(s)", t + h, nev);
   f->t = t + h;
+  return FMU_OK;
+}
+
+/* ---- FMU states ---------------------------------------------------------------------------- */
+
+/* Everything of an instance that determines its future: the state machine's state, time, the
+ * continuous states, the indicators of the last event update (the next update's crossings are
+ * found against them), the parameters and inputs set and not yet applied, the tolerance, and
+ * the model's own state (parameters, modes with the PLC's latches, inputs: model.h). The
+ * integrator of co-simulation is not copied: it is restarted at (t, y) by both Get and Set, so
+ * the steps after either are the same computation. */
+struct fmu_snapshot {
+  fmu_snapshot *next;
+  fmu_state state;
+  double t, tol;
+  long events;
+  int params_dirty, inputs_dirty, external;
+  pneu_params pending;
+  pneu_model_snapshot *model;
+  int n, ng;
+  double data[]; /* y[n], then g_prev[ng] */
+};
+
+/* s if it is one of f's live copies, else NULL (s itself is never read before this). */
+static fmu_snapshot *own_snapshot(const fmu_inst *f, const void *s) {
+  for (fmu_snapshot *k = f->snapshots; k; k = k->next)
+    if ((const void *)k == s) return k;
+  return NULL;
+}
+
+/* The instance's part of a state copied into s (save) or back from it. */
+static void exchange(fmu_snapshot *s, fmu_inst *f, int save) {
+#define X_(field) \
+  if (save) s->field = f->field; \
+  else f->field = s->field;
+  X_(state) X_(t) X_(tol) X_(events) X_(params_dirty) X_(inputs_dirty) X_(external) X_(pending)
+#undef X_
+  double *y = s->data, *g = s->data + f->n;
+  const size_t ny = (size_t)f->n * sizeof *y, ng = (size_t)f->ng * sizeof *g;
+  memcpy(save ? y : f->y, save ? f->y : y, ny);
+  memcpy(save ? g : f->g_prev, save ? f->g_prev : g, ng);
+}
+
+int fmu_get_fmu_state(fmu_inst *f, void **state, const char *fn) {
+  int st = fmu_check(f, FMU_INSTANTIATED | FMU_INIT | FMU_EVENT | FMU_CONT | FMU_STEP |
+                            FMU_TERMINATED, fn);
+  if (st) return st;
+  if (!state) return fmu_error(f, "%s: NULL pointer for the FMU state", fn);
+  fmu_snapshot *s = NULL;
+  if (*state && !(s = own_snapshot(f, *state)))
+    return fmu_error(f, "%s: *FMUState is not NULL and not a state of this instance (freed, "
+                        "or of another instance)", fn);
+  if (f->state == FMU_STEP && (st = start_integrator(f, fn))) {
+    f->state = FMU_ERROR;
+    return st;
+  }
+  if (!s) {
+    s = calloc(1, sizeof *s + (size_t)(f->n + f->ng + 1) * sizeof(double));
+    if (!s || !(s->model = pneu_model_snapshot_take(f->m))) {
+      free(s);
+      return fmu_error(f, "%s: out of memory", fn);
+    }
+    s->n = f->n;
+    s->ng = f->ng;
+    s->next = f->snapshots;
+    f->snapshots = s;
+  }
+  exchange(s, f, 1);
+  pneu_model_snapshot_update(s->model, f->m);
+  *state = s;
+  fmu_logf(f, "logCalls", "%s at t = %.9g s (%s)", fn, f->t, state_name(f->state));
+  return FMU_OK;
+}
+
+int fmu_set_fmu_state(fmu_inst *f, const void *state, const char *fn) {
+  if (!f) return FMU_ERR;
+  if (!state) return fmu_error(f, "%s: NULL FMU state", fn);
+  fmu_snapshot *s = own_snapshot(f, state);
+  if (!s)
+    return fmu_error(f, "%s: not a state of this instance (freed, or of another instance)", fn);
+  if (s->n != f->n || s->ng != f->ng)
+    return fmu_error(f, "%s: the state has %d states and %d indicators, the model %d and %d", fn,
+                     s->n, s->ng, f->n, f->ng);
+  pneu_error err;
+  if (pneu_model_snapshot_restore(f->m, s->model, &err) != PNEU_OK)
+    return fmu_error(f, "%s: %s", fn, err.message);
+  exchange(s, f, 0);
+  int st;
+  if (f->state == FMU_STEP && (st = start_integrator(f, fn))) {
+    f->state = FMU_ERROR;
+    return st;
+  }
+  fmu_logf(f, "logCalls", "%s: back at t = %.9g s (%s)", fn, f->t, state_name(f->state));
+  return FMU_OK;
+}
+
+int fmu_free_fmu_state(fmu_inst *f, void **state, const char *fn) {
+  if (!f) return FMU_ERR;
+  if (!state || !*state) return FMU_OK; /* a NULL pointer: the call is ignored */
+  fmu_snapshot **at = &f->snapshots;
+  while (*at && (void *)*at != *state) at = &(*at)->next;
+  if (!*at) return fmu_error(f, "%s: not a state of this instance (freed, or of another instance)", fn);
+  fmu_snapshot *s = *at;
+  *at = s->next;
+  pneu_model_snapshot_free(s->model);
+  free(s);
+  *state = NULL;
   return FMU_OK;
 }

@@ -32,6 +32,9 @@ enum { FMU_OK = 0, FMU_WARNING = 1, FMU_DISCARD = 2, FMU_ERR = 3, FMU_FATAL = 4 
 /** The importer's logger, adapted by each wrapper. */
 typedef void (*fmu_log_fn)(void *inst, int status, const char *category, const char *message);
 
+/** A copy of an instance's state (FMI's FMUState), owned by the instance (fmu_core.c). */
+typedef struct fmu_snapshot fmu_snapshot;
+
 typedef struct fmu_inst {
   char name[128];
   fmu_kind kind;
@@ -52,6 +55,7 @@ typedef struct fmu_inst {
   double *y, *g_prev, *scratch;
   double tol;     /* the importer's tolerance (CS), 0: the parameters' */
   long events;    /* event updates done */
+  fmu_snapshot *snapshots; /* the FMU states taken and not freed (freed with the instance) */
 } fmu_inst;
 
 /** Create an instance: read resource_dir/params.json, check the token. NULL on failure
@@ -95,6 +99,15 @@ int fmu_get_states(fmu_inst *f, double *x, size_t n);
 int fmu_get_derivatives(fmu_inst *f, double *dx, size_t n);
 int fmu_get_indicators(fmu_inst *f, double *g, size_t n);
 int fmu_get_nominals(fmu_inst *f, double *x, size_t n);
+
+/* FMU states (FMI 3.0 2.2.6.4, FMI 2.0 2.1.8): Get copies the instance's state into *state (a
+ * new copy if *state is NULL, else into the copy *state, which must be one of this instance's);
+ * Set puts a copy back (any number of times; also after an error); Free releases *state and sets
+ * it to NULL (NULL or *state NULL: nothing to do). A pointer that is not one of this instance's
+ * live copies is refused with FMU_ERR, never dereferenced. */
+int fmu_get_fmu_state(fmu_inst *f, void **state, const char *fn);
+int fmu_set_fmu_state(fmu_inst *f, const void *state, const char *fn);
+int fmu_free_fmu_state(fmu_inst *f, void **state, const char *fn);
 
 /* Co-simulation */
 int fmu_do_step(fmu_inst *f, double t, double h);

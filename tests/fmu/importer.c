@@ -170,8 +170,19 @@ static void imp_read_description(imp_fmu *f) {
   for (xmlNode *n = root->children; n; n = n->next) {
     if (is(n, "ModelExchange") || is(n, "CoSimulation")) {
       attr(n, "modelIdentifier", f->id, sizeof f->id);
-      if (is(n, "ModelExchange")) f->has_me = 1;
-      else f->has_cs = 1;
+      char gs[16] = "", ser[16] = "";
+      attr(n, f->fmi == 3 ? "canGetAndSetFMUState" : "canGetAndSetFMUstate", gs, sizeof gs);
+      attr(n, f->fmi == 3 ? "canSerializeFMUState" : "canSerializeFMUstate", ser, sizeof ser);
+      const int get_set = strcmp(gs, "true") == 0, serialize = strcmp(ser, "true") == 0;
+      if (is(n, "ModelExchange")) {
+        f->has_me = 1;
+        f->get_set_me = get_set;
+        f->serialize_me = serialize;
+      } else {
+        f->has_cs = 1;
+        f->get_set_cs = get_set;
+        f->serialize_cs = serialize;
+      }
     } else if (is(n, "UnitDefinitions")) {
       for (xmlNode *u = n->children; u; u = u->next)
         if (is(u, "Unit") && f->nunits < 64) attr(u, "name", f->units[f->nunits++], 32);
@@ -507,4 +518,27 @@ void imp_me_check(const imp_me *s, const pneu_result *ref, long events, double t
                 ref->x_stop);
   imp_check_times(ref, s->t_stage, tol_t, how);
   assert_close(s->x[0], ref->x_stop, tol_x);
+}
+
+/* ---- FMU states ---------------------------------------------------------------------------- */
+
+void imp_pass_seen(imp_cs_pass *p, const pneu_trace *tr, int k, double h, const double v[3],
+                   int stage) {
+  assert_true(k >= 0 && k < IMP_PASS_MAX);
+  memcpy(p->v[k], v, 3 * sizeof *v);
+  p->v[k][3] = stage;
+  imp_cs_seen(&p->r, tr, (k + 1) * h, v, stage);
+}
+
+int imp_pass_differences(const imp_cs_pass *a, const imp_cs_pass *b, int k0, int n) {
+  int d = 0;
+  for (int k = k0; k < n; ++k) d += memcmp(a->v[k], b->v[k], sizeof a->v[k]) != 0;
+  return d;
+}
+
+int imp_between_b_and_d(const pneu_result *ref, double h) {
+  const int k1 = (int)floor(0.5 * (ref->t_cmd[1] + ref->t_cmd[3]) / h);
+  assert_lt(ref->t_cmd[1] + h, k1 * h);
+  assert_lt(k1 * h, ref->t_cmd[3] - h);
+  return k1;
 }

@@ -46,6 +46,9 @@ typedef struct imp_fmu {
   char units[64][32];
   int nunits;
   int has_me, has_cs;
+  /* canGetAndSetFMUState (FMI 2: canGetAndSetFMUstate) and canSerializeFMUState of the
+   * ModelExchange and CoSimulation elements: 1 "true", 0 "false" or absent */
+  int get_set_me, get_set_cs, serialize_me, serialize_cs;
 } imp_fmu;
 
 /* Export, unzip and read an FMU of examples/CONFIG into f (f->dir: a new temporary folder). */
@@ -126,6 +129,26 @@ void imp_cs_seen(imp_cs_run *r, const pneu_trace *tr, double t, const double v[3
 /* The run's x within 1e-4 m and the chamber pressures within 1 % of the reference at every
  * communication point (printed with x_end against x_stop). */
 void imp_cs_check(const imp_cs_run *r, double x_stop, const char *how);
+
+/* ---- FMU states: runs repeated from a state --------------------------------------------- */
+
+#define IMP_PASS_MAX 4000
+
+/* What a Co-Simulation pass gives at each communication point k: x, p1, p2, stage. */
+typedef struct imp_cs_pass {
+  double v[IMP_PASS_MAX][4];
+  imp_cs_run r;
+} imp_cs_pass;
+
+/* The values v = {x_m, p1_Pa, p2_Pa} and the stage at the end (k + 1) h of step k (see
+ * imp_cs_seen). */
+void imp_pass_seen(imp_cs_pass *p, const pneu_trace *tr, int k, double h, const double v[3],
+                   int stage);
+/* The number of communication points k0..n-1 where a and b differ at all (bit for bit). */
+int imp_pass_differences(const imp_cs_pass *a, const imp_cs_pass *b, int k0, int n);
+/* The step k1 where the mid point between the commands B and D falls: after B, before D (fails
+ * the test unless one step away from both). */
+int imp_between_b_and_d(const pneu_result *ref, double h);
 
 /* ---- Model Exchange ----------------------------------------------------------------------- */
 

@@ -19,7 +19,8 @@
   F_(SetReal) F_(GetInteger) F_(SetInteger) F_(GetBoolean) F_(EnterEventMode)                 \
   F_(NewDiscreteStates) F_(EnterContinuousTimeMode) F_(CompletedIntegratorStep) F_(SetTime)   \
   F_(SetContinuousStates) F_(GetDerivatives) F_(GetEventIndicators) F_(GetContinuousStates)   \
-  F_(DoStep) F_(GetRealStatus) F_(GetNominalsOfContinuousStates)
+  F_(DoStep) F_(GetRealStatus) F_(GetNominalsOfContinuousStates) F_(GetFMUstate)          \
+  F_(SetFMUstate) F_(FreeFMUstate)
 
 typedef struct api {
   void *so;
@@ -220,9 +221,132 @@ static void test_misuse(void **state) {
   assert_string_equal(A.GetTypesPlatform(), "default");
 }
 
+/* ---- FMU states ---------------------------------------------------------------------------- */
+
+/* Co-Simulation steps k0..n-1 of h into p, read as in test_cs. */
+static void cs_pass_run(fmi2Component c, int k0, int n, double h, imp_cs_pass *p) {
+  const unsigned vr[] = {imp_vr(&fmu, "x_m"), imp_vr(&fmu, "p1_Pa"), imp_vr(&fmu, "p2_Pa")},
+                 vs = imp_vr(&fmu, "stage");
+  imp_cs_reset(&p->r);
+  for (int k = k0; k < n; ++k) {
+    OK(A.DoStep(c, k * h, h, fmi2True));
+    double v[3];
+    fmi2Integer st;
+    OK(A.GetReal(c, vr, 3, v));
+    OK(A.GetInteger(c, &vs, 1, &st));
+    imp_pass_seen(p, NULL, k, h, v, st);
+  }
+}
+
+/* Co-Simulation: fmi2GetFMUstate at t1 (after B, before D), the steps to the end, the state set
+ * back and the steps again: the same outputs at every point bit for bit (both restart CVODE at
+ * the same t1, y and modes); with the input F_ext changed after a Set the run differs (300 N
+ * more against the motion: short of the first run's end); after another Set it is the first
+ * again. */
+static void test_cs_fmu_state(void **state) {
+  (void)state;
+  assert_true(fmu.get_set_me && fmu.get_set_cs);
+  assert_false(fmu.serialize_me || fmu.serialize_cs);
+  static imp_cs_pass first, again, pushed;
+  imp_logbook lb = {0};
+  const fmi2CallbackFunctions cb = {logger, calloc, free, NULL, &lb};
+  fmi2Component c = instantiate(fmi2CoSimulation, &cb);
+  const double h = 1e-3;
+  const int n = (int)floor(ref.run.t_end / h + 1e-9), k1 = imp_between_b_and_d(&ref.run, h);
+  cs_pass_run(c, 0, k1, h, &first);
+  fmi2FMUstate s1 = NULL;
+  OK(A.GetFMUstate(c, &s1));
+  cs_pass_run(c, k1, n, h, &first);
+  for (int pass = 0; pass < 3; ++pass) {
+    OK(A.SetFMUstate(c, s1));
+    imp_cs_pass *p = pass == 1 ? &pushed : &again;
+    if (pass == 1) {
+      const unsigned vr_f = imp_vr(&fmu, "F_ext");
+      const double f = ref.params.carriage.F_ext + 300.0;
+      OK(A.SetReal(c, &vr_f, 1, &f));
+    }
+    cs_pass_run(c, k1, n, h, p);
+    print_message("FMI 2 CS after fmi2SetFMUstate at %.3f s (%s): %d of %d points differ, x at "
+                  "the end %.6f m (%.6f m)\n", k1 * h, pass == 1 ? "F_ext + 300 N" : "as taken",
+                  imp_pass_differences(&first, p, k1, n), n - k1, p->r.x_end, first.r.x_end);
+  }
+  assert_int_equal(imp_pass_differences(&first, &again, k1, n), 0);
+  assert_true(first.r.t_stage[5] == again.r.t_stage[5]);
+  assert_lt(pushed.r.x_end + 1e-3, first.r.x_end);
+  OK(A.FreeFMUstate(c, &s1));
+  assert_null(s1);
+  A.FreeInstance(c); /* from Step Mode */
+  assert_int_equal(lb.errors, 0);
+}
+
+/* Model Exchange: the state taken in Continuous-Time Mode at t1, the fixed-step run to the end,
+ * the state set back (time, states and stage t1's again) and the same run from t1: the same
+ * events and end, bit for bit. */
+static void test_me_fmu_state(void **state) {
+  (void)state;
+  const double h = 1e-5, t1 = imp_between_b_and_d(&ref.run, 1e-3) * 1e-3;
+  long events, resets;
+  imp_me s;
+  const fmi2CallbackFunctions cb = {logger, calloc, free, NULL, &s.lb};
+  me_start(&s, &cb);
+  imp_me_fixed_step(&s, h, t1, &events, &resets);
+  const int stage1 = s.ops->stage(&s);
+  fmi2FMUstate s1 = NULL;
+  OK(A.GetFMUstate(s.inst, &s1));
+  const imp_me at_t1 = s;
+  imp_me_fixed_step(&s, h, ref.run.t_end, &events, &resets);
+  const imp_me first = s;
+  assert_false(isnan(first.t_stage[5]));
+  OK(A.SetFMUstate(s.inst, s1));
+  double x[64], t;
+  const unsigned vr_t = imp_vr(&fmu, "time");
+  OK(A.GetContinuousStates(s.inst, x, s.n));
+  OK(A.GetReal(s.inst, &vr_t, 1, &t));
+  assert_true(t == at_t1.t);
+  assert_memory_equal(x, at_t1.x, s.n * sizeof *x);
+  assert_int_equal(s.ops->stage(&s), stage1);
+  const imp_logbook kept = s.lb;
+  s = at_t1;
+  s.lb = kept;
+  imp_me_fixed_step(&s, h, ref.run.t_end, &events, &resets);
+  assert_true(s.t_stage[4] == first.t_stage[4] && s.t_stage[5] == first.t_stage[5]);
+  assert_memory_equal(s.x, first.x, s.n * sizeof *s.x);
+  OK(A.FreeFMUstate(s.inst, &s1));
+  me_end(&s);
+}
+
+/* fmi2SetFMUstate of NULL, of a freed state, of another instance's -> fmi2Error, logged; Free of
+ * NULL ignored. */
+static void test_fmu_state_misuse(void **state) {
+  (void)state;
+  imp_logbook la = {0}, lb = {0};
+  const fmi2CallbackFunctions ca = {logger, calloc, free, NULL, &la},
+                              cbb = {logger, calloc, free, NULL, &lb};
+  fmi2Component a = instantiate(fmi2CoSimulation, &ca), b = instantiate(fmi2CoSimulation, &cbb);
+  fmi2FMUstate s = NULL, stale;
+  MISUSE(la, A.SetFMUstate(a, NULL), "fmi2SetFMUstate of NULL");
+  MISUSE(la, A.GetFMUstate(a, NULL), "fmi2GetFMUstate into NULL");
+  OK(A.GetFMUstate(a, &s));
+  MISUSE(lb, A.SetFMUstate(b, s), "fmi2SetFMUstate of another instance's state");
+  stale = s;
+  OK(A.FreeFMUstate(a, &s));
+  assert_null(s);
+  MISUSE(la, A.SetFMUstate(a, stale), "fmi2SetFMUstate of a freed state");
+  OK(A.FreeFMUstate(a, &s));
+  OK(A.FreeFMUstate(a, NULL));
+  OK(A.DoStep(a, 0, 1e-3, fmi2True)); /* still usable */
+  A.FreeInstance(a);
+  A.FreeInstance(b);
+  assert_int_equal(la.errors, 3);
+  assert_int_equal(lb.errors, 1);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {cmocka_unit_test(test_me), cmocka_unit_test(test_me_cvode),
                                      cmocka_unit_test(test_cs),
-                                     cmocka_unit_test(test_misuse)};
+                                     cmocka_unit_test(test_misuse),
+                                     cmocka_unit_test(test_cs_fmu_state),
+                                     cmocka_unit_test(test_me_fmu_state),
+                                     cmocka_unit_test(test_fmu_state_misuse)};
   return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -25,7 +25,8 @@
   F_(GetContinuousStateDerivatives) F_(GetEventIndicators) F_(GetContinuousStates)            \
   F_(GetNominalsOfContinuousStates) F_(GetNumberOfEventIndicators)                            \
   F_(GetNumberOfContinuousStates) F_(DoStep) F_(GetString) F_(EnterStepMode)                  \
-  F_(InstantiateScheduledExecution) F_(SetDebugLogging)
+  F_(InstantiateScheduledExecution) F_(SetDebugLogging) F_(GetFMUState) F_(SetFMUState)       \
+  F_(FreeFMUState) F_(SerializedFMUStateSize)
 
 typedef struct api {
   void *so;
@@ -557,6 +558,183 @@ static void test_no_unit_database(void **state) {
   assert_true(r.dx_max <= 1e-4);
 }
 
+/* ---- FMU states ---------------------------------------------------------------------------- */
+
+/* The steps k0..n-1 of h into p (compare: with the reference trace). */
+static void cs_run_pass(fmi3Instance c, int k0, int n, double h, imp_cs_pass *p, int compare,
+                        const imp_logbook *lb) {
+  const unsigned vr[] = {imp_vr(&fmu, "x_m"), imp_vr(&fmu, "p1_Pa"), imp_vr(&fmu, "p2_Pa")};
+  const unsigned vs = imp_vr(&fmu, "stage");
+  imp_cs_reset(&p->r);
+  for (int k = k0; k < n; ++k) {
+    fmi3Boolean ev, term, early;
+    fmi3Float64 last;
+    const fmi3Status st = A.DoStep(c, k * h, h, fmi3True, &ev, &term, &early, &last);
+    if (st != fmi3OK) print_error("DoStep at %g s: %s\n", k * h, lb->last);
+    assert_int_equal(st, fmi3OK);
+    double v[3];
+    fmi3Int32 stage;
+    OK(A.GetFloat64(c, vr, 3, v, 3));
+    OK(A.GetInt32(c, &vs, 1, &stage, 1));
+    imp_pass_seen(p, compare ? &ref.tr : NULL, k, h, v, stage);
+  }
+}
+
+/* Co-Simulation: the state taken at t1 (after B, before the brake command D); the steps to the
+ * end; the state set back and the same steps again: the outputs at every communication point
+ * and the stop time are the same bit for bit, because Get and Set both restart CVODE at the same
+ * (t1, y, modes), after which the same floating-point operations follow. Then the state set
+ * back with the brake point moved 10 mm back (behind the carriage at t1, so D fires at the first
+ * step's update): a different run (D sooner, at rest sooner); the
+ * state set back once more: the first run again, bit for bit (the parameter set is undone). */
+static void test_cs_fmu_state(void **state) {
+  (void)state;
+  assert_true(fmu.get_set_me && fmu.get_set_cs);        /* declared */
+  assert_false(fmu.serialize_me || fmu.serialize_cs);   /* and serializing not */
+  static imp_cs_pass first, again, moved, back;
+  imp_logbook lb = {0};
+  imp_cs_run r0;
+  fmi3Instance c = cs_start(&lb, "cs-state", &r0);
+  const double h = 1e-3;
+  const int n = (int)floor(ref.run.t_end / h + 1e-9), k1 = imp_between_b_and_d(&ref.run, h);
+  for (int k = 0; k < k1; ++k) cs_step(c, k * h, h, &r0, 1);
+  fmi3FMUState s1 = NULL;
+  OK(A.GetFMUState(c, &s1));
+  assert_non_null(s1);
+  cs_run_pass(c, k1, n, h, &first, 1, &lb);
+  imp_cs_check(&first.r, ref.run.x_stop, "CS after GetFMUState"); /* as without it: 1e-4 m, 1 % */
+  OK(A.SetFMUState(c, s1));
+  cs_run_pass(c, k1, n, h, &again, 0, &lb); /* DoStep at t1 is accepted: the time is t1 again */
+  const int d_again = imp_pass_differences(&first, &again, k1, n);
+  print_message("CS state at t1 = %.3f s (B %.4f s, D %.4f s): %d of %d points differ after "
+                "SetFMUState; stop %.6f s and %.6f s\n", k1 * h, ref.run.t_cmd[1],
+                ref.run.t_cmd[3], d_again, n - k1, first.r.t_stage[5], again.r.t_stage[5]);
+  assert_int_equal(d_again, 0);
+  assert_false(isnan(first.r.t_stage[5]));
+  assert_true(first.r.t_stage[5] == again.r.t_stage[5]);
+  OK(A.SetFMUState(c, s1));
+  const unsigned brake = imp_vr(&fmu, "control.x_brake");
+  const double sooner = ref.params.control.x_brake - 0.01;
+  OK(A.SetFloat64(c, &brake, 1, &sooner, 1));
+  cs_run_pass(c, k1, n, h, &moved, 0, &lb);
+  print_message("x_brake - 10 mm: D at %.4f s (%.4f s), x at the end %.5f m (%.5f m)\n",
+                moved.r.t_stage[4], first.r.t_stage[4], moved.r.x_end, first.r.x_end);
+  assert_lt(moved.r.t_stage[4] + h, first.r.t_stage[4]); /* D sooner */
+  assert_lt(moved.r.x_end + 1e-3, first.r.x_end);        /* braked from t1: at rest sooner */
+  OK(A.SetFMUState(c, s1));
+  cs_run_pass(c, k1, n, h, &back, 0, &lb);
+  assert_int_equal(imp_pass_differences(&first, &back, k1, n), 0);
+  fmi3Float64 xb;
+  OK(A.GetFloat64(c, &brake, 1, &xb, 1));
+  assert_true(xb == ref.params.control.x_brake); /* the parameter is the state's again */
+  OK(A.FreeFMUState(c, &s1));
+  assert_null(s1);
+  OK(A.Terminate(c));
+  A.FreeInstance(c);
+  assert_int_equal(lb.errors, 0);
+}
+
+/* Model Exchange: the state taken in Continuous-Time Mode at t1 (after B, before D) with the
+ * importer's fixed-step loop; the run to the end (D, the brake, at rest: the PLC latched, the
+ * carriage stuck); the state set back: the FMU's time, continuous states, stage and brake are
+ * t1's again, and the same loop from t1 gives the same events and end bit for bit (the host's
+ * arithmetic is the same and so is every FMU answer). With the external force changed after a
+ * Set the run differs; after another Set it is the first again. */
+static void test_me_fmu_state(void **state) {
+  (void)state;
+  const double h = 1e-5;
+  const double t1 = imp_between_b_and_d(&ref.run, 1e-3) * 1e-3;
+  imp_me s;
+  me_new(&s, "me-state", 0);
+  long events, resets;
+  imp_me_fixed_step(&s, h, t1, &events, &resets);
+  const int stage1 = s.ops->stage(&s);
+  assert_true(stage1 >= 2 && stage1 < 4); /* slowed down, not braked */
+  fmi3FMUState s1 = NULL;
+  OK(A.GetFMUState(s.inst, &s1));
+  const imp_me at_t1 = s;
+  const unsigned vr_t = imp_vr(&fmu, "time"), vr_brake = imp_vr(&fmu, "brake_engaged");
+  fmi3Boolean braked;
+  imp_me_fixed_step(&s, h, ref.run.t_end, &events, &resets);
+  const imp_me first = s;
+  OK(A.GetBoolean(s.inst, &vr_brake, 1, &braked, 1));
+  assert_true(braked);
+  assert_false(isnan(first.t_stage[5]));
+  for (int pass = 0; pass < 3; ++pass) {
+    OK(A.SetFMUState(s.inst, s1));
+    double x[64], t;
+    OK(A.GetContinuousStates(s.inst, x, s.n));
+    OK(A.GetFloat64(s.inst, &vr_t, 1, &t, 1));
+    OK(A.GetBoolean(s.inst, &vr_brake, 1, &braked, 1));
+    assert_true(t == at_t1.t);
+    assert_memory_equal(x, at_t1.x, s.n * sizeof *x);
+    assert_int_equal(s.ops->stage(&s), stage1);
+    assert_false(braked);
+    const imp_logbook kept = s.lb;
+    s = at_t1; /* the host's own state at t1 (its time, states, indicators, stage times) */
+    s.lb = kept;
+    if (pass == 1) { /* 300 N more against the motion: slower, short of the first run's end */
+      const unsigned vr_f = imp_vr(&fmu, "F_ext");
+      const double f = ref.params.carriage.F_ext + 300.0;
+      OK(A.SetFloat64(s.inst, &vr_f, 1, &f, 1));
+    }
+    imp_me_fixed_step(&s, h, ref.run.t_end, &events, &resets);
+    print_message("ME after SetFMUState (%s): D %.6f s, at rest %.6f s, x %.6f m\n",
+                  pass == 1 ? "F_ext + 300 N" : "as taken", s.t_stage[4], s.t_stage[5], s.x[0]);
+    if (pass == 1) {
+      assert_lt(s.x[0] + 1e-3, first.x[0]);
+    } else {
+      assert_true(s.t_stage[4] == first.t_stage[4] && s.t_stage[5] == first.t_stage[5]);
+      assert_memory_equal(s.x, first.x, s.n * sizeof *s.x);
+    }
+  }
+  OK(A.FreeFMUState(s.inst, &s1));
+  OK(A.FreeFMUState(s.inst, &s1)); /* NULL now: ignored */
+  A.FreeInstance(s.inst);
+  assert_int_equal(s.lb.errors, 0);
+}
+
+/* Misuse of FMU states: NULL, a freed state, another instance's, a pointer that is no state,
+ * serializing (not provided) -> fmi3Error, logged, no crash and the instance unchanged; Free of
+ * NULL ignored; a state reused by Get (overwritten in place); a state set after Terminate
+ * resumes; states not freed are freed with the instance (LeakSanitizer would see them
+ * otherwise). */
+static void test_fmu_state_misuse(void **state) {
+  (void)state;
+  imp_logbook la = {0}, lb = {0};
+  imp_cs_run r;
+  fmi3Instance a = cs_start(&la, "a", &r), b = cs_start(&lb, "b", &r);
+  fmi3FMUState s = NULL, kept = NULL, stale;
+  int not_a_state = 0;
+  fmi3FMUState bogus = &not_a_state;
+  MISUSE(la, A.GetFMUState(a, NULL), "GetFMUState into NULL");
+  MISUSE(la, A.SetFMUState(a, NULL), "SetFMUState of NULL");
+  MISUSE(la, A.GetFMUState(a, &bogus), "GetFMUState into a pointer that is no state");
+  MISUSE(la, A.SetFMUState(a, bogus), "SetFMUState of a pointer that is no state");
+  OK(A.GetFMUState(a, &s));
+  stale = s;
+  OK(A.GetFMUState(a, &s)); /* into the same copy */
+  assert_ptr_equal(s, stale);
+  OK(A.GetFMUState(a, &kept)); /* left for FreeInstance */
+  MISUSE(lb, A.SetFMUState(b, s), "SetFMUState of another instance's state");
+  OK(A.FreeFMUState(a, &s));
+  assert_null(s);
+  MISUSE(la, A.SetFMUState(a, stale), "SetFMUState of a freed state");
+  MISUSE(la, A.FreeFMUState(a, &stale), "FreeFMUState of a freed state");
+  OK(A.FreeFMUState(a, &s)); /* *FMUState NULL: ignored */
+  OK(A.FreeFMUState(a, NULL));
+  size_t size;
+  MISUSE(la, A.SerializedFMUStateSize(a, kept, &size), "SerializedFMUStateSize");
+  cs_step(a, 0, 1e-3, &r, 0); /* the instance still works, at its time */
+  OK(A.Terminate(a));
+  OK(A.SetFMUState(a, kept)); /* from Terminated back into Step Mode at t = 0 */
+  cs_step(a, 0, 1e-3, &r, 0);
+  A.FreeInstance(a);
+  A.FreeInstance(b);
+  assert_int_equal(la.errors, 7);
+  assert_int_equal(lb.errors, 1);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_no_unit_database), /* first: before an instance reads anything */
@@ -566,6 +744,8 @@ int main(void) {
       cmocka_unit_test(test_cs_circuit), cmocka_unit_test(test_cs_proportional),
       cmocka_unit_test(test_tunable_between_steps),
       cmocka_unit_test(test_me_external_in_event_mode), cmocka_unit_test(test_free_everywhere),
+      cmocka_unit_test(test_cs_fmu_state), cmocka_unit_test(test_me_fmu_state),
+      cmocka_unit_test(test_fmu_state_misuse),
   };
   return cmocka_run_group_tests(tests, setup, teardown);
 }
