@@ -144,7 +144,7 @@ PNEU_API pneu_model_modes pneu_model_get_modes(const pneu_model *m);
  * stopped flag), the inputs and the external-commands switch. Opaque, flat (no pointers). */
 typedef struct pneu_model_snapshot pneu_model_snapshot;
 
-/** A new snapshot of m (NULL: out of memory); pneu_model_snapshot_free releases it. */
+/** A new snapshot of m (NULL: out of memory or no model); pneu_model_snapshot_free releases it. */
 PNEU_API pneu_model_snapshot *pneu_model_snapshot_take(const pneu_model *m);
 /** Overwrite snapshot s with m's state now (reuses its memory). */
 PNEU_API void pneu_model_snapshot_update(pneu_model_snapshot *s, const pneu_model *m);

@@ -450,8 +450,8 @@ struct pneu_model_snapshot {
 };
 
 pneu_model_snapshot *pneu_model_snapshot_take(const pneu_model *m) {
-  pneu_model_snapshot *s = malloc(sizeof *s);
-  if (s && m) pneu_model_snapshot_update(s, m);
+  pneu_model_snapshot *s = m ? malloc(sizeof *s) : NULL;
+  if (s) pneu_model_snapshot_update(s, m);
   return s;
 }
 
