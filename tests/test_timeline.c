@@ -20,43 +20,23 @@
 #include "pneudrive/fit.h"
 #include "pneudrive/report.h"
 
-static const struct { const char *feature; double bound; } misses[] = {
+static const target_bound misses[] = {
     {"acceleration.p1_end_Pa", 0.6e5}, /* 3.50 bar: the lower k_вт needs less pressure early */
 };
-
-static double allowed(const pneu_fit_target *t) {
-  for (size_t i = 0; i < sizeof misses / sizeof misses[0]; ++i)
-    if (strcmp(misses[i].feature, t->feature) == 0) return misses[i].bound;
-  return t->tol;
-}
 
 static void check(int solver) {
   pneu_params p;
   load_example(&p, "paper_timeline.json");
   p.sim.solver = solver;
   pneu_error err;
-  pneu_fit_target tg[PNEU_FIT_MAX_TARGETS];
-  int n;
-  assert_int_equal(pneu_fit_load_targets(PNEU_SOURCE_DIR "/examples/paper_targets.json", tg,
-                                         PNEU_FIT_MAX_TARGETS, &n, &err), PNEU_OK);
   pneu_trace tr;
   pneu_result r;
   run_cycle(&p, &tr, &r);
-  int bad = 0, missed = 0;
-  for (int i = 0; i < n; ++i) {
-    double v;
-    int present;
-    assert_int_equal(pneu_fit_feature(tg[i].feature, &tr, &r, &v, &present), PNEU_OK);
-    const double lim = allowed(&tg[i]);
-    const int ok = present && fabs(v - tg[i].value) <= lim;
-    const int in_tol = present && fabs(v - tg[i].value) <= tg[i].tol;
-    print_message("%-6s %-24s model %10.5g  article %10.5g  tol %8.3g %s\n",
-                  solver ? "rk45" : "bdf", tg[i].feature, v, tg[i].value, tg[i].tol,
-                  in_tol ? "met" : ok ? "missed (documented)" : "FAIL");
-    bad += !ok;
-    missed += !in_tol;
-  }
-  assert_int_equal(bad, 0);
+  int missed;
+  assert_int_equal(check_paper_targets(solver ? "paper_timeline rk45" : "paper_timeline bdf",
+                                       &tr, &r, misses, sizeof misses / sizeof misses[0],
+                                       &missed),
+                   0);
   assert_int_equal(missed, 1);
   /* the stage boundaries of the independent check */
   pneu_report rep;

@@ -8,6 +8,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <string.h>
 #include <cmocka.h>
 
 /** |a - b| <= tol, else fail printing a, b, |a-b| and tol. */
@@ -67,6 +68,43 @@ static inline void run_cycle(const pneu_params *p, pneu_trace *tr, pneu_result *
     fail();
   }
   pneu_sim_destroy(s);
+}
+
+/** A documented deviation from the article: a feature of examples/paper_targets.json and the
+ * wider bound |model - article| it is held to (so a regression that worsens it still fails). */
+typedef struct target_bound {
+  const char *feature;
+  double bound;
+} target_bound;
+
+/** Every target of examples/paper_targets.json against the run (tr, r), a line each: within the
+ * article's tolerance, or within its entry's bound in wide[0..nwide). Returns how many are
+ * outside what is allowed; *missed (if not NULL): how many are outside the article's tolerance. */
+static inline int check_paper_targets(const char *label, const pneu_trace *tr,
+                                      const pneu_result *r, const target_bound *wide,
+                                      size_t nwide, int *missed) {
+  pneu_error err;
+  pneu_fit_target tg[PNEU_FIT_MAX_TARGETS];
+  int n;
+  assert_int_equal(pneu_fit_load_targets(PNEU_SOURCE_DIR "/examples/paper_targets.json", tg,
+                                         PNEU_FIT_MAX_TARGETS, &n, &err), PNEU_OK);
+  int bad = 0, out = 0;
+  for (int i = 0; i < n; ++i) {
+    double v, lim = tg[i].tol;
+    int present;
+    for (size_t k = 0; k < nwide; ++k)
+      if (strcmp(wide[k].feature, tg[i].feature) == 0) lim = wide[k].bound;
+    assert_int_equal(pneu_fit_feature(tg[i].feature, tr, r, &v, &present), PNEU_OK);
+    const int ok = present && fabs(v - tg[i].value) <= lim;
+    const int in_tol = present && fabs(v - tg[i].value) <= tg[i].tol;
+    print_message("%-26s %-24s model %10.5g  article %10.5g  tol %8.3g  allowed %8.3g %s\n",
+                  label, tg[i].feature, v, tg[i].value, tg[i].tol, lim,
+                  in_tol ? "met" : ok ? "deviation (documented)" : "FAIL");
+    bad += !ok;
+    out += !in_tol;
+  }
+  if (missed) *missed = out;
+  return bad;
 }
 #endif
 

@@ -18,16 +18,10 @@
 #include "pneudrive/report.h"
 
 /* Documented deviations (docs/validation.md §3): feature and the bound |model - article|. */
-static const struct { const char *feature; double bound; } deviations[] = {
+static const target_bound deviations[] = {
     {"positioning.t_end_s", 0.09}, /* the carriage reaches the brake point 70-80 ms early */
     {"braking.t_start_s", 0.09},
 };
-
-static double allowed(const pneu_fit_target *t) {
-  for (size_t i = 0; i < sizeof deviations / sizeof deviations[0]; ++i)
-    if (strcmp(deviations[i].feature, t->feature) == 0) return deviations[i].bound;
-  return t->tol;
-}
 
 /* P2 where the carriage first passes x, interpolated linearly in x between trace rows. */
 static double p2_at(const pneu_trace *tr, double x) {
@@ -60,31 +54,17 @@ static void check_adiabat(const pneu_params *p, const pneu_trace *tr) {
 static void check(const char *file, int solver) {
   pneu_params p;
   pneu_error err;
-  char path[512];
-  snprintf(path, sizeof path, "%s/examples/%s", PNEU_SOURCE_DIR, file);
-  pneu_params_default(&p);
-  assert_int_equal(pneu_params_load_file(&p, path, &err), PNEU_OK);
+  load_example(&p, file);
   p.sim.solver = solver;
-  pneu_fit_target tg[PNEU_FIT_MAX_TARGETS];
-  int n;
-  assert_int_equal(pneu_fit_load_targets(PNEU_SOURCE_DIR "/examples/paper_targets.json", tg,
-                                         PNEU_FIT_MAX_TARGETS, &n, &err), PNEU_OK);
   pneu_trace tr;
   pneu_result r;
   run_cycle(&p, &tr, &r);
-  int bad = 0;
-  for (int i = 0; i < n; ++i) {
-    double v;
-    int present;
-    assert_int_equal(pneu_fit_feature(tg[i].feature, &tr, &r, &v, &present), PNEU_OK);
-    const double lim = allowed(&tg[i]);
-    const int ok = present && fabs(v - tg[i].value) <= lim;
-    print_message("%-20s %-6s %-24s model %10.5g  article %10.5g  tol %8.3g  allowed %8.3g %s\n",
-                  file, solver ? "rk45" : "bdf", tg[i].feature, v, tg[i].value, tg[i].tol, lim,
-                  ok ? (lim > tg[i].tol ? "deviation (documented)" : "ok") : "FAIL");
-    bad += !ok;
-  }
-  assert_int_equal(bad, 0);
+  char label[64];
+  snprintf(label, sizeof label, "%s %s", file, solver ? "rk45" : "bdf");
+  assert_int_equal(
+      check_paper_targets(label, &tr, &r, deviations, sizeof deviations / sizeof deviations[0],
+                          NULL),
+      0);
   /* pressures rise through deceleration and positioning */
   pneu_report rep;
   assert_int_equal(pneu_report_analyse(&tr, NULL, &rep, &err), PNEU_OK);
