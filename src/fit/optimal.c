@@ -481,17 +481,15 @@ const char *pneu_sens_name(int i) {
   return i >= 0 && i < PNEU_SENS_COUNT ? n[i] : NULL;
 }
 
-/* The final error's change for +1 % of each unknown, the command kept. */
-static void sensitivities(pneu_optimal_cycle *cy) {
+/* The final error's change for +1 % of each unknown, the command kept: against the cycle's own
+ * untraced rest position, target + cy->error (the searches ran it; a traced run rests ~1 µm
+ * apart, the sensitivities' order of size for the mass). */
+static void sensitivities(pneu_optimal_cycle *cy, double target) {
   pneu_sim *sim = NULL;
   pneu_error e;
   for (int i = 0; i < PNEU_SENS_COUNT; ++i) cy->sens[i] = NAN;
-  if (pneu_sim_create(&sim, &cy->params, &e)) return;
-  pneu_result r0;
-  if (pneu_sim_run(sim, NULL, &r0, &e) || !r0.stopped) {
-    pneu_sim_destroy(sim);
-    return;
-  }
+  if (!(cy->t_stop > 0) || pneu_sim_create(&sim, &cy->params, &e)) return; /* not at rest */
+  const double x0 = target + cy->error;
   for (int i = 0; i < PNEU_SENS_COUNT; ++i) {
     pneu_params q = cy->params;
     switch (i) {
@@ -506,7 +504,7 @@ static void sensitivities(pneu_optimal_cycle *cy) {
     }
     pneu_result r;
     if (!pneu_sim_set_params(sim, &q, &e) && !pneu_sim_run(sim, NULL, &r, &e) && r.stopped)
-      cy->sens[i] = r.x_stop - r0.x_stop;
+      cy->sens[i] = r.x_stop - x0;
   }
   pneu_sim_destroy(sim);
 }
@@ -559,16 +557,16 @@ pneu_status pneu_optimal(const pneu_params *p, const pneu_optimal_options *opt,
                           "optimal: control.level must be program (the proportional Р2)");
   pneu_status st = search_afe(p, X, o.accuracy, res, err);
   if (!st) st = peaks(&res->afe, err);
-  if (!st) sensitivities(&res->afe);
+  if (!st) sensitivities(&res->afe, X);
   if (!st && o.pmp) pmp_check(res);
   if (!st && o.switches > 1) {
     st = search_multi(res, X, o.accuracy, o.switches, err);
     if (!st) st = peaks(&res->multi, err);
-    if (!st) sensitivities(&res->multi);
+    if (!st) sensitivities(&res->multi, X);
   }
   if (st || !o.tune_abcde) return st;
   st = tune_abcde(p, X, o.accuracy, res, err);
   if (!st) st = peaks(&res->abcde, err);
-  if (!st) sensitivities(&res->abcde);
+  if (!st) sensitivities(&res->abcde, X);
   return st;
 }
