@@ -487,7 +487,7 @@ void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *
       if (nd->kind != PNEU_NODE_CHAMBER) continue;
       if (gas->h_wall > 0.0) /* heat exchange with the walls at T_м (src/gas/wall.c) */
         pneu_chamber_energy_wall(gas, e.p[i], e.T[i], e.W[i], e.dW[i], e.net[i], e.H[i],
-                                 gas->h_wall * pneu_net_wall_area(&nd->ch, y) *
+                                 gas->h_wall * pneu_net_wall_area(&nd->ch, e.W[i]) *
                                      (gas->T_supply - e.T[i]),
                                  &ydot[nd->ch.ip], &ydot[nd->iT]);
       else

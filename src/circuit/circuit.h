@@ -236,8 +236,6 @@ int pneu_prop_settle(pneu_circuit *c, double t, double *y, pneu_event *ev, int n
 int pneu_circuit_add_state(pneu_circuit *c, const char *name, const char *unit, double scale);
 /** The parameter group of line component cd (line.NAME or its params), NULL if none. */
 const pneu_line_params *pneu_line_params_of(const pneu_params *p, const pneu_component_def *cd);
-/** 1 if component `name` of d is a line. */
-int pneu_line_is(const pneu_netlist_def *d, const char *name);
 /** 1 if line i of d runs through the cylinder's body (cylinder.ports = one_end, chamber 2). */
 int pneu_line_body_channel(const pneu_params *p, const pneu_netlist_def *d, int i);
 /** [m] length of line i of d, with the body's channel; its cells (0: it vanishes) and faces. */
@@ -261,7 +259,8 @@ void pneu_line_rhs(const pneu_circuit *c, const double *y, const pneu_eval *e, d
 /** Rows of the faces' flows in the Jacobian J (row-major, n states). */
 void pneu_line_jacobian(const pneu_circuit *c, const double *y, const pneu_eval *e, double *J,
                         int n);
-/** [m²] wetted wall area of chamber ch at y, for the heat exchange of the energy model. */
-double pneu_net_wall_area(const pneu_chamber_def *ch, const double *y);
+/** [m²] wetted wall area of chamber ch at its volume W [m³] (the right-hand side's, already
+ * evaluated), for the heat exchange of the energy model. */
+double pneu_net_wall_area(const pneu_chamber_def *ch, double W);
 
 #endif

@@ -58,20 +58,9 @@ const pneu_line_params *pneu_line_params_of(const pneu_params *p, const pneu_com
   return (const pneu_line_params *)(const void *)((const char *)p + in->offset);
 }
 
-static int find_comp(const pneu_netlist_def *d, const char *name) {
-  for (int i = 0; i < d->n; ++i)
-    if (strcmp(d->c[i].name, name) == 0) return i;
-  return -1;
-}
-
-int pneu_line_is(const pneu_netlist_def *d, const char *name) {
-  const int i = find_comp(d, name);
-  return i >= 0 && strcmp(d->c[i].type, "line") == 0;
-}
-
 /* 1 if the port names the chamber of volume cylinder.side2 */
 static int is_side2(const pneu_netlist_def *d, const char *name) {
-  const int i = find_comp(d, name);
+  const int i = pneu_net_def_find(d, name);
   return i >= 0 && strcmp(d->c[i].type, "chamber") == 0 &&
          strcmp(d->c[i].volume, "cylinder.side2") == 0;
 }
@@ -101,7 +90,7 @@ int pneu_line_faces(const pneu_params *p, const pneu_netlist_def *d, int i) {
 const char *pneu_line_resolve(const pneu_params *p, const pneu_netlist_def *d, const char *name,
                               char *buf, size_t size) {
   for (int hops = 0; hops <= d->n; ++hops) {
-    const int i = find_comp(d, name);
+    const int i = pneu_net_def_find(d, name);
     if (i < 0 || strcmp(d->c[i].type, "line") != 0) return name;
     if (pneu_line_segments(p, d, i) > 0) {
       snprintf(buf, size, "%s.1", d->c[i].name);
@@ -296,10 +285,8 @@ const pneu_edge_ops pneu_line_face_ops = {face_flow, face_grad, NULL, 1};
 
 /* ---- wetted walls (energy model with heat exchange) ---------------------------------------- */
 
-double pneu_net_wall_area(const pneu_chamber_def *ch, const double *y) {
+double pneu_net_wall_area(const pneu_chamber_def *ch, double W) {
   if (ch->A_wall > 0.0) return ch->A_wall;
-  double W, dW;
-  pneu_net_volume(ch, y, &W, &dW);
   switch (ch->law) {
     case PNEU_VOL_SIDE_LO:
     case PNEU_VOL_SIDE_HI: { /* piston face and end cap, and the bore's wall over the chamber */

@@ -231,7 +231,7 @@ void pneu_netlist_reference(int level, pneu_netlist_def *out) {
 
 /* ---- checks -------------------------------------------------------------------------------- */
 
-static int find_name(const pneu_netlist_def *d, const char *name) {
+int pneu_net_def_find(const pneu_netlist_def *d, const char *name) {
   for (int i = 0; i < d->n; ++i)
     if (strcmp(d->c[i].name, name) == 0) return i;
   return -1;
@@ -279,22 +279,16 @@ static int mech_group(const pneu_component_def *c, const comp_type *t, char *gro
 static pneu_status check_mech(const pneu_netlist_def *d, const pneu_component_def *c,
                               const comp_type *t, int i, pneu_error *err, int *bad,
                               int *bad_port) {
-#define MFAIL(port_, ...)                                                                    \
-  do {                                                                                      \
-    if (bad) *bad = i;                                                                      \
-    if (bad_port) *bad_port = (port_);                                                      \
-    return pneu_error_set(err, PNEU_ECONSIST, __VA_ARGS__);                                 \
-  } while (0)
   const int body = t->kind == KIND_BODY;
   for (int j = 0; j < i; ++j) /* one carriage, one brake */
     if (strcmp(d->c[j].type, c->type) == 0)
-      MFAIL(-1, "netlist.%s: a second %s (\"%s\" is one); the engine has one %s", c->name,
+      FAIL(-1, "netlist.%s: a second %s (\"%s\" is one); the engine has one %s", c->name,
             c->type, d->c[j].name, body ? "carriage" : "brake");
   const char *ports[2] = {c->a, c->b};
   for (int k = 0; k < 2; ++k) {
     const char *pn = k ? "b" : "a";
-    if (!ports[k][0]) MFAIL(k, "netlist.%s.%s: port joined to nothing", c->name, pn);
-    const int j = is_reservoir(ports[k]) ? -1 : find_name(d, ports[k]);
+    if (!ports[k][0]) FAIL(k, "netlist.%s.%s: port joined to nothing", c->name, pn);
+    const int j = is_reservoir(ports[k]) ? -1 : pneu_net_def_find(d, ports[k]);
     const int want_body = !body && k == 1; /* a brake's pad takes the body */
     const comp_type *tj = j >= 0 ? find_type(d->c[j].type) : NULL;
     if (want_body ? !(tj && tj->kind == KIND_BODY) : !(tj && tj->kind == KIND_CHAMBER)) {
@@ -303,25 +297,24 @@ static pneu_status check_mech(const pneu_netlist_def *d, const pneu_component_de
                                     "piston area)"
                                   : "a brake takes the chamber that drives it";
       if (j >= 0)
-        MFAIL(k, "netlist.%s.%s: joined to \"%s\", a %s: %s", c->name, pn, ports[k],
+        FAIL(k, "netlist.%s.%s: joined to \"%s\", a %s: %s", c->name, pn, ports[k],
               d->c[j].type, why);
-      MFAIL(k, "netlist.%s.%s: joined to \"%s\", %s: %s", c->name, pn, ports[k],
+      FAIL(k, "netlist.%s.%s: joined to \"%s\", %s: %s", c->name, pn, ports[k],
             is_reservoir(ports[k]) ? "a reservoir" : "which is not a component", why);
     }
   }
   if (body && strcmp(c->a, c->b) == 0)
-    MFAIL(1, "netlist.%s: both faces on \"%s\"", c->name, c->a);
+    FAIL(1, "netlist.%s: both faces on \"%s\"", c->name, c->a);
   char group[64];
   if (!mech_group(c, t, group, sizeof group)) {
     if (body)
-      MFAIL(2, "netlist.%s: body without mass: no parameter %s.mass of a body in the parameter "
+      FAIL(2, "netlist.%s: body without mass: no parameter %s.mass of a body in the parameter "
             "table (the carriage's mass, friction and end stops: \"params\": \"carriage\")",
             c->name, group);
-    MFAIL(2, "netlist.%s: no parameters %s.* for a brake in the parameter table (\"params\": "
+    FAIL(2, "netlist.%s: no parameters %s.* for a brake in the parameter table (\"params\": "
           "\"brake\")", c->name, group);
   }
   return PNEU_OK;
-#undef MFAIL
 }
 
 pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, pneu_error *err,
@@ -337,7 +330,7 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
     if (!c->name[0]) FAIL(-1, "netlist: component %d: no name", i + 1);
     if (is_reservoir(c->name))
       FAIL(-1, "netlist.%s: the name of a reservoir (Pm supply, Pa atmosphere)", c->name);
-    const int first = find_name(d, c->name);
+    const int first = pneu_net_def_find(d, c->name);
     if (first != i)
       FAIL(-1, "netlist.%s: duplicate name (component %d has it too)", c->name, first + 1);
     const comp_type *t = find_type(c->type);
@@ -367,7 +360,7 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
         const char *pn = k ? "b" : "a";
         if (!ports[k][0] || is_reservoir(ports[k])) continue;
         if (strcmp(ports[k], c->name) == 0) FAIL(k, "netlist.%s.%s: joined to itself", c->name, pn);
-        const int j = find_name(d, ports[k]);
+        const int j = pneu_net_def_find(d, ports[k]);
         if (j < 0)
           FAIL(k, "netlist.%s.%s: joined to \"%s\", which is not a component (nor Pm, Pa)",
                c->name, pn, ports[k]);
@@ -399,7 +392,7 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
       const char *pn = k ? "b" : "a";
       if (!ports[k][0]) FAIL(k, "netlist.%s.%s: port joined to nothing", c->name, pn);
       if (is_reservoir(ports[k])) continue;
-      const int j = find_name(d, ports[k]);
+      const int j = pneu_net_def_find(d, ports[k]);
       if (j < 0)
         FAIL(k, "netlist.%s.%s: joined to \"%s\", which is not a component (nor Pm, Pa)",
              c->name, pn, ports[k]);
@@ -461,7 +454,7 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
   }
   for (int k = 0; required_chamber(p, k); ++k) {
     const char *name = required_chamber(p, k);
-    const int j = find_name(d, name);
+    const int j = pneu_net_def_find(d, name);
     i = -1;
     if (j < 0 || strcmp(d->c[j].type, "chamber") != 0)
       FAIL(-1, "netlist: no chamber %s (the carriage, brake, spools and PLC of the %s level "

@@ -173,6 +173,8 @@ void pneu_netlist_reference_prop(pneu_netlist_def *out);
  * component). */
 pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, pneu_error *err,
                                int *bad, int *bad_port);
+/** Index of the component called name in d, -1 if none. */
+int pneu_net_def_find(const pneu_netlist_def *d, const char *name);
 
 /** Add a reservoir; returns its node id (-1 if full). */
 int pneu_net_add_reservoir(pneu_net *n, const char *name, double p, double T, double sig);
