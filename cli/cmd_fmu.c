@@ -142,6 +142,7 @@ static int symbol_dims(const char *sym, size_t len, int e[NBASE]) {
       {"K", {0, 0, 0, 0, 1, 0, 0}},   {"mol", {0, 0, 0, 0, 0, 1, 0}},
       {"N", {1, 1, -2, 0, 0, 0, 0}},  {"Pa", {1, -1, -2, 0, 0, 0, 0}},
       {"J", {1, 2, -2, 0, 0, 0, 0}},  {"W", {1, 2, -3, 0, 0, 0, 0}},
+      {"Hz", {0, 0, -1, 0, 0, 0, 0}},
   };
   for (size_t i = 0; i < sizeof syms / sizeof syms[0]; ++i)
     if (strlen(syms[i].sym) == len && strncmp(syms[i].sym, sym, len) == 0) {

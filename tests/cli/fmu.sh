@@ -24,6 +24,11 @@ grep -q '"bore": 0.04' "$T/x/resources/params.json" && ! grep -q ' mm"' "$T/x/re
   && ok "params.json in SI numbers" || fail "params.json is not in SI"
 "$BIN" check "$T/x/resources/params.json" > /dev/null 2>&1 && ok "params.json checks" || fail "params.json does not check"
 grep -q 'fmiVersion="3.0"' "$T/x/modelDescription.xml" && ok "FMI 3.0 by default" || fail "not FMI 3.0"
+# every unit of the description carries its SI base exponents (an importer converts with them)
+grep '<Unit name=' "$T/x/modelDescription.xml" > "$T/units"
+grep -v '<BaseUnit ' "$T/units" > "$T/nobase"
+[ -s "$T/units" ] && [ ! -s "$T/nobase" ] && ok "every unit has its BaseUnit" ||
+  fail "units without a BaseUnit" "$T/nobase"
 if command -v nm >/dev/null 2>&1; then
   nm -D --defined-only "$T/x/binaries/x86_64-linux/paper.so" | awk 'NF >= 3 { print $3 }' > "$T/syms"
   n=$(wc -l < "$T/syms")
