@@ -210,6 +210,21 @@ static double face_rho(const pneu_circuit *c, const pneu_eval *e, int a, int b) 
   return 0.5 * (e->p[a] / (R * e->T[a]) + e->p[b] / (R * e->T[b]));
 }
 
+/* The terms of face ed's momentum balance at its flow q = y[iq]: the mean density ρ of its two
+ * nodes, the Reynolds number and the friction ratio g (Churchill over Poiseuille, eqs. above). */
+typedef struct face_terms {
+  double q, rho, Re, g;
+} face_terms;
+
+static face_terms face_eval(const pneu_circuit *c, const double *y, const pneu_eval *e,
+                            const pneu_edge *ed) {
+  const pneu_line_face *f = &ed->face;
+  face_terms t = {.q = y[f->iq], .rho = face_rho(c, e, ed->a, ed->b)};
+  t.Re = fabs(t.q) * f->d / (f->area * c->p.line.mu);
+  t.g = pneu_pipe_friction_ratio(t.Re, f->rr);
+  return t;
+}
+
 void pneu_line_rhs(const pneu_circuit *c, const double *y, const pneu_eval *e, double *ydot) {
   if (c->nfaces == 0) return;
   const double mu = c->p.line.mu;
@@ -217,11 +232,9 @@ void pneu_line_rhs(const pneu_circuit *c, const double *y, const pneu_eval *e, d
     const pneu_edge *ed = &c->net.edge[k];
     if (ed->ops != &pneu_line_face_ops) continue;
     const pneu_line_face *f = &ed->face;
-    const double q = y[f->iq], rho = face_rho(c, e, ed->a, ed->b);
-    const double Re = fabs(q) * f->d / (f->area * mu);
-    const double g = pneu_pipe_friction_ratio(Re, f->rr);
+    const face_terms t = face_eval(c, y, e, ed);
     ydot[f->iq] = f->area / f->length * (e->p[ed->a] - e->p[ed->b]) -
-                  g * 32.0 * mu * q / (rho * f->d * f->d);
+                  t.g * 32.0 * mu * t.q / (t.rho * f->d * f->d);
   }
 }
 
@@ -241,10 +254,9 @@ void pneu_line_jacobian(const pneu_circuit *c, const double *y, const pneu_eval 
     if (ed->ops != &pneu_line_face_ops) continue;
     const pneu_line_face *f = &ed->face;
     double *row = J + (size_t)f->iq * (size_t)n;
-    const double q = y[f->iq], rho = face_rho(c, e, ed->a, ed->b);
-    const double Re = fabs(q) * f->d / (f->area * mu);
+    const face_terms t = face_eval(c, y, e, ed);
+    const double q = t.q, rho = t.rho, Re = t.Re, g = t.g;
     const double K = 32.0 * mu / (f->d * f->d);
-    const double g = pneu_pipe_friction_ratio(Re, f->rr);
     double dg = 0.0; /* g'(Re)·Re by a central difference (g is smooth; 1 below Re = 1) */
     if (Re > 1.0) {
       const double h = 1e-4 * Re;
