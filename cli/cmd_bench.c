@@ -126,14 +126,9 @@ static int bench_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
               {"--dt-cmp", &o->dt_cmp, NULL}};
   const char *a = argv[*i], *v;
   if (a[0] != '-' || a[1] == '\0') return add_config(o, a);
-  if (strcmp(a, "--json") == 0) {
-    o->json = 1;
+  if (cli_flag_opt(argv, *i, "--json", &o->json) ||
+      cli_flag_opt(argv, *i, "--optimal", &o->optimal))
     return CLI_OK;
-  }
-  if (strcmp(a, "--optimal") == 0) {
-    o->optimal = 1;
-    return CLI_OK;
-  }
   if (cli_opt(argc, argv, i, "--repeat", NULL, &v, missing)) {
     double n;
     if (*missing) return CLI_OK;
