@@ -106,7 +106,7 @@ static void install_stop(void) {
 typedef struct run_ctx {
   pneu_plant *pl;
   FILE *log;
-  int write_failed;
+  const char *log_path;
   pneu_status serve_status;
   pneu_error serve_err;
 } run_ctx;
@@ -114,38 +114,36 @@ typedef struct run_ctx {
 static void log_row(void *user, const pneu_step_outputs *o, const double *cmd, int nc,
                     const double *pr, int np, double late, double cost) {
   run_ctx *r = user;
-  if (!r->log || r->write_failed) return;
   FILE *f = r->log;
-  int bad = fprintf(f, "%.9g", o->t) < 0;
-  for (int i = 0; i < nc; ++i) bad |= fprintf(f, ",%.6g", cmd[i]) < 0;
-  bad |= fprintf(f, ",%.9g,%.9g,%.6g,%.6g", o->x, o->v, o->dd_slow, o->dd_brake) < 0;
-  for (int i = 0; i < np; ++i) bad |= fprintf(f, ",%.8g", pr[i]) < 0;
-  bad |= fprintf(f, ",%d,%d,%d,%d,%.3g,%.3g\n", o->brake_engaged, o->at_rest, o->at_end_stop,
-                 o->state, late, cost) < 0;
-  if (bad) r->write_failed = 1;
+  if (!f || ferror(f)) return; /* a write failed: serve_logged says so at the end */
+  fprintf(f, "%.9g", o->t);
+  for (int i = 0; i < nc; ++i) fprintf(f, ",%.6g", cmd[i]);
+  fprintf(f, ",%.9g,%.9g,%.6g,%.6g", o->x, o->v, o->dd_slow, o->dd_brake);
+  for (int i = 0; i < np; ++i) fprintf(f, ",%.8g", pr[i]);
+  fprintf(f, ",%d,%d,%d,%d,%.3g,%.3g\n", o->brake_engaged, o->at_rest, o->at_end_stop, o->state,
+          late, cost);
 }
 
-static pneu_status log_header(FILE *f, const pneu_stepper *sp) {
-  int bad = fputs("time_s", f) < 0;
+static void log_header(FILE *f, const pneu_stepper *sp) {
+  fputs("time_s", f);
   for (int i = 0; i < pneu_stepper_command_count(sp); ++i) {
     pneu_step_command_info ci;
-    if (!pneu_stepper_command_info(sp, i, &ci)) bad |= fprintf(f, ",%s", ci.name) < 0;
+    if (!pneu_stepper_command_info(sp, i, &ci)) fprintf(f, ",%s", ci.name);
   }
-  bad |= fputs(",x_m,v_m_s,dd_slow_Pa,dd_brake_Pa", f) < 0;
+  fputs(",x_m,v_m_s,dd_slow_Pa,dd_brake_Pa", f);
   for (int i = 0; i < pneu_stepper_pressure_count(sp); ++i)
-    bad |= fprintf(f, ",%s_Pa", pneu_stepper_pressure_name(sp, i)) < 0;
-  bad |= fputs(",brake_engaged,at_rest,at_end_stop,status,lateness_s,cost_s\n", f) < 0;
-  return bad ? PNEU_EIO : PNEU_OK;
+    fprintf(f, ",%s_Pa", pneu_stepper_pressure_name(sp, i));
+  fputs(",brake_engaged,at_rest,at_end_stop,status,lateness_s,cost_s\n", f);
 }
 
 static pneu_status serve_logged(FILE *f, void *ctx, pneu_error *err) {
   run_ctx *r = ctx;
   r->log = f;
-  if (log_header(f, pneu_plant_stepper(r->pl)))
-    return pneu_error_set(err, PNEU_EIO, "write error");
+  log_header(f, pneu_plant_stepper(r->pl));
+  if (ferror(f)) return cli_stream_status(f, r->log_path, err);
   r->serve_status = pneu_plant_serve(r->pl, &stop_flag, &r->serve_err);
-  if (r->write_failed) return pneu_error_set(err, PNEU_EIO, "write error");
-  return PNEU_OK; /* a serve failure is reported by the caller; the log keeps what came */
+  /* a serve failure is reported by the caller; the log keeps what came */
+  return cli_stream_status(f, r->log_path, err);
 }
 
 /* ---- the command ----------------------------------------------------------------------------- */
@@ -243,6 +241,7 @@ int cli_plant(int argc, char **argv) {
   }
   if (po.log) {
     cli_out_begin();
+    r.log_path = po.log;
     if (pneu_file_write_atomic(po.log, serve_logged, &r, &err)) {
       cli_error("%s", err.message);
       rc = CLI_FAIL;
