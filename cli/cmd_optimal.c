@@ -107,6 +107,12 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
   put_num(f, "energy_afe_J", r->afe.energy_J, 0);
   put_num(f, "energy_abcde_J", r->abcde.energy_J, 0);
   put_num(f, "air_abcde_nl", r->abcde.air_nl, 0);
+  put_num(f, "air_cycle_afe_kg", r->afe.cycle_air_kg, 0);
+  put_num(f, "air_cycle_abcde_kg", r->abcde.cycle_air_kg, 0);
+  put_num(f, "exhaust_cycle_afe_kg", r->afe.cycle_exhaust_kg, 0);
+  put_num(f, "exhaust_cycle_abcde_kg", r->abcde.cycle_exhaust_kg, 0);
+  put_num(f, "energy_cycle_afe_J", r->afe.cycle_energy_J, 0);
+  put_num(f, "energy_cycle_abcde_J", r->abcde.cycle_energy_J, 0);
   fprintf(f, "  \"sensitivity_m_per_percent\": {");
   for (int k = 0; k < (r->switches > 1 ? 3 : 2); ++k) {
     const pneu_optimal_cycle *cy = k == 2 ? &r->multi : k ? &r->abcde : &r->afe;
@@ -134,6 +140,9 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
     put_num(f, "p2_max_multi_Pa", m->p2_max, 0);
     put_num(f, "air_multi_kg", m->air_kg, 0);
     put_num(f, "energy_multi_J", m->energy_J, 0);
+    put_num(f, "air_cycle_multi_kg", m->cycle_air_kg, 0);
+    put_num(f, "exhaust_cycle_multi_kg", m->cycle_exhaust_kg, 0);
+    put_num(f, "energy_cycle_multi_J", m->cycle_energy_J, 0);
     fprintf(f, "  \"one_switch_optimal\": %s,\n", r->one_switch_optimal ? "true" : "false");
     fprintf(f, "  \"evals_multi\": %d,\n", r->multi_evals);
   }
@@ -256,7 +265,11 @@ int cli_optimal(int argc, char **argv) {
                 {"peak p2 [bar]     ", "%.3f", 1e-5, r->afe.p2_max, r->abcde.p2_max},
                 {"air used [g]      ", "%.3f", 1e3, r->afe.air_kg, r->abcde.air_kg},
                 {"air used [l ANR]  ", "%.3f", 1, r->afe.air_nl, r->abcde.air_nl},
-                {"air's energy [J]  ", "%.1f", 1, r->afe.energy_J, r->abcde.energy_J}};
+                {"air's energy [J]  ", "%.1f", 1, r->afe.energy_J, r->abcde.energy_J},
+                {"air/cycle [g]     ", "%.3f", 1e3, r->afe.cycle_air_kg, r->abcde.cycle_air_kg},
+                {"air/cycle [l ANR] ", "%.3f", 1, r->afe.cycle_air_nl, r->abcde.cycle_air_nl},
+                {"energy/cycle [J]  ", "%.1f", 1, r->afe.cycle_energy_J,
+                 r->abcde.cycle_energy_J}};
     for (size_t i = 0; i < sizeof rows / sizeof rows[0]; ++i)
       printf("  %s %12s      %12s\n", rows[i].label,
              cli_num(rows[i].fmt, rows[i].scale * rows[i].afe, "none"),
@@ -283,9 +296,10 @@ int cli_optimal(int argc, char **argv) {
       printf("  maximum principle: not checked (the one-switch solution could not be varied)\n");
     if (r->switches > 1) {
       const pneu_optimal_cycle *m = &r->multi;
-      printf("  %d switches (NLopt, %d runs): cycle %.4f s, error %+.3f mm%s, air %.3f g;\n"
-             "    u = +1", r->switches, r->multi_evals, m->t_stop, 1e3 * m->error,
-             m->feasible ? "" : " (NOT within accuracy)", 1e3 * m->air_kg);
+      printf("  %d switches (NLopt, %d runs): cycle %.4f s, error %+.3f mm%s, air %.3f g "
+             "(%.3f g per full cycle);\n    u = +1", r->switches, r->multi_evals, m->t_stop,
+             1e3 * m->error, m->feasible ? "" : " (NOT within accuracy)", 1e3 * m->air_kg,
+             1e3 * m->cycle_air_kg);
       for (int k = 0; k < r->switches; ++k)
         printf(", %+d at %.4f s", k % 2 ? 1 : -1, r->t_switches[k]);
       printf(", brake at %.4f s or v = 0\n", r->t_brake);

@@ -182,6 +182,11 @@ static void summary(const pneu_params *p, const pneu_trace *tr, const pneu_resul
            "t = %.4f s\n",
            1e3 * p->control.accuracy, r->t_left_band, 1e3 * r->error_held, r->x_end, r->t_end);
   printf("  peak speed %.3f m/s\n", r->v_max);
+  if (isfinite(r->air_kg))
+    printf("  air: %.3f g forward stroke and dwell, %.3f g per full cycle (return stroke %.3f g, "
+           "exhaust %.3f g)\n",
+           1e3 * r->air_kg, 1e3 * r->cycle_air_kg, 1e3 * r->return_air_kg,
+           1e3 * r->cycle_exhaust_kg);
   printf("  solver: %ld steps, %ld RHS evaluations, %ld Jacobians, %ld events\n", r->stats.steps,
          r->stats.rhs_evals, r->stats.jac_evals, r->stats.events);
 }

@@ -59,6 +59,52 @@ static void energy(void **state) {
   conserved("afe.json", PNEU_THERMAL_ENERGY);
 }
 
+/* The full cycle (pneu_result.cycle_*, src/circuit/cycleair.c): the return stroke fills
+ * chamber 2 to p_м at T_м at x_init and the exhaust restores the start. The return's air is
+ * the closed form from the trace's last row, by a third party's arithmetic: chamber 2 of the
+ * piston area S, dead length x02 and stroke L holds p2·S·(L - x + x02)/(R·T2) at the end and
+ * p_м·S·(L - x_init + x02)/(R·T_м) after the return (relative 1e-9: the same doubles, a
+ * different order of operations); the full cycle conserves mass as the forward stroke does
+ * (5e-4 of the air drawn at dt_out = 1 ms): drawn = exhausted + the change of the chambers'
+ * content (zero: the start is restored). */
+static void full_cycle(const char *example, const char *set) {
+  pneu_params p;
+  load_example(&p, example);
+  pneu_error err;
+  if (set) assert_int_equal(pneu_params_set(&p, set, &err), PNEU_OK);
+  pneu_trace tr;
+  pneu_result r;
+  run_cycle(&p, &tr, &r);
+  const double *last = pneu_trace_row(&tr, tr.rows - 1);
+  const double S = PNEU_PI * p.cylinder.bore * p.cylinder.bore / 4, L = p.cylinder.stroke;
+  const double x02 = p.cylinder.x02, R = p.gas.R;
+  const double m2 = last[PNEU_COL_P2] * S * (L - last[PNEU_COL_X] + x02) / (R * last[PNEU_COL_T2]);
+  const double full = p.gas.p_supply * S * (L - p.carriage.x_init + x02) / (R * p.gas.T_supply);
+  print_message("%s: forward %.6g kg, return %.6g kg (chamber 2 %.6g -> %.6g kg), cycle %.6g kg "
+                "drawn, %.6g kg exhausted\n", example, r.air_kg, r.return_air_kg, m2, full,
+                r.cycle_air_kg, r.cycle_exhaust_kg);
+  assert_true(r.stopped);
+  assert_rel(r.return_air_kg, full - m2, 1e-9);
+  assert_rel(r.cycle_air_kg, r.air_kg + full - m2, 1e-9);
+  assert_close(r.cycle_air_kg - r.cycle_exhaust_kg, 0.0, 5e-4 * r.cycle_air_kg);
+  /* the exhaust is what came out in the forward stroke plus everything above the start */
+  assert_rel(r.cycle_exhaust_kg - r.exhaust_kg, r.gas_kg[1] - r.gas_kg[0] + full - m2, 1e-9);
+  pneu_trace_free(&tr);
+}
+
+static void cycle_abcde(void **state) {
+  (void)state;
+  full_cycle("paper.json", "control.x_close=0.363"); /* positioned: C at D */
+}
+static void cycle_afe(void **state) {
+  (void)state;
+  full_cycle("afe.json", NULL);
+}
+static void cycle_circuit(void **state) {
+  (void)state;
+  full_cycle("paper_circuit.json", NULL);
+}
+
 static void no_trace(void **state) {
   (void)state;
   pneu_params p;
@@ -70,12 +116,14 @@ static void no_trace(void **state) {
   assert_int_equal(pneu_sim_run(s, NULL, &r, &err), PNEU_OK);
   pneu_sim_destroy(s);
   assert_true(isnan(r.air_kg) && isnan(r.exhaust_kg));
+  assert_true(isnan(r.return_air_kg) && isnan(r.cycle_air_kg) && isnan(r.cycle_exhaust_kg));
 }
 
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(abcde), cmocka_unit_test(afe), cmocka_unit_test(circuit),
-      cmocka_unit_test(energy), cmocka_unit_test(no_trace),
+      cmocka_unit_test(energy), cmocka_unit_test(cycle_abcde), cmocka_unit_test(cycle_afe),
+      cmocka_unit_test(cycle_circuit), cmocka_unit_test(no_trace),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

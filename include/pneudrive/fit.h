@@ -193,6 +193,13 @@ typedef struct pneu_optimal_cycle {
   double energy_J;   /**< [J] the least work to compress that air from the atmosphere to the
                           supply, isothermally at T_м: air_kg·R·T_м·ln(p_м/p_a) (forward stroke
                           and dwell; a real compressor needs more) */
+  double cycle_air_kg;   /**< [kg] air drawn per full cycle: forward stroke, dwell, the return
+                              stroke and the exhaust back to the start (pneu_result.cycle_air_kg,
+                              the return accounted by src/circuit/cycleair.c) */
+  double cycle_air_nl;   /**< [l ANR] the same in normal litres */
+  double cycle_energy_J; /**< [J] its least compression work, as energy_J */
+  double cycle_exhaust_kg; /**< [kg] air exhausted per full cycle (= cycle_air_kg up to the
+                                forward stroke's quadrature) */
   /** [m] change of the final error x_stop - target for +1 % of each unknown with the command
    * kept (afe: the same F; abcde: the same B, D): carriage.mass, gas.p_supply, the friction
    * (k_visc, F_coulomb, F_static together), carriage.F_ext (PNEU_SENS_*); NaN if the perturbed

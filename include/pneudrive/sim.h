@@ -81,6 +81,16 @@ typedef struct pneu_result {
   double exhaust_kg;  /**< [kg] air let out to the atmosphere */
   double gas_kg[2];   /**< [kg] gas in all the chambers at the start and at the end: mass is
                            conserved, gas_kg[1] - gas_kg[0] = air_kg - exhaust_kg */
+  /* The full machine cycle (src/circuit/cycleair.c): the return stroke and the exhaust back
+   * to the start state accounted, not simulated: the drive returns pneumatically (Р2 in its
+   * other position, chamber 2 supplied; the article's two throttle check valves ДР1, ДР2 meter
+   * both directions) and rests at x_init with chamber 2 at p_м and T_м, then every chamber
+   * goes back to its start content. NaN without a trace. */
+  double return_air_kg;    /**< [kg] supply air of the return: p_м·W2(x_init)/(R·T_м) less
+                                chamber 2's content at the end (0 if it holds more) */
+  double cycle_air_kg;     /**< [kg] air drawn per full cycle: air_kg + return_air_kg */
+  double cycle_exhaust_kg; /**< [kg] air exhausted per full cycle: exhaust_kg + gas_kg[1] +
+                                return_air_kg - gas_kg[0] (the start state restored) */
 } pneu_result;
 
 /** The error a tuner or a study judges a cycle by: the worst x - x_target over the dwell

@@ -223,6 +223,12 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
 void pneu_circuit_air(const pneu_circuit *c, const double *y, double *g_supply, double *g_atm,
                       double *m_gas);
 
+/** [kg] the gas in chamber node `node` at y, p·W/(R·T) (0 for a reservoir or node < 0). */
+double pneu_circuit_chamber_mass(const pneu_circuit *c, const double *y, int node);
+/** [kg] the supply air of the return stroke after a cycle ending at y (cycleair.c): chamber 2
+ * filled to p_м at T_м at x_init, less what it holds at y (0 if it holds more). */
+double pneu_circuit_return_air(const pneu_circuit *c, const double *y);
+
 /** The trace columns of the circuit (c->ncols entries into out), derived from its netlist: the
  * standard columns (PNEU_COL_*), then for each chamber without a standard column its pressure
  * "p<name>_Pa" and, with the energy balance, its temperature "T<name>_K" (pneu_column_derive).

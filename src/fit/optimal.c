@@ -575,6 +575,10 @@ static pneu_status peaks(pneu_optimal_cycle *cy, pneu_error *err) {
     cy->air_nl = 1e3 * r.air_kg / PNEU_RHO_ANR;
     const pneu_gas *g = &cy->params.gas;
     cy->energy_J = r.air_kg * g->R * g->T_supply * log(g->p_supply / g->p_atm);
+    cy->cycle_air_kg = r.cycle_air_kg;
+    cy->cycle_air_nl = 1e3 * r.cycle_air_kg / PNEU_RHO_ANR;
+    cy->cycle_energy_J = r.cycle_air_kg * g->R * g->T_supply * log(g->p_supply / g->p_atm);
+    cy->cycle_exhaust_kg = r.cycle_exhaust_kg;
   }
   for (size_t i = 0; !st && i < tr.rows; ++i) {
     const double *row = pneu_trace_row(&tr, i);

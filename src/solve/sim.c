@@ -722,8 +722,12 @@ done: /* the one exit, success or failure: the statistics and the time reached *
   if (tr) {
     double gi, go;
     pneu_circuit_air(c, y, &gi, &go, &res->gas_kg[1]);
+    res->return_air_kg = pneu_circuit_return_air(c, y);
+    res->cycle_air_kg = res->air_kg + res->return_air_kg;
+    res->cycle_exhaust_kg = res->exhaust_kg + res->gas_kg[1] + res->return_air_kg - res->gas_kg[0];
   } else {
     res->air_kg = res->exhaust_kg = res->gas_kg[0] = res->gas_kg[1] = NAN;
+    res->return_air_kg = res->cycle_air_kg = res->cycle_exhaust_kg = NAN;
   }
   return PNEU_OK;
 }
