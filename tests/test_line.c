@@ -10,6 +10,8 @@
  *   - a 1 % pressure step at the open end of a 10 m line closed at the other end arrives after
  *     L/c, c = sqrt(k·R·T) (within 2 %);
  *   - the same line rings at its quarter-wave frequency c/(4L) (within 3 %);
+ *   - two lines of one netlist that carry their own parameters (inline "params", 10 m and
+ *     4 m) each pass the step after their own L/c (4 %; their difference 6 m / c within 2 %);
  *   - a steady laminar flow (10 Pa over 2 m of 4 mm line) is Hagen-Poiseuille's,
  *     G = ρ·π·d⁴·Δp/(128·μ·L) (within 1 %), the same through every face (1e-6);
  *   - a steady turbulent flow (1 kPa over 1 m of 10 mm line, Re ≈ 2·10⁴) is
@@ -219,6 +221,83 @@ static void quarter_wave_resonance(void **state) {
   print_message("ringing at %.3f Hz over %d periods, c/(4L) = %.3f Hz\n", 1.0 / T, w.nup - 2,
                 f_expect);
   assert_rel(1.0 / T, f_expect, 0.03);
+}
+
+/* Two lines that carry their own parameters (an inline "params" each, docs/lines.md), loaded
+ * from a file's text as a user writes it: 10 m and 4 m of 20 mm line in 32 and 16 segments, both
+ * open to the supply and closed by chambers E1, E2 of 1 cm³. A 1 % step from the supply
+ * arrives at each closed end after its own L/c: within 4 % (coarser cells than the single
+ * 48-segment line above, whose 2 % the front's lag of a few cells takes up), and the
+ * difference of the two arrivals, in which that lag at the ends cancels, is (10 - 4) m / c
+ * within 2 %. */
+static const char two_lines_json[] =
+    "{\"valve\": {\"exhaust_volume\": \"1 cm^3\"},\n"
+    " \"carriage\": {\"F_static\": \"1e5 N\", \"F_coulomb\": \"1e5 N\"},\n"
+    " \"netlist\": [\n"
+    "  {\"name\": \"P1\", \"type\": \"chamber\", \"volume\": \"cylinder.side1\"},\n"
+    "  {\"name\": \"P2\", \"type\": \"chamber\", \"volume\": \"cylinder.side2\"},\n"
+    "  {\"name\": \"P5\", \"type\": \"chamber\", \"volume\": \"brake.channel\"},\n"
+    "  {\"name\": \"P3\", \"type\": \"chamber\", \"volume\": \"sensor.line1\"},\n"
+    "  {\"name\": \"P4\", \"type\": \"chamber\", \"volume\": \"sensor.line2\"},\n"
+    "  {\"name\": \"E1\", \"type\": \"chamber\", \"volume\": \"valve.exhaust_volume\"},\n"
+    "  {\"name\": \"E2\", \"type\": \"chamber\", \"volume\": \"valve.exhaust_volume\"},\n"
+    "  {\"name\": \"L1\", \"type\": \"line\", \"a\": \"Pm\", \"b\": \"E1\",\n"
+    "   \"params\": {\"length\": \"10 m\", \"d\": \"20 mm\", \"segments\": 32}},\n"
+    "  {\"name\": \"L2\", \"type\": \"line\", \"a\": \"Pm\", \"b\": \"E2\",\n"
+    "   \"params\": {\"length\": \"400 cm\", \"d\": \"20 mm\", \"segments\": 16}}]}\n";
+
+typedef struct two_probe {
+  int iE[2];
+  double p0, dp, t_arrive[2];
+} two_probe;
+
+static void two_record(const pneu_circuit *c, double t, const double *y, void *ctx) {
+  (void)c;
+  two_probe *w = ctx;
+  for (int k = 0; k < 2; ++k)
+    if (w->t_arrive[k] < 0 && y[w->iE[k]] - w->p0 >= w->dp) w->t_arrive[k] = t;
+}
+
+static void two_lines_own_lengths(void **state) {
+  (void)state;
+  pneu_params p;
+  pneu_error err;
+  pneu_params_default(&p);
+  if (pneu_params_load_string(&p, two_lines_json, strlen(two_lines_json), "two_lines.json",
+                              &err)) {
+    print_error("%s\n", err.message);
+    fail();
+  }
+  /* each line holds its own values; the groups line.* are untouched defaults */
+  assert_true(p.netlist.c[7].own && p.netlist.c[8].own);
+  assert_rel(p.netlist.c[7].own_params.line.length, 10.0, 1e-15);
+  assert_rel(p.netlist.c[8].own_params.line.length, 4.0, 1e-15);
+  assert_close(p.line.line3.length, 0.0, 0.0);
+  pneu_circuit *c = malloc(sizeof *c);
+  assert_non_null(c);
+  init_checked(c, &p);
+  double y[PNEU_MAX_STATES];
+  pneu_circuit_initial(c, y);
+  const double pm = p.gas.p_supply, p0 = 0.99 * pm;
+  int cells = 0;
+  for (int i = 0; i < c->net.nnodes; ++i) {
+    const pneu_node *nd = &c->net.node[i];
+    if (nd->kind != PNEU_NODE_CHAMBER) continue;
+    if (nd->name[0] == 'L' || nd->name[0] == 'E') y[nd->ch.ip] = p0;
+    cells += nd->name[0] == 'L';
+  }
+  assert_int_equal(cells, 32 + 16);
+  two_probe w = {.iE = {c->net.node[node(c, "E1")].ch.ip, c->net.node[node(c, "E2")].ch.ip},
+                 .p0 = p0, .dp = pm - p0, .t_arrive = {-1, -1}};
+  const double cw = sqrt(p.gas.k * p.gas.R * pneu_gas_temperature(&p.gas, p0));
+  rk4(c, y, 0.05, 2e-5, two_record, &w);
+  free(c);
+  print_message("own lines: arrival %.3f ms (10 m, L/c %.3f ms), %.3f ms (4 m, L/c %.3f ms)\n",
+                1e3 * w.t_arrive[0], 1e4 / cw, 1e3 * w.t_arrive[1], 4e3 / cw);
+  assert_true(w.t_arrive[0] > 0 && w.t_arrive[1] > 0);
+  assert_rel(w.t_arrive[0], 10.0 / cw, 0.04);
+  assert_rel(w.t_arrive[1], 4.0 / cw, 0.04);
+  assert_rel(w.t_arrive[0] - w.t_arrive[1], 6.0 / cw, 0.02);
 }
 
 /* ---- steady flows -------------------------------------------------------------------------- */
@@ -553,6 +632,7 @@ int main(void) {
       cmocka_unit_test(friction_factor),
       cmocka_unit_test(step_arrives_after_L_over_c),
       cmocka_unit_test(quarter_wave_resonance),
+      cmocka_unit_test(two_lines_own_lengths),
       cmocka_unit_test(poiseuille),
       cmocka_unit_test(turbulent_friction),
       cmocka_unit_test(line_jacobian),

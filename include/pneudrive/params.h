@@ -102,12 +102,25 @@ typedef struct pneu_check_throttle {
   double p_crack;            /**< [Pa] cracking pressure difference p_b - p_a */
 } pneu_check_throttle;
 
+/** Most segments of one pneumatic line. */
+#define PNEU_LINE_MAX_SEGMENTS 48
+
+/** A pneumatic line (hose or tube) between two nodes, in lumped segments (src/circuit/line.c,
+ * docs/lines.md): N cells of volume A·L/N (mass) and the faces between them (momentum). */
+typedef struct pneu_line_params {
+  double length;    /**< [m] length L_л; 0: the line vanishes (its ends are one node) */
+  double d;         /**< [m] inner diameter d_л, A = π d²/4 */
+  double roughness; /**< [m] absolute wall roughness ε (friction factor, Churchill 1977) */
+  double segments;  /**< [-] number of cells N, a whole number 1..PNEU_LINE_MAX_SEGMENTS */
+} pneu_line_params;
+
 /** A netlist component's own parameters (an inline "params": {...}, or --set
  * netlist.NAME.KEY=VALUE), in the layout of its type's parameter struct. One union for every
- * restriction-like type: a type whose struct fits `raw` adds no field to pneu_params. */
+ * type that carries its own: a type whose struct fits `raw` adds no field to pneu_params. */
 typedef union pneu_own_params {
   pneu_restriction restriction;       /**< "restriction", "muffler" */
   pneu_check_throttle check_throttle; /**< "check_throttle" */
+  pneu_line_params line;              /**< "line" */
   double raw[24];                     /**< the size every type's struct must fit */
 } pneu_own_params;
 
@@ -282,18 +295,6 @@ typedef struct pneu_netlist_def {
   pneu_component_def c[PNEU_NETLIST_MAX];
 } pneu_netlist_def;
 
-/** Most segments of one pneumatic line. */
-#define PNEU_LINE_MAX_SEGMENTS 48
-
-/** A pneumatic line (hose or tube) between two nodes, in lumped segments (src/circuit/line.c,
- * docs/lines.md): N cells of volume A·L/N (mass) and the faces between them (momentum). */
-typedef struct pneu_line_params {
-  double length;    /**< [m] length L_л; 0: the line vanishes (its ends are one node) */
-  double d;         /**< [m] inner diameter d_л, A = π d²/4 */
-  double roughness; /**< [m] absolute wall roughness ε (friction factor, Churchill 1977) */
-  double segments;  /**< [-] number of cells N, a whole number 1..PNEU_LINE_MAX_SEGMENTS */
-} pneu_line_params;
-
 /** The lines of a netlist: four parameter groups (line.NAME, like valve.NAME) and the air's
  * viscosity. */
 typedef struct pneu_lines_params {
@@ -334,7 +335,8 @@ enum {
 
 /** Parameter flags. */
 enum {
-  PNEU_PARAM_GAUGE_OK = 1u /**< an absolute pressure: "<number> <unit> gauge" adds gas.p_atm */
+  PNEU_PARAM_GAUGE_OK = 1u, /**< an absolute pressure: "<number> <unit> gauge" adds gas.p_atm */
+  PNEU_PARAM_WHOLE = 2u     /**< a real that must be a whole number (a line's segments) */
 };
 
 /** One parameter: everything known about it. */

@@ -47,9 +47,28 @@ extern const char *const pneu_flow_law_names[];
                 "datasheet nominal flow of the " what " (6 -> 5 bar gauge, ANR, e.g. 500 "       \
                 "l/min); if > 0 it sets C (law iso6358)")
 
-/* The fragments of the restriction-like types (restriction.c, checkvalve.c). */
+/* A pneumatic line (pneu_line_params at offset base, src/circuit/line.c) under key prefix pfx
+ * ("line.feed.", ""): length, inner diameter, wall roughness, segments (a whole number). `of`
+ * ends each description ("" or " distributor → chamber 1"). */
+#define PNEU_LINE_ROWS(pfx, base, of)                                                           \
+  PNEU_ROW_REAL(pfx "length", (base) + offsetof(pneu_line_params, length), 0, 0, 100, 0, "m",   \
+                "L_л", "", "assumed",                                                           \
+                "length of the line" of " (0: no line, its ends are one node)"),                \
+  PNEU_ROW_REAL(pfx "d", (base) + offsetof(pneu_line_params, d), 0.006, 1e-4, 0.1, 0, "m",      \
+                "d_л", "", "assumed", "inner diameter of the line" of),                         \
+  PNEU_ROW_REAL(pfx "roughness", (base) + offsetof(pneu_line_params, roughness), 1.5e-6, 0,     \
+                0.01, 0, "m", "ε", "", "assumed",                                               \
+                "absolute wall roughness of the line" of " (drawn tube, plastic hose: 1.5 µm)"), \
+  {pfx "segments", PNEU_PARAM_REAL, (base) + offsetof(pneu_line_params, segments), 8, 1,        \
+   PNEU_LINE_MAX_SEGMENTS, 0, "1", "N", "", "assumed",                                          \
+   "number of lumped segments (cells) of the line" of ", a whole number", NULL,                 \
+   PNEU_PARAM_WHOLE, NULL}
+
+/* The fragments of the types whose instances carry their own parameters (restriction.c,
+ * checkvalve.c, line.c). */
 extern const pneu_param_info pneu_restriction_frag[], pneu_muffler_frag[],
-    pneu_check_throttle_frag[];
-extern const size_t pneu_restriction_nfrag, pneu_muffler_nfrag, pneu_check_throttle_nfrag;
+    pneu_check_throttle_frag[], pneu_line_frag[];
+extern const size_t pneu_restriction_nfrag, pneu_muffler_nfrag, pneu_check_throttle_nfrag,
+    pneu_line_nfrag;
 
 #endif

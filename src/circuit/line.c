@@ -43,16 +43,24 @@
 #include <string.h>
 
 #include "circuit/circuit.h"
+#include "circuit/frag.h"
 #include "circuit/types.h"
 
 /* ---- parameters, lengths and ports ---------------------------------------------------------- */
+
+/* The parameters a line carries (inline "params": {...}, docs/lines.md): keys relative to the
+ * instance, offsets in its pneu_line_params; the same rows as the groups line.NAME.* of the
+ * drive's table (frag.h), whose defaults they share. */
+const pneu_param_info pneu_line_frag[] = {PNEU_LINE_ROWS("", 0, "")};
+const size_t pneu_line_nfrag = sizeof pneu_line_frag / sizeof pneu_line_frag[0];
 
 const pneu_line_params *pneu_line_params_of(const pneu_params *p, const pneu_component_def *cd) {
   const pneu_comp_type *t = pneu_comp_type_find(cd->type);
   char group[96];
   size_t off;
-  if (!t || t->kind != PNEU_COMP_LINE ||
-      !pneu_comp_group_offset(t, pneu_comp_group(t, cd, group, sizeof group), &off))
+  if (!t || t->kind != PNEU_COMP_LINE) return NULL;
+  if (cd->own) return &cd->own_params.line; /* its own (an inline "params", --set) */
+  if (!pneu_comp_group_offset(t, pneu_comp_group(t, cd, group, sizeof group), &off))
     return NULL;
   /* length (the type's first key) is the first field of pneu_line_params */
   return (const pneu_line_params *)(const void *)((const char *)p + off);

@@ -246,6 +246,10 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
       FAIL(-1, "netlist.%s: unknown component type \"%s\" (known: %s)", c->name, c->type,
            pneu_comp_type_names(known, sizeof known));
     }
+    if (c->own && pneu_comp_own_check(t, c, err) != PNEU_OK) { /* types.c */
+      if (bad) *bad = i;
+      return PNEU_ECONSIST;
+    }
     if (t->kind == PNEU_COMP_CHAMBER) {
       if (!c->volume[0]) FAIL(2, "netlist.%s: chamber without a volume", c->name);
       pneu_chamber_def ch;
@@ -261,7 +265,8 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
                              "area (line.NAME.length, .d)", c->name);
       if (!pneu_line_params_of(p, c))
         FAIL(-1, "netlist.%s: no parameters %s%s.* for a line in the parameter table (line.feed, "
-             "line.drain, line.line3, line.line4)", c->name, c->params[0] ? c->params : "line.",
+             "line.drain, line.line3, line.line4; or its own: \"params\": {\"length\": ...})",
+             c->name, c->params[0] ? c->params : "line.",
              c->params[0] ? "" : c->name);
       if (!c->b[0]) FAIL(1, "netlist.%s.b: port joined to nothing", c->name);
       const char *ports[2] = {c->a, c->b};
@@ -321,22 +326,6 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
     if (!pneu_comp_params_offset(t, d, i, &off))
       FAIL(-1, "netlist.%s: no parameters %s.* for a %s in the parameter table", c->name, group,
            c->type);
-    for (size_t k = 0; c->own && t->frag && k < *t->nfrag; ++k) { /* its own, in range */
-      const pneu_param_info *f = &t->frag[k];
-      const char *v = (const char *)&c->own_params + f->offset;
-      char range[160];
-      pneu_param_range_text(f, range, sizeof range);
-      if (f->kind == PNEU_PARAM_REAL && !pneu_param_in_range(f, *(const double *)(const void *)v))
-        FAIL(-1, "netlist.%s.params.%s: %g is out of range %s", c->name, f->key,
-             *(const double *)(const void *)v, range);
-      if (f->kind == PNEU_PARAM_ENUM) {
-        int count = 0;
-        while (f->enum_names[count]) ++count;
-        const int e = *(const int *)(const void *)v;
-        if (e < 0 || e >= count)
-          FAIL(-1, "netlist.%s.params.%s: %d is not one of %s", c->name, f->key, e, range);
-      }
-    }
     pneu_opening_src o;
     const char *via[2];
     if (!pneu_open_source(p, &L, c->open, off, &o, via)) {

@@ -101,16 +101,8 @@ enum { MINO = PNEU_RANGE_MIN_OPEN, MAXO = PNEU_RANGE_MAX_OPEN, BOTHO = MINO | MA
   REAL("control." name ".k_visc", field.k_visc, kv_, 0, 1e6, 0, "N.s/m", "", eq, "assumed",      \
        "viscous damping of " what)
 
-/* A pneumatic line (src/circuit/line.c): length, inner diameter, roughness, segments. */
-#define LINE(name, field, what)                                                                \
-  REAL("line." name ".length", field.length, 0, 0, 100, 0, "m", "L_л", "", "assumed",          \
-       "length of the line " what " (0: no line, its ends are one node)"),                     \
-  REAL("line." name ".d", field.d, 0.006, 1e-4, 0.1, 0, "m", "d_л", "", "assumed",              \
-       "inner diameter of the line " what),                                                    \
-  REAL("line." name ".roughness", field.roughness, 1.5e-6, 0, 0.01, 0, "m", "ε", "", "assumed", \
-       "absolute wall roughness of the line " what " (drawn tube, plastic hose: 1.5 µm)"),      \
-  REAL("line." name ".segments", field.segments, 8, 1, PNEU_LINE_MAX_SEGMENTS, 0, "1", "N", "",  \
-       "assumed", "number of lumped segments (cells) of the line " what ", a whole number")
+/* A pneumatic line (src/circuit/line.c): the rows of src/circuit/frag.h (line.c's fragment). */
+#define LINE(name, field, what) PNEU_LINE_ROWS("line." name ".", OFF(field), " " what)
 
 static const pneu_param_info table[] = {
     /* gas and supply */

@@ -2,6 +2,7 @@
  * The registry of component types (types.h). A new type is one row here plus its own source
  * file (docs/extending.md); nothing else names it.
  */
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -26,7 +27,7 @@ static const pneu_comp_type types[] = {
      NONE, NULL, pneu_check_throttle_frag, &pneu_check_throttle_nfrag},
     {"line", PNEU_COMP_LINE, &pneu_line_face_ops, sizeof(pneu_line_params), "line.", "length",
      {"none", "", "", "═", "═", "pneumatic line (a face: the gas column between two cells)", 0},
-     NONE, NULL, NULL, NULL},
+     NONE, NULL, pneu_line_frag, &pneu_line_nfrag},
     {"body", PNEU_COMP_BODY, NULL, sizeof(pneu_carriage_params), NULL, "mass",
      {"box3d", "filled", "#e4e4e4", "", "▣", "rigid body (carriage, spool)", 0}, NONE, "x", NULL, NULL},
     {"brake", PNEU_COMP_BRAKE, NULL, sizeof(pneu_brake_params), NULL, "bore",
@@ -70,6 +71,18 @@ const char *pneu_comp_type_names(char *buf, size_t n) {
   if (n) buf[0] = '\0';
   for (int i = 0; i < NTYPES && len < n; ++i) {
     if (types[i].kind == PNEU_COMP_PART) continue;
+    const int w = snprintf(buf + len, n - len, "%s%s", len ? ", " : "", types[i].name);
+    if (w < 0) break;
+    len += (size_t)w;
+  }
+  return buf;
+}
+
+const char *pneu_comp_own_types(char *buf, size_t n) {
+  size_t len = 0;
+  if (n) buf[0] = '\0';
+  for (int i = 0; i < NTYPES && len < n; ++i) {
+    if (!types[i].frag) continue;
     const int w = snprintf(buf + len, n - len, "%s%s", len ? ", " : "", types[i].name);
     if (w < 0) break;
     len += (size_t)w;
@@ -142,6 +155,34 @@ void pneu_comp_own_info(const pneu_params *p, int i, const pneu_param_info *f, c
   *out = *f;
   out->key = buf;
   out->offset = own_offset(i) + f->offset;
+}
+
+pneu_status pneu_comp_own_check(const pneu_comp_type *t, const pneu_component_def *c,
+                                pneu_error *err) {
+  for (size_t k = 0; c->own && t->frag && k < *t->nfrag; ++k) {
+    const pneu_param_info *f = &t->frag[k];
+    const char *v = (const char *)&c->own_params + f->offset;
+    char range[160];
+    pneu_param_range_text(f, range, sizeof range);
+    if (f->kind == PNEU_PARAM_REAL) {
+      const double x = *(const double *)(const void *)v;
+      if (!pneu_param_in_range(f, x))
+        return pneu_error_set(err, PNEU_ECONSIST, "netlist.%s.params.%s: %g is out of range %s",
+                              c->name, f->key, x, range);
+      if ((f->flags & PNEU_PARAM_WHOLE) && x != floor(x))
+        return pneu_error_set(err, PNEU_ECONSIST, "netlist.%s.params.%s: %g is not a whole "
+                              "number", c->name, f->key, x);
+    }
+    if (f->kind == PNEU_PARAM_ENUM) {
+      int count = 0;
+      while (f->enum_names[count]) ++count;
+      const int e = *(const int *)(const void *)v;
+      if (e < 0 || e >= count)
+        return pneu_error_set(err, PNEU_ECONSIST, "netlist.%s.params.%s: %d is not one of %s",
+                              c->name, f->key, e, range);
+    }
+  }
+  return PNEU_OK;
 }
 
 int pneu_comp_params_offset(const pneu_comp_type *t, const pneu_netlist_def *d, int i,

@@ -55,6 +55,9 @@ const pneu_comp_type *pneu_comp_type_at(int i);
 /** The names of the types a netlist may hold (not the engine's parts), ", "-separated, into
  * buf (size n); returns buf. */
 const char *pneu_comp_type_names(char *buf, size_t n);
+/** The names of the types whose instances carry their own parameters (a fragment), ", "-
+ * separated, into buf (size n); returns buf. */
+const char *pneu_comp_own_types(char *buf, size_t n);
 /** A component's parameter group into buf (size n): its "params", else the type's default;
  * returns buf. */
 const char *pneu_comp_group(const pneu_comp_type *t, const pneu_component_def *c, char *buf,
@@ -73,6 +76,10 @@ void pneu_comp_own_init(const pneu_comp_type *t, pneu_params *p, int i, const vo
  * size n: "netlist.NAME.<via>KEY", via "params." or "") and offset in pneu_params. */
 void pneu_comp_own_info(const pneu_params *p, int i, const pneu_param_info *f, const char *via,
                         char *buf, size_t n, pneu_param_info *out);
+/** Its own parameters (if c->own) in their ranges, whole where a fragment's entry says so;
+ * else an error naming netlist.NAME.params.KEY. */
+pneu_status pneu_comp_own_check(const pneu_comp_type *t, const pneu_component_def *c,
+                                pneu_error *err);
 /** The offset in pneu_params of component i's parameters (of d = &p->netlist): its own, else
  * its group's; 1 if it has them. */
 int pneu_comp_params_offset(const pneu_comp_type *t, const pneu_netlist_def *d, int i,

@@ -63,7 +63,7 @@ static pneu_status own_params(const pneu_loader *ld, const json_t *obj, int i) {
   if (!t || !t->frag)
     return pneu_cfg_fail(ld, PNEU_ETYPE, at, key,
                          "a %s takes the name of a parameter group, not an object (inline "
-                         "parameters: %s)", c->type, "restriction, muffler, check_throttle");
+                         "parameters: %s)", c->type, pneu_comp_own_types(known, sizeof known));
   pneu_comp_own_init(t, ld->p, i, NULL);
   const char *k;
   const json_t *mv;

@@ -38,8 +38,8 @@ static pneu_status own_param(const pneu_loader *ld, const char *key, pneu_param_
     char known[512];
     if (!t || !t->frag)
       return pneu_cfg_fail(ld, PNEU_EKEY, NULL, key,
-                           "a %s carries no parameters of its own (only restriction, muffler, "
-                           "check_throttle)", c->type);
+                           "a %s carries no parameters of its own (only %s)", c->type,
+                           pneu_comp_own_types(known, sizeof known));
     return pneu_cfg_fail(ld, PNEU_EKEY, NULL, key, "unknown key of a %s (known: %s)", c->type,
                          pneu_comp_frag_keys(t, known, sizeof known));
   }
