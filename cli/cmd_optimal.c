@@ -10,7 +10,8 @@
 #include "pneudrive/output.h"
 
 static const char optimal_help[] =
-    "usage: pneudrive optimal CONFIG [--target X] [--accuracy DL] [--switches N] [--json]\n"
+    "usage: pneudrive optimal CONFIG [--target X] [--accuracy DL] [--switches N]\n"
+    "                         [--method bang|direct] [--json]\n"
     "                         [-o OPT.json] [--plot FILE] [--set KEY=VALUE]... [-q]\n"
     "\n"
     "The minimum-time bang-bang command AFE of Fig. 1 for the drive of CONFIG with the\n"
@@ -28,6 +29,12 @@ static const char optimal_help[] =
     "  --switches N    1 (default): the one-switch AFE; 2..4: also the bang-bang command\n"
     "                  u = +1, -1, +1, ... with N switches and a free brake time, searched\n"
     "                  with NLopt COBYLA on the full model (is one switch optimal?)\n"
+    "  --method M      bang (default): the bang-bang commands above; direct: also the\n"
+    "                  time-optimal command by a direct method: the spool rate piecewise\n"
+    "                  constant on N intervals plus the brake time (control.strategy rate),\n"
+    "                  single shooting with NLopt SLSQP, N = 2, 4, 8 until the time changes\n"
+    "                  by at most 1 ms (t_ocp_s; starts from the multi-switch command, so\n"
+    "                  --switches is at least 2)\n"
     "  --json          print the comparison as JSON\n"
     "  -o FILE         write the comparison as JSON (atomically)\n"
     "  --plot FILE     Fig. 1 from the simulation: the phase plane (speed against position)\n"
@@ -59,6 +66,18 @@ static int optimal_opt(cli_args *c, int argc, char **argv, int *i, int *missing)
     return *missing ? CLI_OK : length_opt("--target", v, &o->o.target);
   if (cli_opt(argc, argv, i, "--accuracy", NULL, &v, missing))
     return *missing ? CLI_OK : length_opt("--accuracy", v, &o->o.accuracy);
+  if (cli_opt(argc, argv, i, "--method", NULL, &v, missing)) {
+    if (*missing) return CLI_OK;
+    if (strcmp(v, "bang") == 0) {
+      o->o.method = PNEU_OPTIMAL_BANG;
+    } else if (strcmp(v, "direct") == 0) {
+      o->o.method = PNEU_OPTIMAL_DIRECT;
+    } else {
+      cli_error("--method: \"%s\": expected bang or direct", v);
+      return CLI_USAGE;
+    }
+    return CLI_OK;
+  }
   if (cli_opt(argc, argv, i, "--switches", NULL, &v, missing))
     return *missing ? CLI_OK : cli_count_option("--switches", v, 1, 4, &o->o.switches);
   return CLI_NEXT;
@@ -161,6 +180,46 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
   } else {
     fprintf(f, "  \"maximum_principle\": null,\n");
   }
+  const pneu_optimal_direct *d = &r->direct;
+  if (d->levels > 0) {
+    const pneu_optimal_cycle *cy = &r->direct_cycle;
+    fprintf(f, "  \"direct\": {\"feasible\": %s, \"converged\": %s, \"n\": %d, ",
+            d->feasible ? "true" : "false", d->converged ? "true" : "false", d->n);
+    fprintf(f, "\"t0_s\": %.9g, \"t_grid_s\": %.9g, \"t_brake_s\": %.9g,\n    \"rate\": [",
+            d->t0, d->t_grid, d->t_brake);
+    for (int k = 0; k < d->n; ++k) fprintf(f, "%s%.9g", k ? ", " : "", d->rate[k]);
+    fprintf(f, "],\n    \"levels\": [");
+    for (int k = 0; k < d->levels; ++k)
+      fprintf(f, "%s{\"n\": %d, \"t_s\": %.9g, \"cycles\": %d}", k ? ", " : "", d->level_n[k],
+              isfinite(d->level_t[k]) ? d->level_t[k] : -1.0, d->level_cycles[k]);
+    fprintf(f, "],\n    \"start\": \"%s\", \"t_second_start_s\": ", d->start_multi ? "multi" : "afe");
+    if (isfinite(d->t_second)) fprintf(f, "%.9g", d->t_second); else fprintf(f, "null");
+    fprintf(f, ", \"second_start_better\": %s, \"cycles_second_start\": %d,\n",
+            d->second_better ? "true" : "false", d->second_cycles);
+    fprintf(f, "    \"gradient_forward\": [");
+    for (int k = 0; k < d->grad_n; ++k) fprintf(f, "%s%.6g", k ? ", " : "", d->grad_fd[k]);
+    fprintf(f, "],\n    \"gradient_central\": [");
+    for (int k = 0; k < d->grad_n; ++k) fprintf(f, "%s%.6g", k ? ", " : "", d->grad_cd[k]);
+    fprintf(f, "],\n    \"gradient_rel_error\": ");
+    if (isfinite(d->grad_err)) fprintf(f, "%.6g", d->grad_err); else fprintf(f, "null");
+    fprintf(f, ", \"mu_s_per_m\": %.6g, \"sigma_eps_s\": %.6g,\n    \"sigma_t_s\": [", d->mu,
+            d->sigma_eps);
+    for (int k = 0; k < d->sigma_n; ++k) fprintf(f, "%s%.6g", k ? ", " : "", d->sigma_t[k]);
+    fprintf(f, "],\n    \"sigma\": [");
+    for (int k = 0; k < d->sigma_n; ++k) fprintf(f, "%s%.6g", k ? ", " : "", d->sigma[k]);
+    fprintf(f, "],\n    \"sigma_rate\": [");
+    for (int k = 0; k < d->sigma_n; ++k) fprintf(f, "%s%.6g", k ? ", " : "", d->sigma_rate[k]);
+    fprintf(f, "],\n    \"cycles_check\": %d, \"cycles\": %d},\n", d->check_cycles, d->cycles);
+    put_num(f, "t_ocp_s", d->feasible ? d->t : NAN, 0);
+    put_num(f, "error_ocp_m", cy->error, 0);
+    put_num(f, "error_held_ocp_m", cy->error_held, 0);
+    fprintf(f, "  \"feasible_ocp\": %s,\n", d->feasible && cy->feasible ? "true" : "false");
+    put_num(f, "v_max_ocp_m_s", cy->v_max, 0);
+    put_num(f, "air_ocp_kg", cy->air_kg, 0);
+    put_num(f, "energy_ocp_J", cy->energy_J, 0);
+    fprintf(f, "  \"evals_direct\": %d,\n", d->cycles);
+  }
+  fprintf(f, "  \"cycles\": %d,\n", r->cycles);
   fprintf(f, "  \"evals_afe\": %d,\n", r->evals);
   fprintf(f, "  \"evals_abcde\": %d\n}\n", r->abcde_evals);
   if (ferror(f)) return pneu_error_set(err, PNEU_EIO, "writing the JSON failed");

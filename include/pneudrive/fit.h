@@ -172,7 +172,18 @@ typedef struct pneu_optimal_options {
                         many switches and a free brake time (result .multi) */
   int tune_abcde;  /**< 1: also tune the trapezoid ABCDE at the same accuracy */
   int pmp;         /**< 1: the numerical maximum-principle check of the one-switch solution */
+  int method;      /**< pneu_optimal_method: PNEU_OPTIMAL_BANG (default), PNEU_OPTIMAL_DIRECT
+                        also the direct method (result .direct, .direct_cycle) */
 } pneu_optimal_options;
+
+/** How pneu_optimal searches the command of the proportional Р2. */
+typedef enum pneu_optimal_method {
+  PNEU_OPTIMAL_BANG = 0,  /**< bang-bang: one switch (AFE) and, with switches > 1, more */
+  PNEU_OPTIMAL_DIRECT = 1 /**< also the direct method: the spool rate piecewise constant on N
+                               intervals plus the brake time, single shooting, NLopt SLSQP
+                               (src/fit/ocp_direct.c); needs the multi-switch start, so
+                               switches is at least 2 */
+} pneu_optimal_method;
 
 /** One trajectory's cycle, as found by pneu_optimal. */
 typedef struct pneu_optimal_cycle {
@@ -243,6 +254,53 @@ typedef struct pneu_optimal_pmp {
   int holds;                     /**< 1: no violation and one sign change */
 } pneu_optimal_pmp;
 
+/** Largest N of the direct method (1 + N rate points, and 2 more for the switching function,
+ * fit in a PNEU_TABLE_MAX table), its refinement levels (N = 2, 4, 8), the switching function's
+ * sub-intervals. */
+#define PNEU_OCP_NMAX 8
+#define PNEU_OCP_LEVELS 3
+#define PNEU_OCP_SIGMA 32
+
+/**
+ * The direct method's solution (pneu_optimal, method direct; src/fit/ocp_direct.c): the spool
+ * rate s = +1 from A to t0, then N intervals of equal length over [t0, t_brake] with the rates
+ * rate[k] (fractions of the stepper's maximum, control.strategy rate), then the brake D with
+ * u = 0 at t_brake (or at v = 0 after the last interval if earlier). Single shooting on the
+ * full model, SLSQP, forward-difference gradients; N doubled from 2 until the time changes by
+ * at most 1 ms.
+ */
+typedef struct pneu_optimal_direct {
+  int feasible;              /**< a positioned command was found */
+  int converged;             /**< the last two levels agree within 1 ms */
+  int n;                     /**< N of the answer */
+  double t;                  /**< [s] t_ocp: its cycle time at rest */
+  double t0, t_grid, t_brake;/**< [s] the grid's start, its length, the brake command */
+  double rate[PNEU_OCP_NMAX];/**< [1] the rates of the N intervals */
+  int levels;                /**< refinement levels solved */
+  int level_n[PNEU_OCP_LEVELS];
+  double level_t[PNEU_OCP_LEVELS]; /**< [s] the time found at each level */
+  int level_cycles[PNEU_OCP_LEVELS]; /**< model runs of each level */
+  int start_multi;           /**< 1: the first start was the multi-switch command, 0: AFE */
+  double t_second;           /**< [s] the time from the second start (the one-switch AFE on the
+                                  final grid); the answer is the better of the two */
+  int second_better;         /**< 1 if the second start gave the answer */
+  int second_cycles;         /**< model runs of the second start */
+  int grad_n;                /**< variables of the gradient check (N + 2) */
+  double grad_fd[PNEU_OCP_NMAX + 2]; /**< ∂t_stop/∂z at the answer by forward differences as the
+                                          search takes them (s/s for t0, t_grid; s for a rate) */
+  double grad_cd[PNEU_OCP_NMAX + 2]; /**< the same by central differences */
+  double grad_err;           /**< |fd - cd| / |cd| (2-norms) */
+  double mu;                 /**< [s/m] multiplier of the accuracy constraint at the answer */
+  int sigma_n;               /**< switching-function points */
+  double sigma_eps;          /**< [s] their sub-interval */
+  double sigma_t[PNEU_OCP_SIGMA];    /**< [s] sub-interval centres */
+  double sigma[PNEU_OCP_SIGMA];      /**< [1] ∂L/∂s per second of sub-interval, L = t_stop +
+                                          μ·error_held: the switching function's mean there */
+  double sigma_rate[PNEU_OCP_SIGMA]; /**< [1] the rate there */
+  int check_cycles;          /**< model runs of the gradient check and the switching function */
+  int cycles;                /**< model runs of the direct method in all */
+} pneu_optimal_direct;
+
 /** Result of pneu_optimal. */
 typedef struct pneu_optimal_result {
   double target, accuracy;
@@ -265,6 +323,9 @@ typedef struct pneu_optimal_result {
                                 the one-switch AFE by more than 1 ms */
   pneu_optimal_cycle multi;
   pneu_optimal_pmp pmp;    /**< the maximum-principle check (options.pmp) */
+  pneu_optimal_direct direct;       /**< method direct: the direct method's solution */
+  pneu_optimal_cycle direct_cycle;  /**< ... and its cycle */
+  int cycles;              /**< model runs (cycles) of the whole pneu_optimal call */
 } pneu_optimal_result;
 
 /** Defaults: target from the parameters, accuracy 0.5 mm, one switch, ABCDE tuned. */

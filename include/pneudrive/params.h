@@ -176,14 +176,16 @@ typedef enum pneu_strategy {
   PNEU_STRATEGY_AFE = 1,    /**< bang-bang: u = +1 until F, u = -1 until v = 0, then u = 0 and
                                  the brake (Fig. 1, trajectory 2) */
   PNEU_STRATEGY_PROFILE = 2, /**< u(t) from a table (piecewise-constant commands) */
-  PNEU_STRATEGY_FEEDBACK = 3 /**< the trapezoid's valves, B and D computed in the PLC from the
+  PNEU_STRATEGY_FEEDBACK = 3, /**< the trapezoid's valves, B and D computed in the PLC from the
                                   measured position and speed (control.fb.*) */
+  PNEU_STRATEGY_RATE = 4     /**< the spool rate s(t) from a table, as a fraction of the
+                                  stepper's maximum (piecewise constant; the direct method) */
 } pneu_strategy;
 
-/** 1 if the strategy commands the proportional Р2 (afe, profile), 0 for the PLC's discrete
+/** 1 if the strategy commands the proportional Р2 (afe, profile, rate), 0 for the PLC's discrete
  * valves (abcde, feedback). */
 static inline int pneu_strategy_proportional(int s) {
-  return s == PNEU_STRATEGY_AFE || s == PNEU_STRATEGY_PROFILE;
+  return s == PNEU_STRATEGY_AFE || s == PNEU_STRATEGY_PROFILE || s == PNEU_STRATEGY_RATE;
 }
 
 /** Feedback switching (strategy feedback, program level): the PLC reads the position and the

@@ -83,7 +83,8 @@ typedef struct pneu_layout {
 /** Discrete state of the proportional Р2 and its command strategy (propvalve.c). */
 typedef struct pneu_prop_mode {
   int dir;       /* ramp direction of the spool: -1, 0, +1 */
-  double target; /* [-] position the spool moves to (whole steps) */
+  double target; /* [-] position the spool moves to (whole steps; rate: its stop +-1) */
+  double speed;  /* [-] the ramp's rate as a fraction of the stepper's maximum (1; rate: |s|) */
   int phase;     /* afe: 0 before F, 1 after; profile: the next table point */
   int moved;     /* the carriage has slipped since the start */
   int braked;    /* the brake was commanded: the strategy is done */
@@ -99,7 +100,7 @@ typedef struct pneu_modes {
   int edge[PNEU_NET_MAX_EDGES]; /* switched edges (check valves): 1 open, 0 closed */
   int stopped;      /* carriage at rest braked */
   pneu_plc plc;
-  pneu_prop_mode prop; /* proportional Р2 (strategies afe, profile) */
+  pneu_prop_mode prop; /* proportional Р2 (strategies afe, profile, rate) */
 } pneu_modes;
 
 /** An opening u of a restriction (0 shut, 1 nominal) and its gradient: u depends on at most two

@@ -56,7 +56,8 @@ const char *const pneu_flow_law_names[] = {"quadratic", "iso6358", "nozzle", NUL
 static const char *const level_names[] = {"program", "circuit", NULL};
 static const char *const brake_names[] = {"pressure", "spring", NULL};
 static const char *const solver_names[] = {"bdf", "rk45", NULL};
-static const char *const strategy_names[] = {"abcde", "afe", "profile", "feedback", NULL};
+static const char *const strategy_names[] = {"abcde", "afe", "profile", "feedback", "rate",
+                                              NULL};
 static const char *const ports_names[] = {"both_ends", "one_end", NULL};
 static const char *const switch_names[] = {"position", "time", NULL};
 
@@ -287,7 +288,8 @@ static const pneu_param_info table[] = {
          "command of Р2: abcde (trapezoid, PLC thresholds), afe (bang-bang u = +1, switch F, "
          "u = -1 until v = 0, then u = 0 and brake; program level, proportional Р2), profile "
          "(u(t) table), feedback (the trapezoid's valves, B and D from the measured position "
-         "and speed: control.fb.*; C with D)"),
+         "and speed: control.fb.*; C with D), rate (the spool rate from the control.profile "
+         "table as a fraction of the stepper's maximum; proportional Р2)"),
     ENUM("control.switch_kind", control.switch_kind, 0, switch_names, "F", "Fig. 1", "article",
          "afe: the switch F is at the position control.x_switch or at the time control.t_switch"),
     REAL("control.x_switch", control.x_switch, 0.2, 0, 10, MINO, "m", "x_F", "Fig. 1",
@@ -296,7 +298,9 @@ static const pneu_param_info table[] = {
          "assumed", "afe: switch F from u = +1 to u = -1 at this time"),
     TABLE_T("control.profile", control.profile, -1, 1, "1", "u(t)", "Fig. 1", "assumed",
             "profile: Р2 command u from each time t on (piecewise constant, rate-limited by the "
-            "stepper); the brake is commanded after the last point once v = 0"),
+            "stepper); rate: the spool rate from each time t on as a fraction of the stepper's "
+            "maximum (the spool stops at +-1); the brake is commanded after the last point once "
+            "v = 0"),
     REAL("control.t_brake", control.t_brake, 0, 0, 100, 0, "s", "t_D", "Fig. 1", "assumed",
          "afe (after F), profile (after the last point): command the brake D (and u = 0) at this "
          "time if v has not fallen to 0 before; 0: when v falls to 0"),

@@ -24,6 +24,11 @@
  *            (located) u = 0 and the brake is commanded (D), or at t = t_brake if earlier.
  *   profile  u = u_k from t_k on (the table control.profile); after the last point, when v falls
  *            to 0 (or the carriage sticks after having moved), u = 0 and the brake.
+ *   rate     the spool rate du/dt = s_k·r from t_k on (s_k in [-1, 1] from control.profile: the
+ *            stepper's mean motion at a fraction of its maximum pulse rate), until the spool
+ *            reaches its stop ±1 (the ramp's end event); the brake as for profile (the direct
+ *            method of src/fit/ocp_direct.c: the true control, continuous in s_k, where the
+ *            command of profile is rounded to whole steps).
  */
 #include <math.h>
 #include <stdio.h>
@@ -59,11 +64,21 @@ static void command(pneu_circuit *c, const double *y, double u) {
   const double now = y[c->L.u];
   c->m.prop.target = q;
   c->m.prop.dir = q > now ? 1 : q < now ? -1 : 0;
+  c->m.prop.speed = 1.0;
+}
+
+/* Strategy rate: move the spool at s·r towards its stop (none if it is there or s = 0). */
+static void command_rate(pneu_circuit *c, const double *y, double s) {
+  pneu_prop_mode *m = &c->m.prop;
+  const double now = y[c->L.u];
+  m->target = s > 0 ? 1.0 : -1.0;
+  m->dir = s > 0 && now < 1.0 ? 1 : s < 0 && now > -1.0 ? -1 : 0;
+  m->speed = fabs(s);
 }
 
 void pneu_prop_rhs(const pneu_circuit *c, double *ydot) {
   if (c->L.u < 0) return;
-  ydot[c->L.u] = c->m.prop.dir * pneu_prop_rate(&c->p.control.prop);
+  ydot[c->L.u] = c->m.prop.dir * c->m.prop.speed * pneu_prop_rate(&c->p.control.prop);
 }
 
 /* The strategy's next switch: afe phase 0 the switch F, phase 1 and a finished profile v = 0,
@@ -118,6 +133,12 @@ static int advance(pneu_circuit *c, double t, const double *y, pneu_event *ev, i
     snprintf(what, sizeof what, "profile: R2 to u = %g", c->m.prop.target);
     return event(c, t, y, ev, n, c->m.plc.phase, what);
   }
+  if (cp->strategy == PNEU_STRATEGY_RATE && m->phase < cp->profile.n) {
+    const double r = cp->profile.y[m->phase++];
+    command_rate(c, y, r);
+    snprintf(what, sizeof what, "rate: R2 spool at %g of its maximum rate", r);
+    return event(c, t, y, ev, n, c->m.plc.phase, what);
+  }
   m->braked = 1;
   command(c, y, 0.0);
   c->m.plc.brake = 1;
@@ -161,7 +182,8 @@ int pneu_prop_settle(pneu_circuit *c, double t, double *y, pneu_event *ev, int n
     double g[4];
     pneu_prop_roots(c, t, y, g);
     const int speed_root = !(c->p.control.strategy == PNEU_STRATEGY_AFE && m->phase == 0) &&
-                           !(c->p.control.strategy == PNEU_STRATEGY_PROFILE &&
+                           !((c->p.control.strategy == PNEU_STRATEGY_PROFILE ||
+                              c->p.control.strategy == PNEU_STRATEGY_RATE) &&
                              m->phase < c->p.control.profile.n);
     const int due = speed_root ? (m->moved && (held || g[3] < 0)) : g[3] >= 0;
     if (!due) break;
@@ -172,7 +194,7 @@ int pneu_prop_settle(pneu_circuit *c, double t, double *y, pneu_event *ev, int n
 }
 
 void pneu_prop_start(pneu_circuit *c, double *y) {
-  c->m.prop = (pneu_prop_mode){0};
+  c->m.prop = (pneu_prop_mode){.speed = 1.0};
   y[c->L.u] = 0.0;
   if (c->p.control.strategy == PNEU_STRATEGY_AFE) command(c, y, 1.0);
 }

@@ -20,6 +20,7 @@
 
 #include <nlopt.h>
 
+#include "fit/ocp_direct.h"
 #include "pneudrive/fit.h"
 
 pneu_optimal_options pneu_optimal_default_options(void) {
@@ -288,6 +289,26 @@ static pneu_status tune_abcde(const pneu_params *p, double X, double dl, pneu_op
   return PNEU_OK;
 }
 
+/* The cycle of cy->params once more: its time, errors and feasibility. */
+static pneu_status cycle_of(pneu_optimal_cycle *cy, double X, double dl, int *runs,
+                            pneu_error *err) {
+  pneu_sim *sim = NULL;
+  pneu_result r;
+  pneu_status st = pneu_sim_create(&sim, &cy->params, err);
+  ++*runs;
+  if (!st) st = pneu_sim_run(sim, NULL, &r, err);
+  pneu_sim_destroy(sim);
+  if (st) return st;
+  cy->t_stop = r.t_stop;
+  cy->error = r.x_stop - X;
+  cy->v_max = r.v_max;
+  cy->t_switch = r.t_cmd[1];
+  cy->t_cmd_d = r.t_cmd[3];
+  cy->error_held = pneu_result_held_error(&r);
+  cy->feasible = pneu_result_within(&r, dl);
+  return PNEU_OK;
+}
+
 /* ---- more switches: NLopt COBYLA over the switch times and the brake time ----------------- */
 
 /* Variables z: z[0] = t_1, z[k] = t_(k+1) - t_k (k < N), z[N] = t_brake - t_N: all durations,
@@ -362,7 +383,7 @@ static double multi_lo(unsigned n, const double *z, double *grad, void *ud) {
 }
 
 static pneu_status search_multi(pneu_optimal_result *res, double X, double dl, int N,
-                                pneu_error *err) {
+                                int *runs, pneu_error *err) {
   multi_ctx c = {.N = N, .X = X, .band = 0.9 * dl, .best_t = INFINITY};
   c.q = res->afe.params;
   c.q.control.strategy = PNEU_STRATEGY_PROFILE;
@@ -417,19 +438,9 @@ static pneu_status search_multi(pneu_optimal_result *res, double X, double dl, i
   for (int k = 0; k < N; ++k) res->t_switches[k] = (t += c.best_z[k]);
   res->t_brake = m->params.control.t_brake;
   /* the chosen command once more, for its cycle */
-  pneu_sim *sim = NULL;
-  pneu_result r;
-  st = pneu_sim_create(&sim, &m->params, err);
-  if (!st) st = pneu_sim_run(sim, NULL, &r, err);
-  pneu_sim_destroy(sim);
+  st = cycle_of(m, X, dl, runs, err);
   if (st) return st;
-  m->t_stop = r.t_stop;
-  m->error = r.x_stop - X;
-  m->v_max = r.v_max;
   m->t_switch = res->t_switches[0];
-  m->t_cmd_d = r.t_cmd[3];
-  m->error_held = pneu_result_held_error(&r);
-  m->feasible = pneu_result_within(&r, dl);
   res->one_switch_optimal = !(m->feasible && m->t_stop < res->afe.t_stop - 1e-3);
   return PNEU_OK;
 }
@@ -450,8 +461,9 @@ static pneu_status search_multi(pneu_optimal_result *res, double X, double dl, i
  * input; u itself is a state), which keeps δJ of one sign but O(ε²·r) in size.
  */
 static int pmp_run(pneu_sim *sim, pneu_params *q, const double *tx, const double *uy, int n,
-                   double *T, double *x) {
+                   double *T, double *x, int *runs) {
   pneu_error e;
+  ++*runs;
   pneu_result r;
   q->control.profile.n = n;
   for (int i = 0; i < n; ++i) q->control.profile.x[i] = tx[i], q->control.profile.y[i] = uy[i];
@@ -461,7 +473,7 @@ static int pmp_run(pneu_sim *sim, pneu_params *q, const double *tx, const double
   return 1;
 }
 
-static void pmp_check(pneu_optimal_result *res) {
+static void pmp_check(pneu_optimal_result *res, int *runs) {
   pneu_optimal_pmp *pm = &res->pmp;
   memset(pm, 0, sizeof *pm);
   pm->t_change = pm->mu = NAN;
@@ -477,11 +489,11 @@ static void pmp_check(pneu_optimal_result *res) {
   double T0, x0, Tp, xp, Tm, xm;
   const double one[2] = {1, -1};
   double tx[4] = {0, tF};
-  int ok = pmp_run(sim, &q, tx, one, 2, &T0, &x0);
+  int ok = pmp_run(sim, &q, tx, one, 2, &T0, &x0, runs);
   tx[1] = tF + h;
-  ok = ok && pmp_run(sim, &q, tx, one, 2, &Tp, &xp);
+  ok = ok && pmp_run(sim, &q, tx, one, 2, &Tp, &xp, runs);
   tx[1] = tF - h;
-  ok = ok && pmp_run(sim, &q, tx, one, 2, &Tm, &xm);
+  ok = ok && pmp_run(sim, &q, tx, one, 2, &Tm, &xm, runs);
   if (!ok || !(fabs(xp - xm) > 0)) {
     pneu_sim_destroy(sim);
     return;
@@ -504,7 +516,7 @@ static void pmp_check(pneu_optimal_result *res) {
       ux[1] = tF, uy[1] = -1, ux[2] = s, uy[2] = 1, ux[3] = s + eps, uy[3] = -1;
       if (s <= tF + 1e-9) continue;
     }
-    if (!pmp_run(sim, &q, ux, uy, 4, &T, &x)) continue;
+    if (!pmp_run(sim, &q, ux, uy, 4, &T, &x, runs)) continue;
     const double dJ = (T - T0) + pm->mu * (x - x0);
     const double sig = -(before ? 1.0 : -1.0) * dJ / eps;
     const int k = pm->n++;
@@ -533,7 +545,7 @@ const char *pneu_sens_name(int i) {
 /* The final error's change for +1 % of each unknown, the command kept: against the cycle's own
  * untraced rest position, target + cy->error (the searches ran it; a traced run rests ~1 µm
  * apart, the sensitivities' order of size for the mass). */
-static void sensitivities(pneu_optimal_cycle *cy, double target) {
+static void sensitivities(pneu_optimal_cycle *cy, double target, int *runs) {
   pneu_sim *sim = NULL;
   pneu_error e;
   for (int i = 0; i < PNEU_SENS_COUNT; ++i) cy->sens[i] = NAN;
@@ -553,6 +565,7 @@ static void sensitivities(pneu_optimal_cycle *cy, double target) {
       default: q.carriage.F_ext *= 1.01; break;
     }
     pneu_result r;
+    ++*runs;
     if (!pneu_sim_set_params(sim, &q, &e) && !pneu_sim_run(sim, NULL, &r, &e) && r.stopped)
       cy->sens[i] = r.x_stop - x0;
   }
@@ -560,12 +573,13 @@ static void sensitivities(pneu_optimal_cycle *cy, double target) {
 }
 
 /* Peak chamber pressures and speed of a cycle, from its trace. */
-static pneu_status peaks(pneu_optimal_cycle *cy, pneu_error *err) {
+static pneu_status peaks(pneu_optimal_cycle *cy, int *runs, pneu_error *err) {
   pneu_trace tr;
   pneu_trace_init(&tr);
   pneu_sim *sim = NULL;
   pneu_result r;
   pneu_status st = pneu_sim_create(&sim, &cy->params, err);
+  ++*runs;
   if (!st) st = pneu_sim_run(sim, &tr, &r, err);
   pneu_sim_destroy(sim);
   cy->p1_max = cy->p2_max = 0.0;
@@ -604,25 +618,42 @@ pneu_status pneu_optimal(const pneu_params *p, const pneu_optimal_options *opt,
                           "optimal: target %g m is outside the stroke: expected (%g, %g] m "
                           "(carriage.x_init, cylinder.stroke)",
                           X, p->carriage.x_init, L);
+  if (o.method != PNEU_OPTIMAL_BANG && o.method != PNEU_OPTIMAL_DIRECT)
+    return pneu_error_set(err, PNEU_EINVAL, "optimal: method %d: expected bang-bang or direct",
+                          o.method);
   if (o.switches < 1 || o.switches > 4)
     return pneu_error_set(err, PNEU_EINVAL, "optimal: %d switches: expected 1 to 4",
                           o.switches);
-  res->switches = o.switches;
+  /* the direct method starts from the multi-switch command */
+  res->switches = o.method == PNEU_OPTIMAL_DIRECT && o.switches < 2 ? 2 : o.switches;
   if (p->control.level != PNEU_LEVEL_PROGRAM)
     return pneu_error_set(err, PNEU_ECONSIST,
                           "optimal: control.level must be program (the proportional Р2)");
+  int aux = 0; /* runs besides the searches' own */
   pneu_status st = search_afe(p, X, o.accuracy, res, err);
-  if (!st) st = peaks(&res->afe, err);
-  if (!st) sensitivities(&res->afe, X);
-  if (!st && o.pmp) pmp_check(res);
-  if (!st && o.switches > 1) {
-    st = search_multi(res, X, o.accuracy, o.switches, err);
-    if (!st) st = peaks(&res->multi, err);
-    if (!st) sensitivities(&res->multi, X);
+  if (!st) st = peaks(&res->afe, &aux, err);
+  if (!st) sensitivities(&res->afe, X, &aux);
+  if (!st && o.pmp) pmp_check(res, &aux);
+  if (!st && res->switches > 1) {
+    st = search_multi(res, X, o.accuracy, res->switches, &aux, err);
+    if (!st) st = peaks(&res->multi, &aux, err);
+    if (!st) sensitivities(&res->multi, X, &aux);
   }
-  if (st || !o.tune_abcde) return st;
-  st = tune_abcde(p, X, o.accuracy, res, err);
-  if (!st) st = peaks(&res->abcde, err);
-  if (!st) sensitivities(&res->abcde, X);
+  if (!st && o.method == PNEU_OPTIMAL_DIRECT) {
+    st = pneu_optimal_direct_search(res, err);
+    pneu_optimal_cycle *cy = &res->direct_cycle;
+    if (!st && res->direct.feasible) {
+      st = cycle_of(cy, X, o.accuracy, &aux, err);
+      cy->t_switch = res->direct.t0;
+      if (!st) st = peaks(cy, &aux, err);
+      if (!st) sensitivities(cy, X, &aux);
+    }
+  }
+  if (!st && o.tune_abcde) {
+    st = tune_abcde(p, X, o.accuracy, res, err);
+    if (!st) st = peaks(&res->abcde, &aux, err);
+    if (!st) sensitivities(&res->abcde, X, &aux);
+  }
+  res->cycles = res->evals + res->abcde_evals + res->multi_evals + res->direct.cycles + aux;
   return st;
 }

@@ -128,7 +128,7 @@ static void plc_external(pneu_circuit *c, double *y) {
   plc->phase = pneu_plc_external_phase(plc);
   if (c->L.u >= 0) { /* the proportional Р2: centred, its strategy done (no indicator fires) */
     y[c->L.u] = 0.0;
-    c->m.prop = (pneu_prop_mode){.dir = 0, .target = 0.0, .braked = 1};
+    c->m.prop = (pneu_prop_mode){.dir = 0, .target = 0.0, .speed = 1.0, .braked = 1};
   }
 }
 
@@ -244,6 +244,7 @@ static pneu_status apply_commands(pneu_stepper *sp, pneu_error *err) {
       const double now = y[c->L.u];
       c->m.prop.target = q;
       c->m.prop.dir = q > now ? 1 : q < now ? -1 : 0;
+      c->m.prop.speed = 1.0;
     }
   }
   sp->dirty = 0;

@@ -57,6 +57,25 @@ for k in ("optimal_search_us", "optimal_afe_us", "optimal_us"):
     assert abs(ratio - r[k] / r["us_per_cycle_median"]) <= 1e-6 * ratio, k
 PY
 
+# --method direct (issue 25 item 3): t_ocp_s beside the one-switch and multi-switch times, no
+# slower than the multi-switch command, its cycles counted in the JSON: at most 2,000 for the
+# whole call on the reference drive; an unknown method is a usage error
+"$BIN" optimal "$CFG" --method direct --json >"$T/direct.json" 2>"$T/err" &&
+  python3 - "$T/direct.json" <<'PY' && ok "optimal --method direct" || fail "optimal --method direct: $(cat "$T/err")"
+import json, sys
+j = json.load(open(sys.argv[1]))
+d = j["direct"]
+assert j["switches"] == 2, j["switches"]
+assert j["feasible_ocp"] and abs(j["error_held_ocp_m"]) <= j["accuracy_m"]
+assert j["t_ocp_s"] <= j["t_multi_s"] < j["t_afe_s"], (j["t_ocp_s"], j["t_multi_s"])
+assert len(d["rate"]) == d["n"] and all(-1 <= s <= 1 for s in d["rate"])
+assert abs(d["t_brake_s"] - d["t0_s"] - d["t_grid_s"]) <= 1e-9
+assert d["cycles"] == sum(l["cycles"] for l in d["levels"]) + d["cycles_second_start"] + d["cycles_check"]
+assert j["cycles"] >= j["evals_afe"] + j["evals_multi"] + j["evals_abcde"] + d["cycles"]
+assert j["cycles"] <= 2000, j["cycles"]
+PY
+refused "optimal --method foo" 2 '' "$BIN" optimal "$CFG" --method foo && ok "--method foo: usage error"
+
 # bad input: one line, exit 1, no output file; an existing one is kept
 bad() {
   name=$1

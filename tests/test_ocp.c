@@ -1,0 +1,110 @@
+/*
+ * The direct method of pneu_optimal (src/fit/ocp_direct.c) and its control, the spool rate
+ * (control.strategy rate, src/circuit/propvalve.c):
+ *   - a rate of ±1 moves the spool as a command of ±1 does (both at the stepper's maximum rate
+ *     r to the stop): the multi-switch command of docs/optimal.md as a rate table gives the same
+ *     stop bit for bit (1e-12 s, 1e-12 m);
+ *   - a rate s < 1 moves it at s·r: from the centre at s = 0.5 the spool reaches its stop at
+ *     1/(0.5 r) = 40 ms (the ramp's end event, 1e-9 s), where the full rate takes 20 ms;
+ *   - on the reference drive (examples/afe.json, X = 363 mm, ±0.5 mm, 0.5 s dwell) with the
+ *     two-switch start: the direct solution is positioned, no slower than the multi-switch
+ *     command it starts from, reproduced by its own parameters (1e-9 s), its forward-difference
+ *     gradient within 1 % of central differences (2-norm), the last two refinement levels
+ *     within 1 ms, and the whole optimal call within 2,000 model runs.
+ */
+#include "pneudrive/pneudrive.h"
+#include "test_util.h"
+
+#include <stdlib.h>
+
+static pneu_result run(const pneu_params *p, pneu_trace *tr) {
+  pneu_sim *sim = NULL;
+  pneu_error err;
+  pneu_result r;
+  if (pneu_sim_create(&sim, p, &err) || pneu_sim_run(sim, tr, &r, &err)) {
+    print_error("%s\n", err.message);
+    fail();
+  }
+  pneu_sim_destroy(sim);
+  return r;
+}
+
+static void rate_matches_profile(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "afe.json");
+  p.control.strategy = PNEU_STRATEGY_PROFILE;
+  p.control.profile.n = 3;
+  const double tx[3] = {0.0, 0.4202, 0.4341}, uy[3] = {1, -1, 1};
+  for (int i = 0; i < 3; ++i) p.control.profile.x[i] = tx[i], p.control.profile.y[i] = uy[i];
+  p.control.t_brake = 0.4342;
+  const pneu_result a = run(&p, NULL);
+  p.control.strategy = PNEU_STRATEGY_RATE;
+  const pneu_result b = run(&p, NULL);
+  assert_true(a.stopped && b.stopped);
+  assert_close(a.t_stop, b.t_stop, 1e-12);
+  assert_close(a.x_stop, b.x_stop, 1e-12);
+}
+
+static void half_rate(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "afe.json");
+  p.control.strategy = PNEU_STRATEGY_RATE;
+  const double r = p.control.prop.step_rate * p.control.prop.step / p.control.prop.stroke;
+  for (int k = 0; k < 2; ++k) {
+    const double s = k ? 0.5 : 1.0;
+    p.control.profile.n = 2;
+    p.control.profile.x[0] = 0.0, p.control.profile.y[0] = s;
+    p.control.profile.x[1] = 0.3, p.control.profile.y[1] = -1.0;
+    pneu_trace tr;
+    pneu_trace_init(&tr);
+    (void)run(&p, &tr);
+    double t_end = NAN;
+    for (size_t i = 0; i < tr.nevents && isnan(t_end); ++i)
+      if (tr.events[i].kind == PNEU_EVENT_SPOOL && strstr(tr.events[i].what, "R2"))
+        t_end = tr.events[i].t;
+    pneu_trace_free(&tr);
+    assert_close(t_end, 1.0 / (s * r), 1e-9);
+  }
+}
+
+static void direct_reference(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "afe.json");
+  pneu_optimal_options o = pneu_optimal_default_options();
+  o.switches = 2;
+  o.method = PNEU_OPTIMAL_DIRECT;
+  o.tune_abcde = 0;
+  o.pmp = 0;
+  pneu_optimal_result *r = malloc(sizeof *r);
+  assert_non_null(r);
+  pneu_error err;
+  if (pneu_optimal(&p, &o, r, &err)) {
+    print_error("%s\n", err.message);
+    fail();
+  }
+  const pneu_optimal_direct *d = &r->direct;
+  assert_true(d->feasible && r->direct_cycle.feasible && r->multi.feasible);
+  assert_true(fabs(r->direct_cycle.error_held) <= r->accuracy);
+  assert_true(d->t <= r->multi.t_stop);
+  const pneu_result own = run(&r->direct_cycle.params, NULL);
+  assert_close(own.t_stop, d->t, 1e-9);
+  assert_true(own.positioned);
+  assert_int_equal(d->grad_n, d->n + 2);
+  assert_true(d->grad_err <= 0.01);
+  assert_true(d->levels >= 2 && d->converged);
+  assert_close(d->level_t[d->levels - 1], d->level_t[d->levels - 2], 1e-3);
+  assert_true(r->cycles <= 2000);
+  free(r);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(rate_matches_profile),
+      cmocka_unit_test(half_rate),
+      cmocka_unit_test(direct_reference),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
