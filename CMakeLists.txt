@@ -85,7 +85,7 @@ file(GLOB PNEU_LIB_SOURCES CONFIGURE_DEPENDS
   src/trace/*.c src/gas/*.c src/mech/*.c src/control/*.c src/circuit/*.c src/solve/*.c src/fit/*.c
   src/io/*.c src/plant/*.c)
 file(GLOB PNEU_UPPER_SOURCES CONFIGURE_DEPENDS
-  src/io/plot.c src/io/graph.c src/io/matfile.c src/fit/*.c src/plant/*.c)
+  src/io/plot*.c src/io/graph.c src/io/matfile.c src/fit/*.c src/plant/*.c)
 list(REMOVE_ITEM PNEU_LIB_SOURCES ${PNEU_UPPER_SOURCES})
 # src/solve/fast_kernels.c replaces SUNDIALS' serial vector, dense matrix and dense LU operations
 # (Debian's SUNDIALS is built at -O0) and relies on SUNDIALS 6.4's object layouts (the ops tables,

@@ -257,6 +257,10 @@ int cli_check_plot(const cli_args *c);
  * resolved), checked before any work: one file for two outputs is a usage error; an output that
  * is an input, or a path that cannot be written, fails. Prints the error; returns a CLI code.
  */
+/* The file name of path without its directories (a figure's title names the file, not where
+ * it was run from: "pneudrive robust paper.json", not "../examples/paper.json"). */
+const char *cli_file_name(const char *path);
+
 int cli_check_outputs(const char *cmd, const char *const *ins, int nin, const char *const *outs,
                       int nout);
 

@@ -258,7 +258,8 @@ static int plot_fig1(const pneu_optimal_result *r, const char *config, const cha
     tj[k] = (pneu_plot_trajectory){&tr[k], label[k]};
   }
   if (rc == CLI_OK) {
-    snprintf(title, sizeof title, "%s: Fig. 1, trajectories to X = %.1f mm (±%.2f mm)", config,
+    snprintf(title, sizeof title, "%s: Fig. 1, trajectories to X = %.1f mm (±%.2f mm)",
+             cli_file_name(config),
              1e3 * r->target, 1e3 * r->accuracy);
     opt.title = title;
     pneu_error err;

@@ -14,20 +14,26 @@ static const char plot_help[] =
     "panels on one time axis, (a) carriage position [mm] and speed [m/s], (b) pressures P1-P5\n"
     "[bar, absolute] and those of a netlist's further chambers (columns p<name>_Pa), (c)\n"
     "temperatures T1, T2 [K] (and T<name>_K), (d) spool displacements [mm] and braking\n"
-    "force [N]. The five stages (acceleration, steady, deceleration, positioning, braking) are\n"
-    "recovered from the trace's stage column and drawn as dashed lines named on every panel.\n"
+    "force [N] (the braking force alone at the program level, which has no spools). The five\n"
+    "stages (acceleration, steady, deceleration, positioning, braking) are recovered from the\n"
+    "trace's stage column and drawn as dashed lines on every panel, named above the top one\n"
+    "with the commands' letters (A start, B slow down, C closed, D brake, E at rest). When the\n"
+    "motion from B to rest takes less than a fifth of the time axis (a long stroke), each\n"
+    "panel gets a zoom on it to its right (its window shaded in the whole-axis view).\n"
     "The file is written atomically (temporary file + rename).\n"
     "\n"
     "options:\n"
     "  --plot FILE        FILE.png (default 1600x1200 px), FILE.svg or FILE.pdf (A4 landscape)\n"
     "  --plot-size WxH    size in pixels (PNG, SVG) or points (PDF)\n"
-    "  --title TEXT       figure title (default: the CSV's name)\n"
+    "  --title TEXT       figure title (default: the CSV's file name)\n"
     "  --report           also print the five-stage report of the trace\n"
     "  --phase            draw the article's Fig. 1 instead: the phase plane (speed against\n"
     "                     position) with the commands marked (A, B, C, D, E; F for a\n"
     "                     bang-bang switch: chamber 2 fed from the supply after it) and the\n"
     "                     position, speed and chamber pressures over time\n"
-    "  --with OTHER.csv   --phase: one more trace in the same figure (up to 3)\n"
+    "  --with OTHER.csv   one more trace in the same figure (up to 3): on Fig. 6 its curves\n"
+    "                     dashed over the first's (long dashes, dash-dot for the next), a\n"
+    "                     line under the title naming them; with --phase on Fig. 1\n"
     "  --target X         --phase: the target position, drawn as a line (e.g. \"363 mm\")\n"
     "  --accuracy DL      --phase: and its band +-DL (e.g. \"0.5 mm\")\n"
     "  --max-rows N       read at most N rows of each CSV (default 1000000, sim.max_rows'\n"
@@ -44,7 +50,12 @@ static const char plot_help[] =
     "  pneudrive plot out/paper.csv --with out/afe.csv --phase --target 363mm --plot fig1.png\n";
 
 int cli_plot_check(const char *path, const char *size, pneu_plot_options *opt) {
-  if (opt) pneu_plot_default_options(opt);
+  if (opt) {
+    pneu_plot_default_options(opt);
+    /* the boxes of the figure's text, for a layout check (tests/cli/plot_layout.sh) */
+    const char *labels = getenv("PNEUDRIVE_PLOT_LABELS");
+    if (labels && *labels) opt->labels = labels;
+  }
   if (pneu_plot_format_of(path) == PNEU_PLOT_NONE) {
     cli_error("--plot %s: unknown plot format; the name must end in .png, .svg or .pdf", path);
     return CLI_USAGE;
@@ -190,6 +201,47 @@ static int plot_phase(const char *csv, const plot_opts *o, const cli_args *a) {
   return rc;
 }
 
+/* Fig. 6 of the CSV with the --with traces drawn over it. */
+static int plot_overlay(const char *csv, const plot_opts *o, const cli_args *a) {
+  if (!a->plot) {
+    cli_error("plot: --with needs --plot FILE");
+    return CLI_USAGE;
+  }
+  const char *ins[PNEU_PLOT_MAX_TRAJECTORIES] = {csv};
+  const int n = 1 + o->nwith;
+  for (int k = 1; k < n; ++k) ins[k] = o->with[k - 1];
+  int rc;
+  if ((rc = cli_check_plot(a)) || (rc = cli_check_outputs("plot", ins, n, &a->plot, 1)))
+    return rc;
+  pneu_plot_options opt;
+  if (cli_plot_check(a->plot, a->plot_size, &opt)) return CLI_USAGE;
+  opt.title = o->title ? o->title : cli_file_name(csv);
+  pneu_trace tr[PNEU_PLOT_MAX_TRAJECTORIES];
+  pneu_plot_trajectory tj[PNEU_PLOT_MAX_TRAJECTORIES];
+  pneu_error err;
+  int nread = 0;
+  for (int k = 0; k < n && rc == CLI_OK; ++k, ++nread) {
+    pneu_trace_init(&tr[k]);
+    if (read_trace(&tr[k], ins[k], o->max_rows, &err)) {
+      cli_error("%s", err.message);
+      rc = CLI_FAIL;
+    }
+    tj[k] = (pneu_plot_trajectory){&tr[k], cli_file_name(ins[k])};
+  }
+  if (rc == CLI_OK) {
+    cli_out_begin();
+    if (pneu_plot_write_overlay(tj, n, NULL, a->plot, &opt, &err)) {
+      cli_error("%s", err.message);
+      rc = CLI_FAIL;
+    } else if (!a->quiet) {
+      cli_out_note("  wrote %s (plot)", a->plot);
+    }
+    rc = cli_out_end(rc);
+  }
+  for (int k = 0; k < nread; ++k) pneu_trace_free(&tr[k]);
+  return rc;
+}
+
 int cli_plot(int argc, char **argv) {
   plot_opts po = {.max_rows = 1000000};
   cli_args a = {.cmd = "plot",
@@ -213,9 +265,16 @@ int cli_plot(int argc, char **argv) {
     }
     return plot_phase(csv, &po, &a);
   }
-  if (po.nwith || po.target || po.accuracy) {
-    cli_error("plot: --with, --target and --accuracy need --phase");
+  if (po.target || po.accuracy) {
+    cli_error("plot: --target and --accuracy need --phase");
     return CLI_USAGE;
+  }
+  if (po.nwith) {
+    if (a.report) {
+      cli_error("plot: --with draws several traces; --report is for one trace without it");
+      return CLI_USAGE;
+    }
+    return plot_overlay(csv, &po, &a);
   }
   if (!plot && !a.report) {
     cli_error("plot: nothing to do; give --plot FILE (and/or --report)");
@@ -236,7 +295,8 @@ int cli_plot(int argc, char **argv) {
     rc = CLI_FAIL;
   } else {
     cli_out_begin();
-    if (plot) rc = cli_plot_write(&tr, &rep, plot, a.plot_size, title ? title : csv, a.quiet);
+    if (plot)
+      rc = cli_plot_write(&tr, &rep, plot, a.plot_size, title ? title : cli_file_name(csv), a.quiet);
     if (a.report) cli_print_report(&rep, NULL);
     rc = cli_out_end(rc);
   }

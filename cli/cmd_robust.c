@@ -475,7 +475,7 @@ int cli_robust(int argc, char **argv) {
     char title[512];
     pneu_robust_summary ps;
     cli_plot_check(a.plot, a.plot_size, &po);
-    snprintf(title, sizeof title, "pneudrive robust %s%s", a.config,
+    snprintf(title, sizeof title, "pneudrive robust %s%s", cli_file_name(a.config),
              n > rs.nplot ? " (the first 10000 samples)" : "");
     po.title = title;
     if (pneu_robust_acc_summary(rs.plot_acc, &ps, &err) ||

@@ -265,7 +265,7 @@ int cli_run(int argc, char **argv) {
     }
     if (have_rep && o.a.plot) {
       char title[512];
-      snprintf(title, sizeof title, "pneudrive run %s", o.a.config);
+      snprintf(title, sizeof title, "pneudrive run %s", cli_file_name(o.a.config));
       if (cli_plot_write(&tr, &rep, o.a.plot, o.a.plot_size, title, o.a.quiet)) rc = CLI_FAIL;
     }
     if (rc == CLI_OK && have_rep && o.report_json) {

@@ -310,7 +310,7 @@ int cli_sweep(int argc, char **argv) {
     pneu_plot_options po;
     char title[512];
     cli_plot_check(a.plot, a.plot_size, &po); /* checked above */
-    snprintf(title, sizeof title, "pneudrive sweep %s", a.config);
+    snprintf(title, sizeof title, "pneudrive sweep %s", cli_file_name(a.config));
     po.title = title;
     const pneu_sweep_summary sm = pneu_sweep_tally_summary(ss.tally);
     if (pneu_plot_sweep(ss.all, o.axes, o.naxes, &sm, a.plot, &po, &err)) {

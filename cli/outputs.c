@@ -133,3 +133,8 @@ void cli_signals_install(void) {
     sigaction(sigs[i], &sa, NULL);
   }
 }
+
+const char *cli_file_name(const char *path) {
+  const char *slash = strrchr(path, '/');
+  return slash && slash[1] ? slash + 1 : path;
+}

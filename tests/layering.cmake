@@ -13,7 +13,7 @@
 #                                    reads its inputs with io's scanners, not the other way round
 #   cli/                             only the public API (pneudrive/*.h), its own cli.h and
 #                                    system headers ("<...>")
-#   the core library (CMakeLists.txt: every library source but the upper layer's src/io/plot.c,
+#   the core library (CMakeLists.txt: every library source but the upper layer's src/io/plot*.c,
 #   graph.c, matfile.c, src/fit/, src/plant/)
 #                                    no header of the upper layer (io/plot.h, fit/, plant/) and
 #                                    no header of PLplot, Graphviz, matio, NLopt, libmodbus or
@@ -76,7 +76,7 @@ check("src/io" "io is below the fitting layer" "^fit/" "")
 check("cli" "the CLI uses the public API only" "" "^(pneudrive/[a-z_]+\\.h|cli\\.h)$")
 
 # The core library's sources: the upper layer's headers and libraries stay out of them.
-set(upper_files "src/io/plot.c;src/io/graph.c;src/io/matfile.c;src/io/plot.h")
+set(upper_files "src/io/plot.c;src/io/plot_labels.c;src/io/graph.c;src/io/matfile.c;src/io/plot.h;src/io/plot_labels.h")
 foreach(dir src/trace src/gas src/mech src/control src/circuit src/solve src/io)
   file(GLOB files "${SRC}/${dir}/*.c" "${SRC}/${dir}/*.h")
   foreach(f ${files})

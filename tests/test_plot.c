@@ -224,16 +224,22 @@ static void test_png_size_option(void **state) {
   assert_int_equal(a.height, 500);
 }
 
-/* An SVG file of more than min bytes whose <svg> element has the attributes dims. */
-static void assert_svg(const char *path, size_t min, const char *dims) {
+/* An SVG file of more than min bytes whose <svg> element has the width and height given (the
+ * attributes as PLplot's svg device writes them, one a line), with its text as <text>
+ * elements (editable), not glyph outlines (<symbol>/<use>, as cairo writes them). */
+static void assert_svg(const char *path, size_t min, const char *width, const char *height) {
   size_t n = 0;
   unsigned char *b = slurp(path, &n);
   assert_non_null(b);
   assert_true(n > min);
   b = realloc(b, n + 1);
   b[n] = '\0';
-  assert_non_null(strstr((char *)b, "<svg"));
-  assert_non_null(strstr((char *)b, dims));
+  const char *svg = strstr((char *)b, "<svg");
+  assert_non_null(svg);
+  assert_non_null(strstr(svg, width));
+  assert_non_null(strstr(svg, height));
+  assert_non_null(strstr(svg, "<text"));
+  assert_null(strstr(svg, "<symbol"));
   free(b);
 }
 
@@ -253,7 +259,7 @@ static void test_svg_pdf(void **state) {
   path_in_dir(pdf, sizeof pdf, "paper.pdf");
   write_ok(&paper_trace, svg, NULL);
   write_ok(&paper_trace, pdf, NULL);
-  assert_svg(svg, 10000, "width=\"1600pt\" height=\"1200pt\"");
+  assert_svg(svg, 10000, "width=\"1600pt\"", "height=\"1200pt\"");
   size_t n = 0;
   unsigned char *b = pdf_head(pdf, 10000, &n);
   int eof = 0, mediabox = 0;
@@ -448,7 +454,7 @@ static void test_sweep_2d(void **state) {
   path_in_dir(pdf, sizeof pdf, "sweep2.pdf");
   sweep_plot_ok(pt, ax, 2, INFINITY, svg, NULL);
   sweep_plot_ok(pt, ax, 2, 0.5e-3, pdf, NULL);
-  assert_svg(svg, 10000, "width=\"1600pt\" height=\"1200pt\"");
+  assert_svg(svg, 10000, "width=\"1600pt\"", "height=\"1200pt\"");
   size_t len = 0;
   free(pdf_head(pdf, 5000, &len));
   free(pt);
@@ -557,7 +563,7 @@ static void test_phase(void **state) {
   assert_true(a.idat > 5 * b.idat);
   o.background_only = 0;
   assert_int_equal(pneu_plot_phase(tj, 1, NAN, NAN, svg, &o, &err), PNEU_OK);
-  assert_svg(svg, 20000, "width=\"1600pt\" height=\"1200pt\"");
+  assert_svg(svg, 20000, "width=\"1600pt\"", "height=\"1200pt\"");
   /* failures: no file */
   char bad[600];
   path_in_dir(bad, sizeof bad, "bad.png");
@@ -720,7 +726,7 @@ static void test_many_chambers_noted(void **state) {
   pneu_trace_free(&tr);
 }
 
-/* The reference figure: its four panels, a legend row per curve, no family. */
+/* The reference figure: its four panels, a legend row per curve drawn, no family. */
 static void test_paper_layout(void **state) {
   (void)state;
   const pneu_plot_layout lay = plot_layout(&paper_trace, "paper.png");
@@ -732,6 +738,13 @@ static void test_paper_layout(void **state) {
   const pneu_plot_panel_layout *p = panel_of(&lay, PNEU_PANEL_PRESSURE);
   assert_all_drawn(&paper_trace, p);
   assert_int_equal(p->ncurves, 5);
+  /* panel (d) at the program level: its four spools are zero throughout (no spools at this
+   * level), so the braking force is drawn alone, on one axis (no "(right)" in its legend) */
+  const pneu_plot_panel_layout *d = panel_of(&lay, PNEU_PANEL_SPOOL);
+  assert_int_equal(d->ncurves, 5);
+  assert_int_equal(d->drawn, 1);
+  assert_int_equal(d->nlegend, 1);
+  assert_string_equal(d->legend[0], "F brake");
 }
 
 int main(void) {

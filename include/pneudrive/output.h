@@ -91,7 +91,7 @@ PNEU_API int pneu_output_remove_temporaries(void);
 typedef enum pneu_plot_format {
   PNEU_PLOT_NONE = -1, /**< unknown extension */
   PNEU_PLOT_PNG = 0,   /**< .png, PLplot device pngcairo */
-  PNEU_PLOT_SVG = 1,   /**< .svg, PLplot device svgcairo */
+  PNEU_PLOT_SVG = 1,   /**< .svg, PLplot device svg (text as <text>) */
   PNEU_PLOT_PDF = 2    /**< .pdf, PLplot device pdfcairo */
 } pneu_plot_format;
 
@@ -104,6 +104,9 @@ typedef struct pneu_plot_options {
   int height;        /**< PNG/SVG: pixels (default 1200); PDF: points (default 595) */
   const char *title; /**< figure title (NULL: none) */
   int background_only; /**< 1: draw nothing but the page (a blank reference image, for tests) */
+  const char *labels;  /**< if not NULL: a file to write the boxes of the figure's text to, one
+                            a line (kind frame/in/out/legend, frame, x0 y0 x1 y1 as page
+                            fractions, y up, and the text): what a layout check reads */
 } pneu_plot_options;
 
 /** Default options: sizes 0 (format defaults), no title. */
@@ -134,6 +137,18 @@ typedef struct pneu_plot_trajectory {
   const pneu_trace *tr; /**< its trace (rows and events) */
   const char *label;    /**< legend text, e.g. "AFE (bang-bang)"; NULL: "trajectory N" */
 } pneu_plot_trajectory;
+
+/**
+ * pneu_plot_write of tj[0].tr with n - 1 more traces (n = 1..PNEU_PLOT_MAX_TRAJECTORIES)
+ * drawn over it in the same panels: each curve of the first that another trace has (a column
+ * of the same name), in its colour, dashed for the second trace, long dashes for the third;
+ * a line under the title names the traces (their labels, "trace N" if NULL). The stages, the
+ * commands' letters and the zoom are the first trace's (`rep`, NULL: analysed); the time
+ * axis spans every trace.
+ */
+PNEU_API pneu_status pneu_plot_write_overlay(const pneu_plot_trajectory *tj, int n,
+                                             const pneu_report *rep, const char *path,
+                                             const pneu_plot_options *opt, pneu_error *err);
 
 /**
  * The article's Fig. 1 drawn from simulations: (a) the phase plane, speed v [m/s] against

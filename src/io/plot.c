@@ -57,6 +57,7 @@
 
 #include "io/outfile.h"
 #include "io/plot.h"
+#include "io/plot_labels.h"
 #include "pneudrive/io.h"
 #include "pneudrive/output.h"
 #include "pneudrive/study_plot.h"
@@ -146,7 +147,9 @@ static void plot_text(const char *in, char *out, size_t size) {
 
 /* ---- formats ------------------------------------------------------------------------------ */
 
-static const char *const devices[] = {"pngcairo", "svgcairo", "pdfcairo"};
+/* SVG: PLplot's own svg device, which writes text as <text> (editable in an SVG editor); the
+ * cairo one writes glyph outlines. */
+static const char *const devices[] = {"pngcairo", "svg", "pdfcairo"};
 
 pneu_plot_format pneu_plot_format_of(const char *path) {
   if (!path) return PNEU_PLOT_NONE;
@@ -248,6 +251,69 @@ static const struct {
 /* A line's cells are drawn thinner than the chambers, under them. */
 #define CELL_WIDTH 0.5
 
+/* ---- the commands A-E of a trajectory (Fig. 6 and Fig. 1) ---------------------------- */
+
+typedef struct phase_mark {
+  double x, v, t; /* [m], [m/s], [s] */
+  char letter[12]; /* "A", "B", "F", "F2", ... */
+} phase_mark;
+
+#define PHASE_MAX_MARKS 12
+
+/* The first row at or after t (rows are in time order). */
+static size_t row_at_or_after(const pneu_trace *tr, double t) {
+  for (size_t i = 0; i < tr->rows; ++i)
+    if (pneu_trace_row(tr, i)[PNEU_COL_TIME] >= t) return i;
+  return tr->rows ? tr->rows - 1 : 0;
+}
+
+/* A trajectory's marks from its events: A (start), each command by the letter its event names
+ * ("B: slow down", "F: switch", "D: brake commanded", a profile's switches as F1, F2, ...),
+ * E where it comes to rest. Events read back from a CSV name the stage-2 command B; it is the
+ * switch F of a bang-bang command when chamber 2 is then fed from the supply (G2, the flow out
+ * of chamber 2 to the reservoirs, below zero: counter-pressure braking), which a trapezoid's
+ * throttled drain never does. */
+static int phase_marks(const pneu_trace *tr, phase_mark *mk) {
+  int n = 0, nprof = 0;
+  for (size_t i = 0; i < tr->nevents && n < PHASE_MAX_MARKS; ++i) {
+    const pneu_event *e = &tr->events[i];
+    char letter[12] = "";
+    if (e->kind == PNEU_EVENT_STOPPED) {
+      strcpy(letter, "E");
+    } else if (e->kind == PNEU_EVENT_COMMAND) {
+      if (strncmp(e->what, "profile:", 8) == 0) {
+        if (e->t <= 0) continue; /* the profile's first point is the start A */
+        snprintf(letter, sizeof letter, "F%d", ++nprof % 100);
+      } else if (e->what[0] >= 'A' && e->what[0] <= 'Z' && e->what[1] == ':') {
+        letter[0] = e->what[0];
+        letter[1] = '\0';
+      }
+      if (letter[0] == 'B' && strstr(e->what, "(from the stage column)")) {
+        double g2 = INFINITY;
+        for (size_t r = row_at_or_after(tr, e->t); r < tr->rows; ++r) {
+          const double *row = pneu_trace_row(tr, r);
+          if (row[PNEU_COL_STAGE] != PNEU_PHASE_SLOW) break;
+          if (isfinite(row[PNEU_COL_G2])) g2 = fmin(g2, row[PNEU_COL_G2]);
+        }
+        if (g2 < 0) letter[0] = 'F';
+      }
+    }
+    if (!letter[0]) continue;
+    if (n > 0 && strcmp(mk[n - 1].letter, letter) == 0) continue; /* a command repeated */
+    if (n > 0 && e->t - mk[n - 1].t < 1e-3 && strlen(mk[n - 1].letter) + strlen(letter) + 2 <
+                                                  sizeof mk[n - 1].letter) {
+      /* two commands within 1 ms share one mark: "F2/D" */
+      strcat(mk[n - 1].letter, "/");
+      strcat(mk[n - 1].letter, letter);
+      continue;
+    }
+    mk[n] = (phase_mark){.x = e->x, .v = e->v, .t = e->t};
+    snprintf(mk[n].letter, sizeof mk[n].letter, "%s", letter);
+    ++n;
+  }
+  return n;
+}
+
 typedef struct figure {
   const pneu_trace *tr;
   const pneu_report *rep;
@@ -261,6 +327,14 @@ typedef struct figure {
   unsigned char cell_rgb[PNEU_COL_MAX][3]; /* colours of the lines' cells: cmap0 NCOLORS + i */
   int ncells;
   int *drawn; /* if not NULL: the curves each panel drew, counted as they are drawn */
+  /* --with: further traces drawn over the first in the same panels, dashed */
+  const pneu_trace *with[PNEU_PLOT_MAX_TRAJECTORIES - 1];
+  int nwith;
+  char with_note[600]; /* "solid: a.csv   dashed: b.csv" */
+  phase_mark mark[PHASE_MAX_MARKS]; /* the commands A-E of the first trace */
+  int nmark;
+  int zoom;      /* 1: a zoom view of the end of the motion beside each panel */
+  double z0, z1; /* its time window */
 } figure;
 
 /* A line's cell: the engine names cell k (1..N) of line L "L.k", so its pressure column is
@@ -342,9 +416,12 @@ static void panel_legend(panel *p) {
   for (int k = 0; k < p->n; ++k) {
     const curve *c = &p->c[k];
     if (c->family < 0) {
-      if (p->shown[k])
-        snprintf(legend_row_add(all, &n, PL_LEGEND_LINE, c->color, c->style, 1.0, 1)->text,
-                 PNEU_PLOT_LEGEND_TEXT, "%s", c->label);
+      if (p->shown[k]) {
+        char *t = legend_row_add(all, &n, PL_LEGEND_LINE, c->color, c->style, 1.0, 1)->text;
+        snprintf(t, PNEU_PLOT_LEGEND_TEXT, "%s", c->label);
+        const size_t len = strlen(t);
+        if (!p->right && len > 8 && strcmp(t + len - 8, " (right)") == 0) t[len - 8] = '\0';
+      }
       continue;
     }
     int last = k, any = 0;
@@ -374,6 +451,30 @@ static void panel_legend(panel *p) {
 }
 
 static int column_has_data(const pneu_trace *tr, int c);
+
+/* 1 if column c is zero in every row (a spool of a program-level trace, which has none). */
+static int column_all_zero(const pneu_trace *tr, int c) {
+  for (size_t i = 0; i < tr->rows; ++i)
+    if (pneu_trace_row(tr, i)[c] != 0.0) return 0;
+  return 1;
+}
+
+/* Panel (d) at the program level: its spools are zero throughout (the program level has none),
+ * so they are not drawn, and the braking force takes the left axis alone. */
+static void spool_panel_program_level(const pneu_trace *tr, panel *p) {
+  int left = 0;
+  for (int k = 0; k < p->n; ++k)
+    if (!p->c[k].right && p->shown[k]) {
+      if (column_all_zero(tr, p->c[k].col))
+        p->shown[k] = 0;
+      else
+        left = 1;
+    }
+  if (left || !p->right) return;
+  p->left = p->right;
+  p->right = NULL;
+  for (int k = 0; k < p->n; ++k) p->c[k].right = 0;
+}
 
 /* The panels of a trace: each kind with at least one column, its curves in column order (left
  * axis, then right axis); every column of the kind is a curve. A column's colour is its own
@@ -423,6 +524,7 @@ static void figure_panels(figure *fg) {
     }
     if (p->n == 0) continue;
     for (int i = 0; i < p->n; ++i) p->shown[i] = column_has_data(fg->tr, p->c[i].col);
+    if (p->kind == PNEU_PANEL_SPOOL) spool_panel_program_level(fg->tr, p);
     panel_legend(p);
     snprintf(p->tag, sizeof p->tag, "(%c)", 'a' + fg->npanels);
     ++fg->npanels;
@@ -474,16 +576,27 @@ static int pad_range(double a, double b, double margin, double *lo, double *hi) 
   return 1;
 }
 
-/* Range of the panel's curves on one side; 0 if none has data. */
+/* The column of --with trace w that has the name of column col of the first trace; -1: none. */
+static int with_column(const figure *fg, int w, int col) {
+  return pneu_trace_column_find(fg->with[w], pneu_trace_column(fg->tr, col)->name);
+}
+
+/* Range of the panel's curves (those drawn) on one side, over every trace; 0 if none has
+ * data. */
 static int side_range(const figure *fg, const panel *p, int right, double *lo, double *hi) {
   double a = INFINITY, b = -INFINITY;
   for (int k = 0; k < p->n; ++k) {
-    if (p->c[k].right != right) continue;
-    for (size_t i = 0; i < fg->tr->rows; ++i) {
-      double v = p->c[k].scale * pneu_trace_row(fg->tr, i)[p->c[k].col];
-      if (!isfinite(v)) continue;
-      if (v < a) a = v;
-      if (v > b) b = v;
+    if (p->c[k].right != right || !p->shown[k]) continue;
+    for (int w = -1; w < fg->nwith; ++w) {
+      const pneu_trace *tr = w < 0 ? fg->tr : fg->with[w];
+      const int col = w < 0 ? p->c[k].col : with_column(fg, w, p->c[k].col);
+      if (col < 0) continue;
+      for (size_t i = 0; i < tr->rows; ++i) {
+        double v = p->c[k].scale * pneu_trace_row(tr, i)[col];
+        if (!isfinite(v)) continue;
+        if (v < a) a = v;
+        if (v > b) b = v;
+      }
     }
   }
   return pad_range(a, b, 0.05, lo, hi);
@@ -520,37 +633,181 @@ static void draw_curve(const figure *fg, const curve *c, double width) {
              fg->xs, fg->ys);
 }
 
-/* Stage boundaries as dashed lines and names, in the current window [t0, t1] × [lo, hi]. */
-static void draw_stages(const figure *fg, double lo, double hi) {
-  if (!fg->rep) return;
-  double dx = 0.006 * (fg->t1 - fg->t0), ytop = hi - 0.03 * (hi - lo);
+/* The time of the stop line: the end of the last stage if the carriage came to rest; NAN if it
+ * did not. */
+static double stop_time(const figure *fg) {
   double last_end = NAN;
-  plschr(0.0, 0.8 * fg->chr);
+  for (int s = 0; s < PNEU_STAGE_COUNT; ++s)
+    if (fg->rep->stage[s].present) last_end = fg->rep->stage[s].t_end;
+  return fg->rep->stopped ? last_end : NAN;
+}
+
+/* The stages' boundaries (each stage's start and the stop) as dashed lines over the current
+ * window [t0, t1] x [lo, hi]. Their names and the commands' letters are in the strip above the
+ * top panel (stage_strip). */
+static void draw_stage_lines(const figure *fg, double t0, double t1, double lo, double hi) {
+  if (!fg->rep) return;
+  plcol0(C_STAGE);
+  pllsty(2);
   for (int s = 0; s < PNEU_STAGE_COUNT; ++s) {
     const pneu_stage_report *st = &fg->rep->stage[s];
-    if (!st->present) continue;
-    if (st->t_start > fg->t0) {
-      plcol0(C_STAGE);
-      pllsty(2);
+    if (st->present && st->t_start > t0 && st->t_start < t1)
       pljoin(st->t_start, lo, st->t_start, hi);
-      pllsty(1);
-    }
-    plcol0(C_STAGE);
-    plptex(st->t_start + dx, ytop, 0.0, 1.0, 1.0, pneu_stage_name(s));
-    last_end = st->t_end;
   }
-  if (isfinite(last_end) && fg->rep->stopped && last_end < fg->t1) {
-    plcol0(C_STAGE);
-    pllsty(2);
-    pljoin(last_end, lo, last_end, hi);
-    pllsty(1);
-    plcol0(C_STAGE);
-    plptex(last_end + dx, ytop, 0.0, 1.0, 1.0, "stop");
+  const double te = stop_time(fg);
+  if (isfinite(te) && te > t0 && te < t1) pljoin(te, lo, te, hi);
+  pllsty(1);
+}
+
+/* ---- the stage strip: the commands A-E and the stages' names above the top panel ------------ */
+
+#define STRIP_ROWS 4    /* row 0: the commands' letters; rows 1-3: the stages' names */
+#define STRIP_ITEMS (PHASE_MAX_MARKS + PNEU_STAGE_COUNT)
+#define STRIP_SCALE 0.8 /* of the figure's character height */
+
+typedef struct strip_item {
+  const char *text;
+  double x, w; /* centre and width [page fractions] */
+  int row;
+} strip_item;
+
+typedef struct stage_strip {
+  double vx0, vx1, t0, t1; /* the view: page x of times t0 and t1 */
+  strip_item item[STRIP_ITEMS];
+  int n, rows;
+} stage_strip;
+
+static double strip_x(const stage_strip *s, double t) {
+  return s->vx0 + (t - s->t0) / (s->t1 - s->t0) * (s->vx1 - s->vx0);
+}
+
+/* The item of row `row` that an item of width w centred at x would come within `gap` of; -1
+ * if none. */
+static int strip_hit(const stage_strip *s, int row, double x, double w, double gap) {
+  for (int i = 0; i < s->n; ++i)
+    if (s->item[i].row == row && fabs(s->item[i].x - x) < 0.5 * (s->item[i].w + w) + gap)
+      return i;
+  return -1;
+}
+
+/* Put an item of width w centred at x in the first row from `first` where it keeps `gap` to
+ * the items there, moved right past those in its way as long as its centre stays below xmax
+ * (the last row if no row has room). */
+static void strip_put(stage_strip *s, const char *text, double x, double w, int first,
+                      double gap, double xmax) {
+  if (s->n >= STRIP_ITEMS) return;
+  int row = first;
+  double at = x;
+  for (; row < STRIP_ROWS - 1; ++row) {
+    at = x;
+    int hit;
+    while ((hit = strip_hit(s, row, at, w, gap)) >= 0 && at <= xmax)
+      at = s->item[hit].x + 0.5 * (s->item[hit].w + w) + gap + 1e-9;
+    if (hit < 0 && at <= xmax) break;
+  }
+  if (row == STRIP_ROWS - 1) at = x;
+  s->item[s->n++] = (strip_item){text, at, w, row};
+  if (row + 1 > s->rows) s->rows = row + 1;
+}
+
+/* The strip of the view [vx0, vx1] (page) showing times [t0, t1]: the letters of the commands
+ * at lo <= t < hi and the names of stages s0 .. s1 - 1 are placed, a name centred over its
+ * stage (within the view), a letter at its time. Needs PLplot initialised. */
+static void strip_place(const figure *fg, stage_strip *s, double vx0, double vx1, double t0,
+                        double t1, double lo, double hi, int s0, int s1) {
+  memset(s, 0, sizeof *s);
+  s->vx0 = vx0, s->vx1 = vx1, s->t0 = t0, s->t1 = t1;
+  if (!fg->rep) return;
+  plschr(0.0, STRIP_SCALE * fg->chr);
+  double w, h, gap;
+  labels_text_size("n", &gap, &h);
+  gap *= 0.5;
+  for (int j = 0; j < fg->nmark; ++j) {
+    const phase_mark *m = &fg->mark[j];
+    if (m->t < lo || m->t >= hi) continue;
+    labels_text_size(m->letter, &w, &h);
+    strip_put(s, m->letter, strip_x(s, m->t), w, 0, gap, vx1 + 0.5 * w);
+  }
+  for (int k = s0; k < s1; ++k) {
+    const pneu_stage_report *st = &fg->rep->stage[k];
+    const double a = fmax(st->t_start, t0), b = fmin(st->t_end, t1);
+    if (!st->present || !(b > a)) continue;
+    const char *name = pneu_stage_name(k);
+    labels_text_size(name, &w, &h);
+    double x = strip_x(s, 0.5 * (a + b));
+    x = fmin(fmax(x, vx0 + 0.5 * w), vx1 - 0.5 * w); /* over the view */
+    strip_put(s, name, x, w, 1, gap, fmax(x, fmin(strip_x(s, b), vx1 - 0.5 * w)));
   }
   plschr(0.0, fg->chr);
 }
 
-static void draw_legend(const figure *fg, const panel *p) {
+/* The height of a strip row [page fraction]: a text's height and a tenth. */
+static double strip_row_height(const figure *fg) {
+  double w, h;
+  plschr(0.0, STRIP_SCALE * fg->chr);
+  labels_text_size("A", &w, &h);
+  plschr(0.0, fg->chr);
+  return 1.1 * h;
+}
+
+/* Draw strip s with its bottom at page height y0, rows of height rh. */
+static void strip_draw(const figure *fg, const stage_strip *s, double y0, double rh, int rows) {
+  if (s->n == 0 || rows == 0) return;
+  /* a margin each side: a letter at the view's edge is not clipped */
+  const double m = 0.03, tpp = (s->t1 - s->t0) / (s->vx1 - s->vx0);
+  plvpor(s->vx0 - m, s->vx1 + m, y0, y0 + rows * rh);
+  plwind(s->t0 - m * tpp, s->t1 + m * tpp, 0.0, rows);
+  plschr(0.0, STRIP_SCALE * fg->chr);
+  double w, h;
+  labels_text_size("A", &w, &h);
+  /* the reference point of a text is the middle of its capitals: the descent above the row's
+   * bottom (plot_labels.c: 0.82 of the 1.37 character heights of a box) */
+  const double up = (0.05 * rh + 0.82 / 1.37 * h) / rh;
+  for (int i = 0; i < s->n; ++i) {
+    const strip_item *it = &s->item[i];
+    const double t = s->t0 + (it->x - s->vx0) / (s->vx1 - s->vx0) * (s->t1 - s->t0);
+    plcol0(it->row == 0 ? C_FG : C_STAGE);
+    label_text(PLOT_BOX_OUT, t, it->row + up, 1.0, 0.0, 0.5, it->text);
+  }
+  plschr(0.0, fg->chr);
+}
+
+/* Record the box of a legend pllegend drew: to the right outside the viewport, `off` beyond it
+ * (normalised viewport units), vertically centred (inside 0), or inside it at the bottom,
+ * centred, `off` above the bottom (inside 1). lh: its height as pllegend returned it (viewport
+ * units); its width is estimated here from the texts (pllegend's own uses Hershey metrics,
+ * narrower than the fonts drawn): plot_width of lines, text_offset character widths, the
+ * longest text at text_scale of the default character height. */
+static void record_legend(double lh, int inside, double off, double plot_width,
+                          double text_offset, double text_scale, const char *const *text, int n,
+                          double chr) {
+  PLFLT vx0, vx1, vy0, vy1;
+  plgvpd(&vx0, &vx1, &vy0, &vy1);
+  const double vw = vx1 - vx0, vh = vy1 - vy0;
+  plschr(0.0, text_scale);
+  double tw = 0, th = 0;
+  for (int k = 0; k < n; ++k) {
+    double w, h;
+    labels_text_size(text[k], &w, &h);
+    tw = fmax(tw, w);
+    th = h;
+  }
+  plschr(0.0, chr);
+  const double width = plot_width * vw + text_offset * th + tw;
+  if (inside) {
+    const double y0 = vy0 + off * vh;
+    const double xc = 0.5 * (vx0 + vx1);
+    labels_add(PLOT_BOX_LEGEND, labels_current_frame(), xc - 0.5 * width - 0.5 * th, y0,
+               xc + 0.5 * width + 0.5 * th, y0 + lh * vh, "legend");
+  } else {
+    const double x0 = vx1 + off * vw, yc = 0.5 * (vy0 + vy1);
+    labels_add(PLOT_BOX_LEGEND, -1, x0, yc - 0.5 * lh * vh, x0 + width, yc + 0.5 * lh * vh,
+               "legend");
+  }
+}
+
+/* The legend of panel p, `off` (viewport widths) to the right of the current viewport. */
+static void draw_legend(const figure *fg, const panel *p, double off) {
   PLINT opt[PNEU_PLOT_LEGEND_ROWS], text_colors[PNEU_PLOT_LEGEND_ROWS],
       line_colors[PNEU_PLOT_LEGEND_ROWS], line_styles[PNEU_PLOT_LEGEND_ROWS];
   PLFLT line_widths[PNEU_PLOT_LEGEND_ROWS];
@@ -569,13 +826,44 @@ static void draw_legend(const figure *fg, const panel *p) {
   /* pllegend's text_scale is relative to the default character height, not the current one */
   /* no box: PLplot sizes it with Hershey metrics, narrower than the cairo fonts drawn */
   pllegend(&w, &h, 0,
-           PL_POSITION_RIGHT | PL_POSITION_OUTSIDE | PL_POSITION_VIEWPORT, 0.115, 0.0, 0.05,
+           PL_POSITION_RIGHT | PL_POSITION_OUTSIDE | PL_POSITION_VIEWPORT, off, 0.0, 0.05,
            C_BG, C_FG, 1, 0, 0, n, opt, 0.8, 0.85 * fg->chr, 1.8, 0.0,
            text_colors, text, NULL, NULL, NULL, NULL, line_colors, line_styles, line_widths,
            NULL, NULL, NULL, NULL);
+  record_legend(h, 0, off, 0.05, 0.8, 0.85 * fg->chr, text, n, fg->chr);
 }
 
-static void draw_panel(const figure *fg, const panel *p, int index, double ybot, double ytop) {
+/* How a panel is drawn: over the whole time axis alone, over the whole axis beside a zoom
+ * (the zoom's window shaded), or the zoom on the end of the motion. */
+enum { VIEW_FULL = 0, VIEW_MAIN = 1, VIEW_ZOOM = 2 };
+
+/* The page columns of the views: the panels' left edge, the right edge of the whole-axis view
+ * beside a zoom, the zoom's left edge, the panels' right edge (the legends beyond it). */
+#define VIEW_X0 0.08
+#define VIEW_MAIN_X1 0.50
+#define VIEW_ZOOM_X0 0.535
+#define VIEW_X1 0.75
+
+static void fill_rect(double x0, double y0, double x1, double y1);
+
+/* The curves of the --with traces over the current window: each curve of the first trace that
+ * another has (by column name), in its colour, dashed (the second trace), long dashes (the
+ * third), ... */
+static void draw_with(const figure *fg, const panel *p, int right) {
+  for (int w = 0; w < fg->nwith; ++w)
+    for (int k = 0; k < p->n; ++k) {
+      const curve *c = &p->c[k];
+      if (!p->shown[k] || c->family >= 0 || c->right != right) continue;
+      const int col = with_column(fg, w, c->col);
+      if (col < 0) continue;
+      plcol0(c->color);
+      trace_line(fg->with[w], PNEU_COL_TIME, 1.0, col, c->scale, 2 + w % 7,
+                 0.8 * fg->line_width, fg->xs, fg->ys);
+    }
+}
+
+static void draw_view(const figure *fg, const panel *p, int index, double vx0, double vx1,
+                      double ybot, double ytop, int view) {
   const int *shown = p->shown;
   int any_left = 0, any_right = 0;
   for (int k = 0; k < p->n; ++k)
@@ -585,48 +873,71 @@ static void draw_panel(const figure *fg, const panel *p, int index, double ybot,
   if (any_left) side_range(fg, p, 0, &lo, &hi);
   if (any_right) side_range(fg, p, 1, &rlo, &rhi);
   const int two_axes = p->right != NULL;
+  const double t0 = view == VIEW_ZOOM ? fg->z0 : fg->t0, t1 = view == VIEW_ZOOM ? fg->z1 : fg->t1;
 
-  plvpor(0.08, 0.75, ybot, ytop);
-  plwind(fg->t0, fg->t1, lo, hi);
+  plvpor(vx0, vx1, ybot, ytop);
+  plwind(t0, t1, lo, hi);
+  labels_frame();
+  if (view == VIEW_MAIN) { /* where the zoom looks */
+    plcol0(C_NOREST_COL);
+    fill_rect(fg->z0, lo, fg->z1, hi);
+  }
   plcol0(C_GRID);
   plbox("g", 0.0, 0, "g", 0.0, 0);
   plcol0(C_FG);
-  plbox(bottom ? "bcnst" : "bcst", 0.0, 0, two_axes ? "bnstv" : "bcnstv", 0.0, 0);
-  plschr(0.0, 0.85 * fg->chr);
-  plmtex("l", 5.2, 0.5, 0.5, p->left);
-  plschr(0.0, fg->chr);
-  if (bottom) plmtex("b", 2.6, 0.5, 0.5, "time t [s]");
-  plmtex("t", 0.5, 0.0, 0.0, p->tag);
-  if (index == 0 && fg->title) {
-    plschr(0.0, 1.15 * fg->chr);
-    plmtex("t", 1.0, 0.5, 0.5, fg->title);
+  /* the left scale's numbers on the whole-axis view; the right scale's on the last view */
+  const char *yopt = view == VIEW_ZOOM  ? (two_axes ? "bst" : "bcst")
+                     : view == VIEW_MAIN ? "bcnstv"
+                                         : (two_axes ? "bnstv" : "bcnstv");
+  plbox(bottom ? "bcnst" : "bcst", 0.0, 0, yopt, 0.0, 0);
+  if (view != VIEW_ZOOM) {
+    plschr(0.0, 0.85 * fg->chr);
+    label_mtex("l", 5.2, 0.5, 0.5, p->left);
     plschr(0.0, fg->chr);
+    /* the tag above the frame, left of it: the strip's letters start at its edge */
+    label_mtex("t", 1.1, -0.012 / (vx1 - vx0), 1.0, p->tag);
   }
-  draw_stages(fg, lo, hi);
+  if (bottom) label_mtex("b", 2.6, 0.5, 0.5, "time t [s]");
+  draw_stage_lines(fg, t0, t1, lo, hi);
   for (int k = 0; k < p->n; ++k) /* the lines' cells first, thin, under the chambers */
     if (shown[k] && p->c[k].family >= 0) {
       draw_curve(fg, &p->c[k], CELL_WIDTH);
-      if (fg->drawn) ++fg->drawn[index];
+      if (fg->drawn && view != VIEW_ZOOM) ++fg->drawn[index];
     }
   for (int k = 0; k < p->n; ++k)
     if (shown[k] && !p->c[k].right && p->c[k].family < 0) {
       draw_curve(fg, &p->c[k], 1.0);
-      if (fg->drawn) ++fg->drawn[index];
+      if (fg->drawn && view != VIEW_ZOOM) ++fg->drawn[index];
     }
+  draw_with(fg, p, 0);
   if (two_axes) {
-    plwind(fg->t0, fg->t1, rlo, rhi);
-    plcol0(C_FG);
-    plbox("", 0.0, 0, "cmstv", 0.0, 0);
-    plschr(0.0, 0.85 * fg->chr);
-    plmtex("r", 5.2, 0.5, 0.5, p->right);
-    plschr(0.0, fg->chr);
+    plwind(t0, t1, rlo, rhi);
+    if (view != VIEW_MAIN) {
+      plcol0(C_FG);
+      plbox("", 0.0, 0, "cmstv", 0.0, 0);
+      plschr(0.0, 0.85 * fg->chr);
+      label_mtex("r", 5.2, 0.5, 0.5, p->right);
+      plschr(0.0, fg->chr);
+    }
     for (int k = 0; k < p->n; ++k)
       if (shown[k] && p->c[k].right) {
         draw_curve(fg, &p->c[k], 1.0);
-        if (fg->drawn) ++fg->drawn[index];
+        if (fg->drawn && view != VIEW_ZOOM) ++fg->drawn[index];
       }
+    draw_with(fg, p, 1);
   }
-  draw_legend(fg, p);
+}
+
+/* One line of text centred at page x, its box's top at page height top; the height of the box
+ * (page fraction). At the current character height. */
+static double page_line(double x, double top, const char *text) {
+  double w, h;
+  labels_text_size(text, &w, &h);
+  plvpor(0.0, 1.0, 0.0, 1.0);
+  plwind(0.0, 1.0, 0.0, 1.0);
+  plcol0(C_FG);
+  label_text(PLOT_BOX_OUT, x, top - 0.55 / 1.37 * h, 1.0, 0.0, 0.5, text);
+  return h;
 }
 
 static void draw(const void *ctx) {
@@ -638,15 +949,55 @@ static void draw(const void *ctx) {
   }
   pladv(0);
   plschr(0.0, fg->chr);
-  const double top = fg->title ? 0.945 : 0.975, bottom = 0.065, gap = 0.018;
+  /* the strips first: their rows set how much room the panels have */
+  stage_strip strip[2];
+  const int nviews = fg->zoom ? 2 : 1;
+  if (fg->zoom) { /* the stages from the deceleration on are named over the zoom */
+    const double td = fg->rep->stage[PNEU_STAGE_DECEL].t_start;
+    strip_place(fg, &strip[0], VIEW_X0, VIEW_MAIN_X1, fg->t0, fg->t1, -INFINITY, td, 0,
+                PNEU_STAGE_DECEL);
+    strip_place(fg, &strip[1], VIEW_ZOOM_X0, VIEW_X1, fg->z0, fg->z1, td, INFINITY,
+                PNEU_STAGE_DECEL, PNEU_STAGE_COUNT);
+  } else {
+    strip_place(fg, &strip[0], VIEW_X0, VIEW_X1, fg->t0, fg->t1, -INFINITY, INFINITY, 0,
+                PNEU_STAGE_COUNT);
+  }
+  int rows = 0;
+  for (int v = 0; v < nviews; ++v) rows = strip[v].rows > rows ? strip[v].rows : rows;
+  const double rh = strip_row_height(fg);
+  double y = 0.992;
+  const double xc = 0.5 * (VIEW_X0 + VIEW_X1);
+  if (fg->title) {
+    plschr(0.0, 1.15 * fg->chr);
+    y -= 1.15 * page_line(xc, y, fg->title);
+    plschr(0.0, fg->chr);
+  }
+  if (fg->with_note[0]) {
+    plschr(0.0, 0.85 * fg->chr);
+    y -= 1.15 * page_line(xc, y, fg->with_note);
+    plschr(0.0, fg->chr);
+  }
+  y -= rows * rh;
+  for (int v = 0; v < nviews; ++v) strip_draw(fg, &strip[v], y, rh, rows);
+  const double top = y - 0.004, bottom = 0.065, gap = 0.032;
   const int np = fg->npanels;
   const double h = (top - bottom - (np - 1) * gap) / (np > 0 ? np : 1);
+  const double last_x1 = VIEW_X1;
   for (int i = 0; i < np; ++i) {
-    double ytop = top - i * (h + gap);
-    draw_panel(fg, &fg->panels[i], i, ytop - h, ytop);
+    const double ytop = top - i * (h + gap);
+    const panel *p = &fg->panels[i];
+    if (fg->zoom) {
+      draw_view(fg, p, i, VIEW_X0, VIEW_MAIN_X1, ytop - h, ytop, VIEW_MAIN);
+      draw_view(fg, p, i, VIEW_ZOOM_X0, VIEW_X1, ytop - h, ytop, VIEW_ZOOM);
+    } else {
+      draw_view(fg, p, i, VIEW_X0, VIEW_X1, ytop - h, ytop, VIEW_FULL);
+    }
+    PLFLT vx0, vx1, vy0, vy1;
+    plgvpd(&vx0, &vx1, &vy0, &vy1);
+    /* the legend starts at the same page x whatever the last view's width */
+    draw_legend(fg, p, (last_x1 + 0.077 - vx1) / (vx1 - vx0));
   }
 }
-
 
 /* ---- the renderer ------------------------------------------------------------------------- */
 
@@ -677,6 +1028,7 @@ typedef struct plot_page {
   const char *title;   /* may be NULL; points to title_text */
   char title_text[1100];
   int background_only; /* draw nothing but the page */
+  const char *labels;  /* where the text's boxes go (NULL: nowhere) */
 } plot_page;
 
 /* Check the path's extension and the size; fill pg. */
@@ -700,6 +1052,7 @@ static pneu_status plot_page_of(const char *path, const pneu_plot_options *opt, 
     pg->title = pg->title_text;
   }
   pg->background_only = o.background_only;
+  pg->labels = o.labels;
   if (pg->w < 200 || pg->h < 150 || pg->w > 20000 || pg->h > 20000)
     return pneu_error_set(err, PNEU_EINVAL,
                           "cannot write plot %s: size %dx%d is outside 200x150 to 20000x20000",
@@ -779,6 +1132,7 @@ static pneu_status plot_render(const char *path, const plot_page *pg, plot_draw_
   plscmap0n(NCOLORS);
   for (int i = 0; i < NCOLORS; ++i) plscol0(i, palette[i][0], palette[i][1], palette[i][2]);
 
+  labels_reset();
   if (setjmp(plot_escape) == 0) {
     plot_armed = 1;
     plinit();
@@ -807,48 +1161,91 @@ static pneu_status plot_render(const char *path, const plot_page *pg, plot_draw_
     return st;
   }
   st = pneu_tmp_commit(&t, "plot", err);
+  if (st == PNEU_OK) st = labels_write(pg->labels, pg->w, pg->h, err);
   if (st == PNEU_OK) pneu_error_clear(err);
   return st;
 }
 
 /* ---- the Fig. 6 writer -------------------------------------------------------------------- */
 
-pneu_status pneu_plot_write(const pneu_trace *tr, const pneu_report *rep, const char *path,
-                            const pneu_plot_options *opt, pneu_error *err) {
-  return pneu_plot_write_layout(tr, rep, path, opt, NULL, err);
+/* The zoom on the end of the motion, for a long stroke: from a little before the slow-down
+ * command (the deceleration's start) to a little past the stop, beside the whole axis, when
+ * that span is less than a fifth of the axis (the reference cycle's is a third: no zoom; a
+ * 3 m stroke's 14 %). */
+static void figure_zoom(figure *fg) {
+  fg->zoom = 0;
+  const pneu_stage_report *dec = &fg->rep->stage[PNEU_STAGE_DECEL];
+  const double te = stop_time(fg);
+  if (!dec->present || !isfinite(te)) return;
+  const double span = te - dec->t_start, axis = fg->t1 - fg->t0;
+  if (!(span > 0) || span >= 0.2 * axis) return;
+  fg->z0 = fmax(fg->t0, dec->t_start - 0.05 * span);
+  fg->z1 = fmin(fg->t1, te + 0.12 * span);
+  fg->zoom = fg->z1 > fg->z0;
 }
 
-pneu_status pneu_plot_write_layout(const pneu_trace *tr, const pneu_report *rep, const char *path,
-                                   const pneu_plot_options *opt, pneu_plot_layout *layout,
-                                   pneu_error *err) {
+static pneu_status fig6_write(const pneu_plot_trajectory *tj, int n, const pneu_report *rep,
+                              const char *path, const pneu_plot_options *opt,
+                              pneu_plot_layout *layout, pneu_error *err) {
   if (layout) memset(layout, 0, sizeof *layout);
-  if (!tr || !path || !*path)
+  if (!tj || n < 1 || !tj[0].tr || !path || !*path)
     return pneu_error_set(err, PNEU_EINVAL, "write plot: no trace or no output path");
+  if (n > PNEU_PLOT_MAX_TRAJECTORIES)
+    return pneu_error_set(err, PNEU_EINVAL, "cannot write plot %s: %d traces, expected 1 to %d",
+                          path, n, PNEU_PLOT_MAX_TRAJECTORIES);
+  const pneu_trace *tr = tj[0].tr;
   plot_page pg;
   pneu_status st = plot_page_of(path, opt, &pg, err);
   if (st != PNEU_OK) return st;
-  if (tr->rows < 2 || !tr->data)
-    return pneu_error_set(err, PNEU_EINVAL, "cannot write plot %s: the trace has %zu rows, need 2",
-                          path, tr->rows);
+  size_t rows = 0;
+  double t0 = INFINITY, t1 = -INFINITY;
+  for (int k = 0; k < n; ++k) {
+    const pneu_trace *t = tj[k].tr;
+    if (!t || t->rows < 2 || !t->data)
+      return pneu_error_set(err, PNEU_EINVAL, "cannot write plot %s: the trace%s has %zu rows, "
+                            "need 2", path, k ? " given with it" : "", t ? t->rows : (size_t)0);
+    const double a = pneu_trace_row(t, 0)[PNEU_COL_TIME], b = pneu_trace_row(t, t->rows - 1)[PNEU_COL_TIME];
+    if (!isfinite(a) || !isfinite(b) || !(b > a))
+      return pneu_error_set(err, PNEU_EINVAL,
+                            "cannot write plot %s: time runs from %g to %g s; need an interval",
+                            path, a, b);
+    t0 = fmin(t0, a), t1 = fmax(t1, b);
+    if (t->rows > rows) rows = t->rows;
+  }
   pneu_report own;
   if (!rep) {
     st = pneu_report_analyse(tr, NULL, &own, err);
     if (st != PNEU_OK) return st;
     rep = &own;
   }
-  double t0 = pneu_trace_row(tr, 0)[PNEU_COL_TIME];
-  double t1 = pneu_trace_row(tr, tr->rows - 1)[PNEU_COL_TIME];
-  if (!isfinite(t0) || !isfinite(t1) || !(t1 > t0))
-    return pneu_error_set(err, PNEU_EINVAL,
-                          "cannot write plot %s: time runs from %g to %g s; need an interval", path,
-                          t0, t1);
 
   int drawn[NKINDS] = {0};
-  figure fg = {.tr = tr, .rep = rep, .title = pg.title, .t0 = t0, .t1 = t1, .chr = 0.7,
-               .line_width = page_line_width(&pg), .drawn = layout ? drawn : NULL};
+  static figure fg; /* 20 kB of panels: not on the stack (PLplot is not reentrant anyway) */
+  memset(&fg, 0, sizeof fg);
+  fg.tr = tr, fg.rep = rep, fg.title = pg.title, fg.t0 = t0, fg.t1 = t1, fg.chr = 0.7;
+  fg.line_width = page_line_width(&pg);
+  fg.drawn = layout ? drawn : NULL;
+  fg.nwith = n - 1;
+  for (int k = 1; k < n; ++k) fg.with[k - 1] = tj[k].tr;
+  if (n > 1) { /* which trace is which line style */
+    static const char *const style[] = {"solid", "dashed", "long dashes", "dash-dot"};
+    size_t len = 0;
+    for (int k = 0; k < n && len + 1 < sizeof fg.with_note; ++k) {
+      char label[256], dflt[32];
+      snprintf(dflt, sizeof dflt, "trace %d", k + 1);
+      plot_text(tj[k].label ? tj[k].label : dflt, label, sizeof label);
+      int w = snprintf(fg.with_note + len, sizeof fg.with_note - len, "%s%s: %s",
+                       k ? "    " : "", style[k % 4], label);
+      if (w < 0) break;
+      len += (size_t)w;
+      if (len >= sizeof fg.with_note) len = sizeof fg.with_note - 1;
+    }
+  }
+  fg.nmark = phase_marks(tr, fg.mark);
   figure_panels(&fg);
-  fg.xs = malloc(tr->rows * sizeof *fg.xs);
-  fg.ys = malloc(tr->rows * sizeof *fg.ys);
+  figure_zoom(&fg);
+  fg.xs = malloc(rows * sizeof *fg.xs);
+  fg.ys = malloc(rows * sizeof *fg.ys);
   if (!fg.xs || !fg.ys) {
     free(fg.xs);
     free(fg.ys);
@@ -859,6 +1256,24 @@ pneu_status pneu_plot_write_layout(const pneu_trace *tr, const pneu_report *rep,
   free(fg.ys);
   if (layout && st == PNEU_OK) layout_of(&fg, drawn, layout);
   return st;
+}
+
+pneu_status pneu_plot_write(const pneu_trace *tr, const pneu_report *rep, const char *path,
+                            const pneu_plot_options *opt, pneu_error *err) {
+  return pneu_plot_write_layout(tr, rep, path, opt, NULL, err);
+}
+
+pneu_status pneu_plot_write_layout(const pneu_trace *tr, const pneu_report *rep, const char *path,
+                                   const pneu_plot_options *opt, pneu_plot_layout *layout,
+                                   pneu_error *err) {
+  const pneu_plot_trajectory tj = {tr, NULL};
+  return fig6_write(&tj, 1, rep, path, opt, layout, err);
+}
+
+pneu_status pneu_plot_write_overlay(const pneu_plot_trajectory *tj, int n,
+                                    const pneu_report *rep, const char *path,
+                                    const pneu_plot_options *opt, pneu_error *err) {
+  return fig6_write(tj, n, rep, path, opt, NULL, err);
 }
 
 /* ---- sweep charts ------------------------------------------------------------------------- */
@@ -878,6 +1293,10 @@ typedef struct sweep_chart {
   int naxes;
   chart_axis ax[2];
   double accuracy; /* [m]; INFINITY: none */
+  double zclip;    /* 2 axes: the colour scale's top, t_stop's 95th percentile, if a few long
+                      cycles would stretch it (INFINITY: not clipped) */
+  double zmax;     /* the longest cycle at rest */
+  char zlabel[160]; /* the colour bar's label, saying where it is clipped */
   const char *title;
   char counts[160];  /* the points at rest, within the accuracy, not at rest, failed */
   char shortest[256]; /* the shortest cycle within the accuracy and where it is */
@@ -990,6 +1409,7 @@ static void legend_draw(const legend *l, double chr, double gap) {
            l->text_colors, l->text, l->box_colors, l->box_patterns, l->box_scales,
            l->box_line_widths, l->line_colors, l->line_styles, l->line_widths, l->symbol_colors,
            l->symbol_scales, l->symbol_numbers, l->symbols);
+  record_legend(h, 0, gap, 0.06, 0.8, 0.85 * chr, l->text, l->n, chr);
 }
 
 /* Title and the two summary lines above the viewport. */
@@ -997,11 +1417,11 @@ static void chart_heading(const sweep_chart *c) {
   plcol0(C_FG);
   if (c->title) {
     plschr(0.0, 1.15 * c->chr);
-    plmtex("t", 3.3, 0.5, 0.5, c->title);
+    label_mtex("t", 3.3, 0.5, 0.5, c->title);
   }
   plschr(0.0, 0.8 * c->chr);
-  plmtex("t", 2.1, 0.5, 0.5, c->counts);
-  plmtex("t", 0.8, 0.5, 0.5, c->shortest);
+  label_mtex("t", 2.45, 0.5, 0.5, c->counts);
+  label_mtex("t", 1.0, 0.5, 0.5, c->shortest);
   plschr(0.0, c->chr);
 }
 
@@ -1044,6 +1464,7 @@ static void draw_sweep_1d(const void *ctx) {
   plschr(0.0, c->chr);
   plvpor(0.085, 0.71, 0.10, 0.85);
   plwind(a->w0, a->w1, ylo, yhi);
+  labels_frame();
   for (size_t i = 0; i < c->n; ++i) /* columns of the points not at rest */
     if (point_kind(&c->pt[i]) != P_REST) {
       double c0, c1;
@@ -1062,9 +1483,9 @@ static void draw_sweep_1d(const void *ctx) {
   plcol0(C_FG);
   plbox("bcnst", 0.0, 0, "bnstv", 0.0, 0);
   plschr(0.0, 0.9 * c->chr);
-  plmtex("b", 3.2, 0.5, 0.5, a->title);
+  label_mtex("b", 3.2, 0.5, 0.5, a->title);
   plcol0(C_CURVE + 0);
-  plmtex("l", 4.8, 0.5, 0.5, "cycle time at rest t_stop [s]");
+  label_mtex("l", 4.8, 0.5, 0.5, "cycle time at rest t_stop [s]");
   plschr(0.0, c->chr);
   chart_heading(c);
 
@@ -1118,7 +1539,7 @@ static void draw_sweep_1d(const void *ctx) {
   plbox("", 0.0, 0, "cmstv", 0.0, 0);
   plschr(0.0, 0.9 * c->chr);
   plcol0(C_CURVE + 1);
-  plmtex("r", 4.8, 0.5, 0.5, "positioning error [mm]");
+  label_mtex("r", 4.8, 0.5, 0.5, "positioning error [mm]");
   plschr(0.0, c->chr);
   plwidth(c->line_width);
   m = 0;
@@ -1201,6 +1622,7 @@ static void draw_sweep_2d(const void *ctx) {
       zlo = fmin(zlo, c->pt[i].res.t_stop);
       zhi = fmax(zhi, c->pt[i].res.t_stop);
     }
+  if (zhi > c->zclip) zhi = c->zclip; /* the longer cycles take the top colour */
   const int any = pad_range(zlo, zhi, 0.0, &zlo, &zhi);
   if (!any) {
     zlo = 0.0;
@@ -1218,6 +1640,7 @@ static void draw_sweep_2d(const void *ctx) {
   plschr(0.0, c->chr);
   plvpor(0.085, 0.64, 0.10, 0.85);
   plwind(ax->w0, ax->w1, ay->w0, ay->w1);
+  labels_frame();
   if (any)
     plimagefr(c->zrow, ax->n, ay->n, ax->w0, ax->w1, ay->w0, ay->w1, zlo, zhi, zlo, zhi,
               corner_to_world, (PLPointer)c);
@@ -1254,15 +1677,15 @@ static void draw_sweep_2d(const void *ctx) {
   plcol0(C_FG);
   plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
   plschr(0.0, 0.9 * c->chr);
-  plmtex("b", 3.2, 0.5, 0.5, ax->title);
-  plmtex("l", 4.8, 0.5, 0.5, ay->title);
+  label_mtex("b", 3.2, 0.5, 0.5, ax->title);
+  label_mtex("l", 4.8, 0.5, 0.5, ay->title);
   plschr(0.0, c->chr);
   chart_heading(c);
 
   /* the colour bar of t_stop */
   PLFLT cw, ch;
   PLINT label_opts[1] = {PL_COLORBAR_LABEL_RIGHT}, sub_ticks[1] = {0}, n_values[1] = {2};
-  const char *labels[1] = {"cycle time at rest t_stop [s]"}, *axis_opts[1] = {"bcvtm"};
+  const char *labels[1] = {c->zlabel}, *axis_opts[1] = {"bcvtm"};
   PLFLT ticks[1] = {0.0}, range[2] = {zlo, zhi};
   PLFLT_VECTOR values[1] = {range};
   plschr(0.0, 0.9 * c->chr);
@@ -1270,6 +1693,12 @@ static void draw_sweep_2d(const void *ctx) {
              PL_POSITION_RIGHT | PL_POSITION_OUTSIDE | PL_POSITION_VIEWPORT, 0.02, 0.0, 0.035,
              1.0, C_BG, C_FG, 1, 0.0, 0.0, C_FG, 1.0, 1, label_opts, labels, 1, axis_opts,
              ticks, sub_ticks, n_values, values);
+  { /* the bar, its tick labels and its label, to the right of the map */
+    PLFLT vx0, vx1, vy0, vy1;
+    plgvpd(&vx0, &vx1, &vy0, &vy1);
+    labels_add(PLOT_BOX_LEGEND, -1, vx1 + 0.02 * (vx1 - vx0), vy0,
+               vx1 + (0.02 + cw) * (vx1 - vx0), vy1, "colour bar");
+  }
   plschr(0.0, c->chr);
 
   legend l = {0};
@@ -1327,6 +1756,36 @@ static void fill_unknown(PLFLT *f, unsigned char *known, int n0, int n1) {
           }
         }
   }
+}
+
+static int cmp_double(const void *a, const void *b) {
+  const double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+/* The map's colour scale: from the shortest cycle at rest to the longest, or, if the longest
+ * lie far above the rest (the 95th percentile plus a tenth of the range below it), to the
+ * 95th percentile (linear between order statistics), the longer cycles in its top colour, as
+ * the colour bar's label says. c->xs: scratch of c->n. */
+static void colour_scale(sweep_chart *c) {
+  c->zclip = INFINITY;
+  c->zmax = -INFINITY;
+  snprintf(c->zlabel, sizeof c->zlabel, "cycle time at rest t_stop [s]");
+  if (c->naxes != 2 || !c->xs) return;
+  size_t m = 0;
+  for (size_t i = 0; i < c->n; ++i)
+    if (point_kind(&c->pt[i]) == P_REST) c->xs[m++] = c->pt[i].res.t_stop;
+  if (m < 10) return;
+  qsort(c->xs, m, sizeof *c->xs, cmp_double);
+  const double r = 0.95 * (double)(m - 1), f = r - floor(r);
+  const size_t k = (size_t)floor(r);
+  const double p95 = c->xs[k] + (k + 1 < m ? f * (c->xs[k + 1] - c->xs[k]) : 0.0);
+  c->zmax = c->xs[m - 1];
+  if (!(c->zmax > p95 + 0.1 * (p95 - c->xs[0]))) return;
+  c->zclip = p95;
+  snprintf(c->zlabel, sizeof c->zlabel,
+           "cycle time at rest t_stop [s]; top colour: ≥ %.3f s (95th percentile; max %.3f s)",
+           p95, c->zmax);
 }
 
 pneu_status pneu_plot_sweep(const pneu_sweep_point *pts, const pneu_sweep_axis *axes, int naxes,
@@ -1417,6 +1876,7 @@ pneu_status pneu_plot_sweep(const pneu_sweep_point *pts, const pneu_sweep_axis *
 
   unsigned char *known = NULL;
   c.xs = malloc(n * sizeof *c.xs);
+  colour_scale(&c);
   c.ys = malloc(n * sizeof *c.ys);
   if (naxes == 2) {
     c.z = malloc(n * sizeof *c.z);
@@ -1431,7 +1891,7 @@ pneu_status pneu_plot_sweep(const pneu_sweep_point *pts, const pneu_sweep_axis *
     if (naxes == 2) {
       for (size_t i = 0; i < n; ++i) {
         const int rest = point_kind(&pts[i]) == P_REST;
-        c.z[i] = rest ? pts[i].res.t_stop : -HUGE_VAL; /* outside [zlo, zhi]: not drawn */
+        c.z[i] = rest ? fmin(pts[i].res.t_stop, c.zclip) : -HUGE_VAL; /* -inf: not drawn */
         c.f[i] = rest && acc ? pts[i].res.error / accuracy : 0.0;
         known[i] = rest;
       }
@@ -1493,6 +1953,7 @@ static void robust_hist(const robust_chart *c, const PLFLT *v, PLINT m, double v
   for (int b = 0; b < ROBUST_BINS; ++b) top = fmax(top, y[b]);
   plvpor(vx0, vx1, vy0, vy1);
   plwind(lo, hi, 0, 1.1 * top);
+  labels_frame();
   plcol0(C_GRID);
   plbox("g", 0.0, 0, "g", 0.0, 0);
   plcol0(color);
@@ -1500,18 +1961,33 @@ static void robust_hist(const robust_chart *c, const PLFLT *v, PLINT m, double v
     if (y[b] > 0) fill_rect(x[b], 0, x[b] + w, y[b]);
   plcol0(C_FG);
   plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
-  if (lines) {
+  if (lines) { /* the band's edges, named at their top: outside the band if there is room */
     plcol0(C_CURVE + 1);
     pllsty(2);
     pljoin(-lines[0], 0, -lines[0], 1.1 * top);
     pljoin(lines[0], 0, lines[0], 1.1 * top);
     pllsty(1);
+    plschr(0.0, 0.8 * c->chr);
+    for (int side = -1; side <= 1; side += 2) {
+      char name[48];
+      snprintf(name, sizeof name, "%sΔL = %+.3g mm", side < 0 ? "−" : "+", side * lines[0]);
+      const double gap = 0.01 * (hi - lo), ly = 1.02 * top;
+      double lx = side * lines[0] + side * gap, just = side < 0 ? 1.0 : 0.0;
+      plot_box b;
+      labels_box_at(lx, ly, just, name, &b);
+      if (!labels_free(&b, labels_current_frame())) { /* inside the band instead */
+        lx = side * lines[0] - side * gap;
+        just = 1.0 - just;
+      }
+      label_ptex(lx, ly, 1.0, 0.0, just, name);
+    }
+    plschr(0.0, c->chr);
   }
   plcol0(C_FG);
   plschr(0.0, 0.9 * c->chr);
-  plmtex("b", 3.2, 0.5, 0.5, xtitle);
-  plmtex("l", 3.6, 0.5, 0.5, "samples");
-  plmtex("t", 0.8, 0.0, 0.0, tag);
+  label_mtex("b", 3.2, 0.5, 0.5, xtitle);
+  label_mtex("l", 3.6, 0.5, 0.5, "samples");
+  label_mtex("t", 0.9, 0.0, 0.0, tag);
   plschr(0.0, c->chr);
 }
 
@@ -1526,10 +2002,10 @@ static void draw_robust(const void *ctx) {
   plcol0(C_FG);
   if (c->title) {
     plschr(0.0, 1.15 * c->chr);
-    plmtex("t", 3.3, 0.5, 0.5, c->title);
+    label_mtex("t", 3.3, 0.5, 0.5, c->title);
   }
   plschr(0.0, 0.8 * c->chr);
-  plmtex("t", 2.0, 0.5, 0.5, c->counts);
+  label_mtex("t", 2.6, 0.5, 0.5, c->counts);
   plschr(0.0, c->chr);
   PLINT m = 0;
   for (size_t i = 0; i < c->n; ++i)
@@ -1556,6 +2032,7 @@ static void draw_robust(const void *ctx) {
   y0 -= 0.06 * (y1 - y0);
   plvpor(0.08, 0.80, 0.08, 0.44);
   plwind(x0, x1, y0, y1);
+  labels_frame();
   plcol0(C_BAND);
   fill_rect(x0, -dl, x1, dl);
   plcol0(C_GRID);
@@ -1563,9 +2040,9 @@ static void draw_robust(const void *ctx) {
   plcol0(C_FG);
   plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
   plschr(0.0, 0.9 * c->chr);
-  plmtex("b", 3.2, 0.5, 0.5, c->xtitle);
-  plmtex("l", 3.6, 0.5, 0.5, "positioning error [mm]");
-  plmtex("t", 0.8, 0.0, 0.0, "(c) the error against the most influential disturbance");
+  label_mtex("b", 3.2, 0.5, 0.5, c->xtitle);
+  label_mtex("l", 4.6, 0.5, 0.5, "positioning error [mm]");
+  label_mtex("t", 0.9, 0.0, 0.0, "(c) the error against the most influential disturbance");
   plschr(0.0, c->chr);
   size_t bad = 0;
   m = 0;
@@ -1641,12 +2118,6 @@ pneu_status pneu_plot_robust(const pneu_sweep_point *pts, size_t n, const pneu_d
 
 /* ---- Fig. 1: the phase plane of the trajectories, with their time histories --------------- */
 
-typedef struct phase_mark {
-  double x, v, t; /* [m], [m/s], [s] */
-  char letter[12]; /* "A", "B", "F", "F2", ... */
-} phase_mark;
-
-#define PHASE_MAX_MARKS 12
 
 typedef struct phase_fig {
   const pneu_plot_trajectory *tj;
@@ -1662,60 +2133,6 @@ typedef struct phase_fig {
   PLFLT *xs, *ys; /* scratch */
 } phase_fig;
 
-/* The first row at or after t (rows are in time order). */
-static size_t row_at_or_after(const pneu_trace *tr, double t) {
-  for (size_t i = 0; i < tr->rows; ++i)
-    if (pneu_trace_row(tr, i)[PNEU_COL_TIME] >= t) return i;
-  return tr->rows ? tr->rows - 1 : 0;
-}
-
-/* A trajectory's marks from its events: A (start), each command by the letter its event names
- * ("B: slow down", "F: switch", "D: brake commanded", a profile's switches as F1, F2, ...),
- * E where it comes to rest. Events read back from a CSV name the stage-2 command B; it is the
- * switch F of a bang-bang command when chamber 2 is then fed from the supply (G2, the flow out
- * of chamber 2 to the reservoirs, below zero: counter-pressure braking), which a trapezoid's
- * throttled drain never does. */
-static int phase_marks(const pneu_trace *tr, phase_mark *mk) {
-  int n = 0, nprof = 0;
-  for (size_t i = 0; i < tr->nevents && n < PHASE_MAX_MARKS; ++i) {
-    const pneu_event *e = &tr->events[i];
-    char letter[12] = "";
-    if (e->kind == PNEU_EVENT_STOPPED) {
-      strcpy(letter, "E");
-    } else if (e->kind == PNEU_EVENT_COMMAND) {
-      if (strncmp(e->what, "profile:", 8) == 0) {
-        if (e->t <= 0) continue; /* the profile's first point is the start A */
-        snprintf(letter, sizeof letter, "F%d", ++nprof % 100);
-      } else if (e->what[0] >= 'A' && e->what[0] <= 'Z' && e->what[1] == ':') {
-        letter[0] = e->what[0];
-        letter[1] = '\0';
-      }
-      if (letter[0] == 'B' && strstr(e->what, "(from the stage column)")) {
-        double g2 = INFINITY;
-        for (size_t r = row_at_or_after(tr, e->t); r < tr->rows; ++r) {
-          const double *row = pneu_trace_row(tr, r);
-          if (row[PNEU_COL_STAGE] != PNEU_PHASE_SLOW) break;
-          if (isfinite(row[PNEU_COL_G2])) g2 = fmin(g2, row[PNEU_COL_G2]);
-        }
-        if (g2 < 0) letter[0] = 'F';
-      }
-    }
-    if (!letter[0]) continue;
-    if (n > 0 && strcmp(mk[n - 1].letter, letter) == 0) continue; /* a command repeated */
-    if (n > 0 && e->t - mk[n - 1].t < 1e-3 && strlen(mk[n - 1].letter) + strlen(letter) + 2 <
-                                                  sizeof mk[n - 1].letter) {
-      /* two commands within 1 ms share one mark: "F2/D" */
-      strcat(mk[n - 1].letter, "/");
-      strcat(mk[n - 1].letter, letter);
-      continue;
-    }
-    mk[n] = (phase_mark){.x = e->x, .v = e->v, .t = e->t};
-    snprintf(mk[n].letter, sizeof mk[n].letter, "%s", letter);
-    ++n;
-  }
-  return n;
-}
-
 static int phase_color(int k) { return C_CURVE + (k == 0 ? 1 : k == 1 ? 0 : k); }
 
 /* One polyline of column cy (scaled) against column cx (scaled) of trajectory k. */
@@ -1726,49 +2143,94 @@ static void phase_line(const phase_fig *f, int k, int cx, double sx, int cy, dou
 }
 
 /* The marks of trajectory k at (x or t, v or x): with_t selects the time axis. */
-static void phase_draw_marks(const phase_fig *f, int k, int xaxis_t, int yaxis_x, double dx,
-                             double dy) {
+/* Where a mark's letter may go, in order, as offsets from the mark in letter heights (x, y):
+ * above (the first trajectory) or below (the others) first, then beside, then further out. */
+static const double mark_offsets[][2] = {
+    {0.0, 1.0},  {0.9, 0.9},   {-0.9, 0.9}, {1.3, 0.0},  {-1.3, 0.0}, {0.0, -1.0},
+    {0.9, -0.9}, {-0.9, -0.9}, {0.0, 2.0},  {0.0, -2.0}, {2.4, 0.0},  {-2.4, 0.0},
+    {1.5, 1.8},  {-1.5, 1.8},  {1.5, -1.8}, {-1.5, -1.8}};
+#define NMARK_OFFSETS ((int)(sizeof mark_offsets / sizeof mark_offsets[0]))
+
+/* The marks of trajectory k on the phase plane (x, v) in the current window: a dot each, and
+ * its letter where it overlaps no label drawn so far and stays inside the frame (the first
+ * free place of mark_offsets); a letter that an earlier trajectory already wrote at the same
+ * place (the common start A) is written once. */
+static void phase_draw_marks(const phase_fig *f, int k) {
+  PLFLT wx0, wx1, wy0, wy1;
+  plgvpw(&wx0, &wx1, &wy0, &wy1);
+  plschr(0.0, 0.9 * f->chr);
+  double lw, lh;
+  labels_text_size("E", &lw, &lh);
   for (int j = 0; j < f->nmark[k]; ++j) {
     const phase_mark *m = &f->mark[k][j];
-    PLFLT px = xaxis_t ? m->t : 1e3 * m->x, py = yaxis_x ? 1e3 * m->x : m->v;
+    PLFLT px = 1e3 * m->x, py = m->v;
+    const double mx = 0.01 * (wx1 - wx0), my = 0.01 * (wy1 - wy0);
+    if (px < wx0 - mx || px > wx1 + mx || py < wy0 - my || py > wy1 + my)
+      continue; /* outside this view (the zoom) */
     glyphs(1, &px, &py, "●", phase_color(k), 0.7, f->chr);
-    plcol0(C_FG);
     plschr(0.0, 0.9 * f->chr);
-    /* letters above the curve for the first trajectory, below for the others */
-    plptex(px + dx, py + (k == 0 ? dy : -1.6 * dy), 0.0, 0.0, 0.5, m->letter);
-    plschr(0.0, f->chr);
+    double gx, gy; /* the mark on the page */
+    labels_world_to_page(px, py, &gx, &gy);
+    int dup = 0;
+    for (int q = 0; q < k && !dup; ++q)
+      for (int i = 0; i < f->nmark[q]; ++i) {
+        double qx, qy;
+        labels_world_to_page(1e3 * f->mark[q][i].x, f->mark[q][i].v, &qx, &qy);
+        if (strcmp(f->mark[q][i].letter, m->letter) == 0 && fabs(qx - gx) < 0.5 * lw &&
+            fabs(qy - gy) < 0.3 * lh)
+          dup = 1;
+      }
+    if (dup) continue;
+    const double flip = k == 0 ? 1.0 : -1.0; /* the others' letters below first */
+    plot_box b;
+    double wx = px, wy = py;
+    for (int c = 0; c < NMARK_OFFSETS; ++c) {
+      labels_page_to_world(gx + mark_offsets[c][0] * lw, gy + flip * mark_offsets[c][1] * lh,
+                           &wx, &wy);
+      labels_box_at(wx, wy, 0.5, m->letter, &b);
+      if (labels_free(&b, labels_current_frame())) break;
+      if (c == NMARK_OFFSETS - 1) /* nowhere free: the first place (the check will say) */
+        labels_page_to_world(gx, gy + flip * lh, &wx, &wy);
+    }
+    plcol0(C_FG);
+    label_ptex(wx, wy, 1.0, 0.0, 0.5, m->letter);
   }
+  plschr(0.0, f->chr);
 }
 
 static void phase_small_panel(const phase_fig *f, double x0, double x1, double y0, double y1,
                               double lo, double hi, const char *tag, const char *ylabel) {
   plvpor(x0, x1, y0, y1);
   plwind(0.0, f->t1, lo, hi);
+  labels_frame();
   plcol0(C_GRID);
   plbox("g", 0.0, 0, "g", 0.0, 0);
   plcol0(C_FG);
   plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
   plschr(0.0, 0.85 * f->chr);
-  plmtex("l", 4.2, 0.5, 0.5, ylabel);
-  plmtex("b", 3.2, 0.5, 0.5, "time t [s]");
+  label_mtex("l", 4.2, 0.5, 0.5, ylabel);
+  label_mtex("b", 3.2, 0.5, 0.5, "time t [s]");
   plschr(0.0, f->chr);
-  plmtex("t", 0.5, 0.0, 0.0, tag);
+  label_mtex("t", 0.9, 0.0, 0.0, tag);
 }
 
 /* A phase-plane panel over [x0, x1] mm × [v0, v1] m/s in viewport (a, b) × (c, d). */
+static void phase_legend(const phase_fig *f);
+
 static void phase_plane(const phase_fig *f, double a, double b, double c, double d, double x0,
-                        double x1, double v0, double v1, const char *tag) {
+                        double x1, double v0, double v1, const char *tag, int with_legend) {
   plvpor(a, b, c, d);
   plwind(x0, x1, v0, v1);
+  labels_frame();
   plcol0(C_GRID);
   plbox("g", 0.0, 0, "g", 0.0, 0);
   plcol0(C_FG);
   plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
   plschr(0.0, 0.85 * f->chr);
-  plmtex("l", 4.2, 0.5, 0.5, "speed v [m/s]");
-  plmtex("b", 3.0, 0.5, 0.5, "position x [mm]");
+  label_mtex("l", 4.2, 0.5, 0.5, "speed v [m/s]");
+  label_mtex("b", 3.0, 0.5, 0.5, "position x [mm]");
   plschr(0.0, f->chr);
-  plmtex("t", 0.5, 0.0, 0.0, tag);
+  label_mtex("t", 0.9, 0.0, 0.0, tag);
   if (isfinite(f->target)) {
     plcol0(C_STAGE);
     pllsty(2);
@@ -1780,27 +2242,17 @@ static void phase_plane(const phase_fig *f, double a, double b, double c, double
     }
     pllsty(1);
     plschr(0.0, 0.8 * f->chr);
-    plptex(1e3 * f->target, v1 - 0.04 * (v1 - v0), 0.0, 0.0, 1.05, "target X");
+    label_ptex(1e3 * f->target, v1 - 0.04 * (v1 - v0), 0.0, 0.0, 1.05, "target X");
     plschr(0.0, f->chr);
   }
   for (int k = 0; k < f->n; ++k) phase_line(f, k, PNEU_COL_X, 1e3, PNEU_COL_V, 1.0, 1);
-  for (int k = 0; k < f->n; ++k)
-    phase_draw_marks(f, k, 0, 0, 0.006 * (x1 - x0), 0.025 * (v1 - v0));
+  if (with_legend) phase_legend(f);
+  for (int k = 0; k < f->n; ++k) phase_draw_marks(f, k);
 }
 
-static void draw_phase(const void *ctx) {
-  const phase_fig *f = ctx;
-  pladv(0);
-  plschr(0.0, f->chr);
-  const double top = f->title ? 0.925 : 0.96, bot = 0.555;
-  /* (a) the whole motion, (a') its end, where the trajectories differ */
-  phase_plane(f, 0.07, 0.47, bot, top, 0.0, f->x_hi, f->v_lo, f->v_hi, "(a) phase plane");
-  if (f->title) {
-    plschr(0.0, 1.15 * f->chr);
-    plmtex("t", 1.9, 1.1, 0.5, f->title);
-    plschr(0.0, f->chr);
-  }
-  /* legend: the trajectories, inside (a) below the plateau of the speed */
+/* The trajectories' legend, inside the current frame at the bottom, below the speed's
+ * plateau. */
+static void phase_legend(const phase_fig *f) {
   PLINT opt[PNEU_PLOT_MAX_TRAJECTORIES], tc[PNEU_PLOT_MAX_TRAJECTORIES],
       lc[PNEU_PLOT_MAX_TRAJECTORIES], ls[PNEU_PLOT_MAX_TRAJECTORIES];
   PLFLT lw[PNEU_PLOT_MAX_TRAJECTORIES];
@@ -1818,8 +2270,24 @@ static void draw_phase(const void *ctx) {
            PL_POSITION_BOTTOM | PL_POSITION_INSIDE | PL_POSITION_VIEWPORT, 0.0, 0.08, 0.05,
            C_BG, C_GRID, 1, 0, 0, f->n, opt, 0.8, 0.85 * f->chr, 1.8, 0.0, tc, text, NULL,
            NULL, NULL, NULL, lc, ls, lw, NULL, NULL, NULL, NULL);
+  record_legend(h, 1, 0.08, 0.05, 0.8, 0.85 * f->chr, text, f->n, f->chr);
+}
+
+static void draw_phase(const void *ctx) {
+  const phase_fig *f = ctx;
+  pladv(0);
+  plschr(0.0, f->chr);
+  const double top = f->title ? 0.925 : 0.96, bot = 0.555;
+  /* (a) the whole motion, (a') its end, where the trajectories differ */
+  phase_plane(f, 0.07, 0.47, bot, top, 0.0, f->x_hi, f->v_lo, f->v_hi, "(a) phase plane", 1);
+  if (f->title) {
+    plcol0(C_FG);
+    plschr(0.0, 1.15 * f->chr);
+    label_mtex("t", 2.4, 1.1, 0.5, f->title);
+    plschr(0.0, f->chr);
+  }
   phase_plane(f, 0.56, 0.97, bot, top, f->z0, f->z1, f->v_lo, f->zv,
-              "(a') near the target");
+              "(a') near the target", 0);
 
   /* (b) position, (c) speed, (d) chamber pressures over time */
   const double y0 = 0.085, y1 = 0.415;

@@ -56,7 +56,8 @@ png_size "$T/p.png" > /dev/null &&
 grep -q "wrote $T/p.png (plot)" "$T/out" && [ "$(wc -l < "$T/p.csv")" -eq 13 ] && [ ! -s "$T/err" ] &&
   ok "--plot with -o: CSV and plot, nothing on stderr" || fail "--plot: $(cat "$T/out" "$T/err")"
 "$BIN" sweep "$CFG" --vary "control.x_slow:300mm:370mm:4" --plot "$T/p1.svg" --plot-size 900x600 -q \
-  2>"$T/err" && grep -q '<svg' "$T/p1.svg" && grep -q 'width="900pt" height="600pt"' "$T/p1.svg" &&
+  2>"$T/err" && grep -q '<svg' "$T/p1.svg" && grep -q 'width="900pt"' "$T/p1.svg" &&
+  grep -q 'height="600pt"' "$T/p1.svg" &&
   ok "--plot, 1 axis: an SVG of --plot-size" || fail "--plot 1 axis: $(cat "$T/err")"
 # 3 axes cannot be drawn: refused before the sweep runs (exit 2, one line, no CSV, no plot)
 if refused "3 axes" 2 'plot draws 1 or 2 --vary axes, not 3' "$BIN" sweep "$CFG" --vary control.x_slow:0.3:0.31:2 \
