@@ -152,6 +152,18 @@ int cli_set_slot(cli_args *c, int slot, const char *key, const char *value);
  * into fr[*nfree] and count it; errors name the option. Returns a CLI code. */
 int cli_free_option(const char *cmd, const char *option, const char *value,
                     struct pneu_fit_free *fr, int *nfree);
+/** A range whose key the parameter table does not know but an instance of the file's netlist
+ * may (netlist.NAME.KEY, pneu_param_lookup): st the static parse's status; 1 and the whole text
+ * kept in key (size: the key field's) to be parsed once the file is loaded (cli_resolve_free,
+ * cli_resolve_disturb: a key with a ':' is such a text), else 0 (the error stands). */
+int cli_defer_range(const char *text, pneu_status st, char *key, size_t size);
+/** The deferred ranges of fr[0..n) parsed in p (the loaded file): a CLI code, the error naming
+ * option. */
+int cli_resolve_free(const char *option, const pneu_params *p, struct pneu_fit_free *fr, int n);
+/** The same for --disturb (dist[0..nd)). */
+int cli_resolve_disturb(const pneu_params *p, pneu_disturbance *dist, int nd);
+/** The SI unit of a parsed range's parameter. */
+const char *cli_range_unit(const struct pneu_fit_free *r);
 /** An integer option in [lo, hi]; returns a CLI code (usage error with a message). */
 int cli_count_option(const char *name, const char *value, int lo, int hi, int *out);
 /** --starts N and --max-evals N of fit and tune: CLI_NEXT if argv[*i] is neither, else a CLI
@@ -225,8 +237,8 @@ void cli_csv_num(FILE *f, double v);
 void cli_csv_nums(FILE *f, const double *v, int n);
 /** A text field, quoted (messages hold commas and quotes). */
 void cli_csv_text(FILE *f, const char *s);
-/** The header of a parameter's column, "KEY[unit],". */
-void cli_csv_param_head(FILE *f, const char *key);
+/** The header of a range's parameter's column, "KEY[unit],". */
+void cli_csv_param_head(FILE *f, const struct pneu_fit_free *r);
 /** A cycle's columns t_B_s,t_D_s,t_stop_s,x_stop_m,error_m,steps, each followed by a comma. */
 void cli_csv_cycle(FILE *f, const pneu_result *r);
 /** A pneu_file_writer's answer for its stream: PNEU_EIO "cannot write PATH: why" if writing f

@@ -79,7 +79,7 @@ int cli_fit(int argc, char **argv) {
   if ((rc = cli_check_outputs("fit", ins, 3, &a.output, 1))) return rc; /* before the search */
   pneu_params p;
   rc = cli_load(&p, a.config, a.sets, a.nsets);
-  if (rc) return rc;
+  if (rc || (rc = cli_resolve_free("--free", &p, fr, a.nfree))) return rc;
   pneu_fit_target tg[PNEU_FIT_MAX_TARGETS];
   int ntg = 0;
   pneu_fit_data data = {0};
@@ -119,10 +119,9 @@ int cli_fit(int argc, char **argv) {
   printf("%-28s %14s %14s %14s %12s %s\n", "parameter", "initial", "fitted", "1-sigma",
          "sensitivity", "unit");
   for (int j = 0; j < a.nfree; ++j) {
-    const pneu_param_info *in = pneu_param_find(fr[j].key);
     printf("%-28s %14.6g %14.6g %14s %12s %s%s\n", fr[j].key, res->x0[j], res->x[j],
            cli_num("%.3g", res->sigma[j], "not pinned"), cli_num("%.4g", res->sensitivity[j], "none"),
-           in->unit,
+           cli_range_unit(&fr[j]),
            (res->x[j] - fr[j].lo) < 1e-3 * (fr[j].hi - fr[j].lo) ||
                    (fr[j].hi - res->x[j]) < 1e-3 * (fr[j].hi - fr[j].lo)
                ? "  (at a bound)"

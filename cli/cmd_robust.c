@@ -86,7 +86,7 @@ static int robust_opt(cli_args *c, int argc, char **argv, int *i, int *missing) 
 
 static void csv_head(FILE *f, const robust_opts *o) {
   fputs("sample,", f);
-  for (int j = 0; j < o->nd; ++j) cli_csv_param_head(f, o->dist[j].range.key);
+  for (int j = 0; j < o->nd; ++j) cli_csv_param_head(f, &o->dist[j].range);
   fputs("status,stopped,within,t_B_s,t_D_s,t_stop_s,x_stop_m,error_m,steps,message\n", f);
 }
 
@@ -151,7 +151,7 @@ static void print_json(const robust_opts *o, const pneu_robust_acc *acc,
     printf("%s\n    {\"key\": ", j ? "," : "");
     json_str(d->range.key);
     printf(", \"unit\": \"%s\", \"lo\": %.10g, \"hi\": %.10g, \"distribution\": \"%s\"",
-           pneu_param_find(d->range.key)->unit, d->range.lo, d->range.hi,
+           cli_range_unit(&d->range), d->range.lo, d->range.hi,
            d->dist == PNEU_DIST_NORMAL ? "normal" : "uniform");
     if (d->dist == PNEU_DIST_NORMAL) printf(", \"mean\": %.10g, \"sigma\": %.10g", d->mean, d->sigma);
     printf("}");
@@ -256,7 +256,7 @@ static void print_text(const robust_opts *o, const pneu_robust_acc *acc,
              p->res.valves_final ? "" : " (supply open)");
     for (int j = 0; j < o->nd; ++j) {
       const char *du;
-      const double v = shown(pneu_param_find(o->dist[j].range.key)->unit, p->value[j], &du);
+      const double v = shown(cli_range_unit(&o->dist[j].range), p->value[j], &du);
       printf("%s %s = %.4g %s", j ? "," : ":", o->dist[j].range.key, v, du);
     }
     putchar('\n');
@@ -399,7 +399,7 @@ int cli_robust(int argc, char **argv) {
   if ((rc = cli_check_outputs("robust", &a.config, 1, outs, 2))) return rc;
   pneu_params p;
   rc = cli_load(&p, a.config, a.sets, a.nsets);
-  if (rc) return rc;
+  if (rc || (rc = cli_resolve_disturb(&p, o.dist, o.nd))) return rc;
   pneu_error err;
   robust_stream rs = {.p = &p, .o = &o, .n = n};
   double *design = NULL;

@@ -110,7 +110,7 @@ static int sweep_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
 }
 
 static void csv_head(FILE *f, const sweep_opts *o) {
-  for (int j = 0; j < o->naxes; ++j) cli_csv_param_head(f, o->axes[j].range.key);
+  for (int j = 0; j < o->naxes; ++j) cli_csv_param_head(f, &o->axes[j].range);
   fputs("status,stopped,t_B_s,t_D_s,t_stop_s,x_stop_m,error_m,steps,", f);
   for (int k = 0; k < o->nfeatures; ++k) fprintf(f, "%s,", o->features[k]);
   fputs("message\n", f);
@@ -152,7 +152,7 @@ static void summary(const sweep_opts *o, const pneu_sweep_tally *t, size_t n, do
          isfinite(o->accuracy) ? " within the accuracy" : "", b->res.t_stop, 1e3 * b->res.error);
   for (int j = 0; j < o->naxes; ++j)
     printf("%s %s = %.6g %s", j ? "," : "", o->axes[j].range.key, b->value[j],
-           pneu_param_find(o->axes[j].range.key)->unit);
+           cli_range_unit(&o->axes[j].range));
   printf("\n");
 }
 
@@ -263,6 +263,7 @@ int cli_sweep(int argc, char **argv) {
   }
   pneu_params p;
   rc = cli_load(&p, a.config, a.sets, a.nsets);
+  for (int j = 0; !rc && j < o.naxes; ++j) rc = cli_resolve_free("--vary", &p, &o.axes[j].range, 1);
   if (rc) return rc;
   pneu_error err;
   cli_meter meter;

@@ -91,7 +91,7 @@ static int tune_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
 static void print_values(const pneu_fit_free *fr, int nfree, const pneu_tune_result *res) {
   for (int j = 0; j < nfree; ++j)
     printf("  %-28s %12.6g -> %12.6g %s\n", fr[j].key, res->x0[j], res->x[j],
-           pneu_param_find(fr[j].key)->unit);
+           cli_range_unit(&fr[j]));
 }
 
 /* No point of the search holds the accuracy (issue 21, row 8): one line on stderr, exit 1, no
@@ -198,7 +198,9 @@ int cli_tune(int argc, char **argv) {
   if ((rc = cli_check_outputs("tune", &a.config, 1, &a.output, 1))) return rc; /* before the search */
   pneu_params p;
   rc = cli_load(&p, a.config, a.sets, a.nsets);
-  if (rc) return rc;
+  if (rc || (rc = cli_resolve_free("--free", &p, fr, a.nfree)) ||
+      (rc = cli_resolve_disturb(&p, o.dist, o.rt.nd)))
+    return rc;
   if (o.rt.nd > 0) return tune_robust(&a, fr, &o, &p);
   const pneu_tune_options opt = o.rt.tune;
   pneu_error err;

@@ -28,8 +28,13 @@ void cli_csv_text(FILE *f, const char *s) {
   fputc('"', f);
 }
 
-void cli_csv_param_head(FILE *f, const char *key) {
-  fprintf(f, "%s[%s],", key, pneu_param_find(key)->unit);
+const char *cli_range_unit(const pneu_fit_free *r) {
+  const pneu_param_info *in = r->unit[0] ? NULL : pneu_param_find(r->key);
+  return in ? in->unit : r->unit;
+}
+
+void cli_csv_param_head(FILE *f, const pneu_fit_free *r) {
+  fprintf(f, "%s[%s],", r->key, cli_range_unit(r));
 }
 
 void cli_csv_cycle(FILE *f, const pneu_result *r) {

@@ -7,6 +7,7 @@
 #include "cli.h"
 #include "pneudrive/fit.h"
 #include "pneudrive/output.h"
+#include "pneudrive/robust.h"
 
 int cli_free_option(const char *cmd, const char *option, const char *value, pneu_fit_free *fr,
                     int *nfree) {
@@ -15,11 +16,51 @@ int cli_free_option(const char *cmd, const char *option, const char *value, pneu
     cli_error("%s: at most %d %s parameters", cmd, PNEU_FIT_MAX_FREE, option);
     return CLI_USAGE;
   }
-  if (pneu_fit_parse_free(value, &fr[*nfree], &err)) {
+  const pneu_status st = pneu_fit_parse_free(value, &fr[*nfree], &err);
+  if (st && !cli_defer_range(value, st, fr[*nfree].key, sizeof fr[*nfree].key)) {
     cli_error("%s %s", option, err.message);
     return CLI_FAIL;
   }
   ++*nfree;
+  return CLI_OK;
+}
+
+int cli_defer_range(const char *text, pneu_status st, char *key, size_t size) {
+  if (st != PNEU_EKEY || strncmp(text, "netlist.", 8) != 0 || strlen(text) >= size) return 0;
+  snprintf(key, size, "%s", text);
+  return 1;
+}
+
+int cli_resolve_free(const char *option, const pneu_params *p, pneu_fit_free *fr, int n) {
+  for (int j = 0; j < n; ++j) {
+    if (!strchr(fr[j].key, ':')) continue;
+    char text[sizeof fr[j].key];
+    snprintf(text, sizeof text, "%s", fr[j].key);
+    pneu_error err;
+    if (pneu_fit_parse_free_in(p, text, &fr[j], &err)) {
+      cli_error("%s %s", option, err.message);
+      return CLI_FAIL;
+    }
+  }
+  return CLI_OK;
+}
+
+int cli_resolve_disturb(const pneu_params *p, pneu_disturbance *dist, int nd) {
+  for (int j = 0; j < nd; ++j) {
+    if (!strchr(dist[j].range.key, ':')) continue;
+    char text[sizeof dist[j].range.key];
+    snprintf(text, sizeof text, "%s", dist[j].range.key);
+    pneu_error err;
+    if (pneu_robust_parse_disturbance_in(p, text, &dist[j], &err)) {
+      cli_error("--disturb %s", err.message);
+      return CLI_FAIL;
+    }
+    for (int k = 0; k < j; ++k)
+      if (strcmp(dist[k].range.key, dist[j].range.key) == 0) {
+        cli_error("--disturb %s: given twice", dist[j].range.key);
+        return CLI_FAIL;
+      }
+  }
   return CLI_OK;
 }
 
@@ -92,7 +133,8 @@ int cli_design_opt(int argc, char **argv, int *i, int *missing, const char *cmd,
       return CLI_FAIL;
     }
     pneu_error err;
-    if (pneu_robust_parse_disturbance(v, &dist[*nd], &err)) {
+    const pneu_status st = pneu_robust_parse_disturbance(v, &dist[*nd], &err);
+    if (st && !cli_defer_range(v, st, dist[*nd].range.key, sizeof dist[*nd].range.key)) {
       cli_error("--disturb %s", err.message);
       return CLI_FAIL;
     }

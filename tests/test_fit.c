@@ -49,7 +49,7 @@ static void recovers_two_parameters(void **state) {
   pneu_params start = truth;
   start.valve.supply.d *= 1.15;
   start.valve.drain_fast.d *= 0.88;
-  pneu_fit_free fr[2] = {{"valve.supply.d", 0.004, 0.009}, {"valve.drain_fast.d", 0.005, 0.011}};
+  pneu_fit_free fr[2] = {{"valve.supply.d", 0.004, 0.009, ""}, {"valve.drain_fast.d", 0.005, 0.011, ""}};
   pneu_fit_options opt = pneu_fit_default_options();
   opt.starts = 2;
   pneu_fit_result *res = malloc(sizeof *res);

@@ -253,9 +253,9 @@ static void abcde_tuned(double mass) {
    * validation and counts as infeasible) */
   pneu_params b = a->params;
   const double lo = fmax(0.2 * X, b.carriage.x_init + 0.01);
-  pneu_fit_free fr[3] = {{"control.x_slow", lo, X - 0.001},
-                         {"control.x_brake", lo, X + 0.002},
-                         {"control.x_close", lo, b.cylinder.stroke}};
+  pneu_fit_free fr[3] = {{"control.x_slow", lo, X - 0.001, ""},
+                         {"control.x_brake", lo, X + 0.002, ""},
+                         {"control.x_close", lo, b.cylinder.stroke, ""}};
   b.control.x_slow = X - 0.05;
   b.control.x_brake = b.control.x_close = X - 0.01;
   pneu_tune_options to = pneu_tune_default_options();

@@ -16,8 +16,8 @@
 #include "pneudrive/sweep.h"
 
 /* x_slow over 0.30..0.37 m (0.37 m is past x_brake: invalid), supply diameter over 5..8 mm */
-static const pneu_sweep_axis grid[2] = {{{"control.x_slow", 0.30, 0.37}, 3},
-                                        {{"valve.supply.d", 0.005, 0.008}, 4}};
+static const pneu_sweep_axis grid[2] = {{{"control.x_slow", 0.30, 0.37, ""}, 3},
+                                        {{"valve.supply.d", 0.005, 0.008, ""}, 4}};
 
 static pneu_sweep_point *sweep_features(const pneu_sweep_axis *ax, int nax, int jobs,
                                         const char *const *features, int nfeatures) {
@@ -99,7 +99,7 @@ static void independent_of_threads_and_order(void **state) {
 /* More supply flow, earlier arrival at the slow-down point: t_B falls strictly with d. */
 static void larger_supply_earlier_slow_down(void **state) {
   (void)state;
-  const pneu_sweep_axis d[1] = {{{"valve.supply.d", 0.005, 0.008}, 6}};
+  const pneu_sweep_axis d[1] = {{{"valve.supply.d", 0.005, 0.008, ""}, 6}};
   pneu_sweep_point *pt = sweep(d, 1, 2);
   for (int k = 0; k < 6; ++k) assert_int_equal(pt[k].status, PNEU_OK);
   for (int k = 1; k < 6; ++k) assert_lt(pt[k].res.t_cmd[1], pt[k - 1].res.t_cmd[1]);
@@ -111,7 +111,7 @@ static void features_of_recorded_cycles(void **state) {
   (void)state;
   static const char *const names[] = {"steady.v_mean_m_s", "positioning.t_end_s",
                                       "deceleration.p2_end_Pa", "final.t_stop_s"};
-  const pneu_sweep_axis d[1] = {{{"control.x_brake", 0.359, 0.363}, 3}};
+  const pneu_sweep_axis d[1] = {{{"control.x_brake", 0.359, 0.363, ""}, 3}};
   pneu_sweep_point *pt = sweep_features(d, 1, 2, names, 4);
   pneu_params base;
   load_example(&base, "paper.json");
@@ -161,7 +161,7 @@ static void summary_of_a_sweep(void **state) {
   /* at the circuit level the jet sensor issues B: x_slow changes nothing */
   pneu_params p;
   load_example(&p, "paper_circuit.json");
-  const pneu_sweep_axis slow[1] = {{{"control.x_slow", 0.30, 0.32}, 3}};
+  const pneu_sweep_axis slow[1] = {{{"control.x_slow", 0.30, 0.32, ""}, 3}};
   pneu_sweep_point q[3];
   pneu_error err;
   assert_int_equal(pneu_sweep_run(&p, slow, 1, NULL, q, &err), PNEU_OK);
@@ -174,23 +174,23 @@ static void bad_axes(void **state) {
   load_example(&p, "paper.json");
   pneu_sweep_point pt[4];
   pneu_error err;
-  const pneu_sweep_axis unknown[1] = {{{"control.nothing", 0, 1}, 2}};
+  const pneu_sweep_axis unknown[1] = {{{"control.nothing", 0, 1, ""}, 2}};
   const pneu_sweep_options one = {.jobs = 1};
   assert_int_equal(pneu_sweep_run(&p, unknown, 1, &one, pt, &err), PNEU_EKEY);
-  const pneu_sweep_axis twice[2] = {{{"control.x_slow", 0.3, 0.31}, 2},
-                                    {{"control.x_slow", 0.3, 0.31}, 2}};
+  const pneu_sweep_axis twice[2] = {{{"control.x_slow", 0.3, 0.31, ""}, 2},
+                                    {{"control.x_slow", 0.3, 0.31, ""}, 2}};
   assert_int_equal(pneu_sweep_run(&p, twice, 2, &one, pt, &err), PNEU_EKEY);
   assert_non_null(strstr(err.message, "control.x_slow"));
-  const pneu_sweep_axis none[1] = {{{"control.x_slow", 0.3, 0.31}, 0}};
+  const pneu_sweep_axis none[1] = {{{"control.x_slow", 0.3, 0.31, ""}, 0}};
   assert_int_equal(pneu_sweep_size(none, 1), 0);
   assert_int_equal(pneu_sweep_run(&p, none, 1, &one, pt, &err), PNEU_ERANGE);
-  const pneu_sweep_axis huge[2] = {{{"control.x_slow", 0.3, 0.31}, 1000},
-                                   {{"valve.supply.d", 0.005, 0.006}, 1000}};
+  const pneu_sweep_axis huge[2] = {{{"control.x_slow", 0.3, 0.31, ""}, 1000},
+                                   {{"valve.supply.d", 0.005, 0.006, ""}, 1000}};
   assert_int_equal(pneu_sweep_size(huge, 2), 0);
   assert_int_equal(pneu_sweep_run(&p, huge, 2, &one, pt, &err), PNEU_ELIMIT);
   static const char *const bad_feature[] = {"steady.speed"};
   const pneu_sweep_options feat = {.jobs = 1, .features = bad_feature, .nfeatures = 1};
-  const pneu_sweep_axis ok_axis[1] = {{{"control.x_slow", 0.3, 0.31}, 2}};
+  const pneu_sweep_axis ok_axis[1] = {{{"control.x_slow", 0.3, 0.31, ""}, 2}};
   assert_int_equal(pneu_sweep_run(&p, ok_axis, 1, &feat, pt, &err), PNEU_EKEY);
   assert_non_null(strstr(err.message, "steady.speed"));
 }

@@ -323,8 +323,8 @@ static void robust_tune(void **state) {
   assert_int_equal(pneu_robust_parse_disturbance("carriage.mass:4kg:9kg", &d[0], &err), PNEU_OK);
   assert_int_equal(pneu_robust_parse_disturbance("carriage.F_ext:0N:60N", &d[1], &err), PNEU_OK);
   /* the close point free too: the article's lies beyond the rest (supply open) */
-  pneu_fit_free fr[3] = {{"control.x_slow", 0.25, 0.355}, {"control.x_brake", 0.34, 0.366},
-                         {"control.x_close", 0.34, 0.366}};
+  pneu_fit_free fr[3] = {{"control.x_slow", 0.25, 0.355, ""}, {"control.x_brake", 0.34, 0.366, ""},
+                         {"control.x_close", 0.34, 0.366, ""}};
   p.control.x_close = p.control.x_brake;
   pneu_robust_tune_options o = pneu_robust_tune_default_options();
   o.dist = d;

@@ -15,9 +15,9 @@
 static void tune(double accuracy, pneu_tune_result *res) {
   pneu_params p;
   load_example(&p, "paper.json");
-  pneu_fit_free fr[3] = {{"control.x_slow", 0.25, 0.36},
-                         {"control.x_brake", 0.33, 0.366},
-                         {"control.x_close", 0.33, 0.4}};
+  pneu_fit_free fr[3] = {{"control.x_slow", 0.25, 0.36, ""},
+                         {"control.x_brake", 0.33, 0.366, ""},
+                         {"control.x_close", 0.33, 0.4, ""}};
   p.control.x_close = p.control.x_brake; /* a valid start: C with D */
   pneu_tune_options opt = pneu_tune_default_options();
   opt.accuracy = accuracy;
@@ -46,7 +46,7 @@ static void open_supply_infeasible(void **state) {
   (void)state;
   pneu_params p;
   load_example(&p, "paper.json"); /* x_close 367.7 mm: beyond any rest inside the band */
-  pneu_fit_free fr[2] = {{"control.x_slow", 0.25, 0.36}, {"control.x_brake", 0.33, 0.366}};
+  pneu_fit_free fr[2] = {{"control.x_slow", 0.25, 0.36, ""}, {"control.x_brake", 0.33, 0.366, ""}};
   pneu_tune_options opt = pneu_tune_default_options();
   opt.max_evals = 60;
   opt.starts = 2;

@@ -33,9 +33,11 @@ extern "C" {
 
 /** A free parameter and its bounds (SI). */
 typedef struct pneu_fit_free {
-  char key[96]; /**< parameter key path, a real parameter of the table */
+  char key[96]; /**< parameter key path: a real parameter of the table, or an instance's own,
+                     netlist.NAME.KEY (pneu_param_lookup) */
   double lo;    /**< lower bound */
   double hi;    /**< upper bound, > lo */
+  char unit[32]; /**< its SI unit, as pneu_fit_parse_free_in found it ("": the table's) */
 } pneu_fit_free;
 
 /** A target feature of the cycle. */
@@ -107,8 +109,15 @@ PNEU_API pneu_status pneu_fit(const pneu_params *base, const pneu_fit_free *free
 PNEU_API pneu_status pneu_fit_feature(const char *name, const pneu_trace *tr,
                                       const pneu_result *res, double *value, int *present);
 
-/** Parse "key.path:lo:hi" (bounds may carry units: "valve.supply.d:4 mm:8 mm"). */
+/** Parse "key.path:lo:hi" (bounds may carry units: "valve.supply.d:4 mm:8 mm"): a key of the
+ * parameter table. */
 PNEU_API pneu_status pneu_fit_parse_free(const char *text, pneu_fit_free *out, pneu_error *err);
+
+/** pneu_fit_parse_free for the drive p describes: a key of the table or an instance's own,
+ * netlist.NAME.KEY (pneu_param_lookup: its unit and range are its type's). p NULL: the table
+ * only. */
+PNEU_API pneu_status pneu_fit_parse_free_in(const pneu_params *p, const char *text,
+                                            pneu_fit_free *out, pneu_error *err);
 
 /**
  * Load targets: {"targets": [{"feature": "...", "value": V, "tol": T}, ...]}; V and T numbers

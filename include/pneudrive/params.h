@@ -366,6 +366,18 @@ PNEU_API const pneu_param_info *pneu_param_table(size_t *count);
 /** Look up a parameter by key path; NULL if unknown. */
 PNEU_API const pneu_param_info *pneu_param_find(const char *key);
 
+/**
+ * Look up a parameter of the drive p describes: a key of the table (as pneu_param_find), or
+ * an instance's own, netlist.NAME.KEY (or netlist.NAME.params.KEY): KEY of the fragment of the
+ * type of p's netlist component NAME (pneu_param_fragment; docs/extending.md), with its unit,
+ * range and default, at the offset in pneu_params where the engine reads it for NAME: its own
+ * parameters (an inline "params", or after --set netlist.NAME.KEY), else the parameter group
+ * it reads (then the group's key and this one are one field, shared by every component that
+ * names the group). 1 and *out (out->key is key itself: it lives as long as key), or 0 if key
+ * is neither. p may be NULL: the table only. out may be NULL.
+ */
+PNEU_API int pneu_param_lookup(const pneu_params *p, const char *key, pneu_param_info *out);
+
 /** Address of a parameter's field inside p. */
 PNEU_API void *pneu_param_ptr(pneu_params *p, const pneu_param_info *info);
 

@@ -70,6 +70,10 @@ typedef enum pneu_design {
 /** Parse "KEY:LO:HI", "KEY:LO:HI:uniform" or "KEY:LO:HI:normal:MEAN:SIGMA" (values may carry
  * units: "carriage.mass:4kg:9kg:normal:6.5kg:1kg"). */
 PNEU_API pneu_status pneu_robust_parse_disturbance(const char *text, pneu_disturbance *out, pneu_error *err);
+/** pneu_robust_parse_disturbance for the drive p describes: KEY may be an instance's own,
+ * netlist.NAME.KEY (pneu_param_lookup). p NULL: the table only. */
+PNEU_API pneu_status pneu_robust_parse_disturbance_in(const pneu_params *p, const char *text,
+                                                      pneu_disturbance *out, pneu_error *err);
 
 /** Design by name ("sobol", "lhs", "grid", "corners"); PNEU_EKEY if unknown. */
 PNEU_API pneu_status pneu_robust_design_of(const char *name, pneu_design *out);

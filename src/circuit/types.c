@@ -195,6 +195,41 @@ int pneu_comp_params_offset(const pneu_comp_type *t, const pneu_netlist_def *d, 
   return pneu_comp_group_offset(t, pneu_comp_group(t, &d->c[i], group, sizeof group), off);
 }
 
+int pneu_comp_instance_of(const pneu_netlist_def *d, const char *key, const char **rest) {
+  if (!key || strncmp(key, "netlist.", 8) != 0) return -1;
+  const char *name = key + 8, *dot = strchr(name, '.');
+  for (int j = 0; dot && j < d->n; ++j)
+    if (strlen(d->c[j].name) == (size_t)(dot - name) &&
+        strncmp(d->c[j].name, name, (size_t)(dot - name)) == 0) {
+      const char *k = dot + 1;
+      if (strncmp(k, "params.", 7) == 0) k += 7;
+      if (rest) *rest = k;
+      return j;
+    }
+  return -1;
+}
+
+int pneu_param_lookup(const pneu_params *p, const char *key, pneu_param_info *out) {
+  const pneu_param_info *in = pneu_param_find(key);
+  if (in) {
+    if (out) *out = *in;
+    return 1;
+  }
+  const char *k;
+  const int i = p ? pneu_comp_instance_of(&p->netlist, key, &k) : -1;
+  if (i < 0) return 0;
+  const pneu_comp_type *t = pneu_comp_type_find(p->netlist.c[i].type);
+  const pneu_param_info *f = pneu_comp_frag_find(t, k);
+  size_t off;
+  if (!f || !pneu_comp_params_offset(t, &p->netlist, i, &off)) return 0;
+  if (out) {
+    *out = *f;
+    out->key = key;
+    out->offset = off + f->offset;
+  }
+  return 1;
+}
+
 const pneu_param_info *pneu_param_fragment(int i, const char **type, size_t *count) {
   for (int k = 0; k < NTYPES; ++k)
     if (types[k].frag && i-- == 0) {

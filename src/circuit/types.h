@@ -85,4 +85,8 @@ pneu_status pneu_comp_own_check(const pneu_comp_type *t, const pneu_component_de
 int pneu_comp_params_offset(const pneu_comp_type *t, const pneu_netlist_def *d, int i,
                             size_t *off);
 
+/** The component of d that key (netlist.NAME.KEY or netlist.NAME.params.KEY) names: its index
+ * and, in *rest (may be NULL), KEY; -1 if key names none. */
+int pneu_comp_instance_of(const pneu_netlist_def *d, const char *key, const char **rest);
+
 #endif

@@ -21,7 +21,7 @@
 typedef struct fit_ctx {
   const pneu_params *base;
   const pneu_fit_free *fr;
-  const pneu_param_info *info[PNEU_FIT_MAX_FREE];
+  pneu_param_info info[PNEU_FIT_MAX_FREE];
   int n;
   const pneu_fit_target *tg;
   int ntg;
@@ -242,7 +242,7 @@ pneu_status pneu_fit(const pneu_params *base, const pneu_fit_free *fr, int nfree
   res->evals = c.evals;
   res->failures = c.failures;
   to_params(&c, c.best_u, &res->fitted);
-  for (int j = 0; j < nfree; ++j) res->x[j] = *(double *)pneu_param_ptr(&res->fitted, c.info[j]);
+  for (int j = 0; j < nfree; ++j) res->x[j] = *(double *)pneu_param_ptr(&res->fitted, &c.info[j]);
   uncertainty(&c, res);
   st = pneu_params_validate(&res->fitted, err);
 out:

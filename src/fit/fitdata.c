@@ -152,6 +152,11 @@ out:
 }
 
 pneu_status pneu_fit_parse_free(const char *text, pneu_fit_free *out, pneu_error *err) {
+  return pneu_fit_parse_free_in(NULL, text, out, err);
+}
+
+pneu_status pneu_fit_parse_free_in(const pneu_params *p, const char *text, pneu_fit_free *out,
+                                   pneu_error *err) {
   char buf[256];
   if (strlen(text) >= sizeof buf)
     return pneu_error_set(err, PNEU_EINVAL, "%s: too long", text);
@@ -160,16 +165,18 @@ pneu_status pneu_fit_parse_free(const char *text, pneu_fit_free *out, pneu_error
   if (!a || !b || strchr(b + 1, ':'))
     return pneu_error_set(err, PNEU_EINVAL, "%s: expected KEY:LO:HI", text);
   *a = *b = '\0';
-  const pneu_param_info *in = pneu_param_find(buf);
-  if (!in || in->kind != PNEU_PARAM_REAL)
+  pneu_param_info in;
+  if (!pneu_param_lookup(p, buf, &in) || in.kind != PNEU_PARAM_REAL)
     return pneu_error_set(err, PNEU_EKEY, "%s: unknown or not a real parameter", buf);
-  snprintf(out->key, sizeof out->key, "%s", buf);
+  memset(out, 0, sizeof *out);
+  snprintf(out->key, sizeof out->key, "%.95s", buf);
+  snprintf(out->unit, sizeof out->unit, "%s", in.unit);
   pneu_error e2;
   /* absolute values only: the configuration's p_atm is not known here */
-  if (pneu_units_convert(a + 1, in->unit, 0, 101325.0, &out->lo, &e2) ||
-      pneu_units_convert(b + 1, in->unit, 0, 101325.0, &out->hi, &e2))
+  if (pneu_units_convert(a + 1, in.unit, 0, 101325.0, &out->lo, &e2) ||
+      pneu_units_convert(b + 1, in.unit, 0, 101325.0, &out->hi, &e2))
     return pneu_error_set(err, PNEU_EUNIT, "%s: %s", buf, e2.message);
-  return pneu_space_check_bounds(in, buf, out->lo, out->hi, err);
+  return pneu_space_check_bounds(&in, buf, out->lo, out->hi, err);
 }
 
 void pneu_fit_data_free(pneu_fit_data *d) {

@@ -61,6 +61,11 @@ static pneu_status value_of(const char *key, const char *what, const char *text,
 
 pneu_status pneu_robust_parse_disturbance(const char *text, pneu_disturbance *out,
                                           pneu_error *err) {
+  return pneu_robust_parse_disturbance_in(NULL, text, out, err);
+}
+
+pneu_status pneu_robust_parse_disturbance_in(const pneu_params *p, const char *text,
+                                             pneu_disturbance *out, pneu_error *err) {
   char buf[320];
   memset(out, 0, sizeof *out);
   if (strlen(text) >= sizeof buf)
@@ -74,11 +79,13 @@ pneu_status pneu_robust_parse_disturbance(const char *text, pneu_disturbance *ou
     *c = '\0';
     dist = c + 1;
   }
-  pneu_status st = pneu_fit_parse_free(buf, &out->range, err);
+  pneu_status st = pneu_fit_parse_free_in(p, buf, &out->range, err);
   if (st) return st;
   out->dist = PNEU_DIST_UNIFORM;
   if (!dist || strcmp(dist, "uniform") == 0) return PNEU_OK;
-  const pneu_param_info *in = pneu_param_find(out->range.key);
+  pneu_param_info info;
+  (void)pneu_param_lookup(p, out->range.key, &info); /* found: parsed above */
+  const pneu_param_info *in = &info;
   char *a = strchr(dist, ':'), *b = a ? strchr(a + 1, ':') : NULL;
   if (a) *a = '\0';
   if (strcmp(dist, "normal") != 0 || !a || !b || strchr(b + 1, ':'))

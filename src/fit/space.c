@@ -22,21 +22,23 @@ pneu_status pneu_space_check_bounds(const pneu_param_info *in, const char *key, 
 }
 
 pneu_status pneu_space_resolve(const pneu_params *base, const pneu_fit_free *fr, int n,
-                               const pneu_param_info **info, double *x0, double *u0,
+                               pneu_param_info *info, double *x0, double *u0,
                                pneu_error *err) {
   if (n < 1 || n > PNEU_FIT_MAX_FREE)
     return pneu_error_set(err, PNEU_EINVAL, "%d free parameters, expected 1 to %d", n,
                           PNEU_FIT_MAX_FREE);
   for (int j = 0; j < n; ++j) {
-    const pneu_param_info *in = pneu_param_find(fr[j].key);
-    if (!in || in->kind != PNEU_PARAM_REAL)
+    pneu_param_info *in = &info[j];
+    if (!pneu_param_lookup(base, fr[j].key, in) || in->kind != PNEU_PARAM_REAL)
       return pneu_error_set(err, PNEU_EKEY, "%s: not a real parameter", fr[j].key);
     for (int k = 0; k < j; ++k)
-      if (info[k] == in)
-        return pneu_error_set(err, PNEU_EKEY, "%s: given twice", fr[j].key);
+      if (info[k].offset == in->offset) /* netlist.NAME.KEY and its group's key too */
+        return pneu_error_set(err, PNEU_EKEY, "%s: given twice%s%s%s", fr[j].key,
+                              strcmp(fr[k].key, fr[j].key) ? " (as " : "",
+                              strcmp(fr[k].key, fr[j].key) ? fr[k].key : "",
+                              strcmp(fr[k].key, fr[j].key) ? ")" : "");
     pneu_status st = pneu_space_check_bounds(in, fr[j].key, fr[j].lo, fr[j].hi, err);
     if (st != PNEU_OK) return st;
-    info[j] = in;
     x0[j] = *(const double *)((const char *)base + in->offset);
     u0[j] = fmin(1.0, fmax(0.0, (x0[j] - fr[j].lo) / (fr[j].hi - fr[j].lo)));
   }
@@ -44,9 +46,9 @@ pneu_status pneu_space_resolve(const pneu_params *base, const pneu_fit_free *fr,
 }
 
 void pneu_space_apply(const pneu_params *base, const pneu_fit_free *fr,
-                      const pneu_param_info *const *info, int n, const double *u,
+                      const pneu_param_info *info, int n, const double *u,
                       pneu_params *out) {
   *out = *base;
   for (int j = 0; j < n; ++j)
-    *(double *)pneu_param_ptr(out, info[j]) = fr[j].lo + u[j] * (fr[j].hi - fr[j].lo);
+    *(double *)pneu_param_ptr(out, &info[j]) = fr[j].lo + u[j] * (fr[j].hi - fr[j].lo);
 }

@@ -6,10 +6,12 @@
 
 /**
  * Check the free parameters (real, not given twice, bounds increasing and inside the table
- * range) and resolve them: info[j], the base values x0[j] and their normalised u0[j] (clipped).
+ * range) and resolve them in base (pneu_param_lookup: a key of the table or an instance's own,
+ * netlist.NAME.KEY): info[j] (its key fr[j].key), the base values x0[j] and their normalised
+ * u0[j] (clipped).
  */
 pneu_status pneu_space_resolve(const pneu_params *base, const pneu_fit_free *fr, int n,
-                               const pneu_param_info **info, double *x0, double *u0,
+                               pneu_param_info *info, double *x0, double *u0,
                                pneu_error *err);
 
 /**
@@ -22,7 +24,7 @@ pneu_status pneu_space_check_bounds(const pneu_param_info *in, const char *key, 
 
 /** base with each free parameter j set to lo_j + u_j (hi_j - lo_j). */
 void pneu_space_apply(const pneu_params *base, const pneu_fit_free *fr,
-                      const pneu_param_info *const *info, int n, const double *u,
+                      const pneu_param_info *info, int n, const double *u,
                       pneu_params *out);
 
 #endif

@@ -21,7 +21,7 @@
 typedef struct sweep_job {
   const pneu_params *base;
   const pneu_fit_free *fr;
-  const pneu_param_info *info[PNEU_FIT_MAX_FREE];
+  pneu_param_info info[PNEU_FIT_MAX_FREE];
   const int *n;     /* grid: values per axis; NULL when the points are given */
   const double *u;  /* given points: npoints x naxes normalised coordinates */
   int naxes;
@@ -94,7 +94,7 @@ static void run_point(sweep_job *job, pneu_sim **sim, pneu_trace *tr, size_t i) 
   point_coords(job, i, u);
   pneu_space_apply(job->base, job->fr, job->info, job->naxes, u, &p);
   for (int j = 0; j < job->naxes; ++j)
-    pt->value[j] = *(const double *)pneu_param_ptr(&p, job->info[j]);
+    pt->value[j] = *(const double *)pneu_param_ptr(&p, &job->info[j]);
   pneu_status st = *sim ? pneu_sim_set_params(*sim, &p, &err) : pneu_sim_create(sim, &p, &err);
   if (tr) pneu_trace_clear(tr);
   if (!st) st = pneu_sim_run(*sim, tr, &pt->res, &err);

@@ -36,7 +36,7 @@ typedef struct robust_eval {
 typedef struct tune_ctx {
   const pneu_params *base;
   const pneu_fit_free *fr;
-  const pneu_param_info *info[PNEU_FIT_MAX_FREE];
+  pneu_param_info info[PNEU_FIT_MAX_FREE];
   int n;
   double accuracy;
   pneu_sim *sim;
@@ -247,7 +247,7 @@ static pneu_status tune_search(tune_ctx *c, const pneu_tune_options *o, const do
   res->feasible = isfinite(c->best_t);
   const double *ub = res->feasible ? c->best_u : u0;
   apply(c, ub, &res->tuned);
-  for (int j = 0; j < nfree; ++j) res->x[j] = *(double *)pneu_param_ptr(&res->tuned, c->info[j]);
+  for (int j = 0; j < nfree; ++j) res->x[j] = *(double *)pneu_param_ptr(&res->tuned, &c->info[j]);
   return PNEU_OK;
 }
 

@@ -18,12 +18,8 @@
 static pneu_status own_param(const pneu_loader *ld, const char *key, pneu_param_info *out,
                              char *buf, size_t n) {
   pneu_params *p = ld->p;
-  const char *name = key + 8, *dot = strchr(name, '.');
-  int i = -1;
-  for (int j = 0; dot && j < p->netlist.n; ++j)
-    if (strlen(p->netlist.c[j].name) == (size_t)(dot - name) &&
-        strncmp(p->netlist.c[j].name, name, (size_t)(dot - name)) == 0)
-      i = j;
+  const char *k;
+  const int i = pneu_comp_instance_of(&p->netlist, key, &k);
   if (i < 0)
     return pneu_cfg_fail(ld, PNEU_EKEY, NULL, key,
                          "no component of that name in the file's netlist%s",
@@ -31,8 +27,6 @@ static pneu_status own_param(const pneu_loader *ld, const char *key, pneu_param_
                                              "parameters are valve.NAME.*)");
   pneu_component_def *c = &p->netlist.c[i];
   const pneu_comp_type *t = pneu_comp_type_find(c->type);
-  const char *k = dot + 1;
-  if (strncmp(k, "params.", 7) == 0) k += 7;
   const pneu_param_info *f = t ? pneu_comp_frag_find(t, k) : NULL;
   if (!f) {
     char known[512];

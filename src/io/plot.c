@@ -1321,6 +1321,14 @@ static int point_kind(const pneu_sweep_point *p) {
 
 static double grid_value(const chart_axis *a, int k) { return a->lo + k * a->step; }
 
+/* The SI unit of a range's parameter: the one its parse found (an instance's own parameter,
+ * netlist.NAME.KEY), else the table's; NULL if it is no real parameter. */
+static const char *range_unit(const pneu_fit_free *r) {
+  if (r->unit[0]) return r->unit;
+  const pneu_param_info *in = pneu_param_find(r->key);
+  return in && in->kind == PNEU_PARAM_REAL ? in->unit : NULL;
+}
+
 static void chart_axis_init(chart_axis *a, const pneu_sweep_axis *ax, const char *si_unit) {
   double scale = 1.0;
   const char *unit = strcmp(si_unit, "1") == 0 ? "-" : si_unit;
@@ -1832,15 +1840,15 @@ pneu_status pneu_plot_sweep(const pneu_sweep_point *pts, const pneu_sweep_axis *
   c.chr = 0.7;
   c.line_width = page_line_width(&pg);
   for (int j = 0; j < naxes; ++j) {
-    const pneu_param_info *in = pneu_param_find(axes[j].range.key);
-    if (!in || in->kind != PNEU_PARAM_REAL)
+    const char *unit = range_unit(&axes[j].range);
+    if (!unit)
       return pneu_error_set(err, PNEU_EINVAL, "cannot write plot %s: %s is not a real parameter",
                             path, axes[j].range.key);
     if (axes[j].n > 1 && !(axes[j].range.lo < axes[j].range.hi))
       return pneu_error_set(err, PNEU_EINVAL, "cannot write plot %s: %s: bounds %g to %g do "
                             "not increase", path, axes[j].range.key, axes[j].range.lo,
                             axes[j].range.hi);
-    chart_axis_init(&c.ax[j], &axes[j], in->unit);
+    chart_axis_init(&c.ax[j], &axes[j], unit);
   }
 
   /* counts and the shortest cycle at rest within the accuracy, from the summary */
@@ -2095,8 +2103,8 @@ pneu_status pneu_plot_robust(const pneu_sweep_point *pts, size_t n, const pneu_d
   c.chr = 0.7;
   c.line_width = page_line_width(&pg);
   c.key = sm->rank[0] >= 0 && sm->rank[0] < d ? sm->rank[0] : 0;
-  const pneu_param_info *in = pneu_param_find(dist[c.key].range.key);
-  const char *unit = in ? in->unit : "?";
+  const char *unit = range_unit(&dist[c.key].range);
+  if (!unit) unit = "?";
   c.xscale = 1.0;
   if (strcmp(unit, "m") == 0) c.xscale = 1e3, unit = "mm";
   else if (strcmp(unit, "Pa") == 0) c.xscale = 1e-5, unit = "bar";
