@@ -188,6 +188,8 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
     fprintf(f, "\"t0_s\": %.9g, \"t_grid_s\": %.9g, \"t_brake_s\": %.9g,\n    \"rate\": [",
             d->t0, d->t_grid, d->t_brake);
     for (int k = 0; k < d->n; ++k) fprintf(f, "%s%.9g", k ? ", " : "", d->rate[k]);
+    fprintf(f, "],\n    \"h_s\": [");
+    for (int k = 0; k < d->n; ++k) fprintf(f, "%s%.9g", k ? ", " : "", d->h[k]);
     fprintf(f, "],\n    \"levels\": [");
     for (int k = 0; k < d->levels; ++k)
       fprintf(f, "%s{\"n\": %d, \"t_s\": %.9g, \"cycles\": %d}", k ? ", " : "", d->level_n[k],
@@ -232,11 +234,13 @@ static int plot_fig1(const pneu_optimal_result *r, const char *config, const cha
                      const char *size, int quiet) {
   pneu_plot_options opt;
   if (cli_plot_check(path, size, &opt)) return CLI_FAIL;
-  const pneu_optimal_cycle *cy[3] = {&r->abcde, &r->afe, &r->multi};
-  const int n = r->switches > 1 ? 3 : 2;
-  pneu_trace tr[3];
-  pneu_plot_trajectory tj[3];
-  char label[3][160], title[512];
+  /* the direct method runs with the multi-switch search (switches >= 2): the fourth */
+  const int direct = r->direct.feasible && r->switches > 1;
+  const pneu_optimal_cycle *cy[4] = {&r->abcde, &r->afe, &r->multi, &r->direct_cycle};
+  const int n = (r->switches > 1 ? 3 : 2) + direct;
+  pneu_trace tr[4];
+  pneu_plot_trajectory tj[4];
+  char label[4][160], title[512];
   int rc = CLI_OK;
   for (int k = 0; k < n; ++k) pneu_trace_init(&tr[k]);
   for (int k = 0; k < n && rc == CLI_OK; ++k) {
@@ -252,8 +256,11 @@ static int plot_fig1(const pneu_optimal_result *r, const char *config, const cha
       snprintf(label[k], sizeof label[k], "1 ABCDE, tuned trapezoid: %.3f s", cy[k]->t_stop);
     else if (k == 1)
       snprintf(label[k], sizeof label[k], "2 AFE, one switch F: %.3f s", cy[k]->t_stop);
+    else if (cy[k] == &r->direct_cycle)
+      snprintf(label[k], sizeof label[k], "%d direct method (spool rate, N = %d): %.4f s", k + 1,
+               r->direct.n, cy[k]->t_stop);
     else
-      snprintf(label[k], sizeof label[k], "3 %d switches + brake time: %.3f s", r->switches,
+      snprintf(label[k], sizeof label[k], "3 %d switches + brake time: %.4f s", r->switches,
                cy[k]->t_stop);
     tj[k] = (pneu_plot_trajectory){&tr[k], label[k]};
   }
@@ -367,6 +374,26 @@ int cli_optimal(int argc, char **argv) {
                               ? "one switch is optimal: no command with more switches is faster "
                                 "by more than 1 ms"
                               : "more switches are faster than the one-switch AFE");
+    }
+    const pneu_optimal_direct *d = &r->direct;
+    if (d->levels > 0 && d->feasible) {
+      printf("  direct method (spool rate on N = %d intervals, SLSQP, %d runs): t_ocp %.6f s, "
+             "error %+.3f mm%s;\n    s = +1 to %.4f s", d->n, d->cycles, d->t,
+             1e3 * r->direct_cycle.error, r->direct_cycle.feasible ? "" : " (NOT within accuracy)",
+             d->t0);
+      double t = d->t0;
+      for (int k = 0; k < d->n; ++k) {
+        printf(", %+.3f for %.2f ms", d->rate[k], 1e3 * d->h[k]);
+        t += d->h[k];
+      }
+      printf(", brake at %.4f s\n", t);
+      printf("    levels:");
+      for (int k = 0; k < d->levels; ++k) printf(" N = %d %.6f s;", d->level_n[k], d->level_t[k]);
+      printf(" %s; second start %s s; gradient vs central differences %.2g\n",
+             d->converged ? "converged within 1 ms" : "NOT converged within 1 ms",
+             cli_num("%.6f", d->t_second, "infeasible"), d->grad_err);
+    } else if (d->levels > 0) {
+      printf("  direct method: no positioned command found (%d runs)\n", d->cycles);
     }
   }
   /* a trajectory that does not come to rest within the accuracy is no answer (issue 21): one

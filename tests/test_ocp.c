@@ -8,9 +8,12 @@
  *     1/(0.5 r) = 40 ms (the ramp's end event, 1e-9 s), where the full rate takes 20 ms;
  *   - on the reference drive (examples/afe.json, X = 363 mm, ±0.5 mm, 0.5 s dwell) with the
  *     two-switch start: the direct solution is positioned, no slower than the multi-switch
- *     command it starts from, reproduced by its own parameters (1e-9 s), its forward-difference
- *     gradient within 1 % of central differences (2-norm), the last two refinement levels
- *     within 1 ms, and the whole optimal call within 2,000 model runs.
+ *     command it starts from, reproduced by its own parameters (1e-9 s) and from the second
+ *     start (1e-6 s), its forward-difference gradient within 1 % of central differences
+ *     (2-norm), the last two refinement levels within 1 ms, and the whole optimal call within
+ *     2,000 model runs;
+ *   - with the three-switch start (the fastest bang-bang command found): no slower than it;
+ *   - the direct commands of docs/optimal.md §3a are positioned over the dwell and over 3 s.
  */
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
@@ -69,12 +72,11 @@ static void half_rate(void **state) {
   }
 }
 
-static void direct_reference(void **state) {
-  (void)state;
+static pneu_optimal_result *direct(int switches) {
   pneu_params p;
   load_example(&p, "afe.json");
   pneu_optimal_options o = pneu_optimal_default_options();
-  o.switches = 2;
+  o.switches = switches;
   o.method = PNEU_OPTIMAL_DIRECT;
   o.tune_abcde = 0;
   o.pmp = 0;
@@ -85,6 +87,12 @@ static void direct_reference(void **state) {
     print_error("%s\n", err.message);
     fail();
   }
+  return r;
+}
+
+static void direct_reference(void **state) {
+  (void)state;
+  pneu_optimal_result *r = direct(2);
   const pneu_optimal_direct *d = &r->direct;
   assert_true(d->feasible && r->direct_cycle.feasible && r->multi.feasible);
   assert_true(fabs(r->direct_cycle.error_held) <= r->accuracy);
@@ -92,7 +100,10 @@ static void direct_reference(void **state) {
   const pneu_result own = run(&r->direct_cycle.params, NULL);
   assert_close(own.t_stop, d->t, 1e-9);
   assert_true(own.positioned);
-  assert_int_equal(d->grad_n, d->n + 2);
+  /* the second start converges to the same time */
+  assert_close(d->t_second, d->t, 1e-6);
+  /* the forward differences the search takes agree with central ones */
+  assert_int_equal(d->grad_n, 2 * d->n + 1);
   assert_true(d->grad_err <= 0.01);
   assert_true(d->levels >= 2 && d->converged);
   assert_close(d->level_t[d->levels - 1], d->level_t[d->levels - 2], 1e-3);
@@ -100,11 +111,56 @@ static void direct_reference(void **state) {
   free(r);
 }
 
+/* From the fastest multi-switch command found (3 switches, docs/optimal.md §3) the direct
+ * method is no slower than it (it starts from that command exactly). */
+static void direct_no_slower_than_best(void **state) {
+  (void)state;
+  pneu_optimal_result *r = direct(3);
+  assert_true(r->direct.feasible && r->direct_cycle.feasible && r->multi.feasible);
+  assert_true(r->direct.t <= r->multi.t_stop);
+  assert_true(r->direct.t < r->afe.t_stop);
+  free(r);
+}
+
+/* docs/optimal.md §3a: both documented direct commands are positioned over the dwell (0.5 s)
+ * and over 3 s. */
+static void documented_direct_positioned(void **state) {
+  (void)state;
+  static const struct {
+    int n;
+    double x[7], y[7], t_brake;
+  } cmd[2] = {{5,
+               {0, 0.419332162, 0.42715587704, 0.43498086472, 0.43498186472},
+               {1, -1, -1, 0.998240266, 0.998240268},
+               0.434982865},
+              {7,
+               {0, 0.408668763, 0.408959829918, 0.409250896836, 0.412592690036, 0.415934483236,
+                0.434546267836},
+               {1, -1, -1, 1, 1, -1, -1},
+               0.453158053}};
+  for (int i = 0; i < 2; ++i)
+    for (int dw = 0; dw < 2; ++dw) {
+      pneu_params p;
+      load_example(&p, "afe.json");
+      p.control.strategy = PNEU_STRATEGY_RATE;
+      p.control.profile.n = cmd[i].n;
+      for (int k = 0; k < cmd[i].n; ++k)
+        p.control.profile.x[k] = cmd[i].x[k], p.control.profile.y[k] = cmd[i].y[k];
+      p.control.t_brake = cmd[i].t_brake;
+      if (dw) p.control.dwell = 3.0;
+      const pneu_result r = run(&p, NULL);
+      assert_true(r.positioned);
+      assert_true(fabs(r.error_held) <= p.control.accuracy);
+    }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(rate_matches_profile),
       cmocka_unit_test(half_rate),
       cmocka_unit_test(direct_reference),
+      cmocka_unit_test(direct_no_slower_than_best),
+      cmocka_unit_test(documented_direct_positioned),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -269,14 +269,17 @@ typedef struct pneu_optimal_pmp {
 #define PNEU_OCP_NMAX 8
 #define PNEU_OCP_LEVELS 3
 #define PNEU_OCP_SIGMA 32
+/** SLSQP evaluations (each a value and a forward-difference gradient) per level and start. */
+#define PNEU_OCP_MAXEVAL 25
 
 /**
  * The direct method's solution (pneu_optimal, method direct; src/fit/ocp_direct.c): the spool
- * rate s = +1 from A to t0, then N intervals of equal length over [t0, t_brake] with the rates
- * rate[k] (fractions of the stepper's maximum, control.strategy rate), then the brake D with
- * u = 0 at t_brake (or at v = 0 after the last interval if earlier). Single shooting on the
- * full model, SLSQP, forward-difference gradients; N doubled from 2 until the time changes by
- * at most 1 ms.
+ * rate s = +1 from A to t0, then N intervals of free lengths h[k] with the rates rate[k]
+ * (fractions of the stepper's maximum, control.strategy rate), then the brake D with u = 0 at
+ * t_brake = t0 + Σh (or at v = 0 after the last interval if earlier). Single shooting on the
+ * full model, SLSQP, forward-difference gradients; N starts at the multi-switch command's
+ * switches (its command exactly) and is doubled (each interval split in two) until the time
+ * changes by at most 1 ms.
  */
 typedef struct pneu_optimal_direct {
   int feasible;              /**< a positioned command was found */
@@ -284,7 +287,8 @@ typedef struct pneu_optimal_direct {
   int n;                     /**< N of the answer */
   double t;                  /**< [s] t_ocp: its cycle time at rest */
   double t0, t_grid, t_brake;/**< [s] the grid's start, its length, the brake command */
-  double rate[PNEU_OCP_NMAX];/**< [1] the rates of the N intervals */
+  double h[PNEU_OCP_NMAX];   /**< [s] the N intervals' lengths */
+  double rate[PNEU_OCP_NMAX];/**< [1] their rates */
   int levels;                /**< refinement levels solved */
   int level_n[PNEU_OCP_LEVELS];
   double level_t[PNEU_OCP_LEVELS]; /**< [s] the time found at each level */
@@ -294,10 +298,11 @@ typedef struct pneu_optimal_direct {
                                   final grid); the answer is the better of the two */
   int second_better;         /**< 1 if the second start gave the answer */
   int second_cycles;         /**< model runs of the second start */
-  int grad_n;                /**< variables of the gradient check (N + 2) */
-  double grad_fd[PNEU_OCP_NMAX + 2]; /**< ∂t_stop/∂z at the answer by forward differences as the
-                                          search takes them (s/s for t0, t_grid; s for a rate) */
-  double grad_cd[PNEU_OCP_NMAX + 2]; /**< the same by central differences */
+  int grad_n;                /**< variables of the gradient check (2N + 1) */
+  double grad_fd[2 * PNEU_OCP_NMAX + 1]; /**< ∂t_stop/∂z at the answer, z = (t0, h_1..h_N,
+                                              s_1..s_N), by forward differences as the search
+                                              takes them (s/s for a time; s for a rate) */
+  double grad_cd[2 * PNEU_OCP_NMAX + 1]; /**< the same by central differences */
   double grad_err;           /**< |fd - cd| / |cd| (2-norms) */
   double mu;                 /**< [s/m] multiplier of the accuracy constraint at the answer */
   int sigma_n;               /**< switching-function points */

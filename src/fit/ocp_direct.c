@@ -7,7 +7,7 @@
  * (The command of strategy profile is rounded to whole steps, so a cycle is piecewise constant
  * in its values and has no gradient; the rate is continuous, and a bang-bang command of ±1 is
  * the rate ±1 exactly, the spool being at its stop whenever the command is.) Parametrisation:
- * s = +1 from A to t0, then N intervals of equal length h = T_g/N with rates s_1..s_N, then the
+ * s = +1 from A to t0, then N intervals of free lengths h_k with rates s_k, then the
  * brake D with u = 0 at t_D = t0 + T_g (or at v = 0 after the last interval if that comes
  * first). Variables z = (t0/τ, T_g/τ, s_1..s_N), τ = 10 ms.
  *
@@ -35,7 +35,7 @@
 
 #include "fit/ocp_direct.h"
 
-enum { NV = PNEU_OCP_NMAX + 2 };
+enum { NV = 2 * PNEU_OCP_NMAX + 1 };
 
 static const double TAU = 0.01;     /* [s] scale of the time variables */
 static const double D_TIME = 0.01;  /* forward-difference step of a time variable (×TAU) */
@@ -55,18 +55,23 @@ typedef struct ocp_ctx {
   double best_t, best_z[NV];
 } ocp_ctx;
 
+/* z = (t0, h_1..h_N) / TAU, then s_1..s_N: variable j is a time if j <= N. */
+static int nvar(int N) { return 2 * N + 1; }
+static int is_time(int N, int j) { return j <= N; }
+
 static void ocp_apply(const double *z, int N, pneu_params *q) {
   pneu_table *pr = &q->control.profile;
-  const double t0 = z[0] * TAU, h = z[1] * TAU / N;
+  double t = z[0] * TAU;
   q->control.strategy = PNEU_STRATEGY_RATE;
   pr->n = N + 1;
   pr->x[0] = 0.0;
   pr->y[0] = 1.0;
   for (int k = 0; k < N; ++k) {
-    pr->x[k + 1] = t0 + k * h;
-    pr->y[k + 1] = z[2 + k];
+    pr->x[k + 1] = t;
+    pr->y[k + 1] = z[1 + N + k];
+    t += z[1 + k] * TAU;
   }
-  q->control.t_brake = t0 + z[1] * TAU;
+  q->control.t_brake = t;
 }
 
 /* One run at z: the time at rest and the held error; 0 if it fails, never rests positioned
@@ -95,12 +100,12 @@ static void ocp_values(const ocp_ctx *c, int ok, double t, double e, double *f, 
 }
 
 static double fd_step(const ocp_ctx *c, const double *z, int j) {
-  const double d = j < 2 ? D_TIME : D_RATE;
+  const double d = is_time(c->N, j) ? D_TIME : D_RATE;
   return z[j] + d <= c->hi[j] ? d : -d;
 }
 
 static void ocp_eval(ocp_ctx *c, const double *z, int grad) {
-  const int n = c->N + 2;
+  const int n = nvar(c->N);
   const size_t bytes = (size_t)n * sizeof *z;
   const int same = c->have && memcmp(z, c->zc, bytes) == 0;
   if (same && (!grad || c->have_grad)) return;
@@ -151,47 +156,30 @@ static double ocp_lo(unsigned n, const double *z, double *grad, void *ud) {
   return ocp_con(ud, 1, n, z, grad);
 }
 
-/* The spool position at t under the bang-bang command (+1 from 0, alternating from ts[i] on),
- * moving at rate r towards ±1 (the rate strategy and the profile of ±1 move it alike). */
-static double spool_at(const double *ts, int ns, double r, double t) {
-  double u = 0.0, a = 0.0;
-  for (int i = 0; i <= ns; ++i) {
-    const double b = fmin(t, i < ns ? ts[i] : t), cmd = i % 2 ? -1.0 : 1.0;
-    if (b > a) u = fmin(1.0, fmax(-1.0, u + cmd * r * (b - a)));
-    a = fmax(a, b);
-  }
-  return u;
-}
-
-/* The bang-bang command (+1 from 0, -1 from ts[0], +1 from ts[1], ...; brake at tb) on a grid of
- * N intervals: t0 the last instant the spool is at +1 before tb (the switches before it only
- * dip the spool: dropped), the rate of each interval the spool's mean motion over it, so the
- * spool is where the command puts it at every grid point. */
-static void map_bang(const double *ts, int ns, double tb, double r, int N, double *z) {
-  double t0 = ts[0];
-  for (int i = 0; i + 1 < ns; i += 2) { /* a return to +1 before tb: the grid starts after it */
-    const double back = ts[i + 1] + (1.0 - spool_at(ts, ns, r, ts[i + 1])) / r;
-    if (i + 2 < ns && back < ts[i + 2]) t0 = ts[i + 2];
-  }
-  const double T = fmax(tb - t0, 1e-3), h = T / N;
-  z[0] = t0 / TAU;
-  z[1] = T / TAU;
-  for (int k = 0; k < N; ++k) {
-    const double a = t0 + k * h, b = a + h;
-    const double s = (spool_at(ts, ns, r, b) - spool_at(ts, ns, r, a)) / (r * h);
-    z[2 + k] = fmin(1.0, fmax(-1.0, s));
+/* The bang-bang command (+1 from 0, -1 from ts[0], +1 from ts[1], ...; the brake at tb) as
+ * the rates ±1 on N = ns intervals: the same command exactly (the spool at its stop whenever the
+ * command is, it moves at the maximum rate either way). */
+static void map_bang(const double *ts, int ns, double tb, double *z) {
+  z[0] = ts[0] / TAU;
+  for (int k = 0; k < ns; ++k) {
+    z[1 + k] = fmax((k + 1 < ns ? ts[k + 1] : tb) - ts[k], 1e-6) / TAU;
+    z[1 + ns + k] = k % 2 ? 1.0 : -1.0;
   }
 }
 
 static void set_bounds(ocp_ctx *c, double T1) {
+  const int N = c->N;
   c->lo[0] = 1e-3 / TAU, c->hi[0] = T1 / TAU;
-  c->lo[1] = 1e-3 / TAU, c->hi[1] = 0.2 / TAU;
-  for (int k = 0; k < c->N; ++k) c->lo[2 + k] = -1.0, c->hi[2 + k] = 1.0;
+  for (int k = 0; k < N; ++k) {
+    c->lo[1 + k] = 1e-6 / TAU, c->hi[1 + k] = 0.2 / TAU;
+    c->lo[1 + N + k] = -1.0, c->hi[1 + N + k] = 1.0;
+  }
 }
 
-/* SLSQP from z (clamped into the bounds); the best feasible point seen is c->best_*. */
+/* SLSQP from z (clamped into the bounds); the best feasible point seen is c->best_*, z on
+ * return (z as given if none was feasible). */
 static pneu_status solve_level(ocp_ctx *c, double *z, int maxeval, pneu_error *err) {
-  const unsigned n = (unsigned)c->N + 2;
+  const unsigned n = (unsigned)nvar(c->N);
   for (unsigned j = 0; j < n; ++j) z[j] = fmin(fmax(z[j], c->lo[j]), c->hi[j]);
   c->have = c->have_grad = 0;
   c->best_t = INFINITY;
@@ -216,7 +204,7 @@ static pneu_status solve_level(ocp_ctx *c, double *z, int maxeval, pneu_error *e
  * forward ones as the search takes them, the central ones with the same step on both sides
  * (a variable at a bound: about the point half a step inside, both sides within the bounds). */
 static void grad_check(ocp_ctx *c, const double *z, pneu_optimal_direct *d) {
-  const int n = c->N + 2;
+  const int n = nvar(c->N);
   double zp[NV], t0, e0, tf, tp, tm, e;
   d->grad_n = 0;
   d->grad_err = NAN;
@@ -224,7 +212,7 @@ static void grad_check(ocp_ctx *c, const double *z, pneu_optimal_direct *d) {
   memcpy(zp, z, (size_t)n * sizeof *z);
   double num = 0.0, den = 0.0;
   for (int j = 0; j < n; ++j) {
-    const double s = fd_step(c, z, j), h = fabs(s), unit = j < 2 ? TAU : 1.0;
+    const double s = fd_step(c, z, j), h = fabs(s), unit = is_time(c->N, j) ? TAU : 1.0;
     double a = z[j] - h, b = z[j] + h;
     if (a < c->lo[j]) a = z[j], b = z[j] + h;
     if (b > c->hi[j]) a = z[j] - h, b = z[j];
@@ -245,54 +233,75 @@ static void grad_check(ocp_ctx *c, const double *z, pneu_optimal_direct *d) {
   d->grad_err = den > 0 ? sqrt(num / den) : NAN;
 }
 
-/* The rate table `in` with the rate s on [a, b) (b the end of a sub-interval of the grid, so
- * no point of `in` lies inside (a, b)); tb: the brake time, where the table ends. */
-static void with_piece(const pneu_table *in, double a, double b, double s, double tb,
-                       pneu_table *out) {
-  const double tol = 1e-12;
-  double yb = in->y[0];
-  int at_b = 0, m = 0;
-  for (int p = 0; p < in->n; ++p) {
-    if (in->x[p] <= b + tol) yb = in->y[p];
-    if (fabs(in->x[p] - b) <= tol) at_b = 1;
-  }
-  for (int p = 0; p < in->n && in->x[p] < a - tol; ++p) out->x[m] = in->x[p], out->y[m++] = in->y[p];
-  out->x[m] = a, out->y[m++] = s;
-  if (!at_b && b < tb - tol) out->x[m] = b, out->y[m++] = yb;
+/* The rate in force at t in the table (the last point at or before t). */
+static double rate_at(const pneu_table *in, double t) {
+  double s = in->y[0];
   for (int p = 0; p < in->n; ++p)
-    if (in->x[p] >= b - tol && m < PNEU_TABLE_MAX) out->x[m] = in->x[p], out->y[m++] = in->y[p];
-  out->n = m;
+    if (in->x[p] <= t + 1e-12) s = in->y[p];
+  return s;
 }
 
-/* The switching function at the solution: ∂L/∂s over PNEU_OCP_SIGMA sub-intervals of the grid,
- * L = t_stop + μ·error_held, by central differences of the rate there (inside [-1, 1]). */
+/* The rate table `in` with every rate on [a, b) moved by ds (clamped to [-1, 1]); tb: the
+ * brake time, where the table ends. *moved: ∫ of the change over [a, b). 0 if the table would
+ * not fit. */
+static int with_piece(const pneu_table *in, double a, double b, double ds, double tb,
+                      pneu_table *out, double *moved) {
+  const double tol = 1e-12;
+  int m = 0, at_b = 0;
+  double sb = rate_at(in, b), t = a, s = rate_at(in, a);
+  *moved = 0.0;
+#define PUSH(X, Y)                                   \
+  do {                                               \
+    if (m == PNEU_TABLE_MAX) return 0;               \
+    out->x[m] = (X), out->y[m++] = (Y);              \
+  } while (0)
+  for (int p = 0; p < in->n && in->x[p] < a - tol; ++p) PUSH(in->x[p], in->y[p]);
+  PUSH(a, fmin(1.0, fmax(-1.0, s + ds)));
+  for (int p = 0; p < in->n; ++p) {
+    if (fabs(in->x[p] - b) <= tol) at_b = 1;
+    if (in->x[p] > a + tol && in->x[p] < b - tol) {
+      *moved += (out->y[m - 1] - s) * (in->x[p] - t);
+      t = in->x[p], s = in->y[p];
+      PUSH(in->x[p], fmin(1.0, fmax(-1.0, s + ds)));
+    }
+  }
+  *moved += (out->y[m - 1] - s) * (b - t);
+  if (!at_b && b < tb - tol) PUSH(b, sb);
+  for (int p = 0; p < in->n; ++p)
+    if (in->x[p] >= b - tol) PUSH(in->x[p], in->y[p]);
+#undef PUSH
+  out->n = m;
+  return 1;
+}
+
+/* The switching function at the solution: ∂L/∂s over PNEU_OCP_SIGMA sub-intervals of
+ * [t0, t_brake], L = t_stop + μ·error_held, by central differences of the rate there (inside
+ * [-1, 1]). */
 static void switching(ocp_ctx *c, const double *z, pneu_optimal_direct *d) {
-  const double t0 = z[0] * TAU, T = z[1] * TAU, tb = t0 + T;
-  const double eps = T / PNEU_OCP_SIGMA, ds = 0.05;
+  const int N = c->N;
+  pneu_params q = c->q;
+  ocp_apply(z, N, &q);
+  const pneu_table base = q.control.profile;
+  const double t0 = z[0] * TAU, tb = q.control.t_brake, eps = (tb - t0) / PNEU_OCP_SIGMA;
+  const double ds = 0.05;
   d->sigma_n = 0;
   d->sigma_eps = eps;
   /* μ: ∇t + μ∇e = 0 on the time variables (least squares), from the forward differences
    * (scaled: gf = ∂t/∂z / TAU, gc[1] = -∂e/∂z / band) */
   ocp_eval(c, z, 1);
   double num = 0.0, den = 0.0;
-  for (int j = 0; j < 2; ++j) {
+  for (int j = 0; j <= N; ++j) {
     const double gt = c->gf[j] * TAU, ge = -c->gc[1][j] * c->band;
     num += gt * ge, den += ge * ge;
   }
   d->mu = den > 0 ? -num / den : 0.0;
-  pneu_params q = c->q;
-  ocp_apply(z, c->N, &q);
-  const pneu_table base = q.control.profile;
   for (int i = 0; i < PNEU_OCP_SIGMA; ++i) {
     const double a = t0 + i * eps, b = i + 1 == PNEU_OCP_SIGMA ? tb : a + eps;
-    double s = base.y[0];
-    for (int p = 0; p < base.n; ++p)
-      if (base.x[p] <= a + 1e-12) s = base.y[p];
-    const double sv[2] = {fmin(1.0, s + ds), fmax(-1.0, s - ds)};
-    double L[2];
+    double L[2], mv[2];
     int ok = 1;
     for (int side = 0; side < 2 && ok; ++side) {
-      with_piece(&base, a, b, sv[side], tb, &q.control.profile);
+      ok = with_piece(&base, a, b, side ? -ds : ds, tb, &q.control.profile, &mv[side]);
+      if (!ok) break;
       pneu_error err;
       pneu_result r;
       ++*c->cycles;
@@ -300,20 +309,33 @@ static void switching(ocp_ctx *c, const double *z, pneu_optimal_direct *d) {
            r.stopped && isfinite(pneu_result_held_error(&r));
       if (ok) L[side] = r.t_stop + d->mu * pneu_result_held_error(&r);
     }
-    if (!ok) continue;
+    if (!ok || !(mv[0] - mv[1] > 0)) continue;
     const int j = d->sigma_n++;
     d->sigma_t[j] = 0.5 * (a + b);
-    d->sigma_rate[j] = s;
-    d->sigma[j] = (L[0] - L[1]) / ((sv[0] - sv[1]) * (b - a));
+    d->sigma_rate[j] = rate_at(&base, 0.5 * (a + b));
+    d->sigma[j] = (L[0] - L[1]) / (mv[0] - mv[1]);
   }
 }
 
 static void fill_direct(pneu_optimal_direct *d, const double *z, int N) {
   d->n = N;
   d->t0 = z[0] * TAU;
-  d->t_grid = z[1] * TAU;
+  d->t_grid = 0.0;
+  for (int k = 0; k < N; ++k) {
+    d->h[k] = z[1 + k] * TAU;
+    d->t_grid += d->h[k];
+    d->rate[k] = z[1 + N + k];
+  }
   d->t_brake = d->t0 + d->t_grid;
-  for (int k = 0; k < N; ++k) d->rate[k] = z[2 + k];
+}
+
+/* Each interval split in two halves of its rate: the same command on 2N intervals. */
+static void split(const double *z, int N, double *zn) {
+  zn[0] = z[0];
+  for (int k = 0; k < N; ++k) {
+    zn[1 + 2 * k] = zn[2 + 2 * k] = 0.5 * z[1 + k];
+    zn[1 + 2 * N + 2 * k] = zn[2 + 2 * N + 2 * k] = z[1 + N + k];
+  }
 }
 
 pneu_status pneu_optimal_direct_search(pneu_optimal_result *res, pneu_error *err) {
@@ -325,12 +347,11 @@ pneu_status pneu_optimal_direct_search(pneu_optimal_result *res, pneu_error *err
   c.q.control.strategy = PNEU_STRATEGY_RATE;
   c.t_pen = c.q.sim.t_end + 1.0;
   const double T1 = res->afe.t_stop;
-  /* the first start: the best bang-bang command found */
+  /* the first start: the best bang-bang command found, exactly */
   const int use_multi = res->switches > 1 && res->multi.feasible &&
                         res->multi.t_stop < res->afe.t_stop;
-  double ts[5];
+  double ts[5], tb;
   int ns;
-  double tb;
   if (use_multi) {
     ns = res->switches;
     for (int k = 0; k < ns; ++k) ts[k] = res->t_switches[k];
@@ -342,16 +363,13 @@ pneu_status pneu_optimal_direct_search(pneu_optimal_result *res, pneu_error *err
   pneu_status st = pneu_sim_create(&c.sim, &c.q, err);
   if (st) return st;
   double z[NV], zn[NV], t_prev = NAN;
-  int N = 2;
-  c.N = N;
-  const pneu_prop_params *pp = &c.q.control.prop;
-  const double rr = pp->step_rate * pp->step / pp->stroke; /* the spool's maximum rate */
-  map_bang(ts, ns, tb, rr, N, z);
+  int N = ns;
+  map_bang(ts, ns, tb, z);
   for (;;) {
     c.N = N;
     set_bounds(&c, T1);
     const int before = d->cycles;
-    if ((st = solve_level(&c, z, 25, err))) break;
+    if ((st = solve_level(&c, z, PNEU_OCP_MAXEVAL, err))) break;
     const int L = d->levels++;
     d->level_n[L] = N;
     d->level_t[L] = c.best_t;
@@ -363,11 +381,9 @@ pneu_status pneu_optimal_direct_search(pneu_optimal_result *res, pneu_error *err
     }
     if (2 * N > PNEU_OCP_NMAX || d->levels == PNEU_OCP_LEVELS) break;
     t_prev = c.best_t;
-    /* split each interval in two: the same command */
-    zn[0] = z[0], zn[1] = z[1];
-    for (int k = 0; k < N; ++k) zn[2 + 2 * k] = zn[3 + 2 * k] = z[2 + k];
+    split(z, N, zn);
     N *= 2;
-    memcpy(z, zn, (size_t)(N + 2) * sizeof *z);
+    memcpy(z, zn, (size_t)nvar(N) * sizeof *z);
   }
   if (st || !isfinite(c.best_t)) {
     pneu_sim_destroy(c.sim);
@@ -377,16 +393,15 @@ pneu_status pneu_optimal_direct_search(pneu_optimal_result *res, pneu_error *err
   d->feasible = 1;
   d->t = c.best_t;
   fill_direct(d, z, N);
-  /* the second start at the same N: the answer moved (the grid 2 ms earlier and 4 ms longer,
-   * every rate ×0.8) */
+  /* the second start at the same N: the answer moved (t0 2 ms earlier, every interval 10 %
+   * longer, every rate ×0.8) */
   {
     double z2[NV];
-    memcpy(z2, z, (size_t)(N + 2) * sizeof *z);
+    memcpy(z2, z, (size_t)nvar(N) * sizeof *z);
     z2[0] -= 0.002 / TAU;
-    z2[1] += 0.004 / TAU;
-    for (int k = 0; k < N; ++k) z2[2 + k] *= 0.8;
+    for (int k = 0; k < N; ++k) z2[1 + k] *= 1.1, z2[1 + N + k] *= 0.8;
     const int before = d->cycles;
-    if ((st = solve_level(&c, z2, 25, err))) {
+    if ((st = solve_level(&c, z2, PNEU_OCP_MAXEVAL, err))) {
       pneu_sim_destroy(c.sim);
       return st;
     }
@@ -395,13 +410,11 @@ pneu_status pneu_optimal_direct_search(pneu_optimal_result *res, pneu_error *err
     if (isfinite(c.best_t) && c.best_t < d->t) { /* the better of the two is the answer */
       d->t_second = d->t;
       d->t = c.best_t;
-      memcpy(z, z2, (size_t)(N + 2) * sizeof *z);
+      memcpy(z, z2, (size_t)nvar(N) * sizeof *z);
       fill_direct(d, z, N);
       d->second_better = 1;
     }
   }
-  c.N = N;
-  set_bounds(&c, T1);
   const int before = d->cycles;
   grad_check(&c, z, d);
   switching(&c, z, d);
