@@ -50,7 +50,8 @@ int cli_convert(int argc, char **argv) {
   }
   if (!a.quiet)
     printf("wrote %s (%s)\n", a.output,
-           ctx.converted ? "the reference netlist of its level written out"
-                         : "it had a netlist section already; rewritten as it was");
+           ctx.converted == 1   ? "the reference netlist of its level written out"
+           : ctx.converted == 2 ? "its netlist with the reservoirs Pm, Pa it joins declared"
+                                : "it had a netlist section already; rewritten as it was");
   return CLI_OK;
 }

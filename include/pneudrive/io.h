@@ -65,8 +65,10 @@ PNEU_API int pneu_text_is_clean(const char *in, size_t len);
  * Rewrite the parameter file `path` in the current form to `out`: a file without a "netlist"
  * section gets the reference netlist of its control.level written out (what the engine builds
  * for it, docs/extending.md), everything else is kept as written (values, units, comments,
- * order). The file is loaded and validated first (located errors). *converted (may be NULL) is
- * set to 1 if a netlist section was added, 0 if the file already had one.
+ * order); a netlist that joins the old built-in reservoirs Pm, Pa without declaring them gets
+ * them declared first (the compatibility rule, docs/model.md). The file is loaded and
+ * validated first (located errors). *converted (may be NULL) is set to 1 if a netlist section
+ * was added, 2 if reservoirs were declared in the file's netlist, 0 if it was kept as it was.
  */
 PNEU_API pneu_status pneu_params_convert(const char *path, FILE *out, int *converted,
                                          pneu_error *err);

@@ -101,6 +101,7 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     pneu_netlist_reference_prop(&c->p.netlist);
   else if (c->p.netlist.n == 0)
     pneu_netlist_reference(p->control.level, &c->p.netlist);
+  (void)pneu_netlist_compat(&c->p.netlist); /* a netlist built in C: reservoir.c's rule */
   int nch = 0;
   for (int i = 0; i < c->p.netlist.n && nch < PNEU_NET_MAX_CHAMBERS; ++i) {
     const pneu_component_def *cd = &c->p.netlist.c[i];
@@ -156,8 +157,10 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   if (pneu_strategy_proportional(p->control.strategy)) L->u = add_state(c, "u", "1", 1.0);
   c->S = PNEU_PI * p->cylinder.bore * p->cylinder.bore / 4;
   c->St = PNEU_PI * p->brake.bore * p->brake.bore / 4;
-  c->T_atm_ad = pneu_gas_temperature(&p->gas, p->gas.p_atm);
-  c->sig_atm = pow(p->gas.p_atm / p->gas.p_supply, (p->gas.k - 1.0) / (2.0 * p->gas.k));
+  /* the drive's ambient: its atmosphere's pressure (gas.p_atm if the netlist has none) */
+  const int amb = pneu_netlist_ambient(&c->p.netlist);
+  c->p_amb = amb >= 0 ? pneu_reservoir_of(&c->p, &c->p.netlist.c[amb]).p : p->gas.p_atm;
+  c->T_atm_ad = pneu_gas_temperature(&p->gas, c->p_amb);
   pneu_net_build(c);
   /* datasheet nominal flows set the ISO 6358 conductances: of every flow law of every edge
    * (each type's ops name its parts; a group two edges share is set twice, to the same C) */
@@ -248,7 +251,7 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
       const int role = f ? c->spool_def[i].face_neg : c->spool_def[i].face_pos;
       const int pressure = c->spool_def[i].drive == PNEU_SPOOL_PRESSURE;
       c->spool_face[i][f] = !pressure  ? -1
-                            : role < 0 ? pneu_net_find_node(&c->net, "Pa") /* the atmosphere */
+                            : role < 0 ? c->node_amb /* the atmosphere */
                                        : pneu_net_find_node(&c->net, role_name(c, (pneu_role)role));
     }
   if (L->u >= 0) {
@@ -370,12 +373,11 @@ static inline double node_p(const pneu_circuit *c, const double *y, int i) {
  * carriage forces; all the event indicators need (no temperatures, no flows). */
 static void eval_mech(const pneu_circuit *c, const double *y, pneu_eval *e) {
   const pneu_params *p = &c->p;
-  const pneu_gas *gas = &p->gas;
   const pneu_layout *L = &c->L;
   const double x = y[L->x], v = y[L->v];
   /* the body's faces and the brake's chamber, from the netlist (P1, P2, P5 by default) */
   const double p1 = y[c->face_ip[0]], p2 = y[c->face_ip[1]], p5 = y[c->brake_ip];
-  const double pa = gas->p_atm;
+  const double pa = c->p_amb;
 
   /* spools (circuit level): drive forces, eqs. (17)-(20) */
   for (int i = 0; i < c->nspools; ++i) {
@@ -418,7 +420,7 @@ static void eval_mech(const pneu_circuit *c, const double *y, pneu_eval *e) {
 static inline void eval_gas(const pneu_circuit *c, const double *y, pneu_eval *e, const int grad) {
   const pneu_gas *gas = &c->p.gas;
   const pneu_net *n = &c->net;
-  const double pa = gas->p_atm, Ta = gas->T_supply;
+  const double pa = c->p_amb, Ta = gas->T_supply;
   /* temperature-drop factors σ = (p/p_м)^((k-1)/(2k)) = sqrt(T/T_м) of the adiabatic chambers,
    * so the flows need no pow() of their own (pneu_flow_sigma); unknown (-1) otherwise */
   const int ad = gas->thermal == PNEU_THERMAL_ADIABATIC;
@@ -533,7 +535,7 @@ void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *
 static pneu_plc_inputs plc_inputs(const pneu_circuit *c, double t, const double *y) {
   const pneu_layout *L = &c->L;
   return (pneu_plc_inputs){.x = y[L->x], .dd_slow = y[L->p3] - y[L->p4],
-                           .dd_brake = y[L->p4] - c->p.gas.p_atm, .v = y[L->v], .t = t};
+                           .dd_brake = y[L->p4] - c->p_amb, .v = y[L->v], .t = t};
 }
 
 static double node_pressure(const pneu_circuit *c, const double *y, int i) {
@@ -551,7 +553,7 @@ static void roots_eval(const pneu_circuit *c, double t, const double *y, const p
   pneu_plc_inputs in = plc_inputs(c, t, y);
   pneu_plc_roots(&c->m.plc, &c->p.control, &in, g + c->root_plc);
   if (c->root_alpha >= 0)
-    g[c->root_alpha] = y[c->brake_ip] - c->p.gas.p_atm - c->p.brake.p_engage;
+    g[c->root_alpha] = y[c->brake_ip] - c->p_amb - c->p.brake.p_engage;
   if (c->root_piston >= 0)
     pneu_body_roots(&c->piston, c->m.piston, y[L->xt], y[L->vt], e->F_piston, 0.0,
                     g + c->root_piston);
@@ -801,7 +803,7 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
 void pneu_circuit_initial(pneu_circuit *c, double *y) {
   const pneu_params *p = &c->p;
   const pneu_layout *L = &c->L;
-  const double pa = p->gas.p_atm;
+  const double pa = c->p_amb;
   for (int i = 0; i < L->n; ++i) y[i] = 0.0;
   memset(&c->m, 0, sizeof c->m);
   pneu_plc_start(&c->m.plc, p->control.level);
@@ -850,7 +852,7 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
   row[PNEU_COL_P3] = y[L->p3];
   row[PNEU_COL_P4] = y[L->p4];
   row[PNEU_COL_P5] = y[L->p5];
-  row[PNEU_COL_PY] = L->py >= 0 ? y[L->py] : c->p.gas.p_atm;
+  row[PNEU_COL_PY] = L->py >= 0 ? y[L->py] : c->p_amb;
   row[PNEU_COL_T1] = e.T[c->node_p1];
   row[PNEU_COL_T2] = e.T[c->node_p2];
   row[PNEU_COL_FBRAKE] = e.F_brake;
@@ -902,10 +904,13 @@ void pneu_circuit_air(const pneu_circuit *c, const double *y, double *g_supply, 
   pneu_eval e;
   pneu_circuit_eval(c, y, &e);
   const pneu_net *n = &c->net;
-  double m = 0.0;
+  double m = 0.0, g_in = 0.0;
   for (int i = 0; i < n->nnodes; ++i)
-    if (n->node[i].kind == PNEU_NODE_CHAMBER) m += e.p[i] * e.W[i] / (c->p.gas.R * e.T[i]);
-  *g_supply = -e.net[0]; /* the builder adds Pm first, Pa second (netbuild.c) */
-  *g_atm = e.net[1];
+    if (n->node[i].kind == PNEU_NODE_CHAMBER)
+      m += e.p[i] * e.W[i] / (c->p.gas.R * e.T[i]);
+    else if (i != c->node_amb) /* out of the supplies: every reservoir but the atmosphere */
+      g_in -= e.net[i];
+  *g_supply = g_in;
+  *g_atm = c->node_amb >= 0 ? e.net[c->node_amb] : 0.0;
   *m_gas = m;
 }

@@ -144,8 +144,10 @@ typedef struct pneu_circuit {
   int brake_ip;     /* pressure state of the brake's chamber: its port a (P5 without one) */
   const char *body_name, *brake_name; /* their component names ("carriage", "brake") */
   double S, St;
+  double p_amb;     /* [Pa] the drive's ambient p_a: its atmosphere's pressure (reservoir.c;
+                       gas.p_atm if the netlist has none) */
+  int node_amb;     /* node of the atmosphere, -1 if none */
   double T_atm_ad;  /* [K] pneu_gas_temperature(p_a), cached (program level: P_y = p_a) */
-  double sig_atm;   /* (p_a/p_м)^((k-1)/(2k)), flow temperature-drop factor of the atmosphere */
   int ncol_edges;   /* the edges whose flows make the columns G1 and G2, in edge order */
   int col_edge[PNEU_NET_MAX_EDGES];
   double scale[PNEU_MAX_STATES]; /* typical magnitude of each state, for absolute tolerances */

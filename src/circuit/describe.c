@@ -101,8 +101,6 @@ static void restriction_values(pneu_netlist *nl, int i, const pneu_restriction *
 
 static const char *label_of(const char *name) {
   static const struct { const char *name, *label; } labels[] = {
-      {"Pm", "БПВ supply P_м"},
-      {"Pa", "atmosphere p_a"},
       {"supply", "Р2 port: supply -> chamber 1, f1 (eq. 12)"},
       {"feed1", "jet sensor feed f3: chamber 1 -> P3 (eq. 14)"},
       {"feed2", "jet sensor feed f5: chamber 1 -> P4 (eq. 15)"},
@@ -163,15 +161,18 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
   /* the gas network, from the engine's tables */
   for (int i = 0; i < net->nnodes; ++i) {
     const pneu_node *nd = &net->node[i];
+    /* a reservoir's label by its role: the atmosphere, a supply at the drive's p_м, another */
+    const char *res_label = i == c->node_amb             ? "atmosphere p_a"
+                            : nd->p == p->gas.p_supply ? "БПВ supply P_м"
+                                                       : nd->name;
     const int k = add_comp(nl, nd->kind == PNEU_NODE_RESERVOIR ? "reservoir" : "chamber",
-                           nd->name,
-                           nd->kind == PNEU_NODE_RESERVOIR ? label_of(nd->name) : chamber_label(c, nd));
+                           nd->name, nd->kind == PNEU_NODE_RESERVOIR ? res_label : chamber_label(c, nd));
     node_comp[i] = k;
     (void)port(nl, k, "gas", GAS);
     if (nd->kind == PNEU_NODE_RESERVOIR) {
       add_value(nl, k, "p", nd->p, "Pa");
       add_value(nl, k, "T", nd->T, "K");
-      if (!(nd->p > p->gas.p_atm)) alt_look(nl, k); /* an exhaust to atmosphere */
+      if (!(nd->p > c->p_amb)) alt_look(nl, k); /* an exhaust to atmosphere */
       continue;
     }
     switch (nd->ch.law) {

@@ -71,4 +71,10 @@ extern const pneu_param_info pneu_restriction_frag[], pneu_muffler_frag[],
 extern const size_t pneu_restriction_nfrag, pneu_muffler_nfrag, pneu_check_throttle_nfrag,
     pneu_line_nfrag;
 
+/* The fragments of the reservoir types and the defaults that follow the drive (reservoir.c). */
+extern const pneu_param_info pneu_reservoir_frag[], pneu_atmosphere_frag[];
+extern const size_t pneu_reservoir_nfrag, pneu_atmosphere_nfrag;
+struct pneu_comp_type;
+void pneu_reservoir_own_defaults(const struct pneu_comp_type *t, const pneu_params *p, void *own);
+
 #endif

@@ -69,7 +69,7 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
   memset(J, 0, (size_t)n * (size_t)n * sizeof *J);
   pneu_eval e;
   pneu_circuit_eval(c, y, &e);
-  const double pa = gas->p_atm;
+  const double pa = c->p_amb; /* the atmosphere's (reservoir.c) */
   const double nk = gas->thermal == PNEU_THERMAL_ISOTHERMAL ? 1.0 : gas->k;
 
   /* ports of the nodes: a chamber's pressure state, or a reservoir (index -1) */

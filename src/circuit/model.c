@@ -526,7 +526,7 @@ double pneu_model_var_value(const pneu_model *m, const pneu_model_var *v, double
     case PNEU_VARK_BRAKE_ENGAGED: return m->c.m.alpha;
     case PNEU_VARK_STOPPED: return m->c.m.stopped;
     case PNEU_VARK_SENSOR: /* the PLC's inputs (circuit.c, plc_inputs) */
-      return v->index == 0 ? y[m->c.L.p3] - y[m->c.L.p4] : y[m->c.L.p4] - m->c.p.gas.p_atm;
+      return v->index == 0 ? y[m->c.L.p3] - y[m->c.L.p4] : y[m->c.L.p4] - m->c.p_amb;
   }
   return NAN;
 }

@@ -10,6 +10,7 @@
  *
  * The reference netlists reproduce the drive of Fig. 2-3 as it was hard-wired before the
  * netlist engine, in the same state and flow-sum order (tests/test_golden.c holds them to it):
+ *   reservoirs Pm (the supply, gas.p_supply) and Pa (the atmosphere, gas.p_atm), reservoir.c;
  *   chambers P1, P2 (cylinder sides, eqs. 12-13), P3, P4 (jet sensor lines, eqs. 14-15),
  *   P5 (control channel and brake chambers, eq. 16), Py (pilot channel, circuit level, eq. 19);
  *   restrictions supply, feed1, feed2, nozzle1, nozzle2, drain_fast, drain_slow, brake_fill,
@@ -17,6 +18,7 @@
  */
 #include <stddef.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "circuit/circuit.h"
@@ -66,6 +68,15 @@ static pneu_component_def chamber(const char *name, const char *vol) {
   return d;
 }
 
+/* A reservoir of type type ("reservoir", "atmosphere") at the drive's values (reservoir.c). */
+static pneu_component_def reservoir(const char *name, const char *type) {
+  pneu_component_def d;
+  memset(&d, 0, sizeof d);
+  snprintf(d.name, sizeof d.name, "%s", name);
+  snprintf(d.type, sizeof d.type, "%s", type);
+  return d;
+}
+
 static pneu_component_def restriction(const char *name, const char *a, const char *b,
                                       const char *open, const char *params) {
   pneu_component_def d;
@@ -101,6 +112,8 @@ void pneu_netlist_reference(int level, pneu_netlist_def *out) {
   const int circuit = level == PNEU_LEVEL_CIRCUIT;
   pneu_component_def *c = out->c;
   int n = 0;
+  c[n++] = reservoir("Pm", "reservoir");
+  c[n++] = reservoir("Pa", "atmosphere");
   c[n++] = chamber("P1", "cylinder.side1");
   c[n++] = chamber("P2", "cylinder.side2");
   c[n++] = chamber("P3", "sensor.line1");
@@ -129,10 +142,6 @@ int pneu_net_def_find(const pneu_netlist_def *d, const char *name) {
   for (int i = 0; i < d->n; ++i)
     if (strcmp(d->c[i].name, name) == 0) return i;
   return -1;
-}
-
-static int is_reservoir(const char *name) {
-  return strcmp(name, "Pm") == 0 || strcmp(name, "Pa") == 0;
 }
 
 /* ---- roles: the chambers the engine's parts read, by what they are ------------------------- */
@@ -169,6 +178,31 @@ int pneu_role_chamber(const pneu_params *p, const pneu_netlist_def *d, pneu_role
     return pneu_error_set(err, PNEU_ECONSIST, __VA_ARGS__);                                 \
   } while (0)
 
+/* What a message about a name no component has adds. */
+#define UNDECLARED " (a reservoir too is a component: \"type\": \"reservoir\" or \"atmosphere\")"
+
+/* A reservoir (reservoir.c): no ports (restrictions and lines join it by its name), one
+ * atmosphere (its own values are checked with every type's, pneu_comp_own_check). */
+static pneu_status check_reservoir(const pneu_netlist_def *d, const pneu_component_def *c,
+                                   const pneu_comp_type *t, int i, pneu_error *err, int *bad,
+                                   int *bad_port) {
+  const char *ports[3] = {c->a, c->b, c->open};
+  static const char *const pn[3] = {"a", "b", "open"};
+  for (int k = 0; k < 3; ++k)
+    if (ports[k][0])
+      FAIL(k, "netlist.%s.%s: a %s has no ports: join the restrictions and lines to it by its "
+           "name (\"a\": \"%s\")", c->name, pn[k], c->type, c->name);
+  if (c->volume[0]) FAIL(2, "netlist.%s.volume: a %s has no volume (a fixed pressure)", c->name, c->type);
+  if (c->params[0])
+    FAIL(-1, "netlist.%s.params: a %s takes its own values (\"params\": {\"p\": \"3 bar\", "
+         "\"T\": \"293 K\"}), not a parameter group; without params: the drive's gas.*",
+         c->name, c->type);
+  if (t->ambient && pneu_netlist_ambient(d) != i)
+    FAIL(-1, "netlist.%s: a second %s (\"%s\" is the drive's ambient); a drive has one", c->name,
+         c->type, d->c[pneu_netlist_ambient(d)].name);
+  return PNEU_OK;
+}
+
 /* The parameter group of a body or brake component: its "params" or its name; 1 if the
  * group is the one of the table the engine takes the body's (carriage.*) or the brake's
  * (brake.*) parameters from: it has the key that comes first (mass, bore) at that place. */
@@ -195,7 +229,7 @@ static pneu_status check_mech(const pneu_netlist_def *d, const pneu_component_de
   for (int k = 0; k < 2; ++k) {
     const char *pn = k ? "b" : "a";
     if (!ports[k][0]) FAIL(k, "netlist.%s.%s: port joined to nothing", c->name, pn);
-    const int j = is_reservoir(ports[k]) ? -1 : pneu_net_def_find(d, ports[k]);
+    const int j = pneu_net_def_find(d, ports[k]);
     const int want_body = !body && k == 1; /* a brake's pad takes the body */
     const pneu_comp_type *tj = j >= 0 ? pneu_comp_type_find(d->c[j].type) : NULL;
     if (want_body ? !(tj && tj->kind == PNEU_COMP_BODY) : !(tj && tj->kind == PNEU_COMP_CHAMBER)) {
@@ -205,9 +239,9 @@ static pneu_status check_mech(const pneu_netlist_def *d, const pneu_component_de
                                   : "a brake takes the chamber that drives it";
       if (j >= 0)
         FAIL(k, "netlist.%s.%s: joined to \"%s\", a %s: %s", c->name, pn, ports[k],
-              d->c[j].type, why);
-      FAIL(k, "netlist.%s.%s: joined to \"%s\", %s: %s", c->name, pn, ports[k],
-            is_reservoir(ports[k]) ? "a reservoir" : "which is not a component", why);
+             tj && tj->kind == PNEU_COMP_RESERVOIR ? "reservoir" : d->c[j].type, why);
+      FAIL(k, "netlist.%s.%s: joined to \"%s\", which is not a component: %s", c->name, pn,
+           ports[k], why);
     }
   }
   if (body && strcmp(c->a, c->b) == 0)
@@ -224,8 +258,8 @@ static pneu_status check_mech(const pneu_netlist_def *d, const pneu_component_de
   return PNEU_OK;
 }
 
-pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, pneu_error *err,
-                               int *bad, int *bad_port) {
+static pneu_status check_def(const pneu_params *p, const pneu_netlist_def *d, pneu_error *err,
+                             int *bad, int *bad_port) {
   if (bad) *bad = -1;
   if (bad_port) *bad_port = -1;
   pneu_layout L;
@@ -235,8 +269,6 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
   for (i = 0; i < d->n; ++i) {
     const pneu_component_def *c = &d->c[i];
     if (!c->name[0]) FAIL(-1, "netlist: component %d: no name", i + 1);
-    if (is_reservoir(c->name))
-      FAIL(-1, "netlist.%s: the name of a reservoir (Pm supply, Pa atmosphere)", c->name);
     const int first = pneu_net_def_find(d, c->name);
     if (first != i)
       FAIL(-1, "netlist.%s: duplicate name (component %d has it too)", c->name, first + 1);
@@ -259,6 +291,11 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
              c->name, c->volume);
       continue;
     }
+    if (t->kind == PNEU_COMP_RESERVOIR) {
+      const pneu_status st = check_reservoir(d, c, t, i, err, bad, bad_port);
+      if (st != PNEU_OK) return st;
+      continue;
+    }
     if (t->kind == PNEU_COMP_LINE) { /* line.c */
       if (c->open[0]) FAIL(2, "netlist.%s.open: a line has no opening source", c->name);
       if (c->volume[0]) FAIL(2, "netlist.%s.volume: a line's volume is its length times its "
@@ -272,14 +309,14 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
       const char *ports[2] = {c->a, c->b};
       for (int k = 0; k < 2; ++k) {
         const char *pn = k ? "b" : "a";
-        if (!ports[k][0] || is_reservoir(ports[k])) continue;
+        if (!ports[k][0]) continue;
         if (strcmp(ports[k], c->name) == 0) FAIL(k, "netlist.%s.%s: joined to itself", c->name, pn);
         const int j = pneu_net_def_find(d, ports[k]);
         if (j < 0)
-          FAIL(k, "netlist.%s.%s: joined to \"%s\", which is not a component (nor Pm, Pa)",
-               c->name, pn, ports[k]);
+          FAIL(k, "netlist.%s.%s: joined to \"%s\", which is not a component%s", c->name, pn,
+               ports[k], UNDECLARED);
         const pneu_comp_type *tj = pneu_comp_type_find(d->c[j].type);
-        const int ok = tj && (tj->kind == PNEU_COMP_CHAMBER ||
+        const int ok = tj && (tj->kind == PNEU_COMP_CHAMBER || tj->kind == PNEU_COMP_RESERVOIR ||
                               (k == 1 && tj->kind == PNEU_COMP_LINE && !d->c[j].a[0]));
         if (!ok)
           FAIL(k, "netlist.%s.%s: joined to \"%s\", a %s: a line's port takes a chamber or a "
@@ -305,12 +342,12 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
     for (int k = 0; k < 2; ++k) {
       const char *pn = k ? "b" : "a";
       if (!ports[k][0]) FAIL(k, "netlist.%s.%s: port joined to nothing", c->name, pn);
-      if (is_reservoir(ports[k])) continue;
       const int j = pneu_net_def_find(d, ports[k]);
       if (j < 0)
-        FAIL(k, "netlist.%s.%s: joined to \"%s\", which is not a component (nor Pm, Pa)",
-             c->name, pn, ports[k]);
+        FAIL(k, "netlist.%s.%s: joined to \"%s\", which is not a component%s", c->name, pn,
+             ports[k], UNDECLARED);
       const pneu_comp_type *tj = pneu_comp_type_find(d->c[j].type);
+      if (tj && tj->kind == PNEU_COMP_RESERVOIR) continue;
       if (tj && tj->kind == PNEU_COMP_LINE && d->c[j].a[0])
         FAIL(k, "netlist.%s.%s: joined to the line \"%s\", whose port a is joined to \"%s\": "
              "join it to that node instead", c->name, pn, ports[k], d->c[j].a);
@@ -337,9 +374,11 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
       FAIL(2, "netlist.%s.open: \"%s\" is a port of the proportional R2, which needs "
            "control.strategy afe or profile (abcde drives the on/off R2)", c->name, c->open);
   }
-  int nch = 0, ned = 0, nfaces = 0;
+  int nch = 0, ned = 0, nfaces = 0, nres = 0;
   for (i = 0; i < d->n; ++i) {
     const pneu_comp_kind kind = pneu_comp_type_find(d->c[i].type)->kind;
+    if (kind == PNEU_COMP_RESERVOIR && ++nres > PNEU_NET_MAX_RESERVOIRS)
+      FAIL(-1, "netlist.%s: more than %d reservoirs", d->c[i].name, PNEU_NET_MAX_RESERVOIRS);
     if (kind == PNEU_COMP_CHAMBER) ++nch;
     else if (kind == PNEU_COMP_EDGE) ++ned;
     else if (kind == PNEU_COMP_LINE) { /* a line: its cells are chambers, its faces edges with a state each */
@@ -381,7 +420,35 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
         FAIL(2, "netlist.%s.volume: a second chamber of volume %s (\"%s\" is %s)", d->c[i].name,
              roles[r].volume, d->c[j].name, roles[r].what);
   }
+  i = -1;
+  if (p->control.level == PNEU_LEVEL_CIRCUIT && pneu_netlist_ambient(d) < 0)
+    FAIL(-1, "netlist: no atmosphere (a component of type atmosphere): the circuit level's "
+         "pilot-operated spool 3 has the atmosphere on its face");
   return pneu_netlist_check_names(p, d, err, bad); /* names.c: the circuit it makes */
+}
+
+pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, pneu_error *err,
+                               int *bad, int *bad_port) {
+  /* the compatibility rule (reservoir.c): the reservoirs Pm, Pa it adds come first */
+  const int added = pneu_netlist_compat_count(d);
+  if (added == 0) return check_def(p, d, err, bad, bad_port);
+  if (bad) *bad = -1;
+  if (bad_port) *bad_port = -1;
+  pneu_netlist_def *full = malloc(sizeof *full);
+  if (!full) return pneu_error_set(err, PNEU_ENOMEM, "netlist: out of memory checking it");
+  *full = *d;
+  pneu_status st;
+  if (pneu_netlist_compat(full) < 0) {
+    st = pneu_error_set(err, PNEU_ECONSIST, "netlist: %d components and %d reservoirs its "
+                        "ports join by their old names (the compatibility rule, docs/model.md): "
+                        "at most %d", d->n, added,
+                        PNEU_NETLIST_MAX);
+  } else {
+    st = check_def(p, full, err, bad, bad_port);
+    if (bad && *bad >= 0) *bad = *bad >= added ? *bad - added : -1;
+  }
+  free(full);
+  return st;
 }
 
 /* ---- build --------------------------------------------------------------------------------- */
@@ -391,8 +458,15 @@ void pneu_net_build(pneu_circuit *c) {
   pneu_net *n = &c->net;
   const pneu_netlist_def *d = &p->netlist; /* the reference one if the file gave none */
   memset(n, 0, sizeof *n);
-  (void)pneu_net_add_reservoir(n, "Pm", p->gas.p_supply, p->gas.T_supply, 1.0);
-  (void)pneu_net_add_reservoir(n, "Pa", p->gas.p_atm, p->gas.T_supply, c->sig_atm);
+  c->node_amb = -1;
+  const int amb = pneu_netlist_ambient(d);
+  for (int i = 0; i < d->n; ++i) { /* the reservoirs first (reservoir.c) */
+    const pneu_component_def *cd = &d->c[i];
+    if (pneu_comp_kind_of(cd->type) != PNEU_COMP_RESERVOIR) continue;
+    const pneu_reservoir r = pneu_reservoir_of(p, cd);
+    const int k = pneu_net_add_reservoir(n, cd->name, r.p, r.T, pneu_reservoir_sigma(&p->gas, r.p));
+    if (i == amb) c->node_amb = k;
+  }
   for (int i = 0; i < d->n; ++i) {
     const pneu_component_def *cd = &d->c[i];
     if (pneu_comp_kind_of(cd->type) != PNEU_COMP_CHAMBER) continue;

@@ -28,9 +28,10 @@
 #include "pneudrive/params.h"
 #include "pneudrive/status.h"
 
-/* chambers and restrictions, with the cells and faces of the lines (line.c) */
+/* chambers, reservoirs and restrictions, with the cells and faces of the lines (line.c) */
 #define PNEU_NET_MAX_CHAMBERS 64
-#define PNEU_NET_MAX_NODES (PNEU_NET_MAX_CHAMBERS + 2)
+#define PNEU_NET_MAX_RESERVOIRS 8
+#define PNEU_NET_MAX_NODES (PNEU_NET_MAX_CHAMBERS + PNEU_NET_MAX_RESERVOIRS)
 #define PNEU_NET_MAX_EDGES 128
 
 struct pneu_circuit;
@@ -182,6 +183,23 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
                                int *bad, int *bad_port);
 /** Index of the component called name in d, -1 if none. */
 int pneu_net_def_find(const pneu_netlist_def *d, const char *name);
+
+/** A reservoir's values (reservoir.c): absolute pressure and temperature. */
+typedef struct pneu_reservoir {
+  double p; /* [Pa abs] */
+  double T; /* [K] */
+} pneu_reservoir;
+/** The values of reservoir component c (its own, else the drive's); zeros if c is none. */
+pneu_reservoir pneu_reservoir_of(const pneu_params *p, const pneu_component_def *c);
+/** A reservoir's temperature-drop factor σ = (p/p_м)^((k-1)/(2k)) at pressure p. */
+double pneu_reservoir_sigma(const pneu_gas *gas, double p);
+/** The index in d of its atmosphere (the reservoir that is the drive's ambient), -1 if none. */
+int pneu_netlist_ambient(const pneu_netlist_def *d);
+/** The compatibility rule (reservoir.c): the reservoirs Pm and Pa of a netlist that joins them
+ * without declaring them, added first; returns how many (-1: no room, d unchanged).
+ * pneu_netlist_compat_count: how many it would add. */
+int pneu_netlist_compat(pneu_netlist_def *d);
+int pneu_netlist_compat_count(const pneu_netlist_def *d);
 
 /** Add a reservoir; returns its node id (-1 if full). */
 int pneu_net_add_reservoir(pneu_net *n, const char *name, double p, double T, double sig);

@@ -15,32 +15,36 @@
 static const pneu_comp_type types[] = {
     {"chamber", PNEU_COMP_CHAMBER, NULL, 0, NULL, NULL,
      {"box", "rounded,filled", "#e8f1fc", "", "▢", "chamber, line or channel (fixed volume)", 0},
-     {"box", "filled", "#d6e6fa", "", "▭", "cylinder chamber (moving wall)", 0}, NULL, NULL, NULL},
+     {"box", "filled", "#d6e6fa", "", "▭", "cylinder chamber (moving wall)", 0}, NULL, NULL, NULL, 0, NULL},
     {"restriction", PNEU_COMP_EDGE, &pneu_restriction_ops, sizeof(pneu_restriction), "valve.",
      "law", {"none", "", "", ")(", ")(", "restriction (flow law)", 0}, NONE, NULL,
-     pneu_restriction_frag, &pneu_restriction_nfrag},
+     pneu_restriction_frag, &pneu_restriction_nfrag, 0, NULL},
     {"muffler", PNEU_COMP_EDGE, &pneu_restriction_ops, sizeof(pneu_restriction), "valve.", "law",
      {"box", "filled", "#f2f2f2", "≋", "≋", "muffler (silencer)", 0}, NONE, NULL,
-     pneu_muffler_frag, &pneu_muffler_nfrag},
+     pneu_muffler_frag, &pneu_muffler_nfrag, 0, NULL},
     {"check_throttle", PNEU_COMP_EDGE, &pneu_check_throttle_ops, sizeof(pneu_check_throttle),
      "valve.", "throttle.law", {"none", "", "", ")(◇", ")(◇", "throttle with check valve", 0},
-     NONE, NULL, pneu_check_throttle_frag, &pneu_check_throttle_nfrag},
+     NONE, NULL, pneu_check_throttle_frag, &pneu_check_throttle_nfrag, 0, NULL},
     {"line", PNEU_COMP_LINE, &pneu_line_face_ops, sizeof(pneu_line_params), "line.", "length",
      {"none", "", "", "═", "═", "pneumatic line (a face: the gas column between two cells)", 0},
-     NONE, NULL, pneu_line_frag, &pneu_line_nfrag},
+     NONE, NULL, pneu_line_frag, &pneu_line_nfrag, 0, NULL},
     {"body", PNEU_COMP_BODY, NULL, sizeof(pneu_carriage_params), NULL, "mass",
-     {"box3d", "filled", "#e4e4e4", "", "▣", "rigid body (carriage, spool)", 0}, NONE, "x", NULL, NULL},
+     {"box3d", "filled", "#e4e4e4", "", "▣", "rigid body (carriage, spool)", 0}, NONE, "x", NULL, NULL, 0, NULL},
     {"brake", PNEU_COMP_BRAKE, NULL, sizeof(pneu_brake_params), NULL, "bore",
-     {"box", "filled,diagonals", "#f4d9d9", "", "⊠", "brake", 0}, NONE, NULL, NULL, NULL},
-    {"reservoir", PNEU_COMP_PART, NULL, 0, NULL, NULL,
+     {"box", "filled,diagonals", "#f4d9d9", "", "⊠", "brake", 0}, NONE, NULL, NULL, NULL, 0, NULL},
+    {"reservoir", PNEU_COMP_RESERVOIR, NULL, sizeof(pneu_reservoir), NULL, NULL,
      {"circle", "filled", "#fde9c8", "▲", "○▲", "pressure source (reservoir)", 0},
-     {"triangle", "filled", "#eeeeee", "", "▽", "exhaust to atmosphere (reservoir)", 1}, NULL, NULL, NULL},
+     {"triangle", "filled", "#eeeeee", "", "▽", "exhaust to atmosphere (reservoir)", 1}, NULL,
+     pneu_reservoir_frag, &pneu_reservoir_nfrag, 0, pneu_reservoir_own_defaults},
+    {"atmosphere", PNEU_COMP_RESERVOIR, NULL, sizeof(pneu_reservoir), NULL, NULL,
+     {"triangle", "filled", "#eeeeee", "", "▽", "exhaust to atmosphere (reservoir)", 1}, NONE,
+     NULL, pneu_atmosphere_frag, &pneu_atmosphere_nfrag, 1, pneu_reservoir_own_defaults},
     {"distributor", PNEU_COMP_PART, NULL, 0, NULL, NULL,
-     {"plain", "", "", "", "▯▯", "distributor (port map)", 0}, NONE, "ports", NULL, NULL},
+     {"plain", "", "", "", "▯▯", "distributor (port map)", 0}, NONE, "ports", NULL, NULL, 0, NULL},
     {"sensor", PNEU_COMP_PART, NULL, 0, NULL, NULL,
-     {"diamond", "filled", "#e2f4e2", "", "◇", "sensor", 0}, NONE, "nozzles", NULL, NULL},
+     {"diamond", "filled", "#e2f4e2", "", "◇", "sensor", 0}, NONE, "nozzles", NULL, NULL, 0, NULL},
     {"plc", PNEU_COMP_PART, NULL, 0, NULL, NULL,
-     {"component", "filled", "#fff6bf", "", "▤", "logic controller (PLC)", 0}, NONE, "out", NULL, NULL},
+     {"component", "filled", "#fff6bf", "", "▤", "logic controller (PLC)", 0}, NONE, "out", NULL, NULL, 0, NULL},
 };
 #undef NONE
 enum { NTYPES = (int)(sizeof types / sizeof types[0]) };
@@ -147,6 +151,7 @@ void pneu_comp_own_init(const pneu_comp_type *t, pneu_params *p, int i, const vo
     else if (f->kind == PNEU_PARAM_REAL)
       *(double *)v = f->def;
   }
+  if (t->own_defaults) t->own_defaults(t, p, &c->own_params);
 }
 
 void pneu_comp_own_info(const pneu_params *p, int i, const pneu_param_info *f, const char *via,

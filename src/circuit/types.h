@@ -20,8 +20,9 @@ typedef enum pneu_comp_kind {
   PNEU_COMP_LINE = 2,    /* a pneumatic line: cells (chambers) and faces (edges), line.c */
   PNEU_COMP_BODY = 3,    /* the carriage, eq. (1) */
   PNEU_COMP_BRAKE = 4,   /* the brake cylinders ПЦ2/ПЦ3, eqs. (2)-(3) */
-  PNEU_COMP_PART = 5     /* a part the engine adds by itself (reservoir, distributor, sensor,
-                            PLC): described and drawn, not (yet) written in a netlist */
+  PNEU_COMP_PART = 5,    /* a part the engine adds by itself (distributor, sensor, PLC):
+                            described and drawn, not (yet) written in a netlist */
+  PNEU_COMP_RESERVOIR = 6 /* a node of fixed pressure and temperature (reservoir.c) */
 } pneu_comp_kind;
 
 /** A component type of the netlist. */
@@ -41,6 +42,13 @@ typedef struct pneu_comp_type {
   const pneu_param_info *frag; /* the parameters an instance carries (inline "params"): keys
                                   relative to it, offsets in its struct (NULL: none) */
   const size_t *nfrag;         /* their number */
+  int ambient;                 /* a reservoir type: 1 if its instance is the drive's ambient
+                                  (the atmosphere the spool faces, the gauge pressures and the
+                                  exhausts refer to; at most one per netlist) */
+  /* An instance's own parameters start from these (NULL: the fragment's defaults): values
+   * that follow the drive-wide ones (a reservoir's p and T: gas.p_supply or gas.p_atm,
+   * gas.T_supply). own is the type's parameter struct. */
+  void (*own_defaults)(const struct pneu_comp_type *t, const pneu_params *p, void *own);
 } pneu_comp_type;
 
 /** The descriptor of the netlist type name, NULL if none. */
@@ -70,7 +78,7 @@ const pneu_param_info *pneu_comp_frag_find(const pneu_comp_type *t, const char *
 /** The fragment's keys, ", "-separated, into buf (size n); returns buf. */
 const char *pneu_comp_frag_keys(const pneu_comp_type *t, char *buf, size_t n);
 /** Component i of p->netlist gets own parameters (own = 1): from src (its group in p, size
- * t->params_size) or, src NULL, the fragment's defaults. */
+ * t->params_size) or, src NULL, the fragment's defaults (the type's own_defaults if any). */
 void pneu_comp_own_init(const pneu_comp_type *t, pneu_params *p, int i, const void *src);
 /** Entry f of component i's fragment as an entry of the drive's table: *out with key (buf,
  * size n: "netlist.NAME.<via>KEY", via "params." or "") and offset in pneu_params. */

@@ -51,7 +51,7 @@ static pneu_status walk(const pneu_loader *ld, const json_t *obj, const char *pr
     if (in) {
       st = pneu_cfg_apply(ld, in, v);
     } else if (!*prefix && strcmp(k, "netlist") == 0) {
-      st = pneu_cfg_netlist(ld, v);
+      /* after every other section: an instance's own values start from the drive's (gas.*) */
     } else if (*k && !strchr(k, '.') && pneu_cfg_is_section(path)) {
       if (!json_is_object(v))
         st = pneu_cfg_fail(ld, PNEU_ETYPE, NULL, path,
@@ -184,6 +184,8 @@ pneu_status pneu_params_load_string(pneu_params *p, const char *text, size_t len
   const pneu_param_info *patm_info = pneu_param_find("gas.p_atm");
   if (patm && patm_info) st = pneu_cfg_apply(&ld, patm_info, patm);
   if (st == PNEU_OK) st = walk(&ld, root, "");
+  const json_t *netlist = json_object_get(root, "netlist");
+  if (st == PNEU_OK && netlist) st = pneu_cfg_netlist(&ld, netlist);
   json_decref(root);
   if (st != PNEU_OK) return st;
 

@@ -4,10 +4,14 @@
  *   {"name": "P1", "type": "chamber", "volume": "cylinder.side1"}
  *   {"name": "supply", "type": "restriction", "a": "Pm", "b": "P1", "open": "R2.supply"}
  *   {"name": "dr2", "type": "check_throttle", "a": "P2", "b": "E2"}
- * Members: name, type (chamber, restriction, muffler, check_throttle); a chamber's volume (a
- * volume law or the key of a volume parameter); a restriction's a, b (a chamber or the
- * reservoirs Pm, Pa), open (an opening source, default: open) and params (its parameter group,
- * default valve.NAME, or an object: its own parameters, keys of its type's fragment).
+ * Members: name, type (chamber, restriction, muffler, check_throttle, line, body, brake,
+ * reservoir, atmosphere); a chamber's volume (a volume law or the key of a volume parameter); a
+ * restriction's a, b (a chamber, a line or a reservoir), open (an opening source, default:
+ * open) and params (its parameter group, default valve.NAME, or an object: its own parameters,
+ * keys of its type's fragment; a reservoir's p and T).
+ *   {"name": "P3bar", "type": "reservoir", "params": {"p": "3 bar"}}
+ * A netlist that joins Pm or Pa without declaring them gets them (the compatibility rule,
+ * src/circuit/reservoir.c), first, before it is checked.
  * This file reads the section into pneu_params.netlist with the position of every component;
  * the rules (names, types, ports, volumes, sources) are checked by pneu_netlist_check
  * (src/circuit/netbuild.c), located here by pneu_cfg_netlist_check.
@@ -150,6 +154,11 @@ pneu_status pneu_cfg_netlist(const pneu_loader *ld, const json_t *v) {
     if (ld->text) (void)pneu_json_locate(ld->text, ld->len, at, &c->line, &c->col);
     d->n = ii + 1;
   }
+  if (pneu_netlist_compat(d) < 0) /* the reservoirs Pm, Pa of an older file (reservoir.c) */
+    return pneu_cfg_fail(ld, PNEU_ELIMIT, NULL, "netlist",
+                         "%d components and %d reservoirs its ports join by their old names "
+                         "(the compatibility rule, docs/model.md): at most %d", d->n,
+                         pneu_netlist_compat_count(d), PNEU_NETLIST_MAX);
   return PNEU_OK;
 }
 
@@ -302,6 +311,25 @@ pneu_status pneu_params_convert(const char *path, FILE *out, int *converted, pne
       return pneu_error_set(err, PNEU_ENOMEM, "convert: out of memory");
     }
     if (converted) *converted = 1;
+  } else { /* the reservoirs the compatibility rule added, declared first (reservoir.c) */
+    json_t *arr = json_object_get(root, "netlist");
+    pneu_netlist_def full;
+    if (p.netlist.n)
+      full = p.netlist;
+    else /* it was the reference netlist of its level */
+      pneu_netlist_reference(p.control.level, &full);
+    const int added = full.n - (int)json_array_size(arr);
+    full.n = added > 0 ? added : 0;
+    json_t *res = full.n ? pneu_cfg_netlist_json(&full) : NULL;
+    int ok = !full.n || res;
+    for (int k = full.n - 1; ok && k >= 0; --k)
+      ok = json_array_insert(arr, 0, json_array_get(res, (size_t)k)) == 0;
+    json_decref(res);
+    if (!ok) {
+      json_decref(root);
+      return pneu_error_set(err, PNEU_ENOMEM, "convert: out of memory");
+    }
+    if (converted && full.n) *converted = 2;
   }
   if (put(out, root, 0, 0) < 0 || fputc('\n', out) == EOF || fflush(out) != 0 || ferror(out))
     st = pneu_error_set(err, PNEU_EIO, "convert: write error");

@@ -279,7 +279,7 @@ void pneu_stepper_outputs(const pneu_stepper *sp, pneu_step_outputs *o) {
                            .x = y[L->x],
                            .v = y[L->v],
                            .dd_slow = y[L->p3] - y[L->p4],
-                           .dd_brake = y[L->p4] - c->p.gas.p_atm,
+                           .dd_brake = y[L->p4] - c->p_amb,
                            .brake_engaged = c->m.alpha,
                            .at_rest = c->m.carriage == PNEU_BODY_STICK,
                            .at_end_stop = c->m.contact,

@@ -17,7 +17,7 @@ for level in program circuit; do
   fi
   grep -q "reference netlist" "$T/out" || fail "$level: no message: $(cat "$T/out")"
   n=$(grep -c '"name":' "$new")
-  want=14; [ $level = circuit ] && want=17
+  want=16; [ $level = circuit ] && want=19 # with the reservoirs Pm and Pa
   [ "$n" -eq "$want" ] && ok "$level: $n components written out" || fail "$level: $n components, expected $want"
   grep -q '"_comment": "an old-form file"' "$new" && grep -q '"bore": "40 mm"' "$new" \
     && ok "$level: comments and unit strings kept" || fail "$level: content not kept"
@@ -26,12 +26,19 @@ for level in program circuit; do
     && cmp -s "$T/a.csv" "$T/b.csv" && ok "$level: identical traces" || fail "$level: traces differ"
 done
 
-# a file with a netlist: rewritten with its netlist as it was
+# a file with a netlist that joins the old built-in reservoirs Pm, Pa without declaring them:
+# rewritten with its netlist as it was and the two reservoirs declared first (the compatibility
+# rule, src/circuit/reservoir.c); the same trace; converting the result again keeps it as it is
 "$BIN" convert "$SRC/examples/paper_mufflers.json" -o "$T/m.json" > "$T/out" 2>&1 || fail "mufflers: convert failed"
-grep -q "had a netlist section already" "$T/out" && grep -q '"dr2"' "$T/m.json" \
+grep -q "reservoirs Pm, Pa it joins declared" "$T/out" && grep -q '"dr2"' "$T/m.json" \
   && ok "a netlist is kept" || fail "netlist not kept: $(cat "$T/out")"
+grep -q '{"name": "Pm", "type": "reservoir"}' "$T/m.json" && grep -q '{"name": "Pa", "type": "atmosphere"}' "$T/m.json" \
+  && ok "mufflers: reservoirs Pm, Pa declared" || fail "mufflers: reservoirs not declared: $(grep -n '"P[ma]"' "$T/m.json")"
 "$BIN" run "$SRC/examples/paper_mufflers.json" -q -o "$T/a.csv" && "$BIN" run "$T/m.json" -q -o "$T/b.csv" \
   && cmp -s "$T/a.csv" "$T/b.csv" && ok "mufflers: identical traces" || fail "mufflers: traces differ"
+"$BIN" convert "$T/m.json" -o "$T/m2.json" > "$T/out" 2>&1 && grep -q "had a netlist section already" "$T/out" \
+  && cmp -s "$T/m.json" "$T/m2.json" && ok "mufflers: converting again changes nothing" \
+  || fail "mufflers: a second convert changed it: $(cat "$T/out")"
 
 # -o the input itself: refused, input unchanged
 cp "$T/old_program.json" "$T/same.json"
@@ -50,6 +57,6 @@ if refused "bad input" 1 'bad\.json:1:14: netlist\.P1: chamber without a volume'
 fi
 
 # no temporary files left
-left=$(ls -A "$T" | grep -v -E '^(old_|new_|a\.csv|b\.csv|m\.json|same\.|bad\.json|out|err)' || true)
+left=$(ls -A "$T" | grep -v -E '^(old_|new_|a\.csv|b\.csv|m2?\.json|same\.|bad\.json|out|err)' || true)
 [ -z "$left" ] && ok "nothing else left" || fail "left behind: $left"
 finish
