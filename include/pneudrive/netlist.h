@@ -23,8 +23,9 @@
  *   pneu_netlist_destroy(nl);
  *
  * Component types (pneu_netlist_type):
- *   "reservoir"      fixed pressure and temperature: the supply P_м (БПВ) and the atmosphere
- *                    ports: gas
+ *   "reservoir"      fixed pressure and temperature: every reservoir of the netlist (types
+ *                    reservoir and atmosphere: the supply P_м (БПВ), a second supply, the
+ *                    atmosphere, drawn as an exhaust), ports: gas
  *   "chamber"        a gas volume with a volume law (eqs. 12-16, 19)
  *                    ports: gas; wall (mech) if a body moves its wall
  *   "restriction"    a flow law between two gas ports at an opening (eqs. 12-16)

@@ -274,7 +274,7 @@ typedef struct pneu_sim_params {
 typedef struct pneu_component_def {
   char name[PNEU_NETLIST_NAME]; /**< unique name, e.g. "P1", "supply", "dr2" */
   char type[16];                /**< "chamber", "restriction", "muffler", "check_throttle",
-                                     "body", "brake" */
+                                     "line", "body", "brake", "reservoir", "atmosphere" */
   char a[PNEU_NETLIST_NAME];    /**< restriction: chamber or reservoir its port a is joined to;
                                      body: the chamber pushing it towards +x; brake: its chamber */
   char b[PNEU_NETLIST_NAME];    /**< restriction: chamber or reservoir its port b is joined to;
