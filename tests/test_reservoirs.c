@@ -91,12 +91,10 @@ static pneu_circuit *initial(const pneu_params *p, double *y) {
   return c;
 }
 
+/* The node of a reservoir or chamber (its component's name). */
 static int node(const pneu_circuit *c, const char *name) {
   const int i = pneu_net_find_node(&c->net, name);
-  if (i < 0) {
-    print_error("no node %s\n", name);
-    fail();
-  }
+  assert_int_not_equal(i, -1);
   return i;
 }
 
