@@ -269,9 +269,10 @@ static void two_lines_own_lengths(void **state) {
     fail();
   }
   /* each line holds its own values; the groups line.* are untouched defaults */
-  assert_true(p.netlist.c[7].own && p.netlist.c[8].own);
-  assert_rel(p.netlist.c[7].own_params.line.length, 10.0, 1e-15);
-  assert_rel(p.netlist.c[8].own_params.line.length, 4.0, 1e-15);
+  const int l1 = pneu_net_def_find(&p.netlist, "L1"), l2 = pneu_net_def_find(&p.netlist, "L2");
+  assert_true(l1 >= 0 && l2 >= 0 && p.netlist.c[l1].own && p.netlist.c[l2].own);
+  assert_rel(p.netlist.c[l1].own_params.line.length, 10.0, 1e-15);
+  assert_rel(p.netlist.c[l2].own_params.line.length, 4.0, 1e-15);
   assert_close(p.line.line3.length, 0.0, 0.0);
   pneu_circuit *c = malloc(sizeof *c);
   assert_non_null(c);
