@@ -502,6 +502,57 @@ static void test_reciprocal_units(void **state) {
   expect_set("sim.t_end=2 Hz", PNEU_EUNIT, "--set sim.t_end: unit \"Hz\" is the reciprocal of s");
 }
 
+/* sim.pressure_reference = "gauge" (issue 27): every absolute pressure typed without a gauge or
+ * absolute mark of its own is gauge (p_atm, the file's, added), a marked one is as marked, a
+ * pressure difference is unchanged; --set after the file reads the same way; the writer's file
+ * (SI, absolute) says "absolute" and reads back to the same values. */
+static void test_pressure_reference(void **state) {
+  (void)state;
+  const char *text =
+      "{\"gas\": {\"p_supply\": \"5 bar\", \"p_atm\": \"1 bar\"},\n"
+      " \"initial\": {\"p1\": 20000, \"p2\": \"1.5 bar abs\", \"p_sensor\": \"2 barg\"},\n"
+      " \"control\": {\"dp_slow\": \"0.3 bar\"},\n"
+      " \"sim\": {\"pressure_reference\": \"gauge\"}}\n";
+  pneu_params p, q;
+  pneu_error err;
+  pneu_params_default(&p);
+  pneu_status st = pneu_params_load_string(&p, text, strlen(text), "ref.json", &err);
+  if (st != PNEU_OK) print_error("%s\n", err.message);
+  assert_int_equal(st, PNEU_OK);
+  assert_int_equal(p.sim.pressure_reference, 1);
+  assert_rel(p.gas.p_supply, 6e5, 1e-12);        /* "5 bar": gauge, the file's p_atm 1 bar */
+  assert_rel(p.initial.p1, 1.2e5, 1e-12);        /* a bare number: Pa gauge */
+  assert_rel(p.initial.p2, 1.5e5, 1e-12);        /* its own mark: absolute */
+  assert_rel(p.initial.p_sensor, 3e5, 1e-12);    /* its own mark: gauge, once */
+  assert_rel(p.control.dp_slow, 0.3e5, 1e-12);   /* a difference: as typed */
+  assert_rel(p.gas.p_atm, 1e5, 1e-12);           /* the reference itself: absolute */
+  assert_int_equal(pneu_params_set(&p, "gas.p_supply=4 bar", &err), PNEU_OK);
+  assert_rel(p.gas.p_supply, 5e5, 1e-12);
+  assert_int_equal(pneu_params_set(&p, "sim.pressure_reference=absolute", &err), PNEU_OK);
+  assert_int_equal(pneu_params_set(&p, "gas.p_supply=4 bar", &err), PNEU_OK);
+  assert_rel(p.gas.p_supply, 4e5, 1e-12);
+  assert_int_equal(pneu_params_set(&p, "sim.pressure_reference=gauge", &err), PNEU_OK);
+  char path[] = "/tmp/pneu_ref_XXXXXX";
+  int fd = mkstemp(path);
+  assert_true(fd >= 0);
+  FILE *f = fdopen(fd, "w");
+  assert_non_null(f);
+  assert_int_equal(pneu_params_write_json(&p, f, &err), PNEU_OK);
+  fclose(f);
+  pneu_params_default(&q);
+  st = pneu_params_load_file(&q, path, &err);
+  unlink(path);
+  assert_int_equal(st, PNEU_OK);
+  assert_int_equal(q.sim.pressure_reference, 0);
+  q.sim.pressure_reference = 1;
+  assert_params_equal(&p, &q);
+  /* the default reads as the article: absolute */
+  pneu_params_default(&q);
+  assert_int_equal(q.sim.pressure_reference, 0);
+  assert_int_equal(pneu_params_set(&q, "gas.p_supply=5 bar", &err), PNEU_OK);
+  assert_rel(q.gas.p_supply, 5e5, 1e-12);
+}
+
 /* "gauge" is a flag of the parameter table: accepted exactly for the absolute pressures. */
 static void test_gauge_flag(void **state) {
   (void)state;
@@ -723,6 +774,7 @@ int main(void) {
       cmocka_unit_test(test_write_errors),
       cmocka_unit_test(test_reciprocal_units),
       cmocka_unit_test(test_gauge_flag),
+      cmocka_unit_test(test_pressure_reference),
       cmocka_unit_test(test_error_key),
       cmocka_unit_test(test_long_keys),
       cmocka_unit_test(test_parse_bound),

@@ -263,6 +263,8 @@ typedef struct pneu_sim_params {
                          an integer; when used up the run fails with PNEU_ESOLVER (0: none) */
   double max_rows; /**< [-] most rows a trace may hold, an integer: t_end/dt_out + 1 is checked
                         against it before a run, and a trace that reaches it ends the run */
+  int pressure_reference; /**< how typed absolute pressures are read: 0 absolute, 1 gauge
+                               (p_atm added; src/io/config_value.c); values inside are absolute */
 } pneu_sim_params;
 
 /** Maximum number of components of a netlist given in a parameter file. */

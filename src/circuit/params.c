@@ -56,6 +56,7 @@ const char *const pneu_flow_law_names[] = {"quadratic", "iso6358", "nozzle", NUL
 static const char *const level_names[] = {"program", "circuit", NULL};
 static const char *const brake_names[] = {"pressure", "spring", NULL};
 static const char *const solver_names[] = {"bdf", "rk45", NULL};
+static const char *const reference_names[] = {"absolute", "gauge", NULL};
 static const char *const strategy_names[] = {"abcde", "afe", "profile", "feedback", "rate",
                                               NULL};
 static const char *const ports_names[] = {"both_ends", "one_end", NULL};
@@ -356,6 +357,11 @@ static const pneu_param_info table[] = {
     REAL("sim.max_steps", sim.max_steps, 1e6, 0, 1e9, 0, "1", "", "", "assumed",
          "step budget of one run, all solver steps together; a run that needs more fails "
          "(bounds the effort of any run; 0: unlimited)"),
+    ENUM("sim.pressure_reference", sim.pressure_reference, 0, reference_names, "", "",
+         "article",
+         "how a file's absolute pressures are read: absolute (the article's) or gauge, "
+         "p_atm added to a bare number or a unit with no gauge/abs mark of its own; applies "
+         "to the values after it is read (the file's first, then --set)"),
     REAL("sim.max_rows", sim.max_rows, 1e6, 1, 1e9, 0, "1", "", "", "assumed",
          "most rows of a trace (output instants t_end/dt_out + 1 are checked before the run, "
          "event rows count too; bounds memory and output size, about 185 bytes a row)"),

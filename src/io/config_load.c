@@ -7,7 +7,8 @@
  *    "valve": {"nozzle1_area": [[0, 3.1e-6], [0.306, 3.1e-6], [0.31, 3.1e-8]]}}
  *   - a real is a JSON number (SI) or a string "<number> <unit>" (pneu_units_convert); absolute
  *     pressures also take "<number> <unit> gauge" (adds gas.p_atm; a gas.p_atm given in the same
- *     file is applied first);
+ *     file is applied first), and with sim.pressure_reference = "gauge" (applied second) every
+ *     absolute pressure without a gauge or absolute mark of its own is gauge;
  *   - an enum is one of its names, as a string;
  *   - a table is [[x, y], ...]: 1 to PNEU_TABLE_MAX pairs, x [m] strictly increasing, y in the
  *     entry's unit (numbers in SI, or unit strings like the reals);
@@ -183,6 +184,11 @@ pneu_status pneu_params_load_string(pneu_params *p, const char *text, size_t len
   const json_t *patm = json_is_object(gas) ? json_object_get(gas, "p_atm") : NULL;
   const pneu_param_info *patm_info = pneu_param_find("gas.p_atm");
   if (patm && patm_info) st = pneu_cfg_apply(&ld, patm_info, patm);
+  /* sim.pressure_reference next: it says how every pressure after it is read. */
+  const json_t *sim = json_object_get(root, "sim");
+  const json_t *ref = json_is_object(sim) ? json_object_get(sim, "pressure_reference") : NULL;
+  const pneu_param_info *ref_info = pneu_param_find("sim.pressure_reference");
+  if (st == PNEU_OK && ref && ref_info) st = pneu_cfg_apply(&ld, ref_info, ref);
   if (st == PNEU_OK) st = walk(&ld, root, "");
   const json_t *netlist = json_object_get(root, "netlist");
   if (st == PNEU_OK && netlist) st = pneu_cfg_netlist(&ld, netlist);

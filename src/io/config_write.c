@@ -112,6 +112,7 @@ static pneu_status build_tree(const pneu_params *p, json_t *root, pneu_error *er
       v = json_real(x);
     } else if (in->kind == PNEU_PARAM_ENUM) {
       int e = *(const int *)f, n = 0;
+      if (strcmp(in->key, "sim.pressure_reference") == 0) e = 0; /* the values are absolute */
       while (in->enum_names[n]) ++n;
       if (e < 0 || e >= n)
         return pneu_error_set(err, PNEU_ERANGE, "write parameters: %s: %d is not a valid value",

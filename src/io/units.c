@@ -265,8 +265,8 @@ static int gauge_marked(const char *unit, size_t *len) {
   return 0;
 }
 
-static pneu_status convert(const char *text, const char *si_unit, int gauge_ok, double p_atm,
-                           double *out, pneu_error *err) {
+static pneu_status convert(const char *text, const char *si_unit, int gauge_ok, int as_gauge,
+                           double p_atm, double *out, pneu_error *err) {
   if (!text || !out) return pneu_error_set(err, PNEU_EINVAL, "no text or no output to convert");
   if (!si_unit || !*si_unit) si_unit = "1";
 
@@ -327,8 +327,15 @@ static pneu_status convert(const char *text, const char *si_unit, int gauge_ok, 
       return pneu_error_set(err, PNEU_EUNIT,
                             "\"%s\" is a gauge pressure, not allowed here (only for absolute "
                             "pressures)", unitbuf);
-    unitbuf[ulen] = '\0';
+    if (ulen < sizeof unitbuf) unitbuf[ulen] = '\0'; /* (gauge_marked only shortens it) */
     gauge = 1;
+  }
+  /* sim.pressure_reference = gauge: a pressure without its own gauge/absolute mark is gauge. */
+  if (gauge_ok && as_gauge && !explicit_abs) gauge = 1;
+  if (ulen == 0 && gauge && as_gauge) { /* a bare number in Pa gauge */
+    *out = value + p_atm;
+    pneu_error_clear(err);
+    return PNEU_OK;
   }
   if (ulen == 0 && !gauge) {
     /* A bare number: SI, whatever the unit. */
@@ -431,11 +438,40 @@ done:
 
 pneu_status pneu_units_convert(const char *text, const char *si_unit, int gauge_ok,
                                double p_atm, double *out, pneu_error *err) {
-  pneu_status st = convert(text, si_unit, gauge_ok, p_atm, out, err);
+  return pneu_units_convert_as(text, si_unit, gauge_ok, 0, p_atm, out, err);
+}
+
+pneu_status pneu_units_convert_as(const char *text, const char *si_unit, int gauge_ok,
+                                  int as_gauge, double p_atm, double *out, pneu_error *err) {
+  pneu_status st = convert(text, si_unit, gauge_ok, as_gauge, p_atm, out, err);
   if (st != PNEU_OK && err) { /* messages quote the text: keep them one printable line */
     char quoted[PNEU_ERROR_MAX];
     pneu_text_escape(err->message, strlen(err->message), quoted, sizeof quoted);
     memcpy(err->message, quoted, sizeof quoted);
   }
   return st;
+}
+
+int pneu_units_map(const char *text, const char *si_unit, int gauge_ok, int as_gauge,
+                   double p_atm, double *a, double *b, char *shown, size_t size) {
+  if (!text) return 0;
+  const char *s = text;
+  while (is_space(*s)) ++s;
+  s += number_span(s);
+  while (is_space(*s)) ++s;
+  size_t n = strlen(s);
+  while (n > 0 && is_space(s[n - 1])) --n;
+  char one[300], zero[300];
+  if (n == 0 || n >= 256) return 0;
+  snprintf(one, sizeof one, "1 %.*s", (int)n, s);
+  snprintf(zero, sizeof zero, "0 %.*s", (int)n, s);
+  double v1, v0;
+  pneu_error e;
+  if (convert(one, si_unit, gauge_ok, as_gauge, p_atm, &v1, &e) != PNEU_OK ||
+      convert(zero, si_unit, gauge_ok, as_gauge, p_atm, &v0, &e) != PNEU_OK || !(v1 != v0))
+    return 0;
+  *a = v1 - v0;
+  *b = v0;
+  pneu_text_escape(s, n, shown, size);
+  return 1;
 }
