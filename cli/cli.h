@@ -1,5 +1,6 @@
 /* The pneudrive command: shared helpers of the subcommands. Exit status: 0 success, 1 input or
- * simulation error, 2 usage error. */
+ * simulation error, 2 usage error, 3 `run` ended before the carriage stopped (its outputs are
+ * written: the run itself did not fail, the cycle did not end in time). */
 #ifndef PNEU_CLI_H
 #define PNEU_CLI_H
 
@@ -7,7 +8,7 @@
 
 #include "pneudrive/pneudrive.h"
 
-enum { CLI_OK = 0, CLI_FAIL = 1, CLI_USAGE = 2 };
+enum { CLI_OK = 0, CLI_FAIL = 1, CLI_USAGE = 2, CLI_NOT_STOPPED = 3 };
 
 /** Subcommands: argv[0] is the subcommand name. */
 int cli_run(int argc, char **argv);
@@ -172,6 +173,12 @@ int cli_search_opt(int argc, char **argv, int *i, int *missing, int *starts, int
 /** --accuracy DL of tune and sweep (a positive length, units allowed) into *accuracy: CLI_NEXT
  * if argv[*i] is not it, else a CLI code (a cli_own_fn rule). */
 int cli_accuracy_opt(int argc, char **argv, int *i, int *missing, double *accuracy);
+/** --margin M: the distance [m] the tuned stop must keep inside the band ±ΔL (>= 0, units
+ * allowed); CLI_NEXT if argv[*i] is not it, else a CLI code. */
+int cli_margin_opt(int argc, char **argv, int *i, int *missing, double *margin);
+/** 1 and "on its upper bound 355 mm of --free: ..." in buf if x lies within 1e-3 of the width
+ * of one of fr's bounds (the value in the key's display unit), else 0 and "". */
+int cli_at_bound(const struct pneu_fit_free *fr, double x, char *buf, size_t size);
 /** The sample design of robust and tune --disturb: --disturb KEY:LO:HI[:...] appended to
  * dist[*nd] (at most PNEU_FIT_MAX_FREE, no key twice), --method DESIGN and --seed S (a
  * non-negative 64-bit integer). CLI_NEXT if argv[*i] is none of them, else a CLI code. */

@@ -118,14 +118,12 @@ int cli_fit(int argc, char **argv) {
          res->evals, res->failures);
   printf("%-28s %14s %14s %14s %12s %s\n", "parameter", "initial", "fitted", "1-sigma",
          "sensitivity", "unit");
+  char bound[200];
   for (int j = 0; j < a.nfree; ++j) {
-    printf("%-28s %14.6g %14.6g %14s %12s %s%s\n", fr[j].key, res->x0[j], res->x[j],
+    const int on = cli_at_bound(&fr[j], res->x[j], bound, sizeof bound);
+    printf("%-28s %14.6g %14.6g %14s %12s %s%s%s%s\n", fr[j].key, res->x0[j], res->x[j],
            cli_num("%.3g", res->sigma[j], "not pinned"), cli_num("%.4g", res->sensitivity[j], "none"),
-           cli_range_unit(&fr[j]),
-           (res->x[j] - fr[j].lo) < 1e-3 * (fr[j].hi - fr[j].lo) ||
-                   (fr[j].hi - res->x[j]) < 1e-3 * (fr[j].hi - fr[j].lo)
-               ? "  (at a bound)"
-               : "");
+           cli_range_unit(&fr[j]), on ? "  (" : "", bound, on ? ")" : "");
   }
   /* The fitted drive must run and give every target's feature (issue 21, row 10): a fit whose
    * best point never reaches a target's stage (a cycle that never comes to rest) or does not
@@ -141,7 +139,17 @@ int cli_fit(int argc, char **argv) {
   } else {
     if (pneu_sim_run(sim, &tr, &r, &err) != PNEU_OK) {
       snprintf(why, sizeof why, "the fitted drive's run fails: %s", err.message);
-    } else if (ntg > 0) { /* the fitted cycle against each target */
+    } else {
+      const double band = res->fitted.control.accuracy;
+      if (r.stopped)
+        printf("fitted drive: stops at error %+.3f mm, margin %.3f mm to the band ±%.3g mm "
+               "(control.accuracy)%s\n", 1e3 * r.error, 1e3 * (band - fabs(r.error)),
+               1e3 * band, fabs(r.error) > band ? ": outside it" : "");
+      else
+        printf("fitted drive: not at rest by t = %.4f s: no margin to the band ±%.3g mm\n",
+               r.t_end, 1e3 * band);
+    }
+    if (!why[0] && ntg > 0) { /* the fitted cycle against each target */
       printf("%-28s %12s %12s %12s %8s\n", "target", "model", "article", "tol", "within");
       for (int i = 0; i < ntg; ++i) {
         double v;

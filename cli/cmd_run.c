@@ -42,7 +42,8 @@ static const char run_help[] =
     "  -q, --quiet             no summary\n"
     "  -h, --help              this help\n"
     "\n"
-    "exit status: 0 success, 1 input, simulation or output error, 2 usage error; a failed\n"
+    "exit status: 0 success, 1 input, simulation or output error, 2 usage error, 3 not\n"
+    "stopped by the end of the run (the outputs are written; give a longer --t-end); a failed\n"
     "run writes no file (but the --keep-partial one) and leaves existing files as they were\n"
     "\n"
     "examples:\n"
@@ -167,8 +168,8 @@ static void summary(const pneu_params *p, const pneu_trace *tr, const pneu_resul
     printf("  stopped at t = %.4f s, x = %.5f m (target %.5f m, error %+.2f mm)\n", r->t_stop,
            r->x_stop, r->x_target, 1e3 * r->error);
   else
-    printf("  not stopped by t = %.4f s: x = %.5f m (target %.5f m)\n", r->t_end, r->x_stop,
-           r->x_target);
+    printf("  not stopped by t = %.4f s: x = %.5f m (target %.5f m); give a longer --t-end\n",
+           r->t_end, r->x_stop, r->x_target);
   if (r->stopped && r->positioned)
     printf("  positioned: within ±%.2f mm to t = %.4f s (dwell %.3f s), worst %+.3f mm\n",
            1e3 * p->control.accuracy, r->t_end, r->t_end - r->t_stop, 1e3 * r->error_held);
@@ -279,6 +280,12 @@ int cli_run(int argc, char **argv) {
     if (rc == CLI_OK && have_rep && o.a.report) cli_print_report(&rep, &res);
   }
   rc = cli_out_end(rc);
+  if (rc == CLI_OK && !res.stopped) { /* a cycle cut short: the outputs stand, the status says */
+    cli_error("%s: not stopped by t = %.4f s (x = %.5f m, target %.5f m): the cycle needs a "
+              "longer --t-end than %g s (or sim.t_end); exit status %d",
+              o.a.config, res.t_end, res.x_stop, res.x_target, p.sim.t_end, CLI_NOT_STOPPED);
+    rc = CLI_NOT_STOPPED;
+  }
   pneu_trace_free(&tr);
   pneu_sim_destroy(sim);
   return rc;

@@ -12,7 +12,7 @@
 
 static const char tune_help[] =
     "usage: pneudrive tune CONFIG --free KEY:LO:HI [--free ...] [--accuracy DL] [-o TUNED.json]\n"
-    "                      [--starts N] [--max-evals N] [--set KEY=VALUE]... [-q]\n"
+    "                      [--margin M] [--starts N] [--max-evals N] [--set KEY=VALUE]... [-q]\n"
     "                      [--disturb KEY:LO:HI[:normal:MEAN:SIGMA] ... [--quantile Q]\n"
     "                       [--samples N] [--method sobol|lhs|grid|corners] [--seed S] [--jobs J]]\n"
     "\n"
@@ -26,6 +26,9 @@ static const char tune_help[] =
     "options:\n"
     "  --free KEY:LO:HI   a tuned parameter and its bounds; units allowed (control.x_slow:250mm:350mm)\n"
     "  --accuracy DL      required positioning accuracy ΔL_max, e.g. \"0.5 mm\" (default 0.5 mm)\n"
+    "  --margin M         the tuned stop keeps at least M inside the band ±DL (the search\n"
+    "                     holds ±(DL - M)); default 0. The result states the margin it keeps\n"
+    "                     and every tuned value that ends on a bound of its --free\n"
     "  -o, --output FILE  write the complete tuned parameter file\n"
     "  --starts N         COBYLA starts (default 4)\n"
     "  --max-evals N      evaluations per start (default 200)\n"
@@ -50,6 +53,7 @@ static const char tune_help[] =
 
 typedef struct tune_opts {
   pneu_robust_tune_options rt;
+  double margin; /* [m] --margin: kept inside the band ±accuracy */
   pneu_disturbance dist[PNEU_FIT_MAX_FREE];
   int samples_given;
 } tune_opts;
@@ -59,6 +63,8 @@ static int tune_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
   tune_opts *o = c->user;
   const char *v;
   int rc = cli_accuracy_opt(argc, argv, i, missing, &o->rt.tune.accuracy);
+  if (rc != CLI_NEXT) return rc;
+  rc = cli_margin_opt(argc, argv, i, missing, &o->margin);
   if (rc != CLI_NEXT) return rc;
   if (cli_opt(argc, argv, i, "--quantile", NULL, &v, missing)) {
     if (*missing) return CLI_OK;
@@ -87,11 +93,21 @@ static int tune_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
 }
 
 /* A line of the study's summary: the worst and p95 cycle time, the error range, within. */
-/* The tuned values beside the given ones. */
-static void print_values(const pneu_fit_free *fr, int nfree, const pneu_tune_result *res) {
-  for (int j = 0; j < nfree; ++j)
-    printf("  %-28s %12.6g -> %12.6g %s\n", fr[j].key, res->x0[j], res->x[j],
-           cli_range_unit(&fr[j]));
+/* The tuned values beside the given ones, each that ends on a bound of its --free said so, and
+ * the margin the stop keeps to the band ±band (|error|: the worst over the samples if robust). */
+static void print_values(const pneu_fit_free *fr, int nfree, const pneu_tune_result *res,
+                         double band, double margin) {
+  char note[200];
+  for (int j = 0; j < nfree; ++j) {
+    const int on = cli_at_bound(&fr[j], res->x[j], note, sizeof note);
+    printf("  %-28s %12.6g -> %12.6g %s%s%s\n", fr[j].key, res->x0[j], res->x[j],
+           cli_range_unit(&fr[j]), on ? "  " : "", note);
+  }
+  printf("  margin to the band ±%.3g mm: %.3f mm (|error| %.3f mm%s)\n", 1e3 * band,
+         1e3 * (band - fabs(res->error)), 1e3 * fabs(res->error),
+         margin > 0 ? ", --margin demanded" : "; --margin M demands one");
+  if (margin > 0) printf("  (--margin %.3g mm: the search held ±%.3g mm)\n", 1e3 * margin,
+                         1e3 * (band - margin));
 }
 
 /* No point of the search holds the accuracy (issue 21, row 8): one line on stderr, exit 1, no
@@ -171,7 +187,7 @@ static int tune_robust(const cli_args *a, const pneu_fit_free *fr, tune_opts *o,
     printf("objective %s, worst |error| %s  ->  %.4f s, worst |error| %.3f mm  (%d "
            "evaluations of %zu cycles)\n", given, given_e, res->t_stop, 1e3 * res->error,
            res->evals, n);
-    print_values(fr, a->nfree, res);
+    print_values(fr, a->nfree, res, o->rt.tune.accuracy + o->margin, o->margin);
     study_line("given:", before, n, o->rt.nd, o->rt.tune.accuracy);
     study_line("tuned:", after, n, o->rt.nd, o->rt.tune.accuracy);
     rc = a->output ? cli_write_params_file(a->output, &res->tuned) : CLI_OK;
@@ -195,6 +211,12 @@ int cli_tune(int argc, char **argv) {
     cli_error("tune: need CONFIG and at least one --free (try pneudrive tune --help)");
     return CLI_USAGE;
   }
+  if (!(o.margin < o.rt.tune.accuracy)) {
+    cli_error("--margin: %.3g mm leaves no band inside the accuracy ±%.3g mm", 1e3 * o.margin,
+              1e3 * o.rt.tune.accuracy);
+    return CLI_USAGE;
+  }
+  o.rt.tune.accuracy -= o.margin; /* the search holds the band less the margin */
   if ((rc = cli_check_outputs("tune", &a.config, 1, &a.output, 1))) return rc; /* before the search */
   pneu_params p;
   rc = cli_load(&p, a.config, a.sets, a.nsets);
@@ -215,8 +237,9 @@ int cli_tune(int argc, char **argv) {
                            .meter = &meter,
                            .total = (size_t)opt.starts * (size_t)opt.max_evals};
   if (!a.quiet)
-    printf("pneudrive tune %s: %d parameters, accuracy %.3g mm, %d starts x %d evaluations\n",
-           a.config, a.nfree, 1e3 * opt.accuracy, opt.starts, opt.max_evals);
+    printf("pneudrive tune %s: %d parameters, accuracy %.3g mm%s, %d starts x %d evaluations\n",
+           a.config, a.nfree, 1e3 * (opt.accuracy + o.margin),
+           o.margin > 0 ? " less --margin" : "", opt.starts, opt.max_evals);
   const pneu_status st = pneu_tune(&p, fr, a.nfree, &opt, cli_progress, &ps, res, &err);
   cli_meter_clear(&meter);
   if (st) {
@@ -233,7 +256,7 @@ int cli_tune(int argc, char **argv) {
   } else {
     printf("cycle %s, error %s  ->  %.4f s, error %+.3f mm  (%d evaluations)\n", given, given_e,
            res->t_stop, 1e3 * res->error, res->evals);
-    print_values(fr, a.nfree, res);
+    print_values(fr, a.nfree, res, opt.accuracy + o.margin, o.margin);
     rc = a.output ? cli_write_params_file(a.output, &res->tuned) : CLI_OK;
   }
   free(res);

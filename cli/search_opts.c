@@ -123,6 +123,35 @@ int cli_accuracy_opt(int argc, char **argv, int *i, int *missing, double *accura
   return CLI_OK;
 }
 
+int cli_margin_opt(int argc, char **argv, int *i, int *missing, double *margin) {
+  const char *v;
+  if (!cli_opt(argc, argv, i, "--margin", NULL, &v, missing)) return CLI_NEXT;
+  if (*missing) return CLI_OK;
+  pneu_error err;
+  if (pneu_units_convert(v, "m", 0, 101325.0, margin, &err) || !(*margin >= 0)) {
+    cli_error("--margin: \"%s\" is not a length >= 0 (e.g. \"0.1 mm\")", v);
+    return CLI_USAGE;
+  }
+  return CLI_OK;
+}
+
+int cli_at_bound(const pneu_fit_free *fr, double x, char *buf, size_t size) {
+  const double w = fr->hi - fr->lo;
+  const int lo = x - fr->lo < 1e-3 * w, hi = fr->hi - x < 1e-3 * w;
+  if (size) buf[0] = '\0';
+  if (!lo && !hi) return 0;
+  const pneu_param_info *in = pneu_param_find(fr->key); /* NULL: an instance's own key */
+  double s = 1;
+  const char *u = in ? pneu_param_display_unit(in, &s) : NULL;
+  if (!u) {
+    s = 1;
+    u = strcmp(cli_range_unit(fr), "1") != 0 ? cli_range_unit(fr) : "";
+  }
+  snprintf(buf, size, "on its %s bound %g%s%s of --free: the optimum may lie beyond it",
+           lo ? "lower" : "upper", (lo ? fr->lo : fr->hi) / s, u[0] ? " " : "", u);
+  return 1;
+}
+
 int cli_design_opt(int argc, char **argv, int *i, int *missing, const char *cmd,
                    pneu_disturbance *dist, int *nd, pneu_design *design, uint64_t *seed) {
   const char *v;

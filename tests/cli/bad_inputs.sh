@@ -46,8 +46,12 @@ run_once() {
     refused "$name ($mode)" "$want" "$regex" in_dir "$D" "$BIN" "$cmd" in.json -o out.csv "$@" || return
   fi
   if [ -s "$OUT" ]; then fail_ "stdout is not empty: $(head -c 200 "$OUT")"; return; fi
+  if [ "$want" = 3 ]; then # not stopped: the run went through, its trace is written
+    if ! head -1 "$D/out.csv" | grep -q '^time_s,'; then fail_ "out.csv is not the trace"; return; fi
+    rm -f "$D/out.csv"
+  fi
   if [ "$mode" = fresh ] && [ -e "$D/out.csv" ]; then fail_ "out.csv was created"; return; fi
-  if [ "$mode" = existing ] && [ "$(cat "$D/out.csv")" != precious ]; then
+  if [ "$want" != 3 ] && [ "$mode" = existing ] && [ "$(cat "$D/out.csv")" != precious ]; then
     fail_ "the existing out.csv was changed"; return
   fi
   if [ -f "$D/in.json" ] && ! cmp -s "$D/in.json" "$D.reference.json"; then

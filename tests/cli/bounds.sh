@@ -37,7 +37,12 @@ for ex in paper paper_circuit afe paper_mufflers long_stroke; do
     "$BIN" run "$EX/$ex.json" -q -o "$T/x.csv" --set sim.t_end=0.02 --set "$key=$min" \
       > "$OUT" 2> "$ERR"
     rc=$?
-    if [ $rc -eq 0 ]; then
+    # cut at 20 ms, no cycle stops: exit 3 (not stopped, the outputs written) is a run that
+    # went through, and its one line names --t-end
+    if [ $rc -eq 3 ] && [ "$(wc -l < "$ERR")" -eq 1 ] && grep -q 'longer --t-end' "$ERR" &&
+      [ -s "$T/x.csv" ]; then
+      runs=$((runs + 1))
+    elif [ $rc -eq 0 ]; then
       runs=$((runs + 1))
     elif [ $rc -eq 1 ] && [ "$(wc -l < "$ERR")" -eq 1 ] && grep -q '^pneudrive: after --set: ' "$ERR"; then
       refusals=$((refusals + 1))
@@ -55,11 +60,21 @@ while read -r key min; do
 done < "$T/bounded"
 ok "half of each bound is refused by check with the range and the unit"
 
-for set in cylinder.bore=1mm carriage.mass=1g; do
-  if "$BIN" run "$EX/paper.json" -q -o "$T/x.csv" --set "$set" 2> "$ERR"; then
-    ok "paper.json with $set runs its cycle"
-  else
-    fail "paper.json with $set" "$ERR"
-  fi
-done
+# a 1 g carriage runs its cycle to the stop (exit 0); a 1 mm bore runs without failing but its
+# 0.8 mm^2 of piston cannot start the 6 kg carriage against Coulomb friction by sim.t_end = 1 s:
+# exit 3 (not stopped, issue 27), the trace written, the line naming --t-end
+if "$BIN" run "$EX/paper.json" -q -o "$T/x.csv" --set carriage.mass=1g 2> "$ERR"; then
+  ok "paper.json with carriage.mass=1g runs its cycle"
+else
+  fail "paper.json with carriage.mass=1g" "$ERR"
+fi
+rm -f "$T/x.csv"
+"$BIN" run "$EX/paper.json" -q -o "$T/x.csv" --set cylinder.bore=1mm 2> "$ERR"
+rc=$?
+if [ $rc -eq 3 ] && [ -s "$T/x.csv" ] &&
+  grep -q '^pneudrive: .*paper\.json: not stopped by t = 1\.0000 s .*longer --t-end than 1 s' "$ERR"; then
+  ok "paper.json with cylinder.bore=1mm runs, not stopped by 1 s: exit 3, trace written, --t-end named"
+else
+  fail "paper.json with cylinder.bore=1mm: exit $rc" "$ERR"
+fi
 finish "physical lower bounds refused at load, never a failure at the start"
