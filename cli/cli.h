@@ -308,9 +308,11 @@ void cli_signals_install(void);
  * then starts on a new line (cli/progress.c keeps it). */
 void cli_stderr_line_open(int open);
 
-/** Write a complete parameter file atomically, inside its own output transaction, and say
- * so; returns a CLI code. */
-int cli_write_params_file(const char *path, const pneu_params *p);
+/** Write p to path atomically, inside its own output transaction, and say so: the file config
+ * edited where p differs from it (pneu_params_edit_file: each changed value in its unit, the
+ * rest byte for byte), or a complete SI file if config is NULL or cannot be edited (a changed
+ * netlist); returns a CLI code. */
+int cli_write_params_file(const char *config, const char *path, const pneu_params *p);
 
 /** Load defaults, then CONFIG, then each --set, then validate. Prints the error; returns 0/1. */
 int cli_load(pneu_params *p, const char *config, const char *const *sets, int nsets);

@@ -26,7 +26,8 @@ static const char fit_help[] =
     "  --targets FILE        target features (JSON)\n"
     "  --trace FILE.csv      measured trace\n"
     "  --columns LIST        columns of the trace to fit\n"
-    "  -o, --output FILE     write the complete fitted parameter file\n"
+    "  -o, --output FILE     write CONFIG edited to the fitted values (each in its unit;\n"
+    "                        comments and layout kept)\n"
     "  --starts N            BOBYQA starts (default 6)\n"
     "  --max-evals N         model evaluations per start (default 300)\n"
     "  --seed S              seed of the start points (default 1)\n"
@@ -174,7 +175,7 @@ int cli_fit(int argc, char **argv) {
     pneu_fit_data_free(&data);
     return CLI_FAIL;
   }
-  rc = a.output ? cli_write_params_file(a.output, &res->fitted) : CLI_OK;
+  rc = a.output ? cli_write_params_file(a.config, a.output, &res->fitted) : CLI_OK;
   free(res);
   pneu_fit_data_free(&data);
   return rc;

@@ -29,7 +29,8 @@ static const char tune_help[] =
     "  --margin M         the tuned stop keeps at least M inside the band ±DL (the search\n"
     "                     holds ±(DL - M)); default 0. The result states the margin it keeps\n"
     "                     and every tuned value that ends on a bound of its --free\n"
-    "  -o, --output FILE  write the complete tuned parameter file\n"
+    "  -o, --output FILE  write CONFIG edited to the tuned values (each in its unit;\n"
+    "                     comments and layout kept; CONFIG itself edits it in place)\n"
     "  --starts N         COBYLA starts (default 4)\n"
     "  --max-evals N      evaluations per start (default 200)\n"
     "  --set KEY=VALUE    override a parameter of CONFIG first (repeatable)\n"
@@ -190,7 +191,7 @@ static int tune_robust(const cli_args *a, const pneu_fit_free *fr, tune_opts *o,
     print_values(fr, a->nfree, res, o->rt.tune.accuracy + o->margin, o->margin);
     study_line("given:", before, n, o->rt.nd, o->rt.tune.accuracy);
     study_line("tuned:", after, n, o->rt.nd, o->rt.tune.accuracy);
-    rc = a->output ? cli_write_params_file(a->output, &res->tuned) : CLI_OK;
+    rc = a->output ? cli_write_params_file(a->config, a->output, &res->tuned) : CLI_OK;
   }
   free(res), free(before), free(after);
   return rc;
@@ -257,7 +258,7 @@ int cli_tune(int argc, char **argv) {
     printf("cycle %s, error %s  ->  %.4f s, error %+.3f mm  (%d evaluations)\n", given, given_e,
            res->t_stop, 1e3 * res->error, res->evals);
     print_values(fr, a.nfree, res, opt.accuracy + o.margin, o.margin);
-    rc = a.output ? cli_write_params_file(a.output, &res->tuned) : CLI_OK;
+    rc = a.output ? cli_write_params_file(a.config, a.output, &res->tuned) : CLI_OK;
   }
   free(res);
   return rc;

@@ -553,6 +553,73 @@ static void test_pressure_reference(void **state) {
   assert_rel(q.gas.p_supply, 5e5, 1e-12);
 }
 
+/* pneu_params_edit_file (tune/fit -o, issue 27): a changed value is replaced where it stands in
+ * its unit, a bare number stays SI, an absent key is added in its display unit; every other
+ * byte of the file is kept, and the edited file reads back to the changed values exactly. */
+static void test_edit_in_place(void **state) {
+  (void)state;
+  const char *text =
+      "{\n"
+      "  \"_note\": \"my drive, datasheet units\",\n"
+      "  \"cylinder\": {\"bore\": \"40 mm\",   \"stroke\": 0.4},\n"
+      "  \"gas\": {\"p_supply\": \"5 bar gauge\"},\n"
+      "  \"control\": {\n"
+      "    \"x_slow\": \"310 mm\",\n"
+      "    \"x_close\": 0.363\n"
+      "  }\n"
+      "}\n";
+  char path[] = "/tmp/pneu_edit_XXXXXX";
+  int fd = mkstemp(path);
+  assert_true(fd >= 0);
+  assert_int_equal(write(fd, text, strlen(text)), (ssize_t)strlen(text));
+  close(fd);
+  pneu_params p, q;
+  pneu_error err;
+  pneu_params_default(&p);
+  assert_int_equal(pneu_params_load_file(&p, path, &err), PNEU_OK);
+  p.control.x_slow = 0.31393587189176213;   /* in mm in the file */
+  p.cylinder.stroke = 0.41234567890123;     /* a bare SI number */
+  p.gas.p_supply = 6.3e5 + 101325;          /* "... bar gauge" */
+  p.control.x_brake = 0.3629723213038776;   /* not in the file: added, in mm */
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&buf, &len);
+  assert_non_null(f);
+  int edited = 0;
+  pneu_status st = pneu_params_edit_file(path, &p, f, &edited, &err);
+  fclose(f);
+  if (st != PNEU_OK) print_error("%s\n", err.message);
+  assert_int_equal(st, PNEU_OK);
+  assert_int_equal(edited, 4);
+  const char *want =
+      "{\n"
+      "  \"_note\": \"my drive, datasheet units\",\n"
+      "  \"cylinder\": {\"bore\": \"40 mm\",   \"stroke\": 0.41234567890123},\n"
+      "  \"gas\": {\"p_supply\": \"6.3 bar gauge\"},\n"
+      "  \"control\": {\n"
+      "    \"x_brake\": \"362.97232130387755 mm\",\n"
+      "    \"x_slow\": \"313.93587189176213 mm\",\n"
+      "    \"x_close\": 0.363\n"
+      "  }\n"
+      "}\n";
+  assert_string_equal(buf, want);
+  pneu_params_default(&q);
+  st = pneu_params_load_string(&q, buf, len, "edited.json", &err);
+  assert_int_equal(st, PNEU_OK);
+  assert_params_equal(&p, &q); /* every value bit for bit */
+  /* nothing changed: the file byte for byte */
+  pneu_params_default(&q);
+  assert_int_equal(pneu_params_load_file(&q, path, &err), PNEU_OK);
+  free(buf);
+  f = open_memstream(&buf, &len);
+  assert_int_equal(pneu_params_edit_file(path, &q, f, &edited, &err), PNEU_OK);
+  fclose(f);
+  assert_int_equal(edited, 0);
+  assert_string_equal(buf, text);
+  free(buf);
+  unlink(path);
+}
+
 /* "gauge" is a flag of the parameter table: accepted exactly for the absolute pressures. */
 static void test_gauge_flag(void **state) {
   (void)state;
@@ -775,6 +842,7 @@ int main(void) {
       cmocka_unit_test(test_reciprocal_units),
       cmocka_unit_test(test_gauge_flag),
       cmocka_unit_test(test_pressure_reference),
+      cmocka_unit_test(test_edit_in_place),
       cmocka_unit_test(test_error_key),
       cmocka_unit_test(test_long_keys),
       cmocka_unit_test(test_parse_bound),

@@ -73,6 +73,18 @@ PNEU_API int pneu_text_is_clean(const char *in, size_t len);
 PNEU_API pneu_status pneu_params_convert(const char *path, FILE *out, int *converted,
                                          pneu_error *err);
 
+/**
+ * Write the parameter file `path` to `out` edited to p, as tune and fit -o do: every value of p
+ * that differs from what the file gives (loaded alone) is replaced where it stands in the unit
+ * it was written in ("310 mm" -> "314.437 mm", a bare SI number stays one), a key the file does
+ * not give is added at the head of its section in its display unit; every other byte (comments,
+ * layout, order) is kept. The edited text is read back and must give p (reals within 1e-12
+ * relative). *edited (may be NULL): the number of values changed. PNEU_EINVAL if p's netlist
+ * differs from the file's (then write the whole file, pneu_params_write_json).
+ */
+PNEU_API pneu_status pneu_params_edit_file(const char *path, const pneu_params *p, FILE *out,
+                                           int *edited, pneu_error *err);
+
 /** Write p as a complete JSON parameter file (SI numbers, enum names). */
 PNEU_API pneu_status pneu_params_write_json(const pneu_params *p, FILE *f, pneu_error *err);
 

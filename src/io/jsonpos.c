@@ -401,3 +401,26 @@ pneu_json_excess pneu_json_bound(const char *t, size_t n, size_t max_depth, size
   }
   return PNEU_JSON_FITS;
 }
+
+int pneu_json_value_span(const char *t, size_t n, const char *path, size_t *start, size_t *end) {
+  size_t off, plen = path ? strlen(path) : 0;
+  if (!t || !plen || !pneu_json_find(t, n, path, &off)) return 0;
+  scanner s;
+  memset(&s, 0, sizeof s);
+  s.t = t;
+  s.n = n;
+  s.i = off;
+  if (path[plen - 1] != ']') { /* a key: step over it and its colon */
+    if (!sc_string(&s, NULL, 0, NULL)) return 0;
+    sc_ws(&s);
+    if (s.i >= n || t[s.i] != ':') return 0;
+    s.i++;
+    sc_ws(&s);
+  }
+  *start = s.i;
+  sc_skip(&s);
+  if (s.done || s.i <= *start) return 0;
+  while (s.i > *start && pneu_json_is_ws(t[s.i - 1])) s.i--;
+  *end = s.i;
+  return 1;
+}

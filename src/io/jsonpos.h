@@ -18,6 +18,10 @@ PNEU_LAYER_API int pneu_json_locate(const char *text, size_t len, const char *pa
 /** Byte offset of the key or array element at `path`; 1 if found. */
 int pneu_json_find(const char *text, size_t len, const char *path, size_t *off);
 
+/** The bytes [*start, *end) of the value of the key or array element at `path`; 1 if found. */
+int pneu_json_value_span(const char *text, size_t len, const char *path, size_t *start,
+                         size_t *end);
+
 /** Line and column (1-based, columns in UTF-8 code points) of byte offset off. */
 PNEU_LAYER_API void pneu_json_linecol(const char *text, size_t len, size_t off, int *line, int *col);
 

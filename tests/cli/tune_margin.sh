@@ -65,4 +65,19 @@ if grep -q '^carriage\.F_coulomb .*(on its upper bound 5 N of --free: the optimu
 else
   fail "fit: a value on its bound not named" "$OUT"
 fi
+# -o edits the user's file (issue 27 item 2): comments, layout and units kept, only the tuned
+# key's value replaced in its unit; the edited file reproduces the tuned cycle
+printf '{\n  "_note": "my drive",\n  "control": {\n    "x_close": "363 mm",\n    "x_slow":  "310 mm"\n  }\n}\n' > "$T/mine.json"
+if "$BIN" tune "$T/mine.json" --free control.x_slow:250mm:355mm --starts 1 --max-evals 10 \
+  -o "$T/mine_tuned.json" > "$OUT" 2> "$ERR"; then
+  if grep -v '"x_slow"' "$T/mine.json" > "$T/a" && grep -v '"x_slow"' "$T/mine_tuned.json" > "$T/b" &&
+    cmp -s "$T/a" "$T/b" && grep -Eq '^    "x_slow":  "3[0-9]{2}\.[0-9]+ mm"$' "$T/mine_tuned.json" &&
+    "$BIN" run "$T/mine_tuned.json" | grep -q "stopped at t = $(sed -n 's/.*->  \([0-9.]*\) s.*/\1/p' "$OUT")"; then
+    ok "tune -o: the file kept byte for byte but x_slow, now $(grep x_slow "$T/mine_tuned.json" | tr -s ' '), the tuned cycle"
+  else
+    fail "tune -o did not edit only x_slow in mm" "$T/mine_tuned.json"
+  fi
+else
+  fail "tune -o on a file with comments" "$ERR"
+fi
 finish "tune and fit state the margin to the band and values on a bound; --margin demands one"
