@@ -21,6 +21,9 @@ static const char run_help[] =
     "  -o, --output FILE       write the trace: FILE.csv (one row per output instant and per\n"
     "                          event) or FILE.mat (MATLAB v5: columns, units, events, params)\n"
     "  --format csv|mat        format of -o (default: from the extension, .mat else csv)\n"
+    "  --units si|engineering  units of the summary and the CSV (default si); engineering:\n"
+    "                          mm, bar (gauge if sim.pressure_reference = gauge), degC,\n"
+    "                          l/min ANR; stated in the summary's first line and the header\n"
     "  --keep-partial          if the solver fails, keep the trace up to the failure in\n"
     "                          FILE.partial.csv (.mat), FILE being -o's without extension;\n"
     "                          -o's file itself is never written by a failed run\n"
@@ -56,6 +59,7 @@ typedef struct run_opts {
   const char *format, *report_json;
   const char *rtol; /* --rtol's value, for atol (see parse) */
   int keep_partial;
+  int units; /* --units: pneu_unit_set */
 } run_opts;
 
 /* Options that are short for --set KEY=VALUE; a repeated one overrides the earlier one. */
@@ -71,6 +75,15 @@ static int run_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
   const char *v;
   if (cli_flag_opt(argv, *i, "--keep-partial", &o->keep_partial)) return CLI_OK;
   if (cli_str_opt(argc, argv, i, "--report-json", &o->report_json, missing)) return CLI_OK;
+  if (cli_opt(argc, argv, i, "--units", NULL, &v, missing)) {
+    if (*missing) return CLI_OK;
+    if (strcmp(v, "si") != 0 && strcmp(v, "engineering") != 0) {
+      cli_error("--units: \"%s\" is not one of si|engineering", v);
+      return CLI_USAGE;
+    }
+    o->units = strcmp(v, "engineering") == 0 ? PNEU_UNITS_ENGINEERING : PNEU_UNITS_SI;
+    return CLI_OK;
+  }
   if (cli_opt(argc, argv, i, "--format", NULL, &v, missing)) {
     if (*missing) return CLI_OK;
     if (strcmp(v, "csv") != 0 && strcmp(v, "mat") != 0) {
@@ -153,35 +166,45 @@ static int partial_path(const char *out, char *buf, size_t size) {
 }
 
 static void summary(const pneu_params *p, const pneu_trace *tr, const pneu_result *r,
-                    const char *config) {
+                    const char *config, int units) {
   static const char *levels[] = {"program", "circuit"};
-  printf("pneudrive run %s: %s level, %s, rtol %g\n", config, levels[p->control.level],
-         pneu_solver_name((pneu_solver)p->sim.solver), p->sim.rtol);
+  /* positions in m (%.5f) or mm (%.2f): the same digits */
+  const int eng = units == PNEU_UNITS_ENGINEERING;
+  const double k = eng ? 1e3 : 1;
+  const char *m = eng ? "mm" : "m";
+  const int d = eng ? 2 : 5;
+  printf("pneudrive run %s: %s level, %s, rtol %g, units %s\n", config, levels[p->control.level],
+         pneu_solver_name((pneu_solver)p->sim.solver), p->sim.rtol,
+         eng ? (p->sim.pressure_reference ? "engineering (mm, bar gauge, degC, l/min ANR)"
+                                          : "engineering (mm, bar absolute, degC, l/min ANR)")
+             : "SI (m, Pa absolute, K, kg/s)");
   for (size_t i = 0; i < tr->nevents; ++i) {
     const pneu_event *e = &tr->events[i];
     if (e->kind != PNEU_EVENT_COMMAND && e->kind != PNEU_EVENT_BRAKE &&
         e->kind != PNEU_EVENT_STOPPED)
       continue;
-    printf("  t = %8.4f s   x = %8.5f m   v = %7.4f m/s   %s\n", e->t, e->x, e->v, e->what);
+    printf("  t = %8.4f s   x = %8.*f %s   v = %7.4f m/s   %s\n", e->t, d, k * e->x, m, e->v,
+           e->what);
   }
   if (r->stopped)
-    printf("  stopped at t = %.4f s, x = %.5f m (target %.5f m, error %+.2f mm)\n", r->t_stop,
-           r->x_stop, r->x_target, 1e3 * r->error);
+    printf("  stopped at t = %.4f s, x = %.*f %s (target %.*f %s, error %+.2f mm)\n", r->t_stop,
+           d, k * r->x_stop, m, d, k * r->x_target, m, 1e3 * r->error);
   else
-    printf("  not stopped by t = %.4f s: x = %.5f m (target %.5f m); give a longer --t-end\n",
-           r->t_end, r->x_stop, r->x_target);
+    printf("  not stopped by t = %.4f s: x = %.*f %s (target %.*f %s); give a longer --t-end\n",
+           r->t_end, d, k * r->x_stop, m, d, k * r->x_target, m);
   if (r->stopped && r->positioned)
     printf("  positioned: within ±%.2f mm to t = %.4f s (dwell %.3f s), worst %+.3f mm\n",
            1e3 * p->control.accuracy, r->t_end, r->t_end - r->t_stop, 1e3 * r->error_held);
   else if (r->stopped && !r->valves_final)
     printf("  NOT positioned: the supply is still open at the stop (C at control.x_close = "
-           "%.5f m not reached); worst %+.3f mm over the dwell to t = %.4f s%s\n",
-           p->control.x_close, 1e3 * r->error_held, r->t_end,
+           "%.*f %s not reached); worst %+.3f mm over the dwell to t = %.4f s%s\n",
+           d, k * p->control.x_close, m, 1e3 * r->error_held, r->t_end,
            isnan(r->t_left_band) ? "" : ", out of the band");
   else if (r->stopped)
-    printf("  NOT positioned: left ±%.2f mm at t = %.4f s; worst %+.3f mm, x = %.5f m at "
+    printf("  NOT positioned: left ±%.2f mm at t = %.4f s; worst %+.3f mm, x = %.*f %s at "
            "t = %.4f s\n",
-           1e3 * p->control.accuracy, r->t_left_band, 1e3 * r->error_held, r->x_end, r->t_end);
+           1e3 * p->control.accuracy, r->t_left_band, 1e3 * r->error_held, d, k * r->x_end, m,
+           r->t_end);
   printf("  peak speed %.3f m/s\n", r->v_max);
   if (isfinite(r->air_kg))
     printf("  air: %.3f g forward stroke and dwell, %.3f g per full cycle (return stroke %.3f g, "
@@ -242,16 +265,21 @@ int cli_run(int argc, char **argv) {
       cli_error("%s: %s", o.a.config, err.message);
     }
   } else {
-    if (!o.a.quiet) summary(&p, &tr, &res, o.a.config);
+    if (!o.a.quiet) summary(&p, &tr, &res, o.a.config, o.units);
     if (o.a.output) {
       int mat = output_is_mat(&o);
       pneu_status st = mat ? cli_trace_write_mat(&tr, &p, o.a.output, &err)
-                           : pneu_trace_write_csv(&tr, o.a.output, &err);
+                           : pneu_trace_write_csv_units(&tr, o.a.output, o.units,
+                                                        p.sim.pressure_reference == 1,
+                                                        p.gas.p_atm, &err);
       if (st) {
         cli_error("%s", err.message);
         rc = CLI_FAIL;
       } else if (!o.a.quiet) {
-        cli_out_note("  wrote %s (%zu rows%s)", o.a.output, tr.rows, mat ? ", MAT v5" : "");
+        cli_out_note("  wrote %s (%zu rows%s)", o.a.output, tr.rows,
+                     mat ? ", MAT v5, SI"
+                         : o.units == PNEU_UNITS_ENGINEERING ? ", engineering units: see its header"
+                                                             : "");
       }
     }
     pneu_report rep;

@@ -13,6 +13,7 @@
 
 #include "io/numfmt.h"
 #include "pneudrive/io.h"
+#include "pneudrive/pneudrive.h"
 #include "pneudrive/sim.h"
 #include "test_util.h"
 
@@ -347,12 +348,73 @@ static void test_failure_keeps_existing_file(void **state) {
   pneu_trace_free(&tr);
 }
 
+/* --units engineering (issue 27): a real cycle's trace written in the engineering set (mm,
+ * bar absolute, bar gauge with p_atm_bar, degC, l/min ANR) reads back with pneu_trace_read_csv to
+ * the SI trace: every value within 1e-12 of max(|v|, the column's typical size: p_atm for
+ * pressures, 273.15 K, 1) -- the printed digits are the shortest round-trip of the converted
+ * value, so what is left is the conversion's own rounding; the names are the SI ones again,
+ * the netlist's extra columns included; the header states the units. */
+static void test_engineering_read_back(void **state) {
+  (void)state;
+  static const char *const examples[] = {"paper.json", "long_stroke.json"};
+  for (size_t ex = 0; ex < sizeof examples / sizeof examples[0]; ++ex) {
+    pneu_params p;
+    pneu_trace tr, back;
+    pneu_result r;
+    pneu_error err;
+    load_example(&p, examples[ex]);
+    p.gas.p_atm = 99000; /* not the standard atmosphere: the gauge reference must travel */
+    run_cycle(&p, &tr, &r);
+    for (int gauge = 0; gauge <= 1; ++gauge) {
+      char path[160];
+      snprintf(path, sizeof path, "%s/eng%d.csv", tmpdir, gauge);
+      assert_int_equal(pneu_trace_write_csv_units(&tr, path, PNEU_UNITS_ENGINEERING, gauge,
+                                                  p.gas.p_atm, &err), PNEU_OK);
+      char *text = read_file(path);
+      assert_non_null(text);
+      assert_non_null(strstr(text, gauge ? "p1_barg" : "p1_bar,"));
+      assert_non_null(strstr(text, "x_mm,"));
+      assert_non_null(strstr(text, "T1_degC,"));
+      assert_non_null(strstr(text, "G1_l_min_ANR,"));
+      assert_true((strstr(text, "p_atm_bar") != NULL) == gauge);
+      assert_null(strstr(text, "x_m,"));
+      free(text);
+      pneu_trace_init(&back);
+      if (pneu_trace_read_csv(&back, path, &err)) print_error("%s\n", err.message);
+      assert_int_equal(back.rows, tr.rows);
+      assert_int_equal(pneu_trace_ncols(&back), pneu_trace_ncols(&tr));
+      double worst = 0;
+      for (int c = 0; c < pneu_trace_ncols(&tr); ++c) {
+        const pneu_column_info *ci = pneu_trace_column(&tr, c);
+        assert_string_equal(pneu_trace_column(&back, c)->name, ci->name);
+        const double size = strcmp(ci->unit, "Pa") == 0 ? p.gas.p_atm
+                            : strcmp(ci->unit, "K") == 0 ? 273.15 : 1.0;
+        for (size_t k = 0; k < tr.rows; ++k) {
+          const double a = pneu_trace_row(&tr, k)[c], b = pneu_trace_row(&back, k)[c];
+          const double rel = fabs(a - b) / fmax(fabs(a), size);
+          if (rel > worst) worst = rel;
+          if (!(rel <= 1e-12))
+            print_error("%s %s row %zu: %.17g read back as %.17g\n", examples[ex], ci->name, k, a,
+                        b);
+          assert_true(rel <= 1e-12);
+        }
+      }
+      print_message("%s, engineering%s: %zu rows x %d columns back to SI, worst relative %.2g\n",
+                    examples[ex], gauge ? " gauge" : "", tr.rows, pneu_trace_ncols(&tr), worst);
+      pneu_trace_free(&back);
+      remove(path);
+    }
+    pneu_trace_free(&tr);
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_columns),
       cmocka_unit_test(test_trace_growth),
       cmocka_unit_test(test_shortest_round_trip),
       cmocka_unit_test_setup_teardown(test_write_and_read_back, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_engineering_read_back, setup, teardown),
       cmocka_unit_test_setup_teardown(test_missing_directory, setup, teardown),
       cmocka_unit_test_setup_teardown(test_failure_keeps_existing_file, setup, teardown),
   };

@@ -95,6 +95,19 @@ PNEU_API pneu_status pneu_params_write_json(const pneu_params *p, FILE *f, pneu_
  */
 PNEU_API pneu_status pneu_trace_write_csv(const pneu_trace *tr, const char *path, pneu_error *err);
 
+/** Unit sets of the outputs (`--units`): SI, or engineering (mm, bar, degC, l/min ANR). */
+typedef enum pneu_unit_set { PNEU_UNITS_SI = 0, PNEU_UNITS_ENGINEERING = 1 } pneu_unit_set;
+
+/**
+ * pneu_trace_write_csv in the unit set `units`: engineering renames and converts the columns
+ * in m (x_mm), Pa (p1_bar absolute, or with gauge p1_barg relative to p_atm, which a column
+ * p_atm_bar then gives on every row), K (T1_degC) and kg/s (G1_l_min_ANR); time, speeds,
+ * forces, stage and mode stay SI. pneu_trace_read_csv reads either back to SI.
+ */
+PNEU_API pneu_status pneu_trace_write_csv_units(const pneu_trace *tr, const char *path,
+                                                int units, int gauge, double p_atm,
+                                                pneu_error *err);
+
 #ifdef __cplusplus
 }
 #endif

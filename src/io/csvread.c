@@ -2,6 +2,8 @@
  * Reading a CSV trace back (pneu_trace_read_csv, include/pneudrive/output.h), for
  * `pneudrive plot RESULT.csv`.
  *
+ * A CSV in the engineering set (--units engineering: x_mm, p1_bar, p1_barg with p_atm_bar,
+ * T1_degC, G1_l_min_ANR; src/io/engunits.c) is read back to SI column by column.
  * The header's names are mapped to columns with pneu_column_find, so files from a version with
  * more or fewer columns still read: unknown names are skipped, missing columns are NaN. A
  * netlist's extra columns (a chamber's "p<name>_Pa", "T<name>_K", pneu_column_derive) are kept
@@ -22,6 +24,7 @@
 #include <string.h>
 
 #include "io/csvtok.h"
+#include "io/engunits.h"
 #include "io/textfile.h"
 #include "pneudrive/io.h"
 #include "pneudrive/output.h"
@@ -78,6 +81,8 @@ pneu_status pneu_trace_read_csv_max(pneu_trace *tr, const char *path, size_t max
   char *line = NULL, *field[MAX_FIELDS];
   size_t cap = 0;
   long lineno = 0;
+  double conv_scale[MAX_FIELDS], conv_offset[MAX_FIELDS]; /* SI = (v - offset) / scale */
+  int conv_gauge[MAX_FIELDS];                                /* + p_atm for a gauge column */
   int map[MAX_FIELDS], nfields = 0, have_stage = 0, last_stage = 0, ncols = PNEU_COL_COUNT;
   pneu_column_info *cl = NULL; /* the trace's columns: the standard ones, then extra ones */
   pneu_status st = PNEU_OK;
@@ -102,7 +107,7 @@ pneu_status pneu_trace_read_csv_max(pneu_trace *tr, const char *path, size_t max
                         MAX_FIELDS);
     goto done;
   }
-  int seen[PNEU_COL_MAX] = {0};
+  int seen[PNEU_COL_MAX] = {0}, patm_field = -1, any_gauge = 0;
   cl = malloc(PNEU_COL_MAX * sizeof *cl);
   if (!cl) {
     st = pneu_error_set(err, PNEU_ENOMEM, "%s: out of memory", path);
@@ -112,6 +117,18 @@ pneu_status pneu_trace_read_csv_max(pneu_trace *tr, const char *path, size_t max
   for (int c = 0; c < PNEU_COL_COUNT; ++c) cl[c] = *pneu_column_std(c);
   for (int i = 0; i < nfields; ++i) {
     const char *name = field[i];
+    char si[PNEU_COLUMN_NAME + 16];
+    conv_scale[i] = 1, conv_offset[i] = 0, conv_gauge[i] = 0;
+    if (strcmp(name, PNEU_ENG_PATM_COLUMN) == 0) { /* the gauge reference, not a column */
+      patm_field = i;
+      map[i] = -1;
+      continue;
+    }
+    if (pneu_column_find(name) < 0 &&
+        pneu_eng_column_si(name, si, sizeof si, &conv_scale[i], &conv_offset[i], &conv_gauge[i])) {
+      name = si; /* an engineering column (--units engineering): read back to SI */
+      any_gauge |= conv_gauge[i];
+    }
     map[i] = pneu_column_find(name);
     if (map[i] < 0 && ncols < PNEU_COL_MAX && pneu_column_derive(name, &cl[ncols])) {
       map[i] = ncols; /* a netlist's extra column, unless it came before */
@@ -126,6 +143,11 @@ pneu_status pneu_trace_read_csv_max(pneu_trace *tr, const char *path, size_t max
       goto done;
     }
     seen[map[i]] = 1;
+  }
+  if (any_gauge && patm_field < 0) {
+    st = pneu_error_set(err, PNEU_EPARSE, "%s:1: gauge pressure columns (_barg) without the "
+                        "column " PNEU_ENG_PATM_COLUMN " they are relative to", path);
+    goto done;
   }
   if (!seen[PNEU_COL_TIME]) {
     st = pneu_error_set(err, PNEU_EPARSE,
@@ -162,8 +184,17 @@ pneu_status pneu_trace_read_csv_max(pneu_trace *tr, const char *path, size_t max
                           path, lineno, n, nfields);
       break;
     }
-    double row[PNEU_COL_MAX];
+    double row[PNEU_COL_MAX], p_atm = 0;
     for (int c = 0; c < ncols; ++c) row[c] = NAN;
+    if (patm_field >= 0) {
+      if (!pneu_csv_number(field[patm_field], &p_atm) || !(p_atm > 0) || !isfinite(p_atm)) {
+        st = pneu_error_set(err, PNEU_EPARSE, "%s:%ld:%d: column " PNEU_ENG_PATM_COLUMN
+                            ": \"%.40s\" is not a positive number", path, lineno,
+                            text_column(line, field[patm_field]), field[patm_field]);
+        goto done;
+      }
+      p_atm *= 1e5;
+    }
     for (int i = 0; i < n; ++i) {
       if (map[i] < 0) continue;
       const char *s = field[i];
@@ -174,7 +205,7 @@ pneu_status pneu_trace_read_csv_max(pneu_trace *tr, const char *path, size_t max
                             pneu_csv_number(s, &v) ? "a finite number" : "a number");
         goto done;
       }
-      row[map[i]] = v;
+      row[map[i]] = (v - conv_offset[i]) / conv_scale[i] + (conv_gauge[i] ? p_atm : 0);
     }
     double t = row[PNEU_COL_TIME];
     if (!isfinite(t) ||
