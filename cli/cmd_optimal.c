@@ -94,6 +94,17 @@ static void put_num(FILE *f, const char *key, double v, int last) {
     fprintf(f, "  \"%s\": null%s\n", key, last ? "" : ",");
 }
 
+/* `"key": [v0, v1, ...]` (fmt each value), followed by `tail`. */
+static void put_list(FILE *f, const char *key, const double *v, int n, const char *fmt,
+                     const char *tail) {
+  fprintf(f, "\"%s\": [", key);
+  for (int k = 0; k < n; ++k) {
+    if (k) fputs(", ", f);
+    fprintf(f, fmt, v[k]);
+  }
+  fprintf(f, "]%s", tail);
+}
+
 static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
   const pneu_optimal_result *r = ((json_ctx *)ctx)->r;
   fprintf(f, "{\n");
@@ -185,12 +196,11 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
     const pneu_optimal_cycle *cy = &r->direct_cycle;
     fprintf(f, "  \"direct\": {\"feasible\": %s, \"converged\": %s, \"n\": %d, ",
             d->feasible ? "true" : "false", d->converged ? "true" : "false", d->n);
-    fprintf(f, "\"t0_s\": %.9g, \"t_grid_s\": %.9g, \"t_brake_s\": %.9g,\n    \"rate\": [",
+    fprintf(f, "\"t0_s\": %.9g, \"t_grid_s\": %.9g, \"t_brake_s\": %.9g,\n    ",
             d->t0, d->t_grid, d->t_brake);
-    for (int k = 0; k < d->n; ++k) fprintf(f, "%s%.9g", k ? ", " : "", d->rate[k]);
-    fprintf(f, "],\n    \"h_s\": [");
-    for (int k = 0; k < d->n; ++k) fprintf(f, "%s%.9g", k ? ", " : "", d->h[k]);
-    fprintf(f, "],\n    \"levels\": [");
+    put_list(f, "rate", d->rate, d->n, "%.9g", ",\n    ");
+    put_list(f, "h_s", d->h, d->n, "%.9g", ",\n    ");
+    fprintf(f, "\"levels\": [");
     for (int k = 0; k < d->levels; ++k)
       fprintf(f, "%s{\"n\": %d, \"t_s\": %.9g, \"cycles\": %d}", k ? ", " : "", d->level_n[k],
               isfinite(d->level_t[k]) ? d->level_t[k] : -1.0, d->level_cycles[k]);
@@ -198,20 +208,16 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
     if (isfinite(d->t_second)) fprintf(f, "%.9g", d->t_second); else fprintf(f, "null");
     fprintf(f, ", \"second_start_better\": %s, \"cycles_second_start\": %d,\n",
             d->second_better ? "true" : "false", d->second_cycles);
-    fprintf(f, "    \"gradient_forward\": [");
-    for (int k = 0; k < d->grad_n; ++k) fprintf(f, "%s%.6g", k ? ", " : "", d->grad_fd[k]);
-    fprintf(f, "],\n    \"gradient_central\": [");
-    for (int k = 0; k < d->grad_n; ++k) fprintf(f, "%s%.6g", k ? ", " : "", d->grad_cd[k]);
-    fprintf(f, "],\n    \"gradient_rel_error\": ");
+    fputs("    ", f);
+    put_list(f, "gradient_forward", d->grad_fd, d->grad_n, "%.6g", ",\n    ");
+    put_list(f, "gradient_central", d->grad_cd, d->grad_n, "%.6g", ",\n    ");
+    fprintf(f, "\"gradient_rel_error\": ");
     if (isfinite(d->grad_err)) fprintf(f, "%.6g", d->grad_err); else fprintf(f, "null");
-    fprintf(f, ", \"mu_s_per_m\": %.6g, \"sigma_eps_s\": %.6g,\n    \"sigma_t_s\": [", d->mu,
-            d->sigma_eps);
-    for (int k = 0; k < d->sigma_n; ++k) fprintf(f, "%s%.6g", k ? ", " : "", d->sigma_t[k]);
-    fprintf(f, "],\n    \"sigma\": [");
-    for (int k = 0; k < d->sigma_n; ++k) fprintf(f, "%s%.6g", k ? ", " : "", d->sigma[k]);
-    fprintf(f, "],\n    \"sigma_rate\": [");
-    for (int k = 0; k < d->sigma_n; ++k) fprintf(f, "%s%.6g", k ? ", " : "", d->sigma_rate[k]);
-    fprintf(f, "],\n    \"cycles_check\": %d, \"cycles\": %d},\n", d->check_cycles, d->cycles);
+    fprintf(f, ", \"mu_s_per_m\": %.6g, \"sigma_eps_s\": %.6g,\n    ", d->mu, d->sigma_eps);
+    put_list(f, "sigma_t_s", d->sigma_t, d->sigma_n, "%.6g", ",\n    ");
+    put_list(f, "sigma", d->sigma, d->sigma_n, "%.6g", ",\n    ");
+    put_list(f, "sigma_rate", d->sigma_rate, d->sigma_n, "%.6g", ",\n    ");
+    fprintf(f, "\"cycles_check\": %d, \"cycles\": %d},\n", d->check_cycles, d->cycles);
     put_num(f, "t_ocp_s", d->feasible ? d->t : NAN, 0);
     put_num(f, "error_ocp_m", cy->error, 0);
     put_num(f, "error_held_ocp_m", cy->error_held, 0);

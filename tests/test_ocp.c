@@ -23,7 +23,7 @@
 static pneu_result run(const pneu_params *p, pneu_trace *tr) {
   pneu_sim *sim = NULL;
   pneu_error err;
-  pneu_result r;
+  pneu_result r = {0};
   if (pneu_sim_create(&sim, p, &err) || pneu_sim_run(sim, tr, &r, &err)) {
     print_error("%s\n", err.message);
     fail();

@@ -178,14 +178,17 @@ typedef enum pneu_strategy {
   PNEU_STRATEGY_PROFILE = 2, /**< u(t) from a table (piecewise-constant commands) */
   PNEU_STRATEGY_FEEDBACK = 3, /**< the trapezoid's valves, B and D computed in the PLC from the
                                   measured position and speed (control.fb.*) */
-  PNEU_STRATEGY_RATE = 4     /**< the spool rate s(t) from a table, as a fraction of the
+  PNEU_STRATEGY_RATE = 4,    /**< the spool rate s(t) from a table, as a fraction of the
                                   stepper's maximum (piecewise constant; the direct method) */
+  PNEU_STRATEGY_SERVO = 5    /**< closed-loop position control of the proportional Р2, sampled
+                                  (control.servo.*; the sensor of control.fb.*) */
 } pneu_strategy;
 
 /** 1 if the strategy commands the proportional Р2 (afe, profile, rate), 0 for the PLC's discrete
  * valves (abcde, feedback). */
 static inline int pneu_strategy_proportional(int s) {
-  return s == PNEU_STRATEGY_AFE || s == PNEU_STRATEGY_PROFILE || s == PNEU_STRATEGY_RATE;
+  return s == PNEU_STRATEGY_AFE || s == PNEU_STRATEGY_PROFILE || s == PNEU_STRATEGY_RATE ||
+         s == PNEU_STRATEGY_SERVO;
 }
 
 /** Feedback switching (strategy feedback, program level): the PLC reads the position and the
@@ -201,6 +204,25 @@ typedef struct pneu_feedback_params {
   double noise_bw;   /**< [Hz] noise bandwidth (its highest frequency) */
   double seed;       /**< the noise's seed (an integer) */
 } pneu_feedback_params;
+
+/** The servo positioning controller (strategy servo, src/control/servo.c): every period it
+ * reads the position and speed (with the noise and the delay of control.fb.*) and the chamber
+ * pressures, and commands the spool
+ *   u = sat(kp·e - kv·v_m - kf·(S·(P1 - P2) - F_ext) + fc·sign(e)),  e = X - x_m,
+ * the friction compensation fc only while |e| > band; the brake D (and u = 0) at the first
+ * sample with |e| <= band and |v_m| <= speed. */
+/** Most periods the servo's delay spans, plus one (its command queue). */
+#define PNEU_SERVO_QUEUE 64
+
+typedef struct pneu_servo_params {
+  double kp;     /**< [1/m] position gain */
+  double kv;     /**< [s/m] speed gain */
+  double kf;     /**< [1/N] gain on the net pneumatic force (the acceleration without friction) */
+  double fc;     /**< [1] friction compensation: opening added towards the target */
+  double period; /**< [s] sampling period of the controller */
+  double band;   /**< [m] brake when the measured error is within this ... */
+  double speed;  /**< [m/s] ... and the measured speed below this */
+} pneu_servo_params;
 
 /** Where the AFE switch F is given. */
 typedef enum pneu_switch_kind {
@@ -238,7 +260,8 @@ typedef struct pneu_control_params {
   double t_switch;          /**< [s] afe: switch F time */
   pneu_table profile;       /**< [-] profile: command u from time t [s] on (steps) */
   pneu_prop_params prop;    /**< the proportional distributor */
-  pneu_feedback_params fb;  /**< feedback switching */
+  pneu_feedback_params fb;  /**< feedback switching (and the servo's sensor) */
+  pneu_servo_params servo;  /**< servo positioning */
   double t_brake;           /**< [s] afe, profile: brake D at this time if v > 0 still (0: at
                                  v = 0) */
 } pneu_control_params;

@@ -88,6 +88,11 @@ typedef struct pneu_prop_mode {
   int phase;     /* afe: 0 before F, 1 after; profile: the next table point */
   int moved;     /* the carriage has slipped since the start */
   int braked;    /* the brake was commanded: the strategy is done */
+  /* servo: the next sample, the samples taken, the delay line of commands and brake decisions */
+  double t_next;
+  int samples;
+  double q_u[PNEU_SERVO_QUEUE];
+  int q_brake[PNEU_SERVO_QUEUE];
 } pneu_prop_mode;
 
 /** Discrete state. */

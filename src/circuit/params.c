@@ -58,7 +58,7 @@ static const char *const brake_names[] = {"pressure", "spring", NULL};
 static const char *const solver_names[] = {"bdf", "rk45", NULL};
 static const char *const reference_names[] = {"absolute", "gauge", NULL};
 static const char *const strategy_names[] = {"abcde", "afe", "profile", "feedback", "rate",
-                                              NULL};
+                                              "servo", NULL};
 static const char *const ports_names[] = {"both_ends", "one_end", NULL};
 static const char *const switch_names[] = {"position", "time", NULL};
 
@@ -290,7 +290,8 @@ static const pneu_param_info table[] = {
          "u = -1 until v = 0, then u = 0 and brake; program level, proportional Р2), profile "
          "(u(t) table), feedback (the trapezoid's valves, B and D from the measured position "
          "and speed: control.fb.*; C with D), rate (the spool rate from the control.profile "
-         "table as a fraction of the stepper's maximum; proportional Р2)"),
+         "table as a fraction of the stepper's maximum; proportional Р2), servo (closed-loop "
+         "position control of the proportional Р2: control.servo.*, sensor control.fb.*)"),
     ENUM("control.switch_kind", control.switch_kind, 0, switch_names, "F", "Fig. 1", "article",
          "afe: the switch F is at the position control.x_switch or at the time control.t_switch"),
     REAL("control.x_switch", control.x_switch, 0.2, 0, 10, MINO, "m", "x_F", "Fig. 1",
@@ -321,7 +322,8 @@ static const pneu_param_info table[] = {
     REAL("control.fb.brake_time", control.fb.brake_time, 0.005, 0, 10, 0, "s", "T_D", "Fig. 1",
          "assumed", "feedback: D (brake) when the distance left < v_m brake_time"),
     REAL("control.fb.delay", control.fb.delay, 0, 0, 1, 0, "s", "", "", "assumed",
-         "feedback: sensor and PLC delay; a command issues this long after its condition"),
+         "feedback: sensor and PLC delay; a command issues this long after its condition "
+         "(servo: after its sample, rounded to whole periods)"),
     REAL("control.fb.noise_x", control.fb.noise_x, 0, 0, 0.1, 0, "m", "", "", "assumed",
          "feedback: RMS noise of the measured position (seeded, band-limited)"),
     REAL("control.fb.noise_v", control.fb.noise_v, 0, 0, 10, 0, "m/s", "", "", "assumed",
@@ -330,6 +332,22 @@ static const pneu_param_info table[] = {
          "feedback: the noise's highest frequency"),
     REAL("control.fb.seed", control.fb.seed, 1, 0, 4294967295.0, 0, "1", "", "", "assumed",
          "feedback: seed of the noise (its integer part)"),
+    REAL("control.servo.kp", control.servo.kp, 100, 0, 1e5, 0, "m^-1", "k_x", "", "assumed",
+         "servo: position gain, spool opening per metre of error"),
+    REAL("control.servo.kv", control.servo.kv, 3, 0, 1e3, 0, "s/m", "k_v", "", "assumed",
+         "servo: speed gain, spool opening per m/s"),
+    REAL("control.servo.kf", control.servo.kf, 1e-3, 0, 1, 0, "N^-1", "k_F", "", "assumed",
+         "servo: gain on the net pneumatic force S(P1 - P2) - F_ext (acceleration feedback)"),
+    REAL("control.servo.fc", control.servo.fc, 0.1, 0, 1, 0, "1", "u_c", "", "assumed",
+         "servo: friction compensation, opening added towards the target while the error "
+         "exceeds control.servo.band"),
+    REAL("control.servo.period", control.servo.period, 1e-3, 0, 0.1, MINO, "s", "T_s", "",
+         "assumed", "servo: sampling period of the controller"),
+    REAL("control.servo.band", control.servo.band, 3e-4, 0, 0.01, 0, "m", "", "", "assumed",
+         "servo: brake D when the measured error is within this and the speed below "
+         "control.servo.speed"),
+    REAL("control.servo.speed", control.servo.speed, 0.02, 0, 10, 0, "m/s", "", "", "assumed",
+         "servo: brake D when the measured speed is below this (and the error within the band)"),
 
     /* initial state */
     PABS("initial.p1", initial.p1, 101325, 1e4, 2e6, 0, "p1(0)", "Fig. 5", "corrected",
@@ -527,6 +545,14 @@ static pneu_status physical_consistency(const pneu_params *p, pneu_error *err) {
                                 "control.strategy: feedback needs control.level program (the PLC "
                                 "reads the position and speed; the circuit level's ДД switches "
                                 "by itself)"));
+  if (p->control.strategy == PNEU_STRATEGY_SERVO &&
+      p->control.fb.delay > (PNEU_SERVO_QUEUE - 1) * p->control.servo.period)
+    return keyed(err, "control.fb.delay,control.servo.period",
+                 pneu_error_set(err, PNEU_ECONSIST,
+                                "control.fb.delay: %g s must be <= %d control.servo.period "
+                                "(%g s) for the servo",
+                                p->control.fb.delay, PNEU_SERVO_QUEUE - 1,
+                                (PNEU_SERVO_QUEUE - 1) * p->control.servo.period));
   if (pneu_strategy_proportional(p->control.strategy)) {
     if (p->control.level != PNEU_LEVEL_PROGRAM)
       return keyed(err, "control.strategy,control.level",

@@ -29,11 +29,17 @@
  *            reaches its stop ±1 (the ramp's end event); the brake as for profile (the direct
  *            method of src/fit/ocp_direct.c: the true control, continuous in s_k, where the
  *            command of profile is rounded to whole steps).
+ *   servo    sampled closed-loop control (src/control/servo.c): at t_k = k·period (a time
+ *            event) the position and speed are measured with the noise of control.fb.*, the law
+ *            gives u_k, and u_(k-d) is commanded (d = delay/period rounded: the sensor and
+ *            controller delay); the brake D with u = 0 at the first applied sample that found
+ *            the carriage in the band and slow.
  */
 #include <math.h>
 #include <stdio.h>
 
 #include "circuit/circuit.h"
+#include "control/servo.h"
 
 pneu_factor pneu_factor_prop(int iu, int neg, double deadband) {
   return (pneu_factor){.kind = PNEU_SIG_PROP, .arg = iu, .invert = neg, .scale = deadband,
@@ -95,6 +101,10 @@ void pneu_prop_roots(const pneu_circuit *c, double t, const double *y, double *g
   /* the brake D: when v falls to 0, or at t_brake if that comes first (the indicator's first
    * zero; continuous, with a kink where the two meet) */
   const double brake = cp->t_brake > 0 ? fmin(y[c->L.v], cp->t_brake - t) : y[c->L.v];
+  if (cp->strategy == PNEU_STRATEGY_SERVO) {
+    g[3] = t - m->t_next;
+    return;
+  }
   if (cp->strategy == PNEU_STRATEGY_AFE) {
     if (m->phase == 0)
       g[3] = cp->switch_kind == PNEU_SWITCH_TIME ? t - cp->t_switch : y[c->L.x] - cp->x_switch;
@@ -116,11 +126,46 @@ static int event(pneu_circuit *c, double t, const double *y, pneu_event *ev, int
   return n + 1;
 }
 
+/* The brake D with the spool to its centre: the strategy is done. */
+static int brake_now(pneu_circuit *c, const double *y, pneu_event *ev, int n, double t,
+                     const char *what) {
+  c->m.prop.braked = 1;
+  command(c, y, 0.0);
+  c->m.plc.brake = 1;
+  c->m.plc.cmd_d = 1;
+  c->m.plc.phase = PNEU_PHASE_BRAKE;
+  return event(c, t, y, ev, n, PNEU_PHASE_BRAKE, what);
+}
+
+/* A servo sample at t: measure, queue the law's command, apply the one due (no event record:
+ * a sample that changes the command only restarts the ramp). */
+static int servo_sample(pneu_circuit *c, double t, const double *y, pneu_event *ev, int n) {
+  const pneu_control_params *cp = &c->p.control;
+  pneu_prop_mode *m = &c->m.prop;
+  double xm, vm;
+  pneu_plc_measure(&cp->fb, t, y[c->L.x], y[c->L.v], &xm, &vm);
+  const double Fp = c->S * (y[c->L.p1] - y[c->L.p2]) - c->p.carriage.F_ext;
+  int brake;
+  const double u = pneu_servo_law(&cp->servo, cp->x_target - xm, vm, Fp, &brake);
+  const int d = (int)floor(cp->fb.delay / cp->servo.period + 0.5), k = m->samples++;
+  m->q_u[(k + d) % PNEU_SERVO_QUEUE] = u;
+  m->q_brake[(k + d) % PNEU_SERVO_QUEUE] = brake;
+  m->t_next = (k + 1) * cp->servo.period;
+  if (k < d) return n; /* nothing due yet: the spool stays centred */
+  const int slot = k % PNEU_SERVO_QUEUE;
+  if (m->q_brake[slot]) return brake_now(c, y, ev, n, t, "D: servo in the band, R2 to u = 0, "
+                                                          "brake commanded");
+  const double q = pneu_prop_quantize(&cp->prop, m->q_u[slot]);
+  if (q != m->target || !m->dir) command(c, y, q);
+  return n;
+}
+
 /* Advance the strategy once its indicator crossed (or stands beyond) zero. */
 static int advance(pneu_circuit *c, double t, const double *y, pneu_event *ev, int n) {
   const pneu_control_params *cp = &c->p.control;
   pneu_prop_mode *m = &c->m.prop;
   char what[64];
+  if (cp->strategy == PNEU_STRATEGY_SERVO) return servo_sample(c, t, y, ev, n);
   if (cp->strategy == PNEU_STRATEGY_AFE && m->phase == 0) {
     m->phase = 1;
     command(c, y, -1.0);
@@ -139,15 +184,10 @@ static int advance(pneu_circuit *c, double t, const double *y, pneu_event *ev, i
     snprintf(what, sizeof what, "rate: R2 spool at %g of its maximum rate", r);
     return event(c, t, y, ev, n, c->m.plc.phase, what);
   }
-  m->braked = 1;
-  command(c, y, 0.0);
-  c->m.plc.brake = 1;
-  c->m.plc.cmd_d = 1;
-  c->m.plc.phase = PNEU_PHASE_BRAKE;
-  return event(c, t, y, ev, n, PNEU_PHASE_BRAKE,
-               cp->t_brake > 0 && t >= cp->t_brake && y[c->L.v] > 0
-                   ? "D: t = t_brake, R2 to u = 0, brake commanded"
-                   : "D: v = 0, R2 to u = 0, brake commanded");
+  return brake_now(c, y, ev, n, t,
+                   cp->t_brake > 0 && t >= cp->t_brake && y[c->L.v] > 0
+                       ? "D: t = t_brake, R2 to u = 0, brake commanded"
+                       : "D: v = 0, R2 to u = 0, brake commanded");
 }
 
 /* A located crossing of the prop indicators at t. */
@@ -181,7 +221,8 @@ int pneu_prop_settle(pneu_circuit *c, double t, double *y, pneu_event *ev, int n
   for (int guard = 0; guard < PNEU_TABLE_MAX + 2 && !m->braked; ++guard) {
     double g[4];
     pneu_prop_roots(c, t, y, g);
-    const int speed_root = !(c->p.control.strategy == PNEU_STRATEGY_AFE && m->phase == 0) &&
+    const int speed_root = c->p.control.strategy != PNEU_STRATEGY_SERVO &&
+                           !(c->p.control.strategy == PNEU_STRATEGY_AFE && m->phase == 0) &&
                            !((c->p.control.strategy == PNEU_STRATEGY_PROFILE ||
                               c->p.control.strategy == PNEU_STRATEGY_RATE) &&
                              m->phase < c->p.control.profile.n);
