@@ -25,6 +25,14 @@ int cli_graph(int argc, char **argv);
 int cli_robust(int argc, char **argv);
 int cli_fmu(int argc, char **argv);
 int cli_plant(int argc, char **argv);
+int cli_report(int argc, char **argv);
+
+/* A study's JSON results (the --json of tune, fit, robust, optimal, sweep) as rows of a dotted
+ * key path and a value (cli/studies.c): row(ctx, key, value) for each of at most max_rows rows
+ * (row may be NULL with max_rows 0: a check that the text is JSON). Returns the number of rows,
+ * -1 if the text is not JSON. */
+typedef void (*cli_study_row_fn)(void *ctx, const char *key, const char *value);
+int cli_study_rows(const char *text, size_t len, int max_rows, cli_study_row_fn row, void *ctx);
 
 /* The commands above the core (cli/lazy.c): the program links the core library only and opens
  * the module pneudrive-commands.so (cli/commands.c) when a command or an output needs a layer

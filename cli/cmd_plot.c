@@ -155,56 +155,12 @@ static int length_arg(const char *name, const char *v, double *out) {
   return CLI_OK;
 }
 
-/* --phase: Fig. 1 of the CSV and the --with traces. */
-static int plot_phase(const char *csv, const plot_opts *o, const cli_args *a) {
-  double target = NAN, accuracy = NAN;
-  int rc;
-  if ((rc = length_arg("--target", o->target, &target)) ||
-      (rc = length_arg("--accuracy", o->accuracy, &accuracy)))
-    return rc;
+/* The CSV and the --with traces in one figure: Fig. 1 (phase, with target and accuracy) or
+ * Fig. 6 with the others drawn over the first. */
+static int plot_traces(const char *csv, const plot_opts *o, const cli_args *a, int phase,
+                       double target, double accuracy) {
   if (!a->plot) {
-    cli_error("plot: --phase needs --plot FILE");
-    return CLI_USAGE;
-  }
-  const char *ins[PNEU_PLOT_MAX_TRAJECTORIES] = {csv};
-  const int n = 1 + o->nwith;
-  for (int k = 1; k < n; ++k) ins[k] = o->with[k - 1];
-  if ((rc = cli_check_plot(a)) || (rc = cli_check_outputs("plot", ins, n, &a->plot, 1)))
-    return rc;
-  pneu_plot_options opt;
-  if (cli_plot_check(a->plot, a->plot_size, &opt)) return CLI_USAGE;
-  opt.title = o->title;
-  pneu_trace tr[PNEU_PLOT_MAX_TRAJECTORIES];
-  pneu_plot_trajectory tj[PNEU_PLOT_MAX_TRAJECTORIES];
-  pneu_error err;
-  rc = CLI_OK;
-  int nread = 0;
-  for (int k = 0; k < n && rc == CLI_OK; ++k, ++nread) {
-    pneu_trace_init(&tr[k]);
-    if (read_trace(&tr[k], ins[k], o->max_rows, &err)) {
-      cli_error("%s", err.message);
-      rc = CLI_FAIL;
-    }
-    tj[k] = (pneu_plot_trajectory){&tr[k], ins[k]};
-  }
-  if (rc == CLI_OK) {
-    cli_out_begin();
-    if (pneu_plot_phase(tj, n, target, accuracy, a->plot, &opt, &err)) {
-      cli_error("%s", err.message);
-      rc = CLI_FAIL;
-    } else if (!a->quiet) {
-      cli_out_note("  wrote %s (plot)", a->plot);
-    }
-    rc = cli_out_end(rc);
-  }
-  for (int k = 0; k < nread; ++k) pneu_trace_free(&tr[k]);
-  return rc;
-}
-
-/* Fig. 6 of the CSV with the --with traces drawn over it. */
-static int plot_overlay(const char *csv, const plot_opts *o, const cli_args *a) {
-  if (!a->plot) {
-    cli_error("plot: --with needs --plot FILE");
+    cli_error("plot: %s needs --plot FILE", phase ? "--phase" : "--with");
     return CLI_USAGE;
   }
   const char *ins[PNEU_PLOT_MAX_TRAJECTORIES] = {csv};
@@ -215,7 +171,7 @@ static int plot_overlay(const char *csv, const plot_opts *o, const cli_args *a) 
     return rc;
   pneu_plot_options opt;
   if (cli_plot_check(a->plot, a->plot_size, &opt)) return CLI_USAGE;
-  opt.title = o->title ? o->title : cli_file_name(csv);
+  opt.title = o->title ? o->title : phase ? NULL : cli_file_name(csv);
   pneu_trace tr[PNEU_PLOT_MAX_TRAJECTORIES];
   pneu_plot_trajectory tj[PNEU_PLOT_MAX_TRAJECTORIES];
   pneu_error err;
@@ -230,7 +186,8 @@ static int plot_overlay(const char *csv, const plot_opts *o, const cli_args *a) 
   }
   if (rc == CLI_OK) {
     cli_out_begin();
-    if (pneu_plot_write_overlay(tj, n, NULL, a->plot, &opt, &err)) {
+    if (phase ? pneu_plot_phase(tj, n, target, accuracy, a->plot, &opt, &err)
+              : pneu_plot_write_overlay(tj, n, NULL, a->plot, &opt, &err)) {
       cli_error("%s", err.message);
       rc = CLI_FAIL;
     } else if (!a->quiet) {
@@ -240,6 +197,16 @@ static int plot_overlay(const char *csv, const plot_opts *o, const cli_args *a) 
   }
   for (int k = 0; k < nread; ++k) pneu_trace_free(&tr[k]);
   return rc;
+}
+
+/* --phase: Fig. 1 of the CSV and the --with traces. */
+static int plot_phase(const char *csv, const plot_opts *o, const cli_args *a) {
+  double target = NAN, accuracy = NAN;
+  int rc;
+  if ((rc = length_arg("--target", o->target, &target)) ||
+      (rc = length_arg("--accuracy", o->accuracy, &accuracy)))
+    return rc;
+  return plot_traces(csv, o, a, 1, target, accuracy);
 }
 
 int cli_plot(int argc, char **argv) {
@@ -274,7 +241,7 @@ int cli_plot(int argc, char **argv) {
       cli_error("plot: --with draws several traces; --report is for one trace without it");
       return CLI_USAGE;
     }
-    return plot_overlay(csv, &po, &a);
+    return plot_traces(csv, &po, &a, 0, NAN, NAN);
   }
   if (!plot && !a.report) {
     cli_error("plot: nothing to do; give --plot FILE (and/or --report)");

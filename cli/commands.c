@@ -10,7 +10,7 @@ static const cli_command_entry entries[] = {
     {"plot", cli_plot},       {"bench", cli_bench}, {"fit", cli_fit},
     {"tune", cli_tune},       {"optimal", cli_optimal}, {"sweep", cli_sweep},
     {"graph", cli_graph},     {"robust", cli_robust}, {"fmu", cli_fmu},
-    {"plant", cli_plant},
+    {"plant", cli_plant},     {"report", cli_report},
 };
 
 __attribute__((visibility("default"))) extern const cli_commands_api cli_commands;

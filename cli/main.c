@@ -27,6 +27,8 @@ static const char usage[] =
     "  robust CONFIG   the cycle over disturbed drives: statistics, worst cases, sensitivity\n"
     "  fmu CONFIG      export the drive as an FMU (FMI 3.0 or 2.0, -o DRIVE.fmu)\n"
     "  plant CONFIG    serve the drive as a Modbus TCP plant for a PLC (docs/plant.md)\n"
+    "  report CONFIG   a design report in one file: parameters, schematic, Fig. 6, stages,\n"
+    "                  studies (-o REPORT.html or .pdf)\n"
     "\n"
     "  pneudrive <command> --help   shows the options of a command, with an example\n"
     "  pneudrive --version          prints the version\n"
@@ -46,7 +48,7 @@ static const command commands[] = {
     {"plot", NULL},           {"bench", NULL},      {"fit", NULL},
     {"tune", NULL},           {"optimal", NULL},    {"sweep", NULL},
     {"convert", cli_convert}, {"graph", NULL},      {"robust", NULL},
-    {"fmu", NULL},            {"plant", NULL},
+    {"fmu", NULL},            {"plant", NULL},      {"report", NULL},
 };
 
 /* One line whatever the message quotes: a file name or option value with a newline, a control

@@ -1,6 +1,7 @@
 #!/bin/sh
-# Install every Debian package pneudrive needs to build, test, plot and benchmark, then build the
-# FMU's static SUNDIALS and jansson from Debian's source packages into .deps/ (scripts/deps.sh;
+# Install every Debian package pneudrive needs to build, test, plot and benchmark (chromium and
+# poppler-utils: tests/cli/report.sh renders the design report in a browser and reads its PDF),
+# then build the FMU's static SUNDIALS and jansson from Debian's source packages into .deps/ (scripts/deps.sh;
 # nothing to do the second time). Non-interactive; `apt-get update` at most once; as root
 # directly, else with sudo, else print the exact command and stop.
 set -eu
@@ -17,7 +18,8 @@ libxml2-dev libzip-dev
 libopenmpi-dev openmpi-bin
 libcmocka-dev zlib1g-dev
 python3 python3-numpy python3-scipy
-clang libclang-rt-14-dev valgrind"
+clang libclang-rt-14-dev valgrind
+chromium poppler-utils"
 
 missing=""
 for p in $PKGS; do

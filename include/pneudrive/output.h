@@ -165,6 +165,28 @@ PNEU_API pneu_status pneu_plot_phase(const pneu_plot_trajectory *tj, int n, doub
                                      double accuracy, const char *path,
                                      const pneu_plot_options *opt, pneu_error *err);
 
+/** A page of text for pneu_plot_document: a heading and lines, each line's cells separated by
+ * tabs ('\t') and set in columns that start at tabs[0..ntabs-1] (fractions of the text width,
+ * increasing; a cell is cut with "..." where the next column starts). A page that does not
+ * fit continues on the next ones ("(continued)"). */
+typedef struct pneu_plot_text_page {
+  const char *heading;
+  const char *const *lines;
+  int nlines;
+  const double *tabs;
+  int ntabs; /**< 1..16 */
+} pneu_plot_text_page;
+
+/**
+ * A PDF document (path must end in .pdf; pdfcairo, A4 landscape by default): the text pages in
+ * order, and Fig. 6 of tr (pneu_plot_write; rep may be NULL) before page figure_at (npages:
+ * after the last; -1: no figure). Written atomically; not thread-safe (PLplot).
+ */
+PNEU_API pneu_status pneu_plot_document(const pneu_plot_text_page *pages, int npages,
+                                        int figure_at, const pneu_trace *tr,
+                                        const pneu_report *rep, const char *path,
+                                        const pneu_plot_options *opt, pneu_error *err);
+
 /* The charts of a sweep and of a robustness study: pneudrive/study_plot.h (they take the fitting
  * layer's types, which this header does not include). */
 

@@ -1184,19 +1184,23 @@ static void figure_zoom(figure *fg) {
   fg->zoom = fg->z1 > fg->z0;
 }
 
-static pneu_status fig6_write(const pneu_plot_trajectory *tj, int n, const pneu_report *rep,
-                              const char *path, const pneu_plot_options *opt,
-                              pneu_plot_layout *layout, pneu_error *err) {
-  if (layout) memset(layout, 0, sizeof *layout);
+/* The figure of Fig. 6 being drawn (20 kB of panels: not on the stack; PLplot is not
+ * reentrant anyway), its report if it analysed one, its curves drawn per panel. */
+static figure fig6;
+static pneu_report fig6_own_report;
+static int fig6_drawn[NKINDS];
+
+/* Check the traces and set up fig6 for page pg (its scratch allocated: fig6_free). */
+static pneu_status fig6_setup(const pneu_plot_trajectory *tj, int n, const pneu_report *rep,
+                              const char *path, const plot_page *pg, int count_drawn,
+                              pneu_error *err) {
   if (!tj || n < 1 || !tj[0].tr || !path || !*path)
     return pneu_error_set(err, PNEU_EINVAL, "write plot: no trace or no output path");
   if (n > PNEU_PLOT_MAX_TRAJECTORIES)
     return pneu_error_set(err, PNEU_EINVAL, "cannot write plot %s: %d traces, expected 1 to %d",
                           path, n, PNEU_PLOT_MAX_TRAJECTORIES);
   const pneu_trace *tr = tj[0].tr;
-  plot_page pg;
-  pneu_status st = plot_page_of(path, opt, &pg, err);
-  if (st != PNEU_OK) return st;
+  pneu_status st;
   size_t rows = 0;
   double t0 = INFINITY, t1 = -INFINITY;
   for (int k = 0; k < n; ++k) {
@@ -1212,49 +1216,167 @@ static pneu_status fig6_write(const pneu_plot_trajectory *tj, int n, const pneu_
     t0 = fmin(t0, a), t1 = fmax(t1, b);
     if (t->rows > rows) rows = t->rows;
   }
-  pneu_report own;
   if (!rep) {
-    st = pneu_report_analyse(tr, NULL, &own, err);
+    st = pneu_report_analyse(tr, NULL, &fig6_own_report, err);
     if (st != PNEU_OK) return st;
-    rep = &own;
+    rep = &fig6_own_report;
   }
 
-  int drawn[NKINDS] = {0};
-  static figure fg; /* 20 kB of panels: not on the stack (PLplot is not reentrant anyway) */
-  memset(&fg, 0, sizeof fg);
-  fg.tr = tr, fg.rep = rep, fg.title = pg.title, fg.t0 = t0, fg.t1 = t1, fg.chr = 0.7;
-  fg.line_width = page_line_width(&pg);
-  fg.drawn = layout ? drawn : NULL;
-  fg.nwith = n - 1;
-  for (int k = 1; k < n; ++k) fg.with[k - 1] = tj[k].tr;
+  memset(&fig6, 0, sizeof fig6);
+  memset(fig6_drawn, 0, sizeof fig6_drawn);
+  fig6.tr = tr, fig6.rep = rep, fig6.title = pg->title, fig6.t0 = t0, fig6.t1 = t1, fig6.chr = 0.7;
+  fig6.line_width = page_line_width(pg);
+  fig6.drawn = count_drawn ? fig6_drawn : NULL;
+  fig6.nwith = n - 1;
+  for (int k = 1; k < n; ++k) fig6.with[k - 1] = tj[k].tr;
   if (n > 1) { /* which trace is which line style */
     static const char *const style[] = {"solid", "dashed", "long dashes", "dash-dot"};
     size_t len = 0;
-    for (int k = 0; k < n && len + 1 < sizeof fg.with_note; ++k) {
+    for (int k = 0; k < n && len + 1 < sizeof fig6.with_note; ++k) {
       char label[256], dflt[32];
       snprintf(dflt, sizeof dflt, "trace %d", k + 1);
       plot_text(tj[k].label ? tj[k].label : dflt, label, sizeof label);
-      int w = snprintf(fg.with_note + len, sizeof fg.with_note - len, "%s%s: %s",
+      int w = snprintf(fig6.with_note + len, sizeof fig6.with_note - len, "%s%s: %s",
                        k ? "    " : "", style[k % 4], label);
       if (w < 0) break;
       len += (size_t)w;
-      if (len >= sizeof fg.with_note) len = sizeof fg.with_note - 1;
+      if (len >= sizeof fig6.with_note) len = sizeof fig6.with_note - 1;
     }
   }
-  fg.nmark = phase_marks(tr, fg.mark);
-  figure_panels(&fg);
-  figure_zoom(&fg);
-  fg.xs = malloc(rows * sizeof *fg.xs);
-  fg.ys = malloc(rows * sizeof *fg.ys);
-  if (!fg.xs || !fg.ys) {
-    free(fg.xs);
-    free(fg.ys);
+  fig6.nmark = phase_marks(tr, fig6.mark);
+  figure_panels(&fig6);
+  figure_zoom(&fig6);
+  fig6.xs = malloc(rows * sizeof *fig6.xs);
+  fig6.ys = malloc(rows * sizeof *fig6.ys);
+  if (!fig6.xs || !fig6.ys) {
+    free(fig6.xs);
+    free(fig6.ys);
+    fig6.xs = fig6.ys = NULL;
     return pneu_error_set(err, PNEU_ENOMEM, "write plot %s: out of memory", path);
   }
-  st = plot_render(path, &pg, draw, &fg, err);
-  free(fg.xs);
-  free(fg.ys);
-  if (layout && st == PNEU_OK) layout_of(&fg, drawn, layout);
+  return PNEU_OK;
+}
+
+static void fig6_free(void) {
+  free(fig6.xs);
+  free(fig6.ys);
+  fig6.xs = fig6.ys = NULL;
+}
+
+static pneu_status fig6_write(const pneu_plot_trajectory *tj, int n, const pneu_report *rep,
+                              const char *path, const pneu_plot_options *opt,
+                              pneu_plot_layout *layout, pneu_error *err) {
+  if (layout) memset(layout, 0, sizeof *layout);
+  if (!tj || n < 1 || !tj[0].tr || !path || !*path)
+    return pneu_error_set(err, PNEU_EINVAL, "write plot: no trace or no output path");
+  plot_page pg;
+  pneu_status st = plot_page_of(path, opt, &pg, err);
+  if (st != PNEU_OK) return st;
+  if ((st = fig6_setup(tj, n, rep, path, &pg, layout != NULL, err))) return st;
+  st = plot_render(path, &pg, draw, &fig6, err);
+  if (layout && st == PNEU_OK) layout_of(&fig6, fig6_drawn, layout);
+  fig6_free();
+  return st;
+}
+
+/* ---- a document: pages of text and Fig. 6 (pneu_plot_document) ---------------------------- */
+
+typedef struct document {
+  const pneu_plot_text_page *pages;
+  int npages, figure_at;
+  double chr;
+} document;
+
+/* Cell text for PLplot, cut (with "...") to fit width w [page fraction] at the current
+ * character height. */
+static void fit_cell(const char *in, size_t len, double w, char *out, size_t size) {
+  char raw[512];
+  snprintf(raw, sizeof raw, "%.*s", (int)(len < sizeof raw - 1 ? len : sizeof raw - 1), in);
+  plot_text(raw, out, size);
+  double tw, th;
+  labels_text_size(out, &tw, &th);
+  if (tw <= w) return;
+  char cut[512];
+  size_t n = strlen(raw);
+  while (n > 0) {
+    --n;
+    while (n > 0 && ((unsigned char)raw[n] & 0xC0) == 0x80) --n; /* whole characters */
+    snprintf(cut, sizeof cut, "%.*s...", (int)n, raw);
+    plot_text(cut, out, size);
+    labels_text_size(out, &tw, &th);
+    if (tw <= w) return;
+  }
+  out[0] = '\0';
+}
+
+/* One text page's lines, as many physical pages as they need (the heading "(continued)" on the
+ * next ones). */
+static void draw_text_page(const document *d, const pneu_plot_text_page *tp) {
+  const double x0 = 0.05, x1 = 0.95, y0 = 0.05, y1 = 0.90;
+  int line = 0, part = 0;
+  do {
+    pladv(0);
+    plvpor(x0, x1, y0, y1);
+    plwind(0.0, 1.0, 0.0, 1.0);
+    plcol0(C_FG);
+    plschr(0.0, 1.2 * d->chr);
+    char head[600], clean[700];
+    snprintf(head, sizeof head, "%s%s", tp->heading ? tp->heading : "",
+             part ? " (continued)" : "");
+    plot_text(head, clean, sizeof clean);
+    plmtex("t", 2.0, 0.0, 0.0, clean);
+    plschr(0.0, d->chr);
+    double tw, th;
+    labels_text_size("Ag", &tw, &th);
+    const double lh = 1.25 * th / (y1 - y0); /* a line, in window units */
+    double y = 1.0 - lh;
+    for (; line < tp->nlines && y >= 0.0; ++line, y -= lh) {
+      const char *c = tp->lines[line];
+      for (int col = 0; col < tp->ntabs && c; ++col) {
+        const char *tab = strchr(c, '\t');
+        const size_t len = tab ? (size_t)(tab - c) : strlen(c);
+        const double left = tp->tabs[col], right = col + 1 < tp->ntabs ? tp->tabs[col + 1] : 1.0;
+        char cell[700];
+        fit_cell(c, len, (right - left - 0.01) * (x1 - x0), cell, sizeof cell);
+        plptex(left, y, 1.0, 0.0, 0.0, cell);
+        c = tab ? tab + 1 : NULL;
+      }
+    }
+    ++part;
+  } while (line < tp->nlines);
+}
+
+static void draw_document(const void *ctx) {
+  const document *d = ctx;
+  for (int i = 0; i <= d->npages; ++i) {
+    if (i == d->figure_at) draw(&fig6);
+    if (i < d->npages) draw_text_page(d, &d->pages[i]);
+  }
+}
+
+pneu_status pneu_plot_document(const pneu_plot_text_page *pages, int npages, int figure_at,
+                               const pneu_trace *tr, const pneu_report *rep, const char *path,
+                               const pneu_plot_options *opt, pneu_error *err) {
+  if ((!pages && npages > 0) || npages < 0 || !path || !*path || (figure_at >= 0 && !tr))
+    return pneu_error_set(err, PNEU_EINVAL, "write document: no pages, trace or path");
+  plot_page pg;
+  pneu_status st = plot_page_of(path, opt, &pg, err);
+  if (st != PNEU_OK) return st;
+  if (pg.fmt != PNEU_PLOT_PDF)
+    return pneu_error_set(err, PNEU_EINVAL, "cannot write %s: a document of pages is a PDF "
+                          "(the name must end in .pdf)", path);
+  for (int i = 0; i < npages; ++i)
+    if (pages[i].ntabs < 1 || pages[i].ntabs > 16 || (pages[i].nlines > 0 && !pages[i].lines))
+      return pneu_error_set(err, PNEU_EINVAL, "cannot write %s: page %d has %d columns "
+                            "(1 to 16)", path, i + 1, pages[i].ntabs);
+  const int fig = figure_at >= 0 && figure_at <= npages;
+  if (fig) {
+    const pneu_plot_trajectory tj = {tr, NULL};
+    if ((st = fig6_setup(&tj, 1, rep, path, &pg, 0, err))) return st;
+  }
+  document d = {pages, npages, fig ? figure_at : -1, 0.55};
+  st = plot_render(path, &pg, draw_document, &d, err);
+  if (fig) fig6_free();
   return st;
 }
 
