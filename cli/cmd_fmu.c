@@ -232,12 +232,11 @@ static void num(buf *b, double x) {
 /* min and max of a parameter or of the input F_ext: the parameter table's range (inclusive in
  * FMI; an open end of the table's range, such as cylinder.bore's (0, 1] m, is refused by the
  * FMU's set as by the parser, with the range in the message). */
-static void range_attr(buf *b, const pneu_model_var *v) {
+static void range_attr(buf *b, const pneu_model *m, const pneu_model_var *v) {
   const pneu_param_info *in = NULL;
   if (v->type != PNEU_VAR_FLOAT64) return;
   if (v->kind == PNEU_VARK_PARAM) {
-    size_t count;
-    in = &pneu_param_table(&count)[v->index];
+    in = pneu_model_var_param(m, v);
   } else if (v->kind == PNEU_VARK_INPUT && v->index == PNEU_INPUT_F_EXT) {
     in = pneu_param_find("carriage.F_ext");
   }
@@ -361,7 +360,7 @@ static void description3(buf *b, const export_ctx *x) {
     var_head(b, v);
     unit_attr(b, v);
     if (v->derivative_of >= 0) bput(b, " derivative=\"%u\"", pneu_model_var_at(x->m, v->derivative_of)->vr);
-    range_attr(b, v);
+    range_attr(b, x->m, v);
     start_attr(b, v);
     bput(b, " description=\"");
     bxml(b, v->desc);
@@ -385,9 +384,9 @@ static void description3(buf *b, const export_ctx *x) {
 
 static void description2(buf *b, const export_ctx *x) {
   /* FMI 2.0 refers to variables by their 1-based index in ModelVariables */
-  int index[1024] = {0}, k = 0;
+  int index[2048] = {0}, k = 0; /* the model's most variables (model.c, MAX_VARS) */
   const int nv = pneu_model_var_count(x->m);
-  for (int i = 0; i < nv && i < 1024; ++i)
+  for (int i = 0; i < nv && i < 2048; ++i)
     index[i] = in_fmi(x, pneu_model_var_at(x->m, i)) ? ++k : 0;
   model_head(b, x, "guid");
   bput(b, " numberOfEventIndicators=\"%d\">\n", x->me ? pneu_model_indicator_count(x->m) : 0);
@@ -413,7 +412,7 @@ static void description2(buf *b, const export_ctx *x) {
     bput(b, "\">\n      <%s", types[v->type]);
     unit_attr(b, v);
     if (v->derivative_of >= 0) bput(b, " derivative=\"%d\"", index[v->derivative_of]);
-    range_attr(b, v);
+    range_attr(b, x->m, v);
     start_attr(b, v);
     bput(b, "/>\n    </ScalarVariable>\n");
   }

@@ -153,7 +153,9 @@ static int markdown(void) {
          "carry its own parameters, inline in the netlist (`\"params\": {...}`,\nkeys "
          "relative to it, values in any unit of the key's) or by `--set netlist.NAME.KEY=VALUE`; "
          "keys not\ngiven take these defaults (docs/extending.md). `<muffler>` stands for the "
-         "name of a component of that type.\n\n");
+         "name of a component of that type.\n`netlist.NAME.KEY` is also a key of `fit`/`tune` "
+         "`--free`, `sweep --vary` and `robust`/`tune` `--disturb`, and\na parameter of the FMU "
+         "when the component carries its own (pneu_param_lookup).\n\n");
   md_head();
   const char *type;
   size_t nf;

@@ -103,13 +103,20 @@ static void test_params_and_inputs(void **state) {
   assert_close(pneu_model_get_input(m, PNEU_INPUT_F_EXT), p.carriage.F_ext, 0.0);
   assert_true(pneu_model_input_used(m, PNEU_INPUT_CMD_SUPPLY));
   assert_string_equal(pneu_model_input_name(PNEU_INPUT_CMD_BRAKE), "cmd_brake");
-  /* every value reference unique, every parameter variable a table key */
+  /* every value reference unique, every parameter variable a key (pneu_param_lookup) */
   const int nv = pneu_model_var_count(m);
   for (int i = 0; i < nv; ++i) {
     const pneu_model_var *v = pneu_model_var_at(m, i);
     assert_ptr_equal(pneu_model_var_find(m, v->vr), v);
     assert_int_equal(pneu_model_var_index(m, v), i);
-    if (v->kind == PNEU_VARK_PARAM) assert_non_null(pneu_param_find(v->name));
+    if (v->kind == PNEU_VARK_PARAM) {
+      const pneu_param_info *in = pneu_model_var_param(m, v);
+      pneu_param_info w;
+      assert_non_null(in);
+      assert_string_equal(in->key, v->name);
+      assert_int_equal(pneu_param_lookup(&p, v->name, &w), 1);
+      assert_int_equal(w.offset, in->offset);
+    }
   }
   assert_null(pneu_model_var_find(m, 999999));
   pneu_model_destroy(m);

@@ -169,7 +169,8 @@ typedef enum pneu_var_variability {
 /** What a variable reads or writes. */
 typedef enum pneu_var_kind {
   PNEU_VARK_TIME = 0,   /**< the independent variable */
-  PNEU_VARK_PARAM,      /**< a parameter of the table (index: its table index) */
+  PNEU_VARK_PARAM,      /**< a parameter: of the table or an instance's own, netlist.NAME.KEY
+                             (pneu_model_var_param) */
   PNEU_VARK_EXTERNAL,   /**< the switch pneu_model_set_external */
   PNEU_VARK_INPUT,      /**< an input (index: pneu_model_input) */
   PNEU_VARK_OUTPUT,     /**< a trace column (index: the column) */
@@ -182,7 +183,7 @@ typedef enum pneu_var_kind {
                              slow-down signal; 1: P4 - p_a, the brake signal) */
 } pneu_var_kind;
 
-/** One variable. Names of parameters are their keys ("cylinder.bore"), of states the state
+/** One variable. Names of parameters are their keys ("cylinder.bore", "netlist.g3.C"), of states the state
  * names ("x"), of derivatives "der(x)", of outputs the trace columns ("p1_Pa"). */
 typedef struct pneu_model_var {
   unsigned vr;            /**< value reference, unique */
@@ -203,6 +204,10 @@ typedef struct pneu_model_var {
 PNEU_API int pneu_model_var_count(const pneu_model *m);
 PNEU_API const pneu_model_var *pneu_model_var_at(const pneu_model *m, int i);
 PNEU_API const pneu_model_var *pneu_model_var_find(const pneu_model *m, unsigned vr);
+/** The parameter a variable of kind PNEU_VARK_PARAM reads and writes: the table's entry, or an
+ * instance's own (key netlist.NAME.KEY, pneu_param_lookup), its offset in pneu_params; NULL for
+ * the other variables. */
+PNEU_API const pneu_param_info *pneu_model_var_param(const pneu_model *m, const pneu_model_var *v);
 /** Index of variable v in the table (-1 if not one of m's). */
 PNEU_API int pneu_model_var_index(const pneu_model *m, const pneu_model_var *v);
 

@@ -16,6 +16,7 @@
 #include "pneudrive/model.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -23,8 +24,13 @@
 #include "circuit/circuit.h"
 #include "circuit/jacobian.h"
 #include "circuit/model_jacobian.h"
+#include "circuit/types.h"
 
-#define MAX_VARS 1024
+#define MAX_VARS 2048
+/* An instance's own parameter's key, "netlist.NAME.KEY". */
+#define OWN_KEY (PNEU_NETLIST_NAME + 48)
+/* Most fragment entries of one instance (value references VR_OWN + 100 i + k). */
+#define OWN_PER_COMP 100
 
 /* Value references: fixed bases per kind, so that a variable keeps its reference across the
  * parameter sets of one layout (time 0). */
@@ -38,7 +44,8 @@ enum {
   VR_STATE = 1000,        /* + state index */
   VR_DERIVATIVE = 2000,   /* + state index */
   VR_INDICATOR = 3000,    /* + indicator index */
-  VR_PARAM = 10000        /* + index in the parameter table */
+  VR_PARAM = 10000,       /* + index in the parameter table */
+  VR_OWN = 20000          /* + OWN_PER_COMP x component + entry of its type's fragment */
 };
 _Static_assert(VR_OUTPUT + PNEU_COL_MAX <= VR_STATE && PNEU_MAX_STATES <= 1000 &&
                    PNEU_MAX_ROOTS <= 1000, "value reference ranges overlap");
@@ -57,6 +64,9 @@ struct pneu_model {
   pneu_column_info cols[PNEU_COL_MAX]; /* the trace columns: the outputs */
   int nvars;
   pneu_model_var var[MAX_VARS];
+  int nparams; /* the parameters the variables of kind PNEU_VARK_PARAM index */
+  pneu_param_info param[MAX_VARS];
+  char own_key[MAX_VARS][OWN_KEY]; /* the keys of the instances' own (param[i].key) */
 };
 
 static const struct {
@@ -198,6 +208,16 @@ static int exposed(const pneu_param_info *in) {
   return 1;
 }
 
+/* The value of entry in in the struct at base (its offset is from there). */
+static double field_value(const void *base, const pneu_param_info *in) {
+  const void *f = (const char *)base + in->offset;
+  return in->kind == PNEU_PARAM_ENUM ? (double)*(const int *)f : *(const double *)f;
+}
+
+static double param_value(const pneu_params *p, const pneu_param_info *in) {
+  return field_value(p, in);
+}
+
 static const char *si_unit(const char *u) { return !u || strcmp(u, "1") == 0 ? "" : u; }
 
 static pneu_model_var *add_var(pneu_model *m, unsigned vr, const char *name, const char *unit,
@@ -209,6 +229,29 @@ static pneu_model_var *add_var(pneu_model *m, unsigned vr, const char *name, con
                         .type = type, .causality = caus, .variability = vary, .kind = kind,
                         .index = index, .derivative_of = -1};
   return v;
+}
+
+/* Does the parameter choose the structure (states, indicators)? An enum (a flow law, a brake
+ * type) or a whole number (a line's segments). */
+static int structural(const pneu_param_info *in) {
+  return in->kind == PNEU_PARAM_ENUM || (in->flags & PNEU_PARAM_WHOLE);
+}
+
+/* A parameter as a variable (one that chooses the structure: a constant of this FMU); in->key
+ * must outlive the model. */
+static void add_param(pneu_model *m, unsigned vr, const pneu_param_info *in) {
+  if (m->nparams >= MAX_VARS) return;
+  const int is_enum = in->kind == PNEU_PARAM_ENUM, fixed = structural(in);
+  pneu_model_var *v =
+      add_var(m, vr, in->key, is_enum ? "" : in->unit, in->desc,
+              is_enum ? PNEU_VAR_INT32 : PNEU_VAR_FLOAT64,
+              fixed ? PNEU_CAUS_LOCAL : PNEU_CAUS_PARAMETER,
+              fixed ? PNEU_VARY_CONSTANT : tunable(in->key) ? PNEU_VARY_TUNABLE : PNEU_VARY_FIXED,
+              PNEU_VARK_PARAM, m->nparams);
+  if (!v) return;
+  m->param[m->nparams++] = *in;
+  v->start = param_value(&m->p, in);
+  v->has_start = 1;
 }
 
 static void build_vars(pneu_model *m) {
@@ -281,20 +324,21 @@ static void build_vars(pneu_model *m) {
   }
   size_t count;
   const pneu_param_info *tab = pneu_param_table(&count);
-  for (size_t i = 0; i < count; ++i) {
-    const pneu_param_info *in = &tab[i];
-    if (!exposed(in)) continue;
-    const int is_enum = in->kind == PNEU_PARAM_ENUM;
-    /* an enum chooses the structure (states, indicators): fixed for this FMU */
-    v = add_var(m, VR_PARAM + (unsigned)i, in->key, is_enum ? "" : in->unit, in->desc,
-                is_enum ? PNEU_VAR_INT32 : PNEU_VAR_FLOAT64,
-                is_enum ? PNEU_CAUS_LOCAL : PNEU_CAUS_PARAMETER,
-                is_enum ? PNEU_VARY_CONSTANT : tunable(in->key) ? PNEU_VARY_TUNABLE : PNEU_VARY_FIXED,
-                PNEU_VARK_PARAM, (int)i);
-    if (!v) break;
-    const void *f = (const char *)&m->p + in->offset;
-    v->start = is_enum ? (double)*(const int *)f : *(const double *)f;
-    v->has_start = 1;
+  m->nparams = 0;
+  for (size_t i = 0; i < count; ++i)
+    if (exposed(&tab[i])) add_param(m, VR_PARAM + (unsigned)i, &tab[i]);
+  /* the instances' own parameters (an inline "params" or --set netlist.NAME.KEY): their type's
+   * fragment, as the drive's table has them (pneu_param_lookup) */
+  const pneu_netlist_def *d = &m->p.netlist;
+  for (int i = 0; i < d->n; ++i) {
+    const pneu_comp_type *t = pneu_comp_type_find(d->c[i].type);
+    if (!d->c[i].own || !t || !t->frag) continue;
+    for (size_t k = 0; k < *t->nfrag && k < OWN_PER_COMP; ++k) {
+      if (m->nparams >= MAX_VARS || !exposed(&t->frag[k])) continue;
+      pneu_param_info in;
+      pneu_comp_own_info(&m->p, i, &t->frag[k], "", m->own_key[m->nparams], OWN_KEY, &in);
+      add_param(m, VR_OWN + (unsigned)(OWN_PER_COMP * i) + (unsigned)k, &in);
+    }
   }
 }
 
@@ -324,11 +368,26 @@ void pneu_model_destroy(pneu_model *m) { free(m); }
 
 const pneu_params *pneu_model_params(const pneu_model *m) { return &m->p; }
 
+/* The netlists are the same but for the values of the instances' own parameters (those that
+ * choose the structure are constants of the model: its variables cannot change them). */
+static int same_netlist(const pneu_netlist_def *a, const pneu_netlist_def *b) {
+  if (a->n != b->n) return 0;
+  for (int i = 0; i < a->n; ++i) {
+    const pneu_component_def *x = &a->c[i], *y = &b->c[i];
+    if (memcmp(x, y, offsetof(pneu_component_def, own_params)) != 0) return 0;
+    const pneu_comp_type *t = x->own ? pneu_comp_type_find(x->type) : NULL;
+    for (size_t k = 0; t && t->frag && k < *t->nfrag; ++k)
+      if (structural(&t->frag[k]) &&
+          field_value(&x->own_params, &t->frag[k]) != field_value(&y->own_params, &t->frag[k]))
+        return 0;
+  }
+  return 1;
+}
+
 /* The parameters that choose the states and indicators. */
 static int same_layout(const pneu_params *a, const pneu_params *b) {
   return a->control.level == b->control.level && a->brake.type == b->brake.type &&
-         a->gas.thermal == b->gas.thermal &&
-         memcmp(&a->netlist, &b->netlist, sizeof a->netlist) == 0;
+         a->gas.thermal == b->gas.thermal && same_netlist(&a->netlist, &b->netlist);
 }
 
 pneu_status pneu_model_set_params(pneu_model *m, const pneu_params *p, pneu_error *err) {
@@ -496,6 +555,12 @@ const pneu_model_var *pneu_model_var_find(const pneu_model *m, unsigned vr) {
     if (m->var[i].vr == vr) return &m->var[i];
   return NULL;
 }
+const pneu_param_info *pneu_model_var_param(const pneu_model *m, const pneu_model_var *v) {
+  return m && v && v->kind == PNEU_VARK_PARAM && v->index >= 0 && v->index < m->nparams
+             ? &m->param[v->index]
+             : NULL;
+}
+
 int pneu_model_var_index(const pneu_model *m, const pneu_model_var *v) {
   return v >= m->var && v < m->var + m->nvars ? (int)(v - m->var) : -1;
 }
@@ -505,12 +570,7 @@ double pneu_model_var_value(const pneu_model *m, const pneu_model_var *v, double
   double buf[PNEU_COL_MAX + PNEU_MAX_ROOTS + PNEU_MAX_STATES];
   switch (v->kind) {
     case PNEU_VARK_TIME: return t;
-    case PNEU_VARK_PARAM: {
-      size_t count;
-      const pneu_param_info *in = &pneu_param_table(&count)[v->index];
-      const void *f = (const char *)&m->p + in->offset;
-      return in->kind == PNEU_PARAM_ENUM ? (double)*(const int *)f : *(const double *)f;
-    }
+    case PNEU_VARK_PARAM: return param_value(&m->p, &m->param[v->index]);
     case PNEU_VARK_EXTERNAL: return m->external;
     case PNEU_VARK_INPUT: return m->in[v->index];
     case PNEU_VARK_OUTPUT:

@@ -308,9 +308,7 @@ static const pneu_model_var *lookup(fmu_inst *f, unsigned vr, pneu_var_type type
   return v;
 }
 
-static double param_value(const pneu_params *p, int index) {
-  size_t count;
-  const pneu_param_info *in = &pneu_param_table(&count)[index];
+static double param_value(const pneu_params *p, const pneu_param_info *in) {
   const void *fld = (const char *)p + in->offset;
   return in->kind == PNEU_PARAM_ENUM ? (double)*(const int *)fld : *(const double *)fld;
 }
@@ -327,7 +325,7 @@ int fmu_get(fmu_inst *f, const unsigned *vr, size_t nvr, double *values, pneu_va
     const pneu_model_var *v = lookup(f, vr[i], type, fn);
     if (!v) return FMU_ERR;
     switch (v->kind) {
-      case PNEU_VARK_PARAM: values[i] = param_value(&f->pending, v->index); break;
+      case PNEU_VARK_PARAM: values[i] = param_value(&f->pending, pneu_model_var_param(f->m, v)); break;
       case PNEU_VARK_EXTERNAL: values[i] = f->external; break;
       case PNEU_VARK_OUTPUT:
         if (!row) { /* one evaluation for all the outputs of this call */
@@ -342,9 +340,8 @@ int fmu_get(fmu_inst *f, const unsigned *vr, size_t nvr, double *values, pneu_va
   return FMU_OK;
 }
 
-const pneu_param_info *fmu_range_of(const pneu_model_var *v) {
-  size_t count;
-  if (v->kind == PNEU_VARK_PARAM) return &pneu_param_table(&count)[v->index];
+const pneu_param_info *fmu_range_of(const pneu_model *m, const pneu_model_var *v) {
+  if (v->kind == PNEU_VARK_PARAM) return pneu_model_var_param(m, v);
   if (v->kind == PNEU_VARK_INPUT && v->index == PNEU_INPUT_F_EXT)
     return pneu_param_find("carriage.F_ext"); /* the input takes the file's value's place */
   return NULL;
@@ -418,8 +415,6 @@ int fmu_set(fmu_inst *f, const unsigned *vr, size_t nvr, const double *values,
   int st = fmu_check(f, FMU_INSTANTIATED | FMU_INIT | FMU_EVENT | FMU_CONT | FMU_STEP, fn);
   if (st) return st;
   if (nvr > 0 && (!vr || !values)) return fmu_error(f, "%s: NULL value references or values", fn);
-  size_t count;
-  const pneu_param_info *tab = pneu_param_table(&count);
   for (size_t i = 0; i < nvr; ++i) { /* all checked before any is set */
     const pneu_model_var *v = lookup(f, vr[i], type, fn);
     if (!v) return FMU_ERR;
@@ -428,7 +423,7 @@ int fmu_set(fmu_inst *f, const unsigned *vr, size_t nvr, const double *values,
                               vr[i], state_name(f->state), why);
     if (!isfinite(values[i]))
       return fmu_error(f, "%s: %s: %g is not a finite number", fn, v->name, values[i]);
-    const pneu_param_info *in = fmu_range_of(v);
+    const pneu_param_info *in = fmu_range_of(f->m, v);
     if (in && !pneu_param_in_range(in, values[i])) {
       char range[128];
       pneu_param_range_text(in, range, sizeof range);
@@ -439,7 +434,7 @@ int fmu_set(fmu_inst *f, const unsigned *vr, size_t nvr, const double *values,
     const pneu_model_var *v = pneu_model_var_find(f->m, vr[i]);
     switch (v->kind) {
       case PNEU_VARK_PARAM:
-        *(double *)pneu_param_ptr(&f->pending, &tab[v->index]) = values[i];
+        *(double *)pneu_param_ptr(&f->pending, pneu_model_var_param(f->m, v)) = values[i];
         f->params_dirty = 1;
         break;
       case PNEU_VARK_EXTERNAL:

@@ -91,9 +91,9 @@ int fmu_get(fmu_inst *f, const unsigned *vr, size_t nvr, double *values, pneu_va
 int fmu_set(fmu_inst *f, const unsigned *vr, size_t nvr, const double *values,
             pneu_var_type type, const char *fn);
 
-/** The range a variable's values must keep: a parameter's table entry, the input F_ext's
- * (carriage.F_ext's); NULL for the others (the description's min and max). */
-const pneu_param_info *fmu_range_of(const pneu_model_var *v);
+/** The range a variable's values must keep: a parameter's entry (pneu_model_var_param), the
+ * input F_ext's (carriage.F_ext's); NULL for the others (the description's min and max). */
+const pneu_param_info *fmu_range_of(const pneu_model *m, const pneu_model_var *v);
 
 /* Model exchange */
 /** Directional derivatives (FMI 3.0 section 2.2.11, FMI 2.0 section 2.1.9) of the state

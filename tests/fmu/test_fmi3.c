@@ -534,6 +534,83 @@ static void test_me_external_in_event_mode(void **state) {
   assert_int_equal(s.lb.errors, 0);
 }
 
+/* An instance's own parameters are the FMU's parameters (issue 23 item 1): the FMU of
+ * tests/data/inline_params.json (a third muffler g3 on chamber 2's exhaust, its ISO 6358 C
+ * inline, pneu_params has no field for it) exposes netlist.g3.C with its type's unit, range and
+ * the file's value as start, the flow law as a constant; set to 2 l/(s.bar) before
+ * initialization, the Co-Simulation run at 1 ms is pneu_sim_run of the file with --set
+ * netlist.g3.C=2e-8 (x within 1e-4 m, pressures 1 %, B, D and the stop within the step) and
+ * stops earlier than the file's (a freer exhaust); out of its range it is refused. */
+static void test_instance_parameters(void **state) {
+  (void)state;
+  imp_fmu *cf = calloc(1, sizeof *cf);
+  assert_non_null(cf);
+  void *so = NULL;
+  api F;
+#define F_(name) {"fmi3" #name, (void **)&F.name},
+  const imp_sym syms[] = {FMI3_API(F_)};
+#undef F_
+  imp_ref file, set;
+  const char *config = "../tests/data/inline_params.json";
+  assert_int_equal(imp_setup(cf, &so, &file, config, "--interface cs", 3, syms,
+                             sizeof syms / sizeof *syms), 0);
+  const imp_var *v = imp_find(cf, "netlist.g3.C"), *law = imp_find(cf, "netlist.g3.law");
+  assert_non_null(v);
+  assert_non_null(law);
+  assert_string_equal(v->causality, "parameter");
+  assert_string_equal(v->variability, "fixed");
+  assert_string_equal(v->unit, "m^3/(s.Pa)");
+  assert_true(v->has_min && v->has_max && v->min == 0 && v->max == 1e-5);
+  pneu_param_info in;
+  assert_int_equal(pneu_param_lookup(&file.params, "netlist.g3.C", &in), 1);
+  assert_true(v->has_start && v->start == *(double *)pneu_param_ptr(&file.params, &in));
+  assert_rel(v->start, 0.4e-8, 1e-12); /* 0.4 l/(s.bar) in the file */
+  assert_string_equal(law->type, "Int32");
+  assert_string_equal(law->variability, "constant");
+  set.params = file.params;
+  pneu_error err;
+  assert_int_equal(pneu_params_set(&set.params, "netlist.g3.C=2e-8", &err), PNEU_OK);
+  run_cycle(&set.params, &set.tr, &set.run);
+  assert_lt(set.run.t_stop, file.run.t_stop - 0.02);
+  imp_logbook lb = {0};
+  fmi3Instance c = F.InstantiateCoSimulation("own", cf->token, cf->resources, fmi3False,
+                                             fmi3False, fmi3False, fmi3False, NULL, 0, &lb,
+                                             logger, NULL);
+  assert_non_null(c);
+  const unsigned vc = v->vr;
+  const double bad = 1.0, C = 2e-8;
+  MISUSE(lb, F.SetFloat64(c, &vc, 1, &bad, 1), "netlist.g3.C out of range");
+  OK(F.SetFloat64(c, &vc, 1, &C, 1));
+  OK(F.EnterInitializationMode(c, fmi3False, 0, 0, fmi3False, 0));
+  OK(F.ExitInitializationMode(c));
+  double got;
+  OK(F.GetFloat64(c, &vc, 1, &got, 1));
+  assert_true(got == C);
+  const unsigned vr[] = {imp_vr(cf, "x_m"), imp_vr(cf, "p1_Pa"), imp_vr(cf, "p2_Pa")},
+                 vs = imp_vr(cf, "stage");
+  const double h = 1e-3;
+  imp_cs_run r;
+  imp_cs_reset(&r);
+  const int n = (int)floor(set.run.t_end / h + 1e-9);
+  for (int k = 0; k < n; ++k) {
+    fmi3Boolean ev, term, early;
+    fmi3Float64 last;
+    double x[3];
+    fmi3Int32 stage;
+    OK(F.DoStep(c, k * h, h, fmi3True, &ev, &term, &early, &last));
+    OK(F.GetFloat64(c, vr, 3, x, 3));
+    OK(F.GetInt32(c, &vs, 1, &stage, 1));
+    imp_cs_seen(&r, &set.tr, (k + 1) * h, x, stage);
+  }
+  imp_cs_check(&r, set.run.x_stop, "netlist.g3.C = 2e-8, CS 1 ms");
+  imp_check_times(&set.run, r.t_stage, h, "netlist.g3.C = 2e-8, CS 1 ms");
+  F.FreeInstance(c);
+  assert_int_equal(lb.errors, 1);
+  imp_ref_free(&set);
+  imp_teardown(cf, so, &file);
+  free(cf);
+}
+
 /* Terminate and FreeInstance in every state. */
 static void test_free_everywhere(void **state) {
   (void)state;
@@ -926,6 +1003,7 @@ int main(void) {
       cmocka_unit_test(test_cs_fmu_state), cmocka_unit_test(test_me_fmu_state),
       cmocka_unit_test(test_fmu_state_misuse), cmocka_unit_test(test_every_example),
       cmocka_unit_test(test_domain), cmocka_unit_test(test_directional),
+      cmocka_unit_test(test_instance_parameters),
   };
   return cmocka_run_group_tests(tests, setup, teardown);
 }
