@@ -58,6 +58,10 @@ typedef struct cli_commands_api {
   int (*mpi_rank)(void);
   int (*mpi_size)(void);
 } cli_commands_api;
+/** Load the component types of the shared modules PNEUDRIVE_TYPES names (':'-separated paths;
+ * each registers its types from a constructor: docs/extending.md); a CLI code, the error
+ * printed. */
+int cli_load_types(void);
 /** Run the module's command `name` (loading the module; prints why if it cannot). */
 int cli_command(const char *name, int argc, char **argv);
 /** pneu_trace_write_mat through the module. */

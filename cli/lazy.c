@@ -117,3 +117,23 @@ void cli_mpi_finalize(void) {
 
 int cli_mpi_rank(void) { return api ? api->mpi_rank() : 0; }
 int cli_mpi_size(void) { return api ? api->mpi_size() : 1; }
+
+int cli_load_types(void) {
+  const char *list = getenv("PNEUDRIVE_TYPES");
+  while (list && *list) {
+    const char *end = strchr(list, ':');
+    const size_t len = end ? (size_t)(end - list) : strlen(list);
+    char path[4096];
+    if (len > 0 && len < sizeof path) {
+      memcpy(path, list, len);
+      path[len] = '\0';
+      /* global: the module's types register into the core this program links (types.h) */
+      if (!dlopen(path, RTLD_NOW | RTLD_GLOBAL)) {
+        cli_error("PNEUDRIVE_TYPES: cannot load %s: %s", path, dlerror());
+        return CLI_FAIL;
+      }
+    }
+    list = end ? end + 1 : NULL;
+  }
+  return CLI_OK;
+}

@@ -185,6 +185,7 @@ static int dispatch(int argc, char **argv) {
     return CLI_OK;
   }
   cli_signals_install();
+  if (cli_load_types()) return CLI_FAIL;
   cli_mpi_init(&argc, &argv);
   if (cli_mpi_size() > 1 && strcmp(argv[1], "robust") != 0 && strcmp(argv[1], "sweep") != 0) {
     if (cli_mpi_rank() == 0)

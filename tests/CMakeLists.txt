@@ -67,3 +67,15 @@ foreach(src ${PNEU_FMU_TESTS})
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600)
 endforeach()
+
+# A component type defined in one file under tests/ (tests/extending/relief_like.c), built as a
+# module the program loads (PNEUDRIVE_TYPES): params, the CSV header, graph, the FMU's
+# modelDescription and plant --map must know it with nothing else edited (docs/extending.md).
+add_library(relief_like MODULE ${CMAKE_CURRENT_SOURCE_DIR}/extending/relief_like.c)
+set_target_properties(relief_like PROPERTIES PREFIX "")
+target_include_directories(relief_like PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_compile_options(relief_like PRIVATE ${PNEU_WARNINGS})
+target_link_libraries(relief_like PRIVATE pneudrive_core_shared)
+add_test(NAME extending COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/extending/extending.sh
+         $<TARGET_FILE:pneudrive_cli> ${PROJECT_SOURCE_DIR} $<TARGET_FILE:relief_like>)
+set_tests_properties(extending PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)

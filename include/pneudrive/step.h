@@ -143,6 +143,17 @@ PNEU_API const char *pneu_stepper_pressure_name(const pneu_stepper *sp, int i);
 /** [Pa] absolute pressure of chamber i at the current time; NaN if out of range. */
 PNEU_API double pneu_stepper_pressure(const pneu_stepper *sp, int i);
 
+/** Number of component flows shown: those of the components whose type gives its flow a trace
+ * column of its own (docs/extending.md), in netlist order. */
+PNEU_API int pneu_stepper_flow_count(const pneu_stepper *sp);
+
+/** Netlist name of the component of flow i ("rv1"); NULL if out of range. */
+PNEU_API const char *pneu_stepper_flow_name(const pneu_stepper *sp, int i);
+
+/** [kg/s] mass flow i (from the component's port a to b) at the current time; NaN if out of
+ * range. */
+PNEU_API double pneu_stepper_flow(const pneu_stepper *sp, int i);
+
 /** One trace row (PNEU_COL_COUNT values, trace.h) at the current time; the stage column is the
  * phase the valve commands stand for, as the model API (model.h) reports it for the same
  * commands: 4 D with the brake commanded, else 3 C with the supply shut (every command off, as

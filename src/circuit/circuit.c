@@ -220,6 +220,12 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
       c->extra_temp[c->nextra++] = temp;
     }
   }
+  /* and each edge whose type asks for it: its flow (registry: pneu_edge_ops.flow_column) */
+  for (int k = 0; k < c->net.nedges && c->nextra < PNEU_CIRCUIT_MAX_EXTRA; ++k)
+    if (c->net.edge[k].ops && c->net.edge[k].ops->flow_column) {
+      c->extra_node[c->nextra] = k;
+      c->extra_temp[c->nextra++] = PNEU_EXTRA_FLOW;
+    }
   c->ncols = PNEU_COL_COUNT + c->nextra;
   c->carriage = (pneu_body){.mass = p->carriage.mass, .k_visc = p->carriage.k_visc,
                             .F_coulomb = p->carriage.F_coulomb,
@@ -870,7 +876,9 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
   row[PNEU_COL_MODE] = mode;
   for (int k = 0; k < c->nextra; ++k) {
     const int i = c->extra_node[k];
-    row[PNEU_COL_COUNT + k] = c->extra_temp[k] ? e.T[i] : e.p[i];
+    row[PNEU_COL_COUNT + k] = c->extra_temp[k] == PNEU_EXTRA_FLOW ? e.G[i]
+                              : c->extra_temp[k]                 ? e.T[i]
+                                                                 : e.p[i];
   }
 }
 
@@ -878,23 +886,33 @@ int pneu_circuit_columns(const pneu_circuit *c, pneu_column_info *out, int max) 
   int n = 0;
   for (int k = 0; k < PNEU_COL_COUNT && n < max; ++k) out[n++] = *pneu_column_std(k);
   for (int k = 0; k < c->nextra && n < max; ++k) {
-    const pneu_node *nd = &c->net.node[c->extra_node[k]];
+    const int flow = c->extra_temp[k] == PNEU_EXTRA_FLOW;
+    const char *who = flow ? c->net.edge[c->extra_node[k]].name : c->net.node[c->extra_node[k]].name;
     char name[PNEU_COLUMN_NAME];
-    snprintf(name, sizeof name, "%s%.24s%s", c->extra_temp[k] ? "T" : "p", nd->name,
-             c->extra_temp[k] ? "_K" : "_Pa");
+    snprintf(name, sizeof name, "%s%.24s%s", flow ? "G_" : c->extra_temp[k] ? "T" : "p", who,
+             flow ? "_kg_s" : c->extra_temp[k] ? "_K" : "_Pa");
     for (char *q = name + 1; *q; ++q) /* a CSV and MAT (MATLAB) name: letters, digits, '_' */
       if (!((*q >= 'a' && *q <= 'z') || (*q >= 'A' && *q <= 'Z') || (*q >= '0' && *q <= '9')))
         *q = '_';
     pneu_column_info *in = &out[n++];
-    if (!pneu_column_derive(name, in)) { /* cannot happen: the name follows the rule */
+    if (flow) { /* a flow as the standard flows are: kg/s, their panel */
+      *in = *pneu_column_std(PNEU_COL_G1);
+      snprintf(in->name, sizeof in->name, "%s", name);
+      in->color = -1;
+    } else if (!pneu_column_derive(name, in)) { /* cannot happen: the name follows the rule */
       memset(in, 0, sizeof *in);
       snprintf(in->name, sizeof in->name, "%s", name);
       in->scale = 1.0;
       in->color = -1;
     }
-    snprintf(in->desc, sizeof in->desc, "chamber %.24s %s", nd->name,
+    if (flow) {
+      snprintf(in->desc, sizeof in->desc, "mass flow of %.24s, from its port a to b", who);
+      snprintf(in->label, sizeof in->label, "G %.24s", who);
+      continue;
+    }
+    snprintf(in->desc, sizeof in->desc, "chamber %.24s %s", who,
              c->extra_temp[k] ? "temperature" : "pressure (absolute)");
-    snprintf(in->label, sizeof in->label, "%s %.24s", c->extra_temp[k] ? "T" : "P", nd->name);
+    snprintf(in->label, sizeof in->label, "%s %.24s", c->extra_temp[k] ? "T" : "P", who);
   }
   return n;
 }

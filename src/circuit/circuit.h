@@ -31,10 +31,14 @@
 #define PNEU_MAX_ROOTS 64
 #define PNEU_MAX_EVENTS_PER_STEP 16
 
-/** Most trace columns beyond the standard ones (two per chamber). */
-#define PNEU_CIRCUIT_MAX_EXTRA (2 * PNEU_NET_MAX_CHAMBERS)
-_Static_assert(PNEU_COL_COUNT + PNEU_CIRCUIT_MAX_EXTRA <= PNEU_COL_MAX,
-               "a trace must hold every column of the largest netlist");
+/** Most trace columns beyond the standard ones: two per chamber, then the flows of the edges
+ * whose type asks for a column (pneu_edge_ops.flow_column) while the trace has room. */
+#define PNEU_CIRCUIT_MAX_EXTRA (PNEU_COL_MAX - PNEU_COL_COUNT)
+_Static_assert(2 * PNEU_NET_MAX_CHAMBERS <= PNEU_CIRCUIT_MAX_EXTRA,
+               "a trace must hold every chamber column of the largest netlist");
+
+/** pneu_circuit.extra_temp of an edge's flow column. */
+#define PNEU_EXTRA_FLOW 2
 
 /** Event indicators of the carriage's end stops (low, high) and of α (pressure-applied brake). */
 #define PNEU_CONTACT_NROOTS 2
@@ -175,8 +179,9 @@ typedef struct pneu_circuit {
    * (and, with the energy balance, the temperature) of each chamber without a standard column */
   int ncols;                             /* PNEU_COL_COUNT + nextra */
   int nextra;
-  int extra_node[PNEU_CIRCUIT_MAX_EXTRA]; /* its node */
-  int extra_temp[PNEU_CIRCUIT_MAX_EXTRA]; /* 1: the temperature, 0: the pressure */
+  int extra_node[PNEU_CIRCUIT_MAX_EXTRA]; /* its node (PNEU_EXTRA_FLOW: its edge) */
+  int extra_temp[PNEU_CIRCUIT_MAX_EXTRA]; /* 1: the temperature, 0: the pressure,
+                                             PNEU_EXTRA_FLOW: an edge's flow */
 } pneu_circuit;
 
 /** The index in d of the chamber of role r (p: the level), -1 if none. */

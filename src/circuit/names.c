@@ -30,6 +30,12 @@ static int owner(const pneu_netlist_def *d, const char *name) {
   return pneu_net_def_find(d, buf);
 }
 
+/* The node or edge whose extra trace column k is (circuit.c). */
+static const char *extra_name(const pneu_circuit *c, int k) {
+  return c->extra_temp[k] == PNEU_EXTRA_FLOW ? c->net.edge[c->extra_node[k]].name
+                                             : c->net.node[c->extra_node[k]].name;
+}
+
 /* The chamber (or line) whose state is s, for a message: its component's name. */
 static const char *state_owner(const pneu_circuit *c, const pneu_netlist_def *d, int s) {
   for (int k = 0; k < PNEU_NET_MAX_CHAMBERS; ++k)
@@ -80,10 +86,10 @@ pneu_status pneu_netlist_check_names(const pneu_params *p, const pneu_netlist_de
   for (int j = PNEU_COL_COUNT; j < n; ++j)
     for (int i = 0; i < j; ++i)
       if (strcmp(cols[i].name, cols[j].name) == 0) {
-        const int ob = owner(d, c->net.node[c->extra_node[j - PNEU_COL_COUNT]].name);
+        const int ob = owner(d, extra_name(c, j - PNEU_COL_COUNT));
         const char *b = ob >= 0 ? d->c[ob].name : "?";
         const int oa = i >= PNEU_COL_COUNT
-                           ? owner(d, c->net.node[c->extra_node[i - PNEU_COL_COUNT]].name)
+                           ? owner(d, extra_name(c, i - PNEU_COL_COUNT))
                            : -1;
         if (oa >= 0)
           FAIL(b, "netlist.%s: makes the trace column %s, as %s does: rename one (a column "

@@ -69,6 +69,9 @@ typedef struct pneu_edge_ops {
    * group (a datasheet nominal flow qn > 0 sets each part's C, ISO 6358; circuit.c). */
   int nparts;
   size_t part[2];
+  /** 1: each instance's mass flow a -> b is a trace column of its own, "G_<name>_kg_s" (CSV,
+   * MAT, the FMU's outputs) and an input register of the plant (docs/extending.md). */
+  int flow_column;
 } pneu_edge_ops;
 
 extern const pneu_edge_ops pneu_restriction_ops;   /* restriction.c */

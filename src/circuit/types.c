@@ -1,6 +1,7 @@
 /*
  * The registry of component types (types.h). A new type is one row here plus its own source
- * file (docs/extending.md); nothing else names it.
+ * file, or its own file alone registering its descriptor (pneu_comp_type_register, e.g. from a
+ * constructor: tests/extending/relief_like.c); nothing else names it (docs/extending.md).
  */
 #include <math.h>
 #include <stdio.h>
@@ -12,7 +13,7 @@
 
 /* looks: shape, style, fill, symbol, legend glyph, legend, flip */
 #define NONE {"", "", "", "", "", "", 0}
-static const pneu_comp_type types[] = {
+static const pneu_comp_type builtin[] = {
     {"chamber", PNEU_COMP_CHAMBER, NULL, 0, NULL, NULL,
      {"box", "rounded,filled", "#e8f1fc", "", "▢", "chamber, line or channel (fixed volume)", 0},
      {"box", "filled", "#d6e6fa", "", "▭", "cylinder chamber (moving wall)", 0}, NULL, NULL, NULL, 0, NULL},
@@ -47,7 +48,23 @@ static const pneu_comp_type types[] = {
      {"component", "filled", "#fff6bf", "", "▤", "logic controller (PLC)", 0}, NONE, "out", NULL, NULL, 0, NULL},
 };
 #undef NONE
-enum { NTYPES = (int)(sizeof types / sizeof types[0]) };
+enum { NBUILTIN = (int)(sizeof builtin / sizeof builtin[0]), MAX_REGISTERED = 16 };
+
+/* The types registered at run time (pneu_comp_type_register), after the built-in ones. */
+static const pneu_comp_type *registered[MAX_REGISTERED];
+static int nregistered;
+
+pneu_status pneu_comp_type_register(const pneu_comp_type *t) {
+  if (!t || !t->name || !*t->name || strlen(t->name) >= sizeof ((pneu_component_def *)0)->type)
+    return PNEU_EINVAL;
+  if (pneu_comp_type_describe(t->name)) return PNEU_EKEY; /* a name of its own */
+  if (nregistered >= MAX_REGISTERED) return PNEU_ELIMIT;
+  if (t->params_size > sizeof(pneu_own_params) || (t->frag && !t->nfrag)) return PNEU_EINVAL;
+  if ((t->kind == PNEU_COMP_EDGE || t->kind == PNEU_COMP_LINE) && (!t->ops || !t->ops->flow))
+    return PNEU_EINVAL;
+  registered[nregistered++] = t;
+  return PNEU_OK;
+}
 
 /* A netlist's types (the engine's parts are not written in one). */
 const pneu_comp_type *pneu_comp_type_find(const char *name) {
@@ -56,8 +73,8 @@ const pneu_comp_type *pneu_comp_type_find(const char *name) {
 }
 
 const pneu_comp_type *pneu_comp_type_describe(const char *name) {
-  for (int i = 0; name && i < NTYPES; ++i)
-    if (strcmp(types[i].name, name) == 0) return &types[i];
+  for (int i = 0; name && i < pneu_comp_type_count(); ++i)
+    if (strcmp(pneu_comp_type_at(i)->name, name) == 0) return pneu_comp_type_at(i);
   return NULL;
 }
 
@@ -66,16 +83,20 @@ int pneu_comp_kind_of(const char *name) {
   return t ? (int)t->kind : -1;
 }
 
-int pneu_comp_type_count(void) { return NTYPES; }
+int pneu_comp_type_count(void) { return NBUILTIN + nregistered; }
 
-const pneu_comp_type *pneu_comp_type_at(int i) { return i >= 0 && i < NTYPES ? &types[i] : NULL; }
+const pneu_comp_type *pneu_comp_type_at(int i) {
+  if (i >= 0 && i < NBUILTIN) return &builtin[i];
+  return i >= NBUILTIN && i < NBUILTIN + nregistered ? registered[i - NBUILTIN] : NULL;
+}
 
 const char *pneu_comp_type_names(char *buf, size_t n) {
   size_t len = 0;
   if (n) buf[0] = '\0';
-  for (int i = 0; i < NTYPES && len < n; ++i) {
-    if (types[i].kind == PNEU_COMP_PART) continue;
-    const int w = snprintf(buf + len, n - len, "%s%s", len ? ", " : "", types[i].name);
+  for (int i = 0; i < pneu_comp_type_count() && len < n; ++i) {
+    const pneu_comp_type *t = pneu_comp_type_at(i);
+    if (t->kind == PNEU_COMP_PART) continue;
+    const int w = snprintf(buf + len, n - len, "%s%s", len ? ", " : "", t->name);
     if (w < 0) break;
     len += (size_t)w;
   }
@@ -85,9 +106,10 @@ const char *pneu_comp_type_names(char *buf, size_t n) {
 const char *pneu_comp_own_types(char *buf, size_t n) {
   size_t len = 0;
   if (n) buf[0] = '\0';
-  for (int i = 0; i < NTYPES && len < n; ++i) {
-    if (!types[i].frag) continue;
-    const int w = snprintf(buf + len, n - len, "%s%s", len ? ", " : "", types[i].name);
+  for (int i = 0; i < pneu_comp_type_count() && len < n; ++i) {
+    const pneu_comp_type *t = pneu_comp_type_at(i);
+    if (!t->frag) continue;
+    const int w = snprintf(buf + len, n - len, "%s%s", len ? ", " : "", t->name);
     if (w < 0) break;
     len += (size_t)w;
   }
@@ -236,11 +258,12 @@ int pneu_param_lookup(const pneu_params *p, const char *key, pneu_param_info *ou
 }
 
 const pneu_param_info *pneu_param_fragment(int i, const char **type, size_t *count) {
-  for (int k = 0; k < NTYPES; ++k)
-    if (types[k].frag && i-- == 0) {
-      if (type) *type = types[k].name;
-      if (count) *count = *types[k].nfrag;
-      return types[k].frag;
+  for (int k = 0; k < pneu_comp_type_count(); ++k)
+    if (pneu_comp_type_at(k)->frag && i-- == 0) {
+      const pneu_comp_type *t = pneu_comp_type_at(k);
+      if (type) *type = t->name;
+      if (count) *count = *t->nfrag;
+      return t->frag;
     }
   if (count) *count = 0;
   return NULL;

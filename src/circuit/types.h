@@ -11,7 +11,9 @@
 #include <stddef.h>
 
 #include "circuit/netlist.h"
+#include "pneudrive/export.h"
 #include "pneudrive/netlist.h"
+#include "pneudrive/status.h"
 
 /** What a component is to the engine. */
 typedef enum pneu_comp_kind {
@@ -50,6 +52,17 @@ typedef struct pneu_comp_type {
    * gas.T_supply). own is the type's parameter struct. */
   void (*own_defaults)(const struct pneu_comp_type *t, const pneu_params *p, void *own);
 } pneu_comp_type;
+
+/**
+ * Add a component type to the registry (the engine's extension interface, docs/extending.md):
+ * from then on every consumer that iterates the registry knows it (the loader and its "known"
+ * list, params, --set netlist.NAME.KEY, the builder, graph, describe, the FMU's parameters and
+ * indicators). t must live as long as the program (a static descriptor); its name must be new
+ * and fit pneu_component_def.type, its parameter struct pneu_own_params, and an edge needs
+ * ops->flow. PNEU_OK, PNEU_EKEY (name taken), PNEU_ELIMIT (16 registered), PNEU_EINVAL. Not
+ * thread-safe: register before any netlist is loaded (a constructor of the type's file).
+ */
+PNEU_LAYER_API pneu_status pneu_comp_type_register(const pneu_comp_type *t);
 
 /** The descriptor of the netlist type name, NULL if none. */
 const pneu_comp_type *pneu_comp_type_find(const char *name);

@@ -64,7 +64,13 @@ static pneu_status own_params(const pneu_loader *ld, const json_t *obj, int i) {
   char at[96], key[128], known[512];
   snprintf(at, sizeof at, "netlist[%d].params", i);
   snprintf(key, sizeof key, "netlist.%s.params", c->name);
-  if (!t || !t->frag)
+  if (!t) {
+    snprintf(at, sizeof at, "netlist[%d].type", i);
+    snprintf(key, sizeof key, "netlist.%s.type", c->name);
+    return pneu_cfg_fail(ld, PNEU_EKEY, at, key, "unknown component type \"%s\" (known: %s)",
+                         c->type, pneu_comp_type_names(known, sizeof known));
+  }
+  if (!t->frag)
     return pneu_cfg_fail(ld, PNEU_ETYPE, at, key,
                          "a %s takes the name of a parameter group, not an object (inline "
                          "parameters: %s)", c->type, pneu_comp_own_types(known, sizeof known));
@@ -137,6 +143,9 @@ pneu_status pneu_cfg_netlist(const pneu_loader *ld, const json_t *v) {
                   ? own_params(ld, json_object_get(o, "params"), ii)
                   : member(ld, o, ii, "params", c->params, sizeof c->params, &pl, &pc)))
       return st;
+    const pneu_comp_type *ct = pneu_comp_type_find(c->type);
+    if (ct && ct->frag && !ct->first_key && !c->own && !c->params[0])
+      pneu_comp_own_init(ct, ld->p, ii, NULL); /* no group in the table: its defaults */
     const int kind = pneu_comp_kind_of(c->type);
     if ((kind == PNEU_COMP_BODY || kind == PNEU_COMP_BRAKE) && pl > 0) {
       c->port_line[2] = pl; /* a body's or brake's third place is its parameter group */

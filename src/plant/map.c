@@ -14,7 +14,8 @@ typedef enum map_repeat {
   EACH_SWITCH,   /* one per switching command of the netlist, named and described by it */
   EACH_SPOOL,    /* one per proportional spool command, named by it */
   IF_SPOOL,      /* one entry if the netlist has a proportional spool */
-  EACH_PRESSURE  /* one per chamber, named by it */
+  EACH_PRESSURE, /* one per chamber, named by it */
+  EACH_FLOW      /* one per component whose type gives its flow a column, named by it */
 } map_repeat;
 
 typedef struct map_row {
@@ -72,6 +73,8 @@ static const map_row rows[] = {
      "proportional spool position u, of full opening", Q_SPOOL},
     {EACH_PRESSURE, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_U16, NULL, "mbar", 1e-2,
      "chamber pressure, absolute", Q_PRESSURE},
+    {EACH_FLOW, PNEU_PLANT_INPUT_REGISTER, PNEU_PLANT_S32, NULL, "mg/s", 1e6,
+     "mass flow of the component, from its port a to b (its type's flow column)", Q_FLOW},
 };
 
 /* Append the entry of row r (name and description where it has none) for index. */
@@ -116,6 +119,10 @@ void pneu_plant_map_build(const pneu_stepper *sp, plant_map *m) {
       case EACH_PRESSURE:
         for (int i = 0; i < pneu_stepper_pressure_count(sp); ++i)
           add(m, r, pneu_stepper_pressure_name(sp, i), NULL, i);
+        break;
+      case EACH_FLOW:
+        for (int i = 0; i < pneu_stepper_flow_count(sp); ++i)
+          add(m, r, pneu_stepper_flow_name(sp, i), NULL, i);
         break;
     }
   }

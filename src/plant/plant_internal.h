@@ -27,10 +27,11 @@ typedef enum plant_quantity {
   Q_EVENTS,     /* input: events located */
   Q_STATUS,     /* input: status / fault code */
   Q_SPOOL,      /* input: proportional spool position */
-  Q_PRESSURE    /* input: chamber `index` */
+  Q_PRESSURE,   /* input: chamber `index` */
+  Q_FLOW        /* input: component flow `index` (a type with a flow column) */
 } plant_quantity;
 
-#define PLANT_MAX_ENTRIES (PNEU_STEP_MAX_COMMANDS + PNEU_STEP_MAX_PRESSURES + 24)
+#define PLANT_MAX_ENTRIES (PNEU_STEP_MAX_COMMANDS + PNEU_STEP_MAX_PRESSURES + 64)
 
 typedef struct plant_entry {
   pneu_plant_entry e;

@@ -282,6 +282,7 @@ static void publish(pneu_plant *pl, const pneu_step_outputs *o) {
       case Q_STATUS: v = pl->status; break;
       case Q_SPOOL: v = o->spool; break;
       case Q_PRESSURE: v = pneu_stepper_pressure(pl->sp, pe->index); break;
+      case Q_FLOW: v = pneu_stepper_flow(pl->sp, pe->index); break;
       default: continue; /* coils and holding registers are the client's */
     }
     put_reg(pl->mb->tab_input_registers, e, v);

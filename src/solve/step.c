@@ -304,6 +304,32 @@ double pneu_stepper_pressure(const pneu_stepper *sp, int i) {
   return pneu_sim_state(sp->sim)[sp->c->state_ip[i]];
 }
 
+/* The edge of flow i (the i-th flow column of the circuit), -1 if none. */
+static int flow_edge(const pneu_stepper *sp, int i) {
+  for (int k = 0; k < sp->c->nextra; ++k)
+    if (sp->c->extra_temp[k] == PNEU_EXTRA_FLOW && i-- == 0) return sp->c->extra_node[k];
+  return -1;
+}
+
+int pneu_stepper_flow_count(const pneu_stepper *sp) {
+  int n = 0;
+  while (flow_edge(sp, n) >= 0) ++n;
+  return n;
+}
+
+const char *pneu_stepper_flow_name(const pneu_stepper *sp, int i) {
+  const int k = flow_edge(sp, i);
+  return k >= 0 ? sp->c->net.edge[k].name : NULL;
+}
+
+double pneu_stepper_flow(const pneu_stepper *sp, int i) {
+  const int k = flow_edge(sp, i);
+  if (k < 0) return NAN;
+  pneu_eval e;
+  pneu_circuit_eval(sp->c, pneu_sim_state(sp->sim), &e);
+  return e.G[k];
+}
+
 void pneu_stepper_trace_row(const pneu_stepper *sp, double *row) {
   /* the standard columns only (a netlist's extra ones follow them in a trace: PNEU_COL_MAX) */
   double full[PNEU_COL_MAX];
