@@ -402,14 +402,17 @@ static void test_external_commands(void **state) {
   assert_int_equal(lb.errors, 0);
 }
 
-/* Another drive in Co-Simulation at 1 ms against its pneu_sim_run, same tolerances. */
-static void cs_config(const char *config) {
+/* Another drive in Co-Simulation at 1 ms against its pneu_sim_run, same tolerances; with set
+ * ("KEY=VALUE", else NULL) the parameter KEY of the FMU set to VALUE before initialization and
+ * the reference run with --set KEY=VALUE. */
+static void cs_config(const char *config, const char *set) {
   imp_fmu *cf = calloc(1, sizeof *cf);
   assert_non_null(cf);
   struct {
     fmi3InstantiateCoSimulationTYPE *inst;
     fmi3DoStepTYPE *step;
     fmi3GetFloat64TYPE *get;
+    fmi3SetFloat64TYPE *put;
     fmi3EnterInitializationModeTYPE *enter;
     fmi3ExitInitializationModeTYPE *leave;
     fmi3FreeInstanceTYPE *release;
@@ -417,17 +420,31 @@ static void cs_config(const char *config) {
   const imp_sym syms[] = {{"fmi3InstantiateCoSimulation", (void **)&F.inst},
                           {"fmi3DoStep", (void **)&F.step},
                           {"fmi3GetFloat64", (void **)&F.get},
+                          {"fmi3SetFloat64", (void **)&F.put},
                           {"fmi3EnterInitializationMode", (void **)&F.enter},
                           {"fmi3ExitInitializationMode", (void **)&F.leave},
                           {"fmi3FreeInstance", (void **)&F.release}};
   void *so = NULL;
   imp_ref rr;
-  assert_int_equal(imp_setup(cf, &so, &rr, config, "--interface cs", 3, syms, 6), 0);
+  assert_int_equal(imp_setup(cf, &so, &rr, config, "--interface cs", 3, syms, 7), 0);
   assert_false(cf->has_me);
   imp_logbook lb = {0};
   fmi3Instance c = F.inst("circuit", cf->token, cf->resources, fmi3False, fmi3False, fmi3False,
                           fmi3False, NULL, 0, &lb, logger, NULL);
   assert_non_null(c);
+  if (set) {
+    char key[96];
+    const char *eq = strchr(set, '=');
+    assert_non_null(eq);
+    snprintf(key, sizeof key, "%.*s", (int)(eq - set), set);
+    const unsigned vk = imp_vr(cf, key);
+    const double value = strtod(eq + 1, NULL);
+    OK(F.put(c, &vk, 1, &value, 1));
+    pneu_error err;
+    assert_int_equal(pneu_params_set(&rr.params, set, &err), PNEU_OK);
+    imp_ref_free(&rr);
+    run_cycle(&rr.params, &rr.tr, &rr.run);
+  }
   OK(F.enter(c, fmi3False, 0, 0, fmi3False, 0));
   OK(F.leave(c));
   const unsigned vr[] = {imp_vr(cf, "x_m"), imp_vr(cf, "p1_Pa"), imp_vr(cf, "p2_Pa"),
@@ -449,7 +466,7 @@ static void cs_config(const char *config) {
                                  pneu_trace_value_at(&rr.tr, PNEU_COL_P4, t))));
   }
   char how[128];
-  snprintf(how, sizeof how, "%s, CS 1 ms", config);
+  snprintf(how, sizeof how, "%s%s%s, CS 1 ms", config, set ? ", " : "", set ? set : "");
   imp_cs_check(&r, rr.run.x_stop, how);
   print_message("%s: max |ДД - (P3 - P4)_ref| = %.3g Pa\n", config, ddd);
   assert_true(ddd <= 0.01 * rr.params.gas.p_supply);
@@ -462,14 +479,14 @@ static void cs_config(const char *config) {
 /* The circuit level (jet sensor, four spools, pilot). */
 static void test_cs_circuit(void **state) {
   (void)state;
-  cs_config("paper_circuit.json");
+  cs_config("paper_circuit.json", NULL);
 }
 
 /* The proportional Р2 with the afe strategy (its spool a state, its ramps and dead band
  * events). */
 static void test_cs_proportional(void **state) {
   (void)state;
-  cs_config("afe.json");
+  cs_config("afe.json", NULL);
 }
 
 /* A tunable parameter between steps: the slow-down point moved 20 mm further at 0.1 s (before
@@ -539,7 +556,7 @@ static void test_me_external_in_event_mode(void **state) {
  * inline, pneu_params has no field for it) exposes netlist.g3.C with its type's unit, range and
  * the file's value as start, the flow law as a constant; set to 2 l/(s.bar) before
  * initialization, the Co-Simulation run at 1 ms is pneu_sim_run of the file with --set
- * netlist.g3.C=2e-8 (x within 1e-4 m, pressures 1 %, B, D and the stop within the step) and
+ * netlist.g3.C=2e-8 (cs_config: x within 1e-4 m, pressures 1 %, ДД 1 % of the supply) and
  * stops earlier than the file's (a freer exhaust); out of its range it is refused. */
 static void test_instance_parameters(void **state) {
   (void)state;
@@ -550,7 +567,7 @@ static void test_instance_parameters(void **state) {
 #define F_(name) {"fmi3" #name, (void **)&F.name},
   const imp_sym syms[] = {FMI3_API(F_)};
 #undef F_
-  imp_ref file, set;
+  imp_ref file;
   const char *config = "../tests/data/inline_params.json";
   assert_int_equal(imp_setup(cf, &so, &file, config, "--interface cs", 3, syms,
                              sizeof syms / sizeof *syms), 0);
@@ -567,11 +584,6 @@ static void test_instance_parameters(void **state) {
   assert_rel(v->start, 0.4e-8, 1e-12); /* 0.4 l/(s.bar) in the file */
   assert_string_equal(law->type, "Int32");
   assert_string_equal(law->variability, "constant");
-  set.params = file.params;
-  pneu_error err;
-  assert_int_equal(pneu_params_set(&set.params, "netlist.g3.C=2e-8", &err), PNEU_OK);
-  run_cycle(&set.params, &set.tr, &set.run);
-  assert_lt(set.run.t_stop, file.run.t_stop - 0.02);
   imp_logbook lb = {0};
   fmi3Instance c = F.InstantiateCoSimulation("own", cf->token, cf->resources, fmi3False,
                                              fmi3False, fmi3False, fmi3False, NULL, 0, &lb,
@@ -586,29 +598,20 @@ static void test_instance_parameters(void **state) {
   double got;
   OK(F.GetFloat64(c, &vc, 1, &got, 1));
   assert_true(got == C);
-  const unsigned vr[] = {imp_vr(cf, "x_m"), imp_vr(cf, "p1_Pa"), imp_vr(cf, "p2_Pa")},
-                 vs = imp_vr(cf, "stage");
-  const double h = 1e-3;
-  imp_cs_run r;
-  imp_cs_reset(&r);
-  const int n = (int)floor(set.run.t_end / h + 1e-9);
-  for (int k = 0; k < n; ++k) {
-    fmi3Boolean ev, term, early;
-    fmi3Float64 last;
-    double x[3];
-    fmi3Int32 stage;
-    OK(F.DoStep(c, k * h, h, fmi3True, &ev, &term, &early, &last));
-    OK(F.GetFloat64(c, vr, 3, x, 3));
-    OK(F.GetInt32(c, &vs, 1, &stage, 1));
-    imp_cs_seen(&r, &set.tr, (k + 1) * h, x, stage);
-  }
-  imp_cs_check(&r, set.run.x_stop, "netlist.g3.C = 2e-8, CS 1 ms");
-  imp_check_times(&set.run, r.t_stage, h, "netlist.g3.C = 2e-8, CS 1 ms");
   F.FreeInstance(c);
   assert_int_equal(lb.errors, 1);
-  imp_ref_free(&set);
   imp_teardown(cf, so, &file);
   free(cf);
+  /* the run with it set, against pneu_sim_run of --set netlist.g3.C=2e-8 */
+  pneu_params q = file.params;
+  pneu_error err;
+  assert_int_equal(pneu_params_set(&q, "netlist.g3.C=2e-8", &err), PNEU_OK);
+  pneu_trace tr;
+  pneu_result rq;
+  run_cycle(&q, &tr, &rq);
+  pneu_trace_free(&tr);
+  assert_lt(rq.t_stop, file.run.t_stop - 0.02); /* a freer exhaust: an earlier stop */
+  cs_config(config, "netlist.g3.C=2e-8");
 }
 
 /* Terminate and FreeInstance in every state. */
