@@ -97,6 +97,7 @@ static pneu_result cycle(const pneu_params *p) {
   pneu_error err;
   pneu_sim *s = NULL;
   pneu_result r;
+  memset(&r, 0, sizeof r);
   if (pneu_sim_create(&s, p, &err) || pneu_sim_run(s, NULL, &r, &err)) {
     pneu_sim_destroy(s);
     fail_msg("%s", err.message);
