@@ -65,11 +65,11 @@ extern const char *const pneu_flow_law_names[];
    PNEU_PARAM_WHOLE, NULL}
 
 /* The fragments of the types whose instances carry their own parameters (restriction.c,
- * checkvalve.c, line.c). */
+ * checkvalve.c, line.c, relief.c). */
 extern const pneu_param_info pneu_restriction_frag[], pneu_muffler_frag[],
-    pneu_check_throttle_frag[], pneu_line_frag[];
+    pneu_check_throttle_frag[], pneu_line_frag[], pneu_relief_frag[];
 extern const size_t pneu_restriction_nfrag, pneu_muffler_nfrag, pneu_check_throttle_nfrag,
-    pneu_line_nfrag;
+    pneu_line_nfrag, pneu_relief_nfrag;
 
 /* The fragments of the reservoir types and the defaults that follow the drive (reservoir.c). */
 extern const pneu_param_info pneu_reservoir_frag[], pneu_atmosphere_frag[];

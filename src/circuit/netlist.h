@@ -77,6 +77,7 @@ typedef struct pneu_edge_ops {
 extern const pneu_edge_ops pneu_restriction_ops;   /* restriction.c */
 extern const pneu_edge_ops pneu_check_throttle_ops; /* checkvalve.c */
 extern const pneu_edge_ops pneu_line_face_ops;      /* line.c */
+extern const pneu_edge_ops pneu_relief_ops;         /* relief.c */
 
 
 typedef enum pneu_node_kind { PNEU_NODE_RESERVOIR = 0, PNEU_NODE_CHAMBER = 1 } pneu_node_kind;
