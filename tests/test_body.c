@@ -12,6 +12,12 @@
  *     more than 0.2 m in the same time;
  *   - the Jacobian follows the ports: dv'/dp of the face chambers is ±S/m (relative 1e-12) for
  *     the swapped body, against central differences of the right-hand side (1e-6);
+ *   - a body and a brake carry their own parameters (body.c, brake.c): with
+ *     --set netlist.carriage.mass=9kg and netlist.brake.k_t=0.3 on the components (which copy
+ *     their groups first) and the groups carriage.*, brake.* then made absurd (60 kg, k_t 5),
+ *     the trace is bit for bit the one of the old form with carriage.mass 9 kg, brake.k_t 0.3
+ *     (so the engine reads the instances, not the groups), and differs from the reference's;
+ *     an own F_static below the own F_coulomb is refused naming the instance's keys;
  *   - bad components are refused with the component named: a body whose group has no mass, a
  *     second body, a body's face on a reservoir, a brake's pad on a chamber, a brake without a
  *     brake group.
@@ -167,9 +173,60 @@ static void bad_components(void **state) {
   refused(&p, "netlist.brake: no parameters carriage.* for a brake");
 }
 
+/* the traces of p and q: equal bit for bit (equal 1) or not (0) */
+static void trace_equal(const pneu_params *p, const pneu_params *q, int equal) {
+  pneu_trace a, b;
+  pneu_result ra, rb;
+  run_cycle(p, &a, &ra);
+  run_cycle(q, &b, &rb);
+  const size_t n = a.rows * (size_t)pneu_trace_ncols(&a) * sizeof(double);
+  if (equal) {
+    assert_int_equal(a.rows, b.rows);
+    assert_memory_equal(a.data, b.data, n);
+  } else {
+    assert_true(a.rows != b.rows || memcmp(a.data, b.data, n) != 0);
+  }
+  pneu_trace_free(&a);
+  pneu_trace_free(&b);
+}
+
+static void set(pneu_params *p, const char *assignment) {
+  pneu_error err;
+  if (pneu_params_set(p, assignment, &err) != PNEU_OK) {
+    print_error("%s\n", err.message);
+    fail();
+  }
+}
+
+static void own_body_and_brake(void **state) {
+  (void)state;
+  pneu_params ref, old, own;
+  load_example(&ref, "paper.json");
+  old = ref; /* the old form: the groups carriage.*, brake.* */
+  with_body(&old, "P1", "P2");
+  old.carriage.mass = 9.0;
+  old.brake.k_t = 0.3;
+  own = ref; /* the same values on the instances; the groups then changed */
+  with_body(&own, "P1", "P2");
+  set(&own, "netlist.carriage.mass=9 kg");
+  set(&own, "netlist.brake.params.k_t=0.3");
+  own.carriage.mass = 60.0;
+  own.brake.k_t = 5.0;
+  pneu_error err;
+  if (pneu_params_validate(&own, &err) != PNEU_OK) fail_msg("%s", err.message);
+  assert_true(own.netlist.c[own.netlist.n - 2].own && own.netlist.c[own.netlist.n - 1].own);
+  trace_equal(&old, &own, 1);
+  trace_equal(&ref, &own, 0);
+  set(&own, "netlist.carriage.F_static=10 N"); /* below its F_coulomb, 29.4 N */
+  refused(&own, "netlist.carriage.params.F_static: 10 N must be >= netlist.carriage.params.F_coulomb (29.4 N)");
+  assert_int_not_equal(pneu_params_validate(&own, &err), PNEU_OK); /* keyed for the loader */
+  assert_string_equal(err.key, "netlist.carriage.params.F_static,netlist.carriage.params.F_coulomb");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(reference_as_components), cmocka_unit_test(ports_decide_the_force),
-      cmocka_unit_test(jacobian_follows_ports), cmocka_unit_test(bad_components)};
+      cmocka_unit_test(jacobian_follows_ports), cmocka_unit_test(bad_components),
+      cmocka_unit_test(own_body_and_brake)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -121,6 +121,8 @@ typedef union pneu_own_params {
   pneu_restriction restriction;       /**< "restriction", "muffler" */
   pneu_check_throttle check_throttle; /**< "check_throttle" */
   pneu_line_params line;              /**< "line" */
+  pneu_carriage_params body;          /**< "body" */
+  pneu_brake_params brake;            /**< "brake" */
   double raw[24];                     /**< the size every type's struct must fit */
 } pneu_own_params;
 

@@ -85,6 +85,11 @@ int pneu_circuit_pressure_state(const pneu_circuit *c, const char *name) {
 void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   memset(c, 0, sizeof *c);
   c->p = *p;
+  /* the engine's one body and brake take their components' own parameters, if they carry
+   * them (body.c, brake.c), else their groups carriage.*, brake.*: from here on c->p is read */
+  c->p.carriage = *pneu_engine_body(p);
+  c->p.brake = *pneu_engine_brake(p);
+  p = &c->p;
   const int circuit = p->control.level == PNEU_LEVEL_CIRCUIT;
   const int spring = p->brake.type == PNEU_BRAKE_SPRING;
   const double pm = p->gas.p_supply;

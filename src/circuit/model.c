@@ -219,7 +219,7 @@ static void build_vars(pneu_model *m) {
   pneu_model_var *v;
   if ((v = add_var(m, VR_INPUT, inputs[0].name, inputs[0].unit, inputs[0].desc, PNEU_VAR_FLOAT64,
                    PNEU_CAUS_INPUT, PNEU_VARY_CONTINUOUS, PNEU_VARK_INPUT, 0))) {
-    v->start = m->p.carriage.F_ext;
+    v->start = m->c.p.carriage.F_ext; /* the engine's body's (circuit.c) */
     v->has_start = 1;
   }
   pneu_plc start;
@@ -307,7 +307,7 @@ pneu_status pneu_model_create(pneu_model **out, const pneu_params *p, pneu_error
   if (!m) return pneu_error_set(err, PNEU_ENOMEM, "out of memory");
   m->p = *p;
   pneu_circuit_init(&m->c, p);
-  m->in[PNEU_INPUT_F_EXT] = p->carriage.F_ext;
+  m->in[PNEU_INPUT_F_EXT] = m->c.p.carriage.F_ext; /* the body's (its own, or carriage.F_ext) */
   pneu_plc start;
   pneu_plc_start(&start, p->control.level);
   for (int i = 1; i < PNEU_INPUT_COUNT; ++i) m->in[i] = *pneu_plc_output_field(&start, (pneu_plc_output)inputs[i].plc);

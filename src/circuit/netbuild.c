@@ -205,12 +205,12 @@ static pneu_status check_reservoir(const pneu_netlist_def *d, const pneu_compone
 
 /* The parameter group of a body or brake component: its "params" or its name; 1 if the
  * group is the one of the table the engine takes the body's (carriage.*) or the brake's
- * (brake.*) parameters from: it has the key that comes first (mass, bore) at that place. */
+ * (brake.*) parameters from: it has the key that comes first (mass, type) at that place. */
 static int mech_group(const pneu_component_def *c, const pneu_comp_type *t, char *group, size_t n) {
   (void)pneu_comp_group(t, c, group, n);
   size_t off;
   const size_t want = t->kind == PNEU_COMP_BODY ? offsetof(pneu_params, carriage.mass)
-                                           : offsetof(pneu_params, brake.bore);
+                                           : offsetof(pneu_params, brake.type);
   return pneu_comp_group_offset(t, group, &off) && off == want;
 }
 
@@ -247,13 +247,14 @@ static pneu_status check_mech(const pneu_netlist_def *d, const pneu_component_de
   if (body && strcmp(c->a, c->b) == 0)
     FAIL(1, "netlist.%s: both faces on \"%s\"", c->name, c->a);
   char group[64];
-  if (!mech_group(c, t, group, sizeof group)) {
+  if (!c->own && !mech_group(c, t, group, sizeof group)) { /* its own: body.c, brake.c */
     if (body)
       FAIL(2, "netlist.%s: body without mass: no parameter %s.mass of a body in the parameter "
-            "table (the carriage's mass, friction and end stops: \"params\": \"carriage\")",
+            "table (the carriage's mass, friction and end stops: \"params\": \"carriage\", or its own: "
+            "\"params\": {\"mass\": ...})",
             c->name, group);
     FAIL(2, "netlist.%s: no parameters %s.* for a brake in the parameter table (\"params\": "
-          "\"brake\")", c->name, group);
+          "\"brake\", or its own: \"params\": {\"bore\": ...})", c->name, group);
   }
   return PNEU_OK;
 }

@@ -19,6 +19,7 @@
 #include "pneudrive/params.h"
 #include "circuit/frag.h"
 #include "circuit/netlist.h"
+#include "circuit/types.h"
 
 #define PNEU_DEAD_LENGTH_MIN_BORE 0.01 /* cylinder.x01, x02 >= 1 % of the bore */
 
@@ -54,7 +55,7 @@ static const char *const thermal_names[] = {"adiabatic", "isothermal", "energy",
 static const char *const factor_names[] = {"article", "none", NULL};
 const char *const pneu_flow_law_names[] = {"quadratic", "iso6358", "nozzle", NULL};
 static const char *const level_names[] = {"program", "circuit", NULL};
-static const char *const brake_names[] = {"pressure", "spring", NULL};
+const char *const pneu_brake_type_names[] = {"pressure", "spring", NULL};
 static const char *const solver_names[] = {"bdf", "rk45", NULL};
 static const char *const reference_names[] = {"absolute", "gauge", NULL};
 static const char *const strategy_names[] = {"abcde", "afe", "profile", "feedback", "rate",
@@ -141,49 +142,10 @@ static const pneu_param_info table[] = {
          "at the distributor end, x = 0: a line joined to chamber 2 runs the stroke through the "
          "body, its length + L)"),
 
-    /* carriage, eq. (1) */
-    REAL("carriage.mass", carriage.mass, 6, 1e-3, 1e4, 0, "kg", "m", "(1)", "listing",
-         "moving mass"),
-    REAL("carriage.F_ext", carriage.F_ext, 20, -1e5, 1e5, 0, "N", "F_вн", "(1)", "listing",
-         "constant external force, acting against the stroke (towards x = 0)"),
-    REAL("carriage.k_visc", carriage.k_visc, 320, 0, 1e6, 0, "N.s/m", "k_вт", "(1)", "listing",
-         "viscous friction coefficient"),
-    REAL("carriage.F_coulomb", carriage.F_coulomb, 29.4, 0, 1e5, 0, "N", "F_тр", "(1)", "identified",
-         "kinetic (Coulomb) friction force"),
-    REAL("carriage.F_static", carriage.F_static, 38, 0, 1e5, 0, "N", "", "(1)", "identified",
-         "static (breakaway) friction force, >= F_coulomb"),
-    REAL("carriage.x_init", carriage.x_init, 0, 0, 10, 0, "m", "x(0)", "Fig. 5", "listing",
-         "initial position (resting against the stop if F_ext pushes it there)"),
-    REAL("carriage.stop_stiffness", carriage.stop_stiffness, 5e5, 1e3, 1e10, 0, "N/m", "c_пр",
-         "Fig. 5", "listing", "end-stop stiffness outside 0 <= x <= L"),
-    REAL("carriage.stop_damping", carriage.stop_damping, 2000, 0, 1e7, 0, "N.s/m", "", "Fig. 5",
-         "assumed", "end-stop damping while in contact"),
-
-    /* brake ПЦ2/ПЦ3, eqs. (1)-(3) */
-    ENUM("brake.type", brake.type, 0, brake_names, "α", "(1)-(3)", "listing",
-         "pressure-applied (listing F_т = k_т·P5·S_т) or spring-applied (eqs. 2-3)"),
-    REAL("brake.bore", brake.bore, 0.04, 1e-3, 1, 0, "m", "D_т", "(3)", "listing",
-         "brake piston diameter, S_т = π D_т²/4"),
-    REAL("brake.k_t", brake.k_t, 0.4, 0, 10, 0, "1", "k_т", "Fig. 5", "listing",
-         "pressure-applied brake: force per unit of gauge pressure force"),
-    REAL("brake.mu", brake.mu, 0.4, 0, 2, 0, "1", "μ", "(2)", "assumed",
-         "spring-applied brake: pad friction ratio"),
-    REAL("brake.spring_rate", brake.spring_rate, 2e5, 0, 1e9, MINO, "N/m", "c_пр.т", "(2)-(3)",
-         "assumed", "spring-applied brake: spring rate"),
-    REAL("brake.x0", brake.x0, 0.00314, 0, 0.1, MINO, "m", "x_0т", "(2)-(3)", "assumed",
-         "spring-applied brake: spring free position (force c(x_0т - x_т))"),
-    REAL("brake.gap", brake.gap, 0.001, 1e-5, 0.05, 0, "m", "", "(3)", "assumed",
-         "spring-applied brake: pad travel from contact to the released stop"),
-    REAL("brake.piston_mass", brake.piston_mass, 0.05, 1e-4, 10, 0, "kg", "m_т", "(3)", "assumed",
-         "spring-applied brake: piston mass"),
-    REAL("brake.k_visc", brake.k_visc, 50, 0, 1e6, 0, "N.s/m", "k_вт.т", "(3)", "assumed",
-         "spring-applied brake: piston viscous friction"),
-    REAL("brake.F_ext", brake.F_ext, 0, -1e4, 1e4, 0, "N", "F_вн.т", "(3)", "assumed",
-         "spring-applied brake: external force on the piston (towards release)"),
-    REAL("brake.volume", brake.volume, 8e-6, 1e-9, 0.1, 0, "m^3", "W_5", "(16)", "assumed",
-         "control channel and brake chambers volume"),
-    REAL("brake.p_engage", brake.p_engage, 5000, 0, 1e6, MINO, "Pa", "", "(1)", "assumed",
-         "pressure-applied brake: gauge P5 above which α = 1"),
+    /* carriage, eq. (1), and brake ПЦ2/ПЦ3, eqs. (1)-(3): the rows of src/circuit/frag.h (the
+     * fragments of the types body and brake, body.c and brake.c) */
+    PNEU_CARRIAGE_ROWS("carriage.", OFF(carriage)),
+    PNEU_BRAKE_ROWS("brake.", OFF(brake)),
 
     /* restrictions */
     RESTRICTION("supply", valve.supply, 0.0064, "d", "identified", 65, "ξ1 (ks1)", "listing",
@@ -472,6 +434,13 @@ static pneu_status keyed(pneu_error *err, const char *key, pneu_status st) {
 static pneu_status order_error(pneu_error *err, const char *a, double va, const char *rel,
                                const char *b, double vb) {
   const pneu_param_info *in = pneu_param_find(a);
+  const char *own = strstr(a, ".params."); /* an instance's own (body.c, brake.c) */
+  for (int i = 0; !in && own && pneu_param_fragment(i, NULL, NULL); ++i) {
+    size_t nf;
+    const pneu_param_info *f = pneu_param_fragment(i, NULL, &nf);
+    for (size_t k = 0; !in && k < nf; ++k)
+      if (strcmp(f[k].key, own + 8) == 0 && f[k].kind == PNEU_PARAM_REAL) in = &f[k];
+  }
   const char *unit = in && strcmp(in->unit, "1") != 0 ? in->unit : "";
   char keys[PNEU_ERROR_KEY_MAX];
   snprintf(keys, sizeof keys, "%s,%s", a, b);
@@ -479,6 +448,20 @@ static pneu_status order_error(pneu_error *err, const char *a, double va, const 
                pneu_error_set(err, PNEU_ECONSIST, "%s: %g %s must be %s %s (%g %s)", a, va, unit,
                               rel, b, vb, unit));
 }
+
+/* The key of field f of the engine's body (kind PNEU_COMP_BODY) or brake (PNEU_COMP_BRAKE):
+ * netlist.NAME.params.f if the netlist's one carries its own parameters, else carriage.f or
+ * brake.f (body.c, brake.c). */
+static const char *mech_key(const pneu_params *p, int kind, const char *f, char *buf, size_t n) {
+  const pneu_component_def *c = pneu_comp_own_of_kind(&p->netlist, kind);
+  if (c)
+    snprintf(buf, n, "netlist.%s.params.%s", c->name, f);
+  else
+    snprintf(buf, n, "%s.%s", kind == PNEU_COMP_BODY ? "carriage" : "brake", f);
+  return buf;
+}
+#define BODY_KEY(f, buf) mech_key(p, PNEU_COMP_BODY, f, buf, sizeof buf)
+#define BRAKE_KEY(f, buf) mech_key(p, PNEU_COMP_BRAKE, f, buf, sizeof buf)
 
 /*
  * Parameter combinations that cannot be physical (issue 11); each message starts with the key
@@ -503,24 +486,32 @@ static pneu_status physical_consistency(const pneu_params *p, pneu_error *err) {
   /* the carriage resting on the low stop at the start (as pneu_circuit_initial places it) must
    * not press the stop spring beyond the dead length: chamber 1 would start with no volume */
   const double S = PNEU_PI * D * D / 4;
-  const double F0 = S * (p->initial.p1 - p->initial.p2) - p->carriage.F_ext;
-  if (p->carriage.x_init == 0.0 && F0 < 0.0 && -F0 / p->carriage.stop_stiffness >= p->cylinder.x01)
-    return keyed(err, "carriage.F_ext,carriage.stop_stiffness,cylinder.x01,initial.p1,initial.p2",
+  const pneu_carriage_params *car = pneu_engine_body(p);
+  const pneu_brake_params *brk = pneu_engine_brake(p);
+  char k1[64], k2[64], keys[PNEU_ERROR_KEY_MAX + 128];
+  const double F0 = S * (p->initial.p1 - p->initial.p2) - car->F_ext;
+  if (car->x_init == 0.0 && F0 < 0.0 && -F0 / car->stop_stiffness >= p->cylinder.x01) {
+    snprintf(keys, sizeof keys, "%s,%s,cylinder.x01,initial.p1,initial.p2",
+             BODY_KEY("F_ext", k1), BODY_KEY("stop_stiffness", k2));
+    return keyed(err, keys,
                  pneu_error_set(err, PNEU_ECONSIST,
-                          "carriage.F_ext: %g N presses the carriage at rest %g m into the low end "
-                          "stop (net force %g N on carriage.stop_stiffness %g N/m), beyond the dead "
+                          "%s: %g N presses the carriage at rest %g m into the low end "
+                          "stop (net force %g N on %s %g N/m), beyond the dead "
                           "length cylinder.x01 (%g m): chamber 1 would start with no volume",
-                          p->carriage.F_ext, -F0 / p->carriage.stop_stiffness, -F0,
-                          p->carriage.stop_stiffness, p->cylinder.x01));
+                          BODY_KEY("F_ext", k1), car->F_ext, -F0 / car->stop_stiffness, -F0,
+                          k2, car->stop_stiffness, p->cylinder.x01));
+  }
   /* thresholds on pressures that stay between p_a and p_м (every source is the supply, every
    * sink the atmosphere) must lie inside that span, or they never fire */
   const double span = p->gas.p_supply - p->gas.p_atm;
-  if (p->brake.type == PNEU_BRAKE_PRESSURE && p->brake.p_engage >= span)
-    return keyed(err, "brake.p_engage,gas.p_supply,gas.p_atm",
+  if (brk->type == PNEU_BRAKE_PRESSURE && brk->p_engage >= span) {
+    snprintf(keys, sizeof keys, "%s,gas.p_supply,gas.p_atm", BRAKE_KEY("p_engage", k1));
+    return keyed(err, keys,
                  pneu_error_set(err, PNEU_ECONSIST,
-                          "brake.p_engage: %g Pa must be < gas.p_supply - gas.p_atm (%g Pa): the "
+                          "%s: %g Pa must be < gas.p_supply - gas.p_atm (%g Pa): the "
                           "gauge brake pressure P5 - p_a never reaches it, the brake never engages",
-                          p->brake.p_engage, span));
+                          k1, brk->p_engage, span));
+  }
   if (p->control.strategy == PNEU_STRATEGY_FEEDBACK && p->control.level != PNEU_LEVEL_PROGRAM)
     return keyed(err, "control.strategy,control.level",
                  pneu_error_set(err, PNEU_ECONSIST,
@@ -539,9 +530,9 @@ static pneu_status physical_consistency(const pneu_params *p, pneu_error *err) {
                          "control.prop.stroke", p->control.prop.stroke);
     if (p->control.strategy == PNEU_STRATEGY_AFE &&
         p->control.switch_kind == PNEU_SWITCH_POSITION) {
-      if (p->control.x_switch <= p->carriage.x_init)
-        return order_error(err, "control.x_switch", p->control.x_switch, ">", "carriage.x_init",
-                           p->carriage.x_init);
+      if (p->control.x_switch <= car->x_init)
+        return order_error(err, "control.x_switch", p->control.x_switch, ">",
+                           BODY_KEY("x_init", k1), car->x_init);
       if (p->control.x_switch >= p->cylinder.stroke)
         return order_error(err, "control.x_switch", p->control.x_switch, "<", "cylinder.stroke",
                            p->cylinder.stroke);
@@ -638,11 +629,14 @@ pneu_status pneu_params_validate(const pneu_params *p, pneu_error *err) {
     }
   }
   const double L = p->cylinder.stroke;
-  if (p->carriage.F_static < p->carriage.F_coulomb)
-    return order_error(err, "carriage.F_static", p->carriage.F_static, ">=",
-                       "carriage.F_coulomb", p->carriage.F_coulomb);
-  if (p->carriage.x_init > L)
-    return order_error(err, "carriage.x_init", p->carriage.x_init, "<=", "cylinder.stroke", L);
+  const pneu_carriage_params *car = pneu_engine_body(p); /* body.c: the body's own, or carriage.* */
+  const pneu_brake_params *brk = pneu_engine_brake(p);
+  char k1[64], k2[64];
+  if (car->F_static < car->F_coulomb)
+    return order_error(err, BODY_KEY("F_static", k1), car->F_static, ">=",
+                       BODY_KEY("F_coulomb", k2), car->F_coulomb);
+  if (car->x_init > L)
+    return order_error(err, BODY_KEY("x_init", k1), car->x_init, "<=", "cylinder.stroke", L);
   if (p->control.x_slow >= p->control.x_brake)
     return order_error(err, "control.x_slow", p->control.x_slow, "<", "control.x_brake",
                        p->control.x_brake);
@@ -653,8 +647,8 @@ pneu_status pneu_params_validate(const pneu_params *p, pneu_error *err) {
     return order_error(err, "control.x_close", p->control.x_close, "<=", "cylinder.stroke", L);
   if (p->control.x_target > L)
     return order_error(err, "control.x_target", p->control.x_target, "<=", "cylinder.stroke", L);
-  if (p->carriage.x_init >= p->control.x_slow)
-    return order_error(err, "carriage.x_init", p->carriage.x_init, "<", "control.x_slow",
+  if (car->x_init >= p->control.x_slow)
+    return order_error(err, BODY_KEY("x_init", k1), car->x_init, "<", "control.x_slow",
                        p->control.x_slow);
   if (p->gas.p_supply <= p->gas.p_atm)
     return order_error(err, "gas.p_supply", p->gas.p_supply, ">", "gas.p_atm", p->gas.p_atm);
@@ -688,8 +682,8 @@ pneu_status pneu_params_validate(const pneu_params *p, pneu_error *err) {
                                 "more than sim.max_rows = %.0f",
                                 p->sim.dt_out, rows < 1e15 ? 15 : 3, rows, p->sim.t_end,
                                 p->sim.max_rows));
-  if (p->brake.type == PNEU_BRAKE_SPRING && p->brake.x0 <= p->brake.gap)
-    return order_error(err, "brake.x0", p->brake.x0, ">", "brake.gap", p->brake.gap);
+  if (brk->type == PNEU_BRAKE_SPRING && brk->x0 <= brk->gap)
+    return order_error(err, BRAKE_KEY("x0", k1), brk->x0, ">", BRAKE_KEY("gap", k2), brk->gap);
   if ((st = physical_consistency(p, err))) return st;
   if ((st = nominal_flow_law(p, err))) return st;
   pneu_error_clear(err);

@@ -29,9 +29,11 @@ static const pneu_comp_type types[] = {
      {"none", "", "", "═", "═", "pneumatic line (a face: the gas column between two cells)", 0},
      NONE, NULL, pneu_line_frag, &pneu_line_nfrag, 0, NULL},
     {"body", PNEU_COMP_BODY, NULL, sizeof(pneu_carriage_params), NULL, "mass",
-     {"box3d", "filled", "#e4e4e4", "", "▣", "rigid body (carriage, spool)", 0}, NONE, "x", NULL, NULL, 0, NULL},
-    {"brake", PNEU_COMP_BRAKE, NULL, sizeof(pneu_brake_params), NULL, "bore",
-     {"box", "filled,diagonals", "#f4d9d9", "", "⊠", "brake", 0}, NONE, NULL, NULL, NULL, 0, NULL},
+     {"box3d", "filled", "#e4e4e4", "", "▣", "rigid body (carriage, spool)", 0}, NONE, "x",
+     pneu_body_frag, &pneu_body_nfrag, 0, NULL},
+    {"brake", PNEU_COMP_BRAKE, NULL, sizeof(pneu_brake_params), NULL, "type",
+     {"box", "filled,diagonals", "#f4d9d9", "", "⊠", "brake", 0}, NONE, NULL,
+     pneu_brake_frag, &pneu_brake_nfrag, 0, NULL},
     {"reservoir", PNEU_COMP_RESERVOIR, NULL, sizeof(pneu_reservoir), NULL, NULL,
      {"circle", "filled", "#fde9c8", "▲", "○▲", "pressure source (reservoir)", 0},
      {"triangle", "filled", "#eeeeee", "", "▽", "exhaust to atmosphere (reservoir)", 1}, NULL,
@@ -48,6 +50,10 @@ static const pneu_comp_type types[] = {
 };
 #undef NONE
 enum { NTYPES = (int)(sizeof types / sizeof types[0]) };
+_Static_assert(sizeof(pneu_check_throttle) <= sizeof(pneu_own_params) &&
+                   sizeof(pneu_brake_params) <= sizeof(pneu_own_params) &&
+                   sizeof(pneu_carriage_params) <= sizeof(pneu_own_params),
+               "a type's parameters fit a component's own (pneu_own_params.raw)");
 
 /* A netlist's types (the engine's parts are not written in one). */
 const pneu_comp_type *pneu_comp_type_find(const char *name) {

@@ -84,6 +84,13 @@ void pneu_comp_own_init(const pneu_comp_type *t, pneu_params *p, int i, const vo
  * size n: "netlist.NAME.<via>KEY", via "params." or "") and offset in pneu_params. */
 void pneu_comp_own_info(const pneu_params *p, int i, const pneu_param_info *f, const char *via,
                         char *buf, size_t n, pneu_param_info *out);
+/** The first component of kind (pneu_comp_kind) in d if it carries its own parameters; NULL if
+ * it does not or there is none (body.c). */
+const pneu_component_def *pneu_comp_own_of_kind(const pneu_netlist_def *d, int kind);
+/** The parameters of the engine's body: the netlist's body's own, else carriage.* (body.c). */
+const pneu_carriage_params *pneu_engine_body(const pneu_params *p);
+/** The parameters of the engine's brake: the netlist's brake's own, else brake.* (brake.c). */
+const pneu_brake_params *pneu_engine_brake(const pneu_params *p);
 /** Its own parameters (if c->own) in their ranges, whole where a fragment's entry says so;
  * else an error naming netlist.NAME.params.KEY. */
 pneu_status pneu_comp_own_check(const pneu_comp_type *t, const pneu_component_def *c,

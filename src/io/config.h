@@ -67,6 +67,9 @@ pneu_status pneu_cfg_unknown_key(const pneu_loader *ld, const char *path, const 
 /* Read the "netlist" section (config_netlist.c) into ld->p->netlist. */
 pneu_status pneu_cfg_netlist(const pneu_loader *ld, const json_t *v);
 
+/* The place of key in the file: "netlist[i].REST" for "netlist.NAME.REST" (an instance's own
+ * parameter, NAME component i of p's netlist), else key itself; into buf (size n). */
+const char *pneu_cfg_netlist_path(const pneu_params *p, const char *key, char *buf, size_t n);
 /* Check ld->p's netlist (pneu_netlist_check), the error located at the component and port. */
 pneu_status pneu_cfg_netlist_check(const pneu_loader *ld);
 

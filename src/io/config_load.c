@@ -206,7 +206,10 @@ pneu_status pneu_params_load_string(pneu_params *p, const char *text, size_t len
       e = k + strcspn(k, ",");
       char c = *e;
       *e = '\0';
-      if (!pneu_json_locate(text, len, k, &line, &col)) line = 0;
+      char at[160];
+      if (!pneu_json_locate(text, len, pneu_cfg_netlist_path(&work, k, at, sizeof at), &line,
+                            &col))
+        line = 0;
       *e = c;
     }
     pneu_cfg_emit(&ld, st, line, col, NULL, verr.message);

@@ -162,6 +162,18 @@ pneu_status pneu_cfg_netlist(const pneu_loader *ld, const json_t *v) {
   return PNEU_OK;
 }
 
+const char *pneu_cfg_netlist_path(const pneu_params *p, const char *key, char *buf, size_t n) {
+  if (strncmp(key, "netlist.", 8) != 0) return key;
+  const char *name = key + 8, *dot = strchr(name, '.');
+  for (int i = 0; dot && i < p->netlist.n; ++i)
+    if (strlen(p->netlist.c[i].name) == (size_t)(dot - name) &&
+        strncmp(p->netlist.c[i].name, name, (size_t)(dot - name)) == 0) {
+      snprintf(buf, n, "netlist[%d]%s", i, dot);
+      return buf;
+    }
+  return key;
+}
+
 /* 1 if two netlists list the same components the same way (positions aside). */
 static int same_netlist(const pneu_netlist_def *x, const pneu_netlist_def *y) {
   if (x->n != y->n) return 0;

@@ -370,7 +370,7 @@ pneu_status pneu_sim_set_params(pneu_sim *s, const pneu_params *p, pneu_error *e
   pneu_circuit_init(&s->c, p);
   const int n_bounds = s->dom.n;
   if (pneu_domain_init(&s->dom, &s->c) == n_bounds && (int)p->control.level == s->level &&
-      (int)p->brake.type == s->brake_type && s->c.L.n == s->n_states &&
+      (int)s->c.p.brake.type == s->brake_type && s->c.L.n == s->n_states &&
       s->c.nroots + s->dom.nroots == s->n_roots && p->sim.solver == s->solver) {
     /* same layout (the energy balance always adds states), so the same Jacobian choice; the
        root count too (a control strategy or a check valve changes it without a state) */
