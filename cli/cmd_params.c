@@ -149,11 +149,27 @@ static int markdown(void) {
     pneu_param_range_text(&t[i], range, sizeof range);
     md_row(t[i].key, def, range, &t[i]);
   }
-  printf("\n## Parameters a netlist component carries\n\nA restriction-like component may "
-         "carry its own parameters, inline in the netlist (`\"params\": {...}`,\nkeys "
-         "relative to it, values in any unit of the key's) or by `--set netlist.NAME.KEY=VALUE`; "
-         "keys not\ngiven take these defaults (docs/extending.md). `<muffler>` stands for the "
-         "name of a component of that type.\n\n");
+  printf("\n## Parameters a netlist component carries\n\nA restriction, muffler, "
+         "check_throttle, line, body or brake may carry its own parameters, inline in\nthe "
+         "netlist (`\"params\": {...}`, keys relative to it, values in any unit of the key's) "
+         "or by\n`--set netlist.NAME.KEY=VALUE`; keys not given take these defaults "
+         "(docs/extending.md). `<muffler>`\nstands for the name of a component of that type.\n\n"
+         "**Named groups.** Parameters several components share are written once, in a "
+         "top-level\n`\"groups\"` object of named groups, and a component names its group:\n\n"
+         "```json\n\"groups\": {\"exhaust\": {\"d\": \"6 mm\", \"xi\": 25}},\n"
+         "\"netlist\": [ ...\n  {\"name\": \"muffler1\", \"type\": \"muffler\", "
+         "\"a\": \"E2\", \"b\": \"Pa\", \"params\": \"exhaust\"},\n"
+         "  {\"name\": \"muffler2\", \"type\": \"muffler\", \"a\": \"E5\", \"b\": \"Pa\", "
+         "\"params\": {\"group\": \"exhaust\", \"xi\": 30}}]\n```\n\n"
+         "Each component gets its own copy: the defaults below, then its group's keys, then "
+         "its own inline keys\n(muffler2's `xi`); `--set netlist.muffler1.xi=40` changes "
+         "muffler1 alone. A group's keys are checked\nagainst the type of each component that "
+         "uses it (`groups.exhaust.p_crack: unknown key of a muffler\n(netlist.muffler1 uses "
+         "the group; ...)`, located at the key); a group's name is a word without `.`\nthat "
+         "is no section of the table (`carriage`, `valve` ...); a name that is neither a group "
+         "of the file\nnor of the table is a located error. The written file (`-o` of "
+         "`fit`, `pneu_params_write_json`)\nholds each component's parameters inline. "
+         "`tests/test_own_params.c`, `named_groups`.\n\n");
   md_head();
   const char *type;
   size_t nf;

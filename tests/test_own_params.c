@@ -11,7 +11,13 @@
  *     mufflers on one chamber (muffler1, g3) give different flows;
  *   - --set netlist.muffler1.d to its group's value gives the cycle of paper_mufflers.json bit
  *     for bit (the instance copies its group, only d is set); another value changes it;
- *   - the file written back (pneu_params_write_json) loads to the same own parameters.
+ *   - the file written back (pneu_params_write_json) loads to the same own parameters;
+ *   - named groups of the file (tests/data/groups.json: "groups": {"exhaust": ..., "meter": ...}
+ *     shared by both mufflers and both check throttles of paper_mufflers.json, muffler2 setting
+ *     its own xi on top): each instance holds the group's values (its own where it sets one,
+ *     the fragment's defaults elsewhere), and the cycle is bit for bit the one of
+ *     paper_mufflers.json with the same values set on its groups valve.muffler1/2, dr1/2;
+ *     --set netlist.muffler1.xi changes muffler1 alone, not the other user of its group.
  */
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
@@ -133,11 +139,54 @@ static void written_back(void **state) {
   }
 }
 
+static void set_ok(pneu_params *p, const char *assignment) {
+  pneu_error err;
+  if (pneu_params_set(p, assignment, &err) != PNEU_OK) fail_msg("%s", err.message);
+}
+
+static void named_groups(void **state) {
+  (void)state;
+  pneu_params g, old;
+  load_data(&g, "groups.json");
+  const pneu_component_def *m1 = comp(&g, "muffler1"), *m2 = comp(&g, "muffler2"),
+                           *d1 = comp(&g, "dr1"), *d2 = comp(&g, "dr2");
+  assert_true(m1->own && m2->own && d1->own && d2->own);
+  assert_rel(m1->own_params.restriction.d, 0.006, 1e-15);
+  assert_rel(m1->own_params.restriction.xi, 25, 1e-15);
+  assert_rel(m2->own_params.restriction.d, 0.006, 1e-15); /* the group's */
+  assert_rel(m2->own_params.restriction.xi, 30, 1e-15);   /* its own on top */
+  assert_rel(d1->own_params.check_throttle.throttle.d, 5e-4, 1e-15);
+  assert_rel(d2->own_params.check_throttle.p_crack, 3e4, 1e-12);
+  assert_rel(d2->own_params.check_throttle.check.d, 0.004, 1e-15); /* the fragment's default */
+  /* the same values on the old groups of paper_mufflers.json */
+  load_example(&old, "paper_mufflers.json");
+  static const char *const sets[] = {
+      "valve.muffler1.d=6mm", "valve.muffler1.xi=25", "valve.muffler2.d=6mm",
+      "valve.muffler2.xi=30", "valve.dr1.throttle.d=0.5mm", "valve.dr1.throttle.xi=90",
+      "valve.dr1.p_crack=0.3bar", "valve.dr2.throttle.d=0.5mm", "valve.dr2.throttle.xi=90",
+      "valve.dr2.p_crack=0.3bar"};
+  for (size_t k = 0; k < sizeof sets / sizeof sets[0]; ++k) set_ok(&old, sets[k]);
+  pneu_trace a, b;
+  pneu_result ra, rb;
+  run_cycle(&old, &a, &ra);
+  run_cycle(&g, &b, &rb);
+  assert_true(ra.stopped && rb.stopped);
+  assert_int_equal(a.rows, b.rows);
+  assert_memory_equal(a.data, b.data, a.rows * (size_t)pneu_trace_ncols(&a) * sizeof(double));
+  pneu_trace_free(&a);
+  pneu_trace_free(&b);
+  /* each user of a group keeps its own copy */
+  set_ok(&g, "netlist.muffler1.xi=40");
+  assert_rel(comp(&g, "muffler1")->own_params.restriction.xi, 40, 1e-15);
+  assert_rel(comp(&g, "muffler2")->own_params.restriction.xi, 30, 1e-15);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(two_instances),
       cmocka_unit_test(set_reaches_instance),
       cmocka_unit_test(written_back),
+      cmocka_unit_test(named_groups),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -33,6 +33,7 @@ typedef struct pneu_loader {
   const char *alias_key, *alias_at; /* an error about alias_key is located at path alias_at (an
                                        instance's own parameter: netlist.NAME.params.KEY is
                                        netlist[i].params.KEY in the file), or NULL */
+  const json_t *groups; /* the file's named parameter groups ("groups": {NAME: {...}}), or NULL */
 } pneu_loader;
 
 /* "NAME:LINE:COL: KEY: body" (line <= 0: "NAME: KEY: body"), or "--set KEY: body"; the key
@@ -66,6 +67,9 @@ pneu_status pneu_cfg_unknown_key(const pneu_loader *ld, const char *path, const 
 
 /* Read the "netlist" section (config_netlist.c) into ld->p->netlist. */
 pneu_status pneu_cfg_netlist(const pneu_loader *ld, const json_t *v);
+
+/* Check the "groups" section (config_netlist.c): an object of named objects. */
+pneu_status pneu_cfg_groups(const pneu_loader *ld, const json_t *v);
 
 /* The place of key in the file: "netlist[i].REST" for "netlist.NAME.REST" (an instance's own
  * parameter, NAME component i of p's netlist), else key itself; into buf (size n). */

@@ -12,6 +12,8 @@
  *   - an enum is one of its names, as a string;
  *   - a table is [[x, y], ...]: 1 to PNEU_TABLE_MAX pairs, x [m] strictly increasing, y in the
  *     entry's unit (numbers in SI, or unit strings like the reals);
+ *   - "netlist": the components of the gas network, "groups": named parameter groups its
+ *     components share (src/io/config_netlist.c, docs/parameters.md);
  *   - comments: any key starting with "_" (any value, at any level), "$comment" (a string, at
  *     any level) and a top-level "description" (a string) are ignored.
  * Everything else is an error: unknown keys (also dotted keys like "cylinder.bore" at the top
@@ -53,6 +55,8 @@ static pneu_status walk(const pneu_loader *ld, const json_t *obj, const char *pr
       st = pneu_cfg_apply(ld, in, v);
     } else if (!*prefix && strcmp(k, "netlist") == 0) {
       /* after every other section: an instance's own values start from the drive's (gas.*) */
+    } else if (!*prefix && strcmp(k, "groups") == 0) {
+      st = pneu_cfg_groups(ld, v); /* config_netlist.c; applied by the instances that name them */
     } else if (*k && !strchr(k, '.') && pneu_cfg_is_section(path)) {
       if (!json_is_object(v))
         st = pneu_cfg_fail(ld, PNEU_ETYPE, NULL, path,
@@ -137,7 +141,7 @@ pneu_status pneu_params_load_string(pneu_params *p, const char *text, size_t len
   if (!name) name = "<string>";
   if (!p || (!text && len))
     return pneu_error_set(err, PNEU_EINVAL, "%s: no parameters or no text to load", name);
-  pneu_loader ld = {name, text ? text : "", len, NULL, err, NULL, NULL};
+  pneu_loader ld = {name, text ? text : "", len, NULL, err, NULL, NULL, NULL};
 
   size_t first = 0;
   while (first < len && pneu_json_is_ws(text[first])) ++first;
@@ -189,6 +193,7 @@ pneu_status pneu_params_load_string(pneu_params *p, const char *text, size_t len
   const json_t *ref = json_is_object(sim) ? json_object_get(sim, "pressure_reference") : NULL;
   const pneu_param_info *ref_info = pneu_param_find("sim.pressure_reference");
   if (st == PNEU_OK && ref && ref_info) st = pneu_cfg_apply(&ld, ref_info, ref);
+  ld.groups = json_object_get(root, "groups"); /* before the netlist, wherever it stands */
   if (st == PNEU_OK) st = walk(&ld, root, "");
   const json_t *netlist = json_object_get(root, "netlist");
   if (st == PNEU_OK && netlist) st = pneu_cfg_netlist(&ld, netlist);

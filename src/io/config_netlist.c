@@ -7,8 +7,10 @@
  * Members: name, type (chamber, restriction, muffler, check_throttle, line, body, brake,
  * reservoir, atmosphere); a chamber's volume (a volume law or the key of a volume parameter); a
  * restriction's a, b (a chamber, a line or a reservoir), open (an opening source, default:
- * open) and params (its parameter group, default valve.NAME, or an object: its own parameters,
- * keys of its type's fragment; a reservoir's p and T).
+ * open) and params (its parameter group, default valve.NAME; or an object: its own parameters,
+ * keys of its type's fragment, with an optional "group"; or the name of a group of the file's
+ * top-level "groups": {NAME: {...}}, which several components share, each with its own copy;
+ * a reservoir's p and T).
  *   {"name": "P3bar", "type": "reservoir", "params": {"p": "3 bar"}}
  * A netlist that joins Pm or Pa without declaring them gets them (the compatibility rule,
  * src/circuit/reservoir.c), first, before it is checked.
@@ -55,10 +57,86 @@ static pneu_status member(const pneu_loader *ld, const json_t *obj, int i, const
   return PNEU_OK;
 }
 
-/* Component i's inline "params": {...} (its type's fragment, keys relative to it, values in
- * datasheet units as anywhere in the file): its own parameters, the fragment's defaults where
- * the object gives none. */
-static pneu_status own_params(const pneu_loader *ld, const json_t *obj, int i) {
+/* The names of the file's groups, ", "-separated, into buf (size n); returns buf. */
+static const char *group_names(const pneu_loader *ld, char *buf, size_t n) {
+  size_t len = 0;
+  const char *k;
+  const json_t *g;
+  if (n) buf[0] = '\0';
+  json_object_foreach((json_t *)ld->groups, k, g) {
+    if (k[0] == '_' || len >= n) continue;
+    const int w = snprintf(buf + len, n - len, "%s%s", len ? ", " : "", k);
+    if (w < 0) break;
+    len += (size_t)w;
+  }
+  return buf[0] ? buf : "none";
+}
+
+pneu_status pneu_cfg_groups(const pneu_loader *ld, const json_t *v) {
+  if (!json_is_object(v))
+    return pneu_cfg_fail(ld, PNEU_ETYPE, NULL, "groups",
+                         "expected an object of named parameter groups {\"NAME\": {\"KEY\": "
+                         "VALUE, ...}, ...}, got %s", pneu_cfg_json_kind(v));
+  const char *k;
+  const json_t *g;
+  json_object_foreach((json_t *)v, k, g) {
+    if (k[0] == '_') continue;
+    char at[96];
+    snprintf(at, sizeof at, "groups.%.60s", k);
+    if (!*k || strchr(k, '.') || strchr(k, '[') || strlen(k) >= PNEU_NETLIST_NAME)
+      return pneu_cfg_fail(ld, PNEU_EKEY, at, at, "a group's name is a word of at most %d "
+                           "characters without '.' or '['", PNEU_NETLIST_NAME - 1);
+    if (pneu_cfg_is_section(k))
+      return pneu_cfg_fail(ld, PNEU_EKEY, at, at, "the name of a section of the parameter table "
+                           "(%s.*); name the group otherwise", k);
+    if (!json_is_object(g))
+      return pneu_cfg_fail(ld, PNEU_ETYPE, at, at, "expected a group of parameters {\"KEY\": "
+                           "VALUE, ...} (the keys of the types that use it), got %s",
+                           pneu_cfg_json_kind(g));
+  }
+  return PNEU_OK; /* its keys are checked by each instance that uses it, against its type */
+}
+
+/* Apply the members of obj to component i's own parameters (type t): an instance's inline
+ * "params" (group NULL; path "netlist[i].params") or the file's group `group` (path
+ * "groups.NAME"), values in datasheet units as anywhere in the file. */
+static pneu_status apply_own(const pneu_loader *ld, const pneu_comp_type *t, int i,
+                             const json_t *obj, const char *path, const char *group) {
+  const pneu_component_def *c = &ld->p->netlist.c[i];
+  char at[160], key[160], gkey[160], known[512];
+  const char *k;
+  const json_t *mv;
+  json_object_foreach((json_t *)obj, k, mv) {
+    if (k[0] == '_' || (!group && strcmp(k, "group") == 0)) continue;
+    snprintf(at, sizeof at, "%s.%.60s", path, k);
+    if (group) snprintf(gkey, sizeof gkey, "groups.%s.%.60s", group, k);
+    const pneu_param_info *f = pneu_comp_frag_find(t, k);
+    if (!f) {
+      if (group)
+        return pneu_cfg_fail(ld, PNEU_EKEY, at, gkey, "unknown key of a %s (netlist.%s uses the "
+                             "group; known: %s)", c->type, c->name,
+                             pneu_comp_frag_keys(t, known, sizeof known));
+      snprintf(key, sizeof key, "netlist.%s.params.%.60s", c->name, k);
+      return pneu_cfg_fail(ld, PNEU_EKEY, at, key, "unknown key of a %s (known: %s)", c->type,
+                           pneu_comp_frag_keys(t, known, sizeof known));
+    }
+    pneu_param_info in;
+    pneu_comp_own_info(ld->p, i, f, "params.", key, sizeof key, &in);
+    if (group) in.key = gkey; /* its messages name the group's key */
+    pneu_loader l = *ld;
+    l.alias_key = in.key;
+    l.alias_at = at;
+    const pneu_status st = pneu_cfg_apply(&l, &in, mv);
+    if (st != PNEU_OK) return st;
+  }
+  return PNEU_OK;
+}
+
+/* Component i's own parameters: its type's fragment's defaults, then the file's group `group`
+ * (NULL: none; at `gat`, where the instance names it), then the instance's inline object
+ * (NULL: none). */
+static pneu_status own_params(const pneu_loader *ld, const json_t *obj, const char *group,
+                              const char *gat, int i) {
   pneu_component_def *c = &ld->p->netlist.c[i];
   const pneu_comp_type *t = pneu_comp_type_find(c->type);
   char at[96], key[128], known[512];
@@ -66,27 +144,51 @@ static pneu_status own_params(const pneu_loader *ld, const json_t *obj, int i) {
   snprintf(key, sizeof key, "netlist.%s.params", c->name);
   if (!t || !t->frag)
     return pneu_cfg_fail(ld, PNEU_ETYPE, at, key,
-                         "a %s takes the name of a parameter group, not an object (inline "
-                         "parameters: %s)", c->type, pneu_comp_own_types(known, sizeof known));
+                         "a %s takes the name of a parameter group, not %s (inline "
+                         "parameters: %s)", c->type, group ? "a group of the file" : "an object",
+                         pneu_comp_own_types(known, sizeof known));
+  const json_t *g = group && ld->groups ? json_object_get(ld->groups, group) : NULL;
+  if (group && !json_is_object(g)) {
+    char names[256];
+    return pneu_cfg_fail(ld, PNEU_EKEY, gat, key, "no group \"%.40s\" in the file's \"groups\" "
+                         "(it has: %s)", group, group_names(ld, names, sizeof names));
+  }
   pneu_comp_own_init(t, ld->p, i, NULL);
-  const char *k;
-  const json_t *mv;
-  json_object_foreach((json_t *)obj, k, mv) {
-    if (k[0] == '_') continue;
-    snprintf(at, sizeof at, "netlist[%d].params.%s", i, k);
-    const pneu_param_info *f = pneu_comp_frag_find(t, k);
-    if (!f) {
-      snprintf(key, sizeof key, "netlist.%s.params.%.40s", c->name, k);
-      return pneu_cfg_fail(ld, PNEU_EKEY, at, key, "unknown key of a %s (known: %s)", c->type,
-                           pneu_comp_frag_keys(t, known, sizeof known));
-    }
-    pneu_param_info in;
-    pneu_comp_own_info(ld->p, i, f, "params.", key, sizeof key, &in);
-    pneu_loader l = *ld;
-    l.alias_key = in.key;
-    l.alias_at = at;
-    const pneu_status st = pneu_cfg_apply(&l, &in, mv);
-    if (st != PNEU_OK) return st;
+  char gpath[96];
+  snprintf(gpath, sizeof gpath, "groups.%s", group ? group : "");
+  pneu_status st = g ? apply_own(ld, t, i, g, gpath, group) : PNEU_OK;
+  if (st == PNEU_OK && obj) st = apply_own(ld, t, i, obj, at, NULL);
+  return st;
+}
+
+/* Component i's "params" member: an object (its own parameters, with an optional "group": the
+ * name of a group of the file's "groups"), or a string: a group of the file, else a parameter
+ * group of the table (c->params, as before). */
+static pneu_status params_member(const pneu_loader *ld, const json_t *o, int i, int *pl, int *pc) {
+  pneu_component_def *c = &ld->p->netlist.c[i];
+  const json_t *pv = json_object_get(o, "params");
+  char at[64];
+  if (json_is_object(pv)) {
+    const json_t *gv = json_object_get(pv, "group");
+    snprintf(at, sizeof at, "netlist[%d].params.group", i);
+    char key[64];
+    snprintf(key, sizeof key, "netlist.%s.params.group", c->name);
+    if (gv && !json_is_string(gv))
+      return pneu_cfg_fail(ld, PNEU_ETYPE, at, key, "expected the name of a group of the file's "
+                           "\"groups\", got %s", pneu_cfg_json_kind(gv));
+    return own_params(ld, pv, gv ? json_string_value(gv) : NULL, at, i);
+  }
+  pneu_status st = member(ld, o, i, "params", c->params, sizeof c->params, pl, pc);
+  if (st != PNEU_OK || !c->params[0]) return st;
+  snprintf(at, sizeof at, "netlist[%d].params", i);
+  if (ld->groups && json_object_get(ld->groups, c->params))
+    return own_params(ld, NULL, c->params, at, i);
+  if (!strchr(c->params, '.') && !pneu_cfg_is_section(c->params)) { /* neither kind */
+    char key[64], names[256];
+    snprintf(key, sizeof key, "netlist.%s.params", c->name);
+    return pneu_cfg_fail(ld, PNEU_EKEY, at, key, "no group \"%s\": not one of the file's "
+                         "\"groups\" (it has: %s) nor of the parameter table", c->params,
+                         ld->groups ? group_names(ld, names, sizeof names) : "none");
   }
   return PNEU_OK;
 }
@@ -133,9 +235,7 @@ pneu_status pneu_cfg_netlist(const pneu_loader *ld, const json_t *v) {
         (st = member(ld, o, ii, "b", c->b, sizeof c->b, &c->port_line[1], &c->port_col[1])) ||
         (st = member(ld, o, ii, "open", c->open, sizeof c->open, &c->port_line[2],
                      &c->port_col[2])) ||
-        (st = json_is_object(json_object_get(o, "params"))
-                  ? own_params(ld, json_object_get(o, "params"), ii)
-                  : member(ld, o, ii, "params", c->params, sizeof c->params, &pl, &pc)))
+        (st = params_member(ld, o, ii, &pl, &pc)))
       return st;
     const int kind = pneu_comp_kind_of(c->type);
     if ((kind == PNEU_COMP_BODY || kind == PNEU_COMP_BRAKE) && pl > 0) {

@@ -50,7 +50,7 @@ static pneu_status own_param(const pneu_loader *ld, const char *key, pneu_param_
 pneu_status pneu_params_set(pneu_params *p, const char *assignment, pneu_error *err) {
   pneu_error_clear(err);
   if (!p || !assignment) return pneu_error_set(err, PNEU_EINVAL, "--set: no parameters or no assignment");
-  pneu_loader ld = {NULL, NULL, 0, p, err, NULL, NULL};
+  pneu_loader ld = {NULL, NULL, 0, p, err, NULL, NULL, NULL};
   const char *eq = strchr(assignment, '=');
   if (!eq) return pneu_cfg_emit(&ld, PNEU_EINVAL, 0, 0, assignment, "expected key.path=value");
   const char *kb = assignment, *ke = eq;
