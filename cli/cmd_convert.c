@@ -49,9 +49,14 @@ int cli_convert(int argc, char **argv) {
     return CLI_FAIL;
   }
   if (!a.quiet)
-    printf("wrote %s (%s)\n", a.output,
+    printf("wrote %s (%s%s%s)\n", a.output,
            ctx.converted == 1   ? "the reference netlist of its level written out"
-           : ctx.converted == 2 ? "its netlist with the reservoirs Pm, Pa it joins declared"
-                                : "it had a netlist section already; rewritten as it was");
+           : ctx.converted & 2 ? "its netlist with the reservoirs Pm, Pa it joins declared"
+           : ctx.converted & 4 ? ""
+                               : "it had a netlist section already; rewritten as it was",
+           (ctx.converted & 6) == 6 ? "; " : "",
+           ctx.converted != 1 && (ctx.converted & 4)
+               ? "its netlist's components carry their parameters inline"
+               : "");
   return CLI_OK;
 }

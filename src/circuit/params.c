@@ -329,6 +329,19 @@ static const pneu_param_info table[] = {
          "event rows count too; bounds memory and output size, about 185 bytes a row)"),
 };
 
+/* The groups that are fixed fields of instances of the article's netlists, kept in pneu_params
+ * only so that old files load: the mufflers Г1-Г4, the check throttles ДР1, ДР2 and the lines.
+ * `pneudrive convert` writes a component that uses one with its parameters inline. */
+int pneu_param_group_compat(const char *group) {
+  static const char *const compat[] = {"valve.muffler1", "valve.muffler2", "valve.muffler3",
+                                       "valve.muffler4", "valve.dr1",      "valve.dr2",
+                                       "line.feed",      "line.drain",     "line.line3",
+                                       "line.line4"};
+  for (size_t i = 0; i < sizeof compat / sizeof compat[0]; ++i)
+    if (strcmp(group, compat[i]) == 0) return 1;
+  return 0;
+}
+
 const pneu_param_info *pneu_param_table(size_t *count) {
   if (count) *count = sizeof table / sizeof table[0];
   return table;

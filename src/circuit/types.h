@@ -70,6 +70,9 @@ const char *pneu_comp_own_types(char *buf, size_t n);
  * returns buf. */
 const char *pneu_comp_group(const pneu_comp_type *t, const pneu_component_def *c, char *buf,
                             size_t n);
+/** 1 if group ("valve.muffler1", "line.feed") is a fixed field of pneu_params that only old
+ * files use for one instance (params.c): convert writes its users' parameters inline. */
+int pneu_param_group_compat(const char *group);
 /** The offset in pneu_params of group (of type t): 1 and *off if the group is in the table. */
 int pneu_comp_group_offset(const pneu_comp_type *t, const char *group, size_t *off);
 

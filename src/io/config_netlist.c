@@ -319,6 +319,24 @@ pneu_status pneu_cfg_netlist_check(const pneu_loader *ld) {
 
 /* ---- writing: the section as JSON, and the conversion of an old file --------------------- */
 
+/* Component i's own parameters (c->own, type t) as a JSON object of SI values; NULL if out of
+ * memory. */
+static json_t *own_json(const pneu_comp_type *t, const pneu_component_def *c) {
+  json_t *own = json_object();
+  for (size_t k = 0; own && k < *t->nfrag; ++k) {
+    const pneu_param_info *f = &t->frag[k];
+    const char *fv = (const char *)&c->own_params + f->offset;
+    if (json_object_set_new(own, f->key,
+                            f->kind == PNEU_PARAM_ENUM
+                                ? json_string(f->enum_names[*(const int *)(const void *)fv])
+                                : json_real(*(const double *)(const void *)fv)) != 0) {
+      json_decref(own);
+      return NULL;
+    }
+  }
+  return own;
+}
+
 json_t *pneu_cfg_netlist_json(const pneu_netlist_def *d) {
   json_t *arr = json_array();
   for (int i = 0; arr && i < d->n; ++i) {
@@ -331,17 +349,8 @@ json_t *pneu_cfg_netlist_json(const pneu_netlist_def *d) {
       if (vals[k][0]) ok = json_object_set_new(o, keys[k], json_string(vals[k])) == 0;
     const pneu_comp_type *t = pneu_comp_type_find(c->type);
     if (ok && c->own && t && t->frag) { /* its own parameters, SI */
-      json_t *own = json_object();
+      json_t *own = own_json(t, c);
       ok = own && json_object_set_new(o, "params", own) == 0;
-      for (size_t k = 0; ok && k < *t->nfrag; ++k) {
-        const pneu_param_info *f = &t->frag[k];
-        const char *fv = (const char *)&c->own_params + f->offset;
-        ok = json_object_set_new(
-                 own, f->key,
-                 f->kind == PNEU_PARAM_ENUM
-                     ? json_string(f->enum_names[*(const int *)(const void *)fv])
-                     : json_real(*(const double *)(const void *)fv)) == 0;
-      }
     }
     if (!ok || json_array_append_new(arr, o) != 0) {
       json_decref(arr);
@@ -403,6 +412,47 @@ static int put(FILE *f, const json_t *v, int indent, int inline_obj) {
   return -1;
 }
 
+/* Remove the member at dotted path (a group "valve.muffler1") from root, and its section if
+ * that is left empty. */
+static void remove_group(json_t *root, const char *group) {
+  char sec[64];
+  const char *dot = strchr(group, '.');
+  if (!dot || (size_t)(dot - group) >= sizeof sec) return;
+  memcpy(sec, group, (size_t)(dot - group));
+  sec[dot - group] = '\0';
+  json_t *s = json_object_get(root, sec);
+  if (!json_is_object(s)) return;
+  (void)json_object_del(s, dot + 1);
+  if (json_object_size(s) == 0) (void)json_object_del(root, sec);
+}
+
+/* The instance form of a file's netlist: each component that takes its parameters from a
+ * fixed instance field of pneu_params kept for old files (pneu_param_group_compat:
+ * valve.muffler1, valve.dr1, line.feed, ...) gets them inline (the values the file gave, SI),
+ * and those groups leave the file. Returns the number of components rewritten, -1 if out of
+ * memory. */
+static int instance_form(json_t *root, pneu_params *p) {
+  json_t *arr = json_object_get(root, "netlist");
+  char groups[PNEU_NETLIST_MAX][64];
+  int ng = 0, n = 0;
+  for (int i = 0; i < p->netlist.n && i < (int)json_array_size(arr); ++i) {
+    pneu_component_def *c = &p->netlist.c[i];
+    const pneu_comp_type *t = pneu_comp_type_find(c->type);
+    char group[64];
+    size_t off;
+    if (c->own || !t || !t->frag) continue;
+    (void)pneu_comp_group(t, c, group, sizeof group);
+    if (!pneu_param_group_compat(group) || !pneu_comp_group_offset(t, group, &off)) continue;
+    pneu_comp_own_init(t, p, i, (const char *)p + off);
+    json_t *own = own_json(t, c), *o = json_array_get(arr, (size_t)i);
+    if (!own || json_object_set_new(o, "params", own) != 0) return -1;
+    snprintf(groups[ng++], sizeof groups[0], "%s", group);
+    ++n;
+  }
+  for (int k = 0; k < ng; ++k) remove_group(root, groups[k]);
+  return n;
+}
+
 pneu_status pneu_params_convert(const char *path, FILE *out, int *converted, pneu_error *err) {
   pneu_error_clear(err);
   if (converted) *converted = 0;
@@ -441,7 +491,13 @@ pneu_status pneu_params_convert(const char *path, FILE *out, int *converted, pne
       json_decref(root);
       return pneu_error_set(err, PNEU_ENOMEM, "convert: out of memory");
     }
-    if (converted && full.n) *converted = 2;
+    if (converted && full.n) *converted |= 2;
+    const int n = instance_form(root, &p); /* after them: the file's indices are p's */
+    if (n < 0) {
+      json_decref(root);
+      return pneu_error_set(err, PNEU_ENOMEM, "convert: out of memory");
+    }
+    if (converted && n > 0) *converted |= 4;
   }
   if (put(out, root, 0, 0) < 0 || fputc('\n', out) == EOF || fflush(out) != 0 || ferror(out))
     st = pneu_error_set(err, PNEU_EIO, "convert: write error");

@@ -2,7 +2,8 @@
 # CLI: `pneudrive convert OLD -o NEW` (issue 10). An old-form file (no netlist section) gets the
 # reference netlist of its level written out: NEW loads, names every chamber and restriction of
 # that level, and simulates exactly as OLD does (byte-identical traces); a file that has a
-# netlist is rewritten with it unchanged; -o OLD itself is refused (exit 1, one line, OLD
+# netlist gets the instance form (issue 23: components of the groups kept for old files carry
+# their parameters inline), with identical traces, and converts to itself; -o OLD itself is refused (exit 1, one line, OLD
 # unchanged); a bad OLD gives its located error and writes nothing; nothing else is left behind.
 # usage: sh convert.sh PNEUDRIVE SOURCE_DIR
 . "$2/tests/cli/lib.sh"
@@ -26,19 +27,38 @@ for level in program circuit; do
     && cmp -s "$T/a.csv" "$T/b.csv" && ok "$level: identical traces" || fail "$level: traces differ"
 done
 
-# a file with a netlist that joins the old built-in reservoirs Pm, Pa without declaring them:
-# rewritten with its netlist as it was and the two reservoirs declared first (the compatibility
-# rule, src/circuit/reservoir.c); the same trace; converting the result again keeps it as it is
+# a file with a netlist that joins the old built-in reservoirs Pm, Pa without declaring them
+# and whose components use the groups kept for old files (valve.muffler1-4, valve.dr1/dr2,
+# line.feed ...): rewritten with its netlist, the two reservoirs declared first (the
+# compatibility rule, src/circuit/reservoir.c) and those components with their parameters inline
+# (the instance form, issue 23), the groups gone from the file; the same traces (both solvers for
+# the 3 m drive); converting the result again keeps it as it is
 "$BIN" convert "$SRC/examples/paper_mufflers.json" -o "$T/m.json" > "$T/out" 2>&1 || fail "mufflers: convert failed"
-grep -q "reservoirs Pm, Pa it joins declared" "$T/out" && grep -q '"dr2"' "$T/m.json" \
-  && ok "a netlist is kept" || fail "netlist not kept: $(cat "$T/out")"
+grep -q "reservoirs Pm, Pa it joins declared; its netlist's components carry their parameters inline" "$T/out" \
+  && grep -q '"dr2"' "$T/m.json" && ok "a netlist is kept, in the instance form" \
+  || fail "netlist not kept: $(cat "$T/out")"
 grep -q '{"name": "Pm", "type": "reservoir"}' "$T/m.json" && grep -q '{"name": "Pa", "type": "atmosphere"}' "$T/m.json" \
   && ok "mufflers: reservoirs Pm, Pa declared" || fail "mufflers: reservoirs not declared: $(grep -n '"P[ma]"' "$T/m.json")"
+n=$(grep -c '"params": {' "$T/m.json")
+[ "$n" -eq 4 ] && ok "mufflers: 4 components inline (muffler1, muffler2, dr1, dr2)" \
+  || fail "mufflers: $n components inline, expected 4"
 "$BIN" run "$SRC/examples/paper_mufflers.json" -q -o "$T/a.csv" && "$BIN" run "$T/m.json" -q -o "$T/b.csv" \
   && cmp -s "$T/a.csv" "$T/b.csv" && ok "mufflers: identical traces" || fail "mufflers: traces differ"
 "$BIN" convert "$T/m.json" -o "$T/m2.json" > "$T/out" 2>&1 && grep -q "had a netlist section already" "$T/out" \
   && cmp -s "$T/m.json" "$T/m2.json" && ok "mufflers: converting again changes nothing" \
   || fail "mufflers: a second convert changed it: $(cat "$T/out")"
+"$BIN" convert "$SRC/examples/long_stroke.json" -o "$T/m.json" > "$T/out" 2>&1 || fail "long stroke: convert failed"
+if grep -q '"line": {' "$T/m.json" || grep -q '"feed": {' "$T/m.json"; then
+  fail "long stroke: the groups line.feed, line.drain are still in the file"
+else
+  ok "long stroke: line.feed, line.drain left the file"
+fi
+for solver in bdf rk45; do
+  "$BIN" run "$SRC/examples/long_stroke.json" -q -o "$T/a.csv" --set sim.solver=$solver \
+    && "$BIN" run "$T/m.json" -q -o "$T/b.csv" --set sim.solver=$solver \
+    && cmp -s "$T/a.csv" "$T/b.csv" && ok "long stroke ($solver): identical traces" \
+    || fail "long stroke ($solver): traces differ"
+done
 
 # -o the input itself: refused, input unchanged
 cp "$T/old_program.json" "$T/same.json"
