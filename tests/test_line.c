@@ -86,6 +86,15 @@ static void init_checked(pneu_circuit *c, const pneu_params *p) {
   pneu_circuit_init(c, p);
 }
 
+/* A circuit of p (validated; free it) and its initial state in y. */
+static pneu_circuit *new_circuit(const pneu_params *p, double *y) {
+  pneu_circuit *c = malloc(sizeof *c);
+  assert_non_null(c);
+  init_checked(c, p);
+  pneu_circuit_initial(c, y);
+  return c;
+}
+
 /* Classical RK4 of pneu_circuit_rhs over [0, t] in steps of h; calls probe after each step. */
 typedef void (*probe_fn)(const pneu_circuit *c, double t, const double *y, void *ctx);
 static void rk4(const pneu_circuit *c, double *y, double t_end, double h, probe_fn probe,
@@ -183,11 +192,8 @@ static void wave_run(double t_end, wave_probe *w, double *c_wave) {
   pneu_params p;
   line_test_params(&p, "Pm", "E", 10.0, 0.02, PNEU_LINE_MAX_SEGMENTS);
   p.valve.exhaust_volume = 1e-6;
-  pneu_circuit *c = malloc(sizeof *c);
-  assert_non_null(c);
-  init_checked(c, &p);
   double y[PNEU_MAX_STATES];
-  pneu_circuit_initial(c, y);
+  pneu_circuit *c = new_circuit(&p, y);
   const double pm = p.gas.p_supply, p0 = 0.99 * pm;
   line_at(c, y, p0);
   *w = (wave_probe){.iE = c->net.node[node(c, "E")].ch.ip, .p0 = p0, .dp = pm - p0,
@@ -274,11 +280,8 @@ static void two_lines_own_lengths(void **state) {
   assert_rel(p.netlist.c[l1].own_params.line.length, 10.0, 1e-15);
   assert_rel(p.netlist.c[l2].own_params.line.length, 4.0, 1e-15);
   assert_close(p.line.line3.length, 0.0, 0.0);
-  pneu_circuit *c = malloc(sizeof *c);
-  assert_non_null(c);
-  init_checked(c, &p);
   double y[PNEU_MAX_STATES];
-  pneu_circuit_initial(c, y);
+  pneu_circuit *c = new_circuit(&p, y);
   const double pm = p.gas.p_supply, p0 = 0.99 * pm;
   int cells = 0;
   for (int i = 0; i < c->net.nnodes; ++i) {
