@@ -19,6 +19,18 @@
 
 #include "circuit/circuit.h"
 
+
+/* The own parameters of component name of p's netlist (the old groups valve.dr1, valve.muffler1
+ * ... are the instances' own since they are no fields of pneu_params). */
+static const pneu_own_params *own(const pneu_params *p, const char *name) {
+  for (int i = 0; i < p->netlist.n; ++i)
+    if (strcmp(p->netlist.c[i].name, name) == 0) {
+      assert_true(p->netlist.c[i].own);
+      return &p->netlist.c[i].own_params;
+    }
+  fail_msg("no component %s", name);
+  return NULL;
+}
 static void load(pneu_circuit *c, pneu_params *p) {
   load_example(p, "paper_mufflers.json");
   pneu_circuit_init(c, p);
@@ -64,7 +76,7 @@ static void asymmetry(void **state) {
   y[ib] = 3e5;
   c.m.edge[k] = 1;
   const double Gr = edge_flow(&c, y, k);
-  const pneu_check_throttle *ct = &p.valve.dr1;
+  const pneu_check_throttle *ct = &own(&p, "dr1")->check_throttle; /* its own (old group) */
   const double g = 1e5 - ct->p_crack, uc = g / (g + ct->p_crack);
   const double dr = ct->check.d / ct->throttle.d;
   const double expect = 1.0 + uc * dr * dr * sqrt(ct->throttle.xi / ct->check.xi);
@@ -81,7 +93,7 @@ static void cracking(void **state) {
   double y[PNEU_MAX_STATES];
   const int k = pneu_net_find_edge(&c.net, "dr2");
   const int ia = c.net.node[node(&c, "P2")].ch.ip, ib = c.net.node[node(&c, "E2")].ch.ip;
-  const double pcr = p.valve.dr2.p_crack;
+  const double pcr = own(&p, "dr2")->check_throttle.p_crack;
   pneu_event ev[PNEU_MAX_EVENTS_PER_STEP];
   base_state(&c, y);
   y[ia] = 1.5e5;
@@ -155,8 +167,9 @@ static double muffler_flow(double qn, double *C, double *C_check) {
   *C = pneu_net_restriction(&c.p, &c.net.edge[k])->C;
   *C_check = ((const pneu_check_throttle *)(const void *)pneu_net_restriction(&c.p, &c.net.edge[d]))
                  ->check.C;
-  assert_rel(*C, pneu_iso_conductance(qn, p.valve.muffler1.b), 1e-15);
-  assert_rel(*C_check, pneu_iso_conductance(2 * qn, p.valve.dr1.check.b), 1e-15);
+  assert_rel(*C, pneu_iso_conductance(qn, own(&p, "muffler1")->restriction.b), 1e-15);
+  assert_rel(*C_check, pneu_iso_conductance(2 * qn, own(&p, "dr1")->check_throttle.check.b),
+             1e-15);
   double y[PNEU_MAX_STATES];
   base_state(&c, y);
   y[c.net.node[c.net.edge[k].a].ch.ip] = 3e5; /* E2 at 3 bar into the atmosphere */

@@ -17,7 +17,11 @@
  *     its own xi on top): each instance holds the group's values (its own where it sets one,
  *     the fragment's defaults elsewhere), and the cycle is bit for bit the one of
  *     paper_mufflers.json with the same values set on its groups valve.muffler1/2, dr1/2;
- *     --set netlist.muffler1.xi changes muffler1 alone, not the other user of its group.
+ *     --set netlist.muffler1.xi changes muffler1 alone, not the other user of its group;
+ *   - an old file's groups valve.muffler1, valve.dr2 (tests/data/old_groups.json; no fields of
+ *     pneu_params any more) land on the components that use them: the cycle is bit for bit
+ *     paper_mufflers.json's with the same values set on those components, and --set
+ *     valve.muffler1.xi reaches muffler1.
  */
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
@@ -181,12 +185,38 @@ static void named_groups(void **state) {
   assert_rel(comp(&g, "muffler2")->own_params.restriction.xi, 30, 1e-15);
 }
 
+static void old_groups(void **state) {
+  (void)state;
+  pneu_params o, n;
+  load_data(&o, "old_groups.json");
+  assert_true(comp(&o, "muffler1")->own && comp(&o, "dr2")->own);
+  assert_rel(comp(&o, "muffler1")->own_params.restriction.d, 0.006, 1e-15);
+  assert_rel(comp(&o, "dr2")->own_params.check_throttle.throttle.d, 5e-4, 1e-15);
+  assert_rel(comp(&o, "dr2")->own_params.check_throttle.check.d, 0.004, 1e-15); /* default */
+  load_example(&n, "paper_mufflers.json");
+  set_ok(&n, "netlist.muffler1.d=6mm");
+  set_ok(&n, "netlist.muffler1.xi=25");
+  set_ok(&n, "netlist.dr2.throttle.d=0.5mm");
+  set_ok(&n, "netlist.dr2.p_crack=0.3bar");
+  pneu_trace a, b;
+  pneu_result ra, rb;
+  run_cycle(&o, &a, &ra);
+  run_cycle(&n, &b, &rb);
+  assert_int_equal(a.rows, b.rows);
+  assert_memory_equal(a.data, b.data, a.rows * (size_t)pneu_trace_ncols(&a) * sizeof(double));
+  pneu_trace_free(&a);
+  pneu_trace_free(&b);
+  set_ok(&o, "valve.muffler1.xi=40");
+  assert_rel(comp(&o, "muffler1")->own_params.restriction.xi, 40, 1e-15);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(two_instances),
       cmocka_unit_test(set_reaches_instance),
       cmocka_unit_test(written_back),
       cmocka_unit_test(named_groups),
+      cmocka_unit_test(old_groups),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -138,12 +138,6 @@ typedef struct pneu_valve_params {
   pneu_restriction brake_fill; /**< Р3 port supply -> P5 */
   pneu_restriction brake_vent; /**< Р3 port P5 -> atmosphere (muffler) */
   pneu_restriction pilot;      /**< pilot solenoid port supply <-> P_y (circuit level) */
-  pneu_restriction muffler1;   /**< muffler Г1, an exhaust to atmosphere (netlist only) */
-  pneu_restriction muffler2;   /**< muffler Г2 */
-  pneu_restriction muffler3;   /**< muffler Г3 */
-  pneu_restriction muffler4;   /**< muffler Г4 */
-  pneu_check_throttle dr1;     /**< throttle with check valve ДР1 (netlist only) */
-  pneu_check_throttle dr2;     /**< throttle with check valve ДР2 (netlist only) */
   pneu_restriction prop_supply;  /**< proportional Р2: P -> A and P -> B at full opening */
   pneu_restriction prop_exhaust; /**< proportional Р2: A -> T and B -> T at full opening */
   double exhaust_volume;       /**< [m³] volume of a distributor's exhaust port ahead of its

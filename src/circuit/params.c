@@ -172,26 +172,6 @@ static const pneu_param_info table[] = {
                 "Р3 port brake channel P5 → atmosphere"),
     RESTRICTION("pilot", valve.pilot, 0.002, "", "assumed", 65, "", "assumed",
                 "pilot solenoid port supply ↔ pilot channel P_y"),
-    RESTRICTION("muffler1", valve.muffler1, 0.008, "", "assumed", 20, "", "assumed",
-                "muffler Г1 (exhaust → atmosphere, netlist only)"),
-    RESTRICTION("muffler2", valve.muffler2, 0.008, "", "assumed", 20, "", "assumed",
-                "muffler Г2 (exhaust → atmosphere, netlist only)"),
-    RESTRICTION("muffler3", valve.muffler3, 0.008, "", "assumed", 20, "", "assumed",
-                "muffler Г3 (exhaust → atmosphere, netlist only)"),
-    RESTRICTION("muffler4", valve.muffler4, 0.008, "", "assumed", 20, "", "assumed",
-                "muffler Г4 (exhaust → atmosphere, netlist only)"),
-    RESTRICTION("dr1.throttle", valve.dr1.throttle, 0.0004, "", "assumed", 100, "", "assumed",
-                "metering throttle of ДР1 (both ways)"),
-    RESTRICTION("dr1.check", valve.dr1.check, 0.004, "", "assumed", 10, "", "assumed",
-                "check valve of ДР1 when open (port b → port a)"),
-    REAL("valve.dr1.p_crack", valve.dr1.p_crack, 2e4, 100, 1e6, 0, "Pa", "", "Fig. 2",
-         "assumed", "cracking pressure difference p_b - p_a of the check valve of ДР1"),
-    RESTRICTION("dr2.throttle", valve.dr2.throttle, 0.0004, "", "assumed", 100, "", "assumed",
-                "metering throttle of ДР2 (both ways)"),
-    RESTRICTION("dr2.check", valve.dr2.check, 0.004, "", "assumed", 10, "", "assumed",
-                "check valve of ДР2 when open (port b → port a)"),
-    REAL("valve.dr2.p_crack", valve.dr2.p_crack, 2e4, 100, 1e6, 0, "Pa", "", "Fig. 2",
-         "assumed", "cracking pressure difference p_b - p_a of the check valve of ДР2"),
     REAL("valve.exhaust_volume", valve.exhaust_volume, 2e-6, 1e-9, 0.1, 0, "m^3", "", "",
          "assumed", "volume of a distributor's exhaust port ahead of its muffler (netlist)"),
     TABLE("valve.nozzle1_area", valve.nozzle1_area, "m^2", "f4(x)", "(14)", "assumed",
@@ -329,9 +309,10 @@ static const pneu_param_info table[] = {
          "event rows count too; bounds memory and output size, about 185 bytes a row)"),
 };
 
-/* The groups that are fixed fields of instances of the article's netlists, kept in pneu_params
- * only so that old files load: the mufflers Г1-Г4, the check throttles ДР1, ДР2 and the lines.
- * `pneudrive convert` writes a component that uses one with its parameters inline. */
+/* The groups of one instance each of the article's netlists that old files name: the mufflers
+ * Г1-Г4 and the check throttles ДР1, ДР2 (no field of pneu_params any more: the loader puts an
+ * old file's valve.muffler1.* on the instance that uses the group, config_netlist.c) and the
+ * lines (still fields, line.*). `pneudrive convert` writes their users' parameters inline. */
 int pneu_param_group_compat(const char *group) {
   static const char *const compat[] = {"valve.muffler1", "valve.muffler2", "valve.muffler3",
                                        "valve.muffler4", "valve.dr1",      "valve.dr2",

@@ -68,6 +68,13 @@ pneu_status pneu_cfg_unknown_key(const pneu_loader *ld, const char *path, const 
 /* Read the "netlist" section (config_netlist.c) into ld->p->netlist. */
 pneu_status pneu_cfg_netlist(const pneu_loader *ld, const json_t *v);
 
+/* 1 if path ("valve.muffler1") is an old group that is no field of pneu_params any more: its
+ * keys in a file land on the instances that use it (config_netlist.c). */
+int pneu_cfg_old_group(const char *path);
+/* The netlist's components whose group is such an old group get their own parameters: the
+ * fragment's defaults, and the keys the file root gives the group. */
+pneu_status pneu_cfg_old_groups(const pneu_loader *ld, const json_t *root);
+
 /* Check the "groups" section (config_netlist.c): an object of named objects. */
 pneu_status pneu_cfg_groups(const pneu_loader *ld, const json_t *v);
 

@@ -57,6 +57,11 @@ static pneu_status walk(const pneu_loader *ld, const json_t *obj, const char *pr
       /* after every other section: an instance's own values start from the drive's (gas.*) */
     } else if (!*prefix && strcmp(k, "groups") == 0) {
       st = pneu_cfg_groups(ld, v); /* config_netlist.c; applied by the instances that name them */
+    } else if (*k && !strchr(k, '.') && pneu_cfg_old_group(path)) {
+      if (!json_is_object(v)) /* applied to its instances after the netlist (config_netlist.c) */
+        st = pneu_cfg_fail(ld, PNEU_ETYPE, NULL, path,
+                           "expected an object (a section of parameters), got %s",
+                           pneu_cfg_json_kind(v));
     } else if (*k && !strchr(k, '.') && pneu_cfg_is_section(path)) {
       if (!json_is_object(v))
         st = pneu_cfg_fail(ld, PNEU_ETYPE, NULL, path,
@@ -197,6 +202,7 @@ pneu_status pneu_params_load_string(pneu_params *p, const char *text, size_t len
   if (st == PNEU_OK) st = walk(&ld, root, "");
   const json_t *netlist = json_object_get(root, "netlist");
   if (st == PNEU_OK && netlist) st = pneu_cfg_netlist(&ld, netlist);
+  if (st == PNEU_OK) st = pneu_cfg_old_groups(&ld, root); /* valve.muffler1 ... on their users */
   json_decref(root);
   if (st != PNEU_OK) return st;
 

@@ -98,10 +98,12 @@ pneu_status pneu_cfg_groups(const pneu_loader *ld, const json_t *v) {
 }
 
 /* Apply the members of obj to component i's own parameters (type t): an instance's inline
- * "params" (group NULL; path "netlist[i].params") or the file's group `group` (path
- * "groups.NAME"), values in datasheet units as anywhere in the file. */
+ * "params" (group NULL; path "netlist[i].params") or a group (path "groups.NAME" of the file's
+ * groups, or an old group "valve.muffler1"), values in datasheet units as anywhere in the
+ * file. */
 static pneu_status apply_own(const pneu_loader *ld, const pneu_comp_type *t, int i,
-                             const json_t *obj, const char *path, const char *group) {
+                             const json_t *obj, const char *path, const char *group,
+                             const char *base) {
   const pneu_component_def *c = &ld->p->netlist.c[i];
   char at[160], key[160], gkey[160], known[512];
   const char *k;
@@ -109,8 +111,29 @@ static pneu_status apply_own(const pneu_loader *ld, const pneu_comp_type *t, int
   json_object_foreach((json_t *)obj, k, mv) {
     if (k[0] == '_' || (!group && strcmp(k, "group") == 0)) continue;
     snprintf(at, sizeof at, "%s.%.60s", path, k);
-    if (group) snprintf(gkey, sizeof gkey, "groups.%s.%.60s", group, k);
-    const pneu_param_info *f = pneu_comp_frag_find(t, k);
+    if (group) snprintf(gkey, sizeof gkey, "%s.%.60s", path, k);
+    /* an old group nests its parts as the table's sections do: valve.dr1.throttle.d */
+    const char *rel = group ? gkey + strlen(base) + 1 : k;
+    const pneu_param_info *f = pneu_comp_frag_find(t, rel);
+    if (!f && group && json_is_object(mv) && strcmp(group, base) == 0 && strcmp(path, base) == 0) {
+      char sub[160];
+      snprintf(sub, sizeof sub, "%s", at);
+      pneu_status st = PNEU_OK;
+      const char *k2;
+      const json_t *v2;
+      json_object_foreach((json_t *)mv, k2, v2) { /* one level: the part's keys */
+        if (k2[0] == '_') continue;
+        json_t *one = json_object();
+        if (!one || json_object_set(one, k2, (json_t *)v2) != 0) {
+          json_decref(one);
+          return pneu_error_set(ld->err, PNEU_ENOMEM, "out of memory");
+        }
+        st = apply_own(ld, t, i, one, sub, group, base);
+        json_decref(one);
+        if (st != PNEU_OK) return st;
+      }
+      continue;
+    }
     if (!f) {
       if (group)
         return pneu_cfg_fail(ld, PNEU_EKEY, at, gkey, "unknown key of a %s (netlist.%s uses the "
@@ -156,9 +179,33 @@ static pneu_status own_params(const pneu_loader *ld, const json_t *obj, const ch
   pneu_comp_own_init(t, ld->p, i, NULL);
   char gpath[96];
   snprintf(gpath, sizeof gpath, "groups.%s", group ? group : "");
-  pneu_status st = g ? apply_own(ld, t, i, g, gpath, group) : PNEU_OK;
-  if (st == PNEU_OK && obj) st = apply_own(ld, t, i, obj, at, NULL);
+  pneu_status st = g ? apply_own(ld, t, i, g, gpath, group, gpath) : PNEU_OK;
+  if (st == PNEU_OK && obj) st = apply_own(ld, t, i, obj, at, NULL, at);
   return st;
+}
+
+int pneu_cfg_old_group(const char *path) {
+  return pneu_param_group_compat(path) && !pneu_cfg_is_section(path);
+}
+
+pneu_status pneu_cfg_old_groups(const pneu_loader *ld, const json_t *root) {
+  pneu_netlist_def *d = &ld->p->netlist;
+  for (int i = 0; i < d->n; ++i) {
+    const pneu_comp_type *t = pneu_comp_type_find(d->c[i].type);
+    char group[64], sec[64];
+    if (!t || !t->frag || d->c[i].own) continue;
+    (void)pneu_comp_group(t, &d->c[i], group, sizeof group);
+    if (!pneu_cfg_old_group(group)) continue;
+    const char *dot = strchr(group, '.');
+    snprintf(sec, sizeof sec, "%.*s", (int)(dot - group), group);
+    const json_t *obj = json_object_get(json_object_get(root, sec), dot + 1);
+    pneu_comp_own_init(t, ld->p, i, NULL); /* the fragment's defaults: the old group's */
+    if (json_is_object(obj)) {
+      const pneu_status st = apply_own(ld, t, i, obj, group, group, group);
+      if (st != PNEU_OK) return st;
+    }
+  }
+  return PNEU_OK;
 }
 
 /* Component i's "params" member: an object (its own parameters, with an optional "group": the
@@ -440,11 +487,15 @@ static int instance_form(json_t *root, pneu_params *p) {
     const pneu_comp_type *t = pneu_comp_type_find(c->type);
     char group[64];
     size_t off;
-    if (c->own || !t || !t->frag) continue;
+    json_t *o = json_array_get(arr, (size_t)i);
+    if (!t || !t->frag || json_is_object(json_object_get(o, "params"))) continue;
     (void)pneu_comp_group(t, c, group, sizeof group);
-    if (!pneu_param_group_compat(group) || !pneu_comp_group_offset(t, group, &off)) continue;
-    pneu_comp_own_init(t, p, i, (const char *)p + off);
-    json_t *own = own_json(t, c), *o = json_array_get(arr, (size_t)i);
+    if (!pneu_param_group_compat(group)) continue;
+    if (!c->own) { /* a group that is still a field (line.feed ...) */
+      if (!pneu_comp_group_offset(t, group, &off)) continue;
+      pneu_comp_own_init(t, p, i, (const char *)p + off);
+    } /* else the loader put an old group's keys on it (pneu_cfg_old_groups) */
+    json_t *own = own_json(t, c);
     if (!own || json_object_set_new(o, "params", own) != 0) return -1;
     snprintf(groups[ng++], sizeof groups[0], "%s", group);
     ++n;

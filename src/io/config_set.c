@@ -47,6 +47,31 @@ static pneu_status own_param(const pneu_loader *ld, const char *key, pneu_param_
   return PNEU_OK;
 }
 
+/* --set GROUP.KEY=VALUE of an old group (valve.muffler1, no field of pneu_params any more): KEY
+ * of every component of the file's netlist that uses the group, as netlist.NAME.KEY. */
+static pneu_status old_group_set(pneu_params *p, const char *group, const char *k,
+                                 const char *value, const pneu_loader *ld) {
+  int users = 0;
+  for (int i = 0; i < p->netlist.n; ++i) {
+    const pneu_comp_type *t = pneu_comp_type_find(p->netlist.c[i].type);
+    char g[64], set[KEY_CAP + 256];
+    if (!t || !t->frag || strcmp(pneu_comp_group(t, &p->netlist.c[i], g, sizeof g), group) != 0)
+      continue;
+    snprintf(set, sizeof set, "netlist.%s.%s=%.200s", p->netlist.c[i].name, k, value);
+    const pneu_status st = pneu_params_set(p, set, ld->err);
+    if (st != PNEU_OK) return st;
+    ++users;
+  }
+  if (users == 0) {
+    char key[KEY_CAP];
+    snprintf(key, sizeof key, "%s.%s", group, k);
+    return pneu_cfg_fail(ld, PNEU_EKEY, NULL, key, "no component of the file's netlist uses the "
+                         "group %s (a group of the instances that use it; set "
+                         "netlist.NAME.KEY)", group);
+  }
+  return PNEU_OK;
+}
+
 pneu_status pneu_params_set(pneu_params *p, const char *assignment, pneu_error *err) {
   pneu_error_clear(err);
   if (!p || !assignment) return pneu_error_set(err, PNEU_EINVAL, "--set: no parameters or no assignment");
@@ -71,6 +96,12 @@ pneu_status pneu_params_set(pneu_params *p, const char *assignment, pneu_error *
     pneu_status st = own_param(&ld, key, &own, own_key, sizeof own_key);
     if (st != PNEU_OK) return st;
     in = &own;
+  }
+  for (const char *d = strchr(key, '.'); !in && d; d = strchr(d + 1, '.')) { /* an old group */
+    char group[64];
+    if ((size_t)(d - key) >= sizeof group) break;
+    snprintf(group, sizeof group, "%.*s", (int)(d - key), key);
+    if (pneu_cfg_old_group(group)) return old_group_set(p, group, d + 1, eq + 1, &ld);
   }
   if (!in) {
     if (pneu_cfg_is_section(key))
