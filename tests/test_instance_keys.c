@@ -64,12 +64,15 @@ static void lookup(void **state) {
   /* a key of the table as pneu_param_find has it */
   assert_int_equal(pneu_param_lookup(&p, "carriage.mass", &in2), 1);
   assert_int_equal(in2.offset, pneu_param_find("carriage.mass")->offset);
-  /* a component that reads its group: the group's field */
+  /* a component of an old group (valve.muffler1, no field of pneu_params any more: its own);
+   * the old group's key is that component's */
   pneu_params q;
   load_example(&q, "paper_mufflers.json");
-  assert_false(comp(&q, "muffler1")->own);
+  assert_true(comp(&q, "muffler1")->own);
   assert_int_equal(pneu_param_lookup(&q, "netlist.muffler1.d", &in2), 1);
-  assert_int_equal(in2.offset, pneu_param_find("valve.muffler1.d")->offset);
+  assert_ptr_equal(pneu_param_ptr(&q, &in2), &comp(&q, "muffler1")->own_params.restriction.d);
+  assert_int_equal(pneu_param_lookup(&q, "valve.muffler1.d", &in), 1);
+  assert_int_equal(in.offset, in2.offset);
   pneu_fit_free fr[2];
   pneu_error err;
   assert_int_equal(pneu_fit_parse_free_in(&q, "netlist.muffler1.d:4mm:10mm", &fr[0], &err), PNEU_OK);

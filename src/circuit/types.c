@@ -220,6 +220,14 @@ int pneu_comp_instance_of(const pneu_netlist_def *d, const char *key, const char
   return -1;
 }
 
+int pneu_param_find_prefix(const char *prefix) {
+  size_t count, n = strlen(prefix);
+  const pneu_param_info *tab = pneu_param_table(&count);
+  for (size_t i = 0; i < count; ++i)
+    if (strncmp(tab[i].key, prefix, n) == 0 && tab[i].key[n] == '.') return 1;
+  return 0;
+}
+
 int pneu_param_lookup(const pneu_params *p, const char *key, pneu_param_info *out) {
   const pneu_param_info *in = pneu_param_find(key);
   if (in) {
@@ -227,7 +235,20 @@ int pneu_param_lookup(const pneu_params *p, const char *key, pneu_param_info *ou
     return 1;
   }
   const char *k;
-  const int i = p ? pneu_comp_instance_of(&p->netlist, key, &k) : -1;
+  int i = p ? pneu_comp_instance_of(&p->netlist, key, &k) : -1;
+  for (const char *d = strchr(key, '.'); p && i < 0 && d; d = strchr(d + 1, '.')) {
+    /* an old group's key (valve.muffler1.d: no field any more) is its first user's */
+    char group[64];
+    if ((size_t)(d - key) >= sizeof group) break;
+    snprintf(group, sizeof group, "%.*s", (int)(d - key), key);
+    if (!pneu_param_group_compat(group) || pneu_param_find_prefix(group)) continue;
+    for (int j = 0; j < p->netlist.n && i < 0; ++j) {
+      const pneu_comp_type *t = pneu_comp_type_find(p->netlist.c[j].type);
+      char g[64];
+      if (t && t->frag && strcmp(pneu_comp_group(t, &p->netlist.c[j], g, sizeof g), group) == 0)
+        i = j, k = d + 1;
+    }
+  }
   if (i < 0) return 0;
   const pneu_comp_type *t = pneu_comp_type_find(p->netlist.c[i].type);
   const pneu_param_info *f = pneu_comp_frag_find(t, k);

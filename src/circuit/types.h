@@ -70,6 +70,8 @@ const char *pneu_comp_own_types(char *buf, size_t n);
  * returns buf. */
 const char *pneu_comp_group(const pneu_comp_type *t, const pneu_component_def *c, char *buf,
                             size_t n);
+/** 1 if a key of the drive's table starts with prefix "." (a section or group of it). */
+int pneu_param_find_prefix(const char *prefix);
 /** 1 if group ("valve.muffler1", "line.feed") is a fixed field of pneu_params that only old
  * files use for one instance (params.c): convert writes its users' parameters inline. */
 int pneu_param_group_compat(const char *group);

@@ -6,17 +6,12 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "circuit/types.h"
 #include "io/config.h"
 
 #define KEY_CAP 512 /* keys longer than this are never near a parameter key */
 
-int pneu_cfg_is_section(const char *prefix) {
-  size_t count, n = strlen(prefix);
-  const pneu_param_info *tab = pneu_param_table(&count);
-  for (size_t i = 0; i < count; ++i)
-    if (strncmp(tab[i].key, prefix, n) == 0 && tab[i].key[n] == '.') return 1;
-  return 0;
-}
+int pneu_cfg_is_section(const char *prefix) { return pneu_param_find_prefix(prefix); }
 
 static size_t edit_distance(const char *a, size_t la, const char *b, size_t lb) {
   size_t row[KEY_CAP + 1];
