@@ -158,6 +158,9 @@ static int stdout_end(const char *cmd, int rc) {
   if (lost && !e) { /* the failed bytes were dropped: one more try shows the cause */
     clearerr(stdout);
     e = fflush(stdout) != 0 ? errno : 0;
+    /* nothing was left to flush (the failed write emptied the buffer): write one byte more,
+     * the output being incomplete anyway */
+    if (!e && (fputc('\n', stdout) == EOF || fflush(stdout) != 0)) e = errno;
   }
   const int close_failed = fclose(stdout) != 0;
   if (!e && close_failed && errno != EBADF) e = errno; /* a file system that reports at close */
