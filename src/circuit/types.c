@@ -33,9 +33,11 @@ static const pneu_comp_type builtin[] = {
      {"none", "", "", "═", "═", "pneumatic line (a face: the gas column between two cells)", 0},
      NONE, NULL, pneu_line_frag, &pneu_line_nfrag, 0, NULL},
     {"body", PNEU_COMP_BODY, NULL, sizeof(pneu_carriage_params), NULL, "mass",
-     {"box3d", "filled", "#e4e4e4", "", "▣", "rigid body (carriage, spool)", 0}, NONE, "x", NULL, NULL, 0, NULL},
-    {"brake", PNEU_COMP_BRAKE, NULL, sizeof(pneu_brake_params), NULL, "bore",
-     {"box", "filled,diagonals", "#f4d9d9", "", "⊠", "brake", 0}, NONE, NULL, NULL, NULL, 0, NULL},
+     {"box3d", "filled", "#e4e4e4", "", "▣", "rigid body (carriage, spool)", 0}, NONE, "x",
+     pneu_body_frag, &pneu_body_nfrag, 0, NULL},
+    {"brake", PNEU_COMP_BRAKE, NULL, sizeof(pneu_brake_params), NULL, "type",
+     {"box", "filled,diagonals", "#f4d9d9", "", "⊠", "brake", 0}, NONE, NULL,
+     pneu_brake_frag, &pneu_brake_nfrag, 0, NULL},
     {"reservoir", PNEU_COMP_RESERVOIR, NULL, sizeof(pneu_reservoir), NULL, NULL,
      {"circle", "filled", "#fde9c8", "▲", "○▲", "pressure source (reservoir)", 0},
      {"triangle", "filled", "#eeeeee", "", "▽", "exhaust to atmosphere (reservoir)", 1}, NULL,
@@ -68,6 +70,10 @@ pneu_status pneu_comp_type_register(const pneu_comp_type *t) {
   registered[nregistered++] = t;
   return PNEU_OK;
 }
+_Static_assert(sizeof(pneu_check_throttle) <= sizeof(pneu_own_params) &&
+                   sizeof(pneu_brake_params) <= sizeof(pneu_own_params) &&
+                   sizeof(pneu_carriage_params) <= sizeof(pneu_own_params),
+               "a type's parameters fit a component's own (pneu_own_params.raw)");
 
 /* A netlist's types (the engine's parts are not written in one). */
 const pneu_comp_type *pneu_comp_type_find(const char *name) {
@@ -239,6 +245,14 @@ int pneu_comp_instance_of(const pneu_netlist_def *d, const char *key, const char
   return -1;
 }
 
+int pneu_param_find_prefix(const char *prefix) {
+  size_t count, n = strlen(prefix);
+  const pneu_param_info *tab = pneu_param_table(&count);
+  for (size_t i = 0; i < count; ++i)
+    if (strncmp(tab[i].key, prefix, n) == 0 && tab[i].key[n] == '.') return 1;
+  return 0;
+}
+
 int pneu_param_lookup(const pneu_params *p, const char *key, pneu_param_info *out) {
   const pneu_param_info *in = pneu_param_find(key);
   if (in) {
@@ -246,7 +260,20 @@ int pneu_param_lookup(const pneu_params *p, const char *key, pneu_param_info *ou
     return 1;
   }
   const char *k;
-  const int i = p ? pneu_comp_instance_of(&p->netlist, key, &k) : -1;
+  int i = p ? pneu_comp_instance_of(&p->netlist, key, &k) : -1;
+  for (const char *d = strchr(key, '.'); p && i < 0 && d; d = strchr(d + 1, '.')) {
+    /* an old group's key (valve.muffler1.d: no field any more) is its first user's */
+    char group[64];
+    if ((size_t)(d - key) >= sizeof group) break;
+    snprintf(group, sizeof group, "%.*s", (int)(d - key), key);
+    if (!pneu_param_group_compat(group) || pneu_param_find_prefix(group)) continue;
+    for (int j = 0; j < p->netlist.n && i < 0; ++j) {
+      const pneu_comp_type *t = pneu_comp_type_find(p->netlist.c[j].type);
+      char g[64];
+      if (t && t->frag && strcmp(pneu_comp_group(t, &p->netlist.c[j], g, sizeof g), group) == 0)
+        i = j, k = d + 1;
+    }
+  }
   if (i < 0) return 0;
   const pneu_comp_type *t = pneu_comp_type_find(p->netlist.c[i].type);
   const pneu_param_info *f = pneu_comp_frag_find(t, k);

@@ -83,6 +83,11 @@ const char *pneu_comp_own_types(char *buf, size_t n);
  * returns buf. */
 const char *pneu_comp_group(const pneu_comp_type *t, const pneu_component_def *c, char *buf,
                             size_t n);
+/** 1 if a key of the drive's table starts with prefix "." (a section or group of it). */
+int pneu_param_find_prefix(const char *prefix);
+/** 1 if group ("valve.muffler1", "line.feed") is a fixed field of pneu_params that only old
+ * files use for one instance (params.c): convert writes its users' parameters inline. */
+int pneu_param_group_compat(const char *group);
 /** The offset in pneu_params of group (of type t): 1 and *off if the group is in the table. */
 int pneu_comp_group_offset(const pneu_comp_type *t, const char *group, size_t *off);
 
@@ -97,6 +102,13 @@ void pneu_comp_own_init(const pneu_comp_type *t, pneu_params *p, int i, const vo
  * size n: "netlist.NAME.<via>KEY", via "params." or "") and offset in pneu_params. */
 void pneu_comp_own_info(const pneu_params *p, int i, const pneu_param_info *f, const char *via,
                         char *buf, size_t n, pneu_param_info *out);
+/** The first component of kind (pneu_comp_kind) in d if it carries its own parameters; NULL if
+ * it does not or there is none (body.c). */
+const pneu_component_def *pneu_comp_own_of_kind(const pneu_netlist_def *d, int kind);
+/** The parameters of the engine's body: the netlist's body's own, else carriage.* (body.c). */
+const pneu_carriage_params *pneu_engine_body(const pneu_params *p);
+/** The parameters of the engine's brake: the netlist's brake's own, else brake.* (brake.c). */
+const pneu_brake_params *pneu_engine_brake(const pneu_params *p);
 /** Its own parameters (if c->own) in their ranges, whole where a fragment's entry says so;
  * else an error naming netlist.NAME.params.KEY. */
 pneu_status pneu_comp_own_check(const pneu_comp_type *t, const pneu_component_def *c,

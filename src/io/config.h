@@ -33,6 +33,7 @@ typedef struct pneu_loader {
   const char *alias_key, *alias_at; /* an error about alias_key is located at path alias_at (an
                                        instance's own parameter: netlist.NAME.params.KEY is
                                        netlist[i].params.KEY in the file), or NULL */
+  const json_t *groups; /* the file's named parameter groups ("groups": {NAME: {...}}), or NULL */
 } pneu_loader;
 
 /* "NAME:LINE:COL: KEY: body" (line <= 0: "NAME: KEY: body"), or "--set KEY: body"; the key
@@ -67,6 +68,19 @@ pneu_status pneu_cfg_unknown_key(const pneu_loader *ld, const char *path, const 
 /* Read the "netlist" section (config_netlist.c) into ld->p->netlist. */
 pneu_status pneu_cfg_netlist(const pneu_loader *ld, const json_t *v);
 
+/* 1 if path ("valve.muffler1") is an old group that is no field of pneu_params any more: its
+ * keys in a file land on the instances that use it (config_netlist.c). */
+int pneu_cfg_old_group(const char *path);
+/* The netlist's components whose group is such an old group get their own parameters: the
+ * fragment's defaults, and the keys the file root gives the group. */
+pneu_status pneu_cfg_old_groups(const pneu_loader *ld, const json_t *root);
+
+/* Check the "groups" section (config_netlist.c): an object of named objects. */
+pneu_status pneu_cfg_groups(const pneu_loader *ld, const json_t *v);
+
+/* The place of key in the file: "netlist[i].REST" for "netlist.NAME.REST" (an instance's own
+ * parameter, NAME component i of p's netlist), else key itself; into buf (size n). */
+const char *pneu_cfg_netlist_path(const pneu_params *p, const char *key, char *buf, size_t n);
 /* Check ld->p's netlist (pneu_netlist_check), the error located at the component and port. */
 pneu_status pneu_cfg_netlist_check(const pneu_loader *ld);
 

@@ -7,8 +7,10 @@
  * Members: name, type (chamber, restriction, muffler, check_throttle, line, body, brake,
  * reservoir, atmosphere); a chamber's volume (a volume law or the key of a volume parameter); a
  * restriction's a, b (a chamber, a line or a reservoir), open (an opening source, default:
- * open) and params (its parameter group, default valve.NAME, or an object: its own parameters,
- * keys of its type's fragment; a reservoir's p and T).
+ * open) and params (its parameter group, default valve.NAME; or an object: its own parameters,
+ * keys of its type's fragment, with an optional "group"; or the name of a group of the file's
+ * top-level "groups": {NAME: {...}}, which several components share, each with its own copy;
+ * a reservoir's p and T).
  *   {"name": "P3bar", "type": "reservoir", "params": {"p": "3 bar"}}
  * A netlist that joins Pm or Pa without declaring them gets them (the compatibility rule,
  * src/circuit/reservoir.c), first, before it is checked.
@@ -55,10 +57,109 @@ static pneu_status member(const pneu_loader *ld, const json_t *obj, int i, const
   return PNEU_OK;
 }
 
-/* Component i's inline "params": {...} (its type's fragment, keys relative to it, values in
- * datasheet units as anywhere in the file): its own parameters, the fragment's defaults where
- * the object gives none. */
-static pneu_status own_params(const pneu_loader *ld, const json_t *obj, int i) {
+/* The names of the file's groups, ", "-separated, into buf (size n); returns buf. */
+static const char *group_names(const pneu_loader *ld, char *buf, size_t n) {
+  size_t len = 0;
+  const char *k;
+  const json_t *g;
+  if (n) buf[0] = '\0';
+  json_object_foreach((json_t *)ld->groups, k, g) {
+    if (k[0] == '_' || len >= n) continue;
+    const int w = snprintf(buf + len, n - len, "%s%s", len ? ", " : "", k);
+    if (w < 0) break;
+    len += (size_t)w;
+  }
+  return buf[0] ? buf : "none";
+}
+
+pneu_status pneu_cfg_groups(const pneu_loader *ld, const json_t *v) {
+  if (!json_is_object(v))
+    return pneu_cfg_fail(ld, PNEU_ETYPE, NULL, "groups",
+                         "expected an object of named parameter groups {\"NAME\": {\"KEY\": "
+                         "VALUE, ...}, ...}, got %s", pneu_cfg_json_kind(v));
+  const char *k;
+  const json_t *g;
+  json_object_foreach((json_t *)v, k, g) {
+    if (k[0] == '_') continue;
+    char at[96];
+    snprintf(at, sizeof at, "groups.%.60s", k);
+    if (!*k || strchr(k, '.') || strchr(k, '[') || strlen(k) >= PNEU_NETLIST_NAME)
+      return pneu_cfg_fail(ld, PNEU_EKEY, at, at, "a group's name is a word of at most %d "
+                           "characters without '.' or '['", PNEU_NETLIST_NAME - 1);
+    if (pneu_cfg_is_section(k))
+      return pneu_cfg_fail(ld, PNEU_EKEY, at, at, "the name of a section of the parameter table "
+                           "(%s.*); name the group otherwise", k);
+    if (!json_is_object(g))
+      return pneu_cfg_fail(ld, PNEU_ETYPE, at, at, "expected a group of parameters {\"KEY\": "
+                           "VALUE, ...} (the keys of the types that use it), got %s",
+                           pneu_cfg_json_kind(g));
+  }
+  return PNEU_OK; /* its keys are checked by each instance that uses it, against its type */
+}
+
+/* Apply the members of obj to component i's own parameters (type t): an instance's inline
+ * "params" (group NULL; path "netlist[i].params") or a group (path "groups.NAME" of the file's
+ * groups, or an old group "valve.muffler1"), values in datasheet units as anywhere in the
+ * file. */
+static pneu_status apply_own(const pneu_loader *ld, const pneu_comp_type *t, int i,
+                             const json_t *obj, const char *path, const char *group,
+                             const char *base) {
+  const pneu_component_def *c = &ld->p->netlist.c[i];
+  char at[160], key[160], gkey[160], known[512];
+  const char *k;
+  const json_t *mv;
+  json_object_foreach((json_t *)obj, k, mv) {
+    if (k[0] == '_' || (!group && strcmp(k, "group") == 0)) continue;
+    snprintf(at, sizeof at, "%s.%.60s", path, k);
+    if (group) snprintf(gkey, sizeof gkey, "%s.%.60s", path, k);
+    /* an old group nests its parts as the table's sections do: valve.dr1.throttle.d */
+    const char *rel = group ? gkey + strlen(base) + 1 : k;
+    const pneu_param_info *f = pneu_comp_frag_find(t, rel);
+    if (!f && group && json_is_object(mv) && strcmp(group, base) == 0 && strcmp(path, base) == 0) {
+      char sub[160];
+      snprintf(sub, sizeof sub, "%s", at);
+      pneu_status st = PNEU_OK;
+      const char *k2;
+      const json_t *v2;
+      json_object_foreach((json_t *)mv, k2, v2) { /* one level: the part's keys */
+        if (k2[0] == '_') continue;
+        json_t *one = json_object();
+        if (!one || json_object_set(one, k2, (json_t *)v2) != 0) {
+          json_decref(one);
+          return pneu_error_set(ld->err, PNEU_ENOMEM, "out of memory");
+        }
+        st = apply_own(ld, t, i, one, sub, group, base);
+        json_decref(one);
+        if (st != PNEU_OK) return st;
+      }
+      continue;
+    }
+    if (!f) {
+      if (group)
+        return pneu_cfg_fail(ld, PNEU_EKEY, at, gkey, "unknown key of a %s (netlist.%s uses the "
+                             "group; known: %s)", c->type, c->name,
+                             pneu_comp_frag_keys(t, known, sizeof known));
+      snprintf(key, sizeof key, "netlist.%s.params.%.60s", c->name, k);
+      return pneu_cfg_fail(ld, PNEU_EKEY, at, key, "unknown key of a %s (known: %s)", c->type,
+                           pneu_comp_frag_keys(t, known, sizeof known));
+    }
+    pneu_param_info in;
+    pneu_comp_own_info(ld->p, i, f, "params.", key, sizeof key, &in);
+    if (group) in.key = gkey; /* its messages name the group's key */
+    pneu_loader l = *ld;
+    l.alias_key = in.key;
+    l.alias_at = at;
+    const pneu_status st = pneu_cfg_apply(&l, &in, mv);
+    if (st != PNEU_OK) return st;
+  }
+  return PNEU_OK;
+}
+
+/* Component i's own parameters: its type's fragment's defaults, then the file's group `group`
+ * (NULL: none; at `gat`, where the instance names it), then the instance's inline object
+ * (NULL: none). */
+static pneu_status own_params(const pneu_loader *ld, const json_t *obj, const char *group,
+                              const char *gat, int i) {
   pneu_component_def *c = &ld->p->netlist.c[i];
   const pneu_comp_type *t = pneu_comp_type_find(c->type);
   char at[96], key[128], known[512];
@@ -72,27 +173,75 @@ static pneu_status own_params(const pneu_loader *ld, const json_t *obj, int i) {
   }
   if (!t->frag)
     return pneu_cfg_fail(ld, PNEU_ETYPE, at, key,
-                         "a %s takes the name of a parameter group, not an object (inline "
-                         "parameters: %s)", c->type, pneu_comp_own_types(known, sizeof known));
+                         "a %s takes the name of a parameter group, not %s (inline "
+                         "parameters: %s)", c->type, group ? "a group of the file" : "an object",
+                         pneu_comp_own_types(known, sizeof known));
+  const json_t *g = group && ld->groups ? json_object_get(ld->groups, group) : NULL;
+  if (group && !json_is_object(g)) {
+    char names[256];
+    return pneu_cfg_fail(ld, PNEU_EKEY, gat, key, "no group \"%.40s\" in the file's \"groups\" "
+                         "(it has: %s)", group, group_names(ld, names, sizeof names));
+  }
   pneu_comp_own_init(t, ld->p, i, NULL);
-  const char *k;
-  const json_t *mv;
-  json_object_foreach((json_t *)obj, k, mv) {
-    if (k[0] == '_') continue;
-    snprintf(at, sizeof at, "netlist[%d].params.%s", i, k);
-    const pneu_param_info *f = pneu_comp_frag_find(t, k);
-    if (!f) {
-      snprintf(key, sizeof key, "netlist.%s.params.%.40s", c->name, k);
-      return pneu_cfg_fail(ld, PNEU_EKEY, at, key, "unknown key of a %s (known: %s)", c->type,
-                           pneu_comp_frag_keys(t, known, sizeof known));
+  char gpath[96];
+  snprintf(gpath, sizeof gpath, "groups.%s", group ? group : "");
+  pneu_status st = g ? apply_own(ld, t, i, g, gpath, group, gpath) : PNEU_OK;
+  if (st == PNEU_OK && obj) st = apply_own(ld, t, i, obj, at, NULL, at);
+  return st;
+}
+
+int pneu_cfg_old_group(const char *path) {
+  return pneu_param_group_compat(path) && !pneu_cfg_is_section(path);
+}
+
+pneu_status pneu_cfg_old_groups(const pneu_loader *ld, const json_t *root) {
+  pneu_netlist_def *d = &ld->p->netlist;
+  for (int i = 0; i < d->n; ++i) {
+    const pneu_comp_type *t = pneu_comp_type_find(d->c[i].type);
+    char group[64], sec[64];
+    if (!t || !t->frag || d->c[i].own) continue;
+    (void)pneu_comp_group(t, &d->c[i], group, sizeof group);
+    if (!pneu_cfg_old_group(group)) continue;
+    const char *dot = strchr(group, '.');
+    snprintf(sec, sizeof sec, "%.*s", (int)(dot - group), group);
+    const json_t *obj = json_object_get(json_object_get(root, sec), dot + 1);
+    pneu_comp_own_init(t, ld->p, i, NULL); /* the fragment's defaults: the old group's */
+    if (json_is_object(obj)) {
+      const pneu_status st = apply_own(ld, t, i, obj, group, group, group);
+      if (st != PNEU_OK) return st;
     }
-    pneu_param_info in;
-    pneu_comp_own_info(ld->p, i, f, "params.", key, sizeof key, &in);
-    pneu_loader l = *ld;
-    l.alias_key = in.key;
-    l.alias_at = at;
-    const pneu_status st = pneu_cfg_apply(&l, &in, mv);
-    if (st != PNEU_OK) return st;
+  }
+  return PNEU_OK;
+}
+
+/* Component i's "params" member: an object (its own parameters, with an optional "group": the
+ * name of a group of the file's "groups"), or a string: a group of the file, else a parameter
+ * group of the table (c->params, as before). */
+static pneu_status params_member(const pneu_loader *ld, const json_t *o, int i, int *pl, int *pc) {
+  pneu_component_def *c = &ld->p->netlist.c[i];
+  const json_t *pv = json_object_get(o, "params");
+  char at[64];
+  if (json_is_object(pv)) {
+    const json_t *gv = json_object_get(pv, "group");
+    snprintf(at, sizeof at, "netlist[%d].params.group", i);
+    char key[64];
+    snprintf(key, sizeof key, "netlist.%s.params.group", c->name);
+    if (gv && !json_is_string(gv))
+      return pneu_cfg_fail(ld, PNEU_ETYPE, at, key, "expected the name of a group of the file's "
+                           "\"groups\", got %s", pneu_cfg_json_kind(gv));
+    return own_params(ld, pv, gv ? json_string_value(gv) : NULL, at, i);
+  }
+  pneu_status st = member(ld, o, i, "params", c->params, sizeof c->params, pl, pc);
+  if (st != PNEU_OK || !c->params[0]) return st;
+  snprintf(at, sizeof at, "netlist[%d].params", i);
+  if (ld->groups && json_object_get(ld->groups, c->params))
+    return own_params(ld, NULL, c->params, at, i);
+  if (!strchr(c->params, '.') && !pneu_cfg_is_section(c->params)) { /* neither kind */
+    char key[64], names[256];
+    snprintf(key, sizeof key, "netlist.%s.params", c->name);
+    return pneu_cfg_fail(ld, PNEU_EKEY, at, key, "no group \"%s\": not one of the file's "
+                         "\"groups\" (it has: %s) nor of the parameter table", c->params,
+                         ld->groups ? group_names(ld, names, sizeof names) : "none");
   }
   return PNEU_OK;
 }
@@ -139,9 +288,7 @@ pneu_status pneu_cfg_netlist(const pneu_loader *ld, const json_t *v) {
         (st = member(ld, o, ii, "b", c->b, sizeof c->b, &c->port_line[1], &c->port_col[1])) ||
         (st = member(ld, o, ii, "open", c->open, sizeof c->open, &c->port_line[2],
                      &c->port_col[2])) ||
-        (st = json_is_object(json_object_get(o, "params"))
-                  ? own_params(ld, json_object_get(o, "params"), ii)
-                  : member(ld, o, ii, "params", c->params, sizeof c->params, &pl, &pc)))
+        (st = params_member(ld, o, ii, &pl, &pc)))
       return st;
     const pneu_comp_type *ct = pneu_comp_type_find(c->type);
     if (ct && ct->kind == PNEU_COMP_EDGE && ct->frag && !ct->first_key && !c->own &&
@@ -171,6 +318,18 @@ pneu_status pneu_cfg_netlist(const pneu_loader *ld, const json_t *v) {
                          "(the compatibility rule, docs/model.md): at most %d", d->n,
                          pneu_netlist_compat_count(d), PNEU_NETLIST_MAX);
   return PNEU_OK;
+}
+
+const char *pneu_cfg_netlist_path(const pneu_params *p, const char *key, char *buf, size_t n) {
+  if (strncmp(key, "netlist.", 8) != 0) return key;
+  const char *name = key + 8, *dot = strchr(name, '.');
+  for (int i = 0; dot && i < p->netlist.n; ++i)
+    if (strlen(p->netlist.c[i].name) == (size_t)(dot - name) &&
+        strncmp(p->netlist.c[i].name, name, (size_t)(dot - name)) == 0) {
+      snprintf(buf, n, "netlist[%d]%s", i, dot);
+      return buf;
+    }
+  return key;
 }
 
 /* 1 if two netlists list the same components the same way (positions aside). */
@@ -218,6 +377,24 @@ pneu_status pneu_cfg_netlist_check(const pneu_loader *ld) {
 
 /* ---- writing: the section as JSON, and the conversion of an old file --------------------- */
 
+/* Component i's own parameters (c->own, type t) as a JSON object of SI values; NULL if out of
+ * memory. */
+static json_t *own_json(const pneu_comp_type *t, const pneu_component_def *c) {
+  json_t *own = json_object();
+  for (size_t k = 0; own && k < *t->nfrag; ++k) {
+    const pneu_param_info *f = &t->frag[k];
+    const char *fv = (const char *)&c->own_params + f->offset;
+    if (json_object_set_new(own, f->key,
+                            f->kind == PNEU_PARAM_ENUM
+                                ? json_string(f->enum_names[*(const int *)(const void *)fv])
+                                : json_real(*(const double *)(const void *)fv)) != 0) {
+      json_decref(own);
+      return NULL;
+    }
+  }
+  return own;
+}
+
 json_t *pneu_cfg_netlist_json(const pneu_netlist_def *d) {
   json_t *arr = json_array();
   for (int i = 0; arr && i < d->n; ++i) {
@@ -230,17 +407,8 @@ json_t *pneu_cfg_netlist_json(const pneu_netlist_def *d) {
       if (vals[k][0]) ok = json_object_set_new(o, keys[k], json_string(vals[k])) == 0;
     const pneu_comp_type *t = pneu_comp_type_find(c->type);
     if (ok && c->own && t && t->frag) { /* its own parameters, SI */
-      json_t *own = json_object();
+      json_t *own = own_json(t, c);
       ok = own && json_object_set_new(o, "params", own) == 0;
-      for (size_t k = 0; ok && k < *t->nfrag; ++k) {
-        const pneu_param_info *f = &t->frag[k];
-        const char *fv = (const char *)&c->own_params + f->offset;
-        ok = json_object_set_new(
-                 own, f->key,
-                 f->kind == PNEU_PARAM_ENUM
-                     ? json_string(f->enum_names[*(const int *)(const void *)fv])
-                     : json_real(*(const double *)(const void *)fv)) == 0;
-      }
     }
     if (!ok || json_array_append_new(arr, o) != 0) {
       json_decref(arr);
@@ -302,6 +470,51 @@ static int put(FILE *f, const json_t *v, int indent, int inline_obj) {
   return -1;
 }
 
+/* Remove the member at dotted path (a group "valve.muffler1") from root, and its section if
+ * that is left empty. */
+static void remove_group(json_t *root, const char *group) {
+  char sec[64];
+  const char *dot = strchr(group, '.');
+  if (!dot || (size_t)(dot - group) >= sizeof sec) return;
+  memcpy(sec, group, (size_t)(dot - group));
+  sec[dot - group] = '\0';
+  json_t *s = json_object_get(root, sec);
+  if (!json_is_object(s)) return;
+  (void)json_object_del(s, dot + 1);
+  if (json_object_size(s) == 0) (void)json_object_del(root, sec);
+}
+
+/* The instance form of a file's netlist: each component that takes its parameters from a
+ * fixed instance field of pneu_params kept for old files (pneu_param_group_compat:
+ * valve.muffler1, valve.dr1, line.feed, ...) gets them inline (the values the file gave, SI),
+ * and those groups leave the file. Returns the number of components rewritten, -1 if out of
+ * memory. */
+static int instance_form(json_t *root, pneu_params *p) {
+  json_t *arr = json_object_get(root, "netlist");
+  char groups[PNEU_NETLIST_MAX][64];
+  int ng = 0, n = 0;
+  for (int i = 0; i < p->netlist.n && i < (int)json_array_size(arr); ++i) {
+    pneu_component_def *c = &p->netlist.c[i];
+    const pneu_comp_type *t = pneu_comp_type_find(c->type);
+    char group[64];
+    size_t off;
+    json_t *o = json_array_get(arr, (size_t)i);
+    if (!t || !t->frag || json_is_object(json_object_get(o, "params"))) continue;
+    (void)pneu_comp_group(t, c, group, sizeof group);
+    if (!pneu_param_group_compat(group)) continue;
+    if (!c->own) { /* a group that is still a field (line.feed ...) */
+      if (!pneu_comp_group_offset(t, group, &off)) continue;
+      pneu_comp_own_init(t, p, i, (const char *)p + off);
+    } /* else the loader put an old group's keys on it (pneu_cfg_old_groups) */
+    json_t *own = own_json(t, c);
+    if (!own || json_object_set_new(o, "params", own) != 0) return -1;
+    snprintf(groups[ng++], sizeof groups[0], "%s", group);
+    ++n;
+  }
+  for (int k = 0; k < ng; ++k) remove_group(root, groups[k]);
+  return n;
+}
+
 pneu_status pneu_params_convert(const char *path, FILE *out, int *converted, pneu_error *err) {
   pneu_error_clear(err);
   if (converted) *converted = 0;
@@ -340,7 +553,13 @@ pneu_status pneu_params_convert(const char *path, FILE *out, int *converted, pne
       json_decref(root);
       return pneu_error_set(err, PNEU_ENOMEM, "convert: out of memory");
     }
-    if (converted && full.n) *converted = 2;
+    if (converted && full.n) *converted |= 2;
+    const int n = instance_form(root, &p); /* after them: the file's indices are p's */
+    if (n < 0) {
+      json_decref(root);
+      return pneu_error_set(err, PNEU_ENOMEM, "convert: out of memory");
+    }
+    if (converted && n > 0) *converted |= 4;
   }
   if (put(out, root, 0, 0) < 0 || fputc('\n', out) == EOF || fflush(out) != 0 || ferror(out))
     st = pneu_error_set(err, PNEU_EIO, "convert: write error");
