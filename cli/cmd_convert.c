@@ -10,7 +10,9 @@ static const char convert_help[] =
     "Rewrite a parameter file in the current form: a file without a \"netlist\" section (the\n"
     "components of the gas network and how their ports are joined, docs/extending.md) gets the\n"
     "reference netlist of its control.level written out, which is what the engine builds for\n"
-    "it; values, units, comments and their order are kept. OLD.json is loaded and validated\n"
+    "it; a netlist without the parts that set openings (distributors, jet sensor, PLC) gets the\n"
+    "article's R1, R2, R3, SA, PLC it had implicitly written out as components. Values, units,\n"
+    "comments and their order are kept. OLD.json is loaded and validated\n"
     "first; NEW.json is written atomically (temporary file + rename) and may not be OLD.json.\n"
     "Old files keep working as they are: converting makes their netlist explicit, to edit it.\n"
     "\n"
@@ -52,6 +54,10 @@ int cli_convert(int argc, char **argv) {
     printf("wrote %s (%s)\n", a.output,
            ctx.converted == 1   ? "the reference netlist of its level written out"
            : ctx.converted == 2 ? "its netlist with the reservoirs Pm, Pa it joins declared"
+           : ctx.converted == 3 ? "it had a netlist section already; the parts it had "
+                                  "implicitly written out"
+           : ctx.converted == 4 ? "its netlist with the reservoirs Pm, Pa it joins declared and "
+                                  "the parts it had implicitly written out"
                                 : "it had a netlist section already; rewritten as it was");
   return CLI_OK;
 }

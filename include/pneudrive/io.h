@@ -66,9 +66,11 @@ PNEU_API int pneu_text_is_clean(const char *in, size_t len);
  * section gets the reference netlist of its control.level written out (what the engine builds
  * for it, docs/extending.md), everything else is kept as written (values, units, comments,
  * order); a netlist that joins the old built-in reservoirs Pm, Pa without declaring them gets
- * them declared first (the compatibility rule, docs/model.md). The file is loaded and
- * validated first (located errors). *converted (may be NULL) is set to 1 if a netlist section
- * was added, 2 if reservoirs were declared in the file's netlist, 0 if it was kept as it was.
+ * them declared first (the compatibility rule, docs/model.md), and one that declares none of
+ * the parts that set openings gets them written out (the article's R1, R2, R3, SA, PLC it had
+ * implicitly, docs/extending.md). The file is loaded and validated first (located errors).
+ * *converted (may be NULL) is set to 1 if a netlist section was added, 2 if reservoirs were
+ * declared in the file's netlist, 3 if parts were, 4 if both, 0 if it was kept as it was.
  */
 PNEU_API pneu_status pneu_params_convert(const char *path, FILE *out, int *converted,
                                          pneu_error *err);

@@ -141,6 +141,21 @@ typedef struct pneu_netlist_look {
 /** The look of component i; NULL if i is out of range. */
 PNEU_API const pneu_netlist_look *pneu_netlist_get_look(const pneu_netlist *nl, int i);
 
+/** One port of a part type that sets openings (a distributor, the jet sensor, the PLC), from
+ * the engine's registry: a restriction's "open": "PART.PORT" names it on a component PART of
+ * that type. */
+typedef struct pneu_netlist_source {
+  const char *type;    /**< the part's netlist type, e.g. "main_valve" */
+  const char *port;    /**< the port, e.g. "supply" */
+  const char *label;   /**< what a restriction on it is, e.g. "Р2 port: supply -> chamber 1" */
+  const char *article; /**< the article's name of the part ("R2"): a netlist that declares no
+                            part of the type has it under this name */
+  const char *part;    /**< what the part is, e.g. "Р2 main distributor (eq. 18)" */
+} pneu_netlist_source;
+
+/** Port i (0, 1, ...) of the part types, in the registry's order: 1 and *out, 0 past the last. */
+PNEU_API int pneu_netlist_source_info(int i, pneu_netlist_source *out);
+
 /** Number of links. */
 PNEU_API int pneu_netlist_link_count(const pneu_netlist *nl);
 

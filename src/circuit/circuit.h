@@ -187,14 +187,6 @@ typedef struct pneu_circuit {
 /** The index in d of the chamber of role r (p: the level), -1 if none. */
 int pneu_role_chamber(const pneu_params *p, const pneu_netlist_def *d, pneu_role r);
 
-/** The opening source called name (sources.c: "open", "shut" or a part's port "R2.supply") for
- * a restriction whose parameter group is at r_off in p (the jet nozzles' tables are over its
- * nominal area), at p's level and brake type; via: the parts that set it. 1 if known. */
-int pneu_open_source(const pneu_params *p, const pneu_layout *L, const char *name, size_t r_off,
-                     pneu_opening_src *o, const char *via[2]);
-/** The names of the opening sources, ", "-separated, into buf (size n); returns buf. */
-const char *pneu_open_source_names(char *buf, size_t n);
-
 /** Check the names netlist d makes in the circuit built from p with it (names.c): its states
  * (FMI variables) unique, its trace columns unique (none a standard one but by its role). On
  * failure *bad is the index of the component to blame. */

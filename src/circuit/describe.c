@@ -2,14 +2,18 @@
  * The public read-only netlist description (include/pneudrive/netlist.h), built from the
  * engine's own tables: the chambers, reservoirs and restrictions are read from the gas network
  * of the circuit (pneu_circuit.net, the one edge table the RHS and the Jacobian use), the
- * opening sources from each edge's `via`, the bodies, brake, sensors, distributors and PLC from
- * the circuit's level and brake type. Nothing here is used by the simulation.
+ * opening sources from each edge's `via`, the parts that set openings (distributors, jet sensor,
+ * PLC) from the netlist's parts and their types' descriptors (parts.h: labels, ports, spools),
+ * the bodies, brake and the pressure sensor from the circuit's level and brake type. Nothing
+ * here is used by the simulation.
  */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "circuit/circuit.h"
+#include "circuit/parts.h"
+#include "circuit/sources.h"
 #include "circuit/types.h"
 #include "pneudrive/netlist.h"
 
@@ -99,22 +103,27 @@ static void restriction_values(pneu_netlist *nl, int i, const pneu_restriction *
   }
 }
 
-static const char *label_of(const char *name) {
-  static const struct { const char *name, *label; } labels[] = {
-      {"supply", "Р2 port: supply -> chamber 1, f1 (eq. 12)"},
-      {"feed1", "jet sensor feed f3: chamber 1 -> P3 (eq. 14)"},
-      {"feed2", "jet sensor feed f5: chamber 1 -> P4 (eq. 15)"},
-      {"nozzle1", "СА nozzle 1, f4(x) (eq. 14)"},
-      {"nozzle2", "СА nozzle 2, f6(x) (eq. 15)"},
-      {"drain_fast", "Р2 drain path, open while fast (eq. 13)"},
-      {"drain_slow", "ДР drain throttle (eq. 13)"},
-      {"brake_fill", "Р3 port: supply -> P5 (eq. 16)"},
-      {"brake_vent", "Р3 port: P5 -> atmosphere (eq. 16)"},
-      {"pilot_fill", "pilot solenoid: supply -> P_y (eq. 19)"},
-      {"pilot_vent", "pilot solenoid: P_y -> atmosphere (eq. 19)"}};
-  for (size_t i = 0; i < sizeof labels / sizeof labels[0]; ++i)
-    if (strcmp(labels[i].name, name) == 0) return labels[i].label;
-  return name;
+/* The part of the netlist called the part of source "PART.PORT" and *port its port, NULL if the
+ * source is no part's port. */
+static const pneu_part_ref *source_part(const pneu_part_ref *parts, int nparts, const char *src,
+                                        const pneu_part_port **port) {
+  const char *dot = src ? strrchr(src, '.') : NULL;
+  for (int i = 0; dot && i < nparts; ++i)
+    if (strlen(parts[i].name) == (size_t)(dot - src) &&
+        strncmp(parts[i].name, src, (size_t)(dot - src)) == 0) {
+      *port = pneu_part_find_port(parts[i].type->part, dot + 1);
+      return *port ? &parts[i] : NULL;
+    }
+  return NULL;
+}
+
+/* A restriction's label: its opening source's port's (whatever its name), else its name. */
+static const char *edge_label(const pneu_circuit *c, const pneu_part_ref *parts, int nparts,
+                              const pneu_edge *ed) {
+  const int i = pneu_net_def_find(&c->p.netlist, ed->name);
+  const pneu_part_port *port = NULL;
+  if (i >= 0 && source_part(parts, nparts, c->p.netlist.c[i].open, &port)) return port->label;
+  return ed->name;
 }
 
 /* A chamber's label: its role's (whatever its name), else its name. */
@@ -158,6 +167,8 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
   const pneu_netlist_port_kind GAS = PNEU_NETLIST_PORT_GAS, MECH = PNEU_NETLIST_PORT_MECH;
   const pneu_netlist_port_kind SIG = PNEU_NETLIST_PORT_SIGNAL;
   int node_comp[PNEU_NET_MAX_NODES];
+  pneu_part_ref parts[PNEU_NETLIST_MAX];
+  const int nparts = pneu_parts_list(p, &p->netlist, parts, PNEU_NETLIST_MAX);
   /* the gas network, from the engine's tables */
   for (int i = 0; i < net->nnodes; ++i) {
     const pneu_node *nd = &net->node[i];
@@ -194,7 +205,8 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
   int edge_comp[PNEU_NET_MAX_EDGES];
   for (int e = 0; e < net->nedges; ++e) {
     const pneu_edge *ed = &net->edge[e];
-    const int k = add_comp(nl, ed->type ? ed->type : "restriction", ed->name, label_of(ed->name));
+    const int k = add_comp(nl, ed->type ? ed->type : "restriction", ed->name,
+                           edge_label(c, parts, nparts, ed));
     edge_comp[e] = k;
     if (ed->ops->flow_is_state) { /* a line's face (line.c) */
       add_value(nl, k, "length", ed->face.length, "m");
@@ -238,19 +250,40 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
     join(nl, brake, "chamber", P5, "gas", GAS);
   }
   join(nl, brake, "pad", carriage, "brake", MECH);
-  /* the controller and its sensors */
-  const int plc = add_comp(nl, "plc", "PLC", "ПЛК logic controller");
-  if (circuit) {
-    add_value(nl, plc, "dp_slow", p->control.dp_slow, "Pa");
-    add_value(nl, plc, "dp_brake", p->control.dp_brake, "Pa");
-  } else {
-    add_value(nl, plc, "x_slow", p->control.x_slow, "m");
-    add_value(nl, plc, "x_brake", p->control.x_brake, "m");
-    add_value(nl, plc, "x_close", p->control.x_close, "m");
+  /* the parts that set openings (the netlist's, its types' descriptors): the controller, the
+   * jet sensor, the distributors; program level: each distributor follows the PLC's command,
+   * circuit level: its spool */
+  int part_comp[PNEU_NETLIST_MAX], plc = -1;
+  for (int i = 0; i < nparts; ++i) {
+    const pneu_part_desc *pd = parts[i].type->part;
+    const int k = add_comp(nl, parts[i].type->name, parts[i].name, pd->label);
+    part_comp[i] = k;
+    if (pd->role == PNEU_PART_CONTROLLER && plc < 0) plc = k;
   }
-  const int sa = add_comp(nl, "sensor", "SA", "СА jet sensor: nozzle areas f4(x), f6(x)");
-  add_value(nl, sa, "line_length", p->sensor.line_length, "m");
-  join(nl, sa, "x", carriage, "x", MECH);
+  for (int i = 0; i < nparts; ++i) {
+    const pneu_part_desc *pd = parts[i].type->part;
+    const int k = part_comp[i];
+    switch (pd->role) {
+      case PNEU_PART_CONTROLLER:
+        if (circuit) {
+          add_value(nl, k, "dp_slow", p->control.dp_slow, "Pa");
+          add_value(nl, k, "dp_brake", p->control.dp_brake, "Pa");
+        } else {
+          add_value(nl, k, "x_slow", p->control.x_slow, "m");
+          add_value(nl, k, "x_brake", p->control.x_brake, "m");
+          add_value(nl, k, "x_close", p->control.x_close, "m");
+        }
+        break;
+      case PNEU_PART_JET_SENSOR:
+        add_value(nl, k, "line_length", p->sensor.line_length, "m");
+        join(nl, k, "x", carriage, "x", MECH);
+        break;
+      case PNEU_PART_DISTRIBUTOR:
+      default:
+        break;
+    }
+    for (size_t j = 0; j < *pd->nports; ++j) (void)port(nl, k, pd->ports[j].name, SIG);
+  }
   if (circuit) {
     const int dd = add_comp(nl, "sensor", "DD", "ДД pressure sensor: P3 - P4, P4 - p_a");
     join(nl, dd, "in+", chamber_comp(c, node_comp, c->L.p3), "gas", GAS); /* the jet sensor's */
@@ -259,22 +292,11 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
   } else {
     join(nl, plc, "in", carriage, "x", MECH); /* the listing switches on the coordinate */
   }
-  /* distributors and spools */
-  static const struct {
-    const char *name, *label;
-  } dists[] = {{"R1", "Р1 jet sensor supply distributor (eq. 17)"},
-               {"R2", "Р2 main distributor (eq. 18)"},
-               {"R3", "Р3 pilot-operated brake distributor (eq. 19)"}};
-  enum { NDIST = (int)(sizeof dists / sizeof dists[0]) };
-  /* the spools from the circuit's spool table: the first NDIST move Р1-Р3, spool 4 (eq. 20)
-   * throttles the drain (it is an opening source of its own, `via`) */
+  /* the spools from the circuit's spool table: spool i moves the distributors whose type names
+   * it (Р1-Р3: spools 1-3); spool 4 (eq. 20) throttles the drain (an opening source of its own,
+   * `via`) */
   static const char *slabel[] = {"Р1 spool (eq. 17)", "Р2 spool (eq. 18)", "Р3 spool (eq. 19)",
                                  "spool 4, drain device (eq. 20)"};
-  int dist[NDIST];
-  for (int i = 0; i < NDIST; ++i) {
-    dist[i] = add_comp(nl, "distributor", dists[i].name, dists[i].label);
-    (void)port(nl, dist[i], "ports", SIG);
-  }
   if (circuit) {
     for (int i = 0; i < c->nspools; ++i) {
       const pneu_spool_def *sd = &c->spool_def[i];
@@ -286,7 +308,9 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
                              i < (int)(sizeof slabel / sizeof slabel[0]) ? slabel[i] : name);
       spool_values(nl, k, sp, sd->drive == PNEU_SPOOL_ELECTRIC);
       (void)port(nl, k, "x", MECH);
-      if (i < NDIST) join(nl, k, "x", dist[i], "spool", MECH); /* spool i moves Р(i+1) */
+      for (int j = 0; j < nparts; ++j)
+        if (parts[j].type->part->role == PNEU_PART_DISTRIBUTOR && parts[j].type->part->spool == i)
+          join(nl, k, "x", part_comp[j], "spool", MECH);
       if (sd->drive == PNEU_SPOOL_ELECTRIC) {
         join(nl, plc, "out", k, "drive", SIG);
       } else {
@@ -295,21 +319,29 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
       }
     }
   } else {
-    for (int i = 0; i < NDIST; ++i) join(nl, plc, "out", dist[i], "command", SIG);
+    for (int j = 0; j < nparts; ++j)
+      if (parts[j].type->part->role == PNEU_PART_DISTRIBUTOR)
+        join(nl, plc, "out", part_comp[j], "command", SIG);
   }
-  /* opening sources of the restrictions */
-  for (int e = 0; e < net->nedges; ++e)
+  /* opening sources of the restrictions: the port of the part their "open" names, or the
+   * output of what else sets them (the PLC, a spool) */
+  for (int e = 0; e < net->nedges; ++e) {
+    const int ci = pneu_net_def_find(&p->netlist, net->edge[e].name);
+    const pneu_part_port *pp = NULL;
+    const pneu_part_ref *own =
+        ci >= 0 ? source_part(parts, nparts, p->netlist.c[ci].open, &pp) : NULL;
     for (int v = 0; v < 2; ++v) {
       const char *via = net->edge[e].via[v];
       if (!via) continue;
-      int src = -1;
-      for (int i = 0; i < nl->n; ++i)
-        if (strcmp(nl->comp[i].name, via) == 0) src = i;
+      const int src = pneu_netlist_find(nl, via);
       if (src < 0) continue;
       const pneu_comp_type *st = pneu_comp_type_describe(nl->comp[src].type);
-      const char *sport = st && st->out_port ? st->out_port : "x";
+      const char *sport = own && strcmp(own->name, via) == 0 ? pp->name
+                          : st && st->out_port               ? st->out_port
+                                                             : "x";
       join(nl, edge_comp[e], "open", src, sport, SIG);
     }
+  }
 }
 
 pneu_status pneu_netlist_create(pneu_netlist **out, const pneu_params *p, pneu_error *err) {

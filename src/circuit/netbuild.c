@@ -22,6 +22,7 @@
 #include <string.h>
 
 #include "circuit/circuit.h"
+#include "circuit/sources.h" /* the opening sources: the parts' ports (sources.c) */
 #include "circuit/types.h" /* the component types' registry (types.c) */
 
 /* ---- volume laws -------------------------------------------------------------------------- */
@@ -90,8 +91,11 @@ static pneu_component_def restriction(const char *name, const char *a, const cha
   return d;
 }
 
+/* The gas network of a reference netlist; its parts are added from the registry (sources.c). */
+static void reference_gas(int level, pneu_netlist_def *out);
+
 void pneu_netlist_reference_prop(pneu_netlist_def *out) {
-  pneu_netlist_reference(PNEU_LEVEL_PROGRAM, out);
+  reference_gas(PNEU_LEVEL_PROGRAM, out);
   pneu_netlist_def d = *out;
   out->n = 0;
   for (int i = 0; i < d.n; ++i) /* Р2's supply and drains give way to the proportional ports */
@@ -105,9 +109,15 @@ void pneu_netlist_reference_prop(pneu_netlist_def *out) {
   c[n++] = restriction("prop_PB", "Pm", "P2", "R2.PB", "valve.prop_supply");
   c[n++] = restriction("prop_AT", "P1", "Pa", "R2.AT", "valve.prop_exhaust");
   out->n = n;
+  pneu_parts_implicit_add(PNEU_LEVEL_PROGRAM, 1, out); /* R1, the proportional R2, R3, SA, PLC */
 }
 
 void pneu_netlist_reference(int level, pneu_netlist_def *out) {
+  reference_gas(level, out);
+  pneu_parts_implicit_add(level, 0, out); /* R1, R2, R3, SA, PLC */
+}
+
+static void reference_gas(int level, pneu_netlist_def *out) {
   memset(out, 0, sizeof *out);
   const int circuit = level == PNEU_LEVEL_CIRCUIT;
   pneu_component_def *c = out->c;
@@ -338,6 +348,12 @@ static pneu_status check_def(const pneu_params *p, const pneu_netlist_def *d, pn
       if (st != PNEU_OK) return st;
       continue;
     }
+    if (t->kind == PNEU_COMP_PART) { /* a part that sets openings (sources.c) */
+      char why[256];
+      int port;
+      if (!pneu_part_check(p, d, i, why, sizeof why, &port)) FAIL(port, "%s", why);
+      continue;
+    }
     const char *ports[2] = {c->a, c->b};
     for (int k = 0; k < 2; ++k) {
       const char *pn = k ? "b" : "a";
@@ -365,14 +381,9 @@ static pneu_status check_def(const pneu_params *p, const pneu_netlist_def *d, pn
            c->type);
     pneu_opening_src o;
     const char *via[2];
-    if (!pneu_open_source(p, &L, c->open, off, &o, via)) {
-      char known[512];
-      FAIL(2, "netlist.%s.open: no opening source \"%s\" (known: %s)", c->name, c->open,
-           pneu_open_source_names(known, sizeof known));
-    }
-    if (o.nf == 1 && o.f[0].kind == PNEU_SIG_PROP && !pneu_strategy_proportional(p->control.strategy))
-      FAIL(2, "netlist.%s.open: \"%s\" is a port of the proportional R2, which needs "
-           "control.strategy afe or profile (abcde drives the on/off R2)", c->name, c->open);
+    char why[1024];
+    if (!pneu_open_source(p, &L, d, c->open, off, &o, via, why, sizeof why))
+      FAIL(2, "netlist.%s.open: %s", c->name, why);
   }
   int nch = 0, ned = 0, nfaces = 0, nres = 0;
   for (i = 0; i < d->n; ++i) {
@@ -491,7 +502,8 @@ void pneu_net_build(pneu_circuit *c) {
     e.b = pneu_line_port_node(c, cd->b);
     if (e.a < 0 || e.b < 0) continue;
     const size_t r_off = e.restriction_off; /* a throttle's metering part comes first */
-    if (!pneu_open_source(p, &c->L, cd->open, r_off, &e.open, e.via)) continue;
+    char why[8];
+    if (!pneu_open_source(p, &c->L, d, cd->open, r_off, &e.open, e.via, why, sizeof why)) continue;
     (void)pneu_net_add_edge(n, &e);
   }
   pneu_line_add_faces(c); /* line.c: after every other edge */

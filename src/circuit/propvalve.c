@@ -40,6 +40,26 @@
 
 #include "circuit/circuit.h"
 #include "control/servo.h"
+#include "circuit/parts.h"
+
+/* The part (type "prop_valve", parts.h): its ports P -> A and B -> T open for
+ * u > 0, P -> B and A -> T for u < 0; a netlist of strategy afe, profile, rate or servo that declares none
+ * gets it under the article's name R2. The program level's part (its spool is commanded
+ * directly, not by the circuit's spools). */
+#define PROP_(neg) {PNEU_PF_PROP, 0, neg, PNEU_VIA_SELF}
+static const pneu_part_port ports[] = {
+    {"PA", {PROP_(0)}, {PROP_(0)}, 0, "proportional Р2 port P -> A: supply -> chamber 1"},
+    {"BT", {PROP_(0)}, {PROP_(0)}, 0, "proportional Р2 port B -> T: chamber 2 -> exhaust"},
+    {"PB", {PROP_(1)}, {PROP_(1)}, 0, "proportional Р2 port P -> B: supply -> chamber 2"},
+    {"AT", {PROP_(1)}, {PROP_(1)}, 0, "proportional Р2 port A -> T: chamber 1 -> exhaust"},
+};
+#undef PROP_
+static const size_t nports = sizeof ports / sizeof ports[0];
+
+const pneu_part_desc pneu_proportional_distributor_part = {
+    PNEU_PART_DISTRIBUTOR, "R2", "Р2 proportional 5/3 distributor, stepper-driven",
+    PNEU_PART_PROGRAM, 1, "proportional R2",
+    "needs control.strategy afe, profile, rate or servo (abcde drives the on/off R2)", -1, ports, &nports};
 
 pneu_factor pneu_factor_prop(int iu, int neg, double deadband) {
   return (pneu_factor){.kind = PNEU_SIG_PROP, .arg = iu, .invert = neg, .scale = deadband,

@@ -1,130 +1,257 @@
 /*
- * Opening sources: the ports of the parts that set a restriction's opening (the distributors'
- * port maps Р1-Р3, the jet sensor's nozzles, the PLC's pilot solenoid), as one table. At the
- * program level a port follows the PLC's commands, at the circuit level the spools' positions
- * (eqs. 17-20); the jet sensor's nozzle areas follow the carriage (eqs. 14-15), the
- * proportional Р2's ports its spool position u (propvalve.c). A port is "PART.PORT"; "open"
- * and "shut" belong to no part. The "known: ..." list of a bad source is made from the table.
+ * Opening sources: a restriction's "open" is "open", "shut" or "PART.PORT", the port PORT of
+ * the netlist's part PART. The part is a component of a type with a part descriptor (parts.h:
+ * the distributors, the proportional Р2, the jet sensor, the PLC, each in its own file); its
+ * type says how the port's opening is computed at the level of the file. Nothing here knows a
+ * part by name: the article's parts (R1, R2, R3, SA, PLC) are added implicitly to a netlist
+ * that declares no part of their type, under the name each type's descriptor gives (the one
+ * compatibility rule, docs/extending.md). The "known: ..." list of a bad source is made from
+ * the parts of the netlist and their types' ports.
  */
 #include <stddef.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "circuit/circuit.h"
+#include "circuit/parts.h"
+#include "circuit/sources.h"
+#include "circuit/types.h"
+#include "pneudrive/netlist.h"
 
-typedef enum { F_NONE, F_ONE, F_PLC, F_SPOOL, F_TABLE, F_PROP } factor_kind;
-
-/* One factor: a PLC command (arg: the pneu_plc_output), spool arg's position over its stroke,
- * the jet sensor's area table of nozzle arg (1, 2) over the nominal area, or the proportional
- * Р2's port (invert: it opens for u < 0); invert: the complement 1 - s. */
-typedef struct factor_def {
-  factor_kind kind;
-  int arg, invert;
-} factor_def;
-
-typedef struct source_row {
-  const char *part, *port; /* part NULL: "open", "shut" */
-  factor_def program[2], circuit[2];
-  const char *via_program, *via_circuit[2]; /* the components that set it (the description) */
-  int brake_flips; /* Р3: the spring-applied brake vents where the pressure-applied one fills */
-} source_row;
-
-#define PLC_(o, inv) {F_PLC, PNEU_PLC_OUT_##o, inv}
-#define SPOOL_(i, inv) {F_SPOOL, i, inv}
-static const source_row rows[] = {
-    {NULL, "open", {{F_ONE, 0, 0}}, {{F_ONE, 0, 0}}, NULL, {NULL, NULL}, 0},
-    {NULL, "shut", {{F_NONE, 0, 0}}, {{F_NONE, 0, 0}}, NULL, {NULL, NULL}, 0},
-    /* Р1: the jet sensor's supply, eq. (17); the listing's f5 opens at B */
-    {"R1", "feed", {PLC_(SENSOR, 0)}, {SPOOL_(0, 0)}, "R1", {"R1", NULL}, 0},
-    {"R1", "feed2", {PLC_(FEED2, 0)}, {SPOOL_(0, 0)}, "PLC", {"R1", NULL}, 0},
-    /* Р2: supply and drain, eq. (18); the drain bypass through Р2 and not closed by spool 4,
-     * u2·(1 - u4), eq. (20) */
-    {"R2", "supply", {PLC_(SUPPLY, 0)}, {SPOOL_(1, 0)}, "R2", {"R2", NULL}, 0},
-    {"R2", "drain", {PLC_(DRAIN, 0)}, {SPOOL_(1, 0)}, "R2", {"R2", NULL}, 0},
-    {"R2", "drain_fast", {PLC_(DRAIN_FAST, 0), PLC_(DRAIN, 0)}, {SPOOL_(1, 0), SPOOL_(3, 1)},
-     "R2", {"R2", "spool4"}, 0},
-    /* the proportional 5/3 Р2 (propvalve.c): P -> A, B -> T open for u > 0; P -> B, A -> T for
-     * u < 0 */
-    {"R2", "PA", {{F_PROP, 0, 0}}, {{F_PROP, 0, 0}}, "R2", {"R2", NULL}, 0},
-    {"R2", "BT", {{F_PROP, 0, 0}}, {{F_PROP, 0, 0}}, "R2", {"R2", NULL}, 0},
-    {"R2", "PB", {{F_PROP, 0, 1}}, {{F_PROP, 0, 1}}, "R2", {"R2", NULL}, 0},
-    {"R2", "AT", {{F_PROP, 0, 1}}, {{F_PROP, 0, 1}}, "R2", {"R2", NULL}, 0},
-    /* Р3, eq. (19): pressure-applied, braking fills P5; spring-applied, braking vents it */
-    {"R3", "fill", {PLC_(BRAKE, 0)}, {SPOOL_(2, 0)}, "R3", {"R3", NULL}, 1},
-    {"R3", "vent", {PLC_(BRAKE, 1)}, {SPOOL_(2, 1)}, "R3", {"R3", NULL}, 1},
-    /* СА: the nozzles' area tables f4(x), f6(x) over the nominal area, eqs. (14)-(15) */
-    {"SA", "nozzle1", {{F_TABLE, 1, 0}}, {{F_TABLE, 1, 0}}, "SA", {"SA", NULL}, 0},
-    {"SA", "nozzle2", {{F_TABLE, 2, 0}}, {{F_TABLE, 2, 0}}, "SA", {"SA", NULL}, 0},
-    /* the pilot solenoid of Р3 */
-    {"PLC", "pilot", {PLC_(BRAKE, 0)}, {PLC_(BRAKE, 0)}, "PLC", {"PLC", NULL}, 0},
-    {"PLC", "pilot_release", {PLC_(BRAKE, 1)}, {PLC_(BRAKE, 1)}, "PLC", {"PLC", NULL}, 0},
-};
-#undef PLC_
-#undef SPOOL_
-enum { NROWS = (int)(sizeof rows / sizeof rows[0]) };
-
-static const source_row *find(const char *name) {
-  if (!*name) name = "open";
-  for (int i = 0; i < NROWS; ++i) {
-    const source_row *r = &rows[i];
-    if (!r->part) {
-      if (strcmp(r->port, name) == 0) return r;
-      continue;
-    }
-    const size_t n = strlen(r->part);
-    if (strncmp(name, r->part, n) == 0 && name[n] == '.' && strcmp(name + n + 1, r->port) == 0)
-      return r;
-  }
+const pneu_part_port *pneu_part_find_port(const pneu_part_desc *d, const char *name) {
+  for (size_t i = 0; d && name && i < *d->nports; ++i)
+    if (strcmp(d->ports[i].name, name) == 0) return &d->ports[i];
   return NULL;
 }
 
-static pneu_factor factor(const pneu_params *p, const pneu_layout *L, const factor_def *f,
+/* 1 if a part of descriptor pd exists at p's level and strategy. */
+static int fits(const pneu_part_desc *pd, int level, int proportional) {
+  const int lv = level == PNEU_LEVEL_CIRCUIT ? PNEU_PART_CIRCUIT : PNEU_PART_PROGRAM;
+  if (!(pd->levels & lv)) return 0;
+  return pd->proportional == 0 || (pd->proportional > 0) == (proportional != 0);
+}
+
+/* The type of an implicit part of type t in d: none if d has a component of that name or of
+ * that type, or if the part does not fit the level and strategy. */
+static int implicit(const pneu_comp_type *t, const pneu_netlist_def *d, int level, int prop) {
+  if (!t->part || !t->part->article || !fits(t->part, level, prop)) return 0;
+  for (int i = 0; i < d->n; ++i)
+    if (strcmp(d->c[i].name, t->part->article) == 0 || pneu_comp_type_find(d->c[i].type) == t)
+      return 0;
+  return 1;
+}
+
+int pneu_parts_list(const pneu_params *p, const pneu_netlist_def *d, pneu_part_ref *out,
+                    int max) {
+  int n = 0;
+  for (int i = 0; i < d->n && n < max; ++i) {
+    const pneu_comp_type *t = pneu_comp_type_find(d->c[i].type);
+    if (t && t->part) out[n++] = (pneu_part_ref){d->c[i].name, t, i};
+  }
+  const int prop = pneu_strategy_proportional(p->control.strategy);
+  for (int k = 0; k < pneu_comp_type_count() && n < max; ++k) {
+    const pneu_comp_type *t = pneu_comp_type_at(k);
+    if (implicit(t, d, p->control.level, prop)) out[n++] = (pneu_part_ref){t->part->article, t, -1};
+  }
+  return n;
+}
+
+void pneu_parts_implicit_add(int level, int proportional, pneu_netlist_def *d) {
+  for (int k = 0; k < pneu_comp_type_count(); ++k) {
+    const pneu_comp_type *t = pneu_comp_type_at(k);
+    if (d->n >= PNEU_NETLIST_MAX || !implicit(t, d, level, proportional)) continue;
+    pneu_component_def *c = &d->c[d->n++];
+    memset(c, 0, sizeof *c);
+    snprintf(c->name, sizeof c->name, "%s", t->part->article);
+    snprintf(c->type, sizeof c->type, "%s", t->name);
+  }
+}
+
+void pneu_parts_strip(pneu_netlist_def *d) {
+  int n = 0;
+  for (int i = 0; i < d->n; ++i) {
+    const pneu_comp_type *t = pneu_comp_type_find(d->c[i].type);
+    if (!(t && t->part)) {
+      if (n != i) d->c[n] = d->c[i];
+      ++n;
+    }
+  }
+  d->n = n;
+}
+
+int pneu_parts_as_implicit(const pneu_params *p, const pneu_netlist_def *d) {
+  const int prop = pneu_strategy_proportional(p->control.strategy);
+  for (int i = 0; i < d->n; ++i) {
+    const pneu_comp_type *t = pneu_comp_type_find(d->c[i].type);
+    if (t && t->part &&
+        !(t->part->article && strcmp(d->c[i].name, t->part->article) == 0 &&
+          fits(t->part, p->control.level, prop)))
+      return 0;
+  }
+  return 1;
+}
+
+/* "open, shut, PART.PORT, ..." of parts (with_any: the two that belong to no part) into buf
+ * (size n). */
+static void known(const pneu_part_ref *parts, int nparts, int with_any, char *buf, size_t n) {
+  int len = snprintf(buf, n, "%s", with_any ? "open, shut" : "");
+  for (int i = 0; i < nparts; ++i)
+    for (size_t k = 0; k < *parts[i].type->part->nports && len >= 0 && (size_t)len < n; ++k)
+      len += snprintf(buf + len, n - (size_t)len, "%s%s.%s", len ? ", " : "", parts[i].name,
+                      parts[i].type->part->ports[k].name);
+}
+
+static const char *const spool_names[PNEU_MAX_SPOOLS] = {"spool1", "spool2", "spool3", "spool4"};
+
+static pneu_factor factor(const pneu_params *p, const pneu_layout *L, const pneu_port_factor *f,
                           const pneu_restriction *r, int flip) {
   const pneu_spool_params *sp[PNEU_MAX_SPOOLS] = {&p->control.spool1, &p->control.spool2,
                                                   &p->control.spool3, &p->control.spool4};
   const int inv = f->invert ^ flip;
   switch (f->kind) {
-    case F_PLC: return pneu_factor_plc((pneu_plc_output)f->arg, inv);
-    case F_SPOOL: return pneu_factor_spool(L->xs[f->arg], sp[f->arg]->stroke, inv);
-    case F_TABLE:
+    case PNEU_PF_PLC: return pneu_factor_plc((pneu_plc_output)f->arg, inv);
+    case PNEU_PF_SPOOL: return pneu_factor_spool(L->xs[f->arg], sp[f->arg]->stroke, inv);
+    case PNEU_PF_TABLE:
       return pneu_factor_table(f->arg == 1 ? offsetof(pneu_params, valve.nozzle1_area)
                                            : offsetof(pneu_params, valve.nozzle2_area),
                                L->x, pneu_area_of_diameter(r->d));
-    case F_PROP: return pneu_factor_prop(L->u, f->invert, p->control.prop.deadband);
-    case F_ONE:
-    case F_NONE:
+    case PNEU_PF_PROP: return pneu_factor_prop(L->u, f->invert, p->control.prop.deadband);
+    case PNEU_PF_ONE:
+    case PNEU_PF_NONE:
     default: return (pneu_factor){.kind = PNEU_SIG_ONE, .ix = -1};
   }
 }
 
-int pneu_open_source(const pneu_params *p, const pneu_layout *L, const char *name, size_t r_off,
-                     pneu_opening_src *o, const char *via[2]) {
-  const source_row *row = find(name);
-  if (!row) return 0;
-  const int circuit = p->control.level == PNEU_LEVEL_CIRCUIT;
-  const int flip = row->brake_flips && p->brake.type == PNEU_BRAKE_SPRING;
-  const pneu_restriction *r = (const pneu_restriction *)(const void *)((const char *)p + r_off);
-  const factor_def *f = circuit ? row->circuit : row->program;
-  via[0] = circuit ? row->via_circuit[0] : row->via_program;
-  via[1] = circuit ? row->via_circuit[1] : NULL;
-  if (f[0].kind == F_NONE)
+/* Who sets factor f of part `self`: its name, the controller's or the spool's. */
+static const char *via_of(const pneu_port_factor *f, const char *self, const pneu_part_ref *parts,
+                          int nparts) {
+  if (f->via == PNEU_VIA_SPOOL) return f->arg >= 0 && f->arg < PNEU_MAX_SPOOLS ? spool_names[f->arg] : NULL;
+  if (f->via == PNEU_VIA_PLC)
+    for (int i = 0; i < nparts; ++i)
+      if (parts[i].type->part->role == PNEU_PART_CONTROLLER) return parts[i].name;
+  return self;
+}
+
+#define MAX_PARTS PNEU_NETLIST_MAX
+
+int pneu_open_source(const pneu_params *p, const pneu_layout *L, const pneu_netlist_def *d,
+                     const char *name, size_t r_off, pneu_opening_src *o, const char *via[2],
+                     char *why, size_t nwhy) {
+  via[0] = via[1] = NULL;
+  if (!*name || strcmp(name, "open") == 0) {
+    *o = pneu_open1((pneu_factor){.kind = PNEU_SIG_ONE, .ix = -1});
+    return 1;
+  }
+  if (strcmp(name, "shut") == 0) {
     *o = pneu_open_shut();
-  else if (f[1].kind == F_NONE)
+    return 1;
+  }
+  pneu_part_ref parts[MAX_PARTS];
+  const int nparts = pneu_parts_list(p, d, parts, MAX_PARTS);
+  const char *dot = strrchr(name, '.');
+  const size_t len = dot ? (size_t)(dot - name) : 0;
+  const pneu_part_ref *part = NULL;
+  for (int i = 0; dot && i < nparts && !part; ++i)
+    if (strlen(parts[i].name) == len && strncmp(parts[i].name, name, len) == 0) part = &parts[i];
+  char list[768];
+  if (!part) {
+    known(parts, nparts, 1, list, sizeof list);
+    for (int i = 0; dot && i < d->n; ++i)
+      if (strlen(d->c[i].name) == len && strncmp(d->c[i].name, name, len) == 0) {
+        snprintf(why, nwhy, "\"%s\": %s is a %s, which sets no opening (known: %s)", name,
+                 d->c[i].name, d->c[i].type, list);
+        return 0;
+      }
+    snprintf(why, nwhy, "no opening source \"%s\" (known: %s)", name, list);
+    return 0;
+  }
+  const pneu_part_desc *pd = part->type->part;
+  const pneu_part_port *port = pneu_part_find_port(pd, dot + 1);
+  if (!port) {
+    for (int k = 0; k < pneu_comp_type_count(); ++k) { /* a port of a part of another strategy */
+      const pneu_comp_type *t = pneu_comp_type_at(k);
+      if (t->part && t != part->type && t->part->needs && t->part->needs[0] &&
+          pneu_part_find_port(t->part, dot + 1)) {
+        snprintf(why, nwhy, "\"%s\" is a port of the %s, which %s", name, t->part->what,
+                 t->part->needs);
+        return 0;
+      }
+    }
+    known(part, 1, 0, list, sizeof list);
+    snprintf(why, nwhy, "no port \"%s\" of %s, a %s (known: %s)", dot + 1, part->name,
+             part->type->name, list);
+    return 0;
+  }
+  const int circuit = p->control.level == PNEU_LEVEL_CIRCUIT;
+  const int flip = port->brake_flips && p->brake.type == PNEU_BRAKE_SPRING;
+  const pneu_restriction *r = (const pneu_restriction *)(const void *)((const char *)p + r_off);
+  const pneu_port_factor *f = circuit ? port->circuit : port->program;
+  if (f[0].kind == PNEU_PF_NONE) {
+    *o = pneu_open_shut();
+    return 1;
+  }
+  via[0] = via_of(&f[0], part->name, parts, nparts);
+  if (f[1].kind == PNEU_PF_NONE) {
     *o = pneu_open1(factor(p, L, &f[0], r, flip));
-  else
-    *o = pneu_open2(factor(p, L, &f[0], r, flip), factor(p, L, &f[1], r, flip));
+    return 1;
+  }
+  const char *v1 = via_of(&f[1], part->name, parts, nparts);
+  via[1] = v1 != via[0] ? v1 : NULL;
+  *o = pneu_open2(factor(p, L, &f[0], r, flip), factor(p, L, &f[1], r, flip));
   return 1;
 }
 
-const char *pneu_open_source_names(char *buf, size_t n) {
-  size_t len = 0;
-  if (n) buf[0] = '\0';
-  for (int i = 0; i < NROWS && len < n; ++i) {
-    const source_row *r = &rows[i];
-    const int w = snprintf(buf + len, n - len, "%s%s%s%s", i ? ", " : "", r->part ? r->part : "",
-                           r->part ? "." : "", r->port);
-    if (w < 0) break;
-    len += (size_t)w;
+int pneu_part_check(const pneu_params *p, const pneu_netlist_def *d, int i, char *why, size_t n,
+                    int *port) {
+  const pneu_component_def *c = &d->c[i];
+  const pneu_comp_type *t = pneu_comp_type_find(c->type);
+  const pneu_part_desc *pd = t->part;
+  const char *given[] = {c->a, c->b, c->open, c->volume, c->params};
+  const char *member[] = {"a", "b", "open", "volume", "params"};
+  for (int k = 0; k < 5; ++k)
+    if (given[k][0] || (k == 4 && c->own)) {
+      *port = k < 3 ? k : 2;
+      snprintf(why, n, "netlist.%s.%s: a %s takes no %s: a restriction names its ports "
+               "(\"open\": \"%s.%s\")", c->name, member[k], c->type, member[k], c->name,
+               pd->ports[0].name);
+      return 0;
+    }
+  *port = -1;
+  if (!(pd->levels & (p->control.level == PNEU_LEVEL_CIRCUIT ? PNEU_PART_CIRCUIT
+                                                             : PNEU_PART_PROGRAM))) {
+    snprintf(why, n, "netlist.%s: a %s is a part of the %s level (control.level is %s)", c->name,
+             c->type, p->control.level == PNEU_LEVEL_CIRCUIT ? "program" : "circuit",
+             p->control.level == PNEU_LEVEL_CIRCUIT ? "circuit" : "program");
+    return 0;
   }
-  return buf;
+  if (!fits(pd, p->control.level, pneu_strategy_proportional(p->control.strategy))) {
+    snprintf(why, n, "netlist.%s: a %s %s", c->name, c->type, pd->needs);
+    return 0;
+  }
+  for (int j = 0; pd->role == PNEU_PART_CONTROLLER && j < i; ++j) {
+    const pneu_comp_type *tj = pneu_comp_type_find(d->c[j].type);
+    if (tj && tj->part && tj->part->role == PNEU_PART_CONTROLLER) {
+      snprintf(why, n, "netlist.%s: a second controller (\"%s\" is one); the engine has one PLC",
+               c->name, d->c[j].name);
+      return 0;
+    }
+  }
+  return 1;
+}
+
+int pneu_netlist_source_info(int i, pneu_netlist_source *out) {
+  for (int k = 0; k < pneu_comp_type_count(); ++k) {
+    const pneu_comp_type *t = pneu_comp_type_at(k);
+    if (!t->part) continue;
+    if (i < (int)*t->part->nports) {
+      if (out) {
+        const pneu_part_port *pt = &t->part->ports[i];
+        *out = (pneu_netlist_source){t->name, pt->name, pt->label, t->part->article,
+                                     t->part->label};
+      }
+      return 1;
+    }
+    i -= (int)*t->part->nports;
+  }
+  return 0;
 }

@@ -16,39 +16,52 @@
 static const pneu_comp_type builtin[] = {
     {"chamber", PNEU_COMP_CHAMBER, NULL, 0, NULL, NULL,
      {"box", "rounded,filled", "#e8f1fc", "", "▢", "chamber, line or channel (fixed volume)", 0},
-     {"box", "filled", "#d6e6fa", "", "▭", "cylinder chamber (moving wall)", 0}, NULL, NULL, NULL, 0, NULL},
+     {"box", "filled", "#d6e6fa", "", "▭", "cylinder chamber (moving wall)", 0}, NULL, NULL, NULL, 0, NULL, NULL},
     {"restriction", PNEU_COMP_EDGE, &pneu_restriction_ops, sizeof(pneu_restriction), "valve.",
      "law", {"none", "", "", ")(", ")(", "restriction (flow law)", 0}, NONE, NULL,
-     pneu_restriction_frag, &pneu_restriction_nfrag, 0, NULL},
+     pneu_restriction_frag, &pneu_restriction_nfrag, 0, NULL, NULL},
     {"muffler", PNEU_COMP_EDGE, &pneu_restriction_ops, sizeof(pneu_restriction), "valve.", "law",
      {"box", "filled", "#f2f2f2", "≋", "≋", "muffler (silencer)", 0}, NONE, NULL,
-     pneu_muffler_frag, &pneu_muffler_nfrag, 0, NULL},
+     pneu_muffler_frag, &pneu_muffler_nfrag, 0, NULL, NULL},
     {"check_throttle", PNEU_COMP_EDGE, &pneu_check_throttle_ops, sizeof(pneu_check_throttle),
      "valve.", "throttle.law", {"none", "", "", ")(◇", ")(◇", "throttle with check valve", 0},
-     NONE, NULL, pneu_check_throttle_frag, &pneu_check_throttle_nfrag, 0, NULL},
+     NONE, NULL, pneu_check_throttle_frag, &pneu_check_throttle_nfrag, 0, NULL, NULL},
     {"relief", PNEU_COMP_EDGE, &pneu_relief_ops, 0, NULL, NULL,
      {"house", "filled", "#ffd6d6", "⇡", "⇡", "relief valve (cracking pressure)", 0}, NONE, NULL,
-     pneu_relief_frag, &pneu_relief_nfrag, 0, NULL},
+     pneu_relief_frag, &pneu_relief_nfrag, 0, NULL, NULL},
     {"line", PNEU_COMP_LINE, &pneu_line_face_ops, sizeof(pneu_line_params), "line.", "length",
      {"none", "", "", "═", "═", "pneumatic line (a face: the gas column between two cells)", 0},
-     NONE, NULL, pneu_line_frag, &pneu_line_nfrag, 0, NULL},
+     NONE, NULL, pneu_line_frag, &pneu_line_nfrag, 0, NULL, NULL},
     {"body", PNEU_COMP_BODY, NULL, sizeof(pneu_carriage_params), NULL, "mass",
-     {"box3d", "filled", "#e4e4e4", "", "▣", "rigid body (carriage, spool)", 0}, NONE, "x", NULL, NULL, 0, NULL},
+     {"box3d", "filled", "#e4e4e4", "", "▣", "rigid body (carriage, spool)", 0}, NONE, "x", NULL, NULL, 0, NULL, NULL},
     {"brake", PNEU_COMP_BRAKE, NULL, sizeof(pneu_brake_params), NULL, "bore",
-     {"box", "filled,diagonals", "#f4d9d9", "", "⊠", "brake", 0}, NONE, NULL, NULL, NULL, 0, NULL},
+     {"box", "filled,diagonals", "#f4d9d9", "", "⊠", "brake", 0}, NONE, NULL, NULL, NULL, 0, NULL, NULL},
     {"reservoir", PNEU_COMP_RESERVOIR, NULL, sizeof(pneu_reservoir), NULL, NULL,
      {"circle", "filled", "#fde9c8", "▲", "○▲", "pressure source (reservoir)", 0},
      {"triangle", "filled", "#eeeeee", "", "▽", "exhaust to atmosphere (reservoir)", 1}, NULL,
-     pneu_reservoir_frag, &pneu_reservoir_nfrag, 0, pneu_reservoir_own_defaults},
+     pneu_reservoir_frag, &pneu_reservoir_nfrag, 0, pneu_reservoir_own_defaults, NULL},
     {"atmosphere", PNEU_COMP_RESERVOIR, NULL, sizeof(pneu_reservoir), NULL, NULL,
      {"triangle", "filled", "#eeeeee", "", "▽", "exhaust to atmosphere (reservoir)", 1}, NONE,
-     NULL, pneu_atmosphere_frag, &pneu_atmosphere_nfrag, 1, pneu_reservoir_own_defaults},
-    {"distributor", PNEU_COMP_PART, NULL, 0, NULL, NULL,
-     {"plain", "", "", "", "▯▯", "distributor (port map)", 0}, NONE, "ports", NULL, NULL, 0, NULL},
-    {"sensor", PNEU_COMP_PART, NULL, 0, NULL, NULL,
-     {"diamond", "filled", "#e2f4e2", "", "◇", "sensor", 0}, NONE, "nozzles", NULL, NULL, 0, NULL},
+     NULL, pneu_atmosphere_frag, &pneu_atmosphere_nfrag, 1, pneu_reservoir_own_defaults, NULL},
+    /* the parts that set openings (parts.h): each a netlist type, its ports in its file */
+#define DIST_LOOK {"plain", "", "", "", "▯▯", "distributor (port map)", 0}
+    {"sensor_valve", PNEU_COMP_PART, NULL, 0, NULL, NULL, DIST_LOOK, NONE, "ports", NULL,
+     NULL, 0, NULL, &pneu_sensor_distributor_part},
+    {"main_valve", PNEU_COMP_PART, NULL, 0, NULL, NULL, DIST_LOOK, NONE, "ports", NULL,
+     NULL, 0, NULL, &pneu_main_distributor_part},
+    {"brake_valve", PNEU_COMP_PART, NULL, 0, NULL, NULL, DIST_LOOK, NONE, "ports", NULL,
+     NULL, 0, NULL, &pneu_brake_distributor_part},
+    {"prop_valve", PNEU_COMP_PART, NULL, 0, NULL, NULL, DIST_LOOK, NONE, "ports",
+     NULL, NULL, 0, NULL, &pneu_proportional_distributor_part},
+#undef DIST_LOOK
+    {"jet_sensor", PNEU_COMP_PART, NULL, 0, NULL, NULL,
+     {"diamond", "filled", "#e2f4e2", "", "◇", "sensor", 0}, NONE, "nozzles", NULL, NULL, 0, NULL,
+     &pneu_jet_sensor_part},
     {"plc", PNEU_COMP_PART, NULL, 0, NULL, NULL,
-     {"component", "filled", "#fff6bf", "", "▤", "logic controller (PLC)", 0}, NONE, "out", NULL, NULL, 0, NULL},
+     {"component", "filled", "#fff6bf", "", "▤", "logic controller (PLC)", 0}, NONE, "out", NULL,
+     NULL, 0, NULL, &pneu_controller_part},
+    {"sensor", PNEU_COMP_PART, NULL, 0, NULL, NULL,
+     {"diamond", "filled", "#e2f4e2", "", "◇", "sensor", 0}, NONE, "out", NULL, NULL, 0, NULL, NULL},
 };
 #undef NONE
 enum { NBUILTIN = (int)(sizeof builtin / sizeof builtin[0]), MAX_REGISTERED = 16 };
@@ -72,7 +85,7 @@ pneu_status pneu_comp_type_register(const pneu_comp_type *t) {
 /* A netlist's types (the engine's parts are not written in one). */
 const pneu_comp_type *pneu_comp_type_find(const char *name) {
   const pneu_comp_type *t = pneu_comp_type_describe(name);
-  return t && t->kind != PNEU_COMP_PART ? t : NULL;
+  return t && (t->kind != PNEU_COMP_PART || t->part) ? t : NULL;
 }
 
 const pneu_comp_type *pneu_comp_type_describe(const char *name) {
@@ -98,7 +111,7 @@ const char *pneu_comp_type_names(char *buf, size_t n) {
   if (n) buf[0] = '\0';
   for (int i = 0; i < pneu_comp_type_count() && len < n; ++i) {
     const pneu_comp_type *t = pneu_comp_type_at(i);
-    if (t->kind == PNEU_COMP_PART) continue;
+    if (t->kind == PNEU_COMP_PART && !t->part) continue;
     const int w = snprintf(buf + len, n - len, "%s%s", len ? ", " : "", t->name);
     if (w < 0) break;
     len += (size_t)w;

@@ -11,6 +11,7 @@
 #include <stddef.h>
 
 #include "circuit/netlist.h"
+#include "circuit/parts.h"
 #include "pneudrive/export.h"
 #include "pneudrive/netlist.h"
 #include "pneudrive/status.h"
@@ -22,8 +23,10 @@ typedef enum pneu_comp_kind {
   PNEU_COMP_LINE = 2,    /* a pneumatic line: cells (chambers) and faces (edges), line.c */
   PNEU_COMP_BODY = 3,    /* the carriage, eq. (1) */
   PNEU_COMP_BRAKE = 4,   /* the brake cylinders ПЦ2/ПЦ3, eqs. (2)-(3) */
-  PNEU_COMP_PART = 5,    /* a part the engine adds by itself (distributor, sensor, PLC):
-                            described and drawn, not (yet) written in a netlist */
+  PNEU_COMP_PART = 5,    /* a part: with a descriptor (.part), one that sets openings (a
+                            distributor, the jet sensor, the PLC: parts.h), written in a netlist
+                            or added under the article's name; without, one the engine adds by
+                            itself (the pressure sensor ДД): described and drawn */
   PNEU_COMP_RESERVOIR = 6 /* a node of fixed pressure and temperature (reservoir.c) */
 } pneu_comp_kind;
 
@@ -51,6 +54,7 @@ typedef struct pneu_comp_type {
    * that follow the drive-wide ones (a reservoir's p and T: gas.p_supply or gas.p_atm,
    * gas.T_supply). own is the type's parameter struct. */
   void (*own_defaults)(const struct pneu_comp_type *t, const pneu_params *p, void *own);
+  const pneu_part_desc *part;  /* a part that sets openings: its ports (parts.h), else NULL */
 } pneu_comp_type;
 
 /**
@@ -64,7 +68,7 @@ typedef struct pneu_comp_type {
  */
 PNEU_LAYER_API pneu_status pneu_comp_type_register(const pneu_comp_type *t);
 
-/** The descriptor of the netlist type name, NULL if none. */
+/** The descriptor of the netlist type name (a part with ports included), NULL if none. */
 const pneu_comp_type *pneu_comp_type_find(const char *name);
 /** The descriptor of type name, the engine's parts included (descriptions), NULL if none. */
 const pneu_comp_type *pneu_comp_type_describe(const char *name);

@@ -20,6 +20,7 @@
 #include <string.h>
 
 #include "circuit/netlist.h"
+#include "circuit/sources.h"
 #include "circuit/types.h"
 #include "io/config.h"
 #include "io/jsonpos.h"
@@ -191,9 +192,13 @@ pneu_status pneu_cfg_netlist_check(const pneu_loader *ld) {
   if (p->netlist.n == 0) return PNEU_OK;
   /* the reference netlist of the file's level, written out (pneudrive convert), stays the
    * reference: it follows control.level like a file without the section */
-  pneu_netlist_def ref;
+  pneu_netlist_def ref, given;
   pneu_netlist_reference(p->control.level, &ref);
-  if (same_netlist(&p->netlist, &ref)) {
+  given = p->netlist;
+  /* the parts aside: written out or not, the article's parts are the same drive (sources.c) */
+  pneu_parts_strip(&ref);
+  pneu_parts_strip(&given);
+  if (pneu_parts_as_implicit(p, &p->netlist) && same_netlist(&given, &ref)) {
     p->netlist.n = 0;
     return PNEU_OK;
   }
@@ -313,34 +318,66 @@ pneu_status pneu_params_convert(const char *path, FILE *out, int *converted, pne
   json_error_t je;
   json_t *root = json_load_file(path, JSON_REJECT_DUPLICATES, &je);
   if (!root) return pneu_error_set(err, PNEU_EPARSE, "%s: %s", path, je.text);
-  if (!json_object_get(root, "netlist")) {
+  const int prop = pneu_strategy_proportional(p.control.strategy);
+  json_t *given = json_object_get(root, "netlist");
+  if (!given) {
     pneu_netlist_def d;
     pneu_netlist_reference(p.control.level, &d);
+    pneu_parts_strip(&d); /* the parts of its strategy */
+    pneu_parts_implicit_add(p.control.level, prop, &d);
     json_t *arr = pneu_cfg_netlist_json(&d);
     if (!arr || json_object_set_new(root, "netlist", arr) != 0) {
       json_decref(root);
       return pneu_error_set(err, PNEU_ENOMEM, "convert: out of memory");
     }
     if (converted) *converted = 1;
-  } else { /* the reservoirs the compatibility rule added, declared first (reservoir.c) */
-    json_t *arr = json_object_get(root, "netlist");
+  } else {
+    /* the reservoirs the compatibility rule added, declared first (reservoir.c); the parts
+     * aside (below): the loaded netlist is the file's with the reservoirs before it */
+    json_t *arr = given;
     pneu_netlist_def full;
     if (p.netlist.n)
       full = p.netlist;
     else /* it was the reference netlist of its level */
       pneu_netlist_reference(p.control.level, &full);
-    const int added = full.n - (int)json_array_size(arr);
+    pneu_parts_strip(&full);
+    int file_parts = 0;
+    for (size_t i = 0; i < json_array_size(arr); ++i) {
+      const pneu_comp_type *t =
+          pneu_comp_type_find(json_string_value(json_object_get(json_array_get(arr, i), "type")));
+      file_parts += t && t->part;
+    }
+    const int added = full.n - ((int)json_array_size(arr) - file_parts);
     full.n = added > 0 ? added : 0;
     json_t *res = full.n ? pneu_cfg_netlist_json(&full) : NULL;
     int ok = !full.n || res;
     for (int k = full.n - 1; ok && k >= 0; --k)
       ok = json_array_insert(arr, 0, json_array_get(res, (size_t)k)) == 0;
     json_decref(res);
+    /* the parts it has implicitly, written out at its end (sources.c) */
+    pneu_netlist_def d;
+    memset(&d, 0, sizeof d);
+    for (size_t i = 0; ok && i < json_array_size(arr) && d.n < PNEU_NETLIST_MAX; ++i, ++d.n) {
+      const json_t *o = json_array_get(arr, i);
+      const char *nm = json_string_value(json_object_get(o, "name"));
+      const char *ty = json_string_value(json_object_get(o, "type"));
+      snprintf(d.c[d.n].name, sizeof d.c[d.n].name, "%s", nm ? nm : "");
+      snprintf(d.c[d.n].type, sizeof d.c[d.n].type, "%s", ty ? ty : "");
+    }
+    const int before = d.n;
+    pneu_parts_implicit_add(p.control.level, prop, &d);
+    for (int i = before; ok && i < d.n; ++i) {
+      json_t *o = json_object();
+      ok = o && json_object_set_new(o, "name", json_string(d.c[i].name)) == 0 &&
+           json_object_set_new(o, "type", json_string(d.c[i].type)) == 0;
+      if (json_array_append_new(arr, o) != 0) ok = 0;
+    }
     if (!ok) {
       json_decref(root);
       return pneu_error_set(err, PNEU_ENOMEM, "convert: out of memory");
     }
-    if (converted && full.n) *converted = 2;
+    if (converted && (full.n || d.n > before))
+      *converted = d.n > before ? (full.n ? 4 : 3) : 2;
   }
   if (put(out, root, 0, 0) < 0 || fputc('\n', out) == EOF || fflush(out) != 0 || ferror(out))
     st = pneu_error_set(err, PNEU_EIO, "convert: write error");

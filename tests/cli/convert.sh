@@ -17,7 +17,11 @@ for level in program circuit; do
   fi
   grep -q "reference netlist" "$T/out" || fail "$level: no message: $(cat "$T/out")"
   n=$(grep -c '"name":' "$new")
-  want=16; [ $level = circuit ] && want=19 # with the reservoirs Pm and Pa
+  want=21; [ $level = circuit ] && want=24 # with the reservoirs Pm and Pa, the parts R1, R2, R3, SA, PLC
+  for part in '"name": "R1", "type": "sensor_valve"' '"name": "R2", "type": "main_valve"' \
+      '"name": "R3", "type": "brake_valve"' '"name": "SA", "type": "jet_sensor"' '"name": "PLC", "type": "plc"'; do
+    grep -q "$part" "$new" || fail "$level: no part {$part}"
+  done
   [ "$n" -eq "$want" ] && ok "$level: $n components written out" || fail "$level: $n components, expected $want"
   grep -q '"_comment": "an old-form file"' "$new" && grep -q '"bore": "40 mm"' "$new" \
     && ok "$level: comments and unit strings kept" || fail "$level: content not kept"
@@ -30,6 +34,7 @@ done
 # rewritten with its netlist as it was and the two reservoirs declared first (the compatibility
 # rule, src/circuit/reservoir.c); the same trace; converting the result again keeps it as it is
 "$BIN" convert "$SRC/examples/paper_mufflers.json" -o "$T/m.json" > "$T/out" 2>&1 || fail "mufflers: convert failed"
+cp "$T/out" "$T/out.1"
 grep -q "reservoirs Pm, Pa it joins declared" "$T/out" && grep -q '"dr2"' "$T/m.json" \
   && ok "a netlist is kept" || fail "netlist not kept: $(cat "$T/out")"
 grep -q '{"name": "Pm", "type": "reservoir"}' "$T/m.json" && grep -q '{"name": "Pa", "type": "atmosphere"}' "$T/m.json" \
@@ -39,6 +44,13 @@ grep -q '{"name": "Pm", "type": "reservoir"}' "$T/m.json" && grep -q '{"name": "
 "$BIN" convert "$T/m.json" -o "$T/m2.json" > "$T/out" 2>&1 && grep -q "had a netlist section already" "$T/out" \
   && cmp -s "$T/m.json" "$T/m2.json" && ok "mufflers: converting again changes nothing" \
   || fail "mufflers: a second convert changed it: $(cat "$T/out")"
+grep -q "the parts it had implicitly written out" "$T/out.1" && grep -q '"name": "R2", "type": "main_valve"' "$T/m.json" \
+  && ok "mufflers: its parts written out" || fail "mufflers: parts not written out: $(cat "$T/out.1")"
+for ex in paper_mufflers paper_circuit afe long_stroke; do
+  "$BIN" convert "$SRC/examples/$ex.json" -o "$T/m.json" -q || fail "$ex: convert failed"
+  "$BIN" run "$SRC/examples/$ex.json" -q -o "$T/a.csv" && "$BIN" run "$T/m.json" -q -o "$T/b.csv" \
+    && cmp -s "$T/a.csv" "$T/b.csv" && ok "$ex: identical traces with its reservoirs and parts declared" || fail "$ex: traces differ"
+done
 
 # -o the input itself: refused, input unchanged
 cp "$T/old_program.json" "$T/same.json"
@@ -57,6 +69,6 @@ if refused "bad input" 1 'bad\.json:1:14: netlist\.P1: chamber without a volume'
 fi
 
 # no temporary files left
-left=$(ls -A "$T" | grep -v -E '^(old_|new_|a\.csv|b\.csv|m2?\.json|same\.|bad\.json|out|err)' || true)
+left=$(ls -A "$T" | grep -v -E '^(old_|new_|a\.csv|b\.csv|m2?\.json|same\.|bad\.json|out|out\.1|err)' || true)
 [ -z "$left" ] && ok "nothing else left" || fail "left behind: $left"
 finish

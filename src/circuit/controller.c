@@ -1,0 +1,22 @@
+/*
+ * Component type "plc": the logic controller ПЛК of Fig. 2 as a part of the netlist (its
+ * switching logic is src/control/plc.c). It commands the distributors (their ports follow its
+ * commands at the program level, parts.h) and sets openings itself through the pilot solenoid
+ * of Р3 (circuit level, eq. 19): port pilot opens with the brake command, pilot_release with
+ * its complement. A netlist that declares none gets it under the article's name PLC.
+ */
+#include "circuit/parts.h"
+#include "control/plc.h"
+
+#define PLC_(o, inv) {PNEU_PF_PLC, PNEU_PLC_OUT_##o, inv, PNEU_VIA_SELF}
+
+static const pneu_part_port ports[] = {
+    {"pilot", {PLC_(BRAKE, 0)}, {PLC_(BRAKE, 0)}, 0, "pilot solenoid: supply -> P_y (eq. 19)"},
+    {"pilot_release", {PLC_(BRAKE, 1)}, {PLC_(BRAKE, 1)}, 0,
+     "pilot solenoid: P_y -> atmosphere (eq. 19)"},
+};
+static const size_t nports = sizeof ports / sizeof ports[0];
+
+const pneu_part_desc pneu_controller_part = {
+    PNEU_PART_CONTROLLER, "PLC", "ПЛК logic controller", PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT,
+    0, "logic controller PLC", "", -1, ports, &nports};

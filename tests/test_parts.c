@@ -1,0 +1,221 @@
+/*
+ * The parts that set openings are components of the netlist (issue 23, item 3; parts.h): the
+ * distributors Р1-Р3, the proportional Р2, the jet sensor СА and the PLC are types of the
+ * registry with their ports, and a restriction's "open": "PART.PORT" names a component and its
+ * type's port. Facts checked:
+ *   - the article's drive with every part renamed (R1 -> V1, R2 -> V2, R3 -> V3, SA -> jet,
+ *     PLC -> cpu) and its restrictions' sources renamed with them is the same drive: the same
+ *     rows, every column equal to the last bit (a tolerance of 0, tighter than the brief's
+ *     1e-12), the same events, at the program level, the circuit level (spools) and with the
+ *     proportional Р2 (strategy afe);
+ *   - the same netlist without its parts (the article's added implicitly, the old form) is the
+ *     same drive too;
+ *   - the description (pneudrive/netlist.h) lists each part under its netlist name, with its
+ *     type's label and every port of its type's descriptor (pneu_netlist_source_info), and joins
+ *     each restriction's "open" to the port it names; the renamed R2 appears as V2, R2 not at all;
+ *   - the stepper's commands are named after the part that sets them (V1.sensor, not R1.sensor).
+ */
+#include "pneudrive/pneudrive.h"
+#include "test_util.h"
+
+#include <string.h>
+
+#include "circuit/netlist.h"
+
+static const char *const from[] = {"R1", "R2", "R3", "SA", "PLC"};
+static const char *const to[] = {"V1", "V2", "V3", "jet", "cpu"};
+
+/* s renamed: a part's name, or the part of a source "PART.PORT". */
+static void rename_part(char *s, size_t n) {
+  for (size_t k = 0; k < sizeof from / sizeof from[0]; ++k) {
+    const size_t len = strlen(from[k]);
+    if (strcmp(s, from[k]) == 0 || (strncmp(s, from[k], len) == 0 && s[len] == '.')) {
+      char out[64];
+      snprintf(out, sizeof out, "%s%.40s", to[k], s + len);
+      snprintf(s, n, "%.*s", (int)(n - 1), out);
+      return;
+    }
+  }
+}
+
+static int is_part(const pneu_component_def *c) {
+  for (size_t k = 0; k < sizeof from / sizeof from[0]; ++k)
+    if (strcmp(c->name, from[k]) == 0) return 1;
+  return 0;
+}
+
+static void same_trace(const pneu_params *p, const pneu_params *q) {
+  pneu_trace a, b;
+  pneu_result ra, rb;
+  run_cycle(p, &a, &ra);
+  run_cycle(q, &b, &rb);
+  assert_int_equal(pneu_trace_ncols(&a), pneu_trace_ncols(&b));
+  assert_int_equal(a.rows, b.rows);
+  assert_true(a.rows > 100);
+  for (size_t k = 0; k < a.rows * (size_t)pneu_trace_ncols(&a); ++k)
+    assert_true(a.data[k] == b.data[k]);
+  assert_int_equal(a.nevents, b.nevents);
+  for (size_t k = 0; k < a.nevents; ++k) {
+    assert_true(a.events[k].t == b.events[k].t);
+    assert_int_equal(a.events[k].kind, b.events[k].kind);
+  }
+  assert_true(ra.stopped && rb.stopped);
+  pneu_trace_free(&a);
+  pneu_trace_free(&b);
+}
+
+/* p's reference netlist (of its level, or the proportional one) with its parts renamed into q,
+ * and without its parts into old. */
+static void variants(const pneu_params *p, int prop, pneu_params *q, pneu_params *old) {
+  *q = *p;
+  if (prop)
+    pneu_netlist_reference_prop(&q->netlist);
+  else
+    pneu_netlist_reference(p->control.level, &q->netlist);
+  *old = *q;
+  old->netlist.n = 0;
+  int nparts = 0;
+  for (int i = 0; i < q->netlist.n; ++i) {
+    pneu_component_def *c = &q->netlist.c[i];
+    if (is_part(c))
+      ++nparts;
+    else
+      old->netlist.c[old->netlist.n++] = *c;
+    rename_part(c->name, sizeof c->name);
+    rename_part(c->open, sizeof c->open);
+  }
+  assert_int_equal(nparts, 5); /* the reference netlists declare the article's five parts */
+  pneu_error err;
+  assert_int_equal(pneu_params_validate(q, &err), PNEU_OK);
+  assert_int_equal(pneu_params_validate(old, &err), PNEU_OK);
+}
+
+static void renamed(const char *example, int level, int prop) {
+  pneu_params p, q, old;
+  load_example(&p, example);
+  p.control.level = level;
+  p.netlist.n = 0; /* the reference netlist */
+  variants(&p, prop, &q, &old);
+  same_trace(&p, &q);
+  same_trace(&p, &old);
+}
+
+static void renamed_program(void **state) {
+  (void)state;
+  renamed("paper.json", PNEU_LEVEL_PROGRAM, 0);
+}
+
+static void renamed_circuit(void **state) {
+  (void)state;
+  renamed("paper_circuit.json", PNEU_LEVEL_CIRCUIT, 0);
+}
+
+static void renamed_proportional(void **state) {
+  (void)state;
+  renamed("afe.json", PNEU_LEVEL_PROGRAM, 1);
+}
+
+/* Port `port` of description component i, -1 if none. */
+static int port_index(const pneu_netlist *nl, int i, const char *port) {
+  for (int k = 0; k < pneu_netlist_port_count(nl, i); ++k) {
+    pneu_netlist_port pt;
+    assert_int_equal(pneu_netlist_get_port(nl, i, k, &pt), PNEU_OK);
+    if (strcmp(pt.name, port) == 0) return k;
+  }
+  return -1;
+}
+
+static int linked(const pneu_netlist *nl, int a, const char *pa, int b, const char *pb) {
+  const int ka = port_index(nl, a, pa), kb = port_index(nl, b, pb);
+  for (int k = 0; ka >= 0 && kb >= 0 && k < pneu_netlist_link_count(nl); ++k) {
+    pneu_netlist_link l;
+    assert_int_equal(pneu_netlist_get_link(nl, k, &l), PNEU_OK);
+    if ((l.a == a && l.a_port == ka && l.b == b && l.b_port == kb) ||
+        (l.b == a && l.b_port == ka && l.a == b && l.a_port == kb))
+      return 1;
+  }
+  return 0;
+}
+
+static void describe_level(int level) {
+  pneu_params p, q, old;
+  load_example(&p, "paper.json");
+  p.control.level = level;
+  p.netlist.n = 0;
+  variants(&p, 0, &q, &old);
+  pneu_netlist *nl = NULL;
+  pneu_error err;
+  assert_int_equal(pneu_netlist_create(&nl, &q, &err), PNEU_OK);
+  assert_int_equal(pneu_netlist_find(nl, "R2"), -1);
+  int found = 0;
+  for (int s = 0;; ++s) { /* every port of every part type, on the part of that type */
+    pneu_netlist_source src;
+    if (!pneu_netlist_source_info(s, &src)) break;
+    assert_non_null(src.port);
+    assert_non_null(src.label);
+    int comp = -1;
+    for (int i = 0; i < pneu_netlist_count(nl); ++i)
+      if (strcmp(pneu_netlist_type(nl, i), src.type) == 0) comp = i;
+    if (comp < 0) { /* the proportional Р2: not in an abcde netlist */
+      assert_string_equal(src.type, "prop_valve");
+      continue;
+    }
+    ++found;
+    char want[16];
+    snprintf(want, sizeof want, "%s", src.article);
+    rename_part(want, sizeof want);
+    assert_string_equal(pneu_netlist_name(nl, comp), want);
+    assert_string_equal(pneu_netlist_label(nl, comp), src.part);
+    assert_true(port_index(nl, comp, src.port) >= 0);
+  }
+  assert_int_equal(found, 11); /* R1 2, R2 3, R3 2, SA 2, PLC 2 */
+  /* each restriction's "open" joined to the port its source names */
+  const int supply = pneu_netlist_find(nl, "supply"), v2 = pneu_netlist_find(nl, "V2");
+  const int nozzle1 = pneu_netlist_find(nl, "nozzle1"), jet = pneu_netlist_find(nl, "jet");
+  const int fill = pneu_netlist_find(nl, "brake_fill"), v3 = pneu_netlist_find(nl, "V3");
+  assert_true(linked(nl, supply, "open", v2, "supply"));
+  assert_true(linked(nl, nozzle1, "open", jet, "nozzle1"));
+  assert_true(linked(nl, fill, "open", v3, "fill"));
+  assert_false(linked(nl, supply, "open", v3, "fill"));
+  assert_string_equal(pneu_netlist_label(nl, supply), "Р2 port: supply -> chamber 1, f1 (eq. 12)");
+  if (level == PNEU_LEVEL_CIRCUIT) { /* spool i moves the distributor its type names */
+    assert_true(linked(nl, pneu_netlist_find(nl, "spool2"), "x", v2, "spool"));
+    assert_true(linked(nl, pneu_netlist_find(nl, "spool3"), "x", v3, "spool"));
+    assert_true(linked(nl, pneu_netlist_find(nl, "pilot_fill"), "open",
+                       pneu_netlist_find(nl, "cpu"), "pilot"));
+  } else { /* the PLC commands each distributor */
+    assert_true(linked(nl, pneu_netlist_find(nl, "cpu"), "out", v2, "command"));
+  }
+  pneu_netlist_destroy(nl);
+}
+
+static void described(void **state) {
+  (void)state;
+  describe_level(PNEU_LEVEL_PROGRAM);
+  describe_level(PNEU_LEVEL_CIRCUIT);
+}
+
+/* The stepper (pneudrive/step.h) names a command after the part that sets it. */
+static void commands_named_by_part(void **state) {
+  (void)state;
+  pneu_params p, q, old;
+  load_example(&p, "paper.json");
+  p.netlist.n = 0;
+  variants(&p, 0, &q, &old);
+  pneu_stepper *sp = NULL;
+  pneu_error err;
+  assert_int_equal(pneu_stepper_create(&sp, &q, &err), PNEU_OK);
+  assert_true(pneu_stepper_find_command(sp, "V2.supply") >= 0);
+  assert_true(pneu_stepper_find_command(sp, "V1.sensor") >= 0);
+  assert_true(pneu_stepper_find_command(sp, "cpu.feed2") >= 0); /* f5: the PLC's own */
+  assert_true(pneu_stepper_find_command(sp, "R2.supply") < 0);
+  pneu_stepper_destroy(sp);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(renamed_program), cmocka_unit_test(renamed_circuit),
+      cmocka_unit_test(renamed_proportional), cmocka_unit_test(described),
+      cmocka_unit_test(commands_named_by_part)};
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
