@@ -132,6 +132,35 @@ static void json_rest(const pneu_param_info *in, double v, const char *def, cons
   }
 }
 
+/* The ports of the parts that set openings (the registry's descriptors): in text, --json
+ * members of "sources", or Markdown rows. */
+static void sources(int json, int md) {
+  pneu_netlist_source src;
+  for (int i = 0; pneu_netlist_source_info(i, &src); ++i) {
+    if (json) {
+      printf("%s  {\"type\":", i ? ",\n" : "");
+      pneu_json_put_string(stdout, src.type);
+      const char *const names[] = {"port", "article", "part", "description"};
+      const char *const vals[] = {src.port, src.article, src.part, src.label};
+      for (size_t k = 0; k < 4; ++k) {
+        printf(",\"%s\":", names[k]);
+        pneu_json_put_string(stdout, vals[k] ? vals[k] : "");
+      }
+      printf("}");
+    } else if (md) {
+      char port[64];
+      snprintf(port, sizeof port, "<%s>.%s", src.type, src.port);
+      const char *cells[] = {port, src.article, src.part, src.label};
+      for (size_t c = 0; c < sizeof cells / sizeof cells[0]; ++c) md_cell(cells[c]);
+      puts("|");
+    } else {
+      char port[64];
+      snprintf(port, sizeof port, "<%s>.%s", src.type, src.port);
+      printf("%-28s %-4s %s: %s\n", port, src.article, src.part, src.label);
+    }
+  }
+}
+
 /* docs/parameters.md: the same table as Markdown (tests/cli/params_doc.sh keeps them equal). */
 static int markdown(void) {
   size_t n;
@@ -167,6 +196,13 @@ static int markdown(void) {
       frag_key(type, &t[i], key, sizeof key);
       md_row(key, def, range, &t[i]);
     }
+  printf("\n## Opening sources: the ports of the parts\n\nA restriction's `\"open\"` is "
+         "`\"open\"`, `\"shut\"` or `\"PART.PORT\"`: the port of a part the\nnetlist declares "
+         "(`{\"name\": \"V2\", \"type\": \"main_valve\"}`), `<main_valve>` standing for its "
+         "name. A netlist\nthat declares no part of a type has it under the article's name "
+         "(docs/extending.md).\n\n");
+  printf("| port | article's part | part | what a restriction on it is |\n|---|---|---|---|\n");
+  sources(0, 1);
   return CLI_OK;
 }
 
@@ -243,6 +279,12 @@ int cli_params(int argc, char **argv) {
         text_row(key, def, range, &t[i]);
       }
     }
+  if (json)
+    printf("\n],\"sources\":[\n");
+  else
+    printf("\nOpening sources, the ports of the parts (a restriction's \"open\": "
+           "\"PART.PORT\"; the article's part name):\n");
+  sources(json, 0);
   if (json) printf("\n]}\n");
   return CLI_OK;
 }

@@ -13,7 +13,8 @@
  *   - the description (pneudrive/netlist.h) lists each part under its netlist name, with its
  *     type's label and every port of its type's descriptor (pneu_netlist_source_info), and joins
  *     each restriction's "open" to the port it names; the renamed R2 appears as V2, R2 not at all;
- *   - the stepper's commands are named after the part that sets them (V1.sensor, not R1.sensor).
+ *   - the stepper's commands are named after the part that sets them (V1.sensor, not R1.sensor),
+ *     and the proportional valve's events after it ("F: switch, V2 to u = -1").
  */
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
@@ -90,6 +91,17 @@ static void variants(const pneu_params *p, int prop, pneu_params *q, pneu_params
   assert_int_equal(pneu_params_validate(old, &err), PNEU_OK);
 }
 
+/* 1 if an event of a cycle of p says what. */
+static int has_event(const pneu_params *p, const char *what) {
+  pneu_trace tr;
+  pneu_result r;
+  run_cycle(p, &tr, &r);
+  int found = 0;
+  for (size_t k = 0; k < tr.nevents; ++k) found |= strcmp(tr.events[k].what, what) == 0;
+  pneu_trace_free(&tr);
+  return found;
+}
+
 static void renamed(const char *example, int level, int prop) {
   pneu_params p, q, old;
   load_example(&p, example);
@@ -98,6 +110,12 @@ static void renamed(const char *example, int level, int prop) {
   variants(&p, prop, &q, &old);
   same_trace(&p, &q);
   same_trace(&p, &old);
+  if (prop) { /* the proportional valve's events name it */
+    assert_true(has_event(&p, "F: switch, R2 to u = -1"));
+    assert_true(has_event(&q, "F: switch, V2 to u = -1"));
+    assert_true(has_event(&q, "V2: spool at u = -1"));
+    assert_false(has_event(&q, "F: switch, R2 to u = -1"));
+  }
 }
 
 static void renamed_program(void **state) {

@@ -36,15 +36,20 @@
  *                    "restriction"
  *   "line"           a face of a pneumatic line (the gas column between two of its cells,
  *                    which are chambers "NAME.i"): ports a, b (gas)
- *   "distributor"    a multi-port valve (Р1, Р2, Р3) whose port map follows a command or a
- *                    spool: ports: ports (signal, to the openings it sets), and command (signal,
+ *   "sensor_valve", "main_valve", "brake_valve"
+ *                    the distributors Р1, Р2, Р3 (eqs. 17-19), "prop_valve" the proportional Р2:
+ *                    port maps whose ports set the openings of the restrictions ("V2.supply",
+ *                    pneu_netlist_source_info), following a command or a spool: ports: one per
+ *                    port of the type (signal, to the openings it sets), and command (signal,
  *                    from the PLC) or spool (mech, from its spool body)
  *   "body"           a rigid body on one axis (carriage eq. 1, brake piston eq. 3, spools
  *                    eqs. 17-20): ports: x (mech), and face ports (gas) or piston ports (mech,
  *                    to chamber walls) for the pressures acting on its areas, drive (signal)
  *   "brake"          the brake cylinders ПЦ2/ПЦ3 (eqs. 2-3): ports: chamber (gas), pad (mech)
- *   "sensor"         the jet sensor СА (nozzle areas follow x) or the pressure sensor ДД
- *   "plc"            the logic controller ПЛК: ports: in (signal), out (signal)
+ *   "jet_sensor"     the jet sensor СА (nozzle areas follow x): ports nozzle1, nozzle2 (signal)
+ *   "sensor"         the pressure sensor ДД
+ *   "plc"            the logic controller ПЛК: ports: in (signal), out (signal), pilot,
+ *                    pilot_release (signal: its pilot solenoid)
  * Each type has its look for drawing (pneu_netlist_get_look), from the engine's registry of
  * component types.
  * Port kinds: PNEU_NETLIST_PORT_GAS joins gas (pressure and flow), PNEU_NETLIST_PORT_MECH

@@ -146,6 +146,16 @@ static int event(pneu_circuit *c, double t, const double *y, pneu_event *ev, int
   return n + 1;
 }
 
+/* The name of the netlist's proportional valve for the events: the part that sets the openings
+ * of the spool position (its ports' via, sources.c), the article's R2 unless renamed. */
+static const char *valve_name(const pneu_circuit *c) {
+  for (int k = 0; k < c->net.nedges; ++k)
+    if (c->net.edge[k].open.nf > 0 && c->net.edge[k].open.f[0].kind == PNEU_SIG_PROP &&
+        c->net.edge[k].via[0])
+      return c->net.edge[k].via[0];
+  return pneu_proportional_distributor_part.article;
+}
+
 /* The brake D with the spool to its centre: the strategy is done. */
 static int brake_now(pneu_circuit *c, const double *y, pneu_event *ev, int n, double t,
                      const char *what) {
@@ -173,8 +183,12 @@ static int servo_sample(pneu_circuit *c, double t, const double *y, pneu_event *
   m->t_next = (k + 1) * cp->servo.period;
   if (k < d) return n; /* nothing due yet: the spool stays centred */
   const int slot = k % PNEU_SERVO_QUEUE;
-  if (m->q_brake[slot]) return brake_now(c, y, ev, n, t, "D: servo in the band, R2 to u = 0, "
-                                                          "brake commanded");
+  if (m->q_brake[slot]) {
+    char what[64];
+    snprintf(what, sizeof what, "D: servo in the band, %s to u = 0, brake commanded",
+             valve_name(c));
+    return brake_now(c, y, ev, n, t, what);
+  }
   const double q = pneu_prop_quantize(&cp->prop, m->q_u[slot]);
   if (q != m->target || !m->dir) command(c, y, q);
   return n;
@@ -190,24 +204,25 @@ static int advance(pneu_circuit *c, double t, const double *y, pneu_event *ev, i
     m->phase = 1;
     command(c, y, -1.0);
     c->m.plc.phase = PNEU_PHASE_SLOW;
-    return event(c, t, y, ev, n, PNEU_PHASE_SLOW, "F: switch, R2 to u = -1");
+    snprintf(what, sizeof what, "F: switch, %s to u = -1", valve_name(c));
+    return event(c, t, y, ev, n, PNEU_PHASE_SLOW, what);
   }
   if (cp->strategy == PNEU_STRATEGY_PROFILE && m->phase < cp->profile.n) {
     const double u = cp->profile.y[m->phase++];
     command(c, y, u);
-    snprintf(what, sizeof what, "profile: R2 to u = %g", c->m.prop.target);
+    snprintf(what, sizeof what, "profile: %s to u = %g", valve_name(c), c->m.prop.target);
     return event(c, t, y, ev, n, c->m.plc.phase, what);
   }
   if (cp->strategy == PNEU_STRATEGY_RATE && m->phase < cp->profile.n) {
     const double r = cp->profile.y[m->phase++];
     command_rate(c, y, r);
-    snprintf(what, sizeof what, "rate: R2 spool at %g of its maximum rate", r);
+    snprintf(what, sizeof what, "rate: %s spool at %g of its maximum rate", valve_name(c), r);
     return event(c, t, y, ev, n, c->m.plc.phase, what);
   }
-  return brake_now(c, y, ev, n, t,
-                   cp->t_brake > 0 && t >= cp->t_brake && y[c->L.v] > 0
-                       ? "D: t = t_brake, R2 to u = 0, brake commanded"
-                       : "D: v = 0, R2 to u = 0, brake commanded");
+  snprintf(what, sizeof what, "D: %s, %s to u = 0, brake commanded",
+           cp->t_brake > 0 && t >= cp->t_brake && y[c->L.v] > 0 ? "t = t_brake" : "v = 0",
+           valve_name(c));
+  return brake_now(c, y, ev, n, t, what);
 }
 
 /* A located crossing of the prop indicators at t. */
@@ -220,7 +235,7 @@ int pneu_prop_handle(pneu_circuit *c, double t, double *y, const int *found, pne
     if (n < PNEU_MAX_EVENTS_PER_STEP) {
       ev[n] = (pneu_event){.t = t, .kind = PNEU_EVENT_SPOOL, .phase = c->m.plc.phase,
                            .x = y[c->L.x], .v = y[c->L.v]};
-      snprintf(ev[n].what, sizeof ev[n].what, "R2: spool at u = %g", m->target);
+      snprintf(ev[n].what, sizeof ev[n].what, "%s: spool at u = %g", valve_name(c), m->target);
       ++n;
     }
   }

@@ -78,7 +78,7 @@ static void add_command(pneu_stepper *sp, pneu_plc_output o, const char *via) {
       sp->ncmd >= PNEU_STEP_MAX_COMMANDS)
     return;
   command *cm = &sp->cmd[sp->ncmd++];
-  snprintf(cm->name, sizeof cm->name, "%s.%s", via && *via ? via : "PLC", out_field[o]);
+  snprintf(cm->name, sizeof cm->name, "%s.%s", via ? via : "?", out_field[o]); /* the part's */
   cm->label = out_label(o, sp->c->p.control.level == PNEU_LEVEL_CIRCUIT);
   cm->kind = PNEU_STEP_SWITCH;
   cm->out = o;
@@ -90,7 +90,7 @@ static void add_spool(pneu_stepper *sp, const char *via) {
     if (sp->cmd[i].kind == PNEU_STEP_PROPORTIONAL) return;
   if (sp->ncmd >= PNEU_STEP_MAX_COMMANDS) return;
   command *cm = &sp->cmd[sp->ncmd++];
-  snprintf(cm->name, sizeof cm->name, "%s.spool", via && *via ? via : "R2");
+  snprintf(cm->name, sizeof cm->name, "%s.spool", via ? via : "?");
   cm->label = "proportional spool position command, -1 to 1 (+: supply to chamber 1, chamber 2 "
               "to exhaust); the stepper ramps to it at its rate limit";
   cm->kind = PNEU_STEP_PROPORTIONAL;
