@@ -238,6 +238,21 @@ typedef struct pneu_prop_params {
   double step_rate; /**< [Hz] maximum steps per second */
 } pneu_prop_params;
 
+/** How the program level's on/off Р2 ports (supply, drain, fast drain) move. */
+typedef enum pneu_r2_drive {
+  PNEU_R2_SOLENOID = 0, /**< like every on/off valve: control.valve.delay, then control.valve.tau */
+  PNEU_R2_STEPPER = 1   /**< moved by the stepper of the proportional Р2 (control.prop.*): a
+                             linear ramp at step_rate·step/stroke, the article's ШД */
+} pneu_r2_drive;
+
+/** The on/off valves' switching (src/circuit/valvetiming.c): each PLC command reaches its
+ * valve's opening after a delay, then the opening follows a first-order lag; 0 and 0: instant. */
+typedef struct pneu_valve_timing_params {
+  double delay;  /**< [s] switching delay: the opening starts to move this long after the command */
+  double tau;    /**< [s] time constant of the first-order opening after the delay */
+  int r2;        /**< pneu_r2_drive of the program level's on/off Р2 */
+} pneu_valve_timing_params;
+
 /** The PLC and its switching points. */
 typedef struct pneu_control_params {
   pneu_level level;     /**< program (listing thresholds) or circuit (eqs. 1-20) */
@@ -264,6 +279,7 @@ typedef struct pneu_control_params {
   pneu_servo_params servo;  /**< servo positioning */
   double t_brake;           /**< [s] afe, profile: brake D at this time if v > 0 still (0: at
                                  v = 0) */
+  pneu_valve_timing_params valve;  /**< the on/off valves' delay and time constant */
 } pneu_control_params;
 
 /** Initial state. */

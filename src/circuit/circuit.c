@@ -162,6 +162,7 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   c->p_amb = amb >= 0 ? pneu_reservoir_of(&c->p, &c->p.netlist.c[amb]).p : p->gas.p_atm;
   c->T_atm_ad = pneu_gas_temperature(&p->gas, c->p_amb);
   pneu_net_build(c);
+  pneu_valve_timing_init(c); /* the on/off valves' openings as states, if timed */
   /* datasheet nominal flows set the ISO 6358 conductances: of every flow law of every edge
    * (each type's ops name its parts; a group two edges share is set twice, to the same C) */
   for (int k = 0; k < c->net.nedges; ++k) {
@@ -264,6 +265,8 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     c->root_prop = n;
     n += PNEU_PROP_NROOTS;
   }
+  c->root_valve = c->nvalves > 0 ? n : -1;
+  n += PNEU_VALVE_NROOTS * c->nvalves;
   for (int k = 0; k < c->net.nedges; ++k) { /* switched edges: check valves */
     c->root_edge[k] = c->net.edge[k].ops->indicator ? n++ : -1;
     if (c->root_edge[k] >= 0) c->switched[c->nswitched++] = k;
@@ -287,6 +290,14 @@ static inline double factor_eval(const pneu_circuit *c, const double *y, const p
   }
   switch (f->kind) {
     case PNEU_SIG_PLC:
+      if (f->ix >= 0) { /* a timed valve: its opening state (valvetiming.c) */
+        u = y[f->ix];
+        if (grad) {
+          o->j[0] = f->ix;
+          o->d[0] = 1.0;
+        }
+        break;
+      }
       u = *(const int *)(const void *)((const char *)&c->m.plc + f->plc_off);
       if (grad) {
         o->j[0] = -1;
@@ -535,6 +546,7 @@ void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *
     ydot[L->vt] = pneu_body_accel(&c->piston, c->m.piston, vt, e.F_piston, 0.0);
   }
   pneu_prop_rhs(c, ydot);
+  pneu_valve_timing_rhs(c, y, ydot);
   pneu_line_rhs(c, y, &e, ydot); /* the lines' faces (line.c) */
 }
 
@@ -568,6 +580,7 @@ static void roots_eval(const pneu_circuit *c, double t, const double *y, const p
       pneu_body_roots(&c->spool[i], c->m.spool[i], y[L->xs[i]], y[L->vs[i]], e->F_spool[i], 0.0,
                       g + c->root_spool + PNEU_BODY_NROOTS * i);
   if (c->root_prop >= 0) pneu_prop_roots(c, t, y, g + c->root_prop);
+  if (c->root_valve >= 0) pneu_valve_timing_roots(c, t, y, g + c->root_valve);
   for (int j = 0; j < c->nswitched; ++j) { /* the switched edges (check valves) */
     const int k = c->switched[j];
     const pneu_edge *ed = &c->net.edge[k];
@@ -752,6 +765,7 @@ static int settle(pneu_circuit *c, double t, double *y, const int *rootsfound, p
           changed = 1;
         }
       }
+    if (c->root_valve >= 0) n = pneu_valve_timing_sync(c, t, y, ev, n, &changed);
     if (!changed) break;
   }
   return check_stopped(c, t, y, ev, n);
@@ -776,6 +790,8 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
   double g[PNEU_MAX_ROOTS];
   int changed = 0;
   if (c->root_prop >= 0) n = pneu_prop_handle(c, t, y, rootsfound + c->root_prop, ev, n);
+  if (c->root_valve >= 0)
+    n = pneu_valve_timing_handle(c, t, y, rootsfound + c->root_valve, ev, n);
   eval_mech(c, y, &e);
   roots_eval(c, t, y, &e, g);
   n = update_switches(c, t, y, g, rootsfound, ev, n, &changed);

@@ -99,6 +99,15 @@ typedef struct pneu_prop_mode {
   int q_brake[PNEU_SERVO_QUEUE];
 } pneu_prop_mode;
 
+/** Discrete state of the on/off valves' timing (valvetiming.c), per PLC output. */
+typedef struct pneu_valve_mode {
+  int seen[PNEU_PLC_OUT_COUNT];       /* the command as last seen (0 before A) */
+  int pending[PNEU_PLC_OUT_COUNT];    /* a command waits for its delay ... */
+  double due[PNEU_PLC_OUT_COUNT];     /* [s] ... until this time */
+  double target[PNEU_PLC_OUT_COUNT];  /* the opening the valve moves to (after the delay) */
+  int dir[PNEU_PLC_OUT_COUNT];        /* a stepper's ramp: -1, 0, +1 */
+} pneu_valve_mode;
+
 /** Discrete state. */
 typedef struct pneu_modes {
   int carriage;     /* pneu_body_mode */
@@ -110,6 +119,7 @@ typedef struct pneu_modes {
   int stopped;      /* carriage at rest braked */
   pneu_plc plc;
   pneu_prop_mode prop; /* proportional Р2 (strategies afe, profile, rate) */
+  pneu_valve_mode valve; /* the on/off valves' delay and lag (valvetiming.c) */
 } pneu_modes;
 
 /** An opening u of a restriction (0 shut, 1 nominal) and its gradient: u depends on at most two
@@ -168,6 +178,11 @@ typedef struct pneu_circuit {
   int nswitched;                     /* the switched edges, in edge order */
   int switched[PNEU_NET_MAX_EDGES];
   int root_prop; /* the proportional Р2's four indicators (ramp end, ±dead band, strategy) */
+  /* the on/off valves' timing (valvetiming.c): the opening of PLC output k is the state
+   * valve_state[k] (-1: the command itself, instantly); valve_ramp[k]: moved by the stepper */
+  int nvalves, valve_out[PNEU_PLC_OUT_COUNT];
+  int valve_state[PNEU_PLC_OUT_COUNT], valve_ramp[PNEU_PLC_OUT_COUNT];
+  int root_valve; /* two indicators per timed valve (its delay's timer, a ramp's end), -1 */
   char state_buf[PNEU_NET_MAX_CHAMBERS][3][PNEU_NETLIST_NAME + 16]; /* p and T state names,
                                                                        chamber name (a line's
                                                                        cell: "NAME.i") */
@@ -270,6 +285,24 @@ void pneu_prop_roots(const pneu_circuit *c, double t, const double *y, double *g
 int pneu_prop_handle(pneu_circuit *c, double t, double *y, const int *found, pneu_event *ev,
                      int n);
 int pneu_prop_settle(pneu_circuit *c, double t, double *y, pneu_event *ev, int n, int *changed);
+
+/* The on/off valves' switching delay and opening lag (valvetiming.c). */
+#define PNEU_VALVE_NROOTS 2 /* per timed valve */
+/** Give every PLC output an edge's opening follows a state of its own if control.valve asks
+ * for a delay, a lag or the stepper on Р2 (after pneu_net_build); none otherwise. */
+void pneu_valve_timing_init(pneu_circuit *c);
+void pneu_valve_timing_rhs(const pneu_circuit *c, const double *y, double *ydot);
+void pneu_valve_timing_roots(const pneu_circuit *c, double t, const double *y, double *g);
+/** The timers and ramp ends found at t. */
+int pneu_valve_timing_handle(pneu_circuit *c, double t, double *y, const int *found,
+                             pneu_event *ev, int n);
+/** Commands the PLC changed since the last call: a timer each, or the opening at once. */
+int pneu_valve_timing_sync(pneu_circuit *c, double t, double *y, pneu_event *ev, int n,
+                           int *changed);
+/** The lag's diagonal of the Jacobian J (n states, row-major). */
+void pneu_valve_timing_jacobian(const pneu_circuit *c, double *J, int n);
+/** The name of timed valve state of PLC output k ("open_supply", ...). */
+const char *pneu_valve_state_name(int k);
 
 /* Pneumatic lines (line.c): cells are chambers of the network, faces are edges whose flow is a
  * state with its momentum balance. */

@@ -153,6 +153,13 @@ static void name_indicators(pneu_model *m) {
   if (c->root_prop >= 0)
     for (int i = 0; i < 4 && c->root_prop + i < c->nroots; ++i)
       snprintf(m->ind_name[c->root_prop + i], sizeof m->ind_name[0], "%s", prop_names[i]);
+  for (int i = 0; i < c->nvalves; ++i) {
+    const char *v = pneu_valve_state_name(c->valve_out[i]) + 5;
+    snprintf(m->ind_name[c->root_valve + PNEU_VALVE_NROOTS * i], sizeof m->ind_name[0],
+             "valve %s: switching delay", v);
+    snprintf(m->ind_name[c->root_valve + PNEU_VALVE_NROOTS * i + 1], sizeof m->ind_name[0],
+             "valve %s: end of the stepper's ramp", v);
+  }
 }
 
 /* What each state is, for its description. */

@@ -61,6 +61,7 @@ static const char *const strategy_names[] = {"abcde", "afe", "profile", "feedbac
                                               "servo", NULL};
 static const char *const ports_names[] = {"both_ends", "one_end", NULL};
 static const char *const switch_names[] = {"position", "time", NULL};
+static const char *const r2_names[] = {"solenoid", "stepper", NULL};
 
 #define OFF(field) offsetof(pneu_params, field)
 #define REAL(key, field, def, lo, hi, fl, unit, sym, eq, src, desc) \
@@ -315,6 +316,17 @@ static const pneu_param_info table[] = {
          "proportional Р2: spool travel per stepper step (50 steps/mm)"),
     REAL("control.prop.step_rate", control.prop.step_rate, 5000, 0, 1e6, MINO, "Hz", "", "ds",
          "assumed", "proportional Р2: the stepper's maximum steps per second (spool rate limit)"),
+    REAL("control.valve.delay", control.valve.delay, 0, 0, 0.1, 0, "s", "t_d", "", "ISO 12238",
+         "on/off valves (the PLC's commands, program level; the pilot at the circuit level): "
+         "switching delay, the opening starts to move this long after the command (catalogue "
+         "solenoid valves: 5-30 ms, shifting time measured per ISO 12238); 0: at once"),
+    REAL("control.valve.tau", control.valve.tau, 0, 0, 0.1, 0, "s", "T_v", "", "assumed",
+         "on/off valves: time constant of the opening after the delay, first order "
+         "(1 - exp(-t/tau)); 0: a step"),
+    ENUM("control.valve.r2", control.valve.r2, 0, r2_names, "", "Fig. 2", "article",
+         "program level's on/off Р2 (supply, drain, fast drain): solenoid (control.valve.delay "
+         "and tau) or stepper (moved by the proportional Р2's stepper, control.prop.*: a ramp "
+         "of step_rate*step/stroke, the article's stepper motor on Р2)"),
     REAL("control.fb.decel", control.fb.decel, 8.0, 0, 1e4, MINO, "m/s^2", "a_B", "Fig. 1",
          "assumed", "feedback: B (slow down) when the distance left < v_m^2/(2 decel) + creep"),
     REAL("control.fb.creep", control.fb.creep, 0.01, 0, 10, 0, "m", "", "Fig. 1", "assumed",
