@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "optimal_delays.h"
 #include "pneudrive/fit.h"
 #include "pneudrive/io.h"
 #include "pneudrive/output.h"
@@ -13,6 +14,7 @@ static const char optimal_help[] =
     "usage: pneudrive optimal CONFIG [--target X] [--accuracy DL] [--switches N]\n"
     "                         [--method bang|direct] [--json]\n"
     "                         [-o OPT.json] [--plot FILE] [--set KEY=VALUE]... [-q]\n"
+    "       pneudrive optimal CONFIG --valve-delays A:B:STEP|A,B,... [--switches N] ...\n"
     "\n"
     "The minimum-time bang-bang command AFE of Fig. 1 for the drive of CONFIG with the\n"
     "proportional R2 (control.strategy afe, examples/afe.json): u = +1 from A, the switch F to\n"
@@ -35,6 +37,11 @@ static const char optimal_help[] =
     "                  single shooting with NLopt SLSQP, N = 2, 4, 8 until the time changes\n"
     "                  by at most 1 ms (t_ocp_s; starts from the multi-switch command, so\n"
     "                  --switches is at least 2)\n"
+    "  --valve-delays L the cycle time of each scheme against the on/off valves' switching\n"
+    "                  delay control.valve.delay, L in ms (e.g. 0:20:5): at each delay the\n"
+    "                  trapezoid (solenoid and stepper-driven R2), the AFE and with\n"
+    "                  --switches N the N-switch command searched again; a table, -o JSON,\n"
+    "                  --plot the curves\n"
     "  --json          print the comparison as JSON\n"
     "  -o FILE         write the comparison as JSON (atomically)\n"
     "  --plot FILE     Fig. 1 from the simulation: the phase plane (speed against position)\n"
@@ -47,6 +54,8 @@ static const char optimal_help[] =
 typedef struct opt_opts {
   pneu_optimal_options o;
   int json;
+  double delays[PNEU_DELAY_MAX]; /* [s] --valve-delays */
+  int ndelays;
 } opt_opts;
 
 static int length_opt(const char *name, const char *v, double *out) {
@@ -78,6 +87,8 @@ static int optimal_opt(cli_args *c, int argc, char **argv, int *i, int *missing)
     }
     return CLI_OK;
   }
+  if (cli_opt(argc, argv, i, "--valve-delays", NULL, &v, missing))
+    return *missing ? CLI_OK : cli_parse_delays(v, o->delays, &o->ndelays);
   if (cli_opt(argc, argv, i, "--switches", NULL, &v, missing))
     return *missing ? CLI_OK : cli_count_option("--switches", v, 1, 4, &o->o.switches);
   return CLI_NEXT;
@@ -306,6 +317,7 @@ int cli_optimal(int argc, char **argv) {
   pneu_params p;
   rc = cli_load(&p, a.config, a.sets, a.nsets);
   if (rc) return rc;
+  if (o.ndelays > 0) return cli_optimal_delays(&p, &o.o, o.delays, o.ndelays, &a, o.json);
   pneu_optimal_result *r = malloc(sizeof *r);
   if (!r) {
     cli_error("out of memory");

@@ -195,8 +195,8 @@ static void set_real(pneu_params *p, const char *key, double v) {
 /* A point of the docs: its example and its keys, as the pages' commands set them. */
 typedef struct doc_point {
   const char *what, *example;
-  const char *key[4];
-  double value[4];
+  const char *key[6];
+  double value[6];
 } doc_point;
 
 static void documented_points_positioned(void **state) {
@@ -213,6 +213,18 @@ static void documented_points_positioned(void **state) {
        {"control.x_slow", "control.x_brake", "control.x_close"}, {0.310114, 0.362672, 0.36293}},
       {"robust.md: robust, 0.45 mm", "paper.json",
        {"control.x_slow", "control.x_brake", "control.x_close"}, {0.310002, 0.362637, 0.362895}},
+      {"optimal.md §2a: tuned ABCDE, stepper Р2", "paper.json",
+       {"control.valve.r2", "control.x_slow", "control.x_brake", "control.x_close"},
+       {PNEU_R2_STEPPER, 0.334162336, 0.347360837, 0.347360837}},
+      {"optimal.md §2a: tuned ABCDE, solenoid Р2, 10 ms", "paper.json",
+       {"control.valve.delay", "control.x_slow", "control.x_brake", "control.x_close"},
+       {0.010, 0.33471499, 0.340310928, 0.340310928}},
+      {"optimal.md §2a: tuned ABCDE, stepper Р2, 10 ms", "paper.json",
+       {"control.valve.r2", "control.valve.delay", "control.x_slow", "control.x_brake",
+        "control.x_close"},
+       {PNEU_R2_STEPPER, 0.010, 0.335772615, 0.340331677, 0.340331677}},
+      {"optimal.md §2a: AFE, 10 ms", "afe.json", {"control.valve.delay", "control.x_switch"},
+       {0.010, 0.345445434}},
       {"robust.md: feedback, default gains", "paper.json", {"control.strategy"}, {3}},
       {"robust.md: feedback, robust gains", "paper.json",
        {"control.strategy", "control.fb.decel", "control.fb.creep", "control.fb.brake_time"},
@@ -222,9 +234,11 @@ static void documented_points_positioned(void **state) {
     for (int dw = 0; dw < 2; ++dw) {
       pneu_params p;
       load_example(&p, pts[i].example);
-      for (int k = 0; k < 4 && pts[i].key[k]; ++k) {
+      for (int k = 0; k < 6 && pts[i].key[k]; ++k) {
         if (strcmp(pts[i].key[k], "control.strategy") == 0)
           p.control.strategy = (pneu_strategy)(int)pts[i].value[k];
+        else if (strcmp(pts[i].key[k], "control.valve.r2") == 0)
+          p.control.valve.r2 = (int)pts[i].value[k];
         else
           set_real(&p, pts[i].key[k], pts[i].value[k]);
       }

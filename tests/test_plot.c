@@ -529,6 +529,50 @@ static void test_format_of(void **state) {
   assert_int_equal(pneu_plot_format_of("dir.png/file"), PNEU_PLOT_NONE);
 }
 
+/* The cycle time against the valve delay (pneu_plot_delays): a PNG of its size with more
+ * than 5 times a blank page's image data, an SVG; no point or none feasible: EINVAL, no file. */
+static void test_delays(void **state) {
+  (void)state;
+  pneu_delay_point pt[3];
+  for (int k = 0; k < 3; ++k) {
+    pt[k].delay = 0.005 * k;
+    for (int s = 0; s < PNEU_DELAY_SCHEMES; ++s) {
+      pt[k].t[s] = 0.45 + 0.01 * s + 0.5 * pt[k].delay * (s == PNEU_DELAY_ABCDE ? 2 : 1);
+      pt[k].feasible[s] = !(k == 1 && s == PNEU_DELAY_AFE); /* a gap in one curve */
+    }
+  }
+  char fig[600], blank[600], svg[600], bad[600];
+  path_in_dir(fig, sizeof fig, "delays.png");
+  path_in_dir(blank, sizeof blank, "delays-blank.png");
+  path_in_dir(svg, sizeof svg, "delays.svg");
+  path_in_dir(bad, sizeof bad, "delays-bad.png");
+  pneu_plot_options o;
+  pneu_plot_default_options(&o);
+  o.title = "valve delays";
+  pneu_error err;
+  if (pneu_plot_delays(pt, 3, 1, fig, &o, &err)) {
+    print_error("%s\n", err.message);
+    fail();
+  }
+  o.background_only = 1;
+  assert_int_equal(pneu_plot_delays(pt, 3, 1, blank, &o, &err), PNEU_OK);
+  png_info a = png_check(fig), b = png_check(blank);
+  assert_int_equal(a.width, 1600);
+  assert_int_equal(a.height, 1200);
+  print_message("delays: IDAT %lu bytes, blank page %lu bytes (ratio %.1f)\n", a.idat, b.idat,
+                (double)a.idat / (double)b.idat);
+  assert_true(a.idat > 5 * b.idat);
+  o.background_only = 0;
+  assert_int_equal(pneu_plot_delays(pt, 3, 0, svg, &o, &err), PNEU_OK);
+  assert_svg(svg, 10000, "width=\"1600pt\" height=\"1200pt\"");
+  assert_int_equal(pneu_plot_delays(pt, 0, 1, bad, &o, &err), PNEU_EINVAL);
+  for (int k = 0; k < 3; ++k)
+    for (int s = 0; s < PNEU_DELAY_SCHEMES; ++s) pt[k].feasible[s] = 0;
+  assert_int_equal(pneu_plot_delays(pt, 3, 1, bad, &o, &err), PNEU_EINVAL);
+  assert_int_equal(access(bad, F_OK), -1);
+  assert_int_equal(count_prefix(".delays"), 0);
+}
+
 static void test_phase(void **state) {
   (void)state;
   pneu_params p;
@@ -753,7 +797,7 @@ int main(void) {
       cmocka_unit_test(test_svg_pdf),       cmocka_unit_test(test_sparse_trace),
       cmocka_unit_test(test_failures),      cmocka_unit_test(test_format_of),
       cmocka_unit_test(test_sweep_1d),      cmocka_unit_test(test_sweep_2d),
-      cmocka_unit_test(test_sweep_failures), cmocka_unit_test(test_phase),
+      cmocka_unit_test(test_sweep_failures), cmocka_unit_test(test_phase), cmocka_unit_test(test_delays),
       cmocka_unit_test(test_line_cells),    cmocka_unit_test(test_many_chambers_noted),
       cmocka_unit_test(test_paper_layout),
   };

@@ -7,7 +7,9 @@
  *  - delay_is_exact: every command the PLC issues (A, C, D of the tuned trapezoid) reaches its
  *    valve exactly t_d later: the timer events are located at t_cmd + t_d within 1e-9 s;
  *  - stepper_ramp: with control.valve.r2 = stepper the supply port opens linearly at the
- *    proportional Р2's rate, fully open at exactly stroke/(step·step_rate) = 20 ms (1e-9 s);
+ *    proportional Р2's rate, fully open at exactly stroke/(step·step_rate) = 20 ms and shut
+ *    20 ms after C (1e-9 s), not delayed by control.valve.delay (7 ms), which still delays
+ *    the brake valve;
  *  - small_limit: a delay and a lag of 1 µs give the instantaneous valve's stop within 5 µs and
  *    10 µm (the model is continuous in them; 0 and 0 are the instantaneous valve itself, whose
  *    traces tests/test_golden.c holds at 1e-9).
@@ -111,6 +113,7 @@ static void stepper_ramp(void **state) {
   pneu_params p;
   tuned(&p);
   set(&p, "control.valve.r2=stepper");
+  set(&p, "control.valve.delay=7ms"); /* the solenoids' only: not the stepper's */
   pneu_trace tr;
   pneu_result r;
   run_cycle(&p, &tr, &r);
@@ -127,6 +130,11 @@ static void stepper_ramp(void **state) {
   assert_close(ramp, 0.02, 1e-12);
   assert_close(open->t, ramp, 1e-9);
   assert_close(shut->t - cmd_c->t, ramp, 1e-9);
+  const pneu_event *cmd_d = find_event(&tr, "D: brake commanded", 0);
+  const pneu_event *brake = find_event(&tr, "brake: valve opens", 0);
+  assert_non_null(cmd_d);
+  assert_non_null(brake);
+  assert_close(brake->t - cmd_d->t, 0.007, 1e-9);
   pneu_trace_free(&tr);
 }
 

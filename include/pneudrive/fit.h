@@ -228,6 +228,38 @@ typedef struct pneu_optimal_cycle {
   pneu_params params;/**< the parameters of the cycle (afe: x_switch set; abcde: tuned) */
 } pneu_optimal_cycle;
 
+/** The schemes of pneu_optimal_delays, in the order of pneu_delay_point.t. */
+enum { PNEU_DELAY_ABCDE = 0,     /**< the trapezoid, its on/off Р2 a solenoid valve */
+       PNEU_DELAY_ABCDE_STEPPER, /**< the trapezoid, its Р2 moved by the stepper */
+       PNEU_DELAY_AFE,           /**< the one-switch bang-bang command */
+       PNEU_DELAY_MULTI,         /**< the multi-switch command (pneu_optimal_options.switches) */
+       PNEU_DELAY_SCHEMES };
+/** Most delays of one study. */
+#define PNEU_DELAY_MAX 64
+
+/** One delay of pneu_optimal_delays. */
+typedef struct pneu_delay_point {
+  double delay;                     /**< [s] control.valve.delay */
+  double t[PNEU_DELAY_SCHEMES];     /**< [s] each scheme's best cycle time at rest, positioned
+                                         (NaN: none found) */
+  int feasible[PNEU_DELAY_SCHEMES]; /**< 1 if a positioned command was found */
+} pneu_delay_point;
+
+/** Name of scheme i ("abcde_solenoid", "abcde_stepper", "afe", "multi"); NULL out of range. */
+PNEU_API const char *pneu_delay_scheme_name(int i);
+
+/**
+ * The cycle time as a function of the on/off valves' switching delay (src/fit/optimal_delay.c):
+ * for each of the n delays (0 to 0.1 s, n <= PNEU_DELAY_MAX) the schemes of pneu_optimal are
+ * searched again with control.valve.delay set (control.valve.tau as in p): the trapezoid with
+ * a solenoid and with a stepper-driven Р2 (control.valve.r2), the one-switch AFE and, with
+ * opt->switches >= 2, the multi-switch command. A scheme without a positioned command at a
+ * delay is infeasible there; an error at the first delay is returned.
+ */
+PNEU_API pneu_status pneu_optimal_delays(const pneu_params *p, const pneu_optimal_options *opt,
+                                         const double *delay, int n, pneu_delay_point *out,
+                                         pneu_error *err);
+
 /** [kg/m³] density of air at ANR (ISO 8778 / ISO 6358 reference: 20 °C, 100 kPa), for litres
  * ANR ("normal litres"). */
 #define PNEU_RHO_ANR 1.185

@@ -54,6 +54,16 @@ PNEU_API pneu_status pneu_plot_sweep(const pneu_sweep_point *pts, const pneu_swe
  */
 PNEU_API pneu_status pneu_plot_robust(const pneu_sweep_point *pts, size_t n, const pneu_disturbance *dist, int d, const pneu_robust_summary *sm, const char *path, const pneu_plot_options *opt, pneu_error *err);
 
+/**
+ * The cycle time of each scheme against the on/off valves' switching delay
+ * (pneu_optimal_delays' n points; multi: with the multi-switch command): one curve per scheme
+ * over the delay [ms], the infeasible points left out (a gap in the curve). Format, sizes and
+ * atomicity as for pneu_plot_write.
+ */
+PNEU_API pneu_status pneu_plot_delays(const pneu_delay_point *pts, int n, int multi,
+                                      const char *path, const pneu_plot_options *opt,
+                                      pneu_error *err);
+
 #ifdef __cplusplus
 }
 #endif

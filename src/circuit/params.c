@@ -326,7 +326,8 @@ static const pneu_param_info table[] = {
     ENUM("control.valve.r2", control.valve.r2, 0, r2_names, "", "Fig. 2", "article",
          "program level's on/off Р2 (supply, drain, fast drain): solenoid (control.valve.delay "
          "and tau) or stepper (moved by the proportional Р2's stepper, control.prop.*: a ramp "
-         "of step_rate*step/stroke, the article's stepper motor on Р2)"),
+         "of step_rate*step/stroke without the delay and lag, as the proportional Р2; the "
+         "article's stepper motor on Р2)"),
     REAL("control.fb.decel", control.fb.decel, 8.0, 0, 1e4, MINO, "m/s^2", "a_B", "Fig. 1",
          "assumed", "feedback: B (slow down) when the distance left < v_m^2/(2 decel) + creep"),
     REAL("control.fb.creep", control.fb.creep, 0.01, 0, 10, 0, "m", "", "Fig. 1", "assumed",

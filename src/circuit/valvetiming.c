@@ -14,7 +14,10 @@
  *                                                 ds/dt = dir·r, r = step_rate·step/stroke of the
  *                                                 proportional Р2, dir in {-1, 0, +1} a mode; the
  *                                                 end of the ramp is an event (indicator
- *                                                 dir·(c_k - s)) where s = c_k, dir = 0
+ *                                                 dir·(c_k - s)) where s = c_k, dir = 0; no
+ *                                                 delay, no lag: the stepper's ramp is its
+ *                                                 actuator, as for the proportional Р2 (whose
+ *                                                 commands are not delayed either)
  * The opening takes the command's place in every factor of every edge that follows it (the
  * 1 - s of an inverted port included). c_k, dir and the timers change only at events: no if in
  * the derivatives. Before A every opening is 0 (shut), so the start's commands A are delayed as
@@ -131,7 +134,7 @@ int pneu_valve_timing_sync(pneu_circuit *c, double t, double *y, pneu_event *ev,
     if (cmd != m->seen[k]) {
       m->seen[k] = cmd;
       m->pending[k] = 1;
-      m->due[k] = t + delay;
+      m->due[k] = t + (c->valve_ramp[k] ? 0.0 : delay); /* the stepper: no solenoid's delay */
       *changed = 1;
     }
     if (m->pending[k] && t >= m->due[k]) { /* no delay, or a timer already due */

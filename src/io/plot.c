@@ -2507,3 +2507,108 @@ pneu_status pneu_plot_phase(const pneu_plot_trajectory *tj, int n, double target
   free(f.ys);
   return st;
 }
+
+/* ---- the cycle time against the on/off valves' switching delay (pneu_plot_delays) ---------- */
+
+typedef struct delay_fig {
+  const pneu_delay_point *pts;
+  int n, nschemes;
+  const char *title;
+  double x0, x1, y0, y1;
+  double chr, line_width;
+} delay_fig;
+
+static const char *const delay_labels[PNEU_DELAY_SCHEMES] = {
+    "ABCDE, on/off Р2 (solenoid, delayed)", "ABCDE, Р2 moved by the stepper",
+    "AFE, one switch (stepper Р2)", "multi-switch bang-bang (stepper Р2)"};
+static const char *const delay_glyphs[PNEU_DELAY_SCHEMES] = {"●", "■", "▲", "◆"};
+
+static void draw_delays(const void *ctx) {
+  const delay_fig *f = ctx;
+  pladv(0);
+  plschr(0.0, f->chr);
+  plvpor(0.1, 0.95, 0.12, f->title ? 0.88 : 0.93);
+  plwind(f->x0, f->x1, f->y0, f->y1);
+  plcol0(C_GRID);
+  plbox("g", 0.0, 0, "g", 0.0, 0);
+  plcol0(C_FG);
+  plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
+  plmtex("b", 3.0, 0.5, 0.5, "switching delay of the on/off valves, control.valve.delay [ms]");
+  plmtex("l", 5.0, 0.5, 0.5, "cycle time at rest, positioned [s]");
+  if (f->title) {
+    plschr(0.0, 1.15 * f->chr);
+    plmtex("t", 1.5, 0.5, 0.5, f->title);
+    plschr(0.0, f->chr);
+  }
+  legend l;
+  memset(&l, 0, sizeof l);
+  for (int s = 0; s < f->nschemes; ++s) {
+    const int color = C_CURVE + s;
+    plcol0(color);
+    plwidth(f->line_width);
+    pllsty(s == PNEU_DELAY_ABCDE_STEPPER ? 2 : 1);
+    PLFLT x[PNEU_DELAY_MAX], y[PNEU_DELAY_MAX];
+    PLINT m = 0;
+    for (int k = 0; k <= f->n; ++k) { /* a run of feasible points is one line */
+      const int ok = k < f->n && f->pts[k].feasible[s];
+      if (ok) {
+        x[m] = 1e3 * f->pts[k].delay;
+        y[m++] = f->pts[k].t[s];
+        continue;
+      }
+      if (m > 1) plline(m, x, y);
+      if (m > 0) glyphs(m, x, y, delay_glyphs[s], color, 0.6, f->chr);
+      plcol0(color);
+      m = 0;
+    }
+    pllsty(1);
+    plwidth(1.0);
+    legend_add(&l, delay_labels[s], color, s == PNEU_DELAY_ABCDE_STEPPER ? 2 : 1,
+               f->line_width, delay_glyphs[s], -1);
+  }
+  PLFLT w, h;
+  pllegend(&w, &h, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
+           PL_POSITION_TOP | PL_POSITION_LEFT | PL_POSITION_INSIDE | PL_POSITION_VIEWPORT, 0.02,
+           0.02, 0.08, C_BG, C_GRID, 1, 0, 0, l.n, l.opt, 0.8, 0.85 * f->chr, 2.0, 0.0,
+           l.text_colors, l.text, NULL, NULL, NULL, NULL, l.line_colors, l.line_styles,
+           l.line_widths, l.symbol_colors, l.symbol_scales, l.symbol_numbers, l.symbols);
+}
+
+pneu_status pneu_plot_delays(const pneu_delay_point *pts, int n, int multi, const char *path,
+                             const pneu_plot_options *opt, pneu_error *err) {
+  if (!pts || !path || !*path)
+    return pneu_error_set(err, PNEU_EINVAL, "write delay plot: no points or no path");
+  if (n < 1 || n > PNEU_DELAY_MAX)
+    return pneu_error_set(err, PNEU_EINVAL, "cannot write plot %s: %d delays, expected 1 to %d",
+                          path, n, PNEU_DELAY_MAX);
+  plot_page pg;
+  pneu_status st = plot_page_of(path, opt, &pg, err);
+  if (st != PNEU_OK) return st;
+  delay_fig f;
+  memset(&f, 0, sizeof f);
+  f.pts = pts;
+  f.n = n;
+  f.nschemes = multi ? PNEU_DELAY_SCHEMES : PNEU_DELAY_MULTI;
+  f.title = pg.title;
+  f.chr = 0.8;
+  f.line_width = page_line_width(&pg);
+  double lo = INFINITY, hi = -INFINITY, d0 = INFINITY, d1 = -INFINITY;
+  for (int k = 0; k < n; ++k) {
+    d0 = fmin(d0, 1e3 * pts[k].delay);
+    d1 = fmax(d1, 1e3 * pts[k].delay);
+    for (int s = 0; s < f.nschemes; ++s)
+      if (pts[k].feasible[s] && isfinite(pts[k].t[s])) {
+        lo = fmin(lo, pts[k].t[s]);
+        hi = fmax(hi, pts[k].t[s]);
+      }
+  }
+  if (!(hi >= lo))
+    return pneu_error_set(err, PNEU_EINVAL, "cannot write plot %s: no scheme is feasible at any "
+                          "delay", path);
+  const double span = fmax(hi - lo, 1e-3), dspan = fmax(d1 - d0, 1.0);
+  f.x0 = d0 - 0.03 * dspan;
+  f.x1 = d1 + 0.03 * dspan;
+  f.y0 = lo - 0.08 * span;
+  f.y1 = hi + 0.45 * span; /* room for the legend above the curves */
+  return plot_render(path, &pg, draw_delays, &f, err);
+}

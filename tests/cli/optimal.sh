@@ -88,6 +88,26 @@ bad() {
   [ "$(cat "$T/o.json")" = precious ] || { fail "$name: an existing o.json was changed"; return; }
   ok "$name: $(cat "$T/err")"
 }
+# --valve-delays: the cycle time of each scheme at each delay, in JSON and a plot; each time a
+# positioned cycle; a bad list is a usage error (exit 2) naming the option
+"$BIN" optimal "$CFG" --valve-delays 0,10 -q -o "$T/d.json" --plot "$T/d.png" 2>"$T/err" &&
+  png_size "$T/d.png" > /dev/null || fail "optimal --valve-delays: $(cat "$T/err")"
+python3 - "$T/d.json" <<'PY' && ok "--valve-delays JSON" || fail "--valve-delays JSON"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["valve_delay_s"] == [0, 0.01], j["valve_delay_s"]
+for k in ("t_abcde_solenoid_s", "t_abcde_stepper_s", "t_afe_s"):
+    assert len(j[k]) == 2 and all(0.3 < t < 1 for t in j[k]), (k, j[k])
+assert "t_multi_s" not in j
+# the solenoid's start delay is not recovered: 10 ms later (the tuner within 1 ms)
+d = j["t_abcde_solenoid_s"][1] - j["t_abcde_solenoid_s"][0]
+assert abs(d - 0.01) < 1e-3, d
+PY
+for l in "0:20" "5,x" "0:200:5" "-1"; do
+  refused "--valve-delays $l" 2 valve-delays "$BIN" optimal "$CFG" --valve-delays "$l" &&
+    ok "--valve-delays $l refused"
+done
+
 bad "target outside the stroke" --target 500mm
 bad "accuracy zero" --accuracy 0mm
 bad "drive too weak" --set carriage.F_ext=700N
