@@ -116,6 +116,17 @@ static void put_list(FILE *f, const char *key, const double *v, int n, const cha
   fprintf(f, "]%s", tail);
 }
 
+/* The air of one scheme's full cycle: air_cycle_WHO_kg, exhaust_cycle_WHO_kg, energy_cycle_WHO_J. */
+static void put_cycle_air(FILE *f, const char *who, const pneu_optimal_cycle *cy) {
+  char key[64];
+  snprintf(key, sizeof key, "air_cycle_%s_kg", who);
+  put_num(f, key, cy->cycle_air_kg, 0);
+  snprintf(key, sizeof key, "exhaust_cycle_%s_kg", who);
+  put_num(f, key, cy->cycle_exhaust_kg, 0);
+  snprintf(key, sizeof key, "energy_cycle_%s_J", who);
+  put_num(f, key, cy->cycle_energy_J, 0);
+}
+
 static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
   const pneu_optimal_result *r = ((json_ctx *)ctx)->r;
   fprintf(f, "{\n");
@@ -148,12 +159,8 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
   put_num(f, "energy_afe_J", r->afe.energy_J, 0);
   put_num(f, "energy_abcde_J", r->abcde.energy_J, 0);
   put_num(f, "air_abcde_nl", r->abcde.air_nl, 0);
-  put_num(f, "air_cycle_afe_kg", r->afe.cycle_air_kg, 0);
-  put_num(f, "air_cycle_abcde_kg", r->abcde.cycle_air_kg, 0);
-  put_num(f, "exhaust_cycle_afe_kg", r->afe.cycle_exhaust_kg, 0);
-  put_num(f, "exhaust_cycle_abcde_kg", r->abcde.cycle_exhaust_kg, 0);
-  put_num(f, "energy_cycle_afe_J", r->afe.cycle_energy_J, 0);
-  put_num(f, "energy_cycle_abcde_J", r->abcde.cycle_energy_J, 0);
+  put_cycle_air(f, "afe", &r->afe);
+  put_cycle_air(f, "abcde", &r->abcde);
   fprintf(f, "  \"sensitivity_m_per_percent\": {");
   for (int k = 0; k < (r->switches > 1 ? 3 : 2); ++k) {
     const pneu_optimal_cycle *cy = k == 2 ? &r->multi : k ? &r->abcde : &r->afe;
@@ -181,9 +188,7 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
     put_num(f, "p2_max_multi_Pa", m->p2_max, 0);
     put_num(f, "air_multi_kg", m->air_kg, 0);
     put_num(f, "energy_multi_J", m->energy_J, 0);
-    put_num(f, "air_cycle_multi_kg", m->cycle_air_kg, 0);
-    put_num(f, "exhaust_cycle_multi_kg", m->cycle_exhaust_kg, 0);
-    put_num(f, "energy_cycle_multi_J", m->cycle_energy_J, 0);
+    put_cycle_air(f, "multi", m);
     fprintf(f, "  \"one_switch_optimal\": %s,\n", r->one_switch_optimal ? "true" : "false");
     fprintf(f, "  \"evals_multi\": %d,\n", r->multi_evals);
   }

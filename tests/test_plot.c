@@ -529,6 +529,16 @@ static void test_format_of(void **state) {
   assert_int_equal(pneu_plot_format_of("dir.png/file"), PNEU_PLOT_NONE);
 }
 
+/* fig is a 1600x1200 PNG with more than 5 times the image data of the blank page. */
+static void assert_drawn_1600x1200(const char *fig, const char *blank, const char *what) {
+  png_info a = png_check(fig), b = png_check(blank);
+  assert_int_equal(a.width, 1600);
+  assert_int_equal(a.height, 1200);
+  print_message("%s: IDAT %lu bytes, blank page %lu bytes (ratio %.1f)\n", what, a.idat, b.idat,
+                (double)a.idat / (double)b.idat);
+  assert_true(a.idat > 5 * b.idat);
+}
+
 /* The cycle time against the valve delay (pneu_plot_delays): a PNG of its size with more
  * than 5 times a blank page's image data, an SVG; no point or none feasible: EINVAL, no file. */
 static void test_delays(void **state) {
@@ -556,12 +566,7 @@ static void test_delays(void **state) {
   }
   o.background_only = 1;
   assert_int_equal(pneu_plot_delays(pt, 3, 1, blank, &o, &err), PNEU_OK);
-  png_info a = png_check(fig), b = png_check(blank);
-  assert_int_equal(a.width, 1600);
-  assert_int_equal(a.height, 1200);
-  print_message("delays: IDAT %lu bytes, blank page %lu bytes (ratio %.1f)\n", a.idat, b.idat,
-                (double)a.idat / (double)b.idat);
-  assert_true(a.idat > 5 * b.idat);
+  assert_drawn_1600x1200(fig, blank, "delays");
   o.background_only = 0;
   assert_int_equal(pneu_plot_delays(pt, 3, 0, svg, &o, &err), PNEU_OK);
   assert_svg(svg, 10000, "width=\"1600pt\" height=\"1200pt\"");
@@ -599,12 +604,7 @@ static void test_phase(void **state) {
   }
   o.background_only = 1;
   assert_int_equal(pneu_plot_phase(tj, 2, 0.363, 5e-4, blank, &o, &err), PNEU_OK);
-  png_info a = png_check(fig), b = png_check(blank);
-  assert_int_equal(a.width, 1600);
-  assert_int_equal(a.height, 1200);
-  print_message("Fig. 1: IDAT %lu bytes, blank page %lu bytes (ratio %.1f)\n", a.idat, b.idat,
-                (double)a.idat / (double)b.idat);
-  assert_true(a.idat > 5 * b.idat);
+  assert_drawn_1600x1200(fig, blank, "Fig. 1");
   o.background_only = 0;
   assert_int_equal(pneu_plot_phase(tj, 1, NAN, NAN, svg, &o, &err), PNEU_OK);
   assert_svg(svg, 20000, "width=\"1600pt\"", "height=\"1200pt\"");
