@@ -50,7 +50,12 @@ static json_t *build(const pneu_report *rep, const pneu_result *res) {
     ok = ok && put(fin, "positioned", json_boolean(res->positioned)) &&
          put(fin, "error_held_m", num(res->error_held)) &&
          put(fin, "t_left_band_s", num(res->t_left_band)) && put(fin, "x_end_m", num(res->x_end)) &&
-         put(fin, "t_end_s", num(res->t_end));
+         put(fin, "t_end_s", num(res->t_end)) &&
+         /* the air (with a trace; pneu_result.cycle_*: the return stroke and the exhaust) */
+         put(fin, "air_kg", num(res->air_kg)) &&
+         put(fin, "return_air_kg", num(res->return_air_kg)) &&
+         put(fin, "air_cycle_kg", num(res->cycle_air_kg)) &&
+         put(fin, "exhaust_cycle_kg", num(res->cycle_exhaust_kg));
   if (res)
     ok = ok && put(solver, "steps", json_integer(res->stats.steps)) &&
          put(solver, "rhs_evals", json_integer(res->stats.rhs_evals)) &&

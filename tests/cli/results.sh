@@ -47,7 +47,13 @@ for a, b in zip(d["stages"], d["stages"][1:]):
 assert d["stages"][0]["t_start_s"] == 0
 assert d["stages"][-1]["t_end_s"] == d["final"]["t_stop_s"]
 assert sorted(d["final"]) == sorted(["t_stop_s", "x_stop_m", "x_target_m", "error_m", "positioned",
-                                     "error_held_m", "t_left_band_s", "x_end_m", "t_end_s"])
+                                     "error_held_m", "t_left_band_s", "x_end_m", "t_end_s",
+                                     "air_kg", "return_air_kg", "air_cycle_kg",
+                                     "exhaust_cycle_kg"])
+fin = d["final"]  # the full cycle: the return's air on top, drawn = exhausted (5e-4)
+assert 0 < fin["air_kg"] < fin["air_cycle_kg"], fin
+assert abs(fin["air_cycle_kg"] - fin["air_kg"] - fin["return_air_kg"]) <= 1e-12
+assert abs(fin["air_cycle_kg"] - fin["exhaust_cycle_kg"]) <= 5e-4 * fin["air_cycle_kg"], fin
 assert d["final"]["t_end_s"] >= d["final"]["t_stop_s"] + 0.5 - 1e-9  # the dwell (12 digits)
 assert abs(d["final"]["x_stop_m"] - d["final"]["x_target_m"] - d["final"]["error_m"]) < 1e-9
 assert sorted(d["solver"]) == sorted(["steps", "rhs_evals", "events"])
