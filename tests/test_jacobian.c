@@ -242,6 +242,36 @@ static void test_program_level(void **state) {
     }
 }
 
+/* The on/off valves' timing (src/circuit/valvetiming.c): the openings are states; the flows
+ * depend on them (their factor's gradient) and a lagging opening on itself (-1/tau), the
+ * stepper's ramp on nothing. Openings part-way, the targets set as after the delay. */
+static void test_valve_timing(void **state) {
+  (void)state;
+  double y[PNEU_MAX_STATES];
+  for (int r2 = 0; r2 < 2; ++r2) {
+    pneu_params p;
+    pneu_params_default(&p);
+    p.control.valve.delay = 0.005;
+    p.control.valve.tau = 0.003;
+    p.control.valve.r2 = r2;
+    pneu_error err;
+    assert_int_equal(pneu_params_validate(&p, &err), PNEU_OK);
+    pneu_circuit c;
+    pneu_circuit_init(&c, &p);
+    pneu_plc_start(&c.m.plc, PNEU_LEVEL_PROGRAM);
+    assert_true(c.nvalves >= 3);
+    c.m.carriage = PNEU_BODY_SLIP_POS;
+    mid_state(&c, y, 0.2, 0.9);
+    for (int i = 0; i < c.nvalves; ++i) {
+      const int k = c.valve_out[i];
+      y[c.valve_state[k]] = 0.2 + 0.1 * i;
+      c.m.valve.target[k] = i % 2;
+      c.m.valve.dir[k] = c.valve_ramp[k] ? (i % 2 ? 1 : -1) : 0;
+    }
+    check_jacobian(&c, y, r2 ? "valve timing, stepper Р2" : "valve timing, solenoid Р2");
+  }
+}
+
 static void test_program_end_stop_and_laminar(void **state) {
   (void)state;
   double y[PNEU_MAX_STATES];
@@ -367,7 +397,7 @@ int main(void) {
       cmocka_unit_test(test_flow_partials),
       cmocka_unit_test(test_flow_partials_shut),
       cmocka_unit_test(test_temperature_dp),
-      cmocka_unit_test(test_program_level),
+      cmocka_unit_test(test_program_level), cmocka_unit_test(test_valve_timing),
       cmocka_unit_test(test_program_end_stop_and_laminar),
       cmocka_unit_test(test_spring_brake),
       cmocka_unit_test(test_circuit_level),
