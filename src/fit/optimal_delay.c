@@ -54,6 +54,7 @@ pneu_status pneu_optimal_delays(const pneu_params *p, const pneu_optimal_options
     q.control.valve.r2 = PNEU_R2_SOLENOID;
     pneu_optimal_options a = o;
     a.pmp = 0;
+    a.method = PNEU_OPTIMAL_BANG; /* the bang-bang commands of pneu_optimal, not its direct one */
     a.tune_abcde = 1;
     pneu_error e;
     /* a point where a scheme has no positioned command is infeasible there, not an error;
