@@ -569,7 +569,7 @@ static void test_delays(void **state) {
   assert_drawn_1600x1200(fig, blank, "delays");
   o.background_only = 0;
   assert_int_equal(pneu_plot_delays(pt, 3, 0, svg, &o, &err), PNEU_OK);
-  assert_svg(svg, 10000, "width=\"1600pt\" height=\"1200pt\"");
+  assert_svg(svg, 10000, "width=\"1600pt\"", "height=\"1200pt\"");
   assert_int_equal(pneu_plot_delays(pt, 0, 1, bad, &o, &err), PNEU_EINVAL);
   for (int k = 0; k < 3; ++k)
     for (int s = 0; s < PNEU_DELAY_SCHEMES; ++s) pt[k].feasible[s] = 0;
