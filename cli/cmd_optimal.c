@@ -5,7 +5,6 @@
 #include <string.h>
 
 #include "cli.h"
-#include "optimal_delays.h"
 #include "pneudrive/fit.h"
 #include "pneudrive/io.h"
 #include "pneudrive/output.h"

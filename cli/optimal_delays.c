@@ -1,6 +1,7 @@
 /* pneudrive optimal --valve-delays: the cycle time of each scheme against the on/off valves'
  * switching delay (pneu_optimal_delays), as a table, JSON and a plot. */
-#include "optimal_delays.h"
+#include "cli.h"
+#include "pneudrive/fit.h"
 
 #include <errno.h>
 #include <math.h>
