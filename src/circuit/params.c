@@ -316,7 +316,7 @@ static const pneu_param_info table[] = {
          "proportional Р2: spool travel per stepper step (50 steps/mm)"),
     REAL("control.prop.step_rate", control.prop.step_rate, 5000, 0, 1e6, MINO, "Hz", "", "ds",
          "assumed", "proportional Р2: the stepper's maximum steps per second (spool rate limit)"),
-    REAL("control.valve.delay", control.valve.delay, 0, 0, 0.1, 0, "s", "t_d", "", "ISO 12238",
+    REAL("control.valve.delay", control.valve.delay, 0, 0, 0.1, 0, "s", "t_d", "", "assumed",
          "on/off valves (the PLC's commands, program level; the pilot at the circuit level): "
          "switching delay, the opening starts to move this long after the command (catalogue "
          "solenoid valves: 5-30 ms, shifting time measured per ISO 12238); 0: at once"),
