@@ -13,6 +13,7 @@ static const char optimal_help[] =
     "usage: pneudrive optimal CONFIG [--target X] [--accuracy DL] [--switches N]\n"
     "                         [--method bang|direct] [--json]\n"
     "                         [-o OPT.json] [--plot FILE] [--set KEY=VALUE]... [-q]\n"
+    "       pneudrive optimal CONFIG --valve-delays A:B:STEP|A,B,... [--switches N] ...\n"
     "\n"
     "The minimum-time bang-bang command AFE of Fig. 1 for the drive of CONFIG with the\n"
     "proportional R2 (control.strategy afe, examples/afe.json): u = +1 from A, the switch F to\n"
@@ -35,6 +36,11 @@ static const char optimal_help[] =
     "                  single shooting with NLopt SLSQP, N = 2, 4, 8 until the time changes\n"
     "                  by at most 1 ms (t_ocp_s; starts from the multi-switch command, so\n"
     "                  --switches is at least 2)\n"
+    "  --valve-delays L the cycle time of each scheme against the on/off valves' switching\n"
+    "                  delay control.valve.delay, L in ms (e.g. 0:20:5): at each delay the\n"
+    "                  trapezoid (solenoid and stepper-driven R2), the AFE and with\n"
+    "                  --switches N the N-switch command searched again; a table, -o JSON,\n"
+    "                  --plot the curves\n"
     "  --json          print the comparison as JSON\n"
     "  -o FILE         write the comparison as JSON (atomically)\n"
     "  --plot FILE     Fig. 1 from the simulation: the phase plane (speed against position)\n"
@@ -47,6 +53,8 @@ static const char optimal_help[] =
 typedef struct opt_opts {
   pneu_optimal_options o;
   int json;
+  double delays[PNEU_DELAY_MAX]; /* [s] --valve-delays */
+  int ndelays;
 } opt_opts;
 
 static int length_opt(const char *name, const char *v, double *out) {
@@ -78,6 +86,8 @@ static int optimal_opt(cli_args *c, int argc, char **argv, int *i, int *missing)
     }
     return CLI_OK;
   }
+  if (cli_opt(argc, argv, i, "--valve-delays", NULL, &v, missing))
+    return *missing ? CLI_OK : cli_parse_delays(v, o->delays, &o->ndelays);
   if (cli_opt(argc, argv, i, "--switches", NULL, &v, missing))
     return *missing ? CLI_OK : cli_count_option("--switches", v, 1, 4, &o->o.switches);
   return CLI_NEXT;
@@ -103,6 +113,17 @@ static void put_list(FILE *f, const char *key, const double *v, int n, const cha
     fprintf(f, fmt, v[k]);
   }
   fprintf(f, "]%s", tail);
+}
+
+/* The air of one scheme's full cycle: air_cycle_WHO_kg, exhaust_cycle_WHO_kg, energy_cycle_WHO_J. */
+static void put_cycle_air(FILE *f, const char *who, const pneu_optimal_cycle *cy) {
+  char key[64];
+  snprintf(key, sizeof key, "air_cycle_%s_kg", who);
+  put_num(f, key, cy->cycle_air_kg, 0);
+  snprintf(key, sizeof key, "exhaust_cycle_%s_kg", who);
+  put_num(f, key, cy->cycle_exhaust_kg, 0);
+  snprintf(key, sizeof key, "energy_cycle_%s_J", who);
+  put_num(f, key, cy->cycle_energy_J, 0);
 }
 
 static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
@@ -137,12 +158,8 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
   put_num(f, "energy_afe_J", r->afe.energy_J, 0);
   put_num(f, "energy_abcde_J", r->abcde.energy_J, 0);
   put_num(f, "air_abcde_nl", r->abcde.air_nl, 0);
-  put_num(f, "air_cycle_afe_kg", r->afe.cycle_air_kg, 0);
-  put_num(f, "air_cycle_abcde_kg", r->abcde.cycle_air_kg, 0);
-  put_num(f, "exhaust_cycle_afe_kg", r->afe.cycle_exhaust_kg, 0);
-  put_num(f, "exhaust_cycle_abcde_kg", r->abcde.cycle_exhaust_kg, 0);
-  put_num(f, "energy_cycle_afe_J", r->afe.cycle_energy_J, 0);
-  put_num(f, "energy_cycle_abcde_J", r->abcde.cycle_energy_J, 0);
+  put_cycle_air(f, "afe", &r->afe);
+  put_cycle_air(f, "abcde", &r->abcde);
   fprintf(f, "  \"sensitivity_m_per_percent\": {");
   for (int k = 0; k < (r->switches > 1 ? 3 : 2); ++k) {
     const pneu_optimal_cycle *cy = k == 2 ? &r->multi : k ? &r->abcde : &r->afe;
@@ -170,9 +187,7 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
     put_num(f, "p2_max_multi_Pa", m->p2_max, 0);
     put_num(f, "air_multi_kg", m->air_kg, 0);
     put_num(f, "energy_multi_J", m->energy_J, 0);
-    put_num(f, "air_cycle_multi_kg", m->cycle_air_kg, 0);
-    put_num(f, "exhaust_cycle_multi_kg", m->cycle_exhaust_kg, 0);
-    put_num(f, "energy_cycle_multi_J", m->cycle_energy_J, 0);
+    put_cycle_air(f, "multi", m);
     fprintf(f, "  \"one_switch_optimal\": %s,\n", r->one_switch_optimal ? "true" : "false");
     fprintf(f, "  \"evals_multi\": %d,\n", r->multi_evals);
   }
@@ -306,6 +321,7 @@ int cli_optimal(int argc, char **argv) {
   pneu_params p;
   rc = cli_load(&p, a.config, a.sets, a.nsets);
   if (rc) return rc;
+  if (o.ndelays > 0) return cli_optimal_delays(&p, &o.o, o.delays, o.ndelays, &a, o.json);
   pneu_optimal_result *r = malloc(sizeof *r);
   if (!r) {
     cli_error("out of memory");

@@ -529,6 +529,55 @@ static void test_format_of(void **state) {
   assert_int_equal(pneu_plot_format_of("dir.png/file"), PNEU_PLOT_NONE);
 }
 
+/* fig is a 1600x1200 PNG with more than 5 times the image data of the blank page. */
+static void assert_drawn_1600x1200(const char *fig, const char *blank, const char *what) {
+  png_info a = png_check(fig), b = png_check(blank);
+  assert_int_equal(a.width, 1600);
+  assert_int_equal(a.height, 1200);
+  print_message("%s: IDAT %lu bytes, blank page %lu bytes (ratio %.1f)\n", what, a.idat, b.idat,
+                (double)a.idat / (double)b.idat);
+  assert_true(a.idat > 5 * b.idat);
+}
+
+/* The cycle time against the valve delay (pneu_plot_delays): a PNG of its size with more
+ * than 5 times a blank page's image data, an SVG; no point or none feasible: EINVAL, no file. */
+static void test_delays(void **state) {
+  (void)state;
+  pneu_delay_point pt[3];
+  for (int k = 0; k < 3; ++k) {
+    pt[k].delay = 0.005 * k;
+    for (int s = 0; s < PNEU_DELAY_SCHEMES; ++s) {
+      pt[k].t[s] = 0.45 + 0.01 * s + 0.5 * pt[k].delay * (s == PNEU_DELAY_ABCDE ? 2 : 1);
+      pt[k].feasible[s] = !(k == 1 && s == PNEU_DELAY_AFE); /* a gap in one curve */
+    }
+  }
+  char fig[600], blank[600], svg[600], bad[600];
+  path_in_dir(fig, sizeof fig, "delays.png");
+  path_in_dir(blank, sizeof blank, "delays-blank.png");
+  path_in_dir(svg, sizeof svg, "delays.svg");
+  path_in_dir(bad, sizeof bad, "delays-bad.png");
+  pneu_plot_options o;
+  pneu_plot_default_options(&o);
+  o.title = "valve delays";
+  pneu_error err;
+  if (pneu_plot_delays(pt, 3, 1, fig, &o, &err)) {
+    print_error("%s\n", err.message);
+    fail();
+  }
+  o.background_only = 1;
+  assert_int_equal(pneu_plot_delays(pt, 3, 1, blank, &o, &err), PNEU_OK);
+  assert_drawn_1600x1200(fig, blank, "delays");
+  o.background_only = 0;
+  assert_int_equal(pneu_plot_delays(pt, 3, 0, svg, &o, &err), PNEU_OK);
+  assert_svg(svg, 10000, "width=\"1600pt\"", "height=\"1200pt\"");
+  assert_int_equal(pneu_plot_delays(pt, 0, 1, bad, &o, &err), PNEU_EINVAL);
+  for (int k = 0; k < 3; ++k)
+    for (int s = 0; s < PNEU_DELAY_SCHEMES; ++s) pt[k].feasible[s] = 0;
+  assert_int_equal(pneu_plot_delays(pt, 3, 1, bad, &o, &err), PNEU_EINVAL);
+  assert_int_equal(access(bad, F_OK), -1);
+  assert_int_equal(count_prefix(".delays"), 0);
+}
+
 static void test_phase(void **state) {
   (void)state;
   pneu_params p;
@@ -555,12 +604,7 @@ static void test_phase(void **state) {
   }
   o.background_only = 1;
   assert_int_equal(pneu_plot_phase(tj, 2, 0.363, 5e-4, blank, &o, &err), PNEU_OK);
-  png_info a = png_check(fig), b = png_check(blank);
-  assert_int_equal(a.width, 1600);
-  assert_int_equal(a.height, 1200);
-  print_message("Fig. 1: IDAT %lu bytes, blank page %lu bytes (ratio %.1f)\n", a.idat, b.idat,
-                (double)a.idat / (double)b.idat);
-  assert_true(a.idat > 5 * b.idat);
+  assert_drawn_1600x1200(fig, blank, "Fig. 1");
   o.background_only = 0;
   assert_int_equal(pneu_plot_phase(tj, 1, NAN, NAN, svg, &o, &err), PNEU_OK);
   assert_svg(svg, 20000, "width=\"1600pt\"", "height=\"1200pt\"");
@@ -753,7 +797,7 @@ int main(void) {
       cmocka_unit_test(test_svg_pdf),       cmocka_unit_test(test_sparse_trace),
       cmocka_unit_test(test_failures),      cmocka_unit_test(test_format_of),
       cmocka_unit_test(test_sweep_1d),      cmocka_unit_test(test_sweep_2d),
-      cmocka_unit_test(test_sweep_failures), cmocka_unit_test(test_phase),
+      cmocka_unit_test(test_sweep_failures), cmocka_unit_test(test_phase), cmocka_unit_test(test_delays),
       cmocka_unit_test(test_line_cells),    cmocka_unit_test(test_many_chambers_noted),
       cmocka_unit_test(test_paper_layout),
   };

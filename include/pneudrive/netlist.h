@@ -36,15 +36,20 @@
  *                    "restriction"
  *   "line"           a face of a pneumatic line (the gas column between two of its cells,
  *                    which are chambers "NAME.i"): ports a, b (gas)
- *   "distributor"    a multi-port valve (Р1, Р2, Р3) whose port map follows a command or a
- *                    spool: ports: ports (signal, to the openings it sets), and command (signal,
+ *   "sensor_valve", "main_valve", "brake_valve"
+ *                    the distributors Р1, Р2, Р3 (eqs. 17-19), "prop_valve" the proportional Р2:
+ *                    port maps whose ports set the openings of the restrictions ("V2.supply",
+ *                    pneu_netlist_source_info), following a command or a spool: ports: one per
+ *                    port of the type (signal, to the openings it sets), and command (signal,
  *                    from the PLC) or spool (mech, from its spool body)
  *   "body"           a rigid body on one axis (carriage eq. 1, brake piston eq. 3, spools
  *                    eqs. 17-20): ports: x (mech), and face ports (gas) or piston ports (mech,
  *                    to chamber walls) for the pressures acting on its areas, drive (signal)
  *   "brake"          the brake cylinders ПЦ2/ПЦ3 (eqs. 2-3): ports: chamber (gas), pad (mech)
- *   "sensor"         the jet sensor СА (nozzle areas follow x) or the pressure sensor ДД
- *   "plc"            the logic controller ПЛК: ports: in (signal), out (signal)
+ *   "jet_sensor"     the jet sensor СА (nozzle areas follow x): ports nozzle1, nozzle2 (signal)
+ *   "sensor"         the pressure sensor ДД
+ *   "plc"            the logic controller ПЛК: ports: in (signal), out (signal), pilot,
+ *                    pilot_release (signal: its pilot solenoid)
  * Each type has its look for drawing (pneu_netlist_get_look), from the engine's registry of
  * component types.
  * Port kinds: PNEU_NETLIST_PORT_GAS joins gas (pressure and flow), PNEU_NETLIST_PORT_MECH
@@ -140,6 +145,21 @@ typedef struct pneu_netlist_look {
 
 /** The look of component i; NULL if i is out of range. */
 PNEU_API const pneu_netlist_look *pneu_netlist_get_look(const pneu_netlist *nl, int i);
+
+/** One port of a part type that sets openings (a distributor, the jet sensor, the PLC), from
+ * the engine's registry: a restriction's "open": "PART.PORT" names it on a component PART of
+ * that type. */
+typedef struct pneu_netlist_source {
+  const char *type;    /**< the part's netlist type, e.g. "main_valve" */
+  const char *port;    /**< the port, e.g. "supply" */
+  const char *label;   /**< what a restriction on it is, e.g. "Р2 port: supply -> chamber 1" */
+  const char *article; /**< the article's name of the part ("R2"): a netlist that declares no
+                            part of the type has it under this name */
+  const char *part;    /**< what the part is, e.g. "Р2 main distributor (eq. 18)" */
+} pneu_netlist_source;
+
+/** Port i (0, 1, ...) of the part types, in the registry's order: 1 and *out, 0 past the last. */
+PNEU_API int pneu_netlist_source_info(int i, pneu_netlist_source *out);
 
 /** Number of links. */
 PNEU_API int pneu_netlist_link_count(const pneu_netlist *nl);
