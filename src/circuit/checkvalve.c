@@ -21,8 +21,8 @@ static const pneu_check_throttle *params_of(const pneu_circuit *c, const pneu_ed
   return (const pneu_check_throttle *)(const void *)((const char *)&c->p + ed->restriction_off);
 }
 
-/* Opening of the check valve at indicator value g (0 if closed or g <= 0) and du_c/dg. */
-static double check_opening(double g, double p_cr, double *du) {
+/* The poppet's lift at g past cracking (0 if g <= 0) and du/dg (netlist.h). */
+double pneu_poppet_lift(double g, double p_cr, double *du) {
   if (!(g > 0.0)) {
     *du = 0.0;
     return 0.0;
@@ -39,7 +39,7 @@ static double flow(const pneu_circuit *c, const pneu_edge *ed, int k, const pneu
                              e->p[b], e->T[b], e->sig[b]);
   if (c->m.edge[k]) {
     double du;
-    const double uc = check_opening(e->p[b] - e->p[a] - ct->p_crack, ct->p_crack, &du);
+    const double uc = pneu_poppet_lift(e->p[b] - e->p[a] - ct->p_crack, ct->p_crack, &du);
     G -= pneu_flow_sigma(&ct->check, &c->p.gas, uc, e->p[b], e->T[b], e->sig[b], e->p[a],
                          e->T[a], e->sig[a]);
   }
@@ -54,7 +54,7 @@ static void grad(const pneu_circuit *c, const pneu_edge *ed, int k, const pneu_e
   pneu_edge_add_flow_grad(ga, gb, &f, &e->o[k], pa, pb);
   if (!c->m.edge[k]) return;
   double du;
-  const double uc = check_opening(pb.p - pa.p - ct->p_crack, ct->p_crack, &du);
+  const double uc = pneu_poppet_lift(pb.p - pa.p - ct->p_crack, ct->p_crack, &du);
   /* the check flow goes b -> a; its opening depends on p_b (+du) and p_a (-du) */
   const pneu_opening oc = {.u = uc, .j = {pb.i, pa.i}, .d = {du, -du}};
   const pneu_flow_d fc = pneu_flow_partials(&ct->check, &c->p.gas, uc, pb.p, pb.T, pa.p, pa.T);

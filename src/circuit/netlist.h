@@ -78,6 +78,9 @@ extern const pneu_edge_ops pneu_restriction_ops;   /* restriction.c */
 extern const pneu_edge_ops pneu_check_throttle_ops; /* checkvalve.c */
 extern const pneu_edge_ops pneu_line_face_ops;      /* line.c */
 extern const pneu_edge_ops pneu_relief_ops;         /* relief.c */
+/* The lift u = g / (g + p_cr) of a poppet cracking at p_cr, at g past cracking (0 if g <= 0),
+ * and du/dg (checkvalve.c: the check valve's and the relief valve's, assumed). */
+double pneu_poppet_lift(double g, double p_cr, double *du);
 
 
 typedef enum pneu_node_kind { PNEU_NODE_RESERVOIR = 0, PNEU_NODE_CHAMBER = 1 } pneu_node_kind;

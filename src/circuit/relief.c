@@ -27,23 +27,12 @@ static const pneu_relief *params_of(const pneu_circuit *c, const pneu_edge *ed) 
   return (const pneu_relief *)(const void *)((const char *)&c->p + ed->restriction_off);
 }
 
-/* The lift u_r at indicator value g (0 if g <= 0) and du_r/dg. */
-static double lift(double g, double p_cr, double *du) {
-  if (!(g > 0.0)) {
-    *du = 0.0;
-    return 0.0;
-  }
-  const double s = g + p_cr;
-  *du = p_cr / (s * s);
-  return g / s;
-}
-
 static double flow(const pneu_circuit *c, const pneu_edge *ed, int k, const pneu_eval *e) {
   if (!c->m.edge[k]) return 0.0;
   const pneu_relief *r = params_of(c, ed);
   const int a = ed->a, b = ed->b;
   double du;
-  const double u = lift(e->p[a] - e->p[b] - r->p_crack, r->p_crack, &du);
+  const double u = pneu_poppet_lift(e->p[a] - e->p[b] - r->p_crack, r->p_crack, &du);
   return pneu_flow_sigma(&r->valve, &c->p.gas, u, e->p[a], e->T[a], e->sig[a], e->p[b], e->T[b],
                          e->sig[b]);
 }
@@ -54,7 +43,7 @@ static void grad(const pneu_circuit *c, const pneu_edge *ed, int k, const pneu_e
   if (!c->m.edge[k]) return;
   const pneu_relief *r = params_of(c, ed);
   double du;
-  const double u = lift(pa.p - pb.p - r->p_crack, r->p_crack, &du);
+  const double u = pneu_poppet_lift(pa.p - pb.p - r->p_crack, r->p_crack, &du);
   /* the lift grows with p_a (+du) and falls with p_b (-du) */
   const pneu_opening o = {.u = u, .j = {pa.i, pb.i}, .d = {du, -du}};
   const pneu_flow_d f = pneu_flow_partials(&r->valve, &c->p.gas, u, pa.p, pa.T, pb.p, pb.T);
