@@ -1740,8 +1740,9 @@ static void grey_cells(const sweep_chart *c) {
 
 /* Two axes: a map of t_stop (first axis on x, second on y, one cell per point) with its colour
  * bar; points not at rest or failed grey; with an accuracy, the contours error = +-accuracy
- * (together |error| = accuracy) and a dot on every point within it; the shortest cycle (within
- * the accuracy) marked. */
+ * (together |error| = accuracy, the error at the stop) and a dot on every point positioned
+ * within it (held over the dwell with its valves final: pneu_result_within, the summary's
+ * count); the shortest cycle (within the accuracy) marked. */
 static void draw_sweep_2d(const void *ctx) {
   const sweep_chart *c = ctx;
   const chart_axis *ax = &c->ax[0], *ay = &c->ax[1];
@@ -1791,7 +1792,7 @@ static void draw_sweep_2d(const void *ctx) {
     for (int i = 0; i < ax->n; ++i)
       for (int j = 0; j < ay->n; ++j) {
         const pneu_sweep_point *p = &c->pt[(size_t)i * (size_t)ay->n + (size_t)j];
-        if (point_kind(p) != P_REST || !(fabs(p->res.error) <= c->accuracy)) continue;
+        if (point_kind(p) != P_REST || !pneu_result_within(&p->res, c->accuracy)) continue;
         c->xs[m] = grid_value(ax, i);
         c->ys[m++] = grid_value(ay, j);
       }
