@@ -5,17 +5,25 @@
 #                                    no io or cli header: neither src/io/*, cli/*, nor the public
 #                                    headers that the io layer implements (io.h, output.h,
 #                                    report.h) or that sit above the solver (fit.h, sweep.h,
-#                                    the umbrella pneudrive.h)
+#                                    robust.h, study_plot.h, the umbrella pneudrive.h)
 #   src/circuit/ src/control/ src/gas/ src/mech/
 #                                    no solver header (solve/*, pneudrive/sim.h): the vocabulary
 #                                    they share with the solver is pneudrive/trace.h
-#   src/io/                          no private header of the fitting layer (src/fit/*): fit
-#                                    reads its inputs with io's scanners, not the other way round
+#   src/io/                          no header of the fitting layer: neither its private ones
+#                                    (src/fit/*) nor the public fit.h, sweep.h, robust.h,
+#                                    study_plot.h or the umbrella pneudrive.h: fit reads its
+#                                    inputs with io's scanners and draws its studies' charts with
+#                                    io's plot kit (src/fit/study_plot.c), not the other way round
+#   include/pneudrive/{io,output,report,graph}.h
+#                                    the public headers the io layer implements: none of the
+#                                    fitting layer's public headers either (io must not know
+#                                    fit's types; issue 23 item 5)
 #   cli/                             only the public API (pneudrive/*.h), its own cli.h and
 #                                    system headers ("<...>")
 #   the core library (CMakeLists.txt: every library source but the upper layer's src/io/plot*.c,
 #   graph.c, matfile.c, src/fit/, src/plant/)
-#                                    no header of the upper layer (io/plot.h, fit/, plant/) and
+#                                    no header of the upper layer (io/plot.h, io/plot_kit.h,
+#                                    fit/, plant/) and
 #                                    no header of PLplot, Graphviz, matio, NLopt, libmodbus or
 #                                    MPI, so that it links SUNDIALS, Jansson and udunits2 only
 #
@@ -35,7 +43,14 @@ set(violations 0)
 # does not match ALLOW. Angle-bracket includes are system headers and always allowed.
 function(check dirs rule forbid allow)
   foreach(dir ${dirs})
-    file(GLOB files "${SRC}/${dir}/*.c" "${SRC}/${dir}/*.h")
+    if(dir MATCHES "\\.[ch]$") # one file
+      set(files "")
+      if(EXISTS "${SRC}/${dir}")
+        set(files "${SRC}/${dir}")
+      endif()
+    else()
+      file(GLOB files "${SRC}/${dir}/*.c" "${SRC}/${dir}/*.h")
+    endif()
     foreach(f ${files})
       # One list element per line, empty lines kept (the line numbers stay true); ';', '[' and
       # ']' would split or join list elements, so they are replaced first.
@@ -69,14 +84,17 @@ endfunction()
 check("src/trace" "the trace module is the bottom layer" ""
       "^pneudrive/(export|status|trace)\\.h$")
 check("src/circuit;src/solve;src/control" "no io or cli header below io"
-      "^(io/|cli/|cli\\.h$|pneudrive/(io|output|report|fit|sweep|pneudrive)\\.h$)" "")
+      "^(io/|cli/|cli\\.h$|pneudrive/(io|output|report|fit|sweep|robust|study_plot|pneudrive)\\.h$)" "")
 check("src/circuit;src/control;src/gas;src/mech" "no solver header below the solver"
       "^(solve/|pneudrive/sim\\.h$)" "")
-check("src/io" "io is below the fitting layer" "^fit/" "")
+set(fit_headers "pneudrive/(fit|sweep|robust|study_plot|pneudrive)\\.h$")
+check("src/io" "io is below the fitting layer" "^(fit/|${fit_headers})" "")
+check("include/pneudrive/io.h;include/pneudrive/output.h;include/pneudrive/report.h;include/pneudrive/graph.h"
+      "the io layer's public headers carry no fitting type" "^${fit_headers}" "")
 check("cli" "the CLI uses the public API only" "" "^(pneudrive/[a-z_]+\\.h|cli\\.h)$")
 
 # The core library's sources: the upper layer's headers and libraries stay out of them.
-set(upper_files "src/io/plot.c;src/io/plot_labels.c;src/io/graph.c;src/io/matfile.c;src/io/plot.h;src/io/plot_labels.h")
+set(upper_files "src/io/plot.c;src/io/plot_labels.c;src/io/graph.c;src/io/matfile.c;src/io/plot.h;src/io/plot_kit.h;src/io/plot_labels.h")
 foreach(dir src/trace src/gas src/mech src/control src/circuit src/solve src/io)
   file(GLOB files "${SRC}/${dir}/*.c" "${SRC}/${dir}/*.h")
   foreach(f ${files})
@@ -86,7 +104,7 @@ foreach(dir src/trace src/gas src/mech src/control src/circuit src/solve src/io)
     endif()
     file(STRINGS "${f}" incs REGEX "^[ \t]*#[ \t]*include")
     foreach(line IN LISTS incs)
-      if(line MATCHES "include[ \t]*[<\"](io/plot\\.h|fit/|plant/|plplot|matio|nlopt|graphviz/|gvc|cgraph|modbus|mpi\\.h)")
+      if(line MATCHES "include[ \t]*[<\"](io/plot(_kit)?\\.h|fit/|plant/|plplot|matio|nlopt|graphviz/|gvc|cgraph|modbus|mpi\\.h)")
         message("${rel}: the core library includes a header of the layer above it: ${line}")
         math(EXPR violations "${violations} + 1")
       endif()

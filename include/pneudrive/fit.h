@@ -260,10 +260,6 @@ PNEU_API pneu_status pneu_optimal_delays(const pneu_params *p, const pneu_optima
                                          const double *delay, int n, pneu_delay_point *out,
                                          pneu_error *err);
 
-/** [kg/m³] density of air at ANR (ISO 8778 / ISO 6358 reference: 20 °C, 100 kPa), for litres
- * ANR ("normal litres"). */
-#define PNEU_RHO_ANR 1.185
-
 /** The unknowns of pneu_optimal_cycle.sens. */
 enum { PNEU_SENS_MASS = 0, PNEU_SENS_P_SUPPLY, PNEU_SENS_FRICTION, PNEU_SENS_F_EXT,
        PNEU_SENS_COUNT };

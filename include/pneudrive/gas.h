@@ -68,6 +68,10 @@ PNEU_API double pneu_iso_conductance(double qn, double b);
 /** π, the one definition (areas of bores and diameters). */
 #define PNEU_PI 3.14159265358979323846
 
+/** [kg/m³] density of air at ANR (ISO 8778 / ISO 6358 reference: 20 °C, 100 kPa), for litres
+ * ANR ("normal litres"). */
+#define PNEU_RHO_ANR 1.185
+
 /** Nominal flow area π d²/4 [m²]. */
 PNEU_API double pneu_area_of_diameter(double d);
 

@@ -6,11 +6,7 @@
 #ifndef PNEUDRIVE_H
 #define PNEUDRIVE_H
 
-#define PNEUDRIVE_VERSION_MAJOR 0
-#define PNEUDRIVE_VERSION_MINOR 1
-#define PNEUDRIVE_VERSION_PATCH 0
-#define PNEUDRIVE_VERSION_STRING "0.1.0"
-
+#include "pneudrive/version.h"
 #include "pneudrive/export.h"
 #include "pneudrive/status.h"
 #include "pneudrive/gas.h"

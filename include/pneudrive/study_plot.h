@@ -1,9 +1,11 @@
 /**
  * @file study_plot.h
  * The charts of a parameter study: the design chart of a sweep (pneu_sweep_run) and the
- * histograms of a robustness study (pneu_robust_run), drawn with PLplot like the figures of
- * output.h (options, formats and atomic writing as there). Apart from output.h so that the
- * output layer's header does not carry the fitting layer's types.
+ * histograms of a robustness study (pneu_robust_run), and the cycle time against the valves'
+ * delay (pneu_optimal_delays), drawn with PLplot like the figures of output.h (options, formats
+ * and atomic writing as there). They belong to the fitting layer (src/fit/study_plot.c, which
+ * draws them with the io layer's plot kit): apart from output.h, so that neither the output
+ * layer's header nor the io layer knows the fitting layer's types (tests/layering.cmake).
  */
 #ifndef PNEUDRIVE_STUDY_PLOT_H
 #define PNEUDRIVE_STUDY_PLOT_H

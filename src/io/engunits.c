@@ -12,7 +12,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "pneudrive/fit.h" /* PNEU_RHO_ANR */
+#include "pneudrive/gas.h" /* PNEU_RHO_ANR */
 
 static const struct {
   const char *si, *eng; /* suffixes; eng NULL: kept in SI */

@@ -26,7 +26,9 @@
 #include "io/outfile.h"
 #include "io/paramtree.h"
 #include "pneudrive/output.h"
-#include "pneudrive/pneudrive.h"
+#include "pneudrive/params.h"
+#include "pneudrive/trace.h"
+#include "pneudrive/version.h"
 
 #define FIELD_MAX 64 /* MATLAB's limit on names is 63 characters */
 _Static_assert(PNEU_PARAM_CHILD_MAX <= FIELD_MAX, "parameter struct field names fit MATLAB's limit");
