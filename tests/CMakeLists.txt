@@ -35,14 +35,15 @@ endforeach()
 
 # The layers' include rules (tests/layering.cmake), and the same check on a fixture that breaks
 # them (an io header in src/circuit/, the output API in src/solve/, the sweep's types in src/io/,
-# the robustness study's in the output API's header, PLplot in a core io file): it must fail.
+# the robustness study's in the output API's header, PLplot in a core io file, a circuit passed
+# by value in src/fit/): it must fail.
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/layering.cmake)
 add_test(NAME layering_detects COMMAND ${CMAKE_COMMAND}
          -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/layering_bad -P ${CMAKE_CURRENT_SOURCE_DIR}/layering.cmake)
 set_tests_properties(layering_detects PROPERTIES
   PASS_REGULAR_EXPRESSION
-  "src/circuit/bad.h:3: .*src/solve/bad.c:3: .*src/io/study.c:3: io is below the fitting layer: #include \"pneudrive/sweep.h\".*include/pneudrive/output.h:3: the io layer's public headers carry no fitting type: #include \"pneudrive/robust.h\".*src/io/core_plot.c: .*plplot.*5 include\\(s\\) break")
+  "src/circuit/bad.h:3: .*src/solve/bad.c:3: .*src/io/study.c:3: io is below the fitting layer: #include \"pneudrive/sweep.h\".*include/pneudrive/output.h:3: the io layer's public headers carry no fitting type: #include \"pneudrive/robust.h\".*src/io/core_plot.c: .*plplot.*src/fit/copy.c: a pneu_circuit by value.*6 include\\(s\\) or copies break")
 
 # The shared library exports the public API only (PNEU_API, hidden visibility otherwise).
 add_test(NAME exports COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/exports.sh

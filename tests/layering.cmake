@@ -112,7 +112,30 @@ foreach(dir src/trace src/gas src/mech src/control src/circuit src/solve src/io)
   endforeach()
 endforeach()
 
+# The circuit (src/circuit/circuit.h, about 83 KB) is built in place once per parameter set and
+# passed by pointer: no parameter, return value or local variable of type pneu_circuit. Its two
+# owners hold it as their member "pneu_circuit c;": the simulation (src/solve/sim.c) and the
+# model (src/circuit/model.c). A struct assignment through pointers (*a = *b) is not seen here.
+set(circuit_owners "src/solve/sim.c;src/circuit/model.c")
+foreach(dir src/trace src/gas src/mech src/control src/circuit src/solve src/io src/fit src/plant
+            src/fmu cli)
+  file(GLOB files "${SRC}/${dir}/*.c" "${SRC}/${dir}/*.h")
+  foreach(f ${files})
+    file(RELATIVE_PATH rel "${SRC}" "${f}")
+    file(STRINGS "${f}" uses REGEX "pneu_circuit[ \t]+[A-Za-z_]")
+    foreach(line IN LISTS uses)
+      if(rel IN_LIST circuit_owners AND line MATCHES "^  pneu_circuit c;")
+        continue()
+      endif()
+      if(line MATCHES "(^|[(,;{])[ \t]*(static[ \t]+)?(const[ \t]+)?pneu_circuit[ \t]+[A-Za-z_]")
+        message("${rel}: a pneu_circuit by value (pass a pointer; build it once): ${line}")
+        math(EXPR violations "${violations} + 1")
+      endif()
+    endforeach()
+  endforeach()
+endforeach()
+
 if(violations GREATER 0)
-  message(FATAL_ERROR "${violations} include(s) break the layering (see above)")
+  message(FATAL_ERROR "${violations} include(s) or copies break the layering (see above)")
 endif()
 message(STATUS "layering: all includes follow the rules")

@@ -125,8 +125,11 @@ static void test_params_and_inputs(void **state) {
 /* A snapshot of the model's own state: taken at the start, then the inputs, a threshold and
  * external commands with the brake changed and applied by an event update (phase D, α asked
  * for); restored: the phase, the inputs, the parameter and the switch are the snapshot's and
- * the derivatives at the same (t, y) are the same bit for bit, any number of times. A snapshot
- * of another layout is refused with the model unchanged. */
+ * the derivatives at the same (t, y) are the same bit for bit, any number of times: in the
+ * first round the threshold differs (the circuit is rebuilt from the snapshot's parameters), in
+ * the second the parameters are the snapshot's (the circuit built once is kept: only the modes
+ * and inputs come back). Parameters set again unchanged keep the modes and the force input. A
+ * snapshot of another layout is refused with the model unchanged. */
 static void test_snapshot(void **state) {
   (void)state;
   pneu_params p;
@@ -143,7 +146,7 @@ static void test_snapshot(void **state) {
   assert_non_null(s);
   for (int round = 0; round < 2; ++round) {
     pneu_params q = p;
-    q.control.x_slow = 0.30;
+    if (round == 0) q.control.x_slow = 0.30;
     assert_int_equal(pneu_model_set_params(m, &q, &err), PNEU_OK);
     assert_int_equal(pneu_model_set_input(m, PNEU_INPUT_F_EXT, p.carriage.F_ext + 500.0), PNEU_OK);
     assert_int_equal(pneu_model_set_input(m, PNEU_INPUT_CMD_BRAKE, 1.0), PNEU_OK);
@@ -162,6 +165,20 @@ static void test_snapshot(void **state) {
     assert_int_equal(pneu_model_derivatives(m, 0.0, y0, d), PNEU_OK);
     assert_memory_equal(d, d0, sizeof(double) * (size_t)n);
   }
+  /* the same parameters again: the phase and the 500 N input stay, so do the derivatives */
+  double d500[64];
+  assert_int_equal(pneu_model_set_input(m, PNEU_INPUT_F_EXT, p.carriage.F_ext + 500.0), PNEU_OK);
+  assert_int_equal(pneu_model_set_input(m, PNEU_INPUT_CMD_BRAKE, 1.0), PNEU_OK);
+  pneu_model_set_external(m, 1);
+  (void)pneu_model_event_update(m, 0.0, y, NULL, NULL, NULL, 0);
+  assert_int_equal(pneu_model_derivatives(m, 0.0, y0, d500), PNEU_OK);
+  assert_int_equal(pneu_model_set_params(m, &p, &err), PNEU_OK);
+  assert_int_equal(pneu_model_get_modes(m).phase, PNEU_PHASE_BRAKE);
+  assert_true(pneu_model_get_input(m, PNEU_INPUT_F_EXT) == p.carriage.F_ext + 500.0);
+  assert_int_equal(pneu_model_derivatives(m, 0.0, y0, d), PNEU_OK);
+  assert_memory_equal(d, d500, sizeof(double) * (size_t)n);
+  assert_true(memcmp(d, d0, sizeof(double) * (size_t)n) != 0);
+  assert_int_equal(pneu_model_snapshot_restore(m, s, &err), PNEU_OK);
   pneu_params c = p;
   c.control.level = PNEU_LEVEL_CIRCUIT;
   assert_int_equal(pneu_model_create(&other, &c, &err), PNEU_OK);

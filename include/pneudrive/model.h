@@ -63,7 +63,8 @@ PNEU_API const pneu_params *pneu_model_params(const pneu_model *m);
  * The layout (states and indicators) must stay the same: a parameter that changes it (a model
  * level, a brake type, a thermal model, a netlist) gives PNEU_ECONSIST and nothing changes. The
  * parameters are validated first. Call pneu_model_event_update afterwards: a threshold moved
- * behind the state fires there.
+ * behind the state fires there. The same parameters again (byte for byte) keep the circuit as
+ * it was built, without building it again.
  */
 PNEU_API pneu_status pneu_model_set_params(pneu_model *m, const pneu_params *p, pneu_error *err);
 
@@ -150,7 +151,10 @@ PNEU_API pneu_model_snapshot *pneu_model_snapshot_take(const pneu_model *m);
 PNEU_API void pneu_model_snapshot_update(pneu_model_snapshot *s, const pneu_model *m);
 /** Put m back into the state of s, which may come from m or from a model of the same layout
  * (same level, brake type, thermal model and netlist): else PNEU_ECONSIST and m unchanged.
- * Any number of times. PNEU_EINVAL for a NULL model or snapshot. */
+ * Any number of times. PNEU_EINVAL for a NULL model or snapshot. The circuit is built again only
+ * if the snapshot's parameters differ from m's: a restore to the same parameters (an importer's
+ * rollback) puts back the modes and inputs alone (about 26 thousand instructions instead of 0.6
+ * million for the reference drive). */
 PNEU_API pneu_status pneu_model_snapshot_restore(pneu_model *m, const pneu_model_snapshot *s,
                                                  pneu_error *err);
 /** Release (NULL is fine). */

@@ -397,6 +397,14 @@ static int same_layout(const pneu_params *a, const pneu_params *b) {
          a->gas.thermal == b->gas.thermal && same_netlist(&a->netlist, &b->netlist);
 }
 
+/* The circuit is built once per parameter set: m->c was built from m->p (pneu_circuit_init
+ * derives everything but the modes from the parameters and nothing but the modes and the input
+ * F_ext changes after), so the same parameters need no rebuild. Byte for byte: a difference in
+ * padding or a -0 only costs a rebuild. */
+static int same_params(const pneu_params *a, const pneu_params *b) {
+  return memcmp(a, b, sizeof *a) == 0;
+}
+
 pneu_status pneu_model_set_params(pneu_model *m, const pneu_params *p, pneu_error *err) {
   pneu_status st = pneu_params_validate(p, err);
   if (st) return st;
@@ -404,10 +412,12 @@ pneu_status pneu_model_set_params(pneu_model *m, const pneu_params *p, pneu_erro
     return pneu_error_set(err, PNEU_ECONSIST,
                           "model: the level, brake type, thermal model and netlist are fixed "
                           "once the model is built");
-  const pneu_modes modes = m->c.m;
-  pneu_circuit_init(&m->c, p);
-  m->c.m = modes;
-  m->p = *p;
+  if (!same_params(p, &m->p)) {
+    const pneu_modes modes = m->c.m;
+    pneu_circuit_init(&m->c, p);
+    m->c.m = modes;
+    m->p = *p;
+  }
   m->c.p.carriage.F_ext = m->in[PNEU_INPUT_F_EXT];
   return PNEU_OK;
 }
@@ -542,8 +552,10 @@ pneu_status pneu_model_snapshot_restore(pneu_model *m, const pneu_model_snapshot
     return pneu_error_set(err, PNEU_ECONSIST,
                           "model: the snapshot is of a model with another level, brake type, "
                           "thermal model or netlist");
-  pneu_circuit_init(&m->c, &s->p); /* the derived constants of s's parameters, as they were */
-  m->p = s->p;
+  if (!same_params(&s->p, &m->p)) {
+    pneu_circuit_init(&m->c, &s->p); /* the derived constants of s's parameters, as they were */
+    m->p = s->p;
+  }
   m->c.m = s->modes;
   memcpy(m->in, s->in, sizeof m->in);
   m->external = s->external;

@@ -61,17 +61,22 @@ static const char *state_owner(const pneu_circuit *c, const pneu_netlist_def *d,
 pneu_status pneu_netlist_check_names(const pneu_params *p, const pneu_netlist_def *d,
                                      pneu_error *err, int *bad) {
   if (bad) *bad = -1;
-  pneu_params *q = malloc(sizeof *q);
+  /* the parameters with netlist d: p itself when d is its own (every caller but a check of
+   * another netlist), else a copy */
+  const int own = d == &p->netlist;
+  pneu_params *q = own ? NULL : malloc(sizeof *q);
   pneu_circuit *c = malloc(sizeof *c);
   pneu_column_info *cols = malloc(PNEU_COL_MAX * sizeof *cols);
   pneu_status st = PNEU_OK;
-  if (!q || !c || !cols) {
+  if ((!own && !q) || !c || !cols) {
     st = pneu_error_set(err, PNEU_ENOMEM, "netlist: out of memory checking its names");
     goto done;
   }
-  *q = *p;
-  q->netlist = *d;
-  pneu_circuit_init(c, q);
+  if (!own) {
+    *q = *p;
+    q->netlist = *d;
+  }
+  pneu_circuit_init(c, own ? p : q);
   /* states: FMI variables (their derivatives der(NAME) follow) */
   for (int j = 0; j < c->L.n; ++j)
     for (int i = 0; i < j; ++i)
