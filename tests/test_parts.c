@@ -14,13 +14,25 @@
  *     type's label and every port of its type's descriptor (pneu_netlist_source_info), and joins
  *     each restriction's "open" to the port it names; the renamed R2 appears as V2, R2 not at all;
  *   - the stepper's commands are named after the part that sets them (V1.sensor, not R1.sensor),
- *     and the proportional valve's events after it ("F: switch, V2 to u = -1").
+ *     and the proportional valve's events after it ("F: switch, V2 to u = -1");
+ *   - the spools are the parts' own (parts.h, spools.c): with the parts renamed the circuit has
+ *     the same states under the same names (xs1 ... vs4, the FMI variables), each spool named
+ *     after its part in the events and the description (V2.spool, V2.drain_spool);
+ *   - a part's spool face is the chamber its port names: Р3 with "a": "Pz", a pilot chamber of
+ *     another name and volume law fed by the pilot solenoid, brakes as the article's drive does
+ *     (within the integration's tolerance: one state more); the same netlist without the port
+ *     (the face by its role, the pilot channel Py, now fed by nothing) never moves spool 3, so
+ *     the carriage is never braked;
+ *   - a second main distributor gets spools of its own (states xs_V2b.spool, vs_..., no standard
+ *     column), driven by the same command as R2's: its position equals spool 2's all along.
  */
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
 
+#include <math.h>
 #include <string.h>
 
+#include "circuit/circuit.h"
 #include "circuit/netlist.h"
 
 static const char *const from[] = {"R1", "R2", "R3", "SA", "PLC"};
@@ -126,6 +138,152 @@ static void renamed_program(void **state) {
 static void renamed_circuit(void **state) {
   (void)state;
   renamed("paper_circuit.json", PNEU_LEVEL_CIRCUIT, 0);
+  pneu_params p, q, old;
+  load_example(&p, "paper_circuit.json");
+  p.netlist.n = 0;
+  variants(&p, 0, &q, &old);
+  static pneu_circuit a, b; /* the same states, the same names */
+  pneu_circuit_init(&a, &p);
+  pneu_circuit_init(&b, &q);
+  assert_int_equal(a.L.n, b.L.n);
+  for (int i = 0; i < a.L.n; ++i) assert_string_equal(a.state_name[i], b.state_name[i]);
+  assert_int_equal(b.nspools, 4);
+  static const char *const xs[] = {"xs1", "xs2", "xs3", "xs4"};
+  static const char *const who[] = {"V1.spool", "V2.spool", "V3.spool", "V2.drain_spool"};
+  for (int i = 0; i < 4; ++i) {
+    assert_string_equal(b.state_name[b.L.xs[i]], xs[i]);
+    assert_string_equal(b.spool_def[i].who, who[i]);
+    assert_int_equal(b.col_spool[i], i);
+  }
+  int named = 0; /* the events name the spools after their parts */
+  pneu_trace tr;
+  pneu_result r;
+  run_cycle(&q, &tr, &r);
+  for (size_t k = 0; k < tr.nevents; ++k) {
+    assert_null(strstr(tr.events[k].what, "R2."));
+    named += strncmp(tr.events[k].what, "V3.spool: ", 10) == 0;
+  }
+  assert_true(named >= 1);
+  pneu_trace_free(&tr);
+}
+
+/* The article's circuit-level netlist of p (parts implicit, but Р3 declared as R3) with its
+ * pilot channel Py renamed Pz and given the volume law of valve.exhaust_volume (set to
+ * sensor.pilot_volume): no chamber has the pilot role. with_port: R3's port a names Pz (its
+ * spool's face +); idle_py: a chamber Py of the pilot role is added, joined to nothing. */
+static void pilot_moved(const pneu_params *p, pneu_params *q, int with_port, int idle_py) {
+  *q = *p;
+  q->valve.exhaust_volume = p->sensor.pilot_volume;
+  pneu_netlist_reference(PNEU_LEVEL_CIRCUIT, &q->netlist);
+  pneu_netlist_def *d = &q->netlist;
+  for (int i = 0; i < d->n; ++i) {
+    pneu_component_def *c = &d->c[i];
+    if (strcmp(c->name, "Py") == 0) {
+      snprintf(c->name, sizeof c->name, "Pz");
+      snprintf(c->volume, sizeof c->volume, "valve.exhaust_volume");
+    }
+    if (strcmp(c->a, "Py") == 0) snprintf(c->a, sizeof c->a, "Pz");
+    if (strcmp(c->b, "Py") == 0) snprintf(c->b, sizeof c->b, "Pz");
+    if (strcmp(c->name, "R3") == 0 && with_port) snprintf(c->a, sizeof c->a, "Pz");
+  }
+  if (!idle_py) return;
+  pneu_component_def *py = &d->c[d->n++];
+  memset(py, 0, sizeof *py);
+  snprintf(py->name, sizeof py->name, "Py");
+  snprintf(py->type, sizeof py->type, "chamber");
+  snprintf(py->volume, sizeof py->volume, "sensor.pilot_volume");
+}
+
+static void spool_face_from_port(void **state) {
+  (void)state;
+  pneu_params p, q, bare, none;
+  load_example(&p, "paper_circuit.json");
+  pilot_moved(&p, &q, 1, 0);
+  pilot_moved(&p, &bare, 0, 1);
+  pilot_moved(&p, &none, 0, 0);
+  pneu_error err;
+  if (pneu_params_validate(&q, &err) != PNEU_OK) fail_msg("%s", err.message);
+  if (pneu_params_validate(&bare, &err) != PNEU_OK) fail_msg("%s", err.message);
+  /* without the port and without a pilot channel spool 3 has no face: an error */
+  assert_int_equal(pneu_params_validate(&none, &err), PNEU_ECONSIST);
+  assert_non_null(strstr(err.message, "sensor.pilot_volume"));
+  pneu_trace a, b, c;
+  pneu_result ra, rb, rc;
+  run_cycle(&p, &a, &ra);
+  run_cycle(&q, &b, &rb);
+  run_cycle(&bare, &c, &rc);
+  /* the same drive, to the last bit: every standard column but py_Pa (no pilot role: p_a), the
+   * pilot's pressure in Pz's own column instead */
+  assert_int_equal(pneu_trace_ncols(&b), PNEU_COL_COUNT + 1);
+  assert_int_equal(a.rows, b.rows);
+  const int pz = pneu_trace_column_find(&b, "pPz_Pa");
+  assert_true(pz >= PNEU_COL_COUNT);
+  for (size_t i = 0; i < a.rows; ++i) {
+    const double *ra_ = pneu_trace_row(&a, i), *rb_ = pneu_trace_row(&b, i);
+    for (int k = 0; k < PNEU_COL_COUNT; ++k)
+      if (k != PNEU_COL_PY) assert_true(ra_[k] == rb_[k]);
+    assert_true(rb_[pz] == ra_[PNEU_COL_PY]);
+    assert_true(rb_[PNEU_COL_PY] == p.gas.p_atm);
+  }
+  assert_true(ra.stopped && rb.stopped && ra.x_stop == rb.x_stop);
+  /* without the port the face is the role's chamber Py, which nothing fills: spool 3 rests, the
+   * brake is never applied */
+  for (size_t i = 0; i < c.rows; ++i) {
+    assert_true(pneu_trace_row(&c, i)[PNEU_COL_XS3] == 0.0);
+    assert_true(pneu_trace_row(&c, i)[PNEU_COL_FBRAKE] == 0.0);
+  }
+  assert_false(rc.stopped);
+  pneu_trace_free(&a);
+  pneu_trace_free(&b);
+  pneu_trace_free(&c);
+}
+
+/* A second main distributor V2b, its supply port opening a second supply restriction: its own
+ * two spools after the article's four, named after it, without standard columns; its main spool
+ * follows the same command as spool 2 with the same parameters, so it moves as spool 2 does. */
+static void second_distributor(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "paper_circuit.json");
+  pneu_netlist_reference(PNEU_LEVEL_CIRCUIT, &p.netlist);
+  pneu_netlist_def *d = &p.netlist;
+  pneu_component_def *v = &d->c[d->n++], *r = &d->c[d->n++];
+  memset(v, 0, sizeof *v);
+  snprintf(v->name, sizeof v->name, "V2b");
+  snprintf(v->type, sizeof v->type, "main_valve");
+  *r = d->c[pneu_net_def_find(d, "supply")];
+  snprintf(r->name, sizeof r->name, "supply2");
+  snprintf(r->open, sizeof r->open, "V2b.supply");
+  snprintf(r->params, sizeof r->params, "valve.pilot"); /* a small one */
+  pneu_error err;
+  if (pneu_params_validate(&p, &err) != PNEU_OK) fail_msg("%s", err.message);
+  static pneu_circuit c;
+  pneu_circuit_init(&c, &p);
+  assert_int_equal(c.nspools, 6);
+  assert_string_equal(c.state_name[c.L.xs[4]], "xs_V2b.spool");
+  assert_string_equal(c.state_name[c.L.vs[5]], "vs_V2b.drain_spool");
+  for (int k = 0; k < 4; ++k) assert_int_equal(c.col_spool[k], k); /* R1, R2, R3, R2's drain */
+  pneu_sim *s = NULL;
+  assert_int_equal(pneu_sim_create(&s, &p, &err), PNEU_OK);
+  pneu_trace tr;
+  pneu_result res;
+  pneu_trace_init(&tr);
+  assert_int_equal(pneu_sim_run(s, &tr, &res, &err), PNEU_OK);
+  pneu_sim_destroy(s);
+  assert_true(res.stopped);
+  pneu_trace_free(&tr);
+  /* the forces with R2 energised: V2b's spool is pushed as spool 2 is (F_em - preload > 0),
+   * its drain spool as R2's (on P3 - P4 both) */
+  double y[PNEU_MAX_STATES];
+  pneu_circuit_initial(&c, y);
+  c.m.plc.supply = 1;
+  y[c.L.p3] += 1e4;
+  static pneu_eval e;
+  pneu_circuit_eval(&c, y, &e);
+  assert_true(e.F_spool[1] > 0.0);
+  assert_true(e.F_spool[4] == e.F_spool[1]);
+  assert_true(e.F_spool[5] == e.F_spool[3]);
+  assert_true(e.F_spool[3] != -p.control.spool4.preload); /* P3 - P4 acts on it */
 }
 
 static void renamed_proportional(void **state) {
@@ -197,8 +355,8 @@ static void describe_level(int level) {
   assert_false(linked(nl, supply, "open", v3, "fill"));
   assert_string_equal(pneu_netlist_label(nl, supply), "Р2 port: supply -> chamber 1, f1 (eq. 12)");
   if (level == PNEU_LEVEL_CIRCUIT) { /* spool i moves the distributor its type names */
-    assert_true(linked(nl, pneu_netlist_find(nl, "spool2"), "x", v2, "spool"));
-    assert_true(linked(nl, pneu_netlist_find(nl, "spool3"), "x", v3, "spool"));
+    assert_true(linked(nl, pneu_netlist_find(nl, "V2.spool"), "x", v2, "spool"));
+    assert_true(linked(nl, pneu_netlist_find(nl, "V3.spool"), "x", v3, "spool"));
     assert_true(linked(nl, pneu_netlist_find(nl, "pilot_fill"), "open",
                        pneu_netlist_find(nl, "cpu"), "pilot"));
   } else { /* the PLC commands each distributor */
@@ -234,6 +392,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(renamed_program), cmocka_unit_test(renamed_circuit),
       cmocka_unit_test(renamed_proportional), cmocka_unit_test(described),
+      cmocka_unit_test(spool_face_from_port), cmocka_unit_test(second_distributor),
       cmocka_unit_test(commands_named_by_part)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -36,24 +36,8 @@ static const pneu_spool_params *spool_params(const pneu_circuit *c, int i) {
                                                    c->spool_def[i].params_off);
 }
 
-/* The spools of the circuit level, eqs. (17)-(20): Р1 and Р2 electromagnet-driven (the jet
- * sensor supply and the main distributor), Р3 pilot-operated (P_y against the atmosphere),
- * spool 4 driven by the jet sensor's P3 - P4. */
-static const pneu_spool_def circuit_spools[] = {
-    {"spool 1", "xs1", "vs1", offsetof(pneu_params, control.spool1), PNEU_SPOOL_ELECTRIC,
-     PNEU_PLC_OUT_SENSOR, -1, -1},
-    {"spool 2", "xs2", "vs2", offsetof(pneu_params, control.spool2), PNEU_SPOOL_ELECTRIC,
-     PNEU_PLC_OUT_SUPPLY, -1, -1},
-    {"spool 3", "xs3", "vs3", offsetof(pneu_params, control.spool3), PNEU_SPOOL_PRESSURE,
-     PNEU_PLC_OUT_COUNT, PNEU_ROLE_PILOT, -1},
-    {"spool 4", "xs4", "vs4", offsetof(pneu_params, control.spool4), PNEU_SPOOL_PRESSURE,
-     PNEU_PLC_OUT_COUNT, PNEU_ROLE_SENSOR1, PNEU_ROLE_SENSOR2},
-};
-_Static_assert(sizeof circuit_spools / sizeof circuit_spools[0] <= PNEU_MAX_SPOOLS,
-               "the circuit level's spools must fit");
-
-_Static_assert(PNEU_COL_XS1 + PNEU_MAX_SPOOLS - 1 == PNEU_COL_XS4,
-               "a column per spool, consecutive");
+_Static_assert(PNEU_COL_XS1 + PNEU_STD_SPOOLS - 1 == PNEU_COL_XS4,
+               "a standard column per spool, consecutive");
 
 _Static_assert(2 + 2 * PNEU_NET_MAX_CHAMBERS + 2 * PNEU_MAX_SPOOLS + 2 <= PNEU_MAX_STATES,
                "the largest layout must fit");
@@ -144,16 +128,17 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
       c->brake_name = cd->name;
     }
   }
-  if (circuit) {
-    L->py = pneu_circuit_pressure_state(c, role_name(c, PNEU_ROLE_PILOT));
-    c->nspools = (int)(sizeof circuit_spools / sizeof circuit_spools[0]);
-    for (int i = 0; i < c->nspools; ++i) {
-      c->spool_def[i] = circuit_spools[i];
-      const pneu_spool_params *s = spool_params(c, i);
-      L->xs[i] = add_state(c, circuit_spools[i].xs, "m", s->stroke);
-      L->vs[i] = add_state(c, circuit_spools[i].vs, "m/s", 1.0);
-      c->spool[i] = body_of_spool(s);
-    }
+  if (circuit) L->py = pneu_circuit_pressure_state(c, role_name(c, PNEU_ROLE_PILOT));
+  /* the spools the netlist's parts declare (spools.c; none at the program level) */
+  c->nspools = pneu_spools_list(p, &c->p.netlist, c->spool_def, c->spool_names, PNEU_MAX_SPOOLS);
+  if (c->nspools > PNEU_MAX_SPOOLS) c->nspools = PNEU_MAX_SPOOLS; /* the check bounds them */
+  for (int k = 0; k < PNEU_STD_SPOOLS; ++k) c->col_spool[k] = -1;
+  for (int i = 0; i < c->nspools; ++i) {
+    const pneu_spool_params *s = spool_params(c, i);
+    L->xs[i] = add_state(c, c->spool_def[i].xs, "m", s->stroke);
+    L->vs[i] = add_state(c, c->spool_def[i].vs, "m/s", 1.0);
+    c->spool[i] = body_of_spool(s);
+    if (c->spool_def[i].column >= 0) c->col_spool[c->spool_def[i].column - PNEU_COL_XS1] = i;
   }
   if (spring) {
     L->xt = add_state(c, "xt", "m", p->brake.gap);
@@ -260,11 +245,11 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   }
   for (int i = 0; i < c->nspools; ++i) /* the nodes on the pressure-driven spools' faces */
     for (int f = 0; f < 2; ++f) {
-      const int role = f ? c->spool_def[i].face_neg : c->spool_def[i].face_pos;
+      const char *face = c->spool_def[i].face[f];
       const int pressure = c->spool_def[i].drive == PNEU_SPOOL_PRESSURE;
-      c->spool_face[i][f] = !pressure  ? -1
-                            : role < 0 ? c->node_amb /* the atmosphere */
-                                       : pneu_net_find_node(&c->net, role_name(c, (pneu_role)role));
+      c->spool_face[i][f] = !pressure ? -1
+                            : !face   ? c->node_amb /* the atmosphere */
+                                      : pneu_net_find_node(&c->net, face);
     }
   if (L->u >= 0) {
     c->root_prop = n;
@@ -884,8 +869,8 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
   row[PNEU_COL_T2] = e.T[c->node_p2];
   row[PNEU_COL_FBRAKE] = e.F_brake;
   row[PNEU_COL_FFRIC] = fric;
-  for (int i = 0; i < PNEU_MAX_SPOOLS; ++i) /* the spools' columns are consecutive */
-    row[PNEU_COL_XS1 + i] = L->xs[i] >= 0 ? y[L->xs[i]] : 0.0;
+  for (int k = 0; k < PNEU_STD_SPOOLS; ++k) /* the spools' columns are consecutive */
+    row[PNEU_COL_XS1 + k] = c->col_spool[k] >= 0 ? y[L->xs[c->col_spool[k]]] : 0.0;
   row[PNEU_COL_XT] = L->xt >= 0 ? y[L->xt] : 0.0;
   row[PNEU_COL_G1] = row[PNEU_COL_G2] = 0.0; /* the columns' flows with their signs, in edge
                                                order (for the trace only: not in the RHS) */

@@ -19,6 +19,7 @@
 
 #include "control/plc.h"
 #include "circuit/netlist.h"
+#include "circuit/parts.h"
 #include "mech/body.h"
 #include "pneudrive/gas.h"
 #include "pneudrive/params.h"
@@ -44,8 +45,11 @@ _Static_assert(2 * PNEU_NET_MAX_CHAMBERS <= PNEU_CIRCUIT_MAX_EXTRA,
 #define PNEU_CONTACT_NROOTS 2
 #define PNEU_ALPHA_NROOTS 1
 
-/** Most spool bodies a circuit has (the circuit level has four: Р1, Р2, Р3, spool 4). */
-#define PNEU_MAX_SPOOLS 4
+/** Most spool bodies a circuit has: the spools its parts declare (parts.h; the article's drive
+ * at the circuit level has four); the netlist check bounds them. */
+#define PNEU_MAX_SPOOLS 8
+/** The spools with a standard trace column (PNEU_COL_XS1 ... PNEU_COL_XS4). */
+#define PNEU_STD_SPOOLS 4
 
 /** The chambers the engine's parts read (netbuild.c), each taken by the chamber of its volume
  * law whatever its name (in the article's drive P1, P2, P5, P3, P4, Py). */
@@ -59,22 +63,36 @@ typedef enum pneu_role {
   PNEU_ROLE_COUNT
 } pneu_role;
 
-/** What drives a spool, eqs. (17)-(20). */
-typedef enum pneu_spool_drive {
-  PNEU_SPOOL_ELECTRIC = 0, /* electromagnet / stepper force F_эм while a PLC command is on */
-  PNEU_SPOOL_PRESSURE = 1  /* a pressure difference on its end-face area S_p */
-} pneu_spool_drive;
-
-/** A spool of the circuit: its parameters and what drives it (a table, not named fields). */
+/** A spool of the circuit: one a part of its netlist declares (parts.h, spools.c). */
 typedef struct pneu_spool_def {
-  const char *who;        /* name in events, e.g. "spool 3" */
-  const char *xs, *vs;    /* state names */
-  size_t params_off;      /* offsetof(pneu_params, its pneu_spool_params) */
-  pneu_spool_drive drive; /* ELECTRIC: F_em·command; PRESSURE: area·(p_pos - p_neg) */
-  pneu_plc_output command; /* ELECTRIC: the PLC command energising it */
-  int face_pos, face_neg; /* PRESSURE: the roles of the chambers acting on its faces (pneu_role;
-                             -1: the atmosphere) */
+  const char *part;             /* the owner's component name (lives as long as the netlist) */
+  const pneu_part_spool *decl;  /* its declaration in the owner's type */
+  const char *who;              /* instance name "PART.NAME": events, description, via */
+  const char *xs, *vs;          /* state names (xsN, vsN for a standard column's, else
+                                   "xs_PART.NAME") */
+  size_t params_off;            /* offsetof(pneu_params, its pneu_spool_params) */
+  pneu_spool_drive drive;       /* ELECTRIC: F_em·command; PRESSURE: area·(p_pos - p_neg) */
+  pneu_plc_output command;      /* ELECTRIC: the PLC command energising it */
+  const char *face[2];          /* PRESSURE: the node names on its faces (+, -); NULL: the
+                                   atmosphere */
+  int column;                   /* its standard column PNEU_COL_XS1 + k, -1 none */
 } pneu_spool_def;
+
+/** The names of a spool (pneu_spool_def's who, xs, vs point here). */
+typedef struct pneu_spool_names {
+  char who[PNEU_NETLIST_NAME + 24], xs[PNEU_NETLIST_NAME + 28], vs[PNEU_NETLIST_NAME + 28];
+} pneu_spool_names;
+
+/** The spools of netlist d at p's level (circuit level: every spool each of its parts
+ * declares; none at the program level) into out (at most max), names into names: the ones of
+ * a standard column first, in column order (the first part that has a column takes it), then
+ * the others in the order of the parts (spools.c). Returns their number, which may exceed max
+ * (the check's bound). */
+int pneu_spools_list(const pneu_params *p, const pneu_netlist_def *d, pneu_spool_def *out,
+                     pneu_spool_names *names, int max);
+/** 1 if a spool of d at p's level takes a face by role `role` (pneu_role; -1: the atmosphere),
+ * no port of its part naming that face. */
+int pneu_spools_need_role(const pneu_params *p, const pneu_netlist_def *d, int role);
 
 /** Indices of the states in y; -1 where the state does not exist at this level. */
 typedef struct pneu_layout {
@@ -153,8 +171,10 @@ typedef struct pneu_circuit {
   pneu_layout L;
   pneu_modes m;
   pneu_body carriage, piston, spool[PNEU_MAX_SPOOLS];
-  int nspools;                          /* spools of this level */
+  int nspools;                          /* spools of this level (its parts', spools.c) */
   pneu_spool_def spool_def[PNEU_MAX_SPOOLS];
+  pneu_spool_names spool_names[PNEU_MAX_SPOOLS];
+  int col_spool[PNEU_STD_SPOOLS];       /* the spool of standard column XS1 + k, -1 none */
   int spool_face[PNEU_MAX_SPOOLS][2];   /* PRESSURE drive: node ids of its faces (+, -) */
   pneu_net net;     /* the gas network: chambers, reservoirs, restrictions (one edge table) */
   int node_p1, node_p2; /* nodes of the cylinder chambers (outputs G1, G2, T1, T2) */

@@ -19,4 +19,4 @@ static const size_t nports = sizeof ports / sizeof ports[0];
 
 const pneu_part_desc pneu_controller_part = {
     PNEU_PART_CONTROLLER, "PLC", "ПЛК logic controller", PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT,
-    0, "logic controller PLC", "", -1, ports, &nports};
+    0, "logic controller PLC", "", NULL, ports, &nports};

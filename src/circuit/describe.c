@@ -28,7 +28,7 @@
 typedef struct nl_comp {
   const char *type;
   const pneu_netlist_look *look; /* the type's (types.c), static */
-  char name[32], label[96]; /* copies: the description outlives the circuit it was built from */
+  char name[PNEU_NETLIST_NAME + 24], label[96]; /* copies: the description outlives the circuit it was built from */
   int nvalues, nports;
   pneu_netlist_value values[NL_MAX_VALUES];
   pneu_netlist_port ports[NL_MAX_PORTS];
@@ -292,25 +292,19 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
   } else {
     join(nl, plc, "in", carriage, "x", MECH); /* the listing switches on the coordinate */
   }
-  /* the spools from the circuit's spool table: spool i moves the distributors whose type names
-   * it (Р1-Р3: spools 1-3); spool 4 (eq. 20) throttles the drain (an opening source of its own,
-   * `via`) */
-  static const char *slabel[] = {"Р1 spool (eq. 17)", "Р2 spool (eq. 18)", "Р3 spool (eq. 19)",
-                                 "spool 4, drain device (eq. 20)"};
+  /* the spools the parts own (spools.c): each moves its part's port of its name ("spool"); a
+   * second one (Р2's drain device, eq. 20) throttles a port of it (an opening source of its
+   * own, `via`) */
   if (circuit) {
     for (int i = 0; i < c->nspools; ++i) {
       const pneu_spool_def *sd = &c->spool_def[i];
       const pneu_spool_params *sp =
           (const pneu_spool_params *)(const void *)((const char *)p + sd->params_off);
-      char name[16];
-      snprintf(name, sizeof name, "spool%d", i + 1);
-      const int k = add_comp(nl, "body", name,
-                             i < (int)(sizeof slabel / sizeof slabel[0]) ? slabel[i] : name);
+      const int k = add_comp(nl, "body", sd->who, sd->decl->label ? sd->decl->label : sd->who);
       spool_values(nl, k, sp, sd->drive == PNEU_SPOOL_ELECTRIC);
       (void)port(nl, k, "x", MECH);
       for (int j = 0; j < nparts; ++j)
-        if (parts[j].type->part->role == PNEU_PART_DISTRIBUTOR && parts[j].type->part->spool == i)
-          join(nl, k, "x", part_comp[j], "spool", MECH);
+        if (strcmp(parts[j].name, sd->part) == 0) join(nl, k, "x", part_comp[j], sd->decl->name, MECH);
       if (sd->drive == PNEU_SPOOL_ELECTRIC) {
         join(nl, plc, "out", k, "drive", SIG);
       } else {

@@ -48,7 +48,10 @@ static const char *state_owner(const pneu_circuit *c, const pneu_netlist_def *d,
       const int i = owner(d, c->face_buf[f][1]);
       return i >= 0 ? d->c[i].name : c->face_buf[f][1];
     }
-  return c->state_name[s]; /* x, v, a spool's: the engine's own */
+  for (int i = 0; i < c->nspools; ++i) /* a spool's: the part that owns it (spools.c) */
+    if (c->state_name[s] == c->spool_def[i].xs || c->state_name[s] == c->spool_def[i].vs)
+      return c->spool_def[i].part;
+  return c->state_name[s]; /* x, v, the brake piston's: the engine's own */
 }
 
 #define FAIL(who_, ...)                                                                      \

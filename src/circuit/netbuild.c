@@ -162,13 +162,14 @@ int pneu_net_def_find(const pneu_netlist_def *d, const char *name) {
 static const struct {
   const char *volume, *what;
   int circuit_only;
+  int spools_only; /* read by spool faces alone: needed only if one takes it by its role */
 } roles[PNEU_ROLE_COUNT] = {
-    [PNEU_ROLE_SIDE1] = {"cylinder.side1", "chamber 1, the carriage's +x side", 0},
-    [PNEU_ROLE_SIDE2] = {"cylinder.side2", "chamber 2, the carriage's -x side", 0},
-    [PNEU_ROLE_BRAKE] = {"brake.channel", "the brake's control channel", 0},
-    [PNEU_ROLE_SENSOR1] = {"sensor.line1", "the jet sensor's line 1", 0},
-    [PNEU_ROLE_SENSOR2] = {"sensor.line2", "the jet sensor's line 2", 0},
-    [PNEU_ROLE_PILOT] = {"sensor.pilot_volume", "Р3's pilot channel", 1},
+    [PNEU_ROLE_SIDE1] = {"cylinder.side1", "chamber 1, the carriage's +x side", 0, 0},
+    [PNEU_ROLE_SIDE2] = {"cylinder.side2", "chamber 2, the carriage's -x side", 0, 0},
+    [PNEU_ROLE_BRAKE] = {"brake.channel", "the brake's control channel", 0, 0},
+    [PNEU_ROLE_SENSOR1] = {"sensor.line1", "the jet sensor's line 1", 0, 0},
+    [PNEU_ROLE_SENSOR2] = {"sensor.line2", "the jet sensor's line 2", 0, 0},
+    [PNEU_ROLE_PILOT] = {"sensor.pilot_volume", "Р3's pilot channel", 1, 1},
 };
 
 int pneu_role_chamber(const pneu_params *p, const pneu_netlist_def *d, pneu_role r) {
@@ -383,10 +384,15 @@ static pneu_status check_def(const pneu_params *p, const pneu_netlist_def *d, pn
     pneu_opening_src o;
     const char *via[2];
     char why[1024];
-    if (!pneu_open_source(p, &L, d, c->open, off, &o, via, why, sizeof why))
+    if (!pneu_open_source(p, &L, NULL, d, c->open, off, &o, via, why, sizeof why))
       FAIL(2, "netlist.%s.open: %s", c->name, why);
   }
   int nch = 0, ned = 0, nfaces = 0, nres = 0;
+  const int nspools = pneu_spools_list(p, d, NULL, NULL, 0); /* its parts' (spools.c) */
+  i = -1;
+  if (nspools > PNEU_MAX_SPOOLS)
+    FAIL(-1, "netlist: its parts own %d spools at the circuit level, at most %d", nspools,
+         PNEU_MAX_SPOOLS);
   for (i = 0; i < d->n; ++i) {
     const pneu_comp_kind kind = pneu_comp_type_find(d->c[i].type)->kind;
     if (kind == PNEU_COMP_RESERVOIR && ++nres > PNEU_NET_MAX_RESERVOIRS)
@@ -398,16 +404,27 @@ static pneu_status check_def(const pneu_params *p, const pneu_netlist_def *d, pn
       ned += pneu_line_faces(p, d, i);
       nfaces += pneu_line_faces(p, d, i);
     }
-    /* x, v; a pressure (and a temperature) per chamber; a flow per face; four spools, the
-     * brake piston, the proportional valve */
+    /* x, v; a pressure (and a temperature) per chamber; a flow per face; the parts' spools,
+     * the brake piston, the proportional valve */
     const int energy = p->gas.thermal == PNEU_THERMAL_ENERGY;
-    if (2 + nch * (1 + energy) + nfaces + 2 * PNEU_MAX_SPOOLS + 3 > PNEU_MAX_STATES)
+    if (2 + nch * (1 + energy) + nfaces + 2 * nspools + 3 > PNEU_MAX_STATES)
       FAIL(-1, "netlist.%s: more than %d states (fewer segments of the lines)", d->c[i].name,
            PNEU_MAX_STATES);
     if (nch > PNEU_NET_MAX_CHAMBERS)
       FAIL(-1, "netlist.%s: more than %d chambers", d->c[i].name, PNEU_NET_MAX_CHAMBERS);
     if (ned > PNEU_NET_MAX_EDGES)
       FAIL(-1, "netlist.%s: more than %d restrictions", d->c[i].name, PNEU_NET_MAX_EDGES);
+  }
+  /* the event indicators (circuit.c): the carriage's and its stops', the PLC's, the brake's,
+   * two per spool, the proportional valve's, the timed valves', one per switched edge */
+  int nroots = PNEU_BODY_NROOTS + PNEU_CONTACT_NROOTS + PNEU_PLC_NROOTS + PNEU_BODY_NROOTS +
+               PNEU_BODY_NROOTS * nspools + PNEU_PROP_NROOTS +
+               PNEU_VALVE_NROOTS * PNEU_PLC_OUT_COUNT;
+  for (i = 0; i < d->n; ++i) {
+    const pneu_comp_type *t = pneu_comp_type_find(d->c[i].type);
+    if (t->kind == PNEU_COMP_EDGE && t->ops && t->ops->indicator && ++nroots > PNEU_MAX_ROOTS)
+      FAIL(-1, "netlist.%s: more than %d event indicators (switched restrictions such as check "
+           "valves: one each)", d->c[i].name, PNEU_MAX_ROOTS);
   }
   if (p->cylinder.ports == PNEU_PORTS_ONE_END) { /* line.c: chamber 2 fed through the body */
     int any = 0;
@@ -422,6 +439,7 @@ static pneu_status check_def(const pneu_params *p, const pneu_netlist_def *d, pn
     i = -1;
     if (roles[r].circuit_only && p->control.level != PNEU_LEVEL_CIRCUIT) continue;
     const int j = pneu_role_chamber(p, d, (pneu_role)r);
+    if (j < 0 && roles[r].spools_only && !pneu_spools_need_role(p, d, r)) continue;
     if (j < 0)
       FAIL(-1, "netlist: no chamber of volume %s (%s: the %s level's parts read it)",
            roles[r].volume, roles[r].what,
@@ -433,7 +451,7 @@ static pneu_status check_def(const pneu_params *p, const pneu_netlist_def *d, pn
              roles[r].volume, d->c[j].name, roles[r].what);
   }
   i = -1;
-  if (p->control.level == PNEU_LEVEL_CIRCUIT && pneu_netlist_ambient(d) < 0)
+  if (pneu_spools_need_role(p, d, -1) && pneu_netlist_ambient(d) < 0)
     FAIL(-1, "netlist: no atmosphere (a component of type atmosphere): the circuit level's "
          "pilot-operated spool 3 has the atmosphere on its face");
   return pneu_netlist_check_names(p, d, err, bad); /* names.c: the circuit it makes */
@@ -504,7 +522,9 @@ void pneu_net_build(pneu_circuit *c) {
     if (e.a < 0 || e.b < 0) continue;
     const size_t r_off = e.restriction_off; /* a throttle's metering part comes first */
     char why[8];
-    if (!pneu_open_source(p, &c->L, d, cd->open, r_off, &e.open, e.via, why, sizeof why)) continue;
+    const pneu_spools sp = {c->spool_def, c->nspools};
+    if (!pneu_open_source(p, &c->L, &sp, d, cd->open, r_off, &e.open, e.via, why, sizeof why))
+      continue;
     (void)pneu_net_add_edge(n, &e);
   }
   pneu_line_add_faces(c); /* line.c: after every other edge */

@@ -18,6 +18,7 @@
 
 #include <stddef.h>
 
+#include "control/plc.h"
 #include "pneudrive/params.h"
 
 /** What one factor of a port's opening follows. */
@@ -25,7 +26,8 @@ typedef enum pneu_port_factor_kind {
   PNEU_PF_NONE = 0,  /* no factor (the list ends; the first one: the port is shut) */
   PNEU_PF_ONE,       /* constant 1 */
   PNEU_PF_PLC,       /* the PLC command arg (pneu_plc_output), 0/1 */
-  PNEU_PF_SPOOL,     /* the position of the circuit's spool arg (0..3) over its stroke */
+  PNEU_PF_SPOOL,     /* the position of the part's own spool arg (its index in the part's
+                        spools) over its stroke */
   PNEU_PF_TABLE,     /* the jet sensor's area table arg (1, 2) over the restriction's area */
   PNEU_PF_PROP       /* the proportional spool u: a(u), invert: a(-u) (propvalve.c) */
 } pneu_port_factor_kind;
@@ -34,7 +36,7 @@ typedef enum pneu_port_factor_kind {
 typedef enum pneu_port_via {
   PNEU_VIA_SELF = 0, /* the part itself */
   PNEU_VIA_PLC,      /* the netlist's controller (the part of role PNEU_PART_CONTROLLER) */
-  PNEU_VIA_SPOOL     /* the spool body of the factor ("spool1" ... "spool4") */
+  PNEU_VIA_SPOOL     /* the spool body of the factor ("R2.drain_spool": PART.SPOOL) */
 } pneu_port_via;
 
 /** One factor: s, or 1 - s with invert. */
@@ -61,6 +63,30 @@ typedef enum pneu_part_role {
   PNEU_PART_CONTROLLER       /* the PLC: its commands, its pilot solenoid */
 } pneu_part_role;
 
+/** What drives a spool, eqs. (17)-(20). */
+typedef enum pneu_spool_drive {
+  PNEU_SPOOL_ELECTRIC = 0, /* electromagnet / stepper force F_эм while a PLC command is on */
+  PNEU_SPOOL_PRESSURE = 1  /* a pressure difference on its end-face area S_p */
+} pneu_spool_drive;
+
+/** A spool a part owns (circuit level, eqs. 17-20): a body between rigid stops at 0 and its
+ * stroke, whose position over its stroke opens the part's ports (PNEU_PF_SPOOL, arg: its
+ * index in the part's list). Each part of the netlist has its own (circuit.c, spools.c). */
+typedef struct pneu_part_spool {
+  const char *name;        /* within the part ("spool", "drain_spool"); NULL ends the list. The
+                              instance is "PART.NAME" (events, description, FMI "xs_PART.NAME") */
+  const char *label;       /* the description's label ("Р2 spool (eq. 18)") */
+  size_t params_off;       /* offsetof(pneu_params, its parameter group, a pneu_spool_params) */
+  pneu_spool_drive drive;  /* ELECTRIC: F_em·command; PRESSURE: area·(p_face+ - p_face-) */
+  pneu_plc_output command; /* ELECTRIC: the PLC command energising it */
+  int face_port[2];        /* PRESSURE, faces +, -: the part's port (0 "a", 1 "b") naming the
+                              chamber (or reservoir) on it, -1 none ... */
+  int face_role[2];        /* ... or, the port not given, the chamber of this role (pneu_role,
+                              circuit.h); -1: the atmosphere */
+  int column;              /* the standard trace column it fills (PNEU_COL_XS1 ... XS4, states
+                              xsN, vsN) for the first part of the netlist that has it; -1 none */
+} pneu_part_spool;
+
 /** Levels a part exists at. */
 #define PNEU_PART_PROGRAM 1
 #define PNEU_PART_CIRCUIT 2
@@ -76,7 +102,8 @@ typedef struct pneu_part_desc {
                            proportional one (afe, profile), 0: any */
   const char *what;     /* what it is, for the messages ("proportional R2") */
   const char *needs;    /* what its strategy condition asks, for the messages */
-  int spool;            /* circuit level: the index of the spool that moves it (-1: none) */
+  const pneu_part_spool *spools; /* circuit level: the spools it owns (NULL or a list ended by
+                                    a NULL name); the first moves its ports ("spool") */
   const pneu_part_port *ports;
   const size_t *nports;
 } pneu_part_desc;

@@ -85,7 +85,7 @@ int pneu_parts_as_implicit(const pneu_params *p, const pneu_netlist_def *d) {
     const pneu_comp_type *t = pneu_comp_type_find(d->c[i].type);
     if (t && t->part &&
         !(t->part->article && strcmp(d->c[i].name, t->part->article) == 0 &&
-          fits(t->part, p->control.level, prop)))
+          fits(t->part, p->control.level, prop) && !d->c[i].a[0] && !d->c[i].b[0]))
       return 0;
   }
   return 1;
@@ -101,16 +101,28 @@ static void known(const pneu_part_ref *parts, int nparts, int with_any, char *bu
                       parts[i].type->part->ports[k].name);
 }
 
-static const char *const spool_names[PNEU_MAX_SPOOLS] = {"spool1", "spool2", "spool3", "spool4"};
+/* The circuit's spool of part `part` declared arg-th by its type (spools.c), -1 if none (the
+ * program level, or no spools given: the check). */
+static int spool_of(const pneu_spools *sp, const pneu_part_ref *part, int arg) {
+  const pneu_part_spool *decl = part->type->part->spools;
+  for (int i = 0; sp && decl && i < sp->n; ++i)
+    if (sp->def[i].decl == &decl[arg] && strcmp(sp->def[i].part, part->name) == 0) return i;
+  return -1;
+}
 
-static pneu_factor factor(const pneu_params *p, const pneu_layout *L, const pneu_port_factor *f,
+static pneu_factor factor(const pneu_params *p, const pneu_layout *L, const pneu_spools *sp,
+                          const pneu_part_ref *part, const pneu_port_factor *f,
                           const pneu_restriction *r, int flip) {
-  const pneu_spool_params *sp[PNEU_MAX_SPOOLS] = {&p->control.spool1, &p->control.spool2,
-                                                  &p->control.spool3, &p->control.spool4};
   const int inv = f->invert ^ flip;
   switch (f->kind) {
     case PNEU_PF_PLC: return pneu_factor_plc((pneu_plc_output)f->arg, inv);
-    case PNEU_PF_SPOOL: return pneu_factor_spool(L->xs[f->arg], sp[f->arg]->stroke, inv);
+    case PNEU_PF_SPOOL: { /* the part's own spool arg */
+      const int i = spool_of(sp, part, f->arg);
+      const pneu_spool_params *s =
+          (const pneu_spool_params *)(const void *)((const char *)p +
+                                                    part->type->part->spools[f->arg].params_off);
+      return pneu_factor_spool(i >= 0 ? L->xs[i] : -1, s->stroke, inv);
+    }
     case PNEU_PF_TABLE:
       return pneu_factor_table(f->arg == 1 ? offsetof(pneu_params, valve.nozzle1_area)
                                            : offsetof(pneu_params, valve.nozzle2_area),
@@ -123,19 +135,22 @@ static pneu_factor factor(const pneu_params *p, const pneu_layout *L, const pneu
 }
 
 /* Who sets factor f of part `self`: its name, the controller's or the spool's. */
-static const char *via_of(const pneu_port_factor *f, const char *self, const pneu_part_ref *parts,
-                          int nparts) {
-  if (f->via == PNEU_VIA_SPOOL) return f->arg >= 0 && f->arg < PNEU_MAX_SPOOLS ? spool_names[f->arg] : NULL;
+static const char *via_of(const pneu_port_factor *f, const pneu_part_ref *self,
+                          const pneu_part_ref *parts, int nparts, const pneu_spools *sp) {
+  if (f->via == PNEU_VIA_SPOOL) {
+    const int i = spool_of(sp, self, f->arg);
+    return i >= 0 ? sp->def[i].who : NULL;
+  }
   if (f->via == PNEU_VIA_PLC)
     for (int i = 0; i < nparts; ++i)
       if (parts[i].type->part->role == PNEU_PART_CONTROLLER) return parts[i].name;
-  return self;
+  return self->name;
 }
 
 #define MAX_PARTS PNEU_NETLIST_MAX
 
-int pneu_open_source(const pneu_params *p, const pneu_layout *L, const pneu_netlist_def *d,
-                     const char *name, size_t r_off, pneu_opening_src *o, const char *via[2],
+int pneu_open_source(const pneu_params *p, const pneu_layout *L, const pneu_spools *sp,
+                     const pneu_netlist_def *d, const char *name, size_t r_off, pneu_opening_src *o, const char *via[2],
                      char *why, size_t nwhy) {
   via[0] = via[1] = NULL;
   if (!*name || strcmp(name, "open") == 0) {
@@ -190,14 +205,14 @@ int pneu_open_source(const pneu_params *p, const pneu_layout *L, const pneu_netl
     *o = pneu_open_shut();
     return 1;
   }
-  via[0] = via_of(&f[0], part->name, parts, nparts);
+  via[0] = via_of(&f[0], part, parts, nparts, sp);
   if (f[1].kind == PNEU_PF_NONE) {
-    *o = pneu_open1(factor(p, L, &f[0], r, flip));
+    *o = pneu_open1(factor(p, L, sp, part, &f[0], r, flip));
     return 1;
   }
-  const char *v1 = via_of(&f[1], part->name, parts, nparts);
+  const char *v1 = via_of(&f[1], part, parts, nparts, sp);
   via[1] = v1 != via[0] ? v1 : NULL;
-  *o = pneu_open2(factor(p, L, &f[0], r, flip), factor(p, L, &f[1], r, flip));
+  *o = pneu_open2(factor(p, L, sp, part, &f[0], r, flip), factor(p, L, sp, part, &f[1], r, flip));
   return 1;
 }
 
@@ -208,6 +223,25 @@ int pneu_part_check(const pneu_params *p, const pneu_netlist_def *d, int i, char
   const pneu_part_desc *pd = t->part;
   const char *given[] = {c->a, c->b, c->open, c->volume, c->params};
   const char *member[] = {"a", "b", "open", "volume", "params"};
+  const int circuit = p->control.level == PNEU_LEVEL_CIRCUIT;
+  for (int k = 0; k < 2 && circuit; ++k) { /* a spool's face: a port the type's spools declare */
+    const pneu_part_spool *face = NULL;
+    for (const pneu_part_spool *s = pd->spools; s && s->name && !face; ++s)
+      if (s->drive == PNEU_SPOOL_PRESSURE && (s->face_port[0] == k || s->face_port[1] == k))
+        face = s;
+    if (!given[k][0] || !face) continue;
+    const int j = pneu_net_def_find(d, given[k]);
+    const int kind = j >= 0 ? pneu_comp_kind_of(d->c[j].type) : -1;
+    *port = k;
+    if (kind != PNEU_COMP_CHAMBER && kind != PNEU_COMP_RESERVOIR) {
+      snprintf(why, n, "netlist.%s.%s: joined to \"%s\", %s: port %s is face %c of its %s "
+               "(circuit level) and takes a chamber or a reservoir", c->name, member[k],
+               given[k], j >= 0 ? "which is no chamber" : "which is not a component",
+               member[k], face->face_port[0] == k ? '+' : '-', face->name);
+      return 0;
+    }
+    given[k] = ""; /* accepted */
+  }
   for (int k = 0; k < 5; ++k)
     if (given[k][0] || (k == 4 && c->own)) {
       *port = k < 3 ? k : 2;

@@ -34,16 +34,24 @@ void pneu_parts_implicit_add(int level, int proportional, pneu_netlist_def *d);
 void pneu_parts_strip(pneu_netlist_def *d);
 
 /** 1 if every part component of d is one d would get implicitly at p's level and strategy (the
- * article's name and its type): d is the same drive without them. */
+ * article's name and its type, no ports naming its spools' faces): d is the same drive without
+ * them. */
 int pneu_parts_as_implicit(const pneu_params *p, const pneu_netlist_def *d);
+
+/** The circuit's spools (pneu_circuit.spool_def, nspools), for the openings that follow them. */
+typedef struct pneu_spools {
+  const pneu_spool_def *def;
+  int n;
+} pneu_spools;
 
 /** The opening source called name ("open", "shut" or "PART.PORT", a port of a part of d) for a
  * restriction whose parameter group is at r_off in p (the jet nozzles' tables are over its
- * nominal area), at p's level and brake type; via: the parts that set it (names living as long
- * as d, or static). 1 if known; else 0 and why (size nwhy) says what is wrong, with the known
+ * nominal area), at p's level and brake type; a spool's position is a state of L, the spool one
+ * of sp (NULL, for a check: the states -1); via: the parts and spools that set it (names living
+ * as long as d and sp, or static). 1 if known; else 0 and why (size nwhy) says what is wrong, with the known
  * sources of d. */
-int pneu_open_source(const pneu_params *p, const pneu_layout *L, const pneu_netlist_def *d,
-                     const char *name, size_t r_off, pneu_opening_src *o, const char *via[2],
+int pneu_open_source(const pneu_params *p, const pneu_layout *L, const pneu_spools *sp,
+                     const pneu_netlist_def *d, const char *name, size_t r_off, pneu_opening_src *o, const char *via[2],
                      char *why, size_t nwhy);
 
 /** Check part component i of d (a type with a part descriptor): no gas ports or volume, its
