@@ -112,17 +112,18 @@ static void jacobian_follows_ports(void **state) {
   pneu_circuit_initial(&c, y);
   y[c.L.x] = 0.2;
   y[c.L.v] = 0.5;
-  y[c.L.p1] = 4e5;
-  y[c.L.p2] = 2e5;
+  y[c.role_ip[PNEU_ROLE_SIDE1]] = 4e5;
+  y[c.role_ip[PNEU_ROLE_SIDE2]] = 2e5;
   c.m.carriage = PNEU_BODY_SLIP_POS;
   c.m.contact = 0;
   const int n = c.L.n;
   pneu_circuit_jacobian(&c, 0.0, y, J);
   const double S = c.S, m = p.carriage.mass;
-  assert_rel(J[c.L.v * n + c.L.p2], S / m, 1e-12); /* port a = P2 pushes towards +x */
-  assert_rel(J[c.L.v * n + c.L.p1], -S / m, 1e-12);
+  const int p1 = c.role_ip[PNEU_ROLE_SIDE1], p2 = c.role_ip[PNEU_ROLE_SIDE2];
+  assert_rel(J[c.L.v * n + p2], S / m, 1e-12); /* port a = P2 pushes towards +x */
+  assert_rel(J[c.L.v * n + p1], -S / m, 1e-12);
   for (int j = 0; j < 2; ++j) {
-    const int col = j ? c.L.p1 : c.L.p2;
+    const int col = j ? p1 : p2;
     double yp[PNEU_MAX_STATES], ym[PNEU_MAX_STATES], fp[PNEU_MAX_STATES], fm[PNEU_MAX_STATES];
     memcpy(yp, y, sizeof yp);
     memcpy(ym, y, sizeof ym);

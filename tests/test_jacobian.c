@@ -189,12 +189,12 @@ static void mid_state(const pneu_circuit *c, double *y, double x, double v) {
   for (int i = 0; i < L->n; ++i) y[i] = 0.0;
   y[L->x] = x;
   y[L->v] = v;
-  y[L->p1] = 3.8e5;
-  y[L->p2] = 1.6e5;
-  y[L->p3] = 2.1e5;
-  y[L->p4] = 1.3e5;
-  y[L->p5] = 2.5e5;
-  if (L->py >= 0) y[L->py] = 3.0e5;
+  y[c->role_ip[PNEU_ROLE_SIDE1]] = 3.8e5;
+  y[c->role_ip[PNEU_ROLE_SIDE2]] = 1.6e5;
+  y[c->role_ip[PNEU_ROLE_SENSOR1]] = 2.1e5;
+  y[c->role_ip[PNEU_ROLE_SENSOR2]] = 1.3e5;
+  y[c->role_ip[PNEU_ROLE_BRAKE]] = 2.5e5;
+  if (c->role_ip[PNEU_ROLE_PILOT] >= 0) y[c->role_ip[PNEU_ROLE_PILOT]] = 3.0e5;
   for (int i = 0; i < 4; ++i)
     if (L->xs[i] >= 0) {
       y[L->xs[i]] = (0.3 + 0.15 * i) * c->scale[L->xs[i]];
@@ -281,11 +281,11 @@ static void test_program_end_stop_and_laminar(void **state) {
   c.m.carriage = PNEU_BODY_SLIP_POS;
   c.m.contact = -1;
   mid_state(&c, y, -2e-5, 0.01);
-  y[c.L.p1] = 1.2e5;
-  y[c.L.p2] = P_ATM_ + 40.0; /* p_a/p2 = 0.9996 > r_lam: laminar */
-  y[c.L.p3] = 1.1e5;
-  y[c.L.p4] = 1.05e5;
-  y[c.L.p5] = P_ATM_ + 30.0;
+  y[c.role_ip[PNEU_ROLE_SIDE1]] = 1.2e5;
+  y[c.role_ip[PNEU_ROLE_SIDE2]] = P_ATM_ + 40.0; /* p_a/p2 = 0.9996 > r_lam: laminar */
+  y[c.role_ip[PNEU_ROLE_SENSOR1]] = 1.1e5;
+  y[c.role_ip[PNEU_ROLE_SENSOR2]] = 1.05e5;
+  y[c.role_ip[PNEU_ROLE_BRAKE]] = P_ATM_ + 30.0;
   check_jacobian(&c, y, "program low stop, laminar drain");
   /* high stop */
   c.m.contact = 1;
@@ -307,7 +307,7 @@ static void test_spring_brake(void **state) {
     c.m.carriage = PNEU_BODY_SLIP_POS;
     c.m.piston = PNEU_BODY_AT_HI; /* released */
     mid_state(&c, y, 0.2, 0.9);
-    y[c.L.p5] = 5.5e5;
+    y[c.role_ip[PNEU_ROLE_BRAKE]] = 5.5e5;
     check_jacobian(&c, y, "spring brake released");
     pneu_plc_fire(&c.m.plc, PNEU_PLC_IND_BRAKE, +1); /* D: P5 vented */
     c.m.piston = PNEU_BODY_SLIP_NEG;
@@ -316,7 +316,7 @@ static void test_spring_brake(void **state) {
     c.m.piston = PNEU_BODY_AT_LO; /* clamping: F_т = μ·(spring force - pressure force) */
     y[c.L.xt] = 0.0;
     y[c.L.vt] = 0.0;
-    y[c.L.p5] = 1.3e5;
+    y[c.role_ip[PNEU_ROLE_BRAKE]] = 1.3e5;
     check_jacobian(&c, y, "spring brake clamping");
   }
 }

@@ -94,8 +94,8 @@ static void end_stop_force(void **state) {
   c.m.contact = 1;
   y[c.L.x] = p.cylinder.stroke + 1e-3;
   y[c.L.v] = 0;
-  y[c.L.p1] = 5e5;
-  y[c.L.p2] = 2e5;
+  y[c.role_ip[PNEU_ROLE_SIDE1]] = 5e5;
+  y[c.role_ip[PNEU_ROLE_SIDE2]] = 2e5;
   pneu_circuit_eval(&c, y, &e);
   assert_close(e.F, c.S * 3e5 - p.carriage.F_ext - p.carriage.stop_stiffness * 1e-3, 1e-9);
 }
@@ -110,7 +110,7 @@ static void brake_force(void **state) {
   pneu_circuit_init(&c, &p);
   double y[PNEU_MAX_STATES];
   pneu_circuit_initial(&c, y);
-  y[c.L.p5] = p.gas.p_supply;
+  y[c.role_ip[PNEU_ROLE_BRAKE]] = p.gas.p_supply;
   c.m.alpha = 1;
   pneu_eval e;
   pneu_circuit_eval(&c, y, &e);
@@ -123,7 +123,7 @@ static void brake_force(void **state) {
   assert_int_equal(c.m.alpha, 0);
   c.m.piston = PNEU_BODY_AT_LO;
   y[c.L.xt] = 0;
-  y[c.L.p5] = p.gas.p_atm;
+  y[c.role_ip[PNEU_ROLE_BRAKE]] = p.gas.p_atm;
   pneu_circuit_eval(&c, y, &e);
   assert_close(e.F_brake, p.brake.mu * p.brake.spring_rate * p.brake.x0, 1e-9);
 }

@@ -24,7 +24,11 @@
  *     (the face by its role, the pilot channel Py, now fed by nothing) never moves spool 3, so
  *     the carriage is never braked;
  *   - a second main distributor gets spools of its own (states xs_V2b.spool, vs_..., no standard
- *     column), driven by the same command as R2's: its position equals spool 2's all along.
+ *     column), driven by the same command as R2's: pushed by the same force as spool 2;
+ *   - the labels name the parts, not the article: with every part renamed, the model's event
+ *     indicators read "cpu B (slow down)", "V3.spool: ...", the proportional valve's "proportional
+ *     V2: ...", the stepper's circuit-level commands "V2 energised: ...", and none says R1, R2, R3,
+ *     PLC, Р1, Р2 or Р3.
  */
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
@@ -277,7 +281,7 @@ static void second_distributor(void **state) {
   double y[PNEU_MAX_STATES];
   pneu_circuit_initial(&c, y);
   c.m.plc.supply = 1;
-  y[c.L.p3] += 1e4;
+  y[c.role_ip[PNEU_ROLE_SENSOR1]] += 1e4;
   static pneu_eval e;
   pneu_circuit_eval(&c, y, &e);
   assert_true(e.F_spool[1] > 0.0);
@@ -388,11 +392,66 @@ static void commands_named_by_part(void **state) {
   pneu_stepper_destroy(sp);
 }
 
+/* 1 if s names an article's part: R1-R3, PLC, Р1-Р3 (Cyrillic Р). */
+static int names_article(const char *s) {
+  static const char *const names[] = {"R1", "R2", "R3", "PLC", "Р1", "Р2", "Р3"};
+  for (size_t k = 0; k < sizeof names / sizeof names[0]; ++k)
+    if (strstr(s, names[k])) return 1;
+  return 0;
+}
+
+static void model_labels(const pneu_params *q, const char *const *want, int nwant) {
+  pneu_model *m = NULL;
+  pneu_error err;
+  assert_int_equal(pneu_model_create(&m, q, &err), PNEU_OK);
+  int found = 0;
+  for (int i = 0; i < pneu_model_indicator_count(m); ++i) {
+    const char *name = pneu_model_indicator_name(m, i);
+    if (names_article(name)) fail_msg("indicator %d: \"%s\"", i, name);
+    for (int k = 0; k < nwant; ++k) found += strcmp(name, want[k]) == 0;
+  }
+  assert_int_equal(found, nwant);
+  pneu_model_destroy(m);
+}
+
+static void labels_named_by_part(void **state) {
+  (void)state;
+  pneu_params p, q, old;
+  load_example(&p, "paper_circuit.json");
+  p.netlist.n = 0;
+  variants(&p, 0, &q, &old);
+  static const char *const circuit[] = {"cpu B (slow down)", "cpu D (brake)",
+                                        "V3.spool: stick/slip or stop 0",
+                                        "V2.drain_spool: stick/slip or stop 1",
+                                        "brake engagement: P5 - p_a - p_engage"};
+  model_labels(&q, circuit, 5);
+  pneu_stepper *sp = NULL;
+  pneu_error err;
+  assert_int_equal(pneu_stepper_create(&sp, &q, &err), PNEU_OK);
+  int energised = 0;
+  for (int i = 0; i < pneu_stepper_command_count(sp); ++i) {
+    pneu_step_command_info ci;
+    assert_int_equal(pneu_stepper_command_info(sp, i, &ci), PNEU_OK);
+    if (names_article(ci.label)) fail_msg("command %s: \"%s\"", ci.name, ci.label);
+    energised += strncmp(ci.label, "V2 energised: ", 14) == 0 ||
+                 strncmp(ci.label, "V1 energised: ", 14) == 0;
+  }
+  assert_int_equal(energised, 2);
+  pneu_stepper_destroy(sp);
+  load_example(&p, "afe.json");
+  p.netlist.n = 0;
+  variants(&p, 1, &q, &old);
+  static const char *const prop[] = {"proportional V2: end of the ramp", "cpu C (supply and "
+                                     "drain closed)"};
+  model_labels(&q, prop, 2);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(renamed_program), cmocka_unit_test(renamed_circuit),
       cmocka_unit_test(renamed_proportional), cmocka_unit_test(described),
       cmocka_unit_test(spool_face_from_port), cmocka_unit_test(second_distributor),
+      cmocka_unit_test(labels_named_by_part),
       cmocka_unit_test(commands_named_by_part)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -53,12 +53,12 @@ static void symmetry(void **state) {
   y[c.L.x] = 0.2;
   const double us[] = {0.06, 0.3, 0.77, 1.0};
   for (size_t i = 0; i < sizeof us / sizeof us[0]; ++i) {
-    y[c.L.p1] = 2.5e5;
-    y[c.L.p2] = 1.7e5;
+    y[c.role_ip[PNEU_ROLE_SIDE1]] = 2.5e5;
+    y[c.role_ip[PNEU_ROLE_SIDE2]] = 1.7e5;
     y[c.L.u] = us[i];
     flows(&c, y, G);
-    y[c.L.p1] = 1.7e5;
-    y[c.L.p2] = 2.5e5;
+    y[c.role_ip[PNEU_ROLE_SIDE1]] = 1.7e5;
+    y[c.role_ip[PNEU_ROLE_SIDE2]] = 2.5e5;
     y[c.L.u] = -us[i];
     flows(&c, y, H);
     assert_true(G[0] > 0 && G[1] > 0);     /* u > 0: P -> A fills 1, B -> T drains 2 */
@@ -78,8 +78,8 @@ static void dead_band(void **state) {
   assert_true(d > 0);
   double y[PNEU_MAX_STATES], G[4];
   pneu_circuit_initial(&c, y);
-  y[c.L.p1] = 2.5e5;
-  y[c.L.p2] = 1.7e5;
+  y[c.role_ip[PNEU_ROLE_SIDE1]] = 2.5e5;
+  y[c.role_ip[PNEU_ROLE_SIDE2]] = 1.7e5;
   const double inside[] = {0.0, 0.5 * d, d, -0.5 * d, -d};
   for (size_t i = 0; i < sizeof inside / sizeof inside[0]; ++i) {
     y[c.L.u] = inside[i];

@@ -63,7 +63,7 @@ typedef enum pneu_step_command_kind {
 /** Description of one command. */
 typedef struct pneu_step_command_info {
   const char *name;  /**< "<component>.<command>", e.g. "R2.supply"; unique */
-  const char *label; /**< what it does, e.g. "Р2: supply port to chamber 1 open" */
+  const char *label; /**< what it does, naming its part, e.g. "R2 energised: supply to ..." */
   pneu_step_command_kind kind;
 } pneu_step_command_info;
 

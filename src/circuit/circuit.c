@@ -74,11 +74,10 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   c->p.carriage = *pneu_engine_body(p);
   c->p.brake = *pneu_engine_brake(p);
   p = &c->p;
-  const int circuit = p->control.level == PNEU_LEVEL_CIRCUIT;
   const int spring = p->brake.type == PNEU_BRAKE_SPRING;
   const double pm = p->gas.p_supply;
   pneu_layout *L = &c->L;
-  L->py = L->xt = L->vt = L->u = -1;
+  L->xt = L->vt = L->u = -1;
   for (int i = 0; i < PNEU_MAX_SPOOLS; ++i) L->xs[i] = L->vs[i] = -1;
   /* position and speed scales a tenth of the stroke and of 1 m/s: the positioning stage moves
    * at a few cm/s and its accuracy is sub-millimetre (bench: accuracy vs SciPy LSODA) */
@@ -103,17 +102,18 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     c->state_ip[nch++] = add_state(c, sn, "Pa", pm);
   }
   pneu_line_states(c); /* the lines' cells and faces (line.c) */
-  /* the chambers the parts read: by their roles (their volume laws), not their names */
-  L->p1 = pneu_circuit_pressure_state(c, role_name(c, PNEU_ROLE_SIDE1));
-  L->p2 = pneu_circuit_pressure_state(c, role_name(c, PNEU_ROLE_SIDE2));
-  L->p3 = pneu_circuit_pressure_state(c, role_name(c, PNEU_ROLE_SENSOR1));
-  L->p4 = pneu_circuit_pressure_state(c, role_name(c, PNEU_ROLE_SENSOR2));
-  L->p5 = pneu_circuit_pressure_state(c, role_name(c, PNEU_ROLE_BRAKE));
+  /* the chambers of the roles (their volume laws, not their names): the standard columns, the
+   * initial state, the ДД's inputs (the jet sensor's lines) */
+  for (int r = 0; r < PNEU_ROLE_COUNT; ++r)
+    c->role_ip[r] = pneu_circuit_pressure_state(c, role_name(c, (pneu_role)r));
+  c->dd_ip[0] = c->role_ip[PNEU_ROLE_SENSOR1];
+  c->dd_ip[1] = c->role_ip[PNEU_ROLE_SENSOR2];
   /* the carriage body and the brake: netlist components, or joined as in the reference
-   * netlists (the carriage between P1 and P2, the brake on P5) when the netlist has none */
-  c->face_ip[0] = L->p1;
-  c->face_ip[1] = L->p2;
-  c->brake_ip = L->p5;
+   * netlists (the carriage between chambers 1 and 2, the brake on the brake channel) when the
+   * netlist has none */
+  c->face_ip[0] = c->role_ip[PNEU_ROLE_SIDE1];
+  c->face_ip[1] = c->role_ip[PNEU_ROLE_SIDE2];
+  c->brake_ip = c->role_ip[PNEU_ROLE_BRAKE];
   c->body_name = "carriage";
   c->brake_name = "brake";
   for (int i = 0; i < c->p.netlist.n; ++i) {
@@ -128,7 +128,6 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
       c->brake_name = cd->name;
     }
   }
-  if (circuit) L->py = pneu_circuit_pressure_state(c, role_name(c, PNEU_ROLE_PILOT));
   /* the spools the netlist's parts declare (spools.c; none at the program level) */
   c->nspools = pneu_spools_list(p, &c->p.netlist, c->spool_def, c->spool_names, PNEU_MAX_SPOOLS);
   if (c->nspools > PNEU_MAX_SPOOLS) c->nspools = PNEU_MAX_SPOOLS; /* the check bounds them */
@@ -197,14 +196,13 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
       ++k;
     }
   }
-  /* trace columns: a chamber that feeds no standard column (the roles': P1-P5, Py) gets its own */
+  /* trace columns: a chamber that feeds no standard column (the roles') gets its own */
   c->ncols = PNEU_COL_COUNT;
-  const int std_ip[] = {L->p1, L->p2, L->p3, L->p4, L->p5, L->py};
   for (int i = 0; i < c->net.nnodes; ++i) {
     const pneu_node *nd = &c->net.node[i];
     if (nd->kind != PNEU_NODE_CHAMBER) continue;
     int std = 0;
-    for (size_t s = 0; s < sizeof std_ip / sizeof std_ip[0]; ++s) std |= nd->ch.ip == std_ip[s];
+    for (int r = 0; r < PNEU_ROLE_COUNT; ++r) std |= nd->ch.ip == c->role_ip[r];
     if (std) continue;
     for (int temp = 0; temp < 1 + (nd->iT >= 0) && c->nextra < PNEU_CIRCUIT_MAX_EXTRA; ++temp) {
       c->extra_node[c->nextra] = i;
@@ -542,8 +540,10 @@ void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *
 
 static pneu_plc_inputs plc_inputs(const pneu_circuit *c, double t, const double *y) {
   const pneu_layout *L = &c->L;
-  return (pneu_plc_inputs){.x = y[L->x], .dd_slow = y[L->p3] - y[L->p4],
-                           .dd_brake = y[L->p4] - c->p_amb, .v = y[L->v], .t = t};
+  double dd[2]; /* the ДД's (circuit level) */
+  pneu_circuit_dd(c, y, dd);
+  return (pneu_plc_inputs){.x = y[L->x], .dd_slow = dd[0], .dd_brake = dd[1], .v = y[L->v],
+                           .t = t};
 }
 
 static double node_pressure(const pneu_circuit *c, const double *y, int i) {
@@ -824,12 +824,13 @@ void pneu_circuit_initial(pneu_circuit *c, double *y) {
   if (L->u >= 0) pneu_prop_start(c, y);
   for (int i = 0; i < c->net.nnodes; ++i) /* netlist chambers start at the atmosphere */
     if (c->net.node[i].kind == PNEU_NODE_CHAMBER) y[c->net.node[i].ch.ip] = pa;
-  y[L->p1] = p->initial.p1;
-  y[L->p2] = p->initial.p2;
-  y[L->p3] = y[L->p4] = p->initial.p_sensor;
-  /* the spring-applied brake starts released (P5 at supply), the pressure-applied one vented */
-  y[L->p5] = p->brake.type == PNEU_BRAKE_SPRING ? p->gas.p_supply : pa;
-  if (L->py >= 0) y[L->py] = pa;
+  const int *r = c->role_ip; /* the initial values of the roles' chambers */
+  y[r[PNEU_ROLE_SIDE1]] = p->initial.p1;
+  y[r[PNEU_ROLE_SIDE2]] = p->initial.p2;
+  y[r[PNEU_ROLE_SENSOR1]] = y[r[PNEU_ROLE_SENSOR2]] = p->initial.p_sensor;
+  /* the spring-applied brake starts released (its channel at supply), the pressure-applied one
+   * vented */
+  y[r[PNEU_ROLE_BRAKE]] = p->brake.type == PNEU_BRAKE_SPRING ? p->gas.p_supply : pa;
   for (int i = 0; i < c->net.nnodes; ++i) /* energy balance: gas starts at T_м */
     if (c->net.node[i].iT >= 0) y[c->net.node[i].iT] = p->gas.T_supply;
   /* resting against the low stop: start in static equilibrium on the stop spring */
@@ -859,12 +860,13 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
   row[PNEU_COL_X] = y[L->x];
   row[PNEU_COL_V] = v;
   row[PNEU_COL_A] = pneu_body_accel(&c->carriage, mode, v, e.F, e.F_brake);
-  row[PNEU_COL_P1] = y[L->p1];
-  row[PNEU_COL_P2] = y[L->p2];
-  row[PNEU_COL_P3] = y[L->p3];
-  row[PNEU_COL_P4] = y[L->p4];
-  row[PNEU_COL_P5] = y[L->p5];
-  row[PNEU_COL_PY] = L->py >= 0 ? y[L->py] : c->p_amb;
+  const int *r = c->role_ip; /* the pressure columns, by role (the pilot's: p_a without one) */
+  row[PNEU_COL_P1] = y[r[PNEU_ROLE_SIDE1]];
+  row[PNEU_COL_P2] = y[r[PNEU_ROLE_SIDE2]];
+  row[PNEU_COL_P3] = y[r[PNEU_ROLE_SENSOR1]];
+  row[PNEU_COL_P4] = y[r[PNEU_ROLE_SENSOR2]];
+  row[PNEU_COL_P5] = y[r[PNEU_ROLE_BRAKE]];
+  row[PNEU_COL_PY] = r[PNEU_ROLE_PILOT] >= 0 ? y[r[PNEU_ROLE_PILOT]] : c->p_amb;
   row[PNEU_COL_T1] = e.T[c->node_p1];
   row[PNEU_COL_T2] = e.T[c->node_p2];
   row[PNEU_COL_FBRAKE] = e.F_brake;

@@ -4,14 +4,13 @@
  * circuit and change only in pneu_circuit_handle/pneu_circuit_settle, called by the solver
  * layer at located events. No SUNDIALS types here.
  *
- * Continuous states (program level; circuit level adds the spools and the pilot channel; the
- * spring-applied brake adds its piston):
+ * Continuous states (program level; circuit level adds the spools; the spring-applied brake
+ * adds its piston):
  *   x, v            carriage, eq. (1)
- *   p1, p2          chambers 1 and 2, eqs. (10)-(13)
- *   p3, p4          jet sensor nozzle chambers, eqs. (14)-(15)
- *   p5              control channel / brake chambers, eq. (16)
- *   py              pilot channel of Р3 (circuit level), eq. (19)
- *   xs1..4, vs1..4  spools 1-4 (circuit level), eqs. (17)-(20)
+ *   p<chamber>      the netlist's chambers, in its order, eqs. (10)-(16), (19); the parts read
+ *                   theirs by role (chamber 1 and 2, the jet sensor's lines, the brake channel,
+ *                   the pilot channel: role_ip) or by the chambers their ports name
+ *   xs1..4, vs1..4  the spools of the netlist's parts (circuit level), eqs. (17)-(20), spools.c
  *   xt, vt          brake piston (spring-applied brake), eq. (3)
  */
 #ifndef PNEU_CIRCUIT_H
@@ -97,7 +96,7 @@ int pneu_spools_need_role(const pneu_params *p, const pneu_netlist_def *d, int r
 /** Indices of the states in y; -1 where the state does not exist at this level. */
 typedef struct pneu_layout {
   int n;
-  int x, v, p1, p2, p3, p4, p5, py, xt, vt;
+  int x, v, xt, vt; /* the chambers' pressures: pneu_circuit.role_ip, the nodes' ch.ip */
   int u; /* spool position of the proportional Р2 (strategies afe, profile), else -1 */
   int xs[PNEU_MAX_SPOOLS], vs[PNEU_MAX_SPOOLS]; /* spool positions and speeds (else -1) */
 } pneu_layout;
@@ -178,6 +177,9 @@ typedef struct pneu_circuit {
   int spool_face[PNEU_MAX_SPOOLS][2];   /* PRESSURE drive: node ids of its faces (+, -) */
   pneu_net net;     /* the gas network: chambers, reservoirs, restrictions (one edge table) */
   int node_p1, node_p2; /* nodes of the cylinder chambers (outputs G1, G2, T1, T2) */
+  int role_ip[PNEU_ROLE_COUNT]; /* the pressure state of each role's chamber, -1 none: the
+                                   standard columns p1_Pa ... py_Pa, the initial state */
+  int dd_ip[2];     /* the ДД's inputs (pneu_circuit_dd): the jet sensor's lines, by role */
   int face_ip[2];   /* pressure states acting on the carriage body's areas (+x, -x): its
                        netlist ports a, b (P1, P2 without a body component) */
   int brake_ip;     /* pressure state of the brake's chamber: its port a (P5 without one) */
@@ -274,6 +276,14 @@ double pneu_circuit_return_air(const pneu_circuit *c, const double *y);
  * "p<name>_Pa" and, with the energy balance, its temperature "T<name>_K" (pneu_column_derive).
  * Returns the number written. */
 int pneu_circuit_columns(const pneu_circuit *c, pneu_column_info *out, int max);
+
+/** The ДД pressure sensor's readings at y (the PLC's inputs at the circuit level): dd[0] the
+ * difference of its two chambers (the jet sensor's lines, P3 - P4), dd[1] the second's gauge
+ * pressure (P4 - p_a). */
+static inline void pneu_circuit_dd(const pneu_circuit *c, const double *y, double dd[2]) {
+  dd[0] = y[c->dd_ip[0]] - y[c->dd_ip[1]];
+  dd[1] = y[c->dd_ip[1]] - c->p_amb;
+}
 
 /** Shared evaluation. */
 void pneu_circuit_eval(const pneu_circuit *c, const double *y, pneu_eval *e);

@@ -128,16 +128,15 @@ static const char *edge_label(const pneu_circuit *c, const pneu_part_ref *parts,
 
 /* A chamber's label: its role's (whatever its name), else its name. */
 static const char *chamber_label(const pneu_circuit *c, const pneu_node *nd) {
-  const pneu_layout *L = &c->L;
-  const struct { int ip; const char *label; } roles[] = {
-      {L->p1, "ПЦ1 chamber 1, P1 (eq. 12)"},
-      {L->p2, "ПЦ1 chamber 2, P2 (eq. 13)"},
-      {L->p3, "СА nozzle line 1, P3 (eq. 14)"},
-      {L->p4, "СА nozzle line 2, P4 (eq. 15)"},
-      {L->p5, "control channel and brake chambers, P5 (eq. 16)"},
-      {L->py, "Р3 pilot channel, P_y (eq. 19)"}};
-  for (size_t i = 0; i < sizeof roles / sizeof roles[0]; ++i)
-    if (roles[i].ip >= 0 && roles[i].ip == nd->ch.ip) return roles[i].label;
+  static const char *const label[PNEU_ROLE_COUNT] = {
+      [PNEU_ROLE_SIDE1] = "ПЦ1 chamber 1, P1 (eq. 12)",
+      [PNEU_ROLE_SIDE2] = "ПЦ1 chamber 2, P2 (eq. 13)",
+      [PNEU_ROLE_SENSOR1] = "СА nozzle line 1, P3 (eq. 14)",
+      [PNEU_ROLE_SENSOR2] = "СА nozzle line 2, P4 (eq. 15)",
+      [PNEU_ROLE_BRAKE] = "control channel and brake chambers, P5 (eq. 16)",
+      [PNEU_ROLE_PILOT] = "Р3 pilot channel, P_y (eq. 19)"};
+  for (int r = 0; r < PNEU_ROLE_COUNT; ++r)
+    if (c->role_ip[r] >= 0 && c->role_ip[r] == nd->ch.ip) return label[r];
   return nd->name;
 }
 
@@ -286,8 +285,8 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
   }
   if (circuit) {
     const int dd = add_comp(nl, "sensor", "DD", "ДД pressure sensor: P3 - P4, P4 - p_a");
-    join(nl, dd, "in+", chamber_comp(c, node_comp, c->L.p3), "gas", GAS); /* the jet sensor's */
-    join(nl, dd, "in-", chamber_comp(c, node_comp, c->L.p4), "gas", GAS);  /* lines (roles) */
+    join(nl, dd, "in+", chamber_comp(c, node_comp, c->dd_ip[0]), "gas", GAS); /* its chambers */
+    join(nl, dd, "in-", chamber_comp(c, node_comp, c->dd_ip[1]), "gas", GAS);
     join(nl, dd, "out", plc, "in", SIG);
   } else {
     join(nl, plc, "in", carriage, "x", MECH); /* the listing switches on the coordinate */

@@ -24,6 +24,7 @@
 #include "circuit/circuit.h"
 #include "circuit/jacobian.h"
 #include "circuit/model_jacobian.h"
+#include "circuit/sources.h"
 #include "circuit/types.h"
 
 #define MAX_VARS 2048
@@ -74,15 +75,16 @@ static const struct {
   int plc; /* pneu_plc_output, -1 for the force */
 } inputs[PNEU_INPUT_COUNT] = {
     {"F_ext", "N", "external force on the carriage F_вн, towards -x (eq. 1)", -1},
-    {"cmd_supply", "", "valve command: supply (program: supply port Р2; circuit: Р2 energised)",
-     PNEU_PLC_OUT_SUPPLY},
+    {"cmd_supply", "",
+     "valve command: supply (program: the main distributor's supply port; circuit: its spool "
+     "energised)", PNEU_PLC_OUT_SUPPLY},
     {"cmd_drain_fast", "", "valve command: open drain path (program level)",
      PNEU_PLC_OUT_DRAIN_FAST},
     {"cmd_drain", "", "valve command: drain allowed (program level)", PNEU_PLC_OUT_DRAIN},
     {"cmd_feed2", "", "valve command: jet sensor feed 2, the listing's f5 (program level)",
      PNEU_PLC_OUT_FEED2},
-    {"cmd_sensor", "", "valve command: jet sensor supply Р1", PNEU_PLC_OUT_SENSOR},
-    {"cmd_brake", "", "valve command: brake (Р3 switched / pilot pressurised)",
+    {"cmd_sensor", "", "valve command: the jet sensor's supply distributor", PNEU_PLC_OUT_SENSOR},
+    {"cmd_brake", "", "valve command: brake (the brake distributor switched / pilot pressurised)",
      PNEU_PLC_OUT_BRAKE},
 };
 
@@ -119,10 +121,22 @@ static void apply_commands(pneu_model *m) {
   if (!m->c.m.stopped) plc->phase = pneu_plc_external_phase(plc);
 }
 
+/* The name of the netlist's part of role `role` (a proportional one if prop), "?" if none. */
+static const char *part_name(const pneu_circuit *c, pneu_part_role role, int prop) {
+  pneu_part_ref parts[PNEU_NETLIST_MAX];
+  const int n = pneu_parts_list(&c->p, &c->p.netlist, parts, PNEU_NETLIST_MAX);
+  for (int i = 0; i < n; ++i)
+    if (parts[i].type->part->role == role && (parts[i].type->part->proportional > 0) == prop)
+      return parts[i].name;
+  return "?";
+}
+
 static void name_indicators(pneu_model *m) {
   const pneu_circuit *c = &m->c;
-  static const char *plc_names[PNEU_PLC_NROOTS] = {"PLC B (slow down)", "PLC D (brake)",
-                                                   "PLC C (supply and drain closed)"};
+  /* the PLC's thresholds, the brake's and the proportional valve's, named after their parts */
+  static const char *plc_names[PNEU_PLC_NROOTS] = {"B (slow down)", "D (brake)",
+                                                   "C (supply and drain closed)"};
+  const char *plc = part_name(c, PNEU_PART_CONTROLLER, 0);
   for (int i = 0; i < c->nroots; ++i) snprintf(m->ind_name[i], sizeof m->ind_name[i], "?");
   snprintf(m->ind_name[0], sizeof m->ind_name[0], "carriage stick/slip: speed or breakaway +x");
   snprintf(m->ind_name[1], sizeof m->ind_name[1], "carriage stick/slip: breakaway -x");
@@ -130,10 +144,14 @@ static void name_indicators(pneu_model *m) {
   snprintf(m->ind_name[c->root_contact + 1], sizeof m->ind_name[0],
            "carriage high end stop (L - x)");
   for (int i = 0; i < PNEU_PLC_NROOTS; ++i)
-    snprintf(m->ind_name[c->root_plc + i], sizeof m->ind_name[0], "%s", plc_names[i]);
+    snprintf(m->ind_name[c->root_plc + i], sizeof m->ind_name[0], "%s %s", plc, plc_names[i]);
+  const char *channel = "?"; /* the brake's chamber */
+  for (int i = 0; i < c->net.nnodes; ++i)
+    if (c->net.node[i].kind == PNEU_NODE_CHAMBER && c->net.node[i].ch.ip == c->brake_ip)
+      channel = c->net.node[i].name;
   if (c->root_alpha >= 0)
     snprintf(m->ind_name[c->root_alpha], sizeof m->ind_name[0],
-             "brake engagement: P5 - p_a - p_engage");
+             "%s engagement: %.24s - p_a - p_engage", c->brake_name, channel);
   if (c->root_piston >= 0)
     for (int w = 0; w < 2; ++w)
       snprintf(m->ind_name[c->root_piston + w], sizeof m->ind_name[0],
@@ -147,12 +165,13 @@ static void name_indicators(pneu_model *m) {
     if (c->root_edge[k] >= 0)
       snprintf(m->ind_name[c->root_edge[k]], sizeof m->ind_name[0], "%s: %s",
                c->net.edge[k].name, c->net.edge[k].ops->switch_name);
-  static const char *prop_names[4] = {"proportional Р2: end of the ramp",
-                                      "proportional Р2: dead band +", "proportional Р2: dead band -",
-                                      "proportional Р2: control strategy"};
+  static const char *prop_names[4] = {"end of the ramp", "dead band +", "dead band -",
+                                      "control strategy"};
+  const char *prop = part_name(c, PNEU_PART_DISTRIBUTOR, 1);
   if (c->root_prop >= 0)
     for (int i = 0; i < 4 && c->root_prop + i < c->nroots; ++i)
-      snprintf(m->ind_name[c->root_prop + i], sizeof m->ind_name[0], "%s", prop_names[i]);
+      snprintf(m->ind_name[c->root_prop + i], sizeof m->ind_name[0], "proportional %s: %s", prop,
+               prop_names[i]);
   for (int i = 0; i < c->nvalves; ++i) {
     const char *v = pneu_valve_state_name(c->valve_out[i]) + 5;
     snprintf(m->ind_name[c->root_valve + PNEU_VALVE_NROOTS * i], sizeof m->ind_name[0],
@@ -604,8 +623,11 @@ double pneu_model_var_value(const pneu_model *m, const pneu_model_var *v, double
       return buf[v->index];
     case PNEU_VARK_BRAKE_ENGAGED: return m->c.m.alpha;
     case PNEU_VARK_STOPPED: return m->c.m.stopped;
-    case PNEU_VARK_SENSOR: /* the PLC's inputs (circuit.c, plc_inputs) */
-      return v->index == 0 ? y[m->c.L.p3] - y[m->c.L.p4] : y[m->c.L.p4] - m->c.p_amb;
+    case PNEU_VARK_SENSOR: { /* the PLC's inputs: the ДД's readings */
+      double dd[2];
+      pneu_circuit_dd(&m->c, y, dd);
+      return dd[v->index != 0];
+    }
   }
   return NAN;
 }

@@ -28,6 +28,7 @@
 typedef struct command {
   char name[PNEU_NETLIST_NAME + 16];
   const char *label;
+  char label_buf[PNEU_NETLIST_NAME + 80]; /* a label naming its part */
   pneu_step_command_kind kind;
   pneu_plc_output out; /* SWITCH: the PLC field it sets */
   double value;        /* as set by the caller: 0/1, or the spool position in [-1, 1] */
@@ -48,21 +49,27 @@ struct pneu_stepper {
 static const char *const out_field[PNEU_PLC_OUT_COUNT] = {"supply", "drain_fast", "drain",
                                                           "feed2",  "sensor",     "brake"};
 
-static const char *out_label(pneu_plc_output o, int circuit) {
+/* What command o does (circuit: energising the spool of the part `via`, into buf of size n). */
+static const char *out_label(pneu_plc_output o, int circuit, const char *via, char *buf,
+                             size_t n) {
   switch (o) {
     case PNEU_PLC_OUT_SUPPLY:
-      return circuit ? "Р2 energised: supply to chamber 1, chamber 2 to exhaust (eq. 18)"
-                     : "supply to chamber 1 open (commands A on, C off)";
+      if (!circuit) return "supply to chamber 1 open (commands A on, C off)";
+      snprintf(buf, n, "%s energised: supply to chamber 1, chamber 2 to exhaust (eq. 18)", via);
+      return buf;
     case PNEU_PLC_OUT_DRAIN_FAST:
       return "fast drain path of chamber 2 open (A on, B off)";
     case PNEU_PLC_OUT_DRAIN: return "drain of chamber 2 allowed, both paths (A on, C off)";
     case PNEU_PLC_OUT_FEED2: return "jet sensor feed 2 open (listing f5; B on)";
     case PNEU_PLC_OUT_SENSOR:
-      return circuit ? "Р1 energised: jet sensor supplied (eq. 17)"
-                     : "jet sensor supplied through feed 1 (A on)";
-    case PNEU_PLC_OUT_BRAKE:
-      return circuit ? "pilot of Р3 pressurised: brake (D on, eq. 19)"
-                     : "Р3 switched: brake (D on)";
+      if (!circuit) return "jet sensor supplied through feed 1 (A on)";
+      snprintf(buf, n, "%s energised: jet sensor supplied (eq. 17)", via);
+      return buf;
+    case PNEU_PLC_OUT_BRAKE: /* the PLC's own (its pilot solenoid) or the brake distributor's */
+      snprintf(buf, n, circuit ? "%s's pilot solenoid on: pilot channel pressurised, brake (D on, "
+                               "eq. 19)"
+                               : "%s switched: brake (D on)", via);
+      return buf;
     default: return "?";
   }
 }
@@ -79,7 +86,8 @@ static void add_command(pneu_stepper *sp, pneu_plc_output o, const char *via) {
     return;
   command *cm = &sp->cmd[sp->ncmd++];
   snprintf(cm->name, sizeof cm->name, "%s.%s", via ? via : "?", out_field[o]); /* the part's */
-  cm->label = out_label(o, sp->c->p.control.level == PNEU_LEVEL_CIRCUIT);
+  cm->label = out_label(o, sp->c->p.control.level == PNEU_LEVEL_CIRCUIT, via ? via : "?",
+                        cm->label_buf, sizeof cm->label_buf);
   cm->kind = PNEU_STEP_SWITCH;
   cm->out = o;
 }
@@ -275,11 +283,13 @@ void pneu_stepper_outputs(const pneu_stepper *sp, pneu_step_outputs *o) {
   const pneu_circuit *c = sp->c;
   const double *y = pneu_sim_state(sp->sim);
   const pneu_layout *L = &c->L;
+  double dd[2]; /* the ДД's readings */
+  pneu_circuit_dd(c, y, dd);
   *o = (pneu_step_outputs){.t = sp->t,
                            .x = y[L->x],
                            .v = y[L->v],
-                           .dd_slow = y[L->p3] - y[L->p4],
-                           .dd_brake = y[L->p4] - c->p_amb,
+                           .dd_slow = dd[0],
+                           .dd_brake = dd[1],
                            .brake_engaged = c->m.alpha,
                            .at_rest = c->m.carriage == PNEU_BODY_STICK,
                            .at_end_stop = c->m.contact,
