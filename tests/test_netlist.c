@@ -9,6 +9,7 @@
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
 
+#include "circuit/circuit.h"
 #include "circuit/netlist.h"
 
 #include <string.h>
@@ -129,7 +130,9 @@ static void long_netlist(void **state) {
  * P2 right, P3 jet1, P4 jet2, P5 channel, Py pilot) is the same drive. The carriage, brake, jet
  * sensor, ДД, spools and PLC find their chambers by what they are (their volume laws), so the
  * cycle is the same to the last bit: the same rows, every standard column equal, no column of
- * its own for a renamed chamber (it feeds the standard one), the same events. */
+ * its own for a renamed chamber (it feeds the standard one), the same events; and the same
+ * states under the same names (a role's chamber's pressure is p1 ... p5, py: the FMI
+ * variables do not follow the chambers' names). */
 static void rename_port(char *s, size_t n) {
   static const char *from[] = {"P1", "P2", "P3", "P4", "P5", "Py"};
   static const char *to[] = {"left", "right", "jet1", "jet2", "channel", "pilot"};
@@ -153,6 +156,13 @@ static void renamed(const char *example, int level) {
   }
   pneu_error err;
   assert_int_equal(pneu_params_validate(&q, &err), PNEU_OK);
+  static pneu_circuit ca, cb;
+  pneu_circuit_init(&ca, &p);
+  pneu_circuit_init(&cb, &q);
+  assert_int_equal(ca.L.n, cb.L.n);
+  for (int i = 0; i < ca.L.n; ++i) assert_string_equal(ca.state_name[i], cb.state_name[i]);
+  assert_int_equal(pneu_circuit_pressure_state(&cb, "left"), ca.role_ip[PNEU_ROLE_SIDE1]);
+  assert_string_equal(cb.state_name[cb.role_ip[PNEU_ROLE_SIDE1]], "p1");
   pneu_trace a, b;
   pneu_result ra, rb;
   run_cycle(&p, &a, &ra);

@@ -60,6 +60,26 @@ static const char *role_name(const pneu_circuit *c, pneu_role r) {
   return i >= 0 ? c->p.netlist.c[i].name : "";
 }
 
+/* The pressure state's name of chamber i of the netlist into sn (size n): a role's chamber the
+ * name of the role's standard column without its unit (p1 ... p5, py: the same FMI variables
+ * whatever the chamber is called), any other "p" and its name in lower case. */
+static void chamber_state_name(const pneu_circuit *c, int i, char *sn, size_t n) {
+  static const int column[PNEU_ROLE_COUNT] = {
+      [PNEU_ROLE_SIDE1] = PNEU_COL_P1,   [PNEU_ROLE_SIDE2] = PNEU_COL_P2,
+      [PNEU_ROLE_BRAKE] = PNEU_COL_P5,   [PNEU_ROLE_SENSOR1] = PNEU_COL_P3,
+      [PNEU_ROLE_SENSOR2] = PNEU_COL_P4, [PNEU_ROLE_PILOT] = PNEU_COL_PY};
+  for (int r = 0; r < PNEU_ROLE_COUNT; ++r)
+    if (pneu_role_chamber(&c->p, &c->p.netlist, (pneu_role)r) == i) {
+      const char *col = pneu_column_name(column[r]); /* "p1_Pa" */
+      const char *unit = strrchr(col, '_');
+      snprintf(sn, n, "%.*s", (int)(unit ? unit - col : (ptrdiff_t)strlen(col)), col);
+      return;
+    }
+  snprintf(sn, n, "p%s", c->p.netlist.c[i].name);
+  for (char *q = sn; *q; ++q)
+    if (*q >= 'A' && *q <= 'Z') *q = (char)(*q - 'A' + 'a');
+}
+
 int pneu_circuit_pressure_state(const pneu_circuit *c, const char *name) {
   for (int i = 0; i < PNEU_NET_MAX_CHAMBERS; ++i)
     if (c->state_buf[i][0][0] && strcmp(c->state_buf[i][1], name) == 0) return c->state_ip[i];
@@ -95,9 +115,7 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     const pneu_component_def *cd = &c->p.netlist.c[i];
     if (pneu_comp_kind_of(cd->type) != PNEU_COMP_CHAMBER) continue;
     char *sn = c->state_buf[nch][0];
-    snprintf(sn, sizeof c->state_buf[0][0], "p%s", cd->name[0] == 'P' ? cd->name + 1 : cd->name);
-    for (char *q = sn; *q; ++q)
-      if (*q >= 'A' && *q <= 'Z') *q = (char)(*q - 'A' + 'a');
+    chamber_state_name(c, i, sn, sizeof c->state_buf[0][0]);
     snprintf(c->state_buf[nch][1], sizeof c->state_buf[0][1], "%s", cd->name);
     c->state_ip[nch++] = add_state(c, sn, "Pa", pm);
   }
@@ -188,7 +206,7 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     for (int i = 0, k = 0; i < c->net.nnodes; ++i) {
       pneu_node *nd = &c->net.node[i];
       if (nd->kind != PNEU_NODE_CHAMBER) continue;
-      char tmp[sizeof c->state_buf[0][2] + 2], *tn = c->state_buf[k][2]; /* "T1" for P1, "Ty" for Py */
+      char tmp[sizeof c->state_buf[0][2] + 2], *tn = c->state_buf[k][2]; /* "T1" for p1, "Ty" for py */
       snprintf(tmp, sizeof tmp, "T%s", c->state_buf[k][0] + 1);
       memcpy(tn, tmp, sizeof c->state_buf[0][2] - 1);
       tn[sizeof c->state_buf[0][2] - 1] = '\0';

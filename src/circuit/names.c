@@ -1,11 +1,12 @@
 /*
  * The names a netlist makes, checked (issue 23, item 4). A chamber's (and a line's cells' and
  * faces') states are FMI variables (with their derivatives "der(...)"), and every chamber's
- * pressure is a trace column, standard (p1_Pa ... py_Pa, read from the chambers P1-P5, Py) or
- * its own "p<name>_Pa" (circuit.c). The rules that make them (a state is "p" and the name in
- * lower case without a leading P; a column keeps only the name's letters, digits and '_') can
- * map two names onto one ("Д1" and "Ж1" both give p__1_Pa; "1" gives the state p1 of P1), or a
- * chamber onto a standard column (a chamber "y" that is not the pilot channel: py_Pa). The
+ * pressure is a trace column, standard (p1_Pa ... py_Pa, read from the chambers of the roles) or
+ * its own "p<name>_Pa" (circuit.c). The rules that make them (a role's chamber's state is its
+ * standard column's p1 ... py, any other's "p" and the name in lower case; a column keeps only
+ * the name's letters, digits and '_') can map two names onto one ("Д1" and "Ж1" both give
+ * p__1_Pa; "1" gives the state p1 of chamber 1), or a chamber onto a standard column (a chamber
+ * "y" that is not the pilot channel: py_Pa). The
  * check builds the circuit the engine would build and compares the names it made, so that the
  * rule is written once (circuit.c, line.c) and a clash is a located error at load time.
  */
@@ -86,7 +87,7 @@ pneu_status pneu_netlist_check_names(const pneu_params *p, const pneu_netlist_de
       if (strcmp(c->state_name[i], c->state_name[j]) == 0) {
         const char *a = state_owner(c, d, i), *b = state_owner(c, d, j);
         FAIL(b, "netlist.%s: makes the state %s (an FMI variable), as %s does: rename one (a "
-             "chamber's state is p and its name in lower case, without a leading P)", b,
+             "chamber's state is p and its name in lower case; a role's chamber's p1 ... p5, py)", b,
              c->state_name[j], a);
       }
   /* columns: CSV/MAT names and FMI output variables */
