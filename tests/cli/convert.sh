@@ -3,7 +3,8 @@
 # reference netlist of its level written out: NEW loads, names every chamber and restriction of
 # that level, and simulates exactly as OLD does (byte-identical traces); a file that has a
 # netlist gets the instance form (issue 23: components of the groups kept for old files carry
-# their parameters inline), with identical traces, and converts to itself; -o OLD itself is refused (exit 1, one line, OLD
+# their parameters inline), with identical traces, and converts to itself; a part's port (a
+# spool's face) is kept; -o OLD itself is refused (exit 1, one line, OLD
 # unchanged); a bad OLD gives its located error and writes nothing; nothing else is left behind.
 # usage: sh convert.sh PNEUDRIVE SOURCE_DIR
 . "$2/tests/cli/lib.sh"
@@ -71,6 +72,20 @@ for ex in paper_mufflers paper_circuit afe long_stroke; do
   "$BIN" run "$SRC/examples/$ex.json" -q -o "$T/a.csv" && "$BIN" run "$T/m.json" -q -o "$T/b.csv" \
     && cmp -s "$T/a.csv" "$T/b.csv" && ok "$ex: identical traces with its reservoirs and parts declared" || fail "$ex: traces differ"
 done
+
+# a part whose spool's face is a port of it (Р3's pilot face "a", the circuit level): convert
+# keeps the port, and the drive is the example's (the port names the chamber its role gives)
+python3 - "$SRC/examples/paper_circuit.json" "$T/m.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+d["netlist"].append({"name": "R3", "type": "brake_valve", "a": "Py"})
+json.dump(d, open(sys.argv[2], "w"), indent=2)
+PY
+"$BIN" convert "$T/m.json" -o "$T/m2.json" -q && grep -q '"name": "R3", "type": "brake_valve", "a": "Py"' "$T/m2.json" \
+  && ok "a part's port kept" || fail "a part's port not kept: $(grep -n R3 "$T/m2.json")"
+"$BIN" run "$SRC/examples/paper_circuit.json" -q -o "$T/a.csv" && "$BIN" run "$T/m2.json" -q -o "$T/b.csv" \
+  && cmp -s "$T/a.csv" "$T/b.csv" && ok "R3 with its pilot face named: identical traces" \
+  || fail "R3 with its pilot face named: traces differ"
 
 # -o the input itself: refused, input unchanged
 cp "$T/old_program.json" "$T/same.json"
