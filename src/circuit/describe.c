@@ -28,7 +28,8 @@
 typedef struct nl_comp {
   const char *type;
   const pneu_netlist_look *look; /* the type's (types.c), static */
-  char name[PNEU_NETLIST_NAME + 24], label[96]; /* copies: the description outlives the circuit it was built from */
+  /* copies: the description outlives the circuit it was built from */
+  char name[PNEU_NETLIST_NAME + 24], label[96];
   int nvalues, nports;
   pneu_netlist_value values[NL_MAX_VALUES];
   pneu_netlist_port ports[NL_MAX_PORTS];
@@ -303,7 +304,8 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
       spool_values(nl, k, sp, sd->drive == PNEU_SPOOL_ELECTRIC);
       (void)port(nl, k, "x", MECH);
       for (int j = 0; j < nparts; ++j)
-        if (strcmp(parts[j].name, sd->part) == 0) join(nl, k, "x", part_comp[j], sd->decl->name, MECH);
+        if (strcmp(parts[j].name, sd->part) == 0)
+          join(nl, k, "x", part_comp[j], sd->decl->name, MECH);
       if (sd->drive == PNEU_SPOOL_ELECTRIC) {
         join(nl, plc, "out", k, "drive", SIG);
       } else {

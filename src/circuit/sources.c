@@ -117,10 +117,11 @@ static pneu_factor factor(const pneu_params *p, const pneu_layout *L, const pneu
   switch (f->kind) {
     case PNEU_PF_PLC: return pneu_factor_plc((pneu_plc_output)f->arg, inv);
     case PNEU_PF_SPOOL: { /* the part's own spool arg */
+      const pneu_part_spool *decl = part->type->part->spools;
       const int i = spool_of(sp, part, f->arg);
-      const pneu_spool_params *s =
-          (const pneu_spool_params *)(const void *)((const char *)p +
-                                                    part->type->part->spools[f->arg].params_off);
+      if (!decl) return (pneu_factor){.kind = PNEU_SIG_ONE, .ix = -1}; /* a type without */
+      const size_t off = decl[f->arg].params_off;
+      const pneu_spool_params *s = (const pneu_spool_params *)(const void *)((const char *)p + off);
       return pneu_factor_spool(i >= 0 ? L->xs[i] : -1, s->stroke, inv);
     }
     case PNEU_PF_TABLE:
@@ -150,8 +151,8 @@ static const char *via_of(const pneu_port_factor *f, const pneu_part_ref *self,
 #define MAX_PARTS PNEU_NETLIST_MAX
 
 int pneu_open_source(const pneu_params *p, const pneu_layout *L, const pneu_spools *sp,
-                     const pneu_netlist_def *d, const char *name, size_t r_off, pneu_opening_src *o, const char *via[2],
-                     char *why, size_t nwhy) {
+                     const pneu_netlist_def *d, const char *name, size_t r_off,
+                     pneu_opening_src *o, const char *via[2], char *why, size_t nwhy) {
   via[0] = via[1] = NULL;
   if (!*name || strcmp(name, "open") == 0) {
     *o = pneu_open1((pneu_factor){.kind = PNEU_SIG_ONE, .ix = -1});
