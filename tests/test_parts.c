@@ -28,7 +28,8 @@
  *   - the labels name the parts, not the article: with every part renamed, the model's event
  *     indicators read "cpu B (slow down)", "V3.spool: ...", the proportional valve's "proportional
  *     V2: ...", the stepper's circuit-level commands "V2 energised: ...", and none says R1, R2, R3,
- *     PLC, Р1, Р2 or Р3.
+ *     PLC, Р1, Р2 or Р3;
+ *   - a part type whose port follows a spool it does not declare is refused at registration.
  */
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
@@ -38,6 +39,7 @@
 
 #include "circuit/circuit.h"
 #include "circuit/netlist.h"
+#include "circuit/types.h"
 
 static const char *const from[] = {"R1", "R2", "R3", "SA", "PLC"};
 static const char *const to[] = {"V1", "V2", "V3", "jet", "cpu"};
@@ -446,12 +448,27 @@ static void labels_named_by_part(void **state) {
   model_labels(&q, prop, 2);
 }
 
+/* A part type whose port follows a spool it does not declare is refused at registration. */
+static void spool_port_without_spool(void **state) {
+  (void)state;
+  static const pneu_part_port ports[] = {
+      {"x", {{PNEU_PF_ONE, 0, 0, PNEU_VIA_SELF}}, {{PNEU_PF_SPOOL, 0, 0, PNEU_VIA_SELF}}, 0, "x"}};
+  static const size_t nports = 1;
+  static const pneu_part_desc desc = {.role = PNEU_PART_DISTRIBUTOR, .label = "no spool",
+                                      .levels = PNEU_PART_CIRCUIT, .what = "no spool",
+                                      .needs = "", .ports = ports, .nports = &nports};
+  static const pneu_comp_type t = {.name = "spoolless_valve", .kind = PNEU_COMP_PART,
+                                   .part = &desc};
+  assert_int_equal(pneu_comp_type_register(&t), PNEU_EINVAL);
+  assert_null(pneu_comp_type_find("spoolless_valve"));
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(renamed_program), cmocka_unit_test(renamed_circuit),
       cmocka_unit_test(renamed_proportional), cmocka_unit_test(described),
       cmocka_unit_test(spool_face_from_port), cmocka_unit_test(second_distributor),
-      cmocka_unit_test(labels_named_by_part),
+      cmocka_unit_test(labels_named_by_part), cmocka_unit_test(spool_port_without_spool),
       cmocka_unit_test(commands_named_by_part)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

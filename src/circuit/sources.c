@@ -119,7 +119,6 @@ static pneu_factor factor(const pneu_params *p, const pneu_layout *L, const pneu
     case PNEU_PF_SPOOL: { /* the part's own spool arg */
       const pneu_part_spool *decl = part->type->part->spools;
       const int i = spool_of(sp, part, f->arg);
-      if (!decl) return (pneu_factor){.kind = PNEU_SIG_ONE, .ix = -1}; /* a type without */
       const size_t off = decl[f->arg].params_off;
       const pneu_spool_params *s = (const pneu_spool_params *)(const void *)((const char *)p + off);
       return pneu_factor_spool(i >= 0 ? L->xs[i] : -1, s->stroke, inv);

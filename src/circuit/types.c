@@ -80,6 +80,16 @@ pneu_status pneu_comp_type_register(const pneu_comp_type *t) {
   if (t->params_size > sizeof(pneu_own_params) || (t->frag && !t->nfrag)) return PNEU_EINVAL;
   if ((t->kind == PNEU_COMP_EDGE || t->kind == PNEU_COMP_LINE) && (!t->ops || !t->ops->flow))
     return PNEU_EINVAL;
+  if (t->part) { /* a port that follows a spool names one the part declares (parts.h) */
+    int nspools = 0;
+    while (t->part->spools && t->part->spools[nspools].name) ++nspools;
+    for (size_t k = 0; k < *t->part->nports; ++k)
+      for (int f = 0; f < 4; ++f) {
+        const pneu_port_factor *pf = f < 2 ? &t->part->ports[k].program[f]
+                                           : &t->part->ports[k].circuit[f - 2];
+        if (pf->kind == PNEU_PF_SPOOL && (pf->arg < 0 || pf->arg >= nspools)) return PNEU_EINVAL;
+      }
+  }
   registered[nregistered++] = t;
   return PNEU_OK;
 }

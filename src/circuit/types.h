@@ -63,7 +63,8 @@ typedef struct pneu_comp_type {
  * list, params, --set netlist.NAME.KEY, the builder, graph, describe, the FMU's parameters and
  * indicators). t must live as long as the program (a static descriptor); its name must be new
  * and fit pneu_component_def.type, its parameter struct pneu_own_params, and an edge needs
- * ops->flow. PNEU_OK, PNEU_EKEY (name taken), PNEU_ELIMIT (16 registered), PNEU_EINVAL. Not
+ * ops->flow, a part's spool factor a spool it declares. PNEU_OK, PNEU_EKEY (name taken),
+ * PNEU_ELIMIT (16 registered), PNEU_EINVAL. Not
  * thread-safe: register before any netlist is loaded (a constructor of the type's file).
  */
 PNEU_LAYER_API pneu_status pneu_comp_type_register(const pneu_comp_type *t);
