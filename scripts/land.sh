@@ -56,6 +56,9 @@ if [ -f "$done_dir/$key" ] && [ "$(cat "$done_dir/$key")" = "$tip" ]; then
   exit 0
 fi
 rm -f "$queue/$key"
+# The landing is everyone's critical path: ahead of the helpers' own builds and tests on a
+# shared machine (only root may raise a priority; otherwise it runs at the normal one).
+renice -n -10 $$ >/dev/null 2>&1 || true
 echo "land: $branch ($(git rev-parse --short "$tip")) onto main ($(git rev-parse --short main))"
 
 wt=${LAND_WT:-$(dirname "${main_wt:-$top}")/.land}
