@@ -115,6 +115,12 @@ static void put_list(FILE *f, const char *key, const double *v, int n, const cha
   fprintf(f, "]%s", tail);
 }
 
+/* "key": v (null if not finite), then tail. */
+static void put_opt(FILE *f, const char *key, double v, const char *tail) {
+  if (isfinite(v)) fprintf(f, "\"%s\": %.6g%s", key, v, tail);
+  else fprintf(f, "\"%s\": null%s", key, tail);
+}
+
 /* The air of one scheme's full cycle: air_cycle_WHO_kg, exhaust_cycle_WHO_kg, energy_cycle_WHO_J. */
 static void put_cycle_air(FILE *f, const char *who, const pneu_optimal_cycle *cy) {
   char key[64];
@@ -228,7 +234,16 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
     put_list(f, "gradient_central", d->grad_cd, d->grad_n, "%.6g", ",\n    ");
     fprintf(f, "\"gradient_rel_error\": ");
     if (isfinite(d->grad_err)) fprintf(f, "%.6g", d->grad_err); else fprintf(f, "null");
-    fprintf(f, ", \"mu_s_per_m\": %.6g, \"sigma_eps_s\": %.6g,\n    ", d->mu, d->sigma_eps);
+    fputs(",\n    ", f);
+    put_list(f, "gradient_costate", d->grad_adj, d->grad_n, "%.6g", ",\n    ");
+    put_list(f, "margin_gradient_central", d->grad_cd_margin, d->grad_n, "%.6g", ",\n    ");
+    put_list(f, "margin_gradient_costate", d->grad_adj_margin, d->grad_n, "%.6g", ",\n    ");
+    put_opt(f, "gradient_costate_rel_error", d->adj_err, ", ");
+    put_opt(f, "margin_gradient_costate_rel_error", d->adj_err_margin, ", ");
+    put_opt(f, "holding_margin_N", d->margin, "");
+    fprintf(f, ",\n    \"mu_s_per_m\": %.6g, \"mu_margin_s_per_N\": %.6g, \"sigma_dt_s\": %.6g, "
+               "\"sigma_agree\": %d, \"sigma_violate\": %d,\n    ",
+            d->mu, d->mu_margin, d->sigma_eps, d->sigma_agree, d->sigma_violate);
     put_list(f, "sigma_t_s", d->sigma_t, d->sigma_n, "%.6g", ",\n    ");
     put_list(f, "sigma", d->sigma, d->sigma_n, "%.6g", ",\n    ");
     put_list(f, "sigma_rate", d->sigma_rate, d->sigma_n, "%.6g", ",\n    ");

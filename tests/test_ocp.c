@@ -12,7 +12,11 @@
  *     start (1e-6 s), its forward-difference gradient within 1 % of central differences
  *     (2-norm), the last two refinement levels within 1 ms, and the whole optimal call within
  *     2,000 model runs;
- *   - with the three-switch start (the fastest bang-bang command found): no slower than it;
+ *   - with the three-switch start (the fastest bang-bang command found, on a jump of t_stop):
+ *     no slower than it, reproduced (1e-9 s) and from the second start (1e-6 s), its gradient
+ *     within 1 % of central differences;
+ *   - at both solutions the costate's gradient within 2 % of central differences and the
+ *     switching function's sign that of the minimum principle where the spool moves;
  *   - the direct commands of docs/optimal.md §3a are positioned over the dwell and over 3 s.
  */
 #include "pneudrive/pneudrive.h"
@@ -90,6 +94,19 @@ static pneu_optimal_result *direct(int switches) {
   return r;
 }
 
+/* At the solution: the costate's gradient agrees with central differences within 2 % (the
+ * time and the holding margin, 2-norms), the margin is kept (>= 0.5 N of the 1 N asked: the
+ * costate's run differs from the search's by the solver's noise, ~0.01 N), and the switching
+ * function σ = r·λ_u has the sign of the minimum principle wherever the spool moves at a rate
+ * of the grid (s = -sign σ; |σ| above 5 % of its largest): no point against it, some for it. */
+static void costate_checks(const pneu_optimal_direct *d) {
+  assert_true(d->adj_err <= 0.02);
+  assert_true(d->adj_err_margin <= 0.02);
+  assert_true(d->margin >= 0.5);
+  assert_int_equal(d->sigma_violate, 0);
+  assert_true(d->sigma_agree >= 10);
+}
+
 static void direct_reference(void **state) {
   (void)state;
   pneu_optimal_result *r = direct(2);
@@ -108,17 +125,27 @@ static void direct_reference(void **state) {
   assert_true(d->levels >= 2 && d->converged);
   assert_close(d->level_t[d->levels - 1], d->level_t[d->levels - 2], 1e-3);
   assert_true(r->cycles <= 2000);
+  costate_checks(d);
   free(r);
 }
 
-/* From the fastest multi-switch command found (3 switches, docs/optimal.md §3) the direct
- * method is no slower than it (it starts from that command exactly). */
+/* From the fastest multi-switch command found (3 switches, docs/optimal.md §3; it lies on the
+ * jump of the cycle time, src/fit/ocp_direct.c) the direct method is no slower than it,
+ * reproduced by its own parameters (1e-9 s) and from the second start (1e-6 s), its
+ * forward-difference gradient within 1 % of central differences. */
 static void direct_no_slower_than_best(void **state) {
   (void)state;
   pneu_optimal_result *r = direct(3);
-  assert_true(r->direct.feasible && r->direct_cycle.feasible && r->multi.feasible);
-  assert_true(r->direct.t <= r->multi.t_stop);
-  assert_true(r->direct.t < r->afe.t_stop);
+  const pneu_optimal_direct *d = &r->direct;
+  assert_true(d->feasible && r->direct_cycle.feasible && r->multi.feasible);
+  assert_true(d->t <= r->multi.t_stop);
+  assert_true(d->t < r->afe.t_stop);
+  const pneu_result own = run(&r->direct_cycle.params, NULL);
+  assert_close(own.t_stop, d->t, 1e-9);
+  assert_true(own.positioned);
+  assert_close(d->t_second, d->t, 1e-6);
+  assert_true(d->grad_err <= 0.01);
+  costate_checks(d);
   free(r);
 }
 

@@ -291,14 +291,15 @@ typedef struct pneu_optimal_pmp {
   int holds;                     /**< 1: no violation and one sign change */
 } pneu_optimal_pmp;
 
-/** Largest N of the direct method (1 + N rate points, and 2 more for the switching function,
- * fit in a PNEU_TABLE_MAX table), its refinement levels (N = 2, 4, 8), the switching function's
- * sub-intervals. */
+/** Largest N of the direct method (1 + N rate points fit in a PNEU_TABLE_MAX table), its
+ * refinement levels (N = 2, 4, 8), the switching function's points in the result. */
 #define PNEU_OCP_NMAX 8
 #define PNEU_OCP_LEVELS 3
-#define PNEU_OCP_SIGMA 32
+#define PNEU_OCP_SIGMA 160
 /** SLSQP evaluations (each a value and a forward-difference gradient) per level and start. */
 #define PNEU_OCP_MAXEVAL 25
+/** [s] the sample interval of the trajectory the costate is integrated on (src/fit/ocp_adjoint.c). */
+#define PNEU_OCP_DT_COSTATE 2e-5
 
 /**
  * The direct method's solution (pneu_optimal, method direct; src/fit/ocp_direct.c): the spool
@@ -327,18 +328,31 @@ typedef struct pneu_optimal_direct {
   int second_better;         /**< 1 if the second start gave the answer */
   int second_cycles;         /**< model runs of the second start */
   int grad_n;                /**< variables of the gradient check (2N + 1) */
-  double grad_fd[2 * PNEU_OCP_NMAX + 1]; /**< ∂t_stop/∂z at the answer, z = (t0, h_1..h_N,
+  double grad_fd[2 * PNEU_OCP_NMAX + 1]; /**< ∂t_rest/∂z at the answer, z = (t0, h_1..h_N,
                                               s_1..s_N), by forward differences as the search
                                               takes them (s/s for a time; s for a rate) */
   double grad_cd[2 * PNEU_OCP_NMAX + 1]; /**< the same by central differences */
   double grad_err;           /**< |fd - cd| / |cd| (2-norms) */
-  double mu;                 /**< [s/m] multiplier of the accuracy constraint at the answer */
-  int sigma_n;               /**< switching-function points */
-  double sigma_eps;          /**< [s] their sub-interval */
-  double sigma_t[PNEU_OCP_SIGMA];    /**< [s] sub-interval centres */
-  double sigma[PNEU_OCP_SIGMA];      /**< [1] ∂L/∂s per second of sub-interval, L = t_stop +
-                                          μ·error_held: the switching function's mean there */
-  double sigma_rate[PNEU_OCP_SIGMA]; /**< [1] the rate there */
+  double grad_adj[2 * PNEU_OCP_NMAX + 1]; /**< the same from the costate (src/fit/ocp_adjoint.c) */
+  double adj_err;            /**< |adj - cd| / |cd| (2-norms) */
+  double grad_cd_margin[2 * PNEU_OCP_NMAX + 1]; /**< [N per unit of z] ∂m/∂z of the holding
+                                                     margin, central differences */
+  double grad_adj_margin[2 * PNEU_OCP_NMAX + 1]; /**< the same from the costate */
+  double adj_err_margin;     /**< |adj - cd| / |cd| of the margin (2-norms) */
+  double margin;             /**< [N] the holding margin at the answer's first rest */
+  double mu;                 /**< [s/m] multiplier of the band at the answer (L = t + μ·(x - X)
+                                  - μ_m·m), 0 if the band is not active */
+  double mu_margin;          /**< [s/N] multiplier of the holding margin, 0 if not active */
+  int sigma_n;               /**< switching-function points (of the costate's samples) */
+  double sigma_eps;          /**< [s] the costate's sample interval */
+  double sigma_t[PNEU_OCP_SIGMA];    /**< [s] their times */
+  double sigma[PNEU_OCP_SIGMA];      /**< [1] σ = ∂H/∂s = r·λ_u of L (seconds of L per unit
+                                          of rate and second), from the costate */
+  double sigma_rate[PNEU_OCP_SIGMA]; /**< [1] the spool's rate there (0 where it does not move
+                                          at a rate of the grid: σ has no effect) */
+  int sigma_agree;           /**< points where the spool moves and s = -sign σ (|σ| > 5 % of
+                                  its largest): the minimum principle's sign */
+  int sigma_violate;         /**< points where it moves against it */
   int check_cycles;          /**< model runs of the gradient check and the switching function */
   int cycles;                /**< model runs of the direct method in all */
 } pneu_optimal_direct;

@@ -1,6 +1,6 @@
 /*
  * The time-optimal command of the full model by a direct method (issue 25 item 3; pneu_optimal
- * with method direct, include/pneudrive/fit.h; docs/optimal.md §4).
+ * with method direct, include/pneudrive/fit.h; docs/optimal.md §3a).
  *
  * The control is the spool rate of the proportional Р2 (control.strategy rate, propvalve.c):
  * the stepper's mean motion as a fraction s of its maximum rate r, the spool stopping at ±1.
@@ -12,46 +12,62 @@
  * first). Variables z = (t0/τ, T_g/τ, s_1..s_N), τ = 10 ms.
  *
  * Single shooting: each evaluation is one full nonlinear run of the model with its events
- * located; the NLP is NLopt's SLSQP: minimise t_stop subject to |error_held| <= 0.9·ΔL (the
- * worst x - X over the dwell, valves final, as every other search here). Gradients by forward
+ * located (pneu_ocp_cycle_run, src/solve/ocp_traj.c: pneu_sim_run's loop with the first rest
+ * measured). The cost is not t_stop: t_stop jumps where the carriage, its speed falling to 0,
+ * no longer sticks (the holding margin m = F_static + F_brake - |F| at the first rest crosses
+ * 0: it slides back and rests again ~3 ms later; the three-switch command of docs/optimal.md §3
+ * lies on that jump). The NLP is smooth where SLSQP works: minimise t_rest, the first rest
+ * (= t_stop wherever the carriage sticks there), subject to |x_rest - X| <= 0.9·ΔL and
+ * m >= M_MIN (1 N, beyond the solver's noise); the best point kept is positioned (within ±ΔL
+ * over the dwell, valves final) with every constraint met within CTOL. Gradients by forward
  * differences (steps 1e-4 s in the times, 1e-2 in the rates, taken inwards at a bound); their
- * accuracy is checked at the solution against central differences (grad_fd, grad_cd).
+ * accuracy is checked at the solution against central differences (grad_fd, grad_cd) and
+ * against the costate's (grad_adj).
  *
  * Refinement: N = 2 starts from the best multi-switch command found (or the one-switch AFE),
  * mapped on the grid (the mean rate over each interval); each level doubles N by splitting every
- * interval in two (the same command exactly, so a level can only improve on the one before),
- * until the time changes by at most 1 ms between levels or N reaches PNEU_OCP_NMAX. The last
- * level is solved again from a second start (the one-switch AFE on the same grid); the two
- * times are reported. At the solution the Lagrangian L = t_stop + μ·error_held (μ from the
- * gradients, least squares) is differentiated with respect to the rate on PNEU_OCP_SIGMA short
- * sub-intervals of the grid by central differences: ∂L/∂s over [τ, τ + ε], divided by ε, is the
- * mean of the switching function σ = ∂H/∂s over it (the adjoint identity of a direct method's
- * gradient); measured by runs, not by integrating the costate backwards.
+ * interval in two (the same command), until the time changes by at most 1 ms between levels or
+ * N reaches PNEU_OCP_NMAX. The last level is solved again from a second start (the answer
+ * moved); the two times are reported.
+ *
+ * The switching function at the solution from the costate (src/solve/ocp_adjoint.c: λ
+ * integrated backwards along the stored trajectory with the jump conditions of its switches):
+ * σ = ∂H/∂s = r·λ_u of L = t_rest + μ·(x_rest - X) - μ_m·m, the multipliers from the costate's
+ * gradients (∇L = 0 on the variables inside their bounds); its sign where the spool moves is
+ * checked against the rate there (s = -sign σ minimises H).
  */
 #include <math.h>
 #include <string.h>
 
 #include <nlopt.h>
 
+#include "solve/ocp_adjoint.h"
 #include "fit/ocp_direct.h"
+#include "solve/ocp_traj.h"
 
-enum { NV = 2 * PNEU_OCP_NMAX + 1 };
+enum { NV = 2 * PNEU_OCP_NMAX + 1, NC = 3 /* the band's two sides, the holding margin */ };
 
 static const double TAU = 0.01;     /* [s] scale of the time variables */
 static const double D_TIME = 0.01;  /* forward-difference step of a time variable (×TAU) */
 static const double D_RATE = 0.01;  /* ... of a rate */
+static const double F_SCALE = 10.0; /* [N] scale of the holding margin's constraint */
+static const double CTOL = 1e-3;   /* the constraints' tolerance (scaled: 0.45 µm of the band, 10 mN
+                                       of the margin), SLSQP's and the best point's */
+static const double M_MIN = 1.0;    /* [N] the holding margin asked at the first rest: a reserve
+                                       beyond the solver's noise (~0.01 N), so that the answer
+                                       sticks in every run of it, not only in the search's */
 
 typedef struct ocp_ctx {
   pneu_sim *sim;
   pneu_params q;
   int N;
-  double X, band, t_pen;
+  double X, band, dl, t_pen;
   int *cycles;
   double lo[NV], hi[NV];
   /* the last evaluation (value and, if have_grad, the forward-difference gradients) */
   double zc[NV];
   int have, have_grad;
-  double f, c[2], gf[NV], gc[2][NV];
+  double f, c[NC], gf[NV], gc[NC][NV];
   double best_t, best_z[NV];
 } ocp_ctx;
 
@@ -74,29 +90,39 @@ static void ocp_apply(const double *z, int N, pneu_params *q) {
   q->control.t_brake = t;
 }
 
-/* One run at z: the time at rest and the held error; 0 if it fails, never rests positioned
- * with its valves final (the caller penalises). */
-static int ocp_run(ocp_ctx *c, const double *z, double *t, double *e) {
+/* One run at z: the cost t (the first rest, or the brake's engagement if later), the error
+ * e = x - X and the holding margin m there, the cycle time and the held error (the worst over
+ * the dwell, NaN without the valves final); 0 if it fails or never rests braked (the caller
+ * penalises). */
+typedef struct ocp_point {
+  double t, e, m, t_stop, held;
+} ocp_point;
+
+static int ocp_run(ocp_ctx *c, const double *z, ocp_point *pt) {
   pneu_error err;
-  pneu_result r;
+  ocp_cycle r;
   ocp_apply(z, c->N, &c->q);
   ++*c->cycles;
-  if (pneu_sim_set_params(c->sim, &c->q, &err) || pneu_sim_run(c->sim, NULL, &r, &err)) return 0;
-  *e = pneu_result_held_error(&r);
-  *t = r.t_stop;
-  return r.stopped && isfinite(*e) && isfinite(*t);
+  if (pneu_ocp_cycle_run(c->sim, &c->q, NULL, &r, &err)) return 0;
+  pt->t = fmax(r.t_rest, r.t_engaged);
+  pt->e = r.x_rest - c->X;
+  pt->m = r.margin;
+  pt->t_stop = r.t_stop;
+  pt->held = r.valves_final ? r.error_held : NAN;
+  return r.rested && r.stopped && isfinite(pt->t) && isfinite(pt->e) && isfinite(pt->m);
 }
 
-static void ocp_values(const ocp_ctx *c, int ok, double t, double e, double *f, double *c0,
-                       double *c1) {
+static void ocp_values(const ocp_ctx *c, int ok, const ocp_point *pt, double *f, double *cv) {
+  const double t = pt->t, e = pt->e, m = pt->m;
   if (!ok) {
     *f = c->t_pen / TAU;
-    *c0 = *c1 = 1.0;
+    cv[0] = cv[1] = cv[2] = 1.0;
     return;
   }
   *f = t / TAU;
-  *c0 = (e - c->band) / c->band;
-  *c1 = (-c->band - e) / c->band;
+  cv[0] = (e - c->band) / c->band;
+  cv[1] = (-c->band - e) / c->band;
+  cv[2] = (M_MIN - m) / F_SCALE;
 }
 
 static double fd_step(const ocp_ctx *c, const double *z, int j) {
@@ -113,11 +139,13 @@ static void ocp_eval(ocp_ctx *c, const double *z, int grad) {
     memcpy(c->zc, z, bytes);
     c->have = 1;
     c->have_grad = 0;
-    double t = NAN, e = NAN;
-    const int ok = ocp_run(c, z, &t, &e);
-    ocp_values(c, ok, t, e, &c->f, &c->c[0], &c->c[1]);
-    if (ok && c->c[0] <= 0 && c->c[1] <= 0 && t < c->best_t) {
-      c->best_t = t;
+    ocp_point pt;
+    const int ok = ocp_run(c, z, &pt);
+    ocp_values(c, ok, &pt, &c->f, c->c);
+    /* the best positioned point: the constraints met, within ±ΔL over the dwell */
+    if (ok && c->c[0] <= CTOL && c->c[1] <= CTOL && c->c[2] <= CTOL && fabs(pt.held) <= c->dl &&
+        pt.t_stop < c->best_t) {
+      c->best_t = pt.t_stop;
       memcpy(c->best_z, z, bytes);
     }
   }
@@ -127,13 +155,13 @@ static void ocp_eval(ocp_ctx *c, const double *z, int grad) {
   for (int j = 0; j < n; ++j) {
     const double d = fd_step(c, z, j);
     zp[j] = z[j] + d;
-    double t = NAN, e = NAN, f, c0, c1;
-    const int ok = ocp_run(c, zp, &t, &e);
-    ocp_values(c, ok, t, e, &f, &c0, &c1);
+    ocp_point pt;
+    double f, cv[NC];
+    const int ok = ocp_run(c, zp, &pt);
+    ocp_values(c, ok, &pt, &f, cv);
     zp[j] = z[j];
     c->gf[j] = (f - c->f) / d;
-    c->gc[0][j] = (c0 - c->c[0]) / d;
-    c->gc[1][j] = (c1 - c->c[1]) / d;
+    for (int i = 0; i < NC; ++i) c->gc[i][j] = (cv[i] - c->c[i]) / d;
   }
   c->have_grad = 1;
 }
@@ -154,6 +182,9 @@ static double ocp_hi(unsigned n, const double *z, double *grad, void *ud) {
 }
 static double ocp_lo(unsigned n, const double *z, double *grad, void *ud) {
   return ocp_con(ud, 1, n, z, grad);
+}
+static double ocp_hold(unsigned n, const double *z, double *grad, void *ud) {
+  return ocp_con(ud, 2, n, z, grad);
 }
 
 /* The bang-bang command (+1 from 0, -1 from ts[0], +1 from ts[1], ...; the brake at tb) as
@@ -186,8 +217,9 @@ static pneu_status solve_level(ocp_ctx *c, double *z, int maxeval, pneu_error *e
   nlopt_opt nl = nlopt_create(NLOPT_LD_SLSQP, n);
   if (!nl || nlopt_set_lower_bounds(nl, c->lo) < 0 || nlopt_set_upper_bounds(nl, c->hi) < 0 ||
       nlopt_set_min_objective(nl, ocp_obj, c) < 0 ||
-      nlopt_add_inequality_constraint(nl, ocp_hi, c, 1e-4) < 0 ||
-      nlopt_add_inequality_constraint(nl, ocp_lo, c, 1e-4) < 0 ||
+      nlopt_add_inequality_constraint(nl, ocp_hi, c, CTOL) < 0 ||
+      nlopt_add_inequality_constraint(nl, ocp_lo, c, CTOL) < 0 ||
+      nlopt_add_inequality_constraint(nl, ocp_hold, c, CTOL) < 0 ||
       nlopt_set_maxeval(nl, maxeval) < 0 || nlopt_set_ftol_abs(nl, 1e-6) < 0 ||
       nlopt_set_xtol_abs1(nl, 1e-6) < 0) {
     if (nl) nlopt_destroy(nl);
@@ -200,15 +232,17 @@ static pneu_status solve_level(ocp_ctx *c, double *z, int maxeval, pneu_error *e
   return PNEU_OK;
 }
 
-/* Forward and central differences of t_stop at z (the test of the gradients' accuracy): the
- * forward ones as the search takes them, the central ones with the same step on both sides
- * (a variable at a bound: about the point half a step inside, both sides within the bounds). */
+/* Forward and central differences of the cost (the first rest) at z (the test of the
+ * gradients' accuracy): the forward ones as the search takes them, the central ones with the
+ * same step on both sides (a variable at a bound: about the point half a step inside, both
+ * sides within the bounds); and the central differences of the holding margin. */
 static void grad_check(ocp_ctx *c, const double *z, pneu_optimal_direct *d) {
   const int n = nvar(c->N);
-  double zp[NV], t0, e0, tf, tp, tm, e;
+  double zp[NV];
+  ocp_point p0, pf, pp, pm;
   d->grad_n = 0;
   d->grad_err = NAN;
-  if (!ocp_run(c, z, &t0, &e0)) return;
+  if (!ocp_run(c, z, &p0)) return;
   memcpy(zp, z, (size_t)n * sizeof *z);
   double num = 0.0, den = 0.0;
   for (int j = 0; j < n; ++j) {
@@ -217,15 +251,16 @@ static void grad_check(ocp_ctx *c, const double *z, pneu_optimal_direct *d) {
     if (a < c->lo[j]) a = z[j], b = z[j] + h;
     if (b > c->hi[j]) a = z[j] - h, b = z[j];
     zp[j] = z[j] + s;
-    int ok = ocp_run(c, zp, &tf, &e);
+    int ok = ocp_run(c, zp, &pf);
     zp[j] = b;
-    ok = ocp_run(c, zp, &tp, &e) && ok;
+    ok = ocp_run(c, zp, &pp) && ok;
     zp[j] = a;
-    ok = ocp_run(c, zp, &tm, &e) && ok;
+    ok = ocp_run(c, zp, &pm) && ok;
     zp[j] = z[j];
     if (!ok) return;
-    d->grad_fd[j] = (tf - t0) / (s * unit);
-    d->grad_cd[j] = (tp - tm) / ((b - a) * unit);
+    d->grad_fd[j] = (pf.t - p0.t) / (s * unit);
+    d->grad_cd[j] = (pp.t - pm.t) / ((b - a) * unit);
+    d->grad_cd_margin[j] = (pp.m - pm.m) / ((b - a) * unit);
     num += (d->grad_fd[j] - d->grad_cd[j]) * (d->grad_fd[j] - d->grad_cd[j]);
     den += d->grad_cd[j] * d->grad_cd[j];
   }
@@ -233,88 +268,91 @@ static void grad_check(ocp_ctx *c, const double *z, pneu_optimal_direct *d) {
   d->grad_err = den > 0 ? sqrt(num / den) : NAN;
 }
 
-/* The rate in force at t in the table (the last point at or before t). */
-static double rate_at(const pneu_table *in, double t) {
-  double s = in->y[0];
-  for (int p = 0; p < in->n; ++p)
-    if (in->x[p] <= t + 1e-12) s = in->y[p];
-  return s;
-}
-
-/* The rate table `in` with every rate on [a, b) moved by ds (clamped to [-1, 1]); tb: the
- * brake time, where the table ends. *moved: ∫ of the change over [a, b). 0 if the table would
- * not fit. */
-static int with_piece(const pneu_table *in, double a, double b, double ds, double tb,
-                      pneu_table *out, double *moved) {
-  const double tol = 1e-12;
-  int m = 0, at_b = 0;
-  double sb = rate_at(in, b), t = a, s = rate_at(in, a);
-  *moved = 0.0;
-#define PUSH(X, Y)                                   \
-  do {                                               \
-    if (m == PNEU_TABLE_MAX) return 0;               \
-    out->x[m] = (X), out->y[m++] = (Y);              \
-  } while (0)
-  for (int p = 0; p < in->n && in->x[p] < a - tol; ++p) PUSH(in->x[p], in->y[p]);
-  PUSH(a, fmin(1.0, fmax(-1.0, s + ds)));
-  for (int p = 0; p < in->n; ++p) {
-    if (fabs(in->x[p] - b) <= tol) at_b = 1;
-    if (in->x[p] > a + tol && in->x[p] < b - tol) {
-      *moved += (out->y[m - 1] - s) * (in->x[p] - t);
-      t = in->x[p], s = in->y[p];
-      PUSH(in->x[p], fmin(1.0, fmax(-1.0, s + ds)));
-    }
-  }
-  *moved += (out->y[m - 1] - s) * (b - t);
-  if (!at_b && b < tb - tol) PUSH(b, sb);
-  for (int p = 0; p < in->n; ++p)
-    if (in->x[p] >= b - tol) PUSH(in->x[p], in->y[p]);
-#undef PUSH
-  out->n = m;
-  return 1;
-}
-
-/* The switching function at the solution: ∂L/∂s over PNEU_OCP_SIGMA sub-intervals of
- * [t0, t_brake], L = t_stop + μ·error_held, by central differences of the rate there (inside
- * [-1, 1]). */
-static void switching(ocp_ctx *c, const double *z, pneu_optimal_direct *d) {
-  const int N = c->N;
-  pneu_params q = c->q;
-  ocp_apply(z, N, &q);
-  const pneu_table base = q.control.profile;
-  const double t0 = z[0] * TAU, tb = q.control.t_brake, eps = (tb - t0) / PNEU_OCP_SIGMA;
-  const double ds = 0.05;
-  d->sigma_n = 0;
-  d->sigma_eps = eps;
-  /* μ: ∇t + μ∇e = 0 on the time variables (least squares), from the forward differences
-   * (scaled: gf = ∂t/∂z / TAU, gc[1] = -∂e/∂z / band) */
-  ocp_eval(c, z, 1);
+/* Relative 2-norm |a - b| / |b| over n entries. */
+static double rel_err(const double *a, const double *b, int n) {
   double num = 0.0, den = 0.0;
-  for (int j = 0; j <= N; ++j) {
-    const double gt = c->gf[j] * TAU, ge = -c->gc[1][j] * c->band;
-    num += gt * ge, den += ge * ge;
+  for (int j = 0; j < n; ++j) num += (a[j] - b[j]) * (a[j] - b[j]), den += b[j] * b[j];
+  return den > 0 ? sqrt(num / den) : NAN;
+}
+
+/* The costate at the solution (src/solve/ocp_adjoint.c): the gradients of the cost and of the
+ * holding margin from it against the central differences of grad_check; the multipliers of
+ * the active constraints (∇t + μ·∇x - μ_m·∇m = 0 on the variables inside their bounds, least
+ * squares); the switching function σ = ∂H/∂s of L at PNEU_OCP_SIGMA of the samples from 2 ms
+ * before t0 to the rest, and its sign where the spool moves. */
+static void switching(ocp_ctx *c, const double *z, pneu_optimal_direct *d) {
+  const int N = c->N, nz = nvar(N);
+  ocp_apply(z, N, &c->q);
+  ocp_traj tr = {.dt = PNEU_OCP_DT_COSTATE};
+  ocp_costate cs = {0};
+  ocp_cycle r;
+  pneu_error err;
+  d->sigma_n = 0;
+  d->adj_err = d->adj_err_margin = d->margin = NAN;
+  ++*c->cycles;
+  if (pneu_ocp_cycle_run(c->sim, &c->q, &tr, &r, &err) || !r.rested ||
+      pneu_ocp_costate_solve(c->sim, &tr, &cs, &err)) {
+    pneu_ocp_traj_free(&tr);
+    return;
   }
-  d->mu = den > 0 ? -num / den : 0.0;
-  for (int i = 0; i < PNEU_OCP_SIGMA; ++i) {
-    const double a = t0 + i * eps, b = i + 1 == PNEU_OCP_SIGMA ? tb : a + eps;
-    double L[2], mv[2];
-    int ok = 1;
-    for (int side = 0; side < 2 && ok; ++side) {
-      ok = with_piece(&base, a, b, side ? -ds : ds, tb, &q.control.profile, &mv[side]);
-      if (!ok) break;
-      pneu_error err;
-      pneu_result r;
-      ++*c->cycles;
-      ok = !pneu_sim_set_params(c->sim, &q, &err) && !pneu_sim_run(c->sim, NULL, &r, &err) &&
-           r.stopped && isfinite(pneu_result_held_error(&r));
-      if (ok) L[side] = r.t_stop + d->mu * pneu_result_held_error(&r);
+  d->margin = r.margin;
+  double g[OCP_NF * NV];
+  pneu_ocp_costate_gradient(c->sim, &tr, &cs, &c->q, N, TAU, g);
+  for (int j = 0; j < nz; ++j) {
+    const double unit = is_time(N, j) ? TAU : 1.0;
+    d->grad_adj[j] = g[OCP_F_TIME * nz + j] / unit;
+    d->grad_adj_margin[j] = g[OCP_F_MARGIN * nz + j] / unit;
+  }
+  if (d->grad_n == nz) {
+    d->adj_err = rel_err(d->grad_adj, d->grad_cd, nz);
+    d->adj_err_margin = rel_err(d->grad_adj_margin, d->grad_cd_margin, nz);
+  }
+  /* the multipliers, on the variables strictly inside their bounds */
+  const double e = r.x_rest - c->X;
+  const int band_on = fabs(fabs(e) - c->band) <= 0.02 * c->band, hold_on = r.margin <= M_MIN + 1.0;
+  double A[2][2] = {{0}}, b[2] = {0};
+  const double *gt = g + OCP_F_TIME * nz, *gx = g + OCP_F_POS * nz, *gm = g + OCP_F_MARGIN * nz;
+  for (int j = 0; j < nz; ++j) {
+    if (z[j] <= c->lo[j] + 1e-6 || z[j] >= c->hi[j] - 1e-6) continue;
+    const double col[2] = {band_on ? gx[j] : 0.0, hold_on ? -gm[j] : 0.0};
+    for (int p = 0; p < 2; ++p) {
+      b[p] -= col[p] * gt[j];
+      for (int q = 0; q < 2; ++q) A[p][q] += col[p] * col[q];
     }
-    if (!ok || !(mv[0] - mv[1] > 0)) continue;
-    const int j = d->sigma_n++;
-    d->sigma_t[j] = 0.5 * (a + b);
-    d->sigma_rate[j] = rate_at(&base, 0.5 * (a + b));
-    d->sigma[j] = (L[0] - L[1]) / (mv[0] - mv[1]);
   }
+  for (int p = 0; p < 2; ++p)
+    if (A[p][p] == 0.0) A[p][p] = 1.0; /* an inactive (or unseen) constraint: μ = 0 */
+  const double det = A[0][0] * A[1][1] - A[0][1] * A[1][0];
+  d->mu = det != 0 ? (b[0] * A[1][1] - b[1] * A[0][1]) / det : 0.0;
+  d->mu_margin = det != 0 ? (A[0][0] * b[1] - A[1][0] * b[0]) / det : 0.0;
+  const double w[OCP_NF] = {1.0, d->mu, -d->mu_margin};
+  /* σ from 2 ms before t0 to the rest */
+  const double t0 = z[0] * TAU - 0.002;
+  int k0 = 0;
+  while (k0 + 1 < tr.ns && tr.t[k0] < t0) ++k0;
+  const int span = tr.ns - k0;
+  double smax = 0.0;
+  for (int i = 0; i < PNEU_OCP_SIGMA && span > 0; ++i) {
+    const int k = k0 + (int)((double)i * (span - 1) / (PNEU_OCP_SIGMA - 1) + 0.5);
+    int free_;
+    const double s = pneu_ocp_sigma(c->sim, &tr, &cs, w, k, &free_);
+    const pneu_modes *m = &tr.m[tr.seg[k]];
+    d->sigma_t[d->sigma_n] = tr.t[k];
+    d->sigma[d->sigma_n] = s;
+    d->sigma_rate[d->sigma_n] = free_ ? m->prop.dir * m->prop.speed : 0.0;
+    ++d->sigma_n;
+    if (free_) smax = fmax(smax, fabs(s));
+  }
+  d->sigma_eps = tr.dt;
+  d->sigma_agree = d->sigma_violate = 0;
+  for (int i = 0; i < d->sigma_n; ++i) {
+    const double sr = d->sigma_rate[i] * d->sigma[i];
+    if (d->sigma_rate[i] == 0.0 || fabs(d->sigma[i]) <= 0.05 * smax) continue;
+    if (sr < 0) ++d->sigma_agree;
+    else ++d->sigma_violate;
+  }
+  pneu_ocp_costate_free(&cs);
+  pneu_ocp_traj_free(&tr);
 }
 
 static void fill_direct(pneu_optimal_direct *d, const double *z, int N) {
@@ -342,7 +380,7 @@ pneu_status pneu_optimal_direct_search(pneu_optimal_result *res, pneu_error *err
   pneu_optimal_direct *d = &res->direct;
   memset(d, 0, sizeof *d);
   const double X = res->target, dl = res->accuracy;
-  ocp_ctx c = {.X = X, .band = 0.9 * dl, .cycles = &d->cycles};
+  ocp_ctx c = {.X = X, .band = 0.9 * dl, .dl = dl, .cycles = &d->cycles};
   c.q = res->afe.params;
   c.q.control.strategy = PNEU_STRATEGY_RATE;
   c.t_pen = c.q.sim.t_end + 1.0;
