@@ -37,12 +37,14 @@ PEER_REPEAT ?= 10
 PYTHON ?= $(shell test -x /usr/bin/python3 && echo /usr/bin/python3 || echo python3)
 # Then this build against BENCH_AGAINST (default d7a74b1, the engine before the netlist; built
 # from git into out/bench/base-SHA once), alternating runs of both in one go (bench/against.py;
-# BENCH_AGAINST= skips it).
+# BENCH_AGAINST= skips it). Between them the cost of `optimal --method direct` as a ratio to
+# one cycle, counted (cycles in its JSON) and by callgrind's instructions (bench/ocp_cost.py).
 BENCH_AGAINST ?= d7a74b1
 BENCH_ROUNDS ?= 8
 bench: build
 	@$(PYTHON) bench/compare.py --pneudrive $(BUILD)/pneudrive --rtol $(BENCH_RTOL) \
 	  --repeat $(BENCH_REPEAT) --peer-repeat $(PEER_REPEAT)
+	@$(PYTHON) bench/ocp_cost.py --pneudrive $(BUILD)/pneudrive
 	@if [ -n "$(BENCH_AGAINST)" ]; then $(PYTHON) bench/against.py --pneudrive $(BUILD)/pneudrive \
 	  --commit $(BENCH_AGAINST) --rtol $(BENCH_RTOL) --rounds $(BENCH_ROUNDS) --jobs $(JOBS); fi
 

@@ -33,9 +33,11 @@ static const char optimal_help[] =
     "  --method M      bang (default): the bang-bang commands above; direct: also the\n"
     "                  time-optimal command by a direct method: the spool rate piecewise\n"
     "                  constant on N intervals plus the brake time (control.strategy rate),\n"
-    "                  single shooting with NLopt SLSQP, N = 2, 4, 8 until the time changes\n"
-    "                  by at most 1 ms (t_ocp_s; starts from the multi-switch command, so\n"
-    "                  --switches is at least 2)\n"
+    "                  single shooting with NLopt SLSQP on the first rest with its holding\n"
+    "                  margin as a constraint, N doubled from the switches (up to 15) until\n"
+    "                  the time changes by at most 1 ms (t_ocp_s; starts from the\n"
+    "                  multi-switch command, so --switches is at least 2); the costate of\n"
+    "                  the solution gives its gradient and switching function (JSON)\n"
     "  --valve-delays L the cycle time of each scheme against the on/off valves' switching\n"
     "                  delay control.valve.delay, L in ms (e.g. 0:20:5): at each delay the\n"
     "                  trapezoid (solenoid and stepper-driven R2), the AFE and with\n"
@@ -45,7 +47,9 @@ static const char optimal_help[] =
     "  -o FILE         write the comparison as JSON (atomically)\n"
     "  --plot FILE     Fig. 1 from the simulation: the phase plane (speed against position)\n"
     "                  of both trajectories with A, B, C, D, E and F marked, and their\n"
-    "                  position, speed and chamber pressures over time (.png, .svg, .pdf)\n"
+    "                  position, speed and chamber pressures over time (.png, .svg, .pdf);\n"
+    "                  with --method direct also FILE_sigma.EXT, the switching function of\n"
+    "                  the direct solution from its costate\n"
     "  --plot-size WxH plot size in pixels (PNG, SVG) or points (PDF)\n"
     "  --set KEY=VALUE override a parameter of CONFIG first (repeatable)\n"
     "  -q, --quiet     no table\n";
@@ -317,6 +321,31 @@ static int plot_fig1(const pneu_optimal_result *r, const char *config, const cha
   return rc;
 }
 
+/* The direct method's switching function beside Fig. 1: FIG_sigma.EXT. */
+static int plot_sigma(const pneu_optimal_result *r, const char *fig1, const char *size,
+                      int quiet) {
+  char path[4096];
+  const char *dot = strrchr(fig1, '.'), *slash = strrchr(fig1, '/');
+  if (!dot || (slash && dot < slash)) dot = fig1 + strlen(fig1);
+  if (snprintf(path, sizeof path, "%.*s_sigma%s", (int)(dot - fig1), fig1, dot) >= (int)sizeof path) {
+    cli_error("optimal: --plot: %s: name too long", fig1);
+    return CLI_FAIL;
+  }
+  pneu_plot_options opt;
+  if (cli_plot_check(path, size, &opt)) return CLI_FAIL;
+  char title[160];
+  snprintf(title, sizeof title, "direct method, N = %d: t_ocp = %.6f s; the costate's switching "
+           "function", r->direct.n, r->direct.t);
+  opt.title = title;
+  pneu_error err;
+  if (pneu_plot_switching(&r->direct, path, &opt, &err)) {
+    cli_error("%s", err.message);
+    return CLI_FAIL;
+  }
+  if (!quiet) cli_out_note("  wrote %s (plot)", path);
+  return CLI_OK;
+}
+
 int cli_optimal(int argc, char **argv) {
   opt_opts o = {.o = pneu_optimal_default_options()};
   cli_args a = {.cmd = "optimal",
@@ -429,6 +458,10 @@ int cli_optimal(int argc, char **argv) {
       printf(" %s; second start %s s; gradient vs central differences %.2g\n",
              d->converged ? "converged within 1 ms" : "NOT converged within 1 ms",
              cli_num("%.6f", d->t_second, "infeasible"), d->grad_err);
+      printf("    costate: gradient vs central differences %s, holding margin %s N; switching "
+             "function: %d points with s = -sign σ, %d against\n",
+             cli_num("%.2g", d->adj_err, "none"), cli_num("%.3g", d->margin, "none"),
+             d->sigma_agree, d->sigma_violate);
     } else if (d->levels > 0) {
       printf("  direct method: no positioned command found (%d runs)\n", d->cycles);
     }
@@ -452,6 +485,8 @@ int cli_optimal(int argc, char **argv) {
       rc = CLI_FAIL;
     }
     if (rc == CLI_OK && a.plot) rc = plot_fig1(r, a.config, a.plot, a.plot_size, a.quiet);
+    if (rc == CLI_OK && a.plot && r->direct.feasible)
+      rc = plot_sigma(r, a.plot, a.plot_size, a.quiet);
     rc = cli_out_end(rc);
   }
   free(r);

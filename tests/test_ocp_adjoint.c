@@ -53,7 +53,7 @@ static pneu_sim *sim_for(pneu_params *p) {
 }
 
 static ocp_cycle cycle(pneu_sim *sim, const pneu_params *q, ocp_traj *tr) {
-  ocp_cycle o;
+  ocp_cycle o = {0};
   pneu_error err;
   if (pneu_ocp_cycle_run(sim, q, tr, &o, &err)) {
     print_error("%s\n", err.message);
@@ -63,7 +63,7 @@ static ocp_cycle cycle(pneu_sim *sim, const pneu_params *q, ocp_traj *tr) {
 }
 
 static pneu_result sim_run(pneu_sim *sim, const pneu_params *q) {
-  pneu_result r;
+  pneu_result r = {0};
   pneu_error err;
   if (pneu_sim_set_params(sim, q, &err) || pneu_sim_run(sim, NULL, &r, &err)) {
     print_error("%s\n", err.message);

@@ -291,9 +291,11 @@ typedef struct pneu_optimal_pmp {
   int holds;                     /**< 1: no violation and one sign change */
 } pneu_optimal_pmp;
 
-/** Largest N of the direct method (1 + N rate points fit in a PNEU_TABLE_MAX table), its
- * refinement levels (N = 2, 4, 8), the switching function's points in the result. */
-#define PNEU_OCP_NMAX 8
+/** Largest N of the direct method (the 1 + N rate points fill a PNEU_TABLE_MAX table: N <= 15),
+ * its refinement levels (N = 2, 4, 8 or 3, 6, 12 from the multi-switch start; on the reference
+ * drive the time has converged within 1 ms at the second), the switching function's points in
+ * the result. */
+#define PNEU_OCP_NMAX (PNEU_TABLE_MAX - 1)
 #define PNEU_OCP_LEVELS 3
 #define PNEU_OCP_SIGMA 160
 /** SLSQP evaluations (each a value and a forward-difference gradient) per level and start. */

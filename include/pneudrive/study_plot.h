@@ -66,6 +66,14 @@ PNEU_API pneu_status pneu_plot_delays(const pneu_delay_point *pts, int n, int mu
                                       const char *path, const pneu_plot_options *opt,
                                       pneu_error *err);
 
+/**
+ * The switching function of the direct method's solution (pneu_optimal, method direct): (a)
+ * σ(t) = ∂H/∂s from the costate at d->sigma_t, (b) the spool's rate there (0 where the spool
+ * stands). Format, sizes and atomicity as for pneu_plot_write.
+ */
+PNEU_API pneu_status pneu_plot_switching(const pneu_optimal_direct *d, const char *path,
+                                         const pneu_plot_options *opt, pneu_error *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -46,6 +46,20 @@ static pneu_circuit *scratch(pneu_sim *sim) {
   return c;
 }
 
+/* fn (the derivatives or the indicators) at y ± h·e_j into fp, fm (y restored); h, 1e-7 of
+ * the state's scale. */
+typedef void (*circuit_fn)(const pneu_circuit *c, double t, const double *y, double *out);
+static double central(const pneu_circuit *c, circuit_fn fn, double t, double *y, int j,
+                      double *fp, double *fm) {
+  const double yj = y[j], h = 1e-7 * c->scale[j];
+  y[j] = yj + h;
+  fn(c, t, y, fp);
+  y[j] = yj - h;
+  fn(c, t, y, fm);
+  y[j] = yj;
+  return h;
+}
+
 static void jacobian(const pneu_circuit *c, double t, const double *y, double *J, double *w) {
   const int n = c->L.n;
   if (c->p.gas.thermal != PNEU_THERMAL_ENERGY) {
@@ -55,12 +69,7 @@ static void jacobian(const pneu_circuit *c, double t, const double *y, double *J
   double *yp = w, *fp = w + n, *fm = w + 2 * n;
   memcpy(yp, y, (size_t)n * sizeof *y);
   for (int j = 0; j < n; ++j) {
-    const double h = 1e-7 * c->scale[j];
-    yp[j] = y[j] + h;
-    pneu_circuit_rhs(c, t, yp, fp);
-    yp[j] = y[j] - h;
-    pneu_circuit_rhs(c, t, yp, fm);
-    yp[j] = y[j];
+    const double h = central(c, pneu_circuit_rhs, t, yp, j, fp, fm);
     for (int i = 0; i < n; ++i) J[i * n + j] = (fp[i] - fm[i]) / (2 * h);
   }
 }
@@ -125,12 +134,7 @@ static int crossed(const pneu_circuit *c, double t0, const double *y0, double t1
   if (best < 0) return -1;
   memcpy(yp, y1, (size_t)n * sizeof *y1);
   for (int j = 0; j < n; ++j) {
-    const double h = 1e-7 * c->scale[j];
-    yp[j] = y1[j] + h;
-    pneu_circuit_roots(c, t1, yp, gp);
-    yp[j] = y1[j] - h;
-    pneu_circuit_roots(c, t1, yp, gm);
-    yp[j] = y1[j];
+    const double h = central(c, pneu_circuit_roots, t1, yp, j, gp, gm);
     gy[j] = (gp[best] - gm[best]) / (2 * h);
   }
   const double ht = 1e-9 * fmax(1.0, t1);

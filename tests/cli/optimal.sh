@@ -59,8 +59,11 @@ PY
 
 # --method direct (issue 25 item 3): t_ocp_s beside the one-switch and multi-switch times, no
 # slower than the multi-switch command, its cycles counted in the JSON: at most 2,000 for the
-# whole call on the reference drive; an unknown method is a usage error
-"$BIN" optimal "$CFG" --method direct --json >"$T/direct.json" 2>"$T/err" &&
+# whole call on the reference drive; the costate's gradient within 2 % of central differences
+# and its switching function of the minimum principle's sign where the spool moves; --plot writes
+# Fig. 1 and beside it FIG_sigma.png, the switching function; an unknown method is a usage error
+"$BIN" optimal "$CFG" --method direct --json -q --plot "$T/direct.png" >"$T/direct.json" 2>"$T/err" &&
+  [ -s "$T/direct.png" ] && [ -s "$T/direct_sigma.png" ] &&
   python3 - "$T/direct.json" <<'PY' && ok "optimal --method direct" || fail "optimal --method direct: $(cat "$T/err")"
 import json, sys
 j = json.load(open(sys.argv[1]))
@@ -73,6 +76,9 @@ assert abs(d["t_brake_s"] - d["t0_s"] - d["t_grid_s"]) <= 1e-9
 assert d["cycles"] == sum(l["cycles"] for l in d["levels"]) + d["cycles_second_start"] + d["cycles_check"]
 assert j["cycles"] >= j["evals_afe"] + j["evals_multi"] + j["evals_abcde"] + d["cycles"]
 assert j["cycles"] <= 2000, j["cycles"]
+assert d["gradient_costate_rel_error"] <= 0.02, d["gradient_costate_rel_error"]
+assert len(d["sigma"]) == len(d["sigma_t_s"]) == len(d["sigma_rate"]) > 10
+assert d["sigma_violate"] == 0 and d["sigma_agree"] > 0, (d["sigma_agree"], d["sigma_violate"])
 PY
 refused "optimal --method foo" 2 '' "$BIN" optimal "$CFG" --method foo && ok "--method foo: usage error"
 
