@@ -23,8 +23,9 @@
  *     (within the integration's tolerance: one state more); the same netlist without the port
  *     (the face by its role, the pilot channel Py, now fed by nothing) never moves spool 3, so
  *     the carriage is never braked;
- *   - a second main distributor gets spools of its own (states xs_V2b.spool, vs_..., no standard
- *     column), driven by the same command as R2's: pushed by the same force as spool 2;
+ *   - a second main distributor gets spools of its own (states xs_V2b.spool, vs_..., columns of
+ *     their own xs_V2b_spool_m, xs_V2b_drain_spool_m), driven by the same command as R2's: pushed
+ *     by the same force as spool 2, travelling with it within 1e-9 of the stroke;
  *   - the labels name the parts, not the article: with every part renamed, the model's event
  *     indicators read "cpu B (slow down)", "V3.spool: ...", the proportional valve's "proportional
  *     V2: ...", the stepper's circuit-level commands "V2 energised: ...", and none says R1, R2, R3,
@@ -277,6 +278,20 @@ static void second_distributor(void **state) {
   assert_int_equal(pneu_sim_run(s, &tr, &res, &err), PNEU_OK);
   pneu_sim_destroy(s);
   assert_true(res.stopped);
+  /* its spools' own columns (no standard one): V2b's spool travels as spool 2 does (the same
+   * command, parameters and start), its drain spool as R2's (both on P3 - P4) */
+  assert_int_equal(pneu_trace_ncols(&tr), PNEU_COL_COUNT + 2);
+  const int xs = pneu_trace_column_find(&tr, "xs_V2b_spool_m");
+  const int xd = pneu_trace_column_find(&tr, "xs_V2b_drain_spool_m");
+  assert_true(xs >= PNEU_COL_COUNT && xd >= PNEU_COL_COUNT);
+  double travel = 0.0;
+  for (size_t i = 0; i < tr.rows; ++i) {
+    const double *row = pneu_trace_row(&tr, i);
+    assert_close(row[xs], row[PNEU_COL_XS2], 1e-9 * p.control.spool2.stroke);
+    assert_close(row[xd], row[PNEU_COL_XS4], 1e-9 * p.control.spool4.stroke);
+    travel = fmax(travel, row[xs]);
+  }
+  assert_close(travel, p.control.spool2.stroke, 1e-12); /* it did travel, to its stop */
   pneu_trace_free(&tr);
   /* the forces with R2 energised: V2b's spool is pushed as spool 2 is (F_em - preload > 0),
    * its drain spool as R2's (on P3 - P4 both) */

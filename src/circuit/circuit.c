@@ -233,6 +233,12 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
       c->extra_node[c->nextra] = k;
       c->extra_temp[c->nextra++] = PNEU_EXTRA_FLOW;
     }
+  /* and each spool without a standard column (a second distributor's): its position */
+  for (int i = 0; i < c->nspools && c->nextra < PNEU_CIRCUIT_MAX_EXTRA; ++i)
+    if (c->spool_def[i].column < 0) {
+      c->extra_node[c->nextra] = i;
+      c->extra_temp[c->nextra++] = PNEU_EXTRA_SPOOL;
+    }
   c->ncols = PNEU_COL_COUNT + c->nextra;
   c->carriage = (pneu_body){.mass = p->carriage.mass, .k_visc = p->carriage.k_visc,
                             .F_coulomb = p->carriage.F_coulomb,
@@ -902,9 +908,10 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
   row[PNEU_COL_MODE] = mode;
   for (int k = 0; k < c->nextra; ++k) {
     const int i = c->extra_node[k];
-    row[PNEU_COL_COUNT + k] = c->extra_temp[k] == PNEU_EXTRA_FLOW ? e.G[i]
-                              : c->extra_temp[k]                 ? e.T[i]
-                                                                 : e.p[i];
+    row[PNEU_COL_COUNT + k] = c->extra_temp[k] == PNEU_EXTRA_FLOW    ? e.G[i]
+                              : c->extra_temp[k] == PNEU_EXTRA_SPOOL ? y[L->xs[i]]
+                              : c->extra_temp[k]                     ? e.T[i]
+                                                                     : e.p[i];
   }
 }
 
@@ -912,6 +919,19 @@ int pneu_circuit_columns(const pneu_circuit *c, pneu_column_info *out, int max) 
   int n = 0;
   for (int k = 0; k < PNEU_COL_COUNT && n < max; ++k) out[n++] = *pneu_column_std(k);
   for (int k = 0; k < c->nextra && n < max; ++k) {
+    if (c->extra_temp[k] == PNEU_EXTRA_SPOOL) { /* as the standard spools' columns: m, panel */
+      const char *who = c->spool_def[c->extra_node[k]].who;
+      pneu_column_info *in = &out[n++];
+      *in = *pneu_column_std(PNEU_COL_XS1);
+      snprintf(in->name, sizeof in->name, "xs_%.32s_m", who);
+      for (char *q = in->name + 3; *q; ++q) /* letters, digits, '_' */
+        if (!((*q >= 'a' && *q <= 'z') || (*q >= 'A' && *q <= 'Z') || (*q >= '0' && *q <= '9')))
+          *q = '_';
+      snprintf(in->desc, sizeof in->desc, "spool %.32s displacement", who);
+      snprintf(in->label, sizeof in->label, "x %.32s", who);
+      in->color = -1;
+      continue;
+    }
     const int flow = c->extra_temp[k] == PNEU_EXTRA_FLOW;
     const char *who = flow ? c->net.edge[c->extra_node[k]].name : c->net.node[c->extra_node[k]].name;
     char name[PNEU_COLUMN_NAME];

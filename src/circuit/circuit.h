@@ -37,8 +37,10 @@
 _Static_assert(2 * PNEU_NET_MAX_CHAMBERS <= PNEU_CIRCUIT_MAX_EXTRA,
                "a trace must hold every chamber column of the largest netlist");
 
-/** pneu_circuit.extra_temp of an edge's flow column. */
+/** pneu_circuit.extra_temp of an edge's flow column, of a spool's position (a spool without a
+ * standard column: extra_node its index in spool_def). */
 #define PNEU_EXTRA_FLOW 2
+#define PNEU_EXTRA_SPOOL 3
 
 /** Event indicators of the carriage's end stops (low, high) and of α (pressure-applied brake). */
 #define PNEU_CONTACT_NROOTS 2
@@ -218,7 +220,8 @@ typedef struct pneu_circuit {
   int nextra;
   int extra_node[PNEU_CIRCUIT_MAX_EXTRA]; /* its node (PNEU_EXTRA_FLOW: its edge) */
   int extra_temp[PNEU_CIRCUIT_MAX_EXTRA]; /* 1: the temperature, 0: the pressure,
-                                             PNEU_EXTRA_FLOW: an edge's flow */
+                                             PNEU_EXTRA_FLOW: an edge's flow,
+                                             PNEU_EXTRA_SPOOL: a spool's position */
 } pneu_circuit;
 
 /** The index in d of the chamber of role r (p: the level), -1 if none. */
