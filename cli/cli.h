@@ -41,7 +41,7 @@ typedef struct cli_command_entry {
   const char *name;
   int (*fn)(int, char **);
 } cli_command_entry;
-#define CLI_COMMANDS_VERSION 1
+#define CLI_COMMANDS_VERSION 2
 typedef struct cli_commands_api {
   int version; /* CLI_COMMANDS_VERSION */
   int ncommands;
@@ -50,7 +50,7 @@ typedef struct cli_commands_api {
   int (*plot_write)(const pneu_trace *tr, const pneu_report *rep, const char *path,
                     const char *size, const char *title, int quiet);
   pneu_status (*write_mat)(const pneu_trace *tr, const pneu_params *p, const char *path,
-                           pneu_error *err);
+                           int units, int gauge, double p_atm, pneu_error *err);
   int (*free_option)(const char *cmd, const char *option, const char *value, pneu_fit_free *fr,
                      int *nfree);
   void (*mpi_init)(int *argc, char ***argv);
@@ -64,9 +64,10 @@ typedef struct cli_commands_api {
 int cli_load_types(void);
 /** Run the module's command `name` (loading the module; prints why if it cannot). */
 int cli_command(const char *name, int argc, char **argv);
-/** pneu_trace_write_mat through the module. */
+/** pneu_trace_write_mat_units through the module, in the unit set `units` (pneu_unit_set; gauge
+ * pressures by p's sim.pressure_reference, relative to its gas.p_atm). */
 pneu_status cli_trace_write_mat(const pneu_trace *tr, const pneu_params *p, const char *path,
-                                pneu_error *err);
+                                int units, pneu_error *err);
 /** A module file beside this program (the build tree), where it is installed relative to the
  * program, or in the configured install directory: 0 and its path, else -1. */
 int cli_find_module(const char *file, char *path, size_t size);

@@ -21,9 +21,11 @@ static const char run_help[] =
     "  -o, --output FILE       write the trace: FILE.csv (one row per output instant and per\n"
     "                          event) or FILE.mat (MATLAB v5: columns, units, events, params)\n"
     "  --format csv|mat        format of -o (default: from the extension, .mat else csv)\n"
-    "  --units si|engineering  units of the summary and the CSV (default si); engineering:\n"
-    "                          mm, bar (gauge if sim.pressure_reference = gauge), degC,\n"
-    "                          l/min ANR; stated in the summary's first line and the header\n"
+    "  --units si|engineering  units of every output: the summary, -o (CSV, MAT), --plot's\n"
+    "                          axes and --report-json (default si); engineering: mm, bar\n"
+    "                          (gauge if sim.pressure_reference = gauge), degC, l/min ANR;\n"
+    "                          stated in the summary's first line, the CSV header, the MAT\n"
+    "                          file's units and unit_set, the JSON's \"units\" block\n"
     "  --keep-partial          if the solver fails, keep the trace up to the failure in\n"
     "                          FILE.partial.csv (.mat), FILE being -o's without extension;\n"
     "                          -o's file itself is never written by a failed run\n"
@@ -250,7 +252,7 @@ int cli_run(int argc, char **argv) {
       /* the partial file is complete or absent, and the failure is one line either way */
       pneu_error werr;
       int mat = output_is_mat(&o);
-      if ((mat ? cli_trace_write_mat(&tr, &p, partial, &werr)
+      if ((mat ? cli_trace_write_mat(&tr, &p, partial, o.units, &werr)
                : pneu_trace_write_csv(&tr, partial, &werr)) ||
           pneu_output_commit(&werr)) {
         cli_error("%s: %s; the partial trace was not kept: %s", o.a.config, err.message,
@@ -268,7 +270,7 @@ int cli_run(int argc, char **argv) {
     if (!o.a.quiet) summary(&p, &tr, &res, o.a.config, o.units);
     if (o.a.output) {
       int mat = output_is_mat(&o);
-      pneu_status st = mat ? cli_trace_write_mat(&tr, &p, o.a.output, &err)
+      pneu_status st = mat ? cli_trace_write_mat(&tr, &p, o.a.output, o.units, &err)
                            : pneu_trace_write_csv_units(&tr, o.a.output, o.units,
                                                         p.sim.pressure_reference == 1,
                                                         p.gas.p_atm, &err);
@@ -277,7 +279,9 @@ int cli_run(int argc, char **argv) {
         rc = CLI_FAIL;
       } else if (!o.a.quiet) {
         cli_out_note("  wrote %s (%zu rows%s)", o.a.output, tr.rows,
-                     mat ? ", MAT v5, SI"
+                     mat ? (o.units == PNEU_UNITS_ENGINEERING
+                                ? ", MAT v5, engineering units: see its units and unit_set"
+                                : ", MAT v5, SI")
                          : o.units == PNEU_UNITS_ENGINEERING ? ", engineering units: see its header"
                                                              : "");
       }
@@ -298,7 +302,8 @@ int cli_run(int argc, char **argv) {
       if (cli_plot_write(&tr, &rep, o.a.plot, o.a.plot_size, title, o.a.quiet)) rc = CLI_FAIL;
     }
     if (rc == CLI_OK && have_rep && o.report_json) {
-      if (pneu_report_write_json(&rep, &res, o.report_json, &err)) {
+      if (pneu_report_write_json_units(&rep, &res, o.report_json, o.units,
+                                       p.sim.pressure_reference == 1, p.gas.p_atm, &err)) {
         cli_error("%s", err.message);
         rc = CLI_FAIL;
       } else if (!o.a.quiet) {

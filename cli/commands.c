@@ -20,7 +20,7 @@ const cli_commands_api cli_commands = {
     entries,
     cli_plot_check,
     cli_plot_write,
-    pneu_trace_write_mat,
+    pneu_trace_write_mat_units,
     cli_free_option,
     cli_mpi_init,
     cli_mpi_finalize,

@@ -92,10 +92,10 @@ int cli_plot_write(const pneu_trace *tr, const pneu_report *rep, const char *pat
 }
 
 pneu_status cli_trace_write_mat(const pneu_trace *tr, const pneu_params *p, const char *path,
-                                pneu_error *err) {
+                                int units, pneu_error *err) {
   const cli_commands_api *a = commands();
   if (!a) return pneu_error_set(err, PNEU_EIO, "write %s: the MAT writer cannot be loaded", path);
-  return a->write_mat(tr, p, path, err);
+  return a->write_mat(tr, p, path, units, p->sim.pressure_reference == 1, p->gas.p_atm, err);
 }
 
 int cli_free_option(const char *cmd, const char *option, const char *value, pneu_fit_free *fr,

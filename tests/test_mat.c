@@ -4,10 +4,15 @@
  * 0): every column under its CSV name, the units struct (one char field per column), the events
  * struct array, and the params struct nested by key path (SI doubles, enum names, n×2 tables).
  * Writing into a missing directory fails with a one-line message and leaves nothing behind.
+ * The engineering unit set (pneu_trace_write_mat_units, gauge): read by matio as a MATLAB user
+ * would, every variable's unit is in units (units.x_mm = 'mm', units.p1_barg = 'bar gauge') and
+ * unit_set (the set, the reference p_atm), and each value reads back to the trace's SI value
+ * within 1e-12 (relative, or 1e-9 Pa for a pressure near p_atm).
  */
 #define _POSIX_C_SOURCE 200809L
 #include "test_util.h"
 
+#include <math.h>
 #include <matio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -205,6 +210,75 @@ static void test_failure_leaves_nothing(void **state) {
   assert_int_equal(pneu_trace_write_mat(&trace, &params, path, &err), PNEU_OK);
 }
 
+/* The engineering set, gauge pressures relative to p_atm = 0.98 bar (not the default). */
+static void test_engineering(void **state) {
+  (void)state;
+  char epath[700];
+  snprintf(epath, sizeof epath, "%s/paper_eng.mat", dir);
+  const double p_atm = 0.98e5;
+  pneu_error err;
+  assert_int_equal(pneu_trace_write_mat_units(&trace, &params, epath, PNEU_UNITS_ENGINEERING, 1,
+                                              p_atm, &err),
+                   PNEU_OK);
+  mat_t *mat = Mat_Open(epath, MAT_ACC_RDONLY);
+  assert_non_null(mat);
+  matvar_t *u = Mat_VarRead(mat, "units"), *set = Mat_VarRead(mat, "unit_set");
+  assert_non_null(u);
+  assert_non_null(set);
+  assert_null(Mat_VarRead(mat, "x_m")); /* renamed, not written twice */
+  char text[128];
+  char_text(Mat_VarGetStructFieldByName(set, "name", 0), text, sizeof text);
+  assert_string_equal(text, "engineering");
+  char_text(Mat_VarGetStructFieldByName(set, "pressure", 0), text, sizeof text);
+  assert_string_equal(text, "gauge");
+  char_text(Mat_VarGetStructFieldByName(set, "p_atm_unit", 0), text, sizeof text);
+  assert_string_equal(text, "bar");
+  assert_close(*(const double *)Mat_VarGetStructFieldByName(set, "p_atm", 0)->data, 0.98, 1e-15);
+  /* each column as named, with its unit, read back to SI */
+  static const struct {
+    int col;
+    const char *name, *unit;
+    double scale, zero, offset; /* shown = (si - zero) scale + offset */
+  } want[] = {
+      {PNEU_COL_X, "x_mm", "mm", 1e3, 0, 0},
+      {PNEU_COL_P1, "p1_barg", "bar gauge", 1e-5, 0.98e5, 0},
+      {PNEU_COL_T1, "T1_degC", "degC", 1, 0, -273.15},
+      {PNEU_COL_V, "v_m_s", "m/s", 1, 0, 0},
+      {PNEU_COL_TIME, "time_s", "s", 1, 0, 0},
+  };
+  for (size_t k = 0; k < sizeof want / sizeof want[0]; ++k) {
+    char_text(Mat_VarGetStructFieldByName(u, want[k].name, 0), text, sizeof text);
+    assert_string_equal(text, want[k].unit);
+    matvar_t *v = Mat_VarRead(mat, want[k].name);
+    if (!v) {
+      print_error("variable %s missing\n", want[k].name);
+      fail();
+    }
+    assert_int_equal(v->dims[0], trace.rows);
+    const double *d = v->data;
+    for (size_t r = 0; r < trace.rows; ++r) {
+      const double si = pneu_trace_row(&trace, r)[want[k].col];
+      const double back = (d[r] - want[k].offset) / want[k].scale + want[k].zero;
+      assert_close(back, si, 1e-12 * fabs(si) + (want[k].zero ? 1e-9 : 0));
+    }
+    assert_true(want[k].scale == 1 || fabs(d[trace.rows - 1]) > 0); /* not all zero */
+    Mat_VarFree(v);
+  }
+  /* the events' x is in mm like the column */
+  matvar_t *e = Mat_VarRead(mat, "events");
+  assert_non_null(e);
+  for (size_t i = 0; i < trace.nevents; ++i)
+    assert_close(*(const double *)Mat_VarGetStructFieldByName(e, "x", i)->data,
+                 1e3 * trace.events[i].x, 1e-12 * fabs(1e3 * trace.events[i].x));
+  char_text(Mat_VarGetStructFieldByName(set, "events", 0), text, sizeof text);
+  assert_string_equal(text, "t [s], x [mm], v [m/s]");
+  Mat_VarFree(e);
+  Mat_VarFree(u);
+  Mat_VarFree(set);
+  Mat_Close(mat);
+  unlink(epath);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_columns),
@@ -212,6 +286,7 @@ int main(void) {
       cmocka_unit_test(test_event_kinds),
       cmocka_unit_test(test_params),
       cmocka_unit_test(test_failure_leaves_nothing),
+      cmocka_unit_test(test_engineering),
   };
   return cmocka_run_group_tests(tests, setup, teardown);
 }

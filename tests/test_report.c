@@ -9,10 +9,15 @@
  * rounding, 1e-9). Variants: no braking (braking absent), a ramp that never levels off (steady
  * absent), no events (stage column), no acceleration column (finite differences: 2 DT).
  * The paper cycle: stages in order, contiguous, covering [0, t_stop], and near the article.
+ * Its JSON in the engineering unit set, parsed by jansson as any JSON reader would: each key in
+ * m or Pa is renamed (x_end_mm, p1_end_barg) and reads back to the SI file's value within its
+ * 12 printed digits, and the "units" block names the set, the units and the gauge reference.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "test_util.h"
 
+#include <jansson.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -390,6 +395,84 @@ static void test_paper_cycle(void **state) {
   pneu_trace_free(&tr);
 }
 
+static json_t *load_json(const char *path) {
+  json_error_t je;
+  json_t *doc = json_load_file(path, 0, &je);
+  if (!doc) {
+    print_error("%s:%d: %s\n", path, je.line, je.text);
+    fail();
+  }
+  return doc;
+}
+
+/* A number of a JSON object; NAN for null. */
+static double jnum(const json_t *o, const char *key) {
+  const json_t *v = json_object_get(o, key);
+  if (json_is_null(v)) return NAN;
+  if (!json_is_number(v)) {
+    print_error("no number \"%s\"\n", key);
+    fail();
+  }
+  return json_number_value(v);
+}
+
+static void test_json_engineering(void **state) {
+  (void)state;
+  pneu_params p;
+  pneu_trace tr;
+  pneu_result res;
+  paper(&p, &tr, &res);
+  pneu_report r = analyse(&tr);
+  char dir[] = "/tmp/pneu_report_XXXXXX", si_path[128], eng_path[128];
+  assert_non_null(mkdtemp(dir));
+  snprintf(si_path, sizeof si_path, "%s/si.json", dir);
+  snprintf(eng_path, sizeof eng_path, "%s/eng.json", dir);
+  const double p_atm = 0.98e5; /* not the default: the reference must be the one given */
+  pneu_error err;
+  assert_int_equal(pneu_report_write_json_units(&r, &res, si_path, PNEU_UNITS_SI, 0, p_atm, &err),
+                   PNEU_OK);
+  assert_int_equal(pneu_report_write_json_units(&r, &res, eng_path, PNEU_UNITS_ENGINEERING, 1,
+                                                p_atm, &err),
+                   PNEU_OK);
+  json_t *si = load_json(si_path), *eng = load_json(eng_path);
+  const json_t *us = json_object_get(si, "units"), *ue = json_object_get(eng, "units");
+  assert_string_equal(json_string_value(json_object_get(us, "set")), "si");
+  assert_string_equal(json_string_value(json_object_get(us, "length")), "m");
+  assert_string_equal(json_string_value(json_object_get(us, "pressure")), "Pa");
+  assert_string_equal(json_string_value(json_object_get(ue, "set")), "engineering");
+  assert_string_equal(json_string_value(json_object_get(ue, "length")), "mm");
+  assert_string_equal(json_string_value(json_object_get(ue, "pressure")), "bar gauge");
+  assert_string_equal(json_string_value(json_object_get(ue, "pressure_reference")), "gauge");
+  assert_string_equal(json_string_value(json_object_get(ue, "p_atm_unit")), "bar");
+  assert_close(jnum(ue, "p_atm"), 0.98, 1e-12);
+  /* the stages: renamed keys read back to the SI file's within the printed 12 digits */
+  const json_t *ss = json_object_get(si, "stages"), *se = json_object_get(eng, "stages");
+  assert_int_equal(json_array_size(se), PNEU_STAGE_COUNT);
+  for (size_t k = 0; k < PNEU_STAGE_COUNT; ++k) {
+    const json_t *a = json_array_get(ss, k), *b = json_array_get(se, k);
+    assert_null(json_object_get(b, "x_end_m"));
+    assert_null(json_object_get(b, "p1_end_Pa"));
+    const double x = jnum(a, "x_end_m"), p1 = jnum(a, "p1_end_Pa"), p2 = jnum(a, "p2_end_Pa");
+    assert_close(jnum(b, "x_end_mm") * 1e-3, x, 1e-11 * fabs(x));
+    assert_close(jnum(b, "p1_end_barg") * 1e5 + p_atm, p1, 1e-11 * p1);
+    assert_close(jnum(b, "p2_end_barg") * 1e5 + p_atm, p2, 1e-11 * p2);
+    assert_close(jnum(b, "t_end_s"), jnum(a, "t_end_s"), 0.0); /* times stay SI */
+    assert_close(jnum(b, "v_max_m_s"), jnum(a, "v_max_m_s"), 0.0);
+    assert_close(x, r.stage[k].x_end, 1e-11 * fabs(x));
+  }
+  const json_t *fs = json_object_get(si, "final"), *fe = json_object_get(eng, "final");
+  assert_close(jnum(fe, "x_stop_mm"), 1e3 * res.x_stop, 1e-11 * 1e3 * res.x_stop);
+  assert_close(jnum(fe, "x_target_mm"), 363.0, 1e-9);
+  assert_close(jnum(fe, "error_mm") * 1e-3, jnum(fs, "error_m"), 1e-11 * fabs(res.error));
+  assert_close(jnum(fe, "air_kg"), jnum(fs, "air_kg"), 0.0);
+  json_decref(si);
+  json_decref(eng);
+  unlink(si_path);
+  unlink(eng_path);
+  rmdir(dir);
+  pneu_trace_free(&tr);
+}
+
 /* CSV reader errors name the file and line. */
 static void test_csv_read_errors(void **state) {
   (void)state;
@@ -456,6 +539,7 @@ int main(void) {
       cmocka_unit_test(test_criterion_options),
       cmocka_unit_test(test_paper_cycle),
       cmocka_unit_test(test_csv_read_errors),
+      cmocka_unit_test(test_json_engineering),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -104,6 +104,33 @@ PNEU_API pneu_status pneu_trace_write_csv(const pneu_trace *tr, const char *path
 /** Unit sets of the outputs (`--units`): SI, or engineering (mm, bar, degC, l/min ANR). */
 typedef enum pneu_unit_set { PNEU_UNITS_SI = 0, PNEU_UNITS_ENGINEERING = 1 } pneu_unit_set;
 
+/** A quantity's unit in an output's unit set (pneu_unit_out_of): shown = (si - zero)·scale +
+ * offset; gauge: a pressure relative to zero = p_atm. */
+typedef struct pneu_unit_out {
+  const char *name; /**< "mm", "bar", "bar gauge", "degC", "l/min ANR", or the SI unit itself */
+  double scale, offset, zero;
+  int gauge;
+} pneu_unit_out;
+
+/**
+ * The unit SI unit `si_unit` (udunits text: "m", "Pa", "K", "kg/s", "m/s", ...) is shown in, in
+ * unit set `units` (pneu_unit_set): SI shows it as it is; engineering shows m in mm, Pa in bar
+ * (absolute, or with gauge relative to p_atm [Pa]), K in degC and kg/s in l/min ANR, and every
+ * other unit as it is. The one table behind the trace CSV's engineering columns too
+ * (src/io/engunits.c).
+ */
+PNEU_API void pneu_unit_out_of(const char *si_unit, int units, int gauge, double p_atm,
+                               pneu_unit_out *u);
+/** The name of a unit-carrying SI name ("x_m", "p1_Pa", "x_end_m") in unit set `units`:
+ * "x_mm", "p1_bar" or with gauge "p1_barg", "x_end_mm"; the name itself if it is shown in SI
+ * there (time, speeds, forces) or in SI. 0, or -1 if out does not hold it. */
+PNEU_API int pneu_unit_out_name(const char *si_name, int units, int gauge, char *out,
+                                size_t size);
+/** An SI value in the unit u; and back (pneu_unit_out_si(u, pneu_unit_out_value(u, x)) == x to
+ * rounding). */
+PNEU_API double pneu_unit_out_value(const pneu_unit_out *u, double si);
+PNEU_API double pneu_unit_out_si(const pneu_unit_out *u, double shown);
+
 /**
  * pneu_trace_write_csv in the unit set `units`: engineering renames and converts the columns
  * in m (x_mm), Pa (p1_bar absolute, or with gauge p1_barg relative to p_atm, which a column

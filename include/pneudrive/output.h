@@ -203,6 +203,18 @@ PNEU_API pneu_status pneu_plot_document(const pneu_plot_text_page *pages, int np
 PNEU_API pneu_status pneu_trace_write_mat(const pneu_trace *tr, const pneu_params *p,
                                           const char *path, pneu_error *err);
 
+/**
+ * pneu_trace_write_mat in the unit set `units` (pneu_unit_set, pneudrive/io.h), as
+ * pneu_trace_write_csv_units: engineering names and converts the columns (x_mm, p1_bar or,
+ * with gauge, p1_barg relative to p_atm [Pa], T1_degC, G1_l_min_ANR), the units struct gives
+ * each one's unit ('mm', 'bar gauge', ...), the events' x is in mm, and a struct `unit_set`
+ * states the set, the pressure reference and p_atm; the parameters stay SI. Every file (SI too)
+ * carries unit_set.
+ */
+PNEU_API pneu_status pneu_trace_write_mat_units(const pneu_trace *tr, const pneu_params *p,
+                                                const char *path, int units, int gauge,
+                                                double p_atm, pneu_error *err);
+
 /** Name of an event kind as stored in MAT files ("command", "brake", ...); "?" if unknown. */
 PNEU_API const char *pneu_event_kind_name(int kind);
 

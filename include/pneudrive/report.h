@@ -107,6 +107,19 @@ PNEU_API pneu_status pneu_report_analyse(const pneu_trace *tr, const pneu_report
 PNEU_API pneu_status pneu_report_write_json(const pneu_report *rep, const pneu_result *res,
                                             const char *path, pneu_error *err);
 
+/**
+ * pneu_report_write_json in the unit set `units` (pneu_unit_set, pneudrive/io.h): in
+ * engineering each key in m or Pa is renamed and converted as the trace CSV's columns are
+ * ("x_end_mm", "p1_end_bar", with gauge "p1_end_barg" relative to p_atm [Pa]); times, speeds
+ * and masses stay SI. Both sets add a block "units": {"set", "pressure_reference", "length",
+ * "pressure", "time", "speed", "mass", "p_atm" and "p_atm_unit" (the gauge reference, in the
+ * set's absolute pressure unit; pneu_report_write_json, which does not know it, leaves them
+ * out)} naming the unit of each kind of key (every key's suffix names it too).
+ */
+PNEU_API pneu_status pneu_report_write_json_units(const pneu_report *rep, const pneu_result *res,
+                                                  const char *path, int units, int gauge,
+                                                  double p_atm, pneu_error *err);
+
 #ifdef __cplusplus
 }
 #endif

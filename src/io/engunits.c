@@ -6,6 +6,10 @@
  * absolute ("p1_bar") or bar gauge ("p1_barg", relative to the run's gas.p_atm, which the file
  * then carries as the column p_atm_bar). Time, speeds, accelerations, forces, the stage and
  * the mode stay SI.
+ *
+ * The one table of the output units: the trace columns (CSV, MAT) go by their name's suffix,
+ * every other output (the report JSON, the studies' CSVs and summaries, the plots' axes) by
+ * the SI unit through pneu_unit_out_of (include/pneudrive/io.h).
  */
 #include "io/engunits.h"
 
@@ -13,20 +17,55 @@
 #include <string.h>
 
 #include "pneudrive/gas.h" /* PNEU_RHO_ANR */
+#include "pneudrive/io.h"
 
 static const struct {
-  const char *si, *eng; /* suffixes; eng NULL: kept in SI */
+  const char *si, *eng;    /* column suffixes; eng NULL: kept in SI */
+  const char *unit, *name; /* the SI unit (udunits, as pneu_trace_column's) and the shown one */
   double scale, offset;
   int pressure;
 } suffix[] = {
     /* longest first: "_m_s" is a speed, not metres */
-    {"_m_s2", NULL, 1, 0, 0},
-    {"_m_s", NULL, 1, 0, 0},
-    {"_kg_s", "_l_min_ANR", 6e4 / PNEU_RHO_ANR, 0, 0},
-    {"_m", "_mm", 1e3, 0, 0},
-    {"_Pa", "_bar", 1e-5, 0, 1},
-    {"_K", "_degC", 1, -273.15, 0},
+    {"_m_s2", NULL, "m/s^2", NULL, 1, 0, 0},
+    {"_m_s", NULL, "m/s", NULL, 1, 0, 0},
+    {"_kg_s", "_l_min_ANR", "kg/s", "l/min ANR", 6e4 / PNEU_RHO_ANR, 0, 0},
+    {"_m", "_mm", "m", "mm", 1e3, 0, 0},
+    {"_Pa", "_bar", "Pa", "bar", 1e-5, 0, 1},
+    {"_K", "_degC", "K", "degC", 1, -273.15, 0},
 };
+
+void pneu_unit_out_of(const char *si_unit, int units, int gauge, double p_atm, pneu_unit_out *u) {
+  u->name = si_unit ? si_unit : "";
+  u->scale = 1, u->offset = 0, u->zero = 0, u->gauge = 0;
+  if (units != PNEU_UNITS_ENGINEERING || !si_unit) return;
+  for (size_t i = 0; i < sizeof suffix / sizeof suffix[0]; ++i) {
+    if (strcmp(si_unit, suffix[i].unit) != 0 || !suffix[i].eng) continue;
+    u->gauge = gauge && suffix[i].pressure;
+    u->name = u->gauge ? "bar gauge" : suffix[i].name;
+    u->scale = suffix[i].scale;
+    u->offset = suffix[i].offset;
+    u->zero = u->gauge ? p_atm : 0;
+    return;
+  }
+}
+
+int pneu_unit_out_name(const char *si_name, int units, int gauge, char *out, size_t size) {
+  double scale, offset;
+  int g;
+  if (units == PNEU_UNITS_ENGINEERING &&
+      pneu_eng_column(si_name, gauge, out, size, &scale, &offset, &g))
+    return 0;
+  const int w = snprintf(out, size, "%s", si_name);
+  return w < 0 || (size_t)w >= size ? -1 : 0;
+}
+
+double pneu_unit_out_value(const pneu_unit_out *u, double si) {
+  return (si - u->zero) * u->scale + u->offset;
+}
+
+double pneu_unit_out_si(const pneu_unit_out *u, double shown) {
+  return (shown - u->offset) / u->scale + u->zero;
+}
 
 static int ends_with(const char *s, size_t n, const char *suf) {
   const size_t k = strlen(suf);

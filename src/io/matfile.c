@@ -1,12 +1,20 @@
 /*
  * Trace -> MATLAB v5 MAT file with matio (pneu_trace_write_mat, include/pneudrive/output.h).
  *
- * Contents (all doubles SI, as in the CSV):
- *   <column>  rows×1 double per trace column, named like the CSV header (time_s, p1_Pa, ...)
- *   units     1×1 struct, one char field per column: units.p1_Pa = 'Pa'
- *   events    1×n struct array: t [s], kind ('command', 'brake', ...), phase, x [m], v [m/s], what
+ * Contents (doubles in the unit set chosen, as in the CSV: SI, or engineering, src/io/engunits.c):
+ *   <column>  rows×1 double per trace column, named like the CSV header (time_s, p1_Pa, ...;
+ *             engineering: x_mm, p1_bar or p1_barg, T1_degC, G1_l_min_ANR)
+ *   units     1×1 struct, one char field per column: units.p1_Pa = 'Pa' (units.p1_barg =
+ *             'bar gauge')
+ *   unit_set  1×1 struct: name ('si' | 'engineering'), pressure ('absolute' | 'gauge'), p_atm
+ *             and p_atm_unit (the gauge reference in the set's pressure unit), events (the
+ *             units of the events' fields), params ('SI': the parameters are always SI)
+ *   events    1×n struct array: t [s], kind ('command', 'brake', ...), phase, x [m or mm],
+ *             v [m/s], what
  *   params    1×1 struct nested along the parameter key paths: params.cylinder.bore = 0.04,
  *             params.valve.supply.law = 'quadratic', params.valve.nozzle1_area = n×2 [x, y]
+ * A MAT v5 file has no attributes on a variable: the units struct (a field per variable, the
+ * variable's name carrying the unit too) is what a MATLAB user reads them from.
  * The column vectors are zlib-compressed, the structs are not (see put()). Text is
  * stored as 8-bit characters; non-ASCII bytes are written as '?'.
  *
@@ -25,6 +33,7 @@
 
 #include "io/outfile.h"
 #include "io/paramtree.h"
+#include "pneudrive/io.h"
 #include "pneudrive/output.h"
 #include "pneudrive/params.h"
 #include "pneudrive/trace.h"
@@ -50,7 +59,9 @@ const char *pneu_event_kind_name(int kind) {
   return kind >= 0 && kind < (int)(sizeof names / sizeof names[0]) ? names[kind] : "?";
 }
 
-static matvar_t *mat_string(const char *name, const char *s) {
+/* Not inlined: GCC 12 inlines it with a literal and then warns of an overflow the loop cannot
+ * make (-Wstringop-overflow). */
+__attribute__((noinline)) static matvar_t *mat_string(const char *name, const char *s) {
   size_t n = strlen(s);
   char *buf = malloc(n + 1);
   if (!buf) return NULL;
@@ -121,22 +132,68 @@ done:
   return s;
 }
 
-static matvar_t *units_struct(const pneu_trace *tr) {
+/* How the file is written: the unit set, and each column's name and conversion in it. */
+typedef struct mat_units {
+  int units, gauge;
+  double p_atm;                                 /* [Pa] */
+  char name[PNEU_COL_MAX][PNEU_COLUMN_NAME + 16]; /* the variables' names */
+  pneu_unit_out conv[PNEU_COL_MAX];
+} mat_units;
+
+static void mat_units_of(const pneu_trace *tr, int units, int gauge, double p_atm, mat_units *m) {
+  m->units = units;
+  m->gauge = units == PNEU_UNITS_ENGINEERING && gauge;
+  m->p_atm = p_atm;
+  for (int c = 0; c < pneu_trace_ncols(tr); ++c) {
+    const pneu_column_info *ci = pneu_trace_column(tr, c);
+    pneu_unit_out_name(ci->name, units, m->gauge, m->name[c], sizeof m->name[c]);
+    pneu_unit_out_of(ci->unit, units, m->gauge, p_atm, &m->conv[c]);
+  }
+}
+
+static matvar_t *units_struct(const pneu_trace *tr, const mat_units *m) {
   const char *fields[PNEU_COL_MAX + 1];
   const int nc = pneu_trace_ncols(tr);
-  for (int c = 0; c < nc; ++c) fields[c] = pneu_trace_column(tr, c)->name;
+  for (int c = 0; c < nc; ++c) fields[c] = m->name[c];
   fields[nc] = NULL;
   size_t dims[2] = {1, 1};
   matvar_t *s = Mat_VarCreateStruct2("units", 2, dims, fields);
   for (int c = 0; s && c < nc; ++c)
-    if (!set_field(s, fields[c], 0, mat_string(fields[c], pneu_trace_column(tr, c)->unit))) {
+    if (!set_field(s, fields[c], 0, mat_string(fields[c], m->conv[c].name))) {
       Mat_VarFree(s);
       s = NULL;
     }
   return s;
 }
 
-static matvar_t *events_struct(const pneu_trace *tr) {
+static matvar_t *unit_set_struct(const mat_units *m) {
+  static const char *const fields[] = {"name",   "pressure", "p_atm", "p_atm_unit",
+                                       "events", "params",   NULL};
+  pneu_unit_out pa, len;
+  pneu_unit_out_of("Pa", m->units, 0, m->p_atm, &pa);
+  pneu_unit_out_of("m", m->units, 0, 0, &len);
+  char events[96];
+  snprintf(events, sizeof events, "t [s], x [%s], v [m/s]", len.name);
+  size_t dims[2] = {1, 1};
+  matvar_t *s = Mat_VarCreateStruct2("unit_set", 2, dims, fields);
+  if (s &&
+      (!set_field(s, "name", 0,
+                  mat_string("name", m->units == PNEU_UNITS_ENGINEERING ? "engineering" : "si")) ||
+       !set_field(s, "pressure", 0, mat_string("pressure", m->gauge ? "gauge" : "absolute")) ||
+       !set_field(s, "p_atm", 0, mat_scalar("p_atm", pneu_unit_out_value(&pa, m->p_atm))) ||
+       !set_field(s, "p_atm_unit", 0, mat_string("p_atm_unit", pa.name)) ||
+       !set_field(s, "events", 0, mat_string("events", events)) ||
+       !set_field(s, "params", 0,
+                  mat_string("params", "SI (m, kg, s, N, K), pressures absolute in Pa")))) {
+    Mat_VarFree(s);
+    s = NULL;
+  }
+  return s;
+}
+
+static matvar_t *events_struct(const pneu_trace *tr, const mat_units *m) {
+  pneu_unit_out len;
+  pneu_unit_out_of("m", m->units, 0, 0, &len);
   static const char *const fields[] = {"t", "kind", "phase", "x", "v", "what", NULL};
   size_t dims[2] = {1, tr->nevents};
   matvar_t *s = Mat_VarCreateStruct2("events", 2, dims, fields);
@@ -148,7 +205,7 @@ static matvar_t *events_struct(const pneu_trace *tr) {
     if (!set_field(s, "t", i, mat_scalar("t", e->t)) ||
         !set_field(s, "kind", i, mat_string("kind", pneu_event_kind_name(e->kind))) ||
         !set_field(s, "phase", i, mat_scalar("phase", e->phase)) ||
-        !set_field(s, "x", i, mat_scalar("x", e->x)) ||
+        !set_field(s, "x", i, mat_scalar("x", pneu_unit_out_value(&len, e->x))) ||
         !set_field(s, "v", i, mat_scalar("v", e->v)) ||
         !set_field(s, "what", i, mat_string("what", what))) {
       Mat_VarFree(s);
@@ -212,10 +269,20 @@ static int put(mat_t *mat, matvar_t *v) {
 
 pneu_status pneu_trace_write_mat(const pneu_trace *tr, const pneu_params *p, const char *path,
                                  pneu_error *err) {
+  return pneu_trace_write_mat_units(tr, p, path, PNEU_UNITS_SI, 0, 0, err);
+}
+
+pneu_status pneu_trace_write_mat_units(const pneu_trace *tr, const pneu_params *p,
+                                       const char *path, int units, int gauge, double p_atm,
+                                       pneu_error *err) {
   if (!tr || !path || !*path)
     return pneu_error_set(err, PNEU_EINVAL, "write MAT file: no trace or no output path");
   if (tr->rows > 0 && !tr->data)
     return pneu_error_set(err, PNEU_EINVAL, "write MAT file %s: trace has rows but no data", path);
+  if (units != PNEU_UNITS_SI && units != PNEU_UNITS_ENGINEERING)
+    return pneu_error_set(err, PNEU_EINVAL, "write MAT file %s: unknown unit set %d", path, units);
+  mat_units mu; /* about 17 kB */
+  mat_units_of(tr, units, gauge, p_atm, &mu);
   pneu_tmpfile t;
   pneu_status st = pneu_tmp_create(&t, path, "MAT file", NULL, err);
   if (st != PNEU_OK) return st;
@@ -234,13 +301,17 @@ pneu_status pneu_trace_write_mat(const pneu_trace *tr, const pneu_params *p, con
     goto cleanup;
   }
   for (int c = 0; c < pneu_trace_ncols(tr); ++c) { /* the trace's columns: the netlist's */
-    for (size_t r = 0; r < tr->rows; ++r) col[r] = pneu_trace_row(tr, r)[c];
+    for (size_t r = 0; r < tr->rows; ++r)
+      col[r] = units == PNEU_UNITS_SI ? pneu_trace_row(tr, r)[c]
+                                      : pneu_unit_out_value(&mu.conv[c], pneu_trace_row(tr, r)[c]);
     size_t dims[2] = {tr->rows, 1};
-    if (put(mat, Mat_VarCreate(pneu_trace_column(tr, c)->name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, col,
+    if (put(mat, Mat_VarCreate(mu.name[c], MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, col,
                                MAT_F_DONT_COPY_DATA)) != 0)
       goto fail;
   }
-  if (put(mat, units_struct(tr)) != 0 || put(mat, events_struct(tr)) != 0) goto fail;
+  if (put(mat, units_struct(tr, &mu)) != 0 || put(mat, unit_set_struct(&mu)) != 0 ||
+      put(mat, events_struct(tr, &mu)) != 0)
+    goto fail;
   if (p && put(mat, params_struct(p, "params", "")) != 0) goto fail;
   free(col);
   col = NULL;
@@ -250,7 +321,7 @@ pneu_status pneu_trace_write_mat(const pneu_trace *tr, const pneu_params *p, con
     mat = NULL;
     if (rc != 0) goto fail;
   }
-  if (!mat_complete(t.tmp, pneu_trace_ncols(tr) + 2 + (p != NULL))) {
+  if (!mat_complete(t.tmp, pneu_trace_ncols(tr) + 3 + (p != NULL))) {
     st = pneu_error_set(err, PNEU_EIO,
                         "cannot write MAT file %s: the file matio wrote is incomplete (disk full?)",
                         path);

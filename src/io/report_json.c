@@ -2,7 +2,8 @@
  * The five-stage report as JSON (pneu_report_write_json, include/pneudrive/report.h), written
  * atomically. Kept apart from report.c so that the analysis stays free of I/O.
  *
- * Numbers are SI with 12 significant digits (well below the model's accuracy, free of the
+ * Numbers are SI (or, in the engineering unit set, the keys in m and Pa renamed and converted as
+ * the trace CSV's columns are: src/io/engunits.c) with 12 significant digits (well below the model's accuracy, free of the
  * binary noise of %.17g); a value that is not known (absent stage, no stop) is null.
  */
 #include <errno.h>
@@ -11,6 +12,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "io/engunits.h"
+#include "pneudrive/io.h"
 #include "pneudrive/output.h"
 #include "pneudrive/report.h"
 
@@ -77,6 +80,57 @@ static json_t *build(const pneu_report *rep, const pneu_result *res) {
   return root;
 }
 
+/* In the engineering set: every real under a unit-carrying key in m or Pa (the stages', the
+ * final block's), renamed and converted in place, objects and arrays walked through. */
+static int to_units(json_t *v, int gauge, double p_atm) {
+  if (json_is_array(v)) {
+    for (size_t i = 0; i < json_array_size(v); ++i)
+      if (!to_units(json_array_get(v, i), gauge, p_atm)) return 0;
+    return 1;
+  }
+  if (!json_is_object(v)) return 1;
+  const char *keys[64];
+  size_t n = 0;
+  const char *k;
+  json_t *x;
+  json_object_foreach(v, k, x) {
+    if (!to_units(x, gauge, p_atm)) return 0;
+    if (n < sizeof keys / sizeof keys[0]) keys[n++] = k;
+  }
+  for (size_t i = 0; i < n; ++i) {
+    char eng[80];
+    double scale, offset;
+    int g;
+    if (!pneu_eng_column(keys[i], gauge, eng, sizeof eng, &scale, &offset, &g)) continue;
+    json_t *old = json_object_get(v, keys[i]);
+    json_t *nv = json_is_real(old)
+                     ? json_real((json_real_value(old) - (g ? p_atm : 0)) * scale + offset)
+                     : json_incref(old); /* null stays null */
+    if (!nv || json_object_set_new(v, eng, nv) != 0 || json_object_del(v, keys[i]) != 0)
+      return 0;
+  }
+  return 1;
+}
+
+/* The "units" block: what each kind of key is in. */
+static json_t *units_block(int units, int gauge, double p_atm) {
+  pneu_unit_out len, pa, ref;
+  pneu_unit_out_of("m", units, 0, 0, &len);
+  pneu_unit_out_of("Pa", units, gauge, p_atm, &pa);
+  pneu_unit_out_of("Pa", units, 0, 0, &ref);
+  json_t *b = json_pack("{s:s, s:s, s:s, s:s, s:s, s:s, s:s}", "set",
+                        units == PNEU_UNITS_ENGINEERING ? "engineering" : "si",
+                        "pressure_reference", pa.gauge ? "gauge" : "absolute", "length", len.name,
+                        "pressure", pa.name, "time", "s", "speed", "m/s", "mass", "kg");
+  if (b && isfinite(p_atm) && /* the gauge reference, where it is known */
+      (!put(b, "p_atm", json_real(pneu_unit_out_value(&ref, p_atm))) ||
+       !put(b, "p_atm_unit", json_string(ref.name)))) {
+    json_decref(b);
+    b = NULL;
+  }
+  return b;
+}
+
 typedef struct doc_ctx {
   json_t *doc;
   const char *path;
@@ -95,9 +149,25 @@ static pneu_status write_doc(FILE *f, void *ctx, pneu_error *err) {
 
 pneu_status pneu_report_write_json(const pneu_report *rep, const pneu_result *res,
                                    const char *path, pneu_error *err) {
+  /* p_atm is not known here: not in the units block */
+  return pneu_report_write_json_units(rep, res, path, PNEU_UNITS_SI, 0, NAN, err);
+}
+
+pneu_status pneu_report_write_json_units(const pneu_report *rep, const pneu_result *res,
+                                         const char *path, int units, int gauge, double p_atm,
+                                         pneu_error *err) {
   if (!rep || !path)
     return pneu_error_set(err, PNEU_EINVAL, "write report JSON: no report or no path");
+  if (units != PNEU_UNITS_SI && units != PNEU_UNITS_ENGINEERING)
+    return pneu_error_set(err, PNEU_EINVAL, "write report JSON %s: unknown unit set %d", path,
+                          units);
+  gauge = gauge && units == PNEU_UNITS_ENGINEERING;
   json_t *doc = build(rep, res);
+  if (doc && (json_object_set_new(doc, "units", units_block(units, gauge, p_atm)) != 0 ||
+              (units == PNEU_UNITS_ENGINEERING && !to_units(doc, gauge, p_atm)))) {
+    json_decref(doc);
+    doc = NULL;
+  }
   if (!doc) return pneu_error_set(err, PNEU_ENOMEM, "write report JSON %s: out of memory", path);
   doc_ctx c = {doc, path};
   pneu_status st = pneu_file_write_atomic(path, write_doc, &c, err);
