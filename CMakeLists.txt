@@ -195,7 +195,7 @@ endforeach()
 # alone; the others are the module pneudrive-commands.so, opened when used (cli/lazy.c). The
 # program exports its symbols (cli_error, cli_opt, ...) for the module.
 set(PNEU_CLI_CORE_SOURCES cli/main.c cli/lazy.c cli/options.c cli/outputs.c cli/report.c
-    cli/cmd_run.c cli/cmd_check.c cli/cmd_params.c cli/cmd_convert.c)
+    cli/cmd_run.c cli/cmd_check.c cli/cmd_params.c cli/cmd_convert.c cli/units.c)
 file(GLOB PNEU_CLI_SOURCES CONFIGURE_DEPENDS cli/*.c)
 list(REMOVE_ITEM PNEU_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.c)
 foreach(f ${PNEU_CLI_CORE_SOURCES})

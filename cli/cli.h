@@ -250,17 +250,46 @@ typedef pneu_status (*cli_share_fn)(void *user, size_t first, size_t count,
 int cli_run_shared(const char *what, int quiet, size_t n, pneu_sweep_point *pt,
                    cli_share_fn run, void *user, double *seconds);
 
-/* The CSV rows of the studies (cli/csv.c): robust's samples, sweep's points. */
+/* The unit set of the outputs (cli/units.c): --units si|engineering, for run and the studies. */
+/** The unit set a command's outputs are in, and its gauge reference (p's sim.pressure_reference
+ * and gas.p_atm [Pa]). */
+typedef struct cli_units {
+  int set; /* pneu_unit_set */
+  int gauge;
+  double p_atm;
+} cli_units;
+/** --units si|engineering into *units (pneu_unit_set): CLI_NEXT if argv[*i] is another option. */
+int cli_units_opt(int argc, char **argv, int *i, int *missing, int *units);
+/** The unit set `set` of a command reading p. */
+cli_units cli_units_of(int set, const pneu_params *p);
+/** An SI value of unit si_unit ("m", "Pa", ...) in the set; its unit's name in *name. */
+double cli_shown(const cli_units *cu, const char *si_unit, double si, const char **name);
+/** The set in words, for a summary's first line: "engineering (mm, bar gauge, degC, l/min ANR)". */
+const char *cli_units_text(const cli_units *cu);
+
+/* The CSV rows of the studies (cli/csv.c): robust's samples, sweep's points, in a unit set: the
+ * header names each column's unit, and engineering values are printed with 15 digits, so that
+ * a reader converting them back to SI gets the SI file's value. */
 /** A number, %.10g; empty when not finite (a command never issued, a failed point). */
 void cli_csv_num(FILE *f, double v);
 /** n numbers, each followed by a comma. */
 void cli_csv_nums(FILE *f, const double *v, int n);
 /** A text field, quoted (messages hold commas and quotes). */
 void cli_csv_text(FILE *f, const char *s);
-/** The header of a range's parameter's column, "KEY[unit],". */
-void cli_csv_param_head(FILE *f, const struct pneu_fit_free *r);
-/** A cycle's columns t_B_s,t_D_s,t_stop_s,x_stop_m,error_m,steps, each followed by a comma. */
-void cli_csv_cycle(FILE *f, const pneu_result *r);
+/** The header of a range's parameter's column, "KEY[unit],", the unit in the set
+ * ("gas.p_supply[bar gauge]"). */
+void cli_csv_param_head(FILE *f, const struct pneu_fit_free *r, const cli_units *cu);
+/** A value of the range's parameter in the set, followed by a comma. */
+void cli_csv_param(FILE *f, const struct pneu_fit_free *r, double si, const cli_units *cu);
+/** With gauge pressures, the column of their reference "p_atm[bar]," (else nothing); and its
+ * value on a row. */
+void cli_csv_patm_head(FILE *f, const cli_units *cu);
+void cli_csv_patm(FILE *f, const cli_units *cu);
+/** The header of a cycle's columns: t_B_s,t_D_s,t_stop_s,x_stop_m,error_m,steps, (x_stop_mm,
+ * error_mm in engineering). */
+void cli_csv_cycle_head(FILE *f, const cli_units *cu);
+/** A cycle's columns, each followed by a comma. */
+void cli_csv_cycle(FILE *f, const pneu_result *r, const cli_units *cu);
 /** A pneu_file_writer's answer for its stream: PNEU_EIO "cannot write PATH: why" if writing f
  * failed, else PNEU_OK. */
 pneu_status cli_stream_status(FILE *f, const char *path, pneu_error *err);

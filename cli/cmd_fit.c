@@ -31,6 +31,8 @@ static const char fit_help[] =
     "  --starts N            BOBYQA starts (default 6)\n"
     "  --max-evals N         model evaluations per start (default 300)\n"
     "  --seed S              seed of the start points (default 1)\n"
+    "  --units si|engineering  the summary's parameter values in SI (default) or in mm,\n"
+    "                        bar (gauge if sim.pressure_reference = gauge), degC, l/min\n"
     "  --set KEY=VALUE       override a parameter of CONFIG first (repeatable)\n"
     "  -q, --quiet           no progress lines\n"
     "\n"
@@ -41,6 +43,7 @@ static const char fit_help[] =
 typedef struct fit_opts {
   const char *targets, *trace, *columns;
   pneu_fit_options fit;
+  int units; /* --units: pneu_unit_set of the summary's values */
 } fit_opts;
 
 /* fit's own options (a cli_own_fn). */
@@ -51,6 +54,8 @@ static int fit_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
       cli_str_opt(argc, argv, i, "--trace", &o->trace, missing) ||
       cli_str_opt(argc, argv, i, "--columns", &o->columns, missing))
     return CLI_OK;
+  const int urc = cli_units_opt(argc, argv, i, missing, &o->units);
+  if (urc != CLI_NEXT) return urc;
   if (cli_opt(argc, argv, i, "--seed", NULL, &v, missing)) {
     int seed, rc = *missing ? CLI_OK : cli_count_option("--seed", v, 1, 1 << 30, &seed);
     if (!*missing && !rc) o->fit.seed = (unsigned)seed;
@@ -120,11 +125,17 @@ int cli_fit(int argc, char **argv) {
   printf("%-28s %14s %14s %14s %12s %s\n", "parameter", "initial", "fitted", "1-sigma",
          "sensitivity", "unit");
   char bound[200];
+  const cli_units cu = cli_units_of(o.units, &p);
   for (int j = 0; j < a.nfree; ++j) {
     const int on = cli_at_bound(&fr[j], res->x[j], bound, sizeof bound);
-    printf("%-28s %14.6g %14.6g %14s %12s %s%s%s%s\n", fr[j].key, res->x0[j], res->x[j],
-           cli_num("%.3g", res->sigma[j], "not pinned"), cli_num("%.4g", res->sensitivity[j], "none"),
-           cli_range_unit(&fr[j]), on ? "  (" : "", bound, on ? ")" : "");
+    const char *ru = cli_range_unit(&fr[j]), *u;
+    const double x0 = cli_shown(&cu, ru, res->x0[j], &u),
+                 unit = cli_shown(&cu, ru, 1, NULL) - cli_shown(&cu, ru, 0, NULL); /* a width */
+    printf("%-28s %14.6g %14.6g %14s %12s %s%s%s%s\n", fr[j].key, x0,
+           cli_shown(&cu, ru, res->x[j], NULL),
+           cli_num("%.3g", unit * res->sigma[j], "not pinned"),
+           cli_num("%.4g", res->sensitivity[j], "none"), u, on ? "  (" : "", bound,
+           on ? ")" : "");
   }
   /* The fitted drive must run and give every target's feature (issue 21, row 10): a fit whose
    * best point never reaches a target's stage (a cycle that never comes to rest) or does not

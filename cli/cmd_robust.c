@@ -37,6 +37,10 @@ static const char robust_help[] =
     "  --jobs J           threads (default: one per processor)\n"
     "  --force            allow more than 100000 samples (at most 4000000)\n"
     "  --json             print the summary as JSON instead of text\n"
+    "  --units si|engineering  the CSV's units (default si): engineering gives the\n"
+    "                     disturbances, x_stop and error in mm, bar (gauge if\n"
+    "                     sim.pressure_reference = gauge: then a column p_atm[bar]), degC;\n"
+    "                     each column's header names its unit\n"
     "  -o, --output FILE  write one CSV row per sample (atomically)\n"
     "  --plot FILE        histograms of the cycle time and of the error, and the error against\n"
     "                     the most influential disturbance (.png, .svg, .pdf)\n"
@@ -59,6 +63,8 @@ typedef struct robust_opts {
   double accuracy;
   int json;
   const char *samples_text; /* checked against the limit after the design is known */
+  int units;                /* --units: pneu_unit_set */
+  cli_units cu;             /* the outputs' units (once the drive is read) */
 } robust_opts;
 
 static int robust_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
@@ -66,6 +72,7 @@ static int robust_opt(cli_args *c, int argc, char **argv, int *i, int *missing) 
   const char *v;
   int rc = cli_accuracy_opt(argc, argv, i, missing, &o->accuracy);
   if (rc != CLI_NEXT) return rc;
+  if ((rc = cli_units_opt(argc, argv, i, missing, &o->units)) != CLI_NEXT) return rc;
   if (cli_opt(argc, argv, i, "--samples", NULL, &v, missing)) {
     if (*missing) return CLI_OK;
     int n = 0;
@@ -86,20 +93,24 @@ static int robust_opt(cli_args *c, int argc, char **argv, int *i, int *missing) 
 
 static void csv_head(FILE *f, const robust_opts *o) {
   fputs("sample,", f);
-  for (int j = 0; j < o->nd; ++j) cli_csv_param_head(f, &o->dist[j].range);
-  fputs("status,stopped,within,t_B_s,t_D_s,t_stop_s,x_stop_m,error_m,steps,message\n", f);
+  for (int j = 0; j < o->nd; ++j) cli_csv_param_head(f, &o->dist[j].range, &o->cu);
+  cli_csv_patm_head(f, &o->cu);
+  fputs("status,stopped,within,", f);
+  cli_csv_cycle_head(f, &o->cu);
+  fputs("message\n", f);
 }
 
 static void csv_row(FILE *f, const robust_opts *o, const pneu_sweep_point *p, size_t i) {
   fprintf(f, "%zu,", i);
-  cli_csv_nums(f, p->value, o->nd);
+  for (int j = 0; j < o->nd; ++j) cli_csv_param(f, &o->dist[j].range, p->value[j], &o->cu);
+  cli_csv_patm(f, &o->cu);
   if (p->status) {
     fprintf(f, "%s,,0,,,,,,,", pneu_strerror(p->status));
     cli_csv_text(f, p->message);
   } else {
     const pneu_result *r = &p->res;
     fprintf(f, "ok,%d,%d,", r->stopped, pneu_result_within(r, o->accuracy));
-    cli_csv_cycle(f, r);
+    cli_csv_cycle(f, r, &o->cu);
   }
   fputc('\n', f);
 }
@@ -200,13 +211,6 @@ static void print_json(const robust_opts *o, const pneu_robust_acc *acc,
   printf("\n  ]\n}\n");
 }
 
-/* A value of a disturbance in its display unit (mm, bar, else SI). */
-static double shown(const char *unit, double v, const char **du) {
-  if (strcmp(unit, "m") == 0) return *du = "mm", 1e3 * v;
-  if (strcmp(unit, "Pa") == 0) return *du = "bar", 1e-5 * v;
-  *du = unit;
-  return v;
-}
 
 static void print_text(const robust_opts *o, const pneu_robust_acc *acc,
                        const pneu_robust_summary *s, const char *config, int jobs, double secs) {
@@ -254,9 +258,11 @@ static void print_text(const robust_opts *o, const pneu_robust_acc *acc,
     else
       printf(" error %+.3f mm, t_stop %.4f s%s", 1e3 * p->res.error_held, p->res.t_stop,
              p->res.valves_final ? "" : " (supply open)");
+    /* the disturbances in the engineering units: those given by --units, else absolute */
+    const cli_units eng = {PNEU_UNITS_ENGINEERING, o->cu.gauge, o->cu.p_atm};
     for (int j = 0; j < o->nd; ++j) {
       const char *du;
-      const double v = shown(cli_range_unit(&o->dist[j].range), p->value[j], &du);
+      const double v = cli_shown(&eng, cli_range_unit(&o->dist[j].range), p->value[j], &du);
       printf("%s %s = %.4g %s", j ? "," : ":", o->dist[j].range.key, v, du);
     }
     putchar('\n');
@@ -400,6 +406,7 @@ int cli_robust(int argc, char **argv) {
   pneu_params p;
   rc = cli_load(&p, a.config, a.sets, a.nsets);
   if (rc || (rc = cli_resolve_disturb(&p, o.dist, o.nd))) return rc;
+  o.cu = cli_units_of(o.units, &p);
   pneu_error err;
   robust_stream rs = {.p = &p, .o = &o, .n = n};
   double *design = NULL;

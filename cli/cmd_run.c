@@ -77,15 +77,8 @@ static int run_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
   const char *v;
   if (cli_flag_opt(argv, *i, "--keep-partial", &o->keep_partial)) return CLI_OK;
   if (cli_str_opt(argc, argv, i, "--report-json", &o->report_json, missing)) return CLI_OK;
-  if (cli_opt(argc, argv, i, "--units", NULL, &v, missing)) {
-    if (*missing) return CLI_OK;
-    if (strcmp(v, "si") != 0 && strcmp(v, "engineering") != 0) {
-      cli_error("--units: \"%s\" is not one of si|engineering", v);
-      return CLI_USAGE;
-    }
-    o->units = strcmp(v, "engineering") == 0 ? PNEU_UNITS_ENGINEERING : PNEU_UNITS_SI;
-    return CLI_OK;
-  }
+  int rc = cli_units_opt(argc, argv, i, missing, &o->units);
+  if (rc != CLI_NEXT) return rc;
   if (cli_opt(argc, argv, i, "--format", NULL, &v, missing)) {
     if (*missing) return CLI_OK;
     if (strcmp(v, "csv") != 0 && strcmp(v, "mat") != 0) {
@@ -171,15 +164,12 @@ static void summary(const pneu_params *p, const pneu_trace *tr, const pneu_resul
                     const char *config, int units) {
   static const char *levels[] = {"program", "circuit"};
   /* positions in m (%.5f) or mm (%.2f): the same digits */
-  const int eng = units == PNEU_UNITS_ENGINEERING;
-  const double k = eng ? 1e3 : 1;
-  const char *m = eng ? "mm" : "m";
-  const int d = eng ? 2 : 5;
+  const cli_units cu = cli_units_of(units, p);
+  const char *m;
+  const double k = cli_shown(&cu, "m", 1.0, &m);
+  const int d = units == PNEU_UNITS_ENGINEERING ? 2 : 5;
   printf("pneudrive run %s: %s level, %s, rtol %g, units %s\n", config, levels[p->control.level],
-         pneu_solver_name((pneu_solver)p->sim.solver), p->sim.rtol,
-         eng ? (p->sim.pressure_reference ? "engineering (mm, bar gauge, degC, l/min ANR)"
-                                          : "engineering (mm, bar absolute, degC, l/min ANR)")
-             : "SI (m, Pa absolute, K, kg/s)");
+         pneu_solver_name((pneu_solver)p->sim.solver), p->sim.rtol, cli_units_text(&cu));
   for (size_t i = 0; i < tr->nevents; ++i) {
     const pneu_event *e = &tr->events[i];
     if (e->kind != PNEU_EVENT_COMMAND && e->kind != PNEU_EVENT_BRAKE &&

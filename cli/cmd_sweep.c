@@ -33,6 +33,10 @@ static const char sweep_help[] =
     "                      p1_end_Pa|p2_end_Pa|p1_mean_Pa|p2_mean_Pa|x_end_m (repeatable; each\n"
     "                      cycle is then recorded and analysed: slower)\n"
     "  --accuracy DL       the summary's shortest cycle only among |error| <= DL, e.g. 0.5mm\n"
+    "  --units si|engineering  the CSV's and the summary's units (default si): engineering\n"
+    "                      gives the swept values, x_stop and error in mm, bar (gauge if\n"
+    "                      sim.pressure_reference = gauge: then a column p_atm[bar]), degC,\n"
+    "                      l/min; each column's header names its unit\n"
     "  --plot FILE         draw a design chart, FILE.png (1600x1200), FILE.svg or FILE.pdf:\n"
     "                      1 axis: cycle time at rest t_stop [s] (left) and positioning error\n"
     "                      [mm] (right) against the axis, the +-DL band of --accuracy shaded;\n"
@@ -59,6 +63,8 @@ typedef struct sweep_opts {
   double accuracy; /* [m] for the summary's shortest cycle; infinite: any */
   const char *features[PNEU_SWEEP_MAX_FEATURES];
   int nfeatures;
+  int units;    /* --units: pneu_unit_set */
+  cli_units cu; /* the outputs' units (once the drive is read) */
 } sweep_opts;
 
 /* --vary KEY:LO:HI:N: N after the last colon, the rest as fit's --free. */
@@ -95,6 +101,7 @@ static int sweep_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
     return *missing ? CLI_OK : vary_option(o, v);
   int rc = cli_accuracy_opt(argc, argv, i, missing, &o->accuracy);
   if (rc != CLI_NEXT) return rc;
+  if ((rc = cli_units_opt(argc, argv, i, missing, &o->units)) != CLI_NEXT) return rc;
   if (cli_opt(argc, argv, i, "--feature", NULL, &v, missing)) {
     if (*missing) return CLI_OK;
     if (o->nfeatures >= PNEU_SWEEP_MAX_FEATURES) {
@@ -110,21 +117,24 @@ static int sweep_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
 }
 
 static void csv_head(FILE *f, const sweep_opts *o) {
-  for (int j = 0; j < o->naxes; ++j) cli_csv_param_head(f, &o->axes[j].range);
-  fputs("status,stopped,t_B_s,t_D_s,t_stop_s,x_stop_m,error_m,steps,", f);
+  for (int j = 0; j < o->naxes; ++j) cli_csv_param_head(f, &o->axes[j].range, &o->cu);
+  cli_csv_patm_head(f, &o->cu);
+  fputs("status,stopped,", f);
+  cli_csv_cycle_head(f, &o->cu);
   for (int k = 0; k < o->nfeatures; ++k) fprintf(f, "%s,", o->features[k]);
   fputs("message\n", f);
 }
 
 static void csv_row(FILE *f, const sweep_opts *o, const pneu_sweep_point *p) {
-  cli_csv_nums(f, p->value, o->naxes);
+  for (int j = 0; j < o->naxes; ++j) cli_csv_param(f, &o->axes[j].range, p->value[j], &o->cu);
+  cli_csv_patm(f, &o->cu);
   if (p->status) {
     fprintf(f, "%s,,,,,,,,", pneu_strerror(p->status));
     for (int k = 0; k < o->nfeatures; ++k) fputc(',', f);
     cli_csv_text(f, p->message);
   } else {
     fprintf(f, "ok,%d,", p->res.stopped);
-    cli_csv_cycle(f, &p->res);
+    cli_csv_cycle(f, &p->res, &o->cu);
     cli_csv_nums(f, p->feature, o->nfeatures);
   }
   fputc('\n', f);
@@ -150,9 +160,11 @@ static void summary(const sweep_opts *o, const pneu_sweep_tally *t, size_t n, do
   const pneu_sweep_point *b = &t->best;
   printf("  shortest cycle%s %.4f s (error %+.3f mm) at",
          isfinite(o->accuracy) ? " within the accuracy" : "", b->res.t_stop, 1e3 * b->res.error);
-  for (int j = 0; j < o->naxes; ++j)
-    printf("%s %s = %.6g %s", j ? "," : "", o->axes[j].range.key, b->value[j],
-           cli_range_unit(&o->axes[j].range));
+  for (int j = 0; j < o->naxes; ++j) {
+    const char *u;
+    const double v = cli_shown(&o->cu, cli_range_unit(&o->axes[j].range), b->value[j], &u);
+    printf("%s %s = %.6g %s", j ? "," : "", o->axes[j].range.key, v, u);
+  }
   printf("\n");
 }
 
@@ -265,6 +277,7 @@ int cli_sweep(int argc, char **argv) {
   rc = cli_load(&p, a.config, a.sets, a.nsets);
   for (int j = 0; !rc && j < o.naxes; ++j) rc = cli_resolve_free("--vary", &p, &o.axes[j].range, 1);
   if (rc) return rc;
+  o.cu = cli_units_of(o.units, &p);
   pneu_error err;
   cli_meter meter;
   sweep_stream ss = {.p = &p, .o = &o, .n = n, .meter = &meter};

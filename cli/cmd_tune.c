@@ -42,6 +42,8 @@ static const char tune_help[] =
     "  --method M         sobol (default), lhs, grid or corners (the corners alone miss the\n"
     "                     worst errors inside the box on the reference drive)\n"
     "  --seed S           seed of the design (default 1)\n"
+    "  --units si|engineering  the summary's parameter values in SI (default) or in mm,\n"
+    "                     bar (gauge if sim.pressure_reference = gauge), degC, l/min\n"
     "  --jobs J           threads per evaluation (default: one per processor)\n"
     "  -q, --quiet        no progress lines\n"
     "\n"
@@ -57,6 +59,7 @@ typedef struct tune_opts {
   double margin; /* [m] --margin: kept inside the band ±accuracy */
   pneu_disturbance dist[PNEU_FIT_MAX_FREE];
   int samples_given;
+  int units; /* --units: pneu_unit_set of the summary's values */
 } tune_opts;
 
 /* tune's own options (a cli_own_fn); c->user is the tune_opts. */
@@ -65,6 +68,7 @@ static int tune_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
   const char *v;
   int rc = cli_accuracy_opt(argc, argv, i, missing, &o->rt.tune.accuracy);
   if (rc != CLI_NEXT) return rc;
+  if ((rc = cli_units_opt(argc, argv, i, missing, &o->units)) != CLI_NEXT) return rc;
   rc = cli_margin_opt(argc, argv, i, missing, &o->margin);
   if (rc != CLI_NEXT) return rc;
   if (cli_opt(argc, argv, i, "--quantile", NULL, &v, missing)) {
@@ -97,12 +101,14 @@ static int tune_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
 /* The tuned values beside the given ones, each that ends on a bound of its --free said so, and
  * the margin the stop keeps to the band ±band (|error|: the worst over the samples if robust). */
 static void print_values(const pneu_fit_free *fr, int nfree, const pneu_tune_result *res,
-                         double band, double margin) {
+                         double band, double margin, const cli_units *cu) {
   char note[200];
   for (int j = 0; j < nfree; ++j) {
     const int on = cli_at_bound(&fr[j], res->x[j], note, sizeof note);
-    printf("  %-28s %12.6g -> %12.6g %s%s%s\n", fr[j].key, res->x0[j], res->x[j],
-           cli_range_unit(&fr[j]), on ? "  " : "", note);
+    const char *u;
+    const double x0 = cli_shown(cu, cli_range_unit(&fr[j]), res->x0[j], &u);
+    printf("  %-28s %12.6g -> %12.6g %s%s%s\n", fr[j].key, x0,
+           cli_shown(cu, cli_range_unit(&fr[j]), res->x[j], NULL), u, on ? "  " : "", note);
   }
   printf("  margin to the band ±%.3g mm: %.3f mm (|error| %.3f mm%s)\n", 1e3 * band,
          1e3 * (band - fabs(res->error)), 1e3 * fabs(res->error),
@@ -188,7 +194,8 @@ static int tune_robust(const cli_args *a, const pneu_fit_free *fr, tune_opts *o,
     printf("objective %s, worst |error| %s  ->  %.4f s, worst |error| %.3f mm  (%d "
            "evaluations of %zu cycles)\n", given, given_e, res->t_stop, 1e3 * res->error,
            res->evals, n);
-    print_values(fr, a->nfree, res, o->rt.tune.accuracy + o->margin, o->margin);
+    const cli_units cu = cli_units_of(o->units, p);
+    print_values(fr, a->nfree, res, o->rt.tune.accuracy + o->margin, o->margin, &cu);
     study_line("given:", before, n, o->rt.nd, o->rt.tune.accuracy);
     study_line("tuned:", after, n, o->rt.nd, o->rt.tune.accuracy);
     rc = a->output ? cli_write_params_file(a->config, a->output, &res->tuned) : CLI_OK;
@@ -257,7 +264,8 @@ int cli_tune(int argc, char **argv) {
   } else {
     printf("cycle %s, error %s  ->  %.4f s, error %+.3f mm  (%d evaluations)\n", given, given_e,
            res->t_stop, 1e3 * res->error, res->evals);
-    print_values(fr, a.nfree, res, opt.accuracy + o.margin, o.margin);
+    const cli_units cu = cli_units_of(o.units, &p);
+    print_values(fr, a.nfree, res, opt.accuracy + o.margin, o.margin, &cu);
     rc = a.output ? cli_write_params_file(a.config, a.output, &res->tuned) : CLI_OK;
   }
   free(res);

@@ -33,14 +33,43 @@ const char *cli_range_unit(const pneu_fit_free *r) {
   return in ? in->unit : r->unit;
 }
 
-void cli_csv_param_head(FILE *f, const pneu_fit_free *r) {
-  fprintf(f, "%s[%s],", r->key, cli_range_unit(r));
+static void csv_value(FILE *f, double v, const cli_units *cu) {
+  if (cu->set == PNEU_UNITS_SI)
+    cli_csv_num(f, v);
+  else if (isfinite(v))
+    fprintf(f, "%.15g", v); /* converted: more digits, so that it reads back to the SI value */
+  fputc(',', f);
 }
 
-void cli_csv_cycle(FILE *f, const pneu_result *r) {
-  const double v[] = {r->t_cmd[PNEU_PHASE_SLOW - 1], r->t_cmd[PNEU_PHASE_BRAKE - 1], r->t_stop,
-                      r->x_stop, r->error};
-  cli_csv_nums(f, v, (int)(sizeof v / sizeof v[0]));
+void cli_csv_param_head(FILE *f, const pneu_fit_free *r, const cli_units *cu) {
+  const char *u;
+  cli_shown(cu, cli_range_unit(r), 0, &u);
+  fprintf(f, "%s[%s],", r->key, u);
+}
+
+void cli_csv_param(FILE *f, const pneu_fit_free *r, double si, const cli_units *cu) {
+  csv_value(f, cli_shown(cu, cli_range_unit(r), si, NULL), cu);
+}
+
+void cli_csv_patm_head(FILE *f, const cli_units *cu) {
+  if (cu->gauge) fputs("p_atm[bar],", f);
+}
+
+void cli_csv_patm(FILE *f, const cli_units *cu) {
+  if (cu->gauge) csv_value(f, 1e-5 * cu->p_atm, cu);
+}
+
+void cli_csv_cycle_head(FILE *f, const cli_units *cu) {
+  const char *len;
+  cli_shown(cu, "m", 0, &len);
+  fprintf(f, "t_B_s,t_D_s,t_stop_s,x_stop_%s,error_%s,steps,", len, len);
+}
+
+void cli_csv_cycle(FILE *f, const pneu_result *r, const cli_units *cu) {
+  const double t[] = {r->t_cmd[PNEU_PHASE_SLOW - 1], r->t_cmd[PNEU_PHASE_BRAKE - 1], r->t_stop};
+  cli_csv_nums(f, t, 3);
+  csv_value(f, cli_shown(cu, "m", r->x_stop, NULL), cu);
+  csv_value(f, cli_shown(cu, "m", r->error, NULL), cu);
   fprintf(f, "%ld,", r->stats.steps);
 }
 

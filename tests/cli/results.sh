@@ -28,12 +28,15 @@ ok "report table"
 if [ "$(png_size "$T/p.png")" = "1600 1200" ] && [ "$(wc -c < "$T/p.png")" -gt 50000 ]; then ok "PNG 1600x1200"
 else fail "PNG signature/size: $(od -An -tu1 -N24 "$T/p.png" | tr -s ' \n' '  ')"; fi
 
-# report JSON: exactly the documented keys
+# report JSON: exactly the documented keys (and the units block they are in: issue 27)
 if command -v python3 >/dev/null 2>&1; then
   if python3 - "$T/r.json" <<'EOF'
 import json, sys
 d = json.load(open(sys.argv[1]))
-assert list(d) == ["stages", "final", "solver"], list(d)
+assert list(d) == ["stages", "final", "solver", "units"], list(d)
+assert d["units"] == {"set": "si", "pressure_reference": "absolute", "length": "m",
+                      "pressure": "Pa", "time": "s", "speed": "m/s", "mass": "kg",
+                      "p_atm": 101325.0, "p_atm_unit": "Pa"}, d["units"]
 names = [s["name"] for s in d["stages"]]
 assert names == ["acceleration", "steady", "deceleration", "positioning", "braking"], names
 keys = ["name", "present", "t_start_s", "t_end_s", "v_mean_m_s", "v_max_m_s", "v_min_m_s",
