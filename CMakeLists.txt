@@ -59,6 +59,7 @@ pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
 pkg_check_modules(GVC REQUIRED IMPORTED_TARGET libgvc)
+pkg_check_modules(XDOT REQUIRED IMPORTED_TARGET libxdot) # Graphviz's drawing operations (libgraphviz-dev)
 # libmodbus (Debian libmodbus-dev): the Modbus TCP plant, src/plant/
 pkg_check_modules(MODBUS REQUIRED IMPORTED_TARGET libmodbus)
 find_package(Threads REQUIRED)
@@ -85,7 +86,7 @@ file(GLOB PNEU_LIB_SOURCES CONFIGURE_DEPENDS
   src/trace/*.c src/gas/*.c src/mech/*.c src/control/*.c src/circuit/*.c src/solve/*.c src/fit/*.c
   src/io/*.c src/plant/*.c)
 file(GLOB PNEU_UPPER_SOURCES CONFIGURE_DEPENDS
-  src/io/plot*.c src/io/graph.c src/io/matfile.c src/fit/*.c src/plant/*.c)
+  src/io/plot*.c src/io/graph*.c src/io/matfile.c src/fit/*.c src/plant/*.c)
 list(REMOVE_ITEM PNEU_LIB_SOURCES ${PNEU_UPPER_SOURCES})
 # src/solve/fast_kernels.c replaces SUNDIALS' serial vector, dense matrix and dense LU operations
 # (Debian's SUNDIALS is built at -O0) and relies on SUNDIALS 6.4's object layouts (the ops tables,
@@ -124,7 +125,7 @@ else()
   include_directories(BEFORE ${PNEU_DEPS_DIR}/sundials/include)
 endif()
 set(PNEU_LIB_DEPS ${PNEU_SUNDIALS_DEPS} PkgConfig::JANSSON PkgConfig::UDUNITS)
-set(PNEU_UPPER_DEPS PkgConfig::PLPLOT PkgConfig::MATIO PkgConfig::NLOPT PkgConfig::GVC
+set(PNEU_UPPER_DEPS PkgConfig::PLPLOT PkgConfig::MATIO PkgConfig::NLOPT PkgConfig::GVC PkgConfig::XDOT
     PkgConfig::MODBUS)
 # calls between the library's own functions bind inside it (no PLT), as in the static library
 include(CheckLinkerFlag)

@@ -2,7 +2,8 @@
  * its parameters in datasheet units with their sources, the schematic (the graph command's
  * drawing), the cycle like Fig. 6, the five-stage table and the results of the studies given.
  * HTML: the figures inline as SVG (PLplot's svg device and Graphviz's, text as <text>), no
- * file beside it. PDF: PLplot's pdfcairo, pages of tables and the figure (pneu_plot_document). */
+ * file beside it. PDF: PLplot's pdfcairo, pages of tables, the schematic (pneu_graph_drawing's
+ * strokes) and the figure (pneu_plot_document). */
 #define _POSIX_C_SOURCE 200809L
 
 #include <math.h>
@@ -31,8 +32,9 @@ static const char report_help[] =
     "\n"
     "  REPORT.html  self-contained: the figures are inline SVG (their text is text), no file\n"
     "               beside it; opens in any browser and prints from it\n"
-    "  REPORT.pdf   A4 landscape pages (PLplot, cairo): the result, the parameters, Fig. 6, the\n"
-    "               stages and the studies; the schematic is in the HTML report only\n"
+    "  REPORT.pdf   A4 landscape pages (PLplot, cairo): the result, the parameters, the\n"
+    "               schematic (Graphviz's layout drawn as vector strokes, its names as text),\n"
+    "               Fig. 6, the stages and the studies\n"
     "\n"
     "options:\n"
     "  -o FILE            the report (.html or .pdf), written atomically\n"
@@ -465,6 +467,28 @@ static void pdf_study_row(void *ctx, const char *key, const char *value) {
   add_line(ctx, "%s\t%s", key[0] ? key : "(value)", value);
 }
 
+/* The graph options of the schematic: the file's name and level as its title (gt: room). */
+static void schematic_options(const report *r, pneu_graph_options *go, char *gt, size_t size) {
+  pneu_graph_default_options(go);
+  snprintf(gt, size, "%s (%s level)", cli_file_name(r->config),
+           r->p->control.level == PNEU_LEVEL_CIRCUIT ? "circuit" : "program");
+  go->title = gt;
+}
+
+/* The schematic as strokes, for the PDF (the HTML has Graphviz's own SVG). */
+static pneu_status schematic_drawing(const report *r, pneu_drawing *dr, pneu_error *err) {
+  pneu_netlist *nl = NULL;
+  pneu_status st = pneu_netlist_create(&nl, r->p, err);
+  if (st == PNEU_OK) {
+    pneu_graph_options go;
+    char gt[512];
+    schematic_options(r, &go, gt, sizeof gt);
+    st = pneu_graph_drawing(nl, &go, dr, err);
+  }
+  pneu_netlist_destroy(nl);
+  return st;
+}
+
 static pneu_status write_pdf(const report *r, const char *path, pneu_error *err) {
   line_list res = {0}, par = {0}, dflt = {0}, stg = {0}, stu[REPORT_MAX_STUDIES];
   memset(stu, 0, sizeof stu);
@@ -482,8 +506,6 @@ static pneu_status write_pdf(const report *r, const char *path, pneu_error *err)
   add_line(&res, "peak speed\t%.3f m/s", x->v_max);
   add_line(&res, "solver\t%ld steps, %ld RHS evaluations, %ld events", x->stats.steps,
            x->stats.rhs_evals, x->stats.events);
-  add_line(&res, " \t ");
-  add_line(&res, "schematic\tin the HTML report (pneudrive report CONFIG -o REPORT.html)");
 
   size_t n = 0;
   const pneu_param_info *tab = pneu_param_table(&n);
@@ -518,27 +540,37 @@ static pneu_status write_pdf(const report *r, const char *path, pneu_error *err)
   static const double tabs2[] = {0.0, 0.40};
   static const double tabs_par[] = {0.0, 0.20, 0.29, 0.38, 0.45, 0.56};
   static const double tabs_stg[] = {0.0, 0.14, 0.24, 0.34, 0.45, 0.56, 0.67, 0.78, 0.89};
-  pneu_plot_text_page pages[4 + REPORT_MAX_STUDIES];
+  pneu_drawing schematic;
+  pneu_status st = schematic_drawing(r, &schematic, err);
+  if (st) {
+    free_lines(&res);
+    free_lines(&par);
+    free_lines(&dflt);
+    free_lines(&stg);
+    return st;
+  }
+  pneu_plot_text_page pages[5 + REPORT_MAX_STUDIES];
   char heads[REPORT_MAX_STUDIES][300];
   int np = 0;
-  pages[np++] = (pneu_plot_text_page){r->title, (const char *const *)res.v, res.n, tabs2, 2};
+  pages[np++] = (pneu_plot_text_page){r->title, (const char *const *)res.v, res.n, tabs2, 2, NULL};
   pages[np++] = (pneu_plot_text_page){"Parameters the file gives (datasheet units, pressures "
                                       "absolute)",
-                                      (const char *const *)par.v, par.n, tabs_par, 6};
+                                      (const char *const *)par.v, par.n, tabs_par, 6, NULL};
+  pages[np++] = (pneu_plot_text_page){"Schematic: the circuit as pneudrive graph draws it "
+                                      "(Graphviz)", NULL, 0, tabs2, 2, &schematic};
   pages[np++] = (pneu_plot_text_page){"The five stages", (const char *const *)stg.v, stg.n,
-                                      tabs_stg, 9};
+                                      tabs_stg, 9, NULL};
   pages[np++] = (pneu_plot_text_page){"The other parameters: the table's defaults",
-                                      (const char *const *)dflt.v, dflt.n, tabs_par, 6};
+                                      (const char *const *)dflt.v, dflt.n, tabs_par, 6, NULL};
   for (int k = 0; k < r->nst; ++k) {
     add_line(&stu[k], "result\tvalue");
     cli_study_rows(r->st[k].text, r->st[k].len, STUDY_MAX_ROWS, pdf_study_row, &stu[k]);
     snprintf(heads[k], sizeof heads[k], "Study: %s", cli_file_name(r->st[k].path));
     pages[np++] = (pneu_plot_text_page){heads[k], (const char *const *)stu[k].v, stu[k].n, tabs2,
-                                        2};
+                                        2, NULL};
   }
   int failed = res.failed || par.failed || dflt.failed || stg.failed;
   for (int k = 0; k < r->nst; ++k) failed |= stu[k].failed;
-  pneu_status st;
   if (failed) {
     st = pneu_error_set(err, PNEU_ENOMEM, "out of memory");
   } else {
@@ -547,13 +579,14 @@ static pneu_status write_pdf(const report *r, const char *path, pneu_error *err)
     char title[512];
     snprintf(title, sizeof title, "pneudrive run %s", cli_file_name(r->config));
     po.title = title;
-    st = pneu_plot_document(pages, np, 2, r->tr, r->rep, path, &po, err); /* Fig. 6 third */
+    st = pneu_plot_document(pages, np, 3, r->tr, r->rep, path, &po, err); /* Fig. 6 fourth */
   }
   free_lines(&res);
   free_lines(&par);
   free_lines(&dflt);
   free_lines(&stg);
   for (int k = 0; k < r->nst; ++k) free_lines(&stu[k]);
+  pneu_drawing_free(&schematic);
   return st;
 }
 
@@ -599,11 +632,8 @@ static int draw_figures(report *r, const pneu_params *p, pneu_error *err) {
   }
   if (rc == CLI_OK) {
     pneu_graph_options go;
-    pneu_graph_default_options(&go);
     char gt[512];
-    snprintf(gt, sizeof gt, "%s (%s level)", cli_file_name(r->config),
-             p->control.level == PNEU_LEVEL_CIRCUIT ? "circuit" : "program");
-    go.title = gt;
+    schematic_options(r, &go, gt, sizeof gt);
     if (pneu_graph_write(nl, sch, &go, err)) {
       cli_error("%s", err->message);
       rc = CLI_FAIL;

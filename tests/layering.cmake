@@ -21,7 +21,7 @@
 #   cli/                             only the public API (pneudrive/*.h), its own cli.h and
 #                                    system headers ("<...>")
 #   the core library (CMakeLists.txt: every library source but the upper layer's src/io/plot*.c,
-#   graph.c, matfile.c, src/fit/, src/plant/)
+#   graph.c, graph_drawing.c, matfile.c, src/fit/, src/plant/)
 #                                    no header of the upper layer (io/plot.h, io/plot_kit.h,
 #                                    fit/, plant/) and
 #                                    no header of PLplot, Graphviz, matio, NLopt, libmodbus or
@@ -94,7 +94,7 @@ check("include/pneudrive/io.h;include/pneudrive/output.h;include/pneudrive/repor
 check("cli" "the CLI uses the public API only" "" "^(pneudrive/[a-z_]+\\.h|cli\\.h)$")
 
 # The core library's sources: the upper layer's headers and libraries stay out of them.
-set(upper_files "src/io/plot.c;src/io/plot_labels.c;src/io/graph.c;src/io/matfile.c;src/io/plot.h;src/io/plot_kit.h;src/io/plot_labels.h")
+set(upper_files "src/io/plot.c;src/io/plot_labels.c;src/io/graph.c;src/io/graph_drawing.c;src/io/graph_drawing.h;src/io/matfile.c;src/io/plot.h;src/io/plot_kit.h;src/io/plot_labels.h")
 foreach(dir src/trace src/gas src/mech src/control src/circuit src/solve src/io)
   file(GLOB files "${SRC}/${dir}/*.c" "${SRC}/${dir}/*.h")
   foreach(f ${files})

@@ -12,7 +12,11 @@
  *   - values are shown in datasheet units: the ПЦ1 chamber area π D²/4 in cm² and the supply
  *     port's diameter in mm, with 4 significant digits;
  *   - formats follow the extension; an unknown one is refused and writes nothing; an SVG is
- *     an XML document naming every component.
+ *     an XML document naming every component;
+ *   - the drawing as strokes (pneu_graph_drawing, the PDF report's schematic): every
+ *     component's name is one of its texts, every point lies inside its box [0, w] x [0, h]
+ *     (to 1e-9 pt), it has lines, fills (the filled node shapes) and texts, and each polygon a
+ *     fill has at least 3 points.
  */
 #define _POSIX_C_SOURCE 200809L /* mkdtemp */
 #include "pneudrive/pneudrive.h"
@@ -226,9 +230,53 @@ static void write_files(void **state) {
   pneu_netlist_destroy(nl);
 }
 
+static void drawing(void **state) {
+  (void)state;
+  pneu_params p;
+  load_example(&p, "paper.json");
+  pneu_netlist *nl = NULL;
+  pneu_error err;
+  assert_int_equal(pneu_netlist_create(&nl, &p, &err), PNEU_OK);
+  pneu_drawing d;
+  assert_int_equal(pneu_graph_drawing(nl, NULL, &d, &err), PNEU_OK);
+  assert_true(d.width > 100 && d.height > 100); /* points: a drawing of 23 components */
+  int count[3] = {0, 0, 0};
+  for (int i = 0; i < d.nops; ++i) {
+    const pneu_draw_op *op = &d.ops[i];
+    assert_true(op->kind >= PNEU_DRAW_LINE && op->kind <= PNEU_DRAW_TEXT);
+    ++count[op->kind];
+    if (op->kind == PNEU_DRAW_FILL) assert_true(op->n >= 3);
+    if (op->kind == PNEU_DRAW_TEXT) assert_true(op->text && op->size > 0);
+    for (int k = 0; k < op->n; ++k)
+      if (!(op->x[k] >= -1e-9 && op->x[k] <= d.width + 1e-9 && op->y[k] >= -1e-9 &&
+            op->y[k] <= d.height + 1e-9)) {
+        print_error("stroke %d (kind %d, %d points, \"%s\"): (%g, %g) outside %g x %g\n", i,
+                    op->kind, op->n, op->text ? op->text : "", op->x[k], op->y[k], d.width,
+                    d.height);
+        fail();
+      }
+  }
+  assert_true(count[PNEU_DRAW_LINE] > pneu_netlist_count(nl)); /* the links and the outlines */
+  assert_true(count[PNEU_DRAW_FILL] > 0);
+  for (int i = 0; i < pneu_netlist_count(nl); ++i) {
+    int found = 0;
+    for (int k = 0; k < d.nops && !found; ++k)
+      found = d.ops[k].kind == PNEU_DRAW_TEXT && strcmp(d.ops[k].text, pneu_netlist_name(nl, i)) == 0;
+    if (!found) {
+      print_error("%s is no text of the drawing\n", pneu_netlist_name(nl, i));
+      fail();
+    }
+  }
+  pneu_drawing_free(&d);
+  assert_int_equal(d.nops, 0);
+  pneu_drawing_free(&d); /* twice is fine */
+  pneu_netlist_destroy(nl);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {cmocka_unit_test(program), cmocka_unit_test(circuit),
                                      cmocka_unit_test(mufflers),
-                                     cmocka_unit_test(formats), cmocka_unit_test(write_files)};
+                                     cmocka_unit_test(formats), cmocka_unit_test(write_files),
+                                     cmocka_unit_test(drawing)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -70,6 +70,36 @@ PNEU_API pneu_status pneu_graph_write_dot(const pneu_netlist *nl, const pneu_gra
 PNEU_API pneu_status pneu_graph_write(const pneu_netlist *nl, const char *path,
                                       const pneu_graph_options *opt, pneu_error *err);
 
+/** A stroke of a drawing (pneu_drawing): a polyline, a filled polygon or a text. */
+typedef enum pneu_draw_kind { PNEU_DRAW_LINE = 0, PNEU_DRAW_FILL = 1, PNEU_DRAW_TEXT = 2 } pneu_draw_kind;
+typedef struct pneu_draw_op {
+  int kind;             /**< pneu_draw_kind */
+  int n;                /**< points */
+  double *x, *y;        /**< [pt], y up; a text: x[0], y[0] on its baseline */
+  unsigned char rgb[3]; /**< the line's, fill's or text's colour */
+  double size;          /**< a text's font size [pt] */
+  double align;         /**< a text: 0 left, 0.5 centre, 1 right of its point */
+  char *text;           /**< a text, UTF-8 */
+} pneu_draw_op;
+
+/** The circuit's drawing as strokes, in Graphviz's points (y up) inside [0, width] x [0, height]:
+ * what pneu_plot_document puts on a page. */
+typedef struct pneu_drawing {
+  double width, height;
+  int nops, cap;
+  pneu_draw_op *ops;
+} pneu_drawing;
+
+/**
+ * The drawing pneu_graph_write would render to SVG, laid out by dot, as strokes (*d, zeroed
+ * first; pneu_drawing_free it): every node's, edge's and label's lines, fills and texts (the
+ * components' names are texts). Failures as pneu_graph_write's (the message names "drawing").
+ */
+PNEU_API pneu_status pneu_graph_drawing(const pneu_netlist *nl, const pneu_graph_options *opt,
+                                        pneu_drawing *d, pneu_error *err);
+/** Free what pneu_graph_drawing allocated (d zeroed; NULL or a zeroed d is fine). */
+PNEU_API void pneu_drawing_free(pneu_drawing *d);
+
 #ifdef __cplusplus
 }
 #endif

@@ -175,6 +175,9 @@ typedef struct pneu_plot_text_page {
   int nlines;
   const double *tabs;
   int ntabs; /**< 1..16 */
+  /** If not NULL, a drawing (pneudrive/graph.h: the circuit's, pneu_graph_drawing) the page
+   * shows under its heading, scaled to fit, instead of lines. */
+  const struct pneu_drawing *drawing;
 } pneu_plot_text_page;
 
 /**

@@ -20,6 +20,7 @@
 #include <graphviz/cgraph.h>
 #include <graphviz/gvc.h>
 
+#include "io/graph_drawing.h"
 #include "pneudrive/graph.h"
 #include "pneudrive/output.h"
 
@@ -446,4 +447,77 @@ pneu_status pneu_graph_write(const pneu_netlist *nl, const char *path,
   st = pneu_file_write_atomic(path, write_blob, &b, err);
   gvFreeRenderData(data);
   return st;
+}
+
+/* ---- the drawing as strokes (src/io/graph_drawing.c) ------------------------------------- */
+
+/* Graphviz's drawing attributes of one object, back to front: its shape, then the labels and
+ * the arrow heads. */
+static int object_ops(pneu_drawing *d, void *obj) {
+  static const char *const attrs[] = {"_draw_", "_ldraw_", "_hdraw_", "_tdraw_", "_hldraw_",
+                                      "_tldraw_"};
+  for (size_t k = 0; k < sizeof attrs / sizeof attrs[0]; ++k) {
+    const char *v = agget(obj, (char *)attrs[k]);
+    if (v && *v && pneu_drawing_add_xdot(d, v) != 0) return -1;
+  }
+  return 0;
+}
+
+static int graph_ops(pneu_drawing *d, Agraph_t *g) {
+  if (object_ops(d, g)) return -1;
+  for (Agraph_t *s = agfstsubg(g); s; s = agnxtsubg(s))
+    if (graph_ops(d, s)) return -1;
+  return 0;
+}
+
+pneu_status pneu_graph_drawing(const pneu_netlist *nl, const pneu_graph_options *opt,
+                               pneu_drawing *d, pneu_error *err) {
+  if (!d) return pneu_error_set(err, PNEU_EINVAL, "graph: no drawing");
+  memset(d, 0, sizeof *d);
+  pneu_graph_options o;
+  pneu_graph_default_options(&o);
+  if (opt) o = *opt;
+  pneu_status st = check_args(nl, &o, err);
+  if (st != PNEU_OK) return st;
+  char *text;
+  size_t len;
+  if ((st = dot_text(nl, &o, &text, &len, err)) != PNEU_OK) return st;
+  char *xd = NULL;
+  unsigned xlen = 0;
+  st = render("drawing", text, "xdot", &xd, &xlen, err);
+  free(text);
+  if (st != PNEU_OK) return st;
+  /* the laid-out graph with its drawing operations as attributes, read back */
+  const agusererrf old_f = agseterrf(collect);
+  gv_len = 0;
+  Agraph_t *g = agmemread(xd);
+  gvFreeRenderData(xd);
+  int bad = !g || graph_ops(d, g);
+  for (Agnode_t *n = g && !bad ? agfstnode(g) : NULL; n && !bad; n = agnxtnode(g, n)) {
+    bad = object_ops(d, n) != 0;
+    for (Agedge_t *e = agfstout(g, n); e && !bad; e = agnxtout(g, e)) bad = object_ops(d, e) != 0;
+  }
+  if (g) agclose(g);
+  agseterrf(old_f);
+  if (bad) {
+    pneu_drawing_free(d);
+    return pneu_error_set(err, PNEU_EIO, "cannot draw the circuit: graphviz: %s",
+                          gv_message("its drawing operations were not read"));
+  }
+  /* the box of every point (the graph's bb and its pad: the background), its corner at 0 */
+  double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
+  for (int i = 0; i < d->nops; ++i)
+    for (int k = 0; k < d->ops[i].n; ++k) {
+      x0 = fmin(x0, d->ops[i].x[k]), x1 = fmax(x1, d->ops[i].x[k]);
+      y0 = fmin(y0, d->ops[i].y[k]), y1 = fmax(y1, d->ops[i].y[k]);
+    }
+  if (!(x1 > x0 && y1 > y0)) {
+    pneu_drawing_free(d);
+    return pneu_error_set(err, PNEU_EIO, "cannot draw the circuit: graphviz drew nothing");
+  }
+  for (int i = 0; i < d->nops; ++i)
+    for (int k = 0; k < d->ops[i].n; ++k) d->ops[i].x[k] -= x0, d->ops[i].y[k] -= y0;
+  d->width = x1 - x0;
+  d->height = y1 - y0;
+  return PNEU_OK;
 }

@@ -57,6 +57,7 @@
 #include "io/plot.h"
 #include "io/plot_kit.h"
 #include "io/plot_labels.h"
+#include "pneudrive/graph.h"
 #include "pneudrive/io.h"
 #include "pneudrive/output.h"
 
@@ -1325,11 +1326,58 @@ static void draw_text_page(const document *d, const pneu_plot_text_page *tp) {
   } while (line < tp->nlines);
 }
 
+/* A page with a drawing (the circuit's, pneu_graph_drawing): the heading, then the drawing's
+ * strokes scaled to the page below it (the same scale in x and y, at the top, centred), its
+ * texts as text in the colour and size of each. One colour of cmap0 is borrowed for the strokes
+ * and given back. */
+static void draw_drawing_page(const document *d, const pneu_plot_text_page *tp) {
+  const pneu_drawing *g = tp->drawing;
+  const double x0 = 0.05, x1 = 0.95, y0 = 0.05, y1 = 0.90;
+  pladv(0);
+  plvpor(x0, x1, y0, y1);
+  plcol0(C_FG);
+  plschr(0.0, 1.2 * d->chr);
+  char clean[700];
+  plot_text(tp->heading ? tp->heading : "", clean, sizeof clean);
+  plmtex("t", 2.0, 0.0, 0.0, clean);
+  if (!(g->width > 0) || !(g->height > 0)) return;
+  PLFLT sx0, sx1, sy0, sy1;
+  plgspa(&sx0, &sx1, &sy0, &sy1); /* the page [mm] */
+  const double vw = (x1 - x0) * (sx1 - sx0), vh = (y1 - y0) * (sy1 - sy0);
+  const double mm = fmin(vw / g->width, vh / g->height); /* one point of the drawing [mm] */
+  const double ww = vw / mm, wh = vh / mm;
+  plwind(-(ww - g->width) / 2, g->width + (ww - g->width) / 2, g->height - wh, g->height);
+  PLINT r0, g0, b0;
+  plgcol0(C_STAGE, &r0, &g0, &b0);
+  PLFLT def, ht;
+  plgchr(&def, &ht);
+  for (int i = 0; i < g->nops; ++i) {
+    const pneu_draw_op *op = &g->ops[i];
+    plscol0(C_STAGE, op->rgb[0], op->rgb[1], op->rgb[2]);
+    plcol0(C_STAGE);
+    if (op->kind == PNEU_DRAW_LINE && op->n >= 2) {
+      plwidth(0.8);
+      plline(op->n, op->x, op->y);
+    } else if (op->kind == PNEU_DRAW_FILL && op->n >= 3) {
+      plfill(op->n, op->x, op->y);
+    } else if (op->kind == PNEU_DRAW_TEXT && op->text && def > 0) {
+      /* a capital is about 0.7 of the font size; PLplot's reference is half its height up */
+      const double cap = 0.7 * op->size;
+      plschr(0.0, cap * mm / def);
+      plot_text(op->text, clean, sizeof clean);
+      plptex(op->x[0], op->y[0] + 0.5 * cap, 1.0, 0.0, op->align, clean);
+    }
+  }
+  plscol0(C_STAGE, r0, g0, b0);
+  plschr(0.0, d->chr);
+}
+
 static void draw_document(const void *ctx) {
   const document *d = ctx;
   for (int i = 0; i <= d->npages; ++i) {
     if (i == d->figure_at) draw(&fig6);
-    if (i < d->npages) draw_text_page(d, &d->pages[i]);
+    if (i < d->npages && d->pages[i].drawing) draw_drawing_page(d, &d->pages[i]);
+    else if (i < d->npages) draw_text_page(d, &d->pages[i]);
   }
 }
 

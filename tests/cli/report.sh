@@ -9,7 +9,8 @@
 #   digits printed, the study given with --with (robust --json) as rows; a screenshot of the
 #   page shows the figures (pixels of the curves' blue, 31 119 180, and of the schematic).
 #   PDF: pdftotext finds the same parameter rows, every stage row's numbers equal to the JSON's,
-#   the study's rows, and pdfinfo counts the pages (result, parameters, Fig. 6, stages, study).
+#   the study's rows, and pdfinfo counts the pages (result, parameters, schematic, Fig. 6,
+#   stages, study); the schematic's page holds, as text, every text of `pneudrive graph`'s SVG.
 #   Bad uses: no -o, an unknown extension, a study that is not JSON.
 # Chromium and poppler-utils come from scripts/setup.sh; without them the test says which is
 # missing and exits 77 (ctest: skipped).
@@ -60,6 +61,30 @@ if "$BIN" report "$SRC/examples/paper.json" --with rb.json -o r.pdf -q 2> "$ERR"
     ok "the PDF report ($pages pages) as pdftotext reads it: $(tail -1 pcheck.out)"
   else
     fail "the PDF report ($pages pages)" pcheck.out
+  fi
+  # the schematic: a page of its own whose texts are Graphviz's (those of `pneudrive graph`'s
+  # SVG, its title aside: the report names the file, graph the path), in drawing order
+  "$BIN" graph "$SRC/examples/paper.json" -o g.svg > /dev/null 2> "$ERR" || fail "graph -o g.svg" "$ERR"
+  sp=$(i=1; while [ "$i" -le "${pages:-0}" ]; do
+         pdftotext -f "$i" -l "$i" r.pdf - 2> /dev/null | head -1 | grep -q '^Schematic' && echo "$i"
+         i=$((i + 1)); done | head -1)
+  if [ -n "$sp" ] && pdftotext -raw -f "$sp" -l "$sp" r.pdf s.txt 2> "$ERR" &&
+    python3 - g.svg s.txt > scheck.out 2>&1 <<'PYEOF'
+import html, re, sys
+svg = open(sys.argv[1]).read()
+texts = [html.unescape(t) for t in re.findall(r"<text[^>]*>([^<]*)</text>", svg)]
+texts = [t for t in texts if "level)" not in t]  # the title
+page = re.sub(r"\s+", "", open(sys.argv[2]).read())  # pdftotext splits words at kerning
+missing = [t for t in texts if re.sub(r"\s+", "", t) not in page]
+assert len(texts) >= 100 and not missing, (len(texts), missing[:8])
+for name in ("carriage", "P1", "P2", "R1", "SA", "supply"):  # components of paper.json
+    assert name in page, name
+print(f"{len(texts)} texts of graph's drawing on page", end=" ")
+PYEOF
+  then
+    ok "the PDF's schematic: $(cat scheck.out)$sp, every name as text"
+  else
+    fail "the PDF's schematic (page '${sp:-none}')" scheck.out
   fi
 else
   fail "report -o r.pdf" "$ERR"
