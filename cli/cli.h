@@ -37,6 +37,7 @@ int cli_study_rows(const char *text, size_t len, int max_rows, cli_study_row_fn 
 /* The commands above the core (cli/lazy.c): the program links the core library only and opens
  * the module pneudrive-commands.so (cli/commands.c) when a command or an output needs a layer
  * above it. */
+struct cli_units; /* the unit set of the outputs, below */
 typedef struct cli_command_entry {
   const char *name;
   int (*fn)(int, char **);
@@ -48,7 +49,7 @@ typedef struct cli_commands_api {
   const cli_command_entry *command;
   int (*plot_check)(const char *path, const char *size, pneu_plot_options *opt);
   int (*plot_write)(const pneu_trace *tr, const pneu_report *rep, const char *path,
-                    const char *size, const char *title, int quiet);
+                    const char *size, const char *title, int quiet, const struct cli_units *cu);
   pneu_status (*write_mat)(const pneu_trace *tr, const pneu_params *p, const char *path,
                            int units, int gauge, double p_atm, pneu_error *err);
   int (*free_option)(const char *cmd, const char *option, const char *value, pneu_fit_free *fr,
@@ -73,10 +74,11 @@ pneu_status cli_trace_write_mat(const pneu_trace *tr, const pneu_params *p, cons
 int cli_find_module(const char *file, char *path, size_t size);
 
 /* Shared by run and plot (cli/cmd_plot.c). */
-/** Draw the figure; prints the error, or notes "wrote ..." (unless quiet) for cli_out_end;
- * returns 0 or CLI_FAIL. */
+/** Draw the figure, its axes in the unit set cu (NULL: the figure's own, as PNEU_UNITS_SI);
+ * prints the error, or notes "wrote ..." (unless quiet) for cli_out_end; returns 0 or
+ * CLI_FAIL. */
 int cli_plot_write(const pneu_trace *tr, const pneu_report *rep, const char *path,
-                   const char *size, const char *title, int quiet);
+                   const char *size, const char *title, int quiet, const struct cli_units *cu);
 /** Print the five-stage report as an aligned table (res may be NULL). */
 void cli_print_report(const pneu_report *rep, const pneu_result *res);
 

@@ -90,10 +90,11 @@ int cli_plot_check(const char *path, const char *size, pneu_plot_options *opt) {
 }
 
 int cli_plot_write(const pneu_trace *tr, const pneu_report *rep, const char *path,
-                   const char *size, const char *title, int quiet) {
+                   const char *size, const char *title, int quiet, const cli_units *cu) {
   pneu_plot_options opt;
   if (cli_plot_check(path, size, &opt)) return CLI_FAIL;
   opt.title = title;
+  if (cu) opt.units = cu->set, opt.gauge = cu->gauge, opt.p_atm = cu->p_atm;
   pneu_error err;
   if (pneu_plot_write(tr, rep, path, &opt, &err)) {
     cli_error("%s", err.message);
@@ -263,7 +264,8 @@ int cli_plot(int argc, char **argv) {
   } else {
     cli_out_begin();
     if (plot)
-      rc = cli_plot_write(&tr, &rep, plot, a.plot_size, title ? title : cli_file_name(csv), a.quiet);
+      rc = cli_plot_write(&tr, &rep, plot, a.plot_size, title ? title : cli_file_name(csv), a.quiet,
+                          NULL);
     if (a.report) cli_print_report(&rep, NULL);
     rc = cli_out_end(rc);
   }

@@ -289,7 +289,8 @@ int cli_run(int argc, char **argv) {
     if (have_rep && o.a.plot) {
       char title[512];
       snprintf(title, sizeof title, "pneudrive run %s", cli_file_name(o.a.config));
-      if (cli_plot_write(&tr, &rep, o.a.plot, o.a.plot_size, title, o.a.quiet)) rc = CLI_FAIL;
+      const cli_units cu = cli_units_of(o.units, &p);
+      if (cli_plot_write(&tr, &rep, o.a.plot, o.a.plot_size, title, o.a.quiet, &cu)) rc = CLI_FAIL;
     }
     if (rc == CLI_OK && have_rep && o.report_json) {
       if (pneu_report_write_json_units(&rep, &res, o.report_json, o.units,

@@ -86,9 +86,9 @@ int cli_plot_check(const char *path, const char *size, pneu_plot_options *opt) {
 }
 
 int cli_plot_write(const pneu_trace *tr, const pneu_report *rep, const char *path,
-                   const char *size, const char *title, int quiet) {
+                   const char *size, const char *title, int quiet, const cli_units *cu) {
   const cli_commands_api *a = commands();
-  return a ? a->plot_write(tr, rep, path, size, title, quiet) : CLI_FAIL;
+  return a ? a->plot_write(tr, rep, path, size, title, quiet, cu) : CLI_FAIL;
 }
 
 pneu_status cli_trace_write_mat(const pneu_trace *tr, const pneu_params *p, const char *path,

@@ -791,6 +791,51 @@ static void test_paper_layout(void **state) {
   assert_string_equal(d->legend[0], "F brake");
 }
 
+/* Fig. 6's axes in the engineering unit set (pneu_plot_options.units, --units engineering):
+ * the pressure axis in bar gauge relative to p_atm, the temperature axis in degC, each title
+ * naming its unit; the values as plotted are the default figure's (bar absolute, K) shifted by
+ * exactly p_atm and 273.15 (1e-12), and the position axis stays in mm. */
+static void test_engineering_axes(void **state) {
+  (void)state;
+  char path[600];
+  path_in_dir(path, sizeof path, "eng.png");
+  pneu_plot_options opt;
+  pneu_plot_default_options(&opt);
+  opt.units = PNEU_UNITS_ENGINEERING;
+  opt.gauge = 1;
+  opt.p_atm = 0.98e5;
+  pneu_plot_layout eng, dflt;
+  pneu_error err;
+  if (pneu_plot_write_layout(&paper_trace, NULL, path, &opt, &eng, &err)) {
+    print_error("%s\n", err.message);
+    fail();
+  }
+  dflt = plot_layout(&paper_trace, "dflt.png");
+  const pneu_plot_panel_layout *pe = panel_of(&eng, PNEU_PANEL_PRESSURE),
+                               *pd = panel_of(&dflt, PNEU_PANEL_PRESSURE),
+                               *te = panel_of(&eng, PNEU_PANEL_TEMPERATURE),
+                               *td = panel_of(&dflt, PNEU_PANEL_TEMPERATURE),
+                               *xe = panel_of(&eng, PNEU_PANEL_MOTION),
+                               *xd = panel_of(&dflt, PNEU_PANEL_MOTION);
+  assert_string_equal(pe->axis, "pressure [bar, gauge]");
+  assert_string_equal(pd->axis, "pressure [bar, absolute]");
+  assert_string_equal(te->axis, "temperature [°C]");
+  assert_string_equal(td->axis, "temperature [K]");
+  assert_string_equal(xe->axis, "position x [mm]");
+  assert_string_equal(xd->axis, "position x [mm]");
+  assert_close(pe->lo, pd->lo - 0.98, 1e-12);
+  assert_close(pe->hi, pd->hi - 0.98, 1e-12);
+  assert_true(pd->hi > 5.5 && pd->hi < 6.5); /* the supply, 6 bar absolute */
+  assert_close(te->lo, td->lo - 273.15, 1e-12);
+  assert_close(te->hi, td->hi - 273.15, 1e-12);
+  assert_close(xe->hi, xd->hi, 0.0);
+  assert_true(xd->hi > 300 && xd->hi < 400); /* mm */
+  /* gauge needs its reference */
+  opt.p_atm = 0;
+  assert_int_equal(pneu_plot_write_layout(&paper_trace, NULL, path, &opt, &eng, &err),
+                   PNEU_EINVAL);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_png_not_blank), cmocka_unit_test(test_png_size_option),
@@ -800,6 +845,7 @@ int main(void) {
       cmocka_unit_test(test_sweep_failures), cmocka_unit_test(test_phase), cmocka_unit_test(test_delays),
       cmocka_unit_test(test_line_cells),    cmocka_unit_test(test_many_chambers_noted),
       cmocka_unit_test(test_paper_layout),
+      cmocka_unit_test(test_engineering_axes),
   };
   return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -107,6 +107,12 @@ typedef struct pneu_plot_options {
   const char *labels;  /**< if not NULL: a file to write the boxes of the figure's text to, one
                             a line (kind frame/in/out/legend, frame, x0 y0 x1 y1 as page
                             fractions, y up, and the text): what a layout check reads */
+  /** Fig. 6's axes: 0 (default, also for PNEU_UNITS_SI) the article's figure units (positions
+   * in mm, pressures in bar absolute, temperatures in K); PNEU_UNITS_ENGINEERING (pneudrive/io.h)
+   * the engineering set's: pressures in bar gauge relative to p_atm [Pa] if gauge, temperatures
+   * in degC. Each axis's title names its unit. */
+  int units, gauge;
+  double p_atm;
 } pneu_plot_options;
 
 /** Default options: sizes 0 (format defaults), no title. */

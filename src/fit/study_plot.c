@@ -23,6 +23,7 @@
 
 #include "io/plot_kit.h"
 #include "io/plot_labels.h"
+#include "pneudrive/io.h" /* pneu_unit_out_of */
 #include "pneudrive/study_plot.h"
 
 /* ---- sweep charts ------------------------------------------------------------------------- */
@@ -78,16 +79,23 @@ static const char *range_unit(const pneu_fit_free *r) {
   return in && in->kind == PNEU_PARAM_REAL ? in->unit : NULL;
 }
 
-static void chart_axis_init(chart_axis *a, const pneu_sweep_axis *ax, const char *si_unit) {
-  double scale = 1.0;
-  const char *unit = strcmp(si_unit, "1") == 0 ? "-" : si_unit;
-  if (strcmp(si_unit, "m") == 0) {
-    scale = 1e3;
-    unit = "mm";
-  } else if (strcmp(si_unit, "Pa") == 0) {
-    scale = 1e-5;
-    unit = "bar";
+/* A swept or disturbed parameter's axis unit: the engineering one by the one table of output
+ * units (mm for m, bar for Pa; pneu_unit_out_of, pneudrive/io.h) where it is a plain scale,
+ * else the SI one ("-" for a pure number); returns the scale. */
+static double axis_unit(const char *si_unit, const char **unit) {
+  pneu_unit_out u;
+  pneu_unit_out_of(si_unit, PNEU_UNITS_ENGINEERING, 0, 0, &u);
+  if (u.offset != 0.0) { /* degC: not a scale */
+    *unit = si_unit;
+    return 1.0;
   }
+  *unit = strcmp(u.name, "1") == 0 ? "-" : u.name;
+  return u.scale;
+}
+
+static void chart_axis_init(chart_axis *a, const pneu_sweep_axis *ax, const char *si_unit) {
+  const char *unit;
+  const double scale = axis_unit(si_unit, &unit);
   snprintf(a->unit, sizeof a->unit, "%s", unit);
   snprintf(a->title, sizeof a->title, "%s [%s]", ax->range.key, unit);
   a->n = ax->n;
@@ -791,9 +799,7 @@ pneu_status pneu_plot_robust(const pneu_sweep_point *pts, size_t n, const pneu_d
   c.key = sm->rank[0] >= 0 && sm->rank[0] < d ? sm->rank[0] : 0;
   const char *unit = range_unit(&dist[c.key].range);
   if (!unit) unit = "?";
-  c.xscale = 1.0;
-  if (strcmp(unit, "m") == 0) c.xscale = 1e3, unit = "mm";
-  else if (strcmp(unit, "Pa") == 0) c.xscale = 1e-5, unit = "bar";
+  c.xscale = axis_unit(unit, &unit);
   snprintf(c.xtitle, sizeof c.xtitle, "%s [%s] (SRC %+.2f)", dist[c.key].range.key, unit,
            sm->src_error[c.key]);
   snprintf(c.counts, sizeof c.counts, "%zu samples: %zu at rest, %zu within ±%.3g mm (%.1f %%), "

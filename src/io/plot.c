@@ -196,7 +196,8 @@ static const int palette[][3] = {
 
 typedef struct curve {
   int col;           /* trace column */
-  double scale;      /* plotted value = scale * column */
+  double scale;      /* plotted value = scale * column + offset */
+  double offset;
   const char *label; /* legend text */
   int color;         /* cmap0 index */
   int style;         /* line style 1 solid, 2.. dashed */
@@ -329,7 +330,18 @@ typedef struct figure {
   int nmark;
   int zoom;      /* 1: a zoom view of the end of the motion beside each panel */
   double z0, z1; /* its time window */
+  /* the pressure and temperature axes in the unit set (pneu_plot_options.units): their titles
+   * and what a plotted value (the column's plot scale times SI) gets added: -p_atm in bar for
+   * gauge pressures, -273.15 for degC */
+  char p_axis[64], t_axis[64];
+  double p_offset, t_offset;
 } figure;
+
+/* The offset of a curve of panel kind `kind` whose values are plotted as scale × SI. */
+static double axis_offset(const figure *fg, int kind, double scale) {
+  return kind == PNEU_PANEL_PRESSURE ? fg->p_offset * scale
+         : kind == PNEU_PANEL_TEMPERATURE ? fg->t_offset : 0.0;
+}
 
 /* A line's cell: the engine names cell k (1..N) of line L "L.k", so its pressure column is
  * "pL_k_Pa" (temperature "TL_k_K"; '.' is '_' in a column name, and so in a CSV read back).
@@ -481,7 +493,9 @@ static void figure_panels(figure *fg) {
   for (int k = 0; k < NKINDS; ++k) {
     panel *p = &fg->panels[fg->npanels];
     memset(p, 0, sizeof *p);
-    p->left = panel_kinds[k].left;
+    p->left = panel_kinds[k].panel == PNEU_PANEL_PRESSURE      ? fg->p_axis
+              : panel_kinds[k].panel == PNEU_PANEL_TEMPERATURE ? fg->t_axis
+                                                                : panel_kinds[k].left;
     p->right = panel_kinds[k].right;
     p->kind = panel_kinds[k].panel;
     int used = 0; /* bit i: curve colour i taken */
@@ -496,8 +510,9 @@ static void figure_panels(figure *fg) {
         for (int i = 0; i < cells && p->n < MAX_CURVES && fg->ncells < PNEU_COL_MAX; ++i) {
           const pneu_column_info *ci = pneu_trace_column(fg->tr, c + i);
           cell_color(p->nfamilies, (double)i / (cells - 1), fg->cell_rgb[fg->ncells]);
-          p->c[p->n++] = (curve){c + i, ci->scale, ci->label[0] ? ci->label : ci->name,
-                                 NCOLORS + fg->ncells++, 1, 0, p->nfamilies};
+          p->c[p->n++] = (curve){c + i, ci->scale, axis_offset(fg, p->kind, ci->scale),
+                                 ci->label[0] ? ci->label : ci->name, NCOLORS + fg->ncells++, 1,
+                                 0, p->nfamilies};
         }
         ++p->nfamilies;
         j += cells - 1;
@@ -513,8 +528,9 @@ static void figure_panels(figure *fg) {
         }
       }
       used |= 1 << color;
-      p->c[p->n++] = (curve){c, in->scale, in->label[0] ? in->label : in->name, C_CURVE + color,
-                             style, in->right, -1};
+      p->c[p->n++] = (curve){c, in->scale, in->right ? 0 : axis_offset(fg, p->kind, in->scale),
+                             in->label[0] ? in->label : in->name, C_CURVE + color, style,
+                             in->right, -1};
     }
     if (p->n == 0) continue;
     for (int i = 0; i < p->n; ++i) p->shown[i] = column_has_data(fg->tr, p->c[i].col);
@@ -542,6 +558,13 @@ static void layout_of(const figure *fg, const int *drawn, pneu_plot_layout *out)
     }
     o->nlegend = p->nrows;
     for (int r = 0; r < p->nrows; ++r) memcpy(o->legend[r], p->row[r].text, sizeof o->legend[r]);
+    snprintf(o->axis, sizeof o->axis, "%s", p->left ? p->left : "");
+    o->lo = INFINITY, o->hi = -INFINITY;
+    for (int k = 0; k < p->n; ++k)
+      for (size_t r = 0; !p->c[k].right && r < fg->tr->rows; ++r) {
+        const double v = p->c[k].scale * pneu_trace_row(fg->tr, r)[p->c[k].col] + p->c[k].offset;
+        if (isfinite(v)) o->lo = fmin(o->lo, v), o->hi = fmax(o->hi, v);
+      }
   }
 }
 
@@ -586,7 +609,7 @@ static int side_range(const figure *fg, const panel *p, int right, double *lo, d
       const int col = w < 0 ? p->c[k].col : with_column(fg, w, p->c[k].col);
       if (col < 0) continue;
       for (size_t i = 0; i < tr->rows; ++i) {
-        double v = p->c[k].scale * pneu_trace_row(tr, i)[col];
+        double v = p->c[k].scale * pneu_trace_row(tr, i)[col] + p->c[k].offset;
         if (!isfinite(v)) continue;
         if (v < a) a = v;
         if (v > b) b = v;
@@ -596,17 +619,17 @@ static int side_range(const figure *fg, const panel *p, int right, double *lo, d
   return plot_pad_range(a, b, 0.05, lo, hi);
 }
 
-/* Column cy (scaled by sy) of tr against column cx (scaled by sx) in the current color, in line
+/* Column cy (scaled by sy, offset by oy) of tr against column cx (scaled by sx) in the current color, in line
  * style and width, skipping non-finite points: each finite run is one polyline; xs, ys hold
  * tr->rows points. The figures of a trace and of the phase plane draw their curves with it. */
-static void trace_line(const pneu_trace *tr, int cx, double sx, int cy, double sy, int style,
-                       double width, PLFLT *xs, PLFLT *ys) {
+static void trace_line(const pneu_trace *tr, int cx, double sx, int cy, double sy, double oy,
+                       int style, double width, PLFLT *xs, PLFLT *ys) {
   size_t n = 0;
   pllsty(style);
   plwidth(width);
   for (size_t i = 0; i <= tr->rows; ++i) {
     const double *row = i < tr->rows ? pneu_trace_row(tr, i) : NULL;
-    const double a = row ? sx * row[cx] : NAN, b = row ? sy * row[cy] : NAN;
+    const double a = row ? sx * row[cx] : NAN, b = row ? sy * row[cy] + oy : NAN;
     if (isfinite(a) && isfinite(b)) {
       xs[n] = a;
       ys[n] = b;
@@ -623,7 +646,8 @@ static void trace_line(const pneu_trace *tr, int cx, double sx, int cy, double s
 /* Draw one curve against time, width times the figure's line width. */
 static void draw_curve(const figure *fg, const curve *c, double width) {
   plcol0(c->color);
-  trace_line(fg->tr, PNEU_COL_TIME, 1.0, c->col, c->scale, c->style, width * fg->line_width,
+  trace_line(fg->tr, PNEU_COL_TIME, 1.0, c->col, c->scale, c->offset, c->style,
+             width * fg->line_width,
              fg->xs, fg->ys);
 }
 
@@ -850,7 +874,7 @@ static void draw_with(const figure *fg, const panel *p, int right) {
       const int col = with_column(fg, w, c->col);
       if (col < 0) continue;
       plcol0(c->color);
-      trace_line(fg->with[w], PNEU_COL_TIME, 1.0, col, c->scale, 2 + w % 7,
+      trace_line(fg->with[w], PNEU_COL_TIME, 1.0, col, c->scale, c->offset, 2 + w % 7,
                  0.8 * fg->line_width, fg->xs, fg->ys);
     }
 }
@@ -1037,6 +1061,12 @@ pneu_status plot_page_of(const char *path, const pneu_plot_options *opt, plot_pa
   }
   pg->background_only = o.background_only;
   pg->labels = o.labels;
+  pg->units = o.units;
+  pg->gauge = o.gauge && o.units == PNEU_UNITS_ENGINEERING;
+  pg->p_atm = o.p_atm;
+  if (pg->gauge && !(o.p_atm > 0))
+    return pneu_error_set(err, PNEU_EINVAL, "cannot write plot %s: gauge pressures need p_atm > 0",
+                          path);
   if (pg->w < 200 || pg->h < 150 || pg->w > 20000 || pg->h > 20000)
     return pneu_error_set(err, PNEU_EINVAL,
                           "cannot write plot %s: size %dx%d is outside 200x150 to 20000x20000",
@@ -1224,6 +1254,18 @@ static pneu_status fig6_setup(const pneu_plot_trajectory *tj, int n, const pneu_
     }
   }
   fig6.nmark = phase_marks(tr, fig6.mark);
+  { /* the pressure and temperature axes in the unit set, through the one table */
+    const int eng = pg->units == PNEU_UNITS_ENGINEERING;
+    pneu_unit_out pu, tu;
+    pneu_unit_out_of("Pa", PNEU_UNITS_ENGINEERING, pg->gauge, pg->p_atm, &pu);
+    pneu_unit_out_of("K", eng ? PNEU_UNITS_ENGINEERING : PNEU_UNITS_SI, 0, 0, &tu);
+    fig6.p_offset = -pu.zero; /* [Pa]: times the columns' plot scale (1e-5, bar) */
+    fig6.t_offset = tu.offset;
+    snprintf(fig6.p_axis, sizeof fig6.p_axis, "pressure [bar, %s]",
+             pu.gauge ? "gauge" : "absolute");
+    snprintf(fig6.t_axis, sizeof fig6.t_axis, "temperature [%s]",
+             strcmp(tu.name, "degC") == 0 ? "°C" : tu.name);
+  }
   figure_panels(&fig6);
   figure_zoom(&fig6);
   fig6.xs = malloc(rows * sizeof *fig6.xs);
@@ -1503,7 +1545,7 @@ static int phase_color(int k) { return C_CURVE + (k == 0 ? 1 : k == 1 ? 0 : k); 
 static void phase_line(const phase_fig *f, int k, int cx, double sx, int cy, double sy,
                        int style) {
   plcol0(phase_color(k));
-  trace_line(f->tj[k].tr, cx, sx, cy, sy, style, f->line_width, f->xs, f->ys);
+  trace_line(f->tj[k].tr, cx, sx, cy, sy, 0.0, style, f->line_width, f->xs, f->ys);
 }
 
 /* The marks of trajectory k at (x or t, v or x): with_t selects the time axis. */

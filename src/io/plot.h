@@ -26,6 +26,8 @@ typedef struct pneu_plot_panel_layout {
   int nfamilies;
   int nlegend; /* legend rows (a family has two: its near end and its far end) */
   char legend[PNEU_PLOT_LEGEND_ROWS][PNEU_PLOT_LEGEND_TEXT];
+  char axis[64];  /* the left axis's title, its unit in it ("pressure [bar, gauge]") */
+  double lo, hi;  /* the left axis's curves' values as plotted (the first trace), min and max */
 } pneu_plot_panel_layout;
 
 typedef struct pneu_plot_layout {

@@ -29,6 +29,8 @@ typedef struct plot_page {
   char title_text[1100];
   int background_only; /* draw nothing but the page */
   const char *labels;  /* where the text's boxes go (NULL: nowhere) */
+  int units, gauge;    /* Fig. 6's axes (pneu_plot_options) */
+  double p_atm;
 } plot_page;
 
 /* A figure's drawing: called between plinit() and plend1() on a private stream of the page's
