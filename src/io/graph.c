@@ -379,7 +379,13 @@ static pneu_status render(const char *path, const char *text, const char *format
   const agerrlevel_t old_level = agseterr(AGWARN);
   agreseterrors();
   pneu_status st = PNEU_OK;
-  GVC_t *gvc = gvContext();
+  /* One context for the process, never freed: Graphviz 2.42's pango plugin keeps a pointer to
+   * the last font name, which lives in the context's font dictionary; a second context's layout
+   * compared it after the first context had freed it (AddressSanitizer: heap-use-after-free in
+   * textspan_size when one process draws twice, as test_graph does). Not thread-safe, as
+   * Graphviz is not. */
+  static GVC_t *gvc;
+  if (!gvc) gvc = gvContext();
   Agraph_t *g = NULL;
   int laid = 0;
   *out = NULL;
@@ -410,7 +416,6 @@ static pneu_status render(const char *path, const char *text, const char *format
 done:
   if (laid) gvFreeLayout(gvc, g);
   if (g) agclose(g);
-  if (gvc) gvFreeContext(gvc);
   agseterr(old_level);
   agseterrf(old_f);
   return st;

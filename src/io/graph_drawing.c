@@ -123,6 +123,24 @@ static int text_op(pneu_drawing *d, const xdot_text *t, const pen *p) {
   return op->text ? 0 : -1;
 }
 
+static int filled(xdot_kind k) {
+  return k == xd_filled_polygon || k == xd_filled_bezier || k == xd_filled_ellipse;
+}
+
+/* A shape's points as a stroke of kind (a polygon's outline closed); 0 for what is no shape. */
+static int shape(pneu_drawing *d, const xdot_op *o, int kind, const unsigned char rgb[3]) {
+  switch (o->kind) {
+    case xd_filled_polygon:
+    case xd_unfilled_polygon: return points(d, &o->u.polygon, kind, kind == PNEU_DRAW_LINE, rgb);
+    case xd_polyline: return kind == PNEU_DRAW_LINE ? points(d, &o->u.polyline, kind, 0, rgb) : 0;
+    case xd_filled_bezier:
+    case xd_unfilled_bezier: return bezier(d, &o->u.bezier, kind, rgb);
+    case xd_filled_ellipse:
+    case xd_unfilled_ellipse: return ellipse(d, &o->u.ellipse, kind, rgb);
+    default: return 0;
+  }
+}
+
 int pneu_drawing_add_xdot(pneu_drawing *d, const char *text) {
   if (!text || !*text) return 0;
   char *copy = strdup(text); /* parseXDot takes a char * */
@@ -137,34 +155,14 @@ int pneu_drawing_add_xdot(pneu_drawing *d, const char *text) {
       case xd_fill_color: colour(o->u.color, p.fill, &p.fill_none); break;
       case xd_pen_color: colour(o->u.color, p.line, &p.line_none); break;
       case xd_font: p.size = o->u.font.size; break;
-      case xd_filled_polygon:
-        if (!p.fill_none) rc = points(d, &o->u.polygon, PNEU_DRAW_FILL, 0, p.fill);
-        if (!rc && !p.line_none) rc = points(d, &o->u.polygon, PNEU_DRAW_LINE, 1, p.line);
-        break;
-      case xd_unfilled_polygon:
-        if (!p.line_none) rc = points(d, &o->u.polygon, PNEU_DRAW_LINE, 1, p.line);
-        break;
-      case xd_polyline:
-        if (!p.line_none) rc = points(d, &o->u.polyline, PNEU_DRAW_LINE, 0, p.line);
-        break;
-      case xd_filled_bezier:
-        if (!p.fill_none) rc = bezier(d, &o->u.bezier, PNEU_DRAW_FILL, p.fill);
-        if (!rc && !p.line_none) rc = bezier(d, &o->u.bezier, PNEU_DRAW_LINE, p.line);
-        break;
-      case xd_unfilled_bezier:
-        if (!p.line_none) rc = bezier(d, &o->u.bezier, PNEU_DRAW_LINE, p.line);
-        break;
-      case xd_filled_ellipse:
-        if (!p.fill_none) rc = ellipse(d, &o->u.ellipse, PNEU_DRAW_FILL, p.fill);
-        if (!rc && !p.line_none) rc = ellipse(d, &o->u.ellipse, PNEU_DRAW_LINE, p.line);
-        break;
-      case xd_unfilled_ellipse:
-        if (!p.line_none) rc = ellipse(d, &o->u.ellipse, PNEU_DRAW_LINE, p.line);
-        break;
       case xd_text:
         if (!p.line_none) rc = text_op(d, &o->u.text, &p);
         break;
-      default: break; /* styles, images, gradients, font characteristics: not drawn */
+      default: /* a shape, filled and outlined or outlined; styles, images, gradients, font
+                  characteristics are not drawn */
+        if (filled(o->kind) && !p.fill_none) rc = shape(d, o, PNEU_DRAW_FILL, p.fill);
+        if (!rc && !p.line_none) rc = shape(d, o, PNEU_DRAW_LINE, p.line);
+        break;
     }
   }
   freeXDot(x);
