@@ -262,6 +262,12 @@ static void test_engineering(void **state) {
       assert_close(back, si, 1e-12 * fabs(si) + (want[k].zero ? 1e-9 : 0));
     }
     assert_true(want[k].scale == 1 || fabs(d[trace.rows - 1]) > 0); /* not all zero */
+    /* the library's own inverse (pneu_unit_out_si) agrees with the reader's */
+    pneu_unit_out uo;
+    pneu_unit_out_of(pneu_column_unit(want[k].col), PNEU_UNITS_ENGINEERING, 1, p_atm, &uo);
+    assert_string_equal(uo.name, want[k].unit);
+    const double si = pneu_trace_row(&trace, trace.rows - 1)[want[k].col];
+    assert_close(pneu_unit_out_si(&uo, d[trace.rows - 1]), si, 1e-12 * fabs(si) + 1e-9);
     Mat_VarFree(v);
   }
   /* the events' x is in mm like the column */
