@@ -39,13 +39,6 @@ void pneu_ocp_costate_free(ocp_costate *cs) {
   cs->ns = 0;
 }
 
-/* A copy of sim's circuit whose modes the caller sets (the sim's own stays as it is). */
-static pneu_circuit *scratch(pneu_sim *sim) {
-  pneu_circuit *c = malloc(sizeof *c);
-  if (c) *c = *pneu_sim_circuit(sim);
-  return c;
-}
-
 /* fn (the derivatives or the indicators) at y ± h·e_j into fp, fm (y restored); h, 1e-7 of
  * the state's scale. */
 typedef void (*circuit_fn)(const pneu_circuit *c, double t, const double *y, double *out);
@@ -151,11 +144,14 @@ pneu_status pneu_ocp_costate_solve(pneu_sim *sim, const ocp_traj *tr, ocp_costat
   cs->ns = tr->ns;
   cs->lam = calloc((size_t)tr->ns * m * n, sizeof *cs->lam);
   cs->lam_left = calloc((size_t)tr->ns * m * n, sizeof *cs->lam_left);
-  pneu_circuit *c = scratch(sim);
+  /* the sim's own circuit, its modes set to each segment's and restored at the end (the next
+   * run starts from pneu_circuit_initial anyway) */
+  pneu_circuit *c = pneu_sim_circuit(sim);
+  const pneu_modes saved = c->m;
   double *M = malloc((size_t)n * n * sizeof *M), *w = malloc((size_t)(8 * PNEU_MAX_ROOTS + 8 * n) * sizeof *w);
   double *B = malloc((size_t)n * m * sizeof *B), *fm = malloc(2 * (size_t)n * sizeof *fm);
-  if (!cs->lam || !cs->lam_left || !c || !M || !w || !B || !fm || K < 1 || tr->nsw < 1) {
-    free(c), free(M), free(w), free(B), free(fm);
+  if (!cs->lam || !cs->lam_left || !M || !w || !B || !fm || K < 1 || tr->nsw < 1) {
+    free(M), free(w), free(B), free(fm);
     pneu_ocp_costate_free(cs);
     return pneu_error_set(err, K < 1 ? PNEU_EINVAL : PNEU_ENOMEM,
                           K < 1 ? "costate: no trajectory to a rest" : "out of memory (costate)");
@@ -228,7 +224,8 @@ pneu_status pneu_ocp_costate_solve(pneu_sim *sim, const ocp_traj *tr, ocp_costat
       for (int i = 0; i < n; ++i) ll[f * n + i] = lr[f * n + i] - coef * gy[i];
     }
   }
-  free(c), free(M), free(w), free(B), free(fm);
+  c->m = saved;
+  free(M), free(w), free(B), free(fm);
   return PNEU_OK;
 }
 
@@ -250,11 +247,11 @@ void pneu_ocp_costate_gradient(pneu_sim *sim, const ocp_traj *tr, const ocp_cost
                           const pneu_params *q, int N, double tau, double *g) {
   const int n = cs->n, nz = 2 * N + 1;
   const pneu_table *pr = &q->control.profile;
-  pneu_circuit *c = scratch(sim);
+  pneu_circuit *c = pneu_sim_circuit(sim);
+  const pneu_modes saved = c->m;
   double *fm = malloc(2 * (size_t)n * sizeof *fm);
   memset(g, 0, (size_t)OCP_NF * nz * sizeof *g);
-  if (!c || !fm) {
-    free(c), free(fm);
+  if (!fm) {
     for (int j = 0; j < OCP_NF * nz; ++j) g[j] = NAN;
     return;
   }
@@ -296,5 +293,6 @@ void pneu_ocp_costate_gradient(pneu_sim *sim, const ocp_traj *tr, const ocp_cost
         if (p >= jj + 2) g[f * nz + 1 + jj] += tau * dH;
     }
   }
-  free(c), free(fm);
+  c->m = saved;
+  free(fm);
 }
