@@ -88,6 +88,21 @@ file(GLOB PNEU_LIB_SOURCES CONFIGURE_DEPENDS
 file(GLOB PNEU_UPPER_SOURCES CONFIGURE_DEPENDS
   src/io/plot*.c src/io/graph*.c src/io/matfile.c src/fit/*.c src/plant/*.c)
 list(REMOVE_ITEM PNEU_LIB_SOURCES ${PNEU_UPPER_SOURCES})
+# The article's drive as data: the reference netlists data/netlist/{program,circuit,proportional}.json
+# (read by the loader's netlist reader, src/io/reference.c) compiled into the core library as
+# char arrays by data/embed.cmake: nothing is read from disk at run time, nothing installed.
+set(PNEU_REFERENCE_C ${CMAKE_CURRENT_BINARY_DIR}/generated/reference_data.c)
+set(PNEU_REFERENCE_JSON "")
+foreach(name program circuit proportional)
+  list(APPEND PNEU_REFERENCE_JSON ${CMAKE_CURRENT_SOURCE_DIR}/data/netlist/${name}.json)
+endforeach()
+add_custom_command(OUTPUT ${PNEU_REFERENCE_C}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/generated
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${PNEU_REFERENCE_C}
+          -DNAMES=program,circuit,proportional -P ${CMAKE_CURRENT_SOURCE_DIR}/data/embed.cmake
+  DEPENDS ${PNEU_REFERENCE_JSON} ${CMAKE_CURRENT_SOURCE_DIR}/data/embed.cmake
+  COMMENT "Embedding the reference netlists data/netlist/*.json" VERBATIM)
+list(APPEND PNEU_LIB_SOURCES ${PNEU_REFERENCE_C})
 # src/solve/fast_kernels.c replaces SUNDIALS' serial vector, dense matrix and dense LU operations
 # (Debian's SUNDIALS is built at -O0) and relies on SUNDIALS 6.4's object layouts (the ops tables,
 # the dense solver's content): it is built only for SUNDIALS 6.4.x, by default where supported.

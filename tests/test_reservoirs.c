@@ -33,6 +33,7 @@
 #include <string.h>
 
 #include "circuit/circuit.h"
+#include "circuit/types.h"
 
 /* The article's program-level netlist (examples/paper.json) joined to the old names Pm, Pa,
  * with extra components appended (a JSON text fragment starting with ",", or ""). */
@@ -363,8 +364,34 @@ static void compat_in_c(void **state) {
   pneu_trace_free(&tb);
 }
 
+/* The compatibility rule adds the reservoirs of the article's program-level netlist (data,
+ * pneu_netlist_article; reservoir.c): every variant (program, circuit, the proportional Р2)
+ * declares the same reservoirs, same names, types and order, so the rule is the same whatever a
+ * file's level and strategy. */
+static void article_reservoirs_alike(void **state) {
+  (void)state;
+  const pneu_netlist_def *v[3] = {pneu_netlist_article(PNEU_LEVEL_PROGRAM, 0),
+                                  pneu_netlist_article(PNEU_LEVEL_CIRCUIT, 0),
+                                  pneu_netlist_article(PNEU_LEVEL_PROGRAM, 1)};
+  char names[3][256];
+  for (int k = 0; k < 3; ++k) {
+    assert_non_null(v[k]);
+    size_t len = 0;
+    names[k][0] = '\0';
+    for (int i = 0; i < v[k]->n; ++i)
+      if (pneu_comp_kind_of(v[k]->c[i].type) == PNEU_COMP_RESERVOIR)
+        len += (size_t)snprintf(names[k] + len, sizeof names[k] - len, "%s:%s ",
+                                v[k]->c[i].name, v[k]->c[i].type);
+    assert_true(len > 0);
+  }
+  assert_string_equal(names[0], names[1]);
+  assert_string_equal(names[0], names[2]);
+  assert_string_equal(pneu_netlist_article_error(PNEU_LEVEL_CIRCUIT, 0), "");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
+      cmocka_unit_test(article_reservoirs_alike),
       cmocka_unit_test(fill_from_second_supply),
       cmocka_unit_test(two_temperatures_case),
       cmocka_unit_test(values_follow_the_drive),

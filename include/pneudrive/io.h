@@ -63,10 +63,11 @@ PNEU_API int pneu_text_is_clean(const char *in, size_t len);
 
 /**
  * Rewrite the parameter file `path` in the current form to `out`: a file without a "netlist"
- * section gets the reference netlist of its control.level written out (what the engine builds
- * for it, docs/extending.md), everything else is kept as written (values, units, comments,
- * order); a netlist that joins the old built-in reservoirs Pm, Pa without declaring them gets
- * them declared first (the compatibility rule, docs/model.md); one that declares none of
+ * section gets the reference netlist of its control.level and strategy written out (what the
+ * engine builds for it: the article's drive, data/netlist/NAME.json, docs/model.md §10),
+ * everything else is kept as written (values, units, comments, order); a netlist that joins the
+ * article's reservoirs Pm, Pa without declaring them gets them declared first (the
+ * compatibility rule, docs/model.md); one that declares none of
  * the parts that set openings gets them written out (the article's R1, R2, R3, SA, PLC it had
  * implicitly, docs/extending.md); and the instance form: a component that takes its parameters
  * from a group kept for old files (valve.muffler1-4, valve.dr1/dr2, line.feed/drain/line3/line4)

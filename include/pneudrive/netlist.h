@@ -153,8 +153,9 @@ typedef struct pneu_netlist_source {
   const char *type;    /**< the part's netlist type, e.g. "main_valve" */
   const char *port;    /**< the port, e.g. "supply" */
   const char *label;   /**< what a restriction on it is, e.g. "Р2 port: supply -> chamber 1" */
-  const char *article; /**< the article's name of the part ("R2"): a netlist that declares no
-                            part of the type has it under this name */
+  const char *article; /**< the article's name of the part ("R2"; "" if the article's drive has
+                            none of the type): a netlist that declares no part of the type has
+                            it under this name (data: data/netlist/NAME.json, docs/model.md §10) */
   const char *part;    /**< what the part is, e.g. "Р2 main distributor (eq. 18)" */
 } pneu_netlist_source;
 

@@ -330,7 +330,8 @@ typedef struct pneu_component_def {
 
 /** The components of the gas network and how they are joined (file section "netlist"). */
 typedef struct pneu_netlist_def {
-  int n; /**< number of components; 0: the reference netlist of control.level */
+  int n; /**< number of components; 0: the reference netlist of control.level and strategy
+              (the article's drive, data/netlist/NAME.json compiled into the library) */
   pneu_component_def c[PNEU_NETLIST_MAX];
 } pneu_netlist_def;
 
@@ -427,7 +428,8 @@ PNEU_API void *pneu_param_ptr(pneu_params *p, const pneu_param_info *info);
  */
 PNEU_API const pneu_param_info *pneu_param_fragment(int i, const char **type, size_t *count);
 
-/** Fill p with every default of the table (the article's reference drive, program level). */
+/** Fill p with every default of the table (the article's reference drive, program level; no
+ * netlist of its own: the engine builds the article's of p's level and strategy). */
 PNEU_API void pneu_params_default(pneu_params *p);
 
 /** 1 if value is inside info's range, else 0 (NaN and infinities are never inside). */

@@ -3,7 +3,8 @@
  * switching logic is src/control/plc.c). It commands the distributors (their ports follow its
  * commands at the program level, parts.h) and sets openings itself through the pilot solenoid
  * of Р3 (circuit level, eq. 19): port pilot opens with the brake command, pilot_release with
- * its complement. A netlist that declares none gets it under the article's name PLC.
+ * its complement. A netlist that declares none gets the article's, under the name its netlist
+ * gives it (sources.c).
  */
 #include "circuit/parts.h"
 #include "control/plc.h"
@@ -18,5 +19,5 @@ static const pneu_part_port ports[] = {
 static const size_t nports = sizeof ports / sizeof ports[0];
 
 const pneu_part_desc pneu_controller_part = {
-    PNEU_PART_CONTROLLER, "PLC", "ПЛК logic controller", PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT,
+    PNEU_PART_CONTROLLER, "ПЛК logic controller", PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT,
     0, "logic controller PLC", "", NULL, ports, &nports};

@@ -5,7 +5,8 @@
  * of the distributor's spool over its stroke, u = x_s/h_s (eqs. 17-20: each part declares the
  * spools it owns, which are bodies of the circuit, spools.c and circuit.c). A netlist names one as a component, {"name": "V2", "type":
  * "main_valve"}, and a restriction its port, "open": "V2.supply"; a netlist that declares
- * none gets each under the article's name R1, R2, R3.
+ * none gets the article's, under the names its netlist gives them (data/netlist/NAME.json,
+ * sources.c).
  */
 #include <stddef.h>
 
@@ -66,15 +67,15 @@ static const pneu_part_port r3_ports[] = {
 static const size_t r3_nports = sizeof r3_ports / sizeof r3_ports[0];
 
 const pneu_part_desc pneu_sensor_distributor_part = {
-    PNEU_PART_DISTRIBUTOR, "R1", "Р1 jet sensor supply distributor (eq. 17)",
+    PNEU_PART_DISTRIBUTOR, "Р1 jet sensor supply distributor (eq. 17)",
     PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT, 0, "jet sensor supply distributor R1", "", r1_spools,
     r1_ports, &r1_nports};
 const pneu_part_desc pneu_main_distributor_part = {
-    PNEU_PART_DISTRIBUTOR, "R2", "Р2 main distributor (eq. 18)",
+    PNEU_PART_DISTRIBUTOR, "Р2 main distributor (eq. 18)",
     PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT, -1, "on/off R2",
     "needs control.strategy abcde (afe and profile drive the proportional R2)", r2_spools, r2_ports,
     &r2_nports};
 const pneu_part_desc pneu_brake_distributor_part = {
-    PNEU_PART_DISTRIBUTOR, "R3", "Р3 pilot-operated brake distributor (eq. 19)",
+    PNEU_PART_DISTRIBUTOR, "Р3 pilot-operated brake distributor (eq. 19)",
     PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT, 0, "brake distributor R3", "", r3_spools, r3_ports,
     &r3_nports};

@@ -3,7 +3,7 @@
  * (parts.h). Its nozzles' exhaust areas follow the carriage position, f4(x) and f6(x)
  * (valve.nozzle1_area, valve.nozzle2_area, eqs. 14-15); port nozzleN opens a restriction by
  * fN(x)/f_nominal, f_nominal = π d²/4 of the restriction on it, at both levels. A netlist that
- * declares none gets it under the article's name SA.
+ * declares none gets the article's, under the name its netlist gives it (sources.c).
  */
 #include "circuit/parts.h"
 
@@ -16,5 +16,5 @@ static const pneu_part_port ports[] = {
 static const size_t nports = sizeof ports / sizeof ports[0];
 
 const pneu_part_desc pneu_jet_sensor_part = {
-    PNEU_PART_JET_SENSOR, "SA", "СА jet sensor: nozzle areas f4(x), f6(x)",
+    PNEU_PART_JET_SENSOR, "СА jet sensor: nozzle areas f4(x), f6(x)",
     PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT, 0, "jet sensor SA", "", NULL, ports, &nports};

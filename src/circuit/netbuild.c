@@ -1,20 +1,12 @@
 /*
  * From a netlist (a list of component definitions: the parameter file's "netlist" section, or
- * the reference netlist of control.level) to the engine's gas network (netlist.h): the
- * volume laws, the reference netlists, the checks of a netlist (located by the loader), and
- * the build. The component types are the registry's (types.c), the opening sources the parts'
- * ports (sources.c).
+ * the article's netlist of control.level, which is data: data/netlist/NAME.json, read by
+ * src/io/reference.c) to the engine's gas network (netlist.h): the volume laws, the checks of a
+ * netlist (located by the loader), and the build. The component types are the registry's
+ * (types.c), the opening sources the parts' ports (sources.c).
  *
  * A component type is one row of the registry (types.c) plus, for a restriction-like type, one
  * source file with its edge operations (restriction.c, checkvalve.c); see docs/extending.md.
- *
- * The reference netlists reproduce the drive of Fig. 2-3 as it was hard-wired before the
- * netlist engine, in the same state and flow-sum order (tests/test_golden.c holds them to it):
- *   reservoirs Pm (the supply, gas.p_supply) and Pa (the atmosphere, gas.p_atm), reservoir.c;
- *   chambers P1, P2 (cylinder sides, eqs. 12-13), P3, P4 (jet sensor lines, eqs. 14-15),
- *   P5 (control channel and brake chambers, eq. 16), Py (pilot channel, circuit level, eq. 19);
- *   restrictions supply, feed1, feed2, nozzle1, nozzle2, drain_fast, drain_slow, brake_fill,
- *   brake_vent (and pilot_fill, pilot_vent at the circuit level), eqs. (12)-(16).
  */
 #include <stddef.h>
 #include <stdio.h>
@@ -56,94 +48,6 @@ static int volume_law(const pneu_params *p, const pneu_layout *L, const char *vo
     *ch = (pneu_chamber_def){.law = PNEU_VOL_FIXED, .W0 = W, .ix = -1, .iv = -1};
   }
   return 1;
-}
-
-/* ---- the reference netlists ---------------------------------------------------------------- */
-
-static pneu_component_def chamber(const char *name, const char *vol) {
-  pneu_component_def d;
-  memset(&d, 0, sizeof d);
-  snprintf(d.name, sizeof d.name, "%s", name);
-  snprintf(d.type, sizeof d.type, "chamber");
-  snprintf(d.volume, sizeof d.volume, "%s", vol);
-  return d;
-}
-
-/* A reservoir of type type ("reservoir", "atmosphere") at the drive's values (reservoir.c). */
-static pneu_component_def reservoir(const char *name, const char *type) {
-  pneu_component_def d;
-  memset(&d, 0, sizeof d);
-  snprintf(d.name, sizeof d.name, "%s", name);
-  snprintf(d.type, sizeof d.type, "%s", type);
-  return d;
-}
-
-static pneu_component_def restriction(const char *name, const char *a, const char *b,
-                                      const char *open, const char *params) {
-  pneu_component_def d;
-  memset(&d, 0, sizeof d);
-  snprintf(d.name, sizeof d.name, "%s", name);
-  snprintf(d.type, sizeof d.type, "restriction");
-  snprintf(d.a, sizeof d.a, "%s", a);
-  snprintf(d.b, sizeof d.b, "%s", b);
-  snprintf(d.open, sizeof d.open, "%s", open);
-  snprintf(d.params, sizeof d.params, "%s", params);
-  return d;
-}
-
-/* The gas network of a reference netlist; its parts are added from the registry (sources.c). */
-static void reference_gas(int level, pneu_netlist_def *out);
-
-void pneu_netlist_reference_prop(pneu_netlist_def *out) {
-  reference_gas(PNEU_LEVEL_PROGRAM, out);
-  pneu_netlist_def d = *out;
-  out->n = 0;
-  for (int i = 0; i < d.n; ++i) /* Р2's supply and drains give way to the proportional ports */
-    if (strcmp(d.c[i].name, "supply") != 0 && strcmp(d.c[i].name, "drain_fast") != 0 &&
-        strcmp(d.c[i].name, "drain_slow") != 0)
-      out->c[out->n++] = d.c[i];
-  pneu_component_def *c = out->c;
-  int n = out->n;
-  c[n++] = restriction("prop_PA", "Pm", "P1", "R2.PA", "valve.prop_supply");
-  c[n++] = restriction("prop_BT", "P2", "Pa", "R2.BT", "valve.prop_exhaust");
-  c[n++] = restriction("prop_PB", "Pm", "P2", "R2.PB", "valve.prop_supply");
-  c[n++] = restriction("prop_AT", "P1", "Pa", "R2.AT", "valve.prop_exhaust");
-  out->n = n;
-  pneu_parts_implicit_add(PNEU_LEVEL_PROGRAM, 1, out); /* R1, the proportional R2, R3, SA, PLC */
-}
-
-void pneu_netlist_reference(int level, pneu_netlist_def *out) {
-  reference_gas(level, out);
-  pneu_parts_implicit_add(level, 0, out); /* R1, R2, R3, SA, PLC */
-}
-
-static void reference_gas(int level, pneu_netlist_def *out) {
-  memset(out, 0, sizeof *out);
-  const int circuit = level == PNEU_LEVEL_CIRCUIT;
-  pneu_component_def *c = out->c;
-  int n = 0;
-  c[n++] = reservoir("Pm", "reservoir");
-  c[n++] = reservoir("Pa", "atmosphere");
-  c[n++] = chamber("P1", "cylinder.side1");
-  c[n++] = chamber("P2", "cylinder.side2");
-  c[n++] = chamber("P3", "sensor.line1");
-  c[n++] = chamber("P4", "sensor.line2");
-  c[n++] = chamber("P5", "brake.channel");
-  if (circuit) c[n++] = chamber("Py", "sensor.pilot_volume");
-  c[n++] = restriction("supply", "Pm", "P1", "R2.supply", "");
-  c[n++] = restriction("feed1", "P1", "P3", "R1.feed", "");
-  c[n++] = restriction("feed2", "P1", "P4", "R1.feed2", "");
-  c[n++] = restriction("nozzle1", "P3", "Pa", "SA.nozzle1", "");
-  c[n++] = restriction("nozzle2", "P4", "Pa", "SA.nozzle2", "");
-  c[n++] = restriction("drain_fast", "P2", "Pa", "R2.drain_fast", "");
-  c[n++] = restriction("drain_slow", "P2", "Pa", "R2.drain", "");
-  c[n++] = restriction("brake_fill", "Pm", "P5", "R3.fill", "");
-  c[n++] = restriction("brake_vent", "P5", "Pa", "R3.vent", "");
-  if (circuit) {
-    c[n++] = restriction("pilot_fill", "Pm", "Py", "PLC.pilot", "valve.pilot");
-    c[n++] = restriction("pilot_vent", "Py", "Pa", "PLC.pilot_release", "valve.pilot");
-  }
-  out->n = n;
 }
 
 /* ---- checks -------------------------------------------------------------------------------- */
@@ -459,7 +363,7 @@ static pneu_status check_def(const pneu_params *p, const pneu_netlist_def *d, pn
 
 pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, pneu_error *err,
                                int *bad, int *bad_port) {
-  /* the compatibility rule (reservoir.c): the reservoirs Pm, Pa it adds come first */
+  /* the compatibility rule (reservoir.c): the article's reservoirs it adds come first */
   const int added = pneu_netlist_compat_count(d);
   if (added == 0) return check_def(p, d, err, bad, bad_port);
   if (bad) *bad = -1;
@@ -486,7 +390,7 @@ pneu_status pneu_netlist_check(const pneu_params *p, const pneu_netlist_def *d, 
 void pneu_net_build(pneu_circuit *c) {
   const pneu_params *p = &c->p;
   pneu_net *n = &c->net;
-  const pneu_netlist_def *d = &p->netlist; /* the reference one if the file gave none */
+  const pneu_netlist_def *d = &p->netlist; /* the article's if the file gave none (circuit.c) */
   memset(n, 0, sizeof *n);
   c->node_amb = -1;
   const int amb = pneu_netlist_ambient(d);

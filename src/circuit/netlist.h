@@ -120,7 +120,7 @@ typedef struct pneu_opening_src {
 
 /** Definition of a chamber (Box2D-style: fill, then pneu_net_add_chamber copies it). */
 typedef struct pneu_chamber_def {
-  const char *name;    /* component name, e.g. "P1" */
+  const char *name;    /* component name */
   pneu_volume_law law; /* volume law */
   double W0;           /* [m³] FIXED volume; PLUNGER volume at x = 0 */
   double area;         /* [m²] SIDE_*: piston area; PLUNGER: total plunger area */
@@ -175,11 +175,22 @@ typedef struct pneu_net {
   pneu_edge edge[PNEU_NET_MAX_EDGES];
 } pneu_net;
 
-/** Fill out with the reference netlist of a model level (netbuild.c). */
+/** The article's drive (docs/model.md, "The article's drive as data"): the complete reference
+ * netlist (reservoirs, chambers, restrictions and parts) of a level (PNEU_LEVEL_*) or, if
+ * proportional, of the proportional Р2's strategies. The engine knows none of its names: it is
+ * data, data/netlist/{program,circuit,proportional}.json, compiled into the core library and
+ * read once by the loader's own netlist reader in the parameter layer (src/io/reference.c; the
+ * one function the engine takes from that layer). NULL if the data does not read (a defect of
+ * the build; pneu_netlist_article_error says why). Thread-safe; lives as long as the program. */
+const pneu_netlist_def *pneu_netlist_article(int level, int proportional);
+/** Why pneu_netlist_article(level, proportional) is NULL ("" if it is not). */
+const char *pneu_netlist_article_error(int level, int proportional);
+/** Fill out with a copy of the article's netlist of a level, of its on/off strategies (n = 0 if
+ * it does not read). */
 void pneu_netlist_reference(int level, pneu_netlist_def *out);
-/** Fill out with the reference netlist of the proportional Р2 (strategies afe, profile): the
- * program level's, with supply, drain_fast, drain_slow replaced by the ports prop_PA (Pm -> P1),
- * prop_BT (P2 -> Pa), prop_PB (Pm -> P2), prop_AT (P1 -> Pa). */
+/** Fill out with a copy of the article's netlist of the proportional Р2 (strategies afe,
+ * profile, rate, servo): the program level's, with supply, drain_fast, drain_slow replaced by
+ * the ports of the proportional valve. */
 void pneu_netlist_reference_prop(pneu_netlist_def *out);
 
 /** Check a netlist against the parameter table and the level: names, types, ports, volumes,
@@ -202,8 +213,9 @@ pneu_reservoir pneu_reservoir_of(const pneu_params *p, const pneu_component_def 
 double pneu_reservoir_sigma(const pneu_gas *gas, double p);
 /** The index in d of its atmosphere (the reservoir that is the drive's ambient), -1 if none. */
 int pneu_netlist_ambient(const pneu_netlist_def *d);
-/** The compatibility rule (reservoir.c): the reservoirs Pm and Pa of a netlist that joins them
- * without declaring them, added first; returns how many (-1: no room, d unchanged).
+/** The compatibility rule (reservoir.c): the article's reservoirs (pneu_netlist_article) that
+ * a netlist joins without declaring them, added first; returns how many (-1: no room, d
+ * unchanged).
  * pneu_netlist_compat_count: how many it would add. */
 int pneu_netlist_compat(pneu_netlist_def *d);
 int pneu_netlist_compat_count(const pneu_netlist_def *d);

@@ -727,5 +727,11 @@ pneu_status pneu_params_validate(const pneu_params *p, pneu_error *err) {
                                 "needs a line joined to chamber 2 in the netlist (the reference "
                                 "netlist has none)"));
   if (p->netlist.n > 0) return pneu_netlist_check(p, &p->netlist, err, NULL, NULL);
+  const int prop = pneu_strategy_proportional(p->control.strategy);
+  if (!pneu_netlist_article(p->control.level, prop)) /* a defect of the build, not of p */
+    return keyed(err, "netlist",
+                 pneu_error_set(err, PNEU_EINVAL, "netlist: none of its own, and the article's "
+                                "(compiled in) does not read: %s",
+                                pneu_netlist_article_error(p->control.level, prop)));
   return PNEU_OK;
 }

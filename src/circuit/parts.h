@@ -9,9 +9,9 @@
  * level (a spool position). The resolver (sources.c) finds the component by name and asks its
  * type for the port; it knows no part by name.
  *
- * Compatibility: a netlist that declares no part of a type gets that type's part under the
- * article's name (R1, R2, R3, SA, PLC: `article`), so every old file reads as before;
- * `pneudrive convert` writes them out.
+ * Compatibility: a netlist that declares no part of a type gets the article's part of that
+ * type, under the name the article's netlist gives it (data: data/netlist/NAME.json, sources.c),
+ * so every old file reads as before; `pneudrive convert` writes them out.
  */
 #ifndef PNEU_CIRCUIT_PARTS_H
 #define PNEU_CIRCUIT_PARTS_H
@@ -94,8 +94,6 @@ typedef struct pneu_part_spool {
 /** The descriptor of a part type. */
 typedef struct pneu_part_desc {
   pneu_part_role role;
-  const char *article;  /* the article's name of the part, added implicitly to a netlist that
-                           declares none of this type ("R2") */
   const char *label;    /* the description's label ("Р2 main distributor (eq. 18)") */
   int levels;           /* PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT */
   int proportional;     /* -1: only with an on/off strategy (abcde), 1: only with a

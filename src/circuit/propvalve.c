@@ -41,11 +41,14 @@
 #include "circuit/circuit.h"
 #include "control/servo.h"
 #include "circuit/parts.h"
+#include "circuit/sources.h"
+#include "circuit/types.h"
 
 /* The part (type "prop_valve", parts.h): its ports P -> A and B -> T open for
- * u > 0, P -> B and A -> T for u < 0; a netlist of strategy afe, profile, rate or servo that declares none
- * gets it under the article's name R2. The program level's part (its spool is commanded
- * directly, not by the circuit's spools). */
+ * u > 0, P -> B and A -> T for u < 0; a netlist of strategy afe, profile, rate or servo that
+ * declares none gets the article's, under the name data/netlist/proportional.json gives it
+ * (sources.c). The program level's part (its spool is commanded directly, not by the
+ * circuit's spools). */
 #define PROP_(neg) {PNEU_PF_PROP, 0, neg, PNEU_VIA_SELF}
 static const pneu_part_port ports[] = {
     {"PA", {PROP_(0)}, {PROP_(0)}, 0, "proportional Р2 port P -> A: supply -> chamber 1"},
@@ -57,7 +60,7 @@ static const pneu_part_port ports[] = {
 static const size_t nports = sizeof ports / sizeof ports[0];
 
 const pneu_part_desc pneu_proportional_distributor_part = {
-    PNEU_PART_DISTRIBUTOR, "R2", "Р2 proportional 5/3 distributor, stepper-driven",
+    PNEU_PART_DISTRIBUTOR, "Р2 proportional 5/3 distributor, stepper-driven",
     PNEU_PART_PROGRAM, 1, "proportional R2",
     "needs control.strategy afe, profile, rate or servo (abcde drives the on/off R2)", NULL, ports, &nports};
 
@@ -147,13 +150,17 @@ static int event(pneu_circuit *c, double t, const double *y, pneu_event *ev, int
 }
 
 /* The name of the netlist's proportional valve for the events: the part that sets the openings
- * of the spool position (its ports' via, sources.c), the article's R2 unless renamed. */
+ * of the spool position (its ports' via, sources.c), else the netlist's part of its type. */
 static const char *valve_name(const pneu_circuit *c) {
   for (int k = 0; k < c->net.nedges; ++k)
     if (c->net.edge[k].open.nf > 0 && c->net.edge[k].open.f[0].kind == PNEU_SIG_PROP &&
         c->net.edge[k].via[0])
       return c->net.edge[k].via[0];
-  return pneu_proportional_distributor_part.article;
+  pneu_part_ref parts[PNEU_NETLIST_MAX]; /* no restriction on its ports: the part itself */
+  const int n = pneu_parts_list(&c->p, &c->p.netlist, parts, PNEU_NETLIST_MAX);
+  for (int i = 0; i < n; ++i)
+    if (parts[i].type->part == &pneu_proportional_distributor_part) return parts[i].name;
+  return "the proportional valve";
 }
 
 /* The brake D with the spool to its centre: the strategy is done. */

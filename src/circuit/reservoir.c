@@ -18,13 +18,13 @@
  * whatever its temperature (its temperature is the upstream T_u of the gas leaving it, and,
  * with the energy balance, the enthalpy it carries).
  *
- * The compatibility rule (pneu_netlist_compat): the names Pm and Pa were the engine's two
- * built-in reservoirs before reservoirs were components. A netlist that joins a port to Pm or
- * Pa without declaring a component of that name gets them, first in the netlist:
- *     {"name": "Pm", "type": "reservoir"}, {"name": "Pa", "type": "atmosphere"}
- * (Pa only if the netlist declares no atmosphere of its own), so files written before keep
- * loading with the same results, and `pneudrive convert` writes them out. Nothing else in the
- * program knows these names.
+ * The compatibility rule (pneu_netlist_compat): before reservoirs were components the engine
+ * had two built-in ones, the article's supply and atmosphere. A netlist that joins a port to a
+ * reservoir of the article's netlists (data/netlist/NAME.json, pneu_netlist_article: their names
+ * and types are data) without declaring a component of that name gets it, first in the
+ * netlist, as the article's netlist declares it (an atmosphere only if the netlist declares
+ * none of its own), so files written before keep loading with the same results, and
+ * `pneudrive convert` writes them out. This file knows no reservoir by name.
  */
 #include <math.h>
 #include <stddef.h>
@@ -93,10 +93,16 @@ int pneu_netlist_ambient(const pneu_netlist_def *d) {
 
 /* ---- the compatibility rule ---------------------------------------------------------------- */
 
-static const struct {
-  const char *name, *type;
-} compat[] = {{"Pm", "reservoir"}, {"Pa", "atmosphere"}};
-enum { NCOMPAT = (int)(sizeof compat / sizeof compat[0]) };
+/* The article's reservoirs, in the order of its netlist (pneu_netlist_article: the program
+ * level's; every variant declares the same, tests/test_reservoirs.c): pointers to their
+ * definitions into out (at most max); returns how many. */
+static int article_reservoirs(const pneu_component_def **out, int max) {
+  const pneu_netlist_def *a = pneu_netlist_article(PNEU_LEVEL_PROGRAM, 0);
+  int n = 0;
+  for (int i = 0; a && i < a->n && n < max; ++i)
+    if (pneu_comp_kind_of(a->c[i].type) == PNEU_COMP_RESERVOIR) out[n++] = &a->c[i];
+  return n;
+}
 
 /* 1 if a gas port of d joins name. */
 static int joined(const pneu_netlist_def *d, const char *name) {
@@ -105,33 +111,32 @@ static int joined(const pneu_netlist_def *d, const char *name) {
   return 0;
 }
 
-/* 1 if the rule adds compat[k] to d: a port joins its name, no component has it (and, for
- * the atmosphere, d declares none). */
-static int wanted(const pneu_netlist_def *d, int k) {
-  const pneu_comp_type *t = pneu_comp_type_find(compat[k].type);
-  return joined(d, compat[k].name) && pneu_net_def_find(d, compat[k].name) < 0 &&
+/* 1 if the rule adds the article's reservoir r to d: a port joins its name, no component has
+ * it (and, for the atmosphere, d declares none). */
+static int wanted(const pneu_netlist_def *d, const pneu_component_def *r) {
+  const pneu_comp_type *t = pneu_comp_type_find(r->type);
+  return t && joined(d, r->name) && pneu_net_def_find(d, r->name) < 0 &&
          !(t->ambient && pneu_netlist_ambient(d) >= 0);
 }
 
 int pneu_netlist_compat_count(const pneu_netlist_def *d) {
+  const pneu_component_def *r[PNEU_NET_MAX_RESERVOIRS];
+  const int nr = article_reservoirs(r, PNEU_NET_MAX_RESERVOIRS);
   int n = 0;
-  for (int k = 0; k < NCOMPAT; ++k) n += wanted(d, k);
+  for (int k = 0; k < nr; ++k) n += wanted(d, r[k]);
   return n;
 }
 
 int pneu_netlist_compat(pneu_netlist_def *d) {
-  int want[NCOMPAT], add = 0;
-  for (int k = 0; k < NCOMPAT; ++k) add += want[k] = wanted(d, k);
+  const pneu_component_def *r[PNEU_NET_MAX_RESERVOIRS];
+  const int nr = article_reservoirs(r, PNEU_NET_MAX_RESERVOIRS);
+  int want[PNEU_NET_MAX_RESERVOIRS], add = 0;
+  for (int k = 0; k < nr; ++k) add += want[k] = wanted(d, r[k]);
   if (add == 0) return 0;
   if (d->n + add > PNEU_NETLIST_MAX) return -1;
   memmove(&d->c[add], &d->c[0], (size_t)d->n * sizeof d->c[0]);
-  for (int k = 0, m = 0; k < NCOMPAT; ++k) {
-    if (!want[k]) continue;
-    pneu_component_def *c = &d->c[m++];
-    memset(c, 0, sizeof *c);
-    snprintf(c->name, sizeof c->name, "%s", compat[k].name);
-    snprintf(c->type, sizeof c->type, "%s", compat[k].type);
-  }
+  for (int k = 0, m = 0; k < nr; ++k)
+    if (want[k]) d->c[m++] = *r[k]; /* as the article's netlist declares it */
   d->n += add;
   return add;
 }

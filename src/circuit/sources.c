@@ -3,10 +3,11 @@
  * the netlist's part PART. The part is a component of a type with a part descriptor (parts.h:
  * the distributors, the proportional Р2, the jet sensor, the PLC, each in its own file); its
  * type says how the port's opening is computed at the level of the file. Nothing here knows a
- * part by name: the article's parts (R1, R2, R3, SA, PLC) are added implicitly to a netlist
- * that declares no part of their type, under the name each type's descriptor gives (the one
- * compatibility rule, docs/extending.md). The "known: ..." list of a bad source is made from
- * the parts of the netlist and their types' ports.
+ * part by name: the article's parts (the parts of its netlist of the level and strategy, data:
+ * pneu_netlist_article) are added implicitly to a netlist that declares no part of their type,
+ * under the name the article's netlist gives them (the one compatibility rule,
+ * docs/extending.md). The "known: ..." list of a bad source is made from the parts of the
+ * netlist and their types' ports.
  */
 #include <stddef.h>
 #include <stdio.h>
@@ -31,14 +32,25 @@ static int fits(const pneu_part_desc *pd, int level, int proportional) {
   return pd->proportional == 0 || (pd->proportional > 0) == (proportional != 0);
 }
 
-/* The type of an implicit part of type t in d: none if d has a component of that name or of
- * that type, or if the part does not fit the level and strategy. */
-static int implicit(const pneu_comp_type *t, const pneu_netlist_def *d, int level, int prop) {
-  if (!t->part || !t->part->article || !fits(t->part, level, prop)) return 0;
-  for (int i = 0; i < d->n; ++i)
-    if (strcmp(d->c[i].name, t->part->article) == 0 || pneu_comp_type_find(d->c[i].type) == t)
-      return 0;
-  return 1;
+/* The name of the article's part of type t at a level and strategy: the component of that type
+ * in the article's netlist (data, pneu_netlist_article); NULL if it has none, or if the part
+ * does not fit the level and strategy. */
+static const char *article_part(const pneu_comp_type *t, int level, int prop) {
+  if (!t->part || !fits(t->part, level, prop)) return NULL;
+  const pneu_netlist_def *a = pneu_netlist_article(level, prop);
+  for (int i = 0; a && i < a->n; ++i)
+    if (pneu_comp_type_find(a->c[i].type) == t) return a->c[i].name;
+  return NULL;
+}
+
+/* The name of the implicit part of type t in d (the article's): NULL if the article has none
+ * at the level and strategy, or if d has a component of that name or of that type. */
+static const char *implicit(const pneu_comp_type *t, const pneu_netlist_def *d, int level,
+                            int prop) {
+  const char *name = article_part(t, level, prop);
+  for (int i = 0; name && i < d->n; ++i)
+    if (strcmp(d->c[i].name, name) == 0 || pneu_comp_type_find(d->c[i].type) == t) return NULL;
+  return name;
 }
 
 int pneu_parts_list(const pneu_params *p, const pneu_netlist_def *d, pneu_part_ref *out,
@@ -51,7 +63,8 @@ int pneu_parts_list(const pneu_params *p, const pneu_netlist_def *d, pneu_part_r
   const int prop = pneu_strategy_proportional(p->control.strategy);
   for (int k = 0; k < pneu_comp_type_count() && n < max; ++k) {
     const pneu_comp_type *t = pneu_comp_type_at(k);
-    if (implicit(t, d, p->control.level, prop)) out[n++] = (pneu_part_ref){t->part->article, t, -1};
+    const char *name = implicit(t, d, p->control.level, prop);
+    if (name) out[n++] = (pneu_part_ref){name, t, -1};
   }
   return n;
 }
@@ -59,10 +72,11 @@ int pneu_parts_list(const pneu_params *p, const pneu_netlist_def *d, pneu_part_r
 void pneu_parts_implicit_add(int level, int proportional, pneu_netlist_def *d) {
   for (int k = 0; k < pneu_comp_type_count(); ++k) {
     const pneu_comp_type *t = pneu_comp_type_at(k);
-    if (d->n >= PNEU_NETLIST_MAX || !implicit(t, d, level, proportional)) continue;
+    const char *name = d->n < PNEU_NETLIST_MAX ? implicit(t, d, level, proportional) : NULL;
+    if (!name) continue;
     pneu_component_def *c = &d->c[d->n++];
     memset(c, 0, sizeof *c);
-    snprintf(c->name, sizeof c->name, "%s", t->part->article);
+    snprintf(c->name, sizeof c->name, "%s", name);
     snprintf(c->type, sizeof c->type, "%s", t->name);
   }
 }
@@ -83,9 +97,9 @@ int pneu_parts_as_implicit(const pneu_params *p, const pneu_netlist_def *d) {
   const int prop = pneu_strategy_proportional(p->control.strategy);
   for (int i = 0; i < d->n; ++i) {
     const pneu_comp_type *t = pneu_comp_type_find(d->c[i].type);
+    const char *name = t && t->part ? article_part(t, p->control.level, prop) : NULL;
     if (t && t->part &&
-        !(t->part->article && strcmp(d->c[i].name, t->part->article) == 0 &&
-          fits(t->part, p->control.level, prop) && !d->c[i].a[0] && !d->c[i].b[0]))
+        !(name && strcmp(d->c[i].name, name) == 0 && !d->c[i].a[0] && !d->c[i].b[0]))
       return 0;
   }
   return 1;
@@ -273,6 +287,14 @@ int pneu_part_check(const pneu_params *p, const pneu_netlist_def *d, int i, char
   return 1;
 }
 
+/* The article's name of a part of type t at any level or strategy ("" if it has none). */
+static const char *article_name(const pneu_comp_type *t) {
+  const char *name = article_part(t, PNEU_LEVEL_PROGRAM, 0);
+  if (!name) name = article_part(t, PNEU_LEVEL_CIRCUIT, 0);
+  if (!name) name = article_part(t, PNEU_LEVEL_PROGRAM, 1);
+  return name ? name : "";
+}
+
 int pneu_netlist_source_info(int i, pneu_netlist_source *out) {
   for (int k = 0; k < pneu_comp_type_count(); ++k) {
     const pneu_comp_type *t = pneu_comp_type_at(k);
@@ -280,7 +302,7 @@ int pneu_netlist_source_info(int i, pneu_netlist_source *out) {
     if (i < (int)*t->part->nports) {
       if (out) {
         const pneu_part_port *pt = &t->part->ports[i];
-        *out = (pneu_netlist_source){t->name, pt->name, pt->label, t->part->article,
+        *out = (pneu_netlist_source){t->name, pt->name, pt->label, article_name(t),
                                      t->part->label};
       }
       return 1;

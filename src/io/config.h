@@ -65,8 +65,11 @@ void pneu_cfg_suggest(const char *key, char *buf, size_t size);
 /* The error for the unknown key `key` (a member name) at key path `path`. */
 pneu_status pneu_cfg_unknown_key(const pneu_loader *ld, const char *path, const char *key);
 
-/* Read the "netlist" section (config_netlist.c) into ld->p->netlist. */
+/* Read the "netlist" section (config_netlist.c) into ld->p->netlist, then the compatibility
+ * rule: the article's reservoirs it joins without declaring them, added first (reservoir.c). */
 pneu_status pneu_cfg_netlist(const pneu_loader *ld, const json_t *v);
+/* The reader alone, without the compatibility rule (the article's drive itself: reference.c). */
+pneu_status pneu_cfg_netlist_read(const pneu_loader *ld, const json_t *v);
 
 /* 1 if path ("valve.muffler1") is an old group that is no field of pneu_params any more: its
  * keys in a file land on the instances that use it (config_netlist.c). */
@@ -81,12 +84,6 @@ pneu_status pneu_cfg_groups(const pneu_loader *ld, const json_t *v);
 /* The place of key in the file: "netlist[i].REST" for "netlist.NAME.REST" (an instance's own
  * parameter, NAME component i of p's netlist), else key itself; into buf (size n). */
 const char *pneu_cfg_netlist_path(const pneu_params *p, const char *key, char *buf, size_t n);
-/* Check ld->p's netlist (pneu_netlist_check), the error located at the component and port. */
-pneu_status pneu_cfg_netlist_check(const pneu_loader *ld);
-
-/* Read the "netlist" section (config_netlist.c) into ld->p->netlist. */
-pneu_status pneu_cfg_netlist(const pneu_loader *ld, const json_t *v);
-
 /* Check ld->p's netlist (pneu_netlist_check), the error located at the component and port. */
 pneu_status pneu_cfg_netlist_check(const pneu_loader *ld);
 

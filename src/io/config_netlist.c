@@ -12,8 +12,10 @@
  * top-level "groups": {NAME: {...}}, which several components share, each with its own copy;
  * a reservoir's p and T).
  *   {"name": "P3bar", "type": "reservoir", "params": {"p": "3 bar"}}
- * A netlist that joins Pm or Pa without declaring them gets them (the compatibility rule,
- * src/circuit/reservoir.c), first, before it is checked.
+ * A netlist that joins a reservoir of the article's drive without declaring it gets it, first,
+ * before it is checked, and the article's parts it never declares (the compatibility rule:
+ * the names are data, data/netlist/NAME.json, read by reference.c; src/circuit/reservoir.c,
+ * sources.c).
  * This file reads the section into pneu_params.netlist with the position of every component;
  * the rules (names, types, ports, volumes, sources) are checked by pneu_netlist_check
  * (src/circuit/netbuild.c), located here by pneu_cfg_netlist_check.
@@ -247,7 +249,7 @@ static pneu_status params_member(const pneu_loader *ld, const json_t *o, int i, 
   return PNEU_OK;
 }
 
-pneu_status pneu_cfg_netlist(const pneu_loader *ld, const json_t *v) {
+pneu_status pneu_cfg_netlist_read(const pneu_loader *ld, const json_t *v) {
   if (!json_is_array(v))
     return pneu_cfg_fail(ld, PNEU_ETYPE, NULL, "netlist",
                          "expected an array of components [{\"name\": ..., \"type\": ...}, ...], "
@@ -313,7 +315,14 @@ pneu_status pneu_cfg_netlist(const pneu_loader *ld, const json_t *v) {
     if (ld->text) (void)pneu_json_locate(ld->text, ld->len, at, &c->line, &c->col);
     d->n = ii + 1;
   }
-  if (pneu_netlist_compat(d) < 0) /* the reservoirs Pm, Pa of an older file (reservoir.c) */
+  return PNEU_OK;
+}
+
+pneu_status pneu_cfg_netlist(const pneu_loader *ld, const json_t *v) {
+  const pneu_status st = pneu_cfg_netlist_read(ld, v);
+  if (st != PNEU_OK) return st;
+  pneu_netlist_def *d = &ld->p->netlist;
+  if (pneu_netlist_compat(d) < 0) /* the article's reservoirs an older file joins (reservoir.c) */
     return pneu_cfg_fail(ld, PNEU_ELIMIT, NULL, "netlist",
                          "%d components and %d reservoirs its ports join by their old names "
                          "(the compatibility rule, docs/model.md): at most %d", d->n,
@@ -533,12 +542,14 @@ pneu_status pneu_params_convert(const char *path, FILE *out, int *converted, pne
   if (!root) return pneu_error_set(err, PNEU_EPARSE, "%s: %s", path, je.text);
   const int prop = pneu_strategy_proportional(p.control.strategy);
   json_t *given = json_object_get(root, "netlist");
-  if (!given) {
-    pneu_netlist_def d;
-    pneu_netlist_reference(p.control.level, &d);
-    pneu_parts_strip(&d); /* the parts of its strategy */
-    pneu_parts_implicit_add(p.control.level, prop, &d);
-    json_t *arr = pneu_cfg_netlist_json(&d);
+  if (!given) { /* the article's netlist of its level and strategy, complete (reference.c) */
+    const pneu_netlist_def *d = pneu_netlist_article(p.control.level, prop);
+    if (!d) {
+      json_decref(root);
+      return pneu_error_set(err, PNEU_EINVAL, "convert: %s",
+                            pneu_netlist_article_error(p.control.level, prop));
+    }
+    json_t *arr = pneu_cfg_netlist_json(d);
     if (!arr || json_object_set_new(root, "netlist", arr) != 0) {
       json_decref(root);
       return pneu_error_set(err, PNEU_ENOMEM, "convert: out of memory");
