@@ -20,4 +20,4 @@ static const size_t nports = sizeof ports / sizeof ports[0];
 
 const pneu_part_desc pneu_controller_part = {
     PNEU_PART_CONTROLLER, "ПЛК logic controller", PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT,
-    0, "logic controller PLC", "", NULL, ports, &nports};
+    0, "logic controller (plc)", "", NULL, ports, &nports};

@@ -68,14 +68,17 @@ static const size_t r3_nports = sizeof r3_ports / sizeof r3_ports[0];
 
 const pneu_part_desc pneu_sensor_distributor_part = {
     PNEU_PART_DISTRIBUTOR, "Р1 jet sensor supply distributor (eq. 17)",
-    PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT, 0, "jet sensor supply distributor R1", "", r1_spools,
+    PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT, 0, "jet sensor supply distributor (sensor_valve)", "",
+    r1_spools,
     r1_ports, &r1_nports};
 const pneu_part_desc pneu_main_distributor_part = {
     PNEU_PART_DISTRIBUTOR, "Р2 main distributor (eq. 18)",
-    PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT, -1, "on/off R2",
-    "needs control.strategy abcde (afe and profile drive the proportional R2)", r2_spools, r2_ports,
+    PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT, -1, "on/off main distributor (main_valve)",
+    "needs control.strategy abcde (afe and profile drive the proportional prop_valve)", r2_spools,
+    r2_ports,
     &r2_nports};
 const pneu_part_desc pneu_brake_distributor_part = {
     PNEU_PART_DISTRIBUTOR, "Р3 pilot-operated brake distributor (eq. 19)",
-    PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT, 0, "brake distributor R3", "", r3_spools, r3_ports,
+    PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT, 0, "brake distributor (brake_valve)", "", r3_spools,
+    r3_ports,
     &r3_nports};

@@ -17,4 +17,4 @@ static const size_t nports = sizeof ports / sizeof ports[0];
 
 const pneu_part_desc pneu_jet_sensor_part = {
     PNEU_PART_JET_SENSOR, "СА jet sensor: nozzle areas f4(x), f6(x)",
-    PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT, 0, "jet sensor SA", "", NULL, ports, &nports};
+    PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT, 0, "jet sensor (jet_sensor)", "", NULL, ports, &nports};

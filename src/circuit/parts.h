@@ -98,7 +98,7 @@ typedef struct pneu_part_desc {
   int levels;           /* PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT */
   int proportional;     /* -1: only with an on/off strategy (abcde), 1: only with a
                            proportional one (afe, profile), 0: any */
-  const char *what;     /* what it is, for the messages ("proportional R2") */
+  const char *what;     /* what it is, for the messages ("proportional distributor (prop_valve)") */
   const char *needs;    /* what its strategy condition asks, for the messages */
   const pneu_part_spool *spools; /* circuit level: the spools it owns (NULL or a list ended by
                                     a NULL name); the first moves its ports ("spool") */

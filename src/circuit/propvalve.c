@@ -61,8 +61,9 @@ static const size_t nports = sizeof ports / sizeof ports[0];
 
 const pneu_part_desc pneu_proportional_distributor_part = {
     PNEU_PART_DISTRIBUTOR, "Р2 proportional 5/3 distributor, stepper-driven",
-    PNEU_PART_PROGRAM, 1, "proportional R2",
-    "needs control.strategy afe, profile, rate or servo (abcde drives the on/off R2)", NULL, ports, &nports};
+    PNEU_PART_PROGRAM, 1, "proportional distributor (prop_valve)",
+    "needs control.strategy afe, profile, rate or servo (abcde drives the on/off main_valve)",
+    NULL, ports, &nports};
 
 pneu_factor pneu_factor_prop(int iu, int neg, double deadband) {
   return (pneu_factor){.kind = PNEU_SIG_PROP, .arg = iu, .invert = neg, .scale = deadband,
