@@ -1,9 +1,9 @@
 /*
  * The "netlist" section of a parameter file (docs/extending.md): the components of the gas
  * network and how their ports are joined, by name. An array of objects, one per component:
- *   {"name": "P1", "type": "chamber", "volume": "cylinder.side1"}
- *   {"name": "supply", "type": "restriction", "a": "Pm", "b": "P1", "open": "R2.supply"}
- *   {"name": "dr2", "type": "check_throttle", "a": "P2", "b": "E2"}
+ *   {"name": "left", "type": "chamber", "volume": "cylinder.side1"}
+ *   {"name": "supply", "type": "restriction", "a": "mains", "b": "left", "open": "V2.supply"}
+ *   {"name": "dr2", "type": "check_throttle", "a": "right", "b": "E2"}
  * Members: name, type (chamber, restriction, muffler, check_throttle, line, body, brake,
  * reservoir, atmosphere); a chamber's volume (a volume law or the key of a volume parameter); a
  * restriction's a, b (a chamber, a line or a reservoir), open (an opening source, default:
