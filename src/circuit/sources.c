@@ -39,7 +39,7 @@ static const char *article_part(const pneu_comp_type *t, int level, int prop) {
   if (!t->part || !fits(t->part, level, prop)) return NULL;
   const pneu_netlist_def *a = pneu_netlist_article(level, prop);
   for (int i = 0; a && i < a->n; ++i)
-    if (pneu_comp_type_find(a->c[i].type) == t) return a->c[i].name;
+    if (strcmp(a->c[i].type, t->name) == 0) return a->c[i].name;
   return NULL;
 }
 
