@@ -18,10 +18,10 @@
  * in circuit/netlist.h, is the one function it takes from the parameter layer.
  */
 #include <jansson.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <threads.h>
 
 #include "circuit/netlist.h"
 #include "io/config.h"
@@ -35,7 +35,9 @@ typedef struct variant {
 } variant;
 
 static variant variants[PNEU_REF_COUNT];
-static once_flag once[PNEU_REF_COUNT] = {ONCE_FLAG_INIT, ONCE_FLAG_INIT, ONCE_FLAG_INIT};
+/* pthread_once (which the thread sanitizer intercepts) for the once-only reading */
+static pthread_once_t once[PNEU_REF_COUNT] = {PTHREAD_ONCE_INIT, PTHREAD_ONCE_INIT,
+                                              PTHREAD_ONCE_INIT};
 
 /* Read variant k into variants[k] (under its once flag). */
 static void read_variant(int k) {
@@ -78,7 +80,7 @@ static variant *get(int level, int proportional) {
   const int k = proportional                      ? PNEU_REF_PROPORTIONAL
                 : level == PNEU_LEVEL_CIRCUIT ? PNEU_REF_CIRCUIT
                                               : PNEU_REF_PROGRAM;
-  call_once(&once[k], readers[k]);
+  (void)pthread_once(&once[k], readers[k]);
   return &variants[k];
 }
 
