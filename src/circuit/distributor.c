@@ -3,8 +3,8 @@
  * (Р3): the on/off distributors of Fig. 2 as port maps (parts.h). A port's opening follows, at
  * the program level, the PLC's command of the listing (0/1), at the circuit level the position
  * of the distributor's spool over its stroke, u = x_s/h_s (eqs. 17-20: each part declares the
- * spools it owns, which are bodies of the circuit, spools.c and circuit.c). A netlist names one as a component, {"name": "V2", "type":
- * "main_valve"}, and a restriction its port, "open": "V2.supply"; a netlist that declares
+ * spools it owns, which are bodies of the circuit, spools.c and circuit.c). A netlist names one
+ * as a component, {"name": "V2", "type": "main_valve"}, and a restriction its port, "open": "V2.supply"; a netlist that declares
  * none gets the article's, under the names its netlist gives them (data/netlist/NAME.json,
  * sources.c).
  */
@@ -69,16 +69,13 @@ static const size_t r3_nports = sizeof r3_ports / sizeof r3_ports[0];
 const pneu_part_desc pneu_sensor_distributor_part = {
     PNEU_PART_DISTRIBUTOR, "Р1 jet sensor supply distributor (eq. 17)",
     PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT, 0, "jet sensor supply distributor (sensor_valve)", "",
-    r1_spools,
-    r1_ports, &r1_nports};
+    r1_spools, r1_ports, &r1_nports};
 const pneu_part_desc pneu_main_distributor_part = {
     PNEU_PART_DISTRIBUTOR, "Р2 main distributor (eq. 18)",
     PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT, -1, "on/off main distributor (main_valve)",
     "needs control.strategy abcde (afe and profile drive the proportional prop_valve)", r2_spools,
-    r2_ports,
-    &r2_nports};
+    r2_ports, &r2_nports};
 const pneu_part_desc pneu_brake_distributor_part = {
     PNEU_PART_DISTRIBUTOR, "Р3 pilot-operated brake distributor (eq. 19)",
     PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT, 0, "brake distributor (brake_valve)", "", r3_spools,
-    r3_ports,
-    &r3_nports};
+    r3_ports, &r3_nports};

@@ -32,25 +32,25 @@ static int fits(const pneu_part_desc *pd, int level, int proportional) {
   return pd->proportional == 0 || (pd->proportional > 0) == (proportional != 0);
 }
 
-/* The name of the article's part of type t at a level and strategy: the component of that type
- * in the article's netlist (data, pneu_netlist_article); NULL if it has none, or if the part
- * does not fit the level and strategy. */
-static const char *article_part(const pneu_comp_type *t, int level, int prop) {
+/* The article's part of type t at a level and strategy: the component of that type in the
+ * article's netlist (data, pneu_netlist_article); NULL if it has none, or if the part does not
+ * fit the level and strategy. */
+static const pneu_component_def *article_part(const pneu_comp_type *t, int level, int prop) {
   if (!t->part || !fits(t->part, level, prop)) return NULL;
   const pneu_netlist_def *a = pneu_netlist_article(level, prop);
   for (int i = 0; a && i < a->n; ++i)
-    if (strcmp(a->c[i].type, t->name) == 0) return a->c[i].name;
+    if (strcmp(a->c[i].type, t->name) == 0) return &a->c[i];
   return NULL;
 }
 
-/* The name of the implicit part of type t in d (the article's): NULL if the article has none
- * at the level and strategy, or if d has a component of that name or of that type. */
-static const char *implicit(const pneu_comp_type *t, const pneu_netlist_def *d, int level,
-                            int prop) {
-  const char *name = article_part(t, level, prop);
-  for (int i = 0; name && i < d->n; ++i)
-    if (strcmp(d->c[i].name, name) == 0 || pneu_comp_type_find(d->c[i].type) == t) return NULL;
-  return name;
+/* The implicit part of type t in d (the article's): NULL if the article has none at the level
+ * and strategy, or if d has a component of its name or of that type. */
+static const pneu_component_def *implicit(const pneu_comp_type *t, const pneu_netlist_def *d,
+                                          int level, int prop) {
+  const pneu_component_def *a = article_part(t, level, prop);
+  for (int i = 0; a && i < d->n; ++i)
+    if (strcmp(d->c[i].name, a->name) == 0 || pneu_comp_type_find(d->c[i].type) == t) return NULL;
+  return a;
 }
 
 int pneu_parts_list(const pneu_params *p, const pneu_netlist_def *d, pneu_part_ref *out,
@@ -63,8 +63,8 @@ int pneu_parts_list(const pneu_params *p, const pneu_netlist_def *d, pneu_part_r
   const int prop = pneu_strategy_proportional(p->control.strategy);
   for (int k = 0; k < pneu_comp_type_count() && n < max; ++k) {
     const pneu_comp_type *t = pneu_comp_type_at(k);
-    const char *name = implicit(t, d, p->control.level, prop);
-    if (name) out[n++] = (pneu_part_ref){name, t, -1};
+    const pneu_component_def *a = implicit(t, d, p->control.level, prop);
+    if (a) out[n++] = (pneu_part_ref){a->name, t, -1};
   }
   return n;
 }
@@ -72,12 +72,9 @@ int pneu_parts_list(const pneu_params *p, const pneu_netlist_def *d, pneu_part_r
 void pneu_parts_implicit_add(int level, int proportional, pneu_netlist_def *d) {
   for (int k = 0; k < pneu_comp_type_count(); ++k) {
     const pneu_comp_type *t = pneu_comp_type_at(k);
-    const char *name = d->n < PNEU_NETLIST_MAX ? implicit(t, d, level, proportional) : NULL;
-    if (!name) continue;
-    pneu_component_def *c = &d->c[d->n++];
-    memset(c, 0, sizeof *c);
-    snprintf(c->name, sizeof c->name, "%s", name);
-    snprintf(c->type, sizeof c->type, "%s", t->name);
+    const pneu_component_def *a = d->n < PNEU_NETLIST_MAX ? implicit(t, d, level, proportional)
+                                                          : NULL;
+    if (a) d->c[d->n++] = *a; /* as the article's netlist declares it */
   }
 }
 
@@ -97,9 +94,10 @@ int pneu_parts_as_implicit(const pneu_params *p, const pneu_netlist_def *d) {
   const int prop = pneu_strategy_proportional(p->control.strategy);
   for (int i = 0; i < d->n; ++i) {
     const pneu_comp_type *t = pneu_comp_type_find(d->c[i].type);
-    const char *name = t && t->part ? article_part(t, p->control.level, prop) : NULL;
+    const pneu_component_def *a = t && t->part ? article_part(t, p->control.level, prop) : NULL;
     if (t && t->part &&
-        !(name && strcmp(d->c[i].name, name) == 0 && !d->c[i].a[0] && !d->c[i].b[0]))
+        !(a && strcmp(d->c[i].name, a->name) == 0 && strcmp(d->c[i].a, a->a) == 0 &&
+          strcmp(d->c[i].b, a->b) == 0)) /* as the article's netlist declares it, ports too */
       return 0;
   }
   return 1;
@@ -289,10 +287,10 @@ int pneu_part_check(const pneu_params *p, const pneu_netlist_def *d, int i, char
 
 /* The article's name of a part of type t at any level or strategy ("" if it has none). */
 static const char *article_name(const pneu_comp_type *t) {
-  const char *name = article_part(t, PNEU_LEVEL_PROGRAM, 0);
-  if (!name) name = article_part(t, PNEU_LEVEL_CIRCUIT, 0);
-  if (!name) name = article_part(t, PNEU_LEVEL_PROGRAM, 1);
-  return name ? name : "";
+  const pneu_component_def *a = article_part(t, PNEU_LEVEL_PROGRAM, 0);
+  if (!a) a = article_part(t, PNEU_LEVEL_CIRCUIT, 0);
+  if (!a) a = article_part(t, PNEU_LEVEL_PROGRAM, 1);
+  return a ? a->name : "";
 }
 
 int pneu_netlist_source_info(int i, pneu_netlist_source *out) {
