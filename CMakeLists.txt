@@ -179,6 +179,33 @@ add_library(pneudrive STATIC $<TARGET_OBJECTS:pneudrive_core_objects>
                              $<TARGET_OBJECTS:pneudrive_upper_objects>)
 add_library(pneudrive_core_shared SHARED $<TARGET_OBJECTS:pneudrive_core_objects>)
 add_library(pneudrive_shared SHARED $<TARGET_OBJECTS:pneudrive_upper_objects>)
+# Link-time optimisation of the shared libraries (GCC, not in a sanitizer build): the objects
+# carry GCC's intermediate code beside their machine code (fat LTO objects), and the shared
+# libraries, which the pneudrive program and its commands run on, are optimised across the
+# library's files at link time (the right-hand side's calls between src/circuit, src/gas and
+# src/mech inlined). The static libraries (the tests, the FMU) link the machine code as before.
+# The results are the same to the last bit (no contraction without -march, ISO C); the cost of
+# a cycle falls by about 5 % (docs/performance.md, "Instructions per bench cycle").
+string(FIND "${CMAKE_C_FLAGS} ${CMAKE_SHARED_LINKER_FLAGS}" "-fsanitize" PNEU_SANITIZED)
+if(CMAKE_C_COMPILER_ID STREQUAL "GNU" AND PNEU_SANITIZED EQUAL -1)
+  set(PNEU_LTO_DEFAULT ON)
+else()
+  set(PNEU_LTO_DEFAULT OFF)
+endif()
+option(PNEU_LTO "Link-time optimisation of the shared libraries (GCC)" ${PNEU_LTO_DEFAULT})
+if(PNEU_LTO AND NOT CMAKE_C_COMPILER_ID STREQUAL "GNU")
+  message(FATAL_ERROR "PNEU_LTO needs GCC (fat LTO objects); configure with -DPNEU_LTO=OFF")
+endif()
+if(PNEU_LTO)
+  foreach(layer core upper)
+    target_compile_options(pneudrive_${layer}_objects PRIVATE -flto=auto -ffat-lto-objects)
+  endforeach()
+  foreach(lib pneudrive_core_shared pneudrive_shared)
+    target_link_options(${lib} PRIVATE -flto=auto)
+  endforeach()
+endif()
+message(STATUS "link-time optimisation of the shared libraries (PNEU_LTO): ${PNEU_LTO}")
+
 foreach(lib pneudrive_core pneudrive pneudrive_core_shared pneudrive_shared)
   target_include_directories(${lib}
     PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
@@ -195,7 +222,6 @@ set_target_properties(pneudrive_shared PROPERTIES
   OUTPUT_NAME pneudrive VERSION ${PROJECT_VERSION} SOVERSION 0)
 # --no-undefined proves each library names all it needs; a sanitizer build cannot have it (clang
 # links its runtime into the program only, leaving __asan_*/__ubsan_* undefined in the libraries)
-string(FIND "${CMAKE_C_FLAGS} ${CMAKE_SHARED_LINKER_FLAGS}" "-fsanitize" PNEU_SANITIZED)
 foreach(lib pneudrive_core_shared pneudrive_shared)
   if(PNEU_SANITIZED EQUAL -1)
     target_link_options(${lib} PRIVATE "-Wl,--no-undefined")

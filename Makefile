@@ -41,12 +41,16 @@ PYTHON ?= $(shell test -x /usr/bin/python3 && echo /usr/bin/python3 || echo pyth
 # one cycle, counted (cycles in its JSON) and by callgrind's instructions (bench/ocp_cost.py).
 BENCH_AGAINST ?= d7a74b1
 BENCH_ROUNDS ?= 8
+# BENCH_SET="KEY=VALUE ..." overrides parameters in both builds' runs of bench/against.py, e.g.
+# BENCH_SET=control.dwell=0 for the cycle without the dwell at rest (issue 26's targets)
+BENCH_SET ?=
 bench: build
 	@$(PYTHON) bench/compare.py --pneudrive $(BUILD)/pneudrive --rtol $(BENCH_RTOL) \
 	  --repeat $(BENCH_REPEAT) --peer-repeat $(PEER_REPEAT)
 	@$(PYTHON) bench/ocp_cost.py --pneudrive $(BUILD)/pneudrive
 	@if [ -n "$(BENCH_AGAINST)" ]; then $(PYTHON) bench/against.py --pneudrive $(BUILD)/pneudrive \
-	  --commit $(BENCH_AGAINST) --rtol $(BENCH_RTOL) --rounds $(BENCH_ROUNDS) --jobs $(JOBS); fi
+	  --commit $(BENCH_AGAINST) --rtol $(BENCH_RTOL) --rounds $(BENCH_ROUNDS) --jobs $(JOBS) \
+	  $(foreach kv,$(BENCH_SET),--set $(kv)); fi
 
 # Real-time figures of the Modbus plant (docs/plant.md): step cost, lateness, overruns, beside
 # the machine's own clock_nanosleep lateness. PLANT_SECONDS per case.

@@ -14,6 +14,10 @@ program-level cycle at most 10 % slower than the engine before it, d7a74b1).
    N1 timed cycles divided by N2 - N1, so start-up and the accuracy runs cancel), the
    deterministic judge when the wall times are noisy.
 4. The ratios new/old and the target: program level <= 1.10.
+
+--set KEY=VALUE (repeatable) overrides a parameter in both builds' runs: `--set control.dwell=0`
+measures the cycle as it was before issue 25's dwell at rest (the stop plus sim.t_hold), the
+cycle issue 26's targets were set on (docs/performance.md).
 """
 import argparse
 import json
@@ -57,13 +61,19 @@ def build_old(commit, out, jobs):
     return sha, exe, src
 
 
-def bench(exe, config, repeat, rtol):
+def sets(overrides):
+    """--set KEY=VALUE for each override (applied to both builds)."""
+    return [a for kv in overrides for a in ("--set", kv)]
+
+
+def bench(exe, config, repeat, rtol, overrides=()):
     r = subprocess.run([exe, "bench", "--json", "--solver", "bdf", "--rtol", repr(rtol),
-                        "--repeat", str(repeat), config], check=True, capture_output=True)
+                        "--repeat", str(repeat), *sets(overrides), config], check=True,
+                       capture_output=True)
     return json.loads(r.stdout)["runs"][0]
 
 
-def instructions(exe, config, rtol, n1, n2):
+def instructions(exe, config, rtol, n1, n2, overrides=()):
     """Instructions per timed cycle (callgrind), or None without valgrind."""
     if not shutil.which("valgrind"):
         return None
@@ -71,7 +81,7 @@ def instructions(exe, config, rtol, n1, n2):
     def ir(n):
         r = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null",
                             exe, "bench", "--solver", "bdf", "--rtol", repr(rtol), "--repeat",
-                            str(n), config], capture_output=True, text=True)
+                            str(n), *sets(overrides), config], capture_output=True, text=True)
         m = re.search(r"Collected : (\d+)", r.stderr)
         if r.returncode != 0 or not m:
             raise RuntimeError(f"callgrind of {exe} failed: {r.stderr[-400:]}")
@@ -91,6 +101,9 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--limit", type=float, default=1.10, help="target: new/old at most this")
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench"))
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="override a parameter in both builds' runs (repeatable), e.g. "
+                         "control.dwell=0 for the cycle without the dwell at rest (issue 26's)")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     try:
@@ -112,10 +125,10 @@ def main():
             for lv, ex in levels:
                 cfg = os.path.join(root, "examples", ex)
                 if os.path.exists(cfg):
-                    runs[(s, lv)].append(bench(exe, cfg, a.repeat, a.rtol))
+                    runs[(s, lv)].append(bench(exe, cfg, a.repeat, a.rtol, a.set))
         log(f"against: round {k + 1}/{a.rounds}")
     result = {"commit_old": sha, "commit_new": new_sha, "rtol": a.rtol, "repeat": a.repeat,
-              "rounds": a.rounds, "levels": {}}
+              "rounds": a.rounds, "set": a.set, "levels": {}}
     for lv, ex in levels:
         if not runs[("old", lv)] or not runs[("new", lv)]:
             continue
@@ -131,7 +144,7 @@ def main():
             if a.callgrind:
                 exe, root = sides[s]
                 row[s]["instructions"] = instructions(exe, os.path.join(root, "examples", ex),
-                                                      a.rtol, 10, 60)
+                                                      a.rtol, 10, 60, a.set)
         row["ratio_min"] = row["new"]["us_min"] / row["old"]["us_min"]
         row["ratio_median"] = row["new"]["us_median"] / row["old"]["us_median"]
         if row["old"].get("instructions") and row["new"].get("instructions"):
@@ -139,7 +152,8 @@ def main():
         result["levels"][lv] = row
 
     print(f"\nthis build ({new_sha}) against {sha[:12]}, BDF rtol = atol = {a.rtol:g}, "
-          f"{a.rounds} alternating rounds of {a.repeat} cycles each")
+          f"{a.rounds} alternating rounds of {a.repeat} cycles each"
+          + (f", with --set {' --set '.join(a.set)}" if a.set else ""))
     head = (f"{'level':8s} {'build':6s} {'min us':>9s} {'median us':>10s} {'steps':>6s} "
             f"{'RHS':>5s} {'Jac':>4s} {'instr/cycle':>12s}")
     print(head)
