@@ -16,7 +16,10 @@
  *   - the dwell's features (final.positioned, final.t_left_band_s, final.error_held_m) and the
  *     robust summary count the creeping drive as not within though it rests within the band;
  *   - every tuned or optimal point given in docs/optimal.md and docs/robust.md, on the nominal
- *     drive of its page, is positioned over the default dwell (0.5 s), and still at 3 s.
+ *     drive of its page, is positioned over the default dwell (0.5 s), and still at 3 s;
+ *   - a run without a trace (which steps through the dwell and interpolates the output
+ *     instants) samples the dwell as a traced run does: the same held error, exit from the band
+ *     and end state within 1e-9 m (the times within 1e-8 s), with events in the dwell or none.
  */
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
@@ -186,6 +189,54 @@ static void summary_counts_creep(void **state) {
   assert_int_equal((int)sw.within, within);
 }
 
+/* A run without a trace steps through the dwell and reads x at the output instants from the
+ * integrator's interpolant (src/solve/sim.c, dwell_instant); a traced run stops at each instant.
+ * Both sample the same instants: the held error, the exit from the band and the end state agree, for a drive that creeps on with its supply open (no event in the dwell) and
+ * for a brake too weak to hold (k_t 0.1: the carriage slips, stops and sticks again, events in
+ * the dwell), with both solvers. The two runs locate the cycle's events on different intervals
+ * (the traced one splits them at the output instants), so they agree within the root finder's
+ * tolerance and its effect at rtol 1e-10, not to the bit. */
+static void untraced_dwell_one(pneu_params *p, const char *what) {
+  for (int solver = 0; solver < 2; ++solver) {
+    p->sim.solver = solver ? PNEU_SOLVER_RK45 : PNEU_SOLVER_BDF;
+    p->sim.rtol = p->sim.atol = 1e-10;
+    pneu_trace tr;
+    pneu_result a, b;
+    run_cycle(p, &tr, &a);
+    pneu_error err;
+    pneu_sim *sim = NULL;
+    assert_int_equal(pneu_sim_create(&sim, p, &err), PNEU_OK);
+    assert_int_equal(pneu_sim_run(sim, NULL, &b, &err), PNEU_OK);
+    pneu_sim_destroy(sim);
+    assert_true(a.stopped && b.stopped);
+    assert_true(fabs(a.error_held) > 2.0 * fabs(a.error)); /* it moves in the dwell */
+    assert_close(b.t_stop, a.t_stop, 1e-8);
+    assert_close(b.error_held, a.error_held, 1e-9);
+    assert_close(b.x_end, a.x_end, 1e-9);
+    assert_close(b.t_end, a.t_end, 1e-8);
+    assert_int_equal(isnan(b.t_left_band), isnan(a.t_left_band));
+    if (!isnan(a.t_left_band)) assert_close(b.t_left_band, a.t_left_band, 1e-8);
+    assert_int_equal(b.positioned, a.positioned);
+    print_message("%s, %s: stop %.3g s apart, held error %+.6f mm (%+.3g m apart), left "
+                  "the band at %.6f s (%.3g s apart), %ld events\n",
+                  what, pneu_solver_name(p->sim.solver), b.t_stop - a.t_stop, 1e3 * a.error_held,
+                  b.error_held - a.error_held, a.t_left_band, b.t_left_band - a.t_left_band,
+                  b.stats.events);
+    pneu_trace_free(&tr);
+  }
+}
+
+static void untraced_dwell_samples(void **state) {
+  (void)state;
+  pneu_params p;
+  trapezoid(&p, 0.373);
+  p.control.dwell = 1.0;
+  untraced_dwell_one(&p, "open supply, creeping");
+  load_example(&p, "paper.json");
+  p.brake.k_t = 0.1;
+  untraced_dwell_one(&p, "weak brake, slipping");
+}
+
 static void set_real(pneu_params *p, const char *key, double v) {
   const pneu_param_info *in = pneu_param_find(key);
   assert_non_null(in);
@@ -278,7 +329,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(dwell_appends_only), cmocka_unit_test(open_supply_creeps),
       cmocka_unit_test(closed_supply_holds), cmocka_unit_test(summary_counts_creep),
-      cmocka_unit_test(documented_points_positioned),
+      cmocka_unit_test(documented_points_positioned), cmocka_unit_test(untraced_dwell_samples),
       cmocka_unit_test(documented_multi_switch_positioned)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

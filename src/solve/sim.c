@@ -57,6 +57,7 @@ struct pneu_sim {
   SUNContext ctx;
   N_Vector y;
   N_Vector abstol;
+  N_Vector ys;           /* the state at an output instant of the dwell (pneu_sim_run) */
   void *mem;
   SUNMatrix A;
   SUNLinearSolver LS;
@@ -139,7 +140,9 @@ typedef struct backend {
   int (*max_step)(void *mem, double h); /* h <= 0: unlimited */
   int (*max_num_steps)(void *mem, long n);
   int (*reinit)(pneu_sim *s, double t);
-  int (*evolve)(void *mem, double tout, N_Vector y, double *t);
+  int (*evolve)(void *mem, double tout, N_Vector y, double *t); /* to tout (or a root) */
+  int (*step)(void *mem, double tout, N_Vector y, double *t);   /* one internal step */
+  int (*dky)(void *mem, double t, N_Vector y); /* the interpolant at t within the last step */
   int (*root_info)(void *mem, int *rootsfound);
   int (*num_steps)(void *mem, long *n);
   int (*add_stats)(void *mem, pneu_stats *acc); /* add the counters since the last restart */
@@ -189,6 +192,10 @@ static int cv_reinit(pneu_sim *s, double t) { return CVodeReInit(s->mem, t, s->y
 static int cv_evolve(void *mem, double tout, N_Vector y, double *t) {
   return CVode(mem, tout, y, t, CV_NORMAL);
 }
+static int cv_step(void *mem, double tout, N_Vector y, double *t) {
+  return CVode(mem, tout, y, t, CV_ONE_STEP);
+}
+static int cv_dky(void *mem, double t, N_Vector y) { return CVodeGetDky(mem, t, 0, y); }
 static int cv_root_info(void *mem, int *rootsfound) { return CVodeGetRootInfo(mem, rootsfound); }
 static int cv_num_steps(void *mem, long *n) { return CVodeGetNumSteps(mem, n); }
 static int cv_add_stats(void *mem, pneu_stats *a) {
@@ -238,6 +245,10 @@ static int erk_reinit(pneu_sim *s, double t) { return ERKStepReInit(s->mem, rhs_
 static int erk_evolve(void *mem, double tout, N_Vector y, double *t) {
   return ERKStepEvolve(mem, tout, y, t, ARK_NORMAL);
 }
+static int erk_step(void *mem, double tout, N_Vector y, double *t) {
+  return ERKStepEvolve(mem, tout, y, t, ARK_ONE_STEP);
+}
+static int erk_dky(void *mem, double t, N_Vector y) { return ERKStepGetDky(mem, t, 0, y); }
 static int erk_root_info(void *mem, int *rootsfound) { return ERKStepGetRootInfo(mem, rootsfound); }
 static int erk_num_steps(void *mem, long *n) { return ERKStepGetNumSteps(mem, n); }
 static int erk_add_stats(void *mem, pneu_stats *a) {
@@ -262,10 +273,10 @@ _Static_assert(CV_ROOT_RETURN == ARK_ROOT_RETURN && CV_TOO_MUCH_WORK == ARK_TOO_
 static const backend backends[] = {
     [PNEU_SOLVER_BDF] = {"bdf", "CVODE", CVODE_STEPS_PER_CALL, cv_create, cv_destroy,
                          cv_tolerances, cv_max_step, cv_max_num_steps, cv_reinit, cv_evolve,
-                         cv_root_info, cv_num_steps, cv_add_stats, CVodeGetReturnFlagName},
+                         cv_step, cv_dky, cv_root_info, cv_num_steps, cv_add_stats, CVodeGetReturnFlagName},
     [PNEU_SOLVER_RK45] = {"rk45", "ARKODE", ERK_STEPS_PER_CALL, erk_create, erk_destroy,
                           erk_tolerances, erk_max_step, erk_max_num_steps, erk_reinit, erk_evolve,
-                          erk_root_info, erk_num_steps, erk_add_stats, ERKStepGetReturnFlagName},
+                          erk_step, erk_dky, erk_root_info, erk_num_steps, erk_add_stats, ERKStepGetReturnFlagName},
 };
 
 /* ---- building and running ---------------------------------------------------------------- */
@@ -281,10 +292,11 @@ static void free_solver(pneu_sim *s) {
   if (s->A) SUNMatDestroy(s->A);
   if (s->y) N_VDestroy(s->y);
   if (s->abstol) N_VDestroy(s->abstol);
+  if (s->ys) N_VDestroy(s->ys);
   s->mem = NULL;
   s->LS = NULL;
   s->A = NULL;
-  s->y = s->abstol = NULL;
+  s->y = s->abstol = s->ys = NULL;
 }
 
 /* "solver setup failed: WHAT: FLAG_NAME (SUNDIALS' message)". */
@@ -312,7 +324,9 @@ static pneu_status build_solver(pneu_sim *s, pneu_error *err) {
   s->n_roots = s->c.nroots + s->dom.nroots;
   s->y = N_VNew_Serial(n, s->ctx);
   s->abstol = N_VNew_Serial(n, s->ctx);
-  if (!s->y || !s->abstol) return pneu_error_set(err, PNEU_ENOMEM, "out of memory (N_Vector)");
+  s->ys = N_VNew_Serial(n, s->ctx);
+  if (!s->y || !s->abstol || !s->ys)
+    return pneu_error_set(err, PNEU_ENOMEM, "out of memory (N_Vector)");
 #ifdef PNEU_FAST_KERNELS
   if (s->fast) {
     pneu_fast_nvector(s->y); /* before any clone: the solver's vectors inherit the kernels */
@@ -588,6 +602,19 @@ static void dwell_start(dwell_check *dw, pneu_result *res, double band, double t
   if (dw->d_prev > band) res->t_left_band = t; /* at rest outside the band */
 }
 
+/* Stepping the dwell (pneu_sim_run): the state at output instant tk from the integrator's
+ * interpolant, sampled as at a return there; at t_final into s->y, the run's end state. */
+static int dwell_instant(pneu_sim *s, pneu_result *res, dwell_check *dw, double tk,
+                         double t_final) {
+  N_Vector yo = tk >= t_final ? s->y : s->ys;
+  const int rc = s->B->dky(s->mem, tk, yo);
+  if (rc < 0) return rc;
+  const double *ya = N_VGetArrayPointer(yo);
+  res->v_max = fmax(res->v_max, fabs(ya[s->c.L.v]));
+  dwell_sample(dw, res, tk, ya[s->c.L.x]);
+  return rc;
+}
+
 static pneu_status record_events(pneu_sim *s, pneu_trace *tr, pneu_result *res,
                                  const pneu_event *ev, int n, pneu_error *err) {
   for (int i = 0; i < n; ++i) {
@@ -620,6 +647,8 @@ pneu_status pneu_sim_run(pneu_sim *s, pneu_trace *tr, pneu_result *res, pneu_err
   double t = 0.0, t_final = sp->t_end, t_last_event = -1.0;
   long k_out = 1, events = 0, events_here = 0;
   int held = 0; /* the stop is past: the dwell */
+  int fresh = 1; /* the integrator was (re)started: its next call goes to an output instant */
+  double t_seen = 0.0; /* stepping the dwell: the integrator's last return (roots checked to) */
   dwell_check dw = {0};
 
   memset(&s->acc, 0, sizeof s->acc);
@@ -644,6 +673,7 @@ pneu_status pneu_sim_run(pneu_sim *s, pneu_trace *tr, pneu_result *res, pneu_err
     st = flag_failure(s, 0.0, "restart (ReInit)", rc, err);
     goto done;
   }
+  fresh = 1;
   memset(&s->acc, 0, sizeof s->acc); /* the restart counted the previous run's last segment */
   if ((st = check_domain(s, 0.0, NULL, err)) || (st = record(s, tr, 0.0, err))) goto done;
   if (tr) {
@@ -659,12 +689,51 @@ pneu_status pneu_sim_run(pneu_sim *s, pneu_trace *tr, pneu_result *res, pneu_err
       k_out = k > k_out ? k : k_out + 1;
       continue;
     }
+    /* The dwell without a trace samples x (and v for v_max) at every output instant: there the
+     * integrator takes one step per call and the instants it has passed are read from its
+     * interpolant, the same values as a call to each instant gives (CVODE and ARKODE interpolate
+     * with the same function), without a call and a root function evaluation per instant. The
+     * step sequence is the same (only the first call after a restart uses tout, for its first
+     * step: that one goes to the output instant as before); an event found in the dwell is
+     * located on the whole step instead of the part up to the next instant (the same root
+     * within the root finder's tolerance, ~1e-13 s). */
+    const int stepping = held && !tr && !fresh;
+    if (stepping && tout <= t_seen) {
+      if ((rc = dwell_instant(s, res, &dw, tout, t_final)) < 0) {
+        st = flag_failure(s, tout, "interpolating the dwell", rc, err);
+        goto done;
+      }
+      t = tout;
+      if (t >= (double)k_out * sp->dt_out) ++k_out;
+      continue;
+    }
     if ((st = limit_steps(s, t, err))) goto done;
-    const int flag = B->evolve(s->mem, tout, s->y, &t);
+    double t_ret = t;
+    const int flag = stepping ? B->step(s->mem, tout, s->y, &t_ret)
+                              : B->evolve(s->mem, tout, s->y, &t_ret);
     if (flag < 0) {
-      st = flag_failure(s, t, NULL, flag, err);
+      st = flag_failure(s, t_ret, NULL, flag, err);
+      t = t_ret;
       goto done;
     }
+    fresh = 0;
+    if (stepping) {
+      t_seen = t_ret;
+      if (flag != CV_ROOT_RETURN) continue; /* its output instants on the next turns */
+      /* a root at t_ret: first the instants before it, then the root as after a call to it
+       * (past the end, the root is never reached: the run ends at t_final as before) */
+      double tk;
+      while ((tk = fmin((double)k_out * sp->dt_out, t_final)) < t_ret) {
+        if ((rc = dwell_instant(s, res, &dw, tk, t_final)) < 0) {
+          st = flag_failure(s, tk, "interpolating the dwell", rc, err);
+          goto done;
+        }
+        t = tk;
+        if (tk >= t_final) goto done;
+        if (tk >= (double)k_out * sp->dt_out) ++k_out;
+      }
+    }
+    t = t_ret;
     res->v_max = fmax(res->v_max, fabs(y[c->L.v]));
     if (held) dwell_sample(&dw, res, t, y[c->L.x]);
     if (tr) air_step(s, res, t); /* before a switch at t: the left limit */
@@ -704,6 +773,7 @@ pneu_status pneu_sim_run(pneu_sim *s, pneu_trace *tr, pneu_result *res, pneu_err
       st = flag_failure(s, t, "restart (ReInit)", rc, err);
       goto done;
     }
+    fresh = 1;
     if (tr) air_restart(s, t); /* after it */
     if ((st = record(s, tr, t, err))) goto done;
   }
