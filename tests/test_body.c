@@ -18,15 +18,26 @@
  *     the trace is bit for bit the one of the old form with carriage.mass 9 kg, brake.k_t 0.3
  *     (so the engine reads the instances, not the groups), and differs from the reference's;
  *     an own F_static below the own F_coulomb is refused naming the instance's keys;
+ *   - the old keys reach the instances (issue 23: the engine reads each body's and brake's
+ *     parameters where they are, nothing is copied over the groups): with the body and brake
+ *     carrying their own parameters, --set netlist.carriage.mass=9kg changes the trace, and
+ *     --set carriage.mass=9kg and brake.k_t=0.3 (the old names of the article's body and brake)
+ *     give the same trace bit for bit as the instance keys; pneu_param_lookup resolves
+ *     carriage.mass to the instance's field; the FMU's model lists no carriage.* group then
+ *     (only netlist.carriage.*), its F_ext input starts at the instance's F_ext and drives it
+ *     (a 100 N input changes dv/dt by -100 N/m);
  *   - bad components are refused with the component named: a body whose group has no mass, a
  *     second body, a body's face on a reservoir, a brake's pad on a chamber, a brake without a
  *     brake group.
  */
 #include <math.h>
+#include <stdlib.h>
+#include <stddef.h>
 #include <string.h>
 
 #include "circuit/circuit.h"
 #include "circuit/jacobian.h"
+#include "pneudrive/model.h"
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
 
@@ -224,10 +235,120 @@ static void own_body_and_brake(void **state) {
   assert_string_equal(err.key, "netlist.carriage.params.F_static,netlist.carriage.params.F_coulomb");
 }
 
+/* The body and the brake of the reference netlist carrying their own parameters (a copy of
+ * the groups: the same drive). */
+static void own_form(pneu_params *p) {
+  load_example(p, "paper.json");
+  with_body(p, "P1", "P2");
+  set(p, "netlist.carriage.mass=6 kg"); /* the group's value: the same drive, own parameters */
+  set(p, "netlist.brake.k_t=0.4");
+  assert_true(p->netlist.c[p->netlist.n - 2].own && p->netlist.c[p->netlist.n - 1].own);
+}
+
+static void old_keys_reach_instances(void **state) {
+  (void)state;
+  pneu_params base, inst, alias;
+  own_form(&base);
+  assert_true(base.carriage.mass == 6.0); /* the example's */
+  inst = alias = base;
+  set(&inst, "netlist.carriage.mass=9 kg");
+  set(&inst, "netlist.brake.k_t=0.3");
+  trace_equal(&base, &inst, 0); /* the instance's key changes the result */
+  set(&alias, "carriage.mass=9 kg");
+  set(&alias, "brake.k_t=0.3");
+  assert_true(alias.carriage.mass == 6.0); /* the group is untouched ... */
+  trace_equal(&inst, &alias, 1);                      /* ... the instance reached */
+  pneu_param_info a, b;
+  assert_true(pneu_param_lookup(&alias, "carriage.mass", &a));
+  assert_true(pneu_param_lookup(&alias, "netlist.carriage.mass", &b));
+  assert_int_equal(a.offset, b.offset);
+  assert_true(*(const double *)pneu_param_ptr(&alias, &a) == 9.0);
+  /* the old form: carriage.* is the group the body reads */
+  pneu_params old;
+  load_example(&old, "paper.json");
+  with_body(&old, "P1", "P2");
+  assert_true(pneu_param_lookup(&old, "carriage.mass", &a));
+  assert_int_equal(a.offset, offsetof(pneu_params, carriage.mass));
+}
+
+static void fmu_reads_instances(void **state) {
+  (void)state;
+  pneu_params p;
+  own_form(&p);
+  set(&p, "netlist.carriage.F_ext=20 N");
+  pneu_model *m;
+  pneu_error err;
+  assert_int_equal(pneu_model_create(&m, &p, &err), PNEU_OK);
+  int group = 0, own = 0;
+  for (int i = 0; i < pneu_model_var_count(m); ++i) {
+    const pneu_model_var *v = pneu_model_var_at(m, i);
+    if (v->kind != PNEU_VARK_PARAM) continue;
+    group += strncmp(v->name, "carriage.", 9) == 0 || strncmp(v->name, "brake.", 6) == 0;
+    own += strcmp(v->name, "netlist.carriage.mass") == 0 || strcmp(v->name, "netlist.brake.k_t") == 0;
+    assert_string_not_equal(v->name, "netlist.carriage.F_ext"); /* the input's */
+  }
+  assert_int_equal(group, 0);
+  assert_int_equal(own, 2);
+  assert_true(pneu_model_get_input(m, PNEU_INPUT_F_EXT) == 20.0);
+  pneu_model_destroy(m);
+  /* the input drives the instance: chamber 1 at 5 bar pushes the body off at the start, so it
+   * slides, m dv/dt = S (P1 - P2) - F_ext - ...: 100 N more input, dv/dt 100 N / m lower */
+  set(&p, "initial.p1=5 bar");
+  assert_int_equal(pneu_model_create(&m, &p, &err), PNEU_OK);
+  const int iv = 1;
+  assert_string_equal(pneu_model_state_name(m, iv), "v");
+  double y[PNEU_MAX_STATES], d0[PNEU_MAX_STATES], d1[PNEU_MAX_STATES];
+  pneu_model_initial(m, y);
+  assert_int_equal(pneu_model_get_modes(m).carriage, PNEU_BODY_SLIP_POS);
+  assert_int_equal(pneu_model_derivatives(m, 0.0, y, d0), PNEU_OK);
+  assert_int_equal(pneu_model_set_input(m, PNEU_INPUT_F_EXT, 120.0), PNEU_OK);
+  assert_int_equal(pneu_model_derivatives(m, 0.0, y, d1), PNEU_OK);
+  assert_rel(d1[iv] - d0[iv], -100.0 / 6.0, 1e-9);
+  pneu_model_destroy(m);
+}
+
+/* optimal's sensitivities perturb the body where the engine reads it: the drive of afe.json
+ * with its body carrying its own parameters (its group then absurd) gives the old form's
+ * cycle and sensitivities exactly. */
+static void optimal_perturbs_instance(void **state) {
+  (void)state;
+  pneu_params old, own;
+  load_example(&old, "afe.json");
+  pneu_netlist_reference_prop(&old.netlist);
+  old.netlist.c[old.netlist.n++] = comp("carriage", "body", "P1", "P2", "carriage");
+  own = old;
+  char a[64];
+  snprintf(a, sizeof a, "netlist.carriage.mass=%.17g", old.carriage.mass);
+  set(&own, a);
+  own.carriage = (pneu_carriage_params){.mass = 60, .F_ext = 500, .k_visc = 900,
+                                        .F_coulomb = 90, .F_static = 95, .x_init = 0.001,
+                                        .stop_stiffness = 1e6, .stop_damping = 1};
+  pneu_optimal_options o = pneu_optimal_default_options();
+  o.target = old.control.x_target;
+  o.accuracy = 5e-4;
+  o.tune_abcde = 0;
+  pneu_optimal_result *r[2] = {malloc(sizeof *r[0]), malloc(sizeof *r[1])};
+  assert_non_null(r[0]);
+  assert_non_null(r[1]);
+  pneu_error err;
+  for (int k = 0; k < 2; ++k)
+    if (pneu_optimal(k ? &own : &old, &o, r[k], &err) != PNEU_OK) fail_msg("%s", err.message);
+  assert_true(r[0]->afe.t_stop == r[1]->afe.t_stop);
+  for (int i = 0; i < PNEU_SENS_COUNT; ++i) {
+    print_message("sensitivity %s: old form %.6g m, own %.6g m\n", pneu_sens_name(i),
+                  r[0]->afe.sens[i], r[1]->afe.sens[i]);
+    assert_true(r[0]->afe.sens[i] == r[1]->afe.sens[i]);
+  }
+  assert_true(fabs(r[1]->afe.sens[PNEU_SENS_MASS]) > 1e-6); /* a real change, not the group's */
+  free(r[0]);
+  free(r[1]);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(reference_as_components), cmocka_unit_test(ports_decide_the_force),
       cmocka_unit_test(jacobian_follows_ports), cmocka_unit_test(bad_components),
-      cmocka_unit_test(own_body_and_brake)};
+      cmocka_unit_test(own_body_and_brake), cmocka_unit_test(old_keys_reach_instances),
+      cmocka_unit_test(fmu_reads_instances), cmocka_unit_test(optimal_perturbs_instance)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -89,12 +89,7 @@ int pneu_circuit_pressure_state(const pneu_circuit *c, const char *name) {
 void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   memset(c, 0, sizeof *c);
   c->p = *p;
-  /* the engine's one body and brake take their components' own parameters, if they carry
-   * them (body.c, brake.c), else their groups carriage.*, brake.*: from here on c->p is read */
-  c->p.carriage = *pneu_engine_body(p);
-  c->p.brake = *pneu_engine_brake(p);
   p = &c->p;
-  const int spring = p->brake.type == PNEU_BRAKE_SPRING;
   const double pm = p->gas.p_supply;
   pneu_layout *L = &c->L;
   L->xt = L->vt = L->u = -1;
@@ -110,6 +105,13 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   else if (c->p.netlist.n == 0)
     pneu_netlist_reference(p->control.level, &c->p.netlist);
   (void)pneu_netlist_compat(&c->p.netlist); /* a netlist built in C: reservoir.c's rule */
+  /* the body and the brake read their parameters where they are: their instance's own, else
+   * their group carriage.*, brake.* (body.c, brake.c); nothing is copied over the groups */
+  c->body_off = pneu_engine_body_offset(&c->p);
+  c->brake_off = pneu_engine_brake_offset(&c->p);
+  const pneu_carriage_params *cp = pneu_circuit_body(c);
+  const pneu_brake_params *bp = pneu_circuit_brake(c);
+  const int spring = bp->type == PNEU_BRAKE_SPRING;
   int nch = 0;
   for (int i = 0; i < c->p.netlist.n && nch < PNEU_NET_MAX_CHAMBERS; ++i) {
     const pneu_component_def *cd = &c->p.netlist.c[i];
@@ -158,12 +160,12 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     if (c->spool_def[i].column >= 0) c->col_spool[c->spool_def[i].column - PNEU_COL_XS1] = i;
   }
   if (spring) {
-    L->xt = add_state(c, "xt", "m", p->brake.gap);
+    L->xt = add_state(c, "xt", "m", bp->gap);
     L->vt = add_state(c, "vt", "m/s", 1.0);
   }
   if (pneu_strategy_proportional(p->control.strategy)) L->u = add_state(c, "u", "1", 1.0);
   c->S = PNEU_PI * p->cylinder.bore * p->cylinder.bore / 4;
-  c->St = PNEU_PI * p->brake.bore * p->brake.bore / 4;
+  c->St = PNEU_PI * bp->bore * bp->bore / 4;
   /* the drive's ambient: its atmosphere's pressure (gas.p_atm if the netlist has none) */
   const int amb = pneu_netlist_ambient(&c->p.netlist);
   c->p_amb = amb >= 0 ? pneu_reservoir_of(&c->p, &c->p.netlist.c[amb]).p : p->gas.p_atm;
@@ -240,12 +242,10 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
       c->extra_temp[c->nextra++] = PNEU_EXTRA_SPOOL;
     }
   c->ncols = PNEU_COL_COUNT + c->nextra;
-  c->carriage = (pneu_body){.mass = p->carriage.mass, .k_visc = p->carriage.k_visc,
-                            .F_coulomb = p->carriage.F_coulomb,
-                            .F_static = p->carriage.F_static, .rigid = 0};
-  c->piston = (pneu_body){.mass = p->brake.piston_mass, .k_visc = p->brake.k_visc,
-                          .F_coulomb = 0, .F_static = 0, .x_lo = 0, .x_hi = p->brake.gap,
-                          .rigid = 1};
+  c->carriage = (pneu_body){.mass = cp->mass, .k_visc = cp->k_visc, .F_coulomb = cp->F_coulomb,
+                            .F_static = cp->F_static, .rigid = 0};
+  c->piston = (pneu_body){.mass = bp->piston_mass, .k_visc = bp->k_visc, .F_coulomb = 0,
+                          .F_static = 0, .x_lo = 0, .x_hi = bp->gap, .rigid = 1};
   /* Event indicators: carriage body (2), end-stop contacts (2), PLC, then α or the piston,
    * then the spools. */
   int n = PNEU_BODY_NROOTS; /* the carriage's */
@@ -423,19 +423,20 @@ static void eval_mech(const pneu_circuit *c, const double *y, pneu_eval *e) {
     e->F_spool[i] = drive - s->preload - s->spring * y[L->xs[i]];
   }
   /* brake, eqs. (2)-(3) */
+  const pneu_brake_params *bp = pneu_circuit_brake(c);
   e->F_piston = 0.0;
   e->F_brake = 0.0;
-  if (p->brake.type == PNEU_BRAKE_SPRING) {
+  if (bp->type == PNEU_BRAKE_SPRING) {
     const double xt = y[L->xt]; /* the brake cylinders' volume is chamber P5's law */
-    e->F_piston = c->St * (p5 - pa) + p->brake.F_ext - p->brake.spring_rate * (p->brake.x0 - xt);
+    e->F_piston = c->St * (p5 - pa) + bp->F_ext - bp->spring_rate * (bp->x0 - xt);
     if (c->m.piston == PNEU_BODY_AT_LO)
-      e->F_brake = p->brake.mu * fmax(0.0, -e->F_piston); /* pad normal force times μ */
+      e->F_brake = bp->mu * fmax(0.0, -e->F_piston); /* pad normal force times μ */
   } else if (c->m.alpha) {
-    e->F_brake = p->brake.k_t * fmax(0.0, p5 - pa) * c->St;
+    e->F_brake = bp->k_t * fmax(0.0, p5 - pa) * c->St;
   }
 
   /* carriage force without friction, eq. (1), with the listing's end stops */
-  const pneu_carriage_params *cp = &p->carriage;
+  const pneu_carriage_params *cp = pneu_circuit_body(c);
   double F_stop = 0.0;
   if (c->m.contact < 0)
     F_stop = -cp->stop_stiffness * x - cp->stop_damping * v;
@@ -585,7 +586,7 @@ static void roots_eval(const pneu_circuit *c, double t, const double *y, const p
   pneu_plc_inputs in = plc_inputs(c, t, y);
   pneu_plc_roots(&c->m.plc, &c->p.control, &in, g + c->root_plc);
   if (c->root_alpha >= 0)
-    g[c->root_alpha] = y[c->brake_ip] - c->p_amb - c->p.brake.p_engage;
+    g[c->root_alpha] = y[c->brake_ip] - c->p_amb - pneu_circuit_brake(c)->p_engage;
   if (c->root_piston >= 0)
     pneu_body_roots(&c->piston, c->m.piston, y[L->xt], y[L->vt], e->F_piston, 0.0,
                     g + c->root_piston);
@@ -854,19 +855,21 @@ void pneu_circuit_initial(pneu_circuit *c, double *y) {
   y[r[PNEU_ROLE_SENSOR1]] = y[r[PNEU_ROLE_SENSOR2]] = p->initial.p_sensor;
   /* the spring-applied brake starts released (its channel at supply), the pressure-applied one
    * vented */
-  y[r[PNEU_ROLE_BRAKE]] = p->brake.type == PNEU_BRAKE_SPRING ? p->gas.p_supply : pa;
+  const pneu_carriage_params *cp = pneu_circuit_body(c);
+  const pneu_brake_params *bp = pneu_circuit_brake(c);
+  y[r[PNEU_ROLE_BRAKE]] = bp->type == PNEU_BRAKE_SPRING ? p->gas.p_supply : pa;
   for (int i = 0; i < c->net.nnodes; ++i) /* energy balance: gas starts at T_м */
     if (c->net.node[i].iT >= 0) y[c->net.node[i].iT] = p->gas.T_supply;
   /* resting against the low stop: start in static equilibrium on the stop spring */
-  double x0 = p->carriage.x_init;
-  const double F0 = c->S * (p->initial.p1 - p->initial.p2) - p->carriage.F_ext;
-  if (x0 == 0.0 && F0 < 0.0) x0 = F0 / p->carriage.stop_stiffness;
+  double x0 = cp->x_init;
+  const double F0 = c->S * (p->initial.p1 - p->initial.p2) - cp->F_ext;
+  if (x0 == 0.0 && F0 < 0.0) x0 = F0 / cp->stop_stiffness;
   y[L->x] = x0;
   c->m.contact = x0 < 0 ? -1 : 0;
   c->m.carriage = PNEU_BODY_STICK;
   for (int i = 0; i < c->nspools; ++i) c->m.spool[i] = PNEU_BODY_AT_LO;
   if (L->xt >= 0) {
-    y[L->xt] = p->brake.gap;
+    y[L->xt] = bp->gap;
     c->m.piston = PNEU_BODY_AT_HI;
   }
   pneu_event scratch[PNEU_MAX_EVENTS_PER_STEP];

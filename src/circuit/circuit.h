@@ -186,6 +186,8 @@ typedef struct pneu_circuit {
                        netlist ports a, b (P1, P2 without a body component) */
   int brake_ip;     /* pressure state of the brake's chamber: its port a (P5 without one) */
   const char *body_name, *brake_name; /* their component names ("carriage", "brake") */
+  size_t body_off, brake_off; /* offsetof(pneu_params, their parameters) in p: the instance's
+                                 own, else its group carriage.*, brake.* (body.c, brake.c) */
   double S, St;
   double p_amb;     /* [Pa] the drive's ambient p_a: its atmosphere's pressure (reservoir.c;
                        gas.p_atm if the netlist has none) */
@@ -223,6 +225,18 @@ typedef struct pneu_circuit {
                                              PNEU_EXTRA_FLOW: an edge's flow,
                                              PNEU_EXTRA_SPOOL: a spool's position */
 } pneu_circuit;
+
+/** The parameters of the circuit's body and brake, read where they are in c->p. */
+static inline const pneu_carriage_params *pneu_circuit_body(const pneu_circuit *c) {
+  return (const pneu_carriage_params *)(const void *)((const char *)&c->p + c->body_off);
+}
+static inline const pneu_brake_params *pneu_circuit_brake(const pneu_circuit *c) {
+  return (const pneu_brake_params *)(const void *)((const char *)&c->p + c->brake_off);
+}
+/** The body's parameters to change in place (the FMU's input F_ext). */
+static inline pneu_carriage_params *pneu_circuit_body_mut(pneu_circuit *c) {
+  return (pneu_carriage_params *)(void *)((char *)&c->p + c->body_off);
+}
 
 /** The index in d of the chamber of role r (p: the level), -1 if none. */
 int pneu_role_chamber(const pneu_params *p, const pneu_netlist_def *d, pneu_role r);

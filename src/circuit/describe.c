@@ -163,7 +163,9 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
   const pneu_params *p = &c->p;
   const pneu_net *net = &c->net;
   const int circuit = p->control.level == PNEU_LEVEL_CIRCUIT;
-  const int spring = p->brake.type == PNEU_BRAKE_SPRING;
+  const pneu_carriage_params *cp = pneu_circuit_body(c); /* the instances' (body.c, brake.c) */
+  const pneu_brake_params *bp = pneu_circuit_brake(c);
+  const int spring = bp->type == PNEU_BRAKE_SPRING;
   const pneu_netlist_port_kind GAS = PNEU_NETLIST_PORT_GAS, MECH = PNEU_NETLIST_PORT_MECH;
   const pneu_netlist_port_kind SIG = PNEU_NETLIST_PORT_SIGNAL;
   int node_comp[PNEU_NET_MAX_NODES];
@@ -220,11 +222,11 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
   }
   /* bodies */
   const int carriage = add_comp(nl, "body", c->body_name, "ПЦ1 carriage (eq. 1)");
-  add_value(nl, carriage, "mass", p->carriage.mass, "kg");
+  add_value(nl, carriage, "mass", cp->mass, "kg");
   add_value(nl, carriage, "area", c->S, "m^2");
-  add_value(nl, carriage, "k_visc", p->carriage.k_visc, "N.s/m");
-  add_value(nl, carriage, "F_coulomb", p->carriage.F_coulomb, "N");
-  add_value(nl, carriage, "F_ext", p->carriage.F_ext, "N");
+  add_value(nl, carriage, "k_visc", cp->k_visc, "N.s/m");
+  add_value(nl, carriage, "F_coulomb", cp->F_coulomb, "N");
+  add_value(nl, carriage, "F_ext", cp->F_ext, "N");
   add_value(nl, carriage, "stroke", p->cylinder.stroke, "m");
   for (int i = 0; i < net->nnodes; ++i) { /* the chambers whose wall the carriage moves */
     const pneu_node *nd = &net->node[i];
@@ -237,16 +239,16 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
   const int brake = add_comp(nl, "brake", c->brake_name,
                              spring ? "ПЦ2/ПЦ3 spring-applied brake (eqs. 2-3)"
                                     : "ПЦ2/ПЦ3 pressure-applied brake (listing)");
-  add_value(nl, brake, "bore", p->brake.bore, "m");
+  add_value(nl, brake, "bore", bp->bore, "m");
   if (spring) {
-    add_value(nl, brake, "mu", p->brake.mu, "1");
-    add_value(nl, brake, "spring_rate", p->brake.spring_rate, "N/m");
-    add_value(nl, brake, "piston_mass", p->brake.piston_mass, "kg");
+    add_value(nl, brake, "mu", bp->mu, "1");
+    add_value(nl, brake, "spring_rate", bp->spring_rate, "N/m");
+    add_value(nl, brake, "piston_mass", bp->piston_mass, "kg");
     join(nl, P5, "wall", brake, "piston", MECH);
     if (brake >= 0) alt_look(nl, P5);
   } else {
-    add_value(nl, brake, "k_t", p->brake.k_t, "1");
-    add_value(nl, brake, "p_engage", p->brake.p_engage, "Pa");
+    add_value(nl, brake, "k_t", bp->k_t, "1");
+    add_value(nl, brake, "p_engage", bp->p_engage, "Pa");
     join(nl, brake, "chamber", P5, "gas", GAS);
   }
   join(nl, brake, "pad", carriage, "brake", MECH);

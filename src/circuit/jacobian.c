@@ -114,20 +114,21 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
     double dF[PNEU_MAX_STATES], dFb[PNEU_MAX_STATES];
     zero(dF, n);
     zero(dFb, n);
-    const pneu_carriage_params *cp = &p->carriage;
+    const pneu_carriage_params *cp = pneu_circuit_body(c);
+    const pneu_brake_params *bp = pneu_circuit_brake(c);
     dF[c->face_ip[0]] += S; /* the body's faces: P1 and P2 in the reference netlists */
     dF[c->face_ip[1]] -= S;
     if (c->m.contact != 0) {
       dF[L->x] = -cp->stop_stiffness;
       dF[L->v] = -cp->stop_damping;
     }
-    if (p->brake.type == PNEU_BRAKE_SPRING) {
+    if (bp->type == PNEU_BRAKE_SPRING) {
       if (c->m.piston == PNEU_BODY_AT_LO && e.F_piston < 0.0) { /* F_т = μ·(-F_piston) */
-        dFb[ib] = -p->brake.mu * c->St;
-        dFb[L->xt] = -p->brake.mu * p->brake.spring_rate;
+        dFb[ib] = -bp->mu * c->St;
+        dFb[L->xt] = -bp->mu * bp->spring_rate;
       }
     } else if (c->m.alpha && p5 - pa > 0.0) { /* F_т = k_т (P5 - p_a) S_т */
-      dFb[ib] = p->brake.k_t * c->St;
+      dFb[ib] = bp->k_t * c->St;
     }
     body_rows(J, n, L->x, L->v, &c->carriage, c->m.carriage, dF, dFb);
   }
@@ -136,7 +137,7 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
     double dF[PNEU_MAX_STATES];
     zero(dF, n);
     dF[ib] = c->St;
-    dF[L->xt] = p->brake.spring_rate;
+    dF[L->xt] = pneu_circuit_brake(c)->spring_rate;
     body_rows(J, n, L->xt, L->vt, &c->piston, c->m.piston, dF, NULL);
   }
   /* spools, eqs. (17)-(20): F = drive - preload - c·x_s, a pressure drive area·(p+ - p-) */

@@ -213,7 +213,7 @@ static void describe_states(pneu_model *m) {
 
 /* Parameters that may change during a run: they enter no derived constant that a state
  * depends on (thresholds, friction, brake force ratios). */
-static int tunable(const char *key) {
+static int tunable_key(const char *key) {
   static const char *keys[] = {"control.x_slow", "control.x_brake", "control.x_close",
                                "control.x_target", "control.dp_slow", "control.dp_brake",
                                "carriage.k_visc", "carriage.F_coulomb", "carriage.F_static",
@@ -223,11 +223,37 @@ static int tunable(const char *key) {
   return 0;
 }
 
+/* The key of the table's group field (carriage.*, brake.*) at the place of the engine's body's
+ * or brake's own parameter at offset off in p, NULL if off is none of theirs. */
+static const char *group_key_at(const pneu_params *p, size_t off) {
+  const size_t inst[2] = {pneu_engine_body_offset(p), pneu_engine_brake_offset(p)};
+  const size_t group[2] = {offsetof(pneu_params, carriage), offsetof(pneu_params, brake)};
+  const size_t size[2] = {sizeof(pneu_carriage_params), sizeof(pneu_brake_params)};
+  size_t count;
+  const pneu_param_info *tab = pneu_param_table(&count);
+  for (int k = 0; k < 2; ++k)
+    if (off >= inst[k] && off < inst[k] + size[k])
+      for (size_t i = 0; i < count; ++i)
+        if (tab[i].offset == group[k] + (off - inst[k])) return tab[i].key;
+  return NULL;
+}
+
+/* tunable_key of the parameter, an instance's own as its group's key. */
+static int tunable(const pneu_params *p, const pneu_param_info *in) {
+  if (tunable_key(in->key)) return 1;
+  const char *g = strncmp(in->key, "netlist.", 8) == 0 ? group_key_at(p, in->offset) : NULL;
+  return g && tunable_key(g);
+}
+
 /* Parameters the FMU does not expose: the run's own settings (an importer sets the interval and
  * the output), the force (an input), the tables (in resources/). */
-static int exposed(const pneu_param_info *in) {
+static int exposed(const pneu_params *p, const pneu_param_info *in) {
   if (in->kind == PNEU_PARAM_TABLE) return 0;
-  if (strcmp(in->key, "carriage.F_ext") == 0) return 0;
+  const char *g = strncmp(in->key, "netlist.", 8) == 0 ? group_key_at(p, in->offset) : in->key;
+  if (g && strcmp(g, "carriage.F_ext") == 0) return 0; /* the body's, the input's (its own too) */
+  /* a group no instance reads (carriage.* with a body of its own): its instance's are */
+  if (strncmp(in->key, "netlist.", 8) != 0 && pneu_param_alias(p, in->key, NULL, NULL) >= 0)
+    return 0;
   if (strncmp(in->key, "sim.", 4) == 0)
     return strcmp(in->key, "sim.rtol") == 0 || strcmp(in->key, "sim.atol") == 0 ||
            strcmp(in->key, "sim.max_step") == 0;
@@ -272,7 +298,7 @@ static void add_param(pneu_model *m, unsigned vr, const pneu_param_info *in) {
       add_var(m, vr, in->key, is_enum ? "" : in->unit, in->desc,
               is_enum ? PNEU_VAR_INT32 : PNEU_VAR_FLOAT64,
               fixed ? PNEU_CAUS_LOCAL : PNEU_CAUS_PARAMETER,
-              fixed ? PNEU_VARY_CONSTANT : tunable(in->key) ? PNEU_VARY_TUNABLE : PNEU_VARY_FIXED,
+              fixed ? PNEU_VARY_CONSTANT : tunable(&m->p, in) ? PNEU_VARY_TUNABLE : PNEU_VARY_FIXED,
               PNEU_VARK_PARAM, m->nparams);
   if (!v) return;
   m->param[m->nparams++] = *in;
@@ -288,7 +314,7 @@ static void build_vars(pneu_model *m) {
   pneu_model_var *v;
   if ((v = add_var(m, VR_INPUT, inputs[0].name, inputs[0].unit, inputs[0].desc, PNEU_VAR_FLOAT64,
                    PNEU_CAUS_INPUT, PNEU_VARY_CONTINUOUS, PNEU_VARK_INPUT, 0))) {
-    v->start = m->c.p.carriage.F_ext; /* the engine's body's (circuit.c) */
+    v->start = pneu_circuit_body(&m->c)->F_ext; /* the engine's body's (body.c) */
     v->has_start = 1;
   }
   pneu_plc start;
@@ -352,7 +378,7 @@ static void build_vars(pneu_model *m) {
   const pneu_param_info *tab = pneu_param_table(&count);
   m->nparams = 0;
   for (size_t i = 0; i < count; ++i)
-    if (exposed(&tab[i])) add_param(m, VR_PARAM + (unsigned)i, &tab[i]);
+    if (exposed(&m->p, &tab[i])) add_param(m, VR_PARAM + (unsigned)i, &tab[i]);
   /* the instances' own parameters (an inline "params" or --set netlist.NAME.KEY): their type's
    * fragment, as the drive's table has them (pneu_param_lookup) */
   const pneu_netlist_def *d = &m->p.netlist;
@@ -360,9 +386,10 @@ static void build_vars(pneu_model *m) {
     const pneu_comp_type *t = pneu_comp_type_find(d->c[i].type);
     if (!d->c[i].own || !t || !t->frag) continue;
     for (size_t k = 0; k < *t->nfrag && k < OWN_PER_COMP; ++k) {
-      if (m->nparams >= MAX_VARS || !exposed(&t->frag[k])) continue;
+      if (m->nparams >= MAX_VARS) continue;
       pneu_param_info in;
       pneu_comp_own_info(&m->p, i, &t->frag[k], "", m->own_key[m->nparams], OWN_KEY, &in);
+      if (!exposed(&m->p, &in)) continue;
       add_param(m, VR_OWN + (unsigned)(OWN_PER_COMP * i) + (unsigned)k, &in);
     }
   }
@@ -377,7 +404,7 @@ pneu_status pneu_model_create(pneu_model **out, const pneu_params *p, pneu_error
   if (!m) return pneu_error_set(err, PNEU_ENOMEM, "out of memory");
   m->p = *p;
   pneu_circuit_init(&m->c, p);
-  m->in[PNEU_INPUT_F_EXT] = m->c.p.carriage.F_ext; /* the body's (its own, or carriage.F_ext) */
+  m->in[PNEU_INPUT_F_EXT] = pneu_circuit_body(&m->c)->F_ext; /* the body's (its own, or carriage.F_ext) */
   pneu_plc start;
   pneu_plc_start(&start, p->control.level);
   for (int i = 1; i < PNEU_INPUT_COUNT; ++i) m->in[i] = *pneu_plc_output_field(&start, (pneu_plc_output)inputs[i].plc);
@@ -412,7 +439,8 @@ static int same_netlist(const pneu_netlist_def *a, const pneu_netlist_def *b) {
 
 /* The parameters that choose the states and indicators. */
 static int same_layout(const pneu_params *a, const pneu_params *b) {
-  return a->control.level == b->control.level && a->brake.type == b->brake.type &&
+  return a->control.level == b->control.level &&
+         pneu_engine_brake(a)->type == pneu_engine_brake(b)->type &&
          a->gas.thermal == b->gas.thermal && same_netlist(&a->netlist, &b->netlist);
 }
 
@@ -437,7 +465,7 @@ pneu_status pneu_model_set_params(pneu_model *m, const pneu_params *p, pneu_erro
     m->c.m = modes;
     m->p = *p;
   }
-  m->c.p.carriage.F_ext = m->in[PNEU_INPUT_F_EXT];
+  pneu_circuit_body_mut(&m->c)->F_ext = m->in[PNEU_INPUT_F_EXT];
   return PNEU_OK;
 }
 
@@ -457,7 +485,7 @@ const char *pneu_model_indicator_name(const pneu_model *m, int i) {
 }
 
 void pneu_model_initial(pneu_model *m, double *y) {
-  m->c.p.carriage.F_ext = m->in[PNEU_INPUT_F_EXT];
+  pneu_circuit_body_mut(&m->c)->F_ext = m->in[PNEU_INPUT_F_EXT];
   pneu_circuit_initial(&m->c, y);
   if (m->external) {
     apply_commands(m);
@@ -520,7 +548,7 @@ pneu_status pneu_model_set_input(pneu_model *m, pneu_model_input in, double valu
   if ((unsigned)in >= PNEU_INPUT_COUNT || !isfinite(value)) return PNEU_EINVAL;
   if (in != PNEU_INPUT_F_EXT) value = value != 0.0;
   m->in[in] = value;
-  if (in == PNEU_INPUT_F_EXT) m->c.p.carriage.F_ext = value;
+  if (in == PNEU_INPUT_F_EXT) pneu_circuit_body_mut(&m->c)->F_ext = value;
   return PNEU_OK;
 }
 
@@ -578,7 +606,7 @@ pneu_status pneu_model_snapshot_restore(pneu_model *m, const pneu_model_snapshot
   m->c.m = s->modes;
   memcpy(m->in, s->in, sizeof m->in);
   m->external = s->external;
-  m->c.p.carriage.F_ext = m->in[PNEU_INPUT_F_EXT];
+  pneu_circuit_body_mut(&m->c)->F_ext = m->in[PNEU_INPUT_F_EXT];
   return PNEU_OK;
 }
 

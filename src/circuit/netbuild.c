@@ -23,7 +23,8 @@
 static int volume_law(const pneu_params *p, const pneu_layout *L, const char *vol,
                       pneu_chamber_def *ch) {
   const double S = PNEU_PI * p->cylinder.bore * p->cylinder.bore / 4;
-  const double St = PNEU_PI * p->brake.bore * p->brake.bore / 4;
+  const pneu_brake_params *bp = pneu_engine_brake(p); /* its instance's (brake.c) */
+  const double St = PNEU_PI * bp->bore * bp->bore / 4;
   ch->ix = ch->iv = -1;
   if (strcmp(vol, "cylinder.side1") == 0) { /* eq. (12): W1 = S (x + x01) */
     *ch = (pneu_chamber_def){.law = PNEU_VOL_SIDE_LO, .area = S, .x0 = p->cylinder.x01,
@@ -37,9 +38,9 @@ static int volume_law(const pneu_params *p, const pneu_layout *L, const char *vo
                              .W0 = p->sensor.line_length * PNEU_PI * d * d / 4, .ix = -1,
                              .iv = -1};
   } else if (strcmp(vol, "brake.channel") == 0) { /* eq. (16), with eqs. (2)-(3) */
-    const int spring = p->brake.type == PNEU_BRAKE_SPRING;
+    const int spring = bp->type == PNEU_BRAKE_SPRING;
     *ch = (pneu_chamber_def){.law = spring ? PNEU_VOL_PLUNGER : PNEU_VOL_FIXED,
-                             .W0 = p->brake.volume, .area = spring ? 2.0 * St : 0.0,
+                             .W0 = bp->volume, .area = spring ? 2.0 * St : 0.0,
                              .ix = spring ? L->xt : -1, .iv = spring ? L->vt : -1};
   } else { /* the key of a volume parameter of the table */
     const pneu_param_info *in = pneu_param_find(vol);

@@ -182,7 +182,7 @@ static int servo_sample(pneu_circuit *c, double t, const double *y, pneu_event *
   pneu_prop_mode *m = &c->m.prop;
   double xm, vm;
   pneu_plc_measure(&cp->fb, t, y[c->L.x], y[c->L.v], &xm, &vm);
-  const double Fp = c->S * (y[c->face_ip[0]] - y[c->face_ip[1]]) - c->p.carriage.F_ext;
+  const double Fp = c->S * (y[c->face_ip[0]] - y[c->face_ip[1]]) - pneu_circuit_body(c)->F_ext;
   int brake;
   const double u = pneu_servo_law(&cp->servo, cp->x_target - xm, vm, Fp, &brake);
   const int d = (int)floor(cp->fb.delay / cp->servo.period + 0.5), k = m->samples++;

@@ -210,7 +210,7 @@ int pneu_open_source(const pneu_params *p, const pneu_layout *L, const pneu_spoo
     return 0;
   }
   const int circuit = p->control.level == PNEU_LEVEL_CIRCUIT;
-  const int flip = port->brake_flips && p->brake.type == PNEU_BRAKE_SPRING;
+  const int flip = port->brake_flips && pneu_engine_brake(p)->type == PNEU_BRAKE_SPRING;
   const pneu_restriction *r = (const pneu_restriction *)(const void *)((const char *)p + r_off);
   const pneu_port_factor *f = circuit ? port->circuit : port->program;
   if (f[0].kind == PNEU_PF_NONE) {

@@ -276,14 +276,43 @@ int pneu_param_find_prefix(const char *prefix) {
   return 0;
 }
 
+int pneu_param_alias(const pneu_params *p, const char *key, int *inst, const char **rest) {
+  const char *dot = key ? strchr(key, '.') : NULL;
+  char group[64];
+  if (!p || p->netlist.n == 0 || !dot || (size_t)(dot - key) >= sizeof group) return -1;
+  snprintf(group, sizeof group, "%.*s", (int)(dot - key), key);
+  for (int k = 0; k < pneu_comp_type_count(); ++k) {
+    const pneu_comp_type *t = pneu_comp_type_at(k);
+    size_t off;
+    if ((t->kind != PNEU_COMP_BODY && t->kind != PNEU_COMP_BRAKE) || !t->frag ||
+        !pneu_comp_frag_find(t, dot + 1) || !pneu_comp_group_offset(t, group, &off))
+      continue;
+    int readers = 0, owners = 0;
+    for (int j = 0; j < p->netlist.n; ++j) {
+      const pneu_component_def *c = &p->netlist.c[j];
+      char g[64];
+      if (pneu_comp_type_find(c->type) != t) continue;
+      if (!c->own && strcmp(pneu_comp_group(t, c, g, sizeof g), group) == 0) ++readers;
+      if (c->own && owners++ == 0 && inst) *inst = j;
+    }
+    if (readers || owners == 0) return -1;
+    if (rest) *rest = dot + 1;
+    return owners;
+  }
+  return -1;
+}
+
 int pneu_param_lookup(const pneu_params *p, const char *key, pneu_param_info *out) {
   const pneu_param_info *in = pneu_param_find(key);
-  if (in) {
+  const char *k;
+  int i = -1;
+  const int alias = in ? pneu_param_alias(p, key, &i, &k) : -1;
+  if (alias > 1) return 0; /* carriage.KEY with several bodies of their own: none is the one */
+  if (in && alias < 0) {
     if (out) *out = *in;
     return 1;
   }
-  const char *k;
-  int i = p ? pneu_comp_instance_of(&p->netlist, key, &k) : -1;
+  if (i < 0) i = p ? pneu_comp_instance_of(&p->netlist, key, &k) : -1;
   for (const char *d = strchr(key, '.'); p && i < 0 && d; d = strchr(d + 1, '.')) {
     /* an old group's key (valve.muffler1.d: no field any more) is its first user's */
     char group[64];

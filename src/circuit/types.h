@@ -110,10 +110,27 @@ void pneu_comp_own_info(const pneu_params *p, int i, const pneu_param_info *f, c
 /** The first component of kind (pneu_comp_kind) in d if it carries its own parameters; NULL if
  * it does not or there is none (body.c). */
 const pneu_component_def *pneu_comp_own_of_kind(const pneu_netlist_def *d, int kind);
+/** The offset in pneu_params of the parameters of d's first component of kind (its own, else
+ * its group's); off (the article's group) if d has none (body.c). */
+size_t pneu_engine_kind_offset(const pneu_params *p, int kind, size_t off);
+/** The offset in pneu_params of the engine's body's parameters: the netlist's body's own, else
+ * its group carriage.* (body.c); the engine reads them there, nothing is copied. */
+size_t pneu_engine_body_offset(const pneu_params *p);
+/** The same for the brake: its own, else brake.* (brake.c). */
+size_t pneu_engine_brake_offset(const pneu_params *p);
 /** The parameters of the engine's body: the netlist's body's own, else carriage.* (body.c). */
 const pneu_carriage_params *pneu_engine_body(const pneu_params *p);
 /** The parameters of the engine's brake: the netlist's brake's own, else brake.* (brake.c). */
 const pneu_brake_params *pneu_engine_brake(const pneu_params *p);
+/**
+ * carriage.KEY and brake.KEY, the groups of the article's body and brake (the table's group of
+ * a body or brake type), as the old file's name of the netlist's instances (types.c). -1 if key
+ * is no such key or its group is read (by a component that names it, or by the article's body
+ * or brake that the engine adds to a netlist without one): the table's field is the one. Else
+ * the number of instances of that type, all carrying their own parameters: 1, *inst its index
+ * and *rest KEY (the key stands for that instance's), or more (no one instance: an error).
+ */
+int pneu_param_alias(const pneu_params *p, const char *key, int *inst, const char **rest);
 /** Its own parameters (if c->own) in their ranges, whole where a fragment's entry says so;
  * else an error naming netlist.NAME.params.KEY. */
 pneu_status pneu_comp_own_check(const pneu_comp_type *t, const pneu_component_def *c,

@@ -106,6 +106,22 @@ static int rest_at_aim(const rest_search *rs, double lo, double hi, cycle_run rl
   return 0;
 }
 
+/* The field of the drive's body's parameter KEY, carriage.KEY: the instance's own where it
+ * carries them (carriage.* is the old name of the article's body, pneu_param_lookup), else the
+ * group's; NULL if no one body is the drive's. */
+static double *body_field(pneu_params *q, const char *key) {
+  pneu_param_info in;
+  return pneu_param_lookup(q, key, &in) ? (double *)pneu_param_ptr(q, &in) : NULL;
+}
+
+/* carriage.x_init of p, where the engine reads it (body_field). */
+static double body_x_init(const pneu_params *p) {
+  pneu_param_info in;
+  return pneu_param_lookup(p, "carriage.x_init", &in)
+             ? *(const double *)(const void *)((const char *)p + in.offset)
+             : p->carriage.x_init;
+}
+
 static void fill(pneu_optimal_cycle *c, const cycle_run *r, double target, double dl) {
   c->t_stop = r->t_stop;
   c->error = r->x_stop - target;
@@ -124,7 +140,7 @@ static pneu_status search_afe(const pneu_params *p, double X, double dl, pneu_op
   q->control.switch_kind = PNEU_SWITCH_POSITION;
   q->control.x_target = X;
   const double L = q->cylinder.stroke;
-  double lo = q->carriage.x_init + 1e-3 * L, hi = X;
+  double lo = body_x_init(q) + 1e-3 * L, hi = X;
   if (hi >= L) hi = L - 1e-6;
   q->control.x_switch = lo;
   rest_search rs = {.q = q, .field = &q->control.x_switch, .cmd = 1, .aim = X - 0.9 * dl,
@@ -156,7 +172,7 @@ static pneu_status search_afe(const pneu_params *p, double X, double dl, pneu_op
     return pneu_error_set(err, PNEU_ERANGE,
                           "optimal: target %g m is too close to the start %g m: a switch at once "
                           "already carries the carriage beyond it",
-                          X, p->carriage.x_init);
+                          X, body_x_init(p));
   }
   const int weak = rest_at_aim(&rs, lo, hi, rl, rh, &best, &xbest);
   pneu_sim_destroy(rs.sim);
@@ -253,7 +269,7 @@ static pneu_status tune_abcde(const pneu_params *p, double X, double dl, pneu_op
   q->netlist.n = 0; /* the on/off Р2 of the reference netlist */
   q->control.x_target = X;
   const double L = q->cylinder.stroke;
-  const double b_lo = fmax(0.2 * X, q->carriage.x_init + 0.01), b_hi = X - 0.001;
+  const double b_lo = fmax(0.2 * X, body_x_init(q) + 0.01), b_hi = X - 0.001;
   if (!(b_lo < b_hi))
     return pneu_error_set(err, PNEU_ERANGE, "optimal: target %g m too close to the start for "
                           "the trapezoid's slow-down", X);
@@ -554,16 +570,19 @@ static void sensitivities(pneu_optimal_cycle *cy, double target, int *runs) {
   for (int i = 0; i < PNEU_SENS_COUNT; ++i) {
     pneu_params q = cy->params;
     q.control.dwell = 0.0; /* the rest position only: the dwell does not change it */
-    switch (i) {
-      case PNEU_SENS_MASS: q.carriage.mass *= 1.01; break;
-      case PNEU_SENS_P_SUPPLY: q.gas.p_supply *= 1.01; break;
-      case PNEU_SENS_FRICTION:
-        q.carriage.k_visc *= 1.01;
-        q.carriage.F_coulomb *= 1.01;
-        q.carriage.F_static *= 1.01;
-        break;
-      default: q.carriage.F_ext *= 1.01; break;
+    /* the body's own parameters where it carries them (body_field), not a group none reads */
+    static const char *const keys[PNEU_SENS_COUNT][3] = {
+        [PNEU_SENS_MASS] = {"carriage.mass"},
+        [PNEU_SENS_FRICTION] = {"carriage.k_visc", "carriage.F_coulomb", "carriage.F_static"},
+        [PNEU_SENS_F_EXT] = {"carriage.F_ext"}};
+    int missing = 0;
+    if (i == PNEU_SENS_P_SUPPLY) q.gas.p_supply *= 1.01;
+    for (int k = 0; k < 3 && keys[i][k]; ++k) {
+      double *f = body_field(&q, keys[i][k]);
+      if (f) *f *= 1.01;
+      missing |= !f;
     }
+    if (missing) continue; /* no one body: its sensitivity stays NaN */
     pneu_result r;
     ++*runs;
     if (!pneu_sim_set_params(sim, &q, &e) && !pneu_sim_run(sim, NULL, &r, &e) && r.stopped)
@@ -613,11 +632,11 @@ pneu_status pneu_optimal(const pneu_params *p, const pneu_optimal_options *opt,
   res->accuracy = o.accuracy;
   if (!(o.accuracy > 0))
     return pneu_error_set(err, PNEU_ERANGE, "optimal: accuracy %g m must be > 0", o.accuracy);
-  if (!(X > p->carriage.x_init && X <= L))
+  if (!(X > body_x_init(p) && X <= L))
     return pneu_error_set(err, PNEU_ERANGE,
                           "optimal: target %g m is outside the stroke: expected (%g, %g] m "
                           "(carriage.x_init, cylinder.stroke)",
-                          X, p->carriage.x_init, L);
+                          X, body_x_init(p), L);
   if (o.method != PNEU_OPTIMAL_BANG && o.method != PNEU_OPTIMAL_DIRECT)
     return pneu_error_set(err, PNEU_EINVAL, "optimal: method %d: expected bang-bang or direct",
                           o.method);

@@ -92,6 +92,22 @@ pneu_status pneu_params_set(pneu_params *p, const char *assignment, pneu_error *
   const pneu_param_info *in = pneu_param_find(key);
   pneu_param_info own;
   char own_key[KEY_CAP];
+  int inst = -1;
+  const char *rest = NULL;
+  const int alias = in ? pneu_param_alias(p, key, &inst, &rest) : -1;
+  if (alias > 1) /* carriage.KEY, brake.KEY: no component reads the group, several own theirs */
+    return pneu_cfg_fail(&ld, PNEU_EKEY, NULL, key,
+                         "no component reads the group %.*s: the netlist's %d %ss carry their "
+                         "own parameters (set netlist.NAME.%s, e.g. netlist.%s.%s)",
+                         (int)(rest - key - 1), key, alias, p->netlist.c[inst].type, rest,
+                         p->netlist.c[inst].name, rest);
+  if (alias == 1) { /* the old name of the one body's (brake's) own parameter: it reaches it */
+    char alias_key[KEY_CAP];
+    snprintf(alias_key, sizeof alias_key, "netlist.%s.%s", p->netlist.c[inst].name, rest);
+    pneu_status st = own_param(&ld, alias_key, &own, own_key, sizeof own_key);
+    if (st != PNEU_OK) return st;
+    in = &own;
+  }
   if (!in && strncmp(key, "netlist.", 8) == 0) {
     pneu_status st = own_param(&ld, key, &own, own_key, sizeof own_key);
     if (st != PNEU_OK) return st;

@@ -319,7 +319,7 @@ static pneu_status build_solver(pneu_sim *s, pneu_error *err) {
   s->solver = s->c.p.sim.solver == PNEU_SOLVER_RK45 ? PNEU_SOLVER_RK45 : PNEU_SOLVER_BDF;
   s->B = &backends[s->solver];
   s->level = s->c.p.control.level;
-  s->brake_type = s->c.p.brake.type;
+  s->brake_type = pneu_circuit_brake(&s->c)->type;
   s->n_states = s->c.L.n;
   s->n_roots = s->c.nroots + s->dom.nroots;
   s->y = N_VNew_Serial(n, s->ctx);
@@ -384,7 +384,7 @@ pneu_status pneu_sim_set_params(pneu_sim *s, const pneu_params *p, pneu_error *e
   pneu_circuit_init(&s->c, p);
   const int n_bounds = s->dom.n;
   if (pneu_domain_init(&s->dom, &s->c) == n_bounds && (int)p->control.level == s->level &&
-      (int)s->c.p.brake.type == s->brake_type && s->c.L.n == s->n_states &&
+      (int)pneu_circuit_brake(&s->c)->type == s->brake_type && s->c.L.n == s->n_states &&
       s->c.nroots + s->dom.nroots == s->n_roots && p->sim.solver == s->solver) {
     /* same layout (the energy balance always adds states), so the same Jacobian choice; the
        root count too (a control strategy or a check valve changes it without a state) */
