@@ -28,7 +28,7 @@
  *     (a 100 N input changes dv/dt by -100 N/m);
  *   - bad components are refused with the component named: a body whose group has no mass, a
  *     second body, a body's face on a reservoir, a brake's pad on a chamber, a brake without a
- *     brake group.
+ *     brake group, a fifth body (four are accepted), a second brake.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -170,8 +170,17 @@ static void bad_components(void **state) {
   refused(&p, "netlist.sled: body without mass: no parameter sled.mass");
   p = base;
   with_body(&p, "P1", "P2");
-  p.netlist.c[p.netlist.n++] = comp("second", "body", "P3", "P4", "carriage");
-  refused(&p, "netlist.second: a second body");
+  for (int k = 2; k <= 5; ++k) { /* up to four bodies; a fifth is refused */
+    char name[8];
+    snprintf(name, sizeof name, "b%d", k);
+    p.netlist.c[p.netlist.n++] = comp(name, "body", "P3", "P4", "carriage");
+  }
+  refused(&p, "netlist.b5: body 5; a drive has at most 4 bodies");
+  p.netlist.n--;
+  pneu_error err4;
+  assert_int_equal(pneu_params_validate(&p, &err4), PNEU_OK);
+  p.netlist.c[p.netlist.n++] = comp("brake2", "brake", "P5", "carriage", "brake");
+  refused(&p, "netlist.brake2: a second brake (\"brake\" is one); the engine has one brake");
   p = base;
   with_body(&p, "P1", "Pa");
   refused(&p, "netlist.carriage.b: joined to \"Pa\", a reservoir: a body's face takes a chamber");

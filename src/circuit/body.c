@@ -1,7 +1,9 @@
 /*
- * Component type "body": the rigid body the chambers' pressures push, eq. (1) (the carriage; the
- * equations are src/mech/body.c's, the forces circuit.c's). Its ports a and b are the chambers
- * that push it towards +x and -x on the piston area (netbuild.c checks them).
+ * Component type "body": the rigid body the chambers' pressures push, eq. (1) (the equations are
+ * src/mech/body.c's, the forces circuit.c's). Its ports a and b are the chambers that push it
+ * towards +x and -x on the piston area (netbuild.c checks them). A netlist has up to
+ * PNEU_MAX_BODIES: the first is the carriage (x, v), each further one has its own states and
+ * indicators (pneu_xbody, circuit.c) and the chambers of volume NAME.side1, NAME.side2.
  *
  * A body carries its own parameters: an inline "params": {...} with the keys of its fragment
  * below (mass, F_ext, friction, x_init, end stops; the rows of the drive table's carriage.*,

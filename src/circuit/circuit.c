@@ -94,10 +94,13 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   pneu_layout *L = &c->L;
   L->xt = L->vt = L->u = -1;
   for (int i = 0; i < PNEU_MAX_SPOOLS; ++i) L->xs[i] = L->vs[i] = -1;
+  for (int i = 0; i < PNEU_MAX_BODIES; ++i) L->bx[i] = L->bv[i] = -1;
   /* position and speed scales a tenth of the stroke and of 1 m/s: the positioning stage moves
    * at a few cm/s and its accuracy is sub-millimetre (bench: accuracy vs SciPy LSODA) */
   L->x = add_state(c, "x", "m", 0.1 * p->cylinder.stroke);
   L->v = add_state(c, "v", "m/s", 0.1);
+  L->bx[0] = L->x;
+  L->bv[0] = L->v;
   /* the chambers' pressures, in the order of the netlist; the reference netlist is kept in the
    * circuit's parameters so that every name lives as long as the circuit */
   if (c->p.netlist.n == 0 && pneu_strategy_proportional(p->control.strategy))
@@ -136,13 +139,22 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   c->brake_ip = c->role_ip[PNEU_ROLE_BRAKE];
   c->body_name = "carriage";
   c->brake_name = "brake";
+  int nbodies = 0;
   for (int i = 0; i < c->p.netlist.n; ++i) {
     const pneu_component_def *cd = &c->p.netlist.c[i];
-    const int kind = pneu_comp_kind_of(cd->type);
-    if (kind == PNEU_COMP_BODY) {
+    const pneu_comp_type *t = pneu_comp_type_find(cd->type);
+    const int kind = t ? (int)t->kind : -1;
+    if (kind == PNEU_COMP_BODY && nbodies++ == 0) { /* the first: the carriage, x and v */
       c->face_ip[0] = pneu_circuit_pressure_state(c, cd->a);
       c->face_ip[1] = pneu_circuit_pressure_state(c, cd->b);
       c->body_name = cd->name;
+    } else if (kind == PNEU_COMP_BODY && c->nxbodies < PNEU_MAX_BODIES - 1) { /* a further one */
+      pneu_xbody *xb = &c->xbody[c->nxbodies++];
+      xb->name = cd->name;
+      if (!pneu_comp_params_offset(t, &c->p.netlist, i, &xb->off)) /* checked by validation */
+        xb->off = offsetof(pneu_params, carriage);
+      xb->face_ip[0] = pneu_circuit_pressure_state(c, cd->a);
+      xb->face_ip[1] = pneu_circuit_pressure_state(c, cd->b);
     } else if (kind == PNEU_COMP_BRAKE) {
       c->brake_ip = pneu_circuit_pressure_state(c, cd->a);
       c->brake_name = cd->name;
@@ -164,6 +176,16 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     L->vt = add_state(c, "vt", "m/s", 1.0);
   }
   if (pneu_strategy_proportional(p->control.strategy)) L->u = add_state(c, "u", "1", 1.0);
+  for (int k = 0; k < c->nxbodies; ++k) { /* the further bodies: x_NAME, v_NAME */
+    pneu_xbody *xb = &c->xbody[k];
+    const pneu_carriage_params *xp = pneu_circuit_xbody(c, k);
+    snprintf(xb->xs, sizeof xb->xs, "x_%s", xb->name);
+    snprintf(xb->vs, sizeof xb->vs, "v_%s", xb->name);
+    L->bx[k + 1] = xb->ix = add_state(c, xb->xs, "m", 0.1 * p->cylinder.stroke);
+    L->bv[k + 1] = xb->iv = add_state(c, xb->vs, "m/s", 0.1);
+    xb->body = (pneu_body){.mass = xp->mass, .k_visc = xp->k_visc, .F_coulomb = xp->F_coulomb,
+                           .F_static = xp->F_static, .rigid = 0};
+  }
   c->S = PNEU_PI * p->cylinder.bore * p->cylinder.bore / 4;
   c->St = PNEU_PI * bp->bore * bp->bore / 4;
   /* the drive's ambient: its atmosphere's pressure (gas.p_atm if the netlist has none) */
@@ -229,6 +251,12 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
       c->extra_temp[c->nextra++] = temp;
     }
   }
+  /* each further body: its position and speed */
+  for (int k = 0; k < c->nxbodies; ++k)
+    for (int w = 0; w < 2 && c->nextra < PNEU_CIRCUIT_MAX_EXTRA; ++w) {
+      c->extra_node[c->nextra] = k;
+      c->extra_temp[c->nextra++] = w ? PNEU_EXTRA_BODY_V : PNEU_EXTRA_BODY_X;
+    }
   /* and each edge whose type asks for it: its flow (registry: pneu_edge_ops.flow_column) */
   for (int k = 0; k < c->net.nedges && c->nextra < PNEU_CIRCUIT_MAX_EXTRA; ++k)
     if (c->net.edge[k].ops && c->net.edge[k].ops->flow_column) {
@@ -282,6 +310,10 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   for (int k = 0; k < c->net.nedges; ++k) { /* switched edges: check valves */
     c->root_edge[k] = c->net.edge[k].ops->indicator ? n++ : -1;
     if (c->root_edge[k] >= 0) c->switched[c->nswitched++] = k;
+  }
+  for (int k = 0; k < c->nxbodies; ++k) { /* the further bodies, last */
+    c->xbody[k].root = n;
+    n += PNEU_XBODY_NROOTS;
   }
   c->nroots = n;
 }
@@ -398,6 +430,21 @@ static inline double node_p(const pneu_circuit *c, const double *y, int i) {
   return nd->kind == PNEU_NODE_CHAMBER ? y[nd->ch.ip] : nd->p;
 }
 
+/* The force without friction on further body k at y: eq. (1) on its own faces, F_ext, its end
+ * stops while in contact (at 0 and the stroke, as the carriage's). */
+static inline double xbody_force(const pneu_circuit *c, int k, const double *y) {
+  const pneu_xbody *xb = &c->xbody[k];
+  const pneu_carriage_params *xp = pneu_circuit_xbody(c, k);
+  const double x = y[xb->ix], v = y[xb->iv];
+  const int contact = c->m.xcontact[k];
+  double F_stop = 0.0;
+  if (contact < 0)
+    F_stop = -xp->stop_stiffness * x - xp->stop_damping * v;
+  else if (contact > 0)
+    F_stop = -xp->stop_stiffness * (x - c->p.cylinder.stroke) - xp->stop_damping * v;
+  return c->S * (y[xb->face_ip[0]] - y[xb->face_ip[1]]) - xp->F_ext + F_stop;
+}
+
 /* The mechanical part of pneu_circuit_eval: volumes, spool forces and openings, brake and
  * carriage forces; all the event indicators need (no temperatures, no flows). */
 static void eval_mech(const pneu_circuit *c, const double *y, pneu_eval *e) {
@@ -443,6 +490,8 @@ static void eval_mech(const pneu_circuit *c, const double *y, pneu_eval *e) {
   else if (c->m.contact > 0)
     F_stop = -cp->stop_stiffness * (x - p->cylinder.stroke) - cp->stop_damping * v;
   e->F = c->S * (p1 - p2) - cp->F_ext + F_stop;
+  for (int k = 0; k < c->nxbodies; ++k) /* the further bodies, each with its own end stops */
+    e->F_xbody[k] = xbody_force(c, k, y);
 }
 
 /* Temperatures, volumes and mass flows (eqs. 9-16) over the network's one edge table; the
@@ -553,6 +602,12 @@ void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *
     ydot[L->xs[i]] = pneu_body_is_held(c->m.spool[i]) ? 0.0 : vs;
     ydot[L->vs[i]] = pneu_body_accel(&c->spool[i], c->m.spool[i], vs, e.F_spool[i], 0.0);
   }
+  for (int k = 0; k < c->nxbodies; ++k) {
+    const pneu_xbody *xb = &c->xbody[k];
+    const double vb = y[xb->iv];
+    ydot[xb->ix] = pneu_body_is_held(c->m.xbody[k]) ? 0.0 : vb;
+    ydot[xb->iv] = pneu_body_accel(&xb->body, c->m.xbody[k], vb, e.F_xbody[k], 0.0);
+  }
   if (L->xt >= 0) {
     const double vt = y[L->vt];
     ydot[L->xt] = pneu_body_is_held(c->m.piston) ? 0.0 : vt;
@@ -601,6 +656,13 @@ static void roots_eval(const pneu_circuit *c, double t, const double *y, const p
     const pneu_edge *ed = &c->net.edge[k];
     g[c->root_edge[k]] = ed->ops->indicator(c, ed, node_pressure(c, y, ed->a),
                                             node_pressure(c, y, ed->b));
+  }
+  for (int k = 0; k < c->nxbodies; ++k) { /* a further body: stick/slip, then its stops */
+    const pneu_xbody *xb = &c->xbody[k];
+    const double xk = y[xb->ix];
+    pneu_body_roots(&xb->body, c->m.xbody[k], xk, y[xb->iv], e->F_xbody[k], 0.0, g + xb->root);
+    g[xb->root + PNEU_BODY_NROOTS] = xk;
+    g[xb->root + PNEU_BODY_NROOTS + 1] = c->p.cylinder.stroke - xk;
   }
 }
 
@@ -700,17 +762,32 @@ static int follow_sign(double g, int dir, int on) {
 
 /* The switches that are functions of the state: end-stop contacts and α. g: the indicators at
  * (t, y); rootsfound: the located crossings at t, or NULL. Sets *changed if one switched. */
+/* The end-stop contact of a body whose stop indicators are g[rc], g[rc + 1] (x and L - x): in
+ * contact with the low stop while x < 0, with the high one while L - x < 0. */
+static int stop_contact(const double *g, const int *rootsfound, int rc, int contact) {
+  const int lo = !follow_sign(g[rc], rootsfound ? rootsfound[rc] : 0, contact >= 0);
+  const int hi = !follow_sign(g[rc + 1], rootsfound ? rootsfound[rc + 1] : 0, contact <= 0);
+  return lo ? -1 : hi ? 1 : 0;
+}
+
 static int update_switches(pneu_circuit *c, double t, const double *y, const double *g,
                            const int *rootsfound, pneu_event *ev, int n, int *changed) {
-  const int rc = c->root_contact;
-  /* in contact with the low stop while g = x < 0, with the high one while g = L - x < 0 */
-  const int lo = !follow_sign(g[rc], rootsfound ? rootsfound[rc] : 0, c->m.contact >= 0);
-  const int hi = !follow_sign(g[rc + 1], rootsfound ? rootsfound[rc + 1] : 0, c->m.contact <= 0);
-  const int contact = lo ? -1 : hi ? 1 : 0;
+  const int contact = stop_contact(g, rootsfound, c->root_contact, c->m.contact);
   if (contact != c->m.contact) {
     c->m.contact = contact;
     n = push_event(ev, n, t, y, c, PNEU_EVENT_STOP,
                    contact ? "carriage end-stop contact" : "carriage left the end stop");
+    *changed = 1;
+  }
+  for (int k = 0; k < c->nxbodies; ++k) { /* the further bodies' stops */
+    const int ck = stop_contact(g, rootsfound, c->xbody[k].root + PNEU_BODY_NROOTS,
+                                c->m.xcontact[k]);
+    if (ck == c->m.xcontact[k]) continue;
+    char what[64];
+    c->m.xcontact[k] = ck;
+    snprintf(what, sizeof what, "%.24s %s", c->xbody[k].name,
+             ck ? "end-stop contact" : "left the end stop");
+    n = push_event(ev, n, t, y, c, PNEU_EVENT_STOP, what);
     *changed = 1;
   }
   /* α: P5 above the engage pressure (pressure-applied), the pad on the rail (spring-applied) */
@@ -780,6 +857,14 @@ static int settle(pneu_circuit *c, double t, double *y, const int *rootsfound, p
           changed = 1;
         }
       }
+    for (int k = 0; k < c->nxbodies; ++k) {
+      pneu_xbody *xb = &c->xbody[k];
+      if ((w = should_leave(c->m.xbody[k], g + xb->root)) >= 0) {
+        n = body_event(c, &xb->body, &c->m.xbody[k], w, &y[xb->ix], &y[xb->iv], e.F_xbody[k],
+                       0.0, t, y, ev, n, PNEU_EVENT_FRICTION, xb->name);
+        changed = 1;
+      }
+    }
     if (c->root_valve >= 0) n = pneu_valve_timing_sync(c, t, y, ev, n, &changed);
     if (!changed) break;
   }
@@ -833,6 +918,15 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
           break;
         }
     }
+  for (int k = 0; k < c->nxbodies; ++k) {
+    pneu_xbody *xb = &c->xbody[k];
+    for (int w = 0; w < PNEU_BODY_NROOTS; ++w)
+      if (rootsfound[xb->root + w]) {
+        n = body_event(c, &xb->body, &c->m.xbody[k], w, &y[xb->ix], &y[xb->iv], e.F_xbody[k],
+                       0.0, t, y, ev, n, PNEU_EVENT_FRICTION, xb->name);
+        break;
+      }
+  }
   /* and whatever the new modes now imply */
   return settle(c, t, y, rootsfound, ev, n);
 }
@@ -871,6 +965,16 @@ void pneu_circuit_initial(pneu_circuit *c, double *y) {
   if (L->xt >= 0) {
     y[L->xt] = bp->gap;
     c->m.piston = PNEU_BODY_AT_HI;
+  }
+  for (int k = 0; k < c->nxbodies; ++k) { /* the further bodies at rest, as the carriage */
+    const pneu_xbody *xb = &c->xbody[k];
+    const pneu_carriage_params *xp = pneu_circuit_xbody(c, k);
+    double xk = xp->x_init;
+    const double Fk = c->S * (y[xb->face_ip[0]] - y[xb->face_ip[1]]) - xp->F_ext;
+    if (xk == 0.0 && Fk < 0.0) xk = Fk / xp->stop_stiffness;
+    y[xb->ix] = xk;
+    c->m.xcontact[k] = xk < 0 ? -1 : 0;
+    c->m.xbody[k] = PNEU_BODY_STICK;
   }
   pneu_event scratch[PNEU_MAX_EVENTS_PER_STEP];
   (void)pneu_circuit_settle(c, 0.0, y, scratch, 0);
@@ -911,8 +1015,10 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
   row[PNEU_COL_MODE] = mode;
   for (int k = 0; k < c->nextra; ++k) {
     const int i = c->extra_node[k];
-    row[PNEU_COL_COUNT + k] = c->extra_temp[k] == PNEU_EXTRA_FLOW    ? e.G[i]
-                              : c->extra_temp[k] == PNEU_EXTRA_SPOOL ? y[L->xs[i]]
+    row[PNEU_COL_COUNT + k] = c->extra_temp[k] == PNEU_EXTRA_FLOW     ? e.G[i]
+                              : c->extra_temp[k] == PNEU_EXTRA_SPOOL  ? y[L->xs[i]]
+                              : c->extra_temp[k] == PNEU_EXTRA_BODY_X ? y[c->xbody[i].ix]
+                              : c->extra_temp[k] == PNEU_EXTRA_BODY_V ? y[c->xbody[i].iv]
                               : c->extra_temp[k]                     ? e.T[i]
                                                                      : e.p[i];
   }
@@ -933,6 +1039,21 @@ int pneu_circuit_columns(const pneu_circuit *c, pneu_column_info *out, int max) 
       snprintf(in->desc, sizeof in->desc, "spool %.32s displacement", who);
       snprintf(in->label, sizeof in->label, "x %.32s", who);
       in->color = -1;
+      continue;
+    }
+    const int bx = c->extra_temp[k] == PNEU_EXTRA_BODY_X, bv = c->extra_temp[k] == PNEU_EXTRA_BODY_V;
+    if (bx || bv) { /* a further body's position or speed, as the carriage's x_m, v_m_s */
+      const char *who = c->xbody[c->extra_node[k]].name;
+      pneu_column_info *in = &out[n++];
+      *in = *pneu_column_std(bx ? PNEU_COL_X : PNEU_COL_V);
+      snprintf(in->name, sizeof in->name, "%s_%.24s_%s", bx ? "x" : "v", who, bx ? "m" : "m_s");
+      for (char *q = in->name + 2; *q; ++q) /* a CSV and MAT name: letters, digits, '_' */
+        if (!((*q >= 'a' && *q <= 'z') || (*q >= 'A' && *q <= 'Z') || (*q >= '0' && *q <= '9')))
+          *q = '_';
+      in->color = -1;
+      snprintf(in->desc, sizeof in->desc, "%s of body %.24s (eq. 1)", bx ? "position" : "speed",
+               who);
+      snprintf(in->label, sizeof in->label, "%s %.24s", bx ? "x" : "v", who);
       continue;
     }
     const int flow = c->extra_temp[k] == PNEU_EXTRA_FLOW;

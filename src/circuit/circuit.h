@@ -12,6 +12,7 @@
  *                   the pilot channel: role_ip) or by the chambers their ports name
  *   xs1..4, vs1..4  the spools of the netlist's parts (circuit level), eqs. (17)-(20), spools.c
  *   xt, vt          brake piston (spring-applied brake), eq. (3)
+ *   x_NAME, v_NAME  each body of the netlist after the first, eq. (1) (pneu_xbody)
  */
 #ifndef PNEU_CIRCUIT_H
 #define PNEU_CIRCUIT_H
@@ -38,9 +39,12 @@ _Static_assert(2 * PNEU_NET_MAX_CHAMBERS <= PNEU_CIRCUIT_MAX_EXTRA,
                "a trace must hold every chamber column of the largest netlist");
 
 /** pneu_circuit.extra_temp of an edge's flow column, of a spool's position (a spool without a
- * standard column: extra_node its index in spool_def). */
+ * standard column: extra_node its index in spool_def), of a further body's position and speed
+ * (extra_node: its index in pneu_circuit.xbody). */
 #define PNEU_EXTRA_FLOW 2
 #define PNEU_EXTRA_SPOOL 3
+#define PNEU_EXTRA_BODY_X 4
+#define PNEU_EXTRA_BODY_V 5
 
 /** Event indicators of the carriage's end stops (low, high) and of α (pressure-applied brake). */
 #define PNEU_CONTACT_NROOTS 2
@@ -51,6 +55,12 @@ _Static_assert(2 * PNEU_NET_MAX_CHAMBERS <= PNEU_CIRCUIT_MAX_EXTRA,
 #define PNEU_MAX_SPOOLS 8
 /** The spools with a standard trace column (PNEU_COL_XS1 ... PNEU_COL_XS4). */
 #define PNEU_STD_SPOOLS 4
+
+/** Most bodies (netlist type "body") of a circuit: the first is the carriage of eq. (1), its
+ * states x, v; each further one has its own states x_NAME, v_NAME and indicators. */
+#define PNEU_MAX_BODIES 4
+/** Event indicators of a further body: stick/slip (2) and its end stops (2). */
+#define PNEU_XBODY_NROOTS (PNEU_BODY_NROOTS + PNEU_CONTACT_NROOTS)
 
 /** The chambers the engine's parts read (netbuild.c), each taken by the chamber of its volume
  * law whatever its name (in the article's drive P1, P2, P5, P3, P4, Py). */
@@ -101,6 +111,8 @@ typedef struct pneu_layout {
   int x, v, xt, vt; /* the chambers' pressures: pneu_circuit.role_ip, the nodes' ch.ip */
   int u; /* spool position of the proportional Р2 (strategies afe, profile), else -1 */
   int xs[PNEU_MAX_SPOOLS], vs[PNEU_MAX_SPOOLS]; /* spool positions and speeds (else -1) */
+  int bx[PNEU_MAX_BODIES], bv[PNEU_MAX_BODIES]; /* the bodies' positions and speeds, netlist
+                                                   order (bx[0] = x, bv[0] = v; else -1) */
 } pneu_layout;
 
 /** Discrete state of the proportional Р2 and its command strategy (propvalve.c). */
@@ -133,6 +145,8 @@ typedef struct pneu_modes {
   int contact;      /* -1 low end stop, +1 high end stop, 0 free */
   int alpha;        /* brake engaged, eq. (1) */
   int piston;       /* brake piston body mode (spring-applied) */
+  int xbody[PNEU_MAX_BODIES - 1];   /* the further bodies' modes (pneu_body_mode) ... */
+  int xcontact[PNEU_MAX_BODIES - 1]; /* ... and end-stop contacts (-1, 0, +1) */
   int spool[PNEU_MAX_SPOOLS]; /* spool body modes (circuit level) */
   int edge[PNEU_NET_MAX_EDGES]; /* switched edges (check valves): 1 open, 0 closed */
   int stopped;      /* carriage at rest braked */
@@ -165,7 +179,21 @@ typedef struct pneu_eval {
   double F_brake;  /* [N] brake friction force magnitude α·F_т */
   double F_piston; /* [N] brake piston force without friction (spring-applied) */
   double F_spool[PNEU_MAX_SPOOLS]; /* [N] spool forces without friction */
+  double F_xbody[PNEU_MAX_BODIES - 1]; /* [N] the further bodies' forces without friction */
 } pneu_eval;
+
+/** A body of the netlist after the first (the carriage): eq. (1) for it alone, pushed by the
+ * chambers its ports name, on the piston area S, with its own end stops at 0 and the stroke;
+ * no brake holds it. */
+typedef struct pneu_xbody {
+  const char *name;    /* its component's name */
+  size_t off;          /* offsetof(pneu_params, its parameters): its own, else its group */
+  int ix, iv;          /* its states x_NAME, v_NAME */
+  int face_ip[2];      /* pressure states on its faces: port a (+x), port b (-x) */
+  pneu_body body;      /* its mass and friction (src/mech/body.c) */
+  int root;            /* its first indicator (PNEU_XBODY_NROOTS) */
+  char xs[PNEU_NETLIST_NAME + 4], vs[PNEU_NETLIST_NAME + 4]; /* its state names */
+} pneu_xbody;
 
 typedef struct pneu_circuit {
   pneu_params p;
@@ -188,6 +216,8 @@ typedef struct pneu_circuit {
   const char *body_name, *brake_name; /* their component names ("carriage", "brake") */
   size_t body_off, brake_off; /* offsetof(pneu_params, their parameters) in p: the instance's
                                  own, else its group carriage.*, brake.* (body.c, brake.c) */
+  int nxbodies;     /* the netlist's bodies after the first */
+  pneu_xbody xbody[PNEU_MAX_BODIES - 1];
   double S, St;
   double p_amb;     /* [Pa] the drive's ambient p_a: its atmosphere's pressure (reservoir.c;
                        gas.p_atm if the netlist has none) */
@@ -236,6 +266,10 @@ static inline const pneu_brake_params *pneu_circuit_brake(const pneu_circuit *c)
 /** The body's parameters to change in place (the FMU's input F_ext). */
 static inline pneu_carriage_params *pneu_circuit_body_mut(pneu_circuit *c) {
   return (pneu_carriage_params *)(void *)((char *)&c->p + c->body_off);
+}
+/** The parameters of further body k (pneu_circuit.xbody). */
+static inline const pneu_carriage_params *pneu_circuit_xbody(const pneu_circuit *c, int k) {
+  return (const pneu_carriage_params *)(const void *)((const char *)&c->p + c->xbody[k].off);
 }
 
 /** The index in d of the chamber of role r (p: the level), -1 if none. */

@@ -235,6 +235,24 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
          nd->ch.law == PNEU_VOL_SIDE_LO ? "piston1" : "piston2", MECH);
     if (carriage >= 0) alt_look(nl, node_comp[i]);
   }
+  for (int k = 0; k < c->nxbodies; ++k) { /* the further bodies, their own chambers' walls */
+    const pneu_xbody *xb = &c->xbody[k];
+    const pneu_carriage_params *xp = pneu_circuit_xbody(c, k);
+    const int b = add_comp(nl, "body", xb->name, "body (eq. 1)");
+    add_value(nl, b, "mass", xp->mass, "kg");
+    add_value(nl, b, "area", c->S, "m^2");
+    add_value(nl, b, "k_visc", xp->k_visc, "N.s/m");
+    add_value(nl, b, "F_coulomb", xp->F_coulomb, "N");
+    add_value(nl, b, "F_ext", xp->F_ext, "N");
+    add_value(nl, b, "stroke", p->cylinder.stroke, "m");
+    for (int i = 0; i < net->nnodes; ++i) {
+      const pneu_node *nd = &net->node[i];
+      if (nd->kind != PNEU_NODE_CHAMBER || nd->ch.ix != xb->ix) continue;
+      join(nl, node_comp[i], "wall", b, nd->ch.law == PNEU_VOL_SIDE_LO ? "piston1" : "piston2",
+           MECH);
+      if (b >= 0) alt_look(nl, node_comp[i]);
+    }
+  }
   const int P5 = chamber_comp(c, node_comp, c->brake_ip); /* the brake's chamber */
   const int brake = add_comp(nl, "brake", c->brake_name,
                              spring ? "ПЦ2/ПЦ3 spring-applied brake (eqs. 2-3)"

@@ -132,6 +132,20 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
     }
     body_rows(J, n, L->x, L->v, &c->carriage, c->m.carriage, dF, dFb);
   }
+  /* the further bodies, eq. (1) each: F = S (p_a - p_b) - F_вн + F_stop, no brake */
+  for (int k = 0; k < c->nxbodies; ++k) {
+    const pneu_xbody *xb = &c->xbody[k];
+    const pneu_carriage_params *xp = pneu_circuit_xbody(c, k);
+    double dF[PNEU_MAX_STATES];
+    zero(dF, n);
+    dF[xb->face_ip[0]] += S;
+    dF[xb->face_ip[1]] -= S;
+    if (c->m.xcontact[k] != 0) {
+      dF[xb->ix] = -xp->stop_stiffness;
+      dF[xb->iv] = -xp->stop_damping;
+    }
+    body_rows(J, n, xb->ix, xb->iv, &xb->body, c->m.xbody[k], dF, NULL);
+  }
   /* brake piston, eq. (3): F_piston = S_т (P5 - p_a) + F_вн.т - c (x_0т - x_т) */
   if (L->xt >= 0) {
     double dF[PNEU_MAX_STATES];

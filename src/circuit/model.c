@@ -161,6 +161,14 @@ static void name_indicators(pneu_model *m) {
       for (int w = 0; w < 2; ++w)
         snprintf(m->ind_name[c->root_spool + 2 * i + w], sizeof m->ind_name[0],
                  "%s: stick/slip or stop %d", c->spool_def[i].who, w);
+  for (int k = 0; k < c->nxbodies; ++k) {
+    const int r = c->xbody[k].root;
+    const char *b = c->xbody[k].name;
+    snprintf(m->ind_name[r], sizeof m->ind_name[0], "%.24s stick/slip: speed or breakaway +x", b);
+    snprintf(m->ind_name[r + 1], sizeof m->ind_name[0], "%.24s stick/slip: breakaway -x", b);
+    snprintf(m->ind_name[r + 2], sizeof m->ind_name[0], "%.24s low end stop (x)", b);
+    snprintf(m->ind_name[r + 3], sizeof m->ind_name[0], "%.24s high end stop (L - x)", b);
+  }
   for (int k = 0; k < c->net.nedges; ++k)
     if (c->root_edge[k] >= 0)
       snprintf(m->ind_name[c->root_edge[k]], sizeof m->ind_name[0], "%s: %s",
@@ -204,6 +212,12 @@ static void describe_states(pneu_model *m) {
              c->spool_def[i].who);
     snprintf(m->state_desc[L->vs[i]], sizeof m->state_desc[0], "%s speed (eqs. 17-20)",
              c->spool_def[i].who);
+  }
+  for (int k = 0; k < c->nxbodies; ++k) {
+    snprintf(m->state_desc[c->xbody[k].ix], sizeof m->state_desc[0], "position of body %s (eq. 1)",
+             c->xbody[k].name);
+    snprintf(m->state_desc[c->xbody[k].iv], sizeof m->state_desc[0], "speed of body %s (eq. 1)",
+             c->xbody[k].name);
   }
   if (L->xt >= 0) {
     snprintf(m->state_desc[L->xt], sizeof m->state_desc[0], "brake piston position x_т (eq. 3)");

@@ -34,6 +34,8 @@ static int owner(const pneu_netlist_def *d, const char *name) {
 /* The node or edge whose extra trace column k is (circuit.c). */
 static const char *extra_name(const pneu_circuit *c, int k) {
   if (c->extra_temp[k] == PNEU_EXTRA_SPOOL) return c->spool_def[c->extra_node[k]].part;
+  if (c->extra_temp[k] == PNEU_EXTRA_BODY_X || c->extra_temp[k] == PNEU_EXTRA_BODY_V)
+    return c->xbody[c->extra_node[k]].name; /* a further body's x, v */
   return c->extra_temp[k] == PNEU_EXTRA_FLOW ? c->net.edge[c->extra_node[k]].name
                                              : c->net.node[c->extra_node[k]].name;
 }
@@ -82,6 +84,11 @@ pneu_status pneu_netlist_check_names(const pneu_params *p, const pneu_netlist_de
     q->netlist = *d;
   }
   pneu_circuit_init(c, own ? p : q);
+  if (c->nroots > PNEU_MAX_ROOTS) { /* the solver's indicator arrays */
+    st = pneu_error_set(err, PNEU_ECONSIST, "netlist: %d event indicators, at most %d (fewer "
+                        "check valves, relief valves or bodies)", c->nroots, PNEU_MAX_ROOTS);
+    goto done;
+  }
   /* states: FMI variables (their derivatives der(NAME) follow) */
   for (int j = 0; j < c->L.n; ++j)
     for (int i = 0; i < j; ++i)

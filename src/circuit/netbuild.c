@@ -19,19 +19,45 @@
 
 /* ---- volume laws -------------------------------------------------------------------------- */
 
-/* Fill a chamber's volume law from its netlist name; 1 if known. ix, iv, iT: the states. */
-static int volume_law(const pneu_params *p, const pneu_layout *L, const char *vol,
-                      pneu_chamber_def *ch) {
+/* The side (1 or 2) of a cylinder volume "BODY.side1" or "BODY.side2" and, in *k, the body
+ * whose position moves its wall: the index of component BODY among d's bodies (netlist order;
+ * "cylinder.sideN", the article's name, is the first body's, the carriage's). 0 if vol is none. */
+static int cylinder_side(const pneu_netlist_def *d, const char *vol, int *k) {
+  const char *dot = strrchr(vol, '.');
+  if (!dot || (strcmp(dot, ".side1") != 0 && strcmp(dot, ".side2") != 0)) return 0;
+  const int side = dot[5] - '0';
+  const size_t len = (size_t)(dot - vol);
+  if (len == 8 && strncmp(vol, "cylinder", len) == 0) {
+    *k = 0;
+    return side;
+  }
+  for (int i = 0, nb = 0; d && i < d->n; ++i) {
+    if (pneu_comp_kind_of(d->c[i].type) != PNEU_COMP_BODY) continue;
+    if (strlen(d->c[i].name) == len && strncmp(d->c[i].name, vol, len) == 0) {
+      *k = nb;
+      return nb < PNEU_MAX_BODIES ? side : 0;
+    }
+    ++nb;
+  }
+  return 0;
+}
+
+/* Fill a chamber's volume law from its netlist name; 1 if known. ix, iv, iT: the states; d: the
+ * netlist (the bodies that move the cylinders' walls). */
+static int volume_law(const pneu_params *p, const pneu_netlist_def *nl, const pneu_layout *L,
+                      const char *vol, pneu_chamber_def *ch) {
   const double S = PNEU_PI * p->cylinder.bore * p->cylinder.bore / 4;
   const pneu_brake_params *bp = pneu_engine_brake(p); /* its instance's (brake.c) */
   const double St = PNEU_PI * bp->bore * bp->bore / 4;
   ch->ix = ch->iv = -1;
-  if (strcmp(vol, "cylinder.side1") == 0) { /* eq. (12): W1 = S (x + x01) */
+  int k = 0;
+  const int side = cylinder_side(nl, vol, &k);
+  if (side == 1) { /* eq. (12): W1 = S (x + x01), x the position of body k */
     *ch = (pneu_chamber_def){.law = PNEU_VOL_SIDE_LO, .area = S, .x0 = p->cylinder.x01,
-                             .ix = L->x, .iv = L->v};
-  } else if (strcmp(vol, "cylinder.side2") == 0) { /* eq. (13): W2 = S (L - x + x02) */
+                             .ix = L->bx[k], .iv = L->bv[k]};
+  } else if (side == 2) { /* eq. (13): W2 = S (L - x + x02) */
     *ch = (pneu_chamber_def){.law = PNEU_VOL_SIDE_HI, .area = S, .x0 = p->cylinder.x02,
-                             .length = p->cylinder.stroke, .ix = L->x, .iv = L->v};
+                             .length = p->cylinder.stroke, .ix = L->bx[k], .iv = L->bv[k]};
   } else if (strcmp(vol, "sensor.line1") == 0 || strcmp(vol, "sensor.line2") == 0) {
     const double d = vol[11] == '1' ? p->sensor.line_d1 : p->sensor.line_d2; /* eqs. (14)-(15) */
     *ch = (pneu_chamber_def){.law = PNEU_VOL_FIXED,
@@ -77,12 +103,20 @@ static const struct {
     [PNEU_ROLE_PILOT] = {"sensor.pilot_volume", "Р3's pilot channel", 1, 1},
 };
 
+/* 1 if a chamber of volume vol takes role r: the role's volume, the two sides of the first
+ * body's cylinder also by that body's name ("sled.side1" for "cylinder.side1"). */
+static int takes_role(const pneu_netlist_def *d, const char *vol, pneu_role r) {
+  int k = -1;
+  if (r == PNEU_ROLE_SIDE1 || r == PNEU_ROLE_SIDE2)
+    return cylinder_side(d, vol, &k) == (r == PNEU_ROLE_SIDE1 ? 1 : 2) && k == 0;
+  return strcmp(vol, roles[r].volume) == 0;
+}
+
 int pneu_role_chamber(const pneu_params *p, const pneu_netlist_def *d, pneu_role r) {
   if (r < 0 || r >= PNEU_ROLE_COUNT) return -1;
   if (roles[r].circuit_only && p->control.level != PNEU_LEVEL_CIRCUIT) return -1;
   for (int i = 0; i < d->n; ++i)
-    if (pneu_comp_kind_of(d->c[i].type) == PNEU_COMP_CHAMBER &&
-        strcmp(d->c[i].volume, roles[r].volume) == 0)
+    if (pneu_comp_kind_of(d->c[i].type) == PNEU_COMP_CHAMBER && takes_role(d, d->c[i].volume, r))
       return i;
   return -1;
 }
@@ -133,14 +167,20 @@ static int mech_group(const pneu_component_def *c, const pneu_comp_type *t, char
 /* A body (the carriage, eq. 1: ports a and b are the chambers pushing it towards +x and -x on
  * the piston area) or a brake (ПЦ2/ПЦ3, eqs. 2-3: port a its chamber, port b the body its pad
  * holds). Sets err on a failure (located at bad, bad_port). */
-static pneu_status check_mech(const pneu_netlist_def *d, const pneu_component_def *c,
+static pneu_status check_mech(const pneu_params *p, const pneu_netlist_def *d,
+                              const pneu_component_def *c,
                               const pneu_comp_type *t, int i, pneu_error *err, int *bad,
                               int *bad_port) {
   const int body = t->kind == PNEU_COMP_BODY;
-  for (int j = 0; j < i; ++j) /* one carriage, one brake */
-    if (pneu_comp_type_find(d->c[j].type) == t)
-      FAIL(-1, "netlist.%s: a second %s (\"%s\" is one); the engine has one %s", c->name,
-            c->type, d->c[j].name, body ? "carriage" : "brake");
+  int before = 0, first = -1; /* up to PNEU_MAX_BODIES bodies, one brake */
+  for (int j = 0; j < i; ++j)
+    if (pneu_comp_type_find(d->c[j].type) == t && before++ == 0) first = j;
+  if (!body && before > 0)
+    FAIL(-1, "netlist.%s: a second %s (\"%s\" is one); the engine has one brake", c->name,
+         c->type, d->c[first].name);
+  if (body && before >= PNEU_MAX_BODIES)
+    FAIL(-1, "netlist.%s: body %d; a drive has at most %d bodies", c->name, before + 1,
+         PNEU_MAX_BODIES);
   const char *ports[2] = {c->a, c->b};
   for (int k = 0; k < 2; ++k) {
     const char *pn = k ? "b" : "a";
@@ -162,6 +202,14 @@ static pneu_status check_mech(const pneu_netlist_def *d, const pneu_component_de
   }
   if (body && strcmp(c->a, c->b) == 0)
     FAIL(1, "netlist.%s: both faces on \"%s\"", c->name, c->a);
+  const pneu_carriage_params *own = &c->own_params.body; /* a further body's own, as the
+                                                            carriage's are (params.c) */
+  if (body && before > 0 && c->own && own->F_static < own->F_coulomb)
+    FAIL(2, "netlist.%s.params.F_static: %g N must be >= netlist.%s.params.F_coulomb (%g N)",
+         c->name, own->F_static, c->name, own->F_coulomb);
+  if (body && before > 0 && c->own && own->x_init > p->cylinder.stroke)
+    FAIL(2, "netlist.%s.params.x_init: %g m must be <= cylinder.stroke (%g m)", c->name,
+         own->x_init, p->cylinder.stroke);
   char group[64];
   if (!c->own && !mech_group(c, t, group, sizeof group)) { /* its own: body.c, brake.c */
     if (body)
@@ -202,10 +250,10 @@ static pneu_status check_def(const pneu_params *p, const pneu_netlist_def *d, pn
     if (t->kind == PNEU_COMP_CHAMBER) {
       if (!c->volume[0]) FAIL(2, "netlist.%s: chamber without a volume", c->name);
       pneu_chamber_def ch;
-      if (!volume_law(p, &L, c->volume, &ch))
+      if (!volume_law(p, d, &L, c->volume, &ch))
         FAIL(2, "netlist.%s.volume: unknown volume \"%s\" (cylinder.side1, cylinder.side2, "
-             "sensor.line1, sensor.line2, brake.channel, or a volume parameter in m^3)",
-             c->name, c->volume);
+             "BODY.side1, BODY.side2 of a body of the netlist, sensor.line1, sensor.line2, "
+             "brake.channel, or a volume parameter in m^3)", c->name, c->volume);
       continue;
     }
     if (t->kind == PNEU_COMP_RESERVOIR) {
@@ -251,7 +299,7 @@ static pneu_status check_def(const pneu_params *p, const pneu_netlist_def *d, pn
       continue;
     }
     if (t->kind == PNEU_COMP_BODY || t->kind == PNEU_COMP_BRAKE) {
-      const pneu_status st = check_mech(d, c, t, i, err, bad, bad_port);
+      const pneu_status st = check_mech(p, d, c, t, i, err, bad, bad_port);
       if (st != PNEU_OK) return st;
       continue;
     }
@@ -292,7 +340,7 @@ static pneu_status check_def(const pneu_params *p, const pneu_netlist_def *d, pn
     if (!pneu_open_source(p, &L, NULL, d, c->open, off, &o, via, why, sizeof why))
       FAIL(2, "netlist.%s.open: %s", c->name, why);
   }
-  int nch = 0, ned = 0, nfaces = 0, nres = 0;
+  int nch = 0, ned = 0, nfaces = 0, nres = 0, nbodies = 0;
   const int nspools = pneu_spools_list(p, d, NULL, NULL, 0); /* its parts' (spools.c) */
   i = -1;
   if (nspools > PNEU_MAX_SPOOLS)
@@ -300,6 +348,7 @@ static pneu_status check_def(const pneu_params *p, const pneu_netlist_def *d, pn
          PNEU_MAX_SPOOLS);
   for (i = 0; i < d->n; ++i) {
     const pneu_comp_kind kind = pneu_comp_type_find(d->c[i].type)->kind;
+    if (kind == PNEU_COMP_BODY) ++nbodies;
     if (kind == PNEU_COMP_RESERVOIR && ++nres > PNEU_NET_MAX_RESERVOIRS)
       FAIL(-1, "netlist.%s: more than %d reservoirs", d->c[i].name, PNEU_NET_MAX_RESERVOIRS);
     if (kind == PNEU_COMP_CHAMBER) ++nch;
@@ -312,7 +361,8 @@ static pneu_status check_def(const pneu_params *p, const pneu_netlist_def *d, pn
     /* x, v; a pressure (and a temperature) per chamber; a flow per face; the parts' spools,
      * the brake piston, the proportional valve */
     const int energy = p->gas.thermal == PNEU_THERMAL_ENERGY;
-    if (2 + nch * (1 + energy) + nfaces + 2 * nspools + 3 > PNEU_MAX_STATES)
+    if (2 * (nbodies > 1 ? nbodies : 1) + nch * (1 + energy) + nfaces + 2 * nspools + 3 >
+        PNEU_MAX_STATES)
       FAIL(-1, "netlist.%s: more than %d states (fewer segments of the lines)", d->c[i].name,
            PNEU_MAX_STATES);
     if (nch > PNEU_NET_MAX_CHAMBERS)
@@ -351,9 +401,21 @@ static pneu_status check_def(const pneu_params *p, const pneu_netlist_def *d, pn
            p->control.level == PNEU_LEVEL_CIRCUIT ? "circuit" : "program");
     for (i = j + 1; i < d->n; ++i)
       if (pneu_comp_kind_of(d->c[i].type) == PNEU_COMP_CHAMBER &&
-          strcmp(d->c[i].volume, roles[r].volume) == 0)
+          takes_role(d, d->c[i].volume, (pneu_role)r))
         FAIL(2, "netlist.%s.volume: a second chamber of volume %s (\"%s\" is %s)", d->c[i].name,
-             roles[r].volume, d->c[j].name, roles[r].what);
+             d->c[i].volume, d->c[j].name, roles[r].what);
+  }
+  for (i = 0; i < d->n; ++i) { /* each side of a further body's cylinder: one chamber */
+    int k, k2;
+    const int side = pneu_comp_kind_of(d->c[i].type) == PNEU_COMP_CHAMBER
+                         ? cylinder_side(d, d->c[i].volume, &k)
+                         : 0;
+    if (side == 0 || k == 0) continue;
+    for (int j = 0; j < i; ++j)
+      if (pneu_comp_kind_of(d->c[j].type) == PNEU_COMP_CHAMBER &&
+          cylinder_side(d, d->c[j].volume, &k2) == side && k2 == k)
+        FAIL(2, "netlist.%s.volume: a second chamber of volume %s (\"%s\" is that side of "
+             "the body's cylinder)", d->c[i].name, d->c[i].volume, d->c[j].name);
   }
   i = -1;
   if (pneu_spools_need_role(p, d, -1) && pneu_netlist_ambient(d) < 0)
@@ -406,7 +468,7 @@ void pneu_net_build(pneu_circuit *c) {
     const pneu_component_def *cd = &d->c[i];
     if (pneu_comp_kind_of(cd->type) != PNEU_COMP_CHAMBER) continue;
     pneu_chamber_def ch;
-    if (!volume_law(p, &c->L, cd->volume, &ch)) continue; /* checked by validation */
+    if (!volume_law(p, d, &c->L, cd->volume, &ch)) continue; /* checked by validation */
     ch.name = cd->name;
     ch.ip = pneu_circuit_pressure_state(c, cd->name);
     (void)pneu_net_add_chamber(n, &ch);

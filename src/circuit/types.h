@@ -21,7 +21,7 @@ typedef enum pneu_comp_kind {
   PNEU_COMP_CHAMBER = 0, /* a gas volume: a node with a volume law */
   PNEU_COMP_EDGE = 1,    /* a restriction-like part between two gas ports (pneu_edge_ops) */
   PNEU_COMP_LINE = 2,    /* a pneumatic line: cells (chambers) and faces (edges), line.c */
-  PNEU_COMP_BODY = 3,    /* the carriage, eq. (1) */
+  PNEU_COMP_BODY = 3,    /* a body, eq. (1): the first is the carriage, up to PNEU_MAX_BODIES */
   PNEU_COMP_BRAKE = 4,   /* the brake cylinders ПЦ2/ПЦ3, eqs. (2)-(3) */
   PNEU_COMP_PART = 5,    /* a part: with a descriptor (.part), one that sets openings (a
                             distributor, the jet sensor, the PLC: parts.h), written in a netlist

@@ -97,8 +97,9 @@ pneu_status pneu_params_set(pneu_params *p, const char *assignment, pneu_error *
   const int alias = in ? pneu_param_alias(p, key, &inst, &rest) : -1;
   if (alias > 1) /* carriage.KEY, brake.KEY: no component reads the group, several own theirs */
     return pneu_cfg_fail(&ld, PNEU_EKEY, NULL, key,
-                         "no component reads the group %.*s: the netlist's %d %ss carry their "
-                         "own parameters (set netlist.NAME.%s, e.g. netlist.%s.%s)",
+                         "no component reads the group %.*s: the netlist's %d components of "
+                         "type %s carry their own parameters (set netlist.NAME.%s, e.g. "
+                         "netlist.%s.%s)",
                          (int)(rest - key - 1), key, alias, p->netlist.c[inst].type, rest,
                          p->netlist.c[inst].name, rest);
   if (alias == 1) { /* the old name of the one body's (brake's) own parameter: it reaches it */
