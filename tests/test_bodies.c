@@ -18,7 +18,11 @@
  *   - two identical sub-drives (sled and sled2, each its own chambers and restrictions) give
  *     identical trajectories, every row's x and v equal bit for bit;
  *   - the Jacobian's rows of the sled: dv'/dp_Q1 = S/m and dv'/dp_Q2 = -S/m (1e-12) and
- *     against central differences of the right-hand side (1e-6).
+ *     against central differences of the right-hand side (1e-6);
+ *   - the brake's pad holds the body its port b names: with the brake on a slow sled, the sled
+ *     is held (v = 0, x constant) from 50 ms after the brake engages to the end while the
+ *     carriage, not held, creeps on (ends > 1 mm beyond the braked cycle's rest, not stopped);
+ *     with the brake on the carriage, the article's cycle stops and the sled is still driven.
  */
 #include <math.h>
 #include <stdio.h>
@@ -242,10 +246,52 @@ static void jacobian_rows(void **state) {
   free(c);
 }
 
+/* The brake's pad holds the body its port b names: on the (slow) sled, the sled is held once
+ * the brake engages and the carriage is not; on the carriage, the reverse. */
+static void brake_holds_its_body(void **state) {
+  (void)state;
+  pneu_params on_carriage, on_sled;
+  drive(&on_carriage, 1, 0);
+  set(&on_carriage, "netlist.sled_fill.d=0.4 mm"); /* slow: still moving when D brakes */
+  set(&on_carriage, "netlist.sled_vent.d=0.4 mm");
+  on_sled = on_carriage;
+  const int br = pneu_net_def_find(&on_sled.netlist, "brake");
+  assert_true(br >= 0);
+  snprintf(on_sled.netlist.c[br].b, sizeof on_sled.netlist.c[br].b, "sled");
+  pneu_error err;
+  if (pneu_params_validate(&on_sled, &err) != PNEU_OK) fail_msg("%s", err.message);
+  pneu_trace a, b;
+  pneu_result ra, rb;
+  run_cycle(&on_carriage, &a, &ra);
+  run_cycle(&on_sled, &b, &rb);
+  const int xs = col(&a, "x_sled_m"), vs = col(&a, "v_sled_m_s");
+  const double *ea = pneu_trace_row(&a, a.rows - 1), *eb = pneu_trace_row(&b, b.rows - 1);
+  print_message("brake on the carriage: carriage %s at x %.6f m, sled v %.4f m/s; on the sled: "
+                "carriage x %.6f m at %.3f s, sled v %.4f m/s, x %.6f m\n",
+                ra.stopped ? "stopped" : "moving", ea[PNEU_COL_X], ea[vs], eb[PNEU_COL_X],
+                eb[PNEU_COL_TIME], eb[vs], eb[xs]);
+  assert_true(ra.stopped);            /* the article's cycle: the carriage braked */
+  assert_lt(1e-3, ea[vs]);           /* the sled not held, still driven */
+  assert_true(!rb.stopped);          /* the carriage, not held, creeps on to t_end */
+  assert_lt(ea[PNEU_COL_X] + 1e-3, eb[PNEU_COL_X]);
+  assert_true(eb[vs] == 0.0);        /* the sled held by the pad ... */
+  int engaged = -1;                  /* ... from shortly after the brake engaged */
+  for (size_t i = 0; i < b.rows && engaged < 0; ++i)
+    if (pneu_trace_row(&b, i)[PNEU_COL_FBRAKE] > 0.0) engaged = (int)i;
+  assert_true(engaged >= 0);
+  const double t_hold = pneu_trace_row(&b, (size_t)engaged)[PNEU_COL_TIME] + 0.05;
+  for (size_t i = (size_t)engaged; i < b.rows; ++i) {
+    const double *row = pneu_trace_row(&b, i);
+    if (row[PNEU_COL_TIME] >= t_hold) assert_true(row[vs] == 0.0 && row[xs] == eb[xs]);
+  }
+  pneu_trace_free(&a);
+  pneu_trace_free(&b);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(static_force_balance), cmocka_unit_test(chambers_follow_their_body),
       cmocka_unit_test(carriage_unchanged), cmocka_unit_test(identical_subdrives),
-      cmocka_unit_test(jacobian_rows)};
+      cmocka_unit_test(jacobian_rows), cmocka_unit_test(brake_holds_its_body)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -158,6 +158,11 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     } else if (kind == PNEU_COMP_BRAKE) {
       c->brake_ip = pneu_circuit_pressure_state(c, cd->a);
       c->brake_name = cd->name;
+      for (int j = 0, nb = 0; j < c->p.netlist.n; ++j) /* its pad holds the body its port b names */
+        if (pneu_comp_kind_of(c->p.netlist.c[j].type) == PNEU_COMP_BODY) {
+          if (strcmp(c->p.netlist.c[j].name, cd->b) == 0 && nb < PNEU_MAX_BODIES) c->brake_body = nb;
+          ++nb;
+        }
     }
   }
   /* the spools the netlist's parts declare (spools.c; none at the program level) */
@@ -567,7 +572,7 @@ void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *
   eval_gas(c, y, &e, 0); /* no opening gradients */
   const double v = y[L->v];
   ydot[L->x] = pneu_body_is_held(c->m.carriage) ? 0.0 : v;
-  ydot[L->v] = pneu_body_accel(&c->carriage, c->m.carriage, v, e.F, e.F_brake);
+  ydot[L->v] = pneu_body_accel(&c->carriage, c->m.carriage, v, e.F, pneu_pad_force(c, &e, 0));
   if (gas->thermal == PNEU_THERMAL_ENERGY) {
     /* gas.thermal = energy: mass and energy balance of every chamber (pneu_chamber_energy),
      * each flow carrying the enthalpy of its upstream gas; the reservoirs at T_м */
@@ -606,7 +611,8 @@ void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *
     const pneu_xbody *xb = &c->xbody[k];
     const double vb = y[xb->iv];
     ydot[xb->ix] = pneu_body_is_held(c->m.xbody[k]) ? 0.0 : vb;
-    ydot[xb->iv] = pneu_body_accel(&xb->body, c->m.xbody[k], vb, e.F_xbody[k], 0.0);
+    ydot[xb->iv] =
+        pneu_body_accel(&xb->body, c->m.xbody[k], vb, e.F_xbody[k], pneu_pad_force(c, &e, k + 1));
   }
   if (L->xt >= 0) {
     const double vt = y[L->vt];
@@ -635,7 +641,7 @@ static void roots_eval(const pneu_circuit *c, double t, const double *y, const p
                        double *g) {
   const pneu_layout *L = &c->L;
   const double x = y[L->x], v = y[L->v];
-  pneu_body_roots(&c->carriage, c->m.carriage, x, v, e->F, e->F_brake, g);
+  pneu_body_roots(&c->carriage, c->m.carriage, x, v, e->F, pneu_pad_force(c, e, 0), g);
   g[c->root_contact] = x;                            /* low end stop */
   g[c->root_contact + 1] = c->p.cylinder.stroke - x; /* high end stop */
   pneu_plc_inputs in = plc_inputs(c, t, y);
@@ -660,7 +666,8 @@ static void roots_eval(const pneu_circuit *c, double t, const double *y, const p
   for (int k = 0; k < c->nxbodies; ++k) { /* a further body: stick/slip, then its stops */
     const pneu_xbody *xb = &c->xbody[k];
     const double xk = y[xb->ix];
-    pneu_body_roots(&xb->body, c->m.xbody[k], xk, y[xb->iv], e->F_xbody[k], 0.0, g + xb->root);
+    pneu_body_roots(&xb->body, c->m.xbody[k], xk, y[xb->iv], e->F_xbody[k],
+                    pneu_pad_force(c, e, k + 1), g + xb->root);
     g[xb->root + PNEU_BODY_NROOTS] = xk;
     g[xb->root + PNEU_BODY_NROOTS + 1] = c->p.cylinder.stroke - xk;
   }
@@ -840,7 +847,8 @@ static int settle(pneu_circuit *c, double t, double *y, const int *rootsfound, p
     /* held bodies pushed beyond breakaway */
     int w = should_leave(c->m.carriage, g);
     if (w >= 0) {
-      n = body_event(c, &c->carriage, &c->m.carriage, w, &y[L->x], &y[L->v], e.F, e.F_brake, t, y,
+      n = body_event(c, &c->carriage, &c->m.carriage, w, &y[L->x], &y[L->v], e.F,
+                     pneu_pad_force(c, &e, 0), t, y,
                      ev, n, PNEU_EVENT_FRICTION, "carriage");
       changed = 1;
     }
@@ -861,7 +869,7 @@ static int settle(pneu_circuit *c, double t, double *y, const int *rootsfound, p
       pneu_xbody *xb = &c->xbody[k];
       if ((w = should_leave(c->m.xbody[k], g + xb->root)) >= 0) {
         n = body_event(c, &xb->body, &c->m.xbody[k], w, &y[xb->ix], &y[xb->iv], e.F_xbody[k],
-                       0.0, t, y, ev, n, PNEU_EVENT_FRICTION, xb->name);
+                       pneu_pad_force(c, &e, k + 1), t, y, ev, n, PNEU_EVENT_FRICTION, xb->name);
         changed = 1;
       }
     }
@@ -898,7 +906,8 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
   eval_mech(c, y, &e); /* forces after the switches; no temperatures or flows are needed here */
   for (int w = 0; w < PNEU_BODY_NROOTS; ++w)
     if (rootsfound[w]) {
-      n = body_event(c, &c->carriage, &c->m.carriage, w, &y[L->x], &y[L->v], e.F, e.F_brake, t, y,
+      n = body_event(c, &c->carriage, &c->m.carriage, w, &y[L->x], &y[L->v], e.F,
+                     pneu_pad_force(c, &e, 0), t, y,
                      ev, n, PNEU_EVENT_FRICTION, "carriage");
       break;
     }
@@ -923,7 +932,7 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
     for (int w = 0; w < PNEU_BODY_NROOTS; ++w)
       if (rootsfound[xb->root + w]) {
         n = body_event(c, &xb->body, &c->m.xbody[k], w, &y[xb->ix], &y[xb->iv], e.F_xbody[k],
-                       0.0, t, y, ev, n, PNEU_EVENT_FRICTION, xb->name);
+                       pneu_pad_force(c, &e, k + 1), t, y, ev, n, PNEU_EVENT_FRICTION, xb->name);
         break;
       }
   }
@@ -986,11 +995,11 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
   pneu_circuit_eval(c, y, &e);
   const double v = y[L->v];
   const int mode = c->m.carriage;
-  const double fric = pneu_body_friction(&c->carriage, mode, e.F, e.F_brake);
+  const double fric = pneu_body_friction(&c->carriage, mode, e.F, pneu_pad_force(c, &e, 0));
   row[PNEU_COL_TIME] = t;
   row[PNEU_COL_X] = y[L->x];
   row[PNEU_COL_V] = v;
-  row[PNEU_COL_A] = pneu_body_accel(&c->carriage, mode, v, e.F, e.F_brake);
+  row[PNEU_COL_A] = pneu_body_accel(&c->carriage, mode, v, e.F, pneu_pad_force(c, &e, 0));
   const int *r = c->role_ip; /* the pressure columns, by role (the pilot's: p_a without one) */
   row[PNEU_COL_P1] = y[r[PNEU_ROLE_SIDE1]];
   row[PNEU_COL_P2] = y[r[PNEU_ROLE_SIDE2]];

@@ -216,6 +216,8 @@ typedef struct pneu_circuit {
   const char *body_name, *brake_name; /* their component names ("carriage", "brake") */
   size_t body_off, brake_off; /* offsetof(pneu_params, their parameters) in p: the instance's
                                  own, else its group carriage.*, brake.* (body.c, brake.c) */
+  int brake_body;   /* the body the brake's pad holds (its port b): 0 the carriage, k + 1 the
+                       further body k */
   int nxbodies;     /* the netlist's bodies after the first */
   pneu_xbody xbody[PNEU_MAX_BODIES - 1];
   double S, St;
@@ -270,6 +272,12 @@ static inline pneu_carriage_params *pneu_circuit_body_mut(pneu_circuit *c) {
 /** The parameters of further body k (pneu_circuit.xbody). */
 static inline const pneu_carriage_params *pneu_circuit_xbody(const pneu_circuit *c, int k) {
   return (const pneu_carriage_params *)(const void *)((const char *)&c->p + c->xbody[k].off);
+}
+
+/** The brake's friction α·F_т on body k (0 the carriage, k + 1 further body k): the pad's on
+ * the body it holds, 0 on the others. */
+static inline double pneu_pad_force(const pneu_circuit *c, const pneu_eval *e, int k) {
+  return c->brake_body == k ? e->F_brake : 0.0;
 }
 
 /** The index in d of the chamber of role r (p: the level), -1 if none. */

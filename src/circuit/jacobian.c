@@ -109,7 +109,10 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
   const int ib = c->brake_ip; /* the brake's chamber (P5 in the reference netlists) */
   const double p5 = y[ib];
 
-  /* carriage, eq. (1): F = S (P1 - P2) - F_вн + F_stop; extra friction α·F_т */
+  /* carriage, eq. (1): F = S (P1 - P2) - F_вн + F_stop; extra friction α·F_т (on the body the
+   * brake's pad holds) */
+  double dFb_pad[PNEU_MAX_STATES];
+  zero(dFb_pad, n);
   {
     double dF[PNEU_MAX_STATES], dFb[PNEU_MAX_STATES];
     zero(dF, n);
@@ -130,7 +133,9 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
     } else if (c->m.alpha && p5 - pa > 0.0) { /* F_т = k_т (P5 - p_a) S_т */
       dFb[ib] = bp->k_t * c->St;
     }
-    body_rows(J, n, L->x, L->v, &c->carriage, c->m.carriage, dF, dFb);
+    body_rows(J, n, L->x, L->v, &c->carriage, c->m.carriage, dF, c->brake_body == 0 ? dFb : NULL);
+    if (c->brake_body > 0) /* the pad holds a further body (its rows below take dFb) */
+      memcpy(dFb_pad, dFb, (size_t)n * sizeof *dFb);
   }
   /* the further bodies, eq. (1) each: F = S (p_a - p_b) - F_вн + F_stop, no brake */
   for (int k = 0; k < c->nxbodies; ++k) {
@@ -144,7 +149,8 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
       dF[xb->ix] = -xp->stop_stiffness;
       dF[xb->iv] = -xp->stop_damping;
     }
-    body_rows(J, n, xb->ix, xb->iv, &xb->body, c->m.xbody[k], dF, NULL);
+    body_rows(J, n, xb->ix, xb->iv, &xb->body, c->m.xbody[k], dF,
+              c->brake_body == k + 1 ? dFb_pad : NULL);
   }
   /* brake piston, eq. (3): F_piston = S_т (P5 - p_a) + F_вн.т - c (x_0т - x_т) */
   if (L->xt >= 0) {
