@@ -159,6 +159,27 @@ static int chamber_comp(const pneu_circuit *c, const int *node_comp, int ip) {
   return -1;
 }
 
+/* A body (parameters bp, position state ix) and the chambers whose walls it moves. */
+static int add_body(pneu_netlist *nl, const pneu_circuit *c, const int *node_comp,
+                    const char *name, const char *label, const pneu_carriage_params *bp, int ix) {
+  const pneu_net *net = &c->net;
+  const int b = add_comp(nl, "body", name, label);
+  add_value(nl, b, "mass", bp->mass, "kg");
+  add_value(nl, b, "area", c->S, "m^2");
+  add_value(nl, b, "k_visc", bp->k_visc, "N.s/m");
+  add_value(nl, b, "F_coulomb", bp->F_coulomb, "N");
+  add_value(nl, b, "F_ext", bp->F_ext, "N");
+  add_value(nl, b, "stroke", c->p.cylinder.stroke, "m");
+  for (int i = 0; i < net->nnodes; ++i) {
+    const pneu_node *nd = &net->node[i];
+    if (nd->kind != PNEU_NODE_CHAMBER || nd->ch.ix != ix) continue;
+    join(nl, node_comp[i], "wall", b, nd->ch.law == PNEU_VOL_SIDE_LO ? "piston1" : "piston2",
+         PNEU_NETLIST_PORT_MECH);
+    if (b >= 0) alt_look(nl, node_comp[i]);
+  }
+  return b;
+}
+
 static void build(pneu_netlist *nl, const pneu_circuit *c) {
   const pneu_params *p = &c->p;
   const pneu_net *net = &c->net;
@@ -220,39 +241,13 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
     join(nl, k, "b", node_comp[ed->b], "gas", GAS);
     (void)port(nl, k, "open", SIG);
   }
-  /* bodies */
-  const int carriage = add_comp(nl, "body", c->body_name, "ПЦ1 carriage (eq. 1)");
-  add_value(nl, carriage, "mass", cp->mass, "kg");
-  add_value(nl, carriage, "area", c->S, "m^2");
-  add_value(nl, carriage, "k_visc", cp->k_visc, "N.s/m");
-  add_value(nl, carriage, "F_coulomb", cp->F_coulomb, "N");
-  add_value(nl, carriage, "F_ext", cp->F_ext, "N");
-  add_value(nl, carriage, "stroke", p->cylinder.stroke, "m");
-  for (int i = 0; i < net->nnodes; ++i) { /* the chambers whose wall the carriage moves */
-    const pneu_node *nd = &net->node[i];
-    if (nd->kind != PNEU_NODE_CHAMBER || nd->ch.ix != c->L.x) continue;
-    join(nl, node_comp[i], "wall", carriage,
-         nd->ch.law == PNEU_VOL_SIDE_LO ? "piston1" : "piston2", MECH);
-    if (carriage >= 0) alt_look(nl, node_comp[i]);
-  }
-  for (int k = 0; k < c->nxbodies; ++k) { /* the further bodies, their own chambers' walls */
-    const pneu_xbody *xb = &c->xbody[k];
-    const pneu_carriage_params *xp = pneu_circuit_xbody(c, k);
-    const int b = add_comp(nl, "body", xb->name, "body (eq. 1)");
-    add_value(nl, b, "mass", xp->mass, "kg");
-    add_value(nl, b, "area", c->S, "m^2");
-    add_value(nl, b, "k_visc", xp->k_visc, "N.s/m");
-    add_value(nl, b, "F_coulomb", xp->F_coulomb, "N");
-    add_value(nl, b, "F_ext", xp->F_ext, "N");
-    add_value(nl, b, "stroke", p->cylinder.stroke, "m");
-    for (int i = 0; i < net->nnodes; ++i) {
-      const pneu_node *nd = &net->node[i];
-      if (nd->kind != PNEU_NODE_CHAMBER || nd->ch.ix != xb->ix) continue;
-      join(nl, node_comp[i], "wall", b, nd->ch.law == PNEU_VOL_SIDE_LO ? "piston1" : "piston2",
-           MECH);
-      if (b >= 0) alt_look(nl, node_comp[i]);
-    }
-  }
+  /* bodies: the carriage, then the further ones; each the walls of its chambers */
+  int body_comp[PNEU_MAX_BODIES];
+  body_comp[0] = add_body(nl, c, node_comp, c->body_name, "ПЦ1 carriage (eq. 1)", cp, c->L.x);
+  for (int k = 0; k < c->nxbodies; ++k)
+    body_comp[k + 1] = add_body(nl, c, node_comp, c->xbody[k].name, "body (eq. 1)",
+                                pneu_circuit_xbody(c, k), c->xbody[k].ix);
+  const int carriage = body_comp[0], pad_body = body_comp[c->brake_body]; /* the pad's */
   const int P5 = chamber_comp(c, node_comp, c->brake_ip); /* the brake's chamber */
   const int brake = add_comp(nl, "brake", c->brake_name,
                              spring ? "ПЦ2/ПЦ3 spring-applied brake (eqs. 2-3)"
@@ -269,7 +264,7 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
     add_value(nl, brake, "p_engage", bp->p_engage, "Pa");
     join(nl, brake, "chamber", P5, "gas", GAS);
   }
-  join(nl, brake, "pad", carriage, "brake", MECH);
+  join(nl, brake, "pad", pad_body, "brake", MECH);
   /* the parts that set openings (the netlist's, its types' descriptors): the controller, the
    * jet sensor, the distributors; program level: each distributor follows the PLC's command,
    * circuit level: its spool */
