@@ -34,17 +34,6 @@
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
 
-static pneu_component_def comp(const char *name, const char *type, const char *a, const char *b,
-                               const char *params) {
-  pneu_component_def d;
-  memset(&d, 0, sizeof d);
-  snprintf(d.name, sizeof d.name, "%s", name);
-  snprintf(d.type, sizeof d.type, "%s", type);
-  snprintf(d.a, sizeof d.a, "%s", a);
-  snprintf(d.b, sizeof d.b, "%s", b);
-  snprintf(d.params, sizeof d.params, "%s", params);
-  return d;
-}
 
 static void set(pneu_params *p, const char *assignment) {
   pneu_error err;
@@ -64,19 +53,19 @@ static void add_sled(pneu_params *p, const char *name, int swapped) {
   snprintf(fill, sizeof fill, "%s_fill", name);
   snprintf(vent, sizeof vent, "%s_vent", name);
   pneu_netlist_def *d = &p->netlist;
-  pneu_component_def ch = comp(c1, "chamber", "", "", "");
+  pneu_component_def ch = test_comp(c1, "chamber", "", "", "");
   snprintf(ch.volume, sizeof ch.volume, "%s", v1);
   d->c[d->n++] = ch;
-  ch = comp(c2, "chamber", "", "", "");
+  ch = test_comp(c2, "chamber", "", "", "");
   snprintf(ch.volume, sizeof ch.volume, "%s", v2);
   d->c[d->n++] = ch;
-  pneu_component_def r = comp(fill, "restriction", "Pm", c1, "valve.supply");
+  pneu_component_def r = test_comp(fill, "restriction", "Pm", c1, "valve.supply");
   snprintf(r.open, sizeof r.open, "open");
   d->c[d->n++] = r;
-  r = comp(vent, "restriction", c2, "Pa", "valve.drain_fast");
+  r = test_comp(vent, "restriction", c2, "Pa", "valve.drain_fast");
   snprintf(r.open, sizeof r.open, "open");
   d->c[d->n++] = r;
-  d->c[d->n++] = comp(name, "body", swapped ? c2 : c1, swapped ? c1 : c2, "carriage");
+  d->c[d->n++] = test_comp(name, "body", swapped ? c2 : c1, swapped ? c1 : c2, "carriage");
   snprintf(a, sizeof a, "netlist.%s.mass=%g kg", name, SLED_MASS);
   set(p, a);
   snprintf(a, sizeof a, "netlist.%s.F_ext=%g N", name, SLED_F_EXT);
@@ -96,8 +85,8 @@ static void add_sled(pneu_params *p, const char *name, int swapped) {
 static void drive(pneu_params *p, int sleds, int swapped) {
   load_example(p, "paper.json");
   pneu_netlist_reference(p->control.level, &p->netlist);
-  p->netlist.c[p->netlist.n++] = comp("carriage", "body", "P1", "P2", "carriage");
-  p->netlist.c[p->netlist.n++] = comp("brake", "brake", "P5", "carriage", "brake");
+  p->netlist.c[p->netlist.n++] = test_comp("carriage", "body", "P1", "P2", "carriage");
+  p->netlist.c[p->netlist.n++] = test_comp("brake", "brake", "P5", "carriage", "brake");
   if (sleds > 0) add_sled(p, "sled", swapped);
   if (sleds > 1) add_sled(p, "sled2", swapped);
   pneu_error err;

@@ -41,23 +41,12 @@
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
 
-static pneu_component_def comp(const char *name, const char *type, const char *a, const char *b,
-                               const char *params) {
-  pneu_component_def d;
-  memset(&d, 0, sizeof d);
-  snprintf(d.name, sizeof d.name, "%s", name);
-  snprintf(d.type, sizeof d.type, "%s", type);
-  snprintf(d.a, sizeof d.a, "%s", a);
-  snprintf(d.b, sizeof d.b, "%s", b);
-  snprintf(d.params, sizeof d.params, "%s", params);
-  return d;
-}
 
 /* p's reference netlist written out, plus a body (faces a, b) and the brake on P5. */
 static void with_body(pneu_params *p, const char *a, const char *b) {
   pneu_netlist_reference(p->control.level, &p->netlist);
-  p->netlist.c[p->netlist.n++] = comp("carriage", "body", a, b, "carriage");
-  p->netlist.c[p->netlist.n++] = comp("brake", "brake", "P5", "carriage", "");
+  p->netlist.c[p->netlist.n++] = test_comp("carriage", "body", a, b, "carriage");
+  p->netlist.c[p->netlist.n++] = test_comp("brake", "brake", "P5", "carriage", "");
 }
 
 static void same_trace(const char *example) {
@@ -162,24 +151,24 @@ static void bad_components(void **state) {
   load_example(&base, "paper.json");
   pneu_params p = base;
   pneu_netlist_reference(p.control.level, &p.netlist);
-  p.netlist.c[p.netlist.n++] = comp("sled", "body", "P1", "P2", "cylinder");
+  p.netlist.c[p.netlist.n++] = test_comp("sled", "body", "P1", "P2", "cylinder");
   refused(&p, "netlist.sled: body without mass: no parameter cylinder.mass");
   p = base;
   pneu_netlist_reference(p.control.level, &p.netlist);
-  p.netlist.c[p.netlist.n++] = comp("sled", "body", "P1", "P2", ""); /* group = its name */
+  p.netlist.c[p.netlist.n++] = test_comp("sled", "body", "P1", "P2", ""); /* group = its name */
   refused(&p, "netlist.sled: body without mass: no parameter sled.mass");
   p = base;
   with_body(&p, "P1", "P2");
   for (int k = 2; k <= 5; ++k) { /* up to four bodies; a fifth is refused */
     char name[8];
     snprintf(name, sizeof name, "b%d", k);
-    p.netlist.c[p.netlist.n++] = comp(name, "body", "P3", "P4", "carriage");
+    p.netlist.c[p.netlist.n++] = test_comp(name, "body", "P3", "P4", "carriage");
   }
   refused(&p, "netlist.b5: body 5; a drive has at most 4 bodies");
   p.netlist.n--;
   pneu_error err4;
   assert_int_equal(pneu_params_validate(&p, &err4), PNEU_OK);
-  p.netlist.c[p.netlist.n++] = comp("brake2", "brake", "P5", "carriage", "brake");
+  p.netlist.c[p.netlist.n++] = test_comp("brake2", "brake", "P5", "carriage", "brake");
   refused(&p, "netlist.brake2: a second brake (\"brake\" is one); the engine has one brake");
   p = base;
   with_body(&p, "P1", "Pa");
@@ -324,7 +313,7 @@ static void optimal_perturbs_instance(void **state) {
   pneu_params old, own;
   load_example(&old, "afe.json");
   pneu_netlist_reference_prop(&old.netlist);
-  old.netlist.c[old.netlist.n++] = comp("carriage", "body", "P1", "P2", "carriage");
+  old.netlist.c[old.netlist.n++] = test_comp("carriage", "body", "P1", "P2", "carriage");
   own = old;
   char a[64];
   snprintf(a, sizeof a, "netlist.carriage.mass=%.17g", old.carriage.mass);

@@ -45,6 +45,20 @@
   } while (0)
 
 #ifdef PNEUDRIVE_H
+/** A netlist component NAME of type TYPE, its ports a, b and its parameter group (strings, ""
+ * for none). */
+static inline pneu_component_def test_comp(const char *name, const char *type, const char *a,
+                                           const char *b, const char *params) {
+  pneu_component_def d;
+  memset(&d, 0, sizeof d);
+  snprintf(d.name, sizeof d.name, "%s", name);
+  snprintf(d.type, sizeof d.type, "%s", type);
+  snprintf(d.a, sizeof d.a, "%s", a);
+  snprintf(d.b, sizeof d.b, "%s", b);
+  snprintf(d.params, sizeof d.params, "%s", params);
+  return d;
+}
+
 /** Defaults overlaid with examples/NAME; fails the test with the loader's message. */
 static inline void load_example(pneu_params *p, const char *name) {
   pneu_error err;
