@@ -35,10 +35,41 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "circuit/types.h"
 #include "io/config.h"
 #include "io/jsonpos.h"
 #include "io/textfile.h"
 
+
+/* The file's carriage.KEY and brake.KEY (the groups of the article's body and brake) when no
+ * component reads them: the netlist's bodies (brakes) carry their own parameters (types.c,
+ * pneu_param_alias). Never ignored: an error at the key naming the instance's key instead. */
+static pneu_status unread_groups(const pneu_loader *ld, const json_t *root) {
+  const char *k, *m;
+  const json_t *v, *w;
+  json_object_foreach((json_t *)root, k, v) {
+    if (!json_is_object(v) || !pneu_cfg_is_section(k)) continue;
+    json_object_foreach((json_t *)v, m, w) {
+      char key[160];
+      int inst = -1;
+      const char *rest = NULL;
+      snprintf(key, sizeof key, "%s.%s", k, m);
+      const int n = pneu_param_find(key) ? pneu_param_alias(ld->p, key, &inst, &rest) : -1;
+      const pneu_component_def *c = n >= 1 ? &ld->p->netlist.c[inst] : NULL;
+      if (n == 1)
+        return pneu_cfg_fail(ld, PNEU_ECONSIST, NULL, key,
+                             "no component reads the group %s: the netlist's %s \"%s\" carries "
+                             "its own parameters (give it there: netlist.%s.params.%s)", k,
+                             c->type, c->name, c->name, rest);
+      if (n > 1)
+        return pneu_cfg_fail(ld, PNEU_ECONSIST, NULL, key,
+                             "no component reads the group %s: the netlist's %d components of "
+                             "type %s carry their own parameters (give it to each: "
+                             "netlist.NAME.params.%s)", k, n, c->type, rest);
+    }
+  }
+  return PNEU_OK;
+}
 
 /* Apply every member of obj, whose key path is prefix ("" at the top). */
 static pneu_status walk(const pneu_loader *ld, const json_t *obj, const char *prefix) {
@@ -203,6 +234,7 @@ pneu_status pneu_params_load_string(pneu_params *p, const char *text, size_t len
   const json_t *netlist = json_object_get(root, "netlist");
   if (st == PNEU_OK && netlist) st = pneu_cfg_netlist(&ld, netlist);
   if (st == PNEU_OK) st = pneu_cfg_old_groups(&ld, root); /* valve.muffler1 ... on their users */
+  if (st == PNEU_OK) st = unread_groups(&ld, root);
   json_decref(root);
   if (st != PNEU_OK) return st;
 
