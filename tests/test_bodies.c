@@ -22,7 +22,9 @@
  *   - the brake's pad holds the body its port b names: with the brake on a slow sled, the sled
  *     is held (v = 0, x constant) from 50 ms after the brake engages to the end while the
  *     carriage, not held, creeps on (ends > 1 mm beyond the braked cycle's rest, not stopped);
- *     with the brake on the carriage, the article's cycle stops and the sled is still driven.
+ *     with the brake on the carriage, the article's cycle stops and the sled is still driven;
+ *   - the model (the FMU's variables) names the sled's states x_sled, v_sled and its four
+ *     indicators after it; the carriage keeps x, v as states 0 and 1.
  */
 #include <math.h>
 #include <stdio.h>
@@ -31,6 +33,7 @@
 
 #include "circuit/circuit.h"
 #include "circuit/jacobian.h"
+#include "pneudrive/model.h"
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
 
@@ -277,10 +280,32 @@ static void brake_holds_its_body(void **state) {
   pneu_trace_free(&b);
 }
 
+/* The model (the FMU's) names the sled's states and indicators after it. */
+static void model_names(void **state) {
+  (void)state;
+  pneu_params p;
+  drive(&p, 1, 0);
+  pneu_model *m;
+  pneu_error err;
+  assert_int_equal(pneu_model_create(&m, &p, &err), PNEU_OK);
+  int states = 0, indicators = 0;
+  for (int i = 0; i < pneu_model_state_count(m); ++i)
+    states += strcmp(pneu_model_state_name(m, i), "x_sled") == 0 ||
+              strcmp(pneu_model_state_name(m, i), "v_sled") == 0;
+  for (int i = 0; i < pneu_model_indicator_count(m); ++i)
+    indicators += strncmp(pneu_model_indicator_name(m, i), "sled ", 5) == 0;
+  assert_int_equal(states, 2);
+  assert_int_equal(indicators, 4);
+  assert_string_equal(pneu_model_state_name(m, 0), "x"); /* the carriage keeps x, v */
+  assert_string_equal(pneu_model_state_name(m, 1), "v");
+  pneu_model_destroy(m);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(static_force_balance), cmocka_unit_test(chambers_follow_their_body),
       cmocka_unit_test(carriage_unchanged), cmocka_unit_test(identical_subdrives),
-      cmocka_unit_test(jacobian_rows), cmocka_unit_test(brake_holds_its_body)};
+      cmocka_unit_test(jacobian_rows), cmocka_unit_test(brake_holds_its_body),
+      cmocka_unit_test(model_names)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
