@@ -41,7 +41,7 @@ void pneu_ocp_traj_free(ocp_traj *tr) {
 double pneu_ocp_margin(const pneu_circuit *c, const double *y) {
   pneu_eval e;
   pneu_circuit_eval(c, y, &e);
-  return c->carriage.F_static + e.F_brake - fabs(e.F);
+  return c->carriage.F_static + pneu_pad_force(c, &e, 0) - fabs(e.F); /* the pad's, if on it */
 }
 
 /* Grow an array of *cap elements of `size` to hold `need`; 0 on failure. */
