@@ -122,17 +122,24 @@ static void cell_of(const chart_axis *a, int k, double *c0, double *c1) {
   }
 }
 
+/* A study's heading above the viewport: its title (may be NULL), the line of counts `at`
+ * character heights above the top and, if not NULL, the shortest cycle's line below it. */
+static void study_heading(const char *title, double chr, const char *counts, double at,
+                          const char *shortest) {
+  plcol0(C_FG);
+  if (title) {
+    plschr(0.0, 1.15 * chr);
+    label_mtex("t", 3.3, 0.5, 0.5, title);
+  }
+  plschr(0.0, 0.8 * chr);
+  label_mtex("t", at, 0.5, 0.5, counts);
+  if (shortest) label_mtex("t", 1.0, 0.5, 0.5, shortest);
+  plschr(0.0, chr);
+}
+
 /* Title and the two summary lines above the viewport. */
 static void chart_heading(const sweep_chart *c) {
-  plcol0(C_FG);
-  if (c->title) {
-    plschr(0.0, 1.15 * c->chr);
-    label_mtex("t", 3.3, 0.5, 0.5, c->title);
-  }
-  plschr(0.0, 0.8 * c->chr);
-  label_mtex("t", 2.45, 0.5, 0.5, c->counts);
-  label_mtex("t", 1.0, 0.5, 0.5, c->shortest);
-  plschr(0.0, c->chr);
+  study_heading(c->title, c->chr, c->counts, 2.45, c->shortest);
 }
 
 
@@ -701,14 +708,7 @@ static void draw_robust(const void *ctx) {
   plschr(0.0, c->chr);
   /* heading */
   plvpor(0.08, 0.95, 0.55, 0.86);
-  plcol0(C_FG);
-  if (c->title) {
-    plschr(0.0, 1.15 * c->chr);
-    label_mtex("t", 3.3, 0.5, 0.5, c->title);
-  }
-  plschr(0.0, 0.8 * c->chr);
-  label_mtex("t", 2.6, 0.5, 0.5, c->counts);
-  plschr(0.0, c->chr);
+  study_heading(c->title, c->chr, c->counts, 2.6, NULL);
   PLINT m = 0;
   for (size_t i = 0; i < c->n; ++i)
     if (!c->pt[i].status && c->pt[i].res.stopped) c->xs[m++] = c->pt[i].res.t_stop;
