@@ -112,7 +112,7 @@ foreach(dir src/trace src/gas src/mech src/control src/circuit src/solve src/io)
   endforeach()
 endforeach()
 
-# The circuit (src/circuit/circuit.h, about 83 KB) is built in place once per parameter set and
+# The circuit (src/circuit/drive.h, about 83 KB) is built in place once per parameter set and
 # passed by pointer: no parameter, return value or local variable of type pneu_circuit. Its two
 # owners hold it as their member "pneu_circuit c;": the simulation (src/solve/sim.c) and the
 # model (src/circuit/model.c). A struct assignment through pointers (*a = *b) is not seen here.

@@ -1,0 +1,214 @@
+/*
+ * The circuit itself: the drive assembled from its components (pneu_circuit), built once per
+ * parameter set in place (pneu_circuit_init) and passed by pointer, and its functions of
+ * (circuit, t, y): derivatives, event indicators, event handling and outputs (circuit.c). Pure
+ * functions of (circuit, t, y); the discrete modes live in the circuit and change only in
+ * pneu_circuit_handle/pneu_circuit_settle, called by the solver layer at located events. No
+ * SUNDIALS types here.
+ */
+#ifndef PNEU_CIRCUIT_DRIVE_H
+#define PNEU_CIRCUIT_DRIVE_H
+
+#include <stddef.h>
+
+#include "circuit/eval.h"
+#include "circuit/layout.h"
+#include "circuit/modes.h"
+#include "circuit/netlist.h"
+#include "circuit/spools.h"
+#include "control/plc.h"
+#include "mech/body.h"
+#include "pneudrive/params.h"
+#include "pneudrive/status.h"
+#include "pneudrive/trace.h"
+
+/** Most trace columns beyond the standard ones: two per chamber, then the flows of the edges
+ * whose type asks for a column (pneu_edge_ops.flow_column) while the trace has room. */
+#define PNEU_CIRCUIT_MAX_EXTRA (PNEU_COL_MAX - PNEU_COL_COUNT)
+_Static_assert(2 * PNEU_NET_MAX_CHAMBERS <= PNEU_CIRCUIT_MAX_EXTRA,
+               "a trace must hold every chamber column of the largest netlist");
+
+/** pneu_circuit.extra_temp of an edge's flow column, of a spool's position (a spool without a
+ * standard column: extra_node its index in spool_def), of a further body's position and speed
+ * (extra_node: its index in pneu_circuit.xbody). */
+#define PNEU_EXTRA_FLOW 2
+#define PNEU_EXTRA_SPOOL 3
+#define PNEU_EXTRA_BODY_X 4
+#define PNEU_EXTRA_BODY_V 5
+
+/** A body of the netlist after the first (the carriage): eq. (1) for it alone, pushed by the
+ * chambers its ports name, on the piston area S, with its own end stops at 0 and the stroke;
+ * no brake holds it. */
+typedef struct pneu_xbody {
+  const char *name;    /* its component's name */
+  size_t off;          /* offsetof(pneu_params, its parameters): its own, else its group */
+  int ix, iv;          /* its states x_NAME, v_NAME */
+  int face_ip[2];      /* pressure states on its faces: port a (+x), port b (-x) */
+  pneu_body body;      /* its mass and friction (src/mech/body.c) */
+  int root;            /* its first indicator (PNEU_XBODY_NROOTS) */
+  char xs[PNEU_NETLIST_NAME + 4], vs[PNEU_NETLIST_NAME + 4]; /* its state names */
+} pneu_xbody;
+
+typedef struct pneu_circuit {
+  pneu_params p;
+  pneu_layout L;
+  pneu_modes m;
+  pneu_body carriage, piston, spool[PNEU_MAX_SPOOLS];
+  int nspools;                          /* spools of this level (its parts', spools.c) */
+  pneu_spool_def spool_def[PNEU_MAX_SPOOLS];
+  pneu_spool_names spool_names[PNEU_MAX_SPOOLS];
+  int col_spool[PNEU_STD_SPOOLS];       /* the spool of standard column XS1 + k, -1 none */
+  int spool_face[PNEU_MAX_SPOOLS][2];   /* PRESSURE drive: node ids of its faces (+, -) */
+  pneu_net net;     /* the gas network: chambers, reservoirs, restrictions (one edge table) */
+  int node_p1, node_p2; /* nodes of the cylinder chambers (outputs G1, G2, T1, T2) */
+  int role_ip[PNEU_ROLE_COUNT]; /* the pressure state of each role's chamber, -1 none: the
+                                   standard columns p1_Pa ... py_Pa, the initial state */
+  int dd_ip[2];     /* the ДД's inputs (pneu_circuit_dd): the jet sensor's lines, by role */
+  int face_ip[2];   /* pressure states acting on the carriage body's areas (+x, -x): its
+                       netlist ports a, b (P1, P2 without a body component) */
+  int brake_ip;     /* pressure state of the brake's chamber: its port a (P5 without one) */
+  const char *body_name, *brake_name; /* their component names ("carriage", "brake") */
+  size_t body_off, brake_off; /* offsetof(pneu_params, their parameters) in p: the instance's
+                                 own, else its group carriage.*, brake.* (body.c, brake.c) */
+  int brake_body;   /* the body the brake's pad holds (its port b): 0 the carriage, k + 1 the
+                       further body k */
+  int nxbodies;     /* the netlist's bodies after the first */
+  pneu_xbody xbody[PNEU_MAX_BODIES - 1];
+  double S, St;
+  double p_amb;     /* [Pa] the drive's ambient p_a: its atmosphere's pressure (reservoir.c;
+                       gas.p_atm if the netlist has none) */
+  int node_amb;     /* node of the atmosphere, -1 if none */
+  double T_atm_ad;  /* [K] pneu_gas_temperature(p_a), cached (program level: P_y = p_a) */
+  int ncol_edges;   /* the edges whose flows make the columns G1 and G2, in edge order */
+  int col_edge[PNEU_NET_MAX_EDGES];
+  double scale[PNEU_MAX_STATES]; /* typical magnitude of each state, for absolute tolerances */
+  const char *state_name[PNEU_MAX_STATES];
+  const char *state_unit[PNEU_MAX_STATES];
+  int nroots;
+  int root_plc, root_contact, root_alpha, root_piston, root_spool; /* first index, -1 if none */
+  int root_edge[PNEU_NET_MAX_EDGES]; /* indicator of a switched edge, -1 if none */
+  int nswitched;                     /* the switched edges, in edge order */
+  int switched[PNEU_NET_MAX_EDGES];
+  int root_prop; /* the proportional Р2's four indicators (ramp end, ±dead band, strategy) */
+  /* the on/off valves' timing (valvetiming.c): the opening of PLC output k is the state
+   * valve_state[k] (-1: the command itself, instantly); valve_ramp[k]: moved by the stepper */
+  int nvalves, valve_out[PNEU_PLC_OUT_COUNT];
+  int valve_state[PNEU_PLC_OUT_COUNT], valve_ramp[PNEU_PLC_OUT_COUNT];
+  int root_valve; /* two indicators per timed valve (its delay's timer, a ramp's end), -1 */
+  char state_buf[PNEU_NET_MAX_CHAMBERS][3][PNEU_NETLIST_NAME + 16]; /* p and T state names,
+                                                                       chamber name (a line's
+                                                                       cell: "NAME.i") */
+  char face_buf[PNEU_NET_MAX_EDGES][2][PNEU_NETLIST_NAME + 16]; /* a line's faces: flow state
+                                                                  name "qNAME.j", edge name */
+  int nfaces;       /* faces of the lines: their flow states follow the chambers' pressures */
+  int state_ip[PNEU_NET_MAX_CHAMBERS]; /* their pressure states */
+  /* trace columns beyond the standard ones, derived from the netlist's chambers: the pressure
+   * (and, with the energy balance, the temperature) of each chamber without a standard column */
+  int ncols;                             /* PNEU_COL_COUNT + nextra */
+  int nextra;
+  int extra_node[PNEU_CIRCUIT_MAX_EXTRA]; /* its node (PNEU_EXTRA_FLOW: its edge) */
+  int extra_temp[PNEU_CIRCUIT_MAX_EXTRA]; /* 1: the temperature, 0: the pressure,
+                                             PNEU_EXTRA_FLOW: an edge's flow,
+                                             PNEU_EXTRA_SPOOL: a spool's position */
+} pneu_circuit;
+
+/** The parameters of the circuit's body and brake, read where they are in c->p. */
+static inline const pneu_carriage_params *pneu_circuit_body(const pneu_circuit *c) {
+  return (const pneu_carriage_params *)(const void *)((const char *)&c->p + c->body_off);
+}
+static inline const pneu_brake_params *pneu_circuit_brake(const pneu_circuit *c) {
+  return (const pneu_brake_params *)(const void *)((const char *)&c->p + c->brake_off);
+}
+/** The body's parameters to change in place (the FMU's input F_ext). */
+static inline pneu_carriage_params *pneu_circuit_body_mut(pneu_circuit *c) {
+  return (pneu_carriage_params *)(void *)((char *)&c->p + c->body_off);
+}
+/** The parameters of further body k (pneu_circuit.xbody). */
+static inline const pneu_carriage_params *pneu_circuit_xbody(const pneu_circuit *c, int k) {
+  return (const pneu_carriage_params *)(const void *)((const char *)&c->p + c->xbody[k].off);
+}
+
+/** The brake's friction α·F_т on body k (0 the carriage, k + 1 further body k): the pad's on
+ * the body it holds, 0 on the others. */
+static inline double pneu_pad_force(const pneu_circuit *c, const pneu_eval *e, int k) {
+  return c->brake_body == k ? e->F_brake : 0.0;
+}
+
+/** The index in d of the chamber of role r (p: the level), -1 if none. */
+int pneu_role_chamber(const pneu_params *p, const pneu_netlist_def *d, pneu_role r);
+
+/** Check the names netlist d makes in the circuit built from p with it (names.c): its states
+ * (FMI variables) unique, its trace columns unique (none a standard one but by its role). On
+ * failure *bad is the index of the component to blame. */
+pneu_status pneu_netlist_check_names(const pneu_params *p, const pneu_netlist_def *d,
+                                     pneu_error *err, int *bad);
+
+/** Derive constants and the layout from validated parameters. */
+void pneu_circuit_init(pneu_circuit *c, const pneu_params *p);
+
+/** Initial state y (length L.n) and modes; settles the initial modes. */
+void pneu_circuit_initial(pneu_circuit *c, double *y);
+
+/** Derivatives. */
+void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *ydot);
+
+/** Event indicators g[0..nroots-1]. */
+void pneu_circuit_roots(const pneu_circuit *c, double t, const double *y, double *g);
+
+/**
+ * Apply the located crossings (rootsfound[i] = +1 rising, -1 falling, 0 none) at (t, y): change
+ * modes, possibly project y (speeds to 0 on sticking), then settle. Writes up to
+ * PNEU_MAX_EVENTS_PER_STEP events; returns their number.
+ */
+int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfound,
+                        pneu_event *events);
+
+/**
+ * Make the modes consistent with (t, y): bodies held against a force beyond breakaway start to
+ * slip, contacts and α follow the state, thresholds already crossed fire. Writes events; returns
+ * their number.
+ */
+int pneu_circuit_settle(pneu_circuit *c, double t, double *y, pneu_event *events, int nev);
+
+/** One trace row (c->ncols values: the standard columns, then the netlist's extra ones). */
+void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, double *row);
+
+/** The air balance at y: [kg/s] the mass flow drawn from the supply P_м (node 0) and the flow
+ * into the atmosphere (node 1), and [kg] the gas held in all the chambers, Σ p·W/(R·T). */
+void pneu_circuit_air(const pneu_circuit *c, const double *y, double *g_supply, double *g_atm,
+                      double *m_gas);
+
+/** [kg] the gas in chamber node `node` at y, p·W/(R·T) (0 for a reservoir or node < 0). */
+double pneu_circuit_chamber_mass(const pneu_circuit *c, const double *y, int node);
+/** [kg] the supply air of the return stroke after a cycle ending at y (cycleair.c): chamber 2
+ * filled to p_м at T_м at x_init, less what it holds at y (0 if it holds more). */
+double pneu_circuit_return_air(const pneu_circuit *c, const double *y);
+
+/** The trace columns of the circuit (c->ncols entries into out), derived from its netlist: the
+ * standard columns (PNEU_COL_*), then for each chamber without a standard column its pressure
+ * "p<name>_Pa" and, with the energy balance, its temperature "T<name>_K" (pneu_column_derive).
+ * Returns the number written. */
+int pneu_circuit_columns(const pneu_circuit *c, pneu_column_info *out, int max);
+
+/** The ДД pressure sensor's readings at y (the PLC's inputs at the circuit level): dd[0] the
+ * difference of its two chambers (the jet sensor's lines, P3 - P4), dd[1] the second's gauge
+ * pressure (P4 - p_a). */
+static inline void pneu_circuit_dd(const pneu_circuit *c, const double *y, double dd[2]) {
+  dd[0] = y[c->dd_ip[0]] - y[c->dd_ip[1]];
+  dd[1] = y[c->dd_ip[1]] - c->p_amb;
+}
+
+/** Shared evaluation. */
+void pneu_circuit_eval(const pneu_circuit *c, const double *y, pneu_eval *e);
+
+/** The state index of the pressure of chamber `name` (allocated by pneu_circuit_init). */
+int pneu_circuit_pressure_state(const pneu_circuit *c, const char *name);
+
+/** Build the circuit's gas network from its netlist (netbuild.c). */
+void pneu_net_build(pneu_circuit *c);
+
+/** Opening of edge k at y: from the PLC commands (program level) or the spools (circuit level),
+ * the jet nozzles from their area tables (pneu_circuit_eval stores them in pneu_eval.o). */
+pneu_opening pneu_circuit_opening(const pneu_circuit *c, const double *y, int k);
+
+#endif
