@@ -1,6 +1,8 @@
 /* Hybrid 1-DOF body: stick/slip friction and rigid stops, see body.h. Eqs. (1), (3), (17)-(20). */
 #include "mech/body.h"
 
+#include <math.h>
+
 double pneu_body_accel(const pneu_body *b, int mode, double v, double F, double F_x) {
   const double fr = b->F_coulomb + F_x;
   switch (mode) {
@@ -65,6 +67,10 @@ static int zero_speed_mode(const pneu_body *b, double x, double F, double F_x) {
   if (b->rigid && x <= b->x_lo) return PNEU_BODY_AT_LO;
   if (b->rigid && x >= b->x_hi) return PNEU_BODY_AT_HI;
   return PNEU_BODY_STICK;
+}
+
+double pneu_body_hold_margin(const pneu_body *b, double F, double F_x) {
+  return b->F_static + F_x - fabs(F);
 }
 
 int pneu_body_rest_mode(const pneu_body *b, double x, double F, double F_x) {

@@ -56,6 +56,10 @@ void pneu_body_roots(const pneu_body *b, int mode, double x, double v, double F,
 int pneu_body_transition(const pneu_body *b, int mode, int which, double *x, double *v, double F,
                          double F_x);
 
+/** [N] how much more force a body at rest under force F could take and still stick:
+ * F_static + F_x - |F| (>= 0 it sticks, < 0 it slips: the rule of pneu_body_rest_mode). */
+double pneu_body_hold_margin(const pneu_body *b, double F, double F_x);
+
 /** Mode of a body at rest at x with force F: stuck, at a stop, or slipping. */
 int pneu_body_rest_mode(const pneu_body *b, double x, double F, double F_x);
 

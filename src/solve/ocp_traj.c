@@ -41,7 +41,8 @@ void pneu_ocp_traj_free(ocp_traj *tr) {
 double pneu_ocp_margin(const pneu_circuit *c, const double *y) {
   pneu_eval e;
   pneu_circuit_eval(c, y, &e);
-  return c->carriage.F_static + pneu_pad_force(c, &e, 0) - fabs(e.F); /* the pad's, if on it */
+  /* the stick rule of src/mech/body.c, with the pad's force if it holds the carriage */
+  return pneu_body_hold_margin(&c->carriage, e.F, pneu_pad_force(c, &e, 0));
 }
 
 /* Grow an array of *cap elements of `size` to hold `need`; 0 on failure. */
