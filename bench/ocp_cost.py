@@ -10,7 +10,10 @@ load:
    ((I(bench --repeat N2) - I(bench --repeat N1)) / (N2 - N1), BDF, no trace: what a search's
    run costs; the process start, parsing and bench's reference runs cancel).
 
-usage: ocp_cost.py --pneudrive BUILD/pneudrive [--switches 2] [--no-callgrind]
+usage: ocp_cost.py --pneudrive BUILD/pneudrive [--switches N] [--no-callgrind]
+
+Without --switches the call is the default one: the direct method starts from the fastest of
+the 2-, 3- and 4-switch searches, all three counted.
 """
 import argparse
 import json
@@ -42,17 +45,19 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--pneudrive", required=True)
     ap.add_argument("--config", default=os.path.join(ROOT, "examples", "afe.json"))
-    ap.add_argument("--switches", type=int, default=2)
+    ap.add_argument("--switches", type=int, default=0)
     ap.add_argument("--n1", type=int, default=5)
     ap.add_argument("--n2", type=int, default=25)
     ap.add_argument("--no-callgrind", action="store_true")
     a = ap.parse_args()
-    opt = [a.pneudrive, "optimal", a.config, "--method", "direct", "--switches",
-           str(a.switches)]
+    opt = [a.pneudrive, "optimal", a.config, "--method", "direct"]
+    if a.switches:
+        opt += ["--switches", str(a.switches)]
     out = subprocess.run(opt + ["--json"], check=True, capture_output=True, text=True).stdout
     js = json.loads(out)
     cycles, direct = js["cycles"], js["direct"]["cycles"]
-    print(f"optimal --method direct --switches {a.switches} on {os.path.relpath(a.config, ROOT)}:"
+    asked = f" --switches {a.switches}" if a.switches else f" (start: {js['switches']} switches)"
+    print(f"optimal --method direct{asked} on {os.path.relpath(a.config, ROOT)}:"
           f" t_ocp {js['t_ocp_s']:.7f} s (multi-switch {js['t_multi_s']:.7f} s)")
     print(f"  cycles counted (JSON): {cycles} for the whole call, {direct} of the direct method"
           f" (at most 2000: {'yes' if cycles <= 2000 else 'NO'})")

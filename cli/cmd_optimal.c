@@ -36,7 +36,8 @@ static const char optimal_help[] =
     "                  single shooting with NLopt SLSQP on the first rest with its holding\n"
     "                  margin as a constraint, N doubled from the switches (up to 15) until\n"
     "                  the time changes by at most 1 ms (t_ocp_s; starts from the\n"
-    "                  multi-switch command, so --switches is at least 2); the costate of\n"
+    "                  --switches N command, without it from the fastest of 2, 3 and 4\n"
+    "                  switches, t_multi_tried_s); the costate of\n"
     "                  the solution gives its gradient and switching function (JSON)\n"
     "  --valve-delays L the cycle time of each scheme against the on/off valves' switching\n"
     "                  delay control.valve.delay, L in ms (e.g. 0:20:5): at each delay the\n"
@@ -142,6 +143,14 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
   put_num(f, "target_m", r->target, 0);
   put_num(f, "accuracy_m", r->accuracy, 0);
   fprintf(f, "  \"switches\": %d,\n", r->switches);
+  if (isfinite(r->t_multi_tried[1]) || isfinite(r->t_multi_tried[2])) {
+    /* the direct method's default start: each multi-switch search, N = 2, 3, 4 */
+    fprintf(f, "  \"t_multi_tried_s\": {");
+    for (int k = 1; k < 4; ++k)
+      fprintf(f, isfinite(r->t_multi_tried[k]) ? "%s\"%d\": %.9g" : "%s\"%d\": null",
+              k > 1 ? ", " : "", k + 1, r->t_multi_tried[k]);
+    fprintf(f, "},\n");
+  }
   put_num(f, "x_switch_m", r->x_switch, 0);
   put_num(f, "t_switch_s", r->afe.t_switch, 0);
   put_num(f, "t_afe_s", r->afe.t_stop, 0);
@@ -440,6 +449,16 @@ int cli_optimal(int argc, char **argv) {
                               ? "one switch is optimal: no command with more switches is faster "
                                 "by more than 1 ms"
                               : "more switches are faster than the one-switch AFE");
+      if (isfinite(r->t_multi_tried[1]) || isfinite(r->t_multi_tried[2])) {
+        printf("    the direct method's start, the fastest searched:");
+        for (int k = 1; k < 4; ++k) {
+          if (isfinite(r->t_multi_tried[k]))
+            printf(" %d switches %.7f s;", k + 1, r->t_multi_tried[k]);
+          else
+            printf(" %d switches not positioned;", k + 1);
+        }
+        printf("\n");
+      }
     }
     const pneu_optimal_direct *d = &r->direct;
     if (d->levels > 0 && d->feasible) {

@@ -149,6 +149,35 @@ static void direct_no_slower_than_best(void **state) {
   free(r);
 }
 
+/* Without --switches the direct method starts from the fastest positioned multi-switch command
+ * of 2, 3 and 4 switches (the direct optimum is local, docs/optimal.md §3a): the start is the
+ * fastest of the three searched, the solution no slower than any of them, and the same as the
+ * direct method started explicitly from that many switches (1e-9 s); the whole call within
+ * 2,000 model runs. */
+static void direct_default_start_is_fastest(void **state) {
+  (void)state;
+  pneu_optimal_result *r = direct(1);
+  const pneu_optimal_direct *d = &r->direct;
+  assert_true(r->switches >= 2 && r->switches <= 4);
+  assert_true(d->feasible && r->direct_cycle.feasible && r->multi.feasible);
+  int searched = 0;
+  for (int n = 2; n <= 4; ++n) {
+    const double t = r->t_multi_tried[n - 1];
+    if (!isfinite(t)) continue;
+    ++searched;
+    assert_true(r->t_multi_tried[r->switches - 1] <= t);
+    assert_true(d->t <= t);
+  }
+  assert_true(searched >= 2);
+  assert_close(r->multi.t_stop, r->t_multi_tried[r->switches - 1], 0.0);
+  assert_true(r->cycles <= 2000);
+  pneu_optimal_result *e = direct(r->switches);
+  assert_close(e->direct.t, d->t, 1e-9);
+  assert_close(e->multi.t_stop, r->multi.t_stop, 1e-12);
+  free(e);
+  free(r);
+}
+
 /* docs/optimal.md §3a: both documented direct commands are positioned over the dwell (0.5 s)
  * and over 3 s. */
 static void documented_direct_positioned(void **state) {
@@ -187,6 +216,7 @@ int main(void) {
       cmocka_unit_test(half_rate),
       cmocka_unit_test(direct_reference),
       cmocka_unit_test(direct_no_slower_than_best),
+      cmocka_unit_test(direct_default_start_is_fastest),
       cmocka_unit_test(documented_direct_positioned),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

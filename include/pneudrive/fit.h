@@ -190,8 +190,9 @@ typedef enum pneu_optimal_method {
   PNEU_OPTIMAL_BANG = 0,  /**< bang-bang: one switch (AFE) and, with switches > 1, more */
   PNEU_OPTIMAL_DIRECT = 1 /**< also the direct method: the spool rate piecewise constant on N
                                intervals plus the brake time, single shooting, NLopt SLSQP
-                               (src/fit/ocp_direct.c); needs the multi-switch start, so
-                               switches is at least 2 */
+                               (src/fit/ocp_direct.c); starts from the multi-switch
+                               command: with switches 2..4 that one, else the fastest
+                               positioned of 2, 3 and 4 switches */
 } pneu_optimal_method;
 
 /** One trajectory's cycle, as found by pneu_optimal. */
@@ -379,6 +380,10 @@ typedef struct pneu_optimal_result {
   int multi_evals;         /**< model runs of that search */
   int one_switch_optimal;  /**< 1 if no command with more switches was found faster than
                                 the one-switch AFE by more than 1 ms */
+  double t_multi_tried[4]; /**< [s] method direct without switches >= 2: the multi-switch
+                                command of each N = 2..4 searched (index N - 1), .multi the
+                                fastest positioned one, the direct method's start; NaN where
+                                not searched or not positioned */
   pneu_optimal_cycle multi;
   pneu_optimal_pmp pmp;    /**< the maximum-principle check (options.pmp) */
   pneu_optimal_direct direct;       /**< method direct: the direct method's solution */

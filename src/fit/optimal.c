@@ -461,6 +461,38 @@ static pneu_status search_multi(pneu_optimal_result *res, double X, double dl, i
   return PNEU_OK;
 }
 
+/* The multi-switch searches of N = 2, 3 and 4 switches, the fastest positioned one kept in
+ * res (its command, switches and cycle); res->multi_evals counts the runs of all three. None
+ * positioned: the two-switch search's result, as a search of 2 alone gives. */
+static pneu_status search_multi_best(pneu_optimal_result *res, double X, double dl, int *runs,
+                                     pneu_error *err) {
+  pneu_optimal_cycle best = {0};
+  double best_ts[4] = {0}, best_tb = 0.0, best_t = INFINITY;
+  int best_n = 0, best_one = 1, evals = 0;
+  for (int n = 2; n <= 4; ++n) {
+    pneu_status st = search_multi(res, X, dl, n, runs, err);
+    if (st) return st;
+    evals += res->multi_evals;
+    const pneu_optimal_cycle *m = &res->multi;
+    if (m->feasible) res->t_multi_tried[n - 1] = m->t_stop;
+    if (n == 2 || (m->feasible && m->t_stop < best_t)) {
+      best = *m;
+      memcpy(best_ts, res->t_switches, sizeof best_ts);
+      best_tb = res->t_brake;
+      best_one = res->one_switch_optimal;
+      best_n = n;
+      best_t = m->feasible ? m->t_stop : INFINITY;
+    }
+  }
+  res->multi = best;
+  memcpy(res->t_switches, best_ts, sizeof best_ts);
+  res->t_brake = best_tb;
+  res->one_switch_optimal = best_one;
+  res->switches = best_n;
+  res->multi_evals = evals;
+  return PNEU_OK;
+}
+
 /* ---- the maximum principle, numerically ---------------------------------------------------- */
 
 /*
@@ -643,8 +675,12 @@ pneu_status pneu_optimal(const pneu_params *p, const pneu_optimal_options *opt,
   if (o.switches < 1 || o.switches > 4)
     return pneu_error_set(err, PNEU_EINVAL, "optimal: %d switches: expected 1 to 4",
                           o.switches);
-  /* the direct method starts from the multi-switch command */
-  res->switches = o.method == PNEU_OPTIMAL_DIRECT && o.switches < 2 ? 2 : o.switches;
+  /* the direct method starts from the multi-switch command: the one asked (switches 2..4),
+   * else the fastest positioned of 2, 3 and 4 switches (the direct optimum is local: the
+   * two-switch start leads to a slower one than the three-switch start, docs/optimal.md §3a) */
+  const int tryall = o.method == PNEU_OPTIMAL_DIRECT && o.switches < 2;
+  res->switches = tryall ? 2 : o.switches;
+  for (int k = 0; k < 4; ++k) res->t_multi_tried[k] = NAN;
   if (p->control.level != PNEU_LEVEL_PROGRAM)
     return pneu_error_set(err, PNEU_ECONSIST,
                           "optimal: control.level must be program (the proportional Р2)");
@@ -653,8 +689,10 @@ pneu_status pneu_optimal(const pneu_params *p, const pneu_optimal_options *opt,
   if (!st) st = peaks(&res->afe, &aux, err);
   if (!st) sensitivities(&res->afe, X, &aux);
   if (!st && o.pmp) pmp_check(res, &aux);
-  if (!st && res->switches > 1) {
+  if (!st && tryall) st = search_multi_best(res, X, o.accuracy, &aux, err);
+  else if (!st && res->switches > 1)
     st = search_multi(res, X, o.accuracy, res->switches, &aux, err);
+  if (!st && res->switches > 1) {
     if (!st) st = peaks(&res->multi, &aux, err);
     if (!st) sensitivities(&res->multi, X, &aux);
   }

@@ -57,8 +57,8 @@ for k in ("optimal_search_us", "optimal_afe_us", "optimal_us"):
     assert abs(ratio - r[k] / r["us_per_cycle_median"]) <= 1e-6 * ratio, k
 PY
 
-# --method direct (issue 25 item 3): t_ocp_s beside the one-switch and multi-switch times, no
-# slower than the multi-switch command, its cycles counted in the JSON: at most 2,000 for the
+# --method direct (issue 25 item 3): t_ocp_s beside the one-switch and multi-switch times, started
+# from the fastest of the 2-, 3- and 4-switch commands (t_multi_tried_s) and no slower than any, its cycles counted in the JSON: at most 2,000 for the
 # whole call on the reference drive; the costate's gradient within 2 % of central differences
 # and its switching function of the minimum principle's sign where the spool moves; --plot writes
 # Fig. 1 and beside it FIG_sigma.png, the switching function; an unknown method is a usage error
@@ -68,7 +68,9 @@ PY
 import json, sys
 j = json.load(open(sys.argv[1]))
 d = j["direct"]
-assert j["switches"] == 2, j["switches"]
+tried = {int(n): t for n, t in j["t_multi_tried_s"].items() if t is not None}
+assert len(tried) >= 2 and j["switches"] == min(tried, key=tried.get), (j["switches"], tried)
+assert j["t_multi_s"] == tried[j["switches"]] and all(j["t_ocp_s"] <= t for t in tried.values())
 assert j["feasible_ocp"] and abs(j["error_held_ocp_m"]) <= j["accuracy_m"]
 assert j["t_ocp_s"] <= j["t_multi_s"] < j["t_afe_s"], (j["t_ocp_s"], j["t_multi_s"])
 assert len(d["rate"]) == d["n"] and all(-1 <= s <= 1 for s in d["rate"])
