@@ -139,20 +139,20 @@ static void chambers_follow_their_body(void **state) {
   pneu_circuit *c = malloc(sizeof *c);
   assert_non_null(c);
   pneu_circuit_init(c, &p);
-  assert_int_equal(c->nxbodies, 1);
+  assert_int_equal(c->nbodies, 2);
   const int node = pneu_net_find_node(&c->net, "sled_1");
   assert_true(node >= 0);
-  assert_int_equal(c->net.node[node].ch.ix, c->xbody[0].ix);
+  assert_int_equal(c->net.node[node].ch.ix, c->body[1].ix);
   assert_int_equal(c->net.node[pneu_net_find_node(&c->net, "P1")].ch.ix, c->L.x);
   pneu_trace tr;
   pneu_result r;
   run_cycle(&p, &tr, &r);
-  const double S = c->S, x01 = p.cylinder.x01;
+  const double S = c->body[1].S, x01 = p.cylinder.x01;
   double y[PNEU_MAX_STATES];
   pneu_circuit_initial(c, y);
   for (size_t i = 0; i < tr.rows; ++i) {
     const double *row = pneu_trace_row(&tr, i);
-    y[c->xbody[0].ix] = row[col(&tr, "x_sled_m")];
+    y[c->body[1].ix] = row[col(&tr, "x_sled_m")];
     y[c->L.x] = row[PNEU_COL_X];
     double W, dW;
     pneu_net_volume(&c->net.node[node].ch, y, &W, &dW);
@@ -211,17 +211,17 @@ static void jacobian_rows(void **state) {
   pneu_circuit_init(c, &p);
   double y[PNEU_MAX_STATES];
   pneu_circuit_initial(c, y);
-  const pneu_xbody *xb = &c->xbody[0];
+  const pneu_cbody *xb = &c->body[1];
   y[xb->ix] = 0.2;
   y[xb->iv] = 0.5;
   y[xb->face_ip[0]] = 4e5;
   y[xb->face_ip[1]] = 2e5;
-  c->m.xbody[0] = PNEU_BODY_SLIP_POS;
-  c->m.xcontact[0] = 0;
+  c->m.body[1] = PNEU_BODY_SLIP_POS;
+  c->m.contact[1] = 0;
   const int n = c->L.n;
   pneu_circuit_jacobian(c, 0.0, y, J);
-  assert_rel(J[xb->iv * n + xb->face_ip[0]], c->S / SLED_MASS, 1e-12);
-  assert_rel(J[xb->iv * n + xb->face_ip[1]], -c->S / SLED_MASS, 1e-12);
+  assert_rel(J[xb->iv * n + xb->face_ip[0]], c->body[1].S / SLED_MASS, 1e-12);
+  assert_rel(J[xb->iv * n + xb->face_ip[1]], -c->body[1].S / SLED_MASS, 1e-12);
   const int cols[3] = {xb->face_ip[0], xb->face_ip[1], xb->iv};
   for (int j = 0; j < 3; ++j) {
     double yp[PNEU_MAX_STATES], ym[PNEU_MAX_STATES], fp[PNEU_MAX_STATES], fm[PNEU_MAX_STATES];

@@ -114,11 +114,11 @@ static void jacobian_follows_ports(void **state) {
   y[c.L.v] = 0.5;
   y[c.role_ip[PNEU_ROLE_SIDE1]] = 4e5;
   y[c.role_ip[PNEU_ROLE_SIDE2]] = 2e5;
-  c.m.carriage = PNEU_BODY_SLIP_POS;
-  c.m.contact = 0;
+  c.m.body[0] = PNEU_BODY_SLIP_POS;
+  c.m.contact[0] = 0;
   const int n = c.L.n;
   pneu_circuit_jacobian(&c, 0.0, y, J);
-  const double S = c.S, m = p.carriage.mass;
+  const double S = c.body[0].S, m = p.carriage.mass;
   const int p1 = c.role_ip[PNEU_ROLE_SIDE1], p2 = c.role_ip[PNEU_ROLE_SIDE2];
   assert_rel(J[c.L.v * n + p2], S / m, 1e-12); /* port a = P2 pushes towards +x */
   assert_rel(J[c.L.v * n + p1], -S / m, 1e-12);

@@ -217,7 +217,7 @@ static void test_program_level(void **state) {
       pneu_circuit c;
       make_circuit(&c, PNEU_LEVEL_PROGRAM, PNEU_BRAKE_PRESSURE, all_laws[l], th, 0);
       /* A: accelerating, flat part of both nozzle tables */
-      c.m.carriage = PNEU_BODY_SLIP_POS;
+      c.m.body[0] = PNEU_BODY_SLIP_POS;
       mid_state(&c, y, 0.2, 0.9);
       check_jacobian(&c, y, "program A slip+");
       /* B: drain throttled, feed 2 open; nozzle 1 being covered (on a table slope) */
@@ -232,11 +232,11 @@ static void test_program_level(void **state) {
       /* C: closed; moving backwards, brake released */
       pneu_plc_fire(&c.m.plc, PNEU_PLC_IND_CLOSE, +1);
       c.m.alpha = 0;
-      c.m.carriage = PNEU_BODY_SLIP_NEG;
+      c.m.body[0] = PNEU_BODY_SLIP_NEG;
       mid_state(&c, y, 0.362, -0.05);
       check_jacobian(&c, y, "program C slip-");
       /* stuck */
-      c.m.carriage = PNEU_BODY_STICK;
+      c.m.body[0] = PNEU_BODY_STICK;
       mid_state(&c, y, 0.362, 0.0);
       check_jacobian(&c, y, "program stick");
     }
@@ -260,7 +260,7 @@ static void test_valve_timing(void **state) {
     pneu_circuit_init(&c, &p);
     pneu_plc_start(&c.m.plc, PNEU_LEVEL_PROGRAM);
     assert_true(c.nvalves >= 3);
-    c.m.carriage = PNEU_BODY_SLIP_POS;
+    c.m.body[0] = PNEU_BODY_SLIP_POS;
     mid_state(&c, y, 0.2, 0.9);
     for (int i = 0; i < c.nvalves; ++i) {
       const int k = c.valve_out[i];
@@ -278,8 +278,8 @@ static void test_program_end_stop_and_laminar(void **state) {
   pneu_circuit c;
   make_circuit(&c, PNEU_LEVEL_PROGRAM, PNEU_BRAKE_PRESSURE, PNEU_FLOW_QUADRATIC, 0, 0);
   /* start: pressed against the low stop, chambers near atmosphere (laminar zone) */
-  c.m.carriage = PNEU_BODY_SLIP_POS;
-  c.m.contact = -1;
+  c.m.body[0] = PNEU_BODY_SLIP_POS;
+  c.m.contact[0] = -1;
   mid_state(&c, y, -2e-5, 0.01);
   y[c.role_ip[PNEU_ROLE_SIDE1]] = 1.2e5;
   y[c.role_ip[PNEU_ROLE_SIDE2]] = P_ATM_ + 40.0; /* p_a/p2 = 0.9996 > r_lam: laminar */
@@ -288,12 +288,12 @@ static void test_program_end_stop_and_laminar(void **state) {
   y[c.role_ip[PNEU_ROLE_BRAKE]] = P_ATM_ + 30.0;
   check_jacobian(&c, y, "program low stop, laminar drain");
   /* high stop */
-  c.m.contact = 1;
+  c.m.contact[0] = 1;
   mid_state(&c, y, 0.4 + 1e-5, 0.02);
   check_jacobian(&c, y, "program high stop");
   /* temperature factor switched off */
   make_circuit(&c, PNEU_LEVEL_PROGRAM, PNEU_BRAKE_PRESSURE, PNEU_FLOW_QUADRATIC, 0, 1);
-  c.m.carriage = PNEU_BODY_SLIP_POS;
+  c.m.body[0] = PNEU_BODY_SLIP_POS;
   mid_state(&c, y, 0.2, 0.9);
   check_jacobian(&c, y, "program, no temperature factor");
 }
@@ -304,7 +304,7 @@ static void test_spring_brake(void **state) {
   for (size_t l = 0; l < 3; ++l) {
     pneu_circuit c;
     make_circuit(&c, PNEU_LEVEL_PROGRAM, PNEU_BRAKE_SPRING, all_laws[l], 0, 0);
-    c.m.carriage = PNEU_BODY_SLIP_POS;
+    c.m.body[0] = PNEU_BODY_SLIP_POS;
     c.m.piston = PNEU_BODY_AT_HI; /* released */
     mid_state(&c, y, 0.2, 0.9);
     y[c.role_ip[PNEU_ROLE_BRAKE]] = 5.5e5;
@@ -328,7 +328,7 @@ static void test_circuit_level(void **state) {
     for (int brake = 0; brake < 2; ++brake) {
       pneu_circuit c;
       make_circuit(&c, PNEU_LEVEL_CIRCUIT, brake, all_laws[l], 0, 0);
-      c.m.carriage = PNEU_BODY_SLIP_POS;
+      c.m.body[0] = PNEU_BODY_SLIP_POS;
       if (brake == PNEU_BRAKE_SPRING) c.m.piston = PNEU_BODY_AT_HI;
       for (int i = 0; i < 4; ++i) c.m.spool[i] = i % 2 ? PNEU_BODY_SLIP_NEG : PNEU_BODY_SLIP_POS;
       mid_state(&c, y, 0.2, 0.9);
@@ -355,7 +355,7 @@ static void test_netlist_check_valves(void **state) {
   pneu_circuit c;
   pneu_circuit_init(&c, &p);
   pneu_plc_start(&c.m.plc, p.control.level);
-  c.m.carriage = PNEU_BODY_SLIP_POS;
+  c.m.body[0] = PNEU_BODY_SLIP_POS;
   mid_state(&c, y, 0.2, 0.9);
   const double pr[] = {3.1e5, 1.9e5, 2.6e5, 1.4e5};
   int j = 0;
@@ -380,7 +380,7 @@ static void test_proportional_valve(void **state) {
   pneu_circuit c;
   pneu_circuit_init(&c, &p);
   pneu_circuit_initial(&c, y);
-  c.m.carriage = PNEU_BODY_SLIP_POS;
+  c.m.body[0] = PNEU_BODY_SLIP_POS;
   mid_state(&c, y, 0.2, 0.9);
   const double us[] = {0.6, -0.45, 0.98, -0.98}; /* off the kinks at ±δ, ±1 */
   char label[64];

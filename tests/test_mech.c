@@ -86,18 +86,18 @@ static void end_stop_force(void **state) {
   pneu_circuit_initial(&c, y);
   /* at rest on the low stop in static equilibrium: x0 = -(F_вн - S(P1 - P2))/c */
   assert_close(y[c.L.x], -p.carriage.F_ext / p.carriage.stop_stiffness, 1e-15);
-  assert_int_equal(c.m.contact, -1);
+  assert_int_equal(c.m.contact[0], -1);
   pneu_eval e;
   pneu_circuit_eval(&c, y, &e);
-  assert_close(e.F, 0.0, 1e-12);
+  assert_close(e.F_body[0], 0.0, 1e-12);
   /* pressed into the high stop by 1 mm at rest */
-  c.m.contact = 1;
+  c.m.contact[0] = 1;
   y[c.L.x] = p.cylinder.stroke + 1e-3;
   y[c.L.v] = 0;
   y[c.role_ip[PNEU_ROLE_SIDE1]] = 5e5;
   y[c.role_ip[PNEU_ROLE_SIDE2]] = 2e5;
   pneu_circuit_eval(&c, y, &e);
-  assert_close(e.F, c.S * 3e5 - p.carriage.F_ext - p.carriage.stop_stiffness * 1e-3, 1e-9);
+  assert_close(e.F_body[0], c.body[0].S * 3e5 - p.carriage.F_ext - p.carriage.stop_stiffness * 1e-3, 1e-9);
 }
 
 /* Brake forces: pressure-applied k_т (P5 - p_a) S_т (listing); spring-applied μ c_пр.т x_0т at

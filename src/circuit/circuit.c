@@ -97,10 +97,8 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   for (int i = 0; i < PNEU_MAX_BODIES; ++i) L->bx[i] = L->bv[i] = -1;
   /* position and speed scales a tenth of the stroke and of 1 m/s: the positioning stage moves
    * at a few cm/s and its accuracy is sub-millimetre (bench: accuracy vs SciPy LSODA) */
-  L->x = add_state(c, "x", "m", 0.1 * p->cylinder.stroke);
+  L->x = add_state(c, "x", "m", 0.1 * p->cylinder.stroke); /* the first body's, leading */
   L->v = add_state(c, "v", "m/s", 0.1);
-  L->bx[0] = L->x;
-  L->bv[0] = L->v;
   /* the chambers' pressures, in the order of the netlist; the reference netlist is kept in the
    * circuit's parameters so that every name lives as long as the circuit */
   if (c->p.netlist.n == 0 && pneu_strategy_proportional(p->control.strategy))
@@ -108,11 +106,9 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   else if (c->p.netlist.n == 0)
     pneu_netlist_reference(p->control.level, &c->p.netlist);
   (void)pneu_netlist_compat(&c->p.netlist); /* a netlist built in C: reservoir.c's rule */
-  /* the body and the brake read their parameters where they are: their instance's own, else
-   * their group carriage.*, brake.* (body.c, brake.c); nothing is copied over the groups */
-  c->body_off = pneu_engine_body_offset(&c->p);
+  /* the brake reads its parameters where they are: its instance's own, else its group brake.*
+   * (brake.c); nothing is copied over the group */
   c->brake_off = pneu_engine_brake_offset(&c->p);
-  const pneu_carriage_params *cp = pneu_circuit_body(c);
   const pneu_brake_params *bp = pneu_circuit_brake(c);
   const int spring = bp->type == PNEU_BRAKE_SPRING;
   int nch = 0;
@@ -131,30 +127,26 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     c->role_ip[r] = pneu_circuit_pressure_state(c, role_name(c, (pneu_role)r));
   c->dd_ip[0] = c->role_ip[PNEU_ROLE_SENSOR1];
   c->dd_ip[1] = c->role_ip[PNEU_ROLE_SENSOR2];
-  /* the carriage body and the brake: netlist components, or joined as in the reference
-   * netlists (the carriage between chambers 1 and 2, the brake on the brake channel) when the
-   * netlist has none */
-  c->face_ip[0] = c->role_ip[PNEU_ROLE_SIDE1];
-  c->face_ip[1] = c->role_ip[PNEU_ROLE_SIDE2];
+  /* the bodies and the brake: netlist components, or joined as in the reference netlists (the
+   * carriage between chambers 1 and 2 with the group carriage.*, the brake on the brake
+   * channel) when the netlist has none */
+  c->body[0] = (pneu_cbody){.name = "carriage",
+                            .off = offsetof(pneu_params, carriage),
+                            .face_ip = {c->role_ip[PNEU_ROLE_SIDE1], c->role_ip[PNEU_ROLE_SIDE2]}};
   c->brake_ip = c->role_ip[PNEU_ROLE_BRAKE];
-  c->body_name = "carriage";
   c->brake_name = "brake";
   int nbodies = 0;
   for (int i = 0; i < c->p.netlist.n; ++i) {
     const pneu_component_def *cd = &c->p.netlist.c[i];
     const pneu_comp_type *t = pneu_comp_type_find(cd->type);
     const int kind = t ? (int)t->kind : -1;
-    if (kind == PNEU_COMP_BODY && nbodies++ == 0) { /* the first: the carriage, x and v */
-      c->face_ip[0] = pneu_circuit_pressure_state(c, cd->a);
-      c->face_ip[1] = pneu_circuit_pressure_state(c, cd->b);
-      c->body_name = cd->name;
-    } else if (kind == PNEU_COMP_BODY && c->nxbodies < PNEU_MAX_BODIES - 1) { /* a further one */
-      pneu_xbody *xb = &c->xbody[c->nxbodies++];
-      xb->name = cd->name;
-      if (!pneu_comp_params_offset(t, &c->p.netlist, i, &xb->off)) /* checked by validation */
-        xb->off = offsetof(pneu_params, carriage);
-      xb->face_ip[0] = pneu_circuit_pressure_state(c, cd->a);
-      xb->face_ip[1] = pneu_circuit_pressure_state(c, cd->b);
+    if (kind == PNEU_COMP_BODY && nbodies < PNEU_MAX_BODIES) {
+      pneu_cbody *b = &c->body[nbodies++];
+      b->name = cd->name;
+      if (!pneu_comp_params_offset(t, &c->p.netlist, i, &b->off)) /* checked by validation */
+        b->off = offsetof(pneu_params, carriage);
+      b->face_ip[0] = pneu_circuit_pressure_state(c, cd->a);
+      b->face_ip[1] = pneu_circuit_pressure_state(c, cd->b);
     } else if (kind == PNEU_COMP_BRAKE) {
       c->brake_ip = pneu_circuit_pressure_state(c, cd->a);
       c->brake_name = cd->name;
@@ -181,17 +173,29 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     L->vt = add_state(c, "vt", "m/s", 1.0);
   }
   if (pneu_strategy_proportional(p->control.strategy)) L->u = add_state(c, "u", "1", 1.0);
-  for (int k = 0; k < c->nxbodies; ++k) { /* the further bodies: x_NAME, v_NAME */
-    pneu_xbody *xb = &c->xbody[k];
-    const pneu_carriage_params *xp = pneu_circuit_xbody(c, k);
-    snprintf(xb->xs, sizeof xb->xs, "x_%s", xb->name);
-    snprintf(xb->vs, sizeof xb->vs, "v_%s", xb->name);
-    L->bx[k + 1] = xb->ix = add_state(c, xb->xs, "m", 0.1 * p->cylinder.stroke);
-    L->bv[k + 1] = xb->iv = add_state(c, xb->vs, "m/s", 0.1);
-    xb->body = (pneu_body){.mass = xp->mass, .k_visc = xp->k_visc, .F_coulomb = xp->F_coulomb,
-                           .F_static = xp->F_static, .rigid = 0};
+  c->nbodies = nbodies > 0 ? nbodies : 1;
+  for (int k = 0; k < c->nbodies; ++k) { /* each body: eq. (1), its states, its cylinder */
+    pneu_cbody *b = &c->body[k];
+    const pneu_carriage_params *bq = pneu_circuit_bodyp(c, k);
+    b->who = k == 0 ? "carriage" : b->name; /* the article's word for the first */
+    if (k == 0) { /* the first body's states lead the vector: x, v */
+      snprintf(b->xs, sizeof b->xs, "x");
+      snprintf(b->vs, sizeof b->vs, "v");
+      b->ix = L->x;
+      b->iv = L->v;
+    } else { /* the others' after the spools, the brake piston and u: x_NAME, v_NAME */
+      snprintf(b->xs, sizeof b->xs, "x_%s", b->name);
+      snprintf(b->vs, sizeof b->vs, "v_%s", b->name);
+      b->ix = add_state(c, b->xs, "m", 0.1 * p->cylinder.stroke);
+      b->iv = add_state(c, b->vs, "m/s", 0.1);
+    }
+    L->bx[k] = b->ix;
+    L->bv[k] = b->iv;
+    b->body = (pneu_body){.mass = bq->mass, .k_visc = bq->k_visc, .F_coulomb = bq->F_coulomb,
+                          .F_static = bq->F_static, .rigid = 0};
+    b->S = PNEU_PI * p->cylinder.bore * p->cylinder.bore / 4;
+    b->stroke = p->cylinder.stroke;
   }
-  c->S = PNEU_PI * p->cylinder.bore * p->cylinder.bore / 4;
   c->St = PNEU_PI * bp->bore * bp->bore / 4;
   /* the drive's ambient: its atmosphere's pressure (gas.p_atm if the netlist has none) */
   const int amb = pneu_netlist_ambient(&c->p.netlist);
@@ -256,8 +260,8 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
       c->extra_temp[c->nextra++] = temp;
     }
   }
-  /* each further body: its position and speed */
-  for (int k = 0; k < c->nxbodies; ++k)
+  /* each body but the first (x_m, v_m_s): its position and speed */
+  for (int k = 1; k < c->nbodies; ++k)
     for (int w = 0; w < 2 && c->nextra < PNEU_CIRCUIT_MAX_EXTRA; ++w) {
       c->extra_node[c->nextra] = k;
       c->extra_temp[c->nextra++] = w ? PNEU_EXTRA_BODY_V : PNEU_EXTRA_BODY_X;
@@ -275,14 +279,14 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
       c->extra_temp[c->nextra++] = PNEU_EXTRA_SPOOL;
     }
   c->ncols = PNEU_COL_COUNT + c->nextra;
-  c->carriage = (pneu_body){.mass = cp->mass, .k_visc = cp->k_visc, .F_coulomb = cp->F_coulomb,
-                            .F_static = cp->F_static, .rigid = 0};
   c->piston = (pneu_body){.mass = bp->piston_mass, .k_visc = bp->k_visc, .F_coulomb = 0,
                           .F_static = 0, .x_lo = 0, .x_hi = bp->gap, .rigid = 1};
-  /* Event indicators: carriage body (2), end-stop contacts (2), PLC, then α or the piston,
-   * then the spools. */
-  int n = PNEU_BODY_NROOTS; /* the carriage's */
-  c->root_contact = n;
+  /* Event indicators: the first body's (stick/slip 2, end stops 2), PLC, then α or the piston,
+   * then the spools, ..., the other bodies' last. */
+  int n = 0;
+  c->body[0].root = n;
+  n += PNEU_BODY_NROOTS;
+  c->body[0].root_stop = n;
   n += PNEU_CONTACT_NROOTS;
   c->root_plc = n;
   n += PNEU_PLC_NROOTS;
@@ -316,8 +320,9 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     c->root_edge[k] = c->net.edge[k].ops->indicator ? n++ : -1;
     if (c->root_edge[k] >= 0) c->switched[c->nswitched++] = k;
   }
-  for (int k = 0; k < c->nxbodies; ++k) { /* the further bodies, last */
-    c->xbody[k].root = n;
+  for (int k = 1; k < c->nbodies; ++k) { /* the other bodies, last */
+    c->body[k].root = n;
+    c->body[k].root_stop = n + PNEU_BODY_NROOTS;
     n += PNEU_XBODY_NROOTS;
   }
   c->nroots = n;
@@ -435,29 +440,26 @@ static inline double node_p(const pneu_circuit *c, const double *y, int i) {
   return nd->kind == PNEU_NODE_CHAMBER ? y[nd->ch.ip] : nd->p;
 }
 
-/* The force without friction on further body k at y: eq. (1) on its own faces, F_ext, its end
- * stops while in contact (at 0 and the stroke, as the carriage's). */
-static inline double xbody_force(const pneu_circuit *c, int k, const double *y) {
-  const pneu_xbody *xb = &c->xbody[k];
-  const pneu_carriage_params *xp = pneu_circuit_xbody(c, k);
-  const double x = y[xb->ix], v = y[xb->iv];
-  const int contact = c->m.xcontact[k];
+/* The force without friction on body k at y, eq. (1): its faces' pressures on its piston area,
+ * F_ext, the listing's end stops while in contact (at 0 and its stroke). */
+static inline double body_force(const pneu_circuit *c, int k, const double *y) {
+  const pneu_cbody *b = &c->body[k];
+  const pneu_carriage_params *bq = pneu_circuit_bodyp(c, k);
+  const double x = y[b->ix], v = y[b->iv];
+  const int contact = c->m.contact[k];
   double F_stop = 0.0;
   if (contact < 0)
-    F_stop = -xp->stop_stiffness * x - xp->stop_damping * v;
+    F_stop = -bq->stop_stiffness * x - bq->stop_damping * v;
   else if (contact > 0)
-    F_stop = -xp->stop_stiffness * (x - c->p.cylinder.stroke) - xp->stop_damping * v;
-  return c->S * (y[xb->face_ip[0]] - y[xb->face_ip[1]]) - xp->F_ext + F_stop;
+    F_stop = -bq->stop_stiffness * (x - b->stroke) - bq->stop_damping * v;
+  return b->S * (y[b->face_ip[0]] - y[b->face_ip[1]]) - bq->F_ext + F_stop;
 }
 
 /* The mechanical part of pneu_circuit_eval: volumes, spool forces and openings, brake and
  * carriage forces; all the event indicators need (no temperatures, no flows). */
 static void eval_mech(const pneu_circuit *c, const double *y, pneu_eval *e) {
-  const pneu_params *p = &c->p;
   const pneu_layout *L = &c->L;
-  const double x = y[L->x], v = y[L->v];
-  /* the body's faces and the brake's chamber, from the netlist (P1, P2, P5 by default) */
-  const double p1 = y[c->face_ip[0]], p2 = y[c->face_ip[1]], p5 = y[c->brake_ip];
+  const double p5 = y[c->brake_ip]; /* the brake's chamber, from the netlist (P5 by default) */
   const double pa = c->p_amb;
 
   /* spools (circuit level): drive forces, eqs. (17)-(20) */
@@ -487,16 +489,8 @@ static void eval_mech(const pneu_circuit *c, const double *y, pneu_eval *e) {
     e->F_brake = bp->k_t * fmax(0.0, p5 - pa) * c->St;
   }
 
-  /* carriage force without friction, eq. (1), with the listing's end stops */
-  const pneu_carriage_params *cp = pneu_circuit_body(c);
-  double F_stop = 0.0;
-  if (c->m.contact < 0)
-    F_stop = -cp->stop_stiffness * x - cp->stop_damping * v;
-  else if (c->m.contact > 0)
-    F_stop = -cp->stop_stiffness * (x - p->cylinder.stroke) - cp->stop_damping * v;
-  e->F = c->S * (p1 - p2) - cp->F_ext + F_stop;
-  for (int k = 0; k < c->nxbodies; ++k) /* the further bodies, each with its own end stops */
-    e->F_xbody[k] = xbody_force(c, k, y);
+  /* the bodies' forces without friction, eq. (1), each with its own end stops */
+  for (int k = 0; k < c->nbodies; ++k) e->F_body[k] = body_force(c, k, y);
 }
 
 /* Temperatures, volumes and mass flows (eqs. 9-16) over the network's one edge table; the
@@ -570,9 +564,13 @@ void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *
   pneu_eval e;
   eval_mech(c, y, &e);
   eval_gas(c, y, &e, 0); /* no opening gradients */
-  const double v = y[L->v];
-  ydot[L->x] = pneu_body_is_held(c->m.carriage) ? 0.0 : v;
-  ydot[L->v] = pneu_body_accel(&c->carriage, c->m.carriage, v, e.F, pneu_pad_force(c, &e, 0));
+  for (int k = 0; k < c->nbodies; ++k) { /* the bodies, eq. (1) */
+    const pneu_cbody *b = &c->body[k];
+    const double vb = y[b->iv];
+    ydot[b->ix] = pneu_body_is_held(c->m.body[k]) ? 0.0 : vb;
+    ydot[b->iv] =
+        pneu_body_accel(&b->body, c->m.body[k], vb, e.F_body[k], pneu_pad_force(c, &e, k));
+  }
   if (gas->thermal == PNEU_THERMAL_ENERGY) {
     /* gas.thermal = energy: mass and energy balance of every chamber (pneu_chamber_energy),
      * each flow carrying the enthalpy of its upstream gas; the reservoirs at T_м */
@@ -607,13 +605,6 @@ void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *
     ydot[L->xs[i]] = pneu_body_is_held(c->m.spool[i]) ? 0.0 : vs;
     ydot[L->vs[i]] = pneu_body_accel(&c->spool[i], c->m.spool[i], vs, e.F_spool[i], 0.0);
   }
-  for (int k = 0; k < c->nxbodies; ++k) {
-    const pneu_xbody *xb = &c->xbody[k];
-    const double vb = y[xb->iv];
-    ydot[xb->ix] = pneu_body_is_held(c->m.xbody[k]) ? 0.0 : vb;
-    ydot[xb->iv] =
-        pneu_body_accel(&xb->body, c->m.xbody[k], vb, e.F_xbody[k], pneu_pad_force(c, &e, k + 1));
-  }
   if (L->xt >= 0) {
     const double vt = y[L->vt];
     ydot[L->xt] = pneu_body_is_held(c->m.piston) ? 0.0 : vt;
@@ -640,10 +631,14 @@ static double node_pressure(const pneu_circuit *c, const double *y, int i) {
 static void roots_eval(const pneu_circuit *c, double t, const double *y, const pneu_eval *e,
                        double *g) {
   const pneu_layout *L = &c->L;
-  const double x = y[L->x], v = y[L->v];
-  pneu_body_roots(&c->carriage, c->m.carriage, x, v, e->F, pneu_pad_force(c, e, 0), g);
-  g[c->root_contact] = x;                            /* low end stop */
-  g[c->root_contact + 1] = c->p.cylinder.stroke - x; /* high end stop */
+  for (int k = 0; k < c->nbodies; ++k) { /* a body: stick/slip, then its end stops */
+    const pneu_cbody *b = &c->body[k];
+    const double xk = y[b->ix];
+    pneu_body_roots(&b->body, c->m.body[k], xk, y[b->iv], e->F_body[k], pneu_pad_force(c, e, k),
+                    g + b->root);
+    g[b->root_stop] = xk;                 /* low end stop */
+    g[b->root_stop + 1] = b->stroke - xk; /* high end stop */
+  }
   pneu_plc_inputs in = plc_inputs(c, t, y);
   pneu_plc_roots(&c->m.plc, &c->p.control, &in, g + c->root_plc);
   if (c->root_alpha >= 0)
@@ -662,14 +657,6 @@ static void roots_eval(const pneu_circuit *c, double t, const double *y, const p
     const pneu_edge *ed = &c->net.edge[k];
     g[c->root_edge[k]] = ed->ops->indicator(c, ed, node_pressure(c, y, ed->a),
                                             node_pressure(c, y, ed->b));
-  }
-  for (int k = 0; k < c->nxbodies; ++k) { /* a further body: stick/slip, then its stops */
-    const pneu_xbody *xb = &c->xbody[k];
-    const double xk = y[xb->ix];
-    pneu_body_roots(&xb->body, c->m.xbody[k], xk, y[xb->iv], e->F_xbody[k],
-                    pneu_pad_force(c, e, k + 1), g + xb->root);
-    g[xb->root + PNEU_BODY_NROOTS] = xk;
-    g[xb->root + PNEU_BODY_NROOTS + 1] = c->p.cylinder.stroke - xk;
   }
 }
 
@@ -741,7 +728,7 @@ static int should_leave(int mode, const double g[2]) {
 }
 
 static int check_stopped(pneu_circuit *c, double t, const double *y, pneu_event *ev, int n) {
-  if (!c->m.stopped && c->m.carriage == PNEU_BODY_STICK && c->m.plc.brake &&
+  if (!c->m.stopped && c->m.body[0] == PNEU_BODY_STICK && c->m.plc.brake &&
       (c->m.alpha || c->m.piston == PNEU_BODY_AT_LO)) {
     c->m.stopped = 1;
     c->m.plc.phase = PNEU_PHASE_STOPPED;
@@ -750,8 +737,8 @@ static int check_stopped(pneu_circuit *c, double t, const double *y, pneu_event 
     pneu_eval e;
     pneu_circuit_eval(c, y, &e);
     char what[64];
-    const char *where = c->m.contact > 0   ? " on the high end stop"
-                        : c->m.contact < 0 ? " on the low end stop"
+    const char *where = c->m.contact[0] > 0   ? " on the high end stop"
+                        : c->m.contact[0] < 0 ? " on the low end stop"
                                            : "";
     snprintf(what, sizeof what, "carriage at rest%s, %s", where,
              e.F_brake > 0 ? "braked" : "no brake force");
@@ -779,20 +766,12 @@ static int stop_contact(const double *g, const int *rootsfound, int rc, int cont
 
 static int update_switches(pneu_circuit *c, double t, const double *y, const double *g,
                            const int *rootsfound, pneu_event *ev, int n, int *changed) {
-  const int contact = stop_contact(g, rootsfound, c->root_contact, c->m.contact);
-  if (contact != c->m.contact) {
-    c->m.contact = contact;
-    n = push_event(ev, n, t, y, c, PNEU_EVENT_STOP,
-                   contact ? "carriage end-stop contact" : "carriage left the end stop");
-    *changed = 1;
-  }
-  for (int k = 0; k < c->nxbodies; ++k) { /* the further bodies' stops */
-    const int ck = stop_contact(g, rootsfound, c->xbody[k].root + PNEU_BODY_NROOTS,
-                                c->m.xcontact[k]);
-    if (ck == c->m.xcontact[k]) continue;
+  for (int k = 0; k < c->nbodies; ++k) { /* the bodies' end stops */
+    const int ck = stop_contact(g, rootsfound, c->body[k].root_stop, c->m.contact[k]);
+    if (ck == c->m.contact[k]) continue;
     char what[64];
-    c->m.xcontact[k] = ck;
-    snprintf(what, sizeof what, "%.24s %s", c->xbody[k].name,
+    c->m.contact[k] = ck;
+    snprintf(what, sizeof what, "%.24s %s", c->body[k].who,
              ck ? "end-stop contact" : "left the end stop");
     n = push_event(ev, n, t, y, c, PNEU_EVENT_STOP, what);
     *changed = 1;
@@ -845,12 +824,14 @@ static int settle(pneu_circuit *c, double t, double *y, const int *rootsfound, p
       }
     }
     /* held bodies pushed beyond breakaway */
-    int w = should_leave(c->m.carriage, g);
-    if (w >= 0) {
-      n = body_event(c, &c->carriage, &c->m.carriage, w, &y[L->x], &y[L->v], e.F,
-                     pneu_pad_force(c, &e, 0), t, y,
-                     ev, n, PNEU_EVENT_FRICTION, "carriage");
-      changed = 1;
+    int w;
+    for (int k = 0; k < c->nbodies; ++k) {
+      pneu_cbody *b = &c->body[k];
+      if ((w = should_leave(c->m.body[k], g + b->root)) >= 0) {
+        n = body_event(c, &b->body, &c->m.body[k], w, &y[b->ix], &y[b->iv], e.F_body[k],
+                       pneu_pad_force(c, &e, k), t, y, ev, n, PNEU_EVENT_FRICTION, b->who);
+        changed = 1;
+      }
     }
     if (c->root_piston >= 0 && (w = should_leave(c->m.piston, g + c->root_piston)) >= 0) {
       n = body_event(c, &c->piston, &c->m.piston, w, &y[L->xt], &y[L->vt], e.F_piston, 0.0, t, y,
@@ -865,14 +846,6 @@ static int settle(pneu_circuit *c, double t, double *y, const int *rootsfound, p
           changed = 1;
         }
       }
-    for (int k = 0; k < c->nxbodies; ++k) {
-      pneu_xbody *xb = &c->xbody[k];
-      if ((w = should_leave(c->m.xbody[k], g + xb->root)) >= 0) {
-        n = body_event(c, &xb->body, &c->m.xbody[k], w, &y[xb->ix], &y[xb->iv], e.F_xbody[k],
-                       pneu_pad_force(c, &e, k + 1), t, y, ev, n, PNEU_EVENT_FRICTION, xb->name);
-        changed = 1;
-      }
-    }
     if (c->root_valve >= 0) n = pneu_valve_timing_sync(c, t, y, ev, n, &changed);
     if (!changed) break;
   }
@@ -904,13 +877,15 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
   roots_eval(c, t, y, &e, g);
   n = update_switches(c, t, y, g, rootsfound, ev, n, &changed);
   eval_mech(c, y, &e); /* forces after the switches; no temperatures or flows are needed here */
-  for (int w = 0; w < PNEU_BODY_NROOTS; ++w)
-    if (rootsfound[w]) {
-      n = body_event(c, &c->carriage, &c->m.carriage, w, &y[L->x], &y[L->v], e.F,
-                     pneu_pad_force(c, &e, 0), t, y,
-                     ev, n, PNEU_EVENT_FRICTION, "carriage");
-      break;
-    }
+  for (int k = 0; k < c->nbodies; ++k) {
+    pneu_cbody *b = &c->body[k];
+    for (int w = 0; w < PNEU_BODY_NROOTS; ++w)
+      if (rootsfound[b->root + w]) {
+        n = body_event(c, &b->body, &c->m.body[k], w, &y[b->ix], &y[b->iv], e.F_body[k],
+                       pneu_pad_force(c, &e, k), t, y, ev, n, PNEU_EVENT_FRICTION, b->who);
+        break;
+      }
+  }
   if (c->root_piston >= 0)
     for (int w = 0; w < PNEU_BODY_NROOTS; ++w)
       if (rootsfound[c->root_piston + w]) {
@@ -927,15 +902,6 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
           break;
         }
     }
-  for (int k = 0; k < c->nxbodies; ++k) {
-    pneu_xbody *xb = &c->xbody[k];
-    for (int w = 0; w < PNEU_BODY_NROOTS; ++w)
-      if (rootsfound[xb->root + w]) {
-        n = body_event(c, &xb->body, &c->m.xbody[k], w, &y[xb->ix], &y[xb->iv], e.F_xbody[k],
-                       pneu_pad_force(c, &e, k + 1), t, y, ev, n, PNEU_EVENT_FRICTION, xb->name);
-        break;
-      }
-  }
   /* and whatever the new modes now imply */
   return settle(c, t, y, rootsfound, ev, n);
 }
@@ -958,32 +924,25 @@ void pneu_circuit_initial(pneu_circuit *c, double *y) {
   y[r[PNEU_ROLE_SENSOR1]] = y[r[PNEU_ROLE_SENSOR2]] = p->initial.p_sensor;
   /* the spring-applied brake starts released (its channel at supply), the pressure-applied one
    * vented */
-  const pneu_carriage_params *cp = pneu_circuit_body(c);
   const pneu_brake_params *bp = pneu_circuit_brake(c);
   y[r[PNEU_ROLE_BRAKE]] = bp->type == PNEU_BRAKE_SPRING ? p->gas.p_supply : pa;
   for (int i = 0; i < c->net.nnodes; ++i) /* energy balance: gas starts at T_м */
     if (c->net.node[i].iT >= 0) y[c->net.node[i].iT] = p->gas.T_supply;
-  /* resting against the low stop: start in static equilibrium on the stop spring */
-  double x0 = cp->x_init;
-  const double F0 = c->S * (p->initial.p1 - p->initial.p2) - cp->F_ext;
-  if (x0 == 0.0 && F0 < 0.0) x0 = F0 / cp->stop_stiffness;
-  y[L->x] = x0;
-  c->m.contact = x0 < 0 ? -1 : 0;
-  c->m.carriage = PNEU_BODY_STICK;
   for (int i = 0; i < c->nspools; ++i) c->m.spool[i] = PNEU_BODY_AT_LO;
   if (L->xt >= 0) {
     y[L->xt] = bp->gap;
     c->m.piston = PNEU_BODY_AT_HI;
   }
-  for (int k = 0; k < c->nxbodies; ++k) { /* the further bodies at rest, as the carriage */
-    const pneu_xbody *xb = &c->xbody[k];
-    const pneu_carriage_params *xp = pneu_circuit_xbody(c, k);
-    double xk = xp->x_init;
-    const double Fk = c->S * (y[xb->face_ip[0]] - y[xb->face_ip[1]]) - xp->F_ext;
-    if (xk == 0.0 && Fk < 0.0) xk = Fk / xp->stop_stiffness;
-    y[xb->ix] = xk;
-    c->m.xcontact[k] = xk < 0 ? -1 : 0;
-    c->m.xbody[k] = PNEU_BODY_STICK;
+  /* the bodies at rest; against the low stop: in static equilibrium on the stop spring */
+  for (int k = 0; k < c->nbodies; ++k) {
+    const pneu_cbody *b = &c->body[k];
+    const pneu_carriage_params *bq = pneu_circuit_bodyp(c, k);
+    double xk = bq->x_init;
+    const double Fk = b->S * (y[b->face_ip[0]] - y[b->face_ip[1]]) - bq->F_ext;
+    if (xk == 0.0 && Fk < 0.0) xk = Fk / bq->stop_stiffness;
+    y[b->ix] = xk;
+    c->m.contact[k] = xk < 0 ? -1 : 0;
+    c->m.body[k] = PNEU_BODY_STICK;
   }
   pneu_event scratch[PNEU_MAX_EVENTS_PER_STEP];
   (void)pneu_circuit_settle(c, 0.0, y, scratch, 0);
@@ -993,13 +952,15 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
   const pneu_layout *L = &c->L;
   pneu_eval e;
   pneu_circuit_eval(c, y, &e);
-  const double v = y[L->v];
-  const int mode = c->m.carriage;
-  const double fric = pneu_body_friction(&c->carriage, mode, e.F, pneu_pad_force(c, &e, 0));
+  const pneu_cbody *b0 = &c->body[0]; /* the standard columns' body: the first */
+  const double v = y[b0->iv];
+  const int mode = c->m.body[0];
+  const double F_pad = pneu_pad_force(c, &e, 0);
+  const double fric = pneu_body_friction(&b0->body, mode, e.F_body[0], F_pad);
   row[PNEU_COL_TIME] = t;
-  row[PNEU_COL_X] = y[L->x];
+  row[PNEU_COL_X] = y[b0->ix];
   row[PNEU_COL_V] = v;
-  row[PNEU_COL_A] = pneu_body_accel(&c->carriage, mode, v, e.F, pneu_pad_force(c, &e, 0));
+  row[PNEU_COL_A] = pneu_body_accel(&b0->body, mode, v, e.F_body[0], F_pad);
   const int *r = c->role_ip; /* the pressure columns, by role (the pilot's: p_a without one) */
   row[PNEU_COL_P1] = y[r[PNEU_ROLE_SIDE1]];
   row[PNEU_COL_P2] = y[r[PNEU_ROLE_SIDE2]];
@@ -1026,8 +987,8 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
     const int i = c->extra_node[k];
     row[PNEU_COL_COUNT + k] = c->extra_temp[k] == PNEU_EXTRA_FLOW     ? e.G[i]
                               : c->extra_temp[k] == PNEU_EXTRA_SPOOL  ? y[L->xs[i]]
-                              : c->extra_temp[k] == PNEU_EXTRA_BODY_X ? y[c->xbody[i].ix]
-                              : c->extra_temp[k] == PNEU_EXTRA_BODY_V ? y[c->xbody[i].iv]
+                              : c->extra_temp[k] == PNEU_EXTRA_BODY_X ? y[c->body[i].ix]
+                              : c->extra_temp[k] == PNEU_EXTRA_BODY_V ? y[c->body[i].iv]
                               : c->extra_temp[k]                     ? e.T[i]
                                                                      : e.p[i];
   }
@@ -1052,7 +1013,7 @@ int pneu_circuit_columns(const pneu_circuit *c, pneu_column_info *out, int max) 
     }
     const int bx = c->extra_temp[k] == PNEU_EXTRA_BODY_X, bv = c->extra_temp[k] == PNEU_EXTRA_BODY_V;
     if (bx || bv) { /* a further body's position or speed, as the carriage's x_m, v_m_s */
-      const char *who = c->xbody[c->extra_node[k]].name;
+      const char *who = c->body[c->extra_node[k]].name;
       pneu_column_info *in = &out[n++];
       *in = *pneu_column_std(bx ? PNEU_COL_X : PNEU_COL_V);
       snprintf(in->name, sizeof in->name, "%s_%.24s_%s", bx ? "x" : "v", who, bx ? "m" : "m_s");

@@ -160,16 +160,18 @@ static int chamber_comp(const pneu_circuit *c, const int *node_comp, int ip) {
 }
 
 /* A body (parameters bp, position state ix) and the chambers whose walls it moves. */
-static int add_body(pneu_netlist *nl, const pneu_circuit *c, const int *node_comp,
-                    const char *name, const char *label, const pneu_carriage_params *bp, int ix) {
+static int add_body(pneu_netlist *nl, const pneu_circuit *c, const int *node_comp, int k) {
   const pneu_net *net = &c->net;
-  const int b = add_comp(nl, "body", name, label);
+  const pneu_cbody *cb = &c->body[k];
+  const pneu_carriage_params *bp = pneu_circuit_bodyp(c, k);
+  const int ix = cb->ix;
+  const int b = add_comp(nl, "body", cb->name, k == 0 ? "ПЦ1 carriage (eq. 1)" : "body (eq. 1)");
   add_value(nl, b, "mass", bp->mass, "kg");
-  add_value(nl, b, "area", c->S, "m^2");
+  add_value(nl, b, "area", cb->S, "m^2");
   add_value(nl, b, "k_visc", bp->k_visc, "N.s/m");
   add_value(nl, b, "F_coulomb", bp->F_coulomb, "N");
   add_value(nl, b, "F_ext", bp->F_ext, "N");
-  add_value(nl, b, "stroke", c->p.cylinder.stroke, "m");
+  add_value(nl, b, "stroke", cb->stroke, "m");
   for (int i = 0; i < net->nnodes; ++i) {
     const pneu_node *nd = &net->node[i];
     if (nd->kind != PNEU_NODE_CHAMBER || nd->ch.ix != ix) continue;
@@ -184,7 +186,6 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
   const pneu_params *p = &c->p;
   const pneu_net *net = &c->net;
   const int circuit = p->control.level == PNEU_LEVEL_CIRCUIT;
-  const pneu_carriage_params *cp = pneu_circuit_body(c); /* the instances' (body.c, brake.c) */
   const pneu_brake_params *bp = pneu_circuit_brake(c);
   const int spring = bp->type == PNEU_BRAKE_SPRING;
   const pneu_netlist_port_kind GAS = PNEU_NETLIST_PORT_GAS, MECH = PNEU_NETLIST_PORT_MECH;
@@ -243,10 +244,7 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
   }
   /* bodies: the carriage, then the further ones; each the walls of its chambers */
   int body_comp[PNEU_MAX_BODIES];
-  body_comp[0] = add_body(nl, c, node_comp, c->body_name, "ПЦ1 carriage (eq. 1)", cp, c->L.x);
-  for (int k = 0; k < c->nxbodies; ++k)
-    body_comp[k + 1] = add_body(nl, c, node_comp, c->xbody[k].name, "body (eq. 1)",
-                                pneu_circuit_xbody(c, k), c->xbody[k].ix);
+  for (int k = 0; k < c->nbodies; ++k) body_comp[k] = add_body(nl, c, node_comp, k);
   const int carriage = body_comp[0], pad_body = body_comp[c->brake_body]; /* the pad's */
   const int P5 = chamber_comp(c, node_comp, c->brake_ip); /* the brake's chamber */
   const int brake = add_comp(nl, "brake", c->brake_name,

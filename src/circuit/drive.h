@@ -30,30 +30,36 @@ _Static_assert(2 * PNEU_NET_MAX_CHAMBERS <= PNEU_CIRCUIT_MAX_EXTRA,
 
 /** pneu_circuit.extra_temp of an edge's flow column, of a spool's position (a spool without a
  * standard column: extra_node its index in spool_def), of a further body's position and speed
- * (extra_node: its index in pneu_circuit.xbody). */
+ * (extra_node: its index in pneu_circuit.body). */
 #define PNEU_EXTRA_FLOW 2
 #define PNEU_EXTRA_SPOOL 3
 #define PNEU_EXTRA_BODY_X 4
 #define PNEU_EXTRA_BODY_V 5
 
-/** A body of the netlist after the first (the carriage): eq. (1) for it alone, pushed by the
- * chambers its ports name, on the piston area S, with its own end stops at 0 and the stroke;
- * no brake holds it. */
-typedef struct pneu_xbody {
-  const char *name;    /* its component's name */
+/** A body of the netlist (type "body"), eq. (1) for it alone: pushed by the chambers its ports
+ * name, on its piston areas, with its own end stops at 0 and its stroke. The netlist's first is
+ * the carriage of the article (its states x, v lead the state vector, its name in the event log
+ * and the indicators "carriage"); a drive without a body component has that one implicitly,
+ * between the roles' chambers 1 and 2 with the group carriage.*. */
+typedef struct pneu_cbody {
+  const char *name;    /* its component's name ("carriage" for the implicit one) */
+  const char *who;     /* its name in events and indicator names ("carriage" for the first) */
   size_t off;          /* offsetof(pneu_params, its parameters): its own, else its group */
-  int ix, iv;          /* its states x_NAME, v_NAME */
+  int ix, iv;          /* its states: x, v for the first, x_NAME, v_NAME for the others */
   int face_ip[2];      /* pressure states on its faces: port a (+x), port b (-x) */
   pneu_body body;      /* its mass and friction (src/mech/body.c) */
-  int root;            /* its first indicator (PNEU_XBODY_NROOTS) */
+  int root;            /* its stick/slip indicators (PNEU_BODY_NROOTS) ... */
+  int root_stop;       /* ... and its end stops' (PNEU_CONTACT_NROOTS) */
+  double S;            /* [m^2] its piston area */
+  double stroke;       /* [m] its stroke (the high end stop) */
   char xs[PNEU_NETLIST_NAME + 4], vs[PNEU_NETLIST_NAME + 4]; /* its state names */
-} pneu_xbody;
+} pneu_cbody;
 
 typedef struct pneu_circuit {
   pneu_params p;
   pneu_layout L;
   pneu_modes m;
-  pneu_body carriage, piston, spool[PNEU_MAX_SPOOLS];
+  pneu_body piston, spool[PNEU_MAX_SPOOLS];
   int nspools;                          /* spools of this level (its parts', spools.c) */
   pneu_spool_def spool_def[PNEU_MAX_SPOOLS];
   pneu_spool_names spool_names[PNEU_MAX_SPOOLS];
@@ -64,17 +70,14 @@ typedef struct pneu_circuit {
   int role_ip[PNEU_ROLE_COUNT]; /* the pressure state of each role's chamber, -1 none: the
                                    standard columns p1_Pa ... py_Pa, the initial state */
   int dd_ip[2];     /* the ДД's inputs (pneu_circuit_dd): the jet sensor's lines, by role */
-  int face_ip[2];   /* pressure states acting on the carriage body's areas (+x, -x): its
-                       netlist ports a, b (P1, P2 without a body component) */
   int brake_ip;     /* pressure state of the brake's chamber: its port a (P5 without one) */
-  const char *body_name, *brake_name; /* their component names ("carriage", "brake") */
-  size_t body_off, brake_off; /* offsetof(pneu_params, their parameters) in p: the instance's
-                                 own, else its group carriage.*, brake.* (body.c, brake.c) */
-  int brake_body;   /* the body the brake's pad holds (its port b): 0 the carriage, k + 1 the
-                       further body k */
-  int nxbodies;     /* the netlist's bodies after the first */
-  pneu_xbody xbody[PNEU_MAX_BODIES - 1];
-  double S, St;
+  const char *brake_name; /* its component name ("brake") */
+  size_t brake_off; /* offsetof(pneu_params, its parameters) in p: the instance's own, else its
+                       group brake.* (brake.c) */
+  int brake_body;   /* the body the brake's pad holds (its port b), an index in body[] */
+  int nbodies;      /* the netlist's bodies (at least the implicit carriage), netlist order */
+  pneu_cbody body[PNEU_MAX_BODIES];
+  double St;
   double p_amb;     /* [Pa] the drive's ambient p_a: its atmosphere's pressure (reservoir.c;
                        gas.p_atm if the netlist has none) */
   int node_amb;     /* node of the atmosphere, -1 if none */
@@ -85,7 +88,7 @@ typedef struct pneu_circuit {
   const char *state_name[PNEU_MAX_STATES];
   const char *state_unit[PNEU_MAX_STATES];
   int nroots;
-  int root_plc, root_contact, root_alpha, root_piston, root_spool; /* first index, -1 if none */
+  int root_plc, root_alpha, root_piston, root_spool; /* first index, -1 if none */
   int root_edge[PNEU_NET_MAX_EDGES]; /* indicator of a switched edge, -1 if none */
   int nswitched;                     /* the switched edges, in edge order */
   int switched[PNEU_NET_MAX_EDGES];
@@ -112,24 +115,23 @@ typedef struct pneu_circuit {
                                              PNEU_EXTRA_SPOOL: a spool's position */
 } pneu_circuit;
 
-/** The parameters of the circuit's body and brake, read where they are in c->p. */
+/** The parameters of body k (pneu_circuit.body), read where they are in c->p. */
+static inline const pneu_carriage_params *pneu_circuit_bodyp(const pneu_circuit *c, int k) {
+  return (const pneu_carriage_params *)(const void *)((const char *)&c->p + c->body[k].off);
+}
+/** The parameters of the circuit's first body (the carriage) and of its brake. */
 static inline const pneu_carriage_params *pneu_circuit_body(const pneu_circuit *c) {
-  return (const pneu_carriage_params *)(const void *)((const char *)&c->p + c->body_off);
+  return pneu_circuit_bodyp(c, 0);
 }
 static inline const pneu_brake_params *pneu_circuit_brake(const pneu_circuit *c) {
   return (const pneu_brake_params *)(const void *)((const char *)&c->p + c->brake_off);
 }
 /** The body's parameters to change in place (the FMU's input F_ext). */
 static inline pneu_carriage_params *pneu_circuit_body_mut(pneu_circuit *c) {
-  return (pneu_carriage_params *)(void *)((char *)&c->p + c->body_off);
-}
-/** The parameters of further body k (pneu_circuit.xbody). */
-static inline const pneu_carriage_params *pneu_circuit_xbody(const pneu_circuit *c, int k) {
-  return (const pneu_carriage_params *)(const void *)((const char *)&c->p + c->xbody[k].off);
+  return (pneu_carriage_params *)(void *)((char *)&c->p + c->body[0].off);
 }
 
-/** The brake's friction α·F_т on body k (0 the carriage, k + 1 further body k): the pad's on
- * the body it holds, 0 on the others. */
+/** The brake's friction α·F_т on body k: the pad's on the body it holds, 0 on the others. */
 static inline double pneu_pad_force(const pneu_circuit *c, const pneu_eval *e, int k) {
   return c->brake_body == k ? e->F_brake : 0.0;
 }

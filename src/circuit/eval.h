@@ -30,11 +30,10 @@ typedef struct pneu_eval {
   double H[PNEU_NET_MAX_NODES];   /* [kg·K/s] net enthalpy inflow / c_p (energy balance only) */
   double G[PNEU_NET_MAX_EDGES];   /* [kg/s] edge flows, a -> b */
   pneu_opening o[PNEU_NET_MAX_EDGES]; /* the openings the flows used, with their gradients */
-  double F;        /* [N] carriage force without friction */
+  double F_body[PNEU_MAX_BODIES]; /* [N] the bodies' forces without friction */
   double F_brake;  /* [N] brake friction force magnitude α·F_т */
   double F_piston; /* [N] brake piston force without friction (spring-applied) */
   double F_spool[PNEU_MAX_SPOOLS]; /* [N] spool forces without friction */
-  double F_xbody[PNEU_MAX_BODIES - 1]; /* [N] the further bodies' forces without friction */
 } pneu_eval;
 
 /** ∂G/∂y of a flow G from port a to port b with partials f at opening o, into the net-inflow

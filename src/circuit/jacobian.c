@@ -105,52 +105,34 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
     }
   }
   pneu_line_jacobian(c, y, &e, J, n); /* the lines' faces (line.c) */
-  const double S = c->S;
   const int ib = c->brake_ip; /* the brake's chamber (P5 in the reference netlists) */
   const double p5 = y[ib];
 
-  /* carriage, eq. (1): F = S (P1 - P2) - F_вн + F_stop; extra friction α·F_т (on the body the
-   * brake's pad holds) */
-  double dFb_pad[PNEU_MAX_STATES];
-  zero(dFb_pad, n);
-  {
-    double dF[PNEU_MAX_STATES], dFb[PNEU_MAX_STATES];
-    zero(dF, n);
-    zero(dFb, n);
-    const pneu_carriage_params *cp = pneu_circuit_body(c);
-    const pneu_brake_params *bp = pneu_circuit_brake(c);
-    dF[c->face_ip[0]] += S; /* the body's faces: P1 and P2 in the reference netlists */
-    dF[c->face_ip[1]] -= S;
-    if (c->m.contact != 0) {
-      dF[L->x] = -cp->stop_stiffness;
-      dF[L->v] = -cp->stop_damping;
+  /* the brake's friction α·F_т, extra friction of the body its pad holds */
+  double dFb[PNEU_MAX_STATES];
+  zero(dFb, n);
+  const pneu_brake_params *bp = pneu_circuit_brake(c);
+  if (bp->type == PNEU_BRAKE_SPRING) {
+    if (c->m.piston == PNEU_BODY_AT_LO && e.F_piston < 0.0) { /* F_т = μ·(-F_piston) */
+      dFb[ib] = -bp->mu * c->St;
+      dFb[L->xt] = -bp->mu * bp->spring_rate;
     }
-    if (bp->type == PNEU_BRAKE_SPRING) {
-      if (c->m.piston == PNEU_BODY_AT_LO && e.F_piston < 0.0) { /* F_т = μ·(-F_piston) */
-        dFb[ib] = -bp->mu * c->St;
-        dFb[L->xt] = -bp->mu * bp->spring_rate;
-      }
-    } else if (c->m.alpha && p5 - pa > 0.0) { /* F_т = k_т (P5 - p_a) S_т */
-      dFb[ib] = bp->k_t * c->St;
-    }
-    body_rows(J, n, L->x, L->v, &c->carriage, c->m.carriage, dF, c->brake_body == 0 ? dFb : NULL);
-    if (c->brake_body > 0) /* the pad holds a further body (its rows below take dFb) */
-      memcpy(dFb_pad, dFb, (size_t)n * sizeof *dFb);
+  } else if (c->m.alpha && p5 - pa > 0.0) { /* F_т = k_т (P5 - p_a) S_т */
+    dFb[ib] = bp->k_t * c->St;
   }
-  /* the further bodies, eq. (1) each: F = S (p_a - p_b) - F_вн + F_stop, no brake */
-  for (int k = 0; k < c->nxbodies; ++k) {
-    const pneu_xbody *xb = &c->xbody[k];
-    const pneu_carriage_params *xp = pneu_circuit_xbody(c, k);
+  /* the bodies, eq. (1) each: F = S (p_a - p_b) - F_вн + F_stop */
+  for (int k = 0; k < c->nbodies; ++k) {
+    const pneu_cbody *b = &c->body[k];
+    const pneu_carriage_params *bq = pneu_circuit_bodyp(c, k);
     double dF[PNEU_MAX_STATES];
     zero(dF, n);
-    dF[xb->face_ip[0]] += S;
-    dF[xb->face_ip[1]] -= S;
-    if (c->m.xcontact[k] != 0) {
-      dF[xb->ix] = -xp->stop_stiffness;
-      dF[xb->iv] = -xp->stop_damping;
+    dF[b->face_ip[0]] += b->S; /* its faces: P1 and P2 in the reference netlists */
+    dF[b->face_ip[1]] -= b->S;
+    if (c->m.contact[k] != 0) {
+      dF[b->ix] = -bq->stop_stiffness;
+      dF[b->iv] = -bq->stop_damping;
     }
-    body_rows(J, n, xb->ix, xb->iv, &xb->body, c->m.xbody[k], dF,
-              c->brake_body == k + 1 ? dFb_pad : NULL);
+    body_rows(J, n, b->ix, b->iv, &b->body, c->m.body[k], dF, c->brake_body == k ? dFb : NULL);
   }
   /* brake piston, eq. (3): F_piston = S_т (P5 - p_a) + F_вн.т - c (x_0т - x_т) */
   if (L->xt >= 0) {

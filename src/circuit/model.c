@@ -138,11 +138,14 @@ static void name_indicators(pneu_model *m) {
                                                    "C (supply and drain closed)"};
   const char *plc = part_name(c, PNEU_PART_CONTROLLER, 0);
   for (int i = 0; i < c->nroots; ++i) snprintf(m->ind_name[i], sizeof m->ind_name[i], "?");
-  snprintf(m->ind_name[0], sizeof m->ind_name[0], "carriage stick/slip: speed or breakaway +x");
-  snprintf(m->ind_name[1], sizeof m->ind_name[1], "carriage stick/slip: breakaway -x");
-  snprintf(m->ind_name[c->root_contact], sizeof m->ind_name[0], "carriage low end stop (x)");
-  snprintf(m->ind_name[c->root_contact + 1], sizeof m->ind_name[0],
-           "carriage high end stop (L - x)");
+  for (int k = 0; k < c->nbodies; ++k) { /* each body's, after its name (the first "carriage") */
+    const int r = c->body[k].root, rs = c->body[k].root_stop;
+    const char *b = c->body[k].who;
+    snprintf(m->ind_name[r], sizeof m->ind_name[0], "%.24s stick/slip: speed or breakaway +x", b);
+    snprintf(m->ind_name[r + 1], sizeof m->ind_name[0], "%.24s stick/slip: breakaway -x", b);
+    snprintf(m->ind_name[rs], sizeof m->ind_name[0], "%.24s low end stop (x)", b);
+    snprintf(m->ind_name[rs + 1], sizeof m->ind_name[0], "%.24s high end stop (L - x)", b);
+  }
   for (int i = 0; i < PNEU_PLC_NROOTS; ++i)
     snprintf(m->ind_name[c->root_plc + i], sizeof m->ind_name[0], "%s %s", plc, plc_names[i]);
   const char *channel = "?"; /* the brake's chamber */
@@ -161,14 +164,6 @@ static void name_indicators(pneu_model *m) {
       for (int w = 0; w < 2; ++w)
         snprintf(m->ind_name[c->root_spool + 2 * i + w], sizeof m->ind_name[0],
                  "%s: stick/slip or stop %d", c->spool_def[i].who, w);
-  for (int k = 0; k < c->nxbodies; ++k) {
-    const int r = c->xbody[k].root;
-    const char *b = c->xbody[k].name;
-    snprintf(m->ind_name[r], sizeof m->ind_name[0], "%.24s stick/slip: speed or breakaway +x", b);
-    snprintf(m->ind_name[r + 1], sizeof m->ind_name[0], "%.24s stick/slip: breakaway -x", b);
-    snprintf(m->ind_name[r + 2], sizeof m->ind_name[0], "%.24s low end stop (x)", b);
-    snprintf(m->ind_name[r + 3], sizeof m->ind_name[0], "%.24s high end stop (L - x)", b);
-  }
   for (int k = 0; k < c->net.nedges; ++k)
     if (c->root_edge[k] >= 0)
       snprintf(m->ind_name[c->root_edge[k]], sizeof m->ind_name[0], "%s: %s",
@@ -196,8 +191,16 @@ static void describe_states(pneu_model *m) {
   for (int i = 0; i < c->L.n; ++i)
     snprintf(m->state_desc[i], sizeof m->state_desc[i], "continuous state %s [%s]",
              c->state_name[i], c->state_unit[i]);
-  snprintf(m->state_desc[L->x], sizeof m->state_desc[0], "carriage position x (eq. 1)");
-  snprintf(m->state_desc[L->v], sizeof m->state_desc[0], "carriage speed v (eq. 1)");
+  for (int k = 0; k < c->nbodies; ++k) { /* the first body is the carriage of eq. (1) */
+    const pneu_cbody *b = &c->body[k];
+    if (k == 0) {
+      snprintf(m->state_desc[b->ix], sizeof m->state_desc[0], "carriage position x (eq. 1)");
+      snprintf(m->state_desc[b->iv], sizeof m->state_desc[0], "carriage speed v (eq. 1)");
+      continue;
+    }
+    snprintf(m->state_desc[b->ix], sizeof m->state_desc[0], "position of body %s (eq. 1)", b->name);
+    snprintf(m->state_desc[b->iv], sizeof m->state_desc[0], "speed of body %s (eq. 1)", b->name);
+  }
   for (int i = 0; i < c->net.nnodes; ++i) {
     const pneu_node *nd = &c->net.node[i];
     if (nd->kind != PNEU_NODE_CHAMBER) continue;
@@ -212,12 +215,6 @@ static void describe_states(pneu_model *m) {
              c->spool_def[i].who);
     snprintf(m->state_desc[L->vs[i]], sizeof m->state_desc[0], "%s speed (eqs. 17-20)",
              c->spool_def[i].who);
-  }
-  for (int k = 0; k < c->nxbodies; ++k) {
-    snprintf(m->state_desc[c->xbody[k].ix], sizeof m->state_desc[0], "position of body %s (eq. 1)",
-             c->xbody[k].name);
-    snprintf(m->state_desc[c->xbody[k].iv], sizeof m->state_desc[0], "speed of body %s (eq. 1)",
-             c->xbody[k].name);
   }
   if (L->xt >= 0) {
     snprintf(m->state_desc[L->xt], sizeof m->state_desc[0], "brake piston position x_т (eq. 3)");
@@ -578,7 +575,7 @@ void pneu_model_set_external(pneu_model *m, int on) { m->external = on != 0; }
 int pneu_model_external(const pneu_model *m) { return m->external; }
 
 pneu_model_modes pneu_model_get_modes(const pneu_model *m) {
-  return (pneu_model_modes){.phase = m->c.m.plc.phase, .carriage = m->c.m.carriage,
+  return (pneu_model_modes){.phase = m->c.m.plc.phase, .carriage = m->c.m.body[0],
                             .brake_engaged = m->c.m.alpha, .stopped = m->c.m.stopped};
 }
 

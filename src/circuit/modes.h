@@ -37,12 +37,10 @@ typedef struct pneu_valve_mode {
 
 /** Discrete state. */
 typedef struct pneu_modes {
-  int carriage;     /* pneu_body_mode */
-  int contact;      /* -1 low end stop, +1 high end stop, 0 free */
+  int body[PNEU_MAX_BODIES];    /* the bodies' modes (pneu_body_mode), pneu_circuit.body's order */
+  int contact[PNEU_MAX_BODIES]; /* their end-stop contacts: -1 low, +1 high, 0 free */
   int alpha;        /* brake engaged, eq. (1) */
   int piston;       /* brake piston body mode (spring-applied) */
-  int xbody[PNEU_MAX_BODIES - 1];   /* the further bodies' modes (pneu_body_mode) ... */
-  int xcontact[PNEU_MAX_BODIES - 1]; /* ... and end-stop contacts (-1, 0, +1) */
   int spool[PNEU_MAX_SPOOLS]; /* spool body modes (circuit level) */
   int edge[PNEU_NET_MAX_EDGES]; /* switched edges (check valves): 1 open, 0 closed */
   int stopped;      /* carriage at rest braked */

@@ -182,7 +182,8 @@ static int servo_sample(pneu_circuit *c, double t, const double *y, pneu_event *
   pneu_prop_mode *m = &c->m.prop;
   double xm, vm;
   pneu_plc_measure(&cp->fb, t, y[c->L.x], y[c->L.v], &xm, &vm);
-  const double Fp = c->S * (y[c->face_ip[0]] - y[c->face_ip[1]]) - pneu_circuit_body(c)->F_ext;
+  const pneu_cbody *b = &c->body[0]; /* the carriage's pressure force less F_ext */
+  const double Fp = b->S * (y[b->face_ip[0]] - y[b->face_ip[1]]) - pneu_circuit_body(c)->F_ext;
   int brake;
   const double u = pneu_servo_law(&cp->servo, cp->x_target - xm, vm, Fp, &brake);
   const int d = (int)floor(cp->fb.delay / cp->servo.period + 0.5), k = m->samples++;
@@ -254,7 +255,7 @@ int pneu_prop_handle(pneu_circuit *c, double t, double *y, const int *found, pne
 /* Commands already due at (t, y) (start, a switch at t = 0, a carriage that stuck). */
 int pneu_prop_settle(pneu_circuit *c, double t, double *y, pneu_event *ev, int n, int *changed) {
   pneu_prop_mode *m = &c->m.prop;
-  const int held = pneu_body_is_held(c->m.carriage);
+  const int held = pneu_body_is_held(c->m.body[0]);
   if (!held) m->moved = 1;
   if (m->dir && m->dir * (m->target - y[c->L.u]) <= 0) {
     y[c->L.u] = m->target;

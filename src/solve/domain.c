@@ -31,16 +31,10 @@ int pneu_domain_init(pneu_domain *d, const pneu_circuit *c) {
       add(d, c, i, 0, 0, 0.0, "absolute temperature");
     }
   }
-  if (c->L.x >= 0) {
-    add(d, c, c->L.x, 0, 1, -p->cylinder.x01,
+  for (int k = 0; k < c->nbodies; ++k) { /* each body in its cylinder */
+    add(d, c, c->body[k].ix, 0, 1, -p->cylinder.x01,
         "low end stop at 0 m, penetration at most the dead length cylinder.x01");
-    add(d, c, c->L.x, 1, 1, p->cylinder.stroke + p->cylinder.x02,
-        "high end stop at cylinder.stroke, penetration at most the dead length cylinder.x02");
-  }
-  for (int k = 0; k < c->nxbodies; ++k) { /* each further body in its own cylinder alike */
-    add(d, c, c->xbody[k].ix, 0, 1, -p->cylinder.x01,
-        "low end stop at 0 m, penetration at most the dead length cylinder.x01");
-    add(d, c, c->xbody[k].ix, 1, 1, p->cylinder.stroke + p->cylinder.x02,
+    add(d, c, c->body[k].ix, 1, 1, c->body[k].stroke + p->cylinder.x02,
         "high end stop at cylinder.stroke, penetration at most the dead length cylinder.x02");
   }
   d->nroots = d->n > 0;

@@ -42,7 +42,7 @@ double pneu_ocp_margin(const pneu_circuit *c, const double *y) {
   pneu_eval e;
   pneu_circuit_eval(c, y, &e);
   /* the stick rule of src/mech/body.c, with the pad's force if it holds the carriage */
-  return pneu_body_hold_margin(&c->carriage, e.F, pneu_pad_force(c, &e, 0));
+  return pneu_body_hold_margin(&c->body[0].body, e.F_body[0], pneu_pad_force(c, &e, 0));
 }
 
 /* Grow an array of *cap elements of `size` to hold `need`; 0 on failure. */
@@ -109,7 +109,7 @@ static void on_event(void *ud, const pneu_event *ev) {
   ocp_cycle *o = r->out;
   const double *y = r->y;
   if (r->held && ev->t <= r->t_final) dwell_x(r, ev->x);
-  const int first_rest = !o->rested && sliding(r->carriage) && c->m.carriage != r->carriage;
+  const int first_rest = !o->rested && sliding(r->carriage) && c->m.body[0] != r->carriage;
   ocp_traj *tr = r->tr;
   if (tr && !o->rested && !r->failed && ev->t != r->t_group) { /* a new switch */
     const int before = tr->nm - 1;
@@ -124,7 +124,7 @@ static void on_event(void *ud, const pneu_event *ev) {
   } else if (tr && !o->rested && !r->failed && ev->t == r->t_group) {
     tr->m[tr->nm - 1] = c->m; /* a later event of the same instant: the modes after all */
   }
-  r->carriage = c->m.carriage;
+  r->carriage = c->m.body[0];
   if (first_rest) {
     o->rested = 1;
     o->t_rest = ev->t;
@@ -155,7 +155,7 @@ pneu_status pneu_ocp_cycle_run(pneu_sim *sim, const pneu_params *q, ocp_traj *tr
                      .t_stop = NAN, .x_stop = NAN, .error_held = NAN};
   pneu_circuit_initial(c, y);
   if ((st = pneu_sim_step_restart(sim, 0.0, 1, err))) return st;
-  run_ctx r = {.c = c, .y = y, .out = out, .tr = tr, .carriage = c->m.carriage,
+  run_ctx r = {.c = c, .y = y, .out = out, .tr = tr, .carriage = c->m.body[0],
                .t_final = q->sim.t_end, .t_group = -1.0};
   if (tr) {
     tr->n = c->L.n;

@@ -453,8 +453,8 @@ static pneu_status solver_failure(pneu_sim *s, double t, const char *reason, pne
                  "state: %s",
                  s->B->name, t, reason,
                  s->sundials_msg[0] ? " (" : "", s->sundials_msg, s->sundials_msg[0] ? ")" : "",
-                 phase_name(m->plc.phase), pneu_body_mode_name(m->carriage),
-                 m->contact < 0 ? " on the low end stop" : m->contact > 0 ? " on the high end stop" : "",
+                 phase_name(m->plc.phase), pneu_body_mode_name(m->body[0]),
+                 m->contact[0] < 0 ? " on the low end stop" : m->contact[0] > 0 ? " on the high end stop" : "",
                  m->alpha ? "engaged" : "released", state);
   if (s->rhs_bad && strlen(err->message) + 40 < sizeof err->message)
     strcat(err->message, "; the derivatives were not finite");

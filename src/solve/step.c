@@ -291,8 +291,8 @@ void pneu_stepper_outputs(const pneu_stepper *sp, pneu_step_outputs *o) {
                            .dd_slow = dd[0],
                            .dd_brake = dd[1],
                            .brake_engaged = c->m.alpha,
-                           .at_rest = c->m.carriage == PNEU_BODY_STICK,
-                           .at_end_stop = c->m.contact,
+                           .at_rest = c->m.body[0] == PNEU_BODY_STICK,
+                           .at_end_stop = c->m.contact[0],
                            .spool = L->u >= 0 ? y[L->u] : 0.0,
                            .state = sp->failed,
                            .events = sp->events};
