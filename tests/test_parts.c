@@ -353,8 +353,9 @@ static void describe_level(int level) {
     int comp = -1;
     for (int i = 0; i < pneu_netlist_count(nl); ++i)
       if (strcmp(pneu_netlist_type(nl, i), src.type) == 0) comp = i;
-    if (comp < 0) { /* the proportional Р2: not in an abcde netlist */
-      assert_string_equal(src.type, "prop_valve");
+    if (comp < 0) { /* the proportional Р2: not in an abcde netlist; a part of no article's
+                       netlist (the directional valves) */
+      if (src.article[0]) assert_string_equal(src.type, "prop_valve");
       continue;
     }
     ++found;

@@ -203,6 +203,7 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   c->T_atm_ad = pneu_gas_temperature(&p->gas, c->p_amb);
   pneu_net_build(c);
   pneu_valve_timing_init(c); /* the on/off valves' openings as states, if timed */
+  pneu_dirvalve_init(c);     /* the directional valves' spools (dirvalve_switch.c) */
   /* datasheet nominal flows set the ISO 6358 conductances: of every flow law of every edge
    * (each type's ops name its parts; a group two edges share is set twice, to the same C) */
   for (int k = 0; k < c->net.nedges; ++k) {
@@ -325,6 +326,7 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     c->body[k].root_stop = n + PNEU_BODY_NROOTS;
     n += PNEU_XBODY_NROOTS;
   }
+  n = pneu_dirvalve_alloc_roots(c, n); /* the directional valves, after them */
   c->nroots = n;
 }
 
@@ -367,6 +369,16 @@ static inline double factor_eval(const pneu_circuit *c, const double *y, const p
         o->d[0] = f->invert ? -da : da;
       }
       return u; /* invert chose the side, not 1 - u */
+    }
+    case PNEU_SIG_VALVE: { /* a directional valve's path (dirvalve.c): s, or a 5/3's side */
+      const int on = f->scale == 0.0 || c->m.dv[f->arg].side == (f->scale > 0 ? 1 : -1);
+      const double sg = f->scale < 0 ? -1.0 : 1.0;
+      u = on ? sg * y[f->ix] : 0.0;
+      if (grad) {
+        o->j[0] = on ? f->ix : -1;
+        o->d[0] = on ? sg : 0.0;
+      }
+      break;
     }
     case PNEU_SIG_SPOOL: /* u = x_s/stroke */
       u = y[f->arg] / f->scale;
@@ -612,6 +624,7 @@ void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *
   }
   pneu_prop_rhs(c, ydot);
   pneu_valve_timing_rhs(c, y, ydot);
+  pneu_dirvalve_rhs(c, y, ydot);
   pneu_line_rhs(c, y, &e, ydot); /* the lines' faces (line.c) */
 }
 
@@ -652,6 +665,7 @@ static void roots_eval(const pneu_circuit *c, double t, const double *y, const p
                       g + c->root_spool + PNEU_BODY_NROOTS * i);
   if (c->root_prop >= 0) pneu_prop_roots(c, t, y, g + c->root_prop);
   if (c->root_valve >= 0) pneu_valve_timing_roots(c, t, y, g + c->root_valve);
+  pneu_dirvalve_roots(c, t, y, g);
   for (int j = 0; j < c->nswitched; ++j) { /* the switched edges (check valves) */
     const int k = c->switched[j];
     const pneu_edge *ed = &c->net.edge[k];
@@ -847,6 +861,7 @@ static int settle(pneu_circuit *c, double t, double *y, const int *rootsfound, p
         }
       }
     if (c->root_valve >= 0) n = pneu_valve_timing_sync(c, t, y, ev, n, &changed);
+    n = pneu_dirvalve_sync(c, t, y, ev, n, &changed);
     if (!changed) break;
   }
   return check_stopped(c, t, y, ev, n);
@@ -873,6 +888,7 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
   if (c->root_prop >= 0) n = pneu_prop_handle(c, t, y, rootsfound + c->root_prop, ev, n);
   if (c->root_valve >= 0)
     n = pneu_valve_timing_handle(c, t, y, rootsfound + c->root_valve, ev, n);
+  n = pneu_dirvalve_handle(c, t, y, rootsfound, ev, n);
   eval_mech(c, y, &e);
   roots_eval(c, t, y, &e, g);
   n = update_switches(c, t, y, g, rootsfound, ev, n, &changed);

@@ -11,6 +11,7 @@
 
 #include <stddef.h>
 
+#include "circuit/dirvalve.h"
 #include "circuit/eval.h"
 #include "circuit/layout.h"
 #include "circuit/modes.h"
@@ -98,6 +99,8 @@ typedef struct pneu_circuit {
   int nvalves, valve_out[PNEU_PLC_OUT_COUNT];
   int valve_state[PNEU_PLC_OUT_COUNT], valve_ramp[PNEU_PLC_OUT_COUNT];
   int root_valve; /* two indicators per timed valve (its delay's timer, a ramp's end), -1 */
+  int ndirvalves;   /* the netlist's directional valves (dirvalve.h), their spools' states */
+  pneu_dirvalve dirvalve[PNEU_MAX_DIRVALVES];
   char state_buf[PNEU_NET_MAX_CHAMBERS][3][PNEU_NETLIST_NAME + 16]; /* p and T state names,
                                                                        chamber name (a line's
                                                                        cell: "NAME.i") */

@@ -157,4 +157,5 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
     body_rows(J, n, L->xs[i], L->vs[i], &c->spool[i], c->m.spool[i], dF, NULL);
   }
   pneu_valve_timing_jacobian(c, J, n); /* the on/off valves' lag */
+  pneu_dirvalve_jacobian(c, J, n);     /* the directional valves' */
 }

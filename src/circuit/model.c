@@ -182,6 +182,7 @@ static void name_indicators(pneu_model *m) {
     snprintf(m->ind_name[c->root_valve + PNEU_VALVE_NROOTS * i + 1], sizeof m->ind_name[0],
              "valve %s: end of the stepper's ramp", v);
   }
+  for (int k = 0; k < c->ndirvalves; ++k) pneu_dirvalve_root_names(c, k, m->ind_name);
 }
 
 /* What each state is, for its description. */

@@ -6,6 +6,7 @@
 #ifndef PNEU_CIRCUIT_MODES_H
 #define PNEU_CIRCUIT_MODES_H
 
+#include "circuit/dirvalve.h"
 #include "circuit/layout.h"
 #include "circuit/netlist.h"
 #include "control/plc.h"
@@ -47,6 +48,7 @@ typedef struct pneu_modes {
   pneu_plc plc;
   pneu_prop_mode prop; /* proportional Р2 (strategies afe, profile, rate) */
   pneu_valve_mode valve; /* the on/off valves' delay and lag (valvetiming.c) */
+  pneu_dirvalve_mode dv[PNEU_MAX_DIRVALVES]; /* the directional valves (dirvalve_switch.c) */
 } pneu_modes;
 
 #endif

@@ -29,7 +29,8 @@ typedef enum pneu_port_factor_kind {
   PNEU_PF_SPOOL,     /* the position of the part's own spool arg (its index in the part's
                         spools) over its stroke */
   PNEU_PF_TABLE,     /* the jet sensor's area table arg (1, 2) over the restriction's area */
-  PNEU_PF_PROP       /* the proportional spool u: a(u), invert: a(-u) (propvalve.c) */
+  PNEU_PF_PROP,      /* the proportional spool u: a(u), invert: a(-u) (propvalve.c) */
+  PNEU_PF_VALVE      /* a directional valve's flow path arg (dirvalve.c): its spool's opening */
 } pneu_port_factor_kind;
 
 /** Who sets a factor, for the description and the stepper's command names. */
@@ -60,7 +61,8 @@ typedef struct pneu_part_port {
 typedef enum pneu_part_role {
   PNEU_PART_DISTRIBUTOR = 0, /* a port map moved by the PLC's command or by its spool */
   PNEU_PART_JET_SENSOR,      /* nozzle areas following the carriage */
-  PNEU_PART_CONTROLLER       /* the PLC: its commands, its pilot solenoid */
+  PNEU_PART_CONTROLLER,      /* the PLC: its commands, its pilot solenoid */
+  PNEU_PART_VALVE            /* a directional valve switched by its own actuators (dirvalve.c) */
 } pneu_part_role;
 
 /** What drives a spool, eqs. (17)-(20). */

@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "circuit/circuit.h"
+#include "circuit/dirvalve.h"
 #include "circuit/parts.h"
 #include "circuit/sources.h"
 #include "circuit/types.h"
@@ -123,8 +124,8 @@ static int spool_of(const pneu_spools *sp, const pneu_part_ref *part, int arg) {
 }
 
 static pneu_factor factor(const pneu_params *p, const pneu_layout *L, const pneu_spools *sp,
-                          const pneu_part_ref *part, const pneu_port_factor *f,
-                          const pneu_restriction *r, int flip) {
+                          const pneu_netlist_def *d, const pneu_part_ref *part,
+                          const pneu_port_factor *f, const pneu_restriction *r, int flip) {
   const int inv = f->invert ^ flip;
   switch (f->kind) {
     case PNEU_PF_PLC: return pneu_factor_plc((pneu_plc_output)f->arg, inv);
@@ -140,6 +141,7 @@ static pneu_factor factor(const pneu_params *p, const pneu_layout *L, const pneu
                                            : offsetof(pneu_params, valve.nozzle2_area),
                                L->x, pneu_area_of_diameter(r->d));
     case PNEU_PF_PROP: return pneu_factor_prop(L->u, f->invert, p->control.prop.deadband);
+    case PNEU_PF_VALVE: return pneu_dirvalve_factor(d, part->index, f->arg, inv);
     case PNEU_PF_ONE:
     case PNEU_PF_NONE:
     default: return (pneu_factor){.kind = PNEU_SIG_ONE, .ix = -1};
@@ -219,12 +221,13 @@ int pneu_open_source(const pneu_params *p, const pneu_layout *L, const pneu_spoo
   }
   via[0] = via_of(&f[0], part, parts, nparts, sp);
   if (f[1].kind == PNEU_PF_NONE) {
-    *o = pneu_open1(factor(p, L, sp, part, &f[0], r, flip));
+    *o = pneu_open1(factor(p, L, sp, d, part, &f[0], r, flip));
     return 1;
   }
   const char *v1 = via_of(&f[1], part, parts, nparts, sp);
   via[1] = v1 != via[0] ? v1 : NULL;
-  *o = pneu_open2(factor(p, L, sp, part, &f[0], r, flip), factor(p, L, sp, part, &f[1], r, flip));
+  *o = pneu_open2(factor(p, L, sp, d, part, &f[0], r, flip),
+                  factor(p, L, sp, d, part, &f[1], r, flip));
   return 1;
 }
 
@@ -236,6 +239,9 @@ int pneu_part_check(const pneu_params *p, const pneu_netlist_def *d, int i, char
   const char *given[] = {c->a, c->b, c->open, c->volume, c->params};
   const char *member[] = {"a", "b", "open", "volume", "params"};
   const int circuit = p->control.level == PNEU_LEVEL_CIRCUIT;
+  const int own_check = pneu_dirvalve_positions(pd) > 0; /* a valve binds its actuators */
+  if (own_check && !pneu_dirvalve_check(p, d, i, why, n, port)) return 0;
+  for (int k = 0; k < 5 && own_check; ++k) given[k] = ""; /* its own rules took them */
   for (int k = 0; k < 2 && circuit; ++k) { /* a spool's face: a port the type's spools declare */
     const pneu_part_spool *face = NULL;
     for (const pneu_part_spool *s = pd->spools; s && s->name && !face; ++s)
@@ -255,7 +261,7 @@ int pneu_part_check(const pneu_params *p, const pneu_netlist_def *d, int i, char
     given[k] = ""; /* accepted */
   }
   for (int k = 0; k < 5; ++k)
-    if (given[k][0] || (k == 4 && c->own)) {
+    if (given[k][0] || (k == 4 && c->own && !own_check)) {
       *port = k < 3 ? k : 2;
       snprintf(why, n, "netlist.%s.%s: a %s takes no %s: a restriction names its ports "
                "(\"open\": \"%s.%s\")", c->name, member[k], c->type, member[k], c->name,

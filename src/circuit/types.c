@@ -9,6 +9,7 @@
 
 #include "circuit/circuit.h"
 #include "circuit/frag.h"
+#include "circuit/dirvalve.h"
 #include "circuit/types.h"
 
 /* looks: shape, style, fill, symbol, legend glyph, legend, flip */
@@ -56,6 +57,16 @@ static const pneu_comp_type builtin[] = {
     {"prop_valve", PNEU_COMP_PART, NULL, 0, NULL, NULL, DIST_LOOK, NONE, "ports",
      NULL, NULL, 0, NULL, &pneu_proportional_distributor_part},
 #undef DIST_LOOK
+    /* the directional valves (dirvalve.c): their ports are their flow paths */
+#define DV_(nm, part_, frag_, nfrag_, sym)                                                    \
+  {.name = nm, .kind = PNEU_COMP_PART, .params_size = sizeof(pneu_dirvalve_params),             \
+   .look = {"box", "filled", "#eef3ff", sym, sym, "directional valve (flow paths)", 0},         \
+   .alt = NONE, .out_port = "ports", .frag = frag_, .nfrag = nfrag_, .part = part_}
+    DV_("valve_2_2", &pneu_valve22_part, pneu_dirvalve_frag, &pneu_dirvalve_nfrag, "2/2"),
+    DV_("valve_3_2", &pneu_valve32_part, pneu_dirvalve_frag, &pneu_dirvalve_nfrag, "3/2"),
+    DV_("valve_5_2", &pneu_valve52_part, pneu_dirvalve_frag, &pneu_dirvalve_nfrag, "5/2"),
+    DV_("valve_5_3", &pneu_valve53_part, pneu_dirvalve53_frag, &pneu_dirvalve53_nfrag, "5/3"),
+#undef DV_
     {"jet_sensor", PNEU_COMP_PART, NULL, 0, NULL, NULL,
      {"diamond", "filled", "#e2f4e2", "", "◇", "sensor", 0}, NONE, "nozzles", NULL, NULL, 0, NULL,
      &pneu_jet_sensor_part},

@@ -294,10 +294,10 @@ pneu_status pneu_cfg_netlist_read(const pneu_loader *ld, const json_t *v) {
         (st = params_member(ld, o, ii, &pl, &pc)))
       return st;
     const pneu_comp_type *ct = pneu_comp_type_find(c->type);
-    if (ct && ct->kind == PNEU_COMP_EDGE && ct->frag && !ct->first_key && !c->own &&
-        !c->params[0])
-      pneu_comp_own_init(ct, ld->p, ii, NULL); /* an edge with no group in the table: its
-                                                  fragment's defaults */
+    if (ct && (ct->kind == PNEU_COMP_EDGE || ct->kind == PNEU_COMP_PART) && ct->frag &&
+        !ct->first_key && !c->own && !c->params[0])
+      pneu_comp_own_init(ct, ld->p, ii, NULL); /* an edge or a part with no group in the
+                                                  table: its fragment's defaults */
     const int kind = pneu_comp_kind_of(c->type);
     if ((kind == PNEU_COMP_BODY || kind == PNEU_COMP_BRAKE) && pl > 0) {
       c->port_line[2] = pl; /* a body's or brake's third place is its parameter group */
