@@ -19,6 +19,7 @@
 #   scripts/land.sh            from inside a worktree whose branch is not main
 #   LAND_WT=dir                the scratch worktree (kept between landings: builds are incremental)
 #   LAND_JOBS=N                parallel jobs (default 2)
+#   LAND_CMAKE_ARGS='...'      extra cmake options of the check's build (default -DPNEU_LTO=OFF)
 #   LAND_CHECK='cmd'           the check run in the scratch worktree (default: cmake -Werror
 #                              build and the whole ctest); for testing this script
 #
@@ -38,6 +39,9 @@ fi
 common=$(cd "$(git rev-parse --git-common-dir)" && pwd)
 main_wt=$(git worktree list --porcelain | awk '/^worktree /{w=$2} /^branch refs\/heads\/main$/{print w}')
 jobs=${LAND_JOBS:-2}
+# The landing's build skips link-time optimisation: fat LTO objects double every compile, and a
+# landing under several helpers' load took 25 min; .ci/run (and a plain `make`) build with it.
+cmake_args=${LAND_CMAKE_ARGS:--DPNEU_LTO=OFF}
 tip=$(git rev-parse "$branch")
 key=$(printf '%s' "$branch" | tr '/' '_')
 queue="$common/land-queue"
@@ -101,7 +105,8 @@ check() {
     sh -c "$LAND_CHECK"
   else
     build="$wt/build-land"
-    cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DPNEU_WERROR=ON >/dev/null &&
+    # shellcheck disable=SC2086
+    cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DPNEU_WERROR=ON $cmake_args >/dev/null &&
       cmake --build "$build" -j "$jobs" &&
       (cd "$build" && ctest --output-on-failure --no-tests=error -j "$jobs")
   fi
