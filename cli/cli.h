@@ -266,6 +266,16 @@ int cli_units_opt(int argc, char **argv, int *i, int *missing, int *units);
 cli_units cli_units_of(int set, const pneu_params *p);
 /** An SI value of unit si_unit ("m", "Pa", ...) in the set; its unit's name in *name. */
 double cli_shown(const cli_units *cu, const char *si_unit, double si, const char **name);
+/** The set a command's outputs are in: --units if given (given >= 0; -1 is "not given"), else the
+ * file's sim.units. */
+int cli_units_set(int given, const pneu_params *p);
+/** A JSON key of an SI quantity named by its unit ("target_m", "p1_max_Pa", "v_max_m_s") in the
+ * set: its name there into key ("target_mm", "p1_max_barg"; as it is if shown in SI) and the
+ * value in that unit returned. */
+double cli_shown_key(const cli_units *cu, const char *si_key, double si, char *key, size_t size);
+/** A JSON member `"units": {"set": ..., "length": "mm", "pressure": "bar gauge", ...}` stating
+ * what each kind of key is in (as the report JSON's block), then tail. */
+void cli_units_json(FILE *f, const cli_units *cu, const char *tail);
 /** The set in words, for a summary's first line: "engineering (mm, bar gauge, degC, l/min ANR)". */
 const char *cli_units_text(const cli_units *cu);
 
@@ -371,6 +381,6 @@ int cli_parse_delays(const char *v, double *out, int *n);
 /** The delay study of the drive p (pneu_optimal_delays): a table (unless quiet), JSON on
  * stdout (json) or into a->output, the plot into a->plot. */
 int cli_optimal_delays(const pneu_params *p, const pneu_optimal_options *o, const double *delay,
-                       int n, const cli_args *a, int json);
+                       int n, const cli_args *a, int json, const cli_units *cu);
 
 #endif

@@ -66,7 +66,7 @@ static int fit_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
 
 int cli_fit(int argc, char **argv) {
   pneu_fit_free fr[PNEU_FIT_MAX_FREE];
-  fit_opts o = {.fit = pneu_fit_default_options()};
+  fit_opts o = {.fit = pneu_fit_default_options(), .units = -1};
   cli_args a = {.cmd = "fit",
                 .help = fit_help,
                 .accept = CLI_ARG_QUIET | CLI_ARG_OUTPUT | CLI_ARG_SET | CLI_ARG_FREE,
@@ -125,7 +125,7 @@ int cli_fit(int argc, char **argv) {
   printf("%-28s %14s %14s %14s %12s %s\n", "parameter", "initial", "fitted", "1-sigma",
          "sensitivity", "unit");
   char bound[200];
-  const cli_units cu = cli_units_of(o.units, &p);
+  const cli_units cu = cli_units_of(cli_units_set(o.units, &p), &p);
   for (int j = 0; j < a.nfree; ++j) {
     const int on = cli_at_bound(&fr[j], res->x[j], bound, sizeof bound);
     const char *ru = cli_range_unit(&fr[j]), *u;
@@ -137,6 +137,8 @@ int cli_fit(int argc, char **argv) {
            cli_num("%.4g", res->sensitivity[j], "none"), u, on ? "  (" : "", bound,
            on ? ")" : "");
   }
+  printf("(initial, fitted and 1-sigma in the unit column; sensitivity: the residuals' change "
+         "over each --free range, in tolerances or a trace column's range: a pure number)\n");
   /* The fitted drive must run and give every target's feature (issue 21, row 10): a fit whose
    * best point never reaches a target's stage (a cycle that never comes to rest) or does not
    * simulate has fitted nothing, and says so. A target missed by more than its tolerance is a

@@ -11,7 +11,7 @@
 
 static const char optimal_help[] =
     "usage: pneudrive optimal CONFIG [--target X] [--accuracy DL] [--switches N]\n"
-    "                         [--method bang|direct] [--json]\n"
+    "                         [--method bang|direct] [--json] [--units si|engineering]\n"
     "                         [-o OPT.json] [--plot FILE] [--set KEY=VALUE]... [-q]\n"
     "       pneudrive optimal CONFIG --valve-delays A:B:STEP|A,B,... [--switches N] ...\n"
     "\n"
@@ -46,6 +46,10 @@ static const char optimal_help[] =
     "                  --plot the curves\n"
     "  --json          print the comparison as JSON\n"
     "  -o FILE         write the comparison as JSON (atomically)\n"
+    "  --units U       si (default: sim.units) or engineering: the table's and the JSON's\n"
+    "                  positions in mm (target_mm, x_switch_mm), pressures in bar (gauge,\n"
+    "                  p1_max_afe_barg, under sim.pressure_reference = gauge); the JSON\n"
+    "                  states them in its \"units\" block\n"
     "  --plot FILE     Fig. 1 from the simulation: the phase plane (speed against position)\n"
     "                  of both trajectories with A, B, C, D, E and F marked, and their\n"
     "                  position, speed and chamber pressures over time (.png, .svg, .pdf);\n"
@@ -60,6 +64,7 @@ typedef struct opt_opts {
   int json;
   double delays[PNEU_DELAY_MAX]; /* [s] --valve-delays */
   int ndelays;
+  int units; /* --units: pneu_unit_set, -1 for the file's sim.units */
 } opt_opts;
 
 static int length_opt(const char *name, const char *v, double *out) {
@@ -75,6 +80,8 @@ static int optimal_opt(cli_args *c, int argc, char **argv, int *i, int *missing)
   opt_opts *o = c->user;
   const char *v;
   if (cli_flag_opt(argv, *i, "--json", &o->json)) return CLI_OK;
+  const int urc = cli_units_opt(argc, argv, i, missing, &o->units);
+  if (urc != CLI_NEXT) return urc;
   if (cli_opt(argc, argv, i, "--target", NULL, &v, missing))
     return *missing ? CLI_OK : length_opt("--target", v, &o->o.target);
   if (cli_opt(argc, argv, i, "--accuracy", NULL, &v, missing))
@@ -100,9 +107,13 @@ static int optimal_opt(cli_args *c, int argc, char **argv, int *i, int *missing)
 
 typedef struct json_ctx {
   const pneu_optimal_result *r;
+  cli_units cu; /* the unit set of the keys named by their SI unit (target_m: target_mm) */
 } json_ctx;
 
-static void put_num(FILE *f, const char *key, double v, int last) {
+/* "key": v with key and v in the unit set (null if not finite). */
+static void put_num(FILE *f, const cli_units *cu, const char *si_key, double v, int last) {
+  char key[80];
+  v = cli_shown_key(cu, si_key, v, key, sizeof key);
   if (isfinite(v))
     fprintf(f, "  \"%s\": %.9g%s\n", key, v, last ? "" : ",");
   else
@@ -127,21 +138,26 @@ static void put_opt(FILE *f, const char *key, double v, const char *tail) {
 }
 
 /* The air of one scheme's full cycle: air_cycle_WHO_kg, exhaust_cycle_WHO_kg, energy_cycle_WHO_J. */
-static void put_cycle_air(FILE *f, const char *who, const pneu_optimal_cycle *cy) {
+static void put_cycle_air(FILE *f, const cli_units *cu, const char *who,
+                          const pneu_optimal_cycle *cy) {
   char key[64];
   snprintf(key, sizeof key, "air_cycle_%s_kg", who);
-  put_num(f, key, cy->cycle_air_kg, 0);
+  put_num(f, cu, key, cy->cycle_air_kg, 0);
   snprintf(key, sizeof key, "exhaust_cycle_%s_kg", who);
-  put_num(f, key, cy->cycle_exhaust_kg, 0);
+  put_num(f, cu, key, cy->cycle_exhaust_kg, 0);
   snprintf(key, sizeof key, "energy_cycle_%s_J", who);
-  put_num(f, key, cy->cycle_energy_J, 0);
+  put_num(f, cu, key, cy->cycle_energy_J, 0);
 }
 
 static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
   const pneu_optimal_result *r = ((json_ctx *)ctx)->r;
-  fprintf(f, "{\n");
-  put_num(f, "target_m", r->target, 0);
-  put_num(f, "accuracy_m", r->accuracy, 0);
+  const cli_units *cu = &((json_ctx *)ctx)->cu;
+  char sens_key[48];
+  const double len = cli_shown_key(cu, "sensitivity_m", 1, sens_key, sizeof sens_key);
+  fprintf(f, "{\n  ");
+  cli_units_json(f, cu, ",\n");
+  put_num(f, cu, "target_m", r->target, 0);
+  put_num(f, cu, "accuracy_m", r->accuracy, 0);
   fprintf(f, "  \"switches\": %d,\n", r->switches);
   if (isfinite(r->t_multi_tried[1]) || isfinite(r->t_multi_tried[2])) {
     /* the direct method's default start: each multi-switch search, N = 2, 3, 4 */
@@ -151,41 +167,41 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
               k > 1 ? ", " : "", k + 1, r->t_multi_tried[k]);
     fprintf(f, "},\n");
   }
-  put_num(f, "x_switch_m", r->x_switch, 0);
-  put_num(f, "t_switch_s", r->afe.t_switch, 0);
-  put_num(f, "t_afe_s", r->afe.t_stop, 0);
-  put_num(f, "t_abcde_s", r->abcde.t_stop, 0);
-  put_num(f, "error_afe_m", r->afe.error, 0);
-  put_num(f, "error_abcde_m", r->abcde.error, 0);
+  put_num(f, cu, "x_switch_m", r->x_switch, 0);
+  put_num(f, cu, "t_switch_s", r->afe.t_switch, 0);
+  put_num(f, cu, "t_afe_s", r->afe.t_stop, 0);
+  put_num(f, cu, "t_abcde_s", r->abcde.t_stop, 0);
+  put_num(f, cu, "error_afe_m", r->afe.error, 0);
+  put_num(f, cu, "error_abcde_m", r->abcde.error, 0);
   fprintf(f, "  \"feasible_afe\": %s,\n  \"feasible_abcde\": %s,\n",
           r->afe.feasible ? "true" : "false", r->abcde.feasible ? "true" : "false");
-  put_num(f, "v_max_afe_m_s", r->afe.v_max, 0);
-  put_num(f, "v_max_abcde_m_s", r->abcde.v_max, 0);
-  put_num(f, "p1_max_afe_Pa", r->afe.p1_max, 0);
-  put_num(f, "p2_max_afe_Pa", r->afe.p2_max, 0);
-  put_num(f, "p1_max_abcde_Pa", r->abcde.p1_max, 0);
-  put_num(f, "p2_max_abcde_Pa", r->abcde.p2_max, 0);
-  put_num(f, "x_slow_abcde_m", r->abcde.params.control.x_slow, 0);
-  put_num(f, "x_brake_abcde_m", r->abcde.params.control.x_brake, 0);
-  put_num(f, "x_close_abcde_m", r->abcde.params.control.x_close, 0);
-  put_num(f, "error_held_afe_m", r->afe.error_held, 0);
-  put_num(f, "error_held_abcde_m", r->abcde.error_held, 0);
-  put_num(f, "dwell_s", r->abcde.params.control.dwell, 0);
-  put_num(f, "air_afe_kg", r->afe.air_kg, 0);
-  put_num(f, "air_abcde_kg", r->abcde.air_kg, 0);
-  put_num(f, "air_afe_nl", r->afe.air_nl, 0);
-  put_num(f, "energy_afe_J", r->afe.energy_J, 0);
-  put_num(f, "energy_abcde_J", r->abcde.energy_J, 0);
-  put_num(f, "air_abcde_nl", r->abcde.air_nl, 0);
-  put_cycle_air(f, "afe", &r->afe);
-  put_cycle_air(f, "abcde", &r->abcde);
-  fprintf(f, "  \"sensitivity_m_per_percent\": {");
+  put_num(f, cu, "v_max_afe_m_s", r->afe.v_max, 0);
+  put_num(f, cu, "v_max_abcde_m_s", r->abcde.v_max, 0);
+  put_num(f, cu, "p1_max_afe_Pa", r->afe.p1_max, 0);
+  put_num(f, cu, "p2_max_afe_Pa", r->afe.p2_max, 0);
+  put_num(f, cu, "p1_max_abcde_Pa", r->abcde.p1_max, 0);
+  put_num(f, cu, "p2_max_abcde_Pa", r->abcde.p2_max, 0);
+  put_num(f, cu, "x_slow_abcde_m", r->abcde.params.control.x_slow, 0);
+  put_num(f, cu, "x_brake_abcde_m", r->abcde.params.control.x_brake, 0);
+  put_num(f, cu, "x_close_abcde_m", r->abcde.params.control.x_close, 0);
+  put_num(f, cu, "error_held_afe_m", r->afe.error_held, 0);
+  put_num(f, cu, "error_held_abcde_m", r->abcde.error_held, 0);
+  put_num(f, cu, "dwell_s", r->abcde.params.control.dwell, 0);
+  put_num(f, cu, "air_afe_kg", r->afe.air_kg, 0);
+  put_num(f, cu, "air_abcde_kg", r->abcde.air_kg, 0);
+  put_num(f, cu, "air_afe_nl", r->afe.air_nl, 0);
+  put_num(f, cu, "energy_afe_J", r->afe.energy_J, 0);
+  put_num(f, cu, "energy_abcde_J", r->abcde.energy_J, 0);
+  put_num(f, cu, "air_abcde_nl", r->abcde.air_nl, 0);
+  put_cycle_air(f, cu, "afe", &r->afe);
+  put_cycle_air(f, cu, "abcde", &r->abcde);
+  fprintf(f, "  \"%s_per_percent\": {", sens_key);
   for (int k = 0; k < (r->switches > 1 ? 3 : 2); ++k) {
     const pneu_optimal_cycle *cy = k == 2 ? &r->multi : k ? &r->abcde : &r->afe;
     fprintf(f, "%s\"%s\": {", k ? ", " : "", k == 2 ? "multi" : k ? "abcde" : "afe");
     for (int i = 0; i < PNEU_SENS_COUNT; ++i) {
       if (isfinite(cy->sens[i]))
-        fprintf(f, "%s\"%s\": %.6g", i ? ", " : "", pneu_sens_name(i), cy->sens[i]);
+        fprintf(f, "%s\"%s\": %.6g", i ? ", " : "", pneu_sens_name(i), len * cy->sens[i]);
       else
         fprintf(f, "%s\"%s\": null", i ? ", " : "", pneu_sens_name(i));
     }
@@ -197,16 +213,16 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
     fprintf(f, "  \"t_switches_s\": [");
     for (int k = 0; k < r->switches; ++k) fprintf(f, "%s%.9g", k ? ", " : "", r->t_switches[k]);
     fprintf(f, "],\n");
-    put_num(f, "t_brake_s", r->t_brake, 0);
-    put_num(f, "t_multi_s", m->t_stop, 0);
-    put_num(f, "error_multi_m", m->error, 0);
+    put_num(f, cu, "t_brake_s", r->t_brake, 0);
+    put_num(f, cu, "t_multi_s", m->t_stop, 0);
+    put_num(f, cu, "error_multi_m", m->error, 0);
     fprintf(f, "  \"feasible_multi\": %s,\n", m->feasible ? "true" : "false");
-    put_num(f, "v_max_multi_m_s", m->v_max, 0);
-    put_num(f, "p1_max_multi_Pa", m->p1_max, 0);
-    put_num(f, "p2_max_multi_Pa", m->p2_max, 0);
-    put_num(f, "air_multi_kg", m->air_kg, 0);
-    put_num(f, "energy_multi_J", m->energy_J, 0);
-    put_cycle_air(f, "multi", m);
+    put_num(f, cu, "v_max_multi_m_s", m->v_max, 0);
+    put_num(f, cu, "p1_max_multi_Pa", m->p1_max, 0);
+    put_num(f, cu, "p2_max_multi_Pa", m->p2_max, 0);
+    put_num(f, cu, "air_multi_kg", m->air_kg, 0);
+    put_num(f, cu, "energy_multi_J", m->energy_J, 0);
+    put_cycle_air(f, cu, "multi", m);
     fprintf(f, "  \"one_switch_optimal\": %s,\n", r->one_switch_optimal ? "true" : "false");
     fprintf(f, "  \"evals_multi\": %d,\n", r->multi_evals);
   }
@@ -261,13 +277,13 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
     put_list(f, "sigma", d->sigma, d->sigma_n, "%.6g", ",\n    ");
     put_list(f, "sigma_rate", d->sigma_rate, d->sigma_n, "%.6g", ",\n    ");
     fprintf(f, "\"cycles_check\": %d, \"cycles\": %d},\n", d->check_cycles, d->cycles);
-    put_num(f, "t_ocp_s", d->feasible ? d->t : NAN, 0);
-    put_num(f, "error_ocp_m", cy->error, 0);
-    put_num(f, "error_held_ocp_m", cy->error_held, 0);
+    put_num(f, cu, "t_ocp_s", d->feasible ? d->t : NAN, 0);
+    put_num(f, cu, "error_ocp_m", cy->error, 0);
+    put_num(f, cu, "error_held_ocp_m", cy->error_held, 0);
     fprintf(f, "  \"feasible_ocp\": %s,\n", d->feasible && cy->feasible ? "true" : "false");
-    put_num(f, "v_max_ocp_m_s", cy->v_max, 0);
-    put_num(f, "air_ocp_kg", cy->air_kg, 0);
-    put_num(f, "energy_ocp_J", cy->energy_J, 0);
+    put_num(f, cu, "v_max_ocp_m_s", cy->v_max, 0);
+    put_num(f, cu, "air_ocp_kg", cy->air_kg, 0);
+    put_num(f, cu, "energy_ocp_J", cy->energy_J, 0);
     fprintf(f, "  \"evals_direct\": %d,\n", d->cycles);
   }
   fprintf(f, "  \"cycles\": %d,\n", r->cycles);
@@ -356,7 +372,7 @@ static int plot_sigma(const pneu_optimal_result *r, const char *fig1, const char
 }
 
 int cli_optimal(int argc, char **argv) {
-  opt_opts o = {.o = pneu_optimal_default_options()};
+  opt_opts o = {.o = pneu_optimal_default_options(), .units = -1};
   cli_args a = {.cmd = "optimal",
                 .help = optimal_help,
                 .accept = CLI_ARG_QUIET | CLI_ARG_OUTPUT | CLI_ARG_SET | CLI_ARG_PLOT,
@@ -374,7 +390,8 @@ int cli_optimal(int argc, char **argv) {
   pneu_params p;
   rc = cli_load(&p, a.config, a.sets, a.nsets);
   if (rc) return rc;
-  if (o.ndelays > 0) return cli_optimal_delays(&p, &o.o, o.delays, o.ndelays, &a, o.json);
+  const cli_units cu = cli_units_of(cli_units_set(o.units, &p), &p);
+  if (o.ndelays > 0) return cli_optimal_delays(&p, &o.o, o.delays, o.ndelays, &a, o.json, &cu);
   pneu_optimal_result *r = malloc(sizeof *r);
   if (!r) {
     cli_error("out of memory");
@@ -386,12 +403,20 @@ int cli_optimal(int argc, char **argv) {
     free(r);
     return CLI_FAIL;
   }
-  json_ctx jc = {r};
+  json_ctx jc = {r, cu};
   if (o.json) {
     (void)write_json(stdout, &jc, &err);
   } else if (!a.quiet) {
-    printf("pneudrive optimal %s: target %.4f m, accuracy +-%.3f mm, %d switch%s\n", a.config,
-           r->target, 1e3 * r->accuracy, r->switches, r->switches > 1 ? "es" : "");
+    const char *len, *pa;
+    const double target = cli_shown(&cu, "m", r->target, &len);
+    cli_shown(&cu, "Pa", 0, &pa);
+    const int eng = cu.set == PNEU_UNITS_ENGINEERING;
+    printf("pneudrive optimal %s: target %.*f %s, accuracy +-%.3f mm, %d switch%s%s%s\n",
+           a.config, eng ? 1 : 4, target, len, 1e3 * r->accuracy, r->switches,
+           r->switches > 1 ? "es" : "", eng ? "; units " : "", eng ? cli_units_text(&cu) : "");
+    char p1_label[24], p2_label[24];
+    snprintf(p1_label, sizeof p1_label, "peak p1 [%s]", eng ? pa : "bar");
+    snprintf(p2_label, sizeof p2_label, "peak p2 [%s]", eng ? pa : "bar");
     printf("                     AFE (bang-bang)   ABCDE (tuned trapezoid)\n");
     printf("  cycle time [s]     %12s      %12s\n", cli_num("%.4f", r->afe.t_stop, "no rest"),
            cli_num("%.4f", r->abcde.t_stop, "no rest"));
@@ -399,21 +424,25 @@ int cli_optimal(int argc, char **argv) {
            cli_num("%+.3f", 1e3 * r->abcde.error, "none"));
     printf("  within accuracy    %12s      %12s\n", r->afe.feasible ? "yes" : "NO",
            r->abcde.feasible ? "yes" : "NO");
+    /* the pressures in bar: absolute, or in engineering units gauge as the set says */
+    const cli_units bar = {PNEU_UNITS_ENGINEERING, eng && cu.gauge, cu.p_atm};
     const struct {
       const char *label, *fmt;
       double scale, afe, abcde;
-    } rows[] = {{"peak speed [m/s]  ", "%.3f", 1, r->afe.v_max, r->abcde.v_max},
-                {"peak p1 [bar]     ", "%.3f", 1e-5, r->afe.p1_max, r->abcde.p1_max},
-                {"peak p2 [bar]     ", "%.3f", 1e-5, r->afe.p2_max, r->abcde.p2_max},
-                {"air used [g]      ", "%.3f", 1e3, r->afe.air_kg, r->abcde.air_kg},
-                {"air used [l ANR]  ", "%.3f", 1, r->afe.air_nl, r->abcde.air_nl},
-                {"air's energy [J]  ", "%.1f", 1, r->afe.energy_J, r->abcde.energy_J},
-                {"air/cycle [g]     ", "%.3f", 1e3, r->afe.cycle_air_kg, r->abcde.cycle_air_kg},
-                {"air/cycle [l ANR] ", "%.3f", 1, r->afe.cycle_air_nl, r->abcde.cycle_air_nl},
-                {"energy/cycle [J]  ", "%.1f", 1, r->afe.cycle_energy_J,
+    } rows[] = {{"peak speed [m/s]", "%.3f", 1, r->afe.v_max, r->abcde.v_max},
+                {p1_label, "%.3f", 1, cli_shown(&bar, "Pa", r->afe.p1_max, NULL),
+                 cli_shown(&bar, "Pa", r->abcde.p1_max, NULL)},
+                {p2_label, "%.3f", 1, cli_shown(&bar, "Pa", r->afe.p2_max, NULL),
+                 cli_shown(&bar, "Pa", r->abcde.p2_max, NULL)},
+                {"air used [g]", "%.3f", 1e3, r->afe.air_kg, r->abcde.air_kg},
+                {"air used [l ANR]", "%.3f", 1, r->afe.air_nl, r->abcde.air_nl},
+                {"air's energy [J]", "%.1f", 1, r->afe.energy_J, r->abcde.energy_J},
+                {"air/cycle [g]", "%.3f", 1e3, r->afe.cycle_air_kg, r->abcde.cycle_air_kg},
+                {"air/cycle [l ANR]", "%.3f", 1, r->afe.cycle_air_nl, r->abcde.cycle_air_nl},
+                {"energy/cycle [J]", "%.1f", 1, r->afe.cycle_energy_J,
                  r->abcde.cycle_energy_J}};
     for (size_t i = 0; i < sizeof rows / sizeof rows[0]; ++i)
-      printf("  %s %12s      %12s\n", rows[i].label,
+      printf("  %-18s %12s      %12s\n", rows[i].label,
              cli_num(rows[i].fmt, rows[i].scale * rows[i].afe, "none"),
              cli_num(rows[i].fmt, rows[i].scale * rows[i].abcde, "none"));
     for (int i = 0; i < PNEU_SENS_COUNT; ++i)
@@ -423,10 +452,13 @@ int cli_optimal(int argc, char **argv) {
     printf("  worst over dwell   %12s      %12s  [mm] (%.2f s)\n",
            cli_num("%+.3f", 1e3 * r->afe.error_held, "none"),
            cli_num("%+.3f", 1e3 * r->abcde.error_held, "none"), r->abcde.params.control.dwell);
-    printf("  switch             F at %.4f m (t %s); B at %.4f m, D at %.4f m, C at %.4f m\n",
-           r->x_switch, cli_num("%.4f s", r->afe.t_switch, "never"),
-           r->abcde.params.control.x_slow, r->abcde.params.control.x_brake,
-           r->abcde.params.control.x_close);
+    const int dx = eng ? 1 : 4; /* 0.1 mm either way */
+    printf("  switch             F at %.*f %s (t %s); B at %.*f %s, D at %.*f %s, C at %.*f %s\n",
+           dx, cli_shown(&cu, "m", r->x_switch, NULL), len,
+           cli_num("%.4f s", r->afe.t_switch, "never"), dx,
+           cli_shown(&cu, "m", r->abcde.params.control.x_slow, NULL), len, dx,
+           cli_shown(&cu, "m", r->abcde.params.control.x_brake, NULL), len, dx,
+           cli_shown(&cu, "m", r->abcde.params.control.x_close, NULL), len);
     const pneu_optimal_pmp *pm = &r->pmp;
     if (pm->n > 0)
       printf("  maximum principle (%d needles of %.0f ms): switching function changes sign %d "

@@ -36,6 +36,11 @@ static const char plot_help[] =
     "                     line under the title naming them; with --phase on Fig. 1\n"
     "  --target X         --phase: the target position, drawn as a line (e.g. \"363 mm\")\n"
     "  --accuracy DL      --phase: and its band +-DL (e.g. \"0.5 mm\")\n"
+    "  --units U          si (default) or engineering: Fig. 6's pressure axis in bar absolute\n"
+    "                     either way, the temperature axis in K (si) or degC (engineering);\n"
+    "                     a CSV holds no gauge reference, so pressures stay absolute here\n"
+    "                     (run --units engineering --plot draws them gauge under\n"
+    "                     sim.pressure_reference = gauge); a CSV in either set is read\n"
     "  --max-rows N       read at most N rows of each CSV (default 1000000, sim.max_rows'\n"
     "                     default; about 185 bytes of memory a row); a longer file is refused\n"
     "  -q, --quiet        no \"wrote ...\" line\n"
@@ -109,6 +114,7 @@ typedef struct plot_opts {
   const char *with[PNEU_PLOT_MAX_TRAJECTORIES - 1];
   int nwith, phase;
   int max_rows; /* of each CSV read (issue 21: a 1.5 M-row CSV took 323 MB) */
+  int units;    /* --units: pneu_unit_set of Fig. 6's axes */
 } plot_opts;
 
 /* plot's own options (a cli_own_fn): --title TEXT, --phase, --with CSV, --target, --accuracy. */
@@ -116,6 +122,8 @@ static int plot_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
   plot_opts *o = c->user;
   const char *v;
   if (cli_flag_opt(argv, *i, "--phase", &o->phase)) return CLI_OK;
+  const int urc = cli_units_opt(argc, argv, i, missing, &o->units);
+  if (urc != CLI_NEXT) return urc;
   if (cli_opt(argc, argv, i, "--max-rows", NULL, &v, missing))
     return *missing ? CLI_OK : cli_count_option("--max-rows", v, 1, 1000000000, &o->max_rows);
   if (cli_str_opt(argc, argv, i, "--with", &v, missing)) {
@@ -173,6 +181,7 @@ static int plot_traces(const char *csv, const plot_opts *o, const cli_args *a, i
   pneu_plot_options opt;
   if (cli_plot_check(a->plot, a->plot_size, &opt)) return CLI_USAGE;
   opt.title = o->title ? o->title : phase ? NULL : cli_file_name(csv);
+  opt.units = o->units;
   pneu_trace tr[PNEU_PLOT_MAX_TRAJECTORIES];
   pneu_plot_trajectory tj[PNEU_PLOT_MAX_TRAJECTORIES];
   pneu_error err;
@@ -263,9 +272,10 @@ int cli_plot(int argc, char **argv) {
     rc = CLI_FAIL;
   } else {
     cli_out_begin();
+    const cli_units cu = {po.units, 0, 101325.0}; /* absolute: a CSV names no reference */
     if (plot)
       rc = cli_plot_write(&tr, &rep, plot, a.plot_size, title ? title : cli_file_name(csv), a.quiet,
-                          NULL);
+                          &cu);
     if (a.report) cli_print_report(&rep, NULL);
     rc = cli_out_end(rc);
   }

@@ -123,10 +123,16 @@ static void json_num(double v) {
     fputs("null", stdout);
 }
 
-static void json_stats(const char *name, const pneu_robust_stats *s, double worst) {
+/* The statistics of a quantity named by its SI unit (error_m) in the set (error_mm). */
+static void json_stats(const char *si_name, const pneu_robust_stats *s, double worst,
+                       const cli_units *cu) {
+  char name[48];
+  const double k0 = cli_shown_key(cu, si_name, 0, name, sizeof name),
+               k1 = cli_shown_key(cu, si_name, 1, name, sizeof name) - k0; /* a scale */
   printf("    \"%s\": {\"n\": %zu, \"mean\": ", name, s->n);
-  json_num(s->mean);
-  const double v[] = {s->sigma, s->p5, s->p50, s->p95, worst};
+  json_num(k0 + k1 * s->mean);
+  const double v[] = {k1 * s->sigma, k0 + k1 * s->p5, k0 + k1 * s->p50, k0 + k1 * s->p95,
+                      k0 + k1 * worst};
   const char *k[] = {"sigma", "p5", "p50", "p95", "worst"};
   for (int i = 0; i < 5; ++i) {
     printf(", \"%s\": ", k[i]);
@@ -151,7 +157,10 @@ static void json_str(const char *s) {
 
 static void print_json(const robust_opts *o, const pneu_robust_acc *acc,
                        const pneu_robust_summary *s, const char *config, int jobs, double secs) {
-  printf("{\n  \"config\": ");
+  const cli_units *cu = &o->cu;
+  char key[48];
+  printf("{\n  ");
+  cli_units_json(stdout, cu, ",\n  \"config\": ");
   json_str(config);
   printf(",\n  \"method\": \"%s\", \"seed\": %llu, \"samples\": %zu, \"jobs\": %d, \"ranks\": %d,"
          " \"seconds\": %.3f,\n", pneu_robust_design_name(o->ro.design),
@@ -161,20 +170,26 @@ static void print_json(const robust_opts *o, const pneu_robust_acc *acc,
     const pneu_disturbance *d = &o->dist[j];
     printf("%s\n    {\"key\": ", j ? "," : "");
     json_str(d->range.key);
-    printf(", \"unit\": \"%s\", \"lo\": %.10g, \"hi\": %.10g, \"distribution\": \"%s\"",
-           cli_range_unit(&d->range), d->range.lo, d->range.hi,
+    const char *ru = cli_range_unit(&d->range), *u;
+    const double zero = cli_shown(cu, ru, 0, &u), one = cli_shown(cu, ru, 1, NULL) - zero;
+    const int dg = cu->set == PNEU_UNITS_SI ? 10 : 15; /* converted: digits to read back */
+    printf(", \"unit\": \"%s\", \"lo\": %.*g, \"hi\": %.*g, \"distribution\": \"%s\"", u,
+           dg, cli_shown(cu, ru, d->range.lo, NULL), dg, cli_shown(cu, ru, d->range.hi, NULL),
            d->dist == PNEU_DIST_NORMAL ? "normal" : "uniform");
-    if (d->dist == PNEU_DIST_NORMAL) printf(", \"mean\": %.10g, \"sigma\": %.10g", d->mean, d->sigma);
+    if (d->dist == PNEU_DIST_NORMAL) /* sigma a width: scaled only */
+      printf(", \"mean\": %.*g, \"sigma\": %.*g", dg, cli_shown(cu, ru, d->mean, NULL), dg,
+             one * d->sigma);
     printf("}");
   }
-  printf("\n  ],\n  \"accuracy_m\": %.10g, \"at_rest\": %zu, \"not_at_rest\": %zu, \"failed\": %zu,"
-         " \"within\": %zu, \"supply_open\": %zu, \"fraction_within\": ", s->accuracy, s->at_rest,
-         s->moving, s->failed, s->within, s->open);
+  const double acc_shown = cli_shown_key(cu, "accuracy_m", s->accuracy, key, sizeof key);
+  printf("\n  ],\n  \"%s\": %.10g, \"at_rest\": %zu, \"not_at_rest\": %zu, \"failed\": %zu,"
+         " \"within\": %zu, \"supply_open\": %zu, \"fraction_within\": ", key, acc_shown,
+         s->at_rest, s->moving, s->failed, s->within, s->open);
   json_num(s->fraction_within);
   printf(",\n  \"statistics\": {\n");
-  json_stats("t_stop_s", &s->t_stop, s->t_stop.max);
+  json_stats("t_stop_s", &s->t_stop, s->t_stop.max, cu);
   printf(",\n");
-  json_stats("error_m", &s->error, s->error_worst);
+  json_stats("error_m", &s->error, s->error_worst, cu);
   printf("\n  },\n  \"sensitivity\": {\"method\": \"standardised regression coefficients\", "
          "\"r2_error\": ");
   json_num(s->r2_error);
@@ -198,13 +213,16 @@ static void print_json(const robust_opts *o, const pneu_robust_acc *acc,
            k ? "," : "", s->worst[k], p->status ? pneu_strerror(p->status) : "ok",
            p->status ? 0 : p->res.stopped);
     json_num(p->status ? NAN : p->res.t_stop);
-    printf(", \"error_m\": ");
-    json_num(p->status ? NAN : p->res.error_held);
+    const double e = cli_shown_key(cu, "error_m", p->status ? NAN : p->res.error_held, key,
+                                   sizeof key);
+    printf(", \"%s\": ", key);
+    json_num(e);
     printf(", \"parameters\": {");
     for (int j = 0; j < o->nd; ++j) {
       printf("%s", j ? ", " : "");
       json_str(o->dist[j].range.key);
-      printf(": %.10g", p->value[j]);
+      const double v = cli_shown(cu, cli_range_unit(&o->dist[j].range), p->value[j], NULL);
+      printf(cu->set == PNEU_UNITS_SI ? ": %.10g" : ": %.15g", v);
     }
     printf("}}");
   }
@@ -378,7 +396,7 @@ static pneu_status robust_run_share(void *user, size_t first, size_t count,
 }
 
 int cli_robust(int argc, char **argv) {
-  robust_opts o = {.ro = pneu_robust_default_options(), .accuracy = 5e-4};
+  robust_opts o = {.ro = pneu_robust_default_options(), .accuracy = 5e-4, .units = -1};
   cli_args a = {.cmd = "robust",
                 .help = robust_help,
                 .accept = CLI_ARG_QUIET | CLI_ARG_OUTPUT | CLI_ARG_SET | CLI_ARG_PLOT,
@@ -406,6 +424,7 @@ int cli_robust(int argc, char **argv) {
   pneu_params p;
   rc = cli_load(&p, a.config, a.sets, a.nsets);
   if (rc || (rc = cli_resolve_disturb(&p, o.dist, o.nd))) return rc;
+  o.units = cli_units_set(o.units, &p);
   o.cu = cli_units_of(o.units, &p);
   pneu_error err;
   robust_stream rs = {.p = &p, .o = &o, .n = n};

@@ -212,12 +212,14 @@ int cli_run(int argc, char **argv) {
                       .help = run_help,
                       .accept = CLI_ARG_QUIET | CLI_ARG_OUTPUT | CLI_ARG_SET | CLI_ARG_PLOT |
                                 CLI_ARG_REPORT,
-                      .own = run_opt}};
+                      .own = run_opt},
+                .units = -1};
   o.a.user = &o;
   int rc = parse(argc, argv, &o);
   if (rc || o.a.help_shown) return rc;
   pneu_params p;
   if ((rc = cli_load_args(&p, &o.a))) return rc;
+  o.units = cli_units_set(o.units, &p);
   char partial[4096];
   if (o.keep_partial && !partial_path(o.a.output, partial, sizeof partial)) {
     cli_error("%s: path too long", o.a.output);

@@ -249,7 +249,7 @@ static pneu_status sweep_run_share(void *user, size_t first, size_t count,
 }
 
 int cli_sweep(int argc, char **argv) {
-  sweep_opts o = {.jobs = 0, .accuracy = INFINITY};
+  sweep_opts o = {.jobs = 0, .accuracy = INFINITY, .units = -1};
   cli_args a = {.cmd = "sweep",
                 .help = sweep_help,
                 .accept = CLI_ARG_QUIET | CLI_ARG_OUTPUT | CLI_ARG_SET | CLI_ARG_PLOT,
@@ -277,6 +277,7 @@ int cli_sweep(int argc, char **argv) {
   rc = cli_load(&p, a.config, a.sets, a.nsets);
   for (int j = 0; !rc && j < o.naxes; ++j) rc = cli_resolve_free("--vary", &p, &o.axes[j].range, 1);
   if (rc) return rc;
+  o.units = cli_units_set(o.units, &p);
   o.cu = cli_units_of(o.units, &p);
   pneu_error err;
   cli_meter meter;

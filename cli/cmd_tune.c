@@ -206,7 +206,7 @@ static int tune_robust(const cli_args *a, const pneu_fit_free *fr, tune_opts *o,
 
 int cli_tune(int argc, char **argv) {
   pneu_fit_free fr[PNEU_FIT_MAX_FREE];
-  tune_opts o = {.rt = pneu_robust_tune_default_options()};
+  tune_opts o = {.rt = pneu_robust_tune_default_options(), .units = -1};
   cli_args a = {.cmd = "tune",
                 .help = tune_help,
                 .accept = CLI_ARG_QUIET | CLI_ARG_OUTPUT | CLI_ARG_SET | CLI_ARG_FREE,
@@ -228,6 +228,7 @@ int cli_tune(int argc, char **argv) {
   if ((rc = cli_check_outputs("tune", &a.config, 1, &a.output, 1))) return rc; /* before the search */
   pneu_params p;
   rc = cli_load(&p, a.config, a.sets, a.nsets);
+  if (!rc) o.units = cli_units_set(o.units, &p);
   if (rc || (rc = cli_resolve_free("--free", &p, fr, a.nfree)) ||
       (rc = cli_resolve_disturb(&p, o.dist, o.rt.nd)))
     return rc;

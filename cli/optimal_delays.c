@@ -52,12 +52,15 @@ int cli_parse_delays(const char *v, double *out, int *n) {
 typedef struct delay_json {
   const pneu_delay_point *pt;
   int n, schemes;
+  const cli_units *cu;
 } delay_json;
 
 static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
   (void)err;
   const delay_json *j = ctx;
-  fprintf(f, "{\n  \"valve_delay_s\": [");
+  fprintf(f, "{\n  ");
+  cli_units_json(f, j->cu, ",\n"); /* every value is a time, in s in both sets */
+  fprintf(f, "  \"valve_delay_s\": [");
   for (int k = 0; k < j->n; ++k) fprintf(f, "%s%.9g", k ? ", " : "", j->pt[k].delay);
   fprintf(f, "],\n");
   for (int s = 0; s < j->schemes; ++s) {
@@ -74,7 +77,7 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
 }
 
 int cli_optimal_delays(const pneu_params *p, const pneu_optimal_options *o, const double *delay,
-                       int n, const cli_args *a, int json) {
+                       int n, const cli_args *a, int json, const cli_units *cu) {
   pneu_delay_point *pt = calloc((size_t)n, sizeof *pt);
   if (!pt) {
     cli_error("out of memory");
@@ -87,7 +90,7 @@ int cli_optimal_delays(const pneu_params *p, const pneu_optimal_options *o, cons
     return CLI_FAIL;
   }
   const int schemes = o->switches > 1 ? PNEU_DELAY_SCHEMES : PNEU_DELAY_MULTI;
-  delay_json j = {pt, n, schemes};
+  delay_json j = {pt, n, schemes, cu};
   if (json) {
     (void)write_json(stdout, &j, &err);
   } else if (!a->quiet) {

@@ -7,7 +7,9 @@
  * The engineering unit set (pneu_trace_write_mat_units, gauge): read by matio as a MATLAB user
  * would, every variable's unit is in units (units.x_mm = 'mm', units.p1_barg = 'bar gauge') and
  * unit_set (the set, the reference p_atm), and each value reads back to the trace's SI value
- * within 1e-12 (relative, or 1e-9 Pa for a pressure near p_atm).
+ * within 1e-12 (relative, or 1e-9 Pa for a pressure near p_atm); so do the parameters (params in
+ * the set, param_units naming each one's unit: an absolute pressure in bar gauge, a difference
+ * in bar, lengths in mm).
  */
 #define _POSIX_C_SOURCE 200809L
 #include "test_util.h"
@@ -187,6 +189,13 @@ static void test_params(void **state) {
   char_text(Mat_VarGetStructFieldByName(Mat_VarGetStructFieldByName(p, "control", 0), "level", 0),
             text, sizeof text);
   assert_string_equal(text, "program");
+  /* each parameter's unit beside it, in SI: param_units.cylinder.bore = 'm' */
+  matvar_t *pu = Mat_VarRead(mat, "param_units");
+  assert_non_null(pu);
+  char_text(Mat_VarGetStructFieldByName(Mat_VarGetStructFieldByName(pu, "cylinder", 0), "bore", 0),
+            text, sizeof text);
+  assert_string_equal(text, "m");
+  Mat_VarFree(pu);
   Mat_VarFree(p);
   Mat_Close(mat);
 }
@@ -208,6 +217,72 @@ static void test_failure_leaves_nothing(void **state) {
   assert_null(v);
   Mat_Close(mat);
   assert_int_equal(pneu_trace_write_mat(&trace, &params, path, &err), PNEU_OK);
+}
+
+/* A value shown in unit `unit` back to SI, as a MATLAB user converts it: *known 0 if the unit is
+ * not one of the engineering set's (then it is to be the SI unit itself). */
+static double unit_back(const char *unit, double v, double p_atm, int *known) {
+  *known = 1;
+  if (strcmp(unit, "mm") == 0) return 1e-3 * v;
+  if (strcmp(unit, "bar") == 0) return 1e5 * v;
+  if (strcmp(unit, "bar gauge") == 0) return 1e5 * v + p_atm;
+  if (strcmp(unit, "degC") == 0) return v + 273.15;
+  if (strcmp(unit, "l/min ANR") == 0) return v * PNEU_RHO_ANR / 6e4;
+  *known = 0;
+  return v;
+}
+
+/* The parameters of an engineering file (params in the set, param_units naming each one's
+ * unit) read back to the SI parameters: within 1e-12 relative (1e-9 Pa near p_atm); counts of
+ * the values converted from mm, bar gauge and bar (differences: no gauge) into n[3]. */
+static void params_back(mat_t *mat, double p_atm, int n[3]) {
+  matvar_t *pv = Mat_VarRead(mat, "params"), *pu = Mat_VarRead(mat, "param_units");
+  assert_non_null(pv);
+  assert_non_null(pu);
+  size_t count;
+  const pneu_param_info *tab = pneu_param_table(&count);
+  char text[128];
+  for (size_t i = 0; i < count; ++i) {
+    char key[256];
+    snprintf(key, sizeof key, "%s", tab[i].key);
+    matvar_t *v = pv, *u = pu;
+    for (char *part = strtok(key, "."); part && v && u; part = strtok(NULL, ".")) {
+      v = Mat_VarGetStructFieldByName(v, part, 0);
+      u = Mat_VarGetStructFieldByName(u, part, 0);
+    }
+    if (!v || !u) {
+      print_error("params or param_units .%s missing\n", tab[i].key);
+      fail();
+    }
+    char_text(u, text, sizeof text);
+    const void *field = (const char *)&params + tab[i].offset;
+    int known;
+    if (tab[i].kind == PNEU_PARAM_REAL) {
+      const double si = *(const double *)field,
+                   back = unit_back(text, *(const double *)v->data, p_atm, &known);
+      if (!known) assert_string_equal(text, tab[i].unit); /* shown in SI: named so */
+      assert_close(back, si, 1e-12 * fabs(si) + (strcmp(text, "bar gauge") == 0 ? 1e-9 : 0));
+      n[0] += strcmp(text, "mm") == 0, n[1] += strcmp(text, "bar gauge") == 0;
+      n[2] += strcmp(text, "bar") == 0;
+      /* a pressure that may be typed gauge is gauge, a difference only scaled */
+      if (strcmp(tab[i].unit, "Pa") == 0)
+        assert_string_equal(text, tab[i].flags & PNEU_PARAM_GAUGE_OK ? "bar gauge" : "bar");
+    } else if (tab[i].kind == PNEU_PARAM_ENUM) {
+      assert_string_equal(text, "");
+    } else { /* "[x unit, y unit]" */
+      char ux[64], uy[64];
+      assert_int_equal(sscanf(text, "[%63[^,], %63[^]]]", ux, uy), 2);
+      const pneu_table *t = field;
+      const double *d = v->data;
+      for (int k = 0; k < t->n; ++k) {
+        assert_close(unit_back(ux, d[k], p_atm, &known), t->x[k], 1e-12 * fabs(t->x[k]));
+        assert_close(unit_back(uy, d[t->n + k], p_atm, &known), t->y[k],
+                     1e-12 * fabs(t->y[k]) + 1e-9);
+      }
+    }
+  }
+  Mat_VarFree(pv);
+  Mat_VarFree(pu);
 }
 
 /* The engineering set, gauge pressures relative to p_atm = 0.98 bar (not the default). */
@@ -279,6 +354,13 @@ static void test_engineering(void **state) {
   char_text(Mat_VarGetStructFieldByName(set, "events", 0), text, sizeof text);
   assert_string_equal(text, "t [s], x [mm], v [m/s]");
   Mat_VarFree(e);
+  /* the parameters in the set too, each one's unit stated in param_units */
+  char_text(Mat_VarGetStructFieldByName(set, "params", 0), text, sizeof text);
+  assert_string_equal(text, "the set's: each one's unit in param_units");
+  int n[3] = {0, 0, 0};
+  params_back(mat, p_atm, n);
+  print_message("params read back: %d from mm, %d from bar gauge, %d from bar\n", n[0], n[1], n[2]);
+  assert_true(n[0] > 10 && n[1] > 3);
   Mat_VarFree(u);
   Mat_VarFree(set);
   Mat_Close(mat);

@@ -127,6 +127,10 @@ PNEU_API void pneu_unit_out_of(const char *si_unit, int units, int gauge, double
  * there (time, speeds, forces) or in SI. 0, or -1 if out does not hold it. */
 PNEU_API int pneu_unit_out_name(const char *si_name, int units, int gauge, char *out,
                                 size_t size);
+/** pneu_unit_out_name and the conversion of its value into *u (u->name the unit: "mm", "bar
+ * gauge", or the SI unit "m/s" of a name shown in SI; "" if the name carries no known unit). */
+PNEU_API int pneu_unit_out_named(const char *si_name, int units, int gauge, double p_atm,
+                                 char *out, size_t size, pneu_unit_out *u);
 /** An SI value in the unit u; and back (pneu_unit_out_si(u, pneu_unit_out_value(u, x)) == x to
  * rounding). */
 PNEU_API double pneu_unit_out_value(const pneu_unit_out *u, double si);

@@ -300,6 +300,8 @@ typedef struct pneu_sim_params {
                         against it before a run, and a trace that reaches it ends the run */
   int pressure_reference; /**< how typed absolute pressures are read: 0 absolute, 1 gauge
                                (p_atm added; src/io/config_value.c); values inside are absolute */
+  int units; /**< pneu_unit_set of the outputs: 0 si, 1 engineering (the default of --units;
+                  values inside are SI whatever it says) */
 } pneu_sim_params;
 
 /** Maximum number of components of a netlist given in a parameter file. */

@@ -58,6 +58,7 @@ static const char *const level_names[] = {"program", "circuit", NULL};
 const char *const pneu_brake_type_names[] = {"pressure", "spring", NULL};
 static const char *const solver_names[] = {"bdf", "rk45", NULL};
 static const char *const reference_names[] = {"absolute", "gauge", NULL};
+static const char *const unit_set_names[] = {"si", "engineering", NULL};
 static const char *const strategy_names[] = {"abcde", "afe", "profile", "feedback", "rate",
                                               "servo", NULL};
 static const char *const ports_names[] = {"both_ends", "one_end", NULL};
@@ -335,6 +336,10 @@ static const pneu_param_info table[] = {
          "how a file's absolute pressures are read: absolute (the article's) or gauge, "
          "p_atm added to a bare number or a unit with no gauge/abs mark of its own; applies "
          "to the values after it is read (the file's first, then --set)"),
+    ENUM("sim.units", sim.units, 0, unit_set_names, "", "", "assumed",
+         "the unit set of every output (summaries, CSV, MAT, JSON, plots' axes): si (m, Pa "
+         "absolute, K, kg/s) or engineering (mm, bar, gauge under sim.pressure_reference = "
+         "gauge, degC, l/min ANR); the default of --units, which overrides it"),
     REAL("sim.max_rows", sim.max_rows, 1e6, 1, 1e9, 0, "1", "", "", "assumed",
          "most rows of a trace (output instants t_end/dt_out + 1 are checked before the run, "
          "event rows count too; bounds memory and output size, about 185 bytes a row)"),

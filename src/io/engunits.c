@@ -50,11 +50,31 @@ void pneu_unit_out_of(const char *si_unit, int units, int gauge, double p_atm, p
 }
 
 int pneu_unit_out_name(const char *si_name, int units, int gauge, char *out, size_t size) {
-  double scale, offset;
-  int g;
-  if (units == PNEU_UNITS_ENGINEERING &&
-      pneu_eng_column(si_name, gauge, out, size, &scale, &offset, &g))
+  pneu_unit_out u;
+  return pneu_unit_out_named(si_name, units, gauge, 0, out, size, &u);
+}
+
+static int ends_with(const char *s, size_t n, const char *suf);
+
+int pneu_unit_out_named(const char *si_name, int units, int gauge, double p_atm, char *out,
+                        size_t size, pneu_unit_out *u) {
+  const size_t n = strlen(si_name);
+  pneu_unit_out_of(NULL, PNEU_UNITS_SI, 0, 0, u);
+  for (size_t i = 0; units == PNEU_UNITS_ENGINEERING && i < sizeof suffix / sizeof suffix[0];
+       ++i) {
+    if (!ends_with(si_name, n, suffix[i].si)) continue;
+    if (!suffix[i].eng) break; /* shown in SI */
+    double scale, offset;
+    int g;
+    if (!pneu_eng_column(si_name, gauge, out, size, &scale, &offset, &g)) return -1;
+    pneu_unit_out_of(suffix[i].unit, units, gauge, p_atm, u);
     return 0;
+  }
+  for (size_t i = 0; i < sizeof suffix / sizeof suffix[0]; ++i) /* the SI unit's name */
+    if (ends_with(si_name, n, suffix[i].si)) {
+      u->name = suffix[i].unit;
+      break;
+    }
   const int w = snprintf(out, size, "%s", si_name);
   return w < 0 || (size_t)w >= size ? -1 : 0;
 }

@@ -8,11 +8,15 @@
  *             'bar gauge')
  *   unit_set  1×1 struct: name ('si' | 'engineering'), pressure ('absolute' | 'gauge'), p_atm
  *             and p_atm_unit (the gauge reference in the set's pressure unit), events (the
- *             units of the events' fields), params ('SI': the parameters are always SI)
+ *             units of the events' fields), params (where the parameters' units are)
  *   events    1×n struct array: t [s], kind ('command', 'brake', ...), phase, x [m or mm],
  *             v [m/s], what
- *   params    1×1 struct nested along the parameter key paths: params.cylinder.bore = 0.04,
- *             params.valve.supply.law = 'quadratic', params.valve.nozzle1_area = n×2 [x, y]
+ *   params    1×1 struct nested along the parameter key paths, in the set: params.cylinder.bore
+ *             = 0.04 (SI; engineering 40), params.valve.supply.law = 'quadratic',
+ *             params.valve.nozzle1_area = n×2 [x, y]; engineering pressures that may be typed
+ *             gauge (gas.p_supply) in bar gauge with a gauge set, differences in bar
+ *   param_units the same struct holding each parameter's unit: param_units.cylinder.bore =
+ *             'm' ('mm'), '' for a name, '[mm, m^2]' for a table
  * A MAT v5 file has no attributes on a variable: the units struct (a field per variable, the
  * variable's name carrying the unit too) is what a MATLAB user reads them from.
  * The column vectors are zlib-compressed, the structs are not (see put()). Text is
@@ -87,27 +91,57 @@ static int set_field(matvar_t *s, const char *field, size_t i, matvar_t *v) {
   return Mat_VarGetStructFieldByName(s, field, i) == v;
 }
 
-static matvar_t *mat_param(const pneu_params *p, const pneu_param_info *in, const char *name) {
+/* How the file is written: the unit set, and each column's name and conversion in it. */
+typedef struct mat_units {
+  int units, gauge;
+  double p_atm;                                 /* [Pa] */
+  char name[PNEU_COL_MAX][PNEU_COLUMN_NAME + 16]; /* the variables' names */
+  pneu_unit_out conv[PNEU_COL_MAX];
+} mat_units;
+
+/* A parameter's unit u of SI unit `unit` in the file's set: an absolute pressure (one that may
+ * be typed gauge) is gauge in a gauge set, a pressure difference is only scaled. */
+static void param_unit(const mat_units *m, const pneu_param_info *in, const char *unit,
+                       pneu_unit_out *u) {
+  pneu_unit_out_of(unit, m->units, m->gauge && (in->flags & PNEU_PARAM_GAUGE_OK), m->p_atm, u);
+}
+
+/* A parameter's value in the set, or (names) its unit's name: "mm", "bar gauge", "" for an
+ * enum, "[x unit, y unit]" for a table. */
+static matvar_t *mat_param(const pneu_params *p, const pneu_param_info *in, const char *name,
+                           const mat_units *m, int names) {
   const void *f = (const char *)p + in->offset;
-  if (in->kind == PNEU_PARAM_REAL) return mat_scalar(name, *(const double *)f);
+  pneu_unit_out u, ux;
+  param_unit(m, in, in->unit, &u);
+  if (in->kind == PNEU_PARAM_REAL)
+    return names ? mat_string(name, u.name)
+                 : mat_scalar(name, pneu_unit_out_value(&u, *(const double *)f));
   if (in->kind == PNEU_PARAM_ENUM) {
     int e = *(const int *)f, n = 0;
     while (in->enum_names[n]) ++n;
-    return mat_string(name, e >= 0 && e < n ? in->enum_names[e] : "?");
+    return mat_string(name, names ? "" : e >= 0 && e < n ? in->enum_names[e] : "?");
+  }
+  param_unit(m, in, in->x_unit, &ux);
+  if (names) {
+    char both[96];
+    snprintf(both, sizeof both, "[%s, %s]", ux.name, u.name);
+    return mat_string(name, both);
   }
   const pneu_table *t = f;
   int n = t->n < 0 ? 0 : t->n > PNEU_TABLE_MAX ? PNEU_TABLE_MAX : t->n;
   double buf[2 * PNEU_TABLE_MAX];
   for (int k = 0; k < n; ++k) {
-    buf[k] = t->x[k]; /* column-major: x column, then y column */
-    buf[n + k] = t->y[k];
+    buf[k] = pneu_unit_out_value(&ux, t->x[k]); /* column-major: x column, then y column */
+    buf[n + k] = pneu_unit_out_value(&u, t->y[k]);
   }
   size_t dims[2] = {(size_t)n, 2};
   return Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, buf, 0);
 }
 
-/* The struct of every parameter under prefix ("" or "valve.supply."), fields in table order. */
-static matvar_t *params_struct(const pneu_params *p, const char *name, const char *prefix) {
+/* The struct of every parameter under prefix ("" or "valve.supply."), fields in table order:
+ * their values in the set, or (names) their units' names. */
+static matvar_t *params_struct(const pneu_params *p, const char *name, const char *prefix,
+                               const mat_units *m, int names) {
   size_t nf = 0;
   pneu_param_child *comp = pneu_param_children(prefix, &nf);
   const char **fields = comp ? malloc((nf + 1) * sizeof *fields) : NULL; /* NULL-terminated */
@@ -120,7 +154,8 @@ static matvar_t *params_struct(const pneu_params *p, const char *name, const cha
   for (size_t k = 0; s && k < nf; ++k) {
     char sub[514];
     const pneu_param_info *in = pneu_param_child_info(prefix, comp[k], sub, sizeof sub);
-    matvar_t *v = in ? mat_param(p, in, comp[k]) : params_struct(p, comp[k], sub);
+    matvar_t *v = in ? mat_param(p, in, comp[k], m, names)
+                     : params_struct(p, comp[k], sub, m, names);
     if (!set_field(s, comp[k], 0, v)) {
       Mat_VarFree(s);
       s = NULL;
@@ -131,14 +166,6 @@ done:
   free(fields);
   return s;
 }
-
-/* How the file is written: the unit set, and each column's name and conversion in it. */
-typedef struct mat_units {
-  int units, gauge;
-  double p_atm;                                 /* [Pa] */
-  char name[PNEU_COL_MAX][PNEU_COLUMN_NAME + 16]; /* the variables' names */
-  pneu_unit_out conv[PNEU_COL_MAX];
-} mat_units;
 
 static void mat_units_of(const pneu_trace *tr, int units, int gauge, double p_atm, mat_units *m) {
   m->units = units;
@@ -184,7 +211,10 @@ static matvar_t *unit_set_struct(const mat_units *m) {
        !set_field(s, "p_atm_unit", 0, mat_string("p_atm_unit", pa.name)) ||
        !set_field(s, "events", 0, mat_string("events", events)) ||
        !set_field(s, "params", 0,
-                  mat_string("params", "SI (m, kg, s, N, K), pressures absolute in Pa")))) {
+                  mat_string("params", m->units == PNEU_UNITS_ENGINEERING
+                                           ? "the set's: each one's unit in param_units"
+                                           : "SI (m, kg, s, N, K), pressures absolute in Pa; "
+                                             "each one's unit in param_units")))) {
     Mat_VarFree(s);
     s = NULL;
   }
@@ -312,7 +342,9 @@ pneu_status pneu_trace_write_mat_units(const pneu_trace *tr, const pneu_params *
   if (put(mat, units_struct(tr, &mu)) != 0 || put(mat, unit_set_struct(&mu)) != 0 ||
       put(mat, events_struct(tr, &mu)) != 0)
     goto fail;
-  if (p && put(mat, params_struct(p, "params", "")) != 0) goto fail;
+  if (p && (put(mat, params_struct(p, "params", "", &mu, 0)) != 0 ||
+            put(mat, params_struct(p, "param_units", "", &mu, 1)) != 0))
+    goto fail;
   free(col);
   col = NULL;
   what = "close";
@@ -321,7 +353,7 @@ pneu_status pneu_trace_write_mat_units(const pneu_trace *tr, const pneu_params *
     mat = NULL;
     if (rc != 0) goto fail;
   }
-  if (!mat_complete(t.tmp, pneu_trace_ncols(tr) + 3 + (p != NULL))) {
+  if (!mat_complete(t.tmp, pneu_trace_ncols(tr) + 3 + 2 * (p != NULL))) {
     st = pneu_error_set(err, PNEU_EIO,
                         "cannot write MAT file %s: the file matio wrote is incomplete (disk full?)",
                         path);

@@ -7,7 +7,12 @@
 #   - run --report-json: keys renamed (x_end_mm, p1_end_barg), a "units" block, values back to
 #     the SI file's within the 12 printed digits;
 #   - run -o FILE.mat in engineering units says so; tune's and sweep's summaries give the values
-#     in mm (1000 times the SI summary's).
+#     in mm (1000 times the SI summary's);
+#   - optimal's JSON (--json, -o) and robust's --json: keys renamed by their unit (target_mm,
+#     p1_max_afe_barg, error_mm), a "units" block, each value back to the SI file's within its
+#     printed digits; optimal's table: F in mm, peak pressures in bar gauge;
+#   - sim.units in the file (or --set) is the default of every command's --units, --units
+#     overrides it; plot --units engineering draws the temperature axis in degC.
 # usage: sh units_out.sh PNEUDRIVE SOURCE_DIR
 . "$2/tests/cli/lib.sh"
 CFG=$SRC/examples/paper.json
@@ -118,8 +123,136 @@ PYEOF
 # run -o FILE.mat in engineering units: the note says so (the file itself: test_mat)
 "$BIN" run "$CFG" --units engineering -o "$T/e.mat" >"$OUT" 2>"$ERR" && grep -q 'MAT v5, engineering units' "$OUT" &&
   ok "run -o .mat --units engineering: said" || fail "run mat note" "$OUT"
+# JSON read back as a user's script would: every key named by its unit ("_mm", "_bar", "_barg"
+# relative to the "units" block's p_atm [bar]) converted to the SI key and value; a key without
+# one must be equal. usage: json_back SI.json ENG.json REL (REL: the printed digits' tolerance)
+json_back() {
+  "$PY" - "$1" "$2" "$3" <<'PYEOF'
+import json, sys
+si, en, rel = json.load(open(sys.argv[1])), json.load(open(sys.argv[2])), float(sys.argv[3])
+u = en["units"]
+assert si["units"]["set"] == "si" and u["set"] == "engineering", (si["units"], u)
+assert u["length"] == "mm" and u["p_atm_unit"] == "bar", u
+p_atm = u["p_atm"] * 1e5
+sfx = [("_mm", "_m", 1e-3, 0.0), ("_barg", "_Pa", 1e5, p_atm), ("_bar", "_Pa", 1e5, 0.0)]
+n = 0
+def back(a, b, where):
+    global n
+    if isinstance(b, dict):
+        for k, v in b.items():
+            if k == "units": continue
+            sk, scale, zero = k, 1.0, 0.0
+            for e, s, f, z in sfx:
+                if k.endswith(e) or (e + "_per_") in k:
+                    sk = k[: -len(e)] + s if k.endswith(e) else k.replace(e + "_per_", s + "_per_")
+                    scale, zero = f, z
+                    break
+            assert sk in a, (where, k, sk)
+            if scale != 1.0: back_num(a[sk], v, scale, zero, where + "." + k)
+            else: back(a[sk], v, where + "." + k)
+    elif isinstance(b, list):
+        assert len(a) == len(b), where
+        for i, (x, y) in enumerate(zip(a, b)): back(x, y, "%s[%d]" % (where, i))
+    else:
+        assert a == b, (where, a, b)
+def back_num(a, b, scale, zero, where):
+    global n
+    if isinstance(b, dict):
+        for k in b: back_num(a[k], b[k], scale, zero, where + "." + k)
+        return
+    if b is None:
+        assert a is None, where; return
+    v = b * scale + zero
+    assert abs(v - a) <= rel * max(abs(a), abs(zero)) + 1e-300, (where, a, b, v)
+    n += 1
+back(si, en, "")
+assert n > 0, "nothing converted"
+print(n)
+PYEOF
+}
+
+# optimal: --json and -o in engineering units, and the table's positions in mm (9 printed digits)
+OPT=$SRC/examples/afe.json
+"$BIN" optimal "$OPT" --json >"$T/o_si.json" 2>"$ERR" || fail "optimal --json si" "$ERR"
+"$BIN" optimal "$OPT" -q --units engineering -o "$T/o_en.json" 2>"$ERR" || fail "optimal -o eng" "$ERR"
+grep -q '"target_mm": 363,' "$T/o_en.json" && grep -q '"sensitivity_mm_per_percent"' "$T/o_en.json" &&
+  ! grep -o '"[a-z_0-9]*_m"\|"[a-z_0-9]*_Pa"' "$T/o_en.json" | grep -vq '_per_m"' &&
+  ok "optimal -o --units engineering: target_mm, no key in m or Pa (but the rates per m)" ||
+  fail "optimal engineering keys" "$T/o_en.json"
+n=$(json_back "$T/o_si.json" "$T/o_en.json" 1e-8 2>"$ERR") &&
+  ok "optimal: the engineering JSON reads back to the SI one ($n values within 1e-8)" || fail "optimal: read back" "$ERR"
+# gauge: the peak pressures in bar gauge (p1_max_afe_barg) relative to the block's p_atm
+G="--set sim.pressure_reference=gauge --set gas.p_atm=0.98bar"
+# shellcheck disable=SC2086
+"$BIN" optimal "$OPT" $G --json >"$T/og_si.json" 2>"$ERR" || fail "optimal gauge si" "$ERR"
+# shellcheck disable=SC2086
+"$BIN" optimal "$OPT" $G --units engineering >"$T/og_en.out" 2>"$ERR" || fail "optimal gauge table" "$ERR"
+# shellcheck disable=SC2086
+"$BIN" optimal "$OPT" $G --units engineering --json >"$T/og_en.json" 2>"$ERR" || fail "optimal gauge json" "$ERR"
+grep -q '"p1_max_afe_barg"' "$T/og_en.json" && grep -q '"pressure": "bar gauge"' "$T/og_en.json" &&
+  n=$(json_back "$T/og_si.json" "$T/og_en.json" 1e-8 2>"$ERR") &&
+  ok "optimal: gauge pressures p1_max_afe_barg read back to SI with p_atm 0.98 bar ($n)" ||
+  fail "optimal gauge: read back" "$ERR"
+# the table: the switch F in mm and the peak pressure in bar gauge, against the SI JSON
+"$PY" - "$T/og_si.json" "$T/og_en.out" <<'PYEOF' 2>"$ERR" &&
+import json, re, sys
+si, out = json.load(open(sys.argv[1])), open(sys.argv[2]).read()
+assert "target 363.0 mm" in out and "units engineering (mm, bar gauge" in out, out
+f = float(re.search(r"F at ([0-9.]+) mm", out).group(1))
+assert abs(f * 1e-3 - si["x_switch_m"]) <= 0.5e-4, (f, si["x_switch_m"])
+p1 = float(re.search(r"peak p1 \[bar gauge\] +([0-9.]+)", out).group(1))
+assert abs(p1 * 1e5 + 0.98e5 - si["p1_max_afe_Pa"]) <= 0.5e2, (p1, si["p1_max_afe_Pa"])
+PYEOF
+  ok "optimal's table: F in mm, peak p1 in bar gauge (to their printed digits)" || fail "optimal table" "$ERR"
+
+# robust --json: accuracy_mm, the error statistics in mm, the disturbances and the worst
+# samples' parameters in the disturbances' stated units
+# shellcheck disable=SC2086
+"$BIN" robust "$CFG" $D --samples 16 --jobs 1 -q --json >"$T/r_si.json" 2>"$ERR" || fail "robust json" "$ERR"
+# shellcheck disable=SC2086
+"$BIN" robust "$CFG" $D --samples 16 --jobs 1 -q --json --units engineering >"$T/r_en.json" 2>"$ERR" ||
+  fail "robust json eng" "$ERR"
+"$PY" - "$T/r_si.json" "$T/r_en.json" <<'PYEOF' 2>"$ERR" && ok "robust --json: mm and bar, stated, read back to SI (10 digits)" || fail "robust json read back" "$ERR"
+import json, sys
+si, en = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+to_si = {"mm": 1e-3, "bar": 1e5, "kg": 1.0}
+close = lambda a, b: abs(a - b) <= 1e-9 * abs(a) + 1e-300
+assert en["units"]["length"] == "mm" and close(si["accuracy_m"], en["accuracy_mm"] * 1e-3)
+units = {}
+for a, b in zip(si["disturbances"], en["disturbances"]):
+    units[b["key"]] = b["unit"]
+    for k in ("lo", "hi"): assert close(a[k], b[k] * to_si[b["unit"]]), (a, b)
+assert units == {"carriage.mass": "kg", "gas.p_supply": "bar"}, units
+for k in ("mean", "sigma", "p5", "p50", "p95", "worst"):
+    assert close(si["statistics"]["error_m"][k], en["statistics"]["error_mm"][k] * 1e-3), k
+assert si["statistics"]["t_stop_s"] == en["statistics"]["t_stop_s"]
+for a, b in zip(si["worst"], en["worst"]):
+    assert close(a["error_m"], b["error_mm"] * 1e-3)
+    for k, v in b["parameters"].items(): assert close(a["parameters"][k], v * to_si[units[k]]), k
+PYEOF
+
+# sim.units: the file's unit set is the default of --units, and --units overrides it
+sed 's/^{/{"sim": {"units": "engineering"},/' "$CFG" >"$T/su.json"
+"$BIN" run "$CFG" -q -o "$T/si_ref.csv" 2>"$ERR" || fail "run si" "$ERR"
+"$BIN" run "$T/su.json" -q -o "$T/su.csv" 2>"$ERR" && head -1 "$T/su.csv" | grep -q '^time_s,x_mm,' &&
+  "$BIN" run "$T/su.json" -q --units si -o "$T/su2.csv" 2>"$ERR" && cmp -s "$T/su2.csv" "$T/si_ref.csv" &&
+  ok "sim.units = engineering in the file: run -o in mm; --units si overrides it (the SI file byte for byte)" ||
+  fail "sim.units" "$ERR"
+"$BIN" optimal "$OPT" --set sim.units=engineering --json 2>"$ERR" | grep -q '"set": "engineering"' &&
+  "$BIN" sweep "$CFG" $V --jobs 1 -q --set sim.units=engineering -o "$T/su_s.csv" 2>"$ERR" &&
+  head -1 "$T/su_s.csv" | grep -q '^control.x_slow\[mm\],' &&
+  ok "sim.units = engineering: optimal's JSON and sweep's CSV follow it" || fail "sim.units: optimal/sweep" "$ERR"
+
+# plot --units engineering: Fig. 6's temperature axis in degC (the labels the figure drew)
+"$BIN" run "$CFG" -q --units engineering -o "$T/eng.csv" 2>"$ERR" || fail "run eng csv" "$ERR"
+PNEUDRIVE_PLOT_LABELS="$T/lab_en.txt" "$BIN" plot "$T/eng.csv" --units engineering --plot "$T/p_en.svg" -q 2>"$ERR" &&
+  PNEUDRIVE_PLOT_LABELS="$T/lab_si.txt" "$BIN" plot "$T/eng.csv" --plot "$T/p_si.svg" -q 2>>"$ERR" &&
+  grep -q 'temperature.*°C\|temperature.*degC' "$T/lab_en.txt" && ! grep -q 'temperature.*°C\|temperature.*degC' "$T/lab_si.txt" &&
+  grep -q 'temperature.*\[K\]' "$T/lab_si.txt" &&
+  ok "plot --units engineering: the temperature axis in degC (K without it)" || fail "plot --units" "$T/lab_en.txt"
+
 # a wrong set is a usage error naming the choices, for each command
-for c in "run $CFG" "robust $CFG --disturb carriage.mass:4kg:9kg" "sweep $CFG $V" "tune $CFG --free control.x_slow:250mm:355mm"; do
+for c in "run $CFG" "robust $CFG --disturb carriage.mass:4kg:9kg" "sweep $CFG $V" "tune $CFG --free control.x_slow:250mm:355mm" "optimal $OPT" "fit $CFG --targets $SRC/examples/paper_targets.json --free carriage.F_coulomb:0:40" "plot $T/eng.csv --plot $T/x.png"; do
   # shellcheck disable=SC2086
   "$BIN" $c --units imperial >"$OUT" 2>"$ERR"
   rc=$?
