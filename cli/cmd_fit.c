@@ -26,13 +26,14 @@ static const char fit_help[] =
     "  --targets FILE        target features (JSON)\n"
     "  --trace FILE.csv      measured trace\n"
     "  --columns LIST        columns of the trace to fit\n"
-    "  -o, --output FILE     write CONFIG edited to the fitted values (each in its unit;\n"
-    "                        comments and layout kept)\n"
+    "  -o, --output FILE     write CONFIG edited to the fitted values (only the keys that\n"
+    "                        changed, each in its unit; comments and layout kept); -o CONFIG\n"
+    "                        edits CONFIG itself in place\n"
     "  --starts N            BOBYQA starts (default 6)\n"
     "  --max-evals N         model evaluations per start (default 300)\n"
     "  --seed S              seed of the start points (default 1)\n"
-    "  --units si|engineering  the summary's parameter values in SI (default) or in mm,\n"
-    "                        bar (gauge if sim.pressure_reference = gauge), degC, l/min\n"
+    "  --units si|engineering  the summary's parameter values in SI or in mm, bar (gauge if\n"
+    "                        sim.pressure_reference = gauge), degC, l/min (default sim.units, si)\n"
     "  --set KEY=VALUE       override a parameter of CONFIG first (repeatable)\n"
     "  -q, --quiet           no progress lines\n"
     "\n"
@@ -81,8 +82,9 @@ int cli_fit(int argc, char **argv) {
               "(try pneudrive fit --help)");
     return CLI_USAGE;
   }
-  const char *ins[3] = {a.config, o.targets, o.trace};
-  if ((rc = cli_check_outputs("fit", ins, 3, &a.output, 1))) return rc; /* before the search */
+  /* before the search; -o CONFIG is allowed (edited in place), not onto the targets or trace */
+  const char *ins[2] = {o.targets, o.trace};
+  if ((rc = cli_check_outputs("fit", ins, 2, &a.output, 1))) return rc;
   pneu_params p;
   rc = cli_load(&p, a.config, a.sets, a.nsets);
   if (rc || (rc = cli_resolve_free("--free", &p, fr, a.nfree))) return rc;

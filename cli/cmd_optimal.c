@@ -12,7 +12,8 @@
 static const char optimal_help[] =
     "usage: pneudrive optimal CONFIG [--target X] [--accuracy DL] [--switches N]\n"
     "                         [--method bang|direct] [--json] [--units si|engineering]\n"
-    "                         [-o OPT.json] [--plot FILE] [--set KEY=VALUE]... [-q]\n"
+    "                         [-o OPT.json] [--write-config FILE] [--plot FILE]\n"
+    "                         [--set KEY=VALUE]... [-q]\n"
     "       pneudrive optimal CONFIG --valve-delays A:B:STEP|A,B,... [--switches N] ...\n"
     "\n"
     "The minimum-time bang-bang command AFE of Fig. 1 for the drive of CONFIG with the\n"
@@ -46,6 +47,10 @@ static const char optimal_help[] =
     "                  --plot the curves\n"
     "  --json          print the comparison as JSON\n"
     "  -o FILE         write the comparison as JSON (atomically)\n"
+    "  --write-config FILE  write CONFIG edited to the AFE command found: control.x_switch\n"
+    "                  (and control.strategy, switch_kind, x_target where they differ),\n"
+    "                  only the keys that changed, each in its unit, comments and layout\n"
+    "                  kept; --write-config CONFIG edits CONFIG itself in place\n"
     "  --units U       si (default: sim.units) or engineering: the table's and the JSON's\n"
     "                  positions in mm (target_mm, x_switch_mm), pressures in bar (gauge,\n"
     "                  p1_max_afe_barg, under sim.pressure_reference = gauge); the JSON\n"
@@ -65,6 +70,7 @@ typedef struct opt_opts {
   double delays[PNEU_DELAY_MAX]; /* [s] --valve-delays */
   int ndelays;
   int units; /* --units: pneu_unit_set, -1 for the file's sim.units */
+  const char *write_config; /* --write-config FILE: CONFIG edited to the AFE command */
 } opt_opts;
 
 static int length_opt(const char *name, const char *v, double *out) {
@@ -80,6 +86,7 @@ static int optimal_opt(cli_args *c, int argc, char **argv, int *i, int *missing)
   opt_opts *o = c->user;
   const char *v;
   if (cli_flag_opt(argv, *i, "--json", &o->json)) return CLI_OK;
+  if (cli_str_opt(argc, argv, i, "--write-config", &o->write_config, missing)) return CLI_OK;
   const int urc = cli_units_opt(argc, argv, i, missing, &o->units);
   if (urc != CLI_NEXT) return urc;
   if (cli_opt(argc, argv, i, "--target", NULL, &v, missing))
@@ -384,9 +391,15 @@ int cli_optimal(int argc, char **argv) {
     cli_error("optimal: need CONFIG (try pneudrive optimal --help)");
     return CLI_USAGE;
   }
-  const char *outs[2] = {a.output, a.plot};
-  if ((rc = cli_check_plot(&a)) || (rc = cli_check_outputs("optimal", &a.config, 1, outs, 2)))
+  const char *outs[3] = {a.output, a.plot, o.write_config};
+  /* --write-config may be CONFIG (edited in place); -o and --plot may not */
+  if ((rc = cli_check_plot(&a)) || (rc = cli_check_outputs("optimal", &a.config, 1, outs, 2)) ||
+      (rc = cli_check_outputs("optimal", NULL, 0, outs, 3)))
     return rc;
+  if (o.write_config && o.ndelays > 0) {
+    cli_error("optimal: --write-config writes the AFE command of one study, not of --valve-delays");
+    return CLI_USAGE;
+  }
   pneu_params p;
   rc = cli_load(&p, a.config, a.sets, a.nsets);
   if (rc) return rc;
@@ -524,7 +537,8 @@ int cli_optimal(int argc, char **argv) {
     cli_error("optimal: no feasible %s: it %s, outside +-%.3g mm of the target %.4f m%s",
               !r->afe.feasible ? "bang-bang command AFE" : "tuned trapezoid ABCDE",
               cli_num("rests %+.3f mm off", 1e3 * bad->error, "never comes to rest braked"),
-              1e3 * r->accuracy, r->target, a.output || a.plot ? "; nothing written" : "");
+              1e3 * r->accuracy, r->target,
+              a.output || a.plot || o.write_config ? "; nothing written" : "");
     free(r);
     return CLI_FAIL;
   }
@@ -540,6 +554,9 @@ int cli_optimal(int argc, char **argv) {
       rc = plot_sigma(r, a.plot, a.plot_size, a.quiet);
     rc = cli_out_end(rc);
   }
+  /* after the other outputs: it may replace CONFIG, which the plot's title names only */
+  if (rc == CLI_OK && o.write_config)
+    rc = cli_write_params_file(a.config, o.write_config, &r->afe.params);
   free(r);
   return rc;
 }

@@ -29,8 +29,9 @@ static const char tune_help[] =
     "  --margin M         the tuned stop keeps at least M inside the band ±DL (the search\n"
     "                     holds ±(DL - M)); default 0. The result states the margin it keeps\n"
     "                     and every tuned value that ends on a bound of its --free\n"
-    "  -o, --output FILE  write CONFIG edited to the tuned values (each in its unit;\n"
-    "                     comments and layout kept; CONFIG itself edits it in place)\n"
+    "  -o, --output FILE  write CONFIG edited to the tuned values (only the keys that\n"
+    "                     changed, each in its unit; comments and layout kept); -o CONFIG\n"
+    "                     edits CONFIG itself in place\n"
     "  --starts N         COBYLA starts (default 4)\n"
     "  --max-evals N      evaluations per start (default 200)\n"
     "  --set KEY=VALUE    override a parameter of CONFIG first (repeatable)\n"
@@ -42,8 +43,8 @@ static const char tune_help[] =
     "  --method M         sobol (default), lhs, grid or corners (the corners alone miss the\n"
     "                     worst errors inside the box on the reference drive)\n"
     "  --seed S           seed of the design (default 1)\n"
-    "  --units si|engineering  the summary's parameter values in SI (default) or in mm,\n"
-    "                     bar (gauge if sim.pressure_reference = gauge), degC, l/min\n"
+    "  --units si|engineering  the summary's parameter values in SI or in mm, bar (gauge if\n"
+    "                     sim.pressure_reference = gauge), degC, l/min (default sim.units, si)\n"
     "  --jobs J           threads per evaluation (default: one per processor)\n"
     "  -q, --quiet        no progress lines\n"
     "\n"
@@ -225,7 +226,9 @@ int cli_tune(int argc, char **argv) {
     return CLI_USAGE;
   }
   o.rt.tune.accuracy -= o.margin; /* the search holds the band less the margin */
-  if ((rc = cli_check_outputs("tune", &a.config, 1, &a.output, 1))) return rc; /* before the search */
+  /* before the search; -o CONFIG is allowed: the file edited in place (atomically, after the
+   * search, from the file as it was) */
+  if ((rc = cli_check_outputs("tune", NULL, 0, &a.output, 1))) return rc;
   pneu_params p;
   rc = cli_load(&p, a.config, a.sets, a.nsets);
   if (!rc) o.units = cli_units_set(o.units, &p);

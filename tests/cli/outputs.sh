@@ -46,10 +46,9 @@ expect "bench -o sub/../CONFIG" 1 "^pneudrive: sub/\.\./c2\.json: $SAME c2\.json
 expect "fit --targets T -o T" 1 "^pneudrive: t\.json: $SAME" "$BIN" fit c.json --targets t.json $FREE -o t.json
 # shellcheck disable=SC2086
 expect "fit --trace TR -o TR" 1 "^pneudrive: tr\.csv: $SAME" "$BIN" fit c.json --trace tr.csv $FREE -o tr.csv
-# shellcheck disable=SC2086
-expect "fit -o ./CONFIG" 1 "^pneudrive: \./c\.json: $SAME c\.json" "$BIN" fit c.json --targets t.json $FREE -o ./c.json
-# shellcheck disable=SC2086
-expect "tune -o /abs/CONFIG" 1 "^pneudrive: /.*c\.json: $SAME c\.json" "$BIN" tune c.json --free control.x_slow:250mm:355mm --starts 1 --max-evals 10 -q -o "$W/c.json"
+# (tune -o CONFIG and fit -o CONFIG edit CONFIG in place, issue 27 item 2: edit_config.sh)
+expect "optimal -o ./CONFIG" 1 "^pneudrive: \./c\.json: $SAME c\.json" "$BIN" optimal c.json -q -o ./c.json
+expect "robust -o /abs/CONFIG" 1 "^pneudrive: /.*c\.json: $SAME c\.json" "$BIN" robust c.json --disturb carriage.mass:4kg:9kg --samples 4 -q -o "$W/c.json"
 expect "sweep -o CONFIG" 1 "^pneudrive: \./c\.json: $SAME c\.json" "$BIN" sweep c.json --vary control.x_slow:300mm:310mm:2 -q -o ./c.json
 expect "run -o sub/../CONFIG" 1 "^pneudrive: sub/\.\./c\.json: $SAME c\.json" "$BIN" run c.json -q -o sub/../c.json
 expect "run --report-json CONFIG" 1 "^pneudrive: \./c\.json: $SAME c\.json" "$BIN" run c.json -q --report-json ./c.json
