@@ -276,6 +276,19 @@ double cli_shown_key(const cli_units *cu, const char *si_key, double si, char *k
 /** A JSON member `"units": {"set": ..., "length": "mm", "pressure": "bar gauge", ...}` stating
  * what each kind of key is in (as the report JSON's block), then tail. */
 void cli_units_json(FILE *f, const cli_units *cu, const char *tail);
+/* The studies' JSON (cli/study_json.c): tune --json, fit --json. */
+/** A number in JSON (null if not finite), %.10g in SI, %.15g converted. */
+void cli_json_num(FILE *f, const cli_units *cu, double v);
+/** `"KEY": value` of an SI quantity named by its unit (cli_shown_key), then tail. */
+void cli_json_key(FILE *f, const cli_units *cu, const char *si_key, double si, const char *tail);
+/** A JSON string. */
+void cli_json_str(FILE *f, const char *s);
+/** `"free": [{"key", "unit", "lo", "hi", "given", "value", ("sigma",) ("sensitivity",)
+ * "on_bound"}, ...],` each value in the set's unit of its parameter (sigma a width, scaled only;
+ * sensitivity a pure number); sigma, sensitivity may be NULL. */
+void cli_json_free(FILE *f, const cli_units *cu, const struct pneu_fit_free *fr, int n,
+                   const double *x0, const double *x, const double *sigma,
+                   const double *sensitivity);
 /** The set in words, for a summary's first line: "engineering (mm, bar gauge, degC, l/min ANR)". */
 const char *cli_units_text(const cli_units *cu);
 
@@ -365,8 +378,8 @@ void cli_stderr_line_open(int open);
 /** Write p to path atomically, inside its own output transaction, and say so: the file config
  * edited where p differs from it (pneu_params_edit_file: each changed value in its unit, the
  * rest byte for byte), or a complete SI file if config is NULL or cannot be edited (a changed
- * netlist); returns a CLI code. */
-int cli_write_params_file(const char *config, const char *path, const pneu_params *p);
+ * netlist); returns a CLI code. quiet: no "wrote" line (stdout holds --json). */
+int cli_write_params_file(const char *config, const char *path, const pneu_params *p, int quiet);
 
 /** Load defaults, then CONFIG, then each --set, then validate. Prints the error; returns 0/1. */
 int cli_load(pneu_params *p, const char *config, const char *const *sets, int nsets);

@@ -556,7 +556,7 @@ int cli_optimal(int argc, char **argv) {
   }
   /* after the other outputs: it may replace CONFIG, which the plot's title names only */
   if (rc == CLI_OK && o.write_config)
-    rc = cli_write_params_file(a.config, o.write_config, &r->afe.params);
+    rc = cli_write_params_file(a.config, o.write_config, &r->afe.params, o.json);
   free(r);
   return rc;
 }

@@ -13,7 +13,7 @@
 static const char sweep_help[] =
     "usage: pneudrive sweep CONFIG --vary KEY:LO:HI:N [--vary ...] [-o RESULT.csv] [--jobs N]\n"
     "                       [--feature NAME]... [--accuracy DL] [--plot FILE [--plot-size WxH]]\n"
-    "                       [--set KEY=VALUE]... [-q]\n"
+    "                       [--set KEY=VALUE]... [--json] [--units si|engineering] [-q]\n"
     "\n"
     "Run one positioning cycle at every point of the grid the --vary axes span (all\n"
     "combinations, N evenly spaced values from LO to HI per axis, the last axis fastest), on\n"
@@ -43,6 +43,9 @@ static const char sweep_help[] =
     "                      2 axes: map of t_stop (first axis on x, second on y) with a colour\n"
     "                      bar and, with --accuracy, the contour |error| = DL; points not at\n"
     "                      rest or failed in grey, the shortest cycle marked (1 or 2 --vary)\n"
+    "  --json              print the summary as JSON instead of text: the counts, the error\n"
+    "                      range at rest and the shortest cycle with its axis values, in the\n"
+    "                      --units set with a \"units\" block\n"
     "  --plot-size WxH     plot size in pixels (PNG, SVG) or points (PDF)\n"
     "  --set KEY=VALUE     override a parameter of CONFIG first (repeatable)\n"
     "  -q, --quiet         no summary\n"
@@ -65,6 +68,7 @@ typedef struct sweep_opts {
   int nfeatures;
   int units;    /* --units: pneu_unit_set */
   cli_units cu; /* the outputs' units (once the drive is read) */
+  int json;     /* --json: the summary as JSON */
 } sweep_opts;
 
 /* --vary KEY:LO:HI:N: N after the last colon, the rest as fit's --free. */
@@ -97,6 +101,7 @@ static int vary_option(sweep_opts *o, const char *value) {
 static int sweep_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
   sweep_opts *o = c->user;
   const char *v;
+  if (cli_flag_opt(argv, *i, "--json", &o->json)) return CLI_OK;
   if (cli_opt(argc, argv, i, "--vary", NULL, &v, missing))
     return *missing ? CLI_OK : vary_option(o, v);
   int rc = cli_accuracy_opt(argc, argv, i, missing, &o->accuracy);
@@ -166,6 +171,51 @@ static void summary(const sweep_opts *o, const pneu_sweep_tally *t, size_t n, do
     printf("%s %s = %.6g %s", j ? "," : "", o->axes[j].range.key, v, u);
   }
   printf("\n");
+}
+
+/* The summary as JSON (--json), in the unit set. */
+static void summary_json(const sweep_opts *o, const pneu_sweep_tally *t, size_t n,
+                         const char *config) {
+  FILE *f = stdout;
+  const cli_units *cu = &o->cu;
+  const pneu_sweep_summary sm = pneu_sweep_tally_summary(t);
+  fputs("{\n  ", f);
+  cli_units_json(f, cu, ",\n  \"config\": ");
+  cli_json_str(f, config);
+  fputs(",\n  \"axes\": [", f);
+  for (int j = 0; j < o->naxes; ++j) {
+    const pneu_fit_free *r = &o->axes[j].range;
+    const char *u;
+    cli_shown(cu, cli_range_unit(r), 0, &u);
+    fprintf(f, "%s\n    {\"key\": ", j ? "," : "");
+    cli_json_str(f, r->key);
+    fprintf(f, ", \"unit\": \"%s\", \"lo\": ", u);
+    cli_json_num(f, cu, cli_shown(cu, cli_range_unit(r), r->lo, NULL));
+    fputs(", \"hi\": ", f);
+    cli_json_num(f, cu, cli_shown(cu, cli_range_unit(r), r->hi, NULL));
+    fprintf(f, ", \"n\": %d}", o->axes[j].n);
+  }
+  fprintf(f, "\n  ],\n  \"points\": %zu, \"at_rest\": %zu, \"not_at_rest\": %zu, \"failed\": %zu, "
+             "\"within\": %zu, \"all_same\": %s,\n  ", n, sm.at_rest, sm.moving, sm.failed,
+          sm.within, sm.all_same ? "true" : "false");
+  cli_json_key(f, cu, "accuracy_m", isfinite(o->accuracy) ? o->accuracy : NAN, ", ");
+  cli_json_key(f, cu, "error_lo_m", sm.at_rest ? sm.error_lo : NAN, ", ");
+  cli_json_key(f, cu, "error_hi_m", sm.at_rest ? sm.error_hi : NAN, ",\n  \"best\": ");
+  if (sm.best == n) {
+    fputs("null\n}\n", f);
+    return;
+  }
+  const pneu_sweep_point *b = &t->best;
+  fputs("{", f);
+  cli_json_key(f, cu, "t_stop_s", b->res.t_stop, ", ");
+  cli_json_key(f, cu, "error_m", b->res.error, ", \"values\": {");
+  for (int j = 0; j < o->naxes; ++j) {
+    fputs(j ? ", " : "", f);
+    cli_json_str(f, o->axes[j].range.key);
+    fputs(": ", f);
+    cli_json_num(f, cu, cli_shown(cu, cli_range_unit(&o->axes[j].range), b->value[j], NULL));
+  }
+  fputs("}}\n}\n", f);
 }
 
 /* ---- the sweep, streamed ----------------------------------------------------------------- */
@@ -304,20 +354,22 @@ int cli_sweep(int argc, char **argv) {
     if (rc || cli_mpi_rank() > 0) goto done;
     ss.gathered = gathered;
   }
-  cli_meter_start(&meter, "sweep: points", a.quiet || ss.gathered);
+  cli_meter_start(&meter, "sweep: points", a.quiet || o.json || ss.gathered);
   const double t0 = cli_now_s();
   cli_out_begin(); /* the CSV and the plot are committed together, after both are written */
   rc = CLI_OK;
   if (a.output) {
     sweep_csv w = {&ss, a.output};
-    rc = cli_write_rows(a.output, write_csv, &w, n, a.quiet);
+    rc = cli_write_rows(a.output, write_csv, &w, n, a.quiet || o.json);
   } else if (run_points(&ss, NULL, &err)) {
     cli_error("%s", err.message);
     rc = CLI_FAIL;
   }
   cli_meter_clear(&meter);
   if (!ss.gathered) seconds = cli_now_s() - t0;
-  if (rc == CLI_OK && !a.quiet) {
+  if (rc == CLI_OK && o.json) {
+    summary_json(&o, ss.tally, n, a.config);
+  } else if (rc == CLI_OK && !a.quiet) {
     printf("pneudrive sweep %s: %d axes, %zu points\n", a.config, o.naxes, n);
     summary(&o, ss.tally, n, seconds, pneu_sweep_jobs(o.jobs, n));
   }
@@ -331,7 +383,7 @@ int cli_sweep(int argc, char **argv) {
     if (pneu_plot_sweep(ss.all, o.axes, o.naxes, &sm, a.plot, &po, &err)) {
       cli_error("%s", err.message);
       rc = CLI_FAIL;
-    } else if (!a.quiet) {
+    } else if (!a.quiet && !o.json) {
       cli_out_note("  wrote %s (plot)", a.plot);
     }
   }

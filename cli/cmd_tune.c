@@ -13,6 +13,7 @@
 static const char tune_help[] =
     "usage: pneudrive tune CONFIG --free KEY:LO:HI [--free ...] [--accuracy DL] [-o TUNED.json]\n"
     "                      [--margin M] [--starts N] [--max-evals N] [--set KEY=VALUE]... [-q]\n"
+    "                      [--json] [--units si|engineering]\n"
     "                      [--disturb KEY:LO:HI[:normal:MEAN:SIGMA] ... [--quantile Q]\n"
     "                       [--samples N] [--method sobol|lhs|grid|corners] [--seed S] [--jobs J]]\n"
     "\n"
@@ -45,6 +46,10 @@ static const char tune_help[] =
     "  --seed S           seed of the design (default 1)\n"
     "  --units si|engineering  the summary's parameter values in SI or in mm, bar (gauge if\n"
     "                     sim.pressure_reference = gauge), degC, l/min (default sim.units, si)\n"
+    "  --json             print the result as JSON instead of text (no progress lines): the\n"
+    "                     cycle before and after, the margin to the band and each --free\n"
+    "                     parameter (unit, bounds, given, value, on_bound), in the --units\n"
+    "                     set with a \"units\" block (what pneudrive report --with reads)\n"
     "  --jobs J           threads per evaluation (default: one per processor)\n"
     "  -q, --quiet        no progress lines\n"
     "\n"
@@ -61,12 +66,14 @@ typedef struct tune_opts {
   pneu_disturbance dist[PNEU_FIT_MAX_FREE];
   int samples_given;
   int units; /* --units: pneu_unit_set of the summary's values */
+  int json;  /* --json: the result as JSON on stdout */
 } tune_opts;
 
 /* tune's own options (a cli_own_fn); c->user is the tune_opts. */
 static int tune_opt(cli_args *c, int argc, char **argv, int *i, int *missing) {
   tune_opts *o = c->user;
   const char *v;
+  if (cli_flag_opt(argv, *i, "--json", &o->json)) return CLI_OK;
   int rc = cli_accuracy_opt(argc, argv, i, missing, &o->rt.tune.accuracy);
   if (rc != CLI_NEXT) return rc;
   if ((rc = cli_units_opt(argc, argv, i, missing, &o->units)) != CLI_NEXT) return rc;
@@ -118,6 +125,34 @@ static void print_values(const pneu_fit_free *fr, int nfree, const pneu_tune_res
                          1e3 * (band - margin));
 }
 
+/* The result as JSON (--json): what the text gives, in the unit set; robust: over n samples,
+ * t_stop the objective (the worst or the quantile), error the worst |error|. */
+static void print_json(const cli_args *a, const pneu_fit_free *fr, const pneu_tune_result *res,
+                       const tune_opts *o, double band, size_t n, const cli_units *cu) {
+  FILE *f = stdout;
+  fputs("{\n  ", f);
+  cli_units_json(f, cu, ",\n  \"config\": ");
+  cli_json_str(f, a->config);
+  if (n)
+    fprintf(f, ",\n  \"robust\": {\"samples\": %zu, \"design\": \"%s\", \"disturbances\": %d, "
+               "\"quantile\": %.10g}", n, pneu_robust_design_name(o->rt.design), o->rt.nd,
+            o->rt.quantile);
+  fprintf(f, ",\n  \"objective\": \"%s\", \"evals\": %d,\n  ",
+          !n ? "t_stop" : o->rt.quantile >= 1 ? "worst t_stop" : "t_stop quantile", res->evals);
+  cli_json_key(f, cu, "accuracy_m", band, ", ");
+  cli_json_key(f, cu, "margin_demanded_m", o->margin, ",\n  ");
+  cli_json_key(f, cu, "t_stop_given_s", res->t_stop0, ", ");
+  cli_json_key(f, cu, "t_stop_s", res->t_stop, ",\n  ");
+  cli_json_key(f, cu, "error_given_m", res->error0, ", ");
+  cli_json_key(f, cu, "error_m", res->error, ", ");
+  cli_json_key(f, cu, "margin_to_band_m", band - fabs(res->error), ",\n");
+  cli_json_free(f, cu, fr, a->nfree, res->x0, res->x, NULL, NULL);
+  fprintf(f, "  \"output\": ");
+  if (a->output) cli_json_str(f, a->output);
+  else fputs("null", f);
+  fputs("\n}\n", f);
+}
+
 /* No point of the search holds the accuracy (issue 21, row 8): one line on stderr, exit 1, no
  * output file; robust: the accuracy is to hold on every disturbed cycle. */
 static int infeasible(const cli_args *a, double accuracy, int evals, int robust) {
@@ -164,12 +199,13 @@ static int tune_robust(const cli_args *a, const pneu_fit_free *fr, tune_opts *o,
     return CLI_FAIL;
   }
   cli_meter meter;
-  cli_meter_start(&meter, "tune: evaluations", a->quiet);
-  cli_progress_state ps = {.quiet = a->quiet, .best = INFINITY, .fr = fr,
+  const int quiet = a->quiet || o->json;
+  cli_meter_start(&meter, "tune: evaluations", quiet);
+  cli_progress_state ps = {.quiet = quiet, .best = INFINITY, .fr = fr,
                            .what = o->rt.quantile >= 1 ? "worst t_stop [s]" : "t_stop quantile [s]",
                            .meter = &meter,
                            .total = (size_t)o->rt.tune.starts * (size_t)o->rt.tune.max_evals};
-  if (!a->quiet)
+  if (!quiet)
     printf("pneudrive tune %s: %d parameters over %zu disturbed drives (%s, %d disturbances), "
            "accuracy %.3g mm on every one, objective: %s of t_stop\n", a->config, a->nfree, n,
            pneu_robust_design_name(o->rt.design), o->rt.nd, 1e3 * o->rt.tune.accuracy,
@@ -186,20 +222,25 @@ static int tune_robust(const cli_args *a, const pneu_fit_free *fr, tune_opts *o,
   const char *given = cli_num("%.4f s", res->t_stop0, "no rest");
   const char *given_e = cli_num("%.3f mm", 1e3 * res->error0, "none");
   int rc;
+  const cli_units cu = cli_units_of(o->units, p);
   if (!res->feasible) {
-    printf("objective %s, worst |error| %s as given; no point holds the accuracy on every "
-           "sample in %d evaluations of %zu cycles\n", given, given_e, res->evals, n);
-    study_line("given:", before, n, o->rt.nd, o->rt.tune.accuracy);
+    if (!o->json) {
+      printf("objective %s, worst |error| %s as given; no point holds the accuracy on every "
+             "sample in %d evaluations of %zu cycles\n", given, given_e, res->evals, n);
+      study_line("given:", before, n, o->rt.nd, o->rt.tune.accuracy);
+    }
     rc = infeasible(a, o->rt.tune.accuracy, res->evals, 1);
+  } else if (o->json) {
+    rc = a->output ? cli_write_params_file(a->config, a->output, &res->tuned, 1) : CLI_OK;
+    if (rc == CLI_OK) print_json(a, fr, res, o, o->rt.tune.accuracy + o->margin, n, &cu);
   } else {
     printf("objective %s, worst |error| %s  ->  %.4f s, worst |error| %.3f mm  (%d "
            "evaluations of %zu cycles)\n", given, given_e, res->t_stop, 1e3 * res->error,
            res->evals, n);
-    const cli_units cu = cli_units_of(o->units, p);
     print_values(fr, a->nfree, res, o->rt.tune.accuracy + o->margin, o->margin, &cu);
     study_line("given:", before, n, o->rt.nd, o->rt.tune.accuracy);
     study_line("tuned:", after, n, o->rt.nd, o->rt.tune.accuracy);
-    rc = a->output ? cli_write_params_file(a->config, a->output, &res->tuned) : CLI_OK;
+    rc = a->output ? cli_write_params_file(a->config, a->output, &res->tuned, 0) : CLI_OK;
   }
   free(res), free(before), free(after);
   return rc;
@@ -244,11 +285,12 @@ int cli_tune(int argc, char **argv) {
     return CLI_FAIL;
   }
   cli_meter meter;
-  cli_meter_start(&meter, "tune: evaluations", a.quiet);
-  cli_progress_state ps = {.quiet = a.quiet, .best = INFINITY, .fr = fr, .what = "t_stop [s]",
+  const int quiet = a.quiet || o.json;
+  cli_meter_start(&meter, "tune: evaluations", quiet);
+  cli_progress_state ps = {.quiet = quiet, .best = INFINITY, .fr = fr, .what = "t_stop [s]",
                            .meter = &meter,
                            .total = (size_t)opt.starts * (size_t)opt.max_evals};
-  if (!a.quiet)
+  if (!quiet)
     printf("pneudrive tune %s: %d parameters, accuracy %.3g mm%s, %d starts x %d evaluations\n",
            a.config, a.nfree, 1e3 * (opt.accuracy + o.margin),
            o.margin > 0 ? " less --margin" : "", opt.starts, opt.max_evals);
@@ -261,16 +303,20 @@ int cli_tune(int argc, char **argv) {
   }
   const char *given = cli_num("%.4f s", res->t_stop0, "no rest");
   const char *given_e = cli_num("%+.3f mm", 1e3 * res->error0, "none");
+  const cli_units cu = cli_units_of(o.units, &p);
   if (!res->feasible) {
-    printf("cycle %s, error %s as given; no feasible point in %d evaluations\n", given, given_e,
-           res->evals);
+    if (!o.json)
+      printf("cycle %s, error %s as given; no feasible point in %d evaluations\n", given,
+             given_e, res->evals);
     rc = infeasible(&a, opt.accuracy, res->evals, 0);
+  } else if (o.json) {
+    rc = a.output ? cli_write_params_file(a.config, a.output, &res->tuned, 1) : CLI_OK;
+    if (rc == CLI_OK) print_json(&a, fr, res, &o, opt.accuracy + o.margin, 0, &cu);
   } else {
     printf("cycle %s, error %s  ->  %.4f s, error %+.3f mm  (%d evaluations)\n", given, given_e,
            res->t_stop, 1e3 * res->error, res->evals);
-    const cli_units cu = cli_units_of(o.units, &p);
     print_values(fr, a.nfree, res, opt.accuracy + o.margin, o.margin, &cu);
-    rc = a.output ? cli_write_params_file(a.config, a.output, &res->tuned) : CLI_OK;
+    rc = a.output ? cli_write_params_file(a.config, a.output, &res->tuned, 0) : CLI_OK;
   }
   free(res);
   return rc;

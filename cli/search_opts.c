@@ -99,7 +99,7 @@ static pneu_status edit_params(FILE *f, void *ctx, pneu_error *err) {
   return pneu_params_edit_file(c->config, c->p, f, &c->edited, err);
 }
 
-int cli_write_params_file(const char *config, const char *path, const pneu_params *p) {
+int cli_write_params_file(const char *config, const char *path, const pneu_params *p, int quiet) {
   pneu_error err;
   int rc = CLI_OK;
   edit_ctx c = {config, p, 0};
@@ -107,14 +107,15 @@ int cli_write_params_file(const char *config, const char *path, const pneu_param
   /* CONFIG edited where its values changed; a whole SI file if that cannot be (a netlist) */
   pneu_status st = config ? pneu_file_write_atomic(path, edit_params, &c, &err) : PNEU_EINVAL;
   if (st == PNEU_OK) {
-    cli_out_note("wrote %s (%s with %d value%s changed, each in its unit; the rest as written)",
-                 path, config, c.edited, c.edited == 1 ? "" : "s");
+    if (!quiet)
+      cli_out_note("wrote %s (%s with %d value%s changed, each in its unit; the rest as written)",
+                   path, config, c.edited, c.edited == 1 ? "" : "s");
   } else if (st == PNEU_EINVAL) {
     if (pneu_file_write_atomic(path, write_params, (void *)p, &err)) {
       cli_error("%s", err.message);
       rc = CLI_FAIL;
     }
-    cli_out_note("wrote %s (a complete file in SI)", path);
+    if (!quiet) cli_out_note("wrote %s (a complete file in SI)", path);
   } else {
     cli_error("%s", err.message);
     rc = CLI_FAIL;

@@ -9,7 +9,8 @@
 # reaches no C); a long stroke gets a zoom view beside each panel (8 plot frames) and a short
 # the reference cycle without its dwell none (4); `plot --with` overlays a second trace on Fig. 6 with the same rules; an SVG
 # keeps its text as <text> elements (PLplot's svg device), one per label at least, no glyph
-# outlines.
+# outlines; robust.png labels its band's lines (−ΔL, +ΔL) and titles the file's name alone; the
+# sweep map's colour scale is clipped at the 95th percentile and its colour bar says so.
 # usage: sh plot_layout.sh PNEUDRIVE SOURCE_DIR
 . "$2/tests/cli/lib.sh"
 command -v python3 > /dev/null 2>&1 || { echo "FAIL python3 is needed (scripts/setup.sh installs it)"; exit 1; }
@@ -81,5 +82,33 @@ if [ "$texts" -ge "$labels" ] && [ "$labels" -gt 10 ] && [ "$glyphs" = 0 ] && [ 
   ok "SVG: $texts <text> elements for $labels labels (and the tick labels), no glyph outlines"
 else
   fail "SVG: $texts <text>, $labels labels, $glyphs glyph uses, 'deceleration' $decel times"
+fi
+
+# robust.png: the band's edges labelled, the title naming the file alone (not a relative path)
+r=$T/lab/robust.tsv
+if [ "$(labels_of "$r" | grep -cx '−ΔL = -0.5 mm')" = 1 ] && [ "$(labels_of "$r" | grep -cx '+ΔL = +0.5 mm')" = 1 ] &&
+  [ "$(labels_of "$r" | grep -cx 'pneudrive robust paper.json')" = 1 ]; then
+  ok "robust: the band's lines labelled −ΔL, +ΔL; the title 'pneudrive robust paper.json'"
+else
+  fail "robust: band labels or title" "$r"
+fi
+# sweep_map: a few long cycles (0.938 s) would stretch the colour scale: it is clipped at the
+# 95th percentile and the colour bar's label says so (the SVG's text, as a reader sees it)
+(cd "$SRC" && "$BIN" sweep examples/paper.json --vary control.x_slow:280mm:345mm:14 \
+  --vary control.x_brake:346mm:366mm:11 --accuracy 0.5mm -q --plot "$T/map.svg") > /dev/null 2> "$ERR" ||
+  fail "sweep map to SVG" "$ERR"
+if python3 - "$T/map.svg" <<'PYEOF' > "$T/map.out" 2>&1; then
+import html, re, sys
+t = open(sys.argv[1]).read()
+texts = [html.unescape(re.sub("<[^>]+>", "", m)) for m in re.findall(r"<text[^>]*>(.*?)</text>", t, re.S)]
+bar = [x for x in texts if x.startswith("cycle time at rest t_stop [s]")]
+assert len(bar) == 1, texts
+m = re.fullmatch(r"cycle time at rest t_stop \[s\]; top colour: ≥ ([0-9.]+) s \(95th percentile; max ([0-9.]+) s\)", bar[0])
+assert m and float(m.group(1)) < float(m.group(2)), bar[0]
+print(bar[0])
+PYEOF
+  ok "sweep_map: the colour scale clipped and said: $(cat "$T/map.out")"
+else
+  fail "sweep_map: the colour bar does not state its clip" "$T/map.out"
 fi
 finish

@@ -124,8 +124,11 @@ PYEOF
 "$BIN" run "$CFG" --units engineering -o "$T/e.mat" >"$OUT" 2>"$ERR" && grep -q 'MAT v5, engineering units' "$OUT" &&
   ok "run -o .mat --units engineering: said" || fail "run mat note" "$OUT"
 # JSON read back as a user's script would: every key named by its unit ("_mm", "_bar", "_barg"
-# relative to the "units" block's p_atm [bar]) converted to the SI key and value; a key without
-# one must be equal. usage: json_back SI.json ENG.json REL (REL: the printed digits' tolerance)
+# relative to the "units" block's p_atm [bar]) converted to the SI key and value; an object with
+# a "unit" (tune's and fit's free parameters, sweep's axes, robust's disturbances) by it, its
+# sigma a width; fit's targets by their feature's suffix, the tolerance a width; sweep's best
+# values by their axis' unit; anything else must be equal.
+# usage: json_back SI.json ENG.json REL (REL: the printed digits' tolerance)
 json_back() {
   "$PY" - "$1" "$2" "$3" <<'PYEOF'
 import json, sys
@@ -135,10 +138,29 @@ assert si["units"]["set"] == "si" and u["set"] == "engineering", (si["units"], u
 assert u["length"] == "mm" and u["p_atm_unit"] == "bar", u
 p_atm = u["p_atm"] * 1e5
 sfx = [("_mm", "_m", 1e-3, 0.0), ("_barg", "_Pa", 1e5, p_atm), ("_bar", "_Pa", 1e5, 0.0)]
+unit = {"mm": (1e-3, 0.0), "bar": (1e5, 0.0), "bar gauge": (1e5, p_atm)}
+axis_unit = {x["key"]: x["unit"] for x in en.get("axes", [])}
 n = 0
+def by_unit(a, b, u, where, widths=("sigma",), zeros=("lo", "hi", "given", "value", "mean", "model")):
+    scale, zero = unit.get(u, (1.0, 0.0))
+    for k, v in b.items():
+        if k in ("unit", "feature"): continue
+        if k in zeros: back_num(a[k], v, scale, zero, where + "." + k)
+        elif k in widths: back_num(a[k], v, scale, 0.0, where + "." + k)
+        else: back(a[k], v, where + "." + k)
 def back(a, b, where):
     global n
-    if isinstance(b, dict):
+    if isinstance(b, dict) and "unit" in b and "key" in b:
+        by_unit(a, b, b["unit"], where)
+    elif isinstance(b, dict) and "feature" in b:  # fit's target: the feature renamed by its unit
+        f, u = b["feature"], ""
+        for e, s_, _, _ in sfx:
+            if f.endswith(e): assert a["feature"] == f[: -len(e)] + s_, (a, b); u = {"_mm": "mm", "_bar": "bar", "_barg": "bar gauge"}[e]
+        if not u: assert a["feature"] == f, (a, b)
+        by_unit(a, b, u, where, widths=("tol",))
+    elif isinstance(b, dict) and where.endswith(".best.values"):
+        for k, v in b.items(): back_num(a[k], v, *unit.get(axis_unit[k], (1.0, 0.0)), where + "." + k)
+    elif isinstance(b, dict):
         for k, v in b.items():
             if k == "units": continue
             sk, scale, zero = k, 1.0, 0.0
@@ -153,6 +175,8 @@ def back(a, b, where):
     elif isinstance(b, list):
         assert len(a) == len(b), where
         for i, (x, y) in enumerate(zip(a, b)): back(x, y, "%s[%d]" % (where, i))
+    elif isinstance(b, float) and isinstance(a, (int, float)) and not isinstance(a, bool):
+        assert abs(a - b) <= rel * abs(a), (where, a, b)  # not converted: printed to more digits
     else:
         assert a == b, (where, a, b)
 def back_num(a, b, scale, zero, where):
@@ -162,6 +186,7 @@ def back_num(a, b, scale, zero, where):
         return
     if b is None:
         assert a is None, where; return
+    if scale == 1.0 and zero == 0.0: n -= 1  # not converted: compared only
     v = b * scale + zero
     assert abs(v - a) <= rel * max(abs(a), abs(zero)) + 1e-300, (where, a, b, v)
     n += 1
@@ -230,6 +255,24 @@ for a, b in zip(si["worst"], en["worst"]):
     assert close(a["error_m"], b["error_mm"] * 1e-3)
     for k, v in b["parameters"].items(): assert close(a["parameters"][k], v * to_si[units[k]]), k
 PYEOF
+
+# tune --json, fit --json, sweep --json: the same read back (their SI numbers have 10 digits)
+TJ="tune $CFG --set control.x_close=363mm --free control.x_slow:250mm:355mm --free gas.p_supply:5bar:7bar --starts 1 --max-evals 20 --json"
+FJ="fit $CFG --targets $SRC/examples/paper_targets.json --free valve.supply.d:4mm:9mm --starts 1 --max-evals 10 --json"
+SJ="sweep $CFG $V --vary gas.p_supply:5.5bar:6.5bar:2 --accuracy 7mm --jobs 1 --json"
+for c in tune fit sweep; do
+  eval "cmd=\$$(echo "$c" | tr a-z A-Z | cut -c1)J"
+  # shellcheck disable=SC2154,SC2086
+  if "$BIN" $cmd >"$T/${c}_si.json" 2>"$ERR" && "$BIN" $cmd --units engineering >"$T/${c}_en.json" 2>>"$ERR" &&
+    n=$(json_back "$T/${c}_si.json" "$T/${c}_en.json" 1e-9 2>"$ERR"); then
+    ok "$c --json --units engineering: read back to the SI JSON ($n values converted, 1e-9)"
+  else
+    fail "$c --json: read back" "$ERR"
+  fi
+done
+grep -q '"unit": "bar", "lo": 5, "hi": 7,' "$T/tune_en.json" && grep -q '"feature": "acceleration.p1_end_bar"' "$T/fit_en.json" &&
+  grep -q '"error_lo_mm"' "$T/sweep_en.json" && ok "tune, fit, sweep --json: bar, mm and the renamed features stated" ||
+  fail "tune/fit/sweep JSON units" "$T/fit_en.json"
 
 # sim.units: the file's unit set is the default of --units, and --units overrides it
 sed 's/^{/{"sim": {"units": "engineering"},/' "$CFG" >"$T/su.json"
