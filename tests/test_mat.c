@@ -144,6 +144,20 @@ static void test_event_kinds(void **state) {
   assert_string_equal(pneu_event_kind_name(PNEU_EVENT_KIND_COUNT), "?");
 }
 
+/* The field of struct s at key path "a.b.c" (params.a.b.c); fails the test if it is missing. */
+static matvar_t *field_at(matvar_t *s, const char *name, const char *keys) {
+  char key[256];
+  snprintf(key, sizeof key, "%s", keys);
+  matvar_t *v = s;
+  for (char *part = strtok(key, "."); part && v; part = strtok(NULL, "."))
+    v = Mat_VarGetStructFieldByName(v, part, 0);
+  if (!v) {
+    print_error("%s.%s missing\n", name, keys);
+    fail();
+  }
+  return v;
+}
+
 static void test_params(void **state) {
   (void)state;
   mat_t *mat = Mat_Open(path, MAT_ACC_RDONLY);
@@ -154,16 +168,7 @@ static void test_params(void **state) {
   const pneu_param_info *tab = pneu_param_table(&count);
   char text[128];
   for (size_t i = 0; i < count; ++i) {
-    /* walk the key path: params.a.b.c */
-    char key[256];
-    snprintf(key, sizeof key, "%s", tab[i].key);
-    matvar_t *v = p;
-    for (char *part = strtok(key, "."); part && v; part = strtok(NULL, "."))
-      v = Mat_VarGetStructFieldByName(v, part, 0);
-    if (!v) {
-      print_error("params.%s missing\n", tab[i].key);
-      fail();
-    }
+    const matvar_t *v = field_at(p, "params", tab[i].key);
     const void *field = (const char *)&params + tab[i].offset;
     if (tab[i].kind == PNEU_PARAM_REAL) {
       assert_int_equal(v->class_type, MAT_C_DOUBLE);
@@ -243,17 +248,7 @@ static void params_back(mat_t *mat, double p_atm, int n[3]) {
   const pneu_param_info *tab = pneu_param_table(&count);
   char text[128];
   for (size_t i = 0; i < count; ++i) {
-    char key[256];
-    snprintf(key, sizeof key, "%s", tab[i].key);
-    matvar_t *v = pv, *u = pu;
-    for (char *part = strtok(key, "."); part && v && u; part = strtok(NULL, ".")) {
-      v = Mat_VarGetStructFieldByName(v, part, 0);
-      u = Mat_VarGetStructFieldByName(u, part, 0);
-    }
-    if (!v || !u) {
-      print_error("params or param_units .%s missing\n", tab[i].key);
-      fail();
-    }
+    const matvar_t *v = field_at(pv, "params", tab[i].key), *u = field_at(pu, "param_units", tab[i].key);
     char_text(u, text, sizeof text);
     const void *field = (const char *)&params + tab[i].offset;
     int known;
