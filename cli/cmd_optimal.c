@@ -303,9 +303,10 @@ static pneu_status write_json(FILE *f, void *ctx, pneu_error *err) {
 /* Fig. 1: the traces of the trapezoid (trajectory 1), the one-switch AFE (2) and, with more
  * switches, that command, in one phase-plane figure. */
 static int plot_fig1(const pneu_optimal_result *r, const char *config, const char *path,
-                     const char *size, int quiet) {
+                     const char *size, int quiet, const cli_units *cu) {
   pneu_plot_options opt;
   if (cli_plot_check(path, size, &opt)) return CLI_FAIL;
+  opt.units = cu->set, opt.gauge = cu->gauge, opt.p_atm = cu->p_atm; /* (d)'s pressure axis */
   /* the direct method runs with the multi-switch search (switches >= 2): the fourth */
   const int direct = r->direct.feasible && r->switches > 1;
   const pneu_optimal_cycle *cy[4] = {&r->abcde, &r->afe, &r->multi, &r->direct_cycle};
@@ -549,7 +550,7 @@ int cli_optimal(int argc, char **argv) {
       cli_error("%s", err.message);
       rc = CLI_FAIL;
     }
-    if (rc == CLI_OK && a.plot) rc = plot_fig1(r, a.config, a.plot, a.plot_size, a.quiet);
+    if (rc == CLI_OK && a.plot) rc = plot_fig1(r, a.config, a.plot, a.plot_size, a.quiet, &cu);
     if (rc == CLI_OK && a.plot && r->direct.feasible)
       rc = plot_sigma(r, a.plot, a.plot_size, a.quiet);
     rc = cli_out_end(rc);

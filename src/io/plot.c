@@ -1530,7 +1530,9 @@ typedef struct phase_fig {
   int n;
   double target, accuracy;
   const char *title;
-  double t1, x_hi, v_lo, v_hi, p_hi; /* ranges */
+  double t1, x_hi, v_lo, v_hi, p_lo, p_hi; /* ranges */
+  double p_off;                      /* [bar] added to a pressure in bar: -p_atm if gauge */
+  char p_axis[48];                   /* its axis's title */
   double z0, z1, zv;                 /* the zoom on the end of the motion: x [mm], v max */
   phase_mark mark[PNEU_PLOT_MAX_TRAJECTORIES][PHASE_MAX_MARKS];
   int nmark[PNEU_PLOT_MAX_TRAJECTORIES];
@@ -1701,11 +1703,14 @@ static void draw_phase(const void *ctx) {
   for (int k = 0; k < f->n; ++k) phase_line(f, k, PNEU_COL_TIME, 1.0, PNEU_COL_X, 1e3, 1);
   phase_small_panel(f, 0.40, 0.65, y0, y1, f->v_lo, f->v_hi, "(c) speed", "v [m/s]");
   for (int k = 0; k < f->n; ++k) phase_line(f, k, PNEU_COL_TIME, 1.0, PNEU_COL_V, 1.0, 1);
-  phase_small_panel(f, 0.73, 0.98, y0, y1, 0.0, f->p_hi, "(d) P₁ solid, P₂ dashed",
-                    "pressure [bar]");
+  phase_small_panel(f, 0.73, 0.98, y0, y1, f->p_lo, f->p_hi, "(d) P₁ solid, P₂ dashed",
+                    f->p_axis);
   for (int k = 0; k < f->n; ++k) {
-    phase_line(f, k, PNEU_COL_TIME, 1.0, PNEU_COL_P1, 1e-5, 1);
-    phase_line(f, k, PNEU_COL_TIME, 1.0, PNEU_COL_P2, 1e-5, 2);
+    plcol0(phase_color(k));
+    trace_line(f->tj[k].tr, PNEU_COL_TIME, 1.0, PNEU_COL_P1, 1e-5, f->p_off, 1, f->line_width,
+               f->xs, f->ys);
+    trace_line(f->tj[k].tr, PNEU_COL_TIME, 1.0, PNEU_COL_P2, 1e-5, f->p_off, 2, f->line_width,
+               f->xs, f->ys);
   }
 }
 
@@ -1764,7 +1769,11 @@ pneu_status pneu_plot_phase(const pneu_plot_trajectory *tj, int n, double target
   const double vs = fmax(vmax - vmin, 1e-3);
   f.v_lo = vmin - 0.08 * vs;
   f.v_hi = vmax + 0.12 * vs;
-  f.p_hi = 1.08e-5 * fmax(pmax, 1.0);
+  /* pressures in bar absolute from 0, or (a gauge set) in bar gauge from absolute zero */
+  f.p_off = pg.gauge ? -1e-5 * pg.p_atm : 0.0;
+  f.p_lo = f.p_off;
+  f.p_hi = 1.08e-5 * fmax(pmax, 1.0) + f.p_off;
+  snprintf(f.p_axis, sizeof f.p_axis, "%s", pg.gauge ? "pressure [bar, gauge]" : "pressure [bar]");
   double zv = 0.0; /* the speed range of the zoom */
   for (int k = 0; k < n; ++k)
     for (size_t i = 0; i < tj[k].tr->rows; ++i) {

@@ -211,7 +211,10 @@ G="--set sim.pressure_reference=gauge --set gas.p_atm=0.98bar"
 # shellcheck disable=SC2086
 "$BIN" optimal "$OPT" $G --json >"$T/og_si.json" 2>"$ERR" || fail "optimal gauge si" "$ERR"
 # shellcheck disable=SC2086
-"$BIN" optimal "$OPT" $G --units engineering >"$T/og_en.out" 2>"$ERR" || fail "optimal gauge table" "$ERR"
+PNEUDRIVE_PLOT_LABELS="$T/og.tsv" "$BIN" optimal "$OPT" $G --units engineering --plot "$T/og.png" >"$T/og_en.out" 2>"$ERR" ||
+  fail "optimal gauge table" "$ERR"
+grep -q 'pressure \[bar, gauge\]' "$T/og.tsv" && ok "optimal --plot: Fig. 1's pressure panel in bar gauge" ||
+  fail "optimal --plot: no gauge pressure axis" "$T/og.tsv"
 # shellcheck disable=SC2086
 "$BIN" optimal "$OPT" $G --units engineering --json >"$T/og_en.json" 2>"$ERR" || fail "optimal gauge json" "$ERR"
 grep -q '"p1_max_afe_barg"' "$T/og_en.json" && grep -q '"pressure": "bar gauge"' "$T/og_en.json" &&
