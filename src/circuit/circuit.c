@@ -204,6 +204,7 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   pneu_net_build(c);
   pneu_valve_timing_init(c); /* the on/off valves' openings as states, if timed */
   pneu_dirvalve_init(c);     /* the directional valves' spools (dirvalve_switch.c) */
+  pneu_lift_init(c);         /* the regulators' and quick exhausts' paths (lift.c) */
   /* datasheet nominal flows set the ISO 6358 conductances: of every flow law of every edge
    * (each type's ops name its parts; a group two edges share is set twice, to the same C) */
   for (int k = 0; k < c->net.nedges; ++k) {
@@ -327,6 +328,7 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     n += PNEU_XBODY_NROOTS;
   }
   n = pneu_dirvalve_alloc_roots(c, n); /* the directional valves, after them */
+  n = pneu_lift_alloc_roots(c, n);     /* the pressure-switched paths, last */
   c->nroots = n;
 }
 
@@ -379,6 +381,27 @@ static inline double factor_eval(const pneu_circuit *c, const double *y, const p
         o->d[0] = on ? sg : 0.0;
       }
       break;
+    }
+    case PNEU_SIG_LIFT: { /* a pressure-switched path (lift.c): g/(g + w) while open */
+      const pneu_lift *l = &c->lift[f->arg];
+      u = 0.0;
+      double du = 0.0;
+      if (c->m.lift.open[f->arg]) {
+        const double g = pneu_lift_g(c, f->arg, y), s = g + l->w;
+        u = g / s;
+        du = l->sg * l->w / (s * s);
+      }
+      if (grad) { /* the one factor of its port: both its pressures */
+        const int jx = l->x >= 0 && c->net.node[l->x].kind == PNEU_NODE_CHAMBER
+                           ? c->net.node[l->x].ch.ip : -1;
+        const int jy = l->y >= 0 && c->net.node[l->y].kind == PNEU_NODE_CHAMBER
+                           ? c->net.node[l->y].ch.ip : -1;
+        o->j[0] = du != 0.0 ? jx : -1;
+        o->d[0] = du;
+        o->j[1] = du != 0.0 ? jy : -1;
+        o->d[1] = -du;
+      }
+      return u;
     }
     case PNEU_SIG_SPOOL: /* u = x_s/stroke */
       u = y[f->arg] / f->scale;
@@ -666,6 +689,7 @@ static void roots_eval(const pneu_circuit *c, double t, const double *y, const p
   if (c->root_prop >= 0) pneu_prop_roots(c, t, y, g + c->root_prop);
   if (c->root_valve >= 0) pneu_valve_timing_roots(c, t, y, g + c->root_valve);
   pneu_dirvalve_roots(c, t, y, g);
+  pneu_lift_roots(c, y, g);
   for (int j = 0; j < c->nswitched; ++j) { /* the switched edges (check valves) */
     const int k = c->switched[j];
     const pneu_edge *ed = &c->net.edge[k];
@@ -862,6 +886,7 @@ static int settle(pneu_circuit *c, double t, double *y, const int *rootsfound, p
       }
     if (c->root_valve >= 0) n = pneu_valve_timing_sync(c, t, y, ev, n, &changed);
     n = pneu_dirvalve_sync(c, t, y, ev, n, &changed);
+    n += pneu_lift_sync(c, y, &changed);
     if (!changed) break;
   }
   return check_stopped(c, t, y, ev, n);
@@ -889,6 +914,7 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
   if (c->root_valve >= 0)
     n = pneu_valve_timing_handle(c, t, y, rootsfound + c->root_valve, ev, n);
   n = pneu_dirvalve_handle(c, t, y, rootsfound, ev, n);
+  n = pneu_lift_handle(c, t, y, rootsfound, ev, n);
   eval_mech(c, y, &e);
   roots_eval(c, t, y, &e, g);
   n = update_switches(c, t, y, g, rootsfound, ev, n, &changed);

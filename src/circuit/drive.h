@@ -13,6 +13,7 @@
 
 #include "circuit/dirvalve.h"
 #include "circuit/eval.h"
+#include "circuit/lift.h"
 #include "circuit/layout.h"
 #include "circuit/modes.h"
 #include "circuit/netlist.h"
@@ -101,6 +102,8 @@ typedef struct pneu_circuit {
   int root_valve; /* two indicators per timed valve (its delay's timer, a ramp's end), -1 */
   int ndirvalves;   /* the netlist's directional valves (dirvalve.h), their spools' states */
   pneu_dirvalve dirvalve[PNEU_MAX_DIRVALVES];
+  int nlifts;       /* the pressure-switched paths (lift.h: regulators, quick exhausts) */
+  pneu_lift lift[PNEU_MAX_LIFTS];
   char state_buf[PNEU_NET_MAX_CHAMBERS][3][PNEU_NETLIST_NAME + 16]; /* p and T state names,
                                                                        chamber name (a line's
                                                                        cell: "NAME.i") */

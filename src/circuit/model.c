@@ -183,6 +183,7 @@ static void name_indicators(pneu_model *m) {
              "valve %s: end of the stepper's ramp", v);
   }
   for (int k = 0; k < c->ndirvalves; ++k) pneu_dirvalve_root_names(c, k, m->ind_name);
+  pneu_lift_root_names(c, m->ind_name);
 }
 
 /* What each state is, for its description. */

@@ -8,6 +8,7 @@
 
 #include "circuit/dirvalve.h"
 #include "circuit/layout.h"
+#include "circuit/lift.h"
 #include "circuit/netlist.h"
 #include "control/plc.h"
 #include "pneudrive/params.h"
@@ -49,6 +50,7 @@ typedef struct pneu_modes {
   pneu_prop_mode prop; /* proportional Р2 (strategies afe, profile, rate) */
   pneu_valve_mode valve; /* the on/off valves' delay and lag (valvetiming.c) */
   pneu_dirvalve_mode dv[PNEU_MAX_DIRVALVES]; /* the directional valves (dirvalve_switch.c) */
+  pneu_lift_mode lift; /* the pressure-switched paths (lift.c) */
 } pneu_modes;
 
 #endif

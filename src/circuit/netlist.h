@@ -99,8 +99,9 @@ typedef enum pneu_signal_kind {
   PNEU_SIG_SPOOL = 2, /* a spool body's position over its stroke */
   PNEU_SIG_TABLE = 3, /* an area table of the carriage position over a nominal area */
   PNEU_SIG_PROP = 4,  /* a port of the proportional Р2: the opening of spool position u */
-  PNEU_SIG_VALVE = 5  /* a directional valve's path (dirvalve.c): its spool s (scale 0), or the
+  PNEU_SIG_VALVE = 5, /* a directional valve's path (dirvalve.c): its spool s (scale 0), or the
                          side a (scale +1) or b (scale -1) of a 5/3's spool; arg: the valve */
+  PNEU_SIG_LIFT = 6   /* a pressure-switched path (lift.h): arg the circuit's path */
 } pneu_signal_kind;
 
 /** One factor of an opening: s or 1 - s. */

@@ -15,6 +15,7 @@
 
 #include "circuit/circuit.h"
 #include "circuit/dirvalve.h"
+#include "circuit/lift.h"
 #include "circuit/parts.h"
 #include "circuit/sources.h"
 #include "circuit/types.h"
@@ -142,6 +143,7 @@ static pneu_factor factor(const pneu_params *p, const pneu_layout *L, const pneu
                                L->x, pneu_area_of_diameter(r->d));
     case PNEU_PF_PROP: return pneu_factor_prop(L->u, f->invert, p->control.prop.deadband);
     case PNEU_PF_VALVE: return pneu_dirvalve_factor(d, part->index, f->arg, inv);
+    case PNEU_PF_LIFT: return pneu_lift_factor(part->index, f->arg);
     case PNEU_PF_ONE:
     case PNEU_PF_NONE:
     default: return (pneu_factor){.kind = PNEU_SIG_ONE, .ix = -1};
@@ -239,8 +241,10 @@ int pneu_part_check(const pneu_params *p, const pneu_netlist_def *d, int i, char
   const char *given[] = {c->a, c->b, c->open, c->volume, c->params};
   const char *member[] = {"a", "b", "open", "volume", "params"};
   const int circuit = p->control.level == PNEU_LEVEL_CIRCUIT;
-  const int own_check = pneu_dirvalve_positions(pd) > 0; /* a valve binds its actuators */
-  if (own_check && !pneu_dirvalve_check(p, d, i, why, n, port)) return 0;
+  const int valve = pneu_dirvalve_positions(pd) > 0, lift = pneu_lift_kind_of(pd) != NULL;
+  const int own_check = valve || lift; /* a valve binds its actuators, a lift part its nodes */
+  if (valve && !pneu_dirvalve_check(p, d, i, why, n, port)) return 0;
+  if (lift && !pneu_lift_check(p, d, i, why, n, port)) return 0;
   for (int k = 0; k < 5 && own_check; ++k) given[k] = ""; /* its own rules took them */
   for (int k = 0; k < 2 && circuit; ++k) { /* a spool's face: a port the type's spools declare */
     const pneu_part_spool *face = NULL;

@@ -10,6 +10,7 @@
 #include "circuit/circuit.h"
 #include "circuit/frag.h"
 #include "circuit/dirvalve.h"
+#include "circuit/lift.h"
 #include "circuit/types.h"
 
 /* looks: shape, style, fill, symbol, legend glyph, legend, flip */
@@ -67,6 +68,16 @@ static const pneu_comp_type builtin[] = {
     DV_("valve_5_2", &pneu_valve52_part, pneu_dirvalve_frag, &pneu_dirvalve_nfrag, "5/2"),
     DV_("valve_5_3", &pneu_valve53_part, pneu_dirvalve53_frag, &pneu_dirvalve53_nfrag, "5/3"),
 #undef DV_
+    /* the pressure-switched parts (lift.h): their ports are their paths */
+#define LP_(nm, part_, frag_, nfrag_, sym, legend)                                            \
+  {.name = nm, .kind = PNEU_COMP_PART, .params_size = 0,                                        \
+   .look = {"box", "filled", "#f3eeff", sym, sym, legend, 0}, .alt = NONE, .out_port = "ports", \
+   .frag = frag_, .nfrag = nfrag_, .part = part_}
+    LP_("regulator", &pneu_regulator_part, pneu_regulator_frag, &pneu_regulator_nfrag, "⊜",
+        "pressure regulator (reducing, relieving)"),
+    LP_("quick_exhaust", &pneu_quick_exhaust_part, pneu_quick_exhaust_frag,
+        &pneu_quick_exhaust_nfrag, "⊳", "quick-exhaust valve"),
+#undef LP_
     {"jet_sensor", PNEU_COMP_PART, NULL, 0, NULL, NULL,
      {"diamond", "filled", "#e2f4e2", "", "◇", "sensor", 0}, NONE, "nozzles", NULL, NULL, 0, NULL,
      &pneu_jet_sensor_part},
