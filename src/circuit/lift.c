@@ -15,7 +15,8 @@
 #include "circuit/lift.h"
 #include "circuit/types.h"
 
-static const pneu_lift_kind *const kinds[] = {&pneu_regulator_kind, &pneu_quick_exhaust_kind};
+static const pneu_lift_kind *const kinds[] = {&pneu_regulator_kind, &pneu_quick_exhaust_kind,
+                                              &pneu_pilot_check_kind};
 
 const pneu_lift_kind *pneu_lift_kind_of(const pneu_part_desc *pd) {
   for (size_t i = 0; pd && i < sizeof kinds / sizeof kinds[0]; ++i)
@@ -53,8 +54,7 @@ int pneu_lift_check(const pneu_params *p, const pneu_netlist_def *d, int i, char
     return 0;
   }
   const char *given[2] = {c->a, c->b};
-  static const char *const what[2][2] = {{"the chamber it regulates", ""},
-                                         {"its inlet's chamber", "its outlet's chamber"}};
+  const char *const what[2] = {k->what[0], k->what[1]};
   for (int j = 0; j < 2; ++j) {
     const char *pn = j ? "b" : "a";
     *port = j;
@@ -68,7 +68,7 @@ int pneu_lift_check(const pneu_params *p, const pneu_netlist_def *d, int i, char
     if (kind != PNEU_COMP_CHAMBER && kind != PNEU_COMP_RESERVOIR) {
       if (!given[j][0])
         snprintf(why, n, "netlist.%s.%s: port joined to nothing: a %s's port %s names %s",
-                 c->name, pn, c->type, pn, what[k->nports - 1][j]);
+                 c->name, pn, c->type, pn, what[j]);
       else
         snprintf(why, n, "netlist.%s.%s: joined to \"%s\", %s: a %s's port %s takes a chamber "
                  "or a reservoir", c->name, pn, given[j],
@@ -93,20 +93,24 @@ void pneu_lift_init(pneu_circuit *c) {
       pneu_factor *f = &c->net.edge[e].open.f[j];
       if (f->kind != PNEU_SIG_LIFT || f->ix >= 0) continue;
       const int comp = f->arg, path = (int)f->scale;
-      int k = 0;
-      while (k < c->nlifts && !(c->lift[k].comp == comp && c->lift[k].path == path)) ++k;
+      const pneu_comp_type *t = pneu_comp_type_find(d->c[comp].type);
+      pneu_lift_spec s;
+      pneu_lift_kind_of(t->part)->spec(d, comp, path, &s);
+      int k = 0; /* a path its edges share, unless it reads each edge's own pressures */
+      while (k < c->nlifts && !(c->lift[k].comp == comp && c->lift[k].path == path &&
+                                c->lift[k].edge == (s.own ? e : -1)))
+        ++k;
       if (k == c->nlifts) { /* a path no edge read before */
         if (c->nlifts >= PNEU_MAX_LIFTS) continue; /* bounded by the check */
-        const pneu_comp_type *t = pneu_comp_type_find(d->c[comp].type);
-        const pneu_lift_kind *kind = pneu_lift_kind_of(t->part);
-        pneu_lift_spec s;
-        kind->spec(d, comp, path, &s);
         pneu_lift *l = &c->lift[c->nlifts++];
-        *l = (pneu_lift){.comp = comp, .path = path, .sg = s.sg, .off = s.off, .w = s.w};
-        l->x = s.x ? pneu_net_find_node(&c->net, s.x) : -1;
-        l->y = s.y ? pneu_net_find_node(&c->net, s.y) : -1;
-        snprintf(l->name, sizeof l->name, "%s.%s", d->c[comp].name,
-                 t->part->ports[path].name);
+        *l = (pneu_lift){.comp = comp, .path = path, .edge = s.own ? e : -1, .sg = s.sg,
+                         .off = s.off, .w = s.w};
+        l->x = s.own ? c->net.edge[e].a : s.x ? pneu_net_find_node(&c->net, s.x) : -1;
+        l->y = s.own ? c->net.edge[e].b : s.y ? pneu_net_find_node(&c->net, s.y) : -1;
+        if (s.own)
+          snprintf(l->name, sizeof l->name, "%s", c->net.edge[e].name);
+        else
+          snprintf(l->name, sizeof l->name, "%s.%s", d->c[comp].name, t->part->ports[path].name);
       }
       f->arg = k;
       f->ix = 0; /* numbered */

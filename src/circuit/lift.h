@@ -21,10 +21,12 @@
 #define PNEU_MAX_LIFTS 16
 
 /** What one path of a part is: g = sg·(p(x) - p(y)) - off, u = g/(g + w). x, y: the names of
- * the components (chambers, reservoirs) whose pressures it compares, NULL: the ambient. */
+ * the components (chambers, reservoirs) whose pressures it compares, NULL: the ambient; own:
+ * x, y are the ports a, b of the restriction that follows the path (a check valve's own). */
 typedef struct pneu_lift_spec {
   const char *x, *y;
   double sg, off, w;
+  int own;
 } pneu_lift_spec;
 
 /** A part type whose ports are pressure-switched paths: its descriptor, the number of its
@@ -32,12 +34,14 @@ typedef struct pneu_lift_spec {
 typedef struct pneu_lift_kind {
   const pneu_part_desc *desc;
   int nports;
+  const char *what[2]; /* what its ports a, b name, for the messages */
   void (*spec)(const pneu_netlist_def *d, int comp, int path, pneu_lift_spec *out);
 } pneu_lift_kind;
 
 /** A path of the circuit (pneu_circuit.lift). */
 typedef struct pneu_lift {
   int comp, path;   /* its part's component and port */
+  int edge;         /* the edge whose own pressures it reads (pneu_lift_spec.own), else -1 */
   int x, y;         /* nodes (-1: the ambient) */
   double sg, off, w;
   int root;
@@ -74,9 +78,10 @@ int pneu_lift_sync(struct pneu_circuit *c, const double *y, int *changed);
 void pneu_lift_root_names(const struct pneu_circuit *c, char (*names)[64]);
 
 /* the parts (regulator.c, quickexhaust.c) */
-extern const pneu_lift_kind pneu_regulator_kind, pneu_quick_exhaust_kind;
-extern const pneu_part_desc pneu_regulator_part, pneu_quick_exhaust_part;
-extern const pneu_param_info pneu_regulator_frag[], pneu_quick_exhaust_frag[];
-extern const size_t pneu_regulator_nfrag, pneu_quick_exhaust_nfrag;
+extern const pneu_lift_kind pneu_regulator_kind, pneu_quick_exhaust_kind, pneu_pilot_check_kind;
+extern const pneu_part_desc pneu_regulator_part, pneu_quick_exhaust_part, pneu_pilot_check_part;
+extern const pneu_param_info pneu_regulator_frag[], pneu_quick_exhaust_frag[],
+    pneu_pilot_check_frag[];
+extern const size_t pneu_regulator_nfrag, pneu_quick_exhaust_nfrag, pneu_pilot_check_nfrag;
 
 #endif

@@ -39,11 +39,12 @@ static void spec(const pneu_netlist_def *d, int comp, int path, pneu_lift_spec *
   const pneu_component_def *c = &d->c[comp];
   const pneu_quick_exhaust *q = (const pneu_quick_exhaust *)(const void *)&c->own_params;
   const double pcr = q->p_crack;
-  *out = path == 0 ? (pneu_lift_spec){c->a, c->b, 1.0, pcr, pcr}
-                   : (pneu_lift_spec){c->b, c->a, 1.0, pcr, pcr};
+  *out = path == 0 ? (pneu_lift_spec){c->a, c->b, 1.0, pcr, pcr, 0}
+                   : (pneu_lift_spec){c->b, c->a, 1.0, pcr, pcr, 0};
 }
 
-const pneu_lift_kind pneu_quick_exhaust_kind = {&pneu_quick_exhaust_part, 2, spec};
+const pneu_lift_kind pneu_quick_exhaust_kind = {
+    &pneu_quick_exhaust_part, 2, {"its inlet's chamber", "its outlet's chamber"}, spec};
 
 const pneu_param_info pneu_quick_exhaust_frag[] = {
     PNEU_ROW_REAL("p_crack", offsetof(pneu_quick_exhaust, p_crack), 2e4, 100, 1e6, 0, "Pa",

@@ -45,11 +45,12 @@ const pneu_part_desc pneu_regulator_part = {
 static void spec(const pneu_netlist_def *d, int comp, int path, pneu_lift_spec *out) {
   const pneu_component_def *c = &d->c[comp];
   const pneu_regulator *r = (const pneu_regulator *)(const void *)&c->own_params;
-  *out = path == 0 ? (pneu_lift_spec){c->a, NULL, -1.0, -r->p_set, r->p_band}
-                   : (pneu_lift_spec){c->a, NULL, 1.0, r->p_set + r->dp_relief, r->p_band};
+  *out = path == 0 ? (pneu_lift_spec){c->a, NULL, -1.0, -r->p_set, r->p_band, 0}
+                   : (pneu_lift_spec){c->a, NULL, 1.0, r->p_set + r->dp_relief, r->p_band, 0};
 }
 
-const pneu_lift_kind pneu_regulator_kind = {&pneu_regulator_part, 1, spec};
+const pneu_lift_kind pneu_regulator_kind = {&pneu_regulator_part, 1,
+                                            {"the chamber it regulates", ""}, spec};
 
 /* Defaults assumed: a regulator set to 4 bar, its poppet half open 0.2 bar off its switching
  * pressure, relieving 0.2 bar above its setting. */

@@ -77,6 +77,8 @@ static const pneu_comp_type builtin[] = {
         "pressure regulator (reducing, relieving)"),
     LP_("quick_exhaust", &pneu_quick_exhaust_part, pneu_quick_exhaust_frag,
         &pneu_quick_exhaust_nfrag, "⊳", "quick-exhaust valve"),
+    LP_("pilot_check", &pneu_pilot_check_part, pneu_pilot_check_frag, &pneu_pilot_check_nfrag,
+        "◇", "pilot-operated check valve"),
 #undef LP_
     {"jet_sensor", PNEU_COMP_PART, NULL, 0, NULL, NULL,
      {"diamond", "filled", "#e2f4e2", "", "◇", "sensor", 0}, NONE, "nozzles", NULL, NULL, 0, NULL,
