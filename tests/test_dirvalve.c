@@ -20,6 +20,8 @@
  *    b's path is shut before and open after;
  *  - pilot: the 3/2 V3 piloted by chamber VA switches t_d = 2 ms after VA's gauge pressure
  *    crosses p_pilot = 2 bar, where VA's pressure is p_a + 2 bar within 1 Pa (the located root);
+ *  - solvers_agree: BDF and RK45 over the cycle: the stop within 0.1 mm, every chamber's final
+ *    pressure within 1e-3 relative, the parts' events within 1e-4 s;
  *  - jacobian: the analytic Jacobian's column of V1's spool state and its diagonal against
  *    central differences of the right-hand side (relative 1e-6).
  */
@@ -371,8 +373,46 @@ static void jacobian(void **state) {
   test_free(c);
 }
 
+/* BDF and RK45 on the whole cycle: the carriage's stop within 0.1 mm, each chamber's final
+ * pressure within 1e-3 relative, and the parts' events within 1e-4 s. */
+static void solvers_agree(void **state) {
+  (void)state;
+  pneu_params p;
+  load(&p);
+  pneu_trace tb, tr;
+  pneu_result rb, rr;
+  run_cycle(&p, &tb, &rb);
+  p.sim.solver = PNEU_SOLVER_RK45;
+  run_cycle(&p, &tr, &rr);
+  print_message("stop: BDF %.6f m, RK45 %.6f m\n", rb.x_stop, rr.x_stop);
+  assert_true(fabs(rb.x_stop - rr.x_stop) < 1e-4);
+  static const char *const evs[] = {"V1: actuated", "V2: to a", "V2: to centre", "V2: to b", "V3: actuated", "V4: to rest"};
+  for (size_t k = 0; k < sizeof evs / sizeof evs[0]; ++k) {
+    const pneu_event *a = find_event(&tb, evs[k], 0), *b = find_event(&tr, evs[k], 0);
+    assert_non_null(a);
+    assert_non_null(b);
+    print_message("%-18s BDF %.9f s, RK45 %.9f s\n", evs[k], a->t, b->t);
+    assert_true(fabs(a->t - b->t) < 1e-4);
+  }
+  const int nc = pneu_trace_ncols(&tb);
+  assert_int_equal(nc, pneu_trace_ncols(&tr));
+  const double *lb = tb.data + (tb.rows - 1) * (size_t)nc, *lr = tr.data + (tr.rows - 1) * (size_t)nc;
+  int checked = 0;
+  for (int j = 0; j < nc; ++j) {
+    const char *cn = tb.cols[j].name;
+    if (cn[0] != 'p' || !strstr(cn, "_Pa")) continue;
+    ++checked;
+    if (!(fabs(lb[j] - lr[j]) <= 1e-3 * fabs(lb[j])))
+      fail_msg("%s at the end: BDF %.3f Pa, RK45 %.3f Pa", cn, lb[j], lr[j]);
+  }
+  assert_true(checked > 5);
+  pneu_trace_free(&tb);
+  pneu_trace_free(&tr);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
+      cmocka_unit_test(solvers_agree),
       cmocka_unit_test(iso6358_three_ratios), cmocka_unit_test(centres),
       cmocka_unit_test(response_5_2),        cmocka_unit_test(commands_5_3_and_detent),
       cmocka_unit_test(through_centre),      cmocka_unit_test(pilot),

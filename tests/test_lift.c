@@ -15,6 +15,8 @@
  *  - pilot_check: the pilot-operated check valve PC fills PL from QP; its pilot QA unlocks it
  *    and locks it again at 2 bar gauge (1 Pa at the located events), after which PL holds its
  *    pressure (1e-3 Pa) more than 3 bar above its vented inlet;
+ *  - solvers_agree: BDF and RK45 over the cycle: the stop within 0.1 mm, every chamber's final
+ *    pressure within 1e-3 relative, the parts' events within 1e-4 s;
  *  - jacobian: the columns of p_QP, p_QA and p_VR of the analytic Jacobian, with QE's P_A and
  *    REG's P_A open, against central differences (relative 1e-6).
  */
@@ -268,8 +270,52 @@ static void jacobian(void **state) {
   test_free(c);
 }
 
+static const pneu_event *find_event(const pneu_trace *tr, const char *what, int nth) {
+  for (size_t i = 0; i < tr->nevents; ++i)
+    if (strstr(tr->events[i].what, what) && nth-- == 0) return &tr->events[i];
+  return NULL;
+}
+
+/* BDF and RK45 on the whole cycle: the carriage's stop within 0.1 mm, each chamber's final
+ * pressure within 1e-3 relative, and the parts' events within 1e-4 s. */
+static void solvers_agree(void **state) {
+  (void)state;
+  pneu_params p;
+  load(&p);
+  pneu_trace tb, tr;
+  pneu_result rb, rr;
+  run_cycle(&p, &tb, &rb);
+  p.sim.solver = PNEU_SOLVER_RK45;
+  run_cycle(&p, &tr, &rr);
+  print_message("stop: BDF %.6f m, RK45 %.6f m\n", rb.x_stop, rr.x_stop);
+  assert_true(fabs(rb.x_stop - rr.x_stop) < 1e-4);
+  static const char *const evs[] = {"QE.A_R opened", "PC.pilot opened", "PC.pilot shut", "V5: to rest"};
+  for (size_t k = 0; k < sizeof evs / sizeof evs[0]; ++k) {
+    const pneu_event *a = find_event(&tb, evs[k], 0), *b = find_event(&tr, evs[k], 0);
+    assert_non_null(a);
+    assert_non_null(b);
+    print_message("%-18s BDF %.9f s, RK45 %.9f s\n", evs[k], a->t, b->t);
+    assert_true(fabs(a->t - b->t) < 1e-4);
+  }
+  const int nc = pneu_trace_ncols(&tb);
+  assert_int_equal(nc, pneu_trace_ncols(&tr));
+  const double *lb = tb.data + (tb.rows - 1) * (size_t)nc, *lr = tr.data + (tr.rows - 1) * (size_t)nc;
+  int checked = 0;
+  for (int j = 0; j < nc; ++j) {
+    const char *cn = tb.cols[j].name;
+    if (cn[0] != 'p' || !strstr(cn, "_Pa")) continue;
+    ++checked;
+    if (!(fabs(lb[j] - lr[j]) <= 1e-3 * fabs(lb[j])))
+      fail_msg("%s at the end: BDF %.3f Pa, RK45 %.3f Pa", cn, lb[j], lr[j]);
+  }
+  assert_true(checked > 5);
+  pneu_trace_free(&tb);
+  pneu_trace_free(&tr);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
+      cmocka_unit_test(solvers_agree),
       cmocka_unit_test(regulator_closed_form),
       cmocka_unit_test(regulator_steady),
       cmocka_unit_test(quick_exhaust),
