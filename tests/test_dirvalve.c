@@ -25,46 +25,13 @@
  *  - jacobian: the analytic Jacobian's column of V1's spool state and its diagonal against
  *    central differences of the right-hand side (relative 1e-6).
  */
-#include <math.h>
-#include <string.h>
+#include "parts_util.h"
 
-#include "pneudrive/pneudrive.h"
-#include "test_util.h"
-
-#include "circuit/circuit.h"
-#include "circuit/jacobian.h"
-#include "solve/sim_internal.h"
-
-static void load(pneu_params *p) {
-  pneu_error err;
-  char path[512];
-  snprintf(path, sizeof path, "%s/tests/data/dirvalve.json", PNEU_SOURCE_DIR);
-  pneu_params_default(p);
-  if (pneu_params_load_file(p, path, &err)) fail_msg("%s", err.message);
-}
+static void load(pneu_params *p) { load_data(p, "dirvalve.json"); }
 
 static void set(pneu_params *p, const char *kv) {
   pneu_error err;
   if (pneu_params_set(p, kv, &err)) fail_msg("%s", err.message);
-}
-
-static int ip(const pneu_circuit *c, const char *name) {
-  const int i = pneu_net_find_node(&c->net, name);
-  assert_true(i >= 0);
-  return c->net.node[i].ch.ip;
-}
-
-static int state_of(const pneu_circuit *c, const char *name) {
-  for (int i = 0; i < c->L.n; ++i)
-    if (strcmp(c->state_name[i], name) == 0) return i;
-  fail_msg("no state %s", name);
-  return -1;
-}
-
-static int edge(const pneu_circuit *c, const char *name) {
-  const int k = pneu_net_find_edge(&c->net, name);
-  assert_true(k >= 0);
-  return k;
 }
 
 static const double RHO0 = 1.185, T0 = 293.15;
@@ -80,10 +47,8 @@ static void iso6358_three_ratios(void **state) {
   (void)state;
   pneu_params p;
   load(&p);
-  pneu_circuit *c = test_malloc(sizeof *c);
-  pneu_circuit_init(c, &p);
   double y[PNEU_MAX_STATES];
-  pneu_circuit_initial(c, y);
+  pneu_circuit *c = new_circuit(&p, y);
   const int is = state_of(c, "s_V1"), iA = ip(c, "VA"), iB = ip(c, "VB");
   const double ps = p.gas.p_supply, pa = p.gas.p_atm;
   const struct {
@@ -178,29 +143,19 @@ static void centres(void **state) {
   }
 }
 
-static const pneu_event *find_event(const pneu_trace *tr, const char *what, int nth) {
-  for (size_t i = 0; i < tr->nevents; ++i)
-    if (strstr(tr->events[i].what, what) && nth-- == 0) return &tr->events[i];
-  return NULL;
-}
-
 static void response_5_2(void **state) {
   (void)state;
   pneu_params p;
   load(&p);
   const double td = 0.004, tv = 0.003, t90 = td + tv * log(10.0);
-  pneu_error err;
-  pneu_sim *s = NULL;
-  assert_int_equal(pneu_sim_create(&s, &p, &err), PNEU_OK);
-  pneu_circuit *c = pneu_sim_circuit(s);
-  double *y = pneu_sim_state(s);
-  pneu_circuit_initial(c, y);
-  assert_int_equal(pneu_sim_step_restart(s, 0.0, 1, &err), PNEU_OK);
+  pneu_circuit *c;
+  double *y;
+  pneu_sim *s = start_sim(&p, &c, &y);
   const int is = state_of(c, "s_V1");
   double t = 0.0, worst = 0.0;
   for (int k = 1; k <= 40; ++k) {
     const double tout = k == 20 ? t90 : 5e-4 * k;
-    assert_int_equal(pneu_sim_step_to(s, &t, tout, NULL, NULL, &err), PNEU_OK);
+    step_to(s, &t, tout, NULL, NULL);
     const double want = t <= td ? 0.0 : 1.0 - exp(-(t - td) / tv);
     worst = fmax(worst, fabs(y[is] - want));
     assert_true(fabs(y[is] - want) < 2e-5);
@@ -270,25 +225,22 @@ static void through_centre(void **state) {
   (void)state;
   pneu_params p;
   load(&p);
-  pneu_error err;
-  pneu_sim *s = NULL;
-  assert_int_equal(pneu_sim_create(&s, &p, &err), PNEU_OK);
-  pneu_circuit *c = pneu_sim_circuit(s);
-  double *y = pneu_sim_state(s);
-  pneu_circuit_initial(c, y);
-  assert_int_equal(pneu_sim_step_restart(s, 0.0, 1, &err), PNEU_OK);
+  pneu_circuit *c;
+  double *y;
+  pneu_sim *s = start_sim(&p, &c, &y);
   double t = 0.0;
-  assert_int_equal(pneu_sim_step_to(s, &t, 0.02, NULL, NULL, &err), PNEU_OK);
+  step_to(s, &t, 0.02, NULL, NULL);
   *pneu_plc_output_field(&c->m.plc, PNEU_PLC_OUT_DRAIN_FAST) = 0; /* solenoid a off ... */
   *pneu_plc_output_field(&c->m.plc, PNEU_PLC_OUT_BRAKE) = 1;      /* ... b on */
   pneu_event ev[PNEU_MAX_EVENTS_PER_STEP];
   (void)pneu_circuit_settle(c, t, y, ev, 0);
+  pneu_error err;
   assert_int_equal(pneu_sim_step_restart(s, t, 0, &err), PNEU_OK);
   centre_watch w = {y, state_of(c, "s_V2"), -1.0, 0.0, -1.0};
   const int kpb = edge(c, "V2_PB");
-  assert_int_equal(pneu_sim_step_to(s, &t, 0.0245, on_centre, &w, &err), PNEU_OK);
+  step_to(s, &t, 0.0245, on_centre, &w);
   assert_true(pneu_circuit_opening(c, y, kpb).u == 0.0); /* still on side a */
-  assert_int_equal(pneu_sim_step_to(s, &t, 0.04, on_centre, &w, &err), PNEU_OK);
+  step_to(s, &t, 0.04, on_centre, &w);
   const double want = w.t_b + 0.003 * log(1.0 + w.s_b);
   print_message("V2 to b at %.9f s from s = %.6f: through the centre at %.9f s, closed form "
                 "%.9f s\n", w.t_b, w.s_b, w.t_mid, want);
@@ -318,16 +270,12 @@ static void pilot(void **state) {
   (void)state;
   pneu_params p;
   load(&p);
-  pneu_error err;
-  pneu_sim *s = NULL;
-  assert_int_equal(pneu_sim_create(&s, &p, &err), PNEU_OK);
-  pneu_circuit *c = pneu_sim_circuit(s);
-  double *y = pneu_sim_state(s);
-  pneu_circuit_initial(c, y);
-  assert_int_equal(pneu_sim_step_restart(s, 0.0, 1, &err), PNEU_OK);
+  pneu_circuit *c;
+  double *y;
+  pneu_sim *s = start_sim(&p, &c, &y);
   pilot_watch w = {c, y, ip(c, "VA"), -1.0, 0.0, -1.0};
   double t = 0.0;
-  assert_int_equal(pneu_sim_step_to(s, &t, 0.05, on_pilot, &w, &err), PNEU_OK);
+  step_to(s, &t, 0.05, on_pilot, &w);
   print_message("V3's pilot on at %.9f s: VA %.3f Pa, p_a + 2 bar %.3f Pa; switched at %.9f s\n",
                 w.t_on, w.p_on, c->p_amb + 2e5, w.t_switch);
   assert_true(w.t_on > 0.004); /* VA fills once V1 opens */
@@ -341,35 +289,14 @@ static void jacobian(void **state) {
   (void)state;
   pneu_params p;
   load(&p);
-  pneu_circuit *c = test_malloc(sizeof *c);
-  pneu_circuit_init(c, &p);
-  const int n = c->L.n;
   double y[PNEU_MAX_STATES];
-  pneu_circuit_initial(c, y);
-  const int is = state_of(c, "s_V1"), iA = ip(c, "VA"), iB = ip(c, "VB");
-  y[is] = 0.4;
-  y[iA] = 3e5;
-  y[iB] = 4e5;
+  pneu_circuit *c = new_circuit(&p, y);
+  const int idx[3] = {ip(c, "VA"), ip(c, "VB"), state_of(c, "s_V1")};
+  y[idx[2]] = 0.4;
+  y[idx[0]] = 3e5;
+  y[idx[1]] = 4e5;
   c->m.dv[0].target = 1;
-  double *J = test_malloc(sizeof(double) * (size_t)(n * n));
-  pneu_circuit_jacobian(c, 0.01, y, J);
-  double f1[PNEU_MAX_STATES], f2[PNEU_MAX_STATES], yy[PNEU_MAX_STATES];
-  const double h = 1e-6;
-  memcpy(yy, y, sizeof(double) * (size_t)n);
-  yy[is] = y[is] + h;
-  pneu_circuit_rhs(c, 0.01, yy, f1);
-  yy[is] = y[is] - h;
-  pneu_circuit_rhs(c, 0.01, yy, f2);
-  const int rows[3] = {iA, iB, is};
-  for (int k = 0; k < 3; ++k) {
-    const int i = rows[k];
-    const double fd = (f1[i] - f2[i]) / (2 * h);
-    print_message("d f[%s]/d s_V1: analytic %.9g, central differences %.9g\n",
-                  c->state_name[i], J[i * n + is], fd);
-    assert_true(fabs(fd) > 0);
-    assert_rel(J[i * n + is], fd, 1e-6);
-  }
-  test_free(J);
+  jacobian_columns(c, 0.01, y, idx, 3);
   test_free(c);
 }
 
@@ -379,35 +306,9 @@ static void solvers_agree(void **state) {
   (void)state;
   pneu_params p;
   load(&p);
-  pneu_trace tb, tr;
-  pneu_result rb, rr;
-  run_cycle(&p, &tb, &rb);
-  p.sim.solver = PNEU_SOLVER_RK45;
-  run_cycle(&p, &tr, &rr);
-  print_message("stop: BDF %.6f m, RK45 %.6f m\n", rb.x_stop, rr.x_stop);
-  assert_true(fabs(rb.x_stop - rr.x_stop) < 1e-4);
-  static const char *const evs[] = {"V1: actuated", "V2: to a", "V2: to centre", "V2: to b", "V3: actuated", "V4: to rest"};
-  for (size_t k = 0; k < sizeof evs / sizeof evs[0]; ++k) {
-    const pneu_event *a = find_event(&tb, evs[k], 0), *b = find_event(&tr, evs[k], 0);
-    assert_non_null(a);
-    assert_non_null(b);
-    print_message("%-18s BDF %.9f s, RK45 %.9f s\n", evs[k], a->t, b->t);
-    assert_true(fabs(a->t - b->t) < 1e-4);
-  }
-  const int nc = pneu_trace_ncols(&tb);
-  assert_int_equal(nc, pneu_trace_ncols(&tr));
-  const double *lb = tb.data + (tb.rows - 1) * (size_t)nc, *lr = tr.data + (tr.rows - 1) * (size_t)nc;
-  int checked = 0;
-  for (int j = 0; j < nc; ++j) {
-    const char *cn = tb.cols[j].name;
-    if (cn[0] != 'p' || !strstr(cn, "_Pa")) continue;
-    ++checked;
-    if (!(fabs(lb[j] - lr[j]) <= 1e-3 * fabs(lb[j])))
-      fail_msg("%s at the end: BDF %.3f Pa, RK45 %.3f Pa", cn, lb[j], lr[j]);
-  }
-  assert_true(checked > 5);
-  pneu_trace_free(&tb);
-  pneu_trace_free(&tr);
+  static const char *const evs[] = {"V1: actuated", "V2: to a",     "V2: to centre",
+                                    "V2: to b",     "V3: actuated", "V4: to rest"};
+  solvers_agree_on(&p, evs, sizeof evs / sizeof evs[0]);
 }
 
 int main(void) {

@@ -1,54 +1,29 @@
 /*
  * The pressure regulator, the quick-exhaust valve and the pilot-operated check valve
- * (src/circuit/regulator.c, quickexhaust.c, pilotcheck.c on lift.c) on tests/data/lifts.json (examples/paper.json with chambers of their own: REG set to
- * 2 bar on VR with a leak, QE between QP and QA fed by the 3/2 valve V5):
+ * (src/circuit/regulator.c, quickexhaust.c, pilotcheck.c on lift.c) on tests/data/lifts.json
+ * (examples/paper.json with chambers of their own: REG set to 2 bar on VR with a leak, QE
+ * between QP and QA fed by the 3/2 valve V5, PC filling PL from QP, piloted by QA):
  *  - regulator_closed_form: at VR 1 bar gauge its path P_A passes u·G_ISO with u = g/(g + p_band),
  *    g = p_set - (p_VR - p_a) (u = 5/6), A_R nothing; at 2.1 bar (the dead band between p_set and
  *    p_set + dp_relief) both exactly 0; at 2.6 bar A_R passes u = 4/6 of its ISO 6358 flow to
  *    the atmosphere (relative 1e-9);
- *  - regulator_steady: over the cycle VR settles where the regulator's inflow equals the leak,
- *    the root of u(p)·G_PA(p) = G_leak(p) found by bisection on the closed forms, within 1 Pa;
+ *  - regulator_steady: VR settles where the regulator's inflow equals the leak, the root of
+ *    u(p)·G_PA(p) = G_leak(p) found by bisection on the closed forms, within 1 Pa;
  *  - quick_exhaust: V5 fills QP, QE's P_A opens once p_QP - p_QA > p_cr (1 Pa) and fills QA;
  *    when V5 vents QP, A_R opens where p_QA - p_QP = p_cr (1 Pa at the located event) and
  *    exhausts QA until it shuts at the same difference (QA left at p_QP + p_cr); the first
  *    events of each kind in that order;
- *  - pilot_check: the pilot-operated check valve PC fills PL from QP; its pilot QA unlocks it
- *    and locks it again at 2 bar gauge (1 Pa at the located events), after which PL holds its
- *    pressure (1e-3 Pa) more than 3 bar above its vented inlet;
+ *  - pilot_check: PC fills PL from QP; its pilot QA unlocks it and locks it again at 2 bar gauge
+ *    (1 Pa at the located events), after which PL holds its pressure (1e-3 Pa) more than 3 bar
+ *    above its vented inlet;
  *  - solvers_agree: BDF and RK45 over the cycle: the stop within 0.1 mm, every chamber's final
  *    pressure within 1e-3 relative, the parts' events within 1e-4 s;
  *  - jacobian: the columns of p_QP, p_QA and p_VR of the analytic Jacobian, with QE's P_A and
  *    REG's P_A open, against central differences (relative 1e-6).
  */
-#include <math.h>
-#include <string.h>
+#include "parts_util.h"
 
-#include "pneudrive/pneudrive.h"
-#include "test_util.h"
-
-#include "circuit/circuit.h"
-#include "circuit/jacobian.h"
-#include "solve/sim_internal.h"
-
-static void load(pneu_params *p) {
-  pneu_error err;
-  char path[512];
-  snprintf(path, sizeof path, "%s/tests/data/lifts.json", PNEU_SOURCE_DIR);
-  pneu_params_default(p);
-  if (pneu_params_load_file(p, path, &err)) fail_msg("%s", err.message);
-}
-
-static int ip(const pneu_circuit *c, const char *name) {
-  const int i = pneu_net_find_node(&c->net, name);
-  assert_true(i >= 0);
-  return c->net.node[i].ch.ip;
-}
-
-static int edge(const pneu_circuit *c, const char *name) {
-  const int k = pneu_net_find_edge(&c->net, name);
-  assert_true(k >= 0);
-  return k;
-}
+static void load(pneu_params *p) { load_data(p, "lifts.json"); }
 
 static const double RHO0 = 1.185, T0 = 293.15, B = 0.3;
 
@@ -67,10 +42,8 @@ static void regulator_closed_form(void **state) {
   (void)state;
   pneu_params p;
   load(&p);
-  pneu_circuit *c = test_malloc(sizeof *c);
-  pneu_circuit_init(c, &p);
   double y[PNEU_MAX_STATES];
-  pneu_circuit_initial(c, y);
+  pneu_circuit *c = new_circuit(&p, y);
   const int iv = ip(c, "VR"), kpa = edge(c, "REG_PA"), kar = edge(c, "REG_AR");
   const double pa = c->p_amb, ps = p.gas.p_supply;
   static const double gauge[3] = {1e5, 2.1e5, 2.6e5};
@@ -80,8 +53,9 @@ static void regulator_closed_form(void **state) {
     pneu_eval e;
     pneu_circuit_eval(c, y, &e);
     const double g_in = 2e5 - gauge[j], g_out = gauge[j] - 2.2e5;
-    const double want_in = g_in > 0 ? g_in / (g_in + 2e4) * iso(1e-8, ps, e.T[c->net.edge[kpa].a], y[iv]) : 0.0;
-    const double want_out = g_out > 0 ? g_out / (g_out + 2e4) * iso(1e-8, y[iv], e.T[c->net.edge[kar].a], pa) : 0.0;
+    const double Tin = e.T[c->net.edge[kpa].a], Tout = e.T[c->net.edge[kar].a];
+    const double want_in = g_in > 0 ? g_in / (g_in + 2e4) * iso(1e-8, ps, Tin, y[iv]) : 0.0;
+    const double want_out = g_out > 0 ? g_out / (g_out + 2e4) * iso(1e-8, y[iv], Tout, pa) : 0.0;
     print_message("VR at %.1f bar gauge: P_A %.9g kg/s (closed form %.9g), A_R %.9g (%.9g)\n",
                   gauge[j] / 1e5, e.G[kpa], want_in, e.G[kar], want_out);
     if (want_in > 0) assert_rel(e.G[kpa], want_in, 1e-9); else assert_true(e.G[kpa] == 0.0);
@@ -97,15 +71,11 @@ static void regulator_steady(void **state) {
   (void)state;
   pneu_params p;
   load(&p);
-  pneu_error err;
-  pneu_sim *s = NULL;
-  assert_int_equal(pneu_sim_create(&s, &p, &err), PNEU_OK);
-  pneu_circuit *c = pneu_sim_circuit(s);
-  double *y = pneu_sim_state(s);
-  pneu_circuit_initial(c, y);
-  assert_int_equal(pneu_sim_step_restart(s, 0.0, 1, &err), PNEU_OK);
+  pneu_circuit *c;
+  double *y;
+  pneu_sim *s = start_sim(&p, &c, &y);
   double t = 0.0;
-  assert_int_equal(pneu_sim_step_to(s, &t, 0.3, NULL, NULL, &err), PNEU_OK);
+  step_to(s, &t, 0.3, NULL, NULL);
   const int iv = ip(c, "VR"), kpa = edge(c, "REG_PA");
   pneu_eval e;
   pneu_circuit_eval(c, y, &e);
@@ -144,16 +114,12 @@ static void quick_exhaust(void **state) {
   (void)state;
   pneu_params p;
   load(&p);
-  pneu_error err;
-  pneu_sim *s = NULL;
-  assert_int_equal(pneu_sim_create(&s, &p, &err), PNEU_OK);
-  pneu_circuit *c = pneu_sim_circuit(s);
-  double *y = pneu_sim_state(s);
-  pneu_circuit_initial(c, y);
-  assert_int_equal(pneu_sim_step_restart(s, 0.0, 1, &err), PNEU_OK);
+  pneu_circuit *c;
+  double *y;
+  pneu_sim *s = start_sim(&p, &c, &y);
   qe_watch w = {.c = c, .y = y, .iP = ip(c, "QP"), .iA = ip(c, "QA")};
   double t = 0.0;
-  assert_int_equal(pneu_sim_step_to(s, &t, 0.5, on_event, &w, &err), PNEU_OK);
+  step_to(s, &t, 0.5, on_event, &w);
   for (int i = 0; i < w.n; ++i)
     print_message("%-16s at %.9f s, p_QA - p_QP = %.4f Pa\n", w.what[i], w.t[i], w.dp[i]);
   /* the first of each, in this order (a filled QA approaches p_QP - p_cr, the root of P_A's
@@ -210,16 +176,12 @@ static void pilot_check(void **state) {
   (void)state;
   pneu_params p;
   load(&p);
-  pneu_error err;
-  pneu_sim *s = NULL;
-  assert_int_equal(pneu_sim_create(&s, &p, &err), PNEU_OK);
-  pneu_circuit *c = pneu_sim_circuit(s);
-  double *y = pneu_sim_state(s);
-  pneu_circuit_initial(c, y);
-  assert_int_equal(pneu_sim_step_restart(s, 0.0, 1, &err), PNEU_OK);
+  pneu_circuit *c;
+  double *y;
+  pneu_sim *s = start_sim(&p, &c, &y);
   pc_watch w = {c, y, ip(c, "QA"), ip(c, "PL"), -1.0, 0.0, -1.0, 0.0, 0.0, 0};
   double t = 0.0;
-  assert_int_equal(pneu_sim_step_to(s, &t, 0.6, on_pc, &w, &err), PNEU_OK);
+  step_to(s, &t, 0.6, on_pc, &w);
   print_message("PC unlocked at %.9f s (pilot %.4f Pa gauge), locked at %.9f s (%.4f Pa), PL "
                 "%.4f Pa then, %.4f Pa at %.2f s, its inlet QP %.4f Pa\n",
                 w.t_open, w.x_open, w.t_shut, w.x_shut, w.l_shut, y[w.iL], t, y[ip(c, "QP")]);
@@ -236,44 +198,15 @@ static void jacobian(void **state) {
   (void)state;
   pneu_params p;
   load(&p);
-  pneu_circuit *c = test_malloc(sizeof *c);
-  pneu_circuit_init(c, &p);
-  const int n = c->L.n;
   double y[PNEU_MAX_STATES];
-  pneu_circuit_initial(c, y);
-  const int iP = ip(c, "QP"), iA = ip(c, "QA"), iv = ip(c, "VR");
-  y[iP] = 4e5;
-  y[iA] = 3e5;
-  y[iv] = c->p_amb + 1.5e5;
+  pneu_circuit *c = new_circuit(&p, y);
+  const int idx[3] = {ip(c, "QP"), ip(c, "QA"), ip(c, "VR")};
+  y[idx[0]] = 4e5;
+  y[idx[1]] = 3e5;
+  y[idx[2]] = c->p_amb + 1.5e5;
   modes_at(c, y);
-  double *J = test_malloc(sizeof(double) * (size_t)(n * n));
-  pneu_circuit_jacobian(c, 0.01, y, J);
-  const int cols[3] = {iP, iA, iv};
-  for (int k = 0; k < 3; ++k) {
-    const int j = cols[k];
-    double f1[PNEU_MAX_STATES], f2[PNEU_MAX_STATES], yy[PNEU_MAX_STATES];
-    const double h = 1e-6 * y[j];
-    memcpy(yy, y, sizeof(double) * (size_t)n);
-    yy[j] = y[j] + h;
-    pneu_circuit_rhs(c, 0.01, yy, f1);
-    yy[j] = y[j] - h;
-    pneu_circuit_rhs(c, 0.01, yy, f2);
-    for (int m = 0; m < 3; ++m) {
-      const int i = cols[m];
-      const double fd = (f1[i] - f2[i]) / (2 * h);
-      print_message("d f[%s]/d %s: analytic %.9g, central differences %.9g\n", c->state_name[i],
-                    c->state_name[j], J[i * n + j], fd);
-      if (fabs(fd) > 1e-12 || fabs(J[i * n + j]) > 1e-12) assert_rel(J[i * n + j], fd, 1e-6);
-    }
-  }
-  test_free(J);
+  jacobian_columns(c, 0.01, y, idx, 3);
   test_free(c);
-}
-
-static const pneu_event *find_event(const pneu_trace *tr, const char *what, int nth) {
-  for (size_t i = 0; i < tr->nevents; ++i)
-    if (strstr(tr->events[i].what, what) && nth-- == 0) return &tr->events[i];
-  return NULL;
 }
 
 /* BDF and RK45 on the whole cycle: the carriage's stop within 0.1 mm, each chamber's final
@@ -282,35 +215,9 @@ static void solvers_agree(void **state) {
   (void)state;
   pneu_params p;
   load(&p);
-  pneu_trace tb, tr;
-  pneu_result rb, rr;
-  run_cycle(&p, &tb, &rb);
-  p.sim.solver = PNEU_SOLVER_RK45;
-  run_cycle(&p, &tr, &rr);
-  print_message("stop: BDF %.6f m, RK45 %.6f m\n", rb.x_stop, rr.x_stop);
-  assert_true(fabs(rb.x_stop - rr.x_stop) < 1e-4);
-  static const char *const evs[] = {"QE.A_R opened", "PC.pilot opened", "PC.pilot shut", "V5: to rest"};
-  for (size_t k = 0; k < sizeof evs / sizeof evs[0]; ++k) {
-    const pneu_event *a = find_event(&tb, evs[k], 0), *b = find_event(&tr, evs[k], 0);
-    assert_non_null(a);
-    assert_non_null(b);
-    print_message("%-18s BDF %.9f s, RK45 %.9f s\n", evs[k], a->t, b->t);
-    assert_true(fabs(a->t - b->t) < 1e-4);
-  }
-  const int nc = pneu_trace_ncols(&tb);
-  assert_int_equal(nc, pneu_trace_ncols(&tr));
-  const double *lb = tb.data + (tb.rows - 1) * (size_t)nc, *lr = tr.data + (tr.rows - 1) * (size_t)nc;
-  int checked = 0;
-  for (int j = 0; j < nc; ++j) {
-    const char *cn = tb.cols[j].name;
-    if (cn[0] != 'p' || !strstr(cn, "_Pa")) continue;
-    ++checked;
-    if (!(fabs(lb[j] - lr[j]) <= 1e-3 * fabs(lb[j])))
-      fail_msg("%s at the end: BDF %.3f Pa, RK45 %.3f Pa", cn, lb[j], lr[j]);
-  }
-  assert_true(checked > 5);
-  pneu_trace_free(&tb);
-  pneu_trace_free(&tr);
+  static const char *const evs[] = {"QE.A_R opened", "PC.pilot opened", "PC.pilot shut",
+                                    "V5: to rest"};
+  solvers_agree_on(&p, evs, sizeof evs / sizeof evs[0]);
 }
 
 int main(void) {

@@ -151,17 +151,21 @@ static int switching(const pneu_factor *f) {
   return f->kind == PNEU_SIG_ONE || f->kind == PNEU_SIG_PLC;
 }
 
+int pneu_part_paths_only(const pneu_component_def *c, const pneu_comp_type *t, char *why,
+                         size_t n) {
+  if (!c->open[0] && !c->volume[0]) return 1;
+  snprintf(why, n, "netlist.%s.%s: a %s takes no %s: its paths are restrictions that name its "
+           "ports (\"open\": \"%s.%s\")", c->name, c->open[0] ? "open" : "volume", c->type,
+           c->open[0] ? "open" : "volume", c->name, t->part->ports[0].name);
+  return 0;
+}
+
 int pneu_dirvalve_check(const pneu_params *p, const pneu_netlist_def *d, int i, char *why,
                         size_t n, int *port) {
   const pneu_component_def *c = &d->c[i];
   const pneu_comp_type *t = pneu_comp_type_find(c->type);
   *port = 2;
-  if (c->open[0] || c->volume[0]) {
-    snprintf(why, n, "netlist.%s.%s: a %s takes no %s: its paths are restrictions that name its "
-             "ports (\"open\": \"%s.%s\")", c->name, c->open[0] ? "open" : "volume", c->type,
-             c->open[0] ? "open" : "volume", c->name, t->part->ports[0].name);
-    return 0;
-  }
+  if (!pneu_part_paths_only(c, t, why, n)) return 0;
   if (c->params[0] && !c->own) {
     snprintf(why, n, "netlist.%s.params: a %s carries its own parameters (an object of its "
              "keys or a group of the file's \"groups\")", c->name, c->type);

@@ -79,6 +79,12 @@ pneu_factor pneu_dirvalve_factor(const pneu_netlist_def *d, int comp, int path, 
 /** 3 for the 5/3's descriptor, 2 for a two-position valve's, 0 for any other part's. */
 int pneu_dirvalve_positions(const pneu_part_desc *pd);
 
+struct pneu_comp_type;
+/** 1 if part component c (of type t) has no open or volume member: its paths are the
+ * restrictions that name its ports; else 0 and why (the valves', the lift parts' check). */
+int pneu_part_paths_only(const pneu_component_def *c, const struct pneu_comp_type *t, char *why,
+                         size_t n);
+
 /** Check valve component i of d (its part descriptor's check, sources.c): the actuators its
  * ports bind, no gas ports. 1 if fine; else 0, why and *port (0 a, 1 b, 2 params, -1). */
 int pneu_dirvalve_check(const pneu_params *p, const pneu_netlist_def *d, int i, char *why,

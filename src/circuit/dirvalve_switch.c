@@ -14,10 +14,11 @@
  *     T_v = 0   s = c at the timer event
  * so a valve switched from rest opens 90 % at t_c + t_d + T_v·ln 10. The 5/3's side (the sign
  * of s its paths read, dirvalve.c) changes at the located root s = 0, armed while the spool
- * moves to the other side (the approach to the centre, s -> 0, crosses nothing). c, the target, the side
- * and the timers change only at events: no if in the derivatives. A change of c while the
- * delay runs replaces the pending one (its timer restarts). Every valve starts at rest (s = 0,
- * its centre for the 5/3), so an actuator on at the start switches it after the delay.
+ * moves to the other side (the approach to the centre, s -> 0, crosses nothing). c, the
+ * target, the side and the timers change only at events: no if in the derivatives. A change
+ * of c while the delay runs replaces the pending one (its timer restarts). Every valve starts
+ * at rest (s = 0, its centre for the 5/3), so an actuator on at the start switches it after the
+ * delay.
  */
 #include <math.h>
 #include <stdio.h>
@@ -173,7 +174,8 @@ static int signal_on(const pneu_circuit *c, const pneu_opening_src *o) {
     const pneu_factor *f = &o->f[j];
     int s = 0;
     if (f->kind == PNEU_SIG_ONE) s = 1;
-    if (f->kind == PNEU_SIG_PLC) s = *(const int *)(const void *)((const char *)&c->m.plc + f->plc_off) != 0;
+    if (f->kind == PNEU_SIG_PLC)
+      s = *(const int *)(const void *)((const char *)&c->m.plc + f->plc_off) != 0;
     on = on && (f->invert ? !s : s);
   }
   return on;

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "circuit/circuit.h"
+#include "circuit/dirvalve.h"
 #include "circuit/lift.h"
 #include "circuit/types.h"
 
@@ -36,12 +37,7 @@ int pneu_lift_check(const pneu_params *p, const pneu_netlist_def *d, int i, char
   const pneu_comp_type *t = pneu_comp_type_find(c->type);
   const pneu_lift_kind *k = pneu_lift_kind_of(t->part);
   *port = 2;
-  if (c->open[0] || c->volume[0]) {
-    snprintf(why, n, "netlist.%s.%s: a %s takes no %s: its paths are restrictions that name its "
-             "ports (\"open\": \"%s.%s\")", c->name, c->open[0] ? "open" : "volume", c->type,
-             c->open[0] ? "open" : "volume", c->name, t->part->ports[0].name);
-    return 0;
-  }
+  if (!pneu_part_paths_only(c, t, why, n)) return 0;
   int before = 0;
   for (int j = 0; j < i; ++j) {
     const pneu_comp_type *tj = pneu_comp_type_find(d->c[j].type);

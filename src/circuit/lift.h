@@ -20,6 +20,16 @@
 
 #define PNEU_MAX_LIFTS 16
 
+/** A port of such a part: path `path` of its kind's spec, at both levels. */
+#define PNEU_LIFT_PORT(name, path, label)                                                   \
+  {name, {{PNEU_PF_LIFT, path, 0, PNEU_VIA_SELF}}, {{PNEU_PF_LIFT, path, 0, PNEU_VIA_SELF}}, \
+   0, label}
+/** Its part descriptor (both levels, any strategy). */
+#define PNEU_LIFT_PART(label_, what_, ports_, nports_)                                          \
+  {.role = PNEU_PART_VALVE, .label = label_, .levels = PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT,  \
+   .proportional = 0, .what = what_, .needs = "", .spools = NULL, .ports = ports_,             \
+   .nports = &nports_}
+
 /** What one path of a part is: g = sg·(p(x) - p(y)) - off, u = g/(g + w). x, y: the names of
  * the components (chambers, reservoirs) whose pressures it compares, NULL: the ambient; own:
  * x, y are the ports a, b of the restriction that follows the path (a check valve's own). */

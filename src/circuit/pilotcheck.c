@@ -27,20 +27,15 @@ typedef struct pneu_pilot_check {
   double p_band;  /* [Pa] the pilot's lift: half open p_band past p_pilot */
 } pneu_pilot_check;
 
-#define LIFT_(name, path, label) \
-  {name, {{PNEU_PF_LIFT, path, 0, PNEU_VIA_SELF}}, {{PNEU_PF_LIFT, path, 0, PNEU_VIA_SELF}}, 0, label}
 static const pneu_part_port ports[] = {
-    LIFT_("A_B", 0, "pilot-operated check valve: free flow a → b of its restriction past p_cr"),
-    LIFT_("pilot", 1, "pilot-operated check valve: unlocked both ways while p_X > p_pilot"),
+    PNEU_LIFT_PORT("A_B", 0, "pilot-operated check valve: free a → b of its path past p_cr"),
+    PNEU_LIFT_PORT("pilot", 1, "pilot-operated check valve: both ways while p_X > p_pilot"),
 };
-#undef LIFT_
 static const size_t nports = sizeof ports / sizeof ports[0];
 
-const pneu_part_desc pneu_pilot_check_part = {
-    .role = PNEU_PART_VALVE, .label = "pilot-operated check valve",
-    .levels = PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT, .proportional = 0,
-    .what = "pilot-operated check valve (pilot_check)", .needs = "", .spools = NULL,
-    .ports = ports, .nports = &nports};
+const pneu_part_desc pneu_pilot_check_part =
+    PNEU_LIFT_PART("pilot-operated check valve",
+                   "pilot-operated check valve (pilot_check)", ports, nports);
 
 static void spec(const pneu_netlist_def *d, int comp, int path, pneu_lift_spec *out) {
   const pneu_component_def *c = &d->c[comp];

@@ -20,20 +20,15 @@ typedef struct pneu_quick_exhaust {
   double p_crack; /* [Pa] the pressure difference that moves the seal */
 } pneu_quick_exhaust;
 
-#define LIFT_(name, path, label) \
-  {name, {{PNEU_PF_LIFT, path, 0, PNEU_VIA_SELF}}, {{PNEU_PF_LIFT, path, 0, PNEU_VIA_SELF}}, 0, label}
 static const pneu_part_port ports[] = {
-    LIFT_("P_A", 0, "quick-exhaust path P → A (inlet → outlet), open while p_P - p_A > p_cr"),
-    LIFT_("A_R", 1, "quick-exhaust path A → R (outlet → exhaust), open while p_A - p_P > p_cr"),
+    PNEU_LIFT_PORT("P_A", 0, "quick-exhaust path P → A (inlet → outlet), p_P - p_A > p_cr"),
+    PNEU_LIFT_PORT("A_R", 1, "quick-exhaust path A → R (outlet → exhaust), p_A - p_P > p_cr"),
 };
-#undef LIFT_
 static const size_t nports = sizeof ports / sizeof ports[0];
 
-const pneu_part_desc pneu_quick_exhaust_part = {
-    .role = PNEU_PART_VALVE, .label = "quick-exhaust valve",
-    .levels = PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT, .proportional = 0,
-    .what = "quick-exhaust valve (quick_exhaust)", .needs = "", .spools = NULL, .ports = ports,
-    .nports = &nports};
+const pneu_part_desc pneu_quick_exhaust_part =
+    PNEU_LIFT_PART("quick-exhaust valve",
+                   "quick-exhaust valve (quick_exhaust)", ports, nports);
 
 static void spec(const pneu_netlist_def *d, int comp, int path, pneu_lift_spec *out) {
   const pneu_component_def *c = &d->c[comp];

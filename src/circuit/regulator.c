@@ -3,8 +3,8 @@
  * the relieving regulator), as a part whose ports are its two paths (lift.h): port a names the
  * chamber it regulates (its outlet, A), and the restrictions of the netlist that follow its
  * ports are its paths, each with its own flow law and datasheet values:
- *     P_A (supply -> outlet)   open while p_A - p_a < p_set:          g = p_set - (p_A - p_a)
- *     A_R (outlet -> exhaust)  open while p_A - p_a > p_set + Δp_r:   g = (p_A - p_a) - p_set - Δp_r
+ *     P_A (supply -> outlet)   open while p_A - p_a < p_set:         g = p_set - (p_A - p_a)
+ *     A_R (outlet -> exhaust)  open while p_A - p_a > p_set + Δp_r:  g = p_A - p_a - p_set - Δp_r
  *     u = g/(g + p_band)  (half open p_band past its switching pressure; assumed, the poppet law
  *                          of the check and relief valves)
  * p_a the drive's ambient, pressures gauge against it. Between p_set and p_set + Δp_r both
@@ -27,20 +27,15 @@ typedef struct pneu_regulator {
 } pneu_regulator;
 _Static_assert(sizeof(pneu_regulator) <= sizeof(pneu_own_params), "a regulator's parameters fit");
 
-#define LIFT_(name, path, label) \
-  {name, {{PNEU_PF_LIFT, path, 0, PNEU_VIA_SELF}}, {{PNEU_PF_LIFT, path, 0, PNEU_VIA_SELF}}, 0, label}
 static const pneu_part_port ports[] = {
-    LIFT_("P_A", 0, "regulator path P → A (supply → outlet), open below the set pressure"),
-    LIFT_("A_R", 1, "regulator path A → R (outlet → exhaust), open above set + relief offset"),
+    PNEU_LIFT_PORT("P_A", 0, "regulator path P → A (supply → outlet), open below p_set"),
+    PNEU_LIFT_PORT("A_R", 1, "regulator path A → R (outlet → exhaust), above p_set + dp_relief"),
 };
-#undef LIFT_
 static const size_t nports = sizeof ports / sizeof ports[0];
 
-const pneu_part_desc pneu_regulator_part = {
-    .role = PNEU_PART_VALVE, .label = "pressure regulator (reducing valve with relief)",
-    .levels = PNEU_PART_PROGRAM | PNEU_PART_CIRCUIT, .proportional = 0,
-    .what = "pressure regulator (regulator)", .needs = "", .spools = NULL, .ports = ports,
-    .nports = &nports};
+const pneu_part_desc pneu_regulator_part =
+    PNEU_LIFT_PART("pressure regulator (reducing valve with relief)",
+                   "pressure regulator (regulator)", ports, nports);
 
 static void spec(const pneu_netlist_def *d, int comp, int path, pneu_lift_spec *out) {
   const pneu_component_def *c = &d->c[comp];
