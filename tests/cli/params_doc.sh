@@ -7,12 +7,12 @@
 "$BIN" params > "$T/list" || fail "params"
 for port in "<sensor_valve>.feed2 " "<main_valve>.drain_fast " "<brake_valve>.vent " \
     "<prop_valve>.AT " "<jet_sensor>.nozzle2 " "<plc>.pilot_release " "<valve_2_2>.P_A " \
-    "<valve_3_2>.A_R " "<valve_5_2>.B_S " "<valve_5_3>.P_B " "<regulator>.A_R " "<quick_exhaust>.P_A "; do
+    "<valve_3_2>.A_R " "<valve_5_2>.B_S " "<valve_5_3>.P_B " "<regulator>.A_R " "<quick_exhaust>.P_A " "<pilot_check>.pilot "; do
   grep -qF "$port" "$T/list" || fail "params: no port $port"
 done
 "$BIN" params --json > "$T/list.json" || fail "params --json"
 n=$(grep -o '"port":' "$T/list.json" | wc -l)
-[ "$n" -eq 30 ] && ok "params: the 30 ports of the 12 part types listed" || fail "params --json: $n ports, expected 30"
+[ "$n" -eq 32 ] && ok "params: the 32 ports of the 13 part types listed" || fail "params --json: $n ports, expected 32"
 finish; }
 if cmp -s "$T/parameters.md" "$SRC/docs/parameters.md"; then
   ok "docs/parameters.md matches the parameter table"
@@ -25,10 +25,10 @@ fi
 "$BIN" params > "$T/list" || fail "params"
 for port in "<sensor_valve>.feed2 " "<main_valve>.drain_fast " "<brake_valve>.vent " \
     "<prop_valve>.AT " "<jet_sensor>.nozzle2 " "<plc>.pilot_release " "<valve_2_2>.P_A " \
-    "<valve_3_2>.A_R " "<valve_5_2>.B_S " "<valve_5_3>.P_B " "<regulator>.A_R " "<quick_exhaust>.P_A "; do
+    "<valve_3_2>.A_R " "<valve_5_2>.B_S " "<valve_5_3>.P_B " "<regulator>.A_R " "<quick_exhaust>.P_A " "<pilot_check>.pilot "; do
   grep -qF "$port" "$T/list" || fail "params: no port $port"
 done
 "$BIN" params --json > "$T/list.json" || fail "params --json"
 n=$(grep -o '"port":' "$T/list.json" | wc -l)
-[ "$n" -eq 30 ] && ok "params: the 30 ports of the 12 part types listed" || fail "params --json: $n ports, expected 30"
+[ "$n" -eq 32 ] && ok "params: the 32 ports of the 13 part types listed" || fail "params --json: $n ports, expected 32"
 finish
