@@ -199,8 +199,9 @@ int pneu_dirvalve_check(const pneu_params *p, const pneu_netlist_def *d, int i, 
                  "chamber of its pilot pressure", c->name, pn, c->type, pn);
       else
         snprintf(why, n, "netlist.%s.%s: no solenoid driven: solenoid %s of the %s needs its "
-                 "switching signal (\"%s\": a signal such as \"SEQ.Y1\", a PLC command such as "
-                 "\"R2.supply\", or \"open\")", c->name, pn, pn, c->type, pn);
+                 "switching signal (\"%s\": a signal such as \"SEQ.Y1\", a PLC command of an "
+                 "on/off distributor \"PART.PORT\", or \"open\")", c->name, pn, pn, c->type,
+                 pn);
       return 0;
     }
     if (pilot) {

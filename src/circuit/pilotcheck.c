@@ -12,9 +12,9 @@
  * path's events are named after its restriction ("PC_in opened"), the pilot's after the port
  * ("PC.pilot opened").
  *
- *   {"name": "PC", "type": "pilot_check", "a": "P1", "params": {"p_pilot": "2 bar"}},
- *   {"name": "PC_in", "type": "restriction", "a": "line", "b": "P2", "open": "PC.A_B", ...},
- *   {"name": "PC_out", "type": "restriction", "a": "P2", "b": "line", "open": "PC.pilot", ...}
+ *   {"name": "PC", "type": "pilot_check", "a": "other_side", "params": {"p_pilot": "2 bar"}},
+ *   {"name": "PC_in", "type": "restriction", "a": "line", "b": "load", "open": "PC.A_B", ...},
+ *   {"name": "PC_out", "type": "restriction", "a": "load", "b": "line", "open": "PC.pilot", ...}
  */
 #include <stddef.h>
 
