@@ -20,8 +20,41 @@
 #include "circuit/frag.h"
 #include "circuit/types.h"
 
-const pneu_param_info pneu_body_frag[] = {PNEU_CARRIAGE_ROWS("", 0)};
+#define PNEU_CYL_(f) offsetof(pneu_body_own, f)
+const pneu_param_info pneu_body_frag[] = {
+    PNEU_CARRIAGE_ROWS("", 0),
+    PNEU_ROW_REAL("bore", PNEU_CYL_(bore), 0, 0, 1, 0, "m", "D", "(1)", "assumed",
+                  "its cylinder's piston diameter, A_a = π D²/4 (0: the drive's cylinder.bore)"),
+    PNEU_ROW_REAL("rod", PNEU_CYL_(rod), 0, 0, 1, 0, "m", "d", "(1)", "assumed",
+                  "its piston rod's diameter on the port-b side, A_b = π (D² - d²)/4 (0: "
+                  "rodless, two equal areas)"),
+    PNEU_ROW_REAL("stroke", PNEU_CYL_(stroke), 0, 0, 10, 0, "m", "L", "(13)", "assumed",
+                  "its cylinder's stroke, the high end stop (0: the drive's cylinder.stroke)"),
+    PNEU_ROW_REAL("x01", PNEU_CYL_(x01), 0, 0, 1, 0, "m", "x_01", "(12)", "assumed",
+                  "dead length of its side 1, W_a = A_a (x + x01) (0: the drive's cylinder.x01)"),
+    PNEU_ROW_REAL("x02", PNEU_CYL_(x02), 0, 0, 1, 0, "m", "x_02", "(13)", "assumed",
+                  "dead length of its side 2, W_b = A_b (L - x + x02) (0: the drive's "
+                  "cylinder.x02)"),
+};
 const size_t pneu_body_nfrag = sizeof pneu_body_frag / sizeof pneu_body_frag[0];
+
+pneu_body_cyl pneu_body_cylinder(const pneu_params *p, const pneu_netlist_def *d, int k) {
+  const pneu_cylinder_params *dc = &p->cylinder; /* the drive's: the article's instance's */
+  const pneu_body_own *own = NULL;
+  for (int i = 0, nb = 0; d && i < d->n; ++i)
+    if (pneu_comp_kind_of(d->c[i].type) == PNEU_COMP_BODY && nb++ == k) {
+      if (d->c[i].own) own = (const pneu_body_own *)(const void *)&d->c[i].own_params;
+      break;
+    }
+  pneu_body_cyl g = {.bore = own && own->bore > 0 ? own->bore : dc->bore,
+                     .rod = own ? own->rod : 0.0,
+                     .stroke = own && own->stroke > 0 ? own->stroke : dc->stroke,
+                     .x01 = own && own->x01 > 0 ? own->x01 : dc->x01,
+                     .x02 = own && own->x02 > 0 ? own->x02 : dc->x02};
+  g.Sa = PNEU_PI * g.bore * g.bore / 4;
+  g.Sb = g.rod > 0 ? PNEU_PI * (g.bore * g.bore - g.rod * g.rod) / 4 : g.Sa;
+  return g;
+}
 
 /* The first component of kind k with its own parameters, NULL if none. */
 const pneu_component_def *pneu_comp_own_of_kind(const pneu_netlist_def *d, int kind) {

@@ -193,8 +193,10 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     L->bv[k] = b->iv;
     b->body = (pneu_body){.mass = bq->mass, .k_visc = bq->k_visc, .F_coulomb = bq->F_coulomb,
                           .F_static = bq->F_static, .rigid = 0};
-    b->S = PNEU_PI * p->cylinder.bore * p->cylinder.bore / 4;
-    b->stroke = p->cylinder.stroke;
+    const pneu_body_cyl cyl = pneu_body_cylinder(p, &c->p.netlist, k); /* its own, or cylinder.* */
+    b->S = cyl.Sa;
+    b->Sb = cyl.Sb;
+    b->stroke = cyl.stroke;
   }
   c->St = PNEU_PI * bp->bore * bp->bore / 4;
   /* the drive's ambient: its atmosphere's pressure (gas.p_atm if the netlist has none) */
@@ -487,7 +489,7 @@ static inline double body_force(const pneu_circuit *c, int k, const double *y) {
     F_stop = -bq->stop_stiffness * x - bq->stop_damping * v;
   else if (contact > 0)
     F_stop = -bq->stop_stiffness * (x - b->stroke) - bq->stop_damping * v;
-  return b->S * (y[b->face_ip[0]] - y[b->face_ip[1]]) - bq->F_ext + F_stop;
+  return pneu_cbody_pressure_force(b, y) - bq->F_ext + F_stop;
 }
 
 /* The mechanical part of pneu_circuit_eval: volumes, spool forces and openings, brake and
@@ -980,7 +982,7 @@ void pneu_circuit_initial(pneu_circuit *c, double *y) {
     const pneu_cbody *b = &c->body[k];
     const pneu_carriage_params *bq = pneu_circuit_bodyp(c, k);
     double xk = bq->x_init;
-    const double Fk = b->S * (y[b->face_ip[0]] - y[b->face_ip[1]]) - bq->F_ext;
+    const double Fk = pneu_cbody_pressure_force(b, y) - bq->F_ext;
     if (xk == 0.0 && Fk < 0.0) xk = Fk / bq->stop_stiffness;
     y[b->ix] = xk;
     c->m.contact[k] = xk < 0 ? -1 : 0;

@@ -38,6 +38,32 @@ _Static_assert(2 * PNEU_NET_MAX_CHAMBERS <= PNEU_CIRCUIT_MAX_EXTRA,
 #define PNEU_EXTRA_BODY_X 4
 #define PNEU_EXTRA_BODY_V 5
 
+/** A body's own parameters (its instance's "params", in pneu_own_params): the carriage.* rows,
+ * then its cylinder. A geometry value of 0 takes the drive's cylinder.* (bore, stroke, x01,
+ * x02: the article's instance's names); rod 0 is rodless (two equal areas). */
+typedef struct pneu_body_own {
+  pneu_carriage_params carriage;
+  double bore;   /* [m] piston diameter D, A_a = π D²/4 (0: cylinder.bore) */
+  double rod;    /* [m] rod diameter d on the port-b side, A_b = π (D² - d²)/4 (0: none) */
+  double stroke; /* [m] stroke L, its high end stop (0: cylinder.stroke) */
+  double x01;    /* [m] dead length of its side 1, W_a = A_a (x + x01) (0: cylinder.x01) */
+  double x02;    /* [m] dead length of its side 2, W_b = A_b (L - x + x02) (0: cylinder.x02) */
+} pneu_body_own;
+_Static_assert(sizeof(pneu_body_own) <= sizeof(pneu_own_params), "a body's own fits the union");
+
+/** The cylinder a body moves in: its two piston areas, stroke and dead lengths. */
+typedef struct pneu_body_cyl {
+  double bore, rod;   /* [m] */
+  double Sa, Sb;      /* [m^2] the areas of its faces a (+x) and b (-x) */
+  double stroke;      /* [m] */
+  double x01, x02;    /* [m] */
+} pneu_body_cyl;
+
+/** The cylinder of the k-th body of netlist d (netlist order; k = 0 without a body component
+ * the implicit carriage): its own geometry where it carries one, else the drive's cylinder.*
+ * (body.c). */
+pneu_body_cyl pneu_body_cylinder(const pneu_params *p, const pneu_netlist_def *d, int k);
+
 /** A body of the netlist (type "body"), eq. (1) for it alone: pushed by the chambers its ports
  * name, on its piston areas, with its own end stops at 0 and its stroke. The netlist's first is
  * the carriage of the article (its states x, v lead the state vector, its name in the event log
@@ -52,7 +78,7 @@ typedef struct pneu_cbody {
   pneu_body body;      /* its mass and friction (src/mech/body.c) */
   int root;            /* its stick/slip indicators (PNEU_BODY_NROOTS) ... */
   int root_stop;       /* ... and its end stops' (PNEU_CONTACT_NROOTS) */
-  double S;            /* [m^2] its piston area */
+  double S, Sb;        /* [m^2] its piston areas on faces a (+x) and b (-x) */
   double stroke;       /* [m] its stroke (the high end stop) */
   char xs[PNEU_NETLIST_NAME + 4], vs[PNEU_NETLIST_NAME + 4]; /* its state names */
 } pneu_cbody;
@@ -135,6 +161,13 @@ static inline const pneu_brake_params *pneu_circuit_brake(const pneu_circuit *c)
 /** The body's parameters to change in place (the FMU's input F_ext). */
 static inline pneu_carriage_params *pneu_circuit_body_mut(pneu_circuit *c) {
   return (pneu_carriage_params *)(void *)((char *)&c->p + c->body[0].off);
+}
+
+/** [N] the pressure force on body b at y, A_a·p_a - A_b·p_b, written S_a·(p_a - p_b) +
+ * (S_a - S_b)·p_b so that two equal areas give the article's S·(P1 - P2) to the last bit. */
+static inline double pneu_cbody_pressure_force(const pneu_cbody *b, const double *y) {
+  const double pa = y[b->face_ip[0]], pb = y[b->face_ip[1]];
+  return b->S * (pa - pb) + (b->S - b->Sb) * pb;
 }
 
 /** The brake's friction α·F_т on body k: the pad's on the body it holds, 0 on the others. */

@@ -127,7 +127,7 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
     double dF[PNEU_MAX_STATES];
     zero(dF, n);
     dF[b->face_ip[0]] += b->S; /* its faces: P1 and P2 in the reference netlists */
-    dF[b->face_ip[1]] -= b->S;
+    dF[b->face_ip[1]] -= b->Sb;
     if (c->m.contact[k] != 0) {
       dF[b->ix] = -bq->stop_stiffness;
       dF[b->iv] = -bq->stop_damping;

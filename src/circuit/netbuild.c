@@ -46,18 +46,18 @@ static int cylinder_side(const pneu_netlist_def *d, const char *vol, int *k) {
  * netlist (the bodies that move the cylinders' walls). */
 static int volume_law(const pneu_params *p, const pneu_netlist_def *nl, const pneu_layout *L,
                       const char *vol, pneu_chamber_def *ch) {
-  const double S = PNEU_PI * p->cylinder.bore * p->cylinder.bore / 4;
   const pneu_brake_params *bp = pneu_engine_brake(p); /* its instance's (brake.c) */
   const double St = PNEU_PI * bp->bore * bp->bore / 4;
   ch->ix = ch->iv = -1;
   int k = 0;
   const int side = cylinder_side(nl, vol, &k);
-  if (side == 1) { /* eq. (12): W1 = S (x + x01), x the position of body k */
-    *ch = (pneu_chamber_def){.law = PNEU_VOL_SIDE_LO, .area = S, .x0 = p->cylinder.x01,
+  const pneu_body_cyl cyl = side ? pneu_body_cylinder(p, nl, k) : (pneu_body_cyl){0};
+  if (side == 1) { /* eq. (12): W1 = A_a (x + x01), x the position of body k, its cylinder's */
+    *ch = (pneu_chamber_def){.law = PNEU_VOL_SIDE_LO, .area = cyl.Sa, .x0 = cyl.x01,
                              .ix = L->bx[k], .iv = L->bv[k]};
-  } else if (side == 2) { /* eq. (13): W2 = S (L - x + x02) */
-    *ch = (pneu_chamber_def){.law = PNEU_VOL_SIDE_HI, .area = S, .x0 = p->cylinder.x02,
-                             .length = p->cylinder.stroke, .ix = L->bx[k], .iv = L->bv[k]};
+  } else if (side == 2) { /* eq. (13): W2 = A_b (L - x + x02) */
+    *ch = (pneu_chamber_def){.law = PNEU_VOL_SIDE_HI, .area = cyl.Sb, .x0 = cyl.x02,
+                             .length = cyl.stroke, .ix = L->bx[k], .iv = L->bv[k]};
   } else if (strcmp(vol, "sensor.line1") == 0 || strcmp(vol, "sensor.line2") == 0) {
     const double d = vol[11] == '1' ? p->sensor.line_d1 : p->sensor.line_d2; /* eqs. (14)-(15) */
     *ch = (pneu_chamber_def){.law = PNEU_VOL_FIXED,
@@ -207,9 +207,13 @@ static pneu_status check_mech(const pneu_params *p, const pneu_netlist_def *d,
   if (body && before > 0 && c->own && own->F_static < own->F_coulomb)
     FAIL(2, "netlist.%s.params.F_static: %g N must be >= netlist.%s.params.F_coulomb (%g N)",
          c->name, own->F_static, c->name, own->F_coulomb);
-  if (body && before > 0 && c->own && own->x_init > p->cylinder.stroke)
-    FAIL(2, "netlist.%s.params.x_init: %g m must be <= cylinder.stroke (%g m)", c->name,
-         own->x_init, p->cylinder.stroke);
+  const pneu_body_cyl cyl = body ? pneu_body_cylinder(p, d, before) : (pneu_body_cyl){0};
+  if (body && c->own && cyl.rod >= cyl.bore)
+    FAIL(2, "netlist.%s.params.rod: %g m must be < its bore (%g m): the rod side needs an area",
+         c->name, cyl.rod, cyl.bore);
+  if (body && before > 0 && c->own && own->x_init > cyl.stroke)
+    FAIL(2, "netlist.%s.params.x_init: %g m must be <= its stroke (%g m)", c->name,
+         own->x_init, cyl.stroke);
   char group[64];
   if (!c->own && !mech_group(c, t, group, sizeof group)) { /* its own: body.c, brake.c */
     if (body)

@@ -183,7 +183,7 @@ static int servo_sample(pneu_circuit *c, double t, const double *y, pneu_event *
   double xm, vm;
   pneu_plc_measure(&cp->fb, t, y[c->L.x], y[c->L.v], &xm, &vm);
   const pneu_cbody *b = &c->body[0]; /* the carriage's pressure force less F_ext */
-  const double Fp = b->S * (y[b->face_ip[0]] - y[b->face_ip[1]]) - pneu_circuit_body(c)->F_ext;
+  const double Fp = pneu_cbody_pressure_force(b, y) - pneu_circuit_body(c)->F_ext;
   int brake;
   const double u = pneu_servo_law(&cp->servo, cp->x_target - xm, vm, Fp, &brake);
   const int d = (int)floor(cp->fb.delay / cp->servo.period + 0.5), k = m->samples++;

@@ -31,10 +31,11 @@ int pneu_domain_init(pneu_domain *d, const pneu_circuit *c) {
       add(d, c, i, 0, 0, 0.0, "absolute temperature");
     }
   }
-  for (int k = 0; k < c->nbodies; ++k) { /* each body in its cylinder */
-    add(d, c, c->body[k].ix, 0, 1, -p->cylinder.x01,
+  for (int k = 0; k < c->nbodies; ++k) { /* each body in its cylinder (its own or the drive's) */
+    const pneu_body_cyl cyl = pneu_body_cylinder(p, &p->netlist, k);
+    add(d, c, c->body[k].ix, 0, 1, -cyl.x01,
         "low end stop at 0 m, penetration at most the dead length cylinder.x01");
-    add(d, c, c->body[k].ix, 1, 1, c->body[k].stroke + p->cylinder.x02,
+    add(d, c, c->body[k].ix, 1, 1, cyl.stroke + cyl.x02,
         "high end stop at cylinder.stroke, penetration at most the dead length cylinder.x02");
   }
   d->nroots = d->n > 0;

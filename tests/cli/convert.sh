@@ -87,6 +87,35 @@ PY
   && cmp -s "$T/a.csv" "$T/b.csv" && ok "R3 with its pilot face named: identical traces" \
   || fail "R3 with its pilot face named: traces differ"
 
+# a body carrying its own cylinder (bore, rod, stroke, dead lengths: issue 23 item 2) beside the
+# article's carriage, whose geometry stays the drive's cylinder.* (the old files' names): convert
+# keeps the sled's cylinder as written, the traces are identical (the sled's columns included),
+# and converting again changes nothing
+"$BIN" convert "$SRC/examples/paper.json" -o "$T/m2.json" -q || fail "own cylinder: paper.json: convert failed"
+python3 - "$T/m2.json" "$T/m.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+d["cylinder"] = {"bore": "40 mm"}
+d["netlist"] += [
+    {"name": "Q1", "type": "chamber", "volume": "sled.side1"},
+    {"name": "Q2", "type": "chamber", "volume": "sled.side2"},
+    {"name": "fill", "type": "restriction", "a": "Pm", "b": "Q1", "params": "valve.supply", "open": "open"},
+    {"name": "carriage", "type": "body", "a": "P1", "b": "P2", "params": "carriage"},
+    {"name": "sled", "type": "body", "a": "Q1", "b": "Q2",
+     "params": {"mass": "2 kg", "F_coulomb": "1 N", "F_static": "1 N", "k_visc": "400 N.s/m",
+                "bore": "32 mm", "rod": "12 mm", "stroke": "0.25 m", "x01": "5 mm", "x02": "12 mm"}}]
+json.dump(d, open(sys.argv[2], "w"), indent=2)
+PY
+"$BIN" convert "$T/m.json" -o "$T/m2.json" -q 2> "$T/err" || fail "own cylinder: convert failed: $(cat "$T/err")"
+grep -q '"rod": "12 mm"' "$T/m2.json" && grep -q '"bore": "32 mm"' "$T/m2.json" \
+  && ok "own cylinder: the sled's geometry kept" || fail "own cylinder: geometry lost: $(grep -n sled "$T/m2.json")"
+"$BIN" run "$T/m.json" -q -o "$T/a.csv" && "$BIN" run "$T/m2.json" -q -o "$T/b.csv" \
+  && head -1 "$T/a.csv" | grep -q x_sled_m && cmp -s "$T/a.csv" "$T/b.csv" \
+  && ok "own cylinder: identical traces" || fail "own cylinder: traces differ"
+"$BIN" convert "$T/m2.json" -o "$T/m.json" -q && "$BIN" run "$T/m.json" -q -o "$T/b.csv" \
+  && cmp -s "$T/a.csv" "$T/b.csv" && ok "own cylinder: converted again, identical traces" \
+  || fail "own cylinder: a second convert changed the traces"
+
 # -o the input itself: refused, input unchanged
 cp "$T/old_program.json" "$T/same.json"
 cp "$T/same.json" "$T/same.ref"
