@@ -24,7 +24,18 @@
  *     carriage, not held, creeps on (ends > 1 mm beyond the braked cycle's rest, not stopped);
  *     with the brake on the carriage, the article's cycle stops and the sled is still driven;
  *   - the model (the FMU's variables) names the sled's states x_sled, v_sled and its four
- *     indicators after it; the carriage keeps x, v as states 0 and 1.
+ *     indicators after it; the carriage keeps x, v as states 0 and 1;
+ *   - two brakes, each holding its own body: beside the article's brake on the carriage, a
+ *     second one on the slow sled (pressure-applied, channel filled slowly; spring-applied,
+ *     channel vented) holds the sled (v = 0, x constant to the end, for 100 ms at least, after
+ *     it moved 1 mm and after its brake engaged) while the carriage's cycle is the article's
+ *     (1e-6 m, 1e-4 s); its indicators (1, or its piston's 2) and piston states are its own;
+ *   - the controller reads the body its port a names: with the sled as the first body and the
+ *     carriage second, the PLC and the jet sensor naming the carriage give the article's cycle
+ *     at both levels (1e-6 m, 1e-4 s), the result x_end is the carriage's column exactly and
+ *     not the first body's; unnamed (the first body read), or with the jet sensor on the sled,
+ *     the cycle is another (x_stop off by > 1 mm); the stepper's x is the carriage's and the
+ *     plant's map names it.
  */
 #include <math.h>
 #include <stdio.h>
@@ -280,6 +291,199 @@ static void brake_holds_its_body(void **state) {
   pneu_trace_free(&b);
 }
 
+/* Two brakes, each holding its own body: the article's on the carriage (channel P5), "brake2"
+ * on the slow sled (channel Q5 of volume brake2.channel, fed from the supply through a small
+ * restriction: a pressure-applied brake; vented to the atmosphere: a spring-applied one). */
+static void add_brake2(pneu_params *p, const char *type, const char *d_line) {
+  pneu_netlist_def *d = &p->netlist;
+  pneu_component_def ch = test_comp("Q5", "chamber", "", "", "");
+  snprintf(ch.volume, sizeof ch.volume, "brake2.channel");
+  d->c[d->n++] = ch;
+  const int spring = strcmp(type, "spring") == 0;
+  pneu_component_def r = test_comp("q5_line", "restriction", spring ? "Q5" : "Pm",
+                                   spring ? "Pa" : "Q5", "valve.supply");
+  snprintf(r.open, sizeof r.open, "open");
+  d->c[d->n++] = r;
+  d->c[d->n++] = test_comp("brake2", "brake", "Q5", "sled", "brake");
+  char a[96];
+  snprintf(a, sizeof a, "netlist.brake2.type=%s", type);
+  set(p, a);
+  snprintf(a, sizeof a, "netlist.q5_line.d=%s", d_line);
+  set(p, a);
+  pneu_error err;
+  if (pneu_params_validate(p, &err) != PNEU_OK) fail_msg("%s", err.message);
+}
+
+static void two_brakes(const char *type, const char *d_line) {
+  pneu_params one, two;
+  drive(&one, 1, 0);
+  set(&one, "netlist.sled_fill.d=0.4 mm"); /* slow: still moving at the end without its brake */
+  set(&one, "netlist.sled_vent.d=0.4 mm");
+  set(&one, "netlist.sled.bore=20 mm"); /* its own cylinder: a brake force above its drive */
+  two = one;
+  add_brake2(&two, type, d_line);
+  pneu_trace a, b;
+  pneu_result ra, rb;
+  run_cycle(&one, &a, &ra);
+  run_cycle(&two, &b, &rb);
+  const int xs = col(&b, "x_sled_m"), vs = col(&b, "v_sled_m_s"), fb = col(&b, "F_brake_brake2_N");
+  const double *ea = pneu_trace_row(&a, a.rows - 1), *eb = pneu_trace_row(&b, b.rows - 1);
+  int engaged = -1;
+  for (size_t i = 0; i < b.rows && engaged < 0; ++i)
+    if (pneu_trace_row(&b, i)[fb] > 0.0) engaged = (int)i;
+  assert_true(engaged >= 0);
+  const double t_eng = pneu_trace_row(&b, (size_t)engaged)[PNEU_COL_TIME];
+  print_message("%s brake2: engaged at %.4f s, F %.1f N at the end; sled without it v %.4f m/s, "
+                "with it v %g m/s at x %.6f m; carriage stop %.6f m at %.5f s vs %.6f m at "
+                "%.5f s\n", type, t_eng, eb[fb], ea[col(&a, "v_sled_m_s")], eb[vs], eb[xs],
+                rb.x_stop, rb.t_stop, ra.x_stop, ra.t_stop);
+  assert_lt(1e-3, ea[col(&a, "v_sled_m_s")]); /* without its brake the sled is still driven */
+  size_t last_moving = 0; /* with it the sled moves, then its pad holds it to the end */
+  for (size_t i = 0; i < b.rows; ++i)
+    if (pneu_trace_row(&b, i)[vs] != 0.0) last_moving = i;
+  const double *held = pneu_trace_row(&b, last_moving + 1);
+  print_message("  held from %.4f s (F_brake2 %.1f N) to %.4f s\n", held[PNEU_COL_TIME], held[fb],
+                eb[PNEU_COL_TIME]);
+  assert_true(last_moving + 1 < b.rows);
+  assert_lt(held[PNEU_COL_TIME] + 0.1, eb[PNEU_COL_TIME]); /* held for 100 ms at least */
+  assert_lt(t_eng, held[PNEU_COL_TIME]);                    /* after its brake engaged */
+  assert_lt(0.0, held[fb]);
+  assert_lt(1e-3, eb[xs]); /* it moved 1 mm at least before */
+  for (size_t i = last_moving + 1; i < b.rows; ++i)
+    assert_true(pneu_trace_row(&b, i)[xs] == eb[xs]);
+  assert_lt(t_eng, rb.t_stop);                 /* engaged before the carriage's brake held it */
+  assert_true(ra.stopped && rb.stopped);       /* the carriage's own brake stops its cycle */
+  assert_close(rb.x_stop, ra.x_stop, 1e-6);
+  assert_close(rb.t_stop, ra.t_stop, 1e-4);
+  /* its own event, indicator and (spring) piston states, after its name */
+  pneu_model *m;
+  pneu_error err;
+  assert_int_equal(pneu_model_create(&m, &two, &err), PNEU_OK);
+  int named = 0, pistons = 0;
+  for (int i = 0; i < pneu_model_indicator_count(m); ++i)
+    named += strncmp(pneu_model_indicator_name(m, i), "brake2 ", 7) == 0;
+  for (int i = 0; i < pneu_model_state_count(m); ++i)
+    pistons += strcmp(pneu_model_state_name(m, i), "xt_brake2") == 0 ||
+               strcmp(pneu_model_state_name(m, i), "vt_brake2") == 0;
+  const int spring = strcmp(type, "spring") == 0;
+  assert_int_equal(named, spring ? 2 : 1);
+  assert_int_equal(pistons, spring ? 2 : 0);
+  pneu_model_destroy(m);
+  pneu_trace_free(&a);
+  pneu_trace_free(&b);
+}
+
+static void two_brakes_each_holds_its_body(void **state) {
+  (void)state;
+  two_brakes("pressure", "0.4 mm"); /* filled slowly: the pad holds the sled once F_т > drive */
+  two_brakes("spring", "1 mm");     /* vented: its piston moves onto the rail */
+}
+
+/* The article's drive with a sled as the netlist's FIRST body and the carriage second, the
+ * controller (and, at the circuit level, the jet sensor) naming the body they read by their
+ * port a, or not (then they read the first body, the sled). */
+static void ctl_drive(pneu_params *p, const char *example, const char *read, const char *sense) {
+  load_example(p, example);
+  pneu_netlist_reference(p->control.level, &p->netlist);
+  add_sled(p, "sled", 0); /* the first body */
+  pneu_netlist_def *d = &p->netlist;
+  d->c[d->n++] = test_comp("carriage", "body", "P1", "P2", "carriage");
+  d->c[d->n++] = test_comp("brake", "brake", "P5", "carriage", "brake");
+  int parts = 0; /* the reference netlist's PLC and jet sensor: their port a */
+  for (int i = 0; i < d->n; ++i)
+    if (strcmp(d->c[i].type, "plc") == 0 || strcmp(d->c[i].type, "jet_sensor") == 0) {
+      snprintf(d->c[i].a, sizeof d->c[i].a, "%s", strcmp(d->c[i].type, "plc") ? sense : read);
+      ++parts;
+    }
+  assert_int_equal(parts, 2);
+  /* the carriage's chambers by its name: chambers 1 and 2 (the roles: p1_Pa, p2_Pa, the initial
+   * state) are the sides of the body the controller reads, the sled's unless a names it */
+  for (int i = 0; i < d->n; ++i)
+    if (strncmp(d->c[i].volume, "cylinder.", 9) == 0) {
+      char v[40];
+      snprintf(v, sizeof v, "carriage.%s", d->c[i].volume + 9);
+      snprintf(d->c[i].volume, sizeof d->c[i].volume, "%s", v);
+    }
+  pneu_error err;
+  if (pneu_params_validate(p, &err) != PNEU_OK) fail_msg("%s", err.message);
+}
+
+static void ctl_level(const char *example) {
+  pneu_params alone, named, first;
+  load_example(&alone, example);
+  ctl_drive(&named, example, "carriage", "carriage");
+  ctl_drive(&first, example, "", "");
+  pneu_trace ta, tb, tc;
+  pneu_result ra, rb, rc;
+  run_cycle(&alone, &ta, &ra);
+  run_cycle(&named, &tb, &rb);
+  run_cycle(&first, &tc, &rc);
+  const double *eb = pneu_trace_row(&tb, tb.rows - 1);
+  print_message("%s: alone x_stop %.9f m at %.6f s; reading the carriage (body 2) %.9f m at "
+                "%.6f s, its column %.9f m, the sled's x_m %.6f m; reading the first body: "
+                "%s, x_stop %.6f m\n", example, ra.x_stop, ra.t_stop, rb.x_stop, rb.t_stop,
+                eb[col(&tb, "x_carriage_m")], eb[PNEU_COL_X], rc.stopped ? "stopped" : "not stopped",
+                rc.x_stop);
+  assert_true(ra.stopped && rb.stopped);
+  assert_close(rb.x_stop, ra.x_stop, 1e-6); /* the article's cycle, on the body it names */
+  assert_close(rb.t_stop, ra.t_stop, 1e-4);
+  assert_close(rb.x_end, eb[col(&tb, "x_carriage_m")], 0.0); /* the result is that body's */
+  assert_lt(1e-3, fabs(eb[PNEU_COL_X] - rb.x_end));          /* not the first body's */
+  assert_lt(1e-3, fabs(rc.x_stop - ra.x_stop));               /* unnamed: the sled is read */
+  /* the stepper (the plant's registers) gives that body's x and v, and names it in the map */
+  pneu_params q = named; /* the sled starts mid-stroke: the outputs' x tells the two apart */
+  set(&q, "netlist.sled.x_init=0.1 m");
+  pneu_stepper *sp;
+  pneu_error err;
+  assert_int_equal(pneu_stepper_create(&sp, &q, &err), PNEU_OK);
+  assert_string_equal(pneu_stepper_body(sp), "carriage");
+  assert_int_equal(pneu_stepper_advance(sp, 0.01, &err), PNEU_OK);
+  pneu_step_outputs o;
+  pneu_stepper_outputs(sp, &o);
+  print_message("  stepper: x %.6g m, v %.3g m/s (the carriage's; the sled starts at 0.1 m)\n",
+                o.x, o.v);
+  assert_lt(fabs(o.x), 1e-3);
+  pneu_stepper_destroy(sp);
+  pneu_plant_options po;
+  pneu_plant_default_options(&po);
+  pneu_plant *pl;
+  assert_int_equal(pneu_plant_create(&pl, &named, &po, &err), PNEU_OK);
+  int said = 0;
+  for (int i = 0; i < pneu_plant_map_count(pl); ++i) {
+    pneu_plant_entry e;
+    assert_int_equal(pneu_plant_map_entry(pl, i, &e), PNEU_OK);
+    if (strcmp(e.name, "x") == 0) {
+      assert_string_equal(e.desc, "body carriage position (the controller's)");
+      ++said;
+    }
+  }
+  assert_int_equal(said, 1);
+  pneu_plant_destroy(pl);
+  pneu_trace_free(&ta);
+  pneu_trace_free(&tb);
+  pneu_trace_free(&tc);
+}
+
+static void controller_reads_its_body(void **state) {
+  (void)state;
+  ctl_level("paper.json");
+  ctl_level("paper_circuit.json");
+  /* the jet sensor's nozzles follow the body its own port a names: on the sled, the PLC's
+   * ДД sees no approach of the carriage and the cycle is not the article's */
+  pneu_params alone, sensed_sled;
+  load_example(&alone, "paper_circuit.json");
+  ctl_drive(&sensed_sled, "paper_circuit.json", "carriage", "");
+  pneu_trace ta, tb;
+  pneu_result ra, rb;
+  run_cycle(&alone, &ta, &ra);
+  run_cycle(&sensed_sled, &tb, &rb);
+  print_message("jet sensor on the sled: %s, x_stop %.6f m (alone %.6f m)\n",
+                rb.stopped ? "stopped" : "not stopped", rb.x_stop, ra.x_stop);
+  assert_lt(1e-3, fabs(rb.x_stop - ra.x_stop));
+  pneu_trace_free(&ta);
+  pneu_trace_free(&tb);
+}
+
 /* The model (the FMU's) names the sled's states and indicators after it. */
 static void model_names(void **state) {
   (void)state;
@@ -306,6 +510,7 @@ int main(void) {
       cmocka_unit_test(static_force_balance), cmocka_unit_test(chambers_follow_their_body),
       cmocka_unit_test(carriage_unchanged), cmocka_unit_test(identical_subdrives),
       cmocka_unit_test(jacobian_rows), cmocka_unit_test(brake_holds_its_body),
+      cmocka_unit_test(two_brakes_each_holds_its_body), cmocka_unit_test(controller_reads_its_body),
       cmocka_unit_test(model_names)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -28,7 +28,7 @@
  *     (a 100 N input changes dv/dt by -100 N/m);
  *   - bad components are refused with the component named: a body whose group has no mass, a
  *     second body, a body's face on a reservoir, a brake's pad on a chamber, a brake without a
- *     brake group, a fifth body (four are accepted), a second brake.
+ *     brake group, a fifth body (four are accepted), a fifth brake (four are accepted).
  */
 #include <math.h>
 #include <stdlib.h>
@@ -168,8 +168,14 @@ static void bad_components(void **state) {
   p.netlist.n--;
   pneu_error err4;
   assert_int_equal(pneu_params_validate(&p, &err4), PNEU_OK);
-  p.netlist.c[p.netlist.n++] = test_comp("brake2", "brake", "P5", "carriage", "brake");
-  refused(&p, "netlist.brake2: a second brake (\"brake\" is one); the engine has one brake");
+  for (int k = 2; k <= 5; ++k) { /* up to four brakes (with_body's the first); a fifth refused */
+    char name[8];
+    snprintf(name, sizeof name, "br%d", k);
+    p.netlist.c[p.netlist.n++] = test_comp(name, "brake", "P5", "carriage", "brake");
+  }
+  refused(&p, "netlist.br5: brake 5; a drive has at most 4 brakes");
+  p.netlist.n--;
+  assert_int_equal(pneu_params_validate(&p, &err4), PNEU_OK);
   p = base;
   with_body(&p, "P1", "Pa");
   refused(&p, "netlist.carriage.b: joined to \"Pa\", a reservoir: a body's face takes a chamber");

@@ -226,12 +226,12 @@ static void test_program_level(void **state) {
       check_jacobian(&c, y, "program B slip+ on nozzle-1 slope");
       /* D: brake commanded and engaged; nozzle 2 being covered */
       pneu_plc_fire(&c.m.plc, PNEU_PLC_IND_BRAKE, +1);
-      c.m.alpha = 1;
+      c.m.alpha[0] = 1;
       mid_state(&c, y, 0.361, 0.07);
       check_jacobian(&c, y, "program D braked slip+");
       /* C: closed; moving backwards, brake released */
       pneu_plc_fire(&c.m.plc, PNEU_PLC_IND_CLOSE, +1);
-      c.m.alpha = 0;
+      c.m.alpha[0] = 0;
       c.m.body[0] = PNEU_BODY_SLIP_NEG;
       mid_state(&c, y, 0.362, -0.05);
       check_jacobian(&c, y, "program C slip-");
@@ -305,15 +305,15 @@ static void test_spring_brake(void **state) {
     pneu_circuit c;
     make_circuit(&c, PNEU_LEVEL_PROGRAM, PNEU_BRAKE_SPRING, all_laws[l], 0, 0);
     c.m.body[0] = PNEU_BODY_SLIP_POS;
-    c.m.piston = PNEU_BODY_AT_HI; /* released */
+    c.m.piston[0] = PNEU_BODY_AT_HI; /* released */
     mid_state(&c, y, 0.2, 0.9);
     y[c.role_ip[PNEU_ROLE_BRAKE]] = 5.5e5;
     check_jacobian(&c, y, "spring brake released");
     pneu_plc_fire(&c.m.plc, PNEU_PLC_IND_BRAKE, +1); /* D: P5 vented */
-    c.m.piston = PNEU_BODY_SLIP_NEG;
+    c.m.piston[0] = PNEU_BODY_SLIP_NEG;
     mid_state(&c, y, 0.362, 0.05);
     check_jacobian(&c, y, "spring brake piston moving");
-    c.m.piston = PNEU_BODY_AT_LO; /* clamping: F_т = μ·(spring force - pressure force) */
+    c.m.piston[0] = PNEU_BODY_AT_LO; /* clamping: F_т = μ·(spring force - pressure force) */
     y[c.L.xt] = 0.0;
     y[c.L.vt] = 0.0;
     y[c.role_ip[PNEU_ROLE_BRAKE]] = 1.3e5;
@@ -329,7 +329,7 @@ static void test_circuit_level(void **state) {
       pneu_circuit c;
       make_circuit(&c, PNEU_LEVEL_CIRCUIT, brake, all_laws[l], 0, 0);
       c.m.body[0] = PNEU_BODY_SLIP_POS;
-      if (brake == PNEU_BRAKE_SPRING) c.m.piston = PNEU_BODY_AT_HI;
+      if (brake == PNEU_BRAKE_SPRING) c.m.piston[0] = PNEU_BODY_AT_HI;
       for (int i = 0; i < 4; ++i) c.m.spool[i] = i % 2 ? PNEU_BODY_SLIP_NEG : PNEU_BODY_SLIP_POS;
       mid_state(&c, y, 0.2, 0.9);
       check_jacobian(&c, y, "circuit, spools moving");
@@ -339,7 +339,7 @@ static void test_circuit_level(void **state) {
       pneu_plc_fire(&c.m.plc, PNEU_PLC_IND_BRAKE, +1);
       c.m.spool[2] = PNEU_BODY_STICK;
       c.m.spool[3] = PNEU_BODY_SLIP_POS;
-      c.m.alpha = 1;
+      c.m.alpha[0] = 1;
       mid_state(&c, y, 0.361, 0.07);
       check_jacobian(&c, y, "circuit, braking");
     }

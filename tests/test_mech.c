@@ -111,21 +111,21 @@ static void brake_force(void **state) {
   double y[PNEU_MAX_STATES];
   pneu_circuit_initial(&c, y);
   y[c.role_ip[PNEU_ROLE_BRAKE]] = p.gas.p_supply;
-  c.m.alpha = 1;
+  c.m.alpha[0] = 1;
   pneu_eval e;
   pneu_circuit_eval(&c, y, &e);
-  assert_close(e.F_brake, p.brake.k_t * (p.gas.p_supply - p.gas.p_atm) * c.St, 1e-9);
+  assert_close(e.F_brake[0], p.brake.k_t * (p.gas.p_supply - p.gas.p_atm) * c.brake[0].St, 1e-9);
 
   p.brake.type = PNEU_BRAKE_SPRING;
   pneu_circuit_init(&c, &p);
   pneu_circuit_initial(&c, y);
-  assert_int_equal(c.m.piston, PNEU_BODY_AT_HI); /* starts released, pressurised */
-  assert_int_equal(c.m.alpha, 0);
-  c.m.piston = PNEU_BODY_AT_LO;
+  assert_int_equal(c.m.piston[0], PNEU_BODY_AT_HI); /* starts released, pressurised */
+  assert_int_equal(c.m.alpha[0], 0);
+  c.m.piston[0] = PNEU_BODY_AT_LO;
   y[c.L.xt] = 0;
   y[c.role_ip[PNEU_ROLE_BRAKE]] = p.gas.p_atm;
   pneu_circuit_eval(&c, y, &e);
-  assert_close(e.F_brake, p.brake.mu * p.brake.spring_rate * p.brake.x0, 1e-9);
+  assert_close(e.F_brake[0], p.brake.mu * p.brake.spring_rate * p.brake.x0, 1e-9);
 }
 
 /* Below breakaway the carriage stays stuck: supply so low that S(p_м - p_a) - F_вн < F_s. */

@@ -134,6 +134,10 @@ PNEU_API double pneu_stepper_time(const pneu_stepper *sp);
 /** The outputs at the current time. */
 PNEU_API void pneu_stepper_outputs(const pneu_stepper *sp, pneu_step_outputs *out);
 
+/** The body whose position, speed, rest and end stop the outputs give: the one the
+ * controller's port a names; NULL when it is the netlist's first body (the carriage). */
+PNEU_API const char *pneu_stepper_body(const pneu_stepper *sp);
+
 /** Number of chamber pressures (the netlist's chambers, in netlist order). */
 PNEU_API int pneu_stepper_pressure_count(const pneu_stepper *sp);
 

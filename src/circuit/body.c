@@ -15,9 +15,11 @@
  * group, carriage.KEY is that body's KEY (pneu_param_alias, types.c).
  */
 #include <stddef.h>
+#include <string.h>
 
 #include "circuit/circuit.h"
 #include "circuit/frag.h"
+#include "circuit/parts.h"
 #include "circuit/types.h"
 
 #define PNEU_CYL_(f) offsetof(pneu_body_own, f)
@@ -54,6 +56,28 @@ pneu_body_cyl pneu_body_cylinder(const pneu_params *p, const pneu_netlist_def *d
   g.Sa = PNEU_PI * g.bore * g.bore / 4;
   g.Sb = g.rod > 0 ? PNEU_PI * (g.bore * g.bore - g.rod * g.rod) / 4 : g.Sa;
   return g;
+}
+
+int pneu_body_index(const pneu_netlist_def *d, const char *name) {
+  for (int i = 0, nb = 0; d && name && i < d->n; ++i) {
+    if (pneu_comp_kind_of(d->c[i].type) != PNEU_COMP_BODY) continue;
+    if (strcmp(d->c[i].name, name) == 0) return nb < PNEU_MAX_BODIES ? nb : -1;
+    ++nb;
+  }
+  return -1;
+}
+
+int pneu_part_body(const pneu_netlist_def *d, int i) {
+  const int k = d && i >= 0 && i < d->n && d->c[i].a[0] ? pneu_body_index(d, d->c[i].a) : -1;
+  return k >= 0 ? k : 0;
+}
+
+int pneu_netlist_ctl_body(const pneu_netlist_def *d) {
+  for (int i = 0; d && i < d->n; ++i) {
+    const pneu_comp_type *t = pneu_comp_type_find(d->c[i].type);
+    if (t && t->part && t->part->role == PNEU_PART_CONTROLLER) return pneu_part_body(d, i);
+  }
+  return 0; /* the article's implicit PLC: the first */
 }
 
 /* The first component of kind k with its own parameters, NULL if none. */

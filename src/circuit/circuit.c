@@ -93,6 +93,7 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   const double pm = p->gas.p_supply;
   pneu_layout *L = &c->L;
   L->xt = L->vt = L->u = -1;
+  for (int i = 0; i < PNEU_MAX_BRAKES; ++i) L->tx[i] = L->tv[i] = -1;
   for (int i = 0; i < PNEU_MAX_SPOOLS; ++i) L->xs[i] = L->vs[i] = -1;
   for (int i = 0; i < PNEU_MAX_BODIES; ++i) L->bx[i] = L->bv[i] = -1;
   /* position and speed scales a tenth of the stroke and of 1 m/s: the positioning stage moves
@@ -106,11 +107,6 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   else if (c->p.netlist.n == 0)
     pneu_netlist_reference(p->control.level, &c->p.netlist);
   (void)pneu_netlist_compat(&c->p.netlist); /* a netlist built in C: reservoir.c's rule */
-  /* the brake reads its parameters where they are: its instance's own, else its group brake.*
-   * (brake.c); nothing is copied over the group */
-  c->brake_off = pneu_engine_brake_offset(&c->p);
-  const pneu_brake_params *bp = pneu_circuit_brake(c);
-  const int spring = bp->type == PNEU_BRAKE_SPRING;
   int nch = 0;
   for (int i = 0; i < c->p.netlist.n && nch < PNEU_NET_MAX_CHAMBERS; ++i) {
     const pneu_component_def *cd = &c->p.netlist.c[i];
@@ -133,9 +129,9 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   c->body[0] = (pneu_cbody){.name = "carriage",
                             .off = offsetof(pneu_params, carriage),
                             .face_ip = {c->role_ip[PNEU_ROLE_SIDE1], c->role_ip[PNEU_ROLE_SIDE2]}};
-  c->brake_ip = c->role_ip[PNEU_ROLE_BRAKE];
-  c->brake_name = "brake";
-  int nbodies = 0;
+  c->brake[0] = (pneu_cbrake){.name = "brake", .off = offsetof(pneu_params, brake),
+                              .ip = c->role_ip[PNEU_ROLE_BRAKE]};
+  int nbodies = 0, nbrakes = 0;
   for (int i = 0; i < c->p.netlist.n; ++i) {
     const pneu_component_def *cd = &c->p.netlist.c[i];
     const pneu_comp_type *t = pneu_comp_type_find(cd->type);
@@ -147,16 +143,33 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
         b->off = offsetof(pneu_params, carriage);
       b->face_ip[0] = pneu_circuit_pressure_state(c, cd->a);
       b->face_ip[1] = pneu_circuit_pressure_state(c, cd->b);
-    } else if (kind == PNEU_COMP_BRAKE) {
-      c->brake_ip = pneu_circuit_pressure_state(c, cd->a);
-      c->brake_name = cd->name;
+    } else if (kind == PNEU_COMP_BRAKE && nbrakes < PNEU_MAX_BRAKES) {
+      /* it reads its parameters where they are: its own, else its group brake.* (brake.c) */
+      pneu_cbrake *br = &c->brake[nbrakes++];
+      br->name = cd->name;
+      if (!pneu_comp_params_offset(t, &c->p.netlist, i, &br->off)) /* checked by validation */
+        br->off = offsetof(pneu_params, brake);
+      br->ip = pneu_circuit_pressure_state(c, cd->a);
+      br->body = 0;
       for (int j = 0, nb = 0; j < c->p.netlist.n; ++j) /* its pad holds the body its port b names */
         if (pneu_comp_kind_of(c->p.netlist.c[j].type) == PNEU_COMP_BODY) {
-          if (strcmp(c->p.netlist.c[j].name, cd->b) == 0 && nb < PNEU_MAX_BODIES) c->brake_body = nb;
+          if (strcmp(c->p.netlist.c[j].name, cd->b) == 0 && nb < PNEU_MAX_BODIES) br->body = nb;
           ++nb;
         }
     }
   }
+  c->nbrakes = nbrakes > 0 ? nbrakes : 1;
+  for (int k = 0; k < c->nbrakes; ++k) {
+    pneu_cbrake *br = &c->brake[k];
+    const pneu_brake_params *bq = pneu_circuit_brakep(c, k);
+    br->who = k == 0 ? "brake" : br->name; /* the article's word for the first */
+    br->ix = br->iv = -1;
+    br->St = PNEU_PI * bq->bore * bq->bore / 4;
+    br->piston = (pneu_body){.mass = bq->piston_mass, .k_visc = bq->k_visc, .F_coulomb = 0,
+                             .F_static = 0, .x_lo = 0, .x_hi = bq->gap, .rigid = 1};
+  }
+  c->ctl = pneu_netlist_ctl_body(&c->p.netlist); /* its port a names it, else the first */
+  if (c->ctl >= (nbodies > 0 ? nbodies : 1)) c->ctl = 0;
   /* the spools the netlist's parts declare (spools.c; none at the program level) */
   c->nspools = pneu_spools_list(p, &c->p.netlist, c->spool_def, c->spool_names, PNEU_MAX_SPOOLS);
   if (c->nspools > PNEU_MAX_SPOOLS) c->nspools = PNEU_MAX_SPOOLS; /* the check bounds them */
@@ -168,9 +181,11 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     c->spool[i] = body_of_spool(s);
     if (c->spool_def[i].column >= 0) c->col_spool[c->spool_def[i].column - PNEU_COL_XS1] = i;
   }
-  if (spring) {
-    L->xt = add_state(c, "xt", "m", bp->gap);
-    L->vt = add_state(c, "vt", "m/s", 1.0);
+  if (pneu_circuit_brake(c)->type == PNEU_BRAKE_SPRING) { /* the first brake's piston: xt, vt */
+    snprintf(c->brake[0].xs, sizeof c->brake[0].xs, "xt");
+    snprintf(c->brake[0].vs, sizeof c->brake[0].vs, "vt");
+    L->xt = L->tx[0] = c->brake[0].ix = add_state(c, "xt", "m", pneu_circuit_brake(c)->gap);
+    L->vt = L->tv[0] = c->brake[0].iv = add_state(c, "vt", "m/s", 1.0);
   }
   if (pneu_strategy_proportional(p->control.strategy)) L->u = add_state(c, "u", "1", 1.0);
   c->nbodies = nbodies > 0 ? nbodies : 1;
@@ -198,7 +213,14 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     b->Sb = cyl.Sb;
     b->stroke = cyl.stroke;
   }
-  c->St = PNEU_PI * bp->bore * bp->bore / 4;
+  for (int k = 1; k < c->nbrakes; ++k) { /* the other brakes' pistons, last: xt_NAME, vt_NAME */
+    pneu_cbrake *br = &c->brake[k];
+    if (pneu_circuit_brakep(c, k)->type != PNEU_BRAKE_SPRING) continue;
+    snprintf(br->xs, sizeof br->xs, "xt_%s", br->name);
+    snprintf(br->vs, sizeof br->vs, "vt_%s", br->name);
+    L->tx[k] = br->ix = add_state(c, br->xs, "m", pneu_circuit_brakep(c, k)->gap);
+    L->tv[k] = br->iv = add_state(c, br->vs, "m/s", 1.0);
+  }
   /* the drive's ambient: its atmosphere's pressure (gas.p_atm if the netlist has none) */
   const int amb = pneu_netlist_ambient(&c->p.netlist);
   c->p_amb = amb >= 0 ? pneu_reservoir_of(&c->p, &c->p.netlist.c[amb]).p : p->gas.p_atm;
@@ -270,6 +292,12 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
       c->extra_node[c->nextra] = k;
       c->extra_temp[c->nextra++] = w ? PNEU_EXTRA_BODY_V : PNEU_EXTRA_BODY_X;
     }
+  /* each brake but the first (F_brake_N, xt_m): its force and its piston's position */
+  for (int k = 1; k < c->nbrakes; ++k)
+    for (int w = 0; w < 1 + (c->brake[k].ix >= 0) && c->nextra < PNEU_CIRCUIT_MAX_EXTRA; ++w) {
+      c->extra_node[c->nextra] = k;
+      c->extra_temp[c->nextra++] = w ? PNEU_EXTRA_BRAKE_XT : PNEU_EXTRA_BRAKE_F;
+    }
   /* and each edge whose type asks for it: its flow (registry: pneu_edge_ops.flow_column) */
   for (int k = 0; k < c->net.nedges && c->nextra < PNEU_CIRCUIT_MAX_EXTRA; ++k)
     if (c->net.edge[k].ops && c->net.edge[k].ops->flow_column) {
@@ -283,8 +311,6 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
       c->extra_temp[c->nextra++] = PNEU_EXTRA_SPOOL;
     }
   c->ncols = PNEU_COL_COUNT + c->nextra;
-  c->piston = (pneu_body){.mass = bp->piston_mass, .k_visc = bp->k_visc, .F_coulomb = 0,
-                          .F_static = 0, .x_lo = 0, .x_hi = bp->gap, .rigid = 1};
   /* Event indicators: the first body's (stick/slip 2, end stops 2), PLC, then α or the piston,
    * then the spools, ..., the other bodies' last. */
   int n = 0;
@@ -294,14 +320,9 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   n += PNEU_CONTACT_NROOTS;
   c->root_plc = n;
   n += PNEU_PLC_NROOTS;
-  c->root_alpha = c->root_piston = c->root_spool = c->root_prop = -1;
-  if (spring) {
-    c->root_piston = n;
-    n += PNEU_BODY_NROOTS;
-  } else {
-    c->root_alpha = n;
-    n += PNEU_ALPHA_NROOTS;
-  }
+  c->root_spool = c->root_prop = -1;
+  c->brake[0].root = n; /* the first brake's: α or its piston's */
+  n += c->brake[0].ix >= 0 ? PNEU_BODY_NROOTS : PNEU_ALPHA_NROOTS;
   if (c->nspools > 0) { /* one body each */
     c->root_spool = n;
     n += PNEU_BODY_NROOTS * c->nspools;
@@ -328,6 +349,10 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
     c->body[k].root = n;
     c->body[k].root_stop = n + PNEU_BODY_NROOTS;
     n += PNEU_XBODY_NROOTS;
+  }
+  for (int k = 1; k < c->nbrakes; ++k) { /* and the other brakes */
+    c->brake[k].root = n;
+    n += c->brake[k].ix >= 0 ? PNEU_BODY_NROOTS : PNEU_ALPHA_NROOTS;
   }
   n = pneu_dirvalve_alloc_roots(c, n); /* the directional valves, after them */
   n = pneu_lift_alloc_roots(c, n);     /* the pressure-switched paths, last */
@@ -496,7 +521,6 @@ static inline double body_force(const pneu_circuit *c, int k, const double *y) {
  * carriage forces; all the event indicators need (no temperatures, no flows). */
 static void eval_mech(const pneu_circuit *c, const double *y, pneu_eval *e) {
   const pneu_layout *L = &c->L;
-  const double p5 = y[c->brake_ip]; /* the brake's chamber, from the netlist (P5 by default) */
   const double pa = c->p_amb;
 
   /* spools (circuit level): drive forces, eqs. (17)-(20) */
@@ -513,17 +537,21 @@ static void eval_mech(const pneu_circuit *c, const double *y, pneu_eval *e) {
     }
     e->F_spool[i] = drive - s->preload - s->spring * y[L->xs[i]];
   }
-  /* brake, eqs. (2)-(3) */
-  const pneu_brake_params *bp = pneu_circuit_brake(c);
-  e->F_piston = 0.0;
-  e->F_brake = 0.0;
-  if (bp->type == PNEU_BRAKE_SPRING) {
-    const double xt = y[L->xt]; /* the brake cylinders' volume is chamber P5's law */
-    e->F_piston = c->St * (p5 - pa) + bp->F_ext - bp->spring_rate * (bp->x0 - xt);
-    if (c->m.piston == PNEU_BODY_AT_LO)
-      e->F_brake = bp->mu * fmax(0.0, -e->F_piston); /* pad normal force times μ */
-  } else if (c->m.alpha) {
-    e->F_brake = bp->k_t * fmax(0.0, p5 - pa) * c->St;
+  /* the brakes, eqs. (2)-(3), each on its channel (P5 in the reference netlists) */
+  for (int k = 0; k < c->nbrakes; ++k) {
+    const pneu_cbrake *br = &c->brake[k];
+    const pneu_brake_params *bp = pneu_circuit_brakep(c, k);
+    const double p5 = y[br->ip];
+    e->F_piston[k] = 0.0;
+    e->F_brake[k] = 0.0;
+    if (bp->type == PNEU_BRAKE_SPRING) {
+      const double xt = y[br->ix]; /* the brake cylinders' volume is its channel's law */
+      e->F_piston[k] = br->St * (p5 - pa) + bp->F_ext - bp->spring_rate * (bp->x0 - xt);
+      if (c->m.piston[k] == PNEU_BODY_AT_LO)
+        e->F_brake[k] = bp->mu * fmax(0.0, -e->F_piston[k]); /* pad normal force times μ */
+    } else if (c->m.alpha[k]) {
+      e->F_brake[k] = bp->k_t * fmax(0.0, p5 - pa) * br->St;
+    }
   }
 
   /* the bodies' forces without friction, eq. (1), each with its own end stops */
@@ -642,10 +670,12 @@ void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *
     ydot[L->xs[i]] = pneu_body_is_held(c->m.spool[i]) ? 0.0 : vs;
     ydot[L->vs[i]] = pneu_body_accel(&c->spool[i], c->m.spool[i], vs, e.F_spool[i], 0.0);
   }
-  if (L->xt >= 0) {
-    const double vt = y[L->vt];
-    ydot[L->xt] = pneu_body_is_held(c->m.piston) ? 0.0 : vt;
-    ydot[L->vt] = pneu_body_accel(&c->piston, c->m.piston, vt, e.F_piston, 0.0);
+  for (int k = 0; k < c->nbrakes; ++k) { /* the spring-applied brakes' pistons, eq. (3) */
+    const pneu_cbrake *br = &c->brake[k];
+    if (br->ix < 0) continue;
+    const double vt = y[br->iv];
+    ydot[br->ix] = pneu_body_is_held(c->m.piston[k]) ? 0.0 : vt;
+    ydot[br->iv] = pneu_body_accel(&br->piston, c->m.piston[k], vt, e.F_piston[k], 0.0);
   }
   pneu_prop_rhs(c, ydot);
   pneu_valve_timing_rhs(c, y, ydot);
@@ -654,11 +684,10 @@ void pneu_circuit_rhs(const pneu_circuit *c, double t, const double *y, double *
 }
 
 static pneu_plc_inputs plc_inputs(const pneu_circuit *c, double t, const double *y) {
-  const pneu_layout *L = &c->L;
   double dd[2]; /* the ДД's (circuit level) */
   pneu_circuit_dd(c, y, dd);
-  return (pneu_plc_inputs){.x = y[L->x], .dd_slow = dd[0], .dd_brake = dd[1], .v = y[L->v],
-                           .t = t};
+  return (pneu_plc_inputs){.x = y[pneu_circuit_cx(c)], .dd_slow = dd[0], .dd_brake = dd[1],
+                           .v = y[pneu_circuit_cv(c)], .t = t};
 }
 
 static double node_pressure(const pneu_circuit *c, const double *y, int i) {
@@ -679,11 +708,14 @@ static void roots_eval(const pneu_circuit *c, double t, const double *y, const p
   }
   pneu_plc_inputs in = plc_inputs(c, t, y);
   pneu_plc_roots(&c->m.plc, &c->p.control, &in, g + c->root_plc);
-  if (c->root_alpha >= 0)
-    g[c->root_alpha] = y[c->brake_ip] - c->p_amb - pneu_circuit_brake(c)->p_engage;
-  if (c->root_piston >= 0)
-    pneu_body_roots(&c->piston, c->m.piston, y[L->xt], y[L->vt], e->F_piston, 0.0,
-                    g + c->root_piston);
+  for (int k = 0; k < c->nbrakes; ++k) { /* α (pressure-applied) or the piston (spring) */
+    const pneu_cbrake *br = &c->brake[k];
+    if (br->ix < 0)
+      g[br->root] = y[br->ip] - c->p_amb - pneu_circuit_brakep(c, k)->p_engage;
+    else
+      pneu_body_roots(&br->piston, c->m.piston[k], y[br->ix], y[br->iv], e->F_piston[k], 0.0,
+                      g + br->root);
+  }
   if (c->root_spool >= 0)
     for (int i = 0; i < c->nspools; ++i)
       pneu_body_roots(&c->spool[i], c->m.spool[i], y[L->xs[i]], y[L->vs[i]], e->F_spool[i], 0.0,
@@ -713,8 +745,8 @@ static int push_event(pneu_event *ev, int n, double t, const double *y, const pn
   e->t = t;
   e->kind = kind;
   e->phase = c->m.plc.phase;
-  e->x = y[c->L.x];
-  e->v = y[c->L.v];
+  e->x = y[pneu_circuit_cx(c)]; /* the controlled body's */
+  e->v = y[pneu_circuit_cv(c)];
   strncpy(e->what, what, sizeof e->what - 1);
   e->what[sizeof e->what - 1] = '\0';
   return n + 1;
@@ -768,20 +800,20 @@ static int should_leave(int mode, const double g[2]) {
 }
 
 static int check_stopped(pneu_circuit *c, double t, const double *y, pneu_event *ev, int n) {
-  if (!c->m.stopped && c->m.body[0] == PNEU_BODY_STICK && c->m.plc.brake &&
-      (c->m.alpha || c->m.piston == PNEU_BODY_AT_LO)) {
+  if (!c->m.stopped && c->m.body[c->ctl] == PNEU_BODY_STICK && c->m.plc.brake &&
+      (c->m.alpha[0] || c->m.piston[0] == PNEU_BODY_AT_LO)) {
     c->m.stopped = 1;
     c->m.plc.phase = PNEU_PHASE_STOPPED;
     /* the brake is engaged; say whether it holds with a force (brake.k_t or brake.mu 0, or no
      * pressure behind it: friction alone holds the carriage) and where the carriage rests */
     pneu_eval e;
     pneu_circuit_eval(c, y, &e);
-    char what[64];
-    const char *where = c->m.contact[0] > 0   ? " on the high end stop"
-                        : c->m.contact[0] < 0 ? " on the low end stop"
+    char what[96]; /* the event keeps its first 63 characters */
+    const char *where = c->m.contact[c->ctl] > 0   ? " on the high end stop"
+                        : c->m.contact[c->ctl] < 0 ? " on the low end stop"
                                            : "";
-    snprintf(what, sizeof what, "carriage at rest%s, %s", where,
-             e.F_brake > 0 ? "braked" : "no brake force");
+    snprintf(what, sizeof what, "%.24s at rest%s, %s", c->body[c->ctl].who, where,
+             e.F_brake[0] > 0 ? "braked" : "no brake force");
     n = push_event(ev, n, t, y, c, PNEU_EVENT_STOPPED, what);
   }
   return n;
@@ -817,12 +849,17 @@ static int update_switches(pneu_circuit *c, double t, const double *y, const dou
     *changed = 1;
   }
   /* α: P5 above the engage pressure (pressure-applied), the pad on the rail (spring-applied) */
-  const int ra = c->root_alpha;
-  const int alpha = ra >= 0 ? follow_sign(g[ra], rootsfound ? rootsfound[ra] : 0, c->m.alpha)
-                            : c->m.piston == PNEU_BODY_AT_LO;
-  if (alpha != c->m.alpha) {
-    c->m.alpha = alpha;
-    n = push_event(ev, n, t, y, c, PNEU_EVENT_BRAKE, alpha ? "brake engaged" : "brake released");
+  for (int k = 0; k < c->nbrakes; ++k) {
+    const pneu_cbrake *br = &c->brake[k];
+    const int ra = br->root;
+    const int alpha = br->ix < 0
+                          ? follow_sign(g[ra], rootsfound ? rootsfound[ra] : 0, c->m.alpha[k])
+                          : c->m.piston[k] == PNEU_BODY_AT_LO;
+    if (alpha == c->m.alpha[k]) continue;
+    char what[64];
+    c->m.alpha[k] = alpha;
+    snprintf(what, sizeof what, "%.24s %s", br->who, alpha ? "engaged" : "released");
+    n = push_event(ev, n, t, y, c, PNEU_EVENT_BRAKE, what);
     *changed = 1;
   }
   /* switched edges (check valves): open while their indicator is positive */
@@ -873,10 +910,15 @@ static int settle(pneu_circuit *c, double t, double *y, const int *rootsfound, p
         changed = 1;
       }
     }
-    if (c->root_piston >= 0 && (w = should_leave(c->m.piston, g + c->root_piston)) >= 0) {
-      n = body_event(c, &c->piston, &c->m.piston, w, &y[L->xt], &y[L->vt], e.F_piston, 0.0, t, y,
-                     ev, n, PNEU_EVENT_SPOOL, "brake piston");
-      changed = 1;
+    for (int k = 0; k < c->nbrakes; ++k) {
+      pneu_cbrake *br = &c->brake[k];
+      if (br->ix >= 0 && (w = should_leave(c->m.piston[k], g + br->root)) >= 0) {
+        char who[PNEU_NETLIST_NAME + 8];
+        snprintf(who, sizeof who, "%s piston", br->who);
+        n = body_event(c, &br->piston, &c->m.piston[k], w, &y[br->ix], &y[br->iv],
+                       e.F_piston[k], 0.0, t, y, ev, n, PNEU_EVENT_SPOOL, who);
+        changed = 1;
+      }
     }
     if (c->root_spool >= 0)
       for (int i = 0; i < c->nspools; ++i) {
@@ -930,13 +972,17 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
         break;
       }
   }
-  if (c->root_piston >= 0)
-    for (int w = 0; w < PNEU_BODY_NROOTS; ++w)
-      if (rootsfound[c->root_piston + w]) {
-        n = body_event(c, &c->piston, &c->m.piston, w, &y[L->xt], &y[L->vt], e.F_piston, 0.0, t,
-                       y, ev, n, PNEU_EVENT_SPOOL, "brake piston");
+  for (int k = 0; k < c->nbrakes; ++k) {
+    pneu_cbrake *br = &c->brake[k];
+    for (int w = 0; br->ix >= 0 && w < PNEU_BODY_NROOTS; ++w)
+      if (rootsfound[br->root + w]) {
+        char who[PNEU_NETLIST_NAME + 8];
+        snprintf(who, sizeof who, "%s piston", br->who);
+        n = body_event(c, &br->piston, &c->m.piston[k], w, &y[br->ix], &y[br->iv],
+                       e.F_piston[k], 0.0, t, y, ev, n, PNEU_EVENT_SPOOL, who);
         break;
       }
+  }
   if (c->root_spool >= 0)
     for (int i = 0; i < c->nspools; ++i) {
       for (int w = 0; w < PNEU_BODY_NROOTS; ++w)
@@ -966,17 +1012,20 @@ void pneu_circuit_initial(pneu_circuit *c, double *y) {
   y[r[PNEU_ROLE_SIDE1]] = p->initial.p1;
   y[r[PNEU_ROLE_SIDE2]] = p->initial.p2;
   y[r[PNEU_ROLE_SENSOR1]] = y[r[PNEU_ROLE_SENSOR2]] = p->initial.p_sensor;
-  /* the spring-applied brake starts released (its channel at supply), the pressure-applied one
-   * vented */
-  const pneu_brake_params *bp = pneu_circuit_brake(c);
-  y[r[PNEU_ROLE_BRAKE]] = bp->type == PNEU_BRAKE_SPRING ? p->gas.p_supply : pa;
+  /* a spring-applied brake starts released (its channel at supply, its piston on the released
+   * stop), a pressure-applied one vented; the role's brake channel as the first brake's */
+  y[r[PNEU_ROLE_BRAKE]] = pneu_circuit_brake(c)->type == PNEU_BRAKE_SPRING ? p->gas.p_supply : pa;
+  for (int k = 0; k < c->nbrakes; ++k) {
+    const pneu_cbrake *br = &c->brake[k];
+    const pneu_brake_params *bq = pneu_circuit_brakep(c, k);
+    y[br->ip] = bq->type == PNEU_BRAKE_SPRING ? p->gas.p_supply : pa;
+    if (br->ix < 0) continue;
+    y[br->ix] = bq->gap;
+    c->m.piston[k] = PNEU_BODY_AT_HI;
+  }
   for (int i = 0; i < c->net.nnodes; ++i) /* energy balance: gas starts at T_м */
     if (c->net.node[i].iT >= 0) y[c->net.node[i].iT] = p->gas.T_supply;
   for (int i = 0; i < c->nspools; ++i) c->m.spool[i] = PNEU_BODY_AT_LO;
-  if (L->xt >= 0) {
-    y[L->xt] = bp->gap;
-    c->m.piston = PNEU_BODY_AT_HI;
-  }
   /* the bodies at rest; against the low stop: in static equilibrium on the stop spring */
   for (int k = 0; k < c->nbodies; ++k) {
     const pneu_cbody *b = &c->body[k];
@@ -1014,7 +1063,7 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
   row[PNEU_COL_PY] = r[PNEU_ROLE_PILOT] >= 0 ? y[r[PNEU_ROLE_PILOT]] : c->p_amb;
   row[PNEU_COL_T1] = e.T[c->node_p1];
   row[PNEU_COL_T2] = e.T[c->node_p2];
-  row[PNEU_COL_FBRAKE] = e.F_brake;
+  row[PNEU_COL_FBRAKE] = e.F_brake[0]; /* the first brake's */
   row[PNEU_COL_FFRIC] = fric;
   for (int k = 0; k < PNEU_STD_SPOOLS; ++k) /* the spools' columns are consecutive */
     row[PNEU_COL_XS1 + k] = c->col_spool[k] >= 0 ? y[L->xs[c->col_spool[k]]] : 0.0;
@@ -1033,6 +1082,8 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
                               : c->extra_temp[k] == PNEU_EXTRA_SPOOL  ? y[L->xs[i]]
                               : c->extra_temp[k] == PNEU_EXTRA_BODY_X ? y[c->body[i].ix]
                               : c->extra_temp[k] == PNEU_EXTRA_BODY_V ? y[c->body[i].iv]
+                              : c->extra_temp[k] == PNEU_EXTRA_BRAKE_F ? e.F_brake[i]
+                              : c->extra_temp[k] == PNEU_EXTRA_BRAKE_XT ? y[c->brake[i].ix]
                               : c->extra_temp[k]                     ? e.T[i]
                                                                      : e.p[i];
   }
@@ -1068,6 +1119,23 @@ int pneu_circuit_columns(const pneu_circuit *c, pneu_column_info *out, int max) 
       snprintf(in->desc, sizeof in->desc, "%s of body %.24s (eq. 1)", bx ? "position" : "speed",
                who);
       snprintf(in->label, sizeof in->label, "%s %.24s", bx ? "x" : "v", who);
+      continue;
+    }
+    const int bf = c->extra_temp[k] == PNEU_EXTRA_BRAKE_F;
+    const int bt = c->extra_temp[k] == PNEU_EXTRA_BRAKE_XT;
+    if (bf || bt) { /* a further brake's force or piston position, as F_brake_N, xt_m */
+      const char *who = c->brake[c->extra_node[k]].name;
+      pneu_column_info *in = &out[n++];
+      *in = *pneu_column_std(bf ? PNEU_COL_FBRAKE : PNEU_COL_XT);
+      snprintf(in->name, sizeof in->name, "%s_%.24s_%s", bf ? "F_brake" : "xt", who,
+               bf ? "N" : "m");
+      for (char *q = in->name + (bf ? 8 : 3); *q; ++q) /* letters, digits, '_' */
+        if (!((*q >= 'a' && *q <= 'z') || (*q >= 'A' && *q <= 'Z') || (*q >= '0' && *q <= '9')))
+          *q = '_';
+      in->color = -1;
+      snprintf(in->desc, sizeof in->desc, "%s of brake %.24s (eqs. 1-3)",
+               bf ? "friction force" : "piston position", who);
+      snprintf(in->label, sizeof in->label, "%s %.24s", bf ? "F_т" : "x_т", who);
       continue;
     }
     const int flow = c->extra_temp[k] == PNEU_EXTRA_FLOW;

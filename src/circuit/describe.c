@@ -186,8 +186,6 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
   const pneu_params *p = &c->p;
   const pneu_net *net = &c->net;
   const int circuit = p->control.level == PNEU_LEVEL_CIRCUIT;
-  const pneu_brake_params *bp = pneu_circuit_brake(c);
-  const int spring = bp->type == PNEU_BRAKE_SPRING;
   const pneu_netlist_port_kind GAS = PNEU_NETLIST_PORT_GAS, MECH = PNEU_NETLIST_PORT_MECH;
   const pneu_netlist_port_kind SIG = PNEU_NETLIST_PORT_SIGNAL;
   int node_comp[PNEU_NET_MAX_NODES];
@@ -245,24 +243,28 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
   /* bodies: the carriage, then the further ones; each the walls of its chambers */
   int body_comp[PNEU_MAX_BODIES];
   for (int k = 0; k < c->nbodies; ++k) body_comp[k] = add_body(nl, c, node_comp, k);
-  const int carriage = body_comp[0], pad_body = body_comp[c->brake_body]; /* the pad's */
-  const int P5 = chamber_comp(c, node_comp, c->brake_ip); /* the brake's chamber */
-  const int brake = add_comp(nl, "brake", c->brake_name,
-                             spring ? "ПЦ2/ПЦ3 spring-applied brake (eqs. 2-3)"
-                                    : "ПЦ2/ПЦ3 pressure-applied brake (listing)");
-  add_value(nl, brake, "bore", bp->bore, "m");
-  if (spring) {
-    add_value(nl, brake, "mu", bp->mu, "1");
-    add_value(nl, brake, "spring_rate", bp->spring_rate, "N/m");
-    add_value(nl, brake, "piston_mass", bp->piston_mass, "kg");
-    join(nl, P5, "wall", brake, "piston", MECH);
-    if (brake >= 0) alt_look(nl, P5);
-  } else {
-    add_value(nl, brake, "k_t", bp->k_t, "1");
-    add_value(nl, brake, "p_engage", bp->p_engage, "Pa");
-    join(nl, brake, "chamber", P5, "gas", GAS);
+  for (int k = 0; k < c->nbrakes; ++k) { /* the brakes, each on its channel and its pad's body */
+    const pneu_cbrake *br = &c->brake[k];
+    const pneu_brake_params *bp = pneu_circuit_brakep(c, k);
+    const int spring = bp->type == PNEU_BRAKE_SPRING;
+    const int P5 = chamber_comp(c, node_comp, br->ip); /* the brake's chamber */
+    const int brake = add_comp(nl, "brake", br->name,
+                               spring ? "ПЦ2/ПЦ3 spring-applied brake (eqs. 2-3)"
+                                      : "ПЦ2/ПЦ3 pressure-applied brake (listing)");
+    add_value(nl, brake, "bore", bp->bore, "m");
+    if (spring) {
+      add_value(nl, brake, "mu", bp->mu, "1");
+      add_value(nl, brake, "spring_rate", bp->spring_rate, "N/m");
+      add_value(nl, brake, "piston_mass", bp->piston_mass, "kg");
+      join(nl, P5, "wall", brake, "piston", MECH);
+      if (brake >= 0) alt_look(nl, P5);
+    } else {
+      add_value(nl, brake, "k_t", bp->k_t, "1");
+      add_value(nl, brake, "p_engage", bp->p_engage, "Pa");
+      join(nl, brake, "chamber", P5, "gas", GAS);
+    }
+    join(nl, brake, "pad", body_comp[br->body], "brake", MECH);
   }
-  join(nl, brake, "pad", pad_body, "brake", MECH);
   /* the parts that set openings (the netlist's, its types' descriptors): the controller, the
    * jet sensor, the distributors; program level: each distributor follows the PLC's command,
    * circuit level: its spool */
@@ -289,7 +291,7 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
         break;
       case PNEU_PART_JET_SENSOR:
         add_value(nl, k, "line_length", p->sensor.line_length, "m");
-        join(nl, k, "x", carriage, "x", MECH);
+        join(nl, k, "x", body_comp[pneu_part_body(&p->netlist, parts[i].index)], "x", MECH);
         break;
       case PNEU_PART_DISTRIBUTOR:
       default:
@@ -303,7 +305,7 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
     join(nl, dd, "in-", chamber_comp(c, node_comp, c->dd_ip[1]), "gas", GAS);
     join(nl, dd, "out", plc, "in", SIG);
   } else {
-    join(nl, plc, "in", carriage, "x", MECH); /* the listing switches on the coordinate */
+    join(nl, plc, "in", body_comp[c->ctl], "x", MECH); /* the listing switches on the coordinate */
   }
   /* the spools the parts own (spools.c): each moves its part's port of its name ("spool"); a
    * second one (Р2's drain device, eq. 20) throttles a port of it (an opening source of its

@@ -37,6 +37,26 @@ _Static_assert(2 * PNEU_NET_MAX_CHAMBERS <= PNEU_CIRCUIT_MAX_EXTRA,
 #define PNEU_EXTRA_SPOOL 3
 #define PNEU_EXTRA_BODY_X 4
 #define PNEU_EXTRA_BODY_V 5
+#define PNEU_EXTRA_BRAKE_F 6  /* a further brake's force (extra_node: its index in brake) */
+#define PNEU_EXTRA_BRAKE_XT 7 /* a further spring-applied brake's piston position */
+
+/** A brake of the netlist (type "brake", ПЦ2/ПЦ3, eqs. 1-3): driven by the chamber its port a
+ * names, its pad holding the body its port b names. The netlist's first is the article's (its
+ * events and indicators say "brake", its piston's states xt, vt, its columns F_brake_N, xt_m);
+ * a drive without a brake component has that one implicitly, on the role's brake channel with
+ * the group brake.*. */
+typedef struct pneu_cbrake {
+  const char *name;  /* its component's name ("brake" for the implicit one) */
+  const char *who;   /* its name in events and indicator names ("brake" for the first) */
+  size_t off;        /* offsetof(pneu_params, its parameters): its own, else its group */
+  int ip;            /* the pressure state of its channel (port a) */
+  int body;          /* the body its pad holds (port b), an index in pneu_circuit.body */
+  double St;         /* [m^2] its piston area π D_т²/4 */
+  int ix, iv;        /* spring-applied: its piston's states (else -1) */
+  pneu_body piston;  /* spring-applied: its piston, eq. (3) */
+  int root;          /* its indicators: α's (pressure-applied, 1) or its piston's (spring, 2) */
+  char xs[PNEU_NETLIST_NAME + 4], vs[PNEU_NETLIST_NAME + 4]; /* its piston's state names */
+} pneu_cbrake;
 
 /** A body's own parameters (its instance's "params", in pneu_own_params): the carriage.* rows,
  * then its cylinder. A geometry value of 0 takes the drive's cylinder.* (bore, stroke, x01,
@@ -64,6 +84,25 @@ typedef struct pneu_body_cyl {
  * (body.c). */
 pneu_body_cyl pneu_body_cylinder(const pneu_params *p, const pneu_netlist_def *d, int k);
 
+/** The index among d's brakes (netlist order) of the brake whose channel is volume vol:
+ * "brake.channel" the first's (the article's), "NAME.channel" further brake NAME's; -1 if none
+ * (brake.c). */
+int pneu_brake_channel_of(const pneu_netlist_def *d, const char *vol);
+/** The parameters of the k-th brake of netlist d of p: its own, else its group (brake.c). */
+const pneu_brake_params *pneu_brake_params_of(const pneu_params *p, const pneu_netlist_def *d,
+                                              int k);
+
+/** The index among d's bodies (netlist order) of component `name`, -1 if it is none (body.c). */
+int pneu_body_index(const pneu_netlist_def *d, const char *name);
+/** The body a part reading one (the PLC's x and v, the jet sensor's nozzles) follows: the one
+ * its port a names, the first (0) without one (body.c). i: the part's index in d, -1 an
+ * implicit part. */
+int pneu_part_body(const pneu_netlist_def *d, int i);
+
+/** The body the netlist's controller reads (its port a), 0 (the first) without one (body.c):
+ * pneu_circuit.ctl, and the body whose cylinder's sides are the roles chamber 1 and 2. */
+int pneu_netlist_ctl_body(const pneu_netlist_def *d);
+
 /** A body of the netlist (type "body"), eq. (1) for it alone: pushed by the chambers its ports
  * name, on its piston areas, with its own end stops at 0 and its stroke. The netlist's first is
  * the carriage of the article (its states x, v lead the state vector, its name in the event log
@@ -87,7 +126,7 @@ typedef struct pneu_circuit {
   pneu_params p;
   pneu_layout L;
   pneu_modes m;
-  pneu_body piston, spool[PNEU_MAX_SPOOLS];
+  pneu_body spool[PNEU_MAX_SPOOLS];
   int nspools;                          /* spools of this level (its parts', spools.c) */
   pneu_spool_def spool_def[PNEU_MAX_SPOOLS];
   pneu_spool_names spool_names[PNEU_MAX_SPOOLS];
@@ -98,14 +137,13 @@ typedef struct pneu_circuit {
   int role_ip[PNEU_ROLE_COUNT]; /* the pressure state of each role's chamber, -1 none: the
                                    standard columns p1_Pa ... py_Pa, the initial state */
   int dd_ip[2];     /* the ДД's inputs (pneu_circuit_dd): the jet sensor's lines, by role */
-  int brake_ip;     /* pressure state of the brake's chamber: its port a (P5 without one) */
-  const char *brake_name; /* its component name ("brake") */
-  size_t brake_off; /* offsetof(pneu_params, its parameters) in p: the instance's own, else its
-                       group brake.* (brake.c) */
-  int brake_body;   /* the body the brake's pad holds (its port b), an index in body[] */
+  int nbrakes;      /* the netlist's brakes (at least the implicit one), netlist order */
+  pneu_cbrake brake[PNEU_MAX_BRAKES];
   int nbodies;      /* the netlist's bodies (at least the implicit carriage), netlist order */
+  int ctl;          /* the body the controller reads (its port a; the first without one): the
+                       PLC's x, v, the end of the cycle, the result's positions, the stepper's
+                       and the plant's x, v, at rest, end stop */
   pneu_cbody body[PNEU_MAX_BODIES];
-  double St;
   double p_amb;     /* [Pa] the drive's ambient p_a: its atmosphere's pressure (reservoir.c;
                        gas.p_atm if the netlist has none) */
   int node_amb;     /* node of the atmosphere, -1 if none */
@@ -116,7 +154,7 @@ typedef struct pneu_circuit {
   const char *state_name[PNEU_MAX_STATES];
   const char *state_unit[PNEU_MAX_STATES];
   int nroots;
-  int root_plc, root_alpha, root_piston, root_spool; /* first index, -1 if none */
+  int root_plc, root_spool; /* first index, -1 if none */
   int root_edge[PNEU_NET_MAX_EDGES]; /* indicator of a switched edge, -1 if none */
   int nswitched;                     /* the switched edges, in edge order */
   int switched[PNEU_NET_MAX_EDGES];
@@ -155,13 +193,20 @@ static inline const pneu_carriage_params *pneu_circuit_bodyp(const pneu_circuit 
 static inline const pneu_carriage_params *pneu_circuit_body(const pneu_circuit *c) {
   return pneu_circuit_bodyp(c, 0);
 }
+static inline const pneu_brake_params *pneu_circuit_brakep(const pneu_circuit *c, int k) {
+  return (const pneu_brake_params *)(const void *)((const char *)&c->p + c->brake[k].off);
+}
 static inline const pneu_brake_params *pneu_circuit_brake(const pneu_circuit *c) {
-  return (const pneu_brake_params *)(const void *)((const char *)&c->p + c->brake_off);
+  return pneu_circuit_brakep(c, 0);
 }
 /** The body's parameters to change in place (the FMU's input F_ext). */
 static inline pneu_carriage_params *pneu_circuit_body_mut(pneu_circuit *c) {
   return (pneu_carriage_params *)(void *)((char *)&c->p + c->body[0].off);
 }
+
+/** The states of the controlled body's position and speed (pneu_circuit.ctl). */
+static inline int pneu_circuit_cx(const pneu_circuit *c) { return c->body[c->ctl].ix; }
+static inline int pneu_circuit_cv(const pneu_circuit *c) { return c->body[c->ctl].iv; }
 
 /** [N] the pressure force on body b at y, A_a·p_a - A_b·p_b, written S_a·(p_a - p_b) +
  * (S_a - S_b)·p_b so that two equal areas give the article's S·(P1 - P2) to the last bit. */
@@ -170,9 +215,12 @@ static inline double pneu_cbody_pressure_force(const pneu_cbody *b, const double
   return b->S * (pa - pb) + (b->S - b->Sb) * pb;
 }
 
-/** The brake's friction α·F_т on body k: the pad's on the body it holds, 0 on the others. */
+/** The brakes' friction α·F_т on body k: the pads' that hold it, 0 if none does. */
 static inline double pneu_pad_force(const pneu_circuit *c, const pneu_eval *e, int k) {
-  return c->brake_body == k ? e->F_brake : 0.0;
+  double F = 0.0;
+  for (int j = 0; j < c->nbrakes; ++j)
+    if (c->brake[j].body == k) F += e->F_brake[j];
+  return F;
 }
 
 /** The index in d of the chamber of role r (p: the level), -1 if none. */

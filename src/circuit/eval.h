@@ -31,8 +31,8 @@ typedef struct pneu_eval {
   double G[PNEU_NET_MAX_EDGES];   /* [kg/s] edge flows, a -> b */
   pneu_opening o[PNEU_NET_MAX_EDGES]; /* the openings the flows used, with their gradients */
   double F_body[PNEU_MAX_BODIES]; /* [N] the bodies' forces without friction */
-  double F_brake;  /* [N] brake friction force magnitude α·F_т */
-  double F_piston; /* [N] brake piston force without friction (spring-applied) */
+  double F_brake[PNEU_MAX_BRAKES];  /* [N] each brake's friction force magnitude α·F_т */
+  double F_piston[PNEU_MAX_BRAKES]; /* [N] its piston's force without friction (spring) */
   double F_spool[PNEU_MAX_SPOOLS]; /* [N] spool forces without friction */
 } pneu_eval;
 

@@ -105,26 +105,12 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
     }
   }
   pneu_line_jacobian(c, y, &e, J, n); /* the lines' faces (line.c) */
-  const int ib = c->brake_ip; /* the brake's chamber (P5 in the reference netlists) */
-  const double p5 = y[ib];
-
-  /* the brake's friction α·F_т, extra friction of the body its pad holds */
-  double dFb[PNEU_MAX_STATES];
-  zero(dFb, n);
-  const pneu_brake_params *bp = pneu_circuit_brake(c);
-  if (bp->type == PNEU_BRAKE_SPRING) {
-    if (c->m.piston == PNEU_BODY_AT_LO && e.F_piston < 0.0) { /* F_т = μ·(-F_piston) */
-      dFb[ib] = -bp->mu * c->St;
-      dFb[L->xt] = -bp->mu * bp->spring_rate;
-    }
-  } else if (c->m.alpha && p5 - pa > 0.0) { /* F_т = k_т (P5 - p_a) S_т */
-    dFb[ib] = bp->k_t * c->St;
-  }
-  /* the bodies, eq. (1) each: F = S (p_a - p_b) - F_вн + F_stop */
+  /* the bodies, eq. (1) each: F = S (p_a - p_b) - F_вн + F_stop, with the friction α·F_т of
+   * the brakes whose pads hold it */
   for (int k = 0; k < c->nbodies; ++k) {
     const pneu_cbody *b = &c->body[k];
     const pneu_carriage_params *bq = pneu_circuit_bodyp(c, k);
-    double dF[PNEU_MAX_STATES];
+    double dF[PNEU_MAX_STATES], dFb[PNEU_MAX_STATES];
     zero(dF, n);
     dF[b->face_ip[0]] += b->S; /* its faces: P1 and P2 in the reference netlists */
     dF[b->face_ip[1]] -= b->Sb;
@@ -132,15 +118,33 @@ void pneu_circuit_jacobian(const pneu_circuit *c, double t, const double *y, dou
       dF[b->ix] = -bq->stop_stiffness;
       dF[b->iv] = -bq->stop_damping;
     }
-    body_rows(J, n, b->ix, b->iv, &b->body, c->m.body[k], dF, c->brake_body == k ? dFb : NULL);
+    int held = 0;
+    for (int j = 0; j < c->nbrakes; ++j) {
+      const pneu_cbrake *br = &c->brake[j];
+      if (br->body != k) continue;
+      if (!held++) zero(dFb, n);
+      const pneu_brake_params *bp = pneu_circuit_brakep(c, j);
+      const int ib = br->ip; /* its chamber (P5 in the reference netlists) */
+      if (bp->type == PNEU_BRAKE_SPRING) {
+        if (c->m.piston[j] == PNEU_BODY_AT_LO && e.F_piston[j] < 0.0) { /* F_т = μ·(-F_piston) */
+          dFb[ib] += -bp->mu * br->St;
+          dFb[br->ix] += -bp->mu * bp->spring_rate;
+        }
+      } else if (c->m.alpha[j] && y[ib] - pa > 0.0) { /* F_т = k_т (P5 - p_a) S_т */
+        dFb[ib] += bp->k_t * br->St;
+      }
+    }
+    body_rows(J, n, b->ix, b->iv, &b->body, c->m.body[k], dF, held ? dFb : NULL);
   }
-  /* brake piston, eq. (3): F_piston = S_т (P5 - p_a) + F_вн.т - c (x_0т - x_т) */
-  if (L->xt >= 0) {
+  /* the brake pistons, eq. (3): F_piston = S_т (P5 - p_a) + F_вн.т - c (x_0т - x_т) */
+  for (int j = 0; j < c->nbrakes; ++j) {
+    const pneu_cbrake *br = &c->brake[j];
+    if (br->ix < 0) continue;
     double dF[PNEU_MAX_STATES];
     zero(dF, n);
-    dF[ib] = c->St;
-    dF[L->xt] = pneu_circuit_brake(c)->spring_rate;
-    body_rows(J, n, L->xt, L->vt, &c->piston, c->m.piston, dF, NULL);
+    dF[br->ip] = br->St;
+    dF[br->ix] = pneu_circuit_brakep(c, j)->spring_rate;
+    body_rows(J, n, br->ix, br->iv, &br->piston, c->m.piston[j], dF, NULL);
   }
   /* spools, eqs. (17)-(20): F = drive - preload - c·x_s, a pressure drive area·(p+ - p-) */
   for (int i = 0; i < c->nspools; ++i) {

@@ -37,6 +37,11 @@
 /** Most bodies (netlist type "body") of a circuit: the first is the carriage of eq. (1), its
  * states x, v; each further one has its own states x_NAME, v_NAME and indicators. */
 #define PNEU_MAX_BODIES 4
+/** Most brakes (netlist type "brake") of a circuit: the first is the article's ПЦ2/ПЦ3 (its
+ * channel the chamber of volume brake.channel, its piston's states xt, vt, the columns F_brake_N
+ * and xt_m); each further one has its own states, columns and indicators. */
+#define PNEU_MAX_BRAKES 4
+
 /** Event indicators of a further body: stick/slip (2) and its end stops (2). */
 #define PNEU_XBODY_NROOTS (PNEU_BODY_NROOTS + PNEU_CONTACT_NROOTS)
 
@@ -60,6 +65,8 @@ typedef struct pneu_layout {
   int xs[PNEU_MAX_SPOOLS], vs[PNEU_MAX_SPOOLS]; /* spool positions and speeds (else -1) */
   int bx[PNEU_MAX_BODIES], bv[PNEU_MAX_BODIES]; /* the bodies' positions and speeds, netlist
                                                    order (bx[0] = x, bv[0] = v; else -1) */
+  int tx[PNEU_MAX_BRAKES], tv[PNEU_MAX_BRAKES]; /* the spring-applied brakes' pistons, netlist
+                                                   order (tx[0] = xt, tv[0] = vt; else -1) */
 } pneu_layout;
 
 #endif

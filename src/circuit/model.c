@@ -148,17 +148,20 @@ static void name_indicators(pneu_model *m) {
   }
   for (int i = 0; i < PNEU_PLC_NROOTS; ++i)
     snprintf(m->ind_name[c->root_plc + i], sizeof m->ind_name[0], "%s %s", plc, plc_names[i]);
-  const char *channel = "?"; /* the brake's chamber */
-  for (int i = 0; i < c->net.nnodes; ++i)
-    if (c->net.node[i].kind == PNEU_NODE_CHAMBER && c->net.node[i].ch.ip == c->brake_ip)
-      channel = c->net.node[i].name;
-  if (c->root_alpha >= 0)
-    snprintf(m->ind_name[c->root_alpha], sizeof m->ind_name[0],
-             "%s engagement: %.24s - p_a - p_engage", c->brake_name, channel);
-  if (c->root_piston >= 0)
-    for (int w = 0; w < 2; ++w)
-      snprintf(m->ind_name[c->root_piston + w], sizeof m->ind_name[0],
-               "brake piston: stick/slip or stop %d", w);
+  for (int k = 0; k < c->nbrakes; ++k) { /* each brake's, after its name and its chamber */
+    const pneu_cbrake *br = &c->brake[k];
+    const char *channel = "?";
+    for (int i = 0; i < c->net.nnodes; ++i)
+      if (c->net.node[i].kind == PNEU_NODE_CHAMBER && c->net.node[i].ch.ip == br->ip)
+        channel = c->net.node[i].name;
+    if (br->ix < 0)
+      snprintf(m->ind_name[br->root], sizeof m->ind_name[0],
+               "%s engagement: %.24s - p_a - p_engage", br->name, channel);
+    else
+      for (int w = 0; w < 2; ++w)
+        snprintf(m->ind_name[br->root + w], sizeof m->ind_name[0],
+                 "%.24s piston: stick/slip or stop %d", br->who, w);
+  }
   if (c->root_spool >= 0)
     for (int i = 0; i < c->nspools; ++i)
       for (int w = 0; w < 2; ++w)
@@ -218,9 +221,13 @@ static void describe_states(pneu_model *m) {
     snprintf(m->state_desc[L->vs[i]], sizeof m->state_desc[0], "%s speed (eqs. 17-20)",
              c->spool_def[i].who);
   }
-  if (L->xt >= 0) {
-    snprintf(m->state_desc[L->xt], sizeof m->state_desc[0], "brake piston position x_т (eq. 3)");
-    snprintf(m->state_desc[L->vt], sizeof m->state_desc[0], "brake piston speed (eq. 3)");
+  for (int k = 0; k < c->nbrakes; ++k) { /* the spring-applied brakes' pistons */
+    const pneu_cbrake *br = &c->brake[k];
+    if (br->ix < 0) continue;
+    snprintf(m->state_desc[br->ix], sizeof m->state_desc[0], "%.24s piston position x_т (eq. 3)",
+             br->who);
+    snprintf(m->state_desc[br->iv], sizeof m->state_desc[0], "%.24s piston speed (eq. 3)",
+             br->who);
   }
 }
 
@@ -578,7 +585,7 @@ int pneu_model_external(const pneu_model *m) { return m->external; }
 
 pneu_model_modes pneu_model_get_modes(const pneu_model *m) {
   return (pneu_model_modes){.phase = m->c.m.plc.phase, .carriage = m->c.m.body[0],
-                            .brake_engaged = m->c.m.alpha, .stopped = m->c.m.stopped};
+                            .brake_engaged = m->c.m.alpha[0], .stopped = m->c.m.stopped};
 }
 
 /* A snapshot: what pneu_model_set_params keeps or replaces, plus the inputs. The circuit's
@@ -662,7 +669,7 @@ double pneu_model_var_value(const pneu_model *m, const pneu_model_var *v, double
     case PNEU_VARK_INDICATOR:
       pneu_circuit_roots(&m->c, t, y, buf);
       return buf[v->index];
-    case PNEU_VARK_BRAKE_ENGAGED: return m->c.m.alpha;
+    case PNEU_VARK_BRAKE_ENGAGED: return m->c.m.alpha[0];
     case PNEU_VARK_STOPPED: return m->c.m.stopped;
     case PNEU_VARK_SENSOR: { /* the PLC's inputs: the ДД's readings */
       double dd[2];

@@ -41,8 +41,8 @@ typedef struct pneu_valve_mode {
 typedef struct pneu_modes {
   int body[PNEU_MAX_BODIES];    /* the bodies' modes (pneu_body_mode), pneu_circuit.body's order */
   int contact[PNEU_MAX_BODIES]; /* their end-stop contacts: -1 low, +1 high, 0 free */
-  int alpha;        /* brake engaged, eq. (1) */
-  int piston;       /* brake piston body mode (spring-applied) */
+  int alpha[PNEU_MAX_BRAKES];  /* each brake engaged, eq. (1) (pneu_circuit.brake's order) */
+  int piston[PNEU_MAX_BRAKES]; /* each brake's piston body mode (spring-applied) */
   int spool[PNEU_MAX_SPOOLS]; /* spool body modes (circuit level) */
   int edge[PNEU_NET_MAX_EDGES]; /* switched edges (check valves): 1 open, 0 closed */
   int stopped;      /* carriage at rest braked */

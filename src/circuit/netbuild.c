@@ -46,8 +46,6 @@ static int cylinder_side(const pneu_netlist_def *d, const char *vol, int *k) {
  * netlist (the bodies that move the cylinders' walls). */
 static int volume_law(const pneu_params *p, const pneu_netlist_def *nl, const pneu_layout *L,
                       const char *vol, pneu_chamber_def *ch) {
-  const pneu_brake_params *bp = pneu_engine_brake(p); /* its instance's (brake.c) */
-  const double St = PNEU_PI * bp->bore * bp->bore / 4;
   ch->ix = ch->iv = -1;
   int k = 0;
   const int side = cylinder_side(nl, vol, &k);
@@ -63,11 +61,13 @@ static int volume_law(const pneu_params *p, const pneu_netlist_def *nl, const pn
     *ch = (pneu_chamber_def){.law = PNEU_VOL_FIXED,
                              .W0 = p->sensor.line_length * PNEU_PI * d * d / 4, .ix = -1,
                              .iv = -1};
-  } else if (strcmp(vol, "brake.channel") == 0) { /* eq. (16), with eqs. (2)-(3) */
+  } else if ((k = pneu_brake_channel_of(nl, vol)) >= 0) { /* eq. (16), with eqs. (2)-(3) */
+    const pneu_brake_params *bp = pneu_brake_params_of(p, nl, k); /* brake k's (brake.c) */
+    const double St = PNEU_PI * bp->bore * bp->bore / 4;
     const int spring = bp->type == PNEU_BRAKE_SPRING;
     *ch = (pneu_chamber_def){.law = spring ? PNEU_VOL_PLUNGER : PNEU_VOL_FIXED,
                              .W0 = bp->volume, .area = spring ? 2.0 * St : 0.0,
-                             .ix = spring ? L->xt : -1, .iv = spring ? L->vt : -1};
+                             .ix = spring ? L->tx[k] : -1, .iv = spring ? L->tv[k] : -1};
   } else { /* the key of a volume parameter of the table */
     const pneu_param_info *in = pneu_param_find(vol);
     if (!in || in->kind != PNEU_PARAM_REAL || strcmp(in->unit, "m^3") != 0) return 0;
@@ -108,7 +108,8 @@ static const struct {
 static int takes_role(const pneu_netlist_def *d, const char *vol, pneu_role r) {
   int k = -1;
   if (r == PNEU_ROLE_SIDE1 || r == PNEU_ROLE_SIDE2)
-    return cylinder_side(d, vol, &k) == (r == PNEU_ROLE_SIDE1 ? 1 : 2) && k == 0;
+    return cylinder_side(d, vol, &k) == (r == PNEU_ROLE_SIDE1 ? 1 : 2) &&
+           k == pneu_netlist_ctl_body(d); /* the controlled body's (body.c) */
   return strcmp(vol, roles[r].volume) == 0;
 }
 
@@ -172,12 +173,12 @@ static pneu_status check_mech(const pneu_params *p, const pneu_netlist_def *d,
                               const pneu_comp_type *t, int i, pneu_error *err, int *bad,
                               int *bad_port) {
   const int body = t->kind == PNEU_COMP_BODY;
-  int before = 0, first = -1; /* up to PNEU_MAX_BODIES bodies, one brake */
+  int before = 0; /* up to PNEU_MAX_BODIES bodies, PNEU_MAX_BRAKES brakes */
   for (int j = 0; j < i; ++j)
-    if (pneu_comp_type_find(d->c[j].type) == t && before++ == 0) first = j;
-  if (!body && before > 0)
-    FAIL(-1, "netlist.%s: a second %s (\"%s\" is one); the engine has one brake", c->name,
-         c->type, d->c[first].name);
+    if (pneu_comp_type_find(d->c[j].type) == t) ++before;
+  if (!body && before >= PNEU_MAX_BRAKES)
+    FAIL(-1, "netlist.%s: brake %d; a drive has at most %d brakes", c->name, before + 1,
+         PNEU_MAX_BRAKES);
   if (body && before >= PNEU_MAX_BODIES)
     FAIL(-1, "netlist.%s: body %d; a drive has at most %d bodies", c->name, before + 1,
          PNEU_MAX_BODIES);
@@ -214,6 +215,11 @@ static pneu_status check_mech(const pneu_params *p, const pneu_netlist_def *d,
   if (body && before > 0 && c->own && own->x_init > cyl.stroke)
     FAIL(2, "netlist.%s.params.x_init: %g m must be <= its stroke (%g m)", c->name,
          own->x_init, cyl.stroke);
+  const pneu_brake_params *bq = &c->own_params.brake; /* a further brake's own, as the first's
+                                                      are (params.c) */
+  if (!body && before > 0 && c->own && bq->type == PNEU_BRAKE_SPRING && bq->x0 <= bq->gap)
+    FAIL(2, "netlist.%s.params.x0: %g m must be > netlist.%s.params.gap (%g m)", c->name, bq->x0,
+         c->name, bq->gap);
   char group[64];
   if (!c->own && !mech_group(c, t, group, sizeof group)) { /* its own: body.c, brake.c */
     if (body)
@@ -257,7 +263,8 @@ static pneu_status check_def(const pneu_params *p, const pneu_netlist_def *d, pn
       if (!volume_law(p, d, &L, c->volume, &ch))
         FAIL(2, "netlist.%s.volume: unknown volume \"%s\" (cylinder.side1, cylinder.side2, "
              "BODY.side1, BODY.side2 of a body of the netlist, sensor.line1, sensor.line2, "
-             "brake.channel, or a volume parameter in m^3)", c->name, c->volume);
+             "brake.channel, BRAKE.channel of a further brake, or a volume parameter in m^3)",
+             c->name, c->volume);
       continue;
     }
     if (t->kind == PNEU_COMP_RESERVOIR) {
@@ -344,7 +351,7 @@ static pneu_status check_def(const pneu_params *p, const pneu_netlist_def *d, pn
     if (!pneu_open_source(p, &L, NULL, d, c->open, off, &o, via, why, sizeof why))
       FAIL(2, "netlist.%s.open: %s", c->name, why);
   }
-  int nch = 0, ned = 0, nfaces = 0, nres = 0, nbodies = 0;
+  int nch = 0, ned = 0, nfaces = 0, nres = 0, nbodies = 0, nbrakes = 0;
   const int nspools = pneu_spools_list(p, d, NULL, NULL, 0); /* its parts' (spools.c) */
   i = -1;
   if (nspools > PNEU_MAX_SPOOLS)
@@ -353,6 +360,7 @@ static pneu_status check_def(const pneu_params *p, const pneu_netlist_def *d, pn
   for (i = 0; i < d->n; ++i) {
     const pneu_comp_kind kind = pneu_comp_type_find(d->c[i].type)->kind;
     if (kind == PNEU_COMP_BODY) ++nbodies;
+    if (kind == PNEU_COMP_BRAKE) ++nbrakes;
     if (kind == PNEU_COMP_RESERVOIR && ++nres > PNEU_NET_MAX_RESERVOIRS)
       FAIL(-1, "netlist.%s: more than %d reservoirs", d->c[i].name, PNEU_NET_MAX_RESERVOIRS);
     if (kind == PNEU_COMP_CHAMBER) ++nch;
@@ -365,7 +373,8 @@ static pneu_status check_def(const pneu_params *p, const pneu_netlist_def *d, pn
     /* x, v; a pressure (and a temperature) per chamber; a flow per face; the parts' spools,
      * the brake piston, the proportional valve */
     const int energy = p->gas.thermal == PNEU_THERMAL_ENERGY;
-    if (2 * (nbodies > 1 ? nbodies : 1) + nch * (1 + energy) + nfaces + 2 * nspools + 3 >
+    if (2 * (nbodies > 1 ? nbodies : 1) + 2 * (nbrakes > 1 ? nbrakes - 1 : 0) +
+            nch * (1 + energy) + nfaces + 2 * nspools + 3 >
         PNEU_MAX_STATES)
       FAIL(-1, "netlist.%s: more than %d states (fewer segments of the lines)", d->c[i].name,
            PNEU_MAX_STATES);

@@ -124,14 +124,16 @@ void pneu_prop_roots(const pneu_circuit *c, double t, const double *y, double *g
   if (m->braked) return;
   /* the brake D: when v falls to 0, or at t_brake if that comes first (the indicator's first
    * zero; continuous, with a kink where the two meet) */
-  const double brake = cp->t_brake > 0 ? fmin(y[c->L.v], cp->t_brake - t) : y[c->L.v];
+  const double v = y[pneu_circuit_cv(c)]; /* the controlled body's */
+  const double brake = cp->t_brake > 0 ? fmin(v, cp->t_brake - t) : v;
   if (cp->strategy == PNEU_STRATEGY_SERVO) {
     g[3] = t - m->t_next;
     return;
   }
   if (cp->strategy == PNEU_STRATEGY_AFE) {
     if (m->phase == 0)
-      g[3] = cp->switch_kind == PNEU_SWITCH_TIME ? t - cp->t_switch : y[c->L.x] - cp->x_switch;
+      g[3] = cp->switch_kind == PNEU_SWITCH_TIME ? t - cp->t_switch
+                                                 : y[pneu_circuit_cx(c)] - cp->x_switch;
     else
       g[3] = brake;
   } else if (m->phase < cp->profile.n) {
@@ -144,8 +146,9 @@ void pneu_prop_roots(const pneu_circuit *c, double t, const double *y, double *g
 static int event(pneu_circuit *c, double t, const double *y, pneu_event *ev, int n, int phase,
                  const char *what) {
   if (n >= PNEU_MAX_EVENTS_PER_STEP) return n;
-  ev[n] = (pneu_event){.t = t, .kind = PNEU_EVENT_COMMAND, .phase = phase, .x = y[c->L.x],
-                       .v = y[c->L.v]};
+  ev[n] = (pneu_event){.t = t, .kind = PNEU_EVENT_COMMAND, .phase = phase,
+                       .x = y[pneu_circuit_cx(c)],
+                       .v = y[pneu_circuit_cv(c)]};
   snprintf(ev[n].what, sizeof ev[n].what, "%s", what);
   return n + 1;
 }
@@ -181,8 +184,8 @@ static int servo_sample(pneu_circuit *c, double t, const double *y, pneu_event *
   const pneu_control_params *cp = &c->p.control;
   pneu_prop_mode *m = &c->m.prop;
   double xm, vm;
-  pneu_plc_measure(&cp->fb, t, y[c->L.x], y[c->L.v], &xm, &vm);
-  const pneu_cbody *b = &c->body[0]; /* the carriage's pressure force less F_ext */
+  pneu_plc_measure(&cp->fb, t, y[pneu_circuit_cx(c)], y[pneu_circuit_cv(c)], &xm, &vm);
+  const pneu_cbody *b = &c->body[c->ctl]; /* the controlled body's pressure force less F_ext */
   const double Fp = pneu_cbody_pressure_force(b, y) - pneu_circuit_body(c)->F_ext;
   int brake;
   const double u = pneu_servo_law(&cp->servo, cp->x_target - xm, vm, Fp, &brake);
@@ -229,7 +232,8 @@ static int advance(pneu_circuit *c, double t, const double *y, pneu_event *ev, i
     return event(c, t, y, ev, n, c->m.plc.phase, what);
   }
   snprintf(what, sizeof what, "D: %s, %s to u = 0, brake commanded",
-           cp->t_brake > 0 && t >= cp->t_brake && y[c->L.v] > 0 ? "t = t_brake" : "v = 0",
+           cp->t_brake > 0 && t >= cp->t_brake && y[pneu_circuit_cv(c)] > 0 ? "t = t_brake"
+                                                                            : "v = 0",
            valve_name(c));
   return brake_now(c, y, ev, n, t, what);
 }
@@ -243,7 +247,7 @@ int pneu_prop_handle(pneu_circuit *c, double t, double *y, const int *found, pne
     m->dir = 0;
     if (n < PNEU_MAX_EVENTS_PER_STEP) {
       ev[n] = (pneu_event){.t = t, .kind = PNEU_EVENT_SPOOL, .phase = c->m.plc.phase,
-                           .x = y[c->L.x], .v = y[c->L.v]};
+                           .x = y[pneu_circuit_cx(c)], .v = y[pneu_circuit_cv(c)]};
       snprintf(ev[n].what, sizeof ev[n].what, "%s: spool at u = %g", valve_name(c), m->target);
       ++n;
     }
@@ -255,7 +259,7 @@ int pneu_prop_handle(pneu_circuit *c, double t, double *y, const int *found, pne
 /* Commands already due at (t, y) (start, a switch at t = 0, a carriage that stuck). */
 int pneu_prop_settle(pneu_circuit *c, double t, double *y, pneu_event *ev, int n, int *changed) {
   pneu_prop_mode *m = &c->m.prop;
-  const int held = pneu_body_is_held(c->m.body[0]);
+  const int held = pneu_body_is_held(c->m.body[c->ctl]);
   if (!held) m->moved = 1;
   if (m->dir && m->dir * (m->target - y[c->L.u]) <= 0) {
     y[c->L.u] = m->target;

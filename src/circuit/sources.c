@@ -140,7 +140,8 @@ static pneu_factor factor(const pneu_params *p, const pneu_layout *L, const pneu
     case PNEU_PF_TABLE:
       return pneu_factor_table(f->arg == 1 ? offsetof(pneu_params, valve.nozzle1_area)
                                            : offsetof(pneu_params, valve.nozzle2_area),
-                               L->x, pneu_area_of_diameter(r->d));
+                               L->bx[pneu_part_body(d, part->index)], /* its body's x */
+                               pneu_area_of_diameter(r->d));
     case PNEU_PF_PROP: return pneu_factor_prop(L->u, f->invert, p->control.prop.deadband);
     case PNEU_PF_VALVE: return pneu_dirvalve_factor(d, part->index, f->arg, inv);
     case PNEU_PF_LIFT: return pneu_lift_factor(part->index, f->arg);
@@ -263,6 +264,18 @@ int pneu_part_check(const pneu_params *p, const pneu_netlist_def *d, int i, char
       return 0;
     }
     given[k] = ""; /* accepted */
+  }
+  const int reads_body = pd->role == PNEU_PART_CONTROLLER || pd->role == PNEU_PART_JET_SENSOR;
+  if (reads_body && given[0][0]) { /* port a: the body whose x (and v) it reads */
+    *port = 0;
+    if (pneu_body_index(d, given[0]) < 0) {
+      const int j = pneu_net_def_find(d, given[0]);
+      snprintf(why, n, "netlist.%s.a: joined to \"%s\", %s: port a of a %s names the body whose "
+               "position it reads (a component of type body)", c->name, given[0],
+               j >= 0 ? "which is no body" : "which is not a component", c->type);
+      return 0;
+    }
+    given[0] = ""; /* accepted */
   }
   for (int k = 0; k < 5; ++k)
     if (given[k][0] || (k == 4 && c->own && !own_check)) {

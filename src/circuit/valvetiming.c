@@ -90,7 +90,7 @@ static int event(const pneu_circuit *c, double t, const double *y, pneu_event *e
                  int k, const char *what) {
   if (n >= PNEU_MAX_EVENTS_PER_STEP) return n;
   ev[n] = (pneu_event){.t = t, .kind = PNEU_EVENT_SPOOL, .phase = c->m.plc.phase,
-                       .x = y[c->L.x], .v = y[c->L.v]};
+                       .x = y[pneu_circuit_cx(c)], .v = y[pneu_circuit_cv(c)]};
   snprintf(ev[n].what, sizeof ev[n].what, "%s: %s", names[k] + 5, what);
   return n + 1;
 }

@@ -5,6 +5,7 @@
  * examples/paper.json (tests/cli/plant_map.sh checks it against `pneudrive plant --map`).
  */
 #include <stddef.h>
+#include <stdio.h>
 
 #include "plant/plant_internal.h"
 
@@ -90,6 +91,22 @@ static void add(plant_map *m, const map_row *r, const char *name, const char *de
   m->size[t] += r->type == PNEU_PLANT_U32 || r->type == PNEU_PLANT_S32 ? 2 : 1;
 }
 
+/* The entry just added for row r: its description names the body the controller reads when
+ * that is not the netlist's first (the carriage of the rows' words). */
+static void body_desc(plant_map *m, const map_row *r, const pneu_stepper *sp) {
+  static const struct { plant_quantity q; const char *what; } said[] = {
+      {Q_X, "position"}, {Q_V, "speed"}, {Q_REST, "at rest (stuck)"},
+      {Q_STOP_LO, "on its low end stop"}, {Q_STOP_HI, "on its high end stop"}};
+  const char *body = pneu_stepper_body(sp);
+  if (!body || m->n == 0) return;
+  for (size_t k = 0; k < sizeof said / sizeof said[0]; ++k)
+    if (r->q == said[k].q) {
+      char *d = m->body_desc[k];
+      snprintf(d, sizeof m->body_desc[0], "body %.24s %s (the controller's)", body, said[k].what);
+      m->entry[m->n - 1].e.desc = d;
+    }
+}
+
 /* Append row r once per command of kind `kind`; 1 if there was one. */
 static int add_commands(plant_map *m, const map_row *r, const pneu_stepper *sp,
                         pneu_step_command_kind kind) {
@@ -110,7 +127,7 @@ void pneu_plant_map_build(const pneu_stepper *sp, plant_map *m) {
   for (size_t k = 0; k < sizeof rows / sizeof rows[0]; ++k) {
     const map_row *r = &rows[k];
     switch (r->rep) {
-      case ONCE: add(m, r, NULL, NULL, 0); break;
+      case ONCE: add(m, r, NULL, NULL, 0); body_desc(m, r, sp); break;
       case EACH_SWITCH: add_commands(m, r, sp, PNEU_STEP_SWITCH); break;
       case EACH_SPOOL: spool = add_commands(m, r, sp, PNEU_STEP_PROPORTIONAL); break;
       case IF_SPOOL:

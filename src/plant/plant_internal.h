@@ -43,6 +43,8 @@ typedef struct plant_map {
   int n;
   plant_entry entry[PLANT_MAX_ENTRIES];
   int size[4]; /* bits or registers of each table (pneu_plant_table) */
+  char body_desc[5][80]; /* the descriptions of x, v, at rest and the stops naming the body the
+                            controller reads when it is not the first (pneu_stepper_body) */
 } plant_map;
 
 /** Build the map of a stepper. */

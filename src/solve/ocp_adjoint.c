@@ -162,10 +162,10 @@ pneu_status pneu_ocp_costate_solve(pneu_sim *sim, const ocp_traj *tr, ocp_costat
   const double *yf = tr->y + (size_t)n * K, tf = tr->t[K];
   c->m = tr->m[last->seg_before];
   pneu_circuit_rhs(c, tf, yf, fm);
-  const double a = fm[c->L.v];
+  const double a = fm[pneu_circuit_cv(c)];
   double *lf = cs->lam_left + (size_t)K * m * n;
-  lf[OCP_F_TIME * n + c->L.v] = -1.0 / a;
-  lf[OCP_F_POS * n + c->L.x] = 1.0;
+  lf[OCP_F_TIME * n + pneu_circuit_cv(c)] = -1.0 / a;
+  lf[OCP_F_POS * n + pneu_circuit_cx(c)] = 1.0;
   {
     double *gm = lf + OCP_F_MARGIN * n, *yp = w;
     memcpy(yp, yf, (size_t)n * sizeof *yf);
@@ -178,7 +178,7 @@ pneu_status pneu_ocp_costate_solve(pneu_sim *sim, const ocp_traj *tr, ocp_costat
       yp[j] = yf[j];
     }
     const double s = dot(n, gm, fm) / a;
-    gm[c->L.v] -= s;
+    gm[pneu_circuit_cv(c)] -= s;
   }
   memcpy(cs->lam + (size_t)K * m * n, lf, (size_t)m * n * sizeof *lf);
   int sw = tr->nsw - 2; /* the switch at or before the sample being computed */

@@ -42,7 +42,8 @@ double pneu_ocp_margin(const pneu_circuit *c, const double *y) {
   pneu_eval e;
   pneu_circuit_eval(c, y, &e);
   /* the stick rule of src/mech/body.c, with the pad's force if it holds the carriage */
-  return pneu_body_hold_margin(&c->body[0].body, e.F_body[0], pneu_pad_force(c, &e, 0));
+  return pneu_body_hold_margin(&c->body[c->ctl].body, e.F_body[c->ctl],
+                               pneu_pad_force(c, &e, c->ctl));
 }
 
 /* Grow an array of *cap elements of `size` to hold `need`; 0 on failure. */
@@ -109,7 +110,7 @@ static void on_event(void *ud, const pneu_event *ev) {
   ocp_cycle *o = r->out;
   const double *y = r->y;
   if (r->held && ev->t <= r->t_final) dwell_x(r, ev->x);
-  const int first_rest = !o->rested && sliding(r->carriage) && c->m.body[0] != r->carriage;
+  const int first_rest = !o->rested && sliding(r->carriage) && c->m.body[c->ctl] != r->carriage;
   ocp_traj *tr = r->tr;
   if (tr && !o->rested && !r->failed && ev->t != r->t_group) { /* a new switch */
     const int before = tr->nm - 1;
@@ -124,20 +125,20 @@ static void on_event(void *ud, const pneu_event *ev) {
   } else if (tr && !o->rested && !r->failed && ev->t == r->t_group) {
     tr->m[tr->nm - 1] = c->m; /* a later event of the same instant: the modes after all */
   }
-  r->carriage = c->m.body[0];
+  r->carriage = c->m.body[c->ctl];
   if (first_rest) {
     o->rested = 1;
     o->t_rest = ev->t;
-    o->x_rest = y[c->L.x];
+    o->x_rest = y[pneu_circuit_cx(c)];
     o->margin = pneu_ocp_margin(c, y);
   }
-  if (isnan(o->t_engaged) && c->m.alpha) o->t_engaged = ev->t;
+  if (isnan(o->t_engaged) && c->m.alpha[0]) o->t_engaged = ev->t;
   if (!o->stopped && c->m.stopped) {
     const pneu_sim_params *sp = &c->p.sim;
     const double dwell = c->p.control.dwell;
     o->stopped = 1;
     o->t_stop = ev->t;
-    o->x_stop = y[c->L.x];
+    o->x_stop = y[pneu_circuit_cx(c)];
     o->valves_final = pneu_plc_final(&c->m.plc);
     o->error_held = o->x_stop - c->p.control.x_target;
     r->t_final = dwell > sp->t_hold ? ev->t + dwell : fmin(sp->t_end, ev->t + sp->t_hold);
@@ -155,7 +156,7 @@ pneu_status pneu_ocp_cycle_run(pneu_sim *sim, const pneu_params *q, ocp_traj *tr
                      .t_stop = NAN, .x_stop = NAN, .error_held = NAN};
   pneu_circuit_initial(c, y);
   if ((st = pneu_sim_step_restart(sim, 0.0, 1, err))) return st;
-  run_ctx r = {.c = c, .y = y, .out = out, .tr = tr, .carriage = c->m.body[0],
+  run_ctx r = {.c = c, .y = y, .out = out, .tr = tr, .carriage = c->m.body[c->ctl],
                .t_final = q->sim.t_end, .t_group = -1.0};
   if (tr) {
     tr->n = c->L.n;
@@ -178,7 +179,7 @@ pneu_status pneu_ocp_cycle_run(pneu_sim *sim, const pneu_params *q, ocp_traj *tr
     }
     if ((st = pneu_sim_step_to(sim, &t, tout, on_event, &r, err))) return st;
     if (r.failed) return pneu_error_set(err, PNEU_ENOMEM, "out of memory (trajectory)");
-    if (r.held && t <= r.t_final) dwell_x(&r, y[c->L.x]);
+    if (r.held && t <= r.t_final) dwell_x(&r, y[pneu_circuit_cx(c)]);
     if (tr && !out->rested) {
       /* modes changed without an event (none reported): a segment from here */
       if (memcmp(&tr->m[tr->nm - 1], &c->m, sizeof c->m) != 0 && !push_segment(tr, &c->m))

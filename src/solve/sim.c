@@ -455,7 +455,7 @@ static pneu_status solver_failure(pneu_sim *s, double t, const char *reason, pne
                  s->sundials_msg[0] ? " (" : "", s->sundials_msg, s->sundials_msg[0] ? ")" : "",
                  phase_name(m->plc.phase), pneu_body_mode_name(m->body[0]),
                  m->contact[0] < 0 ? " on the low end stop" : m->contact[0] > 0 ? " on the high end stop" : "",
-                 m->alpha ? "engaged" : "released", state);
+                 m->alpha[0] ? "engaged" : "released", state);
   if (s->rhs_bad && strlen(err->message) + 40 < sizeof err->message)
     strcat(err->message, "; the derivatives were not finite");
   for (char *c = err->message; *c; ++c) /* SUNDIALS' text: keep the message on one line */
@@ -610,8 +610,8 @@ static int dwell_instant(pneu_sim *s, pneu_result *res, dwell_check *dw, double 
   const int rc = s->B->dky(s->mem, tk, yo);
   if (rc < 0) return rc;
   const double *ya = N_VGetArrayPointer(yo);
-  res->v_max = fmax(res->v_max, fabs(ya[s->c.L.v]));
-  dwell_sample(dw, res, tk, ya[s->c.L.x]);
+  res->v_max = fmax(res->v_max, fabs(ya[pneu_circuit_cv(&s->c)]));
+  dwell_sample(dw, res, tk, ya[pneu_circuit_cx(&s->c)]);
   return rc;
 }
 
@@ -665,7 +665,8 @@ pneu_status pneu_sim_run(pneu_sim *s, pneu_trace *tr, pneu_result *res, pneu_err
   }
 
   pneu_circuit_initial(c, y);
-  pneu_event a = {.t = 0.0, .kind = PNEU_EVENT_COMMAND, .phase = PNEU_PHASE_ACCEL, .x = y[c->L.x],
+  pneu_event a = {.t = 0.0, .kind = PNEU_EVENT_COMMAND, .phase = PNEU_PHASE_ACCEL,
+                  .x = y[pneu_circuit_cx(c)],
                   .v = 0.0};
   strcpy(a.what, "A: start, supply and drain open");
   if ((st = record_events(s, tr, res, &a, 1, err))) goto done;
@@ -734,8 +735,8 @@ pneu_status pneu_sim_run(pneu_sim *s, pneu_trace *tr, pneu_result *res, pneu_err
       }
     }
     t = t_ret;
-    res->v_max = fmax(res->v_max, fabs(y[c->L.v]));
-    if (held) dwell_sample(&dw, res, t, y[c->L.x]);
+    res->v_max = fmax(res->v_max, fabs(y[pneu_circuit_cv(c)]));
+    if (held) dwell_sample(&dw, res, t, y[pneu_circuit_cx(c)]);
     if (tr) air_step(s, res, t); /* before a switch at t: the left limit */
     if (flag != CV_ROOT_RETURN) {
       if ((st = record(s, tr, t, err))) goto done;
@@ -762,12 +763,12 @@ pneu_status pneu_sim_run(pneu_sim *s, pneu_trace *tr, pneu_result *res, pneu_err
     }
     if (c->m.stopped && isnan(res->t_stop)) {
       res->t_stop = t;
-      res->x_stop = y[c->L.x];
+      res->x_stop = y[pneu_circuit_cx(c)];
       res->valves_final = pneu_plc_final(&c->m.plc);
       const double dwell = c->p.control.dwell;
       t_final = dwell > sp->t_hold ? t + dwell : fmin(sp->t_end, t + sp->t_hold);
       held = 1;
-      dwell_start(&dw, res, c->p.control.accuracy, t, y[c->L.x]);
+      dwell_start(&dw, res, c->p.control.accuracy, t, y[pneu_circuit_cx(c)]);
     }
     if ((rc = reinit(s, t)) < 0) {
       st = flag_failure(s, t, "restart (ReInit)", rc, err);
@@ -785,7 +786,7 @@ done: /* the one exit, success or failure: the statistics and the time reached *
   res->t_end = t;
   if (st != PNEU_OK) return st;
   res->stopped = c->m.stopped;
-  res->x_end = y[c->L.x];
+  res->x_end = y[pneu_circuit_cx(c)];
   if (!res->stopped) res->x_stop = res->x_end;
   res->error = res->x_stop - res->x_target;
   res->positioned = res->stopped && res->valves_final && isnan(res->t_left_band);

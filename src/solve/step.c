@@ -286,13 +286,13 @@ void pneu_stepper_outputs(const pneu_stepper *sp, pneu_step_outputs *o) {
   double dd[2]; /* the ДД's readings */
   pneu_circuit_dd(c, y, dd);
   *o = (pneu_step_outputs){.t = sp->t,
-                           .x = y[L->x],
-                           .v = y[L->v],
+                           .x = y[pneu_circuit_cx(c)],
+                           .v = y[pneu_circuit_cv(c)],
                            .dd_slow = dd[0],
                            .dd_brake = dd[1],
-                           .brake_engaged = c->m.alpha,
-                           .at_rest = c->m.body[0] == PNEU_BODY_STICK,
-                           .at_end_stop = c->m.contact[0],
+                           .brake_engaged = c->m.alpha[0],
+                           .at_rest = c->m.body[c->ctl] == PNEU_BODY_STICK,
+                           .at_end_stop = c->m.contact[c->ctl],
                            .spool = L->u >= 0 ? y[L->u] : 0.0,
                            .state = sp->failed,
                            .events = sp->events};
@@ -303,6 +303,10 @@ int pneu_stepper_pressure_count(const pneu_stepper *sp) {
   for (int i = 0; i < PNEU_NET_MAX_CHAMBERS && n < PNEU_STEP_MAX_PRESSURES; ++i)
     if (sp->c->state_buf[i][0][0]) ++n;
   return n;
+}
+
+const char *pneu_stepper_body(const pneu_stepper *sp) {
+  return sp->c->ctl > 0 ? sp->c->body[sp->c->ctl].name : NULL;
 }
 
 const char *pneu_stepper_pressure_name(const pneu_stepper *sp, int i) {
