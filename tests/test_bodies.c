@@ -48,7 +48,6 @@
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
 
-
 static void set(pneu_params *p, const char *assignment) {
   pneu_error err;
   if (pneu_params_set(p, assignment, &err) != PNEU_OK) fail_msg("%s: %s", assignment, err.message);
@@ -59,24 +58,13 @@ static const double SLED_MASS = 2.0, SLED_F_EXT = 20.0;
 /* A sub-drive: body NAME between chambers NAME_1 (volume NAME.side1, fed from the supply) and
  * NAME_2 (NAME.side2, vented); swapped: its port a on NAME_2. */
 static void add_sled(pneu_params *p, const char *name, int swapped) {
-  char c1[24], c2[24], v1[40], v2[40], fill[24], vent[24], a[96];
+  char c1[24], c2[24], vent[24], a[96];
   snprintf(c1, sizeof c1, "%s_1", name);
   snprintf(c2, sizeof c2, "%s_2", name);
-  snprintf(v1, sizeof v1, "%s.side1", name);
-  snprintf(v2, sizeof v2, "%s.side2", name);
-  snprintf(fill, sizeof fill, "%s_fill", name);
   snprintf(vent, sizeof vent, "%s_vent", name);
   pneu_netlist_def *d = &p->netlist;
-  pneu_component_def ch = test_comp(c1, "chamber", "", "", "");
-  snprintf(ch.volume, sizeof ch.volume, "%s", v1);
-  d->c[d->n++] = ch;
-  ch = test_comp(c2, "chamber", "", "", "");
-  snprintf(ch.volume, sizeof ch.volume, "%s", v2);
-  d->c[d->n++] = ch;
-  pneu_component_def r = test_comp(fill, "restriction", "Pm", c1, "valve.supply");
-  snprintf(r.open, sizeof r.open, "open");
-  d->c[d->n++] = r;
-  r = test_comp(vent, "restriction", c2, "Pa", "valve.drain_fast");
+  test_cylinder_chambers(d, name);
+  pneu_component_def r = test_comp(vent, "restriction", c2, "Pa", "valve.drain_fast");
   snprintf(r.open, sizeof r.open, "open");
   d->c[d->n++] = r;
   d->c[d->n++] = test_comp(name, "body", swapped ? c2 : c1, swapped ? c1 : c2, "carriage");
@@ -107,12 +95,6 @@ static void drive(pneu_params *p, int sleds, int swapped) {
   if (pneu_params_validate(p, &err) != PNEU_OK) fail_msg("%s", err.message);
 }
 
-static int col(const pneu_trace *tr, const char *name) {
-  const int k = pneu_trace_column_find(tr, name);
-  if (k < 0) fail_msg("no column %s", name);
-  return k;
-}
-
 /* The sled's end against its stop: the static force balance. */
 static void balance(int swapped) {
   pneu_params p;
@@ -121,8 +103,8 @@ static void balance(int swapped) {
   pneu_result r;
   run_cycle(&p, &tr, &r);
   const double *last = pneu_trace_row(&tr, tr.rows - 1);
-  const double x = last[col(&tr, "x_sled_m")], v = last[col(&tr, "v_sled_m_s")];
-  const double p1 = last[col(&tr, "psled_1_Pa")], p2 = last[col(&tr, "psled_2_Pa")];
+  const double x = last[test_col(&tr, "x_sled_m")], v = last[test_col(&tr, "v_sled_m_s")];
+  const double p1 = last[test_col(&tr, "psled_1_Pa")], p2 = last[test_col(&tr, "psled_2_Pa")];
   const double S = PNEU_PI * p.cylinder.bore * p.cylinder.bore / 4, L = p.cylinder.stroke;
   const double k = p.carriage.stop_stiffness; /* the sled's own, copied from the group */
   /* Q1 (sled_1) is fed and Q2 vented either way; swapped, Q1 is on face b and pushes to -x */
@@ -163,11 +145,11 @@ static void chambers_follow_their_body(void **state) {
   pneu_circuit_initial(c, y);
   for (size_t i = 0; i < tr.rows; ++i) {
     const double *row = pneu_trace_row(&tr, i);
-    y[c->body[1].ix] = row[col(&tr, "x_sled_m")];
+    y[c->body[1].ix] = row[test_col(&tr, "x_sled_m")];
     y[c->L.x] = row[PNEU_COL_X];
     double W, dW;
     pneu_net_volume(&c->net.node[node].ch, y, &W, &dW);
-    assert_close(W, S * (row[col(&tr, "x_sled_m")] + x01), 1e-12);
+    assert_close(W, S * (row[test_col(&tr, "x_sled_m")] + x01), 1e-12);
   }
   pneu_trace_free(&tr);
   free(c);
@@ -198,8 +180,8 @@ static void identical_subdrives(void **state) {
   pneu_trace tr;
   pneu_result r;
   run_cycle(&p, &tr, &r);
-  const int x1 = col(&tr, "x_sled_m"), x2 = col(&tr, "x_sled2_m");
-  const int v1 = col(&tr, "v_sled_m_s"), v2 = col(&tr, "v_sled2_m_s");
+  const int x1 = test_col(&tr, "x_sled_m"), x2 = test_col(&tr, "x_sled2_m");
+  const int v1 = test_col(&tr, "v_sled_m_s"), v2 = test_col(&tr, "v_sled2_m_s");
   double xmax = 0.0;
   for (size_t i = 0; i < tr.rows; ++i) {
     const double *row = pneu_trace_row(&tr, i);
@@ -267,7 +249,7 @@ static void brake_holds_its_body(void **state) {
   pneu_result ra, rb;
   run_cycle(&on_carriage, &a, &ra);
   run_cycle(&on_sled, &b, &rb);
-  const int xs = col(&a, "x_sled_m"), vs = col(&a, "v_sled_m_s");
+  const int xs = test_col(&a, "x_sled_m"), vs = test_col(&a, "v_sled_m_s");
   const double *ea = pneu_trace_row(&a, a.rows - 1), *eb = pneu_trace_row(&b, b.rows - 1);
   print_message("brake on the carriage: carriage %s at x %.6f m, sled v %.4f m/s; on the sled: "
                 "carriage x %.6f m at %.3f s, sled v %.4f m/s, x %.6f m\n",
@@ -326,7 +308,8 @@ static void two_brakes(const char *type, const char *d_line) {
   pneu_result ra, rb;
   run_cycle(&one, &a, &ra);
   run_cycle(&two, &b, &rb);
-  const int xs = col(&b, "x_sled_m"), vs = col(&b, "v_sled_m_s"), fb = col(&b, "F_brake_brake2_N");
+  const int xs = test_col(&b, "x_sled_m"), vs = test_col(&b, "v_sled_m_s");
+  const int fb = test_col(&b, "F_brake_brake2_N");
   const double *ea = pneu_trace_row(&a, a.rows - 1), *eb = pneu_trace_row(&b, b.rows - 1);
   int engaged = -1;
   for (size_t i = 0; i < b.rows && engaged < 0; ++i)
@@ -335,9 +318,9 @@ static void two_brakes(const char *type, const char *d_line) {
   const double t_eng = pneu_trace_row(&b, (size_t)engaged)[PNEU_COL_TIME];
   print_message("%s brake2: engaged at %.4f s, F %.1f N at the end; sled without it v %.4f m/s, "
                 "with it v %g m/s at x %.6f m; carriage stop %.6f m at %.5f s vs %.6f m at "
-                "%.5f s\n", type, t_eng, eb[fb], ea[col(&a, "v_sled_m_s")], eb[vs], eb[xs],
+                "%.5f s\n", type, t_eng, eb[fb], ea[test_col(&a, "v_sled_m_s")], eb[vs], eb[xs],
                 rb.x_stop, rb.t_stop, ra.x_stop, ra.t_stop);
-  assert_lt(1e-3, ea[col(&a, "v_sled_m_s")]); /* without its brake the sled is still driven */
+  assert_lt(1e-3, ea[test_col(&a, "v_sled_m_s")]); /* without its brake the sled is still driven */
   size_t last_moving = 0; /* with it the sled moves, then its pad holds it to the end */
   for (size_t i = 0; i < b.rows; ++i)
     if (pneu_trace_row(&b, i)[vs] != 0.0) last_moving = i;
@@ -422,12 +405,12 @@ static void ctl_level(const char *example) {
   print_message("%s: alone x_stop %.9f m at %.6f s; reading the carriage (body 2) %.9f m at "
                 "%.6f s, its column %.9f m, the sled's x_m %.6f m; reading the first body: "
                 "%s, x_stop %.6f m\n", example, ra.x_stop, ra.t_stop, rb.x_stop, rb.t_stop,
-                eb[col(&tb, "x_carriage_m")], eb[PNEU_COL_X], rc.stopped ? "stopped" : "not stopped",
-                rc.x_stop);
+                eb[test_col(&tb, "x_carriage_m")], eb[PNEU_COL_X],
+                rc.stopped ? "stopped" : "not stopped", rc.x_stop);
   assert_true(ra.stopped && rb.stopped);
   assert_close(rb.x_stop, ra.x_stop, 1e-6); /* the article's cycle, on the body it names */
   assert_close(rb.t_stop, ra.t_stop, 1e-4);
-  assert_close(rb.x_end, eb[col(&tb, "x_carriage_m")], 0.0); /* the result is that body's */
+  assert_close(rb.x_end, eb[test_col(&tb, "x_carriage_m")], 0.0); /* the result is that body's */
   assert_lt(1e-3, fabs(eb[PNEU_COL_X] - rb.x_end));          /* not the first body's */
   assert_lt(1e-3, fabs(rc.x_stop - ra.x_stop));               /* unnamed: the sled is read */
   /* the stepper (the plant's registers) gives that body's x and v, and names it in the map */

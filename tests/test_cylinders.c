@@ -43,20 +43,11 @@ static const double BORE = 0.032, ROD = 0.012, STROKE = 0.25, X01 = 0.005, X02 =
  * with its own cylinder (bore, rod, stroke, x01, x02; 0: the drive's). */
 static void add_cylinder(pneu_params *p, const char *name, double bore, double rod,
                          double stroke, double x01, double x02) {
-  char c1[24], c2[24], fill[24];
+  char c1[24], c2[24];
   snprintf(c1, sizeof c1, "%s_1", name);
   snprintf(c2, sizeof c2, "%s_2", name);
-  snprintf(fill, sizeof fill, "%s_fill", name);
   pneu_netlist_def *d = &p->netlist;
-  pneu_component_def ch = test_comp(c1, "chamber", "", "", "");
-  snprintf(ch.volume, sizeof ch.volume, "%s.side1", name);
-  d->c[d->n++] = ch;
-  ch = test_comp(c2, "chamber", "", "", "");
-  snprintf(ch.volume, sizeof ch.volume, "%s.side2", name);
-  d->c[d->n++] = ch;
-  pneu_component_def r = test_comp(fill, "restriction", "Pm", c1, "valve.supply");
-  snprintf(r.open, sizeof r.open, "open");
-  d->c[d->n++] = r;
+  test_cylinder_chambers(d, name);
   d->c[d->n++] = test_comp(name, "body", c1, c2, "carriage");
   set(p, "netlist.%s.mass=%g %s", name, MASS, "kg");
   set(p, "netlist.%s.F_ext=%g %s", name, F_EXT, "N");
@@ -81,12 +72,6 @@ static void drive(pneu_params *p, int second) {
   if (pneu_params_validate(p, &err) != PNEU_OK) fail_msg("%s", err.message);
 }
 
-static int col(const pneu_trace *tr, const char *name) {
-  const int k = pneu_trace_column_find(tr, name);
-  if (k < 0) fail_msg("no column %s", name);
-  return k;
-}
-
 static double area(double d) { return PNEU_PI * d * d / 4; }
 
 static void rod_cylinder_balance(void **state) {
@@ -97,8 +82,8 @@ static void rod_cylinder_balance(void **state) {
   pneu_result r;
   run_cycle(&p, &tr, &r);
   const double *last = pneu_trace_row(&tr, tr.rows - 1);
-  const double x = last[col(&tr, "x_sled_m")], v = last[col(&tr, "v_sled_m_s")];
-  const double pa = last[col(&tr, "psled_1_Pa")], pb = last[col(&tr, "psled_2_Pa")];
+  const double x = last[test_col(&tr, "x_sled_m")], v = last[test_col(&tr, "v_sled_m_s")];
+  const double pa = last[test_col(&tr, "psled_1_Pa")], pb = last[test_col(&tr, "psled_2_Pa")];
   const double Aa = area(BORE), Ab = area(BORE) - area(ROD);
   const double balance = pa * Aa - pb * Ab - F_EXT, rodless = pa * Aa - pb * Aa - F_EXT;
   print_message("rod cylinder at rest: x %.6f m, v %.2e m/s, p_A %.1f Pa, p_B %.1f Pa, "
@@ -132,7 +117,7 @@ static void chambers_follow_against_area(void **state) {
   double worst = 0.0;
   for (size_t i = 0; i < tr.rows; ++i) {
     const double *row = pneu_trace_row(&tr, i);
-    const double x = row[col(&tr, "x_sled_m")];
+    const double x = row[test_col(&tr, "x_sled_m")];
     y[c->body[1].ix] = x;
     double Wa, Wb, dW;
     pneu_net_volume(&c->net.node[na].ch, y, &Wa, &dW);

@@ -59,6 +59,32 @@ static inline pneu_component_def test_comp(const char *name, const char *type, c
   return d;
 }
 
+/** Body NAME's cylinder appended to d: chambers NAME_1 (volume NAME.side1) and NAME_2
+ * (NAME.side2) and an open restriction NAME_fill (group valve.supply) from the supply Pm into
+ * NAME_1; the body itself is the caller's. */
+static inline void test_cylinder_chambers(pneu_netlist_def *d, const char *name) {
+  char c1[24], c2[24], fill[24];
+  snprintf(c1, sizeof c1, "%s_1", name);
+  snprintf(c2, sizeof c2, "%s_2", name);
+  snprintf(fill, sizeof fill, "%s_fill", name);
+  pneu_component_def ch = test_comp(c1, "chamber", "", "", "");
+  snprintf(ch.volume, sizeof ch.volume, "%.24s.side1", name);
+  d->c[d->n++] = ch;
+  ch = test_comp(c2, "chamber", "", "", "");
+  snprintf(ch.volume, sizeof ch.volume, "%.24s.side2", name);
+  d->c[d->n++] = ch;
+  pneu_component_def r = test_comp(fill, "restriction", "Pm", c1, "valve.supply");
+  snprintf(r.open, sizeof r.open, "open");
+  d->c[d->n++] = r;
+}
+
+/** The index of trace column NAME; fails the test if there is none. */
+static inline int test_col(const pneu_trace *tr, const char *name) {
+  const int k = pneu_trace_column_find(tr, name);
+  if (k < 0) fail_msg("no column %s", name);
+  return k;
+}
+
 /** Defaults overlaid with examples/NAME; fails the test with the loader's message. */
 static inline void load_example(pneu_params *p, const char *name) {
   pneu_error err;
