@@ -116,6 +116,36 @@ grep -q '"rod": "12 mm"' "$T/m2.json" && grep -q '"bore": "32 mm"' "$T/m2.json" 
   && cmp -s "$T/a.csv" "$T/b.csv" && ok "own cylinder: converted again, identical traces" \
   || fail "own cylinder: a second convert changed the traces"
 
+# a second brake on its own body (channel volume NAME.channel) and a PLC and jet sensor naming
+# the body they read by their port a (issue 23 items 3-4): convert keeps both, identical traces
+"$BIN" convert "$SRC/examples/paper_circuit.json" -o "$T/m2.json" -q || fail "brakes: convert failed"
+python3 - "$T/m2.json" "$T/m.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+for c in d["netlist"]:
+    if c["type"] in ("plc", "jet_sensor"):
+        c["a"] = "carriage"
+d["netlist"] += [
+    {"name": "Q1", "type": "chamber", "volume": "sled.side1"},
+    {"name": "Q2", "type": "chamber", "volume": "sled.side2"},
+    {"name": "Q5", "type": "chamber", "volume": "pads.channel"},
+    {"name": "fill", "type": "restriction", "a": "Pm", "b": "Q1", "params": "valve.supply", "open": "open"},
+    {"name": "q5", "type": "restriction", "a": "Pm", "b": "Q5", "params": "valve.supply", "open": "open"},
+    {"name": "carriage", "type": "body", "a": "P1", "b": "P2", "params": "carriage"},
+    {"name": "sled", "type": "body", "a": "Q1", "b": "Q2", "params": {"mass": "2 kg", "bore": "20 mm"}},
+    {"name": "brake", "type": "brake", "a": "P5", "b": "carriage", "params": "brake"},
+    {"name": "pads", "type": "brake", "a": "Q5", "b": "sled", "params": {"k_t": "0.3"}}]
+json.dump(d, open(sys.argv[2], "w"), indent=2)
+PY
+"$BIN" convert "$T/m.json" -o "$T/m2.json" -q 2> "$T/err" || fail "brakes: convert failed: $(cat "$T/err")"
+grep -q '"name": "pads", "type": "brake", "a": "Q5", "b": "sled"' "$T/m2.json" \
+  && grep -q '"type": "plc", "a": "carriage"' "$T/m2.json" \
+  && ok "brakes: the second brake and the PLC's body kept" \
+  || fail "brakes: lost: $(grep -n 'pads\|plc' "$T/m2.json")"
+"$BIN" run "$T/m.json" -q -o "$T/a.csv" && "$BIN" run "$T/m2.json" -q -o "$T/b.csv" \
+  && head -1 "$T/a.csv" | grep -q F_brake_pads_N && cmp -s "$T/a.csv" "$T/b.csv" \
+  && ok "brakes: identical traces" || fail "brakes: traces differ"
+
 # -o the input itself: refused, input unchanged
 cp "$T/old_program.json" "$T/same.json"
 cp "$T/same.json" "$T/same.ref"
