@@ -34,7 +34,7 @@ double pneu_circuit_return_air(const pneu_circuit *c, const double *y) {
   if (i < 0 || c->net.node[i].kind != PNEU_NODE_CHAMBER) return 0.0;
   double yr[PNEU_MAX_STATES], W, dW;
   memcpy(yr, y, (size_t)c->L.n * sizeof *yr);
-  yr[c->L.x] = pneu_circuit_body(c)->x_init;
+  yr[pneu_circuit_cx(c)] = pneu_circuit_bodyp(c, c->ctl)->x_init; /* chamber 2's body's */
   pneu_net_volume(&c->net.node[i].ch, yr, &W, &dW);
   const pneu_gas *g = &c->p.gas;
   const double full = g->p_supply * W / (g->R * g->T_supply);
