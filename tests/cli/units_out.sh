@@ -11,6 +11,9 @@
 #   - optimal's JSON (--json, -o) and robust's --json: keys renamed by their unit (target_mm,
 #     p1_max_afe_barg, error_mm), a "units" block, each value back to the SI file's within its
 #     printed digits; optimal's table: F in mm, peak pressures in bar gauge;
+#   - tune, fit and sweep --json: the free parameters, axes and targets by their stated units,
+#     back to the SI JSON within 1e-9; report --with takes tune's JSON with its units;
+#   - optimal --plot in a gauge set: Fig. 1's pressure panel in bar gauge;
 #   - sim.units in the file (or --set) is the default of every command's --units, --units
 #     overrides it; plot --units engineering draws the temperature axis in degC.
 # usage: sh units_out.sh PNEUDRIVE SOURCE_DIR
@@ -276,6 +279,10 @@ done
 grep -q '"unit": "bar", "lo": 5, "hi": 7,' "$T/tune_en.json" && grep -q '"feature": "acceleration.p1_end_bar"' "$T/fit_en.json" &&
   grep -q '"error_lo_mm"' "$T/sweep_en.json" && ok "tune, fit, sweep --json: bar, mm and the renamed features stated" ||
   fail "tune/fit/sweep JSON units" "$T/fit_en.json"
+# the design report takes tune's JSON as a study (issue 27 item 5's --with tune), its units kept
+"$BIN" report "$CFG" --with "$T/tune_en.json" -o "$T/r.html" >"$OUT" 2>"$ERR" &&
+  grep -q 'free\[0\]\.unit</td><td>mm<' "$T/r.html" && grep -q 'units\.length</td><td>mm<' "$T/r.html" &&
+  ok "report --with tune --json: the tuned parameters' rows in mm" || fail "report --with tune" "$ERR"
 
 # sim.units: the file's unit set is the default of --units, and --units overrides it
 sed 's/^{/{"sim": {"units": "engineering"},/' "$CFG" >"$T/su.json"
