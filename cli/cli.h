@@ -79,8 +79,9 @@ int cli_find_module(const char *file, char *path, size_t size);
  * CLI_FAIL. */
 int cli_plot_write(const pneu_trace *tr, const pneu_report *rep, const char *path,
                    const char *size, const char *title, int quiet, const struct cli_units *cu);
-/** Print the five-stage report as an aligned table (res may be NULL). */
-void cli_print_report(const pneu_report *rep, const pneu_result *res);
+/** Print the five-stage report as an aligned table (res may be NULL); pressures in bar absolute,
+ * or gauge if cu (may be NULL) is an engineering set with a gauge reference. */
+void cli_print_report(const pneu_report *rep, const pneu_result *res, const struct cli_units *cu);
 
 /** Why a write to standard output failed (errno e), for a command that learnt it from a writer
  * that stopped at the failure: the check of standard output at exit (main.c) names it when the

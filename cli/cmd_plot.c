@@ -276,7 +276,7 @@ int cli_plot(int argc, char **argv) {
     if (plot)
       rc = cli_plot_write(&tr, &rep, plot, a.plot_size, title ? title : cli_file_name(csv), a.quiet,
                           &cu);
-    if (a.report) cli_print_report(&rep, NULL);
+    if (a.report) cli_print_report(&rep, NULL, NULL);
     rc = cli_out_end(rc);
   }
   pneu_trace_free(&tr);

@@ -304,7 +304,10 @@ int cli_run(int argc, char **argv) {
         cli_out_note("  wrote %s (five-stage report)", o.report_json);
       }
     }
-    if (rc == CLI_OK && have_rep && o.a.report) cli_print_report(&rep, &res);
+    if (rc == CLI_OK && have_rep && o.a.report) {
+      const cli_units cu = cli_units_of(o.units, &p); /* gauge only in an engineering set */
+      cli_print_report(&rep, &res, &cu);
+    }
   }
   rc = cli_out_end(rc);
   if (rc == CLI_OK && !res.stopped) { /* a cycle cut short: the outputs stand, the status says */

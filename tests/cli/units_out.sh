@@ -123,6 +123,26 @@ for a, b in zip(si["stages"], en["stages"]):
 assert abs(en["final"]["x_stop_mm"] * 1e-3 - si["final"]["x_stop_m"]) <= 1e-11 * si["final"]["x_stop_m"]
 PYEOF
 
+# run --report in a gauge engineering set: the five-stage table's pressures in bar gauge, said,
+# each equal to the SI report JSON's less p_atm (0.98 bar) to the printed 3 decimals
+GA="--set sim.pressure_reference=gauge --set gas.p_atm=0.98bar"
+# shellcheck disable=SC2086
+"$BIN" run "$CFG" -q $GA --report-json "$T/g.json" 2>"$ERR" &&
+  "$BIN" run "$CFG" -q $GA --units engineering --report >"$T/g_rep.txt" 2>>"$ERR" &&
+  "$PY" - "$T/g.json" "$T/g_rep.txt" <<'PYEOF' 2>>"$ERR" && ok "run --report: p1_end, p2_end in bar gauge (0.98 bar), stated, equal to the SI JSON's" || fail "run --report gauge" "$ERR"
+import json, sys
+si, txt = json.load(open(sys.argv[1])), open(sys.argv[2]).read().splitlines()
+assert "[barg]" in txt[2] and "pressures bar gauge (relative to p_atm = 0.98 bar)" in txt[-1], txt
+rows = {l.split()[0]: l.split() for l in txt[3:-1]}
+n = 0
+for st in si["stages"]:
+    r = rows[st["name"]]
+    for col, key in ((6, "p1_end_Pa"), (7, "p2_end_Pa")):
+        assert abs(float(r[col]) * 1e5 + 0.98e5 - st[key]) <= 50.0 + 1e-6, (st["name"], key, r[col], st[key])
+        n += 1
+assert n == 10, n
+PYEOF
+
 # run -o FILE.mat in engineering units: the note says so (the file itself: test_mat)
 "$BIN" run "$CFG" --units engineering -o "$T/e.mat" >"$OUT" 2>"$ERR" && grep -q 'MAT v5, engineering units' "$OUT" &&
   ok "run -o .mat --units engineering: said" || fail "run mat note" "$OUT"
