@@ -169,6 +169,14 @@ static void response_5_2(void **state) {
   pneu_trace tr;
   pneu_result r;
   run_cycle(&p, &tr, &r);
+  int col = -1; /* its trace column s_V1: 0 until t_d, 1 - exp(-(t - t_d)/T_v) after */
+  for (int j = 0; j < pneu_trace_ncols(&tr); ++j)
+    if (strcmp(tr.cols[j].name, "s_V1") == 0) col = j;
+  assert_true(col >= 0);
+  for (size_t i = 0; i < tr.rows; ++i) {
+    const double *row = tr.data + i * (size_t)pneu_trace_ncols(&tr), tt = row[PNEU_COL_TIME];
+    assert_true(fabs(row[col] - (tt <= td ? 0.0 : 1.0 - exp(-(tt - td) / tv))) < 2e-5);
+  }
   const pneu_event *ev = find_event(&tr, "V1: actuated", 0);
   assert_non_null(ev);
   print_message("V1: actuated at %.12f s\n", ev->t);

@@ -310,6 +310,11 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
       c->extra_node[c->nextra] = i;
       c->extra_temp[c->nextra++] = PNEU_EXTRA_SPOOL;
     }
+  /* and each directional valve: its spool position (dirvalve.h) */
+  for (int i = 0; i < c->ndirvalves && c->nextra < PNEU_CIRCUIT_MAX_EXTRA; ++i) {
+    c->extra_node[c->nextra] = i;
+    c->extra_temp[c->nextra++] = PNEU_EXTRA_VALVE;
+  }
   c->ncols = PNEU_COL_COUNT + c->nextra;
   /* Event indicators: the first body's (stick/slip 2, end stops 2), PLC, then α or the piston,
    * then the spools, ..., the other bodies' last. */
@@ -1080,6 +1085,7 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
     const int i = c->extra_node[k];
     row[PNEU_COL_COUNT + k] = c->extra_temp[k] == PNEU_EXTRA_FLOW     ? e.G[i]
                               : c->extra_temp[k] == PNEU_EXTRA_SPOOL  ? y[L->xs[i]]
+                              : c->extra_temp[k] == PNEU_EXTRA_VALVE  ? y[c->dirvalve[i].is]
                               : c->extra_temp[k] == PNEU_EXTRA_BODY_X ? y[c->body[i].ix]
                               : c->extra_temp[k] == PNEU_EXTRA_BODY_V ? y[c->body[i].iv]
                               : c->extra_temp[k] == PNEU_EXTRA_BRAKE_F ? e.F_brake[i]
@@ -1103,6 +1109,22 @@ int pneu_circuit_columns(const pneu_circuit *c, pneu_column_info *out, int max) 
           *q = '_';
       snprintf(in->desc, sizeof in->desc, "spool %.32s displacement", who);
       snprintf(in->label, sizeof in->label, "x %.32s", who);
+      in->color = -1;
+      continue;
+    }
+    if (c->extra_temp[k] == PNEU_EXTRA_VALVE) { /* a valve's spool position, 0 .. 1 (-1 .. 1) */
+      const pneu_dirvalve *v = &c->dirvalve[c->extra_node[k]];
+      pneu_column_info *in = &out[n++];
+      memset(in, 0, sizeof *in);
+      snprintf(in->name, sizeof in->name, "%s", v->state);
+      for (char *q = in->name + 2; *q; ++q) /* letters, digits, '_' */
+        if (!((*q >= 'a' && *q <= 'z') || (*q >= 'A' && *q <= 'Z') || (*q >= '0' && *q <= '9')))
+          *q = '_';
+      snprintf(in->unit, sizeof in->unit, "1");
+      snprintf(in->desc, sizeof in->desc, "spool position of valve %.24s (0 rest, 1 a, -1 b)",
+               v->name);
+      in->panel = PNEU_PANEL_NONE;
+      in->scale = 1.0;
       in->color = -1;
       continue;
     }
