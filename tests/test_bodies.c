@@ -427,6 +427,14 @@ static void ctl_level(const char *example) {
                 o.x, o.v);
   assert_lt(fabs(o.x), 1e-3);
   pneu_stepper_destroy(sp);
+  /* the FMU's input F_ext is that body's force: the carriage's 20 N, not the sled's 35 N */
+  pneu_params fq = named;
+  set(&fq, "netlist.sled.F_ext=35 N");
+  pneu_model *fm;
+  assert_int_equal(pneu_model_create(&fm, &fq, &err), PNEU_OK);
+  assert_close(pneu_model_get_input(fm, PNEU_INPUT_F_EXT), fq.carriage.F_ext, 0.0);
+  assert_true(fq.carriage.F_ext != 35.0);
+  pneu_model_destroy(fm);
   pneu_plant_options po;
   pneu_plant_default_options(&po);
   pneu_plant *pl;

@@ -190,9 +190,10 @@ typedef struct pneu_circuit {
 static inline const pneu_carriage_params *pneu_circuit_bodyp(const pneu_circuit *c, int k) {
   return (const pneu_carriage_params *)(const void *)((const char *)&c->p + c->body[k].off);
 }
-/** The parameters of the circuit's first body (the carriage) and of its brake. */
+/** The parameters of the body the controller reads (pneu_circuit.ctl: the carriage, the first
+ * body unless the PLC's port a names another) and of the first brake. */
 static inline const pneu_carriage_params *pneu_circuit_body(const pneu_circuit *c) {
-  return pneu_circuit_bodyp(c, 0);
+  return pneu_circuit_bodyp(c, c->ctl);
 }
 static inline const pneu_brake_params *pneu_circuit_brakep(const pneu_circuit *c, int k) {
   return (const pneu_brake_params *)(const void *)((const char *)&c->p + c->brake[k].off);
@@ -200,9 +201,9 @@ static inline const pneu_brake_params *pneu_circuit_brakep(const pneu_circuit *c
 static inline const pneu_brake_params *pneu_circuit_brake(const pneu_circuit *c) {
   return pneu_circuit_brakep(c, 0);
 }
-/** The body's parameters to change in place (the FMU's input F_ext). */
+/** The controlled body's parameters to change in place (the FMU's input F_ext). */
 static inline pneu_carriage_params *pneu_circuit_body_mut(pneu_circuit *c) {
-  return (pneu_carriage_params *)(void *)((char *)&c->p + c->body[0].off);
+  return (pneu_carriage_params *)(void *)((char *)&c->p + c->body[c->ctl].off);
 }
 
 /** The states of the controlled body's position and speed (pneu_circuit.ctl). */
