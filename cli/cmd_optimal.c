@@ -330,7 +330,7 @@ static int plot_fig1(const pneu_optimal_result *r, const char *config, const cha
     else if (k == 1)
       snprintf(label[k], sizeof label[k], "2 AFE, one switch F: %.3f s", cy[k]->t_stop);
     else if (cy[k] == &r->direct_cycle)
-      snprintf(label[k], sizeof label[k], "%d direct method (spool rate, N = %d): %.4f s", k + 1,
+      snprintf(label[k], sizeof label[k], "%d direct, N = %d: %.4f s", k + 1,
                r->direct.n, cy[k]->t_stop);
     else
       snprintf(label[k], sizeof label[k], "3 %d switches + brake time: %.4f s", r->switches,
@@ -354,18 +354,32 @@ static int plot_fig1(const pneu_optimal_result *r, const char *config, const cha
   return rc;
 }
 
-/* The direct method's switching function beside Fig. 1: FIG_sigma.EXT. */
+/* name with "_sigma" before its extension into out (size n); 0 if it does not fit. */
+static int sigma_name(const char *name, char *out, size_t n) {
+  const char *dot = strrchr(name, '.'), *slash = strrchr(name, '/');
+  if (!dot || (slash && dot < slash)) dot = name + strlen(name);
+  const int len = snprintf(out, n, "%.*s_sigma%s", (int)(dot - name), name, dot);
+  return len >= 0 && (size_t)len < n;
+}
+
+/* The direct method's switching function beside Fig. 1: FIG_sigma.EXT (its text boxes, if
+ * asked for, beside Fig. 1's: LABELS_sigma.tsv). */
 static int plot_sigma(const pneu_optimal_result *r, const char *fig1, const char *size,
                       int quiet) {
-  char path[4096];
-  const char *dot = strrchr(fig1, '.'), *slash = strrchr(fig1, '/');
-  if (!dot || (slash && dot < slash)) dot = fig1 + strlen(fig1);
-  if (snprintf(path, sizeof path, "%.*s_sigma%s", (int)(dot - fig1), fig1, dot) >= (int)sizeof path) {
+  char path[4096], labels[4096];
+  if (!sigma_name(fig1, path, sizeof path)) {
     cli_error("optimal: --plot: %s: name too long", fig1);
     return CLI_FAIL;
   }
   pneu_plot_options opt;
   if (cli_plot_check(path, size, &opt)) return CLI_FAIL;
+  if (opt.labels) {
+    if (!sigma_name(opt.labels, labels, sizeof labels)) {
+      cli_error("optimal: PNEUDRIVE_PLOT_LABELS %s: name too long", opt.labels);
+      return CLI_FAIL;
+    }
+    opt.labels = labels;
+  }
   char title[160];
   snprintf(title, sizeof title, "direct method, N = %d: t_ocp = %.6f s; the costate's switching "
            "function", r->direct.n, r->direct.t);

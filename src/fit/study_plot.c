@@ -837,15 +837,16 @@ static void draw_delays(const void *ctx) {
   plschr(0.0, f->chr);
   plvpor(0.1, 0.95, 0.12, f->title ? 0.88 : 0.93);
   plwind(f->x0, f->x1, f->y0, f->y1);
+  labels_frame();
   plcol0(C_GRID);
   plbox("g", 0.0, 0, "g", 0.0, 0);
   plcol0(C_FG);
   plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
-  plmtex("b", 3.0, 0.5, 0.5, "switching delay of the on/off valves, control.valve.delay [ms]");
-  plmtex("l", 5.0, 0.5, 0.5, "cycle time at rest, positioned [s]");
+  label_mtex("b", 3.0, 0.5, 0.5, "switching delay of the on/off valves, control.valve.delay [ms]");
+  label_mtex("l", 5.0, 0.5, 0.5, "cycle time at rest, positioned [s]");
   if (f->title) {
     plschr(0.0, 1.15 * f->chr);
-    plmtex("t", 1.5, 0.5, 0.5, f->title);
+    label_mtex("t", 1.5, 0.5, 0.5, f->title);
     plschr(0.0, f->chr);
   }
   plot_legend l;
@@ -880,6 +881,12 @@ static void draw_delays(const void *ctx) {
            0.02, 0.08, C_BG, C_GRID, 1, 0, 0, l.n, l.opt, 0.8, 0.85 * f->chr, 2.0, 0.0,
            l.text_colors, l.text, NULL, NULL, NULL, NULL, l.line_colors, l.line_styles,
            l.line_widths, l.symbol_colors, l.symbol_scales, l.symbol_numbers, l.symbols);
+  /* its box, inside the frame at its top left (w, h: fractions of the viewport) */
+  PLFLT vx0, vx1, vy0, vy1;
+  plgvpd(&vx0, &vx1, &vy0, &vy1);
+  const double lx0 = vx0 + 0.02 * (vx1 - vx0), ly1 = vy1 - 0.02 * (vy1 - vy0);
+  labels_add(PLOT_BOX_LEGEND, labels_current_frame(), lx0, ly1 - h * (vy1 - vy0),
+             lx0 + w * (vx1 - vx0), ly1, "legend");
 }
 
 pneu_status pneu_plot_delays(const pneu_delay_point *pts, int n, int multi, const char *path,

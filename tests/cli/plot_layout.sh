@@ -5,6 +5,8 @@
 # a label inside a plot stays inside it, one outside crosses no plot, all on the page. The
 # checker itself is shown to refuse the overlaps of the figures before (the stage names
 # "braking" and "stop" on Fig. 6, Fig. 1's letters A/A and E/D, a sweep's two heading lines).
+# Every figure the docs show is checked, the direct method's Fig. 1 and its switching function,
+# the valve-delay curves and the servo's robustness map included (scripts/figures.sh).
 # Then: Fig. 6 names each stage once and letters the commands A, B, D, E (the reference cycle
 # reaches no C); a long stroke gets a zoom view beside each panel (8 plot frames) and a short
 # the reference cycle without its dwell none (4); `plot --with` overlays a second trace on Fig. 6 with the same rules; an SVG
@@ -34,7 +36,8 @@ if sh "$SRC/scripts/figures.sh" "$BIN" "$T/img" "$T/lab" > "$T/figs.out" 2>&1; t
 else
   fail "scripts/figures.sh" "$T/figs.out"
 fi
-for fig in paper_cycle long_stroke fig1_afe_abcde sweep_map sweep_drain_line robust; do
+for fig in paper_cycle long_stroke fig1_afe_abcde fig1_direct fig1_direct_sigma optimal_valve_delay \
+  sweep_map sweep_drain_line robust robust_servo; do
   if [ ! -s "$T/lab/$fig.tsv" ] || [ ! -s "$T/img/$fig.png" ]; then
     fail "$fig: no figure or no labels"
   elif $CHECK "$T/lab/$fig.tsv" "$fig" > "$T/$fig.out" 2>&1; then
