@@ -308,6 +308,10 @@ typedef struct pneu_sim_params {
 #define PNEU_NETLIST_MAX 40
 /** Size of a netlist name field, including the NUL. */
 #define PNEU_NETLIST_NAME 24
+/** Most signal inputs of one component (a valve's solenoids, a proportional command). */
+#define PNEU_COMP_INPUTS 4
+/** Size of a signal's name "SOURCE.OUTPUT" (src/circuit/signals.h), including the NUL. */
+#define PNEU_SIGNAL_NAME 40
 
 /** One component of a netlist section (see docs/extending.md). Strings, "" when not given. */
 typedef struct pneu_component_def {
@@ -323,6 +327,10 @@ typedef struct pneu_component_def {
                                      a volume parameter ("brake.volume") */
   char params[40];              /**< restriction: its parameter group ("": "valve.NAME");
                                      body: "carriage", brake: "brake" ("": the name) */
+  char in[PNEU_COMP_INPUTS][PNEU_SIGNAL_NAME]; /**< a part's inputs bound to signals, in the
+                                     order of its type's inputs ("in": {"sol14": "SEQ.Y1"};
+                                     "": not bound; src/circuit/signals.h) */
+  int in_line, in_col;          /**< where its "in" is given (0: nowhere) */
   int line, col;                /**< where the component is given in its file (0: nowhere) */
   int port_line[3], port_col[3];/**< where a, b, open (restriction) or volume (chamber) are */
   int own;                      /**< 1: the component's parameters are own_params (its type's

@@ -115,6 +115,8 @@ typedef enum pneu_event_kind {
   PNEU_EVENT_SPOOL = 4,   /**< a spool or brake piston reached or left a stop, stuck or slipped */
   PNEU_EVENT_STOPPED = 5, /**< carriage at rest with the brake engaged: the cycle's end */
   PNEU_EVENT_VALVE = 6,   /**< a switched netlist component (a check valve) opened or closed */
+  PNEU_EVENT_SIGNAL = 7,  /**< a named signal changed (a sensor switched, a step controller's
+                               step: src/circuit/signals.h) */
   PNEU_EVENT_KIND_COUNT   /**< the number of kinds (pneu_event_kind_name names each) */
 } pneu_event_kind;
 

@@ -16,6 +16,7 @@
  * Gas flowing in from the atmosphere is taken at T_м (ambient = supply temperature).
  */
 #include "circuit/circuit.h"
+#include "circuit/signals.h"
 #include "circuit/types.h"
 
 #include <math.h>
@@ -361,6 +362,7 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   }
   n = pneu_dirvalve_alloc_roots(c, n); /* the directional valves, after them */
   n = pneu_lift_alloc_roots(c, n);     /* the pressure-switched paths, last */
+  n = pneu_signals_build(c, n); /* the signal sources' (signals.h), last */
   c->nroots = n;
 }
 
@@ -394,6 +396,15 @@ static inline double factor_eval(const pneu_circuit *c, const double *y, const p
         o->d[0] = 0.0;
       }
       break;
+    case PNEU_SIG_SIGNAL: { /* a named signal, constant between events (signals.h) */
+      const double s = c->m.sig.value[f->arg];
+      u = s < 0.0 ? 0.0 : s > 1.0 ? 1.0 : s;
+      if (grad) {
+        o->j[0] = -1;
+        o->d[0] = 0.0;
+      }
+      break;
+    }
     case PNEU_SIG_PROP: { /* a port of the proportional Р2: a(±u), propvalve.c */
       double da;
       const double s = f->invert ? -y[f->arg] : y[f->arg];
@@ -735,6 +746,7 @@ static void roots_eval(const pneu_circuit *c, double t, const double *y, const p
     g[c->root_edge[k]] = ed->ops->indicator(c, ed, node_pressure(c, y, ed->a),
                                             node_pressure(c, y, ed->b));
   }
+  if (c->sig.nroots > 0) pneu_signals_roots(c, t, y, g);
 }
 
 void pneu_circuit_roots(const pneu_circuit *c, double t, const double *y, double *g) {
@@ -743,8 +755,8 @@ void pneu_circuit_roots(const pneu_circuit *c, double t, const double *y, double
   roots_eval(c, t, y, &e, g);
 }
 
-static int push_event(pneu_event *ev, int n, double t, const double *y, const pneu_circuit *c,
-                      pneu_event_kind kind, const char *what) {
+int pneu_circuit_push_event(pneu_event *ev, int n, double t, const double *y,
+                            const pneu_circuit *c, pneu_event_kind kind, const char *what) {
   if (n >= PNEU_MAX_EVENTS_PER_STEP) return n;
   pneu_event *e = &ev[n];
   e->t = t;
@@ -768,7 +780,7 @@ static int plc_events(pneu_circuit *c, double t, const double *y, unsigned issue
   for (size_t i = 0; i < sizeof cmd / sizeof cmd[0]; ++i)
     if (issued & (1u << cmd[i].phase)) {
       const int k = n;
-      n = push_event(ev, n, t, y, c, PNEU_EVENT_COMMAND, cmd[i].what);
+      n = pneu_circuit_push_event(ev, n, t, y, c, PNEU_EVENT_COMMAND, cmd[i].what);
       /* a command event carries the command's phase */
       if (n > k && cmd[i].phase < PNEU_PLC_SENSED_SLOW) ev[k].phase = cmd[i].phase;
     }
@@ -785,7 +797,7 @@ static int body_event(pneu_circuit *c, const pneu_body *b, int *mode, int which,
     char what[64];
     snprintf(what, sizeof what, "%s: %s -> %s", who, pneu_body_mode_name(old),
              pneu_body_mode_name(*mode));
-    n = push_event(ev, n, t, y, c, kind, what);
+    n = pneu_circuit_push_event(ev, n, t, y, c, kind, what);
   }
   return n;
 }
@@ -819,7 +831,7 @@ static int check_stopped(pneu_circuit *c, double t, const double *y, pneu_event 
                                            : "";
     snprintf(what, sizeof what, "%.24s at rest%s, %s", c->body[c->ctl].who, where,
              e.F_brake[0] > 0 ? "braked" : "no brake force");
-    n = push_event(ev, n, t, y, c, PNEU_EVENT_STOPPED, what);
+    n = pneu_circuit_push_event(ev, n, t, y, c, PNEU_EVENT_STOPPED, what);
   }
   return n;
 }
@@ -850,7 +862,7 @@ static int update_switches(pneu_circuit *c, double t, const double *y, const dou
     c->m.contact[k] = ck;
     snprintf(what, sizeof what, "%.24s %s", c->body[k].who,
              ck ? "end-stop contact" : "left the end stop");
-    n = push_event(ev, n, t, y, c, PNEU_EVENT_STOP, what);
+    n = pneu_circuit_push_event(ev, n, t, y, c, PNEU_EVENT_STOP, what);
     *changed = 1;
   }
   /* α: P5 above the engage pressure (pressure-applied), the pad on the rail (spring-applied) */
@@ -864,7 +876,7 @@ static int update_switches(pneu_circuit *c, double t, const double *y, const dou
     char what[64];
     c->m.alpha[k] = alpha;
     snprintf(what, sizeof what, "%.24s %s", br->who, alpha ? "engaged" : "released");
-    n = push_event(ev, n, t, y, c, PNEU_EVENT_BRAKE, what);
+    n = pneu_circuit_push_event(ev, n, t, y, c, PNEU_EVENT_BRAKE, what);
     *changed = 1;
   }
   /* switched edges (check valves): open while their indicator is positive */
@@ -877,7 +889,7 @@ static int update_switches(pneu_circuit *c, double t, const double *y, const dou
       c->m.edge[k] = open;
       snprintf(what, sizeof what, "%s: %s %s", c->net.edge[k].name,
                c->net.edge[k].ops->switch_name, open ? "opened" : "closed");
-      n = push_event(ev, n, t, y, c, PNEU_EVENT_VALVE, what);
+      n = pneu_circuit_push_event(ev, n, t, y, c, PNEU_EVENT_VALVE, what);
       *changed = 1;
     }
   }
@@ -936,6 +948,7 @@ static int settle(pneu_circuit *c, double t, double *y, const int *rootsfound, p
     if (c->root_valve >= 0) n = pneu_valve_timing_sync(c, t, y, ev, n, &changed);
     n = pneu_dirvalve_sync(c, t, y, ev, n, &changed);
     n += pneu_lift_sync(c, y, &changed);
+    if (c->sig.nsrc > 0) n = pneu_signals_fire(c, t, y, NULL, g, ev, n, &changed);
     if (!changed) break;
   }
   return check_stopped(c, t, y, ev, n);
@@ -967,6 +980,7 @@ int pneu_circuit_handle(pneu_circuit *c, double t, double *y, const int *rootsfo
   eval_mech(c, y, &e);
   roots_eval(c, t, y, &e, g);
   n = update_switches(c, t, y, g, rootsfound, ev, n, &changed);
+  if (c->sig.nsrc > 0) n = pneu_signals_fire(c, t, y, rootsfound, g, ev, n, &changed);
   eval_mech(c, y, &e); /* forces after the switches; no temperatures or flows are needed here */
   for (int k = 0; k < c->nbodies; ++k) {
     pneu_cbody *b = &c->body[k];
@@ -1007,6 +1021,7 @@ void pneu_circuit_initial(pneu_circuit *c, double *y) {
   const double pa = c->p_amb;
   for (int i = 0; i < L->n; ++i) y[i] = 0.0;
   memset(&c->m, 0, sizeof c->m);
+  pneu_signals_start(c, 0.0);
   pneu_plc_start(&c->m.plc, p->control.level);
   c->m.plc.strategy = p->control.strategy;
   c->m.plc.delay = p->control.fb.delay;

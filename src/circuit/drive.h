@@ -17,6 +17,7 @@
 #include "circuit/layout.h"
 #include "circuit/modes.h"
 #include "circuit/netlist.h"
+#include "circuit/signals.h"
 #include "circuit/spools.h"
 #include "control/plc.h"
 #include "mech/body.h"
@@ -169,6 +170,8 @@ typedef struct pneu_circuit {
   pneu_dirvalve dirvalve[PNEU_MAX_DIRVALVES];
   int nlifts;       /* the pressure-switched paths (lift.h: regulators, quick exhausts) */
   pneu_lift lift[PNEU_MAX_LIFTS];
+  pneu_signals sig; /* the named signals, their sources and the parts' bindings (signals.h);
+                       their indicators come last (sig.src[k].root) */
   char state_buf[PNEU_NET_MAX_CHAMBERS][3][PNEU_NETLIST_NAME + 16]; /* p and T state names,
                                                                        chamber name (a line's
                                                                        cell: "NAME.i") */
@@ -288,6 +291,10 @@ static inline void pneu_circuit_dd(const pneu_circuit *c, const double *y, doubl
   dd[0] = y[c->dd_ip[0]] - y[c->dd_ip[1]];
   dd[1] = y[c->dd_ip[1]] - c->p_amb;
 }
+
+/** Append an event of kind at (t, y) to ev[n] (at most PNEU_MAX_EVENTS_PER_STEP); the count. */
+int pneu_circuit_push_event(pneu_event *ev, int n, double t, const double *y,
+                            const pneu_circuit *c, pneu_event_kind kind, const char *what);
 
 /** Shared evaluation. */
 void pneu_circuit_eval(const pneu_circuit *c, const double *y, pneu_eval *e);

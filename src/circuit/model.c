@@ -187,6 +187,8 @@ static void name_indicators(pneu_model *m) {
   }
   for (int k = 0; k < c->ndirvalves; ++k) pneu_dirvalve_root_names(c, k, m->ind_name);
   pneu_lift_root_names(c, m->ind_name);
+  for (int r = 0; r < c->nroots; ++r) /* the signal sources' (signals.h) */
+    (void)pneu_signals_root_name(c, r, m->ind_name[r], sizeof m->ind_name[0]);
 }
 
 /* What each state is, for its description. */

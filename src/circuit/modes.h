@@ -10,6 +10,7 @@
 #include "circuit/layout.h"
 #include "circuit/lift.h"
 #include "circuit/netlist.h"
+#include "circuit/signals.h"
 #include "control/plc.h"
 #include "pneudrive/params.h"
 
@@ -51,6 +52,7 @@ typedef struct pneu_modes {
   pneu_valve_mode valve; /* the on/off valves' delay and lag (valvetiming.c) */
   pneu_dirvalve_mode dv[PNEU_MAX_DIRVALVES]; /* the directional valves (dirvalve_switch.c) */
   pneu_lift_mode lift; /* the pressure-switched paths (lift.c) */
+  pneu_signal_modes sig; /* the named signals' values and their sources' states (signals.h) */
 } pneu_modes;
 
 #endif

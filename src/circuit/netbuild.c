@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "circuit/circuit.h"
+#include "circuit/signals.h" /* the named signals, their sources and bindings (signals.c) */
 #include "circuit/sources.h" /* the opening sources: the parts' ports (sources.c) */
 #include "circuit/types.h" /* the component types' registry (types.c) */
 
@@ -314,6 +315,7 @@ static pneu_status check_def(const pneu_params *p, const pneu_netlist_def *d, pn
       if (st != PNEU_OK) return st;
       continue;
     }
+    if (t->kind == PNEU_COMP_SIGNAL) continue; /* a signal source: pneu_signals_check below */
     if (t->kind == PNEU_COMP_PART) { /* a part that sets openings (sources.c) */
       char why[256];
       int port;
@@ -350,6 +352,11 @@ static pneu_status check_def(const pneu_params *p, const pneu_netlist_def *d, pn
     char why[1024];
     if (!pneu_open_source(p, &L, NULL, d, c->open, off, &o, via, why, sizeof why))
       FAIL(2, "netlist.%s.open: %s", c->name, why);
+  }
+  { /* the named signals: the sources' own checks, every part input bound (signals.c) */
+    char why[1024];
+    int port = -1;
+    if (!pneu_signals_check(p, d, why, sizeof why, &i, &port)) FAIL(port, "%s", why);
   }
   int nch = 0, ned = 0, nfaces = 0, nres = 0, nbodies = 0, nbrakes = 0;
   const int nspools = pneu_spools_list(p, d, NULL, NULL, 0); /* its parts' (spools.c) */
@@ -388,8 +395,16 @@ static pneu_status check_def(const pneu_params *p, const pneu_netlist_def *d, pn
   int nroots = PNEU_BODY_NROOTS + PNEU_CONTACT_NROOTS + PNEU_PLC_NROOTS + PNEU_BODY_NROOTS +
                PNEU_BODY_NROOTS * nspools + PNEU_PROP_NROOTS +
                PNEU_VALVE_NROOTS * PNEU_PLC_OUT_COUNT;
+  {
+    pneu_signals sigs; /* the signal sources' indicators (signals.c) */
+    (void)pneu_signals_collect(p, d, &sigs);
+    nroots += sigs.nroots;
+  }
   for (i = 0; i < d->n; ++i) {
     const pneu_comp_type *t = pneu_comp_type_find(d->c[i].type);
+    if (t->kind == PNEU_COMP_SIGNAL && nroots > PNEU_MAX_ROOTS)
+      FAIL(-1, "netlist.%s: more than %d event indicators (the signal sources' thresholds, "
+           "transitions and timers among them)", d->c[i].name, PNEU_MAX_ROOTS);
     if (t->kind == PNEU_COMP_EDGE && t->ops && t->ops->indicator && ++nroots > PNEU_MAX_ROOTS)
       FAIL(-1, "netlist.%s: more than %d event indicators (switched restrictions such as check "
            "valves: one each)", d->c[i].name, PNEU_MAX_ROOTS);

@@ -70,6 +70,10 @@ pneu_factor pneu_factor_plc(pneu_plc_output out, int invert) {
                        .plc_off = pneu_plc_output_offset(out)};
 }
 
+pneu_factor pneu_factor_signal(int sig, int invert) {
+  return (pneu_factor){.kind = PNEU_SIG_SIGNAL, .invert = invert, .arg = sig, .ix = -1};
+}
+
 pneu_factor pneu_factor_spool(int ix, double stroke, int invert) {
   return (pneu_factor){.kind = PNEU_SIG_SPOOL, .invert = invert, .arg = ix, .scale = stroke,
                        .ix = -1};

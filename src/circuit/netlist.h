@@ -101,14 +101,15 @@ typedef enum pneu_signal_kind {
   PNEU_SIG_PROP = 4,  /* a port of the proportional Р2: the opening of spool position u */
   PNEU_SIG_VALVE = 5, /* a directional valve's path (dirvalve.c): its spool s (scale 0), or the
                          side a (scale +1) or b (scale -1) of a 5/3's spool; arg: the valve */
-  PNEU_SIG_LIFT = 6   /* a pressure-switched path (lift.h): arg the circuit's path */
+  PNEU_SIG_LIFT = 6,  /* a pressure-switched path (lift.h): arg the circuit's path */
+  PNEU_SIG_SIGNAL = 7 /* a named signal (signals.h) arg, its value clamped to 0 .. 1 */
 } pneu_signal_kind;
 
 /** One factor of an opening: s or 1 - s. */
 typedef struct pneu_factor {
   pneu_signal_kind kind;
   int invert;       /* 1: the factor is 1 - s; PROP: the port opens for u < 0 (else u > 0) */
-  int arg;          /* PLC output, or the state index of the spool position */
+  int arg;          /* PLC output, the state index of the spool position, or the signal */
   size_t plc_off;   /* PLC: offsetof(pneu_plc, the command) */
   double scale;     /* SPOOL: the stroke [m]; TABLE: the nominal area [m²]; PROP: dead band */
   size_t table_off; /* TABLE: offsetof(pneu_params, the table) */
@@ -274,6 +275,8 @@ pneu_factor pneu_factor_table(size_t table_off, int ix, double nominal_area);
 /** A port of the proportional 5/3 distributor at spool state iu: opens for u > 0 (neg = 0) or
  * u < 0 (neg = 1) past the dead band (src/circuit/propvalve.c). */
 pneu_factor pneu_factor_prop(int iu, int neg, double deadband);
+/** The named signal of index sig (signals.h), clamped to 0 .. 1; invert: 1 - that. */
+pneu_factor pneu_factor_signal(int sig, int invert);
 /** Opening of a proportional port at signed spool position s (= u or -u) with dead band δ:
  * a = clamp((s - δ)/(1 - δ), 0, 1); *da = da/ds. */
 double pneu_prop_opening(double s, double deadband, double *da);

@@ -31,7 +31,9 @@ typedef enum pneu_port_factor_kind {
   PNEU_PF_TABLE,     /* the jet sensor's area table arg (1, 2) over the restriction's area */
   PNEU_PF_PROP,      /* the proportional spool u: a(u), invert: a(-u) (propvalve.c) */
   PNEU_PF_VALVE,     /* a directional valve's flow path arg (dirvalve.c): its spool's opening */
-  PNEU_PF_LIFT       /* a pressure-switched path arg (lift.h: regulator.c, quickexhaust.c) */
+  PNEU_PF_LIFT,      /* a pressure-switched path arg (lift.h: regulator.c, quickexhaust.c) */
+  PNEU_PF_SIGNAL     /* the named signal the part's input arg is bound to (its component's "in";
+                        the type's signal ops' inputs[arg]), clamped to 0 .. 1 (signals.h) */
 } pneu_port_factor_kind;
 
 /** Who sets a factor, for the description and the stepper's command names. */

@@ -17,6 +17,7 @@
 #include "circuit/dirvalve.h"
 #include "circuit/lift.h"
 #include "circuit/parts.h"
+#include "circuit/signals.h"
 #include "circuit/sources.h"
 #include "circuit/types.h"
 #include "pneudrive/netlist.h"
@@ -124,11 +125,26 @@ static int spool_of(const pneu_spools *sp, const pneu_part_ref *part, int arg) {
   return -1;
 }
 
+/* The signal part's input k is bound to (its component's "in"), -1 if none (an implicit part
+ * binds none; the check requires every input bound). */
+static int input_signal(const pneu_params *p, const pneu_netlist_def *d, const pneu_part_ref *part,
+                        int k) {
+  if (part->index < 0 || k < 0 || k >= PNEU_COMP_INPUTS) return -1;
+  pneu_signals s;
+  (void)pneu_signals_collect(p, d, &s);
+  return pneu_signal_find(&s, d->c[part->index].in[k]);
+}
+
 static pneu_factor factor(const pneu_params *p, const pneu_layout *L, const pneu_spools *sp,
                           const pneu_netlist_def *d, const pneu_part_ref *part,
                           const pneu_port_factor *f, const pneu_restriction *r, int flip) {
   const int inv = f->invert ^ flip;
   switch (f->kind) {
+    case PNEU_PF_SIGNAL: {
+      const int s = input_signal(p, d, part, f->arg);
+      if (s >= 0) return pneu_factor_signal(s, inv);
+      return (pneu_factor){.kind = PNEU_SIG_ONE, .invert = 1, .ix = -1}; /* unbound: shut */
+    }
     case PNEU_PF_PLC: return pneu_factor_plc((pneu_plc_output)f->arg, inv);
     case PNEU_PF_SPOOL: { /* the part's own spool arg */
       const pneu_part_spool *decl = part->type->part->spools;
@@ -187,11 +203,28 @@ int pneu_open_source(const pneu_params *p, const pneu_layout *L, const pneu_spoo
     if (strlen(parts[i].name) == len && strncmp(parts[i].name, name, len) == 0) part = &parts[i];
   char list[768];
   if (!part) {
+    pneu_signals sigs; /* a named signal: the opening follows it (signals.h) */
+    (void)pneu_signals_collect(p, d, &sigs);
+    const int s = pneu_signal_find(&sigs, name);
+    if (s >= 0) {
+      *o = pneu_open1(pneu_factor_signal(s, 0));
+      via[0] = d->c[sigs.src[sigs.source[s]].comp].name; /* its source */
+      return 1;
+    }
     known(parts, nparts, 1, list, sizeof list);
+    if (sigs.n > 0) {
+      const size_t len0 = strlen(list);
+      char names[512];
+      snprintf(list + len0, sizeof list - len0, "; signals: %s",
+               pneu_signal_names(&sigs, names, sizeof names));
+    }
     for (int i = 0; dot && i < d->n; ++i)
       if (strlen(d->c[i].name) == len && strncmp(d->c[i].name, name, len) == 0) {
-        snprintf(why, nwhy, "\"%s\": %s is a %s, which sets no opening (known: %s)", name,
-                 d->c[i].name, d->c[i].type, list);
+        snprintf(why, nwhy, "\"%s\": %s is a %s, which %s (known: %s)", name,
+                 d->c[i].name, d->c[i].type,
+                 pneu_comp_kind_of(d->c[i].type) == PNEU_COMP_SIGNAL ? "has no such signal"
+                                                                     : "sets no opening",
+                 list);
         return 0;
       }
     snprintf(why, nwhy, "no opening source \"%s\" (known: %s)", name, list);

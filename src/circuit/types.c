@@ -11,6 +11,7 @@
 #include "circuit/frag.h"
 #include "circuit/dirvalve.h"
 #include "circuit/lift.h"
+#include "circuit/signals.h"
 #include "circuit/types.h"
 
 /* looks: shape, style, fill, symbol, legend glyph, legend, flip */
@@ -18,45 +19,45 @@
 static const pneu_comp_type builtin[] = {
     {"chamber", PNEU_COMP_CHAMBER, NULL, 0, NULL, NULL,
      {"box", "rounded,filled", "#e8f1fc", "", "▢", "chamber, line or channel (fixed volume)", 0},
-     {"box", "filled", "#d6e6fa", "", "▭", "cylinder chamber (moving wall)", 0}, NULL, NULL, NULL, 0, NULL, NULL},
+     {"box", "filled", "#d6e6fa", "", "▭", "cylinder chamber (moving wall)", 0}, NULL, NULL, NULL, 0, NULL, NULL, NULL},
     {"restriction", PNEU_COMP_EDGE, &pneu_restriction_ops, sizeof(pneu_restriction), "valve.",
      "law", {"none", "", "", ")(", ")(", "restriction (flow law)", 0}, NONE, NULL,
-     pneu_restriction_frag, &pneu_restriction_nfrag, 0, NULL, NULL},
+     pneu_restriction_frag, &pneu_restriction_nfrag, 0, NULL, NULL, NULL},
     {"muffler", PNEU_COMP_EDGE, &pneu_restriction_ops, sizeof(pneu_restriction), "valve.", "law",
      {"box", "filled", "#f2f2f2", "≋", "≋", "muffler (silencer)", 0}, NONE, NULL,
-     pneu_muffler_frag, &pneu_muffler_nfrag, 0, NULL, NULL},
+     pneu_muffler_frag, &pneu_muffler_nfrag, 0, NULL, NULL, NULL},
     {"check_throttle", PNEU_COMP_EDGE, &pneu_check_throttle_ops, sizeof(pneu_check_throttle),
      "valve.", "throttle.law", {"none", "", "", ")(◇", ")(◇", "throttle with check valve", 0},
-     NONE, NULL, pneu_check_throttle_frag, &pneu_check_throttle_nfrag, 0, NULL, NULL},
+     NONE, NULL, pneu_check_throttle_frag, &pneu_check_throttle_nfrag, 0, NULL, NULL, NULL},
     {"relief", PNEU_COMP_EDGE, &pneu_relief_ops, 0, NULL, NULL,
      {"house", "filled", "#ffd6d6", "⇡", "⇡", "relief valve (cracking pressure)", 0}, NONE, NULL,
-     pneu_relief_frag, &pneu_relief_nfrag, 0, NULL, NULL},
+     pneu_relief_frag, &pneu_relief_nfrag, 0, NULL, NULL, NULL},
     {"line", PNEU_COMP_LINE, &pneu_line_face_ops, sizeof(pneu_line_params), "line.", "length",
      {"none", "", "", "═", "═", "pneumatic line (a face: the gas column between two cells)", 0},
-     NONE, NULL, pneu_line_frag, &pneu_line_nfrag, 0, NULL, NULL},
+     NONE, NULL, pneu_line_frag, &pneu_line_nfrag, 0, NULL, NULL, NULL},
     {"body", PNEU_COMP_BODY, NULL, sizeof(pneu_carriage_params), NULL, "mass",
      {"box3d", "filled", "#e4e4e4", "", "▣", "rigid body (carriage, spool)", 0}, NONE, "x",
-     pneu_body_frag, &pneu_body_nfrag, 0, NULL, NULL},
+     pneu_body_frag, &pneu_body_nfrag, 0, NULL, NULL, NULL},
     {"brake", PNEU_COMP_BRAKE, NULL, sizeof(pneu_brake_params), NULL, "type",
      {"box", "filled,diagonals", "#f4d9d9", "", "⊠", "brake", 0}, NONE, NULL,
-     pneu_brake_frag, &pneu_brake_nfrag, 0, NULL, NULL},
+     pneu_brake_frag, &pneu_brake_nfrag, 0, NULL, NULL, NULL},
     {"reservoir", PNEU_COMP_RESERVOIR, NULL, sizeof(pneu_reservoir), NULL, NULL,
      {"circle", "filled", "#fde9c8", "▲", "○▲", "pressure source (reservoir)", 0},
      {"triangle", "filled", "#eeeeee", "", "▽", "exhaust to atmosphere (reservoir)", 1}, NULL,
-     pneu_reservoir_frag, &pneu_reservoir_nfrag, 0, pneu_reservoir_own_defaults, NULL},
+     pneu_reservoir_frag, &pneu_reservoir_nfrag, 0, pneu_reservoir_own_defaults, NULL, NULL},
     {"atmosphere", PNEU_COMP_RESERVOIR, NULL, sizeof(pneu_reservoir), NULL, NULL,
      {"triangle", "filled", "#eeeeee", "", "▽", "exhaust to atmosphere (reservoir)", 1}, NONE,
-     NULL, pneu_atmosphere_frag, &pneu_atmosphere_nfrag, 1, pneu_reservoir_own_defaults, NULL},
+     NULL, pneu_atmosphere_frag, &pneu_atmosphere_nfrag, 1, pneu_reservoir_own_defaults, NULL, NULL},
     /* the parts that set openings (parts.h): each a netlist type, its ports in its file */
 #define DIST_LOOK {"plain", "", "", "", "▯▯", "distributor (port map)", 0}
     {"sensor_valve", PNEU_COMP_PART, NULL, 0, NULL, NULL, DIST_LOOK, NONE, "ports", NULL,
-     NULL, 0, NULL, &pneu_sensor_distributor_part},
+     NULL, 0, NULL, &pneu_sensor_distributor_part, NULL},
     {"main_valve", PNEU_COMP_PART, NULL, 0, NULL, NULL, DIST_LOOK, NONE, "ports", NULL,
-     NULL, 0, NULL, &pneu_main_distributor_part},
+     NULL, 0, NULL, &pneu_main_distributor_part, NULL},
     {"brake_valve", PNEU_COMP_PART, NULL, 0, NULL, NULL, DIST_LOOK, NONE, "ports", NULL,
-     NULL, 0, NULL, &pneu_brake_distributor_part},
+     NULL, 0, NULL, &pneu_brake_distributor_part, NULL},
     {"prop_valve", PNEU_COMP_PART, NULL, 0, NULL, NULL, DIST_LOOK, NONE, "ports",
-     NULL, NULL, 0, NULL, &pneu_proportional_distributor_part},
+     NULL, NULL, 0, NULL, &pneu_proportional_distributor_part, NULL},
 #undef DIST_LOOK
     /* the directional valves (dirvalve.c): their ports are their flow paths */
 #define DV_(nm, part_, frag_, nfrag_, sym)                                                    \
@@ -82,12 +83,16 @@ static const pneu_comp_type builtin[] = {
 #undef LP_
     {"jet_sensor", PNEU_COMP_PART, NULL, 0, NULL, NULL,
      {"diamond", "filled", "#e2f4e2", "", "◇", "sensor", 0}, NONE, "nozzles", NULL, NULL, 0, NULL,
-     &pneu_jet_sensor_part},
+     &pneu_jet_sensor_part, NULL},
     {"plc", PNEU_COMP_PART, NULL, 0, NULL, NULL,
      {"component", "filled", "#fff6bf", "", "▤", "logic controller (PLC)", 0}, NONE, "out", NULL,
-     NULL, 0, NULL, &pneu_controller_part},
+     NULL, 0, NULL, &pneu_controller_part, NULL},
     {"sensor", PNEU_COMP_PART, NULL, 0, NULL, NULL,
-     {"diamond", "filled", "#e2f4e2", "", "◇", "sensor", 0}, NONE, "out", NULL, NULL, 0, NULL, NULL},
+     {"diamond", "filled", "#e2f4e2", "", "◇", "sensor", 0}, NONE, "out", NULL, NULL, 0, NULL, NULL, NULL},
+    /* the sources of named signals (signals.h), each in its own file */
+    {"signal_step", PNEU_COMP_SIGNAL, NULL, 0, NULL, NULL,
+     {"cds", "filled", "#fff6bf", "", "⎍", "signal stepped at a time (push button)", 0}, NONE,
+     "out", pneu_sigstep_frag, &pneu_sigstep_nfrag, 0, NULL, NULL, &pneu_sigstep_ops},
 };
 #undef NONE
 enum { NBUILTIN = (int)(sizeof builtin / sizeof builtin[0]), MAX_REGISTERED = 16 };

@@ -27,7 +27,9 @@ typedef enum pneu_comp_kind {
                             distributor, the jet sensor, the PLC: parts.h), written in a netlist
                             or added under the article's name; without, one the engine adds by
                             itself (the pressure sensor ДД): described and drawn */
-  PNEU_COMP_RESERVOIR = 6 /* a node of fixed pressure and temperature (reservoir.c) */
+  PNEU_COMP_RESERVOIR = 6, /* a node of fixed pressure and temperature (reservoir.c) */
+  PNEU_COMP_SIGNAL = 7     /* a source of named signals: a sensor, a step controller (its
+                              .signal ops, signals.h); no gas ports of its own */
 } pneu_comp_kind;
 
 /** A component type of the netlist. */
@@ -55,6 +57,8 @@ typedef struct pneu_comp_type {
    * gas.T_supply). own is the type's parameter struct. */
   void (*own_defaults)(const struct pneu_comp_type *t, const pneu_params *p, void *own);
   const pneu_part_desc *part;  /* a part that sets openings: its ports (parts.h), else NULL */
+  const struct pneu_signal_ops *signal; /* a type that sources or reads named signals: its
+                                           outputs, inputs, indicators (signals.h), else NULL */
 } pneu_comp_type;
 
 /**

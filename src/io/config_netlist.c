@@ -24,12 +24,13 @@
 #include <string.h>
 
 #include "circuit/netlist.h"
+#include "circuit/signals.h"
 #include "circuit/sources.h"
 #include "circuit/types.h"
 #include "io/config.h"
 #include "io/jsonpos.h"
 
-static const char *const members = "name, type, volume, a, b, open, params";
+static const char *const members = "name, type, volume, a, b, open, params, in";
 
 /* Copy string member `key` of component i into buf (size n); "" if absent. */
 static pneu_status member(const pneu_loader *ld, const json_t *obj, int i, const char *key,
@@ -249,6 +250,59 @@ static pneu_status params_member(const pneu_loader *ld, const json_t *o, int i, 
   return PNEU_OK;
 }
 
+/* Component i's "in" member: its type's signal inputs bound to signals, {"INPUT": "SRC.OUT",
+ * ...}, or one name for its first input (signals.h). The signals are checked with the netlist
+ * (pneu_signals_check); the inputs' names here. */
+static pneu_status in_member(const pneu_loader *ld, const json_t *o, int i) {
+  const json_t *v = json_object_get(o, "in");
+  pneu_component_def *c = &ld->p->netlist.c[i];
+  if (!v) return PNEU_OK;
+  char at[64], key[96];
+  snprintf(at, sizeof at, "netlist[%d].in", i);
+  snprintf(key, sizeof key, "netlist.%.24s.in", c->name);
+  if (ld->text) (void)pneu_json_locate(ld->text, ld->len, at, &c->in_line, &c->in_col);
+  const pneu_comp_type *t = pneu_comp_type_find(c->type);
+  const char *const *in = t && t->signal ? t->signal->inputs : NULL;
+  if (!in || !in[0])
+    return pneu_cfg_fail(ld, PNEU_EKEY, at, key, "a %s reads no signals (\"in\" binds a "
+                         "part's inputs, e.g. a valve's solenoids)", c->type);
+  if (json_is_string(v)) {
+    const char *s = json_string_value(v);
+    if (!*s || strlen(s) >= sizeof c->in[0])
+      return pneu_cfg_fail(ld, PNEU_ERANGE, at, key, "a signal's name \"SOURCE.OUTPUT\" of 1 "
+                           "to %zu characters", sizeof c->in[0] - 1);
+    memcpy(c->in[0], s, strlen(s) + 1);
+    return PNEU_OK;
+  }
+  if (!json_is_object(v))
+    return pneu_cfg_fail(ld, PNEU_ETYPE, at, key, "expected {\"INPUT\": \"SOURCE.OUTPUT\", "
+                         "...} or a signal's name, got %s", pneu_cfg_json_kind(v));
+  const char *k;
+  const json_t *sv;
+  json_object_foreach((json_t *)v, k, sv) {
+    if (k[0] == '_') continue;
+    char kat[160], kkey[160];
+    snprintf(kat, sizeof kat, "%s.%.40s", at, k);
+    snprintf(kkey, sizeof kkey, "%s.%.40s", key, k);
+    const int idx = pneu_signal_input_index(t, k);
+    if (idx < 0) {
+      char names[256];
+      size_t len = 0;
+      names[0] = '\0';
+      for (int j = 0; in[j] && j < PNEU_COMP_INPUTS && len < sizeof names; ++j)
+        len += (size_t)snprintf(names + len, sizeof names - len, "%s%s", j ? ", " : "", in[j]);
+      return pneu_cfg_fail(ld, PNEU_EKEY, kat, kkey, "a %s has no input \"%s\" (known: %s)",
+                           c->type, k, names);
+    }
+    const char *s = json_string_value(sv);
+    if (!s || !*s || strlen(s) >= sizeof c->in[0])
+      return pneu_cfg_fail(ld, PNEU_ETYPE, kat, kkey, "expected a signal's name "
+                           "\"SOURCE.OUTPUT\" of 1 to %zu characters", sizeof c->in[0] - 1);
+    memcpy(c->in[idx], s, strlen(s) + 1);
+  }
+  return PNEU_OK;
+}
+
 pneu_status pneu_cfg_netlist_read(const pneu_loader *ld, const json_t *v) {
   if (!json_is_array(v))
     return pneu_cfg_fail(ld, PNEU_ETYPE, NULL, "netlist",
@@ -291,13 +345,14 @@ pneu_status pneu_cfg_netlist_read(const pneu_loader *ld, const json_t *v) {
         (st = member(ld, o, ii, "b", c->b, sizeof c->b, &c->port_line[1], &c->port_col[1])) ||
         (st = member(ld, o, ii, "open", c->open, sizeof c->open, &c->port_line[2],
                      &c->port_col[2])) ||
-        (st = params_member(ld, o, ii, &pl, &pc)))
+        (st = params_member(ld, o, ii, &pl, &pc)) || (st = in_member(ld, o, ii)))
       return st;
     const pneu_comp_type *ct = pneu_comp_type_find(c->type);
-    if (ct && (ct->kind == PNEU_COMP_EDGE || ct->kind == PNEU_COMP_PART) && ct->frag &&
-        !ct->first_key && !c->own && !c->params[0])
-      pneu_comp_own_init(ct, ld->p, ii, NULL); /* an edge or a part with no group in the
-                                                  table: its fragment's defaults */
+    if (ct && (ct->kind == PNEU_COMP_EDGE || ct->kind == PNEU_COMP_PART ||
+               ct->kind == PNEU_COMP_SIGNAL) &&
+        ct->frag && !ct->first_key && !c->own && !c->params[0])
+      pneu_comp_own_init(ct, ld->p, ii, NULL); /* an edge, a part or a signal source with no
+                                                  group in the table: its fragment's defaults */
     const int kind = pneu_comp_kind_of(c->type);
     if ((kind == PNEU_COMP_BODY || kind == PNEU_COMP_BRAKE) && pl > 0) {
       c->port_line[2] = pl; /* a body's or brake's third place is its parameter group */
@@ -382,6 +437,9 @@ pneu_status pneu_cfg_netlist_check(const pneu_loader *ld) {
     if (port >= 0 && port < 3 && c->port_line[port] > 0) {
       line = c->port_line[port];
       col = c->port_col[port];
+    } else if (port == 3 && c->in_line > 0) { /* its "in" (signals.h) */
+      line = c->in_line;
+      col = c->in_col;
     }
   } else if (ld->text) {
     (void)pneu_json_locate(ld->text, ld->len, "netlist", &line, &col);
@@ -424,6 +482,16 @@ json_t *pneu_cfg_netlist_json(const pneu_netlist_def *d) {
       json_t *own = own_json(t, c);
       ok = own && json_object_set_new(o, "params", own) == 0;
     }
+    json_t *in = NULL; /* its inputs' signals (signals.h) */
+    for (int k = 0; ok && t && k < PNEU_COMP_INPUTS; ++k)
+      if (c->in[k][0] && t->signal && t->signal->inputs) {
+        if (!in && !(in = json_object())) ok = 0;
+        if (ok) ok = json_object_set_new(in, t->signal->inputs[k], json_string(c->in[k])) == 0;
+      }
+    if (in && ok)
+      ok = json_object_set_new(o, "in", in) == 0; /* the reference taken, even on failure */
+    else if (in)
+      json_decref(in);
     if (!ok || json_array_append_new(arr, o) != 0) {
       json_decref(arr);
       return NULL;

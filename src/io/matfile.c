@@ -57,7 +57,7 @@ static void mat_log(int level, char *message) {
 
 const char *pneu_event_kind_name(int kind) {
   static const char *const names[] = {"command", "brake",   "friction", "stop",
-                                       "spool",   "stopped", "valve"};
+                                       "spool",   "stopped", "valve",    "signal"};
   _Static_assert(sizeof names / sizeof names[0] == PNEU_EVENT_KIND_COUNT,
                  "a name for every event kind (pneudrive/trace.h)");
   return kind >= 0 && kind < (int)(sizeof names / sizeof names[0]) ? names[kind] : "?";
