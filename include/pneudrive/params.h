@@ -355,6 +355,56 @@ typedef struct pneu_lines_params {
   pneu_line_params line4; /**< line.line4: any other line */
 } pneu_lines_params;
 
+/** Most steps, transitions, outputs and actions of a step program (src/control/sequence.c),
+ * and the size of a step's or output's name with the NUL. */
+#define PNEU_SEQ_STEPS 24
+#define PNEU_SEQ_TRANSITIONS 32
+#define PNEU_SEQ_OUTPUTS 16
+#define PNEU_SEQ_ACTIONS 64
+#define PNEU_SEQ_NAME 16
+
+/** A transition's condition: "if" (a comparison) or "after" (the step's timer). */
+typedef enum pneu_seq_cond_kind {
+  PNEU_SEQ_IF = 0,   /**< REF >= value (above) or REF <= value: REF a signal, BODY.x, CHAMBER.p */
+  PNEU_SEQ_AFTER = 1 /**< the step active for value [s] */
+} pneu_seq_cond_kind;
+
+/** A transition of a step program: from step `from` to step `to` when its condition holds. */
+typedef struct pneu_seq_transition {
+  int from, to;               /**< step indices */
+  int kind;                   /**< pneu_seq_cond_kind */
+  char ref[PNEU_SIGNAL_NAME]; /**< IF: "LS2.out" (a signal), "carriage.x", "P1.p" */
+  int above;                  /**< IF: 1 REF >= value, 0 REF <= value */
+  double value;               /**< SI: [m], [Pa] absolute, [1] a signal; AFTER: [s] */
+  char text[48];              /**< the condition as written, for events and messages */
+  int line, col;              /**< where it is given (0: nowhere) */
+} pneu_seq_transition;
+
+/** An action of a step: output `output` takes `value` while the step is active ("actions"),
+ * or from its entry on until another step sets it ("set", stored). */
+typedef struct pneu_seq_action {
+  int step, output, stored;
+  double value;
+} pneu_seq_action;
+
+/** A step program (the netlist component of type "sequence", docs/parts.md): steps, the
+ * first one initial; outputs, the signals "COMP.OUTPUT" the program drives; actions and
+ * transitions. nsteps 0: none. One per drive. */
+typedef struct pneu_sequence_def {
+  int nsteps;
+  char comp[PNEU_NETLIST_NAME];                  /**< its component's name */
+  char step[PNEU_SEQ_STEPS][PNEU_SEQ_NAME];
+  int final[PNEU_SEQ_STEPS];                     /**< 1: a step with no successor by design */
+  int step_line[PNEU_SEQ_STEPS], step_col[PNEU_SEQ_STEPS];
+  int noutputs;
+  char output[PNEU_SEQ_OUTPUTS][PNEU_SEQ_NAME];
+  double init[PNEU_SEQ_OUTPUTS];                 /**< the value outside every step's action */
+  int nactions;
+  pneu_seq_action action[PNEU_SEQ_ACTIONS];
+  int ntrans;
+  pneu_seq_transition trans[PNEU_SEQ_TRANSITIONS];
+} pneu_sequence_def;
+
 /** All parameters of one drive. */
 typedef struct pneu_params {
   pneu_gas gas;
@@ -368,6 +418,7 @@ typedef struct pneu_params {
   pneu_sim_params sim;
   pneu_netlist_def netlist; /**< the gas network (n = 0: the reference one of control.level) */
   pneu_lines_params line;   /**< pneumatic lines (netlist type "line", src/circuit/line.c) */
+  pneu_sequence_def sequence; /**< the step program of the netlist's sequence component */
 } pneu_params;
 
 /** Kind of a parameter table entry. */

@@ -364,6 +364,11 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   n = pneu_lift_alloc_roots(c, n);     /* the pressure-switched paths, last */
   n = pneu_signals_build(c, n); /* the signal sources' (signals.h), last */
   c->nroots = n;
+  for (int i = 0; i < c->sig.n && c->nextra < PNEU_CIRCUIT_MAX_EXTRA; ++i) { /* their columns */
+    c->extra_node[c->nextra] = i;
+    c->extra_temp[c->nextra++] = PNEU_EXTRA_SIGNAL;
+  }
+  c->ncols = PNEU_COL_COUNT + c->nextra;
 }
 
 static pneu_opening opening_const(double u) {
@@ -1098,7 +1103,8 @@ void pneu_circuit_output(const pneu_circuit *c, double t, const double *y, doubl
   row[PNEU_COL_MODE] = mode;
   for (int k = 0; k < c->nextra; ++k) {
     const int i = c->extra_node[k];
-    row[PNEU_COL_COUNT + k] = c->extra_temp[k] == PNEU_EXTRA_FLOW     ? e.G[i]
+    row[PNEU_COL_COUNT + k] = c->extra_temp[k] == PNEU_EXTRA_SIGNAL   ? c->m.sig.value[i]
+                              : c->extra_temp[k] == PNEU_EXTRA_FLOW   ? e.G[i]
                               : c->extra_temp[k] == PNEU_EXTRA_SPOOL  ? y[L->xs[i]]
                               : c->extra_temp[k] == PNEU_EXTRA_VALVE  ? y[c->dirvalve[i].is]
                               : c->extra_temp[k] == PNEU_EXTRA_BODY_X ? y[c->body[i].ix]
@@ -1139,6 +1145,20 @@ int pneu_circuit_columns(const pneu_circuit *c, pneu_column_info *out, int max) 
       snprintf(in->desc, sizeof in->desc, "spool position of valve %.24s (0 rest, 1 a, -1 b)",
                v->name);
       in->panel = PNEU_PANEL_NONE;
+      in->scale = 1.0;
+      in->color = -1;
+      continue;
+    }
+    if (c->extra_temp[k] == PNEU_EXTRA_SIGNAL) { /* a named signal (signals.h): sig_NAME_OUT */
+      const char *who = c->sig.name[c->extra_node[k]];
+      pneu_column_info *in = &out[n++];
+      memset(in, 0, sizeof *in);
+      snprintf(in->name, sizeof in->name, "sig_%.40s", who);
+      for (char *q = in->name + 4; *q; ++q) /* letters, digits, '_' */
+        if (!((*q >= 'a' && *q <= 'z') || (*q >= 'A' && *q <= 'Z') || (*q >= '0' && *q <= '9')))
+          *q = '_';
+      snprintf(in->unit, sizeof in->unit, "1");
+      snprintf(in->desc, sizeof in->desc, "signal %.40s (a solenoid, command or switch)", who);
       in->scale = 1.0;
       in->color = -1;
       continue;

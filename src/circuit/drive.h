@@ -41,6 +41,7 @@ _Static_assert(2 * PNEU_NET_MAX_CHAMBERS <= PNEU_CIRCUIT_MAX_EXTRA,
 #define PNEU_EXTRA_BRAKE_F 6  /* a further brake's force (extra_node: its index in brake) */
 #define PNEU_EXTRA_BRAKE_XT 7 /* a further spring-applied brake's piston position */
 #define PNEU_EXTRA_VALVE 8 /* a directional valve's spool position s_NAME (extra_node: its index) */
+#define PNEU_EXTRA_SIGNAL 9   /* a named signal's value (extra_node: its index, signals.h) */
 
 /** A brake of the netlist (type "brake", ПЦ2/ПЦ3, eqs. 1-3): driven by the chamber its port a
  * names, its pad holding the body its port b names. The netlist's first is the article's (its

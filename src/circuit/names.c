@@ -33,6 +33,8 @@ static int owner(const pneu_netlist_def *d, const char *name) {
 
 /* The node or edge whose extra trace column k is (circuit.c). */
 static const char *extra_name(const pneu_circuit *c, int k) {
+  if (c->extra_temp[k] == PNEU_EXTRA_SIGNAL) /* a named signal: its source's */
+    return c->p.netlist.c[c->sig.src[c->sig.source[c->extra_node[k]]].comp].name;
   if (c->extra_temp[k] == PNEU_EXTRA_SPOOL) return c->spool_def[c->extra_node[k]].part;
   if (c->extra_temp[k] == PNEU_EXTRA_VALVE) return c->dirvalve[c->extra_node[k]].name;
   if (c->extra_temp[k] == PNEU_EXTRA_BODY_X || c->extra_temp[k] == PNEU_EXTRA_BODY_V)

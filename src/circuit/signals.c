@@ -156,6 +156,7 @@ int pneu_signals_build(pneu_circuit *c, int first) {
   for (int k = 0; k < s->nsrc; ++k) {
     s->src[k].root = r;
     r += s->src[k].nroots;
+    if (s->src[k].ops->build) s->src[k].ops->build(c, &s->src[k]);
   }
   const pneu_netlist_def *d = &c->p.netlist;
   for (int i = 0; i < PNEU_NETLIST_MAX; ++i)
@@ -169,6 +170,7 @@ void pneu_signals_start(pneu_circuit *c, double t) {
   for (int k = 0; k < c->sig.nsrc; ++k) {
     c->m.sig.state[k] = 0;
     c->m.sig.t_enter[k] = t;
+    if (c->sig.src[k].ops->start) c->sig.src[k].ops->start(c, &c->sig.src[k], t);
   }
 }
 
@@ -200,6 +202,12 @@ int pneu_signal_input(const pneu_circuit *c, int comp, int k) {
 
 double pneu_signal_value(const pneu_circuit *c, int i) {
   return i >= 0 && i < c->sig.n ? c->m.sig.value[i] : 0.0;
+}
+
+int pneu_signal_locate(const pneu_params *p, int comp, int port, int *line, int *col) {
+  if (comp < 0 || comp >= p->netlist.n || port < PNEU_SIGNAL_PORT_AT) return 0;
+  const pneu_comp_type *t = pneu_comp_type_find(p->netlist.c[comp].type);
+  return t && t->signal && t->signal->locate && t->signal->locate(p, port, line, col);
 }
 
 int pneu_signals_root_name(const pneu_circuit *c, int r, char *buf, size_t n) {

@@ -50,7 +50,7 @@ struct pneu_comp_type;
 #define PNEU_MAX_SIGNALS 32
 #define PNEU_MAX_SIGNAL_SOURCES 16
 /** Most indicators of one source. */
-#define PNEU_SIGNAL_MAX_ROOTS 24
+#define PNEU_SIGNAL_MAX_ROOTS 32
 /** Size of an output's name within its source ("Y1", "out"), with the NUL. */
 #define PNEU_SIGNAL_OUT 16
 
@@ -67,6 +67,8 @@ typedef struct pneu_signal_src {
   int first, n;     /* its outputs: signals first .. first + n - 1 */
   int root, nroots; /* its indicators in the circuit's g (root: the first) */
   int slot;         /* its index in pneu_signal_modes' per-source state */
+  int arg[PNEU_SIGNAL_MAX_ROOTS];  /* what each indicator reads, resolved by its build op ... */
+  int argk[PNEU_SIGNAL_MAX_ROOTS]; /* ... and of which kind (the source's own meaning) */
 } pneu_signal_src;
 
 /** The circuit's signals (pneu_circuit.sig). */
@@ -85,6 +87,7 @@ typedef struct pneu_signals {
 /** The discrete state of the signals (pneu_modes.sig): values and each source's own state. */
 typedef struct pneu_signal_modes {
   double value[PNEU_MAX_SIGNALS];
+  double stored[PNEU_MAX_SIGNALS];        /* a step controller's stored ("set") values */
   int state[PNEU_MAX_SIGNAL_SOURCES];     /* a step controller's active step, ... */
   double t_enter[PNEU_MAX_SIGNAL_SOURCES]; /* [s] ... since when (its step timers) */
 } pneu_signal_modes;
@@ -115,16 +118,32 @@ typedef struct pneu_signal_ops {
   /* the name of its indicator k into buf (FMU, diagnostics) */
   void (*root_name)(const struct pneu_circuit *c, const pneu_signal_src *s, int k, char *buf,
                     size_t n);
+  /* at the start, after the values are set from the outputs' initial ones (NULL: nothing) */
+  void (*start)(struct pneu_circuit *c, const pneu_signal_src *s, double t);
+  /* at build: resolve what its indicators read into s->arg, s->argk (NULL: nothing) */
+  void (*build)(const struct pneu_circuit *c, pneu_signal_src *s);
+  /* where its check's error of port (>= PNEU_SIGNAL_PORT_AT) is, in the file: 1 and *line,
+   * *col if known (NULL: none) */
+  int (*locate)(const pneu_params *p, int port, int *line, int *col);
+  /* 1: its component carries a step program ("steps", "transitions": src/io/config_sequence.c
+   * reads it into pneu_params.sequence) */
+  int program;
 } pneu_signal_ops;
+
+/** A check's port from this on is the source's own place (pneu_signal_ops.locate). */
+#define PNEU_SIGNAL_PORT_AT 16
 
 /** The signals of netlist d at p (names, sources, indicator counts; not the bindings) into s.
  * Returns s->n, or -1 if they exceed the limits (the check says which). */
 int pneu_signals_collect(const pneu_params *p, const pneu_netlist_def *d, pneu_signals *s);
 
-/** The sources the engine has (types.c's rows): a signal stepped at a time (sigstep.c). */
-extern const pneu_signal_ops pneu_sigstep_ops;
-extern const pneu_param_info pneu_sigstep_frag[];
-extern const size_t pneu_sigstep_nfrag;
+/** The sources the engine has (types.c's rows): a signal stepped at a time (sigstep.c), the
+ * step controller (seqpart.c), the pressure and limit switches (sensors.c). */
+extern const pneu_signal_ops pneu_sigstep_ops, pneu_sequence_ops, pneu_pressure_switch_ops,
+    pneu_limit_switch_ops;
+extern const pneu_param_info pneu_sigstep_frag[], pneu_pressure_switch_frag[],
+    pneu_limit_switch_frag[];
+extern const size_t pneu_sigstep_nfrag, pneu_pressure_switch_nfrag, pneu_limit_switch_nfrag;
 
 /** The index of the signal called name in s, -1 if none. */
 int pneu_signal_find(const pneu_signals *s, const char *name);
@@ -158,6 +177,10 @@ int pneu_signal_input(const struct pneu_circuit *c, int comp, int k);
 
 /** The value of signal i at this instant (0 if i < 0). */
 double pneu_signal_value(const struct pneu_circuit *c, int i);
+
+/** Where the check's error at port of component comp of p's netlist is (a source's own place,
+ * port >= PNEU_SIGNAL_PORT_AT): 1 and *line, *col if known. */
+int pneu_signal_locate(const pneu_params *p, int comp, int port, int *line, int *col);
 
 /** The name of indicator r of the circuit if a source's, into buf; 1 if it is one. */
 int pneu_signals_root_name(const struct pneu_circuit *c, int r, char *buf, size_t n);

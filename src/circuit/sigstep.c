@@ -62,7 +62,11 @@ static void root_name(const pneu_circuit *c, const pneu_signal_src *s, int k, ch
   snprintf(buf, n, "%s: t >= at", c->p.netlist.c[s->comp].name);
 }
 
-const pneu_signal_ops pneu_sigstep_ops = {NULL, outputs, NULL, nroots, roots, fire, root_name};
+const pneu_signal_ops pneu_sigstep_ops = {.outputs = outputs,
+                                          .nroots = nroots,
+                                          .roots = roots,
+                                          .fire = fire,
+                                          .root_name = root_name};
 
 const pneu_param_info pneu_sigstep_frag[] = {
     PNEU_ROW_REAL("at", offsetof(pneu_sigstep, at), 0, 0, 1e6, 0, "s", "t_s", "", "assumed",

@@ -93,6 +93,17 @@ static const pneu_comp_type builtin[] = {
     {"signal_step", PNEU_COMP_SIGNAL, NULL, 0, NULL, NULL,
      {"cds", "filled", "#fff6bf", "", "⎍", "signal stepped at a time (push button)", 0}, NONE,
      "out", pneu_sigstep_frag, &pneu_sigstep_nfrag, 0, NULL, NULL, &pneu_sigstep_ops},
+    {"sequence", PNEU_COMP_SIGNAL, NULL, 0, NULL, NULL,
+     {"component", "filled", "#fff6bf", "", "☰", "step controller (GRAFCET-like program)", 0},
+     NONE, "out", NULL, NULL, 0, NULL, NULL, &pneu_sequence_ops},
+    {"pressure_switch", PNEU_COMP_SIGNAL, NULL, 0, NULL, NULL,
+     {"diamond", "filled", "#e2f4e2", "", "◇p", "pressure switch (threshold, hysteresis)", 0},
+     NONE, "out", pneu_pressure_switch_frag, &pneu_pressure_switch_nfrag, 0, NULL, NULL,
+     &pneu_pressure_switch_ops},
+    {"limit_switch", PNEU_COMP_SIGNAL, NULL, 0, NULL, NULL,
+     {"diamond", "filled", "#e2f4e2", "", "◇x", "limit switch / proximity sensor", 0}, NONE,
+     "out", pneu_limit_switch_frag, &pneu_limit_switch_nfrag, 0, NULL, NULL,
+     &pneu_limit_switch_ops},
 };
 #undef NONE
 enum { NBUILTIN = (int)(sizeof builtin / sizeof builtin[0]), MAX_REGISTERED = 16 };

@@ -56,6 +56,18 @@ const char *pneu_cfg_json_kind(const json_t *v);
 /* Set parameter `in` of ld->p from JSON value v (number, unit string, enum name, table). */
 pneu_status pneu_cfg_apply(const pneu_loader *ld, const pneu_param_info *in, const json_t *v);
 
+/* A real from JSON value v (a number in `unit`, or a "<number> <unit>" string; gauge: a
+ * pressure that may be marked gauge), SI into *out; errors about key, located at path at. */
+pneu_status pneu_cfg_real(const pneu_loader *ld, const json_t *v, const char *unit, int gauge,
+                          const char *at, const char *key, double *out);
+
+/* A netlist component's step program (its "steps", "transitions", "outputs";
+ * src/io/config_sequence.c) into ld->p->sequence; errors located in the file. */
+pneu_status pneu_cfg_sequence_read(const pneu_loader *ld, const json_t *o, int i);
+/* The step program p->sequence of component c as members of its JSON object o; -1 if out of
+ * memory. */
+int pneu_cfg_sequence_json(const pneu_sequence_def *q, json_t *o);
+
 /* 1 if some parameter key starts with "prefix.". */
 int pneu_cfg_is_section(const char *prefix);
 
@@ -88,6 +100,6 @@ const char *pneu_cfg_netlist_path(const pneu_params *p, const char *key, char *b
 pneu_status pneu_cfg_netlist_check(const pneu_loader *ld);
 
 /* The netlist as a JSON array of component objects (config_netlist.c); NULL if out of memory. */
-json_t *pneu_cfg_netlist_json(const pneu_netlist_def *d);
+json_t *pneu_cfg_netlist_json(const pneu_netlist_def *d, const pneu_sequence_def *q);
 
 #endif

@@ -30,7 +30,8 @@
 #include "io/config.h"
 #include "io/jsonpos.h"
 
-static const char *const members = "name, type, volume, a, b, open, params, in";
+static const char *const members =
+    "name, type, volume, a, b, open, params, in, outputs, steps, transitions";
 
 /* Copy string member `key` of component i into buf (size n); "" if absent. */
 static pneu_status member(const pneu_loader *ld, const json_t *obj, int i, const char *key,
@@ -317,6 +318,7 @@ pneu_status pneu_cfg_netlist_read(const pneu_loader *ld, const json_t *v) {
                          PNEU_NETLIST_MAX);
   pneu_netlist_def *d = &ld->p->netlist;
   memset(d, 0, sizeof *d);
+  memset(&ld->p->sequence, 0, sizeof ld->p->sequence); /* its step program, if any, again */
   for (size_t i = 0; i < n; ++i) {
     const json_t *o = json_array_get(v, i);
     char at[48];
@@ -345,7 +347,8 @@ pneu_status pneu_cfg_netlist_read(const pneu_loader *ld, const json_t *v) {
         (st = member(ld, o, ii, "b", c->b, sizeof c->b, &c->port_line[1], &c->port_col[1])) ||
         (st = member(ld, o, ii, "open", c->open, sizeof c->open, &c->port_line[2],
                      &c->port_col[2])) ||
-        (st = params_member(ld, o, ii, &pl, &pc)) || (st = in_member(ld, o, ii)))
+        (st = params_member(ld, o, ii, &pl, &pc)) || (st = in_member(ld, o, ii)) ||
+        (st = pneu_cfg_sequence_read(ld, o, ii)))
       return st;
     const pneu_comp_type *ct = pneu_comp_type_find(c->type);
     if (ct && (ct->kind == PNEU_COMP_EDGE || ct->kind == PNEU_COMP_PART ||
@@ -440,6 +443,12 @@ pneu_status pneu_cfg_netlist_check(const pneu_loader *ld) {
     } else if (port == 3 && c->in_line > 0) { /* its "in" (signals.h) */
       line = c->in_line;
       col = c->in_col;
+    } else if (port >= PNEU_SIGNAL_PORT_AT) { /* a place of its own: a step, a transition */
+      int l = 0, k = 0;
+      if (pneu_signal_locate(p, bad, port, &l, &k)) {
+        line = l;
+        col = k;
+      }
     }
   } else if (ld->text) {
     (void)pneu_json_locate(ld->text, ld->len, "netlist", &line, &col);
@@ -467,7 +476,7 @@ static json_t *own_json(const pneu_comp_type *t, const pneu_component_def *c) {
   return own;
 }
 
-json_t *pneu_cfg_netlist_json(const pneu_netlist_def *d) {
+json_t *pneu_cfg_netlist_json(const pneu_netlist_def *d, const pneu_sequence_def *q) {
   json_t *arr = json_array();
   for (int i = 0; arr && i < d->n; ++i) {
     const pneu_component_def *c = &d->c[i];
@@ -492,6 +501,9 @@ json_t *pneu_cfg_netlist_json(const pneu_netlist_def *d) {
       ok = json_object_set_new(o, "in", in) == 0; /* the reference taken, even on failure */
     else if (in)
       json_decref(in);
+    if (ok && t && t->signal && t->signal->program && q->nsteps > 0 &&
+        strcmp(q->comp, c->name) == 0) /* its step program (config_sequence.c) */
+      ok = pneu_cfg_sequence_json(q, o) == 0;
     if (!ok || json_array_append_new(arr, o) != 0) {
       json_decref(arr);
       return NULL;
@@ -617,7 +629,7 @@ pneu_status pneu_params_convert(const char *path, FILE *out, int *converted, pne
       return pneu_error_set(err, PNEU_EINVAL, "convert: %s",
                             pneu_netlist_article_error(p.control.level, prop));
     }
-    json_t *arr = pneu_cfg_netlist_json(d);
+    json_t *arr = pneu_cfg_netlist_json(d, &p.sequence);
     if (!arr || json_object_set_new(root, "netlist", arr) != 0) {
       json_decref(root);
       return pneu_error_set(err, PNEU_ENOMEM, "convert: out of memory");
@@ -641,7 +653,7 @@ pneu_status pneu_params_convert(const char *path, FILE *out, int *converted, pne
     }
     const int added = full.n - ((int)json_array_size(arr) - file_parts);
     full.n = added > 0 ? added : 0;
-    json_t *res = full.n ? pneu_cfg_netlist_json(&full) : NULL;
+    json_t *res = full.n ? pneu_cfg_netlist_json(&full, &p.sequence) : NULL;
     int ok = !full.n || res;
     for (int k = full.n - 1; ok && k >= 0; --k)
       ok = json_array_insert(arr, 0, json_array_get(res, (size_t)k)) == 0;

@@ -99,6 +99,12 @@ static pneu_status get_real(const pneu_loader *ld, const json_t *v, const char *
               "%sexpected a number or a \"<number> <unit>\" string, got %s", what, pneu_cfg_json_kind(v));
 }
 
+pneu_status pneu_cfg_real(const pneu_loader *ld, const json_t *v, const char *unit, int gauge,
+                          const char *at, const char *key, double *out) {
+  char shown[200];
+  return get_real(ld, v, unit, gauge, at, key, "", out, shown, sizeof shown);
+}
+
 static pneu_status apply_real(const pneu_loader *ld, const pneu_param_info *in, const json_t *v) {
   double x;
   char shown[200], range[320];

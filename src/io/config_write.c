@@ -157,7 +157,7 @@ pneu_status pneu_params_write_json(const pneu_params *p, FILE *f, pneu_error *er
   }
   pneu_status st = build_tree(p, root, err);
   if (st == PNEU_OK && p->netlist.n > 0) { /* the file's own netlist, kept */
-    json_t *net = pneu_cfg_netlist_json(&p->netlist);
+    json_t *net = pneu_cfg_netlist_json(&p->netlist, &p->sequence);
     if (!net || json_object_set_new(root, "netlist", net) != 0)
       st = pneu_error_set(err, PNEU_ENOMEM, "write parameters: out of memory");
   }

@@ -1,0 +1,107 @@
+/*
+ * The step controller (src/circuit/seqpart.c, src/control/sequence.c, src/io/config_sequence.c)
+ * the way a user writes it: tests/data/sequence.json, the drive of examples/paper_mufflers.json
+ * whose supply restriction follows the output Y1 of a program SEQ:
+ *     S0 --after 20 ms--> S1 (Y1 = 1) --carriage.x >= 150 mm--> S2 (final)
+ * Facts, both solvers:
+ *   - the timer step lasts its time: the event "SEQ: S0 -> S1" at t = 20 ms within 1e-9 s, and
+ *     chamber 1 is not fed before it (within 1e-3 Pa of p_a);
+ *   - the position transition fires where the carriage reaches 150 mm: the event's x within
+ *     1e-7 m of 0.15 m (the root finder locates t; x = x_s at the located time within its
+ *     tolerance), and Y1 = 0 after it: chamber 1 is fed no more, so the carriage, coasting
+ *     and braked by friction, never reaches the article's close point;
+ *   - the program written out with the parameters (pneu_params_write_json: `pneudrive params
+ *     --write`, convert) loads to the same program and the same trace bit for bit.
+ * Bad programs are bad_inputs.tsv's seq_* cases.
+ */
+#include "pneudrive/pneudrive.h"
+#include "test_util.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void load(pneu_params *p) {
+  pneu_error err;
+  char path[512];
+  snprintf(path, sizeof path, "%s/tests/data/sequence.json", PNEU_SOURCE_DIR);
+  pneu_params_default(p);
+  if (pneu_params_load_file(p, path, &err)) fail_msg("%s", err.message);
+}
+
+static const pneu_event *find_event(const pneu_trace *tr, const char *what) {
+  for (size_t i = 0; i < tr->nevents; ++i)
+    if (tr->events[i].kind == PNEU_EVENT_SIGNAL && strstr(tr->events[i].what, what))
+      return &tr->events[i];
+  return NULL;
+}
+
+static void program_runs(void **state) {
+  (void)state;
+  pneu_params p;
+  load(&p);
+  for (int solver = 0; solver < 2; ++solver) {
+    p.sim.solver = solver;
+    pneu_trace tr;
+    pneu_result r;
+    run_cycle(&p, &tr, &r);
+    const pneu_event *e1 = find_event(&tr, "SEQ: S0 -> S1 (after 0.02 s)");
+    const pneu_event *e2 = find_event(&tr, "SEQ: S1 -> S2 (carriage.x >= 150 mm)");
+    assert_non_null(e1);
+    assert_non_null(e2);
+    print_message("%s: S0 -> S1 at t = %.15g s; S1 -> S2 at t = %.9g s, x = %.12g m\n",
+                  solver ? "rk45" : "bdf", e1->t, e2->t, e2->x);
+    assert_true(fabs(e1->t - 0.02) <= 1e-9);
+    assert_true(fabs(e2->x - 0.15) <= 1e-7);
+    const int c1 = pneu_trace_column_find(&tr, "p1_Pa"), ncol = pneu_trace_ncols(&tr);
+    double dev = 0, xmax = -1;
+    for (size_t i = 0; i < tr.rows; ++i) {
+      const double t = tr.data[i * (size_t)ncol];
+      if (t < 0.02) dev = fmax(dev, fabs(tr.data[i * (size_t)ncol + (size_t)c1] - p.gas.p_atm));
+      xmax = fmax(xmax, tr.data[i * (size_t)ncol + PNEU_COL_X]);
+    }
+    print_message("before S1 |p1 - p_a| <= %.3g Pa; largest x %.6g m\n", dev, xmax);
+    assert_true(dev <= 1e-3);
+    assert_true(xmax > 0.15 && xmax < p.control.x_close);
+    pneu_trace_free(&tr);
+  }
+}
+
+static void program_round_trip(void **state) {
+  (void)state;
+  pneu_params p, q;
+  load(&p);
+  FILE *f = tmpfile();
+  assert_non_null(f);
+  pneu_error err;
+  if (pneu_params_write_json(&p, f, &err)) fail_msg("%s", err.message);
+  const long len = ftell(f);
+  assert_true(len > 0);
+  rewind(f);
+  char *text = calloc((size_t)len + 1, 1);
+  assert_non_null(text);
+  assert_int_equal(fread(text, 1, (size_t)len, f), (size_t)len);
+  fclose(f);
+  pneu_params_default(&q);
+  if (pneu_params_load_string(&q, text, (size_t)len, "written.json", &err)) fail_msg("%s", err.message);
+  free(text);
+  assert_int_equal(q.sequence.nsteps, 3);
+  assert_int_equal(q.sequence.ntrans, 2);
+  pneu_trace a, b;
+  pneu_result ra, rb;
+  run_cycle(&p, &a, &ra);
+  run_cycle(&q, &b, &rb);
+  assert_int_equal(a.rows, b.rows);
+  for (size_t i = 0; i < a.rows * (size_t)pneu_trace_ncols(&a); ++i)
+    assert_true(a.data[i] == b.data[i]);
+  pneu_trace_free(&a);
+  pneu_trace_free(&b);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(program_runs),
+      cmocka_unit_test(program_round_trip),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
