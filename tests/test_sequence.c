@@ -98,10 +98,48 @@ static void program_round_trip(void **state) {
   pneu_trace_free(&b);
 }
 
+/* The article's A/B/C/D program as a step program (examples/paper_sequence.json): the PLC's
+ * inputs bound to the program's outputs. Every column of examples/paper.json's trace, row for
+ * row, within 1e-9 relative (1e-12 absolute), the stop and its judgement alike. */
+static void paper_program(void **state) {
+  (void)state;
+  pneu_params p, q;
+  load_example(&p, "paper.json");
+  load_example(&q, "paper_sequence.json");
+  pneu_trace a, b;
+  pneu_result ra, rb;
+  run_cycle(&p, &a, &ra);
+  run_cycle(&q, &b, &rb);
+  print_message("rows %zu and %zu; stop %.15g s and %.15g s, x %.15g m and %.15g m\n", a.rows,
+                b.rows, ra.t_stop, rb.t_stop, ra.x_stop, rb.x_stop);
+  assert_int_equal(a.rows, b.rows);
+  assert_int_equal(ra.stopped, rb.stopped);
+  assert_int_equal(ra.valves_final, rb.valves_final);
+  assert_int_equal(ra.positioned, rb.positioned);
+  const int na = pneu_trace_ncols(&a), nb = pneu_trace_ncols(&b);
+  double worst = 0;
+  for (int k = 0; k < na; ++k) {
+    const pneu_column_info *ci = pneu_trace_column(&a, k);
+    const int kb = pneu_trace_column_find(&b, ci->name);
+    assert_true(kb >= 0);
+    for (size_t i = 0; i < a.rows; ++i) {
+      const double x = a.data[i * (size_t)na + (size_t)k], y = b.data[i * (size_t)nb + (size_t)kb];
+      const double d = fabs(x - y), tol = 1e-9 * fmax(fabs(x), fabs(y)) + 1e-12;
+      worst = fmax(worst, d / tol);
+      if (d > tol) fail_msg("%s row %zu: %.17g and %.17g", ci->name, i, x, y);
+    }
+  }
+  print_message("largest difference over the tolerance: %.3g\n", worst);
+  assert_true(fabs(ra.t_stop - rb.t_stop) <= 1e-9 && fabs(ra.x_stop - rb.x_stop) <= 1e-9);
+  pneu_trace_free(&a);
+  pneu_trace_free(&b);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(program_runs),
       cmocka_unit_test(program_round_trip),
+      cmocka_unit_test(paper_program),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -309,7 +309,7 @@ typedef struct pneu_sim_params {
 /** Size of a netlist name field, including the NUL. */
 #define PNEU_NETLIST_NAME 24
 /** Most signal inputs of one component (a valve's solenoids, a proportional command). */
-#define PNEU_COMP_INPUTS 4
+#define PNEU_COMP_INPUTS 6
 /** Size of a signal's name "SOURCE.OUTPUT" (src/circuit/signals.h), including the NUL. */
 #define PNEU_SIGNAL_NAME 40
 

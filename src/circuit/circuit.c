@@ -954,6 +954,8 @@ static int settle(pneu_circuit *c, double t, double *y, const int *rootsfound, p
     n = pneu_dirvalve_sync(c, t, y, ev, n, &changed);
     n += pneu_lift_sync(c, y, &changed);
     if (c->sig.nsrc > 0) n = pneu_signals_fire(c, t, y, NULL, g, ev, n, &changed);
+    if (c->sig.plc >= 0) /* the PLC's commands from signals, as its own would be issued */
+      n = plc_events(c, t, y, pneu_signals_follow_plc(c, &changed), ev, n);
     if (!changed) break;
   }
   return check_stopped(c, t, y, ev, n);
@@ -1030,6 +1032,10 @@ void pneu_circuit_initial(pneu_circuit *c, double *y) {
   pneu_plc_start(&c->m.plc, p->control.level);
   c->m.plc.strategy = p->control.strategy;
   c->m.plc.delay = p->control.fb.delay;
+  if (c->sig.plc >= 0) { /* its commands from signals */
+    int changed = 0;
+    (void)pneu_signals_follow_plc(c, &changed);
+  }
   if (L->u >= 0) pneu_prop_start(c, y);
   for (int i = 0; i < c->net.nnodes; ++i) /* netlist chambers start at the atmosphere */
     if (c->net.node[i].kind == PNEU_NODE_CHAMBER) y[c->net.node[i].ch.ip] = pa;

@@ -112,6 +112,7 @@ int pneu_signals_check(const pneu_params *p, const pneu_netlist_def *d, char *wh
                  t->signal && t->signal->inputs ? "" : "s", input_names(t, list, sizeof list));
         return 0;
       }
+      if (!bound[0] && ops->inputs_optional) continue;
       if (!bound[0]) {
         snprintf(why, n, "netlist.%s.in: input %s of the %s is driven by no signal (bind it: "
                  "\"in\": {\"%s\": \"SOURCE.OUTPUT\"}; signals: %s)", d->c[i].name,
@@ -159,9 +160,14 @@ int pneu_signals_build(pneu_circuit *c, int first) {
     if (s->src[k].ops->build) s->src[k].ops->build(c, &s->src[k]);
   }
   const pneu_netlist_def *d = &c->p.netlist;
+  s->plc = -1;
   for (int i = 0; i < PNEU_NETLIST_MAX; ++i)
-    for (int k = 0; k < PNEU_COMP_INPUTS; ++k)
+    for (int k = 0; k < PNEU_COMP_INPUTS; ++k) {
       s->input[i][k] = i < d->n ? pneu_signal_find(s, d->c[i].in[k]) : -1;
+      const pneu_comp_type *t = i < d->n ? pneu_comp_type_find(d->c[i].type) : NULL;
+      if (s->input[i][k] >= 0 && t && t->part && t->part->role == PNEU_PART_CONTROLLER)
+        s->plc = i;
+    }
   return r;
 }
 
@@ -192,6 +198,15 @@ int pneu_signals_fire(pneu_circuit *c, double t, double *y, const int *found, co
       n = s->ops->fire(c, s, t, y, found ? found + s->root : NULL, g + s->root, ev, n, changed);
   }
   return n;
+}
+
+unsigned pneu_signals_follow_plc(pneu_circuit *c, int *changed) {
+  int cmds[PNEU_PLC_OUT_COUNT];
+  for (int k = 0; k < PNEU_PLC_OUT_COUNT; ++k) {
+    const int s = k < PNEU_COMP_INPUTS ? c->sig.input[c->sig.plc][k] : -1;
+    cmds[k] = s >= 0 ? c->m.sig.value[s] >= 0.5 : -1;
+  }
+  return pneu_plc_follow(&c->m.plc, cmds, changed);
 }
 
 int pneu_signal_input(const pneu_circuit *c, int comp, int k) {

@@ -82,6 +82,8 @@ typedef struct pneu_signals {
   int nroots;                   /* all the sources' indicators */
   /* the bindings of the parts' inputs: part component i's input k is signal input[i][k] (-1) */
   int input[PNEU_NETLIST_MAX][PNEU_COMP_INPUTS];
+  int plc; /* the netlist's controller (part role PNEU_PART_CONTROLLER) if its inputs are bound:
+              its valve commands follow them (pneu_signals_follow_plc), else -1 */
 } pneu_signals;
 
 /** The discrete state of the signals (pneu_modes.sig): values and each source's own state. */
@@ -128,6 +130,8 @@ typedef struct pneu_signal_ops {
   /* 1: its component carries a step program ("steps", "transitions": src/io/config_sequence.c
    * reads it into pneu_params.sequence) */
   int program;
+  /* 1: its inputs may be left unbound (the PLC: bound, its commands follow the signals) */
+  int inputs_optional;
 } pneu_signal_ops;
 
 /** A check's port from this on is the source's own place (pneu_signal_ops.locate). */
@@ -144,6 +148,8 @@ extern const pneu_signal_ops pneu_sigstep_ops, pneu_sequence_ops, pneu_pressure_
 extern const pneu_param_info pneu_sigstep_frag[], pneu_pressure_switch_frag[],
     pneu_limit_switch_frag[];
 extern const size_t pneu_sigstep_nfrag, pneu_pressure_switch_nfrag, pneu_limit_switch_nfrag;
+/** The PLC's inputs (controller.c): its valve commands, bound or not. */
+extern const pneu_signal_ops pneu_controller_signal_ops;
 
 /** The index of the signal called name in s, -1 if none. */
 int pneu_signal_find(const pneu_signals *s, const char *name);
@@ -171,6 +177,11 @@ void pneu_signals_roots(const struct pneu_circuit *c, double t, const double *y,
 /** Apply the sources' located crossings (found: the circuit's rootsfound; NULL: settle). */
 int pneu_signals_fire(struct pneu_circuit *c, double t, double *y, const int *found,
                       const double *g, pneu_event *ev, int n, int *changed);
+
+/** The PLC's valve commands from the signals bound to its inputs (c->sig.plc >= 0: input k is
+ * pneu_plc_output k, a command on while its signal is >= 0.5); *changed = 1 if one changed;
+ * the commands issued (pneu_plc_follow). */
+unsigned pneu_signals_follow_plc(struct pneu_circuit *c, int *changed);
 
 /** The index of the signal input k of netlist component comp is bound to, -1 if none. */
 int pneu_signal_input(const struct pneu_circuit *c, int comp, int k);

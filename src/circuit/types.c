@@ -86,7 +86,7 @@ static const pneu_comp_type builtin[] = {
      &pneu_jet_sensor_part, NULL},
     {"plc", PNEU_COMP_PART, NULL, 0, NULL, NULL,
      {"component", "filled", "#fff6bf", "", "▤", "logic controller (PLC)", 0}, NONE, "out", NULL,
-     NULL, 0, NULL, &pneu_controller_part, NULL},
+     NULL, 0, NULL, &pneu_controller_part, &pneu_controller_signal_ops},
     {"sensor", PNEU_COMP_PART, NULL, 0, NULL, NULL,
      {"diamond", "filled", "#e2f4e2", "", "◇", "sensor", 0}, NONE, "out", NULL, NULL, 0, NULL, NULL, NULL},
     /* the sources of named signals (signals.h), each in its own file */

@@ -86,7 +86,8 @@ void pneu_plc_roots(const pneu_plc *plc, const pneu_control_params *cp, const pn
     feedback_roots(plc, cp, in, g);
     return;
   }
-  if (plc->strategy != PNEU_STRATEGY_ABCDE) { /* afe, profile: Р2 commanded by propvalve.c */
+  if (plc->strategy != PNEU_STRATEGY_ABCDE || plc->external) { /* afe, profile: Р2 commanded
+                                                                  by propvalve.c; or signals */
     g[0] = g[1] = g[2] = 1.0;
     return;
   }
@@ -102,7 +103,7 @@ void pneu_plc_roots(const pneu_plc *plc, const pneu_control_params *cp, const pn
 }
 
 int pneu_plc_armed(const pneu_plc *plc, pneu_plc_indicator which) {
-  if (pneu_strategy_proportional(plc->strategy)) return 0;
+  if (pneu_strategy_proportional(plc->strategy) || plc->external) return 0;
   switch (which) {
     case PNEU_PLC_IND_SLOW: return !plc->cmd_b;
     case PNEU_PLC_IND_BRAKE:
@@ -181,6 +182,34 @@ int *pneu_plc_output_field(pneu_plc *plc, pneu_plc_output out) {
 }
 
 void pneu_plc_hold_external(pneu_plc *plc) { plc->cmd_b = plc->cmd_c = plc->cmd_d = 1; }
+
+unsigned pneu_plc_follow(pneu_plc *plc, const int cmds[PNEU_PLC_OUT_COUNT], int *changed) {
+  const int first = !plc->external;
+  plc->external = 1;
+  for (int k = 0; k < PNEU_PLC_OUT_COUNT; ++k) {
+    int *f = pneu_plc_output_field(plc, (pneu_plc_output)k);
+    if (cmds[k] >= 0 && *f != cmds[k]) {
+      *f = cmds[k];
+      *changed = 1;
+    }
+  }
+  unsigned issued = 0;
+  if (first) plc->cmd_b = plc->cmd_c = plc->cmd_d = 0; /* none issued yet */
+  if (!plc->cmd_b && plc->level == PNEU_LEVEL_PROGRAM && !plc->drain_fast && plc->supply) {
+    plc->cmd_b = 1;
+    issued |= 1u << PNEU_PHASE_SLOW;
+  }
+  if (!plc->cmd_d && plc->brake) {
+    plc->cmd_d = 1;
+    issued |= 1u << PNEU_PHASE_BRAKE;
+  }
+  if (!plc->cmd_c && !plc->supply && !plc->drain && !plc->drain_fast) {
+    plc->cmd_c = 1;
+    issued |= 1u << PNEU_PHASE_CLOSED;
+  }
+  if (plc->phase != PNEU_PHASE_STOPPED) plc->phase = pneu_plc_external_phase(plc);
+  return issued;
+}
 
 int pneu_plc_external_phase(const pneu_plc *plc) {
   return plc->brake                                               ? PNEU_PHASE_BRAKE

@@ -49,6 +49,9 @@ typedef struct pneu_plc {
   double due_b, due_d;    /* [s] ... and the command issues at this time */
   double t_now;           /* [s] time of the crossing being fired (set before pneu_plc_fire) */
   double delay;           /* [s] control.fb.delay (set at the start by the caller) */
+  int external;           /* 1: its valve commands follow named signals (a step program's
+                             outputs bound to its inputs, signals.h): no thresholds of its own,
+                             cmd_c = supply and drain shut (pneu_plc_follow) */
 } pneu_plc;
 
 /** PLC valve commands, in the order of pneu_plc's fields. */
@@ -70,6 +73,13 @@ int *pneu_plc_output_field(pneu_plc *plc, pneu_plc_output out);
  * FMU's inputs): B, C and D latched as issued, so its indicators are constant (pneu_plc_roots
  * gives +1 for a latched command) and never fire; the valve commands are left to the caller. */
 void pneu_plc_hold_external(pneu_plc *plc);
+/** The valve commands given by named signals (external = 1): cmds[k] for output k (-1: kept),
+ * the phase they stand for (pneu_plc_external_phase), C issued while supply and drains are
+ * shut. *changed = 1 if a command changed. Returns the commands this issues as pneu_plc_fire
+ * does (1 << PNEU_PHASE_*: B when the program level's fast drain shuts, D when the brake is
+ * commanded, C when supply and drains are all shut), each once per cycle. */
+unsigned pneu_plc_follow(pneu_plc *plc, const int cmds[PNEU_PLC_OUT_COUNT], int *changed);
+
 /** The phase (pneu_phase) that the valve commands in plc's fields stand for when they are given
  * from outside (pneu_plc_hold_external): D with the brake commanded; else C with the supply
  * shut; else, at the program level, B with the fast drain shut (the throttled drain); else A.
