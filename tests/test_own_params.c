@@ -32,16 +32,6 @@
 
 #include "circuit/circuit.h"
 
-static void load_data(pneu_params *p, const char *name) {
-  pneu_error err;
-  char path[512];
-  snprintf(path, sizeof path, "%s/tests/data/%s", PNEU_SOURCE_DIR, name);
-  pneu_params_default(p);
-  if (pneu_params_load_file(p, path, &err)) {
-    print_error("%s\n", err.message);
-    fail();
-  }
-}
 
 static const pneu_component_def *comp(const pneu_params *p, const char *name) {
   for (int i = 0; i < p->netlist.n; ++i)
@@ -59,7 +49,7 @@ static double iso_flow(double C, double b, double pu, double Tu, double pd) {
 static void two_instances(void **state) {
   (void)state;
   pneu_params p;
-  load_data(&p, "inline_params.json");
+  load_test_data(&p, "inline_params.json");
   const pneu_component_def *m1 = comp(&p, "muffler1"), *m2 = comp(&p, "muffler2"),
                            *g3 = comp(&p, "g3");
   assert_true(m1->own && m2->own && g3->own);
@@ -123,7 +113,7 @@ static void set_reaches_instance(void **state) {
 static void written_back(void **state) {
   (void)state;
   pneu_params p, q;
-  load_data(&p, "inline_params.json");
+  load_test_data(&p, "inline_params.json");
   FILE *f = tmpfile();
   assert_non_null(f);
   pneu_error err;
@@ -151,7 +141,7 @@ static void set_ok(pneu_params *p, const char *assignment) {
 static void named_groups(void **state) {
   (void)state;
   pneu_params g, old;
-  load_data(&g, "groups.json");
+  load_test_data(&g, "groups.json");
   const pneu_component_def *m1 = comp(&g, "muffler1"), *m2 = comp(&g, "muffler2"),
                            *d1 = comp(&g, "dr1"), *d2 = comp(&g, "dr2");
   assert_true(m1->own && m2->own && d1->own && d2->own);
@@ -188,7 +178,7 @@ static void named_groups(void **state) {
 static void old_groups(void **state) {
   (void)state;
   pneu_params o, n;
-  load_data(&o, "old_groups.json");
+  load_test_data(&o, "old_groups.json");
   assert_true(comp(&o, "muffler1")->own && comp(&o, "dr2")->own);
   assert_rel(comp(&o, "muffler1")->own_params.restriction.d, 0.006, 1e-15);
   assert_rel(comp(&o, "dr2")->own_params.check_throttle.throttle.d, 5e-4, 1e-15);

@@ -21,20 +21,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-static void load(pneu_params *p) {
-  pneu_error err;
-  char path[512];
-  snprintf(path, sizeof path, "%s/tests/data/sequence.json", PNEU_SOURCE_DIR);
-  pneu_params_default(p);
-  if (pneu_params_load_file(p, path, &err)) fail_msg("%s", err.message);
-}
-
-static const pneu_event *find_event(const pneu_trace *tr, const char *what) {
-  for (size_t i = 0; i < tr->nevents; ++i)
-    if (tr->events[i].kind == PNEU_EVENT_SIGNAL && strstr(tr->events[i].what, what))
-      return &tr->events[i];
-  return NULL;
-}
+static void load(pneu_params *p) { load_test_data(p, "sequence.json"); }
 
 static void program_runs(void **state) {
   (void)state;
@@ -45,8 +32,9 @@ static void program_runs(void **state) {
     pneu_trace tr;
     pneu_result r;
     run_cycle(&p, &tr, &r);
-    const pneu_event *e1 = find_event(&tr, "SEQ: S0 -> S1 (after 0.02 s)");
-    const pneu_event *e2 = find_event(&tr, "SEQ: S1 -> S2 (carriage.x >= 150 mm)");
+    const int k = PNEU_EVENT_SIGNAL;
+    const pneu_event *e1 = find_event_of(&tr, k, "SEQ: S0 -> S1 (after 0.02 s)");
+    const pneu_event *e2 = find_event_of(&tr, k, "SEQ: S1 -> S2 (carriage.x >= 150 mm)");
     assert_non_null(e1);
     assert_non_null(e2);
     print_message("%s: S0 -> S1 at t = %.15g s; S1 -> S2 at t = %.9g s, x = %.12g m\n",

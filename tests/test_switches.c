@@ -22,20 +22,7 @@
 #include "circuit/circuit.h"
 #include "circuit/signals.h"
 
-static void load(pneu_params *p) {
-  pneu_error err;
-  char path[512];
-  snprintf(path, sizeof path, "%s/tests/data/switches.json", PNEU_SOURCE_DIR);
-  pneu_params_default(p);
-  if (pneu_params_load_file(p, path, &err)) fail_msg("%s", err.message);
-}
-
-static const pneu_event *find_event(const pneu_trace *tr, const char *what) {
-  for (size_t i = 0; i < tr->nevents; ++i)
-    if (tr->events[i].kind == PNEU_EVENT_SIGNAL && strstr(tr->events[i].what, what))
-      return &tr->events[i];
-  return NULL;
-}
+static void load(pneu_params *p) { load_test_data(p, "switches.json"); }
 
 /* The value of column c in the trace's row at time t (an event row), NaN if none. */
 static double at_time(const pneu_trace *tr, int c, double t) {
@@ -54,8 +41,11 @@ static void thresholds_located(void **state) {
     pneu_trace tr;
     pneu_result r;
     run_cycle(&p, &tr, &r);
-    const pneu_event *on = find_event(&tr, "PS1.out = 1"), *off = find_event(&tr, "PS1.out = 0");
-    const pneu_event *ls = find_event(&tr, "LS1.out = 1"), *sq = find_event(&tr, "SEQ: S0 -> S1");
+    const int k = PNEU_EVENT_SIGNAL;
+    const pneu_event *on = find_event_of(&tr, k, "PS1.out = 1");
+    const pneu_event *off = find_event_of(&tr, k, "PS1.out = 0");
+    const pneu_event *ls = find_event_of(&tr, k, "LS1.out = 1");
+    const pneu_event *sq = find_event_of(&tr, k, "SEQ: S0 -> S1");
     assert_non_null(on);
     assert_non_null(off);
     assert_non_null(ls);

@@ -97,6 +97,25 @@ static inline void load_example(pneu_params *p, const char *name) {
   }
 }
 
+/** Defaults overlaid with tests/data/NAME; fails the test with the loader's message. */
+static inline void load_test_data(pneu_params *p, const char *name) {
+  pneu_error err;
+  char path[512];
+  snprintf(path, sizeof path, "%s/tests/data/%s", PNEU_SOURCE_DIR, name);
+  pneu_params_default(p);
+  if (pneu_params_load_file(p, path, &err)) {
+    print_error("%s\n", err.message);
+    fail();
+  }
+}
+
+/** The first event of kind whose description contains what, NULL if none. */
+static inline const pneu_event *find_event_of(const pneu_trace *tr, int kind, const char *what) {
+  for (size_t i = 0; i < tr->nevents; ++i)
+    if ((int)tr->events[i].kind == kind && strstr(tr->events[i].what, what)) return &tr->events[i];
+  return NULL;
+}
+
 /** One cycle of p into a fresh trace tr (caller frees it); fails the test with the message. */
 static inline void run_cycle(const pneu_params *p, pneu_trace *tr, pneu_result *r) {
   pneu_error err;

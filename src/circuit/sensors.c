@@ -63,11 +63,6 @@ static int outputs(const pneu_params *p, const pneu_netlist_def *d, int i, pneu_
   return 1;
 }
 
-static int nroots(const pneu_params *p, const pneu_netlist_def *d, int i) {
-  (void)p, (void)d, (void)i;
-  return 1;
-}
-
 static void roots(const pneu_circuit *c, const pneu_signal_src *s, double t, const double *y,
                   double *g) {
   (void)t;
@@ -176,14 +171,14 @@ static int check_position(const pneu_params *p, const pneu_netlist_def *d, int i
 
 const pneu_signal_ops pneu_pressure_switch_ops = {.outputs = outputs,
                                                   .check = check_pressure,
-                                                  .nroots = nroots,
+                                                  .nroots = pneu_signal_one_root,
                                                   .roots = roots,
                                                   .fire = fire,
                                                   .root_name = root_name,
                                                   .build = build_pressure};
 const pneu_signal_ops pneu_limit_switch_ops = {.outputs = outputs,
                                                .check = check_position,
-                                               .nroots = nroots,
+                                               .nroots = pneu_signal_one_root,
                                                .roots = roots,
                                                .fire = fire,
                                                .root_name = root_name,

@@ -43,6 +43,11 @@ int pneu_signals_collect(const pneu_params *p, const pneu_netlist_def *d, pneu_s
   return over ? -1 : s->n;
 }
 
+int pneu_signal_one_root(const pneu_params *p, const pneu_netlist_def *d, int i) {
+  (void)p, (void)d, (void)i;
+  return 1;
+}
+
 int pneu_signal_find(const pneu_signals *s, const char *name) {
   for (int i = 0; name && i < s->n; ++i)
     if (strcmp(s->name[i], name) == 0) return i;

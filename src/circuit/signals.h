@@ -151,6 +151,9 @@ extern const size_t pneu_sigstep_nfrag, pneu_pressure_switch_nfrag, pneu_limit_s
 /** The PLC's inputs (controller.c): its valve commands, bound or not. */
 extern const pneu_signal_ops pneu_controller_signal_ops;
 
+/** A source's nroots op for a source with one indicator (sigstep.c, sensors.c). */
+int pneu_signal_one_root(const pneu_params *p, const pneu_netlist_def *d, int i);
+
 /** The index of the signal called name in s, -1 if none. */
 int pneu_signal_find(const pneu_signals *s, const char *name);
 

@@ -33,11 +33,6 @@ static int outputs(const pneu_params *p, const pneu_netlist_def *d, int i, pneu_
   return 1;
 }
 
-static int nroots(const pneu_params *p, const pneu_netlist_def *d, int i) {
-  (void)p, (void)d, (void)i;
-  return 1;
-}
-
 static void roots(const pneu_circuit *c, const pneu_signal_src *s, double t, const double *y,
                   double *g) {
   (void)y;
@@ -63,7 +58,7 @@ static void root_name(const pneu_circuit *c, const pneu_signal_src *s, int k, ch
 }
 
 const pneu_signal_ops pneu_sigstep_ops = {.outputs = outputs,
-                                          .nroots = nroots,
+                                          .nroots = pneu_signal_one_root,
                                           .roots = roots,
                                           .fire = fire,
                                           .root_name = root_name};
