@@ -11,7 +11,9 @@
  *     registered here, bound by the netlist's "in": {"sol": "go.out"}: the same run, sample for
  *     sample, as the restriction following go.out directly; pneu_signal_input gives the index
  *     of the bound signal, pneu_signal_value its value before and after the step;
- *   - a part whose input is bound to nothing, or to an unknown signal, is a located error.
+ *   - a part whose input is bound to nothing, or to an unknown signal, is a located error;
+ *   - a directional valve (dirvalve.c) whose solenoid port names a signal switches its delay
+ *     after the signal's located step (valve_follows_signal).
  */
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
@@ -188,12 +190,38 @@ static void bad_bindings(void **state) {
   assert_non_null(strstr(err.message, "a test_valve has no input \"coil\" (known: sol)"));
 }
 
+/* A directional valve's solenoid on a named signal (tests/data/dirvalve_signal.json: V1, a 5/2
+ * valve with a 4 ms switching delay, its port a on go.out, stepped at 20 ms): the valve is
+ * actuated 4 ms after the signal's located step, within 1e-9 s, both solvers. */
+static void valve_follows_signal(void **state) {
+  (void)state;
+  pneu_params p;
+  load_test_data(&p, "dirvalve_signal.json");
+  for (int solver = 0; solver < 2; ++solver) {
+    p.sim.solver = solver;
+    pneu_trace tr;
+    pneu_result r;
+    run_cycle(&p, &tr, &r);
+    const pneu_event *go = find_event_of(&tr, PNEU_EVENT_SIGNAL, "go.out = 1");
+    const pneu_event *v1 = NULL;
+    for (size_t i = 0; i < tr.nevents && !v1; ++i)
+      if (strstr(tr.events[i].what, "V1: actuated")) v1 = &tr.events[i];
+    assert_non_null(go);
+    assert_non_null(v1);
+    print_message("%s: go.out = 1 at %.12g s, V1 actuated at %.12g s\n", solver ? "rk45" : "bdf",
+                  go->t, v1->t);
+    assert_true(fabs(go->t - 0.02) <= 1e-9 && fabs(v1->t - 0.024) <= 1e-9);
+    pneu_trace_free(&tr);
+  }
+}
+
 int main(void) {
   if (pneu_comp_type_register(&valve_type) != PNEU_OK) return 1;
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(step_located),
       cmocka_unit_test(part_follows_input),
       cmocka_unit_test(bad_bindings),
+      cmocka_unit_test(valve_follows_signal),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

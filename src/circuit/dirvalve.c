@@ -146,9 +146,10 @@ int pneu_dirvalve_positions(const pneu_part_desc *pd) {
                                                                                           : 0;
 }
 
-/* 1 if factor f changes only at events: a switching signal (a PLC command, a constant). */
+/* 1 if factor f changes only at events: a switching signal (a PLC command, a constant, a
+ * named signal: signals.h). */
 static int switching(const pneu_factor *f) {
-  return f->kind == PNEU_SIG_ONE || f->kind == PNEU_SIG_PLC;
+  return f->kind == PNEU_SIG_ONE || f->kind == PNEU_SIG_PLC || f->kind == PNEU_SIG_SIGNAL;
 }
 
 int pneu_part_paths_only(const pneu_component_def *c, const pneu_comp_type *t, char *why,

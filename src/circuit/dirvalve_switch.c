@@ -176,6 +176,7 @@ static int signal_on(const pneu_circuit *c, const pneu_opening_src *o) {
     if (f->kind == PNEU_SIG_ONE) s = 1;
     if (f->kind == PNEU_SIG_PLC)
       s = *(const int *)(const void *)((const char *)&c->m.plc + f->plc_off) != 0;
+    if (f->kind == PNEU_SIG_SIGNAL) s = pneu_signal_value(c, f->arg) >= 0.5; /* signals.h */
     on = on && (f->invert ? !s : s);
   }
   return on;
