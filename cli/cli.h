@@ -169,10 +169,12 @@ int cli_set_slot(cli_args *c, int slot, const char *key, const char *value);
  * into fr[*nfree] and count it; errors name the option. Returns a CLI code. */
 int cli_free_option(const char *cmd, const char *option, const char *value,
                     struct pneu_fit_free *fr, int *nfree);
-/** A range whose key the parameter table does not know but an instance of the file's netlist
- * may (netlist.NAME.KEY, pneu_param_lookup): st the static parse's status; 1 and the whole text
- * kept in key (size: the key field's) to be parsed once the file is loaded (cli_resolve_free,
- * cli_resolve_disturb: a key with a ':' is such a text), else 0 (the error stands). */
+/** A range to be read once the file is loaded: one whose key the parameter table does not know
+ * but an instance of the file's netlist may (netlist.NAME.KEY, pneu_param_lookup), or a
+ * pressure that may be gauge (its bounds read as the file reads its values: its p_atm and
+ * sim.pressure_reference); st the static parse's status (key its parsed key if PNEU_OK). 1 and
+ * the whole text kept in key (size: the key field's) to be parsed then (cli_resolve_free,
+ * cli_resolve_disturb: a key with a ':' is such a text), else 0 (a static error stands). */
 int cli_defer_range(const char *text, pneu_status st, char *key, size_t size);
 /** The deferred ranges of fr[0..n) parsed in p (the loaded file): a CLI code, the error naming
  * option. */

@@ -17,7 +17,7 @@ int cli_free_option(const char *cmd, const char *option, const char *value, pneu
     return CLI_USAGE;
   }
   const pneu_status st = pneu_fit_parse_free(value, &fr[*nfree], &err);
-  if (st && !cli_defer_range(value, st, fr[*nfree].key, sizeof fr[*nfree].key)) {
+  if (!cli_defer_range(value, st, fr[*nfree].key, sizeof fr[*nfree].key) && st) {
     cli_error("%s %s", option, err.message);
     return CLI_FAIL;
   }
@@ -26,7 +26,11 @@ int cli_free_option(const char *cmd, const char *option, const char *value, pneu
 }
 
 int cli_defer_range(const char *text, pneu_status st, char *key, size_t size) {
-  if (st != PNEU_EKEY || strncmp(text, "netlist.", 8) != 0 || strlen(text) >= size) return 0;
+  pneu_param_info in;
+  const int gauge = st == PNEU_OK && pneu_param_lookup(NULL, key, &in) &&
+                    (in.flags & PNEU_PARAM_GAUGE_OK);
+  if (!gauge && (st != PNEU_EKEY || strncmp(text, "netlist.", 8) != 0)) return 0;
+  if (strlen(text) >= size) return 0;
   snprintf(key, size, "%s", text);
   return 1;
 }
@@ -186,7 +190,7 @@ int cli_design_opt(int argc, char **argv, int *i, int *missing, const char *cmd,
     }
     pneu_error err;
     const pneu_status st = pneu_robust_parse_disturbance(v, &dist[*nd], &err);
-    if (st && !cli_defer_range(v, st, dist[*nd].range.key, sizeof dist[*nd].range.key)) {
+    if (!cli_defer_range(v, st, dist[*nd].range.key, sizeof dist[*nd].range.key) && st) {
       cli_error("--disturb %s", err.message);
       return CLI_FAIL;
     }

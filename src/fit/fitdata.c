@@ -172,9 +172,9 @@ pneu_status pneu_fit_parse_free_in(const pneu_params *p, const char *text, pneu_
   snprintf(out->key, sizeof out->key, "%.95s", buf);
   snprintf(out->unit, sizeof out->unit, "%s", in.unit);
   pneu_error e2;
-  /* absolute values only: the configuration's p_atm is not known here */
-  if (pneu_units_convert(a + 1, in.unit, 0, 101325.0, &out->lo, &e2) ||
-      pneu_units_convert(b + 1, in.unit, 0, 101325.0, &out->hi, &e2))
+  /* as p's file reads them: gauge marks, and sim.pressure_reference for unmarked pressures */
+  if (pneu_space_value(p, &in, a + 1, 1, &out->lo, &e2) ||
+      pneu_space_value(p, &in, b + 1, 1, &out->hi, &e2))
     return pneu_error_set(err, PNEU_EUNIT, "%s: %s", buf, e2.message);
   return pneu_space_check_bounds(&in, buf, out->lo, out->hi, err);
 }

@@ -49,11 +49,13 @@ const char *pneu_robust_design_name(pneu_design d) {
   return (unsigned)d < 4 ? design_names[d] : "?";
 }
 
-/* A value of the disturbance's parameter, in its unit or SI. */
-static pneu_status value_of(const char *key, const char *what, const char *text,
-                            const pneu_param_info *in, double *v, pneu_error *err) {
+/* A value of the disturbance's parameter, in its unit or SI, as p's file reads it (level 1:
+ * a mean, gauge by the file's reference; 0: a sigma, a spread). */
+static pneu_status value_of(const pneu_params *p, const char *key, const char *what,
+                            const char *text, const pneu_param_info *in, int level, double *v,
+                            pneu_error *err) {
   pneu_error e2;
-  if (pneu_units_convert(text, in->unit, 0, 101325.0, v, &e2) || !isfinite(*v))
+  if (pneu_space_value(p, in, text, level, v, &e2) || !isfinite(*v))
     return pneu_error_set(err, PNEU_EUNIT, "%s: %s: %s", key, what,
                           isfinite(*v) ? e2.message : "not a finite number");
   return PNEU_OK;
@@ -94,8 +96,8 @@ pneu_status pneu_robust_parse_disturbance_in(const pneu_params *p, const char *t
                           out->range.key, text + (dist - buf));
   *b = '\0';
   out->dist = PNEU_DIST_NORMAL;
-  if ((st = value_of(out->range.key, "normal mean", a + 1, in, &out->mean, err)) ||
-      (st = value_of(out->range.key, "normal sigma", b + 1, in, &out->sigma, err)))
+  if ((st = value_of(p, out->range.key, "normal mean", a + 1, in, 1, &out->mean, err)) ||
+      (st = value_of(p, out->range.key, "normal sigma", b + 1, in, 0, &out->sigma, err)))
     return st;
   if (!(out->sigma > 0))
     return pneu_error_set(err, PNEU_ERANGE, "%s: normal sigma %g %s must be > 0",

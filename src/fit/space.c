@@ -1,6 +1,8 @@
 /* The search space shared by fit and tune, see space.h. */
 #include "fit/space.h"
 
+#include "io/units.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -51,4 +53,12 @@ void pneu_space_apply(const pneu_params *base, const pneu_fit_free *fr,
   *out = *base;
   for (int j = 0; j < n; ++j)
     *(double *)pneu_param_ptr(out, &info[j]) = fr[j].lo + u[j] * (fr[j].hi - fr[j].lo);
+}
+
+pneu_status pneu_space_value(const pneu_params *p, const pneu_param_info *in, const char *text,
+                             int level, double *out, pneu_error *err) {
+  const int gauge_ok = level && (in->flags & PNEU_PARAM_GAUGE_OK) != 0;
+  const int as_gauge = gauge_ok && p && p->sim.pressure_reference == 1;
+  return pneu_units_convert_as(text, in->unit, gauge_ok, as_gauge, p ? p->gas.p_atm : 101325.0,
+                               out, err);
 }

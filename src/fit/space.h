@@ -22,6 +22,17 @@ pneu_status pneu_space_resolve(const pneu_params *base, const pneu_fit_free *fr,
 pneu_status pneu_space_check_bounds(const pneu_param_info *in, const char *key, double lo,
                                     double hi, pneu_error *err);
 
+/**
+ * A value typed for parameter in on the command line (a bound of --free/--vary/--disturb, a
+ * normal mean), "<number> <unit>" or a bare SI number, read as p's file reads its values: a
+ * pressure that may be gauge (PNEU_PARAM_GAUGE_OK) takes its own gauge marks ("6 barg",
+ * "5 bar gauge") with p's gas.p_atm, and under sim.pressure_reference = gauge an unmarked one,
+ * a bare number included, is gauge too. level 0 (a spread, a sigma): never gauge. p NULL:
+ * absolute, p_atm 101325 Pa. PNEU_EUNIT with the converter's message.
+ */
+pneu_status pneu_space_value(const pneu_params *p, const pneu_param_info *in, const char *text,
+                             int level, double *out, pneu_error *err);
+
 /** base with each free parameter j set to lo_j + u_j (hi_j - lo_j). */
 void pneu_space_apply(const pneu_params *base, const pneu_fit_free *fr,
                       const pneu_param_info *info, int n, const double *u,
