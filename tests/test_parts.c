@@ -30,7 +30,8 @@
  *     indicators read "cpu B (slow down)", "V3.spool: ...", the proportional valve's "proportional
  *     V2: ...", the stepper's circuit-level commands "V2 energised: ...", and none says R1, R2, R3,
  *     PLC, Р1, Р2 or Р3;
- *   - a part type whose port follows a spool it does not declare is refused at registration.
+ *   - a part type whose port follows a spool it does not declare is refused at registration;
+ *   - the pressure sensor ДД reads the chambers its ports name (pressure_sensor_by_ports).
  */
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
@@ -307,6 +308,48 @@ static void second_distributor(void **state) {
   assert_true(e.F_spool[3] != -p.control.spool4.preload); /* P3 - P4 acts on it */
 }
 
+/* The pressure sensor ДД reads the chambers its ports name (pressuresensor.c). The article's
+ * (data/netlist/circuit.json: a P3, b P4, the jet sensor's lines) is what the circuit reads; the
+ * same netlist without it (an older file: the compatibility rule reads the lines by their
+ * volumes) is the same drive, to the last bit; with its ports on P1 and P2 the PLC's inputs are
+ * P1 - P2 and P2 - p_a, exactly. */
+static void pressure_sensor_by_ports(void **state) {
+  (void)state;
+  pneu_params p, q, old;
+  load_example(&p, "paper_circuit.json");
+  p.netlist.n = 0;
+  q = p;
+  pneu_netlist_reference(PNEU_LEVEL_CIRCUIT, &q.netlist);
+  const int dd = pneu_net_def_find(&q.netlist, "DD");
+  assert_true(dd >= 0);
+  assert_string_equal(q.netlist.c[dd].type, "pressure_sensor");
+  assert_string_equal(q.netlist.c[dd].a, "P3");
+  assert_string_equal(q.netlist.c[dd].b, "P4");
+  static pneu_circuit c;
+  pneu_circuit_init(&c, &q);
+  assert_int_equal(c.dd_ip[0], pneu_circuit_pressure_state(&c, "P3"));
+  assert_int_equal(c.dd_ip[1], pneu_circuit_pressure_state(&c, "P4"));
+  old = q;
+  old.netlist.c[dd] = old.netlist.c[--old.netlist.n]; /* the last: DD itself */
+  assert_int_equal(pneu_net_def_find(&old.netlist, "DD"), -1);
+  pneu_error err;
+  assert_int_equal(pneu_params_validate(&old, &err), PNEU_OK);
+  same_trace(&p, &old);
+  snprintf(q.netlist.c[dd].a, sizeof q.netlist.c[dd].a, "P1");
+  snprintf(q.netlist.c[dd].b, sizeof q.netlist.c[dd].b, "P2");
+  assert_int_equal(pneu_params_validate(&q, &err), PNEU_OK);
+  pneu_circuit_init(&c, &q);
+  double y[PNEU_MAX_STATES], r[2];
+  pneu_circuit_initial(&c, y);
+  y[pneu_circuit_pressure_state(&c, "P1")] = 5e5;
+  y[pneu_circuit_pressure_state(&c, "P2")] = 2e5;
+  y[pneu_circuit_pressure_state(&c, "P3")] = 3.3e5;
+  y[pneu_circuit_pressure_state(&c, "P4")] = 1.1e5;
+  pneu_circuit_dd(&c, y, r);
+  assert_true(r[0] == 3e5);
+  assert_true(r[1] == 2e5 - c.p_amb);
+}
+
 static void renamed_proportional(void **state) {
   (void)state;
   renamed("afe.json", PNEU_LEVEL_PROGRAM, 1);
@@ -485,6 +528,6 @@ int main(void) {
       cmocka_unit_test(renamed_proportional), cmocka_unit_test(described),
       cmocka_unit_test(spool_face_from_port), cmocka_unit_test(second_distributor),
       cmocka_unit_test(labels_named_by_part), cmocka_unit_test(spool_port_without_spool),
-      cmocka_unit_test(commands_named_by_part)};
+      cmocka_unit_test(commands_named_by_part), cmocka_unit_test(pressure_sensor_by_ports)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

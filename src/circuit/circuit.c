@@ -16,6 +16,7 @@
  * Gas flowing in from the atmosphere is taken at T_м (ambient = supply temperature).
  */
 #include "circuit/circuit.h"
+#include "circuit/parts.h"
 #include "circuit/signals.h"
 #include "circuit/types.h"
 
@@ -119,11 +120,12 @@ void pneu_circuit_init(pneu_circuit *c, const pneu_params *p) {
   }
   pneu_line_states(c); /* the lines' cells and faces (line.c) */
   /* the chambers of the roles (their volume laws, not their names): the standard columns, the
-   * initial state, the ДД's inputs (the jet sensor's lines) */
+   * initial state; the ДД's inputs: the chambers its ports name (pressuresensor.c) */
   for (int r = 0; r < PNEU_ROLE_COUNT; ++r)
     c->role_ip[r] = pneu_circuit_pressure_state(c, role_name(c, (pneu_role)r));
-  c->dd_ip[0] = c->role_ip[PNEU_ROLE_SENSOR1];
-  c->dd_ip[1] = c->role_ip[PNEU_ROLE_SENSOR2];
+  const char *dd[2];
+  (void)pneu_pressure_sensor_inputs(&c->p, &c->p.netlist, dd);
+  for (int k = 0; k < 2; ++k) c->dd_ip[k] = pneu_circuit_pressure_state(c, dd[k]);
   /* the bodies and the brake: netlist components, or joined as in the reference netlists (the
    * carriage between chambers 1 and 2 with the group carriage.*, the brake on the brake
    * channel) when the netlist has none */

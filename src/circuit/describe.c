@@ -271,6 +271,8 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
   int part_comp[PNEU_NETLIST_MAX], plc = -1;
   for (int i = 0; i < nparts; ++i) {
     const pneu_part_desc *pd = parts[i].type->part;
+    part_comp[i] = -1;
+    if (pd->role == PNEU_PART_PRESSURE_SENSOR) continue; /* after them (below) */
     const int k = add_comp(nl, parts[i].type->name, parts[i].name, pd->label);
     part_comp[i] = k;
     if (pd->role == PNEU_PART_CONTROLLER && plc < 0) plc = k;
@@ -293,18 +295,21 @@ static void build(pneu_netlist *nl, const pneu_circuit *c) {
         add_value(nl, k, "line_length", p->sensor.line_length, "m");
         join(nl, k, "x", body_comp[pneu_part_body(&p->netlist, parts[i].index)], "x", MECH);
         break;
+      case PNEU_PART_PRESSURE_SENSOR:
       case PNEU_PART_DISTRIBUTOR:
       default:
         break;
     }
     for (size_t j = 0; j < *pd->nports; ++j) (void)port(nl, k, pd->ports[j].name, SIG);
   }
-  if (circuit) {
-    const int dd = add_comp(nl, "sensor", "DD", "ДД pressure sensor: P3 - P4, P4 - p_a");
-    join(nl, dd, "in+", chamber_comp(c, node_comp, c->dd_ip[0]), "gas", GAS); /* its chambers */
+  for (int i = 0; i < nparts; ++i) { /* the pressure sensor: the chambers its ports name */
+    if (parts[i].type->part->role != PNEU_PART_PRESSURE_SENSOR) continue;
+    const int dd = add_comp(nl, parts[i].type->name, parts[i].name, parts[i].type->part->label);
+    join(nl, dd, "in+", chamber_comp(c, node_comp, c->dd_ip[0]), "gas", GAS);
     join(nl, dd, "in-", chamber_comp(c, node_comp, c->dd_ip[1]), "gas", GAS);
     join(nl, dd, "out", plc, "in", SIG);
-  } else {
+  }
+  if (!circuit) {
     join(nl, plc, "in", body_comp[c->ctl], "x", MECH); /* the listing switches on the coordinate */
   }
   /* the spools the parts own (spools.c): each moves its part's port of its name ("spool"); a

@@ -139,7 +139,7 @@ typedef struct pneu_circuit {
   int node_p1, node_p2; /* nodes of the cylinder chambers (outputs G1, G2, T1, T2) */
   int role_ip[PNEU_ROLE_COUNT]; /* the pressure state of each role's chamber, -1 none: the
                                    standard columns p1_Pa ... py_Pa, the initial state */
-  int dd_ip[2];     /* the ДД's inputs (pneu_circuit_dd): the jet sensor's lines, by role */
+  int dd_ip[2];     /* the ДД's inputs (pneu_circuit_dd): the chambers its ports name */
   int nbrakes;      /* the netlist's brakes (at least the implicit one), netlist order */
   pneu_cbrake brake[PNEU_MAX_BRAKES];
   int nbodies;      /* the netlist's bodies (at least the implicit carriage), netlist order */
@@ -286,8 +286,8 @@ double pneu_circuit_return_air(const pneu_circuit *c, const double *y);
 int pneu_circuit_columns(const pneu_circuit *c, pneu_column_info *out, int max);
 
 /** The ДД pressure sensor's readings at y (the PLC's inputs at the circuit level): dd[0] the
- * difference of its two chambers (the jet sensor's lines, P3 - P4), dd[1] the second's gauge
- * pressure (P4 - p_a). */
+ * difference of the chambers its ports a and b name (the article's jet sensor lines, P3 - P4),
+ * dd[1] the second's gauge pressure (P4 - p_a). */
 static inline void pneu_circuit_dd(const pneu_circuit *c, const double *y, double dd[2]) {
   dd[0] = y[c->dd_ip[0]] - y[c->dd_ip[1]];
   dd[1] = y[c->dd_ip[1]] - c->p_amb;

@@ -65,7 +65,9 @@ typedef enum pneu_part_role {
   PNEU_PART_DISTRIBUTOR = 0, /* a port map moved by the PLC's command or by its spool */
   PNEU_PART_JET_SENSOR,      /* nozzle areas following the carriage */
   PNEU_PART_CONTROLLER,      /* the PLC: its commands, its pilot solenoid */
-  PNEU_PART_VALVE            /* a directional valve switched by its own actuators (dirvalve.c) */
+  PNEU_PART_VALVE,           /* a directional valve switched by its own actuators (dirvalve.c) */
+  PNEU_PART_PRESSURE_SENSOR  /* the ДД: reads the chambers its ports a and b name (the PLC's
+                                inputs at the circuit level); sets no opening */
 } pneu_part_role;
 
 /** What drives a spool, eqs. (17)-(20). */
@@ -117,8 +119,17 @@ extern const pneu_part_desc pneu_brake_distributor_part;        /* distributor.c
 extern const pneu_part_desc pneu_proportional_distributor_part; /* propvalve.c: Р2, 5/3 */
 extern const pneu_part_desc pneu_jet_sensor_part;               /* jetsensor.c: СА */
 extern const pneu_part_desc pneu_controller_part;               /* controller.c: ПЛК */
+extern const pneu_part_desc pneu_pressure_sensor_part;          /* pressuresensor.c: ДД */
 
 /** Port name of part d, NULL if none. */
 const pneu_part_port *pneu_part_find_port(const pneu_part_desc *d, const char *name);
+
+/** The chambers the pressure sensor ДД of netlist d reads (pressuresensor.c): in[0], in[1] the
+ * names of the chambers its ports a and b name; a port not given (an older file: the
+ * compatibility rule) reads the jet sensor's line of its side (roles PNEU_ROLE_SENSOR1, 2).
+ * Names living as long as d, "" if none. Returns the sensor's index in d's parts
+ * (pneu_parts_list), -1 if d has none (the lines then too). */
+int pneu_pressure_sensor_inputs(const pneu_params *p, const pneu_netlist_def *d,
+                                const char *in[2]);
 
 #endif

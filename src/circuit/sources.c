@@ -310,12 +310,34 @@ int pneu_part_check(const pneu_params *p, const pneu_netlist_def *d, int i, char
     }
     given[0] = ""; /* accepted */
   }
+  for (int k = 0; k < 2 && pd->role == PNEU_PART_PRESSURE_SENSOR; ++k) { /* the chambers it reads */
+    if (!given[k][0]) continue;
+    const int j = pneu_net_def_find(d, given[k]);
+    *port = k;
+    if (pneu_comp_kind_of(j >= 0 ? d->c[j].type : NULL) != PNEU_COMP_CHAMBER) {
+      snprintf(why, n, "netlist.%s.%s: joined to \"%s\", %s: a %s reads the pressure of the "
+               "chamber its port %s names (in%c)", c->name, member[k], given[k],
+               j >= 0 ? "which is no chamber" : "which is not a component", c->type, member[k],
+               k ? '-' : '+');
+      return 0;
+    }
+    if (k == 1 && strcmp(c->a, c->b) == 0) {
+      snprintf(why, n, "netlist.%s: both ports on \"%s\" (it reads a difference of two "
+               "chambers)", c->name, c->b);
+      return 0;
+    }
+    given[k] = ""; /* accepted */
+  }
   for (int k = 0; k < 5; ++k)
     if (given[k][0] || (k == 4 && c->own && !own_check)) {
       *port = k < 3 ? k : 2;
-      snprintf(why, n, "netlist.%s.%s: a %s takes no %s: a restriction names its ports "
-               "(\"open\": \"%s.%s\")", c->name, member[k], c->type, member[k], c->name,
-               pd->ports[0].name);
+      if (*pd->nports)
+        snprintf(why, n, "netlist.%s.%s: a %s takes no %s: a restriction names its ports "
+                 "(\"open\": \"%s.%s\")", c->name, member[k], c->type, member[k], c->name,
+                 pd->ports[0].name);
+      else
+        snprintf(why, n, "netlist.%s.%s: a %s takes no %s (it sets no opening)", c->name,
+                 member[k], c->type, member[k]);
       return 0;
     }
   *port = -1;
@@ -330,11 +352,16 @@ int pneu_part_check(const pneu_params *p, const pneu_netlist_def *d, int i, char
     snprintf(why, n, "netlist.%s: a %s %s", c->name, c->type, pd->needs);
     return 0;
   }
-  for (int j = 0; pd->role == PNEU_PART_CONTROLLER && j < i; ++j) {
+  for (int j = 0; (pd->role == PNEU_PART_CONTROLLER || pd->role == PNEU_PART_PRESSURE_SENSOR) &&
+                  j < i; ++j) {
     const pneu_comp_type *tj = pneu_comp_type_find(d->c[j].type);
-    if (tj && tj->part && tj->part->role == PNEU_PART_CONTROLLER) {
-      snprintf(why, n, "netlist.%s: a second controller (\"%s\" is one); the engine has one PLC",
-               c->name, d->c[j].name);
+    if (tj && tj->part && tj->part->role == pd->role) {
+      if (pd->role == PNEU_PART_CONTROLLER)
+        snprintf(why, n, "netlist.%s: a second controller (\"%s\" is one); the engine has "
+                 "one PLC", c->name, d->c[j].name);
+      else
+        snprintf(why, n, "netlist.%s: a second %s (\"%s\" is one); the PLC reads one",
+                 c->name, c->type, d->c[j].name);
       return 0;
     }
   }

@@ -87,8 +87,9 @@ static const pneu_comp_type builtin[] = {
     {"plc", PNEU_COMP_PART, NULL, 0, NULL, NULL,
      {"component", "filled", "#fff6bf", "", "▤", "logic controller (PLC)", 0}, NONE, "out", NULL,
      NULL, 0, NULL, &pneu_controller_part, &pneu_controller_signal_ops},
-    {"sensor", PNEU_COMP_PART, NULL, 0, NULL, NULL,
-     {"diamond", "filled", "#e2f4e2", "", "◇", "sensor", 0}, NONE, "out", NULL, NULL, 0, NULL, NULL, NULL},
+    {"pressure_sensor", PNEU_COMP_PART, NULL, 0, NULL, NULL,
+     {"diamond", "filled", "#e2f4e2", "", "◇", "sensor", 0}, NONE, "out", NULL, NULL, 0, NULL,
+     &pneu_pressure_sensor_part, NULL},
     /* the sources of named signals (signals.h), each in its own file */
     {"signal_step", PNEU_COMP_SIGNAL, NULL, 0, NULL, NULL,
      {"cds", "filled", "#fff6bf", "", "⎍", "signal stepped at a time (push button)", 0}, NONE,

@@ -24,9 +24,9 @@ typedef enum pneu_comp_kind {
   PNEU_COMP_BODY = 3,    /* a body, eq. (1): the first is the carriage, up to PNEU_MAX_BODIES */
   PNEU_COMP_BRAKE = 4,   /* the brake cylinders ПЦ2/ПЦ3, eqs. (2)-(3) */
   PNEU_COMP_PART = 5,    /* a part: with a descriptor (.part), one that sets openings (a
-                            distributor, the jet sensor, the PLC: parts.h), written in a netlist
-                            or added under the article's name; without, one the engine adds by
-                            itself (the pressure sensor ДД): described and drawn */
+                            distributor, the jet sensor, the PLC, the pressure sensor ДД:
+                            parts.h), written in a netlist or added under the article's name;
+                            without (none is built in), one that is only described and drawn */
   PNEU_COMP_RESERVOIR = 6, /* a node of fixed pressure and temperature (reservoir.c) */
   PNEU_COMP_SIGNAL = 7     /* a source of named signals: a sensor, a step controller (its
                               .signal ops, signals.h); no gas ports of its own */

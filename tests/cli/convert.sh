@@ -19,7 +19,11 @@ for level in program circuit; do
   fi
   grep -q "reference netlist" "$T/out" || fail "$level: no message: $(cat "$T/out")"
   n=$(grep -c '"name":' "$new")
-  want=21; [ $level = circuit ] && want=24 # with the reservoirs Pm and Pa, the parts R1, R2, R3, SA, PLC
+  want=21; [ $level = circuit ] && want=25 # with the reservoirs Pm and Pa, the parts R1, R2, R3, SA, PLC (and DD)
+  if [ $level = circuit ]; then # the pressure sensor ДД, reading the chambers its ports name
+    grep -q '"name": "DD", "type": "pressure_sensor", "a": "P3", "b": "P4"' "$new" \
+      && ok "circuit: the ДД with its ports" || fail "circuit: no ДД part {DD, P3, P4}"
+  fi
   for part in '"name": "R1", "type": "sensor_valve"' '"name": "R2", "type": "main_valve"' \
       '"name": "R3", "type": "brake_valve"' '"name": "SA", "type": "jet_sensor"' '"name": "PLC", "type": "plc"'; do
     grep -q "$part" "$new" || fail "$level: no part {$part}"
