@@ -31,7 +31,10 @@
  *     V2: ...", the stepper's circuit-level commands "V2 energised: ...", and none says R1, R2, R3,
  *     PLC, Р1, Р2 or Р3;
  *   - a part type whose port follows a spool it does not declare is refused at registration;
- *   - the pressure sensor ДД reads the chambers its ports name (pressure_sensor_by_ports).
+ *   - the pressure sensor ДД reads the chambers its ports name (pressure_sensor_by_ports);
+ *   - the jet sensor's lines are the chambers Р2's drain-device ports a, b name, whatever their
+ *     names and volume laws (jet_sensor_lines_by_port); the old volume key only where no port
+ *     names one.
  */
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
@@ -175,10 +178,10 @@ static void renamed_circuit(void **state) {
   pneu_trace_free(&tr);
 }
 
-/* The article's circuit-level netlist of p (parts implicit, but Р3 declared as R3) with its
- * pilot channel Py renamed Pz and given the volume law of valve.exhaust_volume (set to
- * sensor.pilot_volume): no chamber has the pilot role. with_port: R3's port a names Pz (its
- * spool's face +); idle_py: a chamber Py of the pilot role is added, joined to nothing. */
+/* The article's circuit-level netlist of p with its pilot channel Py renamed Pz and given the
+ * volume law of valve.exhaust_volume (set to sensor.pilot_volume): no chamber has the pilot
+ * volume. with_port: R3's port a names Pz (its spool's face +, the pilot role), else R3 names
+ * no port; idle_py: a chamber Py of the pilot volume is added, joined to nothing. */
 static void pilot_moved(const pneu_params *p, pneu_params *q, int with_port, int idle_py) {
   *q = *p;
   q->valve.exhaust_volume = p->sensor.pilot_volume;
@@ -192,7 +195,7 @@ static void pilot_moved(const pneu_params *p, pneu_params *q, int with_port, int
     }
     if (strcmp(c->a, "Py") == 0) snprintf(c->a, sizeof c->a, "Pz");
     if (strcmp(c->b, "Py") == 0) snprintf(c->b, sizeof c->b, "Pz");
-    if (strcmp(c->name, "R3") == 0 && with_port) snprintf(c->a, sizeof c->a, "Pz");
+    if (strcmp(c->name, "R3") == 0) snprintf(c->a, sizeof c->a, "%s", with_port ? "Pz" : "");
   }
   if (!idle_py) return;
   pneu_component_def *py = &d->c[d->n++];
@@ -220,18 +223,14 @@ static void spool_face_from_port(void **state) {
   run_cycle(&p, &a, &ra);
   run_cycle(&q, &b, &rb);
   run_cycle(&bare, &c, &rc);
-  /* the same drive, to the last bit: every standard column but py_Pa (no pilot role: p_a), the
-   * pilot's pressure in Pz's own column instead */
-  assert_int_equal(pneu_trace_ncols(&b), PNEU_COL_COUNT + 1);
+  /* the same drive, to the last bit, in every standard column: the pilot role is the chamber
+   * R3's port names (netbuild.c, roles by port), so Pz fills py_Pa and has no column of its own */
+  assert_int_equal(pneu_trace_ncols(&b), PNEU_COL_COUNT);
+  assert_int_equal(pneu_trace_column_find(&b, "pPz_Pa"), -1);
   assert_int_equal(a.rows, b.rows);
-  const int pz = pneu_trace_column_find(&b, "pPz_Pa");
-  assert_true(pz >= PNEU_COL_COUNT);
   for (size_t i = 0; i < a.rows; ++i) {
     const double *ra_ = pneu_trace_row(&a, i), *rb_ = pneu_trace_row(&b, i);
-    for (int k = 0; k < PNEU_COL_COUNT; ++k)
-      if (k != PNEU_COL_PY) assert_true(ra_[k] == rb_[k]);
-    assert_true(rb_[pz] == ra_[PNEU_COL_PY]);
-    assert_true(rb_[PNEU_COL_PY] == p.gas.p_atm);
+    for (int k = 0; k < PNEU_COL_COUNT; ++k) assert_true(ra_[k] == rb_[k]);
   }
   assert_true(ra.stopped && rb.stopped && ra.x_stop == rb.x_stop);
   /* without the port the face is the role's chamber Py, which nothing fills: spool 3 rests, the
@@ -348,6 +347,45 @@ static void pressure_sensor_by_ports(void **state) {
   pneu_circuit_dd(&c, y, r);
   assert_true(r[0] == 3e5);
   assert_true(r[1] == 2e5 - c.p_amb);
+}
+
+/* The jet sensor's lines are the chambers the ports of the spool faces on them name (netbuild.c,
+ * roles by port): the article's circuit-level netlist (Р2's drain device on its ports a P3,
+ * b P4, the ДД too) with line 1 renamed L1 and given another volume law of the same volume
+ * (valve.exhaust_volume = the line's l·π·d1²/4) is the same drive to the last bit in every
+ * standard column (L1, on R2's port a, fills p3_Pa and takes the initial p_sensor); without
+ * R2's port no chamber is line 1, a located error naming the old volume key. */
+static void jet_sensor_lines_by_port(void **state) {
+  (void)state;
+  pneu_params p, q;
+  load_example(&p, "paper_circuit.json");
+  p.netlist.n = 0;
+  q = p;
+  q.valve.exhaust_volume = p.sensor.line_length * PNEU_PI * p.sensor.line_d1 * p.sensor.line_d1 / 4;
+  pneu_netlist_reference(PNEU_LEVEL_CIRCUIT, &q.netlist);
+  pneu_netlist_def *d = &q.netlist;
+  for (int i = 0; i < d->n; ++i) {
+    pneu_component_def *c = &d->c[i];
+    if (strcmp(c->name, "P3") == 0) {
+      snprintf(c->name, sizeof c->name, "L1");
+      snprintf(c->volume, sizeof c->volume, "valve.exhaust_volume");
+    }
+    if (strcmp(c->a, "P3") == 0) snprintf(c->a, sizeof c->a, "L1");
+    if (strcmp(c->b, "P3") == 0) snprintf(c->b, sizeof c->b, "L1");
+  }
+  const int r2 = pneu_net_def_find(d, "R2");
+  assert_true(r2 >= 0);
+  assert_string_equal(d->c[r2].a, "L1");
+  pneu_error err;
+  if (pneu_params_validate(&q, &err) != PNEU_OK) fail_msg("%s", err.message);
+  static pneu_circuit c;
+  pneu_circuit_init(&c, &q);
+  assert_int_equal(c.role_ip[PNEU_ROLE_SENSOR1], pneu_circuit_pressure_state(&c, "L1"));
+  assert_string_equal(c.state_name[c.role_ip[PNEU_ROLE_SENSOR1]], "p3");
+  same_trace(&p, &q);
+  d->c[r2].a[0] = '\0'; /* the old form: line 1 by its volume key, which no chamber has */
+  assert_int_equal(pneu_params_validate(&q, &err), PNEU_ECONSIST);
+  assert_non_null(strstr(err.message, "sensor.line1"));
 }
 
 static void renamed_proportional(void **state) {
@@ -528,6 +566,7 @@ int main(void) {
       cmocka_unit_test(renamed_proportional), cmocka_unit_test(described),
       cmocka_unit_test(spool_face_from_port), cmocka_unit_test(second_distributor),
       cmocka_unit_test(labels_named_by_part), cmocka_unit_test(spool_port_without_spool),
-      cmocka_unit_test(commands_named_by_part), cmocka_unit_test(pressure_sensor_by_ports)};
+      cmocka_unit_test(commands_named_by_part), cmocka_unit_test(pressure_sensor_by_ports),
+      cmocka_unit_test(jet_sensor_lines_by_port)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -86,11 +86,16 @@ int pneu_net_def_find(const pneu_netlist_def *d, const char *name) {
   return -1;
 }
 
-/* ---- roles: the chambers the engine's parts read, by what they are ------------------------- */
+/* ---- roles: the chambers the engine's parts read, by the ports that name them -------------- */
 
-/* A role is taken by the chamber of the role's volume law, whatever its name: the carriage's
- * two sides, the brake's control channel, the jet sensor's lines (read by the PLC, the initial
- * state, the ДД and spool 4) and the pilot channel of Р3 (circuit level: spool 3's face). */
+/* The carriage's sides and the brake's channel are the chambers of their volume laws (the
+ * cylinder's W1, W2 moved by the first body, eqs. 12-13; the brake's channel, eq. 16), whatever
+ * their names; the body and the brake act on the chambers their own ports name (circuit.c).
+ * The jet sensor's lines and the pilot channel are the chambers the port of a spool's face of
+ * that role names (Р2's drain device, its ports a, b: the lines, read by the initial state, the
+ * columns p3, p4 and, by default, the ДД; Р3's port a: the pilot channel). Where no port names
+ * one (the program level, an older file: the compatibility rule) the chamber of the role's old
+ * volume key takes it. */
 static const struct {
   const char *volume, *what;
   int circuit_only;
@@ -104,8 +109,8 @@ static const struct {
     [PNEU_ROLE_PILOT] = {"sensor.pilot_volume", "Р3's pilot channel", 1, 1},
 };
 
-/* 1 if a chamber of volume vol takes role r: the role's volume, the two sides of the first
- * body's cylinder also by that body's name ("sled.side1" for "cylinder.side1"). */
+/* 1 if a chamber of volume vol takes role r by its volume: the role's volume, the two sides of the first body's cylinder also by that body's name ("sled.side1"
+ * for "cylinder.side1"). */
 static int takes_role(const pneu_netlist_def *d, const char *vol, pneu_role r) {
   int k = -1;
   if (r == PNEU_ROLE_SIDE1 || r == PNEU_ROLE_SIDE2)
@@ -114,13 +119,45 @@ static int takes_role(const pneu_netlist_def *d, const char *vol, pneu_role r) {
   return strcmp(vol, roles[r].volume) == 0;
 }
 
-int pneu_role_chamber(const pneu_params *p, const pneu_netlist_def *d, pneu_role r) {
-  if (r < 0 || r >= PNEU_ROLE_COUNT) return -1;
-  if (roles[r].circuit_only && p->control.level != PNEU_LEVEL_CIRCUIT) return -1;
+/* The chamber of d named by port ("" none), -1 if it names none. */
+static int port_chamber(const pneu_netlist_def *d, const char *port) {
+  const int j = port[0] ? pneu_net_def_find(d, port) : -1;
+  return j >= 0 && pneu_comp_kind_of(d->c[j].type) == PNEU_COMP_CHAMBER ? j : -1;
+}
+
+/* The chamber a port of a part of d names for role r (see roles[]), -1 if none does. */
+static int role_by_port(const pneu_params *p, const pneu_netlist_def *d, pneu_role r) {
+  const int circuit = p->control.level == PNEU_LEVEL_CIRCUIT;
+  for (int i = 0; i < d->n; ++i) {
+    const pneu_component_def *c = &d->c[i];
+    const pneu_comp_type *t = pneu_comp_type_find(c->type);
+    if (!t || !t->part) continue;
+    for (int k = 0; k < 2; ++k) { /* a port naming a spool's face of the role */
+      const char *port = k ? c->b : c->a;
+      int j;
+      for (const pneu_part_spool *s = t->part->spools; circuit && s && s->name; ++s)
+        for (int f = 0; f < 2; ++f)
+          if (s->drive == PNEU_SPOOL_PRESSURE && s->face_port[f] == k && s->face_role[f] == (int)r &&
+              (j = port_chamber(d, port)) >= 0)
+            return j;
+    }
+  }
+  return -1;
+}
+
+/* The first chamber of d that takes role r by its volume, -1 if none. */
+static int role_by_volume(const pneu_netlist_def *d, pneu_role r) {
   for (int i = 0; i < d->n; ++i)
     if (pneu_comp_kind_of(d->c[i].type) == PNEU_COMP_CHAMBER && takes_role(d, d->c[i].volume, r))
       return i;
   return -1;
+}
+
+int pneu_role_chamber(const pneu_params *p, const pneu_netlist_def *d, pneu_role r) {
+  if (r < 0 || r >= PNEU_ROLE_COUNT) return -1;
+  if (roles[r].circuit_only && p->control.level != PNEU_LEVEL_CIRCUIT) return -1;
+  const int j = role_by_port(p, d, r);
+  return j >= 0 ? j : role_by_volume(d, r);
 }
 
 #define FAIL(port_, ...)                                                                     \
@@ -427,11 +464,12 @@ static pneu_status check_def(const pneu_params *p, const pneu_netlist_def *d, pn
       FAIL(-1, "netlist: no chamber of volume %s (%s: the %s level's parts read it)",
            roles[r].volume, roles[r].what,
            p->control.level == PNEU_LEVEL_CIRCUIT ? "circuit" : "program");
-    for (i = j + 1; i < d->n; ++i)
+    const int v = role_by_volume(d, (pneu_role)r); /* a volume law, one chamber */
+    for (i = v + 1; v >= 0 && i < d->n; ++i)
       if (pneu_comp_kind_of(d->c[i].type) == PNEU_COMP_CHAMBER &&
           takes_role(d, d->c[i].volume, (pneu_role)r))
         FAIL(2, "netlist.%s.volume: a second chamber of volume %s (\"%s\" is %s)", d->c[i].name,
-             d->c[i].volume, d->c[j].name, roles[r].what);
+             d->c[i].volume, d->c[v].name, v == j ? roles[r].what : "a chamber of that volume");
   }
   for (i = 0; i < d->n; ++i) { /* each side of a further body's cylinder: one chamber */
     int k, k2;
