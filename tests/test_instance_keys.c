@@ -17,7 +17,9 @@
  *   - robust over netlist.g3.C: every sample's value inside its bounds, and the cycle the one
  *     the --set of that value gives (bit for bit; so is a sweep's point);
  *   - a key given twice under two names (netlist.muffler1.d and valve.muffler1.d, one field)
- *     is refused.
+ *     is refused;
+ *   - valve.supply.d where supply carries its own parameters reaches the instance, never the
+ *     field nothing reads (group_key_reaches_own).
  */
 #include "pneudrive/pneudrive.h"
 #include "test_util.h"
@@ -224,11 +226,48 @@ static void robust_samples(void **state) {
   assert_true(cycle(&q).t_stop == pt[1].res.t_stop);
 }
 
+/* The table's group of a restriction that carries its own parameters (the silent group E7
+ * suspected): with supply's own (after --set netlist.supply.d) no component reads valve.supply,
+ * and --set valve.supply.d (and its lookup, the key of --free/--vary/--disturb) reaches supply's
+ * own d, never the unread field: the cycle is the one of netlist.supply.d set to the same value,
+ * bit for bit, and not the one before the set. */
+static void group_key_reaches_own(void **state) {
+  (void)state;
+  pneu_params p, q, before;
+  pneu_error err;
+  load_data(&p, "inline_params.json");
+  assert_false(comp(&p, "supply")->own);
+  assert_int_equal(pneu_params_set(&p, "sim.t_end=4", &err), PNEU_OK);
+  assert_int_equal(pneu_params_set(&p, "netlist.supply.d=0.004", &err), PNEU_OK);
+  assert_true(comp(&p, "supply")->own);
+  before = q = p;
+  const double field = p.valve.supply.d;
+  assert_int_equal(pneu_params_set(&p, "valve.supply.d=0.003", &err), PNEU_OK);
+  assert_int_equal(pneu_params_set(&q, "netlist.supply.d=0.003", &err), PNEU_OK);
+  assert_true(comp(&p, "supply")->own_params.restriction.d == 0.003);
+  assert_true(p.valve.supply.d == field); /* the unread field untouched */
+  pneu_param_info a, b;
+  assert_int_equal(pneu_param_lookup(&p, "valve.supply.d", &a), 1);
+  assert_int_equal(pneu_param_lookup(&p, "netlist.supply.d", &b), 1);
+  assert_int_equal(a.offset, b.offset);
+  pneu_trace ta, tb, t0;
+  pneu_result ra, rb, r0;
+  run_cycle(&p, &ta, &ra);
+  run_cycle(&q, &tb, &rb);
+  run_cycle(&before, &t0, &r0);
+  assert_true(ra.stopped && rb.stopped && r0.stopped);
+  assert_true(ra.t_stop == rb.t_stop && ra.x_stop == rb.x_stop);
+  assert_true(ra.t_stop != r0.t_stop);
+  pneu_trace_free(&ta);
+  pneu_trace_free(&tb);
+  pneu_trace_free(&t0);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(lookup),         cmocka_unit_test(sweep_monotonic),
       cmocka_unit_test(fit_recovers),   cmocka_unit_test(tune_to_bound),
-      cmocka_unit_test(robust_samples),
+      cmocka_unit_test(robust_samples), cmocka_unit_test(group_key_reaches_own),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -317,6 +317,38 @@ int pneu_param_find_prefix(const char *prefix) {
   return 0;
 }
 
+/* PREFIX.NAME.KEY (valve.supply.d), the table's group of the article's component NAME of a type
+ * with a group prefix (restriction, muffler: valve.; line: line.), when no component reads the
+ * group and component NAME carries its own parameters: 1, *inst NAME's index and *rest KEY (the
+ * key stands for that instance's); else -1 (the table's field is the one). */
+static int group_alias(const pneu_params *p, const char *key, int *inst, const char **rest) {
+  int readers = 0, owner = -1;
+  const char *k = NULL;
+  for (int ti = 0; ti < pneu_comp_type_count(); ++ti) {
+    const pneu_comp_type *t = pneu_comp_type_at(ti);
+    const size_t n = t->group_prefix ? strlen(t->group_prefix) : 0;
+    if (!n || !t->frag || strncmp(key, t->group_prefix, n) != 0) continue;
+    for (const char *d = strchr(key + n, '.'); d; d = strchr(d + 1, '.')) {
+      char group[64];
+      size_t off;
+      if ((size_t)(d - key) >= sizeof group) break;
+      snprintf(group, sizeof group, "%.*s", (int)(d - key), key);
+      if (!pneu_comp_frag_find(t, d + 1) || !pneu_comp_group_offset(t, group, &off)) continue;
+      for (int j = 0; j < p->netlist.n; ++j) {
+        const pneu_component_def *c = &p->netlist.c[j];
+        char g[64];
+        if (pneu_comp_type_find(c->type) != t) continue;
+        if (!c->own && strcmp(pneu_comp_group(t, c, g, sizeof g), group) == 0) ++readers;
+        if (c->own && strcmp(c->name, group + n) == 0) owner = j, k = d + 1;
+      }
+    }
+  }
+  if (readers || owner < 0) return -1;
+  if (inst) *inst = owner;
+  if (rest) *rest = k;
+  return 1;
+}
+
 int pneu_param_alias(const pneu_params *p, const char *key, int *inst, const char **rest) {
   const char *dot = key ? strchr(key, '.') : NULL;
   char group[64];
@@ -340,7 +372,7 @@ int pneu_param_alias(const pneu_params *p, const char *key, int *inst, const cha
     if (rest) *rest = dot + 1;
     return owners;
   }
-  return -1;
+  return group_alias(p, key, inst, rest);
 }
 
 int pneu_param_lookup(const pneu_params *p, const char *key, pneu_param_info *out) {

@@ -133,6 +133,9 @@ const pneu_brake_params *pneu_engine_brake(const pneu_params *p);
  * or brake that the engine adds to a netlist without one): the table's field is the one. Else
  * the number of instances of that type, all carrying their own parameters: 1, *inst its index
  * and *rest KEY (the key stands for that instance's), or more (no one instance: an error).
+ * Likewise PREFIX.NAME.KEY (valve.supply.d, line.feed.length), the table's group of the
+ * component NAME of a type with a group prefix, when NAME carries its own parameters and no
+ * component reads the group: 1, *inst NAME's index, *rest KEY.
  */
 int pneu_param_alias(const pneu_params *p, const char *key, int *inst, const char **rest);
 /** Its own parameters (if c->own) in their ranges, whole where a fragment's entry says so;

@@ -41,32 +41,42 @@
 #include "io/textfile.h"
 
 
-/* The file's carriage.KEY and brake.KEY (the groups of the article's body and brake) when no
- * component reads them: the netlist's bodies (brakes) carry their own parameters (types.c,
- * pneu_param_alias). Never ignored: an error at the key naming the instance's key instead. */
-static pneu_status unread_groups(const pneu_loader *ld, const json_t *root) {
-  const char *k, *m;
-  const json_t *v, *w;
-  json_object_foreach((json_t *)root, k, v) {
-    if (!json_is_object(v) || !pneu_cfg_is_section(k)) continue;
-    json_object_foreach((json_t *)v, m, w) {
-      char key[160];
-      int inst = -1;
-      const char *rest = NULL;
-      snprintf(key, sizeof key, "%s.%s", k, m);
-      const int n = pneu_param_find(key) ? pneu_param_alias(ld->p, key, &inst, &rest) : -1;
-      const pneu_component_def *c = n >= 1 ? &ld->p->netlist.c[inst] : NULL;
-      if (n == 1)
-        return pneu_cfg_fail(ld, PNEU_ECONSIST, NULL, key,
-                             "no component reads the group %s: the netlist's %s \"%s\" carries "
-                             "its own parameters (give it there: netlist.%s.params.%s)", k,
-                             c->type, c->name, c->name, rest);
-      if (n > 1)
-        return pneu_cfg_fail(ld, PNEU_ECONSIST, NULL, key,
-                             "no component reads the group %s: the netlist's %d components of "
-                             "type %s carry their own parameters (give it to each: "
-                             "netlist.NAME.params.%s)", k, n, c->type, rest);
+/* The file's carriage.KEY and brake.KEY (the groups of the article's body and brake), and its
+ * PREFIX.NAME.KEY (valve.supply.d: the group of the component NAME), when no component reads
+ * them: the netlist's bodies (brakes, component NAME) carry their own parameters (types.c,
+ * pneu_param_alias). Never ignored: an error at the key naming the instance's key instead.
+ * prefix: the path of obj ("" at the top). */
+static pneu_status unread_groups(const pneu_loader *ld, const json_t *obj, const char *prefix) {
+  const char *m;
+  const json_t *w;
+  json_object_foreach((json_t *)obj, m, w) {
+    char key[160];
+    int inst = -1;
+    const char *rest = NULL;
+    if (prefix[0]) {
+      snprintf(key, sizeof key, "%s.%s", prefix, m);
+    } else {
+      if (!json_is_object(w) || !pneu_cfg_is_section(m)) continue;
+      snprintf(key, sizeof key, "%s", m);
     }
+    if (json_is_object(w)) { /* a section or a group: its keys */
+      const pneu_status st = unread_groups(ld, w, key);
+      if (st != PNEU_OK) return st;
+      continue;
+    }
+    const int n = pneu_param_find(key) ? pneu_param_alias(ld->p, key, &inst, &rest) : -1;
+    const pneu_component_def *c = n >= 1 ? &ld->p->netlist.c[inst] : NULL;
+    const int glen = rest ? (int)(rest - key - 1) : 0; /* the group: key before ".KEY" */
+    if (n == 1)
+      return pneu_cfg_fail(ld, PNEU_ECONSIST, NULL, key,
+                           "no component reads the group %.*s: the netlist's %s \"%s\" carries "
+                           "its own parameters (give it there: netlist.%s.params.%s)", glen, key,
+                           c->type, c->name, c->name, rest);
+    if (n > 1)
+      return pneu_cfg_fail(ld, PNEU_ECONSIST, NULL, key,
+                           "no component reads the group %.*s: the netlist's %d components of "
+                           "type %s carry their own parameters (give it to each: "
+                           "netlist.NAME.params.%s)", glen, key, n, c->type, rest);
   }
   return PNEU_OK;
 }
@@ -234,7 +244,7 @@ pneu_status pneu_params_load_string(pneu_params *p, const char *text, size_t len
   const json_t *netlist = json_object_get(root, "netlist");
   if (st == PNEU_OK && netlist) st = pneu_cfg_netlist(&ld, netlist);
   if (st == PNEU_OK) st = pneu_cfg_old_groups(&ld, root); /* valve.muffler1 ... on their users */
-  if (st == PNEU_OK) st = unread_groups(&ld, root);
+  if (st == PNEU_OK) st = unread_groups(&ld, root, "");
   json_decref(root);
   if (st != PNEU_OK) return st;
 
