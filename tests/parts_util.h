@@ -1,5 +1,5 @@
 /*
- * What the parts' tests share (test_dirvalve.c, test_lift.c): their data file, the circuit's
+ * What the parts' tests share (test_dirvalve.c, test_lift.c) beyond test_util.h: the circuit's
  * chambers, edges and states by name, a simulator started at t = 0, the events of a trace, and
  * the check that BDF and RK45 agree over a cycle.
  */
@@ -15,15 +15,6 @@
 #include "circuit/circuit.h"
 #include "circuit/jacobian.h"
 #include "solve/sim_internal.h"
-
-/** Defaults overlaid with tests/data/NAME. */
-static inline void load_data(pneu_params *p, const char *name) {
-  pneu_error err;
-  char path[512];
-  snprintf(path, sizeof path, "%s/tests/data/%s", PNEU_SOURCE_DIR, name);
-  pneu_params_default(p);
-  if (pneu_params_load_file(p, path, &err)) fail_msg("%s", err.message);
-}
 
 /** The state index of chamber name's pressure. */
 static inline int ip(const pneu_circuit *c, const char *name) {

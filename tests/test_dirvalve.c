@@ -27,7 +27,7 @@
  */
 #include "parts_util.h"
 
-static void load(pneu_params *p) { load_data(p, "dirvalve.json"); }
+static void load(pneu_params *p) { load_test_data(p, "dirvalve.json"); }
 
 static void set(pneu_params *p, const char *kv) {
   pneu_error err;

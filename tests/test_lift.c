@@ -23,7 +23,7 @@
  */
 #include "parts_util.h"
 
-static void load(pneu_params *p) { load_data(p, "lifts.json"); }
+static void load(pneu_params *p) { load_test_data(p, "lifts.json"); }
 
 static const double RHO0 = 1.185, T0 = 293.15, B = 0.3;
 
